@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(vergence VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(VERGENCE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The grid kernels (plain scalars, no Eigen types across their interface) are
+# compiled for the build machine's vector units; everything else stays generic so
+# that Eigen's alignment matches the Debian-built Ceres.
+option(VERGENCE_NATIVE_KERNELS "Compile the map kernels with -march=native" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+if(VERGENCE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+endif()
+if(VERGENCE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# vergence_module(NAME SOURCES ... DEPS ...): one static library per module,
+# target vergence_<NAME>, include root src/.
+function(vergence_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(vergence_${name} STATIC ${ARG_SOURCES})
+  target_include_directories(vergence_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(vergence_${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+add_subdirectory(src/vergence)
+add_subdirectory(apps)
+if(VERGENCE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(VERGENCE_BUILD_BENCHMARKS)
+  add_subdirectory(tests/benchmarks)
+endif()

@@ -1,0 +1,73 @@
+#include "cli_common.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "vergence/util/atomic_file.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+
+void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv) {
+  if (with_csv) {
+    app->add_option("--csv", flags->csv, "write the map as CSV (x,y,z,valid,stable,eigenvalues)");
+  }
+  app->add_option("--png", flags->png, "write a PNG figure");
+  app->add_option("--json", flags->json, "write the JSON summary ('-' for standard output)");
+}
+
+void CheckOutputPaths(const std::vector<std::string>& paths) {
+  std::set<std::string> seen;
+  for (const std::string& p : paths) {
+    if (p.empty() || p == "-") continue;
+    const std::string canon = std::filesystem::absolute(p).lexically_normal().string();
+    Require(seen.insert(canon).second, p + ": the same output file is given twice");
+    const std::filesystem::path parent = std::filesystem::absolute(p).parent_path();
+    Require(std::filesystem::is_directory(parent),
+            p + ": cannot write output file (folder '" + parent.string() + "' does not exist)");
+    Require(!std::filesystem::is_directory(p), p + ": is a folder; expected a file name");
+  }
+}
+
+void PendingOutputs::Add(std::string path, std::string content) {
+  if (path.empty()) return;
+  files_.emplace_back(std::move(path), std::move(content));
+}
+
+void PendingOutputs::Add(std::string path, const std::vector<uint8_t>& bytes) {
+  Add(std::move(path), std::string(bytes.begin(), bytes.end()));
+}
+
+void PendingOutputs::WriteAll() {
+  for (const auto& [path, content] : files_) {
+    if (path != "-") WriteFileAtomic(path, content);
+  }
+  for (const auto& [path, content] : files_) {
+    if (path == "-") WriteFileAtomic(path, content);
+  }
+  files_.clear();
+}
+
+GridAxis RequireAxis(const std::string& text, const std::string& flag, const std::string& why) {
+  Require(!text.empty(), flag + " MIN:MAX:N is required " + why);
+  return ParseGridAxis(text, flag);
+}
+
+std::string Thousands(int64_t n) {
+  std::string s = std::to_string(n < 0 ? -n : n);
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(i, ",");
+  return (n < 0 ? "-" : "") + s;
+}
+
+std::string Rate(double pps) {
+  char buf[64];
+  if (pps >= 1e6) {
+    std::snprintf(buf, sizeof(buf), "%.1f M points/s", pps / 1e6);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%.0f points/s", pps);
+  }
+  return buf;
+}
+
+}  // namespace vergence::cli

@@ -1,0 +1,51 @@
+// Shared pieces of the command line: output flags, atomic multi-file output, and the
+// small parsers that turn option strings into library types.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vergence/util/grid.h"
+
+namespace vergence::cli {
+
+// --csv, --png, --json (and --threads) as most commands take them.
+struct OutputFlags {
+  std::string csv, png, json;
+  bool Any() const { return !csv.empty() || !png.empty() || !json.empty(); }
+};
+void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv = true);
+
+// Checks up front that every output folder exists and that no two outputs share a
+// path, so that bad paths fail before any work is done (exit 2).
+void CheckOutputPaths(const std::vector<std::string>& paths);
+
+// Files to write once every one of them has been computed: a failure while computing
+// leaves no file behind, and each file is written atomically.
+class PendingOutputs {
+ public:
+  void Add(std::string path, std::string content);
+  void Add(std::string path, const std::vector<uint8_t>& bytes);
+  void WriteAll();  // "-" goes to stdout, written last
+
+ private:
+  std::vector<std::pair<std::string, std::string>> files_;
+};
+
+// Parses an optional grid option: returns the axis, or throws naming `flag` when the
+// option is required and absent.
+GridAxis RequireAxis(const std::string& text, const std::string& flag, const std::string& why);
+
+// Degrees <-> radians.
+inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// Formats a count with thousands separators ("360,600").
+std::string Thousands(int64_t n);
+
+// Formats a rate as "123.4 M points/s".
+std::string Rate(double points_per_second);
+
+}  // namespace vergence::cli

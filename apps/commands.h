@@ -1,0 +1,13 @@
+// Each subcommand registers itself on the top-level app; the callbacks throw
+// vergence::InputError for bad input (exit 2).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vergence::cli {
+
+void RegisterStabilityMap(CLI::App* app);
+void RegisterCompareBounds(CLI::App* app);
+void RegisterReproduce(CLI::App* app);
+
+}  // namespace vergence::cli

@@ -1,0 +1,71 @@
+// vergence: stereo rig calibration and stability analysis of stereo visual servoing.
+//
+// Exit codes: 0 success, 2 bad usage or bad input, 1 internal failure.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "vergence/util/error.h"
+
+namespace {
+
+// "--x -3:3:241" -> "--x=-3:3:241": CLI11 would read "-3:3:241" as an option.
+std::vector<std::string> JoinNegativeValues(int argc, char** argv) {
+  std::vector<std::string> args;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    const bool long_opt = a.size() > 2 && a.rfind("--", 0) == 0 && a.find('=') == std::string::npos;
+    if (long_opt && i + 1 < argc) {
+      const std::string next = argv[i + 1];
+      if (next.size() >= 2 && next[0] == '-' &&
+          (std::isdigit(static_cast<unsigned char>(next[1])) || next[1] == '.')) {
+        args.push_back(a + "=" + next);
+        ++i;
+        continue;
+      }
+    }
+    args.push_back(a);
+  }
+  return args;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "vergence: calibrate stereo camera rigs and analyse when stereo visual servoing stays\n"
+      "stable under calibration error (Hager, Chang & Morse, 'Robot hand-eye coordination\n"
+      "based on stereo vision'). Angles are in degrees, lengths in metres; a grid MIN:MAX:N\n"
+      "is N samples from MIN to MAX inclusive. Exit codes: 0 ok, 2 bad input, 1 internal.",
+      "vergence"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vergence 0.1.0");
+  vergence::cli::RegisterStabilityMap(&app);
+  vergence::cli::RegisterCompareBounds(&app);
+  vergence::cli::RegisterReproduce(&app);
+  std::vector<std::string> args = JoinNegativeValues(argc, argv);
+  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+  try {
+    app.parse(args);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const vergence::InputError& e) {
+    std::cerr << "vergence: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "vergence: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

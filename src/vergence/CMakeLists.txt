@@ -1,0 +1,6 @@
+add_subdirectory(util)
+add_subdirectory(geometry)
+add_subdirectory(io)
+add_subdirectory(control)
+add_subdirectory(stability)
+add_subdirectory(report)

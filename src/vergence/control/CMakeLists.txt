@@ -1,0 +1,1 @@
+vergence_module(control SOURCES reduction.cc DEPS vergence_geometry)

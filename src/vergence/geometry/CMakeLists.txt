@@ -1,0 +1,2 @@
+vergence_module(geometry SOURCES camera.cc rig.cc stereo.cc perturb.cc
+                DEPS vergence_util Eigen3::Eigen)

@@ -1,0 +1,1 @@
+vergence_module(io SOURCES rig_json.cc csv.cc DEPS vergence_geometry nlohmann_json::nlohmann_json)

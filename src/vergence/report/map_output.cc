@@ -1,0 +1,229 @@
+#include "vergence/report/map_output.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vergence/io/csv.h"
+#include "vergence/report/plot.h"
+#include "vergence/util/error.h"
+
+namespace vergence::report {
+
+std::string MapCsv(const stability::StabilityMap& map) {
+  Require(!map.eig.empty() || map.Points() == 0, "internal: CSV output needs eigenvalues");
+  std::string out;
+  out.reserve(static_cast<size_t>(map.Points()) * (map.dim == 3 ? 110 : 70) + 100);
+  out += "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im";
+  if (map.dim == 3) out += ",eig3_re,eig3_im";
+  out += '\n';
+  for (int64_t i = 0; i < map.Points(); ++i) {
+    double x, y, z;
+    map.Position(i, &x, &y, &z);
+    io::AppendNumber(&out, x);
+    out += ',';
+    io::AppendNumber(&out, y);
+    out += ',';
+    io::AppendNumber(&out, z);
+    out += map.valid[i] ? ",1" : ",0";
+    out += map.stable[i] ? ",1" : ",0";
+    for (int k = 0; k < map.dim; ++k) {
+      out += ',';
+      if (map.valid[i]) io::AppendNumber(&out, map.eig[i * map.dim + k].real());
+      out += ',';
+      if (map.valid[i]) io::AppendNumber(&out, map.eig[i * map.dim + k].imag());
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+nlohmann::json MapSummary(const stability::StabilityMap& map) {
+  nlohmann::json j;
+  const int64_t valid = map.ValidPoints(), stable = map.StablePoints();
+  j["points"] = map.Points();
+  j["valid_points"] = valid;
+  j["stable_points"] = stable;
+  j["stable_fraction"] = map.Points() ? static_cast<double>(stable) / map.Points() : 0.0;
+  j["stable_fraction_of_valid"] = valid ? static_cast<double>(stable) / valid : 0.0;
+  j["grid"] = {{"x", map.x.ToString()}, {"y", map.y.ToString()}, {"z", map.z.ToString()}};
+  j["criterion"] = "continuous: every eigenvalue of M has a positive real part";
+  j["compute_seconds"] = map.compute_seconds;
+  j["points_per_second"] = map.PointsPerSecond();
+  j["threads"] = map.threads_used;
+  return j;
+}
+
+std::array<int, 2> FigureAxes(const stability::StabilityMap& map) {
+  const int n[3] = {map.x.n, map.y.n, map.z.n};
+  std::vector<int> axes;
+  for (int a = 0; a < 3; ++a) {
+    if (n[a] > 1) axes.push_back(a);
+  }
+  Require(axes.size() == 2,
+          "--png needs a two-dimensional map (a plane); this grid has " +
+              std::to_string(axes.size()) + " axes with more than one sample");
+  return {axes[0], axes[1]};
+}
+
+std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
+                                  const MapFigureOptions& options) {
+  const std::array<int, 2> ax = FigureAxes(map);
+  const GridAxis* axes[3] = {&map.x, &map.y, &map.z};
+  const GridAxis& h = *axes[ax[0]];
+  const GridAxis& v = *axes[ax[1]];
+  HeatmapLayer heat;
+  heat.nx = h.n;
+  heat.ny = v.n;
+  heat.x0 = h.min;
+  heat.x1 = h.max;
+  heat.y0 = v.min;
+  heat.y1 = v.max;
+  heat.value.resize(static_cast<size_t>(h.n) * v.n);
+  heat.mask.resize(heat.value.size());
+  heat.hatch.resize(heat.value.size());
+  std::vector<double> finite;
+  // Grid index of (i along h, j along v); the third axis has one sample.
+  for (int j = 0; j < v.n; ++j) {
+    for (int i = 0; i < h.n; ++i) {
+      int idx3[3] = {0, 0, 0};
+      idx3[ax[0]] = i;
+      idx3[ax[1]] = j;
+      const int64_t idx = map.Index(idx3[0], idx3[1], idx3[2]);
+      const size_t k = static_cast<size_t>(j) * h.n + i;
+      const double m = map.MinRealEigenvalue(idx);
+      heat.value[k] = m;
+      heat.mask[k] = map.valid[idx] && std::isfinite(m);
+      heat.hatch[k] = map.valid[idx] && !map.stable[idx];
+      if (heat.mask[k]) finite.push_back(m);
+    }
+  }
+  // Symmetric colour range about 0 from the 2nd and 98th percentiles, so that white
+  // marks the stability boundary.
+  double range = 1.0;
+  if (!finite.empty()) {
+    std::sort(finite.begin(), finite.end());
+    const double lo = finite[static_cast<size_t>(0.02 * (finite.size() - 1))];
+    const double hi = finite[static_cast<size_t>(0.98 * (finite.size() - 1))];
+    range = std::max({std::abs(lo), std::abs(hi), 1e-12});
+  }
+  heat.vmin = -range;
+  heat.vmax = range;
+  heat.colormap = HeatmapLayer::Colormap::kDiverging;
+  heat.colorbar_label = "min Re(eig M)";
+  heat.hatch_label = "unstable";
+  heat.masked_label = "M undefined";
+  PlotOptions po;
+  po.title = options.title;
+  po.x_label = options.h_label;
+  po.y_label = options.v_label;
+  const double pad_h = 0.5 * h.Step(), pad_v = 0.5 * v.Step();
+  Plot plot(h.min - pad_h, h.max + pad_h, v.min - pad_v, v.max + pad_v, po);
+  plot.Add(std::move(heat));
+  bool first = true;
+  for (const auto& line : options.bound) {
+    PolylineLayer pl;
+    pl.points = line;
+    pl.color = {0, 0, 0};
+    pl.thickness = 2.0;
+    pl.style = LineStyle::kDashed;
+    pl.label = first ? options.bound_label : "";
+    first = false;
+    plot.Add(std::move(pl));
+  }
+  if (!options.cameras.empty()) {
+    MarkerLayer cams;
+    ArrowLayer arrows;
+    const double len = 0.08 * std::max(h.max - h.min, v.max - v.min);
+    for (const FigureCamera& c : options.cameras) {
+      cams.points.push_back(c.centre);
+      arrows.from.push_back(c.centre);
+      arrows.to.push_back({c.centre[0] + len * c.axis[0], c.centre[1] + len * c.axis[1]});
+    }
+    cams.shape = MarkerLayer::Shape::kSquare;
+    cams.size = 8;
+    cams.color = {20, 20, 20};
+    cams.label = "camera";
+    arrows.color = {20, 20, 20};
+    arrows.label = "optical axis";
+    plot.Add(std::move(cams));
+    plot.Add(std::move(arrows));
+    for (const FigureCamera& c : options.cameras) {
+      TextLayer t;
+      t.at = {c.centre[0], c.centre[1]};
+      t.text = c.name;
+      plot.Add(std::move(t));
+    }
+  }
+  if (!options.highlight.empty()) {
+    MarkerLayer hl;
+    hl.points = options.highlight;
+    hl.shape = MarkerLayer::Shape::kCross;
+    hl.color = {230, 120, 0};
+    hl.size = 5;
+    hl.label = options.highlight_label;
+    plot.Add(std::move(hl));
+  }
+  return plot.RenderPng();
+}
+
+}  // namespace vergence::report
+
+namespace vergence::report {
+
+MapFigureOptions PlanarFigure(double baseline, double alpha, const GridAxis& x, const GridAxis& z,
+                              const std::string& title) {
+  MapFigureOptions fig;
+  fig.title = title;
+  const double th[2] = {alpha, -alpha};
+  for (int i = 0; i < 2; ++i) {
+    fig.cameras.push_back({i == 0 ? "1" : "2", {(i == 0 ? -0.5 : 0.5) * baseline, 0.0},
+                           {std::sin(th[i]), std::cos(th[i])}});
+  }
+  fig.bound = stability::AnalyticBoundary(baseline, alpha, x.min, x.max, z.min, z.max);
+  fig.bound_label = alpha > 0 ? "analytic circle (eq. 21)" : "analytic lines";
+  return fig;
+}
+
+nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& r,
+                                 const stability::CompareBoundsOptions& o) {
+  nlohmann::json j;
+  j["format"] = "vergence.compare-bounds/1";
+  j["baseline"] = o.baseline;
+  j["alpha_deg"] = o.alpha * 180.0 / M_PI;
+  j["rotation"] = o.alpha > 0 ? "inward" : "outward";
+  j["bound"] = o.alpha > 0 ? "circle" : "lines";
+  j["grid"] = {{"x", o.x.ToString()}, {"z", o.z.ToString()}};
+  j["points"] = r.points;
+  j["agree"] = r.agree;
+  j["agreement"] = r.agreement;
+  j["iou"] = r.iou;
+  j["disagreeing"] = r.disagreeing;
+  j["disagreeing_max_distance"] = r.disagreeing_max_distance;
+  j["disagreeing_beyond_one_cell"] = r.disagreeing_beyond_one_cell;
+  j["cell_diagonal"] = r.cell_diagonal;
+  j["distance_units"] = "baseline L";
+  j["numeric_stable_fraction"] =
+      r.points ? static_cast<double>(r.map.StablePoints()) / r.points : 0.0;
+  j["compute_seconds"] = r.map.compute_seconds;
+  j["points_per_second"] = r.map.PointsPerSecond();
+  return j;
+}
+
+std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult& r,
+                                            const stability::CompareBoundsOptions& o,
+                                            const std::string& title) {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), "%s rotation alpha=%g deg: agreement %.4f, IoU %.4f",
+                o.alpha > 0 ? "Inward" : "Outward", o.alpha * 180 / M_PI, r.agreement, r.iou);
+  MapFigureOptions fig = PlanarFigure(o.baseline, o.alpha, o.x, o.z, title.empty() ? buf : title);
+  for (int64_t i = 0; i < r.points; ++i) {
+    if (r.analytic[i] == r.map.stable[i]) continue;
+    double x, y, z;
+    r.map.Position(i, &x, &y, &z);
+    fig.highlight.push_back({x, z});
+  }
+  fig.highlight_label = "numeric != analytic";
+  return RenderMapPng(r.map, fig);
+}
+
+}  // namespace vergence::report

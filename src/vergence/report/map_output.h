@@ -1,0 +1,70 @@
+// Stability maps as files: the CSV table and JSON summary of docs/formats.md, and a
+// PNG figure (stable/unstable shading, smallest real eigenvalue part as colour,
+// cameras with their optical axes, the analytic bound when one applies).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vergence/stability/map.h"
+
+namespace vergence::report {
+
+// x,y,z,valid,stable,eig1_re,eig1_im,... (eigenvalue columns empty where not valid).
+// The map must hold eigenvalues.
+std::string MapCsv(const stability::StabilityMap& map);
+
+// The summary fields every map has; callers add their inputs under "inputs".
+nlohmann::json MapSummary(const stability::StabilityMap& map);
+
+// A camera drawn in a map figure, already in the figure's 2-D coordinates.
+struct FigureCamera {
+  std::string name;
+  std::array<double, 2> centre;
+  std::array<double, 2> axis;  // optical axis direction (unit length in the plane)
+};
+
+struct MapFigureOptions {
+  std::string title;
+  std::string h_label = "x [m]";
+  std::string v_label = "z [m]";
+  std::vector<FigureCamera> cameras;
+  std::vector<std::vector<std::array<double, 2>>> bound;  // analytic boundary polylines
+  std::string bound_label = "analytic bound";
+  std::vector<std::array<double, 2>> highlight;  // points marked with crosses (may be empty)
+  std::string highlight_label;
+};
+
+// Which two grid axes span the figure: the first two with more than one sample.
+// Throws InputError when the map is not two-dimensional (a volume or a line).
+std::array<int, 2> FigureAxes(const stability::StabilityMap& map);
+
+// Renders the map (which must hold eigenvalues) as PNG bytes. `extra` layers (e.g.
+// disagreeing points) are drawn on top.
+std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
+                                  const MapFigureOptions& options);
+
+}  // namespace vergence::report
+
+#include "vergence/stability/compare.h"
+
+namespace vergence::report {
+
+// The JSON summary of a compare-bounds run (agreement, iou, points, ...).
+nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& result,
+                                 const stability::CompareBoundsOptions& options);
+
+// Figure: the numeric map with the analytic boundary and the disagreeing points.
+std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult& result,
+                                            const stability::CompareBoundsOptions& options,
+                                            const std::string& title = "");
+
+// The figure options of a planar problem with symmetric rotation alpha (radians).
+MapFigureOptions PlanarFigure(double baseline, double alpha, const GridAxis& x, const GridAxis& z,
+                              const std::string& title);
+
+}  // namespace vergence::report

@@ -1,0 +1,25 @@
+// `vergence reproduce`: regenerates the paper-reproduction report (README.md and
+// figures) by running the analyses. Nothing in the report is typed in by hand: every
+// number and figure comes from this run.
+#pragma once
+
+#include <string>
+
+namespace vergence::report {
+
+struct PaperReportOptions {
+  std::string out_dir = "reports/paper";
+  int threads = 0;
+  bool progress = true;  // on a terminal only
+  void Check() const;
+};
+
+struct PaperReportSummary {
+  int claims = 0;
+  int claims_holding = 0;
+  double seconds = 0;
+};
+
+PaperReportSummary WritePaperReport(const PaperReportOptions& options);
+
+}  // namespace vergence::report

@@ -1,0 +1,970 @@
+#include "vergence/report/plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string_view>
+#include <utility>
+
+#include "vergence/util/atomic_file.h"
+#include "vergence/util/error.h"
+
+namespace vergence::report {
+namespace {
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr int kShift = 4;  // sub-pixel bits used for all anti-aliased drawing
+constexpr double kFixedOne = 1 << kShift;
+const cv::Scalar kBlack(0, 0, 0);
+const cv::Scalar kWhite(255, 255, 255);
+
+// ---------------------------------------------------------------------------------------------
+// Colour maps
+
+// matplotlib's viridis sampled at every 8th of its 256 entries: {t, r, g, b}, r/g/b in [0, 1].
+// Linear interpolation between these stays within 2/255 of the full table.
+constexpr double kViridis[][4] = {
+    {0.000000, 0.267004, 0.004874, 0.329415}, {0.031373, 0.277018, 0.050344, 0.375715},
+    {0.062745, 0.282327, 0.094955, 0.417331}, {0.094118, 0.282884, 0.135920, 0.453427},
+    {0.125490, 0.278826, 0.175490, 0.483397}, {0.156863, 0.270595, 0.214069, 0.507052},
+    {0.188235, 0.258965, 0.251537, 0.524736}, {0.219608, 0.244972, 0.287675, 0.537260},
+    {0.250980, 0.229739, 0.322361, 0.545706}, {0.282353, 0.214298, 0.355619, 0.551184},
+    {0.313725, 0.199430, 0.387607, 0.554642}, {0.345098, 0.185556, 0.418570, 0.556753},
+    {0.376471, 0.172719, 0.448791, 0.557885}, {0.407843, 0.160665, 0.478540, 0.558115},
+    {0.439216, 0.149039, 0.508051, 0.557250}, {0.470588, 0.137770, 0.537492, 0.554906},
+    {0.501961, 0.127568, 0.566949, 0.550556}, {0.533333, 0.120565, 0.596422, 0.543611},
+    {0.564706, 0.120638, 0.625828, 0.533488}, {0.596078, 0.132268, 0.655014, 0.519661},
+    {0.627451, 0.157851, 0.683765, 0.501686}, {0.658824, 0.196571, 0.711827, 0.479221},
+    {0.690196, 0.246070, 0.738910, 0.452024}, {0.721569, 0.304148, 0.764704, 0.419943},
+    {0.752941, 0.369214, 0.788888, 0.382914}, {0.784314, 0.440137, 0.811138, 0.340967},
+    {0.815686, 0.515992, 0.831158, 0.294279}, {0.847059, 0.595839, 0.848717, 0.243329},
+    {0.878431, 0.678489, 0.863742, 0.189503}, {0.909804, 0.762373, 0.876424, 0.137064},
+    {0.941176, 0.845561, 0.887322, 0.099702}, {0.972549, 0.926106, 0.897330, 0.104071},
+    {1.000000, 0.993248, 0.906157, 0.143936},
+};
+
+// ColorBrewer RdBu (11 classes), reversed so that 0 is blue, with pure white in the middle.
+constexpr double kDiverging[][4] = {
+    {0.0, 5 / 255.0, 48 / 255.0, 97 / 255.0},     {0.1, 33 / 255.0, 102 / 255.0, 172 / 255.0},
+    {0.2, 67 / 255.0, 147 / 255.0, 195 / 255.0},  {0.3, 146 / 255.0, 197 / 255.0, 222 / 255.0},
+    {0.4, 209 / 255.0, 229 / 255.0, 240 / 255.0}, {0.5, 1.0, 1.0, 1.0},
+    {0.6, 253 / 255.0, 219 / 255.0, 199 / 255.0}, {0.7, 244 / 255.0, 165 / 255.0, 130 / 255.0},
+    {0.8, 214 / 255.0, 96 / 255.0, 77 / 255.0},   {0.9, 178 / 255.0, 24 / 255.0, 43 / 255.0},
+    {1.0, 103 / 255.0, 0.0, 31 / 255.0},
+};
+
+// Piecewise-linear lookup in an anchor table sorted by t; t is clamped to [0, 1] (NaN -> 0).
+template <size_t N>
+Rgb Interpolate(const double (&table)[N][4], double t) {
+  if (!(t > 0)) t = 0;
+  if (t > 1) t = 1;
+  size_t k = 1;
+  while (k + 1 < N && table[k][0] < t) ++k;
+  const double* a = table[k - 1];
+  const double* b = table[k];
+  const double f = (t - a[0]) / (b[0] - a[0]);
+  auto mix = [&](int c) {
+    return static_cast<uint8_t>(std::lround(std::clamp(a[c] + (b[c] - a[c]) * f, 0.0, 1.0) * 255));
+  };
+  return {mix(1), mix(2), mix(3)};
+}
+
+Rgb MapColor(const HeatmapLayer& layer, double value) {
+  const double t = (value - layer.vmin) / (layer.vmax - layer.vmin);
+  return layer.colormap == HeatmapLayer::Colormap::kViridis ? Viridis(t) : Diverging(t);
+}
+
+cv::Scalar Bgr(Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
+cv::Vec3b Bgr3(Rgb c) { return cv::Vec3b(c.b, c.g, c.r); }
+// Light colours (white lines over a heatmap) get a grey halo in the white legend box.
+constexpr Rgb kHalo{110, 110, 110};
+bool IsLight(Rgb c) { return 0.299 * c.r + 0.587 * c.g + 0.114 * c.b > 200; }
+
+Rgb Darker(Rgb c) {
+  auto d = [](uint8_t v) { return static_cast<uint8_t>(v * 0.55); };
+  return {d(c.r), d(c.g), d(c.b)};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Drawing primitives
+
+cv::Point Fixed(cv::Point2d p) {
+  return cv::Point(static_cast<int>(std::lround(p.x * kFixedOne)),
+                   static_cast<int>(std::lround(p.y * kFixedOne)));
+}
+
+// Liang-Barsky clipping of segment a-b to `r`; false when nothing is left.
+bool ClipSegment(cv::Point2d& a, cv::Point2d& b, const cv::Rect2d& r) {
+  const cv::Point2d d = b - a;
+  double t0 = 0, t1 = 1;
+  auto edge = [&](double p, double q) {
+    if (p == 0) return q >= 0;
+    const double t = q / p;
+    if (p < 0) {
+      if (t > t1) return false;
+      t0 = std::max(t0, t);
+    } else {
+      if (t < t0) return false;
+      t1 = std::min(t1, t);
+    }
+    return true;
+  };
+  if (!edge(-d.x, a.x - r.x) || !edge(d.x, r.x + r.width - a.x) || !edge(-d.y, a.y - r.y) ||
+      !edge(d.y, r.y + r.height - a.y)) {
+    return false;
+  }
+  const cv::Point2d a0 = a;
+  a = a0 + d * t0;
+  b = a0 + d * t1;
+  return true;
+}
+
+// Draws an open polyline (pixel coordinates of `img`) clipped to `clip`, anti-aliased.
+void DrawClippedPolyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, cv::Scalar color,
+                         int thickness, const cv::Rect2d& clip) {
+  std::vector<cv::Point> piece;
+  auto flush = [&]() {
+    if (piece.size() >= 2) {
+      const cv::Point* p = piece.data();
+      const int n = static_cast<int>(piece.size());
+      cv::polylines(img, &p, &n, 1, false, color, thickness, cv::LINE_AA, kShift);
+    }
+    piece.clear();
+  };
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    cv::Point2d a = pts[i], b = pts[i + 1];
+    if (!ClipSegment(a, b, clip)) {
+      flush();
+      continue;
+    }
+    if (a != pts[i]) flush();  // entered the clip rectangle: start a new piece
+    if (piece.empty()) piece.push_back(Fixed(a));
+    piece.push_back(Fixed(b));
+    if (b != pts[i + 1]) flush();  // left the clip rectangle
+  }
+  flush();
+}
+
+// Strokes a continuous path with the given style; dashes and dots follow the path's arc
+// length in pixels, so the pattern runs on smoothly around curves. With `halo`, every piece
+// is first drawn 2 px wider in that colour.
+void StrokePath(cv::Mat& img, const std::vector<cv::Point2d>& pts, Rgb rgb, double thickness,
+                LineStyle style, const cv::Rect2d& clip, const Rgb* halo = nullptr) {
+  const int th = std::max(1, static_cast<int>(std::lround(thickness)));
+  const cv::Scalar color = Bgr(rgb);
+  auto draw = [&](const std::vector<cv::Point2d>& piece) {
+    if (halo) DrawClippedPolyline(img, piece, Bgr(*halo), th + 2, clip);
+    DrawClippedPolyline(img, piece, color, th, clip);
+  };
+  if (style == LineStyle::kSolid) {
+    draw(pts);
+    return;
+  }
+  // Path lengths of the "on" and "off" parts; round caps add `th` to every dash.
+  const double on = style == LineStyle::kDashed ? std::max(5.0, 4.0 * th) : 0.01;
+  const double off =
+      style == LineStyle::kDashed ? std::max(4.0, 2.5 * th) + th : std::max(3.0, 1.5 * th) + th;
+  bool drawing = true;
+  double left = on;  // path length remaining in the current on/off part
+  std::vector<cv::Point2d> dash;
+  if (!pts.empty()) dash.push_back(pts[0]);
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    const cv::Point2d a = pts[i], b = pts[i + 1];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    double pos = 0;
+    while (len - pos > left) {
+      pos += left;
+      const cv::Point2d p = a + (b - a) * (pos / len);
+      if (drawing) {
+        dash.push_back(p);
+        draw(dash);
+      }
+      dash.assign(1, p);
+      drawing = !drawing;
+      left = drawing ? on : off;
+    }
+    left -= len - pos;
+    if (drawing) dash.push_back(b);
+  }
+  if (drawing && dash.size() >= 2) draw(dash);
+}
+
+void FillPolygon(cv::Mat& img, const std::vector<cv::Point2d>& pts, cv::Scalar fill) {
+  std::vector<cv::Point> p;
+  for (const auto& q : pts) p.push_back(Fixed(q));
+  cv::fillConvexPoly(img, p.data(), static_cast<int>(p.size()), fill, cv::LINE_AA, kShift);
+}
+
+void OutlinePolygon(cv::Mat& img, const std::vector<cv::Point2d>& pts, cv::Scalar color,
+                    int thickness) {
+  std::vector<cv::Point> p;
+  for (const auto& q : pts) p.push_back(Fixed(q));
+  const cv::Point* ptr = p.data();
+  const int n = static_cast<int>(p.size());
+  cv::polylines(img, &ptr, &n, 1, true, color, thickness, cv::LINE_AA, kShift);
+}
+
+// One marker centred at `c` (pixel coordinates), `size` pixels across.
+void DrawMarker(cv::Mat& img, cv::Point2d c, const MarkerLayer& m, double size) {
+  const cv::Scalar color = Bgr(m.color);
+  const cv::Scalar edge = Bgr(Darker(m.color));
+  const double r = size / 2;
+  const int width = std::max(1, static_cast<int>(std::lround(size / 6)));  // hollow outline
+  std::vector<cv::Point2d> poly;
+  switch (m.shape) {
+    case MarkerLayer::Shape::kCircle: {
+      const int rr = static_cast<int>(std::lround(r * kFixedOne));
+      if (m.filled) {
+        cv::circle(img, Fixed(c), rr, color, cv::FILLED, cv::LINE_AA, kShift);
+        cv::circle(img, Fixed(c), rr, edge, 1, cv::LINE_AA, kShift);
+      } else {
+        cv::circle(img, Fixed(c), rr, color, width, cv::LINE_AA, kShift);
+      }
+      return;
+    }
+    case MarkerLayer::Shape::kSquare: {
+      const double h = 0.9 * r;  // similar visual weight as the circle
+      poly = {c + cv::Point2d(-h, -h), c + cv::Point2d(h, -h), c + cv::Point2d(h, h),
+              c + cv::Point2d(-h, h)};
+      break;
+    }
+    case MarkerLayer::Shape::kTriangle: {
+      const double R = 1.2 * r;  // circumradius, pointing up
+      poly = {c + cv::Point2d(0, -R), c + cv::Point2d(0.866 * R, 0.5 * R),
+              c + cv::Point2d(-0.866 * R, 0.5 * R)};
+      break;
+    }
+    case MarkerLayer::Shape::kCross: {
+      const int w = std::max(2, static_cast<int>(std::lround(size / 5)));
+      cv::line(img, Fixed(c + cv::Point2d(-r, 0)), Fixed(c + cv::Point2d(r, 0)), color, w,
+               cv::LINE_AA, kShift);
+      cv::line(img, Fixed(c + cv::Point2d(0, -r)), Fixed(c + cv::Point2d(0, r)), color, w,
+               cv::LINE_AA, kShift);
+      return;
+    }
+  }
+  if (m.filled) {
+    FillPolygon(img, poly, color);
+    OutlinePolygon(img, poly, edge, 1);
+  } else {
+    OutlinePolygon(img, poly, color, width);
+  }
+}
+
+// An arrow from a to b (pixel coordinates) with a filled head of fixed pixel size.
+void DrawArrow(cv::Mat& img, cv::Point2d a, cv::Point2d b, Rgb rgb, double thickness,
+               const cv::Rect2d& clip) {
+  const double len = std::hypot(b.x - a.x, b.y - a.y);
+  if (!(len > 1e-9)) return;
+  const int th = std::max(1, static_cast<int>(std::lround(thickness)));
+  const cv::Point2d u = (b - a) / len;
+  const cv::Point2d n(-u.y, u.x);
+  const double head = std::min(3.0 * th + 8, 0.6 * len);
+  const cv::Point2d base = b - u * head;
+  // The shaft ends inside the head so that its round cap does not poke out of the tip.
+  DrawClippedPolyline(img, {a, b - u * (0.7 * head)}, Bgr(rgb), th, clip);
+  if (clip.contains(b) || clip.contains(base)) {
+    FillPolygon(img, {b, base + n * (0.42 * head), base - n * (0.42 * head)}, Bgr(rgb));
+  }
+}
+
+// Diagonal hatch coverage (CV_8U, 255 on the lines) for an area of `size`; `spacing` pixels
+// between lines.
+cv::Mat HatchPattern(cv::Size size, int spacing, int thickness) {
+  cv::Mat pattern(size, CV_8UC1, cv::Scalar(0));
+  for (int k = -size.height; k < size.width + spacing; k += spacing) {
+    cv::line(pattern, cv::Point(k, size.height), cv::Point(k + size.height, 0), cv::Scalar(255),
+             thickness, cv::LINE_AA);
+  }
+  return pattern;
+}
+
+// Blends `color` into `img` with the coverage `mask` (CV_8U) placed at (x0, y0).
+void BlendMask(cv::Mat& img, const cv::Mat& mask, int x0, int y0, cv::Scalar color,
+               double opacity = 1.0) {
+  const cv::Rect dst = cv::Rect(x0, y0, mask.cols, mask.rows) & cv::Rect(0, 0, img.cols, img.rows);
+  for (int y = dst.y; y < dst.y + dst.height; ++y) {
+    auto* out = img.ptr<cv::Vec3b>(y);
+    const uint8_t* m = mask.ptr<uint8_t>(y - y0);
+    for (int x = dst.x; x < dst.x + dst.width; ++x) {
+      const double a = opacity * m[x - x0] / 255.0;
+      if (a <= 0) continue;
+      for (int c = 0; c < 3; ++c) {
+        out[x][c] = cv::saturate_cast<uint8_t>(out[x][c] * (1 - a) + color[c] * a);
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Text
+
+struct TextBox {
+  int w = 0, h = 0, base = 0;  // width, height above the baseline, depth below it
+};
+
+TextBox Measure(const std::string& text, double scale, int thickness) {
+  if (text.empty()) return {};
+  int base = 0;
+  const cv::Size s = cv::getTextSize(text, kFont, scale, thickness, &base);
+  return {s.width, s.height, base};
+}
+
+// Draws `text` with its box [width x height above baseline] aligned at `at`: ha/va are the
+// fractions of the box left of / above the anchor (0 = left/top, 0.5 = centre, 1 = right/bottom).
+void DrawText(cv::Mat& img, const std::string& text, cv::Point2d at, double ha, double va,
+              double scale, cv::Scalar color, int thickness) {
+  if (text.empty()) return;
+  const TextBox b = Measure(text, scale, thickness);
+  const cv::Point org(static_cast<int>(std::lround(at.x - ha * b.w)),
+                      static_cast<int>(std::lround(at.y + (1 - va) * b.h)));
+  cv::putText(img, text, org, kFont, scale, color, thickness, cv::LINE_AA);
+}
+
+// Width of a text rotated by 90 degrees (its full height including descenders).
+int VerticalWidth(const std::string& text, double scale, int thickness) {
+  const TextBox b = Measure(text, scale, thickness);
+  return text.empty() ? 0 : b.h + b.base;
+}
+
+// Draws `text` rotated 90 degrees counter-clockwise (read bottom to top), centred at `at`.
+// The text is rendered into a temporary coverage image, rotated and blended in.
+void DrawTextVertical(cv::Mat& img, const std::string& text, cv::Point2d at, double scale,
+                      cv::Scalar color, int thickness) {
+  if (text.empty()) return;
+  const TextBox b = Measure(text, scale, thickness);
+  const int pad = 2;
+  cv::Mat mask(b.h + b.base + 2 * pad, b.w + 2 * pad, CV_8UC1, cv::Scalar(0));
+  cv::putText(mask, text, cv::Point(pad, pad + b.h), kFont, scale, cv::Scalar(255), thickness,
+              cv::LINE_AA);
+  cv::Mat rotated;
+  cv::rotate(mask, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  BlendMask(img, rotated, static_cast<int>(std::lround(at.x - rotated.cols / 2.0)),
+            static_cast<int>(std::lround(at.y - rotated.rows / 2.0)), color);
+}
+
+// Tick label with as many decimals as the tick step needs.
+std::string FormatTick(double v, double step) {
+  if (std::abs(v) < 1e-9 * step) v = 0;  // no "-0"
+  char buf[64];
+  const double mag = std::abs(v);
+  if (mag >= 1e7 || (step < 1e-5 && step > 0)) {
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+  } else {
+    const int decimals = step > 0 ? std::clamp(static_cast<int>(std::ceil(-std::log10(step) - 1e-9)), 0, 8) : 3;
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  }
+  return buf;
+}
+
+double TickStep(const std::vector<double>& ticks) {
+  return ticks.size() >= 2 ? ticks[1] - ticks[0] : 0.0;
+}
+
+// Sizes relative to the reference 900x720 canvas.
+struct Style {
+  double s = 1;       // for lengths
+  double font_s = 1;  // for text
+  double tick_font = 0.45, label_font = 0.55, title_font = 0.65, legend_font = 0.45;
+  int text_thickness = 1;
+  int tick_len = 5, gap = 5, pad = 10;
+  int bar_gap = 16, bar_width = 18;
+  int legend_pad = 8, legend_row = 22, legend_sample = 36, legend_margin = 10;
+  int hatch_spacing = 8;
+
+  Style(int width, int height) {
+    s = std::clamp(std::min(width / 900.0, height / 720.0), 0.5, 4.0);
+    auto px = [&](double v) { return std::max(1, static_cast<int>(std::lround(v * s))); };
+    font_s = std::max(s, 0.85);  // Hershey text gets hard to read below that
+    tick_font *= font_s;
+    label_font *= font_s;
+    title_font *= font_s;
+    legend_font *= font_s;
+    text_thickness = std::max(1, static_cast<int>(std::lround(s * 0.8)));
+    tick_len = px(5);
+    gap = px(5);
+    pad = px(10);
+    bar_gap = px(16);
+    bar_width = px(18);
+    legend_pad = px(8);
+    legend_row = px(22);
+    legend_sample = px(36);
+    legend_margin = px(10);
+    hatch_spacing = std::max(4, px(8));
+  }
+};
+
+enum class Swatch { kLine, kMarker, kArrow, kHatch, kMasked };
+
+struct LegendEntry {
+  Swatch swatch;
+  size_t index;  // into the layer vector of its kind
+  std::string label;
+};
+
+enum LayerKind { kHeatmap = 0, kPolyline = 1, kMarker = 2, kArrow = 3, kText = 4 };
+
+// Ticks k * step inside [lo, hi] (lo < hi, finite) for the 1/2/5 x 10^e step nearest to `raw`
+// on a log scale;
+// smaller steps are tried until there are at least two ticks.
+std::vector<double> TicksWithStep(double lo, double hi, double raw) {
+  static constexpr int kMantissa[] = {1, 2, 5};
+  int e = static_cast<int>(std::floor(std::log10(raw)));
+  const double f = raw / std::pow(10.0, e);
+  int m = f < std::sqrt(2.0) ? 0 : f < std::sqrt(10.0) ? 1 : f < std::sqrt(50.0) ? 2 : 3;
+  if (m == 3) {
+    m = 0;
+    ++e;
+  }
+  for (;;) {
+    // Values are (k * mantissa) scaled by 10^e in one operation, so that 0.1 steps give 0.3,
+    // not 0.30000000000000004.
+    const double p = std::pow(10.0, std::abs(e));
+    auto value = [&](long long k) {
+      const double n = static_cast<double>(k * kMantissa[m]);
+      return e >= 0 ? n * p : n / p;
+    };
+    const double step = value(1);
+    const double eps = 1e-9 * step;
+    const long long k0 = static_cast<long long>(std::ceil((lo - eps) / step));
+    const long long k1 = static_cast<long long>(std::floor((hi + eps) / step));
+    if (k1 - k0 >= 1) {
+      std::vector<double> ticks;
+      for (long long k = k0; k <= k1; ++k) ticks.push_back(value(k));
+      return ticks;
+    }
+    if (--m < 0) {
+      m = 2;
+      --e;
+    }
+  }
+}
+
+void RequireFiniteRange(double lo, double hi, const std::string& what) {
+  Require(std::isfinite(lo) && std::isfinite(hi) && lo < hi,
+          what + " must be finite with min < max (got " + std::to_string(lo) + " .. " +
+              std::to_string(hi) + ")");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Colour maps and ticks
+
+Rgb Viridis(double t) { return Interpolate(kViridis, t); }
+Rgb Diverging(double t) { return Interpolate(kDiverging, t); }
+
+std::vector<double> NiceTicks(double lo, double hi, int target) {
+  Require(std::isfinite(lo) && std::isfinite(hi), "tick range must be finite");
+  if (lo > hi) std::swap(lo, hi);
+  if (lo == hi) return {lo};
+  Require(std::isfinite(hi - lo), "tick range is too large");
+  return TicksWithStep(lo, hi, (hi - lo) / std::max(target, 2));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plot
+
+Plot::Plot(double x_min, double x_max, double y_min, double y_max, PlotOptions options)
+    : x_min_(x_min), x_max_(x_max), y_min_(y_min), y_max_(y_max), options_(std::move(options)) {
+  RequireFiniteRange(x_min, x_max, "plot x range");
+  RequireFiniteRange(y_min, y_max, "plot y range");
+  Require(options_.width >= 64 && options_.height >= 64 && options_.width <= 16384 &&
+              options_.height <= 16384,
+          "plot size must be between 64 and 16384 pixels (got " + std::to_string(options_.width) +
+              "x" + std::to_string(options_.height) + ")");
+}
+
+void Plot::Add(HeatmapLayer layer) {
+  Require(layer.nx > 0 && layer.ny > 0, "heatmap: nx and ny must be > 0");
+  const size_t n = static_cast<size_t>(layer.nx) * static_cast<size_t>(layer.ny);
+  Require(layer.value.size() == n, "heatmap: value must have nx*ny = " + std::to_string(n) +
+                                       " entries (got " + std::to_string(layer.value.size()) +
+                                       ")");
+  Require(layer.mask.empty() || layer.mask.size() == n, "heatmap: mask must be empty or nx*ny");
+  Require(layer.hatch.empty() || layer.hatch.size() == n, "heatmap: hatch must be empty or nx*ny");
+  RequireFiniteRange(layer.vmin, layer.vmax, "heatmap: value range vmin..vmax");
+  Require(std::isfinite(layer.x0) && std::isfinite(layer.x1) && std::isfinite(layer.y0) &&
+              std::isfinite(layer.y1),
+          "heatmap: cell centres must be finite");
+  Require(layer.nx == 1 || layer.x0 != layer.x1, "heatmap: x0 == x1 with nx > 1");
+  Require(layer.ny == 1 || layer.y0 != layer.y1, "heatmap: y0 == y1 with ny > 1");
+  order_.push_back(kHeatmap);
+  order_index_.push_back(static_cast<int>(heatmaps_.size()));
+  heatmaps_.push_back(std::move(layer));
+}
+
+void Plot::Add(PolylineLayer layer) {
+  Require(std::isfinite(layer.thickness) && layer.thickness > 0,
+          "polyline: thickness must be > 0");
+  order_.push_back(kPolyline);
+  order_index_.push_back(static_cast<int>(lines_.size()));
+  lines_.push_back(std::move(layer));
+}
+
+void Plot::Add(MarkerLayer layer) {
+  Require(std::isfinite(layer.size) && layer.size > 0, "markers: size must be > 0");
+  order_.push_back(kMarker);
+  order_index_.push_back(static_cast<int>(markers_.size()));
+  markers_.push_back(std::move(layer));
+}
+
+void Plot::Add(ArrowLayer layer) {
+  Require(layer.from.size() == layer.to.size(), "arrows: 'from' and 'to' differ in length");
+  Require(std::isfinite(layer.thickness) && layer.thickness > 0, "arrows: thickness must be > 0");
+  order_.push_back(kArrow);
+  order_index_.push_back(static_cast<int>(arrows_.size()));
+  arrows_.push_back(std::move(layer));
+}
+
+void Plot::Add(TextLayer layer) {
+  Require(std::isfinite(layer.scale) && layer.scale > 0, "text: scale must be > 0");
+  order_.push_back(kText);
+  order_index_.push_back(static_cast<int>(texts_.size()));
+  texts_.push_back(std::move(layer));
+}
+
+// The renderer: layout (margins, data area, colour bar, legend) and drawing.
+struct Plot::Impl {
+  explicit Impl(const Plot& plot);
+  cv::Mat Render();
+
+ private:
+  void Layout(bool legend_outside);
+  std::vector<double> TicksFor(double lo, double hi, int length_px, bool horizontal) const;
+  int MaxTickWidth(const std::vector<double>& ticks) const;
+  void DrawLayers(cv::Mat& img) const;
+  void DrawHeatmap(cv::Mat& roi, const HeatmapLayer& layer) const;
+  bool FindLegendSpot(const cv::Mat& img, cv::Point* at) const;
+  void DrawAxes(cv::Mat& img) const;
+  void DrawColorbar(cv::Mat& img) const;
+  void DrawLegend(cv::Mat& img, cv::Point at) const;
+
+  // Data coordinates to pixel coordinates relative to the data area (pixel centres at
+  // integers, so the area spans -0.5 .. width-0.5).
+  cv::Point2d ToPixel(double x, double y) const {
+    return {(x - p_.x_min_) / (p_.x_max_ - p_.x_min_) * data_.width - 0.5,
+            (p_.y_max_ - y) / (p_.y_max_ - p_.y_min_) * data_.height - 0.5};
+  }
+  // Clip rectangle for strokes in data-area coordinates (a margin so that line caps at the
+  // border are cut by the area's edge, not by the clipping).
+  cv::Rect2d StrokeClip(double margin) const {
+    return {-margin, -margin, data_.width + 2 * margin, data_.height + 2 * margin};
+  }
+
+  const Plot& p_;
+  Style st_;
+  const HeatmapLayer* bar_ = nullptr;  // heatmap that owns the colour bar
+  std::vector<LegendEntry> legend_;
+  cv::Size legend_size_;
+  // Layout results.
+  cv::Rect data_, bar_rect_;
+  std::vector<double> xt_, yt_, ct_;
+  cv::Point outside_legend_at_;  // legend position right of the data area (and colour bar)
+};
+
+Plot::Impl::Impl(const Plot& plot) : p_(plot), st_(plot.options_.width, plot.options_.height) {
+  for (const auto& h : p_.heatmaps_) {
+    if (!h.colorbar_label.empty()) {
+      bar_ = &h;
+      break;
+    }
+  }
+  for (size_t k = 0; k < p_.order_.size(); ++k) {
+    const size_t i = static_cast<size_t>(p_.order_index_[k]);
+    switch (p_.order_[k]) {
+      case kHeatmap:
+        if (!p_.heatmaps_[i].hatch_label.empty()) {
+          legend_.push_back({Swatch::kHatch, i, p_.heatmaps_[i].hatch_label});
+        }
+        if (!p_.heatmaps_[i].masked_label.empty()) {
+          legend_.push_back({Swatch::kMasked, i, p_.heatmaps_[i].masked_label});
+        }
+        break;
+      case kPolyline:
+        if (!p_.lines_[i].label.empty()) legend_.push_back({Swatch::kLine, i, p_.lines_[i].label});
+        break;
+      case kMarker:
+        if (!p_.markers_[i].label.empty()) {
+          legend_.push_back({Swatch::kMarker, i, p_.markers_[i].label});
+        }
+        break;
+      case kArrow:
+        if (!p_.arrows_[i].label.empty()) {
+          legend_.push_back({Swatch::kArrow, i, p_.arrows_[i].label});
+        }
+        break;
+      default:
+        break;
+    }
+  }
+  if (!legend_.empty()) {
+    int text_w = 0;
+    for (const auto& e : legend_) {
+      text_w = std::max(text_w, Measure(e.label, st_.legend_font, st_.text_thickness).w);
+    }
+    legend_size_ = {2 * st_.legend_pad + st_.legend_sample + st_.gap * 2 + text_w,
+                    st_.legend_pad + static_cast<int>(legend_.size()) * st_.legend_row};
+  }
+}
+
+int Plot::Impl::MaxTickWidth(const std::vector<double>& ticks) const {
+  int w = 0;
+  for (double v : ticks) {
+    w = std::max(w, Measure(FormatTick(v, TickStep(ticks)), st_.tick_font, st_.text_thickness).w);
+  }
+  return w;
+}
+
+// About one tick per 100 px, chosen from the pixel length of a data unit so that equal-aspect
+// plots get the same step on both axes; coarser where horizontal labels would collide.
+std::vector<double> Plot::Impl::TicksFor(double lo, double hi, int length_px,
+                                         bool horizontal) const {
+  const double spacing_px = 100.0 * st_.s;
+  double raw = (hi - lo) * std::min(1.0, spacing_px / std::max(length_px, 1));
+  const int label_h = Measure("0", st_.tick_font, st_.text_thickness).h;
+  for (int attempt = 0;; ++attempt) {
+    std::vector<double> ticks = TicksWithStep(lo, hi, raw);
+    if (ticks.size() <= 2 || attempt == 20) return ticks;
+    const double spacing = length_px * TickStep(ticks) / (hi - lo);
+    const int need = horizontal ? MaxTickWidth(ticks) + 3 * st_.gap : 3 * label_h;
+    if (spacing >= need) return ticks;
+    raw = TickStep(ticks) * 2.2;  // the next coarser nice step
+  }
+}
+
+void Plot::Impl::Layout(bool legend_outside) {
+  const PlotOptions& o = p_.options_;
+  const int tick_h = Measure("0", st_.tick_font, st_.text_thickness).h;
+  const TextBox xlabel = Measure(o.x_label, st_.label_font, st_.text_thickness);
+  const TextBox title = Measure(o.title, st_.title_font, st_.text_thickness);
+  xt_ = NiceTicks(p_.x_min_, p_.x_max_, 6);
+  yt_ = NiceTicks(p_.y_min_, p_.y_max_, 6);
+  if (bar_) ct_ = NiceTicks(bar_->vmin, bar_->vmax, 6);
+  // Margins depend on the tick labels, the ticks on the data area's size: iterate a few times
+  // and keep the last margins consistent with the ticks drawn.
+  for (int iter = 0;; ++iter) {
+    const int half_first_x = Measure(FormatTick(xt_.front(), TickStep(xt_)), st_.tick_font,
+                                     st_.text_thickness).w / 2;
+    const int half_last_x = Measure(FormatTick(xt_.back(), TickStep(xt_)), st_.tick_font,
+                                    st_.text_thickness).w / 2;
+    int left = st_.pad + MaxTickWidth(yt_) + st_.tick_len + st_.gap;
+    if (!o.y_label.empty()) {
+      left += VerticalWidth(o.y_label, st_.label_font, st_.text_thickness) + 2 * st_.gap;
+    }
+    left = std::max(left, st_.pad + half_first_x);
+    int bottom = st_.tick_len + st_.gap + tick_h + st_.pad;
+    if (!o.x_label.empty()) bottom += 2 * st_.gap + xlabel.h + xlabel.base;
+    const int top = st_.pad + (o.title.empty() ? tick_h : title.h + title.base + 2 * st_.gap);
+    int right = st_.pad;
+    const int bar_block = bar_ ? st_.bar_gap + st_.bar_width + st_.tick_len + st_.gap +
+                                     MaxTickWidth(ct_) + 2 * st_.gap +
+                                     VerticalWidth(bar_->colorbar_label, st_.label_font,
+                                                   st_.text_thickness)
+                               : 0;
+    right += bar_block;
+    if (legend_outside) right += 2 * st_.gap + legend_size_.width;
+    right = std::max(right, st_.pad + half_last_x);
+    const cv::Rect avail(left, top, o.width - left - right, o.height - top - bottom);
+    Require(avail.width >= 32 && avail.height >= 32,
+            "plot: the canvas " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                " is too small for its labels, colour bar and legend");
+    data_ = avail;
+    if (o.equal_aspect) {
+      // Same pixels per data unit on both axes; the shrunk area is centred. A minimum size
+      // keeps extreme aspect ratios drawable.
+      const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
+      const double scale = std::min(avail.width / xr, avail.height / yr);
+      const int w = std::clamp(static_cast<int>(std::lround(xr * scale)), 16, avail.width);
+      const int h = std::clamp(static_cast<int>(std::lround(yr * scale)), 16, avail.height);
+      data_ = cv::Rect(avail.x + (avail.width - w) / 2, avail.y + (avail.height - h) / 2, w, h);
+    }
+    if (bar_) {
+      bar_rect_ = cv::Rect(data_.x + data_.width + st_.bar_gap, data_.y, st_.bar_width,
+                           data_.height);
+    }
+    outside_legend_at_ = cv::Point(data_.x + data_.width + bar_block + 2 * st_.gap, data_.y);
+    if (iter == 3) break;
+    auto xt = TicksFor(p_.x_min_, p_.x_max_, data_.width, true);
+    auto yt = TicksFor(p_.y_min_, p_.y_max_, data_.height, false);
+    auto ct = bar_ ? TicksFor(bar_->vmin, bar_->vmax, data_.height, false) : ct_;
+    if (xt == xt_ && yt == yt_ && ct == ct_) break;
+    xt_ = std::move(xt);
+    yt_ = std::move(yt);
+    ct_ = std::move(ct);
+  }
+}
+
+void Plot::Impl::DrawHeatmap(cv::Mat& roi, const HeatmapLayer& layer) const {
+  // Nearest cell per pixel: cell i covers x0 + (i - 0.5) dx .. x0 + (i + 0.5) dx. A single
+  // cell along an axis covers the whole plot range.
+  auto cells = [](int n, double c0, double c1, int pixels, auto pixel_to_data) {
+    std::vector<int> index(static_cast<size_t>(pixels), -1);
+    const double d = n > 1 ? (c1 - c0) / (n - 1) : 0.0;
+    for (int k = 0; k < pixels; ++k) {
+      if (n == 1) {
+        index[k] = 0;
+        continue;
+      }
+      const double i = std::floor((pixel_to_data(k) - c0) / d + 0.5);
+      if (i >= 0 && i < n) index[k] = static_cast<int>(i);
+    }
+    return index;
+  };
+  const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
+  const std::vector<int> col = cells(layer.nx, layer.x0, layer.x1, roi.cols, [&](int c) {
+    return p_.x_min_ + (c + 0.5) / roi.cols * xr;
+  });
+  const std::vector<int> row = cells(layer.ny, layer.y0, layer.y1, roi.rows, [&](int r) {
+    return p_.y_max_ - (r + 0.5) / roi.rows * yr;
+  });
+  cv::Mat hatched;
+  if (!layer.hatch.empty()) hatched = cv::Mat::zeros(roi.size(), CV_8UC1);
+  const cv::Vec3b masked = Bgr3(layer.masked_color);
+  for (int r = 0; r < roi.rows; ++r) {
+    if (row[r] < 0) continue;
+    auto* out = roi.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < roi.cols; ++c) {
+      if (col[c] < 0) continue;
+      const size_t k = static_cast<size_t>(row[r]) * layer.nx + col[c];
+      const double v = layer.value[k];
+      const bool valid = (layer.mask.empty() || layer.mask[k] != 0) && std::isfinite(v);
+      out[c] = valid ? Bgr3(MapColor(layer, v)) : masked;
+      if (!hatched.empty() && layer.hatch[k] != 0) hatched.at<uint8_t>(r, c) = 255;
+    }
+  }
+  if (!hatched.empty()) {
+    cv::Mat coverage = HatchPattern(roi.size(), st_.hatch_spacing, st_.text_thickness);
+    cv::min(coverage, hatched, coverage);
+    BlendMask(roi, coverage, 0, 0, cv::Scalar(25, 25, 25), 0.85);
+  }
+}
+
+void Plot::Impl::DrawLayers(cv::Mat& img) const {
+  cv::Mat roi = img(data_);  // drawing into the sub-image clips to the data area
+  for (size_t k = 0; k < p_.order_.size(); ++k) {
+    const size_t i = static_cast<size_t>(p_.order_index_[k]);
+    switch (p_.order_[k]) {
+      case kHeatmap:
+        DrawHeatmap(roi, p_.heatmaps_[i]);
+        break;
+      case kPolyline: {
+        const PolylineLayer& l = p_.lines_[i];
+        std::vector<cv::Point2d> run;  // a run of finite points; non-finite ones break the line
+        auto flush = [&]() {
+          StrokePath(roi, run, l.color, l.thickness, l.style, StrokeClip(l.thickness + 2));
+          run.clear();
+        };
+        for (const auto& q : l.points) {
+          if (std::isfinite(q[0]) && std::isfinite(q[1])) {
+            run.push_back(ToPixel(q[0], q[1]));
+          } else {
+            flush();
+          }
+        }
+        flush();
+        break;
+      }
+      case kMarker: {
+        const MarkerLayer& m = p_.markers_[i];
+        for (const auto& q : m.points) {
+          if (!std::isfinite(q[0]) || !std::isfinite(q[1])) continue;
+          const cv::Point2d c = ToPixel(q[0], q[1]);
+          if (StrokeClip(m.size).contains(c)) DrawMarker(roi, c, m, m.size);
+        }
+        break;
+      }
+      case kArrow: {
+        const ArrowLayer& a = p_.arrows_[i];
+        for (size_t j = 0; j < a.from.size(); ++j) {
+          const auto& f = a.from[j];
+          const auto& t = a.to[j];
+          if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(t[0]) ||
+              !std::isfinite(t[1])) {
+            continue;
+          }
+          DrawArrow(roi, ToPixel(f[0], f[1]), ToPixel(t[0], t[1]), a.color, a.thickness,
+                    StrokeClip(a.thickness + 2));
+        }
+        break;
+      }
+      case kText: {
+        // Left end of the text at the position, vertically centred on it.
+        const TextLayer& t = p_.texts_[i];
+        if (!std::isfinite(t.at[0]) || !std::isfinite(t.at[1])) break;
+        const cv::Point2d c = ToPixel(t.at[0], t.at[1]);
+        if (!StrokeClip(0).contains(c)) break;
+        DrawText(roi, t.text, c, 0, 0.5, t.scale * st_.font_s, Bgr(t.color), st_.text_thickness);
+        break;
+      }
+    }
+  }
+}
+
+// Looks for an inside corner of the data area (top-right first) where the legend covers
+// (almost) nothing that has been drawn; `at` receives the box's canvas position.
+bool Plot::Impl::FindLegendSpot(const cv::Mat& img, cv::Point* at) const {
+  const int m = st_.legend_margin;
+  const int w = legend_size_.width, h = legend_size_.height;
+  if (w + 2 * m > data_.width || h + 2 * m > data_.height) return false;
+  const int left = data_.x + m, right = data_.x + data_.width - m - w;
+  const int top = data_.y + m, bottom = data_.y + data_.height - m - h;
+  const cv::Point candidates[] = {{right, top}, {left, top}, {right, bottom}, {left, bottom}};
+  for (const cv::Point& c : candidates) {
+    const cv::Rect box = cv::Rect(c.x - m / 2, c.y - m / 2, w + m, h + m) & data_;
+    cv::Mat white;
+    cv::inRange(img(box), cv::Scalar(250, 250, 250), cv::Scalar(255, 255, 255), white);
+    const int covered = box.area() - cv::countNonZero(white);
+    if (covered <= box.area() / 500) {
+      *at = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+void Plot::Impl::DrawAxes(cv::Mat& img) const {
+  const PlotOptions& o = p_.options_;
+  const int th = st_.text_thickness;
+  const int x0 = data_.x - 1, x1 = data_.x + data_.width;  // frame columns
+  const int y0 = data_.y - 1, y1 = data_.y + data_.height;  // frame rows
+  cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y1), kBlack, 1);
+
+  // x ticks (outward, below) and labels.
+  const int tick_h = Measure("0", st_.tick_font, th).h;
+  for (double v : xt_) {
+    const int c = std::clamp(static_cast<int>(std::lround(data_.x + ToPixel(v, 0).x)), x0, x1);
+    cv::line(img, cv::Point(c, y1), cv::Point(c, y1 + st_.tick_len), kBlack, 1);
+    DrawText(img, FormatTick(v, TickStep(xt_)), cv::Point2d(c, y1 + st_.tick_len + st_.gap), 0.5,
+             0, st_.tick_font, kBlack, th);
+  }
+  // y ticks (outward, left) and labels.
+  for (double v : yt_) {
+    const int r = std::clamp(static_cast<int>(std::lround(data_.y + ToPixel(0, v).y)), y0, y1);
+    cv::line(img, cv::Point(x0, r), cv::Point(x0 - st_.tick_len, r), kBlack, 1);
+    DrawText(img, FormatTick(v, TickStep(yt_)), cv::Point2d(x0 - st_.tick_len - st_.gap, r), 1,
+             0.5, st_.tick_font, kBlack, th);
+  }
+  const double cx = data_.x + data_.width / 2.0, cy = data_.y + data_.height / 2.0;
+  DrawText(img, o.x_label, cv::Point2d(cx, y1 + st_.tick_len + st_.gap + tick_h + 2 * st_.gap),
+           0.5, 0, st_.label_font, kBlack, th);
+  if (!o.y_label.empty()) {
+    const int vw = VerticalWidth(o.y_label, st_.label_font, th);
+    const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(yt_) - 2 * st_.gap - vw / 2.0;
+    DrawTextVertical(img, o.y_label, cv::Point2d(x, cy), st_.label_font, kBlack, th);
+  }
+  const TextBox title = Measure(o.title, st_.title_font, th);
+  DrawText(img, o.title, cv::Point2d(cx, y0 - 2 * st_.gap - title.base), 0.5, 1, st_.title_font,
+           kBlack, th);
+}
+
+void Plot::Impl::DrawColorbar(cv::Mat& img) const {
+  if (!bar_) return;
+  const cv::Rect& r = bar_rect_;
+  for (int y = 0; y < r.height; ++y) {
+    const double t = 1 - (y + 0.5) / r.height;
+    const Rgb c = MapColor(*bar_, bar_->vmin + t * (bar_->vmax - bar_->vmin));
+    img(cv::Rect(r.x, r.y + y, r.width, 1)).setTo(Bgr(c));
+  }
+  const int x1 = r.x + r.width, y0 = r.y - 1, y1 = r.y + r.height;
+  cv::rectangle(img, cv::Point(r.x - 1, y0), cv::Point(x1, y1), kBlack, 1);
+  const int th = st_.text_thickness;
+  for (double v : ct_) {
+    const double f = (bar_->vmax - v) / (bar_->vmax - bar_->vmin);
+    const int y = std::clamp(static_cast<int>(std::lround(r.y - 0.5 + f * r.height)), y0, y1);
+    cv::line(img, cv::Point(x1, y), cv::Point(x1 + st_.tick_len, y), kBlack, 1);
+    DrawText(img, FormatTick(v, TickStep(ct_)), cv::Point2d(x1 + st_.tick_len + st_.gap, y), 0,
+             0.5, st_.tick_font, kBlack, th);
+  }
+  const int vw = VerticalWidth(bar_->colorbar_label, st_.label_font, th);
+  const double x = x1 + st_.tick_len + st_.gap + MaxTickWidth(ct_) + 2 * st_.gap + vw / 2.0;
+  DrawTextVertical(img, bar_->colorbar_label, cv::Point2d(x, r.y + r.height / 2.0),
+                   st_.label_font, kBlack, th);
+}
+
+void Plot::Impl::DrawLegend(cv::Mat& img, cv::Point at) const {
+  const cv::Rect box(at, legend_size_);
+  img(box & cv::Rect(0, 0, img.cols, img.rows)).setTo(kWhite);
+  cv::rectangle(img, box, cv::Scalar(120, 120, 120), 1);
+  const cv::Rect2d clip(0, 0, img.cols, img.rows);
+  const int th = st_.text_thickness;
+  const int sx = at.x + st_.legend_pad, sw = st_.legend_sample;
+  for (size_t k = 0; k < legend_.size(); ++k) {
+    const LegendEntry& e = legend_[k];
+    const double yc = at.y + st_.legend_pad / 2.0 + (k + 0.5) * st_.legend_row;
+    const cv::Rect patch(sx, static_cast<int>(std::lround(yc - 0.3 * st_.legend_row)), sw,
+                         static_cast<int>(std::lround(0.6 * st_.legend_row)));
+    switch (e.swatch) {
+      case Swatch::kLine: {
+        const PolylineLayer& l = p_.lines_[e.index];
+        const std::vector<cv::Point2d> sample = {{sx + 1.0, yc}, {sx + sw - 1.0, yc}};
+        StrokePath(img, sample, l.color, l.thickness, l.style, clip,
+                   IsLight(l.color) ? &kHalo : nullptr);
+        break;
+      }
+      case Swatch::kMarker: {
+        const MarkerLayer& m = p_.markers_[e.index];
+        DrawMarker(img, {sx + sw / 2.0, yc}, m, std::min(m.size, 0.8 * st_.legend_row));
+        break;
+      }
+      case Swatch::kArrow: {
+        const ArrowLayer& a = p_.arrows_[e.index];
+        if (IsLight(a.color)) {
+          DrawArrow(img, {sx + 0.0, yc}, {sx + sw + 0.0, yc}, kHalo, a.thickness + 2, clip);
+        }
+        DrawArrow(img, {sx + 1.0, yc}, {sx + sw - 1.0, yc}, a.color, a.thickness, clip);
+        break;
+      }
+      case Swatch::kHatch: {
+        img(patch).setTo(kWhite);
+        BlendMask(img, HatchPattern(patch.size(), st_.hatch_spacing, th), patch.x, patch.y,
+                  cv::Scalar(25, 25, 25), 0.85);
+        cv::rectangle(img, patch, cv::Scalar(60, 60, 60), 1);
+        break;
+      }
+      case Swatch::kMasked: {
+        img(patch).setTo(Bgr(p_.heatmaps_[e.index].masked_color));
+        cv::rectangle(img, patch, cv::Scalar(60, 60, 60), 1);
+        break;
+      }
+    }
+    DrawText(img, e.label, cv::Point2d(sx + sw + 2 * st_.gap, yc), 0, 0.5, st_.legend_font, kBlack,
+             th);
+  }
+}
+
+cv::Mat Plot::Impl::Render() {
+  cv::Mat img(p_.options_.height, p_.options_.width, CV_8UC3, kWhite);
+  Layout(false);
+  DrawLayers(img);
+  cv::Point legend_at;
+  if (!legend_.empty() && !FindLegendSpot(img, &legend_at)) {
+    // No free corner inside: make room on the right and draw again.
+    img.setTo(kWhite);
+    Layout(true);
+    DrawLayers(img);
+    legend_at = outside_legend_at_;
+  }
+  DrawColorbar(img);
+  DrawAxes(img);
+  if (!legend_.empty()) DrawLegend(img, legend_at);
+  return img;
+}
+
+std::vector<uint8_t> Plot::RenderPng() const {
+  Impl impl(*this);
+  const cv::Mat img = impl.Render();
+  std::vector<uint8_t> png;
+  cv::imencode(".png", img, png);
+  return png;
+}
+
+void Plot::WritePng(const std::string& path) const {
+  const std::vector<uint8_t> png = RenderPng();
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+}  // namespace vergence::report

@@ -1,0 +1,116 @@
+// Publication-style 2D figures rendered with OpenCV into PNG files.
+//
+// A Plot has a data rectangle (x and y ranges in data units) mapped into a pixel
+// canvas with margins for the title, axis labels, ticks, a legend and an optional
+// colour bar. Layers are drawn in the order they are added. Text uses OpenCV's
+// Hershey fonts (ASCII only: write "alpha", "deg").
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vergence::report {
+
+struct Rgb {
+  uint8_t r = 0, g = 0, b = 0;
+};
+
+enum class LineStyle { kSolid, kDashed, kDotted };
+
+struct PlotOptions {
+  int width = 900;    // canvas pixels
+  int height = 720;
+  std::string title;
+  std::string x_label;  // e.g. "x [m]"
+  std::string y_label;
+  bool equal_aspect = true;  // one data unit has the same length on both axes
+};
+
+// A scalar field on a regular grid (cell centres at x0 + i dx, y0 + j dy), drawn as an
+// image. Cells with mask 0 are drawn in `masked_color`; others by colour map of value,
+// clipped to [vmin, vmax]. Cells flagged in `hatch` (may be empty) get a diagonal
+// hatch on top (used for "unstable").
+struct HeatmapLayer {
+  int nx = 0, ny = 0;
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // first and last cell centres
+  std::vector<double> value;               // size nx*ny, index j*nx + i (j along y)
+  std::vector<uint8_t> mask;               // size nx*ny or empty (all valid)
+  std::vector<uint8_t> hatch;              // size nx*ny or empty
+  double vmin = 0, vmax = 1;
+  enum class Colormap { kViridis, kDiverging } colormap = Colormap::kViridis;
+  Rgb masked_color{200, 200, 200};
+  std::string colorbar_label;  // non-empty: draw a colour bar with ticks and this label
+  std::string hatch_label;     // legend entry for hatched cells (empty: none)
+  std::string masked_label;    // legend entry for masked cells (empty: none)
+};
+
+struct PolylineLayer {
+  std::vector<std::array<double, 2>> points;  // data units; NaN breaks the line
+  Rgb color{0, 0, 0};
+  double thickness = 2.0;
+  LineStyle style = LineStyle::kSolid;
+  std::string label;  // legend entry (empty: none)
+};
+
+struct MarkerLayer {
+  std::vector<std::array<double, 2>> points;
+  Rgb color{0, 0, 0};
+  enum class Shape { kCircle, kSquare, kTriangle, kCross } shape = Shape::kCircle;
+  double size = 6.0;  // pixels
+  bool filled = true;
+  std::string label;
+};
+
+struct ArrowLayer {  // arrows from `from` to `to`, data units
+  std::vector<std::array<double, 2>> from, to;
+  Rgb color{0, 0, 0};
+  double thickness = 2.0;
+  std::string label;
+};
+
+struct TextLayer {  // a text placed at a data position
+  std::array<double, 2> at{0, 0};
+  std::string text;
+  Rgb color{0, 0, 0};
+  double scale = 0.5;
+};
+
+class Plot {
+ public:
+  // Data ranges must be finite with min < max (throws InputError otherwise).
+  Plot(double x_min, double x_max, double y_min, double y_max, PlotOptions options);
+
+  void Add(HeatmapLayer layer);
+  void Add(PolylineLayer layer);
+  void Add(MarkerLayer layer);
+  void Add(ArrowLayer layer);
+  void Add(TextLayer layer);
+
+  // Renders and returns PNG bytes.
+  std::vector<uint8_t> RenderPng() const;
+  // Renders and writes atomically (temporary file + rename); throws InputError.
+  void WritePng(const std::string& path) const;
+
+ private:
+  struct Impl;
+  double x_min_, x_max_, y_min_, y_max_;
+  PlotOptions options_;
+  std::vector<HeatmapLayer> heatmaps_;
+  std::vector<PolylineLayer> lines_;
+  std::vector<MarkerLayer> markers_;
+  std::vector<ArrowLayer> arrows_;
+  std::vector<TextLayer> texts_;
+  std::vector<int> order_;  // layer kind (0..4) in insertion order, index into its vector
+  std::vector<int> order_index_;
+};
+
+// Colour maps, t in [0, 1].
+Rgb Viridis(double t);
+Rgb Diverging(double t);  // blue (0) - white (0.5) - red (1)
+
+// "Nice" tick positions covering [lo, hi] with about `target` ticks.
+std::vector<double> NiceTicks(double lo, double hi, int target = 6);
+
+}  // namespace vergence::report

@@ -1,0 +1,167 @@
+#include "vergence/stability/map.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "vergence/geometry/stereo.h"
+#include "vergence/stability/closed_loop.h"
+#include "vergence/stability/criteria.h"
+#include "vergence/util/error.h"
+
+namespace vergence::stability {
+
+void MapOptions::Check() const {
+  Require(threads >= 0 && threads <= 1024, "--threads: expected 0 (all cores) .. 1024, got " +
+                                               std::to_string(threads));
+}
+
+int ResolveThreads(int threads) {
+  if (threads > 0) return threads;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+void ParallelFor(int64_t count, int threads, const std::function<void(int64_t, int64_t)>& fn) {
+  threads = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(threads, count)));
+  if (threads == 1) {
+    fn(0, count);
+    return;
+  }
+  // Interleaved chunks balance rows of uneven cost (invalid regions are cheap).
+  const int64_t chunk = std::max<int64_t>(1, count / (threads * 16));
+  std::atomic<int64_t> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&] {
+      for (;;) {
+        const int64_t b = next.fetch_add(chunk);
+        if (b >= count) break;
+        fn(b, std::min(count, b + chunk));
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+}
+
+void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) const {
+  const int ix = static_cast<int>(idx % x.n);
+  const int iy = static_cast<int>((idx / x.n) % y.n);
+  const int iz = static_cast<int>(idx / (static_cast<int64_t>(x.n) * y.n));
+  *px = x.Value(ix);
+  *py = y.Value(iy);
+  *pz = z.Value(iz);
+}
+
+int64_t StabilityMap::ValidPoints() const { return std::count(valid.begin(), valid.end(), 1); }
+int64_t StabilityMap::StablePoints() const { return std::count(stable.begin(), stable.end(), 1); }
+
+double StabilityMap::MinRealEigenvalue(int64_t idx) const {
+  if (eig.empty() || !valid[idx]) return std::numeric_limits<double>::quiet_NaN();
+  double m = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < dim; ++k) m = std::min(m, eig[idx * dim + k].real());
+  return m;
+}
+
+namespace {
+double Seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+}  // namespace
+
+StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const GridAxis& z,
+                       const MapOptions& options) {
+  options.Check();
+  Require(problem.truth.baseline > 0 && problem.estimate.baseline > 0,
+          "the baseline must be > 0 (true and estimated)");
+  StabilityMap map;
+  map.x = x;
+  map.y = GridAxis{0, 0, 1};
+  map.z = z;
+  map.dim = 2;
+  const int64_t n = map.Points();
+  map.valid.assign(n, 0);
+  map.stable.assign(n, 0);
+  const PlanarFrames t = MakePlanarFrames(problem.truth);
+  const PlanarFrames e = MakePlanarFrames(problem.estimate);
+  map.threads_used = ResolveThreads(options.threads);
+  const auto start = std::chrono::steady_clock::now();
+  ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
+    for (int64_t iz = b; iz < end; ++iz) {
+      PlanarRowKernel(t, e, x.min, x.Step(), x.n, z.Value(static_cast<int>(iz)),
+                      map.valid.data() + iz * x.n, map.stable.data() + iz * x.n);
+    }
+  });
+  map.compute_seconds = Seconds(start);
+  if (options.eigenvalues) {
+    map.eig.assign(n * 2, std::complex<double>(std::nan(""), std::nan("")));
+    ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
+      for (int64_t i = b; i < end; ++i) {
+        if (!map.valid[i]) continue;
+        double px, py, pz, nn[4], d;
+        map.Position(i, &px, &py, &pz);
+        PlanarClosedLoop(t, e, px, pz, nn, &d);
+        Eigen::Matrix2d m;
+        m << nn[0], nn[1], nn[2], nn[3];
+        const auto ev = Eigenvalues2(m / d);
+        map.eig[2 * i] = ev[0];
+        map.eig[2 * i + 1] = ev[1];
+      }
+    });
+  }
+  return map;
+}
+
+StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
+                    control::Projection projection, const GridAxis& x, const GridAxis& y,
+                    const GridAxis& z, const MapOptions& options) {
+  options.Check();
+  StabilityMap map;
+  map.x = x;
+  map.y = y;
+  map.z = z;
+  map.dim = 3;
+  const int64_t n = map.Points();
+  map.valid.assign(n, 0);
+  map.stable.assign(n, 0);
+  const geometry::StereoViews<double> tv = geometry::MakeViews(truth, estimate);
+  const geometry::StereoViews<double> ev = geometry::MakeViews(estimate);
+  map.threads_used = ResolveThreads(options.threads);
+  const int64_t rows = static_cast<int64_t>(y.n) * z.n;
+  const auto start = std::chrono::steady_clock::now();
+  ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
+    for (int64_t row = b; row < end; ++row) {
+      const double py = y.Value(static_cast<int>(row % y.n));
+      const double pz = z.Value(static_cast<int>(row / y.n));
+      uint8_t* valid = map.valid.data() + row * x.n;
+      uint8_t* stable = map.stable.data() + row * x.n;
+      for (int ix = 0; ix < x.n; ++ix) {
+        ClosedLoop cl;
+        const bool ok = ComputeClosedLoop(tv, ev, projection,
+                                          Eigen::Vector3d(x.Value(ix), py, pz), &cl);
+        valid[ix] = ok;
+        stable[ix] = ok && StableScaled3(cl.N, cl.d);
+      }
+    }
+  });
+  map.compute_seconds = Seconds(start);
+  if (options.eigenvalues) {
+    map.eig.assign(n * 3, std::complex<double>(std::nan(""), std::nan("")));
+    ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
+      for (int64_t i = b; i < end; ++i) {
+        if (!map.valid[i]) continue;
+        double px, py, pz;
+        map.Position(i, &px, &py, &pz);
+        ClosedLoop cl;
+        ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(px, py, pz), &cl);
+        const auto e3 = Eigenvalues3(cl.M());
+        for (int k = 0; k < 3; ++k) map.eig[3 * i + k] = e3[k];
+      }
+    });
+  }
+  return map;
+}
+
+}  // namespace vergence::stability

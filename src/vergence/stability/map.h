@@ -1,0 +1,69 @@
+// Stability maps: M(r, q, q̂) evaluated over a grid of set points.
+//
+// Grid order: x fastest, then y, then z: index = (iz * ny + iy) * nx + ix. A plane
+// slice is a grid with one axis of a single sample; the planar problem uses y = 0.
+// The stability pass (closed-form criteria, no eigenvalues) is what compute_seconds and
+// points_per_second measure; eigenvalues are computed in a separate pass only when
+// asked for (they are needed for CSV output and figures).
+#pragma once
+
+#include <complex>
+#include <functional>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vergence/control/reduction.h"
+#include "vergence/geometry/rig.h"
+#include "vergence/stability/planar.h"
+#include "vergence/util/grid.h"
+
+namespace vergence::stability {
+
+struct MapOptions {
+  int threads = 0;           // 0: all hardware threads
+  bool eigenvalues = false;  // also compute the eigenvalues of M at every valid point
+
+  void Check() const;  // throws InputError
+};
+
+struct StabilityMap {
+  GridAxis x, y, z;
+  int dim = 2;                   // 2: planar problem, 3: stereo rig
+  std::vector<uint8_t> valid;    // M defined at the point
+  std::vector<uint8_t> stable;   // every eigenvalue of M has a positive real part
+  std::vector<std::complex<double>> eig;  // dim per point (sorted by real part), if asked
+  double compute_seconds = 0;    // stability pass only
+  int threads_used = 1;
+
+  int64_t Points() const { return static_cast<int64_t>(x.n) * y.n * z.n; }
+  int64_t Index(int ix, int iy, int iz) const {
+    return (static_cast<int64_t>(iz) * y.n + iy) * x.n + ix;
+  }
+  void Position(int64_t idx, double* px, double* py, double* pz) const;
+  int64_t ValidPoints() const;
+  int64_t StablePoints() const;
+  double PointsPerSecond() const {
+    return compute_seconds > 0 ? Points() / compute_seconds : 0.0;
+  }
+  // Smallest real part of the eigenvalues at a point (NaN when invalid or not computed).
+  double MinRealEigenvalue(int64_t idx) const;
+};
+
+// The planar problem on an x–z grid (y = 0).
+StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const GridAxis& z,
+                       const MapOptions& options = {});
+
+// A stereo rig: `truth` makes the measurements, `estimate` is the controller's
+// calibration (both must hold exactly two posed cameras).
+StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
+                    control::Projection projection, const GridAxis& x, const GridAxis& y,
+                    const GridAxis& z, const MapOptions& options = {});
+
+// Runs fn(begin, end) over [0, count) split into contiguous chunks on `threads` threads.
+void ParallelFor(int64_t count, int threads, const std::function<void(int64_t, int64_t)>& fn);
+
+// Resolves MapOptions::threads (0 = hardware concurrency).
+int ResolveThreads(int threads);
+
+}  // namespace vergence::stability

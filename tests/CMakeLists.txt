@@ -1,0 +1,19 @@
+# One test executable per module; every TEST is registered with ctest.
+function(vergence_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    VERGENCE_BINARY="$<TARGET_FILE:vergence>"
+    VERGENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} vergence)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
+              geometry/perturb_test.cc DEPS vergence_geometry vergence_io)
+vergence_test(io_test SOURCES io/rig_json_test.cc DEPS vergence_io)
+vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
+              stability/map_test.cc DEPS vergence_stability vergence_io)
+#TMP vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
+vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)

@@ -1,0 +1,2 @@
+add_executable(bench_stability_map map_benchmark.cc)
+target_link_libraries(bench_stability_map PRIVATE vergence_stability benchmark::benchmark)

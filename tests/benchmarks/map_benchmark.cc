@@ -1,0 +1,93 @@
+// Map throughput (points/s) of the stability kernels, without eigenvalue output, on one
+// and two threads. Run: build/bin/bench_stability_map (Release build for figures).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "vergence/geometry/camera.h"
+#include "vergence/stability/map.h"
+
+namespace vergence::stability {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+void BM_PlanarMap(benchmark::State& state) {
+  PlanarProblem p;
+  p.truth = {2.0, 15 * kDeg, -15 * kDeg};
+  p.estimate = {2.0, 0, 0};
+  const GridAxis x{-3, 3, 1201}, z{0.05, 6, 1200};
+  MapOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  double seconds = 0;
+  for (auto _ : state) {
+    StabilityMap m = PlanarMap(p, x, z, o);
+    seconds += m.compute_seconds;
+    benchmark::DoNotOptimize(m.stable.data());
+  }
+  state.SetItemsProcessed(state.iterations() * x.n * z.n);
+  state.counters["kernel_points_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * x.n * z.n / seconds);
+}
+BENCHMARK(BM_PlanarMap)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+geometry::Rig PaperRig() {
+  geometry::Rig rig;
+  for (int i = 0; i < 2; ++i) {
+    geometry::Camera c;
+    c.name = i == 0 ? "left" : "right";
+    c.c = Eigen::Vector3d(i == 0 ? -0.15 : 0.15, 0, 0);
+    c.R = geometry::RotY(-(i == 0 ? 1 : -1) * 9.46 * kDeg);
+    c.has_extrinsics = true;
+    rig.cameras.push_back(c);
+  }
+  return rig;
+}
+
+void BM_RigVolumeDrop4(benchmark::State& state) {
+  const geometry::Rig est = PaperRig();
+  geometry::Rig truth = est;
+  truth.cameras[0].R = geometry::RotY(-3 * kDeg) * truth.cameras[0].R;
+  truth.cameras[1].R = geometry::RotX(2 * kDeg) * truth.cameras[1].R;
+  const GridAxis x{-0.3, 0.3, 101}, y{-0.3, 0.3, 101}, z{0.5, 1.5, 100};
+  MapOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  const auto proj = static_cast<control::Projection>(state.range(1));
+  double seconds = 0;
+  for (auto _ : state) {
+    StabilityMap m = RigMap(truth, est, proj, x, y, z, o);
+    seconds += m.compute_seconds;
+    benchmark::DoNotOptimize(m.stable.data());
+  }
+  const double n = static_cast<double>(x.n) * y.n * z.n;
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * n));
+  state.counters["kernel_points_per_s"] = benchmark::Counter(state.iterations() * n / seconds);
+}
+BENCHMARK(BM_RigVolumeDrop4)
+    ->Args({1, static_cast<int>(control::Projection::kDrop4)})
+    ->Args({2, static_cast<int>(control::Projection::kDrop4)})
+    ->Args({1, static_cast<int>(control::Projection::kPosition)})
+    ->Args({1, static_cast<int>(control::Projection::kFull)})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_PlanarMapWithEigenvalues(benchmark::State& state) {
+  PlanarProblem p;
+  p.truth = {2.0, 15 * kDeg, -15 * kDeg};
+  p.estimate = {2.0, 0, 0};
+  const GridAxis x{-3, 3, 601}, z{0.05, 6, 600};
+  MapOptions o;
+  o.threads = 1;
+  o.eigenvalues = true;
+  for (auto _ : state) {
+    StabilityMap m = PlanarMap(p, x, z, o);
+    benchmark::DoNotOptimize(m.eig.data());
+  }
+  state.SetItemsProcessed(state.iterations() * x.n * z.n);
+}
+BENCHMARK(BM_PlanarMapWithEigenvalues)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace vergence::stability
+
+BENCHMARK_MAIN();

@@ -1,0 +1,198 @@
+// End-to-end tests of the `vergence` binary: real files, exit codes, messages, and no
+// partial output after a failure.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("vergence_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const std::string cmd = std::string(VERGENCE_BINARY) + " " + args + " >" +
+                            (dir_ / "stdout.txt").string() + " 2>" + (dir_ / "stderr.txt").string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(dir_ / "stdout.txt");
+    r.err = Slurp(dir_ / "stderr.txt");
+    fs::remove(dir_ / "stdout.txt");
+    fs::remove(dir_ / "stderr.txt");
+    return r;
+  }
+
+  std::string Write(const std::string& name, const std::string& content) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << content;
+    return p.string();
+  }
+
+  // Files left in the scratch folder other than the inputs we wrote.
+  int CountFiles() const {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir_)) n += e.is_regular_file();
+    return n;
+  }
+
+  std::string Rig() const { return std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json"; }
+  std::string Out(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, HelpDescribesCommands) {
+  const Result r = Run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("stability-map"), std::string::npos);
+  EXPECT_NE(r.out.find("compare-bounds"), std::string::npos);
+  EXPECT_NE(r.out.find("reproduce"), std::string::npos);
+  const Result p = Run("stability-map planar --help");
+  EXPECT_EQ(p.code, 0);
+  EXPECT_NE(p.out.find("--est-baseline"), std::string::npos);
+}
+
+TEST_F(Cli, PlanarMapWritesCsvJsonPng) {
+  const Result r = Run("stability-map planar --baseline 2 --theta 15,-15 --x=-3:3:61 --z 0.05:6:60"
+                       " --csv " + Out("m.csv") + " --json " + Out("m.json") + " --png " + Out("m.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = Slurp(Out("m.csv"));
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61 * 60 + 1);
+  const auto j = nlohmann::json::parse(Slurp(Out("m.json")));
+  EXPECT_EQ(j["points"], 61 * 60);
+  EXPECT_GT(j["stable_fraction"].get<double>(), 0.05);
+  EXPECT_LT(j["stable_fraction"].get<double>(), 0.95);
+  EXPECT_GT(j["points_per_second"].get<double>(), 0);
+  EXPECT_EQ(j["inputs"]["analytic_bound"], "circle");
+  const std::string png = Slurp(Out("m.png"));
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+TEST_F(Cli, NegativeValuesWorkInBothSpellings) {
+  const Result a = Run("stability-map planar --baseline 2 --theta=-10,10 --x -3:3:31 --z 0.1:4:20 --json -");
+  const Result b = Run("stability-map planar --baseline 2 --theta -10,10 --x=-3:3:31 --z 0.1:4:20 --json -");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(ja["stable_points"], jb["stable_points"]);
+  EXPECT_EQ(ja["grid"]["x"], "-3:3:31");
+}
+
+TEST_F(Cli, HumanSummaryWithoutOutputFlags) {
+  const Result r = Run("stability-map planar --baseline 2 --theta 5,-5 --x=-3:3:11 --z 1:6:11");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("stable"), std::string::npos);
+  EXPECT_NE(r.out.find("points"), std::string::npos);
+}
+
+TEST_F(Cli, RigPlaneWithPerturbation) {
+  const Result r = Run("stability-map rig --estimate " + Rig() +
+                       " --perturb inward=5 --plane xy --at 0 --x=-0.3:0.6:31 --y=-0.4:0.4:31"
+                       " --json " + Out("r.json") + " --png " + Out("r.png") + " --csv " + Out("r.csv"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(Out("r.json")));
+  EXPECT_EQ(j["points"], 31 * 31);
+  EXPECT_EQ(j["inputs"]["projection"], "drop4");
+  const std::string csv = Slurp(Out("r.csv"));
+  EXPECT_NE(csv.find("eig3_re,eig3_im"), std::string::npos);
+}
+
+TEST_F(Cli, CompareBoundsReportsAgreement) {
+  const Result r = Run("compare-bounds --baseline 2 --alpha 15 --x=-3:3:121 --z 0.05:6:120 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"agreement", "iou", "points", "disagreeing_max_distance"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_GT(j["agreement"].get<double>(), 0.99);
+}
+
+// Each bad input: exit 2, a message naming the problem, and no output file.
+struct BadCase {
+  std::string args, expect;
+};
+
+TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
+  const std::string bad_json = Write("bad.json", "{\"format\": \"vergence.rig/1\", \"cameras\": [");
+  const std::string skew = Write(
+      "skew.json",
+      R"({"format":"vergence.rig/1","cameras":[{"name":"a","R":[[1,0.2,0],[0,1,0],[0,0,1]],"c":[0,0,0]},)"
+      R"({"name":"b","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[1,0,0]}]})");
+  const std::string same = Write(
+      "same.json",
+      R"({"format":"vergence.rig/1","cameras":[{"name":"a","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[0,0,0]},)"
+      R"({"name":"b","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[0,0,0]}]})");
+  const int inputs = CountFiles();
+  const std::string outs =
+      " --json " + Out("o.json") + " --csv " + Out("o.csv") + " --png " + Out("o.png");
+  const std::string plane = " --plane xz --at 0 --x=-0.3:0.3:5 --z 0.5:1.5:5";
+  const BadCase cases[] = {
+      {"stability-map rig --estimate " + Out("missing.json") + " --perturb inward=1" + plane,
+       "missing.json: file not found"},
+      {"stability-map rig --estimate " + bad_json + " --perturb inward=1" + plane, "malformed JSON"},
+      {"stability-map rig --estimate " + skew + " --perturb inward=1" + plane, "orthonormal"},
+      {"stability-map rig --estimate " + same + " --perturb inward=1" + plane, "coincident"},
+      {"stability-map rig --estimate " + Rig() + " --perturb middle.yaw=2" + plane,
+       "unknown camera 'middle'"},
+      {"stability-map planar --baseline 2 --theta 5,-5 --x 1:0:0 --z 1:2:3", "--x"},
+      {"stability-map planar --baseline 2 --theta 5,-5 --x 0:1:3 --z 2:1:3", "MIN must be less"},
+      {"stability-map planar --baseline 0 --theta 5,-5 --x 0:1:3 --z 1:2:3", "--baseline"},
+      {"stability-map planar --baseline 2 --theta 5 --x 0:1:3 --z 1:2:3", "--theta"},
+      {"stability-map planar --baseline 2 --theta nan,1 --x 0:1:3 --z 1:2:3", "--theta"},
+      {"stability-map rig --estimate " + Rig() + " --perturb inward=1 --plane xq --at 0 --x 0:1:2 --z 1:2:2",
+       "--plane"},
+      {"stability-map rig --estimate " + Rig() + " --projection drop9 --perturb inward=1" + plane,
+       "--projection"},
+      {"compare-bounds --alpha 0 --x=-3:3:5 --z 1:2:5", "--alpha"},
+  };
+  for (const BadCase& c : cases) {
+    const bool map_command = c.args.rfind("stability-map", 0) == 0;
+    const Result r = Run(c.args + (map_command ? outs : " --json " + Out("o.json") + " --png " + Out("o.png")));
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\nstderr: " << r.err;
+    EXPECT_EQ(CountFiles(), inputs) << "output left behind by: " << c.args;
+  }
+}
+
+TEST_F(Cli, OutputIntoMissingFolderFailsBeforeWork) {
+  const Result r = Run("stability-map planar --baseline 2 --theta 5,-5 --x 0:1:3 --z 1:2:3 --json " +
+                       Out("nope/m.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, UnknownOptionIsUsageError) {
+  const Result r = Run("stability-map planar --bogus 1");
+  EXPECT_EQ(r.code, 2);
+}
+
+}  // namespace

@@ -1,0 +1,139 @@
+#include "vergence/io/rig_json.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "vergence/geometry/camera.h"
+#include "vergence/util/atomic_file.h"
+#include "vergence/util/error.h"
+
+namespace vergence::io {
+namespace {
+
+using nlohmann::json;
+
+json TwoCameraDoc() {
+  json doc = ParseJson(R"({
+    "format": "vergence.rig/1", "units": "m", "site": "lab 3",
+    "cameras": [
+      {"name": "left", "image_size": [640, 480],
+       "K": [[961.5, 0, 320], [0, 961.5, 240], [0, 0, 1]], "distortion": [-0.1, 0.01, 0, 0, 0],
+       "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "c": [-0.15, 0, 0], "serial": "A1"},
+      {"name": "right", "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "c": [0.15, 0, 0]}
+    ]})",
+                       "test");
+  return doc;
+}
+
+std::string Message(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RigJson, ParsesCamerasInOrder) {
+  const geometry::Rig rig = RigFromJson(TwoCameraDoc(), "test");
+  ASSERT_EQ(rig.cameras.size(), 2u);
+  EXPECT_EQ(rig.cameras[0].name, "left");
+  EXPECT_EQ(rig.cameras[0].width, 640);
+  EXPECT_DOUBLE_EQ(rig.cameras[0].K(0, 0), 961.5);
+  EXPECT_DOUBLE_EQ(rig.cameras[0].distortion[0], -0.1);
+  EXPECT_DOUBLE_EQ(rig.cameras[1].c.x(), 0.15);
+  EXPECT_TRUE(rig.cameras[1].has_extrinsics);
+  EXPECT_FALSE(rig.cameras[1].has_intrinsics);
+}
+
+TEST(RigJson, RoundTripKeepsUnknownKeys) {
+  const json doc = TwoCameraDoc();
+  const geometry::Rig rig = RigFromJson(doc, "test");
+  const json out = RigToJson(rig, &doc);
+  EXPECT_EQ(out["site"], "lab 3");
+  EXPECT_EQ(out["cameras"][0]["serial"], "A1");
+  const geometry::Rig back = RigFromJson(out, "test");
+  EXPECT_EQ(back.cameras[0].K, rig.cameras[0].K);
+  EXPECT_EQ(back.cameras[1].c, rig.cameras[1].c);
+}
+
+TEST(RigJson, ErrorsNameTheField) {
+  json doc = TwoCameraDoc();
+  doc["cameras"][1]["R"][2][2] = "x";
+  EXPECT_NE(Message([&] { RigFromJson(doc, "rig.json"); }).find("cameras[1].R[2][2]"),
+            std::string::npos);
+  doc = TwoCameraDoc();
+  doc["format"] = "other/2";
+  EXPECT_NE(Message([&] { RigFromJson(doc, "rig.json"); }).find("format"), std::string::npos);
+  doc = TwoCameraDoc();
+  doc["cameras"][0].erase("c");
+  EXPECT_NE(Message([&] { RigFromJson(doc, "rig.json"); }).find("no \"c\""), std::string::npos);
+}
+
+TEST(RigJson, MalformedJsonNamesFile) {
+  const std::string msg = Message([] { ParseJson("{\"format\": ", "bad.json"); });
+  EXPECT_NE(msg.find("bad.json"), std::string::npos);
+  EXPECT_NE(msg.find("malformed JSON"), std::string::npos);
+}
+
+TEST(RigJson, ValidationRejectsNonOrthonormalAndCoincident) {
+  json doc = TwoCameraDoc();
+  doc["cameras"][0]["R"][0][0] = 1.1;
+  geometry::Rig rig = RigFromJson(doc, "r.json");
+  EXPECT_NE(Message([&] { geometry::ValidateRig(rig, "r.json"); }).find("orthonormal"),
+            std::string::npos);
+  doc = TwoCameraDoc();
+  doc["cameras"][1]["c"] = {-0.15, 0, 0};
+  rig = RigFromJson(doc, "r.json");
+  EXPECT_NE(Message([&] { geometry::ValidateRig(rig, "r.json"); }).find("coincident"),
+            std::string::npos);
+  doc = TwoCameraDoc();
+  doc["cameras"][0]["R"] = {{1, 0, 0}, {0, 1, 0}, {0, 0, -1}};  // reflection
+  rig = RigFromJson(doc, "r.json");
+  EXPECT_NE(Message([&] { geometry::ValidateRig(rig, "r.json"); }).find("det R"),
+            std::string::npos);
+}
+
+TEST(RigJson, IntrinsicsOnlyRigIsValidWhenExtrinsicsNotRequired) {
+  json doc = TwoCameraDoc();
+  for (auto& c : doc["cameras"]) {
+    c.erase("R");
+    c.erase("c");
+  }
+  const geometry::Rig rig = RigFromJson(doc, "i.json");
+  EXPECT_FALSE(rig.cameras[0].has_extrinsics);
+  geometry::RigCheckOptions check;
+  check.require_extrinsics = false;
+  EXPECT_NO_THROW(geometry::ValidateRig(rig, "i.json", check));
+  EXPECT_THROW(geometry::ValidateRig(rig, "i.json"), InputError);
+}
+
+TEST(RigJson, ReadsTheSharedRealRecordingIntrinsics) {
+  const std::string path =
+      std::string(VERGENCE_SOURCE_DIR) + "/../shared/data/fairo-eyehandcal-3cam/intrinsics.json";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not present: " << path;
+  geometry::RigCheckOptions check;
+  check.require_extrinsics = false;
+  const RigFile f = ReadRig(path, check);
+  ASSERT_EQ(f.rig.cameras.size(), 3u);
+  EXPECT_EQ(f.rig.cameras[2].name, "cam2");
+  EXPECT_NEAR(f.rig.cameras[0].K(0, 0), 601.3736572265625, 1e-9);
+}
+
+TEST(AtomicFile, WriteLeavesNoTemporaryAndFailsInMissingFolder) {
+  const auto dir = std::filesystem::temp_directory_path() / "vergence_atomic_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  WriteFileAtomic((dir / "a.txt").string(), "hello");
+  EXPECT_EQ(ReadFile((dir / "a.txt").string()), "hello");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
+                          std::filesystem::directory_iterator()),
+            1);
+  EXPECT_THROW(WriteFileAtomic((dir / "nope" / "b.txt").string(), "x"), InputError);
+  EXPECT_THROW(ReadFile((dir / "missing.txt").string()), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vergence::io

@@ -24,9 +24,9 @@ namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 cv::Mat Decode(const std::vector<uint8_t>& png) {
-  return cv::imdecode(cv::Mat(1, static_cast<int>(png.size()), CV_8UC1,
-                              const_cast<uint8_t*>(png.data())),
-                      cv::IMREAD_COLOR);
+  return cv::imdecode(
+      cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<uint8_t*>(png.data())),
+      cv::IMREAD_COLOR);
 }
 
 cv::Mat Render(const Plot& plot) {
@@ -246,29 +246,36 @@ TEST(Plot, HeatmapCellsFillTheDataArea) {
 
 TEST(Plot, TicksLineUpWithTheData) {
   Plot plot(0, 1, 0, 1, Free());
-  HeatmapLayer h = Grid(2, 2, [](int i, int j) { return i + 2.0 * j; });
+  // Cells 0.2 wide; the bottom-left 2 x 2 cells (x, y < 0.4) get their own colour.
+  HeatmapLayer h = Grid(5, 5, [](int i, int j) { return (i >= 2) + 2.0 * (j >= 2); });
   h.vmax = 3;
   plot.Add(h);
   const cv::Mat img = Render(plot);
-  const cv::Rect bottom_left = BoundingBoxOf(img, Viridis(0));  // x < 0.5, y < 0.5
+  const cv::Rect bottom_left = BoundingBoxOf(img, Viridis(0));
   ASSERT_FALSE(bottom_left.empty());
-  const int x_mid = bottom_left.x + bottom_left.width;       // first column with x > 0.5
-  const int y_mid = bottom_left.y;                           // first row with y < 0.5
+  const int x_mid = bottom_left.x + bottom_left.width;          // first column with x > 0.4
+  const int y_mid = bottom_left.y;                              // first row with y < 0.4
   const int frame_bottom = bottom_left.y + bottom_left.height;  // row below the data area
   const int frame_left = bottom_left.x - 1;
   auto black = [&](int x, int y) {
     const Rgb p = At(img, x, y);
     return p.r < 80 && p.g < 80 && p.b < 80;
   };
-  // Outward ticks at 0 (on the frame) and 0.5 (on the cell boundary), within a pixel.
-  auto x_tick_near = [&](int x) { return black(x - 1, frame_bottom + 3) || black(x, frame_bottom + 3); };
-  auto y_tick_near = [&](int y) { return black(frame_left - 3, y - 1) || black(frame_left - 3, y); };
+  // Outward ticks (steps of 0.1 or 0.2) at 0 (on the frame) and 0.4 (on the cell boundary),
+  // within a pixel.
+  auto x_tick_near = [&](int x) {
+    return black(x - 1, frame_bottom + 3) || black(x, frame_bottom + 3);
+  };
+  auto y_tick_near = [&](int y) {
+    return black(frame_left - 3, y - 1) || black(frame_left - 3, y);
+  };
   EXPECT_TRUE(x_tick_near(x_mid));
   EXPECT_TRUE(x_tick_near(frame_left + 1));
   EXPECT_TRUE(y_tick_near(y_mid));
   EXPECT_TRUE(y_tick_near(frame_bottom));
-  // No tick a quarter cell away.
-  EXPECT_FALSE(x_tick_near(x_mid + bottom_left.width / 4));
+  // No tick at 0.45.
+  EXPECT_FALSE(x_tick_near(x_mid + bottom_left.width / 8));
+  EXPECT_FALSE(y_tick_near(y_mid - bottom_left.height / 8));
 }
 
 TEST(Plot, HeatmapYIncreasesUpwards) {

@@ -4,6 +4,9 @@
 
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
+#include "vergence/geometry/stereo.h"
+#include "vergence/stability/closed_loop.h"
+#include "vergence/stability/criteria.h"
 
 namespace vergence::stability {
 namespace {
@@ -84,6 +87,45 @@ TEST(RigMap, IndexOrderIsXFastestThenYThenZ) {
   EXPECT_EQ(y, 10);
   EXPECT_EQ(z, 22);
   EXPECT_EQ(m.Index(1, 1, 1), 1 + 2 * (1 + 2 * 1));
+}
+
+}  // namespace
+}  // namespace vergence::stability
+
+namespace vergence::stability {
+namespace {
+
+// The vectorised drop-row kernel against the Eigen reference ComputeClosedLoop +
+// StableScaled3, with extrinsic and intrinsic (focal) errors.
+TEST(RigMap, KernelMatchesReferenceForEveryDroppedRow) {
+  geometry::Rig est = PlanarRig(0.3, 9 * kDeg, -9 * kDeg);
+  est.cameras[1].c.y() = 0.05;  // a little vertical baseline so no row choice is degenerate
+  for (auto& c : est.cameras) {
+    c.K << 960, 0, 320, 0, 960, 240, 0, 0, 1;
+    c.has_intrinsics = true;
+  }
+  const geometry::Rig truth =
+      geometry::ApplyPerturbation(est, "inward=8,1.roll=2,2.pitch=-3,2.z=0.02,2.f=1.03");
+  const GridAxis x{-0.8, 0.8, 41}, y{-0.3, 0.3, 13}, z{0.3, 4.0, 15};
+  const auto tv = geometry::MakeViews(truth, est);
+  const auto ev = geometry::MakeViews(est);
+  for (control::Projection p : {control::Projection::kDrop1, control::Projection::kDrop2,
+                                control::Projection::kDrop3, control::Projection::kDrop4}) {
+    const StabilityMap m = RigMap(truth, est, p, x, y, z);
+    int64_t stable = 0, mismatches = 0;
+    for (int64_t i = 0; i < m.Points(); ++i) {
+      double px, py, pz;
+      m.Position(i, &px, &py, &pz);
+      ClosedLoop cl;
+      const bool ok = ComputeClosedLoop(tv, ev, p, Eigen::Vector3d(px, py, pz), &cl);
+      const bool st = ok && StableScaled3(cl.N, cl.d);
+      mismatches += (ok != (m.valid[i] == 1)) || (st != (m.stable[i] == 1));
+      stable += st;
+    }
+    EXPECT_EQ(mismatches, 0) << control::ToString(p);
+    EXPECT_GT(stable, m.Points() / 10) << control::ToString(p);
+    EXPECT_LT(stable, m.Points()) << control::ToString(p);
+  }
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "vergence/geometry/rig.h"
+#include "vergence/geometry/stereo_constants.h"
 
 namespace vergence::geometry {
 
@@ -38,13 +39,16 @@ StereoViews<double> MakeViews(const Rig& rig, const Rig& normalising);
 inline StereoViews<double> MakeViews(const Rig& rig) { return MakeViews(rig, rig); }
 
 // g(r) and, when asked, J_g(r). Returns false (outputs unspecified) when r is not
-// strictly in front of both views (D_i <= 0).
+// strictly in front of both views (D_i <= 0). With `require_in_front` false only
+// D_i = 0 is rejected: the formulas hold on both sides of a camera's focal plane, which
+// the closed-loop analysis needs for a triangulated estimate r̂ behind a camera.
 template <typename T>
 bool StereoProject(const StereoViews<T>& v, const Eigen::Matrix<T, 3, 1>& r,
-                   Eigen::Matrix<T, 4, 1>* y, Eigen::Matrix<T, 4, 3>* d_y_d_r = nullptr) {
+                   Eigen::Matrix<T, 4, 1>* y, Eigen::Matrix<T, 4, 3>* d_y_d_r = nullptr,
+                   bool require_in_front = true) {
   for (int i = 0; i < 2; ++i) {
     const Eigen::Matrix<T, 3, 1> p = v[i].P * (r - v[i].c);
-    if (!(p(2) > T(0))) return false;
+    if (require_in_front ? !(p(2) > T(0)) : !(p(2) != T(0))) return false;
     const T inv_d = T(1) / p(2);
     (*y)(2 * i) = p(0) * inv_d;
     (*y)(2 * i + 1) = p(1) * inv_d;
@@ -72,9 +76,6 @@ void TriangulationSystem(const StereoViews<T>& v, const Eigen::Matrix<T, 4, 1>& 
   }
 }
 
-// Relative tolerance for rank loss: |det| below kRankTol times the product of the
-// row norms (square) or below kRankTol² times ‖AᵀA‖_F³ (least squares).
-inline constexpr double kRankTol = 1e-10;
 
 // Triangulates y. `drop_row` in 0..3 solves the square system without that row;
 // -1 solves all four rows in the least-squares sense (eq. 16). Returns false when the

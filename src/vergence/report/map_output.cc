@@ -97,27 +97,39 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
       if (heat.mask[k]) finite.push_back(m);
     }
   }
-  // Symmetric colour range about 0 from the 2nd and 98th percentiles, so that white
-  // marks the stability boundary.
+  // Symmetric colour range about 0 (white marks Re = 0) from the 10th and 90th
+  // percentiles: M blows up where r̂ runs off to infinity (on the paper's circle), and a
+  // range set by those extremes would wash out everything else. Values beyond are
+  // clipped to the end colours.
   double range = 1.0;
   if (!finite.empty()) {
     std::sort(finite.begin(), finite.end());
-    const double lo = finite[static_cast<size_t>(0.02 * (finite.size() - 1))];
-    const double hi = finite[static_cast<size_t>(0.98 * (finite.size() - 1))];
+    const double lo = finite[static_cast<size_t>(0.10 * (finite.size() - 1))];
+    const double hi = finite[static_cast<size_t>(0.90 * (finite.size() - 1))];
     range = std::max({std::abs(lo), std::abs(hi), 1e-12});
   }
   heat.vmin = -range;
   heat.vmax = range;
   heat.colormap = HeatmapLayer::Colormap::kDiverging;
-  heat.colorbar_label = "min Re(eig M)";
+  heat.colorbar_label = "min Re(eig M), clipped";
   heat.hatch_label = "unstable";
   heat.masked_label = "M undefined";
   PlotOptions po;
   po.title = options.title;
   po.x_label = options.h_label;
   po.y_label = options.v_label;
-  const double pad_h = 0.5 * h.Step(), pad_v = 0.5 * v.Step();
-  Plot plot(h.min - pad_h, h.max + pad_h, v.min - pad_v, v.max + pad_v, po);
+  // The data range covers the grid cells and the cameras (drawn even when the grid
+  // starts in front of them).
+  double h_lo = h.min - 0.5 * h.Step(), h_hi = h.max + 0.5 * h.Step();
+  double v_lo = v.min - 0.5 * v.Step(), v_hi = v.max + 0.5 * v.Step();
+  const double margin = 0.03 * std::max(h_hi - h_lo, v_hi - v_lo);
+  for (const FigureCamera& c : options.cameras) {
+    if (c.centre[0] - margin < h_lo) h_lo = c.centre[0] - margin;
+    if (c.centre[0] + margin > h_hi) h_hi = c.centre[0] + margin;
+    if (c.centre[1] - margin < v_lo) v_lo = c.centre[1] - margin;
+    if (c.centre[1] + margin > v_hi) v_hi = c.centre[1] + margin;
+  }
+  Plot plot(h_lo, h_hi, v_lo, v_hi, po);
   plot.Add(std::move(heat));
   bool first = true;
   for (const auto& line : options.bound) {
@@ -149,7 +161,7 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
     plot.Add(std::move(arrows));
     for (const FigureCamera& c : options.cameras) {
       TextLayer t;
-      t.at = {c.centre[0], c.centre[1]};
+      t.at = {c.centre[0] + 0.3 * len, c.centre[1] - 0.1 * len};
       t.text = c.name;
       plot.Add(std::move(t));
     }

@@ -105,7 +105,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
         "cell diagonal (" << Fmt("%.4f", std::hypot(kFigX.Step(), kFigZ.Step()) / 2.0)
      << " L).\n\n"
      << "| alpha (deg) | rotation | points | agreement | IoU | disagreeing | beyond one cell | "
-        "farthest (L) | points/s |\n|---|---|---|---|---|---|---|---|---|\n";
+        "farthest (L) |\n|---|---|---|---|---|---|---|---|\n";
   bool all_within_cell = true;
   bool exact_10_15 = true;
   for (double a : {-20.0, -15.0, -10.0, -5.0, 5.0, 10.0, 15.0, 20.0}) {
@@ -121,8 +121,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     md << "| " << a << " | " << (a > 0 ? "inward" : "outward") << " | " << r.points << " | "
        << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing
        << " | " << r.disagreeing_beyond_one_cell << " | "
-       << Fmt("%.3g", r.disagreeing_max_distance) << " | "
-       << Fmt("%.3g", r.map.PointsPerSecond()) << " |\n";
+       << Fmt("%.3g", r.disagreeing_max_distance) << " |\n";
   }
   md << "\n";
   claims.push_back({"Inward rotation alpha: stable exactly inside the circle (eq. 21); outward: "
@@ -195,7 +194,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
       }
     }
     claims.push_back({"Exact calibration gives e' = -k e (M = I) for every reduction",
-                      "max |M - I| = " + Fmt("%.2e", worst) + " over " +
+                      "max abs(M - I) = " + Fmt("%.2e", worst) + " over " +
                           std::to_string(evaluated) + " (point, reduction) pairs of a 0.3 m rig",
                       worst < 1e-9});
   }

@@ -354,7 +354,8 @@ std::string FormatTick(double v, double step) {
   if (mag >= 1e7 || (step < 1e-5 && step > 0)) {
     std::snprintf(buf, sizeof buf, "%.3g", v);
   } else {
-    const int decimals = step > 0 ? std::clamp(static_cast<int>(std::ceil(-std::log10(step) - 1e-9)), 0, 8) : 3;
+    const int decimals =
+        step > 0 ? std::clamp(static_cast<int>(std::ceil(-std::log10(step) - 1e-9)), 0, 8) : 3;
     std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   }
   return buf;
@@ -405,12 +406,18 @@ struct LegendEntry {
   std::string label;
 };
 
+struct TickSet {
+  std::vector<double> x, y, c;  // axes and colour bar
+  bool operator==(const TickSet&) const = default;
+  size_t Count() const { return x.size() + y.size() + c.size(); }
+};
+
 enum LayerKind { kHeatmap = 0, kPolyline = 1, kMarker = 2, kArrow = 3, kText = 4 };
 
 // Ticks k * step inside [lo, hi] (lo < hi, finite) for the 1/2/5 x 10^e step nearest to `raw`
-// on a log scale;
-// smaller steps are tried until there are at least two ticks.
+// on a log scale; smaller steps are tried until there are at least two ticks.
 std::vector<double> TicksWithStep(double lo, double hi, double raw) {
+  if (!std::isnormal(raw) || !std::isnormal(hi - lo)) return {lo, hi};  // degenerate range
   static constexpr int kMantissa[] = {1, 2, 5};
   int e = static_cast<int>(std::floor(std::log10(raw)));
   const double f = raw / std::pow(10.0, e);
@@ -482,8 +489,7 @@ void Plot::Add(HeatmapLayer layer) {
   Require(layer.nx > 0 && layer.ny > 0, "heatmap: nx and ny must be > 0");
   const size_t n = static_cast<size_t>(layer.nx) * static_cast<size_t>(layer.ny);
   Require(layer.value.size() == n, "heatmap: value must have nx*ny = " + std::to_string(n) +
-                                       " entries (got " + std::to_string(layer.value.size()) +
-                                       ")");
+                                       " entries (got " + std::to_string(layer.value.size()) + ")");
   Require(layer.mask.empty() || layer.mask.size() == n, "heatmap: mask must be empty or nx*ny");
   Require(layer.hatch.empty() || layer.hatch.size() == n, "heatmap: hatch must be empty or nx*ny");
   RequireFiniteRange(layer.vmin, layer.vmax, "heatmap: value range vmin..vmax");
@@ -498,8 +504,7 @@ void Plot::Add(HeatmapLayer layer) {
 }
 
 void Plot::Add(PolylineLayer layer) {
-  Require(std::isfinite(layer.thickness) && layer.thickness > 0,
-          "polyline: thickness must be > 0");
+  Require(std::isfinite(layer.thickness) && layer.thickness > 0, "polyline: thickness must be > 0");
   order_.push_back(kPolyline);
   order_index_.push_back(static_cast<int>(lines_.size()));
   lines_.push_back(std::move(layer));
@@ -534,6 +539,7 @@ struct Plot::Impl {
 
  private:
   void Layout(bool legend_outside);
+  void PlaceAreas(bool legend_outside);
   std::vector<double> TicksFor(double lo, double hi, int length_px, bool horizontal) const;
   int MaxTickWidth(const std::vector<double>& ticks) const;
   void DrawLayers(cv::Mat& img) const;
@@ -562,7 +568,7 @@ struct Plot::Impl {
   cv::Size legend_size_;
   // Layout results.
   cv::Rect data_, bar_rect_;
-  std::vector<double> xt_, yt_, ct_;
+  TickSet ticks_;
   cv::Point outside_legend_at_;  // legend position right of the data area (and colour bar)
 };
 
@@ -637,65 +643,85 @@ std::vector<double> Plot::Impl::TicksFor(double lo, double hi, int length_px,
 }
 
 void Plot::Impl::Layout(bool legend_outside) {
+  // Margins depend on the tick labels and the ticks on the data area's size: iterate until
+  // the ticks are stable, so that the margins always fit the ticks drawn.
+  auto next = [&]() {
+    return TickSet{
+        TicksFor(p_.x_min_, p_.x_max_, data_.width, true),
+        TicksFor(p_.y_min_, p_.y_max_, data_.height, false),
+        bar_ ? TicksFor(bar_->vmin, bar_->vmax, data_.height, false) : std::vector<double>{}};
+  };
+  ticks_ = {NiceTicks(p_.x_min_, p_.x_max_, 6), NiceTicks(p_.y_min_, p_.y_max_, 6),
+            bar_ ? NiceTicks(bar_->vmin, bar_->vmax, 6) : std::vector<double>{}};
+  TickSet previous;
+  for (int iter = 0; iter < 5; ++iter) {
+    PlaceAreas(legend_outside);
+    TickSet candidate = next();
+    if (candidate == ticks_) return;
+    if (candidate == previous) {
+      // Flipping between two choices (finer ticks -> wider labels -> smaller area -> coarser
+      // ticks): keep the finer one.
+      if (candidate.Count() > ticks_.Count()) {
+        ticks_ = std::move(candidate);
+        PlaceAreas(legend_outside);
+      }
+      return;
+    }
+    previous = std::move(ticks_);
+    ticks_ = std::move(candidate);
+  }
+  PlaceAreas(legend_outside);
+}
+
+// Places the data area, colour bar and outside legend for the current ticks.
+void Plot::Impl::PlaceAreas(bool legend_outside) {
   const PlotOptions& o = p_.options_;
   const int tick_h = Measure("0", st_.tick_font, st_.text_thickness).h;
   const TextBox xlabel = Measure(o.x_label, st_.label_font, st_.text_thickness);
   const TextBox title = Measure(o.title, st_.title_font, st_.text_thickness);
-  xt_ = NiceTicks(p_.x_min_, p_.x_max_, 6);
-  yt_ = NiceTicks(p_.y_min_, p_.y_max_, 6);
-  if (bar_) ct_ = NiceTicks(bar_->vmin, bar_->vmax, 6);
-  // Margins depend on the tick labels, the ticks on the data area's size: iterate a few times
-  // and keep the last margins consistent with the ticks drawn.
-  for (int iter = 0;; ++iter) {
-    const int half_first_x = Measure(FormatTick(xt_.front(), TickStep(xt_)), st_.tick_font,
-                                     st_.text_thickness).w / 2;
-    const int half_last_x = Measure(FormatTick(xt_.back(), TickStep(xt_)), st_.tick_font,
-                                    st_.text_thickness).w / 2;
-    int left = st_.pad + MaxTickWidth(yt_) + st_.tick_len + st_.gap;
-    if (!o.y_label.empty()) {
-      left += VerticalWidth(o.y_label, st_.label_font, st_.text_thickness) + 2 * st_.gap;
-    }
-    left = std::max(left, st_.pad + half_first_x);
-    int bottom = st_.tick_len + st_.gap + tick_h + st_.pad;
-    if (!o.x_label.empty()) bottom += 2 * st_.gap + xlabel.h + xlabel.base;
-    const int top = st_.pad + (o.title.empty() ? tick_h : title.h + title.base + 2 * st_.gap);
-    int right = st_.pad;
-    const int bar_block = bar_ ? st_.bar_gap + st_.bar_width + st_.tick_len + st_.gap +
-                                     MaxTickWidth(ct_) + 2 * st_.gap +
-                                     VerticalWidth(bar_->colorbar_label, st_.label_font,
-                                                   st_.text_thickness)
-                               : 0;
-    right += bar_block;
-    if (legend_outside) right += 2 * st_.gap + legend_size_.width;
-    right = std::max(right, st_.pad + half_last_x);
-    const cv::Rect avail(left, top, o.width - left - right, o.height - top - bottom);
-    Require(avail.width >= 32 && avail.height >= 32,
-            "plot: the canvas " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                " is too small for its labels, colour bar and legend");
-    data_ = avail;
-    if (o.equal_aspect) {
-      // Same pixels per data unit on both axes; the shrunk area is centred. A minimum size
-      // keeps extreme aspect ratios drawable.
-      const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
-      const double scale = std::min(avail.width / xr, avail.height / yr);
-      const int w = std::clamp(static_cast<int>(std::lround(xr * scale)), 16, avail.width);
-      const int h = std::clamp(static_cast<int>(std::lround(yr * scale)), 16, avail.height);
-      data_ = cv::Rect(avail.x + (avail.width - w) / 2, avail.y + (avail.height - h) / 2, w, h);
-    }
-    if (bar_) {
-      bar_rect_ = cv::Rect(data_.x + data_.width + st_.bar_gap, data_.y, st_.bar_width,
-                           data_.height);
-    }
-    outside_legend_at_ = cv::Point(data_.x + data_.width + bar_block + 2 * st_.gap, data_.y);
-    if (iter == 3) break;
-    auto xt = TicksFor(p_.x_min_, p_.x_max_, data_.width, true);
-    auto yt = TicksFor(p_.y_min_, p_.y_max_, data_.height, false);
-    auto ct = bar_ ? TicksFor(bar_->vmin, bar_->vmax, data_.height, false) : ct_;
-    if (xt == xt_ && yt == yt_ && ct == ct_) break;
-    xt_ = std::move(xt);
-    yt_ = std::move(yt);
-    ct_ = std::move(ct);
+  const int half_first_x =
+      Measure(FormatTick(ticks_.x.front(), TickStep(ticks_.x)), st_.tick_font, st_.text_thickness)
+          .w /
+      2;
+  const int half_last_x =
+      Measure(FormatTick(ticks_.x.back(), TickStep(ticks_.x)), st_.tick_font, st_.text_thickness)
+          .w /
+      2;
+  int left = st_.pad + MaxTickWidth(ticks_.y) + st_.tick_len + st_.gap;
+  if (!o.y_label.empty()) {
+    left += VerticalWidth(o.y_label, st_.label_font, st_.text_thickness) + 2 * st_.gap;
   }
+  left = std::max(left, st_.pad + half_first_x);
+  int bottom = st_.tick_len + st_.gap + tick_h + st_.pad;
+  if (!o.x_label.empty()) bottom += 2 * st_.gap + xlabel.h + xlabel.base;
+  const int top = st_.pad + (o.title.empty() ? tick_h : title.h + title.base + 2 * st_.gap);
+  int right = st_.pad;
+  const int bar_block =
+      bar_ ? st_.bar_gap + st_.bar_width + st_.tick_len + st_.gap + MaxTickWidth(ticks_.c) +
+                 2 * st_.gap +
+                 VerticalWidth(bar_->colorbar_label, st_.label_font, st_.text_thickness)
+           : 0;
+  right += bar_block;
+  if (legend_outside) right += 2 * st_.gap + legend_size_.width;
+  right = std::max(right, st_.pad + half_last_x);
+  const cv::Rect avail(left, top, o.width - left - right, o.height - top - bottom);
+  Require(avail.width >= 32 && avail.height >= 32,
+          "plot: the canvas " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+              " is too small for its labels, colour bar and legend");
+  data_ = avail;
+  if (o.equal_aspect) {
+    // Same pixels per data unit on both axes; the shrunk area is centred. A minimum size
+    // keeps extreme aspect ratios drawable.
+    const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
+    const double scale = std::min(avail.width / xr, avail.height / yr);
+    const int w = std::clamp(static_cast<int>(std::lround(xr * scale)), 16, avail.width);
+    const int h = std::clamp(static_cast<int>(std::lround(yr * scale)), 16, avail.height);
+    data_ = cv::Rect(avail.x + (avail.width - w) / 2, avail.y + (avail.height - h) / 2, w, h);
+  }
+  if (bar_) {
+    bar_rect_ = cv::Rect(data_.x + data_.width + st_.bar_gap, data_.y, st_.bar_width, data_.height);
+  }
+  outside_legend_at_ = cv::Point(data_.x + data_.width + bar_block + 2 * st_.gap, data_.y);
 }
 
 void Plot::Impl::DrawHeatmap(cv::Mat& roi, const HeatmapLayer& layer) const {
@@ -715,12 +741,10 @@ void Plot::Impl::DrawHeatmap(cv::Mat& roi, const HeatmapLayer& layer) const {
     return index;
   };
   const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
-  const std::vector<int> col = cells(layer.nx, layer.x0, layer.x1, roi.cols, [&](int c) {
-    return p_.x_min_ + (c + 0.5) / roi.cols * xr;
-  });
-  const std::vector<int> row = cells(layer.ny, layer.y0, layer.y1, roi.rows, [&](int r) {
-    return p_.y_max_ - (r + 0.5) / roi.rows * yr;
-  });
+  const std::vector<int> col = cells(layer.nx, layer.x0, layer.x1, roi.cols,
+                                     [&](int c) { return p_.x_min_ + (c + 0.5) / roi.cols * xr; });
+  const std::vector<int> row = cells(layer.ny, layer.y0, layer.y1, roi.rows,
+                                     [&](int r) { return p_.y_max_ - (r + 0.5) / roi.rows * yr; });
   cv::Mat hatched;
   if (!layer.hatch.empty()) hatched = cv::Mat::zeros(roi.size(), CV_8UC1);
   const cv::Vec3b masked = Bgr3(layer.masked_color);
@@ -829,31 +853,31 @@ bool Plot::Impl::FindLegendSpot(const cv::Mat& img, cv::Point* at) const {
 void Plot::Impl::DrawAxes(cv::Mat& img) const {
   const PlotOptions& o = p_.options_;
   const int th = st_.text_thickness;
-  const int x0 = data_.x - 1, x1 = data_.x + data_.width;  // frame columns
+  const int x0 = data_.x - 1, x1 = data_.x + data_.width;   // frame columns
   const int y0 = data_.y - 1, y1 = data_.y + data_.height;  // frame rows
   cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y1), kBlack, 1);
 
   // x ticks (outward, below) and labels.
   const int tick_h = Measure("0", st_.tick_font, th).h;
-  for (double v : xt_) {
+  for (double v : ticks_.x) {
     const int c = std::clamp(static_cast<int>(std::lround(data_.x + ToPixel(v, 0).x)), x0, x1);
     cv::line(img, cv::Point(c, y1), cv::Point(c, y1 + st_.tick_len), kBlack, 1);
-    DrawText(img, FormatTick(v, TickStep(xt_)), cv::Point2d(c, y1 + st_.tick_len + st_.gap), 0.5,
-             0, st_.tick_font, kBlack, th);
+    DrawText(img, FormatTick(v, TickStep(ticks_.x)), cv::Point2d(c, y1 + st_.tick_len + st_.gap),
+             0.5, 0, st_.tick_font, kBlack, th);
   }
   // y ticks (outward, left) and labels.
-  for (double v : yt_) {
+  for (double v : ticks_.y) {
     const int r = std::clamp(static_cast<int>(std::lround(data_.y + ToPixel(0, v).y)), y0, y1);
     cv::line(img, cv::Point(x0, r), cv::Point(x0 - st_.tick_len, r), kBlack, 1);
-    DrawText(img, FormatTick(v, TickStep(yt_)), cv::Point2d(x0 - st_.tick_len - st_.gap, r), 1,
+    DrawText(img, FormatTick(v, TickStep(ticks_.y)), cv::Point2d(x0 - st_.tick_len - st_.gap, r), 1,
              0.5, st_.tick_font, kBlack, th);
   }
   const double cx = data_.x + data_.width / 2.0, cy = data_.y + data_.height / 2.0;
-  DrawText(img, o.x_label, cv::Point2d(cx, y1 + st_.tick_len + st_.gap + tick_h + 2 * st_.gap),
-           0.5, 0, st_.label_font, kBlack, th);
+  DrawText(img, o.x_label, cv::Point2d(cx, y1 + st_.tick_len + st_.gap + tick_h + 2 * st_.gap), 0.5,
+           0, st_.label_font, kBlack, th);
   if (!o.y_label.empty()) {
     const int vw = VerticalWidth(o.y_label, st_.label_font, th);
-    const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(yt_) - 2 * st_.gap - vw / 2.0;
+    const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(ticks_.y) - 2 * st_.gap - vw / 2.0;
     DrawTextVertical(img, o.y_label, cv::Point2d(x, cy), st_.label_font, kBlack, th);
   }
   const TextBox title = Measure(o.title, st_.title_font, th);
@@ -872,17 +896,17 @@ void Plot::Impl::DrawColorbar(cv::Mat& img) const {
   const int x1 = r.x + r.width, y0 = r.y - 1, y1 = r.y + r.height;
   cv::rectangle(img, cv::Point(r.x - 1, y0), cv::Point(x1, y1), kBlack, 1);
   const int th = st_.text_thickness;
-  for (double v : ct_) {
+  for (double v : ticks_.c) {
     const double f = (bar_->vmax - v) / (bar_->vmax - bar_->vmin);
     const int y = std::clamp(static_cast<int>(std::lround(r.y - 0.5 + f * r.height)), y0, y1);
     cv::line(img, cv::Point(x1, y), cv::Point(x1 + st_.tick_len, y), kBlack, 1);
-    DrawText(img, FormatTick(v, TickStep(ct_)), cv::Point2d(x1 + st_.tick_len + st_.gap, y), 0,
+    DrawText(img, FormatTick(v, TickStep(ticks_.c)), cv::Point2d(x1 + st_.tick_len + st_.gap, y), 0,
              0.5, st_.tick_font, kBlack, th);
   }
   const int vw = VerticalWidth(bar_->colorbar_label, st_.label_font, th);
-  const double x = x1 + st_.tick_len + st_.gap + MaxTickWidth(ct_) + 2 * st_.gap + vw / 2.0;
-  DrawTextVertical(img, bar_->colorbar_label, cv::Point2d(x, r.y + r.height / 2.0),
-                   st_.label_font, kBlack, th);
+  const double x = x1 + st_.tick_len + st_.gap + MaxTickWidth(ticks_.c) + 2 * st_.gap + vw / 2.0;
+  DrawTextVertical(img, bar_->colorbar_label, cv::Point2d(x, r.y + r.height / 2.0), st_.label_font,
+                   kBlack, th);
 }
 
 void Plot::Impl::DrawLegend(cv::Mat& img, cv::Point at) const {
@@ -894,7 +918,7 @@ void Plot::Impl::DrawLegend(cv::Mat& img, cv::Point at) const {
   const int sx = at.x + st_.legend_pad, sw = st_.legend_sample;
   for (size_t k = 0; k < legend_.size(); ++k) {
     const LegendEntry& e = legend_[k];
-    const double yc = at.y + st_.legend_pad / 2.0 + (k + 0.5) * st_.legend_row;
+    const double yc = at.y + st_.legend_pad / 2.0 + (static_cast<double>(k) + 0.5) * st_.legend_row;
     const cv::Rect patch(sx, static_cast<int>(std::lround(yc - 0.3 * st_.legend_row)), sw,
                          static_cast<int>(std::lround(0.6 * st_.legend_row)));
     switch (e.swatch) {

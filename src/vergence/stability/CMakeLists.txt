@@ -1,9 +1,9 @@
-vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc compare.cc
+vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc compare.cc rig_kernel.cc
                 DEPS vergence_control vergence_geometry vergence_util Threads::Threads)
-# The planar kernel uses plain scalars only, so it may use the build machine's vector
+# The planar and rig kernels use plain scalars only, so it may use the build machine's vector
 # units without changing any type layout seen by the rest of the program.
 set(kernel_flags -fopenmp-simd -O3)
 if(VERGENCE_NATIVE_KERNELS)
   list(APPEND kernel_flags -march=native)
 endif()
-set_source_files_properties(planar.cc PROPERTIES COMPILE_OPTIONS "${kernel_flags}")
+set_source_files_properties(planar.cc rig_kernel.cc PROPERTIES COMPILE_OPTIONS "${kernel_flags}")

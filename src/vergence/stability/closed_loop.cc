@@ -21,10 +21,6 @@ Eigen::Matrix3d Adjugate(const Eigen::Matrix3d& m) {
   return adj;
 }
 
-bool InFront(const StereoViews<double>& v, const Eigen::Vector3d& r) {
-  return v[0].P.row(2).dot(r - v[0].c) > 0 && v[1].P.row(2).dot(r - v[1].c) > 0;
-}
-
 Eigen::Matrix3d DropRow(const Eigen::Matrix<double, 4, 3>& j, int row) {
   Eigen::Matrix3d out;
   for (int k = 0, i = 0; k < 4; ++k) {
@@ -44,7 +40,6 @@ bool ComputeClosedLoop(const StereoViews<double>& truth, const StereoViews<doubl
   if (proj == control::Projection::kPosition) {
     Eigen::Matrix<double, 3, 4> d_r_d_y;
     if (!geometry::TriangulationJacobian(estimate, y, &out->r_hat, &d_r_d_y)) return false;
-    if (!InFront(estimate, out->r_hat)) return false;
     out->N = d_r_d_y * J;
     out->d = 1.0;
     return true;
@@ -52,7 +47,9 @@ bool ComputeClosedLoop(const StereoViews<double>& truth, const StereoViews<doubl
   if (!geometry::Triangulate(estimate, y, drop, &out->r_hat)) return false;
   Eigen::Vector4d y_hat;
   Eigen::Matrix<double, 4, 3> J_hat;
-  if (!geometry::StereoProject(estimate, out->r_hat, &y_hat, &J_hat)) return false;
+  if (!geometry::StereoProject(estimate, out->r_hat, &y_hat, &J_hat, /*require_in_front=*/false)) {
+    return false;
+  }
   Eigen::Matrix3d S, T;
   if (proj == control::Projection::kFull) {
     S = J_hat.transpose() * J_hat;

@@ -9,8 +9,10 @@
 //             triangulated point is the identity);
 //   full      N = adj(ĴᵀĴ) ĴᵀJ, d = det(ĴᵀĴ) (the 3×3 form of the 4-row law), r̂ least
 //             squares.
-// Validity: r in front of both true cameras, r̂ in front of both estimated ones, and
-// every solve of full rank.
+// Validity: r in front of both true cameras (it is seen) and every solve of full rank.
+// The estimate r̂ may lie behind an estimated camera: outside the paper's circle the
+// estimated lines of sight meet behind the cameras, M is still defined there and its
+// eigenvalues (negative real parts) are what make those points unstable.
 #pragma once
 
 #include <Eigen/Core>

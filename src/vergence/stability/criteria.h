@@ -14,22 +14,16 @@
 #include <array>
 #include <complex>
 
-namespace vergence::stability {
+#include "vergence/stability/hurwitz.h"
 
-// All eigenvalues of N/d have positive real part (2×2, closed form).
-inline bool StableScaled2(double n00, double n01, double n10, double n11, double d) {
-  const double tr = n00 + n11;
-  const double det = n00 * n11 - n01 * n10;
-  return (tr * d > 0) & (det > 0);
-}
+namespace vergence::stability {
 
 // All eigenvalues of N/d have positive real part (3×3, Routh–Hurwitz).
 inline bool StableScaled3(const Eigen::Matrix3d& n, double d) {
   const double tr = n(0, 0) + n(1, 1) + n(2, 2);
   const double c2 = n(0, 0) * n(1, 1) - n(0, 1) * n(1, 0) + n(0, 0) * n(2, 2) -
                     n(0, 2) * n(2, 0) + n(1, 1) * n(2, 2) - n(1, 2) * n(2, 1);
-  const double det = n.determinant();
-  return (tr * d > 0) & (det * d > 0) & ((tr * c2 - det) * d > 0);
+  return StableScaled3Coefficients(tr, c2, n.determinant(), d);
 }
 
 // Eigenvalues of a 2×2 or 3×3 matrix, sorted by real part (then imaginary part).

@@ -10,6 +10,7 @@
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/criteria.h"
+#include "vergence/stability/rig_kernel.h"
 #include "vergence/util/error.h"
 
 namespace vergence::stability {
@@ -66,6 +67,17 @@ double StabilityMap::MinRealEigenvalue(int64_t idx) const {
 }
 
 namespace {
+KernelViews ToKernel(const geometry::StereoViews<double>& v) {
+  KernelViews k;
+  for (int i = 0; i < 2; ++i) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) k.v[i].P[3 * r + c] = v[i].P(r, c);
+      k.v[i].c[r] = v[i].c(r);
+    }
+  }
+  return k;
+}
+
 double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
@@ -130,6 +142,8 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   const geometry::StereoViews<double> ev = geometry::MakeViews(estimate);
   map.threads_used = ResolveThreads(options.threads);
   const int64_t rows = static_cast<int64_t>(y.n) * z.n;
+  const int drop = control::DroppedRow(projection);
+  const KernelViews tk = ToKernel(tv), ek = ToKernel(ev);
   const auto start = std::chrono::steady_clock::now();
   ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
     for (int64_t row = b; row < end; ++row) {
@@ -137,6 +151,10 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
       const double pz = z.Value(static_cast<int>(row / y.n));
       uint8_t* valid = map.valid.data() + row * x.n;
       uint8_t* stable = map.stable.data() + row * x.n;
+      if (drop >= 0) {  // the vectorised kernel
+        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, valid, stable);
+        continue;
+      }
       for (int ix = 0; ix < x.n; ++ix) {
         ClosedLoop cl;
         const bool ok = ComputeClosedLoop(tv, ev, projection,

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "vergence/stability/criteria.h"
+#include "vergence/stability/hurwitz.h"
 
 namespace vergence::stability {
 
@@ -21,57 +21,51 @@ PlanarFrames MakePlanarFrames(const PlanarCalibration& cal) {
 }
 
 // The kernel body, shared by the single-point and row versions so that the map and
-// the reference evaluate exactly the same arithmetic.
+// the reference evaluate exactly the same arithmetic. Written without loops or
+// branches so that the row kernel vectorises.
 static inline bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z,
-                               double n[4], double* d_out) {
+                               double& n0, double& n1, double& n2, double& n3, double& d) {
   // True measurement y_i and Jacobian rows J_i = (x_i D - X z_i) / D².
-  bool ok = true;
-  double y[2], j[2][2];
-  for (int i = 0; i < 2; ++i) {
-    const double px = x - t.cx[i];
-    const double D = t.bx[i] * px + t.bz[i] * z;
-    const double X = t.ax[i] * px + t.az[i] * z;
-    ok = ok & (D > 0);
-    const double inv = 1.0 / D;
-    y[i] = X * inv;
-    j[i][0] = (t.ax[i] * D - X * t.bx[i]) * inv * inv;
-    j[i][1] = (t.az[i] * D - X * t.bz[i]) * inv * inv;
-  }
+  const double p0 = x - t.cx[0], p1 = x - t.cx[1];
+  const double D0 = t.bx[0] * p0 + t.bz[0] * z, D1 = t.bx[1] * p1 + t.bz[1] * z;
+  const double X0 = t.ax[0] * p0 + t.az[0] * z, X1 = t.ax[1] * p1 + t.az[1] * z;
+  const double i0 = 1.0 / D0, i1 = 1.0 / D1;
+  const double y0 = X0 * i0, y1 = X1 * i1;
+  const double j00 = (t.ax[0] - y0 * t.bx[0]) * i0, j01 = (t.az[0] - y0 * t.bz[0]) * i0;
+  const double j10 = (t.ax[1] - y1 * t.bx[1]) * i1, j11 = (t.az[1] - y1 * t.bz[1]) * i1;
   // Triangulate with the estimate: rows a_i = y_i ẑ_i - x̂_i, b_i = a_i · ĉ_i.
-  const double a0x = y[0] * e.bx[0] - e.ax[0], a0z = y[0] * e.bz[0] - e.az[0];
-  const double a1x = y[1] * e.bx[1] - e.ax[1], a1z = y[1] * e.bz[1] - e.az[1];
+  const double a0x = y0 * e.bx[0] - e.ax[0], a0z = y0 * e.bz[0] - e.az[0];
+  const double a1x = y1 * e.bx[1] - e.ax[1], a1z = y1 * e.bz[1] - e.az[1];
   const double b0 = a0x * e.cx[0], b1 = a1x * e.cx[1];
   const double det_a = a0x * a1z - a0z * a1x;
-  const double norms = std::sqrt((a0x * a0x + a0z * a0z) * (a1x * a1x + a1z * a1z));
-  ok = ok & (std::abs(det_a) > 1e-10 * norms);
+  const double norms2 = (a0x * a0x + a0z * a0z) * (a1x * a1x + a1z * a1z);
   const double inv_a = 1.0 / det_a;
   const double rx = (b0 * a1z - a0z * b1) * inv_a;
   const double rz = (a0x * b1 - b0 * a1x) * inv_a;
   // Estimated Jacobian Ĵ at r̂.
-  double jh[2][2];
-  for (int i = 0; i < 2; ++i) {
-    const double px = rx - e.cx[i];
-    const double D = e.bx[i] * px + e.bz[i] * rz;
-    const double X = e.ax[i] * px + e.az[i] * rz;
-    ok = ok & (D > 0);
-    const double inv = 1.0 / D;
-    jh[i][0] = (e.ax[i] * D - X * e.bx[i]) * inv * inv;
-    jh[i][1] = (e.az[i] * D - X * e.bz[i]) * inv * inv;
-  }
-  const double d = jh[0][0] * jh[1][1] - jh[0][1] * jh[1][0];
-  ok = ok & (std::abs(d) > 1e-12 * (std::abs(jh[0][0] * jh[1][1]) + std::abs(jh[0][1] * jh[1][0])));
+  const double q0 = rx - e.cx[0], q1 = rx - e.cx[1];
+  const double E0 = e.bx[0] * q0 + e.bz[0] * rz, E1 = e.bx[1] * q1 + e.bz[1] * rz;
+  const double F0 = e.ax[0] * q0 + e.az[0] * rz, F1 = e.ax[1] * q1 + e.az[1] * rz;
+  const double k0 = 1.0 / E0, k1 = 1.0 / E1;
+  const double w0 = F0 * k0, w1 = F1 * k1;
+  const double h00 = (e.ax[0] - w0 * e.bx[0]) * k0, h01 = (e.az[0] - w0 * e.bz[0]) * k0;
+  const double h10 = (e.ax[1] - w1 * e.bx[1]) * k1, h11 = (e.az[1] - w1 * e.bz[1]) * k1;
+  d = h00 * h11 - h01 * h10;
+  const double dscale = std::abs(h00 * h11) + std::abs(h01 * h10);
   // N = adj(Ĵ) J.
-  n[0] = jh[1][1] * j[0][0] - jh[0][1] * j[1][0];
-  n[1] = jh[1][1] * j[0][1] - jh[0][1] * j[1][1];
-  n[2] = -jh[1][0] * j[0][0] + jh[0][0] * j[1][0];
-  n[3] = -jh[1][0] * j[0][1] + jh[0][0] * j[1][1];
-  *d_out = d;
-  return ok;
+  n0 = h11 * j00 - h01 * j10;
+  n1 = h11 * j01 - h01 * j11;
+  n2 = h00 * j10 - h10 * j00;
+  n3 = h00 * j11 - h10 * j01;
+  // Valid: in front of both true cameras, full-rank solves (|det| above a relative
+  // tolerance; squared to avoid a square root). r̂ may lie behind an estimated camera.
+  return (D0 > 0) & (D1 > 0) & (E0 != 0) & (E1 != 0) & (det_a * det_a > 1e-20 * norms2) &
+         (std::abs(d) > 1e-12 * dscale);
 }
 
 bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
                       double n[4], double* d) {
-  return PlanarPoint(truth, est, x, z, n, d);
+  return PlanarPoint(truth, est, x, z, n[0], n[1], n[2], n[3], *d);
 }
 
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
@@ -79,10 +73,10 @@ void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double 
   const PlanarFrames t = truth, e = est;
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
-    double n[4], d;
-    const bool ok = PlanarPoint(t, e, x0 + k * dx, z, n, &d);
-    valid[k] = ok;
-    stable[k] = ok & StableScaled2(n[0], n[1], n[2], n[3], d);
+    double n0, n1, n2, n3, d;
+    const bool ok = PlanarPoint(t, e, x0 + k * dx, z, n0, n1, n2, n3, d);
+    valid[k] = static_cast<uint8_t>(ok);
+    stable[k] = static_cast<uint8_t>(ok & StableScaled2(n0, n1, n2, n3, d));
   }
 }
 

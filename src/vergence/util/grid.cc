@@ -72,10 +72,14 @@ GridAxis ParseGridAxis(const std::string& text, const std::string& what) {
 }
 
 std::string GridAxis::ToString() const {
-  std::ostringstream ss;
-  ss.precision(17);
-  ss << min << ":" << max << ":" << n;
-  return ss.str();
+  // Shortest text that reads back to the same doubles.
+  char buf[80];
+  char* p = std::to_chars(buf, buf + 32, min).ptr;
+  *p++ = ':';
+  p = std::to_chars(p, buf + 64, max).ptr;
+  *p++ = ':';
+  p = std::to_chars(p, buf + sizeof(buf), n).ptr;
+  return std::string(buf, p);
 }
 
 }  // namespace vergence

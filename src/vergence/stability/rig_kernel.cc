@@ -1,0 +1,150 @@
+#include "vergence/stability/rig_kernel.h"
+
+#include <cmath>
+
+#include "vergence/geometry/stereo_constants.h"
+#include "vergence/stability/hurwitz.h"
+
+namespace vergence::stability {
+namespace {
+
+// Kept rows of the 4-vector y = (y_1x, y_1y, y_2x, y_2y) for each dropped row.
+constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+template <int Drop>
+inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y, double z,
+                  double& tr, double& c2, double& det_n, double& d) {
+  const double r[3] = {x, y, z};
+  bool ok = true;
+  // True measurement and Jacobian rows.
+  double meas[4], J[4][3];
+#pragma GCC unroll 2
+  for (int i = 0; i < 2; ++i) {
+    const double* P = t.v[i].P;
+    const double p0 = r[0] - t.v[i].c[0], p1 = r[1] - t.v[i].c[1], p2 = r[2] - t.v[i].c[2];
+    const double X = P[0] * p0 + P[1] * p1 + P[2] * p2;
+    const double Y = P[3] * p0 + P[4] * p1 + P[5] * p2;
+    const double D = P[6] * p0 + P[7] * p1 + P[8] * p2;
+    ok = ok & (D > 0);
+    const double inv = 1.0 / D;
+    meas[2 * i] = X * inv;
+    meas[2 * i + 1] = Y * inv;
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      J[2 * i][k] = (P[k] - meas[2 * i] * P[6 + k]) * inv;
+      J[2 * i + 1][k] = (P[3 + k] - meas[2 * i + 1] * P[6 + k]) * inv;
+    }
+  }
+  // Triangulate with the estimate: rows A_j = y_j ẑ_i - â_i (or b̂_i), b_j = A_j · ĉ_i.
+  double A[3][3], b[3];
+#pragma GCC unroll 3
+  for (int j = 0; j < 3; ++j) {
+    const int row = kRows[Drop][j], i = row / 2, comp = row % 2;
+    const double* P = e.v[i].P;
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) A[j][k] = meas[row] * P[6 + k] - P[3 * comp + k];
+    b[j] = A[j][0] * e.v[i].c[0] + A[j][1] * e.v[i].c[1] + A[j][2] * e.v[i].c[2];
+  }
+  const double adj00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
+  const double adj01 = A[0][2] * A[2][1] - A[0][1] * A[2][2];
+  const double adj02 = A[0][1] * A[1][2] - A[0][2] * A[1][1];
+  const double adj10 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
+  const double adj11 = A[0][0] * A[2][2] - A[0][2] * A[2][0];
+  const double adj12 = A[0][2] * A[1][0] - A[0][0] * A[1][2];
+  const double adj20 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
+  const double adj21 = A[0][1] * A[2][0] - A[0][0] * A[2][1];
+  const double adj22 = A[0][0] * A[1][1] - A[0][1] * A[1][0];
+  const double det_a = A[0][0] * adj00 + A[0][1] * adj10 + A[0][2] * adj20;
+  const double n0 = A[0][0] * A[0][0] + A[0][1] * A[0][1] + A[0][2] * A[0][2];
+  const double n1 = A[1][0] * A[1][0] + A[1][1] * A[1][1] + A[1][2] * A[1][2];
+  const double n2 = A[2][0] * A[2][0] + A[2][1] * A[2][1] + A[2][2] * A[2][2];
+  constexpr double kTol2 = geometry::kRankTol * geometry::kRankTol;
+  ok = ok & (det_a * det_a > kTol2 * n0 * n1 * n2);
+  const double inv_a = 1.0 / det_a;
+  const double rh[3] = {(adj00 * b[0] + adj01 * b[1] + adj02 * b[2]) * inv_a,
+                        (adj10 * b[0] + adj11 * b[1] + adj12 * b[2]) * inv_a,
+                        (adj20 * b[0] + adj21 * b[1] + adj22 * b[2]) * inv_a};
+  // Estimated Jacobian rows at r̂ (all four; the kept three are picked below).
+  double H4[4][3];
+#pragma GCC unroll 2
+  for (int i = 0; i < 2; ++i) {
+    const double* P = e.v[i].P;
+    const double q0 = rh[0] - e.v[i].c[0], q1 = rh[1] - e.v[i].c[1], q2 = rh[2] - e.v[i].c[2];
+    const double X = P[0] * q0 + P[1] * q1 + P[2] * q2;
+    const double Y = P[3] * q0 + P[4] * q1 + P[5] * q2;
+    const double D = P[6] * q0 + P[7] * q1 + P[8] * q2;
+    ok = ok & (D != 0);  // r̂ may lie behind an estimated camera (see closed_loop.h)
+    const double inv = 1.0 / D;
+    const double wx = X * inv, wy = Y * inv;
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      H4[2 * i][k] = (P[k] - wx * P[6 + k]) * inv;
+      H4[2 * i + 1][k] = (P[3 + k] - wy * P[6 + k]) * inv;
+    }
+  }
+  double H[3][3], T[3][3];
+#pragma GCC unroll 3
+  for (int j = 0; j < 3; ++j) {
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      H[j][k] = H4[kRows[Drop][j]][k];
+      T[j][k] = J[kRows[Drop][j]][k];
+    }
+  }
+  // d = det Ĥ, N = adj(Ĥ) T.
+  const double g00 = H[1][1] * H[2][2] - H[1][2] * H[2][1];
+  const double g01 = H[0][2] * H[2][1] - H[0][1] * H[2][2];
+  const double g02 = H[0][1] * H[1][2] - H[0][2] * H[1][1];
+  const double g10 = H[1][2] * H[2][0] - H[1][0] * H[2][2];
+  const double g11 = H[0][0] * H[2][2] - H[0][2] * H[2][0];
+  const double g12 = H[0][2] * H[1][0] - H[0][0] * H[1][2];
+  const double g20 = H[1][0] * H[2][1] - H[1][1] * H[2][0];
+  const double g21 = H[0][1] * H[2][0] - H[0][0] * H[2][1];
+  const double g22 = H[0][0] * H[1][1] - H[0][1] * H[1][0];
+  d = H[0][0] * g00 + H[0][1] * g10 + H[0][2] * g20;
+  const double h0 = H[0][0] * H[0][0] + H[0][1] * H[0][1] + H[0][2] * H[0][2];
+  const double h1 = H[1][0] * H[1][0] + H[1][1] * H[1][1] + H[1][2] * H[1][2];
+  const double h2 = H[2][0] * H[2][0] + H[2][1] * H[2][1] + H[2][2] * H[2][2];
+  ok = ok & (d * d > kTol2 * h0 * h1 * h2);
+  const double G[3][3] = {{g00, g01, g02}, {g10, g11, g12}, {g20, g21, g22}};
+  double N[3][3];
+#pragma GCC unroll 3
+  for (int a = 0; a < 3; ++a) {
+#pragma GCC unroll 3
+    for (int c = 0; c < 3; ++c) N[a][c] = G[a][0] * T[0][c] + G[a][1] * T[1][c] + G[a][2] * T[2][c];
+  }
+  tr = N[0][0] + N[1][1] + N[2][2];
+  c2 = N[0][0] * N[1][1] - N[0][1] * N[1][0] + N[0][0] * N[2][2] - N[0][2] * N[2][0] +
+       N[1][1] * N[2][2] - N[1][2] * N[2][1];
+  det_n = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) -
+          N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
+          N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
+  return ok;
+}
+
+template <int Drop>
+void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
+         double y, double z, uint8_t* valid, uint8_t* stable) {
+  const KernelViews t = truth, e = est;
+#pragma omp simd
+  for (int k = 0; k < count; ++k) {
+    double tr, c2, det_n, d;
+    const bool ok = Point<Drop>(t, e, x0 + k * dx, y, z, tr, c2, det_n, d);
+    valid[k] = static_cast<uint8_t>(ok);
+    stable[k] = static_cast<uint8_t>(ok & StableScaled3Coefficients(tr, c2, det_n, d));
+  }
+}
+
+}  // namespace
+
+void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
+                      double dx, int count, double y, double z, uint8_t* valid, uint8_t* stable) {
+  switch (drop) {
+    case 0: return Row<0>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    case 1: return Row<1>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    case 2: return Row<2>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    default: return Row<3>(truth, estimate, x0, dx, count, y, z, valid, stable);
+  }
+}
+
+}  // namespace vergence::stability

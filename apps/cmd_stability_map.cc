@@ -75,7 +75,8 @@ void RunPlanar(const PlanarArgs& a) {
   const std::vector<double> th = ParseDoubleList(a.theta, "--theta", 2);
   const std::vector<double> eth = ParseDoubleList(a.est_theta, "--est-theta", 2);
   for (double t : th) Require(std::abs(t) < 90, "--theta: angles must be within (-90, 90) degrees");
-  for (double t : eth) Require(std::abs(t) < 90, "--est-theta: angles must be within (-90, 90) degrees");
+  for (double t : eth)
+    Require(std::abs(t) < 90, "--est-theta: angles must be within (-90, 90) degrees");
   const GridAxis x = RequireAxis(a.x, "--x", "(the x samples of the map)");
   const GridAxis z = RequireAxis(a.z, "--z", "(the z samples of the map)");
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
@@ -94,15 +95,16 @@ void RunPlanar(const PlanarArgs& a) {
   fig.title = title;
   for (int i = 0; i < 2; ++i) {
     const double t = th[i] * kDegToRad;
-    fig.cameras.push_back({i == 0 ? "1" : "2", {(i == 0 ? -0.5 : 0.5) * a.baseline, 0.0},
+    fig.cameras.push_back({i == 0 ? "1" : "2",
+                           {(i == 0 ? -0.5 : 0.5) * a.baseline, 0.0},
                            {std::sin(t), std::cos(t)}});
   }
   // The analytic bound holds for a symmetric rotation of the true cameras with an
   // unrotated estimate (any estimated baseline: it only scales M).
   const bool symmetric = th[0] == -th[1] && th[0] != 0 && eth[0] == 0 && eth[1] == 0;
   if (symmetric) {
-    fig.bound = stability::AnalyticBoundary(a.baseline, th[0] * kDegToRad, x.min, x.max, z.min,
-                                            z.max);
+    fig.bound =
+        stability::AnalyticBoundary(a.baseline, th[0] * kDegToRad, x.min, x.max, z.min, z.max);
     fig.bound_label = th[0] > 0 ? "analytic circle (eq. 21)" : "analytic lines";
   }
   nlohmann::json inputs = {
@@ -124,7 +126,8 @@ void RunRig(const RigArgs& a) {
   Require(a.truth.empty() != a.perturb.empty(),
           "give exactly one of --true TRUE.json or --perturb SPEC");
   const control::Projection proj = control::ParseProjection(a.projection);
-  Require(a.volume != !a.plane.empty(), "give exactly one of --plane xz|xy|yz (with --at V) or --volume");
+  Require(a.volume != !a.plane.empty(),
+          "give exactly one of --plane xz|xy|yz (with --at V) or --volume");
   const geometry::Rig est = LoadStereo(a.estimate, a.cameras);
   geometry::Rig truth;
   if (!a.truth.empty()) {
@@ -176,8 +179,8 @@ void RunRig(const RigArgs& a) {
     for (const geometry::Camera& cam : truth.cameras) {
       const Eigen::Vector3d ax = cam.OpticalAxis();
       const double n = std::hypot(ax(h), ax(v));
-      fig.cameras.push_back({cam.name, {cam.c(h), cam.c(v)},
-                             {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
+      fig.cameras.push_back(
+          {cam.name, {cam.c(h), cam.c(v)}, {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
     }
   }
   nlohmann::json inputs = {{"problem", "rig"},
@@ -188,7 +191,8 @@ void RunRig(const RigArgs& a) {
                            {"truth", io::RigToJson(truth)}};
   if (!a.truth.empty()) inputs["truth_file"] = a.truth;
   if (!a.perturb.empty()) inputs["perturb"] = a.perturb;
-  inputs["slice"] = a.volume ? nlohmann::json("volume") : nlohmann::json({{"plane", a.plane}, {"at", a.at}});
+  inputs["slice"] =
+      a.volume ? nlohmann::json("volume") : nlohmann::json({{"plane", a.plane}, {"at", a.at}});
   EmitMap(map, inputs, fig, a.out, "stereo rig stability map (" + a.projection + ")");
 }
 
@@ -208,8 +212,10 @@ void RegisterStabilityMap(CLI::App* app) {
       "theta > 0 turns an axis toward +x (inward rotation alpha is theta = alpha,-alpha).");
   planar->add_option("--baseline", pa->baseline, "true baseline L (m)")->required();
   planar->add_option("--theta", pa->theta, "true rotations T1,T2 (degrees)")->required();
-  planar->add_option("--est-baseline", pa->est_baseline, "estimated baseline (default: --baseline)");
-  planar->add_option("--est-theta", pa->est_theta, "estimated rotations T1,T2 (degrees, default 0,0)");
+  planar->add_option("--est-baseline", pa->est_baseline,
+                     "estimated baseline (default: --baseline)");
+  planar->add_option("--est-theta", pa->est_theta,
+                     "estimated rotations T1,T2 (degrees, default 0,0)");
   planar->add_option("--x", pa->x, "x samples MIN:MAX:N (m)")->required();
   planar->add_option("--z", pa->z, "z samples MIN:MAX:N (m)")->required();
   planar->add_option("--threads", pa->threads, "worker threads (0 = all cores)");
@@ -223,10 +229,12 @@ void RegisterStabilityMap(CLI::App* app) {
       "that measure are --true, or the estimate changed by --perturb CAM.PARAM=VALUE,...\n"
       "(PARAM yaw|pitch|roll degrees about the camera's own y|x|z, x|y|z metres along its\n"
       "own axes, f focal factor; or inward=DEG for both cameras toward each other).");
-  rig->add_option("--estimate", ra->estimate, "calibration the controller uses (rig JSON)")->required();
+  rig->add_option("--estimate", ra->estimate, "calibration the controller uses (rig JSON)")
+      ->required();
   rig->add_option("--true", ra->truth, "true rig (rig JSON)");
   rig->add_option("--perturb", ra->perturb, "true rig = estimate perturbed by SPEC");
-  rig->add_option("--cameras", ra->cameras, "pick two cameras A,B (names or numbers) of a larger rig");
+  rig->add_option("--cameras", ra->cameras,
+                  "pick two cameras A,B (names or numbers) of a larger rig");
   rig->add_option("--projection", ra->projection,
                   "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)");
   rig->add_option("--plane", ra->plane, "map a plane: xz, xy or yz");

@@ -30,7 +30,8 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("vergence_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("vergence_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -80,8 +81,10 @@ TEST_F(Cli, HelpDescribesCommands) {
 }
 
 TEST_F(Cli, PlanarMapWritesCsvJsonPng) {
-  const Result r = Run("stability-map planar --baseline 2 --theta 15,-15 --x=-3:3:61 --z 0.05:6:60"
-                       " --csv " + Out("m.csv") + " --json " + Out("m.json") + " --png " + Out("m.png"));
+  const Result r =
+      Run("stability-map planar --baseline 2 --theta 15,-15 --x=-3:3:61 --z 0.05:6:60"
+          " --csv " +
+          Out("m.csv") + " --json " + Out("m.json") + " --png " + Out("m.png"));
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = Slurp(Out("m.csv"));
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im");
@@ -98,8 +101,10 @@ TEST_F(Cli, PlanarMapWritesCsvJsonPng) {
 }
 
 TEST_F(Cli, NegativeValuesWorkInBothSpellings) {
-  const Result a = Run("stability-map planar --baseline 2 --theta=-10,10 --x -3:3:31 --z 0.1:4:20 --json -");
-  const Result b = Run("stability-map planar --baseline 2 --theta -10,10 --x=-3:3:31 --z 0.1:4:20 --json -");
+  const Result a =
+      Run("stability-map planar --baseline 2 --theta=-10,10 --x -3:3:31 --z 0.1:4:20 --json -");
+  const Result b =
+      Run("stability-map planar --baseline 2 --theta -10,10 --x=-3:3:31 --z 0.1:4:20 --json -");
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
@@ -117,7 +122,8 @@ TEST_F(Cli, HumanSummaryWithoutOutputFlags) {
 TEST_F(Cli, RigPlaneWithPerturbation) {
   const Result r = Run("stability-map rig --estimate " + Rig() +
                        " --perturb inward=5 --plane xy --at 0 --x=-0.3:0.6:31 --y=-0.4:0.4:31"
-                       " --json " + Out("r.json") + " --png " + Out("r.png") + " --csv " + Out("r.csv"));
+                       " --json " +
+                       Out("r.json") + " --png " + Out("r.png") + " --csv " + Out("r.csv"));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(Slurp(Out("r.json")));
   EXPECT_EQ(j["points"], 31 * 31);
@@ -127,7 +133,8 @@ TEST_F(Cli, RigPlaneWithPerturbation) {
 }
 
 TEST_F(Cli, CompareBoundsReportsAgreement) {
-  const Result r = Run("compare-bounds --baseline 2 --alpha 15 --x=-3:3:121 --z 0.05:6:120 --json -");
+  const Result r =
+      Run("compare-bounds --baseline 2 --alpha 15 --x=-3:3:121 --z 0.05:6:120 --json -");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"agreement", "iou", "points", "disagreeing_max_distance"}) {
@@ -158,7 +165,8 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
   const BadCase cases[] = {
       {"stability-map rig --estimate " + Out("missing.json") + " --perturb inward=1" + plane,
        "missing.json: file not found"},
-      {"stability-map rig --estimate " + bad_json + " --perturb inward=1" + plane, "malformed JSON"},
+      {"stability-map rig --estimate " + bad_json + " --perturb inward=1" + plane,
+       "malformed JSON"},
       {"stability-map rig --estimate " + skew + " --perturb inward=1" + plane, "orthonormal"},
       {"stability-map rig --estimate " + same + " --perturb inward=1" + plane, "coincident"},
       {"stability-map rig --estimate " + Rig() + " --perturb middle.yaw=2" + plane,
@@ -168,7 +176,8 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
       {"stability-map planar --baseline 0 --theta 5,-5 --x 0:1:3 --z 1:2:3", "--baseline"},
       {"stability-map planar --baseline 2 --theta 5 --x 0:1:3 --z 1:2:3", "--theta"},
       {"stability-map planar --baseline 2 --theta nan,1 --x 0:1:3 --z 1:2:3", "--theta"},
-      {"stability-map rig --estimate " + Rig() + " --perturb inward=1 --plane xq --at 0 --x 0:1:2 --z 1:2:2",
+      {"stability-map rig --estimate " + Rig() +
+           " --perturb inward=1 --plane xq --at 0 --x 0:1:2 --z 1:2:2",
        "--plane"},
       {"stability-map rig --estimate " + Rig() + " --projection drop9 --perturb inward=1" + plane,
        "--projection"},
@@ -176,7 +185,8 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
   };
   for (const BadCase& c : cases) {
     const bool map_command = c.args.rfind("stability-map", 0) == 0;
-    const Result r = Run(c.args + (map_command ? outs : " --json " + Out("o.json") + " --png " + Out("o.png")));
+    const Result r =
+        Run(c.args + (map_command ? outs : " --json " + Out("o.json") + " --png " + Out("o.png")));
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\nstderr: " << r.err;
     EXPECT_EQ(CountFiles(), inputs) << "output left behind by: " << c.args;
@@ -184,8 +194,9 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
 }
 
 TEST_F(Cli, OutputIntoMissingFolderFailsBeforeWork) {
-  const Result r = Run("stability-map planar --baseline 2 --theta 5,-5 --x 0:1:3 --z 1:2:3 --json " +
-                       Out("nope/m.json"));
+  const Result r =
+      Run("stability-map planar --baseline 2 --theta 5,-5 --x 0:1:3 --z 1:2:3 --json " +
+          Out("nope/m.json"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
 }

@@ -18,10 +18,10 @@ StereoViews<double> RandomViews(std::mt19937* rng, bool skew_rows = false) {
   StereoViews<double> v;
   for (int i = 0; i < 2; ++i) {
     Camera cam;
-    cam.c = Eigen::Vector3d((i == 0 ? -0.15 : 0.15) + 0.02 * u(*rng), 0.02 * u(*rng),
-                            0.02 * u(*rng));
-    cam.R = RotZ(0.05 * u(*rng)) * RotX(0.05 * u(*rng)) * RotY((i == 0 ? -1 : 1) * 0.16 +
-                                                               0.05 * u(*rng));
+    cam.c =
+        Eigen::Vector3d((i == 0 ? -0.15 : 0.15) + 0.02 * u(*rng), 0.02 * u(*rng), 0.02 * u(*rng));
+    cam.R = RotZ(0.05 * u(*rng)) * RotX(0.05 * u(*rng)) *
+            RotY((i == 0 ? -1 : 1) * 0.16 + 0.05 * u(*rng));
     v[i].P = cam.R;
     v[i].c = cam.c;
     if (skew_rows) {

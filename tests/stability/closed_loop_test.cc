@@ -73,8 +73,8 @@ Eigen::MatrixXd NumericJacobian(F f, const Eigen::Vector3d& r, int rows) {
 
 // M from numerical derivatives of the loop's pieces: an independent reference for the
 // analytic scaled form.
-Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<double>& e,
-                           Projection p, const Eigen::Vector3d& r) {
+Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<double>& e, Projection p,
+                           const Eigen::Vector3d& r) {
   Eigen::Vector4d y;
   EXPECT_TRUE(geometry::StereoProject(t, r, &y));
   const int drop = control::DroppedRow(p);

@@ -120,8 +120,7 @@ TEST(Planar, PaperGridAgreesEverywhereAtTenAndFifteenDegrees) {
     o.x = {-3, 3, 601};
     o.z = {0.05, 6, 600};
     const CompareBoundsResult r = CompareBounds(o);
-    EXPECT_EQ(r.disagreeing, 0) << "alpha " << a << " max distance "
-                                << r.disagreeing_max_distance;
+    EXPECT_EQ(r.disagreeing, 0) << "alpha " << a << " max distance " << r.disagreeing_max_distance;
   }
 }
 
@@ -145,8 +144,7 @@ TEST(Planar, AnalyticDistanceIsZeroOnTheBoundary) {
   EXPECT_NEAR(DistanceToAnalyticBoundary(2, 15 * kDeg, 1, 0), 0, 1e-12);
   // Lines through the cameras, meeting above the origin.
   EXPECT_NEAR(DistanceToAnalyticBoundary(2, -15 * kDeg, 0, std::tan(15 * kDeg)), 0, 1e-12);
-  EXPECT_NEAR(DistanceToAnalyticBoundary(2, -15 * kDeg, 1 + 1, 3 * std::tan(15 * kDeg)), 0,
-              1e-12);
+  EXPECT_NEAR(DistanceToAnalyticBoundary(2, -15 * kDeg, 1 + 1, 3 * std::tan(15 * kDeg)), 0, 1e-12);
   EXPECT_TRUE(AnalyticStable(2, 15 * kDeg, 0, 1));
   EXPECT_FALSE(AnalyticStable(2, 15 * kDeg, 0, 5));
   EXPECT_TRUE(AnalyticStable(2, -15 * kDeg, 0, 5));

@@ -6,22 +6,33 @@ namespace vergence::control {
 
 int DroppedRow(Projection p) {
   switch (p) {
-    case Projection::kDrop1: return 0;
-    case Projection::kDrop2: return 1;
-    case Projection::kDrop3: return 2;
-    case Projection::kDrop4: return 3;
-    default: return -1;
+    case Projection::kDrop1:
+      return 0;
+    case Projection::kDrop2:
+      return 1;
+    case Projection::kDrop3:
+      return 2;
+    case Projection::kDrop4:
+      return 3;
+    default:
+      return -1;
   }
 }
 
 std::string ToString(Projection p) {
   switch (p) {
-    case Projection::kDrop1: return "drop1";
-    case Projection::kDrop2: return "drop2";
-    case Projection::kDrop3: return "drop3";
-    case Projection::kDrop4: return "drop4";
-    case Projection::kPosition: return "position";
-    case Projection::kFull: return "full";
+    case Projection::kDrop1:
+      return "drop1";
+    case Projection::kDrop2:
+      return "drop2";
+    case Projection::kDrop3:
+      return "drop3";
+    case Projection::kDrop4:
+      return "drop4";
+    case Projection::kPosition:
+      return "position";
+    case Projection::kFull:
+      return "full";
   }
   return "?";
 }

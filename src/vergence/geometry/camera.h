@@ -19,8 +19,8 @@ namespace vergence::geometry {
 struct Camera {
   std::string name;
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  std::vector<double> distortion;  // OpenCV order; empty = none
-  int width = 0, height = 0;       // 0 = image size unknown
+  std::vector<double> distortion;                   // OpenCV order; empty = none
+  int width = 0, height = 0;                        // 0 = image size unknown
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_from_world rotation
   Eigen::Vector3d c = Eigen::Vector3d::Zero();      // optical centre in W
   bool has_intrinsics = false;

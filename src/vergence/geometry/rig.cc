@@ -15,8 +15,8 @@ void ValidateRig(const Rig& rig, const std::string& source, const RigCheckOption
   Require(!rig.cameras.empty(), "the rig has no cameras", source, 0, "cameras");
   for (size_t i = 0; i < rig.cameras.size(); ++i) {
     const Camera& cam = rig.cameras[i];
-    const std::string field = "cameras[" + std::to_string(i) + "]" +
-                              (cam.name.empty() ? "" : " (" + cam.name + ")");
+    const std::string field =
+        "cameras[" + std::to_string(i) + "]" + (cam.name.empty() ? "" : " (" + cam.name + ")");
     Require(AllFinite(cam.K), "K must hold finite numbers", source, 0, field + ".K");
     Require(cam.K(0, 0) > 0 && cam.K(1, 1) > 0, "focal lengths K[0][0], K[1][1] must be > 0",
             source, 0, field + ".K");
@@ -33,7 +33,8 @@ void ValidateRig(const Rig& rig, const std::string& source, const RigCheckOption
     if (!cam.has_extrinsics) continue;
     Require(AllFinite(cam.R), "R must hold finite numbers", source, 0, field + ".R");
     Require(AllFinite(cam.c), "c must hold finite numbers", source, 0, field + ".c");
-    const double orth = (cam.R * cam.R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    const double orth =
+        (cam.R * cam.R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     Require(orth <= options.orthonormal_tol,
             "R must be orthonormal (rows are the camera axes); max |R Rᵀ - I| is " +
                 std::to_string(orth),

@@ -13,7 +13,7 @@ struct Rig {
 };
 
 struct RigCheckOptions {
-  double orthonormal_tol = 1e-6;   // |R Rᵀ - I| (max entry) and |det R - 1|
+  double orthonormal_tol = 1e-6;      // |R Rᵀ - I| (max entry) and |det R - 1|
   double min_centre_distance = 1e-9;  // metres between any two centres
   bool require_extrinsics = true;
 };

@@ -55,8 +55,7 @@ bool StereoProject(const StereoViews<T>& v, const Eigen::Matrix<T, 3, 1>& r,
     if (d_y_d_r) {
       const T inv_d2 = inv_d * inv_d;
       for (int k = 0; k < 2; ++k) {
-        d_y_d_r->row(2 * i + k) =
-            (v[i].P.row(k) * p(2) - p(k) * v[i].P.row(2)) * inv_d2;
+        d_y_d_r->row(2 * i + k) = (v[i].P.row(k) * p(2) - p(k) * v[i].P.row(2)) * inv_d2;
       }
     }
   }
@@ -75,7 +74,6 @@ void TriangulationSystem(const StereoViews<T>& v, const Eigen::Matrix<T, 4, 1>& 
     }
   }
 }
-
 
 // Triangulates y. `drop_row` in 0..3 solves the square system without that row;
 // -1 solves all four rows in the least-squares sense (eq. 16). Returns false when the

@@ -18,13 +18,14 @@ double Number(const json& j, const std::string& source, const std::string& path)
 }
 
 Eigen::Matrix3d Matrix3(const json& j, const std::string& source, const std::string& path) {
-  Require(j.is_array() && j.size() == 3, "expected a 3x3 array of rows [[..],[..],[..]]", source,
-          0, path);
+  Require(j.is_array() && j.size() == 3, "expected a 3x3 array of rows [[..],[..],[..]]", source, 0,
+          path);
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r) {
     const std::string rp = path + "[" + std::to_string(r) + "]";
     Require(j[r].is_array() && j[r].size() == 3, "expected a row of 3 numbers", source, 0, rp);
-    for (int c = 0; c < 3; ++c) m(r, c) = Number(j[r][c], source, rp + "[" + std::to_string(c) + "]");
+    for (int c = 0; c < 3; ++c)
+      m(r, c) = Number(j[r][c], source, rp + "[" + std::to_string(c) + "]");
   }
   return m;
 }
@@ -82,7 +83,8 @@ geometry::Rig RigFromJson(const json& doc, const std::string& source) {
               "expected 4, 5 or 8 numbers in OpenCV order (k1, k2, p1, p2[, k3[, k4, k5, k6]])",
               source, 0, p + ".distortion");
       for (size_t k = 0; k < d.size(); ++k) {
-        cam.distortion.push_back(Number(d[k], source, p + ".distortion[" + std::to_string(k) + "]"));
+        cam.distortion.push_back(
+            Number(d[k], source, p + ".distortion[" + std::to_string(k) + "]"));
       }
       bool all_zero = true;
       for (double v : cam.distortion) all_zero = all_zero && v == 0.0;
@@ -100,8 +102,9 @@ geometry::Rig RigFromJson(const json& doc, const std::string& source) {
       cam.height = static_cast<int>(h);
     }
     const bool has_r = jc.contains("R"), has_c = jc.contains("c");
-    Require(has_r == has_c, std::string("has ") + (has_r ? "\"R\" but no \"c\"" : "\"c\" but no \"R\"") +
-                                " (give both for a posed camera, neither for intrinsics only)",
+    Require(has_r == has_c,
+            std::string("has ") + (has_r ? "\"R\" but no \"c\"" : "\"c\" but no \"R\"") +
+                " (give both for a posed camera, neither for intrinsics only)",
             source, 0, p);
     if (has_r) {
       cam.R = Matrix3(jc["R"], source, p + ".R");

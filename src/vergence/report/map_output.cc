@@ -59,9 +59,8 @@ std::array<int, 2> FigureAxes(const stability::StabilityMap& map) {
   for (int a = 0; a < 3; ++a) {
     if (n[a] > 1) axes.push_back(a);
   }
-  Require(axes.size() == 2,
-          "--png needs a two-dimensional map (a plane); this grid has " +
-              std::to_string(axes.size()) + " axes with more than one sample");
+  Require(axes.size() == 2, "--png needs a two-dimensional map (a plane); this grid has " +
+                                std::to_string(axes.size()) + " axes with more than one sample");
   return {axes[0], axes[1]};
 }
 
@@ -188,7 +187,8 @@ MapFigureOptions PlanarFigure(double baseline, double alpha, const GridAxis& x, 
   fig.title = title;
   const double th[2] = {alpha, -alpha};
   for (int i = 0; i < 2; ++i) {
-    fig.cameras.push_back({i == 0 ? "1" : "2", {(i == 0 ? -0.5 : 0.5) * baseline, 0.0},
+    fig.cameras.push_back({i == 0 ? "1" : "2",
+                           {(i == 0 ? -0.5 : 0.5) * baseline, 0.0},
                            {std::sin(th[i]), std::cos(th[i])}});
   }
   fig.bound = stability::AnalyticBoundary(baseline, alpha, x.min, x.max, z.min, z.max);

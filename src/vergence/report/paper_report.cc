@@ -61,8 +61,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
         "the true cameras are rotated by alpha (inward: theta = (alpha, -alpha)), the "
         "controller's calibration is unrotated. Colour: smallest real part of the eigenvalues "
         "of M; hatched: unstable; grey: M undefined (a point behind a camera). Dashed: the "
-        "paper's analytic bound. Grid: x " << kFigX.ToString() << ", z " << kFigZ.ToString()
-     << ".\n\n";
+        "paper's analytic bound. Grid: x "
+     << kFigX.ToString() << ", z " << kFigZ.ToString() << ".\n\n";
   struct Fig2 {
     double alpha_deg;
     std::string file;
@@ -83,14 +83,13 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     char title[160];
     std::snprintf(title, sizeof(title), "Figure 2: %s rotation alpha = %g deg (L = 2)",
                   f.alpha_deg > 0 ? "inward" : "outward", f.alpha_deg);
-    WriteFileAtomic(o.out_dir + "/" + f.file,
-                    [&] {
-                      const auto png = RenderCompareBoundsPng(r, co, title);
-                      return std::string(png.begin(), png.end());
-                    }());
+    WriteFileAtomic(o.out_dir + "/" + f.file, [&] {
+      const auto png = RenderCompareBoundsPng(r, co, title);
+      return std::string(png.begin(), png.end());
+    }());
     md << "| " << f.alpha_deg << " deg | " << (f.alpha_deg > 0 ? "circle (21)" : "lines") << " | "
-       << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing
-       << " | " << Fmt("%.3g", r.disagreeing_max_distance) << " |\n";
+       << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing << " | "
+       << Fmt("%.3g", r.disagreeing_max_distance) << " |\n";
     fig_results.push_back(std::move(r));
   }
   md << "\n![outward 15 deg](fig2_outward_15.png) ![inward 15 deg](fig2_inward_15.png)\n\n";
@@ -102,8 +101,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
         "alpha. *Agreement*: fraction of grid points where the numeric criterion (every "
         "eigenvalue of M has a positive real part) and the analytic region agree. "
         "*Beyond one cell*: disagreeing points farther from the analytic boundary than one grid "
-        "cell diagonal (" << Fmt("%.4f", std::hypot(kFigX.Step(), kFigZ.Step()) / 2.0)
-     << " L).\n\n"
+        "cell diagonal ("
+     << Fmt("%.4f", std::hypot(kFigX.Step(), kFigZ.Step()) / 2.0) << " L).\n\n"
      << "| alpha (deg) | rotation | points | agreement | IoU | disagreeing | beyond one cell | "
         "farthest (L) |\n|---|---|---|---|---|---|---|---|\n";
   bool all_within_cell = true;
@@ -119,17 +118,18 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     all_within_cell = all_within_cell && r.disagreeing_beyond_one_cell == 0;
     if (std::abs(a) == 10 || std::abs(a) == 15) exact_10_15 = exact_10_15 && r.disagreeing == 0;
     md << "| " << a << " | " << (a > 0 ? "inward" : "outward") << " | " << r.points << " | "
-       << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing
-       << " | " << r.disagreeing_beyond_one_cell << " | "
-       << Fmt("%.3g", r.disagreeing_max_distance) << " |\n";
+       << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing << " | "
+       << r.disagreeing_beyond_one_cell << " | " << Fmt("%.3g", r.disagreeing_max_distance)
+       << " |\n";
   }
   md << "\n";
-  claims.push_back({"Inward rotation alpha: stable exactly inside the circle (eq. 21); outward: "
-                    "above both lines",
-                    all_within_cell ? "every disagreement (if any) lies within one grid cell of "
-                                      "the analytic boundary, alpha = +-5..20 deg"
-                                    : "disagreements farther than one grid cell exist (see table)",
-                    all_within_cell});
+  claims.push_back(
+      {"Inward rotation alpha: stable exactly inside the circle (eq. 21); outward: "
+       "above both lines",
+       all_within_cell ? "every disagreement (if any) lies within one grid cell of "
+                         "the analytic boundary, alpha = +-5..20 deg"
+                       : "disagreements farther than one grid cell exist (see table)",
+       all_within_cell});
   claims.push_back({"(notes) a 601x600 grid agrees at every point for alpha = +-10, +-15 deg",
                     exact_10_15 ? "0 disagreeing points at +-10 and +-15 deg"
                                 : "some grid points disagree (see table)",
@@ -171,16 +171,17 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
       c.name = i == 0 ? "left" : "right";
       // Diagonal baseline (x and y) so that every drop reduction keeps depth information.
       c.c = Eigen::Vector3d(i == 0 ? -0.15 : 0.15, i == 0 ? -0.1 : 0.1, 0);
-      c.R = geometry::RotX((i == 0 ? 1 : -1) * 0.1) * geometry::RotY(-(i == 0 ? 1 : -1) * 9.46 * kDeg);
+      c.R = geometry::RotX((i == 0 ? 1 : -1) * 0.1) *
+            geometry::RotY(-(i == 0 ? 1 : -1) * 9.46 * kDeg);
       c.has_extrinsics = true;
       rig.cameras.push_back(c);
     }
     const auto v = geometry::MakeViews(rig);
     double worst = 0;
     int64_t evaluated = 0;
-    for (control::Projection pr :
-         {control::Projection::kDrop1, control::Projection::kDrop2, control::Projection::kDrop3,
-          control::Projection::kDrop4, control::Projection::kPosition, control::Projection::kFull}) {
+    for (control::Projection pr : {control::Projection::kDrop1, control::Projection::kDrop2,
+                                   control::Projection::kDrop3, control::Projection::kDrop4,
+                                   control::Projection::kPosition, control::Projection::kFull}) {
       for (int ix = 0; ix < 21; ++ix) {
         for (int iy = 0; iy < 21; ++iy) {
           for (int iz = 0; iz < 21; ++iz) {

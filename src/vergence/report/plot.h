@@ -20,7 +20,7 @@ struct Rgb {
 enum class LineStyle { kSolid, kDashed, kDotted };
 
 struct PlotOptions {
-  int width = 900;    // canvas pixels
+  int width = 900;  // canvas pixels
   int height = 720;
   std::string title;
   std::string x_label;  // e.g. "x [m]"
@@ -35,9 +35,9 @@ struct PlotOptions {
 struct HeatmapLayer {
   int nx = 0, ny = 0;
   double x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // first and last cell centres
-  std::vector<double> value;               // size nx*ny, index j*nx + i (j along y)
-  std::vector<uint8_t> mask;               // size nx*ny or empty (all valid)
-  std::vector<uint8_t> hatch;              // size nx*ny or empty
+  std::vector<double> value;              // size nx*ny, index j*nx + i (j along y)
+  std::vector<uint8_t> mask;              // size nx*ny or empty (all valid)
+  std::vector<uint8_t> hatch;             // size nx*ny or empty
   double vmin = 0, vmax = 1;
   enum class Colormap { kViridis, kDiverging } colormap = Colormap::kViridis;
   Rgb masked_color{200, 200, 200};

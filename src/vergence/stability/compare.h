@@ -16,16 +16,16 @@ struct CompareBoundsOptions {
 };
 
 struct CompareBoundsResult {
-  StabilityMap map;              // numeric map (true rig rotated by ±α, estimate exact)
-  std::vector<uint8_t> analytic; // analytic stable flag per grid point
+  StabilityMap map;               // numeric map (true rig rotated by ±α, estimate exact)
+  std::vector<uint8_t> analytic;  // analytic stable flag per grid point
   int64_t points = 0;
   int64_t agree = 0;
-  double agreement = 0;                  // agree / points
-  double iou = 0;                        // |numeric ∩ analytic| / |numeric ∪ analytic|
+  double agreement = 0;  // agree / points
+  double iou = 0;        // |numeric ∩ analytic| / |numeric ∪ analytic|
   int64_t disagreeing = 0;
-  double disagreeing_max_distance = 0;   // in units of L
+  double disagreeing_max_distance = 0;      // in units of L
   int64_t disagreeing_beyond_one_cell = 0;  // disagreeing points farther than one grid cell
-  double cell_diagonal = 0;              // grid cell diagonal, in units of L
+  double cell_diagonal = 0;                 // grid cell diagonal, in units of L
 };
 
 CompareBoundsResult CompareBounds(const CompareBoundsOptions& options);

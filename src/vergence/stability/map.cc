@@ -16,8 +16,8 @@
 namespace vergence::stability {
 
 void MapOptions::Check() const {
-  Require(threads >= 0 && threads <= 1024, "--threads: expected 0 (all cores) .. 1024, got " +
-                                               std::to_string(threads));
+  Require(threads >= 0 && threads <= 1024,
+          "--threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
 }
 
 int ResolveThreads(int threads) {
@@ -157,8 +157,8 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
       }
       for (int ix = 0; ix < x.n; ++ix) {
         ClosedLoop cl;
-        const bool ok = ComputeClosedLoop(tv, ev, projection,
-                                          Eigen::Vector3d(x.Value(ix), py, pz), &cl);
+        const bool ok =
+            ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(x.Value(ix), py, pz), &cl);
         valid[ix] = ok;
         stable[ix] = ok && StableScaled3(cl.N, cl.d);
       }

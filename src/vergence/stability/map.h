@@ -8,8 +8,8 @@
 #pragma once
 
 #include <complex>
-#include <functional>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,11 +29,11 @@ struct MapOptions {
 
 struct StabilityMap {
   GridAxis x, y, z;
-  int dim = 2;                   // 2: planar problem, 3: stereo rig
-  std::vector<uint8_t> valid;    // M defined at the point
-  std::vector<uint8_t> stable;   // every eigenvalue of M has a positive real part
+  int dim = 2;                            // 2: planar problem, 3: stereo rig
+  std::vector<uint8_t> valid;             // M defined at the point
+  std::vector<uint8_t> stable;            // every eigenvalue of M has a positive real part
   std::vector<std::complex<double>> eig;  // dim per point (sorted by real part), if asked
-  double compute_seconds = 0;    // stability pass only
+  double compute_seconds = 0;             // stability pass only
   int threads_used = 1;
 
   int64_t Points() const { return static_cast<int64_t>(x.n) * y.n * z.n; }
@@ -43,9 +43,7 @@ struct StabilityMap {
   void Position(int64_t idx, double* px, double* py, double* pz) const;
   int64_t ValidPoints() const;
   int64_t StablePoints() const;
-  double PointsPerSecond() const {
-    return compute_seconds > 0 ? Points() / compute_seconds : 0.0;
-  }
+  double PointsPerSecond() const { return compute_seconds > 0 ? Points() / compute_seconds : 0.0; }
   // Smallest real part of the eigenvalues at a point (NaN when invalid or not computed).
   double MinRealEigenvalue(int64_t idx) const;
 };

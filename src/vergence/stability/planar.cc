@@ -112,8 +112,8 @@ double DistanceToAnalyticBoundary(double L, double alpha, double x, double z) {
 }
 
 std::vector<std::vector<std::array<double, 2>>> AnalyticBoundary(double L, double alpha,
-                                                                  double x_min, double x_max,
-                                                                  double z_min, double z_max) {
+                                                                 double x_min, double x_max,
+                                                                 double z_min, double z_max) {
   std::vector<std::vector<std::array<double, 2>>> out;
   const double h = 0.5 * L;
   if (alpha > 0) {

@@ -56,7 +56,7 @@ double DistanceToAnalyticBoundary(double baseline, double alpha, double x, doubl
 
 // The analytic boundary as polylines (for figures) inside the box.
 std::vector<std::vector<std::array<double, 2>>> AnalyticBoundary(double baseline, double alpha,
-                                                                  double x_min, double x_max,
-                                                                  double z_min, double z_max);
+                                                                 double x_min, double x_max,
+                                                                 double z_min, double z_max);
 
 }  // namespace vergence::stability

@@ -11,6 +11,25 @@ namespace {
 // Kept rows of the 4-vector y = (y_1x, y_1y, y_2x, y_2y) for each dropped row.
 constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 
+// Adjugate of a 3×3 matrix; returns the determinant. `row_norms2` gets the product of
+// the squared row norms (for the relative rank test).
+inline double Adjugate3(const double m[3][3], double g[3][3], double* row_norms2) {
+  g[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+  g[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+  g[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+  g[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+  g[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+  g[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+  g[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+  g[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+  g[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+  double n = 1.0;
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) n *= m[i][0] * m[i][0] + m[i][1] * m[i][1] + m[i][2] * m[i][2];
+  *row_norms2 = n;
+  return m[0][0] * g[0][0] + m[0][1] * g[1][0] + m[0][2] * g[2][0];
+}
+
 template <int Drop>
 inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y, double z,
                   double& tr, double& c2, double& det_n, double& d) {
@@ -45,25 +64,15 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
     for (int k = 0; k < 3; ++k) A[j][k] = meas[row] * P[6 + k] - P[3 * comp + k];
     b[j] = A[j][0] * e.v[i].c[0] + A[j][1] * e.v[i].c[1] + A[j][2] * e.v[i].c[2];
   }
-  const double adj00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
-  const double adj01 = A[0][2] * A[2][1] - A[0][1] * A[2][2];
-  const double adj02 = A[0][1] * A[1][2] - A[0][2] * A[1][1];
-  const double adj10 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
-  const double adj11 = A[0][0] * A[2][2] - A[0][2] * A[2][0];
-  const double adj12 = A[0][2] * A[1][0] - A[0][0] * A[1][2];
-  const double adj20 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
-  const double adj21 = A[0][1] * A[2][0] - A[0][0] * A[2][1];
-  const double adj22 = A[0][0] * A[1][1] - A[0][1] * A[1][0];
-  const double det_a = A[0][0] * adj00 + A[0][1] * adj10 + A[0][2] * adj20;
-  const double n0 = A[0][0] * A[0][0] + A[0][1] * A[0][1] + A[0][2] * A[0][2];
-  const double n1 = A[1][0] * A[1][0] + A[1][1] * A[1][1] + A[1][2] * A[1][2];
-  const double n2 = A[2][0] * A[2][0] + A[2][1] * A[2][1] + A[2][2] * A[2][2];
+  double adj[3][3], norms_a;
+  const double det_a = Adjugate3(A, adj, &norms_a);
   constexpr double kTol2 = geometry::kRankTol * geometry::kRankTol;
-  ok = ok & (det_a * det_a > kTol2 * n0 * n1 * n2);
+  ok = ok & (det_a * det_a > kTol2 * norms_a);
   const double inv_a = 1.0 / det_a;
-  const double rh[3] = {(adj00 * b[0] + adj01 * b[1] + adj02 * b[2]) * inv_a,
-                        (adj10 * b[0] + adj11 * b[1] + adj12 * b[2]) * inv_a,
-                        (adj20 * b[0] + adj21 * b[1] + adj22 * b[2]) * inv_a};
+  double rh[3];
+#pragma GCC unroll 3
+  for (int k = 0; k < 3; ++k)
+    rh[k] = (adj[k][0] * b[0] + adj[k][1] * b[1] + adj[k][2] * b[2]) * inv_a;
   // Estimated Jacobian rows at r̂ (all four; the kept three are picked below).
   double H4[4][3];
 #pragma GCC unroll 2
@@ -92,21 +101,9 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
     }
   }
   // d = det Ĥ, N = adj(Ĥ) T.
-  const double g00 = H[1][1] * H[2][2] - H[1][2] * H[2][1];
-  const double g01 = H[0][2] * H[2][1] - H[0][1] * H[2][2];
-  const double g02 = H[0][1] * H[1][2] - H[0][2] * H[1][1];
-  const double g10 = H[1][2] * H[2][0] - H[1][0] * H[2][2];
-  const double g11 = H[0][0] * H[2][2] - H[0][2] * H[2][0];
-  const double g12 = H[0][2] * H[1][0] - H[0][0] * H[1][2];
-  const double g20 = H[1][0] * H[2][1] - H[1][1] * H[2][0];
-  const double g21 = H[0][1] * H[2][0] - H[0][0] * H[2][1];
-  const double g22 = H[0][0] * H[1][1] - H[0][1] * H[1][0];
-  d = H[0][0] * g00 + H[0][1] * g10 + H[0][2] * g20;
-  const double h0 = H[0][0] * H[0][0] + H[0][1] * H[0][1] + H[0][2] * H[0][2];
-  const double h1 = H[1][0] * H[1][0] + H[1][1] * H[1][1] + H[1][2] * H[1][2];
-  const double h2 = H[2][0] * H[2][0] + H[2][1] * H[2][1] + H[2][2] * H[2][2];
-  ok = ok & (d * d > kTol2 * h0 * h1 * h2);
-  const double G[3][3] = {{g00, g01, g02}, {g10, g11, g12}, {g20, g21, g22}};
+  double G[3][3], norms_h;
+  d = Adjugate3(H, G, &norms_h);
+  ok = ok & (d * d > kTol2 * norms_h);
   double N[3][3];
 #pragma GCC unroll 3
   for (int a = 0; a < 3; ++a) {
@@ -140,10 +137,14 @@ void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx,
 void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
                       double dx, int count, double y, double z, uint8_t* valid, uint8_t* stable) {
   switch (drop) {
-    case 0: return Row<0>(truth, estimate, x0, dx, count, y, z, valid, stable);
-    case 1: return Row<1>(truth, estimate, x0, dx, count, y, z, valid, stable);
-    case 2: return Row<2>(truth, estimate, x0, dx, count, y, z, valid, stable);
-    default: return Row<3>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    case 0:
+      return Row<0>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    case 1:
+      return Row<1>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    case 2:
+      return Row<2>(truth, estimate, x0, dx, count, y, z, valid, stable);
+    default:
+      return Row<3>(truth, estimate, x0, dx, count, y, z, valid, stable);
   }
 }
 

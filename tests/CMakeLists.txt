@@ -17,3 +17,10 @@ vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/pla
               stability/map_test.cc DEPS vergence_stability vergence_io)
 vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
 vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
+
+# Independent reference: a NumPy implementation of the planar map (angles instead of
+# projection rows) must give the same valid/stable flags and eigenvalues.
+add_test(NAME numpy_planar_cross_check
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/numpy_planar_check.py
+                 --repeat 1 --x=-3:3:201 --z 0.05:6:200 --binary $<TARGET_FILE:vergence>)
+set_tests_properties(numpy_planar_cross_check PROPERTIES TIMEOUT 300)

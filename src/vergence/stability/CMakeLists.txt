@@ -1,4 +1,4 @@
-vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc compare.cc rig_kernel.cc
+vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc compare.cc rig_kernel.cc discrete.cc
                 DEPS vergence_control vergence_geometry vergence_util Threads::Threads)
 # The planar and rig kernels use plain scalars only, so it may use the build machine's vector
 # units without changing any type layout seen by the rest of the program.

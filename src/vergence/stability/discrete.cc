@@ -1,0 +1,194 @@
+#include "vergence/stability/discrete.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "vergence/util/error.h"
+
+namespace vergence::stability {
+
+void SampledOptions::Check() const {
+  Require(std::isfinite(period) && period > 0, "--period: must be > 0 seconds");
+  Require(delay >= 0 && delay <= 1000, "--delay: must be a whole number of samples in 0..1000");
+  Require(std::isfinite(gain) && gain >= 0, "--gain: must be >= 0");
+  Require(std::isfinite(integral_gain) && integral_gain >= 0, "--integral-gain: must be >= 0");
+}
+
+std::string ToString(Damping d) {
+  switch (d) {
+    case Damping::kOverdamped: return "overdamped";
+    case Damping::kUnderdamped: return "underdamped";
+    default: return "unstable";
+  }
+}
+
+std::vector<Complex> CharacteristicPolynomial(const SampledOptions& o, Complex lambda) {
+  const int d = o.delay;
+  const Complex c = o.period * o.gain * lambda;
+  if (o.integral_gain == 0) {
+    // x^(d+1) - x^d + c
+    std::vector<Complex> p(d + 2, 0.0);
+    p[0] = 1.0;
+    p[1] = -1.0;
+    p[d + 1] += c;
+    return p;
+  }
+  // (x - 1)² x^d + c (x - 1) + T² k2 λ = x^(d+2) - 2 x^(d+1) + x^d + c x - c + T² k2 λ
+  const Complex c2 = o.period * o.period * o.integral_gain * lambda;
+  std::vector<Complex> p(d + 3, 0.0);
+  p[0] = 1.0;
+  p[1] = -2.0;
+  p[2] += 1.0;
+  p[d + 1] += c;  // coefficient of x^1
+  p[d + 2] += -c + c2;
+  return p;
+}
+
+bool SchurStable(const std::vector<Complex>& coeffs) {
+  // Schur transform: p stable iff |a_0| < |a_n| and
+  // q(x) = (conj(a_n) p(x) - a_0 p*(x)) / x is stable, p*(x) = x^n conj(p(1/conj x)).
+  std::vector<Complex> a(coeffs.rbegin(), coeffs.rend());  // a[k] multiplies x^k
+  while (a.size() > 1) {
+    const size_t n = a.size() - 1;
+    const Complex an = a[n], a0 = a[0];
+    if (!(std::abs(a0) < std::abs(an))) return false;
+    std::vector<Complex> q(n);
+    for (size_t k = 1; k <= n; ++k) q[k - 1] = std::conj(an) * a[k] - a0 * std::conj(a[n - k]);
+    // Normalise to keep the recursion well scaled.
+    double scale = 0;
+    for (const Complex& v : q) scale = std::max(scale, std::abs(v));
+    if (!(scale > 0)) return false;
+    for (Complex& v : q) v /= scale;
+    a = std::move(q);
+  }
+  return true;
+}
+
+std::vector<Complex> PolynomialRoots(const std::vector<Complex>& coeffs) {
+  const int n = static_cast<int>(coeffs.size()) - 1;
+  if (n < 1) return {};
+  Eigen::MatrixXcd companion = Eigen::MatrixXcd::Zero(n, n);
+  for (int k = 0; k < n; ++k) companion(0, k) = -coeffs[k + 1] / coeffs[0];
+  for (int k = 1; k < n; ++k) companion(k, k - 1) = 1.0;
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> solver(companion, false);
+  std::vector<Complex> roots(n);
+  for (int k = 0; k < n; ++k) roots[k] = solver.eigenvalues()(k);
+  return roots;
+}
+
+namespace {
+
+constexpr double kRealTol = 1e-9;      // |Im| below this (relative) counts as real
+constexpr double kDominantTol = 1e-9;  // relative modulus tie for "dominant"
+
+RootSummary Summarise(const std::vector<Complex>& roots) {
+  RootSummary s;
+  for (const Complex& r : roots) s.max_modulus = std::max(s.max_modulus, std::abs(r));
+  s.stable = s.max_modulus < 1.0;
+  if (!s.stable) {
+    s.damping = Damping::kUnstable;
+    return s;
+  }
+  bool over = true;
+  for (const Complex& r : roots) {
+    if (std::abs(r) < s.max_modulus * (1 - kDominantTol)) continue;  // not dominant
+    over = over && std::abs(r.imag()) <= kRealTol * std::max(1.0, std::abs(r)) && r.real() >= 0;
+  }
+  s.damping = over ? Damping::kOverdamped : Damping::kUnderdamped;
+  return s;
+}
+
+}  // namespace
+
+RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda) {
+  const Complex c = o.period * o.gain * lambda;
+  if (o.integral_gain == 0 && o.delay == 0) return Summarise({1.0 - c});
+  if (o.integral_gain == 0 && o.delay == 1) {
+    const Complex s = std::sqrt(1.0 - 4.0 * c);
+    return Summarise({0.5 * (1.0 + s), 0.5 * (1.0 - s)});
+  }
+  return Summarise(PolynomialRoots(CharacteristicPolynomial(o, lambda)));
+}
+
+RootSummary AnalyseEigenvalues(const SampledOptions& o, const Complex* lambdas, int count) {
+  RootSummary out;
+  out.stable = true;
+  out.damping = Damping::kOverdamped;
+  for (int i = 0; i < count; ++i) {
+    const RootSummary s = AnalyseEigenvalue(o, lambdas[i]);
+    out.stable = out.stable && s.stable;
+    out.max_modulus = std::max(out.max_modulus, s.max_modulus);
+    out.damping = std::max(out.damping, s.damping);
+  }
+  if (!out.stable) out.damping = Damping::kUnstable;
+  return out;
+}
+
+namespace {
+
+// Sup of k in (0, limit] such that pred holds on all of (0, k], assuming pred holds for
+// small k and fails beyond one threshold: doubling bracket then bisection.
+template <typename Pred>
+double Threshold(Pred pred, double start, double limit, double rel_tol, bool* unbounded) {
+  *unbounded = false;
+  double lo = 0, hi = start;
+  if (!pred(hi)) {
+    // Shrink until it holds (or give 0).
+    while (hi > start * 1e-12 && !pred(hi)) hi *= 0.5;
+    if (!pred(hi)) return 0.0;
+    lo = hi;
+    hi *= 2;
+  } else {
+    lo = hi;
+    while (pred(hi)) {
+      lo = hi;
+      hi *= 2;
+      if (hi > limit) {
+        *unbounded = true;
+        return limit;
+      }
+    }
+  }
+  while (hi - lo > rel_tol * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (pred(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, int count,
+                             const GainBoundsOptions& bo) {
+  GainBounds g;
+  bool all_real_positive = true;
+  for (int i = 0; i < count; ++i) {
+    all_real_positive = all_real_positive && lambdas[i].imag() == 0 && lambdas[i].real() > 0;
+  }
+  if (o.integral_gain == 0 && o.delay <= 1 && all_real_positive) {
+    // Closed forms: d = 0: |1 - Tkλ| < 1 ⇔ k < 2/(Tλ), overdamped ⇔ k ≤ 1/(Tλ);
+    // d = 1: k < 1/(Tλ) stable, k ≤ 1/(4Tλ) real roots.
+    double lmax = 0;
+    for (int i = 0; i < count; ++i) lmax = std::max(lmax, lambdas[i].real());
+    g.k_max = (o.delay == 0 ? 2.0 : 1.0) / (o.period * lmax);
+    g.k_osc = (o.delay == 0 ? 1.0 : 0.25) / (o.period * lmax);
+    return g;
+  }
+  const double ratio = o.gain > 0 ? o.integral_gain / o.gain : o.integral_gain;
+  auto at = [&](double k) {
+    SampledOptions s = o;
+    s.gain = k;
+    s.integral_gain = ratio * k;
+    return AnalyseEigenvalues(s, lambdas, count);
+  };
+  const double start = 1.0 / o.period;
+  g.k_max = Threshold([&](double k) { return at(k).stable; }, start, bo.max_gain,
+                      bo.relative_tolerance, &g.k_max_unbounded);
+  bool unused;
+  g.k_osc = Threshold([&](double k) { return at(k).damping == Damping::kOverdamped; },
+                      start * 0.25, bo.max_gain, bo.relative_tolerance, &unused);
+  return g;
+}
+
+}  // namespace vergence::stability

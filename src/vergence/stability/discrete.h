@@ -1,0 +1,77 @@
+// Sampled-time loops with delay (paper eq. 22, generalised).
+//
+// With the loop closed every T seconds and the command applied d samples late, each
+// eigenvalue λ of M (complex in general) gives a scalar loop:
+//   P control   e[n+1] = e[n] - T k λ e[n-d]
+//               characteristic polynomial  x^(d+1) - x^d + T k λ;
+//   PI control  z[n+1] = z[n] + T e[n],  u = -Ĵ⁻¹(k e + k2 z) applied d samples late:
+//               (x - 1)² x^d + T k λ (x - 1) + T² k2 λ.
+// The loop is stable iff every root lies strictly inside the unit circle (Schur–Cohn
+// recursion; companion-matrix eigenvalues give the roots themselves). A point is
+// overdamped when its dominant roots (those of largest modulus) are real and
+// non-negative, underdamped when stable otherwise.
+// Closed forms: d = 0 (P): one root 1 - Tkλ. d = 1 (P): x² - x + c, c = Tkλ, roots
+// (1 ± √(1 - 4c)) / 2; exact calibration (λ = 1) is stable for k < 1/T and free of
+// oscillation for k ≤ 1/(4T).
+#pragma once
+
+#include <complex>
+#include <string>
+#include <vector>
+
+namespace vergence::stability {
+
+using Complex = std::complex<double>;
+
+struct SampledOptions {
+  double period = 0.063;      // T, seconds (paper: 54 + 5 + 4 ms)
+  int delay = 1;              // d, whole samples
+  double gain = 1.0;          // k (proportional)
+  double integral_gain = 0.0; // k2 (0: P control)
+  void Check() const;         // throws InputError
+};
+
+enum class Damping { kOverdamped, kUnderdamped, kUnstable };
+std::string ToString(Damping d);
+
+struct RootSummary {
+  bool stable = false;
+  Damping damping = Damping::kUnstable;
+  double max_modulus = 0;  // largest root modulus (convergence factor per sample)
+};
+
+// Coefficients (highest power first) of the characteristic polynomial for λ.
+std::vector<Complex> CharacteristicPolynomial(const SampledOptions& o, Complex lambda);
+
+// All roots strictly inside the unit circle, by the Schur–Cohn recursion.
+bool SchurStable(const std::vector<Complex>& coeffs_high_first);
+
+// Roots via the eigenvalues of the companion matrix.
+std::vector<Complex> PolynomialRoots(const std::vector<Complex>& coeffs_high_first);
+
+// Stability, damping and largest root modulus of the scalar loop for λ (closed form for
+// P control with d = 0 or 1, roots of the polynomial otherwise).
+RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda);
+
+// The same for all eigenvalues of M: stable iff each is; damping is the worst; max
+// modulus the largest.
+RootSummary AnalyseEigenvalues(const SampledOptions& o, const Complex* lambdas, int count);
+
+struct GainBounds {
+  double k_max = 0;  // sup of gains k such that every gain in (0, k) is stable
+  double k_osc = 0;  // sup of gains k such that every gain in (0, k] is overdamped
+  bool k_max_unbounded = false;  // stable up to the search limit
+};
+
+struct GainBoundsOptions {
+  double relative_tolerance = 1e-10;
+  double max_gain = 1e7;  // search limit (1/s)
+};
+
+// Gain limits for the eigenvalues of M (options.gain is ignored; the ratio
+// integral_gain / gain is kept fixed when integral_gain > 0). Closed form for exact
+// real eigenvalues with P control and d <= 1, bracketing and bisection otherwise.
+GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, int count,
+                             const GainBoundsOptions& bo = {});
+
+}  // namespace vergence::stability

@@ -17,6 +17,7 @@ vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/pla
               stability/map_test.cc stability/discrete_test.cc DEPS vergence_stability vergence_io)
 vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
 vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
+vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 
 # Independent reference: a NumPy implementation of the planar map (angles instead of
 # projection rows) must give the same valid/stable flags and eigenvalues.

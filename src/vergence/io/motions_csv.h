@@ -9,8 +9,8 @@
 //                     a norm off 1 by more than 1e-3 is an error)
 //   u1, v1 .. uN, vN  pixel coordinates (raw, distorted) in camera i = 1..N; N is the largest i
 //                     with a u_i column, and every u_i/v_i for i = 1..N must be present.
-//                     An empty field or "nan" means "not tracked in camera i in this sample";
-//                     u_i and v_i are missing together or not at all.
+//                     An empty field or "nan" means "not tracked in camera i in this sample"
+//                     (either of u_i, v_i missing: the observation is missing).
 // Extra columns are ignored. Every error throws InputError "FILE:LINE:COLUMN: column 'NAME'
 // (field K): what was expected", COLUMN being the 1-based character position of the field.
 #pragma once

@@ -9,12 +9,14 @@
 
 namespace vergence::report {
 
-std::string MapCsv(const stability::StabilityMap& map) {
+std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra) {
   Require(!map.eig.empty() || map.Points() == 0, "internal: CSV output needs eigenvalues");
   std::string out;
   out.reserve(static_cast<size_t>(map.Points()) * (map.dim == 3 ? 110 : 70) + 100);
   out += "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im";
   if (map.dim == 3) out += ",eig3_re,eig3_im";
+  if (map.HasSampled()) out += ",disc_stable,damping,max_root_modulus";
+  for (const ExtraColumn& c : extra) out += "," + c.name;
   out += '\n';
   for (int64_t i = 0; i < map.Points(); ++i) {
     double x, y, z;
@@ -32,6 +34,20 @@ std::string MapCsv(const stability::StabilityMap& map) {
       out += ',';
       if (map.valid[i]) io::AppendNumber(&out, map.eig[i * map.dim + k].imag());
     }
+    if (map.HasSampled()) {
+      out += map.disc_stable[i] ? ",1," : ",0,";
+      if (map.valid[i]) {
+        out += stability::ToString(static_cast<stability::Damping>(map.damping[i]));
+        out += ',';
+        io::AppendNumber(&out, map.max_root_modulus[i]);
+      } else {
+        out += ',';
+      }
+    }
+    for (const ExtraColumn& c : extra) {
+      out += ',';
+      if (std::isfinite(c.values[i])) io::AppendNumber(&out, c.values[i]);
+    }
     out += '\n';
   }
   return out;
@@ -47,6 +63,27 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
   j["stable_fraction_of_valid"] = valid ? static_cast<double>(stable) / valid : 0.0;
   j["grid"] = {{"x", map.x.ToString()}, {"y", map.y.ToString()}, {"z", map.z.ToString()}};
   j["criterion"] = "continuous: every eigenvalue of M has a positive real part";
+  if (map.HasSampled()) {
+    int64_t ds = 0, over = 0, under = 0;
+    for (int64_t i = 0; i < map.Points(); ++i) {
+      ds += map.disc_stable[i];
+      if (!map.valid[i]) continue;
+      over += map.damping[i] == static_cast<uint8_t>(stability::Damping::kOverdamped);
+      under += map.damping[i] == static_cast<uint8_t>(stability::Damping::kUnderdamped);
+    }
+    j["sampled"] = {{"criterion", "every root of the sampled loop strictly inside the unit circle"},
+                    {"period", map.sampled.period},
+                    {"delay", map.sampled.delay},
+                    {"gain", map.sampled.gain},
+                    {"integral_gain", map.sampled.integral_gain},
+                    {"stable_points", ds},
+                    {"stable_fraction", map.Points() ? static_cast<double>(ds) / map.Points() : 0.0},
+                    {"overdamped_points", over},
+                    {"underdamped_points", under},
+                    {"classify_seconds", map.sampled_seconds},
+                    {"classify_points_per_second",
+                     map.sampled_seconds > 0 ? map.ValidPoints() / map.sampled_seconds : 0.0}};
+  }
   j["compute_seconds"] = map.compute_seconds;
   j["points_per_second"] = map.PointsPerSecond();
   j["threads"] = map.threads_used;
@@ -89,10 +126,11 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
       idx3[ax[1]] = j;
       const int64_t idx = map.Index(idx3[0], idx3[1], idx3[2]);
       const size_t k = static_cast<size_t>(j) * h.n + i;
-      const double m = map.MinRealEigenvalue(idx);
+      const bool custom = !options.field.values.empty();
+      const double m = custom ? options.field.values[idx] : map.MinRealEigenvalue(idx);
       heat.value[k] = m;
       heat.mask[k] = map.valid[idx] && std::isfinite(m);
-      heat.hatch[k] = map.valid[idx] && !map.stable[idx];
+      heat.hatch[k] = map.valid[idx] && (custom ? options.field.hatch[idx] : !map.stable[idx]);
       if (heat.mask[k]) finite.push_back(m);
     }
   }
@@ -100,18 +138,28 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
   // percentiles: M blows up where r̂ runs off to infinity (on the paper's circle), and a
   // range set by those extremes would wash out everything else. Values beyond are
   // clipped to the end colours.
-  double range = 1.0;
+  const FigureField& f = options.field;
+  const bool diverging = f.values.empty() || f.diverging;
+  double lo = 0, hi = 1;
   if (!finite.empty()) {
     std::sort(finite.begin(), finite.end());
-    const double lo = finite[static_cast<size_t>(0.10 * (finite.size() - 1))];
-    const double hi = finite[static_cast<size_t>(0.90 * (finite.size() - 1))];
-    range = std::max({std::abs(lo), std::abs(hi), 1e-12});
+    lo = finite[static_cast<size_t>(0.10 * (finite.size() - 1))];
+    hi = finite[static_cast<size_t>(0.90 * (finite.size() - 1))];
   }
-  heat.vmin = -range;
-  heat.vmax = range;
-  heat.colormap = HeatmapLayer::Colormap::kDiverging;
-  heat.colorbar_label = "min Re(eig M), clipped";
-  heat.hatch_label = "unstable";
+  if (diverging) {
+    const double range = std::max({std::abs(lo), std::abs(hi), 1e-12});
+    lo = -range;
+    hi = range;
+  }
+  if (std::isfinite(f.vmin)) lo = f.vmin;
+  if (std::isfinite(f.vmax)) hi = f.vmax;
+  if (!(hi > lo)) hi = lo + 1;
+  heat.vmin = lo;
+  heat.vmax = hi;
+  heat.colormap =
+      diverging ? HeatmapLayer::Colormap::kDiverging : HeatmapLayer::Colormap::kViridis;
+  heat.colorbar_label = f.values.empty() ? "min Re(eig M), clipped" : f.label;
+  heat.hatch_label = f.values.empty() ? "unstable" : f.hatch_label;
   heat.masked_label = "M undefined";
   PlotOptions po;
   po.title = options.title;

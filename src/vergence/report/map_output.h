@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -14,9 +15,16 @@
 
 namespace vergence::report {
 
-// x,y,z,valid,stable,eig1_re,eig1_im,... (eigenvalue columns empty where not valid).
-// The map must hold eigenvalues.
-std::string MapCsv(const stability::StabilityMap& map);
+// A named extra CSV column (NaN: empty field).
+struct ExtraColumn {
+  std::string name;
+  std::vector<double> values;
+};
+
+// x,y,z,valid,stable,eig1_re,eig1_im,... (eigenvalue columns empty where not valid),
+// then disc_stable,damping,max_root_modulus when the sampled model was applied, then
+// `extra`. The map must hold eigenvalues.
+std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {});
 
 // The summary fields every map has; callers add their inputs under "inputs".
 nlohmann::json MapSummary(const stability::StabilityMap& map);
@@ -28,7 +36,19 @@ struct FigureCamera {
   std::array<double, 2> axis;  // optical axis direction (unit length in the plane)
 };
 
+// What the figure colours. Empty `values`: the smallest real part of M's eigenvalues
+// (diverging colours about 0) with unstable points hatched.
+struct FigureField {
+  std::vector<double> values;     // one per grid point (NaN: not drawn)
+  std::vector<uint8_t> hatch;     // one per grid point (1: hatched)
+  std::string label;              // colour-bar label
+  std::string hatch_label = "unstable";
+  bool diverging = false;         // symmetric about 0, else viridis
+  double vmin = NAN, vmax = NAN;  // NaN: from the 10th/90th percentiles
+};
+
 struct MapFigureOptions {
+  FigureField field;
   std::string title;
   std::string h_label = "x [m]";
   std::string v_label = "z [m]";

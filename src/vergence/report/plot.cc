@@ -880,9 +880,15 @@ void Plot::Impl::DrawAxes(cv::Mat& img) const {
     const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(ticks_.y) - 2 * st_.gap - vw / 2.0;
     DrawTextVertical(img, o.y_label, cv::Point2d(x, cy), st_.label_font, kBlack, th);
   }
-  const TextBox title = Measure(o.title, st_.title_font, th);
-  DrawText(img, o.title, cv::Point2d(cx, y0 - 2 * st_.gap - title.base), 0.5, 1, st_.title_font,
-           kBlack, th);
+  // A long title shrinks to fit the canvas and shifts so that it stays inside it.
+  double title_font = st_.title_font;
+  const int room = img.cols - 2 * st_.pad;
+  while (title_font > 0.3 && Measure(o.title, title_font, th).w > room) title_font *= 0.92;
+  const TextBox title = Measure(o.title, title_font, th);
+  const double half = title.w / 2.0;
+  const double tx = std::clamp(cx, st_.pad + half, std::max(st_.pad + half, img.cols - st_.pad - half));
+  DrawText(img, o.title, cv::Point2d(tx, y0 - 2 * st_.gap - title.base), 0.5, 1, title_font, kBlack,
+           th);
 }
 
 void Plot::Impl::DrawColorbar(cv::Mat& img) const {

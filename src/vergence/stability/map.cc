@@ -183,3 +183,80 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
 }
 
 }  // namespace vergence::stability
+
+namespace vergence::stability {
+
+StabilityMap ComputeMap(const MapProblem& p, const MapOptions& options) {
+  if (p.planar) return PlanarMap(p.planar_problem, p.x, p.z, options);
+  return RigMap(p.truth, p.estimate, p.projection, p.x, p.y, p.z, options);
+}
+
+bool PointEigenvalues(const MapProblem& p, double x, double y, double z,
+                      std::array<std::complex<double>, 3>* eig, int* dim) {
+  if (p.planar) {
+    *dim = 2;
+    double n[4], d;
+    if (!PlanarClosedLoop(MakePlanarFrames(p.planar_problem.truth),
+                          MakePlanarFrames(p.planar_problem.estimate), x, z, n, &d)) {
+      return false;
+    }
+    Eigen::Matrix2d m;
+    m << n[0], n[1], n[2], n[3];
+    const auto e = Eigenvalues2(m / d);
+    (*eig)[0] = e[0];
+    (*eig)[1] = e[1];
+    return true;
+  }
+  *dim = 3;
+  ClosedLoop cl;
+  if (!ComputeClosedLoop(geometry::MakeViews(p.truth, p.estimate), geometry::MakeViews(p.estimate),
+                         p.projection, Eigen::Vector3d(x, y, z), &cl)) {
+    return false;
+  }
+  *eig = Eigenvalues3(cl.M());
+  return true;
+}
+
+void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int threads) {
+  options.Check();
+  Require(!map->eig.empty(), "internal: the sampled model needs the map's eigenvalues");
+  const int64_t n = map->Points();
+  map->sampled = options;
+  map->disc_stable.assign(n, 0);
+  map->damping.assign(n, static_cast<uint8_t>(Damping::kUnstable));
+  map->max_root_modulus.assign(n, std::numeric_limits<double>::quiet_NaN());
+  const auto start = std::chrono::steady_clock::now();
+  ParallelFor(n, ResolveThreads(threads), [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      if (!map->valid[i]) continue;
+      const RootSummary s = AnalyseEigenvalues(options, &map->eig[i * map->dim], map->dim);
+      map->disc_stable[i] = s.stable;
+      map->damping[i] = static_cast<uint8_t>(s.damping);
+      map->max_root_modulus[i] = s.max_modulus;
+    }
+  });
+  map->sampled_seconds = Seconds(start);
+}
+
+void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,
+                     std::vector<double>* k_max, std::vector<double>* k_osc, int threads,
+                     const GainBoundsOptions& bounds) {
+  options.Check();
+  Require(!map.eig.empty(), "internal: gain maps need the map's eigenvalues");
+  const int64_t n = map.Points();
+  k_max->assign(n, std::numeric_limits<double>::quiet_NaN());
+  k_osc->assign(n, std::numeric_limits<double>::quiet_NaN());
+  ParallelFor(n, ResolveThreads(threads), [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      if (!map.valid[i] || !map.stable[i]) {
+        if (map.valid[i]) (*k_max)[i] = (*k_osc)[i] = 0.0;  // unstable for every gain > 0
+        continue;
+      }
+      const GainBounds g = ComputeGainBounds(options, &map.eig[i * map.dim], map.dim, bounds);
+      (*k_max)[i] = g.k_max;
+      (*k_osc)[i] = g.k_osc;
+    }
+  });
+}
+
+}  // namespace vergence::stability

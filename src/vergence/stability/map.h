@@ -7,6 +7,7 @@
 // asked for (they are needed for CSV output and figures).
 #pragma once
 
+#include <array>
 #include <complex>
 #include <cstdint>
 #include <functional>
@@ -15,6 +16,7 @@
 
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/rig.h"
+#include "vergence/stability/discrete.h"
 #include "vergence/stability/planar.h"
 #include "vergence/util/grid.h"
 
@@ -35,6 +37,14 @@ struct StabilityMap {
   std::vector<std::complex<double>> eig;  // dim per point (sorted by real part), if asked
   double compute_seconds = 0;             // stability pass only
   int threads_used = 1;
+
+  // Sampled-time model (ApplySampledModel), per point; empty when not applied.
+  std::vector<uint8_t> disc_stable;
+  std::vector<uint8_t> damping;          // Damping as an integer
+  std::vector<double> max_root_modulus;  // NaN where not valid
+  double sampled_seconds = 0;
+  SampledOptions sampled;
+  bool HasSampled() const { return !disc_stable.empty(); }
 
   int64_t Points() const { return static_cast<int64_t>(x.n) * y.n * z.n; }
   int64_t Index(int ix, int iy, int iz) const {
@@ -57,6 +67,31 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
 StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
                     control::Projection projection, const GridAxis& x, const GridAxis& y,
                     const GridAxis& z, const MapOptions& options = {});
+
+// A map problem: the planar model or a stereo rig, with its grid.
+struct MapProblem {
+  bool planar = true;
+  PlanarProblem planar_problem;
+  geometry::Rig truth, estimate;  // two posed cameras each (rig problems)
+  control::Projection projection = control::Projection::kDrop4;
+  GridAxis x, y{0, 0, 1}, z;
+};
+
+StabilityMap ComputeMap(const MapProblem& problem, const MapOptions& options = {});
+
+// Eigenvalues of M at one point, sorted by real part (2 for planar problems, 3 for
+// rigs; *dim says which). Returns false where M is undefined.
+bool PointEigenvalues(const MapProblem& problem, double x, double y, double z,
+                      std::array<std::complex<double>, 3>* eig, int* dim);
+
+// Classifies every valid point of a map that holds eigenvalues under the sampled
+// model (fills disc_stable, damping, max_root_modulus, sampled_seconds).
+void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int threads = 0);
+
+// Per-point gain limits k_max, k_osc (NaN where not valid) from the eigenvalues.
+void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,
+                     std::vector<double>* k_max, std::vector<double>* k_osc, int threads = 0,
+                     const GainBoundsOptions& bounds = {});
 
 // Runs fn(begin, end) over [0, count) split into contiguous chunks on `threads` threads.
 void ParallelFor(int64_t count, int threads, const std::function<void(int64_t, int64_t)>& fn);

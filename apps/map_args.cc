@@ -1,0 +1,207 @@
+#include "map_args.h"
+
+#include <cstdio>
+
+#include "cli_common.h"
+#include "vergence/geometry/perturb.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+
+const char* const kPlanarHelp =
+    "The paper's planar problem: cameras at x = -L/2 and +L/2, optical axes along +z,\n"
+    "theta > 0 turns an axis toward +x (inward rotation alpha is theta = alpha,-alpha).";
+const char* const kRigHelp =
+    "A stereo rig in vergence.rig/1 JSON: the controller uses --estimate; the cameras\n"
+    "that measure are --true, or the estimate changed by --perturb CAM.PARAM=VALUE,...\n"
+    "(PARAM yaw|pitch|roll degrees about the camera's own y|x|z, x|y|z metres along its\n"
+    "own axes, f focal factor; or inward=DEG for both cameras toward each other).";
+
+void AddPlanarFlags(CLI::App* app, MapArgs* a) {
+  app->add_option("--baseline", a->baseline, "true baseline L (m)")->required();
+  app->add_option("--theta", a->theta, "true rotations T1,T2 (degrees)")->required();
+  app->add_option("--est-baseline", a->est_baseline, "estimated baseline (default: --baseline)");
+  app->add_option("--est-theta", a->est_theta, "estimated rotations T1,T2 (degrees, default 0,0)");
+  app->add_option("--x", a->x, "x samples MIN:MAX:N (m)");
+  app->add_option("--z", a->z, "z samples MIN:MAX:N (m)");
+  app->add_option("--threads", a->threads, "worker threads (0 = all cores)");
+}
+
+void AddRigFlags(CLI::App* app, MapArgs* a) {
+  app->add_option("--estimate", a->estimate, "calibration the controller uses (rig JSON)")
+      ->required();
+  app->add_option("--true", a->truth, "true rig (rig JSON)");
+  app->add_option("--perturb", a->perturb, "true rig = estimate perturbed by SPEC");
+  app->add_option("--cameras", a->cameras, "pick two cameras A,B (names or numbers) of a larger rig");
+  app->add_option("--projection", a->projection,
+                  "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)");
+  app->add_option("--plane", a->plane, "map a plane: xz, xy or yz");
+  app->add_option("--at", a->at, "the plane's fixed coordinate (m)");
+  app->add_flag("--volume", a->volume, "map a 3-D volume (--x, --y, --z)");
+  app->add_option("--x", a->x, "x samples MIN:MAX:N (m)");
+  app->add_option("--y", a->y, "y samples MIN:MAX:N (m)");
+  app->add_option("--z", a->z, "z samples MIN:MAX:N (m)");
+  app->add_option("--threads", a->threads, "worker threads (0 = all cores)");
+}
+
+void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain) {
+  if (with_model) {
+    app->add_option("--model", a->model,
+                    "continuous (default) or sampled: also classify the loop sampled every "
+                    "--period s with --delay samples of delay");
+  }
+  app->add_option("--period", a->period, "sampling period T (s, default 0.063)");
+  app->add_option("--delay", a->delay, "delay d in whole samples (default 1)");
+  if (with_gain) app->add_option("--gain", a->gain, "proportional gain k (1/s, default 1)");
+  app->add_option("--integral-gain", a->integral_gain, "integral gain k2 (default 0: P control)");
+}
+
+stability::SampledOptions SampledFrom(const MapArgs& a) {
+  stability::SampledOptions o;
+  o.period = a.period;
+  o.delay = a.delay;
+  o.gain = a.gain;
+  o.integral_gain = a.integral_gain;
+  o.Check();
+  return o;
+}
+
+namespace {
+
+void CheckModel(const MapArgs& a) {
+  Require(a.model == "continuous" || a.model == "sampled",
+          "--model: expected continuous or sampled, got '" + a.model + "'");
+  if (a.model == "sampled") SampledFrom(a);
+}
+
+geometry::Rig LoadStereo(const std::string& path, const std::string& cameras) {
+  const io::RigFile f = io::ReadRig(path);
+  return geometry::SelectStereoPair(f.rig, cameras, path);
+}
+
+GridAxis AxisOrPoint(const std::string& text, const char* flag, bool required,
+                     const std::string& why) {
+  if (!required && text.empty()) return GridAxis{0, 0, 1};
+  return RequireAxis(text, flag, why);
+}
+
+}  // namespace
+
+ResolvedMap ResolvePlanar(const MapArgs& a, bool grid_required) {
+  CheckModel(a);
+  Require(std::isfinite(a.baseline) && a.baseline > 0, "--baseline: must be > 0 (metres)");
+  const double est_l = a.est_baseline == 0 ? a.baseline : a.est_baseline;
+  Require(std::isfinite(est_l) && est_l > 0, "--est-baseline: must be > 0 (metres)");
+  const std::vector<double> th = ParseDoubleList(a.theta, "--theta", 2);
+  const std::vector<double> eth = ParseDoubleList(a.est_theta, "--est-theta", 2);
+  for (double t : th) Require(std::abs(t) < 90, "--theta: angles must be within (-90, 90) degrees");
+  for (double t : eth) {
+    Require(std::abs(t) < 90, "--est-theta: angles must be within (-90, 90) degrees");
+  }
+  ResolvedMap r;
+  stability::MapProblem& p = r.problem;
+  p.planar = true;
+  p.x = AxisOrPoint(a.x, "--x", grid_required, "(the x samples of the map)");
+  p.z = AxisOrPoint(a.z, "--z", grid_required, "(the z samples of the map)");
+  p.planar_problem.truth = {a.baseline, th[0] * kDegToRad, th[1] * kDegToRad};
+  p.planar_problem.estimate = {est_l, eth[0] * kDegToRad, eth[1] * kDegToRad};
+  char title[200];
+  std::snprintf(title, sizeof(title), "Planar: L=%g, theta=(%g, %g) deg, est. L=%g theta=(%g, %g)",
+                a.baseline, th[0], th[1], est_l, eth[0], eth[1]);
+  r.figure.title = title;
+  r.headline = std::string("planar map, ") + title;
+  for (int i = 0; i < 2; ++i) {
+    const double t = th[i] * kDegToRad;
+    r.figure.cameras.push_back({i == 0 ? "1" : "2", {(i == 0 ? -0.5 : 0.5) * a.baseline, 0.0},
+                                {std::sin(t), std::cos(t)}});
+  }
+  // The analytic bound holds for a symmetric rotation of the true cameras with an
+  // unrotated estimate (any estimated baseline: it only scales M).
+  const bool symmetric = th[0] == -th[1] && th[0] != 0 && eth[0] == 0 && eth[1] == 0;
+  if (symmetric) {
+    r.figure.bound = stability::AnalyticBoundary(a.baseline, th[0] * kDegToRad, p.x.min, p.x.max,
+                                                 p.z.min, p.z.max);
+    r.figure.bound_label = th[0] > 0 ? "analytic circle (eq. 21)" : "analytic lines";
+  }
+  r.inputs = {{"problem", "planar"},
+              {"model", a.model},
+              {"truth", {{"baseline", a.baseline}, {"theta_deg", th}}},
+              {"estimate", {{"baseline", est_l}, {"theta_deg", eth}}},
+              {"analytic_bound", symmetric ? (th[0] > 0 ? "circle" : "lines") : "none"}};
+  return r;
+}
+
+ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
+  CheckModel(a);
+  Require(a.truth.empty() != a.perturb.empty(),
+          "give exactly one of --true TRUE.json or --perturb SPEC");
+  ResolvedMap r;
+  stability::MapProblem& p = r.problem;
+  p.planar = false;
+  p.projection = control::ParseProjection(a.projection);
+  p.estimate = LoadStereo(a.estimate, a.cameras);
+  if (!a.truth.empty()) {
+    p.truth = LoadStereo(a.truth, a.cameras);
+  } else {
+    p.truth = geometry::ApplyPerturbation(p.estimate, a.perturb);
+    geometry::ValidateRig(p.truth, "--perturb result");
+  }
+  r.volume = a.volume;
+  if (grid_required) {
+    Require(a.volume != !a.plane.empty(),
+            "give exactly one of --plane xz|xy|yz (with --at V) or --volume");
+    if (a.volume) {
+      Require(std::isnan(a.at), "--at applies to --plane, not --volume");
+      p.x = RequireAxis(a.x, "--x", "with --volume");
+      p.y = RequireAxis(a.y, "--y", "with --volume");
+      p.z = RequireAxis(a.z, "--z", "with --volume");
+    } else {
+      Require(a.plane == "xz" || a.plane == "xy" || a.plane == "yz",
+              "--plane: expected xz, xy or yz, got '" + a.plane + "'");
+      Require(std::isfinite(a.at), "--at V is required with --plane (the fixed coordinate, metres)");
+      const GridAxis fixed{a.at, a.at, 1};
+      auto need = [&](const std::string& t, const char* f) {
+        return RequireAxis(t, f, std::string("with --plane ") + a.plane);
+      };
+      auto forbid = [&](const std::string& t, const char* f) {
+        Require(t.empty(), std::string(f) + " does not apply to --plane " + a.plane +
+                               " (its coordinate is fixed by --at)");
+        return fixed;
+      };
+      p.x = a.plane == "yz" ? forbid(a.x, "--x") : need(a.x, "--x");
+      p.y = a.plane == "xz" ? forbid(a.y, "--y") : need(a.y, "--y");
+      p.z = a.plane == "xy" ? forbid(a.z, "--z") : need(a.z, "--z");
+      const int h = a.plane == "yz" ? 1 : 0, v = a.plane == "xy" ? 1 : 2;
+      const char* names = "xyz";
+      r.figure.h_label = std::string(1, names[h]) + " [m]";
+      r.figure.v_label = std::string(1, names[v]) + " [m]";
+      char title[200];
+      std::snprintf(title, sizeof(title), "Rig map (%s), plane %s at %c=%g m", a.projection.c_str(),
+                    a.plane.c_str(), names[3 - h - v], a.at);
+      r.figure.title = title;
+      for (const geometry::Camera& cam : p.truth.cameras) {
+        const Eigen::Vector3d ax = cam.OpticalAxis();
+        const double n = std::hypot(ax(h), ax(v));
+        r.figure.cameras.push_back({cam.name, {cam.c(h), cam.c(v)},
+                                    {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
+      }
+    }
+  }
+  r.headline = "stereo rig map (" + a.projection + ")";
+  r.inputs = {{"problem", "rig"},
+              {"model", a.model},
+              {"projection", a.projection},
+              {"estimate_file", a.estimate},
+              {"estimate", io::RigToJson(p.estimate)},
+              {"truth", io::RigToJson(p.truth)}};
+  if (!a.truth.empty()) r.inputs["truth_file"] = a.truth;
+  if (!a.perturb.empty()) r.inputs["perturb"] = a.perturb;
+  if (grid_required) {
+    r.inputs["slice"] =
+        a.volume ? nlohmann::json("volume") : nlohmann::json({{"plane", a.plane}, {"at", a.at}});
+  }
+  return r;
+}
+
+}  // namespace vergence::cli

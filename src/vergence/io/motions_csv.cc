@@ -1,0 +1,277 @@
+#include "vergence/io/motions_csv.h"
+
+#include <charconv>
+#include <cmath>
+#include <map>
+
+#include "vergence/io/csv.h"
+#include "vergence/util/atomic_file.h"
+#include "vergence/util/error.h"
+
+namespace vergence::io {
+namespace {
+
+struct Field {
+  std::string text;  // trimmed
+  int column = 1;    // 1-based character position of the field's first character
+};
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return s.substr(b, e - b);
+}
+
+std::vector<Field> SplitFields(const std::string& line) {
+  std::vector<Field> out;
+  size_t start = 0;
+  for (size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == ',') {
+      out.push_back({Trim(line.substr(start, i - start)), static_cast<int>(start) + 1});
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+bool IsBlankOrComment(const std::string& line) {
+  for (char ch : line) {
+    if (ch == ' ' || ch == '\t' || ch == '\r') continue;
+    return ch == '#';
+  }
+  return true;
+}
+
+class Located {
+ public:
+  Located(const std::string& source, int line) : source_(source), line_(line) {}
+  [[noreturn]] void Fail(const Field& f, const std::string& name, int index,
+                         const std::string& what) const {
+    throw InputError(source_ + ":" + std::to_string(line_) + ":" + std::to_string(f.column) +
+                     ": column '" + name + "' (field " + std::to_string(index + 1) + "): " + what);
+  }
+  // A required finite number.
+  double Number(const Field& f, const std::string& name, int index) const {
+    double v = 0;
+    if (!ParseNumber(f.text, &v)) {
+      Fail(f, name, index,
+           f.text.empty() ? "expected a number, the field is empty"
+                          : "expected a number, got '" + f.text + "'");
+    }
+    if (!std::isfinite(v)) Fail(f, name, index, "expected a finite number, got '" + f.text + "'");
+    return v;
+  }
+  // An observation: empty or nan = missing; otherwise a finite number.
+  std::optional<double> Pixel(const Field& f, const std::string& name, int index) const {
+    if (f.text.empty() || f.text == "nan" || f.text == "NaN" || f.text == "NAN") {
+      return std::nullopt;
+    }
+    double v = 0;
+    if (!ParseNumber(f.text, &v)) {
+      Fail(f, name, index,
+           "expected a pixel coordinate (a number; empty or nan = not tracked), got '" + f.text +
+               "'");
+    }
+    if (!std::isfinite(v)) {
+      Fail(f, name, index,
+           "expected a finite pixel coordinate (empty or nan = not tracked), got '" + f.text + "'");
+    }
+    return v;
+  }
+
+ private:
+  static bool ParseNumber(const std::string& t, double* v) {
+    if (t.empty()) return false;
+    const char* b = t.data();
+    const char* e = t.data() + t.size();
+    if (*b == '+') ++b;
+    auto [ptr, ec] = std::from_chars(b, e, *v);
+    return ec == std::errc() && ptr == e;
+  }
+  const std::string& source_;
+  int line_;
+};
+
+}  // namespace
+
+MotionLog ParseMotions(const std::string& text, const std::string& source,
+                       const MotionReadOptions& options) {
+  MotionLog log;
+  log.source = source;
+  // Split into lines, keeping 1-based numbers.
+  std::vector<std::pair<int, std::string>> lines;
+  {
+    size_t start = 0;
+    int number = 1;
+    for (size_t i = 0; i <= text.size(); ++i) {
+      if (i == text.size() || text[i] == '\n') {
+        std::string l = text.substr(start, i - start);
+        if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
+        start = i + 1;
+        ++number;
+      }
+    }
+  }
+  Require(!lines.empty(),
+          "empty file: expected a header row naming the columns (t,x,y,z,u1,v1,...) of a "
+          "vergence.motions/1 log",
+          source);
+
+  // Header.
+  const int header_line = lines[0].first;
+  const std::vector<Field> header = SplitFields(lines[0].second);
+  std::map<std::string, int> index;
+  for (size_t k = 0; k < header.size(); ++k) {
+    const Field& f = header[k];
+    const std::string where = source + ":" + std::to_string(header_line) + ":" +
+                              std::to_string(f.column) + ": header field " + std::to_string(k + 1);
+    if (f.text.empty()) throw InputError(where + ": empty column name");
+    auto [it, inserted] = index.emplace(f.text, static_cast<int>(k));
+    if (!inserted) {
+      throw InputError(where + ": duplicate column name '" + f.text + "' (also field " +
+                       std::to_string(it->second + 1) + ")");
+    }
+  }
+  const std::string header_where = source + ":" + std::to_string(header_line) + ": header: ";
+  auto column = [&](const std::string& name) {
+    auto it = index.find(name);
+    return it == index.end() ? -1 : it->second;
+  };
+  const int ct = column("t");
+  int cxyz[3];
+  for (int k = 0; k < 3; ++k) {
+    const std::string name(1, "xyz"[k]);
+    cxyz[k] = column(name);
+    if (cxyz[k] < 0) {
+      throw InputError(header_where + "missing required column '" + name +
+                       "' (a vergence.motions/1 log needs x,y,z in metres and u1,v1,... pixels)");
+    }
+  }
+  const char* qnames[4] = {"qw", "qx", "qy", "qz"};
+  int cq[4];
+  int nq = 0;
+  for (int k = 0; k < 4; ++k) {
+    cq[k] = column(qnames[k]);
+    nq += cq[k] >= 0;
+  }
+  if (nq != 0 && nq != 4) {
+    std::string missing;
+    for (int k = 0; k < 4; ++k) {
+      if (cq[k] < 0) missing += std::string(missing.empty() ? "" : ", ") + qnames[k];
+    }
+    throw InputError(header_where + "orientation columns qw,qx,qy,qz go together; missing " +
+                     missing);
+  }
+  log.has_orientations = nq == 4;
+  // Cameras: the largest i with a u_i or v_i column; all of 1..N must be present.
+  int n = 0;
+  for (const auto& [name, k] : index) {
+    if (name.size() >= 2 && (name[0] == 'u' || name[0] == 'v') &&
+        name.find_first_not_of("0123456789", 1) == std::string::npos && name[1] != '0') {
+      n = std::max(n, std::stoi(name.substr(1, 6)));
+    }
+  }
+  std::vector<int> cu(n), cv(n);
+  for (int i = 0; i < n; ++i) {
+    cu[i] = column("u" + std::to_string(i + 1));
+    cv[i] = column("v" + std::to_string(i + 1));
+    for (int uv = 0; uv < 2; ++uv) {
+      if ((uv == 0 ? cu[i] : cv[i]) < 0) {
+        throw InputError(header_where + "missing required column '" + std::string(uv ? "v" : "u") +
+                         std::to_string(i + 1) + "' (cameras are numbered 1.." +
+                         std::to_string(n) + " and each needs u_i and v_i)");
+      }
+    }
+  }
+  if (options.require_pixels && n == 0) {
+    throw InputError(header_where +
+                     "missing required column 'u1' (pixel coordinates u1,v1 of camera 1, "
+                     "u2,v2 of camera 2, ...)");
+  }
+  log.num_cameras = n;
+
+  // Rows.
+  for (size_t r = 1; r < lines.size(); ++r) {
+    const auto& [number, line] = lines[r];
+    const std::vector<Field> fields = SplitFields(line);
+    if (fields.size() != header.size()) {
+      throw InputError(source + ":" + std::to_string(number) + ":1: expected " +
+                       std::to_string(header.size()) + " comma-separated fields (as in the header " +
+                       "on line " + std::to_string(header_line) + "), got " +
+                       std::to_string(fields.size()));
+    }
+    const Located at(source, number);
+    MotionSample s;
+    s.line = number;
+    s.t = ct >= 0 ? at.Number(fields[ct], "t", ct) : static_cast<double>(log.samples.size());
+    for (int k = 0; k < 3; ++k) {
+      s.position[k] = at.Number(fields[cxyz[k]], std::string(1, "xyz"[k]), cxyz[k]);
+    }
+    if (log.has_orientations) {
+      double q[4];
+      for (int k = 0; k < 4; ++k) q[k] = at.Number(fields[cq[k]], qnames[k], cq[k]);
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      if (!(std::abs(norm - 1.0) <= 1e-3)) {
+        at.Fail(fields[cq[0]], "qw", cq[0],
+                "the quaternion (qw,qx,qy,qz) must have unit norm, its norm is " +
+                    std::to_string(norm));
+      }
+      s.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+    }
+    s.pixels.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const std::string un = "u" + std::to_string(i + 1), vn = "v" + std::to_string(i + 1);
+      const std::optional<double> u = at.Pixel(fields[cu[i]], un, cu[i]);
+      const std::optional<double> v = at.Pixel(fields[cv[i]], vn, cv[i]);
+      // Either field missing: not tracked (the formats example has "436.244,," itself).
+      if (u && v) s.pixels[i] = Eigen::Vector2d(*u, *v);
+    }
+    log.samples.push_back(std::move(s));
+  }
+  Require(options.allow_empty || !log.samples.empty(),
+          "no samples: the file has a header row but no data rows", source);
+  return log;
+}
+
+MotionLog ReadMotions(const std::string& path, const MotionReadOptions& options) {
+  return ParseMotions(ReadFile(path), path, options);
+}
+
+std::string MotionsToCsv(const MotionLog& log, const std::vector<std::string>& comments) {
+  std::string out;
+  out.reserve(64 + log.samples.size() * (48 + 20 * log.num_cameras));
+  for (const std::string& c : comments) out += "# " + c + "\n";
+  out += "t,x,y,z";
+  if (log.has_orientations) out += ",qw,qx,qy,qz";
+  for (int i = 1; i <= log.num_cameras; ++i) {
+    out += ",u" + std::to_string(i) + ",v" + std::to_string(i);
+  }
+  out += "\n";
+  for (const MotionSample& s : log.samples) {
+    AppendFixed(&out, s.t, 4);
+    for (int k = 0; k < 3; ++k) {
+      out += ',';
+      AppendFixed(&out, s.position[k], 9);
+    }
+    if (log.has_orientations) {
+      const double q[4] = {s.orientation.w(), s.orientation.x(), s.orientation.y(),
+                           s.orientation.z()};
+      for (double v : q) {
+        out += ',';
+        AppendFixed(&out, v, 9);
+      }
+    }
+    for (int i = 0; i < log.num_cameras; ++i) {
+      const bool has = i < static_cast<int>(s.pixels.size()) && s.pixels[i].has_value();
+      out += ',';
+      if (has) AppendFixed(&out, (*s.pixels[i])[0], 4);
+      out += ',';
+      if (has) AppendFixed(&out, (*s.pixels[i])[1], 4);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace vergence::io

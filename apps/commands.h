@@ -8,6 +8,7 @@ namespace vergence::cli {
 
 void RegisterStabilityMap(CLI::App* app);
 void RegisterCompareBounds(CLI::App* app);
+void RegisterGainBounds(CLI::App* app);
 void RegisterReproduce(CLI::App* app);
 
 }  // namespace vergence::cli

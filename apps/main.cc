@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "vergence 0.1.0");
   vergence::cli::RegisterStabilityMap(&app);
   vergence::cli::RegisterCompareBounds(&app);
+  vergence::cli::RegisterGainBounds(&app);
   vergence::cli::RegisterReproduce(&app);
   std::vector<std::string> args = JoinNegativeValues(argc, argv);
   std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector

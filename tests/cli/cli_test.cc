@@ -201,6 +201,50 @@ TEST_F(Cli, OutputIntoMissingFolderFailsBeforeWork) {
   EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
 }
 
+TEST_F(Cli, GainBoundsAtExactCalibrationMatchPaper) {
+  const Result r = Run("gain-bounds planar --baseline 2 --theta 0,0 --point 0,0,2 --period 0.063 "
+                       "--delay 1 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["k_max"].get<double>(), 15.873, 0.001);
+  EXPECT_NEAR(j["k_osc"].get<double>(), 3.968, 0.001);
+  const Result text = Run("gain-bounds planar --baseline 2 --theta 0,0 --point 0,0,2");
+  EXPECT_NE(text.out.find("k_max = 15.873"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("k_osc = 3.96825"), std::string::npos) << text.out;
+}
+
+TEST_F(Cli, GainBoundsMapWritesColumns) {
+  const Result r = Run("gain-bounds rig --estimate " + Rig() +
+                       " --perturb inward=6 --plane xy --at 0 --x=-0.2:0.2:11 --y=-0.2:0.2:11 --csv " +
+                       Out("g.csv") + " --png " + Out("g.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = Slurp(Out("g.csv"));
+  EXPECT_NE(csv.substr(0, csv.find('\n')).find(",k_max,k_osc"), std::string::npos);
+  EXPECT_EQ(Slurp(Out("g.png")).substr(1, 3), "PNG");
+}
+
+TEST_F(Cli, SampledModelAddsColumnsAndShrinksStableSet) {
+  const Result r = Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:61 --z 0.05:6:60 "
+                       "--model sampled --period 0.063 --delay 1 --gain 1 --csv " +
+                       Out("s.csv") + " --json " + Out("s.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = Slurp(Out("s.csv"));
+  EXPECT_NE(csv.substr(0, csv.find('\n')).find(",disc_stable,damping,max_root_modulus"),
+            std::string::npos);
+  const auto j = nlohmann::json::parse(Slurp(Out("s.json")));
+  const int64_t cont = j["stable_points"], disc = j["sampled"]["stable_points"];
+  EXPECT_GT(disc, 0);
+  EXPECT_LT(disc, cont);  // gain 1 with 63 ms delay loses the points where M is large
+  const Result bad = Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:61 --z 1:6:6 "
+                         "--model sampled --period 0 --json " + Out("bad.json"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--period"), std::string::npos);
+  EXPECT_FALSE(fs::exists(Out("bad.json")));
+  const Result bad_model = Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:6 --z 1:6:6 "
+                               "--model discrete");
+  EXPECT_EQ(bad_model.code, 2);
+}
+
 TEST_F(Cli, UnknownOptionIsUsageError) {
   const Result r = Run("stability-map planar --bogus 1");
   EXPECT_EQ(r.code, 2);

@@ -18,6 +18,13 @@ namespace vergence::geometry {
 // Rotates camera `index` by `angle_rad` about its own axis `axis` (0 = x, 1 = y, 2 = z).
 void RotateCameraAboutOwnAxis(Camera* cam, int axis, double angle_rad);
 
+// Changes one parameter of a camera: yaw, pitch, roll (degrees), x, y, z (metres along
+// its own axes) or f (focal factor). Throws InputError for another name.
+void PerturbCamera(Camera* cam, const std::string& param, double value);
+
+// Yaws both cameras of a two-camera rig toward each other by `degrees`.
+void PerturbInward(Rig* rig, double degrees);
+
 // Applies a perturbation spec; throws InputError naming the bad entry.
 Rig ApplyPerturbation(const Rig& rig, const std::string& spec);
 

@@ -42,6 +42,8 @@ bool ComputeClosedLoop(const StereoViews<double>& truth, const StereoViews<doubl
     if (!geometry::TriangulationJacobian(estimate, y, &out->r_hat, &d_r_d_y)) return false;
     out->N = d_r_d_y * J;
     out->d = 1.0;
+    out->S.setIdentity();
+    out->T = out->N;
     return true;
   }
   if (!geometry::Triangulate(estimate, y, drop, &out->r_hat)) return false;
@@ -62,7 +64,15 @@ bool ComputeClosedLoop(const StereoViews<double>& truth, const StereoViews<doubl
   const double scale = S.row(0).norm() * S.row(1).norm() * S.row(2).norm();
   if (!(std::abs(out->d) > geometry::kRankTol * scale)) return false;
   out->N = Adjugate(S) * T;
+  out->S = S;
+  out->T = T;
   return true;
+}
+
+Eigen::Matrix3d ClosedLoop::W() const {
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(T);
+  if (!lu.isInvertible()) return Eigen::Matrix3d::Constant(std::nan(""));
+  return lu.solve(S);
 }
 
 }  // namespace vergence::stability

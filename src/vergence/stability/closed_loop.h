@@ -26,7 +26,14 @@ struct ClosedLoop {
   Eigen::Matrix3d N;
   double d = 1.0;
   Eigen::Vector3d r_hat;
+  // M ~ S⁻¹ T with S the controller's matrix and T the true one: drop-k S = Ĵ₃,
+  // T = J₃; full S = ĴᵀĴ, T = ĴᵀJ; position S = I, T = dr̂/dy · J_g.
+  Eigen::Matrix3d S, T;
   Eigen::Matrix3d M() const { return N / d; }
+  // W = T⁻¹ S ~ M⁻¹: its eigenvalues are 1/λ and it stays finite (→ 0) where r̂ runs
+  // off to infinity, so min Re eig(W) is a margin that crosses zero continuously at
+  // the stability boundary. NaN entries when T is singular.
+  Eigen::Matrix3d W() const;
 };
 
 // Returns false when M is undefined at r (see validity above).

@@ -23,16 +23,20 @@ PlanarFrames MakePlanarFrames(const PlanarCalibration& cal) {
 // The kernel body, shared by the single-point and row versions so that the map and
 // the reference evaluate exactly the same arithmetic. Written without loops or
 // branches so that the row kernel vectorises.
-static inline bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z,
-                               double& n0, double& n1, double& n2, double& n3, double& d) {
+static inline bool PlanarJacobiansImpl(const PlanarFrames& t, const PlanarFrames& e, double x,
+                                       double z, double& j00, double& j01, double& j10,
+                                       double& j11, double& h00, double& h01, double& h10,
+                                       double& h11) {
   // True measurement y_i and Jacobian rows J_i = (x_i D - X z_i) / D².
   const double p0 = x - t.cx[0], p1 = x - t.cx[1];
   const double D0 = t.bx[0] * p0 + t.bz[0] * z, D1 = t.bx[1] * p1 + t.bz[1] * z;
   const double X0 = t.ax[0] * p0 + t.az[0] * z, X1 = t.ax[1] * p1 + t.az[1] * z;
   const double i0 = 1.0 / D0, i1 = 1.0 / D1;
   const double y0 = X0 * i0, y1 = X1 * i1;
-  const double j00 = (t.ax[0] - y0 * t.bx[0]) * i0, j01 = (t.az[0] - y0 * t.bz[0]) * i0;
-  const double j10 = (t.ax[1] - y1 * t.bx[1]) * i1, j11 = (t.az[1] - y1 * t.bz[1]) * i1;
+  j00 = (t.ax[0] - y0 * t.bx[0]) * i0;
+  j01 = (t.az[0] - y0 * t.bz[0]) * i0;
+  j10 = (t.ax[1] - y1 * t.bx[1]) * i1;
+  j11 = (t.az[1] - y1 * t.bz[1]) * i1;
   // Triangulate with the estimate: rows a_i = y_i ẑ_i - x̂_i, b_i = a_i · ĉ_i.
   const double a0x = y0 * e.bx[0] - e.ax[0], a0z = y0 * e.bz[0] - e.az[0];
   const double a1x = y1 * e.bx[1] - e.ax[1], a1z = y1 * e.bz[1] - e.az[1];
@@ -48,19 +52,35 @@ static inline bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, dou
   const double F0 = e.ax[0] * q0 + e.az[0] * rz, F1 = e.ax[1] * q1 + e.az[1] * rz;
   const double k0 = 1.0 / E0, k1 = 1.0 / E1;
   const double w0 = F0 * k0, w1 = F1 * k1;
-  const double h00 = (e.ax[0] - w0 * e.bx[0]) * k0, h01 = (e.az[0] - w0 * e.bz[0]) * k0;
-  const double h10 = (e.ax[1] - w1 * e.bx[1]) * k1, h11 = (e.az[1] - w1 * e.bz[1]) * k1;
-  d = h00 * h11 - h01 * h10;
+  h00 = (e.ax[0] - w0 * e.bx[0]) * k0;
+  h01 = (e.az[0] - w0 * e.bz[0]) * k0;
+  h10 = (e.ax[1] - w1 * e.bx[1]) * k1;
+  h11 = (e.az[1] - w1 * e.bz[1]) * k1;
+  const double dh = h00 * h11 - h01 * h10;
   const double dscale = std::abs(h00 * h11) + std::abs(h01 * h10);
+  // Valid: in front of both true cameras, full-rank solves (|det| above a relative
+  // tolerance; squared to avoid a square root). r̂ may lie behind an estimated camera.
+  return (D0 > 0) & (D1 > 0) & (E0 != 0) & (E1 != 0) & (det_a * det_a > 1e-20 * norms2) &
+         (std::abs(dh) > 1e-12 * dscale);
+}
+
+static inline bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z,
+                               double& n0, double& n1, double& n2, double& n3, double& d) {
+  double j00, j01, j10, j11, h00, h01, h10, h11;
+  const bool ok = PlanarJacobiansImpl(t, e, x, z, j00, j01, j10, j11, h00, h01, h10, h11);
+  d = h00 * h11 - h01 * h10;
   // N = adj(Ĵ) J.
   n0 = h11 * j00 - h01 * j10;
   n1 = h11 * j01 - h01 * j11;
   n2 = h00 * j10 - h10 * j00;
   n3 = h00 * j11 - h10 * j01;
-  // Valid: in front of both true cameras, full-rank solves (|det| above a relative
-  // tolerance; squared to avoid a square root). r̂ may lie behind an estimated camera.
-  return (D0 > 0) & (D1 > 0) & (E0 != 0) & (E1 != 0) & (det_a * det_a > 1e-20 * norms2) &
-         (std::abs(d) > 1e-12 * dscale);
+  return ok;
+}
+
+bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
+                     double J[4], double J_hat[4]) {
+  return PlanarJacobiansImpl(truth, est, x, z, J[0], J[1], J[2], J[3], J_hat[0], J_hat[1],
+                             J_hat[2], J_hat[3]);
 }
 
 bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,

@@ -42,6 +42,11 @@ PlanarFrames MakePlanarFrames(const PlanarCalibration& cal);
 bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
                       double n[4], double* d);
 
+// The true Jacobian J(r; q) and the controller's Ĵ(r̂; q̂) (row-major 2×2) at (x, z):
+// M = J Ĵ⁻¹. Returns validity.
+bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
+                     double J[4], double J_hat[4]);
+
 // Stability of a whole row of points at fixed z, x_k = x0 + k dx (k < count): writes
 // valid[k], stable[k] (0/1). The hot kernel: branch-free, vectorised.
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,

@@ -1,0 +1,902 @@
+#include "vergence/calibration/calibrate.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "vergence/calibration/initialise.h"
+#include "vergence/calibration/reprojection_error.h"
+#include "vergence/geometry/camera.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/error.h"
+
+namespace vergence::calibration {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadToDeg = 180.0 / kPi;
+constexpr double kRayleighMedian = 1.1774100225154747;  // sqrt(2 ln 2)
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+std::string Fmt(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, v);
+  return buf;
+}
+
+// One camera's parameter blocks.
+struct CamState {
+  std::string name;
+  std::string initialisation;
+  double q[4] = {1, 0, 0, 0};  // cam_from_world (w, x, y, z)
+  double c[3] = {0, 0, 0};
+  double k[4] = {1, 1, 0, 0};  // fx, fy, u0, v0
+  double d[5] = {0, 0, 0, 0, 0};
+  std::array<double, 3> k456 = {0, 0, 0};
+  double skew = 0;
+  int width = 0, height = 0;
+  bool free_k = false, free_d = false;
+
+  std::array<double, 8> Dist8() const { return {d[0], d[1], d[2], d[3], d[4], k456[0], k456[1], k456[2]}; }
+  Eigen::Matrix3d K() const {
+    Eigen::Matrix3d m;
+    m << k[0], skew, k[2], 0, k[1], k[3], 0, 0, 1;
+    return m;
+  }
+  void SetIntrinsics(const geometry::Camera& cam) {
+    k[0] = cam.K(0, 0);
+    k[1] = cam.K(1, 1);
+    k[2] = cam.K(0, 2);
+    k[3] = cam.K(1, 2);
+    skew = cam.K(0, 1);
+    for (int i = 0; i < 5; ++i) d[i] = i < static_cast<int>(cam.distortion.size()) ? cam.distortion[i] : 0.0;
+    for (int i = 0; i < 3; ++i) {
+      k456[i] = 5 + i < static_cast<int>(cam.distortion.size()) ? cam.distortion[5 + i] : 0.0;
+    }
+    width = cam.width;
+    height = cam.height;
+  }
+  void SetPose(const Eigen::Matrix3d& R, const Eigen::Vector3d& centre) {
+    const Eigen::Quaterniond qq(R);
+    q[0] = qq.w();
+    q[1] = qq.x();
+    q[2] = qq.y();
+    q[3] = qq.z();
+    for (int i = 0; i < 3; ++i) c[i] = centre[i];
+  }
+  geometry::Camera ToCamera() const {
+    geometry::Camera cam;
+    cam.name = name;
+    cam.K = K();
+    cam.width = width;
+    cam.height = height;
+    const std::array<double, 8> d8 = Dist8();
+    const bool rational = k456[0] != 0 || k456[1] != 0 || k456[2] != 0;
+    cam.distortion.assign(d8.begin(), d8.begin() + (rational ? 8 : 5));
+    bool zero = true;
+    for (double v : cam.distortion) zero = zero && v == 0;
+    if (zero) cam.distortion.clear();
+    cam.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+    cam.c = Eigen::Vector3d(c[0], c[1], c[2]);
+    cam.has_intrinsics = cam.has_extrinsics = true;
+    return cam;
+  }
+};
+
+struct State {
+  std::vector<CamState> cams;
+  std::vector<std::array<double, 3>> tools;
+};
+
+Eigen::Vector3d TrackedPointOf(const CalibrationData& data, const State& s,
+                               const CalibrationObservation& o) {
+  const Eigen::Vector3d x = data.positions[o.sample];
+  if (!data.has_orientations) return x;
+  const std::array<double, 3>& p = s.tools[o.point];
+  return x + data.orientations[o.sample] * Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
+Eigen::Vector2d Residual(const CalibrationData& data, const State& s,
+                         const CalibrationObservation& o) {
+  const CamState& cs = s.cams[o.camera];
+  const Eigen::Vector3d r = TrackedPointOf(data, s, o);
+  const std::array<double, 8> d8 = cs.Dist8();
+  double uv[2];
+  ProjectToPixel<double>(cs.q, cs.c, cs.k[0], cs.k[1], cs.k[2], cs.k[3], cs.skew, d8.data(),
+                         r.data(), uv);
+  return Eigen::Vector2d(uv[0], uv[1]) - o.uv;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+// Least-squares tool points given the cameras: for each observation with normalised ray
+// direction m (undistorted), m × R (x + Q p - c) = 0 is linear in p.
+void SolveToolPoints(const CalibrationData& data, State* s, const std::vector<uint8_t>* use) {
+  const int np = data.num_points;
+  std::vector<Eigen::Matrix3d> AtA(np, Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Vector3d> Atb(np, Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < data.observations.size(); ++k) {
+    if (use && !(*use)[k]) continue;
+    const CalibrationObservation& o = data.observations[k];
+    const geometry::Camera cam = s->cams[o.camera].ToCamera();
+    const Eigen::Vector2d xn = geometry::PixelToNormalized(cam, o.uv);
+    const Eigen::Vector3d m = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
+    Eigen::Matrix3d mx;
+    mx << 0, -m.z(), m.y(), m.z(), 0, -m.x(), -m.y(), m.x(), 0;
+    const Eigen::Matrix3d A = mx * cam.R * data.orientations[o.sample].toRotationMatrix();
+    const Eigen::Vector3d b = -mx * cam.R * (data.positions[o.sample] - cam.c);
+    AtA[o.point] += A.transpose() * A;
+    Atb[o.point] += A.transpose() * b;
+  }
+  for (int p = 0; p < np; ++p) {
+    const Eigen::Vector3d sol = AtA[p].completeOrthogonalDecomposition().solve(Atb[p]);
+    if (sol.allFinite()) s->tools[p] = {sol.x(), sol.y(), sol.z()};
+  }
+}
+
+ceres::LossFunction* MakeLoss(Loss loss, double scale) {
+  switch (loss) {
+    case Loss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case Loss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case Loss::kNone:
+      return nullptr;
+  }
+  return nullptr;
+}
+
+struct Stage {
+  std::unique_ptr<ceres::Problem> problem;
+  ceres::Solver::Summary summary;
+};
+
+// Builds the problem over the observations marked in `use` and solves it.
+Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use,
+            Loss loss, double scale, const CalibrateOptions& options,
+            const ceres::Manifold* rotation_manifold) {
+  Stage st;
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  st.problem = std::make_unique<ceres::Problem>(po);
+  ceres::Problem& problem = *st.problem;
+  ceres::LossFunction* loss_fn = MakeLoss(loss, scale);
+  for (size_t k = 0; k < data.observations.size(); ++k) {
+    if (!use[k]) continue;
+    const CalibrationObservation& o = data.observations[k];
+    CamState& cs = s->cams[o.camera];
+    const Eigen::Quaterniond tool =
+        data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
+    double* tool_block = s->tools[o.point].data();
+    if (cs.free_k || cs.free_d) {
+      problem.AddResidualBlock(
+          FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
+          loss_fn, cs.q, cs.c, cs.k, cs.d, tool_block);
+    } else {
+      problem.AddResidualBlock(PoseReprojectionError::Create(o.uv, data.positions[o.sample], tool,
+                                                             cs.K(), cs.Dist8()),
+                               loss_fn, cs.q, cs.c, tool_block);
+    }
+  }
+  for (CamState& cs : s->cams) {
+    if (!problem.HasParameterBlock(cs.q)) continue;
+    problem.SetManifold(cs.q, const_cast<ceres::Manifold*>(rotation_manifold));
+    if (cs.free_k || cs.free_d) {
+      if (!cs.free_k) problem.SetParameterBlockConstant(cs.k);
+      if (!cs.free_d) problem.SetParameterBlockConstant(cs.d);
+    }
+  }
+  if (!data.has_orientations) {
+    for (auto& t : s->tools) {
+      if (problem.HasParameterBlock(t.data())) problem.SetParameterBlockConstant(t.data());
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-10;
+  so.num_threads = options.threads;
+  so.logging_type = ceres::SILENT;
+  ceres::Solve(so, &problem, &st.summary);
+  return st;
+}
+
+Eigen::Vector3d SingularValuesOf(const std::vector<Eigen::Vector3d>& pts) {
+  if (pts.size() < 2) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
+  C /= static_cast<double>(pts.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending
+  return Eigen::Vector3d(ev(2), ev(1), ev(0));
+}
+
+const char* kAxisName[3] = {"x (image right)", "y (image down)", "z (optical axis)"};
+
+}  // namespace
+
+CalibrationData FromMotionLog(const io::MotionLog& log) {
+  CalibrationData d;
+  d.num_cameras = log.num_cameras;
+  d.num_points = 1;
+  d.has_orientations = log.has_orientations;
+  d.source = log.source;
+  for (size_t s = 0; s < log.samples.size(); ++s) {
+    const io::MotionSample& m = log.samples[s];
+    d.positions.push_back(m.position);
+    if (log.has_orientations) d.orientations.push_back(m.orientation);
+    for (int i = 0; i < log.num_cameras && i < static_cast<int>(m.pixels.size()); ++i) {
+      if (m.pixels[i]) d.observations.push_back({static_cast<int>(s), i, 0, *m.pixels[i]});
+    }
+  }
+  return d;
+}
+
+CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int>& cameras) {
+  CalibrationData out = data;
+  out.num_cameras = static_cast<int>(cameras.size());
+  out.observations.clear();
+  for (const CalibrationObservation& o : data.observations) {
+    const auto it = std::find(cameras.begin(), cameras.end(), o.camera);
+    if (it == cameras.end()) continue;
+    CalibrationObservation n = o;
+    n.camera = static_cast<int>(it - cameras.begin());
+    out.observations.push_back(n);
+  }
+  return out;
+}
+
+Refine ParseRefine(const std::string& t) {
+  if (t == "none") return Refine::kNone;
+  if (t == "intrinsics") return Refine::kIntrinsics;
+  if (t == "distortion") return Refine::kDistortion;
+  if (t == "all") return Refine::kAll;
+  throw InputError("--refine: expected none, intrinsics, distortion or all, got '" + t + "'");
+}
+
+Loss ParseLoss(const std::string& t) {
+  if (t == "cauchy") return Loss::kCauchy;
+  if (t == "huber") return Loss::kHuber;
+  if (t == "none") return Loss::kNone;
+  throw InputError("--loss: expected cauchy, huber or none, got '" + t + "'");
+}
+
+std::string ToString(Refine r) {
+  switch (r) {
+    case Refine::kNone: return "none";
+    case Refine::kIntrinsics: return "intrinsics";
+    case Refine::kDistortion: return "distortion";
+    case Refine::kAll: return "all";
+  }
+  return "?";
+}
+
+std::string ToString(Loss l) {
+  switch (l) {
+    case Loss::kCauchy: return "cauchy";
+    case Loss::kHuber: return "huber";
+    case Loss::kNone: return "none";
+  }
+  return "?";
+}
+
+void CalibrateOptions::Check() const {
+  Require(std::isfinite(loss_scale_px) && loss_scale_px > 0, "--loss-scale: must be > 0 (pixels)");
+  Require(std::isfinite(outlier_sigmas) && outlier_sigmas > 0, "outlier_sigmas: must be > 0");
+  Require(std::isfinite(outlier_min_px) && outlier_min_px >= 0, "outlier_min_px: must be >= 0");
+  Require(max_iterations >= 1, "--max-iterations: must be >= 1");
+  Require(min_observations >= 6, "min_observations: must be >= 6 (a camera has 6 unknowns)");
+  Require(std::isfinite(ransac_threshold_px) && ransac_threshold_px > 0,
+          "--ransac-threshold: must be > 0 (pixels)");
+  Require(ransac_iterations >= 1, "ransac_iterations: must be >= 1");
+  Require(std::isfinite(max_position_m) && max_position_m > 0, "max_position_m: must be > 0");
+  Require(threads >= 1, "--threads: must be >= 1");
+}
+
+OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at) {
+  OnePixelAccuracy out;
+  out.at = at;
+  const int n = static_cast<int>(rig.cameras.size());
+  std::vector<Eigen::Matrix<double, 2, 3>> J(n);
+  Eigen::Vector3d depth_axis = Eigen::Vector3d::Zero();
+  constexpr double h = 1e-6;
+  for (int i = 0; i < n; ++i) {
+    const geometry::Camera& cam = rig.cameras[i];
+    if (!(cam.PointInCam(at).z() > 0)) return out;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d e = Eigen::Vector3d::Zero();
+      e[k] = h;
+      const auto a = geometry::ProjectPixel(cam, at + e), b = geometry::ProjectPixel(cam, at - e);
+      if (!a || !b) return out;
+      J[i].col(k) = (*a - *b) / (2 * h);
+    }
+    depth_axis += (at - cam.c).normalized();
+  }
+  depth_axis.normalize();
+  // Two lateral axes perpendicular to the depth axis.
+  const Eigen::Vector3d any = std::abs(depth_axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ()
+                                                             : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d l1 = depth_axis.cross(any).normalized(), l2 = depth_axis.cross(l1);
+  double lateral = 0;
+  for (int i = 0; i < n; ++i) {
+    for (const Eigen::Vector3d& a : {l1, l2}) lateral = std::max(lateral, 1.0 / (J[i] * a).norm());
+  }
+  out.lateral_mm = 1e3 * lateral;
+  if (n >= 2) {
+    double depth = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        if (i == j) continue;
+        const Eigen::Vector3d w = (at - rig.cameras[j].c).normalized();
+        const double s = 1.0 / (J[i] * w).norm();
+        depth = std::max(depth, s * std::abs(w.dot(depth_axis)));
+      }
+    }
+    out.depth_mm = 1e3 * depth;
+  }
+  out.valid = std::isfinite(out.lateral_mm);
+  return out;
+}
+
+CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* init,
+                           const CalibrateOptions& options, const std::string& init_source) {
+  const Clock::time_point t_start = Clock::now();
+  options.Check();
+  const std::string src = data.source.empty() ? "log" : data.source;
+  Require(data.num_cameras >= 1, "the log has no cameras (no u1,v1 columns)", src);
+  if (init) {
+    Require(static_cast<int>(init->cameras.size()) == data.num_cameras,
+            "the rig has " + std::to_string(init->cameras.size()) + " camera" +
+                (init->cameras.size() == 1 ? "" : "s") + " but the log '" + src + "' has " +
+                std::to_string(data.num_cameras) + " (u1,v1 .. u" +
+                std::to_string(data.num_cameras) + ",v" + std::to_string(data.num_cameras) +
+                "); give a rig with one camera per log camera, in the same order",
+            init_source, 0, "cameras");
+  }
+  Require(!data.has_orientations || data.orientations.size() == data.positions.size(),
+          "internal: orientations and positions differ in count", src);
+  // Units: a robot workspace in metres is well within a few metres of the base.
+  double max_abs = 0;
+  for (const Eigen::Vector3d& p : data.positions) max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
+  Require(max_abs <= options.max_position_m,
+          "positions look like millimetres: the largest |x|, |y| or |z| is " + Fmt("%.6g", max_abs) +
+              " m (more than " + Fmt("%g", options.max_position_m) +
+              " m from the robot base); vergence.motions/1 positions are in metres (divide by "
+              "1000)",
+          src);
+
+  CalibrateSummary out;
+  const int nc = data.num_cameras;
+  const int np = data.has_orientations ? data.num_points : 1;
+  // Per camera: observation counts and the geometry of the logged positions it saw.
+  std::vector<std::vector<int>> obs_of(nc);
+  for (size_t k = 0; k < data.observations.size(); ++k) {
+    const CalibrationObservation& o = data.observations[k];
+    Require(o.camera >= 0 && o.camera < nc && o.sample >= 0 &&
+                o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 &&
+                o.point < np,
+            "internal: observation " + std::to_string(k) + " is out of range", src);
+    obs_of[o.camera].push_back(static_cast<int>(k));
+  }
+  State s;
+  s.cams.resize(nc);
+  s.tools.assign(np, {0.0, 0.0, 0.0});
+  out.cameras.resize(nc);
+  bool all_intrinsics = true;
+  for (int i = 0; i < nc; ++i) {
+    CamState& cs = s.cams[i];
+    cs.name = init ? init->cameras[i].name
+                   : (i < static_cast<int>(options.camera_names.size()) ? options.camera_names[i]
+                                                                         : "cam" + std::to_string(i + 1));
+    out.cameras[i].name = cs.name;
+    const int n_obs = static_cast<int>(obs_of[i].size());
+    Require(n_obs >= options.min_observations,
+            "too few samples for camera " + std::to_string(i + 1) + " ('" + cs.name + "'): " +
+                std::to_string(n_obs) + " usable observation" + (n_obs == 1 ? "" : "s") +
+                ", at least " + std::to_string(options.min_observations) +
+                " are needed (log more motions where this camera sees the tracked point)",
+            src);
+    std::vector<Eigen::Vector3d> pts;
+    for (int k : obs_of[i]) pts.push_back(data.positions[data.observations[k].sample]);
+    const Eigen::Vector3d sv = SingularValuesOf(pts);
+    out.cameras[i].planarity = sv;
+    Require(sv(0) > 0 && (data.has_orientations || sv(1) > 1e-3 * sv(0)),
+            "the positions seen by camera '" + cs.name +
+                "' are collinear (spread " + Fmt("%.3g", sv(0)) + " m along one line, " +
+                Fmt("%.3g", sv(1)) +
+                " m across): the camera's rotation about that line cannot be found; move the "
+                "robot over an area or a volume, not along a line",
+            src);
+    const bool has_k = init && init->cameras[i].has_intrinsics;
+    all_intrinsics = all_intrinsics && has_k;
+    if (!has_k) {
+      Require(sv(2) > 1e-3 * sv(0),
+              "the positions seen by camera '" + cs.name +
+                  "' are coplanar and the camera's intrinsics are unknown: the DLT needs points "
+                  "off a plane; move the robot through a volume, or give --init with intrinsics",
+              src);
+    }
+    if (sv(2) < 0.05 * sv(0)) {
+      out.warnings.push_back("camera '" + cs.name + "': the positions it saw are nearly " +
+                             (sv(1) < 0.05 * sv(0) ? "collinear" : "coplanar") + " (spread " +
+                             Fmt("%.3g", sv(0)) + ", " + Fmt("%.3g", sv(1)) + ", " +
+                             Fmt("%.3g", sv(2)) +
+                             " m): depth and rotation are poorly separated; move the robot "
+                             "through a volume, including toward and away from the camera");
+    }
+    if (init) {
+      const geometry::Camera& ic = init->cameras[i];
+      if (ic.has_intrinsics) cs.SetIntrinsics(ic);
+      if (ic.has_extrinsics) {
+        Require(ic.has_intrinsics,
+                "camera '" + ic.name + "' has a pose but no K: give its intrinsics too, or "
+                "neither (then they are estimated)", init_source, 0,
+                "cameras[" + std::to_string(i) + "]");
+        cs.SetPose(ic.R, ic.c);
+        cs.initialisation = "init";
+      }
+    }
+    if (cs.initialisation.empty()) cs.initialisation = has_k ? "pnp-ransac" : "dlt-ransac";
+    out.cameras[i].initialisation = cs.initialisation;
+  }
+  out.refine = options.refine ? *options.refine : (all_intrinsics ? Refine::kNone : Refine::kAll);
+  for (CamState& cs : s.cams) {
+    const bool dlt = cs.initialisation == "dlt-ransac";
+    cs.free_k = dlt || out.refine == Refine::kIntrinsics || out.refine == Refine::kAll;
+    cs.free_d = (dlt && !options.refine) || out.refine == Refine::kDistortion ||
+                out.refine == Refine::kAll;
+  }
+  if (data.has_orientations) {
+    std::vector<int> seen(np, 0);
+    for (const auto& o : data.observations) ++seen[o.point];
+    for (int p = 0; p < np; ++p) {
+      Require(seen[p] >= 3, "tracked point " + std::to_string(p + 1) + " has " +
+                                std::to_string(seen[p]) + " observations; at least 3 are needed",
+              src);
+    }
+  }
+
+  // Initialisation (alternating with the tool points when they are unknown).
+  bool any_from_data = false;
+  for (const CamState& cs : s.cams) any_from_data = any_from_data || cs.initialisation != "init";
+  const int rounds = data.has_orientations && any_from_data ? 4 : 1;
+  for (int round = 0; round < rounds; ++round) {
+    for (int i = 0; i < nc; ++i) {
+      CamState& cs = s.cams[i];
+      if (cs.initialisation == "init") continue;
+      std::vector<Eigen::Vector3d> pts;
+      std::vector<Eigen::Vector2d> px;
+      for (int k : obs_of[i]) {
+        pts.push_back(TrackedPointOf(data, s, data.observations[k]));
+        px.push_back(data.observations[k].uv);
+      }
+      PoseInitOptions pio;
+      pio.iterations = options.ransac_iterations;
+      pio.seed = options.seed + i;
+      pio.threshold_px = options.ransac_threshold_px;
+      // With the tool offset still unknown the first rounds see errors of the offset's size.
+      if (data.has_orientations && round + 1 < rounds) pio.threshold_px *= 8;
+      std::optional<geometry::Camera> cam;
+      if (cs.initialisation == "pnp-ransac") {
+        cam = InitialisePnp(s.cams[i].ToCamera(), pts, px, pio);
+      } else {
+        cam = InitialiseDlt(pts, px, pio);
+        if (cam) {
+          const int w = cs.width, h = cs.height;
+          cs.SetIntrinsics(*cam);
+          cs.width = w;
+          cs.height = h;
+        }
+      }
+      Require(cam.has_value(),
+              "cannot initialise camera '" + cs.name + "' from the data (" +
+                  (cs.initialisation == "pnp-ransac" ? "solvePnPRansac" : "DLT") +
+                  " found no consistent pose); give --init with a nominal pose",
+              src);
+      cs.SetPose(cam->R, cam->c);
+    }
+    if (data.has_orientations) SolveToolPoints(data, &s, nullptr);
+  }
+
+  // Refinement.
+  RotationManifold rotation_manifold;
+  const size_t n_obs = data.observations.size();
+  std::vector<uint8_t> use(n_obs, 1);
+  auto run = [&](Loss loss, double scale) {
+    Stage st = Solve(data, &s, use, loss, scale, options, &rotation_manifold);
+    out.iterations += static_cast<int>(st.summary.iterations.size()) - 1;
+    out.solve_seconds += st.summary.total_time_in_seconds;
+    ++out.stages;
+    out.termination = ceres::TerminationTypeToString(st.summary.termination_type);
+    out.converged = st.summary.termination_type == ceres::CONVERGENCE;
+    return st;
+  };
+  auto residual_norms = [&] {
+    std::vector<double> r(n_obs);
+    for (size_t k = 0; k < n_obs; ++k) r[k] = Residual(data, s, data.observations[k]).norm();
+    return r;
+  };
+  out.loss = options.loss;
+  out.loss_scale_px = options.loss_scale_px;
+  Stage final_stage;
+  if (options.loss == Loss::kNone) {
+    final_stage = run(Loss::kNone, 1.0);
+  } else {
+    // Graduated robust scale: from the size of the initial residuals down to loss_scale_px.
+    double scale = std::max(options.loss_scale_px, 2.0 * Median(residual_norms()));
+    for (;;) {
+      run(options.loss, scale);
+      if (scale <= options.loss_scale_px) break;
+      scale = std::max(options.loss_scale_px, std::min(scale / 4.0, 2.0 * Median(residual_norms())));
+    }
+    // Outlier flagging per camera, then plain least squares on the inliers.
+    const std::vector<double> r = residual_norms();
+    for (int i = 0; i < nc; ++i) {
+      std::vector<double> ri;
+      for (int k : obs_of[i]) ri.push_back(r[k]);
+      const double sigma = Median(ri) / kRayleighMedian;
+      out.cameras[i].sigma_px = sigma;
+      const double thr = std::max(options.outlier_min_px, options.outlier_sigmas * sigma);
+      for (int k : obs_of[i]) use[k] = r[k] <= thr;
+    }
+    final_stage = run(Loss::kNone, 1.0);
+  }
+  if (!out.converged) {
+    out.warnings.push_back("the solver did not converge (" + out.termination + " after " +
+                           std::to_string(final_stage.summary.iterations.size() - 1) +
+                           " iterations): the result may be inaccurate; give a better --init or "
+                           "raise --max-iterations");
+  }
+
+  // Statistics.
+  out.residual_px = residual_norms();
+  out.inlier = use;
+  double rss = 0;
+  int m = 0;
+  for (int i = 0; i < nc; ++i) {
+    CameraStats& cst = out.cameras[i];
+    double ss = 0;
+    for (int k : obs_of[i]) {
+      if (use[k]) {
+        ++cst.used;
+        ss += out.residual_px[k] * out.residual_px[k];
+      } else {
+        ++cst.rejected;
+      }
+    }
+    cst.rms_px = cst.used ? std::sqrt(ss / cst.used) : NAN;
+    if (options.loss == Loss::kNone) cst.sigma_px = cst.rms_px;
+    rss += ss;
+    m += 2 * cst.used;
+    Require(cst.used >= options.min_observations,
+            "too few samples for camera '" + cst.name + "' after rejecting outliers: " +
+                std::to_string(cst.used) + " inliers of " + std::to_string(obs_of[i].size()) +
+                " (at least " + std::to_string(options.min_observations) + " needed)",
+            src);
+    const double frac = static_cast<double>(cst.rejected) / obs_of[i].size();
+    if (frac > 0.2) {
+      out.warnings.push_back("camera '" + cst.name + "': " + Fmt("%.0f", 100 * frac) +
+                             "% of its observations were rejected as outliers: check the "
+                             "tracker and the log's camera order");
+    }
+    if (cst.rms_px > 5 * options.loss_scale_px) {
+      out.warnings.push_back("camera '" + cst.name + "': RMS reprojection error " +
+                             Fmt("%.2f", cst.rms_px) +
+                             " px is large: the model does not fit (wrong intrinsics, units, "
+                             "timing, or a camera that moved during the log)");
+    }
+  }
+
+  // Covariance of the free parameters, tangent space, at the final solution.
+  std::vector<const double*> blocks;
+  std::vector<int> block_size;
+  for (int i = 0; i < nc; ++i) {
+    CamState& cs = s.cams[i];
+    const std::string& n = cs.name;
+    blocks.push_back(cs.q);
+    block_size.push_back(3);
+    for (const char* a : {"rx", "ry", "rz"}) {
+      out.parameter_names.push_back(n + "." + a);
+      out.parameter_units.push_back("rad");
+    }
+    blocks.push_back(cs.c);
+    block_size.push_back(3);
+    for (const char* a : {"cx", "cy", "cz"}) {
+      out.parameter_names.push_back(n + "." + a);
+      out.parameter_units.push_back("m");
+    }
+    if (cs.free_k) {
+      blocks.push_back(cs.k);
+      block_size.push_back(4);
+      for (const char* a : {"fx", "fy", "u0", "v0"}) {
+        out.parameter_names.push_back(n + "." + a);
+        out.parameter_units.push_back("px");
+      }
+    }
+    if (cs.free_d) {
+      blocks.push_back(cs.d);
+      block_size.push_back(5);
+      for (const char* a : {"k1", "k2", "p1", "p2", "k3"}) {
+        out.parameter_names.push_back(n + "." + a);
+        out.parameter_units.push_back("1");
+      }
+    }
+  }
+  if (data.has_orientations) {
+    for (int p = 0; p < np; ++p) {
+      blocks.push_back(s.tools[p].data());
+      block_size.push_back(3);
+      const std::string tn = np == 1 ? "tool" : "tool" + std::to_string(p + 1);
+      for (const char* a : {"x", "y", "z"}) {
+        out.parameter_names.push_back(tn + "." + a);
+        out.parameter_units.push_back("m");
+      }
+    }
+  }
+  const int n_par = static_cast<int>(out.parameter_names.size());
+  out.sigma_px = m > n_par ? std::sqrt(rss / (m - n_par)) : NAN;
+  if (options.covariance) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.num_threads = options.threads;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (size_t a = 0; a < blocks.size(); ++a)
+      for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+    if (m > n_par && cov.Compute(pairs, final_stage.problem.get())) {
+      out.covariance.resize(n_par, n_par);
+      std::vector<double> buf(n_par * n_par);
+      if (cov.GetCovarianceMatrixInTangentSpace(blocks, buf.data())) {
+        for (int a = 0; a < n_par; ++a)
+          for (int b = 0; b < n_par; ++b) out.covariance(a, b) = buf[a * n_par + b];
+        out.covariance *= out.sigma_px * out.sigma_px;
+        out.covariance_ok = out.covariance.allFinite();
+      }
+    }
+    if (!out.covariance_ok) {
+      out.covariance.resize(0, 0);
+      out.warnings.push_back(
+          "the covariance could not be computed (the problem is rank deficient: some parameter "
+          "is not determined by these motions); no standard deviations are reported");
+    }
+  }
+
+  // Results.
+  for (int i = 0; i < nc; ++i) out.rig.cameras.push_back(s.cams[i].ToCamera());
+  out.has_tool_points = data.has_orientations;
+  if (data.has_orientations) {
+    for (int p = 0; p < np; ++p) {
+      out.tool_points.emplace_back(s.tools[p][0], s.tools[p][1], s.tools[p][2]);
+      out.tool_points_std.push_back(Eigen::Vector3d::Constant(NAN));
+    }
+  }
+  if (out.covariance_ok) {
+    int off = 0;
+    for (int i = 0; i < nc; ++i) {
+      const CamState& cs = s.cams[i];
+      CameraStats& cst = out.cameras[i];
+      const Eigen::Matrix3d Crot = out.covariance.block<3, 3>(off, off);
+      const Eigen::Matrix3d Cc = out.covariance.block<3, 3>(off + 3, off + 3);
+      cst.std_rotation_deg = Crot.diagonal().cwiseSqrt() * kRadToDeg;
+      cst.std_centre_mm = Cc.diagonal().cwiseSqrt() * 1e3;
+      const Eigen::Matrix3d R = out.rig.cameras[i].R;
+      cst.std_centre_cam_mm = (R * Cc * R.transpose()).diagonal().cwiseSqrt() * 1e3;
+      off += 6;
+      if (cs.free_k) {
+        const char* names[4] = {"fx", "fy", "u0", "v0"};
+        for (int a = 0; a < 4; ++a)
+          cst.std_intrinsics.emplace_back(names[a], std::sqrt(out.covariance(off + a, off + a)));
+        off += 4;
+      }
+      if (cs.free_d) {
+        const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
+        for (int a = 0; a < 5; ++a)
+          cst.std_intrinsics.emplace_back(names[a], std::sqrt(out.covariance(off + a, off + a)));
+        off += 5;
+      }
+    }
+    for (int p = 0; p < static_cast<int>(out.tool_points.size()); ++p) {
+      out.tool_points_std[p] = out.covariance.block<3, 3>(off, off).diagonal().cwiseSqrt();
+      off += 3;
+    }
+    // Poorly observable parameters, with motions that would help.
+    for (const CameraStats& cst : out.cameras) {
+      for (int a = 0; a < 3; ++a) {
+        if (cst.std_rotation_deg[a] > options.warn_std_deg) {
+          out.warnings.push_back(
+              "camera '" + cst.name + "': its rotation about its " + kAxisName[a] +
+              " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_rotation_deg[a]) +
+              "°); " +
+              (a == 2 ? "spread the motions over the whole image, out to its corners"
+                      : "move the robot over a wider part of the image and over a larger depth "
+                        "range (toward and away from the camera)"));
+        }
+        if (cst.std_centre_cam_mm[a] > options.warn_std_mm) {
+          out.warnings.push_back(
+              "camera '" + cst.name + "': its position along its " + kAxisName[a] +
+              " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_centre_cam_mm[a]) +
+              " mm); " +
+              (a == 2 ? "move the robot over a larger depth range and out to the image edges "
+                        "(a wider field of view of the motions separates depth from focal "
+                        "length and rotation)"
+                      : "move the robot over a larger depth range, so that the camera's position "
+                        "is separated from its rotation"));
+        }
+      }
+      for (const auto& [name, sd] : cst.std_intrinsics) {
+        const bool focal = name == "fx" || name == "fy", centre = name == "u0" || name == "v0";
+        const bool bad = focal ? sd > 0.01 * s.cams[&cst - out.cameras.data()].k[0]
+                               : centre ? sd > 5.0 : sd > 0.05;
+        if (bad) {
+          out.warnings.push_back("camera '" + cst.name + "': intrinsic " + name +
+                                 " is poorly observable (σ = " + Fmt("%.3g", sd) +
+                                 "); cover the whole image and a larger depth range, or keep "
+                                 "the intrinsics fixed (--refine none) when they were "
+                                 "calibrated offline");
+        }
+      }
+    }
+    for (size_t p = 0; p < out.tool_points.size(); ++p) {
+      for (int a = 0; a < 3; ++a) {
+        if (1e3 * out.tool_points_std[p][a] > options.warn_std_mm) {
+          out.warnings.push_back(
+              std::string("the tracked point's offset along the tool's ") + "xyz"[a] +
+              " axis is poorly observable (σ = " + Fmt("%.3g", 1e3 * out.tool_points_std[p][a]) +
+              " mm); rotate the tool more (tilts of 30° or more) about the tool axes "
+              "perpendicular to " + "xyz"[a]);
+        }
+      }
+    }
+  }
+  // The paper's one-pixel analysis at the centre of the tracked points.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int nk = 0;
+  for (size_t k = 0; k < n_obs; ++k) {
+    if (!use[k]) continue;
+    centre += TrackedPointOf(data, s, data.observations[k]);
+    ++nk;
+  }
+  if (nk) out.one_pixel = PredictOnePixelAccuracy(out.rig, centre / nk);
+  out.total_seconds = Seconds(t_start, Clock::now());
+  return out;
+}
+
+nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::json* base) {
+  nlohmann::json doc = io::RigToJson(sm.rig, base);
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (size_t i = 0; i < sm.cameras.size(); ++i) {
+    const CameraStats& c = sm.cameras[i];
+    nlohmann::json& jc = doc["cameras"][i];
+    if (sm.covariance_ok) {
+      nlohmann::json sd = {{"rx_deg", num(c.std_rotation_deg[0])},
+                           {"ry_deg", num(c.std_rotation_deg[1])},
+                           {"rz_deg", num(c.std_rotation_deg[2])},
+                           {"cx_mm", num(c.std_centre_mm[0])},
+                           {"cy_mm", num(c.std_centre_mm[1])},
+                           {"cz_mm", num(c.std_centre_mm[2])}};
+      for (const auto& [name, v] : c.std_intrinsics) {
+        sd[name + (name[0] == 'k' || name[0] == 'p' ? "" : "_px")] = num(v);
+      }
+      jc["std"] = sd;
+    } else {
+      jc.erase("std");
+    }
+    jc["calibration"] = {{"rms_px", num(c.rms_px)},
+                         {"observations_used", c.used},
+                         {"observations_rejected", c.rejected}};
+  }
+  if (sm.covariance_ok) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int a = 0; a < sm.covariance.rows(); ++a) {
+      nlohmann::json row = nlohmann::json::array();
+      for (int b = 0; b < sm.covariance.cols(); ++b) row.push_back(sm.covariance(a, b));
+      rows.push_back(row);
+    }
+    doc["covariance"] = {
+        {"parameters", sm.parameter_names},
+        {"units", sm.parameter_units},
+        {"rotation",
+         "rx, ry, rz: rotation vector (radians) about the camera's own x, y, z axes, "
+         "R = Exp([rx, ry, rz]) R_estimated"},
+        {"matrix", rows}};
+  } else {
+    doc.erase("covariance");
+  }
+  if (sm.has_tool_points) {
+    const Eigen::Vector3d& p = sm.tool_points[0];
+    doc["tool_point"] = {p.x(), p.y(), p.z()};
+    if (sm.covariance_ok) {
+      const Eigen::Vector3d& s = sm.tool_points_std[0];
+      doc["tool_point_std"] = {s.x(), s.y(), s.z()};
+    }
+    if (sm.tool_points.size() > 1) {
+      nlohmann::json all = nlohmann::json::array();
+      for (const Eigen::Vector3d& q : sm.tool_points) all.push_back({q.x(), q.y(), q.z()});
+      doc["tool_points"] = all;
+    }
+  } else {
+    doc.erase("tool_point");
+    doc.erase("tool_point_std");
+  }
+  return doc;
+}
+
+nlohmann::json CalibrationReportJson(const CalibrateSummary& sm) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  auto vec = [&](const Eigen::Vector3d& v) {
+    return nlohmann::json{{"x", num(v.x())}, {"y", num(v.y())}, {"z", num(v.z())}};
+  };
+  nlohmann::json cams = nlohmann::json::array();
+  for (size_t i = 0; i < sm.cameras.size(); ++i) {
+    const CameraStats& c = sm.cameras[i];
+    const geometry::Camera& cam = sm.rig.cameras[i];
+    nlohmann::json jc = {{"name", c.name},
+                         {"initialisation", c.initialisation},
+                         {"samples_used", c.used},
+                         {"samples_rejected", c.rejected},
+                         {"rms_px", num(c.rms_px)},
+                         {"noise_estimate_px", num(c.sigma_px)},
+                         {"c", {cam.c.x(), cam.c.y(), cam.c.z()}},
+                         {"std_rotation_deg", vec(c.std_rotation_deg)},
+                         {"std_centre_mm", vec(c.std_centre_mm)},
+                         {"std_centre_camera_axes_mm", vec(c.std_centre_cam_mm)},
+                         {"points_spread_m", {c.planarity.x(), c.planarity.y(), c.planarity.z()}}};
+    nlohmann::json si = nlohmann::json::object();
+    for (const auto& [name, v] : c.std_intrinsics) si[name] = num(v);
+    if (!si.empty()) jc["std_intrinsics"] = si;
+    cams.push_back(jc);
+  }
+  nlohmann::json tools = nlohmann::json::array();
+  for (size_t p = 0; p < sm.tool_points.size(); ++p) {
+    tools.push_back({{"p_in_tool_m", {sm.tool_points[p].x(), sm.tool_points[p].y(),
+                                      sm.tool_points[p].z()}},
+                     {"std_mm", vec(1e3 * sm.tool_points_std[p])}});
+  }
+  nlohmann::json rep = {
+      {"format", "vergence.calibration-report/1"},
+      {"cameras", cams},
+      {"tool_points", tools},
+      {"noise_estimate_px", num(sm.sigma_px)},
+      {"solver",
+       {{"termination", sm.termination},
+        {"converged", sm.converged},
+        {"iterations", sm.iterations},
+        {"stages", sm.stages},
+        {"solve_seconds", sm.solve_seconds},
+        {"total_seconds", sm.total_seconds},
+        {"loss", ToString(sm.loss)},
+        {"loss_scale_px", sm.loss_scale_px},
+        {"refine", ToString(sm.refine)}}},
+      {"one_pixel_accuracy",
+       {{"at", {sm.one_pixel.at.x(), sm.one_pixel.at.y(), sm.one_pixel.at.z()}},
+        {"lateral_mm", num(sm.one_pixel.lateral_mm)},
+        {"depth_mm", num(sm.one_pixel.depth_mm)},
+        {"definition",
+         "lateral: largest displacement perpendicular to the mean viewing direction that moves "
+         "one camera's image by 1 px; depth: largest depth component of a displacement along "
+         "one camera's line of sight that moves another camera's image by 1 px (one pixel of "
+         "disparity), at the centre of the tracked points"}}},
+      {"warnings", sm.warnings}};
+  return rep;
+}
+
+}  // namespace vergence::calibration

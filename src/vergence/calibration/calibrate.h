@@ -1,0 +1,161 @@
+// Calibration of a multi-camera rig from logged robot motions (issue #4 §2): one Ceres problem
+// over every camera (and the tracked point's offset in the tool frame when the log has
+// orientations), robust loss, outlier flagging, a final least-squares solve on the inliers and
+// its covariance.
+//
+// Parameters and their order (see reprojection_error.h for the model): per camera i, in rig
+// order, "NAME.rx", "NAME.ry", "NAME.rz" (rotation perturbation δ in RADIANS about the camera's
+// own x, y, z axes, R = Exp(δ) R̂, evaluated at the solution), "NAME.cx", "NAME.cy", "NAME.cz"
+// (optical centre in W, metres), then when refined "NAME.fx", "NAME.fy", "NAME.u0", "NAME.v0"
+// (pixels) and "NAME.k1", "NAME.k2", "NAME.p1", "NAME.p2", "NAME.k3"; last, when the log has
+// orientations, "tool.x", "tool.y", "tool.z" (metres in the tool frame; "toolJ.x" for point J
+// when several points are tracked). The covariance is (JᵀJ)⁻¹ σ̂² at the final inlier solution,
+// with σ̂² = Σ residual² / (2·inliers - free parameters): the pixel noise estimated from the
+// data itself, so the reported σ stay honest when the noise is not 1 px.
+//
+// Initialisation per camera: the --init camera's pose when it has one; otherwise, with known
+// intrinsics, cv::solvePnPRansac; with nothing known, a RANSAC DLT (Hartley-normalised) on the
+// 3D-2D pairs, decomposed into K, R, c. With orientations, the tool offset starts from a linear
+// least-squares solve given the cameras, alternated with the pose initialisation.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vergence/geometry/rig.h"
+#include "vergence/io/motions_csv.h"
+
+namespace vergence::calibration {
+
+struct CalibrationObservation {
+  int sample = 0;  // index into positions/orientations
+  int camera = 0;  // 0-based
+  int point = 0;   // tracked point, 0-based (several: e.g. the four corners of a marker)
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();  // raw (distorted) pixels
+};
+
+struct CalibrationData {
+  int num_cameras = 0;
+  int num_points = 1;
+  bool has_orientations = false;
+  std::vector<Eigen::Vector3d> positions;        // per sample, W (m)
+  std::vector<Eigen::Quaterniond> orientations;  // per sample when has_orientations
+  std::vector<CalibrationObservation> observations;
+  std::string source;  // file name for messages
+};
+
+// The observations of a vergence.motions/1 log (one tracked point).
+CalibrationData FromMotionLog(const io::MotionLog& log);
+
+// Keeps only the observations of the given cameras (renumbered 0..n-1 in the given order).
+CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int>& cameras);
+
+enum class Refine { kNone, kIntrinsics, kDistortion, kAll };
+enum class Loss { kCauchy, kHuber, kNone };
+Refine ParseRefine(const std::string& text);  // none|intrinsics|distortion|all
+Loss ParseLoss(const std::string& text);      // cauchy|huber|none
+std::string ToString(Refine refine);
+std::string ToString(Loss loss);
+
+struct CalibrateOptions {
+  // What to free besides the poses. Default: none when every camera's intrinsics are known
+  // (from --init), all when they are not (no --init: DLT, then refinement of everything).
+  std::optional<Refine> refine;
+  // Robust loss on the pixel residual; kNone is plain least squares on every observation,
+  // without outlier flagging (the classic approach, for comparison).
+  Loss loss = Loss::kCauchy;
+  double loss_scale_px = 1.0;
+  // An observation is an outlier when its residual exceeds
+  // max(outlier_min_px, outlier_sigmas · σ̂_camera), σ̂ = median |residual| / 1.1774 (Rayleigh).
+  double outlier_sigmas = 5.0;
+  double outlier_min_px = 1.0;
+  int max_iterations = 100;  // per solver stage
+  int min_observations = 6;  // per camera (fewer: InputError)
+  double ransac_threshold_px = 8.0;
+  int ransac_iterations = 300;
+  uint64_t seed = 1;  // RANSAC sampling
+  bool covariance = true;
+  // Diagnostics: σ above these is reported as poorly observable.
+  double warn_std_deg = 0.5;
+  double warn_std_mm = 10.0;
+  // Positions beyond this (m) look like millimetres: InputError.
+  double max_position_m = 10.0;
+  int threads = 1;
+  // Camera names when there is no --init rig (default cam1, cam2, ...).
+  std::vector<std::string> camera_names;
+
+  void Check() const;  // throws InputError
+};
+
+struct CameraStats {
+  std::string name;
+  std::string initialisation;  // "init", "pnp-ransac", "dlt-ransac"
+  int used = 0, rejected = 0;  // observations
+  double rms_px = 0.0;         // over the inliers, final solution
+  double sigma_px = 0.0;       // robust noise estimate before flagging
+  // Standard deviations (NaN when the covariance is not available).
+  Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Constant(NAN);  // about camera x, y, z
+  Eigen::Vector3d std_centre_mm = Eigen::Vector3d::Constant(NAN);     // along W x, y, z
+  Eigen::Vector3d std_centre_cam_mm = Eigen::Vector3d::Constant(NAN);  // along camera x, y, z
+  std::vector<std::pair<std::string, double>> std_intrinsics;  // "fx" [px] ... "k3"
+  Eigen::Vector3d planarity = Eigen::Vector3d::Zero();  // singular values of the points (m)
+};
+
+// The paper's one-pixel analysis from a calibrated rig at a point: `lateral_mm` the largest
+// displacement perpendicular to the viewing direction that moves one camera's image by 1 px;
+// `depth_mm` the largest depth component of a displacement along camera j's line of sight
+// that moves camera i's image by 1 px (a one-pixel disparity error), over ordered pairs.
+// The depth axis is the mean of the unit viewing directions. (Paper rig: ≈0.94 and ≈2.8 mm.)
+struct OnePixelAccuracy {
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+  double lateral_mm = NAN;
+  double depth_mm = NAN;  // NaN with a single camera
+  bool valid = false;     // false when the point is behind a camera
+};
+OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at);
+
+struct CalibrateSummary {
+  geometry::Rig rig;
+  std::vector<CameraStats> cameras;
+  Refine refine = Refine::kNone;
+  Loss loss = Loss::kCauchy;
+  double loss_scale_px = 1.0;
+  bool has_tool_points = false;
+  std::vector<Eigen::Vector3d> tool_points;      // in the tool frame (m)
+  std::vector<Eigen::Vector3d> tool_points_std;  // m (NaN without covariance)
+  bool covariance_ok = false;
+  std::vector<std::string> parameter_names, parameter_units;
+  Eigen::MatrixXd covariance;  // SI units (rad, m, px), in parameter_names order
+  double sigma_px = 0.0;       // σ̂ from the final residuals (scales the covariance)
+  std::vector<double> residual_px;  // |residual| per observation, final solution
+  std::vector<uint8_t> inlier;      // per observation
+  std::string termination;          // of the final solver stage
+  bool converged = true;
+  int iterations = 0;            // all stages
+  int stages = 0;                // solver runs
+  double solve_seconds = 0.0;    // Ceres alone
+  double total_seconds = 0.0;    // initialisation, solves and covariance
+  OnePixelAccuracy one_pixel;    // at the centre of the tracked points
+  std::vector<std::string> warnings;
+};
+
+// Calibrates. `init` may be null (nothing known); otherwise it must have the data's camera
+// count. `init_source` names the init file in messages. Throws InputError for unusable input
+// (too few observations, collinear points, millimetres, a camera count mismatch).
+CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* init,
+                           const CalibrateOptions& options, const std::string& init_source = "");
+
+// The calibrated rig as vergence.rig/1 with "std", "covariance", "tool_point" and
+// "calibration" (keeps unknown keys of `base`).
+nlohmann::json CalibratedRigJson(const CalibrateSummary& summary,
+                                 const nlohmann::json* base = nullptr);
+
+// The --report document ("format": "vergence.calibration-report/1").
+nlohmann::json CalibrationReportJson(const CalibrateSummary& summary);
+
+}  // namespace vergence::calibration

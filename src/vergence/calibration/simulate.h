@@ -1,0 +1,65 @@
+// Synthetic motion logs with ground truth (issue #4 §1), for tests, benchmarks and the report.
+//
+// Each sample: the tracked point r uniform in a box in W (or taken from a plan); with
+// orientations, a tool rotation Q uniform within `max_tilt_deg` of `base_orientation` about a
+// random axis, and the logged position x = r - Q p (p = tool_offset, the tracked point in the
+// tool frame). In each camera where r is visible (in front, inside the image): the true pixel
+// projection (with the camera's distortion) plus N(0, noise_px²) per coordinate; with
+// probability `outlier_fraction` a glitch of uniform length in [outlier_min_px, outlier_max_px]
+// in a uniform direction; with probability `drop_fraction` the observation is left out.
+// Deterministic for a seed (std::mt19937_64).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "vergence/geometry/rig.h"
+#include "vergence/io/motions_csv.h"
+
+namespace vergence::calibration {
+
+struct SimulateOptions {
+  int samples = 300;
+  Eigen::Vector3d box_min = Eigen::Vector3d::Constant(-0.12);  // m
+  Eigen::Vector3d box_max = Eigen::Vector3d::Constant(0.12);   // m
+  // Plan: positions (and orientations, when `plan.has_orientations`) to use instead of random
+  // ones; `samples` is then ignored. The plan's positions are the tool positions x.
+  const io::MotionLog* plan = nullptr;
+  double noise_px = 0.3;
+  double outlier_fraction = 0.0;
+  double outlier_min_px = 15.0, outlier_max_px = 40.0;
+  double drop_fraction = 0.0;
+  bool orientations = false;
+  Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // m, in the tool frame
+  double max_tilt_deg = 30.0;
+  Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();
+  double sample_period_s = 0.054;  // t column (the paper's 18.5 Hz)
+  uint64_t seed = 1;
+
+  // Throws InputError naming the option that is out of range.
+  void Check() const;
+};
+
+struct SimulatedLog {
+  io::MotionLog log;
+  std::vector<Eigen::Vector3d> tracked_points;  // true r per sample
+  // Per sample and camera: 1 when a glitch was added (observations that exist only).
+  std::vector<std::vector<uint8_t>> glitch;
+};
+
+// Simulates a log from the true rig (every camera needs intrinsics and extrinsics).
+SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& options);
+
+// A nominal rig for tests: each camera's centre moved by `shift_m` and its orientation turned by
+// `angle_deg`, both in uniformly random directions (deterministic for the seed).
+geometry::Rig PerturbRigRandomly(const geometry::Rig& rig, double angle_deg, double shift_m,
+                                 uint64_t seed);
+
+// Rotation error (degrees) and centre error (metres) of one camera against the truth.
+double RotationErrorDeg(const geometry::Camera& estimate, const geometry::Camera& truth);
+double CentreError(const geometry::Camera& estimate, const geometry::Camera& truth);
+
+}  // namespace vergence::calibration

@@ -1,0 +1,469 @@
+#include "vergence/stability/margin.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <nlopt.hpp>
+
+#include "vergence/geometry/perturb.h"
+#include "vergence/stability/closed_loop.h"
+#include "vergence/stability/criteria.h"
+#include "vergence/util/atomic_file.h"
+#include "vergence/util/error.h"
+#include "vergence/util/grid.h"
+
+namespace vergence::stability {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+double ParseScale(const std::string& text, const std::string& what, std::string* unit) {
+  std::string t = text;
+  if (t.size() > 3 && t.substr(t.size() - 3) == "deg") {
+    t = t.substr(0, t.size() - 3);
+    *unit = "deg";
+  }
+  const double v = ParseDouble(t, what);
+  Require(v > 0, what + ": the scale must be > 0, got '" + text + "'");
+  return v;
+}
+
+}  // namespace
+
+PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& problem) {
+  PerturbationFamily f;
+  f.spec = spec;
+  Require(!spec.empty(), "--family: expected e.g. inward, rot=1deg,trans=0.01 or CAM.PARAM=S");
+  auto add = [&](const std::string& name, double scale, const std::string& unit) {
+    Require(std::find(f.names.begin(), f.names.end(), name) == f.names.end(),
+            "--family: parameter '" + name + "' given twice");
+    f.names.push_back(name);
+    f.scales.push_back(scale);
+    f.units.push_back(unit);
+  };
+  for (const std::string& entry : Split(spec, ',')) {
+    const auto eq = entry.find('=');
+    const std::string key = entry.substr(0, eq);
+    const std::string val = eq == std::string::npos ? "" : entry.substr(eq + 1);
+    std::string unit;
+    auto scale = [&](const std::string& default_unit) {
+      unit = default_unit;
+      if (val.empty()) return 1.0;
+      std::string u;
+      const double s = ParseScale(val, "--family " + key, &u);
+      if (!u.empty()) unit = u;
+      return s;
+    };
+    if (key == "inward") {
+      add("inward", scale("deg"), "deg");
+      continue;
+    }
+    if (problem.planar) {
+      if (key == "theta") {
+        const double s = scale("deg");
+        add("theta1", s, "deg");
+        add("theta2", s, "deg");
+      } else if (key == "theta1" || key == "theta2") {
+        add(key, scale("deg"), "deg");
+      } else if (key == "baseline") {
+        add("baseline", scale("m"), "m");
+      } else {
+        throw InputError("--family: for the planar problem expected inward, theta, theta1, "
+                         "theta2 or baseline, got '" + key + "'");
+      }
+      continue;
+    }
+    const auto& cams = problem.estimate.cameras;
+    if (key == "rot" || key == "trans" || key == "f") {
+      const double s = scale(key == "rot" ? "deg" : key == "trans" ? "m" : "factor");
+      Require(key != "rot" || unit == "deg", "--family rot: give the scale in degrees (e.g. 1deg)");
+      for (const auto& cam : cams) {
+        if (key == "rot") {
+          for (const char* p : {"yaw", "pitch", "roll"}) add(cam.name + "." + p, s, "deg");
+        } else if (key == "trans") {
+          for (const char* p : {"x", "y", "z"}) add(cam.name + "." + p, s, "m");
+        } else {
+          add(cam.name + ".f", s, "factor");
+        }
+      }
+      continue;
+    }
+    const auto dot = key.find('.');
+    Require(dot != std::string::npos,
+            "--family: expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" + entry + "'");
+    const std::string cam = key.substr(0, dot), param = key.substr(dot + 1);
+    const int idx = geometry::FindCamera(problem.estimate, cam);
+    Require(idx >= 0, "--family: unknown camera '" + cam + "'");
+    const bool angle = param == "yaw" || param == "pitch" || param == "roll";
+    Require(angle || param == "x" || param == "y" || param == "z" || param == "f",
+            "--family: unknown parameter '" + param + "' (yaw, pitch, roll, x, y, z, f)");
+    add(cams[idx].name + "." + param, scale(angle ? "deg" : param == "f" ? "factor" : "m"),
+        angle ? "deg" : param == "f" ? "factor" : "m");
+  }
+  return f;
+}
+
+MapProblem ApplyFamily(const PerturbationFamily& f, const std::vector<double>& p,
+                       const MapProblem& base) {
+  MapProblem out = base;
+  if (base.planar) {
+    PlanarCalibration& t = out.planar_problem.truth;
+    t = base.planar_problem.estimate;
+    for (int j = 0; j < f.Dim(); ++j) {
+      const double v = f.scales[j] * p[j];
+      if (f.names[j] == "inward") {
+        t.theta1 += v * kDeg;
+        t.theta2 -= v * kDeg;
+      } else if (f.names[j] == "theta1") {
+        t.theta1 += v * kDeg;
+      } else if (f.names[j] == "theta2") {
+        t.theta2 += v * kDeg;
+      } else {
+        t.baseline += v;
+      }
+    }
+    return out;
+  }
+  out.truth = base.estimate;
+  for (int j = 0; j < f.Dim(); ++j) {
+    const double v = f.scales[j] * p[j];
+    if (f.names[j] == "inward") {
+      geometry::PerturbInward(&out.truth, v);
+      continue;
+    }
+    const auto dot = f.names[j].find('.');
+    const int idx = geometry::FindCamera(out.truth, f.names[j].substr(0, dot));
+    const std::string param = f.names[j].substr(dot + 1);
+    // f is a factor: scaled p = 0 must mean "no change".
+    geometry::PerturbCamera(&out.truth.cameras[idx], param, param == "f" ? 1.0 + v : v);
+  }
+  return out;
+}
+
+Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
+  Require(samples >= 1 && samples <= 100000, "--region-samples: must be in 1..100000");
+  Region r;
+  r.description = spec_in;
+  std::string spec = spec_in;
+  std::string kind = "box";
+  const auto colon = spec.find(':');
+  if (colon != std::string::npos && spec.rfind("x=", 0) != 0 && spec.rfind("y=", 0) != 0 &&
+      spec.rfind("z=", 0) != 0) {
+    kind = spec.substr(0, colon);
+    spec = spec.substr(colon + 1);
+  }
+  if (kind == "point") {
+    const std::vector<double> v = ParseDoubleList(spec, "--region point", -1);
+    Require(v.size() == 3 || (planar && v.size() == 2),
+            "--region point: expected x,y,z (planar: x,z), got '" + spec + "'");
+    r.points.emplace_back(v[0], v.size() == 3 ? v[1] : 0.0, v.size() == 3 ? v[2] : v[1]);
+  } else if (kind == "disc") {
+    const std::vector<double> v = ParseDoubleList(spec, "--region disc", 3);
+    Require(v[2] > 0, "--region disc: the radius must be > 0");
+    for (int i = 0; i < samples; ++i) {
+      for (int k = 0; k < samples; ++k) {
+        const double u = samples == 1 ? 0 : -1 + 2.0 * i / (samples - 1);
+        const double w = samples == 1 ? 0 : -1 + 2.0 * k / (samples - 1);
+        if (u * u + w * w <= 1 + 1e-12) r.points.emplace_back(v[0] + v[2] * u, 0, v[1] + v[2] * w);
+      }
+    }
+  } else if (kind == "points") {
+    const std::string text = ReadFile(spec);
+    std::vector<std::string> lines = Split(text, '\n');
+    int header_line = 0;
+    std::vector<std::string> header;
+    int ix = -1, iy = -1, iz = -1;
+    for (size_t ln = 0; ln < lines.size(); ++ln) {
+      std::string line = lines[ln];
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty() || line[0] == '#') continue;
+      const std::vector<std::string> fields = Split(line, ',');
+      if (header.empty()) {
+        header = fields;
+        header_line = static_cast<int>(ln) + 1;
+        for (size_t c = 0; c < header.size(); ++c) {
+          if (header[c] == "x") ix = static_cast<int>(c);
+          if (header[c] == "y") iy = static_cast<int>(c);
+          if (header[c] == "z") iz = static_cast<int>(c);
+        }
+        Require(ix >= 0 && iz >= 0 && (iy >= 0 || planar),
+                "expected a header with columns x,y,z" + std::string(planar ? " (or x,z)" : ""),
+                spec, header_line);
+        continue;
+      }
+      Require(fields.size() == header.size(),
+              "expected " + std::to_string(header.size()) + " fields, got " +
+                  std::to_string(fields.size()),
+              spec, static_cast<int>(ln) + 1);
+      auto num = [&](int c) {
+        return ParseDouble(fields[c], Where(spec, static_cast<int>(ln) + 1, header[c]) + "value");
+      };
+      r.points.emplace_back(num(ix), iy >= 0 ? num(iy) : 0.0, num(iz));
+    }
+    Require(!r.points.empty(), "no points (expected a header x,y,z and at least one row)", spec);
+  } else if (kind == "box") {
+    GridAxis axes[3] = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+    bool seen[3] = {false, false, false};
+    for (const std::string& part : Split(spec, ',')) {
+      const auto eq = part.find('=');
+      Require(eq == 1 && (part[0] == 'x' || part[0] == 'y' || part[0] == 'z'),
+              "--region: expected x=A:B,y=C:D,z=E:F, got '" + part + "'");
+      const int a = part[0] - 'x';
+      std::vector<std::string> bounds = Split(part.substr(2), ':');
+      Require(bounds.size() == 2 || bounds.size() == 3,
+              "--region " + part.substr(0, 1) + ": expected A:B or A:B:N, got '" + part + "'");
+      const std::string n = bounds.size() == 3 ? bounds[2] : std::to_string(samples);
+      const double lo = ParseDouble(bounds[0], "--region " + part.substr(0, 1));
+      const double hi = ParseDouble(bounds[1], "--region " + part.substr(0, 1));
+      axes[a] = ParseGridAxis(bounds[0] + ":" + bounds[1] + ":" + (lo == hi ? "1" : n),
+                              "--region " + part.substr(0, 1));
+      seen[a] = true;
+    }
+    Require(seen[0] && seen[2] && (seen[1] || planar),
+            "--region: a box needs x, y and z ranges" + std::string(planar ? " (planar: x and z)" : ""));
+    for (int k = 0; k < axes[2].n; ++k) {
+      for (int j = 0; j < axes[1].n; ++j) {
+        for (int i = 0; i < axes[0].n; ++i) {
+          r.points.emplace_back(axes[0].Value(i), axes[1].Value(j), axes[2].Value(k));
+        }
+      }
+    }
+  } else {
+    throw InputError("--region: unknown kind '" + kind + "' (expected box, point, disc or points)");
+  }
+  if (planar) {
+    for (const auto& p : r.points) {
+      Require(p.y() == 0, "--region: the planar problem lives in the x-z plane (y must be 0)");
+    }
+  }
+  return r;
+}
+
+void MarginOptions::Check() const {
+  Require(algorithm == "direct" || algorithm == "isres" || algorithm == "crs" || algorithm == "mlsl",
+          "--algorithm: expected direct, isres, crs or mlsl, got '" + algorithm + "'");
+  Require(global_evaluations >= 10, "--evaluations: must be >= 10");
+  Require(local_evaluations >= 0, "--local-evaluations: must be >= 0");
+  Require(radius_tolerance > 0 && radius_tolerance < 1, "--tolerance: must be in (0, 1)");
+  Require(max_radius > 0, "--max-radius: must be > 0");
+  if (model == MarginModel::kSampled) sampled.Check();
+}
+
+namespace {
+
+// Point margin for the planar problem.
+double PlanarPointMargin(const PlanarFrames& t, const PlanarFrames& e, const Eigen::Vector3d& r,
+                         const MarginOptions& o) {
+  double J[4], H[4];
+  if (!PlanarJacobians(t, e, r.x(), r.z(), J, H)) return -1.0;
+  Eigen::Matrix2d j, h;
+  j << J[0], J[1], J[2], J[3];
+  h << H[0], H[1], H[2], H[3];
+  if (o.model == MarginModel::kContinuous) {
+    const double dj = j.determinant();
+    if (!(std::abs(dj) > 0)) return -1.0;
+    const Eigen::Matrix2d w = j.inverse() * h;  // ~ M⁻¹
+    const double tr = w.trace(), det = w.determinant();
+    const double disc = tr * tr / 4 - det;
+    return disc >= 0 ? tr / 2 - std::sqrt(disc) : tr / 2;
+  }
+  const double dh = h.determinant();
+  if (!(std::abs(dh) > 0)) return -1.0;
+  const auto ev = Eigenvalues2(j * h.inverse());
+  const RootSummary s = AnalyseEigenvalues(o.sampled, ev.data(), 2);
+  return std::clamp(1.0 - s.max_modulus, -1.0, 1.0);
+}
+
+double RigPointMargin(const geometry::StereoViews<double>& tv,
+                      const geometry::StereoViews<double>& ev, control::Projection proj,
+                      const Eigen::Vector3d& r, const MarginOptions& o) {
+  ClosedLoop cl;
+  if (!ComputeClosedLoop(tv, ev, proj, r, &cl)) return -1.0;
+  if (o.model == MarginModel::kContinuous) {
+    const Eigen::Matrix3d w = cl.W();
+    if (!w.allFinite()) return -1.0;
+    const auto e = Eigenvalues3(w);
+    return e[0].real();
+  }
+  const auto e = Eigenvalues3(cl.M());
+  const RootSummary s = AnalyseEigenvalues(o.sampled, e.data(), 3);
+  return std::clamp(1.0 - s.max_modulus, -1.0, 1.0);
+}
+
+}  // namespace
+
+double RegionMargin(const MapProblem& p, const Region& region, const MarginOptions& o,
+                    int64_t* unstable_points) {
+  double m = std::numeric_limits<double>::infinity();
+  int64_t unstable = 0;
+  if (p.planar) {
+    const PlanarFrames t = MakePlanarFrames(p.planar_problem.truth);
+    const PlanarFrames e = MakePlanarFrames(p.planar_problem.estimate);
+    for (const auto& r : region.points) {
+      const double v = PlanarPointMargin(t, e, r, o);
+      m = std::min(m, v);
+      unstable += !(v > 0);
+    }
+  } else {
+    const auto tv = geometry::MakeViews(p.truth, p.estimate);
+    const auto ev = geometry::MakeViews(p.estimate);
+    for (const auto& r : region.points) {
+      const double v = RigPointMargin(tv, ev, p.projection, r, o);
+      m = std::min(m, v);
+      unstable += !(v > 0);
+    }
+  }
+  if (unstable_points) *unstable_points = unstable;
+  return m;
+}
+
+WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
+                            const PerturbationFamily& family, double radius,
+                            const MarginOptions& o) {
+  o.Check();
+  const int m = family.Dim();
+  Require(m >= 1, "--family: no parameters");
+  WorstCase w;
+  w.radius = radius;
+  auto to_p = [&](const double* u) {
+    std::vector<double> p(m);
+    double n = 0;
+    for (int j = 0; j < m; ++j) n += u[j] * u[j];
+    n = std::sqrt(n);
+    for (int j = 0; j < m; ++j) p[j] = n > 1e-12 ? radius * u[j] / n : (j == 0 ? radius : 0.0);
+    return p;
+  };
+  auto evaluate = [&](const std::vector<double>& p) {
+    ++w.evaluations;
+    return RegionMargin(ApplyFamily(family, p, base), region, o);
+  };
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_p;
+  auto consider = [&](const std::vector<double>& p, double v) {
+    if (v < best) {
+      best = v;
+      best_p = p;
+    }
+  };
+  if (m == 1) {
+    for (double s : {1.0, -1.0}) {
+      const std::vector<double> p{s * radius};
+      consider(p, evaluate(p));
+    }
+  } else {
+    auto objective = [](unsigned n, const double* u, double*, void* data) {
+      auto* f = static_cast<std::function<double(const double*)>*>(data);
+      return (*f)(u);
+    };
+    std::function<double(const double*)> fn = [&](const double* u) {
+      const std::vector<double> p = to_p(u);
+      const double v = evaluate(p);
+      consider(p, v);
+      return v;
+    };
+    nlopt::srand(o.seed);
+    nlopt::algorithm alg = o.algorithm == "isres" ? nlopt::GN_ISRES
+                           : o.algorithm == "crs" ? nlopt::GN_CRS2_LM
+                           : o.algorithm == "mlsl" ? nlopt::G_MLSL_LDS
+                                                   : nlopt::GN_DIRECT_L;
+    nlopt::opt global(alg, m);
+    global.set_lower_bounds(std::vector<double>(m, -1.0));
+    global.set_upper_bounds(std::vector<double>(m, 1.0));
+    global.set_min_objective(objective, &fn);
+    global.set_maxeval(o.global_evaluations);
+    global.set_stopval(-1.0);  // nothing is worse than an unseen point
+    if (alg == nlopt::G_MLSL_LDS) {
+      nlopt::opt local(nlopt::LN_BOBYQA, m);
+      local.set_maxeval(std::max(20, o.local_evaluations / 10));
+      local.set_xtol_rel(1e-6);
+      global.set_local_optimizer(local);
+    }
+    std::vector<double> u(m, 0.0);
+    u[0] = 0.5;  // start off the centre (the centre maps to e1)
+    double fmin = 0;
+    try {
+      global.optimize(u, fmin);
+    } catch (const std::exception&) {
+      // NLopt signals budget exhaustion or a stop value as results, other failures as
+      // exceptions; the best point seen so far is kept either way.
+    }
+    if (o.local_evaluations > 0 && !best_p.empty()) {
+      nlopt::opt local(nlopt::LN_BOBYQA, m);
+      local.set_lower_bounds(std::vector<double>(m, -1.0));
+      local.set_upper_bounds(std::vector<double>(m, 1.0));
+      local.set_min_objective(objective, &fn);
+      local.set_maxeval(o.local_evaluations);
+      local.set_xtol_rel(1e-8);
+      local.set_stopval(-1.0);
+      std::vector<double> u0(m);
+      for (int j = 0; j < m; ++j) u0[j] = best_p[j] / radius;
+      try {
+        local.optimize(u0, fmin);
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  w.p = best_p;
+  int64_t unstable = 0;
+  w.margin = RegionMargin(ApplyFamily(family, best_p, base), region, o, &unstable);
+  w.unstable_fraction =
+      region.points.empty() ? 0.0 : static_cast<double>(unstable) / region.points.size();
+  return w;
+}
+
+MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
+                                 const PerturbationFamily& family, const MarginOptions& o) {
+  o.Check();
+  Require(!region.points.empty(), "--region: no points");
+  const auto start = std::chrono::steady_clock::now();
+  MarginResult res;
+  res.nominal_margin = RegionMargin(ApplyFamily(family, std::vector<double>(family.Dim(), 0.0), base),
+                                    region, o);
+  res.evaluations = 1;
+  auto done = [&] {
+    res.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return res;
+  };
+  if (!(res.nominal_margin > 0)) {
+    res.message = "the region is not stable even with exact calibration: margin 0";
+    return done();
+  }
+  double lo = 0, hi = 1.0;
+  WorstCase at_hi = WorstCaseAtRadius(base, region, family, hi, o);
+  res.evaluations += at_hi.evaluations;
+  while (at_hi.margin > 0) {
+    lo = hi;
+    hi *= 2;
+    if (hi > o.max_radius) {
+      res.unbounded = true;
+      res.largest_radius = o.max_radius;
+      res.worst = at_hi;
+      res.message = "stable up to the search limit --max-radius";
+      return done();
+    }
+    at_hi = WorstCaseAtRadius(base, region, family, hi, o);
+    res.evaluations += at_hi.evaluations;
+  }
+  while (hi - lo > o.radius_tolerance * hi) {
+    const double mid = 0.5 * (lo + hi);
+    const WorstCase w = WorstCaseAtRadius(base, region, family, mid, o);
+    res.evaluations += w.evaluations;
+    ++res.bisection_steps;
+    if (w.margin > 0) {
+      lo = mid;
+    } else {
+      hi = mid;
+      at_hi = w;
+    }
+  }
+  res.largest_radius = lo;
+  res.worst = at_hi;
+  res.message = "converged: radius within a relative " + std::to_string(o.radius_tolerance);
+  return done();
+}
+
+}  // namespace vergence::stability

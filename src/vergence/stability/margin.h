@@ -1,0 +1,103 @@
+// Worst-case calibration margins: how much calibration error a region of set points
+// can take before some point loses stability.
+//
+// A perturbation family names the calibration parameters that may err and their
+// scales; a perturbation is a vector p of scaled values, the true calibration is the
+// estimate changed by (scale_j p_j), and its size is the Euclidean norm |p|.
+// Per point the margin is
+//   continuous  min Re eig(W), W = T⁻¹S ~ M⁻¹ (= 1 at exact calibration; it crosses 0
+//               continuously where r̂ runs off to infinity, unlike eig M);
+//   sampled     1 - (largest root modulus of the sampled loop), clipped to [-1, 1];
+// -1 where the point is not seen. A region's margin is the minimum over its points.
+// Largest radius: bisection on ρ of "the worst perturbation on the sphere |p| = ρ keeps
+// every point stable" (this assumes the unstable set grows with ρ, as it does for the
+// families here); the worst case on a sphere comes from an NLopt global search
+// (DIRECT-L by default; ISRES, CRS2 or MLSL) over u ∈ [-1, 1]^m with p = ρ u/|u|,
+// polished by BOBYQA. One-parameter families evaluate both ends of the sphere exactly.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vergence/stability/discrete.h"
+#include "vergence/stability/map.h"
+
+namespace vergence::stability {
+
+struct PerturbationFamily {
+  std::string spec;
+  std::vector<std::string> names;  // "inward", "theta1", "CAM.yaw", ...
+  std::vector<double> scales;      // physical units per scaled unit (deg, m, factor)
+  std::vector<std::string> units;  // "deg", "m", "factor"
+  int Dim() const { return static_cast<int>(names.size()); }
+};
+
+// Families: "inward[=S]" (both cameras toward each other, S deg per unit, default 1);
+// rigs: "rot=Sdeg,trans=S" (yaw, pitch, roll of each camera in S degrees and x, y, z in
+// S metres; either part may be left out), "f=S" (focal factor S per unit), or explicit
+// "CAM.PARAM=S,...". Planar: "inward[=S]", "theta=S" (θ1 and θ2 independently),
+// "theta1=S", "theta2=S", "baseline=S" (metres). Throws InputError.
+PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& problem);
+
+// The problem whose truth is the estimate changed by the scaled perturbation p.
+MapProblem ApplyFamily(const PerturbationFamily& family, const std::vector<double>& p,
+                       const MapProblem& base);
+
+struct Region {
+  std::vector<Eigen::Vector3d> points;
+  std::string description;
+};
+
+// "box:x=A:B[:N],y=C:D[:N],z=E:F[:N]" (also without "box:"; each axis sampled with N or
+// `samples` points), "point:x,y,z", "disc:CX,CZ,R" (planar x–z disc, a samples×samples
+// grid clipped to the disc), "points:FILE.csv" (header with x,y,z; planar files may
+// give x,z). Planar regions must have y = 0. Throws InputError.
+Region ParseRegion(const std::string& spec, int samples, bool planar);
+
+enum class MarginModel { kContinuous, kSampled };
+
+struct MarginOptions {
+  MarginModel model = MarginModel::kContinuous;
+  SampledOptions sampled;
+  std::string algorithm = "direct";  // direct | isres | crs | mlsl
+  int global_evaluations = 600;      // per sphere search
+  int local_evaluations = 200;       // BOBYQA polish
+  double radius_tolerance = 1e-5;    // relative, bisection on the radius
+  double max_radius = 1000;          // search limit (scaled units)
+  uint64_t seed = 1;                 // stochastic algorithms
+  void Check() const;                // throws InputError
+};
+
+struct WorstCase {
+  double radius = 0;
+  std::vector<double> p;            // scaled perturbation
+  double margin = 0;                // region margin under p (< 0: some point unstable)
+  double unstable_fraction = 0;     // of region points, under p
+  int64_t evaluations = 0;
+};
+
+struct MarginResult {
+  double nominal_margin = 0;   // region margin at exact calibration
+  double largest_radius = 0;   // every |p| <= this keeps the region stable
+  bool unbounded = false;      // stable up to max_radius
+  WorstCase worst;             // the destabilising perturbation just beyond the radius
+  int64_t evaluations = 0;
+  int bisection_steps = 0;
+  double seconds = 0;
+  std::string message;
+};
+
+// Region margin (minimum over points) of one calibration and the unstable count.
+double RegionMargin(const MapProblem& problem, const Region& region, const MarginOptions& o,
+                    int64_t* unstable_points = nullptr);
+
+WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
+                            const PerturbationFamily& family, double radius,
+                            const MarginOptions& options);
+
+MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
+                                 const PerturbationFamily& family, const MarginOptions& options);
+
+}  // namespace vergence::stability

@@ -1,0 +1,145 @@
+#include "vergence/stability/margin.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "vergence/geometry/camera.h"
+#include "vergence/util/error.h"
+
+namespace vergence::stability {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+MapProblem PlanarBase(double L = 2.0) {
+  MapProblem p;
+  p.planar = true;
+  p.planar_problem.truth = p.planar_problem.estimate = {L, 0, 0};
+  return p;
+}
+
+// Half the angle the baseline subtends at (x, z): where the circle of eq. (21) passes.
+double AnalyticCriticalAlphaDeg(double L, double x, double z) {
+  return 0.5 * (std::atan2(x + L / 2, z) - std::atan2(x - L / 2, z)) / kDeg;
+}
+
+TEST(Margin, PlanarPointZeroSixIsNinePointFourSixDegrees) {
+  const MapProblem base = PlanarBase();
+  const PerturbationFamily f = ParseFamily("inward", base);
+  const Region region = ParseRegion("point:0,6", 1, true);
+  const MarginResult r = LargestStableRadius(base, region, f, MarginOptions{});
+  EXPECT_NEAR(r.largest_radius, 9.462, 0.02);
+  EXPECT_NEAR(r.largest_radius, AnalyticCriticalAlphaDeg(2, 0, 6), 1e-3);
+  EXPECT_FALSE(r.unbounded);
+  ASSERT_EQ(r.worst.p.size(), 1u);
+  EXPECT_GT(r.worst.p[0], 0);  // the destabilising direction is inward
+  EXPECT_LT(r.worst.margin, 0);
+}
+
+TEST(Margin, PlanarPointsMatchHalfTheSubtendedAngle) {
+  const MapProblem base = PlanarBase(1.5);
+  const PerturbationFamily f = ParseFamily("inward", base);
+  for (const auto& [x, z] : std::vector<std::pair<double, double>>{{0.5, 3}, {-1, 2}, {1.5, 4}, {0, 1}}) {
+    const Region region = ParseRegion("point:" + std::to_string(x) + "," + std::to_string(z), 1, true);
+    const MarginResult r = LargestStableRadius(base, region, f, MarginOptions{});
+    EXPECT_NEAR(r.largest_radius, AnalyticCriticalAlphaDeg(1.5, x, z), 1e-3) << x << "," << z;
+  }
+}
+
+TEST(Margin, RegionMarginIsTheMinimumOverItsPoints) {
+  const MapProblem base = PlanarBase();
+  const PerturbationFamily f = ParseFamily("inward", base);
+  const Region region = ParseRegion("x=-1:1:5,z=2:4:5", 5, true);
+  ASSERT_EQ(region.points.size(), 25u);
+  double expected = 1e9;
+  for (const auto& p : region.points) {
+    expected = std::min(expected, AnalyticCriticalAlphaDeg(2, p.x(), p.z()));
+  }
+  const MarginResult r = LargestStableRadius(base, region, f, MarginOptions{});
+  EXPECT_NEAR(r.largest_radius, expected, 1e-3);
+}
+
+TEST(Margin, SampledModelIsMoreRestrictive) {
+  const MapProblem base = PlanarBase();
+  const PerturbationFamily f = ParseFamily("inward", base);
+  const Region region = ParseRegion("point:0,3", 1, true);
+  MarginOptions cont, samp;
+  samp.model = MarginModel::kSampled;
+  samp.sampled.period = 0.063;
+  samp.sampled.delay = 1;
+  samp.sampled.gain = 1.0;
+  const double c = LargestStableRadius(base, region, f, cont).largest_radius;
+  const double s = LargestStableRadius(base, region, f, samp).largest_radius;
+  EXPECT_GT(s, 0);
+  EXPECT_LT(s, c);
+  samp.sampled.gain = 0.5;  // a lower gain tolerates more error
+  EXPECT_GT(LargestStableRadius(base, region, f, samp).largest_radius, s);
+}
+
+geometry::Rig PaperRig() {
+  geometry::Rig rig;
+  for (int i = 0; i < 2; ++i) {
+    geometry::Camera c;
+    c.name = i == 0 ? "left" : "right";
+    c.c = Eigen::Vector3d(i == 0 ? -0.15 : 0.15, 0, 0);
+    c.R = geometry::RotY(-(i == 0 ? 1 : -1) * 9.46 * kDeg);
+    c.has_extrinsics = true;
+    rig.cameras.push_back(c);
+  }
+  return rig;
+}
+
+TEST(Margin, RigSixParameterFamilyFindsAConsistentRadius) {
+  MapProblem base;
+  base.planar = false;
+  base.truth = base.estimate = PaperRig();
+  const PerturbationFamily f = ParseFamily("left.yaw=1deg,right.yaw=1deg,left.pitch=1deg", base);
+  ASSERT_EQ(f.Dim(), 3);
+  const Region region = ParseRegion("x=-0.05:0.05:3,y=-0.05:0.05:3,z=0.85:0.95:3", 3, false);
+  MarginOptions o;
+  o.global_evaluations = 300;
+  const MarginResult r = LargestStableRadius(base, region, f, o);
+  ASSERT_FALSE(r.unbounded);
+  EXPECT_GT(r.largest_radius, 1.0);
+  // The reported worst perturbation really destabilises the region ...
+  EXPECT_LT(RegionMargin(ApplyFamily(f, r.worst.p, base), region, o), 0);
+  // ... and no random perturbation inside the radius does.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0, 1);
+  for (int t = 0; t < 200; ++t) {
+    std::vector<double> p(3);
+    double norm = 0;
+    for (double& v : p) {
+      v = n(rng);
+      norm += v * v;
+    }
+    for (double& v : p) v *= 0.98 * r.largest_radius / std::sqrt(norm);
+    EXPECT_GT(RegionMargin(ApplyFamily(f, p, base), region, o), 0) << "trial " << t;
+  }
+  // Symmetric inward yaw alone: the search cannot do better than the worst
+  // one-parameter direction it contains.
+  const PerturbationFamily inward = ParseFamily("inward", base);
+  const double r_inward = LargestStableRadius(base, region, inward, o).largest_radius;
+  EXPECT_LE(r.largest_radius, r_inward * std::sqrt(2.0) * 1.01);
+}
+
+TEST(Margin, ParsersRejectBadSpecs) {
+  MapProblem rig;
+  rig.planar = false;
+  rig.truth = rig.estimate = PaperRig();
+  EXPECT_EQ(ParseFamily("rot=1deg,trans=0.01", rig).Dim(), 12);
+  EXPECT_THROW(ParseFamily("rot=0", rig), InputError);
+  EXPECT_THROW(ParseFamily("middle.yaw=1", rig), InputError);
+  EXPECT_THROW(ParseFamily("theta=1", rig), InputError);
+  EXPECT_EQ(ParseFamily("theta=1", PlanarBase()).Dim(), 2);
+  EXPECT_THROW(ParseRegion("box:x=0:1", 3, false), InputError);
+  EXPECT_THROW(ParseRegion("cube:1", 3, false), InputError);
+  EXPECT_THROW(ParseRegion("point:0,1,2", 1, true), InputError);  // y != 0 in planar
+  // 11 x 11 lattice with step R/5: the integer points with i² + k² <= 25 (Gauss: 81).
+  EXPECT_EQ(ParseRegion("disc:0,3,1", 11, true).points.size(), 81u);
+}
+
+}  // namespace
+}  // namespace vergence::stability

@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterCompareBounds(&app);
   vergence::cli::RegisterGainBounds(&app);
   vergence::cli::RegisterReproduce(&app);
+  vergence::cli::RegisterCalibrate(&app);
+  vergence::cli::RegisterSimulateLog(&app);
   std::vector<std::string> args = JoinNegativeValues(argc, argv);
   std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
   try {

@@ -18,7 +18,8 @@ vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/pla
 vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
 vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
-vergence_test(calibration_test SOURCES calibration/calibrate_test.cc DEPS vergence_calibration)
+vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
+              calibration/reprojection_error_test.cc DEPS vergence_calibration)
 
 # Independent reference: a NumPy implementation of the planar map (angles instead of
 # projection rows) must give the same valid/stable flags and eigenvalues.

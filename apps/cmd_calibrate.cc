@@ -1,0 +1,128 @@
+// vergence calibrate: a rig from logged robot motions (issue #4 §2).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "vergence/calibration/calibrate.h"
+#include "vergence/io/motions_csv.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+namespace {
+
+struct CalibrateArgs {
+  std::string log, init, output, report, refine, loss = "cauchy", cameras;
+  double loss_scale = 1.0;
+  int max_iterations = 100, threads = 1;
+  uint64_t seed = 1;
+};
+
+void Run(const CalibrateArgs& a) {
+  CheckOutputPaths({a.output, a.report});
+  calibration::CalibrateOptions o;
+  if (!a.refine.empty()) o.refine = calibration::ParseRefine(a.refine);
+  o.loss = calibration::ParseLoss(a.loss);
+  o.loss_scale_px = a.loss_scale;
+  o.max_iterations = a.max_iterations;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.Check();
+  const io::MotionLog log = io::ReadMotions(a.log);
+  calibration::CalibrationData data = calibration::FromMotionLog(log);
+  geometry::RigCheckOptions check;
+  check.require_extrinsics = false;
+  io::RigFile init;
+  if (!a.init.empty()) init = io::ReadRig(a.init, check);
+  const nlohmann::json* base = a.init.empty() ? nullptr : &init.document;
+  if (!a.cameras.empty()) {
+    // A subset of the log's cameras, by 1-based number (or by name in --init).
+    std::vector<int> pick;
+    for (const std::string& key : Split(a.cameras, ',')) {
+      int idx = -1;
+      if (!a.init.empty()) {
+        idx = geometry::FindCamera(init.rig, key);
+      } else if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
+        idx = std::stoi(key) - 1;
+      }
+      Require(idx >= 0 && idx < data.num_cameras,
+              "--cameras: no camera '" + key + "' (the log has cameras 1.." +
+                  std::to_string(data.num_cameras) + ")");
+      pick.push_back(idx);
+    }
+    data = calibration::SelectCameras(data, pick);
+    if (!a.init.empty()) {
+      geometry::Rig sub;
+      for (int i : pick) sub.cameras.push_back(init.rig.cameras[i]);
+      init.rig = sub;
+    }
+    base = nullptr;
+  }
+  const calibration::CalibrateSummary s =
+      calibration::Calibrate(data, a.init.empty() ? nullptr : &init.rig, o, a.init);
+  PendingOutputs files;
+  files.Add(a.output, calibration::CalibratedRigJson(s, base).dump(1) + "\n");
+  if (!a.report.empty()) {
+    nlohmann::json rep = calibration::CalibrationReportJson(s);
+    rep["log"] = a.log;
+    if (!a.init.empty()) rep["init"] = a.init;
+    files.Add(a.report, rep.dump(2) + "\n");
+  }
+  for (const std::string& w : s.warnings) std::cerr << "vergence: warning: " << w << "\n";
+  files.WriteAll();
+  if (a.output == "-" || a.report == "-") return;
+  std::printf("calibrated %zu camera%s from %s (%s loss, refine %s): %s after %d iterations, "
+              "%.1f ms\n",
+              s.cameras.size(), s.cameras.size() == 1 ? "" : "s", a.log.c_str(),
+              calibration::ToString(s.loss).c_str(), calibration::ToString(s.refine).c_str(),
+              s.termination.c_str(), s.iterations, 1e3 * s.total_seconds);
+  for (size_t i = 0; i < s.cameras.size(); ++i) {
+    const calibration::CameraStats& c = s.cameras[i];
+    std::printf("  %-8s %4d used %3d rejected  RMS %.3f px  sigma rot %.4f %.4f %.4f deg  "
+                "centre %.3f %.3f %.3f mm\n",
+                c.name.c_str(), c.used, c.rejected, c.rms_px, c.std_rotation_deg[0],
+                c.std_rotation_deg[1], c.std_rotation_deg[2], c.std_centre_mm[0],
+                c.std_centre_mm[1], c.std_centre_mm[2]);
+  }
+  for (size_t p = 0; p < s.tool_points.size(); ++p) {
+    std::printf("  tool point %.4f %.4f %.4f m (sigma %.2f %.2f %.2f mm)\n", s.tool_points[p].x(),
+                s.tool_points[p].y(), s.tool_points[p].z(), 1e3 * s.tool_points_std[p].x(),
+                1e3 * s.tool_points_std[p].y(), 1e3 * s.tool_points_std[p].z());
+  }
+  if (s.one_pixel.valid) {
+    std::printf("  one pixel at the workspace centre: %.2f mm lateral, %.2f mm depth\n",
+                s.one_pixel.lateral_mm, s.one_pixel.depth_mm);
+  }
+}
+
+}  // namespace
+
+void RegisterCalibrate(CLI::App* app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = app->add_subcommand(
+      "calibrate",
+      "Calibrate a rig from a vergence.motions/1 log: one Ceres problem over all cameras (and\n"
+      "the tracked point's tool offset when orientations are logged), robust loss, outlier\n"
+      "flagging, a final least-squares solve on the inliers and its covariance. --init with\n"
+      "poses starts from them; with intrinsics only, from solvePnPRansac; without --init,\n"
+      "from a DLT (and everything is refined).");
+  cmd->add_option("--log", a->log, "logged motions (vergence.motions/1 CSV)")->required();
+  cmd->add_option("--init", a->init, "nominal rig, or an intrinsics-only rig (vergence.rig/1)");
+  cmd->add_option("-o,--output", a->output, "calibrated rig (vergence.rig/1 JSON)")->required();
+  cmd->add_option("--report", a->report, "calibration report (JSON)");
+  cmd->add_option("--refine", a->refine,
+                  "none|intrinsics|distortion|all (default none with --init intrinsics, all "
+                  "without)");
+  cmd->add_option("--loss", a->loss, "cauchy|huber|none (default cauchy)");
+  cmd->add_option("--loss-scale", a->loss_scale, "robust loss scale in pixels (default 1)");
+  cmd->add_option("--max-iterations", a->max_iterations, "per solver stage (default 100)");
+  cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
+  cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
+  cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");
+  cmd->callback([a] { Run(*a); });
+}
+
+}  // namespace vergence::cli

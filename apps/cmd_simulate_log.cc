@@ -1,0 +1,126 @@
+// vergence simulate-log: a synthetic vergence.motions/1 log with ground truth (issue #4 §1).
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "vergence/calibration/simulate.h"
+#include "vergence/io/motions_csv.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string truth, box, plan, outliers, tool_offset, output;
+  int samples = 300;
+  double noise_px = 0.3, drop = 0.0, max_tilt_deg = 30.0;
+  bool orientations = false;
+  uint64_t seed = 1;
+};
+
+// "x=A:B,y=C:D,z=E:F" (all three axes).
+void ParseBox(const std::string& text, calibration::SimulateOptions* o) {
+  bool seen[3] = {false, false, false};
+  for (const std::string& part : Split(text, ',')) {
+    const size_t eq = part.find('=');
+    Require(eq == 1 && (part[0] == 'x' || part[0] == 'y' || part[0] == 'z'),
+            "--box: expected x=A:B,y=C:D,z=E:F (metres), got '" + text + "'");
+    const int axis = part[0] - 'x';
+    const std::vector<std::string> ab = Split(part.substr(2), ':');
+    Require(ab.size() == 2, "--box: expected " + std::string(1, part[0]) + "=A:B, got '" + part + "'");
+    o->box_min[axis] = ParseDouble(ab[0], "--box " + std::string(1, part[0]));
+    o->box_max[axis] = ParseDouble(ab[1], "--box " + std::string(1, part[0]));
+    Require(o->box_min[axis] <= o->box_max[axis], "--box: need A <= B in '" + part + "'");
+    Require(!seen[axis], "--box: axis " + std::string(1, part[0]) + " is given twice");
+    seen[axis] = true;
+  }
+  Require(seen[0] && seen[1] && seen[2], "--box: give all three axes, x=A:B,y=C:D,z=E:F");
+}
+
+void Run(const SimulateArgs& a) {
+  Require(a.box.empty() || a.plan.empty(), "give at most one of --box and --plan");
+  CheckOutputPaths({a.output});
+  const io::RigFile truth = io::ReadRig(a.truth);
+  calibration::SimulateOptions o;
+  o.samples = a.samples;
+  if (!a.box.empty()) ParseBox(a.box, &o);
+  io::MotionLog plan;
+  if (!a.plan.empty()) {
+    io::MotionReadOptions ro;
+    ro.require_pixels = false;
+    plan = io::ReadMotions(a.plan, ro);
+    o.plan = &plan;
+  }
+  o.noise_px = a.noise_px;
+  if (!a.outliers.empty()) {
+    const std::vector<std::string> p = Split(a.outliers, ':');
+    Require(p.size() == 3, "--outliers: expected FRACTION:MIN_PX:MAX_PX, got '" + a.outliers + "'");
+    o.outlier_fraction = ParseDouble(p[0], "--outliers FRACTION");
+    o.outlier_min_px = ParseDouble(p[1], "--outliers MIN_PX");
+    o.outlier_max_px = ParseDouble(p[2], "--outliers MAX_PX");
+  }
+  o.drop_fraction = a.drop;
+  o.orientations = a.orientations;
+  if (!a.tool_offset.empty()) {
+    const std::vector<double> t = ParseDoubleList(a.tool_offset, "--tool-offset", 3);
+    o.tool_offset = Eigen::Vector3d(t[0], t[1], t[2]);
+    Require(a.orientations || (o.plan && plan.has_orientations),
+            "--tool-offset needs --orientations (without them the logged point is the tracked "
+            "point)");
+  }
+  o.max_tilt_deg = a.max_tilt_deg;
+  o.seed = a.seed;
+  const calibration::SimulatedLog sim = calibration::SimulateLog(truth.rig, o);
+  int observed = 0, glitches = 0;
+  for (size_t s = 0; s < sim.log.samples.size(); ++s) {
+    for (int i = 0; i < sim.log.num_cameras; ++i) {
+      observed += sim.log.samples[s].pixels[i].has_value();
+      glitches += sim.glitch[s][i];
+    }
+  }
+  const std::vector<std::string> comments = {
+      std::string(io::kMotionsFormat) + ": simulated by vergence simulate-log, true rig " +
+          a.truth + ", seed " + std::to_string(a.seed),
+      "noise " + std::to_string(o.noise_px) + " px, glitches " + std::to_string(glitches) +
+          ", tool offset " + (a.tool_offset.empty() ? "none" : a.tool_offset)};
+  PendingOutputs files;
+  files.Add(a.output, io::MotionsToCsv(sim.log, comments));
+  files.WriteAll();
+  if (a.output != "-") {
+    std::printf("wrote %s: %zu samples, %d cameras, %d observations (%d glitches)\n",
+                a.output.c_str(), sim.log.samples.size(), sim.log.num_cameras, observed, glitches);
+  }
+}
+
+}  // namespace
+
+void RegisterSimulateLog(CLI::App* app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app->add_subcommand(
+      "simulate-log",
+      "Simulate a vergence.motions/1 log from a true rig: tracked points uniform in --box (or\n"
+      "the positions of --plan), pixel noise, gross glitches, dropped observations, optional\n"
+      "tool orientations with the tracked point offset from the flange. Deterministic per seed.");
+  cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 JSON)")->required();
+  cmd->add_option("--samples", a->samples, "number of samples (default 300)");
+  cmd->add_option("--box", a->box,
+                  "workspace x=A:B,y=C:D,z=E:F in metres (default: the 24 cm cube at the origin)");
+  cmd->add_option("--plan", a->plan, "CSV with x,y,z[,qw,qx,qy,qz] tool positions to use instead");
+  cmd->add_option("--noise-px", a->noise_px, "pixel noise sigma per coordinate (default 0.3)");
+  cmd->add_option("--outliers", a->outliers,
+                  "FRACTION:MIN_PX:MAX_PX gross tracking glitches (e.g. 0.05:15:40)");
+  cmd->add_option("--drop", a->drop, "fraction of observations left out (default 0)");
+  cmd->add_flag("--orientations", a->orientations, "log tool orientations qw,qx,qy,qz");
+  cmd->add_option("--tool-offset", a->tool_offset,
+                  "x,y,z tracked point in the tool frame (metres; with --orientations)");
+  cmd->add_option("--max-tilt", a->max_tilt_deg, "largest tool tilt in degrees (default 30)");
+  cmd->add_option("--seed", a->seed, "random seed (std::mt19937_64)")->required();
+  cmd->add_option("-o,--output", a->output, "output log (CSV; '-' for standard output)")
+      ->required();
+  cmd->callback([a] { Run(*a); });
+}
+
+}  // namespace vergence::cli

@@ -1,0 +1,124 @@
+// The cost functions' automatic derivatives against numerical ones (ceres::GradientChecker),
+// the rotation manifold, and the initialisers.
+#include "vergence/calibration/reprojection_error.h"
+
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "vergence/calibration/initialise.h"
+#include "vergence/calibration/simulate.h"
+#include "vergence/geometry/camera.h"
+#include "vergence/io/rig_json.h"
+
+namespace vergence::calibration {
+namespace {
+
+constexpr double kGradientTol = 1e-7;    // relative, GradientChecker
+constexpr double kProjectionTol = 1e-9;  // px
+
+geometry::Camera LeftCamera() {
+  return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig.cameras[0];
+}
+
+TEST(ReprojectionError, MatchesTheGeometryModulesProjection) {
+  geometry::Camera cam = LeftCamera();
+  cam.distortion = {-0.05, 0.01, 0.001, -0.002, 0.003};
+  const Eigen::Quaterniond q(cam.R);
+  const double qq[4] = {q.w(), q.x(), q.y(), q.z()};
+  const std::array<double, 8> d8 = {-0.05, 0.01, 0.001, -0.002, 0.003, 0, 0, 0};
+  const double tool[3] = {0.01, -0.02, 0.03};
+  const Eigen::Quaterniond Q(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Vector3d x(0.05, -0.03, 0.08);
+  const Eigen::Vector3d r = x + Q * Eigen::Vector3d(tool[0], tool[1], tool[2]);
+  const Eigen::Vector2d expected = *geometry::ProjectPixel(cam, r);
+  PoseReprojectionError f(Eigen::Vector2d::Zero(), x, Q, cam.K, d8);
+  double res[2];
+  ASSERT_TRUE(f(qq, cam.c.data(), tool, res));
+  EXPECT_NEAR(res[0], expected.x(), kProjectionTol);
+  EXPECT_NEAR(res[1], expected.y(), kProjectionTol);
+}
+
+TEST(ReprojectionError, GradientCheckerAcceptsBothFunctors) {
+  const geometry::Camera cam = LeftCamera();
+  const Eigen::Quaterniond q(cam.R);
+  double qq[4] = {q.w(), q.x(), q.y(), q.z()};
+  double c[3] = {cam.c.x(), cam.c.y(), cam.c.z()};
+  double k[4] = {961.5, 960.0, 320.0, 240.0};
+  double d[5] = {-0.05, 0.01, 0.001, -0.002, 0.003};
+  double tool[3] = {0.01, -0.02, 0.03};
+  const Eigen::Quaterniond Q(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Vector3d x(0.05, -0.03, 0.08);
+  const Eigen::Vector2d obs(300.0, 250.0);
+  RotationManifold manifold;
+  ceres::NumericDiffOptions nd;
+  {
+    std::unique_ptr<ceres::CostFunction> cost(PoseReprojectionError::Create(
+        obs, x, Q, cam.K, {-0.05, 0.01, 0.001, -0.002, 0.003, 0, 0, 0}));
+    const std::vector<const ceres::Manifold*> manifolds = {&manifold, nullptr, nullptr};
+    ceres::GradientChecker checker(cost.get(), &manifolds, nd);
+    ceres::GradientChecker::ProbeResults results;
+    const double* params[3] = {qq, c, tool};
+    EXPECT_TRUE(checker.Probe(params, kGradientTol, &results)) << results.error_log;
+  }
+  {
+    std::unique_ptr<ceres::CostFunction> cost(
+        FullReprojectionError::Create(obs, x, Q, 0.0, {0, 0, 0}));
+    const std::vector<const ceres::Manifold*> manifolds = {&manifold, nullptr, nullptr, nullptr,
+                                                           nullptr};
+    ceres::GradientChecker checker(cost.get(), &manifolds, nd);
+    ceres::GradientChecker::ProbeResults results;
+    const double* params[5] = {qq, c, k, d, tool};
+    EXPECT_TRUE(checker.Probe(params, kGradientTol, &results)) << results.error_log;
+  }
+}
+
+TEST(RotationManifold, PlusIsALeftRotationByTheFullAngle) {
+  const RotationManifoldFunctor f;
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0, 0.6, 0.8)));
+  const double x[4] = {q.w(), q.x(), q.y(), q.z()};
+  const double delta[3] = {0.01, -0.02, 0.03};
+  double y[4];
+  f.Plus(x, delta, y);
+  const Eigen::Vector3d dv(delta[0], delta[1], delta[2]);
+  const Eigen::Quaterniond expected = Eigen::Quaterniond(Eigen::AngleAxisd(dv.norm(), dv.normalized())) * q;
+  EXPECT_NEAR(Eigen::Quaterniond(y[0], y[1], y[2], y[3]).angularDistance(expected), 0, 1e-12);
+  double back[3];
+  f.Minus(y, x, back);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(back[k], delta[k], 1e-12);
+}
+
+TEST(Initialise, DltAndPnpRecoverTheCameraFromExactPairs) {
+  const geometry::Camera cam = [] {
+    geometry::Camera c = LeftCamera();
+    c.distortion.clear();
+    return c;
+  }();
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<Eigen::Vector2d> px;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Vector3d r(0.1 * std::sin(i * 1.3), 0.1 * std::cos(i * 0.7), 0.1 * std::sin(i * 2.1));
+    pts.push_back(r);
+    px.push_back(*geometry::ProjectPixel(cam, r));
+  }
+  px[3] += Eigen::Vector2d(30, -20);  // one gross outlier
+  std::vector<uint8_t> inl;
+  const auto dlt = InitialiseDlt(pts, px, PoseInitOptions{}, &inl);
+  ASSERT_TRUE(dlt.has_value());
+  EXPECT_EQ(inl[3], 0);
+  EXPECT_LT((dlt->K - cam.K).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT(RotationErrorDeg(*dlt, cam), 1e-6);
+  EXPECT_LT(CentreError(*dlt, cam), 1e-8);
+  const auto pnp = InitialisePnp(cam, pts, px, PoseInitOptions{}, &inl);
+  ASSERT_TRUE(pnp.has_value());
+  EXPECT_EQ(inl[3], 0);
+  EXPECT_LT(RotationErrorDeg(*pnp, cam), 1e-4);
+  EXPECT_LT(CentreError(*pnp, cam), 1e-6);
+  // Coplanar points: no DLT.
+  for (Eigen::Vector3d& p : pts) p.z() = 0;
+  EXPECT_FALSE(InitialiseDlt(pts, px, PoseInitOptions{}).has_value());
+}
+
+}  // namespace
+}  // namespace vergence::calibration

@@ -245,6 +245,36 @@ TEST_F(Cli, SampledModelAddsColumnsAndShrinksStableSet) {
   EXPECT_EQ(bad_model.code, 2);
 }
 
+TEST_F(Cli, MarginMatchesAnalyticPlanarCase) {
+  const Result r = Run("margin --planar 2 --region point:0,6 --family inward --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["largest_radius"].get<double>(), 9.462, 0.02);
+  EXPECT_EQ(j["worst_perturbation"][0]["parameter"], "inward");
+  EXPECT_GT(j["evaluations"].get<int>(), 10);
+  const Result w = Run("margin --planar 2 --region point:0,6 --family inward --radius 12 --json -");
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(w.out)["unstable_fraction"].get<double>(), 1.0);
+}
+
+TEST_F(Cli, MarginRigAndBadSpecs) {
+  const Result r = Run("margin --estimate " + Rig() +
+                       " --region x=-0.05:0.05,y=-0.05:0.05,z=-0.05:0.05 --region-samples 2 "
+                       "--family left.yaw=1deg,right.yaw=1deg --evaluations 100 --json " + Out("m.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(Out("m.json")));
+  EXPECT_GT(j["largest_radius"].get<double>(), 1.0);
+  EXPECT_FALSE(j["unbounded"].get<bool>());
+  for (const std::string& bad : {std::string("--family wobble=1"), std::string("--region cube:3"),
+                                 std::string("--algorithm annealing")}) {
+    const std::string args = "margin --estimate " + Rig() + " --region point:0,0,0 --family inward " + bad +
+                             " --json " + Out("bad.json");
+    const Result b = Run(args);
+    EXPECT_EQ(b.code, 2) << args << "\n" << b.err;
+    EXPECT_FALSE(fs::exists(Out("bad.json"))) << args;
+  }
+}
+
 TEST_F(Cli, UnknownOptionIsUsageError) {
   const Result r = Run("stability-map planar --bogus 1");
   EXPECT_EQ(r.code, 2);

@@ -1,0 +1,184 @@
+// vergence margin: the largest calibration error a region of set points can take, and
+// the worst-case perturbation at a given size (NLopt global search + bisection).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "map_args.h"
+#include "vergence/geometry/perturb.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/stability/margin.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+namespace {
+
+struct Args {
+  MapArgs map;  // sampled-model flags
+  std::string estimate, cameras, projection = "drop4", est_theta = "0,0";
+  double planar = 0;
+  std::string region, family;
+  int samples = 5;
+  double radius = NAN;
+  stability::MarginOptions opt;
+  std::string json;
+};
+
+nlohmann::json Perturbation(const stability::PerturbationFamily& f, const std::vector<double>& p) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int k = 0; k < f.Dim() && k < static_cast<int>(p.size()); ++k) {
+    j.push_back({{"parameter", f.names[k]},
+                 {"scaled", p[k]},
+                 {"value", f.scales[k] * p[k]},
+                 {"unit", f.units[k] == "factor" ? "relative focal change" : f.units[k]}});
+  }
+  return j;
+}
+
+void PrintPerturbation(const stability::PerturbationFamily& f, const std::vector<double>& p) {
+  for (int k = 0; k < f.Dim() && k < static_cast<int>(p.size()); ++k) {
+    std::printf("    %-14s %+.6g %s\n", f.names[k].c_str(), f.scales[k] * p[k],
+                f.units[k] == "factor" ? "(relative focal change)" : f.units[k].c_str());
+  }
+}
+
+void Run(Args a) {
+  Require(a.estimate.empty() != (a.planar == 0),
+          "give exactly one of --estimate EST.json (a stereo rig) or --planar L (the paper's "
+          "planar problem with baseline L)");
+  Require(!a.region.empty(), "--region SPEC is required");
+  Require(!a.family.empty(), "--family SPEC is required");
+  Require(a.map.model == "continuous" || a.map.model == "sampled",
+          "--model: expected continuous or sampled, got '" + a.map.model + "'");
+  a.opt.model = a.map.model == "sampled" ? stability::MarginModel::kSampled
+                                         : stability::MarginModel::kContinuous;
+  if (a.opt.model == stability::MarginModel::kSampled) a.opt.sampled = SampledFrom(a.map);
+  a.opt.Check();
+  stability::MapProblem base;
+  if (a.planar != 0) {
+    Require(std::isfinite(a.planar) && a.planar > 0, "--planar: the baseline must be > 0");
+    const std::vector<double> eth = ParseDoubleList(a.est_theta, "--est-theta", 2);
+    base.planar = true;
+    base.planar_problem.estimate = {a.planar, eth[0] * kDegToRad, eth[1] * kDegToRad};
+    base.planar_problem.truth = base.planar_problem.estimate;
+  } else {
+    base.planar = false;
+    base.projection = control::ParseProjection(a.projection);
+    const io::RigFile f = io::ReadRig(a.estimate);
+    base.estimate = geometry::SelectStereoPair(f.rig, a.cameras, a.estimate);
+    base.truth = base.estimate;
+  }
+  const stability::PerturbationFamily family = stability::ParseFamily(a.family, base);
+  const stability::Region region = stability::ParseRegion(a.region, a.samples, base.planar);
+  CheckOutputPaths({a.json});
+  nlohmann::json j = {{"format", "vergence.margin/1"},
+                      {"problem", base.planar ? "planar" : "rig"},
+                      {"model", a.map.model},
+                      {"family", {{"spec", family.spec}, {"parameters", family.names},
+                                  {"scales", family.scales}, {"units", family.units}}},
+                      {"region", {{"spec", region.description},
+                                  {"points", region.points.size()}}},
+                      {"algorithm", a.opt.algorithm},
+                      {"global_evaluations", a.opt.global_evaluations},
+                      {"local_evaluations", a.opt.local_evaluations},
+                      {"seed", a.opt.seed}};
+  if (a.opt.model == stability::MarginModel::kSampled) {
+    j["sampled"] = {{"period", a.opt.sampled.period}, {"delay", a.opt.sampled.delay},
+                    {"gain", a.opt.sampled.gain}, {"integral_gain", a.opt.sampled.integral_gain}};
+  }
+  if (!std::isnan(a.radius)) {
+    Require(a.radius >= 0 && std::isfinite(a.radius), "--radius: must be >= 0");
+    const auto start = std::chrono::steady_clock::now();
+    const stability::WorstCase w =
+        stability::WorstCaseAtRadius(base, region, family, a.radius, a.opt);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    j["radius"] = a.radius;
+    j["worst_perturbation"] = Perturbation(family, w.p);
+    j["worst_margin"] = w.margin;
+    j["unstable_fraction"] = w.unstable_fraction;
+    j["evaluations"] = w.evaluations;
+    j["seconds"] = secs;
+    if (!a.json.empty()) {
+      PendingOutputs out;
+      out.Add(a.json, j.dump(2) + "\n");
+      out.WriteAll();
+      return;
+    }
+    std::printf("worst case at radius %g (%s, %zu region points)\n", a.radius, family.spec.c_str(),
+                region.points.size());
+    PrintPerturbation(family, w.p);
+    std::printf("  region margin %.6g; unstable fraction %.4f (%s evaluations, %.3f s)\n",
+                w.margin, w.unstable_fraction, Thousands(w.evaluations).c_str(), secs);
+    return;
+  }
+  const stability::MarginResult r = stability::LargestStableRadius(base, region, family, a.opt);
+  j["nominal_margin"] = r.nominal_margin;
+  j["largest_radius"] = r.largest_radius;
+  j["unbounded"] = r.unbounded;
+  j["worst_radius"] = r.worst.radius;
+  j["worst_perturbation"] = Perturbation(family, r.worst.p);
+  j["worst_margin"] = r.worst.margin;
+  j["worst_unstable_fraction"] = r.worst.unstable_fraction;
+  j["evaluations"] = r.evaluations;
+  j["bisection_steps"] = r.bisection_steps;
+  j["seconds"] = r.seconds;
+  j["message"] = r.message;
+  if (!a.json.empty()) {
+    PendingOutputs out;
+    out.Add(a.json, j.dump(2) + "\n");
+    out.WriteAll();
+    return;
+  }
+  std::printf("margin of %zu region points under %s (%s model)\n", region.points.size(),
+              family.spec.c_str(), a.map.model.c_str());
+  std::printf("  nominal margin   %.6g (exact calibration)\n", r.nominal_margin);
+  std::printf("  largest radius   %.6g%s (scaled units of the family)\n", r.largest_radius,
+              r.unbounded ? " or more (search limit)" : "");
+  if (!r.worst.p.empty() && !r.unbounded) {
+    std::printf("  worst perturbation at radius %.6g (margin %.3g, %.2f%% of points unstable):\n",
+                r.worst.radius, r.worst.margin, 100 * r.worst.unstable_fraction);
+    PrintPerturbation(family, r.worst.p);
+  }
+  std::printf("  %s; %s evaluations, %d bisection steps, %.3f s\n", r.message.c_str(),
+              Thousands(r.evaluations).c_str(), r.bisection_steps, r.seconds);
+}
+
+}  // namespace
+
+void RegisterMargin(CLI::App* app) {
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app->add_subcommand(
+      "margin",
+      "How much calibration error a region of set points can take: the largest\n"
+      "perturbation radius (in the family's scaled norm) keeping every point stable, with\n"
+      "the worst perturbation found; with --radius R, the worst case at that size.\n"
+      "Families: inward[=Sdeg]; rigs: rot=Sdeg,trans=S (all six per camera), f=S, or\n"
+      "CAM.PARAM=S,...; planar: theta=S, theta1=S, theta2=S, baseline=S.\n"
+      "Regions: box:x=A:B[:N],y=C:D[:N],z=E:F[:N] | point:x,y,z | disc:CX,CZ,R | points:F.csv");
+  cmd->add_option("--estimate", a->estimate, "the controller's rig (vergence.rig/1 JSON)");
+  cmd->add_option("--planar", a->planar, "use the planar problem with this baseline L (m)");
+  cmd->add_option("--est-theta", a->est_theta, "planar: estimated rotations T1,T2 (deg)");
+  cmd->add_option("--cameras", a->cameras, "pick two cameras A,B of a larger rig");
+  cmd->add_option("--projection", a->projection, "reduction (default drop4)");
+  cmd->add_option("--region", a->region, "set points to keep stable")->required();
+  cmd->add_option("--region-samples", a->samples, "samples per box axis / disc side (default 5)");
+  cmd->add_option("--family", a->family, "which parameters may err, and their scales")->required();
+  cmd->add_option("--radius", a->radius, "report the worst case at this radius instead");
+  AddSampledFlags(cmd, &a->map, /*with_model=*/true, /*with_gain=*/true);
+  cmd->add_option("--algorithm", a->opt.algorithm, "direct (default), isres, crs or mlsl");
+  cmd->add_option("--evaluations", a->opt.global_evaluations,
+                  "global search budget per radius (default 600)");
+  cmd->add_option("--local-evaluations", a->opt.local_evaluations,
+                  "BOBYQA polish budget (default 200)");
+  cmd->add_option("--tolerance", a->opt.radius_tolerance, "relative radius tolerance (1e-5)");
+  cmd->add_option("--max-radius", a->opt.max_radius, "search limit (default 1000)");
+  cmd->add_option("--seed", a->opt.seed, "seed for the stochastic algorithms (default 1)");
+  cmd->add_option("--json", a->json, "write the result as JSON ('-' for standard output)");
+  cmd->callback([a] { Run(*a); });
+}
+
+}  // namespace vergence::cli

@@ -7,6 +7,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/comparison.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
@@ -15,7 +16,7 @@ namespace vergence::cli {
 namespace {
 
 struct CalibrateArgs {
-  std::string log, init, output, report, refine, loss = "cauchy", cameras;
+  std::string log, init, output, report, refine, loss = "cauchy", cameras, points;
   double loss_scale = 1.0;
   int max_iterations = 100, threads = 1;
   uint64_t seed = 1;
@@ -32,7 +33,14 @@ void Run(const CalibrateArgs& a) {
   o.seed = a.seed;
   o.Check();
   const io::MotionLog log = io::ReadMotions(a.log);
-  calibration::CalibrationData data = calibration::FromMotionLog(log);
+  calibration::CalibrationData data =
+      a.points.empty()
+          ? calibration::FromMotionLog(log)
+          : calibration::FromPointObservations(
+                log,
+                io::ReadPointObservations(a.points, static_cast<int>(log.samples.size()),
+                                          log.num_cameras),
+                a.points);
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   io::RigFile init;
@@ -98,9 +106,40 @@ void Run(const CalibrateArgs& a) {
   }
 }
 
+struct CompareArgs {
+  std::string truth, real, output;
+  int seeds = 20, samples = 300;
+};
+
+void RunCompare(const CompareArgs& a) {
+  CheckOutputPaths({a.output});
+  const io::RigFile truth = io::ReadRig(a.truth);
+  calibration::ComparisonOptions o;
+  o.seeds = a.seeds;
+  o.samples = a.samples;
+  o.real_data_dir = a.real;
+  PendingOutputs files;
+  files.Add(a.output, calibration::CalibrationComparisonMarkdown(truth.rig, a.truth, o));
+  files.WriteAll();
+}
+
 }  // namespace
 
 void RegisterCalibrate(CLI::App* app) {
+  auto c = std::make_shared<CompareArgs>();
+  CLI::App* compare = app->add_subcommand(
+      "compare-calibration",
+      "Write reports/calibration.md: vergence's calibration against OpenCV (solvePnP,\n"
+      "solvePnPRansac, calibrateCamera with fixed intrinsics) on simulated logs of --true,\n"
+      "and the real recording in --real.");
+  compare->add_option("--true", c->truth, "true rig of the simulated logs")->required();
+  compare->add_option("--real", c->real, "folder of the real recording (e.g. data/real)");
+  compare->add_option("--seeds", c->seeds, "simulated logs (default 20)");
+  compare->add_option("--samples", c->samples, "samples per log (default 300)");
+  compare->add_option("-o,--output", c->output, "markdown file ('-' for standard output)")
+      ->required();
+  compare->callback([c] { RunCompare(*c); });
+
   auto a = std::make_shared<CalibrateArgs>();
   CLI::App* cmd = app->add_subcommand(
       "calibrate",
@@ -119,6 +158,9 @@ void RegisterCalibrate(CLI::App* app) {
   cmd->add_option("--loss", a->loss, "cauchy|huber|none (default cauchy)");
   cmd->add_option("--loss-scale", a->loss_scale, "robust loss scale in pixels (default 1)");
   cmd->add_option("--max-iterations", a->max_iterations, "per solver stage (default 100)");
+  cmd->add_option("--points", a->points,
+                  "observations of several tracked points (CSV idx,cam,point_id,u,v; idx = 0-based "
+                  "log row, cam 0-based) instead of the log's u/v; needs orientations");
   cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
   cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");

@@ -6,7 +6,10 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "map_args.h"
+#include "vergence/io/rig_json.h"
 #include "vergence/report/map_output.h"
+#include "vergence/stability/probability.h"
+#include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
@@ -48,16 +51,60 @@ void Run(const Args& a, bool planar) {
   stability::MapOptions mo;
   mo.threads = a.map.threads;
   mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty();
+  // Probability of stability: draws around the estimate (validated before any work).
+  stability::RigCovariance cov;
+  if (!a.map.covariance.empty()) {
+    const io::RigFile cf{
+        {}, io::ParseJson(ReadFile(a.map.covariance), a.map.covariance), a.map.covariance};
+    cov = stability::CovarianceFromJson(cf.document, a.map.covariance);
+  }
   stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
-  if (sampled) stability::ApplySampledModel(&map, SampledFrom(a.map), a.map.threads);
+  stability::SampledOptions so;
+  if (sampled) {
+    so = SampledFrom(a.map);
+    stability::ApplySampledModel(&map, so, a.map.threads);
+  }
+  stability::ProbabilityMap prob;
+  std::vector<report::ExtraColumn> extra;
+  if (!a.map.covariance.empty()) {
+    stability::ProbabilityOptions po;
+    po.samples = a.map.samples;
+    po.seed = a.map.seed;
+    po.threads = a.map.threads;
+    prob = stability::StabilityProbability(r.problem, cov, po, sampled ? &so : nullptr);
+    extra.push_back({"p_stable", prob.p_stable});
+    if (sampled) extra.push_back({"p_disc_stable", prob.p_disc_stable});
+    for (size_t i = 0; i < prob.p_stable.size(); ++i) {
+      if (!map.valid[i]) extra[0].values[i] = NAN;
+    }
+  }
   if (!a.out.Any()) {
     PrintSummary(map, r.headline);
+    if (!a.map.covariance.empty()) {
+      double mean = 0;
+      for (double v : prob.p_stable) mean += v;
+      std::printf("  p_stable      mean %.4f over all points, %d draws, max std. error %.4f (%.2f s)\n",
+                  prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size(), prob.samples,
+                  prob.max_standard_error, prob.seconds);
+    }
     return;
   }
   PendingOutputs files;
-  if (!a.out.csv.empty()) files.Add(a.out.csv, report::MapCsv(map));
+  if (!a.out.csv.empty()) files.Add(a.out.csv, report::MapCsv(map, extra));
   if (!a.out.png.empty()) {
-    if (sampled) {
+    if (!a.map.covariance.empty()) {
+      report::FigureField& f = r.figure.field;
+      f.values = sampled ? prob.p_disc_stable : prob.p_stable;
+      f.hatch.resize(map.Points());
+      for (int64_t i = 0; i < map.Points(); ++i) f.hatch[i] = f.values[i] < 0.5;
+      f.label = sampled ? "P(stable), sampled" : "P(stable)";
+      f.hatch_label = "P(stable) < 0.5";
+      f.vmin = 0.0;
+      f.vmax = 1.0;
+      char title[120];
+      std::snprintf(title, sizeof(title), "; %d draws", prob.samples);
+      r.figure.title += title;
+    } else if (sampled) {
       report::FigureField& f = r.figure.field;
       f.values = map.max_root_modulus;
       f.hatch.resize(map.Points());
@@ -77,6 +124,17 @@ void Run(const Args& a, bool planar) {
     nlohmann::json j = report::MapSummary(map);
     j["format"] = "vergence.stability-map/1";
     j["inputs"] = r.inputs;
+    if (!a.map.covariance.empty()) {
+      double mean = 0;
+      for (double v : prob.p_stable) mean += v;
+      j["probability"] = {{"covariance_file", a.map.covariance},
+                          {"parameters", cov.parameters},
+                          {"samples", prob.samples},
+                          {"seed", a.map.seed},
+                          {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
+                          {"max_standard_error", prob.max_standard_error},
+                          {"seconds", prob.seconds}};
+    }
     files.Add(a.out.json, j.dump(2) + "\n");
   }
   files.WriteAll();
@@ -98,6 +156,7 @@ void RegisterStabilityMap(CLI::App* app) {
       AddPlanarFlags(sub, &a->map);
     } else {
       AddRigFlags(sub, &a->map);
+      AddCovarianceFlags(sub, &a->map);
     }
     AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
     AddOutputFlags(sub, &a->out);

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterStabilityMap(&app);
   vergence::cli::RegisterCompareBounds(&app);
   vergence::cli::RegisterGainBounds(&app);
+  vergence::cli::RegisterMargin(&app);
   vergence::cli::RegisterReproduce(&app);
   vergence::cli::RegisterCalibrate(&app);
   vergence::cli::RegisterSimulateLog(&app);

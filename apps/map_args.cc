@@ -45,6 +45,14 @@ void AddRigFlags(CLI::App* app, MapArgs* a) {
   app->add_option("--threads", a->threads, "worker threads (0 = all cores)");
 }
 
+void AddCovarianceFlags(CLI::App* app, MapArgs* a) {
+  app->add_option("--covariance", a->covariance,
+                  "draw true rigs around the estimate from this calibration's covariance "
+                  "(rig JSON written by vergence calibrate) and write p_stable");
+  app->add_option("--samples", a->samples, "Monte Carlo draws with --covariance (default 200)");
+  app->add_option("--seed", a->seed, "seed of the draws (default 1)");
+}
+
 void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain) {
   if (with_model) {
     app->add_option("--model", a->model,
@@ -134,14 +142,21 @@ ResolvedMap ResolvePlanar(const MapArgs& a, bool grid_required) {
 
 ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
   CheckModel(a);
-  Require(a.truth.empty() != a.perturb.empty(),
-          "give exactly one of --true TRUE.json or --perturb SPEC");
+  if (a.covariance.empty()) {
+    Require(a.truth.empty() != a.perturb.empty(),
+            "give exactly one of --true TRUE.json or --perturb SPEC");
+  } else {
+    Require(a.truth.empty() && a.perturb.empty(),
+            "--covariance draws the true rigs around the estimate: leave out --true and --perturb");
+  }
   ResolvedMap r;
   stability::MapProblem& p = r.problem;
   p.planar = false;
   p.projection = control::ParseProjection(a.projection);
   p.estimate = LoadStereo(a.estimate, a.cameras);
-  if (!a.truth.empty()) {
+  if (!a.covariance.empty()) {
+    p.truth = p.estimate;
+  } else if (!a.truth.empty()) {
     p.truth = LoadStereo(a.truth, a.cameras);
   } else {
     p.truth = geometry::ApplyPerturbation(p.estimate, a.perturb);

@@ -24,6 +24,10 @@ struct MapArgs {
   // grid
   std::string x, y, z;
   int threads = 0;
+  // stability probability from a calibration covariance
+  std::string covariance;
+  int samples = 200;
+  uint64_t seed = 1;
   // sampled model
   std::string model = "continuous";
   double period = 0.063, gain = 1.0, integral_gain = 0.0;
@@ -40,6 +44,8 @@ struct ResolvedMap {
 
 void AddPlanarFlags(CLI::App* app, MapArgs* a);
 void AddRigFlags(CLI::App* app, MapArgs* a);
+// --covariance, --samples, --seed (probability of stability).
+void AddCovarianceFlags(CLI::App* app, MapArgs* a);
 // --model continuous|sampled (with_model), --period, --delay, --gain (with_gain),
 // --integral-gain.
 void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain);

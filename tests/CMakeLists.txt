@@ -14,12 +14,14 @@ vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test
               geometry/perturb_test.cc DEPS vergence_geometry vergence_io)
 vergence_test(io_test SOURCES io/rig_json_test.cc DEPS vergence_io)
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
-              stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc DEPS vergence_stability vergence_io)
+              stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc DEPS vergence_stability vergence_io)
 vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
 vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
-              calibration/reprojection_error_test.cc DEPS vergence_calibration)
+              calibration/reprojection_error_test.cc calibration/real_data_test.cc
+              DEPS vergence_calibration)
+vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 
 # Independent reference: a NumPy implementation of the planar map (angles instead of
 # projection rows) must give the same valid/stable flags and eigenvalues.

@@ -207,6 +207,8 @@ TEST(Calibrate, WithoutInitDltThenEverythingRefined) {
   const PaperCase pc(42, 600);
   const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), nullptr, CalibrateOptions{});
   EXPECT_EQ(s.refine, Refine::kAll);
+  ASSERT_TRUE(s.covariance_ok);
+  ASSERT_EQ(s.covariance.rows(), 24);
   const Errors e = ErrorsOf(s.rig, pc.truth);
   for (int i = 0; i < 2; ++i) {
     const double df = s.rig.cameras[i].K(0, 0) - pc.truth.cameras[i].K(0, 0);
@@ -221,7 +223,7 @@ TEST(Calibrate, WithoutInitDltThenEverythingRefined) {
     EXPECT_LT(e.centre_m[i], 0.03);
     EXPECT_LT(std::abs(df), 30.0);
     const Eigen::Matrix<double, 6, 1> err = TrueError(s.rig.cameras[i], pc.truth.cameras[i]);
-    const int off = i * 15;  // rx..cz, fx..v0, k1..k3 per camera
+    const int off = i * 12;  // rx..cz, fx..v0, k1, k2 per camera
     for (int k = 3; k < 6; ++k) EXPECT_LE(std::abs(err[k]), 4 * std::sqrt(s.covariance(off + k, off + k)));
   }
 }
@@ -274,13 +276,15 @@ TEST(Calibrate, HardErrorsNameTheProblem) {
   CalibrationData data = FromMotionLog(pc.sim.log);
   // Too few samples for a camera.
   CalibrationData few = data;
-  few.observations.erase(std::remove_if(few.observations.begin(), few.observations.end(),
-                                        [n = 0](const CalibrationObservation& o) mutable {
-                                          return o.camera == 1 && ++n > 5;
-                                        }),
-                         few.observations.end());
-  EXPECT_NE(ErrorOf([&] { Calibrate(few, &pc.nominal, {}); }).find("too few samples for camera 2"),
-            std::string::npos);
+  few.observations.clear();
+  int kept = 0;
+  for (const CalibrationObservation& o : data.observations) {
+    if (o.camera == 1 && ++kept > 5) continue;
+    few.observations.push_back(o);
+  }
+  const std::string f = ErrorOf([&] { Calibrate(few, &pc.nominal, {}); });
+  EXPECT_NE(f.find("too few samples for camera 2 ('right'): 5 usable observations"),
+            std::string::npos) << f;
   // Millimetres.
   CalibrationData mm = data;
   for (Eigen::Vector3d& p : mm.positions) p *= 1000;
@@ -303,11 +307,12 @@ TEST(Calibrate, HardErrorsNameTheProblem) {
 }
 
 TEST(Calibrate, WarnsAboutPoorlyObservableMotions) {
-  // A thin slab (1 cm deep) seen from 0.9 m: coplanar warning; depth poorly observable.
+  // A thin slab (2 mm deep, 6 cm wide) seen from 0.9 m: coplanar warning; a small field of
+  // view does not separate the camera's lateral position from its rotation.
   const geometry::Rig truth = PaperRig();
   SimulateOptions o = PaperLogOptions(5, 40);
-  o.box_min = Eigen::Vector3d(-0.005, -0.03, -0.03);
-  o.box_max = Eigen::Vector3d(0.005, 0.03, 0.03);
+  o.box_min = Eigen::Vector3d(-0.001, -0.03, -0.03);
+  o.box_max = Eigen::Vector3d(0.001, 0.03, 0.03);
   o.outlier_fraction = 0;
   const SimulatedLog sim = SimulateLog(truth, o);
   const geometry::Rig nominal = PerturbRigRandomly(truth, 1.0, 0.01, 3);
@@ -316,7 +321,9 @@ TEST(Calibrate, WarnsAboutPoorlyObservableMotions) {
   for (const std::string& w : s.warnings) all += w + "\n";
   std::printf("%s", all.c_str());
   EXPECT_NE(all.find("nearly coplanar"), std::string::npos);
-  EXPECT_NE(all.find("position along its z (optical axis) axis is poorly observable"),
+  EXPECT_NE(all.find("position along its x (image right) axis is poorly observable"),
+            std::string::npos);
+  EXPECT_NE(all.find("rotation about its y (image down) axis is poorly observable"),
             std::string::npos);
   EXPECT_NE(all.find("larger depth range"), std::string::npos);
   // A good log gives none.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -273,6 +274,40 @@ TEST_F(Cli, MarginRigAndBadSpecs) {
     EXPECT_EQ(b.code, 2) << args << "\n" << b.err;
     EXPECT_FALSE(fs::exists(Out("bad.json"))) << args;
   }
+}
+
+TEST_F(Cli, ProbabilityMapFromCovariance) {
+  // Two cameras at x = -1, +1 looking along +z; ry of the two anti-correlated = inward
+  // rotation alpha ~ N(0, sigma^2) with sigma = atan(1/6): P(stable at (0, 0, 6)) = Phi(1).
+  const double s2 = std::pow(std::atan(1.0 / 6.0), 2);
+  const std::string rig = Write(
+      "cov.json",
+      R"({"format":"vergence.rig/1","cameras":[)"
+      R"({"name":"left","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[-1,0,0]},)"
+      R"({"name":"right","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[1,0,0]}],)"
+      R"("covariance":{"parameters":["left.ry","right.ry"],"matrix":[[)" +
+          std::to_string(s2) + "," + std::to_string(-s2) + "],[" + std::to_string(-s2) + "," +
+          std::to_string(s2) + "]]}}");
+  const Result r = Run("stability-map rig --estimate " + rig + " --covariance " + rig +
+                       " --samples 2000 --seed 3 --plane xz --at 0 --x 0:0:1 --z 6:6:1 --csv " +
+                       Out("p.csv") + " --json " + Out("p.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = Slurp(Out("p.csv"));
+  const std::string header = csv.substr(0, csv.find('\n'));
+  ASSERT_NE(header.find(",p_stable"), std::string::npos);
+  const std::string row = csv.substr(csv.find('\n') + 1);
+  const double p = std::stod(row.substr(row.rfind(',') + 1));
+  EXPECT_NEAR(p, 0.8413, 4 * std::sqrt(0.8413 * 0.1587 / 2000));
+  const auto j = nlohmann::json::parse(Slurp(Out("p.json")));
+  EXPECT_EQ(j["probability"]["samples"], 2000);
+  const Result both = Run("stability-map rig --estimate " + rig + " --covariance " + rig +
+                          " --perturb inward=1 --plane xz --at 0 --x 0:0:1 --z 6:6:1");
+  EXPECT_EQ(both.code, 2);
+  const Result nocov = Run("stability-map rig --estimate " + Rig() + " --covariance " + Rig() +
+                           " --plane xz --at 0 --x 0:0:1 --z 6:6:1 --json " + Out("n.json"));
+  EXPECT_EQ(nocov.code, 2);
+  EXPECT_NE(nocov.err.find("covariance"), std::string::npos) << nocov.err;
+  EXPECT_FALSE(fs::exists(Out("n.json")));
 }
 
 TEST_F(Cli, UnknownOptionIsUsageError) {

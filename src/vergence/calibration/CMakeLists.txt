@@ -1,3 +1,3 @@
-vergence_module(calibration SOURCES calibrate.cc initialise.cc simulate.cc
+vergence_module(calibration SOURCES calibrate.cc comparison.cc initialise.cc simulate.cc
                 DEPS vergence_geometry vergence_io vergence_util Ceres::ceres opencv_core
                      opencv_calib3d)

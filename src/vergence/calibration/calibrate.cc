@@ -44,6 +44,8 @@ struct CamState {
   double skew = 0;
   int width = 0, height = 0;
   bool free_k = false, free_d = false;
+  // With free_d: which of k1, k2, p1, p2, k3 are free (the others stay at their values).
+  std::array<bool, 5> free_dist = {true, true, true, true, true};
 
   std::array<double, 8> Dist8() const { return {d[0], d[1], d[2], d[3], d[4], k456[0], k456[1], k456[2]}; }
   Eigen::Matrix3d K() const {
@@ -166,11 +168,9 @@ struct Stage {
 
 // Builds the problem over the observations marked in `use` and solves it.
 Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use,
-            Loss loss, double scale, const CalibrateOptions& options,
-            const ceres::Manifold* rotation_manifold) {
+            Loss loss, double scale, const CalibrateOptions& options) {
   Stage st;
   ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   st.problem = std::make_unique<ceres::Problem>(po);
   ceres::Problem& problem = *st.problem;
@@ -194,10 +194,18 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   }
   for (CamState& cs : s->cams) {
     if (!problem.HasParameterBlock(cs.q)) continue;
-    problem.SetManifold(cs.q, const_cast<ceres::Manifold*>(rotation_manifold));
+    problem.SetManifold(cs.q, new RotationManifold);
     if (cs.free_k || cs.free_d) {
       if (!cs.free_k) problem.SetParameterBlockConstant(cs.k);
-      if (!cs.free_d) problem.SetParameterBlockConstant(cs.d);
+      if (!cs.free_d) {
+        problem.SetParameterBlockConstant(cs.d);
+      } else {
+        std::vector<int> fixed;
+        for (int j = 0; j < 5; ++j) {
+          if (!cs.free_dist[j]) fixed.push_back(j);
+        }
+        if (!fixed.empty()) problem.SetManifold(cs.d, new ceres::SubsetManifold(5, fixed));
+      }
     }
   }
   if (!data.has_orientations) {
@@ -248,6 +256,24 @@ CalibrationData FromMotionLog(const io::MotionLog& log) {
       if (m.pixels[i]) d.observations.push_back({static_cast<int>(s), i, 0, *m.pixels[i]});
     }
   }
+  return d;
+}
+
+CalibrationData FromPointObservations(const io::MotionLog& log,
+                                      const std::vector<io::PointObservation>& observations,
+                                      const std::string& observations_source) {
+  Require(log.has_orientations,
+          "several tracked points need tool orientations (qw,qx,qy,qz) in the log: without them "
+          "every point would be at the logged position",
+          log.source);
+  CalibrationData d = FromMotionLog(log);
+  d.observations.clear();
+  d.num_points = 0;
+  for (const io::PointObservation& o : observations) {
+    d.observations.push_back({o.sample, o.camera, o.point, o.uv});
+    d.num_points = std::max(d.num_points, o.point + 1);
+  }
+  d.source = observations_source;
   return d;
 }
 
@@ -464,6 +490,9 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
     cs.free_k = dlt || out.refine == Refine::kIntrinsics || out.refine == Refine::kAll;
     cs.free_d = (dlt && !options.refine) || out.refine == Refine::kDistortion ||
                 out.refine == Refine::kAll;
+    // Without --init and without --refine: the radial k1, k2 only; p1, p2, k3 are not
+    // determined by a workspace that fills a fraction of the image, and stay zero.
+    if (dlt && !options.refine) cs.free_dist = {true, true, false, false, false};
   }
   if (data.has_orientations) {
     std::vector<int> seen(np, 0);
@@ -518,11 +547,10 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   }
 
   // Refinement.
-  RotationManifold rotation_manifold;
   const size_t n_obs = data.observations.size();
   std::vector<uint8_t> use(n_obs, 1);
   auto run = [&](Loss loss, double scale) {
-    Stage st = Solve(data, &s, use, loss, scale, options, &rotation_manifold);
+    Stage st = Solve(data, &s, use, loss, scale, options);
     out.iterations += static_cast<int>(st.summary.iterations.size()) - 1;
     out.solve_seconds += st.summary.total_time_in_seconds;
     ++out.stages;
@@ -608,25 +636,21 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
 
   // Covariance of the free parameters, tangent space, at the final solution.
   std::vector<const double*> blocks;
-  std::vector<int> block_size;
   for (int i = 0; i < nc; ++i) {
     CamState& cs = s.cams[i];
     const std::string& n = cs.name;
     blocks.push_back(cs.q);
-    block_size.push_back(3);
     for (const char* a : {"rx", "ry", "rz"}) {
       out.parameter_names.push_back(n + "." + a);
       out.parameter_units.push_back("rad");
     }
     blocks.push_back(cs.c);
-    block_size.push_back(3);
     for (const char* a : {"cx", "cy", "cz"}) {
       out.parameter_names.push_back(n + "." + a);
       out.parameter_units.push_back("m");
     }
     if (cs.free_k) {
       blocks.push_back(cs.k);
-      block_size.push_back(4);
       for (const char* a : {"fx", "fy", "u0", "v0"}) {
         out.parameter_names.push_back(n + "." + a);
         out.parameter_units.push_back("px");
@@ -634,9 +658,10 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
     }
     if (cs.free_d) {
       blocks.push_back(cs.d);
-      block_size.push_back(5);
-      for (const char* a : {"k1", "k2", "p1", "p2", "k3"}) {
-        out.parameter_names.push_back(n + "." + a);
+      const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
+      for (int j = 0; j < 5; ++j) {
+        if (!cs.free_dist[j]) continue;
+        out.parameter_names.push_back(n + "." + names[j]);
         out.parameter_units.push_back("1");
       }
     }
@@ -644,7 +669,6 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   if (data.has_orientations) {
     for (int p = 0; p < np; ++p) {
       blocks.push_back(s.tools[p].data());
-      block_size.push_back(3);
       const std::string tn = np == 1 ? "tool" : "tool" + std::to_string(p + 1);
       for (const char* a : {"x", "y", "z"}) {
         out.parameter_names.push_back(tn + "." + a);
@@ -709,9 +733,11 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
       }
       if (cs.free_d) {
         const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
-        for (int a = 0; a < 5; ++a)
-          cst.std_intrinsics.emplace_back(names[a], std::sqrt(out.covariance(off + a, off + a)));
-        off += 5;
+        for (int a = 0; a < 5; ++a) {
+          if (!cs.free_dist[a]) continue;
+          cst.std_intrinsics.emplace_back(names[a], std::sqrt(out.covariance(off, off)));
+          ++off;
+        }
       }
     }
     for (int p = 0; p < static_cast<int>(out.tool_points.size()); ++p) {

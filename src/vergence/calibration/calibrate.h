@@ -52,6 +52,13 @@ struct CalibrationData {
 // The observations of a vergence.motions/1 log (one tracked point).
 CalibrationData FromMotionLog(const io::MotionLog& log);
 
+// The log's positions and orientations with the observations of several tracked points
+// (e.g. a marker's four corners, each with its own offset in the tool frame) instead of the
+// log's u/v columns. Throws InputError when the log has no orientations.
+CalibrationData FromPointObservations(const io::MotionLog& log,
+                                      const std::vector<io::PointObservation>& observations,
+                                      const std::string& observations_source);
+
 // Keeps only the observations of the given cameras (renumbered 0..n-1 in the given order).
 CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int>& cameras);
 

@@ -238,6 +238,76 @@ MotionLog ReadMotions(const std::string& path, const MotionReadOptions& options)
   return ParseMotions(ReadFile(path), path, options);
 }
 
+std::vector<PointObservation> ParsePointObservations(const std::string& text,
+                                                     const std::string& source, int num_samples,
+                                                     int num_cameras) {
+  std::vector<std::pair<int, std::string>> lines;
+  {
+    size_t start = 0;
+    int number = 1;
+    for (size_t i = 0; i <= text.size(); ++i) {
+      if (i == text.size() || text[i] == '\n') {
+        std::string l = text.substr(start, i - start);
+        if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
+        start = i + 1;
+        ++number;
+      }
+    }
+  }
+  Require(!lines.empty(), "empty file: expected a header row idx,cam,point_id,u,v", source);
+  const std::vector<Field> header = SplitFields(lines[0].second);
+  std::map<std::string, int> index;
+  for (size_t k = 0; k < header.size(); ++k) {
+    auto [it, inserted] = index.emplace(header[k].text, static_cast<int>(k));
+    if (!inserted) {
+      throw InputError(source + ":" + std::to_string(lines[0].first) + ":" +
+                       std::to_string(header[k].column) + ": header field " +
+                       std::to_string(k + 1) + ": duplicate column name '" + header[k].text + "'");
+    }
+  }
+  const char* names[5] = {"idx", "cam", "point_id", "u", "v"};
+  int col[5];
+  for (int k = 0; k < 5; ++k) {
+    auto it = index.find(names[k]);
+    if (it == index.end()) {
+      throw InputError(source + ":" + std::to_string(lines[0].first) +
+                       ": header: missing required column '" + names[k] +
+                       "' (expected idx,cam,point_id,u,v)");
+    }
+    col[k] = it->second;
+  }
+  std::vector<PointObservation> out;
+  for (size_t r = 1; r < lines.size(); ++r) {
+    const auto& [number, line] = lines[r];
+    const std::vector<Field> f = SplitFields(line);
+    if (f.size() != header.size()) {
+      throw InputError(source + ":" + std::to_string(number) + ":1: expected " +
+                       std::to_string(header.size()) + " comma-separated fields, got " +
+                       std::to_string(f.size()));
+    }
+    const Located at(source, number);
+    double v[5];
+    for (int k = 0; k < 5; ++k) v[k] = at.Number(f[col[k]], names[k], col[k]);
+    const int bound[3] = {num_samples, num_cameras, 1 << 20};
+    for (int k = 0; k < 3; ++k) {
+      if (v[k] != std::floor(v[k]) || v[k] < 0 || v[k] >= bound[k]) {
+        at.Fail(f[col[k]], names[k], col[k],
+                "expected a whole number from 0 to " + std::to_string(bound[k] - 1) + ", got '" +
+                    f[col[k]].text + "'");
+      }
+    }
+    out.push_back({static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
+                   Eigen::Vector2d(v[3], v[4]), number});
+  }
+  Require(!out.empty(), "no observations: the file has a header row but no data rows", source);
+  return out;
+}
+
+std::vector<PointObservation> ReadPointObservations(const std::string& path, int num_samples,
+                                                    int num_cameras) {
+  return ParsePointObservations(ReadFile(path), path, num_samples, num_cameras);
+}
+
 std::string MotionsToCsv(const MotionLog& log, const std::vector<std::string>& comments) {
   std::string out;
   out.reserve(64 + log.samples.size() * (48 + 20 * log.num_cameras));

@@ -60,3 +60,25 @@ MotionLog ReadMotions(const std::string& path, const MotionReadOptions& options 
 std::string MotionsToCsv(const MotionLog& log, const std::vector<std::string>& comments = {});
 
 }  // namespace vergence::io
+
+namespace vergence::io {
+
+// Observations of several tracked points (e.g. the four corners of a marker), to use with the
+// positions and orientations of a motion log: a header row, then `idx,cam,point_id,u,v` in any
+// column order (extra columns ignored, '#' comments), where `idx` is the 0-based row of the
+// sample in the log, `cam` the 0-based camera and `point_id` a 0-based point number.
+struct PointObservation {
+  int sample = 0, camera = 0, point = 0;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  int line = 0;
+};
+
+// Parses the CSV; errors name FILE:LINE:COLUMN like ParseMotions. `num_samples` and
+// `num_cameras` bound idx and cam (values outside are errors).
+std::vector<PointObservation> ParsePointObservations(const std::string& text,
+                                                     const std::string& source, int num_samples,
+                                                     int num_cameras);
+std::vector<PointObservation> ReadPointObservations(const std::string& path, int num_samples,
+                                                    int num_cameras);
+
+}  // namespace vergence::io

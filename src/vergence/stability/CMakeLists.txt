@@ -1,5 +1,5 @@
-vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc compare.cc rig_kernel.cc discrete.cc margin.cc
-                DEPS vergence_control vergence_geometry vergence_util NLopt::nlopt Threads::Threads)
+vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc compare.cc rig_kernel.cc discrete.cc margin.cc probability.cc
+                DEPS vergence_control vergence_geometry vergence_util NLopt::nlopt nlohmann_json::nlohmann_json Threads::Threads)
 # The planar and rig kernels use plain scalars only, so it may use the build machine's vector
 # units without changing any type layout seen by the rest of the program.
 set(kernel_flags -fopenmp-simd -O3)

@@ -1,0 +1,181 @@
+// End-to-end tests of `vergence simulate-log` and `vergence calibrate`: real files, exit codes,
+// messages, no partial output after a failure.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class CalibrateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("vergence_calcli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const std::string cmd = std::string(VERGENCE_BINARY) + " " + args + " >" +
+                            (dir_ / "stdout.txt").string() + " 2>" + (dir_ / "stderr.txt").string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(dir_ / "stdout.txt");
+    r.err = Slurp(dir_ / "stderr.txt");
+    fs::remove(dir_ / "stdout.txt");
+    fs::remove(dir_ / "stderr.txt");
+    return r;
+  }
+  std::string Write(const std::string& name, const std::string& content) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << content;
+    return p.string();
+  }
+  int CountFiles() const {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir_)) n += e.is_regular_file();
+    return n;
+  }
+  std::string Src(const std::string& rel) const { return std::string(VERGENCE_SOURCE_DIR) + "/" + rel; }
+  std::string Out(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(CalibrateCli, SimulateIsDeterministicPerSeed) {
+  const std::string args = "simulate-log --true " + Src("data/rigs/paper.json") +
+                           " --samples 50 --outliers 0.05:15:40 --drop 0.05 --seed 9 -o ";
+  ASSERT_EQ(Run(args + Out("a.csv")).code, 0);
+  ASSERT_EQ(Run(args + Out("b.csv")).code, 0);
+  const Result c = Run("simulate-log --true " + Src("data/rigs/paper.json") +
+                       " --samples 50 --outliers 0.05:15:40 --drop 0.05 --seed 10 -o " + Out("c.csv"));
+  ASSERT_EQ(c.code, 0);
+  EXPECT_EQ(Slurp(Out("a.csv")), Slurp(Out("b.csv")));
+  EXPECT_NE(Slurp(Out("a.csv")), Slurp(Out("c.csv")));
+  EXPECT_NE(Slurp(Out("a.csv")).find("t,x,y,z,u1,v1,u2,v2\n"), std::string::npos);
+  const Result o = Run("simulate-log --true " + Src("data/rigs/paper.json") +
+                       " --samples 20 --orientations --tool-offset 0,0,0.1 --box x=-0.1:0.1,y=-0.1:0.1,z=0:0.1 --seed 1 -o " +
+                       Out("o.csv"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(Slurp(Out("o.csv")).find("t,x,y,z,qw,qx,qy,qz,u1,v1,u2,v2\n"), std::string::npos);
+}
+
+TEST_F(CalibrateCli, CalibratesASimulatedLogWithRigAndReport) {
+  ASSERT_EQ(Run("simulate-log --true " + Src("data/rigs/paper.json") +
+                " --samples 300 --outliers 0.05:15:40 --drop 0.05 --seed 42 -o " + Out("log.csv"))
+                .code,
+            0);
+  const Result r = Run("calibrate --log " + Out("log.csv") + " --init " + Src("data/rigs/paper.json") +
+                       " -o " + Out("rig.json") + " --report " + Out("report.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("CONVERGENCE"), std::string::npos) << r.out;
+  const nlohmann::json rig = nlohmann::json::parse(Slurp(Out("rig.json")));
+  EXPECT_EQ(rig["format"], "vergence.rig/1");
+  EXPECT_EQ(rig["description"], nlohmann::json::parse(Slurp(Src("data/rigs/paper.json")))["description"]);
+  ASSERT_EQ(rig["cameras"].size(), 2u);
+  EXPECT_TRUE(rig["cameras"][0].contains("std"));
+  EXPECT_LT(rig["cameras"][0]["calibration"]["rms_px"].get<double>(), 0.6);
+  EXPECT_GT(rig["cameras"][0]["calibration"]["observations_rejected"].get<int>(), 5);
+  const nlohmann::json& cov = rig["covariance"];
+  ASSERT_EQ(cov["parameters"].size(), 12u);
+  EXPECT_EQ(cov["parameters"][0], "left.rx");
+  EXPECT_EQ(cov["parameters"][5], "left.cz");
+  EXPECT_EQ(cov["matrix"].size(), 12u);
+  const double var = cov["matrix"][3][3].get<double>();
+  EXPECT_NEAR(std::sqrt(var) * 1e3, rig["cameras"][0]["std"]["cx_mm"].get<double>(), 1e-9);
+  const nlohmann::json rep = nlohmann::json::parse(Slurp(Out("report.json")));
+  EXPECT_EQ(rep["format"], "vergence.calibration-report/1");
+  EXPECT_EQ(rep["solver"]["termination"], "CONVERGENCE");
+  EXPECT_GT(rep["cameras"][1]["samples_used"].get<int>(), 250);
+  EXPECT_NEAR(rep["one_pixel_accuracy"]["lateral_mm"].get<double>(), 0.95, 0.1);
+  EXPECT_NEAR(rep["one_pixel_accuracy"]["depth_mm"].get<double>(), 2.8, 0.2);
+  EXPECT_TRUE(rep["warnings"].empty());
+  // The calibrated rig reads back as a rig (e.g. for stability-map --estimate).
+  const Result again = Run("calibrate --log " + Out("log.csv") + " --init " + Out("rig.json") +
+                           " -o " + Out("rig2.json"));
+  EXPECT_EQ(again.code, 0) << again.err;
+}
+
+TEST_F(CalibrateCli, RealRecordingWithThreeCamerasAndOrientations) {
+  const Result r = Run("calibrate --log " + Src("data/real/motions.csv") + " --init " +
+                       Src("data/real/intrinsics.json") + " -o " + Out("real.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json rig = nlohmann::json::parse(Slurp(Out("real.json")));
+  ASSERT_EQ(rig["cameras"].size(), 3u);
+  ASSERT_TRUE(rig.contains("tool_point"));
+  EXPECT_EQ(rig["covariance"]["parameters"].back(), "tool.z");
+  const Result four = Run("calibrate --log " + Src("data/real/motions.csv") + " --init " +
+                          Src("data/real/intrinsics.json") + " --points " +
+                          Src("data/real/observations.csv") + " -o " + Out("four.json"));
+  ASSERT_EQ(four.code, 0) << four.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(Out("four.json")))["tool_points"].size(), 4u);
+}
+
+TEST_F(CalibrateCli, BadInputsExitTwoAndLeaveNoOutput) {
+  const std::string rig = Src("data/rigs/paper.json");
+  const std::string good = "t,x,y,z,u1,v1,u2,v2\n";
+  Write("text.csv", good + "0,0.1,abc,0.2,300,200,310,205\n");
+  Write("count.csv", good + "0,0.1,0.1,0.2,300,200,310\n");
+  Write("dup.csv", "t,x,y,z,u1,v1,u2,v2,x\n0,0.1,0.1,0.2,300,200,310,205,1\n");
+  Write("missing.csv", "t,x,y,u1,v1,u2,v2\n0,0.1,0.1,300,200,310,205\n");
+  Write("empty.csv", "");
+  Write("inf.csv", good + "0,0.1,0.1,inf,300,200,310,205\n");
+  std::string few = good;
+  for (int k = 0; k < 5; ++k) few += std::to_string(k) + ",0.0" + std::to_string(k) + ",0.01,0.02,300,200,310,205\n";
+  Write("few.csv", few);
+  Write("three.csv", "t,x,y,z,u1,v1,u2,v2,u3,v3\n0,0.1,0.1,0.2,300,200,310,205,1,2\n");
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string o = " -o " + Out("out.json") + " --report " + Out("rep.json");
+  const Case cases[] = {
+      {"calibrate --log " + Out("text.csv") + " --init " + rig + o, "text.csv:2:7: column 'y'"},
+      {"calibrate --log " + Out("count.csv") + " --init " + rig + o, "count.csv:2:1: expected 8"},
+      {"calibrate --log " + Out("dup.csv") + " --init " + rig + o, "duplicate column name 'x'"},
+      {"calibrate --log " + Out("missing.csv") + " --init " + rig + o, "missing required column 'z'"},
+      {"calibrate --log " + Out("empty.csv") + " --init " + rig + o, "empty.csv: empty file"},
+      {"calibrate --log " + Out("inf.csv") + " --init " + rig + o, "inf.csv:2:11: column 'z'"},
+      {"calibrate --log " + Out("few.csv") + " --init " + rig + o, "too few samples for camera 1"},
+      {"calibrate --log " + Out("three.csv") + " --init " + rig + o, "the rig has 2 cameras but the log"},
+      {"calibrate --log " + Out("nope.csv") + " --init " + rig + o, "nope.csv"},
+      {"calibrate --log " + Src("data/real/motions.csv") + " --loss tukey" + o, "--loss"},
+      {"calibrate --log " + Src("data/real/motions.csv") + " --refine some" + o, "--refine"},
+      {"simulate-log --true " + rig + " --samples 10 --outliers 0.1:20 --seed 1 -o " + Out("s.csv"),
+       "--outliers"},
+      {"simulate-log --true " + rig + " --box x=0:1 --seed 1 -o " + Out("s.csv"), "--box"},
+  };
+  const int inputs = CountFiles();
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+    EXPECT_EQ(CountFiles(), inputs) << "output left behind by: " << c.args;
+  }
+}
+
+}  // namespace

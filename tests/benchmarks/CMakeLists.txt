@@ -1,2 +1,5 @@
 add_executable(bench_stability_map map_benchmark.cc)
 target_link_libraries(bench_stability_map PRIVATE vergence_stability benchmark::benchmark)
+add_executable(bench_calibration calibration_benchmark.cc)
+target_link_libraries(bench_calibration PRIVATE vergence_calibration benchmark::benchmark)
+target_compile_definitions(bench_calibration PRIVATE VERGENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

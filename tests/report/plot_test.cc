@@ -577,3 +577,40 @@ TEST_F(PlotFiles, WritePngIntoMissingFolderThrowsAndLeavesNothing) {
 
 }  // namespace
 }  // namespace vergence::report
+
+#include "vergence/report/contour.h"
+
+namespace vergence::report {
+namespace {
+
+TEST(Contour, StraightLineOfALinearField) {
+  // f(x, y) = x on a 5 x 4 grid with unit spacing: the 1.5 contour is the line x = 1.5.
+  std::vector<double> f;
+  for (int j = 0; j < 4; ++j) {
+    for (int i = 0; i < 5; ++i) f.push_back(i);
+  }
+  const auto seg = ContourSegments(f, 5, 4, 0, 1, 0, 1, 1.5);
+  int points = 0;
+  for (const auto& p : seg) {
+    if (std::isnan(p[0])) continue;
+    EXPECT_NEAR(p[0], 1.5, 1e-12);
+    ++points;
+  }
+  EXPECT_EQ(points, 6);  // one segment per cell row, 3 rows
+}
+
+TEST(Contour, CircleOfARadialField) {
+  std::vector<double> f;
+  const int n = 81;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) f.push_back(std::hypot(-2 + 0.05 * i, -2 + 0.05 * j));
+  }
+  const auto seg = ContourSegments(f, n, n, -2, 0.05, -2, 0.05, 1.0);
+  ASSERT_GT(seg.size(), 100u);
+  for (const auto& p : seg) {
+    if (!std::isnan(p[0])) EXPECT_NEAR(std::hypot(p[0], p[1]), 1.0, 2e-3);
+  }
+}
+
+}  // namespace
+}  // namespace vergence::report

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <memory>
 
@@ -214,7 +215,7 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
     }
   }
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = options.max_iterations;
   so.function_tolerance = 1e-12;
   so.gradient_tolerance = 1e-12;
@@ -222,6 +223,7 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   so.num_threads = options.threads;
   so.logging_type = ceres::SILENT;
   ceres::Solve(so, &problem, &st.summary);
+  if (std::getenv("VERGENCE_CERES_REPORT")) std::fprintf(stderr, "%s\n", st.summary.FullReport().c_str());
   return st;
 }
 
@@ -570,9 +572,20 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
     final_stage = run(Loss::kNone, 1.0);
   } else {
     // Graduated robust scale: from the size of the initial residuals down to loss_scale_px.
+    // The coarse stages (scale above loss_scale_px) only have to reach the basin of the
+    // solution: they use at most kCoarseObservations per camera (an even subsample).
+    constexpr int kCoarseObservations = 300;
+    std::vector<uint8_t> coarse(n_obs, 0);
+    for (int i = 0; i < nc; ++i) {
+      const int n_i = static_cast<int>(obs_of[i].size());
+      const int step = std::max(1, (n_i + kCoarseObservations - 1) / kCoarseObservations);
+      for (int j = 0; j < n_i; j += step) coarse[obs_of[i][j]] = 1;
+    }
     double scale = std::max(options.loss_scale_px, 2.0 * Median(residual_norms()));
     for (;;) {
+      if (scale > options.loss_scale_px) use = coarse;
       run(options.loss, scale);
+      use.assign(n_obs, 1);
       if (scale <= options.loss_scale_px) break;
       scale = std::max(options.loss_scale_px, std::min(scale / 4.0, 2.0 * Median(residual_norms())));
     }
@@ -680,7 +693,7 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   out.sigma_px = m > n_par ? std::sqrt(rss / (m - n_par)) : NAN;
   if (options.covariance) {
     ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
+    co.algorithm_type = ceres::SPARSE_QR;
     co.num_threads = options.threads;
     ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> pairs;

@@ -155,6 +155,7 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
   st[5].name = "OpenCV `calibrateCamera`, intrinsics fixed, per camera";
   geometry::Rig intrinsics_only = truth;
   for (geometry::Camera& c : intrinsics_only.cameras) c.has_extrinsics = false;
+  int within3 = 0, within1 = 0, checked = 0;
   for (int seed = 0; seed < options.seeds; ++seed) {
     SimulateOptions so;
     so.samples = options.samples;
@@ -172,6 +173,20 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
       const CalibrateSummary s = Calibrate(data, init, co);
       st[idx].ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - t0).count());
       for (int i = 0; i < 2; ++i) st[idx].Add(&s.rig.cameras[i], truth.cameras[i]);
+      if (idx != 0 || !s.covariance_ok) return;
+      // Honesty of the reported σ: the true error in the covariance's parameterisation.
+      for (int i = 0; i < 2; ++i) {
+        const geometry::Camera& e = s.rig.cameras[i];
+        const Eigen::AngleAxisd aa(Eigen::Matrix3d(truth.cameras[i].R * e.R.transpose()));
+        Eigen::Matrix<double, 6, 1> err;
+        err << aa.angle() * aa.axis(), truth.cameras[i].c - e.c;
+        for (int k = 0; k < 6; ++k) {
+          const double sd = std::sqrt(s.covariance(6 * i + k, 6 * i + k));
+          within3 += std::abs(err[k]) <= 3 * sd;
+          within1 += std::abs(err[k]) <= sd;
+          ++checked;
+        }
+      }
     };
     timed_vergence(0, &nominal, Loss::kCauchy);
     timed_vergence(1, &intrinsics_only, Loss::kCauchy);
@@ -222,12 +237,22 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
           std::to_string(m.within_bounds) + "/" + std::to_string(m.cases) + " | " +
           std::to_string(m.failures) + " | " + F("%.2f", MedianOf(m.ms)) + " |\n";
   }
-  md += "\nReading: without a robust loss, every glitch pulls the solution (OpenCV's "
-        "`solvePnP`, `calibrateCamera` and vergence's `--loss none` alike); RANSAC with a tight "
-        "threshold recovers most of the accuracy, and the robust joint solve with outlier "
-        "flagging and a final least-squares step on the inliers is the most accurate and comes "
-        "with a covariance (see `tests/calibration/calibrate_test.cc`: over 50 seeds the true "
-        "error lies within 3σ for every one of the 600 parameters).\n";
+  md += "\nReading: without a robust loss every glitch pulls the solution, and plain least "
+        "squares gives the same (wrong) answer whoever computes it: OpenCV's `solvePnP`, "
+        "`calibrateCamera` and vergence's `--loss none` agree to the digits shown. With the "
+        "intrinsics known and no tool offset the two cameras share no parameter, so the joint "
+        "problem splits into one pose problem per camera; vergence's robust solve with outlier "
+        "flagging and OpenCV's RANSAC (3 px) followed by its refinement on the inliers both end "
+        "in a least-squares pose on the glitch-free observations, and they agree to the digits "
+        "shown. OpenCV is faster (a few hundred "
+        "residuals, hand-written Jacobians, no covariance). What vergence adds: the start "
+        "from a rough nominal rig or from nothing, one problem when the cameras do share "
+        "unknowns (a tool-point offset, several tracked points, free intrinsics), and "
+        "standard deviations that hold: on these " + std::to_string(options.seeds) +
+        " logs " + F("%.1f", checked ? 100.0 * within3 / checked : NAN) + " % of the " +
+        std::to_string(checked) + " pose parameters (3 rotation, 3 centre per camera) lie within "
+        "3σ of the truth and " + F("%.1f", checked ? 100.0 * within1 / checked : NAN) +
+        " % within 1σ (a Gaussian: 99.7 % and 68.3 %).\n";
 
   if (!options.real_data_dir.empty()) {
     const std::string dir = options.real_data_dir;
@@ -261,9 +286,10 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
     md += "\nTracked point in the tool frame: (" + F("%.2f", 1e3 * tp.x()) + ", " +
           F("%.2f", 1e3 * tp.y()) + ", " + F("%.2f", 1e3 * tp.z()) + ") mm, σ (" +
           F("%.2f", tps.x()) + ", " + F("%.2f", tps.y()) + ", " + F("%.2f", tps.z()) + ") mm.\n\n";
-    md += "Each camera calibrated alone (its own tool point) against the joint solution, and "
-          "OpenCV `solvePnP` per camera given the joint solution's tool point (OpenCV has no "
-          "unknown tool offset):\n\n";
+    md += "Each camera calibrated alone (with its own tool point) against the joint solution; "
+          "and, as a cross-check, OpenCV `solvePnP` per camera given the joint solution's tool "
+          "point (OpenCV has no unknown tool offset; with the tool point fixed the cameras "
+          "decouple, so it must land on the joint solution):\n\n";
     md += "| camera | alone: centre moved (mm) | alone: σ(c) norm (mm) | alone: rotation moved (°) "
           "| alone: RMS (px) | solvePnP: centre moved (mm) | solvePnP: rotation moved (°) |\n"
           "|---|---|---|---|---|---|---|\n";

@@ -9,7 +9,13 @@
 #include <thread>
 #include <vector>
 
+#include "vergence/geometry/perturb.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
+#include "vergence/report/plot.h"
+#include "vergence/stability/discrete.h"
+#include "vergence/stability/margin.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/compare.h"
 #include "vergence/stability/map.h"
@@ -48,7 +54,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
-  Progress progress("reproduce", 4, o.progress);
+  Progress progress("reproduce", 7, o.progress);
   std::vector<Claim> claims;
   std::ostringstream md;
   md << "# Reproduction of Hager, Chang & Morse: stereo hand-eye coordination\n\n"
@@ -200,6 +206,236 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
                       worst < 1e-9});
   }
   progress.Update(4);
+
+  // 5. Sampling and delay (eq. 22) at exact calibration.
+  md << "## Sampling and delay (eq. 22)\n\n"
+     << "Exact calibration (M = I), loop period T = 0.063 s (54 ms computing + 5 ms "
+        "transmitting + 4 ms robot response), proportional control applied d samples late: "
+        "characteristic polynomial x^(d+1) - x^d + T k. k_max: largest stable gain; k_osc: "
+        "largest gain without oscillation (dominant roots real and non-negative). d <= 1 in "
+        "closed form, d >= 2 by bracketing and bisection on the Schur-Cohn test.\n\n"
+     << "| delay d (samples) | k_max (1/s) | k_osc (1/s) |\n|---|---|---|\n";
+  double kosc_d1 = 0, kmax_d1 = 0;
+  for (int d = 0; d <= 3; ++d) {
+    stability::SampledOptions so;
+    so.period = 0.063;
+    so.delay = d;
+    const std::complex<double> one(1.0, 0.0);
+    const stability::GainBounds g = stability::ComputeGainBounds(so, &one, 1);
+    if (d == 1) {
+      kosc_d1 = g.k_osc;
+      kmax_d1 = g.k_max;
+    }
+    md << "| " << d << " | " << Fmt("%.4f", g.k_max) << " | " << Fmt("%.4f", g.k_osc) << " |\n";
+  }
+  md << "\n";
+  claims.push_back({"t = 0.063 s, one sample of delay: no oscillation for k < 3.97 (t k <= 1/4); "
+                    "stable for t k < 1",
+                    "k_osc = " + Fmt("%.4f", kosc_d1) + ", k_max = " + Fmt("%.4f", kmax_d1),
+                    std::abs(kosc_d1 - 3.97) < 0.005 && std::abs(kmax_d1 - 1 / 0.063) < 1e-6});
+  progress.Update(5);
+
+  // 6. Figure 7: inward rotation after calibration, gain 1.0 vs 0.5.
+  {
+    const std::string rig_path = o.data_dir + "/rigs/paper.json";
+    const io::RigFile rf = io::ReadRig(rig_path);
+    stability::MapProblem base;
+    base.planar = false;
+    base.estimate = base.truth = rf.rig;
+    stability::SampledOptions so;
+    so.period = 0.063;
+    so.delay = 1;
+    // Eigenvalues of M at the target (the origin) with both cameras turned inward by a.
+    auto eig_at = [&](double a_deg, std::array<std::complex<double>, 3>* ev) {
+      stability::MapProblem p = base;
+      geometry::PerturbInward(&p.truth, a_deg);
+      int dim = 0;
+      return stability::PointEigenvalues(p, 0, 0, 0, ev, &dim);
+    };
+    auto stable_with = [&](double a_deg, double gain) {
+      std::array<std::complex<double>, 3> ev;
+      if (!eig_at(a_deg, &ev)) return false;
+      for (const auto& l : ev) {
+        if (!(l.real() > 0)) return false;
+      }
+      stability::SampledOptions s = so;
+      s.gain = gain;
+      return stability::AnalyseEigenvalues(s, ev.data(), 3).stable;
+    };
+    auto in_band = [&](double a) { return !stable_with(a, 1.0) && stable_with(a, 0.5); };
+    // Scan, then refine both edges by bisection.
+    const double step = 0.01;
+    double lo = NAN, hi = NAN;
+    for (double a = 0; a <= 20; a += step) {
+      if (in_band(a)) {
+        if (std::isnan(lo)) lo = a;
+        hi = a;
+      } else if (!std::isnan(lo)) {
+        break;
+      }
+    }
+    auto refine = [&](double inside, double outside) {
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (inside + outside);
+        (in_band(mid) ? inside : outside) = mid;
+      }
+      return inside;
+    };
+    // Continuous-time limit: the target leaves the region where all Re(lambda) > 0.
+    auto cont_stable = [&](double a) {
+      std::array<std::complex<double>, 3> ev;
+      if (!eig_at(a, &ev)) return false;
+      return ev[0].real() > 0 && ev[1].real() > 0 && ev[2].real() > 0;
+    };
+    double c_in = 0, c_out = 30;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (c_in + c_out);
+      (cont_stable(mid) ? c_in : c_out) = mid;
+    }
+    md << "## Figure 7: cameras rotated inward after calibration\n\n"
+       << "The paper-like rig (`" << rig_path << "`: cameras 0.3 m apart, 0.9 m from the target "
+       << "at the origin, verging on it) is calibrated exactly; then both cameras turn inward by "
+          "alpha. At the target, with T = 0.063 s and one sample of delay, each eigenvalue "
+          "lambda of M enters the sampled loop as T k lambda.\n\n";
+    const bool found = !std::isnan(lo);
+    if (found) {
+      lo = lo > 0 ? refine(lo, lo - step) : 0.0;
+      hi = refine(hi, hi + step);
+      std::array<std::complex<double>, 3> e_lo, e_hi;
+      eig_at(lo, &e_lo);
+      eig_at(hi, &e_hi);
+      md << "| quantity | value |\n|---|---|\n"
+         << "| gain 1.0 unstable while gain 0.5 is stable | alpha in [" << Fmt("%.3f", lo) << ", "
+         << Fmt("%.3f", hi) << "] deg |\n"
+         << "| largest eigenvalue of M at the band's edges | " << Fmt("%.2f", e_lo[2].real())
+         << " and " << Fmt("%.2f", e_hi[2].real()) << " (1/T = " << Fmt("%.2f", 1 / 0.063)
+         << ", 2/T = " << Fmt("%.2f", 2 / 0.063) << ") |\n"
+         << "| continuous-time limit (target leaves the stable region) | alpha = "
+         << Fmt("%.3f", c_in) << " deg (half the angle the baseline subtends: "
+         << Fmt("%.3f", std::atan(0.15 / 0.9) * 180 / M_PI) << " deg) |\n\n"
+         << "The paper reports the effect at about 10 deg of inward rotation on its rig. In this "
+            "idealised geometry the continuous-time limit is at "
+         << Fmt("%.2f", c_in)
+         << " deg, and the sampled loop at gain 1.0 fails first, where the largest eigenvalue "
+            "passes 1/(T k) = 15.87: the band above. The paper's rig, its calibration and its "
+            "exact rotation are not known to better than \"about 10 deg\", so the location of "
+            "the band differs; the mechanism (a large lambda scales T k) is the same.\n\n";
+    } else {
+      md << "No rotation makes gain 1.0 unstable while gain 0.5 stays stable (scan 0..20 deg).\n\n";
+    }
+    claims.push_back({"Figure 7: cameras rotated inward after calibration: gain 1.0 unstable, gain "
+                      "0.5 stable",
+                      found ? "band alpha in [" + Fmt("%.3f", lo) + ", " + Fmt("%.3f", hi) +
+                                  "] deg (paper: about 10 deg on its rig)"
+                            : "no such band found",
+                      found});
+  }
+  progress.Update(6);
+
+  // 7. Margin map: critical inward rotation over the planar workspace.
+  {
+    const GridAxis mx{-3, 3, 121}, mz{0.25, 6, 116};
+    stability::MapProblem base;
+    base.planar = true;
+    base.planar_problem.truth = base.planar_problem.estimate = {2.0, 0, 0};
+    const stability::PerturbationFamily fam = stability::ParseFamily("inward+", base);
+    const stability::PerturbationFamily both = stability::ParseFamily("inward", base);
+    double worst_both = 0;
+    stability::MarginOptions mopt;
+    std::vector<double> crit(static_cast<size_t>(mx.n) * mz.n);
+    double worst_diff = 0;
+    int64_t evaluations = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int j = 0; j < mz.n; ++j) {
+      for (int i = 0; i < mx.n; ++i) {
+        stability::Region region;
+        region.points.emplace_back(mx.Value(i), 0, mz.Value(j));
+        const stability::MarginResult r = stability::LargestStableRadius(base, region, fam, mopt);
+        evaluations += r.evaluations;
+        crit[static_cast<size_t>(j) * mx.n + i] = r.largest_radius;
+        const double analytic =
+            0.5 * (std::atan2(mx.Value(i) + 1, mz.Value(j)) - std::atan2(mx.Value(i) - 1, mz.Value(j))) *
+            180 / M_PI;
+        worst_diff = std::max(worst_diff, std::abs(r.largest_radius - analytic));
+        // Symmetric family: outward rotation counts too; it loses the point when a
+        // camera's focal plane (the analytic lines) passes above it.
+        if (i % 4 == 0 && j % 4 == 0) {
+          const double x = mx.Value(i), z = mz.Value(j);
+          double outward = 90;
+          if (x > -1) outward = std::min(outward, std::atan2(z, x + 1) * 180 / M_PI);
+          if (x < 1) outward = std::min(outward, std::atan2(z, 1 - x) * 180 / M_PI);
+          const stability::MarginResult rb = stability::LargestStableRadius(base, region, both, mopt);
+          evaluations += rb.evaluations;
+          worst_both = std::max(worst_both, std::abs(rb.largest_radius - std::min(analytic, outward)));
+        }
+      }
+    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    PlotOptions po;
+    po.title = "Critical inward rotation (margin, deg) over the planar workspace, L = 2";
+    po.width = 1150;
+    po.x_label = "x [m]";
+    po.y_label = "z [m]";
+    Plot plot(mx.min - 0.025, mx.max + 0.025, 0, mz.max + 0.025, po);
+    HeatmapLayer heat;
+    heat.nx = mx.n;
+    heat.ny = mz.n;
+    heat.x0 = mx.min;
+    heat.x1 = mx.max;
+    heat.y0 = mz.min;
+    heat.y1 = mz.max;
+    heat.value = crit;
+    heat.vmin = 0;
+    heat.vmax = 40;
+    heat.colorbar_label = "critical inward alpha [deg]";
+    plot.Add(std::move(heat));
+    bool first = true;
+    for (double level : {5.0, 10.0, 15.0, 20.0, 30.0}) {
+      PolylineLayer numeric;
+      numeric.points = ContourSegments(crit, mx.n, mz.n, mx.min, mx.Step(), mz.min, mz.Step(), level);
+      numeric.color = {255, 255, 255};
+      numeric.thickness = 3;
+      numeric.label = first ? "numeric margin contours 5, 10, 15, 20, 30 deg" : "";
+      plot.Add(std::move(numeric));
+      for (auto& line : stability::AnalyticBoundary(2.0, level * kDeg, mx.min, mx.max, 0, mz.max)) {
+        PolylineLayer pl;
+        pl.points = line;
+        pl.color = {0, 0, 0};
+        pl.style = LineStyle::kDashed;
+        pl.thickness = 1.5;
+        pl.label = first ? "analytic circles (eq. 21)" : "";
+        first = false;
+        plot.Add(std::move(pl));
+      }
+    }
+    MarkerLayer cams;
+    cams.points = {{-1, 0}, {1, 0}};
+    cams.shape = MarkerLayer::Shape::kSquare;
+    cams.label = "camera";
+    plot.Add(std::move(cams));
+    const std::vector<uint8_t> png = plot.RenderPng();
+    WriteFileAtomic(o.out_dir + "/margin_inward_planar.png", std::string(png.begin(), png.end()));
+    md << "## Calibration margin: critical inward rotation over the workspace\n\n"
+       << "`vergence margin --planar 2 --region point:X,Z --family inward+` at every point of a "
+       << mx.n << " x " << mz.n << " grid (x " << mx.ToString() << ", z " << mz.ToString()
+       << "): the largest inward rotation of both cameras that keeps the point stable, by "
+          "bisection on the rotation. Analytically it is half the angle the baseline subtends "
+          "at the point; the largest difference is "
+       << Fmt("%.2e", worst_diff) << " deg (" << evaluations << " evaluations, "
+       << Fmt("%.2f", secs) << " s). With the symmetric family `inward` (outward rotation "
+          "allowed too) the margin is the smaller of that angle and the outward angle at which "
+          "a camera's focal plane (the analytic lines) rises above the point; on every 4th grid "
+          "point it differs from that closed form by at most "
+       << Fmt("%.2e", worst_both) << " deg. Near the baseline, outward rotation is the limit.\n\n"
+       << "![margin map](margin_inward_planar.png)\n\n";
+    claims.push_back({"(issue) the critical inward alpha at a point is half the angle the baseline "
+                      "subtends there; (0, 6) with L = 2 gives 9.462 deg",
+                      "max deviation of the NLopt/bisection margin from the closed form: " +
+                          Fmt("%.2e", worst_diff) + " deg (inward+), " + Fmt("%.2e", worst_both) +
+                          " deg (inward, both signs)",
+                      worst_diff < 0.02 && worst_both < 0.02});
+  }
+  progress.Update(7);
   progress.Finish();
 
   md << "## Paper claims\n\n| paper claim | reproduced | holds? |\n|---|---|---|\n";

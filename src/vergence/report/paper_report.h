@@ -9,6 +9,7 @@ namespace vergence::report {
 
 struct PaperReportOptions {
   std::string out_dir = "reports/paper";
+  std::string data_dir = "data";  // data/rigs/paper.json: the paper-like rig
   int threads = 0;
   bool progress = true;  // on a terminal only
   void Check() const;

@@ -57,8 +57,9 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
       if (!u.empty()) unit = u;
       return s;
     };
-    if (key == "inward") {
+    if (key == "inward" || key == "inward+") {
       add("inward", scale("deg"), "deg");
+      f.one_sided = f.one_sided || key == "inward+";
       continue;
     }
     if (problem.planar) {
@@ -103,6 +104,7 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
     add(cams[idx].name + "." + param, scale(angle ? "deg" : param == "f" ? "factor" : "m"),
         angle ? "deg" : param == "f" ? "factor" : "m");
   }
+  Require(!f.one_sided || f.Dim() == 1, "--family inward+ cannot be combined with other parameters");
   return f;
 }
 
@@ -249,6 +251,7 @@ void MarginOptions::Check() const {
   Require(local_evaluations >= 0, "--local-evaluations: must be >= 0");
   Require(radius_tolerance > 0 && radius_tolerance < 1, "--tolerance: must be in (0, 1)");
   Require(max_radius > 0, "--max-radius: must be > 0");
+  Require(initial_radius > 0, "initial radius must be > 0");
   if (model == MarginModel::kSampled) sampled.Check();
 }
 
@@ -349,7 +352,7 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
     }
   };
   if (m == 1) {
-    for (double s : {1.0, -1.0}) {
+    for (double s : family.one_sided ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0}) {
       const std::vector<double> p{s * radius};
       consider(p, evaluate(p));
     }
@@ -432,12 +435,14 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
     res.message = "the region is not stable even with exact calibration: margin 0";
     return done();
   }
-  double lo = 0, hi = 1.0;
+  // Bracket with geometric steps of 1.5 (fine enough not to step over a narrow window
+  // of instability), then bisect.
+  double lo = 0, hi = std::min(o.initial_radius, o.max_radius);
   WorstCase at_hi = WorstCaseAtRadius(base, region, family, hi, o);
   res.evaluations += at_hi.evaluations;
   while (at_hi.margin > 0) {
     lo = hi;
-    hi *= 2;
+    hi *= 1.5;
     if (hi > o.max_radius) {
       res.unbounded = true;
       res.largest_radius = o.max_radius;

@@ -31,10 +31,13 @@ struct PerturbationFamily {
   std::vector<std::string> names;  // "inward", "theta1", "CAM.yaw", ...
   std::vector<double> scales;      // physical units per scaled unit (deg, m, factor)
   std::vector<std::string> units;  // "deg", "m", "factor"
+  bool one_sided = false;          // "inward+": only p >= 0 (one-parameter families)
   int Dim() const { return static_cast<int>(names.size()); }
 };
 
-// Families: "inward[=S]" (both cameras toward each other, S deg per unit, default 1);
+// Families: "inward[=S]" (both cameras toward each other, S deg per unit, default 1;
+// the sphere |p| = ρ is {+ρ, -ρ}, so outward rotation counts too), "inward+[=S]" (inward
+// only: the sphere is {+ρ});
 // rigs: "rot=Sdeg,trans=S" (yaw, pitch, roll of each camera in S degrees and x, y, z in
 // S metres; either part may be left out), "f=S" (focal factor S per unit), or explicit
 // "CAM.PARAM=S,...". Planar: "inward[=S]", "theta=S" (θ1 and θ2 independently),
@@ -66,6 +69,7 @@ struct MarginOptions {
   int local_evaluations = 200;       // BOBYQA polish
   double radius_tolerance = 1e-5;    // relative, bisection on the radius
   double max_radius = 1000;          // search limit (scaled units)
+  double initial_radius = 0.25;      // bracketing starts here and grows by 1.5 per step
   uint64_t seed = 1;                 // stochastic algorithms
   void Check() const;                // throws InputError
 };

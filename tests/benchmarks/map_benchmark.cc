@@ -6,6 +6,7 @@
 
 #include "vergence/geometry/camera.h"
 #include "vergence/stability/map.h"
+#include "vergence/stability/margin.h"
 
 namespace vergence::stability {
 namespace {
@@ -86,6 +87,46 @@ void BM_PlanarMapWithEigenvalues(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * x.n * z.n);
 }
 BENCHMARK(BM_PlanarMapWithEigenvalues)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Sampled-time classification (d = 1, closed form) of every point of a planar map whose
+// eigenvalues are already known: the per-point cost of --model sampled.
+void BM_SampledClassification(benchmark::State& state) {
+  PlanarProblem p;
+  p.truth = {2.0, 10 * kDeg, -10 * kDeg};
+  p.estimate = {2.0, 0, 0};
+  const GridAxis x{-3, 3, 601}, z{0.05, 6, 600};
+  MapOptions o;
+  o.threads = 1;
+  o.eigenvalues = true;
+  StabilityMap m = PlanarMap(p, x, z, o);
+  SampledOptions so;
+  so.period = 0.063;
+  so.delay = static_cast<int>(state.range(0));
+  double seconds = 0;
+  for (auto _ : state) {
+    ApplySampledModel(&m, so, 1);
+    seconds += m.sampled_seconds;
+    benchmark::DoNotOptimize(m.disc_stable.data());
+  }
+  state.SetItemsProcessed(state.iterations() * m.ValidPoints());
+  state.counters["classify_points_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * m.ValidPoints() / seconds);
+}
+BENCHMARK(BM_SampledClassification)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A planar margin (inward family) over a 100 x 100 region.
+void BM_PlanarMargin100x100(benchmark::State& state) {
+  MapProblem base;
+  base.planar = true;
+  base.planar_problem.truth = base.planar_problem.estimate = {2.0, 0, 0};
+  const PerturbationFamily f = ParseFamily("inward", base);
+  const Region region = ParseRegion("x=-1:1:100,z=2:5:100", 100, true);
+  for (auto _ : state) {
+    const MarginResult r = LargestStableRadius(base, region, f, MarginOptions{});
+    benchmark::DoNotOptimize(r.largest_radius);
+  }
+}
+BENCHMARK(BM_PlanarMargin100x100)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace vergence::stability

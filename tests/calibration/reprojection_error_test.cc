@@ -74,6 +74,53 @@ TEST(ReprojectionError, GradientCheckerAcceptsBothFunctors) {
   }
 }
 
+TEST(ReprojectionError, AnalyticJacobiansMatchAutomaticOnTheManifold) {
+  constexpr double kTol = 1e-8;  // relative to the Jacobian's size
+  const geometry::Camera cam = LeftCamera();
+  const std::array<double, 8> d8 = {-0.05, 0.01, 0.001, -0.002, 0.003, 0.001, -0.002, 0.0005};
+  const Eigen::Quaterniond Q(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Vector3d x(0.05, -0.03, 0.08);
+  const Eigen::Vector2d obs(300.0, 250.0);
+  // Off the nominal pose, so that nothing is special.
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.3, -0.2, 0.9).normalized())) *
+      Eigen::Quaterniond(cam.R);
+  double qq[4] = {q.w(), q.x(), q.y(), q.z()};
+  double c[3] = {cam.c.x() + 0.01, cam.c.y(), cam.c.z() - 0.02};
+  double tool[3] = {0.01, -0.02, 0.03};
+  const double* params[3] = {qq, c, tool};
+  std::unique_ptr<ceres::CostFunction> autodiff(PoseReprojectionError::Create(obs, x, Q, cam.K, d8));
+  PoseReprojectionErrorAnalytic analytic(obs, x, Q, cam.K, d8);
+  double ra[2], rb[2];
+  double ja0[8], ja1[6], ja2[6], jb0[8], jb1[6], jb2[6];
+  double* ja[3] = {ja0, ja1, ja2};
+  double* jb[3] = {jb0, jb1, jb2};
+  ASSERT_TRUE(autodiff->Evaluate(params, ra, ja));
+  ASSERT_TRUE(analytic.Evaluate(params, rb, jb));
+  EXPECT_NEAR(ra[0], rb[0], kProjectionTol);
+  EXPECT_NEAR(ra[1], rb[1], kProjectionTol);
+  RotationManifold manifold;
+  double plus_jac[12];
+  manifold.PlusJacobian(qq, plus_jac);
+  const Eigen::Map<Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> L(plus_jac);
+  const Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>> Ja(ja0), Jb(jb0);
+  const Eigen::Matrix<double, 2, 3> la = Ja * L, lb = Jb * L;
+  EXPECT_LT((la - lb).norm(), kTol * la.norm()) << la << "\n" << lb;
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(ja1[k], jb1[k], kTol * 1e3) << k;
+    EXPECT_NEAR(ja2[k], jb2[k], kTol * 1e3) << k;
+  }
+  // And GradientChecker accepts it against numerical derivatives (its finite differences are
+  // too coarse for the rational terms' curvature at 1e-7, so the plain 5-term model here; the
+  // rational terms are covered by the comparison with automatic derivatives above).
+  const std::vector<const ceres::Manifold*> manifolds = {&manifold, nullptr, nullptr};
+  const PoseReprojectionErrorAnalytic plain(obs, x, Q, cam.K,
+                                            {-0.05, 0.01, 0.001, -0.002, 0.003, 0, 0, 0});
+  ceres::GradientChecker checker(&plain, &manifolds, ceres::NumericDiffOptions());
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(params, kGradientTol, &results)) << results.error_log;
+}
+
 TEST(RotationManifold, PlusIsALeftRotationByTheFullAngle) {
   const RotationManifoldFunctor f;
   const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0, 0.6, 0.8)));

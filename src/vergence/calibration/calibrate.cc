@@ -188,8 +188,8 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
           FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
           loss_fn, cs.q, cs.c, cs.k, cs.d, tool_block);
     } else {
-      problem.AddResidualBlock(PoseReprojectionError::Create(o.uv, data.positions[o.sample], tool,
-                                                             cs.K(), cs.Dist8()),
+      problem.AddResidualBlock(new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample],
+                                                                 tool, cs.K(), cs.Dist8()),
                                loss_fn, cs.q, cs.c, tool_block);
     }
   }

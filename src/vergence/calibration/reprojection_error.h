@@ -122,6 +122,88 @@ class PoseReprojectionError {
   std::array<double, 8> dist8_;
 };
 
+// The same residual as PoseReprojectionError with hand-derived Jacobians (the fast path of
+// calibration with fixed intrinsics). With P = R (r - c), r = x + Q p:
+//   ∂res/∂P = Kd · D · ∂n/∂P, Kd = [[fx, s], [0, fy]], D = ∂(x_d, y_d)/∂(x, y), n = (P_x, P_y) / P_z
+//   ∂P/∂δ = -[P]×  (δ the rotation manifold's tangent), ∂P/∂c = -R, ∂P/∂p = R Q.
+// The 2×4 quaternion Jacobian is J_δ · 4 Lᵀ with L = ∂(q ⊞ δ)/∂δ at δ = 0 (LᵀL = I/4), so that
+// J_q · L = J_δ: only its product with the manifold's Jacobian is meaningful, which is all that
+// Ceres uses when the block is on RotationManifold (tested against automatic derivatives).
+class PoseReprojectionErrorAnalytic : public ceres::SizedCostFunction<2, 4, 3, 3> {
+ public:
+  PoseReprojectionErrorAnalytic(const Eigen::Vector2d& observed, const Eigen::Vector3d& position,
+                                const Eigen::Quaterniond& tool_in_W, const Eigen::Matrix3d& K,
+                                const std::array<double, 8>& dist8)
+      : observed_(observed), position_(position), Q_(tool_in_W.toRotationMatrix()), K_(K),
+        d_(dist8) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* q = parameters[0];
+    const Eigen::Map<const Eigen::Vector3d> c(parameters[1]);
+    const Eigen::Map<const Eigen::Vector3d> p_in_tool(parameters[2]);
+    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    const Eigen::Matrix3d R = quat.normalized().toRotationMatrix();
+    const Eigen::Vector3d P = R * (position_ + Q_ * p_in_tool - c);
+    const double iz = 1.0 / P.z();
+    const double x = P.x() * iz, y = P.y() * iz;
+    const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+    const double num = 1 + d_[0] * r2 + d_[1] * r4 + d_[4] * r6;
+    const double den = 1 + d_[5] * r2 + d_[6] * r4 + d_[7] * r6;
+    const double radial = num / den;
+    const double xd = x * radial + 2 * d_[2] * x * y + d_[3] * (r2 + 2 * x * x);
+    const double yd = y * radial + d_[2] * (r2 + 2 * y * y) + 2 * d_[3] * x * y;
+    residuals[0] = K_(0, 0) * xd + K_(0, 1) * yd + K_(0, 2) - observed_.x();
+    residuals[1] = K_(1, 1) * yd + K_(1, 2) - observed_.y();
+    if (!jacobians) return true;
+    const double dnum = d_[0] + 2 * d_[1] * r2 + 3 * d_[4] * r4;
+    const double dden = d_[5] + 2 * d_[6] * r2 + 3 * d_[7] * r4;
+    const double dradial = (dnum * den - num * dden) / (den * den);  // ∂radial/∂r2
+    Eigen::Matrix2d D;
+    D(0, 0) = radial + 2 * x * x * dradial + 2 * d_[2] * y + 6 * d_[3] * x;
+    D(0, 1) = 2 * x * y * dradial + 2 * d_[2] * x + 2 * d_[3] * y;
+    D(1, 0) = 2 * x * y * dradial + 2 * d_[2] * x + 2 * d_[3] * y;
+    D(1, 1) = radial + 2 * y * y * dradial + 6 * d_[2] * y + 2 * d_[3] * x;
+    Eigen::Matrix2d Kd;
+    Kd << K_(0, 0), K_(0, 1), 0, K_(1, 1);
+    Eigen::Matrix<double, 2, 3> dn_dP;
+    dn_dP << iz, 0, -x * iz, 0, iz, -y * iz;
+    const Eigen::Matrix<double, 2, 3> d_res_d_P = Kd * D * dn_dP;
+    if (jacobians[0]) {
+      Eigen::Matrix3d Px;
+      Px << 0, -P.z(), P.y(), P.z(), 0, -P.x(), -P.y(), P.x(), 0;
+      const Eigen::Matrix<double, 2, 3> J_delta = -d_res_d_P * Px;
+      // L column i = 0.5 (e_i, 0) ⊗ q = 0.5 (-v_i, w e_i + e_i × v), (w, v) = q.
+      const double w = q[0];
+      const Eigen::Vector3d v(q[1], q[2], q[3]);
+      Eigen::Matrix<double, 4, 3> L;
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d e = Eigen::Vector3d::Unit(i);
+        L(0, i) = -0.5 * v[i];
+        L.block<3, 1>(1, i) = 0.5 * (w * e + e.cross(v));
+      }
+      Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>> j_q(jacobians[0]);
+      j_q = 4.0 * J_delta * L.transpose();
+    }
+    if (jacobians[1]) {
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j_c(jacobians[1]);
+      j_c = -d_res_d_P * R;
+    }
+    if (jacobians[2]) {
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j_p(jacobians[2]);
+      j_p = d_res_d_P * R * Q_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector2d observed_;
+  Eigen::Vector3d position_;
+  Eigen::Matrix3d Q_;
+  Eigen::Matrix3d K_;
+  std::array<double, 8> d_;
+};
+
 // Intrinsics and distortion as parameters (--refine). Blocks: q[4], c[3], k[4], d[5], p[3].
 // `skew` and the rational terms `k456` stay fixed.
 class FullReprojectionError {

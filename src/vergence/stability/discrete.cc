@@ -82,18 +82,24 @@ namespace {
 constexpr double kRealTol = 1e-9;      // |Im| below this (relative) counts as real
 constexpr double kDominantTol = 1e-9;  // relative modulus tie for "dominant"
 
-RootSummary Summarise(const std::vector<Complex>& roots) {
+RootSummary Summarise(const Complex* roots, int n) {
+  // Squared moduli: one square root at the end instead of a hypot per root.
+  double max2 = 0;
+  for (int k = 0; k < n; ++k) max2 = std::max(max2, std::norm(roots[k]));
   RootSummary s;
-  for (const Complex& r : roots) s.max_modulus = std::max(s.max_modulus, std::abs(r));
-  s.stable = s.max_modulus < 1.0;
+  s.max_modulus = std::sqrt(max2);
+  s.stable = max2 < 1.0;
   if (!s.stable) {
     s.damping = Damping::kUnstable;
     return s;
   }
+  const double dominant2 = max2 * (1 - kDominantTol) * (1 - kDominantTol);
   bool over = true;
-  for (const Complex& r : roots) {
-    if (std::abs(r) < s.max_modulus * (1 - kDominantTol)) continue;  // not dominant
-    over = over && std::abs(r.imag()) <= kRealTol * std::max(1.0, std::abs(r)) && r.real() >= 0;
+  for (int k = 0; k < n; ++k) {
+    const Complex& r = roots[k];
+    const double m2 = std::norm(r);
+    if (m2 < dominant2) continue;  // not dominant
+    over = over && std::abs(r.imag()) <= kRealTol * std::max(1.0, std::sqrt(m2)) && r.real() >= 0;
   }
   s.damping = over ? Damping::kOverdamped : Damping::kUnderdamped;
   return s;
@@ -103,12 +109,20 @@ RootSummary Summarise(const std::vector<Complex>& roots) {
 
 RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda) {
   const Complex c = o.period * o.gain * lambda;
-  if (o.integral_gain == 0 && o.delay == 0) return Summarise({1.0 - c});
-  if (o.integral_gain == 0 && o.delay == 1) {
-    const Complex s = std::sqrt(1.0 - 4.0 * c);
-    return Summarise({0.5 * (1.0 + s), 0.5 * (1.0 - s)});
+  if (o.integral_gain == 0 && o.delay == 0) {
+    const Complex root = 1.0 - c;
+    return Summarise(&root, 1);
   }
-  return Summarise(PolynomialRoots(CharacteristicPolynomial(o, lambda)));
+  if (o.integral_gain == 0 && o.delay == 1) {
+    const Complex w = 1.0 - 4.0 * c;
+    // Real λ with real roots (the common case): real square root.
+    const Complex s = (w.imag() == 0 && w.real() >= 0) ? Complex(std::sqrt(w.real()), 0.0)
+                                                        : std::sqrt(w);
+    const Complex roots[2] = {0.5 * (1.0 + s), 0.5 * (1.0 - s)};
+    return Summarise(roots, 2);
+  }
+  const std::vector<Complex> roots = PolynomialRoots(CharacteristicPolynomial(o, lambda));
+  return Summarise(roots.data(), static_cast<int>(roots.size()));
 }
 
 RootSummary AnalyseEigenvalues(const SampledOptions& o, const Complex* lambdas, int count) {

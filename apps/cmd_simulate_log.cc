@@ -14,7 +14,8 @@ namespace vergence::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string truth, box, plan, outliers, tool_offset, output;
+  std::string truth, box, plan, outliers, tool_offset, output, nominal_out;
+  std::string nominal_error = "3,0.03";
   int samples = 300;
   double noise_px = 0.3, drop = 0.0, max_tilt_deg = 30.0;
   bool orientations = false;
@@ -42,7 +43,8 @@ void ParseBox(const std::string& text, calibration::SimulateOptions* o) {
 
 void Run(const SimulateArgs& a) {
   Require(a.box.empty() || a.plan.empty(), "give at most one of --box and --plan");
-  CheckOutputPaths({a.output});
+  CheckOutputPaths({a.output, a.nominal_out});
+  const std::vector<double> nominal_error = ParseDoubleList(a.nominal_error, "--nominal-error", 2);
   const io::RigFile truth = io::ReadRig(a.truth);
   calibration::SimulateOptions o;
   o.samples = a.samples;
@@ -88,6 +90,17 @@ void Run(const SimulateArgs& a) {
           ", tool offset " + (a.tool_offset.empty() ? "none" : a.tool_offset)};
   PendingOutputs files;
   files.Add(a.output, io::MotionsToCsv(sim.log, comments));
+  if (!a.nominal_out.empty()) {
+    // A nominal rig for calibration: the truth with every camera turned and moved at random.
+    nlohmann::json doc = io::RigToJson(
+        calibration::PerturbRigRandomly(truth.rig, nominal_error[0], nominal_error[1], a.seed + 1),
+        &truth.document);
+    doc["description"] = "nominal rig: " + a.truth + " with each camera turned by " +
+                         a.nominal_error.substr(0, a.nominal_error.find(',')) +
+                         " deg and moved by " + a.nominal_error.substr(a.nominal_error.find(',') + 1) +
+                         " m in random directions (simulate-log seed " + std::to_string(a.seed) + ")";
+    files.Add(a.nominal_out, doc.dump(1) + "\n");
+  }
   files.WriteAll();
   if (a.output != "-") {
     std::printf("wrote %s: %zu samples, %d cameras, %d observations (%d glitches)\n",
@@ -117,6 +130,10 @@ void RegisterSimulateLog(CLI::App* app) {
   cmd->add_option("--tool-offset", a->tool_offset,
                   "x,y,z tracked point in the tool frame (metres; with --orientations)");
   cmd->add_option("--max-tilt", a->max_tilt_deg, "largest tool tilt in degrees (default 30)");
+  cmd->add_option("--nominal-out", a->nominal_out,
+                  "also write a nominal rig: the true rig perturbed by --nominal-error");
+  cmd->add_option("--nominal-error", a->nominal_error,
+                  "DEG,M rotation and centre error of --nominal-out (default 3,0.03)");
   cmd->add_option("--seed", a->seed, "random seed (std::mt19937_64)")->required();
   cmd->add_option("-o,--output", a->output, "output log (CSV; '-' for standard output)")
       ->required();

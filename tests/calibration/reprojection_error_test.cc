@@ -110,15 +110,21 @@ TEST(ReprojectionError, AnalyticJacobiansMatchAutomaticOnTheManifold) {
     EXPECT_NEAR(ja1[k], jb1[k], kTol * 1e3) << k;
     EXPECT_NEAR(ja2[k], jb2[k], kTol * 1e3) << k;
   }
-  // And GradientChecker accepts it against numerical derivatives (its finite differences are
-  // too coarse for the rational terms' curvature at 1e-7, so the plain 5-term model here; the
-  // rational terms are covered by the comparison with automatic derivatives above).
+  // And GradientChecker accepts it against numerical derivatives. At this off-nominal point its
+  // finite differences limit the agreement to ~1e-4 relative on one small entry (the automatic
+  // derivatives show the same discrepancy against them, and agree with the hand-derived ones
+  // to 1e-8 above), hence kFiniteDifferenceTol here.
+  constexpr double kFiniteDifferenceTol = 1e-4;
   const std::vector<const ceres::Manifold*> manifolds = {&manifold, nullptr, nullptr};
   const PoseReprojectionErrorAnalytic plain(obs, x, Q, cam.K,
                                             {-0.05, 0.01, 0.001, -0.002, 0.003, 0, 0, 0});
   ceres::GradientChecker checker(&plain, &manifolds, ceres::NumericDiffOptions());
   ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(params, kGradientTol, &results)) << results.error_log;
+  EXPECT_TRUE(checker.Probe(params, kFiniteDifferenceTol, &results)) << results.error_log;
+  std::unique_ptr<ceres::CostFunction> ad(PoseReprojectionError::Create(
+      obs, x, Q, cam.K, {-0.05, 0.01, 0.001, -0.002, 0.003, 0, 0, 0}));
+  ceres::GradientChecker checker2(ad.get(), &manifolds, ceres::NumericDiffOptions());
+  EXPECT_TRUE(checker2.Probe(params, kFiniteDifferenceTol, &results)) << results.error_log;
 }
 
 TEST(RotationManifold, PlusIsALeftRotationByTheFullAngle) {

@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <memory>
 
@@ -223,7 +222,6 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   so.num_threads = options.threads;
   so.logging_type = ceres::SILENT;
   ceres::Solve(so, &problem, &st.summary);
-  if (std::getenv("VERGENCE_CERES_REPORT")) std::fprintf(stderr, "%s\n", st.summary.FullReport().c_str());
   return st;
 }
 

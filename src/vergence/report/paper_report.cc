@@ -9,7 +9,10 @@
 #include <thread>
 #include <vector>
 
+#include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/simulate.h"
 #include "vergence/geometry/perturb.h"
+#include "vergence/stability/probability.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
@@ -54,7 +57,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
-  Progress progress("reproduce", 7, o.progress);
+  Progress progress("reproduce", 8, o.progress);
   std::vector<Claim> claims;
   std::ostringstream md;
   md << "# Reproduction of Hager, Chang & Morse: stereo hand-eye coordination\n\n"
@@ -436,6 +439,95 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
                       worst_diff < 0.02 && worst_both < 0.02});
   }
   progress.Update(7);
+
+  // 8. Probability of stability for the covariance of a quick calibration.
+  {
+    const std::string rig_path = o.data_dir + "/rigs/paper.json";
+    const geometry::Rig truth = io::ReadRig(rig_path).rig;
+    calibration::SimulateOptions so;
+    so.samples = 25;
+    so.box_min = Eigen::Vector3d::Constant(-0.03);
+    so.box_max = Eigen::Vector3d::Constant(0.03);
+    so.noise_px = 1.0;
+    so.seed = 11;
+    const calibration::SimulatedLog sim = calibration::SimulateLog(truth, so);
+    calibration::CalibrateOptions co;
+    const calibration::CalibrateSummary cal =
+        calibration::Calibrate(calibration::FromMotionLog(sim.log), &truth, co, rig_path);
+    Require(cal.covariance_ok, "internal: the report's calibration has no covariance");
+    stability::RigCovariance cov;
+    cov.parameters = cal.parameter_names;
+    cov.matrix = cal.covariance;
+    stability::MapProblem p;
+    p.planar = false;
+    p.estimate = p.truth = cal.rig;
+    p.x = {-0.3, 0.6, 91};
+    p.y = {-0.4, 0.4, 81};
+    p.z = {0, 0, 1};
+    stability::ProbabilityOptions po;
+    po.samples = 200;
+    po.seed = 5;
+    po.threads = o.threads;
+    stability::SampledOptions sampled;
+    sampled.period = 0.063;
+    sampled.delay = 1;
+    sampled.gain = 15.0;
+    const stability::ProbabilityMap pm = stability::StabilityProbability(p, cov, po, &sampled);
+    stability::MapOptions mo;
+    mo.eigenvalues = true;
+    const stability::StabilityMap det = stability::ComputeMap(p, mo);
+    MapFigureOptions fig;
+    fig.title = "P(stable), sampled k = 15, T = 0.063 s, d = 1: 25-sample calibration";
+    fig.h_label = "x [m]";
+    fig.v_label = "y [m]";
+    fig.field.values = pm.p_disc_stable;
+    fig.field.hatch.resize(pm.p_disc_stable.size());
+    double band = 0;
+    for (size_t i = 0; i < pm.p_disc_stable.size(); ++i) {
+      fig.field.hatch[i] = pm.p_disc_stable[i] < 0.5;
+      band += pm.p_disc_stable[i] > 0.05 && pm.p_disc_stable[i] < 0.95;
+    }
+    fig.field.label = "P(stable), sampled";
+    fig.field.hatch_label = "P(stable) < 0.5";
+    fig.field.vmin = 0;
+    fig.field.vmax = 1;
+    for (const geometry::Camera& cam : truth.cameras) {
+      const Eigen::Vector3d ax = cam.OpticalAxis();
+      const double n = std::hypot(ax.x(), ax.y());
+      fig.cameras.push_back({cam.name, {cam.c.x(), cam.c.y()}, {ax.x() / n, ax.y() / n}});
+    }
+    const std::vector<uint8_t> png = RenderMapPng(det, fig);
+    WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png", std::string(png.begin(), png.end()));
+    double mean_c = 0, mean_d = 0, min_d = 1;
+    for (size_t i = 0; i < pm.p_stable.size(); ++i) {
+      mean_c += pm.p_stable[i];
+      mean_d += pm.p_disc_stable[i];
+      min_d = std::min(min_d, pm.p_disc_stable[i]);
+    }
+    mean_c /= pm.p_stable.size();
+    mean_d /= pm.p_stable.size();
+    const auto& s0 = cal.cameras[0];
+    md << "## Probability of stability from calibration uncertainty\n\n"
+       << "A quick calibration of the paper-like rig: " << so.samples << " samples in a "
+       << Fmt("%.0f", 100 * (so.box_max.x() - so.box_min.x())) << " cm cube, "
+       << Fmt("%.1f", so.noise_px) << " px noise (`vergence calibrate`, Cauchy loss); its "
+       << "covariance (" << cov.parameters.size() << " parameters; camera 1 sigma "
+       << Fmt("%.3f", s0.std_rotation_deg.maxCoeff()) << " deg, "
+       << Fmt("%.2f", s0.std_centre_mm.maxCoeff()) << " mm at most) drives " << po.samples
+       << " draws of the true rig. Plane z = 0 (the target's height), x "
+       << p.x.ToString() << ", y " << p.y.ToString() << ".\n\n"
+       << "| criterion | mean P(stable) over the plane | points with 0.05 < P < 0.95 |\n"
+       << "|---|---|---|\n"
+       << "| continuous time | " << Fmt("%.4f", mean_c) << " | - |\n"
+       << "| sampled, k = 15 (k_max = 15.87 at exact calibration) | " << Fmt("%.4f", mean_d)
+       << " | " << Fmt("%.0f", band) << " |\n\n"
+       << "Monte Carlo standard error at most " << Fmt("%.3f", pm.max_standard_error)
+       << " per point. Such a calibration keeps the whole plane stable in continuous time (the "
+          "paper's point: stability depends on the calibration only weakly); only a gain close "
+          "to the sampling limit exposes the uncertainty: at k = 15 the probability falls to "
+       << Fmt("%.2f", min_d) << " on this plane.\n\n![probability map](probability_sampled_k15.png)\n\n";
+  }
+  progress.Update(8);
   progress.Finish();
 
   md << "## Paper claims\n\n| paper claim | reproduced | holds? |\n|---|---|---|\n";

@@ -121,7 +121,10 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
     out.p_stable[i] /= o.samples;
     const double q = out.p_stable[i];
     out.max_standard_error = std::max(out.max_standard_error, std::sqrt(q * (1 - q) / o.samples));
-    if (sampled) out.p_disc_stable[i] /= o.samples;
+    if (sampled) {
+      const double r = out.p_disc_stable[i] /= o.samples;
+      out.max_standard_error = std::max(out.max_standard_error, std::sqrt(r * (1 - r) / o.samples));
+    }
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

@@ -146,12 +146,7 @@ void RegisterGainBounds(CLI::App* app) {
   cmd->require_subcommand(1);
   for (bool planar : {true, false}) {
     auto a = std::make_shared<Args>();
-    CLI::App* sub = cmd->add_subcommand(planar ? "planar" : "rig", planar ? kPlanarHelp : kRigHelp);
-    if (planar) {
-      AddPlanarFlags(sub, &a->map);
-    } else {
-      AddRigFlags(sub, &a->map);
-    }
+    CLI::App* sub = AddGeometrySubcommand(cmd, planar, &a->map);
     AddSampledFlags(sub, &a->map, /*with_model=*/false, /*with_gain=*/false);
     sub->add_option("--point", a->point, "one point x,y,z (m): print k_max and k_osc there");
     AddOutputFlags(sub, &a->out);

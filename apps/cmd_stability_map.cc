@@ -151,13 +151,8 @@ void RegisterStabilityMap(CLI::App* app) {
   cmd->require_subcommand(1);
   for (bool planar : {true, false}) {
     auto a = std::make_shared<Args>();
-    CLI::App* sub = cmd->add_subcommand(planar ? "planar" : "rig", planar ? kPlanarHelp : kRigHelp);
-    if (planar) {
-      AddPlanarFlags(sub, &a->map);
-    } else {
-      AddRigFlags(sub, &a->map);
-      AddCovarianceFlags(sub, &a->map);
-    }
+    CLI::App* sub = AddGeometrySubcommand(cmd, planar, &a->map);
+    if (!planar) AddCovarianceFlags(sub, &a->map);
     AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
     AddOutputFlags(sub, &a->out);
     sub->callback([a, planar] { Run(*a, planar); });

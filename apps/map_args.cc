@@ -18,6 +18,16 @@ const char* const kRigHelp =
     "(PARAM yaw|pitch|roll degrees about the camera's own y|x|z, x|y|z metres along its\n"
     "own axes, f focal factor; or inward=DEG for both cameras toward each other).";
 
+CLI::App* AddGeometrySubcommand(CLI::App* cmd, bool planar, MapArgs* a) {
+  CLI::App* sub = cmd->add_subcommand(planar ? "planar" : "rig", planar ? kPlanarHelp : kRigHelp);
+  if (planar) {
+    AddPlanarFlags(sub, a);
+  } else {
+    AddRigFlags(sub, a);
+  }
+  return sub;
+}
+
 void AddPlanarFlags(CLI::App* app, MapArgs* a) {
   app->add_option("--baseline", a->baseline, "true baseline L (m)")->required();
   app->add_option("--theta", a->theta, "true rotations T1,T2 (degrees)")->required();

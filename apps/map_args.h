@@ -42,6 +42,9 @@ struct ResolvedMap {
   bool volume = false;
 };
 
+// Adds the "planar" or "rig" subcommand of a map command with its geometry flags.
+CLI::App* AddGeometrySubcommand(CLI::App* cmd, bool planar, MapArgs* a);
+
 void AddPlanarFlags(CLI::App* app, MapArgs* a);
 void AddRigFlags(CLI::App* app, MapArgs* a);
 // --covariance, --samples, --seed (probability of stability).

@@ -310,6 +310,22 @@ TEST_F(Cli, ProbabilityMapFromCovariance) {
   EXPECT_FALSE(fs::exists(Out("n.json")));
 }
 
+TEST_F(Cli, MarginRegionFromPointsCsv) {
+  // Two planar points: (0, 6) (critical 9.462 deg) and (0.5, 3) (larger): the region's
+  // margin is the smaller one.
+  const std::string pts = Write("pts.csv", "# region\nx,z\n0,6\n0.5,3\n");
+  const Result r = Run("margin --planar 2 --region points:" + pts + " --family inward+ --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["region"]["points"], 2);
+  EXPECT_NEAR(j["largest_radius"].get<double>(), std::atan(1.0 / 6.0) * 180 / M_PI, 1e-3);
+  const std::string bad = Write("bad.csv", "x,z\n0,6\n0.5,abc\n");
+  const Result b = Run("margin --planar 2 --region points:" + bad + " --family inward");
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.err.find("bad.csv:3"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("'z'"), std::string::npos) << b.err;
+}
+
 TEST_F(Cli, UnknownOptionIsUsageError) {
   const Result r = Run("stability-map planar --bogus 1");
   EXPECT_EQ(r.code, 2);

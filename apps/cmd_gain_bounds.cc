@@ -27,7 +27,8 @@ std::string ComplexText(const std::complex<double>& c) {
 }
 
 void RunPoint(const Args& a, bool planar) {
-  Require(a.out.csv.empty() && a.out.png.empty(), "--point prints one result: use --json, not --csv/--png");
+  Require(a.out.csv.empty() && a.out.png.empty(),
+          "--point prints one result: use --json, not --csv/--png");
   const std::vector<double> p = ParseDoubleList(a.point, "--point", planar ? -1 : 3);
   Require(p.size() == 3 || (planar && p.size() == 2),
           "--point: expected x,y,z (planar: x,z or x,0,z), got '" + a.point + "'");
@@ -100,9 +101,10 @@ void RunMap(const Args& a, bool planar) {
   const double kmin = finite.empty() ? NAN : finite.front();
   const double kmed = finite.empty() ? NAN : finite[finite.size() / 2];
   if (!a.out.Any()) {
-    std::printf("gain bounds over %s points (T = %g s, delay %d)\n", Thousands(map.Points()).c_str(),
-                so.period, so.delay);
-    std::printf("  k_max  min %.4g, median %.4g over valid points (0 where unstable)\n", kmin, kmed);
+    std::printf("gain bounds over %s points (T = %g s, delay %d)\n",
+                Thousands(map.Points()).c_str(), so.period, so.delay);
+    std::printf("  k_max  min %.4g, median %.4g over valid points (0 where unstable)\n", kmin,
+                kmed);
     std::printf("  computed in %.3f s\n", secs);
     return;
   }

@@ -77,17 +77,21 @@ void Run(Args a) {
   nlohmann::json j = {{"format", "vergence.margin/1"},
                       {"problem", base.planar ? "planar" : "rig"},
                       {"model", a.map.model},
-                      {"family", {{"spec", family.spec}, {"parameters", family.names},
-                                  {"scales", family.scales}, {"units", family.units}}},
-                      {"region", {{"spec", region.description},
-                                  {"points", region.points.size()}}},
+                      {"family",
+                       {{"spec", family.spec},
+                        {"parameters", family.names},
+                        {"scales", family.scales},
+                        {"units", family.units}}},
+                      {"region", {{"spec", region.description}, {"points", region.points.size()}}},
                       {"algorithm", a.opt.algorithm},
                       {"global_evaluations", a.opt.global_evaluations},
                       {"local_evaluations", a.opt.local_evaluations},
                       {"seed", a.opt.seed}};
   if (a.opt.model == stability::MarginModel::kSampled) {
-    j["sampled"] = {{"period", a.opt.sampled.period}, {"delay", a.opt.sampled.delay},
-                    {"gain", a.opt.sampled.gain}, {"integral_gain", a.opt.sampled.integral_gain}};
+    j["sampled"] = {{"period", a.opt.sampled.period},
+                    {"delay", a.opt.sampled.delay},
+                    {"gain", a.opt.sampled.gain},
+                    {"integral_gain", a.opt.sampled.integral_gain}};
   }
   if (!std::isnan(a.radius)) {
     Require(a.radius >= 0 && std::isfinite(a.radius), "--radius: must be >= 0");
@@ -111,8 +115,8 @@ void Run(Args a) {
     std::printf("worst case at radius %g (%s, %zu region points)\n", a.radius, family.spec.c_str(),
                 region.points.size());
     PrintPerturbation(family, w.p);
-    std::printf("  region margin %.6g; unstable fraction %.4f (%s evaluations, %.3f s)\n",
-                w.margin, w.unstable_fraction, Thousands(w.evaluations).c_str(), secs);
+    std::printf("  region margin %.6g; unstable fraction %.4f (%s evaluations, %.3f s)\n", w.margin,
+                w.unstable_fraction, Thousands(w.evaluations).c_str(), secs);
     return;
   }
   const stability::MarginResult r = stability::LargestStableRadius(base, region, family, a.opt);

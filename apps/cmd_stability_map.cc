@@ -31,12 +31,12 @@ void PrintSummary(const stability::StabilityMap& map, const std::string& what) {
     int64_t ds = 0, over = 0;
     for (int64_t i = 0; i < n; ++i) {
       ds += map.disc_stable[i];
-      over += map.valid[i] && map.damping[i] == static_cast<uint8_t>(stability::Damping::kOverdamped);
+      over +=
+          map.valid[i] && map.damping[i] == static_cast<uint8_t>(stability::Damping::kOverdamped);
     }
     std::printf("  sampled       %s stable (%.2f%%), %s overdamped (T=%g s, d=%d, k=%g, k2=%g)\n",
                 Thousands(ds).c_str(), n ? 100.0 * ds / n : 0.0, Thousands(over).c_str(),
-                map.sampled.period, map.sampled.delay, map.sampled.gain,
-                map.sampled.integral_gain);
+                map.sampled.period, map.sampled.delay, map.sampled.gain, map.sampled.integral_gain);
   }
   std::printf("  computed in   %.4f s (%s, %d thread%s)\n", map.compute_seconds,
               Rate(map.PointsPerSecond()).c_str(), map.threads_used,
@@ -83,9 +83,10 @@ void Run(const Args& a, bool planar) {
     if (!a.map.covariance.empty()) {
       double mean = 0;
       for (double v : prob.p_stable) mean += v;
-      std::printf("  p_stable      mean %.4f over all points, %d draws, max std. error %.4f (%.2f s)\n",
-                  prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size(), prob.samples,
-                  prob.max_standard_error, prob.seconds);
+      std::printf(
+          "  p_stable      mean %.4f over all points, %d draws, max std. error %.4f (%.2f s)\n",
+          prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size(), prob.samples,
+          prob.max_standard_error, prob.seconds);
     }
     return;
   }
@@ -127,13 +128,14 @@ void Run(const Args& a, bool planar) {
     if (!a.map.covariance.empty()) {
       double mean = 0;
       for (double v : prob.p_stable) mean += v;
-      j["probability"] = {{"covariance_file", a.map.covariance},
-                          {"parameters", cov.parameters},
-                          {"samples", prob.samples},
-                          {"seed", a.map.seed},
-                          {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
-                          {"max_standard_error", prob.max_standard_error},
-                          {"seconds", prob.seconds}};
+      j["probability"] = {
+          {"covariance_file", a.map.covariance},
+          {"parameters", cov.parameters},
+          {"samples", prob.samples},
+          {"seed", a.map.seed},
+          {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
+          {"max_standard_error", prob.max_standard_error},
+          {"seconds", prob.seconds}};
     }
     files.Add(a.out.json, j.dump(2) + "\n");
   }

@@ -43,7 +43,8 @@ void AddRigFlags(CLI::App* app, MapArgs* a) {
       ->required();
   app->add_option("--true", a->truth, "true rig (rig JSON)");
   app->add_option("--perturb", a->perturb, "true rig = estimate perturbed by SPEC");
-  app->add_option("--cameras", a->cameras, "pick two cameras A,B (names or numbers) of a larger rig");
+  app->add_option("--cameras", a->cameras,
+                  "pick two cameras A,B (names or numbers) of a larger rig");
   app->add_option("--projection", a->projection,
                   "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)");
   app->add_option("--plane", a->plane, "map a plane: xz, xy or yz");
@@ -131,7 +132,8 @@ ResolvedMap ResolvePlanar(const MapArgs& a, bool grid_required) {
   r.headline = std::string("planar map, ") + title;
   for (int i = 0; i < 2; ++i) {
     const double t = th[i] * kDegToRad;
-    r.figure.cameras.push_back({i == 0 ? "1" : "2", {(i == 0 ? -0.5 : 0.5) * a.baseline, 0.0},
+    r.figure.cameras.push_back({i == 0 ? "1" : "2",
+                                {(i == 0 ? -0.5 : 0.5) * a.baseline, 0.0},
                                 {std::sin(t), std::cos(t)}});
   }
   // The analytic bound holds for a symmetric rotation of the true cameras with an
@@ -184,7 +186,8 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
     } else {
       Require(a.plane == "xz" || a.plane == "xy" || a.plane == "yz",
               "--plane: expected xz, xy or yz, got '" + a.plane + "'");
-      Require(std::isfinite(a.at), "--at V is required with --plane (the fixed coordinate, metres)");
+      Require(std::isfinite(a.at),
+              "--at V is required with --plane (the fixed coordinate, metres)");
       const GridAxis fixed{a.at, a.at, 1};
       auto need = [&](const std::string& t, const char* f) {
         return RequireAxis(t, f, std::string("with --plane ") + a.plane);
@@ -208,8 +211,8 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
       for (const geometry::Camera& cam : p.truth.cameras) {
         const Eigen::Vector3d ax = cam.OpticalAxis();
         const double n = std::hypot(ax(h), ax(v));
-        r.figure.cameras.push_back({cam.name, {cam.c(h), cam.c(v)},
-                                    {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
+        r.figure.cameras.push_back(
+            {cam.name, {cam.c(h), cam.c(v)}, {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
       }
     }
   }

@@ -203,8 +203,9 @@ TEST_F(Cli, OutputIntoMissingFolderFailsBeforeWork) {
 }
 
 TEST_F(Cli, GainBoundsAtExactCalibrationMatchPaper) {
-  const Result r = Run("gain-bounds planar --baseline 2 --theta 0,0 --point 0,0,2 --period 0.063 "
-                       "--delay 1 --json -");
+  const Result r =
+      Run("gain-bounds planar --baseline 2 --theta 0,0 --point 0,0,2 --period 0.063 "
+          "--delay 1 --json -");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["k_max"].get<double>(), 15.873, 0.001);
@@ -215,9 +216,10 @@ TEST_F(Cli, GainBoundsAtExactCalibrationMatchPaper) {
 }
 
 TEST_F(Cli, GainBoundsMapWritesColumns) {
-  const Result r = Run("gain-bounds rig --estimate " + Rig() +
-                       " --perturb inward=6 --plane xy --at 0 --x=-0.2:0.2:11 --y=-0.2:0.2:11 --csv " +
-                       Out("g.csv") + " --png " + Out("g.png"));
+  const Result r =
+      Run("gain-bounds rig --estimate " + Rig() +
+          " --perturb inward=6 --plane xy --at 0 --x=-0.2:0.2:11 --y=-0.2:0.2:11 --csv " +
+          Out("g.csv") + " --png " + Out("g.png"));
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = Slurp(Out("g.csv"));
   EXPECT_NE(csv.substr(0, csv.find('\n')).find(",k_max,k_osc"), std::string::npos);
@@ -225,9 +227,10 @@ TEST_F(Cli, GainBoundsMapWritesColumns) {
 }
 
 TEST_F(Cli, SampledModelAddsColumnsAndShrinksStableSet) {
-  const Result r = Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:61 --z 0.05:6:60 "
-                       "--model sampled --period 0.063 --delay 1 --gain 1 --csv " +
-                       Out("s.csv") + " --json " + Out("s.json"));
+  const Result r =
+      Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:61 --z 0.05:6:60 "
+          "--model sampled --period 0.063 --delay 1 --gain 1 --csv " +
+          Out("s.csv") + " --json " + Out("s.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = Slurp(Out("s.csv"));
   EXPECT_NE(csv.substr(0, csv.find('\n')).find(",disc_stable,damping,max_root_modulus"),
@@ -236,13 +239,16 @@ TEST_F(Cli, SampledModelAddsColumnsAndShrinksStableSet) {
   const int64_t cont = j["stable_points"], disc = j["sampled"]["stable_points"];
   EXPECT_GT(disc, 0);
   EXPECT_LT(disc, cont);  // gain 1 with 63 ms delay loses the points where M is large
-  const Result bad = Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:61 --z 1:6:6 "
-                         "--model sampled --period 0 --json " + Out("bad.json"));
+  const Result bad =
+      Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:61 --z 1:6:6 "
+          "--model sampled --period 0 --json " +
+          Out("bad.json"));
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--period"), std::string::npos);
   EXPECT_FALSE(fs::exists(Out("bad.json")));
-  const Result bad_model = Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:6 --z 1:6:6 "
-                               "--model discrete");
+  const Result bad_model =
+      Run("stability-map planar --baseline 2 --theta 8,-8 --x=-3:3:6 --z 1:6:6 "
+          "--model discrete");
   EXPECT_EQ(bad_model.code, 2);
 }
 
@@ -261,15 +267,17 @@ TEST_F(Cli, MarginMatchesAnalyticPlanarCase) {
 TEST_F(Cli, MarginRigAndBadSpecs) {
   const Result r = Run("margin --estimate " + Rig() +
                        " --region x=-0.05:0.05,y=-0.05:0.05,z=-0.05:0.05 --region-samples 2 "
-                       "--family left.yaw=1deg,right.yaw=1deg --evaluations 100 --json " + Out("m.json"));
+                       "--family left.yaw=1deg,right.yaw=1deg --evaluations 100 --json " +
+                       Out("m.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(Slurp(Out("m.json")));
   EXPECT_GT(j["largest_radius"].get<double>(), 1.0);
   EXPECT_FALSE(j["unbounded"].get<bool>());
   for (const std::string& bad : {std::string("--family wobble=1"), std::string("--region cube:3"),
                                  std::string("--algorithm annealing")}) {
-    const std::string args = "margin --estimate " + Rig() + " --region point:0,0,0 --family inward " + bad +
-                             " --json " + Out("bad.json");
+    const std::string args = "margin --estimate " + Rig() +
+                             " --region point:0,0,0 --family inward " + bad + " --json " +
+                             Out("bad.json");
     const Result b = Run(args);
     EXPECT_EQ(b.code, 2) << args << "\n" << b.err;
     EXPECT_FALSE(fs::exists(Out("bad.json"))) << args;
@@ -280,14 +288,13 @@ TEST_F(Cli, ProbabilityMapFromCovariance) {
   // Two cameras at x = -1, +1 looking along +z; ry of the two anti-correlated = inward
   // rotation alpha ~ N(0, sigma^2) with sigma = atan(1/6): P(stable at (0, 0, 6)) = Phi(1).
   const double s2 = std::pow(std::atan(1.0 / 6.0), 2);
-  const std::string rig = Write(
-      "cov.json",
-      R"({"format":"vergence.rig/1","cameras":[)"
-      R"({"name":"left","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[-1,0,0]},)"
-      R"({"name":"right","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[1,0,0]}],)"
-      R"("covariance":{"parameters":["left.ry","right.ry"],"matrix":[[)" +
-          std::to_string(s2) + "," + std::to_string(-s2) + "],[" + std::to_string(-s2) + "," +
-          std::to_string(s2) + "]]}}");
+  const std::string rig =
+      Write("cov.json", R"({"format":"vergence.rig/1","cameras":[)"
+                        R"({"name":"left","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[-1,0,0]},)"
+                        R"({"name":"right","R":[[1,0,0],[0,1,0],[0,0,1]],"c":[1,0,0]}],)"
+                        R"("covariance":{"parameters":["left.ry","right.ry"],"matrix":[[)" +
+                            std::to_string(s2) + "," + std::to_string(-s2) + "],[" +
+                            std::to_string(-s2) + "," + std::to_string(s2) + "]]}}");
   const Result r = Run("stability-map rig --estimate " + rig + " --covariance " + rig +
                        " --samples 2000 --seed 3 --plane xz --at 0 --x 0:0:1 --z 6:6:1 --csv " +
                        Out("p.csv") + " --json " + Out("p.json"));

@@ -41,8 +41,10 @@ TEST(Margin, PlanarPointZeroSixIsNinePointFourSixDegrees) {
 TEST(Margin, PlanarPointsMatchHalfTheSubtendedAngle) {
   const MapProblem base = PlanarBase(1.5);
   const PerturbationFamily f = ParseFamily("inward", base);
-  for (const auto& [x, z] : std::vector<std::pair<double, double>>{{0.5, 3}, {-1, 2}, {1.5, 4}, {0, 1}}) {
-    const Region region = ParseRegion("point:" + std::to_string(x) + "," + std::to_string(z), 1, true);
+  for (const auto& [x, z] :
+       std::vector<std::pair<double, double>>{{0.5, 3}, {-1, 2}, {1.5, 4}, {0, 1}}) {
+    const Region region =
+        ParseRegion("point:" + std::to_string(x) + "," + std::to_string(z), 1, true);
     const MarginResult r = LargestStableRadius(base, region, f, MarginOptions{});
     EXPECT_NEAR(r.largest_radius, AnalyticCriticalAlphaDeg(1.5, x, z), 1e-3) << x << "," << z;
   }

@@ -71,18 +71,19 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
       over += map.damping[i] == static_cast<uint8_t>(stability::Damping::kOverdamped);
       under += map.damping[i] == static_cast<uint8_t>(stability::Damping::kUnderdamped);
     }
-    j["sampled"] = {{"criterion", "every root of the sampled loop strictly inside the unit circle"},
-                    {"period", map.sampled.period},
-                    {"delay", map.sampled.delay},
-                    {"gain", map.sampled.gain},
-                    {"integral_gain", map.sampled.integral_gain},
-                    {"stable_points", ds},
-                    {"stable_fraction", map.Points() ? static_cast<double>(ds) / map.Points() : 0.0},
-                    {"overdamped_points", over},
-                    {"underdamped_points", under},
-                    {"classify_seconds", map.sampled_seconds},
-                    {"classify_points_per_second",
-                     map.sampled_seconds > 0 ? map.ValidPoints() / map.sampled_seconds : 0.0}};
+    j["sampled"] = {
+        {"criterion", "every root of the sampled loop strictly inside the unit circle"},
+        {"period", map.sampled.period},
+        {"delay", map.sampled.delay},
+        {"gain", map.sampled.gain},
+        {"integral_gain", map.sampled.integral_gain},
+        {"stable_points", ds},
+        {"stable_fraction", map.Points() ? static_cast<double>(ds) / map.Points() : 0.0},
+        {"overdamped_points", over},
+        {"underdamped_points", under},
+        {"classify_seconds", map.sampled_seconds},
+        {"classify_points_per_second",
+         map.sampled_seconds > 0 ? map.ValidPoints() / map.sampled_seconds : 0.0}};
   }
   j["compute_seconds"] = map.compute_seconds;
   j["points_per_second"] = map.PointsPerSecond();
@@ -156,8 +157,7 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
   if (!(hi > lo)) hi = lo + 1;
   heat.vmin = lo;
   heat.vmax = hi;
-  heat.colormap =
-      diverging ? HeatmapLayer::Colormap::kDiverging : HeatmapLayer::Colormap::kViridis;
+  heat.colormap = diverging ? HeatmapLayer::Colormap::kDiverging : HeatmapLayer::Colormap::kViridis;
   heat.colorbar_label = f.values.empty() ? "min Re(eig M), clipped" : f.label;
   heat.hatch_label = f.values.empty() ? "unstable" : f.hatch_label;
   heat.masked_label = "M undefined";

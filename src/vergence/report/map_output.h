@@ -39,9 +39,9 @@ struct FigureCamera {
 // What the figure colours. Empty `values`: the smallest real part of M's eigenvalues
 // (diverging colours about 0) with unstable points hatched.
 struct FigureField {
-  std::vector<double> values;     // one per grid point (NaN: not drawn)
-  std::vector<uint8_t> hatch;     // one per grid point (1: hatched)
-  std::string label;              // colour-bar label
+  std::vector<double> values;  // one per grid point (NaN: not drawn)
+  std::vector<uint8_t> hatch;  // one per grid point (1: hatched)
+  std::string label;           // colour-bar label
   std::string hatch_label = "unstable";
   bool diverging = false;         // symmetric about 0, else viridis
   double vmin = NAN, vmax = NAN;  // NaN: from the 10th/90th percentiles

@@ -12,16 +12,16 @@
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/perturb.h"
-#include "vergence/stability/probability.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/plot.h"
-#include "vergence/stability/discrete.h"
-#include "vergence/stability/margin.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/compare.h"
+#include "vergence/stability/discrete.h"
 #include "vergence/stability/map.h"
+#include "vergence/stability/margin.h"
+#include "vergence/stability/probability.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/progress.h"
@@ -232,10 +232,11 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     md << "| " << d << " | " << Fmt("%.4f", g.k_max) << " | " << Fmt("%.4f", g.k_osc) << " |\n";
   }
   md << "\n";
-  claims.push_back({"t = 0.063 s, one sample of delay: no oscillation for k < 3.97 (t k <= 1/4); "
-                    "stable for t k < 1",
-                    "k_osc = " + Fmt("%.4f", kosc_d1) + ", k_max = " + Fmt("%.4f", kmax_d1),
-                    std::abs(kosc_d1 - 3.97) < 0.005 && std::abs(kmax_d1 - 1 / 0.063) < 1e-6});
+  claims.push_back(
+      {"t = 0.063 s, one sample of delay: no oscillation for k < 3.97 (t k <= 1/4); "
+       "stable for t k < 1",
+       "k_osc = " + Fmt("%.4f", kosc_d1) + ", k_max = " + Fmt("%.4f", kmax_d1),
+       std::abs(kosc_d1 - 3.97) < 0.005 && std::abs(kmax_d1 - 1 / 0.063) < 1e-6});
   progress.Update(5);
 
   // 6. Figure 7: inward rotation after calibration, gain 1.0 vs 0.5.
@@ -326,12 +327,13 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     } else {
       md << "No rotation makes gain 1.0 unstable while gain 0.5 stays stable (scan 0..20 deg).\n\n";
     }
-    claims.push_back({"Figure 7: cameras rotated inward after calibration: gain 1.0 unstable, gain "
-                      "0.5 stable",
-                      found ? "band alpha in [" + Fmt("%.3f", lo) + ", " + Fmt("%.3f", hi) +
-                                  "] deg (paper: about 10 deg on its rig)"
-                            : "no such band found",
-                      found});
+    claims.push_back(
+        {"Figure 7: cameras rotated inward after calibration: gain 1.0 unstable, gain "
+         "0.5 stable",
+         found ? "band alpha in [" + Fmt("%.3f", lo) + ", " + Fmt("%.3f", hi) +
+                     "] deg (paper: about 10 deg on its rig)"
+               : "no such band found",
+         found});
   }
   progress.Update(6);
 
@@ -357,7 +359,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
         evaluations += r.evaluations;
         crit[static_cast<size_t>(j) * mx.n + i] = r.largest_radius;
         const double analytic =
-            0.5 * (std::atan2(mx.Value(i) + 1, mz.Value(j)) - std::atan2(mx.Value(i) - 1, mz.Value(j))) *
+            0.5 *
+            (std::atan2(mx.Value(i) + 1, mz.Value(j)) - std::atan2(mx.Value(i) - 1, mz.Value(j))) *
             180 / M_PI;
         worst_diff = std::max(worst_diff, std::abs(r.largest_radius - analytic));
         // Symmetric family: outward rotation counts too; it loses the point when a
@@ -367,13 +370,16 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
           double outward = 90;
           if (x > -1) outward = std::min(outward, std::atan2(z, x + 1) * 180 / M_PI);
           if (x < 1) outward = std::min(outward, std::atan2(z, 1 - x) * 180 / M_PI);
-          const stability::MarginResult rb = stability::LargestStableRadius(base, region, both, mopt);
+          const stability::MarginResult rb =
+              stability::LargestStableRadius(base, region, both, mopt);
           evaluations += rb.evaluations;
-          worst_both = std::max(worst_both, std::abs(rb.largest_radius - std::min(analytic, outward)));
+          worst_both =
+              std::max(worst_both, std::abs(rb.largest_radius - std::min(analytic, outward)));
         }
       }
     }
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     PlotOptions po;
     po.title = "Critical inward rotation (margin, deg) over the planar workspace, L = 2";
     po.width = 1150;
@@ -395,7 +401,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     bool first = true;
     for (double level : {5.0, 10.0, 15.0, 20.0, 30.0}) {
       PolylineLayer numeric;
-      numeric.points = ContourSegments(crit, mx.n, mz.n, mx.min, mx.Step(), mz.min, mz.Step(), level);
+      numeric.points =
+          ContourSegments(crit, mx.n, mz.n, mx.min, mx.Step(), mz.min, mz.Step(), level);
       numeric.color = {255, 255, 255};
       numeric.thickness = 3;
       numeric.label = first ? "numeric margin contours 5, 10, 15, 20, 30 deg" : "";
@@ -425,18 +432,20 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
           "bisection on the rotation. Analytically it is half the angle the baseline subtends "
           "at the point; the largest difference is "
        << Fmt("%.2e", worst_diff) << " deg (" << evaluations << " evaluations, "
-       << Fmt("%.2f", secs) << " s). With the symmetric family `inward` (outward rotation "
+       << Fmt("%.2f", secs)
+       << " s). With the symmetric family `inward` (outward rotation "
           "allowed too) the margin is the smaller of that angle and the outward angle at which "
           "a camera's focal plane (the analytic lines) rises above the point; on every 4th grid "
           "point it differs from that closed form by at most "
        << Fmt("%.2e", worst_both) << " deg. Near the baseline, outward rotation is the limit.\n\n"
        << "![margin map](margin_inward_planar.png)\n\n";
-    claims.push_back({"(issue) the critical inward alpha at a point is half the angle the baseline "
-                      "subtends there; (0, 6) with L = 2 gives 9.462 deg",
-                      "max deviation of the NLopt/bisection margin from the closed form: " +
-                          Fmt("%.2e", worst_diff) + " deg (inward+), " + Fmt("%.2e", worst_both) +
-                          " deg (inward, both signs)",
-                      worst_diff < 0.02 && worst_both < 0.02});
+    claims.push_back(
+        {"(issue) the critical inward alpha at a point is half the angle the baseline "
+         "subtends there; (0, 6) with L = 2 gives 9.462 deg",
+         "max deviation of the NLopt/bisection margin from the closed form: " +
+             Fmt("%.2e", worst_diff) + " deg (inward+), " + Fmt("%.2e", worst_both) +
+             " deg (inward, both signs)",
+         worst_diff < 0.02 && worst_both < 0.02});
   }
   progress.Update(7);
 
@@ -497,7 +506,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
       fig.cameras.push_back({cam.name, {cam.c.x(), cam.c.y()}, {ax.x() / n, ax.y() / n}});
     }
     const std::vector<uint8_t> png = RenderMapPng(det, fig);
-    WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png", std::string(png.begin(), png.end()));
+    WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png",
+                    std::string(png.begin(), png.end()));
     double mean_c = 0, mean_d = 0, min_d = 1;
     for (size_t i = 0; i < pm.p_stable.size(); ++i) {
       mean_c += pm.p_stable[i];
@@ -514,8 +524,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
        << "covariance (" << cov.parameters.size() << " parameters; camera 1 sigma "
        << Fmt("%.3f", s0.std_rotation_deg.maxCoeff()) << " deg, "
        << Fmt("%.2f", s0.std_centre_mm.maxCoeff()) << " mm at most) drives " << po.samples
-       << " draws of the true rig. Plane z = 0 (the target's height), x "
-       << p.x.ToString() << ", y " << p.y.ToString() << ".\n\n"
+       << " draws of the true rig. Plane z = 0 (the target's height), x " << p.x.ToString()
+       << ", y " << p.y.ToString() << ".\n\n"
        << "| criterion | mean P(stable) over the plane | points with 0.05 < P < 0.95 |\n"
        << "|---|---|---|\n"
        << "| continuous time | " << Fmt("%.4f", mean_c) << " | - |\n"
@@ -525,7 +535,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
        << " per point. Such a calibration keeps the whole plane stable in continuous time (the "
           "paper's point: stability depends on the calibration only weakly); only a gain close "
           "to the sampling limit exposes the uncertainty: at k = 15 the probability falls to "
-       << Fmt("%.2f", min_d) << " on this plane.\n\n![probability map](probability_sampled_k15.png)\n\n";
+       << Fmt("%.2f", min_d)
+       << " on this plane.\n\n![probability map](probability_sampled_k15.png)\n\n";
   }
   progress.Update(8);
   progress.Finish();

@@ -886,7 +886,8 @@ void Plot::Impl::DrawAxes(cv::Mat& img) const {
   while (title_font > 0.3 && Measure(o.title, title_font, th).w > room) title_font *= 0.92;
   const TextBox title = Measure(o.title, title_font, th);
   const double half = title.w / 2.0;
-  const double tx = std::clamp(cx, st_.pad + half, std::max(st_.pad + half, img.cols - st_.pad - half));
+  const double tx =
+      std::clamp(cx, st_.pad + half, std::max(st_.pad + half, img.cols - st_.pad - half));
   DrawText(img, o.title, cv::Point2d(tx, y0 - 2 * st_.gap - title.base), 0.5, 1, title_font, kBlack,
            th);
 }

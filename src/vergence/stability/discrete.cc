@@ -17,9 +17,12 @@ void SampledOptions::Check() const {
 
 std::string ToString(Damping d) {
   switch (d) {
-    case Damping::kOverdamped: return "overdamped";
-    case Damping::kUnderdamped: return "underdamped";
-    default: return "unstable";
+    case Damping::kOverdamped:
+      return "overdamped";
+    case Damping::kUnderdamped:
+      return "underdamped";
+    default:
+      return "unstable";
   }
 }
 
@@ -116,8 +119,8 @@ RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda) {
   if (o.integral_gain == 0 && o.delay == 1) {
     const Complex w = 1.0 - 4.0 * c;
     // Real λ with real roots (the common case): real square root.
-    const Complex s = (w.imag() == 0 && w.real() >= 0) ? Complex(std::sqrt(w.real()), 0.0)
-                                                        : std::sqrt(w);
+    const Complex s =
+        (w.imag() == 0 && w.real() >= 0) ? Complex(std::sqrt(w.real()), 0.0) : std::sqrt(w);
     const Complex roots[2] = {0.5 * (1.0 + s), 0.5 * (1.0 - s)};
     return Summarise(roots, 2);
   }
@@ -200,8 +203,8 @@ GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, in
   g.k_max = Threshold([&](double k) { return at(k).stable; }, start, bo.max_gain,
                       bo.relative_tolerance, &g.k_max_unbounded);
   bool unused;
-  g.k_osc = Threshold([&](double k) { return at(k).damping == Damping::kOverdamped; },
-                      start * 0.25, bo.max_gain, bo.relative_tolerance, &unused);
+  g.k_osc = Threshold([&](double k) { return at(k).damping == Damping::kOverdamped; }, start * 0.25,
+                      bo.max_gain, bo.relative_tolerance, &unused);
   return g;
 }
 

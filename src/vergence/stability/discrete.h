@@ -24,11 +24,11 @@ namespace vergence::stability {
 using Complex = std::complex<double>;
 
 struct SampledOptions {
-  double period = 0.063;      // T, seconds (paper: 54 + 5 + 4 ms)
-  int delay = 1;              // d, whole samples
-  double gain = 1.0;          // k (proportional)
-  double integral_gain = 0.0; // k2 (0: P control)
-  void Check() const;         // throws InputError
+  double period = 0.063;       // T, seconds (paper: 54 + 5 + 4 ms)
+  int delay = 1;               // d, whole samples
+  double gain = 1.0;           // k (proportional)
+  double integral_gain = 0.0;  // k2 (0: P control)
+  void Check() const;          // throws InputError
 };
 
 enum class Damping { kOverdamped, kUnderdamped, kUnstable };
@@ -58,8 +58,8 @@ RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda);
 RootSummary AnalyseEigenvalues(const SampledOptions& o, const Complex* lambdas, int count);
 
 struct GainBounds {
-  double k_max = 0;  // sup of gains k such that every gain in (0, k) is stable
-  double k_osc = 0;  // sup of gains k such that every gain in (0, k] is overdamped
+  double k_max = 0;              // sup of gains k such that every gain in (0, k) is stable
+  double k_osc = 0;              // sup of gains k such that every gain in (0, k] is overdamped
   bool k_max_unbounded = false;  // stable up to the search limit
 };
 

@@ -72,8 +72,10 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
       } else if (key == "baseline") {
         add("baseline", scale("m"), "m");
       } else {
-        throw InputError("--family: for the planar problem expected inward, theta, theta1, "
-                         "theta2 or baseline, got '" + key + "'");
+        throw InputError(
+            "--family: for the planar problem expected inward, theta, theta1, "
+            "theta2 or baseline, got '" +
+            key + "'");
       }
       continue;
     }
@@ -101,10 +103,16 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
     const bool angle = param == "yaw" || param == "pitch" || param == "roll";
     Require(angle || param == "x" || param == "y" || param == "z" || param == "f",
             "--family: unknown parameter '" + param + "' (yaw, pitch, roll, x, y, z, f)");
-    add(cams[idx].name + "." + param, scale(angle ? "deg" : param == "f" ? "factor" : "m"),
-        angle ? "deg" : param == "f" ? "factor" : "m");
+    add(cams[idx].name + "." + param,
+        scale(angle          ? "deg"
+              : param == "f" ? "factor"
+                             : "m"),
+        angle          ? "deg"
+        : param == "f" ? "factor"
+                       : "m");
   }
-  Require(!f.one_sided || f.Dim() == 1, "--family inward+ cannot be combined with other parameters");
+  Require(!f.one_sided || f.Dim() == 1,
+          "--family inward+ cannot be combined with other parameters");
   return f;
 }
 
@@ -225,7 +233,8 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
       seen[a] = true;
     }
     Require(seen[0] && seen[2] && (seen[1] || planar),
-            "--region: a box needs x, y and z ranges" + std::string(planar ? " (planar: x and z)" : ""));
+            "--region: a box needs x, y and z ranges" +
+                std::string(planar ? " (planar: x and z)" : ""));
     for (int k = 0; k < axes[2].n; ++k) {
       for (int j = 0; j < axes[1].n; ++j) {
         for (int i = 0; i < axes[0].n; ++i) {
@@ -245,8 +254,9 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
 }
 
 void MarginOptions::Check() const {
-  Require(algorithm == "direct" || algorithm == "isres" || algorithm == "crs" || algorithm == "mlsl",
-          "--algorithm: expected direct, isres, crs or mlsl, got '" + algorithm + "'");
+  Require(
+      algorithm == "direct" || algorithm == "isres" || algorithm == "crs" || algorithm == "mlsl",
+      "--algorithm: expected direct, isres, crs or mlsl, got '" + algorithm + "'");
   Require(global_evaluations >= 10, "--evaluations: must be >= 10");
   Require(local_evaluations >= 0, "--local-evaluations: must be >= 0");
   Require(radius_tolerance > 0 && radius_tolerance < 1, "--tolerance: must be in (0, 1)");
@@ -368,8 +378,8 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
       return v;
     };
     nlopt::srand(o.seed);
-    nlopt::algorithm alg = o.algorithm == "isres" ? nlopt::GN_ISRES
-                           : o.algorithm == "crs" ? nlopt::GN_CRS2_LM
+    nlopt::algorithm alg = o.algorithm == "isres"  ? nlopt::GN_ISRES
+                           : o.algorithm == "crs"  ? nlopt::GN_CRS2_LM
                            : o.algorithm == "mlsl" ? nlopt::G_MLSL_LDS
                                                    : nlopt::GN_DIRECT_L;
     nlopt::opt global(alg, m);
@@ -423,12 +433,11 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
   Require(!region.points.empty(), "--region: no points");
   const auto start = std::chrono::steady_clock::now();
   MarginResult res;
-  res.nominal_margin = RegionMargin(ApplyFamily(family, std::vector<double>(family.Dim(), 0.0), base),
-                                    region, o);
+  res.nominal_margin =
+      RegionMargin(ApplyFamily(family, std::vector<double>(family.Dim(), 0.0), base), region, o);
   res.evaluations = 1;
   auto done = [&] {
-    res.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return res;
   };
   if (!(res.nominal_margin > 0)) {

@@ -76,17 +76,17 @@ struct MarginOptions {
 
 struct WorstCase {
   double radius = 0;
-  std::vector<double> p;            // scaled perturbation
-  double margin = 0;                // region margin under p (< 0: some point unstable)
-  double unstable_fraction = 0;     // of region points, under p
+  std::vector<double> p;         // scaled perturbation
+  double margin = 0;             // region margin under p (< 0: some point unstable)
+  double unstable_fraction = 0;  // of region points, under p
   int64_t evaluations = 0;
 };
 
 struct MarginResult {
-  double nominal_margin = 0;   // region margin at exact calibration
-  double largest_radius = 0;   // every |p| <= this keeps the region stable
-  bool unbounded = false;      // stable up to max_radius
-  WorstCase worst;             // the destabilising perturbation just beyond the radius
+  double nominal_margin = 0;  // region margin at exact calibration
+  double largest_radius = 0;  // every |p| <= this keeps the region stable
+  bool unbounded = false;     // stable up to max_radius
+  WorstCase worst;            // the destabilising perturbation just beyond the radius
   int64_t evaluations = 0;
   int bisection_steps = 0;
   double seconds = 0;

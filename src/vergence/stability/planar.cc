@@ -24,9 +24,8 @@ PlanarFrames MakePlanarFrames(const PlanarCalibration& cal) {
 // the reference evaluate exactly the same arithmetic. Written without loops or
 // branches so that the row kernel vectorises.
 static inline bool PlanarJacobiansImpl(const PlanarFrames& t, const PlanarFrames& e, double x,
-                                       double z, double& j00, double& j01, double& j10,
-                                       double& j11, double& h00, double& h01, double& h10,
-                                       double& h11) {
+                                       double z, double& j00, double& j01, double& j10, double& j11,
+                                       double& h00, double& h01, double& h10, double& h11) {
   // True measurement y_i and Jacobian rows J_i = (x_i D - X z_i) / D².
   const double p0 = x - t.cx[0], p1 = x - t.cx[1];
   const double D0 = t.bx[0] * p0 + t.bz[0] * z, D1 = t.bx[1] * p1 + t.bz[1] * z;
@@ -79,8 +78,8 @@ static inline bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, dou
 
 bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
                      double J[4], double J_hat[4]) {
-  return PlanarJacobiansImpl(truth, est, x, z, J[0], J[1], J[2], J[3], J_hat[0], J_hat[1],
-                             J_hat[2], J_hat[3]);
+  return PlanarJacobiansImpl(truth, est, x, z, J[0], J[1], J[2], J[3], J_hat[0], J_hat[1], J_hat[2],
+                             J_hat[3]);
 }
 
 bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,

@@ -21,7 +21,8 @@ RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& s
           source, 0, "covariance.matrix");
   RigCovariance out;
   for (const auto& p : c["parameters"]) {
-    Require(p.is_string(), "expected parameter names (strings)", source, 0, "covariance.parameters");
+    Require(p.is_string(), "expected parameter names (strings)", source, 0,
+            "covariance.parameters");
     out.parameters.push_back(p.get<std::string>());
   }
   const int n = static_cast<int>(out.parameters.size());
@@ -58,23 +59,33 @@ geometry::Rig ApplyCovarianceDelta(const geometry::Rig& est, const RigCovariance
     const std::string p = name.substr(dot + 1);
     geometry::Camera& cam = out.cameras[idx];
     const double v = delta(static_cast<int>(k));
-    if (p == "rx") rot[idx].x() += v;
-    else if (p == "ry") rot[idx].y() += v;
-    else if (p == "rz") rot[idx].z() += v;
-    else if (p == "cx") cam.c.x() += v;
-    else if (p == "cy") cam.c.y() += v;
-    else if (p == "cz") cam.c.z() += v;
-    else if (p == "fx") cam.K(0, 0) += v;
-    else if (p == "fy") cam.K(1, 1) += v;
-    else if (p == "u0") cam.K(0, 2) += v;
-    else if (p == "v0") cam.K(1, 2) += v;
+    if (p == "rx")
+      rot[idx].x() += v;
+    else if (p == "ry")
+      rot[idx].y() += v;
+    else if (p == "rz")
+      rot[idx].z() += v;
+    else if (p == "cx")
+      cam.c.x() += v;
+    else if (p == "cy")
+      cam.c.y() += v;
+    else if (p == "cz")
+      cam.c.z() += v;
+    else if (p == "fx")
+      cam.K(0, 0) += v;
+    else if (p == "fy")
+      cam.K(1, 1) += v;
+    else if (p == "u0")
+      cam.K(0, 2) += v;
+    else if (p == "v0")
+      cam.K(1, 2) += v;
     // distortion coefficients: marginalised (the analysis assumes compensated distortion)
   }
   for (size_t i = 0; i < out.cameras.size(); ++i) {
     const double angle = rot[i].norm();
     if (angle > 0) {
-      out.cameras[i].R = Eigen::AngleAxisd(angle, rot[i] / angle).toRotationMatrix() *
-                         out.cameras[i].R;
+      out.cameras[i].R =
+          Eigen::AngleAxisd(angle, rot[i] / angle).toRotationMatrix() * out.cameras[i].R;
     }
   }
   return out;

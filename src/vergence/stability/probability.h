@@ -45,7 +45,7 @@ struct ProbabilityMap {
   std::vector<double> p_stable;       // continuous criterion
   std::vector<double> p_disc_stable;  // sampled criterion (when asked)
   int samples = 0;
-  double max_standard_error = 0;      // max over points (and criteria) of sqrt(p (1 - p) / N)
+  double max_standard_error = 0;  // max over points (and criteria) of sqrt(p (1 - p) / N)
   double seconds = 0;
 };
 

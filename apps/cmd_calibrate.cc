@@ -34,13 +34,12 @@ void Run(const CalibrateArgs& a) {
   o.Check();
   const io::MotionLog log = io::ReadMotions(a.log);
   calibration::CalibrationData data =
-      a.points.empty()
-          ? calibration::FromMotionLog(log)
-          : calibration::FromPointObservations(
-                log,
-                io::ReadPointObservations(a.points, static_cast<int>(log.samples.size()),
-                                          log.num_cameras),
-                a.points);
+      a.points.empty() ? calibration::FromMotionLog(log)
+                       : calibration::FromPointObservations(
+                             log,
+                             io::ReadPointObservations(
+                                 a.points, static_cast<int>(log.samples.size()), log.num_cameras),
+                             a.points);
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   io::RigFile init;
@@ -56,9 +55,9 @@ void Run(const CalibrateArgs& a) {
       } else if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
         idx = std::stoi(key) - 1;
       }
-      Require(idx >= 0 && idx < data.num_cameras,
-              "--cameras: no camera '" + key + "' (the log has cameras 1.." +
-                  std::to_string(data.num_cameras) + ")");
+      Require(idx >= 0 && idx < data.num_cameras, "--cameras: no camera '" + key +
+                                                      "' (the log has cameras 1.." +
+                                                      std::to_string(data.num_cameras) + ")");
       pick.push_back(idx);
     }
     data = calibration::SelectCameras(data, pick);
@@ -82,18 +81,19 @@ void Run(const CalibrateArgs& a) {
   for (const std::string& w : s.warnings) std::cerr << "vergence: warning: " << w << "\n";
   files.WriteAll();
   if (a.output == "-" || a.report == "-") return;
-  std::printf("calibrated %zu camera%s from %s (%s loss, refine %s): %s after %d iterations, "
-              "%.1f ms\n",
-              s.cameras.size(), s.cameras.size() == 1 ? "" : "s", a.log.c_str(),
-              calibration::ToString(s.loss).c_str(), calibration::ToString(s.refine).c_str(),
-              s.termination.c_str(), s.iterations, 1e3 * s.total_seconds);
+  std::printf(
+      "calibrated %zu camera%s from %s (%s loss, refine %s): %s after %d iterations, "
+      "%.1f ms\n",
+      s.cameras.size(), s.cameras.size() == 1 ? "" : "s", a.log.c_str(),
+      calibration::ToString(s.loss).c_str(), calibration::ToString(s.refine).c_str(),
+      s.termination.c_str(), s.iterations, 1e3 * s.total_seconds);
   for (size_t i = 0; i < s.cameras.size(); ++i) {
     const calibration::CameraStats& c = s.cameras[i];
-    std::printf("  %-8s %4d used %3d rejected  RMS %.3f px  sigma rot %.4f %.4f %.4f deg  "
-                "centre %.3f %.3f %.3f mm\n",
-                c.name.c_str(), c.used, c.rejected, c.rms_px, c.std_rotation_deg[0],
-                c.std_rotation_deg[1], c.std_rotation_deg[2], c.std_centre_mm[0],
-                c.std_centre_mm[1], c.std_centre_mm[2]);
+    std::printf(
+        "  %-8s %4d used %3d rejected  RMS %.3f px  sigma rot %.4f %.4f %.4f deg  "
+        "centre %.3f %.3f %.3f mm\n",
+        c.name.c_str(), c.used, c.rejected, c.rms_px, c.std_rotation_deg[0], c.std_rotation_deg[1],
+        c.std_rotation_deg[2], c.std_centre_mm[0], c.std_centre_mm[1], c.std_centre_mm[2]);
   }
   for (size_t p = 0; p < s.tool_points.size(); ++p) {
     std::printf("  tool point %.4f %.4f %.4f m (sigma %.2f %.2f %.2f mm)\n", s.tool_points[p].x(),

@@ -31,7 +31,8 @@ void ParseBox(const std::string& text, calibration::SimulateOptions* o) {
             "--box: expected x=A:B,y=C:D,z=E:F (metres), got '" + text + "'");
     const int axis = part[0] - 'x';
     const std::vector<std::string> ab = Split(part.substr(2), ':');
-    Require(ab.size() == 2, "--box: expected " + std::string(1, part[0]) + "=A:B, got '" + part + "'");
+    Require(ab.size() == 2,
+            "--box: expected " + std::string(1, part[0]) + "=A:B, got '" + part + "'");
     o->box_min[axis] = ParseDouble(ab[0], "--box " + std::string(1, part[0]));
     o->box_max[axis] = ParseDouble(ab[1], "--box " + std::string(1, part[0]));
     Require(o->box_min[axis] <= o->box_max[axis], "--box: need A <= B in '" + part + "'");
@@ -95,10 +96,11 @@ void Run(const SimulateArgs& a) {
     nlohmann::json doc = io::RigToJson(
         calibration::PerturbRigRandomly(truth.rig, nominal_error[0], nominal_error[1], a.seed + 1),
         &truth.document);
-    doc["description"] = "nominal rig: " + a.truth + " with each camera turned by " +
-                         a.nominal_error.substr(0, a.nominal_error.find(',')) +
-                         " deg and moved by " + a.nominal_error.substr(a.nominal_error.find(',') + 1) +
-                         " m in random directions (simulate-log seed " + std::to_string(a.seed) + ")";
+    doc["description"] =
+        "nominal rig: " + a.truth + " with each camera turned by " +
+        a.nominal_error.substr(0, a.nominal_error.find(',')) + " deg and moved by " +
+        a.nominal_error.substr(a.nominal_error.find(',') + 1) +
+        " m in random directions (simulate-log seed " + std::to_string(a.seed) + ")";
     files.Add(a.nominal_out, doc.dump(1) + "\n");
   }
   files.WriteAll();

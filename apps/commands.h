@@ -13,5 +13,13 @@ void RegisterMargin(CLI::App* app);
 void RegisterReproduce(CLI::App* app);
 void RegisterCalibrate(CLI::App* app);
 void RegisterSimulateLog(CLI::App* app);
+void RegisterTrackMarkers(CLI::App* app);
+void RegisterBatch(CLI::App* app);  // batch and batch-merge
+
+// Thrown by a command that finished but must exit with `code` (e.g. 1: a batch
+// expectation failed); main returns it.
+struct ExitStatus {
+  int code = 1;
+};
 
 }  // namespace vergence::cli

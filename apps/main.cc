@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterReproduce(&app);
   vergence::cli::RegisterCalibrate(&app);
   vergence::cli::RegisterSimulateLog(&app);
+  vergence::cli::RegisterTrackMarkers(&app);
+  vergence::cli::RegisterBatch(&app);
   std::vector<std::string> args = JoinNegativeValues(argc, argv);
   std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
   try {
@@ -64,6 +66,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  } catch (const vergence::cli::ExitStatus& e) {
+    return e.code;
   } catch (const vergence::InputError& e) {
     std::cerr << "vergence: error: " << e.what() << "\n";
     return 2;

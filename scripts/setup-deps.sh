@@ -8,6 +8,7 @@ packages=(
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   python3 python3-numpy
+  parallel slurm-wlm  # batch tests: GNU parallel shards, a private single-node Slurm
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -22,6 +22,8 @@ vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
               DEPS vergence_calibration)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
+vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 
 # Independent reference: a NumPy implementation of the planar map (angles instead of
 # projection rows) must give the same valid/stable flags and eigenvalues.

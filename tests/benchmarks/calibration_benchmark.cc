@@ -53,9 +53,7 @@ void Run(benchmark::State& state, const geometry::Rig& init, bool covariance) {
   state.counters["iterations"] = iterations;
 }
 
-void BM_Calibrate2000FromNominal(benchmark::State& state) {
-  Run(state, TheCase().nominal, true);
-}
+void BM_Calibrate2000FromNominal(benchmark::State& state) { Run(state, TheCase().nominal, true); }
 void BM_Calibrate2000FromNominalNoCovariance(benchmark::State& state) {
   Run(state, TheCase().nominal, false);
 }

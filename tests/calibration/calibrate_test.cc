@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <functional>
 
+#include "vergence/calibration/comparison.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
 
@@ -61,10 +63,11 @@ TEST(Calibrate, PaperRigFromNominalMeetsTheIssuesAccuracy) {
   const CalibrateSummary s = Calibrate(FromMotionLog(sim.log), &nominal, CalibrateOptions{});
   const Errors e = ErrorsOf(s.rig, truth);
   for (int i = 0; i < 2; ++i) {
-    std::printf("camera %d: start %.3f deg %.1f mm -> %.4f deg %.3f mm; rms %.3f px, %d used, %d "
-                "rejected\n",
-                i, e0.rot_deg[i], 1e3 * e0.centre_m[i], e.rot_deg[i], 1e3 * e.centre_m[i],
-                s.cameras[i].rms_px, s.cameras[i].used, s.cameras[i].rejected);
+    std::printf(
+        "camera %d: start %.3f deg %.1f mm -> %.4f deg %.3f mm; rms %.3f px, %d used, %d "
+        "rejected\n",
+        i, e0.rot_deg[i], 1e3 * e0.centre_m[i], e.rot_deg[i], 1e3 * e.centre_m[i],
+        s.cameras[i].rms_px, s.cameras[i].used, s.cameras[i].rejected);
     EXPECT_LE(e.rot_deg[i], kMaxRotationErrorDeg);
     EXPECT_LE(e.centre_m[i], kMaxCentreErrorM);
   }
@@ -83,6 +86,32 @@ struct PaperCase {
       : sim(SimulateLog(truth, PaperLogOptions(seed, samples))),
         nominal(PerturbRigRandomly(truth, 3.0, 0.03, seed + 1000)) {}
 };
+
+TEST(Calibrate, CommittedLogMeetsTheAccuracy) {
+  const std::string dir = std::string(VERGENCE_SOURCE_DIR) + "/data/calibration/";
+  const geometry::Rig truth = io::ReadRig(dir + "paper_true.json").rig;
+  const geometry::Rig nominal = io::ReadRig(dir + "paper_nominal.json").rig;
+  const Errors e0 = ErrorsOf(nominal, truth);
+  EXPECT_NEAR(e0.rot_deg[0], 3.0, 1e-6);
+  EXPECT_NEAR(e0.centre_m[1], 0.03, 1e-9);
+  const CalibrateSummary s =
+      Calibrate(FromMotionLog(io::ReadMotions(dir + "paper_log.csv")), &nominal, {});
+  const Errors e = ErrorsOf(s.rig, truth);
+  EXPECT_LE(e.Worst(true), kMaxRotationErrorDeg);
+  EXPECT_LE(e.Worst(false), kMaxCentreErrorM);
+}
+
+TEST(Calibrate, ResultTableNamesEveryCameraAndItsErrors) {
+  const PaperCase pc(42);
+  const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, {});
+  const std::string md = CalibrationResultMarkdown(s, &pc.truth);
+  std::printf("%s", md.c_str());
+  EXPECT_NE(md.find("| left | 271 / 13 | 0.414 |"), std::string::npos);
+  EXPECT_NE(md.find("| right | 274 / 13 |"), std::string::npos);
+  EXPECT_NE(md.find("CONVERGENCE"), std::string::npos);
+  const std::string rot = std::to_string(RotationErrorDeg(s.rig.cameras[0], pc.truth.cameras[0]));
+  EXPECT_NE(md.find(rot.substr(0, 6)), std::string::npos) << rot;
+}
 
 TEST(Calibrate, RobustLossMattersOnTheSameData) {
   double worst_robust_rot = 0, worst_robust_c = 0, worst_plain_rot = 0, worst_plain_c = 0;
@@ -118,7 +147,8 @@ TEST(Calibrate, ErrorShrinksAsSamplesGrow) {
   for (int k = 0; k < 3; ++k) {
     for (int seed = 0; seed < kSeeds; ++seed) {
       const PaperCase pc(500 + seed, sizes[k]);
-      const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, CalibrateOptions{});
+      const CalibrateSummary s =
+          Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, CalibrateOptions{});
       const Errors e = ErrorsOf(s.rig, pc.truth);
       mean_c[k] += (e.centre_m[0] + e.centre_m[1]) / (2 * kSeeds);
       mean_r[k] += (e.rot_deg[0] + e.rot_deg[1]) / (2 * kSeeds);
@@ -149,7 +179,8 @@ TEST(Calibrate, StandardDeviationsAreHonestOverFiftySeeds) {
   double worst_rot = 0, worst_c = 0;
   for (int seed = 0; seed < 50; ++seed) {
     const PaperCase pc(1000 + seed);
-    const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, CalibrateOptions{});
+    const CalibrateSummary s =
+        Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, CalibrateOptions{});
     ASSERT_TRUE(s.covariance_ok);
     ASSERT_EQ(s.covariance.rows(), 12);
     const Errors e = ErrorsOf(s.rig, pc.truth);
@@ -166,9 +197,10 @@ TEST(Calibrate, StandardDeviationsAreHonestOverFiftySeeds) {
     }
   }
   const double f3 = static_cast<double>(within3) / total, f1 = static_cast<double>(within1) / total;
-  std::printf("%d parameter errors: %.1f%% within 3 sigma, %.1f%% within 1 sigma; worst %.4f deg "
-              "%.3f mm\n",
-              total, 100 * f3, 100 * f1, worst_rot, 1e3 * worst_c);
+  std::printf(
+      "%d parameter errors: %.1f%% within 3 sigma, %.1f%% within 1 sigma; worst %.4f deg "
+      "%.3f mm\n",
+      total, 100 * f3, 100 * f1, worst_rot, 1e3 * worst_c);
   EXPECT_GE(f3, 0.95);  // issue #4 §3
   // Not honest by inflation either: a Gaussian has 68 % within 1 sigma.
   EXPECT_GT(f1, 0.55);
@@ -190,7 +222,8 @@ TEST(Calibrate, IntrinsicsOnlyInitReachesTheSameAccuracy) {
   const PaperCase pc(42);
   const geometry::Rig intrinsics = IntrinsicsOnly(pc.truth);
   const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &intrinsics, CalibrateOptions{});
-  const CalibrateSummary ref = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, CalibrateOptions{});
+  const CalibrateSummary ref =
+      Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, CalibrateOptions{});
   const Errors e = ErrorsOf(s.rig, pc.truth);
   for (int i = 0; i < 2; ++i) {
     std::printf("camera %d from intrinsics only: %.4f deg %.3f mm (%s)\n", i, e.rot_deg[i],
@@ -224,7 +257,8 @@ TEST(Calibrate, WithoutInitDltThenEverythingRefined) {
     EXPECT_LT(std::abs(df), 30.0);
     const Eigen::Matrix<double, 6, 1> err = TrueError(s.rig.cameras[i], pc.truth.cameras[i]);
     const int off = i * 12;  // rx..cz, fx..v0, k1, k2 per camera
-    for (int k = 3; k < 6; ++k) EXPECT_LE(std::abs(err[k]), 4 * std::sqrt(s.covariance(off + k, off + k)));
+    for (int k = 3; k < 6; ++k)
+      EXPECT_LE(std::abs(err[k]), 4 * std::sqrt(s.covariance(off + k, off + k)));
   }
 }
 
@@ -284,7 +318,8 @@ TEST(Calibrate, HardErrorsNameTheProblem) {
   }
   const std::string f = ErrorOf([&] { Calibrate(few, &pc.nominal, {}); });
   EXPECT_NE(f.find("too few samples for camera 2 ('right'): 5 usable observations"),
-            std::string::npos) << f;
+            std::string::npos)
+      << f;
   // Millimetres.
   CalibrationData mm = data;
   for (Eigen::Vector3d& p : mm.positions) p *= 1000;
@@ -293,7 +328,8 @@ TEST(Calibrate, HardErrorsNameTheProblem) {
   // Collinear positions.
   CalibrationData line = data;
   for (Eigen::Vector3d& p : line.positions) p = Eigen::Vector3d(0, 1, 0.5) * p.x();
-  EXPECT_NE(ErrorOf([&] { Calibrate(line, &pc.nominal, {}); }).find("collinear"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { Calibrate(line, &pc.nominal, {}); }).find("collinear"),
+            std::string::npos);
   // Camera count.
   geometry::Rig one = pc.nominal;
   one.cameras.pop_back();
@@ -338,7 +374,8 @@ TEST(Calibrate, NonConvergenceIsReported) {
   const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, o);
   EXPECT_FALSE(s.converged);
   bool found = false;
-  for (const std::string& w : s.warnings) found = found || w.find("did not converge") != std::string::npos;
+  for (const std::string& w : s.warnings)
+    found = found || w.find("did not converge") != std::string::npos;
   EXPECT_TRUE(found);
 }
 

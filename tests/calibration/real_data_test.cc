@@ -6,15 +6,16 @@
 #include <cstdio>
 
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/track_markers.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 
 namespace vergence::calibration {
 namespace {
 
-constexpr double kMaxRmsPx = 0.8;               // "well under 1 px" (corner 0)
-constexpr double kMaxAloneVsJointM = 5e-3;      // "within a few millimetres"
-constexpr double kMarkerSideM = 0.04;           // "about 4 cm"
+constexpr double kMaxRmsPx = 0.8;           // "well under 1 px" (corner 0)
+constexpr double kMaxAloneVsJointM = 5e-3;  // "within a few millimetres"
+constexpr double kMarkerSideM = 0.04;       // "about 4 cm"
 constexpr double kMarkerSideTolM = 2.5e-3;
 
 std::string Data(const std::string& name) {
@@ -36,11 +37,12 @@ TEST(RealData, JointCalibrationFitsWellUnderAPixel) {
   const int seen[3] = {14, 16, 20};  // README: the marker is seen in 14, 16 and 20 poses
   for (int i = 0; i < 3; ++i) {
     const CameraStats& c = s.cameras[i];
-    std::printf("%s: %d used %d rejected, RMS %.3f px, c = (%.4f, %.4f, %.4f) m, sigma c %.2f "
-                "%.2f %.2f mm\n",
-                c.name.c_str(), c.used, c.rejected, c.rms_px, s.rig.cameras[i].c.x(),
-                s.rig.cameras[i].c.y(), s.rig.cameras[i].c.z(), c.std_centre_mm.x(),
-                c.std_centre_mm.y(), c.std_centre_mm.z());
+    std::printf(
+        "%s: %d used %d rejected, RMS %.3f px, c = (%.4f, %.4f, %.4f) m, sigma c %.2f "
+        "%.2f %.2f mm\n",
+        c.name.c_str(), c.used, c.rejected, c.rms_px, s.rig.cameras[i].c.x(),
+        s.rig.cameras[i].c.y(), s.rig.cameras[i].c.z(), c.std_centre_mm.x(), c.std_centre_mm.y(),
+        c.std_centre_mm.z());
     EXPECT_EQ(c.used + c.rejected, seen[i]);
     EXPECT_LT(c.rms_px, kMaxRmsPx);
   }
@@ -66,10 +68,12 @@ TEST(RealData, EachCameraAloneLandsNearTheJointSolution) {
     const double d = (alone.rig.cameras[0].c - joint.rig.cameras[i].c).norm();
     const Eigen::AngleAxisd aa(
         Eigen::Matrix3d(alone.rig.cameras[0].R * joint.rig.cameras[i].R.transpose()));
-    std::printf("%s alone: centre %.2f mm from the joint solution (its sigma %.2f mm), rotation "
-                "%.3f deg, tool point %.2f mm away\n",
-                intr.cameras[i].name.c_str(), 1e3 * d, alone.cameras[0].std_centre_mm.norm(),
-                aa.angle() * 180 / 3.14159265358979, 1e3 * (alone.tool_points[0] - joint.tool_points[0]).norm());
+    std::printf(
+        "%s alone: centre %.2f mm from the joint solution (its sigma %.2f mm), rotation "
+        "%.3f deg, tool point %.2f mm away\n",
+        intr.cameras[i].name.c_str(), 1e3 * d, alone.cameras[0].std_centre_mm.norm(),
+        aa.angle() * 180 / 3.14159265358979,
+        1e3 * (alone.tool_points[0] - joint.tool_points[0]).norm());
     EXPECT_LT(d, kMaxAloneVsJointM);
     EXPECT_LT(alone.cameras[0].rms_px, kMaxRmsPx);
   }
@@ -99,6 +103,57 @@ TEST(RealData, TheFourCornersFormTheFourCentimetreMarker) {
   std::printf("corner 2 off the plane of 0, 1, 3: %.2f mm\n", 1e3 * std::abs(n.dot(p[2] - p[0])));
   EXPECT_LT(std::abs(n.dot(p[2] - p[0])), 2e-3);
   for (const CameraStats& c : s.cameras) EXPECT_LT(c.rms_px, 1.2);
+}
+
+TEST(RealData, TrackMarkersReproducesTheShippedDetections) {
+  io::MotionReadOptions ro;
+  ro.require_pixels = false;
+  const io::MotionLog poses = io::ReadMotions(Data("poses.csv"), ro);
+  ASSERT_EQ(poses.samples.size(), 20u);
+  TrackMarkersOptions o;
+  o.marker_id = 9;
+  o.num_cameras = 3;
+  const TrackedMarkers t = TrackMarkers(poses, Data("images"), o);
+  EXPECT_EQ(t.images_read, 60);
+  EXPECT_EQ(t.detections, 14 + 16 + 20);
+  const std::vector<io::PointObservation> shipped =
+      io::ReadPointObservations(Data("observations.csv"), 20, 3);
+  ASSERT_EQ(t.corners.size(), shipped.size());
+  double worst = 0;
+  int identical = 0;
+  for (const io::PointObservation& s : shipped) {
+    bool found = false;
+    for (const io::PointObservation& m : t.corners) {
+      if (m.sample != s.sample || m.camera != s.camera || m.point != s.point) continue;
+      worst = std::max(worst, (m.uv - s.uv).norm());
+      identical += (m.uv - s.uv).norm() < 1e-4;  // the file has 4 decimals
+      found = true;
+    }
+    EXPECT_TRUE(found) << "pose " << s.sample << " camera " << s.camera << " corner " << s.point;
+  }
+  std::printf("shipped detections: %d of %zu identical, largest difference %.5f px\n", identical,
+              shipped.size(), worst);
+  // Same OpenCV version and settings: nearly all identical; sub-pixel refinement on a JPEG
+  // decoded by another libjpeg may move a corner by a few hundredths of a pixel.
+  EXPECT_GE(identical, static_cast<int>(shipped.size()) * 8 / 10);  // measured: 174 of 200
+  EXPECT_LT(worst, 0.1);
+  // Against the recording's own corner-0 detections (another detector): close, not equal.
+  const std::vector<io::PointObservation> original =
+      io::ReadPointObservations(Data("observations_original_corner0.csv"), 20, 3);
+  double sum = 0, max_d = 0;
+  int n = 0;
+  for (const io::PointObservation& s : original) {
+    const auto& px = t.log.samples[s.sample].pixels[s.camera];
+    ASSERT_TRUE(px.has_value()) << "pose " << s.sample << " camera " << s.camera;
+    const double d = (*px - s.uv).norm();
+    sum += d;
+    max_d = std::max(max_d, d);
+    ++n;
+  }
+  std::printf("against the recording's own corner 0 (%d detections): mean %.3f px, max %.3f px\n",
+              n, sum / n, max_d);
+  EXPECT_EQ(n, 49);  // the recording's own file has 49 of our 50 detections
+  EXPECT_LT(max_d, 1.0);
 }
 
 }  // namespace

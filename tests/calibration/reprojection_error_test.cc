@@ -89,7 +89,8 @@ TEST(ReprojectionError, AnalyticJacobiansMatchAutomaticOnTheManifold) {
   double c[3] = {cam.c.x() + 0.01, cam.c.y(), cam.c.z() - 0.02};
   double tool[3] = {0.01, -0.02, 0.03};
   const double* params[3] = {qq, c, tool};
-  std::unique_ptr<ceres::CostFunction> autodiff(PoseReprojectionError::Create(obs, x, Q, cam.K, d8));
+  std::unique_ptr<ceres::CostFunction> autodiff(
+      PoseReprojectionError::Create(obs, x, Q, cam.K, d8));
   PoseReprojectionErrorAnalytic analytic(obs, x, Q, cam.K, d8);
   double ra[2], rb[2];
   double ja0[8], ja1[6], ja2[6], jb0[8], jb1[6], jb2[6];
@@ -135,7 +136,8 @@ TEST(RotationManifold, PlusIsALeftRotationByTheFullAngle) {
   double y[4];
   f.Plus(x, delta, y);
   const Eigen::Vector3d dv(delta[0], delta[1], delta[2]);
-  const Eigen::Quaterniond expected = Eigen::Quaterniond(Eigen::AngleAxisd(dv.norm(), dv.normalized())) * q;
+  const Eigen::Quaterniond expected =
+      Eigen::Quaterniond(Eigen::AngleAxisd(dv.norm(), dv.normalized())) * q;
   EXPECT_NEAR(Eigen::Quaterniond(y[0], y[1], y[2], y[3]).angularDistance(expected), 0, 1e-12);
   double back[3];
   f.Minus(y, x, back);
@@ -151,7 +153,8 @@ TEST(Initialise, DltAndPnpRecoverTheCameraFromExactPairs) {
   std::vector<Eigen::Vector3d> pts;
   std::vector<Eigen::Vector2d> px;
   for (int i = 0; i < 40; ++i) {
-    const Eigen::Vector3d r(0.1 * std::sin(i * 1.3), 0.1 * std::cos(i * 0.7), 0.1 * std::sin(i * 2.1));
+    const Eigen::Vector3d r(0.1 * std::sin(i * 1.3), 0.1 * std::cos(i * 0.7),
+                            0.1 * std::sin(i * 2.1));
     pts.push_back(r);
     px.push_back(*geometry::ProjectPixel(cam, r));
   }

@@ -60,7 +60,9 @@ class CalibrateCli : public ::testing::Test {
     for (const auto& e : fs::directory_iterator(dir_)) n += e.is_regular_file();
     return n;
   }
-  std::string Src(const std::string& rel) const { return std::string(VERGENCE_SOURCE_DIR) + "/" + rel; }
+  std::string Src(const std::string& rel) const {
+    return std::string(VERGENCE_SOURCE_DIR) + "/" + rel;
+  }
   std::string Out(const std::string& name) const { return (dir_ / name).string(); }
 
   fs::path dir_;
@@ -71,14 +73,16 @@ TEST_F(CalibrateCli, SimulateIsDeterministicPerSeed) {
                            " --samples 50 --outliers 0.05:15:40 --drop 0.05 --seed 9 -o ";
   ASSERT_EQ(Run(args + Out("a.csv")).code, 0);
   ASSERT_EQ(Run(args + Out("b.csv")).code, 0);
-  const Result c = Run("simulate-log --true " + Src("data/rigs/paper.json") +
-                       " --samples 50 --outliers 0.05:15:40 --drop 0.05 --seed 10 -o " + Out("c.csv"));
+  const Result c =
+      Run("simulate-log --true " + Src("data/rigs/paper.json") +
+          " --samples 50 --outliers 0.05:15:40 --drop 0.05 --seed 10 -o " + Out("c.csv"));
   ASSERT_EQ(c.code, 0);
   EXPECT_EQ(Slurp(Out("a.csv")), Slurp(Out("b.csv")));
   EXPECT_NE(Slurp(Out("a.csv")), Slurp(Out("c.csv")));
   EXPECT_NE(Slurp(Out("a.csv")).find("t,x,y,z,u1,v1,u2,v2\n"), std::string::npos);
   const Result o = Run("simulate-log --true " + Src("data/rigs/paper.json") +
-                       " --samples 20 --orientations --tool-offset 0,0,0.1 --box x=-0.1:0.1,y=-0.1:0.1,z=0:0.1 --seed 1 -o " +
+                       " --samples 20 --orientations --tool-offset 0,0,0.1 --box "
+                       "x=-0.1:0.1,y=-0.1:0.1,z=0:0.1 --seed 1 -o " +
                        Out("o.csv"));
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(Slurp(Out("o.csv")).find("t,x,y,z,qw,qx,qy,qz,u1,v1,u2,v2\n"), std::string::npos);
@@ -89,13 +93,15 @@ TEST_F(CalibrateCli, CalibratesASimulatedLogWithRigAndReport) {
                 " --samples 300 --outliers 0.05:15:40 --drop 0.05 --seed 42 -o " + Out("log.csv"))
                 .code,
             0);
-  const Result r = Run("calibrate --log " + Out("log.csv") + " --init " + Src("data/rigs/paper.json") +
-                       " -o " + Out("rig.json") + " --report " + Out("report.json"));
+  const Result r =
+      Run("calibrate --log " + Out("log.csv") + " --init " + Src("data/rigs/paper.json") + " -o " +
+          Out("rig.json") + " --report " + Out("report.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("CONVERGENCE"), std::string::npos) << r.out;
   const nlohmann::json rig = nlohmann::json::parse(Slurp(Out("rig.json")));
   EXPECT_EQ(rig["format"], "vergence.rig/1");
-  EXPECT_EQ(rig["description"], nlohmann::json::parse(Slurp(Src("data/rigs/paper.json")))["description"]);
+  EXPECT_EQ(rig["description"],
+            nlohmann::json::parse(Slurp(Src("data/rigs/paper.json")))["description"]);
   ASSERT_EQ(rig["cameras"].size(), 2u);
   EXPECT_TRUE(rig["cameras"][0].contains("std"));
   EXPECT_LT(rig["cameras"][0]["calibration"]["rms_px"].get<double>(), 0.6);
@@ -135,6 +141,45 @@ TEST_F(CalibrateCli, RealRecordingWithThreeCamerasAndOrientations) {
   EXPECT_EQ(nlohmann::json::parse(Slurp(Out("four.json")))["tool_points"].size(), 4u);
 }
 
+TEST_F(CalibrateCli, NominalRigHuberLossAndOneCamera) {
+  ASSERT_EQ(Run("simulate-log --true " + Src("data/rigs/paper.json") +
+                " --samples 200 --outliers 0.05:15:40 --seed 3 -o " + Out("log.csv") +
+                " --nominal-out " + Out("nominal.json") + " --nominal-error 2,0.02")
+                .code,
+            0);
+  const nlohmann::json nominal = nlohmann::json::parse(Slurp(Out("nominal.json")));
+  ASSERT_EQ(nominal["cameras"].size(), 2u);
+  const Result h = Run("calibrate --log " + Out("log.csv") + " --init " + Out("nominal.json") +
+                       " --loss huber -o " + Out("h.json") + " --report " + Out("h_report.json"));
+  ASSERT_EQ(h.code, 0) << h.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(Out("h_report.json")))["solver"]["loss"], "huber");
+  const Result one = Run("calibrate --log " + Out("log.csv") + " --init " + Out("nominal.json") +
+                         " --cameras right -o " + Out("one.json"));
+  ASSERT_EQ(one.code, 0) << one.err;
+  const nlohmann::json r1 = nlohmann::json::parse(Slurp(Out("one.json")));
+  ASSERT_EQ(r1["cameras"].size(), 1u);
+  EXPECT_EQ(r1["cameras"][0]["name"], "right");
+}
+
+TEST_F(CalibrateCli, TrackMarkersBuildsTheRealLog) {
+  const Result r = Run("track-markers --poses " + Src("data/real/poses.csv") + " --images " +
+                       Src("data/real/images") + " --cameras 3 --marker-id 9 -o " +
+                       Out("tracked.csv") + " --corners " + Out("corners.csv"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("marker 9 found in 50"), std::string::npos) << r.out;
+  const Result c =
+      Run("calibrate --log " + Out("tracked.csv") + " --init " + Src("data/real/intrinsics.json") +
+          " --points " + Out("corners.csv") + " -o " + Out("rig.json"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  const int inputs = CountFiles();
+  const Result bad = Run("track-markers --poses " + Src("data/real/poses.csv") + " --images " +
+                         Src("data/real/images") +
+                         " --cameras 3 --marker-id 9 --dictionary 9X9 -o " + Out("bad.csv"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--dictionary"), std::string::npos) << bad.err;
+  EXPECT_EQ(CountFiles(), inputs);
+}
+
 TEST_F(CalibrateCli, BadInputsExitTwoAndLeaveNoOutput) {
   const std::string rig = Src("data/rigs/paper.json");
   const std::string good = "t,x,y,z,u1,v1,u2,v2\n";
@@ -145,7 +190,8 @@ TEST_F(CalibrateCli, BadInputsExitTwoAndLeaveNoOutput) {
   Write("empty.csv", "");
   Write("inf.csv", good + "0,0.1,0.1,inf,300,200,310,205\n");
   std::string few = good;
-  for (int k = 0; k < 5; ++k) few += std::to_string(k) + ",0.0" + std::to_string(k) + ",0.01,0.02,300,200,310,205\n";
+  for (int k = 0; k < 5; ++k)
+    few += std::to_string(k) + ",0.0" + std::to_string(k) + ",0.01,0.02,300,200,310,205\n";
   Write("few.csv", few);
   Write("three.csv", "t,x,y,z,u1,v1,u2,v2,u3,v3\n0,0.1,0.1,0.2,300,200,310,205,1,2\n");
   struct Case {
@@ -156,11 +202,13 @@ TEST_F(CalibrateCli, BadInputsExitTwoAndLeaveNoOutput) {
       {"calibrate --log " + Out("text.csv") + " --init " + rig + o, "text.csv:2:7: column 'y'"},
       {"calibrate --log " + Out("count.csv") + " --init " + rig + o, "count.csv:2:1: expected 8"},
       {"calibrate --log " + Out("dup.csv") + " --init " + rig + o, "duplicate column name 'x'"},
-      {"calibrate --log " + Out("missing.csv") + " --init " + rig + o, "missing required column 'z'"},
+      {"calibrate --log " + Out("missing.csv") + " --init " + rig + o,
+       "missing required column 'z'"},
       {"calibrate --log " + Out("empty.csv") + " --init " + rig + o, "empty.csv: empty file"},
       {"calibrate --log " + Out("inf.csv") + " --init " + rig + o, "inf.csv:2:11: column 'z'"},
       {"calibrate --log " + Out("few.csv") + " --init " + rig + o, "too few samples for camera 1"},
-      {"calibrate --log " + Out("three.csv") + " --init " + rig + o, "the rig has 2 cameras but the log"},
+      {"calibrate --log " + Out("three.csv") + " --init " + rig + o,
+       "the rig has 2 cameras but the log"},
       {"calibrate --log " + Out("nope.csv") + " --init " + rig + o, "nope.csv"},
       {"calibrate --log " + Src("data/real/motions.csv") + " --loss tukey" + o, "--loss"},
       {"calibrate --log " + Src("data/real/motions.csv") + " --refine some" + o, "--refine"},

@@ -108,8 +108,9 @@ TEST(MotionsCsv, TextInANumberFieldNamesLineAndColumn) {
   EXPECT_TRUE(Contains(m, "log.csv:3:7: column 'y' (field 3): expected a number, got 'abc'")) << m;
   const std::string p = Parse("t,x,y,z,u1,v1\n0,1,2,3,4,oops\n");
   EXPECT_TRUE(Contains(p, "log.csv:2:11: column 'v1'")) << p;
-  EXPECT_TRUE(Contains(Parse("t,x,y,z,u1,v1\n0,1,,3,4,5\n"), "column 'y' (field 3): expected a "
-                                                               "number, the field is empty"));
+  EXPECT_TRUE(Contains(Parse("t,x,y,z,u1,v1\n0,1,,3,4,5\n"),
+                       "column 'y' (field 3): expected a "
+                       "number, the field is empty"));
 }
 
 TEST(MotionsCsv, NonFiniteValues) {

@@ -47,7 +47,9 @@ struct CamState {
   // With free_d: which of k1, k2, p1, p2, k3 are free (the others stay at their values).
   std::array<bool, 5> free_dist = {true, true, true, true, true};
 
-  std::array<double, 8> Dist8() const { return {d[0], d[1], d[2], d[3], d[4], k456[0], k456[1], k456[2]}; }
+  std::array<double, 8> Dist8() const {
+    return {d[0], d[1], d[2], d[3], d[4], k456[0], k456[1], k456[2]};
+  }
   Eigen::Matrix3d K() const {
     Eigen::Matrix3d m;
     m << k[0], skew, k[2], 0, k[1], k[3], 0, 0, 1;
@@ -59,7 +61,8 @@ struct CamState {
     k[2] = cam.K(0, 2);
     k[3] = cam.K(1, 2);
     skew = cam.K(0, 1);
-    for (int i = 0; i < 5; ++i) d[i] = i < static_cast<int>(cam.distortion.size()) ? cam.distortion[i] : 0.0;
+    for (int i = 0; i < 5; ++i)
+      d[i] = i < static_cast<int>(cam.distortion.size()) ? cam.distortion[i] : 0.0;
     for (int i = 0; i < 3; ++i) {
       k456[i] = 5 + i < static_cast<int>(cam.distortion.size()) ? cam.distortion[5 + i] : 0.0;
     }
@@ -167,8 +170,8 @@ struct Stage {
 };
 
 // Builds the problem over the observations marked in `use` and solves it.
-Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use,
-            Loss loss, double scale, const CalibrateOptions& options) {
+Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use, Loss loss,
+            double scale, const CalibrateOptions& options) {
   Stage st;
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -308,19 +311,26 @@ Loss ParseLoss(const std::string& t) {
 
 std::string ToString(Refine r) {
   switch (r) {
-    case Refine::kNone: return "none";
-    case Refine::kIntrinsics: return "intrinsics";
-    case Refine::kDistortion: return "distortion";
-    case Refine::kAll: return "all";
+    case Refine::kNone:
+      return "none";
+    case Refine::kIntrinsics:
+      return "intrinsics";
+    case Refine::kDistortion:
+      return "distortion";
+    case Refine::kAll:
+      return "all";
   }
   return "?";
 }
 
 std::string ToString(Loss l) {
   switch (l) {
-    case Loss::kCauchy: return "cauchy";
-    case Loss::kHuber: return "huber";
-    case Loss::kNone: return "none";
+    case Loss::kCauchy:
+      return "cauchy";
+    case Loss::kHuber:
+      return "huber";
+    case Loss::kNone:
+      return "none";
   }
   return "?";
 }
@@ -359,8 +369,8 @@ OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::
   }
   depth_axis.normalize();
   // Two lateral axes perpendicular to the depth axis.
-  const Eigen::Vector3d any = std::abs(depth_axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ()
-                                                             : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d any =
+      std::abs(depth_axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d l1 = depth_axis.cross(any).normalized(), l2 = depth_axis.cross(l1);
   double lateral = 0;
   for (int i = 0; i < n; ++i) {
@@ -402,10 +412,11 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
           "internal: orientations and positions differ in count", src);
   // Units: a robot workspace in metres is well within a few metres of the base.
   double max_abs = 0;
-  for (const Eigen::Vector3d& p : data.positions) max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
+  for (const Eigen::Vector3d& p : data.positions)
+    max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
   Require(max_abs <= options.max_position_m,
-          "positions look like millimetres: the largest |x|, |y| or |z| is " + Fmt("%.6g", max_abs) +
-              " m (more than " + Fmt("%g", options.max_position_m) +
+          "positions look like millimetres: the largest |x|, |y| or |z| is " +
+              Fmt("%.6g", max_abs) + " m (more than " + Fmt("%g", options.max_position_m) +
               " m from the robot base); vergence.motions/1 positions are in metres (divide by "
               "1000)",
           src);
@@ -418,8 +429,7 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   for (size_t k = 0; k < data.observations.size(); ++k) {
     const CalibrationObservation& o = data.observations[k];
     Require(o.camera >= 0 && o.camera < nc && o.sample >= 0 &&
-                o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 &&
-                o.point < np,
+                o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 && o.point < np,
             "internal: observation " + std::to_string(k) + " is out of range", src);
     obs_of[o.camera].push_back(static_cast<int>(k));
   }
@@ -430,14 +440,15 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   bool all_intrinsics = true;
   for (int i = 0; i < nc; ++i) {
     CamState& cs = s.cams[i];
-    cs.name = init ? init->cameras[i].name
-                   : (i < static_cast<int>(options.camera_names.size()) ? options.camera_names[i]
-                                                                         : "cam" + std::to_string(i + 1));
+    cs.name =
+        init ? init->cameras[i].name
+             : (i < static_cast<int>(options.camera_names.size()) ? options.camera_names[i]
+                                                                  : "cam" + std::to_string(i + 1));
     out.cameras[i].name = cs.name;
     const int n_obs = static_cast<int>(obs_of[i].size());
     Require(n_obs >= options.min_observations,
-            "too few samples for camera " + std::to_string(i + 1) + " ('" + cs.name + "'): " +
-                std::to_string(n_obs) + " usable observation" + (n_obs == 1 ? "" : "s") +
+            "too few samples for camera " + std::to_string(i + 1) + " ('" + cs.name +
+                "'): " + std::to_string(n_obs) + " usable observation" + (n_obs == 1 ? "" : "s") +
                 ", at least " + std::to_string(options.min_observations) +
                 " are needed (log more motions where this camera sees the tracked point)",
             src);
@@ -446,9 +457,8 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
     const Eigen::Vector3d sv = SingularValuesOf(pts);
     out.cameras[i].planarity = sv;
     Require(sv(0) > 0 && (data.has_orientations || sv(1) > 1e-3 * sv(0)),
-            "the positions seen by camera '" + cs.name +
-                "' are collinear (spread " + Fmt("%.3g", sv(0)) + " m along one line, " +
-                Fmt("%.3g", sv(1)) +
+            "the positions seen by camera '" + cs.name + "' are collinear (spread " +
+                Fmt("%.3g", sv(0)) + " m along one line, " + Fmt("%.3g", sv(1)) +
                 " m across): the camera's rotation about that line cannot be found; move the "
                 "robot over an area or a volume, not along a line",
             src);
@@ -474,9 +484,10 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
       if (ic.has_intrinsics) cs.SetIntrinsics(ic);
       if (ic.has_extrinsics) {
         Require(ic.has_intrinsics,
-                "camera '" + ic.name + "' has a pose but no K: give its intrinsics too, or "
-                "neither (then they are estimated)", init_source, 0,
-                "cameras[" + std::to_string(i) + "]");
+                "camera '" + ic.name +
+                    "' has a pose but no K: give its intrinsics too, or "
+                    "neither (then they are estimated)",
+                init_source, 0, "cameras[" + std::to_string(i) + "]");
         cs.SetPose(ic.R, ic.c);
         cs.initialisation = "init";
       }
@@ -488,8 +499,8 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   for (CamState& cs : s.cams) {
     const bool dlt = cs.initialisation == "dlt-ransac";
     cs.free_k = dlt || out.refine == Refine::kIntrinsics || out.refine == Refine::kAll;
-    cs.free_d = (dlt && !options.refine) || out.refine == Refine::kDistortion ||
-                out.refine == Refine::kAll;
+    cs.free_d =
+        (dlt && !options.refine) || out.refine == Refine::kDistortion || out.refine == Refine::kAll;
     // Without --init and without --refine: the radial k1, k2 only; p1, p2, k3 are not
     // determined by a workspace that fills a fraction of the image, and stay zero.
     if (dlt && !options.refine) cs.free_dist = {true, true, false, false, false};
@@ -498,8 +509,9 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
     std::vector<int> seen(np, 0);
     for (const auto& o : data.observations) ++seen[o.point];
     for (int p = 0; p < np; ++p) {
-      Require(seen[p] >= 3, "tracked point " + std::to_string(p + 1) + " has " +
-                                std::to_string(seen[p]) + " observations; at least 3 are needed",
+      Require(seen[p] >= 3,
+              "tracked point " + std::to_string(p + 1) + " has " + std::to_string(seen[p]) +
+                  " observations; at least 3 are needed",
               src);
     }
   }
@@ -585,7 +597,8 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
       run(options.loss, scale);
       use.assign(n_obs, 1);
       if (scale <= options.loss_scale_px) break;
-      scale = std::max(options.loss_scale_px, std::min(scale / 4.0, 2.0 * Median(residual_norms())));
+      scale =
+          std::max(options.loss_scale_px, std::min(scale / 4.0, 2.0 * Median(residual_norms())));
     }
     // Outlier flagging per camera, then plain least squares on the inliers.
     const std::vector<double> r = residual_norms();
@@ -642,6 +655,18 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
                              Fmt("%.2f", cst.rms_px) +
                              " px is large: the model does not fit (wrong intrinsics, units, "
                              "timing, or a camera that moved during the log)");
+    }
+  }
+
+  if (data.has_orientations) {
+    std::vector<int> inliers_of_point(np, 0);
+    for (size_t k = 0; k < n_obs; ++k) inliers_of_point[data.observations[k].point] += use[k];
+    for (int p = 0; p < np; ++p) {
+      Require(inliers_of_point[p] >= 3,
+              "tracked point " + std::to_string(p + 1) + " has " +
+                  std::to_string(inliers_of_point[p]) +
+                  " observations left after rejecting outliers; at least 3 are needed",
+              src);
     }
   }
 
@@ -761,8 +786,7 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
         if (cst.std_rotation_deg[a] > options.warn_std_deg) {
           out.warnings.push_back(
               "camera '" + cst.name + "': its rotation about its " + kAxisName[a] +
-              " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_rotation_deg[a]) +
-              "°); " +
+              " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_rotation_deg[a]) + "°); " +
               (a == 2 ? "spread the motions over the whole image, out to its corners"
                       : "move the robot over a wider part of the image and over a larger depth "
                         "range (toward and away from the camera)"));
@@ -781,8 +805,9 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
       }
       for (const auto& [name, sd] : cst.std_intrinsics) {
         const bool focal = name == "fx" || name == "fy", centre = name == "u0" || name == "v0";
-        const bool bad = focal ? sd > 0.01 * s.cams[&cst - out.cameras.data()].k[0]
-                               : centre ? sd > 5.0 : sd > 0.05;
+        const bool bad = focal    ? sd > 0.01 * s.cams[&cst - out.cameras.data()].k[0]
+                         : centre ? sd > 5.0
+                                  : sd > 0.05;
         if (bad) {
           out.warnings.push_back("camera '" + cst.name + "': intrinsic " + name +
                                  " is poorly observable (σ = " + Fmt("%.3g", sd) +
@@ -799,7 +824,8 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
               std::string("the tracked point's offset along the tool's ") + "xyz"[a] +
               " axis is poorly observable (σ = " + Fmt("%.3g", 1e3 * out.tool_points_std[p][a]) +
               " mm); rotate the tool more (tilts of 30° or more) about the tool axes "
-              "perpendicular to " + "xyz"[a]);
+              "perpendicular to " +
+              "xyz"[a]);
         }
       }
     }
@@ -824,12 +850,10 @@ nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::jso
     const CameraStats& c = sm.cameras[i];
     nlohmann::json& jc = doc["cameras"][i];
     if (sm.covariance_ok) {
-      nlohmann::json sd = {{"rx_deg", num(c.std_rotation_deg[0])},
-                           {"ry_deg", num(c.std_rotation_deg[1])},
-                           {"rz_deg", num(c.std_rotation_deg[2])},
-                           {"cx_mm", num(c.std_centre_mm[0])},
-                           {"cy_mm", num(c.std_centre_mm[1])},
-                           {"cz_mm", num(c.std_centre_mm[2])}};
+      nlohmann::json sd = {
+          {"rx_deg", num(c.std_rotation_deg[0])}, {"ry_deg", num(c.std_rotation_deg[1])},
+          {"rz_deg", num(c.std_rotation_deg[2])}, {"cx_mm", num(c.std_centre_mm[0])},
+          {"cy_mm", num(c.std_centre_mm[1])},     {"cz_mm", num(c.std_centre_mm[2])}};
       for (const auto& [name, v] : c.std_intrinsics) {
         sd[name + (name[0] == 'k' || name[0] == 'p' ? "" : "_px")] = num(v);
       }
@@ -904,9 +928,9 @@ nlohmann::json CalibrationReportJson(const CalibrateSummary& sm) {
   }
   nlohmann::json tools = nlohmann::json::array();
   for (size_t p = 0; p < sm.tool_points.size(); ++p) {
-    tools.push_back({{"p_in_tool_m", {sm.tool_points[p].x(), sm.tool_points[p].y(),
-                                      sm.tool_points[p].z()}},
-                     {"std_mm", vec(1e3 * sm.tool_points_std[p])}});
+    tools.push_back(
+        {{"p_in_tool_m", {sm.tool_points[p].x(), sm.tool_points[p].y(), sm.tool_points[p].z()}},
+         {"std_mm", vec(1e3 * sm.tool_points_std[p])}});
   }
   nlohmann::json rep = {
       {"format", "vergence.calibration-report/1"},

@@ -7,7 +7,9 @@
 // order, "NAME.rx", "NAME.ry", "NAME.rz" (rotation perturbation δ in RADIANS about the camera's
 // own x, y, z axes, R = Exp(δ) R̂, evaluated at the solution), "NAME.cx", "NAME.cy", "NAME.cz"
 // (optical centre in W, metres), then when refined "NAME.fx", "NAME.fy", "NAME.u0", "NAME.v0"
-// (pixels) and "NAME.k1", "NAME.k2", "NAME.p1", "NAME.p2", "NAME.k3"; last, when the log has
+// (pixels) and the free ones of "NAME.k1", "NAME.k2", "NAME.p1", "NAME.p2", "NAME.k3" (all five
+// with --refine distortion|all; k1, k2 only for a camera started by the DLT without --refine,
+// p1, p2, k3 then stay zero); last, when the log has
 // orientations, "tool.x", "tool.y", "tool.z" (metres in the tool frame; "toolJ.x" for point J
 // when several points are tracked). The covariance is (JᵀJ)⁻¹ σ̂² at the final inlier solution,
 // with σ̂² = Σ residual² / (2·inliers - free parameters): the pixel noise estimated from the
@@ -106,10 +108,10 @@ struct CameraStats {
   double rms_px = 0.0;         // over the inliers, final solution
   double sigma_px = 0.0;       // robust noise estimate before flagging
   // Standard deviations (NaN when the covariance is not available).
-  Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Constant(NAN);  // about camera x, y, z
-  Eigen::Vector3d std_centre_mm = Eigen::Vector3d::Constant(NAN);     // along W x, y, z
+  Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Constant(NAN);   // about camera x, y, z
+  Eigen::Vector3d std_centre_mm = Eigen::Vector3d::Constant(NAN);      // along W x, y, z
   Eigen::Vector3d std_centre_cam_mm = Eigen::Vector3d::Constant(NAN);  // along camera x, y, z
-  std::vector<std::pair<std::string, double>> std_intrinsics;  // "fx" [px] ... "k3"
+  std::vector<std::pair<std::string, double>> std_intrinsics;          // "fx" [px] ... "k3"
   Eigen::Vector3d planarity = Eigen::Vector3d::Zero();  // singular values of the points (m)
 };
 
@@ -137,17 +139,17 @@ struct CalibrateSummary {
   std::vector<Eigen::Vector3d> tool_points_std;  // m (NaN without covariance)
   bool covariance_ok = false;
   std::vector<std::string> parameter_names, parameter_units;
-  Eigen::MatrixXd covariance;  // SI units (rad, m, px), in parameter_names order
-  double sigma_px = 0.0;       // σ̂ from the final residuals (scales the covariance)
+  Eigen::MatrixXd covariance;       // SI units (rad, m, px), in parameter_names order
+  double sigma_px = 0.0;            // σ̂ from the final residuals (scales the covariance)
   std::vector<double> residual_px;  // |residual| per observation, final solution
   std::vector<uint8_t> inlier;      // per observation
   std::string termination;          // of the final solver stage
   bool converged = true;
-  int iterations = 0;            // all stages
-  int stages = 0;                // solver runs
-  double solve_seconds = 0.0;    // Ceres alone
-  double total_seconds = 0.0;    // initialisation, solves and covariance
-  OnePixelAccuracy one_pixel;    // at the centre of the tracked points
+  int iterations = 0;          // all stages
+  int stages = 0;              // solver runs
+  double solve_seconds = 0.0;  // Ceres alone
+  double total_seconds = 0.0;  // initialisation, solves and covariance
+  OnePixelAccuracy one_pixel;  // at the centre of the tracked points
   std::vector<std::string> warnings;
 };
 

@@ -10,9 +10,9 @@
 namespace vergence::calibration {
 
 struct ComparisonOptions {
-  int seeds = 20;            // simulated logs per method (seeds first_seed .. first_seed + seeds - 1)
+  int seeds = 20;  // simulated logs per method (seeds first_seed .. first_seed + seeds - 1)
   uint64_t first_seed = 1000;
-  int samples = 300;         // the issue's §3 settings otherwise
+  int samples = 300;  // the issue's §3 settings otherwise
   // Folder of the real recording (intrinsics.json, motions.csv, observations.csv); empty: skip.
   std::string real_data_dir;
   void Check() const;
@@ -23,5 +23,14 @@ struct ComparisonOptions {
 // in their last digits; everything else is deterministic.
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options);
+
+struct CalibrateSummary;
+
+// A markdown table of one calibration for a report (issue #4 §5): per camera the estimated
+// centre, RMS, observations used/rejected and σ; with `truth`, also the true centre and the
+// rotation and centre errors, and the errors in units of σ. Then the tool point(s) and the
+// one-pixel accuracy.
+std::string CalibrationResultMarkdown(const CalibrateSummary& summary,
+                                      const geometry::Rig* truth = nullptr);
 
 }  // namespace vergence::calibration

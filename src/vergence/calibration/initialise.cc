@@ -167,8 +167,7 @@ std::optional<geometry::Camera> InitialisePnp(const geometry::Camera& intrinsics
   bool ok = false;
   try {
     ok = cv::solvePnPRansac(obj, img, K, dist, rvec, tvec, false, options.iterations,
-                            static_cast<float>(options.threshold_px), 0.999, in,
-                            cv::SOLVEPNP_EPNP);
+                            static_cast<float>(options.threshold_px), 0.999, in, cv::SOLVEPNP_EPNP);
     if (ok && in.size() >= 4) {
       std::vector<cv::Point3d> o2;
       std::vector<cv::Point2d> i2;

@@ -99,8 +99,7 @@ class PoseReprojectionError {
     T d[8];
     for (int k = 0; k < 8; ++k) d[k] = T(dist8_[k]);
     T uv[2];
-    ProjectToPixel(q, c, T(K_(0, 0)), T(K_(1, 1)), T(K_(0, 2)), T(K_(1, 2)), T(K_(0, 1)), d, r,
-                   uv);
+    ProjectToPixel(q, c, T(K_(0, 0)), T(K_(1, 1)), T(K_(0, 2)), T(K_(1, 2)), T(K_(0, 1)), d, r, uv);
     residuals[0] = uv[0] - T(observed_[0]);
     residuals[1] = uv[1] - T(observed_[1]);
     return true;
@@ -108,8 +107,8 @@ class PoseReprojectionError {
 
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed,
                                      const Eigen::Vector3d& position,
-                                     const Eigen::Quaterniond& tool_in_W,
-                                     const Eigen::Matrix3d& K, const std::array<double, 8>& dist8) {
+                                     const Eigen::Quaterniond& tool_in_W, const Eigen::Matrix3d& K,
+                                     const std::array<double, 8>& dist8) {
     return new ceres::AutoDiffCostFunction<PoseReprojectionError, 2, 4, 3, 3>(
         new PoseReprojectionError(observed, position, tool_in_W, K, dist8));
   }
@@ -124,8 +123,8 @@ class PoseReprojectionError {
 
 // The same residual as PoseReprojectionError with hand-derived Jacobians (the fast path of
 // calibration with fixed intrinsics). With P = R (r - c), r = x + Q p:
-//   ∂res/∂P = Kd · D · ∂n/∂P, Kd = [[fx, s], [0, fy]], D = ∂(x_d, y_d)/∂(x, y), n = (P_x, P_y) / P_z
-//   ∂P/∂δ = -[P]×  (δ the rotation manifold's tangent), ∂P/∂c = -R, ∂P/∂p = R Q.
+//   ∂res/∂P = Kd · D · ∂n/∂P, Kd = [[fx, s], [0, fy]], D = ∂(x_d, y_d)/∂(x, y), n = (P_x, P_y) /
+//   P_z ∂P/∂δ = -[P]×  (δ the rotation manifold's tangent), ∂P/∂c = -R, ∂P/∂p = R Q.
 // The 2×4 quaternion Jacobian is J_δ · 4 Lᵀ with L = ∂(q ⊞ δ)/∂δ at δ = 0 (LᵀL = I/4), so that
 // J_q · L = J_δ: only its product with the manifold's Jacobian is meaningful, which is all that
 // Ceres uses when the block is on RotationManifold (tested against automatic derivatives).
@@ -134,7 +133,10 @@ class PoseReprojectionErrorAnalytic : public ceres::SizedCostFunction<2, 4, 3, 3
   PoseReprojectionErrorAnalytic(const Eigen::Vector2d& observed, const Eigen::Vector3d& position,
                                 const Eigen::Quaterniond& tool_in_W, const Eigen::Matrix3d& K,
                                 const std::array<double, 8>& dist8)
-      : observed_(observed), position_(position), Q_(tool_in_W.toRotationMatrix()), K_(K),
+      : observed_(observed),
+        position_(position),
+        Q_(tool_in_W.toRotationMatrix()),
+        K_(K),
         d_(dist8) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,

@@ -179,8 +179,8 @@ MotionLog ParseMotions(const std::string& text, const std::string& source,
     for (int uv = 0; uv < 2; ++uv) {
       if ((uv == 0 ? cu[i] : cv[i]) < 0) {
         throw InputError(header_where + "missing required column '" + std::string(uv ? "v" : "u") +
-                         std::to_string(i + 1) + "' (cameras are numbered 1.." +
-                         std::to_string(n) + " and each needs u_i and v_i)");
+                         std::to_string(i + 1) + "' (cameras are numbered 1.." + std::to_string(n) +
+                         " and each needs u_i and v_i)");
       }
     }
   }
@@ -197,9 +197,9 @@ MotionLog ParseMotions(const std::string& text, const std::string& source,
     const std::vector<Field> fields = SplitFields(line);
     if (fields.size() != header.size()) {
       throw InputError(source + ":" + std::to_string(number) + ":1: expected " +
-                       std::to_string(header.size()) + " comma-separated fields (as in the header " +
-                       "on line " + std::to_string(header_line) + "), got " +
-                       std::to_string(fields.size()));
+                       std::to_string(header.size()) +
+                       " comma-separated fields (as in the header " + "on line " +
+                       std::to_string(header_line) + "), got " + std::to_string(fields.size()));
     }
     const Located at(source, number);
     MotionSample s;

@@ -4,8 +4,8 @@
 // One row per sample; a header row names the columns; lines whose first non-blank
 // character is '#' are comments (before or after the header). Columns, in any order:
 //   t                 seconds (optional; missing = the sample's 0-based index)
-//   x, y, z           the tracked point (or, with orientations, the tool/flange origin) in W, metres
-//   qw, qx, qy, qz    optional, all four or none: tool orientation in W (normalised on read;
+//   x, y, z           the tracked point (or, with orientations, the tool/flange origin) in W,
+//   metres qw, qx, qy, qz    optional, all four or none: tool orientation in W (normalised on read;
 //                     a norm off 1 by more than 1e-3 is an error)
 //   u1, v1 .. uN, vN  pixel coordinates (raw, distorted) in camera i = 1..N; N is the largest i
 //                     with a u_i column, and every u_i/v_i for i = 1..N must be present.
@@ -27,7 +27,7 @@ inline constexpr const char* kMotionsFormat = "vergence.motions/1";
 
 struct MotionSample {
   double t = 0.0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // x, y, z in W (m)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // x, y, z in W (m)
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // tool in W (if logged)
   std::vector<std::optional<Eigen::Vector2d>> pixels;  // per camera; nullopt = not tracked
   int line = 0;                                        // 1-based line in the source (0: none)

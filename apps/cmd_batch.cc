@@ -1,0 +1,175 @@
+// vergence batch / batch-merge: run a manifest of experiments as child processes of this
+// binary (resumable, parallel, sharded), and merge shard folders.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "commands.h"
+#include "vergence/batch/manifest.h"
+#include "vergence/batch/runner.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+namespace {
+
+struct BatchArgs {
+  std::string manifest, out, shard;
+  int jobs = 0;
+  bool resume = false, force = false, dry_run = false;
+};
+
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+
+// The options of every command kind, read from the real parser, so that a manifest's
+// parameter names are checked before anything runs.
+batch::CommandCatalog Catalog(const CLI::App* root) {
+  batch::CommandCatalog catalog;
+  for (const batch::CommandKind& kind : batch::CommandKinds()) {
+    const CLI::App* app = root;
+    try {
+      for (const std::string& w : kind.words) app = app->get_subcommand(w);
+    } catch (const CLI::OptionNotFound&) {
+      continue;
+    }
+    batch::CommandOptions o;
+    for (const CLI::Option* opt : app->get_options()) {
+      const bool value = opt->get_type_size_max() != 0;
+      std::vector<std::string> names = opt->get_lnames();
+      for (const std::string& s : opt->get_snames()) names.push_back(s);
+      for (const std::string& n : names) {
+        if (n == "help") continue;
+        o.takes_value[n] = value;
+      }
+      if (opt->get_required() && !opt->get_lnames().empty()) {
+        o.required.push_back(opt->get_lnames().front());
+      }
+    }
+    catalog[kind.name] = std::move(o);
+  }
+  return catalog;
+}
+
+// The running binary itself: a forked child execs /proc/self/exe, which stays valid
+// even when the file is rebuilt or replaced while the batch runs.
+std::string SelfExe() {
+  Require(::access("/proc/self/exe", X_OK) == 0,
+          "cannot find the vergence binary (/proc/self/exe is not available)");
+  return "/proc/self/exe";
+}
+
+void PrintFailures(const std::vector<batch::ExpectationFailure>& failures,
+                   const std::vector<std::string>& failed_runs) {
+  for (const std::string& f : failed_runs) std::cerr << "vergence: run failed: " << f << "\n";
+  for (const batch::ExpectationFailure& f : failures) {
+    std::cerr << "vergence: expectation failed: " << f.Message() << "\n";
+  }
+}
+
+void RunBatch(const BatchArgs& a, const CLI::App* root) {
+  Require(!(a.resume && a.force), "give at most one of --resume and --force");
+  batch::ManifestOptions mo;
+  mo.catalog = Catalog(root);
+  const batch::Manifest m = batch::ReadManifest(a.manifest, mo);
+  batch::BatchOptions o;
+  o.out_dir = a.out.empty() ? "batch-" + std::filesystem::path(a.manifest).stem().string() : a.out;
+  o.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.force = a.force;
+  if (!a.shard.empty()) {
+    o.shard = batch::ParseShard(a.shard);
+  } else if (auto s = batch::ShardFromSlurm([](const char* n) { return std::getenv(n); })) {
+    o.shard = *s;
+  }
+  o.Check();
+  if (a.dry_run) {
+    std::cout << batch::DryRun(m, o);
+    return;
+  }
+  Require(!std::filesystem::exists(o.out_dir) || std::filesystem::is_directory(o.out_dir),
+          o.out_dir + ": exists and is not a folder");
+  const std::filesystem::path parent = std::filesystem::absolute(o.out_dir).parent_path();
+  Require(std::filesystem::is_directory(parent),
+          o.out_dir + ": cannot create the output folder ('" + parent.string() +
+              "' does not exist)");
+  o.executable = SelfExe();
+  const batch::BatchSummary s = batch::RunBatch(m, o, std::cerr);
+  std::fprintf(stderr,
+               "batch: %d run(s) selected: %d skipped (complete), %d ran (%d ok, %d failed), "
+               "%d busy elsewhere, %d without result; %.1f s\n",
+               s.selected, s.skipped, s.ran, s.ok, s.failed, s.busy, s.missing, s.seconds);
+  std::fprintf(stderr, "batch: results in %s%s\n", s.results_file.c_str(),
+               o.shard.Sharded() ? " (combine the shards with vergence batch-merge)" : "");
+  PrintFailures(s.expectation_failures, s.failed_runs);
+  if (s.interrupted) {
+    std::cerr << "vergence: interrupted; rerun the same command to resume\n";
+    throw ExitStatus{130};
+  }
+  if (!s.expectation_failures.empty() || !s.failed_runs.empty() || s.missing > 0) {
+    std::cerr << "vergence: batch: " << s.expectation_failures.size()
+              << " failed expectation(s), " << s.failed_runs.size() << " failed run(s), "
+              << s.missing << " run(s) without result\n";
+    throw ExitStatus{1};
+  }
+}
+
+void RunMerge(const MergeArgs& a, const CLI::App* root) {
+  std::string out = a.out;
+  if (out.empty()) {
+    Require(a.dirs.size() == 1, "batch-merge: give --out DIR when merging several folders");
+    out = a.dirs.front();
+  }
+  batch::ManifestOptions mo;
+  mo.catalog = Catalog(root);
+  const batch::MergeSummary s = batch::MergeBatches(a.dirs, out, mo);
+  std::fprintf(stderr, "batch-merge: %d run(s): %d ok, %d failed, %d without result (%d copied)\n",
+               s.total, s.ok, s.failed, s.missing, s.copied);
+  std::fprintf(stderr, "batch-merge: results in %s\n",
+               (std::filesystem::path(out) / "results.csv").c_str());
+  PrintFailures(s.expectation_failures, s.failed_runs);
+  if (!s.expectation_failures.empty() || !s.failed_runs.empty() || s.missing > 0) {
+    std::cerr << "vergence: batch-merge: " << s.expectation_failures.size()
+              << " failed expectation(s), " << s.failed_runs.size() << " failed run(s), "
+              << s.missing << " run(s) without result\n";
+    throw ExitStatus{1};
+  }
+}
+
+}  // namespace
+
+void RegisterBatch(CLI::App* app) {
+  auto a = std::make_shared<BatchArgs>();
+  CLI::App* cmd = app->add_subcommand(
+      "batch",
+      "Run a manifest of experiments (vergence.batch/1 JSON: commands, parameters as on\n"
+      "the command line, sweeps, expectations). Each run is a child process writing into\n"
+      "DIR/<experiment>/<id>/ (params.json, outputs, done.json last); reruns skip complete\n"
+      "runs. Writes DIR/results.csv and DIR/report.md (plots in DIR/plots). Exit 1 when a\n"
+      "run or an expectation fails. Shards: --shard I/N, or SLURM_ARRAY_TASK_ID with\n"
+      "SLURM_ARRAY_TASK_MIN/MAX or _COUNT; combine shards with batch-merge.");
+  cmd->add_option("manifest", a->manifest, "the manifest (JSON)")->required();
+  cmd->add_option("--out", a->out, "output folder (default batch-<manifest name>)");
+  cmd->add_option("--jobs", a->jobs, "runs at once (default: the number of cores)");
+  cmd->add_option("--shard", a->shard, "run shard I of N (I/N, 1 <= I <= N)");
+  cmd->add_flag("--resume", a->resume, "skip complete runs (the default)");
+  cmd->add_flag("--force", a->force, "rerun every run, complete or not");
+  cmd->add_flag("--dry-run", a->dry_run, "list the runs and their command lines; run nothing");
+  cmd->callback([a, app] { RunBatch(*a, app); });
+
+  auto m = std::make_shared<MergeArgs>();
+  CLI::App* merge = app->add_subcommand(
+      "batch-merge",
+      "Combine batch folders (shards of one manifest) into one results.csv / report.md,\n"
+      "identical to a single-process run; run folders are copied into --out.");
+  merge->add_option("dirs", m->dirs, "batch output folders")->required();
+  merge->add_option("--out", m->out, "output folder (default: the folder, when only one)");
+  merge->callback([m, app] { RunMerge(*m, app); });
+}
+
+}  // namespace vergence::cli

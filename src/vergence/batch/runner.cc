@@ -1,0 +1,517 @@
+#include "vergence/batch/runner.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <ostream>
+#include <set>
+#include <thread>
+
+#include "vergence/util/atomic_file.h"
+#include "vergence/util/error.h"
+#include "vergence/util/progress.h"
+
+namespace vergence::batch {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+volatile sig_atomic_t g_stop = 0;
+void OnStop(int) { g_stop = 1; }
+
+std::string NowUtc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+int ParseInt(const std::string& s, const std::string& what) {
+  size_t pos = 0;
+  long v = 0;
+  try {
+    v = std::stol(s, &pos);
+  } catch (const std::exception&) {
+    pos = std::string::npos;
+  }
+  Require(pos == s.size() && !s.empty(), what + ": expected an integer, got '" + s + "'");
+  return static_cast<int>(v);
+}
+
+std::string Tail(const std::string& text, size_t max_chars) {
+  std::string s = text;
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  if (s.size() > max_chars) s = "..." + s.substr(s.size() - max_chars);
+  return s;
+}
+
+// fsync every file of a run folder, so that done.json never outlives its outputs.
+void SyncFolder(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    const int fd = ::open(entry.path().c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      ::fsync(fd);
+      ::close(fd);
+    }
+  }
+}
+
+json ParamsJson(const Run& r, const std::vector<std::string>& args) {
+  json j = r.Canonical();
+  j["format"] = "vergence.batch-params/1";
+  j["experiment"] = r.experiment;
+  j["id"] = r.id;
+  json argv = json::array({"vergence"});
+  for (const std::string& a : args) argv.push_back(a);
+  j["argv"] = argv;
+  return j;
+}
+
+struct Child {
+  const Run* run = nullptr;
+  pid_t pid = -1;
+  int lock_fd = -1;
+  Clock::time_point start;
+  bool timed_out = false;
+};
+
+// Locks a run folder; -1 when another process holds it.
+int LockFolder(const fs::path& dir) {
+  const int fd = ::open((dir / ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError((dir / ".lock").string() + ": cannot create (" + std::strerror(errno) + ")");
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+void CleanFolder(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().filename() == ".lock") continue;
+    fs::remove_all(entry.path(), ec);
+  }
+}
+
+// Starts a run; returns the child (pid -1 and lock_fd -1 when the folder is busy).
+Child Start(const Run& run, const BatchOptions& o) {
+  Child c;
+  c.run = &run;
+  const fs::path dir = RunDir(o.out_dir, run);
+  fs::create_directories(dir);
+  c.lock_fd = LockFolder(dir);
+  if (c.lock_fd < 0) return c;
+  CleanFolder(dir);
+  const std::vector<std::string> args = BuildArgs(run, dir.string());
+  WriteFileDurable((dir / kParamsFile).string(), ParamsJson(run, args).dump(2) + "\n");
+  const int out = ::open((dir / kStdoutFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err = ::open((dir / kStderrFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (out < 0 || err < 0 || in < 0) {
+    throw InputError(dir.string() + ": cannot create the run's output files (" +
+                     std::strerror(errno) + ")");
+  }
+  std::vector<char*> argv;
+  std::string exe = o.executable;
+  argv.push_back(exe.data());
+  std::vector<std::string> storage = args;
+  for (std::string& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  c.start = Clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // Child: only async-signal-safe calls until exec.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(137);
+    ::dup2(in, 0);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    ::execv(exe.c_str(), argv.data());
+    const char msg[] = "vergence batch: cannot execute the vergence binary\n";
+    (void)!::write(2, msg, sizeof(msg) - 1);
+    ::_exit(127);
+  }
+  ::close(out);
+  ::close(err);
+  ::close(in);
+  if (pid < 0) {
+    ::close(c.lock_fd);
+    throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  }
+  c.pid = pid;
+  return c;
+}
+
+// Records a finished child: reads its summary and writes done.json last.
+RunRecord Finish(const Child& c, int status, const BatchOptions& o) {
+  const Run& run = *c.run;
+  const fs::path dir = RunDir(o.out_dir, run);
+  RunRecord r;
+  r.seconds = std::chrono::duration<double>(Clock::now() - c.start).count();
+  r.finished_at = NowUtc();
+  if (WIFEXITED(status)) {
+    r.exit_code = WEXITSTATUS(status);
+  } else {
+    r.exit_code = 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  }
+  std::string err;
+  try {
+    err = ReadFile((dir / kStderrFile).string());
+  } catch (const InputError&) {
+  }
+  r.status = r.exit_code == 0 && !c.timed_out ? "ok" : "failed";
+  if (c.timed_out) {
+    r.error = "timed out after " + json(run.timeout).dump() + " s";
+  } else if (r.exit_code != 0) {
+    r.error = Tail(err, 2000);
+    if (r.error.empty()) r.error = "exit code " + std::to_string(r.exit_code);
+  }
+  const CommandKind* kind = FindCommandKind(run.command);
+  if (r.status == "ok" && kind && !kind->summary_flag.empty()) {
+    try {
+      r.metrics = FlattenMetrics(json::parse(ReadFile((dir / kSummaryFile).string())));
+    } catch (const std::exception& e) {
+      r.status = "failed";
+      r.error = std::string("the run's JSON summary is missing or unreadable: ") + e.what();
+    }
+  }
+  SyncFolder(dir);
+  WriteFileDurable((dir / kDoneFile).string(), r.ToJson(run).dump(2) + "\n");
+  return r;
+}
+
+Records CollectRecords(const std::vector<const Run*>& runs, const std::string& dir) {
+  Records rec;
+  for (const Run* r : runs) {
+    if (auto x = ReadRecord(RunDir(dir, *r), *r)) rec[RunKey(*r)] = *x;
+  }
+  return rec;
+}
+
+void CopyRun(const fs::path& from, const fs::path& to) {
+  fs::create_directories(to);
+  std::error_code ec;
+  fs::remove(to / kDoneFile, ec);
+  for (const auto& entry : fs::directory_iterator(from)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name[0] == '.' || name == kDoneFile || !entry.is_regular_file()) continue;
+    WriteFileDurable((to / name).string(), ReadFile(entry.path().string()));
+  }
+  WriteFileDurable((to / kDoneFile).string(), ReadFile((from / kDoneFile).string()));
+}
+
+}  // namespace
+
+std::string Shard::ToString() const { return std::to_string(index) + "/" + std::to_string(count); }
+
+Shard ParseShard(const std::string& text, const std::string& what) {
+  const size_t slash = text.find('/');
+  Require(slash != std::string::npos, what + ": expected I/N (e.g. 2/3), got '" + text + "'");
+  Shard s;
+  s.index = ParseInt(text.substr(0, slash), what + " I");
+  s.count = ParseInt(text.substr(slash + 1), what + " N");
+  Require(s.count >= 1 && s.index >= 1 && s.index <= s.count,
+          what + ": expected 1 <= I <= N, got '" + text + "'");
+  return s;
+}
+
+std::optional<Shard> ShardFromSlurm(const std::function<const char*(const char*)>& getenv) {
+  const char* id = getenv("SLURM_ARRAY_TASK_ID");
+  if (!id || !*id) return std::nullopt;
+  auto get = [&](const char* name) -> std::optional<int> {
+    const char* v = getenv(name);
+    if (!v || !*v) return std::nullopt;
+    return ParseInt(v, name);
+  };
+  const int task = ParseInt(id, "SLURM_ARRAY_TASK_ID");
+  const std::optional<int> min = get("SLURM_ARRAY_TASK_MIN"), max = get("SLURM_ARRAY_TASK_MAX"),
+                           count = get("SLURM_ARRAY_TASK_COUNT"),
+                           step = get("SLURM_ARRAY_TASK_STEP");
+  const int st = step.value_or(1);
+  Require(st >= 1, "SLURM_ARRAY_TASK_STEP: must be >= 1");
+  const int lo = min.value_or(0);
+  int n = 0;
+  if (max) {
+    Require(*max >= lo, "SLURM_ARRAY_TASK_MAX is below SLURM_ARRAY_TASK_MIN");
+    n = (*max - lo) / st + 1;
+    Require(!count || *count == n,
+            "SLURM_ARRAY_TASK_COUNT=" + std::to_string(count.value_or(0)) +
+                " disagrees with SLURM_ARRAY_TASK_MIN/MAX/STEP (" + std::to_string(n) +
+                " tasks): use a contiguous --array=A-B[:S]");
+  } else {
+    Require(count.has_value(),
+            "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor "
+            "SLURM_ARRAY_TASK_MIN/MAX are");
+    n = *count;
+  }
+  Require(n >= 1, "SLURM_ARRAY_TASK_COUNT must be >= 1");
+  Require(task >= lo && (task - lo) % st == 0 && (task - lo) / st < n,
+          "SLURM_ARRAY_TASK_ID=" + std::to_string(task) + " is outside the array");
+  return Shard{(task - lo) / st + 1, n};
+}
+
+std::vector<const Run*> SelectShard(const std::vector<const Run*>& runs, const Shard& shard) {
+  std::vector<const Run*> sorted = runs;
+  std::sort(sorted.begin(), sorted.end(), [](const Run* a, const Run* b) {
+    return a->id != b->id ? a->id < b->id : a->experiment < b->experiment;
+  });
+  std::set<const Run*> take;
+  for (size_t i = shard.index - 1; i < sorted.size(); i += shard.count) take.insert(sorted[i]);
+  std::vector<const Run*> out;
+  for (const Run* r : runs) {
+    if (take.count(r)) out.push_back(r);
+  }
+  return out;
+}
+
+void BatchOptions::Check() const {
+  Require(!out_dir.empty(), "--out DIR: the output folder must not be empty");
+  Require(jobs >= 1 && jobs <= 1024, "--jobs: expected 1 to 1024, got " + std::to_string(jobs));
+  Require(shard.count >= 1 && shard.index >= 1 && shard.index <= shard.count,
+          "--shard: expected 1 <= I <= N");
+}
+
+std::string DryRun(const Manifest& m, const BatchOptions& o) {
+  o.Check();
+  const std::vector<const Run*> runs = SelectShard(m.AllRuns(), o.shard);
+  std::string out;
+  int complete = 0;
+  for (const Run* r : runs) {
+    const bool done = !o.force && [&] {
+      const auto rec = ReadRecord(RunDir(o.out_dir, *r), *r);
+      return rec && rec->status == "ok";
+    }();
+    complete += done;
+    out += r->experiment + " " + r->id + " " + (done ? "complete" : "todo") + " vergence";
+    for (const std::string& a : BuildArgs(*r, RunDir(o.out_dir, *r))) out += " " + a;
+    out += "\n";
+  }
+  out += std::to_string(runs.size()) + " run(s)" +
+         (o.shard.Sharded() ? " in shard " + o.shard.ToString() + " of " +
+                                  std::to_string(m.AllRuns().size())
+                            : "") +
+         ", " + std::to_string(complete) + " complete, " +
+         std::to_string(runs.size() - complete) + " to run\n";
+  return out;
+}
+
+BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& log) {
+  o.Check();
+  const auto t0 = Clock::now();
+  BatchSummary s;
+  const std::vector<const Run*> all = m.AllRuns();
+  const std::vector<const Run*> selected = SelectShard(all, o.shard);
+  s.total = static_cast<int>(all.size());
+  s.selected = static_cast<int>(selected.size());
+  fs::create_directories(o.out_dir);
+  WriteFileDurable((fs::path(o.out_dir) / kManifestCopy).string(), m.json.dump(2) + "\n");
+
+  std::vector<const Run*> todo;
+  for (const Run* r : selected) {
+    const auto rec = o.force ? std::nullopt : ReadRecord(RunDir(o.out_dir, *r), *r);
+    if (rec && rec->status == "ok") {
+      ++s.skipped;
+    } else {
+      todo.push_back(r);
+    }
+  }
+  log << "batch: " << s.selected << " run(s)"
+      << (o.shard.Sharded() ? " in shard " + o.shard.ToString() : std::string()) << ", "
+      << s.skipped << " already complete, " << todo.size() << " to run with " << o.jobs
+      << " job(s)\n";
+  log.flush();
+
+  g_stop = 0;
+  struct sigaction sa {}, old_int {}, old_term {};
+  sa.sa_handler = OnStop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  const bool tty = o.progress && ::isatty(STDERR_FILENO) == 1;
+  Progress progress("batch", static_cast<int64_t>(todo.size()), tty);
+  std::vector<Child> running;
+  size_t next = 0;
+  int finished = 0;
+  auto report = [&](const Child& c, const RunRecord& r) {
+    ++finished;
+    if (r.status == "ok") {
+      ++s.ok;
+    } else {
+      ++s.failed;
+    }
+    if (!tty || r.status != "ok") {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "%.2f s", r.seconds);
+      log << (tty ? "\r" : "") << "batch: [" << finished << "/" << todo.size() << "] "
+          << (r.status == "ok" ? "ok     " : "FAILED ") << c.run->experiment << "/" << c.run->id
+          << " " << buf;
+      if (r.status != "ok") {
+        const std::string first = r.error.substr(0, r.error.find('\n'));
+        log << " (exit " << r.exit_code << "): " << first;
+      }
+      log << "\n";
+      log.flush();
+    }
+    progress.Update(finished);
+  };
+  try {
+    while (!g_stop && (next < todo.size() || !running.empty())) {
+      while (!g_stop && next < todo.size() && static_cast<int>(running.size()) < o.jobs) {
+        Child c = Start(*todo[next++], o);
+        if (c.pid < 0) {
+          ++s.busy;
+          ++finished;
+          log << (tty ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
+              << " is running in another batch; left to it\n";
+          continue;
+        }
+        running.push_back(c);
+      }
+      bool reaped = false;
+      for (size_t i = 0; i < running.size();) {
+        Child& c = running[i];
+        int status = 0;
+        const pid_t w = ::waitpid(c.pid, &status, WNOHANG);
+        if (w == c.pid) {
+          const RunRecord r = Finish(c, status, o);
+          ::close(c.lock_fd);
+          report(c, r);
+          running.erase(running.begin() + static_cast<long>(i));
+          reaped = true;
+          continue;
+        }
+        if (c.run->timeout > 0 && !c.timed_out &&
+            std::chrono::duration<double>(Clock::now() - c.start).count() > c.run->timeout) {
+          c.timed_out = true;
+          ::kill(c.pid, SIGKILL);
+        }
+        ++i;
+      }
+      if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  } catch (...) {
+    for (Child& c : running) {
+      ::kill(c.pid, SIGKILL);
+      ::waitpid(c.pid, nullptr, 0);
+    }
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    throw;
+  }
+  if (g_stop) {
+    s.interrupted = true;
+    for (Child& c : running) ::kill(c.pid, SIGTERM);
+    for (Child& c : running) {
+      ::waitpid(c.pid, nullptr, 0);
+      ::close(c.lock_fd);
+    }
+  }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  progress.Finish();
+  s.ran = s.ok + s.failed;
+
+  const Records records = CollectRecords(selected, o.out_dir);
+  for (const Run* r : selected) {
+    const auto it = records.find(RunKey(*r));
+    if (it == records.end()) {
+      ++s.missing;
+    } else if (it->second.status != "ok") {
+      s.failed_runs.push_back(RunKey(*r) + ": " + it->second.error.substr(0, it->second.error.find('\n')));
+    }
+  }
+  if (o.shard.Sharded()) {
+    s.results_file = (fs::path(o.out_dir) / ("results-shard-" + std::to_string(o.shard.index) +
+                                             "-of-" + std::to_string(o.shard.count) + ".csv"))
+                         .string();
+    WriteFileDurable(s.results_file, ResultsCsv(m, selected, records));
+    s.expectation_failures = CheckExpectations(m, selected, records);
+  } else {
+    s.results_file = (fs::path(o.out_dir) / "results.csv").string();
+    s.expectation_failures = WriteResults(m, records, o.out_dir);
+  }
+  s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return s;
+}
+
+MergeSummary MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir,
+                          const ManifestOptions& options) {
+  Require(!dirs.empty(), "batch-merge: give at least one batch folder");
+  Require(!out_dir.empty(), "--out DIR: the output folder must not be empty");
+  std::optional<Manifest> m;
+  std::string first_path;
+  for (const std::string& d : dirs) {
+    const std::string path = (fs::path(d) / kManifestCopy).string();
+    Require(fs::is_regular_file(path),
+            d + ": not a batch folder (no " + kManifestCopy + "; run vergence batch --out " + d +
+                " first)");
+    if (!m) {
+      m = ParseManifest(ReadFile(path), path, options);
+      first_path = path;
+      continue;
+    }
+    const json other = json::parse(ReadFile(path), nullptr, false, true);
+    Require(other == m->json, path + ": a different manifest than " + first_path +
+                                  " (merge shards of one manifest only)");
+  }
+  fs::create_directories(out_dir);
+  const std::string out_manifest = (fs::path(out_dir) / kManifestCopy).string();
+  if (fs::is_regular_file(out_manifest)) {
+    const json existing = json::parse(ReadFile(out_manifest), nullptr, false, true);
+    Require(existing == m->json, out_manifest + ": the output folder holds a different manifest");
+  }
+  WriteFileDurable(out_manifest, m->json.dump(2) + "\n");
+  MergeSummary s;
+  Records records;
+  const std::vector<const Run*> runs = m->AllRuns();
+  s.total = static_cast<int>(runs.size());
+  for (const Run* r : runs) {
+    std::optional<RunRecord> best;
+    std::string from;
+    for (const std::string& d : dirs) {
+      const auto rec = ReadRecord(RunDir(d, *r), *r);
+      if (rec && (!best || (best->status != "ok" && rec->status == "ok"))) {
+        best = rec;
+        from = d;
+      }
+    }
+    if (!best) {
+      ++s.missing;
+      continue;
+    }
+    const fs::path src = RunDir(from, *r), dst = RunDir(out_dir, *r);
+    std::error_code ec;
+    if (!fs::equivalent(src, dst, ec)) {
+      CopyRun(src, dst);
+      ++s.copied;
+    }
+    (best->status == "ok" ? s.ok : s.failed)++;
+    if (best->status != "ok") {
+      s.failed_runs.push_back(RunKey(*r) + ": " + best->error.substr(0, best->error.find('\n')));
+    }
+    records[RunKey(*r)] = *best;
+  }
+  s.expectation_failures = WriteResults(*m, records, out_dir);
+  return s;
+}
+
+}  // namespace vergence::batch

@@ -1,0 +1,374 @@
+// Manifest parsing, sweep expansion, run ids, sharding, expectations and results tables.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "vergence/batch/manifest.h"
+#include "vergence/batch/results.h"
+#include "vergence/batch/runner.h"
+#include "vergence/util/error.h"
+
+namespace vergence::batch {
+namespace {
+
+using nlohmann::json;
+
+// The fixed manifest whose run ids are pinned below.
+constexpr char kGolden[] = R"({
+  "format": "vergence.batch/1",
+  "defaults": {"baseline": 2},
+  "experiments": [
+    {"name": "cmp", "command": "compare-bounds",
+     "params": {"x": "-3:3:21", "z": "0.05:6:20"},
+     "sweep": {"alpha": [-10, 5, 15]}},
+    {"name": "margin", "command": "margin",
+     "params": {"planar": 2, "family": "inward+", "region": "point:0,${z}"},
+     "sweep": {"$z": {"from": 4, "to": 5, "step": 0.5}}}
+  ]
+})";
+
+// The same manifest with every object's keys in another order and 15 written as 15.0.
+constexpr char kGoldenReordered[] = R"({
+  "experiments": [
+    {"sweep": {"alpha": [-10, 5, 15.0]},
+     "params": {"z": "0.05:6:20", "x": "-3:3:21"},
+     "command": "compare-bounds", "name": "cmp"},
+    {"sweep": {"$z": {"step": 0.5, "to": 5, "from": 4}},
+     "params": {"region": "point:0,${z}", "family": "inward+", "planar": 2},
+     "command": "margin", "name": "margin"}
+  ],
+  "defaults": {"baseline": 2},
+  "format": "vergence.batch/1"
+})";
+
+std::vector<std::string> Ids(const Manifest& m) {
+  std::vector<std::string> ids;
+  for (const Experiment& e : m.experiments) {
+    for (const batch::Run& r : e.runs) ids.push_back(r.experiment + "/" + r.id);
+  }
+  return ids;
+}
+
+std::string ErrorOf(const std::string& text, const ManifestOptions& o = {}) {
+  try {
+    ParseManifest(text, "m.json", o);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+CommandCatalog TestCatalog() {
+  CommandCatalog c;
+  c["compare-bounds"].takes_value = {{"alpha", true}, {"baseline", true}, {"x", true},
+                                     {"z", true},     {"threads", true}, {"png", true},
+                                     {"json", true}};
+  c["compare-bounds"].required = {"alpha", "x", "z"};
+  c["stability-map rig"].takes_value = {{"estimate", true}, {"volume", false}, {"seed", true}};
+  return c;
+}
+
+TEST(Manifest, GoldenIdsAreStable) {
+  const Manifest m = ParseManifest(kGolden, "golden.json");
+  const std::vector<std::string> want = {
+      "cmp/18ddc2fe40b3e5db",    "cmp/cd8137cd06cde470",    "cmp/02e32d02ff58fbd5",
+      "margin/a935baa531515251", "margin/b87d105188e48c03", "margin/f69ffc2ba6eb48bf"};
+  EXPECT_EQ(Ids(m), want);
+  // Key order and 15 vs 15.0 do not change any id.
+  EXPECT_EQ(Ids(ParseManifest(kGoldenReordered, "reordered.json")), want);
+}
+
+TEST(Manifest, IdIsTheHashOfTheCanonicalRun) {
+  const Manifest m = ParseManifest(kGolden, "golden.json");
+  const batch::Run& r = m.experiments[0].runs[2];
+  EXPECT_EQ(r.params, json::parse(R"({"alpha": 15, "baseline": 2, "x": "-3:3:21",
+                                      "z": "0.05:6:20"})"));
+  EXPECT_EQ(r.id, HexId(Fnv1a64(r.Canonical().dump())));
+  // FNV-1a reference values.
+  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+}
+
+TEST(Manifest, RangesStepInExactDecimals) {
+  const Manifest m = ParseManifest(R"({"experiments": [{"name": "g", "command": "margin",
+      "params": {"planar": 2, "region": "point:0,6", "family": "inward"},
+      "sweep": {"evaluations": {"from": 0.1, "to": 0.5, "step": 0.1},
+                "tolerance": {"from": 1, "to": 0, "step": -0.25}}}]})",
+                                   "r.json");
+  std::set<double> ev, tol;
+  std::set<std::string> tol_text;
+  for (const batch::Run& r : m.experiments[0].runs) {
+    ev.insert(r.params["evaluations"].get<double>());
+    tol.insert(r.params["tolerance"].get<double>());
+    tol_text.insert(r.params["tolerance"].dump());
+  }
+  EXPECT_EQ(ev, (std::set<double>{0.1, 0.2, 0.3, 0.4, 0.5}));  // 0.3, not 0.30000000000000004
+  EXPECT_EQ(tol, (std::set<double>{0, 0.25, 0.5, 0.75, 1}));
+  EXPECT_EQ(tol_text, (std::set<std::string>{"0", "0.25", "0.5", "0.75", "1"}));
+  EXPECT_EQ(m.experiments[0].runs.size(), 25u);
+}
+
+TEST(Manifest, CartesianProductZipsAndDefaults) {
+  const Manifest m = ParseManifest(R"({"defaults": {"baseline": 3, "threads": 1},
+    "experiments": [{"name": "c", "command": "compare-bounds",
+      "params": {"baseline": 2},
+      "sweep": {"x": ["-3:3:11", "-2:2:11"]},
+      "zip": {"alpha": [5, 10, 15], "z": ["0.1:6:10", "0.2:6:10", "0.3:6:10"]}}]})",
+                                   "z.json");
+  const Experiment& e = m.experiments[0];
+  ASSERT_EQ(e.runs.size(), 6u);
+  EXPECT_EQ(e.swept, (std::vector<std::string>{"alpha", "x", "z"}));
+  std::set<std::pair<std::string, int>> seen;
+  for (const batch::Run& r : e.runs) {
+    EXPECT_EQ(r.params["baseline"], 2);  // params override defaults
+    EXPECT_EQ(r.params["threads"], 1);   // defaults fill in
+    const int alpha = r.params["alpha"].get<int>();
+    const std::string z = r.params["z"].get<std::string>();
+    EXPECT_EQ(z, alpha == 5 ? "0.1:6:10" : alpha == 10 ? "0.2:6:10" : "0.3:6:10");  // zipped
+    seen.insert({r.params["x"].get<std::string>(), alpha});
+  }
+  EXPECT_EQ(seen.size(), 6u);  // every x with every (alpha, z)
+  // Expansion order: the first axis (sweep) slowest.
+  EXPECT_EQ(e.runs[0].params["x"], "-3:3:11");
+  EXPECT_EQ(e.runs[1].params["alpha"], 10);
+}
+
+TEST(Manifest, DerivedSeedsAreDeterministicAndDistinct) {
+  const std::string text = R"({"seed": 7, "experiments": [{"name": "s", "command": "margin",
+      "params": {"planar": 2, "region": "point:0,6", "family": "inward", "algorithm": "isres"},
+      "seeds": {"replicates": 4}}]})";
+  const Manifest a = ParseManifest(text, "s.json"), b = ParseManifest(text, "s.json");
+  ASSERT_EQ(a.experiments[0].runs.size(), 4u);
+  std::set<int64_t> seeds;
+  for (size_t i = 0; i < 4; ++i) {
+    const batch::Run& r = a.experiments[0].runs[i];
+    EXPECT_EQ(r.params["$replicate"], static_cast<int>(i));
+    const int64_t s = r.params["seed"].get<int64_t>();
+    EXPECT_GE(s, 0);
+    EXPECT_LT(s, int64_t{1} << 31);
+    EXPECT_EQ(s, b.experiments[0].runs[i].params["seed"].get<int64_t>());
+    seeds.insert(s);
+  }
+  EXPECT_EQ(seeds.size(), 4u);
+  // Another base seed gives other seeds.
+  std::string other = text;
+  other.replace(other.find("\"seed\": 7"), 9, "\"seed\": 8");
+  EXPECT_NE(ParseManifest(other, "s.json").experiments[0].runs[0].params["seed"],
+            a.experiments[0].runs[0].params["seed"]);
+  EXPECT_EQ(a.experiments[0].swept, (std::vector<std::string>{"$replicate", "seed"}));
+}
+
+TEST(Manifest, CommandLineIsBuiltFromParameters) {
+  const Manifest m = ParseManifest(R"({"experiments": [{"name": "r",
+      "command": "stability-map rig", "outputs": ["png"],
+      "params": {"estimate": "rig.json", "perturb": "inward=${a}", "theta": [15, -15],
+                 "volume": true, "quiet": false, "gain": 0.5, "note": "${run_dir}/n.json"},
+      "sweep": {"$a": [2]}}]})",
+                                   "c.json");
+  const std::vector<std::string> args = BuildArgs(m.experiments[0].runs[0], "out/r/x");
+  EXPECT_EQ(args, (std::vector<std::string>{
+                      "stability-map", "rig", "--estimate=rig.json", "--gain=0.5",
+                      "--note=out/r/x/n.json", "--perturb=inward=2", "--theta=15,-15", "--volume",
+                      "--json=out/r/x/summary.json", "--png=out/r/x/plot.png"}));
+}
+
+TEST(Manifest, ErrorsNameTheirJsonPath) {
+  const std::string head = R"({"experiments": [{"name": "a", "command": "compare-bounds",
+      "params": {"x": "-3:3:11", "z": "0.1:6:10"}, "sweep": {"alpha": [5]}}, )";
+  struct Case {
+    std::string text, want;
+  };
+  const std::vector<Case> cases = {
+      {R"({"experiment": []})", "field 'experiment': unknown key"},
+      {head + R"({"name": "b", "command": "compare-bounds", "swep": {}}]})",
+       "field 'experiments[1].swep': unknown key"},
+      {head + R"({"name": "b", "command": "compare-bounds", "sweep": {"alpha": 5}}]})",
+       "field 'experiments[1].sweep.alpha': bad type"},
+      {head + R"({"name": "b", "command": "compare-bounds", "sweep": {"alpha": []}}]})",
+       "field 'experiments[1].sweep.alpha': empty sweep"},
+      {head + R"({"name": "b", "command": "margin",
+                  "sweep": {"radius": {"from": 1, "to": 0, "step": 0.5}}}]})",
+       "field 'experiments[1].sweep.radius': empty sweep"},
+      {head + R"({"name": "b", "command": "servo"}]})",
+       "field 'experiments[1].command': unknown command 'servo'"},
+      {head + R"({"name": "b", "command": "compare-bounds", "params": {"alpha": null}}]})",
+       "field 'experiments[1].params.alpha': bad type"},
+      {head + R"({"name": "a", "command": "margin"}]})",
+       "field 'experiments[1].name': two experiments are named 'a'"},
+      {head + R"({"name": "b", "command": "margin", "params": {"json": "x.json"}}]})",
+       "field 'experiments[1].params.json': --json is set by the batch"},
+      {head + R"({"name": "b", "command": "margin", "params": {"region": "p:${nope}"}}]})",
+       "field 'experiments[1].params.region': '${nope}' names no variable"},
+      {head + R"({"name": "b", "command": "margin",
+                  "zip": {"radius": [1, 2], "seed": [1, 2, 3]}}]})",
+       "field 'experiments[1].zip': zipped lists have different lengths (radius: 2, seed: 3)"},
+      {head + R"({"name": "b", "command": "margin", "expect": {"largest_radius": ">= x"}}]})",
+       "field 'experiments[1].expect.largest_radius': expected a finite number"},
+      {head + R"({"name": "b", "command": "margin", "outputs": ["png"]}]})",
+       "field 'experiments[1].outputs[0]': 'margin' writes no png"},
+      {head + R"({"name": "b", "command": "margin", "params": {"radius": 1},
+                  "sweep": {"radius": [1, 2]}}]})",
+       "field 'experiments[1].sweep.radius': 'radius' is also set in experiments[1].params.radius"},
+      {"{\n\"experiments\": [\n}", "m.json:3: not valid JSON"},
+      {R"({"experiments": [], "experiments": []})", "field 'experiments': duplicate key"},
+  };
+  for (const Case& c : cases) {
+    const std::string err = ErrorOf(c.text);
+    EXPECT_NE(err.find(c.want), std::string::npos) << "got: " << err << "\nwant: " << c.want;
+    EXPECT_EQ(err.rfind("m.json", 0), 0u) << err;
+  }
+  // With the command line's options: unknown options, flags, required options.
+  ManifestOptions o;
+  o.catalog = TestCatalog();
+  EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "compare-bounds",
+      "params": {"x": "-3:3:11", "z": "0.1:6:10", "alfa": 5}}]})", o)
+                .find("field 'experiments[1].params.alfa': unknown parameter: "
+                      "'compare-bounds' has no option --alfa"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "compare-bounds",
+      "params": {"x": "-3:3:11", "z": "0.1:6:10"}}]})", o)
+                .find("field 'experiments[1]': missing parameter 'alpha'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "stability-map rig",
+      "params": {"estimate": "e.json", "volume": 1}}]})", o)
+                .find("field 'experiments[1].params.volume': --volume is a flag"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"defaults": {"alfa": 1}, "experiments": [{"name": "a",
+      "command": "compare-bounds", "params": {"x": "-3:3:11", "z": "0.1:6:10", "alpha": 5}}]})", o)
+                .find("field 'defaults.alfa': unknown parameter"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf(head + "{\"name\": \"b\", \"command\": \"compare-bounds\", \"params\": "
+                           "{\"alpha\": 1, \"x\": \"-3:3:11\", \"z\": \"0.1:6:10\"}}]}", o),
+            "(no error)");
+}
+
+TEST(Shard, PartitionsAndBalances) {
+  const Manifest m = ParseManifest(R"({"experiments": [{"name": "g", "command": "margin",
+      "params": {"planar": 2, "region": "point:0,6", "family": "inward"},
+      "sweep": {"radius": {"from": 1, "to": 10, "step": 1}}}]})",
+                                   "s.json");
+  const std::vector<const batch::Run*> all = m.AllRuns();
+  ASSERT_EQ(all.size(), 10u);
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_LT(all[i - 1]->id, all[i]->id);
+  std::set<const batch::Run*> union_;
+  for (int i = 1; i <= 3; ++i) {
+    const std::vector<const batch::Run*> s = SelectShard(all, Shard{i, 3});
+    EXPECT_TRUE(s.size() == 3u || s.size() == 4u);
+    for (const batch::Run* r : s) EXPECT_TRUE(union_.insert(r).second) << "run in two shards";
+    EXPECT_EQ(SelectShard(all, Shard{i, 3}), s);  // deterministic
+  }
+  EXPECT_EQ(union_.size(), all.size());
+  EXPECT_EQ(SelectShard(all, Shard{1, 1}), all);
+}
+
+TEST(Shard, ParsesSpecsAndSlurmArrays) {
+  EXPECT_EQ(ParseShard("2/3").index, 2);
+  EXPECT_EQ(ParseShard("2/3").count, 3);
+  EXPECT_THROW(ParseShard("0/3"), InputError);
+  EXPECT_THROW(ParseShard("4/3"), InputError);
+  EXPECT_THROW(ParseShard("x"), InputError);
+  auto env = [](std::map<std::string, std::string> vars) {
+    return [vars](const char* n) -> const char* {
+      const auto it = vars.find(n);
+      return it == vars.end() ? nullptr : it->second.c_str();
+    };
+  };
+  EXPECT_FALSE(ShardFromSlurm(env({})).has_value());
+  Shard s = *ShardFromSlurm(env({{"SLURM_ARRAY_TASK_ID", "0"},
+                                 {"SLURM_ARRAY_TASK_MIN", "0"},
+                                 {"SLURM_ARRAY_TASK_MAX", "2"},
+                                 {"SLURM_ARRAY_TASK_COUNT", "3"}}));
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 3);
+  s = *ShardFromSlurm(env({{"SLURM_ARRAY_TASK_ID", "5"},
+                           {"SLURM_ARRAY_TASK_MIN", "1"},
+                           {"SLURM_ARRAY_TASK_MAX", "5"}}));
+  EXPECT_EQ(s.index, 5);
+  EXPECT_EQ(s.count, 5);
+  s = *ShardFromSlurm(env({{"SLURM_ARRAY_TASK_ID", "3"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}));
+  EXPECT_EQ(s.index, 4);
+  EXPECT_EQ(s.count, 4);
+  s = *ShardFromSlurm(env({{"SLURM_ARRAY_TASK_ID", "4"},
+                           {"SLURM_ARRAY_TASK_MIN", "0"},
+                           {"SLURM_ARRAY_TASK_MAX", "6"},
+                           {"SLURM_ARRAY_TASK_STEP", "2"}}));
+  EXPECT_EQ(s.index, 3);
+  EXPECT_EQ(s.count, 4);
+  EXPECT_THROW(ShardFromSlurm(env({{"SLURM_ARRAY_TASK_ID", "7"},
+                                   {"SLURM_ARRAY_TASK_MIN", "0"},
+                                   {"SLURM_ARRAY_TASK_MAX", "2"}})),
+               InputError);
+  EXPECT_THROW(ShardFromSlurm(env({{"SLURM_ARRAY_TASK_ID", "1"}})), InputError);
+}
+
+TEST(Results, ExpectationsFailWhenTheyShould) {
+  const Manifest m = ParseManifest(R"({"experiments": [{"name": "c", "command": "compare-bounds",
+      "params": {"x": "-3:3:11", "z": "0.1:6:10"}, "sweep": {"alpha": [5, 10, 15, 20]},
+      "expect": {"agreement": ">= 0.999", "converged": true, "n": ["> 1", "<= 3"]}}]})",
+                                   "e.json");
+  const Experiment& e = m.experiments[0];
+  Records rec;
+  auto ok = [](json metrics) {
+    RunRecord r;
+    r.status = "ok";
+    r.metrics = std::move(metrics);
+    return r;
+  };
+  rec[RunKey(e.runs[0])] = ok({{"agreement", 1.0}, {"converged", true}, {"n", 2}});
+  rec[RunKey(e.runs[1])] = ok({{"agreement", 0.998}, {"converged", false}, {"n", 3}});
+  rec[RunKey(e.runs[2])] = ok({{"agreement", 0.9995}, {"n", 4}});  // no "converged"
+  // runs[3] has no record.
+  int checked = 0;
+  const std::vector<ExpectationFailure> f = CheckExpectations(m, m.AllRuns(), rec, &checked);
+  EXPECT_EQ(checked, 12);
+  std::set<std::string> msgs;
+  for (const ExpectationFailure& x : f) msgs.insert(x.Message());
+  const std::string id1 = e.runs[1].id, id2 = e.runs[2].id, id3 = e.runs[3].id;
+  EXPECT_EQ(msgs, (std::set<std::string>{
+                      "c/" + id1 + " (alpha=10): agreement = 0.998 fails >= 0.999",
+                      "c/" + id1 + " (alpha=10): converged = false fails true",
+                      "c/" + id2 + " (alpha=15): converged (not in the run's summary) fails true",
+                      "c/" + id2 + " (alpha=15): n = 4 fails <= 3",
+                      "c/" + id3 + " (alpha=20): no metrics to check, the run has no result",
+                  }));
+}
+
+TEST(Results, MetricsFlattenAndTimingStaysOutOfTheCsv) {
+  const json summary = json::parse(R"({"points": 961, "stable_fraction": 0.5, "format": "x",
+      "compute_seconds": 0.01, "points_per_second": 1e6, "ok": true,
+      "sampled": {"stable_fraction": 0.25, "classify_seconds": 0.1, "deep": {"a": 1}},
+      "eigenvalues": [[1, 0]]})");
+  const json flat = FlattenMetrics(summary);
+  EXPECT_EQ(flat, json::parse(R"({"points": 961, "stable_fraction": 0.5, "compute_seconds": 0.01,
+      "points_per_second": 1e6, "ok": true, "sampled.stable_fraction": 0.25,
+      "sampled.classify_seconds": 0.1})"));
+  EXPECT_TRUE(IsTimingMetric("compute_seconds"));
+  EXPECT_TRUE(IsTimingMetric("sampled.classify_points_per_second"));
+  EXPECT_TRUE(IsTimingMetric("seconds"));
+  EXPECT_FALSE(IsTimingMetric("stable_fraction"));
+
+  const Manifest m = ParseManifest(R"({"experiments": [{"name": "c", "command": "margin",
+      "params": {"planar": 2, "region": "point:0,6", "family": "inward"},
+      "sweep": {"seed": [1, 2]}}]})",
+                                   "e.json");
+  Records rec;
+  RunRecord r;
+  r.status = "ok";
+  r.seconds = 1.5;
+  r.metrics = {{"seed", 1}, {"largest_radius", 9.5}, {"seconds", 0.2}};
+  rec[RunKey(m.experiments[0].runs[0])] = r;
+  const std::vector<const batch::Run*> runs = m.AllRuns();
+  const std::string csv = ResultsCsv(m, runs, rec);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(header, "experiment,id,status,seed,largest_radius,summary.seed,error,seconds");
+  const batch::Run* with = runs[0]->params["seed"] == 1 ? runs[0] : runs[1];
+  const batch::Run* without = with == runs[0] ? runs[1] : runs[0];
+  EXPECT_NE(csv.find("c," + with->id + ",ok,1,9.5,1,,1.500\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("c," + without->id + ",missing,2,,,,\n"), std::string::npos) << csv;
+}
+
+}  // namespace
+}  // namespace vergence::batch

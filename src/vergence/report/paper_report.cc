@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/comparison.h"
+#include "vergence/io/motions_csv.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/rig_json.h"
@@ -57,7 +59,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
-  Progress progress("reproduce", 8, o.progress);
+  Progress progress("reproduce", 10, o.progress);
   std::vector<Claim> claims;
   std::ostringstream md;
   md << "# Reproduction of Hager, Chang & Morse: stereo hand-eye coordination\n\n"
@@ -539,6 +541,98 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
        << " on this plane.\n\n![probability map](probability_sampled_k15.png)\n\n";
   }
   progress.Update(8);
+
+  // 9. Calibration of the committed simulated log (issue 4 §5).
+  {
+    const std::string dir = o.data_dir + "/calibration";
+    const geometry::Rig truth = io::ReadRig(dir + "/paper_true.json").rig;
+    const geometry::RigCheckOptions loose;
+    const geometry::Rig nominal = io::ReadRig(dir + "/paper_nominal.json", loose).rig;
+    const io::MotionLog log = io::ReadMotions(dir + "/paper_log.csv");
+    const calibration::CalibrationData data = calibration::FromMotionLog(log);
+    const calibration::CalibrateSummary cal =
+        calibration::Calibrate(data, &nominal, calibration::CalibrateOptions{},
+                               dir + "/paper_nominal.json");
+    // Residual figure: per observation, outliers marked.
+    PlotOptions po;
+    po.title = "Reprojection residuals after calibration (" + dir + "/paper_log.csv)";
+    po.x_label = "observation";
+    po.y_label = "residual [px]";
+    po.equal_aspect = false;
+    po.width = 1000;
+    po.height = 520;
+    double ymax = 1;
+    for (double r : cal.residual_px) ymax = std::max(ymax, r);
+    Plot plot(-1, static_cast<double>(cal.residual_px.size()), 0, ymax * 1.05, po);
+    MarkerLayer in[2], out;
+    const Rgb colors[2] = {{31, 119, 180}, {44, 160, 44}};
+    for (int c = 0; c < 2; ++c) {
+      in[c].color = colors[c];
+      in[c].size = 3;
+      in[c].label = "inlier, " + truth.cameras[c].name;
+    }
+    out.color = {214, 39, 40};
+    out.shape = MarkerLayer::Shape::kCross;
+    out.size = 6;
+    out.label = "flagged outlier";
+    int outliers = 0;
+    for (size_t k = 0; k < cal.residual_px.size(); ++k) {
+      const std::array<double, 2> pt{static_cast<double>(k), cal.residual_px[k]};
+      if (cal.inlier[k]) {
+        in[std::min(data.observations[k].camera, 1)].points.push_back(pt);
+      } else {
+        out.points.push_back(pt);
+        ++outliers;
+      }
+    }
+    plot.Add(std::move(in[0]));
+    plot.Add(std::move(in[1]));
+    plot.Add(std::move(out));
+    const std::vector<uint8_t> png = plot.RenderPng();
+    WriteFileAtomic(o.out_dir + "/calibration_residuals.png", std::string(png.begin(), png.end()));
+    md << "## Calibration from logged motions\n\n"
+       << "`vergence calibrate --log " << dir << "/paper_log.csv --init " << dir
+       << "/paper_nominal.json` (simulated: " << log.samples.size()
+       << " samples in a 24 cm cube, 0.3 px noise, 5 % glitches of 15-40 px, 5 % dropped; the "
+          "nominal rig is 3 deg / 3 cm off; true rig "
+       << dir << "/paper_true.json). " << outliers << " observations flagged as outliers.\n\n"
+       << calibration::CalibrationResultMarkdown(cal, &truth) << "\n"
+       << "![residuals](calibration_residuals.png)\n\n"
+       << "The comparison with OpenCV and the real three-camera recording are in "
+          "[`../calibration.md`](../calibration.md).\n\n";
+    double worst_rot = 0, worst_c = 0;
+    for (int c = 0; c < 2; ++c) {
+      worst_rot = std::max(worst_rot, calibration::RotationErrorDeg(cal.rig.cameras[c], truth.cameras[c]));
+      worst_c = std::max(worst_c, calibration::CentreError(cal.rig.cameras[c], truth.cameras[c]));
+    }
+    claims.push_back({"(issue 4) calibration from logged motions: rotation error <= 0.08 deg and "
+                      "centre error <= 1 mm per camera on the paper-like rig",
+                      "worst camera: " + Fmt("%.4f", worst_rot) + " deg, " +
+                          Fmt("%.3f", 1000 * worst_c) + " mm",
+                      worst_rot <= 0.08 && worst_c <= 1e-3});
+    char one_px[160];
+    std::snprintf(one_px, sizeof(one_px), "%.2f mm lateral, %.2f mm depth (calibrated rig)",
+                  cal.one_pixel.lateral_mm, cal.one_pixel.depth_mm);
+    claims.push_back({"One-pixel error: about 0.9 mm lateral, 2.75 mm in depth", one_px,
+                      std::abs(cal.one_pixel.lateral_mm - 0.9) < 0.15 &&
+                          std::abs(cal.one_pixel.depth_mm - 2.75) < 0.35});
+  }
+  progress.Update(9);
+
+  // 10. reports/calibration.md: OpenCV comparison and the real recording.
+  {
+    calibration::ComparisonOptions co;
+    co.real_data_dir = o.data_dir + "/real";
+    const std::string path =
+        !o.calibration_md.empty()
+            ? o.calibration_md
+            : (std::filesystem::path(o.out_dir).lexically_normal().parent_path() / "calibration.md")
+                  .string();
+    WriteFileAtomic(path, calibration::CalibrationComparisonMarkdown(
+                              io::ReadRig(o.data_dir + "/rigs/paper.json").rig,
+                              o.data_dir + "/rigs/paper.json", co));
+  }
+  progress.Update(10);
   progress.Finish();
 
   md << "## Paper claims\n\n| paper claim | reproduced | holds? |\n|---|---|---|\n";

@@ -10,6 +10,9 @@ namespace vergence::report {
 struct PaperReportOptions {
   std::string out_dir = "reports/paper";
   std::string data_dir = "data";  // data/rigs/paper.json: the paper-like rig
+  // reports/calibration.md (OpenCV comparison, real recording); empty: the folder above
+  // out_dir.
+  std::string calibration_md;
   int threads = 0;
   bool progress = true;  // on a terminal only
   void Check() const;

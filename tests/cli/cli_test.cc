@@ -1,7 +1,6 @@
 // End-to-end tests of the `vergence` binary: real files, exit codes, messages, and no
 // partial output after a failure.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -11,64 +10,16 @@
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using vergence::testing::Result;
+using vergence::testing::Slurp;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("vergence_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result Run(const std::string& args) {
-    const std::string cmd = std::string(VERGENCE_BINARY) + " " + args + " >" +
-                            (dir_ / "stdout.txt").string() + " 2>" + (dir_ / "stderr.txt").string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(dir_ / "stdout.txt");
-    r.err = Slurp(dir_ / "stderr.txt");
-    fs::remove(dir_ / "stdout.txt");
-    fs::remove(dir_ / "stderr.txt");
-    return r;
-  }
-
-  std::string Write(const std::string& name, const std::string& content) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << content;
-    return p.string();
-  }
-
-  // Files left in the scratch folder other than the inputs we wrote.
-  int CountFiles() const {
-    int n = 0;
-    for (const auto& e : fs::directory_iterator(dir_)) n += e.is_regular_file();
-    return n;
-  }
-
-  std::string Rig() const { return std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json"; }
-  std::string Out(const std::string& name) const { return (dir_ / name).string(); }
-
-  fs::path dir_;
-};
+class Cli : public vergence::testing::CliTest {};
 
 TEST_F(Cli, HelpDescribesCommands) {
   const Result r = Run("--help");

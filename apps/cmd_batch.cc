@@ -80,7 +80,8 @@ void RunBatch(const BatchArgs& a, const CLI::App* root) {
   const batch::Manifest m = batch::ReadManifest(a.manifest, mo);
   batch::BatchOptions o;
   o.out_dir = a.out.empty() ? "batch-" + std::filesystem::path(a.manifest).stem().string() : a.out;
-  o.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.jobs =
+      a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   o.force = a.force;
   if (!a.shard.empty()) {
     o.shard = batch::ParseShard(a.shard);
@@ -95,9 +96,9 @@ void RunBatch(const BatchArgs& a, const CLI::App* root) {
   Require(!std::filesystem::exists(o.out_dir) || std::filesystem::is_directory(o.out_dir),
           o.out_dir + ": exists and is not a folder");
   const std::filesystem::path parent = std::filesystem::absolute(o.out_dir).parent_path();
-  Require(std::filesystem::is_directory(parent),
-          o.out_dir + ": cannot create the output folder ('" + parent.string() +
-              "' does not exist)");
+  Require(
+      std::filesystem::is_directory(parent),
+      o.out_dir + ": cannot create the output folder ('" + parent.string() + "' does not exist)");
   o.executable = SelfExe();
   const batch::BatchSummary s = batch::RunBatch(m, o, std::cerr);
   std::fprintf(stderr,
@@ -112,9 +113,9 @@ void RunBatch(const BatchArgs& a, const CLI::App* root) {
     throw ExitStatus{130};
   }
   if (!s.expectation_failures.empty() || !s.failed_runs.empty() || s.missing > 0) {
-    std::cerr << "vergence: batch: " << s.expectation_failures.size()
-              << " failed expectation(s), " << s.failed_runs.size() << " failed run(s), "
-              << s.missing << " run(s) without result\n";
+    std::cerr << "vergence: batch: " << s.expectation_failures.size() << " failed expectation(s), "
+              << s.failed_runs.size() << " failed run(s), " << s.missing
+              << " run(s) without result\n";
     throw ExitStatus{1};
   }
 }

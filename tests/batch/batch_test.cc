@@ -64,7 +64,7 @@ std::string ErrorOf(const std::string& text, const ManifestOptions& o = {}) {
 CommandCatalog TestCatalog() {
   CommandCatalog c;
   c["compare-bounds"].takes_value = {{"alpha", true}, {"baseline", true}, {"x", true},
-                                     {"z", true},     {"threads", true}, {"png", true},
+                                     {"z", true},     {"threads", true},  {"png", true},
                                      {"json", true}};
   c["compare-bounds"].required = {"alpha", "x", "z"};
   c["stability-map rig"].takes_value = {{"estimate", true}, {"volume", false}, {"seed", true}};
@@ -73,9 +73,9 @@ CommandCatalog TestCatalog() {
 
 TEST(Manifest, GoldenIdsAreStable) {
   const Manifest m = ParseManifest(kGolden, "golden.json");
-  const std::vector<std::string> want = {
-      "cmp/18ddc2fe40b3e5db",    "cmp/cd8137cd06cde470",    "cmp/02e32d02ff58fbd5",
-      "margin/a935baa531515251", "margin/b87d105188e48c03", "margin/f69ffc2ba6eb48bf"};
+  const std::vector<std::string> want = {"cmp/18ddc2fe40b3e5db",    "cmp/cd8137cd06cde470",
+                                         "cmp/02e32d02ff58fbd5",    "margin/a935baa531515251",
+                                         "margin/b87d105188e48c03", "margin/f69ffc2ba6eb48bf"};
   EXPECT_EQ(Ids(m), want);
   // Key order and 15 vs 15.0 do not change any id.
   EXPECT_EQ(Ids(ParseManifest(kGoldenReordered, "reordered.json")), want);
@@ -224,24 +224,29 @@ TEST(Manifest, ErrorsNameTheirJsonPath) {
   ManifestOptions o;
   o.catalog = TestCatalog();
   EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "compare-bounds",
-      "params": {"x": "-3:3:11", "z": "0.1:6:10", "alfa": 5}}]})", o)
+      "params": {"x": "-3:3:11", "z": "0.1:6:10", "alfa": 5}}]})",
+                    o)
                 .find("field 'experiments[1].params.alfa': unknown parameter: "
                       "'compare-bounds' has no option --alfa"),
             std::string::npos);
   EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "compare-bounds",
-      "params": {"x": "-3:3:11", "z": "0.1:6:10"}}]})", o)
+      "params": {"x": "-3:3:11", "z": "0.1:6:10"}}]})",
+                    o)
                 .find("field 'experiments[1]': missing parameter 'alpha'"),
             std::string::npos);
   EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "stability-map rig",
-      "params": {"estimate": "e.json", "volume": 1}}]})", o)
+      "params": {"estimate": "e.json", "volume": 1}}]})",
+                    o)
                 .find("field 'experiments[1].params.volume': --volume is a flag"),
             std::string::npos);
   EXPECT_NE(ErrorOf(R"({"defaults": {"alfa": 1}, "experiments": [{"name": "a",
-      "command": "compare-bounds", "params": {"x": "-3:3:11", "z": "0.1:6:10", "alpha": 5}}]})", o)
+      "command": "compare-bounds", "params": {"x": "-3:3:11", "z": "0.1:6:10", "alpha": 5}}]})",
+                    o)
                 .find("field 'defaults.alfa': unknown parameter"),
             std::string::npos);
   EXPECT_EQ(ErrorOf(head + "{\"name\": \"b\", \"command\": \"compare-bounds\", \"params\": "
-                           "{\"alpha\": 1, \"x\": \"-3:3:11\", \"z\": \"0.1:6:10\"}}]}", o),
+                           "{\"alpha\": 1, \"x\": \"-3:3:11\", \"z\": \"0.1:6:10\"}}]}",
+                    o),
             "(no error)");
 }
 

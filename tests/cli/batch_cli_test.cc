@@ -139,8 +139,7 @@ class BatchCli : public ::testing::Test {
     EXPECT_EQ(WithoutSeconds(Slurp(d / "results.csv")), RefCsv());
     EXPECT_EQ(Slurp(d / "report.md"), Slurp(root_ / "ref" / "report.md"));
     for (const auto& e : fs::directory_iterator(root_ / "ref" / "plots")) {
-      EXPECT_EQ(Slurp(d / "plots" / e.path().filename()), Slurp(e.path()))
-          << e.path().filename();
+      EXPECT_EQ(Slurp(d / "plots" / e.path().filename()), Slurp(e.path())) << e.path().filename();
     }
   }
 
@@ -279,13 +278,13 @@ TEST_F(BatchCli, ShardsMergeIntoTheSingleRun) {
   for (int i = 1; i <= 3; ++i) {
     const fs::path d = dir_ / ("s" + std::to_string(i));
     dirs.push_back(Quote(d.string()));
-    const std::string shard =
-        i < 3 ? " --shard " + std::to_string(i) + "/3" : std::string();
-    const std::string env = i < 3 ? "" : "SLURM_ARRAY_TASK_ID=7 SLURM_ARRAY_TASK_MIN=5 "
-                                         "SLURM_ARRAY_TASK_MAX=7 SLURM_ARRAY_TASK_COUNT=3 ";
-    const Result r = Shell(env + Quote(kBinary) + " batch " + Manifest() + " --out " +
-                               Quote(d.string()) + shard,
-                           dir_);
+    const std::string shard = i < 3 ? " --shard " + std::to_string(i) + "/3" : std::string();
+    const std::string env = i < 3 ? ""
+                                  : "SLURM_ARRAY_TASK_ID=7 SLURM_ARRAY_TASK_MIN=5 "
+                                    "SLURM_ARRAY_TASK_MAX=7 SLURM_ARRAY_TASK_COUNT=3 ";
+    const Result r =
+        Shell(env + Quote(kBinary) + " batch " + Manifest() + " --out " + Quote(d.string()) + shard,
+              dir_);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.err.find("in shard " + std::to_string(i) + "/3"), std::string::npos) << r.err;
     EXPECT_TRUE(fs::exists(d / ("results-shard-" + std::to_string(i) + "-of-3.csv")));
@@ -296,15 +295,15 @@ TEST_F(BatchCli, ShardsMergeIntoTheSingleRun) {
   }
   EXPECT_EQ(total, static_cast<size_t>(kQuickRuns));  // a partition
   // Merging only two shards reports the missing runs and exits 1.
-  Result r = Vergence("batch-merge " + dirs[0] + " " + dirs[1] + " --out " +
-                          Quote((dir_ / "partial").string()),
-                      dir_);
+  Result r = Vergence(
+      "batch-merge " + dirs[0] + " " + dirs[1] + " --out " + Quote((dir_ / "partial").string()),
+      dir_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("without result"), std::string::npos) << r.err;
   const fs::path merged = dir_ / "merged";
-  r = Vergence("batch-merge " + dirs[2] + " " + dirs[0] + " " + dirs[1] + " --out " +
-                   Quote(merged.string()),
-               dir_);
+  r = Vergence(
+      "batch-merge " + dirs[2] + " " + dirs[0] + " " + dirs[1] + " --out " + Quote(merged.string()),
+      dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(DoneFiles(merged).size(), static_cast<size_t>(kQuickRuns));
   ExpectSameAsReference(merged);
@@ -320,9 +319,8 @@ TEST_F(BatchCli, GnuParallelShardsIntoOneFolder) {
                     "scripts/setup-deps.sh installs it)";
   }
   const fs::path d = dir_ / "out";
-  Result r = Shell("parallel --will-cite --halt never " + Quote(kBinary) + " batch " +
-                       Manifest() + " --out " + Quote(d.string()) +
-                       " --jobs 1 --shard {}/3 ::: 1 2 3",
+  Result r = Shell("parallel --will-cite --halt never " + Quote(kBinary) + " batch " + Manifest() +
+                       " --out " + Quote(d.string()) + " --jobs 1 --shard {}/3 ::: 1 2 3",
                    dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(DoneFiles(d).size(), static_cast<size_t>(kQuickRuns));
@@ -383,17 +381,18 @@ TEST_F(BatchCli, SlurmArrayJobMergesIntoTheSingleRun) {
   c += "ClusterName=vtest\nSlurmctldHost=" + node + "\nSlurmUser=root\nSlurmdUser=root\n";
   c += "AuthType=auth/none\nCredType=cred/none\n";
   c += "SlurmctldPort=" + std::to_string(port) + "\nSlurmdPort=" + std::to_string(port + 1) + "\n";
-  c += "StateSaveLocation=" + (t / "state").string() + "\nSlurmdSpoolDir=" +
-       (t / "spool").string() + "\n";
-  c += "SlurmctldPidFile=" + (t / "ctld.pid").string() + "\nSlurmdPidFile=" +
-       (t / "d.pid").string() + "\n";
-  c += "SlurmctldLogFile=" + (t / "slurmctld.log").string() + "\nSlurmdLogFile=" +
-       (t / "slurmd.log").string() + "\n";
+  c += "StateSaveLocation=" + (t / "state").string() +
+       "\nSlurmdSpoolDir=" + (t / "spool").string() + "\n";
+  c += "SlurmctldPidFile=" + (t / "ctld.pid").string() +
+       "\nSlurmdPidFile=" + (t / "d.pid").string() + "\n";
+  c += "SlurmctldLogFile=" + (t / "slurmctld.log").string() +
+       "\nSlurmdLogFile=" + (t / "slurmd.log").string() + "\n";
   c += "ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\n"
        "JobAcctGatherType=jobacct_gather/none\nSelectType=select/cons_tres\n"
        "SelectTypeParameters=CR_CPU\nSchedulerType=sched/builtin\nMpiDefault=none\n"
        "ReturnToService=2\n";
-  c += "NodeName=" + node + " CPUs=" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+  c += "NodeName=" + node +
+       " CPUs=" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
        " State=UNKNOWN\nPartitionName=batch Nodes=" + node +
        " Default=YES MaxTime=INFINITE State=UP\n";
   Spit(conf, c);
@@ -419,10 +418,10 @@ TEST_F(BatchCli, SlurmArrayJobMergesIntoTheSingleRun) {
   const fs::path d = t / "out";
   Spit(t / "job.sh", "#!/bin/sh\nexec " + Quote(kBinary) + " batch " + Manifest() + " --out " +
                          Quote(d.string()) + " --jobs 1\n");
-  const Result sub = Shell(env + "timeout 20 sbatch --parsable --array=1-3 --output=" +
-                               Quote((t / "task-%a.out").string()) + " " +
-                               Quote((t / "job.sh").string()),
-                           t, t);
+  const Result sub =
+      Shell(env + "timeout 20 sbatch --parsable --array=1-3 --output=" +
+                Quote((t / "task-%a.out").string()) + " " + Quote((t / "job.sh").string()),
+            t, t);
   ASSERT_EQ(sub.code, 0) << sub.err;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
   bool finished = false;
@@ -449,9 +448,8 @@ TEST_F(BatchCli, SlurmArrayJobMergesIntoTheSingleRun) {
 
 TEST_F(BatchCli, DryRunListsRunsAndWritesNothing) {
   const fs::path d = dir_ / "out";
-  const Result r = Vergence("batch " + Manifest() + " --out " + Quote(d.string()) +
-                                " --dry-run --shard 2/3",
-                            dir_);
+  const Result r = Vergence(
+      "batch " + Manifest() + " --out " + Quote(d.string()) + " --dry-run --shard 2/3", dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(d));
   std::stringstream in(r.out);
@@ -462,9 +460,8 @@ TEST_F(BatchCli, DryRunListsRunsAndWritesNothing) {
   EXPECT_TRUE(lines == 2 || lines == 3) << r.out;
   EXPECT_NE(r.out.find("run(s) in shard 2/3 of 8"), std::string::npos) << r.out;
   // Against the reference folder every run is complete.
-  const Result c = Vergence("batch " + Manifest() + " --out " +
-                                Quote(Ref().string()) + " --dry-run",
-                            dir_);
+  const Result c =
+      Vergence("batch " + Manifest() + " --out " + Quote(Ref().string()) + " --dry-run", dir_);
   EXPECT_NE(c.out.find("8 run(s), 8 complete, 0 to run"), std::string::npos) << c.out;
 }
 
@@ -516,8 +513,7 @@ TEST_F(BatchCli, FailedRunsAndExpectationsExitOne) {
   const json s15 = json::parse(Slurp(d / "cmp" / id15 / "summary.json"));
   const std::string v15 = s15["numeric_stable_fraction"].dump();
   EXPECT_NE(r.err.find("expectation failed: cmp/" + id15 +
-                       " (alpha=15, x=-3:3:31): numeric_stable_fraction = " + v15 +
-                       " fails > 0.5"),
+                       " (alpha=15, x=-3:3:31): numeric_stable_fraction = " + v15 + " fails > 0.5"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("run failed: cmp/" + id20), std::string::npos) << r.err;
@@ -527,18 +523,35 @@ TEST_F(BatchCli, FailedRunsAndExpectationsExitOne) {
   EXPECT_NE(Slurp(d / "results.csv").find("cmp," + id20 + ",failed,"), std::string::npos);
 }
 
+TEST_F(BatchCli, ARunPastItsTimeoutIsKilledAndRecorded) {
+  const fs::path m = dir_ / "m.json", d = dir_ / "out";
+  Spit(m, R"({"experiments": [{"name": "slow", "command": "compare-bounds", "timeout": 0.01,
+      "params": {"alpha": 15, "x": "-3:3:601", "z": "0.05:6:600"}}]})");
+  const auto start = std::chrono::steady_clock::now();
+  const Result r = Vergence("batch " + Quote(m.string()) + " --out " + Quote(d.string()), dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
+  const std::vector<fs::path> done = DoneFiles(d);
+  ASSERT_EQ(done.size(), 1u);
+  const json j = json::parse(Slurp(done[0]));
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_EQ(j["error"], "timed out after 0.01 s");
+  EXPECT_NE(r.err.find("run failed: slow/"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(done[0].parent_path() / "summary.json"));
+}
+
 TEST_F(BatchCli, PaperManifestHoldsThePapersClaims) {
   const fs::path d = dir_ / "paper";
-  Result r = Vergence("batch data/experiments/paper.json --jobs 2 --out " + Quote(d.string()),
-                      dir_, kSourceDir);
+  Result r = Vergence("batch data/experiments/paper.json --jobs 2 --out " + Quote(d.string()), dir_,
+                      kSourceDir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(DoneFiles(d).size(), 15u);
   const std::string report = Slurp(d / "report.md");
   EXPECT_NE(report.find("Expectations: 14 condition(s) checked, 0 failed."), std::string::npos)
       << report;
   // The same claims, made wrong on purpose, fail with the run id and the value.
-  json j = json::parse(Slurp(fs::path(kSourceDir) / "data/experiments/paper.json"), nullptr,
-                       true, /*ignore_comments=*/true);
+  json j = json::parse(Slurp(fs::path(kSourceDir) / "data/experiments/paper.json"), nullptr, true,
+                       /*ignore_comments=*/true);
   json gains = j["experiments"][1];
   gains["expect"]["k_max"] = ">= 16";
   j["experiments"] = json::array({gains});
@@ -549,10 +562,10 @@ TEST_F(BatchCli, PaperManifestHoldsThePapersClaims) {
   EXPECT_EQ(r.code, 1);
   const std::vector<fs::path> done = DoneFiles(dir_ / "wrong");
   ASSERT_EQ(done.size(), 1u);
-  EXPECT_NE(r.err.find("expectation failed: gain-bounds/" +
-                       done[0].parent_path().filename().string() +
-                       ": k_max = 15.873015873015873 fails >= 16"),
-            std::string::npos)
+  EXPECT_NE(
+      r.err.find("expectation failed: gain-bounds/" + done[0].parent_path().filename().string() +
+                 ": k_max = 15.873015873015873 fails >= 16"),
+      std::string::npos)
       << r.err;
 }
 

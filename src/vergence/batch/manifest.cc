@@ -152,13 +152,14 @@ std::vector<json> ParseRange(const json& r, const std::string& file, const std::
   if (step == 0) Fail(file, Key(path, "step"), "the step must not be 0");
   if ((to - from) != 0 && ((to - from) > 0) != (step > 0)) {
     Fail(file, path,
-         "empty sweep: the step " + json(x[2]).dump() + " does not lead from " +
-             json(x[0]).dump() + " to " + json(x[1]).dump());
+         "empty sweep: the step " + json(x[2]).dump() + " does not lead from " + json(x[0]).dump() +
+             " to " + json(x[1]).dump());
   }
   const int64_t count = (to - from) / step + 1;
   if (count > kMaxRangeValues) {
-    Fail(file, path, "the range has " + std::to_string(count) + " values (at most " +
-                         std::to_string(kMaxRangeValues) + ")");
+    Fail(file, path,
+         "the range has " + std::to_string(count) + " values (at most " +
+             std::to_string(kMaxRangeValues) + ")");
   }
   std::vector<json> out;
   for (int64_t i = 0; i < count; ++i) {
@@ -177,7 +178,8 @@ std::vector<json> ParseSweepValues(const json& v, const std::string& file,
   }
   if (v.empty()) Fail(file, path, "empty sweep (expected at least one value)");
   std::vector<json> out;
-  for (size_t i = 0; i < v.size(); ++i) out.push_back(ParseValue(v[i], file, Index(path, i), false));
+  for (size_t i = 0; i < v.size(); ++i)
+    out.push_back(ParseValue(v[i], file, Index(path, i), false));
   return out;
 }
 
@@ -312,8 +314,9 @@ void CheckParam(const ExperimentContext& ctx, const std::string& name, const jso
   }
   if (ctx.managed.count(name)) {
     Fail(ctx.file, path,
-         "--" + name + " is set by the batch (it writes into the run folder; ask for extra "
-         "outputs with \"outputs\")");
+         "--" + name +
+             " is set by the batch (it writes into the run folder; ask for extra "
+             "outputs with \"outputs\")");
   }
   if (ctx.options) {
     const auto it = ctx.options->takes_value.find(name);
@@ -321,8 +324,8 @@ void CheckParam(const ExperimentContext& ctx, const std::string& name, const jso
       Fail(ctx.file, path, "unknown parameter: '" + ctx.kind.name + "' has no option --" + name);
     }
     if (!it->second && !value.is_boolean()) {
-      Fail(ctx.file, path, "--" + name + " is a flag: expected true or false, got " +
-                               TypeName(value));
+      Fail(ctx.file, path,
+           "--" + name + " is a flag: expected true or false, got " + TypeName(value));
     }
     if (it->second && value.is_boolean()) {
       Fail(ctx.file, path, "--" + name + " takes a value, not a boolean");
@@ -340,8 +343,9 @@ void CheckReferences(const json& v, const std::set<std::string>& vars, const std
   for (const std::string& r : References(v.get<std::string>())) {
     if (r.empty()) Fail(file, path, "unterminated '${' in '" + v.get<std::string>() + "'");
     if (r != "run_dir" && !vars.count("$" + r)) {
-      Fail(file, path, "'${" + r + "}' names no variable (define \"$" + r +
-                           "\" in params, defaults, sweep or zip)");
+      Fail(file, path,
+           "'${" + r + "}' names no variable (define \"$" + r +
+               "\" in params, defaults, sweep or zip)");
     }
   }
 }
@@ -362,8 +366,9 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
       !std::all_of(ex.name.begin(), ex.name.end(), [](char c) {
         return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
       })) {
-    Fail(file, Key(path, "name"),
-         "bad experiment name '" + ex.name + "' (letters, digits, '-', '_', '.'; used as a folder)");
+    Fail(
+        file, Key(path, "name"),
+        "bad experiment name '" + ex.name + "' (letters, digits, '-', '_', '.'; used as a folder)");
   }
   if (!names->insert(ex.name).second) {
     Fail(file, Key(path, "name"), "two experiments are named '" + ex.name + "'");
@@ -522,8 +527,8 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
     for (const std::string& r : opts->required) {
       if (ctx.managed.count(r)) continue;
       if (!fixed.contains(r) && !swept.count(r) && r != seed_param) {
-        Fail(file, path, "missing parameter '" + r + "' (--" + r + " is required by '" +
-                             kind->name + "')");
+        Fail(file, path,
+             "missing parameter '" + r + "' (--" + r + " is required by '" + kind->name + "')");
       }
     }
   }
@@ -531,12 +536,13 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
   if (e.contains("outputs")) {
     const std::string op = Key(path, "outputs");
     if (!e["outputs"].is_array()) {
-      Fail(file, op, "bad type: expected a list like [\"png\", \"csv\"], got " +
-                         TypeName(e["outputs"]));
+      Fail(file, op,
+           "bad type: expected a list like [\"png\", \"csv\"], got " + TypeName(e["outputs"]));
     }
     for (size_t i = 0; i < e["outputs"].size(); ++i) {
       const std::string o = RequireString(e["outputs"][i], file, Index(op, i));
-      if (o != "png" && o != "csv") Fail(file, Index(op, i), "unknown output '" + o + "' (png, csv)");
+      if (o != "png" && o != "csv")
+        Fail(file, Index(op, i), "unknown output '" + o + "' (png, csv)");
       if ((o == "png" && !kind->png) || (o == "csv" && !kind->csv)) {
         Fail(file, Index(op, i), "'" + kind->name + "' writes no " + o);
       }
@@ -767,7 +773,8 @@ Manifest ParseManifest(const std::string& text, const std::string& file,
   m.json = j;
   if (j.contains("format")) {
     const std::string f = RequireString(j["format"], file, "format");
-    if (f != "vergence.batch/1") Fail(file, "format", "expected \"vergence.batch/1\", got \"" + f + "\"");
+    if (f != "vergence.batch/1")
+      Fail(file, "format", "expected \"vergence.batch/1\", got \"" + f + "\"");
   }
   if (j.contains("title")) m.title = RequireString(j["title"], file, "title");
   if (j.contains("description")) RequireString(j["description"], file, "description");

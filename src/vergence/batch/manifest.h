@@ -77,14 +77,14 @@ struct Expectation {
 
 // A resolved run.
 struct Run {
-  std::string experiment;   // experiment name
-  int experiment_index = 0; // position in the manifest
-  int index = 0;            // position in the experiment's expansion order
-  std::string command;      // CommandKind name
-  nlohmann::json params;    // resolved parameters (object); variables keep their '$'
+  std::string experiment;            // experiment name
+  int experiment_index = 0;          // position in the manifest
+  int index = 0;                     // position in the experiment's expansion order
+  std::string command;               // CommandKind name
+  nlohmann::json params;             // resolved parameters (object); variables keep their '$'
   std::vector<std::string> outputs;  // "png", "csv"
-  std::string id;           // 16 hex digits
-  double timeout = 0;       // seconds, 0 = none
+  std::string id;                    // 16 hex digits
+  double timeout = 0;                // seconds, 0 = none
   // The canonical object the id hashes: {"command", "params", "outputs"}.
   nlohmann::json Canonical() const;
 };
@@ -98,7 +98,7 @@ struct Experiment {
 };
 
 struct Manifest {
-  std::string file;     // where it was read from ("" for text)
+  std::string file;  // where it was read from ("" for text)
   std::string title;
   nlohmann::json json;  // the manifest as parsed (canonical key order)
   std::vector<Experiment> experiments;

@@ -67,12 +67,13 @@ bool Holds(const Condition& c, const json& v) {
 
 std::string Sanitize(const std::string& s) {
   std::string out;
-  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
+  for (char c : s)
+    out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
   return out;
 }
 
-const report::Rgb kPalette[] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44},  {148, 103, 189},
-                                {255, 127, 14}, {23, 190, 207}, {140, 86, 75},  {127, 127, 127}};
+const report::Rgb kPalette[] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44}, {148, 103, 189},
+                                {255, 127, 14}, {23, 190, 207}, {140, 86, 75}, {127, 127, 127}};
 
 // Plots `metric` against the numeric swept parameter `x`, one line per combination of the
 // other swept values. Returns false when there is nothing to draw.
@@ -132,6 +133,29 @@ bool PlotMetric(const Experiment& e, const Records& records, const std::string& 
   }
   plot.WritePng(path);
   return true;
+}
+
+// True when `metric` repeats a swept parameter in every run (e.g. alpha_deg for alpha):
+// not worth a plot.
+bool EchoesParameter(const Experiment& e, const Records& records, const std::string& metric) {
+  for (const std::string& p : e.swept) {
+    bool all = true, any = false;
+    for (const Run& r : e.runs) {
+      const auto it = records.find(RunKey(r));
+      if (it == records.end() || it->second.status != "ok") continue;
+      const json& m = it->second.metrics;
+      if (!m.contains(metric) || !m[metric].is_number() || !r.params.contains(p) ||
+          !r.params[p].is_number() ||
+          std::fabs(m[metric].get<double>() - r.params[p].get<double>()) >
+              1e-9 * std::max(1.0, std::fabs(r.params[p].get<double>()))) {
+        all = false;
+        break;
+      }
+      any = true;
+    }
+    if (all && any) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -419,7 +443,11 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
     md += "\n";
     // Plots: every numeric swept parameter against each plotted metric.
     std::vector<std::string> plot_metrics = e.plots;
-    if (plot_metrics.empty()) plot_metrics.assign(varying.begin(), varying.end());
+    if (plot_metrics.empty()) {
+      for (const std::string& k : varying) {
+        if (!EchoesParameter(e, records, k)) plot_metrics.push_back(k);
+      }
+    }
     for (const std::string& x : e.swept) {
       for (const std::string& metric : plot_metrics) {
         const std::string name =

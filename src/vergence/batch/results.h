@@ -26,9 +26,9 @@ struct RunRecord {
   std::string status;  // "ok" or "failed"
   int exit_code = 0;
   double seconds = 0;
-  std::string finished_at;  // UTC, ISO 8601
+  std::string finished_at;                            // UTC, ISO 8601
   nlohmann::json metrics = nlohmann::json::object();  // flattened
-  std::string error;        // failed runs: why
+  std::string error;                                  // failed runs: why
   nlohmann::json ToJson(const Run& run) const;
 };
 
@@ -51,7 +51,8 @@ std::string RunKey(const Run& run);
 struct ExpectationFailure {
   std::string experiment, id, context;  // context: the swept values, "alpha=15"
   std::string metric, condition, actual;
-  std::string Message() const;  // "cmp/0123456789abcdef (alpha=15): agreement = 0.99 fails >= 0.999"
+  std::string Message()
+      const;  // "cmp/0123456789abcdef (alpha=15): agreement = 0.99 fails >= 0.999"
 };
 
 // Checks the expectations of every run in `runs` that has an experiment with

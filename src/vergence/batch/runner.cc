@@ -94,7 +94,8 @@ struct Child {
 // Locks a run folder; -1 when another process holds it.
 int LockFolder(const fs::path& dir) {
   const int fd = ::open((dir / ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw InputError((dir / ".lock").string() + ": cannot create (" + std::strerror(errno) + ")");
+  if (fd < 0)
+    throw InputError((dir / ".lock").string() + ": cannot create (" + std::strerror(errno) + ")");
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd);
     return -1;
@@ -121,8 +122,10 @@ Child Start(const Run& run, const BatchOptions& o) {
   CleanFolder(dir);
   const std::vector<std::string> args = BuildArgs(run, dir.string());
   WriteFileDurable((dir / kParamsFile).string(), ParamsJson(run, args).dump(2) + "\n");
-  const int out = ::open((dir / kStdoutFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  const int err = ::open((dir / kStderrFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int out =
+      ::open((dir / kStdoutFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err =
+      ::open((dir / kStderrFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
   if (out < 0 || err < 0 || in < 0) {
     throw InputError(dir.string() + ": cannot create the run's output files (" +
@@ -252,10 +255,10 @@ std::optional<Shard> ShardFromSlurm(const std::function<const char*(const char*)
   if (max) {
     Require(*max >= lo, "SLURM_ARRAY_TASK_MAX is below SLURM_ARRAY_TASK_MIN");
     n = (*max - lo) / st + 1;
-    Require(!count || *count == n,
-            "SLURM_ARRAY_TASK_COUNT=" + std::to_string(count.value_or(0)) +
-                " disagrees with SLURM_ARRAY_TASK_MIN/MAX/STEP (" + std::to_string(n) +
-                " tasks): use a contiguous --array=A-B[:S]");
+    Require(!count || *count == n, "SLURM_ARRAY_TASK_COUNT=" + std::to_string(count.value_or(0)) +
+                                       " disagrees with SLURM_ARRAY_TASK_MIN/MAX/STEP (" +
+                                       std::to_string(n) +
+                                       " tasks): use a contiguous --array=A-B[:S]");
   } else {
     Require(count.has_value(),
             "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor "
@@ -305,11 +308,11 @@ std::string DryRun(const Manifest& m, const BatchOptions& o) {
     out += "\n";
   }
   out += std::to_string(runs.size()) + " run(s)" +
-         (o.shard.Sharded() ? " in shard " + o.shard.ToString() + " of " +
-                                  std::to_string(m.AllRuns().size())
-                            : "") +
-         ", " + std::to_string(complete) + " complete, " +
-         std::to_string(runs.size() - complete) + " to run\n";
+         (o.shard.Sharded()
+              ? " in shard " + o.shard.ToString() + " of " + std::to_string(m.AllRuns().size())
+              : "") +
+         ", " + std::to_string(complete) + " complete, " + std::to_string(runs.size() - complete) +
+         " to run\n";
   return out;
 }
 
@@ -340,7 +343,8 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   log.flush();
 
   g_stop = 0;
-  struct sigaction sa {}, old_int {}, old_term {};
+  struct sigaction sa {
+  }, old_int{}, old_term{};
   sa.sa_handler = OnStop;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old_int);
@@ -436,7 +440,8 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
     if (it == records.end()) {
       ++s.missing;
     } else if (it->second.status != "ok") {
-      s.failed_runs.push_back(RunKey(*r) + ": " + it->second.error.substr(0, it->second.error.find('\n')));
+      s.failed_runs.push_back(RunKey(*r) + ": " +
+                              it->second.error.substr(0, it->second.error.find('\n')));
     }
   }
   if (o.shard.Sharded()) {
@@ -461,9 +466,8 @@ MergeSummary MergeBatches(const std::vector<std::string>& dirs, const std::strin
   std::string first_path;
   for (const std::string& d : dirs) {
     const std::string path = (fs::path(d) / kManifestCopy).string();
-    Require(fs::is_regular_file(path),
-            d + ": not a batch folder (no " + kManifestCopy + "; run vergence batch --out " + d +
-                " first)");
+    Require(fs::is_regular_file(path), d + ": not a batch folder (no " + kManifestCopy +
+                                           "; run vergence batch --out " + d + " first)");
     if (!m) {
       m = ParseManifest(ReadFile(path), path, options);
       first_path = path;

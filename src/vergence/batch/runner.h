@@ -43,29 +43,29 @@ std::optional<Shard> ShardFromSlurm(const std::function<const char*(const char*)
 std::vector<const Run*> SelectShard(const std::vector<const Run*>& runs, const Shard& shard);
 
 struct BatchOptions {
-  std::string out_dir;      // DIR
-  std::string executable;   // the vergence binary (/proc/self/exe in the app)
-  int jobs = 1;             // runs at once (>= 1)
+  std::string out_dir;     // DIR
+  std::string executable;  // the vergence binary (/proc/self/exe in the app)
+  int jobs = 1;            // runs at once (>= 1)
   Shard shard;
-  bool force = false;       // rerun complete runs too
-  bool progress = true;     // progress line on a terminal (plain lines otherwise)
+  bool force = false;    // rerun complete runs too
+  bool progress = true;  // progress line on a terminal (plain lines otherwise)
   // Throws InputError when out of range.
   void Check() const;
 };
 
 struct BatchSummary {
-  int total = 0;       // runs in the manifest
-  int selected = 0;    // in this shard
-  int skipped = 0;     // already complete
-  int ran = 0;         // started and finished here
-  int ok = 0, failed = 0;   // of those that ran here
-  int busy = 0;        // locked by another batch sharing DIR
-  int missing = 0;     // selected runs without a result at the end
+  int total = 0;           // runs in the manifest
+  int selected = 0;        // in this shard
+  int skipped = 0;         // already complete
+  int ran = 0;             // started and finished here
+  int ok = 0, failed = 0;  // of those that ran here
+  int busy = 0;            // locked by another batch sharing DIR
+  int missing = 0;         // selected runs without a result at the end
   bool interrupted = false;
   double seconds = 0;
   std::vector<ExpectationFailure> expectation_failures;
   std::vector<std::string> failed_runs;  // "exp/id: error" of every selected failed run
-  std::string results_file;  // DIR/results.csv or DIR/results-shard-I-of-N.csv
+  std::string results_file;              // DIR/results.csv or DIR/results-shard-I-of-N.csv
 };
 
 // One line per selected run: "EXPERIMENT ID STATE vergence ARGS..." (STATE: complete | todo).

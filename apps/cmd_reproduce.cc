@@ -1,21 +1,24 @@
 // vergence reproduce: regenerate reports/paper/ from the code.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "commands.h"
-#include "vergence/report/paper_report.h"
+#include "vergence/paper/paper_report.h"
 
 namespace vergence::cli {
 
 void RegisterReproduce(CLI::App* app) {
-  auto o = std::make_shared<report::PaperReportOptions>();
+  auto o = std::make_shared<paper::PaperReportOptions>();
   CLI::App* cmd = app->add_subcommand(
       "reproduce",
       "Rerun the paper's analyses and rewrite the report folder (README.md + figures).");
   cmd->add_option("--out", o->out_dir, "output folder (default reports/paper)");
   cmd->add_option("--threads", o->threads, "worker threads (0 = all cores)");
   cmd->callback([o] {
-    const report::PaperReportSummary s = report::WritePaperReport(*o);
+    std::error_code ec;
+    o->executable = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    const paper::PaperReportSummary s = paper::WritePaperReport(*o);
     std::printf("reproduce: %d of %d paper claims hold; report in %s/README.md (%.1f s)\n",
                 s.claims_holding, s.claims, o->out_dir.c_str(), s.seconds);
   });

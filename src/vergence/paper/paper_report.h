@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace vergence::report {
+namespace vergence::paper {
 
 struct PaperReportOptions {
   std::string out_dir = "reports/paper";
@@ -13,6 +13,8 @@ struct PaperReportOptions {
   // reports/calibration.md (OpenCV comparison, real recording); empty: the folder above
   // out_dir.
   std::string calibration_md;
+  // The vergence binary, for the manifest's batch runs (the app passes /proc/self/exe).
+  std::string executable;
   int threads = 0;
   bool progress = true;  // on a terminal only
   void Check() const;
@@ -26,4 +28,4 @@ struct PaperReportSummary {
 
 PaperReportSummary WritePaperReport(const PaperReportOptions& options);
 
-}  // namespace vergence::report
+}  // namespace vergence::paper

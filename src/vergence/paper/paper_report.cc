@@ -1,4 +1,4 @@
-#include "vergence/report/paper_report.h"
+#include "vergence/paper/paper_report.h"
 
 #include <chrono>
 #include <cmath>
@@ -9,11 +9,13 @@
 #include <thread>
 #include <vector>
 
+#include "vergence/batch/manifest.h"
+#include "vergence/batch/runner.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/comparison.h"
-#include "vergence/io/motions_csv.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/perturb.h"
+#include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
@@ -28,7 +30,10 @@
 #include "vergence/util/error.h"
 #include "vergence/util/progress.h"
 
-namespace vergence::report {
+namespace vergence::paper {
+
+using namespace vergence::report;  // figures and map outputs
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -48,18 +53,21 @@ struct Claim {
 const GridAxis kFigX{-3, 3, 601};
 const GridAxis kFigZ{0.05, 6, 600};
 
+int ResolveThreadsForReport(int threads) { return stability::ResolveThreads(threads); }
+
 }  // namespace
 
 void PaperReportOptions::Check() const {
   Require(!out_dir.empty(), "--out: an output folder is required");
   Require(threads >= 0, "--threads: must be >= 0");
+  Require(!executable.empty(), "internal: the report needs the vergence executable (batch runs)");
 }
 
 PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
-  Progress progress("reproduce", 10, o.progress);
+  Progress progress("reproduce", 11, o.progress);
   std::vector<Claim> claims;
   std::ostringstream md;
   md << "# Reproduction of Hager, Chang & Morse: stereo hand-eye coordination\n\n"
@@ -550,9 +558,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     const geometry::Rig nominal = io::ReadRig(dir + "/paper_nominal.json", loose).rig;
     const io::MotionLog log = io::ReadMotions(dir + "/paper_log.csv");
     const calibration::CalibrationData data = calibration::FromMotionLog(log);
-    const calibration::CalibrateSummary cal =
-        calibration::Calibrate(data, &nominal, calibration::CalibrateOptions{},
-                               dir + "/paper_nominal.json");
+    const calibration::CalibrateSummary cal = calibration::Calibrate(
+        data, &nominal, calibration::CalibrateOptions{}, dir + "/paper_nominal.json");
     // Residual figure: per observation, outliers marked.
     PlotOptions po;
     po.title = "Reprojection residuals after calibration (" + dir + "/paper_log.csv)";
@@ -602,14 +609,15 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
           "[`../calibration.md`](../calibration.md).\n\n";
     double worst_rot = 0, worst_c = 0;
     for (int c = 0; c < 2; ++c) {
-      worst_rot = std::max(worst_rot, calibration::RotationErrorDeg(cal.rig.cameras[c], truth.cameras[c]));
+      worst_rot =
+          std::max(worst_rot, calibration::RotationErrorDeg(cal.rig.cameras[c], truth.cameras[c]));
       worst_c = std::max(worst_c, calibration::CentreError(cal.rig.cameras[c], truth.cameras[c]));
     }
-    claims.push_back({"(issue 4) calibration from logged motions: rotation error <= 0.08 deg and "
-                      "centre error <= 1 mm per camera on the paper-like rig",
-                      "worst camera: " + Fmt("%.4f", worst_rot) + " deg, " +
-                          Fmt("%.3f", 1000 * worst_c) + " mm",
-                      worst_rot <= 0.08 && worst_c <= 1e-3});
+    claims.push_back(
+        {"(issue 4) calibration from logged motions: rotation error <= 0.08 deg and "
+         "centre error <= 1 mm per camera on the paper-like rig",
+         "worst camera: " + Fmt("%.4f", worst_rot) + " deg, " + Fmt("%.3f", 1000 * worst_c) + " mm",
+         worst_rot <= 0.08 && worst_c <= 1e-3});
     char one_px[160];
     std::snprintf(one_px, sizeof(one_px), "%.2f mm lateral, %.2f mm depth (calibrated rig)",
                   cal.one_pixel.lateral_mm, cal.one_pixel.depth_mm);
@@ -633,6 +641,34 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
                               o.data_dir + "/rigs/paper.json", co));
   }
   progress.Update(10);
+
+  // 11. The same claims as a batch manifest with expectations, run into out_dir/manifest.
+  {
+    const std::string manifest_path = o.data_dir + "/experiments/paper.json";
+    const batch::Manifest m = batch::ReadManifest(manifest_path);
+    batch::BatchOptions bo;
+    bo.out_dir = o.out_dir + "/manifest";
+    bo.executable = o.executable;
+    bo.jobs = std::max(1, ResolveThreadsForReport(o.threads));
+    bo.force = true;  // every figure and number comes from this run
+    bo.progress = false;
+    std::ostringstream log;
+    const batch::BatchSummary bs = batch::RunBatch(m, bo, log);
+    md << "## The claims as a batch manifest\n\n"
+       << "`" << manifest_path
+       << "` lists the experiments above with the paper's claims as "
+          "expectations; `vergence reproduce` runs it with `vergence batch` into "
+          "[`manifest/`](manifest/report.md) (results in `manifest/results.csv`). "
+       << bs.ok << " of " << bs.selected << " runs succeeded, " << bs.expectation_failures.size()
+       << " expectations failed.\n\n";
+    for (const auto& f : bs.expectation_failures) md << "- " << f.Message() << "\n";
+    for (const auto& f : bs.failed_runs) md << "- failed run: " << f << "\n";
+    claims.push_back({"(issue 6) every expectation of " + manifest_path + " holds",
+                      std::to_string(bs.ok) + "/" + std::to_string(bs.selected) + " runs ok, " +
+                          std::to_string(bs.expectation_failures.size()) + " expectations failed",
+                      bs.failed == 0 && bs.expectation_failures.empty() && bs.missing == 0});
+  }
+  progress.Update(11);
   progress.Finish();
 
   md << "## Paper claims\n\n| paper claim | reproduced | holds? |\n|---|---|---|\n";
@@ -654,4 +690,4 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   return s;
 }
 
-}  // namespace vergence::report
+}  // namespace vergence::paper

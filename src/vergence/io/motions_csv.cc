@@ -43,6 +43,22 @@ bool IsBlankOrComment(const std::string& line) {
   return true;
 }
 
+// The lines that are neither blank nor comments, with their 1-based numbers.
+std::vector<std::pair<int, std::string>> ContentLines(const std::string& text) {
+  std::vector<std::pair<int, std::string>> lines;
+  size_t start = 0;
+  int number = 1;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == '\n') {
+      std::string l = text.substr(start, i - start);
+      if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
+      start = i + 1;
+      ++number;
+    }
+  }
+  return lines;
+}
+
 class Located {
  public:
   Located(const std::string& source, int line) : source_(source), line_(line) {}
@@ -99,20 +115,7 @@ MotionLog ParseMotions(const std::string& text, const std::string& source,
                        const MotionReadOptions& options) {
   MotionLog log;
   log.source = source;
-  // Split into lines, keeping 1-based numbers.
-  std::vector<std::pair<int, std::string>> lines;
-  {
-    size_t start = 0;
-    int number = 1;
-    for (size_t i = 0; i <= text.size(); ++i) {
-      if (i == text.size() || text[i] == '\n') {
-        std::string l = text.substr(start, i - start);
-        if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
-        start = i + 1;
-        ++number;
-      }
-    }
-  }
+  const std::vector<std::pair<int, std::string>> lines = ContentLines(text);
   Require(!lines.empty(),
           "empty file: expected a header row naming the columns (t,x,y,z,u1,v1,...) of a "
           "vergence.motions/1 log",
@@ -241,19 +244,7 @@ MotionLog ReadMotions(const std::string& path, const MotionReadOptions& options)
 std::vector<PointObservation> ParsePointObservations(const std::string& text,
                                                      const std::string& source, int num_samples,
                                                      int num_cameras) {
-  std::vector<std::pair<int, std::string>> lines;
-  {
-    size_t start = 0;
-    int number = 1;
-    for (size_t i = 0; i <= text.size(); ++i) {
-      if (i == text.size() || text[i] == '\n') {
-        std::string l = text.substr(start, i - start);
-        if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
-        start = i + 1;
-        ++number;
-      }
-    }
-  }
+  const std::vector<std::pair<int, std::string>> lines = ContentLines(text);
   Require(!lines.empty(), "empty file: expected a header row idx,cam,point_id,u,v", source);
   const std::vector<Field> header = SplitFields(lines[0].second);
   std::map<std::string, int> index;

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterCompareBounds(&app);
   vergence::cli::RegisterGainBounds(&app);
   vergence::cli::RegisterMargin(&app);
+  vergence::cli::RegisterServo(&app);
   vergence::cli::RegisterReproduce(&app);
   vergence::cli::RegisterCalibrate(&app);
   vergence::cli::RegisterSimulateLog(&app);

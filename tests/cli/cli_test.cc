@@ -284,6 +284,26 @@ TEST_F(Cli, MarginRegionFromPointsCsv) {
   EXPECT_NE(b.err.find("'z'"), std::string::npos) << b.err;
 }
 
+TEST_F(Cli, ServoFastModeShowsTheFigure7Effect) {
+  const std::string common = "servo --estimate " + Rig() +
+                             " --perturb inward=7.45 --start 0.01,-0.005,0.005 --goal 0,0,0 "
+                             "--rate 15.873 --latency 0.063 --duration 20 --json -";
+  const Result k1 = Run(common + " --gain 1");
+  ASSERT_EQ(k1.code, 0) << k1.err;
+  EXPECT_FALSE(nlohmann::json::parse(k1.out)["converged"].get<bool>());
+  const Result k05 = Run(common + " --gain 0.5 --csv " + Out("t.csv") + " --png " + Out("t.png"));
+  ASSERT_EQ(k05.code, 0) << k05.err;
+  const auto j = nlohmann::json::parse(k05.out);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_LT(j["final_position_error_m"].get<double>(), 1e-3);
+  EXPECT_EQ(Slurp(Out("t.csv")).substr(0, 9), "t,x,y,z,x");
+  EXPECT_EQ(Slurp(Out("t.png")).substr(1, 3), "PNG");
+  const Result bad =
+      Run("servo --estimate " + Rig() + " --perturb inward=1 --start 0,0 --goal 0,0,0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--start"), std::string::npos);
+}
+
 TEST_F(Cli, UnknownOptionIsUsageError) {
   const Result r = Run("stability-map planar --bogus 1");
   EXPECT_EQ(r.code, 2);

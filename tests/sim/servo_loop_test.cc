@@ -18,7 +18,7 @@ geometry::Rig PaperRig() {
 ServoOptions PaperTiming(double gain) {
   ServoOptions o;
   o.rate_hz = 1 / 0.063;
-  o.delay_samples = 1;
+  o.latency_s = 0.063;  // exactly one sample
   o.gain = gain;
   o.duration_s = 20;
   return o;
@@ -64,7 +64,7 @@ TEST(ServoLoop, TheDelayIsWhatLimitsTheGain) {
   const geometry::Rig rig = PaperRig();
   const Eigen::Vector3d goal(0, 0, 0), start(0.03, 0.02, -0.02);
   ServoOptions o = PaperTiming(16.5);
-  o.delay_samples = 0;
+  o.latency_s = 0;
   EXPECT_TRUE(RunServo(rig, rig, start, goal, o).converged);
   o.gain = 33;
   EXPECT_FALSE(RunServo(rig, rig, start, goal, o).converged);

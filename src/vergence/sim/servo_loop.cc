@@ -2,7 +2,6 @@
 
 #include <Eigen/LU>
 #include <cmath>
-#include <deque>
 #include <random>
 
 #include "vergence/geometry/stereo.h"
@@ -12,7 +11,8 @@ namespace vergence::sim {
 
 void ServoOptions::Check() const {
   Require(std::isfinite(rate_hz) && rate_hz > 0, "--rate: must be > 0 Hz");
-  Require(delay_samples >= 0 && delay_samples <= 1000, "--delay: must be 0..1000 samples");
+  Require(std::isfinite(latency_s) && latency_s >= 0 && latency_s * rate_hz <= 1000,
+          "--latency: must be >= 0 s and at most 1000 samples");
   Require(std::isfinite(gain) && gain >= 0, "--gain: must be >= 0");
   Require(std::isfinite(duration_s) && duration_s > 0, "--duration: must be > 0 s");
   Require(noise_px >= 0 && pixel_focal > 0, "noise and focal length must be >= 0 and > 0");
@@ -53,7 +53,15 @@ ServoSummary RunServo(const geometry::Rig& truth, const geometry::Rig& estimate,
   Require(geometry::StereoProject(tv, goal, &y_goal), "the goal is not seen by both cameras");
   const double T = 1.0 / o.rate_hz;
   const int steps = static_cast<int>(std::ceil(o.duration_s / T));
-  std::deque<Eigen::Vector3d> pending(o.delay_samples, Eigen::Vector3d::Zero());
+  // latency = (d + f) T: over [nT, (n+1)T) the robot moves with u[n-d-1] for f T, then with
+  // u[n-d] (commands before the first sample are zero).
+  const double delay = o.latency_s / T;
+  const int d = static_cast<int>(std::floor(delay + 1e-9));
+  const double f = std::max(0.0, delay - d);
+  std::vector<Eigen::Vector3d> issued;
+  auto command = [&](int k) {
+    return k >= 0 && k < static_cast<int>(issued.size()) ? issued[k] : Eigen::Vector3d::Zero();
+  };
   Eigen::Vector3d r = start;
   const Eigen::Vector3d axis =
       (goal - start).norm() > 0 ? (goal - start).normalized() : Eigen::Vector3d::UnitX();
@@ -94,12 +102,10 @@ ServoSummary RunServo(const geometry::Rig& truth, const geometry::Rig& estimate,
     if (speed > o.max_speed_m_s) u *= o.max_speed_m_s / speed;
     smp.command = u;
     s.trajectory.push_back(smp);
-    // The command computed now is applied d samples later.
-    pending.push_back(u);
-    const Eigen::Vector3d applied = pending.front();
-    pending.pop_front();
-    s.max_speed_m_s = std::max(s.max_speed_m_s, applied.norm());
-    r += T * applied;
+    issued.push_back(u);
+    const Eigen::Vector3d late = command(n - d - 1), now = command(n - d);
+    s.max_speed_m_s = std::max({s.max_speed_m_s, late.norm(), now.norm()});
+    r += f * T * late + (1 - f) * T * now;
     // Bookkeeping on the true error.
     const Eigen::Vector3d err = r - goal;
     const double dist = err.norm();

@@ -1,8 +1,9 @@
 // The servo loop in "fast mode" (no images): exact projection through the true rig plus
 // pixel noise, the controller of eq. (10) with its own (estimated) calibration, and an
 // ideal Cartesian robot that integrates the commanded velocity. The clock is exact: the
-// loop runs every T = 1 / rate seconds and a command computed at sample n is applied from
-// sample n + d on (d = delay_samples), so with small errors the image error follows
+// loop runs every T = 1 / rate seconds and a command computed at sample n reaches the
+// robot `latency_s` later (d T + f T, 0 <= f < 1) and acts until the next one arrives. For
+// a whole number of samples (f = 0) and small errors the image error follows
 // e[n+1] = e[n] - T k M e[n-d], the sampled model of stability/discrete.h.
 #pragma once
 
@@ -16,9 +17,9 @@
 namespace vergence::sim {
 
 struct ServoOptions {
-  double rate_hz = 18.5;  // vision + control loop
-  int delay_samples = 1;  // command applied d samples after its image
-  double gain = 1.0;      // k (1/s)
+  double rate_hz = 18.5;        // vision + control loop
+  double latency_s = 1 / 18.5;  // image to robot (one sample at 18.5 Hz)
+  double gain = 1.0;            // k (1/s)
   double duration_s = 10.0;
   double noise_px = 0.0;         // pixel noise (sigma per coordinate)
   double pixel_focal = 961.5;    // converts pixel noise to normalised coordinates

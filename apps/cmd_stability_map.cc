@@ -54,8 +54,8 @@ void Run(const Args& a, bool planar) {
   // Probability of stability: draws around the estimate (validated before any work).
   stability::RigCovariance cov;
   if (!a.map.covariance.empty()) {
-    cov = stability::CovarianceFromJson(
-        io::ParseJson(ReadFile(a.map.covariance), a.map.covariance), a.map.covariance);
+    cov = stability::CovarianceFromJson(io::ParseJson(ReadFile(a.map.covariance), a.map.covariance),
+                                        a.map.covariance);
   }
   stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
   stability::SampledOptions so;

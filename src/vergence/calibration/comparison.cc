@@ -146,7 +146,8 @@ std::string CalibrationResultMarkdown(const CalibrateSummary& s, const geometry:
     return "(" + F(fmt, scale * v.x()) + ", " + F(fmt, scale * v.y()) + ", " +
            F(fmt, scale * v.z()) + ")";
   };
-  std::string md = "| camera | used / rejected | RMS (px) | estimated c (m) | σ(c) (mm) | σ(rot) (°) |";
+  std::string md =
+      "| camera | used / rejected | RMS (px) | estimated c (m) | σ(c) (mm) | σ(rot) (°) |";
   if (truth) md += " true c (m) | rotation error (°) | centre error (mm) | centre error / σ |";
   md += "\n|---|---|---|---|---|---|";
   if (truth) md += "---|---|---|---|";
@@ -167,18 +168,18 @@ std::string CalibrationResultMarkdown(const CalibrateSummary& s, const geometry:
     md += "\n";
   }
   for (size_t p = 0; p < s.tool_points.size(); ++p) {
-    md += "\nTracked point " + std::to_string(p + 1) + " in the tool frame: " +
-          v3(s.tool_points[p], "%.2f", 1e3) + " mm, σ " + v3(s.tool_points_std[p], "%.2f", 1e3) +
-          " mm.";
+    md += "\nTracked point " + std::to_string(p + 1) +
+          " in the tool frame: " + v3(s.tool_points[p], "%.2f", 1e3) + " mm, σ " +
+          v3(s.tool_points_std[p], "%.2f", 1e3) + " mm.";
   }
   if (s.one_pixel.valid) {
-    md += "\nOne pixel at the workspace centre " + v3(s.one_pixel.at, "%.3f", 1) + " m: " +
-          F("%.2f", s.one_pixel.lateral_mm) + " mm lateral, " + F("%.2f", s.one_pixel.depth_mm) +
-          " mm in depth.";
+    md += "\nOne pixel at the workspace centre " + v3(s.one_pixel.at, "%.3f", 1) +
+          " m: " + F("%.2f", s.one_pixel.lateral_mm) + " mm lateral, " +
+          F("%.2f", s.one_pixel.depth_mm) + " mm in depth.";
   }
   md += "\nSolver: " + s.termination + ", " + std::to_string(s.iterations) + " iterations in " +
-        std::to_string(s.stages) + " stages, " + F("%.1f", 1e3 * s.total_seconds) + " ms; noise estimate " +
-        F("%.3f", s.sigma_px) + " px.\n";
+        std::to_string(s.stages) + " stages, " + F("%.1f", 1e3 * s.total_seconds) +
+        " ms; noise estimate " + F("%.3f", s.sigma_px) + " px.\n";
   for (const std::string& w : s.warnings) md += "\n- warning: " + w;
   if (!s.warnings.empty()) md += "\n";
   return md;

@@ -208,12 +208,7 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
       std::snprintf(title, sizeof(title), "Rig map (%s), plane %s at %c=%g m", a.projection.c_str(),
                     a.plane.c_str(), names[3 - h - v], a.at);
       r.figure.title = title;
-      for (const geometry::Camera& cam : p.truth.cameras) {
-        const Eigen::Vector3d ax = cam.OpticalAxis();
-        const double n = std::hypot(ax(h), ax(v));
-        r.figure.cameras.push_back(
-            {cam.name, {cam.c(h), cam.c(v)}, {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
-      }
+      r.figure.cameras = report::FigureCameras(p.truth, h, v);
     }
   }
   r.headline = "stereo rig map (" + a.projection + ")";

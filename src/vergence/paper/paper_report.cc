@@ -510,11 +510,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     fig.field.hatch_label = "P(stable) < 0.5";
     fig.field.vmin = 0;
     fig.field.vmax = 1;
-    for (const geometry::Camera& cam : truth.cameras) {
-      const Eigen::Vector3d ax = cam.OpticalAxis();
-      const double n = std::hypot(ax.x(), ax.y());
-      fig.cameras.push_back({cam.name, {cam.c.x(), cam.c.y()}, {ax.x() / n, ax.y() / n}});
-    }
+    fig.cameras = FigureCameras(truth, 0, 1);
     const std::vector<uint8_t> png = RenderMapPng(det, fig);
     WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png",
                     std::string(png.begin(), png.end()));

@@ -91,6 +91,17 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
   return j;
 }
 
+std::vector<FigureCamera> FigureCameras(const geometry::Rig& rig, int h, int v) {
+  std::vector<FigureCamera> out;
+  for (const geometry::Camera& cam : rig.cameras) {
+    const Eigen::Vector3d ax = cam.OpticalAxis();
+    const double n = std::hypot(ax(h), ax(v));
+    out.push_back(
+        {cam.name, {cam.c(h), cam.c(v)}, {n > 0 ? ax(h) / n : 0.0, n > 0 ? ax(v) / n : 0.0}});
+  }
+  return out;
+}
+
 std::array<int, 2> FigureAxes(const stability::StabilityMap& map) {
   const int n[3] = {map.x.n, map.y.n, map.z.n};
   std::vector<int> axes;

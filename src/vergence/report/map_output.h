@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/geometry/rig.h"
 #include "vergence/stability/map.h"
 
 namespace vergence::report {
@@ -46,6 +47,10 @@ struct FigureField {
   bool diverging = false;         // symmetric about 0, else viridis
   double vmin = NAN, vmax = NAN;  // NaN: from the 10th/90th percentiles
 };
+
+// The rig's cameras in a figure spanned by W's axes h and v (0 = x, 1 = y, 2 = z): centres
+// and optical axes projected into the plane (a zero axis where it is normal to the plane).
+std::vector<FigureCamera> FigureCameras(const geometry::Rig& rig, int h, int v);
 
 struct MapFigureOptions {
   FigureField field;

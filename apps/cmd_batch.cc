@@ -41,7 +41,8 @@ batch::CommandCatalog Catalog(const CLI::App* root) {
     }
     batch::CommandOptions o;
     for (const CLI::Option* opt : app->get_options()) {
-      const bool value = opt->get_type_size_max() != 0;
+      // Flags (add_flag, with or without a variable) expect no argument.
+      const bool value = opt->get_expected_max() != 0;
       std::vector<std::string> names = opt->get_lnames();
       for (const std::string& s : opt->get_snames()) names.push_back(s);
       for (const std::string& n : names) {

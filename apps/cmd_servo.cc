@@ -1,18 +1,15 @@
-// vergence servo: the servo loop on a simulated rig in fast mode (exact projection plus
-// pixel noise, ideal Cartesian robot, exact clock with the command applied after the
-// latency). Rendered images, the tracker, robot dynamics and faults are not simulated yet.
+// vergence servo: the servo loop on a simulated rig (sim/servo_loop.h), fast mode or with
+// rendered images and tracking, with faults; summary JSON, trajectory CSV, figure.
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/csv.h"
 #include "vergence/io/rig_json.h"
-#include "vergence/report/plot.h"
+#include "vergence/report/servo_figure.h"
 #include "vergence/sim/servo_loop.h"
 #include "vergence/util/error.h"
 
@@ -21,64 +18,72 @@ namespace {
 
 struct Args {
   std::string truth, estimate, perturb, cameras, start, goal, projection = "drop4";
-  double latency = 1 / 18.5;
+  std::string task = "point", robot = "servo", camera_gain = "1,1", brightness = "0,0";
+  std::vector<std::string> faults;
+  bool images = false;
+  double square_side = 0.04445, blur = 0.7, noise_dn = 1.5;
   sim::ServoOptions opt;
   OutputFlags out;
 };
 
-std::vector<uint8_t> RenderServoPng(const sim::ServoSummary& s, const Eigen::Vector3d& goal) {
-  // Top: the path in the x-y plane of W; bottom: distance to the goal over time.
-  report::PlotOptions top;
-  top.title = "Servo path (x-y of W), goal marked";
-  top.x_label = "x [m]";
-  top.y_label = "y [m]";
-  top.height = 520;
-  double x0 = goal.x(), x1 = goal.x(), y0 = goal.y(), y1 = goal.y();
-  report::PolylineLayer path;
-  path.color = {31, 119, 180};
-  path.label = "true robot point";
-  for (const auto& p : s.trajectory) {
-    path.points.push_back({p.r.x(), p.r.y()});
-    x0 = std::min(x0, p.r.x());
-    x1 = std::max(x1, p.r.x());
-    y0 = std::min(y0, p.r.y());
-    y1 = std::max(y1, p.r.y());
+nlohmann::json Nullable(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+
+nlohmann::json SummaryJson(const sim::ServoSummary& r, const sim::ServoOptions& o) {
+  nlohmann::json faults = nlohmann::json::array();
+  for (const sim::FaultReport& f : r.faults) {
+    faults.push_back({{"spec", f.fault.spec},
+                      {"kind", sim::ToString(f.fault.kind)},
+                      {"t", f.fault.t},
+                      {"duration_s", f.fault.duration},
+                      {"frames_affected", f.frames_affected},
+                      {"max_error_m", f.max_error_m},
+                      {"recovered", f.recovered},
+                      {"recovery_time_s", Nullable(f.recovery_time_s)}});
   }
-  const double pad = 0.1 * std::max({x1 - x0, y1 - y0, 1e-3});
-  report::Plot a(x0 - pad, x1 + pad, y0 - pad, y1 + pad, top);
-  a.Add(std::move(path));
-  report::MarkerLayer g;
-  g.points = {{goal.x(), goal.y()}};
-  g.shape = report::MarkerLayer::Shape::kCross;
-  g.color = {214, 39, 40};
-  g.size = 8;
-  g.label = "goal";
-  a.Add(std::move(g));
-  report::PlotOptions bottom;
-  bottom.title = "Distance to the goal";
-  bottom.x_label = "t [s]";
-  bottom.y_label = "distance [mm]";
-  bottom.equal_aspect = false;
-  bottom.height = 360;
-  double dmax = 1e-6, tmax = 1e-3;
-  report::PolylineLayer err;
-  err.color = {44, 160, 44};
-  err.label = "|r - goal|";
-  for (const auto& p : s.trajectory) {
-    const double d = 1000 * (p.r - goal).norm();
-    err.points.push_back({p.t, d});
-    dmax = std::max(dmax, d);
-    tmax = std::max(tmax, p.t);
+  return {{"format", "vergence.servo/1"},
+          {"mode", o.mode == sim::Mode::kImages ? "images" : "fast"},
+          {"converged", r.converged},
+          {"diverged", r.diverged},
+          {"oscillating", r.oscillating},
+          {"final_position_error_m", r.final_position_error_m},
+          {"final_image_error_px", Nullable(r.final_image_error_px)},
+          {"settling_time_s", Nullable(r.settling_time_s)},
+          {"overshoot_m", r.overshoot_m},
+          {"max_speed_m_s", r.max_speed_m_s},
+          {"track_losses", r.track_losses},
+          {"legs_completed", r.legs_completed},
+          {"lost_frames", r.lost_frames},
+          {"station_keeping_rms_m",
+           {Nullable(r.station_rms_m.x()), Nullable(r.station_rms_m.y()),
+            Nullable(r.station_rms_m.z())}},
+          {"faults", faults},
+          {"frames", r.steps},
+          {"rate_hz", o.rate_hz},
+          {"latency_s", o.latency_s},
+          {"jitter_s", o.jitter_s},
+          {"gain", o.gain},
+          {"integral_gain", o.integral_gain},
+          {"observer_gain", o.observer ? nlohmann::json(o.observer_gain) : nullptr},
+          {"projection", control::ToString(o.projection)},
+          {"robot", o.robot.ideal ? "ideal" : "servo"},
+          {"seed", o.seed}};
+}
+
+std::string TrajectoryCsv(const sim::ServoSummary& r) {
+  std::string csv =
+      "t,x,y,z,x_hat,y_hat,z_hat,goal_x,goal_y,goal_z,e1x_px,e1y_px,e2x_px,e2y_px,ux,uy,uz,"
+      "measured\n";
+  for (const auto& p : r.trajectory) {
+    for (double v :
+         {p.t, p.r.x(), p.r.y(), p.r.z(), p.r_hat.x(), p.r_hat.y(), p.r_hat.z(), p.set_point.x(),
+          p.set_point.y(), p.set_point.z(), p.error_px(0), p.error_px(1), p.error_px(2),
+          p.error_px(3), p.command.x(), p.command.y(), p.command.z()}) {
+      if (std::isfinite(v)) io::AppendNumber(&csv, v);  // empty: not measured
+      csv += ',';
+    }
+    csv += p.measured ? "1\n" : "0\n";
   }
-  report::Plot b(0, tmax, 0, dmax * 1.05, bottom);
-  b.Add(std::move(err));
-  const std::vector<uint8_t> pa = a.RenderPng(), pb = b.RenderPng();
-  cv::Mat ia = cv::imdecode(pa, cv::IMREAD_COLOR), ib = cv::imdecode(pb, cv::IMREAD_COLOR);
-  cv::Mat both;
-  cv::vconcat(ia, ib, both);
-  std::vector<uint8_t> out;
-  cv::imencode(".png", both, out);
-  return out;
+  return csv;
 }
 
 void Run(Args a) {
@@ -96,60 +101,61 @@ void Run(Args a) {
   }
   const std::vector<double> s = ParseDoubleList(a.start, "--start", 3);
   const std::vector<double> g = ParseDoubleList(a.goal, "--goal", 3);
-  Require(std::isfinite(a.latency) && a.latency >= 0, "--latency: must be >= 0 s");
-  a.opt.projection = control::ParseProjection(a.projection);
-  a.opt.latency_s = a.latency;
-  a.opt.pixel_focal = est.cameras[0].K(0, 0);
-  a.opt.Check();
+  sim::ServoOptions& o = a.opt;
+  o.projection = control::ParseProjection(a.projection);
+  o.mode = a.images ? sim::Mode::kImages : sim::Mode::kFast;
+  Require(a.robot == "servo" || a.robot == "ideal", "--robot: expected servo or ideal");
+  o.robot.ideal = a.robot == "ideal";
+  if (a.task == "square") {
+    const sim::Task defaults = sim::SquareTask();
+    o.task = sim::SquareTask(
+        a.square_side,
+        o.task.image_speed_px_s > 0 ? o.task.image_speed_px_s : defaults.image_speed_px_s,
+        o.task.dwell_s > 0 ? o.task.dwell_s : defaults.dwell_s);
+  } else {
+    Require(a.task == "point", "--task: expected point or square");
+  }
+  const std::vector<double> gains = ParseDoubleList(a.camera_gain, "--camera-gain", 2);
+  const std::vector<double> offsets = ParseDoubleList(a.brightness, "--brightness", 2);
+  for (int i = 0; i < 2; ++i) {
+    o.imaging[i].gain = gains[i];
+    o.imaging[i].brightness = offsets[i];
+    o.imaging[i].blur_sigma_px = a.blur;
+    o.imaging[i].noise_sigma_dn = a.noise_dn;
+  }
+  if (a.images) {
+    Require(est.cameras[0].width > 0 && truth.cameras[0].width > 0,
+            "--images needs image sizes in the rig files (image_size)");
+  }
+  for (const std::string& f : a.faults) o.faults.push_back(sim::ParseFault(f));
+  o.Check();
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
+  o.record = !a.out.csv.empty() || !a.out.png.empty();
   const Eigen::Vector3d goal(g[0], g[1], g[2]);
-  const sim::ServoSummary r =
-      sim::RunServo(truth, est, Eigen::Vector3d(s[0], s[1], s[2]), goal, a.opt);
-  const double final_px =
-      r.trajectory.empty() ? NAN : r.trajectory.back().image_error * a.opt.pixel_focal;
-  nlohmann::json j = {
-      {"format", "vergence.servo/1"},
-      {"mode", "fast (exact projection + pixel noise, ideal robot)"},
-      {"converged", r.converged},
-      {"diverged", r.diverged},
-      {"oscillating", r.oscillating},
-      {"final_position_error_m", r.final_position_error_m},
-      {"final_image_error_px", final_px},
-      {"settling_time_s", std::isfinite(r.settling_time_s) ? nlohmann::json(r.settling_time_s)
-                                                           : nlohmann::json(nullptr)},
-      {"overshoot_m", r.overshoot_m},
-      {"max_speed_m_s", r.max_speed_m_s},
-      {"track_losses", r.lost_samples},
-      {"faults", nlohmann::json::array()},
-      {"rate_hz", a.opt.rate_hz},
-      {"latency_s", a.latency},
-      {"gain", a.opt.gain},
-      {"samples", r.trajectory.size()}};
+  const sim::ServoSummary r = sim::RunServo(truth, est, Eigen::Vector3d(s[0], s[1], s[2]), goal, o);
   if (!a.out.Any()) {
-    std::printf("servo (fast mode): %s after %.2f s; final error %.3g mm, overshoot %.3g mm%s\n",
+    std::printf("servo (%s mode): %s after %.2f s; final error %.3g mm, overshoot %.3g mm%s%s\n",
+                a.images ? "image" : "fast",
                 r.converged  ? "converged"
                 : r.diverged ? "diverged"
                              : "not converged",
-                r.trajectory.empty() ? 0.0 : r.trajectory.back().t, 1000 * r.final_position_error_m,
-                1000 * r.overshoot_m, r.oscillating ? ", oscillating" : "");
+                r.steps / o.rate_hz, 1000 * r.final_position_error_m, 1000 * r.overshoot_m,
+                r.oscillating ? ", oscillating" : "",
+                r.track_losses > 0
+                    ? (", " + std::to_string(r.track_losses) + " track losses").c_str()
+                    : "");
     return;
   }
   PendingOutputs files;
-  if (!a.out.csv.empty()) {
-    std::string csv = "t,x,y,z,x_hat,y_hat,z_hat,image_error,ux,uy,uz\n";
-    for (const auto& p : r.trajectory) {
-      for (double v : {p.t, p.r.x(), p.r.y(), p.r.z(), p.r_hat.x(), p.r_hat.y(), p.r_hat.z(),
-                       p.image_error, p.command.x(), p.command.y()}) {
-        io::AppendNumber(&csv, v);
-        csv += ',';
-      }
-      io::AppendNumber(&csv, p.command.z());
-      csv += '\n';
-    }
-    files.Add(a.out.csv, csv);
+  if (!a.out.csv.empty()) files.Add(a.out.csv, TrajectoryCsv(r));
+  if (!a.out.png.empty()) {
+    report::ServoFigureOptions fo;
+    std::string gain;
+    io::AppendNumber(&gain, o.gain);
+    fo.title = std::string(a.images ? "Servo (images)" : "Servo (fast)") + ", gain " + gain;
+    files.Add(a.out.png, report::RenderServoFigure({{"robot point", &r}}, fo));
   }
-  if (!a.out.png.empty()) files.Add(a.out.png, RenderServoPng(r, goal));
-  if (!a.out.json.empty()) files.Add(a.out.json, j.dump(2) + "\n");
+  if (!a.out.json.empty()) files.Add(a.out.json, SummaryJson(r, o).dump(2) + "\n");
   files.WriteAll();
 }
 
@@ -159,28 +165,57 @@ void RegisterServo(CLI::App* app) {
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app->add_subcommand(
       "servo",
-      "Run the servo loop on a simulated rig in fast mode: the true rig (--true, or the\n"
-      "estimate changed by --perturb) makes exact projections plus pixel noise, the\n"
-      "controller (eq. 10, drop-row reduction) uses --estimate, an ideal Cartesian robot\n"
-      "integrates the commands, which act --latency s after their image. Rendered images,\n"
-      "the tracker, robot dynamics and faults are not simulated yet.");
+      "Run the servo loop on a simulated rig. The true rig (--true, or the estimate changed\n"
+      "by --perturb) makes the measurements, the controller (eq. 10 with a reduction, P or\n"
+      "PI, triangulation or the eq. 17 observer) uses --estimate, and the robot (its own\n"
+      "140 Hz servo with limits, or ideal) gets each command --latency s after its image.\n"
+      "The target disk's corner A is at --goal; the robot's disk corner starts at --start.\n"
+      "Fast mode: exact projection plus --noise-px. --images: both cameras render 8-bit\n"
+      "images of the two floppy disks and corner trackers follow the features.\n"
+      "Faults (repeatable --fault): move@T:SPEC (true rig perturbed at T, SPEC as for\n"
+      "--perturb), drop@T+D[:P] (frames lost), lose@T+D:CAM (robot feature lost in a\n"
+      "camera), spike@T+D:EXTRA (extra latency). Without output flags a one-line summary\n"
+      "is printed.");
   cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 JSON)");
   cmd->add_option("--estimate", a->estimate, "the controller's rig")->required();
   cmd->add_option("--perturb", a->perturb, "true rig = estimate perturbed by SPEC");
   cmd->add_option("--cameras", a->cameras, "pick two cameras A,B of a larger rig");
-  cmd->add_option("--start", a->start, "start x,y,z (m)")->required();
-  cmd->add_option("--goal", a->goal, "goal x,y,z (m)")->required();
-  cmd->add_option("--gain", a->opt.gain, "proportional gain k (1/s, default 1)");
+  cmd->add_option("--start", a->start, "robot point at the start x,y,z (m)")->required();
+  cmd->add_option("--goal", a->goal, "target corner A x,y,z (m)")->required();
+  cmd->add_option("--gain", a->opt.gain, "proportional gain k1 (1/s, default 1)");
+  cmd->add_option("--integral-gain", a->opt.integral_gain, "integral gain k2 (1/s^2, default 0)");
+  cmd->add_option_function<double>(
+      "--observer-gain",
+      [a](double k3) {
+        a->opt.observer = true;
+        a->opt.observer_gain = k3;
+      },
+      "estimate the robot point with the eq. 17 observer of gain k3 (default: triangulate)");
+  cmd->add_option("--projection", a->projection, "drop1..drop4, position, full (default drop4)");
   cmd->add_option("--rate", a->opt.rate_hz, "vision + control rate (Hz, default 18.5)");
-  cmd->add_option("--latency", a->latency,
-                  "image-to-robot latency (s, default one sample: 1/18.5)");
+  cmd->add_option("--latency", a->opt.latency_s,
+                  "image to robot latency (s, default 0.063 = 54 + 5 + 4 ms)");
+  cmd->add_option("--jitter", a->opt.jitter_s, "extra latency, uniform in [0, S] (default 0)");
   cmd->add_option("--duration", a->opt.duration_s, "simulated time (s, default 10)");
-  cmd->add_option("--noise-px", a->opt.noise_px, "pixel noise sigma (default 0)");
-  cmd->add_option("--projection", a->projection, "drop1..drop4 (default drop4)");
+  cmd->add_option("--robot", a->robot, "servo (140 Hz inner servo, limits; default) or ideal");
+  cmd->add_option("--max-speed", a->opt.robot.max_speed_m_s, "robot speed limit (m/s, 0.5)");
+  cmd->add_option("--max-accel", a->opt.robot.max_accel_m_s2, "robot accel limit (m/s^2, 5)");
+  cmd->add_option("--task", a->task, "point (default) or square (the paper's square task)");
+  cmd->add_option("--image-speed", a->opt.task.image_speed_px_s,
+                  "move the set point along straight image lines at this speed (px/s; "
+                  "default 0 = jump, square: 20)");
+  cmd->add_option("--dwell", a->opt.task.dwell_s, "hold each reached set point (s; square: 0.5)");
+  cmd->add_option("--square-side", a->square_side, "square task side (m, default 1.75 in)");
+  cmd->add_flag("--images", a->images, "render images and track corners (default: fast mode)");
+  cmd->add_option("--noise-px", a->opt.noise_px, "fast mode: pixel noise sigma (default 0)");
+  cmd->add_option("--noise-dn", a->noise_dn, "images: sensor noise sigma (DN, default 1.5)");
+  cmd->add_option("--blur", a->blur, "images: optics blur sigma (px, default 0.7)");
+  cmd->add_option("--camera-gain", a->camera_gain, "images: gain of camera 1,2 (default 1,1)");
+  cmd->add_option("--brightness", a->brightness, "images: offset of camera 1,2 (DN, 0,0)");
+  cmd->add_option("--fault", a->faults, "a fault, KIND@T[+D][:ARGS] (repeatable; see above)");
   cmd->add_option("--seed", a->opt.seed, "noise seed (default 1)");
-  a->opt.converge_tol_m = 1e-3;
   cmd->add_option("--tolerance", a->opt.converge_tol_m,
-                  "converged: within this distance of the goal until the end (m, default 0.001)");
+                  "converged: within this distance of the set point until the end (m, 0.001)");
   AddOutputFlags(cmd, &a->out);
   cmd->callback([a] { Run(*a); });
 }

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterGainBounds(&app);
   vergence::cli::RegisterMargin(&app);
   vergence::cli::RegisterServo(&app);
+  vergence::cli::RegisterValidate(&app);
   vergence::cli::RegisterReproduce(&app);
   vergence::cli::RegisterCalibrate(&app);
   vergence::cli::RegisterSimulateLog(&app);

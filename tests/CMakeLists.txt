@@ -16,7 +16,8 @@ vergence_test(io_test SOURCES io/rig_json_test.cc DEPS vergence_io)
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
               stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc DEPS vergence_stability vergence_io)
 vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
-vergence_test(sim_test SOURCES sim/servo_loop_test.cc DEPS vergence_sim vergence_io)
+vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc DEPS vergence_sim vergence_io)
+vergence_test(imaging_test SOURCES imaging/render_test.cc imaging/tracker_test.cc DEPS vergence_imaging vergence_io)
 vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc

@@ -545,9 +545,9 @@ TEST_F(BatchCli, PaperManifestHoldsThePapersClaims) {
   Result r = Vergence("batch data/experiments/paper.json --jobs 2 --out " + Quote(d.string()), dir_,
                       kSourceDir);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(DoneFiles(d).size(), 15u);
+  EXPECT_EQ(DoneFiles(d).size(), 19u);
   const std::string report = Slurp(d / "report.md");
-  EXPECT_NE(report.find("Expectations: 14 condition(s) checked, 0 failed."), std::string::npos)
+  EXPECT_NE(report.find("Expectations: 20 condition(s) checked, 0 failed."), std::string::npos)
       << report;
   // The same claims, made wrong on purpose, fail with the run id and the value.
   json j = json::parse(Slurp(fs::path(kSourceDir) / "data/experiments/paper.json"), nullptr, true,

@@ -304,6 +304,70 @@ TEST_F(Cli, ServoFastModeShowsTheFigure7Effect) {
   EXPECT_NE(bad.err.find("--start"), std::string::npos);
 }
 
+TEST_F(Cli, ServoImageModeWithFaultsReportsThem) {
+  const Result r = Run("servo --images --estimate " + Rig() +
+                       " --perturb inward=0 --start 0.03,0.02,0.02 --goal 0,0,0 --duration 8 "
+                       "--fault move@4:1.y=0.02,1.yaw=2 --fault drop@5+0.3 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mode"], "images");
+  EXPECT_TRUE(j["converged"].get<bool>());
+  ASSERT_EQ(j["faults"].size(), 2u);
+  EXPECT_EQ(j["faults"][0]["kind"], "move");
+  EXPECT_TRUE(j["faults"][0]["recovered"].get<bool>());
+  EXPECT_EQ(j["faults"][1]["frames_affected"].get<int>(), 6);  // frames 93..98
+  EXPECT_LT(j["final_position_error_m"].get<double>(), 1e-3);
+}
+
+TEST_F(Cli, ServoRejectsBadFaultsAndOptionsWithoutOutput) {
+  const std::string common = "servo --estimate " + Rig() +
+                             " --perturb inward=0 --start 0.03,0.02,0.02 --goal 0,0,0 --json " +
+                             Out("s.json");
+  for (const std::string& bad :
+       {std::string(" --fault bump@1:1.x=1"), std::string(" --fault drop@1"),
+        std::string(" --fault lose@1+1:7"), std::string(" --fault move@1:1.bogus=2"),
+        std::string(" --robot magic"), std::string(" --task circle"), std::string(" --gain -1"),
+        std::string(" --camera-gain 1")}) {
+    const Result r = Run(common + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_FALSE(r.err.empty()) << bad;
+    EXPECT_FALSE(fs::exists(Out("s.json"))) << bad;
+  }
+}
+
+TEST_F(Cli, ValidateWritesConfusionMatricesAndAFigure) {
+  const Result r = Run("validate rig --estimate " + Rig() +
+                       " --perturb inward=7.45 --plane xz --at 0 --x=-0.3:0.5:17 "
+                       "--z=-0.2:0.2:9 --model sampled --samples 40 --offsets 1 --json " +
+                       Out("v.json") + " --png " + Out("v.png") + " --csv " + Out("v.csv"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(Out("v.json")));
+  EXPECT_EQ(j["format"], "vergence.validate/1");
+  EXPECT_EQ(j["points"].get<int>(), 40);
+  EXPECT_GE(j["sampled"]["away_from_boundary"]["agreement"].get<double>(), 0.98);
+  const auto& c = j["sampled"]["all"]["counts"];
+  EXPECT_EQ(c["predicted_stable"]["converged"].get<int>() +
+                c["predicted_stable"]["diverged"].get<int>() +
+                c["predicted_stable"]["oscillating"].get<int>() +
+                c["predicted_stable"]["undecided"].get<int>() +
+                c["predicted_unstable"]["converged"].get<int>() +
+                c["predicted_unstable"]["diverged"].get<int>() +
+                c["predicted_unstable"]["oscillating"].get<int>() +
+                c["predicted_unstable"]["undecided"].get<int>(),
+            40);
+  EXPECT_EQ(Slurp(Out("v.png")).substr(1, 3), "PNG");
+  EXPECT_EQ(Slurp(Out("v.csv")).substr(0, 6), "x,y,z,");
+  // Bad input: exit 2, nothing written.
+  for (const std::string& bad : {std::string(" --samples 0"), std::string(" --offset -1"),
+                                 std::string(" --robot x"), std::string(" --period 0")}) {
+    const Result b = Run("validate rig --estimate " + Rig() +
+                         " --perturb inward=7 --plane xz --at 0 --x=-0.3:0.5:5 --z=-0.2:0.2:5" +
+                         bad + " --json " + Out("w.json"));
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.err;
+    EXPECT_FALSE(fs::exists(Out("w.json"))) << bad;
+  }
+}
+
 TEST_F(Cli, UnknownOptionIsUsageError) {
   const Result r = Run("stability-map planar --bogus 1");
   EXPECT_EQ(r.code, 2);

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/sim/robot.h"
 #include "vergence/util/error.h"
 
 namespace vergence::sim {
@@ -13,14 +17,16 @@ geometry::Rig PaperRig() {
   return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
 }
 
-// T = 0.063 s, one sample of delay: the sampled model predicts k_osc = 3.97 and k_max = 15.87
-// at exact calibration (M = I).
+// T = 0.063 s, one sample of delay, ideal robot: the sampled model predicts k_osc = 3.97
+// and k_max = 15.87 at exact calibration (M = I).
 ServoOptions PaperTiming(double gain) {
   ServoOptions o;
   o.rate_hz = 1 / 0.063;
   o.latency_s = 0.063;  // exactly one sample
   o.gain = gain;
   o.duration_s = 20;
+  o.robot.ideal = true;
+  o.converge_tol_m = 1e-4;
   return o;
 }
 
@@ -30,14 +36,16 @@ TEST(ServoLoop, ExactCalibrationFollowsTheSampledModel) {
   const ServoSummary slow = RunServo(rig, rig, start, goal, PaperTiming(3.0));
   EXPECT_TRUE(slow.converged);
   EXPECT_FALSE(slow.oscillating);
-  EXPECT_LT(slow.overshoot_m, 1e-4);  // overdamped: no overshoot
+  EXPECT_LT(slow.overshoot_m, 1e-4);  // overdamped (k < k_osc): no overshoot
   EXPECT_LT(slow.final_position_error_m, 1e-6);
   const ServoSummary fast = RunServo(rig, rig, start, goal, PaperTiming(10.0));
   EXPECT_TRUE(fast.converged);
-  EXPECT_TRUE(fast.oscillating);  // underdamped between k_osc and k_max
-  EXPECT_GT(fast.overshoot_m, 1e-3);
+  EXPECT_FALSE(fast.oscillating);     // rings, but the ringing decays
+  EXPECT_GT(fast.overshoot_m, 1e-3);  // underdamped between k_osc and k_max
   const ServoSummary unstable = RunServo(rig, rig, start, goal, PaperTiming(16.5));
   EXPECT_FALSE(unstable.converged);  // beyond k_max = 15.87
+  // The growing oscillation saturates at the robot's speed limit: a persistent cycle.
+  EXPECT_TRUE(unstable.oscillating);
   const ServoSummary edge = RunServo(rig, rig, start, goal, PaperTiming(15.0));
   EXPECT_TRUE(edge.converged);
 }
@@ -70,6 +78,170 @@ TEST(ServoLoop, TheDelayIsWhatLimitsTheGain) {
   EXPECT_FALSE(RunServo(rig, rig, start, goal, o).converged);
 }
 
+TEST(ServoLoop, TheErrorFollowsTheSampledRecursionExactly) {
+  // Exact calibration, ideal robot, one sample of delay: e[n+1] = e[n] - T k e[n-1] holds
+  // for small errors, so |e| follows the scalar recursion started at e[0], e[1] = e[0].
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o = PaperTiming(6.0);
+  o.duration_s = 2;
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(1e-5, 0, 0), Eigen::Vector3d::Zero(), o);
+  const double c = 0.063 * 6.0;
+  double e_prev = 1, e = 1;  // relative to e[0]
+  const double e0 = s.trajectory[0].error_px.head<3>().norm();
+  for (size_t n = 1; n + 1 < s.trajectory.size() && n < 25; ++n) {
+    const double next = e - c * e_prev;
+    e_prev = e;
+    e = next;
+    const Eigen::Vector3d en = s.trajectory[n + 1].error_px.head<3>();
+    const double signed_ratio = en.dot(s.trajectory[0].error_px.head<3>()) / (e0 * e0);
+    EXPECT_NEAR(signed_ratio, e, 1e-4) << "sample " << n + 1;
+  }
+}
+
+TEST(ServoLoop, ImageTrajectoryUnderPControlIsAStraightLine) {
+  // Exact calibration, P control: e decays along its initial direction, so the robot
+  // point's image moves along the straight line to the goal in camera 1 (both rows
+  // controlled) and, to within the epipolar coupling of row 4, in camera 2; the path in
+  // space is curved.
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o = PaperTiming(2.0);
+  o.duration_s = 5;
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.08, 0.06, 0.05), Eigen::Vector3d::Zero(), o);
+  ASSERT_TRUE(s.converged);
+  for (int cam = 0; cam < 2; ++cam) {
+    const Eigen::Vector2d a = s.trajectory.front().y.segment<2>(2 * cam);
+    const Eigen::Vector2d b = s.trajectory.back().y.segment<2>(2 * cam);
+    const Eigen::Vector2d d = (b - a).normalized();
+    double worst = 0;
+    for (const auto& p : s.trajectory) {
+      const Eigen::Vector2d q = p.y.segment<2>(2 * cam) - a;
+      worst = std::max(worst, std::abs(q.x() * d.y() - q.y() * d.x()));
+    }
+    const double chord_px = 961.5 * (b - a).norm();
+    // Camera 1: off the line by a tiny fraction of its length (the robot moves straight
+    // in space within each sample, which curves its image by second-order terms).
+    EXPECT_LT(961.5 * worst, (cam == 0 ? 0.002 : 0.01) * chord_px) << "camera " << cam + 1;
+  }
+  // In space the path is not straight.
+  const Eigen::Vector3d a = s.trajectory.front().r, b = s.trajectory.back().r;
+  double off = 0;
+  for (const auto& p : s.trajectory) {
+    off = std::max(off,
+                   ((p.r - a) - (p.r - a).dot((b - a).normalized()) * (b - a).normalized()).norm());
+  }
+  EXPECT_GT(off, 1e-3);
+}
+
+TEST(ServoLoop, InnerServoRobotStillConvergesAndRespectsItsLimits) {
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;  // paper timing: 18.5 Hz, 63 ms latency, 140 Hz inner servo
+  o.gain = 3;
+  o.robot.max_speed_m_s = 0.05;
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.1, 0.05, 0.05), Eigen::Vector3d::Zero(), o);
+  EXPECT_TRUE(s.converged);
+  EXPECT_LE(s.max_speed_m_s, 0.05 + 1e-12);
+  EXPECT_GT(s.max_speed_m_s, 0.049);  // the limit was reached
+}
+
+TEST(ServoLoop, CameraBumpMidRunRecovers) {
+  // Image-based control: a camera moved 3 cm and turned 3 degrees while running moves the
+  // images of both the robot point and the goal; the loop converges to the same point.
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.duration_s = 12;
+  o.faults = {ParseFault("move@5:1.y=0.03,1.yaw=3,2.x=-0.02,2.pitch=-2")};
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.02, 0.02, 0.02), Eigen::Vector3d::Zero(), o);
+  EXPECT_TRUE(s.converged);
+  EXPECT_LT(s.final_position_error_m, 1e-6);
+  ASSERT_EQ(s.faults.size(), 1u);
+  EXPECT_TRUE(s.faults[0].recovered);
+  EXPECT_LT(s.faults[0].recovery_time_s, 5.0);
+}
+
+TEST(ServoLoop, DroppedFramesLostFeaturesAndLatencySpikesAreReported) {
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.duration_s = 15;
+  o.faults = {ParseFault("drop@1+0.5"), ParseFault("lose@3+0.3:2"),
+              ParseFault("spike@6.01+0.5:0.2")};
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.02, 0.01, 0.01), Eigen::Vector3d::Zero(), o);
+  EXPECT_TRUE(s.converged);
+  ASSERT_EQ(s.faults.size(), 3u);
+  // Frames at n / 18.5 s: [1, 1.5) holds frames 19..27, [3, 3.3) 56..61, [6.01, 6.51)
+  // 112..120.
+  EXPECT_EQ(s.faults[0].frames_affected, 9);
+  EXPECT_EQ(s.faults[1].frames_affected, 6);
+  EXPECT_EQ(s.faults[2].frames_affected, 9);
+  EXPECT_EQ(s.lost_frames, 15);  // dropped, or camera 2 without the robot point (drop4)
+  EXPECT_EQ(s.track_losses, 1);
+  for (const FaultReport& f : s.faults) EXPECT_TRUE(f.recovered) << f.fault.spec;
+}
+
+TEST(ServoLoop, PersistentOscillationIgnoresDecayAndNoise) {
+  std::vector<Eigen::Vector3d> ring, steady, noise;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0, 1e-3);
+  for (int n = 0; n < 400; ++n) {
+    const double c = std::cos(2 * M_PI * n / 17.0);
+    ring.emplace_back(0.01 * std::exp(-n / 30.0) * c, 0, 0);
+    steady.emplace_back(0.01 * c, 0.004 * c, 0);
+    noise.emplace_back(g(rng), g(rng), g(rng));
+  }
+  EXPECT_FALSE(PersistentOscillation(ring, 1e-4));
+  EXPECT_TRUE(PersistentOscillation(steady, 1e-4));
+  EXPECT_FALSE(PersistentOscillation(noise, 1e-4));  // broadband
+  EXPECT_FALSE(PersistentOscillation(steady, 0.1));  // below the amplitude floor
+}
+
+TEST(ServoLoop, SquareTaskVisitsItsCorners) {
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.task = SquareTask(0.04445, 20, 0.5);
+  o.duration_s = 40;
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.0, 0.01, 0.01), Eigen::Vector3d::Zero(), o);
+  EXPECT_TRUE(s.converged) << "one full round: " << s.legs_completed << " legs";
+  // The set point's true 3D path spans the square: 1.75 in up and across.
+  double zmax = -1, ymax = -1;
+  for (const auto& p : s.trajectory) {
+    zmax = std::max(zmax, p.set_point.z());
+    ymax = std::max(ymax, p.set_point.y());
+  }
+  EXPECT_NEAR(zmax, 0.04445, 0.003);
+  EXPECT_NEAR(ymax, 0.04445, 0.003);
+}
+
+TEST(Robot, InnerServoFollowsAConstantCommandWithoutSteadyStateError) {
+  RobotOptions ro;
+  ro.max_accel_m_s2 = 1e6;  // limits out of the way
+  Robot free(ro, Eigen::Vector3d::Zero());
+  free.Command(Eigen::Vector3d(0.1, 0, 0));
+  free.AdvanceTo(2.0);
+  // Integral action: the point ends on the integrated command, no lag.
+  EXPECT_NEAR(free.velocity().x(), 0.1, 1e-9);
+  EXPECT_NEAR(free.position().x(), 0.2, 1e-9);
+  // With the 5 m/s^2 limit the ramp-up (20 ms) costs at most u^2 / (2 a) = 1 mm.
+  ro.max_accel_m_s2 = 5;
+  Robot limited(ro, Eigen::Vector3d::Zero());
+  limited.Command(Eigen::Vector3d(0.1, 0, 0));
+  limited.AdvanceTo(0.005);
+  EXPECT_LE(limited.velocity().x(), 5 * (0.005 + 1 / 140.0) + 1e-12);
+  limited.AdvanceTo(2.0);
+  EXPECT_NEAR(limited.velocity().x(), 0.1, 1e-9);
+  EXPECT_GT(limited.position().x(), 0.2 - 0.001);
+  EXPECT_LT(limited.position().x(), 0.2);
+  ro.ideal = true;
+  Robot ideal(ro, Eigen::Vector3d::Zero());
+  ideal.Command(Eigen::Vector3d(0.1, 0, 0));
+  ideal.AdvanceTo(2.0);
+  EXPECT_DOUBLE_EQ(ideal.position().x(), 0.2);
+}
+
 TEST(ServoLoop, RejectsBadOptions) {
   const geometry::Rig rig = PaperRig();
   ServoOptions o;
@@ -77,7 +249,15 @@ TEST(ServoLoop, RejectsBadOptions) {
   EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
                InputError);
   o = ServoOptions{};
-  o.projection = control::Projection::kPosition;
+  o.task.set_points[0].w = {0.5, 0, 0};
+  EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
+               InputError);
+  EXPECT_THROW(ParseFault("move@2"), InputError);
+  EXPECT_THROW(ParseFault("drop@2"), InputError);
+  EXPECT_THROW(ParseFault("bump@2:1.x=1"), InputError);
+  EXPECT_THROW(ParseFault("spike@x+1:0.1"), InputError);
+  o = ServoOptions{};
+  o.faults = {ParseFault("lose@1+1:cam9")};
   EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
                InputError);
 }

@@ -679,6 +679,8 @@ const std::vector<CommandKind>& CommandKinds() {
       {"simulate-log", {"simulate-log"}, "", false, false, "--output", "log.csv"},
       {"calibrate", {"calibrate"}, "--report", false, false, "--output", "rig.json"},
       {"track-markers", {"track-markers"}, "", false, false, "--output", "log.csv"},
+      {"servo", {"servo"}, "--json", true, true, "", ""},
+      {"validate rig", {"validate", "rig"}, "--json", true, true, "", ""},
   };
   return kinds;
 }

@@ -17,6 +17,8 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/paper/report_text.h"
+#include "vergence/paper/servo_experiments.h"
 #include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/plot.h"
@@ -37,17 +39,6 @@ using namespace vergence::report;  // figures and map outputs
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-std::string Fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), f, v);
-  return buf;
-}
-
-struct Claim {
-  std::string claim, reproduced;
-  bool holds;
-};
 
 // The paper's Figure 2 grid (notes: 601 x 600 over x in [-3, 3], z in [0.05, 6], L = 2).
 const GridAxis kFigX{-3, 3, 601};
@@ -250,6 +241,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   progress.Update(5);
 
   // 6. Figure 7: inward rotation after calibration, gain 1.0 vs 0.5.
+  double band_lo = NAN, band_hi = NAN;
   {
     const std::string rig_path = o.data_dir + "/rigs/paper.json";
     const io::RigFile rf = io::ReadRig(rig_path);
@@ -337,6 +329,10 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     } else {
       md << "No rotation makes gain 1.0 unstable while gain 0.5 stays stable (scan 0..20 deg).\n\n";
     }
+    if (found) {
+      band_lo = lo;
+      band_hi = hi;
+    }
     claims.push_back(
         {"Figure 7: cameras rotated inward after calibration: gain 1.0 unstable, gain "
          "0.5 stable",
@@ -346,6 +342,19 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
          found});
   }
   progress.Update(6);
+
+  // 6b. The servo loop in simulation: Figures 5-7, bumps, accuracy, speed, square task,
+  // the validated map.
+  {
+    ServoExperimentInputs si;
+    si.rig_path = o.data_dir + "/rigs/paper.json";
+    si.rig = io::ReadRig(si.rig_path).rig;
+    si.out_dir = o.out_dir;
+    si.band_lo_deg = band_lo;
+    si.band_hi_deg = band_hi;
+    si.threads = o.threads;
+    ServoExperiments(si, md, &claims);
+  }
 
   // 7. Margin map: critical inward rotation over the planar workspace.
   {

@@ -233,6 +233,7 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
     hl.label = options.highlight_label;
     plot.Add(std::move(hl));
   }
+  for (const MarkerLayer& m : options.markers) plot.Add(m);
   return plot.RenderPng();
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "vergence/geometry/rig.h"
+#include "vergence/report/plot.h"
 #include "vergence/stability/map.h"
 
 namespace vergence::report {
@@ -62,6 +63,7 @@ struct MapFigureOptions {
   std::string bound_label = "analytic bound";
   std::vector<std::array<double, 2>> highlight;  // points marked with crosses (may be empty)
   std::string highlight_label;
+  std::vector<MarkerLayer> markers;  // further point layers, in figure coordinates
 };
 
 // Which two grid axes span the figure: the first two with more than one sample.

@@ -1,0 +1,154 @@
+// vergence validate rig: run the servo loop (fast mode) at sampled points of a stability
+// map and compare what happens with the continuous and the sampled prediction.
+#include <cstdio>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "map_args.h"
+#include "vergence/report/map_output.h"
+#include "vergence/report/servo_figure.h"
+#include "vergence/sim/validate.h"
+#include "vergence/util/error.h"
+
+namespace vergence::cli {
+namespace {
+
+struct Args {
+  MapArgs map;
+  sim::ValidateOptions v;
+  std::string robot = "ideal";
+  OutputFlags out;
+};
+
+nlohmann::json ConfusionJson(const sim::Confusion& c) {
+  nlohmann::json rows = nlohmann::json::object();
+  const char* names[] = {"predicted_stable", "predicted_unstable"};
+  for (int p = 0; p < 2; ++p) {
+    nlohmann::json row = nlohmann::json::object();
+    for (int o = 0; o < 4; ++o) row[sim::ToString(static_cast<sim::Observed>(o))] = c.counts[p][o];
+    rows[names[p]] = row;
+  }
+  const double ag = c.Agreement();
+  return {{"counts", rows},
+          {"points", c.Total()},
+          {"agreeing", c.Agreeing()},
+          {"agreement", std::isfinite(ag) ? nlohmann::json(ag) : nlohmann::json(nullptr)}};
+}
+
+void PrintConfusion(const char* title, const sim::Confusion& c) {
+  std::printf("  %s: agreement %.2f %% (%lld of %lld points)\n", title, 100 * c.Agreement(),
+              static_cast<long long>(c.Agreeing()), static_cast<long long>(c.Total()));
+  std::printf("      %-20s %10s %12s %9s %10s\n", "", "converged", "oscillating", "diverged",
+              "undecided");
+  const char* names[] = {"predicted stable", "predicted unstable"};
+  for (int p = 0; p < 2; ++p) {
+    std::printf("      %-20s %10lld %12lld %9lld %10lld\n", names[p],
+                static_cast<long long>(c.counts[p][0]), static_cast<long long>(c.counts[p][1]),
+                static_cast<long long>(c.counts[p][2]), static_cast<long long>(c.counts[p][3]));
+  }
+}
+
+void Run(Args a) {
+  ResolvedMap r = ResolveRig(a.map);
+  Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
+  Require(a.robot == "ideal" || a.robot == "servo", "--robot: expected ideal or servo");
+  a.v.servo.robot.ideal = a.robot == "ideal";
+  a.v.threads = a.map.threads;
+  a.v.Check();
+  CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
+  const stability::SampledOptions so = SampledFrom(a.map);
+  stability::MapOptions mo;
+  mo.threads = a.map.threads;
+  mo.eigenvalues = true;
+  stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
+  stability::ApplySampledModel(&map, so, a.map.threads);
+  const sim::ValidationResult res = sim::Validate(r.problem, map, a.v);
+  const bool sampled_view = a.map.model == "sampled";
+  if (!a.out.Any()) {
+    std::printf(
+        "validate: %zu points x %d runs, %lld frames in %.2f s (T = %g s, delay %d, "
+        "gain %g)\n",
+        res.points.size(), a.v.offsets, static_cast<long long>(res.steps), res.seconds, so.period,
+        so.delay, so.gain);
+    PrintConfusion("continuous prediction, away from its boundary", res.continuous_away);
+    PrintConfusion("sampled prediction, away from its boundary", res.sampled_away);
+    PrintConfusion("continuous prediction, all points", res.continuous_all);
+    PrintConfusion("sampled prediction, all points", res.sampled_all);
+    return;
+  }
+  PendingOutputs files;
+  if (!a.out.csv.empty()) {
+    std::string csv =
+        "x,y,z,continuous_stable,sampled_stable,near_continuous_boundary,"
+        "near_sampled_boundary,observed\n";
+    char line[256];
+    for (const sim::ValidationPoint& p : res.points) {
+      std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%d,%d,%d,%d,%s\n", p.r.x(), p.r.y(),
+                    p.r.z(), p.continuous_stable, p.sampled_stable, p.near_continuous,
+                    p.near_sampled, sim::ToString(p.observed));
+      csv += line;
+    }
+    files.Add(a.out.csv, csv);
+  }
+  if (!a.out.png.empty()) {
+    files.Add(a.out.png, report::RenderValidationPng(map, r.figure, res, sampled_view));
+  }
+  if (!a.out.json.empty()) {
+    nlohmann::json j = {{"format", "vergence.validate/1"},
+                        {"points", res.points.size()},
+                        {"runs", res.runs},
+                        {"frames", res.steps},
+                        {"out_of_view_points", res.out_of_view},
+                        {"seconds", res.seconds},
+                        {"period", so.period},
+                        {"delay", so.delay},
+                        {"gain", so.gain},
+                        {"integral_gain", so.integral_gain},
+                        {"offset_m", a.v.offset_m},
+                        {"duration_s", a.v.duration_s},
+                        {"robot", a.robot},
+                        {"agreement",
+                         {{"sampled_away", ConfusionJson(res.sampled_away)["agreement"]},
+                          {"sampled_all", ConfusionJson(res.sampled_all)["agreement"]},
+                          {"continuous_away", ConfusionJson(res.continuous_away)["agreement"]},
+                          {"continuous_all", ConfusionJson(res.continuous_all)["agreement"]}}},
+                        {"continuous",
+                         {{"away_from_boundary", ConfusionJson(res.continuous_away)},
+                          {"all", ConfusionJson(res.continuous_all)}}},
+                        {"sampled",
+                         {{"away_from_boundary", ConfusionJson(res.sampled_away)},
+                          {"all", ConfusionJson(res.sampled_all)}}},
+                        {"inputs", r.inputs}};
+    files.Add(a.out.json, j.dump(2) + "\n");
+  }
+  files.WriteAll();
+}
+
+}  // namespace
+
+void RegisterValidate(CLI::App* app) {
+  CLI::App* cmd = app->add_subcommand(
+      "validate",
+      "Validate a stability map by simulation: at --samples random valid points of the map\n"
+      "the servo loop (fast mode, sampled every --period s, --delay samples late, --gain)\n"
+      "starts --offset m away in --offsets random directions and servos to the point. The\n"
+      "outcome (converged / oscillating / diverged / undecided) is compared with the\n"
+      "continuous prediction (eigenvalues of M) and the sampled one, in confusion matrices\n"
+      "for all points and for those away (more than one grid cell) from each boundary.");
+  cmd->require_subcommand(1);
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = cmd->add_subcommand("rig", "a stereo rig (--plane or --volume grid)");
+  AddRigFlags(sub, &a->map);
+  AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
+  sub->add_option("--samples", a->v.samples, "map points to run (default 200)");
+  sub->add_option("--offsets", a->v.offsets, "runs per point (default 2)");
+  sub->add_option("--offset", a->v.offset_m, "start distance from the point (m, default 0.002)");
+  sub->add_option("--duration", a->v.duration_s, "simulated time per run (s, default 30)");
+  sub->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo");
+  sub->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
+  AddOutputFlags(sub, &a->out);
+  sub->callback([a] { Run(*a); });
+}
+
+}  // namespace vergence::cli

@@ -1,0 +1,425 @@
+#include "vergence/paper/servo_experiments.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "vergence/geometry/perturb.h"
+#include "vergence/geometry/stereo.h"
+#include "vergence/report/map_output.h"
+#include "vergence/report/servo_figure.h"
+#include "vergence/sim/servo_loop.h"
+#include "vergence/sim/tracking_speed.h"
+#include "vergence/sim/validate.h"
+#include "vergence/stability/map.h"
+#include "vergence/util/atomic_file.h"
+
+namespace vergence::paper {
+namespace {
+
+using Eigen::Vector3d;
+
+const report::Rgb kBlue{31, 119, 180}, kOrange{255, 127, 14}, kGreen{44, 160, 44},
+    kRed{214, 39, 40};
+
+void WritePng(const std::string& path, const std::vector<uint8_t>& png) {
+  WriteFileAtomic(path, std::string(png.begin(), png.end()));
+}
+
+// Components of v along the scene's depth (towards the cameras), right and up axes.
+Vector3d SceneAxes(const sim::SceneLayout& l, const Vector3d& v) {
+  return Vector3d(v.dot(l.normal), v.dot(l.right), v.dot(l.up));
+}
+
+// Reversals of the along-track error (beyond `tol`) after the first arrival: gyration.
+int Reversals(const sim::ServoSummary& s, const Vector3d& start, double tol) {
+  const Vector3d axis = (s.goal - start).normalized();
+  int n = 0;
+  double sign = 0;
+  for (const auto& p : s.trajectory) {
+    const double along = (p.r - s.goal).dot(axis);
+    if (std::abs(along) < tol) continue;
+    const double sg = along > 0 ? 1 : -1;
+    if (sign != 0 && sg != sign) ++n;
+    sign = sg;
+  }
+  return n;
+}
+
+std::string YesNo(bool b) { return b ? "yes" : "no"; }
+
+sim::ServoSummary TrimFrom(const sim::ServoSummary& s, double t0) {
+  sim::ServoSummary out = s;
+  out.trajectory.clear();
+  for (const auto& p : s.trajectory) {
+    if (p.t >= t0) out.trajectory.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
+                      std::vector<Claim>* claims) {
+  const geometry::Rig& rig = in.rig;
+  const Vector3d goal = Vector3d::Zero();
+  const sim::SceneLayout layout(rig, goal);
+  sim::ServoOptions base;  // the paper's timing: 18.5 Hz, 54 + 5 + 4 ms, 140 Hz inner servo
+  base.mode = sim::Mode::kImages;
+  const double f = rig.cameras[0].K(0, 0);
+
+  md << "## The servo loop in simulation (paper section 5)\n\n"
+     << "The paper's experiments, run on a simulated rig: `" << in.rig_path
+     << "` renders 8-bit images (" << rig.cameras[0].width << "x" << rig.cameras[0].height
+     << ", anti-aliased, blur sigma " << base.imaging[0].blur_sigma_px << " px, noise "
+     << base.imaging[0].noise_sigma_dn
+     << " DN) of two 3.5-inch floppy disks; corner trackers (two 20 px edge segments searched "
+        "+-10 px) follow the robot disk's corner and the target disk's corners; the controller "
+        "(eq. 10, row 4 dropped, gain 1 unless stated) runs at "
+     << base.rate_hz << " Hz and its command reaches the robot " << 1000 * base.latency_s
+     << " ms after the image (54 ms computing + 5 ms transmitting + 4 ms); the robot's own "
+        "servo runs at "
+     << base.robot.servo_rate_hz << " Hz (integral action, time constant "
+     << 1000 * base.robot.time_constant_s << " ms, " << base.robot.max_speed_m_s << " m/s, "
+     << base.robot.max_accel_m_s2
+     << " m/s^2). The goal is the target disk's corner at the origin. Commands to rerun any "
+        "row: `vergence servo --images ...` (see the README).\n\n";
+
+  // Figure 5: servo to a set point, then station keeping.
+  const Vector3d start5(0.06, 0.05, 0.04);
+  sim::ServoOptions o5 = base;
+  o5.duration_s = 15;
+  const sim::ServoSummary s5 = sim::RunServo(rig, rig, start5, goal, o5);
+  {
+    report::ServoFigureOptions fo;
+    fo.title = "Figure 5 (simulated): servo to the goal, gain 1";
+    WritePng(in.out_dir + "/servo_figure5.png",
+             report::RenderServoFigure({{"robot point", &s5}}, fo));
+    const double settle_t = std::isfinite(s5.settling_time_s) ? s5.settling_time_s : 0;
+    const sim::ServoSummary keep = TrimFrom(s5, settle_t);
+    report::ServoFigureOptions fk;
+    fk.title = "Station keeping after t = " + Fmt("%.1f", settle_t) + " s";
+    fk.zoom_mm = 1.5;
+    fk.log_error = false;
+    if (!keep.trajectory.empty()) {
+      WritePng(in.out_dir + "/servo_station_keeping.png",
+               report::RenderServoFigure({{"robot point", &keep, kGreen}}, fk));
+    }
+    WritePng(in.out_dir + "/servo_image_tracks.png",
+             report::RenderImageTrackFigure({{"robot corner", &s5}}, {f, f},
+                                            "Image track of the robot corner (Figure 5 run)"));
+  }
+  // One-pixel accuracy prediction at the goal: the controlled rows' Jacobian inverse.
+  Vector3d px_pred = Vector3d::Zero();
+  {
+    const auto views = geometry::MakeViews(rig);
+    Eigen::Vector4d y;
+    Eigen::Matrix<double, 4, 3> J;
+    geometry::StereoProject(views, goal, &y, &J);
+    const Eigen::Matrix3d Jinv = J.topRows<3>().inverse();
+    for (int k = 0; k < 3; ++k) {
+      px_pred = px_pred.cwiseMax(SceneAxes(layout, Jinv.col(k) / f).cwiseAbs());
+    }
+  }
+  // Accuracy over trials from random starts.
+  const int trials = 20;
+  Vector3d max_err = Vector3d::Zero(), mean_err = Vector3d::Zero();
+  int trials_converged = 0;
+  {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.01, 0.06);
+    for (int k = 0; k < trials; ++k) {
+      sim::ServoOptions o = base;
+      o.duration_s = 10;
+      o.seed = 100 + k;
+      o.record = false;
+      const Vector3d start =
+          goal + u(rng) * layout.normal + u(rng) * layout.right + u(rng) * layout.up;
+      const sim::ServoSummary s = sim::RunServo(rig, rig, start, goal, o);
+      trials_converged += s.converged;
+      const Vector3d err = SceneAxes(layout, s.final_error_m).cwiseAbs();
+      max_err = max_err.cwiseMax(err);
+      mean_err += err / trials;
+    }
+  }
+  md << "### Figure 5: servo to a set point, then station keeping\n\n"
+     << "![Figure 5](servo_figure5.png)\n\n![station keeping](servo_station_keeping.png)\n\n"
+     << "![image tracks](servo_image_tracks.png)\n\n"
+     << "| quantity | value |\n|---|---|\n"
+     << "| converged (within 1 mm to the end) | " << YesNo(s5.converged) << " |\n"
+     << "| settling time | " << Fmt("%.2f", s5.settling_time_s) << " s |\n"
+     << "| final distance to the goal | " << Fmt("%.3f", 1000 * s5.final_position_error_m)
+     << " mm |\n"
+     << "| station keeping RMS distance to the goal along x, y, z of W | "
+     << Fmt("%.3f", 1000 * s5.station_rms_m.x()) << ", " << Fmt("%.3f", 1000 * s5.station_rms_m.y())
+     << ", " << Fmt("%.3f", 1000 * s5.station_rms_m.z()) << " mm |\n"
+     << "| track losses | " << s5.track_losses << " |\n"
+     << "| one-pixel error at the goal moves the point by (depth, lateral right, lateral up) | "
+     << Fmt("%.2f", 1000 * px_pred.x()) << ", " << Fmt("%.2f", 1000 * px_pred.y()) << ", "
+     << Fmt("%.2f", 1000 * px_pred.z()) << " mm (paper: 2.75 and 0.9 mm) |\n"
+     << "| " << trials << " trials from random starts: converged | " << trials_converged << " |\n"
+     << "| final error, mean (depth, right, up) | " << Fmt("%.3f", 1000 * mean_err.x()) << ", "
+     << Fmt("%.3f", 1000 * mean_err.y()) << ", " << Fmt("%.3f", 1000 * mean_err.z()) << " mm |\n"
+     << "| final error, max (depth, right, up) | " << Fmt("%.3f", 1000 * max_err.x()) << ", "
+     << Fmt("%.3f", 1000 * max_err.y()) << ", " << Fmt("%.3f", 1000 * max_err.z()) << " mm |\n\n"
+     << "The image track of the robot corner is a straight line in each image (the dashed "
+        "chord), while its path in space is curved (paper section 4). The residual error "
+        "comes from the tracker: the silhouette corner of a 2.5 mm thick disk is not exactly "
+        "its front corner, and the per-camera sub-pixel bias differs.\n\n";
+  claims->push_back({"Figure 5: servo to a set point and hold it (simulated, images + tracking)",
+                     "converged: " + YesNo(s5.converged) + ", final error " +
+                         Fmt("%.2f", 1000 * s5.final_position_error_m) + " mm",
+                     s5.converged && s5.final_position_error_m < 1e-3});
+  claims->push_back(
+      {"Accuracy: within the one-pixel prediction (about 0.9 mm lateral, 2.75 mm depth)",
+       Fmt("%.0f", trials) + " trials: max error " + Fmt("%.2f", 1000 * max_err.x()) +
+           " mm depth, " + Fmt("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
+           " mm lateral; one pixel = " + Fmt("%.2f", 1000 * px_pred.x()) + " / " +
+           Fmt("%.2f", 1000 * std::max(px_pred.y(), px_pred.z())) + " mm",
+       trials_converged == trials && max_err.x() <= px_pred.x() &&
+           std::max(max_err.y(), max_err.z()) <= std::max(px_pred.y(), px_pred.z())});
+
+  // Figure 6: point-to-point moves at gains 2, 3, 4.
+  {
+    const Vector3d start6(0.04, 0.06, 0.05);
+    std::vector<sim::ServoSummary> runs;
+    for (double k : {2.0, 3.0, 4.0}) {
+      sim::ServoOptions o = base;
+      o.gain = k;
+      o.duration_s = 6;
+      runs.push_back(sim::RunServo(rig, rig, start6, goal, o));
+    }
+    report::ServoFigureOptions fo;
+    fo.title = "Figure 6 (simulated): gains 2, 3, 4";
+    WritePng(
+        in.out_dir + "/servo_figure6.png",
+        report::RenderServoFigure(
+            {{"gain 2", &runs[0], kBlue}, {"gain 3", &runs[1], kGreen}, {"gain 4", &runs[2], kRed}},
+            fo));
+    md << "### Figure 6: point-to-point moves at gains 2, 3 and 4\n\n"
+       << "![Figure 6](servo_figure6.png)\n\n"
+       << "| gain | converged | settling time (s) | overshoot (mm) | reversals beyond 0.2 mm |\n"
+          "|---|---|---|---|---|\n";
+    int rev[3];
+    for (int i = 0; i < 3; ++i) {
+      rev[i] = Reversals(runs[i], start6, 2e-4);
+      md << "| " << 2 + i << " | " << YesNo(runs[i].converged) << " | "
+         << Fmt("%.2f", runs[i].settling_time_s) << " | " << Fmt("%.2f", 1000 * runs[i].overshoot_m)
+         << " | " << rev[i] << " |\n";
+    }
+    md << "\nWith T = 1/18.5 s and 63 ms of latency (1.17 samples) plus the robot's own lag, the "
+          "sampled loop at exact calibration stops being overdamped near k = 1/(4 T_eff); "
+          "gain 4 overshoots and swings about the set point, as in the paper.\n\n";
+    const bool holds = runs[2].overshoot_m > 2 * std::max(runs[0].overshoot_m, 1e-4) &&
+                       runs[2].overshoot_m > runs[1].overshoot_m && rev[2] >= 2;
+    claims->push_back({"Figure 6: gains 2, 3, 4; at 4.0 it overshoots and gyrates",
+                       "overshoot " + Fmt("%.2f", 1000 * runs[0].overshoot_m) + " / " +
+                           Fmt("%.2f", 1000 * runs[1].overshoot_m) + " / " +
+                           Fmt("%.2f", 1000 * runs[2].overshoot_m) + " mm, " +
+                           std::to_string(rev[2]) + " reversals at gain 4",
+                       holds});
+  }
+
+  // Figure 7: cameras rotated inward after calibration.
+  if (std::isfinite(in.band_lo_deg)) {
+    const double alpha = 0.5 * (in.band_lo_deg + in.band_hi_deg);
+    geometry::Rig turned = rig;
+    geometry::PerturbInward(&turned, alpha);
+    const Vector3d start7(0.01, 0.01, 0.01);
+    auto run7 = [&](const geometry::Rig& truth, double k) {
+      sim::ServoOptions o = base;
+      o.rate_hz = 1 / 0.063;  // the analysis' timing: T = 0.063 s, one sample of delay
+      o.latency_s = 0.063;
+      o.gain = k;
+      o.duration_s = 25;
+      return sim::RunServo(truth, rig, start7, goal, o);
+    };
+    const sim::ServoSummary k1 = run7(turned, 1.0), k05 = run7(turned, 0.5),
+                            exact05 = run7(rig, 0.5);
+    report::ServoFigureOptions fo;
+    fo.title = "Figure 7 (simulated): inward " + Fmt("%.2f", alpha) + " deg";
+    fo.log_error = true;
+    fo.zoom_mm = 30;
+    WritePng(in.out_dir + "/servo_figure7.png",
+             report::RenderServoFigure({{"gain 1.0", &k1, kRed}, {"gain 0.5", &k05, kBlue}}, fo));
+    auto outcome = [](const sim::ServoSummary& s) {
+      return std::string(s.converged     ? "converged"
+                         : s.oscillating ? "persistent oscillation"
+                         : s.diverged    ? "diverged"
+                                         : "not converged");
+    };
+    md << "### Figure 7: cameras rotated inward after calibration\n\n"
+       << "Both cameras turned inward by " << Fmt("%.2f", alpha)
+       << " deg (the middle of the band the sampled analysis finds above) after an exact "
+          "calibration; loop at T = 0.063 s with one sample of latency, as in the analysis, "
+          "with images, tracking and the robot's inner servo.\n\n"
+       << "![Figure 7](servo_figure7.png)\n\n"
+       << "| run | outcome | track losses | final error (mm) |\n|---|---|---|---|\n"
+       << "| gain 1.0, rotated | " << outcome(k1) << " | " << k1.track_losses << " | "
+       << Fmt("%.2f", 1000 * k1.final_position_error_m) << " |\n"
+       << "| gain 0.5, rotated | " << outcome(k05) << " | " << k05.track_losses << " | "
+       << Fmt("%.3f", 1000 * k05.final_position_error_m) << " |\n"
+       << "| gain 0.5, exact calibration | " << outcome(exact05) << " | " << exact05.track_losses
+       << " | " << Fmt("%.3f", 1000 * exact05.final_position_error_m) << " |\n\n"
+       << "Image-based control ends where the corners meet in both images, so the rotation "
+          "leaves the precision at the set point unchanged (the last two rows).\n\n";
+    claims->push_back(
+        {"Figure 7 (simulated loop): inward rotation, gain 1.0 fails, gain 0.5 holds, "
+         "precision unchanged",
+         "alpha " + Fmt("%.2f", alpha) + " deg: gain 1.0 " + outcome(k1) + ", gain 0.5 " +
+             outcome(k05) + " (final error " + Fmt("%.2f", 1000 * k05.final_position_error_m) +
+             " vs " + Fmt("%.2f", 1000 * exact05.final_position_error_m) + " mm exact)",
+         !k1.converged && k05.converged &&
+             std::abs(k05.final_position_error_m - exact05.final_position_error_m) < 5e-4});
+  }
+
+  // Cameras moved while running.
+  {
+    sim::ServoOptions o = base;
+    o.duration_s = 16;
+    o.faults = {sim::ParseFault("move@6:1.y=0.03,1.yaw=3"),
+                sim::ParseFault("move@11:2.x=-0.03,2.pitch=-3")};
+    const sim::ServoSummary s = sim::RunServo(rig, rig, start5, goal, o);
+    report::ServoFigureOptions fo;
+    fo.title = "Cameras bumped at t = 6 s and 11 s";
+    fo.log_error = true;
+    WritePng(in.out_dir + "/servo_camera_bumps.png",
+             report::RenderServoFigure({{"robot point", &s}}, fo));
+    md << "### Cameras moved and rotated while running\n\n"
+       << "![camera bumps](servo_camera_bumps.png)\n\n"
+       << "| fault | largest distance to the goal after it (mm) | recovered |\n|---|---|---|\n";
+    bool all = s.converged;
+    for (const sim::FaultReport& fr : s.faults) {
+      md << "| `" << fr.fault.spec << "` | " << Fmt("%.3f", 1000 * fr.max_error_m) << " | "
+         << YesNo(fr.recovered) << " |\n";
+      all = all && fr.recovered;
+    }
+    md << "\nTrack losses (every corner jumps by tens of pixels when a camera turns): "
+       << s.track_losses << "; frames without a command: " << s.lost_frames << "; final distance "
+       << Fmt("%.3f", 1000 * s.final_position_error_m) << " mm.\n\n";
+    claims->push_back(
+        {"Cameras moved several cm and rotated several degrees while running: no "
+         "adverse effect",
+         "3 cm + 3 deg on each camera in turn: final error " +
+             Fmt("%.2f", 1000 * s.final_position_error_m) + " mm, " +
+             std::to_string(s.track_losses) + " tracks lost and reacquired",
+         all && s.final_position_error_m < 1e-3});
+  }
+
+  // Maximum trackable speed.
+  {
+    const sim::TrackingSpeed ts =
+        sim::MaxTrackableSpeed(rig.cameras[0], layout, goal, base.imaging[0], base.tracker, 18.5);
+    md << "### Maximum trackable speed\n\n"
+       << "The robot disk moves at constant speed perpendicular to camera 1's optical axis, "
+          "rendered at 18.5 Hz; the fastest speed at which the tracker stays locked (and "
+          "within 1 px) is found by bisection.\n\n"
+       << "| quantity | measured | search window x rate |\n|---|---|---|\n"
+       << "| image speed | " << Fmt("%.0f", ts.max_px_s) << " px/s | "
+       << Fmt("%.0f", ts.predicted_px_s) << " px/s |\n"
+       << "| speed at " << Fmt("%.2f", ts.depth_m) << " m | " << Fmt("%.3f", ts.max_m_s)
+       << " m/s | " << Fmt("%.3f", ts.predicted_m_s) << " m/s (paper: about 0.17 m/s) |\n\n";
+    claims->push_back({"Maximum trackable speed about 185 px/s, 17 cm/s at 90 cm",
+                       Fmt("%.0f", ts.max_px_s) + " px/s, " + Fmt("%.3f", ts.max_m_s) + " m/s",
+                       std::abs(ts.max_px_s / ts.predicted_px_s - 1) < 0.2});
+  }
+
+  // The square task.
+  {
+    sim::ServoOptions o = base;
+    o.task = sim::SquareTask();
+    o.duration_s = 60;
+    const sim::ServoSummary s = sim::RunServo(rig, rig, Vector3d(0.0, 0.01, 0.01), goal, o);
+    report::ServoFigureOptions fo;
+    fo.title = "Square task";
+    fo.views = {{{1, 2}, {0, 1}}};
+    fo.dots = false;
+    WritePng(in.out_dir + "/servo_square_task.png",
+             report::RenderServoFigure({{"robot point", &s}}, fo));
+    WritePng(in.out_dir + "/servo_square_task_images.png",
+             report::RenderImageTrackFigure({{"robot corner", &s}}, {f, f}, "Square task"));
+    md << "### The square task\n\n"
+       << "Touch the target corner, rise 1.75 in, cross, descend, then the same in reverse, "
+          "repeated; every set point is an affine combination of the tracked target corners "
+          "(y* = y1 + s (y2 - y1), generalised to three features), the set point moves along "
+          "straight image lines at "
+       << o.task.image_speed_px_s << " px/s and each corner is held " << o.task.dwell_s
+       << " s once the image error is below " << o.task.arrive_px << " px.\n\n"
+       << "![square task](servo_square_task.png)\n\n"
+       << "![square task in the images](servo_square_task_images.png)\n\n"
+       << "Legs completed in " << o.duration_s << " s: " << s.legs_completed
+       << "; track losses: " << s.track_losses
+       << ". The affine combinations are straight lines in both images, so the path in space "
+          "bends out of the target's plane (depth, top view).\n\n";
+    claims->push_back({"The square task (touch corner, rise 1.75 in, cross, descend, reverse)",
+                       std::to_string(s.legs_completed) + " legs in 60 s",
+                       s.converged && s.track_losses == 0});
+  }
+
+  // The stability map of the paper rig with validation points.
+  if (std::isfinite(in.band_lo_deg)) {
+    const double alpha = 0.5 * (in.band_lo_deg + in.band_hi_deg);
+    stability::MapProblem p;
+    p.planar = false;
+    p.estimate = rig;
+    p.truth = rig;
+    geometry::PerturbInward(&p.truth, alpha);
+    p.x = GridAxis{-0.3, 0.5, 33};
+    p.y = GridAxis{0, 0, 1};
+    p.z = GridAxis{-0.2, 0.2, 17};
+    stability::MapOptions mo;
+    mo.eigenvalues = true;
+    mo.threads = in.threads;
+    stability::StabilityMap map = stability::ComputeMap(p, mo);
+    stability::SampledOptions so;
+    so.period = 0.063;
+    so.delay = 1;
+    so.gain = 1.0;
+    stability::ApplySampledModel(&map, so, in.threads);
+    md << "### The stability map validated by simulation\n\n"
+       << "The rig with both cameras turned inward by " << Fmt("%.2f", alpha)
+       << " deg, plane y = 0, sampled loop T = 0.063 s, one sample of delay, gain 1 "
+          "(`vergence validate rig`). At 200 random map points the loop (fast mode) starts "
+          "2 mm away in two random directions; the outcome is compared with the predictions.\n\n"
+       << "| robot model | prediction | agreement away from its boundary | all points |\n"
+          "|---|---|---|---|\n";
+    bool holds = true;
+    for (bool ideal : {true, false}) {
+      sim::ValidateOptions vo;
+      vo.samples = 200;
+      vo.threads = in.threads;
+      vo.progress = false;
+      vo.servo.robot.ideal = ideal;
+      const sim::ValidationResult r = sim::Validate(p, map, vo);
+      auto pct = [](const sim::Confusion& c) {
+        return Fmt("%.1f %%", 100 * c.Agreement()) + " (" + std::to_string(c.Agreeing()) + "/" +
+               std::to_string(c.Total()) + ")";
+      };
+      const char* robot = ideal ? "ideal" : "140 Hz inner servo";
+      md << "| " << robot << " | sampled | " << pct(r.sampled_away) << " | " << pct(r.sampled_all)
+         << " |\n"
+         << "| " << robot << " | continuous | " << pct(r.continuous_away) << " | "
+         << pct(r.continuous_all) << " |\n";
+      if (ideal) {
+        holds = r.sampled_away.Agreement() >= 0.98;
+        report::MapFigureOptions fig;
+        fig.title = "Inward " + Fmt("%.2f", alpha) + " deg, gain 1, plane y = 0";
+        fig.h_label = "x [m]";
+        fig.v_label = "z [m]";
+        fig.cameras = report::FigureCameras(p.truth, 0, 2);
+        WritePng(in.out_dir + "/servo_validation_map.png",
+                 report::RenderValidationPng(map, fig, r, /*sampled_view=*/true));
+        claims->push_back(
+            {"(issue 5) the sampled stability map agrees with the simulated loop "
+             ">= 98 % away from its boundary",
+             pct(r.sampled_away) + "; continuous prediction " + pct(r.continuous_away), holds});
+      }
+    }
+    md << "\n![validation map](servo_validation_map.png)\n\n"
+       << "The continuous-time map calls this whole slice stable; at gain 1 the sampled loop "
+          "is not, and the simulation sides with the sampled prediction.\n\n";
+  }
+}
+
+}  // namespace vergence::paper

@@ -1,0 +1,27 @@
+// The paper's experiments (section 5) in simulation: the servo loop on the paper-like rig
+// with rendered images, tracking, the robot's inner servo and latency (sim/), and the
+// stability map validated by simulation. Writes its figures into out_dir, appends its
+// section to `md` and its rows to `claims`.
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "vergence/geometry/rig.h"
+#include "vergence/paper/report_text.h"
+
+namespace vergence::paper {
+
+struct ServoExperimentInputs {
+  geometry::Rig rig;  // the paper-like rig (exact calibration)
+  std::string rig_path;
+  std::string out_dir;
+  double band_lo_deg = NAN, band_hi_deg = NAN;  // Figure 7 band of the sampled analysis
+  int threads = 0;
+};
+
+void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
+                      std::vector<Claim>* claims);
+
+}  // namespace vergence::paper

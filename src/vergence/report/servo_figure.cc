@@ -1,0 +1,275 @@
+#include "vergence/report/servo_figure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "vergence/util/error.h"
+
+namespace vergence::report {
+namespace {
+
+struct Range {
+  double lo = INFINITY, hi = -INFINITY;
+  void Add(double v) {
+    if (std::isfinite(v)) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  void Pad(double min_span) {
+    if (!(hi >= lo)) lo = hi = 0;
+    const double span = std::max(hi - lo, min_span);
+    const double mid = 0.5 * (lo + hi);
+    lo = mid - 0.55 * span;
+    hi = mid + 0.55 * span;
+  }
+};
+
+cv::Mat Decode(const std::vector<uint8_t>& png) { return cv::imdecode(png, cv::IMREAD_COLOR); }
+
+std::vector<uint8_t> Encode(const cv::Mat& img) {
+  std::vector<uint8_t> out;
+  cv::imencode(".png", img, out);
+  return out;
+}
+
+// One path view: axes a, b of W (0 x, 1 y, 2 z), mm relative to the final set point.
+std::vector<uint8_t> PathView(const std::vector<ServoTrace>& traces, int a, int b,
+                              const std::string& title, const ServoFigureOptions& o) {
+  static const char* kAxis[] = {"x", "y", "z"};
+  Range ra, rb;
+  for (const ServoTrace& tr : traces) {
+    const Eigen::Vector3d ref = tr.run->goal;
+    for (const auto& p : tr.run->trajectory) {
+      ra.Add(1000 * (p.r(a) - ref(a)));
+      rb.Add(1000 * (p.r(b) - ref(b)));
+      ra.Add(1000 * (p.set_point(a) - ref(a)));
+      rb.Add(1000 * (p.set_point(b) - ref(b)));
+    }
+  }
+  if (o.zoom_mm > 0) {
+    ra = {-o.zoom_mm, o.zoom_mm};
+    rb = {-o.zoom_mm, o.zoom_mm};
+  }
+  ra.Pad(1.0);
+  rb.Pad(1.0);
+  const double span = std::max(ra.hi - ra.lo, rb.hi - rb.lo);  // equal spans: square view
+  const double ma = 0.5 * (ra.lo + ra.hi), mb = 0.5 * (rb.lo + rb.hi);
+  PlotOptions po;
+  po.title = title;
+  po.x_label = std::string(kAxis[a]) + " - goal [mm]";
+  po.y_label = std::string(kAxis[b]) + " - goal [mm]";
+  po.width = 600;
+  po.height = 560;
+  Plot plot(ma - span / 2, ma + span / 2, mb - span / 2, mb + span / 2, po);
+  bool set_point_drawn = false;
+  for (const ServoTrace& tr : traces) {
+    const Eigen::Vector3d ref = tr.run->goal;
+    PolylineLayer sp, path;
+    MarkerLayer dots;
+    for (const auto& p : tr.run->trajectory) {
+      sp.points.push_back({1000 * (p.set_point(a) - ref(a)), 1000 * (p.set_point(b) - ref(b))});
+      path.points.push_back({1000 * (p.r(a) - ref(a)), 1000 * (p.r(b) - ref(b))});
+    }
+    dots.points = path.points;
+    path.color = dots.color = tr.color;
+    path.thickness = 1.5;
+    path.label = tr.label;
+    dots.size = 2.5;
+    sp.color = {120, 120, 120};
+    sp.style = LineStyle::kDashed;
+    sp.thickness = 1.0;
+    if (!set_point_drawn) sp.label = "set point";
+    set_point_drawn = true;
+    plot.Add(std::move(sp));
+    plot.Add(std::move(path));
+    if (o.dots) plot.Add(std::move(dots));
+  }
+  MarkerLayer goal;
+  goal.points = {{0, 0}};
+  goal.shape = MarkerLayer::Shape::kCross;
+  goal.color = {214, 39, 40};
+  goal.size = 9;
+  goal.label = "goal (target corner A)";
+  plot.Add(std::move(goal));
+  return plot.RenderPng();
+}
+
+std::vector<uint8_t> ErrorView(const std::vector<ServoTrace>& traces, const ServoFigureOptions& o) {
+  double tmax = 1e-3, dmax = 1e-6, dmin = INFINITY;
+  for (const ServoTrace& tr : traces) {
+    for (const auto& p : tr.run->trajectory) {
+      const double d = 1000 * (p.r - p.set_point).norm();
+      tmax = std::max(tmax, p.t);
+      dmax = std::max(dmax, d);
+      if (d > 0) dmin = std::min(dmin, d);
+    }
+  }
+  PlotOptions po;
+  po.title = o.log_error ? "Distance to the set point (log10 mm)" : "Distance to the set point";
+  po.x_label = "t [s]";
+  po.y_label = o.log_error ? "log10 distance [mm]" : "distance [mm]";
+  po.equal_aspect = false;
+  po.width = 1200;
+  po.height = 380;
+  const double lo = o.log_error ? std::floor(std::log10(std::max(dmin, 1e-6))) : 0.0;
+  const double hi = o.log_error ? std::ceil(std::log10(dmax) + 1e-9) : dmax * 1.05;
+  Plot plot(0, tmax, lo, std::max(hi, lo + 1e-6), po);
+  for (const ServoTrace& tr : traces) {
+    PolylineLayer line;
+    for (const auto& p : tr.run->trajectory) {
+      const double d = 1000 * (p.r - p.set_point).norm();
+      line.points.push_back({p.t, o.log_error ? std::log10(std::max(d, 1e-6)) : d});
+    }
+    line.color = tr.color;
+    line.label = tr.label;
+    plot.Add(std::move(line));
+  }
+  return plot.RenderPng();
+}
+
+void CheckTraces(const std::vector<ServoTrace>& traces, const std::string& title) {
+  Require(!traces.empty(), "servo figure '" + title + "': needs at least one run");
+  for (const ServoTrace& tr : traces) {
+    Require(tr.run && !tr.run->trajectory.empty(),
+            "servo figure '" + title + "': run '" + tr.label + "' has no recorded trajectory");
+  }
+}
+
+}  // namespace
+
+std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map, MapFigureOptions fig,
+                                         const sim::ValidationResult& res, bool sampled_view) {
+  const std::array<int, 2> axes = FigureAxes(map);
+  if (sampled_view) {
+    Require(map.HasSampled(), "internal: a sampled validation figure needs the sampled model");
+    fig.field.values = map.max_root_modulus;
+    fig.field.label = "largest root modulus (sampled loop)";
+    fig.field.vmin = 0;
+    fig.field.vmax = 1.5;
+    fig.field.hatch.resize(map.Points());
+    for (int64_t i = 0; i < map.Points(); ++i) fig.field.hatch[i] = !map.disc_stable[i];
+    fig.field.hatch_label = "unstable (sampled)";
+  }
+  MarkerLayer agree, disagree, near;
+  agree.label = "simulation agrees";
+  agree.color = {44, 160, 44};
+  disagree.label = "simulation disagrees";
+  disagree.color = {214, 39, 40};
+  disagree.shape = MarkerLayer::Shape::kCross;
+  disagree.size = 8;
+  near.label = "within one cell of the boundary";
+  near.color = {120, 120, 120};
+  near.filled = false;
+  for (const sim::ValidationPoint& p : res.points) {
+    const std::array<double, 2> at = {p.r(axes[0]), p.r(axes[1])};
+    const bool stable = sampled_view ? p.sampled_stable : p.continuous_stable;
+    const bool is_near = sampled_view ? p.near_sampled : p.near_continuous;
+    const bool ok = stable ? p.observed == sim::Observed::kConverged
+                           : (p.observed == sim::Observed::kDiverged ||
+                              p.observed == sim::Observed::kOscillating);
+    (is_near ? near : ok ? agree : disagree).points.push_back(at);
+  }
+  for (MarkerLayer* m : {&agree, &disagree, &near}) {
+    if (!m->points.empty()) fig.markers.push_back(*m);
+  }
+  fig.title +=
+      sampled_view ? "; validated (sampled prediction)" : "; validated (continuous prediction)";
+  return RenderMapPng(map, fig);
+}
+
+std::vector<uint8_t> StackPngs(const std::vector<std::vector<uint8_t>>& pngs) {
+  std::vector<cv::Mat> imgs;
+  int width = 0;
+  for (const auto& p : pngs) {
+    imgs.push_back(Decode(p));
+    width = std::max(width, imgs.back().cols);
+  }
+  for (cv::Mat& m : imgs) {
+    if (m.cols < width) {
+      cv::copyMakeBorder(m, m, 0, 0, 0, width - m.cols, cv::BORDER_CONSTANT,
+                         cv::Scalar(255, 255, 255));
+    }
+  }
+  cv::Mat out;
+  cv::vconcat(imgs, out);
+  return Encode(out);
+}
+
+std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
+                                       const ServoFigureOptions& o) {
+  CheckTraces(traces, o.title);
+  static const char* kPlane[] = {"x", "y", "z"};
+  auto name = [&](const std::array<int, 2>& v) {
+    if (v == std::array<int, 2>{0, 1}) return std::string("top view");
+    if (v == std::array<int, 2>{0, 2}) return std::string("side view");
+    return std::string(kPlane[v[0]]) + "-" + kPlane[v[1]] + " view";
+  };
+  for (const auto& v : o.views) {
+    Require(v[0] >= 0 && v[0] < 3 && v[1] >= 0 && v[1] < 3 && v[0] != v[1],
+            "internal: a servo figure view needs two different axes");
+  }
+  cv::Mat top =
+      Decode(PathView(traces, o.views[0][0], o.views[0][1], o.title + ": " + name(o.views[0]), o));
+  cv::Mat side =
+      Decode(PathView(traces, o.views[1][0], o.views[1][1], o.title + ": " + name(o.views[1]), o));
+  cv::Mat row;
+  cv::hconcat(top, side, row);
+  return StackPngs({Encode(row), ErrorView(traces, o)});
+}
+
+std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& traces,
+                                            const std::array<double, 2>& focal_px,
+                                            const std::string& title) {
+  CheckTraces(traces, title);
+  std::vector<cv::Mat> views;
+  for (int cam = 0; cam < 2; ++cam) {
+    Range ru, rv;
+    for (const ServoTrace& tr : traces) {
+      for (const auto& p : tr.run->trajectory) {
+        ru.Add(focal_px[cam] * p.y(2 * cam));
+        rv.Add(focal_px[cam] * p.y(2 * cam + 1));
+      }
+    }
+    ru.Pad(2.0);
+    rv.Pad(2.0);
+    const double span = std::max(ru.hi - ru.lo, rv.hi - rv.lo);
+    const double mu = 0.5 * (ru.lo + ru.hi), mv = 0.5 * (rv.lo + rv.hi);
+    PlotOptions po;
+    po.title = title + ": camera " + std::to_string(cam + 1);
+    po.x_label = "u - u0 [px]";
+    po.y_label = "v - v0 [px] (down)";
+    po.width = 600;
+    po.height = 560;
+    // Image v grows downwards: plot -v so the picture is upright.
+    Plot plot(mu - span / 2, mu + span / 2, -(mv + span / 2), -(mv - span / 2), po);
+    for (const ServoTrace& tr : traces) {
+      PolylineLayer track, chord;
+      for (const auto& p : tr.run->trajectory) {
+        track.points.push_back({focal_px[cam] * p.y(2 * cam), -focal_px[cam] * p.y(2 * cam + 1)});
+      }
+      std::array<double, 2> first{NAN, NAN}, last{NAN, NAN};
+      for (const auto& q : track.points) {
+        if (!std::isfinite(q[0])) continue;
+        if (!std::isfinite(first[0])) first = q;
+        last = q;
+      }
+      chord.points = {first, last};
+      chord.style = LineStyle::kDashed;
+      chord.color = {120, 120, 120};
+      chord.thickness = 1.0;
+      track.color = tr.color;
+      track.label = tr.label;
+      plot.Add(std::move(chord));
+      plot.Add(std::move(track));
+    }
+    views.push_back(Decode(plot.RenderPng()));
+  }
+  cv::Mat row;
+  cv::hconcat(views[0], views[1], row);
+  return Encode(row);
+}
+
+}  // namespace vergence::report

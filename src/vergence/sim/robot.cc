@@ -1,0 +1,73 @@
+#include "vergence/sim/robot.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vergence/util/error.h"
+
+namespace vergence::sim {
+
+void RobotOptions::Check() const {
+  Require(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, "robot speed limit: must be > 0 m/s");
+  if (ideal) return;
+  Require(std::isfinite(servo_rate_hz) && servo_rate_hz > 0 && servo_rate_hz <= 1e5,
+          "robot servo rate: must be in (0, 100000] Hz");
+  Require(std::isfinite(time_constant_s) && time_constant_s > 0,
+          "robot time constant: must be > 0 s");
+  Require(std::isfinite(max_accel_m_s2) && max_accel_m_s2 > 0,
+          "robot acceleration limit: must be > 0 m/s^2");
+}
+
+Robot::Robot(const RobotOptions& options, const Eigen::Vector3d& start)
+    : o_(options), p_(start), s_(start) {
+  o_.Check();
+  dt_ = o_.ideal ? 0 : 1 / o_.servo_rate_hz;
+}
+
+namespace {
+Eigen::Vector3d Clamp(const Eigen::Vector3d& v, double limit) {
+  const double n2 = v.squaredNorm();
+  if (n2 <= limit * limit) return v;
+  return v * (limit / std::sqrt(n2));
+}
+}  // namespace
+
+void Robot::Command(const Eigen::Vector3d& u) {
+  u_ = u;
+  if (o_.ideal) {
+    v_ = Clamp(u, o_.max_speed_m_s);
+    max_speed_ = std::max(max_speed_, v_.norm());
+  }
+}
+
+void Robot::Tick() {
+  // s_ is the set point at this tick; it advances with the command over the tick.
+  const Eigen::Vector3d want = u_ + (s_ - p_) / o_.time_constant_s;
+  Eigen::Vector3d v = v_ + Clamp(want - v_, o_.max_accel_m_s2 * dt_);
+  v = Clamp(v, o_.max_speed_m_s);
+  // Back-calculation: where a limit acted, the set point is what the motion achieves.
+  if ((v - want).squaredNorm() > 1e-24) s_ = p_ + (v - u_) * o_.time_constant_s;
+  s_ += u_ * dt_;
+  v_ = v;
+  max_speed_ = std::max(max_speed_, v_.norm());
+}
+
+void Robot::AdvanceTo(double t) {
+  if (!(t > t_)) return;
+  if (o_.ideal) {
+    p_ += (t - t_) * v_;
+    t_ = t;
+    return;
+  }
+  // Ticks fall at tick_ * dt_ (computed, not accumulated, so the clock does not drift).
+  for (double next = tick_ * dt_; next <= t; next = tick_ * dt_) {
+    p_ += (next - t_) * v_;
+    t_ = next;
+    Tick();
+    ++tick_;
+  }
+  p_ += (t - t_) * v_;
+  t_ = t;
+}
+
+}  // namespace vergence::sim

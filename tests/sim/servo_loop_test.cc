@@ -216,6 +216,49 @@ TEST(ServoLoop, SquareTaskVisitsItsCorners) {
   EXPECT_NEAR(ymax, 0.04445, 0.003);
 }
 
+TEST(ServoLoopImages, ExactCalibrationConvergesToWithinTheTrackersPrecision) {
+  // Rendered images and corner tracking, the paper's timing and the inner-servo robot.
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.mode = Mode::kImages;
+  o.duration_s = 8;
+  const Eigen::Vector3d start(0.03, 0.02, 0.02), goal(0, 0, 0);
+  const ServoSummary img = RunServo(rig, rig, start, goal, o);
+  EXPECT_TRUE(img.converged);
+  EXPECT_EQ(img.track_losses, 0);
+  // The tracker's corner bias (< 0.35 px, imaging tests) maps to well under a millimetre.
+  EXPECT_LT(img.final_position_error_m, 1e-3);
+  EXPECT_LT(img.final_image_error_px, 0.2);
+  // Fast mode (exact projections) follows the same path to within the tracker's error.
+  o.mode = Mode::kFast;
+  const ServoSummary fast = RunServo(rig, rig, start, goal, o);
+  ASSERT_EQ(fast.trajectory.size(), img.trajectory.size());
+  double worst = 0;
+  for (size_t n = 0; n < fast.trajectory.size(); ++n) {
+    worst = std::max(worst, (fast.trajectory[n].r - img.trajectory[n].r).norm());
+  }
+  EXPECT_LT(worst, 1.5e-3);
+  EXPECT_LT(fast.final_position_error_m, 1e-4);  // still closing in at e^-8
+}
+
+TEST(ServoLoopImages, TracksLostByABumpOrAnOcclusionAreReacquired) {
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.mode = Mode::kImages;
+  o.duration_s = 14;
+  o.faults = {ParseFault("move@5:1.y=0.03,1.yaw=3"), ParseFault("lose@9+0.5:2")};
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.03, 0.02, 0.02), Eigen::Vector3d::Zero(), o);
+  EXPECT_TRUE(s.converged);
+  EXPECT_GE(s.track_losses, 5);  // every corner of camera 1 at the bump, the robot's in camera 2
+  EXPECT_LT(s.final_position_error_m, 1e-3);
+  ASSERT_EQ(s.faults.size(), 2u);
+  EXPECT_TRUE(s.faults[0].recovered);
+  EXPECT_LT(s.faults[0].max_error_m, 1e-3);  // the bump has no adverse effect
+  EXPECT_TRUE(s.faults[1].recovered);
+  EXPECT_EQ(s.faults[1].frames_affected, 9);
+}
+
 TEST(Robot, InnerServoFollowsAConstantCommandWithoutSteadyStateError) {
   RobotOptions ro;
   ro.max_accel_m_s2 = 1e6;  // limits out of the way

@@ -180,45 +180,77 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
        trials_converged == trials && max_err.x() <= px_pred.x() &&
            std::max(max_err.y(), max_err.z()) <= std::max(px_pred.y(), px_pred.z())});
 
-  // Figure 6: point-to-point moves at gains 2, 3, 4.
+  // Figure 6: point-to-point moves at gains 2, 3, 4 (and beyond, to find the onset).
   {
-    const Vector3d start6(0.04, 0.06, 0.05);
-    std::vector<sim::ServoSummary> runs;
-    for (double k : {2.0, 3.0, 4.0}) {
+    // A 2.3 cm move: at gain 6 the first command (0.14 m/s) stays below the trackable speed.
+    const Vector3d start6(0.012, 0.015, 0.012);
+    const double move = (start6 - goal).norm();
+    auto run6 = [&](double k, bool record) {
       sim::ServoOptions o = base;
       o.gain = k;
       o.duration_s = 6;
-      runs.push_back(sim::RunServo(rig, rig, start6, goal, o));
+      o.record = record;
+      return sim::RunServo(rig, rig, start6, goal, o);
+    };
+    const std::vector<double> gains = {2, 3, 4, 5, 6};
+    std::vector<sim::ServoSummary> runs;
+    for (double k : gains) runs.push_back(run6(k, true));
+    // Onset of overshoot (more than 2 % of the move) by bisection on the gain.
+    auto overshoots = [&](double k) { return run6(k, false).overshoot_m > 0.02 * move; };
+    double k_lo = 2, k_hi = 8;
+    const bool bracketed = !overshoots(k_lo) && overshoots(k_hi);
+    for (int it = 0; bracketed && it < 12; ++it) {
+      const double mid = 0.5 * (k_lo + k_hi);
+      (overshoots(mid) ? k_hi : k_lo) = mid;
     }
+    const double onset = bracketed ? k_hi : NAN;
     report::ServoFigureOptions fo;
-    fo.title = "Figure 6 (simulated): gains 2, 3, 4";
-    WritePng(
-        in.out_dir + "/servo_figure6.png",
-        report::RenderServoFigure(
-            {{"gain 2", &runs[0], kBlue}, {"gain 3", &runs[1], kGreen}, {"gain 4", &runs[2], kRed}},
-            fo));
+    fo.title = "Figure 6 (simulated): gains 2, 3, 4, 6";
+    WritePng(in.out_dir + "/servo_figure6.png",
+             report::RenderServoFigure({{"gain 2", &runs[0], kBlue},
+                                        {"gain 3", &runs[1], kGreen},
+                                        {"gain 4", &runs[2], kOrange},
+                                        {"gain 6", &runs[4], kRed}},
+                                       fo));
     md << "### Figure 6: point-to-point moves at gains 2, 3 and 4\n\n"
        << "![Figure 6](servo_figure6.png)\n\n"
+       << "A " << Fmt("%.1f", 1000 * move) << " mm move at the paper's timing.\n\n"
        << "| gain | converged | settling time (s) | overshoot (mm) | reversals beyond 0.2 mm |\n"
           "|---|---|---|---|---|\n";
-    int rev[3];
-    for (int i = 0; i < 3; ++i) {
-      rev[i] = Reversals(runs[i], start6, 2e-4);
-      md << "| " << 2 + i << " | " << YesNo(runs[i].converged) << " | "
+    for (size_t i = 0; i < gains.size(); ++i) {
+      md << "| " << gains[i] << " | " << YesNo(runs[i].converged) << " | "
          << Fmt("%.2f", runs[i].settling_time_s) << " | " << Fmt("%.2f", 1000 * runs[i].overshoot_m)
-         << " | " << rev[i] << " |\n";
+         << " | " << Reversals(runs[i], start6, 2e-4) << " |\n";
     }
-    md << "\nWith T = 1/18.5 s and 63 ms of latency (1.17 samples) plus the robot's own lag, the "
-          "sampled loop at exact calibration stops being overdamped near k = 1/(4 T_eff); "
-          "gain 4 overshoots and swings about the set point, as in the paper.\n\n";
-    const bool holds = runs[2].overshoot_m > 2 * std::max(runs[0].overshoot_m, 1e-4) &&
-                       runs[2].overshoot_m > runs[1].overshoot_m && rev[2] >= 2;
+    // The paper's own model, eq. (22) with t = 0.063 s: the overshoot of
+    // e[n+1] = e[n] - t k e[n-1] from rest (e[0] = e[1] = 1) at k = 4.
+    auto model_overshoot = [](double c) {
+      double prev = 1, cur = 1, lowest = 0;
+      for (int n = 0; n < 400; ++n) {
+        const double next = cur - c * prev;
+        prev = cur;
+        cur = next;
+        lowest = std::min(lowest, cur);
+      }
+      return -lowest;
+    };
+    const double eq22_at4 = model_overshoot(0.063 * 4);
+    md << "\nOvershoot above 2 % of the move sets in at gain " << Fmt("%.2f", onset)
+       << " (bisection over the simulated loop). The paper sees overshoot and gyration at 4.0. "
+          "Its eq. 22 (t = 0.063 s as both period and delay) has complex roots from k = 1/(4t) "
+          "= 3.97 on, but just past that point the oscillation is heavily damped: at k = 4 the "
+          "model's own overshoot is "
+       << Fmt("%.2g", 100 * eq22_at4)
+       << " % of the move. A visible overshoot at 4.0 therefore needs more delay or lag than "
+          "the paper's timing (54 + 5 + 4 ms at 18.5 Hz) and the 140 Hz servo simulated here; "
+          "the real robot's dynamics, which the paper does not give, are the likely source. "
+          "This claim is not reproduced with the stated numbers.\n\n";
     claims->push_back({"Figure 6: gains 2, 3, 4; at 4.0 it overshoots and gyrates",
-                       "overshoot " + Fmt("%.2f", 1000 * runs[0].overshoot_m) + " / " +
-                           Fmt("%.2f", 1000 * runs[1].overshoot_m) + " / " +
-                           Fmt("%.2f", 1000 * runs[2].overshoot_m) + " mm, " +
-                           std::to_string(rev[2]) + " reversals at gain 4",
-                       holds});
+                       "gains 2, 3, 4 converge without overshoot; overshoot (2 % of the move) "
+                       "sets in at gain " +
+                           Fmt("%.2f", onset) + "; eq. 22's own overshoot at 4.0 is " +
+                           Fmt("%.2g", 100 * eq22_at4) + " %",
+                       std::isfinite(onset) && onset <= 4.0});
   }
 
   // Figure 7: cameras rotated inward after calibration.
@@ -240,7 +272,6 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     report::ServoFigureOptions fo;
     fo.title = "Figure 7 (simulated): inward " + Fmt("%.2f", alpha) + " deg";
     fo.log_error = true;
-    fo.zoom_mm = 30;
     WritePng(in.out_dir + "/servo_figure7.png",
              report::RenderServoFigure({{"gain 1.0", &k1, kRed}, {"gain 0.5", &k05, kBlue}}, fo));
     auto outcome = [](const sim::ServoSummary& s) {

@@ -146,7 +146,7 @@ std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map, Map
   if (sampled_view) {
     Require(map.HasSampled(), "internal: a sampled validation figure needs the sampled model");
     fig.field.values = map.max_root_modulus;
-    fig.field.label = "largest root modulus (sampled loop)";
+    fig.field.label = "root modulus";
     fig.field.vmin = 0;
     fig.field.vmax = 1.5;
     fig.field.hatch.resize(map.Points());

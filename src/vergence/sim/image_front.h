@@ -9,7 +9,9 @@
 //      2 × search_px is rejected (it is another disk corner with the same edge
 //      directions); the robot's corner moves on its own and is not judged by it;
 //   3. a corner still lost is measured at its last position plus that shift (the
-//      touching corners at the goal merge in a threshold, but their edges do not).
+//      touching corners at the goal merge in a threshold, but their edges do not);
+//   4. a reacquired corner must lie within 2 × search_px of the epipolar line (estimated
+//      calibration) of the same feature in the other camera, when that one is known.
 // Trackers start at the exact projections of the features (the operator's selection).
 #pragma once
 
@@ -43,6 +45,11 @@ class ImageFront {
                       uint64_t frame, int* losses);
 
  private:
+  // Pixel distance of uv_i (camera i) from the epipolar line of uv_other (the other
+  // camera), with the controller's calibration.
+  double EpipolarDistancePx(int i, const Eigen::Vector2d& uv_i,
+                            const Eigen::Vector2d& uv_other) const;
+
   std::array<imaging::Imaging, 2> imaging_;
   imaging::TrackerOptions to_;
   double reacquire_px_;

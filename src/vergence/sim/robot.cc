@@ -22,6 +22,8 @@ Robot::Robot(const RobotOptions& options, const Eigen::Vector3d& start)
     : o_(options), p_(start), s_(start) {
   o_.Check();
   dt_ = o_.ideal ? 0 : 1 / o_.servo_rate_hz;
+  inv_tau_ = 1 / o_.time_constant_s;
+  dv_max_ = o_.max_accel_m_s2 * dt_;
 }
 
 namespace {
@@ -42,8 +44,8 @@ void Robot::Command(const Eigen::Vector3d& u) {
 
 void Robot::Tick() {
   // s_ is the set point at this tick; it advances with the command over the tick.
-  const Eigen::Vector3d want = u_ + (s_ - p_) / o_.time_constant_s;
-  Eigen::Vector3d v = v_ + Clamp(want - v_, o_.max_accel_m_s2 * dt_);
+  const Eigen::Vector3d want = u_ + (s_ - p_) * inv_tau_;
+  Eigen::Vector3d v = v_ + Clamp(want - v_, dv_max_);
   v = Clamp(v, o_.max_speed_m_s);
   // Back-calculation: where a limit acted, the set point is what the motion achieves.
   if ((v - want).squaredNorm() > 1e-24) s_ = p_ + (v - u_) * o_.time_constant_s;

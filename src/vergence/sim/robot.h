@@ -45,7 +45,7 @@ class Robot {
   void Tick();  // one inner-servo tick at t_ == next_tick_
 
   RobotOptions o_;
-  double t_ = 0, dt_ = 0;
+  double t_ = 0, dt_ = 0, inv_tau_ = 0, dv_max_ = 0;
   double max_speed_ = 0;
   long long tick_ = 0;  // index of the next inner-servo tick (time tick_ * dt_)
   Eigen::Vector3d p_, v_ = Eigen::Vector3d::Zero(), u_ = Eigen::Vector3d::Zero(), s_;

@@ -220,6 +220,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   const double T = 1.0 / o.rate_hz;
   const int64_t steps = static_cast<int64_t>(std::ceil(o.duration_s / T - 1e-9));
   Robot robot(o.robot, start);
+
   std::deque<PendingCommand> pending;
   int64_t last_applied = -1;
 
@@ -242,6 +243,9 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   double arrived = -1;                  // when the controller saw the set point reached (this leg)
   std::vector<Eigen::Vector3d> errors;  // r - set point, every frame
   std::vector<double> times;
+  errors.reserve(steps + 1);
+  times.reserve(steps + 1);
+  if (o.record) s.trajectory.reserve(steps + 1);
   Eigen::Vector3d approach_from = start;
   double settle = -1;
   double last_image_error = NAN;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <tuple>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -22,6 +23,7 @@ struct Args {
   std::vector<std::string> faults;
   bool images = false;
   double square_side = 0.04445, blur = 0.7, noise_dn = 1.5;
+  double compute = NAN, transmit = NAN, response = NAN;  // latency parts (s)
   sim::ServoOptions opt;
   OutputFlags out;
 };
@@ -102,6 +104,13 @@ void Run(Args a) {
   const std::vector<double> s = ParseDoubleList(a.start, "--start", 3);
   const std::vector<double> g = ParseDoubleList(a.goal, "--goal", 3);
   sim::ServoOptions& o = a.opt;
+  if (std::isfinite(a.compute) || std::isfinite(a.transmit) || std::isfinite(a.response)) {
+    const double c = std::isfinite(a.compute) ? a.compute : 0.054;
+    const double t = std::isfinite(a.transmit) ? a.transmit : 0.005;
+    const double r = std::isfinite(a.response) ? a.response : 0.004;
+    Require(c >= 0 && t >= 0 && r >= 0, "--compute, --transmit, --response: must be >= 0 s");
+    o.latency_s = c + t + r;
+  }
   o.projection = control::ParseProjection(a.projection);
   o.mode = a.images ? sim::Mode::kImages : sim::Mode::kFast;
   Require(a.robot == "servo" || a.robot == "ideal", "--robot: expected servo or ideal");
@@ -193,8 +202,14 @@ void RegisterServo(CLI::App* app) {
       "estimate the robot point with the eq. 17 observer of gain k3 (default: triangulate)");
   cmd->add_option("--projection", a->projection, "drop1..drop4, position, full (default drop4)");
   cmd->add_option("--rate", a->opt.rate_hz, "vision + control rate (Hz, default 18.5)");
-  cmd->add_option("--latency", a->opt.latency_s,
-                  "image to robot latency (s, default 0.063 = 54 + 5 + 4 ms)");
+  CLI::Option* latency = cmd->add_option(
+      "--latency", a->opt.latency_s, "image to robot latency (s, default 0.063 = 54 + 5 + 4 ms)");
+  for (auto [flag, var, what] :
+       {std::tuple{"--compute", &a->compute, "latency part: computing (s, default 0.054)"},
+        std::tuple{"--transmit", &a->transmit, "latency part: transmitting (s, default 0.005)"},
+        std::tuple{"--response", &a->response, "latency part: robot response (s, 0.004)"}}) {
+    cmd->add_option(flag, *var, what)->excludes(latency);
+  }
   cmd->add_option("--jitter", a->opt.jitter_s, "extra latency, uniform in [0, S] (default 0)");
   cmd->add_option("--duration", a->opt.duration_s, "simulated time (s, default 10)");
   cmd->add_option("--robot", a->robot, "servo (140 Hz inner servo, limits; default) or ideal");
@@ -217,6 +232,10 @@ void RegisterServo(CLI::App* app) {
   cmd->add_option("--tolerance", a->opt.converge_tol_m,
                   "converged: within this distance of the set point until the end (m, 0.001)");
   AddOutputFlags(cmd, &a->out);
+  cmd->get_option("--csv")->description(
+      "write the trajectory CSV (t, true and estimated robot point, set point, image errors, "
+      "commands)");
+  cmd->get_option("--png")->description("write the path (top and side views) and error figure");
   cmd->callback([a] { Run(*a); });
 }
 

@@ -148,6 +148,12 @@ void RegisterValidate(CLI::App* app) {
   sub->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo");
   sub->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
   AddOutputFlags(sub, &a->out);
+  sub->get_option("--csv")->description(
+      "write the sampled points (x,y,z, predictions, near-boundary flags, observed)");
+  sub->get_option("--png")->description("write the map with the validation points (--plane)");
+  sub->get_option("--model")->description(
+      "the prediction the figure shows: continuous (default) or sampled; both are always "
+      "compared");
   sub->callback([a] { Run(*a); });
 }
 

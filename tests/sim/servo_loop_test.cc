@@ -8,6 +8,7 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/sim/robot.h"
+#include "vergence/stability/discrete.h"
 #include "vergence/util/error.h"
 
 namespace vergence::sim {
@@ -132,6 +133,58 @@ TEST(ServoLoop, ImageTrajectoryUnderPControlIsAStraightLine) {
                    ((p.r - a) - (p.r - a).dot((b - a).normalized()) * (b - a).normalized()).norm());
   }
   EXPECT_GT(off, 1e-3);
+}
+
+TEST(ServoLoop, ProportionalIntegralControlFollowsTheSampledPiModel) {
+  // Exact calibration (M = I), ideal robot, T = 0.063 s, one sample of delay: the PI loop is
+  // stable exactly when the roots of (x - 1)^2 x + T k (x - 1) + T^2 k2 lie inside the unit
+  // circle (stability/discrete.h). Check a stable and an unstable integral gain.
+  const geometry::Rig rig = PaperRig();
+  const Eigen::Vector3d goal(0, 0, 0), start(0.01, 0.01, 0.005);
+  for (double k2 : {2.0, 40.0}) {
+    stability::SampledOptions so;
+    so.period = 0.063;
+    so.delay = 1;
+    so.gain = 3;
+    so.integral_gain = k2;
+    const bool predicted = stability::AnalyseEigenvalue(so, 1.0).stable;
+    EXPECT_EQ(predicted, k2 < 10) << "the two cases straddle the PI stability limit";
+    ServoOptions o = PaperTiming(3);
+    o.integral_gain = k2;
+    o.duration_s = 40;
+    const ServoSummary s = RunServo(rig, rig, start, goal, o);
+    EXPECT_EQ(s.converged, predicted) << "k2 = " << k2;
+    if (predicted) {
+      EXPECT_LT(s.final_position_error_m, 1e-6);
+    }
+  }
+}
+
+TEST(ServoLoop, ObserverEstimateConvergesToTheRobotPoint) {
+  // Eq. (17): dr_hat/dt = u - k3 A^T (A r_hat - b). Under a calibration error the observer's
+  // fixed point is the controller's triangulated point, which it approaches exponentially;
+  // the loop still converges to the true goal (image-based).
+  const geometry::Rig est = PaperRig();
+  const geometry::Rig truth = geometry::ApplyPerturbation(est, "1.yaw=1,2.x=0.005");
+  ServoOptions o = PaperTiming(1.0);
+  o.observer = true;
+  o.observer_gain = 5;
+  o.duration_s = 30;
+  const Eigen::Vector3d goal(0, 0, 0);
+  const ServoSummary s = RunServo(truth, est, Eigen::Vector3d(0.02, 0.01, 0.01), goal, o);
+  EXPECT_TRUE(s.converged);
+  EXPECT_LT(s.final_position_error_m, 1e-6);
+  // At the end r_hat equals the triangulation of the (constant) measurement.
+  ServoOptions tri = o;
+  tri.observer = false;
+  const ServoSummary t = RunServo(truth, est, Eigen::Vector3d(0.02, 0.01, 0.01), goal, tri);
+  EXPECT_LT((s.trajectory.back().r_hat - t.trajectory.back().r_hat).norm(), 1e-5);
+  // A weak observer (k3 = 0.05: depth rate ~ k3 * 0.03 /s) has not caught up by the end.
+  ServoOptions weak = o;
+  weak.observer_gain = 0.05;
+  const ServoSummary w = RunServo(truth, est, Eigen::Vector3d(0.02, 0.01, 0.01), goal, weak);
+  EXPECT_GT((w.trajectory.back().r_hat - t.trajectory.back().r_hat).norm(),
+            100 * (s.trajectory.back().r_hat - t.trajectory.back().r_hat).norm());
 }
 
 TEST(ServoLoop, InnerServoRobotStillConvergesAndRespectsItsLimits) {

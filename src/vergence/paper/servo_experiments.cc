@@ -163,8 +163,9 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
      << Fmt("%.3f", 1000 * mean_err.y()) << ", " << Fmt("%.3f", 1000 * mean_err.z()) << " mm |\n"
      << "| final error, max (depth, right, up) | " << Fmt("%.3f", 1000 * max_err.x()) << ", "
      << Fmt("%.3f", 1000 * max_err.y()) << ", " << Fmt("%.3f", 1000 * max_err.z()) << " mm |\n\n"
-     << "The image track of the robot corner is a straight line in each image (the dashed "
-        "chord), while its path in space is curved (paper section 4). The residual error "
+     << "Under P control the image track of the robot corner is a straight line in each "
+        "image (the dashed chord): the image error decays along its initial direction. The "
+        "residual error "
         "comes from the tracker: the silhouette corner of a 2.5 mm thick disk is not exactly "
         "its front corner, and the per-camera sub-pixel bias differs.\n\n";
   claims->push_back({"Figure 5: servo to a set point and hold it (simulated, images + tracking)",

@@ -240,7 +240,7 @@ std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& trace
     PlotOptions po;
     po.title = title + ": camera " + std::to_string(cam + 1);
     po.x_label = "u - u0 [px]";
-    po.y_label = "v - v0 [px] (down)";
+    po.y_label = "v0 - v [px] (up)";
     po.width = 600;
     po.height = 560;
     // Image v grows downwards: plot -v so the picture is upright.
@@ -260,6 +260,7 @@ std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& trace
       chord.style = LineStyle::kDashed;
       chord.color = {120, 120, 120};
       chord.thickness = 1.0;
+      if (&tr == &traces.front()) chord.label = "straight line, start to end";
       track.color = tr.color;
       track.label = tr.label;
       plot.Add(std::move(chord));

@@ -33,8 +33,8 @@ struct ServoFigureOptions {
 std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
                                        const ServoFigureOptions& options);
 
-// The robot point's image track in camera 1 and camera 2 (pixels of the estimate's
-// focal length, undistorted) with the straight line from start to end drawn dashed.
+// The robot point's image track in camera 1 and camera 2 (undistorted pixels from the
+// principal point, image up drawn up) with the straight line from start to end drawn dashed.
 std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& traces,
                                             const std::array<double, 2>& focal_px,
                                             const std::string& title);

@@ -24,6 +24,7 @@ struct Args {
   bool images = false;
   double square_side = 0.04445, blur = 0.7, noise_dn = 1.5;
   double compute = NAN, transmit = NAN, response = NAN;  // latency parts (s)
+  bool image_speed_given = false, dwell_given = false;   // else the square task's defaults
   sim::ServoOptions opt;
   OutputFlags out;
 };
@@ -118,9 +119,8 @@ void Run(Args a) {
   if (a.task == "square") {
     const sim::Task defaults = sim::SquareTask();
     o.task = sim::SquareTask(
-        a.square_side,
-        o.task.image_speed_px_s > 0 ? o.task.image_speed_px_s : defaults.image_speed_px_s,
-        o.task.dwell_s > 0 ? o.task.dwell_s : defaults.dwell_s);
+        a.square_side, a.image_speed_given ? o.task.image_speed_px_s : defaults.image_speed_px_s,
+        a.dwell_given ? o.task.dwell_s : defaults.dwell_s);
   } else {
     Require(a.task == "point", "--task: expected point or square");
   }
@@ -133,8 +133,12 @@ void Run(Args a) {
     o.imaging[i].noise_sigma_dn = a.noise_dn;
   }
   if (a.images) {
-    Require(est.cameras[0].width > 0 && truth.cameras[0].width > 0,
-            "--images needs image sizes in the rig files (image_size)");
+    for (const geometry::Rig* rig : {&est, static_cast<const geometry::Rig*>(&truth)}) {
+      for (const geometry::Camera& c : rig->cameras) {
+        Require(c.width > 0 && c.height > 0,
+                "--images: camera '" + c.name + "' has no image_size in its rig file");
+      }
+    }
   }
   for (const std::string& f : a.faults) o.faults.push_back(sim::ParseFault(f));
   o.Check();
@@ -148,8 +152,8 @@ void Run(Args a) {
                 r.converged  ? "converged"
                 : r.diverged ? "diverged"
                              : "not converged",
-                r.steps / o.rate_hz, 1000 * r.final_position_error_m, 1000 * r.overshoot_m,
-                r.oscillating ? ", oscillating" : "",
+                std::max<int64_t>(0, r.steps - 1) / o.rate_hz, 1000 * r.final_position_error_m,
+                1000 * r.overshoot_m, r.oscillating ? ", oscillating" : "",
                 r.track_losses > 0
                     ? (", " + std::to_string(r.track_losses) + " track losses").c_str()
                     : "");
@@ -216,10 +220,21 @@ void RegisterServo(CLI::App* app) {
   cmd->add_option("--max-speed", a->opt.robot.max_speed_m_s, "robot speed limit (m/s, 0.5)");
   cmd->add_option("--max-accel", a->opt.robot.max_accel_m_s2, "robot accel limit (m/s^2, 5)");
   cmd->add_option("--task", a->task, "point (default) or square (the paper's square task)");
-  cmd->add_option("--image-speed", a->opt.task.image_speed_px_s,
-                  "move the set point along straight image lines at this speed (px/s; "
-                  "default 0 = jump, square: 20)");
-  cmd->add_option("--dwell", a->opt.task.dwell_s, "hold each reached set point (s; square: 0.5)");
+  cmd->add_option_function<double>(
+      "--image-speed",
+      [a](double v) {
+        a->opt.task.image_speed_px_s = v;
+        a->image_speed_given = true;
+      },
+      "move the set point along straight image lines at this speed (px/s; default 0 = jump, "
+      "square: 20)");
+  cmd->add_option_function<double>(
+      "--dwell",
+      [a](double v) {
+        a->opt.task.dwell_s = v;
+        a->dwell_given = true;
+      },
+      "hold each reached set point (s; square: 0.5)");
   cmd->add_option("--square-side", a->square_side, "square task side (m, default 1.75 in)");
   cmd->add_flag("--images", a->images, "render images and track corners (default: fast mode)");
   cmd->add_option("--noise-px", a->opt.noise_px, "fast mode: pixel noise sigma (default 0)");

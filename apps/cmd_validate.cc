@@ -1,4 +1,4 @@
-// vergence validate rig: run the servo loop (fast mode) at sampled points of a stability
+// vergence validate: run the servo loop (fast mode) at sampled points of a stability
 // map and compare what happens with the continuous and the sampled prediction.
 #include <cstdio>
 #include <memory>
@@ -135,26 +135,25 @@ void RegisterValidate(CLI::App* app) {
       "starts --offset m away in --offsets random directions and servos to the point. The\n"
       "outcome (converged / oscillating / diverged / undecided) is compared with the\n"
       "continuous prediction (eigenvalues of M) and the sampled one, in confusion matrices\n"
-      "for all points and for those away (more than one grid cell) from each boundary.");
-  cmd->require_subcommand(1);
+      "for all points and for those away (more than one grid cell) from each boundary.\n"
+      "The map is a stereo rig's (--plane or --volume grid), as for stability-map rig.");
   auto a = std::make_shared<Args>();
-  CLI::App* sub = cmd->add_subcommand("rig", "a stereo rig (--plane or --volume grid)");
-  AddRigFlags(sub, &a->map);
-  AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
-  sub->add_option("--samples", a->v.samples, "map points to run (default 200)");
-  sub->add_option("--offsets", a->v.offsets, "runs per point (default 2)");
-  sub->add_option("--offset", a->v.offset_m, "start distance from the point (m, default 0.002)");
-  sub->add_option("--duration", a->v.duration_s, "simulated time per run (s, default 30)");
-  sub->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo");
-  sub->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
-  AddOutputFlags(sub, &a->out);
-  sub->get_option("--csv")->description(
+  AddRigFlags(cmd, &a->map);
+  AddSampledFlags(cmd, &a->map, /*with_model=*/true, /*with_gain=*/true);
+  cmd->add_option("--samples", a->v.samples, "map points to run (default 200)");
+  cmd->add_option("--offsets", a->v.offsets, "runs per point (default 2)");
+  cmd->add_option("--offset", a->v.offset_m, "start distance from the point (m, default 0.002)");
+  cmd->add_option("--duration", a->v.duration_s, "simulated time per run (s, default 30)");
+  cmd->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo");
+  cmd->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
+  AddOutputFlags(cmd, &a->out);
+  cmd->get_option("--csv")->description(
       "write the sampled points (x,y,z, predictions, near-boundary flags, observed)");
-  sub->get_option("--png")->description("write the map with the validation points (--plane)");
-  sub->get_option("--model")->description(
+  cmd->get_option("--png")->description("write the map with the validation points (--plane)");
+  cmd->get_option("--model")->description(
       "the prediction the figure shows: continuous (default) or sampled; both are always "
       "compared");
-  sub->callback([a] { Run(*a); });
+  cmd->callback([a] { Run(*a); });
 }
 
 }  // namespace vergence::cli

@@ -327,7 +327,9 @@ TEST_F(Cli, ServoRejectsBadFaultsAndOptionsWithoutOutput) {
        {std::string(" --fault bump@1:1.x=1"), std::string(" --fault drop@1"),
         std::string(" --fault lose@1+1:7"), std::string(" --fault move@1:1.bogus=2"),
         std::string(" --robot magic"), std::string(" --task circle"), std::string(" --gain -1"),
-        std::string(" --camera-gain 1")}) {
+        std::string(" --camera-gain 1"), std::string(" --task square --dwell -1"),
+        std::string(" --task square --image-speed -5"), std::string(" --compute 0.1 --latency 0.2"),
+        std::string(" --duration 1e9")}) {
     const Result r = Run(common + bad);
     EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
     EXPECT_FALSE(r.err.empty()) << bad;
@@ -336,7 +338,7 @@ TEST_F(Cli, ServoRejectsBadFaultsAndOptionsWithoutOutput) {
 }
 
 TEST_F(Cli, ValidateWritesConfusionMatricesAndAFigure) {
-  const Result r = Run("validate rig --estimate " + Rig() +
+  const Result r = Run("validate --estimate " + Rig() +
                        " --perturb inward=7.45 --plane xz --at 0 --x=-0.3:0.5:17 "
                        "--z=-0.2:0.2:9 --model sampled --samples 40 --offsets 1 --json " +
                        Out("v.json") + " --png " + Out("v.png") + " --csv " + Out("v.csv"));
@@ -360,7 +362,7 @@ TEST_F(Cli, ValidateWritesConfusionMatricesAndAFigure) {
   // Bad input: exit 2, nothing written.
   for (const std::string& bad : {std::string(" --samples 0"), std::string(" --offset -1"),
                                  std::string(" --robot x"), std::string(" --period 0")}) {
-    const Result b = Run("validate rig --estimate " + Rig() +
+    const Result b = Run("validate --estimate " + Rig() +
                          " --perturb inward=7 --plane xz --at 0 --x=-0.3:0.5:5 --z=-0.2:0.2:5" +
                          bad + " --json " + Out("w.json"));
     EXPECT_EQ(b.code, 2) << bad << ": " << b.err;

@@ -187,6 +187,40 @@ TEST(ServoLoop, ObserverEstimateConvergesToTheRobotPoint) {
             100 * (s.trajectory.back().r_hat - t.trajectory.back().r_hat).norm());
 }
 
+TEST(ServoLoop, StiffObserverStaysStable) {
+  // k3 = 40 at 18.5 Hz: an explicit Euler step would multiply the estimate's error by
+  // 1 - T k3 |A^T A| < -1 in the lateral directions; the implicit step is stable.
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.robot.ideal = true;
+  o.observer = true;
+  o.observer_gain = 40;
+  const ServoSummary s =
+      RunServo(rig, rig, Eigen::Vector3d(0.02, 0.01, 0.01), Eigen::Vector3d::Zero(), o);
+  EXPECT_TRUE(s.converged);
+  EXPECT_LT((s.trajectory.back().r_hat - s.trajectory.back().r).norm(), 1e-6);
+}
+
+TEST(ServoLoop, TheSetPointRampIsAFunctionOfTimeNotOfMeasuredFrames) {
+  // A moving set point (20 px/s) with frames dropped during the ramp: the true set point at
+  // every frame is the same as without the drop, and so is the time the ramp ends.
+  const geometry::Rig rig = PaperRig();
+  ServoOptions o;
+  o.task.image_speed_px_s = 20;
+  o.duration_s = 8;
+  const Eigen::Vector3d start(0.02, 0.02, 0.01);
+  const ServoSummary clean = RunServo(rig, rig, start, Eigen::Vector3d::Zero(), o);
+  o.faults = {ParseFault("drop@0.5+0.3")};
+  const ServoSummary dropped = RunServo(rig, rig, start, Eigen::Vector3d::Zero(), o);
+  ASSERT_EQ(clean.trajectory.size(), dropped.trajectory.size());
+  for (size_t n = 0; n < clean.trajectory.size(); ++n) {
+    EXPECT_LT((clean.trajectory[n].set_point - dropped.trajectory[n].set_point).norm(), 1e-12)
+        << "frame " << n;
+  }
+  EXPECT_TRUE(clean.converged);
+  EXPECT_TRUE(dropped.converged);
+}
+
 TEST(ServoLoop, InnerServoRobotStillConvergesAndRespectsItsLimits) {
   const geometry::Rig rig = PaperRig();
   ServoOptions o;  // paper timing: 18.5 Hz, 63 ms latency, 140 Hz inner servo
@@ -346,6 +380,15 @@ TEST(ServoLoop, RejectsBadOptions) {
                InputError);
   o = ServoOptions{};
   o.task.set_points[0].w = {0.5, 0, 0};
+  EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
+               InputError);
+  o.task.set_points[0].w = {1, 0, 0};
+  o.task.repeat = true;  // a repeating task needs two set points
+  EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
+               InputError);
+  o = ServoOptions{};
+  o.observer = true;
+  o.projection = control::Projection::kPosition;
   EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
                InputError);
   EXPECT_THROW(ParseFault("move@2"), InputError);

@@ -680,7 +680,7 @@ const std::vector<CommandKind>& CommandKinds() {
       {"calibrate", {"calibrate"}, "--report", false, false, "--output", "rig.json"},
       {"track-markers", {"track-markers"}, "", false, false, "--output", "log.csv"},
       {"servo", {"servo"}, "--json", true, true, "", ""},
-      {"validate rig", {"validate", "rig"}, "--json", true, true, "", ""},
+      {"validate", {"validate"}, "--json", true, true, "", ""},
   };
   return kinds;
 }

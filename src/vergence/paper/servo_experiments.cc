@@ -412,7 +412,7 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     md << "### The stability map validated by simulation\n\n"
        << "The rig with both cameras turned inward by " << Fmt("%.2f", alpha)
        << " deg, plane y = 0, sampled loop T = 0.063 s, one sample of delay, gain 1 "
-          "(`vergence validate rig`). At 200 random map points the loop (fast mode) starts "
+          "(`vergence validate`). At 200 random map points the loop (fast mode) starts "
           "2 mm away in two random directions; the outcome is compared with the predictions.\n\n"
        << "| robot model | prediction | agreement away from its boundary | all points |\n"
           "|---|---|---|---|\n";

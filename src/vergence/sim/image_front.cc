@@ -21,7 +21,8 @@ ImageFront::ImageFront(const std::array<imaging::Imaging, 2>& imaging,
                        const imaging::TrackerOptions& to, double reacquire_px, uint64_t seed,
                        const geometry::Rig& estimate)
     : imaging_(imaging), to_(to), reacquire_px_(reacquire_px), seed_(seed), est_(estimate) {
-  Require(reacquire_px > 0, "the reacquisition window must be > 0 px");
+  Require(std::isfinite(reacquire_px) && reacquire_px >= 1 && reacquire_px <= 1e4,
+          "the reacquisition window must be in 1..10000 px");
   for (auto& row : trackers_) {
     for (auto& t : row) t = imaging::CornerTracker(to);
   }

@@ -33,6 +33,14 @@ void ServoOptions::Check() const {
   Require(std::isfinite(diverge_m) && diverge_m > converge_tol_m,
           "the divergence distance must exceed the tolerance");
   Require(!task.set_points.empty(), "the task needs at least one set point");
+  Require(!task.repeat || task.set_points.size() >= 2,
+          "a repeating task needs at least two set points");
+  Require(duration_s * rate_hz <= (record ? 2e6 : 1e7),
+          record ? "--duration: at most 2,000,000 frames when the trajectory is kept (CSV/PNG)"
+                 : "--duration: at most 10,000,000 frames");
+  Require(!(observer && projection == control::Projection::kPosition),
+          "--observer-gain: the position reduction triangulates y and y* directly; use a "
+          "drop-row or the full reduction with the observer");
   for (const SetPoint& sp : task.set_points) {
     double sum = 0;
     for (double w : sp.w) {
@@ -197,6 +205,10 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   std::vector<int> lose_camera;
   for (const Fault& f : o.faults) {
     lose_camera.push_back(f.kind == Fault::Kind::kLose ? CameraIndex(truth, f.camera) : -1);
+    if (f.kind == Fault::Kind::kMove) {  // a bad spec fails before the run
+      geometry::ValidateRig(geometry::ApplyPerturbation(truth, f.perturbation),
+                            "--fault " + f.spec);
+    }
   }
   const SceneLayout layout(truth, goal);
   geometry::StereoViews<double> tv = geometry::MakeViews(truth, estimate);  // measurements
@@ -228,9 +240,10 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   Eigen::Vector3d z_int = Eigen::Vector3d::Zero();
   Eigen::Vector4d z_full = Eigen::Vector4d::Zero();
   std::optional<Eigen::Vector3d> observer_r;
+  double observer_t = 0;  // time of the observer's last update
   Eigen::Vector3d last_u = Eigen::Vector3d::Zero();
-  // Task state: leg `leg` moves the set point from `from_w` (or the frozen image position
-  // `from_y` on the first leg) to task.set_points[leg_target].
+  // Task state: the current leg moves the set point from `from_w` (or the frozen image
+  // position `from_y` on the first leg) to task.set_points[leg_target].
   const Task& task = o.task;
   size_t leg_target = 0;
   double leg_start = 0, leg_length_px = -1;
@@ -323,8 +336,6 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
 
     // Measure.
     Measurement m;
-    const std::array<bool, 2> hidden_before = was_hidden;
-    was_hidden = hide_robot;
     if (!dropped) {
       if (images) {
         m = images->Measure(truth, layout, r, hide_robot, static_cast<uint64_t>(n),
@@ -342,8 +353,10 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
             m[j][i] = y;
           }
         }
-        for (int i = 0; i < 2; ++i) s.track_losses += hide_robot[i] && !hidden_before[i];
+        // A loss counts once, on the first measured frame without the feature.
+        for (int i = 0; i < 2; ++i) s.track_losses += hide_robot[i] && !was_hidden[i];
       }
+      was_hidden = hide_robot;
     }
 
     // Set point weights for this frame.
@@ -366,7 +379,12 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
       }
       return true;
     };
-    double ramp = 1;
+    // The ramp along the current leg is a function of time: 0 until the leg's start is
+    // known, then v (t - leg_start) / L up to 1, measured frame or not.
+    double ramp = ramp_done >= 0 ? 1.0
+                  : leg_length_px < 0
+                      ? 0.0
+                      : std::min(1.0, task.image_speed_px_s * (t - leg_start) / leg_length_px);
     Vec4 y, y_to, y_star;
     const bool have_robot = robot_y(&y);
     const bool have_to = weighted(target_sp.w, &y_to);
@@ -389,16 +407,16 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
                         .matrix()
                         .norm());
           leg_start = t;
+          ramp = 0;
         }
-        ramp = std::min(1.0, task.image_speed_px_s * (t - leg_start) / leg_length_px);
         y_star = y_from + ramp * (y_to - y_from);
-        if (ramp >= 1) ramp_done = t;
       } else {
         have_star = false;
       }
     } else if (have_to) {
       y_star = y_to;
     }
+    if (ramp >= 1 && ramp_done < 0) ramp_done = t;
 
     // Control (eq. 10).
     ServoSample smp;
@@ -418,8 +436,15 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
             Eigen::Matrix<double, 4, 3> A;
             Eigen::Vector4d b;
             geometry::TriangulationSystem(ev, y, &A, &b);
-            *observer_r += T * (last_u - o.observer_gain * A.transpose() * (A * *observer_r - b));
+            // Implicit (backward Euler) step over the time since the last update: stable
+            // for every gain, unlike the explicit one (which needs dt k3 |AᵀA| < 2).
+            const double dt = t - observer_t;
+            const double c = dt * o.observer_gain;
+            const Eigen::Matrix3d lhs = Eigen::Matrix3d::Identity() + c * (A.transpose() * A);
+            *observer_r =
+                lhs.partialPivLu().solve(*observer_r + dt * last_u + c * (A.transpose() * b));
           }
+          observer_t = t;
           r_hat = *observer_r;
         }
         const Vec4 e4 = y - y_star;
@@ -538,7 +563,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
       s.diverged = true;
       break;
     }
-    if (final_leg && ramp >= 1) {
+    if (final_leg && ramp_done >= 0) {
       if (final_ramp_end < 0) final_ramp_end = t;
       const Eigen::Vector3d axis = (set_point - approach_from).norm() > 0
                                        ? Eigen::Vector3d((set_point - approach_from).normalized())
@@ -587,7 +612,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   } else {
     s.converged = !s.diverged && s.legs_completed >= static_cast<int>(task.set_points.size());
   }
-  if (s.converged) {
+  if (s.converged && final_leg) {
     Eigen::Vector3d acc = Eigen::Vector3d::Zero();
     int count = 0;
     for (size_t k = 0; k < errors.size(); ++k) {

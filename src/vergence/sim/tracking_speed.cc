@@ -43,6 +43,8 @@ TrackingSpeed MaxTrackableSpeed(const geometry::Camera& cam, const SceneLayout& 
   double lo = 0, hi = 1.0, px = 0;
   Require(holds(0, &px), "tracking speed: the tracker does not hold a still corner");
   while (holds(hi, &px) && hi < 100) hi *= 2;
+  Require(!holds(hi, &px), "tracking speed: the tracker still holds at " + std::to_string(hi) +
+                               " m/s (no limit found)");
   for (int it = 0; it < 25; ++it) {
     const double mid = 0.5 * (lo + hi);
     (holds(mid, &px) ? lo : hi) = mid;

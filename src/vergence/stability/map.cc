@@ -4,7 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "vergence/geometry/stereo.h"
@@ -34,17 +36,28 @@ void ParallelFor(int64_t count, int threads, const std::function<void(int64_t, i
   // Interleaved chunks balance rows of uneven cost (invalid regions are cheap).
   const int64_t chunk = std::max<int64_t>(1, count / (threads * 16));
   std::atomic<int64_t> next{0};
+  // The first exception a worker throws stops the others and is rethrown here (an escaped
+  // exception in a std::thread would terminate the program).
+  std::exception_ptr error;
+  std::mutex error_mutex;
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) {
     pool.emplace_back([&] {
-      for (;;) {
-        const int64_t b = next.fetch_add(chunk);
-        if (b >= count) break;
-        fn(b, std::min(count, b + chunk));
+      try {
+        for (;;) {
+          const int64_t b = next.fetch_add(chunk);
+          if (b >= count) break;
+          fn(b, std::min(count, b + chunk));
+        }
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = count;
       }
     });
   }
   for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
 }
 
 void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) const {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "vergence/util/error.h"
+#include "vergence/util/hash.h"
 
 namespace vergence::imaging {
 namespace {
@@ -13,13 +14,6 @@ namespace {
 constexpr double kMinDepthM = 1e-6;   // vertices nearer than this to the camera plane: not drawn
 constexpr double kChordTolPx = 1e-3;  // distorted hull edges: chord vs curve
 constexpr int kMaxSubdivisionDepth = 10;  // at most 1024 pieces per hull edge
-
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 // Standard normal (approximately): the sum of the 8 bytes of a hash, standardised (a byte has
 // variance (256^2 - 1) / 12).

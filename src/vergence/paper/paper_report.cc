@@ -93,10 +93,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     char title[160];
     std::snprintf(title, sizeof(title), "Figure 2: %s rotation alpha = %g deg (L = 2)",
                   f.alpha_deg > 0 ? "inward" : "outward", f.alpha_deg);
-    WriteFileAtomic(o.out_dir + "/" + f.file, [&] {
-      const auto png = RenderCompareBoundsPng(r, co, title);
-      return std::string(png.begin(), png.end());
-    }());
+    WriteFileAtomic(o.out_dir + "/" + f.file, RenderCompareBoundsPng(r, co, title));
     md << "| " << f.alpha_deg << " deg | " << (f.alpha_deg > 0 ? "circle (21)" : "lines") << " | "
        << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing << " | "
        << Fmt("%.3g", r.disagreeing_max_distance) << " |\n";
@@ -443,7 +440,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     cams.label = "camera";
     plot.Add(std::move(cams));
     const std::vector<uint8_t> png = plot.RenderPng();
-    WriteFileAtomic(o.out_dir + "/margin_inward_planar.png", std::string(png.begin(), png.end()));
+    WriteFileAtomic(o.out_dir + "/margin_inward_planar.png", png);
     md << "## Calibration margin: critical inward rotation over the workspace\n\n"
        << "`vergence margin --planar 2 --region point:X,Z --family inward+` at every point of a "
        << mx.n << " x " << mz.n << " grid (x " << mx.ToString() << ", z " << mz.ToString()
@@ -521,8 +518,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     fig.field.vmax = 1;
     fig.cameras = FigureCameras(truth, 0, 1);
     const std::vector<uint8_t> png = RenderMapPng(det, fig);
-    WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png",
-                    std::string(png.begin(), png.end()));
+    WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png", png);
     double mean_c = 0, mean_d = 0, min_d = 1;
     for (size_t i = 0; i < pm.p_stable.size(); ++i) {
       mean_c += pm.p_stable[i];
@@ -601,7 +597,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     plot.Add(std::move(in[1]));
     plot.Add(std::move(out));
     const std::vector<uint8_t> png = plot.RenderPng();
-    WriteFileAtomic(o.out_dir + "/calibration_residuals.png", std::string(png.begin(), png.end()));
+    WriteFileAtomic(o.out_dir + "/calibration_residuals.png", png);
     md << "## Calibration from logged motions\n\n"
        << "`vergence calibrate --log " << dir << "/paper_log.csv --init " << dir
        << "/paper_nominal.json` (simulated: " << log.samples.size()

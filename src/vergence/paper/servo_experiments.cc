@@ -23,10 +23,6 @@ using Eigen::Vector3d;
 const report::Rgb kBlue{31, 119, 180}, kOrange{255, 127, 14}, kGreen{44, 160, 44},
     kRed{214, 39, 40};
 
-void WritePng(const std::string& path, const std::vector<uint8_t>& png) {
-  WriteFileAtomic(path, std::string(png.begin(), png.end()));
-}
-
 // Components of v along the scene's depth (towards the cameras), right and up axes.
 Vector3d SceneAxes(const sim::SceneLayout& l, const Vector3d& v) {
   return Vector3d(v.dot(l.normal), v.dot(l.right), v.dot(l.up));
@@ -94,8 +90,8 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
   {
     report::ServoFigureOptions fo;
     fo.title = "Figure 5 (simulated): servo to the goal, gain 1";
-    WritePng(in.out_dir + "/servo_figure5.png",
-             report::RenderServoFigure({{"robot point", &s5}}, fo));
+    WriteFileAtomic(in.out_dir + "/servo_figure5.png",
+                    report::RenderServoFigure({{"robot point", &s5}}, fo));
     const double settle_t = std::isfinite(s5.settling_time_s) ? s5.settling_time_s : 0;
     const sim::ServoSummary keep = TrimFrom(s5, settle_t);
     report::ServoFigureOptions fk;
@@ -103,12 +99,13 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     fk.zoom_mm = 1.5;
     fk.log_error = false;
     if (!keep.trajectory.empty()) {
-      WritePng(in.out_dir + "/servo_station_keeping.png",
-               report::RenderServoFigure({{"robot point", &keep, kGreen}}, fk));
+      WriteFileAtomic(in.out_dir + "/servo_station_keeping.png",
+                      report::RenderServoFigure({{"robot point", &keep, kGreen}}, fk));
     }
-    WritePng(in.out_dir + "/servo_image_tracks.png",
-             report::RenderImageTrackFigure({{"robot corner", &s5}}, {f, f},
-                                            "Image track of the robot corner (Figure 5 run)"));
+    WriteFileAtomic(
+        in.out_dir + "/servo_image_tracks.png",
+        report::RenderImageTrackFigure({{"robot corner", &s5}}, {f, f},
+                                       "Image track of the robot corner (Figure 5 run)"));
   }
   // One-pixel accuracy prediction at the goal: the controlled rows' Jacobian inverse.
   Vector3d px_pred = Vector3d::Zero();
@@ -207,12 +204,12 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     const double onset = bracketed ? k_hi : NAN;
     report::ServoFigureOptions fo;
     fo.title = "Figure 6 (simulated): gains 2, 3, 4, 6";
-    WritePng(in.out_dir + "/servo_figure6.png",
-             report::RenderServoFigure({{"gain 2", &runs[0], kBlue},
-                                        {"gain 3", &runs[1], kGreen},
-                                        {"gain 4", &runs[2], kOrange},
-                                        {"gain 6", &runs[4], kRed}},
-                                       fo));
+    WriteFileAtomic(in.out_dir + "/servo_figure6.png",
+                    report::RenderServoFigure({{"gain 2", &runs[0], kBlue},
+                                               {"gain 3", &runs[1], kGreen},
+                                               {"gain 4", &runs[2], kOrange},
+                                               {"gain 6", &runs[4], kRed}},
+                                              fo));
     md << "### Figure 6: point-to-point moves at gains 2, 3 and 4\n\n"
        << "![Figure 6](servo_figure6.png)\n\n"
        << "A " << Fmt("%.1f", 1000 * move) << " mm move at the paper's timing.\n\n"
@@ -273,8 +270,9 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     report::ServoFigureOptions fo;
     fo.title = "Figure 7 (simulated): inward " + Fmt("%.2f", alpha) + " deg";
     fo.log_error = true;
-    WritePng(in.out_dir + "/servo_figure7.png",
-             report::RenderServoFigure({{"gain 1.0", &k1, kRed}, {"gain 0.5", &k05, kBlue}}, fo));
+    WriteFileAtomic(
+        in.out_dir + "/servo_figure7.png",
+        report::RenderServoFigure({{"gain 1.0", &k1, kRed}, {"gain 0.5", &k05, kBlue}}, fo));
     auto outcome = [](const sim::ServoSummary& s) {
       return std::string(s.converged     ? "converged"
                          : s.oscillating ? "persistent oscillation"
@@ -316,8 +314,8 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     report::ServoFigureOptions fo;
     fo.title = "Cameras bumped at t = 6 s and 11 s";
     fo.log_error = true;
-    WritePng(in.out_dir + "/servo_camera_bumps.png",
-             report::RenderServoFigure({{"robot point", &s}}, fo));
+    WriteFileAtomic(in.out_dir + "/servo_camera_bumps.png",
+                    report::RenderServoFigure({{"robot point", &s}}, fo));
     md << "### Cameras moved and rotated while running\n\n"
        << "![camera bumps](servo_camera_bumps.png)\n\n"
        << "| fault | largest distance to the goal after it (mm) | recovered |\n|---|---|---|\n";
@@ -367,10 +365,10 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
     fo.title = "Square task";
     fo.views = {{{1, 2}, {0, 1}}};
     fo.dots = false;
-    WritePng(in.out_dir + "/servo_square_task.png",
-             report::RenderServoFigure({{"robot point", &s}}, fo));
-    WritePng(in.out_dir + "/servo_square_task_images.png",
-             report::RenderImageTrackFigure({{"robot corner", &s}}, {f, f}, "Square task"));
+    WriteFileAtomic(in.out_dir + "/servo_square_task.png",
+                    report::RenderServoFigure({{"robot point", &s}}, fo));
+    WriteFileAtomic(in.out_dir + "/servo_square_task_images.png",
+                    report::RenderImageTrackFigure({{"robot corner", &s}}, {f, f}, "Square task"));
     md << "### The square task\n\n"
        << "Touch the target corner, rise 1.75 in, cross, descend, then the same in reverse, "
           "repeated; every set point is an affine combination of the tracked target corners "
@@ -440,8 +438,8 @@ void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
         fig.h_label = "x [m]";
         fig.v_label = "z [m]";
         fig.cameras = report::FigureCameras(p.truth, 0, 2);
-        WritePng(in.out_dir + "/servo_validation_map.png",
-                 report::RenderValidationPng(map, fig, r, /*sampled_view=*/true));
+        WriteFileAtomic(in.out_dir + "/servo_validation_map.png",
+                        report::RenderValidationPng(map, fig, r, /*sampled_view=*/true));
         claims->push_back(
             {"(issue 5) the sampled stability map agrees with the simulated loop "
              ">= 98 % away from its boundary",

@@ -993,9 +993,6 @@ std::vector<uint8_t> Plot::RenderPng() const {
   return png;
 }
 
-void Plot::WritePng(const std::string& path) const {
-  const std::vector<uint8_t> png = RenderPng();
-  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-}
+void Plot::WritePng(const std::string& path) const { WriteFileAtomic(path, RenderPng()); }
 
 }  // namespace vergence::report

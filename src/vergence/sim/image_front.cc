@@ -7,15 +7,9 @@
 
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
+#include "vergence/util/hash.h"
 
 namespace vergence::sim {
-
-uint64_t Mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 ImageFront::ImageFront(const std::array<imaging::Imaging, 2>& imaging,
                        const imaging::TrackerOptions& to, double reacquire_px, uint64_t seed,
@@ -65,7 +59,7 @@ Measurement ImageFront::Measure(const geometry::Rig& truth, const SceneLayout& l
     scene.disks.push_back(layout.target);
     if (!hide_robot[i]) scene.disks.push_back(layout.RobotDisk(r));
     const geometry::Camera& cam = truth.cameras[i];
-    frames.emplace_back(cam, scene, imaging_[i], Mix(seed_ ^ Mix(2 * frame + i)));
+    frames.emplace_back(cam, scene, imaging_[i], SplitMix64(seed_ ^ SplitMix64(2 * frame + i)));
     const imaging::Frame& img = frames.back();
     for (int j = 0; j < kFeatures; ++j) {
       imaging::CornerTracker& tr = trackers_[j][i];

@@ -30,8 +30,6 @@ namespace vergence::sim {
 using OptVec2 = std::optional<Eigen::Vector2d>;
 using Measurement = std::array<std::array<OptVec2, 2>, kFeatures>;  // [feature][camera]
 
-uint64_t Mix(uint64_t x);  // splitmix64 finaliser
-
 class ImageFront {
  public:
   ImageFront(const std::array<imaging::Imaging, 2>& imaging, const imaging::TrackerOptions& to,

@@ -14,6 +14,7 @@
 #include "vergence/sim/image_front.h"
 #include "vergence/sim/scene_layout.h"
 #include "vergence/util/error.h"
+#include "vergence/util/hash.h"
 
 namespace vergence::sim {
 
@@ -108,7 +109,7 @@ class Noise {
  public:
   explicit Noise(uint64_t seed) : state_(seed) {}
   double Uniform() {  // (0, 1)
-    return (static_cast<double>(Mix(state_++) >> 11) + 0.5) * 0x1.0p-53;
+    return (static_cast<double>(SplitMix64(state_++) >> 11) + 0.5) * 0x1.0p-53;
   }
   double Normal() {
     if (has_spare_) {
@@ -216,7 +217,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   const geometry::StereoViews<double> ev = geometry::MakeViews(estimate);
   const std::array<double, 2> f_est = {estimate.cameras[0].K(0, 0), estimate.cameras[1].K(0, 0)};
   const std::array<double, 2> f_est_y = {estimate.cameras[0].K(1, 1), estimate.cameras[1].K(1, 1)};
-  Noise rng(Mix(o.seed));
+  Noise rng(SplitMix64(o.seed));
   std::optional<ImageFront> images;
   if (o.mode == Mode::kImages)
     images.emplace(o.imaging, o.tracker, o.reacquire_px, o.seed, estimate);

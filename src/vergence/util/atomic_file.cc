@@ -69,4 +69,9 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+void WriteFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes) {
+  WriteFileAtomic(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
 }  // namespace vergence

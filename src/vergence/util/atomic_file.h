@@ -13,6 +13,8 @@ namespace vergence {
 // Writes `content` to `path` atomically. The path "-" writes to standard output.
 // Throws InputError when the folder does not exist or cannot be written.
 void WriteFileAtomic(const std::string& path, std::string_view content);
+// The same for binary content (PNG bytes).
+void WriteFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes);
 
 // Reads a whole file; throws InputError naming the path when it cannot be read.
 std::string ReadFile(const std::string& path);

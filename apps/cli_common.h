@@ -3,7 +3,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,6 +43,11 @@ GridAxis RequireAxis(const std::string& text, const std::string& flag, const std
 
 // Degrees <-> radians.
 inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// A number, or null where it is not finite (JSON has no NaN).
+inline nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 // Formats a count with thousands separators ("360,600").
 std::string Thousands(int64_t n);

@@ -29,8 +29,6 @@ struct Args {
   OutputFlags out;
 };
 
-nlohmann::json Nullable(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
-
 nlohmann::json SummaryJson(const sim::ServoSummary& r, const sim::ServoOptions& o) {
   nlohmann::json faults = nlohmann::json::array();
   for (const sim::FaultReport& f : r.faults) {
@@ -41,7 +39,7 @@ nlohmann::json SummaryJson(const sim::ServoSummary& r, const sim::ServoOptions& 
                       {"frames_affected", f.frames_affected},
                       {"max_error_m", f.max_error_m},
                       {"recovered", f.recovered},
-                      {"recovery_time_s", Nullable(f.recovery_time_s)}});
+                      {"recovery_time_s", JsonNumber(f.recovery_time_s)}});
   }
   return {{"format", "vergence.servo/1"},
           {"mode", o.mode == sim::Mode::kImages ? "images" : "fast"},
@@ -49,16 +47,16 @@ nlohmann::json SummaryJson(const sim::ServoSummary& r, const sim::ServoOptions& 
           {"diverged", r.diverged},
           {"oscillating", r.oscillating},
           {"final_position_error_m", r.final_position_error_m},
-          {"final_image_error_px", Nullable(r.final_image_error_px)},
-          {"settling_time_s", Nullable(r.settling_time_s)},
+          {"final_image_error_px", JsonNumber(r.final_image_error_px)},
+          {"settling_time_s", JsonNumber(r.settling_time_s)},
           {"overshoot_m", r.overshoot_m},
           {"max_speed_m_s", r.max_speed_m_s},
           {"track_losses", r.track_losses},
           {"legs_completed", r.legs_completed},
           {"lost_frames", r.lost_frames},
           {"station_keeping_rms_m",
-           {Nullable(r.station_rms_m.x()), Nullable(r.station_rms_m.y()),
-            Nullable(r.station_rms_m.z())}},
+           {JsonNumber(r.station_rms_m.x()), JsonNumber(r.station_rms_m.y()),
+            JsonNumber(r.station_rms_m.z())}},
           {"faults", faults},
           {"frames", r.steps},
           {"rate_hz", o.rate_hz},

@@ -33,7 +33,7 @@ nlohmann::json ConfusionJson(const sim::Confusion& c) {
   return {{"counts", rows},
           {"points", c.Total()},
           {"agreeing", c.Agreeing()},
-          {"agreement", std::isfinite(ag) ? nlohmann::json(ag) : nlohmann::json(nullptr)}};
+          {"agreement", JsonNumber(ag)}};
 }
 
 void PrintConfusion(const char* title, const sim::Confusion& c) {
@@ -108,11 +108,6 @@ void Run(Args a) {
                         {"offset_m", a.v.offset_m},
                         {"duration_s", a.v.duration_s},
                         {"robot", a.robot},
-                        {"agreement",
-                         {{"sampled_away", ConfusionJson(res.sampled_away)["agreement"]},
-                          {"sampled_all", ConfusionJson(res.sampled_all)["agreement"]},
-                          {"continuous_away", ConfusionJson(res.continuous_away)["agreement"]},
-                          {"continuous_all", ConfusionJson(res.continuous_all)["agreement"]}}},
                         {"continuous",
                          {{"away_from_boundary", ConfusionJson(res.continuous_away)},
                           {"all", ConfusionJson(res.continuous_all)}}},
@@ -120,6 +115,11 @@ void Run(Args a) {
                          {{"away_from_boundary", ConfusionJson(res.sampled_away)},
                           {"all", ConfusionJson(res.sampled_all)}}},
                         {"inputs", r.inputs}};
+    // The four agreements again at two levels, where batch expectations can reach them.
+    for (const char* model : {"continuous", "sampled"}) {
+      j["agreement"][std::string(model) + "_away"] = j[model]["away_from_boundary"]["agreement"];
+      j["agreement"][std::string(model) + "_all"] = j[model]["all"]["agreement"];
+    }
     files.Add(a.out.json, j.dump(2) + "\n");
   }
   files.WriteAll();

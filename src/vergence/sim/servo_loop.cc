@@ -134,6 +134,25 @@ class Noise {
   bool has_spare_ = false;
 };
 
+// The affine combination Σ w_j y_j of target features (rows[j][camera]) in both cameras.
+// Features of zero weight may be missing; false when one of non-zero weight is.
+bool Combine(const std::array<OptVec2, 2>* rows, const std::array<double, kTargetFeatures>& w,
+             Eigen::Vector4d* y) {
+  y->setZero();
+  bool complete = true;
+  for (int j = 0; j < kTargetFeatures; ++j) {
+    if (w[j] == 0) continue;
+    for (int i = 0; i < 2; ++i) {
+      if (rows[j][i]) {
+        y->segment<2>(2 * i) += w[j] * *rows[j][i];
+      } else {
+        complete = false;
+      }
+    }
+  }
+  return complete;
+}
+
 struct PendingCommand {
   int64_t seq;
   double arrival;
@@ -363,15 +382,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
     // Set point weights for this frame.
     const SetPoint& target_sp = task.set_points[leg_target];
     auto weighted = [&](const std::array<double, kTargetFeatures>& w, Vec4* y) {
-      y->setZero();
-      for (int j = 0; j < kTargetFeatures; ++j) {
-        if (w[j] == 0) continue;
-        for (int i = 0; i < 2; ++i) {
-          if (!m[1 + j][i]) return false;
-          y->segment<2>(2 * i) += w[j] * *m[1 + j][i];
-        }
-      }
-      return true;
+      return Combine(m.data() + 1, w, y);
     };
     auto robot_y = [&](Vec4* y) {
       for (int i = 0; i < 2; ++i) {
@@ -517,13 +528,8 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
     if (ramp >= 1 && set_point_key == std::make_pair(leg_target, rig_version)) {
       set_point = cached_set_point;
     } else {
-      Vec4 y_true_to = Vec4::Zero(), y_true_star;
-      for (int j = 0; j < kTargetFeatures; ++j) {
-        for (int i = 0; i < 2; ++i) {
-          const OptVec2& p = target_true[j][i];
-          if (p) y_true_to.segment<2>(2 * i) += target_sp.w[j] * *p;
-        }
-      }
+      Vec4 y_true_to, y_true_star;
+      Combine(target_true.data(), target_sp.w, &y_true_to);
       y_true_star = y_true_to;
       if (ramp < 1) {
         // The frozen start (or the previous set point) mapped into the true rig's images.
@@ -531,12 +537,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
         if (leg_from_frozen) {
           geometry::StereoProject(true_views, start, &y_true_from);
         } else {
-          for (int j = 0; j < kTargetFeatures; ++j) {
-            for (int i = 0; i < 2; ++i) {
-              const OptVec2& p = target_true[j][i];
-              if (p) y_true_from.segment<2>(2 * i) += from_w[j] * *p;
-            }
-          }
+          Combine(target_true.data(), from_w, &y_true_from);
         }
         y_true_star = y_true_from + ramp * (y_true_to - y_true_from);
       }

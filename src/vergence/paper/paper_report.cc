@@ -366,7 +366,6 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     std::vector<double> crit(static_cast<size_t>(mx.n) * mz.n);
     double worst_diff = 0;
     int64_t evaluations = 0;
-    const auto t0 = std::chrono::steady_clock::now();
     for (int j = 0; j < mz.n; ++j) {
       for (int i = 0; i < mx.n; ++i) {
         stability::Region region;
@@ -394,8 +393,6 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
         }
       }
     }
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     PlotOptions po;
     po.title = "Critical inward rotation (margin, deg) over the planar workspace, L = 2";
     po.width = 1150;
@@ -447,9 +444,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
        << "): the largest inward rotation of both cameras that keeps the point stable, by "
           "bisection on the rotation. Analytically it is half the angle the baseline subtends "
           "at the point; the largest difference is "
-       << Fmt("%.2e", worst_diff) << " deg (" << evaluations << " evaluations, "
-       << Fmt("%.2f", secs)
-       << " s). With the symmetric family `inward` (outward rotation "
+       << Fmt("%.2e", worst_diff) << " deg (" << evaluations
+       << " evaluations). With the symmetric family `inward` (outward rotation "
           "allowed too) the margin is the smaller of that angle and the outward angle at which "
           "a camera's focal plane (the analytic lines) rises above the point; on every 4th grid "
           "point it differs from that closed form by at most "
@@ -681,8 +677,9 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   }
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The only line of the report that changes from run to run; all else regenerates identically.
   md << "\nRun time: " << Fmt("%.1f", secs) << " s on " << std::thread::hardware_concurrency()
-     << " hardware threads.\n";
+     << " hardware threads (timing: changes on every run, not part of the results).\n";
   WriteFileAtomic(o.out_dir + "/README.md", md.str());
   PaperReportSummary s;
   s.claims = static_cast<int>(claims.size());

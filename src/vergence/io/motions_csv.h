@@ -3,14 +3,17 @@
 //
 // One row per sample; a header row names the columns; lines whose first non-blank
 // character is '#' are comments (before or after the header). Columns, in any order:
+// clang-format off
 //   t                 seconds (optional; missing = the sample's 0-based index)
 //   x, y, z           the tracked point (or, with orientations, the tool/flange origin) in W,
-//   metres qw, qx, qy, qz    optional, all four or none: tool orientation in W (normalised on read;
+//                     metres
+//   qw, qx, qy, qz    optional, all four or none: tool orientation in W (normalised on read;
 //                     a norm off 1 by more than 1e-3 is an error)
 //   u1, v1 .. uN, vN  pixel coordinates (raw, distorted) in camera i = 1..N; N is the largest i
 //                     with a u_i column, and every u_i/v_i for i = 1..N must be present.
 //                     An empty field or "nan" means "not tracked in camera i in this sample"
 //                     (either of u_i, v_i missing: the observation is missing).
+// clang-format on
 // Extra columns are ignored. Every error throws InputError "FILE:LINE:COLUMN: column 'NAME'
 // (field K): what was expected", COLUMN being the 1-based character position of the field.
 #pragma once

@@ -1,4 +1,4 @@
-// vergence calibrate: a rig from logged robot motions (issue #4 §2).
+// vergence calibrate: a rig from logged robot motions (docs/method.md, "Calibration").
 #include <cmath>
 #include <cstdio>
 #include <iostream>

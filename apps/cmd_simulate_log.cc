@@ -1,4 +1,5 @@
-// vergence simulate-log: a synthetic vergence.motions/1 log with ground truth (issue #4 §1).
+// vergence simulate-log: a synthetic vergence.motions/1 log with ground truth (docs/method.md,
+// "Simulated logs").
 #include <cmath>
 #include <iostream>
 #include <memory>

@@ -1,5 +1,6 @@
-// Speed of a 2000-sample, two-camera calibration of the paper-like rig (issue #4 §4: ≤ 50 ms of
-// compute), from a nominal rig 3° and 3 cm off, with the §3 noise, glitches and drops.
+// Speed of a 2000-sample, two-camera calibration of the paper-like rig (docs/method.md, "Speed":
+// ≤ 50 ms of compute), from a nominal rig 3° and 3 cm off, with the noise, glitches and drops of
+// docs/method.md "Simulated logs".
 #include <benchmark/benchmark.h>
 
 #include <string>

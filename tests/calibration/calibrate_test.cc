@@ -1,4 +1,5 @@
-// Calibration accuracy on the paper-like rig (issue #4 §3), fixed seeds.
+// Calibration accuracy on the paper-like rig (docs/method.md, "Accuracy required"), fixed
+// seeds.
 #include "vergence/calibration/calibrate.h"
 
 #include <gtest/gtest.h>
@@ -16,15 +17,15 @@
 namespace vergence::calibration {
 namespace {
 
-constexpr double kMaxRotationErrorDeg = 0.08;  // issue #4 §3
+constexpr double kMaxRotationErrorDeg = 0.08;  // docs/method.md "Accuracy required"
 constexpr double kMaxCentreErrorM = 1.0e-3;
 
 geometry::Rig PaperRig() {
   return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
 }
 
-// §3: 300 samples in a 24 cm cube at the target, 0.3 px noise, 5 % glitches of 15-40 px,
-// 5 % dropped.
+// docs/method.md "Simulated logs": 300 samples in a 24 cm cube at the target, 0.3 px noise, 5 %
+// glitches of 15-40 px, 5 % dropped.
 SimulateOptions PaperLogOptions(uint64_t seed, int samples = 300) {
   SimulateOptions o;
   o.samples = samples;
@@ -201,7 +202,7 @@ TEST(Calibrate, StandardDeviationsAreHonestOverFiftySeeds) {
       "%d parameter errors: %.1f%% within 3 sigma, %.1f%% within 1 sigma; worst %.4f deg "
       "%.3f mm\n",
       total, 100 * f3, 100 * f1, worst_rot, 1e3 * worst_c);
-  EXPECT_GE(f3, 0.95);  // issue #4 §3
+  EXPECT_GE(f3, 0.95);  // docs/method.md "Accuracy required"
   // Not honest by inflation either: a Gaussian has 68 % within 1 sigma.
   EXPECT_GT(f1, 0.55);
   EXPECT_LT(f1, 0.80);

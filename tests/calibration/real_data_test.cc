@@ -1,6 +1,6 @@
 // The real recording in data/real (facebookresearch/fairo eyehandcal test data, MIT): three
-// fixed cameras, an ArUco marker on a Franka arm, 20 poses (issue #4 §7). No reference
-// numbers exist; these are the checks its README names.
+// fixed cameras, an ArUco marker on a Franka arm, 20 poses (docs/method.md, "The real recording").
+// No reference numbers exist; these are the checks its README names.
 #include <gtest/gtest.h>
 
 #include <cstdio>

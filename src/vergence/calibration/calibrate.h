@@ -1,6 +1,6 @@
-// Calibration of a multi-camera rig from logged robot motions (issue #4 §2): one Ceres problem
-// over every camera (and the tracked point's offset in the tool frame when the log has
-// orientations), robust loss, outlier flagging, a final least-squares solve on the inliers and
+// Calibration of a multi-camera rig from logged robot motions (docs/method.md, "Calibration"): one
+// Ceres problem over every camera (and the tracked point's offset in the tool frame when the log
+// has orientations), robust loss, outlier flagging, a final least-squares solve on the inliers and
 // its covariance.
 //
 // Parameters and their order (see reprojection_error.h for the model): per camera i, in rig

@@ -1,4 +1,5 @@
-// Synthetic motion logs with ground truth (issue #4 §1), for tests, benchmarks and the report.
+// Synthetic motion logs with ground truth (docs/method.md, "Simulated logs"), for tests, benchmarks
+// and the report.
 //
 // Each sample: the tracked point r uniform in a box in W (or taken from a plan); with
 // orientations, a tool rotation Q uniform within `max_tilt_deg` of `base_orientation` about a

@@ -1,5 +1,6 @@
 // A motion log from recorded images and robot poses: one ArUco marker on the tool, detected in
-// every camera's image of every pose with OpenCV's aruco module (issue #4 §7).
+// every camera's image of every pose with OpenCV's aruco module (docs/method.md, "The real
+// recording").
 //
 // Images are found by a pattern with "{N}" (the 0-based pose number, zero-padded to the number
 // of N's, e.g. "{NN}" -> 07) and "{C}" (the 0-based camera number), relative to a folder:

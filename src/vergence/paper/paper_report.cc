@@ -547,7 +547,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   }
   progress.Update(8);
 
-  // 9. Calibration of the committed simulated log (issue 4 §5).
+  // 9. Calibration of the committed simulated log (docs/method.md, "Calibration").
   {
     const std::string dir = o.data_dir + "/calibration";
     const geometry::Rig truth = io::ReadRig(dir + "/paper_true.json").rig;

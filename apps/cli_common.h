@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vergence/util/grid.h"
+#include "vergence/util/units.h"
 
 namespace vergence::cli {
 
@@ -42,7 +43,7 @@ class PendingOutputs {
 GridAxis RequireAxis(const std::string& text, const std::string& flag, const std::string& why);
 
 // Degrees <-> radians.
-inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+using util::kDegToRad;
 
 // A number, or null where it is not finite (JSON has no NaN).
 inline nlohmann::json JsonNumber(double v) {

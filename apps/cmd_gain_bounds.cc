@@ -10,6 +10,7 @@
 #include "map_args.h"
 #include "vergence/report/map_output.h"
 #include "vergence/util/error.h"
+#include "vergence/util/statistics.h"
 
 namespace vergence::cli {
 namespace {
@@ -97,9 +98,8 @@ void RunMap(const Args& a, bool planar) {
   for (double v : k_max) {
     if (std::isfinite(v)) finite.push_back(v);
   }
-  std::sort(finite.begin(), finite.end());
-  const double kmin = finite.empty() ? NAN : finite.front();
-  const double kmed = finite.empty() ? NAN : finite[finite.size() / 2];
+  const double kmin = finite.empty() ? NAN : *std::min_element(finite.begin(), finite.end());
+  const double kmed = util::UpperMedian(finite);
   if (!a.out.Any()) {
     std::printf("gain bounds over %s points (T = %g s, delay %d)\n",
                 Thousands(map.Points()).c_str(), so.period, so.delay);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -276,7 +277,8 @@ TEST_F(Cli, MarginRegionFromPointsCsv) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["region"]["points"], 2);
-  EXPECT_NEAR(j["largest_radius"].get<double>(), std::atan(1.0 / 6.0) * 180 / M_PI, 1e-3);
+  EXPECT_NEAR(j["largest_radius"].get<double>(), std::atan(1.0 / 6.0) * 180 / std::numbers::pi,
+              1e-3);
   const std::string bad = Write("bad.csv", "x,z\n0,6\n0.5,abc\n");
   const Result b = Run("margin --planar 2 --region points:" + bad + " --family inward");
   EXPECT_EQ(b.code, 2);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include "vergence/geometry/perturb.h"
@@ -83,8 +84,8 @@ TEST(Perturb, InwardTurnsBothAxesTowardEachOther) {
     rig.cameras.push_back(c);
   }
   const Rig out = ApplyPerturbation(rig, "inward=10");
-  EXPECT_NEAR(out.cameras[0].OpticalAxis().x(), std::sin(10 * M_PI / 180), kTol);
-  EXPECT_NEAR(out.cameras[1].OpticalAxis().x(), -std::sin(10 * M_PI / 180), kTol);
+  EXPECT_NEAR(out.cameras[0].OpticalAxis().x(), std::sin(10 * std::numbers::pi / 180), kTol);
+  EXPECT_NEAR(out.cameras[1].OpticalAxis().x(), -std::sin(10 * std::numbers::pi / 180), kTol);
   const Rig moved = ApplyPerturbation(rig, "right.x=0.5,1.f=1.1");
   EXPECT_NEAR(moved.cameras[1].c.x(), 1.5, kTol);
   EXPECT_NEAR(moved.cameras[0].K(0, 0), 1.1, kTol);

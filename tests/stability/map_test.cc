@@ -2,8 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <mutex>
-
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/geometry/stereo.h"
@@ -56,22 +54,6 @@ TEST(RigMap, PerturbInwardMatchesPlanarRotation) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_LT((truth.cameras[i].R - direct.cameras[i].R).norm(), 1e-12);
   }
-}
-
-TEST(ParallelFor, AWorkersExceptionReachesTheCaller) {
-  // An exception in a worker thread is rethrown on the calling thread (not std::terminate).
-  EXPECT_THROW(ParallelFor(1000, 2,
-                           [](int64_t b, int64_t e) {
-                             if (b <= 500 && 500 < e) throw InputError("bad point 500");
-                           }),
-               InputError);
-  int64_t sum = 0;
-  std::mutex m;
-  ParallelFor(1000, 2, [&](int64_t b, int64_t e) {
-    const std::lock_guard<std::mutex> lock(m);
-    sum += e - b;
-  });
-  EXPECT_EQ(sum, 1000);
 }
 
 TEST(RigMap, ThreadCountDoesNotChangeResult) {

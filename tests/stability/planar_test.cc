@@ -8,11 +8,12 @@
 #include "vergence/stability/compare.h"
 #include "vergence/stability/criteria.h"
 #include "vergence/stability/map.h"
+#include "vergence/util/units.h"
 
 namespace vergence::stability {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = util::kDegToRad;
 
 // Independent planar reference: image coordinate y_i = tan(angle of r seen from c_i
 // relative to the optical axis), differentiated numerically.

@@ -6,11 +6,12 @@
 
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
+#include "vergence/util/units.h"
 
 namespace vergence::stability {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = util::kDegToRad;
 
 // The planar problem as a rig: cameras at x = -1 and +1, axes along +z.
 MapProblem PlanarAsRig(const GridAxis& x, const GridAxis& z) {

@@ -1,13 +1,8 @@
 #include "vergence/batch/results.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <set>
 
@@ -461,40 +456,6 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
   }
   WriteFileDurable((fs::path(out_dir) / "report.md").string(), md);
   return failures;
-}
-
-void WriteFileDurable(const std::string& path, const std::string& content) {
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent)) {
-    throw InputError(path + ": cannot write output file (folder '" + parent.string() +
-                     "' does not exist)");
-  }
-  const std::string tmp = TemporaryPathFor(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw InputError(path + ": cannot write output file (" + std::strerror(errno) + ")");
-  size_t off = 0;
-  bool ok = true;
-  while (off < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + off, content.size() - off);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ok = false;
-      break;
-    }
-    off += static_cast<size_t>(n);
-  }
-  ok = ok && ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": write failed (" + std::strerror(errno) + ")");
-  }
-  CommitFile(tmp, path);
-  const int dfd = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
 }
 
 }  // namespace vergence::batch

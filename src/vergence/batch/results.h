@@ -70,7 +70,4 @@ std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
 std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& records,
                                              const std::string& out_dir);
 
-// Writes `content` to `path` durably: a temporary file, fsync, rename, fsync the folder.
-void WriteFileDurable(const std::string& path, const std::string& content);
-
 }  // namespace vergence::batch

@@ -13,12 +13,12 @@
 #include "vergence/geometry/camera.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/util/statistics.h"
+#include "vergence/util/units.h"
 
 namespace vergence::calibration {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
 constexpr double kRayleighMedian = 1.1774100225154747;  // sqrt(2 ln 2)
 
 using Clock = std::chrono::steady_clock;
@@ -118,13 +118,6 @@ Eigen::Vector2d Residual(const CalibrationData& data, const State& s,
   ProjectToPixel<double>(cs.q, cs.c, cs.k[0], cs.k[1], cs.k[2], cs.k[3], cs.skew, d8.data(),
                          r.data(), uv);
   return Eigen::Vector2d(uv[0], uv[1]) - o.uv;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  return v[m];
 }
 
 // Least-squares tool points given the cameras: for each observation with normalised ray
@@ -408,8 +401,8 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
                 "); give a rig with one camera per log camera, in the same order",
             init_source, 0, "cameras");
   }
-  Require(!data.has_orientations || data.orientations.size() == data.positions.size(),
-          "internal: orientations and positions differ in count", src);
+  VERGENCE_CHECK(!data.has_orientations || data.orientations.size() == data.positions.size(),
+                 src + ": orientations and positions differ in count");
   // Units: a robot workspace in metres is well within a few metres of the base.
   double max_abs = 0;
   for (const Eigen::Vector3d& p : data.positions)
@@ -428,9 +421,10 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   std::vector<std::vector<int>> obs_of(nc);
   for (size_t k = 0; k < data.observations.size(); ++k) {
     const CalibrationObservation& o = data.observations[k];
-    Require(o.camera >= 0 && o.camera < nc && o.sample >= 0 &&
-                o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 && o.point < np,
-            "internal: observation " + std::to_string(k) + " is out of range", src);
+    VERGENCE_CHECK(o.camera >= 0 && o.camera < nc && o.sample >= 0 &&
+                       o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 &&
+                       o.point < np,
+                   src + ": observation " + std::to_string(k) + " is out of range");
     obs_of[o.camera].push_back(static_cast<int>(k));
   }
   State s;
@@ -591,21 +585,21 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
       const int step = std::max(1, (n_i + kCoarseObservations - 1) / kCoarseObservations);
       for (int j = 0; j < n_i; j += step) coarse[obs_of[i][j]] = 1;
     }
-    double scale = std::max(options.loss_scale_px, 2.0 * Median(residual_norms()));
+    double scale = std::max(options.loss_scale_px, 2.0 * util::UpperMedian(residual_norms()));
     for (;;) {
       if (scale > options.loss_scale_px) use = coarse;
       run(options.loss, scale);
       use.assign(n_obs, 1);
       if (scale <= options.loss_scale_px) break;
-      scale =
-          std::max(options.loss_scale_px, std::min(scale / 4.0, 2.0 * Median(residual_norms())));
+      scale = std::max(options.loss_scale_px,
+                       std::min(scale / 4.0, 2.0 * util::UpperMedian(residual_norms())));
     }
     // Outlier flagging per camera, then plain least squares on the inliers.
     const std::vector<double> r = residual_norms();
     for (int i = 0; i < nc; ++i) {
       std::vector<double> ri;
       for (int k : obs_of[i]) ri.push_back(r[k]);
-      const double sigma = Median(ri) / kRayleighMedian;
+      const double sigma = util::UpperMedian(ri) / kRayleighMedian;
       out.cameras[i].sigma_px = sigma;
       const double thr = std::max(options.outlier_min_px, options.outlier_sigmas * sigma);
       for (int k : obs_of[i]) use[k] = r[k] <= thr;
@@ -756,7 +750,7 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
       CameraStats& cst = out.cameras[i];
       const Eigen::Matrix3d Crot = out.covariance.block<3, 3>(off, off);
       const Eigen::Matrix3d Cc = out.covariance.block<3, 3>(off + 3, off + 3);
-      cst.std_rotation_deg = Crot.diagonal().cwiseSqrt() * kRadToDeg;
+      cst.std_rotation_deg = Crot.diagonal().cwiseSqrt() * util::kRadToDeg;
       cst.std_centre_mm = Cc.diagonal().cwiseSqrt() * 1e3;
       const Eigen::Matrix3d R = out.rig.cameras[i].R;
       cst.std_centre_cam_mm = (R * Cc * R.transpose()).diagonal().cwiseSqrt() * 1e3;

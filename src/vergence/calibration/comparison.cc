@@ -16,6 +16,7 @@
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/util/statistics.h"
 
 namespace vergence::calibration {
 namespace {
@@ -130,11 +131,6 @@ double Mean(const std::vector<double>& v) {
 }
 double Max(const std::vector<double>& v) {
   return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-}
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace
@@ -288,7 +284,7 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
       "covariance:";
   for (const MethodStats& m : st) {
     timings += std::string(&m == st.data() ? " " : "; ") + m.name + ": " +
-               F("%.2f", MedianOf(m.ms)) + " ms";
+               F("%.2f", util::UpperMedian(m.ms)) + " ms";
     md += "| " + m.name + " | " + F("%.4f", Mean(m.rot_deg)) + " / " + F("%.4f", Max(m.rot_deg)) +
           " | " + F("%.3f", Mean(m.centre_mm)) + " / " + F("%.3f", Max(m.centre_mm)) + " | " +
           std::to_string(m.within_bounds) + "/" + std::to_string(m.cases) + " | " +
@@ -340,8 +336,8 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
           " solver iterations over the graduated robust stages, then outlier flagging, the final "
           "solve and the covariance; the median time is on the timing line at the end. Google "
           "Benchmark: `build/bin/bench_calibration`.\n";
-    timings += "; the 2000-sample log " + F("%.1f", MedianOf(total)) +
-               " ms in all, of which Ceres " + F("%.1f", MedianOf(ceres)) + " ms";
+    timings += "; the 2000-sample log " + F("%.1f", util::UpperMedian(total)) +
+               " ms in all, of which Ceres " + F("%.1f", util::UpperMedian(ceres)) + " ms";
   }
 
   if (!options.real_data_dir.empty()) {

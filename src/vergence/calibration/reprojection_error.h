@@ -27,6 +27,8 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "vergence/geometry/distortion.h"
+
 namespace vergence::calibration {
 
 // q ⊞ δ = Exp(δ) ⊗ q with a full-angle rotation vector δ (Ceres's own QuaternionManifold uses
@@ -63,13 +65,9 @@ T ProjectToPixel(const T* q, const T* c, const T fx, const T fy, const T u0, con
   T p[3];
   ceres::UnitQuaternionRotatePoint(q, rc, p);
   const T x = p[0] / p[2], y = p[1] / p[2];
-  const T r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-  const T radial = (T(1) + dist8[0] * r2 + dist8[1] * r4 + dist8[4] * r6) /
-                   (T(1) + dist8[5] * r2 + dist8[6] * r4 + dist8[7] * r6);
-  const T xd = x * radial + T(2) * dist8[2] * x * y + dist8[3] * (r2 + T(2) * x * x);
-  const T yd = y * radial + dist8[2] * (r2 + T(2) * y * y) + T(2) * dist8[3] * x * y;
-  uv[0] = fx * xd + skew * yd + u0;
-  uv[1] = fy * yd + v0;
+  const geometry::Distortion<T> d = geometry::Distort(dist8, x, y);
+  uv[0] = fx * d.xd + skew * d.yd + u0;
+  uv[1] = fy * d.yd + v0;
   return p[2];
 }
 
@@ -123,8 +121,11 @@ class PoseReprojectionError {
 
 // The same residual as PoseReprojectionError with hand-derived Jacobians (the fast path of
 // calibration with fixed intrinsics). With P = R (r - c), r = x + Q p:
-//   ∂res/∂P = Kd · D · ∂n/∂P, Kd = [[fx, s], [0, fy]], D = ∂(x_d, y_d)/∂(x, y), n = (P_x, P_y) /
-//   P_z ∂P/∂δ = -[P]×  (δ the rotation manifold's tangent), ∂P/∂c = -R, ∂P/∂p = R Q.
+// clang-format off
+//   ∂res/∂P = Kd · D · ∂n/∂P,  Kd = [[fx, s], [0, fy]],  D = ∂(x_d, y_d)/∂(x, y),
+//             n = (P_x, P_y) / P_z
+//   ∂P/∂δ = -[P]×  (δ the rotation manifold's tangent),  ∂P/∂c = -R,  ∂P/∂p = R Q.
+// clang-format on
 // The 2×4 quaternion Jacobian is J_δ · 4 Lᵀ with L = ∂(q ⊞ δ)/∂δ at δ = 0 (LᵀL = I/4), so that
 // J_q · L = J_δ: only its product with the manifold's Jacobian is meaningful, which is all that
 // Ceres uses when the block is on RotationManifold (tested against automatic derivatives).
@@ -149,12 +150,9 @@ class PoseReprojectionErrorAnalytic : public ceres::SizedCostFunction<2, 4, 3, 3
     const Eigen::Vector3d P = R * (position_ + Q_ * p_in_tool - c);
     const double iz = 1.0 / P.z();
     const double x = P.x() * iz, y = P.y() * iz;
-    const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-    const double num = 1 + d_[0] * r2 + d_[1] * r4 + d_[4] * r6;
-    const double den = 1 + d_[5] * r2 + d_[6] * r4 + d_[7] * r6;
-    const double radial = num / den;
-    const double xd = x * radial + 2 * d_[2] * x * y + d_[3] * (r2 + 2 * x * x);
-    const double yd = y * radial + d_[2] * (r2 + 2 * y * y) + 2 * d_[3] * x * y;
+    const geometry::Distortion<double> dist = geometry::Distort(d_, x, y);
+    const double r2 = dist.r2, r4 = dist.r4, num = dist.num, den = dist.den;
+    const double radial = dist.radial, xd = dist.xd, yd = dist.yd;
     residuals[0] = K_(0, 0) * xd + K_(0, 1) * yd + K_(0, 2) - observed_.x();
     residuals[1] = K_(1, 1) * yd + K_(1, 2) - observed_.y();
     if (!jacobians) return true;
@@ -166,14 +164,22 @@ class PoseReprojectionErrorAnalytic : public ceres::SizedCostFunction<2, 4, 3, 3
     D(0, 1) = 2 * x * y * dradial + 2 * d_[2] * x + 2 * d_[3] * y;
     D(1, 0) = 2 * x * y * dradial + 2 * d_[2] * x + 2 * d_[3] * y;
     D(1, 1) = radial + 2 * y * y * dradial + 6 * d_[2] * y + 2 * d_[3] * x;
+    // clang-format off
     Eigen::Matrix2d Kd;
-    Kd << K_(0, 0), K_(0, 1), 0, K_(1, 1);
+    Kd << K_(0, 0), K_(0, 1),
+          0,        K_(1, 1);
     Eigen::Matrix<double, 2, 3> dn_dP;
-    dn_dP << iz, 0, -x * iz, 0, iz, -y * iz;
+    dn_dP << iz, 0,  -x * iz,
+             0,  iz, -y * iz;
+    // clang-format on
     const Eigen::Matrix<double, 2, 3> d_res_d_P = Kd * D * dn_dP;
     if (jacobians[0]) {
       Eigen::Matrix3d Px;
-      Px << 0, -P.z(), P.y(), P.z(), 0, -P.x(), -P.y(), P.x(), 0;
+      // clang-format off
+      Px <<  0,     -P.z(),  P.y(),
+             P.z(),  0,     -P.x(),
+            -P.y(),  P.x(),  0;
+      // clang-format on
       const Eigen::Matrix<double, 2, 3> J_delta = -d_res_d_P * Px;
       // L column i = 0.5 (e_i, 0) ⊗ q = 0.5 (-v_i, w e_i + e_i × v), (w, v) = q.
       const double w = q[0];

@@ -1,6 +1,7 @@
 #include "vergence/calibration/simulate.h"
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "vergence/geometry/camera.h"
@@ -8,8 +9,6 @@
 
 namespace vergence::calibration {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -72,7 +71,7 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
         r[k] = options.box_min[k] + (options.box_max[k] - options.box_min[k]) * unit(rng);
       }
       if (oriented) {
-        const double angle = options.max_tilt_deg * kPi / 180.0 * unit(rng);
+        const double angle = options.max_tilt_deg * std::numbers::pi / 180.0 * unit(rng);
         q = Eigen::AngleAxisd(angle, RandomUnit(rng)) * options.base_orientation;
       }
     }
@@ -93,7 +92,8 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
       if (u_glitch < options.outlier_fraction) {
         const double len =
             options.outlier_min_px + (options.outlier_max_px - options.outlier_min_px) * u_len;
-        uv += len * Eigen::Vector2d(std::cos(2 * kPi * u_dir), std::sin(2 * kPi * u_dir));
+        uv += len * Eigen::Vector2d(std::cos(2 * std::numbers::pi * u_dir),
+                                    std::sin(2 * std::numbers::pi * u_dir));
         glitch[i] = 1;
       }
       sample.pixels[i] = uv;
@@ -111,7 +111,7 @@ geometry::Rig PerturbRigRandomly(const geometry::Rig& rig, double angle_deg, dou
   geometry::Rig out = rig;
   for (geometry::Camera& cam : out.cameras) {
     const Eigen::Matrix3d turn =
-        Eigen::AngleAxisd(angle_deg * kPi / 180.0, RandomUnit(rng)).toRotationMatrix();
+        Eigen::AngleAxisd(angle_deg * std::numbers::pi / 180.0, RandomUnit(rng)).toRotationMatrix();
     cam.R = cam.R * turn;  // camera axes turned in W
     cam.c += shift_m * RandomUnit(rng);
   }
@@ -120,7 +120,7 @@ geometry::Rig PerturbRigRandomly(const geometry::Rig& rig, double angle_deg, dou
 
 double RotationErrorDeg(const geometry::Camera& estimate, const geometry::Camera& truth) {
   const Eigen::AngleAxisd d(Eigen::Matrix3d(estimate.R * truth.R.transpose()));
-  return std::abs(d.angle()) * 180.0 / kPi;
+  return std::abs(d.angle()) * 180.0 / std::numbers::pi;
 }
 
 double CentreError(const geometry::Camera& estimate, const geometry::Camera& truth) {

@@ -1,7 +1,11 @@
 #include "vergence/geometry/camera.h"
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <array>
 #include <cmath>
+
+#include "vergence/geometry/distortion.h"
 
 namespace vergence::geometry {
 
@@ -13,14 +17,10 @@ std::optional<Eigen::Vector2d> ProjectNormalized(const Camera& cam, const Eigen:
 
 Eigen::Vector2d Distort(const std::vector<double>& d, const Eigen::Vector2d& xy) {
   if (d.empty()) return xy;
-  auto k = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
-  const double x = xy.x(), y = xy.y();
-  const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-  const double radial =
-      (1 + k(0) * r2 + k(1) * r4 + k(4) * r6) / (1 + k(5) * r2 + k(6) * r4 + k(7) * r6);
-  const double xd = x * radial + 2 * k(2) * x * y + k(3) * (r2 + 2 * x * x);
-  const double yd = y * radial + k(2) * (r2 + 2 * y * y) + 2 * k(3) * x * y;
-  return {xd, yd};
+  std::array<double, 8> d8{};  // the coefficients a shorter model leaves out are zero
+  std::copy_n(d.begin(), std::min(d.size(), d8.size()), d8.begin());
+  const Distortion<double> out = Distort(d8, xy.x(), xy.y());
+  return {out.xd, out.yd};
 }
 
 Eigen::Vector2d Undistort(const std::vector<double>& d, const Eigen::Vector2d& xy_d) {

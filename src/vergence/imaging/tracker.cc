@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vergence/util/error.h"
+#include "vergence/util/statistics.h"
 
 namespace vergence::imaging {
 namespace {
@@ -102,9 +103,7 @@ std::optional<Line> FitEdge(const Sampler& img, const Eigen::Vector2d& c, const 
   std::vector<double> residual(points.size());
   for (size_t i = 0; i < points.size(); ++i)
     residual[i] = std::abs(Perp(line.dir).dot(points[i] - line.point));
-  std::vector<double> sorted = residual;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double limit = std::max(kOutlierMads * 1.4826 * sorted[sorted.size() / 2], kMinOutlierPx);
+  const double limit = std::max(kOutlierMads * 1.4826 * util::UpperMedian(residual), kMinOutlierPx);
   int inliers = 0;
   for (size_t i = 0; i < points.size(); ++i) inliers += (use[i] = residual[i] <= limit);
   if (inliers < o.min_edge_points) return std::nullopt;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <numbers>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -30,7 +31,9 @@
 #include "vergence/stability/probability.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
+#include "vergence/util/units.h"
 
 namespace vergence::paper {
 
@@ -38,20 +41,20 @@ using namespace vergence::report;  // figures and map outputs
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = util::kDegToRad;
 
 // The paper's Figure 2 grid (notes: 601 x 600 over x in [-3, 3], z in [0.05, 6], L = 2).
 const GridAxis kFigX{-3, 3, 601};
 const GridAxis kFigZ{0.05, 6, 600};
 
-int ResolveThreadsForReport(int threads) { return stability::ResolveThreads(threads); }
+int ResolveThreadsForReport(int threads) { return util::ResolveThreads(threads); }
 
 }  // namespace
 
 void PaperReportOptions::Check() const {
   Require(!out_dir.empty(), "--out: an output folder is required");
   Require(threads >= 0, "--threads: must be >= 0");
-  Require(!executable.empty(), "internal: the report needs the vergence executable (batch runs)");
+  VERGENCE_CHECK(!executable.empty(), "the report needs the vergence executable (batch runs)");
 }
 
 PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
@@ -315,7 +318,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
          << ", 2/T = " << Fmt("%.2f", 2 / 0.063) << ") |\n"
          << "| continuous-time limit (target leaves the stable region) | alpha = "
          << Fmt("%.3f", c_in) << " deg (half the angle the baseline subtends: "
-         << Fmt("%.3f", std::atan(0.15 / 0.9) * 180 / M_PI) << " deg) |\n\n"
+         << Fmt("%.3f", std::atan(0.15 / 0.9) * 180 / std::numbers::pi) << " deg) |\n\n"
          << "The paper reports the effect at about 10 deg of inward rotation on its rig. In this "
             "idealised geometry the continuous-time limit is at "
          << Fmt("%.2f", c_in)
@@ -376,15 +379,15 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
         const double analytic =
             0.5 *
             (std::atan2(mx.Value(i) + 1, mz.Value(j)) - std::atan2(mx.Value(i) - 1, mz.Value(j))) *
-            180 / M_PI;
+            180 / std::numbers::pi;
         worst_diff = std::max(worst_diff, std::abs(r.largest_radius - analytic));
         // Symmetric family: outward rotation counts too; it loses the point when a
         // camera's focal plane (the analytic lines) passes above it.
         if (i % 4 == 0 && j % 4 == 0) {
           const double x = mx.Value(i), z = mz.Value(j);
           double outward = 90;
-          if (x > -1) outward = std::min(outward, std::atan2(z, x + 1) * 180 / M_PI);
-          if (x < 1) outward = std::min(outward, std::atan2(z, 1 - x) * 180 / M_PI);
+          if (x > -1) outward = std::min(outward, std::atan2(z, x + 1) * 180 / std::numbers::pi);
+          if (x < 1) outward = std::min(outward, std::atan2(z, 1 - x) * 180 / std::numbers::pi);
           const stability::MarginResult rb =
               stability::LargestStableRadius(base, region, both, mopt);
           evaluations += rb.evaluations;
@@ -475,7 +478,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     calibration::CalibrateOptions co;
     const calibration::CalibrateSummary cal =
         calibration::Calibrate(calibration::FromMotionLog(sim.log), &truth, co, rig_path);
-    Require(cal.covariance_ok, "internal: the report's calibration has no covariance");
+    VERGENCE_CHECK(cal.covariance_ok, "the report's calibration has no covariance");
     stability::RigCovariance cov;
     cov.parameters = cal.parameter_names;
     cov.matrix = cal.covariance;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "vergence/io/csv.h"
 #include "vergence/report/plot.h"
@@ -10,7 +11,7 @@
 namespace vergence::report {
 
 std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra) {
-  Require(!map.eig.empty() || map.Points() == 0, "internal: CSV output needs eigenvalues");
+  VERGENCE_CHECK(!map.eig.empty() || map.Points() == 0, "CSV output needs eigenvalues");
   std::string out;
   out.reserve(static_cast<size_t>(map.Points()) * (map.dim == 3 ? 110 : 70) + 100);
   out += "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im";
@@ -261,7 +262,7 @@ nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& r,
   nlohmann::json j;
   j["format"] = "vergence.compare-bounds/1";
   j["baseline"] = o.baseline;
-  j["alpha_deg"] = o.alpha * 180.0 / M_PI;
+  j["alpha_deg"] = o.alpha * 180.0 / std::numbers::pi;
   j["rotation"] = o.alpha > 0 ? "inward" : "outward";
   j["bound"] = o.alpha > 0 ? "circle" : "lines";
   j["grid"] = {{"x", o.x.ToString()}, {"z", o.z.ToString()}};
@@ -286,7 +287,8 @@ std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult
                                             const std::string& title) {
   char buf[200];
   std::snprintf(buf, sizeof(buf), "%s rotation alpha=%g deg: agreement %.4f, IoU %.4f",
-                o.alpha > 0 ? "Inward" : "Outward", o.alpha * 180 / M_PI, r.agreement, r.iou);
+                o.alpha > 0 ? "Inward" : "Outward", o.alpha * 180 / std::numbers::pi, r.agreement,
+                r.iou);
   MapFigureOptions fig = PlanarFigure(o.baseline, o.alpha, o.x, o.z, title.empty() ? buf : title);
   for (int64_t i = 0; i < r.points; ++i) {
     if (r.analytic[i] == r.map.stable[i]) continue;

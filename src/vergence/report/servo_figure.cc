@@ -144,7 +144,7 @@ std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map, Map
                                          const sim::ValidationResult& res, bool sampled_view) {
   const std::array<int, 2> axes = FigureAxes(map);
   if (sampled_view) {
-    Require(map.HasSampled(), "internal: a sampled validation figure needs the sampled model");
+    VERGENCE_CHECK(map.HasSampled(), "a sampled validation figure needs the sampled model");
     fig.field.values = map.max_root_modulus;
     fig.field.label = "root modulus";
     fig.field.vmin = 0;
@@ -208,8 +208,8 @@ std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
     return std::string(kPlane[v[0]]) + "-" + kPlane[v[1]] + " view";
   };
   for (const auto& v : o.views) {
-    Require(v[0] >= 0 && v[0] < 3 && v[1] >= 0 && v[1] < 3 && v[0] != v[1],
-            "internal: a servo figure view needs two different axes");
+    VERGENCE_CHECK(v[0] >= 0 && v[0] < 3 && v[1] >= 0 && v[1] < 3 && v[0] != v[1],
+                   "a servo figure view needs two different axes");
   }
   cv::Mat top =
       Decode(PathView(traces, o.views[0][0], o.views[0][1], o.title + ": " + name(o.views[0]), o));

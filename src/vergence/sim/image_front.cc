@@ -8,6 +8,7 @@
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
 #include "vergence/util/hash.h"
+#include "vergence/util/statistics.h"
 
 namespace vergence::sim {
 
@@ -21,14 +22,6 @@ ImageFront::ImageFront(const std::array<imaging::Imaging, 2>& imaging,
     for (auto& t : row) t = imaging::CornerTracker(to);
   }
 }
-
-namespace {
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-}  // namespace
 
 double ImageFront::EpipolarDistancePx(int i, const Eigen::Vector2d& uv_i,
                                       const Eigen::Vector2d& uv_other) const {
@@ -90,7 +83,8 @@ Measurement ImageFront::Measure(const geometry::Rig& truth, const SceneLayout& l
       dy.push_back(now.y() - last[j][i].y());
     }
     have_shift[i] = dx.size() >= 2;
-    shift[i] = have_shift[i] ? Eigen::Vector2d(Median(dx), Median(dy)) : Eigen::Vector2d::Zero();
+    shift[i] = have_shift[i] ? Eigen::Vector2d(util::Median(dx), util::Median(dy))
+                             : Eigen::Vector2d::Zero();
     for (int j = 1; j < kFeatures; ++j) {
       if (found[j][i] && have_shift[i] &&
           ((found[j][i]->uv - last[j][i]) - shift[i]).norm() > 2.0 * to_.search_px) {

@@ -8,6 +8,7 @@
 
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
 
 namespace vergence::sim {
@@ -145,7 +146,7 @@ ValidationResult Validate(const stability::MapProblem& problem, const stability:
   const int64_t batch = 64;
   for (int64_t b0 = 0; b0 < total; b0 += batch) {
     const int64_t b1 = std::min(total, b0 + batch);
-    stability::ParallelFor(b1 - b0, o.threads, [&](int64_t begin, int64_t end) {
+    util::ParallelFor(b1 - b0, o.threads, [&](int64_t begin, int64_t end) {
       for (int64_t k = b0 + begin; k < b0 + end; ++k) {
         ValidationPoint& p = res.points[k];
         p.index = valid[k];

@@ -1,6 +1,7 @@
 #include "vergence/stability/compare.h"
 
 #include <cmath>
+#include <numbers>
 
 #include "vergence/util/error.h"
 
@@ -11,7 +12,7 @@ void CompareBoundsOptions::Check() const {
   Require(std::isfinite(alpha) && alpha != 0,
           "--alpha: must be non-zero (> 0 inward, < 0 outward); at 0 every point in front of "
           "both cameras is stable and there is no bound to compare");
-  Require(std::abs(alpha) < M_PI / 4,
+  Require(std::abs(alpha) < std::numbers::pi / 4,
           "--alpha: must be between -45 and 45 degrees (the circle of eq. 21 needs 2 alpha < 90)");
   map.Check();
 }

@@ -1,63 +1,22 @@
 #include "vergence/stability/map.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <limits>
-#include <mutex>
-#include <thread>
 
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/criteria.h"
 #include "vergence/stability/rig_kernel.h"
 #include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
 
 namespace vergence::stability {
 
 void MapOptions::Check() const {
   Require(threads >= 0 && threads <= 1024,
           "--threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
-}
-
-int ResolveThreads(int threads) {
-  if (threads > 0) return threads;
-  return std::max(1u, std::thread::hardware_concurrency());
-}
-
-void ParallelFor(int64_t count, int threads, const std::function<void(int64_t, int64_t)>& fn) {
-  threads = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(threads, count)));
-  if (threads == 1) {
-    fn(0, count);
-    return;
-  }
-  // Interleaved chunks balance rows of uneven cost (invalid regions are cheap).
-  const int64_t chunk = std::max<int64_t>(1, count / (threads * 16));
-  std::atomic<int64_t> next{0};
-  // The first exception a worker throws stops the others and is rethrown here (an escaped
-  // exception in a std::thread would terminate the program).
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&] {
-      try {
-        for (;;) {
-          const int64_t b = next.fetch_add(chunk);
-          if (b >= count) break;
-          fn(b, std::min(count, b + chunk));
-        }
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = count;
-      }
-    });
-  }
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
 }
 
 void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) const {
@@ -111,9 +70,9 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.stable.assign(n, 0);
   const PlanarFrames t = MakePlanarFrames(problem.truth);
   const PlanarFrames e = MakePlanarFrames(problem.estimate);
-  map.threads_used = ResolveThreads(options.threads);
+  map.threads_used = util::ResolveThreads(options.threads);
   const auto start = std::chrono::steady_clock::now();
-  ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
+  util::ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
     for (int64_t iz = b; iz < end; ++iz) {
       PlanarRowKernel(t, e, x.min, x.Step(), x.n, z.Value(static_cast<int>(iz)),
                       map.valid.data() + iz * x.n, map.stable.data() + iz * x.n);
@@ -122,7 +81,7 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.compute_seconds = Seconds(start);
   if (options.eigenvalues) {
     map.eig.assign(n * 2, std::complex<double>(std::nan(""), std::nan("")));
-    ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
+    util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
       for (int64_t i = b; i < end; ++i) {
         if (!map.valid[i]) continue;
         double px, py, pz, nn[4], d;
@@ -153,12 +112,12 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   map.stable.assign(n, 0);
   const geometry::StereoViews<double> tv = geometry::MakeViews(truth, estimate);
   const geometry::StereoViews<double> ev = geometry::MakeViews(estimate);
-  map.threads_used = ResolveThreads(options.threads);
+  map.threads_used = util::ResolveThreads(options.threads);
   const int64_t rows = static_cast<int64_t>(y.n) * z.n;
   const int drop = control::DroppedRow(projection);
   const KernelViews tk = ToKernel(tv), ek = ToKernel(ev);
   const auto start = std::chrono::steady_clock::now();
-  ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
+  util::ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
     for (int64_t row = b; row < end; ++row) {
       const double py = y.Value(static_cast<int>(row % y.n));
       const double pz = z.Value(static_cast<int>(row / y.n));
@@ -180,7 +139,7 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   map.compute_seconds = Seconds(start);
   if (options.eigenvalues) {
     map.eig.assign(n * 3, std::complex<double>(std::nan(""), std::nan("")));
-    ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
+    util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
       for (int64_t i = b; i < end; ++i) {
         if (!map.valid[i]) continue;
         double px, py, pz;
@@ -232,14 +191,14 @@ bool PointEigenvalues(const MapProblem& p, double x, double y, double z,
 
 void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int threads) {
   options.Check();
-  Require(!map->eig.empty(), "internal: the sampled model needs the map's eigenvalues");
+  VERGENCE_CHECK(!map->eig.empty(), "the sampled model needs the map's eigenvalues");
   const int64_t n = map->Points();
   map->sampled = options;
   map->disc_stable.assign(n, 0);
   map->damping.assign(n, static_cast<uint8_t>(Damping::kUnstable));
   map->max_root_modulus.assign(n, std::numeric_limits<double>::quiet_NaN());
   const auto start = std::chrono::steady_clock::now();
-  ParallelFor(n, ResolveThreads(threads), [&](int64_t b, int64_t e) {
+  util::ParallelFor(n, util::ResolveThreads(threads), [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
       if (!map->valid[i]) continue;
       const RootSummary s = AnalyseEigenvalues(options, &map->eig[i * map->dim], map->dim);
@@ -255,11 +214,11 @@ void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,
                      std::vector<double>* k_max, std::vector<double>* k_osc, int threads,
                      const GainBoundsOptions& bounds) {
   options.Check();
-  Require(!map.eig.empty(), "internal: gain maps need the map's eigenvalues");
+  VERGENCE_CHECK(!map.eig.empty(), "gain maps need the map's eigenvalues");
   const int64_t n = map.Points();
   k_max->assign(n, std::numeric_limits<double>::quiet_NaN());
   k_osc->assign(n, std::numeric_limits<double>::quiet_NaN());
-  ParallelFor(n, ResolveThreads(threads), [&](int64_t b, int64_t e) {
+  util::ParallelFor(n, util::ResolveThreads(threads), [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
       if (!map.valid[i] || !map.stable[i]) {
         if (map.valid[i]) (*k_max)[i] = (*k_osc)[i] = 0.0;  // unstable for every gain > 0

@@ -10,7 +10,6 @@
 #include <array>
 #include <complex>
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -92,11 +91,5 @@ void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int thr
 void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,
                      std::vector<double>* k_max, std::vector<double>* k_osc, int threads = 0,
                      const GainBoundsOptions& bounds = {});
-
-// Runs fn(begin, end) over [0, count) split into contiguous chunks on `threads` threads.
-void ParallelFor(int64_t count, int threads, const std::function<void(int64_t, int64_t)>& fn);
-
-// Resolves MapOptions::threads (0 = hardware concurrency).
-int ResolveThreads(int threads);
 
 }  // namespace vergence::stability

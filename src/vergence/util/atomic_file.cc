@@ -1,5 +1,6 @@
 #include "vergence/util/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -33,29 +34,50 @@ void CommitFile(const std::string& from, const std::string& to) {
   }
 }
 
-void WriteFileAtomic(const std::string& path, std::string_view content) {
+void WriteFileAtomic(const std::string& path, std::string_view content, Durability durability) {
   if (path == "-") {
     std::cout << content;
     std::cout.flush();
     return;
   }
-  std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent)) {
     throw InputError(path + ": cannot write output file (folder '" + parent.string() +
                      "' does not exist)");
   }
   const std::string tmp = TemporaryPathFor(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write output file (" + std::strerror(errno) + ")");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path + ": write failed");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw InputError(path + ": cannot write output file (" + std::strerror(errno) + ")");
+  size_t off = 0;
+  int err = 0;  // errno of the first failure
+  while (off < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + off, content.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0 ? errno : EIO;
+      break;
     }
+    off += static_cast<size_t>(n);
+  }
+  if (err == 0 && durability == Durability::kDurable && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": write failed (" + std::strerror(err) + ")");
   }
   CommitFile(tmp, path);
+  if (durability == Durability::kDurable) {
+    const int dfd =
+        ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      ::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+}
+
+void WriteFileDurable(const std::string& path, std::string_view content) {
+  WriteFileAtomic(path, content, Durability::kDurable);
 }
 
 std::string ReadFile(const std::string& path) {
@@ -69,9 +91,10 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-void WriteFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes) {
-  WriteFileAtomic(path,
-                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+void WriteFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes,
+                     Durability durability) {
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                  durability);
 }
 
 }  // namespace vergence

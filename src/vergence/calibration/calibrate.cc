@@ -236,6 +236,499 @@ Eigen::Vector3d SingularValuesOf(const std::vector<Eigen::Vector3d>& pts) {
 
 const char* kAxisName[3] = {"x (image right)", "y (image down)", "z (optical axis)"};
 
+// The pieces of Calibrate, in the order it runs them. One calibration's fixed inputs: the
+// data, the options, the log's name for messages and the observations of each camera.
+struct Run {
+  const CalibrationData& data;
+  const CalibrateOptions& options;
+  std::string src;                       // the log, for messages
+  int nc = 0;                            // cameras
+  int np = 0;                            // tracked points (1 without orientations)
+  std::vector<std::vector<int>> obs_of;  // per camera: indices into data.observations
+};
+
+// The checks that need no camera: the rig's camera count, the units of the positions.
+void CheckInput(const CalibrationData& data, const geometry::Rig* init,
+                const CalibrateOptions& options, const std::string& init_source,
+                const std::string& src) {
+  Require(data.num_cameras >= 1, "the log has no cameras (no u1,v1 columns)", src);
+  if (init) {
+    Require(static_cast<int>(init->cameras.size()) == data.num_cameras,
+            "the rig has " + std::to_string(init->cameras.size()) + " camera" +
+                (init->cameras.size() == 1 ? "" : "s") + " but the log '" + src + "' has " +
+                std::to_string(data.num_cameras) + " (u1,v1 .. u" +
+                std::to_string(data.num_cameras) + ",v" + std::to_string(data.num_cameras) +
+                "); give a rig with one camera per log camera, in the same order",
+            init_source, 0, "cameras");
+  }
+  Require(!data.has_orientations || data.orientations.size() == data.positions.size(),
+          "internal: orientations and positions differ in count", src);
+  // Units: a robot workspace in metres is well within a few metres of the base.
+  double max_abs = 0;
+  for (const Eigen::Vector3d& p : data.positions)
+    max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
+  Require(max_abs <= options.max_position_m,
+          "positions look like millimetres: the largest |x|, |y| or |z| is " +
+              Fmt("%.6g", max_abs) + " m (more than " + Fmt("%g", options.max_position_m) +
+              " m from the robot base); vergence.motions/1 positions are in metres (divide by "
+              "1000)",
+          src);
+}
+
+// Per camera: the observations it made (range-checked).
+std::vector<std::vector<int>> ObservationsPerCamera(const CalibrationData& data, int nc, int np,
+                                                    const std::string& src) {
+  std::vector<std::vector<int>> obs_of(nc);
+  for (size_t k = 0; k < data.observations.size(); ++k) {
+    const CalibrationObservation& o = data.observations[k];
+    Require(o.camera >= 0 && o.camera < nc && o.sample >= 0 &&
+                o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 && o.point < np,
+            "internal: observation " + std::to_string(k) + " is out of range", src);
+    obs_of[o.camera].push_back(static_cast<int>(k));
+  }
+  return obs_of;
+}
+
+// Camera i: its name, the checks on what it saw (count, collinear, coplanar), the starting
+// values from `init` and how the rest is initialised. Returns whether its intrinsics are known.
+bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::string& init_source,
+                 CamState* cs, CalibrateSummary* out) {
+  const CalibrateOptions& options = run.options;
+  const std::string& src = run.src;
+  cs->name =
+      init ? init->cameras[i].name
+           : (i < static_cast<int>(options.camera_names.size()) ? options.camera_names[i]
+                                                                : "cam" + std::to_string(i + 1));
+  out->cameras[i].name = cs->name;
+  const int n_obs = static_cast<int>(run.obs_of[i].size());
+  Require(n_obs >= options.min_observations,
+          "too few samples for camera " + std::to_string(i + 1) + " ('" + cs->name +
+              "'): " + std::to_string(n_obs) + " usable observation" + (n_obs == 1 ? "" : "s") +
+              ", at least " + std::to_string(options.min_observations) +
+              " are needed (log more motions where this camera sees the tracked point)",
+          src);
+  std::vector<Eigen::Vector3d> pts;
+  for (int k : run.obs_of[i]) pts.push_back(run.data.positions[run.data.observations[k].sample]);
+  const Eigen::Vector3d sv = SingularValuesOf(pts);
+  out->cameras[i].planarity = sv;
+  Require(sv(0) > 0 && (run.data.has_orientations || sv(1) > 1e-3 * sv(0)),
+          "the positions seen by camera '" + cs->name + "' are collinear (spread " +
+              Fmt("%.3g", sv(0)) + " m along one line, " + Fmt("%.3g", sv(1)) +
+              " m across): the camera's rotation about that line cannot be found; move the "
+              "robot over an area or a volume, not along a line",
+          src);
+  const bool has_k = init && init->cameras[i].has_intrinsics;
+  if (!has_k) {
+    Require(sv(2) > 1e-3 * sv(0),
+            "the positions seen by camera '" + cs->name +
+                "' are coplanar and the camera's intrinsics are unknown: the DLT needs points "
+                "off a plane; move the robot through a volume, or give --init with intrinsics",
+            src);
+  }
+  if (sv(2) < 0.05 * sv(0)) {
+    out->warnings.push_back("camera '" + cs->name + "': the positions it saw are nearly " +
+                            (sv(1) < 0.05 * sv(0) ? "collinear" : "coplanar") + " (spread " +
+                            Fmt("%.3g", sv(0)) + ", " + Fmt("%.3g", sv(1)) + ", " +
+                            Fmt("%.3g", sv(2)) +
+                            " m): depth and rotation are poorly separated; move the robot "
+                            "through a volume, including toward and away from the camera");
+  }
+  if (init) {
+    const geometry::Camera& ic = init->cameras[i];
+    if (ic.has_intrinsics) cs->SetIntrinsics(ic);
+    if (ic.has_extrinsics) {
+      Require(ic.has_intrinsics,
+              "camera '" + ic.name +
+                  "' has a pose but no K: give its intrinsics too, or "
+                  "neither (then they are estimated)",
+              init_source, 0, "cameras[" + std::to_string(i) + "]");
+      cs->SetPose(ic.R, ic.c);
+      cs->initialisation = "init";
+    }
+  }
+  if (cs->initialisation.empty()) cs->initialisation = has_k ? "pnp-ransac" : "dlt-ransac";
+  out->cameras[i].initialisation = cs->initialisation;
+  return has_k;
+}
+
+// Every camera set up; which parameters are free (out->refine); every tracked point seen.
+State InitialState(const Run& run, const geometry::Rig* init, const std::string& init_source,
+                   CalibrateSummary* out) {
+  const CalibrateOptions& options = run.options;
+  State s;
+  s.cams.resize(run.nc);
+  s.tools.assign(run.np, {0.0, 0.0, 0.0});
+  out->cameras.resize(run.nc);
+  bool all_intrinsics = true;
+  for (int i = 0; i < run.nc; ++i) {
+    const bool has_k = SetUpCamera(run, i, init, init_source, &s.cams[i], out);
+    all_intrinsics = all_intrinsics && has_k;
+  }
+  out->refine = options.refine ? *options.refine : (all_intrinsics ? Refine::kNone : Refine::kAll);
+  for (CamState& cs : s.cams) {
+    const bool dlt = cs.initialisation == "dlt-ransac";
+    cs.free_k = dlt || out->refine == Refine::kIntrinsics || out->refine == Refine::kAll;
+    cs.free_d = (dlt && !options.refine) || out->refine == Refine::kDistortion ||
+                out->refine == Refine::kAll;
+    // Without --init and without --refine: the radial k1, k2 only; p1, p2, k3 are not
+    // determined by a workspace that fills a fraction of the image, and stay zero.
+    if (dlt && !options.refine) cs.free_dist = {true, true, false, false, false};
+  }
+  if (run.data.has_orientations) {
+    std::vector<int> seen(run.np, 0);
+    for (const auto& o : run.data.observations) ++seen[o.point];
+    for (int p = 0; p < run.np; ++p) {
+      Require(seen[p] >= 3,
+              "tracked point " + std::to_string(p + 1) + " has " + std::to_string(seen[p]) +
+                  " observations; at least 3 are needed",
+              run.src);
+    }
+  }
+  return s;
+}
+
+// Initialisation of the cameras without a pose in `init` (RANSAC PnP or DLT), alternating
+// with the tool points when they are unknown.
+void InitialisePoses(const Run& run, State* s) {
+  const CalibrationData& data = run.data;
+  bool any_from_data = false;
+  for (const CamState& cs : s->cams) any_from_data = any_from_data || cs.initialisation != "init";
+  const int rounds = data.has_orientations && any_from_data ? 4 : 1;
+  for (int round = 0; round < rounds; ++round) {
+    for (int i = 0; i < run.nc; ++i) {
+      CamState& cs = s->cams[i];
+      if (cs.initialisation == "init") continue;
+      std::vector<Eigen::Vector3d> pts;
+      std::vector<Eigen::Vector2d> px;
+      for (int k : run.obs_of[i]) {
+        pts.push_back(TrackedPointOf(data, *s, data.observations[k]));
+        px.push_back(data.observations[k].uv);
+      }
+      PoseInitOptions pio;
+      pio.iterations = run.options.ransac_iterations;
+      pio.seed = run.options.seed + i;
+      pio.threshold_px = run.options.ransac_threshold_px;
+      // With the tool offset still unknown the first rounds see errors of the offset's size.
+      if (data.has_orientations && round + 1 < rounds) pio.threshold_px *= 8;
+      std::optional<geometry::Camera> cam;
+      if (cs.initialisation == "pnp-ransac") {
+        cam = InitialisePnp(cs.ToCamera(), pts, px, pio);
+      } else {
+        cam = InitialiseDlt(pts, px, pio);
+        if (cam) {
+          const int w = cs.width, h = cs.height;
+          cs.SetIntrinsics(*cam);
+          cs.width = w;
+          cs.height = h;
+        }
+      }
+      Require(cam.has_value(),
+              "cannot initialise camera '" + cs.name + "' from the data (" +
+                  (cs.initialisation == "pnp-ransac" ? "solvePnPRansac" : "DLT") +
+                  " found no consistent pose); give --init with a nominal pose",
+              run.src);
+      cs.SetPose(cam->R, cam->c);
+    }
+    if (data.has_orientations) SolveToolPoints(data, s, nullptr);
+  }
+}
+
+std::vector<double> ResidualNorms(const CalibrationData& data, const State& s) {
+  std::vector<double> r(data.observations.size());
+  for (size_t k = 0; k < r.size(); ++k) r[k] = Residual(data, s, data.observations[k]).norm();
+  return r;
+}
+
+// One solve over the observations in `use`, counted into `out`.
+Stage RunStage(const Run& run, State* s, const std::vector<uint8_t>& use, Loss loss, double scale,
+               CalibrateSummary* out) {
+  Stage st = Solve(run.data, s, use, loss, scale, run.options);
+  out->iterations += static_cast<int>(st.summary.iterations.size()) - 1;
+  out->solve_seconds += st.summary.total_time_in_seconds;
+  ++out->stages;
+  out->termination = ceres::TerminationTypeToString(st.summary.termination_type);
+  out->converged = st.summary.termination_type == ceres::CONVERGENCE;
+  return st;
+}
+
+// The refinement: with a robust loss, a graduated robust scale, outlier flagging per camera
+// and plain least squares on the inliers (marked in *use); without, one plain solve. Returns
+// the final stage (its problem gives the covariance).
+Stage Refinement(const Run& run, State* s, std::vector<uint8_t>* use, CalibrateSummary* out) {
+  const CalibrateOptions& options = run.options;
+  const size_t n_obs = run.data.observations.size();
+  use->assign(n_obs, 1);
+  out->loss = options.loss;
+  out->loss_scale_px = options.loss_scale_px;
+  if (options.loss == Loss::kNone) return RunStage(run, s, *use, Loss::kNone, 1.0, out);
+  // Graduated robust scale: from the size of the initial residuals down to loss_scale_px.
+  // The coarse stages (scale above loss_scale_px) only have to reach the basin of the
+  // solution: they use at most kCoarseObservations per camera (an even subsample).
+  constexpr int kCoarseObservations = 300;
+  std::vector<uint8_t> coarse(n_obs, 0);
+  for (int i = 0; i < run.nc; ++i) {
+    const int n_i = static_cast<int>(run.obs_of[i].size());
+    const int step = std::max(1, (n_i + kCoarseObservations - 1) / kCoarseObservations);
+    for (int j = 0; j < n_i; j += step) coarse[run.obs_of[i][j]] = 1;
+  }
+  double scale =
+      std::max(options.loss_scale_px, 2.0 * util::UpperMedian(ResidualNorms(run.data, *s)));
+  for (;;) {
+    if (scale > options.loss_scale_px) *use = coarse;
+    RunStage(run, s, *use, options.loss, scale, out);
+    use->assign(n_obs, 1);
+    if (scale <= options.loss_scale_px) break;
+    scale = std::max(options.loss_scale_px,
+                     std::min(scale / 4.0, 2.0 * util::UpperMedian(ResidualNorms(run.data, *s))));
+  }
+  // Outlier flagging per camera, then plain least squares on the inliers.
+  const std::vector<double> r = ResidualNorms(run.data, *s);
+  for (int i = 0; i < run.nc; ++i) {
+    std::vector<double> ri;
+    for (int k : run.obs_of[i]) ri.push_back(r[k]);
+    const double sigma = util::UpperMedian(ri) / kRayleighMedian;
+    out->cameras[i].sigma_px = sigma;
+    const double thr = std::max(options.outlier_min_px, options.outlier_sigmas * sigma);
+    for (int k : run.obs_of[i]) (*use)[k] = r[k] <= thr;
+  }
+  return RunStage(run, s, *use, Loss::kNone, 1.0, out);
+}
+
+// Residuals, inliers and per-camera RMS with their checks and warnings. Returns the
+// residual sum of squares over the inliers; *m: the number of inlier residuals (2 per
+// observation).
+double Statistics(const Run& run, const State& s, const std::vector<uint8_t>& use,
+                  CalibrateSummary* out, int* m) {
+  const CalibrateOptions& options = run.options;
+  out->residual_px = ResidualNorms(run.data, s);
+  out->inlier = use;
+  double rss = 0;
+  *m = 0;
+  for (int i = 0; i < run.nc; ++i) {
+    CameraStats& cst = out->cameras[i];
+    double ss = 0;
+    for (int k : run.obs_of[i]) {
+      if (use[k]) {
+        ++cst.used;
+        ss += out->residual_px[k] * out->residual_px[k];
+      } else {
+        ++cst.rejected;
+      }
+    }
+    cst.rms_px = cst.used ? std::sqrt(ss / cst.used) : NAN;
+    if (options.loss == Loss::kNone) cst.sigma_px = cst.rms_px;
+    rss += ss;
+    *m += 2 * cst.used;
+    Require(cst.used >= options.min_observations,
+            "too few samples for camera '" + cst.name + "' after rejecting outliers: " +
+                std::to_string(cst.used) + " inliers of " + std::to_string(run.obs_of[i].size()) +
+                " (at least " + std::to_string(options.min_observations) + " needed)",
+            run.src);
+    const double frac = static_cast<double>(cst.rejected) / run.obs_of[i].size();
+    if (frac > 0.2) {
+      out->warnings.push_back("camera '" + cst.name + "': " + Fmt("%.0f", 100 * frac) +
+                              "% of its observations were rejected as outliers: check the "
+                              "tracker and the log's camera order");
+    }
+    if (cst.rms_px > 5 * options.loss_scale_px) {
+      out->warnings.push_back("camera '" + cst.name + "': RMS reprojection error " +
+                              Fmt("%.2f", cst.rms_px) +
+                              " px is large: the model does not fit (wrong intrinsics, units, "
+                              "timing, or a camera that moved during the log)");
+    }
+  }
+  if (run.data.has_orientations) {
+    std::vector<int> inliers_of_point(run.np, 0);
+    for (size_t k = 0; k < use.size(); ++k)
+      inliers_of_point[run.data.observations[k].point] += use[k];
+    for (int p = 0; p < run.np; ++p) {
+      Require(inliers_of_point[p] >= 3,
+              "tracked point " + std::to_string(p + 1) + " has " +
+                  std::to_string(inliers_of_point[p]) +
+                  " observations left after rejecting outliers; at least 3 are needed",
+              run.src);
+    }
+  }
+  return rss;
+}
+
+// The free parameter blocks in covariance order, with their names and units in `out`.
+std::vector<const double*> FreeParameters(const Run& run, State* s, CalibrateSummary* out) {
+  std::vector<const double*> blocks;
+  auto add = [&](const std::string& prefix, std::initializer_list<const char*> names,
+                 const char* unit) {
+    for (const char* a : names) {
+      out->parameter_names.push_back(prefix + "." + a);
+      out->parameter_units.push_back(unit);
+    }
+  };
+  for (CamState& cs : s->cams) {
+    blocks.push_back(cs.q);
+    add(cs.name, {"rx", "ry", "rz"}, "rad");
+    blocks.push_back(cs.c);
+    add(cs.name, {"cx", "cy", "cz"}, "m");
+    if (cs.free_k) {
+      blocks.push_back(cs.k);
+      add(cs.name, {"fx", "fy", "u0", "v0"}, "px");
+    }
+    if (cs.free_d) {
+      blocks.push_back(cs.d);
+      const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
+      for (int j = 0; j < 5; ++j) {
+        if (cs.free_dist[j]) add(cs.name, {names[j]}, "1");
+      }
+    }
+  }
+  if (run.data.has_orientations) {
+    for (int p = 0; p < run.np; ++p) {
+      blocks.push_back(s->tools[p].data());
+      add(run.np == 1 ? "tool" : "tool" + std::to_string(p + 1), {"x", "y", "z"}, "m");
+    }
+  }
+  return blocks;
+}
+
+// The covariance of the free parameters, tangent space, at the final solution, scaled by the
+// noise estimate (out->sigma_px).
+void Covariance(const Run& run, const std::vector<const double*>& blocks, int m,
+                ceres::Problem* problem, CalibrateSummary* out) {
+  const int n_par = static_cast<int>(out->parameter_names.size());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.num_threads = run.options.threads;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t a = 0; a < blocks.size(); ++a)
+    for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+  if (m > n_par && cov.Compute(pairs, problem)) {
+    out->covariance.resize(n_par, n_par);
+    std::vector<double> buf(n_par * n_par);
+    if (cov.GetCovarianceMatrixInTangentSpace(blocks, buf.data())) {
+      for (int a = 0; a < n_par; ++a)
+        for (int b = 0; b < n_par; ++b) out->covariance(a, b) = buf[a * n_par + b];
+      out->covariance *= out->sigma_px * out->sigma_px;
+      out->covariance_ok = out->covariance.allFinite();
+    }
+  }
+  if (!out->covariance_ok) {
+    out->covariance.resize(0, 0);
+    out->warnings.push_back(
+        "the covariance could not be computed (the problem is rank deficient: some parameter "
+        "is not determined by these motions); no standard deviations are reported");
+  }
+}
+
+// Standard deviations per camera and tool point, read off the covariance (in the order of
+// FreeParameters).
+void StandardDeviations(const State& s, CalibrateSummary* out) {
+  int off = 0;
+  for (size_t i = 0; i < s.cams.size(); ++i) {
+    const CamState& cs = s.cams[i];
+    CameraStats& cst = out->cameras[i];
+    const Eigen::Matrix3d Crot = out->covariance.block<3, 3>(off, off);
+    const Eigen::Matrix3d Cc = out->covariance.block<3, 3>(off + 3, off + 3);
+    cst.std_rotation_deg = Crot.diagonal().cwiseSqrt() * util::kRadToDeg;
+    cst.std_centre_mm = Cc.diagonal().cwiseSqrt() * 1e3;
+    const Eigen::Matrix3d R = out->rig.cameras[i].R;
+    cst.std_centre_cam_mm = (R * Cc * R.transpose()).diagonal().cwiseSqrt() * 1e3;
+    off += 6;
+    if (cs.free_k) {
+      const char* names[4] = {"fx", "fy", "u0", "v0"};
+      for (int a = 0; a < 4; ++a)
+        cst.std_intrinsics.emplace_back(names[a], std::sqrt(out->covariance(off + a, off + a)));
+      off += 4;
+    }
+    if (cs.free_d) {
+      const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
+      for (int a = 0; a < 5; ++a) {
+        if (!cs.free_dist[a]) continue;
+        cst.std_intrinsics.emplace_back(names[a], std::sqrt(out->covariance(off, off)));
+        ++off;
+      }
+    }
+  }
+  for (int p = 0; p < static_cast<int>(out->tool_points.size()); ++p) {
+    out->tool_points_std[p] = out->covariance.block<3, 3>(off, off).diagonal().cwiseSqrt();
+    off += 3;
+  }
+}
+
+// Poorly observable parameters, with motions that would help.
+void ObservabilityWarnings(const CalibrateOptions& options, const State& s, CalibrateSummary* out) {
+  for (size_t i = 0; i < out->cameras.size(); ++i) {
+    const CameraStats& cst = out->cameras[i];
+    for (int a = 0; a < 3; ++a) {
+      if (cst.std_rotation_deg[a] > options.warn_std_deg) {
+        out->warnings.push_back(
+            "camera '" + cst.name + "': its rotation about its " + kAxisName[a] +
+            " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_rotation_deg[a]) + "°); " +
+            (a == 2 ? "spread the motions over the whole image, out to its corners"
+                    : "move the robot over a wider part of the image and over a larger depth "
+                      "range (toward and away from the camera)"));
+      }
+      if (cst.std_centre_cam_mm[a] > options.warn_std_mm) {
+        out->warnings.push_back(
+            "camera '" + cst.name + "': its position along its " + kAxisName[a] +
+            " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_centre_cam_mm[a]) + " mm); " +
+            (a == 2 ? "move the robot over a larger depth range and out to the image edges "
+                      "(a wider field of view of the motions separates depth from focal "
+                      "length and rotation)"
+                    : "move the robot over a larger depth range, so that the camera's position "
+                      "is separated from its rotation"));
+      }
+    }
+    for (const auto& [name, sd] : cst.std_intrinsics) {
+      const bool focal = name == "fx" || name == "fy", centre = name == "u0" || name == "v0";
+      const bool bad = focal ? sd > 0.01 * s.cams[i].k[0] : centre ? sd > 5.0 : sd > 0.05;
+      if (bad) {
+        out->warnings.push_back("camera '" + cst.name + "': intrinsic " + name +
+                                " is poorly observable (σ = " + Fmt("%.3g", sd) +
+                                "); cover the whole image and a larger depth range, or keep "
+                                "the intrinsics fixed (--refine none) when they were "
+                                "calibrated offline");
+      }
+    }
+  }
+  for (size_t p = 0; p < out->tool_points.size(); ++p) {
+    for (int a = 0; a < 3; ++a) {
+      if (1e3 * out->tool_points_std[p][a] > options.warn_std_mm) {
+        out->warnings.push_back(
+            std::string("the tracked point's offset along the tool's ") + "xyz"[a] +
+            " axis is poorly observable (σ = " + Fmt("%.3g", 1e3 * out->tool_points_std[p][a]) +
+            " mm); rotate the tool more (tilts of 30° or more) about the tool axes "
+            "perpendicular to " +
+            "xyz"[a]);
+      }
+    }
+  }
+}
+
+// The calibrated rig and tool points; with a covariance, their standard deviations and the
+// observability warnings; the paper's one-pixel analysis at the centre of the tracked points.
+void AssembleResults(const Run& run, const State& s, const std::vector<uint8_t>& use,
+                     CalibrateSummary* out) {
+  for (int i = 0; i < run.nc; ++i) out->rig.cameras.push_back(s.cams[i].ToCamera());
+  out->has_tool_points = run.data.has_orientations;
+  if (run.data.has_orientations) {
+    for (int p = 0; p < run.np; ++p) {
+      out->tool_points.emplace_back(s.tools[p][0], s.tools[p][1], s.tools[p][2]);
+      out->tool_points_std.push_back(Eigen::Vector3d::Constant(NAN));
+    }
+  }
+  if (out->covariance_ok) {
+    StandardDeviations(s, out);
+    ObservabilityWarnings(run.options, s, out);
+  }
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int nk = 0;
+  for (size_t k = 0; k < use.size(); ++k) {
+    if (!use[k]) continue;
+    centre += TrackedPointOf(run.data, s, run.data.observations[k]);
+    ++nk;
+  }
+  if (nk) out->one_pixel = PredictOnePixelAccuracy(out->rig, centre / nk);
+}
+
 }  // namespace
 
 CalibrationData FromMotionLog(const io::MotionLog& log) {
@@ -391,221 +884,17 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   const Clock::time_point t_start = Clock::now();
   options.Check();
   const std::string src = data.source.empty() ? "log" : data.source;
-  Require(data.num_cameras >= 1, "the log has no cameras (no u1,v1 columns)", src);
-  if (init) {
-    Require(static_cast<int>(init->cameras.size()) == data.num_cameras,
-            "the rig has " + std::to_string(init->cameras.size()) + " camera" +
-                (init->cameras.size() == 1 ? "" : "s") + " but the log '" + src + "' has " +
-                std::to_string(data.num_cameras) + " (u1,v1 .. u" +
-                std::to_string(data.num_cameras) + ",v" + std::to_string(data.num_cameras) +
-                "); give a rig with one camera per log camera, in the same order",
-            init_source, 0, "cameras");
-  }
-  VERGENCE_CHECK(!data.has_orientations || data.orientations.size() == data.positions.size(),
-                 src + ": orientations and positions differ in count");
-  // Units: a robot workspace in metres is well within a few metres of the base.
-  double max_abs = 0;
-  for (const Eigen::Vector3d& p : data.positions)
-    max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
-  Require(max_abs <= options.max_position_m,
-          "positions look like millimetres: the largest |x|, |y| or |z| is " +
-              Fmt("%.6g", max_abs) + " m (more than " + Fmt("%g", options.max_position_m) +
-              " m from the robot base); vergence.motions/1 positions are in metres (divide by "
-              "1000)",
-          src);
+  CheckInput(data, init, options, init_source, src);
 
   CalibrateSummary out;
   const int nc = data.num_cameras;
   const int np = data.has_orientations ? data.num_points : 1;
-  // Per camera: observation counts and the geometry of the logged positions it saw.
-  std::vector<std::vector<int>> obs_of(nc);
-  for (size_t k = 0; k < data.observations.size(); ++k) {
-    const CalibrationObservation& o = data.observations[k];
-    VERGENCE_CHECK(o.camera >= 0 && o.camera < nc && o.sample >= 0 &&
-                       o.sample < static_cast<int>(data.positions.size()) && o.point >= 0 &&
-                       o.point < np,
-                   src + ": observation " + std::to_string(k) + " is out of range");
-    obs_of[o.camera].push_back(static_cast<int>(k));
-  }
-  State s;
-  s.cams.resize(nc);
-  s.tools.assign(np, {0.0, 0.0, 0.0});
-  out.cameras.resize(nc);
-  bool all_intrinsics = true;
-  for (int i = 0; i < nc; ++i) {
-    CamState& cs = s.cams[i];
-    cs.name =
-        init ? init->cameras[i].name
-             : (i < static_cast<int>(options.camera_names.size()) ? options.camera_names[i]
-                                                                  : "cam" + std::to_string(i + 1));
-    out.cameras[i].name = cs.name;
-    const int n_obs = static_cast<int>(obs_of[i].size());
-    Require(n_obs >= options.min_observations,
-            "too few samples for camera " + std::to_string(i + 1) + " ('" + cs.name +
-                "'): " + std::to_string(n_obs) + " usable observation" + (n_obs == 1 ? "" : "s") +
-                ", at least " + std::to_string(options.min_observations) +
-                " are needed (log more motions where this camera sees the tracked point)",
-            src);
-    std::vector<Eigen::Vector3d> pts;
-    for (int k : obs_of[i]) pts.push_back(data.positions[data.observations[k].sample]);
-    const Eigen::Vector3d sv = SingularValuesOf(pts);
-    out.cameras[i].planarity = sv;
-    Require(sv(0) > 0 && (data.has_orientations || sv(1) > 1e-3 * sv(0)),
-            "the positions seen by camera '" + cs.name + "' are collinear (spread " +
-                Fmt("%.3g", sv(0)) + " m along one line, " + Fmt("%.3g", sv(1)) +
-                " m across): the camera's rotation about that line cannot be found; move the "
-                "robot over an area or a volume, not along a line",
-            src);
-    const bool has_k = init && init->cameras[i].has_intrinsics;
-    all_intrinsics = all_intrinsics && has_k;
-    if (!has_k) {
-      Require(sv(2) > 1e-3 * sv(0),
-              "the positions seen by camera '" + cs.name +
-                  "' are coplanar and the camera's intrinsics are unknown: the DLT needs points "
-                  "off a plane; move the robot through a volume, or give --init with intrinsics",
-              src);
-    }
-    if (sv(2) < 0.05 * sv(0)) {
-      out.warnings.push_back("camera '" + cs.name + "': the positions it saw are nearly " +
-                             (sv(1) < 0.05 * sv(0) ? "collinear" : "coplanar") + " (spread " +
-                             Fmt("%.3g", sv(0)) + ", " + Fmt("%.3g", sv(1)) + ", " +
-                             Fmt("%.3g", sv(2)) +
-                             " m): depth and rotation are poorly separated; move the robot "
-                             "through a volume, including toward and away from the camera");
-    }
-    if (init) {
-      const geometry::Camera& ic = init->cameras[i];
-      if (ic.has_intrinsics) cs.SetIntrinsics(ic);
-      if (ic.has_extrinsics) {
-        Require(ic.has_intrinsics,
-                "camera '" + ic.name +
-                    "' has a pose but no K: give its intrinsics too, or "
-                    "neither (then they are estimated)",
-                init_source, 0, "cameras[" + std::to_string(i) + "]");
-        cs.SetPose(ic.R, ic.c);
-        cs.initialisation = "init";
-      }
-    }
-    if (cs.initialisation.empty()) cs.initialisation = has_k ? "pnp-ransac" : "dlt-ransac";
-    out.cameras[i].initialisation = cs.initialisation;
-  }
-  out.refine = options.refine ? *options.refine : (all_intrinsics ? Refine::kNone : Refine::kAll);
-  for (CamState& cs : s.cams) {
-    const bool dlt = cs.initialisation == "dlt-ransac";
-    cs.free_k = dlt || out.refine == Refine::kIntrinsics || out.refine == Refine::kAll;
-    cs.free_d =
-        (dlt && !options.refine) || out.refine == Refine::kDistortion || out.refine == Refine::kAll;
-    // Without --init and without --refine: the radial k1, k2 only; p1, p2, k3 are not
-    // determined by a workspace that fills a fraction of the image, and stay zero.
-    if (dlt && !options.refine) cs.free_dist = {true, true, false, false, false};
-  }
-  if (data.has_orientations) {
-    std::vector<int> seen(np, 0);
-    for (const auto& o : data.observations) ++seen[o.point];
-    for (int p = 0; p < np; ++p) {
-      Require(seen[p] >= 3,
-              "tracked point " + std::to_string(p + 1) + " has " + std::to_string(seen[p]) +
-                  " observations; at least 3 are needed",
-              src);
-    }
-  }
+  const Run run{data, options, src, nc, np, ObservationsPerCamera(data, nc, np, src)};
+  State s = InitialState(run, init, init_source, &out);
+  InitialisePoses(run, &s);
 
-  // Initialisation (alternating with the tool points when they are unknown).
-  bool any_from_data = false;
-  for (const CamState& cs : s.cams) any_from_data = any_from_data || cs.initialisation != "init";
-  const int rounds = data.has_orientations && any_from_data ? 4 : 1;
-  for (int round = 0; round < rounds; ++round) {
-    for (int i = 0; i < nc; ++i) {
-      CamState& cs = s.cams[i];
-      if (cs.initialisation == "init") continue;
-      std::vector<Eigen::Vector3d> pts;
-      std::vector<Eigen::Vector2d> px;
-      for (int k : obs_of[i]) {
-        pts.push_back(TrackedPointOf(data, s, data.observations[k]));
-        px.push_back(data.observations[k].uv);
-      }
-      PoseInitOptions pio;
-      pio.iterations = options.ransac_iterations;
-      pio.seed = options.seed + i;
-      pio.threshold_px = options.ransac_threshold_px;
-      // With the tool offset still unknown the first rounds see errors of the offset's size.
-      if (data.has_orientations && round + 1 < rounds) pio.threshold_px *= 8;
-      std::optional<geometry::Camera> cam;
-      if (cs.initialisation == "pnp-ransac") {
-        cam = InitialisePnp(s.cams[i].ToCamera(), pts, px, pio);
-      } else {
-        cam = InitialiseDlt(pts, px, pio);
-        if (cam) {
-          const int w = cs.width, h = cs.height;
-          cs.SetIntrinsics(*cam);
-          cs.width = w;
-          cs.height = h;
-        }
-      }
-      Require(cam.has_value(),
-              "cannot initialise camera '" + cs.name + "' from the data (" +
-                  (cs.initialisation == "pnp-ransac" ? "solvePnPRansac" : "DLT") +
-                  " found no consistent pose); give --init with a nominal pose",
-              src);
-      cs.SetPose(cam->R, cam->c);
-    }
-    if (data.has_orientations) SolveToolPoints(data, &s, nullptr);
-  }
-
-  // Refinement.
-  const size_t n_obs = data.observations.size();
-  std::vector<uint8_t> use(n_obs, 1);
-  auto run = [&](Loss loss, double scale) {
-    Stage st = Solve(data, &s, use, loss, scale, options);
-    out.iterations += static_cast<int>(st.summary.iterations.size()) - 1;
-    out.solve_seconds += st.summary.total_time_in_seconds;
-    ++out.stages;
-    out.termination = ceres::TerminationTypeToString(st.summary.termination_type);
-    out.converged = st.summary.termination_type == ceres::CONVERGENCE;
-    return st;
-  };
-  auto residual_norms = [&] {
-    std::vector<double> r(n_obs);
-    for (size_t k = 0; k < n_obs; ++k) r[k] = Residual(data, s, data.observations[k]).norm();
-    return r;
-  };
-  out.loss = options.loss;
-  out.loss_scale_px = options.loss_scale_px;
-  Stage final_stage;
-  if (options.loss == Loss::kNone) {
-    final_stage = run(Loss::kNone, 1.0);
-  } else {
-    // Graduated robust scale: from the size of the initial residuals down to loss_scale_px.
-    // The coarse stages (scale above loss_scale_px) only have to reach the basin of the
-    // solution: they use at most kCoarseObservations per camera (an even subsample).
-    constexpr int kCoarseObservations = 300;
-    std::vector<uint8_t> coarse(n_obs, 0);
-    for (int i = 0; i < nc; ++i) {
-      const int n_i = static_cast<int>(obs_of[i].size());
-      const int step = std::max(1, (n_i + kCoarseObservations - 1) / kCoarseObservations);
-      for (int j = 0; j < n_i; j += step) coarse[obs_of[i][j]] = 1;
-    }
-    double scale = std::max(options.loss_scale_px, 2.0 * util::UpperMedian(residual_norms()));
-    for (;;) {
-      if (scale > options.loss_scale_px) use = coarse;
-      run(options.loss, scale);
-      use.assign(n_obs, 1);
-      if (scale <= options.loss_scale_px) break;
-      scale = std::max(options.loss_scale_px,
-                       std::min(scale / 4.0, 2.0 * util::UpperMedian(residual_norms())));
-    }
-    // Outlier flagging per camera, then plain least squares on the inliers.
-    const std::vector<double> r = residual_norms();
-    for (int i = 0; i < nc; ++i) {
-      std::vector<double> ri;
-      for (int k : obs_of[i]) ri.push_back(r[k]);
-      const double sigma = util::UpperMedian(ri) / kRayleighMedian;
-      out.cameras[i].sigma_px = sigma;
-      const double thr = std::max(options.outlier_min_px, options.outlier_sigmas * sigma);
-      for (int k : obs_of[i]) use[k] = r[k] <= thr;
-    }
-    final_stage = run(Loss::kNone, 1.0);
-  }
+  std::vector<uint8_t> use;
+  Stage final_stage = Refinement(run, &s, &use, &out);
   if (!out.converged) {
     out.warnings.push_back("the solver did not converge (" + out.termination + " after " +
                            std::to_string(final_stage.summary.iterations.size() - 1) +
@@ -613,226 +902,14 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
                            "raise --max-iterations");
   }
 
-  // Statistics.
-  out.residual_px = residual_norms();
-  out.inlier = use;
-  double rss = 0;
   int m = 0;
-  for (int i = 0; i < nc; ++i) {
-    CameraStats& cst = out.cameras[i];
-    double ss = 0;
-    for (int k : obs_of[i]) {
-      if (use[k]) {
-        ++cst.used;
-        ss += out.residual_px[k] * out.residual_px[k];
-      } else {
-        ++cst.rejected;
-      }
-    }
-    cst.rms_px = cst.used ? std::sqrt(ss / cst.used) : NAN;
-    if (options.loss == Loss::kNone) cst.sigma_px = cst.rms_px;
-    rss += ss;
-    m += 2 * cst.used;
-    Require(cst.used >= options.min_observations,
-            "too few samples for camera '" + cst.name + "' after rejecting outliers: " +
-                std::to_string(cst.used) + " inliers of " + std::to_string(obs_of[i].size()) +
-                " (at least " + std::to_string(options.min_observations) + " needed)",
-            src);
-    const double frac = static_cast<double>(cst.rejected) / obs_of[i].size();
-    if (frac > 0.2) {
-      out.warnings.push_back("camera '" + cst.name + "': " + Fmt("%.0f", 100 * frac) +
-                             "% of its observations were rejected as outliers: check the "
-                             "tracker and the log's camera order");
-    }
-    if (cst.rms_px > 5 * options.loss_scale_px) {
-      out.warnings.push_back("camera '" + cst.name + "': RMS reprojection error " +
-                             Fmt("%.2f", cst.rms_px) +
-                             " px is large: the model does not fit (wrong intrinsics, units, "
-                             "timing, or a camera that moved during the log)");
-    }
-  }
-
-  if (data.has_orientations) {
-    std::vector<int> inliers_of_point(np, 0);
-    for (size_t k = 0; k < n_obs; ++k) inliers_of_point[data.observations[k].point] += use[k];
-    for (int p = 0; p < np; ++p) {
-      Require(inliers_of_point[p] >= 3,
-              "tracked point " + std::to_string(p + 1) + " has " +
-                  std::to_string(inliers_of_point[p]) +
-                  " observations left after rejecting outliers; at least 3 are needed",
-              src);
-    }
-  }
-
-  // Covariance of the free parameters, tangent space, at the final solution.
-  std::vector<const double*> blocks;
-  for (int i = 0; i < nc; ++i) {
-    CamState& cs = s.cams[i];
-    const std::string& n = cs.name;
-    blocks.push_back(cs.q);
-    for (const char* a : {"rx", "ry", "rz"}) {
-      out.parameter_names.push_back(n + "." + a);
-      out.parameter_units.push_back("rad");
-    }
-    blocks.push_back(cs.c);
-    for (const char* a : {"cx", "cy", "cz"}) {
-      out.parameter_names.push_back(n + "." + a);
-      out.parameter_units.push_back("m");
-    }
-    if (cs.free_k) {
-      blocks.push_back(cs.k);
-      for (const char* a : {"fx", "fy", "u0", "v0"}) {
-        out.parameter_names.push_back(n + "." + a);
-        out.parameter_units.push_back("px");
-      }
-    }
-    if (cs.free_d) {
-      blocks.push_back(cs.d);
-      const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
-      for (int j = 0; j < 5; ++j) {
-        if (!cs.free_dist[j]) continue;
-        out.parameter_names.push_back(n + "." + names[j]);
-        out.parameter_units.push_back("1");
-      }
-    }
-  }
-  if (data.has_orientations) {
-    for (int p = 0; p < np; ++p) {
-      blocks.push_back(s.tools[p].data());
-      const std::string tn = np == 1 ? "tool" : "tool" + std::to_string(p + 1);
-      for (const char* a : {"x", "y", "z"}) {
-        out.parameter_names.push_back(tn + "." + a);
-        out.parameter_units.push_back("m");
-      }
-    }
-  }
+  const double rss = Statistics(run, s, use, &out, &m);
+  const std::vector<const double*> blocks = FreeParameters(run, &s, &out);
   const int n_par = static_cast<int>(out.parameter_names.size());
   out.sigma_px = m > n_par ? std::sqrt(rss / (m - n_par)) : NAN;
-  if (options.covariance) {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.num_threads = options.threads;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (size_t a = 0; a < blocks.size(); ++a)
-      for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
-    if (m > n_par && cov.Compute(pairs, final_stage.problem.get())) {
-      out.covariance.resize(n_par, n_par);
-      std::vector<double> buf(n_par * n_par);
-      if (cov.GetCovarianceMatrixInTangentSpace(blocks, buf.data())) {
-        for (int a = 0; a < n_par; ++a)
-          for (int b = 0; b < n_par; ++b) out.covariance(a, b) = buf[a * n_par + b];
-        out.covariance *= out.sigma_px * out.sigma_px;
-        out.covariance_ok = out.covariance.allFinite();
-      }
-    }
-    if (!out.covariance_ok) {
-      out.covariance.resize(0, 0);
-      out.warnings.push_back(
-          "the covariance could not be computed (the problem is rank deficient: some parameter "
-          "is not determined by these motions); no standard deviations are reported");
-    }
-  }
+  if (options.covariance) Covariance(run, blocks, m, final_stage.problem.get(), &out);
 
-  // Results.
-  for (int i = 0; i < nc; ++i) out.rig.cameras.push_back(s.cams[i].ToCamera());
-  out.has_tool_points = data.has_orientations;
-  if (data.has_orientations) {
-    for (int p = 0; p < np; ++p) {
-      out.tool_points.emplace_back(s.tools[p][0], s.tools[p][1], s.tools[p][2]);
-      out.tool_points_std.push_back(Eigen::Vector3d::Constant(NAN));
-    }
-  }
-  if (out.covariance_ok) {
-    int off = 0;
-    for (int i = 0; i < nc; ++i) {
-      const CamState& cs = s.cams[i];
-      CameraStats& cst = out.cameras[i];
-      const Eigen::Matrix3d Crot = out.covariance.block<3, 3>(off, off);
-      const Eigen::Matrix3d Cc = out.covariance.block<3, 3>(off + 3, off + 3);
-      cst.std_rotation_deg = Crot.diagonal().cwiseSqrt() * util::kRadToDeg;
-      cst.std_centre_mm = Cc.diagonal().cwiseSqrt() * 1e3;
-      const Eigen::Matrix3d R = out.rig.cameras[i].R;
-      cst.std_centre_cam_mm = (R * Cc * R.transpose()).diagonal().cwiseSqrt() * 1e3;
-      off += 6;
-      if (cs.free_k) {
-        const char* names[4] = {"fx", "fy", "u0", "v0"};
-        for (int a = 0; a < 4; ++a)
-          cst.std_intrinsics.emplace_back(names[a], std::sqrt(out.covariance(off + a, off + a)));
-        off += 4;
-      }
-      if (cs.free_d) {
-        const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
-        for (int a = 0; a < 5; ++a) {
-          if (!cs.free_dist[a]) continue;
-          cst.std_intrinsics.emplace_back(names[a], std::sqrt(out.covariance(off, off)));
-          ++off;
-        }
-      }
-    }
-    for (int p = 0; p < static_cast<int>(out.tool_points.size()); ++p) {
-      out.tool_points_std[p] = out.covariance.block<3, 3>(off, off).diagonal().cwiseSqrt();
-      off += 3;
-    }
-    // Poorly observable parameters, with motions that would help.
-    for (const CameraStats& cst : out.cameras) {
-      for (int a = 0; a < 3; ++a) {
-        if (cst.std_rotation_deg[a] > options.warn_std_deg) {
-          out.warnings.push_back(
-              "camera '" + cst.name + "': its rotation about its " + kAxisName[a] +
-              " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_rotation_deg[a]) + "°); " +
-              (a == 2 ? "spread the motions over the whole image, out to its corners"
-                      : "move the robot over a wider part of the image and over a larger depth "
-                        "range (toward and away from the camera)"));
-        }
-        if (cst.std_centre_cam_mm[a] > options.warn_std_mm) {
-          out.warnings.push_back(
-              "camera '" + cst.name + "': its position along its " + kAxisName[a] +
-              " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_centre_cam_mm[a]) +
-              " mm); " +
-              (a == 2 ? "move the robot over a larger depth range and out to the image edges "
-                        "(a wider field of view of the motions separates depth from focal "
-                        "length and rotation)"
-                      : "move the robot over a larger depth range, so that the camera's position "
-                        "is separated from its rotation"));
-        }
-      }
-      for (const auto& [name, sd] : cst.std_intrinsics) {
-        const bool focal = name == "fx" || name == "fy", centre = name == "u0" || name == "v0";
-        const bool bad = focal    ? sd > 0.01 * s.cams[&cst - out.cameras.data()].k[0]
-                         : centre ? sd > 5.0
-                                  : sd > 0.05;
-        if (bad) {
-          out.warnings.push_back("camera '" + cst.name + "': intrinsic " + name +
-                                 " is poorly observable (σ = " + Fmt("%.3g", sd) +
-                                 "); cover the whole image and a larger depth range, or keep "
-                                 "the intrinsics fixed (--refine none) when they were "
-                                 "calibrated offline");
-        }
-      }
-    }
-    for (size_t p = 0; p < out.tool_points.size(); ++p) {
-      for (int a = 0; a < 3; ++a) {
-        if (1e3 * out.tool_points_std[p][a] > options.warn_std_mm) {
-          out.warnings.push_back(
-              std::string("the tracked point's offset along the tool's ") + "xyz"[a] +
-              " axis is poorly observable (σ = " + Fmt("%.3g", 1e3 * out.tool_points_std[p][a]) +
-              " mm); rotate the tool more (tilts of 30° or more) about the tool axes "
-              "perpendicular to " +
-              "xyz"[a]);
-        }
-      }
-    }
-  }
-  // The paper's one-pixel analysis at the centre of the tracked points.
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  int nk = 0;
-  for (size_t k = 0; k < n_obs; ++k) {
-    if (!use[k]) continue;
-    centre += TrackedPointOf(data, s, data.observations[k]);
-    ++nk;
-  }
-  if (nk) out.one_pixel = PredictOnePixelAccuracy(out.rig, centre / nk);
+  AssembleResults(run, s, use, &out);
   out.total_seconds = Seconds(t_start, Clock::now());
   return out;
 }

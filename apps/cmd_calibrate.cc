@@ -10,6 +10,7 @@
 #include "vergence/calibration/comparison.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/report/calibration_report.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
@@ -119,7 +120,7 @@ void RunCompare(const CompareArgs& a) {
   o.samples = a.samples;
   o.real_data_dir = a.real;
   PendingOutputs files;
-  files.Add(a.output, calibration::CalibrationComparisonMarkdown(truth.rig, a.truth, o));
+  files.Add(a.output, report::CalibrationComparisonMarkdown(truth.rig, a.truth, o));
   files.WriteAll();
 }
 

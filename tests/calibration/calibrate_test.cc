@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <functional>
 
-#include "vergence/calibration/comparison.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/report/calibration_report.h"
 #include "vergence/util/error.h"
 
 namespace vergence::calibration {
@@ -105,7 +105,7 @@ TEST(Calibrate, CommittedLogMeetsTheAccuracy) {
 TEST(Calibrate, ResultTableNamesEveryCameraAndItsErrors) {
   const PaperCase pc(42);
   const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, {});
-  const std::string md = CalibrationResultMarkdown(s, &pc.truth);
+  const std::string md = report::CalibrationResultMarkdown(s, &pc.truth);
   std::printf("%s", md.c_str());
   EXPECT_NE(md.find("| left | 271 / 13 | 0.414 |"), std::string::npos);
   EXPECT_NE(md.find("| right | 274 / 13 |"), std::string::npos);

@@ -1,11 +1,14 @@
-// reports/calibration.md: vergence's calibration side by side with OpenCV on the same
-// simulated logs, and the real recording in data/real (docs/method.md, "Comparison with
-// OpenCV" and "The real recording").
+// The numbers of reports/calibration.md: vergence's calibration side by side with OpenCV on the
+// same simulated logs, and the real recording in data/real (docs/method.md, "Comparison with
+// OpenCV" and "The real recording"). The Markdown is written by report/calibration_report.h.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "vergence/calibration/calibrate.h"
 #include "vergence/geometry/rig.h"
 
 namespace vergence::calibration {
@@ -19,19 +22,71 @@ struct ComparisonOptions {
   void Check() const;
 };
 
-// The whole markdown document. `truth` is the paper-like rig (data/rigs/paper.json), `truth_name`
-// its file name for the text. Timings are measured here and written on the document's last
-// line only (they differ from run to run); everything else is deterministic.
-std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
-                                          const ComparisonOptions& options);
+// The methods compared on the simulated logs, in the order of SimulatedComparison::methods.
+enum class ComparisonMethod {
+  kVergenceNominal,     // nominal start (3°, 3 cm off), Cauchy 1 px
+  kVergenceIntrinsics,  // intrinsics-only start (solvePnPRansac)
+  kVergenceNoLoss,      // plain least squares, nominal start
+  kSolvePnP,            // OpenCV solvePnP (ITERATIVE), per camera
+  kSolvePnPRansac,      // OpenCV solvePnPRansac (3 px, 100 iterations), per camera
+  kCalibrateCamera,     // OpenCV calibrateCamera, intrinsics fixed, per camera
+};
+inline constexpr int kComparisonMethods = 6;
 
-struct CalibrateSummary;
+// One method over all simulated logs; errors per camera. NaN where no camera succeeded.
+struct MethodSummary {
+  double rotation_mean_deg = 0, rotation_max_deg = 0;
+  double centre_mean_mm = 0, centre_max_mm = 0;
+  int within_bounds = 0;  // cameras with rotation error <= 0.08° and centre error <= 1 mm
+  int cases = 0;          // cameras
+  int failures = 0;
+  double median_ms = 0;  // per two-camera calibration (wall clock)
+};
 
-// A markdown table of one calibration for a report (reports/paper/README.md): per camera the
-// estimated centre, RMS, observations used/rejected and σ; with `truth`, also the true centre and
-// the rotation and centre errors, and the errors in units of σ. Then the tool point(s) and the
-// one-pixel accuracy.
-std::string CalibrationResultMarkdown(const CalibrateSummary& summary,
-                                      const geometry::Rig* truth = nullptr);
+struct SimulatedComparison {
+  std::vector<MethodSummary> methods;  // indexed by ComparisonMethod
+  // Honesty of the reported σ (nominal start): pose parameters (3 rotation, 3 centre per
+  // camera) within 3σ and 1σ of the truth, of `checked`.
+  int within3 = 0, within1 = 0, checked = 0;
+};
+
+// Calibrates options.seeds simulated logs of `truth` (two cameras) with every method.
+SimulatedComparison CompareOnSimulatedLogs(const geometry::Rig& truth,
+                                           const ComparisonOptions& options);
+
+// The 2000-sample two-camera case (also bench_calibration): median of `repeats` runs.
+struct CalibrationSpeed {
+  size_t observations = 0;
+  int repeats = 0;
+  int iterations = 0;
+  double median_total_ms = 0, median_ceres_ms = 0;
+};
+CalibrationSpeed MeasureCalibrationSpeed(const geometry::Rig& truth, int repeats = 7);
+
+// The real recording (data/real): the joint calibration, each camera alone, OpenCV solvePnP
+// given the joint tool point, vergence track-markers against the shipped detections, and the
+// four marker corners as four tracked points.
+struct RealRecordingComparison {
+  CalibrateSummary joint;
+  struct Camera {
+    std::string name;
+    // Calibrated alone (with its own tool point), against the joint solution.
+    double alone_centre_moved_mm = 0, alone_std_centre_norm_mm = 0;
+    double alone_rotation_moved_deg = 0, alone_rms_px = 0;
+    // solvePnP given the joint tool point; empty where it failed.
+    std::optional<double> pnp_centre_moved_mm, pnp_rotation_moved_deg;
+  };
+  std::vector<Camera> cameras;
+  // track-markers on the recorded images.
+  int detections = 0;
+  int identical = 0;  // shipped corner detections reproduced to 1e-4 px
+  size_t shipped = 0;
+  double worst_px = 0;      // largest difference to a shipped detection
+  int original_common = 0;  // detections in common with the recording's own corner 0
+  double original_mean_px = 0, original_max_px = 0;
+  double tracked_centre_moved_m = 0;  // calibrating from the tracked log, largest camera move
+  CalibrateSummary four;              // observations.csv: the four corners as four tracked points
+};
+RealRecordingComparison CompareRealRecording(const std::string& dir);
 
 }  // namespace vergence::calibration

@@ -20,6 +20,7 @@
 #include "vergence/io/rig_json.h"
 #include "vergence/paper/report_text.h"
 #include "vergence/paper/servo_experiments.h"
+#include "vergence/report/calibration_report.h"
 #include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/plot.h"
@@ -603,7 +604,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
        << " samples in a 24 cm cube, 0.3 px noise, 5 % glitches of 15-40 px, 5 % dropped; the "
           "nominal rig is 3 deg / 3 cm off; true rig "
        << dir << "/paper_true.json). " << outliers << " observations flagged as outliers.\n\n"
-       << calibration::CalibrationResultMarkdown(cal, &truth) << "\n"
+       << report::CalibrationResultMarkdown(cal, &truth) << "\n"
        << "![residuals](calibration_residuals.png)\n\n"
        << "The comparison with OpenCV and the real three-camera recording are in "
           "[`../calibration.md`](../calibration.md).\n\n";
@@ -636,7 +637,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
             ? o.calibration_md
             : (std::filesystem::path(o.out_dir).lexically_normal().parent_path() / "calibration.md")
                   .string();
-    WriteFileAtomic(path, calibration::CalibrationComparisonMarkdown(
+    WriteFileAtomic(path, report::CalibrationComparisonMarkdown(
                               io::ReadRig(o.data_dir + "/rigs/paper.json").rig,
                               o.data_dir + "/rigs/paper.json", co));
   }

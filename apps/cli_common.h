@@ -45,11 +45,6 @@ GridAxis RequireAxis(const std::string& text, const std::string& flag, const std
 // Degrees <-> radians.
 using util::kDegToRad;
 
-// A number, or null where it is not finite (JSON has no NaN).
-inline nlohmann::json JsonNumber(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 // Formats a count with thousands separators ("360,600").
 std::string Thousands(int64_t n);
 

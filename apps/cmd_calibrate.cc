@@ -74,10 +74,7 @@ void Run(const CalibrateArgs& a) {
   PendingOutputs files;
   files.Add(a.output, calibration::CalibratedRigJson(s, base).dump(1) + "\n");
   if (!a.report.empty()) {
-    nlohmann::json rep = calibration::CalibrationReportJson(s);
-    rep["log"] = a.log;
-    if (!a.init.empty()) rep["init"] = a.init;
-    files.Add(a.report, rep.dump(2) + "\n");
+    files.Add(a.report, calibration::CalibrationReportJson(s, a.log, a.init).dump(2) + "\n");
   }
   for (const std::string& w : s.warnings) std::cerr << "vergence: warning: " << w << "\n";
   files.WriteAll();

@@ -47,20 +47,9 @@ void RunPoint(const Args& a, bool planar) {
   for (int k = 0; k < dim; ++k) cont_stable = cont_stable && eig[k].real() > 0;
   stability::GainBounds g;
   if (cont_stable) g = stability::ComputeGainBounds(so, eig.data(), dim);
-  nlohmann::json j = {{"format", "vergence.gain-bounds/1"},
-                      {"point", {x, y, z}},
-                      {"period", so.period},
-                      {"delay", so.delay},
-                      {"integral_gain_ratio", so.gain > 0 ? so.integral_gain / so.gain : 0.0},
-                      {"continuous_stable", cont_stable},
-                      {"k_max", g.k_max},
-                      {"k_osc", g.k_osc},
-                      {"k_max_unbounded", g.k_max_unbounded},
-                      {"inputs", r.inputs}};
-  nlohmann::json ev = nlohmann::json::array();
-  for (int k = 0; k < dim; ++k) ev.push_back({eig[k].real(), eig[k].imag()});
-  j["eigenvalues"] = ev;
   if (!a.out.json.empty()) {
+    const nlohmann::json j = report::GainBoundsPointJson(
+        {x, y, z}, so, {eig.begin(), eig.begin() + dim}, cont_stable, g, r.inputs);
     PendingOutputs files;
     files.Add(a.out.json, j.dump(2) + "\n");
     files.WriteAll();
@@ -124,15 +113,8 @@ void RunMap(const Args& a, bool planar) {
     files.Add(a.out.png, report::RenderMapPng(map, r.figure));
   }
   if (!a.out.json.empty()) {
-    nlohmann::json j = report::MapSummary(map);
-    j["format"] = "vergence.gain-bounds-map/1";
-    j["period"] = so.period;
-    j["delay"] = so.delay;
-    j["k_max_min"] = kmin;
-    j["k_max_median"] = kmed;
-    j["gain_seconds"] = secs;
-    j["inputs"] = r.inputs;
-    files.Add(a.out.json, j.dump(2) + "\n");
+    files.Add(a.out.json,
+              report::GainBoundsMapJson(map, so, kmin, kmed, secs, r.inputs).dump(2) + "\n");
   }
   files.WriteAll();
 }

@@ -10,6 +10,7 @@
 #include "map_args.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/report/summary_json.h"
 #include "vergence/stability/margin.h"
 #include "vergence/util/error.h"
 
@@ -26,17 +27,6 @@ struct Args {
   stability::MarginOptions opt;
   std::string json;
 };
-
-nlohmann::json Perturbation(const stability::PerturbationFamily& f, const std::vector<double>& p) {
-  nlohmann::json j = nlohmann::json::array();
-  for (int k = 0; k < f.Dim() && k < static_cast<int>(p.size()); ++k) {
-    j.push_back({{"parameter", f.names[k]},
-                 {"scaled", p[k]},
-                 {"value", f.scales[k] * p[k]},
-                 {"unit", f.units[k] == "factor" ? "relative focal change" : f.units[k]}});
-  }
-  return j;
-}
 
 void PrintPerturbation(const stability::PerturbationFamily& f, const std::vector<double>& p) {
   for (int k = 0; k < f.Dim() && k < static_cast<int>(p.size()); ++k) {
@@ -74,25 +64,7 @@ void Run(Args a) {
   const stability::PerturbationFamily family = stability::ParseFamily(a.family, base);
   const stability::Region region = stability::ParseRegion(a.region, a.samples, base.planar);
   CheckOutputPaths({a.json});
-  nlohmann::json j = {{"format", "vergence.margin/1"},
-                      {"problem", base.planar ? "planar" : "rig"},
-                      {"model", a.map.model},
-                      {"family",
-                       {{"spec", family.spec},
-                        {"parameters", family.names},
-                        {"scales", family.scales},
-                        {"units", family.units}}},
-                      {"region", {{"spec", region.description}, {"points", region.points.size()}}},
-                      {"algorithm", a.opt.algorithm},
-                      {"global_evaluations", a.opt.global_evaluations},
-                      {"local_evaluations", a.opt.local_evaluations},
-                      {"seed", a.opt.seed}};
-  if (a.opt.model == stability::MarginModel::kSampled) {
-    j["sampled"] = {{"period", a.opt.sampled.period},
-                    {"delay", a.opt.sampled.delay},
-                    {"gain", a.opt.sampled.gain},
-                    {"integral_gain", a.opt.sampled.integral_gain}};
-  }
+  nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
   if (!std::isnan(a.radius)) {
     Require(a.radius >= 0 && std::isfinite(a.radius), "--radius: must be >= 0");
     const auto start = std::chrono::steady_clock::now();
@@ -100,12 +72,7 @@ void Run(Args a) {
         stability::WorstCaseAtRadius(base, region, family, a.radius, a.opt);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    j["radius"] = a.radius;
-    j["worst_perturbation"] = Perturbation(family, w.p);
-    j["worst_margin"] = w.margin;
-    j["unstable_fraction"] = w.unstable_fraction;
-    j["evaluations"] = w.evaluations;
-    j["seconds"] = secs;
+    report::AddWorstCase(&j, family, a.radius, w, secs);
     if (!a.json.empty()) {
       PendingOutputs out;
       out.Add(a.json, j.dump(2) + "\n");
@@ -120,17 +87,7 @@ void Run(Args a) {
     return;
   }
   const stability::MarginResult r = stability::LargestStableRadius(base, region, family, a.opt);
-  j["nominal_margin"] = r.nominal_margin;
-  j["largest_radius"] = r.largest_radius;
-  j["unbounded"] = r.unbounded;
-  j["worst_radius"] = r.worst.radius;
-  j["worst_perturbation"] = Perturbation(family, r.worst.p);
-  j["worst_margin"] = r.worst.margin;
-  j["worst_unstable_fraction"] = r.worst.unstable_fraction;
-  j["evaluations"] = r.evaluations;
-  j["bisection_steps"] = r.bisection_steps;
-  j["seconds"] = r.seconds;
-  j["message"] = r.message;
+  report::AddMarginResult(&j, family, r);
   if (!a.json.empty()) {
     PendingOutputs out;
     out.Add(a.json, j.dump(2) + "\n");

@@ -11,6 +11,7 @@
 #include "vergence/io/csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/servo_figure.h"
+#include "vergence/report/summary_json.h"
 #include "vergence/sim/servo_loop.h"
 #include "vergence/util/error.h"
 
@@ -28,47 +29,6 @@ struct Args {
   sim::ServoOptions opt;
   OutputFlags out;
 };
-
-nlohmann::json SummaryJson(const sim::ServoSummary& r, const sim::ServoOptions& o) {
-  nlohmann::json faults = nlohmann::json::array();
-  for (const sim::FaultReport& f : r.faults) {
-    faults.push_back({{"spec", f.fault.spec},
-                      {"kind", sim::ToString(f.fault.kind)},
-                      {"t", f.fault.t},
-                      {"duration_s", f.fault.duration},
-                      {"frames_affected", f.frames_affected},
-                      {"max_error_m", f.max_error_m},
-                      {"recovered", f.recovered},
-                      {"recovery_time_s", JsonNumber(f.recovery_time_s)}});
-  }
-  return {{"format", "vergence.servo/1"},
-          {"mode", o.mode == sim::Mode::kImages ? "images" : "fast"},
-          {"converged", r.converged},
-          {"diverged", r.diverged},
-          {"oscillating", r.oscillating},
-          {"final_position_error_m", r.final_position_error_m},
-          {"final_image_error_px", JsonNumber(r.final_image_error_px)},
-          {"settling_time_s", JsonNumber(r.settling_time_s)},
-          {"overshoot_m", r.overshoot_m},
-          {"max_speed_m_s", r.max_speed_m_s},
-          {"track_losses", r.track_losses},
-          {"legs_completed", r.legs_completed},
-          {"lost_frames", r.lost_frames},
-          {"station_keeping_rms_m",
-           {JsonNumber(r.station_rms_m.x()), JsonNumber(r.station_rms_m.y()),
-            JsonNumber(r.station_rms_m.z())}},
-          {"faults", faults},
-          {"frames", r.steps},
-          {"rate_hz", o.rate_hz},
-          {"latency_s", o.latency_s},
-          {"jitter_s", o.jitter_s},
-          {"gain", o.gain},
-          {"integral_gain", o.integral_gain},
-          {"observer_gain", o.observer ? nlohmann::json(o.observer_gain) : nullptr},
-          {"projection", control::ToString(o.projection)},
-          {"robot", o.robot.ideal ? "ideal" : "servo"},
-          {"seed", o.seed}};
-}
 
 std::string TrajectoryCsv(const sim::ServoSummary& r) {
   std::string csv =
@@ -166,7 +126,7 @@ void Run(Args a) {
     fo.title = std::string(a.images ? "Servo (images)" : "Servo (fast)") + ", gain " + gain;
     files.Add(a.out.png, report::RenderServoFigure({{"robot point", &r}}, fo));
   }
-  if (!a.out.json.empty()) files.Add(a.out.json, SummaryJson(r, o).dump(2) + "\n");
+  if (!a.out.json.empty()) files.Add(a.out.json, report::ServoJson(r, o).dump(2) + "\n");
   files.WriteAll();
 }
 

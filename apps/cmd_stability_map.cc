@@ -77,15 +77,17 @@ void Run(const Args& a, bool planar) {
       if (!map.valid[i]) extra[0].values[i] = NAN;
     }
   }
+  const nlohmann::json probability =
+      a.map.covariance.empty()
+          ? nlohmann::json()
+          : report::ProbabilityJson(prob, a.map.covariance, cov.parameters, a.map.seed);
   if (!a.out.Any()) {
     PrintSummary(map, r.headline);
     if (!a.map.covariance.empty()) {
-      double mean = 0;
-      for (double v : prob.p_stable) mean += v;
       std::printf(
           "  p_stable      mean %.4f over all points, %d draws, max std. error %.4f (%.2f s)\n",
-          prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size(), prob.samples,
-          prob.max_standard_error, prob.seconds);
+          probability["mean_p_stable"].get<double>(), prob.samples, prob.max_standard_error,
+          prob.seconds);
     }
     return;
   }
@@ -121,22 +123,7 @@ void Run(const Args& a, bool planar) {
     files.Add(a.out.png, report::RenderMapPng(map, r.figure));
   }
   if (!a.out.json.empty()) {
-    nlohmann::json j = report::MapSummary(map);
-    j["format"] = "vergence.stability-map/1";
-    j["inputs"] = r.inputs;
-    if (!a.map.covariance.empty()) {
-      double mean = 0;
-      for (double v : prob.p_stable) mean += v;
-      j["probability"] = {
-          {"covariance_file", a.map.covariance},
-          {"parameters", cov.parameters},
-          {"samples", prob.samples},
-          {"seed", a.map.seed},
-          {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
-          {"max_standard_error", prob.max_standard_error},
-          {"seconds", prob.seconds}};
-    }
-    files.Add(a.out.json, j.dump(2) + "\n");
+    files.Add(a.out.json, report::StabilityMapJson(map, r.inputs, probability).dump(2) + "\n");
   }
   files.WriteAll();
 }

@@ -8,6 +8,7 @@
 #include "map_args.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/servo_figure.h"
+#include "vergence/report/summary_json.h"
 #include "vergence/sim/validate.h"
 #include "vergence/util/error.h"
 
@@ -20,21 +21,6 @@ struct Args {
   std::string robot = "ideal";
   OutputFlags out;
 };
-
-nlohmann::json ConfusionJson(const sim::Confusion& c) {
-  nlohmann::json rows = nlohmann::json::object();
-  const char* names[] = {"predicted_stable", "predicted_unstable"};
-  for (int p = 0; p < 2; ++p) {
-    nlohmann::json row = nlohmann::json::object();
-    for (int o = 0; o < 4; ++o) row[sim::ToString(static_cast<sim::Observed>(o))] = c.counts[p][o];
-    rows[names[p]] = row;
-  }
-  const double ag = c.Agreement();
-  return {{"counts", rows},
-          {"points", c.Total()},
-          {"agreeing", c.Agreeing()},
-          {"agreement", JsonNumber(ag)}};
-}
 
 void PrintConfusion(const char* title, const sim::Confusion& c) {
   std::printf("  %s: agreement %.2f %% (%lld of %lld points)\n", title, 100 * c.Agreement(),
@@ -95,32 +81,8 @@ void Run(Args a) {
     files.Add(a.out.png, report::RenderValidationPng(map, r.figure, res, sampled_view));
   }
   if (!a.out.json.empty()) {
-    nlohmann::json j = {{"format", "vergence.validate/1"},
-                        {"points", res.points.size()},
-                        {"runs", res.runs},
-                        {"frames", res.steps},
-                        {"out_of_view_points", res.out_of_view},
-                        {"seconds", res.seconds},
-                        {"period", so.period},
-                        {"delay", so.delay},
-                        {"gain", so.gain},
-                        {"integral_gain", so.integral_gain},
-                        {"offset_m", a.v.offset_m},
-                        {"duration_s", a.v.duration_s},
-                        {"robot", a.robot},
-                        {"continuous",
-                         {{"away_from_boundary", ConfusionJson(res.continuous_away)},
-                          {"all", ConfusionJson(res.continuous_all)}}},
-                        {"sampled",
-                         {{"away_from_boundary", ConfusionJson(res.sampled_away)},
-                          {"all", ConfusionJson(res.sampled_all)}}},
-                        {"inputs", r.inputs}};
-    // The four agreements again at two levels, where batch expectations can reach them.
-    for (const char* model : {"continuous", "sampled"}) {
-      j["agreement"][std::string(model) + "_away"] = j[model]["away_from_boundary"]["agreement"];
-      j["agreement"][std::string(model) + "_all"] = j[model]["all"]["agreement"];
-    }
-    files.Add(a.out.json, j.dump(2) + "\n");
+    const report::ValidationSettings settings{so, a.robot, r.inputs};
+    files.Add(a.out.json, report::ValidationJson(res, a.v, settings).dump(2) + "\n");
   }
   files.WriteAll();
 }

@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libceres-dev libnlopt-dev libnlopt-cxx-dev
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
-  python3 python3-numpy
+  python3 python3-numpy python3-jsonschema  # schema tests of the JSON outputs
   parallel slurm-wlm  # batch tests: GNU parallel shards, a private single-node Slurm
 )
 missing=()

@@ -37,3 +37,10 @@ add_test(NAME numpy_planar_cross_check
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/numpy_planar_check.py
                  --repeat 1 --x=-3:3:201 --z 0.05:6:200 --binary $<TARGET_FILE:vergence>)
 set_tests_properties(numpy_planar_cross_check PROPERTIES TIMEOUT 300)
+
+# Every JSON document the commands write against its schema in docs/schemas/ (Debian
+# python3-jsonschema), with broken documents that must be rejected.
+add_test(NAME schemas_validate_outputs
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/schemas/validate_outputs.py
+                 --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(schemas_validate_outputs PROPERTIES TIMEOUT 300)

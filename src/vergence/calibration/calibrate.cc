@@ -972,7 +972,8 @@ nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::jso
   return doc;
 }
 
-nlohmann::json CalibrationReportJson(const CalibrateSummary& sm) {
+nlohmann::json CalibrationReportJson(const CalibrateSummary& sm, const std::string& log_file,
+                                     const std::string& init_file) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   auto vec = [&](const Eigen::Vector3d& v) {
     return nlohmann::json{{"x", num(v.x())}, {"y", num(v.y())}, {"z", num(v.z())}};
@@ -1027,7 +1028,9 @@ nlohmann::json CalibrationReportJson(const CalibrateSummary& sm) {
          "one camera's image by 1 px; depth: largest depth component of a displacement along "
          "one camera's line of sight that moves another camera's image by 1 px (one pixel of "
          "disparity), at the centre of the tracked points"}}},
-      {"warnings", sm.warnings}};
+      {"warnings", sm.warnings},
+      {"log", log_file}};
+  if (!init_file.empty()) rep["init"] = init_file;
   return rep;
 }
 

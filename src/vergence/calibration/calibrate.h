@@ -164,7 +164,9 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
 nlohmann::json CalibratedRigJson(const CalibrateSummary& summary,
                                  const nlohmann::json* base = nullptr);
 
-// The --report document ("format": "vergence.calibration-report/1").
-nlohmann::json CalibrationReportJson(const CalibrateSummary& summary);
+// The --report document ("format": "vergence.calibration-report/1") of a calibration of
+// `log_file` started from `init_file` (empty: none).
+nlohmann::json CalibrationReportJson(const CalibrateSummary& summary, const std::string& log_file,
+                                     const std::string& init_file = "");
 
 }  // namespace vergence::calibration

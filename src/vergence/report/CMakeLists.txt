@@ -1,1 +1,1 @@
-vergence_module(report SOURCES plot.cc map_output.cc contour.cc servo_figure.cc calibration_report.cc DEPS vergence_calibration vergence_sim vergence_stability vergence_io vergence_util opencv_core opencv_imgproc opencv_imgcodecs)
+vergence_module(report SOURCES plot.cc map_output.cc contour.cc servo_figure.cc calibration_report.cc summary_json.cc DEPS vergence_calibration vergence_sim vergence_stability vergence_io vergence_util opencv_core opencv_imgproc opencv_imgcodecs)

@@ -92,6 +92,65 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
   return j;
 }
 
+nlohmann::json ProbabilityJson(const stability::ProbabilityMap& prob,
+                               const std::string& covariance_file,
+                               const std::vector<std::string>& parameters, uint64_t seed) {
+  double mean = 0;
+  for (double v : prob.p_stable) mean += v;
+  return {{"covariance_file", covariance_file},
+          {"parameters", parameters},
+          {"samples", prob.samples},
+          {"seed", seed},
+          {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
+          {"max_standard_error", prob.max_standard_error},
+          {"seconds", prob.seconds}};
+}
+
+nlohmann::json StabilityMapJson(const stability::StabilityMap& map, const nlohmann::json& inputs,
+                                const nlohmann::json& probability) {
+  nlohmann::json j = MapSummary(map);
+  j["format"] = "vergence.stability-map/1";
+  j["inputs"] = inputs;
+  if (!probability.is_null()) j["probability"] = probability;
+  return j;
+}
+
+nlohmann::json GainBoundsMapJson(const stability::StabilityMap& map,
+                                 const stability::SampledOptions& so, double k_max_min,
+                                 double k_max_median, double gain_seconds,
+                                 const nlohmann::json& inputs) {
+  nlohmann::json j = MapSummary(map);
+  j["format"] = "vergence.gain-bounds-map/1";
+  j["period"] = so.period;
+  j["delay"] = so.delay;
+  j["k_max_min"] = k_max_min;
+  j["k_max_median"] = k_max_median;
+  j["gain_seconds"] = gain_seconds;
+  j["inputs"] = inputs;
+  return j;
+}
+
+nlohmann::json GainBoundsPointJson(const std::array<double, 3>& point,
+                                   const stability::SampledOptions& so,
+                                   const std::vector<stability::Complex>& eigenvalues,
+                                   bool continuous_stable, const stability::GainBounds& g,
+                                   const nlohmann::json& inputs) {
+  nlohmann::json j = {{"format", "vergence.gain-bounds/1"},
+                      {"point", point},
+                      {"period", so.period},
+                      {"delay", so.delay},
+                      {"integral_gain_ratio", so.gain > 0 ? so.integral_gain / so.gain : 0.0},
+                      {"continuous_stable", continuous_stable},
+                      {"k_max", g.k_max},
+                      {"k_osc", g.k_osc},
+                      {"k_max_unbounded", g.k_max_unbounded},
+                      {"inputs", inputs}};
+  nlohmann::json ev = nlohmann::json::array();
+  for (const stability::Complex& e : eigenvalues) ev.push_back({e.real(), e.imag()});
+  j["eigenvalues"] = ev;
+  return j;
+}
+
 std::vector<FigureCamera> FigureCameras(const geometry::Rig& rig, int h, int v) {
   std::vector<FigureCamera> out;
   for (const geometry::Camera& cam : rig.cameras) {

@@ -13,7 +13,9 @@
 
 #include "vergence/geometry/rig.h"
 #include "vergence/report/plot.h"
+#include "vergence/stability/discrete.h"
 #include "vergence/stability/map.h"
+#include "vergence/stability/probability.h"
 
 namespace vergence::report {
 
@@ -30,6 +32,31 @@ std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraCo
 
 // The summary fields every map has; callers add their inputs under "inputs".
 nlohmann::json MapSummary(const stability::StabilityMap& map);
+
+// The "probability" block of a stability map drawn from a calibration covariance.
+nlohmann::json ProbabilityJson(const stability::ProbabilityMap& probability,
+                               const std::string& covariance_file,
+                               const std::vector<std::string>& parameters, uint64_t seed);
+
+// "format": "vergence.stability-map/1": MapSummary, the map's `inputs`, and `probability`
+// (ProbabilityJson) unless null.
+nlohmann::json StabilityMapJson(const stability::StabilityMap& map, const nlohmann::json& inputs,
+                                const nlohmann::json& probability = nullptr);
+
+// "format": "vergence.gain-bounds-map/1": MapSummary plus the sampled loop and the k_max
+// statistics over the valid points (NaN: none finite) computed in `gain_seconds`.
+nlohmann::json GainBoundsMapJson(const stability::StabilityMap& map,
+                                 const stability::SampledOptions& sampled, double k_max_min,
+                                 double k_max_median, double gain_seconds,
+                                 const nlohmann::json& inputs);
+
+// "format": "vergence.gain-bounds/1": the gain bounds at one point with M's eigenvalues
+// (`bounds` only meaningful when `continuous_stable`).
+nlohmann::json GainBoundsPointJson(const std::array<double, 3>& point,
+                                   const stability::SampledOptions& sampled,
+                                   const std::vector<stability::Complex>& eigenvalues,
+                                   bool continuous_stable, const stability::GainBounds& bounds,
+                                   const nlohmann::json& inputs);
 
 // A camera drawn in a map figure, already in the figure's 2-D coordinates.
 struct FigureCamera {

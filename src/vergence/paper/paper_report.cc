@@ -719,7 +719,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     si.band_lo_deg = band_lo;
     si.band_hi_deg = band_hi;
     si.threads = o.threads;
-    ServoExperiments(si, md, &claims);
+    AppendSection(ServoExperiments(si), md, &claims);
   }
 
   section(MarginSection(o));

@@ -1,10 +1,9 @@
 // The paper's experiments (section 5) in simulation: the servo loop on the paper-like rig
 // with rendered images, tracking, the robot's inner servo and latency (sim/), and the
-// stability map validated by simulation. Writes its figures into out_dir, appends its
-// section to `md` and its rows to `claims`.
+// stability map validated by simulation. Writes its figures into out_dir and returns its
+// section of the report with its rows of the claims table.
 #pragma once
 
-#include <ostream>
 #include <string>
 #include <vector>
 
@@ -21,7 +20,6 @@ struct ServoExperimentInputs {
   int threads = 0;
 };
 
-void ServoExperiments(const ServoExperimentInputs& in, std::ostream& md,
-                      std::vector<Claim>* claims);
+Section ServoExperiments(const ServoExperimentInputs& in);
 
 }  // namespace vergence::paper

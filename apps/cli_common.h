@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "vergence/util/error.h"
 #include "vergence/util/grid.h"
 #include "vergence/util/units.h"
 
@@ -41,6 +42,20 @@ class PendingOutputs {
 // Parses an optional grid option: returns the axis, or throws naming `flag` when the
 // option is required and absent.
 GridAxis RequireAxis(const std::string& text, const std::string& flag, const std::string& why);
+
+// Runs `fn` and puts "FLAG: " in front of the message of an InputError it throws: the
+// library's messages name fields and values, the command line adds the option they came
+// from.
+template <typename F>
+auto ForOption(const std::string& flag, F&& fn) -> decltype(fn()) {
+  try {
+    return fn();
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    if (msg.rfind(flag, 0) == 0) throw;
+    throw InputError(flag + ": " + msg);
+  }
+}
 
 // Degrees <-> radians.
 using util::kDegToRad;

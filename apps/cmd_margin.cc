@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "map_args.h"
 #include "vergence/geometry/perturb.h"
+#include "vergence/io/points_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/summary_json.h"
 #include "vergence/stability/margin.h"
@@ -56,13 +57,15 @@ void Run(Args a) {
     base.planar_problem.truth = base.planar_problem.estimate;
   } else {
     base.planar = false;
-    base.projection = control::ParseProjection(a.projection);
+    base.projection =
+        ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
     const io::RigFile f = io::ReadRig(a.estimate);
     base.estimate = geometry::SelectStereoPair(f.rig, a.cameras, a.estimate);
     base.truth = base.estimate;
   }
   const stability::PerturbationFamily family = stability::ParseFamily(a.family, base);
-  const stability::Region region = stability::ParseRegion(a.region, a.samples, base.planar);
+  const stability::Region region =
+      stability::ParseRegion(a.region, a.samples, base.planar, io::ReadPointsCsv);
   CheckOutputPaths({a.json});
   nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
   if (!std::isnan(a.radius)) {

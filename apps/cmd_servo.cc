@@ -57,7 +57,7 @@ void Run(Args a) {
   if (!a.truth.empty()) {
     truth = geometry::SelectStereoPair(io::ReadRig(a.truth).rig, a.cameras, a.truth);
   } else {
-    truth = geometry::ApplyPerturbation(est, a.perturb);
+    truth = ForOption("--perturb", [&] { return geometry::ApplyPerturbation(est, a.perturb); });
     geometry::ValidateRig(truth, "--perturb result");
   }
   const std::vector<double> s = ParseDoubleList(a.start, "--start", 3);
@@ -70,7 +70,7 @@ void Run(Args a) {
     Require(c >= 0 && t >= 0 && r >= 0, "--compute, --transmit, --response: must be >= 0 s");
     o.latency_s = c + t + r;
   }
-  o.projection = control::ParseProjection(a.projection);
+  o.projection = ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
   o.mode = a.images ? sim::Mode::kImages : sim::Mode::kFast;
   Require(a.robot == "servo" || a.robot == "ideal", "--robot: expected servo or ideal");
   o.robot.ideal = a.robot == "ideal";

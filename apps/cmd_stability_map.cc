@@ -6,6 +6,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "map_args.h"
+#include "vergence/io/covariance_json.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/map_output.h"
 #include "vergence/stability/probability.h"
@@ -54,8 +55,8 @@ void Run(const Args& a, bool planar) {
   // Probability of stability: draws around the estimate (validated before any work).
   stability::RigCovariance cov;
   if (!a.map.covariance.empty()) {
-    cov = stability::CovarianceFromJson(io::ParseJson(ReadFile(a.map.covariance), a.map.covariance),
-                                        a.map.covariance);
+    cov = io::CovarianceFromJson(io::ParseJson(ReadFile(a.map.covariance), a.map.covariance),
+                                 a.map.covariance);
   }
   stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
   stability::SampledOptions so;

@@ -33,6 +33,25 @@ std::vector<std::string> JoinNegativeValues(int argc, char** argv) {
   return args;
 }
 
+// The library names fields ("rate: must be > 0"); where the field is an option of the
+// command that ran, the message names the option the user typed ("--rate: must be > 0").
+std::string NameTheOption(const CLI::App& app, const std::string& message) {
+  const auto end = message.find_first_of(": '");
+  if (end == std::string::npos || end == 0 || message.rfind("--", 0) == 0) return message;
+  const std::string field = message.substr(0, end);
+  if (field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos) {
+    return message;
+  }
+  for (const CLI::App* cmd : app.get_subcommands()) {
+    for (const CLI::App* c = cmd; c != nullptr;) {
+      if (c->get_option_no_throw("--" + field) != nullptr) return "--" + message;
+      const std::vector<CLI::App*> sub = c->get_subcommands();
+      c = sub.empty() ? nullptr : sub.front();
+    }
+  }
+  return message;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,6 +74,7 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterSimulateLog(&app);
   vergence::cli::RegisterTrackMarkers(&app);
   vergence::cli::RegisterBatch(&app);
+  vergence::cli::RegisterBatchCommands(&app);
   std::vector<std::string> args = JoinNegativeValues(argc, argv);
   std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
   try {
@@ -71,7 +91,7 @@ int main(int argc, char** argv) {
   } catch (const vergence::cli::ExitStatus& e) {
     return e.code;
   } catch (const vergence::InputError& e) {
-    std::cerr << "vergence: error: " << e.what() << "\n";
+    std::cerr << "vergence: error: " << NameTheOption(app, e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "vergence: internal error: " << e.what() << "\n";

@@ -164,14 +164,15 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
   ResolvedMap r;
   stability::MapProblem& p = r.problem;
   p.planar = false;
-  p.projection = control::ParseProjection(a.projection);
+  p.projection = ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
   p.estimate = LoadStereo(a.estimate, a.cameras);
   if (!a.covariance.empty()) {
     p.truth = p.estimate;
   } else if (!a.truth.empty()) {
     p.truth = LoadStereo(a.truth, a.cameras);
   } else {
-    p.truth = geometry::ApplyPerturbation(p.estimate, a.perturb);
+    p.truth =
+        ForOption("--perturb", [&] { return geometry::ApplyPerturbation(p.estimate, a.perturb); });
     geometry::ValidateRig(p.truth, "--perturb result");
   }
   r.volume = a.volume;

@@ -1,1 +1,1 @@
-vergence_module(control SOURCES reduction.cc DEPS vergence_geometry)
+vergence_module(control SOURCES reduction.cc controller.cc DEPS vergence_geometry vergence_util)

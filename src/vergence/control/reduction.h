@@ -13,18 +13,18 @@
 
 namespace vergence::control {
 
-enum class Projection { kDrop1, kDrop2, kDrop3, kDrop4, kPosition, kFull };
+enum class Reduction { kDrop1, kDrop2, kDrop3, kDrop4, kPosition, kFull };
 
 // Row deleted by a drop reduction (0..3), or -1 for position and full.
-int DroppedRow(Projection p);
+int DroppedRow(Reduction p);
 
 // Row dropped when triangulating the robot point: the same as DroppedRow, -1 (least
 // squares over all four rows) for position and full.
-inline int TriangulationDropRow(Projection p) { return DroppedRow(p); }
+inline int TriangulationDropRow(Reduction p) { return DroppedRow(p); }
 
-std::string ToString(Projection p);
+std::string ToString(Reduction p);
 
 // "drop1".."drop4", "position", "full"; throws InputError otherwise.
-Projection ParseProjection(const std::string& text);
+Reduction ParseReduction(const std::string& text);
 
 }  // namespace vergence::control

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/control/controller.h"
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/imaging/render.h"
@@ -75,7 +76,7 @@ struct ServoOptions {
   double jitter_s = 0;       // each command arrives up to this much later (uniform)
   double duration_s = 10.0;
   // Controller
-  control::Projection projection = control::Projection::kDrop4;
+  control::Reduction projection = control::Reduction::kDrop4;
   double gain = 1.0;           // k1 (1/s)
   double integral_gain = 0.0;  // k2 (1/s²)
   bool observer = false;       // eq. (17) instead of triangulating every frame
@@ -94,6 +95,8 @@ struct ServoOptions {
   bool record = true;            // keep the trajectory (off for sweeps)
   uint64_t seed = 1;
   void Check() const;  // throws InputError
+  // The controller's part of these options (control/controller.h).
+  control::ControllerOptions Controller() const;
 };
 
 struct ServoSample {

@@ -99,7 +99,7 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
 }
 
 StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
-                    control::Projection projection, const GridAxis& x, const GridAxis& y,
+                    control::Reduction projection, const GridAxis& x, const GridAxis& y,
                     const GridAxis& z, const MapOptions& options) {
   options.Check();
   StabilityMap map;

@@ -64,7 +64,7 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
 // A stereo rig: `truth` makes the measurements, `estimate` is the controller's
 // calibration (both must hold exactly two posed cameras).
 StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
-                    control::Projection projection, const GridAxis& x, const GridAxis& y,
+                    control::Reduction projection, const GridAxis& x, const GridAxis& y,
                     const GridAxis& z, const MapOptions& options = {});
 
 // A map problem: the planar model or a stereo rig, with its grid.
@@ -72,7 +72,7 @@ struct MapProblem {
   bool planar = true;
   PlanarProblem planar_problem;
   geometry::Rig truth, estimate;  // two posed cameras each (rig problems)
-  control::Projection projection = control::Projection::kDrop4;
+  control::Reduction projection = control::Reduction::kDrop4;
   GridAxis x, y{0, 0, 1}, z;
 };
 

@@ -36,10 +36,10 @@ double ParseScale(const std::string& text, const std::string& what, std::string*
 PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& problem) {
   PerturbationFamily f;
   f.spec = spec;
-  Require(!spec.empty(), "--family: expected e.g. inward, rot=1deg,trans=0.01 or CAM.PARAM=S");
+  Require(!spec.empty(), "family: expected e.g. inward, rot=1deg,trans=0.01 or CAM.PARAM=S");
   auto add = [&](const std::string& name, double scale, const std::string& unit) {
     Require(std::find(f.names.begin(), f.names.end(), name) == f.names.end(),
-            "--family: parameter '" + name + "' given twice");
+            "family: parameter '" + name + "' given twice");
     f.names.push_back(name);
     f.scales.push_back(scale);
     f.units.push_back(unit);
@@ -53,7 +53,7 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
       unit = default_unit;
       if (val.empty()) return 1.0;
       std::string u;
-      const double s = ParseScale(val, "--family " + key, &u);
+      const double s = ParseScale(val, "family " + key, &u);
       if (!u.empty()) unit = u;
       return s;
     };
@@ -73,7 +73,7 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
         add("baseline", scale("m"), "m");
       } else {
         throw InputError(
-            "--family: for the planar problem expected inward, theta, theta1, "
+            "family: for the planar problem expected inward, theta, theta1, "
             "theta2 or baseline, got '" +
             key + "'");
       }
@@ -82,7 +82,7 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
     const auto& cams = problem.estimate.cameras;
     if (key == "rot" || key == "trans" || key == "f") {
       const double s = scale(key == "rot" ? "deg" : key == "trans" ? "m" : "factor");
-      Require(key != "rot" || unit == "deg", "--family rot: give the scale in degrees (e.g. 1deg)");
+      Require(key != "rot" || unit == "deg", "family rot: give the scale in degrees (e.g. 1deg)");
       for (const auto& cam : cams) {
         if (key == "rot") {
           for (const char* p : {"yaw", "pitch", "roll"}) add(cam.name + "." + p, s, "deg");
@@ -94,25 +94,23 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
       }
       continue;
     }
-    const auto dot = key.find('.');
-    Require(dot != std::string::npos,
-            "--family: expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" + entry + "'");
-    const std::string cam = key.substr(0, dot), param = key.substr(dot + 1);
-    const int idx = geometry::FindCamera(problem.estimate, cam);
-    Require(idx >= 0, "--family: unknown camera '" + cam + "'");
-    const bool angle = param == "yaw" || param == "pitch" || param == "roll";
-    Require(angle || param == "x" || param == "y" || param == "z" || param == "f",
-            "--family: unknown parameter '" + param + "' (yaw, pitch, roll, x, y, z, f)");
-    add(cams[idx].name + "." + param,
-        scale(angle          ? "deg"
-              : param == "f" ? "factor"
-                             : "m"),
-        angle          ? "deg"
-        : param == "f" ? "factor"
-                       : "m");
+    Require(key.find('.') != std::string::npos,
+            "family: expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" + entry + "'");
+    geometry::RigParameter param;
+    try {
+      param = geometry::ParseRigParameter(problem.estimate, key, 0);
+    } catch (const InputError& e) {
+      throw InputError(std::string("family: ") + e.what());
+    }
+    const std::string unit_of = geometry::Info(param.kind).unit;
+    add(geometry::ParameterName(problem.estimate, param), scale(unit_of), unit_of);
   }
-  Require(!f.one_sided || f.Dim() == 1,
-          "--family inward+ cannot be combined with other parameters");
+  Require(!f.one_sided || f.Dim() == 1, "family inward+ cannot be combined with other parameters");
+  if (!problem.planar) {
+    for (const std::string& name : f.names) {
+      f.parameters.push_back(geometry::ParseRigParameter(problem.estimate, name, 0));
+    }
+  }
   return f;
 }
 
@@ -137,24 +135,20 @@ MapProblem ApplyFamily(const PerturbationFamily& f, const std::vector<double>& p
     }
     return out;
   }
-  out.truth = base.estimate;
+  // The typed parameters (parsed once by ParseFamily) with this perturbation's values, in
+  // user units: scale × p, and for a factor 1 + scale × p (p = 0 must mean "no change").
+  std::vector<geometry::RigParameter> params = f.parameters;
   for (int j = 0; j < f.Dim(); ++j) {
-    const double v = f.scales[j] * p[j];
-    if (f.names[j] == "inward") {
-      geometry::PerturbInward(&out.truth, v);
-      continue;
-    }
-    const auto dot = f.names[j].find('.');
-    const int idx = geometry::FindCamera(out.truth, f.names[j].substr(0, dot));
-    const std::string param = f.names[j].substr(dot + 1);
-    // f is a factor: scaled p = 0 must mean "no change".
-    geometry::PerturbCamera(&out.truth.cameras[idx], param, param == "f" ? 1.0 + v : v);
+    const geometry::ParameterInfo& info = geometry::Info(params[j].kind);
+    params[j].value = (info.identity + f.scales[j] * p[j]) * info.to_si;
   }
+  out.truth = geometry::Applied(base.estimate, params);
   return out;
 }
 
-Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
-  Require(samples >= 1 && samples <= 100000, "--region-samples: must be in 1..100000");
+Region ParseRegion(const std::string& spec_in, int samples, bool planar,
+                   const PointsReader& read_points) {
+  Require(samples >= 1 && samples <= 100000, "region-samples: must be in 1..100000");
   Region r;
   r.description = spec_in;
   std::string spec = spec_in;
@@ -166,13 +160,13 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
     spec = spec.substr(colon + 1);
   }
   if (kind == "point") {
-    const std::vector<double> v = ParseDoubleList(spec, "--region point", -1);
+    const std::vector<double> v = ParseDoubleList(spec, "region point", -1);
     Require(v.size() == 3 || (planar && v.size() == 2),
-            "--region point: expected x,y,z (planar: x,z), got '" + spec + "'");
+            "region point: expected x,y,z (planar: x,z), got '" + spec + "'");
     r.points.emplace_back(v[0], v.size() == 3 ? v[1] : 0.0, v.size() == 3 ? v[2] : v[1]);
   } else if (kind == "disc") {
-    const std::vector<double> v = ParseDoubleList(spec, "--region disc", 3);
-    Require(v[2] > 0, "--region disc: the radius must be > 0");
+    const std::vector<double> v = ParseDoubleList(spec, "region disc", 3);
+    Require(v[2] > 0, "region disc: the radius must be > 0");
     for (int i = 0; i < samples; ++i) {
       for (int k = 0; k < samples; ++k) {
         const double u = samples == 1 ? 0 : -1 + 2.0 * i / (samples - 1);
@@ -181,60 +175,30 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
       }
     }
   } else if (kind == "points") {
-    const std::string text = ReadFile(spec);
-    std::vector<std::string> lines = Split(text, '\n');
-    int header_line = 0;
-    std::vector<std::string> header;
-    int ix = -1, iy = -1, iz = -1;
-    for (size_t ln = 0; ln < lines.size(); ++ln) {
-      std::string line = lines[ln];
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      if (line.empty() || line[0] == '#') continue;
-      const std::vector<std::string> fields = Split(line, ',');
-      if (header.empty()) {
-        header = fields;
-        header_line = static_cast<int>(ln) + 1;
-        for (size_t c = 0; c < header.size(); ++c) {
-          if (header[c] == "x") ix = static_cast<int>(c);
-          if (header[c] == "y") iy = static_cast<int>(c);
-          if (header[c] == "z") iz = static_cast<int>(c);
-        }
-        Require(ix >= 0 && iz >= 0 && (iy >= 0 || planar),
-                "expected a header with columns x,y,z" + std::string(planar ? " (or x,z)" : ""),
-                spec, header_line);
-        continue;
-      }
-      Require(fields.size() == header.size(),
-              "expected " + std::to_string(header.size()) + " fields, got " +
-                  std::to_string(fields.size()),
-              spec, static_cast<int>(ln) + 1);
-      auto num = [&](int c) {
-        return ParseDouble(fields[c], Where(spec, static_cast<int>(ln) + 1, header[c]) + "value");
-      };
-      r.points.emplace_back(num(ix), iy >= 0 ? num(iy) : 0.0, num(iz));
-    }
-    Require(!r.points.empty(), "no points (expected a header x,y,z and at least one row)", spec);
+    Require(static_cast<bool>(read_points),
+            "region: points:FILE needs a point-list reader (io::ReadPointsCsv)");
+    r.points = read_points(spec, planar);
   } else if (kind == "box") {
     GridAxis axes[3] = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
     bool seen[3] = {false, false, false};
     for (const std::string& part : Split(spec, ',')) {
       const auto eq = part.find('=');
       Require(eq == 1 && (part[0] == 'x' || part[0] == 'y' || part[0] == 'z'),
-              "--region: expected x=A:B,y=C:D,z=E:F, got '" + part + "'");
+              "region: expected x=A:B,y=C:D,z=E:F, got '" + part + "'");
       const int a = part[0] - 'x';
       std::vector<std::string> bounds = Split(part.substr(2), ':');
       Require(bounds.size() == 2 || bounds.size() == 3,
-              "--region " + part.substr(0, 1) + ": expected A:B or A:B:N, got '" + part + "'");
+              "region " + part.substr(0, 1) + ": expected A:B or A:B:N, got '" + part + "'");
       const std::string n = bounds.size() == 3 ? bounds[2] : std::to_string(samples);
-      const double lo = ParseDouble(bounds[0], "--region " + part.substr(0, 1));
-      const double hi = ParseDouble(bounds[1], "--region " + part.substr(0, 1));
+      const double lo = ParseDouble(bounds[0], "region " + part.substr(0, 1));
+      const double hi = ParseDouble(bounds[1], "region " + part.substr(0, 1));
       axes[a] = ParseGridAxis(bounds[0] + ":" + bounds[1] + ":" + (lo == hi ? "1" : n),
-                              "--region " + part.substr(0, 1));
+                              "region " + part.substr(0, 1));
       seen[a] = true;
     }
-    Require(seen[0] && seen[2] && (seen[1] || planar),
-            "--region: a box needs x, y and z ranges" +
-                std::string(planar ? " (planar: x and z)" : ""));
+    Require(
+        seen[0] && seen[2] && (seen[1] || planar),
+        "region: a box needs x, y and z ranges" + std::string(planar ? " (planar: x and z)" : ""));
     for (int k = 0; k < axes[2].n; ++k) {
       for (int j = 0; j < axes[1].n; ++j) {
         for (int i = 0; i < axes[0].n; ++i) {
@@ -243,11 +207,11 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
       }
     }
   } else {
-    throw InputError("--region: unknown kind '" + kind + "' (expected box, point, disc or points)");
+    throw InputError("region: unknown kind '" + kind + "' (expected box, point, disc or points)");
   }
   if (planar) {
     for (const auto& p : r.points) {
-      Require(p.y() == 0, "--region: the planar problem lives in the x-z plane (y must be 0)");
+      Require(p.y() == 0, "region: the planar problem lives in the x-z plane (y must be 0)");
     }
   }
   return r;
@@ -256,11 +220,11 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar) {
 void MarginOptions::Check() const {
   Require(
       algorithm == "direct" || algorithm == "isres" || algorithm == "crs" || algorithm == "mlsl",
-      "--algorithm: expected direct, isres, crs or mlsl, got '" + algorithm + "'");
-  Require(global_evaluations >= 10, "--evaluations: must be >= 10");
-  Require(local_evaluations >= 0, "--local-evaluations: must be >= 0");
-  Require(radius_tolerance > 0 && radius_tolerance < 1, "--tolerance: must be in (0, 1)");
-  Require(max_radius > 0, "--max-radius: must be > 0");
+      "algorithm: expected direct, isres, crs or mlsl, got '" + algorithm + "'");
+  Require(global_evaluations >= 10, "evaluations: must be >= 10");
+  Require(local_evaluations >= 0, "local-evaluations: must be >= 0");
+  Require(radius_tolerance > 0 && radius_tolerance < 1, "tolerance: must be in (0, 1)");
+  Require(max_radius > 0, "max-radius: must be > 0");
   Require(initial_radius > 0, "initial radius must be > 0");
   if (model == MarginModel::kSampled) sampled.Check();
 }
@@ -291,7 +255,7 @@ double PlanarPointMargin(const PlanarFrames& t, const PlanarFrames& e, const Eig
 }
 
 double RigPointMargin(const geometry::StereoViews<double>& tv,
-                      const geometry::StereoViews<double>& ev, control::Projection proj,
+                      const geometry::StereoViews<double>& ev, control::Reduction proj,
                       const Eigen::Vector3d& r, const MarginOptions& o) {
   ClosedLoop cl;
   if (!ComputeClosedLoop(tv, ev, proj, r, &cl)) return -1.0;
@@ -338,7 +302,7 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
                             const MarginOptions& o) {
   o.Check();
   const int m = family.Dim();
-  Require(m >= 1, "--family: no parameters");
+  Require(m >= 1, "family: no parameters");
   WorstCase w;
   w.radius = radius;
   auto to_p = [&](const double* u) {
@@ -430,7 +394,7 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
 MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
                                  const PerturbationFamily& family, const MarginOptions& o) {
   o.Check();
-  Require(!region.points.empty(), "--region: no points");
+  Require(!region.points.empty(), "region: no points");
   const auto start = std::chrono::steady_clock::now();
   MarginResult res;
   res.nominal_margin =

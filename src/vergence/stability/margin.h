@@ -18,9 +18,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "vergence/geometry/rig_parameter.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/stability/map.h"
 
@@ -32,6 +34,8 @@ struct PerturbationFamily {
   std::vector<double> scales;      // physical units per scaled unit (deg, m, factor)
   std::vector<std::string> units;  // "deg", "m", "factor"
   bool one_sided = false;          // "inward+": only p >= 0 (one-parameter families)
+  // Rigs: the typed parameter of each name (values set by ApplyFamily).
+  std::vector<geometry::RigParameter> parameters;
   int Dim() const { return static_cast<int>(names.size()); }
 };
 
@@ -57,7 +61,11 @@ struct Region {
 // `samples` points), "point:x,y,z", "disc:CX,CZ,R" (planar x–z disc, a samples×samples
 // grid clipped to the disc), "points:FILE.csv" (header with x,y,z; planar files may
 // give x,z). Planar regions must have y = 0. Throws InputError.
-Region ParseRegion(const std::string& spec, int samples, bool planar);
+// "points:FILE" regions are read by `read_points` (the CLI passes io::ReadPointsCsv:
+// reading files belongs to io/).
+using PointsReader = std::function<std::vector<Eigen::Vector3d>(const std::string&, bool)>;
+Region ParseRegion(const std::string& spec, int samples, bool planar,
+                   const PointsReader& read_points = nullptr);
 
 enum class MarginModel { kContinuous, kSampled };
 

@@ -1,36 +1,38 @@
 // Probability of stability under calibration uncertainty: true rigs are drawn around
-// the estimate from the covariance that calibration stores (docs/formats.md), and each
-// grid point records the fraction of draws in which it is stable.
+// the estimate from the covariance that calibration stores (docs/formats.md; read by
+// io/covariance_json.h), and each grid point records the fraction of draws in which it is stable.
 //
-// Covariance parameters understood (others, e.g. distortion or the tool point, are
-// marginalised out: they are drawn jointly and then ignored, as they do not change M):
-//   CAM.rx, CAM.ry, CAM.rz  rotation vector (radians) in the camera's own frame,
-//                           R = Exp([rx, ry, rz]) R_estimate;
-//   CAM.cx, CAM.cy, CAM.cz  optical centre offset in W (metres);
-//   CAM.fx, CAM.fy, CAM.u0, CAM.v0  intrinsics (pixels).
+// Covariance parameters are rig parameters (geometry/rig_parameter.h: CAM.rx, ry, rz a
+// rotation vector in radians, R = Exp(δ) R_estimate; CAM.cx, cy, cz the centre in W in
+// metres; CAM.fx, fy, u0, v0 in pixels). Others (distortion, the tool point) are
+// marginalised out: drawn jointly, then ignored, as M does not depend on them.
 // Draws use the eigen-decomposition of the (symmetrised, PSD-clipped) covariance and a
 // seeded std::mt19937_64, so results are reproducible.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "vergence/geometry/rig_parameter.h"
 #include "vergence/stability/map.h"
 
 namespace vergence::stability {
 
-struct RigCovariance {
-  std::vector<std::string> parameters;
-  Eigen::MatrixXd matrix;
-};
+using geometry::RigCovariance;
 
-// Reads the "covariance" object of a rig document; throws InputError naming `source`.
-RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source);
+// The typed parameter of each covariance name, parsed once (nullopt: not a rig parameter,
+// e.g. the tool point or distortion, which M does not depend on).
+std::vector<std::optional<geometry::RigParameter>> CovarianceParameters(
+    const geometry::Rig& estimate, const RigCovariance& cov);
 
-// The rig with one parameter vector `delta` (in the covariance's order) applied.
+// The rig with one parameter vector `delta` (in the covariance's order and its names'
+// units) applied.
+geometry::Rig ApplyCovarianceDelta(const geometry::Rig& estimate,
+                                   const std::vector<std::optional<geometry::RigParameter>>& typed,
+                                   const Eigen::VectorXd& delta);
 geometry::Rig ApplyCovarianceDelta(const geometry::Rig& estimate, const RigCovariance& cov,
                                    const Eigen::VectorXd& delta);
 

@@ -1,0 +1,45 @@
+#include "vergence/io/covariance_json.h"
+
+#include <cmath>
+
+#include "vergence/util/error.h"
+
+namespace vergence::io {
+
+geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source) {
+  Require(doc.is_object() && doc.contains("covariance"),
+          "no \"covariance\" (expected a rig written by vergence calibrate)", source, 0,
+          "covariance");
+  const nlohmann::json& c = doc["covariance"];
+  Require(c.is_object() && c.contains("parameters") && c["parameters"].is_array(),
+          "expected \"parameters\": [names...]", source, 0, "covariance.parameters");
+  Require(c.contains("matrix") && c["matrix"].is_array(), "expected \"matrix\": [[...], ...]",
+          source, 0, "covariance.matrix");
+  geometry::RigCovariance out;
+  for (const auto& p : c["parameters"]) {
+    Require(p.is_string(), "expected parameter names (strings)", source, 0,
+            "covariance.parameters");
+    out.parameters.push_back(p.get<std::string>());
+  }
+  const int n = static_cast<int>(out.parameters.size());
+  const nlohmann::json& m = c["matrix"];
+  Require(static_cast<int>(m.size()) == n,
+          "expected " + std::to_string(n) + " rows (one per parameter)", source, 0,
+          "covariance.matrix");
+  out.matrix.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    const std::string f = "covariance.matrix[" + std::to_string(i) + "]";
+    Require(m[i].is_array() && static_cast<int>(m[i].size()) == n,
+            "expected a row of " + std::to_string(n) + " numbers", source, 0, f);
+    for (int j = 0; j < n; ++j) {
+      Require(m[i][j].is_number() && std::isfinite(m[i][j].get<double>()),
+              "expected a finite number", source, 0, f + "[" + std::to_string(j) + "]");
+      out.matrix(i, j) = m[i][j].get<double>();
+    }
+  }
+  Require(out.matrix.isApprox(out.matrix.transpose(), 1e-6) || out.matrix.norm() == 0,
+          "the covariance matrix must be symmetric", source, 0, "covariance.matrix");
+  return out;
+}
+
+}  // namespace vergence::io

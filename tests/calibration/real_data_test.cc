@@ -9,6 +9,7 @@
 #include "vergence/calibration/track_markers.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/util/units.h"
 
 namespace vergence::calibration {
 namespace {
@@ -72,8 +73,7 @@ TEST(RealData, EachCameraAloneLandsNearTheJointSolution) {
         "%s alone: centre %.2f mm from the joint solution (its sigma %.2f mm), rotation "
         "%.3f deg, tool point %.2f mm away\n",
         intr.cameras[i].name.c_str(), 1e3 * d, alone.cameras[0].std_centre_mm.norm(),
-        aa.angle() * 180 / 3.14159265358979,
-        1e3 * (alone.tool_points[0] - joint.tool_points[0]).norm());
+        aa.angle() * util::kRadToDeg, 1e3 * (alone.tool_points[0] - joint.tool_points[0]).norm());
     EXPECT_LT(d, kMaxAloneVsJointM);
     EXPECT_LT(alone.cameras[0].rms_px, kMaxRmsPx);
   }

@@ -2,7 +2,7 @@
 function(vergence_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} vergence_testing GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     VERGENCE_BINARY="$<TARGET_FILE:vergence>"
     VERGENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -11,13 +11,15 @@ function(vergence_test name)
 endfunction()
 
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
-              geometry/perturb_test.cc DEPS vergence_geometry vergence_io)
-vergence_test(io_test SOURCES io/rig_json_test.cc DEPS vergence_io)
+              geometry/perturb_test.cc geometry/rig_test.cc DEPS vergence_geometry vergence_io)
+vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc DEPS vergence_io)
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
-              stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc DEPS vergence_stability vergence_io)
-vergence_test(report_test SOURCES report/plot_test.cc DEPS vergence_report)
-vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc DEPS vergence_sim vergence_io)
-vergence_test(imaging_test SOURCES imaging/render_test.cc imaging/tracker_test.cc DEPS vergence_imaging vergence_io)
+              stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc
+              stability/compare_test.cc stability/criteria_test.cc DEPS vergence_stability vergence_io)
+vergence_test(report_test SOURCES report/plot_test.cc report/contour_test.cc DEPS vergence_report)
+vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc sim/robot_test.cc
+              sim/faults_test.cc sim/scene_layout_test.cc DEPS vergence_sim vergence_io)
+vergence_test(imaging_test SOURCES imaging/render_test.cc imaging/tracker_test.cc imaging/scene_test.cc DEPS vergence_imaging vergence_io)
 vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc

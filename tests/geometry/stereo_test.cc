@@ -4,42 +4,17 @@
 
 #include <random>
 
+#include "testing/jacobian.h"
+#include "testing/rigs.h"
+
 namespace vergence::geometry {
 namespace {
 
 constexpr double kJacobianTol = 1e-6;  // relative, central differences
 constexpr double kRoundTripTol = 1e-9;
 
-// A random converging stereo pair: centres ~0.3 m apart, looking at a workspace ~0.9 m
-// away, with small random rotations; optionally with non-orthonormal projection rows
-// (an intrinsics mismatch K_hat^-1 K).
-StereoViews<double> RandomViews(std::mt19937* rng, bool skew_rows = false) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  StereoViews<double> v;
-  for (int i = 0; i < 2; ++i) {
-    Camera cam;
-    cam.c =
-        Eigen::Vector3d((i == 0 ? -0.15 : 0.15) + 0.02 * u(*rng), 0.02 * u(*rng), 0.02 * u(*rng));
-    cam.R = RotZ(0.05 * u(*rng)) * RotX(0.05 * u(*rng)) *
-            RotY((i == 0 ? -1 : 1) * 0.16 + 0.05 * u(*rng));
-    v[i].P = cam.R;
-    v[i].c = cam.c;
-    if (skew_rows) {
-      Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
-      k(0, 0) = 1 + 0.05 * u(*rng);
-      k(1, 1) = 1 + 0.05 * u(*rng);
-      k(0, 2) = 0.01 * u(*rng);
-      k(1, 2) = 0.01 * u(*rng);
-      v[i].P = k * cam.R;
-    }
-  }
-  return v;
-}
-
-Eigen::Vector3d RandomPoint(std::mt19937* rng) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  return Eigen::Vector3d(0.15 * u(*rng), 0.15 * u(*rng), 0.9 + 0.15 * u(*rng));
-}
+using testing::RandomPoint;
+using testing::RandomViews;
 
 TEST(StereoProject, JacobianMatchesCentralDifferences) {
   std::mt19937 rng(42);
@@ -49,17 +24,15 @@ TEST(StereoProject, JacobianMatchesCentralDifferences) {
     Eigen::Vector4d y;
     Eigen::Matrix<double, 4, 3> J;
     ASSERT_TRUE(StereoProject(v, r, &y, &J));
-    Eigen::Matrix<double, 4, 3> Jn;
-    const double h = 1e-6;
-    for (int k = 0; k < 3; ++k) {
-      Eigen::Vector3d rp = r, rm = r;
-      rp(k) += h;
-      rm(k) -= h;
-      Eigen::Vector4d yp, ym;
-      ASSERT_TRUE(StereoProject(v, rp, &yp));
-      ASSERT_TRUE(StereoProject(v, rm, &ym));
-      Jn.col(k) = (yp - ym) / (2 * h);
-    }
+    int failed = 0;
+    const Eigen::MatrixXd Jn = testing::NumericalJacobian(
+        [&](const Eigen::Vector3d& x) {
+          Eigen::Vector4d yx;
+          failed += !StereoProject(v, x, &yx);
+          return yx;
+        },
+        r, 1e-6);
+    ASSERT_EQ(failed, 0);
     EXPECT_LT((J - Jn).norm() / J.norm(), kJacobianTol) << "trial " << trial;
   }
 }
@@ -141,17 +114,15 @@ TEST(TriangulationJacobian, MatchesCentralDifferencesOffTheConsistentSet) {
     Eigen::Vector3d r_ls;
     ASSERT_TRUE(Triangulate(v, y, -1, &r_ls));
     EXPECT_LT((r_hat - r_ls).norm(), 1e-12);
-    Eigen::Matrix<double, 3, 4> Dn;
-    const double h = 1e-7;
-    for (int k = 0; k < 4; ++k) {
-      Eigen::Vector4d yp = y, ym = y;
-      yp(k) += h;
-      ym(k) -= h;
-      Eigen::Vector3d rp, rm;
-      ASSERT_TRUE(Triangulate(v, yp, -1, &rp));
-      ASSERT_TRUE(Triangulate(v, ym, -1, &rm));
-      Dn.col(k) = (rp - rm) / (2 * h);
-    }
+    int failed = 0;
+    const Eigen::MatrixXd Dn = testing::NumericalJacobian(
+        [&](const Eigen::Vector4d& yy) {
+          Eigen::Vector3d rr;
+          failed += !Triangulate(v, yy, -1, &rr);
+          return rr;
+        },
+        y, 1e-7);
+    ASSERT_EQ(failed, 0);
     EXPECT_LT((D - Dn).norm() / D.norm(), kJacobianTol) << "trial " << trial;
   }
 }

@@ -5,15 +5,13 @@
 #include <cmath>
 #include <string>
 
-#include "vergence/io/rig_json.h"
+#include "testing/rigs.h"
 #include "vergence/util/error.h"
 
 namespace vergence::imaging {
 namespace {
 
-geometry::Rig PaperRig() {
-  return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
-}
+using testing::PaperRig;
 
 // A disk centred at `centre` in the plane x = centre.x, facing the cameras, rotated in plane.
 Disk CentredDisk(const Eigen::Vector3d& centre, double angle_rad, double thickness_m) {

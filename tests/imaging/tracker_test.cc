@@ -9,7 +9,7 @@
 #include <random>
 #include <string>
 
-#include "vergence/io/rig_json.h"
+#include "testing/rigs.h"
 #include "vergence/util/error.h"
 
 namespace vergence::imaging {
@@ -17,9 +17,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180;
 
-geometry::Rig PaperRig() {
-  return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
-}
+using testing::PaperRig;
 
 // A disk centred at `centre`, facing the cameras (+x), turned in its plane by `spin` and
 // tilted by `yaw` (about z) and `pitch` (about y).

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "testing/input_error.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -24,15 +25,6 @@ json TwoCameraDoc() {
     ]})",
                        "test");
   return doc;
-}
-
-std::string Message(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(RigJson, ParsesCamerasInOrder) {
@@ -61,18 +53,18 @@ TEST(RigJson, RoundTripKeepsUnknownKeys) {
 TEST(RigJson, ErrorsNameTheField) {
   json doc = TwoCameraDoc();
   doc["cameras"][1]["R"][2][2] = "x";
-  EXPECT_NE(Message([&] { RigFromJson(doc, "rig.json"); }).find("cameras[1].R[2][2]"),
-            std::string::npos);
+  testing::ExpectInputError([&] { RigFromJson(doc, "rig.json"); }, "cameras[1].R[2][2]");
   doc = TwoCameraDoc();
   doc["format"] = "other/2";
-  EXPECT_NE(Message([&] { RigFromJson(doc, "rig.json"); }).find("format"), std::string::npos);
+  testing::ExpectInputError([&] { RigFromJson(doc, "rig.json"); }, "format");
   doc = TwoCameraDoc();
   doc["cameras"][0].erase("c");
-  EXPECT_NE(Message([&] { RigFromJson(doc, "rig.json"); }).find("no \"c\""), std::string::npos);
+  testing::ExpectInputError([&] { RigFromJson(doc, "rig.json"); }, "no \"c\"");
 }
 
 TEST(RigJson, MalformedJsonNamesFile) {
-  const std::string msg = Message([] { ParseJson("{\"format\": ", "bad.json"); });
+  const std::string msg =
+      testing::InputErrorMessage([] { ParseJson("{\"format\": ", "bad.json"); });
   EXPECT_NE(msg.find("bad.json"), std::string::npos);
   EXPECT_NE(msg.find("malformed JSON"), std::string::npos);
 }
@@ -81,18 +73,15 @@ TEST(RigJson, ValidationRejectsNonOrthonormalAndCoincident) {
   json doc = TwoCameraDoc();
   doc["cameras"][0]["R"][0][0] = 1.1;
   geometry::Rig rig = RigFromJson(doc, "r.json");
-  EXPECT_NE(Message([&] { geometry::ValidateRig(rig, "r.json"); }).find("orthonormal"),
-            std::string::npos);
+  testing::ExpectInputError([&] { geometry::ValidateRig(rig, "r.json"); }, "orthonormal");
   doc = TwoCameraDoc();
   doc["cameras"][1]["c"] = {-0.15, 0, 0};
   rig = RigFromJson(doc, "r.json");
-  EXPECT_NE(Message([&] { geometry::ValidateRig(rig, "r.json"); }).find("coincident"),
-            std::string::npos);
+  testing::ExpectInputError([&] { geometry::ValidateRig(rig, "r.json"); }, "coincident");
   doc = TwoCameraDoc();
   doc["cameras"][0]["R"] = {{1, 0, 0}, {0, 1, 0}, {0, 0, -1}};  // reflection
   rig = RigFromJson(doc, "r.json");
-  EXPECT_NE(Message([&] { geometry::ValidateRig(rig, "r.json"); }).find("det R"),
-            std::string::npos);
+  testing::ExpectInputError([&] { geometry::ValidateRig(rig, "r.json"); }, "det R");
 }
 
 TEST(RigJson, IntrinsicsOnlyRigIsValidWhenExtrinsicsNotRequired) {

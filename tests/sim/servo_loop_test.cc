@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "testing/rigs.h"
 #include "vergence/geometry/perturb.h"
-#include "vergence/io/rig_json.h"
 #include "vergence/sim/robot.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/util/error.h"
@@ -14,9 +14,7 @@
 namespace vergence::sim {
 namespace {
 
-geometry::Rig PaperRig() {
-  return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
-}
+using testing::PaperRig;
 
 // T = 0.063 s, one sample of delay, ideal robot: the sampled model predicts k_osc = 3.97
 // and k_max = 15.87 at exact calibration (M = I).

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/rigs.h"
 #include "vergence/geometry/perturb.h"
-#include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
 
 namespace vergence::sim {
@@ -12,7 +12,7 @@ namespace {
 stability::MapProblem Figure7Problem() {
   stability::MapProblem p;
   p.planar = false;
-  p.estimate = io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
+  p.estimate = testing::PaperRig();
   p.truth = geometry::ApplyPerturbation(p.estimate, "inward=7.45");
   p.x = GridAxis{-0.3, 0.5, 17};
   p.y = GridAxis{0, 0, 1};

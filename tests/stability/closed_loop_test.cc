@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "testing/jacobian.h"
+#include "testing/rigs.h"
 #include "vergence/stability/criteria.h"
 
 namespace vergence::stability {
@@ -14,6 +16,7 @@ using geometry::StereoViews;
 
 constexpr double kIdentityTol = 1e-9;
 constexpr double kNumericTol = 1e-5;  // relative, numerical differentiation of the loop
+constexpr double kBox = 0.12;         // half-width of the random points' box (m)
 const Projection kAll[] = {Projection::kDrop1, Projection::kDrop2,    Projection::kDrop3,
                            Projection::kDrop4, Projection::kPosition, Projection::kFull};
 
@@ -29,18 +32,14 @@ StereoViews<double> Views(double yaw1, double yaw2, double dx = 0, double pitch 
   return v;
 }
 
-Eigen::Vector3d RandomPoint(std::mt19937* rng) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  return Eigen::Vector3d(0.12 * u(*rng), 0.12 * u(*rng), 0.9 + 0.12 * u(*rng));
-}
-
 TEST(ClosedLoop, IsIdentityForExactCalibrationForEveryReduction) {
   std::mt19937 rng(1);
   const StereoViews<double> v = Views(0.16, -0.16);
   for (Projection p : kAll) {
     for (int trial = 0; trial < 50; ++trial) {
       ClosedLoop cl;
-      ASSERT_TRUE(ComputeClosedLoop(v, v, p, RandomPoint(&rng), &cl)) << control::ToString(p);
+      ASSERT_TRUE(ComputeClosedLoop(v, v, p, testing::RandomPoint(&rng, kBox), &cl))
+          << control::ToString(p);
       EXPECT_LT((cl.M() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), kIdentityTol)
           << control::ToString(p);
     }
@@ -56,19 +55,6 @@ Eigen::Vector3d Reduced(const StereoViews<double>& v, const Eigen::Vector3d& r, 
     if (k != drop) out(i++) = y(k);
   }
   return out;
-}
-
-template <typename F>
-Eigen::MatrixXd NumericJacobian(F f, const Eigen::Vector3d& r, int rows) {
-  Eigen::MatrixXd J(rows, 3);
-  const double h = 1e-6;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::Vector3d rp = r, rm = r;
-    rp(k) += h;
-    rm(k) -= h;
-    J.col(k) = (f(rp) - f(rm)) / (2 * h);
-  }
-  return J;
 }
 
 // M from numerical derivatives of the loop's pieces: an independent reference for the
@@ -97,18 +83,18 @@ Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<doubl
       geometry::Triangulate(e, yy, -1, &rr);
       return Eigen::VectorXd(rr);
     };
-    return NumericJacobian(f, r, 3);
+    return testing::NumericalJacobian(f, r);
   }
   if (p == Projection::kFull) {
-    const Eigen::MatrixXd J = NumericJacobian(g4(t), r, 4);
-    const Eigen::MatrixXd Jh = NumericJacobian(g4(e), r_hat, 4);
+    const Eigen::MatrixXd J = testing::NumericalJacobian(g4(t), r);
+    const Eigen::MatrixXd Jh = testing::NumericalJacobian(g4(e), r_hat);
     return (Jh.transpose() * Jh).inverse() * Jh.transpose() * J;
   }
   auto red = [drop](const StereoViews<double>& v) {
     return [&v, drop](const Eigen::Vector3d& x) { return Eigen::VectorXd(Reduced(v, x, drop)); };
   };
-  const Eigen::MatrixXd J = NumericJacobian(red(t), r, 3);
-  const Eigen::MatrixXd Jh = NumericJacobian(red(e), r_hat, 3);
+  const Eigen::MatrixXd J = testing::NumericalJacobian(red(t), r);
+  const Eigen::MatrixXd Jh = testing::NumericalJacobian(red(e), r_hat);
   return J * Jh.inverse();
 }
 
@@ -118,7 +104,7 @@ TEST(ClosedLoop, MatchesNumericalReferenceUnderCalibrationError) {
   const StereoViews<double> est = Views(0.16, -0.16);
   for (Projection p : kAll) {
     for (int trial = 0; trial < 20; ++trial) {
-      const Eigen::Vector3d r = RandomPoint(&rng);
+      const Eigen::Vector3d r = testing::RandomPoint(&rng, kBox);
       ClosedLoop cl;
       ASSERT_TRUE(ComputeClosedLoop(truth, est, p, r, &cl));
       const Eigen::Matrix3d ref = ReferenceM(truth, est, p, r);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/geometry/stereo.h"
@@ -16,18 +17,7 @@ constexpr double kDeg = M_PI / 180.0;
 
 // The planar problem as a 3-D rig: cameras at (-L/2, 0, 0) and (L/2, 0, 0), rotated
 // about y by theta (toward +x for theta > 0).
-geometry::Rig PlanarRig(double L, double th1, double th2) {
-  geometry::Rig rig;
-  for (int i = 0; i < 2; ++i) {
-    geometry::Camera c;
-    c.name = i == 0 ? "left" : "right";
-    c.c = Eigen::Vector3d((i == 0 ? -0.5 : 0.5) * L, 0, 0);
-    c.R = geometry::RotY(-(i == 0 ? th1 : th2));
-    c.has_extrinsics = true;
-    rig.cameras.push_back(c);
-  }
-  return rig;
-}
+using testing::PlanarRig;
 
 TEST(RigMap, YZeroSliceEqualsPlanarMap) {
   const GridAxis x{-3, 3, 121}, y{0, 0, 1}, z{0.05, 6, 120};

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
 
@@ -80,23 +81,10 @@ TEST(Margin, SampledModelIsMoreRestrictive) {
   EXPECT_GT(LargestStableRadius(base, region, f, samp).largest_radius, s);
 }
 
-geometry::Rig PaperRig() {
-  geometry::Rig rig;
-  for (int i = 0; i < 2; ++i) {
-    geometry::Camera c;
-    c.name = i == 0 ? "left" : "right";
-    c.c = Eigen::Vector3d(i == 0 ? -0.15 : 0.15, 0, 0);
-    c.R = geometry::RotY(-(i == 0 ? 1 : -1) * 9.46 * kDeg);
-    c.has_extrinsics = true;
-    rig.cameras.push_back(c);
-  }
-  return rig;
-}
-
 TEST(Margin, RigSixParameterFamilyFindsAConsistentRadius) {
   MapProblem base;
   base.planar = false;
-  base.truth = base.estimate = PaperRig();
+  base.truth = base.estimate = testing::PaperLikeRig();
   const PerturbationFamily f = ParseFamily("left.yaw=1deg,right.yaw=1deg,left.pitch=1deg", base);
   ASSERT_EQ(f.Dim(), 3);
   const Region region = ParseRegion("x=-0.05:0.05:3,y=-0.05:0.05:3,z=0.85:0.95:3", 3, false);
@@ -130,7 +118,7 @@ TEST(Margin, RigSixParameterFamilyFindsAConsistentRadius) {
 TEST(Margin, ParsersRejectBadSpecs) {
   MapProblem rig;
   rig.planar = false;
-  rig.truth = rig.estimate = PaperRig();
+  rig.truth = rig.estimate = testing::PaperLikeRig();
   EXPECT_EQ(ParseFamily("rot=1deg,trans=0.01", rig).Dim(), 12);
   EXPECT_THROW(ParseFamily("rot=0", rig), InputError);
   EXPECT_THROW(ParseFamily("middle.yaw=1", rig), InputError);

@@ -35,9 +35,13 @@ std::vector<std::array<double, 2>> ContourSegments(const std::vector<double>& v,
         out.push_back(cross[1]);
         out.push_back({nan, nan});
       } else if (n == 4) {  // saddle: pair by the centre value
+        // Crossing e lies on the edge from corner e to corner e + 1. When corner 0 is on
+        // the centre's side, corners 0 and 2 connect through the centre and the segments
+        // cut off corners 1 (crossings 0, 1) and 3 (crossings 2, 3); otherwise they cut
+        // off corners 0 (crossings 3, 0) and 2 (crossings 1, 2).
         const double centre = 0.25 * (c[0] + c[1] + c[2] + c[3]);
-        const bool pair01 = (centre >= level) == (c[0] >= level);
-        const int order[4] = {0, pair01 ? 3 : 1, pair01 ? 1 : 2, pair01 ? 2 : 3};
+        const bool joined = (centre >= level) == (c[0] >= level);
+        const int order[4] = {0, joined ? 1 : 3, joined ? 2 : 1, joined ? 3 : 2};
         out.push_back(cross[order[0]]);
         out.push_back(cross[order[1]]);
         out.push_back({nan, nan});

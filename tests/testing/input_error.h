@@ -1,0 +1,28 @@
+// Checks that a call fails with InputError (bad input, exit code 2) and a message that
+// names the problem.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <source_location>
+#include <string>
+#include <string_view>
+
+namespace vergence::testing {
+
+// The message of the InputError that `fn` throws, or "(no error)" when it returns. Any
+// other exception propagates (and fails the test).
+std::string InputErrorMessage(const std::function<void()>& fn);
+
+// Success when `fn` throws InputError whose message contains `part`.
+::testing::AssertionResult ThrowsInputError(const std::function<void()>& fn, std::string_view part);
+
+// EXPECT_TRUE(ThrowsInputError(fn, part)), reported at the caller's line.
+inline void ExpectInputError(const std::function<void()>& fn, std::string_view part,
+                             std::source_location where = std::source_location::current()) {
+  const ::testing::AssertionResult r = ThrowsInputError(fn, part);
+  if (!r) ADD_FAILURE_AT(where.file_name(), static_cast<int>(where.line())) << r.message();
+}
+
+}  // namespace vergence::testing

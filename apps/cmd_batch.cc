@@ -7,9 +7,13 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "commands.h"
+#include "vergence/batch/commands.h"
 #include "vergence/batch/manifest.h"
 #include "vergence/batch/runner.h"
 #include "vergence/util/error.h"
@@ -28,34 +32,89 @@ struct MergeArgs {
   std::string out;
 };
 
-// The options of every command kind, read from the real parser, so that a manifest's
-// parameter names are checked before anything runs.
-batch::CommandCatalog Catalog(const CLI::App* root) {
-  batch::CommandCatalog catalog;
-  for (const batch::CommandKind& kind : batch::CommandKinds()) {
-    const CLI::App* app = root;
-    try {
-      for (const std::string& w : kind.words) app = app->get_subcommand(w);
-    } catch (const CLI::OptionNotFound&) {
-      continue;
-    }
-    batch::CommandOptions o;
-    for (const CLI::Option* opt : app->get_options()) {
-      // Flags (add_flag, with or without a variable) expect no argument.
-      const bool value = opt->get_expected_max() != 0;
-      std::vector<std::string> names = opt->get_lnames();
-      for (const std::string& s : opt->get_snames()) names.push_back(s);
-      for (const std::string& n : names) {
-        if (n == "help") continue;
-        o.takes_value[n] = value;
-      }
-      if (opt->get_required() && !opt->get_lnames().empty()) {
-        o.required.push_back(opt->get_lnames().front());
-      }
-    }
-    catalog[kind.name] = std::move(o);
+// What the batch must know about a command beyond its parser: the options through which
+// it writes files, which the batch points into the run folder, and the file names there.
+struct OutputFile {
+  const char* option = "";  // long option name; "": none
+  const char* file = "";
+};
+struct BatchCommand {
+  const char* name;                 // its subcommand words, space-separated
+  OutputFile summary;               // its JSON summary, the metrics of a run
+  std::vector<OutputFile> outputs;  // what a manifest may ask for in "outputs"
+  OutputFile result;                // a file it always writes
+};
+
+const std::vector<BatchCommand>& BatchCommands() {
+  const OutputFile none, json{"json", batch::kSummaryFile}, png{"png", "plot.png"},
+      csv{"csv", "data.csv"};
+  static const std::vector<BatchCommand> commands = {
+      {"stability-map planar", json, {png, csv}, none},
+      {"stability-map rig", json, {png, csv}, none},
+      {"compare-bounds", json, {png}, none},
+      {"gain-bounds planar", json, {png, csv}, none},
+      {"gain-bounds rig", json, {png, csv}, none},
+      {"margin", json, {}, none},
+      {"simulate-log", none, {}, {"output", "log.csv"}},
+      {"calibrate", {"report", batch::kSummaryFile}, {}, {"output", "rig.json"}},
+      {"track-markers", none, {}, {"output", "log.csv"}},
+      {"servo", json, {png, csv}, none},
+      {"validate", json, {png, csv}, none},
+  };
+  return commands;
+}
+
+// The option of `cmd` that `f` names, with its other names; throws std::logic_error when
+// the parser has no such option taking a value (the table above drifted from it).
+std::optional<batch::OutputOption> OutputOptionOf(const CLI::App* cmd, const std::string& name,
+                                                  const OutputFile& f) {
+  if (std::string(f.option).empty()) return std::nullopt;
+  const CLI::Option* opt = cmd->get_option_no_throw(std::string("--") + f.option);
+  if (opt == nullptr || opt->get_expected_max() == 0) {
+    throw std::logic_error("batch: '" + name + "' has no option --" + f.option +
+                           " taking a file name");
   }
-  return catalog;
+  batch::OutputOption o{f.option, {}, f.file};
+  for (const std::string& n : opt->get_lnames()) {
+    if (n != f.option) o.aliases.push_back(n);
+  }
+  for (const std::string& n : opt->get_snames()) o.aliases.push_back(n);
+  return o;
+}
+
+// A command as the batch sees it: words and options read from the real parser, so that
+// a manifest's parameter names are checked before anything runs.
+batch::CommandSpec SpecOf(const CLI::App* root, const BatchCommand& c) {
+  batch::CommandSpec spec;
+  spec.name = c.name;
+  std::istringstream words(c.name);
+  for (std::string w; words >> w;) spec.words.push_back(w);
+  const CLI::App* cmd = root;
+  try {
+    for (const std::string& w : spec.words) cmd = cmd->get_subcommand(w);
+  } catch (const CLI::OptionNotFound&) {
+    throw std::logic_error("batch: no command '" + spec.name + "' to register");
+  }
+  batch::CommandOptions o;
+  for (const CLI::Option* opt : cmd->get_options()) {
+    // Flags (add_flag, with or without a variable) expect no argument.
+    const bool value = opt->get_expected_max() != 0;
+    std::vector<std::string> names = opt->get_lnames();
+    for (const std::string& s : opt->get_snames()) names.push_back(s);
+    for (const std::string& n : names) {
+      if (n == "help") continue;
+      o.takes_value[n] = value;
+    }
+    if (opt->get_required() && !opt->get_lnames().empty()) {
+      o.required.push_back(opt->get_lnames().front());
+    }
+  }
+  spec.options = std::move(o);
+  spec.summary = OutputOptionOf(cmd, spec.name, c.summary);
+  for (const OutputFile& f : c.outputs) spec.outputs.push_back(*OutputOptionOf(cmd, spec.name, f));
+  spec.result = OutputOptionOf(cmd, spec.name, c.result);
+  spec.seed_option = "seed";
+  return spec;
 }
 
 // The running binary itself: a forked child execs /proc/self/exe, which stays valid
@@ -74,11 +133,9 @@ void PrintFailures(const std::vector<batch::ExpectationFailure>& failures,
   }
 }
 
-void RunBatch(const BatchArgs& a, const CLI::App* root) {
+void RunBatch(const BatchArgs& a) {
   Require(!(a.resume && a.force), "give at most one of --resume and --force");
-  batch::ManifestOptions mo;
-  mo.catalog = Catalog(root);
-  const batch::Manifest m = batch::ReadManifest(a.manifest, mo);
+  const batch::Manifest m = batch::ReadManifest(a.manifest);
   batch::BatchOptions o;
   o.out_dir = a.out.empty() ? "batch-" + std::filesystem::path(a.manifest).stem().string() : a.out;
   o.jobs =
@@ -121,15 +178,13 @@ void RunBatch(const BatchArgs& a, const CLI::App* root) {
   }
 }
 
-void RunMerge(const MergeArgs& a, const CLI::App* root) {
+void RunMerge(const MergeArgs& a) {
   std::string out = a.out;
   if (out.empty()) {
     Require(a.dirs.size() == 1, "batch-merge: give --out DIR when merging several folders");
     out = a.dirs.front();
   }
-  batch::ManifestOptions mo;
-  mo.catalog = Catalog(root);
-  const batch::MergeSummary s = batch::MergeBatches(a.dirs, out, mo);
+  const batch::MergeSummary s = batch::MergeBatches(a.dirs, out, batch::ManifestOptions{});
   std::fprintf(stderr, "batch-merge: %d run(s): %d ok, %d failed, %d without result (%d copied)\n",
                s.total, s.ok, s.failed, s.missing, s.copied);
   std::fprintf(stderr, "batch-merge: results in %s\n",
@@ -162,7 +217,7 @@ void RegisterBatch(CLI::App* app) {
   cmd->add_flag("--resume", a->resume, "skip complete runs (the default)");
   cmd->add_flag("--force", a->force, "rerun every run, complete or not");
   cmd->add_flag("--dry-run", a->dry_run, "list the runs and their command lines; run nothing");
-  cmd->callback([a, app] { RunBatch(*a, app); });
+  cmd->callback([a] { RunBatch(*a); });
 
   auto m = std::make_shared<MergeArgs>();
   CLI::App* merge = app->add_subcommand(
@@ -171,7 +226,13 @@ void RegisterBatch(CLI::App* app) {
       "identical to a single-process run; run folders are copied into --out.");
   merge->add_option("dirs", m->dirs, "batch output folders")->required();
   merge->add_option("--out", m->out, "output folder (default: the folder, when only one)");
-  merge->callback([m, app] { RunMerge(*m, app); });
+  merge->callback([m] { RunMerge(*m); });
+}
+
+void RegisterBatchCommands(const CLI::App* app) {
+  for (const BatchCommand& c : BatchCommands()) {
+    batch::ProcessCommands().Register(SpecOf(app, c));
+  }
 }
 
 }  // namespace vergence::cli

@@ -17,6 +17,9 @@ void RegisterCalibrate(CLI::App* app);
 void RegisterSimulateLog(CLI::App* app);
 void RegisterTrackMarkers(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
+// Registers with the batch layer (batch::ProcessCommands()) every command a manifest
+// may run, its options read from `app`'s parser; call after the Register* calls above.
+void RegisterBatchCommands(const CLI::App* app);
 
 // Thrown by a command that finished but must exit with `code` (e.g. 1: a batch
 // expectation failed); main returns it.

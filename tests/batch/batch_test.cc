@@ -3,9 +3,11 @@
 
 #include <nlohmann/json.hpp>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "testing/input_error.h"
 #include "vergence/batch/manifest.h"
 #include "vergence/batch/results.h"
 #include "vergence/batch/runner.h"
@@ -52,37 +54,67 @@ std::vector<std::string> Ids(const Manifest& m) {
   return ids;
 }
 
-std::string ErrorOf(const std::string& text, const ManifestOptions& o = {}) {
-  try {
-    ParseManifest(text, "m.json", o);
-  } catch (const InputError& e) {
-    return e.what();
+// The commands these tests name, registered as an app would (the app reads the options
+// from its parser); `checked` also gives compare-bounds and stability-map rig their
+// options, so that their parameter names are checked (margin's stay unchecked).
+CommandRegistry TestCommands(bool checked) {
+  const OutputOption json_summary{"json", {}, kSummaryFile}, png{"png", {}, "plot.png"},
+      csv{"csv", {}, "data.csv"};
+  CommandSpec cmp{"compare-bounds", {"compare-bounds"}, json_summary, {png}, {}, "seed", {}};
+  CommandSpec margin{"margin", {"margin"}, json_summary, {}, {}, "seed", {}};
+  CommandSpec rig{
+      "stability-map rig", {"stability-map", "rig"}, json_summary, {png, csv}, {}, "seed", {}};
+  if (checked) {
+    cmp.options = CommandOptions{{{"alpha", true},
+                                  {"baseline", true},
+                                  {"x", true},
+                                  {"z", true},
+                                  {"threads", true},
+                                  {"png", true},
+                                  {"json", true}},
+                                 {"alpha", "x", "z"}};
+    rig.options = CommandOptions{{{"estimate", true}, {"volume", false}, {"seed", true}}, {}};
   }
-  return "(no error)";
+  CommandRegistry r;
+  r.Register(cmp);
+  r.Register(margin);
+  r.Register(rig);
+  return r;
 }
 
-CommandCatalog TestCatalog() {
-  CommandCatalog c;
-  c["compare-bounds"].takes_value = {{"alpha", true}, {"baseline", true}, {"x", true},
-                                     {"z", true},     {"threads", true},  {"png", true},
-                                     {"json", true}};
-  c["compare-bounds"].required = {"alpha", "x", "z"};
-  c["stability-map rig"].takes_value = {{"estimate", true}, {"volume", false}, {"seed", true}};
-  return c;
+ManifestOptions With(const CommandRegistry* commands) {
+  ManifestOptions o;
+  o.commands = commands;
+  return o;
+}
+
+// The test commands without option checks.
+const ManifestOptions& Unchecked() {
+  static const CommandRegistry commands = TestCommands(false);
+  static const ManifestOptions o = With(&commands);
+  return o;
+}
+
+Manifest Parse(const std::string& text, const std::string& file) {
+  return ParseManifest(text, file, Unchecked());
+}
+
+std::string ErrorOf(const std::string& text, const ManifestOptions& o = Unchecked()) {
+  return testing::InputErrorMessage([&] { ParseManifest(text, "m.json", o); });
 }
 
 TEST(Manifest, GoldenIdsAreStable) {
-  const Manifest m = ParseManifest(kGolden, "golden.json");
+  const Manifest m = Parse(kGolden, "golden.json");
   const std::vector<std::string> want = {"cmp/18ddc2fe40b3e5db",    "cmp/cd8137cd06cde470",
                                          "cmp/02e32d02ff58fbd5",    "margin/a935baa531515251",
                                          "margin/b87d105188e48c03", "margin/f69ffc2ba6eb48bf"};
   EXPECT_EQ(Ids(m), want);
   // Key order and 15 vs 15.0 do not change any id.
-  EXPECT_EQ(Ids(ParseManifest(kGoldenReordered, "reordered.json")), want);
+  EXPECT_EQ(Ids(Parse(kGoldenReordered, "reordered.json")), want);
 }
 
 TEST(Manifest, IdIsTheHashOfTheCanonicalRun) {
-  const Manifest m = ParseManifest(kGolden, "golden.json");
+  const Manifest m = Parse(kGolden, "golden.json");
   const batch::Run& r = m.experiments[0].runs[2];
   EXPECT_EQ(r.params, json::parse(R"({"alpha": 15, "baseline": 2, "x": "-3:3:21",
                                       "z": "0.05:6:20"})"));
@@ -93,11 +125,11 @@ TEST(Manifest, IdIsTheHashOfTheCanonicalRun) {
 }
 
 TEST(Manifest, RangesStepInExactDecimals) {
-  const Manifest m = ParseManifest(R"({"experiments": [{"name": "g", "command": "margin",
+  const Manifest m = Parse(R"({"experiments": [{"name": "g", "command": "margin",
       "params": {"planar": 2, "region": "point:0,6", "family": "inward"},
       "sweep": {"evaluations": {"from": 0.1, "to": 0.5, "step": 0.1},
                 "tolerance": {"from": 1, "to": 0, "step": -0.25}}}]})",
-                                   "r.json");
+                           "r.json");
   std::set<double> ev, tol;
   std::set<std::string> tol_text;
   for (const batch::Run& r : m.experiments[0].runs) {
@@ -112,12 +144,12 @@ TEST(Manifest, RangesStepInExactDecimals) {
 }
 
 TEST(Manifest, CartesianProductZipsAndDefaults) {
-  const Manifest m = ParseManifest(R"({"defaults": {"baseline": 3, "threads": 1},
+  const Manifest m = Parse(R"({"defaults": {"baseline": 3, "threads": 1},
     "experiments": [{"name": "c", "command": "compare-bounds",
       "params": {"baseline": 2},
       "sweep": {"x": ["-3:3:11", "-2:2:11"]},
       "zip": {"alpha": [5, 10, 15], "z": ["0.1:6:10", "0.2:6:10", "0.3:6:10"]}}]})",
-                                   "z.json");
+                           "z.json");
   const Experiment& e = m.experiments[0];
   ASSERT_EQ(e.runs.size(), 6u);
   EXPECT_EQ(e.swept, (std::vector<std::string>{"alpha", "x", "z"}));
@@ -140,7 +172,7 @@ TEST(Manifest, DerivedSeedsAreDeterministicAndDistinct) {
   const std::string text = R"({"seed": 7, "experiments": [{"name": "s", "command": "margin",
       "params": {"planar": 2, "region": "point:0,6", "family": "inward", "algorithm": "isres"},
       "seeds": {"replicates": 4}}]})";
-  const Manifest a = ParseManifest(text, "s.json"), b = ParseManifest(text, "s.json");
+  const Manifest a = Parse(text, "s.json"), b = Parse(text, "s.json");
   ASSERT_EQ(a.experiments[0].runs.size(), 4u);
   std::set<int64_t> seeds;
   for (size_t i = 0; i < 4; ++i) {
@@ -156,18 +188,18 @@ TEST(Manifest, DerivedSeedsAreDeterministicAndDistinct) {
   // Another base seed gives other seeds.
   std::string other = text;
   other.replace(other.find("\"seed\": 7"), 9, "\"seed\": 8");
-  EXPECT_NE(ParseManifest(other, "s.json").experiments[0].runs[0].params["seed"],
+  EXPECT_NE(Parse(other, "s.json").experiments[0].runs[0].params["seed"],
             a.experiments[0].runs[0].params["seed"]);
   EXPECT_EQ(a.experiments[0].swept, (std::vector<std::string>{"$replicate", "seed"}));
 }
 
 TEST(Manifest, CommandLineIsBuiltFromParameters) {
-  const Manifest m = ParseManifest(R"({"experiments": [{"name": "r",
+  const Manifest m = Parse(R"({"experiments": [{"name": "r",
       "command": "stability-map rig", "outputs": ["png"],
       "params": {"estimate": "rig.json", "perturb": "inward=${a}", "theta": [15, -15],
                  "volume": true, "quiet": false, "gain": 0.5, "note": "${run_dir}/n.json"},
       "sweep": {"$a": [2]}}]})",
-                                   "c.json");
+                           "c.json");
   const std::vector<std::string> args = BuildArgs(m.experiments[0].runs[0], "out/r/x");
   EXPECT_EQ(args, (std::vector<std::string>{
                       "stability-map", "rig", "--estimate=rig.json", "--gain=0.5",
@@ -221,8 +253,8 @@ TEST(Manifest, ErrorsNameTheirJsonPath) {
     EXPECT_EQ(err.rfind("m.json", 0), 0u) << err;
   }
   // With the command line's options: unknown options, flags, required options.
-  ManifestOptions o;
-  o.catalog = TestCatalog();
+  const CommandRegistry checked = TestCommands(true);
+  const ManifestOptions o = With(&checked);
   EXPECT_NE(ErrorOf(head + R"({"name": "b", "command": "compare-bounds",
       "params": {"x": "-3:3:11", "z": "0.1:6:10", "alfa": 5}}]})",
                     o)
@@ -250,11 +282,62 @@ TEST(Manifest, ErrorsNameTheirJsonPath) {
             "(no error)");
 }
 
+TEST(Manifest, CommandsComeFromTheRegistry) {
+  // Everything the batch says about a command comes from its spec: a command whose result
+  // goes through an option with a short alias and that has no seed option, and one with
+  // a summary and two outputs.
+  CommandRegistry r;
+  r.Register(
+      {"log", {"simulate", "log"}, {}, {}, OutputOption{"output", {"o"}, "log.csv"}, "", {}});
+  r.Register({"map",
+              {"map"},
+              OutputOption{"json", {}, kSummaryFile},
+              {{"svg", {}, "plot.svg"}, {"png", {}, "plot.png"}},
+              {},
+              "seed",
+              {}});
+  EXPECT_THROW(r.Register({"map", {"map"}, {}, {}, {}, "", {}}), std::logic_error);
+  EXPECT_EQ(r.Find("nope"), nullptr);
+  EXPECT_EQ(r.OutputNames(), (std::vector<std::string>{"svg", "png"}));
+  const ManifestOptions o = With(&r);
+  const Manifest m = ParseManifest(R"({"experiments": [
+      {"name": "a", "command": "log", "params": {"n": 3}},
+      {"name": "b", "command": "map", "outputs": ["png", "svg"], "seeds": {}}]})",
+                                   "r.json", o);
+  EXPECT_EQ(BuildArgs(m.experiments[0].runs[0], "d"),
+            (std::vector<std::string>{"simulate", "log", "--n=3", "--output=d/log.csv"}));
+  const batch::Run& b = m.experiments[1].runs[0];
+  EXPECT_EQ(b.outputs, (std::vector<std::string>{"png", "svg"}));
+  EXPECT_EQ(BuildArgs(b, "d"), (std::vector<std::string>{"map", "--seed=" + b.params["seed"].dump(),
+                                                         "--json=d/summary.json",
+                                                         "--png=d/plot.png", "--svg=d/plot.svg"}));
+  const std::string head = R"({"experiments": [{"name": "a", "command": )";
+  struct Case {
+    std::string text, want;
+  };
+  const std::vector<Case> cases = {
+      {R"("log", "params": {"o": "x"}}]})",
+       "field 'experiments[0].params.o': --o is set by the batch"},
+      {R"("log", "params": {"output": "x"}}]})",
+       "field 'experiments[0].params.output': --output is set by the batch"},
+      {R"("log", "outputs": ["pdf"]}]})",
+       "field 'experiments[0].outputs[0]': unknown output 'pdf' (svg, png)"},
+      {R"("log", "outputs": ["png"]}]})", "field 'experiments[0].outputs[0]': 'log' writes no png"},
+      {R"("log", "outputs": "png"}]})", "expected a list like [\"svg\", \"png\"], got a string"},
+      {R"("log", "seeds": {}}]})", "field 'experiments[0].seeds': 'log' has no seed option"},
+      {R"("grid"}]})", "field 'experiments[0].command': unknown command 'grid' (known: log, map)"},
+  };
+  for (const Case& c : cases) {
+    const std::string err = ErrorOf(head + c.text, o);
+    EXPECT_NE(err.find(c.want), std::string::npos) << "got: " << err << "\nwant: " << c.want;
+  }
+}
+
 TEST(Shard, PartitionsAndBalances) {
-  const Manifest m = ParseManifest(R"({"experiments": [{"name": "g", "command": "margin",
+  const Manifest m = Parse(R"({"experiments": [{"name": "g", "command": "margin",
       "params": {"planar": 2, "region": "point:0,6", "family": "inward"},
       "sweep": {"radius": {"from": 1, "to": 10, "step": 1}}}]})",
-                                   "s.json");
+                           "s.json");
   const std::vector<const batch::Run*> all = m.AllRuns();
   ASSERT_EQ(all.size(), 10u);
   for (size_t i = 1; i < all.size(); ++i) EXPECT_LT(all[i - 1]->id, all[i]->id);
@@ -310,10 +393,10 @@ TEST(Shard, ParsesSpecsAndSlurmArrays) {
 }
 
 TEST(Results, ExpectationsFailWhenTheyShould) {
-  const Manifest m = ParseManifest(R"({"experiments": [{"name": "c", "command": "compare-bounds",
+  const Manifest m = Parse(R"({"experiments": [{"name": "c", "command": "compare-bounds",
       "params": {"x": "-3:3:11", "z": "0.1:6:10"}, "sweep": {"alpha": [5, 10, 15, 20]},
       "expect": {"agreement": ">= 0.999", "converged": true, "n": ["> 1", "<= 3"]}}]})",
-                                   "e.json");
+                           "e.json");
   const Experiment& e = m.experiments[0];
   Records rec;
   auto ok = [](json metrics) {
@@ -355,10 +438,10 @@ TEST(Results, MetricsFlattenAndTimingStaysOutOfTheCsv) {
   EXPECT_TRUE(IsTimingMetric("seconds"));
   EXPECT_FALSE(IsTimingMetric("stable_fraction"));
 
-  const Manifest m = ParseManifest(R"({"experiments": [{"name": "c", "command": "margin",
+  const Manifest m = Parse(R"({"experiments": [{"name": "c", "command": "margin",
       "params": {"planar": 2, "region": "point:0,6", "family": "inward"},
       "sweep": {"seed": [1, 2]}}]})",
-                                   "e.json");
+                           "e.json");
   Records rec;
   RunRecord r;
   r.status = "ok";

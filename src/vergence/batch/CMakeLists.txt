@@ -1,2 +1,2 @@
-vergence_module(batch SOURCES manifest.cc runner.cc results.cc
+vergence_module(batch SOURCES commands.cc manifest.cc runner.cc results.cc
                 DEPS vergence_report vergence_util nlohmann_json::nlohmann_json)

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <set>
+#include <stdexcept>
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -276,24 +277,11 @@ json SubstituteAll(const json& v, const json& params) {
   return v;
 }
 
-// The option names the batch writes itself for this command.
-std::set<std::string> ManagedOptions(const CommandKind& kind) {
-  std::set<std::string> s;
-  if (!kind.summary_flag.empty()) s.insert(kind.summary_flag.substr(2));
-  if (kind.png) s.insert("png");
-  if (kind.csv) s.insert("csv");
-  if (!kind.output_flag.empty()) {
-    s.insert(kind.output_flag.substr(2));
-    s.insert("o");
-  }
-  return s;
-}
-
 struct ExperimentContext {
   const std::string& file;
-  const CommandKind& kind;
-  const CommandOptions* options;  // nullptr: unchecked
-  std::set<std::string> managed;
+  const std::string path;  // "experiments[i]"
+  const CommandSpec& spec;
+  const std::set<std::string> managed;  // the options the batch sets itself
 };
 
 // Checks one parameter name and value for this experiment's command.
@@ -318,10 +306,10 @@ void CheckParam(const ExperimentContext& ctx, const std::string& name, const jso
              " is set by the batch (it writes into the run folder; ask for extra "
              "outputs with \"outputs\")");
   }
-  if (ctx.options) {
-    const auto it = ctx.options->takes_value.find(name);
-    if (it == ctx.options->takes_value.end()) {
-      Fail(ctx.file, path, "unknown parameter: '" + ctx.kind.name + "' has no option --" + name);
+  if (ctx.spec.options) {
+    const auto it = ctx.spec.options->takes_value.find(name);
+    if (it == ctx.spec.options->takes_value.end()) {
+      Fail(ctx.file, path, "unknown parameter: '" + ctx.spec.name + "' has no option --" + name);
     }
     if (!it->second && !value.is_boolean()) {
       Fail(ctx.file, path,
@@ -350,8 +338,357 @@ void CheckReferences(const json& v, const std::set<std::string>& vars, const std
   }
 }
 
+// An experiment's parameters as they are parsed: fixed values, then the swept axes.
+struct ParamSpace {
+  json fixed = json::object();
+  std::map<std::string, std::string> origin;  // fixed parameter -> JSON path that set it
+  std::set<std::string> own;                  // set in the experiment's "params"
+  std::vector<Axis> axes;                     // one per sweep key, zip group, replicates
+  std::set<std::string> swept;
+  std::string seed_param;  // the option derived per run; "" without "seeds"
+
+  bool Sets(const std::string& k) const { return fixed.contains(k) || swept.count(k); }
+};
+
+// The experiment's name (a folder name, unique in the manifest).
+std::string ParseName(const json& e, const std::string& file, const std::string& path,
+                      std::set<std::string>* names) {
+  if (!e.contains("name")) Fail(file, path, "missing key 'name'");
+  const std::string name = RequireString(e["name"], file, Key(path, "name"));
+  if (name.empty() || name[0] == '.' || !std::all_of(name.begin(), name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+      })) {
+    Fail(file, Key(path, "name"),
+         "bad experiment name '" + name + "' (letters, digits, '-', '_', '.'; used as a folder)");
+  }
+  if (!names->insert(name).second) {
+    Fail(file, Key(path, "name"), "two experiments are named '" + name + "'");
+  }
+  return name;
+}
+
+// The registered command the experiment names.
+std::shared_ptr<const CommandSpec> ParseCommand(const json& e, const std::string& file,
+                                                const std::string& path,
+                                                const CommandRegistry& commands) {
+  if (!e.contains("command")) Fail(file, path, "missing key 'command'");
+  const std::string name = RequireString(e["command"], file, Key(path, "command"));
+  std::shared_ptr<const CommandSpec> spec = commands.Find(name);
+  if (!spec) {
+    std::string list;
+    for (const std::string& k : commands.Names()) list += (list.empty() ? "" : ", ") + k;
+    Fail(file, Key(path, "command"), "unknown command '" + name + "' (known: " + list + ")");
+  }
+  return spec;
+}
+
+// Fixed parameters: the manifest's defaults, then the experiment's own "params".
+void AddFixedParams(const ExperimentContext& ctx, const json& e, const json& defaults,
+                    ParamSpace* ps) {
+  for (const auto& [k, v] : defaults.items()) {
+    CheckParam(ctx, k, v, Key("defaults", k));
+    ps->fixed[k] = ParseValue(v, ctx.file, Key("defaults", k), false);
+    ps->origin[k] = Key("defaults", k);
+  }
+  if (!e.contains("params")) return;
+  const std::string pp = Key(ctx.path, "params");
+  for (const auto& [k, v] : RequireObject(e["params"], ctx.file, pp).items()) {
+    CheckParam(ctx, k, v, Key(pp, k));
+    ps->fixed[k] = ParseValue(v, ctx.file, Key(pp, k), false);
+    ps->origin[k] = Key(pp, k);
+    ps->own.insert(k);
+  }
+}
+
+// Marks `k` (at JSON path `kp`) swept; it may be neither set in "params" nor swept twice.
+void AddSwept(const ExperimentContext& ctx, const std::string& k, const std::string& kp,
+              ParamSpace* ps) {
+  if (ps->own.count(k)) Fail(ctx.file, kp, "'" + k + "' is also set in " + ps->origin[k]);
+  if (!ps->swept.insert(k).second) Fail(ctx.file, kp, "'" + k + "' is swept twice");
+}
+
+// The values of a swept parameter, each checked against the command's options.
+std::vector<json> ParseSweptValues(const ExperimentContext& ctx, const std::string& k,
+                                   const json& v, const std::string& kp) {
+  std::vector<json> vals = ParseSweepValues(v, ctx.file, kp);
+  for (const json& val : vals) CheckParam(ctx, k, val, kp);
+  return vals;
+}
+
+// "sweep": one axis per key, in sorted key order.
+void AddSweepAxes(const ExperimentContext& ctx, const json& e, ParamSpace* ps) {
+  if (!e.contains("sweep")) return;
+  const std::string sp = Key(ctx.path, "sweep");
+  const json& sw = RequireObject(e["sweep"], ctx.file, sp);
+  if (sw.empty()) Fail(ctx.file, sp, "empty sweep (expected at least one parameter)");
+  for (const auto& [k, v] : sw.items()) {
+    const std::string kp = Key(sp, k);
+    AddSwept(ctx, k, kp, ps);
+    Axis a;
+    a.keys = {k};
+    for (json& val : ParseSweptValues(ctx, k, v, kp)) a.points.push_back({std::move(val)});
+    ps->axes.push_back(std::move(a));
+  }
+}
+
+// One zip group (at JSON path `gp`): its lists advance together, so they have one length.
+Axis ParseZipGroup(const ExperimentContext& ctx, const json& group, const std::string& gp,
+                   ParamSpace* ps) {
+  RequireObject(group, ctx.file, gp);
+  if (group.empty()) Fail(ctx.file, gp, "empty zip (expected at least one parameter)");
+  Axis a;
+  std::string lengths;
+  std::vector<std::vector<json>> columns;
+  for (const auto& [k, v] : group.items()) {
+    const std::string kp = Key(gp, k);
+    AddSwept(ctx, k, kp, ps);
+    std::vector<json> vals = ParseSweptValues(ctx, k, v, kp);
+    lengths += (lengths.empty() ? "" : ", ") + k + ": " + std::to_string(vals.size());
+    a.keys.push_back(k);
+    columns.push_back(std::move(vals));
+  }
+  const size_t n = columns.front().size();
+  for (const auto& c : columns) {
+    if (c.size() != n) {
+      Fail(ctx.file, gp, "zipped lists have different lengths (" + lengths + ")");
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<json> point;
+    for (auto& c : columns) point.push_back(c[i]);
+    a.points.push_back(std::move(point));
+  }
+  return a;
+}
+
+// "zip": one group (an object) or a list of groups, one axis each.
+void AddZipAxes(const ExperimentContext& ctx, const json& e, ParamSpace* ps) {
+  if (!e.contains("zip")) return;
+  const std::string zp = Key(ctx.path, "zip");
+  const json& z = e["zip"];
+  if (!z.is_array()) {
+    ps->axes.push_back(ParseZipGroup(ctx, z, zp, ps));
+    return;
+  }
+  if (z.empty()) Fail(ctx.file, zp, "empty zip (expected at least one group)");
+  for (size_t g = 0; g < z.size(); ++g)
+    ps->axes.push_back(ParseZipGroup(ctx, z[g], Index(zp, g), ps));
+}
+
+// "seeds": a command option derived per run, and replicates (an axis of "$replicate").
+void AddSeeds(const ExperimentContext& ctx, const json& e, ParamSpace* ps) {
+  if (!e.contains("seeds")) return;
+  const std::string& file = ctx.file;
+  const std::string sp = Key(ctx.path, "seeds");
+  const json& s = RequireObject(e["seeds"], file, sp);
+  CheckKeys(s, {"param", "replicates"}, file, sp);
+  std::string seed_param = ctx.spec.seed_option;
+  if (s.contains("param")) {
+    seed_param = RequireString(s["param"], file, Key(sp, "param"));
+  } else if (seed_param.empty()) {
+    Fail(file, sp, "'" + ctx.spec.name + "' has no seed option; name one with \"param\"");
+  }
+  CheckParam(ctx, seed_param, json(1), Key(sp, "param"));
+  if (seed_param[0] == '$') Fail(file, Key(sp, "param"), "the seed must be a command option");
+  if (ps->Sets(seed_param)) {
+    Fail(file, Key(sp, "param"), "'" + seed_param + "' is derived here and set elsewhere too");
+  }
+  int replicates = 1;
+  if (s.contains("replicates")) {
+    const json& r = s["replicates"];
+    if (!r.is_number_integer() || r.get<int64_t>() < 1 || r.get<int64_t>() > 10000) {
+      Fail(file, Key(sp, "replicates"), "expected an integer from 1 to 10000");
+    }
+    replicates = r.get<int>();
+  }
+  if (replicates > 1) {
+    if (ps->Sets("$replicate")) {
+      Fail(file, Key(sp, "replicates"), "$replicate is set by replicates and elsewhere too");
+    }
+    Axis a;
+    a.keys = {"$replicate"};
+    for (int r = 0; r < replicates; ++r) a.points.push_back({json(r)});
+    ps->axes.push_back(std::move(a));
+    ps->swept.insert("$replicate");
+  }
+  ps->swept.insert(seed_param);
+  ps->seed_param = seed_param;
+}
+
+// Every "${name}" must name a variable that is set (fixed or swept).
+void CheckVariableReferences(const ExperimentContext& ctx, const ParamSpace& ps) {
+  std::set<std::string> vars;
+  for (const auto& [k, v] : ps.fixed.items()) {
+    if (k[0] == '$') vars.insert(k);
+  }
+  for (const std::string& k : ps.swept) {
+    if (k[0] == '$') vars.insert(k);
+  }
+  for (const auto& [k, v] : ps.fixed.items()) {
+    CheckReferences(v, vars, ctx.file, ps.origin.at(k));
+  }
+  for (const Axis& a : ps.axes) {
+    for (const auto& point : a.points) {
+      for (size_t k = 0; k < a.keys.size(); ++k) {
+        CheckReferences(point[k], vars, ctx.file, Key(ctx.path, "sweep") + "." + a.keys[k]);
+      }
+    }
+  }
+}
+
+// The command's required options must be set (the batch's own outputs aside).
+void CheckRequiredOptions(const ExperimentContext& ctx, const ParamSpace& ps) {
+  if (!ctx.spec.options) return;
+  for (const std::string& r : ctx.spec.options->required) {
+    if (ctx.managed.count(r)) continue;
+    if (!ps.Sets(r) && r != ps.seed_param) {
+      Fail(ctx.file, ctx.path,
+           "missing parameter '" + r + "' (--" + r + " is required by '" + ctx.spec.name + "')");
+    }
+  }
+}
+
+// "outputs": extra files the command writes, by option name; sorted, once each.
+std::vector<std::string> ParseOutputs(const ExperimentContext& ctx, const json& e,
+                                      const CommandRegistry& commands) {
+  std::vector<std::string> outputs;
+  if (!e.contains("outputs")) return outputs;
+  const std::string op = Key(ctx.path, "outputs");
+  const json& list = e["outputs"];
+  const std::vector<std::string> known = commands.OutputNames();
+  std::string names, quoted;  // "a, b" and "\"a\", \"b\""
+  for (const std::string& k : known) {
+    names += (names.empty() ? "" : ", ") + k;
+    quoted += (quoted.empty() ? "\"" : ", \"") + k + "\"";
+  }
+  if (!list.is_array()) {
+    Fail(ctx.file, op, "bad type: expected a list like [" + quoted + "], got " + TypeName(list));
+  }
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string o = RequireString(list[i], ctx.file, Index(op, i));
+    if (std::find(known.begin(), known.end(), o) == known.end()) {
+      Fail(ctx.file, Index(op, i), "unknown output '" + o + "' (" + names + ")");
+    }
+    if (!ctx.spec.FindOutput(o)) {
+      Fail(ctx.file, Index(op, i), "'" + ctx.spec.name + "' writes no " + o);
+    }
+    outputs.push_back(o);
+  }
+  std::sort(outputs.begin(), outputs.end());
+  outputs.erase(std::unique(outputs.begin(), outputs.end()), outputs.end());
+  return outputs;
+}
+
+// "timeout": seconds > 0; 0 when absent (no limit).
+double ParseTimeout(const json& e, const std::string& file, const std::string& path) {
+  if (!e.contains("timeout")) return 0;
+  const json& t = e["timeout"];
+  if (!t.is_number() || !(t.get<double>() > 0)) {
+    Fail(file, Key(path, "timeout"), "expected a number of seconds > 0");
+  }
+  return t.get<double>();
+}
+
+// "expect": {METRIC: CONDITION | [CONDITION, ...]}.
+std::vector<Expectation> ParseExpectations(const json& e, const std::string& file,
+                                           const std::string& path) {
+  std::vector<Expectation> out;
+  if (!e.contains("expect")) return out;
+  const std::string xp = Key(path, "expect");
+  for (const auto& [k, v] : RequireObject(e["expect"], file, xp).items()) {
+    Expectation x;
+    x.metric = k;
+    if (k.empty()) Fail(file, xp, "empty metric name");
+    if (v.is_array()) {
+      if (v.empty()) Fail(file, Key(xp, k), "empty list of conditions");
+      for (size_t i = 0; i < v.size(); ++i) {
+        x.conditions.push_back(ParseCondition(v[i], file, Index(Key(xp, k), i)));
+      }
+    } else {
+      x.conditions.push_back(ParseCondition(v, file, Key(xp, k)));
+    }
+    out.push_back(std::move(x));
+  }
+  return out;
+}
+
+// "plots": metric names.
+std::vector<std::string> ParsePlots(const json& e, const std::string& file,
+                                    const std::string& path) {
+  std::vector<std::string> out;
+  if (!e.contains("plots")) return out;
+  const std::string pp = Key(path, "plots");
+  if (!e["plots"].is_array()) Fail(file, pp, "bad type: expected a list of metric names");
+  for (size_t i = 0; i < e["plots"].size(); ++i) {
+    out.push_back(RequireString(e["plots"][i], file, Index(pp, i)));
+  }
+  return out;
+}
+
+// The parameters of one run: the fixed values with one point of every axis, "${var}"
+// substituted, and the derived seed (a hash of everything else about the run).
+json ResolveParams(const ParamSpace& ps, const std::vector<size_t>& at, const std::string& command,
+                   int64_t base_seed) {
+  json params = ps.fixed;
+  for (size_t a = 0; a < ps.axes.size(); ++a) {
+    for (size_t k = 0; k < ps.axes[a].keys.size(); ++k) {
+      params[ps.axes[a].keys[k]] = ps.axes[a].points[at[a]][k];
+    }
+  }
+  json resolved = json::object();
+  for (const auto& [k, v] : params.items()) resolved[k] = SubstituteAll(v, params);
+  if (!ps.seed_param.empty()) {
+    const json basis = {{"base", base_seed},
+                        {"command", command},
+                        {"params", resolved},
+                        {"replicate", resolved.value("$replicate", json(0))}};
+    resolved[ps.seed_param] = static_cast<int64_t>(Fnv1a64(basis.dump()) & 0x7fffffffULL);
+  }
+  return resolved;
+}
+
+// The cartesian product over the axes, the first axis slowest, into `ex->runs`; two runs
+// with the same parameters are an error.
+void ExpandRuns(const ExperimentContext& ctx, const ParamSpace& ps, size_t ei, int64_t base_seed,
+                const std::shared_ptr<const CommandSpec>& spec,
+                const std::vector<std::string>& outputs, double timeout, Experiment* ex) {
+  int64_t total = 1;
+  for (const Axis& a : ps.axes) {
+    total *= static_cast<int64_t>(a.points.size());
+    if (total > kMaxRuns) {
+      Fail(ctx.file, ctx.path, "more than " + std::to_string(kMaxRuns) + " runs");
+    }
+  }
+  std::vector<size_t> at(ps.axes.size(), 0);
+  std::map<std::string, int> ids;
+  for (int64_t n = 0; n < total; ++n) {
+    Run run;
+    run.experiment = ex->name;
+    run.experiment_index = static_cast<int>(ei);
+    run.index = static_cast<int>(n);
+    run.command = spec->name;
+    run.spec = spec;
+    run.params = ResolveParams(ps, at, spec->name, base_seed);
+    run.outputs = outputs;
+    run.timeout = timeout;
+    run.id = HexId(Fnv1a64(run.Canonical().dump()));
+    const auto [it, fresh] = ids.emplace(run.id, static_cast<int>(n));
+    if (!fresh) {
+      Fail(ctx.file, ctx.path,
+           "runs " + std::to_string(it->second) + " and " + std::to_string(n) +
+               " resolve to the same parameters " + run.params.dump());
+    }
+    ex->runs.push_back(std::move(run));
+    for (size_t a = ps.axes.size(); a-- > 0;) {
+      if (++at[a] < ps.axes[a].points.size()) break;
+      at[a] = 0;
+    }
+  }
+}
+
+// One experiment, checked in the order its keys are documented, then expanded into runs.
 Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64_t base_seed,
-                           const std::string& file, const ManifestOptions& options,
+                           const std::string& file, const CommandRegistry& commands,
                            std::set<std::string>* names) {
   const std::string path = Index("experiments", ei);
   RequireObject(e, file, path);
@@ -360,279 +697,27 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
              "expect", "plots", "timeout"},
             file, path);
   Experiment ex;
-  if (!e.contains("name")) Fail(file, path, "missing key 'name'");
-  ex.name = RequireString(e["name"], file, Key(path, "name"));
-  if (ex.name.empty() || ex.name[0] == '.' ||
-      !std::all_of(ex.name.begin(), ex.name.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-      })) {
-    Fail(
-        file, Key(path, "name"),
-        "bad experiment name '" + ex.name + "' (letters, digits, '-', '_', '.'; used as a folder)");
-  }
-  if (!names->insert(ex.name).second) {
-    Fail(file, Key(path, "name"), "two experiments are named '" + ex.name + "'");
-  }
-  if (!e.contains("command")) Fail(file, path, "missing key 'command'");
-  ex.command = RequireString(e["command"], file, Key(path, "command"));
-  const CommandKind* kind = FindCommandKind(ex.command);
-  if (!kind) {
-    std::string list;
-    for (const CommandKind& k : CommandKinds()) list += (list.empty() ? "" : ", ") + k.name;
-    Fail(file, Key(path, "command"), "unknown command '" + ex.command + "' (known: " + list + ")");
-  }
-  const CommandOptions* opts = nullptr;
-  if (!options.catalog.empty()) {
-    const auto it = options.catalog.find(kind->name);
-    if (it != options.catalog.end()) opts = &it->second;
-  }
-  const ExperimentContext ctx{file, *kind, opts, ManagedOptions(*kind)};
+  ex.name = ParseName(e, file, path, names);
+  const std::shared_ptr<const CommandSpec> spec = ParseCommand(e, file, path, commands);
+  ex.command = spec->name;
+  const ExperimentContext ctx{file, path, *spec, spec->ManagedOptions()};
   if (e.contains("description")) {
     ex.description = RequireString(e["description"], file, Key(path, "description"));
   }
 
-  // Fixed parameters: defaults, then the experiment's own.
-  json fixed = json::object();
-  std::map<std::string, std::string> origin;  // parameter -> JSON path that set it
-  for (const auto& [k, v] : defaults.items()) {
-    CheckParam(ctx, k, v, Key("defaults", k));
-    fixed[k] = ParseValue(v, file, Key("defaults", k), false);
-    origin[k] = Key("defaults", k);
-  }
-  std::set<std::string> own;
-  if (e.contains("params")) {
-    const std::string pp = Key(path, "params");
-    for (const auto& [k, v] : RequireObject(e["params"], file, pp).items()) {
-      CheckParam(ctx, k, v, Key(pp, k));
-      fixed[k] = ParseValue(v, file, Key(pp, k), false);
-      origin[k] = Key(pp, k);
-      own.insert(k);
-    }
-  }
-
-  // Swept axes: one per sweep key (sorted), one per zip group.
-  std::vector<Axis> axes;
-  std::set<std::string> swept;
-  auto add_swept = [&](const std::string& k, const std::string& kp) {
-    if (own.count(k)) Fail(file, kp, "'" + k + "' is also set in " + origin[k]);
-    if (!swept.insert(k).second) Fail(file, kp, "'" + k + "' is swept twice");
-  };
-  if (e.contains("sweep")) {
-    const std::string sp = Key(path, "sweep");
-    const json& sw = RequireObject(e["sweep"], file, sp);
-    if (sw.empty()) Fail(file, sp, "empty sweep (expected at least one parameter)");
-    for (const auto& [k, v] : sw.items()) {
-      const std::string kp = Key(sp, k);
-      add_swept(k, kp);
-      Axis a;
-      a.keys = {k};
-      for (json& val : ParseSweepValues(v, file, kp)) {
-        CheckParam(ctx, k, val, kp);
-        a.points.push_back({std::move(val)});
-      }
-      axes.push_back(std::move(a));
-    }
-  }
-  if (e.contains("zip")) {
-    const std::string zp = Key(path, "zip");
-    std::vector<std::pair<json, std::string>> groups;
-    if (e["zip"].is_array()) {
-      if (e["zip"].empty()) Fail(file, zp, "empty zip (expected at least one group)");
-      for (size_t g = 0; g < e["zip"].size(); ++g) groups.emplace_back(e["zip"][g], Index(zp, g));
-    } else {
-      groups.emplace_back(e["zip"], zp);
-    }
-    for (const auto& [group, gp] : groups) {
-      RequireObject(group, file, gp);
-      if (group.empty()) Fail(file, gp, "empty zip (expected at least one parameter)");
-      Axis a;
-      std::string lengths;
-      size_t n = 0;
-      bool first = true, mismatch = false;
-      std::vector<std::vector<json>> columns;
-      for (const auto& [k, v] : group.items()) {
-        const std::string kp = Key(gp, k);
-        add_swept(k, kp);
-        std::vector<json> vals = ParseSweepValues(v, file, kp);
-        for (const json& val : vals) CheckParam(ctx, k, val, kp);
-        lengths += (lengths.empty() ? "" : ", ") + k + ": " + std::to_string(vals.size());
-        if (first) n = vals.size();
-        mismatch |= vals.size() != n;
-        first = false;
-        a.keys.push_back(k);
-        columns.push_back(std::move(vals));
-      }
-      if (mismatch) Fail(file, gp, "zipped lists have different lengths (" + lengths + ")");
-      for (size_t i = 0; i < n; ++i) {
-        std::vector<json> point;
-        for (auto& c : columns) point.push_back(c[i]);
-        a.points.push_back(std::move(point));
-      }
-      axes.push_back(std::move(a));
-    }
-  }
-
-  // Derived seeds and replicates.
-  std::string seed_param;
-  int replicates = 1;
-  if (e.contains("seeds")) {
-    const std::string sp = Key(path, "seeds");
-    const json& s = RequireObject(e["seeds"], file, sp);
-    CheckKeys(s, {"param", "replicates"}, file, sp);
-    seed_param = s.contains("param") ? RequireString(s["param"], file, Key(sp, "param")) : "seed";
-    CheckParam(ctx, seed_param, json(1), Key(sp, "param"));
-    if (seed_param[0] == '$') Fail(file, Key(sp, "param"), "the seed must be a command option");
-    if (fixed.contains(seed_param) || swept.count(seed_param)) {
-      Fail(file, Key(sp, "param"), "'" + seed_param + "' is derived here and set elsewhere too");
-    }
-    if (s.contains("replicates")) {
-      const json& r = s["replicates"];
-      if (!r.is_number_integer() || r.get<int64_t>() < 1 || r.get<int64_t>() > 10000) {
-        Fail(file, Key(sp, "replicates"), "expected an integer from 1 to 10000");
-      }
-      replicates = r.get<int>();
-    }
-    if (replicates > 1) {
-      if (fixed.contains("$replicate") || swept.count("$replicate")) {
-        Fail(file, Key(sp, "replicates"), "$replicate is set by replicates and elsewhere too");
-      }
-      Axis a;
-      a.keys = {"$replicate"};
-      for (int r = 0; r < replicates; ++r) a.points.push_back({json(r)});
-      axes.push_back(std::move(a));
-      swept.insert("$replicate");
-    }
-    swept.insert(seed_param);
-  }
-
-  // Every "${name}" must name a variable.
-  std::set<std::string> vars;
-  for (const auto& [k, v] : fixed.items()) {
-    if (k[0] == '$') vars.insert(k);
-  }
-  for (const std::string& k : swept) {
-    if (k[0] == '$') vars.insert(k);
-  }
-  for (const auto& [k, v] : fixed.items()) CheckReferences(v, vars, file, origin[k]);
-  for (const Axis& a : axes) {
-    for (const auto& point : a.points) {
-      for (size_t k = 0; k < a.keys.size(); ++k) {
-        CheckReferences(point[k], vars, file, Key(path, "sweep") + "." + a.keys[k]);
-      }
-    }
-  }
-
-  // Required options.
-  if (opts) {
-    for (const std::string& r : opts->required) {
-      if (ctx.managed.count(r)) continue;
-      if (!fixed.contains(r) && !swept.count(r) && r != seed_param) {
-        Fail(file, path,
-             "missing parameter '" + r + "' (--" + r + " is required by '" + kind->name + "')");
-      }
-    }
-  }
-
-  if (e.contains("outputs")) {
-    const std::string op = Key(path, "outputs");
-    if (!e["outputs"].is_array()) {
-      Fail(file, op,
-           "bad type: expected a list like [\"png\", \"csv\"], got " + TypeName(e["outputs"]));
-    }
-    for (size_t i = 0; i < e["outputs"].size(); ++i) {
-      const std::string o = RequireString(e["outputs"][i], file, Index(op, i));
-      if (o != "png" && o != "csv")
-        Fail(file, Index(op, i), "unknown output '" + o + "' (png, csv)");
-      if ((o == "png" && !kind->png) || (o == "csv" && !kind->csv)) {
-        Fail(file, Index(op, i), "'" + kind->name + "' writes no " + o);
-      }
-    }
-  }
-  std::vector<std::string> outputs;
-  if (e.contains("outputs")) {
-    for (const json& o : e["outputs"]) outputs.push_back(o.get<std::string>());
-    std::sort(outputs.begin(), outputs.end());
-    outputs.erase(std::unique(outputs.begin(), outputs.end()), outputs.end());
-  }
-  double timeout = 0;
-  if (e.contains("timeout")) {
-    const json& t = e["timeout"];
-    if (!t.is_number() || !(t.get<double>() > 0)) {
-      Fail(file, Key(path, "timeout"), "expected a number of seconds > 0");
-    }
-    timeout = t.get<double>();
-  }
-  if (e.contains("expect")) {
-    const std::string xp = Key(path, "expect");
-    for (const auto& [k, v] : RequireObject(e["expect"], file, xp).items()) {
-      Expectation x;
-      x.metric = k;
-      if (k.empty()) Fail(file, xp, "empty metric name");
-      if (v.is_array()) {
-        if (v.empty()) Fail(file, Key(xp, k), "empty list of conditions");
-        for (size_t i = 0; i < v.size(); ++i) {
-          x.conditions.push_back(ParseCondition(v[i], file, Index(Key(xp, k), i)));
-        }
-      } else {
-        x.conditions.push_back(ParseCondition(v, file, Key(xp, k)));
-      }
-      ex.expect.push_back(std::move(x));
-    }
-  }
-  if (e.contains("plots")) {
-    const std::string pp = Key(path, "plots");
-    if (!e["plots"].is_array()) Fail(file, pp, "bad type: expected a list of metric names");
-    for (size_t i = 0; i < e["plots"].size(); ++i) {
-      ex.plots.push_back(RequireString(e["plots"][i], file, Index(pp, i)));
-    }
-  }
-  ex.swept.assign(swept.begin(), swept.end());
-
-  // Cartesian product over the axes, the first axis slowest.
-  int64_t total = 1;
-  for (const Axis& a : axes) {
-    total *= static_cast<int64_t>(a.points.size());
-    if (total > kMaxRuns) Fail(file, path, "more than " + std::to_string(kMaxRuns) + " runs");
-  }
-  std::vector<size_t> at(axes.size(), 0);
-  std::map<std::string, int> ids;
-  for (int64_t n = 0; n < total; ++n) {
-    json params = fixed;
-    for (size_t a = 0; a < axes.size(); ++a) {
-      for (size_t k = 0; k < axes[a].keys.size(); ++k) {
-        params[axes[a].keys[k]] = axes[a].points[at[a]][k];
-      }
-    }
-    json resolved = json::object();
-    for (const auto& [k, v] : params.items()) resolved[k] = SubstituteAll(v, params);
-    if (!seed_param.empty()) {
-      const json basis = {{"base", base_seed},
-                          {"command", kind->name},
-                          {"params", resolved},
-                          {"replicate", resolved.value("$replicate", json(0))}};
-      resolved[seed_param] = static_cast<int64_t>(Fnv1a64(basis.dump()) & 0x7fffffffULL);
-    }
-    Run run;
-    run.experiment = ex.name;
-    run.experiment_index = static_cast<int>(ei);
-    run.index = static_cast<int>(n);
-    run.command = kind->name;
-    run.params = std::move(resolved);
-    run.outputs = outputs;
-    run.timeout = timeout;
-    run.id = HexId(Fnv1a64(run.Canonical().dump()));
-    const auto [it, fresh] = ids.emplace(run.id, static_cast<int>(n));
-    if (!fresh) {
-      Fail(file, path,
-           "runs " + std::to_string(it->second) + " and " + std::to_string(n) +
-               " resolve to the same parameters " + run.params.dump());
-    }
-    ex.runs.push_back(std::move(run));
-    for (size_t a = axes.size(); a-- > 0;) {
-      if (++at[a] < axes[a].points.size()) break;
-      at[a] = 0;
-    }
-  }
+  ParamSpace ps;
+  AddFixedParams(ctx, e, defaults, &ps);
+  AddSweepAxes(ctx, e, &ps);
+  AddZipAxes(ctx, e, &ps);
+  AddSeeds(ctx, e, &ps);
+  CheckVariableReferences(ctx, ps);
+  CheckRequiredOptions(ctx, ps);
+  const std::vector<std::string> outputs = ParseOutputs(ctx, e, commands);
+  const double timeout = ParseTimeout(e, file, path);
+  ex.expect = ParseExpectations(e, file, path);
+  ex.plots = ParsePlots(e, file, path);
+  ex.swept.assign(ps.swept.begin(), ps.swept.end());
+  ExpandRuns(ctx, ps, ei, base_seed, spec, outputs, timeout, &ex);
   return ex;
 }
 
@@ -668,28 +753,8 @@ json ParseJsonStrict(const std::string& text, const std::string& file) {
 
 }  // namespace
 
-const std::vector<CommandKind>& CommandKinds() {
-  static const std::vector<CommandKind> kinds = {
-      {"stability-map planar", {"stability-map", "planar"}, "--json", true, true, "", ""},
-      {"stability-map rig", {"stability-map", "rig"}, "--json", true, true, "", ""},
-      {"compare-bounds", {"compare-bounds"}, "--json", true, false, "", ""},
-      {"gain-bounds planar", {"gain-bounds", "planar"}, "--json", true, true, "", ""},
-      {"gain-bounds rig", {"gain-bounds", "rig"}, "--json", true, true, "", ""},
-      {"margin", {"margin"}, "--json", false, false, "", ""},
-      {"simulate-log", {"simulate-log"}, "", false, false, "--output", "log.csv"},
-      {"calibrate", {"calibrate"}, "--report", false, false, "--output", "rig.json"},
-      {"track-markers", {"track-markers"}, "", false, false, "--output", "log.csv"},
-      {"servo", {"servo"}, "--json", true, true, "", ""},
-      {"validate", {"validate"}, "--json", true, true, "", ""},
-  };
-  return kinds;
-}
-
-const CommandKind* FindCommandKind(const std::string& name) {
-  for (const CommandKind& k : CommandKinds()) {
-    if (k.name == name) return &k;
-  }
-  return nullptr;
+const CommandRegistry& ManifestOptions::Commands() const {
+  return commands ? *commands : ProcessCommands();
 }
 
 nlohmann::json Run::Canonical() const {
@@ -733,9 +798,9 @@ std::string FormatValue(const nlohmann::json& v) {
 }
 
 std::vector<std::string> BuildArgs(const Run& run, const std::string& run_dir) {
-  const CommandKind* kind = FindCommandKind(run.command);
-  Require(kind != nullptr, "unknown command '" + run.command + "'");
-  std::vector<std::string> args = kind->words;
+  if (!run.spec) throw std::logic_error("batch: run '" + run.id + "' has no registered command");
+  const CommandSpec& spec = *run.spec;
+  std::vector<std::string> args = spec.words;
   for (const auto& [k, v] : run.params.items()) {
     if (k[0] == '$') continue;
     const std::string flag = "--" + k;
@@ -751,16 +816,16 @@ std::vector<std::string> BuildArgs(const Run& run, const std::string& run_dir) {
     args.push_back(flag + "=" + value);
   }
   const std::filesystem::path dir(run_dir);
-  if (!kind->summary_flag.empty()) {
-    args.push_back(kind->summary_flag + "=" + (dir / kSummaryFile).string());
-  }
+  auto point_into_run_dir = [&](const OutputOption& o) {
+    args.push_back("--" + o.option + "=" + (dir / o.file).string());
+  };
+  if (spec.summary) point_into_run_dir(*spec.summary);
   for (const std::string& o : run.outputs) {
-    if (o == "png") args.push_back("--png=" + (dir / kPngFile).string());
-    if (o == "csv") args.push_back("--csv=" + (dir / kCsvFile).string());
+    const OutputOption* out = spec.FindOutput(o);
+    if (!out) throw std::logic_error("batch: '" + spec.name + "' writes no " + o);
+    point_into_run_dir(*out);
   }
-  if (!kind->output_flag.empty()) {
-    args.push_back(kind->output_flag + "=" + (dir / kind->output_name).string());
-  }
+  if (spec.result) point_into_run_dir(*spec.result);
   return args;
 }
 
@@ -793,7 +858,8 @@ Manifest ParseManifest(const std::string& text, const std::string& file,
   if (ex.empty()) Fail(file, "experiments", "no experiments");
   std::set<std::string> names;
   for (size_t i = 0; i < ex.size(); ++i) {
-    m.experiments.push_back(ParseExperiment(ex[i], i, defaults, seed, file, options, &names));
+    m.experiments.push_back(
+        ParseExperiment(ex[i], i, defaults, seed, file, options.Commands(), &names));
   }
   return m;
 }

@@ -1,5 +1,7 @@
-// Batch manifests: experiments (a `vergence` command kind with parameters exactly as on
-// its command line) and sweeps over them, resolved into runs with stable ids.
+// Batch manifests: experiments (a registered command, commands.h, with parameters
+// exactly as on its command line) and sweeps over them, resolved into runs with stable
+// ids. The commands, their options and their outputs come from the CommandRegistry the
+// app fills in; nothing here knows one by name.
 //
 // Manifest (`vergence.batch/1`, JSON; `//` comments allowed):
 //   {
@@ -7,13 +9,15 @@
 //     "title": "...", "seed": 0,             optional; seed is the base of derived seeds
 //     "defaults": {PARAM: VALUE, ...},       parameters shared by every experiment
 //     "experiments": [{
-//       "name": "cmp",                        folder name: [A-Za-z0-9_.-], unique
-//       "command": "compare-bounds",          a CommandKind name ("stability-map planar", ...)
+//       "name": "NAME",                       folder name: [A-Za-z0-9_.-], unique
+//       "command": "COMMAND",                 a registered command's name (CommandSpec)
 //       "params": {PARAM: VALUE, ...},        overrides defaults
 //       "sweep": {PARAM: LIST | RANGE, ...},  cartesian product (keys in sorted order)
 //       "zip": {PARAM: LIST | RANGE, ...} | [{...}, ...],  equal lengths, advanced together
-//       "seeds": {"param": "seed", "replicates": 1},       derived per-run seeds
-//       "outputs": ["png", "csv"],            extra outputs written into the run folder
+//       "seeds": {"param": OPTION, "replicates": 1},       derived per-run seeds (OPTION
+//                                             defaults to the command's seed_option)
+//       "outputs": [OUTPUT, ...],             extra outputs written into the run folder
+//                                             (option names in the command's outputs)
 //       "expect": {METRIC: CONDITION | [CONDITION, ...]},
 //       "plots": [METRIC, ...],               metrics to plot (default: every varying one)
 //       "timeout": SECONDS, "description": "..."
@@ -24,7 +28,7 @@
 // RANGE: {"from": A, "to": B, "step": S}: A, A+S, ... up to B inclusive, stepped in exact
 // decimals (0.1 steps give 0.1, 0.2, 0.3, never 0.30000000000000004).
 // A key starting with '$' is a variable: not passed to the command, substituted into
-// string values as "${name}" ("perturb": "inward=${A}"). "${run_dir}" is the run's
+// string values as "${name}" ("OPTION": "x=${A}"). "${run_dir}" is the run's
 // folder (substituted last; not part of the id).
 // Numbers equal to an integer are stored as integers, so 15 and 15.0 are the same run.
 // CONDITION: "OP NUMBER" (OP one of >= <= > < == !=), or a JSON number/bool/string that
@@ -33,36 +37,14 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "vergence/batch/commands.h"
+
 namespace vergence::batch {
-
-// A subcommand the batch can run: its words on the command line and how it writes
-// its outputs.
-struct CommandKind {
-  std::string name;                // "stability-map planar"
-  std::vector<std::string> words;  // {"stability-map", "planar"}
-  std::string summary_flag;        // "--json" / "--report" / "" (no JSON summary)
-  bool png = false, csv = false;   // takes --png / --csv
-  std::string output_flag;         // "--output" when the command's result is a file
-  std::string output_name;         // file name of that output in the run folder
-};
-
-// Every command kind the batch knows.
-const std::vector<CommandKind>& CommandKinds();
-// The kind named `name`, or nullptr.
-const CommandKind* FindCommandKind(const std::string& name);
-
-// The options a command accepts (long names without dashes -> takes a value), and which
-// are required; filled from the real command line parser by the app. An empty catalog
-// skips the check.
-struct CommandOptions {
-  std::map<std::string, bool> takes_value;
-  std::vector<std::string> required;
-};
-using CommandCatalog = std::map<std::string, CommandOptions>;
 
 // One condition on a metric.
 struct Condition {
@@ -71,18 +53,19 @@ struct Condition {
   std::string text;      // as written, for messages
 };
 struct Expectation {
-  std::string metric;  // flattened metric name, e.g. "agreement" or "sampled.stable_fraction"
+  std::string metric;  // flattened metric name: "a.b" for {"a": {"b": ...}} in the summary
   std::vector<Condition> conditions;
 };
 
 // A resolved run.
 struct Run {
-  std::string experiment;            // experiment name
-  int experiment_index = 0;          // position in the manifest
-  int index = 0;                     // position in the experiment's expansion order
-  std::string command;               // CommandKind name
+  std::string experiment;                   // experiment name
+  int experiment_index = 0;                 // position in the manifest
+  int index = 0;                            // position in the experiment's expansion order
+  std::string command;                      // the registered command's name
+  std::shared_ptr<const CommandSpec> spec;  // that command (never null in a parsed run)
   nlohmann::json params;             // resolved parameters (object); variables keep their '$'
-  std::vector<std::string> outputs;  // "png", "csv"
+  std::vector<std::string> outputs;  // option names of the command's outputs, sorted
   std::string id;                    // 16 hex digits
   double timeout = 0;                // seconds, 0 = none
   // The canonical object the id hashes: {"command", "params", "outputs"}.
@@ -107,13 +90,16 @@ struct Manifest {
 };
 
 struct ManifestOptions {
-  CommandCatalog catalog;  // empty: parameter names are not checked
+  // The commands a manifest may name, with their options and outputs; nullptr: the
+  // process's registry (ProcessCommands(), filled by the app at start-up).
+  const CommandRegistry* commands = nullptr;
+  const CommandRegistry& Commands() const;
   // Throws InputError when inconsistent (nothing to check yet; kept for symmetry).
   void Check() const {}
 };
 
 // Parses and validates a manifest; every error throws InputError naming `file` and the
-// JSON path (e.g. "experiments[2].sweep.alpha"), before anything runs.
+// JSON path (e.g. "experiments[2].sweep.x"), before anything runs.
 Manifest ParseManifest(const std::string& text, const std::string& file,
                        const ManifestOptions& options = {});
 Manifest ReadManifest(const std::string& path, const ManifestOptions& options = {});
@@ -128,15 +114,14 @@ std::string FormatValue(const nlohmann::json& v);
 
 // The command line arguments after the program name: subcommand words, then
 // "--name=value" per parameter (sorted by name; true -> "--name", false -> left out;
-// variables left out), then the output flags pointing into `run_dir`.
+// variables left out), then the command's output options (CommandSpec) pointing into
+// `run_dir`: the summary, the requested outputs, the result.
 std::vector<std::string> BuildArgs(const Run& run, const std::string& run_dir);
 
-// File names inside a run folder.
+// File names inside a run folder (kSummaryFile: commands.h; the command's outputs:
+// its CommandSpec).
 inline constexpr char kParamsFile[] = "params.json";
 inline constexpr char kDoneFile[] = "done.json";
-inline constexpr char kSummaryFile[] = "summary.json";
-inline constexpr char kPngFile[] = "plot.png";
-inline constexpr char kCsvFile[] = "data.csv";
 inline constexpr char kStdoutFile[] = "stdout.txt";
 inline constexpr char kStderrFile[] = "stderr.txt";
 

@@ -187,10 +187,9 @@ RunRecord Finish(const Child& c, int status, const BatchOptions& o) {
     r.error = Tail(err, 2000);
     if (r.error.empty()) r.error = "exit code " + std::to_string(r.exit_code);
   }
-  const CommandKind* kind = FindCommandKind(run.command);
-  if (r.status == "ok" && kind && !kind->summary_flag.empty()) {
+  if (r.status == "ok" && run.spec && run.spec->summary) {
     try {
-      r.metrics = FlattenMetrics(json::parse(ReadFile((dir / kSummaryFile).string())));
+      r.metrics = FlattenMetrics(json::parse(ReadFile((dir / run.spec->summary->file).string())));
     } catch (const std::exception& e) {
       r.status = "failed";
       r.error = std::string("the run's JSON summary is missing or unreadable: ") + e.what();

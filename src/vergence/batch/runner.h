@@ -3,12 +3,11 @@
 //
 // Each run gets a folder DIR/<experiment>/<id>/: params.json (written first), the
 // command's outputs (summary.json and the files its CommandSpec names), stdout.txt,
-// stderr.txt, and done.json written LAST, durably and atomically (temporary file, fsync, rename). A run is
-// complete when done.json says "ok" and params.json matches the manifest's run; resume
-// skips complete runs, reruns failed or unfinished ones. A killed batch loses at most the
-// runs in flight: their folders have no done.json (children die with the batch,
-// PR_SET_PDEATHSIG). A run folder is locked (flock) while it runs, so two batches
-// sharing DIR never run the same run twice at once.
+// stderr.txt, and done.json written LAST, durably and atomically (temporary file, fsync, rename). A
+// run is complete when done.json says "ok" and params.json matches the manifest's run; resume skips
+// complete runs, reruns failed or unfinished ones. A killed batch loses at most the runs in flight:
+// their folders have no done.json (children die with the batch, PR_SET_PDEATHSIG). A run folder is
+// locked (flock) while it runs, so two batches sharing DIR never run the same run twice at once.
 #pragma once
 
 #include <functional>

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <set>
 
+#include "vergence/geometry/rig_parameter.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
@@ -68,6 +69,17 @@ std::string Rate(double pps) {
     std::snprintf(buf, sizeof(buf), "%.0f points/s", pps);
   }
   return buf;
+}
+
+std::string PerturbHelp() {
+  std::string names;
+  for (const geometry::ParameterInfo& p : geometry::ParameterTable()) {
+    if (p.kind == geometry::ParameterKind::kInward) continue;
+    names += (names.empty() ? "" : ", ") + std::string(p.name) + " (" + p.unit + ")";
+  }
+  return "true rig = estimate perturbed by SPEC: CAM.NAME=VALUE,... (CAM a camera name or "
+         "number; NAME: " +
+         names + ") or inward=DEG; docs/formats.md, 'Rig parameters'";
 }
 
 }  // namespace vergence::cli

@@ -57,6 +57,10 @@ auto ForOption(const std::string& flag, F&& fn) -> decltype(fn()) {
   }
 }
 
+// "--perturb" help: the rig-parameter names and units, from the one table
+// (geometry/rig_parameter.h).
+std::string PerturbHelp();
+
 // Degrees <-> radians.
 using util::kDegToRad;
 

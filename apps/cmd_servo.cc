@@ -149,7 +149,7 @@ void RegisterServo(CLI::App* app) {
       "is printed.");
   cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 JSON)");
   cmd->add_option("--estimate", a->estimate, "the controller's rig")->required();
-  cmd->add_option("--perturb", a->perturb, "true rig = estimate perturbed by SPEC");
+  cmd->add_option("--perturb", a->perturb, PerturbHelp());
   cmd->add_option("--cameras", a->cameras, "pick two cameras A,B of a larger rig");
   cmd->add_option("--start", a->start, "robot point at the start x,y,z (m)")->required();
   cmd->add_option("--goal", a->goal, "target corner A x,y,z (m)")->required();

@@ -42,7 +42,7 @@ void AddRigFlags(CLI::App* app, MapArgs* a) {
   app->add_option("--estimate", a->estimate, "calibration the controller uses (rig JSON)")
       ->required();
   app->add_option("--true", a->truth, "true rig (rig JSON)");
-  app->add_option("--perturb", a->perturb, "true rig = estimate perturbed by SPEC");
+  app->add_option("--perturb", a->perturb, PerturbHelp());
   app->add_option("--cameras", a->cameras,
                   "pick two cameras A,B (names or numbers) of a larger rig");
   app->add_option("--projection", a->projection,

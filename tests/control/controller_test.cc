@@ -12,6 +12,7 @@
 #include "testing/jacobian.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/stability/closed_loop.h"
+#include "vergence/util/units.h"
 
 namespace vergence::control {
 namespace {
@@ -58,7 +59,7 @@ Case RandomCase(std::mt19937* rng) {
     k.truth[i].c = c;
     k.truth[i].P = LookAt(c, at);
     k.estimate[i].c = c + 0.01 * Vec3(u(*rng), u(*rng), u(*rng));
-    k.estimate[i].P = k.truth[i].P * SmallRotation(rng, 3.0 * M_PI / 180);
+    k.estimate[i].P = k.truth[i].P * SmallRotation(rng, 3.0 * util::kDegToRad);
     Eigen::Matrix3d skew = Eigen::Matrix3d::Identity();
     skew.topRows<2>() += 0.02 * Eigen::Matrix<double, 2, 3>::NullaryExpr([&] { return u(*rng); });
     k.truth[i].P = skew * k.truth[i].P;

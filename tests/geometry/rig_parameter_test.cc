@@ -11,11 +11,12 @@
 #include "testing/input_error.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
+#include "vergence/util/units.h"
 
 namespace vergence::geometry {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kDeg = util::kDegToRad;
 
 Rig TwoCameras() {
   Rig rig;

@@ -785,14 +785,14 @@ Refine ParseRefine(const std::string& t) {
   if (t == "intrinsics") return Refine::kIntrinsics;
   if (t == "distortion") return Refine::kDistortion;
   if (t == "all") return Refine::kAll;
-  throw InputError("--refine: expected none, intrinsics, distortion or all, got '" + t + "'");
+  throw InputError("refine: expected none, intrinsics, distortion or all, got '" + t + "'");
 }
 
 Loss ParseLoss(const std::string& t) {
   if (t == "cauchy") return Loss::kCauchy;
   if (t == "huber") return Loss::kHuber;
   if (t == "none") return Loss::kNone;
-  throw InputError("--loss: expected cauchy, huber or none, got '" + t + "'");
+  throw InputError("loss: expected cauchy, huber or none, got '" + t + "'");
 }
 
 std::string ToString(Refine r) {
@@ -822,16 +822,16 @@ std::string ToString(Loss l) {
 }
 
 void CalibrateOptions::Check() const {
-  Require(std::isfinite(loss_scale_px) && loss_scale_px > 0, "--loss-scale: must be > 0 (pixels)");
+  Require(std::isfinite(loss_scale_px) && loss_scale_px > 0, "loss-scale: must be > 0 (pixels)");
   Require(std::isfinite(outlier_sigmas) && outlier_sigmas > 0, "outlier_sigmas: must be > 0");
   Require(std::isfinite(outlier_min_px) && outlier_min_px >= 0, "outlier_min_px: must be >= 0");
-  Require(max_iterations >= 1, "--max-iterations: must be >= 1");
+  Require(max_iterations >= 1, "max-iterations: must be >= 1");
   Require(min_observations >= 6, "min_observations: must be >= 6 (a camera has 6 unknowns)");
   Require(std::isfinite(ransac_threshold_px) && ransac_threshold_px > 0,
-          "--ransac-threshold: must be > 0 (pixels)");
+          "ransac-threshold: must be > 0 (pixels)");
   Require(ransac_iterations >= 1, "ransac_iterations: must be >= 1");
   Require(std::isfinite(max_position_m) && max_position_m > 0, "max_position_m: must be > 0");
-  Require(threads >= 1, "--threads: must be >= 1");
+  Require(threads >= 1, "threads: must be >= 1");
 }
 
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at) {

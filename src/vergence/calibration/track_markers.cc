@@ -65,12 +65,12 @@ void TrackMarkersOptions::Check() const {
   std::string names;
   for (const auto& [name, id] : Dictionaries()) names += (names.empty() ? "" : ", ") + name;
   Require(Dictionaries().count(dictionary) == 1,
-          "--dictionary: expected one of " + names + ", got '" + dictionary + "'");
-  Require(marker_id >= 0, "--marker-id: must be >= 0");
-  Require(corner >= 0 && corner <= 3, "--corner: must be 0, 1, 2 or 3 (OpenCV corner order)");
-  Require(num_cameras >= 1, "--num-cameras: must be >= 1");
+          "dictionary: expected one of " + names + ", got '" + dictionary + "'");
+  Require(marker_id >= 0, "marker-id: must be >= 0");
+  Require(corner >= 0 && corner <= 3, "corner: must be 0, 1, 2 or 3 (OpenCV corner order)");
+  Require(num_cameras >= 1, "num-cameras: must be >= 1");
   Require(pattern.find("{N") != std::string::npos && pattern.find("{C}") != std::string::npos,
-          "--pattern: needs {N..} (pose number) and {C} (camera number), got '" + pattern + "'");
+          "pattern: needs {N..} (pose number) and {C} (camera number), got '" + pattern + "'");
 }
 
 TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image_dir,

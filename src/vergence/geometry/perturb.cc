@@ -1,10 +1,10 @@
 #include "vergence/geometry/perturb.h"
 
 #include <cmath>
-#include <numbers>
 
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
+#include "vergence/util/units.h"
 
 namespace vergence::geometry {
 
@@ -16,7 +16,7 @@ void RotateCameraAboutOwnAxis(Camera* cam, int axis, double a) {
 }
 
 void PerturbInward(Rig* rig, double degrees) {
-  Apply(rig, {RigParameter{-1, ParameterKind::kInward, degrees * std::numbers::pi / 180.0}});
+  Apply(rig, {RigParameter{-1, ParameterKind::kInward, degrees * util::kDegToRad}});
 }
 
 std::vector<RigParameter> ParsePerturbation(const Rig& rig, const std::string& spec) {

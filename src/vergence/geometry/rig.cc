@@ -77,7 +77,7 @@ Rig SelectStereoPair(const Rig& rig, const std::string& names, const std::string
     return rig;
   }
   const std::vector<std::string> parts = Split(names, ',');
-  Require(parts.size() == 2, "--cameras expects two camera names or numbers, got '" + names + "'");
+  Require(parts.size() == 2, "cameras expects two camera names or numbers, got '" + names + "'");
   Rig out;
   for (const std::string& p : parts) {
     const int idx = FindCamera(rig, p);
@@ -85,7 +85,7 @@ Rig SelectStereoPair(const Rig& rig, const std::string& names, const std::string
     out.cameras.push_back(rig.cameras[idx]);
   }
   Require(FindCamera(rig, parts[0]) != FindCamera(rig, parts[1]),
-          "--cameras names the same camera twice");
+          "cameras names the same camera twice");
   return out;
 }
 

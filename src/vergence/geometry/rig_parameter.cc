@@ -2,15 +2,15 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <numbers>
 
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
+#include "vergence/util/units.h"
 
 namespace vergence::geometry {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kDeg = util::kDegToRad;
 
 // Yaws both cameras of a two-camera rig toward each other by `angle` (radians).
 void TurnInward(Rig* rig, double angle) {

@@ -191,9 +191,9 @@ Section ExactCalibrationSection() {
   const auto v = geometry::MakeViews(rig);
   double worst = 0;
   int64_t evaluated = 0;
-  for (control::Projection pr :
-       {control::Projection::kDrop1, control::Projection::kDrop2, control::Projection::kDrop3,
-        control::Projection::kDrop4, control::Projection::kPosition, control::Projection::kFull}) {
+  for (control::Reduction pr :
+       {control::Reduction::kDrop1, control::Reduction::kDrop2, control::Reduction::kDrop3,
+        control::Reduction::kDrop4, control::Reduction::kPosition, control::Reduction::kFull}) {
     for (int ix = 0; ix < 21; ++ix) {
       for (int iy = 0; iy < 21; ++iy) {
         for (int iz = 0; iz < 21; ++iz) {

@@ -168,7 +168,7 @@ std::array<int, 2> FigureAxes(const stability::StabilityMap& map) {
   for (int a = 0; a < 3; ++a) {
     if (n[a] > 1) axes.push_back(a);
   }
-  Require(axes.size() == 2, "--png needs a two-dimensional map (a plane); this grid has " +
+  Require(axes.size() == 2, "png needs a two-dimensional map (a plane); this grid has " +
                                 std::to_string(axes.size()) + " axes with more than one sample");
   return {axes[0], axes[1]};
 }

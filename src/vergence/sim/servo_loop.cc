@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <memory>
+#include <numbers>
 #include <optional>
 
 #include "vergence/control/controller.h"
@@ -127,7 +128,7 @@ bool PersistentOscillation(const std::vector<Eigen::Vector3d>& error, double flo
   double total = 0;
   for (size_t b = 1; b <= bins; ++b) {
     std::complex<double> acc = 0;
-    const double w = -2 * M_PI * static_cast<double>(b) / static_cast<double>(n);
+    const double w = -2 * std::numbers::pi * static_cast<double>(b) / static_cast<double>(n);
     const std::complex<double> step = std::polar(1.0, w);
     std::complex<double> phase = 1;
     for (size_t k = 0; k < n; ++k) {

@@ -9,10 +9,10 @@
 namespace vergence::stability {
 
 void SampledOptions::Check() const {
-  Require(std::isfinite(period) && period > 0, "--period: must be > 0 seconds");
-  Require(delay >= 0 && delay <= 1000, "--delay: must be a whole number of samples in 0..1000");
-  Require(std::isfinite(gain) && gain >= 0, "--gain: must be >= 0");
-  Require(std::isfinite(integral_gain) && integral_gain >= 0, "--integral-gain: must be >= 0");
+  Require(std::isfinite(period) && period > 0, "period: must be > 0 seconds");
+  Require(delay >= 0 && delay <= 1000, "delay: must be a whole number of samples in 0..1000");
+  Require(std::isfinite(gain) && gain >= 0, "gain: must be >= 0");
+  Require(std::isfinite(integral_gain) && integral_gain >= 0, "integral-gain: must be >= 0");
 }
 
 std::string ToString(Damping d) {

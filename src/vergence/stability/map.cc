@@ -16,7 +16,7 @@ namespace vergence::stability {
 
 void MapOptions::Check() const {
   Require(threads >= 0 && threads <= 1024,
-          "--threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
+          "threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
 }
 
 void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) const {

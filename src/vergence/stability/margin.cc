@@ -14,11 +14,12 @@
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
+#include "vergence/util/units.h"
 
 namespace vergence::stability {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = util::kDegToRad;
 
 double ParseScale(const std::string& text, const std::string& what, std::string* unit) {
   std::string t = text;
@@ -106,8 +107,13 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
     add(geometry::ParameterName(problem.estimate, param), scale(unit_of), unit_of);
   }
   Require(!f.one_sided || f.Dim() == 1, "family inward+ cannot be combined with other parameters");
-  if (!problem.planar) {
-    for (const std::string& name : f.names) {
+  for (const std::string& name : f.names) {
+    if (problem.planar) {
+      f.planar.push_back(name == "inward"   ? PlanarParameter::kInward
+                         : name == "theta1" ? PlanarParameter::kTheta1
+                         : name == "theta2" ? PlanarParameter::kTheta2
+                                            : PlanarParameter::kBaseline);
+    } else {
       f.parameters.push_back(geometry::ParseRigParameter(problem.estimate, name, 0));
     }
   }
@@ -122,15 +128,20 @@ MapProblem ApplyFamily(const PerturbationFamily& f, const std::vector<double>& p
     t = base.planar_problem.estimate;
     for (int j = 0; j < f.Dim(); ++j) {
       const double v = f.scales[j] * p[j];
-      if (f.names[j] == "inward") {
-        t.theta1 += v * kDeg;
-        t.theta2 -= v * kDeg;
-      } else if (f.names[j] == "theta1") {
-        t.theta1 += v * kDeg;
-      } else if (f.names[j] == "theta2") {
-        t.theta2 += v * kDeg;
-      } else {
-        t.baseline += v;
+      switch (f.planar[j]) {
+        case PlanarParameter::kInward:
+          t.theta1 += v * kDeg;
+          t.theta2 -= v * kDeg;
+          break;
+        case PlanarParameter::kTheta1:
+          t.theta1 += v * kDeg;
+          break;
+        case PlanarParameter::kTheta2:
+          t.theta2 += v * kDeg;
+          break;
+        case PlanarParameter::kBaseline:
+          t.baseline += v;
+          break;
       }
     }
     return out;

@@ -28,6 +28,10 @@
 
 namespace vergence::stability {
 
+// The planar problem's parameters (it has no rig): inward (θ1 += a, θ2 -= a), θ1, θ2 in
+// degrees, the baseline in metres.
+enum class PlanarParameter { kInward, kTheta1, kTheta2, kBaseline };
+
 struct PerturbationFamily {
   std::string spec;
   std::vector<std::string> names;  // "inward", "theta1", "CAM.yaw", ...
@@ -36,6 +40,8 @@ struct PerturbationFamily {
   bool one_sided = false;          // "inward+": only p >= 0 (one-parameter families)
   // Rigs: the typed parameter of each name (values set by ApplyFamily).
   std::vector<geometry::RigParameter> parameters;
+  // Planar: the parameter of each name.
+  std::vector<PlanarParameter> planar;
   int Dim() const { return static_cast<int>(names.size()); }
 };
 

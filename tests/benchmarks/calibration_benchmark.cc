@@ -5,9 +5,9 @@
 
 #include <string>
 
+#include "testing/rigs.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/simulate.h"
-#include "vergence/io/rig_json.h"
 
 namespace {
 
@@ -21,7 +21,7 @@ struct Case {
 const Case& TheCase() {
   static const Case c = [] {
     Case k;
-    k.truth = io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
+    k.truth = testing::PaperRig();
     calibration::SimulateOptions o;
     o.samples = 2000;
     o.noise_px = 0.3;

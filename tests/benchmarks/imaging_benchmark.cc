@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "testing/rigs.h"
 #include "vergence/imaging/render.h"
 #include "vergence/imaging/tracker.h"
-#include "vergence/io/rig_json.h"
 
 namespace {
 
@@ -23,8 +23,7 @@ imaging::Disk FacingDisk(const Eigen::Vector3d& centre) {
 }
 
 const geometry::Rig& Rig() {
-  static const geometry::Rig rig =
-      io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
+  static const geometry::Rig rig = testing::PaperRig();
   return rig;
 }
 

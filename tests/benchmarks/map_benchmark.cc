@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/stability/map.h"
 #include "vergence/stability/margin.h"
@@ -32,21 +33,8 @@ void BM_PlanarMap(benchmark::State& state) {
 }
 BENCHMARK(BM_PlanarMap)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-geometry::Rig PaperRig() {
-  geometry::Rig rig;
-  for (int i = 0; i < 2; ++i) {
-    geometry::Camera c;
-    c.name = i == 0 ? "left" : "right";
-    c.c = Eigen::Vector3d(i == 0 ? -0.15 : 0.15, 0, 0);
-    c.R = geometry::RotY(-(i == 0 ? 1 : -1) * 9.46 * kDeg);
-    c.has_extrinsics = true;
-    rig.cameras.push_back(c);
-  }
-  return rig;
-}
-
 void BM_RigVolumeDrop4(benchmark::State& state) {
-  const geometry::Rig est = PaperRig();
+  const geometry::Rig est = testing::PaperLikeRig();
   geometry::Rig truth = est;
   truth.cameras[0].R = geometry::RotY(-3 * kDeg) * truth.cameras[0].R;
   truth.cameras[1].R = geometry::RotX(2 * kDeg) * truth.cameras[1].R;

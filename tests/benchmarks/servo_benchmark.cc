@@ -3,7 +3,7 @@
 // control). Single-threaded; items/s is frames (control steps) per second.
 #include <benchmark/benchmark.h>
 
-#include "vergence/io/rig_json.h"
+#include "testing/rigs.h"
 #include "vergence/sim/servo_loop.h"
 
 namespace {
@@ -11,8 +11,7 @@ namespace {
 using vergence::sim::ServoOptions;
 
 const vergence::geometry::Rig& Rig() {
-  static const vergence::geometry::Rig rig =
-      vergence::io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
+  static const vergence::geometry::Rig rig = vergence::testing::PaperRig();
   return rig;
 }
 

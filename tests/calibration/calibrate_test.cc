@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <functional>
 
+#include "testing/input_error.h"
+#include "testing/rigs.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
@@ -20,9 +22,7 @@ namespace {
 constexpr double kMaxRotationErrorDeg = 0.08;  // docs/method.md "Accuracy required"
 constexpr double kMaxCentreErrorM = 1.0e-3;
 
-geometry::Rig PaperRig() {
-  return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig;
-}
+using testing::PaperRig;
 
 // docs/method.md "Simulated logs": 300 samples in a 24 cm cube at the target, 0.3 px noise, 5 %
 // glitches of 15-40 px, 5 % dropped.
@@ -297,15 +297,6 @@ TEST(Calibrate, OnePixelAccuracyOfThePaperRig) {
   EXPECT_NEAR(a.depth_mm, 2.75, 0.2);
 }
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(Calibrate, HardErrorsNameTheProblem) {
   const PaperCase pc(42, 300);
   CalibrationData data = FromMotionLog(pc.sim.log);
@@ -317,30 +308,29 @@ TEST(Calibrate, HardErrorsNameTheProblem) {
     if (o.camera == 1 && ++kept > 5) continue;
     few.observations.push_back(o);
   }
-  const std::string f = ErrorOf([&] { Calibrate(few, &pc.nominal, {}); });
+  const std::string f = testing::InputErrorMessage([&] { Calibrate(few, &pc.nominal, {}); });
   EXPECT_NE(f.find("too few samples for camera 2 ('right'): 5 usable observations"),
             std::string::npos)
       << f;
   // Millimetres.
   CalibrationData mm = data;
   for (Eigen::Vector3d& p : mm.positions) p *= 1000;
-  EXPECT_NE(ErrorOf([&] { Calibrate(mm, &pc.nominal, {}); }).find("look like millimetres"),
-            std::string::npos);
+  testing::ExpectInputError([&] { Calibrate(mm, &pc.nominal, {}); }, "look like millimetres");
   // Collinear positions.
   CalibrationData line = data;
   for (Eigen::Vector3d& p : line.positions) p = Eigen::Vector3d(0, 1, 0.5) * p.x();
-  EXPECT_NE(ErrorOf([&] { Calibrate(line, &pc.nominal, {}); }).find("collinear"),
-            std::string::npos);
+  testing::ExpectInputError([&] { Calibrate(line, &pc.nominal, {}); }, "collinear");
   // Camera count.
   geometry::Rig one = pc.nominal;
   one.cameras.pop_back();
-  const std::string m = ErrorOf([&] { Calibrate(data, &one, {}, "nominal.json"); });
+  const std::string m =
+      testing::InputErrorMessage([&] { Calibrate(data, &one, {}, "nominal.json"); });
   EXPECT_NE(m.find("nominal.json"), std::string::npos) << m;
   EXPECT_NE(m.find("the rig has 1 camera but the log"), std::string::npos) << m;
   // Coplanar without intrinsics: the DLT cannot start.
   CalibrationData plane = data;
   for (Eigen::Vector3d& p : plane.positions) p.z() = 0;
-  EXPECT_NE(ErrorOf([&] { Calibrate(plane, nullptr, {}); }).find("coplanar"), std::string::npos);
+  testing::ExpectInputError([&] { Calibrate(plane, nullptr, {}); }, "coplanar");
 }
 
 TEST(Calibrate, WarnsAboutPoorlyObservableMotions) {

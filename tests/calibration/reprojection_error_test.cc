@@ -7,10 +7,10 @@
 
 #include <memory>
 
+#include "testing/rigs.h"
 #include "vergence/calibration/initialise.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/camera.h"
-#include "vergence/io/rig_json.h"
 
 namespace vergence::calibration {
 namespace {
@@ -18,9 +18,7 @@ namespace {
 constexpr double kGradientTol = 1e-7;    // relative, GradientChecker
 constexpr double kProjectionTol = 1e-9;  // px
 
-geometry::Camera LeftCamera() {
-  return io::ReadRig(std::string(VERGENCE_SOURCE_DIR) + "/data/rigs/paper.json").rig.cameras[0];
-}
+geometry::Camera LeftCamera() { return testing::PaperRig().cameras[0]; }
 
 TEST(ReprojectionError, MatchesTheGeometryModulesProjection) {
   geometry::Camera cam = LeftCamera();

@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "testing/shell.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -41,43 +43,11 @@ constexpr char kQuick[] = R"({
 })";
 constexpr int kQuickRuns = 8;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void Spit(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary);
-  out << s;
-}
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs a shell command line in `cwd`, capturing stdout and stderr.
-Result Shell(const std::string& cmd, const fs::path& dir, const fs::path& cwd = {}) {
-  const fs::path out = dir / "_out.txt", err = dir / "_err.txt";
-  std::string line = cmd + " >" + Quote(out.string()) + " 2>" + Quote(err.string());
-  if (!cwd.empty()) line = "cd " + Quote(cwd.string()) + " && " + line;
-  const int st = std::system(line.c_str());
-  Result r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+using vergence::testing::Quote;
+using vergence::testing::Result;
+using vergence::testing::Shell;
+using vergence::testing::Slurp;
+using vergence::testing::Spit;
 
 Result Vergence(const std::string& args, const fs::path& dir, const fs::path& cwd = {}) {
   return Shell(Quote(kBinary) + " " + args, dir, cwd);

@@ -5,22 +5,14 @@
 #include <cmath>
 #include <functional>
 
+#include "testing/input_error.h"
 #include "vergence/util/error.h"
 
 namespace vergence::io {
 namespace {
 
-std::string Message(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 std::string Parse(const std::string& text) {
-  return Message([&] { ParseMotions(text, "log.csv"); });
+  return testing::InputErrorMessage([&] { ParseMotions(text, "log.csv"); });
 }
 
 bool Contains(const std::string& s, const std::string& part) {

@@ -11,7 +11,9 @@ function(vergence_test name)
 endfunction()
 
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
-              geometry/perturb_test.cc geometry/rig_test.cc DEPS vergence_geometry vergence_io)
+              geometry/perturb_test.cc geometry/rig_test.cc geometry/rig_parameter_test.cc
+              DEPS vergence_geometry vergence_io)
+vergence_test(control_test SOURCES control/controller_test.cc DEPS vergence_control vergence_stability)
 vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc DEPS vergence_io)
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
               stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc

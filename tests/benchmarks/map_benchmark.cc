@@ -41,7 +41,7 @@ void BM_RigVolumeDrop4(benchmark::State& state) {
   const GridAxis x{-0.3, 0.3, 101}, y{-0.3, 0.3, 101}, z{0.5, 1.5, 100};
   MapOptions o;
   o.threads = static_cast<int>(state.range(0));
-  const auto proj = static_cast<control::Projection>(state.range(1));
+  const auto proj = static_cast<control::Reduction>(state.range(1));
   double seconds = 0;
   for (auto _ : state) {
     StabilityMap m = RigMap(truth, est, proj, x, y, z, o);
@@ -53,10 +53,10 @@ void BM_RigVolumeDrop4(benchmark::State& state) {
   state.counters["kernel_points_per_s"] = benchmark::Counter(state.iterations() * n / seconds);
 }
 BENCHMARK(BM_RigVolumeDrop4)
-    ->Args({1, static_cast<int>(control::Projection::kDrop4)})
-    ->Args({2, static_cast<int>(control::Projection::kDrop4)})
-    ->Args({1, static_cast<int>(control::Projection::kPosition)})
-    ->Args({1, static_cast<int>(control::Projection::kFull)})
+    ->Args({1, static_cast<int>(control::Reduction::kDrop4)})
+    ->Args({2, static_cast<int>(control::Reduction::kDrop4)})
+    ->Args({1, static_cast<int>(control::Reduction::kPosition)})
+    ->Args({1, static_cast<int>(control::Reduction::kFull)})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -386,7 +386,7 @@ TEST(ServoLoop, RejectsBadOptions) {
                InputError);
   o = ServoOptions{};
   o.observer = true;
-  o.projection = control::Projection::kPosition;
+  o.projection = control::Reduction::kPosition;
   EXPECT_THROW(RunServo(rig, rig, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), o),
                InputError);
   EXPECT_THROW(ParseFault("move@2"), InputError);

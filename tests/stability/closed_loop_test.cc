@@ -11,14 +11,14 @@
 namespace vergence::stability {
 namespace {
 
-using control::Projection;
+using control::Reduction;
 using geometry::StereoViews;
 
 constexpr double kIdentityTol = 1e-9;
 constexpr double kNumericTol = 1e-5;  // relative, numerical differentiation of the loop
 constexpr double kBox = 0.12;         // half-width of the random points' box (m)
-const Projection kAll[] = {Projection::kDrop1, Projection::kDrop2,    Projection::kDrop3,
-                           Projection::kDrop4, Projection::kPosition, Projection::kFull};
+const Reduction kAll[] = {Reduction::kDrop1, Reduction::kDrop2,    Reduction::kDrop3,
+                          Reduction::kDrop4, Reduction::kPosition, Reduction::kFull};
 
 // Cameras separated diagonally (in x and y) so that every row choice keeps depth
 // information: with a purely horizontal baseline, dropping y_1x or y_2x leaves an
@@ -35,7 +35,7 @@ StereoViews<double> Views(double yaw1, double yaw2, double dx = 0, double pitch 
 TEST(ClosedLoop, IsIdentityForExactCalibrationForEveryReduction) {
   std::mt19937 rng(1);
   const StereoViews<double> v = Views(0.16, -0.16);
-  for (Projection p : kAll) {
+  for (Reduction p : kAll) {
     for (int trial = 0; trial < 50; ++trial) {
       ClosedLoop cl;
       ASSERT_TRUE(ComputeClosedLoop(v, v, p, testing::RandomPoint(&rng, kBox), &cl))
@@ -59,7 +59,7 @@ Eigen::Vector3d Reduced(const StereoViews<double>& v, const Eigen::Vector3d& r, 
 
 // M from numerical derivatives of the loop's pieces: an independent reference for the
 // analytic scaled form.
-Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<double>& e, Projection p,
+Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<double>& e, Reduction p,
                            const Eigen::Vector3d& r) {
   Eigen::Vector4d y;
   EXPECT_TRUE(geometry::StereoProject(t, r, &y));
@@ -73,7 +73,7 @@ Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<doubl
       return Eigen::VectorXd(yy);
     };
   };
-  if (p == Projection::kPosition) {
+  if (p == Reduction::kPosition) {
     // e = Π(g(r; q); q̂) is the triangulated point; M = d e / d r (the controller's
     // Jacobian of Π∘g at the estimate is the identity).
     auto f = [&](const Eigen::Vector3d& x) {
@@ -85,7 +85,7 @@ Eigen::Matrix3d ReferenceM(const StereoViews<double>& t, const StereoViews<doubl
     };
     return testing::NumericalJacobian(f, r);
   }
-  if (p == Projection::kFull) {
+  if (p == Reduction::kFull) {
     const Eigen::MatrixXd J = testing::NumericalJacobian(g4(t), r);
     const Eigen::MatrixXd Jh = testing::NumericalJacobian(g4(e), r_hat);
     return (Jh.transpose() * Jh).inverse() * Jh.transpose() * J;
@@ -102,7 +102,7 @@ TEST(ClosedLoop, MatchesNumericalReferenceUnderCalibrationError) {
   std::mt19937 rng(9);
   const StereoViews<double> truth = Views(0.16 + 0.05, -0.16 - 0.03, 0.01, 0.02);
   const StereoViews<double> est = Views(0.16, -0.16);
-  for (Projection p : kAll) {
+  for (Reduction p : kAll) {
     for (int trial = 0; trial < 20; ++trial) {
       const Eigen::Vector3d r = testing::RandomPoint(&rng, kBox);
       ClosedLoop cl;
@@ -122,7 +122,7 @@ TEST(ClosedLoop, MatchesNumericalReferenceUnderCalibrationError) {
 TEST(ClosedLoop, UndefinedBehindACamera) {
   const StereoViews<double> v = Views(0.16, -0.16);
   ClosedLoop cl;
-  for (Projection p : kAll) {
+  for (Reduction p : kAll) {
     EXPECT_FALSE(ComputeClosedLoop(v, v, p, Eigen::Vector3d(0, 0, -0.5), &cl));
   }
 }

@@ -28,7 +28,7 @@ TEST(RigMap, YZeroSliceEqualsPlanarMap) {
     const StabilityMap planar = PlanarMap(p, x, z);
     const geometry::Rig truth = PlanarRig(2.0, a * kDeg, -a * kDeg);
     const geometry::Rig est = PlanarRig(2.0, 0, 0);
-    const StabilityMap slice = RigMap(truth, est, control::Projection::kDrop4, x, y, z);
+    const StabilityMap slice = RigMap(truth, est, control::Reduction::kDrop4, x, y, z);
     ASSERT_EQ(slice.Points(), planar.Points());
     int64_t differ = 0;
     for (int64_t i = 0; i < planar.Points(); ++i) differ += slice.stable[i] != planar.stable[i];
@@ -54,8 +54,8 @@ TEST(RigMap, ThreadCountDoesNotChangeResult) {
   one.threads = 1;
   two.threads = 2;
   two.eigenvalues = true;
-  const StabilityMap a = RigMap(truth, est, control::Projection::kDrop4, x, y, z, one);
-  const StabilityMap b = RigMap(truth, est, control::Projection::kDrop4, x, y, z, two);
+  const StabilityMap a = RigMap(truth, est, control::Reduction::kDrop4, x, y, z, one);
+  const StabilityMap b = RigMap(truth, est, control::Reduction::kDrop4, x, y, z, two);
   EXPECT_EQ(a.stable, b.stable);
   EXPECT_EQ(a.valid, b.valid);
   ASSERT_EQ(b.eig.size(), static_cast<size_t>(b.Points() * 3));
@@ -100,8 +100,8 @@ TEST(RigMap, KernelMatchesReferenceForEveryDroppedRow) {
   const GridAxis x{-0.8, 0.8, 41}, y{-0.3, 0.3, 13}, z{0.3, 4.0, 15};
   const auto tv = geometry::MakeViews(truth, est);
   const auto ev = geometry::MakeViews(est);
-  for (control::Projection p : {control::Projection::kDrop1, control::Projection::kDrop2,
-                                control::Projection::kDrop3, control::Projection::kDrop4}) {
+  for (control::Reduction p : {control::Reduction::kDrop1, control::Reduction::kDrop2,
+                               control::Reduction::kDrop3, control::Reduction::kDrop4}) {
     const StabilityMap m = RigMap(truth, est, p, x, y, z);
     int64_t stable = 0, mismatches = 0;
     for (int64_t i = 0; i < m.Points(); ++i) {

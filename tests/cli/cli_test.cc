@@ -135,6 +135,17 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
       {"stability-map rig --estimate " + Rig() + " --projection drop9 --perturb inward=1" + plane,
        "--projection"},
       {"compare-bounds --alpha 0 --x=-3:3:5 --z 1:2:5", "--alpha"},
+      // The library names fields; the command line names the option they came from.
+      {"stability-map planar --baseline 2 --theta 5,-5 --x 0:1:3 --z 1:2:3 --model sampled "
+       "--period 0",
+       "--period: must be > 0"},
+      {"servo --estimate " + Rig() + " --perturb inward=1 --start 0.01,0,0 --goal 0,0,0 --rate 0",
+       "--rate: must be in"},
+      {"servo --estimate " + Rig() +
+           " --perturb inward=1 --start 0.01,0,0 --goal 0,0,0 --fault move@1:9.yaw=1",
+       "--fault 'move@1:9.yaw=1': unknown camera '9'"},
+      {"stability-map rig --estimate " + Rig() + " --perturb left.spin=1" + plane,
+       "--perturb: unknown camera parameter 'spin'"},
   };
   for (const BadCase& c : cases) {
     const bool map_command = c.args.rfind("stability-map", 0) == 0;

@@ -79,7 +79,11 @@ FaultSchedule::FaultSchedule(const std::vector<Fault>& faults, const geometry::R
     lose_camera_.push_back(f.kind == Fault::Kind::kLose ? CameraIndex(truth, f.camera) : -1);
     moves_.emplace_back();
     if (f.kind == Fault::Kind::kMove) {
-      moves_.back() = geometry::ParsePerturbation(truth, f.perturbation);
+      try {
+        moves_.back() = geometry::ParsePerturbation(truth, f.perturbation);
+      } catch (const InputError& e) {
+        throw InputError("fault '" + f.spec + "': " + e.what());
+      }
       geometry::ValidateRig(geometry::Applied(truth, moves_.back()), "fault " + f.spec);
     }
     reports->push_back(FaultReport{f});

@@ -315,6 +315,52 @@ std::string DryRun(const Manifest& m, const BatchOptions& o) {
   return out;
 }
 
+namespace {
+
+// The selected runs without an "ok" record (all of them with --force); counts the others
+// as skipped.
+std::vector<const Run*> RunsToDo(const std::vector<const Run*>& selected, const BatchOptions& o,
+                                 BatchSummary* s) {
+  std::vector<const Run*> todo;
+  for (const Run* r : selected) {
+    const auto rec = o.force ? std::nullopt : ReadRecord(RunDir(o.out_dir, *r), *r);
+    if (rec && rec->status == "ok") {
+      ++s->skipped;
+    } else {
+      todo.push_back(r);
+    }
+  }
+  return todo;
+}
+
+// After the runs: missing and failed runs from the records on disk, the results file (the
+// shard's own, or results.csv and the report) and the expectations.
+void SummariseRecords(const Manifest& m, const std::vector<const Run*>& selected,
+                      const BatchOptions& o, BatchSummary* s) {
+  const Records records = CollectRecords(selected, o.out_dir);
+  for (const Run* r : selected) {
+    const auto it = records.find(RunKey(*r));
+    if (it == records.end()) {
+      ++s->missing;
+    } else if (it->second.status != "ok") {
+      s->failed_runs.push_back(RunKey(*r) + ": " +
+                               it->second.error.substr(0, it->second.error.find('\n')));
+    }
+  }
+  if (o.shard.Sharded()) {
+    s->results_file = (fs::path(o.out_dir) / ("results-shard-" + std::to_string(o.shard.index) +
+                                              "-of-" + std::to_string(o.shard.count) + ".csv"))
+                          .string();
+    WriteFileDurable(s->results_file, ResultsCsv(m, selected, records));
+    s->expectation_failures = CheckExpectations(m, selected, records);
+  } else {
+    s->results_file = (fs::path(o.out_dir) / "results.csv").string();
+    s->expectation_failures = WriteResults(m, records, o.out_dir);
+  }
+}
+
+}  // namespace
+
 BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& log) {
   o.Check();
   const auto t0 = Clock::now();
@@ -326,15 +372,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   fs::create_directories(o.out_dir);
   WriteFileDurable((fs::path(o.out_dir) / kManifestCopy).string(), m.json.dump(2) + "\n");
 
-  std::vector<const Run*> todo;
-  for (const Run* r : selected) {
-    const auto rec = o.force ? std::nullopt : ReadRecord(RunDir(o.out_dir, *r), *r);
-    if (rec && rec->status == "ok") {
-      ++s.skipped;
-    } else {
-      todo.push_back(r);
-    }
-  }
+  const std::vector<const Run*> todo = RunsToDo(selected, o, &s);
   log << "batch: " << s.selected << " run(s)"
       << (o.shard.Sharded() ? " in shard " + o.shard.ToString() : std::string()) << ", "
       << s.skipped << " already complete, " << todo.size() << " to run with " << o.jobs
@@ -433,26 +471,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   progress.Finish();
   s.ran = s.ok + s.failed;
 
-  const Records records = CollectRecords(selected, o.out_dir);
-  for (const Run* r : selected) {
-    const auto it = records.find(RunKey(*r));
-    if (it == records.end()) {
-      ++s.missing;
-    } else if (it->second.status != "ok") {
-      s.failed_runs.push_back(RunKey(*r) + ": " +
-                              it->second.error.substr(0, it->second.error.find('\n')));
-    }
-  }
-  if (o.shard.Sharded()) {
-    s.results_file = (fs::path(o.out_dir) / ("results-shard-" + std::to_string(o.shard.index) +
-                                             "-of-" + std::to_string(o.shard.count) + ".csv"))
-                         .string();
-    WriteFileDurable(s.results_file, ResultsCsv(m, selected, records));
-    s.expectation_failures = CheckExpectations(m, selected, records);
-  } else {
-    s.results_file = (fs::path(o.out_dir) / "results.csv").string();
-    s.expectation_failures = WriteResults(m, records, o.out_dir);
-  }
+  SummariseRecords(m, selected, o, &s);
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return s;
 }

@@ -157,6 +157,9 @@ Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& ima
   }
 }
 
+// Longer than the ~120-line guide on purpose: one pass over the region keeps the per-strip
+// coverage, blur and noise state in locals of the hot loop (the image-mode servo renders two
+// cameras every frame; bench_imaging), and its steps share those buffers.
 cv::Mat Frame::Region(const cv::Rect& roi_in) const {
   const cv::Rect roi = roi_in & cv::Rect(0, 0, width_, height_);
   cv::Mat out(roi.height, roi.width, CV_8UC1);

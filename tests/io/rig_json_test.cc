@@ -98,10 +98,9 @@ TEST(RigJson, IntrinsicsOnlyRigIsValidWhenExtrinsicsNotRequired) {
   EXPECT_THROW(geometry::ValidateRig(rig, "i.json"), InputError);
 }
 
-TEST(RigJson, ReadsTheSharedRealRecordingIntrinsics) {
-  const std::string path =
-      std::string(VERGENCE_SOURCE_DIR) + "/../shared/data/fairo-eyehandcal-3cam/intrinsics.json";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not present: " << path;
+TEST(RigJson, ReadsTheRealRecordingIntrinsics) {
+  // data/real is the recording made by others (fairo-eyehandcal-3cam), committed as is.
+  const std::string path = std::string(VERGENCE_SOURCE_DIR) + "/data/real/intrinsics.json";
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   const RigFile f = ReadRig(path, check);

@@ -10,7 +10,7 @@
 //   d  [5]  distortion k1, k2, p1, p2, k3 (OpenCV order; k4..k6 of an 8-term model stay fixed).
 //   p  [3]  the tracked point in the tool frame [m] (zero and constant when the log has no
 //           orientations: the logged position is the tracked point itself).
-// Model (docs/paper-notes.md "Frames and cameras", OpenCV's distortion model):
+// Model (docs/method.md, "1. Frames and cameras"; OpenCV's distortion model):
 //   r = x_k + Q_k p                 tracked point in W (x_k, Q_k: logged tool position, rotation)
 //   P = R(q) (r - c)                camera coordinates
 //   (x, y) = (P_x / P_z, P_y / P_z) normalised

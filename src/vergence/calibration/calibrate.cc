@@ -11,6 +11,7 @@
 #include "vergence/calibration/initialise.h"
 #include "vergence/calibration/reprojection_error.h"
 #include "vergence/geometry/camera.h"
+#include "vergence/geometry/rig_parameter.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
 #include "vergence/util/statistics.h"
@@ -562,14 +563,19 @@ std::vector<const double*> FreeParameters(const Run& run, State* s, CalibrateSum
       out->parameter_units.push_back(unit);
     }
   };
+  // Camera parameters are named and unitised by the one rig-parameter table.
+  using K = geometry::ParameterKind;
+  auto add_rig = [&](const std::string& camera, std::initializer_list<K> kinds) {
+    for (K k : kinds) add(camera, {geometry::Info(k).name}, geometry::Info(k).unit);
+  };
   for (CamState& cs : s->cams) {
     blocks.push_back(cs.q);
-    add(cs.name, {"rx", "ry", "rz"}, "rad");
+    add_rig(cs.name, {K::kRotX, K::kRotY, K::kRotZ});
     blocks.push_back(cs.c);
-    add(cs.name, {"cx", "cy", "cz"}, "m");
+    add_rig(cs.name, {K::kCentreX, K::kCentreY, K::kCentreZ});
     if (cs.free_k) {
       blocks.push_back(cs.k);
-      add(cs.name, {"fx", "fy", "u0", "v0"}, "px");
+      add_rig(cs.name, {K::kFx, K::kFy, K::kU0, K::kV0});
     }
     if (cs.free_d) {
       blocks.push_back(cs.d);

@@ -13,8 +13,10 @@ endfunction()
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
               geometry/perturb_test.cc geometry/rig_test.cc geometry/rig_parameter_test.cc
               DEPS vergence_geometry vergence_io)
-vergence_test(control_test SOURCES control/controller_test.cc DEPS vergence_control vergence_stability)
-vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc DEPS vergence_io)
+vergence_test(control_test SOURCES control/controller_test.cc control/reduction_test.cc
+              DEPS vergence_control vergence_stability)
+vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc io/points_csv_test.cc
+              io/covariance_json_test.cc DEPS vergence_io)
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
               stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc
               stability/compare_test.cc stability/criteria_test.cc DEPS vergence_stability vergence_io)
@@ -32,7 +34,7 @@ vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc
-              util/statistics_test.cc DEPS vergence_util)
+              util/statistics_test.cc util/grid_test.cc DEPS vergence_util)
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 

@@ -29,12 +29,7 @@ std::vector<RigParameter> ParsePerturbation(const Rig& rig, const std::string& s
     const std::string key = entry.substr(0, eq);
     try {
       const double value = ParseDouble(entry.substr(eq + 1), key);
-      out.push_back(ParseRigParameter(rig, key, value));
-      const ParameterInfo& info = Info(out.back().kind);
-      Require(out.back().kind != ParameterKind::kFocal || value > 0,
-              std::string("focal factor ") + info.name + " must be > 0");
-      Require(out.back().kind != ParameterKind::kInward || rig.cameras.size() == 2,
-              "inward=DEG needs a rig of exactly two cameras");
+      out.push_back(ParseRigParameter(rig, key, value));  // values are checked by Apply
     } catch (const InputError& e) {
       throw InputError(std::string(e.what()) + " (in '" + entry + "')");
     }

@@ -22,8 +22,9 @@ void RotateCameraAboutOwnAxis(Camera* cam, int axis, double angle_rad);
 // Yaws both cameras of a two-camera rig toward each other by `degrees`.
 void PerturbInward(Rig* rig, double degrees);
 
-// Parses a perturbation spec against the rig's camera names; throws InputError naming the
-// bad entry (the message names the spec, not a command-line option).
+// Parses a perturbation spec against the rig's camera names and parameter names; throws
+// InputError naming the bad entry (the message names the spec, not a command-line option).
+// Values are checked where they are applied (Apply: f > 0, inward on a pair).
 std::vector<RigParameter> ParsePerturbation(const Rig& rig, const std::string& spec);
 
 // Applied(rig, ParsePerturbation(rig, spec)).

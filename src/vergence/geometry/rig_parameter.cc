@@ -77,29 +77,54 @@ std::string ParameterNames() {
   return out;
 }
 
+namespace {
+
+// "CAM.NAME" split at its last dot and looked up: the camera index (-1 when absent) and the
+// table entry (nullptr when absent). "inward" is the rig-level entry.
+struct Resolved {
+  bool has_dot = false;
+  std::string camera_key, name;
+  int camera = -1;
+  const ParameterInfo* info = nullptr;
+};
+
+Resolved Resolve(const Rig& rig, const std::string& key) {
+  Resolved r;
+  if (key == "inward") {
+    r.info = &Info(ParameterKind::kInward);
+    return r;
+  }
+  const auto dot = key.rfind('.');
+  if (dot == std::string::npos || dot == 0) return r;
+  r.has_dot = true;
+  r.camera_key = key.substr(0, dot);
+  r.name = key.substr(dot + 1);
+  r.camera = FindCamera(rig, r.camera_key);
+  r.info = FindParameter(r.name);
+  return r;
+}
+
+}  // namespace
+
 std::optional<RigParameter> TryParseRigParameter(const Rig& rig, const std::string& key,
                                                  double value) {
-  if (key == "inward") return RigParameter{-1, ParameterKind::kInward, value * kDeg};
-  const auto dot = key.rfind('.');
-  if (dot == std::string::npos) return std::nullopt;
-  const int camera = FindCamera(rig, key.substr(0, dot));
-  const ParameterInfo* info = FindParameter(key.substr(dot + 1));
-  if (camera < 0 || !info) return std::nullopt;
-  return RigParameter{camera, info->kind, value * info->to_si};
+  const Resolved r = Resolve(rig, key);
+  if (!r.info || (r.info->kind != ParameterKind::kInward && r.camera < 0)) return std::nullopt;
+  return RigParameter{r.camera, r.info->kind, value * r.info->to_si};
 }
 
 RigParameter ParseRigParameter(const Rig& rig, const std::string& key, double value) {
-  if (key == "inward") return *TryParseRigParameter(rig, key, value);
-  const auto dot = key.rfind('.');
-  Require(dot != std::string::npos && dot > 0,
-          "expected CAM.PARAM (e.g. left.yaw) or inward, got '" + key + "'");
-  const std::string cam = key.substr(0, dot), name = key.substr(dot + 1);
-  Require(FindCamera(rig, cam) >= 0, "unknown camera '" + cam + "' in '" + key +
-                                         "' (use a camera name from the rig or its number 1.." +
-                                         std::to_string(rig.cameras.size()) + ")");
-  Require(FindParameter(name) != nullptr,
-          "unknown camera parameter '" + name + "' (expected " + ParameterNames() + ")");
-  return *TryParseRigParameter(rig, key, value);
+  const Resolved r = Resolve(rig, key);
+  if (r.info && r.info->kind == ParameterKind::kInward) {
+    return RigParameter{-1, ParameterKind::kInward, value * r.info->to_si};
+  }
+  Require(r.has_dot, "expected CAM.PARAM (e.g. left.yaw) or inward, got '" + key + "'");
+  Require(r.camera >= 0, "unknown camera '" + r.camera_key + "' in '" + key +
+                             "' (use a camera name from the rig or its number 1.." +
+                             std::to_string(rig.cameras.size()) + ")");
+  Require(r.info != nullptr,
+          "unknown camera parameter '" + r.name + "' (expected " + ParameterNames() + ")");
+  return RigParameter{r.camera, r.info->kind, value * r.info->to_si};
 }
 
 std::string ParameterName(const Rig& rig, const RigParameter& p) {
@@ -151,17 +176,15 @@ void Apply(Rig* rig, const std::vector<RigParameter>& parameters) {
         cam.c(static_cast<int>(p.kind) - static_cast<int>(K::kCentreX)) += v;
         break;
       case K::kFx:
-        cam.K(0, 0) += v;
-        break;
       case K::kFy:
-        cam.K(1, 1) += v;
-        break;
       case K::kU0:
-        cam.K(0, 2) += v;
+      case K::kV0: {
+        // fx, fy, u0, v0 are K(0,0), K(1,1), K(0,2), K(1,2).
+        constexpr int kEntry[4][2] = {{0, 0}, {1, 1}, {0, 2}, {1, 2}};
+        const int* e = kEntry[static_cast<int>(p.kind) - static_cast<int>(K::kFx)];
+        cam.K(e[0], e[1]) += v;
         break;
-      case K::kV0:
-        cam.K(1, 2) += v;
-        break;
+      }
       case K::kInward:
         break;  // handled above
     }

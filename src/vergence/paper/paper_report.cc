@@ -359,13 +359,7 @@ void WriteMarginFigure(const std::vector<double>& crit, const GridAxis& mx, cons
   po.x_label = "x [m]";
   po.y_label = "z [m]";
   Plot plot(mx.min - 0.025, mx.max + 0.025, 0, mz.max + 0.025, po);
-  HeatmapLayer heat;
-  heat.nx = mx.n;
-  heat.ny = mz.n;
-  heat.x0 = mx.min;
-  heat.x1 = mx.max;
-  heat.y0 = mz.min;
-  heat.y1 = mz.max;
+  HeatmapLayer heat = HeatmapLayer::Over(mx, mz);
   heat.value = crit;
   heat.vmin = 0;
   heat.vmax = 40;

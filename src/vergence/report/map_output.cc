@@ -179,13 +179,7 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
   const GridAxis* axes[3] = {&map.x, &map.y, &map.z};
   const GridAxis& h = *axes[ax[0]];
   const GridAxis& v = *axes[ax[1]];
-  HeatmapLayer heat;
-  heat.nx = h.n;
-  heat.ny = v.n;
-  heat.x0 = h.min;
-  heat.x1 = h.max;
-  heat.y0 = v.min;
-  heat.y1 = v.max;
+  HeatmapLayer heat = HeatmapLayer::Over(h, v);
   heat.value.resize(static_cast<size_t>(h.n) * v.n);
   heat.mask.resize(heat.value.size());
   heat.hatch.resize(heat.value.size());

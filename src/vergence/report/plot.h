@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "vergence/util/grid.h"
+
 namespace vergence::report {
 
 struct Rgb {
@@ -44,6 +46,18 @@ struct HeatmapLayer {
   std::string colorbar_label;  // non-empty: draw a colour bar with ticks and this label
   std::string hatch_label;     // legend entry for hatched cells (empty: none)
   std::string masked_label;    // legend entry for masked cells (empty: none)
+
+  // A layer whose cell centres are the samples of grid axes x and y (values not set).
+  static HeatmapLayer Over(const GridAxis& x, const GridAxis& y) {
+    HeatmapLayer h;
+    h.nx = x.n;
+    h.ny = y.n;
+    h.x0 = x.min;
+    h.x1 = x.max;
+    h.y0 = y.min;
+    h.y1 = y.max;
+    return h;
+  }
 };
 
 struct PolylineLayer {

@@ -1,7 +1,6 @@
 #include "vergence/sim/servo_loop.h"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -11,9 +10,7 @@
 
 #include "vergence/control/controller.h"
 #include "vergence/geometry/camera.h"
-#include "vergence/geometry/perturb.h"
 #include "vergence/geometry/stereo.h"
-#include "vergence/sim/image_front.h"
 #include "vergence/sim/scene_layout.h"
 #include "vergence/sim/servo_parts.h"
 #include "vergence/util/error.h"

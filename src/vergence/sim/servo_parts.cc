@@ -37,6 +37,15 @@ OptVec2 ProjectView(const geometry::View<double>& v, const Eigen::Vector3d& X) {
   return Eigen::Vector2d(p(0) / p(2), p(1) / p(2));
 }
 
+TargetProjections ProjectTargets(const geometry::StereoViews<double>& views,
+                                 const std::array<Eigen::Vector3d, kTargetFeatures>& points) {
+  TargetProjections out;
+  for (int j = 0; j < kTargetFeatures; ++j) {
+    for (int i = 0; i < 2; ++i) out[j][i] = ProjectView(views[i], points[j]);
+  }
+  return out;
+}
+
 bool Combine(const std::array<OptVec2, 2>* rows, const std::array<double, kTargetFeatures>& w,
              Vec4* y) {
   y->setZero();
@@ -159,9 +168,7 @@ FastFront::FastFront(const geometry::Rig& truth, const geometry::Rig& estimate,
 
 void FastFront::RigChanged(const geometry::Rig& truth) {
   views_ = geometry::MakeViews(truth, estimate_);
-  for (int j = 0; j < kTargetFeatures; ++j) {
-    for (int i = 0; i < 2; ++i) targets_[j][i] = ProjectView(views_[i], target_points_[j]);
-  }
+  targets_ = ProjectTargets(views_, target_points_);
 }
 
 Measurement FastFront::Measure(const geometry::Rig& truth, const Eigen::Vector3d& r,
@@ -198,9 +205,7 @@ Measurement ImageMeasurementFront::Measure(const geometry::Rig& truth, const Eig
 void TrueScene::Update(const geometry::Rig& truth,
                        const std::array<Eigen::Vector3d, kTargetFeatures>& pts) {
   views = geometry::MakeViews(truth);
-  for (int j = 0; j < kTargetFeatures; ++j) {
-    for (int i = 0; i < 2; ++i) targets[j][i] = ProjectView(views[i], pts[j]);
-  }
+  targets = ProjectTargets(views, pts);
 }
 
 // ---------------------------------------------------------------------------------------

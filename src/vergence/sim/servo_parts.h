@@ -47,6 +47,11 @@ class Noise {
 // Normalised measurement of X in view v (nullopt when not in front).
 OptVec2 ProjectView(const geometry::View<double>& v, const Eigen::Vector3d& X);
 
+// The target features as seen through two views: [feature][camera].
+using TargetProjections = std::array<std::array<OptVec2, 2>, kTargetFeatures>;
+TargetProjections ProjectTargets(const geometry::StereoViews<double>& views,
+                                 const std::array<Eigen::Vector3d, kTargetFeatures>& points);
+
 // The affine combination Σ w_j y_j of target features (rows[j][camera]) in both cameras.
 // Features of zero weight may be missing; false when one of non-zero weight is.
 bool Combine(const std::array<OptVec2, 2>* rows, const std::array<double, kTargetFeatures>& w,
@@ -111,7 +116,7 @@ class FastFront : public MeasurementFront {
   double noise_px_;
   Noise* rng_;
   geometry::StereoViews<double> views_;  // the true rig as the controller's pixels see it
-  std::array<std::array<OptVec2, 2>, kTargetFeatures> targets_;
+  TargetProjections targets_;
   std::array<bool, 2> was_hidden_ = {false, false};
 };
 
@@ -131,7 +136,7 @@ class ImageMeasurementFront : public MeasurementFront {
 // The true scene for bookkeeping: exact views of the true rig and the target features.
 struct TrueScene {
   geometry::StereoViews<double> views;
-  std::array<std::array<OptVec2, 2>, kTargetFeatures> targets;
+  TargetProjections targets;
   void Update(const geometry::Rig& truth, const std::array<Eigen::Vector3d, kTargetFeatures>& pts);
 };
 

@@ -44,6 +44,15 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
     f.names.push_back(name);
     f.scales.push_back(scale);
     f.units.push_back(unit);
+    // The typed parameter, once (ApplyFamily only sets its value).
+    if (problem.planar) {
+      f.planar.push_back(name == "inward"   ? PlanarParameter::kInward
+                         : name == "theta1" ? PlanarParameter::kTheta1
+                         : name == "theta2" ? PlanarParameter::kTheta2
+                                            : PlanarParameter::kBaseline);
+    } else {
+      f.parameters.push_back(geometry::ParseRigParameter(problem.estimate, name, 0));
+    }
   };
   for (const std::string& entry : Split(spec, ',')) {
     const auto eq = entry.find('=');
@@ -107,16 +116,6 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
     add(geometry::ParameterName(problem.estimate, param), scale(unit_of), unit_of);
   }
   Require(!f.one_sided || f.Dim() == 1, "family inward+ cannot be combined with other parameters");
-  for (const std::string& name : f.names) {
-    if (problem.planar) {
-      f.planar.push_back(name == "inward"   ? PlanarParameter::kInward
-                         : name == "theta1" ? PlanarParameter::kTheta1
-                         : name == "theta2" ? PlanarParameter::kTheta2
-                                            : PlanarParameter::kBaseline);
-    } else {
-      f.parameters.push_back(geometry::ParseRigParameter(problem.estimate, name, 0));
-    }
-  }
   return f;
 }
 

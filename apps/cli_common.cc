@@ -2,11 +2,13 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/suggest.h"
 
 namespace vergence::cli {
 
@@ -16,6 +18,39 @@ void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv) {
   }
   app->add_option("--png", flags->png, "write a PNG figure");
   app->add_option("--json", flags->json, "write the JSON summary ('-' for standard output)");
+}
+
+namespace {
+
+std::map<const CLI::Option*, std::vector<std::string>>& ChoiceRegistry() {
+  static std::map<const CLI::Option*, std::vector<std::string>> registry;
+  return registry;
+}
+
+}  // namespace
+
+CLI::Option* Choices(CLI::Option* option, std::vector<std::string> choices) {
+  auto check = [choices](std::string& value) -> std::string {
+    try {
+      util::ParseChoice("", value, choices);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  option->check(CLI::Validator(check, "", "choice"));
+  ChoiceRegistry()[option] = std::move(choices);
+  return option;
+}
+
+const std::vector<std::string>* ChoicesOf(const CLI::Option* option) {
+  const auto it = ChoiceRegistry().find(option);
+  return it == ChoiceRegistry().end() ? nullptr : &it->second;
+}
+
+const std::vector<std::string>& ModelNames() {
+  static const std::vector<std::string> names = {"continuous", "sampled"};
+  return names;
 }
 
 void CheckOutputPaths(const std::vector<std::string>& paths) {

@@ -61,6 +61,17 @@ auto ForOption(const std::string& flag, F&& fn) -> decltype(fn()) {
 // (geometry/rig_parameter.h).
 std::string PerturbHelp();
 
+// Restricts `option` to one of `choices`: any other value is refused while the command line
+// is parsed (exit 2, before the checks of required options), with the nearest choices
+// suggested ("--model: expected continuous or sampled, got 'sampeld'; did you mean
+// 'sampled'?"). The choices are remembered for `vergence completion`. Returns `option`.
+CLI::Option* Choices(CLI::Option* option, std::vector<std::string> choices);
+// The choices given to `option` by Choices(), or nullptr.
+const std::vector<std::string>* ChoicesOf(const CLI::Option* option);
+
+// The models a map, margin or validation classifies: "continuous", "sampled".
+const std::vector<std::string>& ModelNames();
+
 // Degrees <-> radians.
 using util::kDegToRad;
 

@@ -150,10 +150,12 @@ void RegisterCalibrate(CLI::App* app) {
   cmd->add_option("--init", a->init, "nominal rig, or an intrinsics-only rig (vergence.rig/1)");
   cmd->add_option("-o,--output", a->output, "calibrated rig (vergence.rig/1 JSON)")->required();
   cmd->add_option("--report", a->report, "calibration report (JSON)");
-  cmd->add_option("--refine", a->refine,
-                  "none|intrinsics|distortion|all (default none with --init intrinsics, all "
-                  "without)");
-  cmd->add_option("--loss", a->loss, "cauchy|huber|none (default cauchy)");
+  Choices(cmd->add_option("--refine", a->refine,
+                          "none|intrinsics|distortion|all (default none with --init "
+                          "intrinsics, all without)"),
+          calibration::RefineNames());
+  Choices(cmd->add_option("--loss", a->loss, "cauchy|huber|none (default cauchy)"),
+          calibration::LossNames());
   cmd->add_option("--loss-scale", a->loss_scale, "robust loss scale in pixels (default 1)");
   cmd->add_option("--max-iterations", a->max_iterations, "per solver stage (default 100)");
   cmd->add_option("--points", a->points,

@@ -8,6 +8,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "map_args.h"
+#include "vergence/control/reduction.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/points_csv.h"
 #include "vergence/io/rig_json.h"
@@ -42,8 +43,6 @@ void Run(Args a) {
           "planar problem with baseline L)");
   Require(!a.region.empty(), "--region SPEC is required");
   Require(!a.family.empty(), "--family SPEC is required");
-  Require(a.map.model == "continuous" || a.map.model == "sampled",
-          "--model: expected continuous or sampled, got '" + a.map.model + "'");
   a.opt.model = a.map.model == "sampled" ? stability::MarginModel::kSampled
                                          : stability::MarginModel::kContinuous;
   if (a.opt.model == stability::MarginModel::kSampled) a.opt.sampled = SampledFrom(a.map);
@@ -127,13 +126,16 @@ void RegisterMargin(CLI::App* app) {
   cmd->add_option("--planar", a->planar, "use the planar problem with this baseline L (m)");
   cmd->add_option("--est-theta", a->est_theta, "planar: estimated rotations T1,T2 (deg)");
   cmd->add_option("--cameras", a->cameras, "pick two cameras A,B of a larger rig");
-  cmd->add_option("--projection", a->projection, "reduction (default drop4)");
+  Choices(cmd->add_option("--projection", a->projection,
+                          "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)"),
+          control::ReductionNames());
   cmd->add_option("--region", a->region, "set points to keep stable")->required();
   cmd->add_option("--region-samples", a->samples, "samples per box axis / disc side (default 5)");
   cmd->add_option("--family", a->family, "which parameters may err, and their scales")->required();
   cmd->add_option("--radius", a->radius, "report the worst case at this radius instead");
   AddSampledFlags(cmd, &a->map, /*with_model=*/true, /*with_gain=*/true);
-  cmd->add_option("--algorithm", a->opt.algorithm, "direct (default), isres, crs or mlsl");
+  Choices(cmd->add_option("--algorithm", a->opt.algorithm, "direct (default), isres, crs or mlsl"),
+          stability::MarginAlgorithms());
   cmd->add_option("--evaluations", a->opt.global_evaluations,
                   "global search budget per radius (default 600)");
   cmd->add_option("--local-evaluations", a->opt.local_evaluations,

@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "vergence/control/reduction.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/csv.h"
 #include "vergence/io/rig_json.h"
@@ -72,15 +73,12 @@ void Run(Args a) {
   }
   o.projection = ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
   o.mode = a.images ? sim::Mode::kImages : sim::Mode::kFast;
-  Require(a.robot == "servo" || a.robot == "ideal", "--robot: expected servo or ideal");
   o.robot.ideal = a.robot == "ideal";
   if (a.task == "square") {
     const sim::Task defaults = sim::SquareTask();
     o.task = sim::SquareTask(
         a.square_side, a.image_speed_given ? o.task.image_speed_px_s : defaults.image_speed_px_s,
         a.dwell_given ? o.task.dwell_s : defaults.dwell_s);
-  } else {
-    Require(a.task == "point", "--task: expected point or square");
   }
   const std::vector<double> gains = ParseDoubleList(a.camera_gain, "--camera-gain", 2);
   const std::vector<double> offsets = ParseDoubleList(a.brightness, "--brightness", 2);
@@ -162,7 +160,9 @@ void RegisterServo(CLI::App* app) {
         a->opt.observer_gain = k3;
       },
       "estimate the robot point with the eq. 17 observer of gain k3 (default: triangulate)");
-  cmd->add_option("--projection", a->projection, "drop1..drop4, position, full (default drop4)");
+  Choices(cmd->add_option("--projection", a->projection,
+                          "drop1..drop4, position, full (default drop4)"),
+          control::ReductionNames());
   cmd->add_option("--rate", a->opt.rate_hz, "vision + control rate (Hz, default 18.5)");
   CLI::Option* latency = cmd->add_option(
       "--latency", a->opt.latency_s, "image to robot latency (s, default 0.063 = 54 + 5 + 4 ms)");
@@ -174,10 +174,13 @@ void RegisterServo(CLI::App* app) {
   }
   cmd->add_option("--jitter", a->opt.jitter_s, "extra latency, uniform in [0, S] (default 0)");
   cmd->add_option("--duration", a->opt.duration_s, "simulated time (s, default 10)");
-  cmd->add_option("--robot", a->robot, "servo (140 Hz inner servo, limits; default) or ideal");
+  Choices(
+      cmd->add_option("--robot", a->robot, "servo (140 Hz inner servo, limits; default) or ideal"),
+      {"servo", "ideal"});
   cmd->add_option("--max-speed", a->opt.robot.max_speed_m_s, "robot speed limit (m/s, 0.5)");
   cmd->add_option("--max-accel", a->opt.robot.max_accel_m_s2, "robot accel limit (m/s^2, 5)");
-  cmd->add_option("--task", a->task, "point (default) or square (the paper's square task)");
+  Choices(cmd->add_option("--task", a->task, "point (default) or square (the paper's square task)"),
+          {"point", "square"});
   cmd->add_option_function<double>(
       "--image-speed",
       [a](double v) {

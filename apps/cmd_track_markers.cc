@@ -66,7 +66,9 @@ void RegisterTrackMarkers(CLI::App* app) {
                   "image names, {NN} = pose number (zero-padded), {C} = camera number (default "
                   "pose{NN}_cam{C}.jpg)");
   cmd->add_option("--cameras", a->options.num_cameras, "number of cameras")->required();
-  cmd->add_option("--dictionary", a->options.dictionary, "ArUco dictionary (default 4X4_50)");
+  Choices(
+      cmd->add_option("--dictionary", a->options.dictionary, "ArUco dictionary (default 4X4_50)"),
+      calibration::MarkerDictionaries());
   cmd->add_option("--marker-id", a->options.marker_id, "marker id")->required();
   cmd->add_option("--corner", a->options.corner, "tracked corner 0..3 (default 0)");
   cmd->add_option("--corners", a->corners,

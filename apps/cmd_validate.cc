@@ -38,7 +38,6 @@ void PrintConfusion(const char* title, const sim::Confusion& c) {
 void Run(Args a) {
   ResolvedMap r = ResolveRig(a.map);
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
-  Require(a.robot == "ideal" || a.robot == "servo", "--robot: expected ideal or servo");
   a.v.servo.robot.ideal = a.robot == "ideal";
   a.v.threads = a.map.threads;
   a.v.Check();
@@ -106,7 +105,9 @@ void RegisterValidate(CLI::App* app) {
   cmd->add_option("--offsets", a->v.offsets, "runs per point (default 2)");
   cmd->add_option("--offset", a->v.offset_m, "start distance from the point (m, default 0.002)");
   cmd->add_option("--duration", a->v.duration_s, "simulated time per run (s, default 30)");
-  cmd->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo");
+  Choices(
+      cmd->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo"),
+      {"ideal", "servo"});
   cmd->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
   AddOutputFlags(cmd, &a->out);
   cmd->get_option("--csv")->description(

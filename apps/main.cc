@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "command_tree.h"
 #include "commands.h"
 #include "vergence/util/error.h"
 
@@ -75,7 +76,14 @@ int main(int argc, char** argv) {
   vergence::cli::RegisterTrackMarkers(&app);
   vergence::cli::RegisterBatch(&app);
   vergence::cli::RegisterBatchCommands(&app);
+  vergence::cli::RegisterCompletion(&app);
   std::vector<std::string> args = JoinNegativeValues(argc, argv);
+  // An unknown command or option is named with the nearest known ones before CLI11 parses
+  // (which would report a missing subcommand or required option instead).
+  if (const std::string unknown = vergence::cli::UnknownWord(app, args); !unknown.empty()) {
+    std::cerr << "vergence: error: " << unknown << "\n";
+    return 2;
+  }
   std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
   try {
     app.parse(args);
@@ -86,7 +94,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // CLI11's own messages ("--estimate is required", a refused choice) in vergence's form.
+    std::cerr << "vergence: error: " << e.what() << "\nRun with --help for more information.\n";
     return 2;
   } catch (const vergence::cli::ExitStatus& e) {
     return e.code;

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "cli_common.h"
+#include "vergence/control/reduction.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
@@ -45,9 +46,10 @@ void AddRigFlags(CLI::App* app, MapArgs* a) {
   app->add_option("--perturb", a->perturb, PerturbHelp());
   app->add_option("--cameras", a->cameras,
                   "pick two cameras A,B (names or numbers) of a larger rig");
-  app->add_option("--projection", a->projection,
-                  "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)");
-  app->add_option("--plane", a->plane, "map a plane: xz, xy or yz");
+  Choices(app->add_option("--projection", a->projection,
+                          "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)"),
+          control::ReductionNames());
+  Choices(app->add_option("--plane", a->plane, "map a plane: xz, xy or yz"), {"xz", "xy", "yz"});
   app->add_option("--at", a->at, "the plane's fixed coordinate (m)");
   app->add_flag("--volume", a->volume, "map a 3-D volume (--x, --y, --z)");
   app->add_option("--x", a->x, "x samples MIN:MAX:N (m)");
@@ -66,9 +68,10 @@ void AddCovarianceFlags(CLI::App* app, MapArgs* a) {
 
 void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain) {
   if (with_model) {
-    app->add_option("--model", a->model,
-                    "continuous (default) or sampled: also classify the loop sampled every "
-                    "--period s with --delay samples of delay");
+    Choices(app->add_option("--model", a->model,
+                            "continuous (default) or sampled: also classify the loop sampled "
+                            "every --period s with --delay samples of delay"),
+            ModelNames());
   }
   app->add_option("--period", a->period, "sampling period T (s, default 0.063)");
   app->add_option("--delay", a->delay, "delay d in whole samples (default 1)");
@@ -89,8 +92,6 @@ stability::SampledOptions SampledFrom(const MapArgs& a) {
 namespace {
 
 void CheckModel(const MapArgs& a) {
-  Require(a.model == "continuous" || a.model == "sampled",
-          "--model: expected continuous or sampled, got '" + a.model + "'");
   if (a.model == "sampled") SampledFrom(a);
 }
 
@@ -185,8 +186,6 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
       p.y = RequireAxis(a.y, "--y", "with --volume");
       p.z = RequireAxis(a.z, "--z", "with --volume");
     } else {
-      Require(a.plane == "xz" || a.plane == "xy" || a.plane == "yz",
-              "--plane: expected xz, xy or yz, got '" + a.plane + "'");
       Require(std::isfinite(a.at),
               "--at V is required with --plane (the fixed coordinate, metres)");
       const GridAxis fixed{a.at, a.at, 1};

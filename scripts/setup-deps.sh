@@ -9,6 +9,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-jsonschema  # schema tests of the JSON outputs
   parallel slurm-wlm  # batch tests: GNU parallel shards, a private single-node Slurm
+  zsh  # completion test: the generated zsh script run by zsh itself
 )
 missing=()
 for p in "${packages[@]}"; do

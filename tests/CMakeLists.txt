@@ -24,7 +24,7 @@ vergence_test(report_test SOURCES report/plot_test.cc report/contour_test.cc DEP
 vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc sim/robot_test.cc
               sim/faults_test.cc sim/scene_layout_test.cc DEPS vergence_sim vergence_io)
 vergence_test(imaging_test SOURCES imaging/render_test.cc imaging/tracker_test.cc imaging/scene_test.cc DEPS vergence_imaging vergence_io)
-vergence_test(cli_test SOURCES cli/cli_test.cc DEPS vergence_util)
+vergence_test(cli_test SOURCES cli/cli_test.cc cli/words_cli_test.cc DEPS vergence_util)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
@@ -34,7 +34,8 @@ vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc
-              util/statistics_test.cc util/grid_test.cc DEPS vergence_util)
+              util/statistics_test.cc util/grid_test.cc
+              util/suggest_test.cc DEPS vergence_util)
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 

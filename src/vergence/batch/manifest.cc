@@ -10,6 +10,7 @@
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/suggest.h"
 
 namespace vergence::batch {
 namespace {
@@ -128,7 +129,9 @@ std::string DecimalString(int64_t scaled, int decimals) {
 std::vector<json> ParseRange(const json& r, const std::string& file, const std::string& path) {
   for (const auto& [k, v] : r.items()) {
     if (k != "from" && k != "to" && k != "step") {
-      Fail(file, Key(path, k), "unknown key in a range (expected from, to, step)");
+      Fail(file, Key(path, k),
+           "unknown key in a range (expected from, to, step)" +
+               util::DidYouMean(k, {"from", "to", "step"}));
     }
   }
   double x[3];
@@ -190,7 +193,9 @@ void CheckKeys(const json& obj, const std::set<std::string>& allowed, const std:
     if (!allowed.count(k)) {
       std::string list;
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      Fail(file, Key(path, k), "unknown key (expected one of: " + list + ")");
+      Fail(file, Key(path, k),
+           "unknown key (expected one of: " + list + ")" +
+               util::DidYouMean(k, std::vector<std::string>(allowed.begin(), allowed.end())));
     }
   }
 }
@@ -309,7 +314,13 @@ void CheckParam(const ExperimentContext& ctx, const std::string& name, const jso
   if (ctx.spec.options) {
     const auto it = ctx.spec.options->takes_value.find(name);
     if (it == ctx.spec.options->takes_value.end()) {
-      Fail(ctx.file, path, "unknown parameter: '" + ctx.spec.name + "' has no option --" + name);
+      std::vector<std::string> options;
+      for (const auto& [option, takes_value] : ctx.spec.options->takes_value) {
+        options.push_back(option);
+      }
+      Fail(ctx.file, path,
+           "unknown parameter: '" + ctx.spec.name + "' has no option --" + name +
+               util::DidYouMean(name, options));
     }
     if (!it->second && !value.is_boolean()) {
       Fail(ctx.file, path,
@@ -377,7 +388,9 @@ std::shared_ptr<const CommandSpec> ParseCommand(const json& e, const std::string
   if (!spec) {
     std::string list;
     for (const std::string& k : commands.Names()) list += (list.empty() ? "" : ", ") + k;
-    Fail(file, Key(path, "command"), "unknown command '" + name + "' (known: " + list + ")");
+    Fail(file, Key(path, "command"),
+         "unknown command '" + name + "' (known: " + list + ")" +
+             util::DidYouMean(name, commands.Names()));
   }
   return spec;
 }
@@ -567,7 +580,8 @@ std::vector<std::string> ParseOutputs(const ExperimentContext& ctx, const json& 
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string o = RequireString(list[i], ctx.file, Index(op, i));
     if (std::find(known.begin(), known.end(), o) == known.end()) {
-      Fail(ctx.file, Index(op, i), "unknown output '" + o + "' (" + names + ")");
+      Fail(ctx.file, Index(op, i),
+           "unknown output '" + o + "' (" + names + ")" + util::DidYouMean(o, known));
     }
     if (!ctx.spec.FindOutput(o)) {
       Fail(ctx.file, Index(op, i), "'" + ctx.spec.name + "' writes no " + o);

@@ -15,6 +15,7 @@
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
 #include "vergence/util/statistics.h"
+#include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
 
 namespace vergence::calibration {
@@ -786,20 +787,29 @@ CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int
   return out;
 }
 
-Refine ParseRefine(const std::string& t) {
-  if (t == "none") return Refine::kNone;
-  if (t == "intrinsics") return Refine::kIntrinsics;
-  if (t == "distortion") return Refine::kDistortion;
-  if (t == "all") return Refine::kAll;
-  throw InputError("refine: expected none, intrinsics, distortion or all, got '" + t + "'");
+namespace {
+constexpr Refine kAllRefine[] = {Refine::kNone, Refine::kIntrinsics, Refine::kDistortion,
+                                 Refine::kAll};
+constexpr Loss kAllLoss[] = {Loss::kCauchy, Loss::kHuber, Loss::kNone};
+}  // namespace
+
+std::vector<std::string> RefineNames() {
+  std::vector<std::string> names;
+  for (Refine r : kAllRefine) names.push_back(ToString(r));
+  return names;
 }
 
-Loss ParseLoss(const std::string& t) {
-  if (t == "cauchy") return Loss::kCauchy;
-  if (t == "huber") return Loss::kHuber;
-  if (t == "none") return Loss::kNone;
-  throw InputError("loss: expected cauchy, huber or none, got '" + t + "'");
+std::vector<std::string> LossNames() {
+  std::vector<std::string> names;
+  for (Loss l : kAllLoss) names.push_back(ToString(l));
+  return names;
 }
+
+Refine ParseRefine(const std::string& t) {
+  return kAllRefine[util::ParseChoice("refine", t, RefineNames())];
+}
+
+Loss ParseLoss(const std::string& t) { return kAllLoss[util::ParseChoice("loss", t, LossNames())]; }
 
 std::string ToString(Refine r) {
   switch (r) {

@@ -68,6 +68,8 @@ enum class Refine { kNone, kIntrinsics, kDistortion, kAll };
 enum class Loss { kCauchy, kHuber, kNone };
 Refine ParseRefine(const std::string& text);  // none|intrinsics|distortion|all
 Loss ParseLoss(const std::string& text);      // cauchy|huber|none
+std::vector<std::string> RefineNames();       // what ParseRefine accepts
+std::vector<std::string> LossNames();         // what ParseLoss accepts
 std::string ToString(Refine refine);
 std::string ToString(Loss loss);
 

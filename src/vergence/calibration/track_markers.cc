@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vergence/util/error.h"
+#include "vergence/util/suggest.h"
 
 namespace vergence::calibration {
 namespace {
@@ -61,11 +62,14 @@ std::string Expand(const std::string& pattern, int pose, int camera) {
 
 }  // namespace
 
+std::vector<std::string> MarkerDictionaries() {
+  std::vector<std::string> names;
+  for (const auto& [name, id] : Dictionaries()) names.push_back(name);
+  return names;
+}
+
 void TrackMarkersOptions::Check() const {
-  std::string names;
-  for (const auto& [name, id] : Dictionaries()) names += (names.empty() ? "" : ", ") + name;
-  Require(Dictionaries().count(dictionary) == 1,
-          "dictionary: expected one of " + names + ", got '" + dictionary + "'");
+  util::ParseChoice("dictionary", dictionary, MarkerDictionaries());
   Require(marker_id >= 0, "marker-id: must be >= 0");
   Require(corner >= 0 && corner <= 3, "corner: must be 0, 1, 2 or 3 (OpenCV corner order)");
   Require(num_cameras >= 1, "num-cameras: must be >= 1");

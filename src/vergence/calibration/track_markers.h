@@ -14,6 +14,9 @@
 
 namespace vergence::calibration {
 
+// The ArUco dictionaries by OpenCV's names ("4X4_50" .. "7X7_1000", "ARUCO_ORIGINAL").
+std::vector<std::string> MarkerDictionaries();
+
 struct TrackMarkersOptions {
   std::string dictionary = "4X4_50";  // 4X4_50 .. 7X7_1000, ARUCO_ORIGINAL (OpenCV names)
   int marker_id = 0;

@@ -1,6 +1,10 @@
 #include "vergence/control/reduction.h"
 
+#include <string>
+#include <vector>
+
 #include "vergence/util/error.h"
+#include "vergence/util/suggest.h"
 
 namespace vergence::control {
 
@@ -37,12 +41,19 @@ std::string ToString(Reduction p) {
   return "?";
 }
 
+namespace {
+constexpr Reduction kAllReductions[] = {Reduction::kDrop1, Reduction::kDrop2,    Reduction::kDrop3,
+                                        Reduction::kDrop4, Reduction::kPosition, Reduction::kFull};
+}  // namespace
+
 Reduction ParseReduction(const std::string& text) {
-  for (Reduction p : {Reduction::kDrop1, Reduction::kDrop2, Reduction::kDrop3, Reduction::kDrop4,
-                      Reduction::kPosition, Reduction::kFull}) {
-    if (ToString(p) == text) return p;
-  }
-  throw InputError("expected drop1, drop2, drop3, drop4, position or full, got '" + text + "'");
+  return kAllReductions[util::ParseChoice("", text, ReductionNames())];
+}
+
+std::vector<std::string> ReductionNames() {
+  std::vector<std::string> names;
+  for (Reduction p : kAllReductions) names.push_back(ToString(p));
+  return names;
 }
 
 }  // namespace vergence::control

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace vergence::control {
 
@@ -26,5 +27,8 @@ std::string ToString(Reduction p);
 
 // "drop1".."drop4", "position", "full"; throws InputError otherwise.
 Reduction ParseReduction(const std::string& text);
+
+// Every reduction's name, in the order above.
+std::vector<std::string> ReductionNames();
 
 }  // namespace vergence::control

@@ -5,6 +5,7 @@
 
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
+#include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
 
 namespace vergence::geometry {
@@ -68,12 +69,22 @@ const ParameterInfo* FindParameter(const std::string& name) {
   return nullptr;
 }
 
+namespace {
+
+// The per-camera parameter names, in table order.
+std::vector<std::string> CameraParameterNames() {
+  std::vector<std::string> out;
+  for (const ParameterInfo& p : ParameterTable()) {
+    if (p.kind != ParameterKind::kInward) out.push_back(p.name);
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string ParameterNames() {
   std::string out;
-  for (const ParameterInfo& p : ParameterTable()) {
-    if (p.kind == ParameterKind::kInward) continue;
-    out += (out.empty() ? "" : ", ") + std::string(p.name);
-  }
+  for (const std::string& name : CameraParameterNames()) out += (out.empty() ? "" : ", ") + name;
   return out;
 }
 
@@ -118,12 +129,19 @@ RigParameter ParseRigParameter(const Rig& rig, const std::string& key, double va
   if (r.info && r.info->kind == ParameterKind::kInward) {
     return RigParameter{-1, ParameterKind::kInward, value * r.info->to_si};
   }
-  Require(r.has_dot, "expected CAM.PARAM (e.g. left.yaw) or inward, got '" + key + "'");
-  Require(r.camera >= 0, "unknown camera '" + r.camera_key + "' in '" + key +
-                             "' (use a camera name from the rig or its number 1.." +
-                             std::to_string(rig.cameras.size()) + ")");
-  Require(r.info != nullptr,
-          "unknown camera parameter '" + r.name + "' (expected " + ParameterNames() + ")");
+  Require(r.has_dot, "expected CAM.PARAM (e.g. left.yaw) or inward, got '" + key + "'" +
+                         util::DidYouMean(key, {"inward"}));
+  if (r.camera < 0) {
+    std::vector<std::string> names;
+    for (const Camera& cam : rig.cameras) names.push_back(cam.name);
+    throw InputError("unknown camera '" + r.camera_key + "' in '" + key +
+                     "' (use a camera name from the rig or its number 1.." +
+                     std::to_string(rig.cameras.size()) + ")" +
+                     util::DidYouMean(r.camera_key, names));
+  }
+  Require(r.info != nullptr, "unknown camera parameter '" + r.name + "' (expected " +
+                                 ParameterNames() + ")" +
+                                 util::DidYouMean(r.name, CameraParameterNames()));
   return RigParameter{r.camera, r.info->kind, value * r.info->to_si};
 }
 

@@ -5,6 +5,7 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
+#include "vergence/util/suggest.h"
 
 namespace vergence::sim {
 
@@ -39,7 +40,8 @@ Fault ParseFault(const std::string& spec) {
   } else if (kind == "spike") {
     f.kind = Fault::Kind::kSpike;
   } else {
-    throw InputError(what + ": unknown kind '" + kind + "'" + form);
+    throw InputError(what + ": unknown kind '" + kind + "'" + form +
+                     util::DidYouMean(kind, {"move", "drop", "lose", "spike"}));
   }
   const std::string rest = spec.substr(at + 1);
   const size_t colon = rest.find(':');

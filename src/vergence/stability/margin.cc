@@ -14,6 +14,7 @@
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
+#include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
 
 namespace vergence::stability {
@@ -85,7 +86,8 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
         throw InputError(
             "family: for the planar problem expected inward, theta, theta1, "
             "theta2 or baseline, got '" +
-            key + "'");
+            key + "'" +
+            util::DidYouMean(key, {"inward", "inward+", "theta", "theta1", "theta2", "baseline"}));
       }
       continue;
     }
@@ -105,7 +107,8 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
       continue;
     }
     Require(key.find('.') != std::string::npos,
-            "family: expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" + entry + "'");
+            "family: expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" + entry + "'" +
+                util::DidYouMean(key, {"inward", "inward+", "rot", "trans", "f"}));
     geometry::RigParameter param;
     try {
       param = geometry::ParseRigParameter(problem.estimate, key, 0);
@@ -217,7 +220,8 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
       }
     }
   } else {
-    throw InputError("region: unknown kind '" + kind + "' (expected box, point, disc or points)");
+    throw InputError("region: unknown kind '" + kind + "' (expected box, point, disc or points)" +
+                     util::DidYouMean(kind, {"box", "point", "disc", "points"}));
   }
   if (planar) {
     for (const auto& p : r.points) {
@@ -227,10 +231,10 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
   return r;
 }
 
+std::vector<std::string> MarginAlgorithms() { return {"direct", "isres", "crs", "mlsl"}; }
+
 void MarginOptions::Check() const {
-  Require(
-      algorithm == "direct" || algorithm == "isres" || algorithm == "crs" || algorithm == "mlsl",
-      "algorithm: expected direct, isres, crs or mlsl, got '" + algorithm + "'");
+  util::ParseChoice("algorithm", algorithm, MarginAlgorithms());
   Require(global_evaluations >= 10, "evaluations: must be >= 10");
   Require(local_evaluations >= 0, "local-evaluations: must be >= 0");
   Require(radius_tolerance > 0 && radius_tolerance < 1, "tolerance: must be in (0, 1)");

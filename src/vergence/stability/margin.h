@@ -75,10 +75,13 @@ Region ParseRegion(const std::string& spec, int samples, bool planar,
 
 enum class MarginModel { kContinuous, kSampled };
 
+// The global optimisers a margin search can use: "direct", "isres", "crs", "mlsl".
+std::vector<std::string> MarginAlgorithms();
+
 struct MarginOptions {
   MarginModel model = MarginModel::kContinuous;
   SampledOptions sampled;
-  std::string algorithm = "direct";  // direct | isres | crs | mlsl
+  std::string algorithm = "direct";  // one of MarginAlgorithms()
   int global_evaluations = 600;      // per sphere search
   int local_evaluations = 200;       // BOBYQA polish
   double radius_tolerance = 1e-5;    // relative, bisection on the radius

@@ -206,7 +206,7 @@ TEST(Plot, DivergingIsBlueWhiteRed) {
 }
 
 TEST(Plot, RenderPngHasRequestedSize) {
-  PlotOptions o;
+  PlotOptions o = Free();
   o.title = "t";
   o.x_label = "x";
   o.y_label = "y";
@@ -225,6 +225,21 @@ TEST(Plot, RenderPngHasRequestedSize) {
   EXPECT_EQ(small.cols, 640);
   EXPECT_EQ(small.rows, 480);
   EXPECT_TRUE(IsWhite(At(small, 1, 1)));  // white background
+}
+
+TEST(Plot, EqualAspectCanvasIsCutToTheData) {
+  PlotOptions o;
+  o.title = "t";
+  o.x_label = "x";
+  o.y_label = "y";
+  PlotLayout layout;
+  const cv::Mat img = Decode(Plot(-5, 5, 0, 2, o).RenderPng(&layout));
+  EXPECT_EQ(img.cols, layout.width);
+  EXPECT_EQ(img.rows, layout.height);
+  EXPECT_LE(img.cols, 900);
+  EXPECT_LT(img.rows, 720 / 2);  // 5:1 data: no empty bands above and below
+  EXPECT_TRUE(layout.exact_aspect);
+  EXPECT_NEAR(static_cast<double>(layout.data.width) / layout.data.height, 5.0, 0.05);
 }
 
 TEST(Plot, HeatmapCellsFillTheDataArea) {
@@ -349,16 +364,23 @@ TEST(Plot, EqualAspectGivesSquareDataUnits) {
     plot.Add(h);
     const cv::Mat img = Render(plot);
     EXPECT_EQ(img.cols, 900);
-    EXPECT_EQ(img.rows, 720);
+    EXPECT_EQ(img.rows, equal ? plot.Layout().height : 720);
     return BoundingBoxOf(img, Viridis(1));
   };
   const cv::Rect eq = box(true), free = box(false);
   EXPECT_NEAR(static_cast<double>(eq.width) / eq.height, 2.0, 0.02);
   EXPECT_GT(eq.width, 700);
-  // Centred vertically: similar free space above and below (title/ticks margins differ).
-  EXPECT_GT(eq.y, 100);
-  EXPECT_GT(720 - (eq.y + eq.height), 100);
   EXPECT_LT(static_cast<double>(free.width) / free.height, 1.5);
+}
+
+TEST(Plot, ExtremeAspectIsStretchedToStayLegible) {
+  for (const auto& [w, h] : {std::pair(100.0, 1.0), std::pair(1.0, 100.0)}) {
+    const PlotLayout l = Plot(0, w, 0, h, {}).Layout();
+    const double aspect = static_cast<double>(l.data.width) / l.data.height;
+    EXPECT_FALSE(l.exact_aspect);
+    EXPECT_NEAR(std::max(aspect, 1 / aspect), kMaxAspect, 0.1);
+    EXPECT_GT(std::min(l.data.width, l.data.height), 100);
+  }
 }
 
 TEST(Plot, PolylinesUseRgbAndAreClipped) {
@@ -480,8 +502,8 @@ TEST(Plot, YLabelIsRotated) {
   EXPECT_GT(x.width, 4 * x.height);
 }
 
-TEST(Plot, LegendMovesOutsideWhenTheDataAreaIsFull) {
-  auto data_width = [](const std::string& label) {
+TEST(Plot, LegendMovesOutsideTheDataArea) {
+  auto layout = [](const std::string& label) {
     Plot plot(0, 1, 0, 1, Free());
     HeatmapLayer h = Grid(2, 2, [](int, int) { return 0.7; });
     h.hatch_label = label;
@@ -490,13 +512,17 @@ TEST(Plot, LegendMovesOutsideWhenTheDataAreaIsFull) {
     l.points = {{0.1, 0.1}, {0.9, 0.9}};
     l.label = label;
     plot.Add(l);
-    return BoundingBoxOf(Render(plot), Viridis(0.7)).width;
+    return plot.Layout();
   };
-  EXPECT_LT(data_width("a legend entry"), data_width("") - 50);
+  const PlotLayout with = layout("a legend entry"), without = layout("");
+  EXPECT_TRUE(without.legend.Empty());
+  ASSERT_FALSE(with.legend.Empty());
+  EXPECT_FALSE(with.legend.Overlaps(with.data));
+  EXPECT_LT(with.data.width * with.data.height, without.data.width * without.data.height);
 }
 
-TEST(Plot, LegendGoesInsideIntoAFreeCorner) {
-  auto render = [](const std::string& label) {
+TEST(Plot, LegendStaysOutsideEvenWithAFreeCorner) {
+  auto render = [](const std::string& label, PlotLayout* layout) {
     Plot plot(0, 1, 0, 1, Free());
     PolylineLayer l;
     l.points = {{0.1, 0.1}, {0.5, 0.5}};  // leaves the top right free
@@ -507,12 +533,45 @@ TEST(Plot, LegendGoesInsideIntoAFreeCorner) {
     m.points = {{0.2, 0.8}};
     m.label = label;
     plot.Add(m);
-    return Render(plot);
+    return Decode(plot.RenderPng(layout));
   };
-  const cv::Rect legend = DiffBox(render(""), render("a line"));
-  ASSERT_FALSE(legend.empty());
-  EXPECT_GT(legend.x, 900 / 2);
-  EXPECT_LT(legend.y + legend.height, 720 / 2);
+  PlotLayout layout;
+  const cv::Mat with = render("a line", &layout);
+  ASSERT_FALSE(layout.legend.Empty());
+  EXPECT_FALSE(layout.legend.Overlaps(layout.data));
+  // The legend is drawn where the layout says.
+  const cv::Rect legend(layout.legend.x, layout.legend.y, layout.legend.width,
+                        layout.legend.height);
+  const cv::Rect ink = InkBox(with, legend);
+  EXPECT_EQ(ink, legend);  // its frame
+}
+
+TEST(Plot, MarkersOutsideTheRangeAreDrawnAtTheEdgeWithTheirNames) {
+  Plot plot(0, 1, 0, 1, Free());
+  MarkerLayer m;
+  m.points = {{50, 0.5}, {0.5, -80}, {0.5, 0.5}};
+  m.names = {"far right", "far below", "inside"};
+  m.clamp_to_edge = true;
+  plot.Add(m);
+  MarkerLayer dropped = m;
+  dropped.clamp_to_edge = false;
+  dropped.names = {"a", "b", ""};
+  plot.Add(dropped);
+  const PlotLayout l = plot.Layout();
+  ASSERT_EQ(l.edge_markers.size(), 2u);
+  for (const PixelRect& r : l.edge_markers) EXPECT_TRUE(l.data.Contains(r));
+  // The right one at the right edge, the lower one at the bottom edge, both centred.
+  EXPECT_GT(l.edge_markers[0].x, l.data.x + l.data.width * 9 / 10);
+  EXPECT_NEAR(l.edge_markers[0].y + l.edge_markers[0].height / 2, l.data.y + l.data.height / 2, 3);
+  EXPECT_GT(l.edge_markers[1].y, l.data.y + l.data.height * 9 / 10);
+  int names = 0;
+  for (const PlacedText& t : l.texts) {
+    if (t.role != TextRole::kMarkerName) continue;
+    ++names;
+    EXPECT_TRUE(l.data.Contains(t.box)) << t.text;
+    EXPECT_NE(t.text, "a");  // names of markers not drawn are not drawn either
+  }
+  EXPECT_EQ(names, 3);
 }
 
 TEST(Plot, InvalidRangesThrow) {
@@ -551,7 +610,7 @@ class PlotFiles : public ::testing::Test {
 };
 
 TEST_F(PlotFiles, WritePngWritesADecodableFile) {
-  PlotOptions o;
+  PlotOptions o = Free();
   o.width = 400;
   o.height = 300;
   o.title = "file";

@@ -21,7 +21,6 @@
 #include "vergence/paper/report_text.h"
 #include "vergence/paper/servo_experiments.h"
 #include "vergence/report/calibration_report.h"
-#include "vergence/report/contour.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/plot.h"
 #include "vergence/stability/closed_loop.h"
@@ -350,49 +349,6 @@ Section Figure7Section(const PaperReportOptions& o, double* band_lo, double* ban
   return {md.str(), std::move(claims)};
 }
 
-// The margin map with its numeric contours and the analytic circles (eq. 21).
-void WriteMarginFigure(const std::vector<double>& crit, const GridAxis& mx, const GridAxis& mz,
-                       const std::string& path) {
-  PlotOptions po;
-  po.title = "Critical inward rotation (margin, deg) over the planar workspace, L = 2";
-  po.width = 1150;
-  po.x_label = "x [m]";
-  po.y_label = "z [m]";
-  Plot plot(mx.min - 0.025, mx.max + 0.025, 0, mz.max + 0.025, po);
-  HeatmapLayer heat = HeatmapLayer::Over(mx, mz);
-  heat.value = crit;
-  heat.vmin = 0;
-  heat.vmax = 40;
-  heat.colorbar_label = "critical inward alpha [deg]";
-  plot.Add(std::move(heat));
-  bool first = true;
-  for (double level : {5.0, 10.0, 15.0, 20.0, 30.0}) {
-    PolylineLayer numeric;
-    numeric.points = ContourSegments(crit, mx.n, mz.n, mx.min, mx.Step(), mz.min, mz.Step(), level);
-    numeric.color = {255, 255, 255};
-    numeric.thickness = 3;
-    numeric.label = first ? "numeric margin contours 5, 10, 15, 20, 30 deg" : "";
-    plot.Add(std::move(numeric));
-    for (auto& line : stability::AnalyticBoundary(2.0, level * kDeg, mx.min, mx.max, 0, mz.max)) {
-      PolylineLayer pl;
-      pl.points = line;
-      pl.color = {0, 0, 0};
-      pl.style = LineStyle::kDashed;
-      pl.thickness = 1.5;
-      pl.label = first ? "analytic circles (eq. 21)" : "";
-      first = false;
-      plot.Add(std::move(pl));
-    }
-  }
-  MarkerLayer cams;
-  cams.points = {{-1, 0}, {1, 0}};
-  cams.shape = MarkerLayer::Shape::kSquare;
-  cams.label = "camera";
-  plot.Add(std::move(cams));
-  const std::vector<uint8_t> png = plot.RenderPng();
-  WriteFileAtomic(path, png);
-}
-
 // Margin map: critical inward rotation over the planar workspace.
 Section MarginSection(const PaperReportOptions& o) {
   std::ostringstream md;
@@ -434,7 +390,11 @@ Section MarginSection(const PaperReportOptions& o) {
       }
     }
   }
-  WriteMarginFigure(crit, mx, mz, o.out_dir + "/margin_inward_planar.png");
+  WriteFileAtomic(
+      o.out_dir + "/margin_inward_planar.png",
+      MarginPlot(crit, mx, mz, 2.0, {5, 10, 15, 20, 30},
+                 "Critical inward rotation (margin, deg) over the planar workspace, L = 2")
+          .RenderPng());
   md << "## Calibration margin: critical inward rotation over the workspace\n\n"
      << "`vergence margin --planar 2 --region point:X,Z --family inward+` at every point of a "
      << mx.n << " x " << mz.n << " grid (x " << mx.ToString() << ", z " << mz.ToString()

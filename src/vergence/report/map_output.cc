@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "vergence/io/csv.h"
+#include "vergence/report/contour.h"
 #include "vergence/report/plot.h"
 #include "vergence/util/error.h"
 
@@ -173,8 +174,7 @@ std::array<int, 2> FigureAxes(const stability::StabilityMap& map) {
   return {axes[0], axes[1]};
 }
 
-std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
-                                  const MapFigureOptions& options) {
+Plot MapPlot(const stability::StabilityMap& map, const MapFigureOptions& options) {
   const std::array<int, 2> ax = FigureAxes(map);
   const GridAxis* axes[3] = {&map.x, &map.y, &map.z};
   const GridAxis& h = *axes[ax[0]];
@@ -230,16 +230,24 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
   po.title = options.title;
   po.x_label = options.h_label;
   po.y_label = options.v_label;
-  // The data range covers the grid cells and the cameras (drawn even when the grid
-  // starts in front of them).
+  // The data range covers the grid cells, and the cameras that are near them (cameras just
+  // in front of a workspace that starts a little beyond them). Cameras further out are drawn
+  // at the edge pointing towards where they are: taking them in would leave most of the
+  // figure empty.
   double h_lo = h.min - 0.5 * h.Step(), h_hi = h.max + 0.5 * h.Step();
   double v_lo = v.min - 0.5 * v.Step(), v_hi = v.max + 0.5 * v.Step();
-  const double margin = 0.03 * std::max(h_hi - h_lo, v_hi - v_lo);
+  const double h_span = h_hi - h_lo, v_span = v_hi - v_lo;
+  constexpr double kNear = 0.25;       // of the grid's extent, beyond it
+  constexpr double kCamMargin = 0.03;  // room around a camera taken in
   for (const FigureCamera& c : options.cameras) {
-    if (c.centre[0] - margin < h_lo) h_lo = c.centre[0] - margin;
-    if (c.centre[0] + margin > h_hi) h_hi = c.centre[0] + margin;
-    if (c.centre[1] - margin < v_lo) v_lo = c.centre[1] - margin;
-    if (c.centre[1] + margin > v_hi) v_hi = c.centre[1] + margin;
+    const bool near = c.centre[0] > h.min - kNear * h_span &&
+                      c.centre[0] < h.max + kNear * h_span &&
+                      c.centre[1] > v.min - kNear * v_span && c.centre[1] < v.max + kNear * v_span;
+    if (!near) continue;
+    h_lo = std::min(h_lo, c.centre[0] - kCamMargin * h_span);
+    h_hi = std::max(h_hi, c.centre[0] + kCamMargin * h_span);
+    v_lo = std::min(v_lo, c.centre[1] - kCamMargin * v_span);
+    v_hi = std::max(v_hi, c.centre[1] + kCamMargin * v_span);
   }
   Plot plot(h_lo, h_hi, v_lo, v_hi, po);
   plot.Add(std::move(heat));
@@ -260,6 +268,7 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
     const double len = 0.08 * std::max(h.max - h.min, v.max - v.min);
     for (const FigureCamera& c : options.cameras) {
       cams.points.push_back(c.centre);
+      cams.names.push_back(c.name);
       arrows.from.push_back(c.centre);
       arrows.to.push_back({c.centre[0] + len * c.axis[0], c.centre[1] + len * c.axis[1]});
     }
@@ -267,16 +276,11 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
     cams.size = 8;
     cams.color = {20, 20, 20};
     cams.label = "camera";
+    cams.clamp_to_edge = true;
     arrows.color = {20, 20, 20};
     arrows.label = "optical axis";
     plot.Add(std::move(cams));
     plot.Add(std::move(arrows));
-    for (const FigureCamera& c : options.cameras) {
-      TextLayer t;
-      t.at = {c.centre[0] + 0.3 * len, c.centre[1] - 0.1 * len};
-      t.text = c.name;
-      plot.Add(std::move(t));
-    }
   }
   if (!options.highlight.empty()) {
     MarkerLayer hl;
@@ -288,7 +292,12 @@ std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
     plot.Add(std::move(hl));
   }
   for (const MarkerLayer& m : options.markers) plot.Add(m);
-  return plot.RenderPng();
+  return plot;
+}
+
+std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
+                                  const MapFigureOptions& options) {
+  return MapPlot(map, options).RenderPng();
 }
 
 }  // namespace vergence::report
@@ -308,6 +317,55 @@ MapFigureOptions PlanarFigure(double baseline, double alpha, const GridAxis& x, 
   fig.bound = stability::AnalyticBoundary(baseline, alpha, x.min, x.max, z.min, z.max);
   fig.bound_label = alpha > 0 ? "analytic circle (eq. 21)" : "analytic lines";
   return fig;
+}
+
+Plot MarginPlot(const std::vector<double>& crit, const GridAxis& mx, const GridAxis& mz,
+                double baseline, const std::vector<double>& levels, const std::string& title) {
+  PlotOptions po;
+  po.title = title;
+  po.width = 1150;
+  po.x_label = "x [m]";
+  po.y_label = "z [m]";
+  Plot plot(mx.min - 0.025, mx.max + 0.025, 0, mz.max + 0.025, po);
+  HeatmapLayer heat = HeatmapLayer::Over(mx, mz);
+  heat.value = crit;
+  heat.vmin = 0;
+  heat.vmax = 40;
+  heat.colorbar_label = "critical inward alpha [deg]";
+  plot.Add(std::move(heat));
+  std::string level_list;
+  for (double level : levels) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%g", level_list.empty() ? "" : ", ", level);
+    level_list += buf;
+  }
+  bool first = true;
+  for (double level : levels) {
+    PolylineLayer numeric;
+    numeric.points = ContourSegments(crit, mx.n, mz.n, mx.min, mx.Step(), mz.min, mz.Step(), level);
+    numeric.color = {255, 255, 255};
+    numeric.thickness = 3;
+    numeric.label = first ? "numeric margin contours " + level_list + " deg" : "";
+    plot.Add(std::move(numeric));
+    for (auto& line : stability::AnalyticBoundary(baseline, level * std::numbers::pi / 180, mx.min,
+                                                  mx.max, 0, mz.max)) {
+      PolylineLayer pl;
+      pl.points = line;
+      pl.color = {0, 0, 0};
+      pl.style = LineStyle::kDashed;
+      pl.thickness = 1.5;
+      pl.label = first ? "analytic circles (eq. 21)" : "";
+      first = false;
+      plot.Add(std::move(pl));
+    }
+  }
+  MarkerLayer cams;
+  cams.points = {{-baseline / 2, 0}, {baseline / 2, 0}};
+  cams.shape = MarkerLayer::Shape::kSquare;
+  cams.label = "camera";
+  cams.clamp_to_edge = true;
+  plot.Add(std::move(cams));
+  return plot;
 }
 
 nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& r,

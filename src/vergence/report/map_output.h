@@ -97,8 +97,11 @@ struct MapFigureOptions {
 // Throws InputError when the map is not two-dimensional (a volume or a line).
 std::array<int, 2> FigureAxes(const stability::StabilityMap& map);
 
-// Renders the map (which must hold eigenvalues) as PNG bytes. `extra` layers (e.g.
-// disagreeing points) are drawn on top.
+// The figure of a map (which must hold eigenvalues); `options.markers` (e.g. disagreeing
+// points) are drawn on top. Cameras far outside the grid are drawn at the plot's edge.
+Plot MapPlot(const stability::StabilityMap& map, const MapFigureOptions& options);
+
+// MapPlot rendered as PNG bytes.
 std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
                                   const MapFigureOptions& options);
 
@@ -116,6 +119,12 @@ nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& result,
 std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult& result,
                                             const stability::CompareBoundsOptions& options,
                                             const std::string& title = "");
+
+// The margin figure of a planar rig with baseline L (cameras at x = -L/2, L/2, z = 0): the
+// critical inward rotation `crit_deg` (deg, one per grid point of x by z, x fastest) with its
+// numeric contours at `levels_deg` and the analytic circles of eq. 21 for the same rotations.
+Plot MarginPlot(const std::vector<double>& crit_deg, const GridAxis& x, const GridAxis& z,
+                double baseline, const std::vector<double>& levels_deg, const std::string& title);
 
 // The figure options of a planar problem with symmetric rotation alpha (radians).
 MapFigureOptions PlanarFigure(double baseline, double alpha, const GridAxis& x, const GridAxis& z,

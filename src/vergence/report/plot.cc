@@ -313,37 +313,69 @@ TextBox Measure(const std::string& text, double scale, int thickness) {
   return {s.width, s.height, base};
 }
 
-// Draws `text` with its box [width x height above baseline] aligned at `at`: ha/va are the
-// fractions of the box left of / above the anchor (0 = left/top, 0.5 = centre, 1 = right/bottom).
-void DrawText(cv::Mat& img, const std::string& text, cv::Point2d at, double ha, double va,
-              double scale, cv::Scalar color, int thickness) {
-  if (text.empty()) return;
+// The box of `text` aligned at `at`: ha/va are the fractions of its width / height above the
+// baseline left of / above the anchor (0 = left/top, 0.5 = centre, 1 = right/bottom). The box
+// runs from the top of the tallest glyph to the bottom of the descenders.
+cv::Rect TextRect(const std::string& text, cv::Point2d at, double ha, double va, double scale,
+                  int thickness) {
+  if (text.empty()) return {};
   const TextBox b = Measure(text, scale, thickness);
-  const cv::Point org(static_cast<int>(std::lround(at.x - ha * b.w)),
-                      static_cast<int>(std::lround(at.y + (1 - va) * b.h)));
-  cv::putText(img, text, org, kFont, scale, color, thickness, cv::LINE_AA);
+  const int x = static_cast<int>(std::lround(at.x - ha * b.w));
+  const int baseline = static_cast<int>(std::lround(at.y + (1 - va) * b.h));
+  return {x, baseline - b.h, b.w, b.h + b.base};
 }
 
-// Width of a text rotated by 90 degrees (its full height including descenders).
+// Draws `text` into its box from TextRect.
+void DrawTextIn(cv::Mat& img, const std::string& text, const cv::Rect& box, double scale,
+                cv::Scalar color, int thickness) {
+  if (text.empty()) return;
+  const TextBox b = Measure(text, scale, thickness);
+  cv::putText(img, text, cv::Point(box.x, box.y + b.h), kFont, scale, color, thickness,
+              cv::LINE_AA);
+}
+
+// Text rotated 90 degrees counter-clockwise (read bottom to top) is rendered into a coverage
+// image with this padding, rotated and blended in.
+constexpr int kVerticalPad = 2;
+
+// Width of a rotated text's box (its full height including descenders, and the padding).
 int VerticalWidth(const std::string& text, double scale, int thickness) {
   const TextBox b = Measure(text, scale, thickness);
-  return text.empty() ? 0 : b.h + b.base;
+  return text.empty() ? 0 : b.h + b.base + 2 * kVerticalPad;
 }
 
-// Draws `text` rotated 90 degrees counter-clockwise (read bottom to top), centred at `at`.
-// The text is rendered into a temporary coverage image, rotated and blended in.
-void DrawTextVertical(cv::Mat& img, const std::string& text, cv::Point2d at, double scale,
-                      cv::Scalar color, int thickness) {
+// Height of a rotated text's box (its length).
+int VerticalLength(const std::string& text, double scale, int thickness) {
+  return text.empty() ? 0 : Measure(text, scale, thickness).w + 2 * kVerticalPad;
+}
+
+// The box of a rotated text centred at `at`.
+cv::Rect VerticalRect(const std::string& text, cv::Point2d at, double scale, int thickness) {
+  if (text.empty()) return {};
+  const int w = VerticalWidth(text, scale, thickness), h = VerticalLength(text, scale, thickness);
+  return {static_cast<int>(std::lround(at.x - w / 2.0)),
+          static_cast<int>(std::lround(at.y - h / 2.0)), w, h};
+}
+
+// Draws a rotated `text` into its box from VerticalRect.
+void DrawTextVerticalIn(cv::Mat& img, const std::string& text, const cv::Rect& box, double scale,
+                        cv::Scalar color, int thickness) {
   if (text.empty()) return;
   const TextBox b = Measure(text, scale, thickness);
-  const int pad = 2;
-  cv::Mat mask(b.h + b.base + 2 * pad, b.w + 2 * pad, CV_8UC1, cv::Scalar(0));
-  cv::putText(mask, text, cv::Point(pad, pad + b.h), kFont, scale, cv::Scalar(255), thickness,
-              cv::LINE_AA);
+  cv::Mat mask(b.h + b.base + 2 * kVerticalPad, b.w + 2 * kVerticalPad, CV_8UC1, cv::Scalar(0));
+  cv::putText(mask, text, cv::Point(kVerticalPad, kVerticalPad + b.h), kFont, scale,
+              cv::Scalar(255), thickness, cv::LINE_AA);
   cv::Mat rotated;
   cv::rotate(mask, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-  BlendMask(img, rotated, static_cast<int>(std::lround(at.x - rotated.cols / 2.0)),
-            static_cast<int>(std::lround(at.y - rotated.rows / 2.0)), color);
+  BlendMask(img, rotated, box.x, box.y, color);
+}
+
+// `box` moved (not resized) so that it lies inside `area` where it fits; a box larger than the
+// area keeps its top-left corner at the area's.
+cv::Rect ShiftInside(cv::Rect box, const cv::Rect& area) {
+  box.x = std::max(area.x, std::min(box.x, area.x + area.width - box.width));
+  box.y = std::max(area.y, std::min(box.y, area.y + area.height - box.height));
+  return box;
 }
 
 // Tick label with as many decimals as the tick step needs.
@@ -375,6 +407,8 @@ struct Style {
   int bar_gap = 16, bar_width = 18;
   int legend_pad = 8, legend_row = 22, legend_sample = 36, legend_margin = 10;
   int hatch_spacing = 8;
+  int edge_arrow = 14;  // arrow of a marker drawn at the data area's edge
+  int legend_col_gap = 15;
 
   Style(int width, int height) {
     s = std::clamp(std::min(width / 900.0, height / 720.0), 0.5, 4.0);
@@ -395,6 +429,8 @@ struct Style {
     legend_sample = px(36);
     legend_margin = px(10);
     hatch_spacing = std::max(4, px(8));
+    edge_arrow = px(14);
+    legend_col_gap = px(15);
   }
 };
 
@@ -532,22 +568,56 @@ void Plot::Add(TextLayer layer) {
   texts_.push_back(std::move(layer));
 }
 
-// The renderer: layout (margins, data area, colour bar, legend) and drawing.
+// The renderer: layout (margins, data area, colour bar, legend, texts) and drawing.
 struct Plot::Impl {
   explicit Impl(const Plot& plot);
-  cv::Mat Render();
+  const PlotLayout& Result() const { return out_; }
+  cv::Mat Render() const;
 
  private:
-  void Layout(bool legend_outside);
-  void PlaceAreas(bool legend_outside);
+  enum class LegendAt { kRight, kBelow };
+  // One candidate layout: where the legend goes and what follows from that.
+  struct Areas {
+    LegendAt legend_at = LegendAt::kRight;
+    TickSet ticks;
+    cv::Rect data, bar, legend;
+    cv::Size canvas;
+    int legend_rows = 0;
+    bool exact_aspect = true;
+  };
+  // A marker point as drawn: centre in data-area pixels; `dir` points to the true position
+  // of a point clamped to the edge.
+  struct MarkerSpot {
+    bool drawn = false, clamped = false;
+    cv::Point2d at, dir;
+  };
+  struct DrawnText {
+    PlacedText placed;
+    double scale;
+    cv::Scalar color;
+    bool vertical;
+  };
+
+  Areas Fit(LegendAt at) const;
+  void PlaceAreas(Areas& a) const;
+  cv::Size LegendSize(int columns, int* rows) const;
+  void PlaceTexts();
+  cv::Rect ClearOfTexts(const cv::Rect& box) const;
+  void AddText(TextRole role, const std::string& text, const cv::Rect& box, double scale,
+               cv::Scalar color = kBlack, bool vertical = false);
+  TickSet NextTicks(const cv::Rect& data) const;
   std::vector<double> TicksFor(double lo, double hi, int length_px, bool horizontal) const;
   int MaxTickWidth(const std::vector<double>& ticks) const;
+  MarkerSpot PlaceMarker(const MarkerLayer& m, const std::array<double, 2>& q) const;
+  cv::Rect NameRect(const MarkerLayer& m, const MarkerSpot& spot, const std::string& name) const;
+  int XTickColumn(double v) const;
+  int YTickRow(double v) const;
+  int BarTickRow(double v) const;
   void DrawLayers(cv::Mat& img) const;
   void DrawHeatmap(cv::Mat& roi, const HeatmapLayer& layer) const;
-  bool FindLegendSpot(const cv::Mat& img, cv::Point* at) const;
   void DrawAxes(cv::Mat& img) const;
   void DrawColorbar(cv::Mat& img) const;
-  void DrawLegend(cv::Mat& img, cv::Point at) const;
+  void DrawLegend(cv::Mat& img) const;
 
   // Data coordinates to pixel coordinates relative to the data area (pixel centres at
   // integers, so the area spans -0.5 .. width-0.5).
@@ -563,16 +633,25 @@ struct Plot::Impl {
 
   const Plot& p_;
   Style st_;
+  double title_font_;                  // shrunk so that the title fits the widest canvas
   const HeatmapLayer* bar_ = nullptr;  // heatmap that owns the colour bar
   std::vector<LegendEntry> legend_;
-  cv::Size legend_size_;
+  int legend_text_w_ = 0;
   // Layout results.
-  cv::Rect data_, bar_rect_;
+  Areas areas_;
+  cv::Rect data_, bar_rect_;  // copies of areas_.data and areas_.bar
   TickSet ticks_;
-  cv::Point outside_legend_at_;  // legend position right of the data area (and colour bar)
+  std::vector<DrawnText> texts_;
+  PlotLayout out_;
 };
 
-Plot::Impl::Impl(const Plot& plot) : p_(plot), st_(plot.options_.width, plot.options_.height) {
+Plot::Impl::Impl(const Plot& plot)
+    : p_(plot), st_(plot.options_.width, plot.options_.height), title_font_(st_.title_font) {
+  const int th = st_.text_thickness;
+  const int room = p_.options_.width - 2 * st_.pad;
+  while (title_font_ > 0.3 && Measure(p_.options_.title, title_font_, th).w > room) {
+    title_font_ *= 0.92;
+  }
   for (const auto& h : p_.heatmaps_) {
     if (!h.colorbar_label.empty()) {
       bar_ = &h;
@@ -607,14 +686,30 @@ Plot::Impl::Impl(const Plot& plot) : p_(plot), st_(plot.options_.width, plot.opt
         break;
     }
   }
-  if (!legend_.empty()) {
-    int text_w = 0;
-    for (const auto& e : legend_) {
-      text_w = std::max(text_w, Measure(e.label, st_.legend_font, st_.text_thickness).w);
-    }
-    legend_size_ = {2 * st_.legend_pad + st_.legend_sample + st_.gap * 2 + text_w,
-                    st_.legend_pad + static_cast<int>(legend_.size()) * st_.legend_row};
+  for (const auto& e : legend_) {
+    legend_text_w_ = std::max(legend_text_w_, Measure(e.label, st_.legend_font, th).w);
   }
+  areas_ = Fit(LegendAt::kRight);
+  if (!legend_.empty()) {
+    // The legend goes where it leaves the larger data area.
+    Areas below = Fit(LegendAt::kBelow);
+    if (static_cast<double>(below.data.area()) > areas_.data.area()) areas_ = std::move(below);
+  }
+  data_ = areas_.data;
+  bar_rect_ = areas_.bar;
+  ticks_ = areas_.ticks;
+  PlaceTexts();
+}
+
+// The legend's box with `columns` columns (entries run down the columns).
+cv::Size Plot::Impl::LegendSize(int columns, int* rows) const {
+  if (legend_.empty()) return {};
+  const int n = static_cast<int>(legend_.size());
+  columns = std::clamp(columns, 1, n);
+  *rows = (n + columns - 1) / columns;
+  const int column_w = st_.legend_sample + 2 * st_.gap + legend_text_w_;
+  return {2 * st_.legend_pad + columns * column_w + (columns - 1) * st_.legend_col_gap,
+          st_.legend_pad + *rows * st_.legend_row};
 }
 
 int Plot::Impl::MaxTickWidth(const std::vector<double>& ticks) const {
@@ -642,86 +737,313 @@ std::vector<double> Plot::Impl::TicksFor(double lo, double hi, int length_px,
   }
 }
 
-void Plot::Impl::Layout(bool legend_outside) {
+TickSet Plot::Impl::NextTicks(const cv::Rect& data) const {
+  return TickSet{
+      TicksFor(p_.x_min_, p_.x_max_, data.width, true),
+      TicksFor(p_.y_min_, p_.y_max_, data.height, false),
+      bar_ ? TicksFor(bar_->vmin, bar_->vmax, data.height, false) : std::vector<double>{}};
+}
+
+Plot::Impl::Areas Plot::Impl::Fit(LegendAt at) const {
   // Margins depend on the tick labels and the ticks on the data area's size: iterate until
   // the ticks are stable, so that the margins always fit the ticks drawn.
-  auto next = [&]() {
-    return TickSet{
-        TicksFor(p_.x_min_, p_.x_max_, data_.width, true),
-        TicksFor(p_.y_min_, p_.y_max_, data_.height, false),
-        bar_ ? TicksFor(bar_->vmin, bar_->vmax, data_.height, false) : std::vector<double>{}};
-  };
-  ticks_ = {NiceTicks(p_.x_min_, p_.x_max_, 6), NiceTicks(p_.y_min_, p_.y_max_, 6),
-            bar_ ? NiceTicks(bar_->vmin, bar_->vmax, 6) : std::vector<double>{}};
+  Areas a;
+  a.legend_at = at;
+  a.ticks = {NiceTicks(p_.x_min_, p_.x_max_, 6), NiceTicks(p_.y_min_, p_.y_max_, 6),
+             bar_ ? NiceTicks(bar_->vmin, bar_->vmax, 6) : std::vector<double>{}};
   TickSet previous;
   for (int iter = 0; iter < 5; ++iter) {
-    PlaceAreas(legend_outside);
-    TickSet candidate = next();
-    if (candidate == ticks_) return;
+    PlaceAreas(a);
+    TickSet candidate = NextTicks(a.data);
+    if (candidate == a.ticks) return a;
     if (candidate == previous) {
       // Flipping between two choices (finer ticks -> wider labels -> smaller area -> coarser
       // ticks): keep the finer one.
-      if (candidate.Count() > ticks_.Count()) {
-        ticks_ = std::move(candidate);
-        PlaceAreas(legend_outside);
+      if (candidate.Count() > a.ticks.Count()) {
+        a.ticks = std::move(candidate);
+        PlaceAreas(a);
       }
-      return;
+      return a;
     }
-    previous = std::move(ticks_);
-    ticks_ = std::move(candidate);
+    previous = std::move(a.ticks);
+    a.ticks = std::move(candidate);
   }
-  PlaceAreas(legend_outside);
+  PlaceAreas(a);
+  return a;
 }
 
-// Places the data area, colour bar and outside legend for the current ticks.
-void Plot::Impl::PlaceAreas(bool legend_outside) {
+// Places the data area, colour bar and legend for the ticks of `a`, and sizes the canvas.
+void Plot::Impl::PlaceAreas(Areas& a) const {
   const PlotOptions& o = p_.options_;
-  const int tick_h = Measure("0", st_.tick_font, st_.text_thickness).h;
-  const TextBox xlabel = Measure(o.x_label, st_.label_font, st_.text_thickness);
-  const TextBox title = Measure(o.title, st_.title_font, st_.text_thickness);
-  const int half_first_x =
-      Measure(FormatTick(ticks_.x.front(), TickStep(ticks_.x)), st_.tick_font, st_.text_thickness)
-          .w /
-      2;
-  const int half_last_x =
-      Measure(FormatTick(ticks_.x.back(), TickStep(ticks_.x)), st_.tick_font, st_.text_thickness)
-          .w /
-      2;
-  int left = st_.pad + MaxTickWidth(ticks_.y) + st_.tick_len + st_.gap;
-  if (!o.y_label.empty()) {
-    left += VerticalWidth(o.y_label, st_.label_font, st_.text_thickness) + 2 * st_.gap;
-  }
+  const int th = st_.text_thickness;
+  const TextBox tick = Measure("0", st_.tick_font, th);
+  const int tick_box_h = tick.h + tick.base;
+  const TextBox xlabel = Measure(o.x_label, st_.label_font, th);
+  const TextBox title = Measure(o.title, title_font_, th);
+  const TickSet& t = a.ticks;
+  auto half_tick = [&](double v, const std::vector<double>& ticks) {
+    return (Measure(FormatTick(v, TickStep(ticks)), st_.tick_font, th).w + 1) / 2;
+  };
+  const int half_first_x = half_tick(t.x.front(), t.x);
+  const int half_last_x = half_tick(t.x.back(), t.x);
+
+  int left = st_.pad + MaxTickWidth(t.y) + st_.tick_len + st_.gap;
+  if (!o.y_label.empty()) left += VerticalWidth(o.y_label, st_.label_font, th) + 2 * st_.gap;
   left = std::max(left, st_.pad + half_first_x);
-  int bottom = st_.tick_len + st_.gap + tick_h + st_.pad;
-  if (!o.x_label.empty()) bottom += 2 * st_.gap + xlabel.h + xlabel.base;
-  const int top = st_.pad + (o.title.empty() ? tick_h : title.h + title.base + 2 * st_.gap);
-  int right = st_.pad;
-  const int bar_block =
-      bar_ ? st_.bar_gap + st_.bar_width + st_.tick_len + st_.gap + MaxTickWidth(ticks_.c) +
-                 2 * st_.gap +
-                 VerticalWidth(bar_->colorbar_label, st_.label_font, st_.text_thickness)
-           : 0;
-  right += bar_block;
-  if (legend_outside) right += 2 * st_.gap + legend_size_.width;
-  right = std::max(right, st_.pad + half_last_x);
-  const cv::Rect avail(left, top, o.width - left - right, o.height - top - bottom);
-  Require(avail.width >= 32 && avail.height >= 32,
-          "plot: the canvas " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-              " is too small for its labels, colour bar and legend");
-  data_ = avail;
+  int bottom_axis = st_.tick_len + st_.gap + tick_box_h;  // below the frame: ticks, x label
+  if (!o.x_label.empty()) bottom_axis += 2 * st_.gap + xlabel.h + xlabel.base;
+  const int top = st_.pad + (o.title.empty() ? tick_box_h : title.h + title.base + 2 * st_.gap);
+  const int bar_block = bar_ ? st_.bar_gap + st_.bar_width + st_.tick_len + st_.gap +
+                                   MaxTickWidth(t.c) + 2 * st_.gap +
+                                   VerticalWidth(bar_->colorbar_label, st_.label_font, th)
+                             : 0;
+  // Right of the data area: the colour bar block, or at least the last x tick label's half.
+  const int beside = std::max(bar_block, half_last_x);
+  int right = st_.pad + beside;
+  int bottom = bottom_axis + st_.pad;
+  cv::Size legend;
+  if (!legend_.empty()) {
+    if (a.legend_at == LegendAt::kRight) {
+      legend = LegendSize(1, &a.legend_rows);
+      right += 2 * st_.gap + legend.width;
+    } else {
+      // As many columns as fit under the widest canvas.
+      int columns = static_cast<int>(legend_.size());
+      while (columns > 1 && LegendSize(columns, &a.legend_rows).width > o.width - left - st_.pad) {
+        --columns;
+      }
+      legend = LegendSize(columns, &a.legend_rows);
+      // Balance the columns: as few as the rows need.
+      legend = LegendSize((static_cast<int>(legend_.size()) + a.legend_rows - 1) / a.legend_rows,
+                          &a.legend_rows);
+      bottom += 2 * st_.gap + legend.height;
+    }
+  }
+  const int avail_w = o.width - left - right, avail_h = o.height - top - bottom;
+  // Rotated labels beside the data area must fit along it, the x label under it.
+  const int min_w = std::max(32, xlabel.w);
+  const int min_h = std::max({32, VerticalLength(o.y_label, st_.label_font, th),
+                              bar_ ? VerticalLength(bar_->colorbar_label, st_.label_font, th) : 0});
+  double w = std::max(avail_w, 1), h = std::max(avail_h, 1);
+  const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
   if (o.equal_aspect) {
-    // Same pixels per data unit on both axes; the shrunk area is centred. A minimum size
-    // keeps extreme aspect ratios drawable.
-    const double xr = p_.x_max_ - p_.x_min_, yr = p_.y_max_ - p_.y_min_;
-    const double scale = std::min(avail.width / xr, avail.height / yr);
-    const int w = std::clamp(static_cast<int>(std::lround(xr * scale)), 16, avail.width);
-    const int h = std::clamp(static_cast<int>(std::lround(yr * scale)), 16, avail.height);
-    data_ = cv::Rect(avail.x + (avail.width - w) / 2, avail.y + (avail.height - h) / 2, w, h);
+    // Same pixels per data unit on both axes, as large as fits; beyond kMaxAspect the short
+    // side is stretched (within the available room) so that it stays readable.
+    const double scale = std::min(w / xr, h / yr);
+    double fw = xr * scale, fh = yr * scale;
+    if (fw > kMaxAspect * fh) fh = std::min(h, fw / kMaxAspect);
+    if (fh > kMaxAspect * fw) fw = std::min(w, fh / kMaxAspect);
+    w = fw;
+    h = fh;
+  }
+  const int dw = std::max(min_w, static_cast<int>(std::lround(w)));
+  const int dh = std::max(min_h, static_cast<int>(std::lround(h)));
+  a.exact_aspect = !o.equal_aspect || std::abs(static_cast<double>(dw) / dh / (xr / yr) - 1) < 0.02;
+  a.data = cv::Rect(left, top, dw, dh);
+  a.bar = bar_ ? cv::Rect(left + dw + st_.bar_gap, top, st_.bar_width, dh) : cv::Rect();
+  // The canvas: cut to the content with equal aspect, else as asked; never smaller than
+  // what is drawn.
+  int cw = left + dw + right, ch = top + dh + bottom;
+  if (!o.equal_aspect) {
+    cw = std::max(cw, o.width);
+    ch = std::max(ch, o.height);
+  }
+  cw = std::max(cw, title.w + 2 * st_.pad);
+  if (!legend_.empty()) {
+    if (a.legend_at == LegendAt::kRight) {
+      a.legend = cv::Rect(cv::Point(left + dw + beside + 2 * st_.gap, top), legend);
+      ch = std::max(ch, top + legend.height + st_.pad);
+    } else {
+      a.legend = cv::Rect(cv::Point(left, top + dh + bottom_axis + 2 * st_.gap), legend);
+      cw = std::max(cw, left + legend.width + st_.pad);
+    }
+  }
+  a.canvas = cv::Size(cw, ch);
+}
+
+int Plot::Impl::XTickColumn(double v) const {
+  return std::clamp(static_cast<int>(std::lround(data_.x + ToPixel(v, 0).x)), data_.x - 1,
+                    data_.x + data_.width);
+}
+
+int Plot::Impl::YTickRow(double v) const {
+  return std::clamp(static_cast<int>(std::lround(data_.y + ToPixel(0, v).y)), data_.y - 1,
+                    data_.y + data_.height);
+}
+
+int Plot::Impl::BarTickRow(double v) const {
+  const cv::Rect& r = bar_rect_;
+  const double f = (bar_->vmax - v) / (bar_->vmax - bar_->vmin);
+  return std::clamp(static_cast<int>(std::lround(r.y - 0.5 + f * r.height)), r.y - 1,
+                    r.y + r.height);
+}
+
+Plot::Impl::MarkerSpot Plot::Impl::PlaceMarker(const MarkerLayer& m,
+                                               const std::array<double, 2>& q) const {
+  if (!std::isfinite(q[0]) || !std::isfinite(q[1])) return {};
+  const cv::Point2d c = ToPixel(q[0], q[1]);
+  if (StrokeClip(m.size).contains(c)) return {true, false, c, {}};
+  if (!m.clamp_to_edge) return {};
+  // Along the ray from the area's centre towards the point, onto a rectangle inset by the
+  // marker and its arrow. Scaled by the larger component first: far points overflow.
+  const cv::Point2d mid((data_.width - 1) / 2.0, (data_.height - 1) / 2.0);
+  const double dx = (q[0] - p_.x_min_) / (p_.x_max_ - p_.x_min_) - 0.5;
+  const double dy = (p_.y_max_ - q[1]) / (p_.y_max_ - p_.y_min_) - 0.5;
+  cv::Point2d d(dx * data_.width, dy * data_.height);
+  const double big = std::max(std::abs(d.x), std::abs(d.y));
+  if (!(big > 0) || !std::isfinite(big)) return {};
+  d /= big;
+  const cv::Point2d u = d / std::hypot(d.x, d.y);
+  const double inset = m.size / 2 + st_.edge_arrow + 5;  // the arrow head stays inside
+  const double hx = std::max(0.0, mid.x - inset), hy = std::max(0.0, mid.y - inset);
+  const double tx = std::abs(u.x) > 1e-12 ? hx / std::abs(u.x) : INFINITY;
+  const double ty = std::abs(u.y) > 1e-12 ? hy / std::abs(u.y) : INFINITY;
+  return {true, true, mid + u * std::min(tx, ty), u};
+}
+
+// A marker's name beside it (right, or left where the right has no room or an edge arrow
+// points right), moved inwards until its whole box is inside the data area. Canvas pixels.
+cv::Rect Plot::Impl::NameRect(const MarkerLayer& m, const MarkerSpot& spot,
+                              const std::string& name) const {
+  const double scale = m.name_scale * st_.font_s;
+  const double off = m.size / 2 + st_.gap;
+  const cv::Point2d c = spot.at + cv::Point2d(data_.x + 0.5, data_.y + 0.5);
+  const cv::Rect right = TextRect(name, c + cv::Point2d(off, 0), 0, 0.5, scale, st_.text_thickness);
+  const cv::Rect left = TextRect(name, c - cv::Point2d(off, 0), 1, 0.5, scale, st_.text_thickness);
+  const bool use_left = (spot.clamped && spot.dir.x > 0.3) || right.br().x > data_.br().x;
+  cv::Rect box = use_left && left.x >= data_.x ? left : right;
+  return ShiftInside(box, data_);
+}
+
+// `box` (inside the data area) moved up or down in steps of its height, staying inside the
+// data area, to the nearest place where it overlaps no text placed before it (e.g. the names
+// of two cameras clamped to the same edge point); unchanged where there is none.
+cv::Rect Plot::Impl::ClearOfTexts(const cv::Rect& box) const {
+  auto clear = [&](const cv::Rect& b) {
+    for (const DrawnText& t : texts_) {
+      const PixelRect& r = t.placed.box;
+      if ((b & cv::Rect(r.x, r.y, r.width, r.height)).area() > 0) return false;
+    }
+    return true;
+  };
+  const int step = box.height + 1;
+  for (int k = 0; k <= data_.height / std::max(step, 1); ++k) {
+    for (int sign : {1, -1}) {
+      const cv::Rect b = box + cv::Point(0, sign * k * step);
+      if (data_.contains(b.tl()) && data_.contains(b.br() - cv::Point(1, 1)) && clear(b)) return b;
+    }
+  }
+  return box;
+}
+
+void Plot::Impl::AddText(TextRole role, const std::string& text, const cv::Rect& box, double scale,
+                         cv::Scalar color, bool vertical) {
+  if (text.empty()) return;
+  const PlacedText placed{role, text, {box.x, box.y, box.width, box.height}};
+  texts_.push_back({placed, scale, color, vertical});
+  out_.texts.push_back(placed);
+}
+
+// Every text's box, the layout record and the canvas.
+void Plot::Impl::PlaceTexts() {
+  const PlotOptions& o = p_.options_;
+  const int th = st_.text_thickness;
+  auto pr = [](const cv::Rect& r) { return PixelRect{r.x, r.y, r.width, r.height}; };
+  out_.width = areas_.canvas.width;
+  out_.height = areas_.canvas.height;
+  out_.data = pr(data_);
+  out_.colorbar = pr(bar_rect_);
+  out_.legend = pr(areas_.legend);
+  out_.exact_aspect = areas_.exact_aspect;
+
+  const int x0 = data_.x - 1, y1 = data_.y + data_.height;  // frame column / row
+  const TextBox tick = Measure("0", st_.tick_font, th);
+  for (double v : ticks_.x) {
+    const std::string s = FormatTick(v, TickStep(ticks_.x));
+    AddText(TextRole::kXTick, s,
+            TextRect(s, cv::Point2d(XTickColumn(v), y1 + st_.tick_len + st_.gap), 0.5, 0,
+                     st_.tick_font, th),
+            st_.tick_font);
+  }
+  for (double v : ticks_.y) {
+    const std::string s = FormatTick(v, TickStep(ticks_.y));
+    AddText(TextRole::kYTick, s,
+            TextRect(s, cv::Point2d(x0 - st_.tick_len - st_.gap, YTickRow(v)), 1, 0.5,
+                     st_.tick_font, th),
+            st_.tick_font);
+  }
+  const double cx = data_.x + data_.width / 2.0, cy = data_.y + data_.height / 2.0;
+  AddText(TextRole::kXLabel, o.x_label,
+          TextRect(o.x_label,
+                   cv::Point2d(cx, y1 + st_.tick_len + st_.gap + tick.h + tick.base + 2 * st_.gap),
+                   0.5, 0, st_.label_font, th),
+          st_.label_font);
+  if (!o.y_label.empty()) {
+    const int vw = VerticalWidth(o.y_label, st_.label_font, th);
+    const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(ticks_.y) - 2 * st_.gap - vw / 2.0;
+    AddText(TextRole::kYLabel, o.y_label,
+            VerticalRect(o.y_label, cv::Point2d(x, cy), st_.label_font, th), st_.label_font, kBlack,
+            true);
+  }
+  // The title is centred over the data area and shifted to stay inside the canvas.
+  if (!o.title.empty()) {
+    const TextBox title = Measure(o.title, title_font_, th);
+    cv::Rect box = TextRect(o.title, cv::Point2d(cx, data_.y - 1 - 2 * st_.gap - title.base), 0.5,
+                            1, title_font_, th);
+    box = ShiftInside(box, cv::Rect(st_.pad, 0, out_.width - 2 * st_.pad, out_.height));
+    AddText(TextRole::kTitle, o.title, box, title_font_);
   }
   if (bar_) {
-    bar_rect_ = cv::Rect(data_.x + data_.width + st_.bar_gap, data_.y, st_.bar_width, data_.height);
+    const int x1 = bar_rect_.x + bar_rect_.width;
+    for (double v : ticks_.c) {
+      const std::string s = FormatTick(v, TickStep(ticks_.c));
+      AddText(TextRole::kColorbarTick, s,
+              TextRect(s, cv::Point2d(x1 + st_.tick_len + st_.gap, BarTickRow(v)), 0, 0.5,
+                       st_.tick_font, th),
+              st_.tick_font);
+    }
+    const int vw = VerticalWidth(bar_->colorbar_label, st_.label_font, th);
+    const double x = x1 + st_.tick_len + st_.gap + MaxTickWidth(ticks_.c) + 2 * st_.gap + vw / 2.0;
+    AddText(TextRole::kColorbarLabel, bar_->colorbar_label,
+            VerticalRect(bar_->colorbar_label, cv::Point2d(x, bar_rect_.y + bar_rect_.height / 2.0),
+                         st_.label_font, th),
+            st_.label_font, kBlack, true);
   }
-  outside_legend_at_ = cv::Point(data_.x + data_.width + bar_block + 2 * st_.gap, data_.y);
+  // Data-area texts: marker names and text layers, in layer order.
+  for (size_t k = 0; k < p_.order_.size(); ++k) {
+    const size_t i = static_cast<size_t>(p_.order_index_[k]);
+    if (p_.order_[k] == kMarker) {
+      const MarkerLayer& m = p_.markers_[i];
+      for (size_t j = 0; j < m.points.size(); ++j) {
+        const MarkerSpot spot = PlaceMarker(m, m.points[j]);
+        if (!spot.drawn) continue;
+        if (spot.clamped) {
+          const cv::Point2d c = spot.at + cv::Point2d(data_.x, data_.y);
+          const cv::Point2d tip = c + spot.dir * (m.size / 2 + st_.edge_arrow);
+          const double r = m.size / 2 + 1;
+          const cv::Rect box(cv::Point(static_cast<int>(std::floor(std::min(c.x - r, tip.x - 4))),
+                                       static_cast<int>(std::floor(std::min(c.y - r, tip.y - 4)))),
+                             cv::Point(static_cast<int>(std::ceil(std::max(c.x + r, tip.x + 4))),
+                                       static_cast<int>(std::ceil(std::max(c.y + r, tip.y + 4)))));
+          out_.edge_markers.push_back(pr(box));
+        }
+        if (j < m.names.size() && !m.names[j].empty()) {
+          AddText(TextRole::kMarkerName, m.names[j], ClearOfTexts(NameRect(m, spot, m.names[j])),
+                  m.name_scale * st_.font_s, Bgr(m.color));
+        }
+      }
+    } else if (p_.order_[k] == kText) {
+      const TextLayer& t = p_.texts_[i];
+      if (!std::isfinite(t.at[0]) || !std::isfinite(t.at[1])) continue;
+      const cv::Point2d c = ToPixel(t.at[0], t.at[1]);
+      if (!StrokeClip(0).contains(c)) continue;
+      const double scale = t.scale * st_.font_s;
+      const cv::Rect box =
+          TextRect(t.text, c + cv::Point2d(data_.x + 0.5, data_.y + 0.5), 0, 0.5, scale, th);
+      AddText(TextRole::kAnnotation, t.text, ClearOfTexts(ShiftInside(box, data_)), scale,
+              Bgr(t.color));
+    }
+  }
 }
 
 void Plot::Impl::DrawHeatmap(cv::Mat& roi, const HeatmapLayer& layer) const {
@@ -795,9 +1117,14 @@ void Plot::Impl::DrawLayers(cv::Mat& img) const {
       case kMarker: {
         const MarkerLayer& m = p_.markers_[i];
         for (const auto& q : m.points) {
-          if (!std::isfinite(q[0]) || !std::isfinite(q[1])) continue;
-          const cv::Point2d c = ToPixel(q[0], q[1]);
-          if (StrokeClip(m.size).contains(c)) DrawMarker(roi, c, m, m.size);
+          const MarkerSpot spot = PlaceMarker(m, q);
+          if (!spot.drawn) continue;
+          DrawMarker(roi, spot.at, m, m.size);
+          if (spot.clamped) {
+            const cv::Point2d from = spot.at + spot.dir * (m.size / 2 + 1);
+            DrawArrow(roi, from, spot.at + spot.dir * (m.size / 2 + st_.edge_arrow), m.color,
+                      std::max(1.0, 1.5 * st_.s), StrokeClip(2));
+          }
         }
         break;
       }
@@ -815,81 +1142,25 @@ void Plot::Impl::DrawLayers(cv::Mat& img) const {
         }
         break;
       }
-      case kText: {
-        // Left end of the text at the position, vertically centred on it.
-        const TextLayer& t = p_.texts_[i];
-        if (!std::isfinite(t.at[0]) || !std::isfinite(t.at[1])) break;
-        const cv::Point2d c = ToPixel(t.at[0], t.at[1]);
-        if (!StrokeClip(0).contains(c)) break;
-        DrawText(roi, t.text, c, 0, 0.5, t.scale * st_.font_s, Bgr(t.color), st_.text_thickness);
+      case kText:  // placed in PlaceTexts, drawn with the other texts
         break;
-      }
     }
   }
 }
 
-// Looks for an inside corner of the data area (top-right first) where the legend covers
-// (almost) nothing that has been drawn; `at` receives the box's canvas position.
-bool Plot::Impl::FindLegendSpot(const cv::Mat& img, cv::Point* at) const {
-  const int m = st_.legend_margin;
-  const int w = legend_size_.width, h = legend_size_.height;
-  if (w + 2 * m > data_.width || h + 2 * m > data_.height) return false;
-  const int left = data_.x + m, right = data_.x + data_.width - m - w;
-  const int top = data_.y + m, bottom = data_.y + data_.height - m - h;
-  const cv::Point candidates[] = {{right, top}, {left, top}, {right, bottom}, {left, bottom}};
-  for (const cv::Point& c : candidates) {
-    const cv::Rect box = cv::Rect(c.x - m / 2, c.y - m / 2, w + m, h + m) & data_;
-    cv::Mat white;
-    cv::inRange(img(box), cv::Scalar(250, 250, 250), cv::Scalar(255, 255, 255), white);
-    const int covered = box.area() - cv::countNonZero(white);
-    if (covered <= box.area() / 500) {
-      *at = c;
-      return true;
-    }
-  }
-  return false;
-}
-
+// The frame and the tick marks; their labels are texts.
 void Plot::Impl::DrawAxes(cv::Mat& img) const {
-  const PlotOptions& o = p_.options_;
-  const int th = st_.text_thickness;
   const int x0 = data_.x - 1, x1 = data_.x + data_.width;   // frame columns
   const int y0 = data_.y - 1, y1 = data_.y + data_.height;  // frame rows
   cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y1), kBlack, 1);
-
-  // x ticks (outward, below) and labels.
-  const int tick_h = Measure("0", st_.tick_font, th).h;
   for (double v : ticks_.x) {
-    const int c = std::clamp(static_cast<int>(std::lround(data_.x + ToPixel(v, 0).x)), x0, x1);
+    const int c = XTickColumn(v);
     cv::line(img, cv::Point(c, y1), cv::Point(c, y1 + st_.tick_len), kBlack, 1);
-    DrawText(img, FormatTick(v, TickStep(ticks_.x)), cv::Point2d(c, y1 + st_.tick_len + st_.gap),
-             0.5, 0, st_.tick_font, kBlack, th);
   }
-  // y ticks (outward, left) and labels.
   for (double v : ticks_.y) {
-    const int r = std::clamp(static_cast<int>(std::lround(data_.y + ToPixel(0, v).y)), y0, y1);
+    const int r = YTickRow(v);
     cv::line(img, cv::Point(x0, r), cv::Point(x0 - st_.tick_len, r), kBlack, 1);
-    DrawText(img, FormatTick(v, TickStep(ticks_.y)), cv::Point2d(x0 - st_.tick_len - st_.gap, r), 1,
-             0.5, st_.tick_font, kBlack, th);
   }
-  const double cx = data_.x + data_.width / 2.0, cy = data_.y + data_.height / 2.0;
-  DrawText(img, o.x_label, cv::Point2d(cx, y1 + st_.tick_len + st_.gap + tick_h + 2 * st_.gap), 0.5,
-           0, st_.label_font, kBlack, th);
-  if (!o.y_label.empty()) {
-    const int vw = VerticalWidth(o.y_label, st_.label_font, th);
-    const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(ticks_.y) - 2 * st_.gap - vw / 2.0;
-    DrawTextVertical(img, o.y_label, cv::Point2d(x, cy), st_.label_font, kBlack, th);
-  }
-  // A long title shrinks to fit the canvas and shifts so that it stays inside it.
-  double title_font = st_.title_font;
-  const int room = img.cols - 2 * st_.pad;
-  while (title_font > 0.3 && Measure(o.title, title_font, th).w > room) title_font *= 0.92;
-  const TextBox title = Measure(o.title, title_font, th);
-  const double half = title.w / 2.0;
-  const double tx =
-      std::clamp(cx, st_.pad + half, std::max(st_.pad + half, img.cols - st_.pad - half));
-  DrawText(img, o.title, cv::Point2d(tx, y0 - 2 * st_.gap - title.base), 0.5, 1, title_font, kBlack,
-           th);
 }
 
 void Plot::Impl::DrawColorbar(cv::Mat& img) const {
@@ -902,30 +1173,26 @@ void Plot::Impl::DrawColorbar(cv::Mat& img) const {
   }
   const int x1 = r.x + r.width, y0 = r.y - 1, y1 = r.y + r.height;
   cv::rectangle(img, cv::Point(r.x - 1, y0), cv::Point(x1, y1), kBlack, 1);
-  const int th = st_.text_thickness;
   for (double v : ticks_.c) {
-    const double f = (bar_->vmax - v) / (bar_->vmax - bar_->vmin);
-    const int y = std::clamp(static_cast<int>(std::lround(r.y - 0.5 + f * r.height)), y0, y1);
+    const int y = BarTickRow(v);
     cv::line(img, cv::Point(x1, y), cv::Point(x1 + st_.tick_len, y), kBlack, 1);
-    DrawText(img, FormatTick(v, TickStep(ticks_.c)), cv::Point2d(x1 + st_.tick_len + st_.gap, y), 0,
-             0.5, st_.tick_font, kBlack, th);
   }
-  const int vw = VerticalWidth(bar_->colorbar_label, st_.label_font, th);
-  const double x = x1 + st_.tick_len + st_.gap + MaxTickWidth(ticks_.c) + 2 * st_.gap + vw / 2.0;
-  DrawTextVertical(img, bar_->colorbar_label, cv::Point2d(x, r.y + r.height / 2.0), st_.label_font,
-                   kBlack, th);
 }
 
-void Plot::Impl::DrawLegend(cv::Mat& img, cv::Point at) const {
-  const cv::Rect box(at, legend_size_);
+void Plot::Impl::DrawLegend(cv::Mat& img) const {
+  const cv::Rect& box = areas_.legend;
   img(box & cv::Rect(0, 0, img.cols, img.rows)).setTo(kWhite);
   cv::rectangle(img, box, cv::Scalar(120, 120, 120), 1);
   const cv::Rect2d clip(0, 0, img.cols, img.rows);
   const int th = st_.text_thickness;
-  const int sx = at.x + st_.legend_pad, sw = st_.legend_sample;
+  const int sw = st_.legend_sample;
+  const int column_w = sw + 2 * st_.gap + legend_text_w_ + st_.legend_col_gap;
   for (size_t k = 0; k < legend_.size(); ++k) {
     const LegendEntry& e = legend_[k];
-    const double yc = at.y + st_.legend_pad / 2.0 + (static_cast<double>(k) + 0.5) * st_.legend_row;
+    const int column = static_cast<int>(k) / areas_.legend_rows;
+    const int row = static_cast<int>(k) % areas_.legend_rows;
+    const int sx = box.x + st_.legend_pad + column * column_w;
+    const double yc = box.y + st_.legend_pad / 2.0 + (row + 0.5) * st_.legend_row;
     const cv::Rect patch(sx, static_cast<int>(std::lround(yc - 0.3 * st_.legend_row)), sw,
                          static_cast<int>(std::lround(0.6 * st_.legend_row)));
     switch (e.swatch) {
@@ -962,31 +1229,35 @@ void Plot::Impl::DrawLegend(cv::Mat& img, cv::Point at) const {
         break;
       }
     }
-    DrawText(img, e.label, cv::Point2d(sx + sw + 2 * st_.gap, yc), 0, 0.5, st_.legend_font, kBlack,
-             th);
+    DrawTextIn(
+        img, e.label,
+        TextRect(e.label, cv::Point2d(sx + sw + 2 * st_.gap, yc), 0, 0.5, st_.legend_font, th),
+        st_.legend_font, kBlack, th);
   }
 }
 
-cv::Mat Plot::Impl::Render() {
-  cv::Mat img(p_.options_.height, p_.options_.width, CV_8UC3, kWhite);
-  Layout(false);
+cv::Mat Plot::Impl::Render() const {
+  cv::Mat img(out_.height, out_.width, CV_8UC3, kWhite);
   DrawLayers(img);
-  cv::Point legend_at;
-  if (!legend_.empty() && !FindLegendSpot(img, &legend_at)) {
-    // No free corner inside: make room on the right and draw again.
-    img.setTo(kWhite);
-    Layout(true);
-    DrawLayers(img);
-    legend_at = outside_legend_at_;
-  }
   DrawColorbar(img);
   DrawAxes(img);
-  if (!legend_.empty()) DrawLegend(img, legend_at);
+  for (const DrawnText& t : texts_) {
+    const cv::Rect box(t.placed.box.x, t.placed.box.y, t.placed.box.width, t.placed.box.height);
+    if (t.vertical) {
+      DrawTextVerticalIn(img, t.placed.text, box, t.scale, t.color, st_.text_thickness);
+    } else {
+      DrawTextIn(img, t.placed.text, box, t.scale, t.color, st_.text_thickness);
+    }
+  }
+  if (!legend_.empty()) DrawLegend(img);
   return img;
 }
 
-std::vector<uint8_t> Plot::RenderPng() const {
-  Impl impl(*this);
+PlotLayout Plot::Layout() const { return Impl(*this).Result(); }
+
+std::vector<uint8_t> Plot::RenderPng(PlotLayout* layout) const {
+  const Impl impl(*this);
+  if (layout) *layout = impl.Result();
   const cv::Mat img = impl.Render();
   std::vector<uint8_t> png;
   cv::imencode(".png", img, png);

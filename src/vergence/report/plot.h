@@ -4,6 +4,15 @@
 // canvas with margins for the title, axis labels, ticks, a legend and an optional
 // colour bar. Layers are drawn in the order they are added. Text uses OpenCV's
 // Hershey fonts (ASCII only: write "alpha", "deg").
+//
+// Layout: every margin is measured from the text actually drawn. The legend always sits
+// outside the data area, right of it (and of the colour bar) or below the x label, whichever
+// leaves the larger data area. With `equal_aspect` the canvas follows the data's aspect:
+// `width` x `height` bound the canvas, the data area is the largest with the data's aspect
+// that fits, and the canvas is cut to it (no empty bands). Aspects beyond kMaxAspect are
+// stretched so that a 100:1 strip stays legible (PlotLayout::exact_aspect tells).
+// Plot::Layout() returns where everything went, for tests and for callers that compose
+// figures.
 #pragma once
 
 #include <array>
@@ -22,7 +31,9 @@ struct Rgb {
 enum class LineStyle { kSolid, kDashed, kDotted };
 
 struct PlotOptions {
-  int width = 900;  // canvas pixels
+  // Canvas pixels; with equal_aspect the largest canvas (it is cut to the data's aspect).
+  // The canvas grows beyond these only where its text would not fit otherwise.
+  int width = 900;
   int height = 720;
   std::string title;
   std::string x_label;  // e.g. "x [m]"
@@ -74,7 +85,15 @@ struct MarkerLayer {
   enum class Shape { kCircle, kSquare, kTriangle, kCross } shape = Shape::kCircle;
   double size = 6.0;  // pixels
   bool filled = true;
-  std::string label;
+  std::string label;  // legend entry (empty: none)
+  // Per-point names (empty, or one per point; "" for none), drawn beside the marker and
+  // always whole inside the data area: moved to the other side or inwards at an edge.
+  std::vector<std::string> names;
+  double name_scale = 0.5;
+  // Points outside the data range are drawn at the data area's edge, in the direction of
+  // their true position from the area's centre, with a short arrow pointing that way
+  // (e.g. cameras far behind the plotted workspace). Otherwise they are not drawn.
+  bool clamp_to_edge = false;
 };
 
 struct ArrowLayer {  // arrows from `from` to `to`, data units
@@ -84,12 +103,61 @@ struct ArrowLayer {  // arrows from `from` to `to`, data units
   std::string label;
 };
 
-struct TextLayer {  // a text placed at a data position
+// A text placed at a data position: its left end there, vertically centred. Not drawn when
+// the position is outside the data area; near an edge the text is shifted inwards so that
+// its whole box stays inside the data area.
+struct TextLayer {
   std::array<double, 2> at{0, 0};
   std::string text;
   Rgb color{0, 0, 0};
   double scale = 0.5;
 };
+
+// A rectangle of canvas pixels (x right, y down): [x, x + width) x [y, y + height).
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+  bool Empty() const { return width <= 0 || height <= 0; }
+  bool Contains(const PixelRect& r) const {
+    return r.x >= x && r.y >= y && r.x + r.width <= x + width && r.y + r.height <= y + height;
+  }
+  bool Overlaps(const PixelRect& r) const {
+    return !Empty() && !r.Empty() && r.x < x + width && x < r.x + r.width && r.y < y + height &&
+           y < r.y + r.height;
+  }
+};
+
+// What a drawn text is.
+enum class TextRole {
+  kTitle,
+  kXLabel,
+  kYLabel,  // rotated: its box is tall
+  kXTick,
+  kYTick,
+  kColorbarTick,
+  kColorbarLabel,  // rotated
+  kMarkerName,     // MarkerLayer::names
+  kAnnotation,     // TextLayer
+};
+
+struct PlacedText {
+  TextRole role;
+  std::string text;
+  PixelRect box;  // the text's full box (ascenders to descenders)
+};
+
+// Where a rendered plot put things, in canvas pixels.
+struct PlotLayout {
+  int width = 0, height = 0;            // the canvas
+  PixelRect data;                       // the data area (inside the frame)
+  PixelRect colorbar;                   // empty: none
+  PixelRect legend;                     // empty: no legend; its entries are inside it
+  std::vector<PlacedText> texts;        // every other text drawn
+  std::vector<PixelRect> edge_markers;  // markers drawn at the edge, each with its arrow
+  bool exact_aspect = true;             // with equal_aspect: false where the aspect was stretched
+};
+
+// Data aspects (long side over short side) beyond this are stretched in equal-aspect plots.
+constexpr double kMaxAspect = 5.0;
 
 class Plot {
  public:
@@ -102,8 +170,10 @@ class Plot {
   void Add(ArrowLayer layer);
   void Add(TextLayer layer);
 
-  // Renders and returns PNG bytes.
-  std::vector<uint8_t> RenderPng() const;
+  // Where rendering puts the canvas, data area, colour bar, legend and texts.
+  PlotLayout Layout() const;
+  // Renders and returns PNG bytes; `layout` (optional) receives Layout().
+  std::vector<uint8_t> RenderPng(PlotLayout* layout = nullptr) const;
   // Renders and writes atomically (temporary file + rename); throws InputError.
   void WritePng(const std::string& path) const;
 

@@ -35,9 +35,25 @@ std::vector<uint8_t> Encode(const cv::Mat& img) {
   return out;
 }
 
+// Panels side by side, padded with white at the bottom to the tallest (canvases follow their
+// data and titles, so panels of one figure may differ in size).
+cv::Mat SideBySide(std::vector<cv::Mat> panels) {
+  int height = 0;
+  for (const cv::Mat& m : panels) height = std::max(height, m.rows);
+  for (cv::Mat& m : panels) {
+    if (m.rows < height) {
+      cv::copyMakeBorder(m, m, 0, height - m.rows, 0, 0, cv::BORDER_CONSTANT,
+                         cv::Scalar(255, 255, 255));
+    }
+  }
+  cv::Mat row;
+  cv::hconcat(panels, row);
+  return row;
+}
+
 // One path view: axes a, b of W (0 x, 1 y, 2 z), mm relative to the final set point.
-std::vector<uint8_t> PathView(const std::vector<ServoTrace>& traces, int a, int b,
-                              const std::string& title, const ServoFigureOptions& o) {
+Plot PathView(const std::vector<ServoTrace>& traces, int a, int b, const std::string& title,
+              const ServoFigureOptions& o) {
   static const char* kAxis[] = {"x", "y", "z"};
   Range ra, rb;
   for (const ServoTrace& tr : traces) {
@@ -94,10 +110,10 @@ std::vector<uint8_t> PathView(const std::vector<ServoTrace>& traces, int a, int 
   goal.size = 9;
   goal.label = "goal (target corner A)";
   plot.Add(std::move(goal));
-  return plot.RenderPng();
+  return plot;
 }
 
-std::vector<uint8_t> ErrorView(const std::vector<ServoTrace>& traces, const ServoFigureOptions& o) {
+Plot ErrorView(const std::vector<ServoTrace>& traces, const ServoFigureOptions& o) {
   double tmax = 1e-3, dmax = 1e-6, dmin = INFINITY;
   for (const ServoTrace& tr : traces) {
     for (const auto& p : tr.run->trajectory) {
@@ -127,7 +143,7 @@ std::vector<uint8_t> ErrorView(const std::vector<ServoTrace>& traces, const Serv
     line.label = tr.label;
     plot.Add(std::move(line));
   }
-  return plot.RenderPng();
+  return plot;
 }
 
 void CheckTraces(const std::vector<ServoTrace>& traces, const std::string& title) {
@@ -140,8 +156,8 @@ void CheckTraces(const std::vector<ServoTrace>& traces, const std::string& title
 
 }  // namespace
 
-std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map, MapFigureOptions fig,
-                                         const sim::ValidationResult& res, bool sampled_view) {
+Plot ValidationPlot(const stability::StabilityMap& map, MapFigureOptions fig,
+                    const sim::ValidationResult& res, bool sampled_view) {
   const std::array<int, 2> axes = FigureAxes(map);
   if (sampled_view) {
     VERGENCE_CHECK(map.HasSampled(), "a sampled validation figure needs the sampled model");
@@ -177,7 +193,13 @@ std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map, Map
   }
   fig.title +=
       sampled_view ? "; validated (sampled prediction)" : "; validated (continuous prediction)";
-  return RenderMapPng(map, fig);
+  return MapPlot(map, fig);
+}
+
+std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map,
+                                         const MapFigureOptions& fig,
+                                         const sim::ValidationResult& res, bool sampled_view) {
+  return ValidationPlot(map, fig, res, sampled_view).RenderPng();
 }
 
 std::vector<uint8_t> StackPngs(const std::vector<std::vector<uint8_t>>& pngs) {
@@ -198,8 +220,8 @@ std::vector<uint8_t> StackPngs(const std::vector<std::vector<uint8_t>>& pngs) {
   return Encode(out);
 }
 
-std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
-                                       const ServoFigureOptions& o) {
+std::vector<Plot> ServoFigurePlots(const std::vector<ServoTrace>& traces,
+                                   const ServoFigureOptions& o) {
   CheckTraces(traces, o.title);
   static const char* kPlane[] = {"x", "y", "z"};
   auto name = [&](const std::array<int, 2>& v) {
@@ -211,20 +233,24 @@ std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
     VERGENCE_CHECK(v[0] >= 0 && v[0] < 3 && v[1] >= 0 && v[1] < 3 && v[0] != v[1],
                    "a servo figure view needs two different axes");
   }
-  cv::Mat top =
-      Decode(PathView(traces, o.views[0][0], o.views[0][1], o.title + ": " + name(o.views[0]), o));
-  cv::Mat side =
-      Decode(PathView(traces, o.views[1][0], o.views[1][1], o.title + ": " + name(o.views[1]), o));
-  cv::Mat row;
-  cv::hconcat(top, side, row);
-  return StackPngs({Encode(row), ErrorView(traces, o)});
+  std::vector<Plot> plots;
+  for (const auto& v : o.views)
+    plots.push_back(PathView(traces, v[0], v[1], o.title + ": " + name(v), o));
+  plots.push_back(ErrorView(traces, o));
+  return plots;
 }
 
-std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& traces,
-                                            const std::array<double, 2>& focal_px,
-                                            const std::string& title) {
+std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
+                                       const ServoFigureOptions& o) {
+  const std::vector<Plot> plots = ServoFigurePlots(traces, o);
+  const cv::Mat row = SideBySide({Decode(plots[0].RenderPng()), Decode(plots[1].RenderPng())});
+  return StackPngs({Encode(row), plots[2].RenderPng()});
+}
+
+std::vector<Plot> ImageTrackPlots(const std::vector<ServoTrace>& traces,
+                                  const std::array<double, 2>& focal_px, const std::string& title) {
   CheckTraces(traces, title);
-  std::vector<cv::Mat> views;
+  std::vector<Plot> plots;
   for (int cam = 0; cam < 2; ++cam) {
     Range ru, rv;
     for (const ServoTrace& tr : traces) {
@@ -266,11 +292,18 @@ std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& trace
       plot.Add(std::move(chord));
       plot.Add(std::move(track));
     }
-    views.push_back(Decode(plot.RenderPng()));
+    plots.push_back(std::move(plot));
   }
-  cv::Mat row;
-  cv::hconcat(views[0], views[1], row);
-  return Encode(row);
+  return plots;
+}
+
+std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& traces,
+                                            const std::array<double, 2>& focal_px,
+                                            const std::string& title) {
+  std::vector<cv::Mat> views;
+  for (const Plot& p : ImageTrackPlots(traces, focal_px, title))
+    views.push_back(Decode(p.RenderPng()));
+  return Encode(SideBySide(std::move(views)));
 }
 
 }  // namespace vergence::report

@@ -30,8 +30,17 @@ struct ServoFigureOptions {
   std::array<std::array<int, 2>, 2> views = {{{0, 1}, {0, 2}}};
 };
 
+// The panels of RenderServoFigure: the two path views, then the distance over time.
+std::vector<Plot> ServoFigurePlots(const std::vector<ServoTrace>& traces,
+                                   const ServoFigureOptions& options);
+
+// The path views side by side above the distance over time, as PNG bytes.
 std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
                                        const ServoFigureOptions& options);
+
+// The panels of RenderImageTrackFigure: camera 1, camera 2.
+std::vector<Plot> ImageTrackPlots(const std::vector<ServoTrace>& traces,
+                                  const std::array<double, 2>& focal_px, const std::string& title);
 
 // The robot point's image track in camera 1 and camera 2 (undistorted pixels from the
 // principal point, image up drawn up) with the straight line from start to end drawn dashed.
@@ -43,8 +52,12 @@ std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& trace
 // it: agreeing, disagreeing, and within one cell of the boundary. `sampled_view`: colour
 // by the sampled loop's largest root modulus and judge by the sampled prediction; else
 // the continuous map and prediction.
+Plot ValidationPlot(const stability::StabilityMap& map, MapFigureOptions figure,
+                    const sim::ValidationResult& result, bool sampled_view);
+
+// ValidationPlot rendered as PNG bytes.
 std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map,
-                                         MapFigureOptions figure,
+                                         const MapFigureOptions& figure,
                                          const sim::ValidationResult& result, bool sampled_view);
 
 // Stacks PNG images vertically (widths padded with white to the widest).

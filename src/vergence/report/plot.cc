@@ -397,6 +397,23 @@ double TickStep(const std::vector<double>& ticks) {
   return ticks.size() >= 2 ? ticks[1] - ticks[0] : 0.0;
 }
 
+// The step whose decimals the labels need: the largest 1/2/5 x 10^e that all ticks are
+// multiples of (a thinned set such as -0.00005, 0.00005 needs the decimals of 0.00005, not of
+// its spacing 0.0001).
+double FormatStep(const std::vector<double>& ticks) {
+  const double step = TickStep(ticks);
+  if (!(step > 0)) return step;
+  for (int e = static_cast<int>(std::floor(std::log10(step))); e > std::log10(step) - 4; --e) {
+    for (int m : {5, 2, 1}) {
+      const double f = m * std::pow(10.0, e);
+      bool all = true;
+      for (double v : ticks) all = all && std::abs(v / f - std::round(v / f)) < 1e-6;
+      if (all) return f;
+    }
+  }
+  return step;
+}
+
 // Sizes relative to the reference 900x720 canvas.
 struct Style {
   double s = 1;       // for lengths
@@ -610,6 +627,7 @@ struct Plot::Impl {
   int MaxTickWidth(const std::vector<double>& ticks) const;
   MarkerSpot PlaceMarker(const MarkerLayer& m, const std::array<double, 2>& q) const;
   cv::Rect NameRect(const MarkerLayer& m, const MarkerSpot& spot, const std::string& name) const;
+  int XTickOffset() const;
   int XTickColumn(double v) const;
   int YTickRow(double v) const;
   int BarTickRow(double v) const;
@@ -715,7 +733,7 @@ cv::Size Plot::Impl::LegendSize(int columns, int* rows) const {
 int Plot::Impl::MaxTickWidth(const std::vector<double>& ticks) const {
   int w = 0;
   for (double v : ticks) {
-    w = std::max(w, Measure(FormatTick(v, TickStep(ticks)), st_.tick_font, st_.text_thickness).w);
+    w = std::max(w, Measure(FormatTick(v, FormatStep(ticks)), st_.tick_font, st_.text_thickness).w);
   }
   return w;
 }
@@ -727,12 +745,27 @@ std::vector<double> Plot::Impl::TicksFor(double lo, double hi, int length_px,
   const double spacing_px = 100.0 * st_.s;
   double raw = (hi - lo) * std::min(1.0, spacing_px / std::max(length_px, 1));
   const int label_h = Measure("0", st_.tick_font, st_.text_thickness).h;
+  auto fits = [&](const std::vector<double>& ticks) {
+    const double spacing = length_px * TickStep(ticks) / (hi - lo);
+    return ticks.size() < 2 ||
+           spacing >= (horizontal ? MaxTickWidth(ticks) + 3 * st_.gap : 3 * label_h);
+  };
+  std::vector<double> previous;
   for (int attempt = 0;; ++attempt) {
     std::vector<double> ticks = TicksWithStep(lo, hi, raw);
-    if (ticks.size() <= 2 || attempt == 20) return ticks;
-    const double spacing = length_px * TickStep(ticks) / (hi - lo);
-    const int need = horizontal ? MaxTickWidth(ticks) + 3 * st_.gap : 3 * label_h;
-    if (spacing >= need) return ticks;
+    if (fits(ticks) || attempt == 20) return ticks;
+    if (ticks == previous) {
+      // No coarser step has two ticks in the range (a narrow axis): keep every other tick
+      // until the labels are apart.
+      while (!fits(ticks)) {
+        std::vector<double> thinned;
+        for (size_t i = 0; i < ticks.size(); i += 2) thinned.push_back(ticks[i]);
+        if (thinned.size() == ticks.size()) break;
+        ticks = std::move(thinned);
+      }
+      return ticks;
+    }
+    previous = ticks;
     raw = TickStep(ticks) * 2.2;  // the next coarser nice step
   }
 }
@@ -782,7 +815,7 @@ void Plot::Impl::PlaceAreas(Areas& a) const {
   const TextBox title = Measure(o.title, title_font_, th);
   const TickSet& t = a.ticks;
   auto half_tick = [&](double v, const std::vector<double>& ticks) {
-    return (Measure(FormatTick(v, TickStep(ticks)), st_.tick_font, th).w + 1) / 2;
+    return (Measure(FormatTick(v, FormatStep(ticks)), st_.tick_font, th).w + 1) / 2;
   };
   const int half_first_x = half_tick(t.x.front(), t.x);
   const int half_last_x = half_tick(t.x.back(), t.x);
@@ -790,7 +823,7 @@ void Plot::Impl::PlaceAreas(Areas& a) const {
   int left = st_.pad + MaxTickWidth(t.y) + st_.tick_len + st_.gap;
   if (!o.y_label.empty()) left += VerticalWidth(o.y_label, st_.label_font, th) + 2 * st_.gap;
   left = std::max(left, st_.pad + half_first_x);
-  int bottom_axis = st_.tick_len + st_.gap + tick_box_h;  // below the frame: ticks, x label
+  int bottom_axis = XTickOffset() + tick_box_h;  // below the frame: ticks, x label
   if (!o.x_label.empty()) bottom_axis += 2 * st_.gap + xlabel.h + xlabel.base;
   const int top = st_.pad + (o.title.empty() ? tick_box_h : title.h + title.base + 2 * st_.gap);
   const int bar_block = bar_ ? st_.bar_gap + st_.bar_width + st_.tick_len + st_.gap +
@@ -859,6 +892,14 @@ void Plot::Impl::PlaceAreas(Areas& a) const {
     }
   }
   a.canvas = cv::Size(cw, ch);
+}
+
+// Pixels from the frame's bottom row to the top of the x tick labels: below the tick marks,
+// and below the lowest y tick label (centred on the frame row) that the first x label could
+// otherwise touch at the corner.
+int Plot::Impl::XTickOffset() const {
+  const TextBox tick = Measure("0", st_.tick_font, st_.text_thickness);
+  return std::max(st_.tick_len + st_.gap, (tick.h + 1) / 2 + tick.base + 2);
 }
 
 int Plot::Impl::XTickColumn(double v) const {
@@ -959,25 +1000,24 @@ void Plot::Impl::PlaceTexts() {
   const int x0 = data_.x - 1, y1 = data_.y + data_.height;  // frame column / row
   const TextBox tick = Measure("0", st_.tick_font, th);
   for (double v : ticks_.x) {
-    const std::string s = FormatTick(v, TickStep(ticks_.x));
+    const std::string s = FormatTick(v, FormatStep(ticks_.x));
     AddText(TextRole::kXTick, s,
-            TextRect(s, cv::Point2d(XTickColumn(v), y1 + st_.tick_len + st_.gap), 0.5, 0,
-                     st_.tick_font, th),
+            TextRect(s, cv::Point2d(XTickColumn(v), y1 + XTickOffset()), 0.5, 0, st_.tick_font, th),
             st_.tick_font);
   }
   for (double v : ticks_.y) {
-    const std::string s = FormatTick(v, TickStep(ticks_.y));
+    const std::string s = FormatTick(v, FormatStep(ticks_.y));
     AddText(TextRole::kYTick, s,
             TextRect(s, cv::Point2d(x0 - st_.tick_len - st_.gap, YTickRow(v)), 1, 0.5,
                      st_.tick_font, th),
             st_.tick_font);
   }
   const double cx = data_.x + data_.width / 2.0, cy = data_.y + data_.height / 2.0;
-  AddText(TextRole::kXLabel, o.x_label,
-          TextRect(o.x_label,
-                   cv::Point2d(cx, y1 + st_.tick_len + st_.gap + tick.h + tick.base + 2 * st_.gap),
-                   0.5, 0, st_.label_font, th),
-          st_.label_font);
+  AddText(
+      TextRole::kXLabel, o.x_label,
+      TextRect(o.x_label, cv::Point2d(cx, y1 + XTickOffset() + tick.h + tick.base + 2 * st_.gap),
+               0.5, 0, st_.label_font, th),
+      st_.label_font);
   if (!o.y_label.empty()) {
     const int vw = VerticalWidth(o.y_label, st_.label_font, th);
     const double x = x0 - st_.tick_len - st_.gap - MaxTickWidth(ticks_.y) - 2 * st_.gap - vw / 2.0;
@@ -996,7 +1036,7 @@ void Plot::Impl::PlaceTexts() {
   if (bar_) {
     const int x1 = bar_rect_.x + bar_rect_.width;
     for (double v : ticks_.c) {
-      const std::string s = FormatTick(v, TickStep(ticks_.c));
+      const std::string s = FormatTick(v, FormatStep(ticks_.c));
       AddText(TextRole::kColorbarTick, s,
               TextRect(s, cv::Point2d(x1 + st_.tick_len + st_.gap, BarTickRow(v)), 0, 0.5,
                        st_.tick_font, th),
@@ -1036,7 +1076,7 @@ void Plot::Impl::PlaceTexts() {
       const TextLayer& t = p_.texts_[i];
       if (!std::isfinite(t.at[0]) || !std::isfinite(t.at[1])) continue;
       const cv::Point2d c = ToPixel(t.at[0], t.at[1]);
-      if (!StrokeClip(0).contains(c)) continue;
+      if (!StrokeClip(0.5).contains(c)) continue;  // on the range's border counts as inside
       const double scale = t.scale * st_.font_s;
       const cv::Rect box =
           TextRect(t.text, c + cv::Point2d(data_.x + 0.5, data_.y + 0.5), 0, 0.5, scale, th);

@@ -709,9 +709,16 @@ Plot::Impl::Impl(const Plot& plot)
   }
   areas_ = Fit(LegendAt::kRight);
   if (!legend_.empty()) {
-    // The legend goes where it leaves the larger data area.
+    // The legend goes where the figure is both large and full: the score is the data
+    // area times the fraction of the canvas it fills, so a long legend beside a square
+    // map (which leaves a white column under it) loses to the legend below, and a tall
+    // legend below a wide strip loses to the legend beside it.
+    auto score = [](const Areas& a) {
+      const double data = a.data.area(), canvas = a.canvas.area();
+      return canvas > 0 ? data * data / canvas : 0.0;
+    };
     Areas below = Fit(LegendAt::kBelow);
-    if (static_cast<double>(below.data.area()) > areas_.data.area()) areas_ = std::move(below);
+    if (score(below) > score(areas_)) areas_ = std::move(below);
   }
   data_ = areas_.data;
   bar_rect_ = areas_.bar;

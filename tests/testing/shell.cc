@@ -1,7 +1,11 @@
 #include "shell.h"
 
+#include <pty.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -38,6 +42,43 @@ Result Shell(const std::string& cmd, const fs::path& dir, const fs::path& cwd) {
   fs::remove(out);
   fs::remove(err);
   return r;
+}
+
+Result InTerminal(const std::function<int()>& child) {
+  Result r;
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid < 0) return r;
+  if (pid == 0) {
+    const int code = child();
+    std::fflush(nullptr);
+    ::_exit(code);
+  }
+  // Read until the child closes the terminal (EIO on Linux once the slave side is gone).
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(master, buf, sizeof(buf));
+    if (n > 0) {
+      r.out.append(buf, static_cast<size_t>(n));
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;
+    }
+  }
+  ::close(master);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+Result ShellInTerminal(const std::string& cmd) {
+  return InTerminal([&] {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    return 127;
+  });
 }
 
 }  // namespace vergence::testing

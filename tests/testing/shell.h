@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace vergence::testing {
@@ -23,5 +24,12 @@ std::string Quote(const std::string& s);
 // Runs a shell command line (in `cwd` when given), capturing stdout and stderr through
 // scratch files in `dir` (removed afterwards).
 Result Shell(const std::string& cmd, const fs::path& dir, const fs::path& cwd = {});
+
+// Runs `child` in a forked process whose stdin, stdout and stderr are a pseudo-terminal
+// (forkpty), as a command typed at a terminal; `out` is everything it wrote there (stdout
+// and stderr together, with the terminal's "\r\n" for "\n"), `code` what it returned.
+Result InTerminal(const std::function<int()>& child);
+// A shell command line run under a pseudo-terminal (InTerminal).
+Result ShellInTerminal(const std::string& cmd);
 
 }  // namespace vergence::testing

@@ -2,38 +2,77 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace vergence {
+
+namespace {
+int64_t NanosecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
+                                                              start)
+      .count();
+}
+}  // namespace
 
 Progress::Progress(std::string label, int64_t total, bool enabled)
     : label_(std::move(label)),
       total_(total),
       active_(enabled && ::isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()),
-      last_(start_) {}
+      start_(std::chrono::steady_clock::now()) {
+  MaybeDraw();  // the line at 0, at once
+}
 
 Progress::~Progress() { Finish(); }
 
+void Progress::Add(int64_t n) {
+  done_.fetch_add(n, std::memory_order_relaxed);
+  MaybeDraw();
+}
+
 void Progress::Update(int64_t done) {
-  if (!active_) return;
-  const auto now = std::chrono::steady_clock::now();
-  if (done < total_ && now - last_ < std::chrono::milliseconds(200)) return;
-  last_ = now;
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double frac = total_ > 0 ? static_cast<double>(done) / total_ : 1.0;
-  const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0.0;
-  std::fprintf(stderr, "\r%s: %lld/%lld (%3.0f%%) elapsed %.1fs eta %.1fs   ", label_.c_str(),
-               static_cast<long long>(done), static_cast<long long>(total_), 100 * frac, elapsed,
+  done_.store(done, std::memory_order_relaxed);
+  MaybeDraw();
+}
+
+void Progress::SetTotal(int64_t total) {
+  total_.store(total, std::memory_order_relaxed);
+  MaybeDraw();
+}
+
+void Progress::MaybeDraw() {
+  if (!Active()) return;
+  const int64_t now = NanosecondsSince(start_);
+  int64_t due = next_draw_ns_.load(std::memory_order_relaxed);
+  if (now < due) return;
+  // The thread that moves the deadline draws; the others go back to work.
+  const int64_t next = now + std::chrono::nanoseconds(kInterval).count();
+  if (!next_draw_ns_.compare_exchange_strong(due, next, std::memory_order_relaxed)) return;
+  const std::lock_guard<std::mutex> lock(draw_mutex_);
+  if (Active()) Draw();
+}
+
+void Progress::Draw() {
+  const int64_t done = Done(), total = Total();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double frac = total > 0 ? std::min(1.0, static_cast<double>(done) / total) : 1.0;
+  char eta[32] = "--";
+  if (done > 0 && frac > 0) std::snprintf(eta, sizeof(eta), "%.1fs", elapsed * (1 - frac) / frac);
+  std::fprintf(stderr, "\r%s: %lld/%lld (%3.0f%%) elapsed %.1fs eta %s   ", label_.c_str(),
+               static_cast<long long>(done), static_cast<long long>(total), 100 * frac, elapsed,
                eta);
   std::fflush(stderr);
 }
 
 void Progress::Finish() {
-  if (!active_) return;
-  Update(total_);
+  if (!Active()) return;
+  const std::lock_guard<std::mutex> lock(draw_mutex_);
+  if (!Active()) return;
+  Draw();
   std::fprintf(stderr, "\n");
-  active_ = false;
+  std::fflush(stderr);
+  active_.store(false, std::memory_order_relaxed);
 }
 
 }  // namespace vergence

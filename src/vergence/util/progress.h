@@ -1,26 +1,58 @@
-// Progress reporting for long runs: a live line on a terminal, silence in pipes.
+// Progress reporting for long runs: one live line on a terminal, silence in pipes.
+//
+//   LABEL: DONE/TOTAL (P%) elapsed 1.2s eta 3.4s
+//
+// The line is drawn on stderr, only when it is a terminal and the progress is enabled
+// (the library's `progress` options are off by default; the commands turn them on unless
+// --quiet). It shows at once at 0, then at most every kInterval, and Finish() ends it
+// with a newline. Worker threads may count finished items: Add() is an atomic add and a
+// clock read, and the one thread that finds the line due draws it.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <string>
 
 namespace vergence {
 
 class Progress {
  public:
-  // Shows progress on stderr only when stderr is a terminal and `enabled`.
-  Progress(std::string label, int64_t total, bool enabled = true);
-  ~Progress();
-  // Thread-compatible: call from one thread.
+  // The shortest time between two lines.
+  static constexpr std::chrono::milliseconds kInterval{200};
+
+  // Shows progress on stderr only when `enabled` and stderr is a terminal; otherwise
+  // nothing is drawn (the count is kept all the same).
+  Progress(std::string label, int64_t total, bool enabled);
+  ~Progress();  // Finish()
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  // Thread-safe: `n` more items are done.
+  void Add(int64_t n = 1);
+  // Thread-safe: `done` items are done (for a count kept by the caller).
   void Update(int64_t done);
+  // Thread-safe: the total changes (an estimate refined as the work goes on).
+  void SetTotal(int64_t total);
+  // Draws the final line (the count as it stands) and a newline; later calls do
+  // nothing. Call once the workers are done (the destructor calls it too).
   void Finish();
 
+  bool Active() const { return active_.load(std::memory_order_relaxed); }
+  int64_t Done() const { return done_.load(std::memory_order_relaxed); }
+  int64_t Total() const { return total_.load(std::memory_order_relaxed); }
+
  private:
-  std::string label_;
-  int64_t total_;
-  bool active_;
-  std::chrono::steady_clock::time_point start_, last_;
+  void MaybeDraw();
+  void Draw();  // with draw_mutex_ held
+
+  const std::string label_;
+  std::atomic<int64_t> done_{0}, total_;
+  std::atomic<bool> active_;
+  const std::chrono::steady_clock::time_point start_;
+  std::atomic<int64_t> next_draw_ns_{0};  // since start_
+  std::mutex draw_mutex_;                 // one thread draws at a time
 };
 
 }  // namespace vergence

@@ -18,6 +18,11 @@ void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv) {
   app->add_option("--json", flags->json, "write the JSON summary ('-' for standard output)");
 }
 
+void AddQuietFlag(CLI::App* app, bool* quiet) {
+  app->add_flag("-q,--quiet", *quiet,
+                "no progress line (one is drawn on stderr only when it is a terminal)");
+}
+
 void CheckOutputPaths(const std::vector<std::string>& paths) {
   std::set<std::string> seen;
   for (const std::string& p : paths) {

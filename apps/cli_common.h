@@ -23,6 +23,10 @@ struct OutputFlags {
 };
 void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv = true);
 
+// --quiet: no progress line. Commands that can run for seconds draw one on stderr when
+// it is a terminal (util/progress.h); their library options take `progress = !*quiet`.
+void AddQuietFlag(CLI::App* app, bool* quiet);
+
 // Checks up front that every output folder exists and that no two outputs share a
 // path, so that bad paths fail before any work is done (exit 2).
 void CheckOutputPaths(const std::vector<std::string>& paths);

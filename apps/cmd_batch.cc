@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "vergence/batch/commands.h"
 #include "vergence/batch/manifest.h"
@@ -24,7 +25,7 @@ namespace {
 struct BatchArgs {
   std::string manifest, out, shard;
   int jobs = 0;
-  bool resume = false, force = false, dry_run = false;
+  bool resume = false, force = false, dry_run = false, quiet = false;
 };
 
 struct MergeArgs {
@@ -141,6 +142,7 @@ void RunBatch(const BatchArgs& a) {
   o.jobs =
       a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   o.force = a.force;
+  o.progress = !a.quiet;
   if (!a.shard.empty()) {
     o.shard = batch::ParseShard(a.shard);
   } else if (auto s = batch::ShardFromSlurm([](const char* n) { return std::getenv(n); })) {
@@ -217,6 +219,7 @@ void RegisterBatch(CLI::App* app) {
   cmd->add_flag("--resume", a->resume, "skip complete runs (the default)");
   cmd->add_flag("--force", a->force, "rerun every run, complete or not");
   cmd->add_flag("--dry-run", a->dry_run, "list the runs and their command lines; run nothing");
+  AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { RunBatch(*a); });
 
   auto m = std::make_shared<MergeArgs>();

@@ -21,6 +21,7 @@ struct CalibrateArgs {
   double loss_scale = 1.0;
   int max_iterations = 100, threads = 1;
   uint64_t seed = 1;
+  bool quiet = false;
 };
 
 void Run(const CalibrateArgs& a) {
@@ -32,6 +33,7 @@ void Run(const CalibrateArgs& a) {
   o.max_iterations = a.max_iterations;
   o.threads = a.threads;
   o.seed = a.seed;
+  o.progress = !a.quiet;
   o.Check();
   const io::MotionLog log = io::ReadMotions(a.log);
   calibration::CalibrationData data =
@@ -162,6 +164,7 @@ void RegisterCalibrate(CLI::App* app) {
   cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
   cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");
+  AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });
 }
 

@@ -19,6 +19,7 @@ struct Args {
   MapArgs map;
   std::string point;
   OutputFlags out;
+  bool quiet = false;
 };
 
 std::string ComplexText(const std::complex<double>& c) {
@@ -77,6 +78,7 @@ void RunMap(const Args& a, bool planar) {
   stability::MapOptions mo;
   mo.threads = a.map.threads;
   mo.eigenvalues = true;
+  mo.progress = !a.quiet;  // the eigenvalues are the long part
   const stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
   std::vector<double> k_max, k_osc;
   const auto start = std::chrono::steady_clock::now();
@@ -134,6 +136,7 @@ void RegisterGainBounds(CLI::App* app) {
     AddSampledFlags(sub, &a->map, /*with_model=*/false, /*with_gain=*/false);
     sub->add_option("--point", a->point, "one point x,y,z (m): print k_max and k_osc there");
     AddOutputFlags(sub, &a->out);
+    AddQuietFlag(sub, &a->quiet);
     sub->callback([a, planar] { a->point.empty() ? RunMap(*a, planar) : RunPoint(*a, planar); });
   }
 }

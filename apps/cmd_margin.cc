@@ -27,6 +27,7 @@ struct Args {
   double radius = NAN;
   stability::MarginOptions opt;
   std::string json;
+  bool quiet = false;
 };
 
 void PrintPerturbation(const stability::PerturbationFamily& f, const std::vector<double>& p) {
@@ -47,6 +48,7 @@ void Run(Args a) {
   a.opt.model = a.map.model == "sampled" ? stability::MarginModel::kSampled
                                          : stability::MarginModel::kContinuous;
   if (a.opt.model == stability::MarginModel::kSampled) a.opt.sampled = SampledFrom(a.map);
+  a.opt.progress = !a.quiet;
   a.opt.Check();
   stability::MapProblem base;
   if (a.planar != 0) {
@@ -142,6 +144,7 @@ void RegisterMargin(CLI::App* app) {
   cmd->add_option("--max-radius", a->opt.max_radius, "search limit (default 1000)");
   cmd->add_option("--seed", a->opt.seed, "seed for the stochastic algorithms (default 1)");
   cmd->add_option("--json", a->json, "write the result as JSON ('-' for standard output)");
+  AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });
 }
 

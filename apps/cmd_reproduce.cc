@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "cli_common.h"
 #include "commands.h"
 #include "vergence/paper/paper_report.h"
 
@@ -15,7 +16,10 @@ void RegisterReproduce(CLI::App* app) {
       "Rerun the paper's analyses and rewrite the report folder (README.md + figures).");
   cmd->add_option("--out", o->out_dir, "output folder (default reports/paper)");
   cmd->add_option("--threads", o->threads, "worker threads (0 = all cores)");
-  cmd->callback([o] {
+  auto quiet = std::make_shared<bool>(false);
+  AddQuietFlag(cmd, quiet.get());
+  cmd->callback([o, quiet] {
+    o->progress = !*quiet;
     std::error_code ec;
     o->executable = std::filesystem::read_symlink("/proc/self/exe", ec).string();
     const paper::PaperReportSummary s = paper::WritePaperReport(*o);

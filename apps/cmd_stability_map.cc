@@ -19,6 +19,7 @@ namespace {
 struct Args {
   MapArgs map;
   OutputFlags out;
+  bool quiet = false;
 };
 
 void PrintSummary(const stability::StabilityMap& map, const std::string& what) {
@@ -52,6 +53,8 @@ void Run(const Args& a, bool planar) {
   stability::MapOptions mo;
   mo.threads = a.map.threads;
   mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty();
+  // One progress line: the draws' when there are any (each draw is a map), else the map's.
+  mo.progress = !a.quiet && a.map.covariance.empty();
   // Probability of stability: draws around the estimate (validated before any work).
   stability::RigCovariance cov;
   if (!a.map.covariance.empty()) {
@@ -71,6 +74,7 @@ void Run(const Args& a, bool planar) {
     po.samples = a.map.samples;
     po.seed = a.map.seed;
     po.threads = a.map.threads;
+    po.progress = !a.quiet;
     prob = stability::StabilityProbability(r.problem, cov, po, sampled ? &so : nullptr);
     extra.push_back({"p_stable", prob.p_stable});
     if (sampled) extra.push_back({"p_disc_stable", prob.p_disc_stable});
@@ -144,6 +148,7 @@ void RegisterStabilityMap(CLI::App* app) {
     if (!planar) AddCovarianceFlags(sub, &a->map);
     AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
     AddOutputFlags(sub, &a->out);
+    AddQuietFlag(sub, &a->quiet);
     sub->callback([a, planar] { Run(*a, planar); });
   }
 }

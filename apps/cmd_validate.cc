@@ -20,6 +20,7 @@ struct Args {
   sim::ValidateOptions v;
   std::string robot = "ideal";
   OutputFlags out;
+  bool quiet = false;
 };
 
 void PrintConfusion(const char* title, const sim::Confusion& c) {
@@ -41,6 +42,7 @@ void Run(Args a) {
   Require(a.robot == "ideal" || a.robot == "servo", "--robot: expected ideal or servo");
   a.v.servo.robot.ideal = a.robot == "ideal";
   a.v.threads = a.map.threads;
+  a.v.progress = !a.quiet;
   a.v.Check();
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
   const stability::SampledOptions so = SampledFrom(a.map);
@@ -109,6 +111,7 @@ void RegisterValidate(CLI::App* app) {
   cmd->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo");
   cmd->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
   AddOutputFlags(cmd, &a->out);
+  AddQuietFlag(cmd, &a->quiet);
   cmd->get_option("--csv")->description(
       "write the sampled points (x,y,z, predictions, near-boundary flags, observed)");
   cmd->get_option("--png")->description("write the map with the validation points (--plane)");

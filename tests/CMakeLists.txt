@@ -33,8 +33,9 @@ vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
+vergence_test(progress_cli_test SOURCES cli/progress_cli_test.cc)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc
-              util/statistics_test.cc util/grid_test.cc DEPS vergence_util)
+              util/statistics_test.cc util/grid_test.cc util/progress_test.cc DEPS vergence_util)
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 

@@ -1,5 +1,8 @@
 // Map throughput (points/s) of the stability kernels, without eigenvalue output, on one
 // and two threads. Run: build/bin/bench_stability_map (Release build for figures).
+// The last argument of BM_PlanarMap and BM_RigVolumeDrop4 turns MapOptions::progress on:
+// under a terminal (e.g. `script -qc build/bin/bench_stability_map /dev/null`) that
+// measures the cost of the progress line's atomic counting and drawing in the kernels.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -21,6 +24,7 @@ void BM_PlanarMap(benchmark::State& state) {
   const GridAxis x{-3, 3, 1201}, z{0.05, 6, 1200};
   MapOptions o;
   o.threads = static_cast<int>(state.range(0));
+  o.progress = state.range(1) != 0;
   double seconds = 0;
   for (auto _ : state) {
     StabilityMap m = PlanarMap(p, x, z, o);
@@ -31,7 +35,12 @@ void BM_PlanarMap(benchmark::State& state) {
   state.counters["kernel_points_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * x.n * z.n / seconds);
 }
-BENCHMARK(BM_PlanarMap)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PlanarMap)
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_RigVolumeDrop4(benchmark::State& state) {
   const geometry::Rig est = testing::PaperLikeRig();
@@ -42,6 +51,7 @@ void BM_RigVolumeDrop4(benchmark::State& state) {
   MapOptions o;
   o.threads = static_cast<int>(state.range(0));
   const auto proj = static_cast<control::Reduction>(state.range(1));
+  o.progress = state.range(2) != 0;
   double seconds = 0;
   for (auto _ : state) {
     StabilityMap m = RigMap(truth, est, proj, x, y, z, o);
@@ -53,10 +63,11 @@ void BM_RigVolumeDrop4(benchmark::State& state) {
   state.counters["kernel_points_per_s"] = benchmark::Counter(state.iterations() * n / seconds);
 }
 BENCHMARK(BM_RigVolumeDrop4)
-    ->Args({1, static_cast<int>(control::Reduction::kDrop4)})
-    ->Args({2, static_cast<int>(control::Reduction::kDrop4)})
-    ->Args({1, static_cast<int>(control::Reduction::kPosition)})
-    ->Args({1, static_cast<int>(control::Reduction::kFull)})
+    ->Args({1, static_cast<int>(control::Reduction::kDrop4), 0})
+    ->Args({2, static_cast<int>(control::Reduction::kDrop4), 0})
+    ->Args({2, static_cast<int>(control::Reduction::kDrop4), 1})
+    ->Args({1, static_cast<int>(control::Reduction::kPosition), 0})
+    ->Args({1, static_cast<int>(control::Reduction::kFull), 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

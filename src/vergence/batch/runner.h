@@ -46,8 +46,8 @@ struct BatchOptions {
   std::string executable;  // the vergence binary (/proc/self/exe in the app)
   int jobs = 1;            // runs at once (>= 1)
   Shard shard;
-  bool force = false;    // rerun complete runs too
-  bool progress = true;  // progress line on a terminal (plain lines otherwise)
+  bool force = false;     // rerun complete runs too
+  bool progress = false;  // progress line on a terminal (plain lines otherwise)
   // Throws InputError when out of range.
   void Check() const;
 };

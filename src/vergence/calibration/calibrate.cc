@@ -14,6 +14,7 @@
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
 #include "vergence/util/units.h"
 
@@ -163,9 +164,22 @@ struct Stage {
   ceres::Solver::Summary summary;
 };
 
+// Redraws the progress line (elapsed time) at every Ceres iteration.
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  explicit ProgressCallback(Progress* progress) : progress_(progress) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    progress_->Add(0);
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  Progress* progress_;
+};
+
 // Builds the problem over the observations marked in `use` and solves it.
 Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use, Loss loss,
-            double scale, const CalibrateOptions& options) {
+            double scale, const CalibrateOptions& options, Progress* progress) {
   Stage st;
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -218,7 +232,10 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   so.parameter_tolerance = 1e-10;
   so.num_threads = options.threads;
   so.logging_type = ceres::SILENT;
+  ProgressCallback callback(progress);
+  so.callbacks.push_back(&callback);
   ceres::Solve(so, &problem, &st.summary);
+  progress->Add();
   return st;
 }
 
@@ -246,6 +263,7 @@ struct Run {
   int nc = 0;                            // cameras
   int np = 0;                            // tracked points (1 without orientations)
   std::vector<std::vector<int>> obs_of;  // per camera: indices into data.observations
+  Progress* progress;                    // the steps: poses, solver stages, covariance
 };
 
 // The checks that need no camera: the rig's camera count, the units of the positions.
@@ -443,7 +461,7 @@ std::vector<double> ResidualNorms(const CalibrationData& data, const State& s) {
 // One solve over the observations in `use`, counted into `out`.
 Stage RunStage(const Run& run, State* s, const std::vector<uint8_t>& use, Loss loss, double scale,
                CalibrateSummary* out) {
-  Stage st = Solve(run.data, s, use, loss, scale, run.options);
+  Stage st = Solve(run.data, s, use, loss, scale, run.options, run.progress);
   out->iterations += static_cast<int>(st.summary.iterations.size()) - 1;
   out->solve_seconds += st.summary.total_time_in_seconds;
   ++out->stages;
@@ -461,7 +479,10 @@ Stage Refinement(const Run& run, State* s, std::vector<uint8_t>* use, CalibrateS
   use->assign(n_obs, 1);
   out->loss = options.loss;
   out->loss_scale_px = options.loss_scale_px;
-  if (options.loss == Loss::kNone) return RunStage(run, s, *use, Loss::kNone, 1.0, out);
+  if (options.loss == Loss::kNone) {
+    run.progress->SetTotal(run.progress->Done() + 1 + options.covariance);
+    return RunStage(run, s, *use, Loss::kNone, 1.0, out);
+  }
   // Graduated robust scale: from the size of the initial residuals down to loss_scale_px.
   // The coarse stages (scale above loss_scale_px) only have to reach the basin of the
   // solution: they use at most kCoarseObservations per camera (an even subsample).
@@ -474,7 +495,16 @@ Stage Refinement(const Run& run, State* s, std::vector<uint8_t>* use, CalibrateS
   }
   double scale =
       std::max(options.loss_scale_px, 2.0 * util::UpperMedian(ResidualNorms(run.data, *s)));
+  // Stages left: the robust ones (the scale falls at least 4 times a stage down to
+  // loss_scale_px), the plain one on the inliers, the covariance.
+  auto stages_left = [&] {
+    const int robust =
+        1 +
+        static_cast<int>(std::ceil(std::log(scale / options.loss_scale_px) / std::log(4.0) - 1e-9));
+    run.progress->SetTotal(run.progress->Done() + robust + 1 + options.covariance);
+  };
   for (;;) {
+    stages_left();
     if (scale > options.loss_scale_px) *use = coarse;
     RunStage(run, s, *use, options.loss, scale, out);
     use->assign(n_obs, 1);
@@ -482,6 +512,7 @@ Stage Refinement(const Run& run, State* s, std::vector<uint8_t>* use, CalibrateS
     scale = std::max(options.loss_scale_px,
                      std::min(scale / 4.0, 2.0 * util::UpperMedian(ResidualNorms(run.data, *s))));
   }
+  run.progress->SetTotal(run.progress->Done() + 1 + options.covariance);
   // Outlier flagging per camera, then plain least squares on the inliers.
   const std::vector<double> r = ResidualNorms(run.data, *s);
   for (int i = 0; i < run.nc; ++i) {
@@ -895,9 +926,12 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   CalibrateSummary out;
   const int nc = data.num_cameras;
   const int np = data.has_orientations ? data.num_points : 1;
-  const Run run{data, options, src, nc, np, ObservationsPerCamera(data, nc, np, src)};
+  // Steps: the initial poses, then the stages (their count known once the poses are).
+  Progress progress("calibrate", 2 + options.covariance, options.progress);
+  const Run run{data, options, src, nc, np, ObservationsPerCamera(data, nc, np, src), &progress};
   State s = InitialState(run, init, init_source, &out);
   InitialisePoses(run, &s);
+  progress.Add();
 
   std::vector<uint8_t> use;
   Stage final_stage = Refinement(run, &s, &use, &out);
@@ -913,7 +947,11 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   const std::vector<const double*> blocks = FreeParameters(run, &s, &out);
   const int n_par = static_cast<int>(out.parameter_names.size());
   out.sigma_px = m > n_par ? std::sqrt(rss / (m - n_par)) : NAN;
-  if (options.covariance) Covariance(run, blocks, m, final_stage.problem.get(), &out);
+  if (options.covariance) {
+    Covariance(run, blocks, m, final_stage.problem.get(), &out);
+    progress.Add();
+  }
+  progress.Finish();
 
   AssembleResults(run, s, use, &out);
   out.total_seconds = Seconds(t_start, Clock::now());

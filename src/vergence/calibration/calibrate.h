@@ -95,6 +95,10 @@ struct CalibrateOptions {
   // Positions beyond this (m) look like millimetres: InputError.
   double max_position_m = 10.0;
   int threads = 1;
+  // A progress line on a terminal (util/progress.h) over the steps: the initial poses,
+  // each solver stage (the count of robust stages is bounded by the graduated scales and
+  // refined as they go; the line moves with Ceres' iterations) and the covariance.
+  bool progress = false;
   // Camera names when there is no --init rig (default cam1, cam2, ...).
   std::vector<std::string> camera_names;
 

@@ -16,7 +16,7 @@ struct PaperReportOptions {
   // The vergence binary, for the manifest's batch runs (the app passes /proc/self/exe).
   std::string executable;
   int threads = 0;
-  bool progress = true;  // on a terminal only
+  bool progress = false;  // a progress line over the sections, on a terminal only
   void Check() const;
 };
 

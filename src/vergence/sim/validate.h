@@ -36,7 +36,7 @@ struct ValidateOptions {
   uint64_t seed = 1;
   ServoOptions servo;  // robot, projection; rate, latency and gains come from the map
   int threads = 0;
-  bool progress = true;  // on a terminal only
+  bool progress = false;  // a progress line over the points, on a terminal only
   void Check() const;
 };
 

@@ -11,6 +11,7 @@
 #include "vergence/stability/rig_kernel.h"
 #include "vergence/util/error.h"
 #include "vergence/util/parallel.h"
+#include "vergence/util/progress.h"
 
 namespace vergence::stability {
 
@@ -71,12 +72,15 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   const PlanarFrames t = MakePlanarFrames(problem.truth);
   const PlanarFrames e = MakePlanarFrames(problem.estimate);
   map.threads_used = util::ResolveThreads(options.threads);
+  Progress progress("stability map", n, options.progress);
+  Progress* stability_progress = options.eigenvalues ? nullptr : &progress;
   const auto start = std::chrono::steady_clock::now();
   util::ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
     for (int64_t iz = b; iz < end; ++iz) {
       PlanarRowKernel(t, e, x.min, x.Step(), x.n, z.Value(static_cast<int>(iz)),
                       map.valid.data() + iz * x.n, map.stable.data() + iz * x.n);
     }
+    if (stability_progress) stability_progress->Add((end - b) * x.n);
   });
   map.compute_seconds = Seconds(start);
   if (options.eigenvalues) {
@@ -93,6 +97,7 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
         map.eig[2 * i] = ev[0];
         map.eig[2 * i + 1] = ev[1];
       }
+      progress.Add(end - b);
     });
   }
   return map;
@@ -116,6 +121,8 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   const int64_t rows = static_cast<int64_t>(y.n) * z.n;
   const int drop = control::DroppedRow(projection);
   const KernelViews tk = ToKernel(tv), ek = ToKernel(ev);
+  Progress progress("stability map", n, options.progress);
+  Progress* stability_progress = options.eigenvalues ? nullptr : &progress;
   const auto start = std::chrono::steady_clock::now();
   util::ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
     for (int64_t row = b; row < end; ++row) {
@@ -135,6 +142,7 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
         stable[ix] = ok && StableScaled3(cl.N, cl.d);
       }
     }
+    if (stability_progress) stability_progress->Add((end - b) * x.n);
   });
   map.compute_seconds = Seconds(start);
   if (options.eigenvalues) {
@@ -149,6 +157,7 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
         const auto e3 = Eigenvalues3(cl.M());
         for (int k = 0; k < 3; ++k) map.eig[3 * i + k] = e3[k];
       }
+      progress.Add(end - b);
     });
   }
   return map;

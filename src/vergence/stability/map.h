@@ -24,6 +24,9 @@ namespace vergence::stability {
 struct MapOptions {
   int threads = 0;           // 0: all hardware threads
   bool eigenvalues = false;  // also compute the eigenvalues of M at every valid point
+  // A progress line over the points on a terminal (util/progress.h; the eigenvalue pass
+  // when asked, being the long one, else the stability pass).
+  bool progress = false;
 
   void Check() const;  // throws InputError
 };

@@ -14,6 +14,7 @@
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
+#include "vergence/util/progress.h"
 #include "vergence/util/units.h"
 
 namespace vergence::stability {
@@ -307,12 +308,14 @@ double RegionMargin(const MapProblem& p, const Region& region, const MarginOptio
   return m;
 }
 
-WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
-                            const PerturbationFamily& family, double radius,
-                            const MarginOptions& o) {
-  o.Check();
+namespace {
+
+// The worst case on the sphere |p| = radius; each evaluation is counted into `progress`
+// (when given).
+WorstCase SearchSphere(const MapProblem& base, const Region& region,
+                       const PerturbationFamily& family, double radius, const MarginOptions& o,
+                       Progress* progress) {
   const int m = family.Dim();
-  Require(m >= 1, "family: no parameters");
   WorstCase w;
   w.radius = radius;
   auto to_p = [&](const double* u) {
@@ -325,6 +328,7 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
   };
   auto evaluate = [&](const std::vector<double>& p) {
     ++w.evaluations;
+    if (progress) progress->Add();
     return RegionMargin(ApplyFamily(family, p, base), region, o);
   };
   double best = std::numeric_limits<double>::infinity();
@@ -401,6 +405,21 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
   return w;
 }
 
+}  // namespace
+
+WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
+                            const PerturbationFamily& family, double radius,
+                            const MarginOptions& o) {
+  o.Check();
+  Require(family.Dim() >= 1, "family: no parameters");
+  const int64_t budget =
+      family.Dim() == 1 ? (family.one_sided ? 1 : 2) : o.global_evaluations + o.local_evaluations;
+  Progress progress("margin evaluations", budget, o.progress);
+  WorstCase w = SearchSphere(base, region, family, radius, o, &progress);
+  progress.SetTotal(progress.Done());  // a search may stop before its budget
+  return w;
+}
+
 MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
                                  const PerturbationFamily& family, const MarginOptions& o) {
   o.Check();
@@ -410,7 +429,11 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
   res.nominal_margin =
       RegionMargin(ApplyFamily(family, std::vector<double>(family.Dim(), 0.0), base), region, o);
   res.evaluations = 1;
+  // The progress counts the radii searched. Bisecting [lo, hi] to the tolerance takes
+  // about log2((hi - lo) / (tol lo)) steps (a bracket [r, 1.5 r] while lo is not known).
+  Progress progress("margin radii", 1, o.progress);
   auto done = [&] {
+    progress.SetTotal(progress.Done());
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return res;
   };
@@ -421,8 +444,19 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
   // Bracket with geometric steps of 1.5 (fine enough not to step over a narrow window
   // of instability), then bisect.
   double lo = 0, hi = std::min(o.initial_radius, o.max_radius);
-  WorstCase at_hi = WorstCaseAtRadius(base, region, family, hi, o);
-  res.evaluations += at_hi.evaluations;
+  bool bracketed = false;
+  auto search = [&](double radius) {
+    const WorstCase w = SearchSphere(base, region, family, radius, o, nullptr);
+    res.evaluations += w.evaluations;
+    progress.Add();
+    // Relative width of the interval left after this step.
+    const double width = bracketed && lo > 0 ? 0.5 * (hi - lo) / lo : 0.5;
+    const int64_t bisection =
+        static_cast<int64_t>(std::ceil(std::log2(std::max(1.0, width / o.radius_tolerance))));
+    progress.SetTotal(progress.Done() + (bracketed ? 0 : 1) + bisection);
+    return w;
+  };
+  WorstCase at_hi = search(hi);
   while (at_hi.margin > 0) {
     lo = hi;
     hi *= 1.5;
@@ -433,13 +467,12 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
       res.message = "stable up to the search limit --max-radius";
       return done();
     }
-    at_hi = WorstCaseAtRadius(base, region, family, hi, o);
-    res.evaluations += at_hi.evaluations;
+    at_hi = search(hi);
   }
+  bracketed = true;
   while (hi - lo > o.radius_tolerance * hi) {
     const double mid = 0.5 * (lo + hi);
-    const WorstCase w = WorstCaseAtRadius(base, region, family, mid, o);
-    res.evaluations += w.evaluations;
+    const WorstCase w = search(mid);
     ++res.bisection_steps;
     if (w.margin > 0) {
       lo = mid;

@@ -85,7 +85,11 @@ struct MarginOptions {
   double max_radius = 1000;          // search limit (scaled units)
   double initial_radius = 0.25;      // bracketing starts here and grows by 1.5 per step
   uint64_t seed = 1;                 // stochastic algorithms
-  void Check() const;                // throws InputError
+  // A progress line on a terminal (util/progress.h): LargestStableRadius counts the radii
+  // searched (the total an estimate of the bracketing and bisection steps, refined as they
+  // go), WorstCaseAtRadius the evaluations (of the search's budget).
+  bool progress = false;
+  void Check() const;  // throws InputError
 };
 
 struct WorstCase {

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "vergence/util/error.h"
+#include "vergence/util/progress.h"
 
 namespace vergence::stability {
 
@@ -66,6 +67,7 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
   Eigen::VectorXd z(sym.rows());
   const std::vector<std::optional<geometry::RigParameter>> typed =
       CovarianceParameters(problem.estimate, cov);
+  Progress progress("probability map", o.samples, o.progress);
   for (int s = 0; s < o.samples; ++s) {
     for (int k = 0; k < z.size(); ++k) z(k) = normal(rng);
     p.truth = ApplyCovarianceDelta(problem.estimate, typed, L * z);
@@ -75,7 +77,9 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
       ApplySampledModel(&m, *sampled, o.threads);
       for (int64_t i = 0; i < n; ++i) out.p_disc_stable[i] += m.disc_stable[i];
     }
+    progress.Add();
   }
+  progress.Finish();
   for (int64_t i = 0; i < n; ++i) {
     out.p_stable[i] /= o.samples;
     const double q = out.p_stable[i];

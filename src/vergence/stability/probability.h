@@ -40,6 +40,7 @@ struct ProbabilityOptions {
   int samples = 200;
   uint64_t seed = 1;
   int threads = 0;
+  bool progress = false;  // a progress line over the draws on a terminal (util/progress.h)
   void Check() const;
 };
 

@@ -28,6 +28,7 @@ struct Args {
   bool image_speed_given = false, dwell_given = false;   // else the square task's defaults
   sim::ServoOptions opt;
   OutputFlags out;
+  bool quiet = false;
 };
 
 std::string TrajectoryCsv(const sim::ServoSummary& r) {
@@ -102,6 +103,7 @@ void Run(Args a) {
   o.Check();
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
   o.record = !a.out.csv.empty() || !a.out.png.empty();
+  o.progress = !a.quiet;
   const Eigen::Vector3d goal(g[0], g[1], g[2]);
   const sim::ServoSummary r = sim::RunServo(truth, est, Eigen::Vector3d(s[0], s[1], s[2]), goal, o);
   if (!a.out.Any()) {
@@ -205,6 +207,7 @@ void RegisterServo(CLI::App* app) {
   cmd->add_option("--tolerance", a->opt.converge_tol_m,
                   "converged: within this distance of the set point until the end (m, 0.001)");
   AddOutputFlags(cmd, &a->out);
+  AddQuietFlag(cmd, &a->quiet);
   cmd->get_option("--csv")->description(
       "write the trajectory CSV (t, true and estimated robot point, set point, image errors, "
       "commands)");

@@ -15,6 +15,7 @@ namespace {
 struct TrackArgs {
   std::string poses, images, output, corners;
   calibration::TrackMarkersOptions options;
+  bool quiet = false;
 };
 
 void Run(const TrackArgs& a) {
@@ -23,7 +24,9 @@ void Run(const TrackArgs& a) {
   io::MotionReadOptions ro;
   ro.require_pixels = false;
   const io::MotionLog poses = io::ReadMotions(a.poses, ro);
-  const calibration::TrackedMarkers t = calibration::TrackMarkers(poses, a.images, a.options);
+  calibration::TrackMarkersOptions options = a.options;
+  options.progress = !a.quiet;
+  const calibration::TrackedMarkers t = calibration::TrackMarkers(poses, a.images, options);
   PendingOutputs files;
   files.Add(a.output, io::MotionsToCsv(t.log, {std::string(io::kMotionsFormat) + ": ArUco " +
                                                a.options.dictionary + " marker " +
@@ -72,6 +75,7 @@ void RegisterTrackMarkers(CLI::App* app) {
   cmd->add_option("--corners", a->corners,
                   "also write all four corners (CSV idx,cam,point_id,u,v, for calibrate --points)");
   cmd->add_option("-o,--output", a->output, "output log (CSV)")->required();
+  AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });
 }
 

@@ -103,6 +103,17 @@ TEST_F(ProgressCli, MarginAndWorstCase) {
                                 "margin evaluations", -1, "worst case at radius 5");
 }
 
+TEST_F(ProgressCli, ServoAndTrackMarkers) {
+  ExpectProgressOnlyAtATerminal("servo --estimate " + Rig() +
+                                    " --perturb inward=0 --start 0.01,0.01,0.01 --goal 0,0,0 "
+                                    "--duration 5",
+                                "servo", -1, "servo (fast mode): converged");
+  ExpectProgressOnlyAtATerminal("track-markers --poses " + Src("data/real/poses.csv") +
+                                    " --images " + Src("data/real/images") +
+                                    " --cameras 3 --marker-id 9 -o " + Out("log.csv"),
+                                "track-markers", 20, "20 poses, 60 images read");  // the poses
+}
+
 TEST_F(ProgressCli, Validate) {
   ExpectProgressOnlyAtATerminal("validate --estimate " + Rig() +
                                     " --perturb inward=7.45 --plane xz --at 0 --x=-0.3:0.5:9 "

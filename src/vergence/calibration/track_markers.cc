@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vergence/util/error.h"
+#include "vergence/util/progress.h"
 
 namespace vergence::calibration {
 namespace {
@@ -84,6 +85,8 @@ TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image
   TrackedMarkers out;
   out.log = poses;
   out.log.num_cameras = options.num_cameras;
+  Progress progress("track-markers", static_cast<int64_t>(out.log.samples.size()),
+                    options.progress);
   for (size_t s = 0; s < out.log.samples.size(); ++s) {
     io::MotionSample& sample = out.log.samples[s];
     sample.pixels.assign(options.num_cameras, std::nullopt);
@@ -110,7 +113,9 @@ TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image
         break;
       }
     }
+    progress.Add();
   }
+  progress.Finish();
   return out;
 }
 

@@ -20,8 +20,9 @@ struct TrackMarkersOptions {
   int corner = 0;  // 0..3, OpenCV's corner order (clockwise from top left), the log's point
   int num_cameras = 1;
   std::string pattern = "pose{NN}_cam{C}.jpg";
-  bool subpixel = true;  // CORNER_REFINE_SUBPIX
-  void Check() const;    // throws InputError
+  bool subpixel = true;   // CORNER_REFINE_SUBPIX
+  bool progress = false;  // a progress line over the poses on a terminal (util/progress.h)
+  void Check() const;     // throws InputError
 };
 
 struct TrackedMarkers {

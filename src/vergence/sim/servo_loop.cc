@@ -15,6 +15,7 @@
 #include "vergence/sim/servo_parts.h"
 #include "vergence/util/error.h"
 #include "vergence/util/hash.h"
+#include "vergence/util/progress.h"
 
 namespace vergence::sim {
 
@@ -184,7 +185,10 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   if (o.record) s.trajectory.reserve(steps + 1);
   double last_image_error = NAN;
 
+  // Over the frames; a run that ends early (diverged, out of view) leaves it short.
+  Progress progress("servo", steps + 1, o.progress);
   for (int64_t n = 0; n <= steps; ++n) {
+    progress.Update(n);
     const double t = n * T;
     commands.Deliver(t, &robot);
     robot.AdvanceTo(t);
@@ -253,6 +257,8 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
     }
     set_points.Advance(t, measured, last_image_error, r);
   }
+  progress.Update(s.steps);
+  progress.Finish();
   s.legs_completed = set_points.legs_completed();
   s.max_speed_m_s = robot.max_speed();
   metrics.Finish(set_points.final_leg(), static_cast<int>(o.task.set_points.size()), &s);

@@ -93,6 +93,7 @@ struct ServoOptions {
   double converge_tol_m = 1e-3;  // converged: within this of the set point until the end
   double diverge_m = 1.0;        // diverged: farther than this from the set point
   bool record = true;            // keep the trajectory (off for sweeps)
+  bool progress = false;         // a progress line over the frames on a terminal
   uint64_t seed = 1;
   void Check() const;  // throws InputError
   // The controller's part of these options (control/controller.h).

@@ -53,6 +53,11 @@ const std::vector<std::string>& ModelNames() {
   return names;
 }
 
+void AddQuietFlag(CLI::App* app, bool* quiet) {
+  app->add_flag("-q,--quiet", *quiet,
+                "no progress line (one is drawn on stderr only when it is a terminal)");
+}
+
 void CheckOutputPaths(const std::vector<std::string>& paths) {
   std::set<std::string> seen;
   for (const std::string& p : paths) {

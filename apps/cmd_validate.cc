@@ -20,6 +20,7 @@ struct Args {
   sim::ValidateOptions v;
   std::string robot = "ideal";
   OutputFlags out;
+  bool quiet = false;
 };
 
 void PrintConfusion(const char* title, const sim::Confusion& c) {
@@ -40,6 +41,7 @@ void Run(Args a) {
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
   a.v.servo.robot.ideal = a.robot == "ideal";
   a.v.threads = a.map.threads;
+  a.v.progress = !a.quiet;
   a.v.Check();
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
   const stability::SampledOptions so = SampledFrom(a.map);
@@ -110,6 +112,7 @@ void RegisterValidate(CLI::App* app) {
       {"ideal", "servo"});
   cmd->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
   AddOutputFlags(cmd, &a->out);
+  AddQuietFlag(cmd, &a->quiet);
   cmd->get_option("--csv")->description(
       "write the sampled points (x,y,z, predictions, near-boundary flags, observed)");
   cmd->get_option("--png")->description("write the map with the validation points (--plane)");

@@ -14,9 +14,11 @@ using vergence::testing::ShellInTerminal;
 
 class ProgressCli : public vergence::testing::CliTest {
  protected:
-  // `vergence ARGS` at a terminal (stdout and stderr both on it).
+  // `vergence ARGS` at a terminal (stdout and stderr both on it), the line drawn from the
+  // start (VERGENCE_PROGRESS_DELAY=0) so that short test runs show it.
   Result RunInTerminal(const std::string& args) {
-    return ShellInTerminal(std::string(VERGENCE_BINARY) + " " + args);
+    return ShellInTerminal("VERGENCE_PROGRESS_DELAY=0 " + std::string(VERGENCE_BINARY) + " " +
+                           args);
   }
 
   // Runs ARGS at a terminal, with --quiet at a terminal, and with stderr in a file: the
@@ -119,6 +121,23 @@ TEST_F(ProgressCli, Validate) {
                                     " --perturb inward=7.45 --plane xz --at 0 --x=-0.3:0.5:9 "
                                     "--z=-0.2:0.2:5 --samples 20 --duration 5",
                                 "validate", 20, "validate: 20 points");
+}
+
+}  // namespace
+
+namespace {
+
+// With the standard first delay (0.5 s) a command that finishes sooner leaves no line at
+// a terminal: a quick map prints its summary and nothing else.
+TEST_F(ProgressCli, QuickCommandsLeaveNoLine) {
+  const Result r =
+      ShellInTerminal(std::string("env -u VERGENCE_PROGRESS_DELAY ") + VERGENCE_BINARY +
+                      " stability-map planar --baseline 2 --theta 5,-5 "
+                      "--x=-1:1:11 --z=0.5:3:11");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("stable"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("elapsed"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find('\r'), r.out.find("\r\n")) << r.out;  // no line drawn over
 }
 
 }  // namespace

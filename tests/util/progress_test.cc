@@ -47,6 +47,7 @@ TEST(Progress, DrawsOneThrottledLineOnATerminal) {
   const int64_t total = kThreads * kPerThread;
   const auto start = std::chrono::steady_clock::now();
   const testing::Result r = testing::InTerminal([&] {
+    setenv("VERGENCE_PROGRESS_DELAY", "0", 1);  // the line at 0 at once
     Progress p("work", total, true);
     // Spread the work over ~0.6 s so that several lines are due.
     std::vector<std::thread> pool;
@@ -95,8 +96,40 @@ TEST(Progress, DrawsNothingWhenDisabled) {
   EXPECT_EQ(r.out, "");
 }
 
+// Work that ends before the first delay leaves no line; longer work shows its first line
+// only after the delay, never the line at 0.
+TEST(Progress, QuickWorkLeavesNoLineAndTheFirstLineWaitsForTheDelay) {
+  const testing::Result quick = testing::InTerminal([] {
+    unsetenv("VERGENCE_PROGRESS_DELAY");  // the standard delay, 0.5 s
+    Progress p("quick", 10, true);
+    for (int i = 0; i < 10; ++i) p.Add();
+    p.Finish();
+    return 0;
+  });
+  EXPECT_EQ(quick.code, 0);
+  EXPECT_EQ(quick.out, "");
+  const testing::Result slow = testing::InTerminal([] {
+    setenv("VERGENCE_PROGRESS_DELAY", "0.3", 1);
+    Progress p("slow", 10, true);
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < 10; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
+      p.Add();
+    }
+    p.Finish();
+    // Nothing can have been drawn before 0.3 s, i.e. before the fourth item.
+    return std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(600) ? 0 : 3;
+  });
+  ASSERT_EQ(slow.code, 0);
+  EXPECT_EQ(slow.out.find("slow: 0/10"), std::string::npos) << slow.out;
+  EXPECT_EQ(slow.out.find("slow: 1/10"), std::string::npos) << slow.out;
+  EXPECT_NE(slow.out.find("\rslow: 10/10 (100%)"), std::string::npos) << slow.out;
+  EXPECT_EQ(slow.out.substr(slow.out.size() - 2), "\r\n") << slow.out;
+}
+
 TEST(Progress, TotalsCanBeRefined) {
   const testing::Result r = testing::InTerminal([] {
+    setenv("VERGENCE_PROGRESS_DELAY", "0", 1);
     Progress p("search", 10, true);
     p.Update(4);
     p.SetTotal(5);

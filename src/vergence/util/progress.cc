@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 
 namespace vergence {
 
@@ -15,12 +16,23 @@ int64_t NanosecondsSince(std::chrono::steady_clock::time_point start) {
 }
 }  // namespace
 
+std::chrono::nanoseconds Progress::FirstDelay() {
+  const std::chrono::nanoseconds standard = std::chrono::milliseconds(500);
+  const char* text = std::getenv("VERGENCE_PROGRESS_DELAY");
+  if (text == nullptr || *text == '\0') return standard;
+  char* end = nullptr;
+  const double seconds = std::strtod(text, &end);
+  if (*end != '\0' || !(seconds >= 0) || seconds > 3600) return standard;  // not a delay
+  return std::chrono::nanoseconds(static_cast<int64_t>(seconds * 1e9));
+}
+
 Progress::Progress(std::string label, int64_t total, bool enabled)
     : label_(std::move(label)),
       total_(total),
       active_(enabled && ::isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()) {
-  MaybeDraw();  // the line at 0, at once
+      start_(std::chrono::steady_clock::now()),
+      next_draw_ns_(Active() ? FirstDelay().count() : 0) {
+  MaybeDraw();  // the line at 0 when there is no delay
 }
 
 Progress::~Progress() { Finish(); }
@@ -49,7 +61,10 @@ void Progress::MaybeDraw() {
   const int64_t next = now + std::chrono::nanoseconds(kInterval).count();
   if (!next_draw_ns_.compare_exchange_strong(due, next, std::memory_order_relaxed)) return;
   const std::lock_guard<std::mutex> lock(draw_mutex_);
-  if (Active()) Draw();
+  if (Active()) {
+    Draw();
+    drawn_ = true;
+  }
 }
 
 void Progress::Draw() {
@@ -69,9 +84,11 @@ void Progress::Finish() {
   if (!Active()) return;
   const std::lock_guard<std::mutex> lock(draw_mutex_);
   if (!Active()) return;
-  Draw();
-  std::fprintf(stderr, "\n");
-  std::fflush(stderr);
+  if (drawn_) {  // work done before the first delay leaves no line
+    Draw();
+    std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
   active_.store(false, std::memory_order_relaxed);
 }
 

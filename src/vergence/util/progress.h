@@ -4,9 +4,10 @@
 //
 // The line is drawn on stderr, only when it is a terminal and the progress is enabled
 // (the library's `progress` options are off by default; the commands turn them on unless
-// --quiet). It shows at once at 0, then at most every kInterval, and Finish() ends it
-// with a newline. Worker threads may count finished items: Add() is an atomic add and a
-// clock read, and the one thread that finds the line due draws it.
+// --quiet). It first shows once the work has run for FirstDelay() (so that a quick
+// command leaves no line behind), then at most every kInterval, and Finish() ends it with
+// a newline when one was drawn. Worker threads may count finished items: Add() is an
+// atomic add and a clock read, and the one thread that finds the line due draws it.
 #pragma once
 
 #include <atomic>
@@ -21,6 +22,9 @@ class Progress {
  public:
   // The shortest time between two lines.
   static constexpr std::chrono::milliseconds kInterval{200};
+  // How long work runs before its line first shows: 0.5 s, or the seconds in the
+  // environment variable VERGENCE_PROGRESS_DELAY (0: at once, the line at 0 included).
+  static std::chrono::nanoseconds FirstDelay();
 
   // Shows progress on stderr only when `enabled` and stderr is a terminal; otherwise
   // nothing is drawn (the count is kept all the same).
@@ -51,8 +55,9 @@ class Progress {
   std::atomic<int64_t> done_{0}, total_;
   std::atomic<bool> active_;
   const std::chrono::steady_clock::time_point start_;
-  std::atomic<int64_t> next_draw_ns_{0};  // since start_
-  std::mutex draw_mutex_;                 // one thread draws at a time
+  std::atomic<int64_t> next_draw_ns_;  // since start_
+  bool drawn_ = false;                 // with draw_mutex_ held
+  std::mutex draw_mutex_;              // one thread draws at a time
 };
 
 }  // namespace vergence

@@ -109,6 +109,7 @@ void Run(const CalibrateArgs& a) {
 struct CompareArgs {
   std::string truth, real, output;
   int seeds = 20, samples = 300;
+  bool quiet = false;
 };
 
 void RunCompare(const CompareArgs& a) {
@@ -118,6 +119,7 @@ void RunCompare(const CompareArgs& a) {
   o.seeds = a.seeds;
   o.samples = a.samples;
   o.real_data_dir = a.real;
+  o.progress = !a.quiet;
   PendingOutputs files;
   files.Add(a.output, report::CalibrationComparisonMarkdown(truth.rig, a.truth, o));
   files.WriteAll();
@@ -138,6 +140,7 @@ void RegisterCalibrate(CLI::App* app) {
   compare->add_option("--samples", c->samples, "samples per log (default 300)");
   compare->add_option("-o,--output", c->output, "markdown file ('-' for standard output)")
       ->required();
+  AddQuietFlag(compare, &c->quiet);
   compare->callback([c] { RunCompare(*c); });
 
   auto a = std::make_shared<CalibrateArgs>();

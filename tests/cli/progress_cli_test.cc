@@ -116,6 +116,11 @@ TEST_F(ProgressCli, ServoAndTrackMarkers) {
                                 "track-markers", 20, "20 poses, 60 images read");  // the poses
 }
 
+TEST_F(ProgressCli, CompareCalibration) {
+  ExpectProgressOnlyAtATerminal("compare-calibration --true " + Rig() + " --seeds 3 -o -",
+                                "compare-calibration", 3, "# Calibration: vergence against OpenCV");
+}
+
 TEST_F(ProgressCli, Validate) {
   ExpectProgressOnlyAtATerminal("validate --estimate " + Rig() +
                                     " --perturb inward=7.45 --plane xz --at 0 --x=-0.3:0.5:9 "

@@ -16,6 +16,7 @@
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
 
 namespace vergence::calibration {
@@ -258,9 +259,12 @@ SimulatedComparison CompareOnSimulatedLogs(const geometry::Rig& truth,
   geometry::Rig intrinsics_only = truth;
   for (geometry::Camera& c : intrinsics_only.cameras) c.has_extrinsics = false;
   SimulatedComparison out;
+  Progress progress("compare-calibration", options.seeds, options.progress);
   for (int seed = 0; seed < options.seeds; ++seed) {
     CompareOnOneLog(truth, intrinsics_only, options, seed, &st, &out);
+    progress.Add();
   }
+  progress.Finish();
   for (const MethodStats& m : st) out.methods.push_back(Summarise(m));
   return out;
 }

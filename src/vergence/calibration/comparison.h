@@ -19,6 +19,7 @@ struct ComparisonOptions {
   int samples = 300;  // docs/method.md "Simulated logs" settings otherwise
   // Folder of the real recording (intrinsics.json, motions.csv, observations.csv); empty: skip.
   std::string real_data_dir;
+  bool progress = false;  // a progress line over the simulated logs (util/progress.h)
   void Check() const;
 };
 

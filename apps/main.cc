@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -101,6 +102,12 @@ int main(int argc, char** argv) {
     return e.code;
   } catch (const vergence::InputError& e) {
     std::cerr << "vergence: error: " << NameTheOption(app, e.what()) << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // Sizes are checked where they are known (grids); anything else that outgrows memory is
+    // still an input too large for this machine, not a bug.
+    std::cerr << "vergence: error: out of memory: the input asks for more memory than this "
+                 "machine has; make it smaller (fewer grid samples, draws or log samples)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "vergence: internal error: " << e.what() << "\n";

@@ -383,6 +383,19 @@ TEST_F(Cli, ValidateWritesConfusionMatricesAndAFigure) {
   }
 }
 
+TEST_F(Cli, GridLargerThanMemoryIsRefusedBeforeAnyWork) {
+  const Result r =
+      Run("stability-map planar --baseline 2 --theta 5,-5 --x=-1:1:200000 "
+          "--z 0.5:3:200000 --csv " +
+          Out("m.csv") + " --json " + Out("m.json"));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("a grid of 200000 x 1 x 200000 points needs about"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Out("m.csv")));
+  EXPECT_FALSE(fs::exists(Out("m.json")));
+}
+
 TEST_F(Cli, UnknownOptionIsUsageError) {
   const Result r = Run("stability-map planar --bogus 1");
   EXPECT_EQ(r.code, 2);

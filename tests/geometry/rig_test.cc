@@ -77,6 +77,10 @@ TEST(Rig, ValidateAcceptsThePaperRigsAndNamesWhatIsWrong) {
   rig = testing::PaperRig();
   rig.cameras[1].R = RotX(0.1) * rig.cameras[1].R * 1.001;  // not orthonormal
   ExpectInputError([&] { ValidateRig(rig, "r.json"); }, "cameras[1] (right).R");
+  rig = testing::PaperRig();
+  rig.cameras[1].name = rig.cameras[0].name;  // a name picks one camera
+  ExpectInputError([&] { ValidateRig(rig, "r.json"); },
+                   "r.json: field 'cameras[1].name': duplicate camera name 'left'");
 }
 
 TEST(Rig, PosesAreRequiredOnlyWhenAsked) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/input_error.h"
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
@@ -117,6 +118,28 @@ TEST(RigMap, KernelMatchesReferenceForEveryDroppedRow) {
     EXPECT_GT(stable, m.Points() / 10) << control::ToString(p);
     EXPECT_LT(stable, m.Points()) << control::ToString(p);
   }
+}
+
+}  // namespace
+}  // namespace vergence::stability
+
+namespace vergence::stability {
+namespace {
+
+// A grid whose map cannot fit in memory is refused before anything is allocated, saying
+// how much it would need (not a std::bad_alloc half-way through).
+TEST(RigMap, GridLargerThanMemoryIsRefusedWithTheSizeItNeeds) {
+  const GridAxis huge{-1, 1, 200000}, one{0, 0, 1};
+  PlanarProblem p;
+  p.truth = {2.0, 0, 0};
+  p.estimate = {2.0, 0, 0};
+  testing::ExpectInputError([&] { PlanarMap(p, huge, huge); },
+                            "a grid of 200000 x 1 x 200000 points needs about 2.4 TB of memory");
+  const geometry::Rig rig = PlanarRig(2.0, 0, 0);
+  testing::ExpectInputError([&] { RigMap(rig, rig, control::Reduction::kDrop4, huge, huge, one); },
+                            "N in MIN:MAX:N");
+  // A large grid that fits is not refused (the check is not a fixed limit).
+  EXPECT_NO_THROW(PlanarMap(p, GridAxis{-1, 1, 2000}, GridAxis{0.5, 3, 1000}));
 }
 
 }  // namespace

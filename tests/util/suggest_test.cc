@@ -33,10 +33,11 @@ TEST(Suggestions, NearestFirstAndNothingFarAway) {
   EXPECT_TRUE(Suggestions("servo", commands).empty());  // a candidate itself
   EXPECT_TRUE(Suggestions("", commands).empty());
   EXPECT_TRUE(Suggestions("x", {"y", "z"}).empty());  // one letter is not a typo of another
-  // Nearest first, at most three.
+  // Nearest first (ties in the candidates' order), at most four.
   const auto drops = Suggestions("drop9", {"full", "drop1", "drop2", "drop3", "drop4", "drops"});
-  EXPECT_EQ(drops.size(), 3u);
+  EXPECT_EQ(drops.size(), 4u);  // drop1..drop4, not "drops" (distance 1 but after them)
   EXPECT_EQ(drops.front(), "drop1");
+  EXPECT_EQ(drops.back(), "drop4");
   EXPECT_EQ(Suggestions("rop", {"drop", "rope", "xyz"}),
             (std::vector<std::string>{"drop", "rope"}));
 }

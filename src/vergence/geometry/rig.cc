@@ -46,6 +46,11 @@ void ValidateRig(const Rig& rig, const std::string& source, const RigCheckOption
   }
   for (size_t i = 0; i < rig.cameras.size(); ++i) {
     for (size_t j = i + 1; j < rig.cameras.size(); ++j) {
+      // A camera is picked by name (--cameras, CAM.PARAM): two of one name would be ambiguous.
+      Require(rig.cameras[i].name.empty() || rig.cameras[i].name != rig.cameras[j].name,
+              "duplicate camera name '" + rig.cameras[j].name + "' (also cameras[" +
+                  std::to_string(i) + "]); every camera needs its own name",
+              source, 0, "cameras[" + std::to_string(j) + "].name");
       if (!rig.cameras[i].has_extrinsics || !rig.cameras[j].has_extrinsics) continue;
       const double d = (rig.cameras[i].c - rig.cameras[j].c).norm();
       Require(d > options.min_centre_distance,

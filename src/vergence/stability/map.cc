@@ -10,6 +10,7 @@
 #include "vergence/stability/criteria.h"
 #include "vergence/stability/rig_kernel.h"
 #include "vergence/util/error.h"
+#include "vergence/util/memory.h"
 #include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
 
@@ -54,6 +55,17 @@ KernelViews ToKernel(const geometry::StereoViews<double>& v) {
 double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
+
+// Refuses, before anything is allocated, a grid whose map cannot fit in memory: per point
+// the flags (valid, stable), the eigenvalues, and the sampled model's and gain maps'
+// columns (disc_stable, damping, max_root_modulus, k_max, k_osc).
+void RequireMapFits(const StabilityMap& map) {
+  const double bytes = 2 + 16.0 * map.dim + 2 + 3 * 8.0;
+  util::RequireMemory("a grid of " + std::to_string(map.x.n) + " x " + std::to_string(map.y.n) +
+                          " x " + std::to_string(map.z.n) + " points",
+                      static_cast<double>(map.x.n) * map.y.n * map.z.n, bytes,
+                      "use fewer samples (N in MIN:MAX:N)");
+}
 }  // namespace
 
 StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const GridAxis& z,
@@ -66,6 +78,7 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.y = GridAxis{0, 0, 1};
   map.z = z;
   map.dim = 2;
+  RequireMapFits(map);
   const int64_t n = map.Points();
   map.valid.assign(n, 0);
   map.stable.assign(n, 0);
@@ -112,6 +125,7 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   map.y = y;
   map.z = z;
   map.dim = 3;
+  RequireMapFits(map);
   const int64_t n = map.Points();
   map.valid.assign(n, 0);
   map.stable.assign(n, 0);

@@ -19,7 +19,7 @@ std::size_t EditDistance(const std::string& a, const std::string& b);
 // `max_count`; none when `word` is itself a candidate.
 std::vector<std::string> Suggestions(const std::string& word,
                                      const std::vector<std::string>& candidates,
-                                     std::size_t max_count = 3);
+                                     std::size_t max_count = 4);
 
 // "; did you mean 'a'?", "; did you mean 'a' or 'b'?" or "" (no candidate is close).
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);

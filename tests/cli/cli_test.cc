@@ -119,7 +119,7 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
       {"stability-map rig --estimate " + Out("missing.json") + " --perturb inward=1" + plane,
        "missing.json: file not found"},
       {"stability-map rig --estimate " + bad_json + " --perturb inward=1" + plane,
-       "malformed JSON"},
+       "not valid JSON"},
       {"stability-map rig --estimate " + skew + " --perturb inward=1" + plane, "orthonormal"},
       {"stability-map rig --estimate " + same + " --perturb inward=1" + plane, "coincident"},
       {"stability-map rig --estimate " + Rig() + " --perturb middle.yaw=2" + plane,

@@ -66,7 +66,19 @@ TEST(RigJson, MalformedJsonNamesFile) {
   const std::string msg =
       testing::InputErrorMessage([] { ParseJson("{\"format\": ", "bad.json"); });
   EXPECT_NE(msg.find("bad.json"), std::string::npos);
-  EXPECT_NE(msg.find("malformed JSON"), std::string::npos);
+  EXPECT_NE(msg.find("not valid JSON"), std::string::npos);
+  // A key named twice is refused with its path (nlohmann alone keeps the last silently);
+  // comments and unknown keys are accepted.
+  testing::ExpectInputError(
+      [] { ParseJson(R"({"cameras": [{"name": "a", "K": [], "name": "b"}]})", "dup.json"); },
+      "dup.json: field 'cameras.name': duplicate key");
+  testing::ExpectInputError([] { ParseJson(R"({"a": 1, "a": 1})", "dup.json"); }, "field 'a'");
+  EXPECT_EQ(ParseJson("{\n  // a comment\n  \"a\": {\"b\": 1}, \"x\": 2\n}", "ok.json")["a"]["b"],
+            1);
+  EXPECT_NE(testing::InputErrorMessage([] {
+              ParseJson("{\n\"a\": 1,\n}", "line.json");
+            }).find("line.json:3:"),
+            std::string::npos);
 }
 
 TEST(RigJson, ValidationRejectsNonOrthonormalAndCoincident) {

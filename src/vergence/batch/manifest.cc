@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "vergence/io/json_text.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/suggest.h"
@@ -735,36 +736,6 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
   return ex;
 }
 
-// Rejects objects that name a key twice (nlohmann keeps the last silently).
-json ParseJsonStrict(const std::string& text, const std::string& file) {
-  std::vector<std::set<std::string>> keys;
-  std::string duplicate;
-  json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
-    if (ev == json::parse_event_t::object_start) keys.emplace_back();
-    if (ev == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
-    if (ev == json::parse_event_t::key && !keys.empty() && duplicate.empty()) {
-      const std::string k = parsed.get<std::string>();
-      if (!keys.back().insert(k).second) duplicate = k;
-    }
-    return true;
-  };
-  json j;
-  try {
-    j = json::parse(text, cb, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
-    int line = 1;
-    for (size_t i = 0; i < std::min<size_t>(e.byte, text.size()); ++i) line += text[i] == '\n';
-    std::string what = e.what();
-    const size_t p = what.find("error");
-    throw InputError(Where(file, line) + "not valid JSON (" +
-                     (p == std::string::npos ? what : what.substr(p)) + ")");
-  }
-  if (!duplicate.empty()) {
-    throw InputError(Where(file, 0, duplicate) + "duplicate key (an object names it twice)");
-  }
-  return j;
-}
-
 }  // namespace
 
 const CommandRegistry& ManifestOptions::Commands() const {
@@ -846,7 +817,7 @@ std::vector<std::string> BuildArgs(const Run& run, const std::string& run_dir) {
 Manifest ParseManifest(const std::string& text, const std::string& file,
                        const ManifestOptions& options) {
   options.Check();
-  const json j = ParseJsonStrict(text, file);
+  const json j = io::ParseJson(text, file);
   RequireObject(j, file, "");
   CheckKeys(j, {"format", "title", "description", "seed", "defaults", "experiments"}, file, "");
   Manifest m;

@@ -39,15 +39,6 @@ Eigen::Vector3d Vector3(const json& j, const std::string& source, const std::str
 
 }  // namespace
 
-json ParseJson(const std::string& text, const std::string& source) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(source + ": malformed JSON at byte " + std::to_string(e.byte) + ": " +
-                     e.what());
-  }
-}
-
 geometry::Rig RigFromJson(const json& doc, const std::string& source) {
   Require(doc.is_object(), "expected a JSON object with \"format\": \"vergence.rig/1\"", source);
   Require(doc.contains("format"), "missing \"format\" (expected \"vergence.rig/1\")", source, 0,

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "vergence/geometry/rig.h"
+#include "vergence/io/json_text.h"  // ParseJson
 
 namespace vergence::io {
 
@@ -30,8 +31,5 @@ nlohmann::json RigToJson(const geometry::Rig& rig, const nlohmann::json* base = 
 // Writes atomically (pretty-printed).
 void WriteRig(const std::string& path, const geometry::Rig& rig,
               const nlohmann::json* base = nullptr);
-
-// Parses JSON text; throws InputError "SOURCE: malformed JSON at byte N: ..." otherwise.
-nlohmann::json ParseJson(const std::string& text, const std::string& source);
 
 }  // namespace vergence::io

@@ -25,12 +25,14 @@ namespace {
 struct BatchArgs {
   std::string manifest, out, shard;
   int jobs = 0;
+  int64_t max_runs = batch::ManifestOptions{}.max_runs;
   bool resume = false, force = false, dry_run = false, quiet = false;
 };
 
 struct MergeArgs {
   std::vector<std::string> dirs;
   std::string out;
+  int64_t max_runs = batch::ManifestOptions{}.max_runs;
 };
 
 // What the batch must know about a command beyond its parser: the options through which
@@ -136,7 +138,9 @@ void PrintFailures(const std::vector<batch::ExpectationFailure>& failures,
 
 void RunBatch(const BatchArgs& a) {
   Require(!(a.resume && a.force), "give at most one of --resume and --force");
-  const batch::Manifest m = batch::ReadManifest(a.manifest);
+  batch::ManifestOptions mo;
+  mo.max_runs = a.max_runs;
+  const batch::Manifest m = batch::ReadManifest(a.manifest, mo);
   batch::BatchOptions o;
   o.out_dir = a.out.empty() ? "batch-" + std::filesystem::path(a.manifest).stem().string() : a.out;
   o.jobs =
@@ -186,7 +190,9 @@ void RunMerge(const MergeArgs& a) {
     Require(a.dirs.size() == 1, "batch-merge: give --out DIR when merging several folders");
     out = a.dirs.front();
   }
-  const batch::MergeSummary s = batch::MergeBatches(a.dirs, out, batch::ManifestOptions{});
+  batch::ManifestOptions mo;
+  mo.max_runs = a.max_runs;
+  const batch::MergeSummary s = batch::MergeBatches(a.dirs, out, mo);
   std::fprintf(stderr, "batch-merge: %d run(s): %d ok, %d failed, %d without result (%d copied)\n",
                s.total, s.ok, s.failed, s.missing, s.copied);
   std::fprintf(stderr, "batch-merge: results in %s\n",
@@ -219,6 +225,8 @@ void RegisterBatch(CLI::App* app) {
   cmd->add_flag("--resume", a->resume, "skip complete runs (the default)");
   cmd->add_flag("--force", a->force, "rerun every run, complete or not");
   cmd->add_flag("--dry-run", a->dry_run, "list the runs and their command lines; run nothing");
+  cmd->add_option("--max-runs", a->max_runs,
+                  "refuse a manifest that expands to more runs (default 100000)");
   AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { RunBatch(*a); });
 
@@ -229,6 +237,8 @@ void RegisterBatch(CLI::App* app) {
       "identical to a single-process run; run folders are copied into --out.");
   merge->add_option("dirs", m->dirs, "batch output folders")->required();
   merge->add_option("--out", m->out, "output folder (default: the folder, when only one)");
+  merge->add_option("--max-runs", m->max_runs,
+                    "the limit the batch ran with, if raised (default 100000)");
   merge->callback([m] { RunMerge(*m); });
 }
 

@@ -103,6 +103,40 @@ std::string ErrorOf(const std::string& text, const ManifestOptions& o = Unchecke
   return testing::InputErrorMessage([&] { ParseManifest(text, "m.json", o); });
 }
 
+// A manifest may expand to at most ManifestOptions::max_runs runs in all (default
+// 100 000): a sweep typo asking for billions is refused before anything is expanded.
+TEST(Manifest, RunLimitCountsEveryExperimentAndCanBeRaised) {
+  const std::string two =
+      R"({"experiments": [
+        {"name": "a", "command": "margin", "sweep": {"radius": [1, 2, 3, 4], "seed": [1, 2]}},
+        {"name": "b", "command": "margin", "sweep": {"radius": [1, 2, 3], "seed": [1, 2]}}]})";
+  ManifestOptions o = Unchecked();
+  EXPECT_EQ(ParseManifest(two, "m.json", o).AllRuns().size(), 14u);
+  o.max_runs = 14;
+  EXPECT_EQ(ParseManifest(two, "m.json", o).AllRuns().size(), 14u);
+  o.max_runs = 13;
+  EXPECT_NE(ErrorOf(two, o).find("field 'experiments[1]': the manifest expands to more than 13 "
+                                 "runs (this experiment: 3 x 2 values, after 8 in the "
+                                 "experiments before it); raise the limit with --max-runs"),
+            std::string::npos)
+      << ErrorOf(two, o);
+  o.max_runs = 7;
+  EXPECT_NE(ErrorOf(two, o).find("field 'experiments[0]': the manifest expands to more than 7 "
+                                 "runs (this experiment: 4 x 2 values)"),
+            std::string::npos)
+      << ErrorOf(two, o);
+  // Three ranges of 100 000 values: refused at the second axis, without overflow or
+  // expansion, under the default limit.
+  const std::string huge = R"({"experiments": [{"name": "a", "command": "margin", "sweep": {
+      "radius": {"from": 1, "to": 100000, "step": 1}, "seed": {"from": 1, "to": 100000, "step": 1},
+      "samples": {"from": 1, "to": 100000, "step": 1}}}]})";
+  EXPECT_NE(ErrorOf(huge).find("more than 100000 runs (this experiment: 100000 x 100000 x ..."),
+            std::string::npos)
+      << ErrorOf(huge);
+  o.max_runs = 0;
+  EXPECT_NE(ErrorOf(two, o).find("max-runs: must be >= 1"), std::string::npos);
+}
+
 TEST(Manifest, GoldenIdsAreStable) {
   const Manifest m = Parse(kGolden, "golden.json");
   const std::vector<std::string> want = {"cmp/18ddc2fe40b3e5db",    "cmp/cd8137cd06cde470",

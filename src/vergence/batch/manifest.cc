@@ -19,7 +19,6 @@ namespace {
 using nlohmann::json;
 
 constexpr int kMaxRangeValues = 100000;
-constexpr int64_t kMaxRuns = 1000000;
 
 [[noreturn]] void Fail(const std::string& file, const std::string& path, const std::string& what) {
   throw InputError(Where(file, 0, path) + what);
@@ -288,6 +287,8 @@ struct ExperimentContext {
   const std::string path;  // "experiments[i]"
   const CommandSpec& spec;
   const std::set<std::string> managed;  // the options the batch sets itself
+  const int64_t max_runs;               // ManifestOptions::max_runs, for the whole manifest
+  const int64_t runs_before;            // of the experiments before this one
 };
 
 // Checks one parameter name and value for this experiment's command.
@@ -668,11 +669,22 @@ void ExpandRuns(const ExperimentContext& ctx, const ParamSpace& ps, size_t ei, i
                 const std::shared_ptr<const CommandSpec>& spec,
                 const std::vector<std::string>& outputs, double timeout, Experiment* ex) {
   int64_t total = 1;
+  std::string product;
   for (const Axis& a : ps.axes) {
-    total *= static_cast<int64_t>(a.points.size());
-    if (total > kMaxRuns) {
-      Fail(ctx.file, ctx.path, "more than " + std::to_string(kMaxRuns) + " runs");
+    const int64_t n = static_cast<int64_t>(a.points.size());
+    product += (product.empty() ? "" : " x ") + std::to_string(n);
+    // Checked before multiplying on: the product of a few large axes overflows int64.
+    if (n > 0 && total > (ctx.max_runs - ctx.runs_before) / n) {
+      Fail(ctx.file, ctx.path,
+           "the manifest expands to more than " + std::to_string(ctx.max_runs) +
+               " runs (this experiment: " + product + (&a == &ps.axes.back() ? "" : " x ...") +
+               " values" +
+               (ctx.runs_before > 0
+                    ? ", after " + std::to_string(ctx.runs_before) + " in the experiments before it"
+                    : "") +
+               "); raise the limit with --max-runs N if that is meant");
     }
+    total *= n;
   }
   std::vector<size_t> at(ps.axes.size(), 0);
   std::map<std::string, int> ids;
@@ -704,7 +716,7 @@ void ExpandRuns(const ExperimentContext& ctx, const ParamSpace& ps, size_t ei, i
 // One experiment, checked in the order its keys are documented, then expanded into runs.
 Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64_t base_seed,
                            const std::string& file, const CommandRegistry& commands,
-                           std::set<std::string>* names) {
+                           int64_t max_runs, int64_t runs_before, std::set<std::string>* names) {
   const std::string path = Index("experiments", ei);
   RequireObject(e, file, path);
   CheckKeys(e,
@@ -715,7 +727,7 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
   ex.name = ParseName(e, file, path, names);
   const std::shared_ptr<const CommandSpec> spec = ParseCommand(e, file, path, commands);
   ex.command = spec->name;
-  const ExperimentContext ctx{file, path, *spec, spec->ManagedOptions()};
+  const ExperimentContext ctx{file, path, *spec, spec->ManagedOptions(), max_runs, runs_before};
   if (e.contains("description")) {
     ex.description = RequireString(e["description"], file, Key(path, "description"));
   }
@@ -737,6 +749,10 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
 }
 
 }  // namespace
+
+void ManifestOptions::Check() const {
+  Require(max_runs >= 1, "max-runs: must be >= 1, got " + std::to_string(max_runs));
+}
 
 const CommandRegistry& ManifestOptions::Commands() const {
   return commands ? *commands : ProcessCommands();
@@ -842,9 +858,11 @@ Manifest ParseManifest(const std::string& text, const std::string& file,
   if (!ex.is_array()) Fail(file, "experiments", "bad type: expected a list, got " + TypeName(ex));
   if (ex.empty()) Fail(file, "experiments", "no experiments");
   std::set<std::string> names;
+  int64_t runs = 0;
   for (size_t i = 0; i < ex.size(); ++i) {
-    m.experiments.push_back(
-        ParseExperiment(ex[i], i, defaults, seed, file, options.Commands(), &names));
+    m.experiments.push_back(ParseExperiment(ex[i], i, defaults, seed, file, options.Commands(),
+                                            options.max_runs, runs, &names));
+    runs += static_cast<int64_t>(m.experiments.back().runs.size());
   }
   return m;
 }

@@ -94,8 +94,10 @@ struct ManifestOptions {
   // process's registry (ProcessCommands(), filled by the app at start-up).
   const CommandRegistry* commands = nullptr;
   const CommandRegistry& Commands() const;
-  // Throws InputError when inconsistent (nothing to check yet; kept for symmetry).
-  void Check() const {}
+  // The most runs a manifest may expand to (a typo in a sweep can ask for billions);
+  // `vergence batch --max-runs` raises it.
+  int64_t max_runs = 100000;
+  void Check() const;  // throws InputError
 };
 
 // Parses and validates a manifest; every error throws InputError naming `file` and the

@@ -198,6 +198,16 @@ void RunMerge(const MergeArgs& a) {
   std::fprintf(stderr, "batch-merge: results in %s\n",
                (std::filesystem::path(out) / "results.csv").c_str());
   PrintFailures(s.expectation_failures, s.failed_runs);
+  // The runs without a result by id (a shard not merged, a run folder lost), so that they can
+  // be rerun; results.csv marks them "missing".
+  constexpr size_t kListed = 20;
+  for (size_t i = 0; i < s.missing_runs.size() && i < kListed; ++i) {
+    std::cerr << "vergence: no result: " << s.missing_runs[i] << "\n";
+  }
+  if (s.missing_runs.size() > kListed) {
+    std::cerr << "vergence: no result: ... and " << s.missing_runs.size() - kListed
+              << " more (status \"missing\" in results.csv)\n";
+  }
   if (!s.expectation_failures.empty() || !s.failed_runs.empty() || s.missing > 0) {
     std::cerr << "vergence: batch-merge: " << s.expectation_failures.size()
               << " failed expectation(s), " << s.failed_runs.size() << " failed run(s), "

@@ -270,6 +270,20 @@ TEST_F(BatchCli, ShardsMergeIntoTheSingleRun) {
       dir_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("without result"), std::string::npos) << r.err;
+  // ... by id: exactly the runs of the shard left out (their folders under dirs[2]).
+  const fs::path third = dir_ / "s3";
+  const std::vector<fs::path> left_out = DoneFiles(third);
+  for (const fs::path& done : left_out) {
+    const std::string key = fs::relative(done.parent_path(), third).string();
+    EXPECT_NE(r.err.find("vergence: no result: " + key + "\n"), std::string::npos) << key << "\n"
+                                                                                   << r.err;
+  }
+  size_t listed = 0;
+  for (size_t at = r.err.find("no result: "); at != std::string::npos;
+       at = r.err.find("no result: ", at + 1)) {
+    ++listed;
+  }
+  EXPECT_EQ(listed, left_out.size()) << r.err;
   const fs::path merged = dir_ / "merged";
   r = Vergence(
       "batch-merge " + dirs[2] + " " + dirs[0] + " " + dirs[1] + " --out " + Quote(merged.string()),

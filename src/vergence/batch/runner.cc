@@ -518,6 +518,7 @@ MergeSummary MergeBatches(const std::vector<std::string>& dirs, const std::strin
     }
     if (!best) {
       ++s.missing;
+      s.missing_runs.push_back(RunKey(*r));
       continue;
     }
     const fs::path src = RunDir(from, *r), dst = RunDir(out_dir, *r);

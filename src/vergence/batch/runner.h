@@ -79,6 +79,7 @@ struct MergeSummary {
   int total = 0, ok = 0, failed = 0, missing = 0, copied = 0;
   std::vector<ExpectationFailure> expectation_failures;
   std::vector<std::string> failed_runs;
+  std::vector<std::string> missing_runs;  // "experiment/id" of runs no folder holds a result of
 };
 
 // Combines batch folders (shards of one manifest, each holding manifest.json) into

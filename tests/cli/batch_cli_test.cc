@@ -187,6 +187,33 @@ TEST_F(BatchCli, RerunSkipsCompleteRunsAndForceRerunsThem) {
   EXPECT_EQ(WithoutSeconds(Slurp(d / "results.csv")), RefCsv());
 }
 
+// A node that died mid-write leaves a truncated done.json or a corrupt params.json: the run
+// counts as not done, is named in a warning and runs again; the results are as if nothing
+// had happened.
+TEST_F(BatchCli, TruncatedOrCorruptRecordsAreRerunWithAWarning) {
+  const fs::path d = dir_ / "out";
+  fs::copy(Ref(), d, fs::copy_options::recursive);
+  const std::vector<fs::path> done = DoneFiles(d);
+  ASSERT_GE(done.size(), 3u);
+  const std::string truncated = Slurp(done[0]);
+  Spit(done[0], truncated.substr(0, truncated.size() / 2));
+  Spit(done[1].parent_path() / "params.json", "{\"command\": \"stab");
+  Spit(done[2], "");
+  const Result r = Vergence("batch " + Manifest() + " --out " + Quote(d.string()), dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("5 already complete, 3 to run"), std::string::npos) << r.err;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NE(r.err.find("vergence: warning: " + done[i].parent_path().string() +
+                         ": unreadable record ("),
+              std::string::npos)
+        << i << "\n"
+        << r.err;
+    EXPECT_NO_THROW(json::parse(Slurp(done[i]))) << done[i];  // written again, whole
+  }
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_EQ(WithoutSeconds(Slurp(d / "results.csv")), RefCsv());
+}
+
 TEST_F(BatchCli, ResumesAfterSigkillRecomputingOnlyUnfinishedRuns) {
   const fs::path d = dir_ / "out";
   const std::string m = (root_ / "quick.json").string(), out = d.string();

@@ -197,36 +197,42 @@ std::string RunDir(const std::string& out_dir, const Run& run) {
 
 std::string RunKey(const Run& run) { return run.experiment + "/" + run.id; }
 
-std::optional<RunRecord> ReadRecord(const std::string& run_dir, const Run& run) {
+std::optional<RunRecord> ReadRecord(const std::string& run_dir, const Run& run,
+                                    std::string* problem) {
   const fs::path dir(run_dir);
   std::error_code ec;
-  if (!fs::is_regular_file(dir / kDoneFile, ec) || !fs::is_regular_file(dir / kParamsFile, ec)) {
+  if (!fs::is_regular_file(dir / kDoneFile, ec)) return std::nullopt;  // not finished
+  auto unusable = [&](const std::string& why) -> std::optional<RunRecord> {
+    if (problem) *problem = why;
     return std::nullopt;
-  }
+  };
+  if (!fs::is_regular_file(dir / kParamsFile, ec)) return unusable("done.json without params.json");
   try {
     const json done = json::parse(ReadFile((dir / kDoneFile).string()));
     const json params = json::parse(ReadFile((dir / kParamsFile).string()));
     if (done.value("format", "") != "vergence.batch-done/1" || done.value("id", "") != run.id ||
         done.value("experiment", "") != run.experiment) {
-      return std::nullopt;
+      return unusable("done.json is not this run's record");
     }
     const json want = run.Canonical();
     if (params.value("command", json()) != want["command"] ||
         params.value("params", json()) != want["params"] ||
         params.value("outputs", json()) != want["outputs"]) {
-      return std::nullopt;
+      return unusable("params.json does not match the manifest's run");
     }
     RunRecord r;
     r.status = done.at("status").get<std::string>();
-    if (r.status != "ok" && r.status != "failed") return std::nullopt;
+    if (r.status != "ok" && r.status != "failed") {
+      return unusable("done.json has status '" + r.status + "'");
+    }
     r.exit_code = done.at("exit_code").get<int>();
     r.seconds = done.at("seconds").get<double>();
     r.finished_at = done.value("finished_at", "");
     r.metrics = done.value("metrics", json::object());
     r.error = done.value("error", "");
     return r;
-  } catch (const std::exception&) {
-    return std::nullopt;  // unreadable: not complete
+  } catch (const std::exception& e) {
+    return unusable(std::string("unreadable record (") + e.what() + ")");  // not complete
   }
 }
 

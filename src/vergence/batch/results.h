@@ -38,8 +38,11 @@ nlohmann::json FlattenMetrics(const nlohmann::json& summary);
 bool IsTimingMetric(const std::string& name);
 
 // The record in `run_dir` when done.json and params.json are complete and params.json
-// matches `run` (command, parameters, outputs); std::nullopt otherwise.
-std::optional<RunRecord> ReadRecord(const std::string& run_dir, const Run& run);
+// matches `run` (command, parameters, outputs); std::nullopt otherwise. When the files are
+// there but cannot be used (truncated or corrupt: a node died mid-write; another run's),
+// `problem` (if given) says why; it is left empty when the run simply has no record.
+std::optional<RunRecord> ReadRecord(const std::string& run_dir, const Run& run,
+                                    std::string* problem = nullptr);
 
 // The folder of a run: DIR/<experiment>/<id>.
 std::string RunDir(const std::string& out_dir, const Run& run);

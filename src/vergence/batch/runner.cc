@@ -320,10 +320,15 @@ namespace {
 // The selected runs without an "ok" record (all of them with --force); counts the others
 // as skipped.
 std::vector<const Run*> RunsToDo(const std::vector<const Run*>& selected, const BatchOptions& o,
-                                 BatchSummary* s) {
+                                 BatchSummary* s, std::ostream& log) {
   std::vector<const Run*> todo;
   for (const Run* r : selected) {
-    const auto rec = o.force ? std::nullopt : ReadRecord(RunDir(o.out_dir, *r), *r);
+    std::string problem;
+    const auto rec = o.force ? std::nullopt : ReadRecord(RunDir(o.out_dir, *r), *r, &problem);
+    if (!problem.empty()) {
+      log << "vergence: warning: " << RunDir(o.out_dir, *r) << ": " << problem
+          << "; running it again\n";
+    }
     if (rec && rec->status == "ok") {
       ++s->skipped;
     } else {
@@ -372,7 +377,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   fs::create_directories(o.out_dir);
   WriteFileDurable((fs::path(o.out_dir) / kManifestCopy).string(), m.json.dump(2) + "\n");
 
-  const std::vector<const Run*> todo = RunsToDo(selected, o, &s);
+  const std::vector<const Run*> todo = RunsToDo(selected, o, &s, log);
   log << "batch: " << s.selected << " run(s)"
       << (o.shard.Sharded() ? " in shard " + o.shard.ToString() : std::string()) << ", "
       << s.skipped << " already complete, " << todo.size() << " to run with " << o.jobs

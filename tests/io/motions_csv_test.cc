@@ -37,6 +37,18 @@ TEST(MotionsCsv, ParsesTheFormatsExample) {
   EXPECT_EQ(log.samples[1].line, 3);
 }
 
+TEST(MotionsCsv, AcceptsByteOrderMarkCrlfSpacesAndTrailingBlankLines) {
+  const MotionLog log = ParseMotions(
+      "\xEF\xBB\xBF t , x,y ,z,u1,v1,u2,v2\r\n"
+      "0, +0.5,1e-3,0.25,290,248,326,242\r\n"
+      "0.05,0.1,0.2,0.3,291,249,327,243\r\n\r\n\r\n",
+      "log.csv");
+  ASSERT_EQ(log.samples.size(), 2u);
+  EXPECT_DOUBLE_EQ(log.samples[0].position.x(), 0.5);
+  EXPECT_DOUBLE_EQ(log.samples[0].position.y(), 1e-3);
+  EXPECT_EQ(log.samples[1].line, 3);
+}
+
 TEST(MotionsCsv, ColumnOrderIsFreeCommentsAndExtrasIgnored) {
   const MotionLog log = ParseMotions(
       "# a comment before the header\n"

@@ -20,6 +20,21 @@ std::string Write(const std::string& name, const std::string& text) {
   return path;
 }
 
+// Files from spreadsheets and other tools: a byte-order mark, CRLF line ends, spaces
+// around names and numbers, '+0.5' and '1e-3', trailing blank lines.
+TEST(PointsCsv, AcceptsTheUntidyFilesOfOtherTools) {
+  const std::string p =
+      Write("bom.csv", "\xEF\xBB\xBF x , y ,z\r\n+0.5, 1e-3 ,2\r\n-1,0, 1.5 \r\n\r\n\n");
+  const std::vector<Eigen::Vector3d> pts = ReadPointsCsv(p, false);
+  ASSERT_EQ(pts.size(), 2u);
+  EXPECT_EQ(pts[0], Eigen::Vector3d(0.5, 1e-3, 2));
+  EXPECT_EQ(pts[1], Eigen::Vector3d(-1, 0, 1.5));
+  // Line numbers still count every line (the BOM is not a line).
+  testing::ExpectInputError(
+      [&] { ReadPointsCsv(Write("b2.csv", "\xEF\xBB\xBFx,y,z\r\n\r\n1,2\r\n"), false); },
+      "b2.csv:3: expected 3 fields, got 2");
+}
+
 TEST(PointsCsv, ReadsColumnsByNameInAnyOrderSkippingCommentsAndBlankLines) {
   const std::string p =
       Write("a.csv", "# region\nlabel,z,x,y\n\nA,0.9,0.1,-0.2\r\n# mid\nB,1.0,0,0.05\n");

@@ -5,6 +5,55 @@
 
 namespace vergence::io {
 
+std::string TrimField(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return s.substr(b, e - b);
+}
+
+std::vector<CsvField> SplitCsvLine(const std::string& line) {
+  std::vector<CsvField> out;
+  size_t start = 0;
+  for (size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == ',') {
+      out.push_back({TrimField(line.substr(start, i - start)), static_cast<int>(start) + 1});
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+bool IsBlankOrComment(const std::string& line) {
+  for (char ch : line) {
+    if (ch == ' ' || ch == '\t' || ch == '\r') continue;
+    return ch == '#';
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::pair<int, std::string>> CsvContentLines(const std::string& text) {
+  // A byte-order mark (spreadsheets write one) is not part of the first header name.
+  const size_t begin = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+  std::vector<std::pair<int, std::string>> lines;
+  size_t start = begin;
+  int number = 1;
+  for (size_t i = begin; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == '\n') {
+      std::string l = text.substr(start, i - start);
+      if (!l.empty() && l.back() == '\r') l.pop_back();
+      if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
+      start = i + 1;
+      ++number;
+    }
+  }
+  return lines;
+}
+
 void AppendNumber(std::string* out, double v) {
   char buf[32];
   auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);

@@ -11,64 +11,16 @@
 namespace vergence::io {
 namespace {
 
-struct Field {
-  std::string text;  // trimmed
-  int column = 1;    // 1-based character position of the field's first character
-};
-
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
-  return s.substr(b, e - b);
-}
-
-std::vector<Field> SplitFields(const std::string& line) {
-  std::vector<Field> out;
-  size_t start = 0;
-  for (size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
-      out.push_back({Trim(line.substr(start, i - start)), static_cast<int>(start) + 1});
-      start = i + 1;
-    }
-  }
-  return out;
-}
-
-bool IsBlankOrComment(const std::string& line) {
-  for (char ch : line) {
-    if (ch == ' ' || ch == '\t' || ch == '\r') continue;
-    return ch == '#';
-  }
-  return true;
-}
-
-// The lines that are neither blank nor comments, with their 1-based numbers.
-std::vector<std::pair<int, std::string>> ContentLines(const std::string& text) {
-  std::vector<std::pair<int, std::string>> lines;
-  size_t start = 0;
-  int number = 1;
-  for (size_t i = 0; i <= text.size(); ++i) {
-    if (i == text.size() || text[i] == '\n') {
-      std::string l = text.substr(start, i - start);
-      if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
-      start = i + 1;
-      ++number;
-    }
-  }
-  return lines;
-}
-
 class Located {
  public:
   Located(const std::string& source, int line) : source_(source), line_(line) {}
-  [[noreturn]] void Fail(const Field& f, const std::string& name, int index,
+  [[noreturn]] void Fail(const CsvField& f, const std::string& name, int index,
                          const std::string& what) const {
     throw InputError(source_ + ":" + std::to_string(line_) + ":" + std::to_string(f.column) +
                      ": column '" + name + "' (field " + std::to_string(index + 1) + "): " + what);
   }
   // A required finite number.
-  double Number(const Field& f, const std::string& name, int index) const {
+  double Number(const CsvField& f, const std::string& name, int index) const {
     double v = 0;
     if (!ParseNumber(f.text, &v)) {
       Fail(f, name, index,
@@ -79,7 +31,7 @@ class Located {
     return v;
   }
   // An observation: empty or nan = missing; otherwise a finite number.
-  std::optional<double> Pixel(const Field& f, const std::string& name, int index) const {
+  std::optional<double> Pixel(const CsvField& f, const std::string& name, int index) const {
     if (f.text.empty() || f.text == "nan" || f.text == "NaN" || f.text == "NAN") {
       return std::nullopt;
     }
@@ -115,7 +67,7 @@ MotionLog ParseMotions(const std::string& text, const std::string& source,
                        const MotionReadOptions& options) {
   MotionLog log;
   log.source = source;
-  const std::vector<std::pair<int, std::string>> lines = ContentLines(text);
+  const std::vector<std::pair<int, std::string>> lines = CsvContentLines(text);
   Require(!lines.empty(),
           "empty file: expected a header row naming the columns (t,x,y,z,u1,v1,...) of a "
           "vergence.motions/1 log",
@@ -123,10 +75,10 @@ MotionLog ParseMotions(const std::string& text, const std::string& source,
 
   // Header.
   const int header_line = lines[0].first;
-  const std::vector<Field> header = SplitFields(lines[0].second);
+  const std::vector<CsvField> header = SplitCsvLine(lines[0].second);
   std::map<std::string, int> index;
   for (size_t k = 0; k < header.size(); ++k) {
-    const Field& f = header[k];
+    const CsvField& f = header[k];
     const std::string where = source + ":" + std::to_string(header_line) + ":" +
                               std::to_string(f.column) + ": header field " + std::to_string(k + 1);
     if (f.text.empty()) throw InputError(where + ": empty column name");
@@ -197,7 +149,7 @@ MotionLog ParseMotions(const std::string& text, const std::string& source,
   // Rows.
   for (size_t r = 1; r < lines.size(); ++r) {
     const auto& [number, line] = lines[r];
-    const std::vector<Field> fields = SplitFields(line);
+    const std::vector<CsvField> fields = SplitCsvLine(line);
     if (fields.size() != header.size()) {
       throw InputError(source + ":" + std::to_string(number) + ":1: expected " +
                        std::to_string(header.size()) +
@@ -244,9 +196,9 @@ MotionLog ReadMotions(const std::string& path, const MotionReadOptions& options)
 std::vector<PointObservation> ParsePointObservations(const std::string& text,
                                                      const std::string& source, int num_samples,
                                                      int num_cameras) {
-  const std::vector<std::pair<int, std::string>> lines = ContentLines(text);
+  const std::vector<std::pair<int, std::string>> lines = CsvContentLines(text);
   Require(!lines.empty(), "empty file: expected a header row idx,cam,point_id,u,v", source);
-  const std::vector<Field> header = SplitFields(lines[0].second);
+  const std::vector<CsvField> header = SplitCsvLine(lines[0].second);
   std::map<std::string, int> index;
   for (size_t k = 0; k < header.size(); ++k) {
     auto [it, inserted] = index.emplace(header[k].text, static_cast<int>(k));
@@ -270,7 +222,7 @@ std::vector<PointObservation> ParsePointObservations(const std::string& text,
   std::vector<PointObservation> out;
   for (size_t r = 1; r < lines.size(); ++r) {
     const auto& [number, line] = lines[r];
-    const std::vector<Field> f = SplitFields(line);
+    const std::vector<CsvField> f = SplitCsvLine(line);
     if (f.size() != header.size()) {
       throw InputError(source + ":" + std::to_string(number) + ":1: expected " +
                        std::to_string(header.size()) + " comma-separated fields, got " +

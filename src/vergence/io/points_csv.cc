@@ -1,5 +1,6 @@
 #include "vergence/io/points_csv.h"
 
+#include "vergence/io/csv.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
@@ -9,18 +10,15 @@ namespace vergence::io {
 std::vector<Eigen::Vector3d> ReadPointsCsv(const std::string& spec, bool planar) {
   std::vector<Eigen::Vector3d> points;
   const std::string text = ReadFile(spec);
-  std::vector<std::string> lines = Split(text, '\n');
   int header_line = 0;
   std::vector<std::string> header;
   int ix = -1, iy = -1, iz = -1;
-  for (size_t ln = 0; ln < lines.size(); ++ln) {
-    std::string line = lines[ln];
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> fields = Split(line, ',');
+  for (const auto& [number, line] : CsvContentLines(text)) {
+    std::vector<std::string> fields;
+    for (const CsvField& f : SplitCsvLine(line)) fields.push_back(f.text);
     if (header.empty()) {
       header = fields;
-      header_line = static_cast<int>(ln) + 1;
+      header_line = number;
       for (size_t c = 0; c < header.size(); ++c) {
         if (header[c] == "x") ix = static_cast<int>(c);
         if (header[c] == "y") iy = static_cast<int>(c);
@@ -34,9 +32,9 @@ std::vector<Eigen::Vector3d> ReadPointsCsv(const std::string& spec, bool planar)
     Require(fields.size() == header.size(),
             "expected " + std::to_string(header.size()) + " fields, got " +
                 std::to_string(fields.size()),
-            spec, static_cast<int>(ln) + 1);
-    auto num = [&](int c) {
-      return ParseDouble(fields[c], Where(spec, static_cast<int>(ln) + 1, header[c]) + "value");
+            spec, number);
+    auto num = [&, number = number](int c) {
+      return ParseDouble(fields[c], Where(spec, number, header[c]) + "value");
     };
     points.emplace_back(num(ix), iy >= 0 ? num(iy) : 0.0, num(iz));
   }

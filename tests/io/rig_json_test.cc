@@ -73,6 +73,9 @@ TEST(RigJson, MalformedJsonNamesFile) {
       [] { ParseJson(R"({"cameras": [{"name": "a", "K": [], "name": "b"}]})", "dup.json"); },
       "dup.json: field 'cameras.name': duplicate key");
   testing::ExpectInputError([] { ParseJson(R"({"a": 1, "a": 1})", "dup.json"); }, "field 'a'");
+  testing::ExpectInputError([] { ParseJson(R"({"c": [1e999, 0, 0]})", "big.json"); },
+                            "big.json: not valid JSON (number overflow parsing '1e999'; every "
+                            "number must be finite)");
   EXPECT_EQ(ParseJson("{\n  // a comment\n  \"a\": {\"b\": 1}, \"x\": 2\n}", "ok.json")["a"]["b"],
             1);
   EXPECT_NE(testing::InputErrorMessage([] {

@@ -40,6 +40,13 @@ json ParseJson(const std::string& text, const std::string& source) {
     const size_t p = what.find("error");
     throw InputError(Where(source, line) + "not valid JSON (" +
                      (p == std::string::npos ? what : what.substr(p)) + ")");
+  } catch (const json::out_of_range& e) {
+    // A number beyond double's range ("1e999"): nlohmann refuses it without a position.
+    const std::string what = e.what();
+    const size_t p = what.find("] ");
+    throw InputError(Where(source) + "not valid JSON (" +
+                     (p == std::string::npos ? what : what.substr(p + 2)) +
+                     "; every number must be finite)");
   }
   if (!duplicate.empty()) {
     throw InputError(Where(source, 0, duplicate) + "duplicate key (an object names it twice)");

@@ -11,6 +11,7 @@
 #include "vergence/geometry/camera.h"
 #include "vergence/stability/map.h"
 #include "vergence/stability/margin.h"
+#include "vergence/stability/probability.h"
 
 namespace vergence::stability {
 namespace {
@@ -126,6 +127,45 @@ void BM_PlanarMargin100x100(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlanarMargin100x100)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A sampled probability map (P control, delay d = first argument) on the paper-like rig,
+// one thread: the eigenvalue path (second argument 1) against the coefficient test of
+// sampled_kernel.h (0). Reports point-draws per second.
+void BM_SampledProbabilityMap(benchmark::State& state) {
+  MapProblem p;
+  p.planar = false;
+  p.estimate = p.truth = testing::PaperLikeRig();
+  p.x = {-0.3, 0.3, 61};
+  p.y = {-0.2, 0.2, 11};
+  p.z = {0.4, 1.6, 40};
+  RigCovariance cov;
+  cov.parameters = {"left.ry", "right.ry", "left.rx", "right.cz"};
+  cov.matrix = Eigen::Vector4d(4, 4, 1, 1e-2).asDiagonal();
+  cov.matrix *= kDeg * kDeg;
+  SampledOptions so;
+  so.delay = static_cast<int>(state.range(0));
+  so.gain = so.delay == 1 ? 12 : 7;
+  ProbabilityOptions o;
+  o.samples = 20;
+  o.threads = 1;
+  o.sampled_eigenvalues = state.range(1) != 0;
+  double seconds = 0;
+  for (auto _ : state) {
+    const ProbabilityMap m = StabilityProbability(p, cov, o, &so);
+    seconds += m.seconds;
+    benchmark::DoNotOptimize(m.p_disc_stable.data());
+  }
+  const double draws = static_cast<double>(p.x.n) * p.y.n * p.z.n * o.samples;
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * draws));
+  state.counters["point_draws_per_s"] = benchmark::Counter(state.iterations() * draws / seconds);
+}
+BENCHMARK(BM_SampledProbabilityMap)
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Args({2, 1})
+    ->Args({2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace vergence::stability

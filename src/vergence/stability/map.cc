@@ -9,6 +9,7 @@
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/criteria.h"
 #include "vergence/stability/rig_kernel.h"
+#include "vergence/stability/sampled_kernel.h"
 #include "vergence/util/error.h"
 #include "vergence/util/memory.h"
 #include "vergence/util/parallel.h"
@@ -19,6 +20,11 @@ namespace vergence::stability {
 void MapOptions::Check() const {
   Require(threads >= 0 && threads <= 1024,
           "threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
+  if (sampled_stability) {
+    sampled_stability->Check();
+    VERGENCE_CHECK(sampled_stability->integral_gain == 0,
+                   "the sampled coefficient test covers P control only");
+  }
 }
 
 void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) const {
@@ -78,6 +84,7 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.y = GridAxis{0, 0, 1};
   map.z = z;
   map.dim = 2;
+  VERGENCE_CHECK(!options.sampled_stability, "sampled_stability: rig maps only");
   RequireMapFits(map);
   const int64_t n = map.Points();
   map.valid.assign(n, 0);
@@ -138,22 +145,42 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   Progress progress("stability map", n, options.progress);
   Progress* stability_progress = options.eigenvalues ? nullptr : &progress;
   const auto start = std::chrono::steady_clock::now();
+  const SampledOptions* so = options.sampled_stability;
+  if (so) map.sampled_stable.assign(n, 0);
+  const double a = so ? so->period * so->gain : 0.0;
   util::ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
+    // Per chunk: the invariants of one row for the sampled kernel.
+    std::vector<double> buf(so ? 4 * static_cast<size_t>(x.n) : 0);
+    const KernelInvariants inv{buf.data(), buf.data() + x.n, buf.data() + 2 * x.n,
+                               buf.data() + 3 * x.n};
     for (int64_t row = b; row < end; ++row) {
       const double py = y.Value(static_cast<int>(row % y.n));
       const double pz = z.Value(static_cast<int>(row / y.n));
       uint8_t* valid = map.valid.data() + row * x.n;
       uint8_t* stable = map.stable.data() + row * x.n;
       if (drop >= 0) {  // the vectorised kernel
-        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, valid, stable);
-        continue;
+        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, valid, stable,
+                         so ? &inv : nullptr);
+      } else {
+        for (int ix = 0; ix < x.n; ++ix) {
+          ClosedLoop cl;
+          const bool ok =
+              ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(x.Value(ix), py, pz), &cl);
+          valid[ix] = ok;
+          stable[ix] = ok && StableScaled3(cl.N, cl.d);
+          if (!so) continue;
+          const Eigen::Matrix3d& m = cl.N;
+          inv.tr[ix] = m.trace();
+          inv.c2[ix] = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) -
+                       m(0, 2) * m(2, 0) + m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
+          inv.det[ix] = m.determinant();
+          inv.d[ix] = cl.d;
+        }
       }
-      for (int ix = 0; ix < x.n; ++ix) {
-        ClosedLoop cl;
-        const bool ok =
-            ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(x.Value(ix), py, pz), &cl);
-        valid[ix] = ok;
-        stable[ix] = ok && StableScaled3(cl.N, cl.d);
+      if (so) {
+        uint8_t* out = map.sampled_stable.data() + row * x.n;
+        SampledStableScaledRow(3, inv.tr, inv.c2, inv.det, inv.d, x.n, a, so->delay, out);
+        for (int ix = 0; ix < x.n; ++ix) out[ix] &= valid[ix];
       }
     }
     if (stability_progress) stability_progress->Add((end - b) * x.n);

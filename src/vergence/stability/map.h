@@ -27,6 +27,9 @@ struct MapOptions {
   // A progress line over the points on a terminal (util/progress.h; the eigenvalue pass
   // when asked, being the long one, else the stability pass).
   bool progress = false;
+  // Rig maps, P control: also classify every valid point under this sampled model in the
+  // stability pass, without eigenvalues (sampled_kernel.h), into StabilityMap::sampled_stable.
+  const SampledOptions* sampled_stability = nullptr;
 
   void Check() const;  // throws InputError
 };
@@ -47,6 +50,9 @@ struct StabilityMap {
   double sampled_seconds = 0;
   SampledOptions sampled;
   bool HasSampled() const { return !disc_stable.empty(); }
+  // The sampled model's stability flag alone, from the coefficient test
+  // (MapOptions::sampled_stability), 0 where not valid; empty when not asked.
+  std::vector<uint8_t> sampled_stable;
 
   int64_t Points() const { return static_cast<int64_t>(x.n) * y.n * z.n; }
   int64_t Index(int ix, int iy, int iz) const {

@@ -58,7 +58,11 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
   MapProblem p = problem;
   MapOptions mo;
   mo.threads = o.threads;
-  mo.eigenvalues = sampled != nullptr;
+  // P control: the coefficient test in the stability pass (no eigenvalues); PI: the
+  // eigenvalue path (ApplySampledModel).
+  const bool coefficients = sampled && sampled->integral_gain == 0 && !o.sampled_eigenvalues;
+  if (coefficients) mo.sampled_stability = sampled;
+  mo.eigenvalues = sampled != nullptr && !coefficients;
   const int64_t n = static_cast<int64_t>(p.x.n) * p.y.n * p.z.n;
   ProbabilityMap out;
   out.samples = o.samples;
@@ -73,7 +77,9 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
     p.truth = ApplyCovarianceDelta(problem.estimate, typed, L * z);
     StabilityMap m = ComputeMap(p, mo);
     for (int64_t i = 0; i < n; ++i) out.p_stable[i] += m.stable[i];
-    if (sampled) {
+    if (coefficients) {
+      for (int64_t i = 0; i < n; ++i) out.p_disc_stable[i] += m.sampled_stable[i];
+    } else if (sampled) {
       ApplySampledModel(&m, *sampled, o.threads);
       for (int64_t i = 0; i < n; ++i) out.p_disc_stable[i] += m.disc_stable[i];
     }

@@ -41,6 +41,9 @@ struct ProbabilityOptions {
   uint64_t seed = 1;
   int threads = 0;
   bool progress = false;  // a progress line over the draws on a terminal (util/progress.h)
+  // The sampled criterion from eigenvalues even for P control (the reference path, for
+  // tests and benchmarks).
+  bool sampled_eigenvalues = false;
   void Check() const;
 };
 
@@ -53,7 +56,9 @@ struct ProbabilityMap {
 };
 
 // `problem` must be a rig problem (its truth is ignored: draws replace it). With
-// `sampled`, the sampled-time criterion is accumulated too (slower: eigenvalues).
+// `sampled`, the sampled-time criterion is accumulated too: for P control by the coefficient
+// test of sampled_kernel.h in the map's stability pass, for PI control from eigenvalues
+// (ApplySampledModel; slower).
 ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovariance& cov,
                                     const ProbabilityOptions& options,
                                     const SampledOptions* sampled = nullptr);

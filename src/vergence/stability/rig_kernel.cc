@@ -119,32 +119,50 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
   return ok;
 }
 
-template <int Drop>
+template <int Drop, bool kInvariants>
 void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
-         double y, double z, uint8_t* valid, uint8_t* stable) {
+         double y, double z, uint8_t* valid, uint8_t* stable, const KernelInvariants* inv) {
   const KernelViews t = truth, e = est;
+  double* const out_tr = kInvariants ? inv->tr : nullptr;
+  double* const out_c2 = kInvariants ? inv->c2 : nullptr;
+  double* const out_det = kInvariants ? inv->det : nullptr;
+  double* const out_d = kInvariants ? inv->d : nullptr;
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
     double tr, c2, det_n, d;
     const bool ok = Point<Drop>(t, e, x0 + k * dx, y, z, tr, c2, det_n, d);
     valid[k] = static_cast<uint8_t>(ok);
     stable[k] = static_cast<uint8_t>(ok & StableScaled3Coefficients(tr, c2, det_n, d));
+    if constexpr (kInvariants) {
+      out_tr[k] = tr;
+      out_c2[k] = c2;
+      out_det[k] = det_n;
+      out_d[k] = d;
+    }
   }
+}
+
+template <int Drop>
+void RowMaybe(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
+              double y, double z, uint8_t* valid, uint8_t* stable, const KernelInvariants* inv) {
+  if (inv) return Row<Drop, true>(truth, est, x0, dx, count, y, z, valid, stable, inv);
+  return Row<Drop, false>(truth, est, x0, dx, count, y, z, valid, stable, inv);
 }
 
 }  // namespace
 
 void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
-                      double dx, int count, double y, double z, uint8_t* valid, uint8_t* stable) {
+                      double dx, int count, double y, double z, uint8_t* valid, uint8_t* stable,
+                      const KernelInvariants* invariants) {
   switch (drop) {
     case 0:
-      return Row<0>(truth, estimate, x0, dx, count, y, z, valid, stable);
+      return RowMaybe<0>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
     case 1:
-      return Row<1>(truth, estimate, x0, dx, count, y, z, valid, stable);
+      return RowMaybe<1>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
     case 2:
-      return Row<2>(truth, estimate, x0, dx, count, y, z, valid, stable);
+      return RowMaybe<2>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
     default:
-      return Row<3>(truth, estimate, x0, dx, count, y, z, valid, stable);
+      return RowMaybe<3>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
   }
 }
 

@@ -1,0 +1,36 @@
+// Sampled-time stability of the loop with delay without eigenvalues, on plain scalars for
+// the vectorised grid kernels (see discrete.h for the loop and the eigenvalue path).
+//
+// P control, e[n+1] = e[n] − T k M e[n−d]: with w = z^d (z − 1) and a = T k the
+// characteristic polynomial is det(w I + a M) = w³ + a c1 w² + a² c2 w + a³ c3 (3×3 M:
+// c1 = tr M, c2 = the sum of its principal 2×2 minors, c3 = det M) or w² + a c1 w + a² c2
+// (2×2 M: c2 = det M), a real polynomial in z of degree dim (d + 1). The loop is stable iff
+// every root lies strictly inside the unit circle, which the real Schur–Cohn recursion
+// decides on the coefficients: for the monic p(z) = z^n + … + a_0, p is stable iff
+// |a_0| < 1 and q(z) = (p(z) − a_0 zⁿ p(1/z)) / (z (1 − a_0²)), monic of degree n − 1, is
+// (the reflection coefficients a_0 of the step-down recursion all lie in (−1, 1)).
+// Points within rounding of |z| = 1 may be classified differently from the eigenvalue
+// path (AnalyseEigenvalues, which compares max |z|² < 1 on computed roots).
+// PI control is not covered: use AnalyseEigenvalues.
+#pragma once
+
+#include <cstdint>
+
+namespace vergence::stability {
+
+// Every root of the monic real polynomial z^n + a[n-1] z^(n-1) + … + a[0] strictly inside
+// the unit circle (a: n low-order coefficients; n >= 0).
+bool SchurStableMonic(const double* a_low_first, int n);
+
+// The sampled loop with delay `delay` and a = T k for M with invariants (c1, c2, c3)
+// (3×3; c3 ignored and c2 = det M for dim = 2): stable iff every root of
+// det(z^d (z − 1) I + a M) lies strictly inside the unit circle.
+bool SampledStableInvariants(int dim, double c1, double c2, double c3, double a, int delay);
+
+// Row form for the scaled matrices M = N / den: tr, c2, det are tr N, the principal minors'
+// sum and det N (dim = 3; for dim = 2 det is ignored and c2 = det N). Writes out[k] (0/1)
+// for every k < count, valid or not (the caller masks invalid points).
+void SampledStableScaledRow(int dim, const double* tr, const double* c2, const double* det,
+                            const double* den, int count, double a, int delay, uint8_t* out);
+
+}  // namespace vergence::stability

@@ -6,12 +6,15 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/stability/map.h"
 #include "vergence/stability/margin.h"
 #include "vergence/stability/probability.h"
+#include "vergence/stability/sampled_kernel.h"
 
 namespace vergence::stability {
 namespace {
@@ -130,7 +133,8 @@ BENCHMARK(BM_PlanarMargin100x100)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A sampled probability map (P control, delay d = first argument) on the paper-like rig,
 // one thread: the eigenvalue path (second argument 1) against the coefficient test of
-// sampled_kernel.h (0). Reports point-draws per second.
+// sampled_kernel.h (0), and the continuous criterion alone (2) as the ceiling. Reports
+// point-draws per second.
 void BM_SampledProbabilityMap(benchmark::State& state) {
   MapProblem p;
   p.planar = false;
@@ -148,10 +152,11 @@ void BM_SampledProbabilityMap(benchmark::State& state) {
   ProbabilityOptions o;
   o.samples = 20;
   o.threads = 1;
-  o.sampled_eigenvalues = state.range(1) != 0;
+  o.sampled_eigenvalues = state.range(1) == 1;
+  const SampledOptions* sampled = state.range(1) == 2 ? nullptr : &so;
   double seconds = 0;
   for (auto _ : state) {
-    const ProbabilityMap m = StabilityProbability(p, cov, o, &so);
+    const ProbabilityMap m = StabilityProbability(p, cov, o, sampled);
     seconds += m.seconds;
     benchmark::DoNotOptimize(m.p_disc_stable.data());
   }
@@ -160,12 +165,36 @@ void BM_SampledProbabilityMap(benchmark::State& state) {
   state.counters["point_draws_per_s"] = benchmark::Counter(state.iterations() * draws / seconds);
 }
 BENCHMARK(BM_SampledProbabilityMap)
+    ->Args({1, 2})
     ->Args({1, 1})
     ->Args({1, 0})
     ->Args({2, 1})
     ->Args({2, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The coefficient test alone on rows of 1000 scaled 3×3 invariants near M = I (delay d =
+// argument, a = 0.5): points per second.
+void BM_SampledKernelRow(benchmark::State& state) {
+  const int n = 1000;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::vector<double> tr(n), c2(n), det(n), den(n, 2.0);
+  for (int k = 0; k < n; ++k) {  // N = 2 (I + E): tr 2(3 + ..), c2 4(3 + ..), det 8(1 + ..)
+    tr[k] = 2 * (3 + u(rng));
+    c2[k] = 4 * (3 + 2 * u(rng));
+    det[k] = 8 * (1 + u(rng));
+  }
+  std::vector<uint8_t> out(n);
+  const int delay = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    SampledStableScaledRow(3, tr.data(), c2.data(), det.data(), den.data(), n, 0.5, delay,
+                           out.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_SampledKernelRow)->Arg(1)->Arg(2);
 
 }  // namespace
 }  // namespace vergence::stability

@@ -152,7 +152,7 @@ TEST(SampledKernel, AgreesWithEigenvaluesOnRandomMatrices) {
       // Repeated eigenvalues (kinds 2, 3) may disagree within the wider band of repeated
       // roots (RepeatedRootsNearTheUnitCircle).
       Tally simple, repeated;
-      repeated.band = 1e-5;
+      repeated.band = 1e-4;
       for (int i = 0; i < 4000; ++i) {
         const Eigen::MatrixXd m = Similar(Structured(n, i % 4, {re(rng), im(rng)}, re(rng)), &rng);
         for (double a : {0.05, 0.2, 0.5, 1.0}) (i % 4 < 2 ? simple : repeated).Add(m, a, delay);
@@ -207,17 +207,20 @@ TEST(SampledKernel, AgreesWithEigenvaluesNearTheUnitCircle) {
 TEST(SampledKernel, RepeatedRootsNearTheUnitCircle) {
   // A root of multiplicity m at distance δ from the circle: the coefficients (rounded to ε)
   // place it only within ~ε^(1/m), and Schur–Cohn's reflection coefficients approach 1 as
-  // 1 − O(δ²), so the coefficient test decides only outside a wider band. Measured here: at
-  // δ = 1e-6 and 1e-5 it disagrees for many points, always conservatively (eigen path stable,
-  // coefficients unstable); at δ = 1e-4 never (real roots).
+  // 1 − O(δ²), so the coefficient test decides only outside a wider band, which depends on
+  // the build: with the kernels' default -march=native (FMA contraction) double and triple
+  // real roots 1e-6 from the circle and triple ones 1e-5 away disagree; without FMA
+  // (VERGENCE_NATIVE_KERNELS=OFF) double roots 1e-6 away and triple roots up to 1e-4 away do.
+  // Always conservatively (eigen path stable, coefficients unstable); at δ = 1e-3 (triple)
+  // and 1e-4 (double) never.
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(0, 1);
   for (int n : {2, 3}) {
     for (int mult = 2; mult <= n; ++mult) {
-      for (double delta : {1e-6, 1e-5, 1e-4}) {
+      for (double delta : {1e-6, 1e-5, 1e-4, 1e-3}) {
         for (int delay : {0, 1, 2, 3}) {
           Tally t;
-          t.band = delta < 1e-4 ? 2 * delta : kBand;
+          t.band = delta < 1e-4 || (mult == 3 && delta < 1e-3) ? 2 * delta : kBand;
           for (int i = 0; i < 2000; ++i) {
             const double a = 0.1 + u(rng);
             t.Add(NearCircle(n, mult, i % 2 ? 1 + delta : 1 - delta, delay, a, i / 2, &rng), a,

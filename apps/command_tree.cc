@@ -1,5 +1,6 @@
 #include "command_tree.h"
 
+#include <cctype>
 #include <cstdio>
 #include <functional>
 #include <sstream>
@@ -12,6 +13,22 @@ namespace vergence::cli {
 namespace {
 
 bool TakesValue(const CLI::Option& o) { return o.get_type_size() != 0; }
+
+// The ways an option is typed: "--model", "-o".
+std::vector<std::string> Spellings(const CLI::Option& o) {
+  std::vector<std::string> out;
+  for (const std::string& l : o.get_lnames()) out.push_back("--" + l);
+  for (const std::string& s : o.get_snames()) out.push_back("-" + s);
+  return out;
+}
+
+// A command path as the completion scripts' case labels spell it: "stability-map planar"
+// -> "/stability-map/planar", the root "".
+std::string PathKey(const std::string& path) {
+  std::string key = path.empty() ? "" : "/" + path;
+  for (char& ch : key) ch = ch == ' ' ? '/' : ch;
+  return key;
+}
 
 std::vector<std::string> Names(const std::vector<const CLI::App*>& apps) {
   std::vector<std::string> out;
@@ -30,10 +47,8 @@ bool HasPositionals(const CLI::App& app) {
   return !app.get_options([](const CLI::Option* o) { return o->get_positional(); }).empty();
 }
 
-// A word that starts like an option; "-3" or "-.5" is a (negative) value.
 bool LooksLikeOption(const std::string& w) {
-  return w.size() > 1 && w[0] == '-' && !std::isdigit(static_cast<unsigned char>(w[1])) &&
-         w[1] != '.';
+  return w.size() > 1 && w[0] == '-' && !IsNegativeValue(w);
 }
 
 // Calls `visit(app, path)` for `root` and every command below it, depth first; `path` is
@@ -97,10 +112,7 @@ std::vector<CommandInfo> Collect(const CLI::App& root) {
         }
         continue;
       }
-      std::vector<std::string> names;
-      for (const std::string& l : o->get_lnames()) names.push_back("--" + l);
-      for (const std::string& s : o->get_snames()) names.push_back("-" + s);
-      for (const std::string& n : names) {
+      for (const std::string& n : Spellings(*o)) {
         c.options.push_back(n);
         c.option_help.emplace_back(n, o->get_description());
         if (TakesValue(*o)) c.valued.push_back(n);
@@ -124,20 +136,15 @@ std::string PathFinder(const std::vector<CommandInfo>& commands, const std::stri
     << "    case \"$p/$w\" in\n";
   for (const CommandInfo& c : commands) {
     for (const std::string& sub : c.subcommands) {
-      std::string key = (c.path.empty() ? "" : "/" + c.path) + "/" + sub;
-      for (char& ch : key) ch = ch == ' ' ? '/' : ch;
-      s << "      " << ShellQuote(key) << ") p=" << ShellQuote(key) << " ;;\n";
+      const std::string key = ShellQuote(PathKey(c.path.empty() ? sub : c.path + " " + sub));
+      s << "      " << key << ") p=" << key << " ;;\n";
     }
   }
   s << "    esac\n  done\n";
   return s.str();
 }
 
-std::string CasePath(const CommandInfo& c) {
-  std::string key = c.path.empty() ? "" : "/" + c.path;
-  for (char& ch : key) ch = ch == ' ' ? '/' : ch;
-  return ShellQuote(key);
-}
+std::string CasePath(const CommandInfo& c) { return ShellQuote(PathKey(c.path)); }
 
 std::string BashScript(const CLI::App& root) {
   const std::vector<CommandInfo> commands = Collect(root);
@@ -237,6 +244,11 @@ std::string ZshScript(const CLI::App& root) {
 
 }  // namespace
 
+bool IsNegativeValue(const std::string& word) {
+  return word.size() >= 2 && word[0] == '-' &&
+         (std::isdigit(static_cast<unsigned char>(word[1])) || word[1] == '.');
+}
+
 std::vector<const CLI::App*> Subcommands(const CLI::App& app) {
   std::vector<const CLI::App*> out;
   for (const CLI::App* sub : app.get_subcommands(
@@ -249,8 +261,7 @@ std::vector<const CLI::App*> Subcommands(const CLI::App& app) {
 std::vector<std::string> OptionNames(const CLI::App& app) {
   std::vector<std::string> out;
   for (const CLI::Option* o : app.get_options()) {
-    for (const std::string& l : o->get_lnames()) out.push_back("--" + l);
-    for (const std::string& s : o->get_snames()) out.push_back("-" + s);
+    for (const std::string& n : Spellings(*o)) out.push_back(n);
   }
   return out;
 }

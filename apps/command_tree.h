@@ -11,6 +11,9 @@
 
 namespace vergence::cli {
 
+// A word that starts with '-' but is a (negative) number: "-3", "-.5", "-3:3:241".
+bool IsNegativeValue(const std::string& word);
+
 // Every subcommand of `app`, in the order they were added.
 std::vector<const CLI::App*> Subcommands(const CLI::App& app);
 

@@ -23,8 +23,7 @@ std::vector<std::string> JoinNegativeValues(int argc, char** argv) {
     const bool long_opt = a.size() > 2 && a.rfind("--", 0) == 0 && a.find('=') == std::string::npos;
     if (long_opt && i + 1 < argc) {
       const std::string next = argv[i + 1];
-      if (next.size() >= 2 && next[0] == '-' &&
-          (std::isdigit(static_cast<unsigned char>(next[1])) || next[1] == '.')) {
+      if (vergence::cli::IsNegativeValue(next)) {
         args.push_back(a + "=" + next);
         ++i;
         continue;

@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# The modules are shared libraries (lib/libvergence_<module>.so), so that a command loads
+# only what it needs: the analysis path never maps Ceres or OpenCV (util/library.h).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../lib")
 
 option(VERGENCE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
@@ -20,7 +25,11 @@ option(VERGENCE_NATIVE_KERNELS "Compile the map kernels with -march=native" ON)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(NLopt REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# OpenCV for what only it does (drawing, ArUco, PnP); PNG and JPEG files through libpng and
+# libjpeg (imaging/image_file.h): OpenCV's codec stack alone loads 117 more shared libraries.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
@@ -34,12 +43,16 @@ if(VERGENCE_BUILD_BENCHMARKS)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Calls inside a module library stay direct (no PLT), as they were in static libraries.
+add_compile_options(-fno-semantic-interposition)
+# Only the libraries a binary uses become its dependencies (start-up: issue 15).
+add_link_options(LINKER:--as-needed)
 
-# vergence_module(NAME SOURCES ... DEPS ...): one static library per module,
-# target vergence_<NAME>, include root src/.
+# vergence_module(NAME SOURCES ... DEPS ...): one shared library per module,
+# target vergence_<NAME> (lib/libvergence_<NAME>.so), include root src/.
 function(vergence_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
-  add_library(vergence_${name} STATIC ${ARG_SOURCES})
+  add_library(vergence_${name} SHARED ${ARG_SOURCES})
   target_include_directories(vergence_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(vergence_${name} PUBLIC ${ARG_DEPS})
 endfunction()

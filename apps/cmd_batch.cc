@@ -164,6 +164,10 @@ void RunBatch(const BatchArgs& a) {
       std::filesystem::is_directory(parent),
       o.out_dir + ": cannot create the output folder ('" + parent.string() + "' does not exist)");
   o.executable = SelfExe();
+  // Each run is a fork of this process calling the command line directly; with
+  // VERGENCE_BATCH_EXEC=1 each run execs the binary instead (the old way, for comparison).
+  const char* exec_runs = std::getenv("VERGENCE_BATCH_EXEC");
+  if (exec_runs == nullptr || std::string(exec_runs) != "1") o.entry = RunCommandLine;
   const batch::BatchSummary s = batch::RunBatch(m, o, std::cerr);
   std::fprintf(stderr,
                "batch: %d run(s) selected: %d skipped (complete), %d ran (%d ok, %d failed), "
@@ -253,6 +257,8 @@ void RegisterBatch(CLI::App* app) {
 }
 
 void RegisterBatchCommands(const CLI::App* app) {
+  // Once per process: a batch's forked runs (RunCommandLine again) keep the parent's registry.
+  if (!batch::ProcessCommands().empty()) return;
   for (const BatchCommand& c : BatchCommands()) {
     batch::ProcessCommands().Register(SpecOf(app, c));
   }

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
 
 namespace vergence::cli {
 
@@ -17,9 +19,18 @@ void RegisterCalibrate(CLI::App* app);
 void RegisterSimulateLog(CLI::App* app);
 void RegisterTrackMarkers(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
+// Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog
+// and RegisterTrackMarkers through its entry vergence_register_calibration_commands.
 // Registers with the batch layer (batch::ProcessCommands()) every command a manifest
 // may run, its options read from `app`'s parser; call after the Register* calls above.
 void RegisterBatchCommands(const CLI::App* app);
+
+// Runs one command line (the words after the program name) as the binary does: parses,
+// runs, prints errors, and returns the exit code (0 ok, 2 bad input, 1 internal failure).
+// The commands of cli_calibration (calibrate, simulate-log, track-markers, reproduce) are
+// registered only when the command line needs them, so that the analysis commands never
+// load Ceres or OpenCV.
+int RunCommandLine(const std::vector<std::string>& args);
 
 // Thrown by a command that finished but must exit with `code` (e.g. 1: a batch
 // expectation failed); main returns it.

@@ -1,116 +1,11 @@
 // vergence: stereo rig calibration and stability analysis of stereo visual servoing.
 //
 // Exit codes: 0 success, 2 bad usage or bad input, 1 internal failure.
-#include <CLI/CLI.hpp>
-#include <cstdio>
-#include <exception>
-#include <iostream>
-#include <new>
 #include <string>
 #include <vector>
 
-#include "command_tree.h"
 #include "commands.h"
-#include "vergence/util/error.h"
-
-namespace {
-
-// "--x -3:3:241" -> "--x=-3:3:241": CLI11 would read "-3:3:241" as an option.
-std::vector<std::string> JoinNegativeValues(int argc, char** argv) {
-  std::vector<std::string> args;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    const bool long_opt = a.size() > 2 && a.rfind("--", 0) == 0 && a.find('=') == std::string::npos;
-    if (long_opt && i + 1 < argc) {
-      const std::string next = argv[i + 1];
-      if (vergence::cli::IsNegativeValue(next)) {
-        args.push_back(a + "=" + next);
-        ++i;
-        continue;
-      }
-    }
-    args.push_back(a);
-  }
-  return args;
-}
-
-// The library names fields ("rate: must be > 0"); where the field is an option of the
-// command that ran, the message names the option the user typed ("--rate: must be > 0").
-std::string NameTheOption(const CLI::App& app, const std::string& message) {
-  const auto end = message.find_first_of(": '");
-  if (end == std::string::npos || end == 0 || message.rfind("--", 0) == 0) return message;
-  const std::string field = message.substr(0, end);
-  if (field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos) {
-    return message;
-  }
-  for (const CLI::App* cmd : app.get_subcommands()) {
-    for (const CLI::App* c = cmd; c != nullptr;) {
-      if (c->get_option_no_throw("--" + field) != nullptr) return "--" + message;
-      const std::vector<CLI::App*> sub = c->get_subcommands();
-      c = sub.empty() ? nullptr : sub.front();
-    }
-  }
-  return message;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "vergence: calibrate stereo camera rigs and analyse when stereo visual servoing stays\n"
-      "stable under calibration error (Hager, Chang & Morse, 'Robot hand-eye coordination\n"
-      "based on stereo vision'). Angles are in degrees, lengths in metres; a grid MIN:MAX:N\n"
-      "is N samples from MIN to MAX inclusive. Exit codes: 0 ok, 2 bad input, 1 internal.",
-      "vergence"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "vergence 0.1.0");
-  vergence::cli::RegisterStabilityMap(&app);
-  vergence::cli::RegisterCompareBounds(&app);
-  vergence::cli::RegisterGainBounds(&app);
-  vergence::cli::RegisterMargin(&app);
-  vergence::cli::RegisterServo(&app);
-  vergence::cli::RegisterValidate(&app);
-  vergence::cli::RegisterReproduce(&app);
-  vergence::cli::RegisterCalibrate(&app);
-  vergence::cli::RegisterSimulateLog(&app);
-  vergence::cli::RegisterTrackMarkers(&app);
-  vergence::cli::RegisterBatch(&app);
-  vergence::cli::RegisterBatchCommands(&app);
-  vergence::cli::RegisterCompletion(&app);
-  std::vector<std::string> args = JoinNegativeValues(argc, argv);
-  // An unknown command or option is named with the nearest known ones before CLI11 parses
-  // (which would report a missing subcommand or required option instead).
-  if (const std::string unknown = vergence::cli::UnknownWord(app, args); !unknown.empty()) {
-    std::cerr << "vergence: error: " << unknown << "\n";
-    return 2;
-  }
-  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
-  try {
-    app.parse(args);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    // CLI11's own messages ("--estimate is required", a refused choice) in vergence's form.
-    std::cerr << "vergence: error: " << e.what() << "\nRun with --help for more information.\n";
-    return 2;
-  } catch (const vergence::cli::ExitStatus& e) {
-    return e.code;
-  } catch (const vergence::InputError& e) {
-    std::cerr << "vergence: error: " << NameTheOption(app, e.what()) << "\n";
-    return 2;
-  } catch (const std::bad_alloc&) {
-    // Sizes are checked where they are known (grids); anything else that outgrows memory is
-    // still an input too large for this machine, not a bug.
-    std::cerr << "vergence: error: out of memory: the input asks for more memory than this "
-                 "machine has; make it smaller (fewer grid samples, draws or log samples)\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "vergence: internal error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+  return vergence::cli::RunCommandLine(std::vector<std::string>(argv + 1, argv + argc));
 }

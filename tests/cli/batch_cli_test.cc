@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -532,6 +534,87 @@ TEST_F(BatchCli, FailedRunsAndExpectationsExitOne) {
   const std::string report = Slurp(d / "report.md");
   EXPECT_NE(report.find("## Failed expectations"), std::string::npos);
   EXPECT_NE(Slurp(d / "results.csv").find("cmp," + id20 + ",failed,"), std::string::npos);
+}
+
+// The children of `pid` (Linux: /proc/PID/task/PID/children).
+std::vector<pid_t> ChildrenOf(pid_t pid) {
+  std::vector<pid_t> out;
+  std::istringstream in(
+      Slurp("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children"));
+  for (pid_t c; in >> c;) out.push_back(c);
+  return out;
+}
+
+// A run is a forked copy of the batch (no exec): killing one mid-run (SIGKILL) fails that run
+// only, the batch finishes the others, and a rerun resumes with just the failed one. The
+// killed run waits on a named pipe until it is killed, so the test does not race its end.
+TEST_F(BatchCli, AWorkerKilledMidRunFailsOnlyItsRunAndTheBatchResumes) {
+  const fs::path m = dir_ / "m.json", d = dir_ / "out", fifo = dir_ / "rig.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  Spit(m, R"({"experiments": [
+      {"name": "waits", "command": "stability-map rig",
+       "params": {"estimate": ")" +
+              fifo.string() + R"(", "perturb": "inward=1",
+                  "plane": "xz", "at": 0,
+                  "x": "-0.1:0.1:3", "z": "1:2:3"}},
+      {"name": "cmp", "command": "compare-bounds",
+       "params": {"x": "-3:3:21", "z": "0.05:6:20"}, "sweep": {"alpha": [5, 10, 15]}}]})");
+  const std::string ms = m.string(), out = d.string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::unsetenv("VERGENCE_BATCH_EXEC");
+    ::execl(kBinary, kBinary, "batch", ms.c_str(), "--out", out.c_str(), "--jobs", "1",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // The first run (manifest order, --jobs 1) blocks in openat() on the pipe; find it.
+  const std::string in_open = std::to_string(SYS_openat) + " ";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  pid_t worker = -1;
+  while (worker < 0 && std::chrono::steady_clock::now() < deadline) {
+    for (pid_t c : ChildrenOf(pid)) {
+      if (Slurp("/proc/" + std::to_string(c) + "/syscall").rfind(in_open, 0) == 0) worker = c;
+    }
+    if (worker < 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(worker, 0) << "no run of the batch is waiting on the pipe";
+  // Forked, not exec'd: the worker's command line is still the batch's.
+  std::string cmdline = Slurp("/proc/" + std::to_string(worker) + "/cmdline");
+  std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+  EXPECT_NE(cmdline.find(" batch "), std::string::npos) << cmdline;
+  ASSERT_EQ(::kill(worker, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << "a failed run makes the batch exit 1";
+  const std::vector<fs::path> done = DoneFiles(d);
+  ASSERT_EQ(done.size(), 4u);
+  int failed = 0, ok = 0;
+  for (const fs::path& p : done) {
+    const json j = json::parse(Slurp(p));
+    if (p.string().find("/waits/") != std::string::npos) {
+      EXPECT_EQ(j["status"], "failed") << j;
+      EXPECT_EQ(j["exit_code"], 128 + SIGKILL) << j;
+      ++failed;
+    } else {
+      EXPECT_EQ(j["status"], "ok") << j;
+      ++ok;
+    }
+  }
+  EXPECT_EQ(failed, 1);
+  EXPECT_EQ(ok, 3);
+  EXPECT_NE(Slurp(d / "results.csv").find("waits,"), std::string::npos);
+  // Resume: the rig is a plain file now; only the killed run runs again.
+  fs::remove(fifo);
+  fs::copy_file(fs::path(kSourceDir) / "data" / "rigs" / "paper.json", fifo);
+  const Result r = Vergence("batch " + Quote(ms) + " --out " + Quote(out) + " --jobs 1", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("3 already complete, 1 to run"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("1 ran (1 ok"), std::string::npos) << r.err;
 }
 
 TEST_F(BatchCli, ARunPastItsTimeoutIsKilledAndRecorded) {

@@ -6,12 +6,11 @@
 
 #include <cmath>
 #include <numbers>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "testing/rigs.h"
+#include "vergence/imaging/image_file.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/plot.h"
 #include "vergence/report/servo_figure.h"
@@ -47,10 +46,9 @@ void ExpectTidy(const Plot& plot, bool equal_aspect, const std::string& what) {
   SCOPED_TRACE(what);
   PlotLayout l;
   const std::vector<uint8_t> png = plot.RenderPng(&l);
-  const cv::Mat img = cv::imdecode(png, cv::IMREAD_COLOR);
-  ASSERT_FALSE(img.empty());
-  EXPECT_EQ(img.cols, l.width);
-  EXPECT_EQ(img.rows, l.height);
+  const imaging::Image img = imaging::DecodePng(png, 3);
+  EXPECT_EQ(img.width, l.width);
+  EXPECT_EQ(img.height, l.height);
   const PixelRect canvas{0, 0, l.width, l.height};
   EXPECT_TRUE(canvas.Contains(l.data)) << Str(l.data);
   ASSERT_FALSE(l.texts.empty());

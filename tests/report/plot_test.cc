@@ -10,11 +10,11 @@
 #include <iterator>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
+#include "vergence/imaging/image_file.h"
 #include "vergence/util/error.h"
 
 namespace vergence::report {
@@ -23,10 +23,12 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// PNG bytes as OpenCV's BGR image (decoded by libpng, imaging/image_file.h).
 cv::Mat Decode(const std::vector<uint8_t>& png) {
-  return cv::imdecode(
-      cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<uint8_t*>(png.data())),
-      cv::IMREAD_COLOR);
+  imaging::Image rgb = imaging::DecodePng(png, 3);
+  cv::Mat bgr;
+  cv::cvtColor(cv::Mat(rgb.height, rgb.width, CV_8UC3, rgb.pixels.data()), bgr, cv::COLOR_RGB2BGR);
+  return bgr;
 }
 
 cv::Mat Render(const Plot& plot) {

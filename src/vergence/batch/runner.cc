@@ -1,21 +1,26 @@
 #include "vergence/batch/runner.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <functional>
+#include <iostream>
 #include <ostream>
 #include <set>
-#include <thread>
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -87,6 +92,7 @@ struct Child {
   const Run* run = nullptr;
   pid_t pid = -1;
   int lock_fd = -1;
+  int pidfd = -1;  // readable when the child exits (-1: poll every 10 ms instead)
   Clock::time_point start;
   bool timed_out = false;
 };
@@ -109,6 +115,38 @@ void CleanFolder(const fs::path& dir) {
     if (entry.path().filename() == ".lock") continue;
     fs::remove_all(entry.path(), ec);
   }
+}
+
+// Whether this process runs one thread (Linux: one entry in /proc/self/task).
+bool SingleThreaded() {
+  std::error_code ec;
+  int threads = 0;
+  for (auto it = fs::directory_iterator("/proc/self/task", ec);
+       !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    if (++threads > 1) return false;
+  }
+  return threads == 1;
+}
+
+// A forked run (BatchOptions::entry): the batch's signal handlers and open files are the
+// parent's, not the run's; the exit code is the command's (1 for an escaped exception).
+int RunInChild(const std::function<int(const std::vector<std::string>&)>& entry,
+               const std::vector<std::string>& args) {
+  ::signal(SIGINT, SIG_DFL);
+  ::signal(SIGTERM, SIG_DFL);
+  ::close_range(3, ~0U, 0);  // other runs' folder locks, the batch's own files
+  int code = 1;
+  try {
+    code = entry(args);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vergence: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "vergence: internal error\n");
+  }
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  return code;
 }
 
 // Starts a run; returns the child (pid -1 and lock_fd -1 when the folder is busy).
@@ -137,16 +175,22 @@ Child Start(const Run& run, const BatchOptions& o) {
   std::vector<std::string> storage = args;
   for (std::string& a : storage) argv.push_back(a.data());
   argv.push_back(nullptr);
+  const bool in_process = o.entry && SingleThreaded();
+  // Nothing buffered here may be written twice (by the parent and by the child's flush).
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
   const pid_t parent = ::getpid();
   c.start = Clock::now();
   const pid_t pid = ::fork();
   if (pid == 0) {
-    // Child: only async-signal-safe calls until exec.
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(137);
     ::dup2(in, 0);
     ::dup2(out, 1);
     ::dup2(err, 2);
+    if (in_process) ::_exit(RunInChild(o.entry, args));
+    // Only async-signal-safe calls until exec.
     ::execv(exe.c_str(), argv.data());
     const char msg[] = "vergence batch: cannot execute the vergence binary\n";
     (void)!::write(2, msg, sizeof(msg) - 1);
@@ -160,7 +204,28 @@ Child Start(const Run& run, const BatchOptions& o) {
     throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   }
   c.pid = pid;
+  c.pidfd = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));  // glibc 2.36: no C++ decl
   return c;
+}
+
+// Sleeps until a child exits, a signal arrives, or the nearest run timeout is due (at most
+// 100 ms; 10 ms polls where pidfds are missing).
+void WaitForChildren(const std::vector<Child>& running) {
+  std::vector<pollfd> fds;
+  double wait_s = 0.1;
+  for (const Child& c : running) {
+    if (c.pidfd < 0) {
+      wait_s = std::min(wait_s, 0.01);
+    } else {
+      fds.push_back({c.pidfd, POLLIN, 0});
+    }
+    if (c.run->timeout > 0 && !c.timed_out) {
+      const double left =
+          c.run->timeout - std::chrono::duration<double>(Clock::now() - c.start).count();
+      wait_s = std::min(wait_s, std::max(0.0, left) + 0.001);
+    }
+  }
+  ::poll(fds.data(), fds.size(), static_cast<int>(std::ceil(wait_s * 1000)));
 }
 
 // Records a finished child: reads its summary and writes done.json last.
@@ -440,6 +505,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
         if (w == c.pid) {
           const RunRecord r = Finish(c, status, o);
           ::close(c.lock_fd);
+          if (c.pidfd >= 0) ::close(c.pidfd);
           report(c, r);
           running.erase(running.begin() + static_cast<long>(i));
           reaped = true;
@@ -452,12 +518,13 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
         }
         ++i;
       }
-      if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (!reaped && !running.empty()) WaitForChildren(running);
     }
   } catch (...) {
     for (Child& c : running) {
       ::kill(c.pid, SIGKILL);
       ::waitpid(c.pid, nullptr, 0);
+      if (c.pidfd >= 0) ::close(c.pidfd);
     }
     sigaction(SIGINT, &old_int, nullptr);
     sigaction(SIGTERM, &old_term, nullptr);
@@ -469,6 +536,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
     for (Child& c : running) {
       ::waitpid(c.pid, nullptr, 0);
       ::close(c.lock_fd);
+      if (c.pidfd >= 0) ::close(c.pidfd);
     }
   }
   sigaction(SIGINT, &old_int, nullptr);

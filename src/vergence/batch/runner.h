@@ -44,7 +44,15 @@ std::vector<const Run*> SelectShard(const std::vector<const Run*>& runs, const S
 struct BatchOptions {
   std::string out_dir;     // DIR
   std::string executable;  // the vergence binary (/proc/self/exe in the app)
-  int jobs = 1;            // runs at once (>= 1)
+  // The command line as a function (the app's RunCommandLine: the words after the program
+  // name -> exit code). Set: each run is a forked copy of this process that calls it and
+  // exits, without exec: no process start, no library loading per run, the same isolation
+  // (its own address space; a crash, a hang or memory it takes end with it; stdout and
+  // stderr go to the run's files). Used only while this process has one thread (a fork of
+  // a threaded process may inherit a lock another thread held); otherwise, or when unset,
+  // the run execs `executable`.
+  std::function<int(const std::vector<std::string>&)> entry;
+  int jobs = 1;  // runs at once (>= 1)
   Shard shard;
   bool force = false;     // rerun complete runs too
   bool progress = false;  // progress line on a terminal (plain lines otherwise)

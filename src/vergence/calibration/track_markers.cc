@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <map>
 #include <opencv2/aruco.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vergence/imaging/image_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/progress.h"
 #include "vergence/util/suggest.h"
@@ -99,8 +99,8 @@ TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image
           (std::filesystem::path(image_dir) / Expand(options.pattern, static_cast<int>(s), c))
               .string();
       if (!std::filesystem::exists(path)) continue;
-      const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-      Require(!image.empty(), "cannot read the image", path);
+      imaging::Image grey = imaging::ReadImage(path, 1);
+      const cv::Mat image(grey.height, grey.width, CV_8UC1, grey.pixels.data());
       ++out.images_read;
       std::vector<std::vector<cv::Point2f>> corners;
       std::vector<int> ids;

@@ -85,18 +85,6 @@ int FloorInt(double v) {
 
 }  // namespace
 
-void Imaging::Check() const {
-  Require(std::isfinite(gain) && gain >= 0, "expected a finite gain >= 0", "", 0, "gain");
-  Require(std::isfinite(brightness), "expected a finite brightness", "", 0, "brightness");
-  Require(std::isfinite(blur_sigma_px) && blur_sigma_px >= 0 && blur_sigma_px <= 50,
-          "expected a blur sigma in 0..50 px", "", 0, "blur_sigma_px");
-  Require(std::isfinite(noise_sigma_dn) && noise_sigma_dn >= 0,
-          "expected a finite noise sigma >= 0", "", 0, "noise_sigma_dn");
-  Require(supersample >= 1 && supersample <= 16,
-          "expected a supersample factor in 1..16, got " + std::to_string(supersample), "", 0,
-          "supersample");
-}
-
 Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& imaging,
              uint64_t noise_seed)
     : width_(cam.width),

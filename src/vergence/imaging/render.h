@@ -30,21 +30,10 @@
 #include <vector>
 
 #include "vergence/geometry/camera.h"
+#include "vergence/imaging/options.h"
 #include "vergence/imaging/scene.h"
 
 namespace vergence::imaging {
-
-// Per camera: the paper's main systematic error is a different gain/brightness per camera.
-struct Imaging {
-  double gain = 1.0;            // DN = 255 * gain * radiance + brightness + noise, rounded, 0..255
-  double brightness = 0.0;      // DN offset (any sign)
-  double blur_sigma_px = 0.7;   // optics blur (Gaussian, pixels), 0..50; 0 = none
-  double noise_sigma_dn = 1.5;  // sensor noise (Gaussian, DN); 0 = none
-  int supersample = 4;  // anti-aliasing: area coverage from supersample^2 strips per pixel row
-  // Throws InputError for a non-finite value, a negative gain, blur or noise, a blur above 50 px,
-  // or supersample outside 1..16.
-  void Check() const;
-};
 
 // One camera's 8-bit image of a scene at one instant. Construction projects the disks (cheap);
 // pixels are computed only when asked for. Thread-safe for concurrent Region calls.

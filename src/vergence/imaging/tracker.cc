@@ -114,18 +114,6 @@ std::optional<Line> FitEdge(const Sampler& img, const Eigen::Vector2d& c, const 
 
 }  // namespace
 
-void TrackerOptions::Check() const {
-  Require(segment_px >= 3 && segment_px <= 500, "expected a segment length in 3..500 px", "", 0,
-          "segment_px");
-  Require(search_px >= 1 && search_px <= 500, "expected a search range in 1..500 px", "", 0,
-          "search_px");
-  Require(std::isfinite(min_contrast_dn) && min_contrast_dn >= 0, "expected a finite contrast >= 0",
-          "", 0, "min_contrast_dn");
-  Require(min_edge_points >= 2 && min_edge_points <= segment_px,
-          "expected 2..segment_px (" + std::to_string(segment_px) + ") edge points", "", 0,
-          "min_edge_points");
-}
-
 cv::Rect MeasurementWindow(const Corner& p, const TrackerOptions& o) {
   const double reach = o.search_px + kHalfWindowPx;
   Eigen::Vector2d lo = p.uv, hi = p.uv;

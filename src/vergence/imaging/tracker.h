@@ -24,20 +24,11 @@
 #include <opencv2/core.hpp>
 #include <optional>
 
+#include "vergence/imaging/options.h"
 #include "vergence/imaging/render.h"
 #include "vergence/imaging/scene.h"
 
 namespace vergence::imaging {
-
-struct TrackerOptions {
-  int segment_px = 20;          // length of each tracked edge segment (one sample per px)
-  int search_px = 10;           // search range perpendicular to each edge (and the corner's move)
-  double min_contrast_dn = 15;  // an edge point needs at least this step across the edge
-  int min_edge_points = 8;      // per segment, else the track is lost
-  // Throws InputError unless segment_px in 3..500, search_px in 1..500, min_contrast_dn >= 0
-  // and finite, and min_edge_points in 2..segment_px.
-  void Check() const;
-};
 
 // The pixel rectangle (not clipped to the image) that MeasureCorner reads for `predicted`: the
 // bounding box of every profile sample plus one pixel. With the default options 39 x 39 px for

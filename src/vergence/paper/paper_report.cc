@@ -608,6 +608,7 @@ Section ManifestSection(const PaperReportOptions& o) {
   batch::BatchOptions bo;
   bo.out_dir = o.out_dir + "/manifest";
   bo.executable = o.executable;
+  bo.entry = o.entry;
   bo.jobs = std::max(1, ResolveThreadsForReport(o.threads));
   bo.force = true;  // every figure and number comes from this run
   bo.progress = false;

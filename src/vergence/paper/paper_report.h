@@ -3,7 +3,9 @@
 // number and figure comes from this run.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace vergence::paper {
 
@@ -15,6 +17,9 @@ struct PaperReportOptions {
   std::string calibration_md;
   // The vergence binary, for the manifest's batch runs (the app passes /proc/self/exe).
   std::string executable;
+  // The command line as a function (batch::BatchOptions::entry): the manifest's runs are
+  // forked copies of this process instead of new ones. Empty: exec `executable`.
+  std::function<int(const std::vector<std::string>&)> entry;
   int threads = 0;
   bool progress = false;  // a progress line over the sections, on a terminal only
   void Check() const;

@@ -1,1 +1,9 @@
-vergence_module(report SOURCES plot.cc map_output.cc contour.cc servo_figure.cc calibration_report.cc summary_json.cc DEPS vergence_calibration vergence_sim vergence_stability vergence_io vergence_util opencv_core opencv_imgproc opencv_imgcodecs)
+# report: figures as data (plot.h), map/servo/summary outputs (no OpenCV); render: drawing and
+# PNG encoding (OpenCV core + imgproc, libpng), loaded the first time a figure is drawn;
+# calibration_report: the calibration comparison report (with the calibration module).
+vergence_module(report SOURCES plot.cc map_output.cc contour.cc servo_figure.cc summary_json.cc
+                DEPS vergence_sim vergence_stability vergence_io vergence_util)
+vergence_module(render SOURCES plot_render.cc
+                DEPS vergence_report vergence_imaging vergence_util opencv_core opencv_imgproc)
+vergence_module(calibration_report SOURCES calibration_report.cc
+                DEPS vergence_report vergence_calibration vergence_util)

@@ -178,7 +178,9 @@ class Plot {
   void WritePng(const std::string& path) const;
 
  private:
+  friend struct PlotRenderer;  // plot_render.cc
   struct Impl;
+  enum LayerKind { kHeatmap = 0, kPolyline = 1, kMarker = 2, kArrow = 3, kText = 4 };
   double x_min_, x_max_, y_min_, y_max_;
   PlotOptions options_;
   std::vector<HeatmapLayer> heatmaps_;
@@ -196,5 +198,14 @@ Rgb Diverging(double t);  // blue (0) - white (0.5) - red (1)
 
 // "Nice" tick positions covering [lo, hi] with about `target` ticks.
 std::vector<double> NiceTicks(double lo, double hi, int target = 6);
+
+// PNG figures (from Plot::RenderPng) composed into one: side by side, each padded with white at
+// the bottom to the tallest, or stacked, each padded on the right to the widest.
+std::vector<uint8_t> ComposePngs(const std::vector<std::vector<uint8_t>>& pngs, bool side_by_side);
+
+namespace detail {
+// Ticks at the 1-2-5 step nearest `raw_step` covering lo..hi (NiceTicks; the renderer).
+std::vector<double> TicksWithStep(double lo, double hi, double raw_step);
+}  // namespace detail
 
 }  // namespace vergence::report

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "vergence/util/error.h"
 
@@ -26,30 +24,6 @@ struct Range {
     hi = mid + 0.55 * span;
   }
 };
-
-cv::Mat Decode(const std::vector<uint8_t>& png) { return cv::imdecode(png, cv::IMREAD_COLOR); }
-
-std::vector<uint8_t> Encode(const cv::Mat& img) {
-  std::vector<uint8_t> out;
-  cv::imencode(".png", img, out);
-  return out;
-}
-
-// Panels side by side, padded with white at the bottom to the tallest (canvases follow their
-// data and titles, so panels of one figure may differ in size).
-cv::Mat SideBySide(std::vector<cv::Mat> panels) {
-  int height = 0;
-  for (const cv::Mat& m : panels) height = std::max(height, m.rows);
-  for (cv::Mat& m : panels) {
-    if (m.rows < height) {
-      cv::copyMakeBorder(m, m, 0, height - m.rows, 0, 0, cv::BORDER_CONSTANT,
-                         cv::Scalar(255, 255, 255));
-    }
-  }
-  cv::Mat row;
-  cv::hconcat(panels, row);
-  return row;
-}
 
 // One path view: axes a, b of W (0 x, 1 y, 2 z), mm relative to the final set point.
 Plot PathView(const std::vector<ServoTrace>& traces, int a, int b, const std::string& title,
@@ -203,21 +177,7 @@ std::vector<uint8_t> RenderValidationPng(const stability::StabilityMap& map,
 }
 
 std::vector<uint8_t> StackPngs(const std::vector<std::vector<uint8_t>>& pngs) {
-  std::vector<cv::Mat> imgs;
-  int width = 0;
-  for (const auto& p : pngs) {
-    imgs.push_back(Decode(p));
-    width = std::max(width, imgs.back().cols);
-  }
-  for (cv::Mat& m : imgs) {
-    if (m.cols < width) {
-      cv::copyMakeBorder(m, m, 0, 0, 0, width - m.cols, cv::BORDER_CONSTANT,
-                         cv::Scalar(255, 255, 255));
-    }
-  }
-  cv::Mat out;
-  cv::vconcat(imgs, out);
-  return Encode(out);
+  return ComposePngs(pngs, /*side_by_side=*/false);
 }
 
 std::vector<Plot> ServoFigurePlots(const std::vector<ServoTrace>& traces,
@@ -243,8 +203,9 @@ std::vector<Plot> ServoFigurePlots(const std::vector<ServoTrace>& traces,
 std::vector<uint8_t> RenderServoFigure(const std::vector<ServoTrace>& traces,
                                        const ServoFigureOptions& o) {
   const std::vector<Plot> plots = ServoFigurePlots(traces, o);
-  const cv::Mat row = SideBySide({Decode(plots[0].RenderPng()), Decode(plots[1].RenderPng())});
-  return StackPngs({Encode(row), plots[2].RenderPng()});
+  const std::vector<uint8_t> row =
+      ComposePngs({plots[0].RenderPng(), plots[1].RenderPng()}, /*side_by_side=*/true);
+  return StackPngs({row, plots[2].RenderPng()});
 }
 
 std::vector<Plot> ImageTrackPlots(const std::vector<ServoTrace>& traces,
@@ -300,10 +261,9 @@ std::vector<Plot> ImageTrackPlots(const std::vector<ServoTrace>& traces,
 std::vector<uint8_t> RenderImageTrackFigure(const std::vector<ServoTrace>& traces,
                                             const std::array<double, 2>& focal_px,
                                             const std::string& title) {
-  std::vector<cv::Mat> views;
-  for (const Plot& p : ImageTrackPlots(traces, focal_px, title))
-    views.push_back(Decode(p.RenderPng()));
-  return Encode(SideBySide(std::move(views)));
+  std::vector<std::vector<uint8_t>> views;
+  for (const Plot& p : ImageTrackPlots(traces, focal_px, title)) views.push_back(p.RenderPng());
+  return ComposePngs(views, /*side_by_side=*/true);
 }
 
 }  // namespace vergence::report

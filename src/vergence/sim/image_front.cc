@@ -131,4 +131,25 @@ Measurement ImageFront::Measure(const geometry::Rig& truth, const SceneLayout& l
   return m;
 }
 
+namespace internal {
+
+ImageMeasurementFront::ImageMeasurementFront(const ServoOptions& o, const geometry::Rig& estimate,
+                                             const SceneLayout& layout)
+    : images_(o.imaging, o.tracker, o.reacquire_px, o.seed, estimate), layout_(layout) {}
+
+Measurement ImageMeasurementFront::Measure(const geometry::Rig& truth, const Eigen::Vector3d& r,
+                                           const std::array<bool, 2>& hide_robot, int64_t frame,
+                                           int* losses) {
+  return images_.Measure(truth, layout_, r, hide_robot, static_cast<uint64_t>(frame), losses);
+}
+
+}  // namespace internal
+
 }  // namespace vergence::sim
+
+// The entry the servo loop loads (sim/servo_parts.h MakeImageFront).
+extern "C" std::unique_ptr<vergence::sim::internal::MeasurementFront> vergence_make_image_front(
+    const vergence::sim::ServoOptions& o, const vergence::geometry::Rig& estimate,
+    const vergence::sim::SceneLayout& layout) {
+  return std::make_unique<vergence::sim::internal::ImageMeasurementFront>(o, estimate, layout);
+}

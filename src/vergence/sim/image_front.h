@@ -13,6 +13,10 @@
 //   4. a reacquired corner must lie within 2 × search_px of the epipolar line (estimated
 //      calibration) of the same feature in the other camera, when that one is known.
 // Trackers start at the exact projections of the features (the operator's selection).
+//
+// Built into the library sim_images (with imaging: OpenCV), which the servo loop loads the
+// first time a run uses image mode (MakeImageFront, servo_parts.h): fast-mode runs, maps and
+// validation never load OpenCV.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,11 +28,9 @@
 #include "vergence/imaging/render.h"
 #include "vergence/imaging/tracker.h"
 #include "vergence/sim/scene_layout.h"
+#include "vergence/sim/servo_parts.h"
 
 namespace vergence::sim {
-
-using OptVec2 = std::optional<Eigen::Vector2d>;
-using Measurement = std::array<std::array<OptVec2, 2>, kFeatures>;  // [feature][camera]
 
 class ImageFront {
  public:
@@ -56,5 +58,22 @@ class ImageFront {
   std::array<std::array<imaging::CornerTracker, 2>, kFeatures> trackers_;
   bool started_ = false;
 };
+
+namespace internal {
+
+// The servo loop's front for image mode (MakeImageFront).
+class ImageMeasurementFront : public MeasurementFront {
+ public:
+  ImageMeasurementFront(const ServoOptions& o, const geometry::Rig& estimate,
+                        const SceneLayout& layout);
+  Measurement Measure(const geometry::Rig& truth, const Eigen::Vector3d& r,
+                      const std::array<bool, 2>& hide_robot, int64_t frame, int* losses) override;
+
+ private:
+  ImageFront images_;
+  const SceneLayout& layout_;
+};
+
+}  // namespace internal
 
 }  // namespace vergence::sim

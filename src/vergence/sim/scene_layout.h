@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 
 #include "vergence/geometry/rig.h"
 #include "vergence/imaging/scene.h"
@@ -20,6 +21,11 @@ enum TargetFeature { kCornerA = 0, kCornerB = 1, kCornerD = 2 };
 constexpr int kTargetFeatures = 3;
 // Tracked features: 0 = the robot corner, 1 + TargetFeature = the target corners.
 constexpr int kFeatures = 1 + kTargetFeatures;
+
+// One frame's features seen by both cameras ([feature][camera]; nullopt: not found), in
+// normalised coordinates of the estimate.
+using OptVec2 = std::optional<Eigen::Vector2d>;
+using Measurement = std::array<std::array<OptVec2, 2>, kFeatures>;
 // The front-corner index (imaging::Disk) of each feature on its disk.
 constexpr std::array<int, kFeatures> kFeatureCorner = {0, 0, 1, 3};
 

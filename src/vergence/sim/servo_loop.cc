@@ -161,7 +161,7 @@ ServoSummary RunServo(const geometry::Rig& truth_in, const geometry::Rig& estima
   Noise rng(SplitMix64(o.seed));
   std::unique_ptr<MeasurementFront> front;
   if (o.mode == Mode::kImages) {
-    front = std::make_unique<ImageMeasurementFront>(o, estimate, layout);
+    front = MakeImageFront(o, estimate, layout);
   } else {
     front = std::make_unique<FastFront>(truth, estimate, target_points, o.noise_px, &rng);
   }

@@ -7,6 +7,7 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
 #include "vergence/util/hash.h"
+#include "vergence/util/library.h"
 
 namespace vergence::sim::internal {
 
@@ -192,14 +193,14 @@ Measurement FastFront::Measure(const geometry::Rig& truth, const Eigen::Vector3d
   return m;
 }
 
-ImageMeasurementFront::ImageMeasurementFront(const ServoOptions& o, const geometry::Rig& estimate,
-                                             const SceneLayout& layout)
-    : images_(o.imaging, o.tracker, o.reacquire_px, o.seed, estimate), layout_(layout) {}
-
-Measurement ImageMeasurementFront::Measure(const geometry::Rig& truth, const Eigen::Vector3d& r,
-                                           const std::array<bool, 2>& hide_robot, int64_t frame,
-                                           int* losses) {
-  return images_.Measure(truth, layout_, r, hide_robot, static_cast<uint64_t>(frame), losses);
+std::unique_ptr<MeasurementFront> MakeImageFront(const ServoOptions& o,
+                                                 const geometry::Rig& estimate,
+                                                 const SceneLayout& layout) {
+  using Maker = std::unique_ptr<MeasurementFront>(const ServoOptions&, const geometry::Rig&,
+                                                  const SceneLayout&);
+  static Maker* const make =
+      util::LibraryFunction<Maker>("sim_images", "vergence_make_image_front");
+  return make(o, estimate, layout);
 }
 
 void TrueScene::Update(const geometry::Rig& truth,

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -21,7 +22,6 @@
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/sim/faults.h"
-#include "vergence/sim/image_front.h"
 #include "vergence/sim/robot.h"
 #include "vergence/sim/scene_layout.h"
 #include "vergence/sim/servo_loop.h"
@@ -120,18 +120,11 @@ class FastFront : public MeasurementFront {
   std::array<bool, 2> was_hidden_ = {false, false};
 };
 
-// Image mode: sim/image_front.h.
-class ImageMeasurementFront : public MeasurementFront {
- public:
-  ImageMeasurementFront(const ServoOptions& o, const geometry::Rig& estimate,
-                        const SceneLayout& layout);
-  Measurement Measure(const geometry::Rig& truth, const Eigen::Vector3d& r,
-                      const std::array<bool, 2>& hide_robot, int64_t frame, int* losses) override;
-
- private:
-  ImageFront images_;
-  const SceneLayout& layout_;
-};
+// Image mode (sim/image_front.h): rendered images and corner trackers, from the library
+// sim_images, loaded on first use. Throws InputError for bad imaging or tracker options.
+std::unique_ptr<MeasurementFront> MakeImageFront(const ServoOptions& o,
+                                                 const geometry::Rig& estimate,
+                                                 const SceneLayout& layout);
 
 // The true scene for bookkeeping: exact views of the true rig and the target features.
 struct TrueScene {

@@ -1,0 +1,10 @@
+// The library cli_calibration: the commands that need Ceres or OpenCV's vision code,
+// registered by RunCommandLine (run.cc) when a command line needs them.
+#include "commands.h"
+
+extern "C" void vergence_register_calibration_commands(CLI::App* app) {
+  vergence::cli::RegisterReproduce(app);
+  vergence::cli::RegisterCalibrate(app);
+  vergence::cli::RegisterSimulateLog(app);
+  vergence::cli::RegisterTrackMarkers(app);
+}

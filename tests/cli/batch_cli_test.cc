@@ -192,6 +192,35 @@ TEST_F(BatchCli, RerunSkipsCompleteRunsAndForceRerunsThem) {
 // A node that died mid-write leaves a truncated done.json or a corrupt params.json: the run
 // counts as not done, is named in a warning and runs again; the results are as if nothing
 // had happened.
+// What a machine crash before the batch's final sync can leave: a done.json whose outputs
+// came back empty or short (the runner does not fsync every file). Such a run is not trusted
+// on resume: named in a warning with the file and its sizes, and run again.
+TEST_F(BatchCli, ARunWhoseFilesAreShortOrMissingIsRerun) {
+  const fs::path d = dir_ / "out";
+  fs::copy(Ref(), d, fs::copy_options::recursive);
+  const std::vector<fs::path> done = DoneFiles(d);
+  ASSERT_GE(done.size(), 2u);
+  const fs::path summary = done[0].parent_path() / "summary.json";
+  const json rec = json::parse(Slurp(done[0]));
+  ASSERT_EQ(rec["files"]["summary.json"].get<uint64_t>(), fs::file_size(summary)) << rec;
+  Spit(summary, "");
+  fs::remove(done[1].parent_path() / "stdout.txt");
+  const Result r = Vergence("batch " + Manifest() + " --out " + Quote(d.string()), dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("6 already complete, 2 to run"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(done[0].parent_path().string() +
+                       ": summary.json has 0 bytes, done.json "
+                       "recorded " +
+                       std::to_string(rec["files"]["summary.json"].get<uint64_t>())),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(done[1].parent_path().string() + ": stdout.txt is missing"),
+            std::string::npos)
+      << r.err;
+  EXPECT_GT(fs::file_size(summary), 0u);
+  EXPECT_EQ(WithoutSeconds(Slurp(d / "results.csv")), RefCsv());
+}
+
 TEST_F(BatchCli, TruncatedOrCorruptRecordsAreRerunWithAWarning) {
   const fs::path d = dir_ / "out";
   fs::copy(Ref(), d, fs::copy_options::recursive);

@@ -164,7 +164,8 @@ json RunRecord::ToJson(const Run& run) const {
           {"seconds", seconds},
           {"finished_at", finished_at},
           {"metrics", metrics},
-          {"error", error}};
+          {"error", error},
+          {"files", files}};
 }
 
 json FlattenMetrics(const json& summary) {
@@ -230,6 +231,20 @@ std::optional<RunRecord> ReadRecord(const std::string& run_dir, const Run& run,
     r.finished_at = done.value("finished_at", "");
     r.metrics = done.value("metrics", json::object());
     r.error = done.value("error", "");
+    const json files = done.value("files", json::object());
+    for (const auto& [name, bytes] : files.items()) {
+      const uint64_t want = bytes.get<uint64_t>();
+      const fs::path f = dir / name;
+      if (!fs::is_regular_file(f, ec)) {
+        return unusable(name + " is missing (done.json lists it): the run is incomplete");
+      }
+      const uint64_t got = fs::file_size(f, ec);
+      if (ec || got != want) {
+        return unusable(name + " has " + std::to_string(got) + " bytes, done.json recorded " +
+                        std::to_string(want) + ": the run is incomplete");
+      }
+      r.files[name] = want;
+    }
     return r;
   } catch (const std::exception& e) {
     return unusable(std::string("unreadable record (") + e.what() + ")");  // not complete

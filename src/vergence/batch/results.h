@@ -29,6 +29,11 @@ struct RunRecord {
   std::string finished_at;                            // UTC, ISO 8601
   nlohmann::json metrics = nlohmann::json::object();  // flattened
   std::string error;                                  // failed runs: why
+  // The run folder's files when the run ended (name -> bytes; not .lock or done.json). A
+  // resumed batch trusts the record only while they are all there with these sizes: a
+  // machine that stopped before its writes reached the disk leaves a short or empty file,
+  // and the run is done again. (Records of batches before this field: not checked.)
+  std::map<std::string, uint64_t> files;
   nlohmann::json ToJson(const Run& run) const;
 };
 

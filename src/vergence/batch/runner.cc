@@ -19,11 +19,14 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <ostream>
 #include <set>
+#include <thread>
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
 
 namespace vergence::batch {
@@ -64,17 +67,29 @@ std::string Tail(const std::string& text, size_t max_chars) {
   return s;
 }
 
-// fsync every file of a run folder, so that done.json never outlives its outputs.
-void SyncFolder(const fs::path& dir) {
+// The files of a finished run folder and their sizes (RunRecord::files): what a resumed
+// batch checks instead of trusting that every write reached the disk (no fsync per file).
+std::map<std::string, uint64_t> FolderFiles(const fs::path& dir) {
+  std::map<std::string, uint64_t> out;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (!entry.is_regular_file(ec)) continue;
-    const int fd = ::open(entry.path().c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-      ::fsync(fd);
-      ::close(fd);
-    }
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file(ec) || name == ".lock" || name == kDoneFile) continue;
+    if (name.find(".tmp.") != std::string::npos) continue;  // a killed write's leftover
+    const uint64_t bytes = entry.file_size(ec);
+    if (!ec) out[name] = bytes;
   }
+  return out;
+}
+
+// Everything written under `dir` reaches the disk (one syncfs for the whole batch instead of
+// an fsync per file; a crash before it costs the runs whose files are short, which the
+// records' sizes catch).
+void SyncFileSystem(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::syncfs(fd);
+  ::close(fd);
 }
 
 json ParamsJson(const Run& r, const std::vector<std::string>& args) {
@@ -149,6 +164,26 @@ int RunInChild(const std::function<int(const std::vector<std::string>&)>& entry,
   return code;
 }
 
+// Sets VERGENCE_THREADS for the runs while a batch runs (inherited by forked and exec'd
+// runs alike) and restores it after; a value the user set is kept.
+class ThreadBudget {
+ public:
+  explicit ThreadBudget(int jobs) {
+    if (std::getenv(util::kThreadsEnv) != nullptr) return;
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    ::setenv(util::kThreadsEnv, std::to_string(std::max(1, cores / std::max(1, jobs))).c_str(), 1);
+    set_ = true;
+  }
+  ~ThreadBudget() {
+    if (set_) ::unsetenv(util::kThreadsEnv);
+  }
+  ThreadBudget(const ThreadBudget&) = delete;
+  ThreadBudget& operator=(const ThreadBudget&) = delete;
+
+ private:
+  bool set_ = false;
+};
+
 // Starts a run; returns the child (pid -1 and lock_fd -1 when the folder is busy).
 Child Start(const Run& run, const BatchOptions& o) {
   Child c;
@@ -159,7 +194,7 @@ Child Start(const Run& run, const BatchOptions& o) {
   if (c.lock_fd < 0) return c;
   CleanFolder(dir);
   const std::vector<std::string> args = BuildArgs(run, dir.string());
-  WriteFileDurable((dir / kParamsFile).string(), ParamsJson(run, args).dump(2) + "\n");
+  WriteFileAtomic((dir / kParamsFile).string(), ParamsJson(run, args).dump(2) + "\n");
   const int out =
       ::open((dir / kStdoutFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   const int err =
@@ -260,8 +295,8 @@ RunRecord Finish(const Child& c, int status, const BatchOptions& o) {
       r.error = std::string("the run's JSON summary is missing or unreadable: ") + e.what();
     }
   }
-  SyncFolder(dir);
-  WriteFileDurable((dir / kDoneFile).string(), r.ToJson(run).dump(2) + "\n");
+  r.files = FolderFiles(dir);
+  WriteFileAtomic((dir / kDoneFile).string(), r.ToJson(run).dump(2) + "\n");
   return r;
 }
 
@@ -383,24 +418,32 @@ std::string DryRun(const Manifest& m, const BatchOptions& o) {
 namespace {
 
 // The selected runs without an "ok" record (all of them with --force); counts the others
-// as skipped.
+// as skipped. Order: runs never timed first, in manifest order, then those a previous batch
+// timed (their old record), longest first, so that parallel jobs do not wait at the end
+// for a long run started last.
 std::vector<const Run*> RunsToDo(const std::vector<const Run*>& selected, const BatchOptions& o,
                                  BatchSummary* s, std::ostream& log) {
-  std::vector<const Run*> todo;
+  std::vector<std::pair<double, const Run*>> todo;  // (previous seconds or -1, run)
   for (const Run* r : selected) {
     std::string problem;
-    const auto rec = o.force ? std::nullopt : ReadRecord(RunDir(o.out_dir, *r), *r, &problem);
-    if (!problem.empty()) {
+    const auto rec = ReadRecord(RunDir(o.out_dir, *r), *r, &problem);
+    if (!o.force && !problem.empty()) {
       log << "vergence: warning: " << RunDir(o.out_dir, *r) << ": " << problem
           << "; running it again\n";
     }
-    if (rec && rec->status == "ok") {
+    if (!o.force && rec && rec->status == "ok") {
       ++s->skipped;
     } else {
-      todo.push_back(r);
+      todo.emplace_back(rec ? rec->seconds : -1.0, r);
     }
   }
-  return todo;
+  std::stable_sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) {
+    return (a.first < 0 ? 0 : 1) < (b.first < 0 ? 0 : 1) ||
+           (a.first >= 0 && b.first >= 0 && a.first > b.first);
+  });
+  std::vector<const Run*> out;
+  for (const auto& t : todo) out.push_back(t.second);
+  return out;
 }
 
 // After the runs: missing and failed runs from the records on disk, the results file (the
@@ -484,6 +527,9 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
     }
     progress.Update(finished);
   };
+  // The runs share the cores: a run left at its default thread count (0: all cores) gets
+  // cores / jobs of them (util::ResolveThreads), unless the user set VERGENCE_THREADS.
+  const ThreadBudget budget(o.jobs);
   try {
     while (!g_stop && (next < todo.size() || !running.empty())) {
       while (!g_stop && next < todo.size() && static_cast<int>(running.size()) < o.jobs) {
@@ -543,6 +589,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   sigaction(SIGTERM, &old_term, nullptr);
   progress.Finish();
   s.ran = s.ok + s.failed;
+  SyncFileSystem(o.out_dir);
 
   SummariseRecords(m, selected, o, &s);
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -11,6 +12,11 @@ namespace vergence::util {
 
 int ResolveThreads(int threads) {
   if (threads > 0) return threads;
+  if (const char* env = std::getenv(kThreadsEnv)) {
+    char* end = nullptr;
+    const long n = std::strtol(env, &end, 10);
+    if (end != env && *end == '\0' && n >= 1 && n <= 4096) return static_cast<int>(n);
+  }
   return std::max(1u, std::thread::hardware_concurrency());
 }
 

@@ -9,6 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Position-independent code everywhere: the Python module (a shared object) links the
+# module libraries.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(VERGENCE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
@@ -16,6 +19,24 @@ option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # compiled for the build machine's vector units; everything else stays generic so
 # that Eigen's alignment matches the Debian-built Ceres.
 option(VERGENCE_NATIVE_KERNELS "Compile the map kernels with -march=native" ON)
+
+# Python bindings (python/, `import vergence`): on by default where pybind11 and the
+# Python headers are found. Debian's packages (pybind11, NumPy, pytest) are for the system
+# interpreter, so that is the one used unless Python3_EXECUTABLE says otherwise.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the bindings and their tests")
+endif()
+find_package(Python3 3.9 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(vergence_python_default ON)
+else()
+  set(vergence_python_default OFF)
+  message(STATUS "vergence: Python bindings off (need pybind11-dev, python3-pybind11, python3-dev)")
+endif()
+option(VERGENCE_PYTHON "Build the Python module (python/, import vergence)" ${vergence_python_default})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -46,6 +67,9 @@ endfunction()
 
 add_subdirectory(src/vergence)
 add_subdirectory(apps)
+if(VERGENCE_PYTHON)
+  add_subdirectory(python)
+endif()
 if(VERGENCE_BUILD_TESTS OR VERGENCE_BUILD_BENCHMARKS)
   add_subdirectory(tests/testing)
 endif()

@@ -1,0 +1,80 @@
+"""Long calls release the GIL.
+
+1. While one Python thread is inside a map call, another Python thread keeps running Python
+   code (it could not while the call held the GIL). Independent of the machine's load.
+2. Two Python threads computing a map at once (threads=1 each) take clearly less wall time
+   than the same two calls one after the other. That needs a second core that is free: the
+   library's own two-thread map shows whether there is one (ctest runs this alone,
+   RUN_SERIAL, but the machine may be shared); without one the timing is skipped, not
+   passed."""
+
+import os
+import threading
+import time
+
+import pytest
+
+import vergence
+from conftest import PAPER_RIG
+
+
+@pytest.fixture(scope="module")
+def work():
+    est = vergence.Rig.load(PAPER_RIG)
+    truth = est.perturb("inward=5")
+
+    def run(threads=1):
+        vergence.stability_map(truth, est, x="-0.3:0.6:400", y="-0.4:0.4:400", z=0,
+                               reduction="full", eigenvalues=True, threads=threads)
+
+    run()  # warm up
+    return run
+
+
+def test_python_runs_during_a_map(work):
+    ticks, stop = [0], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    time.sleep(0.05)
+    before = ticks[0]
+    t0 = time.perf_counter()
+    work()
+    during = ticks[0] - before
+    seconds = time.perf_counter() - t0
+    stop.set()
+    t.join()
+    # Holding the GIL, the counter would only run in the switch intervals before the call
+    # (5 ms each); released, it counts all along.
+    assert seconds > 0.1
+    assert during > 1000, (during, seconds)
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
+def test_two_threads_map_at_once(work):
+    best_serial, best_parallel, best_library = float("inf"), float("inf"), float("inf")
+    for _ in range(5):  # the best of five: the machine may be shared
+        t0 = time.perf_counter()
+        work()
+        work()
+        best_serial = min(best_serial, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        work(2)
+        work(2)
+        best_library = min(best_library, time.perf_counter() - t0)
+        threads = [threading.Thread(target=work) for _ in range(2)]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        best_parallel = min(best_parallel, time.perf_counter() - t0)
+    assert best_serial > 0.2  # long enough to measure
+    if best_library > 0.8 * best_serial:
+        pytest.skip(f"no free second core: the library's two-thread map took {best_library:.3f}"
+                    f" s against {best_serial:.3f} s on one")
+    assert best_parallel < 0.85 * best_serial, (best_parallel, best_serial, best_library)

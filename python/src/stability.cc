@@ -221,7 +221,8 @@ reduction: drop1..drop4, position, full. model: "continuous" or "sampled" (also 
   sampled every `period` s with `delay` samples of delay, gain k = `gain` 1/s, integral gain
   k2; as --model sampled). covariance: a rig file written by calibrate (path) or a
   vergence.Covariance: draws `samples` true rigs around the estimate (seed `seed`) and
-  returns p_stable (and p_disc_stable with model="sampled"), NaN where M is undefined.
+  returns p_stable (and p_disc_stable with model="sampled") as the CLI's CSV has them:
+  p_stable NaN where M is undefined at the estimate, p_disc_stable 0 there.
 eigenvalues: also the eigenvalues of M (complex, sorted by real part; NaN where not valid;
   always with model="sampled"). threads: 0 = all cores. The GIL is released while it runs.
 

@@ -183,8 +183,10 @@ py::dict StabilityMapPy(const py::object& truth, const py::object& estimate, con
                                              : std::string("(array)"),
                                          cov.parameters, seed)
                : nlohmann::json();
+  nlohmann::json summary = report::StabilityMapJson(map, ProblemInputs(p, model), probability);
+  if (on_points) summary["grid"] = {{"points", pts.rows()}};  // not a grid: the point count
   py::dict out;
-  out["summary"] = ToPython(report::StabilityMapJson(map, ProblemInputs(p, model), probability));
+  out["summary"] = ToPython(summary);
   std::vector<py::ssize_t> shape;
   if (on_points) {
     shape = {static_cast<py::ssize_t>(pts.rows())};

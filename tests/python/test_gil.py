@@ -40,18 +40,22 @@ def test_python_runs_during_a_map(work):
 
     t = threading.Thread(target=count)
     t.start()
-    time.sleep(0.05)
-    before = ticks[0]
-    t0 = time.perf_counter()
-    work()
-    during = ticks[0] - before
-    seconds = time.perf_counter() - t0
-    stop.set()
-    t.join()
-    # Holding the GIL, the counter would only run in the switch intervals before the call
-    # (5 ms each); released, it counts all along.
+    try:
+        time.sleep(0.05)
+        # The counter's rate with the GIL free (this thread asleep).
+        a, t0 = ticks[0], time.perf_counter()
+        time.sleep(0.2)
+        rate = (ticks[0] - a) / (time.perf_counter() - t0)
+        before, t0 = ticks[0], time.perf_counter()
+        work()
+        during, seconds = ticks[0] - before, time.perf_counter() - t0
+    finally:
+        stop.set()
+        t.join()
+    # Holding the GIL, the counter would run only in the few switch intervals (5 ms) of the
+    # call's Python parts; released, for most of the call (it may share its core).
     assert seconds > 0.1
-    assert during > 1000, (during, seconds)
+    assert during > 0.3 * rate * seconds, (during, rate * seconds)
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")

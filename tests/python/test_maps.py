@@ -216,6 +216,8 @@ def test_points_map_agrees_with_the_grid_map():
     pts = np.stack([X.ravel(), Y.ravel(), np.full(X.size, 0.05)], -1)
     on = vergence.stability_map(truth, est, points=pts, eigenvalues=True, model="sampled")
     assert on["stable"].shape == (pts.shape[0],)
+    assert on["summary"]["grid"] == {"points": pts.shape[0]}
+    assert on["summary"]["valid_points"] == grid["summary"]["valid_points"]
     np.testing.assert_array_equal(on["valid"], flat(grid["valid"]))
     np.testing.assert_array_equal(on["eigenvalues"], grid["eigenvalues"].reshape(-1, 3))
     np.testing.assert_array_equal(on["disc_stable"], flat(grid["disc_stable"]))
@@ -229,3 +231,15 @@ def test_points_map_agrees_with_the_grid_map():
     pm = vergence.stability_map(planar, points=[[0.0, 0.0, 1.0], [0.0, 0.0, 5.0], [2.5, 0, 0.3]])
     np.testing.assert_array_equal(pm["stable"], [circle_stable(np.radians(15), x, z)
                                                  for x, z in [(0, 1), (0, 5), (2.5, 0.3)]])
+
+
+def test_map_arrays_wrap_the_library_vectors():
+    """No copies: the arrays are views of memory the result owns (a capsule), C-contiguous."""
+    m = vergence.stability_map(vergence.Planar(2, (10, -10)), x="-3:3:50", z="0.05:6:40",
+                               eigenvalues=True)
+    for key in ("valid", "stable", "eigenvalues"):
+        a = m[key]
+        assert not a.flags["OWNDATA"] and a.base is not None, key
+        assert a.flags["C_CONTIGUOUS"], key
+    assert m["valid"].dtype == bool and m["eigenvalues"].dtype == np.complex128
+    assert m["eigenvalues"].shape == (40, 1, 50, 2)

@@ -243,3 +243,26 @@ def test_map_arrays_wrap_the_library_vectors():
         assert a.flags["C_CONTIGUOUS"], key
     assert m["valid"].dtype == bool and m["eigenvalues"].dtype == np.complex128
     assert m["eigenvalues"].shape == (40, 1, 50, 2)
+
+
+def test_two_cameras_of_a_larger_rig_match_cli(cli):
+    """The real recording's three-camera rig, cameras picked by name (the CLI's --cameras)."""
+    from conftest import REAL
+    cli.run("calibrate", "--log", REAL / "motions.csv", "--init", REAL / "intrinsics.json",
+            "-o", "real.json", "-q")
+    cli.run("stability-map", "rig", "--estimate", "real.json", "--cameras", "cam1,cam2",
+            "--perturb", "cam1.yaw=1,cam2.f=1.01", "--plane", "xy", "--at", 0.3,
+            "--x=-0.5:1.5:41", "--y=-1:1:41", "--csv", "m.csv", "-q")
+    rig = vergence.Rig.load(cli.path("real.json"))
+    assert len(rig) == 3
+    est = rig.select("cam1,cam2")
+    m = vergence.stability_map(est.perturb("cam1.yaw=1,cam2.f=1.01"), est, x="-0.5:1.5:41",
+                               y="-1:1:41", z=0.3, eigenvalues=True)
+    m2 = vergence.stability_map(rig.perturb("cam1.yaw=1,cam2.f=1.01"), rig, cameras="cam1,cam2",
+                                x="-0.5:1.5:41", y="-1:1:41", z=0.3)
+    ref = cli.csv("m.csv")
+    np.testing.assert_array_equal(flat(m["valid"]), ref["valid"] == 1)
+    np.testing.assert_array_equal(flat(m["stable"]), ref["stable"] == 1)
+    np.testing.assert_array_equal(m["eigenvalues"].reshape(-1, 3), eig_columns(ref, 3))
+    np.testing.assert_array_equal(m2["stable"], m["stable"])
+    assert 0 < m["stable"].mean() < 1

@@ -11,9 +11,12 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # The modules are shared libraries (lib/libvergence_<module>.so), so that a command loads
-# only what it needs: the analysis path never maps Ceres or OpenCV (util/library.h).
+# only what it needs (and the Python module links them): the analysis path never maps Ceres or OpenCV (util/library.h).
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-set(CMAKE_INSTALL_RPATH "$ORIGIN/../lib")
+include(GNUInstallDirs)
+# Installed: bin/vergence and every libvergence_*.so in one lib folder (the libraries loaded
+# on use are found beside libvergence_util.so).
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 option(VERGENCE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
@@ -21,6 +24,24 @@ option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # compiled for the build machine's vector units; everything else stays generic so
 # that Eigen's alignment matches the Debian-built Ceres.
 option(VERGENCE_NATIVE_KERNELS "Compile the map kernels with -march=native" ON)
+
+# Python bindings (python/, `import vergence`): on by default where pybind11 and the
+# Python headers are found. Debian's packages (pybind11, NumPy, pytest) are for the system
+# interpreter, so that is the one used unless Python3_EXECUTABLE says otherwise.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the bindings and their tests")
+endif()
+find_package(Python3 3.9 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(vergence_python_default ON)
+else()
+  set(vergence_python_default OFF)
+  message(STATUS "vergence: Python bindings off (need pybind11-dev, python3-pybind11, python3-dev)")
+endif()
+option(VERGENCE_PYTHON "Build the Python module (python/, import vergence)" ${vergence_python_default})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -53,12 +74,16 @@ add_link_options(LINKER:--as-needed)
 function(vergence_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(vergence_${name} SHARED ${ARG_SOURCES})
+  install(TARGETS vergence_${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   target_include_directories(vergence_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(vergence_${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
 add_subdirectory(src/vergence)
 add_subdirectory(apps)
+if(VERGENCE_PYTHON)
+  add_subdirectory(python)
+endif()
 if(VERGENCE_BUILD_TESTS OR VERGENCE_BUILD_BENCHMARKS)
   add_subdirectory(tests/testing)
 endif()

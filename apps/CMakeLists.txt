@@ -17,3 +17,5 @@ add_executable(vergence main.cc)
 target_link_libraries(vergence PRIVATE vergence_cli)
 # The libraries loaded on use are built with the binary.
 add_dependencies(vergence vergence_cli_calibration vergence_render vergence_sim_images)
+install(TARGETS vergence vergence_cli vergence_cli_calibration
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

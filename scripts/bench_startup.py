@@ -143,13 +143,25 @@ def main():
         if not a.skip_paper:
             paper = os.path.join(a.source_dir, "data", "experiments", "paper.json")
             print()
-            print("| paper manifest (data/experiments/paper.json) | min [s] | median [s] |")
-            print("|---|---:|---:|")
-            res = {}
-            for jobs in (1, 2):
-                res[jobs] = batch_seconds(binary, paper, jobs, False, 1, work, cwd=a.source_dir)
-                print(f"| --jobs {jobs} | {res[jobs][0]:.2f} | {res[jobs][1]:.2f} |")
-            print(f"\n--jobs 2 speed-up on the paper manifest: {res[1][0] / res[2][0]:.2f}x")
+            print("| paper manifest (data/experiments/paper.json) | --jobs 1 [s] | --jobs 2 [s] "
+                  "| speed-up |")
+            print("|---|---:|---:|---:|")
+            fresh = {j: batch_seconds(binary, paper, j, False, a.batch_repeat, work,
+                                      cwd=a.source_dir)[0] for j in (1, 2)}
+            print(f"| fresh folder (manifest order) | {fresh[1]:.2f} | {fresh[2]:.2f} "
+                  f"| {fresh[1] / fresh[2]:.2f}x |")
+            # A rerun (--force) into a folder whose records hold each run's time: the runs
+            # start longest first.
+            out = os.path.join(work, "paper-rerun")
+            subprocess.run([binary, "batch", paper, "--out", out, "--jobs", "1", "-q"],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           cwd=a.source_dir, check=True)
+            rerun = {}
+            for j in (1, 2):
+                rerun[j] = timed([binary, "batch", paper, "--out", out, "--jobs", str(j),
+                                  "--force", "-q"], a.batch_repeat, cwd=a.source_dir)[0]
+            print(f"| rerun with --force (times known: longest first) | {rerun[1]:.2f} "
+                  f"| {rerun[2]:.2f} | {rerun[1] / rerun[2]:.2f}x |")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -47,57 +47,14 @@ geometry::RigCovariance CovarianceFrom(const py::handle& obj) {
   return obj.cast<geometry::RigCovariance>();
 }
 
-// M at arbitrary points, with the criteria the grid maps use (closed form, then the
-// eigenvalues when asked), as a StabilityMap with one x sample per point.
-// TODO(lead): a library PointsMap(problem, points, options) would own this loop.
+// The library's map at arbitrary points (stability::PointsMap) from an (N, 3) array.
 StabilityMap PointsMap(const MapProblem& p, const Points& pts, bool eigenvalues, int threads) {
-  StabilityMap map;
-  const int n = static_cast<int>(pts.rows());
-  Require(n >= 1, "points: expected at least one point");
-  map.x = GridAxis{0, static_cast<double>(n - 1), n};
-  map.dim = p.planar ? 2 : 3;
-  map.valid.assign(n, 0);
-  map.stable.assign(n, 0);
-  if (eigenvalues) map.eig.assign(static_cast<size_t>(n) * map.dim, {NAN, NAN});
-  map.threads_used = util::ResolveThreads(threads);
-  const auto tf = stability::MakePlanarFrames(p.planar_problem.truth);
-  const auto ef = stability::MakePlanarFrames(p.planar_problem.estimate);
-  geometry::StereoViews<double> tv, ev;
-  if (!p.planar) {
-    tv = geometry::MakeViews(p.truth, p.estimate);
-    ev = geometry::MakeViews(p.estimate);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) {
-      if (p.planar) {
-        Require(pts(i, 1) == 0, "points: the planar problem has y = 0");
-        double nn[4], d;
-        if (!stability::PlanarClosedLoop(tf, ef, pts(i, 0), pts(i, 2), nn, &d)) continue;
-        map.valid[i] = 1;
-        map.stable[i] = stability::StableScaled2(nn[0], nn[1], nn[2], nn[3], d);
-        if (!eigenvalues) continue;
-        Eigen::Matrix2d m;
-        m << nn[0], nn[1], nn[2], nn[3];
-        const auto ev2 = stability::Eigenvalues2(m / d);
-        map.eig[2 * i] = ev2[0];
-        map.eig[2 * i + 1] = ev2[1];
-      } else {
-        stability::ClosedLoop cl;
-        if (!stability::ComputeClosedLoop(tv, ev, p.projection, pts.row(i).transpose(), &cl)) {
-          continue;
-        }
-        map.valid[i] = 1;
-        map.stable[i] = stability::StableScaled3(cl.N, cl.d);
-        if (!eigenvalues) continue;
-        const auto e3 = stability::Eigenvalues3(cl.M());
-        for (int k = 0; k < 3; ++k) map.eig[3 * i + k] = e3[k];
-      }
-    }
-  });
-  map.compute_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return map;
+  std::vector<Eigen::Vector3d> points(static_cast<size_t>(pts.rows()));
+  for (Eigen::Index i = 0; i < pts.rows(); ++i) points[i] = pts.row(i).transpose();
+  stability::MapOptions o;
+  o.eigenvalues = eigenvalues;
+  o.threads = threads;
+  return stability::PointsMap(p, points, o);
 }
 
 // The arrays of a map (moved out of `map`), shaped `shape` (grid: (nz, ny, nx); points: (N,)).

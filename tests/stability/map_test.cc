@@ -68,6 +68,48 @@ TEST(RigMap, ThreadCountDoesNotChangeResult) {
   }
 }
 
+// PointsMap at the points of a grid gives the grid map's flags and eigenvalues, for the planar
+// problem and a perturbed rig, and refuses what is not a point list.
+TEST(PointsMap, AgreesWithTheGridMapAtItsPoints) {
+  for (bool planar : {true, false}) {
+    SCOPED_TRACE(planar);
+    MapProblem p;
+    p.planar = planar;
+    p.planar_problem.truth = {2.0, 12 * kDeg, -12 * kDeg};
+    p.planar_problem.estimate = {2.0, 0, 0};
+    p.estimate = PlanarRig(0.3, 9 * kDeg, -9 * kDeg);
+    p.truth = geometry::ApplyPerturbation(p.estimate, "inward=25,2.pitch=2,2.x=0.01");
+    p.x = planar ? GridAxis{-3, 3, 25} : GridAxis{-1.5, 1.5, 9};
+    p.y = planar ? GridAxis{0, 0, 1} : GridAxis{-0.2, 0.2, 5};
+    p.z = planar ? GridAxis{0.05, 6, 24} : GridAxis{0.1, 3, 7};
+    MapOptions o;
+    o.eigenvalues = true;
+    const StabilityMap grid = ComputeMap(p, o);
+    std::vector<Eigen::Vector3d> pts;
+    for (int k = 0; k < p.z.n; ++k) {
+      for (int j = 0; j < p.y.n; ++j) {
+        for (int i = 0; i < p.x.n; ++i) pts.emplace_back(p.x.Value(i), p.y.Value(j), p.z.Value(k));
+      }
+    }
+    const StabilityMap at = PointsMap(p, pts, o);
+    ASSERT_EQ(at.Points(), grid.Points());
+    EXPECT_EQ(at.valid, grid.valid);
+    EXPECT_EQ(at.stable, grid.stable);
+    EXPECT_GT(at.StablePoints(), 0);
+    EXPECT_LT(at.StablePoints(), at.Points());
+    ASSERT_EQ(at.eig.size(), grid.eig.size());
+    for (size_t i = 0; i < at.eig.size(); ++i) {
+      if (!grid.valid[i / at.dim]) continue;
+      EXPECT_NEAR(std::abs(at.eig[i] - grid.eig[i]), 0, 1e-9 * (1 + std::abs(grid.eig[i]))) << i;
+    }
+  }
+  MapProblem planar;
+  planar.planar_problem.truth = planar.planar_problem.estimate = {2.0, 0, 0};
+  testing::ExpectInputError([&] { PointsMap(planar, {}); }, "at least one point");
+  testing::ExpectInputError([&] { PointsMap(planar, {Eigen::Vector3d(0, 0.1, 2)}); }, "y = 0");
+  testing::ExpectInputError([&] { PointsMap(planar, {Eigen::Vector3d(0, 0, NAN)}); }, "not finite");
+}
+
 TEST(RigMap, IndexOrderIsXFastestThenYThenZ) {
   StabilityMap m;
   m.x = {0, 1, 2};

@@ -213,6 +213,69 @@ StabilityMap ComputeMap(const MapProblem& p, const MapOptions& options) {
   return RigMap(p.truth, p.estimate, p.projection, p.x, p.y, p.z, options);
 }
 
+StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& pts,
+                       const MapOptions& o) {
+  o.Check();
+  Require(o.sampled_stability == nullptr,
+          "points: the sampled model is applied to the eigenvalues (ApplySampledModel)");
+  const int64_t n = static_cast<int64_t>(pts.size());
+  Require(n >= 1, "points: expected at least one point");
+  for (int64_t i = 0; i < n; ++i) {
+    Require(pts[i].allFinite(), "points: point " + std::to_string(i) + " is not finite");
+    Require(!p.planar || pts[i].y() == 0,
+            "points: the planar problem has y = 0 (point " + std::to_string(i) + ")");
+  }
+  StabilityMap map;
+  map.x = GridAxis{0, static_cast<double>(n - 1), static_cast<int>(n)};
+  map.y = GridAxis{0, 0, 1};
+  map.z = GridAxis{0, 0, 1};
+  map.dim = p.planar ? 2 : 3;
+  map.valid.assign(n, 0);
+  map.stable.assign(n, 0);
+  if (o.eigenvalues)
+    map.eig.assign(static_cast<size_t>(n) * map.dim, {std::numeric_limits<double>::quiet_NaN(),
+                                                      std::numeric_limits<double>::quiet_NaN()});
+  map.threads_used = util::ResolveThreads(o.threads);
+  const PlanarFrames tf = MakePlanarFrames(p.planar_problem.truth);
+  const PlanarFrames ef = MakePlanarFrames(p.planar_problem.estimate);
+  geometry::StereoViews<double> tv, ev;
+  if (!p.planar) {
+    tv = geometry::MakeViews(p.truth, p.estimate);
+    ev = geometry::MakeViews(p.estimate);
+  }
+  Progress progress("stability map", n, o.progress);
+  const auto start = std::chrono::steady_clock::now();
+  util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      if (p.planar) {
+        double nn[4], d;
+        if (!PlanarClosedLoop(tf, ef, pts[i].x(), pts[i].z(), nn, &d)) continue;
+        map.valid[i] = 1;
+        map.stable[i] = StableScaled2(nn[0], nn[1], nn[2], nn[3], d);
+        if (!o.eigenvalues) continue;
+        Eigen::Matrix2d m;
+        m << nn[0], nn[1], nn[2], nn[3];
+        const auto e2 = Eigenvalues2(m / d);
+        map.eig[2 * i] = e2[0];
+        map.eig[2 * i + 1] = e2[1];
+      } else {
+        ClosedLoop cl;
+        if (!ComputeClosedLoop(tv, ev, p.projection, pts[i], &cl)) continue;
+        map.valid[i] = 1;
+        map.stable[i] = StableScaled3(cl.N, cl.d);
+        if (!o.eigenvalues) continue;
+        const auto e3 = Eigenvalues3(cl.M());
+        for (int k = 0; k < 3; ++k) map.eig[3 * i + k] = e3[k];
+      }
+    }
+    progress.Add(e - b);
+  });
+  progress.Finish();
+  map.compute_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
 bool PointEigenvalues(const MapProblem& p, double x, double y, double z,
                       std::array<std::complex<double>, 3>* eig, int* dim) {
   if (p.planar) {

@@ -87,6 +87,14 @@ struct MapProblem {
 
 StabilityMap ComputeMap(const MapProblem& problem, const MapOptions& options = {});
 
+// The map at arbitrary points (not a grid): one x sample per point (x = 0 .. N-1, y and z a
+// single sample), the same criteria as the grid maps (closed form; the eigenvalues when
+// options.eigenvalues). Planar problems need y = 0 at every point. Throws InputError for no
+// points, a non-finite coordinate or y != 0 on a planar problem, or options.sampled_stability
+// (classify with ApplySampledModel on the eigenvalues instead).
+StabilityMap PointsMap(const MapProblem& problem, const std::vector<Eigen::Vector3d>& points,
+                       const MapOptions& options = {});
+
 // Eigenvalues of M at one point, sorted by real part (2 for planar problems, 3 for
 // rigs; *dim says which). Returns false where M is undefined.
 bool PointEigenvalues(const MapProblem& problem, double x, double y, double z,

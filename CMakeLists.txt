@@ -74,13 +74,49 @@ add_link_options(LINKER:--as-needed)
 function(vergence_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(vergence_${name} SHARED ${ARG_SOURCES})
-  install(TARGETS vergence_${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  target_include_directories(vergence_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  # Installed and exported as vergence::<NAME> (find_package(vergence)); the same name works
+  # inside this build.
+  add_library(vergence::${name} ALIAS vergence_${name})
+  set_target_properties(vergence_${name} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS vergence_${name} EXPORT vergenceTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  target_include_directories(vergence_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vergence_${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
 add_subdirectory(src/vergence)
 add_subdirectory(apps)
+
+# The installable C++ library: headers, the module libraries and a CMake package
+# (find_package(vergence) -> vergence::geometry, vergence::stability, ...; examples/consumer).
+install(DIRECTORY src/vergence DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+include(CMakePackageConfigHelpers)
+set(VERGENCE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/vergence)
+install(EXPORT vergenceTargets NAMESPACE vergence:: DESTINATION ${VERGENCE_CMAKE_DIR})
+configure_package_config_file(cmake/vergenceConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/vergenceConfig.cmake
+                              INSTALL_DESTINATION ${VERGENCE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/vergenceConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/vergenceConfig.cmake
+              ${CMAKE_BINARY_DIR}/vergenceConfigVersion.cmake
+        DESTINATION ${VERGENCE_CMAKE_DIR})
+
+# A Debian package of the installed tree: `cpack -G DEB` in the build folder
+# (tests/install/deb_test.sh builds one, installs it into a scratch root and runs it).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME vergence)
+set(CPACK_PACKAGE_VENDOR "vergence")
+set(CPACK_PACKAGE_CONTACT "vergence developers <vergence@invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "stereo rig calibration and stability analysis of stereo visual servoing")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends: from the libraries the files link
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS ${CMAKE_LIBRARY_OUTPUT_DIRECTORY})
+include(CPack)
 if(VERGENCE_PYTHON)
   add_subdirectory(python)
 endif()

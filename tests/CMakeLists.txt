@@ -56,3 +56,15 @@ add_test(NAME schemas_validate_outputs
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/schemas/validate_outputs.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(schemas_validate_outputs PROPERTIES TIMEOUT 300)
+
+# The installed tree and the CMake package (find_package(vergence)): install into a scratch
+# root, build examples/consumer against it, compare its map with the installed CLI's.
+add_test(NAME install_consumer
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.sh ${CMAKE_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+
+# The Debian package (cpack -G DEB), installed by dpkg into a scratch root and run.
+add_test(NAME install_debian_package
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/deb_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_debian_package PROPERTIES TIMEOUT 600)

@@ -50,10 +50,10 @@ struct BatchCommand {
 
 const std::vector<BatchCommand>& BatchCommands() {
   const OutputFile none, json{"json", batch::kSummaryFile}, png{"png", "plot.png"},
-      csv{"csv", "data.csv"};
+      csv{"csv", "data.csv"}, vti{"vti", "map.vti"};
   static const std::vector<BatchCommand> commands = {
-      {"stability-map planar", json, {png, csv}, none},
-      {"stability-map rig", json, {png, csv}, none},
+      {"stability-map planar", json, {png, csv, vti}, none},
+      {"stability-map rig", json, {png, csv, vti}, none},
       {"compare-bounds", json, {png}, none},
       {"gain-bounds planar", json, {png, csv}, none},
       {"gain-bounds rig", json, {png, csv}, none},

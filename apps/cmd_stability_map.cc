@@ -19,6 +19,7 @@ namespace {
 struct Args {
   MapArgs map;
   OutputFlags out;
+  std::string vti;  // VTK ImageData for ParaView
   bool quiet = false;
 };
 
@@ -48,11 +49,11 @@ void PrintSummary(const stability::StabilityMap& map, const std::string& what) {
 void Run(const Args& a, bool planar) {
   ResolvedMap r = planar ? ResolvePlanar(a.map) : ResolveRig(a.map);
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
-  CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
+  CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.vti});
   const bool sampled = a.map.model == "sampled";
   stability::MapOptions mo;
   mo.threads = a.map.threads;
-  mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty();
+  mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty() || !a.vti.empty();
   // One progress line: the draws' when there are any (each draw is a map), else the map's.
   mo.progress = !a.quiet && a.map.covariance.empty();
   // Probability of stability: draws around the estimate (validated before any work).
@@ -86,7 +87,7 @@ void Run(const Args& a, bool planar) {
       a.map.covariance.empty()
           ? nlohmann::json()
           : report::ProbabilityJson(prob, a.map.covariance, cov.parameters, a.map.seed);
-  if (!a.out.Any()) {
+  if (!a.out.Any() && a.vti.empty()) {
     PrintSummary(map, r.headline);
     if (!a.map.covariance.empty()) {
       std::printf(
@@ -98,6 +99,7 @@ void Run(const Args& a, bool planar) {
   }
   PendingOutputs files;
   if (!a.out.csv.empty()) files.Add(a.out.csv, report::MapCsv(map, extra));
+  if (!a.vti.empty()) files.Add(a.vti, report::MapVti(map, extra));
   if (!a.out.png.empty()) {
     if (!a.map.covariance.empty()) {
       report::FigureField& f = r.figure.field;
@@ -148,6 +150,10 @@ void RegisterStabilityMap(CLI::App* app) {
     if (!planar) AddCovarianceFlags(sub, &a->map);
     AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
     AddOutputFlags(sub, &a->out);
+    sub->add_option("--vti", a->vti,
+                    "write the map as VTK ImageData (.vti, for ParaView): point arrays valid, "
+                    "stable, min_real_eig, and disc_stable, max_root_modulus (--model sampled), "
+                    "p_stable (--covariance)");
     AddQuietFlag(sub, &a->quiet);
     sub->callback([a, planar] { Run(*a, planar); });
   }

@@ -10,6 +10,7 @@ packages=(
   python3 python3-numpy python3-jsonschema  # schema tests of the JSON outputs
   parallel slurm-wlm  # batch tests: GNU parallel shards, a private single-node Slurm
   zsh  # completion test: the generated zsh script run by zsh itself
+  python3-vtk9  # .vti volumes read back by VTK's own reader
   # Python module (python/, import vergence) and its pytest suite and example notebook
   python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
   jupyter-nbconvert python3-ipykernel

@@ -68,3 +68,9 @@ set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 add_test(NAME install_debian_package
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/deb_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_debian_package PROPERTIES TIMEOUT 600)
+
+# .vti volumes for ParaView read back by VTK itself (Debian python3-vtk9) against the CSV.
+add_test(NAME vti_read_by_vtk
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/report/vti_check.py
+                 --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT 300)

@@ -1,7 +1,10 @@
 #include "vergence/report/map_output.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numbers>
 
 #include "vergence/io/csv.h"
@@ -52,6 +55,83 @@ std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraCo
     }
     out += '\n';
   }
+  return out;
+}
+
+namespace {
+
+// Base64 (RFC 4648) of `n` bytes, appended.
+void AppendBase64(std::string* out, const uint8_t* data, size_t n) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  for (size_t i = 0; i < n; i += 3) {
+    const uint32_t b0 = data[i], b1 = i + 1 < n ? data[i + 1] : 0, b2 = i + 2 < n ? data[i + 2] : 0;
+    const uint32_t v = (b0 << 16) | (b1 << 8) | b2;
+    out->push_back(kAlphabet[(v >> 18) & 63]);
+    out->push_back(kAlphabet[(v >> 12) & 63]);
+    out->push_back(i + 1 < n ? kAlphabet[(v >> 6) & 63] : '=');
+    out->push_back(i + 2 < n ? kAlphabet[v & 63] : '=');
+  }
+}
+
+// One <DataArray> in VTK's "binary" format: base64 of a UInt64 byte count, then of the data
+// (two separate base64 runs, as VTK writes them with header_type="UInt64").
+template <class T>
+void AppendDataArray(std::string* out, const char* type, const std::string& name,
+                     const std::vector<T>& values) {
+  static_assert(std::endian::native == std::endian::little, "the .vti says LittleEndian");
+  *out += "        <DataArray type=\"" + std::string(type) + "\" Name=\"" + name +
+          "\" format=\"binary\">\n          ";
+  const uint64_t bytes = values.size() * sizeof(T);
+  AppendBase64(out, reinterpret_cast<const uint8_t*>(&bytes), sizeof(bytes));
+  AppendBase64(out, reinterpret_cast<const uint8_t*>(values.data()), bytes);
+  *out += "\n        </DataArray>\n";
+}
+
+std::string VtiNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string MapVti(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra) {
+  const int64_t n = map.Points();
+  for (const ExtraColumn& c : extra) {
+    VERGENCE_CHECK(static_cast<int64_t>(c.values.size()) == n, "extra column size");
+  }
+  const std::string extent = "0 " + std::to_string(map.x.n - 1) + " 0 " +
+                             std::to_string(map.y.n - 1) + " 0 " + std::to_string(map.z.n - 1);
+  auto spacing = [](const GridAxis& a) { return a.n > 1 ? a.Step() : 1.0; };
+  std::string out;
+  out += "<?xml version=\"1.0\"?>\n";
+  out += "<!-- vergence stability map: " + std::to_string(n) + " points -->\n";
+  out +=
+      "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n";
+  out += "  <ImageData WholeExtent=\"" + extent + "\" Origin=\"" + VtiNumber(map.x.min) + " " +
+         VtiNumber(map.y.min) + " " + VtiNumber(map.z.min) + "\" Spacing=\"" +
+         VtiNumber(spacing(map.x)) + " " + VtiNumber(spacing(map.y)) + " " +
+         VtiNumber(spacing(map.z)) + "\" Direction=\"1 0 0 0 1 0 0 0 1\">\n";
+  out += "    <Piece Extent=\"" + extent + "\">\n";
+  out += "      <PointData Scalars=\"stable\">\n";
+  AppendDataArray(&out, "UInt8", "valid", map.valid);
+  AppendDataArray(&out, "UInt8", "stable", map.stable);
+  if (!map.eig.empty()) {
+    std::vector<double> min_re(n, std::numeric_limits<double>::quiet_NaN());
+    for (int64_t i = 0; i < n; ++i) {
+      if (map.valid[i]) min_re[i] = map.MinRealEigenvalue(i);
+    }
+    AppendDataArray(&out, "Float64", "min_real_eig", min_re);
+  }
+  if (map.HasSampled()) {
+    AppendDataArray(&out, "UInt8", "disc_stable", map.disc_stable);
+    AppendDataArray(&out, "Float64", "max_root_modulus", map.max_root_modulus);
+  }
+  for (const ExtraColumn& c : extra) AppendDataArray(&out, "Float64", c.name, c.values);
+  out += "      </PointData>\n      <CellData>\n      </CellData>\n    </Piece>\n";
+  out += "  </ImageData>\n</VTKFile>\n";
   return out;
 }
 

@@ -30,6 +30,14 @@ struct ExtraColumn {
 // `extra`. The map must hold eigenvalues.
 std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {});
 
+// The map as VTK ImageData XML (.vti, for ParaView and VTK's vtkXMLImageDataReader): the grid's
+// extent, origin and spacing (1 along an axis with one sample), and point arrays `valid` and
+// `stable` (UInt8), `min_real_eig` (Float64, NaN where M is undefined; when the map holds
+// eigenvalues), `disc_stable` and `max_root_modulus` (when the sampled model was applied), then
+// `extra` (Float64, e.g. p_stable). Points in the map's order (x fastest, then y, then z), which
+// is VTK's; arrays base64-encoded binary with a UInt64 byte-count header.
+std::string MapVti(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {});
+
 // The summary fields every map has; callers add their inputs under "inputs".
 nlohmann::json MapSummary(const stability::StabilityMap& map);
 

@@ -22,14 +22,6 @@ std::string LibraryFolder() {
   return std::filesystem::path(info.dli_fname).parent_path().string();
 }
 
-bool LibraryLoaded(const std::string& library) {
-  const std::string path = LibraryFolder() + "/" + FileOf(library);
-  void* h = ::dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD);
-  if (h == nullptr) return false;
-  ::dlclose(h);  // drops the reference RTLD_NOLOAD took
-  return true;
-}
-
 void* LibrarySymbol(const std::string& library, const std::string& symbol) {
   static std::mutex mutex;
   static std::map<std::string, void*> handles;

@@ -21,9 +21,6 @@ F* LibraryFunction(const std::string& library, const std::string& symbol) {
   return reinterpret_cast<F*>(LibrarySymbol(library, symbol));
 }
 
-// Whether libvergence_<library>.so is loaded in this process (linked or loaded on use).
-bool LibraryLoaded(const std::string& library);
-
 // The folder the vergence libraries are loaded from.
 std::string LibraryFolder();
 

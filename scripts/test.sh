@@ -1,10 +1,74 @@
 #!/usr/bin/env bash
 # Set up, configure, build (RelWithDebInfo: optimised, assertions on) and run every test.
+#
+#   scripts/test.sh              the normal build in build/
+#   scripts/test.sh --sanitize   (or SANITIZE=1) the whole suite built with AddressSanitizer and
+#                                UndefinedBehaviorSanitizer in build-asan/ (issue 11 §2)
+#   scripts/test.sh --tsan       (or SANITIZE=thread) ThreadSanitizer in build-tsan/ over the
+#                                threaded paths: ParallelFor maps and volumes, probability maps,
+#                                validate, the progress line, the batch runner with 2 jobs
 set -euo pipefail
 cd "$(dirname "$0")/.."
+SANITIZE=${SANITIZE:-0}
+for arg in "$@"; do
+  case "$arg" in
+    --sanitize) SANITIZE=1 ;;
+    --tsan) SANITIZE=thread ;;
+    *) echo "usage: scripts/test.sh [--sanitize|--tsan]" >&2; exit 2 ;;
+  esac
+done
 bash scripts/setup-deps.sh
-BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" >/dev/null
+if [ "$SANITIZE" = 1 ]; then
+  BUILD_DIR=${BUILD_DIR:-build-asan}
+  # -DEIGEN_MALLOC_ALREADY_ALIGNED=1: with __SANITIZE_ADDRESS__ Eigen would switch to its own
+  # hand-aligned allocator, while Debian's prebuilt libceres allocates Eigen objects with plain
+  # malloc; a matrix allocated inside libceres and freed here would then be freed as if
+  # hand-aligned (a false heap-buffer-overflow). glibc's malloc is 16-byte aligned, which is all
+  # Eigen needs without AVX types across the boundary, so both sides agree with this define.
+  # The Python module is left out: the system Python is not built with ASan (its runtime would
+  # have to be preloaded); the module's tests run in the normal build.
+  flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
+        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+        -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
+        -DVERGENCE_PYTHON=OFF -DVERGENCE_BUILD_BENCHMARKS=OFF >/dev/null
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_odr_violation=1}
+  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+elif [ "$SANITIZE" = thread ]; then
+  BUILD_DIR=${BUILD_DIR:-build-tsan}
+  flags="-O1 -g -fno-omit-frame-pointer -fsanitize=thread"
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
+        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
+        -DVERGENCE_PYTHON=OFF -DVERGENCE_BUILD_BENCHMARKS=OFF >/dev/null
+  threaded=(util_test stability_test sim_test batch_test batch_cli_test progress_cli_test)
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target vergence "${threaded[@]}"
+  export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp}
+  for t in "${threaded[@]}"; do
+    echo "== ThreadSanitizer: $t"
+    "$BUILD_DIR/bin/$t" --gtest_brief=1
+  done
+  # The threaded commands themselves, two threads each.
+  v="$BUILD_DIR/bin/vergence"
+  tmp=$(mktemp -d)
+  trap 'rm -rf "$tmp"' EXIT
+  "$v" stability-map rig --estimate data/rigs/paper.json --perturb inward=5 --volume \
+       --x=-0.3:0.3:21 --y=-0.2:0.2:11 --z 0.5:2:21 --threads 2 --json "$tmp/v.json"
+  "$v" simulate-log --true data/calibration/paper_true.json --samples 60 --seed 3 \
+       -o "$tmp/log.csv" --nominal-out "$tmp/nominal.json"
+  "$v" calibrate --log "$tmp/log.csv" --init "$tmp/nominal.json" -o "$tmp/cal.json" --threads 2
+  "$v" stability-map rig --estimate "$tmp/cal.json" --covariance "$tmp/cal.json" --samples 20 \
+       --plane xz --at 0 --x=-0.3:0.3:21 --z 0.5:2:21 --model sampled --threads 2 \
+       --json "$tmp/p.json"
+  "$v" validate --estimate data/rigs/paper.json --perturb inward=7.45 --plane xz --at 0 \
+       --x=-0.3:0.5:9 --z=-0.2:0.2:5 --model sampled --samples 4 --offsets 1 --duration 2 \
+       --threads 2 --json "$tmp/val.json"
+  "$v" batch data/experiments/paper.json --out "$tmp/batch" --jobs 2 -q
+  echo "ThreadSanitizer: clean"
+  exit 0
+else
+  BUILD_DIR=${BUILD_DIR:-build}
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" >/dev/null
+fi
 cmake --build "$BUILD_DIR" -j "$JOBS"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"

@@ -61,7 +61,7 @@ set_tests_properties(schemas_validate_outputs PROPERTIES TIMEOUT 300)
 # root, build examples/consumer against it, compare its map with the installed CLI's.
 add_test(NAME install_consumer
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.sh ${CMAKE_BINARY_DIR}
-                 ${PROJECT_SOURCE_DIR})
+                 ${PROJECT_SOURCE_DIR} "${CMAKE_EXE_LINKER_FLAGS}")
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 
 # The Debian package (cpack -G DEB), installed by dpkg into a scratch root and run.

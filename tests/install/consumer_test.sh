@@ -4,10 +4,13 @@
 # use, from the installed lib folder), then examples/consumer configured with
 # find_package(vergence) against that tree, built and run; its numbers must equal the
 # installed CLI's on the same map.
-#   consumer_test.sh BUILD_DIR SOURCE_DIR
+#   consumer_test.sh BUILD_DIR SOURCE_DIR [LINKER_FLAGS]
+# LINKER_FLAGS: the build's own (a sanitized build's libraries need the consumer linked with
+# the sanitizer runtime first).
 set -euo pipefail
 build=$1
 src=$2
+linker_flags=${3:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 DESTDIR="$tmp/root" cmake --install "$build" > "$tmp/install.log"
@@ -21,7 +24,7 @@ done
 "$root/bin/vergence" --version
 "$root/bin/vergence" calibrate --help > /dev/null  # loads cli_calibration from $root/lib
 cmake -S "$src/examples/consumer" -B "$tmp/consumer" -DCMAKE_PREFIX_PATH="$root" \
-      -DCMAKE_BUILD_TYPE=Release > "$tmp/configure.log" || { cat "$tmp/configure.log"; exit 1; }
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXE_LINKER_FLAGS="$linker_flags" > "$tmp/configure.log" || { cat "$tmp/configure.log"; exit 1; }
 cmake --build "$tmp/consumer" > "$tmp/build.log" || { cat "$tmp/build.log"; exit 1; }
 rig="$src/data/rigs/paper.json"
 got=$("$tmp/consumer/stable_fraction" "$rig" 1.yaw=30)

@@ -47,6 +47,9 @@ Result Shell(const std::string& cmd, const fs::path& dir, const fs::path& cwd) {
 Result InTerminal(const std::function<int()>& child) {
   Result r;
   int master = -1;
+  // Nothing buffered in this process may reach the child's terminal (a test runner's own
+  // output not yet flushed, e.g. with --gtest_brief, would be written there by the child).
+  std::fflush(nullptr);
   const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
   if (pid < 0) return r;
   if (pid == 0) {

@@ -59,7 +59,9 @@ bool DecodePngInto(const uint8_t* data, size_t size, Image* out, std::string* wh
   }
   png_infop info = png_create_info_struct(png);
   PngReadSource src{data, size, 0};
-  std::vector<png_bytep>* rows = nullptr;
+  // Set after setjmp and read after a longjmp: volatile, or its value there is indeterminate
+  // (the row table leaked on every corrupt PNG; found by LeakSanitizer).
+  std::vector<png_bytep>* volatile rows = nullptr;
   if (info == nullptr || setjmp(png_jmpbuf(png))) {
     delete rows;
     png_destroy_read_struct(&png, &info, nullptr);

@@ -46,7 +46,7 @@ def loaded_libraries(cmd, cwd):
     p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd, check=False)
     names = set()
     for line in p.stderr.splitlines():
-        if "file=" in line and "[0];  needed by" in line or "file=" in line and "dynamically loaded by" in line:
+        if "file=" in line and ("[0];  needed by" in line or "dynamically loaded by" in line):
             names.add(line.split("file=")[1].split()[0])
     return len(names), sum(1 for n in names if "libvergence_" in n)
 

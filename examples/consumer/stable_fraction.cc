@@ -20,9 +20,9 @@ int main(int argc, char** argv) {
     const vergence::geometry::Rig estimate = vergence::io::ReadRig(argv[1]).rig;
     const vergence::geometry::Rig truth =
         vergence::geometry::ApplyPerturbation(estimate, argc > 2 ? argv[2] : "inward=2");
-    const vergence::stability::StabilityMap map = vergence::stability::RigMap(
-        truth, estimate, vergence::control::Reduction::kDrop4, {-0.5, 0.5, 101}, {0, 0, 1},
-        {0.5, 3.0, 101});
+    const vergence::stability::StabilityMap map =
+        vergence::stability::RigMap(truth, estimate, vergence::control::Reduction::kDrop4,
+                                    {-0.5, 0.5, 101}, {0, 0, 1}, {0.5, 3.0, 101});
     std::printf("points %lld valid %lld stable %lld stable_fraction %.6f\n",
                 static_cast<long long>(map.Points()), static_cast<long long>(map.ValidPoints()),
                 static_cast<long long>(map.StablePoints()),

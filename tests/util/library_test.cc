@@ -43,8 +43,7 @@ TEST(Library, MissingLibraryOrSymbolNamesTheFile) {
     LibrarySymbol("render", "vergence_no_such_entry");
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("vergence_no_such_entry"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("vergence_no_such_entry"), std::string::npos) << e.what();
   }
 }
 

@@ -22,7 +22,6 @@
 #include <map>
 #include <ostream>
 #include <set>
-#include <thread>
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -143,6 +142,14 @@ bool SingleThreaded() {
   return threads == 1;
 }
 
+// Writes out everything buffered for stdout and stderr (C++ streams and stdio), so that no
+// buffered text is written twice by a parent and its forked child.
+void FlushOutput() {
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+}
+
 // A forked run (BatchOptions::entry): the batch's signal handlers and open files are the
 // parent's, not the run's; the exit code is the command's (1 for an escaped exception).
 int RunInChild(const std::function<int(const std::vector<std::string>&)>& entry,
@@ -158,9 +165,7 @@ int RunInChild(const std::function<int(const std::vector<std::string>&)>& entry,
   } catch (...) {
     std::fprintf(stderr, "vergence: internal error\n");
   }
-  std::cout.flush();
-  std::cerr.flush();
-  std::fflush(nullptr);
+  FlushOutput();
   return code;
 }
 
@@ -170,7 +175,7 @@ class ThreadBudget {
  public:
   explicit ThreadBudget(int jobs) {
     if (std::getenv(util::kThreadsEnv) != nullptr) return;
-    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int cores = util::ResolveThreads(0);  // all of them: the variable is not set
     ::setenv(util::kThreadsEnv, std::to_string(std::max(1, cores / std::max(1, jobs))).c_str(), 1);
     set_ = true;
   }
@@ -211,10 +216,7 @@ Child Start(const Run& run, const BatchOptions& o) {
   for (std::string& a : storage) argv.push_back(a.data());
   argv.push_back(nullptr);
   const bool in_process = o.entry && SingleThreaded();
-  // Nothing buffered here may be written twice (by the parent and by the child's flush).
-  std::cout.flush();
-  std::cerr.flush();
-  std::fflush(nullptr);
+  FlushOutput();
   const pid_t parent = ::getpid();
   c.start = Clock::now();
   const pid_t pid = ::fork();

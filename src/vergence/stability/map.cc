@@ -72,6 +72,37 @@ void RequireMapFits(const StabilityMap& map) {
                       static_cast<double>(map.x.n) * map.y.n * map.z.n, bytes,
                       "use fewer samples (N in MIN:MAX:N)");
 }
+
+// M at one point of the planar problem: false where it is undefined; otherwise *stable (when
+// given) from the closed form and eig[0..1] (when given) its eigenvalues, sorted by real part.
+bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z, uint8_t* stable,
+                 std::complex<double>* eig) {
+  double n[4], d;
+  if (!PlanarClosedLoop(t, e, x, z, n, &d)) return false;
+  if (stable) *stable = StableScaled2(n[0], n[1], n[2], n[3], d);
+  if (eig) {
+    Eigen::Matrix2d m;
+    m << n[0], n[1], n[2], n[3];
+    const auto ev = Eigenvalues2(m / d);
+    eig[0] = ev[0];
+    eig[1] = ev[1];
+  }
+  return true;
+}
+
+// The same for a rig at r (eig[0..2]).
+bool RigPoint(const geometry::StereoViews<double>& tv, const geometry::StereoViews<double>& ev,
+              control::Reduction projection, const Eigen::Vector3d& r, uint8_t* stable,
+              std::complex<double>* eig) {
+  ClosedLoop cl;
+  if (!ComputeClosedLoop(tv, ev, projection, r, &cl)) return false;
+  if (stable) *stable = StableScaled3(cl.N, cl.d);
+  if (eig) {
+    const auto e3 = Eigenvalues3(cl.M());
+    for (int k = 0; k < 3; ++k) eig[k] = e3[k];
+  }
+  return true;
+}
 }  // namespace
 
 StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const GridAxis& z,
@@ -108,14 +139,9 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
     util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
       for (int64_t i = b; i < end; ++i) {
         if (!map.valid[i]) continue;
-        double px, py, pz, nn[4], d;
+        double px, py, pz;
         map.Position(i, &px, &py, &pz);
-        PlanarClosedLoop(t, e, px, pz, nn, &d);
-        Eigen::Matrix2d m;
-        m << nn[0], nn[1], nn[2], nn[3];
-        const auto ev = Eigenvalues2(m / d);
-        map.eig[2 * i] = ev[0];
-        map.eig[2 * i + 1] = ev[1];
+        PlanarPoint(t, e, px, pz, nullptr, &map.eig[2 * i]);
       }
       progress.Add(end - b);
     });
@@ -193,10 +219,7 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
         if (!map.valid[i]) continue;
         double px, py, pz;
         map.Position(i, &px, &py, &pz);
-        ClosedLoop cl;
-        ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(px, py, pz), &cl);
-        const auto e3 = Eigenvalues3(cl.M());
-        for (int k = 0; k < 3; ++k) map.eig[3 * i + k] = e3[k];
+        RigPoint(tv, ev, projection, Eigen::Vector3d(px, py, pz), nullptr, &map.eig[3 * i]);
       }
       progress.Add(end - b);
     });
@@ -247,59 +270,26 @@ StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& 
   const auto start = std::chrono::steady_clock::now();
   util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
-      if (p.planar) {
-        double nn[4], d;
-        if (!PlanarClosedLoop(tf, ef, pts[i].x(), pts[i].z(), nn, &d)) continue;
-        map.valid[i] = 1;
-        map.stable[i] = StableScaled2(nn[0], nn[1], nn[2], nn[3], d);
-        if (!o.eigenvalues) continue;
-        Eigen::Matrix2d m;
-        m << nn[0], nn[1], nn[2], nn[3];
-        const auto e2 = Eigenvalues2(m / d);
-        map.eig[2 * i] = e2[0];
-        map.eig[2 * i + 1] = e2[1];
-      } else {
-        ClosedLoop cl;
-        if (!ComputeClosedLoop(tv, ev, p.projection, pts[i], &cl)) continue;
-        map.valid[i] = 1;
-        map.stable[i] = StableScaled3(cl.N, cl.d);
-        if (!o.eigenvalues) continue;
-        const auto e3 = Eigenvalues3(cl.M());
-        for (int k = 0; k < 3; ++k) map.eig[3 * i + k] = e3[k];
-      }
+      std::complex<double>* eig = o.eigenvalues ? &map.eig[map.dim * i] : nullptr;
+      map.valid[i] = p.planar ? PlanarPoint(tf, ef, pts[i].x(), pts[i].z(), &map.stable[i], eig)
+                              : RigPoint(tv, ev, p.projection, pts[i], &map.stable[i], eig);
     }
     progress.Add(e - b);
   });
   progress.Finish();
-  map.compute_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  map.compute_seconds = Seconds(start);
   return map;
 }
 
 bool PointEigenvalues(const MapProblem& p, double x, double y, double z,
                       std::array<std::complex<double>, 3>* eig, int* dim) {
+  *dim = p.planar ? 2 : 3;
   if (p.planar) {
-    *dim = 2;
-    double n[4], d;
-    if (!PlanarClosedLoop(MakePlanarFrames(p.planar_problem.truth),
-                          MakePlanarFrames(p.planar_problem.estimate), x, z, n, &d)) {
-      return false;
-    }
-    Eigen::Matrix2d m;
-    m << n[0], n[1], n[2], n[3];
-    const auto e = Eigenvalues2(m / d);
-    (*eig)[0] = e[0];
-    (*eig)[1] = e[1];
-    return true;
+    return PlanarPoint(MakePlanarFrames(p.planar_problem.truth),
+                       MakePlanarFrames(p.planar_problem.estimate), x, z, nullptr, eig->data());
   }
-  *dim = 3;
-  ClosedLoop cl;
-  if (!ComputeClosedLoop(geometry::MakeViews(p.truth, p.estimate), geometry::MakeViews(p.estimate),
-                         p.projection, Eigen::Vector3d(x, y, z), &cl)) {
-    return false;
-  }
-  *eig = Eigenvalues3(cl.M());
-  return true;
+  return RigPoint(geometry::MakeViews(p.truth, p.estimate), geometry::MakeViews(p.estimate),
+                  p.projection, Eigen::Vector3d(x, y, z), nullptr, eig->data());
 }
 
 void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int threads) {

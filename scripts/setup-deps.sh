@@ -14,6 +14,12 @@ packages=(
   # Python module (python/, import vergence) and its pytest suite and example notebook
   python3-dev pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
   jupyter-nbconvert python3-ipykernel
+  # rig formats of other tools (vergence convert): YAML, XML, and the real parsers the
+  # interop tests check against (OpenCV's FileStorage, ROS camera_calibration_parsers)
+  libyaml-cpp-dev libtinyxml2-dev python3-opencv python3-yaml
+  python3-camera-calibration-parsers
+  # fuzzing (scripts/fuzz.sh, and the short corpus run in scripts/test.sh)
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

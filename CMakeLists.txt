@@ -52,6 +52,10 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
 find_package(CLI11 REQUIRED)
+# Rig files of other tools (src/vergence/interop): ROS, Kalibr and easy_handeye2 YAML, MoveIt
+# launch files and URDF.
+find_package(yaml-cpp REQUIRED)
+find_package(tinyxml2 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 if(VERGENCE_BUILD_TESTS)

@@ -1,4 +1,5 @@
-// The library cli_calibration: the commands that need Ceres or OpenCV's vision code,
+// The library cli_calibration: the commands that need Ceres, OpenCV's vision code or the
+// rig formats of other tools (convert),
 // registered by RunCommandLine (run.cc) when a command line needs them.
 #include "commands.h"
 
@@ -7,4 +8,5 @@ extern "C" void vergence_register_calibration_commands(CLI::App* app) {
   vergence::cli::RegisterCalibrate(app);
   vergence::cli::RegisterSimulateLog(app);
   vergence::cli::RegisterTrackMarkers(app);
+  vergence::cli::RegisterConvert(app);
 }

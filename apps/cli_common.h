@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
 #include "vergence/util/units.h"
@@ -26,6 +27,16 @@ void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv = true);
 // --quiet: no progress line. Commands that can run for seconds draw one on stderr when
 // it is a terminal (util/progress.h); their library options take `progress = !*quiet`.
 void AddQuietFlag(CLI::App* app, bool* quiet);
+
+// io::ReadRig (a rig in vergence.rig/1 or another tool's format), printing on stderr what
+// reading another tool's file left out.
+io::RigFile ReadRigArg(const std::string& path, const geometry::RigCheckOptions& check = {});
+
+// The true rig and the estimate describe their cameras alike: a camera with intrinsics in one
+// and none in the other (a tf or URDF file holds poses only) would compare pixels with
+// normalised coordinates. InputError naming both files and the camera.
+void RequireSameCameraModel(const geometry::Rig& truth, const std::string& truth_source,
+                            const geometry::Rig& estimate, const std::string& estimate_source);
 
 // Checks up front that every output folder exists and that no two outputs share a
 // path, so that bad paths fail before any work is done (exit 2).

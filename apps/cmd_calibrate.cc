@@ -1,11 +1,13 @@
 // vergence calibrate: a rig from logged robot motions (docs/method.md, "Calibration").
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "rig_output.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/comparison.h"
 #include "vergence/io/motions_csv.h"
@@ -17,15 +19,28 @@ namespace vergence::cli {
 namespace {
 
 struct CalibrateArgs {
-  std::string log, init, output, report, refine, loss = "cauchy", cameras, points;
+  std::string log, init, output, report, refine, loss = "cauchy", cameras, points, format,
+                                                 camera_frame = "optical", base_frame = "base_link";
   double loss_scale = 1.0;
   int max_iterations = 100, threads = 1;
   uint64_t seed = 1;
   bool quiet = false;
 };
 
+// The side file of a calibration written in another tool's format: the whole calibrated
+// vergence.rig/1 (std, covariance, statistics), which --covariance reads: cal.yaml ->
+// cal.vergence.json.
+std::string SideFile(const std::string& output) {
+  std::string p = output;
+  for (size_t at; (at = p.find("{camera}")) != std::string::npos;) p.replace(at, 8, "rig");
+  const std::filesystem::path path(p);
+  return (path.parent_path() / (path.stem().string() + ".vergence.json")).string();
+}
+
 void Run(const CalibrateArgs& a) {
-  CheckOutputPaths({a.output, a.report});
+  const interop::RigFormat format = OutputFormat(a.format, a.output, "--format");
+  const bool side = format != interop::RigFormat::kVergence;
+  CheckOutputPaths({a.output, a.report, side ? SideFile(a.output) : ""});
   calibration::CalibrateOptions o;
   if (!a.refine.empty()) o.refine = calibration::ParseRefine(a.refine);
   o.loss = calibration::ParseLoss(a.loss);
@@ -46,7 +61,7 @@ void Run(const CalibrateArgs& a) {
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   io::RigFile init;
-  if (!a.init.empty()) init = io::ReadRig(a.init, check);
+  if (!a.init.empty()) init = ReadRigArg(a.init, check);
   const nlohmann::json* base = a.init.empty() ? nullptr : &init.document;
   if (!a.cameras.empty()) {
     // A subset of the log's cameras, by 1-based number (or by name in --init).
@@ -74,7 +89,18 @@ void Run(const CalibrateArgs& a) {
   const calibration::CalibrateSummary s =
       calibration::Calibrate(data, a.init.empty() ? nullptr : &init.rig, o, a.init);
   PendingOutputs files;
-  files.Add(a.output, calibration::CalibratedRigJson(s, base).dump(1) + "\n");
+  const nlohmann::json calibrated = calibration::CalibratedRigJson(s, base);
+  std::string side_file;
+  if (!side) {
+    files.Add(a.output, calibrated.dump(1) + "\n");
+  } else {
+    interop::WriteOptions wo;
+    wo.camera_frame = interop::ParseCameraFrame(a.camera_frame);
+    wo.base_frame = a.base_frame;
+    AddRigFiles(&files, s.rig, format, a.output, wo);
+    side_file = SideFile(a.output);
+    files.Add(side_file, calibrated.dump(1) + "\n");
+  }
   if (!a.report.empty()) {
     files.Add(a.report, calibration::CalibrationReportJson(s, a.log, a.init).dump(2) + "\n");
   }
@@ -87,6 +113,10 @@ void Run(const CalibrateArgs& a) {
       s.cameras.size(), s.cameras.size() == 1 ? "" : "s", a.log.c_str(),
       calibration::ToString(s.loss).c_str(), calibration::ToString(s.refine).c_str(),
       s.termination.c_str(), s.iterations, 1e3 * s.total_seconds);
+  if (side) {
+    std::printf("  rig written as %s to %s; covariance and statistics in %s\n",
+                interop::FormatName(format).c_str(), a.output.c_str(), side_file.c_str());
+  }
   for (size_t i = 0; i < s.cameras.size(); ++i) {
     const calibration::CameraStats& c = s.cameras[i];
     std::printf(
@@ -114,7 +144,7 @@ struct CompareArgs {
 
 void RunCompare(const CompareArgs& a) {
   CheckOutputPaths({a.output});
-  const io::RigFile truth = io::ReadRig(a.truth);
+  const io::RigFile truth = ReadRigArg(a.truth);
   calibration::ComparisonOptions o;
   o.seeds = a.seeds;
   o.samples = a.samples;
@@ -152,8 +182,20 @@ void RegisterCalibrate(CLI::App* app) {
       "poses starts from them; with intrinsics only, from solvePnPRansac; without --init,\n"
       "from a DLT (and everything is refined).");
   cmd->add_option("--log", a->log, "logged motions (vergence.motions/1 CSV)")->required();
-  cmd->add_option("--init", a->init, "nominal rig, or an intrinsics-only rig (vergence.rig/1)");
-  cmd->add_option("-o,--output", a->output, "calibrated rig (vergence.rig/1 JSON)")->required();
+  cmd->add_option("--init", a->init,
+                  "nominal rig, or an intrinsics-only rig (vergence.rig/1, or another tool's: "
+                  "OpenCV, ROS camera_info, Kalibr, ...)");
+  cmd->add_option("-o,--output", a->output,
+                  "calibrated rig: vergence.rig/1 JSON, or the --format of another tool (with "
+                  "{camera} in the name for one file per camera)")
+      ->required();
+  Choices(cmd->add_option("--format", a->format,
+                          "format of --output (default: from its name, vergence for .json): "
+                          "vergence, opencv, ros, kalibr, easy_handeye2, moveit, tf or urdf; "
+                          "other than vergence, the full result (std, covariance) also goes to "
+                          "NAME.vergence.json"),
+          interop::FormatNames());
+  AddFrameOptions(cmd, &a->camera_frame, &a->base_frame, false);
   cmd->add_option("--report", a->report, "calibration report (JSON)");
   Choices(cmd->add_option("--refine", a->refine,
                           "none|intrinsics|distortion|all (default none with --init "

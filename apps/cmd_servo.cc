@@ -54,10 +54,11 @@ void Run(Args a) {
   Require(a.truth.empty() != a.perturb.empty(),
           "give exactly one of --true TRUE.json or --perturb SPEC");
   const geometry::Rig est =
-      geometry::SelectStereoPair(io::ReadRig(a.estimate).rig, a.cameras, a.estimate);
+      geometry::SelectStereoPair(ReadRigArg(a.estimate).rig, a.cameras, a.estimate);
   geometry::Rig truth;
   if (!a.truth.empty()) {
-    truth = geometry::SelectStereoPair(io::ReadRig(a.truth).rig, a.cameras, a.truth);
+    truth = geometry::SelectStereoPair(ReadRigArg(a.truth).rig, a.cameras, a.truth);
+    RequireSameCameraModel(truth, a.truth, est, a.estimate);
   } else {
     truth = ForOption("--perturb", [&] { return geometry::ApplyPerturbation(est, a.perturb); });
     geometry::ValidateRig(truth, "--perturb result");
@@ -147,7 +148,7 @@ void RegisterServo(CLI::App* app) {
       "--perturb), drop@T+D[:P] (frames lost), lose@T+D:CAM (robot feature lost in a\n"
       "camera), spike@T+D:EXTRA (extra latency). Without output flags a one-line summary\n"
       "is printed.");
-  cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 JSON)");
+  cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 or another tool's rig file)");
   cmd->add_option("--estimate", a->estimate, "the controller's rig")->required();
   cmd->add_option("--perturb", a->perturb, PerturbHelp());
   cmd->add_option("--cameras", a->cameras, "pick two cameras A,B of a larger rig");

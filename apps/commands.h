@@ -18,9 +18,10 @@ void RegisterReproduce(CLI::App* app);
 void RegisterCalibrate(CLI::App* app);
 void RegisterSimulateLog(CLI::App* app);
 void RegisterTrackMarkers(CLI::App* app);
+void RegisterConvert(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
-// Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog
-// and RegisterTrackMarkers through its entry vergence_register_calibration_commands.
+// Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog,
+// RegisterTrackMarkers and RegisterConvert through its entry vergence_register_calibration_commands.
 // Registers with the batch layer (batch::ProcessCommands()) every command a manifest
 // may run, its options read from `app`'s parser; call after the Register* calls above.
 void RegisterBatchCommands(const CLI::App* app);

@@ -40,9 +40,11 @@ void AddPlanarFlags(CLI::App* app, MapArgs* a) {
 }
 
 void AddRigFlags(CLI::App* app, MapArgs* a) {
-  app->add_option("--estimate", a->estimate, "calibration the controller uses (rig JSON)")
+  app->add_option("--estimate", a->estimate,
+                  "calibration the controller uses (a rig file: vergence.rig/1 or another tool's, "
+                  "docs/formats.md)")
       ->required();
-  app->add_option("--true", a->truth, "true rig (rig JSON)");
+  app->add_option("--true", a->truth, "true rig (a rig file, any format vergence reads)");
   app->add_option("--perturb", a->perturb, PerturbHelp());
   app->add_option("--cameras", a->cameras,
                   "pick two cameras A,B (names or numbers) of a larger rig");
@@ -96,7 +98,7 @@ void CheckModel(const MapArgs& a) {
 }
 
 geometry::Rig LoadStereo(const std::string& path, const std::string& cameras) {
-  const io::RigFile f = io::ReadRig(path);
+  const io::RigFile f = ReadRigArg(path);
   return geometry::SelectStereoPair(f.rig, cameras, path);
 }
 
@@ -171,6 +173,7 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
     p.truth = p.estimate;
   } else if (!a.truth.empty()) {
     p.truth = LoadStereo(a.truth, a.cameras);
+    RequireSameCameraModel(p.truth, a.truth, p.estimate, a.estimate);
   } else {
     p.truth =
         ForOption("--perturb", [&] { return geometry::ApplyPerturbation(p.estimate, a.perturb); });

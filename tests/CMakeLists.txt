@@ -40,6 +40,7 @@ vergence_test(progress_cli_test SOURCES cli/progress_cli_test.cc)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc
               util/statistics_test.cc util/grid_test.cc util/progress_test.cc
               util/suggest_test.cc util/library_test.cc DEPS vergence_util)
+vergence_test(interop_test SOURCES interop/rig_formats_test.cc DEPS vergence_interop vergence_io)
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 

@@ -4,6 +4,7 @@
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/library.h"
 
 namespace vergence::io {
 namespace {
@@ -107,11 +108,33 @@ geometry::Rig RigFromJson(const json& doc, const std::string& source) {
   return rig;
 }
 
+namespace {
+
+// vergence.rig/1 is JSON; so is OpenCV's FileStorage JSON, told apart by its matrices.
+bool IsVergenceJson(const std::string& text) {
+  size_t b = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+  b = text.find_first_not_of(" \t\r\n", b);
+  if (b == std::string::npos || text[b] != '{') return false;
+  return text.find("opencv-matrix") == std::string::npos ||
+         text.find(kRigFormat) != std::string::npos;
+}
+
+}  // namespace
+
 RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check) {
   RigFile out;
   out.path = path;
-  out.document = ParseJson(ReadFile(path), path);
-  out.rig = RigFromJson(out.document, path);
+  const std::string text = ReadFile(path);
+  if (IsVergenceJson(text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    out.document = ParseJson(text, path);
+    out.rig = RigFromJson(out.document, path);
+  } else {
+    using Read = void(const std::string&, const std::string&, geometry::Rig*, std::string*,
+                      std::vector<std::string>*);
+    util::LibraryFunction<Read>("interop", "vergence_interop_read_rig")(path, text, &out.rig,
+                                                                        &out.format, &out.warnings);
+    out.document = RigToJson(out.rig);
+  }
   geometry::ValidateRig(out.rig, path, check);
   return out;
 }

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "vergence/geometry/rig.h"
 #include "vergence/io/json_text.h"  // ParseJson
@@ -15,6 +16,8 @@ struct RigFile {
   geometry::Rig rig;
   nlohmann::json document;  // the file as read: unknown keys survive a rewrite
   std::string path;
+  std::string format = "vergence";    // interop::FormatNames(): the format the file was in
+  std::vector<std::string> warnings;  // what reading a file of another tool left out
 };
 
 // Parses a rig document. `source` names the file in messages. Cameras without `R`/`c`
@@ -22,7 +25,10 @@ struct RigFile {
 // of the offending field. Does not run ValidateRig.
 geometry::Rig RigFromJson(const nlohmann::json& doc, const std::string& source);
 
-// Reads and parses a file, then validates it with `check`.
+// Reads and parses a file, then validates it with `check`. A file that is not vergence.rig/1
+// JSON is read as a rig of another tool (OpenCV, ROS camera_info, Kalibr, easy_handeye2,
+// MoveIt, tf, URDF: interop/rig_formats.h, detected from the content; the library interop is
+// loaded for it), and `document` is its vergence.rig/1 form.
 RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check = {});
 
 // Serialises a rig. With `base` (a document read earlier), its unknown keys are kept.

@@ -1,0 +1,426 @@
+#include "vergence/interop/rig_formats.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <random>
+
+#include "testing/input_error.h"
+#include "vergence/geometry/camera.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/atomic_file.h"
+
+namespace vergence::interop {
+namespace {
+
+using testing::ExpectInputError;
+
+// A rig of `n` cameras in general position: random rotations and centres, intrinsics with
+// (optionally) skew and 5 or 8 distortion terms.
+geometry::Rig Random(std::mt19937* rng, int n, bool skew, int distortion_terms) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  geometry::Rig rig;
+  for (int i = 0; i < n; ++i) {
+    geometry::Camera c;
+    c.name = "cam_" + std::string(1, static_cast<char>('a' + i));
+    const Eigen::Quaterniond q(Eigen::Vector4d(u(*rng), u(*rng), u(*rng), u(*rng)).normalized());
+    c.R = q.toRotationMatrix();
+    c.c = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)) * 2.0;
+    c.K << 800 + 100 * u(*rng), skew ? 0.5 * u(*rng) : 0.0, 320 + 10 * u(*rng), 0,
+        790 + 100 * u(*rng), 240 + 10 * u(*rng), 0, 0, 1;
+    for (int k = 0; k < distortion_terms; ++k) c.distortion.push_back(0.05 * u(*rng));
+    c.width = 640 + 2 * i;
+    c.height = 480;
+    c.has_intrinsics = c.has_extrinsics = true;
+    rig.cameras.push_back(c);
+  }
+  return rig;
+}
+
+struct Held {
+  bool intrinsics, pose;
+};
+
+void ExpectSame(const geometry::Rig& a, const geometry::Rig& b, Held held,
+                const std::string& what) {
+  ASSERT_EQ(a.cameras.size(), b.cameras.size()) << what;
+  for (size_t i = 0; i < a.cameras.size(); ++i) {
+    const geometry::Camera &x = a.cameras[i], &y = b.cameras[i];
+    EXPECT_EQ(x.name, y.name) << what;
+    if (held.intrinsics) {
+      ASSERT_TRUE(y.has_intrinsics) << what;
+      EXPECT_LE((x.K - y.K).cwiseAbs().maxCoeff(), 1e-12) << what << " K of " << x.name;
+      ASSERT_EQ(x.distortion.size(), y.distortion.size()) << what;
+      for (size_t k = 0; k < x.distortion.size(); ++k) {
+        EXPECT_NEAR(x.distortion[k], y.distortion[k], 1e-15) << what;
+      }
+      EXPECT_EQ(x.width, y.width) << what;
+      EXPECT_EQ(x.height, y.height) << what;
+    } else {
+      EXPECT_FALSE(y.has_intrinsics) << what;
+    }
+    if (held.pose) {
+      ASSERT_TRUE(y.has_extrinsics) << what;
+      EXPECT_LE((x.R - y.R).cwiseAbs().maxCoeff(), 1e-12) << what << " R of " << x.name;
+      EXPECT_LE((x.c - y.c).cwiseAbs().maxCoeff(), 1e-12) << what << " c of " << x.name;
+    } else {
+      EXPECT_FALSE(y.has_extrinsics) << what;
+    }
+  }
+}
+
+// Renders and parses back (one file per camera where the format needs it).
+geometry::Rig RoundTrip(const geometry::Rig& rig, RigFormat f, const std::string& name,
+                        const WriteOptions& wo = {}, const ReadOptions& ro = {}) {
+  const Rendered r = RenderRig(rig, f, name, wo);
+  std::vector<geometry::Rig> parts;
+  std::vector<std::string> names;
+  for (const OutputFile& file : r.files) {
+    EXPECT_EQ(DetectFormat(file.path, file.content), f) << file.path;
+    parts.push_back(ParseRig(file.path, file.content, f, ro).rig);
+    names.push_back(file.path);
+  }
+  return MergeRigs(parts, names);
+}
+
+TEST(RigFormats, EveryFormatRoundTripsWhatItHolds) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const geometry::Rig rig = Random(&rng, 1 + trial % 3, true, trial % 2 ? 8 : 5);
+    const geometry::Rig radtan = Random(&rng, 1 + trial % 3, false, 4);
+    ExpectSame(rig, RoundTrip(rig, RigFormat::kVergence, "r.json"), {true, true}, "vergence");
+    for (const char* ext : {"r.yaml", "r.xml", "r.json"}) {
+      ExpectSame(rig, RoundTrip(rig, RigFormat::kOpenCv, ext), {true, true}, ext);
+    }
+    ExpectSame(rig, RoundTrip(rig, RigFormat::kRos, "r-{camera}.yaml"), {true, false}, "ros");
+    for (CameraFrame frame : {CameraFrame::kOptical, CameraFrame::kBody}) {
+      WriteOptions wo;
+      wo.camera_frame = frame;
+      for (auto [f, name] : {std::pair{RigFormat::kTf, "r.tf"},
+                             {RigFormat::kUrdf, "r.urdf"},
+                             {RigFormat::kMoveit, "r.launch"},
+                             {RigFormat::kEasyHandeye2, "r-{camera}.calib"}}) {
+        ExpectSame(rig, RoundTrip(rig, f, name, wo), {false, true}, FormatName(f));
+      }
+    }
+    // Kalibr: relative poses only; --world with the first camera puts them back.
+    const geometry::Rig chain = RoundTrip(radtan, RigFormat::kKalibr, "camchain.yaml");
+    EXPECT_LE(chain.cameras[0].c.norm(), 1e-15);
+    geometry::Rig world;
+    world.cameras = {radtan.cameras[0]};
+    ExpectSame(radtan, PlaceInWorld(chain, world, "world"), {true, true}, "kalibr");
+  }
+}
+
+TEST(RigFormats, OpenCvReadsTheOtherLayouts) {
+  // cameraMatrix / distCoeffs and rvec + tvec; top-level maps named by camera.
+  const std::string text = R"(%YAML:1.0
+---
+left:
+   cameraMatrix: !!opencv-matrix
+      rows: 3
+      cols: 3
+      dt: d
+      data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]
+   distCoeffs: [ 0.1, -0.01, 0., 0. ]
+   image_size: [ 640, 480 ]
+   rvec: !!opencv-matrix
+      rows: 3
+      cols: 1
+      dt: d
+      data: [ 0., 0., 1.5707963267948966 ]
+   tvec: !!opencv-matrix
+      rows: 3
+      cols: 1
+      dt: d
+      data: [ 1., 2., 3. ]
+)";
+  const geometry::Rig rig = ParseRig("a.yaml", text, DetectFormat("a.yaml", text)).rig;
+  ASSERT_EQ(rig.cameras.size(), 1u);
+  const geometry::Camera& c = rig.cameras[0];
+  EXPECT_EQ(c.name, "left");
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.distortion.size(), 4u);
+  // R = Rz(90°), t = (1, 2, 3): c = -Rᵀ t.
+  EXPECT_NEAR((c.R - geometry::RotZ(M_PI / 2)).cwiseAbs().maxCoeff(), 0, 1e-15);
+  EXPECT_NEAR((c.c - Eigen::Vector3d(-2, 1, -3)).norm(), 0, 1e-15);
+}
+
+TEST(RigFormats, OpenCvStereoCalibrateLayout) {
+  // p2 = R p1 + T with camera 1 at the origin.
+  const std::string text = R"(%YAML:1.0
+M1: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 700., 0., 300., 0., 700., 200., 0., 0., 1. ]
+D1: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ 0., 0., 0., 0., 0. ]
+M2: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 710., 0., 310., 0., 710., 210., 0., 0., 1. ]
+D2: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.1, 0., 0., 0., 0. ]
+R: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]
+T: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [ -0.3, 0., 0. ]
+)";
+  const geometry::Rig rig = ParseRig("s.yml", text, RigFormat::kOpenCv).rig;
+  ASSERT_EQ(rig.cameras.size(), 2u);
+  EXPECT_TRUE(rig.cameras[0].has_extrinsics);
+  EXPECT_NEAR((rig.cameras[1].c - Eigen::Vector3d(0.3, 0, 0)).norm(), 0, 1e-15);
+  EXPECT_DOUBLE_EQ(rig.cameras[1].K(0, 0), 710.0);
+  EXPECT_DOUBLE_EQ(rig.cameras[1].distortion[0], -0.1);
+}
+
+TEST(RigFormats, TfLinesInEveryForm) {
+  // The same transform as flags, ROS 2 positional (quaternion, then yaw pitch roll), ROS 1
+  // with a period, a shell continuation and a Python launch file.
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  const Eigen::Quaterniond q(R);
+  char quat[200];
+  std::snprintf(quat, sizeof quat, "%.17g %.17g %.17g %.17g", q.x(), q.y(), q.z(), q.w());
+  const std::vector<std::string> texts = {
+      std::string(
+          "ros2 run tf2_ros static_transform_publisher --x 1 --y 2 --z 3 --roll 0.1 "
+          "--pitch -0.2 --yaw 0.3 --frame-id base_link --child-frame-id cam_optical_frame\n"),
+      "ros2 run tf2_ros static_transform_publisher 1 2 3 " + std::string(quat) +
+          " base_link cam_optical_frame\n",
+      "# a comment: static_transform_publisher 9 9 9 0 0 0 a b\nrosrun tf "
+      "static_transform_publisher "
+      "1 2 3 0.3 -0.2 0.1 /base_link /cam_optical_frame 100\n",
+      "ros2 run tf2_ros static_transform_publisher \\\n  --x 1 --y 2 --z 3 --yaw 0.3 --pitch -0.2 "
+      "\\\n  --roll 0.1 --frame-id base_link --child-frame-id cam_optical_frame &\n",
+      "Node(\n  package='tf2_ros',\n  executable='static_transform_publisher',\n  arguments=[\n"
+      "    '--frame-id', 'base_link', '--child-frame-id', 'cam_optical_frame',\n"
+      "    '--x', '1', '--y', '2', '--z', '3',  # metres\n"
+      "    '--roll', '0.1', '--pitch', '-0.2', '--yaw', '0.3',\n  ],\n)\n"};
+  for (const std::string& t : texts) {
+    ASSERT_EQ(DetectFormat("x.txt", t), RigFormat::kTf) << t;
+    const geometry::Rig rig = ParseRig("x.txt", t, RigFormat::kTf).rig;
+    ASSERT_EQ(rig.cameras.size(), 1u) << t;
+    EXPECT_EQ(rig.cameras[0].name, "cam");
+    EXPECT_LE((rig.cameras[0].R.transpose() - R).cwiseAbs().maxCoeff(), 1e-15) << t;
+    EXPECT_LE((rig.cameras[0].c - Eigen::Vector3d(1, 2, 3)).norm(), 1e-15) << t;
+  }
+}
+
+TEST(RigFormats, ChainsAreComposedAndBodyFramesTurned) {
+  // base -> camera_link (body, REP 103) -> camera_optical_frame (the standard rpy
+  // -pi/2, 0, -pi/2): the camera's optical frame looks along the body's x axis.
+  const std::string t =
+      "ros2 run tf2_ros static_transform_publisher --x 1 --y 0 --z 0.5 --yaw 3.141592653589793 "
+      "--frame-id base_link --child-frame-id camera_link\n"
+      "ros2 run tf2_ros static_transform_publisher --roll -1.5707963267948966 --yaw "
+      "-1.5707963267948966 --frame-id camera_link --child-frame-id camera_color_optical_frame\n";
+  const geometry::Rig rig = ParseRig("chain.txt", t, RigFormat::kTf).rig;
+  ASSERT_EQ(rig.cameras.size(), 1u);
+  EXPECT_EQ(rig.cameras[0].name, "camera_color");
+  // The body x axis points along -x of the base (yaw pi): so does the optical axis.
+  EXPECT_LE((rig.cameras[0].OpticalAxis() - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-12);
+  // The same camera given by its body frame only (auto: "_link" is a body frame).
+  const std::string body =
+      "ros2 run tf2_ros static_transform_publisher --x 1 --y 0 --z 0.5 --yaw 3.141592653589793 "
+      "--frame-id base_link --child-frame-id camera_link\n";
+  const ReadResult b = ParseRig("body.txt", body, RigFormat::kTf);
+  EXPECT_LE((b.rig.cameras[0].R - rig.cameras[0].R).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_EQ(b.warnings.size(), 1u);
+  EXPECT_NE(b.warnings[0].find("body frame"), std::string::npos);
+  // Image down (optical y) is the base's -z when the body's z is up.
+  EXPECT_LE((rig.cameras[0].R.row(1).transpose() - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+}
+
+TEST(RigFormats, UrdfLeavesOutCamerasBehindMovableJoints) {
+  const std::string urdf = R"(<?xml version="1.0"?>
+<robot name="cell">
+  <link name="world"/><link name="base_link"/><link name="arm"/><link name="wrist_cam_optical_frame"/>
+  <link name="left_optical_frame"/>
+  <joint name="w" type="fixed"><parent link="world"/><child link="base_link"/>
+    <origin xyz="0 0 1" rpy="0 0 0"/></joint>
+  <joint name="j1" type="revolute"><parent link="base_link"/><child link="arm"/>
+    <origin xyz="0 0 0.3"/></joint>
+  <joint name="c" type="fixed"><parent link="arm"/><child link="wrist_cam_optical_frame"/></joint>
+  <joint name="l" type="fixed"><parent link="base_link"/><child link="left_optical_frame"/>
+    <origin xyz="0.5 0 0.2" rpy="0 1.5707963267948966 0"/></joint>
+</robot>)";
+  ReadOptions ro;
+  ro.base_frame = "base_link";
+  const ReadResult r = ParseRig("cell.urdf", urdf, RigFormat::kUrdf, ro);
+  ASSERT_EQ(r.rig.cameras.size(), 1u);
+  EXPECT_EQ(r.rig.cameras[0].name, "left");
+  EXPECT_LE((r.rig.cameras[0].c - Eigen::Vector3d(0.5, 0, 0.2)).norm(), 1e-15);  // in base_link
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("wrist_cam_optical_frame"), std::string::npos);
+  // Without --base-frame: the one root (world), 1 m lower.
+  EXPECT_NEAR(ParseRig("cell.urdf", urdf, RigFormat::kUrdf).rig.cameras[0].c.z(), 1.2, 1e-15);
+}
+
+TEST(RigFormats, EasyHandeyeLayouts) {
+  const std::string eh2 = R"(parameters:
+  name: demo
+  calibration_type: eye_on_base
+  robot_base_frame: panda_link0
+  robot_effector_frame: panda_link8
+  tracking_base_frame: cam0_optical_frame
+  tracking_marker_frame: marker
+  freehand_robot_movement: true
+transform:
+  translation: {x: 1.0, y: -0.5, z: 0.25}
+  rotation: {x: 0, y: 0, z: 0.7071067811865476, w: 0.7071067811865476}
+)";
+  const geometry::Rig a = ParseRig("a.calib", eh2, DetectFormat("a.calib", eh2)).rig;
+  ASSERT_EQ(a.cameras.size(), 1u);
+  EXPECT_EQ(a.cameras[0].name, "cam0");
+  EXPECT_LE((a.cameras[0].c - Eigen::Vector3d(1, -0.5, 0.25)).norm(), 1e-15);
+  EXPECT_LE((a.cameras[0].R.transpose() - geometry::RotZ(M_PI / 2)).cwiseAbs().maxCoeff(), 1e-15);
+  const std::string ros1 = R"(eye_on_hand: false
+robot_base_frame: base
+tracking_base_frame: cam0_optical_frame
+transformation: {x: 1.0, y: -0.5, z: 0.25, qx: 0, qy: 0, qz: 0.7071067811865476, qw: 0.7071067811865476}
+)";
+  const geometry::Rig b = ParseRig("b.yaml", ros1, DetectFormat("b.yaml", ros1)).rig;
+  EXPECT_LE((b.cameras[0].c - a.cameras[0].c).norm(), 1e-15);
+  std::string in_hand = eh2;
+  in_hand.replace(in_hand.find("eye_on_base"), 11, "eye_in_hand");
+  ExpectInputError([&] { ParseRig("h.calib", in_hand, RigFormat::kEasyHandeye2); }, "eye-in-hand");
+}
+
+TEST(RigFormats, ErrorsNameTheFileTheLineAndTheField) {
+  ExpectInputError([] { DetectFormat("e.yaml", "  \n"); }, "e.yaml: the file is empty");
+  ExpectInputError([] { DetectFormat("x.yaml", "a: 1\n"); }, "not a rig format vergence knows");
+  ExpectInputError(
+      [] {
+        ParseRig("k.yaml", "cam0:\n  camera_model: omni\n  intrinsics: [1, 1, 1, 1]\n",
+                 RigFormat::kKalibr);
+      },
+      "k.yaml:2: field 'cam0.camera_model': camera model 'omni' is not supported");
+  ExpectInputError(
+      [] {
+        ParseRig("k.yaml",
+                 "cam0:\n  camera_model: pinhole\n  intrinsics: [1, 1, 1]\n"
+                 "  resolution: [640, 480]\n",
+                 RigFormat::kKalibr);
+      },
+      "k.yaml:3: field 'cam0.intrinsics': expected 4 numbers, got 3");
+  ExpectInputError(
+      [] {
+        ParseRig("k.yaml",
+                 "cam0:\n  camera_model: pinhole\n  intrinsics: [1, 1, 1, 1]\n"
+                 "  distortion_model: equidistant\n  resolution: [640, 480]\n",
+                 RigFormat::kKalibr);
+      },
+      "distortion model 'equidistant' is not supported");
+  ExpectInputError(
+      [] {
+        ParseRig("t.txt", "static_transform_publisher 1 2 3 0 0 0 2 base cam\n", RigFormat::kTf);
+      },
+      "t.txt:1: expected a unit quaternion");
+  ExpectInputError(
+      [] {
+        ParseRig("t.txt", "static_transform_publisher 1 2 nan 0 0 0 base cam\n", RigFormat::kTf);
+      },
+      "expected a finite number, got 'nan'");
+  ExpectInputError([] { ParseRig("u.urdf", "<robot><joint>", RigFormat::kUrdf); },
+                   "u.urdf:1: not valid XML");
+  ExpectInputError(
+      [] {
+        ParseRig("r.yaml",
+                 "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+                 "  data: [1, 0, 0, 0, 1, 0, 0, 0]\n",
+                 RigFormat::kRos);
+      },
+      "r.yaml:6: field 'camera_matrix.data': expected 9 numbers, got 8");
+  ExpectInputError(
+      [] {
+        ParseRig("r.yaml",
+                 "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: "
+                 "[1, 0, 0, 0, 1, 0, 0, 0, 1]}\ndistortion_model: equidistant\n",
+                 RigFormat::kRos);
+      },
+      "distortion model 'equidistant' is not supported");
+  // A reflection given as R.
+  ExpectInputError(
+      [] {
+        ParseRig("o.yml",
+                 "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                 "   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\nR: !!opencv-matrix\n   rows: 3\n"
+                 "   cols: 3\n   dt: d\n   data: [ -1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n"
+                 "T: [ 0., 0., 0. ]\n",
+                 RigFormat::kOpenCv);
+      },
+      "field 'R': not a rotation: det R = -1");
+  ExpectInputError([] { ParseFormat("kalbr", "--to"); }, "did you mean 'kalibr'");
+}
+
+TEST(RigFormats, WritersRefuseWhatTheFormatCannotHold) {
+  std::mt19937 rng(3);
+  const geometry::Rig skewed = Random(&rng, 2, true, 5);
+  ExpectInputError([&] { RenderRig(skewed, RigFormat::kKalibr, "c.yaml"); },
+                   "which Kalibr's pinhole [fu fv pu pv] cannot hold");
+  geometry::Rig k3 = Random(&rng, 2, false, 5);
+  k3.cameras[0].distortion[4] = 0.0;
+  k3.cameras[1].distortion[4] = 0.01;
+  ExpectInputError([&] { RenderRig(k3, RigFormat::kKalibr, "c.yaml"); },
+                   "camera 'cam_b': has k3 = 0.01");
+  ExpectInputError([&] { RenderRig(k3, RigFormat::kRos, "left.yaml"); },
+                   "put {camera} in the output name");
+  geometry::Rig intrinsics_only = k3;
+  intrinsics_only.cameras[0].has_extrinsics = false;
+  ExpectInputError([&] { RenderRig(intrinsics_only, RigFormat::kTf, "t.txt"); },
+                   "camera 'cam_a' has no pose");
+  const Rendered ros = RenderRig(k3, RigFormat::kRos, "{camera}.yaml");
+  ASSERT_EQ(ros.files.size(), 2u);
+  EXPECT_EQ(ros.files[1].path, "cam_b.yaml");
+  ASSERT_FALSE(ros.warnings.empty());
+  EXPECT_NE(ros.warnings.back().find("holds no camera pose"), std::string::npos);
+}
+
+TEST(RigFormats, MergeAndPick) {
+  std::mt19937 rng(5);
+  const geometry::Rig a = Random(&rng, 2, false, 5);
+  ExpectInputError(
+      [&] {
+        MergeRigs({a, a}, {"a.json", "b.json"});
+      },
+      "camera 'cam_a' is in a.json and in b.json");
+  const geometry::Rig picked = PickCameras(a, "cam_b,1", "out");
+  ASSERT_EQ(picked.cameras.size(), 2u);
+  EXPECT_EQ(picked.cameras[0].name, "cam_b");
+  ExpectInputError([&] { PickCameras(a, "cam_c", "out"); }, "no camera 'cam_c'");
+}
+
+TEST(RigFormats, IoReadRigLoadsTheLibraryForOtherFormats) {
+  // io::ReadRig (what every command uses) reads a file of another tool through this library.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vergence_interop";
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(11);
+  const geometry::Rig rig = Random(&rng, 2, false, 4);
+  const std::string path = (dir / "camchain.yaml").string();
+  WriteFileAtomic(path, RenderRig(rig, RigFormat::kKalibr, path).files[0].content);
+  const io::RigFile f = io::ReadRig(path);
+  EXPECT_EQ(f.format, "kalibr");
+  ASSERT_EQ(f.rig.cameras.size(), 2u);
+  EXPECT_EQ(f.document["cameras"][1]["name"], "cam_b");
+}
+
+}  // namespace
+}  // namespace vergence::interop

@@ -17,7 +17,7 @@ packages=(
   # rig formats of other tools (vergence convert): YAML, XML, and the real parsers the
   # interop tests check against (OpenCV's FileStorage, ROS camera_calibration_parsers)
   libyaml-cpp-dev libtinyxml2-dev python3-opencv python3-yaml
-  python3-camera-calibration-parsers
+  python3-camera-calibration-parsers libcamera-calibration-parsers-dev
   # fuzzing (scripts/fuzz.sh, and the short corpus run in scripts/test.sh)
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )

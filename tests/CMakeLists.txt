@@ -33,6 +33,7 @@ vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
               DEPS vergence_calibration vergence_calibration_report vergence_report)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
@@ -75,3 +76,30 @@ add_test(NAME vti_read_by_vtk
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/report/vti_check.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT 300)
+
+# Rig files against the real parsers (issue 12 §2): OpenCV's cv2.FileStorage and
+# cv2.stereoCalibrate (python3-opencv), ROS camera_calibration_parsers (Python, and the C++
+# library's reader and writer through ros_camera_info_tool), and the conventions through a
+# NumPy composition compared with the vergence module's projection.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(ROS_CCP QUIET IMPORTED_TARGET camera_calibration_parsers)
+endif()
+set(ros_tool_arg "")
+if(ROS_CCP_FOUND)
+  add_executable(ros_camera_info_tool interop/ros_camera_info_tool.cc)
+  target_link_libraries(ros_camera_info_tool PRIVATE PkgConfig::ROS_CCP)
+  # ROS 1's message headers use std::allocator<void>::rebind, gone in C++20.
+  set_target_properties(ros_camera_info_tool PROPERTIES CXX_STANDARD 17)
+  set(ros_tool_arg --ros-tool $<TARGET_FILE:ros_camera_info_tool>)
+else()
+  message(STATUS "vergence: ROS camera_calibration_parsers (C++) not found: the interop check "
+                 "uses its Python reader only (libcamera-calibration-parsers-dev)")
+endif()
+if(VERGENCE_PYTHON)
+  add_test(NAME interop_real_parsers
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/interop/real_parsers_check.py
+                   --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR}
+                   --python-dir ${CMAKE_BINARY_DIR}/python ${ros_tool_arg})
+  set_tests_properties(interop_real_parsers PROPERTIES TIMEOUT 300)
+endif()

@@ -1,4 +1,7 @@
 // vergence convert: a rig from and to the files of other tools (interop/rig_formats.h).
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -19,6 +22,23 @@ struct ConvertArgs {
                                         out_base = "base_link";
   bool quiet = false;
 };
+
+// --world x,y,z,qx,qy,qz,qw: the first camera's optical frame in the world (T_base_cam0, the
+// quaternion in ROS order), as a one-camera rig.
+geometry::Rig WorldPose(const std::string& text) {
+  const std::vector<double> v = ParseDoubleList(text, "--world", 7);
+  const double n = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+  Require(std::abs(n - 1.0) <= 1e-3,
+          "--world: x,y,z,qx,qy,qz,qw needs a unit quaternion, got norm " + std::to_string(n));
+  geometry::Camera c;
+  c.name = "world";
+  c.R = Eigen::Quaterniond(v[6] / n, v[3] / n, v[4] / n, v[5] / n).toRotationMatrix().transpose();
+  c.c = {v[0], v[1], v[2]};
+  c.has_extrinsics = true;
+  geometry::Rig r;
+  r.cameras = {c};
+  return r;
+}
 
 void Run(const ConvertArgs& a) {
   Require(a.files.size() >= 2, "expected IN [IN ...] OUT: at least one input and the output");
@@ -50,10 +70,16 @@ void Run(const ConvertArgs& a) {
     document = io::ReadRig(inputs[0], check).document;
   }
   if (!a.world.empty()) {
-    const interop::ReadResult w = interop::ReadRigFile(a.world, std::nullopt, ro);
-    for (const std::string& s : w.warnings) std::cerr << "vergence: warning: " << s << "\n";
-    geometry::ValidateRig(w.rig, a.world, check);
-    rig = interop::PlaceInWorld(rig, w.rig, a.world);
+    geometry::Rig world;
+    if (!std::filesystem::exists(a.world) && a.world.find(',') != std::string::npos) {
+      world = WorldPose(a.world);  // T_base_cam0 given inline
+    } else {
+      const interop::ReadResult w = interop::ReadRigFile(a.world, std::nullopt, ro);
+      for (const std::string& s : w.warnings) std::cerr << "vergence: warning: " << s << "\n";
+      world = w.rig;
+    }
+    geometry::ValidateRig(world, a.world, check);
+    rig = interop::PlaceInWorld(rig, world, "--world");
   }
   if (!a.cameras.empty()) rig = interop::PickCameras(rig, a.cameras, out);
   geometry::ValidateRig(rig, out, check);
@@ -98,8 +124,9 @@ void RegisterConvert(CLI::App* app) {
           interop::FormatNames());
   cmd->add_option("--cameras", a->cameras, "write only these cameras (names or 1-based numbers)");
   cmd->add_option("--world", a->world,
-                  "a rig or hand-eye file whose first posed camera is the pose in the world of "
-                  "the inputs' first camera");
+                  "a rig or hand-eye file whose first posed camera (or the camera of the same "
+                  "name) is the pose in the world of the inputs' first camera; or that pose "
+                  "inline, x,y,z,qx,qy,qz,qw (T_base_cam0, the optical frame)");
   AddFrameOptions(cmd, &a->camera_frame, &a->base_frame, true);
   Choices(cmd->add_option("--out-camera-frame", a->out_frame,
                           "child frame written for each camera in tf, urdf, moveit and "

@@ -59,8 +59,7 @@ void Run(const Args& a, bool planar) {
   // Probability of stability: draws around the estimate (validated before any work).
   stability::RigCovariance cov;
   if (!a.map.covariance.empty()) {
-    cov = io::CovarianceFromJson(io::ParseJson(ReadFile(a.map.covariance), a.map.covariance),
-                                 a.map.covariance);
+    cov = io::ReadCovariance(a.map.covariance);
   }
   stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
   stability::SampledOptions so;

@@ -167,10 +167,10 @@ void BindGeometry(py::module_& m) {
       "The rig parameters: name, user unit, factor to SI, the SI value that changes nothing.");
 
   py::class_<PyRig>(m, "Rig",
-                    "A rig: an ordered list of cameras (camera 1 is rig[0]), read from and "
-                    "written to the vergence.rig/1 JSON format (docs/formats.md), the one rig "
-                    "format the vergence command reads. Keys vergence does not know survive "
-                    "load() then save().")
+                    "A rig: an ordered list of cameras (camera 1 is rig[0]), read from "
+                    "vergence.rig/1 JSON or another tool's rig file (OpenCV, ROS camera_info, "
+                    "Kalibr, easy_handeye2, MoveIt, tf, URDF: docs/formats.md) and written as "
+                    "vergence.rig/1. Keys vergence does not know survive load() then save().")
       .def(py::init([](std::vector<Camera> cameras) {
              PyRig r;
              r.rig.cameras = std::move(cameras);
@@ -178,8 +178,9 @@ void BindGeometry(py::module_& m) {
            }),
            py::arg("cameras"))
       .def_static("load", &LoadRig, py::arg("path"), py::arg("require_extrinsics") = true,
-                  "Reads and validates a vergence.rig/1 file (InputError naming the file and "
-                  "field). require_extrinsics=False accepts intrinsics-only rigs.")
+                  "Reads and validates a rig file: vergence.rig/1, or another tool's format "
+                  "detected from its content (InputError naming the file and field). "
+                  "require_extrinsics=False accepts intrinsics-only rigs.")
       .def_static(
           "from_json",
           [](const py::object& doc, const std::string& source, bool require_extrinsics) {

@@ -42,7 +42,7 @@ bool SampledModel(const std::string& model) {
 geometry::RigCovariance CovarianceFrom(const py::handle& obj) {
   if (py::isinstance<py::str>(obj)) {
     const std::string path = obj.cast<std::string>();
-    return io::CovarianceFromJson(io::ParseJson(ReadFile(path), path), path);
+    return io::ReadCovariance(path);
   }
   return obj.cast<geometry::RigCovariance>();
 }
@@ -452,7 +452,7 @@ void BindStability(py::module_& m) {
       .def_static(
           "load",
           [](const std::string& path) {
-            return io::CovarianceFromJson(io::ParseJson(ReadFile(path), path), path);
+            return io::ReadCovariance(path);
           },
           py::arg("path"), "The covariance of a rig file written by calibrate.")
       .def_readonly("parameters", &geometry::RigCovariance::parameters)

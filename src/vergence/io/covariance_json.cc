@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "vergence/io/json_text.h"
+#include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
 namespace vergence::io {
@@ -40,6 +42,18 @@ geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std:
   Require(out.matrix.isApprox(out.matrix.transpose(), 1e-6) || out.matrix.norm() == 0,
           "the covariance matrix must be symmetric", source, 0, "covariance.matrix");
   return out;
+}
+
+geometry::RigCovariance ReadCovariance(const std::string& path) {
+  const std::string text = ReadFile(path);
+  size_t b = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+  b = text.find_first_not_of(" \t\r\n", b);
+  Require(b != std::string::npos && text[b] == '{',
+          "not a vergence.rig/1 document: a covariance comes from the rig JSON that vergence "
+          "calibrate writes (other tools' rig formats hold none; calibrate -o FILE --format FMT "
+          "writes it to STEM.vergence.json beside FILE)",
+          path);
+  return CovarianceFromJson(ParseJson(text, path), path);
 }
 
 }  // namespace vergence::io

@@ -12,4 +12,9 @@ namespace vergence::io {
 // Throws InputError naming `source` and the field.
 geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source);
 
+// Reads the covariance of a rig document file. A file that is not JSON (another tool's rig
+// format, which holds no covariance) is refused with a message that says where calibrate puts
+// it.
+geometry::RigCovariance ReadCovariance(const std::string& path);
+
 }  // namespace vergence::io

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -17,7 +18,8 @@ namespace {
 
 struct Args {
   MapArgs map;
-  std::string point;
+  std::string point, gains, latencies;
+  double margin_gain = NAN, max_extra_latency = 1.0;
   OutputFlags out;
   bool quiet = false;
 };
@@ -29,8 +31,14 @@ std::string ComplexText(const std::complex<double>& c) {
 }
 
 void RunPoint(const Args& a, bool planar) {
-  Require(a.out.csv.empty() && a.out.png.empty(),
-          "--point prints one result: use --json, not --csv/--png");
+  const bool latency_map = !a.gains.empty() || !a.latencies.empty();
+  Require(latency_map || (a.out.csv.empty() && a.out.png.empty()),
+          "--point prints one result: use --json, not --csv/--png (or map it over "
+          "--gains and --latencies)");
+  Require(!latency_map || (!a.gains.empty() && !a.latencies.empty()),
+          "a (gain, latency) map needs both --gains MIN:MAX:N and --latencies MIN:MAX:N");
+  Require(!latency_map || a.out.json.empty(),
+          "the (gain, latency) map is written with --csv and --png");
   const std::vector<double> p = ParseDoubleList(a.point, "--point", planar ? -1 : 3);
   Require(p.size() == 3 || (planar && p.size() == 2),
           "--point: expected x,y,z (planar: x,z or x,0,z), got '" + a.point + "'");
@@ -46,18 +54,55 @@ void RunPoint(const Args& a, bool planar) {
                      ": M is undefined there (behind a camera or a rank-deficient triangulation)");
   bool cont_stable = true;
   for (int k = 0; k < dim; ++k) cont_stable = cont_stable && eig[k].real() > 0;
+  if (latency_map) {
+    CheckOutputPaths({a.out.csv, a.out.png});
+    const GridAxis gains = RequireAxis(a.gains, "--gains", "(gains, 1/s)");
+    const GridAxis lat = RequireAxis(a.latencies, "--latencies", "(latencies, s)");
+    const stability::GainLatencyMap m = ForOption("--gains", [&] {
+      return stability::ComputeGainLatencyMap(so, eig.data(), dim, gains.min, gains.max, gains.n,
+                                              lat.min, lat.max, lat.n);
+    });
+    int64_t stable = 0;
+    for (uint8_t v : m.stable) stable += v;
+    PendingOutputs files;
+    files.Add(a.out.csv, report::GainLatencyCsv(m));
+    if (!a.out.png.empty()) {
+      char title[200];
+      std::snprintf(title, sizeof title, "Sampled loop at (%g, %g, %g), T = %g s: gain vs latency",
+                    x, y, z, so.period);
+      files.Add(a.out.png, report::RenderGainLatencyPng(m, title));
+    }
+    files.WriteAll();
+    if (a.out.csv != "-") {
+      std::printf("(gain, latency) map at (%g, %g, %g): %zu x %zu cells, %lld stable\n", x, y, z,
+                  m.gains.size(), m.latencies.size(), static_cast<long long>(stable));
+    }
+    return;
+  }
   stability::GainBounds g;
   if (cont_stable) g = stability::ComputeGainBounds(so, eig.data(), dim);
+  std::optional<stability::DelayMargins> dm;
+  stability::SampledOptions at_gain = so;
+  if (!std::isnan(a.margin_gain)) {
+    Require(std::isfinite(a.margin_gain) && a.margin_gain > 0, "--gain: must be > 0 (1/s)");
+    at_gain.integral_gain = so.gain > 0 ? so.integral_gain / so.gain * a.margin_gain : 0.0;
+    at_gain.gain = a.margin_gain;
+    dm = ForOption("--max-extra-latency", [&] {
+      return stability::ComputeDelayMargins(at_gain, eig.data(), dim, a.max_extra_latency);
+    });
+  }
   if (!a.out.json.empty()) {
-    const nlohmann::json j = report::GainBoundsPointJson(
-        {x, y, z}, so, {eig.begin(), eig.begin() + dim}, cont_stable, g, r.inputs);
+    nlohmann::json j = report::GainBoundsPointJson({x, y, z}, so, {eig.begin(), eig.begin() + dim},
+                                                   cont_stable, g, r.inputs);
+    if (dm) j["delay_margin"] = report::DelayMarginJson(at_gain, *dm, a.max_extra_latency);
     PendingOutputs files;
     files.Add(a.out.json, j.dump(2) + "\n");
     files.WriteAll();
     return;
   }
-  std::printf("gain bounds at (%g, %g, %g), T = %g s, delay %d sample%s\n", x, y, z, so.period,
-              so.delay, so.delay == 1 ? "" : "s");
+  std::printf("gain bounds at (%g, %g, %g), T = %g s, latency %.4g s (%d sample%s%s)\n", x, y, z,
+              so.period, so.Latency(), so.delay, so.delay == 1 ? "" : "s",
+              so.delay_fraction > 0 ? (" + " + std::to_string(so.delay_fraction)).c_str() : "");
   std::printf("  eigenvalues of M  ");
   for (int k = 0; k < dim; ++k) std::printf("%s%s", k ? ", " : "", ComplexText(eig[k]).c_str());
   std::printf("\n");
@@ -68,6 +113,20 @@ void RunPoint(const Args& a, bool planar) {
   std::printf("  k_max = %.6g   (largest stable gain%s)\n", g.k_max,
               g.k_max_unbounded ? ", search limit reached" : "");
   std::printf("  k_osc = %.6g   (largest gain without oscillation)\n", g.k_osc);
+  if (dm) {
+    auto extra = [&](double v, bool holds_now, bool unbounded, const char* what) {
+      if (!holds_now) {
+        std::printf("  at gain %g: %s already at latency %.4g s\n", at_gain.gain, what,
+                    at_gain.Latency());
+      } else {
+        std::printf("  at gain %g: %s up to %.6g s more latency (%.4g s in all)%s\n", at_gain.gain,
+                    what[0] == 'u' ? "stable" : "free of oscillation", v, at_gain.Latency() + v,
+                    unbounded ? ", search limit reached" : "");
+      }
+    };
+    extra(dm->stable_s, dm->stable_now, dm->stable_unbounded, "unstable");
+    extra(dm->overdamped_s, dm->overdamped_now, dm->overdamped_unbounded, "oscillating");
+  }
 }
 
 void RunMap(const Args& a, bool planar) {
@@ -92,8 +151,8 @@ void RunMap(const Args& a, bool planar) {
   const double kmin = finite.empty() ? NAN : *std::min_element(finite.begin(), finite.end());
   const double kmed = util::UpperMedian(finite);
   if (!a.out.Any()) {
-    std::printf("gain bounds over %s points (T = %g s, delay %d)\n",
-                Thousands(map.Points()).c_str(), so.period, so.delay);
+    std::printf("gain bounds over %s points (T = %g s, latency %.4g s)\n",
+                Thousands(map.Points()).c_str(), so.period, so.Latency());
     std::printf("  k_max  min %.4g, median %.4g over valid points (0 where unstable)\n", kmin,
                 kmed);
     std::printf("  computed in %.3f s\n", secs);
@@ -135,6 +194,16 @@ void RegisterGainBounds(CLI::App* app) {
     CLI::App* sub = AddGeometrySubcommand(cmd, planar, &a->map);
     AddSampledFlags(sub, &a->map, /*with_model=*/false, /*with_gain=*/false);
     sub->add_option("--point", a->point, "one point x,y,z (m): print k_max and k_osc there");
+    sub->add_option("--gain", a->margin_gain,
+                    "with --point: the delay margins at this gain (1/s): the extra latency the "
+                    "loop takes before it goes unstable, and before it oscillates");
+    sub->add_option("--max-extra-latency", a->max_extra_latency,
+                    "search limit of the delay margins (s, default 1)");
+    sub->add_option("--gains", a->gains,
+                    "with --point: map the loop over gains MIN:MAX:N (1/s) and --latencies "
+                    "(--csv, --png)");
+    sub->add_option("--latencies", a->latencies,
+                    "total latencies MIN:MAX:N (s) of the (gain, latency) map");
     AddOutputFlags(sub, &a->out);
     AddQuietFlag(sub, &a->quiet);
     sub->callback([a, planar] { a->point.empty() ? RunMap(*a, planar) : RunPoint(*a, planar); });

@@ -54,10 +54,10 @@ void Run(Args a) {
   const bool sampled_view = a.map.model == "sampled";
   if (!a.out.Any()) {
     std::printf(
-        "validate: %zu points x %d runs, %lld frames in %.2f s (T = %g s, delay %d, "
+        "validate: %zu points x %d runs, %lld frames in %.2f s (T = %g s, latency %.4g s, "
         "gain %g)\n",
         res.points.size(), a.v.offsets, static_cast<long long>(res.steps), res.seconds, so.period,
-        so.delay, so.gain);
+        so.Latency(), so.gain);
     PrintConfusion("continuous prediction, away from its boundary", res.continuous_away);
     PrintConfusion("sampled prediction, away from its boundary", res.sampled_away);
     PrintConfusion("continuous prediction, all points", res.continuous_all);

@@ -77,6 +77,9 @@ void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain)
   }
   app->add_option("--period", a->period, "sampling period T (s, default 0.063)");
   app->add_option("--delay", a->delay, "delay d in whole samples (default 1)");
+  app->add_option("--latency", a->latency,
+                  "instead of --delay: the total latency in seconds, d whole samples and a "
+                  "fraction f (the command acts from (n + d + f) T; docs/method.md)");
   if (with_gain) app->add_option("--gain", a->gain, "proportional gain k (1/s, default 1)");
   app->add_option("--integral-gain", a->integral_gain, "integral gain k2 (default 0: P control)");
 }
@@ -84,9 +87,14 @@ void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain)
 stability::SampledOptions SampledFrom(const MapArgs& a) {
   stability::SampledOptions o;
   o.period = a.period;
-  o.delay = a.delay;
+  o.delay = a.delay < 0 ? 1 : a.delay;
   o.gain = a.gain;
   o.integral_gain = a.integral_gain;
+  if (!std::isnan(a.latency)) {
+    Require(a.delay < 0, "give --delay (whole samples) or --latency (seconds), not both");
+    Require(std::isfinite(a.period) && a.period > 0, "--period: must be > 0 seconds");
+    o = ForOption("--latency", [&] { return stability::WithLatency(o, a.latency); });
+  }
   o.Check();
   return o;
 }

@@ -254,6 +254,10 @@ def run_commands(r, src):
     r.run("gain-bounds rig --point", ["gain-bounds", "rig", "--estimate", rig, "--perturb",
           "inward=3", "--point", "0,0,0", "--delay", "2", "--json", o + "gain_point_rig.json"],
           {o + "gain_point_rig.json": "vergence.gain-bounds/1"})
+    r.run("gain-bounds rig --point --gain (delay margins, fractional latency)",
+          ["gain-bounds", "rig", "--estimate", rig, "--perturb", "inward=3", "--point", "0,0,0",
+           "--latency", "0.08", "--gain", "3", "--json", o + "gain_margin_rig.json"],
+          {o + "gain_margin_rig.json": "vergence.gain-bounds/1"})
     r.run("gain-bounds planar map", ["gain-bounds", "planar", "--baseline", "2", "--theta",
           "5,5", "--x=-3:3:31", "--z", "0.05:6:30", "--json", o + "gain_map.json"],
           {o + "gain_map.json": "vergence.gain-bounds-map/1"})

@@ -157,6 +157,7 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
         {"criterion", "every root of the sampled loop strictly inside the unit circle"},
         {"period", map.sampled.period},
         {"delay", map.sampled.delay},
+        {"delay_fraction", map.sampled.delay_fraction},
         {"gain", map.sampled.gain},
         {"integral_gain", map.sampled.integral_gain},
         {"stable_points", ds},
@@ -204,6 +205,7 @@ nlohmann::json GainBoundsMapJson(const stability::StabilityMap& map,
   j["format"] = "vergence.gain-bounds-map/1";
   j["period"] = so.period;
   j["delay"] = so.delay;
+  j["delay_fraction"] = so.delay_fraction;
   j["k_max_min"] = k_max_min;
   j["k_max_median"] = k_max_median;
   j["gain_seconds"] = gain_seconds;
@@ -220,6 +222,7 @@ nlohmann::json GainBoundsPointJson(const std::array<double, 3>& point,
                       {"point", point},
                       {"period", so.period},
                       {"delay", so.delay},
+                      {"delay_fraction", so.delay_fraction},
                       {"integral_gain_ratio", so.gain > 0 ? so.integral_gain / so.gain : 0.0},
                       {"continuous_stable", continuous_stable},
                       {"k_max", g.k_max},
@@ -373,6 +376,78 @@ Plot MapPlot(const stability::StabilityMap& map, const MapFigureOptions& options
   }
   for (const MarkerLayer& m : options.markers) plot.Add(m);
   return plot;
+}
+
+nlohmann::json DelayMarginJson(const stability::SampledOptions& at_gain,
+                               const stability::DelayMargins& m, double max_extra_s) {
+  return {{"gain", at_gain.gain},
+          {"latency", at_gain.Latency()},
+          {"stable_at_latency", m.stable_now},
+          {"overdamped_at_latency", m.overdamped_now},
+          {"extra_latency_stable", m.stable_s},
+          {"extra_latency_overdamped", m.overdamped_s},
+          {"stable_unbounded", m.stable_unbounded},
+          {"overdamped_unbounded", m.overdamped_unbounded},
+          {"search_limit", max_extra_s}};
+}
+
+std::string GainLatencyCsv(const stability::GainLatencyMap& m) {
+  std::string out = "gain,latency,stable,overdamped,max_root_modulus\n";
+  char buf[160];
+  for (size_t j = 0; j < m.latencies.size(); ++j) {
+    for (size_t i = 0; i < m.gains.size(); ++i) {
+      const size_t k = j * m.gains.size() + i;
+      std::snprintf(buf, sizeof buf, "%.17g,%.17g,%d,%d,%.17g\n", m.gains[i], m.latencies[j],
+                    m.stable[k], m.overdamped[k], m.max_root_modulus[k]);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+std::vector<uint8_t> RenderGainLatencyPng(const stability::GainLatencyMap& m,
+                                          const std::string& title) {
+  const int nx = static_cast<int>(m.gains.size()), ny = static_cast<int>(m.latencies.size());
+  PlotOptions po;
+  po.title = title;
+  po.width = 1100;
+  po.x_label = "gain k [1/s]";
+  po.y_label = "latency [s]";
+  po.equal_aspect = false;
+  const double dx = nx > 1 ? (m.gains.back() - m.gains.front()) / (nx - 1) : 1.0;
+  const double dy = ny > 1 ? (m.latencies.back() - m.latencies.front()) / (ny - 1) : 1.0;
+  Plot plot(m.gains.front() - dx / 2, m.gains.back() + dx / 2, m.latencies.front() - dy / 2,
+            m.latencies.back() + dy / 2, po);
+  HeatmapLayer heat;
+  heat.nx = nx;
+  heat.ny = ny;
+  heat.x0 = m.gains.front();
+  heat.x1 = m.gains.back();
+  heat.y0 = m.latencies.front();
+  heat.y1 = m.latencies.back();
+  heat.value = m.max_root_modulus;
+  heat.vmin = 0;
+  heat.vmax = 1.5;
+  heat.colorbar_label = "largest root modulus";
+  heat.hatch.resize(m.stable.size());
+  for (size_t k = 0; k < m.stable.size(); ++k) heat.hatch[k] = !m.stable[k];
+  heat.hatch_label = "unstable";
+  plot.Add(std::move(heat));
+  for (int which = 0; which < 2; ++which) {
+    PolylineLayer line;
+    const std::vector<double>& limit =
+        which == 0 ? m.stable_latency_limit : m.overdamped_latency_limit;
+    for (int i = 0; i < nx; ++i) {
+      const double v = limit[i];
+      line.points.push_back({m.gains[i], std::isfinite(v) && v <= m.latencies.back() ? v : NAN});
+    }
+    line.color = which == 0 ? Rgb{220, 30, 30} : Rgb{255, 150, 0};
+    line.style = which == 0 ? LineStyle::kSolid : LineStyle::kDashed;
+    line.thickness = 2.5;
+    line.label = which == 0 ? "stability limit (delay margin)" : "oscillation limit";
+    plot.Add(std::move(line));
+  }
+  return plot.RenderPng();
 }
 
 std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,

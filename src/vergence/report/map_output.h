@@ -110,6 +110,19 @@ std::array<int, 2> FigureAxes(const stability::StabilityMap& map);
 Plot MapPlot(const stability::StabilityMap& map, const MapFigureOptions& options);
 
 // MapPlot rendered as PNG bytes.
+// The delay margins at one gain (gain-bounds --point --gain): "delay_margin" of
+// vergence.gain-bounds/1.
+nlohmann::json DelayMarginJson(const stability::SampledOptions& at_gain,
+                               const stability::DelayMargins& m, double max_extra_s);
+
+// The loop over (gain, latency) at one point (gain-bounds --gains/--latencies): CSV
+// gain,latency,stable,overdamped,max_root_modulus, and a figure of the largest root modulus
+// with the unstable cells hatched and the stability and oscillation limits of the latency
+// drawn (stability::ComputeDelayMargins per gain).
+std::string GainLatencyCsv(const stability::GainLatencyMap& map);
+std::vector<uint8_t> RenderGainLatencyPng(const stability::GainLatencyMap& map,
+                                          const std::string& title);
+
 std::vector<uint8_t> RenderMapPng(const stability::StabilityMap& map,
                                   const MapFigureOptions& options);
 

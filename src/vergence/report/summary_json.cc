@@ -67,6 +67,7 @@ nlohmann::json ValidationJson(const sim::ValidationResult& res, const sim::Valid
                       {"seconds", res.seconds},
                       {"period", s.sampled.period},
                       {"delay", s.sampled.delay},
+                      {"delay_fraction", s.sampled.delay_fraction},
                       {"gain", s.sampled.gain},
                       {"integral_gain", s.sampled.integral_gain},
                       {"offset_m", v.offset_m},
@@ -121,6 +122,7 @@ nlohmann::json MarginJson(bool planar, const stability::PerturbationFamily& fami
   if (sampled) {
     j["sampled"] = {{"period", o.sampled.period},
                     {"delay", o.sampled.delay},
+                    {"delay_fraction", o.sampled.delay_fraction},
                     {"gain", o.sampled.gain},
                     {"integral_gain", o.sampled.integral_gain}};
   }

@@ -101,7 +101,7 @@ ValidationResult Validate(const stability::MapProblem& problem, const stability:
   ServoOptions so = o.servo;
   so.mode = Mode::kFast;
   so.rate_hz = 1 / sm.period;
-  so.latency_s = sm.delay * sm.period;
+  so.latency_s = sm.Latency();  // whole samples and the fraction
   so.gain = sm.gain;
   so.integral_gain = sm.integral_gain;
   so.projection = problem.projection;

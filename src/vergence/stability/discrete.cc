@@ -13,6 +13,25 @@ void SampledOptions::Check() const {
   Require(delay >= 0 && delay <= 1000, "delay: must be a whole number of samples in 0..1000");
   Require(std::isfinite(gain) && gain >= 0, "gain: must be >= 0");
   Require(std::isfinite(integral_gain) && integral_gain >= 0, "integral-gain: must be >= 0");
+  Require(std::isfinite(delay_fraction) && delay_fraction >= 0 && delay_fraction < 1,
+          "delay-fraction: must be in [0, 1) (the latency beyond whole samples, in samples)");
+}
+
+SampledOptions WithLatency(const SampledOptions& o, double latency_s) {
+  Require(std::isfinite(latency_s) && latency_s >= 0, "latency: must be >= 0 seconds");
+  SampledOptions s = o;
+  const double samples = latency_s / o.period;
+  s.delay = static_cast<int>(std::floor(samples));
+  s.delay_fraction = samples - s.delay;
+  // Within rounding of a whole sample: that sample (no spurious extra root at 0).
+  if (s.delay_fraction > 1 - 1e-12) {
+    ++s.delay;
+    s.delay_fraction = 0;
+  } else if (s.delay_fraction < 1e-12) {
+    s.delay_fraction = 0;
+  }
+  s.Check();
+  return s;
 }
 
 std::string ToString(Damping d) {
@@ -29,6 +48,30 @@ std::string ToString(Damping d) {
 std::vector<Complex> CharacteristicPolynomial(const SampledOptions& o, Complex lambda) {
   const int d = o.delay;
   const Complex c = o.period * o.gain * lambda;
+  const double f = o.delay_fraction;
+  if (f > 0) {
+    if (o.integral_gain == 0) {
+      // x^(d+2) - x^(d+1) + c (1 - f) x + c f
+      std::vector<Complex> p(d + 3, 0.0);
+      p[0] = 1.0;
+      p[1] = -1.0;
+      p[d + 1] += c * (1 - f);
+      p[d + 2] += c * f;
+      return p;
+    }
+    // (x - 1)² x^(d+1) + ((1 - f) x + f) (c (x - 1) + c2)
+    //   = x^(d+3) - 2 x^(d+2) + x^(d+1) + c (1 - f) x² + (c2 (1 - f) - c (1 - f) + c f) x
+    //     + (c2 - c) f
+    const Complex c2 = o.period * o.period * o.integral_gain * lambda;
+    std::vector<Complex> p(d + 4, 0.0);
+    p[0] = 1.0;
+    p[1] = -2.0;
+    p[2] += 1.0;
+    p[d + 1] += c * (1 - f);
+    p[d + 2] += c2 * (1 - f) - c * (1 - f) + c * f;
+    p[d + 3] += (c2 - c) * f;
+    return p;
+  }
   if (o.integral_gain == 0) {
     // x^(d+1) - x^d + c
     std::vector<Complex> p(d + 2, 0.0);
@@ -112,6 +155,10 @@ RootSummary Summarise(const Complex* roots, int n) {
 
 RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda) {
   const Complex c = o.period * o.gain * lambda;
+  if (o.delay_fraction > 0) {
+    const std::vector<Complex> roots = PolynomialRoots(CharacteristicPolynomial(o, lambda));
+    return Summarise(roots.data(), static_cast<int>(roots.size()));
+  }
   if (o.integral_gain == 0 && o.delay == 0) {
     const Complex root = 1.0 - c;
     return Summarise(&root, 1);
@@ -183,7 +230,7 @@ GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, in
   for (int i = 0; i < count; ++i) {
     all_real_positive = all_real_positive && lambdas[i].imag() == 0 && lambdas[i].real() > 0;
   }
-  if (o.integral_gain == 0 && o.delay <= 1 && all_real_positive) {
+  if (o.integral_gain == 0 && o.delay <= 1 && o.delay_fraction == 0 && all_real_positive) {
     // Closed forms: d = 0: |1 - Tkλ| < 1 ⇔ k < 2/(Tλ), overdamped ⇔ k ≤ 1/(Tλ);
     // d = 1: k < 1/(Tλ) stable, k ≤ 1/(4Tλ) real roots.
     double lmax = 0;
@@ -206,6 +253,87 @@ GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, in
   g.k_osc = Threshold([&](double k) { return at(k).damping == Damping::kOverdamped; }, start * 0.25,
                       bo.max_gain, bo.relative_tolerance, &unused);
   return g;
+}
+
+DelayMargins ComputeDelayMargins(const SampledOptions& o, const Complex* lambdas, int count,
+                                 double max_extra_s, int steps_per_sample, double tolerance_s) {
+  o.Check();
+  Require(std::isfinite(max_extra_s) && max_extra_s > 0, "max extra latency: must be > 0 s");
+  Require(steps_per_sample >= 1, "steps per sample: must be >= 1");
+  const double base = o.Latency();
+  auto summary = [&](double extra) {
+    return AnalyseEigenvalues(WithLatency(o, base + extra), lambdas, count);
+  };
+  DelayMargins m;
+  const RootSummary now = summary(0);
+  m.stable_now = now.stable;
+  m.overdamped_now = now.stable && now.damping == Damping::kOverdamped;
+  // The first scan step where each property fails, then bisection inside that step.
+  const double step = o.period / steps_per_sample;
+  auto margin = [&](auto holds, bool holds_now, bool* unbounded) {
+    if (!holds_now) return 0.0;
+    double lo = 0;
+    for (double hi = step;; hi = std::min(hi + step, max_extra_s)) {
+      if (!holds(summary(hi))) {
+        while (hi - lo > tolerance_s) {
+          const double mid = 0.5 * (lo + hi);
+          (holds(summary(mid)) ? lo : hi) = mid;
+        }
+        return lo;
+      }
+      lo = hi;
+      if (hi >= max_extra_s) {
+        *unbounded = true;
+        return max_extra_s;
+      }
+    }
+  };
+  m.stable_s =
+      margin([](const RootSummary& s) { return s.stable; }, m.stable_now, &m.stable_unbounded);
+  m.overdamped_s =
+      margin([](const RootSummary& s) { return s.stable && s.damping == Damping::kOverdamped; },
+             m.overdamped_now, &m.overdamped_unbounded);
+  return m;
+}
+
+GainLatencyMap ComputeGainLatencyMap(const SampledOptions& o, const Complex* lambdas, int count,
+                                     double gain_min, double gain_max, int gain_n,
+                                     double latency_min, double latency_max, int latency_n) {
+  o.Check();
+  Require(gain_n >= 1 && latency_n >= 1 && std::isfinite(gain_min) && gain_min >= 0 &&
+              gain_max >= gain_min && std::isfinite(latency_min) && latency_min >= 0 &&
+              latency_max >= latency_min && std::isfinite(gain_max) && std::isfinite(latency_max),
+          "gain-latency map: gains >= 0 and latencies >= 0 as MIN:MAX:N with MIN <= MAX");
+  auto sample = [](double a, double b, int n, int i) {
+    return n == 1 ? a : a + (b - a) * i / (n - 1);
+  };
+  const double ratio = o.gain > 0 ? o.integral_gain / o.gain : 0.0;
+  GainLatencyMap m;
+  for (int i = 0; i < gain_n; ++i) m.gains.push_back(sample(gain_min, gain_max, gain_n, i));
+  for (int j = 0; j < latency_n; ++j) {
+    m.latencies.push_back(sample(latency_min, latency_max, latency_n, j));
+  }
+  const size_t n = static_cast<size_t>(gain_n) * latency_n;
+  m.stable.assign(n, 0);
+  m.overdamped.assign(n, 0);
+  m.max_root_modulus.assign(n, 0.0);
+  for (int i = 0; i < gain_n; ++i) {
+    SampledOptions g = o;
+    g.gain = m.gains[i];
+    g.integral_gain = ratio * g.gain;
+    for (int j = 0; j < latency_n; ++j) {
+      const RootSummary s = AnalyseEigenvalues(WithLatency(g, m.latencies[j]), lambdas, count);
+      const size_t k = static_cast<size_t>(j) * gain_n + i;
+      m.stable[k] = s.stable;
+      m.overdamped[k] = s.stable && s.damping == Damping::kOverdamped;
+      m.max_root_modulus[k] = s.max_modulus;
+    }
+    const DelayMargins dm = ComputeDelayMargins(WithLatency(g, 0.0), lambdas, count,
+                                                std::max(latency_max, g.period) * 1.05);
+    m.stable_latency_limit.push_back(dm.stable_now ? dm.stable_s : NAN);
+    m.overdamped_latency_limit.push_back(dm.overdamped_now ? dm.overdamped_s : NAN);
+  }
+  return m;
 }
 
 }  // namespace vergence::stability

@@ -22,8 +22,8 @@ void MapOptions::Check() const {
           "threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
   if (sampled_stability) {
     sampled_stability->Check();
-    VERGENCE_CHECK(sampled_stability->integral_gain == 0,
-                   "the sampled coefficient test covers P control only");
+    VERGENCE_CHECK(sampled_stability->integral_gain == 0 && sampled_stability->delay_fraction == 0,
+                   "the sampled coefficient test covers P control with whole-sample delays only");
   }
 }
 

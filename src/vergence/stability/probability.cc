@@ -60,7 +60,8 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
   mo.threads = o.threads;
   // P control: the coefficient test in the stability pass (no eigenvalues); PI: the
   // eigenvalue path (ApplySampledModel).
-  const bool coefficients = sampled && sampled->integral_gain == 0 && !o.sampled_eigenvalues;
+  const bool coefficients = sampled && sampled->integral_gain == 0 &&
+                            sampled->delay_fraction == 0 && !o.sampled_eigenvalues;
   if (coefficients) mo.sampled_stability = sampled;
   mo.eigenvalues = sampled != nullptr && !coefficients;
   const int64_t n = static_cast<int64_t>(p.x.n) * p.y.n * p.z.n;

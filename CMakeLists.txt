@@ -24,6 +24,8 @@ option(VERGENCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # compiled for the build machine's vector units; everything else stays generic so
 # that Eigen's alignment matches the Debian-built Ceres.
 option(VERGENCE_NATIVE_KERNELS "Compile the map kernels with -march=native" ON)
+# libFuzzer targets of the parsers (tests/fuzz/; clang only: scripts/fuzz.sh).
+option(VERGENCE_FUZZ "Build the libFuzzer targets in tests/fuzz" OFF)
 
 # Python bindings (python/, `import vergence`): on by default where pybind11 and the
 # Python headers are found. Debian's packages (pybind11, NumPy, pytest) are for the system
@@ -128,4 +130,7 @@ if(VERGENCE_BUILD_TESTS)
 endif()
 if(VERGENCE_BUILD_BENCHMARKS)
   add_subdirectory(tests/benchmarks)
+endif()
+if(VERGENCE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

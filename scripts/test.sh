@@ -7,6 +7,9 @@
 #   scripts/test.sh --tsan       (or SANITIZE=thread) ThreadSanitizer in build-tsan/ over the
 #                                threaded paths: ParallelFor maps and volumes, probability maps,
 #                                validate, the progress line, the batch runner with 2 jobs
+# The normal build ends with a short fuzz run (issue 11 §1, scripts/fuzz.sh): every target's
+# committed corpus plus FUZZ_SECONDS (default 3) s of new inputs each, in build-fuzz/ with
+# clang-14; FUZZ=0 leaves it out, and without clang-14/libFuzzer it says so and is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SANITIZE=${SANITIZE:-0}
@@ -72,3 +75,12 @@ else
 fi
 cmake --build "$BUILD_DIR" -j "$JOBS"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+if [ "$SANITIZE" = 0 ] && [ "${FUZZ:-1}" != 0 ]; then
+  rc=0
+  JOBS=$JOBS scripts/fuzz.sh "${FUZZ_SECONDS:-3}" || rc=$?
+  if [ "$rc" = 77 ]; then
+    echo "fuzz: SKIPPED (clang-14 with libFuzzer not installed; see above)" >&2
+  elif [ "$rc" != 0 ]; then
+    exit "$rc"
+  fi
+fi

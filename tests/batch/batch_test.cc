@@ -392,6 +392,9 @@ TEST(Shard, ParsesSpecsAndSlurmArrays) {
   EXPECT_THROW(ParseShard("0/3"), InputError);
   EXPECT_THROW(ParseShard("4/3"), InputError);
   EXPECT_THROW(ParseShard("x"), InputError);
+  // A long beyond int wrapped to a valid shard (4294967297 -> 1).
+  EXPECT_THROW(ParseShard("4294967297/4294967298"), InputError);
+  EXPECT_THROW(ParseShard("1/99999999999999999999"), InputError);
   auto env = [](std::map<std::string, std::string> vars) {
     return [vars](const char* n) -> const char* {
       const auto it = vars.find(n);

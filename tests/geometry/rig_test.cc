@@ -31,7 +31,10 @@ TEST(Rig, FindCameraByNameOrOneBasedNumber) {
   EXPECT_EQ(FindCamera(rig, "top"), 2);
   EXPECT_EQ(FindCamera(rig, "1"), 0);
   EXPECT_EQ(FindCamera(rig, "3"), 2);
-  for (const char* absent : {"0", "4", "", "-1", "1x", "Left", " 1"}) {
+  // The last two found by fuzzing (servo_fault): std::stol threw out_of_range on numbers
+  // beyond a long ("internal error" from `--perturb 1222...2.y=1`).
+  for (const char* absent :
+       {"0", "4", "", "-1", "1x", "Left", " 1", "99999999999999999999", "4294967297"}) {
     EXPECT_EQ(FindCamera(rig, absent), -1) << "'" << absent << "'";
   }
   Rig named = rig;

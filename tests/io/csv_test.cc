@@ -51,6 +51,15 @@ TEST(Csv, FixedTrimsTrailingZerosAndThePoint) {
   EXPECT_EQ(Fixed(1e20, 2), "100000000000000000000");
 }
 
+// Found by fuzzing (motions_csv): a value too long for fixed notation in the buffer (|v| about
+// 1e30 and up with 9 digits) was written as whatever the buffer held; it is now written in the
+// shortest round-trip form, which reads back to the same double.
+TEST(Csv, FixedFallsBackToShortestFormForHugeValues) {
+  EXPECT_EQ(Fixed(8.888e89, 9), "8.888e+89");
+  EXPECT_EQ(Fixed(-1e300, 4), "-1e+300");
+  EXPECT_EQ(std::stod(Fixed(1.2345678901234567e35, 9)), 1.2345678901234567e35);
+}
+
 TEST(Csv, FixedNeverWritesNegativeZero) {
   EXPECT_EQ(Fixed(-0.0001, 2), "0");
   EXPECT_EQ(Fixed(-0.0, 3), "0");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "testing/input_error.h"
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
@@ -129,6 +130,23 @@ TEST(Margin, ParsersRejectBadSpecs) {
   EXPECT_THROW(ParseRegion("point:0,1,2", 1, true), InputError);  // y != 0 in planar
   // 11 x 11 lattice with step R/5: the integer points with i² + k² <= 25 (Gauss: 81).
   EXPECT_EQ(ParseRegion("disc:0,3,1", 11, true).points.size(), 81u);
+}
+
+// Found by fuzzing (margin_region): a disc sampled 2 x 2 has only the corners of its square,
+// all outside it, and was accepted as an empty region; a box of N = 1e8 per axis asked for
+// 1e24 points (std::bad_alloc). Both are refused with what was wrong.
+TEST(Region, EmptyAndOversizedRegionsAreRefused) {
+  EXPECT_EQ(testing::InputErrorMessage([] { ParseRegion("disc:0,3,1", 2, true); }),
+            "region disc: no sample point falls inside '0,3,1' with 2 region samples (use 1 or "
+            "at least 3)");
+  EXPECT_EQ(ParseRegion("disc:0,3,1", 1, true).points.size(), 1u);
+  EXPECT_EQ(ParseRegion("disc:0,3,1", 3, true).points.size(), 5u);
+  EXPECT_EQ(testing::InputErrorMessage(
+                [] { ParseRegion("x=0:1:100000000,y=0:1:100000000,z=0:1:100000000", 3, false); }),
+            "region 'x=0:1:100000000,y=0:1:100000000,z=0:1:100000000': 1e+24 sample points; at "
+            "most 1000000 are allowed (fewer samples per axis)");
+  EXPECT_EQ(ParseRegion("x=0:1:100,y=0:1:100,z=0:1:100", 3, false).points.size(), 1000000u);
+  EXPECT_THROW(ParseRegion("disc:0,3,1", 1001, true), InputError);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <ostream>
 #include <set>
@@ -56,6 +57,9 @@ int ParseInt(const std::string& s, const std::string& what) {
     pos = std::string::npos;
   }
   Require(pos == s.size() && !s.empty(), what + ": expected an integer, got '" + s + "'");
+  // A long beyond int would wrap (4294967297 -> 1).
+  Require(v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max(),
+          what + ": " + s + " is too large");
   return static_cast<int>(v);
 }
 

@@ -1,6 +1,7 @@
 #include "vergence/geometry/rig.h"
 
 #include <Eigen/LU>
+#include <charconv>
 #include <cmath>
 
 #include "vergence/util/error.h"
@@ -67,8 +68,12 @@ int FindCamera(const Rig& rig, const std::string& key) {
     if (rig.cameras[i].name == key) return static_cast<int>(i);
   }
   if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
-    const long idx = std::stol(key);
-    if (idx >= 1 && idx <= static_cast<long>(rig.cameras.size())) return static_cast<int>(idx - 1);
+    // from_chars: a number too large for a long is no camera (std::stol threw out_of_range).
+    long idx = 0;
+    const auto [end, ec] = std::from_chars(key.data(), key.data() + key.size(), idx);
+    if (ec == std::errc() && idx >= 1 && idx <= static_cast<long>(rig.cameras.size())) {
+      return static_cast<int>(idx - 1);
+    }
   }
   return -1;
 }

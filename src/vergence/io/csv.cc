@@ -63,6 +63,12 @@ void AppendNumber(std::string* out, double v) {
 void AppendFixed(std::string* out, double v, int digits) {
   char buf[40];
   auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, digits);
+  if (ec != std::errc()) {
+    // Too long for fixed notation (|v| >= 1e30 or so): the shortest round-trip form instead
+    // of whatever is left in the buffer.
+    AppendNumber(out, v);
+    return;
+  }
   char* end = ptr;
   const char* dot = nullptr;
   for (char* p = buf; p < end; ++p) {

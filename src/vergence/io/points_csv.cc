@@ -7,9 +7,9 @@
 
 namespace vergence::io {
 
-std::vector<Eigen::Vector3d> ReadPointsCsv(const std::string& spec, bool planar) {
+std::vector<Eigen::Vector3d> ParsePointsCsv(const std::string& text, const std::string& spec,
+                                            bool planar) {
   std::vector<Eigen::Vector3d> points;
-  const std::string text = ReadFile(spec);
   int header_line = 0;
   std::vector<std::string> header;
   int ix = -1, iy = -1, iz = -1;
@@ -40,6 +40,10 @@ std::vector<Eigen::Vector3d> ReadPointsCsv(const std::string& spec, bool planar)
   }
   Require(!points.empty(), "no points (expected a header x,y,z and at least one row)", spec);
   return points;
+}
+
+std::vector<Eigen::Vector3d> ReadPointsCsv(const std::string& path, bool planar) {
+  return ParsePointsCsv(ReadFile(path), path, planar);
 }
 
 }  // namespace vergence::io

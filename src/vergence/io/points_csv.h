@@ -9,7 +9,11 @@
 
 namespace vergence::io {
 
-// Throws InputError naming the file, line and column.
+// Parses the CSV text; `source` names the file in messages. Throws InputError naming the
+// file, line and column.
+std::vector<Eigen::Vector3d> ParsePointsCsv(const std::string& text, const std::string& source,
+                                            bool planar);
+// Reads and parses a file.
 std::vector<Eigen::Vector3d> ReadPointsCsv(const std::string& path, bool planar);
 
 }  // namespace vergence::io

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <nlopt.hpp>
@@ -160,6 +161,23 @@ MapProblem ApplyFamily(const PerturbationFamily& f, const std::vector<double>& p
   return out;
 }
 
+namespace {
+
+// Every margin evaluation visits every point of the region, so a region of more points than
+// this would take days (and a typo like N = 1e8 on three axes asks for 1e24 points): refused
+// before anything is allocated.
+constexpr double kMaxRegionPoints = 1e6;
+
+void RequireRegionSize(double count, const std::string& spec) {
+  if (count <= kMaxRegionPoints) return;
+  char n[32];
+  std::snprintf(n, sizeof(n), "%.6g", count);
+  throw InputError("region '" + spec + "': " + n +
+                   " sample points; at most 1000000 are allowed (fewer samples per axis)");
+}
+
+}  // namespace
+
 Region ParseRegion(const std::string& spec_in, int samples, bool planar,
                    const PointsReader& read_points) {
   Require(samples >= 1 && samples <= 100000, "region-samples: must be in 1..100000");
@@ -181,6 +199,7 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
   } else if (kind == "disc") {
     const std::vector<double> v = ParseDoubleList(spec, "region disc", 3);
     Require(v[2] > 0, "region disc: the radius must be > 0");
+    RequireRegionSize(static_cast<double>(samples) * samples, spec_in);
     for (int i = 0; i < samples; ++i) {
       for (int k = 0; k < samples; ++k) {
         const double u = samples == 1 ? 0 : -1 + 2.0 * i / (samples - 1);
@@ -213,6 +232,7 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
     Require(
         seen[0] && seen[2] && (seen[1] || planar),
         "region: a box needs x, y and z ranges" + std::string(planar ? " (planar: x and z)" : ""));
+    RequireRegionSize(static_cast<double>(axes[0].n) * axes[1].n * axes[2].n, spec_in);
     for (int k = 0; k < axes[2].n; ++k) {
       for (int j = 0; j < axes[1].n; ++j) {
         for (int i = 0; i < axes[0].n; ++i) {
@@ -224,6 +244,10 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
     throw InputError("region: unknown kind '" + kind + "' (expected box, point, disc or points)" +
                      util::DidYouMean(kind, {"box", "point", "disc", "points"}));
   }
+  // A disc sampled 2 x 2 has only its bounding square's corners, all outside it.
+  Require(!r.points.empty(), "region " + kind + ": no sample point falls inside '" + spec +
+                                 "' with " + std::to_string(samples) +
+                                 " region samples (use 1 or at least 3)");
   if (planar) {
     for (const auto& p : r.points) {
       Require(p.y() == 0, "region: the planar problem lives in the x-z plane (y must be 0)");

@@ -60,7 +60,7 @@ void Run(const Args& a, bool planar) {
   stability::RigCovariance cov;
   if (!a.map.covariance.empty()) {
     cov = io::CovarianceFromJson(io::ParseJson(ReadFile(a.map.covariance), a.map.covariance),
-                                 a.map.covariance);
+                                 a.map.covariance, &r.problem.estimate);
   }
   stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
   stability::SampledOptions so;

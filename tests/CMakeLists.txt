@@ -74,3 +74,11 @@ add_test(NAME vti_read_by_vtk
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/report/vti_check.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT 300)
+
+# Hostile and unusual input files against the real binary (issue 11 §3): exit codes, messages
+# naming file/line/field, no output created or changed on rejection. `--write-report` (run by
+# hand) regenerates the table in reports/reliability.md.
+add_test(NAME hostile_inputs
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/reliability/hostile_inputs.py
+                 --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300)

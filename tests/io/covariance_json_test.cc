@@ -39,5 +39,33 @@ TEST(CovarianceJson, MalformedDocumentsNameTheField) {
       std::string::npos);
 }
 
+// Found by the hostile-input table (issue 11 §3): a symmetric matrix with a negative
+// eigenvalue was accepted and the draws clipped it to 0 silently; a name of a camera the rig
+// does not have ("middle.rx") was carried as if it were a tool point.
+TEST(CovarianceJson, RefusesMatricesThatAreNotPositiveSemiDefiniteAndUnknownCameras) {
+  auto err = [](const char* text, const geometry::Rig* rig = nullptr) {
+    return testing::InputErrorMessage(
+        [&] { CovarianceFromJson(nlohmann::json::parse(text), "c.json", rig); });
+  };
+  EXPECT_EQ(err(R"({"covariance": {"parameters": ["a", "b"], "matrix": [[1, 2], [2, 1]]}})"),
+            "c.json: field 'covariance.matrix': the covariance matrix must be positive "
+            "semi-definite (smallest eigenvalue -1.000000, largest 3.000000)");
+  // Singular (rank 1) and exactly semi-definite: accepted.
+  EXPECT_NO_THROW(CovarianceFromJson(
+      nlohmann::json::parse(
+          R"({"covariance": {"parameters": ["a", "b"], "matrix": [[1, 1], [1, 1]]}})"),
+      "c.json"));
+  geometry::Rig rig;
+  rig.cameras.resize(2);
+  rig.cameras[0].name = "left";
+  rig.cameras[1].name = "right";
+  const char* doc =
+      R"({"covariance": {"parameters": ["left.rx", "middle.rx", "tool_point.x", "right.k1"],
+                          "matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}})";
+  EXPECT_EQ(err(doc, &rig),
+            "c.json: field 'covariance.parameters[1]': 'middle.rx' names no camera of the rig");
+  EXPECT_NO_THROW(CovarianceFromJson(nlohmann::json::parse(doc), "c.json"));  // no rig: carried
+}
+
 }  // namespace
 }  // namespace vergence::io

@@ -71,8 +71,12 @@ TEST(RigJson, MalformedJsonNamesFile) {
   // comments and unknown keys are accepted.
   testing::ExpectInputError(
       [] { ParseJson(R"({"cameras": [{"name": "a", "K": [], "name": "b"}]})", "dup.json"); },
-      "dup.json: field 'cameras.name': duplicate key");
+      "dup.json: field 'cameras[0].name': duplicate key");
   testing::ExpectInputError([] { ParseJson(R"({"a": 1, "a": 1})", "dup.json"); }, "field 'a'");
+  // The path names array elements by index (it said 'a.c.d' for this).
+  testing::ExpectInputError(
+      [] { ParseJson(R"({"a": [1, {"b": [2]}, {"c": [0, {"d": 1, "d": 2}]}]})", "dup.json"); },
+      "dup.json: field 'a[2].c[1].d': duplicate key");
   testing::ExpectInputError([] { ParseJson(R"({"c": [1e999, 0, 0]})", "big.json"); },
                             "big.json: not valid JSON (number overflow parsing '1e999'; every "
                             "number must be finite)");

@@ -1,12 +1,14 @@
 #include "vergence/io/covariance_json.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "vergence/util/error.h"
 
 namespace vergence::io {
 
-geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source) {
+geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source,
+                                           const geometry::Rig* rig) {
   Require(doc.is_object() && doc.contains("covariance"),
           "no \"covariance\" (expected a rig written by vergence calibrate)", source, 0,
           "covariance");
@@ -39,6 +41,29 @@ geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std:
   }
   Require(out.matrix.isApprox(out.matrix.transpose(), 1e-6) || out.matrix.norm() == 0,
           "the covariance matrix must be symmetric", source, 0, "covariance.matrix");
+  if (n > 0) {
+    // Draws take V sqrt(max(Λ, 0)) z: a negative eigenvalue would be clipped silently.
+    const Eigen::VectorXd eig =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (out.matrix + out.matrix.transpose()),
+                                                       Eigen::EigenvaluesOnly)
+            .eigenvalues();
+    const double largest = eig.cwiseAbs().maxCoeff();
+    Require(eig.minCoeff() >= -1e-9 * largest,
+            "the covariance matrix must be positive semi-definite (smallest eigenvalue " +
+                std::to_string(eig.minCoeff()) + ", largest " + std::to_string(eig.maxCoeff()) +
+                ")",
+            source, 0, "covariance.matrix");
+  }
+  if (rig) {
+    for (int i = 0; i < n; ++i) {
+      const std::string& name = out.parameters[i];
+      const size_t dot = name.rfind('.');
+      if (dot == std::string::npos || !geometry::FindParameter(name.substr(dot + 1))) continue;
+      Require(geometry::FindCamera(*rig, name.substr(0, dot)) >= 0,
+              "'" + name + "' names no camera of the rig", source, 0,
+              "covariance.parameters[" + std::to_string(i) + "]");
+    }
+  }
   return out;
 }
 

@@ -34,7 +34,9 @@ std::vector<Eigen::Vector3d> ParsePointsCsv(const std::string& text, const std::
                 std::to_string(fields.size()),
             spec, number);
     auto num = [&, number = number](int c) {
-      return ParseDouble(fields[c], Where(spec, number, header[c]) + "value");
+      std::string what = Where(spec, number, header[c]);
+      what.resize(what.size() - 2);  // ParseDouble adds ": expected ..."
+      return ParseDouble(fields[c], what);
     };
     points.emplace_back(num(ix), iy >= 0 ? num(iy) : 0.0, num(iz));
   }

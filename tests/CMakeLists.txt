@@ -19,7 +19,8 @@ vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc io/points_csv_t
               io/covariance_json_test.cc DEPS vergence_io)
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
               stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc
-              stability/compare_test.cc stability/criteria_test.cc stability/sampled_kernel_test.cc DEPS vergence_stability vergence_io)
+              stability/compare_test.cc stability/criteria_test.cc stability/sampled_kernel_test.cc
+              stability/geometry_property_test.cc DEPS vergence_stability vergence_io)
 vergence_test(report_test SOURCES report/plot_test.cc report/plot_layout_test.cc report/contour_test.cc
               DEPS vergence_report vergence_imaging opencv_core opencv_imgproc)
 vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc sim/robot_test.cc

@@ -646,6 +646,124 @@ TEST_F(BatchCli, AWorkerKilledMidRunFailsOnlyItsRunAndTheBatchResumes) {
   EXPECT_NE(r.err.find("1 ran (1 ok"), std::string::npos) << r.err;
 }
 
+// "N ran" of a batch's summary line.
+int RanCount(const std::string& err) {
+  const size_t at = err.find("(complete), ");
+  return at == std::string::npos ? -1 : std::atoi(err.c_str() + at + 12);
+}
+
+// Two batches on one folder (two Slurm array tasks with overlapping shards, or a batch
+// started twice): every run is executed exactly once between them, and both end with the
+// complete results. Found by this test: the second batch decided what to run when it
+// started, so a run the first finished meanwhile was run again, and runs still in flight in
+// the other batch were reported "without result" (exit 1).
+TEST_F(BatchCli, TwoBatchesOnOneFolderRunEveryRunOnce) {
+  const fs::path d = dir_ / "out";
+  const std::string cmd =
+      Quote(kBinary) + " batch " + Manifest() + " --out " + Quote(d.string()) + " --jobs 1 2>";
+  const Result r =
+      Shell("(" + cmd + Quote((dir_ / "a.err").string()) + "; echo $? > " +
+                Quote((dir_ / "a.rc").string()) + ") & (" + cmd + Quote((dir_ / "b.err").string()) +
+                "; echo $? > " + Quote((dir_ / "b.rc").string()) + ") & wait",
+            dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string a = Slurp(dir_ / "a.err"), b = Slurp(dir_ / "b.err");
+  EXPECT_EQ(Slurp(dir_ / "a.rc"), "0\n") << a;
+  EXPECT_EQ(Slurp(dir_ / "b.rc"), "0\n") << b;
+  EXPECT_EQ(RanCount(a) + RanCount(b), kQuickRuns) << a << "\n" << b;
+  EXPECT_EQ(DoneFiles(d).size(), static_cast<size_t>(kQuickRuns));
+  ExpectSameAsReference(d);
+}
+
+// SIGTERM (Slurm's preemption and time limit) mid-batch: the runs in flight are stopped (left
+// without a record), the exit code is 130 with "interrupted", results.csv marks the unfinished
+// runs "missing", no record is half written, and rerunning the same command finishes the
+// batch with the results of an uninterrupted one.
+TEST_F(BatchCli, SigtermMidBatchStopsAndTheRerunResumesIt) {
+  const fs::path d = dir_ / "out", err = dir_ / "batch.err";
+  const std::string m = (root_ / "quick.json").string(), out = d.string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 2);
+    ::execl(kBinary, kBinary, "batch", m.c_str(), "--out", out.c_str(), "--jobs", "1",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (DoneFiles(d).size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "the batch died of the signal instead of stopping";
+  const std::string e = Slurp(err);
+  const size_t finished = DoneFiles(d).size();
+  if (finished < static_cast<size_t>(kQuickRuns)) {
+    EXPECT_EQ(WEXITSTATUS(status), 130) << e;
+    EXPECT_NE(e.find("vergence: interrupted; rerun the same command to resume"), std::string::npos)
+        << e;
+    // The results so far, every run without a record marked "missing" (not left out).
+    const std::string csv = Slurp(d / "results.csv");
+    size_t missing = 0;
+    for (size_t at = csv.find(",missing,"); at != std::string::npos;
+         at = csv.find(",missing,", at + 1)) {
+      ++missing;
+    }
+    EXPECT_EQ(missing, kQuickRuns - finished) << csv;
+  }
+  for (const fs::path& p : DoneFiles(d)) EXPECT_NO_THROW(json::parse(Slurp(p))) << p;
+  const Result r = Vergence("batch " + Manifest() + " --out " + Quote(out) + " --jobs 1", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(RanCount(r.err), static_cast<int>(kQuickRuns - finished)) << r.err;
+  ExpectSameAsReference(d);
+}
+
+// A full disk (here: a file-size limit, ulimit -f, with SIGXFSZ ignored so that writes fail
+// with EFBIG as on a full file system): the runs that cannot write their outputs are
+// recorded as failed with the OS error, no record is half written, the batch says so (exit
+// 1), and once there is room the rerun completes it.
+TEST_F(BatchCli, AFullDiskFailsTheRunsWithTheOsErrorAndTheRerunCompletes) {
+  const fs::path m = dir_ / "m.json", d = dir_ / "out";
+  Spit(m, R"({"experiments": [{"name": "cmp", "command": "compare-bounds",
+      "params": {"x": "-3:3:41", "z": "0.05:6:40"}, "outputs": ["png"],
+      "sweep": {"alpha": [5, 15]}}]})");
+  const std::string batch =
+      Quote(kBinary) + " batch " + Quote(m.string()) + " --out " + Quote(d.string()) + " --jobs 1";
+  Result r = Shell("trap '' XFSZ; ulimit -f 4; " + batch, dir_);  // 4 KiB per file
+  EXPECT_EQ(r.code, 1) << r.err;
+  const std::vector<fs::path> done = DoneFiles(d);
+  ASSERT_EQ(done.size(), 2u) << r.err;
+  for (const fs::path& p : done) {
+    const json j = json::parse(Slurp(p));  // whole, never half written
+    EXPECT_EQ(j["status"], "failed") << p;
+    EXPECT_NE(j["error"].get<std::string>().find("File too large"), std::string::npos) << j;
+  }
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  r = Shell(batch, dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(RanCount(r.err), 2) << r.err;
+}
+
+// batch-merge of a folder where a run's folder was lost (a node's scratch disk): exit 1, the
+// run named by id, and results.csv marks it missing rather than leaving it out.
+TEST_F(BatchCli, MergeWithARunFolderLostListsItsId) {
+  const fs::path d = dir_ / "out";
+  fs::copy(Ref(), d, fs::copy_options::recursive);
+  const fs::path lost = DoneFiles(d)[3].parent_path();
+  const std::string key = fs::relative(lost, d).string();
+  fs::remove_all(lost);
+  const Result r = Vergence("batch-merge " + Quote(d.string()), dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("vergence: no result: " + key + "\n"), std::string::npos) << r.err;
+  const std::string csv = Slurp(d / "results.csv");
+  EXPECT_NE(csv.find(lost.filename().string()), std::string::npos) << csv;
+  EXPECT_NE(csv.find("missing"), std::string::npos) << csv;
+}
+
 TEST_F(BatchCli, ARunPastItsTimeoutIsKilledAndRecorded) {
   const fs::path m = dir_ / "m.json", d = dir_ / "out";
   Spit(m, R"({"experiments": [{"name": "slow", "command": "compare-bounds", "timeout": 0.01,

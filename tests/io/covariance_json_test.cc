@@ -60,11 +60,15 @@ TEST(CovarianceJson, RefusesMatricesThatAreNotPositiveSemiDefiniteAndUnknownCame
   rig.cameras[0].name = "left";
   rig.cameras[1].name = "right";
   const char* doc =
-      R"({"covariance": {"parameters": ["left.rx", "middle.rx", "tool_point.x", "right.k1"],
-                          "matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}})";
+      R"({"covariance": {"parameters": ["left.rx", "middle.rx", "tool.x", "tool2.z", "right.k1"],
+                          "matrix": [[1, 0, 0, 0, 0], [0, 1, 0, 0, 0], [0, 0, 1, 0, 0],
+                                     [0, 0, 0, 1, 0], [0, 0, 0, 0, 1]]}})";
   EXPECT_EQ(err(doc, &rig),
             "c.json: field 'covariance.parameters[1]': 'middle.rx' names no camera of the rig");
   EXPECT_NO_THROW(CovarianceFromJson(nlohmann::json::parse(doc), "c.json"));  // no rig: carried
+  std::string known = doc;
+  known.replace(known.find("middle"), 6, "right");
+  EXPECT_NO_THROW(CovarianceFromJson(nlohmann::json::parse(known), "c.json", &rig));
 }
 
 }  // namespace

@@ -113,6 +113,7 @@ struct Child {
   int pidfd = -1;  // readable when the child exits (-1: poll every 10 ms instead)
   Clock::time_point start;
   bool timed_out = false;
+  bool complete = false;  // finished by another batch sharing the folder since RunsToDo
 };
 
 // Locks a run folder; -1 when another process holds it.
@@ -193,7 +194,9 @@ class ThreadBudget {
   bool set_ = false;
 };
 
-// Starts a run; returns the child (pid -1 and lock_fd -1 when the folder is busy).
+// Starts a run; returns the child (pid -1 and lock_fd -1 when the folder is busy; also
+// `complete` when another batch sharing the folder finished the run after RunsToDo looked:
+// without this check both batches would run it).
 Child Start(const Run& run, const BatchOptions& o) {
   Child c;
   c.run = &run;
@@ -201,6 +204,15 @@ Child Start(const Run& run, const BatchOptions& o) {
   fs::create_directories(dir);
   c.lock_fd = LockFolder(dir);
   if (c.lock_fd < 0) return c;
+  if (!o.force) {
+    const auto rec = ReadRecord(dir.string(), run);
+    if (rec && rec->status == "ok") {
+      ::close(c.lock_fd);
+      c.lock_fd = -1;
+      c.complete = true;
+      return c;
+    }
+  }
   CleanFolder(dir);
   const std::vector<std::string> args = BuildArgs(run, dir.string());
   WriteFileAtomic((dir / kParamsFile).string(), ParamsJson(run, args).dump(2) + "\n");
@@ -509,6 +521,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   const bool tty = o.progress && ::isatty(STDERR_FILENO) == 1;
   Progress progress("batch", static_cast<int64_t>(todo.size()), tty);
   std::vector<Child> running;
+  std::vector<const Run*> busy;  // left to another batch sharing the folder
   size_t next = 0;
   int finished = 0;
   auto report = [&](const Child& c, const RunRecord& r) {
@@ -540,9 +553,17 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
     while (!g_stop && (next < todo.size() || !running.empty())) {
       while (!g_stop && next < todo.size() && static_cast<int>(running.size()) < o.jobs) {
         Child c = Start(*todo[next++], o);
+        if (c.complete) {
+          ++s.skipped;
+          ++finished;
+          log << (tty ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
+              << " was completed by another batch\n";
+          continue;
+        }
         if (c.pid < 0) {
           ++s.busy;
           ++finished;
+          busy.push_back(c.run);
           log << (tty ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
               << " is running in another batch; left to it\n";
           continue;
@@ -591,6 +612,22 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
       if (c.pidfd >= 0) ::close(c.pidfd);
     }
   }
+  // The runs another batch had in flight: wait for it to release them (it holds a run's lock
+  // until its record is written), so that the results here include them. No deadlock: each
+  // batch waits only after releasing every lock of its own.
+  for (const Run* r : busy) {
+    if (g_stop) break;
+    log << (tty ? "\r" : "") << "batch: waiting for another batch to finish " << r->experiment
+        << "/" << r->id << "\n";
+    log.flush();
+    const fs::path lock = fs::path(RunDir(o.out_dir, *r)) / ".lock";
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) continue;
+    while (::flock(fd, LOCK_EX) != 0 && errno == EINTR && !g_stop) {
+    }
+    ::close(fd);
+  }
+  if (g_stop && !s.interrupted) s.interrupted = true;
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
   progress.Finish();

@@ -101,7 +101,7 @@ bool Triangulate(const StereoViews<T>& v, const Eigen::Matrix<T, 4, 1>& y, int d
     N = A.transpose() * A;
     rhs = A.transpose() * b;
     const T f = N.norm();
-    scale = f * f * f * T(kRankTol * kRankTol);
+    scale = f * f * f * T(kLeastSquaresRankTol);
   }
   const T det = N.determinant();
   if (!(abs(det) > scale)) return false;
@@ -122,7 +122,7 @@ bool TriangulationJacobian(const StereoViews<T>& v, const Eigen::Matrix<T, 4, 1>
   const T f = N.norm();
   const T det = N.determinant();
   using std::abs;
-  if (!(abs(det) > f * f * f * T(kRankTol * kRankTol))) return false;
+  if (!(abs(det) > f * f * f * T(kLeastSquaresRankTol))) return false;
   const Eigen::Matrix<T, 3, 3> N_inv = N.inverse();
   *r_hat = N_inv * (A.transpose() * b);
   for (int j = 0; j < 4; ++j) {

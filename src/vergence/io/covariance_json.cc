@@ -59,9 +59,14 @@ geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std:
       const std::string& name = out.parameters[i];
       const size_t dot = name.rfind('.');
       if (dot == std::string::npos || !geometry::FindParameter(name.substr(dot + 1))) continue;
-      Require(geometry::FindCamera(*rig, name.substr(0, dot)) >= 0,
-              "'" + name + "' names no camera of the rig", source, 0,
-              "covariance.parameters[" + std::to_string(i) + "]");
+      // calibrate's tracked points: "tool.x", "tool2.y", ... (docs/formats.md).
+      const std::string owner = name.substr(0, dot);
+      if (owner.rfind("tool", 0) == 0 &&
+          owner.find_first_not_of("0123456789", 4) == std::string::npos) {
+        continue;
+      }
+      Require(geometry::FindCamera(*rig, owner) >= 0, "'" + name + "' names no camera of the rig",
+              source, 0, "covariance.parameters[" + std::to_string(i) + "]");
     }
   }
   return out;

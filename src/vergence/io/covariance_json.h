@@ -12,8 +12,9 @@ namespace vergence::io {
 // Throws InputError naming `source` and the field: the matrix must be square with a row per
 // name, finite, symmetric and positive semi-definite (no eigenvalue below -1e-9 times the
 // largest). With `rig`, a name CAM.PARAM whose PARAM is a rig parameter
-// (geometry/rig_parameter.h) must name one of its cameras (other names, a tool point or
-// distortion coefficients, are carried).
+// (geometry/rig_parameter.h) must name one of its cameras, unless CAM is calibrate's tracked
+// point "tool" or "toolN" (those, and other names such as distortion coefficients, are
+// carried).
 geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source,
                                            const geometry::Rig* rig = nullptr);
 

@@ -81,8 +81,9 @@ std::optional<RigFormat> FormatFromName(const std::string& path) {
 RigFormat DetectFormat(const std::string& path, const std::string& text) {
   const std::string start = Start(text);
   if (start.empty()) throw InputError(Where(path) + "the file is empty: expected a rig");
-  if (start[0] == '{') {
-    // vergence.rig/1, or OpenCV FileStorage JSON (matrices with "type_id": "opencv-matrix").
+  if (start[0] == '{' || Extension(path) == ".json") {
+    // vergence.rig/1, or OpenCV FileStorage JSON (matrices with "type_id": "opencv-matrix"); a
+    // .json that is not JSON is parsed as JSON, for an error that names the line.
     return Contains(text, "opencv-matrix") && !Contains(text, io::kRigFormat)
                ? RigFormat::kOpenCv
                : RigFormat::kVergence;

@@ -1,5 +1,6 @@
 #include "vergence/io/covariance_json.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "vergence/io/json_text.h"
@@ -8,7 +9,8 @@
 
 namespace vergence::io {
 
-geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source) {
+geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std::string& source,
+                                           const geometry::Rig* rig) {
   Require(doc.is_object() && doc.contains("covariance"),
           "no \"covariance\" (expected a rig written by vergence calibrate)", source, 0,
           "covariance");
@@ -41,10 +43,38 @@ geometry::RigCovariance CovarianceFromJson(const nlohmann::json& doc, const std:
   }
   Require(out.matrix.isApprox(out.matrix.transpose(), 1e-6) || out.matrix.norm() == 0,
           "the covariance matrix must be symmetric", source, 0, "covariance.matrix");
+  if (n > 0) {
+    // Draws take V sqrt(max(Λ, 0)) z: a negative eigenvalue would be clipped silently.
+    const Eigen::VectorXd eig =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (out.matrix + out.matrix.transpose()),
+                                                       Eigen::EigenvaluesOnly)
+            .eigenvalues();
+    const double largest = eig.cwiseAbs().maxCoeff();
+    Require(eig.minCoeff() >= -1e-9 * largest,
+            "the covariance matrix must be positive semi-definite (smallest eigenvalue " +
+                std::to_string(eig.minCoeff()) + ", largest " + std::to_string(eig.maxCoeff()) +
+                ")",
+            source, 0, "covariance.matrix");
+  }
+  if (rig) {
+    for (int i = 0; i < n; ++i) {
+      const std::string& name = out.parameters[i];
+      const size_t dot = name.rfind('.');
+      if (dot == std::string::npos || !geometry::FindParameter(name.substr(dot + 1))) continue;
+      // calibrate's tracked points: "tool.x", "tool2.y", ... (docs/formats.md).
+      const std::string owner = name.substr(0, dot);
+      if (owner.rfind("tool", 0) == 0 &&
+          owner.find_first_not_of("0123456789", 4) == std::string::npos) {
+        continue;
+      }
+      Require(geometry::FindCamera(*rig, owner) >= 0, "'" + name + "' names no camera of the rig",
+              source, 0, "covariance.parameters[" + std::to_string(i) + "]");
+    }
+  }
   return out;
 }
 
-geometry::RigCovariance ReadCovariance(const std::string& path) {
+geometry::RigCovariance ReadCovariance(const std::string& path, const geometry::Rig* rig) {
   const std::string text = ReadFile(path);
   size_t b = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   b = text.find_first_not_of(" \t\r\n", b);
@@ -53,7 +83,7 @@ geometry::RigCovariance ReadCovariance(const std::string& path) {
           "calibrate writes (other tools' rig formats hold none; calibrate -o FILE --format FMT "
           "writes it to STEM.vergence.json beside FILE)",
           path);
-  return CovarianceFromJson(ParseJson(text, path), path);
+  return CovarianceFromJson(ParseJson(text, path), path, rig);
 }
 
 }  // namespace vergence::io

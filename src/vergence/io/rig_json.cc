@@ -110,13 +110,18 @@ geometry::Rig RigFromJson(const json& doc, const std::string& source) {
 
 namespace {
 
-// vergence.rig/1 is JSON; so is OpenCV's FileStorage JSON, told apart by its matrices.
-bool IsVergenceJson(const std::string& text) {
+// vergence.rig/1 is JSON; so is OpenCV's FileStorage JSON, told apart by its matrices. A
+// .json file that is not JSON at all is parsed as JSON, so that its error names the line.
+bool IsVergenceJson(const std::string& path, const std::string& text) {
+  const bool opencv = text.find("opencv-matrix") != std::string::npos &&
+                      text.find(kRigFormat) == std::string::npos;
+  const size_t dot = path.rfind('.');
+  if (dot != std::string::npos && path.compare(dot, std::string::npos, ".json") == 0) {
+    return !opencv;
+  }
   size_t b = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   b = text.find_first_not_of(" \t\r\n", b);
-  if (b == std::string::npos || text[b] != '{') return false;
-  return text.find("opencv-matrix") == std::string::npos ||
-         text.find(kRigFormat) != std::string::npos;
+  return b != std::string::npos && text[b] == '{' && !opencv;
 }
 
 }  // namespace
@@ -125,7 +130,7 @@ RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check)
   RigFile out;
   out.path = path;
   const std::string text = ReadFile(path);
-  if (IsVergenceJson(text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
+  if (IsVergenceJson(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
     out.document = ParseJson(text, path);
     out.rig = RigFromJson(out.document, path);
   } else {

@@ -182,6 +182,10 @@ void RegisterServo(CLI::App* app) {
       {"servo", "ideal"});
   cmd->add_option("--max-speed", a->opt.robot.max_speed_m_s, "robot speed limit (m/s, 0.5)");
   cmd->add_option("--max-accel", a->opt.robot.max_accel_m_s2, "robot accel limit (m/s^2, 5)");
+  cmd->add_option("--servo-rate", a->opt.robot.servo_rate_hz,
+                  "the robot's inner servo rate (Hz, default 140, the paper's)");
+  cmd->add_option("--robot-time-constant", a->opt.robot.time_constant_s,
+                  "the inner servo's first-order response to its set point (s, default 0.01)");
   Choices(cmd->add_option("--task", a->task, "point (default) or square (the paper's square task)"),
           {"point", "square"});
   cmd->add_option_function<double>(

@@ -108,4 +108,25 @@ TEST_F(LatencyCli, GainLatencyMapFiles) {
   EXPECT_NE(both.err.find("not both"), std::string::npos) << both.err;
 }
 
+TEST_F(LatencyCli, RobotResponseOptions) {
+  // The inner servo's rate and response reach the simulated robot (and are recorded).
+  const std::string base = "servo --estimate " + Rig() + " --true " + Rig() +
+                           " --start 0.02,0.01,0 --goal 0,0,0 --gain 4 --duration 10";
+  const json fast = RunJson(base);
+  const json slow = RunJson(base + " --robot-time-constant 0.08 --servo-rate 50");
+  EXPECT_EQ(fast["servo_rate_hz"].get<double>(), 140.0);
+  EXPECT_EQ(fast["robot_time_constant_s"].get<double>(), 0.01);
+  EXPECT_EQ(slow["servo_rate_hz"].get<double>(), 50.0);
+  EXPECT_EQ(slow["robot_time_constant_s"].get<double>(), 0.08);
+  EXPECT_NE(slow["overshoot_m"].get<double>(), fast["overshoot_m"].get<double>());
+  EXPECT_TRUE(RunJson(base + " --robot ideal")["servo_rate_hz"].is_null());
+  for (const char* bad : {" --servo-rate 0", " --robot-time-constant -1"}) {
+    const vergence::testing::Result r = Run(base + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find(std::string(bad).substr(1, std::string(bad).find(' ', 1) - 1)),
+              std::string::npos)
+        << r.err;
+  }
+}
+
 }  // namespace

@@ -11,9 +11,9 @@ void RobotOptions::Check() const {
   Require(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, "robot speed limit: must be > 0 m/s");
   if (ideal) return;
   Require(std::isfinite(servo_rate_hz) && servo_rate_hz > 0 && servo_rate_hz <= 1e5,
-          "robot servo rate: must be in (0, 100000] Hz");
+          "servo-rate: the robot's inner servo rate must be in (0, 100000] Hz");
   Require(std::isfinite(time_constant_s) && time_constant_s > 0,
-          "robot time constant: must be > 0 s");
+          "robot-time-constant: must be > 0 s");
   Require(std::isfinite(max_accel_m_s2) && max_accel_m_s2 > 0,
           "robot acceleration limit: must be > 0 m/s^2");
 }

@@ -78,6 +78,8 @@ for t in "${targets[@]}"; do
   else
     args+=(-max_total_time="$SECONDS_PER_TARGET")
     [ -n "${FUZZ_RUNS:-}" ] && args+=(-runs="$FUZZ_RUNS")
+    # A fixed seed (with FUZZ_RUNS inside the time limit) makes the run repeatable.
+    [ -n "${FUZZ_SEED:-}" ] && args+=(-seed="$FUZZ_SEED")
   fi
   result=ok
   "$bin" "${args[@]}" "$work" "$seeds" >"$log" 2>&1 || result="FAILED (see $log)"

@@ -8,8 +8,9 @@
 #                                threaded paths: ParallelFor maps and volumes, probability maps,
 #                                validate, the progress line, the batch runner with 2 jobs
 # The normal build ends with a short fuzz run (issue 11 §1, scripts/fuzz.sh): every target's
-# committed corpus plus FUZZ_SECONDS (default 3) s of new inputs each, in build-fuzz/ with
-# clang-14; FUZZ=0 leaves it out, and without clang-14/libFuzzer it says so and is skipped.
+# committed corpus plus FUZZ_RUNS (default 4000) new inputs each from seed FUZZ_SEED (default 1),
+# within FUZZ_SECONDS (default 60) s, in build-fuzz/ with clang-14; FUZZ=0 leaves it out, and
+# without clang-14/libFuzzer it says so and is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SANITIZE=${SANITIZE:-0}
@@ -77,7 +78,11 @@ cmake --build "$BUILD_DIR" -j "$JOBS"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
 if [ "$SANITIZE" = 0 ] && [ "${FUZZ:-1}" != 0 ]; then
   rc=0
-  JOBS=$JOBS scripts/fuzz.sh "${FUZZ_SECONDS:-3}" || rc=$?
+  # Repeatable: a fixed seed and a fixed number of new inputs per target (well inside the
+  # time limit), so that a test run never fails on what a lucky mutation found this time;
+  # the long campaigns (scripts/fuzz.sh 600) search without them.
+  FUZZ_SEED=${FUZZ_SEED:-1} FUZZ_RUNS=${FUZZ_RUNS:-4000} JOBS=$JOBS \
+    scripts/fuzz.sh "${FUZZ_SECONDS:-60}" || rc=$?
   if [ "$rc" = 77 ]; then
     echo "fuzz: SKIPPED (clang-14 with libFuzzer not installed; see above)" >&2
   elif [ "$rc" != 0 ]; then

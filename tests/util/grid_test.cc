@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "testing/input_error.h"
 
 namespace vergence {
@@ -26,6 +28,11 @@ TEST(Grid, BadAxesNameTheOptionAndTheProblem) {
   testing::ExpectInputError([] { ParseGridAxis("0:1:2.5", "x"); }, "x");
   testing::ExpectInputError([] { ParseGridAxis("0:nan:3", "z"); }, "z");
   testing::ExpectInputError([] { ParseGridAxis("0:1", "x"); }, "x");
+  // Found by the grid_spec fuzz target: a finite range whose samples overflow.
+  testing::ExpectInputError([] { ParseGridAxis(" 1e-3 :1e+308: 3 ", "x"); }, "too wide");
+  testing::ExpectInputError([] { ParseGridAxis("-1e308:1e308:2", "x"); }, "too wide");
+  const GridAxis wide = ParseGridAxis("-1e300:1e300:101", "x");
+  EXPECT_TRUE(std::isfinite(wide.Value(100)) && std::isfinite(wide.Step()));
 }
 
 TEST(Grid, NumbersAndLists) {

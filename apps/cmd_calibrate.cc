@@ -70,8 +70,9 @@ void Run(const CalibrateArgs& a) {
       int idx = -1;
       if (!a.init.empty()) {
         idx = geometry::FindCamera(init.rig, key);
-      } else if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
-        idx = std::stoi(key) - 1;
+      } else if (!key.empty() && key.size() <= 9 &&
+                 key.find_first_not_of("0123456789") == std::string::npos) {
+        idx = std::stoi(key) - 1;  // at most 9 digits: fits an int; longer is no camera
       }
       Require(idx >= 0 && idx < data.num_cameras, "--cameras: no camera '" + key +
                                                       "' (the log has cameras 1.." +

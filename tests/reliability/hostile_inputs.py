@@ -111,6 +111,9 @@ def build_cases(src):
          names=["absent.csv"], outputs=["cal.json"])
     case("calibrate: output inside a missing folder",
          cal[:-2] + ["missing/dir/cal.json", "-q"], calf(log), names=["missing/dir"])
+    case("calibrate: --cameras with a number beyond any int",
+         ["calibrate", "--log", "log.csv", "-o", "cal.json", "--cameras", "99999999999", "-q"],
+         calf(log), names=["--cameras", "99999999999"], outputs=["cal.json"])
 
     # Simulate-log plans (motions without pixels).
     plan = ["simulate-log", "--true", "rig.json", "--plan", "plan.csv", "--seed", "1", "-o",

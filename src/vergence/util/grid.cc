@@ -67,8 +67,10 @@ GridAxis ParseGridAxis(const std::string& text, const std::string& what) {
   }
   // Value(i) computes min + (max - min) * i / (n - 1): every sample must be a finite number.
   if (axis.n >= 2 && !std::isfinite((axis.max - axis.min) * (axis.n - 1))) {
-    throw InputError(what + ": the range MIN:MAX is too wide to sample (its span times N - 1 "
-                            "overflows a double), got '" + text + "'");
+    throw InputError(what +
+                     ": the range MIN:MAX is too wide to sample (its span times N - 1 "
+                     "overflows a double), got '" +
+                     text + "'");
   }
   if (axis.n == 1 && axis.min != axis.max) {
     throw InputError(what + ": with N = 1 give MIN equal to MAX (one sample), got '" + text + "'");

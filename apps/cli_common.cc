@@ -60,9 +60,13 @@ void AddQuietFlag(CLI::App* app, bool* quiet) {
                 "no progress line (one is drawn on stderr only when it is a terminal)");
 }
 
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << "vergence: warning: " << w << "\n";
+}
+
 io::RigFile ReadRigArg(const std::string& path, const geometry::RigCheckOptions& check) {
   io::RigFile f = io::ReadRig(path, check);
-  for (const std::string& w : f.warnings) std::cerr << "vergence: warning: " << w << "\n";
+  PrintWarnings(f.warnings);
   return f;
 }
 

@@ -28,6 +28,9 @@ void AddOutputFlags(CLI::App* app, OutputFlags* flags, bool with_csv = true);
 // it is a terminal (util/progress.h); their library options take `progress = !*quiet`.
 void AddQuietFlag(CLI::App* app, bool* quiet);
 
+// Each line as "vergence: warning: LINE" on stderr.
+void PrintWarnings(const std::vector<std::string>& warnings);
+
 // io::ReadRig (a rig in vergence.rig/1 or another tool's format), printing on stderr what
 // reading another tool's file left out.
 io::RigFile ReadRigArg(const std::string& path, const geometry::RigCheckOptions& check = {});

@@ -105,7 +105,7 @@ void Run(const CalibrateArgs& a) {
   if (!a.report.empty()) {
     files.Add(a.report, calibration::CalibrationReportJson(s, a.log, a.init).dump(2) + "\n");
   }
-  for (const std::string& w : s.warnings) std::cerr << "vergence: warning: " << w << "\n";
+  PrintWarnings(s.warnings);
   files.WriteAll();
   if (a.output == "-" || a.report == "-") return;
   std::printf(

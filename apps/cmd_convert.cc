@@ -1,6 +1,4 @@
 // vergence convert: a rig from and to the files of other tools (interop/rig_formats.h).
-#include <Eigen/Geometry>
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -9,8 +7,6 @@
 #include "commands.h"
 #include "rig_output.h"
 #include "vergence/interop/rig_formats.h"
-#include "vergence/io/rig_json.h"
-#include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
@@ -22,23 +18,6 @@ struct ConvertArgs {
                                         out_base = "base_link";
   bool quiet = false;
 };
-
-// --world x,y,z,qx,qy,qz,qw: the first camera's optical frame in the world (T_base_cam0, the
-// quaternion in ROS order), as a one-camera rig.
-geometry::Rig WorldPose(const std::string& text) {
-  const std::vector<double> v = ParseDoubleList(text, "--world", 7);
-  const double n = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
-  Require(std::abs(n - 1.0) <= 1e-3,
-          "--world: x,y,z,qx,qy,qz,qw needs a unit quaternion, got norm " + std::to_string(n));
-  geometry::Camera c;
-  c.name = "world";
-  c.R = Eigen::Quaterniond(v[6] / n, v[3] / n, v[4] / n, v[5] / n).toRotationMatrix().transpose();
-  c.c = {v[0], v[1], v[2]};
-  c.has_extrinsics = true;
-  geometry::Rig r;
-  r.cameras = {c};
-  return r;
-}
 
 void Run(const ConvertArgs& a) {
   Require(a.files.size() >= 2, "expected IN [IN ...] OUT: at least one input and the output");
@@ -58,24 +37,22 @@ void Run(const ConvertArgs& a) {
   nlohmann::json document;  // a single vergence.rig/1 input: its other keys are kept
   for (const std::string& in : inputs) {
     Require(in != out, in + ": the output would overwrite this input");
-    const interop::ReadResult r = interop::ReadRigFile(in, from, ro);
-    for (const std::string& w : r.warnings) std::cerr << "vergence: warning: " << w << "\n";
+    interop::ReadResult r = interop::ReadRigFile(in, from, ro);
+    PrintWarnings(r.warnings);
     geometry::ValidateRig(r.rig, in, check);
     rigs.push_back(r.rig);
+    if (inputs.size() == 1 && a.world.empty() && a.cameras.empty()) {
+      document = std::move(r.document);  // null unless vergence.rig/1
+    }
   }
   geometry::Rig rig = interop::MergeRigs(rigs, inputs);
-  const bool keep_document = inputs.size() == 1 && a.world.empty() && a.cameras.empty();
-  if (keep_document &&
-      interop::DetectFormat(inputs[0], ReadFile(inputs[0])) == interop::RigFormat::kVergence) {
-    document = io::ReadRig(inputs[0], check).document;
-  }
   if (!a.world.empty()) {
     geometry::Rig world;
     if (!std::filesystem::exists(a.world) && a.world.find(',') != std::string::npos) {
-      world = WorldPose(a.world);  // T_base_cam0 given inline
+      world = interop::RigOfPose(a.world, "--world");  // T_base_cam0 given inline
     } else {
       const interop::ReadResult w = interop::ReadRigFile(a.world, std::nullopt, ro);
-      for (const std::string& s : w.warnings) std::cerr << "vergence: warning: " << s << "\n";
+      PrintWarnings(w.warnings);
       world = w.rig;
     }
     geometry::ValidateRig(world, a.world, check);

@@ -124,7 +124,8 @@ void RegisterMargin(CLI::App* app) {
       "Families: inward[=Sdeg]; rigs: rot=Sdeg,trans=S (all six per camera), f=S, or\n"
       "CAM.PARAM=S,...; planar: theta=S, theta1=S, theta2=S, baseline=S.\n"
       "Regions: box:x=A:B[:N],y=C:D[:N],z=E:F[:N] | point:x,y,z | disc:CX,CZ,R | points:F.csv");
-  cmd->add_option("--estimate", a->estimate, "the controller's rig (vergence.rig/1 or another tool's rig file)");
+  cmd->add_option("--estimate", a->estimate,
+                  "the controller's rig (vergence.rig/1 or another tool's rig file)");
   cmd->add_option("--planar", a->planar, "use the planar problem with this baseline L (m)");
   cmd->add_option("--est-theta", a->est_theta, "planar: estimated rotations T1,T2 (deg)");
   cmd->add_option("--cameras", a->cameras, "pick two cameras A,B of a larger rig");

@@ -120,7 +120,8 @@ void RegisterSimulateLog(CLI::App* app) {
       "Simulate a vergence.motions/1 log from a true rig: tracked points uniform in --box (or\n"
       "the positions of --plan), pixel noise, gross glitches, dropped observations, optional\n"
       "tool orientations with the tracked point offset from the flange. Deterministic per seed.");
-  cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 or another tool's rig file)")->required();
+  cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 or another tool's rig file)")
+      ->required();
   cmd->add_option("--samples", a->samples, "number of samples (default 300)");
   cmd->add_option("--box", a->box,
                   "workspace x=A:B,y=C:D,z=E:F in metres (default: the 24 cm cube at the origin)");

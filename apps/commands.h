@@ -21,9 +21,10 @@ void RegisterTrackMarkers(CLI::App* app);
 void RegisterConvert(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
 // Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog,
-// RegisterTrackMarkers and RegisterConvert through its entry vergence_register_calibration_commands.
-// Registers with the batch layer (batch::ProcessCommands()) every command a manifest
-// may run, its options read from `app`'s parser; call after the Register* calls above.
+// RegisterTrackMarkers and RegisterConvert through its entry
+// vergence_register_calibration_commands. Registers with the batch layer (batch::ProcessCommands())
+// every command a manifest may run, its options read from `app`'s parser; call after the Register*
+// calls above.
 void RegisterBatchCommands(const CLI::App* app);
 
 // Runs one command line (the words after the program name) as the binary does: parses,

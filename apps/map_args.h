@@ -31,8 +31,8 @@ struct MapArgs {
   // sampled model
   std::string model = "continuous";
   double period = 0.063, gain = 1.0, integral_gain = 0.0;
-  int delay = -1;              // -1: not given (1 sample, or from --latency)
-  double latency = NAN;        // --latency: total latency (s), fractional samples allowed
+  int delay = -1;        // -1: not given (1 sample, or from --latency)
+  double latency = NAN;  // --latency: total latency (s), fractional samples allowed
 };
 
 struct ResolvedMap {

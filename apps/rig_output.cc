@@ -27,7 +27,7 @@ std::vector<std::string> AddRigFiles(PendingOutputs* files, const geometry::Rig&
     files->Add(f.path, f.content);
     paths.push_back(f.path);
   }
-  for (const std::string& w : r.warnings) std::cerr << "vergence: warning: " << w << "\n";
+  PrintWarnings(r.warnings);
   return paths;
 }
 

@@ -450,11 +450,8 @@ void BindStability(py::module_& m) {
            }),
            py::arg("parameters"), py::arg("matrix"))
       .def_static(
-          "load",
-          [](const std::string& path) {
-            return io::ReadCovariance(path);
-          },
-          py::arg("path"), "The covariance of a rig file written by calibrate.")
+          "load", [](const std::string& path) { return io::ReadCovariance(path); }, py::arg("path"),
+          "The covariance of a rig file written by calibrate.")
       .def_readonly("parameters", &geometry::RigCovariance::parameters)
       .def_readonly("matrix", &geometry::RigCovariance::matrix);
 

@@ -9,6 +9,7 @@
 #include "vergence/io/rig_json.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/grid.h"
 #include "vergence/util/suggest.h"
 
 namespace vergence::interop {
@@ -81,13 +82,8 @@ std::optional<RigFormat> FormatFromName(const std::string& path) {
 RigFormat DetectFormat(const std::string& path, const std::string& text) {
   const std::string start = Start(text);
   if (start.empty()) throw InputError(Where(path) + "the file is empty: expected a rig");
-  if (start[0] == '{' || Extension(path) == ".json") {
-    // vergence.rig/1, or OpenCV FileStorage JSON (matrices with "type_id": "opencv-matrix"); a
-    // .json that is not JSON is parsed as JSON, for an error that names the line.
-    return Contains(text, "opencv-matrix") && !Contains(text, io::kRigFormat)
-               ? RigFormat::kOpenCv
-               : RigFormat::kVergence;
-  }
+  if (io::IsVergenceRigText(path, text)) return RigFormat::kVergence;  // the rule io::ReadRig uses
+  if (start[0] == '{') return RigFormat::kOpenCv;                      // FileStorage JSON
   if (start.rfind("%YAML", 0) == 0 || Contains(text, "!!opencv-matrix") ||
       Contains(start, "<opencv_storage>")) {
     return RigFormat::kOpenCv;
@@ -119,13 +115,17 @@ RigFormat DetectFormat(const std::string& path, const std::string& text) {
       "which with --from");
 }
 
-ReadResult ParseRig(const std::string& path, const std::string& text, RigFormat format,
-                    const ReadOptions& options) {
+namespace {
+
+// The reader of each format.
+ReadResult ParseAs(const std::string& path, const std::string& text, RigFormat format,
+                   const ReadOptions& options) {
   using namespace internal;
   switch (format) {
     case RigFormat::kVergence: {
       ReadResult r;
-      r.rig = io::RigFromJson(io::ParseJson(text, path), path);
+      r.document = io::ParseJson(text, path);
+      r.rig = io::RigFromJson(r.document, path);
       return r;
     }
     case RigFormat::kOpenCv:
@@ -144,6 +144,15 @@ ReadResult ParseRig(const std::string& path, const std::string& text, RigFormat 
       return ReadUrdf(path, text, options);
   }
   throw InternalError("unknown rig format");
+}
+
+}  // namespace
+
+ReadResult ParseRig(const std::string& path, const std::string& text, RigFormat format,
+                    const ReadOptions& options) {
+  ReadResult r = ParseAs(path, text, format, options);
+  r.format = format;
+  return r;
 }
 
 ReadResult ReadRigFile(const std::string& path, std::optional<RigFormat> format,
@@ -268,6 +277,18 @@ geometry::Rig PlaceInWorld(const geometry::Rig& chain, const geometry::Rig& worl
   return out;
 }
 
+geometry::Rig RigOfPose(const std::string& text, const std::string& what) {
+  const std::vector<double> v = ParseDoubleList(text, what, 7);
+  geometry::Camera c;
+  c.name = "world";
+  internal::SetWorldFromCamera(
+      &c, {internal::RotationFromQuaternion(v[3], v[4], v[5], v[6], what + " (x,y,z,qx,qy,qz,qw)"),
+           {v[0], v[1], v[2]}});
+  geometry::Rig r;
+  r.cameras = {c};
+  return r;
+}
+
 geometry::Rig MergeRigs(const std::vector<geometry::Rig>& rigs,
                         const std::vector<std::string>& sources) {
   geometry::Rig out;
@@ -316,9 +337,8 @@ extern "C" void vergence_interop_read_rig(const std::string& path, const std::st
                                           vergence::geometry::Rig* rig, std::string* format,
                                           std::vector<std::string>* warnings) {
   using namespace vergence::interop;
-  const RigFormat f = DetectFormat(path, text);
-  *format = FormatName(f);
-  ReadResult r = ParseRig(path, text, f);
+  ReadResult r = ParseRig(path, text, DetectFormat(path, text));
+  *format = FormatName(r.format);
   *rig = std::move(r.rig);
   *warnings = std::move(r.warnings);
 }

@@ -54,6 +54,8 @@ struct ReadOptions {
 
 struct ReadResult {
   geometry::Rig rig;
+  RigFormat format = RigFormat::kVergence;  // the format it was read as
+  nlohmann::json document;  // vergence.rig/1: the document as read (its other keys); else null
   std::vector<std::string> warnings;  // what the file held that vergence did not keep, etc.
 };
 
@@ -96,6 +98,11 @@ Rendered RenderRig(const geometry::Rig& rig, RigFormat format, const std::string
 // it had none. InputError naming `world_source` when it has no posed camera.
 geometry::Rig PlaceInWorld(const geometry::Rig& chain, const geometry::Rig& world,
                            const std::string& world_source);
+
+// A one-camera rig (camera "world") whose optical frame is at the pose "x,y,z,qx,qy,qz,qw"
+// (T_world_camera, quaternion in ROS order, normalised), for PlaceInWorld. InputError naming
+// `what`.
+geometry::Rig RigOfPose(const std::string& text, const std::string& what);
 
 // The cameras of several rigs in order; InputError naming both sources when two share a name.
 geometry::Rig MergeRigs(const std::vector<geometry::Rig>& rigs,

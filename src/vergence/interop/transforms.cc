@@ -110,6 +110,11 @@ Pose CameraTransform(const geometry::Camera& cam, CameraFrame mode) {
   return p;
 }
 
+// The child frame written, in words, for the files' header comments.
+const char* FrameWords(const WriteOptions& options) {
+  return options.camera_frame == CameraFrame::kBody ? "body frame (REP 103)" : "optical frame";
+}
+
 void RequirePosed(const geometry::Rig& rig, const std::string& format) {
   Require(!rig.cameras.empty(), "the rig has no camera", format);
   for (const geometry::Camera& c : rig.cameras) {
@@ -366,9 +371,7 @@ std::string WriteTf(const geometry::Rig& rig, const WriteOptions& options) {
   RequirePosed(rig, "tf");
   std::ostringstream out;
   out << "# vergence rig: one ROS 2 static transform per camera (parent " << options.base_frame
-      << ", child the camera's "
-      << (options.camera_frame == CameraFrame::kBody ? "body frame (REP 103)" : "optical frame")
-      << "); quaternion x y z w\n";
+      << ", child the camera's " << FrameWords(options) << "); quaternion x y z w\n";
   for (const geometry::Camera& cam : rig.cameras) {
     const Pose p = CameraTransform(cam, options.camera_frame);
     const Eigen::Vector4d q = QuaternionOf(p.R);
@@ -488,8 +491,7 @@ std::string WriteUrdf(const geometry::Rig& rig, const WriteOptions& options) {
   RequirePosed(rig, "urdf");
   std::ostringstream out;
   out << "<?xml version=\"1.0\"?>\n<!-- vergence rig: one fixed joint per camera, parent "
-      << options.base_frame << ", child the camera's "
-      << (options.camera_frame == CameraFrame::kBody ? "body frame (REP 103)" : "optical frame")
+      << options.base_frame << ", child the camera's " << FrameWords(options)
       << "; rpy: R = Rz(yaw) Ry(pitch) Rx(roll) -->\n<robot name=\"vergence_rig\">\n  <link name=\""
       << options.base_frame << "\"/>\n";
   for (const geometry::Camera& cam : rig.cameras) {

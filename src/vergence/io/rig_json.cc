@@ -108,13 +108,9 @@ geometry::Rig RigFromJson(const json& doc, const std::string& source) {
   return rig;
 }
 
-namespace {
-
-// vergence.rig/1 is JSON; so is OpenCV's FileStorage JSON, told apart by its matrices. A
-// .json file that is not JSON at all is parsed as JSON, so that its error names the line.
-bool IsVergenceJson(const std::string& path, const std::string& text) {
-  const bool opencv = text.find("opencv-matrix") != std::string::npos &&
-                      text.find(kRigFormat) == std::string::npos;
+bool IsVergenceRigText(const std::string& path, const std::string& text) {
+  const bool opencv =
+      text.find("opencv-matrix") != std::string::npos && text.find(kRigFormat) == std::string::npos;
   const size_t dot = path.rfind('.');
   if (dot != std::string::npos && path.compare(dot, std::string::npos, ".json") == 0) {
     return !opencv;
@@ -124,13 +120,11 @@ bool IsVergenceJson(const std::string& path, const std::string& text) {
   return b != std::string::npos && text[b] == '{' && !opencv;
 }
 
-}  // namespace
-
 RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check) {
   RigFile out;
   out.path = path;
   const std::string text = ReadFile(path);
-  if (IsVergenceJson(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
+  if (IsVergenceRigText(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
     out.document = ParseJson(text, path);
     out.rig = RigFromJson(out.document, path);
   } else {

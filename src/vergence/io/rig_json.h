@@ -25,6 +25,11 @@ struct RigFile {
 // of the offending field. Does not run ValidateRig.
 geometry::Rig RigFromJson(const nlohmann::json& doc, const std::string& source);
 
+// Whether the content of `path` is to be read as vergence.rig/1 JSON: JSON that is not OpenCV's
+// FileStorage JSON (told apart by its "opencv-matrix" type ids), or any non-OpenCV file named
+// .json (so that a .json that is not JSON at all gets the JSON parser's error with its line).
+bool IsVergenceRigText(const std::string& path, const std::string& text);
+
 // Reads and parses a file, then validates it with `check`. A file that is not vergence.rig/1
 // JSON is read as a rig of another tool (OpenCV, ROS camera_info, Kalibr, easy_handeye2,
 // MoveIt, tf, URDF: interop/rig_formats.h, detected from the content; the library interop is

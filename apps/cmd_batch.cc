@@ -2,6 +2,7 @@
 // binary (resumable, parallel, sharded), and merge shard folders.
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -177,8 +178,12 @@ void RunBatch(const BatchArgs& a) {
                o.shard.Sharded() ? " (combine the shards with vergence batch-merge)" : "");
   PrintFailures(s.expectation_failures, s.failed_runs);
   if (s.interrupted) {
-    std::cerr << "vergence: interrupted; rerun the same command to resume\n";
-    throw ExitStatus{130};
+    // 128 + the signal, as a shell reports a command it killed: 130 for SIGINT, 143 for
+    // SIGTERM (what Slurm sends at preemption and at the time limit).
+    std::cerr << "vergence: interrupted by " << (s.stop_signal == SIGINT ? "SIGINT" : "SIGTERM")
+              << "; " << s.interrupted_runs
+              << " run(s) in flight recorded as interrupted; rerun the same command to resume\n";
+    throw ExitStatus{128 + (s.stop_signal == SIGINT ? SIGINT : SIGTERM)};
   }
   if (!s.expectation_failures.empty() || !s.failed_runs.empty() || s.missing > 0) {
     std::cerr << "vergence: batch: " << s.expectation_failures.size() << " failed expectation(s), "

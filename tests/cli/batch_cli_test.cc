@@ -675,10 +675,10 @@ TEST_F(BatchCli, TwoBatchesOnOneFolderRunEveryRunOnce) {
   ExpectSameAsReference(d);
 }
 
-// SIGTERM (Slurm's preemption and time limit) mid-batch: the runs in flight are stopped (left
-// without a record), the exit code is 130 with "interrupted", results.csv marks the unfinished
-// runs "missing", no record is half written, and rerunning the same command finishes the
-// batch with the results of an uninterrupted one.
+// SIGTERM (Slurm's preemption and time limit) mid-batch: the exit code is 143 with
+// "interrupted", results.csv marks the runs not finished "interrupted" (in flight) or
+// "missing" (never started), every record is whole, and rerunning the same command finishes
+// the batch with the results of an uninterrupted one.
 TEST_F(BatchCli, SigtermMidBatchStopsAndTheRerunResumesIt) {
   const fs::path d = dir_ / "out", err = dir_ / "batch.err";
   const std::string m = (root_ / "quick.json").string(), out = d.string();
@@ -700,25 +700,91 @@ TEST_F(BatchCli, SigtermMidBatchStopsAndTheRerunResumesIt) {
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status)) << "the batch died of the signal instead of stopping";
   const std::string e = Slurp(err);
-  const size_t finished = DoneFiles(d).size();
-  if (finished < static_cast<size_t>(kQuickRuns)) {
-    EXPECT_EQ(WEXITSTATUS(status), 130) << e;
-    EXPECT_NE(e.find("vergence: interrupted; rerun the same command to resume"), std::string::npos)
-        << e;
-    // The results so far, every run without a record marked "missing" (not left out).
-    const std::string csv = Slurp(d / "results.csv");
-    size_t missing = 0;
-    for (size_t at = csv.find(",missing,"); at != std::string::npos;
-         at = csv.find(",missing,", at + 1)) {
-      ++missing;
-    }
-    EXPECT_EQ(missing, kQuickRuns - finished) << csv;
+  size_t ok = 0, interrupted = 0;
+  for (const fs::path& p : DoneFiles(d)) {
+    json j;
+    ASSERT_NO_THROW(j = json::parse(Slurp(p))) << p;  // whole, never half written
+    ok += j["status"] == "ok";
+    interrupted += j["status"] == "interrupted";
   }
-  for (const fs::path& p : DoneFiles(d)) EXPECT_NO_THROW(json::parse(Slurp(p))) << p;
+  EXPECT_LE(interrupted, 1u) << "one job: at most one run in flight";
+  if (ok < static_cast<size_t>(kQuickRuns)) {
+    EXPECT_EQ(WEXITSTATUS(status), 143) << e;
+    EXPECT_NE(e.find("vergence: interrupted by SIGTERM; " + std::to_string(interrupted) +
+                     " run(s) in flight recorded as interrupted; rerun the same command to resume"),
+              std::string::npos)
+        << e;
+    // The results so far: every run not finished marked (not left out).
+    const std::string csv = Slurp(d / "results.csv");
+    auto count = [&](const std::string& what) {
+      size_t n = 0;
+      for (size_t at = csv.find(what); at != std::string::npos; at = csv.find(what, at + 1)) ++n;
+      return n;
+    };
+    EXPECT_EQ(count(",missing,"), kQuickRuns - ok - interrupted) << csv;
+    EXPECT_EQ(count(",interrupted,"), interrupted) << csv;
+  }
   const Result r = Vergence("batch " + Manifest() + " --out " + Quote(out) + " --jobs 1", dir_);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(RanCount(r.err), static_cast<int>(kQuickRuns - finished)) << r.err;
+  EXPECT_EQ(RanCount(r.err), static_cast<int>(kQuickRuns - ok)) << r.err;
   ExpectSameAsReference(d);
+}
+
+// A run certainly in flight when the batch is stopped (a run of about a second, the signal
+// sent once its folder is set up): SIGTERM and SIGINT both stop it, record it "interrupted"
+// with the signal in its error (done.json valid against its schema's statuses), exit with 128 +
+// the signal, and the rerun runs it and the one never started.
+TEST_F(BatchCli, TheRunInFlightIsRecordedInterruptedAndRerun) {
+  const fs::path m = dir_ / "slow.json";
+  Spit(m, R"({"experiments": [{"name": "cmp", "command": "compare-bounds",
+      "params": {"x": "-3:3:2001", "z": "0.05:6:2000"}, "sweep": {"alpha": [5, 10]}}]})");
+  for (const int sig : {SIGTERM, SIGINT}) {
+    const std::string name = sig == SIGTERM ? "SIGTERM" : "SIGINT";
+    const fs::path d = dir_ / name, err = dir_ / (name + ".err");
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 2);
+      ::execl(kBinary, kBinary, "batch", m.c_str(), "--out", d.c_str(), "--jobs", "1",
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // The first run's params.json is written just before it starts.
+    fs::path first;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (first.empty() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(d / "cmp", ec)) {
+        if (fs::exists(e.path() / "params.json")) first = e.path();
+      }
+    }
+    ASSERT_FALSE(first.empty()) << Slurp(err);
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << name;
+    const std::string e = Slurp(err);
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << e;
+    EXPECT_NE(e.find("vergence: interrupted by " + name + "; 1 run(s) in flight recorded as " +
+                     "interrupted; rerun the same command to resume"),
+              std::string::npos)
+        << e;
+    const json done = json::parse(Slurp(first / "done.json"));
+    EXPECT_EQ(done["status"], "interrupted") << done;
+    EXPECT_NE(done["error"].get<std::string>().find("interrupted by " + name), std::string::npos)
+        << done;
+    EXPECT_EQ(done["metrics"], json::object()) << done;
+    const std::string csv = Slurp(d / "results.csv");
+    EXPECT_NE(csv.find("cmp," + first.filename().string() + ",interrupted,"), std::string::npos)
+        << csv;
+    EXPECT_NE(csv.find(",missing,"), std::string::npos) << csv;  // the other, never started
+    const Result r = Vergence("batch " + Quote(m.string()) + " --out " + Quote(d.string()), dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(RanCount(r.err), 2) << r.err;
+    EXPECT_EQ(json::parse(Slurp(first / "done.json"))["status"], "ok");
+  }
 }
 
 // A full disk (here: a file-size limit, ulimit -f, with SIGXFSZ ignored so that writes fail

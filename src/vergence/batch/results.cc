@@ -223,7 +223,7 @@ std::optional<RunRecord> ReadRecord(const std::string& run_dir, const Run& run,
     }
     RunRecord r;
     r.status = done.at("status").get<std::string>();
-    if (r.status != "ok" && r.status != "failed") {
+    if (r.status != "ok" && r.status != "failed" && r.status != "interrupted") {
       return unusable("done.json has status '" + r.status + "'");
     }
     r.exit_code = done.at("exit_code").get<int>();

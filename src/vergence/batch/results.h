@@ -3,7 +3,7 @@
 //
 // results.csv: one row per run, sorted by experiment (manifest order) then id, so that
 // the file never depends on scheduling or sharding. Columns: experiment, id, status
-// (ok | failed | missing), the swept parameters (variables without their '$'), the
+// (ok | failed | interrupted | missing), the swept parameters (variables without their '$'), the
 // metrics (numbers and booleans of the run's JSON summary, top level and one level down,
 // "sampled.stable_fraction"; timing metrics such as compute_seconds are left out so that
 // reruns give the same file; a metric named like a parameter column gets a "summary."
@@ -23,7 +23,7 @@ namespace vergence::batch {
 
 // The completion record of a run (done.json).
 struct RunRecord {
-  std::string status;  // "ok" or "failed"
+  std::string status;  // "ok", "failed" or "interrupted" (stopped by SIGINT/SIGTERM of the batch)
   int exit_code = 0;
   double seconds = 0;
   std::string finished_at;                            // UTC, ISO 8601

@@ -36,8 +36,8 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-volatile sig_atomic_t g_stop = 0;
-void OnStop(int) { g_stop = 1; }
+volatile sig_atomic_t g_stop = 0;  // the signal that stopped the batch (0: none)
+void OnStop(int signal) { g_stop = signal; }
 
 std::string NowUtc() {
   const std::time_t t = std::time(nullptr);
@@ -281,8 +281,10 @@ void WaitForChildren(const std::vector<Child>& running) {
   ::poll(fds.data(), fds.size(), static_cast<int>(std::ceil(wait_s * 1000)));
 }
 
-// Records a finished child: reads its summary and writes done.json last.
-RunRecord Finish(const Child& c, int status, const BatchOptions& o) {
+// Records a finished child: reads its summary and writes done.json last. `stopped_by`: the
+// signal that stopped the batch while the run was in flight (0: none); a run it ended before
+// completion is recorded "interrupted" (rerun on resume), one that had completed is kept.
+RunRecord Finish(const Child& c, int status, const BatchOptions& o, int stopped_by = 0) {
   const Run& run = *c.run;
   const fs::path dir = RunDir(o.out_dir, run);
   RunRecord r;
@@ -299,7 +301,15 @@ RunRecord Finish(const Child& c, int status, const BatchOptions& o) {
   } catch (const InputError&) {
   }
   r.status = r.exit_code == 0 && !c.timed_out ? "ok" : "failed";
-  if (c.timed_out) {
+  if (stopped_by != 0 && r.status != "ok") {
+    r.status = "interrupted";
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "interrupted by %s after %.1f s (the batch was stopped); rerun the batch to "
+                  "resume it",
+                  stopped_by == SIGINT ? "SIGINT" : "SIGTERM", r.seconds);
+    r.error = buf;
+  } else if (c.timed_out) {
     r.error = "timed out after " + json(run.timeout).dump() + " s";
   } else if (r.exit_code != 0) {
     r.error = Tail(err, 2000);
@@ -473,6 +483,8 @@ void SummariseRecords(const Manifest& m, const std::vector<const Run*>& selected
     const auto it = records.find(RunKey(*r));
     if (it == records.end()) {
       ++s->missing;
+    } else if (it->second.status == "interrupted") {
+      ++s->interrupted_runs;
     } else if (it->second.status != "ok") {
       s->failed_runs.push_back(RunKey(*r) + ": " +
                                it->second.error.substr(0, it->second.error.find('\n')));
@@ -604,10 +616,17 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
     throw;
   }
   if (g_stop) {
+    // The runs in flight get the signal too and are recorded "interrupted" (a run that
+    // completed meanwhile keeps its result); the lock is released after the record.
     s.interrupted = true;
+    const int stopped_by = g_stop;
     for (Child& c : running) ::kill(c.pid, SIGTERM);
     for (Child& c : running) {
-      ::waitpid(c.pid, nullptr, 0);
+      int status = 0;
+      while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      const RunRecord r = Finish(c, status, o, stopped_by);
+      if (r.status != "interrupted") report(c, r);
       ::close(c.lock_fd);
       if (c.pidfd >= 0) ::close(c.pidfd);
     }
@@ -628,6 +647,7 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
     ::close(fd);
   }
   if (g_stop && !s.interrupted) s.interrupted = true;
+  s.stop_signal = s.interrupted ? (g_stop != 0 ? static_cast<int>(g_stop) : SIGTERM) : 0;
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
   progress.Finish();

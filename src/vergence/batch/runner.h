@@ -61,14 +61,16 @@ struct BatchOptions {
 };
 
 struct BatchSummary {
-  int total = 0;           // runs in the manifest
-  int selected = 0;        // in this shard
-  int skipped = 0;         // already complete
-  int ran = 0;             // started and finished here
-  int ok = 0, failed = 0;  // of those that ran here
-  int busy = 0;            // locked by another batch sharing DIR
-  int missing = 0;         // selected runs without a result at the end
-  bool interrupted = false;
+  int total = 0;             // runs in the manifest
+  int selected = 0;          // in this shard
+  int skipped = 0;           // already complete
+  int ran = 0;               // started and finished here
+  int ok = 0, failed = 0;    // of those that ran here
+  int busy = 0;              // locked by another batch sharing DIR
+  int missing = 0;           // selected runs without a result at the end
+  bool interrupted = false;  // stopped by SIGINT or SIGTERM
+  int stop_signal = 0;       // which one (SIGINT or SIGTERM) when interrupted
+  int interrupted_runs = 0;  // in flight then: recorded "interrupted", rerun on resume
   double seconds = 0;
   std::vector<ExpectationFailure> expectation_failures;
   std::vector<std::string> failed_runs;  // "exp/id: error" of every selected failed run
@@ -80,7 +82,8 @@ std::string DryRun(const Manifest& m, const BatchOptions& options);
 
 // Runs the selected runs and writes the results (results.csv and report.md, or, for a
 // shard, results-shard-I-of-N.csv). Log lines go to `log`. Stops launching on SIGINT or
-// SIGTERM, stops the children in flight, and returns with `interrupted` set.
+// SIGTERM, sends SIGTERM to the runs in flight and records them "interrupted" (a resumed batch
+// runs them again), and returns with `interrupted` and `stop_signal` set.
 BatchSummary RunBatch(const Manifest& m, const BatchOptions& options, std::ostream& log);
 
 struct MergeSummary {

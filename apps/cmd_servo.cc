@@ -22,6 +22,9 @@ namespace {
 struct Args {
   std::string truth, estimate, perturb, cameras, start, goal, projection = "drop4";
   std::string task = "point", robot = "servo", camera_gain = "1,1", brightness = "0,0";
+  std::string robot_response = "first-order";
+  // Which inner-servo response options were given (each belongs to one response).
+  bool time_constant_given = false, bandwidth_given = false, damping_given = false;
   std::vector<std::string> faults;
   bool images = false;
   double square_side = 0.04445, blur = 0.7, noise_dn = 1.5;
@@ -76,6 +79,13 @@ void Run(Args a) {
   o.projection = ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
   o.mode = a.images ? sim::Mode::kImages : sim::Mode::kFast;
   o.robot.ideal = a.robot == "ideal";
+  o.robot.response = sim::ParseRobotResponse(a.robot_response);
+  const bool second = o.robot.response == sim::RobotResponse::kSecondOrder;
+  Require(!a.time_constant_given || !second,
+          "--robot-time-constant: belongs to --robot-response first-order (second-order: "
+          "--robot-bandwidth, --robot-damping)");
+  Require(!(a.bandwidth_given || a.damping_given) || second,
+          "--robot-bandwidth, --robot-damping: belong to --robot-response second-order");
   if (a.task == "square") {
     const sim::Task defaults = sim::SquareTask();
     o.task = sim::SquareTask(
@@ -184,8 +194,29 @@ void RegisterServo(CLI::App* app) {
   cmd->add_option("--max-accel", a->opt.robot.max_accel_m_s2, "robot accel limit (m/s^2, 5)");
   cmd->add_option("--servo-rate", a->opt.robot.servo_rate_hz,
                   "the robot's inner servo rate (Hz, default 140, the paper's)");
-  cmd->add_option("--robot-time-constant", a->opt.robot.time_constant_s,
-                  "the inner servo's first-order response to its set point (s, default 0.01)");
+  Choices(cmd->add_option("--robot-response", a->robot_response,
+                          "the inner servo's response to its set point: first-order (default) or "
+                          "second-order"),
+          {"first-order", "second-order"});
+  // Each response option records that it was given (it belongs to one response).
+  for (auto [flag, var, given, what] :
+       {std::tuple{"--robot-time-constant", &a->opt.robot.time_constant_s, &a->time_constant_given,
+                   "first-order response: its time constant (s, 0.01)"},
+        std::tuple{"--robot-bandwidth", &a->opt.robot.natural_frequency_hz, &a->bandwidth_given,
+                   "second-order response: natural frequency (Hz, default 10, at most "
+                   "--servo-rate / 4)"},
+        std::tuple{"--robot-damping", &a->opt.robot.damping, &a->damping_given,
+                   "second-order response: damping ratio (default 1; below 1 it rings)"}}) {
+    cmd->add_option_function<double>(
+        flag,
+        [var, given](double v) {
+          *var = v;
+          *given = true;
+        },
+        what);
+  }
+  cmd->add_option("--robot-integral-gain", a->opt.robot.integral_gain,
+                  "the inner servo's integral gain on its position error (1/s, default 0)");
   Choices(cmd->add_option("--task", a->task, "point (default) or square (the paper's square task)"),
           {"point", "square"});
   cmd->add_option_function<double>(

@@ -342,7 +342,12 @@ TEST_F(Cli, ServoRejectsBadFaultsAndOptionsWithoutOutput) {
         std::string(" --robot magic"), std::string(" --task circle"), std::string(" --gain -1"),
         std::string(" --camera-gain 1"), std::string(" --task square --dwell -1"),
         std::string(" --task square --image-speed -5"), std::string(" --compute 0.1 --latency 0.2"),
-        std::string(" --duration 1e9")}) {
+        std::string(" --duration 1e9"), std::string(" --robot-response third-order"),
+        std::string(" --robot-bandwidth 3"),  // a second-order option on the first-order robot
+        std::string(" --robot-response second-order --robot-time-constant 0.05"),
+        std::string(" --robot-response second-order --robot-bandwidth 50"),  // > 140 / 4 Hz
+        std::string(" --robot-response second-order --robot-damping 0"),
+        std::string(" --robot-integral-gain -1")}) {
     const Result r = Run(common + bad);
     EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
     EXPECT_FALSE(r.err.empty()) << bad;

@@ -98,6 +98,35 @@ TEST(ServoLoop, TheErrorFollowsTheSampledRecursionExactly) {
   }
 }
 
+// Reversals (gyration) count the sign changes of the along-track error beyond 2 % of the
+// move: at exact calibration with an ideal robot the error follows e[n+1] = e[n] - T k e[n-1]
+// along the approach line (a 0.1 mm move: linear to rounding), so the count is the
+// recursion's. k = 3 (overdamped): none; k = 10 (underdamped, decaying): the recursion's 4.
+TEST(ServoLoop, ReversalsCountTheGyrationOfTheSampledRecursion) {
+  const geometry::Rig rig = PaperRig();
+  const Eigen::Vector3d goal(0, 0, 0), start(6e-5, 4e-5, -4e-5);
+  for (const double k : {3.0, 10.0}) {
+    ServoOptions o = PaperTiming(k);
+    o.converge_tol_m = 1e-7;
+    const ServoSummary s = RunServo(rig, rig, start, goal, o);
+    const double c = 0.063 * k;
+    double e_prev = 1, e = 1, sign = 1;
+    int expected = 0;
+    for (int n = 0; n < 300; ++n) {
+      const double next = e - c * e_prev;
+      e_prev = e;
+      e = next;
+      if (std::abs(e) > 0.02) {
+        const double sg = e > 0 ? 1 : -1;
+        expected += sg != sign;
+        sign = sg;
+      }
+    }
+    EXPECT_EQ(s.reversals, expected) << "k = " << k;
+    EXPECT_EQ(expected, k < 4 ? 0 : 4) << "k = " << k;  // the recursion itself
+  }
+}
+
 TEST(ServoLoop, ImageTrajectoryUnderPControlIsAStraightLine) {
   // Exact calibration, P control: e decays along its initial direction, so the robot
   // point's image moves along the straight line to the goal in camera 1 (both rows

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <thread>
@@ -599,19 +600,26 @@ void WriteCalibrationComparison(const PaperReportOptions& o) {
                                                   o.data_dir + "/rigs/paper.json", co));
 }
 
+// The options of a batch the report runs (every figure and number comes from this run: no
+// resume) into out_dir/SUBDIR.
+batch::BatchOptions ReportBatchOptions(const PaperReportOptions& o, const std::string& subdir) {
+  batch::BatchOptions bo;
+  bo.out_dir = o.out_dir + "/" + subdir;
+  bo.executable = o.executable;
+  bo.entry = o.entry;
+  bo.jobs = std::max(1, ResolveThreadsForReport(o.threads));
+  bo.force = true;
+  bo.progress = false;
+  return bo;
+}
+
 // The same claims as a batch manifest with expectations, run into out_dir/manifest.
 Section ManifestSection(const PaperReportOptions& o) {
   std::ostringstream md;
   std::vector<Claim> claims;
   const std::string manifest_path = o.data_dir + "/experiments/paper.json";
   const batch::Manifest m = batch::ReadManifest(manifest_path);
-  batch::BatchOptions bo;
-  bo.out_dir = o.out_dir + "/manifest";
-  bo.executable = o.executable;
-  bo.entry = o.entry;
-  bo.jobs = std::max(1, ResolveThreadsForReport(o.threads));
-  bo.force = true;  // every figure and number comes from this run
-  bo.progress = false;
+  const batch::BatchOptions bo = ReportBatchOptions(o, "manifest");
   std::ostringstream log;
   const batch::BatchSummary bs = batch::RunBatch(m, bo, log);
   md << "## The claims as a batch manifest\n\n"
@@ -630,6 +638,252 @@ Section ManifestSection(const PaperReportOptions& o) {
   return {md.str(), std::move(claims)};
 }
 
+// Issue 14 §3: which robot dynamics (the paper does not give them) make Figure 6 what the
+// paper saw: gain 3 settling without overshoot while gain 4 overshoots by more than 5 % and
+// gyrates. data/experiments/figure6_robot.json sweeps extra delay and the inner servo's
+// response with `vergence batch` into out_dir/figure6_robot.
+Section Figure6RobotSection(const PaperReportOptions& o) {
+  std::ostringstream md;
+  std::vector<Claim> claims;
+  const std::string manifest_path = o.data_dir + "/experiments/figure6_robot.json";
+  const batch::Manifest m = batch::ReadManifest(manifest_path);
+  const batch::BatchOptions bo = ReportBatchOptions(o, "figure6_robot");
+  std::ostringstream log;
+  const batch::BatchSummary bs = batch::RunBatch(m, bo, log);
+  VERGENCE_CHECK(bs.failed == 0 && bs.missing == 0, manifest_path + ": runs failed: " + log.str());
+
+  constexpr double kPaperLatency = 0.063, kDefaultTau = 0.01;
+  // One robot model: the runs of an experiment with the same parameters but the gain.
+  struct Model {
+    std::string family, label;
+    double extra_latency = 0, response_lag = kDefaultTau, integral_gain = 0;
+    double move = 0;
+    struct Outcome {
+      bool seen = false, converged = false;
+      double overshoot = 0;
+      int reversals = 0;
+    } g3, g4;
+    double ExtraLag() const { return extra_latency + response_lag - kDefaultTau; }
+    bool Consistent() const {
+      return g3.seen && g4.seen && g3.converged && g3.overshoot <= 0.02 * move &&
+             g4.overshoot > 0.05 * move && g4.reversals >= 2;
+    }
+  };
+  std::vector<Model> models;
+  std::map<std::string, size_t> by_key;
+  for (const batch::Run* run : m.AllRuns()) {
+    nlohmann::json key = run->params;
+    const double gain = key.at("gain").get<double>();
+    key.erase("gain");
+    const std::string k = run->experiment + " " + key.dump();
+    auto [it, added] = by_key.emplace(k, models.size());
+    if (added) {
+      Model mo;
+      mo.family = run->experiment;
+      const double latency = key.value("latency", kPaperLatency);
+      mo.extra_latency = latency - kPaperLatency;
+      std::ostringstream label;
+      label << "delay +" << Fmt("%.0f", 1000 * mo.extra_latency) << " ms";
+      if (key.value("robot-response", std::string("first-order")) == "second-order") {
+        const double f = key.value("robot-bandwidth", 10.0), z = key.value("robot-damping", 1.0);
+        mo.response_lag = 2 * z / (2 * std::numbers::pi * f);
+        label << ", 2nd order " << Fmt("%g", f) << " Hz, damping " << Fmt("%g", z);
+      } else {
+        mo.response_lag = key.value("robot-time-constant", kDefaultTau);
+        label << ", 1st order tau " << Fmt("%.0f", 1000 * mo.response_lag) << " ms";
+      }
+      mo.integral_gain = key.value("robot-integral-gain", 0.0);
+      if (mo.integral_gain > 0) label << ", integral gain " << Fmt("%g", mo.integral_gain);
+      mo.label = label.str();
+      const std::vector<double> st =
+          ParseDoubleList(key.at("start").get<std::string>(), "start", 3);
+      const std::vector<double> gl = ParseDoubleList(key.at("goal").get<std::string>(), "goal", 3);
+      mo.move = std::sqrt((st[0] - gl[0]) * (st[0] - gl[0]) + (st[1] - gl[1]) * (st[1] - gl[1]) +
+                          (st[2] - gl[2]) * (st[2] - gl[2]));
+      models.push_back(mo);
+    }
+    const auto rec = batch::ReadRecord(batch::RunDir(bo.out_dir, *run), *run);
+    VERGENCE_CHECK(rec && rec->status == "ok", run->experiment + "/" + run->id + ": no result");
+    Model::Outcome& out = gain == 3 ? models[it->second].g3 : models[it->second].g4;
+    VERGENCE_CHECK(gain == 3 || gain == 4, manifest_path + ": gains 3 and 4 only");
+    out.seen = true;
+    out.converged = rec->metrics.at("converged").get<bool>();
+    out.overshoot = rec->metrics.at("overshoot_m").get<double>();
+    out.reversals = rec->metrics.at("reversals").get<int>();
+  }
+
+  // The figure: overshoot at gains 3 and 4 against the extra lag, every model.
+  double lag_max = 0, over_max = 10;
+  for (const Model& mo : models) {
+    lag_max = std::max(lag_max, 1000 * mo.ExtraLag());
+    over_max = std::max(over_max, 100 * mo.g4.overshoot / mo.move);
+  }
+  PlotOptions po;
+  po.title = "Figure 6: overshoot at gains 3 and 4 against the robot's extra lag";
+  po.x_label = "extra lag: delay + response lag beyond the paper's [ms]";
+  po.y_label = "overshoot [% of the move]";
+  po.equal_aspect = false;
+  po.width = 1000;
+  po.height = 640;
+  Plot plot(-5, lag_max * 1.05 + 5, -1, over_max * 1.1, po);
+  const std::vector<std::pair<std::string, Rgb>> families = {{"delay", {31, 119, 180}},
+                                                             {"first-order", {44, 160, 44}},
+                                                             {"second-order", {255, 127, 14}},
+                                                             {"integral", {148, 103, 189}}};
+  for (const auto& [family, color] : families) {
+    MarkerLayer g4, g3;
+    for (const Model& mo : models) {
+      if (mo.family != family) continue;
+      g4.points.push_back({1000 * mo.ExtraLag(), 100 * mo.g4.overshoot / mo.move});
+      g3.points.push_back({1000 * mo.ExtraLag(), 100 * mo.g3.overshoot / mo.move});
+    }
+    g4.color = g3.color = color;
+    g4.label = family + ", gain 4";
+    g3.label = family + ", gain 3";
+    g3.shape = MarkerLayer::Shape::kCross;
+    g3.size = 7;
+    plot.Add(g4);
+    plot.Add(g3);
+  }
+  MarkerLayer fits;
+  for (const Model& mo : models) {
+    if (mo.Consistent())
+      fits.points.push_back({1000 * mo.ExtraLag(), 100 * mo.g4.overshoot / mo.move});
+  }
+  fits.shape = MarkerLayer::Shape::kSquare;
+  fits.filled = false;
+  fits.size = 12;
+  fits.label = "gives the paper's picture (gain 4)";
+  plot.Add(fits);
+  PolylineLayer five, two;
+  five.points = {{-5, 5}, {lag_max * 1.05 + 5, 5}};
+  five.style = LineStyle::kDashed;
+  five.label = "5 % (gain 4 must exceed)";
+  two.points = {{-5, 2}, {lag_max * 1.05 + 5, 2}};
+  two.style = LineStyle::kDotted;
+  two.label = "2 % (gain 3 must stay below)";
+  plot.Add(five);
+  plot.Add(two);
+  WriteFileAtomic(o.out_dir + "/figure6_robot.png", plot.RenderPng());
+
+  // The smallest extra lag per family that gives the paper's picture.
+  std::map<std::string, const Model*> best;
+  int consistent = 0;
+  for (const Model& mo : models) {
+    if (!mo.Consistent()) continue;
+    ++consistent;
+    const Model*& b = best[mo.family];
+    if (!b || mo.ExtraLag() < b->ExtraLag()) b = &mo;
+  }
+  const Model* stated = nullptr;  // the paper's timing and the default robot
+  for (const Model& mo : models) {
+    if (mo.family == "delay" && std::abs(mo.extra_latency) < 1e-9) stated = &mo;
+  }
+  VERGENCE_CHECK(stated != nullptr, manifest_path + ": the delay sweep must include 0.063 s");
+  md << "## What Figure 6 needs: the robot's unstated lag\n\n"
+     << "At the paper's stated timing the simulated loop overshoots by "
+     << Fmt("%.1f", 100 * stated->g4.overshoot / stated->move) << " % at gain 4 ("
+     << stated->g4.reversals
+     << " reversals), while the paper's robot overshoots and gyrates at 4.0 (Figure 6 above). `"
+     << manifest_path << "` sweeps what the paper does not give, with `vergence batch` ("
+     << models.size() << " robot models x gains 3 and 4, fast mode, Figure 6's "
+     << Fmt("%.1f", 1000 * models.front().move)
+     << " mm move; results in [`figure6_robot/`](figure6_robot/report.md)): extra transport "
+        "delay; a slower first-order inner servo (time constant tau); a second-order one "
+        "(natural frequency, damping); an integral gain in the 140 Hz servo. The paper's "
+        "picture is: **gain 3 converges with at most 2 % overshoot, gain 4 overshoots by more "
+        "than 5 % and gyrates** (at least two reversals of the along-track error beyond 2 % of "
+        "the move). The extra lag of a model is its extra delay plus the low-frequency lag of "
+        "its response (tau, or 2 damping / (2 pi f)) beyond the default 10 ms.\n\n"
+     << "![Figure 6 robot sweep](figure6_robot.png)\n\n"
+     << consistent << " of " << models.size()
+     << " models give the paper's picture. The smallest extra lag that does it, per kind of "
+        "model:\n\n"
+        "| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 overshoot (%) | gain 4 "
+        "reversals |\n|---|---|---|---|---|\n";
+  for (const auto& [family, color] : families) {
+    const auto it = best.find(family);
+    if (it == best.end()) {
+      md << "| " << family << ": none of the swept models | | | | |\n";
+      continue;
+    }
+    const Model& b = *it->second;
+    md << "| " << b.label << " | " << Fmt("%.0f", 1000 * b.ExtraLag()) << " | "
+       << Fmt("%.1f", 100 * b.g3.overshoot / b.move) << " | "
+       << Fmt("%.1f", 100 * b.g4.overshoot / b.move) << " | " << b.g4.reversals << " |\n";
+  }
+  md << "\nEvery model that gives it:\n\n| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 "
+        "overshoot (%) | gain 4 reversals |\n|---|---|---|---|---|\n";
+  for (const Model& mo : models) {
+    if (!mo.Consistent()) continue;
+    md << "| " << mo.label << " | " << Fmt("%.0f", 1000 * mo.ExtraLag()) << " | "
+       << Fmt("%.1f", 100 * mo.g3.overshoot / mo.move) << " | "
+       << Fmt("%.1f", 100 * mo.g4.overshoot / mo.move) << " | " << mo.g4.reversals << " |\n";
+  }
+  // The simplest consistent explanation: the fewest parameters changed from the stated robot
+  // (latency, the response's parameters, the integral gain), then the smallest extra lag.
+  auto changed = [](const Model& mo) {
+    const int latency = std::abs(mo.extra_latency) > 1e-9 ? 1 : 0;
+    if (mo.family == "second-order") return 2 + latency;
+    if (mo.family == "first-order") return 1 + latency;
+    return latency + (mo.integral_gain > 0 ? 1 : 0);
+  };
+  const Model* simplest = nullptr;
+  for (const Model& mo : models) {
+    if (!mo.Consistent()) continue;
+    if (!simplest || changed(mo) < changed(*simplest) ||
+        (changed(mo) == changed(*simplest) && mo.ExtraLag() < simplest->ExtraLag())) {
+      simplest = &mo;
+    }
+  }
+  // Delay alone: from how much overshoot beyond 5 % with gain 3 still clean, and whether it
+  // ever gyrates so.
+  const Model* delay_overshoot = nullptr;
+  int delay_reversals = 0;
+  for (const Model& mo : models) {
+    if (mo.family != "delay" || !mo.g3.converged || mo.g3.overshoot > 0.02 * mo.move) continue;
+    delay_reversals = std::max(delay_reversals, mo.g4.reversals);
+    if (mo.g4.overshoot > 0.05 * mo.move &&
+        (!delay_overshoot || mo.extra_latency < delay_overshoot->extra_latency)) {
+      delay_overshoot = &mo;
+    }
+  }
+  md << "\n";
+  if (delay_overshoot) {
+    md << "Extra delay alone makes gain 4 overshoot by more than 5 % from "
+       << Fmt("%.0f", 1000 * delay_overshoot->extra_latency) << " ms on ("
+       << Fmt("%.1f", 100 * delay_overshoot->g4.overshoot / delay_overshoot->move) << " %, gain 3 "
+       << Fmt("%.1f", 100 * delay_overshoot->g3.overshoot / delay_overshoot->move)
+       << " %), but while gain 3 stays clean the motion comes back at most " << delay_reversals
+       << " time(s): an overshoot, not a gyration. ";
+  }
+  if (simplest) {
+    md << "The simplest consistent explanation (fewest parameters changed from the stated "
+          "robot, then the smallest lag): **"
+       << simplest->label << "**, " << changed(*simplest) << " parameter(s) changed, "
+       << Fmt("%.0f", 1000 * simplest->ExtraLag())
+       << " ms of lag more than the paper states: gain 3 overshoots "
+       << Fmt("%.1f", 100 * simplest->g3.overshoot / simplest->move) << " % and gain 4 "
+       << Fmt("%.1f", 100 * simplest->g4.overshoot / simplest->move) << " % with "
+       << simplest->g4.reversals
+       << " reversals. So the paper's Figure 6 fits an arm whose own response to its set "
+          "point is slower and less damped than the 10 ms first-order servo simulated above; "
+          "the paper gives neither, so this is a consistent explanation, not a measured "
+          "one.\n\n";
+  } else {
+    md << "None of the swept models gives the paper's picture.\n\n";
+  }
+  claims.push_back(
+      {"(issue 14) Figure 6 explained: a robot lag the paper does not state makes gain 3 settle "
+       "and gain 4 overshoot > 5 % and gyrate",
+       simplest ? "simplest: " + simplest->label + " (" + Fmt("%.0f", 1000 * simplest->ExtraLag()) +
+                      " ms extra lag); " + std::to_string(consistent) + " of " +
+                      std::to_string(models.size()) + " swept robot models agree"
+                : std::string("no swept model does"),
+       simplest != nullptr});
+  return {md.str(), std::move(claims)};
+}
+
 }  // namespace
 
 void PaperReportOptions::Check() const {
@@ -642,7 +896,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
-  Progress progress("reproduce", 11, o.progress);
+  Progress progress("reproduce", 12, o.progress);
   std::vector<Claim> claims;
   std::ostringstream md;
   md << "# Reproduction of Hager, Chang & Morse: stereo hand-eye coordination\n\n"
@@ -682,6 +936,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   section(CalibrationLogSection(o));
   WriteCalibrationComparison(o);
   progress.Update(++step);
+  section(Figure6RobotSection(o));
   section(ManifestSection(o));
   progress.Finish();
 

@@ -286,8 +286,9 @@ Section ServoSections::Figure6() const {
      << Fmt("%.2g", 100 * eq22_at4)
      << " % of the move. A visible overshoot at 4.0 therefore needs more delay or lag than "
         "the paper's timing (54 + 5 + 4 ms at 18.5 Hz) and the 140 Hz servo simulated here; "
-        "the real robot's dynamics, which the paper does not give, are the likely source. "
-        "This claim is not reproduced with the stated numbers.\n\n";
+        "the real robot's dynamics, which the paper does not give, are the likely source "
+        "(\"What Figure 6 needs\" below sweeps them). This claim is not reproduced with the "
+        "stated numbers.\n\n";
   claims.push_back({"Figure 6: gains 2, 3, 4; at 4.0 it overshoots and gyrates",
                     "gains 2, 3, 4 converge without overshoot; overshoot (2 % of the move) "
                     "sets in at gain " +

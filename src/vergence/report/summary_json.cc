@@ -24,6 +24,7 @@ nlohmann::json ServoJson(const sim::ServoSummary& r, const sim::ServoOptions& o)
       {"final_image_error_px", JsonNumber(r.final_image_error_px)},
       {"settling_time_s", JsonNumber(r.settling_time_s)},
       {"overshoot_m", r.overshoot_m},
+      {"reversals", r.reversals},
       {"max_speed_m_s", r.max_speed_m_s},
       {"track_losses", r.track_losses},
       {"legs_completed", r.legs_completed},
@@ -42,8 +43,19 @@ nlohmann::json ServoJson(const sim::ServoSummary& r, const sim::ServoOptions& o)
       {"projection", control::ToString(o.projection)},
       {"robot", o.robot.ideal ? "ideal" : "servo"},
       {"servo_rate_hz", o.robot.ideal ? nlohmann::json() : nlohmann::json(o.robot.servo_rate_hz)},
-      {"robot_time_constant_s",
-       o.robot.ideal ? nlohmann::json() : nlohmann::json(o.robot.time_constant_s)},
+      {"robot_response",
+       o.robot.ideal ? nlohmann::json() : nlohmann::json(ToString(o.robot.response))},
+      {"robot_time_constant_s", o.robot.ideal || o.robot.response != sim::RobotResponse::kFirstOrder
+                                    ? nlohmann::json()
+                                    : nlohmann::json(o.robot.time_constant_s)},
+      {"robot_bandwidth_hz", o.robot.ideal || o.robot.response != sim::RobotResponse::kSecondOrder
+                                 ? nlohmann::json()
+                                 : nlohmann::json(o.robot.natural_frequency_hz)},
+      {"robot_damping", o.robot.ideal || o.robot.response != sim::RobotResponse::kSecondOrder
+                            ? nlohmann::json()
+                            : nlohmann::json(o.robot.damping)},
+      {"robot_integral_gain",
+       o.robot.ideal ? nlohmann::json() : nlohmann::json(o.robot.integral_gain)},
       {"seed", o.seed}};
 }
 

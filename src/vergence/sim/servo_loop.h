@@ -132,6 +132,9 @@ struct ServoSummary {
   double final_image_error_px = NAN;  // |Π(y - y*)| at the last measured frame
   double settling_time_s = NAN;       // after the last set point change
   double overshoot_m = 0;             // past the final set point along the approach line
+  // Sign changes of the along-track error beyond 2 % of the final approach's length: 1 is
+  // one overshoot that comes back, 2 or more is gyration about the set point.
+  int reversals = 0;
   double max_speed_m_s = 0;
   int track_losses = 0;  // image mode: tracker losses; fast mode: lost measurements
   int lost_frames = 0;   // frames without a command

@@ -361,7 +361,15 @@ void RunMetrics::Approach(double t, const Eigen::Vector3d& err, const Eigen::Vec
   const Eigen::Vector3d axis = (set_point - from).norm() > 0
                                    ? Eigen::Vector3d((set_point - from).normalized())
                                    : Eigen::Vector3d::UnitX();
-  overshoot_ = std::max(overshoot_, err.dot(axis));
+  const double along = err.dot(axis);
+  overshoot_ = std::max(overshoot_, along);
+  // Reversals (gyration): sign changes of the along-track error outside a band of 2 % of the
+  // approach's length.
+  if (std::abs(along) > 0.02 * (set_point - from).norm()) {
+    const double sign = along > 0 ? 1 : -1;
+    if (along_sign_ != 0 && sign != along_sign_) ++reversals_;
+    along_sign_ = sign;
+  }
   if (err.norm() > tolerance_) {
     settle_ = -1;
   } else if (settle_ < 0) {
@@ -371,6 +379,7 @@ void RunMetrics::Approach(double t, const Eigen::Vector3d& err, const Eigen::Vec
 
 void RunMetrics::Finish(bool final_leg, int set_points, ServoSummary* s) const {
   s->overshoot_m = overshoot_;
+  s->reversals = reversals_;
   s->final_error_m = errors_.empty() ? Eigen::Vector3d::Constant(NAN) : errors_.back();
   s->final_position_error_m = s->final_error_m.norm();
   if (final_leg) {

@@ -214,6 +214,8 @@ class RunMetrics {
   double final_ramp_end_ = -1;  // the last set point change of a finite task
   double settle_ = -1;
   double overshoot_ = 0;
+  int reversals_ = 0;
+  double along_sign_ = 0;  // sign of the last along-track error beyond the band (0: none yet)
 };
 
 }  // namespace vergence::sim::internal

@@ -209,7 +209,7 @@ void RegisterServo(CLI::App* app) {
                    "second-order response: damping ratio (default 1; below 1 it rings)"}}) {
     cmd->add_option_function<double>(
         flag,
-        [var, given](double v) {
+        [var = var, given = given](double v) {  // copies: clang 14 cannot capture bindings
           *var = v;
           *given = true;
         },

@@ -8,9 +8,10 @@
 #   scripts/fuzz.sh 0                                    the committed corpus only, once
 #
 # The libraries are built with -fsanitize=fuzzer-no-link,address,undefined, the targets with
-# -fsanitize=fuzzer,address,undefined, in build-fuzz/ (FUZZ_BUILD_DIR). New inputs go to
-# build-fuzz/corpus/TARGET/ (the committed corpus is read, never written), crashes to
-# build-fuzz/crashes/ (copy one into tests/fuzz/corpus/TARGET/ as a regression case once
+# -fsanitize=fuzzer,address,undefined, in build-asan/ (FUZZ_BUILD_DIR; the folder of the
+# sanitized test suites, scripts/test.sh --sanitize). New inputs go to
+# build-asan/corpus/TARGET/ (the committed corpus is read, never written), crashes to
+# build-asan/crashes/ (copy one into tests/fuzz/corpus/TARGET/ as a regression case once
 # fixed). FUZZ_OUT=DIR puts corpus/, crashes/ and logs/ there instead (a long run beside
 # short ones); FUZZ_SKIP_BUILD=1 runs what is built. Prints executions and coverage (cov: edges, ft: features) per target; exits 1 if
 # any target found a crash, a leak, a timeout or ran out of memory. Exits 77 (and says why)
@@ -19,37 +20,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-10}
 shift $(( $# > 0 ? 1 : 0 ))
-BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
+BUILD_DIR=${FUZZ_BUILD_DIR:-build-asan}
 JOBS=${JOBS:-$(nproc)}
-CXX=${FUZZ_CXX:-clang++-14}
 
-# libFuzzer comes with clang-14 (libclang-rt-14-dev, libfuzzer-14-dev): try to link a target.
-probe=$(mktemp -d)
-trap 'rm -rf "$probe"' EXIT
-echo 'extern "C" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }' \
-  > "$probe/p.cc"
-if ! command -v "$CXX" >/dev/null ||
-   ! "$CXX" -fsanitize=fuzzer,address,undefined "$probe/p.cc" -o "$probe/p" 2>"$probe/err"; then
-  echo "fuzz: SKIPPED: $CXX with libFuzzer is not available (install clang-14 libfuzzer-14-dev" \
-       "libclang-rt-14-dev: scripts/setup-deps.sh)" >&2
-  [ -s "$probe/err" ] && head -3 "$probe/err" >&2
+# One build folder with the sanitized test suites (scripts/sanitize-config.sh: the flags, and
+# the probe for clang-14 with libFuzzer).
+. scripts/sanitize-config.sh
+if ! vergence_asan_compiler >/dev/null; then
+  echo "fuzz: SKIPPED: clang-14 with libFuzzer is not available (install clang-14" \
+       "libfuzzer-14-dev libclang-rt-14-dev: scripts/setup-deps.sh)" >&2
   exit 77
 fi
-
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-# -DEIGEN_MALLOC_ALREADY_ALIGNED=1: as in scripts/test.sh --sanitize (Eigen's allocator must
-# match the prebuilt libraries' under ASan).
-flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined"
-flags+=" -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 if [ "${FUZZ_SKIP_BUILD:-0}" != 1 ]; then
-cmake -S . -B "$BUILD_DIR" -DCMAKE_CXX_COMPILER="$CXX" "${launcher[@]}" \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
-      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-      -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-      -DVERGENCE_FUZZ=ON -DVERGENCE_BUILD_TESTS=OFF -DVERGENCE_BUILD_BENCHMARKS=OFF \
-      -DVERGENCE_PYTHON=OFF -DVERGENCE_NATIVE_KERNELS=OFF >/dev/null
-cmake --build "$BUILD_DIR" -j "$JOBS" --target fuzz_targets
+  vergence_configure_asan "$BUILD_DIR"
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target fuzz_targets
 fi
 OUT=${FUZZ_OUT:-$BUILD_DIR}
 
@@ -59,8 +43,6 @@ else
   targets=()
   for f in tests/fuzz/*_fuzz.cc; do t=$(basename "$f" _fuzz.cc); targets+=("$t"); done
 fi
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 mkdir -p "$OUT/crashes" "$OUT/logs"
 failed=()
 printf '%-24s %12s %8s %8s %s\n' target executions cov ft result

@@ -4,12 +4,14 @@
 #   scripts/test.sh              the normal build in build/
 #   scripts/test.sh --sanitize   (or SANITIZE=1) the whole suite built with AddressSanitizer and
 #                                UndefinedBehaviorSanitizer in build-asan/ (issue 11 §2)
+#   scripts/test.sh --sanitize-ci  (or SANITIZE=ci) the same build, only the io, batch and
+#                                command-line suites (what .ci/run runs after the normal one)
 #   scripts/test.sh --tsan       (or SANITIZE=thread) ThreadSanitizer in build-tsan/ over the
 #                                threaded paths: ParallelFor maps and volumes, probability maps,
 #                                validate, the progress line, the batch runner with 2 jobs
 # The normal build ends with a short fuzz run (issue 11 §1, scripts/fuzz.sh): every target's
 # committed corpus plus FUZZ_RUNS (default 4000) new inputs each from seed FUZZ_SEED (default 1),
-# within FUZZ_SECONDS (default 60) s, in build-fuzz/ with clang-14; FUZZ=0 leaves it out, and
+# within FUZZ_SECONDS (default 60) s, in build-asan/ with clang-14 (the sanitized build); FUZZ=0 leaves it out, and
 # without clang-14/libFuzzer it says so and is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,28 +19,35 @@ SANITIZE=${SANITIZE:-0}
 for arg in "$@"; do
   case "$arg" in
     --sanitize) SANITIZE=1 ;;
+    --sanitize-ci) SANITIZE=ci ;;
     --tsan) SANITIZE=thread ;;
-    *) echo "usage: scripts/test.sh [--sanitize|--tsan]" >&2; exit 2 ;;
+    *) echo "usage: scripts/test.sh [--sanitize|--sanitize-ci|--tsan]" >&2; exit 2 ;;
   esac
 done
 bash scripts/setup-deps.sh
 JOBS=${JOBS:-$(nproc)}
-if [ "$SANITIZE" = 1 ]; then
+if [ "$SANITIZE" = 1 ] || [ "$SANITIZE" = ci ]; then
   BUILD_DIR=${BUILD_DIR:-build-asan}
-  # -DEIGEN_MALLOC_ALREADY_ALIGNED=1: with __SANITIZE_ADDRESS__ Eigen would switch to its own
-  # hand-aligned allocator, while Debian's prebuilt libceres allocates Eigen objects with plain
-  # malloc; a matrix allocated inside libceres and freed here would then be freed as if
-  # hand-aligned (a false heap-buffer-overflow). glibc's malloc is 16-byte aligned, which is all
-  # Eigen needs without AVX types across the boundary, so both sides agree with this define.
-  # The Python module is left out: the system Python is not built with ASan (its runtime would
-  # have to be preloaded); the module's tests run in the normal build.
-  flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
-        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-        -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-        -DVERGENCE_PYTHON=OFF -DVERGENCE_BUILD_BENCHMARKS=OFF >/dev/null
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_odr_violation=1}
-  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+  # The flags, the compiler and why -DEIGEN_MALLOC_ALREADY_ALIGNED=1: scripts/sanitize-config.sh
+  # (shared with scripts/fuzz.sh, which builds its targets in the same folder).
+  . scripts/sanitize-config.sh
+  vergence_configure_asan "$BUILD_DIR"
+  if [ "$SANITIZE" = ci ]; then
+    # What .ci/run can afford after the normal suite (the whole sanitized suite takes about
+    # 25 minutes to build on 2 cores): the parsers, the batch runner and the command line
+    # through the instrumented binary, hostile files included.
+    suites=(io_test motions_csv_test batch_test cli_test calibrate_cli_test convert_cli_test
+            latency_cli_test batch_cli_test progress_cli_test hostile_inputs)
+    cmake --build "$BUILD_DIR" -j "$JOBS" --target vergence \
+          $(printf '%s\n' "${suites[@]}" | grep -v '^hostile_inputs$')
+    label=$(IFS='|'; echo "^(${suites[*]})\$")
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L "$label"
+    skipped=$(ctest --test-dir "$BUILD_DIR" --print-labels | sed -n 's/^  //p' |
+              grep -v -E "$label" | tr '\n' ' ')
+    echo "sanitizers (ASan + UBSan): clean on ${suites[*]}"
+    echo "sanitizers: skipped here (scripts/test.sh --sanitize runs them): $skipped"
+    exit 0
+  fi
 elif [ "$SANITIZE" = thread ]; then
   BUILD_DIR=${BUILD_DIR:-build-tsan}
   flags="-O1 -g -fno-omit-frame-pointer -fsanitize=thread"

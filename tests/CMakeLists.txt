@@ -7,7 +7,9 @@ function(vergence_test name)
     VERGENCE_BINARY="$<TARGET_FILE:vergence>"
     VERGENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} vergence)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # LABELS: the executable's name, so that a suite can be chosen (ctest -L, scripts/test.sh
+  # --sanitize-ci).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${name})
 endfunction()
 
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
@@ -112,4 +114,4 @@ endif()
 add_test(NAME hostile_inputs
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/reliability/hostile_inputs.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
-set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300)
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300 LABELS hostile_inputs)

@@ -1,5 +1,5 @@
 # libFuzzer targets (issue 11 §1), built only with -DVERGENCE_FUZZ=ON and clang
-# (scripts/fuzz.sh configures build-fuzz/: the libraries with
+# (scripts/fuzz.sh configures build-asan/: the libraries with
 # -fsanitize=fuzzer-no-link,address,undefined, these targets also with -fsanitize=fuzzer).
 # One target per parser of user text; corpus/<target>/ holds the seeds and the regression
 # inputs, dict/<target>.dict the format's words.

@@ -6,10 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <memory>
 
 #include "vergence/calibration/initialise.h"
+#include "vergence/calibration/problem.h"
 #include "vergence/calibration/reprojection_error.h"
+#include "vergence/calibration/solver_log.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/io/rig_json.h"
@@ -35,93 +39,10 @@ std::string Fmt(const char* fmt, double v) {
   return buf;
 }
 
-// One camera's parameter blocks.
-struct CamState {
-  std::string name;
-  std::string initialisation;
-  double q[4] = {1, 0, 0, 0};  // cam_from_world (w, x, y, z)
-  double c[3] = {0, 0, 0};
-  double k[4] = {1, 1, 0, 0};  // fx, fy, u0, v0
-  double d[5] = {0, 0, 0, 0, 0};
-  std::array<double, 3> k456 = {0, 0, 0};
-  double skew = 0;
-  int width = 0, height = 0;
-  bool free_k = false, free_d = false;
-  // With free_d: which of k1, k2, p1, p2, k3 are free (the others stay at their values).
-  std::array<bool, 5> free_dist = {true, true, true, true, true};
-
-  std::array<double, 8> Dist8() const {
-    return {d[0], d[1], d[2], d[3], d[4], k456[0], k456[1], k456[2]};
-  }
-  Eigen::Matrix3d K() const {
-    Eigen::Matrix3d m;
-    m << k[0], skew, k[2], 0, k[1], k[3], 0, 0, 1;
-    return m;
-  }
-  void SetIntrinsics(const geometry::Camera& cam) {
-    k[0] = cam.K(0, 0);
-    k[1] = cam.K(1, 1);
-    k[2] = cam.K(0, 2);
-    k[3] = cam.K(1, 2);
-    skew = cam.K(0, 1);
-    for (int i = 0; i < 5; ++i)
-      d[i] = i < static_cast<int>(cam.distortion.size()) ? cam.distortion[i] : 0.0;
-    for (int i = 0; i < 3; ++i) {
-      k456[i] = 5 + i < static_cast<int>(cam.distortion.size()) ? cam.distortion[5 + i] : 0.0;
-    }
-    width = cam.width;
-    height = cam.height;
-  }
-  void SetPose(const Eigen::Matrix3d& R, const Eigen::Vector3d& centre) {
-    const Eigen::Quaterniond qq(R);
-    q[0] = qq.w();
-    q[1] = qq.x();
-    q[2] = qq.y();
-    q[3] = qq.z();
-    for (int i = 0; i < 3; ++i) c[i] = centre[i];
-  }
-  geometry::Camera ToCamera() const {
-    geometry::Camera cam;
-    cam.name = name;
-    cam.K = K();
-    cam.width = width;
-    cam.height = height;
-    const std::array<double, 8> d8 = Dist8();
-    const bool rational = k456[0] != 0 || k456[1] != 0 || k456[2] != 0;
-    cam.distortion.assign(d8.begin(), d8.begin() + (rational ? 8 : 5));
-    bool zero = true;
-    for (double v : cam.distortion) zero = zero && v == 0;
-    if (zero) cam.distortion.clear();
-    cam.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-    cam.c = Eigen::Vector3d(c[0], c[1], c[2]);
-    cam.has_intrinsics = cam.has_extrinsics = true;
-    return cam;
-  }
-};
-
-struct State {
-  std::vector<CamState> cams;
-  std::vector<std::array<double, 3>> tools;
-};
-
-Eigen::Vector3d TrackedPointOf(const CalibrationData& data, const State& s,
-                               const CalibrationObservation& o) {
-  const Eigen::Vector3d x = data.positions[o.sample];
-  if (!data.has_orientations) return x;
-  const std::array<double, 3>& p = s.tools[o.point];
-  return x + data.orientations[o.sample] * Eigen::Vector3d(p[0], p[1], p[2]);
-}
-
-Eigen::Vector2d Residual(const CalibrationData& data, const State& s,
-                         const CalibrationObservation& o) {
-  const CamState& cs = s.cams[o.camera];
-  const Eigen::Vector3d r = TrackedPointOf(data, s, o);
-  const std::array<double, 8> d8 = cs.Dist8();
-  double uv[2];
-  ProjectToPixel<double>(cs.q, cs.c, cs.k[0], cs.k[1], cs.k[2], cs.k[3], cs.skew, d8.data(),
-                         r.data(), uv);
-  return Eigen::Vector2d(uv[0], uv[1]) - o.uv;
-}
+using internal::CamState;
+using internal::ResidualNorms;
+using internal::State;
+using internal::TrackedPointOf;
 
 // Least-squares tool points given the cameras: for each observation with normalised ray
 // direction m (undistorted), m × R (x + Q p - c) = 0 is linear in p.
@@ -148,18 +69,6 @@ void SolveToolPoints(const CalibrationData& data, State* s, const std::vector<ui
   }
 }
 
-ceres::LossFunction* MakeLoss(Loss loss, double scale) {
-  switch (loss) {
-    case Loss::kCauchy:
-      return new ceres::CauchyLoss(scale);
-    case Loss::kHuber:
-      return new ceres::HuberLoss(scale);
-    case Loss::kNone:
-      return nullptr;
-  }
-  return nullptr;
-}
-
 struct Stage {
   std::unique_ptr<ceres::Problem> problem;
   ceres::Solver::Summary summary;
@@ -182,60 +91,12 @@ class ProgressCallback : public ceres::IterationCallback {
 Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use, Loss loss,
             double scale, const CalibrateOptions& options, Progress* progress) {
   Stage st;
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  st.problem = std::make_unique<ceres::Problem>(po);
-  ceres::Problem& problem = *st.problem;
-  ceres::LossFunction* loss_fn = MakeLoss(loss, scale);
-  for (size_t k = 0; k < data.observations.size(); ++k) {
-    if (!use[k]) continue;
-    const CalibrationObservation& o = data.observations[k];
-    CamState& cs = s->cams[o.camera];
-    const Eigen::Quaterniond tool =
-        data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
-    double* tool_block = s->tools[o.point].data();
-    if (cs.free_k || cs.free_d) {
-      problem.AddResidualBlock(
-          FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
-          loss_fn, cs.q, cs.c, cs.k, cs.d, tool_block);
-    } else {
-      problem.AddResidualBlock(new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample],
-                                                                 tool, cs.K(), cs.Dist8()),
-                               loss_fn, cs.q, cs.c, tool_block);
-    }
-  }
-  for (CamState& cs : s->cams) {
-    if (!problem.HasParameterBlock(cs.q)) continue;
-    problem.SetManifold(cs.q, new RotationManifold);
-    if (cs.free_k || cs.free_d) {
-      if (!cs.free_k) problem.SetParameterBlockConstant(cs.k);
-      if (!cs.free_d) {
-        problem.SetParameterBlockConstant(cs.d);
-      } else {
-        std::vector<int> fixed;
-        for (int j = 0; j < 5; ++j) {
-          if (!cs.free_dist[j]) fixed.push_back(j);
-        }
-        if (!fixed.empty()) problem.SetManifold(cs.d, new ceres::SubsetManifold(5, fixed));
-      }
-    }
-  }
-  if (!data.has_orientations) {
-    for (auto& t : s->tools) {
-      if (problem.HasParameterBlock(t.data())) problem.SetParameterBlockConstant(t.data());
-    }
-  }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-10;
-  so.num_threads = options.threads;
-  so.logging_type = ceres::SILENT;
+  st.problem =
+      internal::BuildProblem(data, s, std::vector<double>(use.begin(), use.end()), loss, scale);
+  ceres::Solver::Options so = internal::SolverOptions(options.max_iterations, options.threads);
   ProgressCallback callback(progress);
   so.callbacks.push_back(&callback);
-  ceres::Solve(so, &problem, &st.summary);
+  ceres::Solve(so, st.problem.get(), &st.summary);
   progress->Add();
   return st;
 }
@@ -295,6 +156,135 @@ void CheckInput(const CalibrationData& data, const geometry::Rig* init,
           src);
 }
 
+// MemAvailable of /proc/meminfo in bytes; 0 when it cannot be read.
+uint64_t MemAvailableBytes() {
+  std::ifstream f("/proc/meminfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    unsigned long long kb = 0;
+    if (std::sscanf(line.c_str(), "MemAvailable: %llu kB", &kb) == 1) return 1024ull * kb;
+  }
+  return 0;
+}
+
+// The memory the solve would need against what the machine has (reports/reliability.md §6:
+// about 1.3 KB an observation at the peak, linear in the log's size).
+void CheckMemory(const CalibrationData& data, const CalibrateOptions& options,
+                 const std::string& src) {
+  const uint64_t available =
+      options.memory_available_bytes ? options.memory_available_bytes : MemAvailableBytes();
+  if (available == 0) return;
+  const double need = options.bytes_per_observation * static_cast<double>(data.observations.size());
+  Require(need <= static_cast<double>(available),
+          "the log has " + std::to_string(data.observations.size()) + " observations (" +
+              std::to_string(data.positions.size()) + " samples); calibrating it needs about " +
+              std::to_string(static_cast<uint64_t>(need)) + " bytes (" + Fmt("%.3g", need / 1e9) +
+              " GB, " + Fmt("%g", options.bytes_per_observation) +
+              " bytes an observation) but only " + std::to_string(available) + " bytes (" +
+              Fmt("%.3g", available / 1e9) +
+              " GB) are available: calibrate a subsample of the log (every k-th row) or on a "
+              "machine with more memory",
+          src);
+}
+
+// The tool offset against the tool's rotations (docs/method.md, "Degenerate logs"): with
+// S = mean over the poses of (Q_k − Q̄)ᵀ(Q_k − Q̄), √eig(S) is about the RMS tilt (radians)
+// about the axes that move the offset's component along the eigenvector (tool frame); a
+// direction the tool never turns away from leaves that component of the offset
+// indistinguishable from a shift of every camera.
+void CheckToolRotation(const CalibrationData& data, const CalibrateOptions& options,
+                       const std::string& src, CalibrateSummary* out) {
+  if (!data.has_orientations) return;
+  std::vector<uint8_t> seen(data.positions.size(), 0);
+  for (const CalibrationObservation& o : data.observations) seen[o.sample] = 1;
+  std::vector<Eigen::Matrix3d> Q;
+  Eigen::Matrix3d mean = Eigen::Matrix3d::Zero();
+  for (size_t k = 0; k < seen.size(); ++k) {
+    if (!seen[k]) continue;
+    Q.push_back(data.orientations[k].normalized().toRotationMatrix());
+    mean += Q.back();
+  }
+  if (Q.empty()) return;
+  mean /= static_cast<double>(Q.size());
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (const Eigen::Matrix3d& q : Q) S += (q - mean).transpose() * (q - mean);
+  S /= static_cast<double>(Q.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+  const Eigen::Vector3d tilt_deg = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() * util::kRadToDeg;
+  const Eigen::Vector3d v = es.eigenvectors().col(0);
+  int axis = 0;
+  v.cwiseAbs().maxCoeff(&axis);
+  const std::string tool = data.num_points > 1 ? "toolN" : "tool";
+  const std::string name = std::abs(v[axis]) > 0.9 ? tool + "." + "xyz"[axis]
+                                                   : "the offset along (" + Fmt("%.2f", v.x()) +
+                                                         ", " + Fmt("%.2f", v.y()) + ", " +
+                                                         Fmt("%.2f", v.z()) + ") in the tool frame";
+  const std::string others = axis == 0 ? "y or z" : axis == 1 ? "x or z" : "x or y";
+  if (tilt_deg[2] < options.min_tool_tilt_deg) {
+    throw InputError(
+        Where(src) + "the tool's orientation never changes (it turns by at most " +
+        Fmt("%.2f", tilt_deg[2]) + "° RMS over the " + std::to_string(Q.size()) +
+        " poses): the tracked point's offset in the tool frame (" + tool + ".x, " + tool + ".y, " +
+        tool +
+        ".z) cannot be separated from the camera positions; add poses that tilt the tool about "
+        "at least two of its axes by 20° or more (or, when the logged position is the tracked "
+        "point itself, leave the qw,qx,qy,qz columns out)");
+  }
+  const std::string what = "the tool turns only about one axis (RMS tilt " +
+                           Fmt("%.2f", tilt_deg[0]) + "° about the axes that move " + name + ", " +
+                           Fmt("%.1f", tilt_deg[1]) + "° and " + Fmt("%.1f", tilt_deg[2]) +
+                           "° about the others): ";
+  const std::string fix = "add poses that tilt the tool about its " +
+                          (std::abs(v[axis]) > 0.9 ? others : std::string("other")) +
+                          " axis by 20° or more";
+  if (tilt_deg[0] < options.min_tool_tilt_deg) {
+    throw InputError(Where(src) + what + name + " cannot be separated from the camera positions; " +
+                     fix);
+  }
+  if (tilt_deg[0] < options.warn_tool_tilt_deg) {
+    out->warnings.push_back("the tool turns little about the axes that move " + name +
+                            " (RMS tilt " + Fmt("%.2f", tilt_deg[0]) +
+                            "°): it is only weakly separated from the camera positions; " + fix);
+  }
+}
+
+// A camera whose focal length is estimated needs its points spread in depth: the spread of
+// their depths (standard deviation along its optical axis) over their mean distance.
+void CheckDepthSpread(const CalibrationData& data, const State& s,
+                      const std::vector<std::vector<int>>& obs_of, const CalibrateOptions& options,
+                      const std::string& src, CalibrateSummary* out) {
+  for (size_t i = 0; i < s.cams.size(); ++i) {
+    const CamState& cs = s.cams[i];
+    if (!cs.free_k || obs_of[i].empty()) continue;
+    const geometry::Camera cam = cs.ToCamera();
+    double sum = 0, sum2 = 0;
+    for (int k : obs_of[i]) {
+      const double z = cam.PointInCam(TrackedPointOf(data, s, data.observations[k])).z();
+      sum += z;
+      sum2 += z * z;
+    }
+    const double n = static_cast<double>(obs_of[i].size());
+    const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+    const double ratio = sd / std::abs(mean);
+    const std::string what =
+        "camera '" + cs.name + "': the points it sees span " + Fmt("%.3g", 1e3 * sd) +
+        " mm (standard deviation) along its optical axis at " + Fmt("%.3g", mean) + " m (" +
+        Fmt("%.2g", 100 * ratio) + " % of the distance), so its focal length (" + cs.name +
+        ".fx, " + cs.name + ".fy) ";
+    const std::string fix =
+        "; move the robot toward and away from the camera over at least " +
+        Fmt("%.0f", 100 * options.warn_depth_spread) +
+        " % of its distance, or give --init with the camera's intrinsics and keep them fixed";
+    if (ratio < options.min_depth_spread) {
+      throw InputError(Where(src) + what + "cannot be separated from its distance (" + cs.name +
+                       ".cz along the optical axis)" + fix);
+    }
+    if (ratio < options.warn_depth_spread) {
+      out->warnings.push_back(what + "is only weakly separated from its distance" + fix);
+    }
+  }
+}
+
 // Per camera: the observations it made (range-checked).
 std::vector<std::vector<int>> ObservationsPerCamera(const CalibrationData& data, int nc, int np,
                                                     const std::string& src) {
@@ -327,6 +317,18 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
               ", at least " + std::to_string(options.min_observations) +
               " are needed (log more motions where this camera sees the tracked point)",
           src);
+  std::vector<int> poses_seen;
+  for (int k : run.obs_of[i]) poses_seen.push_back(run.data.observations[k].sample);
+  std::sort(poses_seen.begin(), poses_seen.end());
+  const int n_poses =
+      static_cast<int>(std::unique(poses_seen.begin(), poses_seen.end()) - poses_seen.begin());
+  if (n_poses < options.warn_camera_poses) {
+    out->warnings.push_back("camera '" + cs->name + "' sees the tracked point in only " +
+                            std::to_string(n_poses) + " poses: its six pose parameters rest on " +
+                            "them alone; log at least " +
+                            std::to_string(options.warn_camera_poses) +
+                            " poses this camera sees, spread over its image and in depth");
+  }
   std::vector<Eigen::Vector3d> pts;
   for (int k : run.obs_of[i]) pts.push_back(run.data.positions[run.data.observations[k].sample]);
   const Eigen::Vector3d sv = SingularValuesOf(pts);
@@ -451,12 +453,6 @@ void InitialisePoses(const Run& run, State* s) {
     }
     if (data.has_orientations) SolveToolPoints(data, s, nullptr);
   }
-}
-
-std::vector<double> ResidualNorms(const CalibrationData& data, const State& s) {
-  std::vector<double> r(data.observations.size());
-  for (size_t k = 0; k < r.size(); ++k) r[k] = Residual(data, s, data.observations[k]).norm();
-  return r;
 }
 
 // One solve over the observations in `use`, counted into `out`.
@@ -879,6 +875,14 @@ void CalibrateOptions::Check() const {
   Require(ransac_iterations >= 1, "ransac_iterations: must be >= 1");
   Require(std::isfinite(max_position_m) && max_position_m > 0, "max_position_m: must be > 0");
   Require(threads >= 1, "threads: must be >= 1");
+  Require(std::isfinite(min_tool_tilt_deg) && min_tool_tilt_deg >= 0 &&
+              warn_tool_tilt_deg >= min_tool_tilt_deg,
+          "min/warn_tool_tilt_deg: 0 <= min <= warn");
+  Require(std::isfinite(min_depth_spread) && min_depth_spread >= 0 &&
+              warn_depth_spread >= min_depth_spread,
+          "min/warn_depth_spread: 0 <= min <= warn");
+  Require(std::isfinite(bytes_per_observation) && bytes_per_observation > 0,
+          "bytes_per_observation: must be > 0");
 }
 
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at) {
@@ -932,8 +936,12 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   options.Check();
   const std::string src = data.source.empty() ? "log" : data.source;
   CheckInput(data, init, options, init_source, src);
+  CheckMemory(data, options, src);
+  // What Ceres logs (glog) becomes vergence's warnings, not raw lines on stderr.
+  const SolverLogCapture solver_log;
 
   CalibrateSummary out;
+  CheckToolRotation(data, options, src, &out);
   const int nc = data.num_cameras;
   const int np = data.has_orientations ? data.num_points : 1;
   // Steps: the initial poses, then the stages (their count known once the poses are).
@@ -941,6 +949,7 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   const Run run{data, options, src, nc, np, ObservationsPerCamera(data, nc, np, src), &progress};
   State s = InitialState(run, init, init_source, &out);
   InitialisePoses(run, &s);
+  CheckDepthSpread(data, s, run.obs_of, options, src, &out);
   progress.Add();
 
   std::vector<uint8_t> use;
@@ -964,6 +973,10 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   progress.Finish();
 
   AssembleResults(run, s, use, &out);
+  for (std::string& w :
+       SolverLogWarnings(solver_log.Messages(), options.covariance && !out.covariance_ok)) {
+    out.warnings.push_back(std::move(w));
+  }
   out.total_seconds = Seconds(t_start, Clock::now());
   return out;
 }

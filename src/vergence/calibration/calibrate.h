@@ -96,6 +96,27 @@ struct CalibrateOptions {
   double warn_std_mm = 10.0;
   // Positions beyond this (m) look like millimetres: InputError.
   double max_position_m = 10.0;
+  // Degenerate motions, refused before solving (InputError naming the parameter and the
+  // motion that would determine it) or warned about (docs/method.md, "Degenerate logs"):
+  // - the tool offset (estimated when the log has orientations) needs the tool to turn: the
+  //   RMS tilt about the axes that move each tool-frame direction, below
+  //   `min_tool_tilt_deg` refused, below `warn_tool_tilt_deg` a warning;
+  // - a camera whose focal length is estimated needs depth: the spread (standard deviation)
+  //   of its points along its optical axis over their mean distance, below
+  //   `min_depth_spread` refused, below `warn_depth_spread` a warning;
+  // - a camera seeing fewer than `warn_camera_poses` poses: a warning (fewer than
+  //   min_observations: refused).
+  double min_tool_tilt_deg = 1.0;
+  double warn_tool_tilt_deg = 5.0;
+  double min_depth_spread = 0.01;
+  double warn_depth_spread = 0.03;
+  int warn_camera_poses = 10;
+  // The memory check before solving: a log whose estimated need (bytes_per_observation ×
+  // observations, measured: reports/reliability.md §6) exceeds the available memory is
+  // refused. `memory_available_bytes`: 0 reads MemAvailable from /proc/meminfo (no check where
+  // it cannot be read); any other value replaces it (for tests).
+  double bytes_per_observation = 1300;
+  uint64_t memory_available_bytes = 0;
   int threads = 1;
   // A progress line on a terminal (util/progress.h) over the steps: the initial poses,
   // each solver stage (the count of robust stages is bounded by the graduated scales and

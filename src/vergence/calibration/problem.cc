@@ -1,0 +1,218 @@
+#include "vergence/calibration/problem.h"
+
+#include <algorithm>
+
+#include "vergence/calibration/reprojection_error.h"
+
+namespace vergence::calibration::internal {
+
+std::array<double, 8> CamState::Dist8() const {
+  return {d[0], d[1], d[2], d[3], d[4], k456[0], k456[1], k456[2]};
+}
+
+Eigen::Matrix3d CamState::K() const {
+  Eigen::Matrix3d m;
+  m << k[0], skew, k[2], 0, k[1], k[3], 0, 0, 1;
+  return m;
+}
+
+void CamState::SetIntrinsics(const geometry::Camera& cam) {
+  k[0] = cam.K(0, 0);
+  k[1] = cam.K(1, 1);
+  k[2] = cam.K(0, 2);
+  k[3] = cam.K(1, 2);
+  skew = cam.K(0, 1);
+  for (int i = 0; i < 5; ++i)
+    d[i] = i < static_cast<int>(cam.distortion.size()) ? cam.distortion[i] : 0.0;
+  for (int i = 0; i < 3; ++i) {
+    k456[i] = 5 + i < static_cast<int>(cam.distortion.size()) ? cam.distortion[5 + i] : 0.0;
+  }
+  width = cam.width;
+  height = cam.height;
+}
+
+void CamState::SetPose(const Eigen::Matrix3d& R, const Eigen::Vector3d& centre) {
+  const Eigen::Quaterniond qq(R);
+  q[0] = qq.w();
+  q[1] = qq.x();
+  q[2] = qq.y();
+  q[3] = qq.z();
+  for (int i = 0; i < 3; ++i) c[i] = centre[i];
+}
+
+geometry::Camera CamState::ToCamera() const {
+  geometry::Camera cam;
+  cam.name = name;
+  cam.K = K();
+  cam.width = width;
+  cam.height = height;
+  const std::array<double, 8> d8 = Dist8();
+  const bool rational = k456[0] != 0 || k456[1] != 0 || k456[2] != 0;
+  cam.distortion.assign(d8.begin(), d8.begin() + (rational ? 8 : 5));
+  bool zero = true;
+  for (double v : cam.distortion) zero = zero && v == 0;
+  if (zero) cam.distortion.clear();
+  cam.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  cam.c = Eigen::Vector3d(c[0], c[1], c[2]);
+  cam.has_intrinsics = cam.has_extrinsics = true;
+  return cam;
+}
+
+int CamState::FreeCount() const {
+  int n = 6 + (free_k ? 4 : 0);
+  if (free_d) n += static_cast<int>(std::count(free_dist.begin(), free_dist.end(), true));
+  return n;
+}
+
+State StateOfSummary(const CalibrateSummary& summary) {
+  State s;
+  const auto named = [&](const std::string& name) {
+    return std::find(summary.parameter_names.begin(), summary.parameter_names.end(), name) !=
+           summary.parameter_names.end();
+  };
+  for (const geometry::Camera& cam : summary.rig.cameras) {
+    CamState cs;
+    cs.name = cam.name;
+    cs.SetIntrinsics(cam);
+    cs.SetPose(cam.R, cam.c);
+    cs.free_k = named(cam.name + ".fx");
+    const char* dist[5] = {"k1", "k2", "p1", "p2", "k3"};
+    for (int j = 0; j < 5; ++j) {
+      cs.free_dist[j] = named(cam.name + "." + dist[j]);
+      cs.free_d = cs.free_d || cs.free_dist[j];
+    }
+    s.cams.push_back(cs);
+  }
+  for (const Eigen::Vector3d& p : summary.tool_points) s.tools.push_back({p.x(), p.y(), p.z()});
+  if (s.tools.empty()) s.tools.push_back({0.0, 0.0, 0.0});
+  return s;
+}
+
+Eigen::Vector3d TrackedPointOf(const CalibrationData& data, const State& s,
+                               const CalibrationObservation& o) {
+  const Eigen::Vector3d x = data.positions[o.sample];
+  if (!data.has_orientations) return x;
+  const std::array<double, 3>& p = s.tools[o.point];
+  return x + data.orientations[o.sample] * Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
+Eigen::Vector2d Residual(const CalibrationData& data, const State& s,
+                         const CalibrationObservation& o) {
+  const CamState& cs = s.cams[o.camera];
+  const Eigen::Vector3d r = TrackedPointOf(data, s, o);
+  const std::array<double, 8> d8 = cs.Dist8();
+  double uv[2];
+  ProjectToPixel<double>(cs.q, cs.c, cs.k[0], cs.k[1], cs.k[2], cs.k[3], cs.skew, d8.data(),
+                         r.data(), uv);
+  return Eigen::Vector2d(uv[0], uv[1]) - o.uv;
+}
+
+std::vector<double> ResidualNorms(const CalibrationData& data, const State& s) {
+  std::vector<double> r(data.observations.size());
+  for (size_t k = 0; k < r.size(); ++k) r[k] = Residual(data, s, data.observations[k]).norm();
+  return r;
+}
+
+ceres::LossFunction* MakeLoss(Loss loss, double scale) {
+  switch (loss) {
+    case Loss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case Loss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case Loss::kNone:
+      return nullptr;
+  }
+  return nullptr;
+}
+
+std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State* s,
+                                             const std::vector<double>& weight, Loss loss,
+                                             double scale) {
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  auto problem_ptr = std::make_unique<ceres::Problem>(po);
+  ceres::Problem& problem = *problem_ptr;
+  ceres::LossFunction* loss_fn = MakeLoss(loss, scale);
+  bool loss_used = false;
+  for (size_t k = 0; k < data.observations.size(); ++k) {
+    if (!(weight[k] > 0)) continue;
+    const CalibrationObservation& o = data.observations[k];
+    CamState& cs = s->cams[o.camera];
+    const Eigen::Quaterniond tool =
+        data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
+    double* tool_block = s->tools[o.point].data();
+    // A weight other than 1 (bootstrap multiplicities, plain least squares only) scales the
+    // squared residual; each block then owns its ScaledLoss.
+    ceres::LossFunction* block_loss = loss_fn;
+    if (weight[k] != 1.0) {
+      block_loss = new ceres::ScaledLoss(nullptr, weight[k], ceres::DO_NOT_TAKE_OWNERSHIP);
+    } else {
+      loss_used = true;
+    }
+    if (cs.free_k || cs.free_d) {
+      problem.AddResidualBlock(
+          FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
+          block_loss, cs.q, cs.c, cs.k, cs.d, tool_block);
+    } else {
+      problem.AddResidualBlock(new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample],
+                                                                 tool, cs.K(), cs.Dist8()),
+                               block_loss, cs.q, cs.c, tool_block);
+    }
+  }
+  // A loss no block took is not owned by the problem.
+  if (!loss_used) delete loss_fn;
+  for (CamState& cs : s->cams) {
+    if (!problem.HasParameterBlock(cs.q)) continue;
+    problem.SetManifold(cs.q, new RotationManifold);
+    if (cs.free_k || cs.free_d) {
+      if (!cs.free_k) problem.SetParameterBlockConstant(cs.k);
+      if (!cs.free_d) {
+        problem.SetParameterBlockConstant(cs.d);
+      } else {
+        std::vector<int> fixed;
+        for (int j = 0; j < 5; ++j) {
+          if (!cs.free_dist[j]) fixed.push_back(j);
+        }
+        if (fixed.size() == 5) {
+          problem.SetParameterBlockConstant(cs.d);
+        } else if (!fixed.empty()) {
+          problem.SetManifold(cs.d, new ceres::SubsetManifold(5, fixed));
+        }
+      }
+    }
+  }
+  if (!data.has_orientations) {
+    for (auto& t : s->tools) {
+      if (problem.HasParameterBlock(t.data())) problem.SetParameterBlockConstant(t.data());
+    }
+  }
+  return problem_ptr;
+}
+
+ceres::Solver::Options SolverOptions(int max_iterations, int threads) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-10;
+  so.num_threads = threads;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
+std::vector<double*> FreeBlocks(State* s, bool has_orientations) {
+  std::vector<double*> blocks;
+  for (CamState& cs : s->cams) {
+    blocks.push_back(cs.q);
+    blocks.push_back(cs.c);
+    if (cs.free_k) blocks.push_back(cs.k);
+    if (cs.free_d) blocks.push_back(cs.d);
+  }
+  if (has_orientations) {
+    for (auto& t : s->tools) blocks.push_back(t.data());
+  }
+  return blocks;
+}
+
+}  // namespace vergence::calibration::internal

@@ -1,0 +1,80 @@
+// The pieces of the calibration's Ceres problem shared by Calibrate (calibrate.cc) and the
+// quality analysis that refits resamples of the same data (quality.cc): the parameter blocks
+// of each camera and tracked point, the residual of one observation, and one problem over a
+// weighted set of observations. Internal to the calibration library (namespace internal);
+// the model is in reprojection_error.h and docs/method.md, "Calibration".
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vergence/calibration/calibrate.h"
+#include "vergence/geometry/camera.h"
+
+namespace vergence::calibration::internal {
+
+// One camera's parameter blocks.
+struct CamState {
+  std::string name;
+  std::string initialisation;
+  double q[4] = {1, 0, 0, 0};  // cam_from_world (w, x, y, z)
+  double c[3] = {0, 0, 0};
+  double k[4] = {1, 1, 0, 0};  // fx, fy, u0, v0
+  double d[5] = {0, 0, 0, 0, 0};
+  std::array<double, 3> k456 = {0, 0, 0};
+  double skew = 0;
+  int width = 0, height = 0;
+  bool free_k = false, free_d = false;
+  // With free_d: which of k1, k2, p1, p2, k3 are free (the others stay at their values).
+  std::array<bool, 5> free_dist = {true, true, true, true, true};
+
+  std::array<double, 8> Dist8() const;
+  Eigen::Matrix3d K() const;
+  void SetIntrinsics(const geometry::Camera& cam);
+  void SetPose(const Eigen::Matrix3d& R, const Eigen::Vector3d& centre);
+  geometry::Camera ToCamera() const;
+  // The number of free parameters (6 pose, 4 intrinsics, the free distortion terms).
+  int FreeCount() const;
+};
+
+struct State {
+  std::vector<CamState> cams;
+  std::vector<std::array<double, 3>> tools;
+};
+
+// The state of a finished calibration (its rig, tool points and which parameters were free,
+// read from summary.parameter_names), to warm-start refits from.
+State StateOfSummary(const CalibrateSummary& summary);
+
+// The tracked point of observation `o` in W under `s`.
+Eigen::Vector3d TrackedPointOf(const CalibrationData& data, const State& s,
+                               const CalibrationObservation& o);
+// Pixel residual (projected − observed) of observation `o` under `s`.
+Eigen::Vector2d Residual(const CalibrationData& data, const State& s,
+                         const CalibrationObservation& o);
+// |residual| of every observation.
+std::vector<double> ResidualNorms(const CalibrationData& data, const State& s);
+
+ceres::LossFunction* MakeLoss(Loss loss, double scale);
+
+// A problem over the observations with weight > 0 (weight w multiplies the squared residual,
+// a bootstrap multiplicity), each with `loss` (owned by the problem), blocks held in `s`.
+// Manifolds: the rotation on RotationManifold, fixed intrinsics and distortion terms
+// constant, the tool points constant without orientations.
+std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State* s,
+                                             const std::vector<double>& weight, Loss loss,
+                                             double scale);
+
+// The solver settings of every stage (dense normal Cholesky, tight tolerances, silent).
+ceres::Solver::Options SolverOptions(int max_iterations, int threads);
+
+// The free parameter blocks of `s` in the covariance order of calibrate.h.
+std::vector<double*> FreeBlocks(State* s, bool has_orientations);
+
+}  // namespace vergence::calibration::internal

@@ -1,15 +1,18 @@
 // vergence calibrate: a rig from logged robot motions (docs/method.md, "Calibration").
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "rig_output.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/comparison.h"
+#include "vergence/calibration/quality.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/calibration_report.h"
@@ -20,7 +23,10 @@ namespace {
 
 struct CalibrateArgs {
   std::string log, init, output, report, refine, loss = "cauchy", cameras, points, format,
-                                                 camera_frame = "optical", base_frame = "base_link";
+                                                 camera_frame = "optical", base_frame = "base_link",
+                                                 holdout = "auto";
+  int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
+  uint64_t bootstrap_seed = 1;
   double loss_scale = 1.0;
   int max_iterations = 100, threads = 1;
   uint64_t seed = 1;
@@ -37,10 +43,75 @@ std::string SideFile(const std::string& output) {
   return (path.parent_path() / (path.stem().string() + ".vergence.json")).string();
 }
 
+bool IsMarkdown(const std::string& path) {
+  return path.size() > 3 && path.compare(path.size() - 3, 3, ".md") == 0;
+}
+
+// The held-out figure beside a Markdown report: q.md -> q_held_out.png.
+std::string FigureFile(const std::string& report) {
+  return report.substr(0, report.size() - 3) + "_held_out.png";
+}
+
+// VERGENCE_MEMORY_AVAILABLE (bytes): replaces /proc/meminfo's MemAvailable in the memory check
+// before solving. For tests (a limit without allocating one); not for production use.
+uint64_t MemoryAvailableOverride() {
+  const char* v = std::getenv("VERGENCE_MEMORY_AVAILABLE");
+  if (!v || !*v) return 0;
+  const std::string s(v);
+  Require(s.size() <= 19 && s.find_first_not_of("0123456789") == std::string::npos && s != "0",
+          "VERGENCE_MEMORY_AVAILABLE: expected a positive number of bytes (got '" + s + "')");
+  return std::stoull(s);
+}
+
+calibration::QualityOptions QualityArgs(const CalibrateArgs& a) {
+  calibration::QualityOptions q;
+  q.holdout = ForOption("--holdout", [&] { return calibration::ParseHoldout(a.holdout); });
+  if (a.bootstrap >= 0) {
+    q.bootstrap = a.bootstrap;
+    q.bootstrap_forced = true;
+  }
+  q.bootstrap_seed = a.bootstrap_seed;
+  q.progress = !a.quiet;
+  ForOption("--bootstrap", [&] { q.Check(); });
+  return q;
+}
+
+// The quality lines of the summary on stdout.
+void PrintQuality(const calibration::CalibrationQuality& q) {
+  const calibration::ObservabilityResult& ob = q.observability;
+  if (ob.valid) {
+    std::printf("  observability: grade %s (%s)\n", ob.grade.c_str(), ob.grade_reason.c_str());
+    if (!ob.weakest.empty()) {
+      std::printf("    weakest: %s\n", ob.weakest[0].description.c_str());
+    }
+  }
+  if (q.held_out) {
+    std::printf("  held-out error (%s, %d refits):", q.held_out->method.c_str(), q.held_out->folds);
+    for (const calibration::HeldOutCamera& c : q.held_out->cameras) {
+      std::printf(" %s %.3f px (training %.3f)", c.name.c_str(), c.held_out_rms_px,
+                  c.training_rms_px);
+    }
+    std::printf("; %zu pose%s named\n", q.held_out->flagged.size(),
+                q.held_out->flagged.size() == 1 ? "" : "s");
+  } else {
+    std::printf("  held-out error: %s\n", q.held_out_skipped.c_str());
+  }
+  if (q.bootstrap && q.bootstrap->resamples > 0) {
+    std::printf("  bootstrap (%d resamples, seed %llu): spread / sigma mean %.2f, median %.2f\n",
+                q.bootstrap->resamples, static_cast<unsigned long long>(q.bootstrap->seed),
+                q.bootstrap->mean_ratio, q.bootstrap->median_ratio);
+  } else {
+    std::printf("  bootstrap: %s\n", q.bootstrap_skipped.c_str());
+  }
+}
+
 void Run(const CalibrateArgs& a) {
   const interop::RigFormat format = OutputFormat(a.format, a.output, "--format");
   const bool side = format != interop::RigFormat::kVergence;
-  CheckOutputPaths({a.output, a.report, side ? SideFile(a.output) : ""});
+  const bool markdown = IsMarkdown(a.report);
+  CheckOutputPaths(
+      {a.output, a.report, side ? SideFile(a.output) : "", markdown ? FigureFile(a.report) : ""});
+  const calibration::QualityOptions qo = QualityArgs(a);
   calibration::CalibrateOptions o;
   if (!a.refine.empty()) o.refine = calibration::ParseRefine(a.refine);
   o.loss = calibration::ParseLoss(a.loss);
@@ -49,6 +120,7 @@ void Run(const CalibrateArgs& a) {
   o.threads = a.threads;
   o.seed = a.seed;
   o.progress = !a.quiet;
+  o.memory_available_bytes = MemoryAvailableOverride();
   o.Check();
   const io::MotionLog log = io::ReadMotions(a.log);
   calibration::CalibrationData data =
@@ -102,10 +174,21 @@ void Run(const CalibrateArgs& a) {
     side_file = SideFile(a.output);
     files.Add(side_file, calibrated.dump(1) + "\n");
   }
-  if (!a.report.empty()) {
-    files.Add(a.report, calibration::CalibrationReportJson(s, a.log, a.init).dump(2) + "\n");
+  const calibration::CalibrationQuality q = calibration::AnalyseQuality(data, s, qo);
+  if (markdown) {
+    const std::optional<report::Plot> fig = report::HeldOutFigure(q);
+    const std::string figure = FigureFile(a.report);
+    if (fig) files.Add(figure, fig->RenderPng());
+    files.Add(a.report,
+              report::CalibrationQualityMarkdown(
+                  s, q, a.log, fig ? std::filesystem::path(figure).filename().string() : ""));
+  } else if (!a.report.empty()) {
+    nlohmann::json rep = calibration::CalibrationReportJson(s, a.log, a.init);
+    rep["quality"] = calibration::QualityJson(q);
+    files.Add(a.report, rep.dump(2) + "\n");
   }
   PrintWarnings(s.warnings);
+  PrintWarnings(q.warnings);
   files.WriteAll();
   if (a.output == "-" || a.report == "-") return;
   std::printf(
@@ -135,6 +218,7 @@ void Run(const CalibrateArgs& a) {
     std::printf("  one pixel at the workspace centre: %.2f mm lateral, %.2f mm depth\n",
                 s.one_pixel.lateral_mm, s.one_pixel.depth_mm);
   }
+  PrintQuality(q);
 }
 
 struct CompareArgs {
@@ -181,7 +265,11 @@ void RegisterCalibrate(CLI::App* app) {
       "the tracked point's tool offset when orientations are logged), robust loss, outlier\n"
       "flagging, a final least-squares solve on the inliers and its covariance. --init with\n"
       "poses starts from them; with intrinsics only, from solvePnPRansac; without --init,\n"
-      "from a DLT (and everything is refined).");
+      "from a DLT (and everything is refined). Every calibration reports its quality: the\n"
+      "observability grade and weakest directions, held-out errors naming bad poses, and the\n"
+      "bootstrap spread beside the covariance sigma (docs/method.md, \"Calibration quality\").\n"
+      "Degenerate motions are refused (exit 2) before solving. For tests only, the environment\n"
+      "variable VERGENCE_MEMORY_AVAILABLE (bytes) replaces MemAvailable in the memory check.");
   cmd->add_option("--log", a->log, "logged motions (vergence.motions/1 CSV)")->required();
   cmd->add_option("--init", a->init,
                   "nominal rig, or an intrinsics-only rig (vergence.rig/1, or another tool's: "
@@ -197,7 +285,17 @@ void RegisterCalibrate(CLI::App* app) {
                           "NAME.vergence.json"),
           interop::FormatNames());
   AddFrameOptions(cmd, &a->camera_frame, &a->base_frame, false);
-  cmd->add_option("--report", a->report, "calibration report (JSON)");
+  cmd->add_option("--report", a->report,
+                  "calibration report: JSON (vergence.calibration-report/1 with its quality "
+                  "section), or, for a name ending in .md, the quality report in Markdown with "
+                  "the held-out figure beside it (NAME_held_out.png)");
+  cmd->add_option("--holdout", a->holdout,
+                  "held-out error: auto (leave-one-out up to 300 poses, 10-fold above, none "
+                  "above 20000), loo, kfold:K or none (default auto)");
+  cmd->add_option("--bootstrap", a->bootstrap,
+                  "bootstrap resamples of the poses (default 200; none by default above 5000 "
+                  "poses; 0: none)");
+  cmd->add_option("--bootstrap-seed", a->bootstrap_seed, "bootstrap seed (default 1)");
   Choices(cmd->add_option("--refine", a->refine,
                           "none|intrinsics|distortion|all (default none with --init "
                           "intrinsics, all without)"),

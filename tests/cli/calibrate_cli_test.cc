@@ -179,4 +179,115 @@ TEST_F(CalibrateCli, BadInputsExitTwoAndLeaveNoOutput) {
   }
 }
 
+TEST_F(CalibrateCli, QualityReportInMarkdownWithItsFigureAndInTheJson) {
+  const std::string real =
+      " --log " + Src("data/real/motions.csv") + " --init " + Src("data/real/intrinsics.json");
+  const Result md = Run("calibrate" + real + " -o " + Out("rig.json") + " --report " + Out("q.md"));
+  ASSERT_EQ(md.code, 0) << md.err;
+  EXPECT_NE(md.out.find("observability: grade C"), std::string::npos) << md.out;
+  EXPECT_NE(md.out.find("held-out error (leave-one-out, 20 refits): cam0"), std::string::npos)
+      << md.out;
+  EXPECT_NE(md.out.find("bootstrap (200 resamples, seed 1)"), std::string::npos) << md.out;
+  const std::string text = Slurp(Out("q.md"));
+  EXPECT_NE(text.find("## Held-out error"), std::string::npos);
+  EXPECT_NE(text.find("![held-out error per pose](q_held_out.png)"), std::string::npos);
+  EXPECT_NE(text.find("| cam2 | 20 | 0.624 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| tool.z | mm |"), std::string::npos);
+  const std::string png = Slurp(Out("q_held_out.png"));
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  // The JSON report has the same numbers in its quality section; k-fold and a seed asked for.
+  const Result js = Run("calibrate" + real + " -o " + Out("rig2.json") + " --report " +
+                        Out("q.json") + " --holdout kfold:4 --bootstrap 50 --bootstrap-seed 7");
+  ASSERT_EQ(js.code, 0) << js.err;
+  const nlohmann::json q = nlohmann::json::parse(Slurp(Out("q.json")))["quality"];
+  EXPECT_EQ(q["held_out"]["method"], "k-fold");
+  EXPECT_EQ(q["held_out"]["folds"], 4);
+  EXPECT_EQ(q["bootstrap"]["resamples"].get<int>() + q["bootstrap"]["failed"].get<int>(), 50);
+  EXPECT_EQ(q["bootstrap"]["seed"], 7);
+  EXPECT_EQ(q["observability"]["grade"], "C");
+  EXPECT_EQ(q["observability"]["parameters"].size(), 21u);
+  const Result none =
+      Run("calibrate" + real + " -o " + Out("rig3.json") + " --holdout none --bootstrap 0 --quiet");
+  ASSERT_EQ(none.code, 0) << none.err;
+  EXPECT_NE(none.out.find("held-out error: not asked for"), std::string::npos) << none.out;
+}
+
+TEST_F(CalibrateCli, DegenerateLogsAreRefusedNamingTheParameter) {
+  const std::string rig = Src("data/rigs/paper.json");
+  const std::string sim = "simulate-log --true " + rig + " --seed 3 ";
+  ASSERT_EQ(Run(sim + "--samples 100 --orientations --max-tilt 0 --tool-offset 0,0,0.26 -o " +
+                Out("fixed.csv"))
+                .code,
+            0);
+  ASSERT_EQ(Run(sim + "--samples 100 --box x=-0.0005:0.0005,y=-0.06:0.06,z=-0.06:0.06 -o " +
+                Out("slab.csv"))
+                .code,
+            0);
+  std::string line = "t,x,y,z,u1,v1,u2,v2\n";
+  for (int k = 0; k < 20; ++k) {
+    const double y = -0.1 + 0.01 * k;
+    line += std::to_string(k) + ",0," + std::to_string(y) + ",0," + std::to_string(320 + 100 * y) +
+            ",240," + std::to_string(320 + 90 * y) + ",240\n";
+  }
+  Write("line.csv", line);
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string o = " -o " + Out("out.json") + " --report " + Out("rep.json");
+  const Case cases[] = {
+      {"calibrate --log " + Out("fixed.csv") + " --init " + rig + o,
+       "(tool.x, tool.y, tool.z) cannot be separated from the camera positions; add poses that "
+       "tilt the tool"},
+      {"calibrate --log " + Out("slab.csv") + " --init " + rig + " --refine intrinsics" + o,
+       "its focal length (left.fx, left.fy) cannot be separated from its distance"},
+      {"calibrate --log " + Out("line.csv") + " --init " + rig + o, "are collinear"},
+  };
+  const int inputs = CountFiles();
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("InitGoogleLogging"), std::string::npos) << r.err;
+    EXPECT_EQ(CountFiles(), inputs) << "output left behind by: " << c.args;
+  }
+  // Nearly degenerate: a warning in vergence's words, no raw solver log line.
+  ASSERT_EQ(Run(sim + "--samples 100 --orientations --max-tilt 6 --tool-offset 0,0,0.26 -o " +
+                Out("weak.csv"))
+                .code,
+            0);
+  const Result weak = Run("calibrate --log " + Out("weak.csv") + " --init " + rig + o);
+  ASSERT_EQ(weak.code, 0) << weak.err;
+  EXPECT_NE(weak.err.find("vergence: warning: the tool turns little"), std::string::npos)
+      << weak.err;
+  EXPECT_NE(weak.err.find("tilt the tool about its"), std::string::npos) << weak.err;
+  EXPECT_EQ(weak.err.find("InitGoogleLogging"), std::string::npos) << weak.err;
+  EXPECT_EQ(weak.err.find("WARNING:"), std::string::npos) << weak.err;
+}
+
+TEST_F(CalibrateCli, MemoryNeedBeyondWhatIsAvailableIsRefused) {
+  ASSERT_EQ(
+      Run("simulate-log --true " + Rig() + " --samples 100 --seed 4 -o " + Out("log.csv")).code, 0);
+  const int inputs = CountFiles();
+  const std::string cmd = std::string(VERGENCE_BINARY) + " calibrate --log " + Out("log.csv") +
+                          " --init " + Rig() + " -o " + Out("rig.json");
+  const Result r = vergence::testing::Shell("VERGENCE_MEMORY_AVAILABLE=100000 " + cmd, dir_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("the log has 200 observations (100 samples); calibrating it needs about "
+                       "260000 bytes"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("only 100000 bytes"), std::string::npos) << r.err;
+  EXPECT_EQ(CountFiles(), inputs);
+  const Result bad = vergence::testing::Shell("VERGENCE_MEMORY_AVAILABLE=lots " + cmd, dir_);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("VERGENCE_MEMORY_AVAILABLE"), std::string::npos) << bad.err;
+  const Result ok = vergence::testing::Shell("VERGENCE_MEMORY_AVAILABLE=260000 " + cmd, dir_);
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  const Result holdout = Run("calibrate --log " + Out("log.csv") + " --init " + Rig() +
+                             " --holdout kfold:1 -o " + Out("x.json"));
+  EXPECT_EQ(holdout.code, 2);
+  EXPECT_NE(holdout.err.find("--holdout"), std::string::npos) << holdout.err;
+}
+
 }  // namespace

@@ -182,8 +182,8 @@ bool AlongOpticalAxis(const CalibrateSummary& summary, const std::string& camera
 
 // The advice for a camera's rotation about a lateral axis traded against its lateral position.
 std::string Lateral(const std::string& camera) {
-  return "move the robot over a wider part of camera '" + camera +
-         "''s image and over a larger depth range (separates its position from its rotation)";
+  return "move the robot over a wider part of the image of camera '" + camera +
+         "' and over a larger depth range (separates its position from its rotation)";
 }
 
 // The motions that would determine a direction dominated by `components`.
@@ -224,16 +224,16 @@ std::string AdviceFor(const CalibrateSummary& summary, const std::vector<std::st
         add(Lateral(owner));
       }
     } else if (s == "rz") {
-      add("spread the motions out to the corners of camera '" + owner + "''s image");
+      add("spread the motions out to the corners of the image of camera '" + owner + "'");
     } else if (s == "rx" || s == "ry") {
       add(Lateral(owner));
     } else if (s == "fx" || s == "fy") {
       add("move the robot toward and away from camera '" + owner +
           "' (focal length and distance separate only over a depth range)");
     } else if (s == "u0" || s == "v0") {
-      add("cover the whole of camera '" + owner + "''s image");
+      add("cover the whole image of camera '" + owner + "'");
     } else {
-      add("reach the edges and corners of camera '" + owner + "''s image");
+      add("reach the edges and corners of the image of camera '" + owner + "'");
     }
   }
   std::string out;
@@ -484,6 +484,7 @@ HeldOutResult HeldOutErrors(const CalibrationData& data, const CalibrateSummary&
     cam.poses = static_cast<int>(e.size());
     cam.robust_rms_px = e.empty() ? NAN : std::sqrt(2.0) * util::UpperMedian(e) / kRayleighMedian;
     const double thr = options.flag_factor * cam.robust_rms_px;
+    cam.threshold_px = thr;
     for (size_t s = 0; s < data.positions.size(); ++s) {
       const double err = out.pose_error_px[i][s];
       if (!(err > thr)) continue;
@@ -696,6 +697,7 @@ nlohmann::json QualityJson(const CalibrationQuality& q) {
                       {"training_rms_px", num(c.training_rms_px)},
                       {"held_out_rms_px", num(c.held_out_rms_px)},
                       {"robust_rms_px", num(c.robust_rms_px)},
+                      {"threshold_px", num(c.threshold_px)},
                       {"poses", c.poses}});
     }
     nlohmann::json flagged = nlohmann::json::array();

@@ -71,6 +71,7 @@ struct HeldOutCamera {
   double training_rms_px = NAN;  // the full solve, inliers
   double held_out_rms_px = NAN;  // the same observations, each predicted by a refit without it
   double robust_rms_px = NAN;    // √2 · median held-out error / 1.1774 (the flagging scale)
+  double threshold_px = NAN;     // flag_factor × robust_rms_px: poses beyond it are named
   int poses = 0;                 // poses with an inlier observation in this camera
 };
 struct FlaggedPose {

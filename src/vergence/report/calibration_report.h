@@ -3,11 +3,14 @@
 // table of one calibration used by the paper report.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/comparison.h"
+#include "vergence/calibration/quality.h"
 #include "vergence/geometry/rig.h"
+#include "vergence/report/plot.h"
 
 namespace vergence::report {
 
@@ -23,5 +26,22 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
 // one-pixel accuracy.
 std::string CalibrationResultMarkdown(const calibration::CalibrateSummary& summary,
                                       const geometry::Rig* truth = nullptr);
+
+// The quality report of one calibration (`calibrate --report FILE.md`): the grade and weakest
+// directions, the held-out table per camera and the poses named, the bootstrap spread beside
+// the covariance σ per parameter, the warnings. `figure` (may be empty) is the file name of the
+// held-out figure beside it.
+std::string CalibrationQualityMarkdown(const calibration::CalibrateSummary& summary,
+                                       const calibration::CalibrationQuality& quality,
+                                       const std::string& log_name, const std::string& figure);
+
+// The tables alone (held-out per camera, bootstrap per parameter), for reports/calibration.md.
+std::string HeldOutTableMarkdown(const calibration::HeldOutResult& held_out);
+std::string BootstrapTableMarkdown(const calibration::BootstrapResult& bootstrap);
+std::string ObservabilityMarkdown(const calibration::ObservabilityResult& observability);
+
+// The held-out error of every pose per camera (markers) with each camera's flagging threshold
+// (dashed); nullopt without a held-out analysis.
+std::optional<Plot> HeldOutFigure(const calibration::CalibrationQuality& quality);
 
 }  // namespace vergence::report

@@ -6,3 +6,6 @@ add_executable(bench_imaging imaging_benchmark.cc)
 target_link_libraries(bench_imaging PRIVATE vergence_imaging vergence_testing benchmark::benchmark)
 add_executable(bench_servo servo_benchmark.cc)
 target_link_libraries(bench_servo PRIVATE vergence_sim vergence_testing benchmark::benchmark)
+add_executable(bench_calibration_quality calibration_quality_benchmark.cc)
+target_link_libraries(bench_calibration_quality PRIVATE vergence_calibration vergence_testing
+                      benchmark::benchmark)

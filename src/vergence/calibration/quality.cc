@@ -9,6 +9,7 @@
 #include <random>
 
 #include "vergence/calibration/problem.h"
+#include "vergence/calibration/reprojection_error.h"
 #include "vergence/util/error.h"
 #include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
@@ -55,35 +56,91 @@ DisplayUnit ScaledOf(const std::string& si_unit) {
   return {"1e-3", 1e-3};
 }
 
-// Warm-started plain least-squares refits of the full solve's inliers, reweighted.
+// Warm-started plain least-squares refits of the full solve's inliers, reweighted. The cost
+// functions of the inliers (the solve's own: reprojection_error.h) are built once; each refit
+// is a dense Gauss-Newton on the tangent spaces of the free blocks (the rotation manifold, the
+// free distortion terms), from the full solution, so a resample costs a few evaluations of the
+// residuals and no problem construction. Near the minimum Gauss-Newton converges as fast as
+// Ceres' Levenberg-Marquardt; a step that raises the cost ends the refit at the previous point.
 class Refitter {
  public:
   Refitter(const CalibrationData& data, const CalibrateSummary& summary, int max_iterations)
-      : data_(data), summary_(summary), base_(internal::StateOfSummary(summary)) {
-    options_ = internal::SolverOptions(max_iterations, 1);
-    // A warm start from the full solution: the refit moves by about σ; these tolerances stop
-    // it well below that.
-    options_.function_tolerance = 1e-10;
-    options_.parameter_tolerance = 1e-9;
-    options_.gradient_tolerance = 1e-10;
-    // Observations per camera and per tracked point, for the usability check.
+      : data_(data),
+        summary_(summary),
+        base_(internal::StateOfSummary(summary)),
+        work_(base_),
+        max_iterations_(max_iterations) {
     for (const CalibrationObservation& o : data.observations) {
       num_cameras_ = std::max(num_cameras_, o.camera + 1);
       num_points_ = std::max(num_points_, o.point + 1);
     }
     num_cameras_ = std::max(num_cameras_, static_cast<int>(base_.cams.size()));
+    // The free blocks in covariance order, with their tangent offsets.
+    int offset = 0;
+    for (double* b : internal::FreeBlocks(&work_, data.has_orientations)) {
+      Block blk;
+      blk.x = b;
+      for (internal::CamState& cs : work_.cams) {
+        if (b == cs.q) {
+          blk.ambient = 4;
+          blk.tangent = 3;
+          blk.manifold = &rotation_;
+        } else if (b == cs.c) {
+          blk.ambient = blk.tangent = 3;
+        } else if (b == cs.k) {
+          blk.ambient = blk.tangent = 4;
+        } else if (b == cs.d) {
+          blk.ambient = 5;
+          std::vector<int> fixed;
+          for (int j = 0; j < 5; ++j) {
+            if (!cs.free_dist[j]) fixed.push_back(j);
+          }
+          blk.tangent = 5 - static_cast<int>(fixed.size());
+          if (!fixed.empty()) {
+            subsets_.push_back(std::make_unique<ceres::SubsetManifold>(5, fixed));
+            blk.manifold = subsets_.back().get();
+          }
+        }
+      }
+      if (blk.ambient == 0) blk.ambient = blk.tangent = 3;  // a tool point
+      blk.offset = offset;
+      offset += blk.tangent;
+      blocks_.push_back(blk);
+    }
+    n_ = offset;
+    // One cost function per inlier, its parameter blocks as in internal::BuildProblem.
+    for (size_t k = 0; k < data.observations.size(); ++k) {
+      if (!summary.inlier[k]) continue;
+      const CalibrationObservation& o = data.observations[k];
+      internal::CamState& cs = work_.cams[o.camera];
+      const Eigen::Quaterniond tool =
+          data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
+      Term t;
+      t.observation = static_cast<int>(k);
+      double* tool_block = work_.tools[o.point].data();
+      if (cs.free_k || cs.free_d) {
+        t.cost.reset(
+            FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456));
+        t.params = {cs.q, cs.c, cs.k, cs.d, tool_block};
+      } else {
+        t.cost = std::make_unique<PoseReprojectionErrorAnalytic>(o.uv, data.positions[o.sample],
+                                                                 tool, cs.K(), cs.Dist8());
+        t.params = {cs.q, cs.c, tool_block};
+      }
+      for (double* p : t.params) t.block.push_back(BlockOf(p));
+      terms_.push_back(std::move(t));
+    }
   }
 
-  const internal::State& Base() const { return base_; }
-
-  // Refits with `weight` per observation (0: left out). False when a camera keeps fewer than 6
-  // observations or a tracked point fewer than 3 (the refit would be undetermined).
-  bool Fit(const std::vector<double>& weight, internal::State* s) const {
+  // Refits with `weight` per observation (0: left out; only the full solve's inliers count).
+  // False when a camera keeps fewer than 6 observations or a tracked point fewer than 3 (the
+  // refit would be undetermined) or the normal equations are singular.
+  bool Fit(const std::vector<double>& weight, internal::State* s) {
     std::vector<int> per_camera(num_cameras_, 0), per_point(num_points_, 0);
-    for (size_t k = 0; k < weight.size(); ++k) {
-      if (!(weight[k] > 0)) continue;
-      ++per_camera[data_.observations[k].camera];
-      ++per_point[data_.observations[k].point];
+    for (const Term& t : terms_) {
+      if (!(weight[t.observation] > 0)) continue;
+      ++per_camera[data_.observations[t.observation].camera];
+      ++per_point[data_.observations[t.observation].point];
     }
     for (int n : per_camera) {
       if (n < kMinCameraObservations) return false;
@@ -93,12 +150,30 @@ class Refitter {
         if (n < kMinPointObservations) return false;
       }
     }
-    *s = base_;
-    std::unique_ptr<ceres::Problem> problem =
-        internal::BuildProblem(data_, s, weight, Loss::kNone, 1.0);
-    ceres::Solver::Summary summary;
-    ceres::Solve(options_, problem.get(), &summary);
-    return summary.IsSolutionUsable();
+    Restore(base_);
+    double cost = Accumulate(weight, true);
+    bool ok = std::isfinite(cost);
+    for (int it = 0; ok && it < max_iterations_; ++it) {
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(H_);
+      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) {
+        ok = false;
+        break;
+      }
+      const Eigen::VectorXd step = -ldlt.solve(g_);
+      const internal::State before = work_;
+      Apply(step);
+      const double new_cost = Accumulate(weight, true);
+      if (!(new_cost <= cost * (1 + 1e-12) + 1e-30)) {  // no progress: keep the previous point
+        Restore(before);
+        break;
+      }
+      const bool converged =
+          cost - new_cost <= 1e-12 * cost || step.lpNorm<Eigen::Infinity>() < 1e-12;
+      cost = new_cost;
+      if (converged) break;
+    }
+    *s = work_;
+    return ok;
   }
 
   // The tangent-space deviation of `s` from the full solution, in covariance order (SI).
@@ -135,11 +210,115 @@ class Refitter {
   }
 
  private:
+  struct Block {
+    double* x = nullptr;
+    int ambient = 0, tangent = 0, offset = -1;  // offset -1: constant
+    const ceres::Manifold* manifold = nullptr;  // nullptr: Euclidean
+  };
+  struct Term {
+    std::unique_ptr<ceres::CostFunction> cost;
+    std::vector<double*> params;
+    std::vector<int> block;  // index into blocks_ or -1 (constant)
+    int observation = 0;
+  };
+
+  int BlockOf(const double* p) const {
+    for (size_t b = 0; b < blocks_.size(); ++b) {
+      if (blocks_[b].x == p) return static_cast<int>(b);
+    }
+    return -1;
+  }
+
+  // Copies the values of `s` into the work state (whose addresses the terms hold).
+  void Restore(const internal::State& s) {
+    for (size_t i = 0; i < s.cams.size(); ++i) work_.cams[i] = s.cams[i];
+    for (size_t p = 0; p < s.tools.size(); ++p) work_.tools[p] = s.tools[p];
+  }
+
+  void Apply(const Eigen::VectorXd& step) {
+    for (const Block& b : blocks_) {
+      if (b.manifold) {
+        double out[5];
+        b.manifold->Plus(b.x, step.data() + b.offset, out);
+        std::copy(out, out + b.ambient, b.x);
+      } else {
+        for (int j = 0; j < b.ambient; ++j) b.x[j] += step[b.offset + j];
+      }
+    }
+  }
+
+  // The weighted cost at the work state; with `normal`, also H_ = Σ w JᵀJ and g_ = Σ w Jᵀr
+  // over the tangent spaces.
+  double Accumulate(const std::vector<double>& weight, bool normal) {
+    std::vector<Eigen::MatrixXd> plus(blocks_.size());
+    for (size_t b = 0; b < blocks_.size(); ++b) {
+      const Block& blk = blocks_[b];
+      if (!blk.manifold) continue;
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(blk.ambient,
+                                                                               blk.tangent);
+      blk.manifold->PlusJacobian(blk.x, m.data());
+      plus[b] = m;
+    }
+    if (normal) {
+      H_.setZero(n_, n_);
+      g_.setZero(n_);
+    }
+    double cost = 0;
+    double r[2];
+    double jac_storage[5][2 * 5];
+    double* jac[5];
+    // At most 18 tangent columns a term: q 3, c 3, k 4, d 5, tool 3 (no heap in the loop).
+    constexpr int kMaxCols = 18;
+    Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, kMaxCols> J(2, kMaxCols);
+    std::vector<int> cols;
+    for (const Term& t : terms_) {
+      const double w = weight[t.observation];
+      if (!(w > 0)) continue;
+      for (size_t p = 0; p < t.params.size(); ++p)
+        jac[p] = t.block[p] >= 0 ? jac_storage[p] : nullptr;
+      if (!t.cost->Evaluate(t.params.data(), r, normal ? jac : nullptr)) return NAN;
+      cost += w * (r[0] * r[0] + r[1] * r[1]);
+      if (!normal) continue;
+      // The term's tangent columns, gathered, then scattered into H_.
+      cols.clear();
+      int m = 0;
+      for (size_t p = 0; p < t.params.size(); ++p) {
+        if (t.block[p] < 0) continue;
+        const Block& blk = blocks_[t.block[p]];
+        const Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>> ja(
+            jac[p], 2, blk.ambient);
+        if (blk.manifold) {
+          J.middleCols(m, blk.tangent) = ja * plus[t.block[p]];
+        } else {
+          J.middleCols(m, blk.tangent) = ja;
+        }
+        for (int j = 0; j < blk.tangent; ++j) cols.push_back(blk.offset + j);
+        m += blk.tangent;
+      }
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCols, kMaxCols> JtJ =
+          w * J.leftCols(m).transpose() * J.leftCols(m);
+      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCols, 1> Jtr =
+          w * J.leftCols(m).transpose() * Eigen::Vector2d(r[0], r[1]);
+      for (int a = 0; a < m; ++a) {
+        g_[cols[a]] += Jtr[a];
+        for (int b = 0; b < m; ++b) H_(cols[a], cols[b]) += JtJ(a, b);
+      }
+    }
+    return cost;
+  }
+
   const CalibrationData& data_;
   const CalibrateSummary& summary_;
-  internal::State base_;
-  ceres::Solver::Options options_;
+  internal::State base_, work_;
+  int max_iterations_;
   int num_cameras_ = 0, num_points_ = 1;
+  RotationManifold rotation_;
+  std::vector<std::unique_ptr<ceres::SubsetManifold>> subsets_;
+  std::vector<Block> blocks_;
+  std::vector<Term> terms_;
+  int n_ = 0;
+  Eigen::MatrixXd H_;
+  Eigen::VectorXd g_;
 };
 
 // Per sample: the indices of its observations.
@@ -395,7 +574,7 @@ HeldOutResult HeldOutErrors(const CalibrationData& data, const CalibrateSummary&
                             const QualityOptions& options) {
   options.Check();
   RequireFromCalibrate(data, summary);
-  const Refitter refitter(data, summary, options.max_iterations);
+  Refitter refitter(data, summary, options.max_iterations);
   const std::vector<std::vector<int>> obs_of_sample = ObservationsOfSamples(data);
   std::vector<int> poses;  // samples with an observation
   for (size_t s = 0; s < obs_of_sample.size(); ++s) {
@@ -516,7 +695,7 @@ BootstrapResult BootstrapSpread(const CalibrationData& data, const CalibrateSumm
   out.seed = options.bootstrap_seed;
   const int n = static_cast<int>(summary.parameter_names.size());
   if (options.bootstrap == 0 || n == 0) return out;
-  const Refitter refitter(data, summary, options.max_iterations);
+  Refitter refitter(data, summary, options.max_iterations);
   const std::vector<std::vector<int>> obs_of_sample = ObservationsOfSamples(data);
   std::vector<int> poses;  // samples with an inlier observation
   for (size_t s = 0; s < obs_of_sample.size(); ++s) {

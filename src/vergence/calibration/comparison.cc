@@ -301,6 +301,7 @@ RealRecordingComparison CompareRealRecording(const std::string& dir) {
   const io::MotionLog log = io::ReadMotions(dir + "/motions.csv");
   const CalibrationData all = FromMotionLog(log);
   out.joint = Calibrate(all, &intr, CalibrateOptions{});
+  out.joint_quality = AnalyseQuality(all, out.joint, QualityOptions{});
   const Eigen::Vector3d& tp = out.joint.tool_points[0];
   for (int i = 0; i < static_cast<int>(intr.cameras.size()); ++i) {
     geometry::Rig one;
@@ -333,6 +334,61 @@ RealRecordingComparison CompareRealRecording(const std::string& dir) {
   out.four =
       Calibrate(FromPointObservations(log, obs, "observations.csv"), &intr, CalibrateOptions{});
   CompareTrackedMarkers(dir, log, intr, &out);
+  return out;
+}
+
+QualityCoverage MeasureQualityCoverage(const geometry::Rig& truth, int seeds, int samples,
+                                       int first_seed) {
+  QualityCoverage out;
+  out.seeds = seeds;
+  out.samples = samples;
+  out.first_seed = first_seed;
+  const Eigen::Vector3d tool(0.02, -0.01, 0.12);
+  double ratio_sum = 0;
+  int ratios = 0;
+  out.min_ratio = INFINITY;
+  out.max_ratio = 0;
+  for (int k = 0; k < seeds; ++k) {
+    SimulateOptions o;
+    o.samples = samples;
+    o.noise_px = 0.3;
+    o.seed = first_seed + k;
+    o.orientations = true;
+    o.tool_offset = tool;
+    const geometry::Rig nominal = PerturbRigRandomly(truth, 2.0, 0.02, o.seed + 500);
+    const CalibrationData data = FromMotionLog(SimulateLog(truth, o).log);
+    const CalibrateSummary s = Calibrate(data, &nominal, CalibrateOptions{});
+    if (!s.covariance_ok) continue;
+    Eigen::VectorXd err(s.covariance.rows());
+    for (size_t i = 0; i < truth.cameras.size(); ++i) {
+      const Eigen::AngleAxisd aa(
+          Eigen::Matrix3d(truth.cameras[i].R * s.rig.cameras[i].R.transpose()));
+      err.segment<3>(6 * i) = aa.angle() * aa.axis();
+      err.segment<3>(6 * i + 3) = s.rig.cameras[i].c - truth.cameras[i].c;
+    }
+    err.tail<3>() = s.tool_points[0] - tool;
+    for (int j = 0; j < err.size(); ++j) {
+      const double z = std::abs(err[j]) / std::sqrt(s.covariance(j, j));
+      out.within1 += z <= 1;
+      out.within3 += z <= 3;
+      ++out.parameters;
+    }
+    QualityOptions qo;
+    qo.holdout.kind = HoldoutSpec::Kind::kLeaveOneOut;
+    qo.bootstrap_seed = o.seed;
+    const CalibrationQuality q = AnalyseQuality(data, s, qo);
+    bool flagged = false;
+    for (const SpreadParameter& p : q.bootstrap->parameters) {
+      ratio_sum += p.ratio;
+      ++ratios;
+      out.min_ratio = std::min(out.min_ratio, p.ratio);
+      out.max_ratio = std::max(out.max_ratio, p.ratio);
+      flagged = flagged || p.flagged;
+    }
+    out.logs_with_flags += flagged;
+    out.poses_named += static_cast<int>(q.held_out->flagged.size());
+  }
+  out.mean_ratio = ratios ? ratio_sum / ratios : NAN;
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/quality.h"
 #include "vergence/geometry/rig.h"
 
 namespace vergence::calibration {
@@ -69,6 +70,7 @@ CalibrationSpeed MeasureCalibrationSpeed(const geometry::Rig& truth, int repeats
 // four marker corners as four tracked points.
 struct RealRecordingComparison {
   CalibrateSummary joint;
+  CalibrationQuality joint_quality;  // AnalyseQuality with the default options
   struct Camera {
     std::string name;
     // Calibrated alone (with its own tool point), against the joint solution.
@@ -89,5 +91,21 @@ struct RealRecordingComparison {
   CalibrateSummary four;              // observations.csv: the four corners as four tracked points
 };
 RealRecordingComparison CompareRealRecording(const std::string& dir);
+
+// The σ against the truth and the bootstrap on simulated logs with a tool offset
+// (docs/method.md, "Calibration quality"): `seeds` logs from `first_seed`, `samples` samples
+// each, orientations tilted up to 30°, the tool point at (20, -10, 120) mm, 0.3 px noise, no
+// glitches, started 2° and 2 cm off; per log the 15 parameters' errors against their σ and
+// 200 bootstrap resamples.
+struct QualityCoverage {
+  int seeds = 0, samples = 0, parameters = 0;  // parameters: over all logs
+  int within1 = 0, within3 = 0;
+  double mean_ratio = NAN, min_ratio = NAN, max_ratio = NAN;  // bootstrap spread / σ
+  int logs_with_flags = 0;  // logs where a ratio above 2 was flagged
+  int poses_named = 0;      // held-out poses named over all logs (clean logs: ~0)
+  int first_seed = 0;
+};
+QualityCoverage MeasureQualityCoverage(const geometry::Rig& truth, int seeds = 50, int samples = 60,
+                                       int first_seed = 2000);
 
 }  // namespace vergence::calibration

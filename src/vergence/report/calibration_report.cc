@@ -149,6 +149,61 @@ std::string RealJointMarkdown(const CalibrateSummary& joint) {
   return md;
 }
 
+// The quality of the joint calibration: observability, leave-one-pose-out, bootstrap.
+std::string RealQualityMarkdown(const calibration::CalibrationQuality& q) {
+  std::string md =
+      "\n### Quality of the joint calibration\n\nRerun: `vergence calibrate --log "
+      "data/real/motions.csv --init data/real/intrinsics.json -o rig.json --report "
+      "quality.md` (the same analysis, with the held-out figure; library: "
+      "`vergence::calibration::AnalyseQuality`).\n\n";
+  md += ObservabilityMarkdown(q.observability);
+  if (q.held_out) {
+    md += "\nLeave-one-pose-out (" + std::to_string(q.held_out->folds) +
+          " refits, each warm-started from the joint solution, least squares on its inliers): "
+          "the held-out RMS of each camera beside its training RMS, and the poses named "
+          "(held-out error above 3 × the camera's robust held-out RMS):\n\n" +
+          HeldOutTableMarkdown(*q.held_out);
+  }
+  if (q.bootstrap && q.bootstrap->resamples > 0) {
+    md += "\nBootstrap over the 20 poses (" + std::to_string(q.bootstrap->resamples) +
+          " resamples, seed " + std::to_string(q.bootstrap->seed) +
+          "): the spread of every parameter beside its covariance σ; spread / σ mean " +
+          F("%.2f", q.bootstrap->mean_ratio) + ", median " + F("%.2f", q.bootstrap->median_ratio) +
+          " (above 2 would be flagged as model error):\n\n" + BootstrapTableMarkdown(*q.bootstrap);
+  }
+  md += "\nQuality warnings: " +
+        (q.warnings.empty() ? std::string("none") : std::to_string(q.warnings.size())) + ".\n";
+  for (const std::string& w : q.warnings) md += "- " + w + "\n";
+  return md + "\n";
+}
+
+// The σ against the truth and the bootstrap on simulated logs with a tool offset.
+std::string CoverageMarkdown(const calibration::QualityCoverage& c) {
+  std::string md = "\n## Honest σ: coverage and bootstrap\n\n";
+  md += std::to_string(c.seeds) + " simulated logs of the same rig (seeds " +
+        std::to_string(c.first_seed) + ".." + std::to_string(c.first_seed + c.seeds - 1) + "), " +
+        std::to_string(c.samples) +
+        " samples each, tool orientations tilted up to 30°, the tracked point at (20, -10, 120) "
+        "mm in the tool frame (estimated), 0.3 px noise, no glitches, started 2° and 2 cm off. "
+        "Per log the 15 parameters (two camera poses, the tool point) against the truth and "
+        "their covariance σ, then leave-one-out and 200 bootstrap resamples "
+        "(`calibration::MeasureQualityCoverage`; the same protocol is the test "
+        "`QualityCoverage.TruthWithinThreeSigmaAndBootstrapAgreesOverFiftySeeds`). Rerun: `vergence "
+        "compare-calibration --true data/rigs/paper.json --real data/real -o "
+        "reports/calibration.md` (`vergence reproduce` writes this file too).\n\n";
+  md +=
+      "| parameters | within 1σ | within 3σ | bootstrap spread / σ mean (min, max) | logs with a "
+      "ratio above 2 | held-out poses named |\n|---|---|---|---|---|---|\n";
+  md += "| " + std::to_string(c.parameters) + " | " + F("%.1f", 100.0 * c.within1 / c.parameters) +
+        " % | " + F("%.1f", 100.0 * c.within3 / c.parameters) + " % | " + F("%.3f", c.mean_ratio) +
+        " (" + F("%.2f", c.min_ratio) + ", " + F("%.2f", c.max_ratio) + ") | " +
+        std::to_string(c.logs_with_flags) + " | " + std::to_string(c.poses_named) + " |\n";
+  md +=
+      "\nA Gaussian has 68.3 % within 1σ and 99.7 % within 3σ; the issue asks for ≥ 99 % "
+      "within 3σ and a bootstrap spread within 30 % of σ.\n";
+  return md;
+}
+
 // Each camera alone and OpenCV solvePnP against the joint solution.
 std::string RealPerCameraMarkdown(const RealRecordingComparison& rc) {
   std::string md =
@@ -393,11 +448,13 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
   const calibration::SimulatedComparison sc = calibration::CompareOnSimulatedLogs(truth, options);
   std::string md = SimulatedLogsMarkdown(truth_name, options, sc);
   const calibration::CalibrationSpeed sp = calibration::MeasureCalibrationSpeed(truth);
+  md += CoverageMarkdown(calibration::MeasureQualityCoverage(truth));
   md += SpeedMarkdown(sp);
   std::optional<RealRecordingComparison> rc;
   if (!options.real_data_dir.empty()) {
     rc = calibration::CompareRealRecording(options.real_data_dir);
     md += RealJointMarkdown(rc->joint);
+    md += RealQualityMarkdown(rc->joint_quality);
     md += RealPerCameraMarkdown(*rc);
     md += RealMarkersMarkdown(*rc);
   }

@@ -180,17 +180,18 @@ std::string RealQualityMarkdown(const calibration::CalibrationQuality& q) {
 // The σ against the truth and the bootstrap on simulated logs with a tool offset.
 std::string CoverageMarkdown(const calibration::QualityCoverage& c) {
   std::string md = "\n## Honest σ: coverage and bootstrap\n\n";
-  md += std::to_string(c.seeds) + " simulated logs of the same rig (seeds " +
-        std::to_string(c.first_seed) + ".." + std::to_string(c.first_seed + c.seeds - 1) + "), " +
-        std::to_string(c.samples) +
-        " samples each, tool orientations tilted up to 30°, the tracked point at (20, -10, 120) "
-        "mm in the tool frame (estimated), 0.3 px noise, no glitches, started 2° and 2 cm off. "
-        "Per log the 15 parameters (two camera poses, the tool point) against the truth and "
-        "their covariance σ, then leave-one-out and 200 bootstrap resamples "
-        "(`calibration::MeasureQualityCoverage`; the same protocol is the test "
-        "`QualityCoverage.TruthWithinThreeSigmaAndBootstrapAgreesOverFiftySeeds`). Rerun: `vergence "
-        "compare-calibration --true data/rigs/paper.json --real data/real -o "
-        "reports/calibration.md` (`vergence reproduce` writes this file too).\n\n";
+  md +=
+      std::to_string(c.seeds) + " simulated logs of the same rig (seeds " +
+      std::to_string(c.first_seed) + ".." + std::to_string(c.first_seed + c.seeds - 1) + "), " +
+      std::to_string(c.samples) +
+      " samples each, tool orientations tilted up to 30°, the tracked point at (20, -10, 120) "
+      "mm in the tool frame (estimated), 0.3 px noise, no glitches, started 2° and 2 cm off. "
+      "Per log the 15 parameters (two camera poses, the tool point) against the truth and "
+      "their covariance σ, then leave-one-out and 200 bootstrap resamples "
+      "(`calibration::MeasureQualityCoverage`; the same protocol is the test "
+      "`QualityCoverage.TruthWithinThreeSigmaAndBootstrapAgreesOverFiftySeeds`). Rerun: `vergence "
+      "compare-calibration --true data/rigs/paper.json --real data/real -o "
+      "reports/calibration.md` (`vergence reproduce` writes this file too).\n\n";
   md +=
       "| parameters | within 1σ | within 3σ | bootstrap spread / σ mean (min, max) | logs with a "
       "ratio above 2 | held-out poses named |\n|---|---|---|---|---|---|\n";

@@ -149,6 +149,62 @@ std::string RealJointMarkdown(const CalibrateSummary& joint) {
   return md;
 }
 
+// The quality of the joint calibration: observability, leave-one-pose-out, bootstrap.
+std::string RealQualityMarkdown(const calibration::CalibrationQuality& q) {
+  std::string md =
+      "\n### Quality of the joint calibration\n\nRerun: `vergence calibrate --log "
+      "data/real/motions.csv --init data/real/intrinsics.json -o rig.json --report "
+      "quality.md` (the same analysis, with the held-out figure; library: "
+      "`vergence::calibration::AnalyseQuality`).\n\n";
+  md += ObservabilityMarkdown(q.observability);
+  if (q.held_out) {
+    md += "\nLeave-one-pose-out (" + std::to_string(q.held_out->folds) +
+          " refits, each warm-started from the joint solution, least squares on its inliers): "
+          "the held-out RMS of each camera beside its training RMS, and the poses named "
+          "(held-out error above 3 × the camera's robust held-out RMS):\n\n" +
+          HeldOutTableMarkdown(*q.held_out);
+  }
+  if (q.bootstrap && q.bootstrap->resamples > 0) {
+    md += "\nBootstrap over the 20 poses (" + std::to_string(q.bootstrap->resamples) +
+          " resamples, seed " + std::to_string(q.bootstrap->seed) +
+          "): the spread of every parameter beside its covariance σ; spread / σ mean " +
+          F("%.2f", q.bootstrap->mean_ratio) + ", median " + F("%.2f", q.bootstrap->median_ratio) +
+          " (above 2 would be flagged as model error):\n\n" + BootstrapTableMarkdown(*q.bootstrap);
+  }
+  md += "\nQuality warnings: " +
+        (q.warnings.empty() ? std::string("none") : std::to_string(q.warnings.size())) + ".\n";
+  for (const std::string& w : q.warnings) md += "- " + w + "\n";
+  return md + "\n";
+}
+
+// The σ against the truth and the bootstrap on simulated logs with a tool offset.
+std::string CoverageMarkdown(const calibration::QualityCoverage& c) {
+  std::string md = "\n## Honest σ: coverage and bootstrap\n\n";
+  md +=
+      std::to_string(c.seeds) + " simulated logs of the same rig (seeds " +
+      std::to_string(c.first_seed) + ".." + std::to_string(c.first_seed + c.seeds - 1) + "), " +
+      std::to_string(c.samples) +
+      " samples each, tool orientations tilted up to 30°, the tracked point at (20, -10, 120) "
+      "mm in the tool frame (estimated), 0.3 px noise, no glitches, started 2° and 2 cm off. "
+      "Per log the 15 parameters (two camera poses, the tool point) against the truth and "
+      "their covariance σ, then leave-one-out and 200 bootstrap resamples "
+      "(`calibration::MeasureQualityCoverage`; the same protocol is the test "
+      "`QualityCoverage.TruthWithinThreeSigmaAndBootstrapAgreesOverFiftySeeds`). Rerun: `vergence "
+      "compare-calibration --true data/rigs/paper.json --real data/real -o "
+      "reports/calibration.md` (`vergence reproduce` writes this file too).\n\n";
+  md +=
+      "| parameters | within 1σ | within 3σ | bootstrap spread / σ mean (min, max) | logs with a "
+      "ratio above 2 | held-out poses named |\n|---|---|---|---|---|---|\n";
+  md += "| " + std::to_string(c.parameters) + " | " + F("%.1f", 100.0 * c.within1 / c.parameters) +
+        " % | " + F("%.1f", 100.0 * c.within3 / c.parameters) + " % | " + F("%.3f", c.mean_ratio) +
+        " (" + F("%.2f", c.min_ratio) + ", " + F("%.2f", c.max_ratio) + ") | " +
+        std::to_string(c.logs_with_flags) + " | " + std::to_string(c.poses_named) + " |\n";
+  md +=
+      "\nA Gaussian has 68.3 % within 1σ and 99.7 % within 3σ; the issue asks for ≥ 99 % "
+      "within 3σ and a bootstrap spread within 30 % of σ.\n";
+  return md;
+}
+
 // Each camera alone and OpenCV solvePnP against the joint solution.
 std::string RealPerCameraMarkdown(const RealRecordingComparison& rc) {
   std::string md =
@@ -255,6 +311,137 @@ std::string CalibrationResultMarkdown(const CalibrateSummary& s, const geometry:
   return md;
 }
 
+std::string HeldOutTableMarkdown(const calibration::HeldOutResult& h) {
+  std::string md =
+      "| camera | poses | training RMS (px) | held-out RMS (px) | held-out / training | "
+      "threshold (px) | named poses |\n|---|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < h.cameras.size(); ++i) {
+    const calibration::HeldOutCamera& c = h.cameras[i];
+    std::string named;
+    for (const calibration::FlaggedPose& f : h.flagged) {
+      if (f.camera != static_cast<int>(i)) continue;
+      named += (named.empty() ? "" : ", ") + std::to_string(f.pose) + " (" + F("%.2f", f.error_px) +
+               " px" + (f.rejected ? ", rejected" : "") + ")";
+    }
+    md += "| " + c.name + " | " + std::to_string(c.poses) + " | " + F("%.3f", c.training_rms_px) +
+          " | " + F("%.3f", c.held_out_rms_px) + " | " +
+          F("%.2f", c.held_out_rms_px / c.training_rms_px) + " | " + F("%.2f", c.threshold_px) +
+          " | " + (named.empty() ? std::string("none") : named) + " |\n";
+  }
+  return md;
+}
+
+std::string BootstrapTableMarkdown(const calibration::BootstrapResult& b) {
+  std::string md =
+      "| parameter | unit | covariance σ | bootstrap spread | spread / σ |\n"
+      "|---|---|---|---|---|\n";
+  for (const calibration::SpreadParameter& p : b.parameters) {
+    const char* fmt = p.unit == "deg" ? "%.4f" : p.unit == "1" ? "%.3g" : "%.3f";
+    md += "| " + p.name + " | " + p.unit + " | " + F(fmt, p.sigma) + " | " + F(fmt, p.spread) +
+          " | " + F("%.2f", p.ratio) + (p.flagged ? " **model error?**" : "") + " |\n";
+  }
+  return md;
+}
+
+std::string ObservabilityMarkdown(const calibration::ObservabilityResult& ob) {
+  if (!ob.valid) return "No observability analysis (no free parameters or residuals).\n";
+  std::string md = "Grade **" + ob.grade + "** (" + ob.grade_reason +
+                   "). Weakest directions of the information matrix in scaled units (mm, mrad, "
+                   "px):\n\n";
+  for (const calibration::WeakDirection& w : ob.weakest) {
+    md += "- " + w.description + ": " + w.advice + ".\n";
+  }
+  return md;
+}
+
+std::string CalibrationQualityMarkdown(const CalibrateSummary& s,
+                                       const calibration::CalibrationQuality& q,
+                                       const std::string& log_name, const std::string& figure) {
+  std::string md = "# Calibration quality: `" + log_name + "`\n\n";
+  md +=
+      "Generated by `vergence calibrate --report` (library: "
+      "`vergence::calibration::AnalyseQuality`; docs/method.md, \"Calibration quality\").\n\n";
+  md += "## The calibration\n\n" + CalibrationResultMarkdown(s) + "\n";
+  md += "## Observability\n\n" + ObservabilityMarkdown(q.observability) + "\n";
+  md += "## Held-out error\n\n";
+  if (q.held_out) {
+    const calibration::HeldOutResult& h = *q.held_out;
+    md += "Each pose left out in turn (" + h.method + ", " + std::to_string(h.folds) + " refits" +
+          (h.failed ? ", " + std::to_string(h.failed) + " could not be made" : "") +
+          "), the others refitted by least squares on the inliers; a pose is named when its "
+          "held-out error exceeds the camera's threshold (3 × its robust held-out RMS).\n\n" +
+          HeldOutTableMarkdown(h);
+    if (!figure.empty()) md += "\n![held-out error per pose](" + figure + ")\n";
+  } else {
+    md += "Not run: " + q.held_out_skipped + ".\n";
+  }
+  md += "\n## Bootstrap\n\n";
+  if (q.bootstrap && q.bootstrap->resamples > 0) {
+    const calibration::BootstrapResult& b = *q.bootstrap;
+    md += std::to_string(b.resamples) + " resamples of the poses with replacement (seed " +
+          std::to_string(b.seed) + (b.failed ? ", " + std::to_string(b.failed) + " unusable" : "") +
+          "); spread / σ: mean " + F("%.2f", b.mean_ratio) + ", median " +
+          F("%.2f", b.median_ratio) +
+          ". Above 2 the poses disagree more than the pixel noise explains (model "
+          "error).\n\n" +
+          BootstrapTableMarkdown(b);
+  } else {
+    md += "Not run: " + q.bootstrap_skipped + ".\n";
+  }
+  md += "\n## Warnings\n\n";
+  if (q.warnings.empty()) md += "None.\n";
+  for (const std::string& w : q.warnings) md += "- " + w + "\n";
+  return md;
+}
+
+std::optional<Plot> HeldOutFigure(const calibration::CalibrationQuality& q) {
+  if (!q.held_out || q.held_out->cameras.empty()) return std::nullopt;
+  const calibration::HeldOutResult& h = *q.held_out;
+  const Rgb colours[] = {{31, 119, 180},  {214, 39, 40},  {44, 160, 44},
+                         {148, 103, 189}, {255, 127, 14}, {140, 86, 75}};
+  double y_max = 0;
+  size_t n = 0;
+  for (const auto& per : h.pose_error_px) {
+    n = std::max(n, per.size());
+    for (double e : per) {
+      if (std::isfinite(e)) y_max = std::max(y_max, e);
+    }
+  }
+  for (const calibration::HeldOutCamera& c : h.cameras) {
+    if (std::isfinite(c.threshold_px)) y_max = std::max(y_max, c.threshold_px);
+  }
+  if (!(y_max > 0) || n == 0) return std::nullopt;
+  PlotOptions po;
+  po.width = 900;
+  po.height = 420;
+  po.equal_aspect = false;
+  po.title = "held-out reprojection error per pose (" + h.method + ")";
+  po.x_label = "pose";
+  po.y_label = "held-out error [px]";
+  Plot plot(0.5, n + 0.5, 0, 1.1 * y_max, po);
+  for (size_t i = 0; i < h.cameras.size(); ++i) {
+    const Rgb col = colours[i % 6];
+    MarkerLayer m;
+    m.color = col;
+    m.size = 5;
+    m.label = h.cameras[i].name;
+    for (size_t s = 0; s < h.pose_error_px[i].size(); ++s) {
+      if (std::isfinite(h.pose_error_px[i][s]))
+        m.points.push_back({s + 1.0, h.pose_error_px[i][s]});
+    }
+    plot.Add(m);
+    PolylineLayer thr;
+    thr.color = col;
+    thr.style = LineStyle::kDashed;
+    thr.thickness = 1.5;
+    const double t = h.cameras[i].threshold_px;
+    thr.points = {{0.5, t}, {n + 0.5, t}};
+    thr.label = h.cameras[i].name + " threshold";
+    plot.Add(thr);
+  }
+  return plot;
+}
+
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options) {
   options.Check();
@@ -262,11 +449,13 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
   const calibration::SimulatedComparison sc = calibration::CompareOnSimulatedLogs(truth, options);
   std::string md = SimulatedLogsMarkdown(truth_name, options, sc);
   const calibration::CalibrationSpeed sp = calibration::MeasureCalibrationSpeed(truth);
+  md += CoverageMarkdown(calibration::MeasureQualityCoverage(truth));
   md += SpeedMarkdown(sp);
   std::optional<RealRecordingComparison> rc;
   if (!options.real_data_dir.empty()) {
     rc = calibration::CompareRealRecording(options.real_data_dir);
     md += RealJointMarkdown(rc->joint);
+    md += RealQualityMarkdown(rc->joint_quality);
     md += RealPerCameraMarkdown(*rc);
     md += RealMarkersMarkdown(*rc);
   }

@@ -3,7 +3,7 @@
 # track-markers, reproduce and convert, loaded by the command line when it needs them (run.cc). The
 # binary is main.cc alone.
 add_library(vergence_cli SHARED run.cc cli_common.cc map_args.cc command_tree.cc
-            cmd_stability_map.cc cmd_compare_bounds.cc cmd_gain_bounds.cc cmd_margin.cc
+            cmd_stability_map.cc cmd_accuracy_map.cc cmd_compare_bounds.cc cmd_gain_bounds.cc cmd_margin.cc
             cmd_servo.cc cmd_validate.cc cmd_batch.cc)
 target_link_libraries(vergence_cli PUBLIC CLI11::CLI11 vergence_batch vergence_report vergence_sim
                       vergence_stability vergence_io vergence_util)

@@ -31,6 +31,8 @@ std::string ComplexText(const std::complex<double>& c) {
 }
 
 void RunPoint(const Args& a, bool planar) {
+  Require(a.map.image_margin == 0,
+          "--image-margin applies to maps (--plane, --volume), not --point");
   const bool latency_map = !a.gains.empty() || !a.latencies.empty();
   Require(latency_map || (a.out.csv.empty() && a.out.png.empty()),
           "--point prints one result: use --json, not --csv/--png (or map it over "
@@ -134,8 +136,7 @@ void RunMap(const Args& a, bool planar) {
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
   const stability::SampledOptions so = SampledFrom(a.map);
-  stability::MapOptions mo;
-  mo.threads = a.map.threads;
+  stability::MapOptions mo = MapOptionsFrom(a.map, r.problem);
   mo.eigenvalues = true;
   mo.progress = !a.quiet;  // the eigenvalues are the long part
   const stability::StabilityMap map = stability::ComputeMap(r.problem, mo);

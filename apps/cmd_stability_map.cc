@@ -30,6 +30,12 @@ void PrintSummary(const stability::StabilityMap& map, const std::string& what) {
   std::printf("  stable        %s (%.2f%% of all points, %.2f%% of valid; continuous time)\n",
               Thousands(stable).c_str(), n ? 100.0 * stable / n : 0.0,
               valid ? 100.0 * stable / valid : 0.0);
+  if (map.HasVisibility()) {
+    const int64_t visible = map.VisiblePoints(), stable_visible = map.VisibleAnd(map.stable);
+    std::printf("  visible       %s (%s); %.2f%% of them stable\n", Thousands(visible).c_str(),
+                stability::ToString(map.visibility),
+                visible ? 100.0 * stable_visible / visible : 0.0);
+  }
   if (map.HasSampled()) {
     int64_t ds = 0, over = 0;
     for (int64_t i = 0; i < n; ++i) {
@@ -51,8 +57,7 @@ void Run(const Args& a, bool planar) {
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.vti});
   const bool sampled = a.map.model == "sampled";
-  stability::MapOptions mo;
-  mo.threads = a.map.threads;
+  stability::MapOptions mo = MapOptionsFrom(a.map, r.problem);
   mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty() || !a.vti.empty();
   // One progress line: the draws' when there are any (each draw is a map), else the map's.
   mo.progress = !a.quiet && a.map.covariance.empty();
@@ -83,9 +88,9 @@ void Run(const Args& a, bool planar) {
     }
   }
   const nlohmann::json probability =
-      a.map.covariance.empty()
-          ? nlohmann::json()
-          : report::ProbabilityJson(prob, a.map.covariance, cov.parameters, a.map.seed);
+      a.map.covariance.empty() ? nlohmann::json()
+                               : report::ProbabilityJson(prob, a.map.covariance, cov.parameters,
+                                                         a.map.seed, map.visible);
   if (!a.out.Any() && a.vti.empty()) {
     PrintSummary(map, r.headline);
     if (!a.map.covariance.empty()) {

@@ -9,6 +9,7 @@
 namespace vergence::cli {
 
 void RegisterStabilityMap(CLI::App* app);
+void RegisterAccuracyMap(CLI::App* app);
 void RegisterCompareBounds(CLI::App* app);
 void RegisterGainBounds(CLI::App* app);
 void RegisterMargin(CLI::App* app);

@@ -25,8 +25,26 @@ CLI::App* AddGeometrySubcommand(CLI::App* cmd, bool planar, MapArgs* a) {
     AddPlanarFlags(sub, a);
   } else {
     AddRigFlags(sub, a);
+    AddImageMarginFlag(sub, a);
   }
   return sub;
+}
+
+void AddImageMarginFlag(CLI::App* app, MapArgs* a) {
+  app->add_option("--image-margin", a->image_margin,
+                  "visible: the point's pixel at least PX inside both true images (default 0; "
+                  "cameras without image_size: in front of the camera only)");
+}
+
+stability::MapOptions MapOptionsFrom(const MapArgs& a, const stability::MapProblem& problem) {
+  if (!problem.planar) {
+    ForOption("--image-margin",
+              [&] { stability::CheckImageMargin(problem.truth, a.image_margin); });
+  }
+  stability::MapOptions o;
+  o.threads = a.threads;
+  o.image_margin_px = a.image_margin;
+  return o;
 }
 
 void AddPlanarFlags(CLI::App* app, MapArgs* a) {
@@ -51,6 +69,10 @@ void AddRigFlags(CLI::App* app, MapArgs* a) {
   Choices(app->add_option("--projection", a->projection,
                           "reduction: drop1|drop2|drop3|drop4|position|full (default drop4)"),
           control::ReductionNames());
+  AddGridFlags(app, a);
+}
+
+void AddGridFlags(CLI::App* app, MapArgs* a) {
   Choices(app->add_option("--plane", a->plane, "map a plane: xz, xy or yz"), {"xz", "xy", "yz"});
   app->add_option("--at", a->at, "the plane's fixed coordinate (m)");
   app->add_flag("--volume", a->volume, "map a 3-D volume (--x, --y, --z)");
@@ -99,15 +121,15 @@ stability::SampledOptions SampledFrom(const MapArgs& a) {
   return o;
 }
 
+geometry::Rig LoadStereo(const std::string& path, const std::string& cameras) {
+  const io::RigFile f = ReadRigArg(path);
+  return geometry::SelectStereoPair(f.rig, cameras, path);
+}
+
 namespace {
 
 void CheckModel(const MapArgs& a) {
   if (a.model == "sampled") SampledFrom(a);
-}
-
-geometry::Rig LoadStereo(const std::string& path, const std::string& cameras) {
-  const io::RigFile f = ReadRigArg(path);
-  return geometry::SelectStereoPair(f.rig, cameras, path);
 }
 
 GridAxis AxisOrPoint(const std::string& text, const char* flag, bool required,
@@ -188,7 +210,29 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
     geometry::ValidateRig(p.truth, "--perturb result");
   }
   r.volume = a.volume;
-  if (grid_required) {
+  if (grid_required) ResolveRigGrid(a, &r);
+  r.headline = "stereo rig map (" + a.projection + ")";
+  r.inputs = {{"problem", "rig"},
+              {"model", a.model},
+              {"projection", a.projection},
+              {"estimate_file", a.estimate},
+              {"estimate", io::RigToJson(p.estimate)},
+              {"truth", io::RigToJson(p.truth)}};
+  if (!a.truth.empty()) r.inputs["truth_file"] = a.truth;
+  if (!a.perturb.empty()) r.inputs["perturb"] = a.perturb;
+  if (grid_required) r.inputs["slice"] = SliceJson(a);
+  return r;
+}
+
+nlohmann::json SliceJson(const MapArgs& a) {
+  return a.volume ? nlohmann::json("volume") : nlohmann::json({{"plane", a.plane}, {"at", a.at}});
+}
+
+void ResolveRigGrid(const MapArgs& a, ResolvedMap* resolved) {
+  ResolvedMap& r = *resolved;
+  stability::MapProblem& p = r.problem;
+  r.volume = a.volume;
+  {
     Require(a.volume != !a.plane.empty(),
             "give exactly one of --plane xz|xy|yz (with --at V) or --volume");
     if (a.volume) {
@@ -222,20 +266,6 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
       r.figure.cameras = report::FigureCameras(p.truth, h, v);
     }
   }
-  r.headline = "stereo rig map (" + a.projection + ")";
-  r.inputs = {{"problem", "rig"},
-              {"model", a.model},
-              {"projection", a.projection},
-              {"estimate_file", a.estimate},
-              {"estimate", io::RigToJson(p.estimate)},
-              {"truth", io::RigToJson(p.truth)}};
-  if (!a.truth.empty()) r.inputs["truth_file"] = a.truth;
-  if (!a.perturb.empty()) r.inputs["perturb"] = a.perturb;
-  if (grid_required) {
-    r.inputs["slice"] =
-        a.volume ? nlohmann::json("volume") : nlohmann::json({{"plane", a.plane}, {"at", a.at}});
-  }
-  return r;
 }
 
 }  // namespace vergence::cli

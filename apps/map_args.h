@@ -24,6 +24,7 @@ struct MapArgs {
   // grid
   std::string x, y, z;
   int threads = 0;
+  double image_margin = 0;  // --image-margin (px): visibility (rig maps)
   // stability probability from a calibration covariance
   std::string covariance;
   int samples = 200;
@@ -47,7 +48,15 @@ struct ResolvedMap {
 CLI::App* AddGeometrySubcommand(CLI::App* cmd, bool planar, MapArgs* a);
 
 void AddPlanarFlags(CLI::App* app, MapArgs* a);
+// --image-margin PX (rig maps: a point counts as visible when its pixel is at least PX inside
+// both true images).
+void AddImageMarginFlag(CLI::App* app, MapArgs* a);
+// The map options of the flags (threads, image margin checked against the problem's true
+// cameras).
+stability::MapOptions MapOptionsFrom(const MapArgs& a, const stability::MapProblem& problem);
 void AddRigFlags(CLI::App* app, MapArgs* a);
+// --plane, --at, --volume, --x, --y, --z, --threads (part of AddRigFlags).
+void AddGridFlags(CLI::App* app, MapArgs* a);
 // --covariance, --samples, --seed (probability of stability).
 void AddCovarianceFlags(CLI::App* app, MapArgs* a);
 // --model continuous|sampled (with_model), --period, --delay, --gain (with_gain),
@@ -58,6 +67,13 @@ void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain)
 // the axes must be given (gain-bounds --point does without).
 ResolvedMap ResolvePlanar(const MapArgs& a, bool grid_required = true);
 ResolvedMap ResolveRig(const MapArgs& a, bool grid_required = true);
+// The grid of a rig map (--plane/--at or --volume, the axes) into resolved->problem, and the
+// figure's axes, title and cameras (those of resolved->problem.truth).
+void ResolveRigGrid(const MapArgs& a, ResolvedMap* resolved);
+// The "slice" of the map inputs: "volume" or {plane, at}.
+nlohmann::json SliceJson(const MapArgs& a);
+// Two cameras of a rig file (--cameras A,B of a larger rig).
+geometry::Rig LoadStereo(const std::string& path, const std::string& cameras);
 
 // The sampled options from the flags (validated).
 stability::SampledOptions SampledFrom(const MapArgs& a);

@@ -77,6 +77,7 @@ bool NeedsEveryCommand(const CLI::App& app, const std::vector<std::string>& args
 // The commands of this library, in the order --help lists them.
 void RegisterAnalysisCommands(CLI::App* app) {
   RegisterStabilityMap(app);
+  RegisterAccuracyMap(app);
   RegisterCompareBounds(app);
   RegisterGainBounds(app);
   RegisterMargin(app);

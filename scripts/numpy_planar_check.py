@@ -202,6 +202,9 @@ def load_csv(path):
     with open(path) as f:
         header = f.readline().strip().split(",")
         text = f.read()
+    if header[-1] == "reason":  # the map's last column is a word (docs/formats.md): left out
+        header = header[:-1]
+        text = "\n".join(line.rsplit(",", 1)[0] for line in text.splitlines()) + "\n"
     # Fill empty fields so the fast C parser of np.loadtxt can read the file.
     while ",," in text:
         text = text.replace(",,", ",nan,")

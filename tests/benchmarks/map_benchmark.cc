@@ -3,6 +3,9 @@
 // The last argument of BM_PlanarMap and BM_RigVolumeDrop4 turns MapOptions::progress on:
 // under a terminal (e.g. `script -qc build/bin/bench_stability_map /dev/null`) that
 // measures the cost of the progress line's atomic counting and drawing in the kernels.
+// BM_RigVolumeDrop4's fourth argument turns the visibility pass off (0) or on (1): its cost.
+// BM_AccuracyMap: points/s of the accuracy model (pixel noise, and with a 12-parameter
+// covariance).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -11,6 +14,7 @@
 
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
+#include "vergence/stability/accuracy.h"
 #include "vergence/stability/map.h"
 #include "vergence/stability/margin.h"
 #include "vergence/stability/probability.h"
@@ -56,6 +60,7 @@ void BM_RigVolumeDrop4(benchmark::State& state) {
   o.threads = static_cast<int>(state.range(0));
   const auto proj = static_cast<control::Reduction>(state.range(1));
   o.progress = state.range(2) != 0;
+  o.visibility = state.range(3) != 0;
   double seconds = 0;
   for (auto _ : state) {
     StabilityMap m = RigMap(truth, est, proj, x, y, z, o);
@@ -67,13 +72,38 @@ void BM_RigVolumeDrop4(benchmark::State& state) {
   state.counters["kernel_points_per_s"] = benchmark::Counter(state.iterations() * n / seconds);
 }
 BENCHMARK(BM_RigVolumeDrop4)
-    ->Args({1, static_cast<int>(control::Reduction::kDrop4), 0})
-    ->Args({2, static_cast<int>(control::Reduction::kDrop4), 0})
-    ->Args({2, static_cast<int>(control::Reduction::kDrop4), 1})
-    ->Args({1, static_cast<int>(control::Reduction::kPosition), 0})
-    ->Args({1, static_cast<int>(control::Reduction::kFull), 0})
+    ->Args({1, static_cast<int>(control::Reduction::kDrop4), 0, 0})
+    ->Args({1, static_cast<int>(control::Reduction::kDrop4), 0, 1})
+    ->Args({2, static_cast<int>(control::Reduction::kDrop4), 0, 1})
+    ->Args({2, static_cast<int>(control::Reduction::kDrop4), 1, 1})
+    ->Args({1, static_cast<int>(control::Reduction::kPosition), 0, 1})
+    ->Args({1, static_cast<int>(control::Reduction::kFull), 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+void BM_AccuracyMap(benchmark::State& state) {
+  const geometry::Rig rig = testing::PaperRig();
+  RigCovariance cov;
+  for (const char* cam : {"left", "right"}) {
+    for (const char* p : {"rx", "ry", "rz", "cx", "cy", "cz"}) {
+      cov.parameters.push_back(std::string(cam) + "." + p);
+    }
+  }
+  cov.matrix = Eigen::MatrixXd::Identity(12, 12) * 1e-6;
+  AccuracyOptions o;
+  o.threads = 1;
+  const AccuracyModel model(rig, state.range(0) ? &cov : nullptr, o);
+  const GridAxis x{-0.3, 0.3, 61}, y{-0.3, 0.3, 61}, z{0, 0, 1};
+  double seconds = 0;
+  for (auto _ : state) {
+    const AccuracyMap m = ComputeAccuracyMap(model, x, y, z);
+    seconds += m.compute_seconds;
+    benchmark::DoNotOptimize(m.points.data());
+  }
+  const double n = static_cast<double>(x.n) * y.n;
+  state.counters["points_per_s"] = benchmark::Counter(state.iterations() * n / seconds);
+}
+BENCHMARK(BM_AccuracyMap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PlanarMapWithEigenvalues(benchmark::State& state) {
   PlanarProblem p;

@@ -40,7 +40,8 @@ TEST_F(Cli, PlanarMapWritesCsvJsonPng) {
           Out("m.csv") + " --json " + Out("m.json") + " --png " + Out("m.png"));
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = Slurp(Out("m.csv"));
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im,visible,reason");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61 * 60 + 1);
   const auto j = nlohmann::json::parse(Slurp(Out("m.json")));
   EXPECT_EQ(j["points"], 61 * 60);

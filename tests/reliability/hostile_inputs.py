@@ -241,6 +241,22 @@ def build_cases(src):
     case("covariance: no covariance object", cmap, {"cal.json": calj, "cov.json": paper},
          names=["cov.json", "covariance"], outputs=["p.csv"])
 
+    # Accuracy maps (accuracy-map --covariance, --image-margin, --noise-px).
+    amap = ["accuracy-map", "--estimate", "cal.json", "--covariance", "cov.json", "--plane",
+            "xy", "--at", "0", "--x=-0.1:0.1:3", "--y=-0.1:0.1:3", "--csv", "a.csv"]
+    case("accuracy: covariance as calibrate writes it", amap,
+         {"cal.json": calj, "cov.json": calj}, 0, outputs=["a.csv"])
+    case("accuracy: a covariance name of no camera", amap,
+         {"cal.json": calj, "cov.json": cov_edit(badname)},
+         names=["cov.json", "middle"], outputs=["a.csv"])
+    case("accuracy: --noise-px nan", amap + ["--noise-px", "nan"],
+         {"cal.json": calj, "cov.json": calj}, names=["--noise-px"], outputs=["a.csv"])
+    case("accuracy: --image-margin wider than half the image", amap + ["--image-margin", "1e9"],
+         {"cal.json": calj, "cov.json": calj}, names=["--image-margin", "image"],
+         outputs=["a.csv"])
+    case("map: --image-margin=-3", rmap + ["--image-margin=-3"], {"rig.json": paper},
+         names=["--image-margin", ">= 0"], outputs=["map.csv"])
+
     # Grids (stability-map planar).
     def pmap(x="--x=-3:3:5", z="--z=0.05:6:5"):
         return ["stability-map", "planar", "--baseline", "2", "--theta", "15,-15", x, z,

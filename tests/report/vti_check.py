@@ -48,11 +48,20 @@ def read_vti(path):
     return img, arrays
 
 
+# The map's reason tokens in the order of their VTK reason_code (docs/formats.md).
+REASONS = ["ok", "behind_camera", "singular_triangulation", "estimate_in_focal_plane",
+           "singular_interaction"]
+
+
 def read_csv(path):
+    """Columns as floats (empty: NaN; damping words: 0); `reason` as its code."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
     cols = {}
     for k in rows[0].keys():
+        if k == "reason":
+            cols[k] = np.array([float(REASONS.index(r[k])) for r in rows])
+            continue
         cols[k] = np.array([float(r[k]) if r[k] not in ("", "overdamped", "underdamped", "unstable")
                             else (math.nan if r[k] == "" else 0.0) for r in rows])
     return cols
@@ -75,9 +84,12 @@ def compare(name, vti, csv_path, axes, expect_arrays, mixed=True):
     for k, c in enumerate("xyz"):
         check(np.max(np.abs(pts[:, k] - cols[c])) < 1e-9, f"{name}: point {c} differs")
     check(sorted(arr) == sorted(expect_arrays), f"{name}: arrays {sorted(arr)}")
-    for a in ("valid", "stable", "disc_stable"):
+    for a in ("valid", "stable", "disc_stable", "visible"):
         if a in arr:
             check(np.array_equal(arr[a], cols[a]), f"{name}: {a} differs from the CSV")
+    check(np.array_equal(arr["reason_code"], cols["reason"]), f"{name}: reason_code differs")
+    check(np.array_equal(arr["valid"] == 1, arr["reason_code"] == 0),
+          f"{name}: valid is not reason == ok")
     if "min_real_eig" in arr:
         eig = [c for c in cols if c.endswith("_re")]
         want = np.where(cols["valid"] == 1, np.min(np.stack([cols[c] for c in eig]), axis=0),
@@ -113,12 +125,13 @@ def main():
         run(a.binary, ["stability-map", "rig", "--estimate", rig, "--perturb", "1.yaw=30",
                        "--volume", *vol, "--csv", d + "/v.csv", "--vti", d + "/v.vti"], d)
         compare("rig volume", d + "/v.vti", d + "/v.csv", axes,
-                ["valid", "stable", "min_real_eig"])
+                ["valid", "stable", "min_real_eig", "visible", "reason_code"])
         run(a.binary, ["stability-map", "rig", "--estimate", rig, "--perturb", "inward=8",
                        "--volume", *vol, "--model", "sampled", "--gain", "6", "--csv",
                        d + "/s.csv", "--vti", d + "/s.vti"], d)
         compare("rig volume, sampled", d + "/s.vti", d + "/s.csv", axes,
-                ["valid", "stable", "min_real_eig", "disc_stable", "max_root_modulus"])
+                ["valid", "stable", "min_real_eig", "disc_stable", "max_root_modulus", "visible",
+                 "reason_code"])
         run(a.binary, ["simulate-log", "--true", os.path.join(src, "data/calibration/paper_true.json"),
                        "--samples", "60", "--seed", "3", "-o", d + "/log.csv", "--nominal-out",
                        d + "/nominal.json"], d)
@@ -130,12 +143,13 @@ def main():
                        d + "/p.vti"], d)
         compare("probability volume", d + "/p.vti", d + "/p.csv",
                 [(-1.5, 1.5, 9), (-0.3, 0.3, 7), (0.05, 2.5, 11)],
-                ["valid", "stable", "min_real_eig", "p_stable"], mixed=False)
+                ["valid", "stable", "min_real_eig", "p_stable", "visible", "reason_code"],
+                mixed=False)
         run(a.binary, ["stability-map", "planar", "--baseline", "2", "--theta", "15,-15",
                        "--x=-3:3:31", "--z", "0.05:6:30", "--csv", d + "/q.csv", "--vti",
                        d + "/q.vti"], d)
         compare("planar map", d + "/q.vti", d + "/q.csv", [(-3, 3, 31), (0, 0, 1), (0.05, 6, 30)],
-                ["valid", "stable", "min_real_eig"])
+                ["valid", "stable", "min_real_eig", "visible", "reason_code"])
         # A batch run asked for it as an output writes map.vti in its run folder.
         with open(d + "/m.json", "w") as f:
             f.write('{"experiments": [{"name": "q", "command": "stability-map planar", '
@@ -145,7 +159,8 @@ def main():
         runs = [os.path.join(d, "b", "q", r) for r in os.listdir(d + "/b/q")]
         check(len(runs) == 1, "batch: one run folder")
         compare("batch output", runs[0] + "/map.vti", runs[0] + "/data.csv",
-                [(-3, 3, 31), (0, 0, 1), (0.05, 6, 30)], ["valid", "stable", "min_real_eig"])
+                [(-3, 3, 31), (0, 0, 1), (0.05, 6, 30)],
+                ["valid", "stable", "min_real_eig", "visible", "reason_code"])
         # A truncated file does not read as a map.
         data = open(d + "/v.vti").read()
         open(d + "/cut.vti", "w").write(data[: len(data) // 2])

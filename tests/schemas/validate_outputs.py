@@ -8,7 +8,8 @@
 2. Every format tag in src/ and apps/ ("vergence.NAME/N") has a schema (CSV formats are
    listed below) and a section in docs/formats.md that names every property of its schema.
 3. Small, fast runs of every command that writes JSON (stability-map planar/rig,
-   continuous/sampled/probability/volume, compare-bounds, gain-bounds point/map, margin
+   continuous/sampled/probability/volume/image margin, accuracy-map with and without a
+   covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
    --nominal-out, calibrate --output/--report, batch done.json/params.json/manifest.json)
    and the committed input files (data/**/*.json rigs, the batch manifest) validate
@@ -242,6 +243,13 @@ def run_commands(r, src):
           ["stability-map", "rig", "--estimate", rig, "--perturb", "inward=2", "--volume",
            "--x=-0.2:0.2:5", "--y=-0.2:0.2:5", "--z=-0.1:0.1:3", "--json", o + "map_volume.json"],
           {o + "map_volume.json": "vergence.stability-map/1"})
+    r.run("stability-map rig --image-margin", ["stability-map", "rig", "--estimate", rig,
+          "--perturb", "inward=4", *plane_xy, "--image-margin", "30", "--model", "sampled",
+          "--json", o + "map_rig_margin.json"],
+          {o + "map_rig_margin.json": "vergence.stability-map/1"})
+    r.run("accuracy-map", ["accuracy-map", "--estimate", rig, "--volume", "--x=-0.2:0.2:5",
+          "--y=-0.2:0.2:5", "--z=-0.1:0.1:3", "--noise-px", "0.5", "--json",
+          o + "accuracy.json"], {o + "accuracy.json": "vergence.accuracy-map/1"})
     r.run("compare-bounds inward", ["compare-bounds", "--alpha", "10", "--x=-3:3:61",
           "--z", "0.05:6:60", "--json", o + "compare_in.json"],
           {o + "compare_in.json": "vergence.compare-bounds/1"})
@@ -306,6 +314,11 @@ def run_commands(r, src):
                o + "calibrated.json", "--samples", "20", *plane_xy, "--model", "sampled",
                "--json", o + "map_probability.json"],
               {o + "map_probability.json": "vergence.stability-map/1"})
+        r.run("accuracy-map --covariance",
+              ["accuracy-map", "--estimate", o + "calibrated.json", "--covariance",
+               o + "calibrated.json", *plane_xy, "--image-margin", "20",
+               "--json", o + "accuracy_cov.json"],
+              {o + "accuracy_cov.json": "vergence.accuracy-map/1"})
     r.run("calibrate refine", ["calibrate", "--log", "data/calibration/paper_log.csv", "--init",
           "data/calibration/paper_nominal.json", "--refine", "intrinsics", "--loss", "huber",
           "-o", o + "calibrated_refined.json", "--report", o + "report_refined.json"],

@@ -9,11 +9,13 @@
 //     (ComputeClosedLoop + StableScaled3) on valid and stable at every point, every dropped row;
 //   - degenerate points and rigs (on the baseline, at a camera centre, behind a camera, two
 //     cameras at one place, parallel optical axes, rigs a kilometre away or a millimetre apart):
-//     valid = 0 where M is undefined, and never a NaN or infinity in the eigenvalues or the
-//     sampled root modulus of a valid point.
+//     valid = 0 where M is undefined, with the stated reason (control::PointStatus: the same
+//     reason from the map's kernel and from the reference), and never a NaN or infinity in the
+//     eigenvalues or the sampled root modulus of a valid point.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -96,14 +98,17 @@ struct RandomRigs {
   }
 };
 
-// The map's fast path (RigMap: the vectorised drop-row kernel) at one point: {valid, stable}.
+// The map's fast path (RigMap: the vectorised drop-row kernel) at one point: {valid, stable},
+// and its reason in *reason.
 std::pair<bool, bool> Kernel(const geometry::Rig& truth, const geometry::Rig& estimate, Reduction p,
-                             const Eigen::Vector3d& r) {
+                             const Eigen::Vector3d& r, PointStatus* reason = nullptr) {
   MapOptions o;
   o.threads = 1;
   const StabilityMap m =
       RigMap(truth, estimate, p, {r.x(), r.x(), 1}, {r.y(), r.y(), 1}, {r.z(), r.z(), 1}, o);
   EXPECT_TRUE(m.valid[0] <= 1 && m.stable[0] <= 1 && (m.valid[0] || !m.stable[0]));
+  EXPECT_EQ(m.valid[0] == 1, m.reason[0] == 0) << "valid must be reason == ok";
+  if (reason) *reason = static_cast<PointStatus>(m.reason[0]);
   return {m.valid[0] == 1, m.stable[0] == 1};
 }
 
@@ -146,6 +151,7 @@ TEST(GeometryProperty, ExactCalibrationGivesIdentityAndStabilityOnRandomRigs) {
 TEST(GeometryProperty, DropRowKernelAgreesWithTheEigenReferenceUnderCalibrationError) {
   RandomRigs gen;
   int64_t stable = 0, valid = 0, points = 0;
+  std::array<int64_t, control::kPointStatusCount> reasons{};
   for (int trial = 0; trial < kTrials; ++trial) {
     const geometry::Rig est = gen.Rig();
     const geometry::Rig truth = gen.Perturbed(est);
@@ -155,11 +161,15 @@ TEST(GeometryProperty, DropRowKernelAgreesWithTheEigenReferenceUnderCalibrationE
     for (int drop = 0; drop < 4; ++drop) {
       const Reduction p = static_cast<Reduction>(static_cast<int>(Reduction::kDrop1) + drop);
       ClosedLoop cl;
-      const bool ok = ComputeClosedLoop(tv, ev, p, r, &cl);
+      PointStatus why = PointStatus::kOk, kernel_why = PointStatus::kOk;
+      const bool ok = ComputeClosedLoop(tv, ev, p, r, &cl, &why);
       const bool st = ok && StableScaled3(cl.N, cl.d);
-      const auto [kv, ks] = Kernel(truth, est, p, r);
+      const auto [kv, ks] = Kernel(truth, est, p, r, &kernel_why);
       ASSERT_EQ(kv, ok) << "trial " << trial << " drop " << drop + 1;
       ASSERT_EQ(ks, st) << "trial " << trial << " drop " << drop + 1;
+      ASSERT_EQ(ok, why == PointStatus::kOk) << "trial " << trial;
+      ASSERT_EQ(kernel_why, why) << "trial " << trial << " drop " << drop + 1;
+      reasons[static_cast<int>(why)] += 1;
       ++points;
       valid += ok;
       stable += st;
@@ -169,6 +179,7 @@ TEST(GeometryProperty, DropRowKernelAgreesWithTheEigenReferenceUnderCalibrationE
   EXPECT_GT(valid, points * 9 / 10);
   EXPECT_GT(stable, valid / 4);
   EXPECT_LT(stable, valid);
+  EXPECT_EQ(reasons[static_cast<int>(PointStatus::kOk)], valid);
 }
 
 // Every point of a map: valid and stable are 0/1, stable only where valid, and a valid point
@@ -217,26 +228,49 @@ TEST(GeometryProperty, DegeneratePointsAreInvalidAndNeverNaN) {
   const geometry::Rig rig = Pair({-0.15, -0.9, 0}, {0, 0, 0}, {0.15, -0.9, 0}, {0, 0, 0});
   const Eigen::Vector3d c1 = rig.cameras[0].c, c2 = rig.cameras[1].c;
   const Eigen::Vector3d axis1 = rig.cameras[0].R.row(2).transpose();
-  const std::vector<std::pair<std::string, Eigen::Vector3d>> degenerate = {
-      {"midpoint of the baseline", 0.5 * (c1 + c2)},
-      {"on the baseline beyond a camera", c2 + 0.5 * (c2 - c1)},
-      {"at camera 1's centre", c1},
-      {"at camera 2's centre", c2},
-      {"behind camera 1", c1 - 0.5 * axis1},
-      {"in camera 1's focal plane", c1 + 0.2 * rig.cameras[0].R.row(0).transpose()},
+  struct Degenerate {
+    std::string what;
+    Eigen::Vector3d r;
+    PointStatus reason;
+  };
+  const std::vector<Degenerate> degenerate = {
+      // In front of both verging cameras, but on the line through their centres: the two
+      // lines of sight coincide and the triangulation is singular.
+      {"midpoint of the baseline", 0.5 * (c1 + c2), PointStatus::kSingularTriangulation},
+      {"on the baseline beyond a camera", c2 + 0.5 * (c2 - c1), PointStatus::kBehindCamera},
+      {"at camera 1's centre", c1, PointStatus::kBehindCamera},
+      {"at camera 2's centre", c2, PointStatus::kBehindCamera},
+      {"behind camera 1", c1 - 0.5 * axis1, PointStatus::kBehindCamera},
+      {"in camera 1's focal plane", c1 + 0.2 * rig.cameras[0].R.row(0).transpose(),
+       PointStatus::kBehindCamera},
   };
   for (Reduction p : kAll) {
     const auto v = geometry::MakeViews(rig);
     std::vector<Eigen::Vector3d> points;
-    for (const auto& [what, r] : degenerate) {
+    for (const Degenerate& d : degenerate) {
       ClosedLoop cl;
-      EXPECT_FALSE(ComputeClosedLoop(v, v, p, r, &cl)) << what << " " << control::ToString(p);
-      points.push_back(r);
+      PointStatus why = PointStatus::kOk;
+      EXPECT_FALSE(ComputeClosedLoop(v, v, p, d.r, &cl, &why))
+          << d.what << " " << control::ToString(p);
+      EXPECT_EQ(why, d.reason) << d.what << " " << control::ToString(p) << ": "
+                               << control::ToString(why);
+      points.push_back(d.r);
+      const int drop = control::DroppedRow(p);
+      if (drop >= 0) {  // the grid kernel says the same
+        PointStatus kernel_why = PointStatus::kOk;
+        Kernel(rig, rig, p, d.r, &kernel_why);
+        EXPECT_EQ(kernel_why, d.reason) << d.what << " " << control::ToString(p);
+      }
     }
     const StabilityMap m = MapAt(rig, rig, p, points);
     for (size_t i = 0; i < degenerate.size(); ++i) {
-      EXPECT_EQ(m.valid[i], 0) << degenerate[i].first << " " << control::ToString(p);
-      EXPECT_EQ(m.stable[i], 0) << degenerate[i].first << " " << control::ToString(p);
+      EXPECT_EQ(m.valid[i], 0) << degenerate[i].what << " " << control::ToString(p);
+      EXPECT_EQ(m.stable[i], 0) << degenerate[i].what << " " << control::ToString(p);
+      EXPECT_EQ(m.reason[i], static_cast<uint8_t>(degenerate[i].reason))
+          << degenerate[i].what << " " << control::ToString(p);
+      // Not seen: behind a camera or, on the baseline, seen by both but not triangulable.
+      EXPECT_EQ(m.visible[i], degenerate[i].reason != PointStatus::kBehindCamera)
+          << degenerate[i].what;
     }
     ExpectNoNaNInValidPoints(m, "degenerate points " + control::ToString(p));
   }
@@ -272,8 +306,10 @@ TEST(GeometryProperty, DegenerateRigsGiveNoNaNAndIdentityWhereValid) {
       int valid = 0;
       for (size_t i = 0; i < points.size(); ++i) {
         ClosedLoop cl;
-        const bool ok = ComputeClosedLoop(v, v, p, points[i], &cl);
+        PointStatus why = PointStatus::kOk;
+        const bool ok = ComputeClosedLoop(v, v, p, points[i], &cl, &why);
         EXPECT_EQ(ok, m.valid[i] == 1) << c.what << " " << control::ToString(p) << " point " << i;
+        EXPECT_EQ(m.reason[i], static_cast<uint8_t>(why)) << c.what << " point " << i;
         if (!ok) continue;
         ++valid;
         // At exact calibration a valid point is stable, however ill-conditioned the rig.

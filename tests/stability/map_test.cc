@@ -95,6 +95,9 @@ TEST(PointsMap, AgreesWithTheGridMapAtItsPoints) {
     ASSERT_EQ(at.Points(), grid.Points());
     EXPECT_EQ(at.valid, grid.valid);
     EXPECT_EQ(at.stable, grid.stable);
+    EXPECT_EQ(at.reason, grid.reason);
+    EXPECT_EQ(at.visible, grid.visible);
+    EXPECT_EQ(at.visibility, grid.visibility);
     EXPECT_GT(at.StablePoints(), 0);
     EXPECT_LT(at.StablePoints(), at.Points());
     ASSERT_EQ(at.eig.size(), grid.eig.size());
@@ -108,6 +111,96 @@ TEST(PointsMap, AgreesWithTheGridMapAtItsPoints) {
   testing::ExpectInputError([&] { PointsMap(planar, {}); }, "at least one point");
   testing::ExpectInputError([&] { PointsMap(planar, {Eigen::Vector3d(0, 0.1, 2)}); }, "y = 0");
   testing::ExpectInputError([&] { PointsMap(planar, {Eigen::Vector3d(0, 0, NAN)}); }, "not finite");
+}
+
+// Visibility: the map's vectorised test against geometry::IsVisible at every grid point of a
+// volume that reaches outside both images and behind the cameras, with and without a margin.
+TEST(RigMap, VisibleMatchesADirectCountWithAndWithoutMargin) {
+  const geometry::Rig rig = testing::PaperRig();  // 640 x 480, k1 = -0.05, cameras at x = 0.9
+  const geometry::Rig truth = geometry::ApplyPerturbation(rig, "1.yaw=2,2.pitch=1");
+  // x from behind the cameras (x > 0.9) to beyond the target; y, z wide enough to leave both
+  // images at the near end.
+  const GridAxis x{-0.6, 1.2, 37}, y{-0.4, 0.4, 21}, z{-0.3, 0.3, 13};
+  int64_t previous = -1;
+  for (double margin : {0.0, 40.0, 150.0}) {
+    SCOPED_TRACE(margin);
+    MapOptions o;
+    o.image_margin_px = margin;
+    const StabilityMap m = RigMap(truth, rig, control::Reduction::kDrop4, x, y, z, o);
+    ASSERT_EQ(m.visibility, VisibilityTest::kImage);
+    ASSERT_EQ(m.visible.size(), static_cast<size_t>(m.Points()));
+    int64_t visible = 0, behind = 0, outside = 0, differ = 0;
+    for (int64_t i = 0; i < m.Points(); ++i) {
+      double px, py, pz;
+      m.Position(i, &px, &py, &pz);
+      const Eigen::Vector3d r(px, py, pz);
+      const bool want = geometry::IsVisible(truth.cameras[0], r, margin) &&
+                        geometry::IsVisible(truth.cameras[1], r, margin);
+      differ += m.visible[i] != want;
+      visible += want;
+      const bool in_front =
+          truth.cameras[0].PointInCam(r).z() > 0 && truth.cameras[1].PointInCam(r).z() > 0;
+      behind += !in_front;
+      outside += in_front && !want;
+      // Behind a camera: never visible, and invalid for that reason.
+      if (!in_front) {
+        EXPECT_EQ(m.visible[i], 0);
+        EXPECT_EQ(m.reason[i], static_cast<uint8_t>(PointStatus::kBehindCamera));
+      }
+      EXPECT_EQ(m.valid[i] == 1, m.reason[i] == 0);
+    }
+    EXPECT_EQ(differ, 0);
+    EXPECT_EQ(m.VisiblePoints(), visible);
+    // Not vacuous: points behind, points in front but outside an image, and visible ones.
+    EXPECT_GT(behind, 0);
+    EXPECT_GT(outside, 0);
+    EXPECT_GT(visible, 100);
+    // A larger margin sees strictly fewer points.
+    if (previous >= 0) {
+      EXPECT_LT(visible, previous);
+    }
+    previous = visible;
+    // Valid and stable points the cameras cannot see: the reason for the new column.
+    EXPECT_GT(m.StablePoints(), m.VisibleAnd(m.stable));
+  }
+  MapOptions too_wide;
+  too_wide.image_margin_px = 240;  // half of 480
+  testing::ExpectInputError(
+      [&] { RigMap(truth, rig, control::Reduction::kDrop4, x, y, z, too_wide); },
+      "leaves nothing of camera left's 640 x 480 px image");
+  too_wide.image_margin_px = -1;
+  testing::ExpectInputError(
+      [&] { RigMap(truth, rig, control::Reduction::kDrop4, x, y, z, too_wide); }, ">= 0");
+}
+
+TEST(RigMap, WithoutImageSizeVisibleMeansInFrontOfBothCameras) {
+  const geometry::Rig rig = PlanarRig(0.3, 9 * kDeg, -9 * kDeg);  // no intrinsics, no size
+  const GridAxis x{-2, 2, 41}, y{0, 0, 1}, z{-1, 3, 41};
+  MapOptions o;
+  o.image_margin_px = 50;  // no image: the margin cannot apply
+  const StabilityMap m = RigMap(rig, rig, control::Reduction::kDrop4, x, y, z, o);
+  EXPECT_EQ(m.visibility, VisibilityTest::kInFront);
+  int64_t in_front = 0;
+  for (int64_t i = 0; i < m.Points(); ++i) {
+    double px, py, pz;
+    m.Position(i, &px, &py, &pz);
+    const Eigen::Vector3d r(px, py, pz);
+    const bool want = rig.cameras[0].PointInCam(r).z() > 0 && rig.cameras[1].PointInCam(r).z() > 0;
+    in_front += want;
+    EXPECT_EQ(m.visible[i], want) << px << " " << pz;
+  }
+  EXPECT_GT(in_front, 0);
+  EXPECT_LT(in_front, m.Points());
+  // The planar problem: the same test.
+  PlanarProblem p;
+  p.truth = p.estimate = {2.0, 10 * kDeg, -10 * kDeg};
+  const StabilityMap planar = PlanarMap(p, x, z);
+  EXPECT_EQ(planar.visibility, VisibilityTest::kInFront);
+  for (int64_t i = 0; i < planar.Points(); ++i) {
+    EXPECT_EQ(planar.visible[i] == 0,
+              planar.reason[i] == static_cast<uint8_t>(PointStatus::kBehindCamera));
+    EXPECT_EQ(planar.valid[i] == 1, planar.reason[i] == 0);
+  }
 }
 
 TEST(RigMap, IndexOrderIsXFastestThenYThenZ) {
@@ -176,7 +269,7 @@ TEST(RigMap, GridLargerThanMemoryIsRefusedWithTheSizeItNeeds) {
   p.truth = {2.0, 0, 0};
   p.estimate = {2.0, 0, 0};
   testing::ExpectInputError([&] { PlanarMap(p, huge, huge); },
-                            "a grid of 200000 x 1 x 200000 points needs about 2.4 TB of memory");
+                            "a grid of 200000 x 1 x 200000 points needs about 2.5 TB of memory");
   const geometry::Rig rig = PlanarRig(2.0, 0, 0);
   testing::ExpectInputError([&] { RigMap(rig, rig, control::Reduction::kDrop4, huge, huge, one); },
                             "N in MIN:MAX:N");

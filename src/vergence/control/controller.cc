@@ -31,6 +31,22 @@ Eigen::Matrix3d KeepRows(const Eigen::Matrix<double, 4, 3>& m, int drop) {
   return out;
 }
 
+const char* ToString(PointStatus status) {
+  switch (status) {
+    case PointStatus::kOk:
+      return "ok";
+    case PointStatus::kBehindCamera:
+      return "behind_camera";
+    case PointStatus::kSingularTriangulation:
+      return "singular_triangulation";
+    case PointStatus::kEstimateInFocalPlane:
+      return "estimate_in_focal_plane";
+    case PointStatus::kSingularInteraction:
+      return "singular_interaction";
+  }
+  return "unknown";
+}
+
 bool FullRank(const Eigen::Matrix3d& S) {
   const double scale = S.row(0).norm() * S.row(1).norm() * S.row(2).norm();
   return std::abs(S.determinant()) > geometry::kRankTol * scale;
@@ -50,15 +66,15 @@ bool Controller::TriangulateRobot(const Eigen::Vector4d& y, Eigen::Vector3d* r_h
   return geometry::Triangulate(estimate_, y, TriangulationDropRow(options_.reduction), r_hat);
 }
 
-bool Controller::ControllerMatrix(const Eigen::Vector3d& r_hat, Eigen::Matrix3d* S,
-                                  Eigen::Matrix<double, 4, 3>* J_hat) const {
+PointStatus Controller::ControllerMatrix(const Eigen::Vector3d& r_hat, Eigen::Matrix3d* S,
+                                         Eigen::Matrix<double, 4, 3>* J_hat) const {
   Eigen::Vector4d y_hat;
   if (!geometry::StereoProject(estimate_, r_hat, &y_hat, J_hat, /*require_in_front=*/false)) {
-    return false;
+    return PointStatus::kEstimateInFocalPlane;
   }
   *S = options_.reduction == Reduction::kFull ? Eigen::Matrix3d(J_hat->transpose() * *J_hat)
                                               : KeepRows(*J_hat, DroppedRow(options_.reduction));
-  return FullRank(*S);
+  return FullRank(*S) ? PointStatus::kOk : PointStatus::kSingularInteraction;
 }
 
 Command Controller::Step(const Eigen::Vector4d& y, const Eigen::Vector4d& y_star, double t,
@@ -102,7 +118,7 @@ Command Controller::Step(const Eigen::Vector4d& y, const Eigen::Vector4d& y_star
   }
   Eigen::Matrix3d S;
   Eigen::Matrix<double, 4, 3> J;
-  if (!ControllerMatrix(c.r_hat, &S, &J)) return c;
+  if (ControllerMatrix(c.r_hat, &S, &J) != PointStatus::kOk) return c;
   if (o.reduction == Reduction::kFull) {
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(S);
     c.u = -lu.solve(J.transpose() * (o.gain * e4 + o.integral_gain * state->z_full));
@@ -126,10 +142,14 @@ Command Controller::Step(const Eigen::Vector4d& y, const Eigen::Vector4d& y_star
 }
 
 bool Controller::Linearise(const geometry::StereoViews<double>& truth, const Eigen::Vector3d& r,
-                           Linearisation* out) const {
+                           Linearisation* out, PointStatus* status) const {
+  PointStatus unused;
+  PointStatus& st = status ? *status : unused;
   Eigen::Vector4d y;
   Eigen::Matrix<double, 4, 3> J;
+  st = PointStatus::kBehindCamera;
   if (!geometry::StereoProject(truth, r, &y, &J)) return false;
+  st = PointStatus::kSingularTriangulation;
   if (options_.reduction == Reduction::kPosition) {
     // u = -(r̂(y) - r̂(y*)): S = I, T = dr̂/dy · J_g.
     Eigen::Matrix<double, 3, 4> d_r_d_y;
@@ -138,11 +158,13 @@ bool Controller::Linearise(const geometry::StereoViews<double>& truth, const Eig
     out->d = 1.0;
     out->S.setIdentity();
     out->T = out->N;
+    st = PointStatus::kOk;
     return true;
   }
   Eigen::Matrix<double, 4, 3> J_hat;
   if (!TriangulateRobot(y, &out->r_hat)) return false;
-  if (!ControllerMatrix(out->r_hat, &out->S, &J_hat)) return false;
+  st = ControllerMatrix(out->r_hat, &out->S, &J_hat);
+  if (st != PointStatus::kOk) return false;
   out->T = options_.reduction == Reduction::kFull ? Eigen::Matrix3d(J_hat.transpose() * J)
                                                   : KeepRows(J, DroppedRow(options_.reduction));
   out->d = out->S.determinant();

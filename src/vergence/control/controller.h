@@ -23,6 +23,7 @@
 #include <cmath>
 #include <optional>
 
+#include "vergence/control/point_status.h"
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/stereo.h"
 
@@ -85,9 +86,10 @@ class Controller {
 
   // Linearisation at the true robot point r seen through `truth` (views normalised with
   // the controller's intrinsics, geometry::MakeViews(q, q̂)). False where M is undefined:
-  // r not in front of both true views, or a rank-deficient solve.
+  // r not in front of both true views, or a rank-deficient solve; `status` (when given) says
+  // which check decided (kOk exactly when it returns true).
   bool Linearise(const geometry::StereoViews<double>& truth, const Eigen::Vector3d& r,
-                 Linearisation* out) const;
+                 Linearisation* out, PointStatus* status = nullptr) const;
 
   const ControllerOptions& options() const { return options_; }
   const geometry::StereoViews<double>& estimate() const { return estimate_; }
@@ -95,9 +97,10 @@ class Controller {
  private:
   // r̂ from y with the reduction's rows; false when rank deficient.
   bool TriangulateRobot(const Eigen::Vector4d& y, Eigen::Vector3d* r_hat) const;
-  // S at r̂ and Ĵ = J_g(r̂; q̂) (drop-k and full); false when S is rank deficient.
-  bool ControllerMatrix(const Eigen::Vector3d& r_hat, Eigen::Matrix3d* S,
-                        Eigen::Matrix<double, 4, 3>* J_hat) const;
+  // S at r̂ and Ĵ = J_g(r̂; q̂) (drop-k and full); kEstimateInFocalPlane or
+  // kSingularInteraction when it is not defined.
+  PointStatus ControllerMatrix(const Eigen::Vector3d& r_hat, Eigen::Matrix3d* S,
+                               Eigen::Matrix<double, 4, 3>* J_hat) const;
 
   geometry::StereoViews<double> estimate_;
   ControllerOptions options_;

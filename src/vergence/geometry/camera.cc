@@ -51,11 +51,11 @@ std::optional<Eigen::Vector2d> ProjectPixel(const Camera& cam, const Eigen::Vect
   return NormalizedToPixel(cam, *xy);
 }
 
-bool IsVisible(const Camera& cam, const Eigen::Vector3d& r) {
+bool IsVisible(const Camera& cam, const Eigen::Vector3d& r, double m) {
   const auto uv = ProjectPixel(cam, r);
   if (!uv) return false;
   if (cam.width <= 0 || cam.height <= 0) return true;
-  return uv->x() >= 0 && uv->y() >= 0 && uv->x() <= cam.width && uv->y() <= cam.height;
+  return uv->x() >= m && uv->y() >= m && uv->x() <= cam.width - m && uv->y() <= cam.height - m;
 }
 
 Eigen::Matrix3d RotX(double a) {

@@ -47,8 +47,10 @@ Eigen::Vector2d PixelToNormalized(const Camera& cam, const Eigen::Vector2d& uv);
 // Pixel projection; nullopt when behind the camera.
 std::optional<Eigen::Vector2d> ProjectPixel(const Camera& cam, const Eigen::Vector3d& r_in_W);
 
-// In front of the camera and, when the image size is known, inside the image.
-bool IsVisible(const Camera& cam, const Eigen::Vector3d& r_in_W);
+// In front of the camera and, when the image size is known, inside the image less a margin:
+// the pixel (u, v) in [m, width - m] x [m, height - m] for margin_px = m (without an image
+// size the margin does not apply).
+bool IsVisible(const Camera& cam, const Eigen::Vector3d& r_in_W, double margin_px = 0);
 
 // Rotations about the coordinate axes (right-handed, radians).
 Eigen::Matrix3d RotX(double a);

@@ -14,6 +14,14 @@
 
 namespace vergence::report {
 
+void AppendPosition(std::string* out, double x, double y, double z) {
+  io::AppendNumber(out, x);
+  *out += ',';
+  io::AppendNumber(out, y);
+  *out += ',';
+  io::AppendNumber(out, z);
+}
+
 std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra) {
   VERGENCE_CHECK(!map.eig.empty() || map.Points() == 0, "CSV output needs eigenvalues");
   std::string out;
@@ -22,15 +30,14 @@ std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraCo
   if (map.dim == 3) out += ",eig3_re,eig3_im";
   if (map.HasSampled()) out += ",disc_stable,damping,max_root_modulus";
   for (const ExtraColumn& c : extra) out += "," + c.name;
+  const bool visibility = map.HasVisibility(), reasons = !map.reason.empty();
+  if (visibility) out += ",visible";
+  if (reasons) out += ",reason";
   out += '\n';
   for (int64_t i = 0; i < map.Points(); ++i) {
     double x, y, z;
     map.Position(i, &x, &y, &z);
-    io::AppendNumber(&out, x);
-    out += ',';
-    io::AppendNumber(&out, y);
-    out += ',';
-    io::AppendNumber(&out, z);
+    AppendPosition(&out, x, y, z);
     out += map.valid[i] ? ",1" : ",0";
     out += map.stable[i] ? ",1" : ",0";
     for (int k = 0; k < map.dim; ++k) {
@@ -52,6 +59,11 @@ std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraCo
     for (const ExtraColumn& c : extra) {
       out += ',';
       if (std::isfinite(c.values[i])) io::AppendNumber(&out, c.values[i]);
+    }
+    if (visibility) out += map.visible[i] ? ",1" : ",0";
+    if (reasons) {
+      out += ',';
+      out += control::ToString(static_cast<control::PointStatus>(map.reason[i]));
     }
     out += '\n';
   }
@@ -130,6 +142,8 @@ std::string MapVti(const stability::StabilityMap& map, const std::vector<ExtraCo
     AppendDataArray(&out, "Float64", "max_root_modulus", map.max_root_modulus);
   }
   for (const ExtraColumn& c : extra) AppendDataArray(&out, "Float64", c.name, c.values);
+  if (map.HasVisibility()) AppendDataArray(&out, "UInt8", "visible", map.visible);
+  if (!map.reason.empty()) AppendDataArray(&out, "UInt8", "reason_code", map.reason);
   out += "      </PointData>\n      <CellData>\n      </CellData>\n    </Piece>\n";
   out += "  </ImageData>\n</VTKFile>\n";
   return out;
@@ -145,6 +159,25 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
   j["stable_fraction_of_valid"] = valid ? static_cast<double>(stable) / valid : 0.0;
   j["grid"] = {{"x", map.x.ToString()}, {"y", map.y.ToString()}, {"z", map.z.ToString()}};
   j["criterion"] = "continuous: every eigenvalue of M has a positive real part";
+  if (!map.reason.empty()) {
+    const auto counts = map.ReasonCounts();
+    nlohmann::json by_reason = nlohmann::json::object();
+    for (int k = 0; k < control::kPointStatusCount; ++k) {
+      by_reason[control::ToString(static_cast<control::PointStatus>(k))] = counts[k];
+    }
+    j["reasons"] = by_reason;
+  }
+  const int64_t visible = map.HasVisibility() ? map.VisiblePoints() : 0;
+  auto of_visible = [&](int64_t k) { return visible ? static_cast<double>(k) / visible : 0.0; };
+  if (map.HasVisibility()) {
+    j["visibility"] = {{"test", stability::ToString(map.visibility)},
+                       {"image_margin_px", map.image_margin_px}};
+    const int64_t stable_visible = map.VisibleAnd(map.stable);
+    j["visible_points"] = visible;
+    j["valid_visible_points"] = map.VisibleAnd(map.valid);
+    j["stable_visible_points"] = stable_visible;
+    j["stable_fraction_of_visible"] = of_visible(stable_visible);
+  }
   if (map.HasSampled()) {
     int64_t ds = 0, over = 0, under = 0;
     for (int64_t i = 0; i < map.Points(); ++i) {
@@ -167,6 +200,11 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
         {"classify_seconds", map.sampled_seconds},
         {"classify_points_per_second",
          map.sampled_seconds > 0 ? map.ValidPoints() / map.sampled_seconds : 0.0}};
+    if (map.HasVisibility()) {
+      const int64_t ds_visible = map.VisibleAnd(map.disc_stable);
+      j["sampled"]["stable_visible_points"] = ds_visible;
+      j["sampled"]["stable_fraction_of_visible"] = of_visible(ds_visible);
+    }
   }
   j["compute_seconds"] = map.compute_seconds;
   j["points_per_second"] = map.PointsPerSecond();
@@ -176,16 +214,28 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
 
 nlohmann::json ProbabilityJson(const stability::ProbabilityMap& prob,
                                const std::string& covariance_file,
-                               const std::vector<std::string>& parameters, uint64_t seed) {
-  double mean = 0;
-  for (double v : prob.p_stable) mean += v;
-  return {{"covariance_file", covariance_file},
-          {"parameters", parameters},
-          {"samples", prob.samples},
-          {"seed", seed},
-          {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
-          {"max_standard_error", prob.max_standard_error},
-          {"seconds", prob.seconds}};
+                               const std::vector<std::string>& parameters, uint64_t seed,
+                               const std::vector<uint8_t>& visible) {
+  double mean = 0, mean_visible = 0;
+  int64_t visible_points = 0;
+  for (size_t i = 0; i < prob.p_stable.size(); ++i) {
+    mean += prob.p_stable[i];
+    if (i < visible.size() && visible[i]) {
+      mean_visible += prob.p_stable[i];
+      ++visible_points;
+    }
+  }
+  nlohmann::json j = {{"covariance_file", covariance_file},
+                      {"parameters", parameters},
+                      {"samples", prob.samples},
+                      {"seed", seed},
+                      {"mean_p_stable", prob.p_stable.empty() ? 0.0 : mean / prob.p_stable.size()},
+                      {"max_standard_error", prob.max_standard_error},
+                      {"seconds", prob.seconds}};
+  if (!visible.empty()) {
+    j["mean_p_stable_of_visible"] = visible_points ? mean_visible / visible_points : 0.0;
+  }
+  return j;
 }
 
 nlohmann::json StabilityMapJson(const stability::StabilityMap& map, const nlohmann::json& inputs,
@@ -308,7 +358,7 @@ Plot MapPlot(const stability::StabilityMap& map, const MapFigureOptions& options
   heat.colormap = diverging ? HeatmapLayer::Colormap::kDiverging : HeatmapLayer::Colormap::kViridis;
   heat.colorbar_label = f.values.empty() ? "min Re(eig M), clipped" : f.label;
   heat.hatch_label = f.values.empty() ? "unstable" : f.hatch_label;
-  heat.masked_label = "M undefined";
+  heat.masked_label = f.masked_label;
   PlotOptions po;
   po.title = options.title;
   po.x_label = options.h_label;

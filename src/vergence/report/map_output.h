@@ -25,26 +25,37 @@ struct ExtraColumn {
   std::vector<double> values;
 };
 
+// "x,y,z" of a map row (17 significant digits, io::AppendNumber), appended.
+void AppendPosition(std::string* out, double x, double y, double z);
+
 // x,y,z,valid,stable,eig1_re,eig1_im,... (eigenvalue columns empty where not valid),
 // then disc_stable,damping,max_root_modulus when the sampled model was applied, then
-// `extra`. The map must hold eigenvalues.
+// `extra`, then visible (0/1, when the map has visibility) and reason (the token of
+// control::PointStatus: ok where valid). The map must hold eigenvalues.
 std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {});
 
 // The map as VTK ImageData XML (.vti, for ParaView and VTK's vtkXMLImageDataReader): the grid's
 // extent, origin and spacing (1 along an axis with one sample), and point arrays `valid` and
 // `stable` (UInt8), `min_real_eig` (Float64, NaN where M is undefined; when the map holds
 // eigenvalues), `disc_stable` and `max_root_modulus` (when the sampled model was applied), then
-// `extra` (Float64, e.g. p_stable). Points in the map's order (x fastest, then y, then z), which
-// is VTK's; arrays base64-encoded binary with a UInt64 byte-count header.
+// `extra` (Float64, e.g. p_stable), then `visible` and `reason_code` (UInt8, the
+// control::PointStatus value: 0 ok, 1 behind_camera, ...). Points in the map's order (x fastest,
+// then y, then z), which is VTK's; arrays base64-encoded binary with a UInt64 byte-count header.
 std::string MapVti(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {});
 
-// The summary fields every map has; callers add their inputs under "inputs".
+// The summary fields every map has; callers add their inputs under "inputs". With reasons:
+// `reasons` (points per control::PointStatus token); with visibility: `visibility` (test,
+// image_margin_px), visible_points, valid_visible_points, stable_visible_points,
+// stable_fraction_of_visible (and in `sampled` stable_visible_points,
+// stable_fraction_of_visible).
 nlohmann::json MapSummary(const stability::StabilityMap& map);
 
-// The "probability" block of a stability map drawn from a calibration covariance.
+// The "probability" block of a stability map drawn from a calibration covariance; with
+// `visible` (one flag per point) also mean_p_stable_of_visible.
 nlohmann::json ProbabilityJson(const stability::ProbabilityMap& probability,
                                const std::string& covariance_file,
-                               const std::vector<std::string>& parameters, uint64_t seed);
+                               const std::vector<std::string>& parameters, uint64_t seed,
+                               const std::vector<uint8_t>& visible = {});
 
 // "format": "vergence.stability-map/1": MapSummary, the map's `inputs`, and `probability`
 // (ProbabilityJson) unless null.
@@ -80,8 +91,9 @@ struct FigureField {
   std::vector<uint8_t> hatch;  // one per grid point (1: hatched)
   std::string label;           // colour-bar label
   std::string hatch_label = "unstable";
-  bool diverging = false;         // symmetric about 0, else viridis
-  double vmin = NAN, vmax = NAN;  // NaN: from the 10th/90th percentiles
+  std::string masked_label = "M undefined";  // legend entry of the points not valid
+  bool diverging = false;                    // symmetric about 0, else viridis
+  double vmin = NAN, vmax = NAN;             // NaN: from the 10th/90th percentiles
 };
 
 // The rig's cameras in a figure spanned by W's axes h and v (0 = x, 1 = y, 2 = z): centres

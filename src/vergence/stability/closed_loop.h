@@ -29,10 +29,13 @@ namespace vergence::stability {
 // T = J₃; full S = ĴᵀĴ, T = ĴᵀJ; position S = I, T = dr̂/dy · J_g.
 using ClosedLoop = control::Linearisation;
 
-// Returns false when M is undefined at r (see validity above). The same as
-// control::Controller(estimate, {reduction}).Linearise(truth, r, out).
+using control::PointStatus;
+
+// Returns false when M is undefined at r (see validity above); `status` (when given) says why
+// (kOk when defined). The same as control::Controller(estimate, {reduction}).Linearise(truth,
+// r, out, status).
 bool ComputeClosedLoop(const geometry::StereoViews<double>& truth,
                        const geometry::StereoViews<double>& estimate, control::Reduction reduction,
-                       const Eigen::Vector3d& r, ClosedLoop* out);
+                       const Eigen::Vector3d& r, ClosedLoop* out, PointStatus* status = nullptr);
 
 }  // namespace vergence::stability

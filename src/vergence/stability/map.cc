@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "vergence/geometry/stereo.h"
@@ -38,6 +39,50 @@ void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) con
 
 int64_t StabilityMap::ValidPoints() const { return std::count(valid.begin(), valid.end(), 1); }
 int64_t StabilityMap::StablePoints() const { return std::count(stable.begin(), stable.end(), 1); }
+int64_t StabilityMap::VisiblePoints() const {
+  return std::count(visible.begin(), visible.end(), 1);
+}
+int64_t StabilityMap::VisibleAnd(const std::vector<uint8_t>& flag) const {
+  VERGENCE_CHECK(flag.size() == visible.size(), "VisibleAnd: a flag per point and visibility");
+  int64_t n = 0;
+  for (size_t i = 0; i < flag.size(); ++i) n += flag[i] & visible[i];
+  return n;
+}
+std::array<int64_t, control::kPointStatusCount> StabilityMap::ReasonCounts() const {
+  std::array<int64_t, control::kPointStatusCount> counts{};
+  for (uint8_t r : reason) ++counts[r];
+  return counts;
+}
+
+void CheckImageMargin(const geometry::Rig& rig, double margin) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%g", margin);
+  Require(std::isfinite(margin) && margin >= 0,
+          std::string("image margin: expected a number of pixels >= 0, got ") + text);
+  for (size_t i = 0; i < rig.cameras.size(); ++i) {
+    const geometry::Camera& cam = rig.cameras[i];
+    if (cam.width <= 0 || cam.height <= 0) continue;
+    Require(2 * margin < std::min(cam.width, cam.height),
+            std::string("image margin: ") + text + " px leaves nothing of camera " +
+                (cam.name.empty() ? std::to_string(i + 1) : cam.name) + "'s " +
+                std::to_string(cam.width) + " x " + std::to_string(cam.height) +
+                " px image (expected less than half its smaller side)");
+  }
+}
+
+const char* ToString(VisibilityTest test) {
+  switch (test) {
+    case VisibilityTest::kNone:
+      return "none";
+    case VisibilityTest::kInFront:
+      return "in_front";
+    case VisibilityTest::kImage:
+      return "image";
+    case VisibilityTest::kImageWhereKnown:
+      return "image_where_known";
+  }
+  return "none";
+}
 
 double StabilityMap::MinRealEigenvalue(int64_t idx) const {
   if (eig.empty() || !valid[idx]) return std::numeric_limits<double>::quiet_NaN();
@@ -58,15 +103,44 @@ KernelViews ToKernel(const geometry::StereoViews<double>& v) {
   return k;
 }
 
+// The true cameras of a rig for the visibility kernel, and which test that makes.
+VisibilityTest ToVisibility(const geometry::Rig& truth, double margin, VisibilityCamera out[2]) {
+  CheckImageMargin(truth, margin);
+  int sized = 0;
+  for (int i = 0; i < 2; ++i) {
+    const geometry::Camera& cam = truth.cameras[i];
+    VisibilityCamera& v = out[i];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        v.R[3 * r + c] = cam.R(r, c);
+        v.K[3 * r + c] = cam.K(r, c);
+      }
+      v.c[r] = cam.c(r);
+    }
+    std::fill(std::begin(v.distortion), std::end(v.distortion), 0.0);
+    std::copy_n(cam.distortion.begin(), std::min<size_t>(cam.distortion.size(), 8), v.distortion);
+    const bool has_size = cam.width > 0 && cam.height > 0;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    v.u_lo = has_size ? margin : -kInf;
+    v.v_lo = has_size ? margin : -kInf;
+    v.u_hi = has_size ? cam.width - margin : kInf;
+    v.v_hi = has_size ? cam.height - margin : kInf;
+    sized += has_size;
+  }
+  return sized == 2   ? VisibilityTest::kImage
+         : sized == 1 ? VisibilityTest::kImageWhereKnown
+                      : VisibilityTest::kInFront;
+}
+
 double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
 
 // Refuses, before anything is allocated, a grid whose map cannot fit in memory: per point
-// the flags (valid, stable), the eigenvalues, and the sampled model's and gain maps'
-// columns (disc_stable, damping, max_root_modulus, k_max, k_osc).
+// the flags (valid, stable, reason, visible), the eigenvalues, and the sampled model's and gain
+// maps' columns (disc_stable, damping, max_root_modulus, k_max, k_osc).
 void RequireMapFits(const StabilityMap& map) {
-  const double bytes = 2 + 16.0 * map.dim + 2 + 3 * 8.0;
+  const double bytes = 4 + 16.0 * map.dim + 2 + 3 * 8.0;
   util::RequireMemory("a grid of " + std::to_string(map.x.n) + " x " + std::to_string(map.y.n) +
                           " x " + std::to_string(map.z.n) + " points",
                       static_cast<double>(map.x.n) * map.y.n * map.z.n, bytes,
@@ -76,9 +150,9 @@ void RequireMapFits(const StabilityMap& map) {
 // M at one point of the planar problem: false where it is undefined; otherwise *stable (when
 // given) from the closed form and eig[0..1] (when given) its eigenvalues, sorted by real part.
 bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z, uint8_t* stable,
-                 std::complex<double>* eig) {
+                 std::complex<double>* eig, PointStatus* status = nullptr) {
   double n[4], d;
-  if (!PlanarClosedLoop(t, e, x, z, n, &d)) return false;
+  if (!PlanarClosedLoop(t, e, x, z, n, &d, status)) return false;
   if (stable) *stable = StableScaled2(n[0], n[1], n[2], n[3], d);
   if (eig) {
     Eigen::Matrix2d m;
@@ -93,9 +167,9 @@ bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double 
 // The same for a rig at r (eig[0..2]).
 bool RigPoint(const geometry::StereoViews<double>& tv, const geometry::StereoViews<double>& ev,
               control::Reduction projection, const Eigen::Vector3d& r, uint8_t* stable,
-              std::complex<double>* eig) {
+              std::complex<double>* eig, PointStatus* status = nullptr) {
   ClosedLoop cl;
-  if (!ComputeClosedLoop(tv, ev, projection, r, &cl)) return false;
+  if (!ComputeClosedLoop(tv, ev, projection, r, &cl, status)) return false;
   if (stable) *stable = StableScaled3(cl.N, cl.d);
   if (eig) {
     const auto e3 = Eigenvalues3(cl.M());
@@ -120,6 +194,11 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   const int64_t n = map.Points();
   map.valid.assign(n, 0);
   map.stable.assign(n, 0);
+  map.reason.assign(n, 0);
+  if (options.visibility) {
+    map.visible.assign(n, 0);
+    map.visibility = VisibilityTest::kInFront;  // the planar cameras have no image size
+  }
   const PlanarFrames t = MakePlanarFrames(problem.truth);
   const PlanarFrames e = MakePlanarFrames(problem.estimate);
   map.threads_used = util::ResolveThreads(options.threads);
@@ -129,7 +208,12 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   util::ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
     for (int64_t iz = b; iz < end; ++iz) {
       PlanarRowKernel(t, e, x.min, x.Step(), x.n, z.Value(static_cast<int>(iz)),
-                      map.valid.data() + iz * x.n, map.stable.data() + iz * x.n);
+                      map.reason.data() + iz * x.n, map.valid.data() + iz * x.n,
+                      map.stable.data() + iz * x.n);
+      if (!options.visibility) continue;
+      for (int64_t i = iz * x.n; i < (iz + 1) * x.n; ++i) {
+        map.visible[i] = map.reason[i] != static_cast<uint8_t>(PointStatus::kBehindCamera);
+      }
     }
     if (stability_progress) stability_progress->Add((end - b) * x.n);
   });
@@ -162,6 +246,13 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   const int64_t n = map.Points();
   map.valid.assign(n, 0);
   map.stable.assign(n, 0);
+  map.reason.assign(n, 0);
+  VisibilityCamera cams[2];
+  if (options.visibility) {
+    map.visibility = ToVisibility(truth, options.image_margin_px, cams);
+    map.image_margin_px = options.image_margin_px;
+    map.visible.assign(n, 0);
+  }
   const geometry::StereoViews<double> tv = geometry::MakeViews(truth, estimate);
   const geometry::StereoViews<double> ev = geometry::MakeViews(estimate);
   map.threads_used = util::ResolveThreads(options.threads);
@@ -184,14 +275,20 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
       const double pz = z.Value(static_cast<int>(row / y.n));
       uint8_t* valid = map.valid.data() + row * x.n;
       uint8_t* stable = map.stable.data() + row * x.n;
+      uint8_t* reason = map.reason.data() + row * x.n;
+      if (options.visibility) {
+        VisibleRowKernel(cams, x.min, x.Step(), x.n, py, pz, map.visible.data() + row * x.n);
+      }
       if (drop >= 0) {  // the vectorised kernel
-        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, valid, stable,
+        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, reason, valid, stable,
                          so ? &inv : nullptr);
       } else {
         for (int ix = 0; ix < x.n; ++ix) {
           ClosedLoop cl;
-          const bool ok =
-              ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(x.Value(ix), py, pz), &cl);
+          PointStatus status;
+          const bool ok = ComputeClosedLoop(tv, ev, projection,
+                                            Eigen::Vector3d(x.Value(ix), py, pz), &cl, &status);
+          reason[ix] = static_cast<uint8_t>(status);
           valid[ix] = ok;
           stable[ix] = ok && StableScaled3(cl.N, cl.d);
           if (!so) continue;
@@ -255,6 +352,14 @@ StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& 
   map.dim = p.planar ? 2 : 3;
   map.valid.assign(n, 0);
   map.stable.assign(n, 0);
+  map.reason.assign(n, 0);
+  VisibilityCamera cams[2];
+  if (o.visibility) {
+    map.visible.assign(n, 0);
+    map.visibility =
+        p.planar ? VisibilityTest::kInFront : ToVisibility(p.truth, o.image_margin_px, cams);
+    map.image_margin_px = p.planar ? 0.0 : o.image_margin_px;
+  }
   if (o.eigenvalues)
     map.eig.assign(static_cast<size_t>(n) * map.dim, {std::numeric_limits<double>::quiet_NaN(),
                                                       std::numeric_limits<double>::quiet_NaN()});
@@ -271,8 +376,17 @@ StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& 
   util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
       std::complex<double>* eig = o.eigenvalues ? &map.eig[map.dim * i] : nullptr;
-      map.valid[i] = p.planar ? PlanarPoint(tf, ef, pts[i].x(), pts[i].z(), &map.stable[i], eig)
-                              : RigPoint(tv, ev, p.projection, pts[i], &map.stable[i], eig);
+      PointStatus status;
+      map.valid[i] = p.planar
+                         ? PlanarPoint(tf, ef, pts[i].x(), pts[i].z(), &map.stable[i], eig, &status)
+                         : RigPoint(tv, ev, p.projection, pts[i], &map.stable[i], eig, &status);
+      map.reason[i] = static_cast<uint8_t>(status);
+      if (!o.visibility) continue;
+      if (p.planar) {
+        map.visible[i] = status != PointStatus::kBehindCamera;
+      } else {
+        VisibleRowKernel(cams, pts[i].x(), 0.0, 1, pts[i].y(), pts[i].z(), &map.visible[i]);
+      }
     }
     progress.Add(e - b);
   });

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/control/point_status.h"
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/stability/discrete.h"
@@ -30,15 +31,42 @@ struct MapOptions {
   // Rig maps, P control: also classify every valid point under this sampled model in the
   // stability pass, without eigenvalues (sampled_kernel.h), into StabilityMap::sampled_stable.
   const SampledOptions* sampled_stability = nullptr;
+  // Visibility (StabilityMap::visible): whether the true cameras see each point, their pixel
+  // at least image_margin_px (px, >= 0) inside the image. Off in the probability draws.
+  bool visibility = true;
+  double image_margin_px = 0;
 
   void Check() const;  // throws InputError
 };
 
+// How StabilityMap::visible was decided.
+enum class VisibilityTest : uint8_t {
+  kNone,             // not computed (visible is empty)
+  kInFront,          // no camera has an image size (the planar problem, normalised rigs):
+                     // visible = strictly in front of both true cameras
+  kImage,            // both true cameras have an image size: in front and inside the image
+                     // less the margin
+  kImageWhereKnown,  // one camera has an image size: the image test there, in front for the other
+};
+// "none", "in_front", "image", "image_where_known".
+const char* ToString(VisibilityTest test);
+
+// Throws InputError unless the margin is finite, >= 0 and less than half the smaller side of
+// every image of the rig whose size is known.
+void CheckImageMargin(const geometry::Rig& rig, double margin_px);
+
 struct StabilityMap {
   GridAxis x, y, z;
-  int dim = 2;                            // 2: planar problem, 3: stereo rig
-  std::vector<uint8_t> valid;             // M defined at the point
-  std::vector<uint8_t> stable;            // every eigenvalue of M has a positive real part
+  int dim = 2;                  // 2: planar problem, 3: stereo rig
+  std::vector<uint8_t> valid;   // M defined at the point (reason == kOk)
+  std::vector<uint8_t> stable;  // every eigenvalue of M has a positive real part
+  // Why M is (not) defined: a control::PointStatus per point, from the same checks that set
+  // valid (valid[i] == (reason[i] == kOk)).
+  std::vector<uint8_t> reason;
+  // Seen by both true cameras (MapOptions::visibility; empty when not computed).
+  std::vector<uint8_t> visible;
+  VisibilityTest visibility = VisibilityTest::kNone;
+  double image_margin_px = 0;
   std::vector<std::complex<double>> eig;  // dim per point (sorted by real part), if asked
   double compute_seconds = 0;             // stability pass only
   int threads_used = 1;
@@ -61,6 +89,13 @@ struct StabilityMap {
   void Position(int64_t idx, double* px, double* py, double* pz) const;
   int64_t ValidPoints() const;
   int64_t StablePoints() const;
+  bool HasVisibility() const { return !visible.empty(); }
+  int64_t VisiblePoints() const;
+  // Points whose flag (stable, valid, sampled_stable, disc_stable: one per point) is set and
+  // that are visible.
+  int64_t VisibleAnd(const std::vector<uint8_t>& flag) const;
+  // Points per reason (index: control::PointStatus).
+  std::array<int64_t, control::kPointStatusCount> ReasonCounts() const;
   double PointsPerSecond() const { return compute_seconds > 0 ? Points() / compute_seconds : 0.0; }
   // Smallest real part of the eigenvalues at a point (NaN when invalid or not computed).
   double MinRealEigenvalue(int64_t idx) const;

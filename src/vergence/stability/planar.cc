@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "vergence/control/point_status.h"
 #include "vergence/stability/hurwitz.h"
 
 namespace vergence::stability {
@@ -23,9 +24,10 @@ PlanarFrames MakePlanarFrames(const PlanarCalibration& cal) {
 // The kernel body, shared by the single-point and row versions so that the map and
 // the reference evaluate exactly the same arithmetic. Written without loops or
 // branches so that the row kernel vectorises.
-static inline bool PlanarJacobiansImpl(const PlanarFrames& t, const PlanarFrames& e, double x,
-                                       double z, double& j00, double& j01, double& j10, double& j11,
-                                       double& h00, double& h01, double& h10, double& h11) {
+static inline uint8_t PlanarJacobiansImpl(const PlanarFrames& t, const PlanarFrames& e, double x,
+                                          double z, double& j00, double& j01, double& j10,
+                                          double& j11, double& h00, double& h01, double& h10,
+                                          double& h11) {
   // True measurement y_i and Jacobian rows J_i = (x_i D - X z_i) / D².
   const double p0 = x - t.cx[0], p1 = x - t.cx[1];
   const double D0 = t.bx[0] * p0 + t.bz[0] * z, D1 = t.bx[1] * p1 + t.bz[1] * z;
@@ -59,41 +61,55 @@ static inline bool PlanarJacobiansImpl(const PlanarFrames& t, const PlanarFrames
   const double dscale = std::abs(h00 * h11) + std::abs(h01 * h10);
   // Valid: in front of both true cameras, full-rank solves (|det| above a relative
   // tolerance; squared to avoid a square root). r̂ may lie behind an estimated camera.
-  return (D0 > 0) & (D1 > 0) & (E0 != 0) & (E1 != 0) & (det_a * det_a > 1e-20 * norms2) &
-         (std::abs(dh) > 1e-12 * dscale);
+  // The reason is the first check that fails, in the rig's order (control::PointStatus;
+  // selects, no branches).
+  using control::PointStatus;
+  uint8_t reason =
+      std::abs(dh) > 1e-12 * dscale ? 0 : static_cast<uint8_t>(PointStatus::kSingularInteraction);
+  reason =
+      (E0 != 0) & (E1 != 0) ? reason : static_cast<uint8_t>(PointStatus::kEstimateInFocalPlane);
+  reason = det_a * det_a > 1e-20 * norms2
+               ? reason
+               : static_cast<uint8_t>(PointStatus::kSingularTriangulation);
+  reason = (D0 > 0) & (D1 > 0) ? reason : static_cast<uint8_t>(PointStatus::kBehindCamera);
+  return reason;
 }
 
-static inline bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z,
-                               double& n0, double& n1, double& n2, double& n3, double& d) {
+static inline uint8_t PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z,
+                                  double& n0, double& n1, double& n2, double& n3, double& d) {
   double j00, j01, j10, j11, h00, h01, h10, h11;
-  const bool ok = PlanarJacobiansImpl(t, e, x, z, j00, j01, j10, j11, h00, h01, h10, h11);
+  const uint8_t reason = PlanarJacobiansImpl(t, e, x, z, j00, j01, j10, j11, h00, h01, h10, h11);
   d = h00 * h11 - h01 * h10;
   // N = adj(Ĵ) J.
   n0 = h11 * j00 - h01 * j10;
   n1 = h11 * j01 - h01 * j11;
   n2 = h00 * j10 - h10 * j00;
   n3 = h00 * j11 - h10 * j01;
-  return ok;
+  return reason;
 }
 
 bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
                      double J[4], double J_hat[4]) {
   return PlanarJacobiansImpl(truth, est, x, z, J[0], J[1], J[2], J[3], J_hat[0], J_hat[1], J_hat[2],
-                             J_hat[3]);
+                             J_hat[3]) == 0;
 }
 
 bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
-                      double n[4], double* d) {
-  return PlanarPoint(truth, est, x, z, n[0], n[1], n[2], n[3], *d);
+                      double n[4], double* d, control::PointStatus* status) {
+  const uint8_t reason = PlanarPoint(truth, est, x, z, n[0], n[1], n[2], n[3], *d);
+  if (status) *status = static_cast<control::PointStatus>(reason);
+  return reason == 0;
 }
 
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                     int count, double z, uint8_t* valid, uint8_t* stable) {
+                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable) {
   const PlanarFrames t = truth, e = est;
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
     double n0, n1, n2, n3, d;
-    const bool ok = PlanarPoint(t, e, x0 + k * dx, z, n0, n1, n2, n3, d);
+    const uint8_t why = PlanarPoint(t, e, x0 + k * dx, z, n0, n1, n2, n3, d);
+    const bool ok = why == 0;
+    reason[k] = why;
     valid[k] = static_cast<uint8_t>(ok);
     stable[k] = static_cast<uint8_t>(ok & StableScaled2(n0, n1, n2, n3, d));
   }

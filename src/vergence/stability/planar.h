@@ -18,6 +18,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "vergence/control/point_status.h"
+
 namespace vergence::stability {
 
 struct PlanarCalibration {
@@ -38,9 +40,10 @@ struct PlanarFrames {
 };
 PlanarFrames MakePlanarFrames(const PlanarCalibration& cal);
 
-// Scaled closed-loop matrix at (x, z): M ~ N / d. Returns validity.
+// Scaled closed-loop matrix at (x, z): M ~ N / d. Returns validity; `status` (when given)
+// the first check that failed (kOk when valid; the rig's vocabulary, control/point_status.h).
 bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
-                      double n[4], double* d);
+                      double n[4], double* d, control::PointStatus* status = nullptr);
 
 // The true Jacobian J(r; q) and the controller's Ĵ(r̂; q̂) (row-major 2×2) at (x, z):
 // M = J Ĵ⁻¹. Returns validity.
@@ -48,9 +51,10 @@ bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double 
                      double J[4], double J_hat[4]);
 
 // Stability of a whole row of points at fixed z, x_k = x0 + k dx (k < count): writes
-// valid[k], stable[k] (0/1). The hot kernel: branch-free, vectorised.
+// reason[k] (a control::PointStatus), valid[k] (reason == kOk), stable[k] (0/1). The hot
+// kernel: branch-free, vectorised.
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                     int count, double z, uint8_t* valid, uint8_t* stable);
+                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable);
 
 // The analytic region for symmetric rotation α (radians, > 0 inward, < 0 outward,
 // non-zero) with baseline L.

@@ -58,6 +58,7 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
   MapProblem p = problem;
   MapOptions mo;
   mo.threads = o.threads;
+  mo.visibility = false;  // the estimate's map has it; the draws change only what M is
   // P control: the coefficient test in the stability pass (no eigenvalues); PI: the
   // eigenvalue path (ApplySampledModel).
   const bool coefficients = sampled && sampled->integral_gain == 0 &&

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "vergence/control/point_status.h"
+#include "vergence/geometry/distortion.h"
 #include "vergence/geometry/stereo_constants.h"
 #include "vergence/stability/hurwitz.h"
 
@@ -31,10 +33,10 @@ inline double Adjugate3(const double m[3][3], double g[3][3], double* row_norms2
 }
 
 template <int Drop>
-inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y, double z,
-                  double& tr, double& c2, double& det_n, double& d) {
+inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, double y, double z,
+                     double& tr, double& c2, double& det_n, double& d) {
   const double r[3] = {x, y, z};
-  bool ok = true;
+  bool ok = true;  // in front of both true cameras
   // True measurement and Jacobian rows.
   double meas[4], J[4][3];
 #pragma GCC unroll 2
@@ -67,7 +69,7 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
   double adj[3][3], norms_a;
   const double det_a = Adjugate3(A, adj, &norms_a);
   constexpr double kTol2 = geometry::kRankTol * geometry::kRankTol;
-  ok = ok & (det_a * det_a > kTol2 * norms_a);
+  const bool triangulated = det_a * det_a > kTol2 * norms_a;
   const double inv_a = 1.0 / det_a;
   double rh[3];
 #pragma GCC unroll 3
@@ -75,6 +77,7 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
     rh[k] = (adj[k][0] * b[0] + adj[k][1] * b[1] + adj[k][2] * b[2]) * inv_a;
   // Estimated Jacobian rows at r̂ (all four; the kept three are picked below).
   double H4[4][3];
+  bool estimate_defined = true;
 #pragma GCC unroll 2
   for (int i = 0; i < 2; ++i) {
     const double* P = e.v[i].P;
@@ -82,7 +85,7 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
     const double X = P[0] * q0 + P[1] * q1 + P[2] * q2;
     const double Y = P[3] * q0 + P[4] * q1 + P[5] * q2;
     const double D = P[6] * q0 + P[7] * q1 + P[8] * q2;
-    ok = ok & (D != 0);  // r̂ may lie behind an estimated camera (see closed_loop.h)
+    estimate_defined = estimate_defined & (D != 0);  // r̂ may lie behind an estimated camera
     const double inv = 1.0 / D;
     const double wx = X * inv, wy = Y * inv;
 #pragma GCC unroll 3
@@ -103,7 +106,7 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
   // d = det Ĥ, N = adj(Ĥ) T.
   double G[3][3], norms_h;
   d = Adjugate3(H, G, &norms_h);
-  ok = ok & (d * d > kTol2 * norms_h);
+  const bool interaction = d * d > kTol2 * norms_h;
   double N[3][3];
 #pragma GCC unroll 3
   for (int a = 0; a < 3; ++a) {
@@ -116,12 +119,19 @@ inline bool Point(const KernelViews& t, const KernelViews& e, double x, double y
   det_n = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) -
           N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
           N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
-  return ok;
+  // The first check that fails, in Linearise's order (selects, no branches).
+  using control::PointStatus;
+  uint8_t reason = interaction ? 0 : static_cast<uint8_t>(PointStatus::kSingularInteraction);
+  reason = estimate_defined ? reason : static_cast<uint8_t>(PointStatus::kEstimateInFocalPlane);
+  reason = triangulated ? reason : static_cast<uint8_t>(PointStatus::kSingularTriangulation);
+  reason = ok ? reason : static_cast<uint8_t>(PointStatus::kBehindCamera);
+  return reason;
 }
 
 template <int Drop, bool kInvariants>
 void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
-         double y, double z, uint8_t* valid, uint8_t* stable, const KernelInvariants* inv) {
+         double y, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
+         const KernelInvariants* inv) {
   const KernelViews t = truth, e = est;
   double* const out_tr = kInvariants ? inv->tr : nullptr;
   double* const out_c2 = kInvariants ? inv->c2 : nullptr;
@@ -130,7 +140,9 @@ void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx,
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
     double tr, c2, det_n, d;
-    const bool ok = Point<Drop>(t, e, x0 + k * dx, y, z, tr, c2, det_n, d);
+    const uint8_t why = Point<Drop>(t, e, x0 + k * dx, y, z, tr, c2, det_n, d);
+    const bool ok = why == 0;
+    reason[k] = why;
     valid[k] = static_cast<uint8_t>(ok);
     stable[k] = static_cast<uint8_t>(ok & StableScaled3Coefficients(tr, c2, det_n, d));
     if constexpr (kInvariants) {
@@ -144,25 +156,52 @@ void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx,
 
 template <int Drop>
 void RowMaybe(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
-              double y, double z, uint8_t* valid, uint8_t* stable, const KernelInvariants* inv) {
-  if (inv) return Row<Drop, true>(truth, est, x0, dx, count, y, z, valid, stable, inv);
-  return Row<Drop, false>(truth, est, x0, dx, count, y, z, valid, stable, inv);
+              double y, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
+              const KernelInvariants* inv) {
+  if (inv) return Row<Drop, true>(truth, est, x0, dx, count, y, z, reason, valid, stable, inv);
+  return Row<Drop, false>(truth, est, x0, dx, count, y, z, reason, valid, stable, inv);
+}
+
+// In front of the camera and inside its window (see VisibilityCamera).
+inline bool SeenBy(const VisibilityCamera& cam, double x, double y, double z) {
+  const double p0 = x - cam.c[0], p1 = y - cam.c[1], p2 = z - cam.c[2];
+  const double* R = cam.R;
+  const double X = R[0] * p0 + R[1] * p1 + R[2] * p2;
+  const double Y = R[3] * p0 + R[4] * p1 + R[5] * p2;
+  const double D = R[6] * p0 + R[7] * p1 + R[8] * p2;
+  const double inv = 1.0 / D;
+  const geometry::Distortion<double> d = geometry::Distort(cam.distortion, X * inv, Y * inv);
+  const double* K = cam.K;
+  const double w = 1.0 / (K[6] * d.xd + K[7] * d.yd + K[8]);
+  const double u = (K[0] * d.xd + K[1] * d.yd + K[2]) * w;
+  const double v = (K[3] * d.xd + K[4] * d.yd + K[5]) * w;
+  return (D > 0) & (u >= cam.u_lo) & (u <= cam.u_hi) & (v >= cam.v_lo) & (v <= cam.v_hi);
 }
 
 }  // namespace
 
+void VisibleRowKernel(const VisibilityCamera cameras[2], double x0, double dx, int count, double y,
+                      double z, uint8_t* visible) {
+  const VisibilityCamera a = cameras[0], b = cameras[1];
+#pragma omp simd
+  for (int k = 0; k < count; ++k) {
+    const double x = x0 + k * dx;
+    visible[k] = static_cast<uint8_t>(SeenBy(a, x, y, z) & SeenBy(b, x, y, z));
+  }
+}
+
 void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
-                      double dx, int count, double y, double z, uint8_t* valid, uint8_t* stable,
-                      const KernelInvariants* invariants) {
+                      double dx, int count, double y, double z, uint8_t* reason, uint8_t* valid,
+                      uint8_t* stable, const KernelInvariants* invariants) {
   switch (drop) {
     case 0:
-      return RowMaybe<0>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
+      return RowMaybe<0>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
     case 1:
-      return RowMaybe<1>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
+      return RowMaybe<1>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
     case 2:
-      return RowMaybe<2>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
+      return RowMaybe<2>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
     default:
-      return RowMaybe<3>(truth, estimate, x0, dx, count, y, z, valid, stable, invariants);
+      return RowMaybe<3>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
   }
 }
 

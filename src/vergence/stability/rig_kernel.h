@@ -27,10 +27,29 @@ struct KernelInvariants {
 };
 
 // Stability of the points (x0 + k dx, y, z), k < count, for the reduction that drops
-// row `drop` (0..3): writes valid[k] and stable[k] (0/1), and the invariants of M when
-// `invariants` is not null.
+// row `drop` (0..3): writes reason[k] (a control::PointStatus: the first of the checks of
+// control::Controller::Linearise that fails, 0 = kOk), valid[k] (reason == kOk) and stable[k]
+// (0/1), and the invariants of M when `invariants` is not null.
 void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
-                      double dx, int count, double y, double z, uint8_t* valid, uint8_t* stable,
-                      const KernelInvariants* invariants = nullptr);
+                      double dx, int count, double y, double z, uint8_t* reason, uint8_t* valid,
+                      uint8_t* stable, const KernelInvariants* invariants = nullptr);
+
+// A camera for the visibility test, as geometry::IsVisible sees it: R (row-major), c, K
+// (row-major), the eight OpenCV distortion coefficients, and the window of pixels that count
+// as seen, [u_lo, u_hi] x [v_lo, v_hi] (the image less the margin; ±infinity when the image
+// size is unknown, leaving "in front of the camera").
+struct VisibilityCamera {
+  double R[9];
+  double c[3];
+  double K[9];
+  double distortion[8];
+  double u_lo, u_hi, v_lo, v_hi;
+};
+
+// visible[k] = 1 when (x0 + k dx, y, z) is strictly in front of both cameras and its pixel
+// (distortion, then K) lies in each camera's window; the same test as geometry::IsVisible with
+// a margin, vectorised.
+void VisibleRowKernel(const VisibilityCamera cameras[2], double x0, double dx, int count, double y,
+                      double z, uint8_t* visible);
 
 }  // namespace vergence::stability

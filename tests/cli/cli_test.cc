@@ -266,8 +266,16 @@ TEST_F(Cli, ProbabilityMapFromCovariance) {
   const std::string csv = Slurp(Out("p.csv"));
   const std::string header = csv.substr(0, csv.find('\n'));
   ASSERT_NE(header.find(",p_stable"), std::string::npos);
+  // Columns by name: visible and reason follow p_stable (docs/formats.md).
   const std::string row = csv.substr(csv.find('\n') + 1);
-  const double p = std::stod(row.substr(row.rfind(',') + 1));
+  const auto field = [](const std::string& line, size_t k) {
+    size_t start = 0;
+    for (size_t i = 0; i < k; ++i) start = line.find(',', start) + 1;
+    return line.substr(start, line.find_first_of(",\n", start) - start);
+  };
+  const size_t column =
+      std::count(header.begin(), header.begin() + header.find(",p_stable"), ',') + 1;
+  const double p = std::stod(field(row, column));
   EXPECT_NEAR(p, 0.8413, 4 * std::sqrt(0.8413 * 0.1587 / 2000));
   const auto j = nlohmann::json::parse(Slurp(Out("p.json")));
   EXPECT_EQ(j["probability"]["samples"], 2000);

@@ -173,6 +173,29 @@ TEST(RigMap, VisibleMatchesADirectCountWithAndWithoutMargin) {
       [&] { RigMap(truth, rig, control::Reduction::kDrop4, x, y, z, too_wide); }, ">= 0");
 }
 
+// The margin's meaning with round numbers: f = 100 px, principal point (100, 100), a
+// 200 x 200 image; a point at normalised x = 0.5 has u = 150, 50 px from the right edge.
+TEST(PointsMap, ImageMarginCountsPixelsFromTheEdge) {
+  MapProblem p;
+  p.planar = false;
+  p.estimate = PlanarRig(0.2, 0, 0);
+  for (geometry::Camera& cam : p.estimate.cameras) {
+    cam.K << 100, 0, 100, 0, 100, 100, 0, 0, 1;
+    cam.width = cam.height = 200;
+    cam.has_intrinsics = true;
+  }
+  p.truth = p.estimate;
+  // Camera 2 at x = 0.1: (0.6, 0, 1) is at u = 150 there and u = 170 in camera 1.
+  const std::vector<Eigen::Vector3d> pts = {{0.6, 0, 1}};
+  for (const auto& [margin, seen] : {std::pair{0.0, 1}, {29.0, 1}, {31.0, 0}, {60.0, 0}}) {
+    MapOptions o;
+    o.image_margin_px = margin;
+    const StabilityMap m = PointsMap(p, pts, o);
+    EXPECT_EQ(m.visible[0], seen) << margin;
+    EXPECT_EQ(geometry::IsVisible(p.truth.cameras[0], pts[0], margin), seen == 1) << margin;
+  }
+}
+
 TEST(RigMap, WithoutImageSizeVisibleMeansInFrontOfBothCameras) {
   const geometry::Rig rig = PlanarRig(0.3, 9 * kDeg, -9 * kDeg);  // no intrinsics, no size
   const GridAxis x{-2, 2, 41}, y{0, 0, 1}, z{-1, 3, 41};

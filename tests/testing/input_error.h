@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <functional>
-#include <source_location>
 #include <string>
 #include <string_view>
 
@@ -18,11 +17,13 @@ std::string InputErrorMessage(const std::function<void()>& fn);
 // Success when `fn` throws InputError whose message contains `part`.
 ::testing::AssertionResult ThrowsInputError(const std::function<void()>& fn, std::string_view part);
 
-// EXPECT_TRUE(ThrowsInputError(fn, part)), reported at the caller's line.
+// EXPECT_TRUE(ThrowsInputError(fn, part)), reported at the caller's line. (__builtin_FILE and
+// __builtin_LINE rather than std::source_location: clang 14, the sanitized build's compiler,
+// cannot build libstdc++ 12's <source_location>.)
 inline void ExpectInputError(const std::function<void()>& fn, std::string_view part,
-                             std::source_location where = std::source_location::current()) {
+                             const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   const ::testing::AssertionResult r = ThrowsInputError(fn, part);
-  if (!r) ADD_FAILURE_AT(where.file_name(), static_cast<int>(where.line())) << r.message();
+  if (!r) ADD_FAILURE_AT(file, line) << r.message();
 }
 
 }  // namespace vergence::testing

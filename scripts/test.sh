@@ -33,9 +33,10 @@ if [ "$SANITIZE" = 1 ] || [ "$SANITIZE" = ci ]; then
   . scripts/sanitize-config.sh
   vergence_configure_asan "$BUILD_DIR"
   if [ "$SANITIZE" = ci ]; then
-    # What .ci/run can afford after the normal suite (the whole sanitized suite takes about
-    # 25 minutes to build on 2 cores): the parsers, the batch runner and the command line
-    # through the instrumented binary, hostile files included.
+    # The subset meant for CI after the normal suite (the whole sanitized suite takes about
+    # 25 minutes to build on 2 cores; .ci/run does not run it yet, reports/reliability.md §2):
+    # the parsers, the batch runner and the command line through the instrumented binary,
+    # hostile files included.
     suites=(io_test motions_csv_test batch_test cli_test calibrate_cli_test convert_cli_test
             latency_cli_test batch_cli_test progress_cli_test hostile_inputs)
     cmake --build "$BUILD_DIR" -j "$JOBS" --target vergence \

@@ -26,7 +26,7 @@
 namespace vergence::calibration {
 namespace {
 
-constexpr double kRayleighMedian = 1.1774100225154747;  // sqrt(2 ln 2)
+using internal::kRayleighMedian;
 
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) {

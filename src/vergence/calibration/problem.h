@@ -19,6 +19,11 @@
 
 namespace vergence::calibration::internal {
 
+// The median of a Rayleigh distribution over its scale, sqrt(2 ln 2): a robust pixel-noise
+// scale is median |residual| / this (outlier flagging in calibrate.cc, held-out flagging in
+// quality.cc).
+inline constexpr double kRayleighMedian = 1.1774100225154747;
+
 // One camera's parameter blocks.
 struct CamState {
   std::string name;

@@ -18,8 +18,8 @@
 namespace vergence::calibration {
 namespace {
 
-constexpr double kRayleighMedian = 1.1774100225154747;  // sqrt(2 ln 2)
-constexpr int kMinCameraObservations = 6;               // as CalibrateOptions::min_observations
+using internal::kRayleighMedian;
+constexpr int kMinCameraObservations = 6;  // as CalibrateOptions::min_observations
 constexpr int kMinPointObservations = 3;
 
 std::string Fmt(const char* fmt, double v) {

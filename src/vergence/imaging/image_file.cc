@@ -169,7 +169,13 @@ std::vector<uint8_t> EncodePng(const uint8_t* pixels, int width, int height, int
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
                channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 6);
+  // zlib level 3 with the "up" filter on every row instead of level 6 with libpng's adaptive
+  // choice per row: on the figures vergence draws (flat colours, axes, text) a third less
+  // time to encode for 4-9 % larger files (measured: a 751 x 720 map 154 -> 161 kB, the paper
+  // batch's six plots 148 -> 162 kB; `stability-map --png` 56 -> 39 ms, the batch's report
+  // 86 -> 53 ms; reports/benchmarks.md).
+  png_set_compression_level(png, 3);
+  png_set_filter(png, 0, PNG_FILTER_UP);
   png_write_info(png, info);
   if (bgr && channels == 3) png_set_bgr(png);
   for (int y = 0; y < height; ++y) {

@@ -148,7 +148,7 @@ def main():
             print("|---|---:|---:|---:|")
             fresh = {j: batch_seconds(binary, paper, j, False, a.batch_repeat, work,
                                       cwd=a.source_dir)[0] for j in (1, 2)}
-            print(f"| fresh folder (manifest order) | {fresh[1]:.2f} | {fresh[2]:.2f} "
+            print(f"| fresh folder (start order from the manifest's expected_seconds) | {fresh[1]:.2f} | {fresh[2]:.2f} "
                   f"| {fresh[1] / fresh[2]:.2f}x |")
             # A rerun (--force) into a folder whose records hold each run's time: the runs
             # start longest first.

@@ -367,6 +367,43 @@ TEST(Manifest, CommandsComeFromTheRegistry) {
   }
 }
 
+// The start order: longest expected first, an unknown run counted as the median of the known
+// ones (known first on a tie), the given order when nothing is known or on equal estimates.
+TEST(StartOrder, LongestExpectedFirstUnknownAsTheMedian) {
+  using V = std::vector<size_t>;
+  EXPECT_EQ(StartOrder({}), V{});
+  EXPECT_EQ(StartOrder({-1, -1, -1}), (V{0, 1, 2}));
+  // One hint (0.8 s) among unknown runs: the hinted run first, then the rest in order.
+  EXPECT_EQ(StartOrder({-1, -1, 0.8, -1}), (V{2, 0, 1, 3}));
+  // Known 3, 1, 2 (median 2): 3 first, then 2 (known, ties the unknown), the unknown, then 1.
+  EXPECT_EQ(StartOrder({1, -1, 3, 2}), (V{2, 3, 1, 0}));
+  // Even count: the median is the mean of the middle two (1.5), above the known 1.
+  EXPECT_EQ(StartOrder({1, 2, -1}), (V{1, 2, 0}));
+  // Equal estimates keep the given order.
+  EXPECT_EQ(StartOrder({0.5, 0.5, 0.5}), (V{0, 1, 2}));
+}
+
+// expected_seconds is parsed per experiment into its runs, and checked.
+TEST(Manifest, ExpectedSecondsIsAHintPerExperiment) {
+  const Manifest m = Parse(R"({"experiments": [
+      {"name": "a", "command": "compare-bounds", "expected_seconds": 2.5,
+       "params": {"x": "-3:3:11", "z": "0.1:6:10"}, "sweep": {"alpha": [5, 10]}},
+      {"name": "b", "command": "compare-bounds",
+       "params": {"x": "-3:3:11", "z": "0.1:6:10", "alpha": 5}}]})",
+                           "m.json");
+  for (const batch::Run& r : m.experiments[0].runs) EXPECT_EQ(r.expected_seconds, 2.5);
+  EXPECT_EQ(m.experiments[1].runs.at(0).expected_seconds, 0);
+  for (const char* bad : {"0", "-1", "\"fast\"", "[1]"}) {
+    const std::string err = ErrorOf(std::string(R"({"experiments": [{"name": "a",
+        "command": "compare-bounds", "params": {"x": "-3:3:11", "z": "0.1:6:10", "alpha": 5},
+        "expected_seconds": )") + bad +
+                                    "}]}");
+    EXPECT_NE(err.find("field 'experiments[0].expected_seconds': expected a number of seconds > 0"),
+              std::string::npos)
+        << bad << ": " << err;
+  }
+}
+
 TEST(Shard, PartitionsAndBalances) {
   const Manifest m = Parse(R"({"experiments": [{"name": "g", "command": "margin",
       "params": {"planar": 2, "region": "point:0,6", "family": "inward"},

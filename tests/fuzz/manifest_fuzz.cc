@@ -69,7 +69,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const Run& b = *runs2[i];
       FUZZ_CHECK(a.id == b.id && a.command == b.command && a.params == b.params &&
                      a.outputs == b.outputs && a.timeout == b.timeout &&
-                     a.experiment == b.experiment,
+                     a.expected_seconds == b.expected_seconds && a.experiment == b.experiment,
                  "run " + a.id + " changed in the round trip");
       FUZZ_CHECK(a.id.size() == 16, "run id " + a.id);
       FUZZ_CHECK(BuildArgs(a, "out/" + a.id) == BuildArgs(b, "out/" + a.id), "command line");

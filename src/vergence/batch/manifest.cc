@@ -595,12 +595,13 @@ std::vector<std::string> ParseOutputs(const ExperimentContext& ctx, const json& 
   return outputs;
 }
 
-// "timeout": seconds > 0; 0 when absent (no limit).
-double ParseTimeout(const json& e, const std::string& file, const std::string& path) {
-  if (!e.contains("timeout")) return 0;
-  const json& t = e["timeout"];
-  if (!t.is_number() || !(t.get<double>() > 0)) {
-    Fail(file, Key(path, "timeout"), "expected a number of seconds > 0");
+// KEY ("timeout", "expected_seconds"): seconds > 0; 0 when absent.
+double ParseSeconds(const json& e, const char* key, const std::string& file,
+                    const std::string& path) {
+  if (!e.contains(key)) return 0;
+  const json& t = e[key];
+  if (!t.is_number() || !(t.get<double>() > 0) || !std::isfinite(t.get<double>())) {
+    Fail(file, Key(path, key), "expected a number of seconds > 0");
   }
   return t.get<double>();
 }
@@ -667,7 +668,8 @@ json ResolveParams(const ParamSpace& ps, const std::vector<size_t>& at, const st
 // with the same parameters are an error.
 void ExpandRuns(const ExperimentContext& ctx, const ParamSpace& ps, size_t ei, int64_t base_seed,
                 const std::shared_ptr<const CommandSpec>& spec,
-                const std::vector<std::string>& outputs, double timeout, Experiment* ex) {
+                const std::vector<std::string>& outputs, double timeout, double expected_seconds,
+                Experiment* ex) {
   int64_t total = 1;
   std::string product;
   for (const Axis& a : ps.axes) {
@@ -698,6 +700,7 @@ void ExpandRuns(const ExperimentContext& ctx, const ParamSpace& ps, size_t ei, i
     run.params = ResolveParams(ps, at, spec->name, base_seed);
     run.outputs = outputs;
     run.timeout = timeout;
+    run.expected_seconds = expected_seconds;
     run.id = HexId(Fnv1a64(run.Canonical().dump()));
     const auto [it, fresh] = ids.emplace(run.id, static_cast<int>(n));
     if (!fresh) {
@@ -721,7 +724,7 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
   RequireObject(e, file, path);
   CheckKeys(e,
             {"name", "command", "description", "params", "sweep", "zip", "seeds", "outputs",
-             "expect", "plots", "timeout"},
+             "expect", "plots", "timeout", "expected_seconds"},
             file, path);
   Experiment ex;
   ex.name = ParseName(e, file, path, names);
@@ -740,11 +743,12 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
   CheckVariableReferences(ctx, ps);
   CheckRequiredOptions(ctx, ps);
   const std::vector<std::string> outputs = ParseOutputs(ctx, e, commands);
-  const double timeout = ParseTimeout(e, file, path);
+  const double timeout = ParseSeconds(e, "timeout", file, path);
+  const double expected_seconds = ParseSeconds(e, "expected_seconds", file, path);
   ex.expect = ParseExpectations(e, file, path);
   ex.plots = ParsePlots(e, file, path);
   ex.swept.assign(ps.swept.begin(), ps.swept.end());
-  ExpandRuns(ctx, ps, ei, base_seed, spec, outputs, timeout, &ex);
+  ExpandRuns(ctx, ps, ei, base_seed, spec, outputs, timeout, expected_seconds, &ex);
   return ex;
 }
 

@@ -20,7 +20,9 @@
 //                                             (option names in the command's outputs)
 //       "expect": {METRIC: CONDITION | [CONDITION, ...]},
 //       "plots": [METRIC, ...],               metrics to plot (default: every varying one)
-//       "timeout": SECONDS, "description": "..."
+//       "timeout": SECONDS, "description": "...",
+//       "expected_seconds": SECONDS           how long a run is expected to take: a hint for
+//                                             the start order before a batch has timed it
 //     }]
 //   }
 // VALUE: number, string, true (a flag), false (left out), or a list of numbers/strings
@@ -68,6 +70,7 @@ struct Run {
   std::vector<std::string> outputs;  // option names of the command's outputs, sorted
   std::string id;                    // 16 hex digits
   double timeout = 0;                // seconds, 0 = none
+  double expected_seconds = 0;       // the manifest's hint, s; 0 = none (runner.h StartOrder)
   // The canonical object the id hashes: {"command", "params", "outputs"}.
   nlohmann::json Canonical() const;
 };

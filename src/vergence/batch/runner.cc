@@ -23,6 +23,7 @@
 #include <map>
 #include <ostream>
 #include <set>
+#include <thread>
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -155,12 +156,11 @@ void FlushOutput() {
   std::fflush(nullptr);
 }
 
-// A forked run (BatchOptions::entry): the batch's signal handlers and open files are the
-// parent's, not the run's; the exit code is the command's (1 for an escaped exception).
+// A forked run (BatchOptions::entry; the batch's signal handlers are already reset): the
+// batch's open files are the parent's, not the run's; the exit code is the command's (1 for
+// an escaped exception).
 int RunInChild(const std::function<int(const std::vector<std::string>&)>& entry,
                const std::vector<std::string>& args) {
-  ::signal(SIGINT, SIG_DFL);
-  ::signal(SIGTERM, SIG_DFL);
   ::close_range(3, ~0U, 0);  // other runs' folder locks, the batch's own files
   int code = 1;
   try {
@@ -235,8 +235,20 @@ Child Start(const Run& run, const BatchOptions& o) {
   FlushOutput();
   const pid_t parent = ::getpid();
   c.start = Clock::now();
+  // SIGINT and SIGTERM stay blocked across fork until the child has put back their default
+  // action: a SIGTERM the batch sends a run that has just started (the batch being stopped)
+  // would otherwise reach the batch's own handler in the child, which would only set a flag
+  // and run on to completion.
+  sigset_t stop_signals, previous;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  ::pthread_sigmask(SIG_BLOCK, &stop_signals, &previous);
   const pid_t pid = ::fork();
   if (pid == 0) {
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(137);
     ::dup2(in, 0);
@@ -249,6 +261,7 @@ Child Start(const Run& run, const BatchOptions& o) {
     (void)!::write(2, msg, sizeof(msg) - 1);
     ::_exit(127);
   }
+  ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
   ::close(out);
   ::close(err);
   ::close(in);
@@ -443,15 +456,32 @@ std::string DryRun(const Manifest& m, const BatchOptions& o) {
   return out;
 }
 
+std::vector<size_t> StartOrder(const std::vector<double>& estimates) {
+  std::vector<double> known;
+  for (const double e : estimates) {
+    if (e >= 0) known.push_back(e);
+  }
+  std::vector<size_t> order(estimates.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (known.empty()) return order;
+  std::sort(known.begin(), known.end());
+  const size_t h = known.size() / 2;
+  const double median = known.size() % 2 ? known[h] : 0.5 * (known[h - 1] + known[h]);
+  const auto key = [&](size_t i) {
+    return std::make_pair(estimates[i] >= 0 ? estimates[i] : median, estimates[i] >= 0);
+  };
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key(a) > key(b); });
+  return order;
+}
+
 namespace {
 
 // The selected runs without an "ok" record (all of them with --force); counts the others
-// as skipped. Order: runs never timed first, in manifest order, then those a previous batch
-// timed (their old record), longest first, so that parallel jobs do not wait at the end
-// for a long run started last.
+// as skipped. In StartOrder: a previous batch's time of the run, else the manifest's hint.
 std::vector<const Run*> RunsToDo(const std::vector<const Run*>& selected, const BatchOptions& o,
                                  BatchSummary* s, std::ostream& log) {
-  std::vector<std::pair<double, const Run*>> todo;  // (previous seconds or -1, run)
+  std::vector<const Run*> todo;
+  std::vector<double> estimates;
   for (const Run* r : selected) {
     std::string problem;
     const auto rec = ReadRecord(RunDir(o.out_dir, *r), *r, &problem);
@@ -462,15 +492,14 @@ std::vector<const Run*> RunsToDo(const std::vector<const Run*>& selected, const 
     if (!o.force && rec && rec->status == "ok") {
       ++s->skipped;
     } else {
-      todo.emplace_back(rec ? rec->seconds : -1.0, r);
+      todo.push_back(r);
+      estimates.push_back(rec && rec->seconds >= 0  ? rec->seconds
+                          : r->expected_seconds > 0 ? r->expected_seconds
+                                                    : -1.0);
     }
   }
-  std::stable_sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) {
-    return (a.first < 0 ? 0 : 1) < (b.first < 0 ? 0 : 1) ||
-           (a.first >= 0 && b.first >= 0 && a.first > b.first);
-  });
   std::vector<const Run*> out;
-  for (const auto& t : todo) out.push_back(t.second);
+  for (const size_t i : StartOrder(estimates)) out.push_back(todo[i]);
   return out;
 }
 
@@ -652,9 +681,19 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   sigaction(SIGTERM, &old_term, nullptr);
   progress.Finish();
   s.ran = s.ok + s.failed;
-  SyncFileSystem(o.out_dir);
-
-  SummariseRecords(m, selected, o, &s);
+  {
+    // The runs' files reach the disk while the records are summarised beside it (results.csv
+    // and the report are each written durably on their own); nothing to sync when nothing ran.
+    std::thread sync;
+    if (!todo.empty()) sync = std::thread(SyncFileSystem, o.out_dir);
+    struct Join {
+      std::thread& t;
+      ~Join() {
+        if (t.joinable()) t.join();
+      }
+    } join{sync};
+    SummariseRecords(m, selected, o, &s);
+  }
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return s;
 }

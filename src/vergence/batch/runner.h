@@ -77,6 +77,13 @@ struct BatchSummary {
   std::string results_file;              // DIR/results.csv or DIR/results-shard-I-of-N.csv
 };
 
+// The order a batch starts its runs in: longest expected first, so that parallel jobs do not
+// wait at the end for a long run started last. estimates[i]: the seconds run i is expected to
+// take (a previous batch's record of it, else the manifest's `expected_seconds`), negative
+// when unknown; an unknown run counts as the median of the known ones (ties: known runs
+// first), and with nothing known the order is the given one. Returns indices into estimates.
+std::vector<size_t> StartOrder(const std::vector<double>& estimates);
+
 // One line per selected run: "EXPERIMENT ID STATE vergence ARGS..." (STATE: complete | todo).
 std::string DryRun(const Manifest& m, const BatchOptions& options);
 

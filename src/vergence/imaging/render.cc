@@ -185,7 +185,11 @@ cv::Mat Frame::Region(const cv::Rect& roi_in) const {
   // pixel's [x - 0.5, x + 0.5)). full[d][x] counts the strips that cover pixel x entirely, as an
   // integer difference array; part[d][x] sums the partial lengths, in strip order. Both use
   // global coordinates only, so a pixel's coverage does not depend on the roi.
-  std::vector<float> radiance(static_cast<size_t>(ew) * eh, background_);
+  // The three image-sized buffers are kept per thread from call to call: a tracker asks for
+  // hundreds of regions a run, and fresh buffers of that size are fresh pages from the kernel
+  // every time (page faults were a third of an image-mode servo run).
+  thread_local std::vector<float> radiance, horizontal, blurred;
+  radiance.assign(static_cast<size_t>(ew) * eh, background_);
   std::vector<std::vector<int>> full(active.size(), std::vector<int>(ew + 1));
   std::vector<std::vector<double>> part(active.size(), std::vector<double>(ew));
   std::vector<double> xs;
@@ -267,12 +271,11 @@ cv::Mat Frame::Region(const cv::Rect& roi_in) const {
   }
 
   // Separable Gaussian blur; every output sums its taps in the same order (offsets -radius..).
-  std::vector<float> blurred;
   const float* src = radiance.data();
   int stride = ew;
   if (radius > 0) {
     const int taps = 2 * radius + 1;
-    std::vector<float> horizontal(static_cast<size_t>(eh) * roi.width, 0.0f);
+    horizontal.assign(static_cast<size_t>(eh) * roi.width, 0.0f);
     for (int r = 0; r < eh; ++r) {
       const float* in = &radiance[static_cast<size_t>(r) * ew];
       float* o = &horizontal[static_cast<size_t>(r) * roi.width];

@@ -267,9 +267,11 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   const double a = so ? so->period * so->gain : 0.0;
   util::ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
     // Per chunk: the invariants of one row for the sampled kernel.
+    // (No pointer arithmetic on the empty buffer's null data() without the sampled model.)
     std::vector<double> buf(so ? 4 * static_cast<size_t>(x.n) : 0);
-    const KernelInvariants inv{buf.data(), buf.data() + x.n, buf.data() + 2 * x.n,
-                               buf.data() + 3 * x.n};
+    double* const p = buf.data();
+    const KernelInvariants inv =
+        so ? KernelInvariants{p, p + x.n, p + 2 * x.n, p + 3 * x.n} : KernelInvariants{};
     for (int64_t row = b; row < end; ++row) {
       const double py = y.Value(static_cast<int>(row % y.n));
       const double pz = z.Value(static_cast<int>(row / y.n));

@@ -9,7 +9,7 @@ target_link_libraries(vergence_cli PUBLIC CLI11::CLI11 vergence_batch vergence_r
                       vergence_stability vergence_io vergence_util)
 
 add_library(vergence_cli_calibration SHARED calibration_commands.cc cmd_calibrate.cc
-            cmd_simulate_log.cc cmd_track_markers.cc cmd_reproduce.cc
+            cmd_simulate_log.cc cmd_plan_calibration.cc cmd_track_markers.cc cmd_reproduce.cc
             cmd_convert.cc rig_output.cc)
 target_link_libraries(vergence_cli_calibration PRIVATE vergence_cli vergence_paper
                       vergence_calibration vergence_calibration_report vergence_interop vergence_io

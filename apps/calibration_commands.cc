@@ -7,6 +7,7 @@ extern "C" void vergence_register_calibration_commands(CLI::App* app) {
   vergence::cli::RegisterReproduce(app);
   vergence::cli::RegisterCalibrate(app);
   vergence::cli::RegisterSimulateLog(app);
+  vergence::cli::RegisterPlanCalibration(app);
   vergence::cli::RegisterTrackMarkers(app);
   vergence::cli::RegisterConvert(app);
 }

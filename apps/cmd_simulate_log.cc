@@ -23,26 +23,6 @@ struct SimulateArgs {
   uint64_t seed = 1;
 };
 
-// "x=A:B,y=C:D,z=E:F" (all three axes).
-void ParseBox(const std::string& text, calibration::SimulateOptions* o) {
-  bool seen[3] = {false, false, false};
-  for (const std::string& part : Split(text, ',')) {
-    const size_t eq = part.find('=');
-    Require(eq == 1 && (part[0] == 'x' || part[0] == 'y' || part[0] == 'z'),
-            "--box: expected x=A:B,y=C:D,z=E:F (metres), got '" + text + "'");
-    const int axis = part[0] - 'x';
-    const std::vector<std::string> ab = Split(part.substr(2), ':');
-    Require(ab.size() == 2,
-            "--box: expected " + std::string(1, part[0]) + "=A:B, got '" + part + "'");
-    o->box_min[axis] = ParseDouble(ab[0], "--box " + std::string(1, part[0]));
-    o->box_max[axis] = ParseDouble(ab[1], "--box " + std::string(1, part[0]));
-    Require(o->box_min[axis] <= o->box_max[axis], "--box: need A <= B in '" + part + "'");
-    Require(!seen[axis], "--box: axis " + std::string(1, part[0]) + " is given twice");
-    seen[axis] = true;
-  }
-  Require(seen[0] && seen[1] && seen[2], "--box: give all three axes, x=A:B,y=C:D,z=E:F");
-}
-
 void Run(const SimulateArgs& a) {
   Require(a.box.empty() || a.plan.empty(), "give at most one of --box and --plan");
   CheckOutputPaths({a.output, a.nominal_out});
@@ -50,7 +30,11 @@ void Run(const SimulateArgs& a) {
   const io::RigFile truth = ReadRigArg(a.truth);
   calibration::SimulateOptions o;
   o.samples = a.samples;
-  if (!a.box.empty()) ParseBox(a.box, &o);
+  if (!a.box.empty()) {
+    const calibration::Box box = calibration::ParseBox(a.box);
+    o.box_min = box.min;
+    o.box_max = box.max;
+  }
   io::MotionLog plan;
   if (!a.plan.empty()) {
     io::MotionReadOptions ro;

@@ -18,11 +18,12 @@ void RegisterValidate(CLI::App* app);
 void RegisterReproduce(CLI::App* app);
 void RegisterCalibrate(CLI::App* app);
 void RegisterSimulateLog(CLI::App* app);
+void RegisterPlanCalibration(CLI::App* app);
 void RegisterTrackMarkers(CLI::App* app);
 void RegisterConvert(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
 // Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog,
-// RegisterTrackMarkers and RegisterConvert through its entry
+// RegisterPlanCalibration, RegisterTrackMarkers and RegisterConvert through its entry
 // vergence_register_calibration_commands. Registers with the batch layer (batch::ProcessCommands())
 // every command a manifest may run, its options read from `app`'s parser; call after the Register*
 // calls above.

@@ -6,6 +6,7 @@
 
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
+#include "vergence/util/grid.h"
 
 namespace vergence::calibration {
 namespace {
@@ -20,6 +21,13 @@ Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
 }
 
 }  // namespace
+
+Eigen::Quaterniond RandomTilt(std::mt19937_64& rng, double max_tilt_deg,
+                              const Eigen::Quaterniond& base) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double angle = max_tilt_deg * std::numbers::pi / 180.0 * unit(rng);
+  return Eigen::AngleAxisd(angle, RandomUnit(rng)) * base;
+}
 
 void SimulateOptions::Check() const {
   Require(plan != nullptr || samples >= 1, "samples: must be >= 1");
@@ -37,6 +45,27 @@ void SimulateOptions::Check() const {
   Require(tool_offset.allFinite(), "tool-offset: must be finite");
   Require(std::isfinite(max_tilt_deg) && max_tilt_deg >= 0 && max_tilt_deg <= 180,
           "max tilt must be within [0, 180] degrees");
+}
+
+Box ParseBox(const std::string& text, const std::string& flag) {
+  Box box;
+  bool seen[3] = {false, false, false};
+  for (const std::string& part : Split(text, ',')) {
+    const size_t eq = part.find('=');
+    Require(eq == 1 && (part[0] == 'x' || part[0] == 'y' || part[0] == 'z'),
+            flag + ": expected x=A:B,y=C:D,z=E:F (metres), got '" + text + "'");
+    const int axis = part[0] - 'x';
+    const std::vector<std::string> ab = Split(part.substr(2), ':');
+    Require(ab.size() == 2,
+            flag + ": expected " + std::string(1, part[0]) + "=A:B, got '" + part + "'");
+    box.min[axis] = ParseDouble(ab[0], flag + " " + std::string(1, part[0]));
+    box.max[axis] = ParseDouble(ab[1], flag + " " + std::string(1, part[0]));
+    Require(box.min[axis] <= box.max[axis], flag + ": need A <= B in '" + part + "'");
+    Require(!seen[axis], flag + ": axis " + std::string(1, part[0]) + " is given twice");
+    seen[axis] = true;
+  }
+  Require(seen[0] && seen[1] && seen[2], flag + ": give all three axes, x=A:B,y=C:D,z=E:F");
+  return box;
 }
 
 SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& options) {
@@ -71,8 +100,7 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
         r[k] = options.box_min[k] + (options.box_max[k] - options.box_min[k]) * unit(rng);
       }
       if (oriented) {
-        const double angle = options.max_tilt_deg * std::numbers::pi / 180.0 * unit(rng);
-        q = Eigen::AngleAxisd(angle, RandomUnit(rng)) * options.base_orientation;
+        q = RandomTilt(rng, options.max_tilt_deg, options.base_orientation);
       }
     }
     sample.orientation = q;

@@ -15,6 +15,8 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "vergence/geometry/rig.h"
@@ -50,6 +52,18 @@ struct SimulatedLog {
   // Per sample and camera: 1 when a glitch was added (observations that exist only).
   std::vector<std::vector<uint8_t>> glitch;
 };
+
+// A workspace box "x=A:B,y=C:D,z=E:F" (metres, all three axes, A <= B), as simulate-log --box
+// and plan-calibration --box take it. Throws InputError naming `flag`.
+struct Box {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
+};
+Box ParseBox(const std::string& text, const std::string& flag = "--box");
+
+// A rotation by an angle uniform in [0, max_tilt_deg] about a uniform random axis, times `base`
+// (the tool orientations of simulated logs and of sampled plan candidates).
+Eigen::Quaterniond RandomTilt(std::mt19937_64& rng, double max_tilt_deg,
+                              const Eigen::Quaterniond& base);
 
 // Simulates a log from the true rig (every camera needs intrinsics and extrinsics).
 SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& options);

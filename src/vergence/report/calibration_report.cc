@@ -1,5 +1,6 @@
 #include "vergence/report/calibration_report.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -99,7 +100,8 @@ std::string SpeedMarkdown(const calibration::CalibrationSpeed& sp) {
 
 // The document's last line: every wall-clock timing (the only line that changes between runs).
 std::string TimingsLine(const calibration::SimulatedComparison& sc,
-                        const calibration::CalibrationSpeed& sp, const CalibrateSummary* joint) {
+                        const calibration::CalibrationSpeed& sp, const CalibrateSummary* joint,
+                        double plan_seconds) {
   std::string timings =
       "Timings (wall-clock, one thread, on the machine that generated the file; they change on "
       "every run and are not part of the results): median per two-camera calibration of a "
@@ -115,6 +117,7 @@ std::string TimingsLine(const calibration::SimulatedComparison& sc,
     timings +=
         "; the real recording's joint calibration " + F("%.1f", 1e3 * joint->total_seconds) + " ms";
   }
+  timings += "; the planner's evidence " + F("%.1f", plan_seconds) + " s";
   return "\n" + timings + ".\n";
 }
 
@@ -442,6 +445,254 @@ std::optional<Plot> HeldOutFigure(const calibration::CalibrationQuality& q) {
   return plot;
 }
 
+// The planner's evidence (calibration::MeasurePlanEvidence): planned against uniform poses,
+// the poses that reach the σ of many random ones, a plan for a target σ, and the real
+// recording's subsets.
+std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
+  const calibration::PlanEvidenceOptions& o = ev.options;
+  const std::string seeds = std::to_string(o.seeds) + " seeds";
+  std::string md = "\n## Which motions to record: `vergence plan-calibration`\n\n";
+  md +=
+      "The planner (docs/method.md, \"Planning a calibration\"; library "
+      "`vergence::calibration::PlanCalibration`, the evidence `MeasurePlanEvidence`) chooses "
+      "poses by the information of the calibration's own Jacobian at a nominal rig. Here the "
+      "nominal rig is the truth with each camera turned 3° and moved 3 cm (as calibrate starts), "
+      "the candidates " +
+      std::to_string(o.candidates) +
+      " tracked points uniform in the 24 cm cube at the target, every pose seen by both cameras. "
+      "Simulated logs as above: " +
+      F("%.1f", o.noise_px) + " px noise, " + F("%.0f", 100 * o.outlier_fraction) +
+      " % glitches of 15–40 px, " + F("%.0f", 100 * o.drop_fraction) +
+      " % dropped; each calibrated from the nominal rig (Cauchy 1 px, as `calibrate`). Rerun: "
+      "`vergence compare-calibration --true data/rigs/paper.json --real data/real -o "
+      "reports/calibration.md`; one plan: `vergence plan-calibration --estimate "
+      "data/calibration/paper_nominal.json --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 "
+      "--poses 12 --noise-px 0.3 --glitch-rate 0.1 -o plan.csv`, then `vergence simulate-log "
+      "--true data/rigs/paper.json --plan plan.csv --outliers 0.05:15:40 --drop 0.05 --seed S "
+      "-o log.csv` and `vergence calibrate`.\n\n";
+  const double ratio = ev.uniform_mean_mm / ev.planned_mean_mm;
+  md += "### " + std::to_string(o.poses) + " planned poses against " + std::to_string(o.poses) +
+        " uniform in the same box (" + seeds + ")\n\n";
+  md +=
+      "| poses | centre error mean / max (mm) | predicted RMS centre error (mm) | failed "
+      "calibrations |\n|---|---|---|---|\n";
+  md += "| planned (D-optimal, one plan, path " + F("%.2f", ev.planned_path_m) + " m) | " +
+        F("%.3f", ev.planned_mean_mm) + " / " + F("%.3f", ev.planned_max_mm) + " | " +
+        F("%.3f", ev.planned_predicted_mm) + " | " + std::to_string(ev.planned_failed) + " |\n";
+  md += "| uniform (new poses every seed) | " + F("%.3f", ev.uniform_mean_mm) + " / " +
+        F("%.3f", ev.uniform_max_mm) + " | " + F("%.3f", ev.uniform_predicted_mm) + " | " +
+        std::to_string(ev.uniform_failed) + " |\n\n";
+  md += "The planned poses give a mean camera-centre error " + F("%.2f", ratio) +
+        "× lower than uniform ones (the issue asks for at least 2×: " +
+        (ratio >= 2 ? "met" : "not met") +
+        "). The predicted RMS error is √(Σ of the centre variances / cameras) of the planner's "
+        "covariance at the nominal rig, with the information scaled by the " +
+        F("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
+        " % of observations expected lost.\n\n";
+  md += "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
+  md += "The predicted largest σ of a camera-centre coordinate with " +
+        std::to_string(o.reference_random) + " random poses in the box is " +
+        F("%.3f", ev.reference_max_std_mm) + " mm (mean over " + seeds + "); " +
+        (ev.reach_poses > 0
+             ? std::to_string(ev.reach_poses) + " planned poses reach it (" +
+                   F("%.3f", ev.reach_max_std_mm) + " mm; the issue asks for at most 30: " +
+                   (ev.reach_poses <= 30 ? "met" : "not met") + ")"
+             : std::string("100 planned poses do not reach it")) +
+        ". Both are predictions of the same model (the Monte Carlo check of the model is the "
+        "test `PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
+  md += "### A plan for a target σ\n\n";
+  md += "`--target-std " + F("%.2f", 1e3 * o.target_std_m) + "mm --glitch-rate " +
+        F("%.2f", o.outlier_fraction + o.drop_fraction) + "`: " + std::to_string(ev.target_poses) +
+        " poses, predicted largest centre σ " + F("%.3f", ev.target_predicted_mm) + " mm, " +
+        F("%.3f", ev.target_inflation) +
+        "× that for the 90 % quantile of calibrate's noise estimate. Simulated over " + seeds +
+        ": calibrate's own σ of every centre coordinate is within the target in " +
+        std::to_string(ev.target_met) + " of " + std::to_string(o.seeds - ev.target_failed) +
+        " calibrations (" + std::to_string(ev.target_failed) +
+        " failed; the issue asks for ≥ 90 %: " +
+        (ev.target_met >= 0.9 * o.seeds ? "met" : "not met") +
+        "); the median of its largest σ is " + F("%.3f", ev.target_reported_median_mm) +
+        " mm and the RMS of the true centre-coordinate errors " +
+        F("%.3f", ev.target_error_rms_mm) + " mm.\n\n";
+  if (!ev.real.empty()) {
+    md += "### The real recording: choosing k of the 20 recorded poses\n\n";
+    md +=
+        "Reference: the joint calibration of all 20 poses. The planner (D-optimal, candidates = "
+        "the recorded poses, a pose counting for the cameras that saw it, at the joint solution "
+        "with its σ̂ = " +
+        F("%.3f", ev.real_joint_sigma_px) +
+        " px) against random k-subsets in which every camera sees at least 6 poses "
+        "(calibrate's minimum; other draws are refused before calibrating and counted). Each "
+        "subset is calibrated as the joint (intrinsics-only start, Cauchy 1 px); distance = mean "
+        "over the three cameras of |c_subset − c_all|. Rank: random subsets closer to the "
+        "all-poses solution than the planner's (the issue asks for the planner in their best "
+        "10 %).\n\n";
+    md +=
+        "| k | planned poses (rows) | planner (mm) | random: calibrated / failed / refused draws | "
+        "random median / 10 % / best (mm) | random closer than the planner |\n"
+        "|---|---|---|---|---|---|\n";
+    for (const calibration::PlanEvidence::RealSize& r : ev.real) {
+      std::string rows;
+      for (int k : r.planned_rows) rows += (rows.empty() ? "" : " ") + std::to_string(k);
+      md += "| " + std::to_string(r.k) + " | " + rows + " | " +
+            (r.planner_failed ? std::string("failed") : F("%.2f", r.planner_mm)) + " | " +
+            std::to_string(r.random) + " / " + std::to_string(r.random_failed) + " / " +
+            std::to_string(r.infeasible_draws) + " | " + F("%.2f", r.random_median_mm) + " / " +
+            F("%.2f", r.random_p10_mm) + " / " + F("%.2f", r.random_best_mm) + " | " +
+            std::to_string(r.random_better) + " of " + std::to_string(r.random) + " (" +
+            F("%.0f", 100.0 * r.random_better / std::max(1, r.random)) + " %) |\n";
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+namespace {
+
+// One view of the plan: axes (a, b) of W (0 x, 1 y, 2 z).
+std::vector<uint8_t> PlanViewPng(const geometry::Rig& rig,
+                                 const std::vector<calibration::PlanPose>& candidates,
+                                 const calibration::CalibrationPlan& plan, int a, int b) {
+  const char* axis = "xyz";
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const calibration::PlanPose& p : plan.poses) centre += p.position;
+  centre /= std::max<size_t>(1, plan.poses.size());
+  std::vector<std::array<double, 2>> pts;
+  for (const calibration::PlanPose& p : plan.poses) pts.push_back({p.position[a], p.position[b]});
+  // Frusta: from each centre to the image corners at the depth of the poses' centre.
+  std::vector<PolylineLayer> frusta;
+  for (const geometry::Camera& cam : rig.cameras) {
+    const double depth = std::max(0.05, (cam.R * (centre - cam.c)).z() * 1.15);
+    const double w = cam.width > 0 ? cam.width : 2 * cam.K(0, 2);
+    const double h = cam.height > 0 ? cam.height : 2 * cam.K(1, 2);
+    std::vector<Eigen::Vector3d> far;
+    for (const auto& [u, v] :
+         std::vector<std::pair<double, double>>{{0, 0}, {w, 0}, {w, h}, {0, h}}) {
+      const Eigen::Vector3d ray = cam.K.inverse() * Eigen::Vector3d(u, v, 1.0);
+      far.push_back(cam.c + cam.R.transpose() * (depth * ray));
+    }
+    PolylineLayer l;
+    l.color = {90, 90, 200};
+    l.thickness = 1.5;
+    const double nan = std::nan("");
+    for (const Eigen::Vector3d& f : far) {
+      l.points.push_back({cam.c[a], cam.c[b]});
+      l.points.push_back({f[a], f[b]});
+      l.points.push_back({nan, nan});
+    }
+    for (int k = 0; k <= 4; ++k) l.points.push_back({far[k % 4][a], far[k % 4][b]});
+    frusta.push_back(l);
+    pts.push_back({cam.c[a], cam.c[b]});
+  }
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (const auto& p : pts) {
+    for (int k = 0; k < 2; ++k) {
+      lo[k] = std::min(lo[k], p[k]);
+      hi[k] = std::max(hi[k], p[k]);
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    const double pad = 0.08 * std::max(0.05, hi[k] - lo[k]);
+    lo[k] -= pad;
+    hi[k] += pad;
+  }
+  PlotOptions po;
+  po.width = 640;
+  po.height = 560;
+  po.title =
+      std::string(a == 0 && b == 1 ? "top" : "side") + " view (" + axis[a] + "-" + axis[b] + ")";
+  po.x_label = std::string(1, axis[a]) + " [m]";
+  po.y_label = std::string(1, axis[b]) + " [m]";
+  Plot plot(lo[0], hi[0], lo[1], hi[1], po);
+  MarkerLayer cand;
+  cand.color = {190, 190, 190};
+  cand.size = 2;
+  cand.label = "candidates";
+  const size_t step = std::max<size_t>(1, candidates.size() / 1500);
+  for (size_t k = 0; k < candidates.size(); k += step) {
+    cand.points.push_back({candidates[k].position[a], candidates[k].position[b]});
+  }
+  plot.Add(cand);
+  bool first = true;
+  for (PolylineLayer& l : frusta) {
+    if (first) l.label = "camera frusta";
+    first = false;
+    plot.Add(l);
+  }
+  PolylineLayer path;
+  path.color = {44, 160, 44};
+  path.thickness = 1.5;
+  path.label = "path";
+  MarkerLayer planned;
+  planned.color = {214, 39, 40};
+  planned.size = 6;
+  planned.label = "planned poses (path order)";
+  for (size_t k = 0; k < plan.poses.size(); ++k) {
+    const Eigen::Vector3d& p = plan.poses[k].position;
+    path.points.push_back({p[a], p[b]});
+    planned.points.push_back({p[a], p[b]});
+    planned.names.push_back(std::to_string(k + 1));
+  }
+  plot.Add(path);
+  plot.Add(planned);
+  MarkerLayer cams;
+  cams.color = {31, 119, 180};
+  cams.shape = MarkerLayer::Shape::kSquare;
+  cams.size = 8;
+  cams.label = "cameras";
+  for (const geometry::Camera& cam : rig.cameras) {
+    cams.points.push_back({cam.c[a], cam.c[b]});
+    cams.names.push_back(cam.name);
+  }
+  plot.Add(cams);
+  return plot.RenderPng();
+}
+
+}  // namespace
+
+std::vector<uint8_t> PlanFigurePng(const geometry::Rig& nominal,
+                                   const std::vector<calibration::PlanPose>& candidates,
+                                   const calibration::CalibrationPlan& plan,
+                                   const std::vector<double>& random_sigma,
+                                   const std::string& random_label) {
+  const std::vector<uint8_t> views = ComposePngs(
+      {PlanViewPng(nominal, candidates, plan, 0, 1), PlanViewPng(nominal, candidates, plan, 0, 2)},
+      true);
+  const calibration::PlanPrediction& p = plan.prediction;
+  const int n = static_cast<int>(p.parameter_names.size());
+  double y_max = 0;
+  MarkerLayer planned, random;
+  planned.color = {214, 39, 40};
+  planned.size = 6;
+  planned.label = "planned (" + std::to_string(plan.poses.size()) + " poses)";
+  random.color = {31, 119, 180};
+  random.shape = MarkerLayer::Shape::kTriangle;
+  random.size = 6;
+  random.label = random_label;
+  for (int j = 0; j < n; ++j) {
+    const double s = 1e3 * p.Sigma(j);  // mm or mrad
+    planned.points.push_back({j + 1.0, s});
+    planned.names.push_back(p.parameter_names[j]);
+    y_max = std::max(y_max, s);
+    if (j < static_cast<int>(random_sigma.size()) && std::isfinite(random_sigma[j])) {
+      random.points.push_back({j + 1.0, 1e3 * random_sigma[j]});
+      y_max = std::max(y_max, 1e3 * random_sigma[j]);
+    }
+  }
+  PlotOptions po;
+  po.width = 1280;
+  po.height = 420;
+  po.equal_aspect = false;
+  po.title = "predicted sigma per parameter (rotations in mrad, positions in mm)";
+  po.x_label = "parameter";
+  po.y_label = "sigma [mm or mrad]";
+  Plot sigma(0.5, n + 0.5, 0, 1.15 * std::max(y_max, 1e-9), po);
+  planned.name_scale = 0.4;
+  sigma.Add(planned);
+  if (!random.points.empty()) sigma.Add(random);
+  return ComposePngs({views, sigma.RenderPng()}, false);
+}
+
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options) {
   options.Check();
@@ -459,7 +710,13 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
     md += RealPerCameraMarkdown(*rc);
     md += RealMarkersMarkdown(*rc);
   }
-  md += TimingsLine(sc, sp, rc ? &rc->joint : nullptr);
+  calibration::PlanEvidenceOptions po;
+  po.real_data_dir = options.real_data_dir;
+  po.seeds = options.seeds;  // 20 in the report; fewer for a quick run
+  po.real_subsets = 10 * options.seeds;
+  const calibration::PlanEvidence pe = calibration::MeasurePlanEvidence(truth, po);
+  md += PlanEvidenceMarkdown(pe);
+  md += TimingsLine(sc, sp, rc ? &rc->joint : nullptr, pe.seconds);
   return md;
 }
 

@@ -3,11 +3,14 @@
 // table of one calibration used by the paper report.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/comparison.h"
+#include "vergence/calibration/plan.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/report/plot.h"
@@ -34,6 +37,20 @@ std::string CalibrationResultMarkdown(const calibration::CalibrateSummary& summa
 std::string CalibrationQualityMarkdown(const calibration::CalibrateSummary& summary,
                                        const calibration::CalibrationQuality& quality,
                                        const std::string& log_name, const std::string& figure);
+
+// The planner's section of reports/calibration.md (calibration::MeasurePlanEvidence).
+std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& evidence);
+
+// The figures of a plan (plan-calibration --png): the planned poses (numbered in path order,
+// the path, a sample of the candidates) with the camera frusta in a top (x–y) and a side (x–z)
+// view, side by side, above the predicted σ of every parameter (rotations in mrad, positions in
+// mm) of the plan beside `random` (e.g. the mean σ of random subsets of the same size; may be
+// empty). Returns the PNG bytes.
+std::vector<uint8_t> PlanFigurePng(const geometry::Rig& nominal,
+                                   const std::vector<calibration::PlanPose>& candidates,
+                                   const calibration::CalibrationPlan& plan,
+                                   const std::vector<double>& random_sigma,
+                                   const std::string& random_label);
 
 // The tables alone (held-out per camera, bootstrap per parameter), for reports/calibration.md.
 std::string HeldOutTableMarkdown(const calibration::HeldOutResult& held_out);

@@ -1,0 +1,257 @@
+// vergence plan-calibration: which robot poses to record for a calibration (docs/method.md,
+// "Planning a calibration").
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+#include <random>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "vergence/calibration/plan.h"
+#include "vergence/calibration/simulate.h"
+#include "vergence/io/motions_csv.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/report/calibration_report.h"
+#include "vergence/util/error.h"
+#include "vergence/util/units.h"
+
+namespace vergence::cli {
+namespace {
+
+struct PlanArgs {
+  std::string estimate, box, candidates, target_std, tool_offset, output, json, png;
+  std::string criterion = "d-optimal";
+  int poses = 12, candidates_count = 5000, min_cameras = 0, threads = 0;
+  double noise_px = 0.3, glitch_rate = 0.0, image_margin = 0.0, max_tilt_deg = 30.0;
+  double target_quantile = 0.9;
+  bool orientations = false, poses_given = false;
+  uint64_t seed = 1;
+};
+
+// "0.5mm", "0.0005m" or "0.0005" (metres).
+double ParseLength(const std::string& text, const std::string& flag) {
+  std::string t = text;
+  double scale = 1.0;
+  if (t.size() > 2 && t.compare(t.size() - 2, 2, "mm") == 0) {
+    scale = 1e-3;
+    t.resize(t.size() - 2);
+  } else if (t.size() > 1 && t.back() == 'm') {
+    t.pop_back();
+  }
+  const double v = ParseDouble(t, flag);
+  Require(
+      std::isfinite(v) && v > 0,
+      flag + ": expected a positive length such as 0.5mm or 0.0005 (metres), got '" + text + "'");
+  return v * scale;
+}
+
+void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::PlanOptions& o,
+                  const io::RigFile& rig) {
+  const calibration::PlanPrediction& p = plan.prediction;
+  std::printf(
+      "plan: %zu poses from %d candidates (%d usable: seen by %s), %s, %d exchange "
+      "pass%s, %d swap%s, %.2f s\n",
+      plan.poses.size(), plan.candidates, plan.usable,
+      o.min_cameras > 0 ? (std::to_string(o.min_cameras) + " cameras").c_str() : "every camera",
+      calibration::ToString(o.criterion).c_str(), plan.exchange_passes,
+      plan.exchange_passes == 1 ? "" : "es", plan.greedy_swaps, plan.greedy_swaps == 1 ? "" : "s",
+      plan.seconds);
+  std::printf("path: %.3f m through the poses in order (nearest neighbour %.3f m, then 2-opt)\n",
+              plan.path_length_m, plan.path_length_nearest_m);
+  std::printf("predicted sigma at %.3g px noise%s: log det %.4g, centre variance sum %.4g mm^2\n",
+              o.noise_px,
+              o.lost_fraction > 0
+                  ? (", " + std::to_string(o.lost_fraction) + " of observations lost").c_str()
+                  : "",
+              p.log_det, p.centre_trace_mm2);
+  const size_t cams = rig.rig.cameras.size();
+  for (size_t i = 0; i < cams; ++i) {
+    const int b = static_cast<int>(6 * i);
+    std::printf(
+        "  %-8s sees %2d poses  rotation (deg) %.4f %.4f %.4f  centre (mm) %.3f %.3f %.3f\n",
+        rig.rig.cameras[i].name.c_str(), p.views[i], p.Sigma(b) * util::kRadToDeg,
+        p.Sigma(b + 1) * util::kRadToDeg, p.Sigma(b + 2) * util::kRadToDeg, 1e3 * p.Sigma(b + 3),
+        1e3 * p.Sigma(b + 4), 1e3 * p.Sigma(b + 5));
+  }
+  if (o.orientations) {
+    const int b = static_cast<int>(6 * cams);
+    std::printf("  tool point (mm) %.3f %.3f %.3f\n", 1e3 * p.Sigma(b), 1e3 * p.Sigma(b + 1),
+                1e3 * p.Sigma(b + 2));
+  }
+  if (plan.target) {
+    std::printf(
+        "target: every centre coordinate sigma <= %.4g mm (x %.3f for the %.0f %% "
+        "quantile of the noise estimate): %s with %zu poses (largest %.4g mm, inflated "
+        "%.4g mm)\n",
+        1e3 * o.target_std_m, plan.target_inflation, 100 * o.target_quantile,
+        plan.target_met ? "met" : "NOT met", plan.poses.size(), 1e3 * p.max_centre_std_m,
+        1e3 * p.max_centre_std_m * plan.target_inflation);
+  }
+}
+
+void Run(const PlanArgs& a) {
+  Require(a.box.empty() != a.candidates.empty(),
+          "give exactly one of --box (sample candidates) and --candidates FILE");
+  CheckOutputPaths({a.output, a.json, a.png});
+  const io::RigFile rig = ReadRigArg(a.estimate);
+  calibration::PlanOptions o;
+  o.poses = a.poses;
+  o.noise_px = a.noise_px;
+  o.lost_fraction = a.glitch_rate;
+  o.criterion = calibration::ParsePlanCriterion(a.criterion);
+  o.image_margin_px = a.image_margin;
+  o.min_cameras = a.min_cameras;
+  o.threads = a.threads;
+  o.target_quantile = a.target_quantile;
+  if (!a.target_std.empty()) {
+    o.target_std_m = ParseLength(a.target_std, "--target-std");
+    // With a target, --poses is the most poses tried (default 100).
+    if (!a.poses_given) o.poses = 100;
+  }
+  if (!a.tool_offset.empty()) {
+    const std::vector<double> t = ParseDoubleList(a.tool_offset, "--tool-offset", 3);
+    o.tool_offset = Eigen::Vector3d(t[0], t[1], t[2]);
+  } else if (rig.document.contains("tool_point") && rig.document["tool_point"].is_array() &&
+             rig.document["tool_point"].size() == 3) {
+    for (int k = 0; k < 3; ++k) o.tool_offset[k] = rig.document["tool_point"][k].get<double>();
+  }
+  std::vector<calibration::PlanPose> candidates;
+  std::string source;
+  if (!a.candidates.empty()) {
+    io::MotionReadOptions ro;
+    ro.require_pixels = false;
+    const io::MotionLog log = io::ReadMotions(a.candidates, ro);
+    Require(log.num_cameras == 0 || log.num_cameras == static_cast<int>(rig.rig.cameras.size()),
+            a.candidates + ": the log has " + std::to_string(log.num_cameras) +
+                " cameras' pixel columns, the rig " + a.estimate + " has " +
+                std::to_string(rig.rig.cameras.size()) + " cameras");
+    candidates = calibration::CandidatesFromLog(log);
+    o.orientations = log.has_orientations;
+    source = "candidates " + a.candidates;
+  } else {
+    const calibration::Box box = calibration::ParseBox(a.box);
+    calibration::CandidateOptions co;
+    co.box_min = box.min;
+    co.box_max = box.max;
+    co.count = a.candidates_count;
+    co.orientations = a.orientations;
+    co.max_tilt_deg = a.max_tilt_deg;
+    co.tool_offset = o.tool_offset;
+    co.seed = a.seed;
+    ForOption("--box", [&] { co.Check(); });
+    candidates = calibration::SampleCandidates(co);
+    o.orientations = a.orientations;
+    source = std::to_string(a.candidates_count) + " candidates sampled in " + a.box +
+             (a.orientations ? ", tool tilted up to " + std::to_string(a.max_tilt_deg) + " deg"
+                             : std::string()) +
+             ", seed " + std::to_string(a.seed);
+  }
+  const calibration::CalibrationPlan plan = calibration::PlanCalibration(rig.rig, candidates, o);
+  char path[96];
+  std::snprintf(path, sizeof path, "path length %.4f m", plan.path_length_m);
+  const std::vector<std::string> comments = {
+      std::string(io::kMotionsFormat) +
+          " plan by vergence plan-calibration: " + std::to_string(plan.poses.size()) + " poses, " +
+          calibration::ToString(o.criterion) + ", nominal rig " + a.estimate,
+      source + "; " + path + "; x,y,z = " +
+          (o.orientations ? "tool (flange) origin, qw..qz its orientation" : "tracked point") +
+          " in the robot base (m)"};
+  PendingOutputs files;
+  files.Add(a.output, calibration::PlanToCsv(plan, o.orientations, comments));
+  if (!a.json.empty()) files.Add(a.json, calibration::PlanJson(plan, o).dump(1) + "\n");
+  if (!a.png.empty()) {
+    // Beside the plan: the mean σ of 20 random subsets of the candidates of the same size.
+    const int n = static_cast<int>(plan.poses.size());
+    std::mt19937_64 rng(a.seed + 1);
+    std::vector<int> idx(candidates.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::vector<double> sum(plan.prediction.parameter_names.size(), 0.0);
+    int used = 0;
+    for (int k = 0; k < 20 && n <= static_cast<int>(idx.size()); ++k) {
+      std::shuffle(idx.begin(), idx.end(), rng);
+      std::vector<calibration::PlanPose> subset;
+      for (int j = 0; j < n; ++j) subset.push_back(candidates[idx[j]]);
+      const calibration::PlanPrediction p = calibration::PredictPlan(rig.rig, subset, o);
+      if (!p.determined) continue;
+      for (size_t j = 0; j < sum.size(); ++j) sum[j] += p.Sigma(static_cast<int>(j));
+      ++used;
+    }
+    for (double& v : sum) v = used > 0 ? v / used : NAN;
+    files.Add(a.png,
+              report::PlanFigurePng(rig.rig, candidates, plan, sum,
+                                    "random " + std::to_string(n) + " of the candidates (mean of " +
+                                        std::to_string(used) + ")"));
+  }
+  PrintWarnings(plan.warnings);
+  if (a.output != "-" && a.json != "-") PrintSummary(plan, o, rig);
+  files.WriteAll();
+  if (a.output != "-" && a.json != "-") std::printf("wrote %s\n", a.output.c_str());
+}
+
+}  // namespace
+
+void RegisterPlanCalibration(CLI::App* app) {
+  auto a = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app->add_subcommand(
+      "plan-calibration",
+      "Plan which robot poses to record for calibrate: from candidates sampled in --box (or\n"
+      "the poses of --candidates), choose N (or the fewest that meet --target-std) that\n"
+      "determine the rig best at the nominal rig --estimate (D-optimal: largest log det of the\n"
+      "information; A-optimal: smallest sum of the camera centres' variances), every pose\n"
+      "visible in the cameras, ordered as a short path. Writes plan.csv (x,y,z[,qw,qx,qy,qz]),\n"
+      "which simulate-log --plan and a robot script read, and prints the predicted sigma.");
+  cmd->add_option("--estimate", a->estimate,
+                  "nominal rig (vergence.rig/1 or another tool's rig file): intrinsics and rough "
+                  "poses; its tool_point is the nominal tool offset")
+      ->required();
+  cmd->add_option("--box", a->box,
+                  "x=A:B,y=C:D,z=E:F: the box (metres, robot base) the tracked point may move "
+                  "through; candidates are sampled in it");
+  cmd->add_option("--candidates", a->candidates,
+                  "choose among these poses instead (vergence.motions/1, e.g. a recorded log: "
+                  "with pixel columns a pose counts for the cameras that saw it; with "
+                  "orientations the tool offset is planned for)");
+  cmd->add_option("--candidates-count", a->candidates_count,
+                  "candidates sampled in --box (default 5000)");
+  cmd->add_option("--seed", a->seed, "seed of the sampled candidates (default 1)");
+  cmd->add_option("--poses", a->poses,
+                  "N poses to plan (default 12; with --target-std the most tried, default 100)")
+      ->each([a](const std::string&) { a->poses_given = true; });
+  cmd->add_option("--target-std", a->target_std,
+                  "plan the fewest poses whose predicted sigma of every camera centre coordinate "
+                  "is at most this (0.5mm, or metres)");
+  cmd->add_option("--target-quantile", a->target_quantile,
+                  "with --target-std: inflate the predicted sigma to this quantile of "
+                  "calibrate's noise estimate (default 0.9; 0: none)");
+  cmd->add_option("--noise-px", a->noise_px, "pixel noise sigma per coordinate (default 0.3)");
+  cmd->add_option("--glitch-rate", a->glitch_rate,
+                  "expected fraction of observations lost to glitches and drops (default 0)");
+  Choices(cmd->add_option("--criterion", a->criterion,
+                          "d-optimal (log det of the information, default) or a-optimal (sum "
+                          "of the camera centres' variances)"),
+          calibration::PlanCriterionNames());
+  cmd->add_option("--image-margin", a->image_margin,
+                  "every pose's tracked point at least this many px inside the image of each "
+                  "camera that must see it (default 0)");
+  cmd->add_option("--min-cameras", a->min_cameras,
+                  "cameras that must see every pose (default: all)");
+  cmd->add_flag("--orientations", a->orientations,
+                "plan tool orientations too (the tool offset is estimated): candidates tilted "
+                "up to --max-tilt");
+  cmd->add_option("--max-tilt", a->max_tilt_deg,
+                  "largest tool tilt of sampled candidates, degrees (default 30)");
+  cmd->add_option("--tool-offset", a->tool_offset,
+                  "x,y,z nominal tracked point in the tool frame (metres; default: the rig's "
+                  "tool_point, else 0)");
+  cmd->add_option("--threads", a->threads, "threads (default 0: all cores)");
+  cmd->add_option("-o,--output", a->output, "plan CSV ('-' for standard output)")->required();
+  cmd->add_option("--json", a->json,
+                  "summary JSON (vergence.calibration-plan/1: predicted sigma, path, poses)");
+  cmd->add_option("--png", a->png,
+                  "figure: the planned poses with the camera frusta (top and side views) above "
+                  "the predicted sigma per parameter, planned against random subsets");
+  cmd->callback([a] { Run(*a); });
+}
+
+}  // namespace vergence::cli

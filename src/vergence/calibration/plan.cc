@@ -1,0 +1,909 @@
+#include "vergence/calibration/plan.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <random>
+
+#include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/problem.h"
+#include "vergence/calibration/simulate.h"
+#include "vergence/geometry/camera.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
+#include "vergence/util/statistics.h"
+#include "vergence/util/suggest.h"
+#include "vergence/util/units.h"
+
+namespace vergence::calibration {
+namespace {
+
+// Prior information (per scaled unit², i.e. a σ of 1000 mm or 1000 mrad) that keeps the greedy
+// start invertible before the poses determine every parameter; left out of the prediction.
+constexpr double kRidge = 1e-6;
+// SI per scaled unit (mm, mrad) of every parameter here.
+constexpr double kScaled = 1e-3;
+
+// The standard normal quantile (bisection on erfc: exact to 1e-12, called a few times a plan).
+double NormalQuantile(double p) {
+  double lo = -12, hi = 12;
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The `q` quantile of sqrt(χ²_ν / ν) (Wilson–Hilferty).
+double NoiseEstimateQuantile(double q, double nu) {
+  if (!(q > 0) || !(nu > 0)) return 1.0;
+  const double z = NormalQuantile(q);
+  const double a = 2.0 / (9.0 * nu);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return std::sqrt(std::max(0.0, c * c * c));
+}
+
+// Per pose, the rows of the scaled, noise-normalised Jacobian of its observations: information
+// = Σ rowsᵀ rows.
+struct Model {
+  int n = 0, cameras = 0;
+  std::vector<std::string> names, units;
+  std::vector<int> centre_cols;
+  std::vector<Eigen::MatrixXd> rows;       // per pose: (2 · cameras seeing it) × n
+  std::vector<std::vector<uint8_t>> seen;  // per pose, per camera
+  std::vector<uint8_t> usable;             // seen by enough cameras
+};
+
+Eigen::Vector3d TrackedPoint(const PlanPose& p, const PlanOptions& o) {
+  return o.orientations ? Eigen::Vector3d(p.position + p.orientation * o.tool_offset) : p.position;
+}
+
+Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& poses,
+                 const PlanOptions& o) {
+  Model m;
+  m.cameras = static_cast<int>(nominal.cameras.size());
+  Require(m.cameras >= 1, "the nominal rig has no cameras");
+  for (const geometry::Camera& cam : nominal.cameras) {
+    Require(cam.has_intrinsics && cam.has_extrinsics,
+            "the nominal rig needs K, R and c for every camera (camera '" + cam.name + "')");
+  }
+  const int need_cams = o.min_cameras > 0 ? o.min_cameras : m.cameras;
+  Require(need_cams <= m.cameras, "min-cameras: " + std::to_string(need_cams) +
+                                      " cameras asked for, the rig has " +
+                                      std::to_string(m.cameras));
+  CalibrationData data;
+  data.num_cameras = m.cameras;
+  data.has_orientations = o.orientations;
+  data.source = "plan";
+  m.seen.assign(poses.size(), std::vector<uint8_t>(m.cameras, 0));
+  m.usable.assign(poses.size(), 0);
+  for (size_t p = 0; p < poses.size(); ++p) {
+    data.positions.push_back(poses[p].position);
+    data.orientations.push_back(poses[p].orientation);
+    const Eigen::Vector3d r = TrackedPoint(poses[p], o);
+    int count = 0;
+    for (int i = 0; i < m.cameras; ++i) {
+      const geometry::Camera& cam = nominal.cameras[i];
+      const bool recorded = !poses[p].observed.empty();
+      // A recorded pose: the cameras that saw it (with a margin, also inside it at the
+      // nominal rig); otherwise the projection with the margin.
+      const bool visible =
+          recorded ? (i < static_cast<int>(poses[p].observed.size()) && poses[p].observed[i] &&
+                      (o.image_margin_px <= 0 || geometry::IsVisible(cam, r, o.image_margin_px)))
+                   : geometry::IsVisible(cam, r, o.image_margin_px);
+      if (!visible) continue;
+      const std::optional<Eigen::Vector2d> uv = geometry::ProjectPixel(cam, r);
+      if (!uv) continue;
+      m.seen[p][i] = 1;
+      ++count;
+      CalibrationObservation ob;
+      ob.sample = static_cast<int>(p);
+      ob.camera = i;
+      ob.uv = *uv;  // the Jacobian does not depend on the observed pixel
+      data.observations.push_back(ob);
+    }
+    m.usable[p] = count >= need_cams;
+  }
+  internal::State s;
+  for (const geometry::Camera& cam : nominal.cameras) {
+    internal::CamState cs;
+    cs.name = cam.name;
+    cs.SetIntrinsics(cam);
+    cs.SetPose(cam.R, cam.c);
+    s.cams.push_back(cs);
+  }
+  // Without orientations the logged position is the tracked point (the tool block, held
+  // constant, must then be zero).
+  const Eigen::Vector3d tool = o.orientations ? o.tool_offset : Eigen::Vector3d::Zero();
+  s.tools.push_back({tool.x(), tool.y(), tool.z()});
+  for (const geometry::Camera& cam : nominal.cameras) {
+    m.names.insert(m.names.end(), {cam.name + ".rx", cam.name + ".ry", cam.name + ".rz",
+                                   cam.name + ".cx", cam.name + ".cy", cam.name + ".cz"});
+    m.units.insert(m.units.end(), {"rad", "rad", "rad", "m", "m", "m"});
+    const int base = static_cast<int>(m.names.size()) - 6;
+    m.centre_cols.insert(m.centre_cols.end(), {base + 3, base + 4, base + 5});
+  }
+  if (o.orientations) {
+    m.names.insert(m.names.end(), {"tool.x", "tool.y", "tool.z"});
+    m.units.insert(m.units.end(), {"m", "m", "m"});
+  }
+  m.n = static_cast<int>(m.names.size());
+  m.rows.assign(poses.size(), Eigen::MatrixXd(0, m.n));
+  if (data.observations.empty()) return m;
+  // The calibration's own residuals and Jacobians (problem.h), evaluated at the nominal rig.
+  std::unique_ptr<ceres::Problem> problem = internal::BuildProblem(
+      data, &s, std::vector<double>(data.observations.size(), 1.0), Loss::kNone, 1.0);
+  ceres::Problem::EvaluateOptions eo;
+  for (double* b : internal::FreeBlocks(&s, o.orientations)) {
+    if (!problem->HasParameterBlock(b)) {
+      // A camera that sees no candidate: named by the caller's view counts.
+      return m;
+    }
+    eo.parameter_blocks.push_back(b);
+  }
+  eo.apply_loss_function = false;
+  ceres::CRSMatrix crs;
+  VERGENCE_CHECK(problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs) && crs.num_cols == m.n,
+                 "plan: the Jacobian does not match the parameters");
+  const double w = std::sqrt(1.0 - o.lost_fraction) / o.noise_px * kScaled;
+  std::vector<int> filled(poses.size(), 0);
+  for (size_t p = 0; p < poses.size(); ++p) {
+    int k = 0;
+    for (uint8_t v : m.seen[p]) k += v;
+    m.rows[p].setZero(2 * k, m.n);
+  }
+  for (int r = 0; r < crs.num_rows; ++r) {
+    const int p = data.observations[r / 2].sample;
+    Eigen::MatrixXd& rows = m.rows[p];
+    const int row = filled[p]++;
+    for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) {
+      rows(row, crs.cols[idx]) = w * crs.values[idx];
+    }
+  }
+  return m;
+}
+
+// Criterion helpers on the scaled information F (with the ridge) and its inverse.
+struct Design {
+  const Model* model = nullptr;
+  PlanCriterion criterion = PlanCriterion::kDOptimal;
+  Eigen::MatrixXd F, Finv;
+
+  void Init() {
+    F = kRidge * Eigen::MatrixXd::Identity(model->n, model->n);
+    Finv = F.inverse();
+  }
+  void Recompute() { Finv = F.ldlt().solve(Eigen::MatrixXd::Identity(model->n, model->n)); }
+  void Add(int c) {
+    F.noalias() += model->rows[c].transpose() * model->rows[c];
+    Recompute();
+  }
+  void Remove(int c) {
+    F.noalias() -= model->rows[c].transpose() * model->rows[c];
+    Recompute();
+  }
+  // The improvement of the criterion from adding pose c (larger is better): the rise of
+  // log det for D, the fall of the centre trace for A.
+  double Gain(int c) const {
+    const Eigen::MatrixXd& A = model->rows[c];
+    if (A.rows() == 0) return 0.0;
+    const Eigen::MatrixXd B = A * Finv;  // m × n
+    Eigen::MatrixXd S = B * A.transpose();
+    S.diagonal().array() += 1.0;
+    const Eigen::LLT<Eigen::MatrixXd> llt(S);
+    if (criterion == PlanCriterion::kDOptimal) {
+      return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+    }
+    Eigen::MatrixXd Bc(B.rows(), model->centre_cols.size());
+    for (size_t j = 0; j < model->centre_cols.size(); ++j) Bc.col(j) = B.col(model->centre_cols[j]);
+    return (Bc.transpose() * llt.solve(Bc)).trace();
+  }
+};
+
+// Whether pose c may join a set with `count` views per camera when `left` slots remain after it.
+bool Admissible(const Model& m, int c, const std::vector<int>& count, int left, int min_views) {
+  if (!m.usable[c]) return false;
+  for (int i = 0; i < m.cameras; ++i) {
+    if (std::max(0, min_views - count[i] - m.seen[c][i]) > left) return false;
+  }
+  return true;
+}
+
+// The best admissible candidate not in `in_set` (−1: none) and its gain.
+std::pair<int, double> BestCandidate(const Design& d, const std::vector<uint8_t>& in_set,
+                                     const std::vector<int>& count, int left, int min_views,
+                                     int threads) {
+  const Model& m = *d.model;
+  const int nc = static_cast<int>(m.rows.size());
+  std::vector<double> gain(nc, -std::numeric_limits<double>::infinity());
+  util::ParallelFor(nc, threads, [&](int64_t b, int64_t e) {
+    for (int64_t c = b; c < e; ++c) {
+      if (in_set[c] || !Admissible(m, static_cast<int>(c), count, left, min_views)) continue;
+      gain[c] = d.Gain(static_cast<int>(c));
+    }
+  });
+  int best = -1;
+  for (int c = 0; c < nc; ++c) {
+    if (std::isfinite(gain[c]) && (best < 0 || gain[c] > gain[best])) best = c;
+  }
+  return {best, best >= 0 ? gain[best] : 0.0};
+}
+
+PlanPrediction Predict(const Model& m, const std::vector<int>& set) {
+  PlanPrediction out;
+  out.parameter_names = m.names;
+  out.parameter_units = m.units;
+  out.views.assign(m.cameras, 0);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(m.n, m.n);
+  for (int c : set) {
+    F.noalias() += m.rows[c].transpose() * m.rows[c];
+    out.observations += static_cast<int>(m.rows[c].rows() / 2);
+    for (int i = 0; i < m.cameras; ++i) out.views[i] += m.seen[c][i];
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(F);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  if (m.n == 0 || !(ev[0] > 1e-12 * ev[m.n - 1])) return out;
+  out.determined = true;
+  out.log_det = ev.array().log().sum();
+  const Eigen::MatrixXd cov_scaled =
+      es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  out.covariance = kScaled * kScaled * cov_scaled;
+  out.centre_trace_mm2 = 0;
+  out.max_centre_std_m = 0;
+  for (int j : m.centre_cols) {
+    out.centre_trace_mm2 += cov_scaled(j, j);
+    out.max_centre_std_m = std::max(out.max_centre_std_m, std::sqrt(out.covariance(j, j)));
+  }
+  return out;
+}
+
+// The weakest parameter of an undetermined set, for messages.
+std::string WeakestOf(const Model& m, const std::vector<int>& set) {
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(m.n, m.n);
+  for (int c : set) F.noalias() += m.rows[c].transpose() * m.rows[c];
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(F);
+  int j;
+  es.eigenvectors().col(0).cwiseAbs().maxCoeff(&j);
+  return m.names[j];
+}
+
+struct Selected {
+  std::vector<int> set;
+  int swaps = 0, passes = 0;
+};
+
+// Greedy selection of n poses, then exchange passes. With `enough`, the greedy growth stops at
+// the first set it accepts and no exchange follows (an upper bound for the target search).
+Selected Select(const Model& m, int n, const PlanOptions& o,
+                const std::function<bool(const std::vector<int>&)>& enough = nullptr) {
+  Design d;
+  d.model = &m;
+  d.criterion = o.criterion;
+  d.Init();
+  const int threads = util::ResolveThreads(o.threads);
+  std::vector<uint8_t> in_set(m.rows.size(), 0);
+  std::vector<int> count(m.cameras, 0);
+  Selected out;
+  for (int k = 0; k < n; ++k) {
+    const auto [best, gain] =
+        BestCandidate(d, in_set, count, n - k - 1, o.min_views_per_camera, threads);
+    if (best < 0) {
+      int weakest = 0;
+      for (int i = 1; i < m.cameras; ++i) weakest = count[i] < count[weakest] ? i : weakest;
+      throw InputError("the candidates cannot give every camera " +
+                       std::to_string(o.min_views_per_camera) + " of " + std::to_string(n) +
+                       " poses (camera " + std::to_string(weakest + 1) +
+                       " sees too few): widen "
+                       "the box, lower --image-margin or --min-cameras, or plan more poses");
+    }
+    out.set.push_back(best);
+    in_set[best] = 1;
+    for (int i = 0; i < m.cameras; ++i) count[i] += m.seen[best][i];
+    d.Add(best);
+    if (enough && static_cast<int>(out.set.size()) >= o.min_views_per_camera && enough(out.set)) {
+      return out;
+    }
+  }
+  if (enough) return out;
+  // Exchange: each chosen pose in turn against every admissible candidate.
+  for (out.passes = 0; out.passes < o.max_exchange_passes;) {
+    ++out.passes;
+    int swaps = 0;
+    for (size_t k = 0; k < out.set.size(); ++k) {
+      const int old = out.set[k];
+      d.Remove(old);
+      in_set[old] = 0;
+      for (int i = 0; i < m.cameras; ++i) count[i] -= m.seen[old][i];
+      const double keep = d.Gain(old);
+      const auto [best, gain] = BestCandidate(d, in_set, count, 0, o.min_views_per_camera, threads);
+      const int chosen =
+          best >= 0 && gain > keep + 1e-9 * std::max(1.0, std::abs(keep)) ? best : old;
+      out.set[k] = chosen;
+      in_set[chosen] = 1;
+      for (int i = 0; i < m.cameras; ++i) count[i] += m.seen[chosen][i];
+      d.Add(chosen);
+      swaps += chosen != old;
+    }
+    out.swaps += swaps;
+    if (swaps == 0) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+PlanCriterion ParsePlanCriterion(const std::string& text) {
+  return util::ParseChoice("criterion", text, PlanCriterionNames()) == 0 ? PlanCriterion::kDOptimal
+                                                                         : PlanCriterion::kAOptimal;
+}
+std::vector<std::string> PlanCriterionNames() { return {"d-optimal", "a-optimal"}; }
+std::string ToString(PlanCriterion criterion) {
+  return criterion == PlanCriterion::kDOptimal ? "d-optimal" : "a-optimal";
+}
+
+void CandidateOptions::Check() const {
+  for (int k = 0; k < 3; ++k) {
+    Require(std::isfinite(box_min[k]) && std::isfinite(box_max[k]) && box_min[k] <= box_max[k],
+            "box: each range A:B needs finite A <= B (metres)");
+  }
+  for (int k = 0; k < 3; ++k) {
+    Require(box_max[k] > box_min[k], std::string("box: empty along ") + "xyz"[k] +
+                                         ": every range A:B needs A < B (a flat box cannot "
+                                         "determine the cameras)");
+  }
+  Require(count >= 1 && count <= 10000000, "candidates-count: must be in 1..10000000");
+  Require(std::isfinite(max_tilt_deg) && max_tilt_deg >= 0 && max_tilt_deg <= 180,
+          "max-tilt: must be within [0, 180] degrees");
+  Require(tool_offset.allFinite(), "tool-offset: must be finite");
+}
+
+std::vector<PlanPose> SampleCandidates(const CandidateOptions& o) {
+  o.Check();
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<PlanPose> out(o.count);
+  for (PlanPose& p : out) {
+    Eigen::Vector3d r;
+    for (int k = 0; k < 3; ++k) r[k] = o.box_min[k] + (o.box_max[k] - o.box_min[k]) * unit(rng);
+    if (o.orientations) {
+      p.orientation = RandomTilt(rng, o.max_tilt_deg, o.base_orientation);
+      p.position = r - p.orientation * o.tool_offset;
+    } else {
+      p.position = r;
+    }
+  }
+  return out;
+}
+
+std::vector<PlanPose> CandidatesFromLog(const io::MotionLog& log) {
+  std::vector<PlanPose> out;
+  for (const io::MotionSample& s : log.samples) {
+    PlanPose p;
+    p.position = s.position;
+    p.orientation = s.orientation;
+    p.line = s.line;
+    for (const auto& uv : s.pixels) p.observed.push_back(uv.has_value());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void PlanOptions::Check() const {
+  Require(poses >= 1 && poses <= 100000, "poses: N must be in 1..100000");
+  Require(std::isfinite(target_std_m) && target_std_m >= 0, "target-std: must be >= 0");
+  Require(std::isfinite(target_quantile) && target_quantile >= 0 && target_quantile < 1,
+          "target-quantile: must be in [0, 1)");
+  Require(std::isfinite(noise_px) && noise_px > 0, "noise-px: must be > 0");
+  Require(std::isfinite(lost_fraction) && lost_fraction >= 0 && lost_fraction < 1,
+          "glitch-rate: the fraction of observations lost must be in [0, 1)");
+  Require(std::isfinite(image_margin_px) && image_margin_px >= 0, "image-margin: must be >= 0 px");
+  Require(min_cameras >= 0, "min-cameras: must be >= 0");
+  Require(min_views_per_camera >= 1, "min-views: must be >= 1");
+  Require(tool_offset.allFinite(), "tool-offset: must be finite");
+  Require(max_exchange_passes >= 0, "exchange passes must be >= 0");
+}
+
+PlanPrediction PredictPlan(const geometry::Rig& nominal, const std::vector<PlanPose>& poses,
+                           const PlanOptions& options) {
+  options.Check();
+  const Model m = BuildModel(nominal, poses, options);
+  std::vector<int> all(poses.size());
+  for (size_t p = 0; p < poses.size(); ++p) all[p] = static_cast<int>(p);
+  return Predict(m, all);
+}
+
+CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
+                                const std::vector<PlanPose>& candidates,
+                                const PlanOptions& options) {
+  options.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  Require(!candidates.empty(), "candidates: none given");
+  const Model m = BuildModel(nominal, candidates, options);
+  CalibrationPlan plan;
+  plan.candidates = static_cast<int>(candidates.size());
+  std::vector<int> views(m.cameras, 0);
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    plan.usable += m.usable[c];
+    for (int i = 0; i < m.cameras; ++i) views[i] += m.usable[c] && m.seen[c][i];
+  }
+  const int need_cams = options.min_cameras > 0 ? options.min_cameras : m.cameras;
+  for (int i = 0; i < m.cameras; ++i) {
+    Require(views[i] >= options.min_views_per_camera,
+            "candidates: camera '" + nominal.cameras[i].name + "' sees " +
+                std::to_string(views[i]) + " usable candidate poses (seen by " +
+                std::to_string(need_cams) + " cameras" +
+                (options.image_margin_px > 0
+                     ? ", " + std::to_string(options.image_margin_px) + " px inside the image"
+                     : std::string()) +
+                "); calibrate needs " + std::to_string(options.min_views_per_camera) +
+                ": move or widen the box");
+  }
+  // Calibrate needs every camera to see min_views poses: N below that cannot work.
+  const int n_min = options.min_views_per_camera;
+  Require(options.poses >= n_min,
+          "poses: N = " + std::to_string(options.poses) + " is below the " + std::to_string(n_min) +
+              " poses calibrate needs (every camera must see " + std::to_string(n_min) + ")");
+  Require(options.poses <= plan.usable, "poses: N = " + std::to_string(options.poses) +
+                                            " but only " + std::to_string(plan.usable) + " of " +
+                                            std::to_string(plan.candidates) +
+                                            " candidates are usable");
+  Selected sel;
+  // The σ a calibration of a selection will report, at the target quantile of its noise
+  // estimate.
+  const auto inflation = [&](const PlanPrediction& p) {
+    const double nu = 2.0 * p.observations * (1.0 - options.lost_fraction) - m.n;
+    return NoiseEstimateQuantile(options.target_quantile, nu);
+  };
+  if (options.target_std_m > 0) {
+    plan.target = true;
+    const auto meets = [&](const Selected& s) {
+      const PlanPrediction p = Predict(m, s.set);
+      return p.determined && p.max_centre_std_m * inflation(p) <= options.target_std_m;
+    };
+    // Greedy growth until it meets the target bounds N from above (the exchange passes
+    // usually do better at a given N). Then a binary search for the smallest N whose refined plan
+    // meets it.
+    const Selected grown = Select(m, options.poses, options, [&](const std::vector<int>& set) {
+      const PlanPrediction p = Predict(m, set);
+      return p.determined && p.max_centre_std_m * inflation(p) <= options.target_std_m;
+    });
+    int lo = n_min - 1, hi = static_cast<int>(grown.set.size());
+    Selected hi_sel = Select(m, hi, options);
+    if (!meets(hi_sel) && meets(grown)) hi_sel = grown;  // exchange pursues its own criterion
+    if (!meets(hi_sel)) {
+      sel = hi_sel;
+      plan.warnings.push_back("the target is not met with " + std::to_string(options.poses) +
+                              " poses (--poses is the most tried): the plan is the best of that "
+                              "size");
+    } else {
+      plan.target_met = true;
+      sel = hi_sel;
+      while (hi - lo > 1) {  // lo fails (or is below the minimum), hi meets
+        const int mid = (lo + hi) / 2;
+        Selected s = Select(m, mid, options);
+        if (meets(s)) {
+          hi = mid;
+          sel = std::move(s);
+        } else {
+          lo = mid;
+        }
+      }
+    }
+  } else {
+    sel = Select(m, options.poses, options);
+  }
+  plan.prediction = Predict(m, sel.set);
+  if (!plan.prediction.determined) {
+    throw InputError("candidates: " + std::to_string(sel.set.size()) +
+                     " poses from these candidates cannot determine " + WeakestOf(m, sel.set) +
+                     (options.orientations ? " (the tool offset needs tilted orientations)" : "") +
+                     ": widen the box or the tilt range");
+  }
+  plan.target_inflation = plan.target ? inflation(plan.prediction) : 1.0;
+  plan.criterion_value = options.criterion == PlanCriterion::kDOptimal
+                             ? plan.prediction.log_det
+                             : plan.prediction.centre_trace_mm2;
+  plan.greedy_swaps = sel.swaps;
+  plan.exchange_passes = sel.passes;
+  std::vector<Eigen::Vector3d> points;
+  for (int c : sel.set) points.push_back(candidates[c].position);
+  const std::vector<int> order =
+      ShortPath(points, &plan.path_length_m, &plan.path_length_nearest_m);
+  for (int k : order) {
+    plan.chosen.push_back(sel.set[k]);
+    plan.poses.push_back(candidates[sel.set[k]]);
+  }
+  plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return plan;
+}
+
+double PathLength(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& order) {
+  double len = 0;
+  for (size_t k = 1; k < order.size(); ++k) len += (points[order[k]] - points[order[k - 1]]).norm();
+  return len;
+}
+
+std::vector<int> ShortPath(const std::vector<Eigen::Vector3d>& points, double* length,
+                           double* nearest_neighbour_length) {
+  const int n = static_cast<int>(points.size());
+  std::vector<int> best;
+  double best_len = std::numeric_limits<double>::infinity();
+  for (int start = 0; start < n; ++start) {
+    std::vector<int> order = {start};
+    std::vector<uint8_t> used(n, 0);
+    used[start] = 1;
+    for (int k = 1; k < n; ++k) {
+      int next = -1;
+      for (int j = 0; j < n; ++j) {
+        if (!used[j] && (next < 0 || (points[j] - points[order.back()]).squaredNorm() <
+                                         (points[next] - points[order.back()]).squaredNorm())) {
+          next = j;
+        }
+      }
+      used[next] = 1;
+      order.push_back(next);
+    }
+    const double len = PathLength(points, order);
+    if (len < best_len) {
+      best_len = len;
+      best = order;
+    }
+  }
+  if (nearest_neighbour_length) *nearest_neighbour_length = n > 0 ? best_len : 0.0;
+  // 2-opt on the open path: reverse order[i..j] when that shortens it.
+  const auto d = [&](int a, int b) { return (points[best[a]] - points[best[b]]).norm(); };
+  for (bool improved = n > 2; improved;) {
+    improved = false;
+    for (int i = 0; i < n - 1; ++i) {
+      for (int j = i + 1; j < n; ++j) {
+        double before = 0, after = 0;
+        if (i > 0) {
+          before += d(i - 1, i);
+          after += d(i - 1, j);
+        }
+        if (j < n - 1) {
+          before += d(j, j + 1);
+          after += d(i, j + 1);
+        }
+        if (after < before - 1e-12) {
+          std::reverse(best.begin() + i, best.begin() + j + 1);
+          improved = true;
+        }
+      }
+    }
+  }
+  if (length) *length = n > 0 ? PathLength(points, best) : 0.0;
+  return best;
+}
+
+std::string PlanToCsv(const CalibrationPlan& plan, bool orientations,
+                      const std::vector<std::string>& comments) {
+  std::string out;
+  for (const std::string& c : comments) out += "# " + c + "\n";
+  out += orientations ? "x,y,z,qw,qx,qy,qz\n" : "x,y,z\n";
+  char buf[256];
+  for (const PlanPose& p : plan.poses) {
+    std::snprintf(buf, sizeof buf, "%.9f,%.9f,%.9f", p.position.x(), p.position.y(),
+                  p.position.z());
+    out += buf;
+    if (orientations) {
+      const Eigen::Quaterniond q = p.orientation.normalized();
+      std::snprintf(buf, sizeof buf, ",%.9f,%.9f,%.9f,%.9f", q.w(), q.x(), q.y(), q.z());
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options) {
+  nlohmann::json j;
+  j["format"] = "vergence.calibration-plan/1";
+  j["criterion"] = ToString(options.criterion);
+  j["noise_px"] = options.noise_px;
+  j["lost_fraction"] = options.lost_fraction;
+  j["image_margin_px"] = options.image_margin_px;
+  j["orientations"] = options.orientations;
+  j["candidates"] = plan.candidates;
+  j["usable_candidates"] = plan.usable;
+  j["poses"] = static_cast<int>(plan.poses.size());
+  j["path_length_m"] = plan.path_length_m;
+  j["path_length_nearest_neighbour_m"] = plan.path_length_nearest_m;
+  j["log_det_information"] = plan.prediction.log_det;
+  j["centre_variance_sum_mm2"] = plan.prediction.centre_trace_mm2;
+  j["max_centre_std_mm"] = 1e3 * plan.prediction.max_centre_std_m;
+  j["exchange_passes"] = plan.exchange_passes;
+  j["exchange_swaps"] = plan.greedy_swaps;
+  j["views_per_camera"] = plan.prediction.views;
+  if (plan.target) {
+    j["target"] = {{"std_mm", 1e3 * options.target_std_m},
+                   {"quantile", options.target_quantile},
+                   {"inflation", plan.target_inflation},
+                   {"met", plan.target_met}};
+  } else {
+    j["target"] = nullptr;
+  }
+  nlohmann::json params = nlohmann::json::array();
+  for (size_t k = 0; k < plan.prediction.parameter_names.size(); ++k) {
+    const bool rad = plan.prediction.parameter_units[k] == "rad";
+    params.push_back(
+        {{"name", plan.prediction.parameter_names[k]},
+         {"unit", rad ? "deg" : "mm"},
+         {"sigma", plan.prediction.Sigma(static_cast<int>(k)) * (rad ? util::kRadToDeg : 1e3)}});
+  }
+  j["parameters"] = params;
+  nlohmann::json poses = nlohmann::json::array();
+  for (size_t k = 0; k < plan.poses.size(); ++k) {
+    const PlanPose& p = plan.poses[k];
+    nlohmann::json e = {{"position", {p.position.x(), p.position.y(), p.position.z()}},
+                        {"candidate", plan.chosen[k]}};
+    if (options.orientations) {
+      const Eigen::Quaterniond q = p.orientation.normalized();
+      e["orientation"] = {q.w(), q.x(), q.y(), q.z()};
+    }
+    if (p.line > 0) e["line"] = p.line;
+    poses.push_back(e);
+  }
+  j["plan"] = poses;
+  j["warnings"] = plan.warnings;
+  j["seconds"] = plan.seconds;
+  return j;
+}
+
+namespace {
+
+io::MotionLog LogOfPoses(const std::vector<PlanPose>& poses, bool orientations) {
+  io::MotionLog log;
+  log.has_orientations = orientations;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    io::MotionSample s;
+    s.t = static_cast<double>(k);
+    s.position = poses[k].position;
+    s.orientation = poses[k].orientation;
+    log.samples.push_back(s);
+  }
+  return log;
+}
+
+// Camera-centre errors (mm) of a calibrated rig against the truth, appended per camera.
+void AppendCentreErrors(const geometry::Rig& est, const geometry::Rig& truth,
+                        std::vector<double>* errors) {
+  for (size_t i = 0; i < truth.cameras.size(); ++i) {
+    errors->push_back(1e3 * CentreError(est.cameras[i], truth.cameras[i]));
+  }
+}
+
+double Mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+double Max(const std::vector<double>& v) {
+  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+}
+
+// The q quantile (linear interpolation) of `v`.
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(at));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+// The evidence on the real recording.
+void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
+  geometry::RigCheckOptions check;
+  check.require_extrinsics = false;
+  const std::string dir = eo.real_data_dir;
+  const geometry::Rig intr = io::ReadRig(dir + "/intrinsics.json", check).rig;
+  const io::MotionLog log = io::ReadMotions(dir + "/motions.csv");
+  const CalibrateSummary joint = Calibrate(FromMotionLog(log), &intr, CalibrateOptions{});
+  ev->real_joint_sigma_px = joint.sigma_px;
+  const std::vector<PlanPose> candidates = CandidatesFromLog(log);
+  PlanOptions po;
+  po.orientations = log.has_orientations;
+  if (!joint.tool_points.empty()) po.tool_offset = joint.tool_points[0];
+  po.noise_px = joint.sigma_px;
+  po.min_cameras = 1;
+  po.threads = 1;
+  CalibrateOptions fast;
+  fast.covariance = false;
+  const int cams = log.num_cameras;
+  // Distance (mm) of the calibration of the rows from the joint solution; NaN when it fails.
+  const auto distance = [&](const std::vector<int>& rows) {
+    io::MotionLog sub = log;
+    sub.samples.clear();
+    for (int r : rows) sub.samples.push_back(log.samples[r]);
+    try {
+      const CalibrateSummary s = Calibrate(FromMotionLog(sub), &intr, fast);
+      double d = 0;
+      for (int i = 0; i < cams; ++i) d += CentreError(s.rig.cameras[i], joint.rig.cameras[i]);
+      return 1e3 * d / cams;
+    } catch (const InputError&) {
+      return static_cast<double>(NAN);
+    }
+  };
+  const int n = static_cast<int>(log.samples.size());
+  for (int k : eo.real_k) {
+    PlanEvidence::RealSize rs;
+    rs.k = k;
+    po.poses = k;
+    const CalibrationPlan plan = PlanCalibration(joint.rig, candidates, po);
+    rs.planned_rows = plan.chosen;
+    std::sort(rs.planned_rows.begin(), rs.planned_rows.end());
+    rs.planner_mm = distance(rs.planned_rows);
+    rs.planner_failed = !std::isfinite(rs.planner_mm);
+    std::mt19937_64 rng(eo.first_seed + static_cast<uint64_t>(k));
+    std::vector<int> idx(n);
+    std::vector<double> dist;
+    for (int draws = 0; rs.random + rs.random_failed < eo.real_subsets && draws < 100000; ++draws) {
+      std::iota(idx.begin(), idx.end(), 0);
+      std::shuffle(idx.begin(), idx.end(), rng);
+      const std::vector<int> rows(idx.begin(), idx.begin() + k);
+      bool feasible = true;
+      for (int i = 0; i < cams; ++i) {
+        int views = 0;
+        for (int r : rows) views += log.samples[r].pixels[i].has_value();
+        feasible = feasible && views >= po.min_views_per_camera;
+      }
+      if (!feasible) {
+        ++rs.infeasible_draws;
+        continue;
+      }
+      const double d = distance(rows);
+      if (std::isfinite(d)) {
+        ++rs.random;
+        dist.push_back(d);
+        rs.random_better += d < rs.planner_mm || rs.planner_failed;
+      } else {
+        ++rs.random_failed;
+      }
+    }
+    rs.random_median_mm = util::Median(dist);
+    rs.random_p10_mm = Quantile(dist, 0.1);
+    rs.random_best_mm = dist.empty() ? NAN : *std::min_element(dist.begin(), dist.end());
+    ev->real.push_back(rs);
+  }
+}
+
+}  // namespace
+
+void PlanEvidenceOptions::Check() const {
+  Require(seeds >= 1, "plan evidence: seeds must be >= 1");
+  Require(poses >= 6, "plan evidence: poses must be >= 6");
+  Require(candidates >= poses, "plan evidence: candidates must be >= poses");
+  Require(reference_random >= 6, "plan evidence: reference_random must be >= 6");
+  Require(target_std_m > 0, "plan evidence: target_std_m must be > 0");
+  Require(real_subsets >= 1, "plan evidence: real_subsets must be >= 1");
+}
+
+PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& eo) {
+  eo.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanEvidence ev;
+  ev.options = eo;
+  const int cams = static_cast<int>(truth.cameras.size());
+  const geometry::Rig nominal = PerturbRigRandomly(truth, 3.0, 0.03, eo.first_seed);
+  CandidateOptions co;
+  co.count = eo.candidates;
+  co.seed = eo.first_seed;
+  const std::vector<PlanPose> candidates = SampleCandidates(co);
+  PlanOptions po;
+  po.poses = eo.poses;
+  po.noise_px = eo.noise_px;
+  po.lost_fraction = std::min(0.99, eo.outlier_fraction + eo.drop_fraction);
+  po.threads = 1;
+  const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
+  ev.planned_predicted_mm = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
+  ev.planned_log_det = plan.prediction.log_det;
+  ev.planned_path_m = plan.path_length_m;
+  const io::MotionLog plan_log = LogOfPoses(plan.poses, false);
+  CalibrateOptions fast;
+  fast.covariance = false;
+  // The simulated logs' noise, glitches and drops, at `plan` (null: uniform) for `seed`.
+  const auto simulation = [&](const io::MotionLog* plan, uint64_t seed) {
+    SimulateOptions so;
+    so.noise_px = eo.noise_px;
+    so.outlier_fraction = eo.outlier_fraction;
+    so.drop_fraction = eo.drop_fraction;
+    so.seed = seed;
+    so.plan = plan;
+    so.samples = eo.poses;
+    return so;
+  };
+  std::vector<double> planned_err, uniform_err, uniform_pred;
+  for (int s = 0; s < eo.seeds; ++s) {
+    SimulateOptions so = simulation(&plan_log, eo.first_seed + 1 + static_cast<uint64_t>(s));
+    try {
+      const SimulatedLog sim = SimulateLog(truth, so);
+      AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
+                         &planned_err);
+    } catch (const InputError&) {
+      ++ev.planned_failed;
+    }
+    so.plan = nullptr;
+    const SimulatedLog sim = SimulateLog(truth, so);
+    std::vector<PlanPose> poses;
+    for (const io::MotionSample& m : sim.log.samples) {
+      PlanPose pose;
+      pose.position = m.position;
+      poses.push_back(pose);
+    }
+    const PlanPrediction pred = PredictPlan(nominal, poses, po);
+    if (pred.determined) uniform_pred.push_back(std::sqrt(pred.centre_trace_mm2 / cams));
+    try {
+      AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
+                         &uniform_err);
+    } catch (const InputError&) {
+      ++ev.uniform_failed;
+    }
+  }
+  ev.planned_mean_mm = Mean(planned_err);
+  ev.planned_max_mm = Max(planned_err);
+  ev.uniform_mean_mm = Mean(uniform_err);
+  ev.uniform_max_mm = Max(uniform_err);
+  ev.uniform_predicted_mm = Mean(uniform_pred);
+  // The σ of many random poses, and the planned poses that reach it.
+  std::vector<double> reference;
+  for (int s = 0; s < eo.seeds; ++s) {
+    CandidateOptions rc = co;
+    rc.count = eo.reference_random;
+    rc.seed = eo.first_seed + 500 + static_cast<uint64_t>(s);
+    const PlanPrediction p = PredictPlan(nominal, SampleCandidates(rc), po);
+    if (p.determined) reference.push_back(1e3 * p.max_centre_std_m);
+  }
+  ev.reference_max_std_mm = Mean(reference);
+  PlanOptions reach = po;
+  reach.poses = 100;
+  reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
+  reach.target_quantile = 0;  // predicted against predicted
+  const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
+  ev.reach_poses = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+  ev.reach_max_std_mm = 1e3 * reached.prediction.max_centre_std_m;
+  // A plan for the target σ.
+  PlanOptions target = po;
+  target.poses = 100;
+  target.target_std_m = eo.target_std_m;
+  const CalibrationPlan tplan = PlanCalibration(nominal, candidates, target);
+  ev.target_poses = static_cast<int>(tplan.poses.size());
+  ev.target_predicted_mm = 1e3 * tplan.prediction.max_centre_std_m;
+  ev.target_inflation = tplan.target_inflation;
+  const io::MotionLog tlog = LogOfPoses(tplan.poses, false);
+  std::vector<double> reported, err2;
+  for (int s = 0; s < eo.seeds; ++s) {
+    const SimulateOptions so = simulation(&tlog, eo.first_seed + 1000 + static_cast<uint64_t>(s));
+    try {
+      const CalibrateSummary sm =
+          Calibrate(FromMotionLog(SimulateLog(truth, so).log), &nominal, CalibrateOptions{});
+      double worst = 0;
+      for (int i = 0; i < cams; ++i) {
+        worst = std::max(worst, sm.cameras[i].std_centre_mm.maxCoeff());
+        const Eigen::Vector3d e = 1e3 * (sm.rig.cameras[i].c - truth.cameras[i].c);
+        for (int a = 0; a < 3; ++a) err2.push_back(e[a] * e[a]);
+      }
+      reported.push_back(worst);
+      ev.target_met += worst <= 1e3 * eo.target_std_m;
+    } catch (const InputError&) {
+      ++ev.target_failed;
+    }
+  }
+  ev.target_reported_median_mm = util::Median(reported);
+  ev.target_error_rms_mm = std::sqrt(Mean(err2));
+  if (!eo.real_data_dir.empty()) MeasureReal(eo, &ev);
+  ev.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ev;
+}
+
+}  // namespace vergence::calibration

@@ -1,0 +1,226 @@
+// Planning a calibration (docs/method.md, "Planning a calibration"): which robot poses to
+// record so that `calibrate` determines the rig well.
+//
+// The information of a pose is Σ over the cameras that see it of Jᵀ J / σ_px², J the 2 × n
+// Jacobian of the pixel projection of its tracked point with respect to the calibrated
+// parameters at the nominal rig: the parameters of the covariance of calibrate.h, in that
+// order (per camera rx, ry, rz (rad, R = Exp(δ) R̂), cx, cy, cz (m); then tool.x, tool.y, tool.z
+// (m, in the tool frame) when orientations are planned, i.e. when the tracked point's offset
+// from the flange is estimated). J comes from the calibration's own cost functions
+// (reprojection_error.h) through the same Ceres problem as the solve (problem.h). An expected
+// fraction `lost_fraction` of observations lost to glitches and drops scales it by
+// (1 − lost_fraction). The predicted covariance of a set of poses is the inverse of the sum.
+//
+// Criteria (in scaled units, mm for positions and mrad for rotations):
+// - D-optimal: maximise log det of the information;
+// - A-optimal: minimise the trace of the covariance of the camera centres (Σ of the variances of
+//   every cx, cy, cz).
+// Selection: greedy (each step the candidate with the largest gain, by the rank-m update
+// formulas with m ≤ 2·cameras rows a pose), then exchange passes (Fedorov): each chosen pose in
+// turn is swapped for the candidate that improves the criterion most, until a pass swaps
+// nothing. Constraints: every chosen pose is seen (in front, inside the image less
+// `image_margin_px`) by at least `min_cameras` cameras, and every camera sees at least
+// `min_views_per_camera` chosen poses (calibrate's minimum).
+//
+// The plan is then ordered as a short open path for the robot (nearest neighbour from every
+// start, then 2-opt).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "vergence/geometry/rig.h"
+#include "vergence/io/motions_csv.h"
+
+namespace vergence::calibration {
+
+enum class PlanCriterion { kDOptimal, kAOptimal };
+PlanCriterion ParsePlanCriterion(const std::string& text);  // d-optimal|a-optimal
+std::vector<std::string> PlanCriterionNames();
+std::string ToString(PlanCriterion criterion);
+
+// A candidate or planned pose: the logged tool position x in W (m; without orientations the
+// tracked point itself) and, with orientations, the tool orientation in W. The tracked point is
+// r = x + Q p, p the tool offset.
+struct PlanPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  // Per camera, when known from a recording: whether the camera saw the pose (empty: decided
+  // by projecting the tracked point at the nominal rig).
+  std::vector<uint8_t> observed;
+  int line = 0;  // line in the candidates file (0: sampled)
+};
+
+// Candidates sampled in a box: the tracked point uniform in the box; with orientations, the tool
+// turned from `base_orientation` by an angle uniform in [0, max_tilt_deg] about a uniform random
+// axis, and x = r − Q p (as simulate.h draws its samples). Deterministic for the seed.
+struct CandidateOptions {
+  Eigen::Vector3d box_min = Eigen::Vector3d::Constant(-0.12);  // m
+  Eigen::Vector3d box_max = Eigen::Vector3d::Constant(0.12);   // m
+  int count = 5000;
+  bool orientations = false;
+  double max_tilt_deg = 30.0;
+  Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // m, in the tool frame
+  uint64_t seed = 1;
+  void Check() const;  // throws InputError naming the field
+};
+std::vector<PlanPose> SampleCandidates(const CandidateOptions& options);
+
+// The poses of a motions log (recorded or planned) as candidates; with pixel columns, which
+// cameras saw each.
+std::vector<PlanPose> CandidatesFromLog(const io::MotionLog& log);
+
+struct PlanOptions {
+  int poses = 12;  // N (with a target: the most poses tried)
+  // > 0: plan for a target instead of N: the smallest N whose predicted σ of every camera
+  // centre coordinate (cx, cy, cz of every camera), inflated by `target_quantile` (below), is at
+  // most this (m).
+  double target_std_m = 0;
+  // With a target: calibrate's σ scales with the pixel noise it estimates from the residuals,
+  // σ̂² ~ σ² χ²_ν / ν (ν = 2 · observations − parameters); the predicted σ is multiplied by the
+  // `target_quantile` quantile of σ̂ / σ (Wilson–Hilferty), so that calibrate's σ meets the
+  // target with about this probability (0: no inflation).
+  double target_quantile = 0.9;
+  double noise_px = 0.3;       // pixel noise σ per coordinate
+  double lost_fraction = 0.0;  // expected fraction of observations lost (glitches, drops)
+  PlanCriterion criterion = PlanCriterion::kDOptimal;
+  double image_margin_px = 0.0;
+  int min_cameras = 0;           // cameras that must see a pose (0: all)
+  int min_views_per_camera = 6;  // chosen poses each camera must see (calibrate's minimum)
+  bool orientations = false;     // the tool offset is estimated (needs orientations)
+  Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // nominal, m, in the tool frame
+  int max_exchange_passes = 20;
+  int threads = 0;     // 0: all cores (util/parallel.h)
+  void Check() const;  // throws InputError naming the field
+};
+
+// The predicted covariance of a set of poses at the nominal rig.
+struct PlanPrediction {
+  std::vector<std::string> parameter_names, parameter_units;  // as calibrate.h (SI units)
+  Eigen::MatrixXd covariance;                                 // SI; empty when singular
+  bool determined = false;                                    // the information has full rank
+  double log_det = NAN;           // log det of the information, scaled units (mm, mrad)
+  double centre_trace_mm2 = NAN;  // Σ variances of every camera centre coordinate
+  double max_centre_std_m = NAN;  // the largest σ of a camera centre coordinate
+  int observations = 0;           // camera observations of the poses
+  std::vector<int> views;         // per camera: poses it sees
+  double Sigma(int j) const { return std::sqrt(covariance(j, j)); }
+};
+
+struct CalibrationPlan {
+  std::vector<PlanPose> poses;  // in path order
+  std::vector<int> chosen;      // candidate index of each pose, path order
+  PlanPrediction prediction;
+  double criterion_value = NAN;      // log det (D) or centre trace in mm² (A)
+  double path_length_m = 0;          // the path through the poses in order
+  double path_length_nearest_m = 0;  // the nearest-neighbour path before 2-opt
+  int candidates = 0, usable = 0;    // usable: seen by enough cameras
+  int greedy_swaps = 0;              // swaps made by the exchange passes
+  int exchange_passes = 0;
+  // With a target: met (false: not even with `poses` poses; the plan is then the largest).
+  bool target = false, target_met = false;
+  double target_inflation = 1.0;  // the factor applied to the predicted σ
+  std::vector<std::string> warnings;
+  double seconds = 0;
+};
+
+// Plans. `candidates` from SampleCandidates or CandidatesFromLog. Throws InputError when the
+// nominal rig lacks intrinsics or extrinsics, when too few candidates are usable, when N is below
+// what calibrate needs, or when the candidates cannot determine a parameter.
+CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
+                                const std::vector<PlanPose>& candidates,
+                                const PlanOptions& options);
+
+// The prediction for given poses (e.g. a random subset) under the same model.
+PlanPrediction PredictPlan(const geometry::Rig& nominal, const std::vector<PlanPose>& poses,
+                           const PlanOptions& options);
+
+// A short open path through the points: nearest neighbour from every start (the shortest kept),
+// then 2-opt until no reversal shortens it. Returns the order; lengths in the points' unit.
+std::vector<int> ShortPath(const std::vector<Eigen::Vector3d>& points, double* length,
+                           double* nearest_neighbour_length = nullptr);
+double PathLength(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& order);
+
+// plan.csv (docs/formats.md): '#' comment lines, a header x,y,z[,qw,qx,qy,qz] and one pose a row
+// (9 digits after the point): a vergence.motions/1 file without pixel columns, read back by
+// io::ReadMotions with require_pixels = false (simulate-log --plan).
+std::string PlanToCsv(const CalibrationPlan& plan, bool orientations,
+                      const std::vector<std::string>& comments = {});
+
+// The --json document (docs/schemas/calibration-plan.schema.json).
+nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options);
+
+// The evidence of reports/calibration.md for the planner (docs/method.md, "Planning a
+// calibration"), measured by simulation and on the real recording:
+// - planned against uniform: `seeds` simulated logs of `truth` (noise, glitches and drops as
+//   below), `poses` poses planned (D-optimal, `candidates` sampled in the 24 cm cube at the
+//   target, at the nominal rig: the truth with each camera turned 3° and moved 3 cm) against
+//   `poses` uniform in the same cube (new poses every seed); each calibrated from the nominal
+//   rig; the camera-centre errors;
+// - the predicted largest centre σ of `reference_random` random poses (mean over `seeds` draws)
+//   and the fewest planned poses that reach it;
+// - a plan for `target_std_m` (glitch rate as simulated, quantile 0.9), simulated over the seeds:
+//   how often calibrate's own σ of every centre coordinate is within the target, and the errors;
+// - on the real recording (`real_data_dir`; empty: skipped): the joint calibration of all poses
+//   is the reference; the planner chooses k of the recorded poses (candidates = the recording,
+//   at the joint solution, its σ̂ as the noise) against `real_subsets` random k-subsets every
+//   camera of which sees at least 6 poses (calibrate's minimum); each subset calibrated from the
+//   intrinsics alone (as the joint); the mean distance of its camera centres from the joint's.
+struct PlanEvidenceOptions {
+  int seeds = 20;
+  uint64_t first_seed = 3000;
+  int poses = 12;
+  int candidates = 5000;
+  double noise_px = 0.3, outlier_fraction = 0.05, drop_fraction = 0.05;
+  int reference_random = 100;
+  double target_std_m = 0.5e-3;
+  std::string real_data_dir;
+  std::vector<int> real_k = {6, 8, 10};
+  int real_subsets = 200;
+  void Check() const;
+};
+
+struct PlanEvidence {
+  PlanEvidenceOptions options;
+  // Planned against uniform (errors in mm; per camera, over seeds).
+  double planned_mean_mm = NAN, planned_max_mm = NAN, uniform_mean_mm = NAN, uniform_max_mm = NAN;
+  int planned_failed = 0, uniform_failed = 0;  // calibrations that failed (of seeds)
+  double planned_predicted_mm = NAN;  // predicted RMS centre error per camera (√(Σ var / cams))
+  double uniform_predicted_mm = NAN;  // the same, mean over the uniform draws that determine it
+  double planned_log_det = NAN;
+  double planned_path_m = NAN;
+  // Reaching the σ of many random poses.
+  double reference_max_std_mm = NAN;  // predicted largest centre σ of reference_random poses
+  int reach_poses = 0;                // planned poses that reach it (0: not within 100)
+  double reach_max_std_mm = NAN;
+  // The target.
+  int target_poses = 0;
+  double target_predicted_mm = NAN;  // largest predicted centre σ of the plan
+  double target_inflation = NAN;
+  int target_met = 0, target_failed = 0;   // seeds whose calibrate σ meets it; failed calibrations
+  double target_reported_median_mm = NAN;  // median over seeds of calibrate's largest centre σ
+  double target_error_rms_mm = NAN;        // RMS over seeds and centre coordinates of the error
+  // The real recording.
+  struct RealSize {
+    int k = 0;
+    double planner_mm = NAN;  // distance of the planned subset's solution from the joint
+    bool planner_failed = false;
+    int random = 0, random_failed = 0;  // subsets calibrated, and those that failed
+    int infeasible_draws = 0;           // draws refused (a camera seeing fewer than 6)
+    int random_better = 0;              // random subsets closer than the planner's
+    double random_median_mm = NAN, random_p10_mm = NAN, random_best_mm = NAN;
+    std::vector<int> planned_rows;  // the chosen poses (0-based rows of the recording)
+  };
+  std::vector<RealSize> real;
+  double real_joint_sigma_px = NAN;
+  double seconds = 0;  // wall clock, all of it
+};
+
+PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& options);
+
+}  // namespace vergence::calibration

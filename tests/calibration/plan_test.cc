@@ -1,0 +1,309 @@
+// The calibration planner (calibration/plan.h; docs/method.md, "Planning a calibration"): the
+// predicted covariance against central-difference Jacobians of the pixel projection and against
+// the spread of simulate + calibrate over seeds (Monte Carlo), D- and A-optimal plans against
+// random subsets, the target search, the path, the plan file round trip and the bad inputs.
+#include "vergence/calibration/plan.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "testing/input_error.h"
+#include "testing/rigs.h"
+#include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/simulate.h"
+#include "vergence/geometry/camera.h"
+#include "vergence/io/motions_csv.h"
+
+namespace vergence::calibration {
+namespace {
+
+using testing::ExpectInputError;
+using testing::PaperRig;
+
+constexpr double kNoisePx = 0.3;
+constexpr double kCovarianceRelTol = 1e-4;  // analytic against central differences
+constexpr double kMonteCarloTol = 0.25;     // the brief: within ~20–30 % over seeds
+constexpr double kRoundTripTol = 1e-9;      // 9 digits after the point
+
+CandidateOptions Box(int count, bool orientations = false) {
+  CandidateOptions c;
+  c.count = count;
+  c.orientations = orientations;
+  c.tool_offset = Eigen::Vector3d(0.02, -0.01, 0.12);
+  c.seed = 3;
+  return c;
+}
+
+PlanOptions Options(int poses, bool orientations = false) {
+  PlanOptions o;
+  o.poses = poses;
+  o.noise_px = kNoisePx;
+  o.orientations = orientations;
+  o.tool_offset = Eigen::Vector3d(0.02, -0.01, 0.12);
+  o.threads = 1;
+  return o;
+}
+
+// The information of the poses from central differences of geometry::ProjectPixel, in the
+// covariance's parameters (rx, ry, rz with R = Exp(δ) R̂; cx, cy, cz; tool), SI units.
+Eigen::MatrixXd NumericalInformation(const geometry::Rig& rig, const std::vector<PlanPose>& poses,
+                                     const PlanOptions& o) {
+  const int nc = static_cast<int>(rig.cameras.size());
+  const int n = 6 * nc + (o.orientations ? 3 : 0);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(n, n);
+  const double h = 1e-6;
+  for (const PlanPose& p : poses) {
+    for (int i = 0; i < nc; ++i) {
+      const auto project = [&](const Eigen::VectorXd& d) {
+        geometry::Camera cam = rig.cameras[i];
+        const Eigen::Vector3d dr = d.segment<3>(6 * i);
+        if (dr.norm() > 0) cam.R = Eigen::AngleAxisd(dr.norm(), dr.normalized()) * cam.R;
+        cam.c += d.segment<3>(6 * i + 3);
+        Eigen::Vector3d tool = o.tool_offset;
+        if (o.orientations) tool += d.tail<3>();
+        const Eigen::Vector3d r =
+            o.orientations ? Eigen::Vector3d(p.position + p.orientation * tool) : p.position;
+        return *geometry::ProjectPixel(cam, r);
+      };
+      const Eigen::Vector3d r0 =
+          o.orientations ? Eigen::Vector3d(p.position + p.orientation * o.tool_offset) : p.position;
+      if (!geometry::IsVisible(rig.cameras[i], r0, o.image_margin_px)) continue;
+      Eigen::MatrixXd J(2, n);
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+        d[j] = h;
+        const Eigen::Vector2d up = project(d);
+        d[j] = -h;
+        J.col(j) = (up - project(d)) / (2 * h);
+      }
+      F += J.transpose() * J / (o.noise_px * o.noise_px);
+    }
+  }
+  return F;
+}
+
+std::vector<PlanPose> RandomSubset(const std::vector<PlanPose>& all, int k, std::mt19937_64& rng) {
+  std::vector<int> idx(all.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::shuffle(idx.begin(), idx.end(), rng);
+  std::vector<PlanPose> out;
+  for (int j = 0; j < k; ++j) out.push_back(all[idx[j]]);
+  return out;
+}
+
+// The poses every camera of `rig` sees (the planner's default constraint).
+std::vector<PlanPose> SeenByAll(const geometry::Rig& rig, const std::vector<PlanPose>& poses,
+                                const PlanOptions& o) {
+  std::vector<PlanPose> out;
+  for (const PlanPose& p : poses) {
+    const Eigen::Vector3d r =
+        o.orientations ? Eigen::Vector3d(p.position + p.orientation * o.tool_offset) : p.position;
+    bool all = true;
+    for (const geometry::Camera& cam : rig.cameras) all = all && geometry::IsVisible(cam, r);
+    if (all) out.push_back(p);
+  }
+  return out;
+}
+
+TEST(PlanCalibration, PredictedCovarianceIsTheInverseOfTheNumericalInformation) {
+  const geometry::Rig rig = PaperRig();
+  for (bool oriented : {false, true}) {
+    const PlanOptions o = Options(8, oriented);
+    std::vector<PlanPose> poses = SampleCandidates(Box(10, oriented));
+    const PlanPrediction p = PredictPlan(rig, poses, o);
+    ASSERT_TRUE(p.determined);
+    ASSERT_EQ(p.parameter_names.size(), oriented ? 15u : 12u);
+    EXPECT_EQ(p.parameter_names[3], "left.cx");
+    const Eigen::MatrixXd cov = NumericalInformation(rig, poses, o).inverse();
+    for (int j = 0; j < cov.rows(); ++j) {
+      EXPECT_NEAR(p.Sigma(j), std::sqrt(cov(j, j)), kCovarianceRelTol * std::sqrt(cov(j, j)))
+          << p.parameter_names[j] << (oriented ? " (orientations)" : "");
+    }
+  }
+}
+
+TEST(PlanCalibration, DOptimalPlanHasALargerLogDetThanRandomSubsets) {
+  const geometry::Rig rig = PaperRig();
+  const std::vector<PlanPose> candidates = SampleCandidates(Box(2000));
+  const PlanOptions o = Options(12);
+  const CalibrationPlan plan = PlanCalibration(rig, candidates, o);
+  ASSERT_EQ(plan.poses.size(), 12u);
+  EXPECT_NEAR(plan.criterion_value, plan.prediction.log_det, 1e-9);
+  // The same poses predicted from scratch.
+  EXPECT_NEAR(PredictPlan(rig, plan.poses, o).log_det, plan.prediction.log_det, 1e-9);
+  const std::vector<PlanPose> usable = SeenByAll(rig, candidates, o);
+  std::mt19937_64 rng(5);
+  double best_random = -INFINITY, best_trace = INFINITY;
+  for (int k = 0; k < 200; ++k) {
+    const PlanPrediction r = PredictPlan(rig, RandomSubset(usable, 12, rng), o);
+    if (!r.determined) continue;
+    best_random = std::max(best_random, r.log_det);
+    best_trace = std::min(best_trace, r.centre_trace_mm2);
+  }
+  EXPECT_GT(plan.prediction.log_det, best_random);
+  // A-optimal: a smaller sum of centre variances than the D-optimal plan and every random one.
+  PlanOptions a = o;
+  a.criterion = PlanCriterion::kAOptimal;
+  const CalibrationPlan aplan = PlanCalibration(rig, candidates, a);
+  EXPECT_NEAR(aplan.criterion_value, aplan.prediction.centre_trace_mm2, 1e-12);
+  EXPECT_LE(aplan.prediction.centre_trace_mm2, plan.prediction.centre_trace_mm2);
+  EXPECT_LT(aplan.prediction.centre_trace_mm2, best_trace);
+}
+
+// The predicted σ against the spread of the errors of simulate-log + calibrate over seeds, at
+// exactly the planned poses (no glitches, so that the prediction's model is the simulation's).
+TEST(PlanCalibration, PredictedSigmaAgreesWithCalibrateOverSeeds) {
+  const geometry::Rig truth = PaperRig();
+  for (bool oriented : {false, true}) {
+    const PlanOptions o = Options(oriented ? 10 : 12, oriented);
+    const CalibrationPlan plan = PlanCalibration(truth, SampleCandidates(Box(1500, oriented)), o);
+    io::MotionLog plan_log;
+    plan_log.has_orientations = oriented;
+    for (const PlanPose& p : plan.poses) {
+      io::MotionSample s;
+      s.position = p.position;
+      s.orientation = p.orientation;
+      plan_log.samples.push_back(s);
+    }
+    const int n = static_cast<int>(plan.prediction.parameter_names.size());
+    const int seeds = 40;
+    Eigen::VectorXd sum2 = Eigen::VectorXd::Zero(n);
+    int ok = 0;
+    for (int seed = 0; seed < seeds; ++seed) {
+      SimulateOptions so;
+      so.plan = &plan_log;
+      so.noise_px = kNoisePx;
+      so.tool_offset = o.tool_offset;
+      so.seed = 100 + seed;
+      const SimulatedLog sim = SimulateLog(truth, so);
+      const geometry::Rig init = PerturbRigRandomly(truth, 1.0, 0.01, 900 + seed);
+      CalibrateOptions co;
+      co.covariance = false;
+      const CalibrateSummary s = Calibrate(FromMotionLog(sim.log), &init, co);
+      Eigen::VectorXd e(n);
+      for (int i = 0; i < 2; ++i) {
+        const Eigen::AngleAxisd d(
+            Eigen::Matrix3d(s.rig.cameras[i].R * truth.cameras[i].R.transpose()));
+        e.segment<3>(6 * i) = d.angle() * d.axis();
+        e.segment<3>(6 * i + 3) = s.rig.cameras[i].c - truth.cameras[i].c;
+      }
+      if (oriented) e.tail<3>() = s.tool_points[0] - o.tool_offset;
+      sum2 += e.cwiseAbs2();
+      ++ok;
+    }
+    ASSERT_EQ(ok, seeds);
+    double ratio2 = 0;
+    for (int j = 0; j < n; ++j) {
+      const double spread = std::sqrt(sum2[j] / seeds);
+      const double ratio = spread / plan.prediction.Sigma(j);
+      // One parameter over 40 seeds: the spread's relative error is about 11 %.
+      EXPECT_NEAR(ratio, 1.0, 0.45) << plan.prediction.parameter_names[j];
+      ratio2 += ratio * ratio / n;
+    }
+    EXPECT_NEAR(std::sqrt(ratio2), 1.0, kMonteCarloTol) << (oriented ? "orientations" : "");
+  }
+}
+
+TEST(PlanCalibration, TargetGivesTheSmallestNThatMeetsIt) {
+  const geometry::Rig rig = PaperRig();
+  const std::vector<PlanPose> candidates = SampleCandidates(Box(1000));
+  PlanOptions o = Options(60);
+  o.target_std_m = 0.4e-3;
+  const CalibrationPlan plan = PlanCalibration(rig, candidates, o);
+  ASSERT_TRUE(plan.target_met);
+  const int n = static_cast<int>(plan.poses.size());
+  EXPECT_GT(plan.target_inflation, 1.0);
+  EXPECT_LE(plan.prediction.max_centre_std_m * plan.target_inflation, o.target_std_m);
+  // N − 1 poses (the most allowed) do not meet it.
+  PlanOptions fewer = o;
+  fewer.poses = n - 1;
+  EXPECT_FALSE(PlanCalibration(rig, candidates, fewer).target_met) << n - 1 << " poses meet it";
+  // Too few poses allowed: not met, said so.
+  PlanOptions few = o;
+  few.poses = 6;
+  few.target_std_m = 0.01e-3;
+  const CalibrationPlan miss = PlanCalibration(rig, candidates, few);
+  EXPECT_FALSE(miss.target_met);
+  ASSERT_FALSE(miss.warnings.empty());
+}
+
+TEST(PlanCalibration, EveryPoseIsVisibleWithTheMargin) {
+  const geometry::Rig rig = PaperRig();
+  CandidateOptions c = Box(2000);
+  c.box_min = Eigen::Vector3d(-0.3, -0.3, -0.2);
+  c.box_max = Eigen::Vector3d(0.3, 0.3, 0.2);  // wider than the images
+  PlanOptions o = Options(15);
+  o.image_margin_px = 40;
+  const CalibrationPlan plan = PlanCalibration(rig, SampleCandidates(c), o);
+  EXPECT_LT(plan.usable, plan.candidates);
+  for (const PlanPose& p : plan.poses) {
+    for (const geometry::Camera& cam : rig.cameras) {
+      EXPECT_TRUE(geometry::IsVisible(cam, p.position, 40.0));
+    }
+  }
+}
+
+TEST(PlanCalibration, ShortPathIsNoLongerThanNearestNeighbourAndExactOnALine) {
+  std::vector<Eigen::Vector3d> line;
+  for (int k : {5, 1, 9, 3, 0, 7, 2, 8, 6, 4}) line.emplace_back(0.1 * k, 0, 0);
+  double len = 0, nn = 0;
+  const std::vector<int> order = ShortPath(line, &len, &nn);
+  EXPECT_NEAR(len, 0.9, 1e-12);
+  EXPECT_NEAR(PathLength(line, order), len, 1e-12);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Eigen::Vector3d> cloud(40);
+  for (auto& p : cloud) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  const std::vector<int> o2 = ShortPath(cloud, &len, &nn);
+  EXPECT_LE(len, nn + 1e-12);
+  std::vector<int> sorted = o2;
+  std::sort(sorted.begin(), sorted.end());
+  for (int k = 0; k < 40; ++k) EXPECT_EQ(sorted[k], k);  // a permutation
+}
+
+TEST(PlanCalibration, PlanFileRoundTrips) {
+  const geometry::Rig rig = PaperRig();
+  for (bool oriented : {false, true}) {
+    const CalibrationPlan plan =
+        PlanCalibration(rig, SampleCandidates(Box(300, oriented)), Options(8, oriented));
+    const std::string csv = PlanToCsv(plan, oriented, {"a comment"});
+    EXPECT_EQ(csv.rfind("# a comment\n", 0), 0u);
+    EXPECT_NE(csv.find(oriented ? "\nx,y,z,qw,qx,qy,qz\n" : "\nx,y,z\n"), std::string::npos);
+    io::MotionReadOptions ro;
+    ro.require_pixels = false;
+    const io::MotionLog log = io::ParseMotions(csv, "plan.csv", ro);
+    ASSERT_EQ(log.samples.size(), plan.poses.size());
+    EXPECT_EQ(log.has_orientations, oriented);
+    for (size_t k = 0; k < plan.poses.size(); ++k) {
+      EXPECT_LT((log.samples[k].position - plan.poses[k].position).norm(), kRoundTripTol);
+      if (oriented) {
+        EXPECT_LT(log.samples[k].orientation.angularDistance(plan.poses[k].orientation), 1e-8);
+      }
+    }
+  }
+}
+
+TEST(PlanCalibration, BadInputIsRefusedWithTheFieldNamed) {
+  const geometry::Rig rig = PaperRig();
+  CandidateOptions flat = Box(100);
+  flat.box_max.z() = flat.box_min.z();
+  ExpectInputError([&] { SampleCandidates(flat); }, "box: empty along z");
+  const std::vector<PlanPose> c = SampleCandidates(Box(300));
+  ExpectInputError([&] { PlanCalibration(rig, c, Options(4)); }, "below the 6 poses");
+  ExpectInputError([&] { ParsePlanCriterion("e-optimal"); }, "criterion: expected");
+  ExpectInputError([&] { PlanCalibration(rig, {}, Options(8)); }, "candidates: none");
+  // Orientations planned but never tilted: the tool offset is undetermined.
+  PlanOptions o = Options(8, true);
+  ExpectInputError([&] { PlanCalibration(rig, c, o); }, "the tool offset needs tilted");
+  geometry::Rig no_pose = rig;
+  no_pose.cameras[1].has_extrinsics = false;
+  ExpectInputError([&] { PlanCalibration(no_pose, c, Options(8)); }, "needs K, R and c");
+}
+
+}  // namespace
+}  // namespace vergence::calibration

@@ -1,0 +1,106 @@
+// End-to-end tests of `vergence plan-calibration`: a plan that simulate-log reads back and
+// calibrate calibrates, the JSON summary, candidates from the real recording, and bad input
+// (exit 2, the option named, no partial output).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "cli_fixture.h"
+
+namespace {
+
+using vergence::testing::Result;
+using vergence::testing::Slurp;
+
+class PlanCli : public vergence::testing::CliTest {};
+
+int DataRows(const std::string& csv) {
+  std::istringstream in(csv);
+  int rows = -1;  // the header
+  for (std::string line; std::getline(in, line);) rows += !line.empty() && line[0] != '#';
+  return rows;
+}
+
+TEST_F(PlanCli, PlansPosesThatSimulateLogAndCalibrateUse) {
+  const Result r = Run("plan-calibration --estimate " + Rig() +
+                       " --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 "
+                       "--candidates-count 800 --image-margin 20 -o " +
+                       Out("plan.csv") + " --json " + Out("plan.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("plan: 12 poses from 800 candidates"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("path: "), std::string::npos);
+  EXPECT_NE(r.out.find("left "), std::string::npos);
+  const std::string csv = Slurp(Out("plan.csv"));
+  EXPECT_NE(csv.find("\nx,y,z\n"), std::string::npos);
+  EXPECT_EQ(DataRows(csv), 12);
+  const nlohmann::json j = nlohmann::json::parse(Slurp(Out("plan.json")));
+  EXPECT_EQ(j["format"], "vergence.calibration-plan/1");
+  EXPECT_EQ(j["poses"], 12);
+  EXPECT_EQ(j["plan"].size(), 12u);
+  EXPECT_EQ(j["parameters"].size(), 12u);
+  EXPECT_GT(j["path_length_m"].get<double>(), 0.0);
+  EXPECT_LE(j["path_length_m"].get<double>(), j["path_length_nearest_neighbour_m"].get<double>());
+  // simulate-log at exactly those poses, then calibrate.
+  const Result s = Run("simulate-log --true " + Rig() + " --plan " + Out("plan.csv") +
+                       " --seed 4 -o " + Out("log.csv"));
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_NE(s.out.find("12 samples, 2 cameras, 24 observations"), std::string::npos) << s.out;
+  const Result c = Run("calibrate --log " + Out("log.csv") + " --init " +
+                       Src("data/calibration/paper_nominal.json") + " -o " + Out("rig.json") +
+                       " --holdout none --bootstrap 0");
+  ASSERT_EQ(c.code, 0) << c.err;
+}
+
+TEST_F(PlanCli, PlansOrientationsAndATargetAndChoosesAmongRecordedPoses) {
+  const Result r = Run("plan-calibration --estimate " + Rig() +
+                       " --box x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 --orientations --max-tilt 40 "
+                       "--tool-offset 0,0,0.1 --target-std 0.5mm --candidates-count 500 -o " +
+                       Out("plan.csv") + " --json " + Out("plan.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Slurp(Out("plan.csv")).find("\nx,y,z,qw,qx,qy,qz\n"), std::string::npos);
+  EXPECT_NE(r.out.find("tool point (mm)"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(Out("plan.json")));
+  EXPECT_TRUE(j["target"]["met"].get<bool>());
+  EXPECT_LE(j["max_centre_std_mm"].get<double>() * j["target"]["inflation"].get<double>(), 0.5);
+  EXPECT_EQ(j["parameters"].size(), 15u);
+  // The real recording: calibrate it, then choose 8 of its 20 poses.
+  const std::string real =
+      " --log " + Src("data/real/motions.csv") + " --init " + Src("data/real/intrinsics.json");
+  ASSERT_EQ(
+      Run("calibrate" + real + " -o " + Out("real.json") + " --holdout none --bootstrap 0").code,
+      0);
+  const Result k =
+      Run("plan-calibration --estimate " + Out("real.json") + " --candidates " +
+          Src("data/real/motions.csv") + " --poses 8 --min-cameras 2 -o " + Out("real_plan.csv"));
+  ASSERT_EQ(k.code, 0) << k.err;
+  EXPECT_NE(k.out.find("plan: 8 poses from 20 candidates"), std::string::npos) << k.out;
+  EXPECT_EQ(DataRows(Slurp(Out("real_plan.csv"))), 8);
+}
+
+TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {
+  const std::string base = "plan-calibration --estimate " + Rig() + " -o " + Out("p.csv");
+  const std::string box = " --box x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 --candidates-count 200";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {" --box x=-0.1:0.1,y=0:0,z=-0.1:0.1", "box: empty along y"},
+      {box + " --poses 3", "below the 6 poses calibrate needs"},
+      {box + " --criterion e-optimal", "--criterion: expected d-optimal or a-optimal"},
+      {" --candidates " + Out("missing.csv"), "missing.csv"},
+      {"", "give exactly one of --box"},
+      {box + " --target-std fast", "--target-std"},
+      {box + " --glitch-rate 1", "glitch-rate"},
+      {" --box x=0.5:0.6,y=0.5:0.6,z=-0.1:0.1 --candidates-count 50", "usable candidate poses"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Run(base + c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+  }
+  EXPECT_EQ(CountFiles(), 0);  // no partial output
+}
+
+}  // namespace

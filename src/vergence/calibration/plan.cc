@@ -196,14 +196,24 @@ struct Design {
   double Gain(int c) const {
     const Eigen::MatrixXd& A = model->rows[c];
     if (A.rows() == 0) return 0.0;
-    const Eigen::MatrixXd B = A * Finv;  // m × n
-    Eigen::MatrixXd S = B * A.transpose();
+    // Up to four cameras and 32 parameters on the stack (the inner loop of the selection).
+    if (A.rows() <= 8 && A.cols() <= 32) return GainOf<8, 32>(A);
+    return GainOf<Eigen::Dynamic, Eigen::Dynamic>(A);
+  }
+
+ private:
+  template <int MaxRows, int MaxCols>
+  double GainOf(const Eigen::MatrixXd& A) const {
+    using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxCols>;
+    using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxRows>;
+    const Rows B = A * Finv;  // m × n
+    Square S = B * A.transpose();
     S.diagonal().array() += 1.0;
-    const Eigen::LLT<Eigen::MatrixXd> llt(S);
+    const Eigen::LLT<Square> llt(S);
     if (criterion == PlanCriterion::kDOptimal) {
       return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
     }
-    Eigen::MatrixXd Bc(B.rows(), model->centre_cols.size());
+    Rows Bc(B.rows(), model->centre_cols.size());
     for (size_t j = 0; j < model->centre_cols.size(); ++j) Bc.col(j) = B.col(model->centre_cols[j]);
     return (Bc.transpose() * llt.solve(Bc)).trace();
   }
@@ -735,19 +745,28 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
       return static_cast<double>(NAN);
     }
   };
+  // The predicted RMS centre σ (mm) of the rows at the joint solution.
+  const auto predicted = [&](const std::vector<int>& rows) {
+    std::vector<PlanPose> poses;
+    for (int r : rows) poses.push_back(candidates[r]);
+    const PlanPrediction p = PredictPlan(joint.rig, poses, po);
+    return p.determined ? std::sqrt(p.centre_trace_mm2 / cams) : static_cast<double>(INFINITY);
+  };
   const int n = static_cast<int>(log.samples.size());
   for (int k : eo.real_k) {
     PlanEvidence::RealSize rs;
     rs.k = k;
     po.poses = k;
-    const CalibrationPlan plan = PlanCalibration(joint.rig, candidates, po);
-    rs.planned_rows = plan.chosen;
-    std::sort(rs.planned_rows.begin(), rs.planned_rows.end());
-    rs.planner_mm = distance(rs.planned_rows);
-    rs.planner_failed = !std::isfinite(rs.planner_mm);
+    for (int c = 0; c < 2; ++c) {
+      po.criterion = static_cast<PlanCriterion>(c);
+      rs.planned_rows[c] = PlanCalibration(joint.rig, candidates, po).chosen;
+      std::sort(rs.planned_rows[c].begin(), rs.planned_rows[c].end());
+      rs.planner_mm[c] = distance(rs.planned_rows[c]);  // NaN: failed
+      rs.planner_predicted_mm[c] = predicted(rs.planned_rows[c]);
+    }
     std::mt19937_64 rng(eo.first_seed + static_cast<uint64_t>(k));
     std::vector<int> idx(n);
-    std::vector<double> dist;
+    std::vector<double> dist, pred;
     for (int draws = 0; rs.random + rs.random_failed < eo.real_subsets && draws < 100000; ++draws) {
       std::iota(idx.begin(), idx.end(), 0);
       std::shuffle(idx.begin(), idx.end(), rng);
@@ -763,15 +782,21 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
         continue;
       }
       const double d = distance(rows);
-      if (std::isfinite(d)) {
-        ++rs.random;
-        dist.push_back(d);
-        rs.random_better += d < rs.planner_mm || rs.planner_failed;
-      } else {
+      if (!std::isfinite(d)) {
         ++rs.random_failed;
+        continue;
+      }
+      ++rs.random;
+      dist.push_back(d);
+      const double p = predicted(rows);
+      pred.push_back(p);
+      for (int c = 0; c < 2; ++c) {
+        rs.random_better[c] += !(d >= rs.planner_mm[c]);
+        rs.random_predicted_better[c] += p < rs.planner_predicted_mm[c];
       }
     }
     rs.random_median_mm = util::Median(dist);
+    rs.random_predicted_median_mm = util::Median(pred);
     rs.random_p10_mm = Quantile(dist, 0.1);
     rs.random_best_mm = dist.empty() ? NAN : *std::min_element(dist.begin(), dist.end());
     ev->real.push_back(rs);
@@ -805,11 +830,6 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   po.noise_px = eo.noise_px;
   po.lost_fraction = std::min(0.99, eo.outlier_fraction + eo.drop_fraction);
   po.threads = 1;
-  const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
-  ev.planned_predicted_mm = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
-  ev.planned_log_det = plan.prediction.log_det;
-  ev.planned_path_m = plan.path_length_m;
-  const io::MotionLog plan_log = LogOfPoses(plan.poses, false);
   CalibrateOptions fast;
   fast.covariance = false;
   // The simulated logs' noise, glitches and drops, at `plan` (null: uniform) for `seed`.
@@ -823,18 +843,11 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     so.samples = eo.poses;
     return so;
   };
-  std::vector<double> planned_err, uniform_err, uniform_pred;
+  // Uniform poses, new every seed.
+  std::vector<double> uniform_err, uniform_pred;
   for (int s = 0; s < eo.seeds; ++s) {
-    SimulateOptions so = simulation(&plan_log, eo.first_seed + 1 + static_cast<uint64_t>(s));
-    try {
-      const SimulatedLog sim = SimulateLog(truth, so);
-      AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
-                         &planned_err);
-    } catch (const InputError&) {
-      ++ev.planned_failed;
-    }
-    so.plan = nullptr;
-    const SimulatedLog sim = SimulateLog(truth, so);
+    const SimulatedLog sim =
+        SimulateLog(truth, simulation(nullptr, eo.first_seed + 1 + static_cast<uint64_t>(s)));
     std::vector<PlanPose> poses;
     for (const io::MotionSample& m : sim.log.samples) {
       PlanPose pose;
@@ -850,12 +863,10 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
       ++ev.uniform_failed;
     }
   }
-  ev.planned_mean_mm = Mean(planned_err);
-  ev.planned_max_mm = Max(planned_err);
   ev.uniform_mean_mm = Mean(uniform_err);
   ev.uniform_max_mm = Max(uniform_err);
   ev.uniform_predicted_mm = Mean(uniform_pred);
-  // The σ of many random poses, and the planned poses that reach it.
+  // The σ of many random poses.
   std::vector<double> reference;
   for (int s = 0; s < eo.seeds; ++s) {
     CandidateOptions rc = co;
@@ -865,42 +876,64 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     if (p.determined) reference.push_back(1e3 * p.max_centre_std_m);
   }
   ev.reference_max_std_mm = Mean(reference);
-  PlanOptions reach = po;
-  reach.poses = 100;
-  reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
-  reach.target_quantile = 0;  // predicted against predicted
-  const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
-  ev.reach_poses = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
-  ev.reach_max_std_mm = 1e3 * reached.prediction.max_centre_std_m;
-  // A plan for the target σ.
-  PlanOptions target = po;
-  target.poses = 100;
-  target.target_std_m = eo.target_std_m;
-  const CalibrationPlan tplan = PlanCalibration(nominal, candidates, target);
-  ev.target_poses = static_cast<int>(tplan.poses.size());
-  ev.target_predicted_mm = 1e3 * tplan.prediction.max_centre_std_m;
-  ev.target_inflation = tplan.target_inflation;
-  const io::MotionLog tlog = LogOfPoses(tplan.poses, false);
-  std::vector<double> reported, err2;
-  for (int s = 0; s < eo.seeds; ++s) {
-    const SimulateOptions so = simulation(&tlog, eo.first_seed + 1000 + static_cast<uint64_t>(s));
-    try {
-      const CalibrateSummary sm =
-          Calibrate(FromMotionLog(SimulateLog(truth, so).log), &nominal, CalibrateOptions{});
-      double worst = 0;
-      for (int i = 0; i < cams; ++i) {
-        worst = std::max(worst, sm.cameras[i].std_centre_mm.maxCoeff());
-        const Eigen::Vector3d e = 1e3 * (sm.rig.cameras[i].c - truth.cameras[i].c);
-        for (int a = 0; a < 3; ++a) err2.push_back(e[a] * e[a]);
+  for (int c = 0; c < 2; ++c) {
+    po.criterion = static_cast<PlanCriterion>(c);
+    // N planned poses, simulated over the seeds.
+    const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
+    ev.planned_predicted_mm[c] = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
+    ev.planned_path_m[c] = plan.path_length_m;
+    const io::MotionLog plan_log = LogOfPoses(plan.poses, false);
+    std::vector<double> planned_err;
+    for (int s = 0; s < eo.seeds; ++s) {
+      try {
+        const SimulatedLog sim =
+            SimulateLog(truth, simulation(&plan_log, eo.first_seed + 1 + static_cast<uint64_t>(s)));
+        AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
+                           &planned_err);
+      } catch (const InputError&) {
+        ++ev.planned_failed[c];
       }
-      reported.push_back(worst);
-      ev.target_met += worst <= 1e3 * eo.target_std_m;
-    } catch (const InputError&) {
-      ++ev.target_failed;
     }
+    ev.planned_mean_mm[c] = Mean(planned_err);
+    ev.planned_max_mm[c] = Max(planned_err);
+    // The planned poses that reach the σ of many random ones.
+    PlanOptions reach = po;
+    reach.poses = 100;
+    reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
+    reach.target_quantile = 0;  // predicted against predicted
+    const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
+    ev.reach_poses[c] = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+    ev.reach_max_std_mm[c] = 1e3 * reached.prediction.max_centre_std_m;
+    // A plan for the target σ.
+    PlanOptions target = po;
+    target.poses = 100;
+    target.target_std_m = eo.target_std_m;
+    const CalibrationPlan tplan = PlanCalibration(nominal, candidates, target);
+    ev.target_poses[c] = static_cast<int>(tplan.poses.size());
+    ev.target_predicted_mm[c] = 1e3 * tplan.prediction.max_centre_std_m;
+    ev.target_inflation[c] = tplan.target_inflation;
+    const io::MotionLog tlog = LogOfPoses(tplan.poses, false);
+    std::vector<double> reported, err2;
+    for (int s = 0; s < eo.seeds; ++s) {
+      const SimulateOptions so = simulation(&tlog, eo.first_seed + 1000 + static_cast<uint64_t>(s));
+      try {
+        const CalibrateSummary sm =
+            Calibrate(FromMotionLog(SimulateLog(truth, so).log), &nominal, CalibrateOptions{});
+        double worst = 0;
+        for (int i = 0; i < cams; ++i) {
+          worst = std::max(worst, sm.cameras[i].std_centre_mm.maxCoeff());
+          const Eigen::Vector3d e = 1e3 * (sm.rig.cameras[i].c - truth.cameras[i].c);
+          for (int a = 0; a < 3; ++a) err2.push_back(e[a] * e[a]);
+        }
+        reported.push_back(worst);
+        ev.target_met[c] += worst <= 1e3 * eo.target_std_m;
+      } catch (const InputError&) {
+        ++ev.target_failed[c];
+      }
+    }
+    ev.target_reported_median_mm[c] = util::Median(reported);
+    ev.target_error_rms_mm[c] = std::sqrt(Mean(err2));
   }
-  ev.target_reported_median_mm = util::Median(reported);
-  ev.target_error_rms_mm = std::sqrt(Mean(err2));
   if (!eo.real_data_dir.empty()) MeasureReal(eo, &ev);
   ev.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return ev;

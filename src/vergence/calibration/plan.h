@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -187,34 +188,42 @@ struct PlanEvidenceOptions {
 
 struct PlanEvidence {
   PlanEvidenceOptions options;
+  // Every array: by criterion, [0] D-optimal, [1] A-optimal (static_cast<int>(PlanCriterion)).
+  using PerCriterion = std::array<double, 2>;
   // Planned against uniform (errors in mm; per camera, over seeds).
-  double planned_mean_mm = NAN, planned_max_mm = NAN, uniform_mean_mm = NAN, uniform_max_mm = NAN;
-  int planned_failed = 0, uniform_failed = 0;  // calibrations that failed (of seeds)
-  double planned_predicted_mm = NAN;  // predicted RMS centre error per camera (√(Σ var / cams))
-  double uniform_predicted_mm = NAN;  // the same, mean over the uniform draws that determine it
-  double planned_log_det = NAN;
-  double planned_path_m = NAN;
+  PerCriterion planned_mean_mm = {NAN, NAN}, planned_max_mm = {NAN, NAN};
+  std::array<int, 2> planned_failed = {0, 0};      // calibrations that failed (of seeds)
+  PerCriterion planned_predicted_mm = {NAN, NAN};  // predicted RMS centre error per camera
+  PerCriterion planned_path_m = {NAN, NAN};
+  double uniform_mean_mm = NAN, uniform_max_mm = NAN;
+  int uniform_failed = 0;
+  double uniform_predicted_mm = NAN;  // mean over the uniform draws that determine it
   // Reaching the σ of many random poses.
-  double reference_max_std_mm = NAN;  // predicted largest centre σ of reference_random poses
-  int reach_poses = 0;                // planned poses that reach it (0: not within 100)
-  double reach_max_std_mm = NAN;
+  double reference_max_std_mm = NAN;        // predicted largest centre σ of reference_random poses
+  std::array<int, 2> reach_poses = {0, 0};  // planned poses that reach it (0: not within 100)
+  PerCriterion reach_max_std_mm = {NAN, NAN};
   // The target.
-  int target_poses = 0;
-  double target_predicted_mm = NAN;  // largest predicted centre σ of the plan
-  double target_inflation = NAN;
-  int target_met = 0, target_failed = 0;   // seeds whose calibrate σ meets it; failed calibrations
-  double target_reported_median_mm = NAN;  // median over seeds of calibrate's largest centre σ
-  double target_error_rms_mm = NAN;        // RMS over seeds and centre coordinates of the error
+  std::array<int, 2> target_poses = {0, 0};
+  PerCriterion target_predicted_mm = {NAN, NAN};  // largest predicted centre σ of the plan
+  PerCriterion target_inflation = {NAN, NAN};
+  // Seeds whose calibrate σ meets it; failed calibrations.
+  std::array<int, 2> target_met = {0, 0}, target_failed = {0, 0};
+  PerCriterion target_reported_median_mm = {NAN, NAN};  // median of calibrate's largest σ
+  PerCriterion target_error_rms_mm = {NAN, NAN};        // RMS over seeds and centre coordinates
   // The real recording.
   struct RealSize {
     int k = 0;
-    double planner_mm = NAN;  // distance of the planned subset's solution from the joint
-    bool planner_failed = false;
-    int random = 0, random_failed = 0;  // subsets calibrated, and those that failed
-    int infeasible_draws = 0;           // draws refused (a camera seeing fewer than 6)
-    int random_better = 0;              // random subsets closer than the planner's
+    PerCriterion planner_mm = {NAN, NAN};          // distance of the planned subset's solution
+    std::array<int, 2> random_better = {0, 0};     // random subsets closer than the planner's
+    std::array<std::vector<int>, 2> planned_rows;  // the chosen poses (0-based rows)
+    int random = 0, random_failed = 0;             // subsets calibrated, and those that failed
+    int infeasible_draws = 0;                      // draws refused (a camera seeing fewer than 6)
     double random_median_mm = NAN, random_p10_mm = NAN, random_best_mm = NAN;
-    std::vector<int> planned_rows;  // the chosen poses (0-based rows of the recording)
+    // The same comparison on the predicted RMS centre σ (√(Σ var / cameras), mm) at the joint
+    // solution: the planner's objective rather than the distance.
+    PerCriterion planner_predicted_mm = {NAN, NAN};
+    std::array<int, 2> random_predicted_better = {0, 0};
+    double random_predicted_median_mm = NAN;
   };
   std::vector<RealSize> real;
   double real_joint_sigma_px = NAN;

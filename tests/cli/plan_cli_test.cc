@@ -24,12 +24,14 @@ int DataRows(const std::string& csv) {
 }
 
 TEST_F(PlanCli, PlansPosesThatSimulateLogAndCalibrateUse) {
-  const Result r = Run("plan-calibration --estimate " + Rig() +
-                       " --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 "
-                       "--candidates-count 800 --image-margin 20 -o " +
-                       Out("plan.csv") + " --json " + Out("plan.json"));
+  const Result r =
+      Run("plan-calibration --estimate " + Rig() +
+          " --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 "
+          "--candidates-count 800 --image-margin 20 -o " +
+          Out("plan.csv") + " --json " + Out("plan.json") + " --png " + Out("plan.png"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("plan: 12 poses from 800 candidates"), std::string::npos) << r.out;
+  EXPECT_EQ(Slurp(Out("plan.png")).substr(1, 3), "PNG");
   EXPECT_NE(r.out.find("path: "), std::string::npos);
   EXPECT_NE(r.out.find("left "), std::string::npos);
   const std::string csv = Slurp(Out("plan.csv"));

@@ -11,7 +11,7 @@
    continuous/sampled/probability/volume/image margin, accuracy-map with and without a
    covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
-   --nominal-out, calibrate --output/--report, batch done.json/params.json/manifest.json)
+   --nominal-out, calibrate --output/--report, plan-calibration --json, batch done.json/params.json/manifest.json)
    and the committed input files (data/**/*.json rigs, the batch manifest) validate
    against the schema their "format" names, and every JSON format is exercised.
 4. The schemas can fail: for one real document per format, a changed format tag, a
@@ -319,6 +319,11 @@ def run_commands(r, src):
                o + "calibrated.json", *plane_xy, "--image-margin", "20",
                "--json", o + "accuracy_cov.json"],
               {o + "accuracy_cov.json": "vergence.accuracy-map/1"})
+    # A calibration plan (with orientations and a target: every optional field filled).
+    r.run("plan-calibration", ["plan-calibration", "--estimate", "data/calibration/paper_nominal.json",
+          "--box", "x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1", "--candidates-count", "300",
+          "--orientations", "--tool-offset", "0,0,0.1", "--target-std", "1mm", "-o", o + "plan.csv",
+          "--json", o + "plan.json"], {o + "plan.json": "vergence.calibration-plan/1"})
     r.run("calibrate refine", ["calibrate", "--log", "data/calibration/paper_log.csv", "--init",
           "data/calibration/paper_nominal.json", "--refine", "intrinsics", "--loss", "huber",
           "-o", o + "calibrated_refined.json", "--report", o + "report_refined.json"],

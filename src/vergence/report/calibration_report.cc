@@ -470,6 +470,14 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
       "--poses 12 --noise-px 0.3 --glitch-rate 0.1 -o plan.csv`, then `vergence simulate-log "
       "--true data/rigs/paper.json --plan plan.csv --outliers 0.05:15:40 --drop 0.05 --seed S "
       "-o log.csv` and `vergence calibrate`.\n\n";
+  md +=
+      "![planned poses and sigma](calibration_plan.png)\n\nThe figure (`vergence "
+      "plan-calibration --estimate data/calibration/paper_nominal.json --box "
+      "x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 --glitch-rate 0.1 "
+      "--image-margin 20 -o plan.csv --png reports/calibration_plan.png`, not remade by "
+      "reproduce): the 12 D-optimal poses, numbered in path order, with the camera frusta in a "
+      "top and a side view, and the predicted σ of every parameter beside the mean σ of 20 "
+      "random 12-subsets of the candidates.\n\n";
   const char* const names[2] = {"D-optimal", "A-optimal"};
   md += "### " + std::to_string(o.poses) + " planned poses against " + std::to_string(o.poses) +
         " uniform in the same box (" + seeds + ")\n\n";
@@ -605,15 +613,16 @@ std::vector<uint8_t> PlanViewPng(const geometry::Rig& rig,
                                  const std::vector<calibration::PlanPose>& candidates,
                                  const calibration::CalibrationPlan& plan, int a, int b) {
   const char* axis = "xyz";
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const calibration::PlanPose& p : plan.poses) centre += p.position;
-  centre /= std::max<size_t>(1, plan.poses.size());
   std::vector<std::array<double, 2>> pts;
   for (const calibration::PlanPose& p : plan.poses) pts.push_back({p.position[a], p.position[b]});
   // Frusta: from each centre to the image corners at the depth of the poses' centre.
   std::vector<PolylineLayer> frusta;
   for (const geometry::Camera& cam : rig.cameras) {
-    const double depth = std::max(0.05, (cam.R * (centre - cam.c)).z() * 1.15);
+    // To just beyond the farthest planned pose.
+    double depth = 0.05;
+    for (const calibration::PlanPose& p : plan.poses) {
+      depth = std::max(depth, 1.1 * (cam.R * (p.position - cam.c)).z());
+    }
     const double w = cam.width > 0 ? cam.width : 2 * cam.K(0, 2);
     const double h = cam.height > 0 ? cam.height : 2 * cam.K(1, 2);
     std::vector<Eigen::Vector3d> far;
@@ -634,6 +643,7 @@ std::vector<uint8_t> PlanViewPng(const geometry::Rig& rig,
     for (int k = 0; k <= 4; ++k) l.points.push_back({far[k % 4][a], far[k % 4][b]});
     frusta.push_back(l);
     pts.push_back({cam.c[a], cam.c[b]});
+    for (const Eigen::Vector3d& f : far) pts.push_back({f[a], f[b]});
   }
   double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
   for (const auto& p : pts) {

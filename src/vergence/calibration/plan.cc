@@ -480,8 +480,7 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
       return p.determined && p.max_centre_std_m * inflation(p) <= options.target_std_m;
     };
     // Greedy growth until it meets the target bounds N from above (the exchange passes
-    // usually do better at a given N). Then a binary search for the smallest N whose refined plan
-    // meets it.
+    // usually do better at a given N); then the smallest N whose refined plan meets it.
     const Selected grown = Select(m, options.poses, options, [&](const std::vector<int>& set) {
       const PlanPrediction p = Predict(m, set);
       return p.determined && p.max_centre_std_m * inflation(p) <= options.target_std_m;
@@ -497,7 +496,20 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     } else {
       plan.target_met = true;
       sel = hi_sel;
-      while (hi - lo > 1) {  // lo fails (or is below the minimum), hi meets
+      // Down from the greedy bound in growing steps (the refined plans usually need only a
+      // few poses fewer), then a binary search between the last failure and the last success:
+      // lo fails (or is below the minimum), hi meets.
+      for (int step = 1; hi - lo > 1; step *= 2) {
+        const int mid = std::max(lo + 1, hi - step);
+        Selected s = Select(m, mid, options);
+        if (!meets(s)) {
+          lo = mid;
+          break;
+        }
+        hi = mid;
+        sel = std::move(s);
+      }
+      while (hi - lo > 1) {
         const int mid = (lo + hi) / 2;
         Selected s = Select(m, mid, options);
         if (meets(s)) {

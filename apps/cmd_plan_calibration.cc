@@ -4,15 +4,18 @@
 #include <cstdio>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "map_args.h"
 #include "vergence/calibration/plan.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/calibration_report.h"
+#include "vergence/stability/probability.h"
 #include "vergence/util/error.h"
 #include "vergence/util/units.h"
 
@@ -27,7 +30,57 @@ struct PlanArgs {
   double target_quantile = 0.9;
   bool orientations = false, poses_given = false;
   uint64_t seed = 1;
+  // The task: the loop's probability of stability over --region from the predicted covariance.
+  std::string region;
+  int region_samples = 5, p_samples = 200;
+  double target_p_stable = 0;
+  MapArgs map;  // --model, --period, --delay, --latency, --gain, --integral-gain
 };
+
+// The expected probability of stability over a region of set points, the truth drawn around the
+// nominal rig from a plan's predicted covariance (stability/probability.h).
+struct Task {
+  stability::MapProblem problem;
+  stability::ProbabilityOptions probability;
+  std::optional<stability::SampledOptions> sampled;
+
+  double MeanPStable(const calibration::PlanPrediction& p) const {
+    const stability::ProbabilityMap pm = stability::StabilityProbability(
+        problem, {p.parameter_names, p.covariance}, probability, sampled ? &*sampled : nullptr);
+    const std::vector<double>& v = sampled ? pm.p_disc_stable : pm.p_stable;
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? NAN : sum / static_cast<double>(v.size());
+  }
+};
+
+std::optional<Task> TaskOf(const PlanArgs& a, const geometry::Rig& nominal) {
+  if (a.region.empty()) {
+    Require(a.target_p_stable == 0, "--target-p-stable needs --region x=A:B,y=C:D,z=E:F");
+    return std::nullopt;
+  }
+  Require(nominal.cameras.size() == 2,
+          "--region: the probability of stability needs a two-camera rig (" +
+              std::to_string(nominal.cameras.size()) + " cameras in --estimate)");
+  Require(a.target_p_stable >= 0 && a.target_p_stable < 1,
+          "--target-p-stable: expected a probability in (0, 1), got " +
+              std::to_string(a.target_p_stable));
+  Require(a.region_samples >= 1 && a.region_samples <= 50, "--region-samples: must be in 1..50");
+  const calibration::Box box = calibration::ParseBox(a.region, "--region");
+  Task t;
+  t.problem.planar = false;
+  t.problem.truth = t.problem.estimate = nominal;
+  const int n = a.region_samples;
+  t.problem.x = {box.min.x(), box.max.x(), box.max.x() > box.min.x() ? n : 1};
+  t.problem.y = {box.min.y(), box.max.y(), box.max.y() > box.min.y() ? n : 1};
+  t.problem.z = {box.min.z(), box.max.z(), box.max.z() > box.min.z() ? n : 1};
+  t.probability.samples = a.p_samples;
+  t.probability.seed = a.seed;
+  t.probability.threads = a.threads;
+  ForOption("--p-samples", [&] { t.probability.Check(); });
+  if (a.map.model == "sampled") t.sampled = SampledFrom(a.map);
+  return t;
+}
 
 // "0.5mm", "0.0005m" or "0.0005" (metres).
 double ParseLength(const std::string& text, const std::string& flag) {
@@ -47,7 +100,7 @@ double ParseLength(const std::string& text, const std::string& flag) {
 }
 
 void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::PlanOptions& o,
-                  const io::RigFile& rig) {
+                  const io::RigFile& rig, double p_stable, const PlanArgs& a) {
   const calibration::PlanPrediction& p = plan.prediction;
   std::printf(
       "plan: %zu poses from %d candidates (%d usable: seen by %s), %s, %d exchange "
@@ -79,7 +132,17 @@ void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::P
     std::printf("  tool point (mm) %.3f %.3f %.3f\n", 1e3 * p.Sigma(b), 1e3 * p.Sigma(b + 1),
                 1e3 * p.Sigma(b + 2));
   }
-  if (plan.target) {
+  if (std::isfinite(p_stable)) {
+    std::string target;
+    if (a.target_p_stable > 0) {
+      target = ", target " + std::to_string(a.target_p_stable) +
+               (p_stable >= a.target_p_stable ? " met" : " NOT met");
+    }
+    std::printf("task: expected P(stable) %.4f over %s (%s model, gain %.3g, %d draws)%s\n",
+                p_stable, a.region.c_str(), a.map.model.c_str(), a.map.gain, a.p_samples,
+                target.c_str());
+  }
+  if (plan.target && o.target_std_m > 0) {
     std::printf(
         "target: every centre coordinate sigma <= %.4g mm (x %.3f for the %.0f %% "
         "quantile of the noise estimate): %s with %zu poses (largest %.4g mm, inflated "
@@ -116,6 +179,13 @@ void Run(const PlanArgs& a) {
              rig.document["tool_point"].size() == 3) {
     for (int k = 0; k < 3; ++k) o.tool_offset[k] = rig.document["tool_point"][k].get<double>();
   }
+  const std::optional<Task> task = TaskOf(a, rig.rig);
+  if (task && a.target_p_stable > 0) {
+    if (!a.poses_given) o.poses = 100;
+    o.target_accepts = [&](const calibration::PlanPrediction& p) {
+      return task->MeanPStable(p) >= a.target_p_stable;
+    };
+  }
   std::vector<calibration::PlanPose> candidates;
   std::string source;
   if (!a.candidates.empty()) {
@@ -148,6 +218,7 @@ void Run(const PlanArgs& a) {
              ", seed " + std::to_string(a.seed);
   }
   const calibration::CalibrationPlan plan = calibration::PlanCalibration(rig.rig, candidates, o);
+  const double p_stable = task ? task->MeanPStable(plan.prediction) : NAN;
   char path[96];
   std::snprintf(path, sizeof path, "path length %.4f m", plan.path_length_m);
   const std::vector<std::string> comments = {
@@ -159,7 +230,21 @@ void Run(const PlanArgs& a) {
           " in the robot base (m)"};
   PendingOutputs files;
   files.Add(a.output, calibration::PlanToCsv(plan, o.orientations, comments));
-  if (!a.json.empty()) files.Add(a.json, calibration::PlanJson(plan, o).dump(1) + "\n");
+  if (!a.json.empty()) {
+    nlohmann::json j = calibration::PlanJson(plan, o);
+    j["task"] = nullptr;
+    if (task) {
+      j["task"] = {{"region", a.region},
+                   {"region_samples", a.region_samples},
+                   {"model", a.map.model},
+                   {"gain", a.map.gain},
+                   {"draws", a.p_samples},
+                   {"mean_p_stable", p_stable},
+                   {"target_p_stable", a.target_p_stable > 0 ? nlohmann::json(a.target_p_stable)
+                                                             : nlohmann::json(nullptr)}};
+    }
+    files.Add(a.json, j.dump(1) + "\n");
+  }
   if (!a.png.empty()) {
     // Beside the plan: the mean σ of 20 random subsets of the candidates of the same size.
     const int n = static_cast<int>(plan.poses.size());
@@ -184,7 +269,7 @@ void Run(const PlanArgs& a) {
                                         std::to_string(used) + ")"));
   }
   PrintWarnings(plan.warnings);
-  if (a.output != "-" && a.json != "-") PrintSummary(plan, o, rig);
+  if (a.output != "-" && a.json != "-") PrintSummary(plan, o, rig, p_stable, a);
   files.WriteAll();
   if (a.output != "-" && a.json != "-") std::printf("wrote %s\n", a.output.c_str());
 }
@@ -244,6 +329,17 @@ void RegisterPlanCalibration(CLI::App* app) {
   cmd->add_option("--tool-offset", a->tool_offset,
                   "x,y,z nominal tracked point in the tool frame (metres; default: the rig's "
                   "tool_point, else 0)");
+  cmd->add_option("--region", a->region,
+                  "x=A:B,y=C:D,z=E:F: set points of the task; prints the loop's expected "
+                  "probability of stability there, true rigs drawn from the plan's predicted "
+                  "covariance (two-camera rigs; the map's drop4 reduction)");
+  cmd->add_option("--region-samples", a->region_samples,
+                  "grid samples per axis of --region (default 5)");
+  cmd->add_option("--p-samples", a->p_samples, "covariance draws for P(stable) (default 200)");
+  cmd->add_option("--target-p-stable", a->target_p_stable,
+                  "plan the fewest poses whose expected P(stable) over --region is at least this "
+                  "(task-optimal target; selection stays --criterion)");
+  AddSampledFlags(cmd, &a->map, true, true);
   cmd->add_option("--threads", a->threads, "threads (default 0: all cores)");
   cmd->add_option("-o,--output", a->output, "plan CSV ('-' for standard output)")->required();
   cmd->add_option("--json", a->json,

@@ -81,6 +81,32 @@ TEST_F(PlanCli, PlansOrientationsAndATargetAndChoosesAmongRecordedPoses) {
   EXPECT_EQ(DataRows(Slurp(Out("real_plan.csv"))), 8);
 }
 
+// The task: the loop's expected P(stable) over a region from the predicted covariance. At gain
+// 15.8 (the sampled loop's limit at exact calibration is 1 / (T k) = 1: k < 15.87 with T = 0.063
+// s, one sample late) calibration error matters, so fewer poses give a lower P(stable).
+TEST_F(PlanCli, TaskTargetOnTheProbabilityOfStability) {
+  const std::string base = "plan-calibration --estimate " +
+                           Src("data/calibration/paper_nominal.json") +
+                           " --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --candidates-count 1000 "
+                           "--region x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 --region-samples 3 "
+                           "--model sampled --gain 15.8 ";
+  const auto p_stable = [&](const std::string& json) {
+    return nlohmann::json::parse(Slurp(json))["task"]["mean_p_stable"].get<double>();
+  };
+  ASSERT_EQ(Run(base + "--poses 6 -o " + Out("a.csv") + " --json " + Out("a.json")).code, 0);
+  ASSERT_EQ(Run(base + "--poses 40 -o " + Out("b.csv") + " --json " + Out("b.json")).code, 0);
+  EXPECT_LT(p_stable(Out("a.json")), p_stable(Out("b.json")));
+  const Result t =
+      Run(base + "--target-p-stable 0.95 -o " + Out("t.csv") + " --json " + Out("t.json"));
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("target 0.950000 met"), std::string::npos) << t.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(Out("t.json")));
+  EXPECT_GE(j["task"]["mean_p_stable"].get<double>(), 0.95);
+  EXPECT_TRUE(j["target"]["met"].get<bool>());
+  EXPECT_TRUE(j["target"]["std_mm"].is_null());
+  EXPECT_LT(j["poses"].get<int>(), 40);
+}
+
 TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {
   const std::string base = "plan-calibration --estimate " + Rig() + " -o " + Out("p.csv");
   const std::string box = " --box x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 --candidates-count 200";
@@ -95,6 +121,7 @@ TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {
       {"", "give exactly one of --box"},
       {box + " --target-std fast", "--target-std"},
       {box + " --glitch-rate 1", "glitch-rate"},
+      {box + " --target-p-stable 0.99", "--target-p-stable needs --region"},
       {" --box x=0.5:0.6,y=0.5:0.6,z=-0.1:0.1 --candidates-count 50", "usable candidate poses"},
   };
   for (const Case& c : cases) {

@@ -473,17 +473,21 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     const double nu = 2.0 * p.observations * (1.0 - options.lost_fraction) - m.n;
     return NoiseEstimateQuantile(options.target_quantile, nu);
   };
-  if (options.target_std_m > 0) {
+  // A prediction that meets every target given.
+  const auto accepts = [&](const PlanPrediction& p) {
+    if (!p.determined) return false;
+    if (options.target_std_m > 0 && p.max_centre_std_m * inflation(p) > options.target_std_m) {
+      return false;
+    }
+    return !options.target_accepts || options.target_accepts(p);
+  };
+  if (options.target_std_m > 0 || options.target_accepts) {
     plan.target = true;
-    const auto meets = [&](const Selected& s) {
-      const PlanPrediction p = Predict(m, s.set);
-      return p.determined && p.max_centre_std_m * inflation(p) <= options.target_std_m;
-    };
+    const auto meets = [&](const Selected& s) { return accepts(Predict(m, s.set)); };
     // Greedy growth until it meets the target bounds N from above (the exchange passes
     // usually do better at a given N); then the smallest N whose refined plan meets it.
     const Selected grown = Select(m, options.poses, options, [&](const std::vector<int>& set) {
-      const PlanPrediction p = Predict(m, set);
-      return p.determined && p.max_centre_std_m * inflation(p) <= options.target_std_m;
+      return accepts(Predict(m, set));
     });
     int lo = n_min - 1, hi = static_cast<int>(grown.set.size());
     Selected hi_sel = Select(m, hi, options);
@@ -530,7 +534,7 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
                      (options.orientations ? " (the tool offset needs tilted orientations)" : "") +
                      ": widen the box or the tilt range");
   }
-  plan.target_inflation = plan.target ? inflation(plan.prediction) : 1.0;
+  plan.target_inflation = options.target_std_m > 0 ? inflation(plan.prediction) : 1.0;
   plan.criterion_value = options.criterion == PlanCriterion::kDOptimal
                              ? plan.prediction.log_det
                              : plan.prediction.centre_trace_mm2;
@@ -647,7 +651,8 @@ nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options)
   j["exchange_swaps"] = plan.greedy_swaps;
   j["views_per_camera"] = plan.prediction.views;
   if (plan.target) {
-    j["target"] = {{"std_mm", 1e3 * options.target_std_m},
+    j["target"] = {{"std_mm", options.target_std_m > 0 ? nlohmann::json(1e3 * options.target_std_m)
+                                                       : nlohmann::json(nullptr)},
                    {"quantile", options.target_quantile},
                    {"inflation", plan.target_inflation},
                    {"met", plan.target_met}};

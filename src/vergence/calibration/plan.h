@@ -30,6 +30,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -76,6 +77,19 @@ std::vector<PlanPose> SampleCandidates(const CandidateOptions& options);
 // cameras saw each.
 std::vector<PlanPose> CandidatesFromLog(const io::MotionLog& log);
 
+// The predicted covariance of a set of poses at the nominal rig.
+struct PlanPrediction {
+  std::vector<std::string> parameter_names, parameter_units;  // as calibrate.h (SI units)
+  Eigen::MatrixXd covariance;                                 // SI; empty when singular
+  bool determined = false;                                    // the information has full rank
+  double log_det = NAN;           // log det of the information, scaled units (mm, mrad)
+  double centre_trace_mm2 = NAN;  // Σ variances of every camera centre coordinate
+  double max_centre_std_m = NAN;  // the largest σ of a camera centre coordinate
+  int observations = 0;           // camera observations of the poses
+  std::vector<int> views;         // per camera: poses it sees
+  double Sigma(int j) const { return std::sqrt(covariance(j, j)); }
+};
+
 struct PlanOptions {
   int poses = 12;  // N (with a target: the most poses tried)
   // > 0: plan for a target instead of N: the smallest N whose predicted σ of every camera
@@ -95,22 +109,14 @@ struct PlanOptions {
   int min_views_per_camera = 6;  // chosen poses each camera must see (calibrate's minimum)
   bool orientations = false;     // the tool offset is estimated (needs orientations)
   Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // nominal, m, in the tool frame
+  // A target of the caller's, e.g. the loop's expected probability of stability over a region
+  // from the predicted covariance (plan-calibration --target-p-stable; computed by the stability
+  // module, which this one does not know): with it, the smallest N whose prediction it accepts
+  // (and that meets target_std_m when that is set too).
+  std::function<bool(const PlanPrediction&)> target_accepts;
   int max_exchange_passes = 20;
   int threads = 0;     // 0: all cores (util/parallel.h)
   void Check() const;  // throws InputError naming the field
-};
-
-// The predicted covariance of a set of poses at the nominal rig.
-struct PlanPrediction {
-  std::vector<std::string> parameter_names, parameter_units;  // as calibrate.h (SI units)
-  Eigen::MatrixXd covariance;                                 // SI; empty when singular
-  bool determined = false;                                    // the information has full rank
-  double log_det = NAN;           // log det of the information, scaled units (mm, mrad)
-  double centre_trace_mm2 = NAN;  // Σ variances of every camera centre coordinate
-  double max_centre_std_m = NAN;  // the largest σ of a camera centre coordinate
-  int observations = 0;           // camera observations of the poses
-  std::vector<int> views;         // per camera: poses it sees
-  double Sigma(int j) const { return std::sqrt(covariance(j, j)); }
 };
 
 struct CalibrationPlan {

@@ -23,7 +23,7 @@ namespace vergence::cli {
 namespace {
 
 struct PlanArgs {
-  std::string estimate, box, candidates, target_std, tool_offset, output, json, png;
+  std::string estimate, box, candidates, target_std, target_rot, tool_offset, output, json, png;
   std::string criterion = "d-optimal";
   int poses = 12, candidates_count = 5000, min_cameras = 0, threads = 0;
   double noise_px = 0.3, glitch_rate = 0.0, image_margin = 0.0, max_tilt_deg = 30.0;
@@ -142,6 +142,12 @@ void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::P
                 p_stable, a.region.c_str(), a.map.model.c_str(), a.map.gain, a.p_samples,
                 target.c_str());
   }
+  if (plan.target && o.target_rot_rad > 0) {
+    std::printf("target: every rotation sigma <= %.4g deg: %s (largest %.4g deg, inflated %.4g)\n",
+                util::kRadToDeg * o.target_rot_rad, plan.target_met ? "met" : "NOT met",
+                util::kRadToDeg * p.max_rotation_std_rad,
+                util::kRadToDeg * p.max_rotation_std_rad * plan.target_inflation);
+  }
   if (plan.target && o.target_std_m > 0) {
     std::printf(
         "target: every centre coordinate sigma <= %.4g mm (x %.3f for the %.0f %% "
@@ -167,11 +173,17 @@ void Run(const PlanArgs& a) {
   o.min_cameras = a.min_cameras;
   o.threads = a.threads;
   o.target_quantile = a.target_quantile;
-  if (!a.target_std.empty()) {
-    o.target_std_m = ParseLength(a.target_std, "--target-std");
-    // With a target, --poses is the most poses tried (default 100).
-    if (!a.poses_given) o.poses = 100;
+  if (!a.target_std.empty()) o.target_std_m = ParseLength(a.target_std, "--target-std");
+  if (!a.target_rot.empty()) {
+    std::string t = a.target_rot;
+    if (t.size() > 3 && t.compare(t.size() - 3, 3, "deg") == 0) t.resize(t.size() - 3);
+    const double deg = ParseDouble(t, "--target-rot");
+    Require(std::isfinite(deg) && deg > 0,
+            "--target-rot: expected a positive angle such as 0.05deg, got '" + a.target_rot + "'");
+    o.target_rot_rad = deg * util::kDegToRad;
   }
+  // With a target, --poses is the most poses tried (default 100).
+  if ((o.target_std_m > 0 || o.target_rot_rad > 0) && !a.poses_given) o.poses = 100;
   if (!a.tool_offset.empty()) {
     const std::vector<double> t = ParseDoubleList(a.tool_offset, "--tool-offset", 3);
     o.tool_offset = Eigen::Vector3d(t[0], t[1], t[2]);
@@ -306,6 +318,9 @@ void RegisterPlanCalibration(CLI::App* app) {
   cmd->add_option("--target-std", a->target_std,
                   "plan the fewest poses whose predicted sigma of every camera centre coordinate "
                   "is at most this (0.5mm, or metres)");
+  cmd->add_option("--target-rot", a->target_rot,
+                  "plan the fewest poses whose predicted sigma of every camera rotation "
+                  "component is at most this (0.05deg; degrees)");
   cmd->add_option("--target-quantile", a->target_quantile,
                   "with --target-std: inflate the predicted sigma to this quantile of "
                   "calibrate's noise estimate (default 0.9; 0: none)");

@@ -18,6 +18,7 @@
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/io/motions_csv.h"
+#include "vergence/util/units.h"
 
 namespace vergence::calibration {
 namespace {
@@ -223,6 +224,17 @@ TEST(PlanCalibration, TargetGivesTheSmallestNThatMeetsIt) {
   PlanOptions fewer = o;
   fewer.poses = n - 1;
   EXPECT_FALSE(PlanCalibration(rig, candidates, fewer).target_met) << n - 1 << " poses meet it";
+  // A rotation target: every rx, ry, rz within it.
+  PlanOptions rot = Options(60);
+  rot.target_rot_rad = 0.03 * util::kDegToRad;
+  const CalibrationPlan rplan = PlanCalibration(rig, candidates, rot);
+  ASSERT_TRUE(rplan.target_met);
+  double worst = 0;
+  for (int j : {0, 1, 2, 6, 7, 8}) worst = std::max(worst, rplan.prediction.Sigma(j));
+  EXPECT_DOUBLE_EQ(worst, rplan.prediction.max_rotation_std_rad);
+  EXPECT_LE(worst * rplan.target_inflation, rot.target_rot_rad);
+  rot.poses = static_cast<int>(rplan.poses.size()) - 1;
+  EXPECT_FALSE(PlanCalibration(rig, candidates, rot).target_met);
   // Too few poses allowed: not met, said so.
   PlanOptions few = o;
   few.poses = 6;

@@ -121,6 +121,7 @@ TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {
       {"", "give exactly one of --box"},
       {box + " --target-std fast", "--target-std"},
       {box + " --glitch-rate 1", "glitch-rate"},
+      {box + " --target-rot 0", "--target-rot: expected a positive angle"},
       {box + " --target-p-stable 0.99", "--target-p-stable needs --region"},
       {" --box x=0.5:0.6,y=0.5:0.6,z=-0.1:0.1 --candidates-count 50", "usable candidate poses"},
   };

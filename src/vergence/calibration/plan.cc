@@ -273,6 +273,11 @@ PlanPrediction Predict(const Model& m, const std::vector<int>& set) {
     out.centre_trace_mm2 += cov_scaled(j, j);
     out.max_centre_std_m = std::max(out.max_centre_std_m, std::sqrt(out.covariance(j, j)));
   }
+  out.max_rotation_std_rad = 0;
+  for (int j : m.centre_cols) {  // the rotation of a camera precedes its centre
+    out.max_rotation_std_rad =
+        std::max(out.max_rotation_std_rad, std::sqrt(out.covariance(j - 3, j - 3)));
+  }
   return out;
 }
 
@@ -410,6 +415,7 @@ std::vector<PlanPose> CandidatesFromLog(const io::MotionLog& log) {
 void PlanOptions::Check() const {
   Require(poses >= 1 && poses <= 100000, "poses: N must be in 1..100000");
   Require(std::isfinite(target_std_m) && target_std_m >= 0, "target-std: must be >= 0");
+  Require(std::isfinite(target_rot_rad) && target_rot_rad >= 0, "target-rot: must be >= 0");
   Require(std::isfinite(target_quantile) && target_quantile >= 0 && target_quantile < 1,
           "target-quantile: must be in [0, 1)");
   Require(std::isfinite(noise_px) && noise_px > 0, "noise-px: must be > 0");
@@ -479,9 +485,13 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     if (options.target_std_m > 0 && p.max_centre_std_m * inflation(p) > options.target_std_m) {
       return false;
     }
+    if (options.target_rot_rad > 0 &&
+        p.max_rotation_std_rad * inflation(p) > options.target_rot_rad) {
+      return false;
+    }
     return !options.target_accepts || options.target_accepts(p);
   };
-  if (options.target_std_m > 0 || options.target_accepts) {
+  if (options.target_std_m > 0 || options.target_rot_rad > 0 || options.target_accepts) {
     plan.target = true;
     const auto meets = [&](const Selected& s) { return accepts(Predict(m, s.set)); };
     // Greedy growth until it meets the target bounds N from above (the exchange passes
@@ -534,7 +544,8 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
                      (options.orientations ? " (the tool offset needs tilted orientations)" : "") +
                      ": widen the box or the tilt range");
   }
-  plan.target_inflation = options.target_std_m > 0 ? inflation(plan.prediction) : 1.0;
+  plan.target_inflation =
+      options.target_std_m > 0 || options.target_rot_rad > 0 ? inflation(plan.prediction) : 1.0;
   plan.criterion_value = options.criterion == PlanCriterion::kDOptimal
                              ? plan.prediction.log_det
                              : plan.prediction.centre_trace_mm2;
@@ -647,12 +658,16 @@ nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options)
   j["log_det_information"] = plan.prediction.log_det;
   j["centre_variance_sum_mm2"] = plan.prediction.centre_trace_mm2;
   j["max_centre_std_mm"] = 1e3 * plan.prediction.max_centre_std_m;
+  j["max_rotation_std_deg"] = util::kRadToDeg * plan.prediction.max_rotation_std_rad;
   j["exchange_passes"] = plan.exchange_passes;
   j["exchange_swaps"] = plan.greedy_swaps;
   j["views_per_camera"] = plan.prediction.views;
   if (plan.target) {
     j["target"] = {{"std_mm", options.target_std_m > 0 ? nlohmann::json(1e3 * options.target_std_m)
                                                        : nlohmann::json(nullptr)},
+                   {"rot_deg", options.target_rot_rad > 0
+                                   ? nlohmann::json(util::kRadToDeg * options.target_rot_rad)
+                                   : nlohmann::json(nullptr)},
                    {"quantile", options.target_quantile},
                    {"inflation", plan.target_inflation},
                    {"met", plan.target_met}};

@@ -82,11 +82,12 @@ struct PlanPrediction {
   std::vector<std::string> parameter_names, parameter_units;  // as calibrate.h (SI units)
   Eigen::MatrixXd covariance;                                 // SI; empty when singular
   bool determined = false;                                    // the information has full rank
-  double log_det = NAN;           // log det of the information, scaled units (mm, mrad)
-  double centre_trace_mm2 = NAN;  // Σ variances of every camera centre coordinate
-  double max_centre_std_m = NAN;  // the largest σ of a camera centre coordinate
-  int observations = 0;           // camera observations of the poses
-  std::vector<int> views;         // per camera: poses it sees
+  double log_det = NAN;               // log det of the information, scaled units (mm, mrad)
+  double centre_trace_mm2 = NAN;      // Σ variances of every camera centre coordinate
+  double max_centre_std_m = NAN;      // the largest σ of a camera centre coordinate
+  double max_rotation_std_rad = NAN;  // the largest σ of a camera rotation component (rad)
+  int observations = 0;               // camera observations of the poses
+  std::vector<int> views;             // per camera: poses it sees
   double Sigma(int j) const { return std::sqrt(covariance(j, j)); }
 };
 
@@ -96,6 +97,9 @@ struct PlanOptions {
   // centre coordinate (cx, cy, cz of every camera), inflated by `target_quantile` (below), is at
   // most this (m).
   double target_std_m = 0;
+  // > 0: also (or instead) every camera rotation σ (rx, ry, rz) at most this (rad), inflated
+  // the same way.
+  double target_rot_rad = 0;
   // With a target: calibrate's σ scales with the pixel noise it estimates from the residuals,
   // σ̂² ~ σ² χ²_ν / ν (ν = 2 · observations − parameters); the predicted σ is multiplied by the
   // `target_quantile` quantile of σ̂ / σ (Wilson–Hilferty), so that calibrate's σ meets the

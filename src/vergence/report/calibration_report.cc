@@ -494,15 +494,25 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
   md += "| uniform (new poses every seed) | " + F("%.3f", ev.uniform_mean_mm) + " / " +
         F("%.3f", ev.uniform_max_mm) + " | " + F("%.3f", ev.uniform_predicted_mm) + " | " +
         std::to_string(ev.uniform_failed) + " | 1 |\n\n";
-  const double best = ev.uniform_mean_mm / std::min(ev.planned_mean_mm[0], ev.planned_mean_mm[1]);
+  std::string verdict;
+  for (int c = 0; c < 2; ++c) {
+    const double r = ev.uniform_mean_mm / ev.planned_mean_mm[c];
+    verdict += std::string(c ? ", " : "") + (r >= 2 ? "met" : "not met") + " by the " + names[c] +
+               " plan (" + F("%.2f", r) + "×)";
+  }
   md += "The issue asks for a mean camera-centre error at least 2× lower than uniform poses: " +
-        std::string(best >= 2 ? "met" : "not met") + " (best " + F("%.2f", best) +
-        "×). The predicted RMS error is √(Σ of the centre variances / cameras) of the planner's "
+        verdict + " (one plan of each, one set of candidates, " + seeds +
+        "). The predicted RMS error is √(Σ of the centre variances / cameras) of "
+        "the planner's "
         "covariance at the nominal rig, with the information scaled by the " +
         F("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
-        " % of observations expected lost; it agrees with the simulated mean error to a few "
-        "per cent. Both criteria put the poses at the corners of the box, where the lever arms "
-        "are longest.\n\n";
+        " % of observations expected lost; against the simulated mean error it is off by " +
+        F("%.1f", 100 * std::abs(ev.planned_predicted_mm[0] / ev.planned_mean_mm[0] - 1)) +
+        " % (D), " +
+        F("%.1f", 100 * std::abs(ev.planned_predicted_mm[1] / ev.planned_mean_mm[1] - 1)) +
+        " % (A) and " +
+        F("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
+        " % (uniform). The D-optimal poses lie at the corners of the box (the figure).\n\n";
   md += "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
   md += "The predicted largest σ of a camera-centre coordinate with " +
         std::to_string(o.reference_random) + " random poses in the box is " +
@@ -599,9 +609,9 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
         "here (at most " +
         F("%.2f", sigma_ratio) +
         "× between the planner and the median subset). The subsets are also "
-        "part of the reference (the all-poses solution contains their poses), and the "
-        "recording's bootstrap spread exceeds its σ (spread / σ above), so model error the "
-        "planner cannot see adds to the distance.\n\n";
+        "part of the reference (the all-poses solution contains their poses), and model error "
+        "the planner cannot see (the recording's bootstrap spread / σ, above) adds to the "
+        "distance.\n\n";
   }
   return md;
 }

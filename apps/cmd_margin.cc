@@ -12,6 +12,7 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/points_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/report/map_output.h"
 #include "vergence/report/summary_json.h"
 #include "vergence/stability/margin.h"
 #include "vergence/util/error.h"
@@ -29,6 +30,8 @@ struct Args {
   stability::MarginOptions opt;
   std::string json;
   bool quiet = false;
+  bool certify = false;
+  stability::CertifiedMarginOptions certify_options;
 };
 
 void PrintPerturbation(const stability::PerturbationFamily& f, const std::vector<double>& p) {
@@ -36,6 +39,34 @@ void PrintPerturbation(const stability::PerturbationFamily& f, const std::vector
     std::printf("    %-14s %+.6g %s\n", f.names[k].c_str(), f.scales[k] * p[k],
                 f.units[k] == "factor" ? "(relative focal change)" : f.units[k].c_str());
   }
+}
+
+void RunCertified(const Args& a, const stability::MapProblem& base,
+                  const stability::PerturbationFamily& family, const stability::Region& region,
+                  nlohmann::json j) {
+  const stability::CertifiedMargin c =
+      stability::CertifyMargin(base, region, family, a.opt, a.certify_options);
+  report::AddMarginResult(&j, family, c.search);
+  j["certified"] = report::CertifiedMarginJson(c, region.is_box);
+  if (!a.json.empty()) {
+    PendingOutputs out;
+    out.Add(a.json, j.dump(2) + "\n");
+    out.WriteAll();
+    return;
+  }
+  std::printf("certified margin of %s under %s (%s model)\n",
+              region.is_box ? "every point of the box" : "the region's points", family.spec.c_str(),
+              a.map.model.c_str());
+  std::printf("  proved    rho_lo %.6g (every |p| <= rho_lo keeps the region stable)\n", c.rho_lo);
+  std::printf("  attained  rho_hi %.6g%s\n", c.rho_hi,
+              c.rho_hi_found ? " (a perturbation of this size breaks it)"
+                             : " (no destabilising perturbation up to --max-radius)");
+  std::printf(
+      "  gap       %.3g (%.3g%% of rho_hi); %s boxes in %d proofs, %.3f s (%.3f s proving)\n",
+      c.gap, 100 * c.relative_gap, Thousands(c.boxes).c_str(), c.proofs, c.seconds,
+      c.proof_seconds);
+  if (c.rho_hi_found && !c.worst_p.empty()) PrintPerturbation(family, c.worst_p);
+  std::printf("  %s\n", c.message.c_str());
 }
 
 void Run(Args a) {
@@ -69,6 +100,14 @@ void Run(Args a) {
       stability::ParseRegion(a.region, a.samples, base.planar, io::ReadPointsCsv);
   CheckOutputPaths({a.json});
   nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
+  if (a.certify) {
+    Require(std::isnan(a.radius), "--certify brackets the largest radius: leave out --radius");
+    Require(base.planar,
+            "--certify: certified margins are implemented for the planar problem (--planar L); "
+            "for rigs use the search without --certify");
+    ForOption("--certify-gap", [&] { a.certify_options.Check(); });
+    return RunCertified(a, base, family, region, j);
+  }
   if (!std::isnan(a.radius)) {
     Require(a.radius >= 0 && std::isfinite(a.radius), "--radius: must be >= 0");
     const auto start = std::chrono::steady_clock::now();
@@ -146,6 +185,16 @@ void RegisterMargin(CLI::App* app) {
   cmd->add_option("--tolerance", a->opt.radius_tolerance, "relative radius tolerance (1e-5)");
   cmd->add_option("--max-radius", a->opt.max_radius, "search limit (default 1000)");
   cmd->add_option("--seed", a->opt.seed, "seed for the stochastic algorithms (default 1)");
+  cmd->add_flag("--certify", a->certify,
+                "bracket the largest radius: rho_lo proved by outward-rounded interval bounds "
+                "(branch and bound over region x perturbation; a box region is proved as a "
+                "continuum) and rho_hi attained by the search; planar problem "
+                "(docs/method.md, Certified stability)");
+  cmd->add_option("--certify-gap", a->certify_options.relative_gap,
+                  "with --certify: stop the bisection on rho_lo at this relative gap (1e-3)");
+  cmd->add_option("--certify-boxes", a->certify_options.max_boxes,
+                  "with --certify: boxes per radius tried before it counts as not proved "
+                  "(2000000)");
   cmd->add_option("--json", a->json, "write the result as JSON ('-' for standard output)");
   AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });

@@ -1,5 +1,6 @@
 // vergence stability-map planar|rig: maps of M(r, q, q̂) over a grid, continuous or
 // sampled with delay.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -9,6 +10,7 @@
 #include "vergence/io/covariance_json.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/map_output.h"
+#include "vergence/stability/certify.h"
 #include "vergence/stability/probability.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -52,12 +54,31 @@ void PrintSummary(const stability::StabilityMap& map, const std::string& what) {
               map.threads_used == 1 ? "" : "s");
 }
 
+void PrintCertified(const stability::CertifiedMap& c) {
+  const char* unit = c.measure_dim == 3 ? "m^3" : c.measure_dim == 2 ? "m^2" : "m";
+  std::printf("  certified     %s model, cells down to %g m (%s boxes, %.3f s)\n",
+              c.options.sampled ? "sampled" : "continuous", c.options.min_cell,
+              Thousands(c.boxes).c_str(), c.seconds);
+  for (int k = 0; k < stability::kCellLabelCount; ++k) {
+    std::printf("    %-16s %s cells, measure %.6g %s (%.2f%%)\n",
+                stability::ToString(static_cast<stability::CellLabel>(k)),
+                Thousands(c.cells[k]).c_str(), c.measure[k], unit,
+                c.total_measure > 0 ? 100 * c.measure[k] / c.total_measure : 0.0);
+  }
+}
+
 void Run(const Args& a, bool planar) {
   ResolvedMap r = planar ? ResolvePlanar(a.map) : ResolveRig(a.map);
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.vti});
   const bool sampled = a.map.model == "sampled";
   stability::MapOptions mo = MapOptionsFrom(a.map, r.problem);
+  // Certification options, validated before any work.
+  stability::CertifyOptions co;
+  if (a.map.certify || !std::isnan(a.map.certify_min_cell)) {
+    co = CertifyOptionsFrom(a.map, r.problem);
+    co.progress = !a.quiet;
+  }
   mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty() || !a.vti.empty();
   // One progress line: the draws' when there are any (each draw is a map), else the map's.
   mo.progress = !a.quiet && a.map.covariance.empty();
@@ -72,6 +93,9 @@ void Run(const Args& a, bool planar) {
     so = SampledFrom(a.map);
     stability::ApplySampledModel(&map, so, a.map.threads);
   }
+  stability::CertifiedMap cert;
+  if (a.map.certify) cert = stability::CertifyMap(r.problem, co);
+  const std::vector<uint8_t>* certified = a.map.certify ? &cert.label : nullptr;
   stability::ProbabilityMap prob;
   std::vector<report::ExtraColumn> extra;
   if (!a.map.covariance.empty()) {
@@ -93,6 +117,7 @@ void Run(const Args& a, bool planar) {
                                                          a.map.seed, map.visible);
   if (!a.out.Any() && a.vti.empty()) {
     PrintSummary(map, r.headline);
+    if (a.map.certify) PrintCertified(cert);
     if (!a.map.covariance.empty()) {
       std::printf(
           "  p_stable      mean %.4f over all points, %d draws, max std. error %.4f (%.2f s)\n",
@@ -102,10 +127,20 @@ void Run(const Args& a, bool planar) {
     return;
   }
   PendingOutputs files;
-  if (!a.out.csv.empty()) files.Add(a.out.csv, report::MapCsv(map, extra));
-  if (!a.vti.empty()) files.Add(a.vti, report::MapVti(map, extra));
+  if (!a.out.csv.empty()) files.Add(a.out.csv, report::MapCsv(map, extra, certified));
+  if (!a.vti.empty()) {
+    std::vector<report::ExtraColumn> columns = extra;
+    if (certified) columns.push_back({"certified_code", {certified->begin(), certified->end()}});
+    files.Add(a.vti, report::MapVti(map, columns));
+  }
   if (!a.out.png.empty()) {
-    if (!a.map.covariance.empty()) {
+    if (a.map.certify) {
+      r.figure.field = report::CertifiedField(cert);
+      char title[120];
+      std::snprintf(title, sizeof(title), "; certified%s, min cell %g m",
+                    co.sampled ? " (sampled)" : "", co.min_cell);
+      r.figure.title += title;
+    } else if (!a.map.covariance.empty()) {
       report::FigureField& f = r.figure.field;
       f.values = sampled ? prob.p_disc_stable : prob.p_stable;
       f.hatch.resize(map.Points());
@@ -134,7 +169,11 @@ void Run(const Args& a, bool planar) {
     files.Add(a.out.png, report::RenderMapPng(map, r.figure));
   }
   if (!a.out.json.empty()) {
-    files.Add(a.out.json, report::StabilityMapJson(map, r.inputs, probability).dump(2) + "\n");
+    files.Add(a.out.json, report::StabilityMapJson(
+                              map, r.inputs, probability,
+                              a.map.certify ? report::CertifiedJson(cert) : nlohmann::json())
+                                  .dump(2) +
+                              "\n");
   }
   files.WriteAll();
 }
@@ -153,11 +192,14 @@ void RegisterStabilityMap(CLI::App* app) {
     CLI::App* sub = AddGeometrySubcommand(cmd, planar, &a->map);
     if (!planar) AddCovarianceFlags(sub, &a->map);
     AddSampledFlags(sub, &a->map, /*with_model=*/true, /*with_gain=*/true);
+    AddCertifyFlags(sub, &a->map);
     AddOutputFlags(sub, &a->out);
-    sub->add_option("--vti", a->vti,
-                    "write the map as VTK ImageData (.vti, for ParaView): point arrays valid, "
-                    "stable, min_real_eig, and disc_stable, max_root_modulus (--model sampled), "
-                    "p_stable (--covariance)");
+    sub->add_option(
+        "--vti", a->vti,
+        "write the map as VTK ImageData (.vti, for ParaView): point arrays valid, "
+        "stable, min_real_eig, and disc_stable, max_root_modulus (--model sampled), "
+        "p_stable (--covariance), certified_code (--certify: 0 undecided, 1 proved_stable, "
+        "2 proved_unstable, 3 invalid)");
     AddQuietFlag(sub, &a->quiet);
     sub->callback([a, planar] { Run(*a, planar); });
   }

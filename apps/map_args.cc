@@ -1,6 +1,8 @@
 #include "map_args.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 
 #include "cli_common.h"
 #include "vergence/control/reduction.h"
@@ -104,6 +106,51 @@ void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain)
                   "fraction f (the command acts from (n + d + f) T; docs/method.md)");
   if (with_gain) app->add_option("--gain", a->gain, "proportional gain k (1/s, default 1)");
   app->add_option("--integral-gain", a->integral_gain, "integral gain k2 (default 0: P control)");
+}
+
+void AddCertifyFlags(CLI::App* app, MapArgs* a) {
+  app->add_flag("--certify", a->certify,
+                "also prove each grid cell (the box around a sample, half a step each way) "
+                "proved_stable, proved_unstable, invalid or undecided by outward-rounded "
+                "interval bounds on the Routh-Hurwitz conditions (--model sampled: the "
+                "Schur-Cohn conditions of the sampled loop); drop1..drop4 on rigs "
+                "(docs/method.md, Certified stability)");
+  app->add_option("--certify-min-cell", a->certify_min_cell,
+                  "with --certify: halve undecided cells while their widest side is longer "
+                  "than this (m; default 1/32 of the finest grid step; 0: no subdivision)");
+}
+
+stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
+                                             const stability::MapProblem& problem) {
+  Require(a.certify || std::isnan(a.certify_min_cell), "--certify-min-cell needs --certify");
+  Require(a.covariance.empty(), "--certify proves a map for one true rig: leave out --covariance");
+  std::string why;
+  const bool can = stability::CanCertify(problem, &why);  // before the message is built
+  Require(can, "--" + why);
+  stability::CertifyOptions o;
+  o.threads = a.threads;
+  if (std::isnan(a.certify_min_cell)) {
+    double step = std::numeric_limits<double>::infinity();
+    for (const GridAxis* axis : {&problem.x, &problem.y, &problem.z}) {
+      if (axis->n > 1) step = std::min(step, axis->Step());
+    }
+    o.min_cell = std::isfinite(step) ? step / 32 : 0.0;
+  } else {
+    Require(std::isfinite(a.certify_min_cell) && a.certify_min_cell >= 0,
+            "--certify-min-cell: expected a length >= 0 (m)");
+    o.min_cell = a.certify_min_cell;
+  }
+  if (a.model == "sampled") {
+    o.sampled = true;
+    o.sampled_options = SampledFrom(a);
+    Require(o.sampled_options.integral_gain == 0,
+            "--certify with --model sampled: P control only (no --integral-gain)");
+    Require(o.sampled_options.delay_fraction == 0,
+            "--certify with --model sampled: a whole-sample delay (--delay, or a --latency "
+            "that is a whole number of periods)");
+  }
+  ForOption("--certify", [&] { o.Check(); });
+  return o;
 }
 
 stability::SampledOptions SampledFrom(const MapArgs& a) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "vergence/report/map_output.h"
+#include "vergence/stability/certify.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/stability/map.h"
 
@@ -34,6 +35,9 @@ struct MapArgs {
   double period = 0.063, gain = 1.0, integral_gain = 0.0;
   int delay = -1;        // -1: not given (1 sample, or from --latency)
   double latency = NAN;  // --latency: total latency (s), fractional samples allowed
+  // certified map (stability-map --certify)
+  bool certify = false;
+  double certify_min_cell = NAN;  // NaN: 1/32 of the finest grid step
 };
 
 struct ResolvedMap {
@@ -74,6 +78,13 @@ void ResolveRigGrid(const MapArgs& a, ResolvedMap* resolved);
 nlohmann::json SliceJson(const MapArgs& a);
 // Two cameras of a rig file (--cameras A,B of a larger rig).
 geometry::Rig LoadStereo(const std::string& path, const std::string& cameras);
+
+// --certify, --certify-min-cell (stability-map).
+void AddCertifyFlags(CLI::App* app, MapArgs* a);
+// The certification options of the flags for a resolved problem (validated; throws
+// InputError naming the flag): the sampled loop when --model sampled, the minimum cell.
+stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
+                                             const stability::MapProblem& problem);
 
 // The sampled options from the flags (validated).
 stability::SampledOptions SampledFrom(const MapArgs& a);

@@ -23,6 +23,8 @@ vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/pla
               stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc
               stability/compare_test.cc stability/criteria_test.cc stability/sampled_kernel_test.cc
               stability/geometry_property_test.cc stability/accuracy_test.cc DEPS vergence_stability vergence_io)
+vergence_test(certify_test SOURCES stability/certify_test.cc stability/interval_test.cc
+              DEPS vergence_stability vergence_io vergence_sim)
 vergence_test(report_test SOURCES report/plot_test.cc report/plot_layout_test.cc report/contour_test.cc
               DEPS vergence_report vergence_imaging opencv_core opencv_imgproc)
 vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc sim/robot_test.cc
@@ -32,6 +34,7 @@ vergence_test(imaging_test SOURCES imaging/render_test.cc imaging/tracker_test.c
               imaging/image_file_test.cc DEPS vergence_imaging vergence_io opencv_imgcodecs)
 vergence_test(cli_test SOURCES cli/cli_test.cc cli/words_cli_test.cc cli/map_cli_test.cc DEPS vergence_util
               nlohmann_json::nlohmann_json)
+vergence_test(certify_cli_test SOURCES cli/certify_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc

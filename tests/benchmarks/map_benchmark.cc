@@ -14,7 +14,9 @@
 
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
+#include "vergence/geometry/perturb.h"
 #include "vergence/stability/accuracy.h"
+#include "vergence/stability/certify.h"
 #include "vergence/stability/map.h"
 #include "vergence/stability/margin.h"
 #include "vergence/stability/probability.h"
@@ -225,6 +227,64 @@ void BM_SampledKernelRow(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 BENCHMARK(BM_SampledKernelRow)->Arg(1)->Arg(2);
+
+// Certified maps (issue 14 §1: a 600 x 600 planar map in under 10 s and a 64³ rig volume in
+// under 60 s on one core): CertifyMap with subdivision to 1/32 of the grid step (the
+// command's default), one thread. Counters: the cells, the boxes evaluated, the undecided
+// fraction of the measure.
+void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
+  state.counters["boxes"] = static_cast<double>(m.boxes);
+  state.counters["undecided_fraction"] =
+      m.measure[static_cast<int>(CellLabel::kUndecided)] / m.total_measure;
+  state.counters["proved_stable_fraction"] =
+      m.measure[static_cast<int>(CellLabel::kProvedStable)] / m.total_measure;
+}
+
+// One thread, the command's default minimum cell (1/32 of the step); range(0) != 0: the
+// sampled loop (T = 0.063 s, d = 1, k = 1).
+CertifiedMap RunCertified(benchmark::State& state, const MapProblem& p) {
+  CertifyOptions o;
+  o.threads = 1;
+  o.min_cell = p.x.Step() / 32;
+  o.sampled = state.range(0) != 0;
+  o.sampled_options.period = 0.063;
+  o.sampled_options.gain = 1.0;
+  o.sampled_options.delay = 1;
+  CertifiedMap m;
+  for (auto _ : state) {
+    m = CertifyMap(p, o);
+    benchmark::DoNotOptimize(m.label.data());
+  }
+  return m;
+}
+
+void BM_CertifiedPlanarMap(benchmark::State& state) {
+  MapProblem p;
+  p.planar = true;
+  p.planar_problem.truth = {2.0, 15 * kDeg, -15 * kDeg};
+  p.planar_problem.estimate = {2.0, 0, 0};
+  p.x = GridAxis{-3, 3, 600};
+  p.z = GridAxis{0.05, 6, 600};
+  const CertifiedMap m = RunCertified(state, p);
+  state.SetItemsProcessed(state.iterations() * p.x.n * p.z.n);
+  CertifiedCounters(state, m);
+}
+BENCHMARK(BM_CertifiedPlanarMap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CertifiedRigVolume(benchmark::State& state) {
+  MapProblem p;
+  p.planar = false;
+  p.estimate = testing::PaperRig();
+  p.truth = geometry::ApplyPerturbation(p.estimate, "inward=3,left.pitch=1");
+  p.projection = control::Reduction::kDrop4;
+  p.x = GridAxis{-0.15, 0.15, 64};
+  p.y = GridAxis{-0.15, 0.15, 64};
+  p.z = GridAxis{-0.15, 0.15, 64};
+  const CertifiedMap m = RunCertified(state, p);
+  state.SetItemsProcessed(state.iterations() * p.x.n * p.y.n * p.z.n);
+  CertifiedCounters(state, m);
+}
+BENCHMARK(BM_CertifiedRigVolume)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace vergence::stability

@@ -22,14 +22,18 @@ void AppendPosition(std::string* out, double x, double y, double z) {
   io::AppendNumber(out, z);
 }
 
-std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra) {
+std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra,
+                   const std::vector<uint8_t>* certified) {
   VERGENCE_CHECK(!map.eig.empty() || map.Points() == 0, "CSV output needs eigenvalues");
+  VERGENCE_CHECK(!certified || static_cast<int64_t>(certified->size()) == map.Points(),
+                 "a certified label per point");
   std::string out;
   out.reserve(static_cast<size_t>(map.Points()) * (map.dim == 3 ? 110 : 70) + 100);
   out += "x,y,z,valid,stable,eig1_re,eig1_im,eig2_re,eig2_im";
   if (map.dim == 3) out += ",eig3_re,eig3_im";
   if (map.HasSampled()) out += ",disc_stable,damping,max_root_modulus";
   for (const ExtraColumn& c : extra) out += "," + c.name;
+  if (certified) out += ",certified";
   const bool visibility = map.HasVisibility(), reasons = !map.reason.empty();
   if (visibility) out += ",visible";
   if (reasons) out += ",reason";
@@ -59,6 +63,10 @@ std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraCo
     for (const ExtraColumn& c : extra) {
       out += ',';
       if (std::isfinite(c.values[i])) io::AppendNumber(&out, c.values[i]);
+    }
+    if (certified) {
+      out += ',';
+      out += stability::ToString(static_cast<stability::CellLabel>((*certified)[i]));
     }
     if (visibility) out += map.visible[i] ? ",1" : ",0";
     if (reasons) {
@@ -239,12 +247,88 @@ nlohmann::json ProbabilityJson(const stability::ProbabilityMap& prob,
 }
 
 nlohmann::json StabilityMapJson(const stability::StabilityMap& map, const nlohmann::json& inputs,
-                                const nlohmann::json& probability) {
+                                const nlohmann::json& probability,
+                                const nlohmann::json& certified) {
   nlohmann::json j = MapSummary(map);
   j["format"] = "vergence.stability-map/1";
   j["inputs"] = inputs;
   if (!probability.is_null()) j["probability"] = probability;
+  if (!certified.is_null()) j["certified"] = certified;
   return j;
+}
+
+nlohmann::json CertifiedJson(const stability::CertifiedMap& c) {
+  nlohmann::json cells = nlohmann::json::object(), measure = nlohmann::json::object(),
+                 fraction = nlohmann::json::object();
+  for (int k = 0; k < stability::kCellLabelCount; ++k) {
+    const char* name = stability::ToString(static_cast<stability::CellLabel>(k));
+    cells[name] = c.cells[k];
+    measure[name] = c.measure[k];
+    fraction[name] = c.total_measure > 0 ? c.measure[k] / c.total_measure : 0.0;
+  }
+  nlohmann::json j = {
+      {"model", c.options.sampled ? "sampled" : "continuous"},
+      {"criterion", c.options.sampled
+                        ? "Schur-Cohn on interval coefficients of the sampled loop with delay"
+                        : "Routh-Hurwitz on interval bounds of the closed-loop matrix"},
+      {"cell",
+       "the box around each sample: midpoints to its neighbours, half a step beyond "
+       "the first and last samples; the fixed coordinate of a plane"},
+      {"measure_dimension", c.measure_dim},
+      {"measure_unit", c.measure_dim == 3   ? "m^3"
+                       : c.measure_dim == 2 ? "m^2"
+                                            : "m"},
+      {"min_cell", c.options.min_cell},
+      {"cells", cells},
+      {"measure", measure},
+      {"measure_fraction", fraction},
+      {"total_measure", c.total_measure},
+      {"boxes", c.boxes},
+      {"max_depth", c.max_depth},
+      {"finest_cell", std::isfinite(c.finest_cell) ? c.finest_cell : 0.0},
+      {"seconds", c.seconds},
+      {"threads", c.threads_used}};
+  if (c.options.sampled) {
+    j["sampled"] = {{"period", c.options.sampled_options.period},
+                    {"delay", c.options.sampled_options.delay},
+                    {"gain", c.options.sampled_options.gain}};
+  }
+  return j;
+}
+
+nlohmann::json CertifiedMarginJson(const stability::CertifiedMargin& c, bool region_continuous) {
+  return {{"rho_lo", c.rho_lo},
+          {"rho_hi", c.rho_hi},
+          {"rho_hi_found", c.rho_hi_found},
+          {"gap", c.gap},
+          {"relative_gap", c.relative_gap},
+          {"region_continuous", region_continuous},
+          {"boxes", c.boxes},
+          {"proofs", c.proofs},
+          {"seconds", c.seconds},
+          {"proof_seconds", c.proof_seconds},
+          {"message", c.message}};
+}
+
+FigureField CertifiedField(const stability::CertifiedMap& c) {
+  FigureField f;
+  f.values.resize(c.label.size());
+  f.hatch.resize(c.label.size());
+  for (size_t i = 0; i < c.label.size(); ++i) {
+    const auto l = static_cast<stability::CellLabel>(c.label[i]);
+    f.values[i] = l == stability::CellLabel::kProvedStable     ? 1.0
+                  : l == stability::CellLabel::kProvedUnstable ? -1.0
+                  : l == stability::CellLabel::kUndecided      ? 0.0
+                                                               : NAN;
+    f.hatch[i] = l == stability::CellLabel::kUndecided;
+  }
+  f.label = "certified cell: +1 proved stable, -1 proved unstable";
+  f.hatch_label = "undecided";
+  f.masked_label = "invalid (or M undefined at the sample)";
+  f.diverging = true;
+  f.vmin = -1;
+  f.vmax = 1;
+  return f;
 }
 
 nlohmann::json GainBoundsMapJson(const stability::StabilityMap& map,

@@ -13,8 +13,10 @@
 
 #include "vergence/geometry/rig.h"
 #include "vergence/report/plot.h"
+#include "vergence/stability/certify.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/stability/map.h"
+#include "vergence/stability/margin.h"
 #include "vergence/stability/probability.h"
 
 namespace vergence::report {
@@ -30,9 +32,17 @@ void AppendPosition(std::string* out, double x, double y, double z);
 
 // x,y,z,valid,stable,eig1_re,eig1_im,... (eigenvalue columns empty where not valid),
 // then disc_stable,damping,max_root_modulus when the sampled model was applied, then
-// `extra`, then visible (0/1, when the map has visibility) and reason (the token of
-// control::PointStatus: ok where valid). The map must hold eigenvalues.
-std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {});
+// `extra`, then certified (the stability::CellLabel token of the sample's cell, when
+// `certified` is given: one label per point), then visible (0/1, when the map has
+// visibility) and reason (the token of control::PointStatus: ok where valid). The map must
+// hold eigenvalues.
+std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraColumn>& extra = {},
+                   const std::vector<uint8_t>* certified = nullptr);
+
+// The "certified" block of a stability map (stability-map --certify): the model, the cell
+// definition, the minimum cell, grid cells per label, the measure (area m² or volume m³) of
+// the pieces proved in each class, boxes evaluated, depth, seconds.
+nlohmann::json CertifiedJson(const stability::CertifiedMap& certified);
 
 // The map as VTK ImageData XML (.vti, for ParaView and VTK's vtkXMLImageDataReader): the grid's
 // extent, origin and spacing (1 along an axis with one sample), and point arrays `valid` and
@@ -57,10 +67,11 @@ nlohmann::json ProbabilityJson(const stability::ProbabilityMap& probability,
                                const std::vector<std::string>& parameters, uint64_t seed,
                                const std::vector<uint8_t>& visible = {});
 
-// "format": "vergence.stability-map/1": MapSummary, the map's `inputs`, and `probability`
-// (ProbabilityJson) unless null.
+// "format": "vergence.stability-map/1": MapSummary, the map's `inputs`, `probability`
+// (ProbabilityJson) and `certified` (CertifiedJson) unless null.
 nlohmann::json StabilityMapJson(const stability::StabilityMap& map, const nlohmann::json& inputs,
-                                const nlohmann::json& probability = nullptr);
+                                const nlohmann::json& probability = nullptr,
+                                const nlohmann::json& certified = nullptr);
 
 // "format": "vergence.gain-bounds-map/1": MapSummary plus the sampled loop and the k_max
 // statistics over the valid points (NaN: none finite) computed in `gain_seconds`.
@@ -95,6 +106,15 @@ struct FigureField {
   bool diverging = false;                    // symmetric about 0, else viridis
   double vmin = NAN, vmax = NAN;             // NaN: from the 10th/90th percentiles
 };
+
+// The "certified" block of vergence.margin/1 (margin --certify): the proved and attained
+// radii, the gap, the work and its time.
+nlohmann::json CertifiedMarginJson(const stability::CertifiedMargin& margin,
+                                   bool region_continuous);
+
+// The figure field of a certified map: +1 proved stable, −1 proved unstable, 0 undecided
+// (hatched), NaN invalid (masked), with the legend entries.
+FigureField CertifiedField(const stability::CertifiedMap& certified);
 
 // The rig's cameras in a figure spanned by W's axes h and v (0 = x, 1 = y, 2 = z): centres
 // and optical axes projected into the plane (a zero axis where it is normal to the plane).

@@ -10,6 +10,7 @@
 #include <nlopt.hpp>
 
 #include "vergence/geometry/perturb.h"
+#include "vergence/stability/certify.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/criteria.h"
 #include "vergence/util/atomic_file.h"
@@ -233,6 +234,11 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
         seen[0] && seen[2] && (seen[1] || planar),
         "region: a box needs x, y and z ranges" + std::string(planar ? " (planar: x and z)" : ""));
     RequireRegionSize(static_cast<double>(axes[0].n) * axes[1].n * axes[2].n, spec_in);
+    r.is_box = true;
+    for (int a = 0; a < 3; ++a) {
+      r.box_lo(a) = axes[a].min;
+      r.box_hi(a) = axes[a].max;
+    }
     for (int k = 0; k < axes[2].n; ++k) {
       for (int j = 0; j < axes[1].n; ++j) {
         for (int i = 0; i < axes[0].n; ++i) {
@@ -513,6 +519,187 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
   res.worst = at_hi;
   res.message = "converged: radius within a relative " + std::to_string(o.radius_tolerance);
   return done();
+}
+
+void CertifiedMarginOptions::Check() const {
+  Require(relative_gap > 0 && relative_gap < 1, "certify gap: expected a fraction in (0, 1)");
+  Require(max_boxes >= 1, "certify boxes: expected at least 1");
+}
+
+namespace {
+
+// A box of the branch and bound: the region part (x, z) and the perturbation part.
+struct MarginBox {
+  Interval x, z;
+  std::vector<Interval> p;
+};
+
+// The smallest |p| over a perturbation box (its point nearest the origin), rounded down.
+double MinNorm(const std::vector<Interval>& p) {
+  double s = 0;
+  for (const Interval& v : p) {
+    const double d = v.lo > 0 ? v.lo : v.hi < 0 ? -v.hi : 0.0;
+    s += d * d;
+  }
+  return std::sqrt(s) * (1 - 1e-15);
+}
+
+// The true planar calibration of a perturbation box (family applied in interval arithmetic:
+// degrees times an enclosure of π/180).
+Certifier::PlanarIntervalCalibration TruthOf(const PerturbationFamily& f,
+                                             const std::vector<Interval>& p,
+                                             const PlanarCalibration& est) {
+  const Interval deg(NextDown(kDeg), NextUp(kDeg));
+  Certifier::PlanarIntervalCalibration t{est.baseline, est.theta1, est.theta2};
+  for (int j = 0; j < f.Dim(); ++j) {
+    const Interval v = Interval(f.scales[j]) * p[j];
+    switch (f.planar[j]) {
+      case PlanarParameter::kInward:
+        t.theta1 += v * deg;
+        t.theta2 -= v * deg;
+        break;
+      case PlanarParameter::kTheta1:
+        t.theta1 += v * deg;
+        break;
+      case PlanarParameter::kTheta2:
+        t.theta2 += v * deg;
+        break;
+      case PlanarParameter::kBaseline:
+        t.baseline += v;
+        break;
+    }
+  }
+  return t;
+}
+
+CertifyOptions CertifyOptionsOf(const MarginOptions& o) {
+  CertifyOptions c;
+  c.threads = 1;
+  if (o.model == MarginModel::kSampled) {
+    c.sampled = true;
+    c.sampled_options = o.sampled;
+  }
+  return c;
+}
+
+}  // namespace
+
+bool ProveStableBall(const MapProblem& base, const Region& region, const PerturbationFamily& family,
+                     double radius, const MarginOptions& o, int64_t max_boxes, int64_t* boxes) {
+  Require(base.planar, "margin --certify: certified margins are for the planar problem (--planar)");
+  const Certifier certifier(base, CertifyOptionsOf(o));
+  const int m = family.Dim();
+  const Interval ball_axis(family.one_sided ? 0.0 : -radius, radius);
+  std::vector<MarginBox> stack;
+  if (region.is_box) {
+    stack.push_back({Interval(region.box_lo.x(), region.box_hi.x()),
+                     Interval(region.box_lo.z(), region.box_hi.z()),
+                     std::vector<Interval>(m, ball_axis)});
+  } else {
+    for (const Eigen::Vector3d& r : region.points) {
+      stack.push_back({Interval(r.x()), Interval(r.z()), std::vector<Interval>(m, ball_axis)});
+    }
+  }
+  const double region_scale = region.is_box
+                                  ? std::max({region.box_hi.x() - region.box_lo.x(),
+                                              region.box_hi.z() - region.box_lo.z(), 1e-300})
+                                  : 1.0;
+  int64_t count = 0;
+  bool proved = true;
+  while (!stack.empty()) {
+    MarginBox b = std::move(stack.back());
+    stack.pop_back();
+    if (m > 1 && MinNorm(b.p) > radius) continue;  // outside the ball
+    if (++count > max_boxes) {
+      proved = false;
+      break;
+    }
+    const CellLabel l =
+        certifier.PlanarBox(TruthOf(family, b.p, base.planar_problem.estimate), b.x, b.z);
+    if (l == CellLabel::kProvedStable) continue;
+    if (l != CellLabel::kUndecided) {
+      proved = false;  // a part proved unstable or unseen: not provable at this radius
+      break;
+    }
+    // Split the widest side, relative to the region's size and to the radius.
+    int which = -1;  // -2: x, -1: z, j >= 0: p_j
+    double widest = region.is_box ? b.x.Width() / region_scale : 0.0;
+    which = -2;
+    if (region.is_box && b.z.Width() / region_scale > widest) {
+      widest = b.z.Width() / region_scale;
+      which = -1;
+    }
+    for (int j = 0; j < m; ++j) {
+      const double w = b.p[j].Width() / std::max(radius, 1e-300);
+      if (w > widest) {
+        widest = w;
+        which = j;
+      }
+    }
+    if (!(widest > 1e-12)) {  // nothing left to split: cannot be proved
+      proved = false;
+      break;
+    }
+    MarginBox lo = b, hi = std::move(b);
+    Interval& side_lo = which == -2 ? lo.x : which == -1 ? lo.z : lo.p[which];
+    Interval& side_hi = which == -2 ? hi.x : which == -1 ? hi.z : hi.p[which];
+    const double mid = side_lo.Mid();
+    side_lo.hi = mid;
+    side_hi.lo = mid;
+    stack.push_back(std::move(lo));
+    stack.push_back(std::move(hi));
+  }
+  if (boxes) *boxes += count;
+  return proved;
+}
+
+CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
+                              const PerturbationFamily& family, const MarginOptions& o,
+                              const CertifiedMarginOptions& c) {
+  o.Check();
+  c.Check();
+  Require(base.planar, "margin --certify: certified margins are for the planar problem (--planar)");
+  if (o.model == MarginModel::kSampled) {
+    Require(o.sampled.integral_gain == 0 && o.sampled.delay_fraction == 0,
+            "margin --certify with --model sampled: P control with a whole-sample delay");
+  }
+  Require(!region.points.empty(), "region: no points");
+  const auto start = std::chrono::steady_clock::now();
+  CertifiedMargin out;
+  out.search = LargestStableRadius(base, region, family, o);
+  out.rho_hi_found = !out.search.unbounded && out.search.nominal_margin > 0;
+  out.rho_hi = out.search.unbounded ? o.max_radius : out.search.worst.radius;
+  out.worst_p = out.search.worst.p;
+  const auto proofs = std::chrono::steady_clock::now();
+  if (!(out.search.nominal_margin > 0)) {
+    out.rho_hi = 0;
+    out.message = "the region is not stable even with exact calibration: margin 0";
+  } else {
+    double lo = 0, hi = out.rho_hi;
+    ++out.proofs;
+    if (!ProveStableBall(base, region, family, 0.0, o, c.max_boxes, &out.boxes)) {
+      out.message = "the exact calibration could not be proved stable over the region";
+    } else {
+      while (hi - lo > c.relative_gap * hi) {
+        const double mid = 0.5 * (lo + hi);
+        ++out.proofs;
+        if (ProveStableBall(base, region, family, mid, o, c.max_boxes, &out.boxes)) {
+          lo = mid;
+        } else {
+          hi = mid;
+        }
+      }
+      out.message =
+          "bisection on the proved radius to a relative " + std::to_string(c.relative_gap);
+    }
+    out.rho_lo = lo;
+  }
+  out.gap = out.rho_hi - out.rho_lo;
+  out.relative_gap = out.rho_hi > 0 ? out.gap / out.rho_hi : 0.0;
+  const auto end = std::chrono::steady_clock::now();
+  out.proof_seconds = std::chrono::duration<double>(end - proofs).count();
+  out.seconds = std::chrono::duration<double>(end - start).count();
+  return out;
 }
 
 }  // namespace vergence::stability

@@ -61,6 +61,10 @@ MapProblem ApplyFamily(const PerturbationFamily& family, const std::vector<doubl
 struct Region {
   std::vector<Eigen::Vector3d> points;
   std::string description;
+  // A "box:" region also keeps its extent: a certified margin (CertifyMargin) is a proof
+  // for every point of the box, not only its samples (axes of one value: that value).
+  bool is_box = false;
+  Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();
 };
 
 // "box:x=A:B[:N],y=C:D[:N],z=E:F[:N]" (also without "box:"; each axis sampled with N or
@@ -124,5 +128,44 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
 
 MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
                                  const PerturbationFamily& family, const MarginOptions& options);
+
+// Certified margins (docs/method.md, "Certified stability"): a bracket [ρ_lo, ρ_hi] with
+// ρ_lo proved (every perturbation of the family with |p| <= ρ_lo keeps every point of the
+// region stable, in exact arithmetic: branch and bound over region × perturbation boxes
+// with the interval bounds of certify.h) and ρ_hi attained (a perturbation of that size,
+// found by LargestStableRadius, that breaks it). A box region is proved as a continuum;
+// other regions at their points. Planar problems (families inward, inward+, theta, theta1,
+// theta2, baseline; continuous or sampled with P control and a whole-sample delay).
+struct CertifiedMarginOptions {
+  double relative_gap = 1e-3;   // bisection on ρ_lo stops at (hi − lo) <= this × hi
+  int64_t max_boxes = 2000000;  // per radius tried: beyond it the radius counts as not proved
+  void Check() const;           // throws InputError
+};
+
+struct CertifiedMargin {
+  double rho_lo = 0;            // proved
+  double rho_hi = 0;            // attained (a destabilising perturbation of this size)
+  bool rho_hi_found = false;    // false: stable up to the search limit, ρ_hi = max_radius
+  double gap = 0;               // ρ_hi − ρ_lo
+  double relative_gap = 0;      // gap / ρ_hi
+  std::vector<double> worst_p;  // the perturbation attaining ρ_hi
+  MarginResult search;          // the search that found ρ_hi
+  int64_t boxes = 0;            // boxes evaluated by every proof
+  int proofs = 0;               // radii tried
+  double seconds = 0;           // search and proofs
+  double proof_seconds = 0;
+  std::string message;
+};
+
+// Throws InputError for problems it cannot prove (rigs, PI or fractional delay).
+CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
+                              const PerturbationFamily& family, const MarginOptions& options,
+                              const CertifiedMarginOptions& certify = {});
+
+// Whether every perturbation in the ball |p| <= radius keeps every point of the region stable,
+// proved (false: not proved, which is not a proof of instability); adds the boxes evaluated.
+bool ProveStableBall(const MapProblem& base, const Region& region, const PerturbationFamily& family,
+                     double radius, const MarginOptions& options, int64_t max_boxes,
+                     int64_t* boxes = nullptr);
 
 }  // namespace vergence::stability

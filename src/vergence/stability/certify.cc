@@ -1,0 +1,583 @@
+#include "vergence/stability/certify.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <type_traits>
+#include <vector>
+
+#include "vergence/control/reduction.h"
+#include "vergence/geometry/stereo.h"
+#include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
+#include "vergence/util/progress.h"
+
+namespace vergence::stability {
+
+const char* ToString(CellLabel label) {
+  switch (label) {
+    case CellLabel::kUndecided:
+      return "undecided";
+    case CellLabel::kProvedStable:
+      return "proved_stable";
+    case CellLabel::kProvedUnstable:
+      return "proved_unstable";
+    case CellLabel::kInvalid:
+      return "invalid";
+  }
+  return "undecided";
+}
+
+void CertifyOptions::Check() const {
+  Require(std::isfinite(min_cell) && min_cell >= 0,
+          "certify min cell: expected a length >= 0 (m), got " + std::to_string(min_cell));
+  Require(threads >= 0 && threads <= 1024, "threads: expected 0 (all cores) .. 1024");
+  if (sampled) {
+    sampled_options.Check();
+    Require(sampled_options.integral_gain == 0 && sampled_options.delay_fraction == 0,
+            "certify: the sampled loop is certified for P control with a whole-sample delay "
+            "(no --integral-gain, --latency a whole number of periods)");
+    Require(sampled_options.delay <= 16, "certify: a delay of at most 16 samples");
+  }
+}
+
+bool CanCertify(const MapProblem& problem, std::string* why) {
+  if (problem.planar) return true;
+  if (control::DroppedRow(problem.projection) >= 0) return true;
+  if (why) {
+    *why = "certify: rig maps are certified for the drop-row reductions drop1..drop4 (got " +
+           control::ToString(problem.projection) + ")";
+  }
+  return false;
+}
+
+Interval CellBounds(const GridAxis& axis, int i) {
+  if (axis.n <= 1) return Interval(axis.min);
+  const double h = axis.Step();
+  const double lo = i == 0 ? axis.Value(0) - 0.5 * h : 0.5 * (axis.Value(i - 1) + axis.Value(i));
+  const double hi =
+      i == axis.n - 1 ? axis.Value(i) + 0.5 * h : 0.5 * (axis.Value(i) + axis.Value(i + 1));
+  return {lo, hi};
+}
+
+Certifier::Frames2 Certifier::FramesOf(const PlanarIntervalCalibration& c) {
+  Frames2 f;
+  const Interval th[2] = {c.theta1, c.theta2};
+  for (int i = 0; i < 2; ++i) {
+    f.cx[i] = (i == 0 ? Interval(-0.5) : Interval(0.5)) * c.baseline;
+    const Interval co = Cos(th[i]), si = Sin(th[i]);
+    f.ax[i] = co;
+    f.az[i] = -si;
+    f.bx[i] = si;
+    f.bz[i] = co;
+  }
+  return f;
+}
+
+Certifier::Certifier(const MapProblem& problem, const CertifyOptions& options)
+    : planar_(problem.planar), options_(options) {
+  options_.Check();
+  std::string why;
+  const bool can = CanCertify(problem, &why);  // before `why` is read
+  Require(can, why);
+  if (planar_) {
+    const PlanarCalibration& t = problem.planar_problem.truth;
+    const PlanarCalibration& e = problem.planar_problem.estimate;
+    truth2_ = FramesOf({t.baseline, t.theta1, t.theta2});
+    est2_ = FramesOf({e.baseline, e.theta1, e.theta2});
+    return;
+  }
+  drop_ = control::DroppedRow(problem.projection);
+  const geometry::StereoViews<double> tv = geometry::MakeViews(problem.truth, problem.estimate);
+  const geometry::StereoViews<double> ev = geometry::MakeViews(problem.estimate);
+  for (int i = 0; i < 2; ++i) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        tP_[i][3 * r + c] = tv[i].P(r, c);
+        eP_[i][3 * r + c] = ev[i].P(r, c);
+      }
+      tc_[i][r] = tv[i].c(r);
+      ec_[i][r] = ev[i].c(r);
+    }
+  }
+}
+
+CellLabel Certifier::Box(const Interval& x, const Interval& y, const Interval& z) const {
+  if (planar_) return Planar(truth2_, x, z);
+  return Rig(x, y, z);
+}
+
+CellLabel Certifier::PlanarBox(const PlanarIntervalCalibration& truth, const Interval& x,
+                               const Interval& z) const {
+  VERGENCE_CHECK(planar_, "PlanarBox: a planar problem");
+  return Planar(FramesOf(truth), x, z);
+}
+
+namespace {
+
+// Schur–Cohn step-down on the coefficients of the monic p (n low-order coefficients, affine
+// forms over the box): kProvedStable when every reflection coefficient is proved inside
+// (−1, 1), kProvedUnstable when one is proved outside after all earlier ones were proved
+// inside, else undecided.
+template <class S>
+CellLabel SchurAffine(std::vector<S> cur) {
+  std::vector<S> next(cur.size());
+  for (int m = static_cast<int>(cur.size()); m >= 1; --m) {
+    const S a0 = cur[0];
+    const S a2 = a0 * a0;
+    const Interval a2_i = ToInterval(a2);
+    if (a2_i.lo >= 1) return CellLabel::kProvedUnstable;
+    if (!(a2_i.hi < 1)) return CellLabel::kUndecided;
+    const S r = Reciprocal(S(1.0) - a2);
+    for (int k = 1; k < m; ++k) next[k - 1] = (cur[k] - a0 * cur[m - k]) * r;
+    cur.swap(next);
+  }
+  return CellLabel::kProvedStable;
+}
+
+// Complex intervals (rectangles) for the unit-circle test.
+struct CInterval {
+  Interval re, im;
+};
+CInterval operator+(const CInterval& a, const CInterval& b) { return {a.re + b.re, a.im + b.im}; }
+CInterval operator*(const CInterval& a, const CInterval& b) {
+  return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re};
+}
+
+// True when w³ + A w² + B w + C (dim 3; w² + A w + B for dim 2), w = z^d (z − 1), has no
+// zero on the unit circle for any coefficients in A, B, C: arcs of θ ∈ [0, π] (the
+// coefficients are real, so the lower half mirrors it) are bisected until the polynomial's
+// enclosure over each excludes 0, at most 2^14 arcs deep.
+bool NoRootOnUnitCircle(int dim, int d, const Interval& A, const Interval& B, const Interval& C) {
+  const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
+  struct Arc {
+    Interval theta;
+    int depth;
+  };
+  std::vector<Arc> stack;
+  constexpr int kStart = 64, kMaxDepth = 14;
+  for (int k = 0; k < kStart; ++k) {
+    const Interval lo = pi * Interval(static_cast<double>(k)) / Interval(double{kStart});
+    const Interval hi = pi * Interval(static_cast<double>(k + 1)) / Interval(double{kStart});
+    stack.push_back({Hull(lo, hi), 0});
+  }
+  const Interval dd(static_cast<double>(d)), d1(static_cast<double>(d + 1));
+  while (!stack.empty()) {
+    const Arc arc = stack.back();
+    stack.pop_back();
+    const Interval a1 = d1 * arc.theta, a0 = dd * arc.theta;
+    const CInterval w{Cos(a1) - Cos(a0), Sin(a1) - Sin(a0)};
+    // Horner: (w + A) w + B, then times w plus C for dim 3.
+    CInterval p = CInterval{w.re + A, w.im} * w + CInterval{B, Interval(0.0)};
+    if (dim == 3) p = p * w + CInterval{C, Interval(0.0)};
+    if (!p.re.ContainsZero() || !p.im.ContainsZero()) continue;
+    if (arc.depth >= kMaxDepth) return false;
+    const double mid = arc.theta.Mid();
+    stack.push_back({Interval(arc.theta.lo, mid), arc.depth + 1});
+    stack.push_back({Interval(mid, arc.theta.hi), arc.depth + 1});
+  }
+  return true;
+}
+
+// det(w I + a M) − w^dim with w = z^d (z − 1), A = a c1, B = a² c2, C = a³ c3 (3×3) or
+// A = a c1, B = a² c2 (2×2): the n = dim (d + 1) low-order coefficients (sampled_kernel.cc's
+// expansion).
+template <class S>
+std::vector<S> Expand(int dim, int d, const S& A, const S& B, const S& C) {
+  std::vector<S> p(static_cast<size_t>(dim) * (d + 1), S(0.0));
+  if (dim == 3) {
+    p[0] += C;
+    p[d] -= B;
+    p[d + 1] += B;
+    p[2 * d] += A;
+    p[2 * d + 1] -= S(2.0) * A;
+    p[2 * d + 2] += A;
+    p[3 * d] -= S(1.0);
+    p[3 * d + 1] += S(3.0);
+    p[3 * d + 2] -= S(3.0);
+  } else {
+    p[0] += B;
+    p[d] -= A;
+    p[d + 1] += A;
+    p[2 * d] += S(1.0);
+    p[2 * d + 1] -= S(2.0);
+  }
+  return p;
+}
+
+// Adjugate of a 3×3 matrix; returns the determinant (expanded along row 0).
+template <class S>
+S Adjugate3(const S m[3][3], S g[3][3]) {
+  g[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+  g[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+  g[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+  g[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+  g[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+  g[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+  g[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+  g[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+  g[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+  return m[0][0] * g[0][0] + m[0][1] * g[1][0] + m[0][2] * g[2][0];
+}
+
+constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+// The bounds of one box, as intervals, from the polynomial form of M (file comment of
+// certify.h), evaluated in the scalar S (Affine<N> over the box's coordinates).
+template <class S>
+struct Bounds {
+  bool invalid = false;            // proved: a true depth <= 0 over the whole box
+  bool valid = false;              // proved: M defined over the whole box
+  int sign = 0;                    // sign(δ det Ĥ)
+  Interval tr_g, det_cond, third;  // continuous conditions (before the sign)
+  S tr, c2, det, mu;               // invariants of G and μ (the sampled loop's M = G / μ)
+};
+
+template <class S>
+S Const(const Interval& v) {
+  if constexpr (std::is_same_v<S, Interval>) {
+    return v;
+  } else {
+    return S::FromInterval(v);
+  }
+}
+
+template <class S>
+Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& ei, const S& x,
+                       const S& z) {
+  struct F {
+    S cx[2], ax[2], az[2], bx[2], bz[2];
+  };
+  auto convert = [](const Certifier::Frames2& f) {
+    F o;
+    for (int i = 0; i < 2; ++i) {
+      o.cx[i] = Const<S>(f.cx[i]);
+      o.ax[i] = Const<S>(f.ax[i]);
+      o.az[i] = Const<S>(f.az[i]);
+      o.bx[i] = Const<S>(f.bx[i]);
+      o.bz[i] = Const<S>(f.bz[i]);
+    }
+    return o;
+  };
+  const F t = convert(ti), e = convert(ei);
+  Bounds<S> out;
+  S D[2], Jt[2][2], At[2][2], bt[2];
+  for (int i = 0; i < 2; ++i) {
+    const S p = x - t.cx[i];
+    D[i] = t.bx[i] * p + t.bz[i] * z;
+    const S X = t.ax[i] * p + t.az[i] * z;
+    Jt[i][0] = t.ax[i] * D[i] - X * t.bx[i];
+    Jt[i][1] = t.az[i] * D[i] - X * t.bz[i];
+    At[i][0] = X * e.bx[i] - D[i] * e.ax[i];
+    At[i][1] = X * e.bz[i] - D[i] * e.az[i];
+    bt[i] = At[i][0] * e.cx[i];
+  }
+  const Interval d0 = ToInterval(D[0]), d1 = ToInterval(D[1]);
+  if (d0.hi <= 0 || d1.hi <= 0) {
+    out.invalid = true;
+    return out;
+  }
+  if (!d0.Positive() || !d1.Positive()) return out;
+  const S delta = At[0][0] * At[1][1] - At[0][1] * At[1][0];
+  const Interval delta_i = ToInterval(delta);
+  if (delta_i.ContainsZero()) return out;
+  const S rho_x = bt[0] * At[1][1] - At[0][1] * bt[1];
+  const S rho_z = At[0][0] * bt[1] - bt[0] * At[1][0];
+  S E[2], H[2][2];
+  for (int i = 0; i < 2; ++i) {
+    const S q = rho_x - delta * e.cx[i];
+    E[i] = e.bx[i] * q + e.bz[i] * rho_z;
+    if (ToInterval(E[i]).ContainsZero()) return out;
+    const S f = e.ax[i] * q + e.az[i] * rho_z;
+    H[i][0] = e.ax[i] * E[i] - f * e.bx[i];
+    H[i][1] = e.az[i] * E[i] - f * e.bz[i];
+  }
+  const S det_h = H[0][0] * H[1][1] - H[0][1] * H[1][0];
+  const Interval det_h_i = ToInterval(det_h);
+  if (det_h_i.ContainsZero()) return out;
+  out.valid = true;
+  out.sign = Sign(delta_i) * Sign(det_h_i);
+  const S det_j = Jt[0][0] * Jt[1][1] - Jt[0][1] * Jt[1][0];
+  const S D2[2] = {Sqr(D[0]), Sqr(D[1])};
+  const S w[2] = {Sqr(E[0]) * D2[1], Sqr(E[1]) * D2[0]};
+  // G = adj(Ĥ) diag(w) J̃, adj(Ĥ) = [[h11, −h01], [−h10, h00]].
+  const S wj[2][2] = {{w[0] * Jt[0][0], w[0] * Jt[0][1]}, {w[1] * Jt[1][0], w[1] * Jt[1][1]}};
+  const S tr_g =
+      H[1][1] * wj[0][0] - H[0][1] * wj[1][0] + (H[0][0] * wj[1][1] - H[1][0] * wj[0][1]);
+  const S det_g = det_h * w[0] * w[1] * det_j;
+  out.tr_g = ToInterval(tr_g);
+  out.det_cond = ToInterval(det_h * det_j);
+  out.tr = tr_g;
+  out.c2 = det_g;
+  out.mu = delta * det_h * D2[0] * D2[1];
+  return out;
+}
+
+template <class S>
+Bounds<S> RigBounds(const double tP[2][9], const double tc[2][3], const double eP[2][9],
+                    const double ec[2][3], int drop, const S r[3]) {
+  Bounds<S> out;
+  S D[2], Jt4[4][3], num[4];
+  for (int i = 0; i < 2; ++i) {
+    const double* P = tP[i];
+    S p[3];
+    for (int k = 0; k < 3; ++k) p[k] = r[k] - S(tc[i][k]);
+    num[2 * i] = S(P[0]) * p[0] + S(P[1]) * p[1] + S(P[2]) * p[2];
+    num[2 * i + 1] = S(P[3]) * p[0] + S(P[4]) * p[1] + S(P[5]) * p[2];
+    D[i] = S(P[6]) * p[0] + S(P[7]) * p[1] + S(P[8]) * p[2];
+    for (int k = 0; k < 3; ++k) {
+      Jt4[2 * i][k] = S(P[k]) * D[i] - num[2 * i] * S(P[6 + k]);
+      Jt4[2 * i + 1][k] = S(P[3 + k]) * D[i] - num[2 * i + 1] * S(P[6 + k]);
+    }
+  }
+  const Interval d0 = ToInterval(D[0]), d1 = ToInterval(D[1]);
+  if (d0.hi <= 0 || d1.hi <= 0) {
+    out.invalid = true;
+    return out;
+  }
+  if (!d0.Positive() || !d1.Positive()) return out;
+  // Depth-scaled triangulation rows Ã_j = X_j ẑ_i − D_i P̂_comp (= D_i A_j), b̃_j = Ã_j · ĉ_i.
+  S A[3][3], b[3];
+  for (int j = 0; j < 3; ++j) {
+    const int row = kRows[drop][j], i = row / 2, comp = row % 2;
+    const double* P = eP[i];
+    for (int k = 0; k < 3; ++k) A[j][k] = num[row] * S(P[6 + k]) - D[i] * S(P[3 * comp + k]);
+    b[j] = A[j][0] * S(ec[i][0]) + A[j][1] * S(ec[i][1]) + A[j][2] * S(ec[i][2]);
+  }
+  S adj_a[3][3];
+  const S delta = Adjugate3(A, adj_a);
+  const Interval delta_i = ToInterval(delta);
+  if (delta_i.ContainsZero()) return out;
+  S rho[3];
+  for (int k = 0; k < 3; ++k) rho[k] = adj_a[k][0] * b[0] + adj_a[k][1] * b[1] + adj_a[k][2] * b[2];
+  S E[2], H4[4][3];
+  for (int i = 0; i < 2; ++i) {
+    const double* P = eP[i];
+    S q[3];
+    for (int k = 0; k < 3; ++k) q[k] = rho[k] - delta * S(ec[i][k]);
+    const S fa = S(P[0]) * q[0] + S(P[1]) * q[1] + S(P[2]) * q[2];
+    const S fb = S(P[3]) * q[0] + S(P[4]) * q[1] + S(P[5]) * q[2];
+    E[i] = S(P[6]) * q[0] + S(P[7]) * q[1] + S(P[8]) * q[2];
+    if (ToInterval(E[i]).ContainsZero()) return out;
+    for (int k = 0; k < 3; ++k) {
+      H4[2 * i][k] = S(P[k]) * E[i] - fa * S(P[6 + k]);
+      H4[2 * i + 1][k] = S(P[3 + k]) * E[i] - fb * S(P[6 + k]);
+    }
+  }
+  S H[3][3], Jt[3][3], w[3];
+  const S D2[2] = {Sqr(D[0]), Sqr(D[1])};
+  const S E2[2] = {Sqr(E[0]), Sqr(E[1])};
+  for (int j = 0; j < 3; ++j) {
+    const int row = kRows[drop][j], i = row / 2;
+    for (int k = 0; k < 3; ++k) {
+      H[j][k] = H4[row][k];
+      Jt[j][k] = Jt4[row][k];
+    }
+    w[j] = E2[i] * D2[1 - i];
+  }
+  S adj_h[3][3];
+  const S det_h = Adjugate3(H, adj_h);
+  const Interval det_h_i = ToInterval(det_h);
+  if (det_h_i.ContainsZero()) return out;
+  out.valid = true;
+  out.sign = Sign(delta_i) * Sign(det_h_i);
+  S adj_j[3][3];
+  const S det_j = Adjugate3(Jt, adj_j);
+  // G = adj(Ĥ) diag(w) J̃.
+  S wj[3][3], G[3][3];
+  for (int j = 0; j < 3; ++j) {
+    for (int k = 0; k < 3; ++k) wj[j][k] = w[j] * Jt[j][k];
+  }
+  for (int a = 0; a < 3; ++a) {
+    for (int c = 0; c < 3; ++c) {
+      G[a][c] = adj_h[a][0] * wj[0][c] + adj_h[a][1] * wj[1][c] + adj_h[a][2] * wj[2][c];
+    }
+  }
+  const S tr_g = G[0][0] + G[1][1] + G[2][2];
+  const S c2_g = G[0][0] * G[1][1] - G[0][1] * G[1][0] + (G[0][0] * G[2][2] - G[0][2] * G[2][0]) +
+                 (G[1][1] * G[2][2] - G[1][2] * G[2][1]);
+  // det G = det(adj Ĥ) w₀w₁w₂ det J̃ = (det Ĥ)² w₀w₁w₂ det J̃.
+  const S det_g = Sqr(det_h) * w[0] * w[1] * w[2] * det_j;
+  out.tr_g = ToInterval(tr_g);
+  out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
+  out.third = ToInterval(tr_g * c2_g - det_g);
+  out.tr = tr_g;
+  out.c2 = c2_g;
+  out.det = det_g;
+  out.mu = delta * det_h * D2[0] * D2[1];
+  return out;
+}
+
+template <class S>
+CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options) {
+  if (b.invalid) return CellLabel::kInvalid;
+  if (!b.valid || b.sign == 0) return CellLabel::kUndecided;
+  if (options.sampled) {
+    const SampledOptions& so = options.sampled_options;
+    // a = T k enclosed; M = G / μ keeps its dependence on the box through 1/μ.
+    const Interval a = Interval(so.period) * Interval(so.gain);
+    const S s = S::FromInterval(a) * Reciprocal(b.mu);
+    const S s2 = s * s;
+    const S A = b.tr * s, B = b.c2 * s2;
+    const S C = dim == 3 ? b.det * s2 * s : S(0.0);
+    // The box's centre, by the step-down on the centre's coefficients (point forms: tight),
+    // then no root on the unit circle anywhere in the box (roots move continuously and the
+    // polynomial stays monic, so no root crosses the circle and the centre's verdict holds
+    // everywhere). The step-down on the whole box's coefficients is the quicker proof where
+    // it succeeds.
+    const CellLabel whole = SchurAffine(Expand(dim, so.delay, A, B, C));
+    if (whole != CellLabel::kUndecided) return whole;
+    auto centre = [](const S& v) { return S(v.c); };
+    const CellLabel at_centre = SchurAffine(Expand(dim, so.delay, centre(A), centre(B), centre(C)));
+    if (at_centre == CellLabel::kUndecided) return at_centre;
+    // The centre's coefficients are rounded values of the exact ones at the centre point:
+    // the centre's verdict is about the polynomial with those coefficients, which lies in
+    // the box's enclosure, so the circle test covers it too.
+    return NoRootOnUnitCircle(dim, so.delay, ToInterval(A), ToInterval(B), ToInterval(C))
+               ? at_centre
+               : CellLabel::kUndecided;
+  }
+  const Interval sign(static_cast<double>(b.sign));
+  Interval conds[3];
+  int n = 0;
+  conds[n++] = sign * b.tr_g;
+  conds[n++] = b.det_cond;
+  if (dim == 3) conds[n++] = sign * b.third;
+  bool stable = true;
+  for (int k = 0; k < n; ++k) {
+    if (conds[k].hi <= 0) return CellLabel::kProvedUnstable;
+    stable = stable && conds[k].Positive();
+  }
+  return stable ? CellLabel::kProvedStable : CellLabel::kUndecided;
+}
+
+}  // namespace
+
+CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval& z) const {
+  using S = Affine<2>;
+  return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_);
+}
+
+CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
+  using S = Affine<3>;
+  const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
+  return Decide(3, RigBounds<S>(tP_, tc_, eP_, ec_, drop_, r), options_);
+}
+
+namespace {
+
+struct Accumulator {
+  std::array<double, kCellLabelCount> measure{};
+  int64_t boxes = 0;
+  int max_depth = 0;
+  double finest = std::numeric_limits<double>::infinity();
+};
+
+// Labels the box (active axes: those of the grid with more than one sample), splitting it
+// while undecided and wider than min_cell; returns the box's label (undecided when its
+// pieces differ).
+CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool active[3],
+                 double min_cell, int depth, Accumulator* acc) {
+  ++acc->boxes;
+  const CellLabel label = c.Box(box[0], box[1], box[2]);
+  double widest = 0, measure = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (!active[a]) continue;
+    widest = std::max(widest, box[a].Width());
+    measure *= box[a].Width();
+  }
+  if (label != CellLabel::kUndecided || !(widest > min_cell) || min_cell <= 0) {
+    acc->measure[static_cast<int>(label)] += measure;
+    acc->max_depth = std::max(acc->max_depth, depth);
+    acc->finest = std::min(acc->finest, widest);
+    return label;
+  }
+  // Halve every active axis: 2, 4 or 8 pieces.
+  int axes[3], n = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (active[a]) axes[n++] = a;
+  }
+  bool first = true, same = true;
+  CellLabel common = CellLabel::kUndecided;
+  for (int piece = 0; piece < (1 << n); ++piece) {
+    std::array<Interval, 3> sub = box;
+    for (int k = 0; k < n; ++k) {
+      const Interval& b = box[axes[k]];
+      const double mid = b.Mid();
+      sub[axes[k]] = (piece >> k) & 1 ? Interval(mid, b.hi) : Interval(b.lo, mid);
+    }
+    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, acc);
+    if (first) common = l;
+    same = same && l == common;
+    first = false;
+  }
+  return same ? common : CellLabel::kUndecided;
+}
+
+}  // namespace
+
+CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options) {
+  const Certifier certifier(problem, options);
+  CertifiedMap out;
+  out.options = options;
+  out.x = problem.x;
+  out.y = problem.planar ? GridAxis{0, 0, 1} : problem.y;
+  out.z = problem.z;
+  const GridAxis* axes[3] = {&out.x, &out.y, &out.z};
+  bool active[3];
+  for (int a = 0; a < 3; ++a) {
+    active[a] = axes[a]->n > 1;
+    out.measure_dim += active[a];
+  }
+  // At most kMaxHalvings halvings below a grid cell (a typo like 1e-9 m would ask for 4^23
+  // pieces of every boundary cell).
+  constexpr int kMaxHalvings = 16;
+  for (int a = 0; a < 3; ++a) {
+    if (!active[a] || options.min_cell <= 0) continue;
+    Require(axes[a]->Step() <= options.min_cell * (1 << kMaxHalvings),
+            "certify min cell: " + std::to_string(options.min_cell) +
+                " m is more than 2^16 times finer than the grid step " +
+                std::to_string(axes[a]->Step()) + " m (expected a larger minimum cell)");
+  }
+  const int64_t nx = out.x.n, ny = out.y.n, nz = out.z.n;
+  const int64_t n = nx * ny * nz;
+  out.label.assign(n, 0);
+  out.threads_used = util::ResolveThreads(options.threads);
+  std::vector<Interval> bx(nx), by(ny), bz(nz);
+  for (int i = 0; i < nx; ++i) bx[i] = CellBounds(out.x, i);
+  for (int i = 0; i < ny; ++i) by[i] = CellBounds(out.y, i);
+  for (int i = 0; i < nz; ++i) bz[i] = CellBounds(out.z, i);
+  std::vector<Accumulator> per_row(ny * nz);
+  Progress progress("certified map", n, options.progress);
+  const auto start = std::chrono::steady_clock::now();
+  util::ParallelFor(ny * nz, out.threads_used, [&](int64_t b, int64_t e) {
+    for (int64_t row = b; row < e; ++row) {
+      const int64_t iy = row % ny, iz = row / ny;
+      Accumulator& acc = per_row[row];
+      for (int64_t ix = 0; ix < nx; ++ix) {
+        const CellLabel l =
+            Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0, &acc);
+        out.label[row * nx + ix] = static_cast<uint8_t>(l);
+      }
+      progress.Add(nx);
+    }
+  });
+  progress.Finish();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.finest_cell = std::numeric_limits<double>::infinity();
+  for (const Accumulator& acc : per_row) {
+    for (int k = 0; k < kCellLabelCount; ++k) out.measure[k] += acc.measure[k];
+    out.boxes += acc.boxes;
+    out.max_depth = std::max(out.max_depth, acc.max_depth);
+    out.finest_cell = std::min(out.finest_cell, acc.finest);
+  }
+  for (uint8_t l : out.label) ++out.cells[l];
+  out.total_measure = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (active[a])
+      out.total_measure *= CellBounds(*axes[a], axes[a]->n - 1).hi - CellBounds(*axes[a], 0).lo;
+  }
+  return out;
+}
+
+}  // namespace vergence::stability

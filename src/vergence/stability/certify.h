@@ -1,0 +1,123 @@
+// Certified stability maps: proofs over grid cells instead of samples (docs/method.md,
+// "Certified stability").
+//
+// A grid cell is the box around a sample: along an axis with n > 1 samples, cell i spans
+// from the midpoint with sample i − 1 to the midpoint with sample i + 1 (half a step beyond
+// the first and last samples), so the cells tile the grid's extent; along an axis with one
+// sample (the fixed coordinate of a plane) the cell is that value. The cell's label is a
+// proof about every point of the box, in exact real arithmetic, from outward-rounded
+// interval bounds (interval.h):
+//   proved_stable    M is defined at every point and every eigenvalue has a positive real
+//                    part (continuous), or every root of the sampled loop is strictly inside
+//                    the unit circle (sampled);
+//   proved_unstable  M is defined at every point and the criterion fails at every point;
+//   invalid          every point lies behind (or in the focal plane of) a true camera;
+//   undecided        none of these could be proved (a bound straddles zero, a division by an
+//                    interval containing 0, a cell touching a singular point).
+// An undecided cell is split in halves along each of its axes, recursively, while its
+// widest side exceeds the minimum cell size; the grid cell keeps a label only when every
+// piece has it, and the measures (area, volume) of the pieces proved in each class are
+// summed over the map.
+//
+// The bounds avoid the divisions of the float kernels: with row scalings by the (positive)
+// depths, the closed loop of a drop-row reduction (and of the planar problem) is
+//   M = Ĵ⁻¹J = G / μ,  G = adj(Ĥ) diag(w) J̃,  μ = δ det Ĥ D₁² D₂²,
+// with J̃ the true Jacobian rows times D_i², δ = det of the depth-scaled triangulation rows
+// (r̂ = ρ / δ), Ẽ_i = δ × the estimated depth of r̂, Ĥ the controller's rows times Ẽ_i² / δ,
+// w_j = Ẽ_i² D_ī² (ī the other camera): polynomials in the point. Continuous stability is
+// Routh–Hurwitz on s·G, s = sign(δ det Ĥ) (2×2: s tr G > 0 and det Ĥ det J̃ > 0; 3×3:
+// s tr G > 0, s det J̃ > 0, s (tr G c₂(G) − det G) > 0); the sampled loop uses the
+// invariants of G / μ in the Schur–Cohn recursion on interval coefficients (a step whose
+// reflection coefficient is proved inside (−1, 1) continues, one proved outside proves
+// instability, any other leaves the box undecided).
+// The inputs are exact as given: the planar problem's angles (cos and sin enclosed), a rig's
+// projection rows and centres as the doubles of geometry::MakeViews.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vergence/stability/discrete.h"
+#include "vergence/stability/interval.h"
+#include "vergence/stability/map.h"
+
+namespace vergence::stability {
+
+enum class CellLabel : uint8_t { kUndecided = 0, kProvedStable, kProvedUnstable, kInvalid };
+inline constexpr int kCellLabelCount = 4;
+// "undecided", "proved_stable", "proved_unstable", "invalid".
+const char* ToString(CellLabel label);
+
+struct CertifyOptions {
+  // Undecided boxes are halved while their widest side is longer than this (m; 0: no
+  // subdivision, one box per grid cell).
+  double min_cell = 0;
+  // The sampled loop (P control, whole-sample delay) instead of continuous time.
+  bool sampled = false;
+  SampledOptions sampled_options;
+  int threads = 0;  // 0: all hardware threads
+  bool progress = false;
+  void Check() const;  // throws InputError
+};
+
+// The bound of a whole box of set points for one problem: construct once, evaluate many.
+// Planar problems ignore y. Rig problems need a drop-row reduction (drop1..drop4).
+class Certifier {
+ public:
+  Certifier(const MapProblem& problem, const CertifyOptions& options);
+  CellLabel Box(const Interval& x, const Interval& y, const Interval& z) const;
+
+  // The planar problem with interval calibrations (certified margins): the true cameras'
+  // angles and baseline may be intervals; the estimate is the problem's.
+  struct PlanarIntervalCalibration {
+    Interval baseline, theta1, theta2;
+  };
+  CellLabel PlanarBox(const PlanarIntervalCalibration& truth, const Interval& x,
+                      const Interval& z) const;
+
+  // The planar camera frames as intervals (cos and sin of the angles enclosed).
+  struct Frames2 {
+    Interval cx[2], ax[2], az[2], bx[2], bz[2];
+  };
+
+ private:
+  static Frames2 FramesOf(const PlanarIntervalCalibration& c);
+  CellLabel Planar(const Frames2& t, const Interval& x, const Interval& z) const;
+  CellLabel Rig(const Interval& x, const Interval& y, const Interval& z) const;
+
+  bool planar_;
+  CertifyOptions options_;
+  Frames2 truth2_, est2_;
+  int drop_ = 3;
+  double tP_[2][9], tc_[2][3], eP_[2][9], ec_[2][3];
+};
+
+// Whether a problem can be certified (planar, or a rig with a drop-row reduction); the
+// message says why not.
+bool CanCertify(const MapProblem& problem, std::string* why);
+
+// The bounds of cell i of an axis (see above).
+Interval CellBounds(const GridAxis& axis, int i);
+
+struct CertifiedMap {
+  GridAxis x, y, z;
+  int measure_dim = 0;         // axes with more than one sample (2: area m², 3: volume m³)
+  std::vector<uint8_t> label;  // a CellLabel per grid cell, in the map's order
+  std::array<int64_t, kCellLabelCount> cells{};   // grid cells per label
+  std::array<double, kCellLabelCount> measure{};  // proved pieces per class (undecided: rest)
+  double total_measure = 0;                       // of all cells
+  int64_t boxes = 0;                              // boxes evaluated
+  int max_depth = 0;                              // deepest subdivision (halvings)
+  double finest_cell = 0;                         // widest side of the smallest piece (m)
+  CertifyOptions options;
+  double seconds = 0;
+  int threads_used = 1;
+};
+
+// Labels every cell of the problem's grid. Throws InputError when the problem cannot be
+// certified (CanCertify) or the options are bad.
+CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options);
+
+}  // namespace vergence::stability

@@ -1,0 +1,291 @@
+// Outward-rounded interval arithmetic for the certified maps and margins (certify.h).
+//
+// An Interval [lo, hi] stands for every real number between its bounds. Each operation
+// computes its bounds in the default round-to-nearest mode and then moves the lower bound
+// one unit in the last place down and the upper bound one up (NextDown / NextUp, on the bit
+// pattern). IEEE 754 makes +, −, ×, ÷ and sqrt correctly rounded, so the exact result lies
+// within half an ulp of the computed one and the widened interval contains it: the
+// enclosure holds without changing the FPU's rounding mode (which compilers may reorder
+// around) and under FMA contraction (a fused result is only more accurate). sin and cos of
+// glibc are not correctly rounded (errors below 1 ulp); they are enclosed from the
+// midpoint value by the mean value theorem (|sin'| ≤ 1) plus an absolute 4 · 2⁻⁵³.
+//
+// Anything that cannot be bounded gives the whole line [−∞, +∞] (Entire): a division by
+// an interval that contains 0, an overflow to NaN (0 · ∞, ∞ − ∞), a NaN input. Such an
+// interval proves no sign (Positive() and Negative() are false), so a proof that needs it
+// fails instead of being wrong.
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace vergence::stability {
+
+// The largest double below v (v = −∞ and NaN unchanged; NextDown(0) = −denorm_min).
+inline double NextDown(double v) {
+  if (!(v > -std::numeric_limits<double>::infinity())) return v;
+  if (v == 0) return -std::numeric_limits<double>::denorm_min();
+  const uint64_t b = std::bit_cast<uint64_t>(v);
+  return std::bit_cast<double>(v > 0 ? b - 1 : b + 1);
+}
+
+// The smallest double above v (v = +∞ and NaN unchanged; NextUp(0) = denorm_min).
+inline double NextUp(double v) {
+  if (!(v < std::numeric_limits<double>::infinity())) return v;
+  if (v == 0) return std::numeric_limits<double>::denorm_min();
+  const uint64_t b = std::bit_cast<uint64_t>(v);
+  return std::bit_cast<double>(v > 0 ? b + 1 : b - 1);
+}
+
+struct Interval {
+  double lo = 0, hi = 0;
+
+  constexpr Interval() = default;
+  // The point v (exact: v is a double).
+  constexpr Interval(double v) : lo(v), hi(v) {}  // NOLINT: doubles convert implicitly
+  constexpr Interval(double l, double h) : lo(l), hi(h) {}
+
+  static Interval Entire() {
+    return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  }
+  // Bounds from round-to-nearest values, widened one ulp each way; NaN gives Entire.
+  static Interval Rounded(double l, double h) {
+    if (std::isnan(l) || std::isnan(h)) return Entire();
+    return {NextDown(l), NextUp(h)};
+  }
+
+  bool Positive() const { return lo > 0; }  // every member > 0
+  bool Negative() const { return hi < 0; }  // every member < 0
+  bool ContainsZero() const { return !(lo > 0) && !(hi < 0); }
+  bool IsEntire() const { return std::isinf(lo) && std::isinf(hi); }
+  double Width() const { return hi - lo; }
+  double Mid() const { return 0.5 * lo + 0.5 * hi; }
+};
+
+inline Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
+
+inline Interval operator+(const Interval& a, const Interval& b) {
+  return Interval::Rounded(a.lo + b.lo, a.hi + b.hi);
+}
+
+inline Interval operator-(const Interval& a, const Interval& b) {
+  return Interval::Rounded(a.lo - b.hi, a.hi - b.lo);
+}
+
+inline Interval operator*(const Interval& a, const Interval& b) {
+  const double p0 = a.lo * b.lo, p1 = a.lo * b.hi, p2 = a.hi * b.lo, p3 = a.hi * b.hi;
+  if (std::isnan(p0) || std::isnan(p1) || std::isnan(p2) || std::isnan(p3)) {
+    return Interval::Entire();
+  }
+  return Interval::Rounded(std::min({p0, p1, p2, p3}), std::max({p0, p1, p2, p3}));
+}
+
+// Entire when b contains 0 (the quotient is unbounded or undefined).
+inline Interval operator/(const Interval& a, const Interval& b) {
+  if (b.ContainsZero()) return Interval::Entire();
+  const double q0 = a.lo / b.lo, q1 = a.lo / b.hi, q2 = a.hi / b.lo, q3 = a.hi / b.hi;
+  if (std::isnan(q0) || std::isnan(q1) || std::isnan(q2) || std::isnan(q3)) {
+    return Interval::Entire();
+  }
+  return Interval::Rounded(std::min({q0, q1, q2, q3}), std::max({q0, q1, q2, q3}));
+}
+
+inline Interval& operator+=(Interval& a, const Interval& b) { return a = a + b; }
+inline Interval& operator-=(Interval& a, const Interval& b) { return a = a - b; }
+inline Interval& operator*=(Interval& a, const Interval& b) { return a = a * b; }
+
+// a², tighter than a · a when a contains 0 (never negative).
+inline Interval Sqr(const Interval& a) {
+  const double l = std::abs(a.lo), h = std::abs(a.hi);
+  if (std::isnan(l) || std::isnan(h)) return Interval::Entire();
+  const double big = std::max(l, h) * std::max(l, h);
+  if (a.lo <= 0 && a.hi >= 0) return {0.0, NextUp(big)};
+  const double small = std::min(l, h) * std::min(l, h);
+  return {std::max(0.0, NextDown(small)), NextUp(big)};
+}
+
+// √a over the non-negative part of a (Entire when a has none or is NaN).
+inline Interval Sqrt(const Interval& a) {
+  if (!(a.hi >= 0)) return Interval::Entire();
+  return {std::max(0.0, NextDown(std::sqrt(std::max(a.lo, 0.0)))), NextUp(std::sqrt(a.hi))};
+}
+
+// The hull of two intervals.
+inline Interval Hull(const Interval& a, const Interval& b) {
+  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)};
+}
+
+namespace internal {
+// glibc's sin/cos are within 1 ulp (≤ 2⁻⁵³ for values in [−1, 1]); four times that.
+inline constexpr double kTrigAbsError = 4.0 / 9007199254740992.0;
+// sin or cos of [m − r, m + r] ⊂ f(m) ± (r + error), clipped to [−1, 1].
+inline Interval EncloseLipschitz(double f_mid, double radius) {
+  const double r = NextUp(radius + kTrigAbsError);
+  return {std::max(-1.0, NextDown(f_mid - r)), std::min(1.0, NextUp(f_mid + r))};
+}
+// A midpoint m of a and an upper bound of the distance from m to either end.
+inline void MidRadius(const Interval& a, double* m, double* r) {
+  *m = a.Mid();
+  *r = NextUp(NextUp(std::max(*m - a.lo, a.hi - *m)));
+}
+}  // namespace internal
+
+inline Interval Sin(const Interval& a) {
+  if (!std::isfinite(a.lo) || !std::isfinite(a.hi)) return {-1.0, 1.0};
+  double m, r;
+  internal::MidRadius(a, &m, &r);
+  return internal::EncloseLipschitz(std::sin(m), r);
+}
+
+inline Interval Cos(const Interval& a) {
+  if (!std::isfinite(a.lo) || !std::isfinite(a.hi)) return {-1.0, 1.0};
+  double m, r;
+  internal::MidRadius(a, &m, &r);
+  return internal::EncloseLipschitz(std::cos(m), r);
+}
+
+// First-order affine forms (affine arithmetic) over N noise symbols t_k ∈ [−1, 1]:
+//     v ∈ c + Σ_k g_k t_k + [−err, err].
+// A box's coordinates are the symbols (Affine::Symbol), so linear dependencies between the
+// intermediate quantities of a long polynomial are tracked exactly and only the nonlinear
+// remainder (second order in the box's width) and the rounding go into err; plain interval
+// evaluation of the same polynomial overestimates by a factor that grows with its depth.
+// Rounding: every computed coefficient is within a relative 2⁻⁵¹ (four unit roundoffs, which
+// covers up to three roundings) of the exact one; those amounts, and the sums that make err,
+// are bounded upward (a relative 2⁻⁴⁸ on each sum of at most 16 non-negative terms, plus
+// 2⁻¹⁰⁶⁰ for underflow), so ToInterval encloses every value the exact form takes. A NaN or
+// infinity anywhere gives Entire.
+template <int N>
+struct Affine {
+  double c = 0;
+  double g[N] = {};
+  double err = 0;
+
+  constexpr Affine() = default;
+  constexpr Affine(double v) : c(v) {}  // NOLINT: an exact constant
+
+  // The interval [lo, hi] as symbol k: c + g_k t_k covers it.
+  static Affine Symbol(const Interval& range, int k) {
+    Affine a;
+    a.c = range.Mid();
+    a.g[k] = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    return a;
+  }
+  // A constant known only to lie in `range` (no symbol: all of it is err).
+  static Affine FromInterval(const Interval& range) {
+    Affine a;
+    a.c = range.Mid();
+    a.err = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    return a;
+  }
+};
+
+namespace internal {
+inline constexpr double kAffineRel = 0x1p-51;    // per computed coefficient
+inline constexpr double kSumUp = 1 + 0x1p-48;    // an RN sum of <= 16 non-negative terms
+inline constexpr double kUnderflow = 0x1p-1060;  // absolute, per operation
+inline double UpSum(double s) { return s * kSumUp + kUnderflow; }
+}  // namespace internal
+
+template <int N>
+Interval ToInterval(const Affine<N>& a) {
+  double r = a.err;
+  for (int k = 0; k < N; ++k) r += std::abs(a.g[k]);
+  r = internal::UpSum(r);
+  if (!std::isfinite(a.c) || !std::isfinite(r)) return Interval::Entire();
+  return {NextDown(a.c - r), NextUp(a.c + r)};
+}
+
+template <int N>
+Affine<N> operator-(const Affine<N>& a) {
+  Affine<N> o = a;
+  o.c = -a.c;
+  for (int k = 0; k < N; ++k) o.g[k] = -a.g[k];
+  return o;
+}
+
+template <int N>
+Affine<N> operator+(const Affine<N>& a, const Affine<N>& b) {
+  Affine<N> o;
+  o.c = a.c + b.c;
+  double rounding = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = a.g[k] + b.g[k];
+    rounding += std::abs(o.g[k]);
+  }
+  o.err = internal::UpSum(a.err + b.err + internal::kAffineRel * rounding);
+  return o;
+}
+
+template <int N>
+Affine<N> operator-(const Affine<N>& a, const Affine<N>& b) {
+  return a + (-b);
+}
+
+template <int N>
+Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
+  Affine<N> o;
+  o.c = a.c * b.c;
+  double rounding = std::abs(o.c), ra = a.err, rb = b.err;
+  for (int k = 0; k < N; ++k) {
+    const double x = a.c * b.g[k], y = b.c * a.g[k];
+    o.g[k] = x + y;
+    rounding += std::abs(x) + std::abs(y);
+    ra += std::abs(a.g[k]);
+    rb += std::abs(b.g[k]);
+  }
+  // |a.c| b.err + |b.c| a.err + (Σ|a.g| + a.err)(Σ|b.g| + b.err): the terms beyond the
+  // linear part, each product rounded up.
+  const double e = NextUp(std::abs(a.c) * b.err) + NextUp(std::abs(b.c) * a.err) +
+                   NextUp(internal::UpSum(ra) * internal::UpSum(rb));
+  o.err = internal::UpSum(e + internal::kAffineRel * rounding);
+  return o;
+}
+
+template <int N>
+Affine<N>& operator+=(Affine<N>& a, const Affine<N>& b) {
+  return a = a + b;
+}
+template <int N>
+Affine<N>& operator-=(Affine<N>& a, const Affine<N>& b) {
+  return a = a - b;
+}
+
+template <int N>
+Affine<N> Sqr(const Affine<N>& a) {
+  return a * a;
+}
+
+// 1 / a, linearised at a's centre: 1/(c + d) = 1/c − d/c² + d²/(c² (c + d)) with |d| <= r,
+// the remainder bounded by r² / (c² (|c| − r)). Entire (err = ∞) when a may be 0.
+template <int N>
+Affine<N> Reciprocal(const Affine<N>& a) {
+  Affine<N> o;
+  double r = a.err;
+  for (int k = 0; k < N; ++k) r += std::abs(a.g[k]);
+  r = internal::UpSum(r);
+  const double gap = NextDown(std::abs(a.c) - r);
+  if (!(gap > 0) || !std::isfinite(a.c)) {
+    o.err = std::numeric_limits<double>::infinity();
+    return o;
+  }
+  constexpr double kRel = 0x1p-50;  // 1/c, its square and the product: a few roundings
+  const double inv = 1.0 / a.c, inv2 = NextUp(inv * inv * (1 + 0x1p-48));
+  o.c = inv;
+  double rounding = std::abs(inv);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = -a.g[k] * inv * inv;
+    rounding += std::abs(o.g[k]);
+  }
+  const double remainder = NextUp(NextUp(NextUp(r * r) * inv2) / gap);
+  o.err = internal::UpSum(NextUp(a.err * inv2) + remainder + kRel * rounding);
+  return o;
+}
+
+// The sign (+1 or −1) every member shares; 0 when a contains 0.
+inline int Sign(const Interval& a) { return a.Positive() ? 1 : a.Negative() ? -1 : 0; }
+
+}  // namespace vergence::stability

@@ -1,0 +1,485 @@
+// Certified maps (stability/certify.h) against independent references: the float kernels at
+// points (a zero-width box must never prove the opposite of what the kernel computes), the
+// paper's analytic circle and lines over whole proved boxes (corners and dense samples), the
+// sampled coefficient test, and a dense sampled map 100x finer on rigs.
+#include "vergence/stability/certify.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "testing/rigs.h"
+#include "vergence/geometry/perturb.h"
+#include "vergence/sim/validate.h"
+#include "vergence/stability/map.h"
+#include "vergence/stability/margin.h"
+#include "vergence/stability/planar.h"
+#include "vergence/stability/sampled_kernel.h"
+#include "vergence/util/error.h"
+#include "vergence/util/units.h"
+
+namespace vergence::stability {
+namespace {
+
+constexpr double kDeg = util::kDegToRad;
+// Points this close to the analytic boundary (in units of the baseline) are not used to
+// judge a proof: AnalyticStable itself is rounded there.
+constexpr double kBoundaryRounding = 1e-9;
+
+MapProblem PlanarProblemOf(double alpha_deg, double baseline = 2.0) {
+  MapProblem p;
+  p.planar = true;
+  p.planar_problem.truth = {baseline, alpha_deg * kDeg, -alpha_deg * kDeg};
+  p.planar_problem.estimate = {baseline, 0, 0};
+  return p;
+}
+
+TEST(CellBounds, TileTheAxisAroundEachSample) {
+  const GridAxis a{-3, 3, 7};
+  for (int i = 0; i < a.n; ++i) {
+    const Interval c = CellBounds(a, i);
+    EXPECT_LT(c.lo, a.Value(i));
+    EXPECT_GT(c.hi, a.Value(i));
+    EXPECT_NEAR(c.Width(), a.Step(), 1e-12);
+    if (i > 0) {
+      EXPECT_EQ(c.lo, CellBounds(a, i - 1).hi);  // no gap, no overlap
+    }
+  }
+  EXPECT_DOUBLE_EQ(CellBounds(a, 0).lo, -3.5);
+  const Interval fixed = CellBounds(GridAxis{0.25, 0.25, 1}, 0);
+  EXPECT_EQ(fixed.lo, 0.25);
+  EXPECT_EQ(fixed.hi, 0.25);
+}
+
+// At a point the proof must agree with the float kernel wherever the kernel is valid and
+// proves anything, and it must prove almost every valid point (the reformulation without
+// divisions is the same M).
+TEST(Certifier, PlanarPointsAgreeWithTheFloatKernel) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> angle(-20, 20), px(-3, 3), pz(0.05, 6);
+  int64_t proved = 0, valid = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    MapProblem p;
+    p.planar = true;
+    p.planar_problem.truth = {2.0, angle(rng) * kDeg, angle(rng) * kDeg};
+    p.planar_problem.estimate = {1.0 + 0.5 * trial / 40.0, 0.3 * angle(rng) * kDeg,
+                                 0.3 * angle(rng) * kDeg};
+    const Certifier c(p, {});
+    const PlanarFrames t = MakePlanarFrames(p.planar_problem.truth);
+    const PlanarFrames e = MakePlanarFrames(p.planar_problem.estimate);
+    for (int k = 0; k < 500; ++k) {
+      const double x = px(rng), z = pz(rng);
+      uint8_t reason, ok, stable;
+      PlanarRowKernel(t, e, x, 0, 1, z, &reason, &ok, &stable);
+      const CellLabel l = c.Box(x, 0.0, z);
+      if (!ok) {
+        EXPECT_NE(l, CellLabel::kProvedStable) << x << " " << z;
+        continue;
+      }
+      ++valid;
+      EXPECT_NE(l, CellLabel::kInvalid);
+      if (l == CellLabel::kProvedStable) {
+        EXPECT_TRUE(stable) << trial << " " << x << " " << z;
+      }
+      if (l == CellLabel::kProvedUnstable) {
+        EXPECT_FALSE(stable) << trial << " " << x << " " << z;
+      }
+      proved += l == CellLabel::kProvedStable || l == CellLabel::kProvedUnstable;
+    }
+  }
+  EXPECT_GT(proved, 0.99 * valid);
+}
+
+TEST(Certifier, RigPointsAgreeWithTheFloatKernelForEveryDroppedRow) {
+  std::mt19937 rng(23);
+  int64_t proved = 0, valid = 0, stable_seen = 0, unstable_seen = 0;
+  for (int drop = 0; drop < 4; ++drop) {
+    for (int trial = 0; trial < 6; ++trial) {
+      MapProblem p;
+      p.planar = false;
+      p.estimate = testing::PaperRig();
+      std::uniform_real_distribution<double> inward(-12, 12);
+      p.truth = geometry::ApplyPerturbation(
+          p.estimate, "inward=" + std::to_string(inward(rng)) +
+                          ",left.pitch=" + std::to_string(0.3 * inward(rng)) + ",right.x=0.01");
+      p.projection = static_cast<control::Reduction>(drop);
+      const Certifier c(p, {});
+      std::vector<Eigen::Vector3d> pts;
+      std::uniform_real_distribution<double> u(-0.4, 0.4);
+      for (int k = 0; k < 200; ++k) pts.emplace_back(u(rng), u(rng), u(rng));
+      MapOptions mo;
+      mo.threads = 1;
+      mo.visibility = false;
+      const StabilityMap m = PointsMap(p, pts, mo);
+      for (size_t k = 0; k < pts.size(); ++k) {
+        const CellLabel l = c.Box(pts[k].x(), pts[k].y(), pts[k].z());
+        if (!m.valid[k]) {
+          EXPECT_NE(l, CellLabel::kProvedStable);
+          continue;
+        }
+        ++valid;
+        if (l == CellLabel::kProvedStable) {
+          EXPECT_TRUE(m.stable[k]) << drop << " " << k;
+        }
+        if (l == CellLabel::kProvedUnstable) {
+          EXPECT_FALSE(m.stable[k]) << drop << " " << k;
+        }
+        proved += l == CellLabel::kProvedStable || l == CellLabel::kProvedUnstable;
+        stable_seen += m.stable[k];
+        unstable_seen += !m.stable[k];
+      }
+    }
+  }
+  EXPECT_GT(proved, 0.99 * valid);
+  EXPECT_GT(stable_seen, 100);  // both outcomes are exercised
+  EXPECT_GT(unstable_seen, 100);
+}
+
+// Random boxes of every size: each proved box lies on the side of the analytic bound that its
+// label says, at its corners and on a dense sample.
+TEST(Certifier, ProvedPlanarBoxesLieOnTheirSideOfTheAnalyticBound) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> px(-3, 3), pz(0.05, 6), logw(-4, 0);
+  for (double alpha : {-20.0, -15.0, -10.0, -5.0, 5.0, 10.0, 15.0, 20.0}) {
+    const MapProblem p = PlanarProblemOf(alpha);
+    const Certifier c(p, {});
+    int proved_stable = 0, proved_outside = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const double x = px(rng), z = pz(rng), w = std::pow(10.0, logw(rng));
+      const Interval bx(x, x + w), bz(z, z + w);
+      const CellLabel l = c.Box(bx, 0.0, bz);
+      // Outward, the region below a line is behind that camera: proved invalid, not unstable.
+      proved_outside += l == CellLabel::kInvalid;
+      if (l != CellLabel::kProvedStable && l != CellLabel::kProvedUnstable) continue;
+      (l == CellLabel::kProvedStable ? proved_stable : proved_outside)++;
+      constexpr int kDense = 9;
+      for (int i = 0; i < kDense; ++i) {
+        for (int j = 0; j < kDense; ++j) {
+          const double sx = bx.lo + bx.Width() * i / (kDense - 1);
+          const double sz = bz.lo + bz.Width() * j / (kDense - 1);
+          if (DistanceToAnalyticBoundary(2.0, alpha * kDeg, sx, sz) < kBoundaryRounding) continue;
+          ASSERT_EQ(AnalyticStable(2.0, alpha * kDeg, sx, sz), l == CellLabel::kProvedStable)
+              << "alpha " << alpha << " box x " << bx.lo << ".." << bx.hi << " z " << bz.lo << ".."
+              << bz.hi;
+        }
+      }
+    }
+    EXPECT_GT(proved_stable, 100) << alpha;
+    EXPECT_GT(proved_outside, 20) << alpha;
+  }
+}
+
+// The map: every proved cell (with subdivision) on its side of the bound, the measures add
+// up, and the undecided area shrinks as the minimum cell shrinks.
+TEST(CertifyMap, PlanarLabelsMatchTheAnalyticBoundAndTheBandShrinks) {
+  const GridAxis x{-3, 3, 61}, z{0.05, 6, 60};
+  for (double alpha : {-15.0, 10.0, 15.0}) {
+    MapProblem p = PlanarProblemOf(alpha);
+    p.x = x;
+    p.z = z;
+    double previous = std::numeric_limits<double>::infinity();
+    for (double min_cell : {0.0, 0.05, 0.0125, 0.003}) {
+      CertifyOptions o;
+      o.min_cell = min_cell;
+      o.threads = 1;
+      const CertifiedMap m = CertifyMap(p, o);
+      double sum = 0;
+      for (double v : m.measure) sum += v;
+      EXPECT_NEAR(sum, m.total_measure, 1e-9 * m.total_measure);
+      EXPECT_NEAR(m.total_measure, (x.max - x.min + x.Step()) * (z.max - z.min + z.Step()), 1e-9);
+      const double undecided = m.measure[static_cast<int>(CellLabel::kUndecided)];
+      EXPECT_LT(undecided, previous) << alpha << " " << min_cell;
+      previous = undecided;
+      for (int iz = 0; iz < z.n; ++iz) {
+        for (int ix = 0; ix < x.n; ++ix) {
+          const auto l = static_cast<CellLabel>(m.label[iz * x.n + ix]);
+          if (l != CellLabel::kProvedStable && l != CellLabel::kProvedUnstable) continue;
+          const Interval bx = CellBounds(x, ix), bz = CellBounds(z, iz);
+          for (int i = 0; i <= 6; ++i) {
+            for (int j = 0; j <= 6; ++j) {
+              const double sx = bx.lo + bx.Width() * i / 6, sz = bz.lo + bz.Width() * j / 6;
+              if (DistanceToAnalyticBoundary(2.0, alpha * kDeg, sx, sz) < kBoundaryRounding) {
+                continue;
+              }
+              ASSERT_EQ(AnalyticStable(2.0, alpha * kDeg, sx, sz), l == CellLabel::kProvedStable)
+                  << alpha << " cell " << ix << "," << iz;
+            }
+          }
+        }
+      }
+      if (min_cell == 0.003) {
+        // What is left undecided hugs the boundary: a band a few minimum cells wide (times
+        // the boundary's length in the box, < 40 L), plus the cells at the cameras.
+        EXPECT_LT(undecided, 0.05 * m.total_measure) << alpha;
+      }
+    }
+  }
+}
+
+TEST(CertifyMap, SampledPointsAgreeWithTheCoefficientTest) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> px(-2, 2), pz(0.2, 5);
+  for (int delay : {0, 1, 2}) {
+    MapProblem p = PlanarProblemOf(8.0);
+    CertifyOptions o;
+    o.sampled = true;
+    o.sampled_options.period = 0.063;
+    o.sampled_options.gain = 6.0;
+    o.sampled_options.delay = delay;
+    const Certifier c(p, o);
+    const PlanarFrames t = MakePlanarFrames(p.planar_problem.truth);
+    const PlanarFrames e = MakePlanarFrames(p.planar_problem.estimate);
+    int proved = 0, stable = 0, unstable = 0, valid = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const double x = px(rng), z = pz(rng);
+      double n[4], d;
+      if (!PlanarClosedLoop(t, e, x, z, n, &d)) continue;
+      ++valid;
+      const double tr = (n[0] + n[3]) / d, det = (n[0] * n[3] - n[1] * n[2]) / (d * d);
+      const bool flag = SampledStableInvariants(2, tr, det, 0, 0.063 * 6.0, delay);
+      const CellLabel l = c.Box(x, 0.0, z);
+      if (l == CellLabel::kProvedStable) {
+        EXPECT_TRUE(flag) << x << " " << z;
+        ++stable;
+      }
+      if (l == CellLabel::kProvedUnstable) {
+        EXPECT_FALSE(flag) << x << " " << z;
+        ++unstable;
+      }
+      proved += l != CellLabel::kUndecided;
+    }
+    EXPECT_GT(proved, 0.98 * valid) << delay;
+    EXPECT_GT(stable, 100) << delay;
+    EXPECT_GT(unstable, 100) << delay;
+  }
+}
+
+TEST(Certifier, DegenerateBoxesAreNeverProved) {
+  const MapProblem p = PlanarProblemOf(10.0);
+  const Certifier c(p, {});
+  // A box around a camera centre (depth 0 there).
+  EXPECT_EQ(c.Box(Interval(-1.01, -0.99), 0.0, Interval(-0.01, 0.01)), CellLabel::kUndecided);
+  // A box across the analytic circle, where r̂ runs off to infinity (δ = 0 inside).
+  const double zc = 1.0 / std::tan(20 * kDeg), rad = 1.0 / std::sin(20 * kDeg);
+  EXPECT_EQ(c.Box(Interval(-0.01, 0.01), 0.0, Interval(zc + rad - 0.01, zc + rad + 0.01)),
+            CellLabel::kUndecided);
+  // Entirely behind both cameras: invalid, proved.
+  EXPECT_EQ(c.Box(Interval(-0.5, 0.5), 0.0, Interval(-2.0, -1.0)), CellLabel::kInvalid);
+  // The whole plane is never proved anything but undecided.
+  EXPECT_EQ(c.Box(Interval::Entire(), 0.0, Interval::Entire()), CellLabel::kUndecided);
+}
+
+TEST(CertifyMap, RefusesReductionsItCannotBound) {
+  MapProblem p;
+  p.planar = false;
+  p.estimate = p.truth = testing::PaperRig();
+  p.projection = control::Reduction::kFull;
+  std::string why;
+  EXPECT_FALSE(CanCertify(p, &why));
+  EXPECT_NE(why.find("drop1..drop4"), std::string::npos);
+  CertifyOptions bad;
+  bad.min_cell = -1;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
+// The grid cell of coordinate v along an axis (the cell whose closed box holds it).
+int CellOf(const GridAxis& a, double v) {
+  if (a.n == 1) return 0;
+  const int i = static_cast<int>(std::floor((v - CellBounds(a, 0).lo) / a.Step()));
+  return std::clamp(i, 0, a.n - 1);
+}
+
+// Every sample of a dense map inside a proved cell agrees with the proof: a plane 100x
+// finer along each axis and a volume 10x finer along each (1000 samples a cell).
+TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
+  struct Case {
+    const char* perturb;
+    control::Reduction projection;
+    GridAxis x, y, z;
+    int fine;
+  };
+  // The paper rig's image x axes lie along its baseline: dropping an x row (drop1, drop3)
+  // keeps two vertical coordinates whose planes both hold the baseline, a triangulation
+  // that is singular everywhere, so the rows dropped here are vertical ones.
+  const std::vector<Case> cases = {
+      {"inward=8", control::Reduction::kDrop4, {-0.5, 0.6, 12}, {-0.4, 0.4, 9}, {0, 0, 1}, 100},
+      {"inward=8,left.pitch=2",
+       control::Reduction::kDrop2,
+       {-0.5, 0.6, 12},
+       {-0.4, 0.4, 9},
+       {0, 0, 1},
+       100},
+      {"inward=8,right.x=0.02",
+       control::Reduction::kDrop4,
+       {-0.4, 0.4, 12},
+       {-0.3, 0.3, 10},
+       {-0.2, 0.2, 6},
+       10},
+  };
+  for (const Case& c : cases) {
+    MapProblem p;
+    p.planar = false;
+    p.estimate = testing::PaperRig();
+    p.truth = geometry::ApplyPerturbation(p.estimate, c.perturb);
+    p.projection = c.projection;
+    p.x = c.x;
+    p.y = c.y;
+    p.z = c.z;
+    CertifyOptions o;
+    o.min_cell = c.x.Step() / (c.z.n > 1 ? 8 : 32);  // a volume halves into 8 pieces a level
+    o.threads = 2;
+    const CertifiedMap cert = CertifyMap(p, o);
+    EXPECT_GT(cert.cells[static_cast<int>(CellLabel::kProvedStable)], 0) << c.perturb;
+    EXPECT_GT(cert.cells[static_cast<int>(CellLabel::kProvedUnstable)], 0) << c.perturb;
+    auto fine = [&](const GridAxis& a) {
+      if (a.n == 1) return a;
+      const Interval lo = CellBounds(a, 0), hi = CellBounds(a, a.n - 1);
+      return GridAxis{lo.lo, hi.hi, a.n * c.fine};
+    };
+    MapOptions mo;
+    mo.visibility = false;
+    mo.threads = 1;
+    const StabilityMap dense =
+        RigMap(p.truth, p.estimate, p.projection, fine(c.x), fine(c.y), fine(c.z), mo);
+    int64_t checked = 0;
+    for (int64_t i = 0; i < dense.Points(); ++i) {
+      double x, y, z;
+      dense.Position(i, &x, &y, &z);
+      const int64_t cell =
+          (static_cast<int64_t>(CellOf(c.z, z)) * c.y.n + CellOf(c.y, y)) * c.x.n + CellOf(c.x, x);
+      const auto l = static_cast<CellLabel>(cert.label[cell]);
+      if (l == CellLabel::kUndecided) continue;
+      ++checked;
+      if (l == CellLabel::kInvalid) {
+        ASSERT_FALSE(dense.valid[i]) << c.perturb << " " << x << "," << y << "," << z;
+        continue;
+      }
+      if (!dense.valid[i]) continue;  // within the kernel's rank tolerance: no verdict
+      ASSERT_EQ(dense.stable[i] != 0, l == CellLabel::kProvedStable)
+          << c.perturb << " " << x << "," << y << "," << z;
+    }
+    EXPECT_GT(checked, dense.Points() / 2) << c.perturb;
+  }
+}
+
+// The servo simulator (ideal robot, fast mode) at the proved cells of a sampled certified
+// map: every point of a proved_stable cell converges, every point of a proved_unstable one
+// diverges or oscillates. Cameras 7.44 deg inward: gain 1 at T = 0.063 s, d = 1 is unstable
+// near the target (the paper's Figure 7).
+TEST(CertifyMap, TheSimulatorNeverContradictsASampledProof) {
+  MapProblem p;
+  p.planar = false;
+  p.estimate = testing::PaperRig();
+  p.truth = geometry::ApplyPerturbation(p.estimate, "inward=7.44");
+  p.projection = control::Reduction::kDrop4;
+  p.x = GridAxis{-0.3, 0.3, 7};
+  p.y = GridAxis{-0.12, 0.12, 5};
+  p.z = GridAxis{0, 0, 1};
+  CertifyOptions o;
+  o.sampled = true;
+  o.sampled_options.period = 0.063;
+  o.sampled_options.delay = 1;
+  o.sampled_options.gain = 1.0;
+  o.min_cell = p.x.Step() / 32;
+  o.threads = 1;
+  const CertifiedMap cert = CertifyMap(p, o);
+  MapOptions mo;
+  mo.eigenvalues = true;
+  StabilityMap map = ComputeMap(p, mo);
+  ApplySampledModel(&map, o.sampled_options);
+  sim::ValidateOptions vo;
+  vo.samples = 1000;  // every valid point in view
+  vo.offsets = 1;
+  vo.duration_s = 20;
+  vo.servo.robot.ideal = true;
+  vo.servo.projection = p.projection;
+  vo.threads = 1;
+  const sim::ValidationResult v = sim::Validate(p, map, vo);
+  int stable_runs = 0, unstable_runs = 0;
+  for (const sim::ValidationPoint& pt : v.points) {
+    const auto l = static_cast<CellLabel>(cert.label[pt.index]);
+    if (l == CellLabel::kProvedStable) {
+      EXPECT_EQ(pt.observed, sim::Observed::kConverged) << pt.r.transpose();
+      ++stable_runs;
+    } else if (l == CellLabel::kProvedUnstable) {
+      EXPECT_TRUE(pt.observed == sim::Observed::kDiverged ||
+                  pt.observed == sim::Observed::kOscillating)
+          << pt.r.transpose() << " " << sim::ToString(pt.observed);
+      ++unstable_runs;
+    }
+  }
+  EXPECT_GT(stable_runs, 3);
+  EXPECT_GT(unstable_runs, 3);
+}
+
+// The planar inward family at a point: the critical rotation is half the angle the baseline
+// subtends there (docs/method.md section 5); the bracket must contain it and be tight.
+TEST(CertifyMargin, PlanarInwardBracketContainsTheClosedForm) {
+  MapProblem base;
+  base.planar = true;
+  base.planar_problem.estimate = base.planar_problem.truth = {2.0, 0, 0};
+  const PerturbationFamily family = ParseFamily("inward", base);
+  for (const auto& [x, z] : {std::pair{0.0, 6.0}, std::pair{1.0, 3.0}, std::pair{-0.5, 2.0}}) {
+    const Region region =
+        ParseRegion("point:" + std::to_string(x) + ",0," + std::to_string(z), 1, true);
+    const double a1 = std::atan2(x + 1, z), a2 = std::atan2(x - 1, z);
+    const double closed_deg = 0.5 * (a1 - a2) / kDeg;
+    const CertifiedMargin c = CertifyMargin(base, region, family, MarginOptions{});
+    EXPECT_LE(c.rho_lo, closed_deg) << x << "," << z;
+    EXPECT_GE(c.rho_hi, closed_deg * (1 - 1e-5)) << x << "," << z;  // the search's tolerance
+    EXPECT_LT(c.relative_gap, 0.01) << x << "," << z;
+    EXPECT_GT(c.rho_lo, 0.99 * closed_deg);
+    EXPECT_TRUE(c.rho_hi_found);
+  }
+}
+
+// ρ_lo is a proof for every perturbation of the ball over the whole box: no perturbation a
+// dense random search draws inside it destabilises a point of the box.
+TEST(CertifyMargin, NoRandomPerturbationInsideTheProvedBallIsUnstable) {
+  MapProblem base;
+  base.planar = true;
+  base.planar_problem.estimate = base.planar_problem.truth = {2.0, 0, 0};
+  const PerturbationFamily family = ParseFamily("theta=1", base);
+  const Region region = ParseRegion("box:x=-0.5:0.5,z=2.5:3.5", 3, true);
+  MarginOptions o;
+  o.global_evaluations = 200;
+  CertifiedMarginOptions co;
+  co.relative_gap = 0.01;
+  const CertifiedMargin c = CertifyMargin(base, region, family, o, co);
+  ASSERT_GT(c.rho_lo, 0.5);
+  EXPECT_LE(c.rho_lo, c.rho_hi);
+  const Region dense = ParseRegion("box:x=-0.5:0.5,z=2.5:3.5", 11, true);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int tried = 0;
+  for (int k = 0; k < 1500; ++k) {
+    std::vector<double> p = {u(rng), u(rng)};
+    const double n = std::hypot(p[0], p[1]);
+    if (n > 1 || n == 0) continue;
+    const double radius = c.rho_lo * std::sqrt(std::abs(u(rng)));
+    p[0] *= radius / n;
+    p[1] *= radius / n;
+    const bool inside = std::hypot(p[0], p[1]) <= c.rho_lo;  // not beyond by rounding
+    const double m = RegionMargin(ApplyFamily(family, p, base), dense, o);
+    if (!inside) continue;
+    ++tried;
+    ASSERT_GT(m, 0) << p[0] << " " << p[1];
+  }
+  EXPECT_GT(tried, 1000);  // of 1500 draws, π/4 inside the unit disc
+  // The box's worst point is at its bottom corners: the worst case at ρ_hi is unstable.
+  EXPECT_LE(RegionMargin(ApplyFamily(family, c.worst_p, base), region, o), 0.0);
+}
+
+TEST(CertifyMargin, RefusesRigs) {
+  MapProblem base;
+  base.planar = false;
+  base.estimate = base.truth = testing::PaperRig();
+  const PerturbationFamily family = ParseFamily("inward", base);
+  const Region region = ParseRegion("point:0,0,0", 1, false);
+  EXPECT_THROW(CertifyMargin(base, region, family, MarginOptions{}), InputError);
+}
+
+}  // namespace
+}  // namespace vergence::stability

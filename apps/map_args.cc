@@ -115,9 +115,11 @@ void AddCertifyFlags(CLI::App* app, MapArgs* a) {
                 "interval bounds on the Routh-Hurwitz conditions (--model sampled: the "
                 "Schur-Cohn conditions of the sampled loop); drop1..drop4 on rigs "
                 "(docs/method.md, Certified stability)");
-  app->add_option("--certify-min-cell", a->certify_min_cell,
-                  "with --certify: halve undecided cells while their widest side is longer "
-                  "than this (m; default 1/32 of the finest grid step; 0: no subdivision)");
+  app->add_option(
+      "--certify-min-cell", a->certify_min_cell,
+      "with --certify: halve undecided cells while their widest side is longer "
+      "than this (m; default 1/32 of the finest grid step in a plane, 1/8 in a volume; 0: "
+      "no subdivision)");
 }
 
 stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
@@ -131,10 +133,13 @@ stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
   o.threads = a.threads;
   if (std::isnan(a.certify_min_cell)) {
     double step = std::numeric_limits<double>::infinity();
+    int axes = 0;
     for (const GridAxis* axis : {&problem.x, &problem.y, &problem.z}) {
       if (axis->n > 1) step = std::min(step, axis->Step());
+      axes += axis->n > 1;
     }
-    o.min_cell = std::isfinite(step) ? step / 32 : 0.0;
+    // A volume's box halves into 8 pieces a level: 3 levels there, 5 in a plane.
+    o.min_cell = std::isfinite(step) ? step / (axes == 3 ? 8 : 32) : 0.0;
   } else {
     Require(std::isfinite(a.certify_min_cell) && a.certify_min_cell >= 0,
             "--certify-min-cell: expected a length >= 0 (m)");

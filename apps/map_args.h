@@ -37,7 +37,7 @@ struct MapArgs {
   double latency = NAN;  // --latency: total latency (s), fractional samples allowed
   // certified map (stability-map --certify)
   bool certify = false;
-  double certify_min_cell = NAN;  // NaN: 1/32 of the finest grid step
+  double certify_min_cell = NAN;  // NaN: 1/32 of the finest grid step (1/8 in a volume)
 };
 
 struct ResolvedMap {

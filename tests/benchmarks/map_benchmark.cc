@@ -229,9 +229,8 @@ void BM_SampledKernelRow(benchmark::State& state) {
 BENCHMARK(BM_SampledKernelRow)->Arg(1)->Arg(2);
 
 // Certified maps (issue 14 §1: a 600 x 600 planar map in under 10 s and a 64³ rig volume in
-// under 60 s on one core): CertifyMap with subdivision to 1/32 of the grid step (the
-// command's default), one thread. Counters: the cells, the boxes evaluated, the undecided
-// fraction of the measure.
+// under 60 s on one core): CertifyMap as the command runs it by default, one thread.
+// Counters: the boxes evaluated, the undecided and proved-stable fractions of the measure.
 void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
   state.counters["boxes"] = static_cast<double>(m.boxes);
   state.counters["undecided_fraction"] =
@@ -240,12 +239,13 @@ void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
       m.measure[static_cast<int>(CellLabel::kProvedStable)] / m.total_measure;
 }
 
-// One thread, the command's default minimum cell (1/32 of the step); range(0) != 0: the
+// One thread, the command's default minimum cell (1/32 of the step in a plane, 1/8 in a
+// volume); range(0) != 0: the
 // sampled loop (T = 0.063 s, d = 1, k = 1).
 CertifiedMap RunCertified(benchmark::State& state, const MapProblem& p) {
   CertifyOptions o;
   o.threads = 1;
-  o.min_cell = p.x.Step() / 32;
+  o.min_cell = p.x.Step() / (p.y.n > 1 ? 8 : 32);
   o.sampled = state.range(0) != 0;
   o.sampled_options.period = 0.063;
   o.sampled_options.gain = 1.0;
@@ -275,11 +275,12 @@ void BM_CertifiedRigVolume(benchmark::State& state) {
   MapProblem p;
   p.planar = false;
   p.estimate = testing::PaperRig();
-  p.truth = geometry::ApplyPerturbation(p.estimate, "inward=3,left.pitch=1");
+  // The boundary of the stable region (inward 8 deg) crosses the volume.
+  p.truth = geometry::ApplyPerturbation(p.estimate, "inward=8,left.pitch=1");
   p.projection = control::Reduction::kDrop4;
-  p.x = GridAxis{-0.15, 0.15, 64};
-  p.y = GridAxis{-0.15, 0.15, 64};
-  p.z = GridAxis{-0.15, 0.15, 64};
+  p.x = GridAxis{-0.5, 0.6, 64};
+  p.y = GridAxis{-0.4, 0.4, 64};
+  p.z = GridAxis{-0.2, 0.2, 64};
   const CertifiedMap m = RunCertified(state, p);
   state.SetItemsProcessed(state.iterations() * p.x.n * p.y.n * p.z.n);
   CertifiedCounters(state, m);

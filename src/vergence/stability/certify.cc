@@ -147,7 +147,8 @@ CInterval operator*(const CInterval& a, const CInterval& b) {
 // True when w³ + A w² + B w + C (dim 3; w² + A w + B for dim 2), w = z^d (z − 1), has no
 // zero on the unit circle for any coefficients in A, B, C: arcs of θ ∈ [0, π] (the
 // coefficients are real, so the lower half mirrors it) are bisected until the polynomial's
-// enclosure over each excludes 0 (8 arcs to start, each halved at most 17 times).
+// enclosure over each excludes 0 (8 arcs to start, each halved at most 8 times: a box that needs
+// finer arcs is split instead).
 bool NoRootOnUnitCircle(int dim, int d, const Interval& A, const Interval& B, const Interval& C) {
   const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
   struct Arc {
@@ -155,7 +156,7 @@ bool NoRootOnUnitCircle(int dim, int d, const Interval& A, const Interval& B, co
     int depth;
   };
   std::vector<Arc> stack;
-  constexpr int kStart = 8, kMaxDepth = 17;
+  constexpr int kStart = 8, kMaxDepth = 8;
   for (int k = 0; k < kStart; ++k) {
     const Interval lo = pi * Interval(static_cast<double>(k)) / Interval(double{kStart});
     const Interval hi = pi * Interval(static_cast<double>(k + 1)) / Interval(double{kStart});

@@ -102,9 +102,6 @@ void Run(Args a) {
   nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
   if (a.certify) {
     Require(std::isnan(a.radius), "--certify brackets the largest radius: leave out --radius");
-    Require(base.planar,
-            "--certify: certified margins are implemented for the planar problem (--planar L); "
-            "for rigs use the search without --certify");
     ForOption("--certify-gap", [&] { a.certify_options.Check(); });
     return RunCertified(a, base, family, region, j);
   }
@@ -188,7 +185,8 @@ void RegisterMargin(CLI::App* app) {
   cmd->add_flag("--certify", a->certify,
                 "bracket the largest radius: rho_lo proved by outward-rounded interval bounds "
                 "(branch and bound over region x perturbation; a box region is proved as a "
-                "continuum) and rho_hi attained by the search; planar problem "
+                "continuum) and rho_hi attained by the search; planar problem, or rigs with "
+                "drop1..drop4 and families of yaw, pitch, roll, x, y, z, cx, cy, cz "
                 "(docs/method.md, Certified stability)");
   cmd->add_option("--certify-gap", a->certify_options.relative_gap,
                   "with --certify: stop the bisection on rho_lo at this relative gap (1e-3)");

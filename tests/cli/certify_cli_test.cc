@@ -152,7 +152,11 @@ TEST_F(CertifyCli, BadCertifyOptionsExitTwoAndLeaveNoFile) {
       {"stability-map planar --baseline 2 --theta 5,-5 --x=-1:1:5 --z 1:2:5 --certify "
        "--model sampled --latency 0.09",
        "whole-sample delay"},
-      {"margin --estimate " + Rig() + " --region point:0,0,0 --family inward --certify", "planar"},
+      {"margin --estimate " + Rig() + " --region point:0,0,0 --family inward --certify",
+       "rig margins are certified for yaw"},
+      {"margin --estimate " + Rig() +
+           " --region point:0,0,0 --family rot=1deg --certify --projection position",
+       "drop1..drop4"},
       {"margin --planar 2 --region point:0,6 --family inward --certify --radius 3", "--radius"},
   };
   for (const Case& c : cases) {

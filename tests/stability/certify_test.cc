@@ -472,7 +472,41 @@ TEST(CertifyMargin, NoRandomPerturbationInsideTheProvedBallIsUnstable) {
   EXPECT_LE(RegionMargin(ApplyFamily(family, c.worst_p, base), region, o), 0.0);
 }
 
-TEST(CertifyMargin, RefusesRigs) {
+// A rig: both cameras' yaw at the target of the paper rig. Turning both inward by 9.462 deg
+// (the half angle the 0.3 m baseline subtends at 0.9 m) is the critical case, |p| = 13.38;
+// no random perturbation inside the proved ball destabilises the point.
+TEST(CertifyMargin, RigYawBracketHoldsAgainstARandomSearch) {
+  MapProblem base;
+  base.planar = false;
+  base.estimate = base.truth = testing::PaperRig();
+  const PerturbationFamily family = ParseFamily("left.yaw=1,right.yaw=1", base);
+  const Region region = ParseRegion("point:0,0,0", 1, false);
+  MarginOptions o;
+  o.global_evaluations = 100;
+  o.local_evaluations = 20;
+  const CertifiedMargin c = CertifyMargin(base, region, family, o);
+  const double critical = std::sqrt(2.0) * std::atan(0.15 / 0.9) / kDeg;
+  EXPECT_LE(c.rho_lo, critical);
+  EXPECT_GE(c.rho_hi, critical * (1 - 1e-3));
+  EXPECT_LT(c.relative_gap, 0.01);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int tried = 0;
+  for (int k = 0; k < 2000; ++k) {
+    std::vector<double> p = {u(rng), u(rng)};
+    const double n = std::hypot(p[0], p[1]);
+    if (n > 1 || n == 0) continue;
+    const double radius = c.rho_lo * std::sqrt(std::abs(u(rng)));
+    p[0] *= radius / n;
+    p[1] *= radius / n;
+    if (std::hypot(p[0], p[1]) > c.rho_lo) continue;
+    ++tried;
+    ASSERT_GT(RegionMargin(ApplyFamily(family, p, base), region, o), 0) << p[0] << " " << p[1];
+  }
+  EXPECT_GT(tried, 1000);
+}
+
+TEST(CertifyMargin, RefusesFamiliesItCannotBound) {
   MapProblem base;
   base.planar = false;
   base.estimate = base.truth = testing::PaperRig();

@@ -1,5 +1,6 @@
 #include "vergence/stability/certify.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -90,6 +91,17 @@ Certifier::Certifier(const MapProblem& problem, const CertifyOptions& options)
   drop_ = control::DroppedRow(problem.projection);
   const geometry::StereoViews<double> tv = geometry::MakeViews(problem.truth, problem.estimate);
   const geometry::StereoViews<double> ev = geometry::MakeViews(problem.estimate);
+  for (int i = 0; i < 2; ++i) {
+    const geometry::Camera& cam = problem.estimate.cameras[i];
+    const Eigen::Matrix3d k_map = cam.K.inverse() * cam.K;
+    for (int r = 0; r < 3; ++r) {
+      est_c_[i][r] = cam.c(r);
+      for (int c = 0; c < 3; ++c) {
+        est_R_[i][3 * r + c] = cam.R(r, c);
+        k_map_[i][3 * r + c] = k_map(r, c);
+      }
+    }
+  }
   for (int i = 0; i < 2; ++i) {
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
@@ -314,13 +326,13 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
   return out;
 }
 
-template <class S>
-Bounds<S> RigBounds(const double tP[2][9], const double tc[2][3], const double eP[2][9],
+template <class S, class T>
+Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
                     const double ec[2][3], int drop, const S r[3]) {
   Bounds<S> out;
   S D[2], Jt4[4][3], num[4];
   for (int i = 0; i < 2; ++i) {
-    const double* P = tP[i];
+    const T* P = tP[i];
     S p[3];
     for (int k = 0; k < 3; ++k) p[k] = r[k] - S(tc[i][k]);
     num[2 * i] = S(P[0]) * p[0] + S(P[1]) * p[1] + S(P[2]) * p[2];
@@ -462,7 +474,99 @@ CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval&
 CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
   using S = Affine<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S>(tP_, tc_, eP_, ec_, drop_, r), options_);
+  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_);
+}
+
+bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
+                                      std::string* why) {
+  using K = geometry::ParameterKind;
+  if (parameters.size() > 12) {
+    if (why) *why = "certify: at most 12 rig parameters";
+    return false;
+  }
+  for (const geometry::RigParameter& p : parameters) {
+    switch (p.kind) {
+      case K::kYaw:
+      case K::kPitch:
+      case K::kRoll:
+      case K::kX:
+      case K::kY:
+      case K::kZ:
+      case K::kCentreX:
+      case K::kCentreY:
+      case K::kCentreZ:
+        continue;
+      default:
+        if (why) {
+          *why = std::string(
+                     "certify: rig margins are certified for yaw, pitch, roll, x, y, z, "
+                     "cx, cy, cz (got ") +
+                 geometry::Info(p.kind).name + ")";
+        }
+        return false;
+    }
+  }
+  return true;
+}
+
+CellLabel Certifier::RigTruthBox(const std::vector<geometry::RigParameter>& parameters,
+                                 const std::vector<Interval>& values, const Interval& x,
+                                 const Interval& y, const Interval& z) const {
+  using S = Affine<15>;
+  using K = geometry::ParameterKind;
+  VERGENCE_CHECK(!planar_, "RigTruthBox: a rig problem");
+  std::string why;
+  const bool supported = SupportsRigParameters(parameters, &why);
+  Require(supported, why);
+  VERGENCE_CHECK(values.size() == parameters.size(), "RigTruthBox: a range per parameter");
+  S R[2][3][3], c[2][3];
+  for (int i = 0; i < 2; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      c[i][a] = S(est_c_[i][a]);
+      for (int b = 0; b < 3; ++b) R[i][a][b] = S(est_R_[i][3 * a + b]);
+    }
+  }
+  for (size_t j = 0; j < parameters.size(); ++j) {
+    const geometry::RigParameter& p = parameters[j];
+    const S v = S::Symbol(values[j], 3 + static_cast<int>(j));
+    const int i = p.camera;
+    VERGENCE_CHECK(i == 0 || i == 1, "RigTruthBox: camera 0 or 1");
+    if (p.kind == K::kYaw || p.kind == K::kPitch || p.kind == K::kRoll) {
+      // R ← Rot_axis(v)ᵀ R (geometry::RotateCameraAboutOwnAxis): rows a, b of R mix.
+      const int axis = p.kind == K::kPitch ? 0 : p.kind == K::kYaw ? 1 : 2;
+      const S co = Cos(v), si = Sin(v);
+      // Rot_axis(v)ᵀ rows for the two other axes (u, w) = (1, 2), (2, 0), (0, 1):
+      // RotX(v)ᵀ: row1 = c r1 + s r2, row2 = −s r1 + c r2; RotY(v)ᵀ: row0 = c r0 − s r2,
+      // row2 = s r0 + c r2; RotZ(v)ᵀ: row0 = c r0 + s r1, row1 = −s r0 + c r1.
+      const int u = axis == 0 ? 1 : 0, w = axis == 2 ? 1 : 2;
+      const S sign = axis == 1 ? S(-1.0) : S(1.0);
+      for (int b = 0; b < 3; ++b) {
+        const S ru = R[i][u][b], rw = R[i][w][b];
+        R[i][u][b] = co * ru + sign * si * rw;
+        R[i][w][b] = co * rw - sign * si * ru;
+      }
+    } else if (p.kind == K::kX || p.kind == K::kY || p.kind == K::kZ) {
+      const int row = static_cast<int>(p.kind) - static_cast<int>(K::kX);
+      for (int a = 0; a < 3; ++a) c[i][a] += v * R[i][row][a];
+    } else {
+      const int a = static_cast<int>(p.kind) - static_cast<int>(K::kCentreX);
+      c[i][a] += v;
+    }
+  }
+  // P = (K̂⁻¹ K) R, as geometry::MakeViews(truth, estimate) (K unchanged here).
+  S tP[2][9], tc[2][3];
+  for (int i = 0; i < 2; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      tc[i][a] = c[i][a];
+      for (int b = 0; b < 3; ++b) {
+        tP[i][3 * a + b] = S(k_map_[i][3 * a + 0]) * R[i][0][b] +
+                           S(k_map_[i][3 * a + 1]) * R[i][1][b] +
+                           S(k_map_[i][3 * a + 2]) * R[i][2][b];
+      }
+    }
+  }
+  const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
+  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r), options_);
 }
 
 namespace {

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/geometry/rig_parameter.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/stability/interval.h"
 #include "vergence/stability/map.h"
@@ -77,6 +78,18 @@ class Certifier {
   CellLabel PlanarBox(const PlanarIntervalCalibration& truth, const Interval& x,
                       const Interval& z) const;
 
+  // Rig problems, certified margins: the true rig is the estimate changed by `parameters`
+  // applied in order as geometry::Apply does (yaw, pitch, roll about the camera's own axes,
+  // x, y, z along them, cx, cy, cz in W), each with its SI value anywhere in `values` (the
+  // parameters' own `value` is ignored). At most 12 parameters; other kinds throw InputError
+  // (SupportsRigParameters).
+  CellLabel RigTruthBox(const std::vector<geometry::RigParameter>& parameters,
+                        const std::vector<Interval>& values, const Interval& x, const Interval& y,
+                        const Interval& z) const;
+  // Whether RigTruthBox takes these parameters; the message says why not.
+  static bool SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
+                                    std::string* why);
+
   // The planar camera frames as intervals (cos and sin of the angles enclosed).
   struct Frames2 {
     Interval cx[2], ax[2], az[2], bx[2], bz[2];
@@ -92,6 +105,7 @@ class Certifier {
   Frames2 truth2_, est2_;
   int drop_ = 3;
   double tP_[2][9], tc_[2][3], eP_[2][9], ec_[2][3];
+  double est_R_[2][9], est_c_[2][3], k_map_[2][9];  // the estimate's cameras, K̂⁻¹K̂
 };
 
 // Whether a problem can be certified (planar, or a rig with a drop-row reduction); the

@@ -285,6 +285,40 @@ Affine<N> Reciprocal(const Affine<N>& a) {
   return o;
 }
 
+// cos and sin of an affine form, linearised at its centre: f(c + d) = f(c) + f'(c) d + R with
+// |R| <= d²/2 (|f''| <= 1), plus the libm error of f(c) (internal::kTrigAbsError).
+template <int N>
+Affine<N> TrigLinearised(const Affine<N>& a, double f0, double df0) {
+  Affine<N> o;
+  double r = a.err;
+  for (int k = 0; k < N; ++k) r += std::abs(a.g[k]);
+  r = internal::UpSum(r);
+  if (!std::isfinite(a.c) || !std::isfinite(r)) {
+    o.err = std::numeric_limits<double>::infinity();
+    return o;
+  }
+  o.c = f0;
+  double rounding = 0;
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = df0 * a.g[k];
+    rounding += std::abs(o.g[k]);
+  }
+  // |f'(c)| <= |df0| + libm error on the err part; the remainder; the libm error of f0.
+  const double slope = std::abs(df0) + internal::kTrigAbsError;
+  o.err = internal::UpSum(NextUp(slope * a.err) + NextUp(NextUp(r * r) * 0.5) +
+                          internal::kTrigAbsError + internal::kTrigAbsError * r +
+                          internal::kAffineRel * rounding);
+  return o;
+}
+template <int N>
+Affine<N> Cos(const Affine<N>& a) {
+  return TrigLinearised(a, std::cos(a.c), -std::sin(a.c));
+}
+template <int N>
+Affine<N> Sin(const Affine<N>& a) {
+  return TrigLinearised(a, std::sin(a.c), std::cos(a.c));
+}
+
 // The sign (+1 or −1) every member shares; 0 when a contains 0.
 inline int Sign(const Interval& a) { return a.Positive() ? 1 : a.Negative() ? -1 : 0; }
 

@@ -530,9 +530,20 @@ namespace {
 
 // A box of the branch and bound: the region part (x, z) and the perturbation part.
 struct MarginBox {
-  Interval x, z;
+  Interval r[3];  // the region part: x, y, z
   std::vector<Interval> p;
 };
+
+// Planar problems, or rigs with a drop-row reduction and a family of the parameters
+// Certifier::RigTruthBox takes.
+void RequireCertifiable(const MapProblem& base, const PerturbationFamily& family) {
+  if (base.planar) return;
+  std::string why;
+  const bool reduction = CanCertify(base, &why);
+  Require(reduction, "margin --" + why);
+  const bool kinds = Certifier::SupportsRigParameters(family.parameters, &why);
+  Require(kinds, "margin --" + why);
+}
 
 // The smallest |p| over a perturbation box (its point nearest the origin), rounded down.
 double MinNorm(const std::vector<Interval>& p) {
@@ -586,26 +597,36 @@ CertifyOptions CertifyOptionsOf(const MarginOptions& o) {
 
 bool ProveStableBall(const MapProblem& base, const Region& region, const PerturbationFamily& family,
                      double radius, const MarginOptions& o, int64_t max_boxes, int64_t* boxes) {
-  Require(base.planar, "margin --certify: certified margins are for the planar problem (--planar)");
+  RequireCertifiable(base, family);
   const Certifier certifier(base, CertifyOptionsOf(o));
   const int m = family.Dim();
   const Interval ball_axis(family.one_sided ? 0.0 : -radius, radius);
   std::vector<MarginBox> stack;
   if (region.is_box) {
-    stack.push_back({Interval(region.box_lo.x(), region.box_hi.x()),
-                     Interval(region.box_lo.z(), region.box_hi.z()),
+    stack.push_back({{Interval(region.box_lo.x(), region.box_hi.x()),
+                      Interval(region.box_lo.y(), region.box_hi.y()),
+                      Interval(region.box_lo.z(), region.box_hi.z())},
                      std::vector<Interval>(m, ball_axis)});
   } else {
     for (const Eigen::Vector3d& r : region.points) {
-      stack.push_back({Interval(r.x()), Interval(r.z()), std::vector<Interval>(m, ball_axis)});
+      stack.push_back({{Interval(r.x()), Interval(r.y()), Interval(r.z())},
+                       std::vector<Interval>(m, ball_axis)});
     }
   }
-  const double region_scale = region.is_box
-                                  ? std::max({region.box_hi.x() - region.box_lo.x(),
-                                              region.box_hi.z() - region.box_lo.z(), 1e-300})
-                                  : 1.0;
+  double region_scale = 1e-300;
+  for (int a = 0; a < 3; ++a) {
+    region_scale = std::max(region_scale, region.box_hi(a) - region.box_lo(a));
+  }
+  // SI units per scaled unit of each rig parameter (degrees: an enclosure of π/180).
+  std::vector<Interval> to_si(m, Interval(1.0));
+  for (int j = 0; j < m && !base.planar; ++j) {
+    const double f = geometry::Info(family.parameters[j].kind).to_si;
+    to_si[j] =
+        Interval(family.scales[j]) * (f == 1.0 ? Interval(1.0) : Interval(NextDown(f), NextUp(f)));
+  }
   int64_t count = 0;
   bool proved = true;
+  std::vector<Interval> values(m);
   while (!stack.empty()) {
     MarginBox b = std::move(stack.back());
     stack.pop_back();
@@ -614,26 +635,33 @@ bool ProveStableBall(const MapProblem& base, const Region& region, const Perturb
       proved = false;
       break;
     }
-    const CellLabel l =
-        certifier.PlanarBox(TruthOf(family, b.p, base.planar_problem.estimate), b.x, b.z);
+    CellLabel l;
+    if (base.planar) {
+      l = certifier.PlanarBox(TruthOf(family, b.p, base.planar_problem.estimate), b.r[0], b.r[2]);
+    } else {
+      for (int j = 0; j < m; ++j) values[j] = to_si[j] * b.p[j];
+      l = certifier.RigTruthBox(family.parameters, values, b.r[0], b.r[1], b.r[2]);
+    }
     if (l == CellLabel::kProvedStable) continue;
     if (l != CellLabel::kUndecided) {
       proved = false;  // a part proved unstable or unseen: not provable at this radius
       break;
     }
     // Split the widest side, relative to the region's size and to the radius.
-    int which = -1;  // -2: x, -1: z, j >= 0: p_j
-    double widest = region.is_box ? b.x.Width() / region_scale : 0.0;
-    which = -2;
-    if (region.is_box && b.z.Width() / region_scale > widest) {
-      widest = b.z.Width() / region_scale;
-      which = -1;
+    int which = 0;  // 0..2: the region's x, y, z; 3 + j: p_j
+    double widest = -1;
+    for (int a = 0; a < 3; ++a) {
+      const double w = region.is_box ? b.r[a].Width() / region_scale : 0.0;
+      if (w > widest) {
+        widest = w;
+        which = a;
+      }
     }
     for (int j = 0; j < m; ++j) {
       const double w = b.p[j].Width() / std::max(radius, 1e-300);
       if (w > widest) {
         widest = w;
-        which = j;
+        which = 3 + j;
       }
     }
     if (!(widest > 1e-12)) {  // nothing left to split: cannot be proved
@@ -641,8 +669,8 @@ bool ProveStableBall(const MapProblem& base, const Region& region, const Perturb
       break;
     }
     MarginBox lo = b, hi = std::move(b);
-    Interval& side_lo = which == -2 ? lo.x : which == -1 ? lo.z : lo.p[which];
-    Interval& side_hi = which == -2 ? hi.x : which == -1 ? hi.z : hi.p[which];
+    Interval& side_lo = which < 3 ? lo.r[which] : lo.p[which - 3];
+    Interval& side_hi = which < 3 ? hi.r[which] : hi.p[which - 3];
     const double mid = side_lo.Mid();
     side_lo.hi = mid;
     side_hi.lo = mid;
@@ -658,7 +686,7 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
                               const CertifiedMarginOptions& c) {
   o.Check();
   c.Check();
-  Require(base.planar, "margin --certify: certified margins are for the planar problem (--planar)");
+  RequireCertifiable(base, family);
   if (o.model == MarginModel::kSampled) {
     Require(o.sampled.integral_gain == 0 && o.sampled.delay_fraction == 0,
             "margin --certify with --model sampled: P control with a whole-sample delay");

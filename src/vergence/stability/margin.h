@@ -135,7 +135,9 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
 // with the interval bounds of certify.h) and ρ_hi attained (a perturbation of that size,
 // found by LargestStableRadius, that breaks it). A box region is proved as a continuum;
 // other regions at their points. Planar problems (families inward, inward+, theta, theta1,
-// theta2, baseline; continuous or sampled with P control and a whole-sample delay).
+// theta2, baseline) and rigs with a drop-row reduction (families of yaw, pitch, roll, x, y,
+// z, cx, cy, cz: rot=..., trans=... or CAM.PARAM=...; the ball |p| <= ρ is covered by boxes,
+// those outside it dropped); continuous, or sampled with P control and a whole-sample delay.
 struct CertifiedMarginOptions {
   double relative_gap = 1e-3;   // bisection on ρ_lo stops at (hi − lo) <= this × hi
   int64_t max_boxes = 2000000;  // per radius tried: beyond it the radius counts as not proved
@@ -157,7 +159,8 @@ struct CertifiedMargin {
   std::string message;
 };
 
-// Throws InputError for problems it cannot prove (rigs, PI or fractional delay).
+// Throws InputError for problems it cannot prove (other reductions or rig parameters, PI
+// or a fractional delay).
 CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
                               const PerturbationFamily& family, const MarginOptions& options,
                               const CertifiedMarginOptions& certify = {});

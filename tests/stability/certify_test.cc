@@ -435,6 +435,29 @@ TEST(CertifyMargin, PlanarInwardBracketContainsTheClosedForm) {
   }
 }
 
+// Draws two-parameter perturbations uniformly in the disc |p| <= rho (a dense random
+// search), asserts that each keeps every point of the region stable, and returns how many
+// it drew.
+int StableDrawsInsideTheBall(const MapProblem& base, const Region& region,
+                             const PerturbationFamily& family, double rho, const MarginOptions& o,
+                             uint32_t seed, int draws) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int tried = 0;
+  for (int k = 0; k < draws; ++k) {
+    std::vector<double> p = {u(rng), u(rng)};
+    const double n = std::hypot(p[0], p[1]);
+    if (n > 1 || n == 0) continue;
+    const double radius = rho * std::sqrt(std::abs(u(rng)));
+    p[0] *= radius / n;
+    p[1] *= radius / n;
+    if (std::hypot(p[0], p[1]) > rho) continue;  // not beyond it by rounding
+    ++tried;
+    EXPECT_GT(RegionMargin(ApplyFamily(family, p, base), region, o), 0) << p[0] << " " << p[1];
+  }
+  return tried;
+}
+
 // ρ_lo is a proof for every perturbation of the ball over the whole box: no perturbation a
 // dense random search draws inside it destabilises a point of the box.
 TEST(CertifyMargin, NoRandomPerturbationInsideTheProvedBallIsUnstable) {
@@ -451,23 +474,8 @@ TEST(CertifyMargin, NoRandomPerturbationInsideTheProvedBallIsUnstable) {
   ASSERT_GT(c.rho_lo, 0.5);
   EXPECT_LE(c.rho_lo, c.rho_hi);
   const Region dense = ParseRegion("box:x=-0.5:0.5,z=2.5:3.5", 11, true);
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1, 1);
-  int tried = 0;
-  for (int k = 0; k < 1500; ++k) {
-    std::vector<double> p = {u(rng), u(rng)};
-    const double n = std::hypot(p[0], p[1]);
-    if (n > 1 || n == 0) continue;
-    const double radius = c.rho_lo * std::sqrt(std::abs(u(rng)));
-    p[0] *= radius / n;
-    p[1] *= radius / n;
-    const bool inside = std::hypot(p[0], p[1]) <= c.rho_lo;  // not beyond by rounding
-    const double m = RegionMargin(ApplyFamily(family, p, base), dense, o);
-    if (!inside) continue;
-    ++tried;
-    ASSERT_GT(m, 0) << p[0] << " " << p[1];
-  }
-  EXPECT_GT(tried, 1000);  // of 1500 draws, π/4 inside the unit disc
+  // 1500 draws, π/4 of them inside the unit disc.
+  EXPECT_GT(StableDrawsInsideTheBall(base, dense, family, c.rho_lo, o, 9, 1500), 1000);
   // The box's worst point is at its bottom corners: the worst case at ρ_hi is unstable.
   EXPECT_LE(RegionMargin(ApplyFamily(family, c.worst_p, base), region, o), 0.0);
 }
@@ -489,21 +497,7 @@ TEST(CertifyMargin, RigYawBracketHoldsAgainstARandomSearch) {
   EXPECT_LE(c.rho_lo, critical);
   EXPECT_GE(c.rho_hi, critical * (1 - 1e-3));
   EXPECT_LT(c.relative_gap, 0.01);
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(-1, 1);
-  int tried = 0;
-  for (int k = 0; k < 2000; ++k) {
-    std::vector<double> p = {u(rng), u(rng)};
-    const double n = std::hypot(p[0], p[1]);
-    if (n > 1 || n == 0) continue;
-    const double radius = c.rho_lo * std::sqrt(std::abs(u(rng)));
-    p[0] *= radius / n;
-    p[1] *= radius / n;
-    if (std::hypot(p[0], p[1]) > c.rho_lo) continue;
-    ++tried;
-    ASSERT_GT(RegionMargin(ApplyFamily(family, p, base), region, o), 0) << p[0] << " " << p[1];
-  }
-  EXPECT_GT(tried, 1000);
+  EXPECT_GT(StableDrawsInsideTheBall(base, region, family, c.rho_lo, o, 4, 2000), 1000);
 }
 
 TEST(CertifyMargin, RefusesFamiliesItCannotBound) {

@@ -708,7 +708,10 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
     if (!ProveStableBall(base, region, family, 0.0, o, c.max_boxes, &out.boxes)) {
       out.message = "the exact calibration could not be proved stable over the region";
     } else {
-      while (hi - lo > c.relative_gap * hi) {
+      // Nothing proved above a millionth of ρ_hi counts as ρ_lo = 0 (the box budget is too
+      // small for the region and the family's dimension).
+      const double floor = 1e-6 * out.rho_hi;
+      while (hi - lo > c.relative_gap * hi && hi > floor) {
         const double mid = 0.5 * (lo + hi);
         ++out.proofs;
         if (ProveStableBall(base, region, family, mid, o, c.max_boxes, &out.boxes)) {
@@ -717,8 +720,9 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
           hi = mid;
         }
       }
-      out.message =
-          "bisection on the proved radius to a relative " + std::to_string(c.relative_gap);
+      out.message = hi > floor ? "bisection on the proved radius to a relative " +
+                                     std::to_string(c.relative_gap)
+                               : "no radius above 1e-6 of rho_hi proved within --certify-boxes";
     }
     out.rho_lo = lo;
   }

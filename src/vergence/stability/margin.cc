@@ -647,7 +647,8 @@ bool ProveStableBall(const MapProblem& base, const Region& region, const Perturb
       proved = false;  // a part proved unstable or unseen: not provable at this radius
       break;
     }
-    // Split the widest side, relative to the region's size and to the radius.
+    // Split the widest side: the region's relative to its size, the perturbation's in the
+    // family's scaled units (so that a small ball splits the region first).
     int which = 0;  // 0..2: the region's x, y, z; 3 + j: p_j
     double widest = -1;
     for (int a = 0; a < 3; ++a) {
@@ -658,7 +659,7 @@ bool ProveStableBall(const MapProblem& base, const Region& region, const Perturb
       }
     }
     for (int j = 0; j < m; ++j) {
-      const double w = b.p[j].Width() / std::max(radius, 1e-300);
+      const double w = b.p[j].Width();
       if (w > widest) {
         widest = w;
         which = 3 + j;

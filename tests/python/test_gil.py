@@ -23,11 +23,24 @@ def work():
     est = vergence.Rig.load(PAPER_RIG)
     truth = est.perturb("inward=5")
 
-    def run(threads=1):
-        vergence.stability_map(truth, est, x="-0.3:0.6:400", y="-0.4:0.4:400", z=0,
-                               reduction="full", eigenvalues=True, threads=threads)
+    def make(n):
+        def run(threads=1):
+            vergence.stability_map(truth, est, x=f"-0.3:0.6:{n}", y=f"-0.4:0.4:{n}", z=0,
+                                   reduction="full", eigenvalues=True, threads=threads)
+        return run
 
+    # A call long enough to measure on this machine, however fast: at least 0.15 s (400 x 400
+    # points took 0.08 s on a quiet 2-core machine, 0.25 s on a loaded one).
+    n = 400
+    run = make(n)
     run()  # warm up
+    while n < 4000:
+        t0 = time.perf_counter()
+        run()
+        if time.perf_counter() - t0 >= 0.15:
+            break
+        n = int(n * 1.5)
+        run = make(n)
     return run
 
 

@@ -33,8 +33,8 @@ if [ "$SANITIZE" = 1 ] || [ "$SANITIZE" = ci ]; then
   . scripts/sanitize-config.sh
   vergence_configure_asan "$BUILD_DIR"
   if [ "$SANITIZE" = ci ]; then
-    # The subset meant for CI after the normal suite (the whole sanitized suite takes about
-    # 25 minutes to build on 2 cores; .ci/run does not run it yet, reports/reliability.md §2):
+    # The subset .ci/run runs after the normal suite (the whole sanitized suite would add about
+    # 25 minutes of build on 2 cores, and CI already takes 40; reports/reliability.md §2):
     # the parsers, the batch runner and the command line through the instrumented binary,
     # hostile files included.
     suites=(io_test motions_csv_test batch_test cli_test calibrate_cli_test convert_cli_test
@@ -42,11 +42,18 @@ if [ "$SANITIZE" = 1 ] || [ "$SANITIZE" = ci ]; then
     cmake --build "$BUILD_DIR" -j "$JOBS" --target vergence \
           $(printf '%s\n' "${suites[@]}" | grep -v '^hostile_inputs$')
     label=$(IFS='|'; echo "^(${suites[*]})\$")
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L "$label"
-    skipped=$(ctest --test-dir "$BUILD_DIR" --print-labels | sed -n 's/^  //p' |
-              grep -v -E "$label" | tr '\n' ' ')
+    # Left out: compare-calibration (vergence and OpenCV calibrations per seed) runs ~70x
+    # slower in the sanitized -O1 build (one seed: 122 s against 1.7 s), past the test's 300 s
+    # limit; calibrate itself stays in (CalibrateCli.*, ProgressCli.Calibrate).
+    slow='^ProgressCli\.CompareCalibration$'
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L "$label" -E "$slow"
+    # Every test executable the project defines (built or not: ctest only knows the built ones).
+    skipped=$(cmake --build "$BUILD_DIR" --target help | sed -n 's/^\.\.\. \(.*_test\)$/\1/p' |
+              { grep -v -E "$label" || true; } | tr '\n' ' ')
     echo "sanitizers (ASan + UBSan): clean on ${suites[*]}"
-    echo "sanitizers: skipped here (scripts/test.sh --sanitize runs them): $skipped"
+    echo "sanitizers: skipped here (scripts/test.sh --sanitize runs them): ${skipped}the" \
+         "script checks (NumPy, schemas, VTK, install, real parsers) and" \
+         "ProgressCli.CompareCalibration (too slow sanitized)"
     exit 0
   fi
 elif [ "$SANITIZE" = thread ]; then

@@ -50,32 +50,13 @@ class CertifyCli : public vergence::testing::CliTest {
   }
 };
 
-std::map<std::string, std::vector<std::string>> Columns(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) names.push_back(f);
-  std::map<std::string, std::vector<std::string>> cols;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string f;
-    for (size_t k = 0; k < names.size(); ++k) {
-      if (!std::getline(ls, f, ',')) f.clear();
-      cols[names[k]].push_back(f);
-    }
-  }
-  return cols;
-}
-
 TEST_F(CertifyCli, PlanarMapWritesTheLabelsTheirCountsAndMeasures) {
   const Result r =
       Run("stability-map planar --baseline 2 --theta 10,-10 --x=-3:3:41 --z 0.05:6:40 --certify "
           "--certify-min-cell 0.02 --quiet --csv " +
           Out("m.csv") + " --json " + Out("m.json") + " --png " + Out("m.png"));
   ASSERT_EQ(r.code, 0) << r.err;
-  auto cols = Columns(Slurp(Out("m.csv")));
+  auto cols = vergence::testing::CsvColumns(Slurp(Out("m.csv")));
   ASSERT_EQ(cols["certified"].size(), 41u * 40u);
   std::map<std::string, int64_t> counts;
   for (size_t i = 0; i < cols["certified"].size(); ++i) {
@@ -121,7 +102,7 @@ TEST_F(CertifyCli, RigVolumeAndSampledModel) {
   int64_t cells = 0;
   for (const auto& [label, n] : c["cells"].items()) cells += n.get<int64_t>();
   EXPECT_EQ(cells, 125);
-  auto cols = Columns(Slurp(Out("v.csv")));
+  auto cols = vergence::testing::CsvColumns(Slurp(Out("v.csv")));
   for (size_t i = 0; i < cols["certified"].size(); ++i) {
     if (cols["certified"][i] == "proved_stable") {
       EXPECT_EQ(cols["disc_stable"][i], "1") << i;

@@ -7,11 +7,34 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "testing/shell.h"
 
 namespace vergence::testing {
+
+// A CSV as columns of strings by header name (a field missing at the end of a row: empty).
+inline std::map<std::string, std::vector<std::string>> CsvColumns(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string f; std::getline(hs, f, ',');) names.push_back(f);
+  std::map<std::string, std::vector<std::string>> cols;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string f;
+    for (size_t k = 0; k < names.size(); ++k) {
+      if (!std::getline(ls, f, ',')) f.clear();
+      cols[names[k]].push_back(f);
+    }
+  }
+  return cols;
+}
 
 class CliTest : public ::testing::Test {
  protected:

@@ -21,26 +21,6 @@ using vergence::testing::Slurp;
 
 class MapCli : public vergence::testing::CliTest {};
 
-// A CSV as columns of strings by header name.
-std::map<std::string, std::vector<std::string>> Columns(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) names.push_back(f);
-  std::map<std::string, std::vector<std::string>> cols;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string f;
-    for (size_t k = 0; k < names.size(); ++k) {
-      if (!std::getline(ls, f, ',')) f.clear();
-      cols[names[k]].push_back(f);
-    }
-  }
-  return cols;
-}
-
 // The paper rig looks along -x from x = 0.9 m: the plane y = 0 from behind the cameras to
 // well beyond the target reaches outside both images.
 const std::string kPlane = " --plane xz --at 0 --x=-0.8:1.2:41 --z=-0.5:0.5:21";
@@ -51,7 +31,7 @@ TEST_F(MapCli, VisibleAndReasonColumnsMatchTheSummary) {
                          " --model sampled --image-margin " + margin + " --csv " + Out("m.csv") +
                          " --json " + Out("m.json"));
     ASSERT_EQ(r.code, 0) << r.err;
-    auto cols = Columns(Slurp(Out("m.csv")));
+    auto cols = vergence::testing::CsvColumns(Slurp(Out("m.csv")));
     const auto j = nlohmann::json::parse(Slurp(Out("m.json")));
     const size_t n = cols["x"].size();
     ASSERT_EQ(n, 41u * 21u);
@@ -110,7 +90,7 @@ TEST_F(MapCli, AccuracyMapWritesCsvJsonPng) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "x,y,z,valid,visible,reason,depth_px_mm,lateral_px_mm,depth_cal_mm,lateral_cal_mm,"
             "depth_total_mm,lateral_total_mm,servo_precision_mm");
-  auto cols = Columns(csv);
+  auto cols = vergence::testing::CsvColumns(csv);
   const auto j = nlohmann::json::parse(Slurp(Out("a.json")));
   EXPECT_EQ(j["format"], "vergence.accuracy-map/1");
   EXPECT_EQ(j["points"], 41 * 21);

@@ -9,6 +9,7 @@
 
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/stereo.h"
+#include "vergence/stability/rig_kernel.h"
 #include "vergence/util/error.h"
 #include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
@@ -216,21 +217,6 @@ std::vector<S> Expand(int dim, int d, const S& A, const S& B, const S& C) {
     p[2 * d + 1] -= S(2.0);
   }
   return p;
-}
-
-// Adjugate of a 3×3 matrix; returns the determinant (expanded along row 0).
-template <class S>
-S Adjugate3(const S m[3][3], S g[3][3]) {
-  g[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-  g[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
-  g[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
-  g[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-  g[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
-  g[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
-  g[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-  g[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
-  g[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-  return m[0][0] * g[0][0] + m[0][1] * g[1][0] + m[0][2] * g[2][0];
 }
 
 constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};

@@ -13,23 +13,15 @@ namespace {
 // Kept rows of the 4-vector y = (y_1x, y_1y, y_2x, y_2y) for each dropped row.
 constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 
-// Adjugate of a 3×3 matrix; returns the determinant. `row_norms2` gets the product of
-// the squared row norms (for the relative rank test).
-inline double Adjugate3(const double m[3][3], double g[3][3], double* row_norms2) {
-  g[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-  g[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
-  g[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
-  g[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-  g[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
-  g[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
-  g[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-  g[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
-  g[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+// Adjugate3 (rig_kernel.h), and in `row_norms2` the product of the squared row norms (for
+// the relative rank test).
+inline double AdjugateAndRowNorms3(const double m[3][3], double g[3][3], double* row_norms2) {
+  const double det = Adjugate3(m, g);
   double n = 1.0;
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) n *= m[i][0] * m[i][0] + m[i][1] * m[i][1] + m[i][2] * m[i][2];
   *row_norms2 = n;
-  return m[0][0] * g[0][0] + m[0][1] * g[1][0] + m[0][2] * g[2][0];
+  return det;
 }
 
 template <int Drop>
@@ -67,7 +59,7 @@ inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, doubl
     b[j] = A[j][0] * e.v[i].c[0] + A[j][1] * e.v[i].c[1] + A[j][2] * e.v[i].c[2];
   }
   double adj[3][3], norms_a;
-  const double det_a = Adjugate3(A, adj, &norms_a);
+  const double det_a = AdjugateAndRowNorms3(A, adj, &norms_a);
   constexpr double kTol2 = geometry::kRankTol * geometry::kRankTol;
   const bool triangulated = det_a * det_a > kTol2 * norms_a;
   const double inv_a = 1.0 / det_a;
@@ -105,7 +97,7 @@ inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, doubl
   }
   // d = det Ĥ, N = adj(Ĥ) T.
   double G[3][3], norms_h;
-  d = Adjugate3(H, G, &norms_h);
+  d = AdjugateAndRowNorms3(H, G, &norms_h);
   const bool interaction = d * d > kTol2 * norms_h;
   double N[3][3];
 #pragma GCC unroll 3

@@ -270,7 +270,7 @@ TEST(PlanCalibration, ShortPathIsNoLongerThanNearestNeighbourAndExactOnALine) {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<Eigen::Vector3d> cloud(40);
-  for (auto& p : cloud) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  for (auto& p : cloud) p = Eigen::Vector3d{u(rng), u(rng), u(rng)};
   const std::vector<int> o2 = ShortPath(cloud, &len, &nn);
   EXPECT_LE(len, nn + 1e-12);
   std::vector<int> sorted = o2;

@@ -147,7 +147,7 @@ io::MotionLog TurnsAboutZPlan(int samples, double tilt_deg, uint64_t seed) {
   plan.has_orientations = true;
   for (int k = 0; k < samples; ++k) {
     io::MotionSample m;
-    m.position = 0.12 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    m.position = 0.12 * Eigen::Vector3d{u(rng), u(rng), u(rng)};
     m.orientation =
         Eigen::AngleAxisd(util::kDegToRad * 60 * u(rng), Eigen::Vector3d::UnitZ()) *
         Eigen::AngleAxisd(util::kDegToRad * tilt_deg * u(rng), Eigen::Vector3d::UnitX()) *

@@ -80,7 +80,7 @@ TEST(Controller, LinearisationIsMinusTheSimulatorsCommandJacobian) {
     int checked = 0;
     for (int trial = 0; trial < 40; ++trial) {
       const Case k = RandomCase(&rng);
-      const Vec3 r_star(0.1 * u(rng), 0.1 * u(rng), 0.9 + 0.1 * u(rng));
+      const Vec3 r_star{0.1 * u(rng), 0.1 * u(rng), 0.9 + 0.1 * u(rng)};
       ControllerOptions co;
       co.reduction = red;
       co.gain = 1.0;

@@ -43,7 +43,7 @@ TEST(Camera, PixelRoundTripThroughDistortion) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector2d xy(u(rng), u(rng));
+    const Eigen::Vector2d xy{u(rng), u(rng)};  // braces: draws in order
     const Eigen::Vector2d back = PixelToNormalized(cam, NormalizedToPixel(cam, xy));
     EXPECT_NEAR((back - xy).norm(), 0.0, 1e-10);
   }

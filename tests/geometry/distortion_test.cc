@@ -56,7 +56,7 @@ TEST(Distort, MatchesOpenCvProjectPoints) {
   std::vector<cv::Point3d> pts;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
-  for (int i = 0; i < 50; ++i) pts.emplace_back(u(rng), u(rng), 1.0);
+  for (int i = 0; i < 50; ++i) pts.push_back({u(rng), u(rng), 1.0});
   std::vector<cv::Point2d> uv;
   const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
   const cv::Mat dist(1, 8, CV_64F, const_cast<double*>(d.data()));

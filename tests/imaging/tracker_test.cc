@@ -39,8 +39,10 @@ Disk MakeDisk(const Eigen::Vector3d& centre, double spin, double yaw, double pit
 Disk RandomDisk(std::mt19937& rng, double thickness_m, double max_tilt) {
   std::uniform_real_distribution<double> shift(-0.005, 0.005), spin(0, 2 * std::numbers::pi),
       tilt(-max_tilt, max_tilt);
-  return MakeDisk(Eigen::Vector3d(0, shift(rng), shift(rng)), spin(rng), tilt(rng), tilt(rng),
-                  thickness_m);
+  // One draw a statement: a call's arguments are evaluated in an unspecified order.
+  const Eigen::Vector3d centre{0, shift(rng), shift(rng)};
+  const double spin_angle = spin(rng), yaw = tilt(rng), pitch = tilt(rng);
+  return MakeDisk(centre, spin_angle, yaw, pitch, thickness_m);
 }
 
 Eigen::Vector2d Perp(const Eigen::Vector2d& d) { return {-d.y(), d.x()}; }
@@ -74,7 +76,7 @@ Eigen::Vector2d SilhouetteCorner(const geometry::Camera& cam, const Disk& disk, 
 Corner Perturbed(const Corner& c, std::mt19937& rng, double shift_px, double turn_rad) {
   std::uniform_real_distribution<double> s(-shift_px, shift_px), t(-turn_rad, turn_rad);
   const Eigen::Rotation2Dd ra(t(rng)), rb(t(rng));
-  return Corner{c.uv + Eigen::Vector2d(s(rng), s(rng)), ra * c.dir_a, rb * c.dir_b};
+  return Corner{c.uv + Eigen::Vector2d{s(rng), s(rng)}, ra * c.dir_a, rb * c.dir_b};
 }
 
 struct ErrorStats {

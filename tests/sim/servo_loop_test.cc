@@ -304,7 +304,7 @@ TEST(ServoLoop, PersistentOscillationIgnoresDecayAndNoise) {
     const double c = std::cos(2 * M_PI * n / 17.0);
     ring.emplace_back(0.01 * std::exp(-n / 30.0) * c, 0, 0);
     steady.emplace_back(0.01 * c, 0.004 * c, 0);
-    noise.emplace_back(g(rng), g(rng), g(rng));
+    noise.push_back({g(rng), g(rng), g(rng)});
   }
   EXPECT_FALSE(PersistentOscillation(ring, 1e-4));
   EXPECT_TRUE(PersistentOscillation(steady, 1e-4));

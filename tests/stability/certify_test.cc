@@ -108,7 +108,7 @@ TEST(Certifier, RigPointsAgreeWithTheFloatKernelForEveryDroppedRow) {
       const Certifier c(p, {});
       std::vector<Eigen::Vector3d> pts;
       std::uniform_real_distribution<double> u(-0.4, 0.4);
-      for (int k = 0; k < 200; ++k) pts.emplace_back(u(rng), u(rng), u(rng));
+      for (int k = 0; k < 200; ++k) pts.push_back({u(rng), u(rng), u(rng)});
       MapOptions mo;
       mo.threads = 1;
       mo.visibility = false;

@@ -71,7 +71,7 @@ TEST(Discrete, SchurCohnAgreesWithCompanionRoots) {
         o.period = 0.05;
         o.gain = 5 * (1 + u(rng));
         o.integral_gain = k2;
-        const Complex l(1.5 + 1.5 * u(rng), 2 * u(rng));
+        const Complex l{1.5 + 1.5 * u(rng), 2 * u(rng)};
         const auto p = CharacteristicPolynomial(o, l);
         double maxmod = 0;
         for (const Complex& r : PolynomialRoots(p)) maxmod = std::max(maxmod, std::abs(r));

@@ -3,7 +3,8 @@
 //   - 10 000 random rigs (baselines 5 cm to 1.5 m, distances 0.3 to 5 m, verging, rolled,
 //     focal lengths 300 to 3000 px) with a random point each: at exact calibration every valid
 //     point is stable and has M = I, to 1e-9 at all but 0.1 % of the points (ill-conditioned
-//     solves, still within 1e-7), for every reduction, and the vectorised drop-row kernel (the
+//     solves: still within κ(S)² u for the drop-row reductions, 1e-7 for position and full),
+//     for every reduction, and the vectorised drop-row kernel (the
 //     map's fast path) says valid and stable there too;
 //   - the same rigs with a random calibration error: the kernel agrees with the Eigen reference
 //     (ComputeClosedLoop + StableScaled3) on valid and stable at every point, every dropped row;
@@ -15,8 +16,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "vergence/geometry/camera.h"
@@ -34,6 +37,7 @@ using control::Reduction;
 constexpr int kTrials = 10000;
 constexpr double kIdentityTol = 1e-9;
 constexpr double kIllConditionedTol = 1e-7;
+constexpr double kUnitRoundoff = std::numeric_limits<double>::epsilon() / 2;
 const Reduction kAll[] = {Reduction::kDrop1, Reduction::kDrop2,    Reduction::kDrop3,
                           Reduction::kDrop4, Reduction::kPosition, Reduction::kFull};
 
@@ -60,18 +64,28 @@ struct RandomRigs {
   std::mt19937 rng{20261217};
   std::uniform_real_distribution<double> u{-1, 1};
   double Uniform(double lo, double hi) { return lo + (hi - lo) * 0.5 * (u(rng) + 1); }
+  // Three draws in order. Every draw is its own statement: the order in which a function's
+  // arguments (or an operator's operands) are evaluated is unspecified, and g++ and clang
+  // differ, so draws inside one call would give each compiler different rigs.
+  Eigen::Vector3d U3() {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    return {x, y, z};
+  }
 
   // Baseline 5 cm .. 1.5 m (with some vertical offset), the target 0.3 .. 5 m ahead, each
   // camera aimed a little off the target and rolled.
   geometry::Rig Rig() {
-    const double depth = Uniform(0.3, 5), baseline = Uniform(0.05, 1.5);
+    const double depth = Uniform(0.3, 5);
+    const double baseline = Uniform(0.05, 1.5);
     geometry::Rig rig;
     for (int i = 0; i < 2; ++i) {
       const double side = i == 0 ? -0.5 : 0.5;
       const Eigen::Vector3d c(side * baseline, -depth, 0.2 * baseline * u(rng));
-      const Eigen::Vector3d aim = 0.1 * depth * Eigen::Vector3d(u(rng), 0, u(rng));
-      rig.cameras.push_back(LookAt(c, aim, 0.2 * u(rng), Uniform(300, 3000), Uniform(0.9, 1.1),
-                                   Uniform(200, 800), Uniform(200, 600)));
+      const double ax = u(rng), az = u(rng);
+      const Eigen::Vector3d aim = 0.1 * depth * Eigen::Vector3d(ax, 0, az);
+      const double roll = 0.2 * u(rng), f = Uniform(300, 3000), aspect = Uniform(0.9, 1.1);
+      const double u0 = Uniform(200, 800), v0 = Uniform(200, 600);
+      rig.cameras.push_back(LookAt(c, aim, roll, f, aspect, u0, v0));
       rig.cameras.back().name = i == 0 ? "left" : "right";
     }
     return rig;
@@ -79,7 +93,7 @@ struct RandomRigs {
   // A point in the box of half-width 0.3 x depth around the target.
   Eigen::Vector3d Point(const geometry::Rig& rig) {
     const double depth = -0.5 * (rig.cameras[0].c.y() + rig.cameras[1].c.y());
-    return 0.3 * depth * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    return 0.3 * depth * U3();
   }
   // A calibration error: up to 3 degrees about each axis, 2 % of the baseline along each
   // axis, 3 % focal length, per camera.
@@ -87,9 +101,10 @@ struct RandomRigs {
     geometry::Rig out = rig;
     const double baseline = (rig.cameras[1].c - rig.cameras[0].c).norm();
     for (auto& cam : out.cameras) {
-      cam.R = geometry::RotZ(0.05 * u(rng)) * geometry::RotX(0.05 * u(rng)) *
-              geometry::RotY(0.05 * u(rng)) * cam.R;
-      cam.c += 0.02 * baseline * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      const Eigen::Vector3d angle = 0.05 * U3();
+      cam.R =
+          geometry::RotZ(angle.x()) * geometry::RotX(angle.y()) * geometry::RotY(angle.z()) * cam.R;
+      cam.c += 0.02 * baseline * U3();
       const double f = 1 + 0.03 * u(rng);
       cam.K(0, 0) *= f;
       cam.K(1, 1) *= f;
@@ -126,15 +141,25 @@ TEST(GeometryProperty, ExactCalibrationGivesIdentityAndStabilityOnRandomRigs) {
       if (!ComputeClosedLoop(v, v, p, r, &cl)) continue;
       ++valid;
       const double err = (cl.M() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      const int drop = static_cast<int>(p) - static_cast<int>(Reduction::kDrop1);
       worst = std::max(worst, err);
-      // Rounding grows with the conditioning of the solve (M = adj(S) T / det S with T = S,
-      // or the least-squares triangulation for position/full): 1e-9 everywhere but at a few
-      // ill-conditioned points (measured: 30 of 60 000, cond(S) 2e4..5e5 for drop1/drop3 on
-      // near-horizontal baselines, and position), which must still be within 1e-7.
-      ASSERT_LT(err, kIllConditionedTol) << "trial " << trial << " " << control::ToString(p);
+      // Rounding grows with the conditioning of the solve. Drop-k: r̂ solves the three kept
+      // rows, whose Jacobian is S, so |r̂ − r| ≲ κ(S) u |r|; then M − I = S⁻¹ (J(r) − J(r̂)) ≈
+      // S⁻¹ H (r − r̂) adds a second κ(S), with ‖H‖ |r| / ‖S‖ ≲ 1 (the points lie within
+      // 0.3 × depth of the target): ‖M − I‖ ≲ κ(S)² u. Measured here: at most 0.1 κ(S)² u,
+      // κ(S) up to 3e6 on near-horizontal baselines (drop1/drop3). Position and full (the
+      // least-squares triangulation, S = I or Ĵᵀ Ĵ): within 1e-7 (measured ≤ 6e-9).
+      if (drop >= 0 && drop < 4) {
+        const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(cl.S).singularValues();
+        const double kappa = sv(0) / sv(2);
+        const double bound = std::max(kIdentityTol, kappa * kappa * kUnitRoundoff);
+        ASSERT_LT(err, bound) << "trial " << trial << " " << control::ToString(p) << " cond(S) "
+                              << kappa;
+      } else {
+        ASSERT_LT(err, kIllConditionedTol) << "trial " << trial << " " << control::ToString(p);
+      }
       above += err >= kIdentityTol;
       ASSERT_TRUE(StableScaled3(cl.N, cl.d)) << "trial " << trial << " " << control::ToString(p);
-      const int drop = static_cast<int>(p) - static_cast<int>(Reduction::kDrop1);
       if (drop >= 0 && drop < 4) {
         const auto [kv, ks] = Kernel(rig, rig, p, r);
         ASSERT_TRUE(kv && ks) << "trial " << trial << " " << control::ToString(p);
@@ -296,8 +321,7 @@ TEST(GeometryProperty, DegenerateRigsGiveNoNaNAndIdentityWhereValid) {
   for (const Case& c : cases) {
     std::vector<Eigen::Vector3d> points;
     for (int i = 0; i < 200; ++i) {
-      points.push_back(c.depth * 0.2 *
-                       Eigen::Vector3d(gen.u(gen.rng), gen.u(gen.rng), gen.u(gen.rng)));
+      points.push_back(c.depth * 0.2 * gen.U3());
     }
     for (Reduction p : kAll) {
       const StabilityMap m = MapAt(c.rig, c.rig, p, points);

@@ -149,18 +149,28 @@ TEST(SampledKernel, AgreesWithEigenvaluesOnRandomMatrices) {
   std::uniform_real_distribution<double> re(-0.5, 3.0), im(0.0, 2.0);
   for (int n : {2, 3}) {
     for (int delay : {0, 1, 2, 3, 5}) {
-      // Repeated eigenvalues (kinds 2, 3) may disagree within the wider band of repeated
-      // roots (RepeatedRootsNearTheUnitCircle).
-      Tally simple, repeated;
+      // Repeated eigenvalues may disagree within the wider band of repeated roots that
+      // RepeatedRootsNearTheUnitCircle measures: a double root (kind 3, the Jordan block; kind 2
+      // for 2×2) decides outside 1e-4 of the circle, a triple one (kind 2 for 3×3: λ I, every
+      // root of the degree-3(d+1) polynomial triple) only outside 1e-3.
+      Tally simple, repeated, triple;
       repeated.band = 1e-4;
+      triple.band = 1e-3;
       for (int i = 0; i < 4000; ++i) {
-        const Eigen::MatrixXd m = Similar(Structured(n, i % 4, {re(rng), im(rng)}, re(rng)), &rng);
-        for (double a : {0.05, 0.2, 0.5, 1.0}) (i % 4 < 2 ? simple : repeated).Add(m, a, delay);
+        // One draw a statement: the order of a call's arguments is unspecified (g++ and clang
+        // differ), and each compiler would test other matrices.
+        const double lambda_re = re(rng), lambda_im = im(rng), other = re(rng);
+        const Eigen::MatrixXd m =
+            Similar(Structured(n, i % 4, {lambda_re, lambda_im}, other), &rng);
+        Tally& t = i % 4 < 2 ? simple : (i % 4 == 2 && n == 3 ? triple : repeated);
+        for (double a : {0.05, 0.2, 0.5, 1.0}) t.Add(m, a, delay);
       }
       const std::string name = "random n=" + std::to_string(n) + " d=" + std::to_string(delay);
       simple.Print(name + " distinct");
-      repeated.Print(name + " repeated");
-      for (const Tally* t : {&simple, &repeated}) {
+      repeated.Print(name + " double");
+      if (n == 3) triple.Print(name + " triple");
+      for (const Tally* t : {&simple, &repeated, &triple}) {
+        if (t->cases == 0) continue;
         EXPECT_GT(t->stable, t->cases / 10);
         EXPECT_LT(t->stable, t->cases * 9 / 10);
       }

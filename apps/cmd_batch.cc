@@ -86,6 +86,18 @@ std::optional<batch::OutputOption> OutputOptionOf(const CLI::App* cmd, const std
   return o;
 }
 
+// Whether `root` has the command of these space-separated words.
+bool HasCommand(const CLI::App* root, const std::string& words) {
+  std::istringstream in(words);
+  const CLI::App* cmd = root;
+  try {
+    for (std::string w; in >> w;) cmd = cmd->get_subcommand(w);
+  } catch (const CLI::OptionNotFound&) {
+    return false;
+  }
+  return true;
+}
+
 // A command as the batch sees it: words and options read from the real parser, so that
 // a manifest's parameter names are checked before anything runs.
 batch::CommandSpec SpecOf(const CLI::App* root, const BatchCommand& c) {
@@ -263,9 +275,27 @@ void RegisterBatch(CLI::App* app) {
 
 void RegisterBatchCommands(const CLI::App* app) {
   // Once per process: a batch's forked runs (RunCommandLine again) keep the parent's registry.
-  if (!batch::ProcessCommands().empty()) return;
+  batch::CommandRegistry& registry = batch::ProcessCommands();
+  if (!registry.empty()) return;
+  // The commands `app` lacks are cli_calibration's: deferred, so that a batch of analysis
+  // runs never loads Ceres and OpenCV (20 ms at start, and every fork copies their
+  // mappings); the first manifest that names one loads the library into a parser of its
+  // own, read for the specs only.
+  auto load = [&registry] {
+    static CLI::App library_commands;
+    RegisterCalibrationCommands(&library_commands);
+    for (const BatchCommand& c : BatchCommands()) {
+      if (HasCommand(&library_commands, c.name)) registry.Register(SpecOf(&library_commands, c));
+    }
+  };
   for (const BatchCommand& c : BatchCommands()) {
-    batch::ProcessCommands().Register(SpecOf(app, c));
+    if (HasCommand(app, c.name)) {
+      registry.Register(SpecOf(app, c));
+    } else {
+      std::vector<std::string> outputs;
+      for (const OutputFile& f : c.outputs) outputs.push_back(f.option);
+      registry.Defer(c.name, std::move(outputs), load);
+    }
   }
 }
 

@@ -24,9 +24,13 @@ void RegisterConvert(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
 // Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog,
 // RegisterPlanCalibration, RegisterTrackMarkers and RegisterConvert through its entry
-// vergence_register_calibration_commands. Registers with the batch layer (batch::ProcessCommands())
-// every command a manifest may run, its options read from `app`'s parser; call after the Register*
-// calls above.
+// vergence_register_calibration_commands; RegisterCalibrationCommands loads it and calls that
+// (throws std::runtime_error when the library cannot be loaded).
+void RegisterCalibrationCommands(CLI::App* app);
+// Registers with the batch layer (batch::ProcessCommands()) every command a manifest may run,
+// its options read from `app`'s parser; call after the Register* calls above. The commands
+// `app` lacks (cli_calibration's, when it was not loaded) are deferred: the first manifest that
+// names one loads the library (batch::CommandRegistry::Defer).
 void RegisterBatchCommands(const CLI::App* app);
 
 // Runs one command line (the words after the program name) as the binary does: parses,

@@ -57,21 +57,25 @@ std::string NameTheOption(const CLI::App& app, const std::string& message) {
   return message;
 }
 
-// The commands that need the library cli_calibration (Ceres, OpenCV): it is loaded unless the
-// command line names a command of this library's own (maps, bounds, margins, servo,
-// validate) or asks for the version. A batch and completion see every command.
-bool NeedsEveryCommand(const CLI::App& app, const std::vector<std::string>& args) {
-  static const std::set<std::string> kEvery = {"batch", "batch-merge", "completion"};
+// Which commands a command line needs besides this library's own (maps, bounds, margins,
+// servo, validate): none for those and --version; a batch needs batch, and the calibration
+// commands only if its manifest names one (loaded then: RegisterBatchCommands); completion,
+// batch-merge, the calibration commands themselves, an unknown word (the suggestions need
+// every command's name) and no command at all (the help lists them) need every command.
+enum class Needs { kAnalysis, kBatch, kEvery };
+Needs CommandsNeeded(const CLI::App& app, const std::vector<std::string>& args) {
+  static const std::set<std::string> kEvery = {"batch-merge", "completion"};
   for (const std::string& a : args) {
-    if (a == "--version") return false;
+    if (a == "--version") return Needs::kAnalysis;
     if (a.empty() || a[0] == '-') continue;
-    if (kEvery.count(a) > 0) return true;
+    if (a == "batch") return Needs::kBatch;
+    if (kEvery.count(a) > 0) return Needs::kEvery;
     for (const CLI::App* cmd : Subcommands(app)) {
-      if (cmd->check_name(a)) return false;
+      if (cmd->check_name(a)) return Needs::kAnalysis;
     }
-    return true;  // not one of these: the suggestions need every command's name
+    return Needs::kEvery;
   }
-  return true;  // no command: the help lists them all
+  return Needs::kEvery;
 }
 
 // The commands of this library, in the order --help lists them.
@@ -85,16 +89,21 @@ void RegisterAnalysisCommands(CLI::App* app) {
   RegisterValidate(app);
 }
 
-// The calibration commands and reproduce (library cli_calibration), then batch and completion.
-void RegisterEveryOtherCommand(CLI::App* app) {
-  using Register = void(CLI::App*);
-  util::LibraryFunction<Register>("cli_calibration", "vergence_register_calibration_commands")(app);
+// The calibration commands and reproduce (library cli_calibration) unless only a batch is
+// needed, then batch and completion.
+void RegisterOtherCommands(CLI::App* app, Needs needs) {
+  if (needs == Needs::kEvery) RegisterCalibrationCommands(app);
   RegisterBatch(app);
   RegisterBatchCommands(app);
   RegisterCompletion(app);
 }
 
 }  // namespace
+
+void RegisterCalibrationCommands(CLI::App* app) {
+  using Register = void(CLI::App*);
+  util::LibraryFunction<Register>("cli_calibration", "vergence_register_calibration_commands")(app);
+}
 
 int RunCommandLine(const std::vector<std::string>& argv) {
   CLI::App app{
@@ -108,7 +117,9 @@ int RunCommandLine(const std::vector<std::string>& argv) {
   std::vector<std::string> args = JoinNegativeValues(argv);
   try {
     RegisterAnalysisCommands(&app);
-    if (NeedsEveryCommand(app, args)) RegisterEveryOtherCommand(&app);
+    if (const Needs needs = CommandsNeeded(app, args); needs != Needs::kAnalysis) {
+      RegisterOtherCommands(&app, needs);
+    }
   } catch (const std::exception& e) {  // a library missing from the installation
     std::cerr << "vergence: internal error: " << e.what() << "\n";
     return 1;

@@ -367,6 +367,46 @@ TEST(Manifest, CommandsComeFromTheRegistry) {
   }
 }
 
+TEST(Manifest, DeferredCommandsLoadOnFirstUse) {
+  // A deferred command (its parser in a library loaded on first use) is known by name and
+  // outputs at once; the first Find of any deferred one calls the loader, once, which
+  // registers them all; a manifest that names only the others never loads it.
+  CommandRegistry r;
+  int loads = 0;
+  r.Register({"map", {"map"}, OutputOption{"json", {}, kSummaryFile}, {}, {}, "seed", {}});
+  auto load = [&r, &loads] {
+    ++loads;
+    r.Register({"cal", {"cal"}, {}, {}, OutputOption{"output", {}, "rig.json"}, "", {}});
+    r.Register({"plot", {"plot"}, {}, {{"png", {}, "plot.png"}}, {}, "", {}});
+  };
+  r.Defer("cal", {}, load);
+  r.Defer("plot", {"png"}, load);
+  EXPECT_THROW(r.Defer("map", {}, load), std::logic_error);
+  EXPECT_EQ(r.Names(), (std::vector<std::string>{"map", "cal", "plot"}));
+  EXPECT_EQ(r.OutputNames(), (std::vector<std::string>{"png"}));
+  const ManifestOptions o = With(&r);
+  ParseManifest(R"({"experiments": [{"name": "a", "command": "map"}]})", "m.json", o);
+  const std::string err = ErrorOf(R"({"experiments": [{"name": "a", "command": "cla"}]})", o);
+  EXPECT_NE(err.find("unknown command 'cla' (known: map, cal, plot); did you mean 'cal'?"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(loads, 0);
+  const Manifest m =
+      ParseManifest(R"({"experiments": [{"name": "a", "command": "plot", "outputs": ["png"]},
+                                        {"name": "b", "command": "cal"}]})",
+                    "m.json", o);
+  EXPECT_EQ(loads, 1);
+  EXPECT_EQ(BuildArgs(m.experiments[0].runs[0], "d"),
+            (std::vector<std::string>{"plot", "--png=d/plot.png"}));
+  EXPECT_EQ(BuildArgs(m.experiments[1].runs[0], "d"),
+            (std::vector<std::string>{"cal", "--output=d/rig.json"}));
+  EXPECT_THROW(r.Register({"cal", {"cal"}, {}, {}, {}, "", {}}), std::logic_error);
+  // A loader that leaves a deferred command unregistered is a bug, not a missing command.
+  CommandRegistry broken;
+  broken.Defer("cal", {}, [] {});
+  EXPECT_THROW(broken.Find("cal"), std::logic_error);
+}
+
 // The start order: longest expected first, an unknown run counted as the median of the known
 // ones (known first on a tie), the given order when nothing is known or on equal estimates.
 TEST(StartOrder, LongestExpectedFirstUnknownAsTheMedian) {

@@ -532,6 +532,40 @@ TEST_F(BatchCli, BadManifestFailsBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(d));
 }
 
+// A batch of analysis runs never loads the calibration commands' library (Ceres, OpenCV),
+// in the batch or in its runs; one that names a calibration command loads it and runs it.
+// Checked with the dynamic loader's own log (LD_DEBUG=files: every object it maps, dlopen
+// included, on the stderr of the batch and of each run).
+TEST_F(BatchCli, OnlyAManifestWithCalibrationCommandsLoadsTheirLibrary) {
+  const auto loaded = [](const Result& r, const fs::path& out) {
+    bool any = r.err.find("libvergence_cli_calibration") != std::string::npos;
+    for (const auto& e : fs::recursive_directory_iterator(out)) {
+      if (e.path().filename() == "stderr.txt") {
+        any = any || Slurp(e.path()).find("libvergence_cli_calibration") != std::string::npos;
+      }
+    }
+    return any;
+  };
+  const Result a = Shell("LD_DEBUG=files " + Quote(kBinary) + " batch " + Manifest() + " --out " +
+                             Quote((dir_ / "analysis").string()) + " --jobs 2 -q",
+                         dir_);
+  ASSERT_EQ(a.code, 0) << a.err.substr(0, 2000);
+  EXPECT_NE(a.err.find("libvergence_stability"), std::string::npos);  // the log is there
+  EXPECT_FALSE(loaded(a, dir_ / "analysis"));
+  const fs::path cal = dir_ / "cal.json";
+  Spit(cal, R"({"format": "vergence.batch/1", "experiments": [
+      {"name": "log", "command": "simulate-log",
+       "params": {"true": ")" +
+                std::string(kSourceDir) +
+                R"(/data/rigs/paper.json", "samples": 20, "seed": 3}}]})");
+  const Result c = Shell("LD_DEBUG=files " + Quote(kBinary) + " batch " + Quote(cal.string()) +
+                             " --out " + Quote((dir_ / "cal").string()) + " -q",
+                         dir_);
+  ASSERT_EQ(c.code, 0) << c.err.substr(0, 2000);
+  EXPECT_TRUE(loaded(c, dir_ / "cal"));
+  EXPECT_EQ(DoneFiles(dir_ / "cal").size(), 1u);
+}
+
 TEST_F(BatchCli, FailedRunsAndExpectationsExitOne) {
   const fs::path m = dir_ / "m.json", d = dir_ / "out";
   // One run of three fails (a bad grid); the others still run. One expectation fails.

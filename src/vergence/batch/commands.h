@@ -5,6 +5,7 @@
 // its CommandSpec.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -49,21 +50,38 @@ struct CommandSpec {
   const OutputOption* FindOutput(const std::string& option) const;
 };
 
-// The commands known to a batch, in registration order.
+// The commands known to a batch, in registration order. A command may also be deferred:
+// its parser lives in a library that is loaded only when a manifest names it (the
+// calibration commands, which bring Ceres and OpenCV), so its name and outputs are known
+// at once and its full spec on first use.
 class CommandRegistry {
  public:
-  // Adds `spec`; throws std::logic_error when its name is empty or taken.
+  // Adds `spec` (or completes the deferred command of that name); throws std::logic_error
+  // when its name is empty or already registered.
   void Register(CommandSpec spec);
-  // The command named `name`, or nullptr.
+  // Names a command whose spec `load` will Register(): `outputs` are the output options it
+  // offers (as in CommandSpec::outputs). The first Find() of any deferred command calls the
+  // latest `load` once, which must register every deferred command.
+  void Defer(const std::string& name, std::vector<std::string> outputs, std::function<void()> load);
+  // The command named `name` (loading it when deferred), or nullptr.
   std::shared_ptr<const CommandSpec> Find(const std::string& name) const;
-  // Every command's name, in registration order.
+  // Every command's name, deferred ones included, in registration order.
   std::vector<std::string> Names() const;
-  // The names of every output any command offers, first-registered first, once each.
+  // The names of every output any command offers (deferred ones included),
+  // first-registered first, once each.
   std::vector<std::string> OutputNames() const;
-  bool empty() const { return commands_.empty(); }
+  bool empty() const { return entries_.empty(); }
 
  private:
-  std::vector<std::shared_ptr<const CommandSpec>> commands_;
+  struct Entry {
+    std::string name;
+    std::shared_ptr<const CommandSpec> spec;  // null while deferred
+    std::vector<std::string> outputs;         // the output options' names
+  };
+  std::vector<Entry> entries_;
+  // Registers the deferred commands (through the loader's own reference to this registry);
+  // mutable because a const Find() of a deferred command calls it, once.
+  mutable std::function<void()> load_;
 };
 
 // The process's registry: the app registers its commands here at start-up, and

@@ -4,11 +4,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "vergence/report/plot.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
 
 namespace vergence::batch {
 namespace {
@@ -72,8 +76,10 @@ const report::Rgb kPalette[] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44}, {
 
 // Plots `metric` against the numeric swept parameter `x`, one line per combination of the
 // other swept values. Returns false when there is nothing to draw.
-bool PlotMetric(const Experiment& e, const Records& records, const std::string& metric,
-                const std::string& x, const std::string& path) {
+// The plot of `metric` against the swept parameter `x` over the experiment's ok runs;
+// std::nullopt when there is nothing to draw (no numeric values, a single x).
+std::optional<report::Plot> PlotMetric(const Experiment& e, const Records& records,
+                                       const std::string& metric, const std::string& x) {
   std::map<std::string, std::vector<std::array<double, 2>>> series;
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const Run& r : e.runs) {
@@ -97,7 +103,7 @@ bool PlotMetric(const Experiment& e, const Records& records, const std::string& 
     y0 = std::min(y0, yv);
     y1 = std::max(y1, yv);
   }
-  if (series.empty() || !(x1 > x0)) return false;
+  if (series.empty() || !(x1 > x0)) return std::nullopt;
   const double pad = y1 > y0 ? 0.06 * (y1 - y0) : std::max(0.5, 0.05 * std::fabs(y0));
   report::PlotOptions po;
   po.width = 720;
@@ -126,8 +132,7 @@ bool PlotMetric(const Experiment& e, const Records& records, const std::string& 
     mk.label = legend && pts.size() == 1 ? label : "";
     plot.Add(std::move(mk));
   }
-  plot.WritePng(path);
-  return true;
+  return plot;
 }
 
 // True when `metric` repeats a swept parameter in every run (e.g. alpha_deg for alpha):
@@ -352,7 +357,7 @@ std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
 }
 
 std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& records,
-                                             const std::string& out_dir) {
+                                             const std::string& out_dir, int threads) {
   const std::vector<const Run*> runs = m.AllRuns();
   WriteFileDurable((fs::path(out_dir) / "results.csv").string(), ResultsCsv(m, runs, records));
   int checked = 0;
@@ -384,6 +389,9 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
     md += "\n";
   }
   fs::create_directories(fs::path(out_dir) / "plots");
+  // The plots are drawn after the text, on `threads` threads (rendering and PNG encoding are
+  // most of what a batch does after its runs).
+  std::vector<std::pair<report::Plot, std::string>> plots;
   for (const Experiment& e : m.experiments) {
     md += "## " + e.name + " (`" + e.command + "`)\n\n";
     if (!e.description.empty()) md += e.description + "\n\n";
@@ -468,13 +476,18 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
       for (const std::string& metric : plot_metrics) {
         const std::string name =
             Sanitize(e.name) + "--" + Sanitize(metric) + "--" + Sanitize(ColumnName(x)) + ".png";
-        if (PlotMetric(e, records, metric, x, (fs::path(out_dir) / "plots" / name).string())) {
+        if (std::optional<report::Plot> plot = PlotMetric(e, records, metric, x)) {
+          plots.emplace_back(std::move(*plot), (fs::path(out_dir) / "plots" / name).string());
           md += "![" + metric + " vs " + ColumnName(x) + "](plots/" + name + ")\n";
         }
       }
     }
     md += "\n";
   }
+  util::ParallelFor(static_cast<int64_t>(plots.size()), std::max(1, threads),
+                    [&plots](int64_t b, int64_t end) {
+                      for (int64_t i = b; i < end; ++i) plots[i].first.WritePng(plots[i].second);
+                    });
   WriteFileDurable((fs::path(out_dir) / "report.md").string(), md);
   return failures;
 }

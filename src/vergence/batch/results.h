@@ -73,9 +73,9 @@ std::vector<ExpectationFailure> CheckExpectations(const Manifest& m,
 std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
                        const Records& records);
 
-// Writes DIR/results.csv, DIR/report.md and DIR/plots/*.png for every run of `m`.
-// Returns the expectation failures (also listed in the report).
+// Writes DIR/results.csv, DIR/report.md and DIR/plots/*.png for every run of `m`, the plots
+// on `threads` threads. Returns the expectation failures (also listed in the report).
 std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& records,
-                                             const std::string& out_dir);
+                                             const std::string& out_dir, int threads = 1);
 
 }  // namespace vergence::batch

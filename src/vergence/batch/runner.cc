@@ -527,7 +527,7 @@ void SummariseRecords(const Manifest& m, const std::vector<const Run*>& selected
     s->expectation_failures = CheckExpectations(m, selected, records);
   } else {
     s->results_file = (fs::path(o.out_dir) / "results.csv").string();
-    s->expectation_failures = WriteResults(m, records, o.out_dir);
+    s->expectation_failures = WriteResults(m, records, o.out_dir, o.jobs);
   }
 }
 

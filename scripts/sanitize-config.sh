@@ -44,7 +44,13 @@ vergence_configure_asan() {
     sanitizers=fuzzer-no-link,address,undefined
   fi
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  local flags="-O1 -g -fno-omit-frame-pointer -fsanitize=$sanitizers"
+  # -O2, not the usual -O1: at -O1 clang leaves Eigen's small fixed-size products and coefficient
+  # accessors as calls, and the calibration code (Ceres cost functions, the bootstrap's refits)
+  # ran about 70 times slower than the normal build (compare-calibration --seeds 1: 122 s
+  # against 1.7 s; perf: Eigen's coeff()/packet calls and ASan's checks on them on top, the
+  # fuzzer's coverage hooks only ~11 %), past the limits of the calibration-heavy tests. The
+  # sanitizers' checks are inserted before optimisation, so -O2 keeps them.
+  local flags="-O2 -g -fno-omit-frame-pointer -fsanitize=$sanitizers"
   flags+=" -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
   local fuzz=OFF
   [ "$VERGENCE_ASAN_FUZZ" = 1 ] && fuzz=ON

@@ -25,6 +25,7 @@
 #include <set>
 #include <thread>
 
+#include "vergence/report/plot.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/parallel.h"
@@ -684,14 +685,25 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   {
     // The runs' files reach the disk while the records are summarised beside it (results.csv
     // and the report are each written durably on their own); nothing to sync when nothing ran.
-    std::thread sync;
+    // The report's plots need the drawing library: loaded on a third thread meanwhile (the
+    // runs' forks are over, so the batch may have threads now).
+    std::thread sync, renderer;
     if (!todo.empty()) sync = std::thread(SyncFileSystem, o.out_dir);
+    if (!o.shard.Sharded()) {
+      renderer = std::thread([] {
+        try {
+          report::LoadRenderer();
+        } catch (const std::exception&) {
+          // The first plot drawn loads it again and reports the error there.
+        }
+      });
+    }
     struct Join {
       std::thread& t;
       ~Join() {
         if (t.joinable()) t.join();
       }
-    } join{sync};
+    } join_sync{sync}, join_renderer{renderer};
     SummariseRecords(m, selected, o, &s);
   }
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -197,6 +197,8 @@ F* Renderer(const char* symbol) {
 
 }  // namespace
 
+void LoadRenderer() { Renderer<PlotLayout(const Plot&)>("vergence_plot_layout"); }
+
 PlotLayout Plot::Layout() const {
   static auto* const layout = Renderer<PlotLayout(const Plot&)>("vergence_plot_layout");
   return layout(*this);

@@ -192,6 +192,11 @@ class Plot {
   std::vector<int> order_index_;
 };
 
+// Loads the drawing library now (the first figure drawn loads it otherwise), e.g. on a thread
+// of its own while other work goes on. Thread-safe; throws std::runtime_error when the
+// library is missing.
+void LoadRenderer();
+
 // Colour maps, t in [0, 1].
 Rgb Viridis(double t);
 Rgb Diverging(double t);  // blue (0) - white (0.5) - red (1)

@@ -113,9 +113,16 @@ std::map<int, std::array<Eigen::Vector2d, kCorners>> FullMarkers(const Calibrati
   return out;
 }
 
-std::optional<Eigen::Isometry3d> SolveMarkerPnP(const geometry::Camera& intr,
-                                                const std::array<Eigen::Vector2d, kCorners>& uv,
-                                                double side_m) {
+// The marker's pose from cv::solvePnP(SOLVEPNP_IPPE_SQUARE) and, for the diagnosis, IPPE's other
+// solution (cv::solvePnPGeneric returns both, best first; solvePnP returns the best).
+struct MarkerPnP {
+  Eigen::Isometry3d cam_T_marker;
+  std::optional<Eigen::Isometry3d> other;
+};
+
+std::optional<MarkerPnP> SolveMarkerPnP(const geometry::Camera& intr,
+                                        const std::array<Eigen::Vector2d, kCorners>& uv,
+                                        double side_m) {
   std::vector<cv::Point3d> obj;
   std::vector<cv::Point2d> img;
   const std::array<Eigen::Vector3d, 4> corners = MarkerCorners(side_m);
@@ -123,22 +130,35 @@ std::optional<Eigen::Isometry3d> SolveMarkerPnP(const geometry::Camera& intr,
     obj.emplace_back(corners[k].x(), corners[k].y(), corners[k].z());
     img.emplace_back(uv[k].x(), uv[k].y());
   }
-  cv::Mat K, dist = cv::Mat::zeros(1, 5, CV_64F), rvec, tvec, R;
+  cv::Mat K, dist = cv::Mat::zeros(1, 5, CV_64F), rvec, tvec;
   cv::eigen2cv(intr.K, K);
   for (size_t k = 0; k < intr.distortion.size() && k < 5; ++k) {
     dist.at<double>(0, static_cast<int>(k)) = intr.distortion[k];
   }
+  auto pose = [](const cv::Mat& r, const cv::Mat& t) {
+    cv::Mat R;
+    cv::Rodrigues(r, R);
+    return FromCv(R, t);
+  };
+  MarkerPnP out;
   try {
     if (!cv::solvePnP(obj, img, K, dist, rvec, tvec, false, cv::SOLVEPNP_IPPE_SQUARE)) {
       return std::nullopt;
     }
+    out.cam_T_marker = pose(rvec, tvec);
+    std::vector<cv::Mat> rvecs, tvecs;
+    cv::solvePnPGeneric(obj, img, K, dist, rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
+    for (size_t k = 0; k < rvecs.size(); ++k) {
+      const Eigen::Isometry3d T = pose(rvecs[k], tvecs[k]);
+      const Eigen::AngleAxisd d(
+          Eigen::Matrix3d(T.linear().transpose() * out.cam_T_marker.linear()));
+      if (Finite(T) && d.angle() > 1e-6) out.other = T;
+    }
   } catch (const cv::Exception&) {
     return std::nullopt;
   }
-  cv::Rodrigues(rvec, R);
-  const Eigen::Isometry3d T = FromCv(R, tvec);
-  if (!Finite(T)) return std::nullopt;
-  return T;
+  if (!Finite(out.cam_T_marker)) return std::nullopt;
+  return out;
 }
 
 // One OpenCV solver on one camera's images: the camera's cam_T_base and, for the robot-world
@@ -246,6 +266,49 @@ struct Errors {
   }
 };
 
+struct PnPErrors {
+  std::vector<double> deg, distance_m;
+  int other_closer = 0;  // images where IPPE's other solution is closer to the reference
+};
+
+// The PnP marker poses of `b` against cam_T_base · base_T_gripper · gripper_T_marker of the
+// reference `rig`, appended to `out`.
+void CollectPnPErrors(const CalibrationData& data, const HandEyeBaseline& b,
+                      const geometry::Rig& rig, const Eigen::Isometry3d& gripper_T_marker,
+                      PnPErrors* out) {
+  auto angle_deg = [](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+    return Eigen::AngleAxisd(Eigen::Matrix3d(a.linear().transpose() * b.linear())).angle() *
+           util::kRadToDeg;
+  };
+  for (size_t i = 0; i < b.cameras.size(); ++i) {
+    const HandEyeCamera& hc = b.cameras[i];
+    for (size_t j = 0; j < hc.samples.size(); ++j) {
+      const Eigen::Isometry3d ref =
+          CamFromBase(rig.cameras[i]) * BaseFromGripper(data, hc.samples[j]) * gripper_T_marker;
+      const double chosen = angle_deg(ref, hc.cam_T_marker[j]);
+      out->deg.push_back(chosen);
+      out->distance_m.push_back(ref.translation().norm());
+      const std::optional<Eigen::Isometry3d>& other = hc.cam_T_marker_other[j];
+      out->other_closer += other && angle_deg(ref, *other) < chosen;
+    }
+  }
+}
+
+PnPRotationStats SummarisePnP(const PnPErrors& e) {
+  const std::vector<double>& deg = e.deg;
+  PnPRotationStats s;
+  s.images = static_cast<int>(deg.size());
+  if (deg.empty()) return s;
+  s.mean_deg = Mean(deg);
+  s.median_deg = util::Median(deg);
+  s.flipped_fraction = static_cast<double>(std::count_if(
+                           deg.begin(), deg.end(), [](double d) { return d > kPnPFlipDeg; })) /
+                       deg.size();
+  s.other_closer_fraction = static_cast<double>(e.other_closer) / deg.size();
+  s.mean_distance_m = Mean(e.distance_m);
+  return s;
+}
+
 }  // namespace
 
 std::string ToString(HandEyeMethod method) {
@@ -289,12 +352,13 @@ HandEyeBaseline RunHandEyeBaselines(const CalibrationData& data, const geometry:
     HandEyeCamera hc;
     hc.name = intr.name;
     for (const auto& [sample, uv] : FullMarkers(data, i)) {
-      const std::optional<Eigen::Isometry3d> T = SolveMarkerPnP(intr, uv, options.marker_side_m);
-      if (!T) {
+      const std::optional<MarkerPnP> pnp = SolveMarkerPnP(intr, uv, options.marker_side_m);
+      if (!pnp) {
         ++hc.pnp_failures;
         continue;
       }
-      hc.cam_T_marker.push_back(*T);
+      hc.cam_T_marker.push_back(pnp->cam_T_marker);
+      hc.cam_T_marker_other.push_back(pnp->other);
       hc.samples.push_back(sample);
     }
     hc.poses = static_cast<int>(hc.samples.size());
@@ -405,38 +469,40 @@ HandEyeComparison CompareHandEyeBaselines(const HandEyeComparisonOptions& option
   HandEyeOptions ho;
   ho.marker_side_m = side;
   out.real = RunHandEyeBaselines(data, intr, ho);
+  double side_px = 0;
+  int sides = 0;
   for (int i = 0; i < data.num_cameras; ++i) {
     out.vergence_rms_px.push_back(ReprojectionRmsPx(data, i, out.vergence.rig.cameras[i], tp));
+    for (const auto& [sample, uv] : FullMarkers(data, i)) {
+      for (int k = 0; k < kCorners; ++k) side_px += (uv[(k + 1) % kCorners] - uv[k]).norm();
+      sides += kCorners;
+    }
   }
+  out.mean_marker_side_px = sides ? side_px / sides : NAN;
 
+  {
+    PnPErrors e;
+    CollectPnPErrors(data, out.real, out.vergence.rig, gripper_T_marker, &e);
+    out.real_pnp = SummarisePnP(e);
+  }
   out.sim_truth = out.vergence.rig;
   out.noise_px = options.noise_px;
   out.seeds = options.seeds;
   out.first_seed = options.first_seed;
   const std::vector<Eigen::Vector3d> truth_points = CornersInTool(gripper_T_marker, side);
-  double distance_sum = 0;
-  int distances = 0;
   for (double noise : options.noise_px) {
     std::vector<Errors> err(kHandEyeMethods + 1);
-    std::vector<double> pnp_deg;
+    PnPErrors pnp;
     for (int k = 0; k < options.seeds; ++k) {
       const CalibrationData sim = SimulateLikeObservations(data, out.sim_truth, truth_points, noise,
                                                            options.first_seed + k);
       const HandEyeBaseline b = RunHandEyeBaselines(sim, intr, ho);
       for (int i = 0; i < data.num_cameras; ++i) {
-        const geometry::Camera& truth = out.sim_truth.cameras[i];
-        const HandEyeCamera& hc = b.cameras[i];
-        for (int m = 0; m < kHandEyeMethods; ++m) err[m].Add(hc.methods[m].camera, truth);
-        for (size_t j = 0; j < hc.samples.size(); ++j) {
-          const Eigen::Isometry3d true_cam_T_marker =
-              CamFromBase(truth) * BaseFromGripper(sim, hc.samples[j]) * gripper_T_marker;
-          const Eigen::AngleAxisd d(Eigen::Matrix3d(true_cam_T_marker.linear().transpose() *
-                                                    hc.cam_T_marker[j].linear()));
-          pnp_deg.push_back(d.angle() * util::kRadToDeg);
-          distance_sum += true_cam_T_marker.translation().norm();
-          ++distances;
+        for (int m = 0; m < kHandEyeMethods; ++m) {
+          err[m].Add(b.cameras[i].methods[m].camera, out.sim_truth.cameras[i]);
         }
       }
+      CollectPnPErrors(sim, b, out.sim_truth, gripper_T_marker, &pnp);
       const CalibrateSummary v = Calibrate(sim, &intr, CalibrateOptions{});
       for (int i = 0; i < data.num_cameras; ++i) {
         err[kHandEyeMethods].Add(v.rig.cameras[i], out.sim_truth.cameras[i]);
@@ -445,10 +511,8 @@ HandEyeComparison CompareHandEyeBaselines(const HandEyeComparisonOptions& option
     std::vector<HandEyeSimulatedStats> row;
     for (const Errors& e : err) row.push_back(e.Stats());
     out.sim.push_back(row);
-    out.pnp_rotation_mean_deg.push_back(Mean(pnp_deg));
-    out.pnp_rotation_median_deg.push_back(util::Median(pnp_deg));
+    out.sim_pnp.push_back(SummarisePnP(pnp));
   }
-  out.mean_marker_distance_m = distances ? distance_sum / distances : NAN;
   return out;
 }
 

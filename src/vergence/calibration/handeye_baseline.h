@@ -86,6 +86,8 @@ struct HandEyeCamera {
   std::vector<HandEyeEstimate> methods;  // indexed by HandEyeMethod
   // Per pose used: the PnP marker pose, cam_T_marker, and the index of its sample.
   std::vector<Eigen::Isometry3d> cam_T_marker;
+  // IPPE's other solution of each (cv::solvePnPGeneric), where it has two.
+  std::vector<std::optional<Eigen::Isometry3d>> cam_T_marker_other;
   std::vector<int> samples;
 };
 
@@ -132,13 +134,25 @@ struct HandEyeSimulatedStats {
   int cases = 0, failures = 0;
 };
 
+// The rotation error of per-image PnP marker poses against a reference.
+struct PnPRotationStats {
+  int images = 0;
+  double mean_deg = NAN, median_deg = NAN;
+  double flipped_fraction = NAN;  // images off by more than kPnPFlipDeg (IPPE's other solution)
+  double mean_distance_m = NAN;   // camera to marker centre
+  // Images where IPPE's other solution is closer to the reference than the one solvePnP chose.
+  double other_closer_fraction = NAN;
+};
+inline constexpr double kPnPFlipDeg = 10.0;
+
 struct HandEyeComparison {
   // data/real. The reference is vergence's joint calibration of the four corners as four
   // tracked points (observations.csv, the pixels the solvers get), started from intrinsics.
   CalibrateSummary vergence;
   double marker_side_m = NAN;  // mean side of vergence's four calibrated corners (used for PnP)
   double square_fit_mm = NAN;  // RMS distance of the four corners from the fitted ideal square
-  HandEyeBaseline real;        // the solvers on data/real
+  double mean_marker_side_px = NAN;     // the marker's side in the images of data/real
+  HandEyeBaseline real;                 // the solvers on data/real
   std::vector<double> vergence_rms_px;  // per camera, through ReprojectionRmsPx
   // The simulated logs: the truth is the vergence solution above with the ideal square of side
   // marker_side_m fitted to its corners; the robot poses and visibility of data/real.
@@ -149,10 +163,10 @@ struct HandEyeComparison {
   // [noise level][method]: methods 0..6 the OpenCV solvers, 7 vergence (Calibrate from the
   // intrinsics, the four corners as four tracked points).
   std::vector<std::vector<HandEyeSimulatedStats>> sim;
-  // [noise level]: PnP rotation error of the marker (deg, mean and median over all images of
-  // all seeds) and the mean camera–marker distance (m).
-  std::vector<double> pnp_rotation_mean_deg, pnp_rotation_median_deg;
-  double mean_marker_distance_m = NAN;
+  // The PnP poses of the marker against the reference (data/real: vergence's solution and the
+  // fitted square; simulated: the truth), per noise level for the simulated logs.
+  PnPRotationStats real_pnp;
+  std::vector<PnPRotationStats> sim_pnp;
   std::string opencv_version;  // CV_VERSION of the build
 };
 

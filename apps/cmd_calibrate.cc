@@ -248,7 +248,8 @@ void RegisterCalibrate(CLI::App* app) {
       "compare-calibration",
       "Write reports/calibration.md: vergence's calibration against OpenCV (solvePnP,\n"
       "solvePnPRansac, calibrateCamera with fixed intrinsics) on simulated logs of --true,\n"
-      "and the real recording in --real.");
+      "and the real recording in --real, with OpenCV's hand-eye solvers (calibrateHandEye,\n"
+      "calibrateRobotWorldHandEye) on it and on simulated logs of its geometry.");
   compare->add_option("--true", c->truth, "true rig of the simulated logs")->required();
   compare->add_option("--real", c->real, "folder of the real recording (e.g. data/real)");
   compare->add_option("--seeds", c->seeds, "simulated logs (default 20)");

@@ -1,12 +1,15 @@
 #include "vergence/report/calibration_report.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
 
+#include "vergence/calibration/handeye_baseline.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/util/error.h"
+#include "vergence/util/units.h"
 
 namespace vergence::report {
 namespace {
@@ -267,6 +270,154 @@ std::string RealMarkersMarkdown(const RealRecordingComparison& rc) {
   return md;
 }
 
+// The hand-eye solvers' table on data/real: per method and camera, the centre's distance from
+// vergence's joint solution, the rotation between them and the corners' RMS.
+std::string HandEyeRealTable(const calibration::HandEyeComparison& h) {
+  const calibration::HandEyeBaseline& b = h.real;
+  std::string md = "| method |";
+  std::string rule = "|---|";
+  for (const calibration::HandEyeCamera& c : b.cameras) {
+    md += " " + c.name + ": centre from vergence (mm) | " + c.name + ": rotation (°) | " + c.name +
+          ": RMS (px) |";
+    rule += "---|---|---|";
+  }
+  md += "\n" + rule + "\n";
+  for (int m = 0; m < calibration::kHandEyeMethods; ++m) {
+    md += "| " + calibration::ToString(static_cast<calibration::HandEyeMethod>(m)) + " |";
+    for (size_t i = 0; i < b.cameras.size(); ++i) {
+      const calibration::HandEyeEstimate& e = b.cameras[i].methods[m];
+      if (!e.camera) {
+        md += " failed | failed | — |";
+        continue;
+      }
+      const geometry::Camera& ref = h.vergence.rig.cameras[i];
+      md += " " + F("%.0f", 1e3 * calibration::CentreError(*e.camera, ref)) + " | " +
+            F("%.1f", calibration::RotationErrorDeg(*e.camera, ref)) + " | " + F("%.1f", e.rms_px) +
+            (e.behind ? " (" + std::to_string(e.behind) + " corners behind)" : std::string()) +
+            " |";
+    }
+    md += "\n";
+  }
+  md += "| vergence (four corners, joint) |";
+  for (double rms : h.vergence_rms_px) md += " 0 | 0 | " + F("%.3f", rms) + " |";
+  return md + "\n";
+}
+
+// The simulated logs: centre and rotation errors against the truth per method and noise level.
+std::string HandEyeSimulatedTable(const calibration::HandEyeComparison& h) {
+  std::string md = "| method |";
+  std::string rule = "|---|";
+  for (double n : h.noise_px) {
+    const std::string at = F("%.1f", n) + " px";
+    md += " " + at + ": centre error mean / median / max (mm) | " + at +
+          ": rotation error mean (°) | " + at + ": failures |";
+    rule += "---|---|---|";
+  }
+  md += "\n" + rule + "\n";
+  for (int m = 0; m <= calibration::kHandEyeMethods; ++m) {
+    md += "| " +
+          (m < calibration::kHandEyeMethods
+               ? calibration::ToString(static_cast<calibration::HandEyeMethod>(m))
+               : std::string("vergence (four corners, joint, intrinsics-only start)")) +
+          " |";
+    for (size_t k = 0; k < h.noise_px.size(); ++k) {
+      const calibration::HandEyeSimulatedStats& s = h.sim[k][m];
+      const char* fmt = s.centre_max_mm < 0.01 ? "%.2g" : "%.2f";
+      md += " " + F(fmt, s.centre_mean_mm) + " / " + F(fmt, s.centre_median_mm) + " / " +
+            F(fmt, s.centre_max_mm) + " | " + F("%.3g", s.rotation_mean_deg) + " | " +
+            std::to_string(s.failures) + " of " + std::to_string(s.cases) + " |";
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+// The hand-eye section: both tables, the reading and the commands.
+std::string HandEyeSectionMarkdown(const calibration::HandEyeComparison& h) {
+  std::string md =
+      "\n## Against the classic hand-eye solvers (OpenCV `calibrateHandEye`, "
+      "`calibrateRobotWorldHandEye`)\n\n";
+  md +=
+      "What a newcomer would try first on `data/real`: per image the marker's pose in the camera "
+      "from `cv::solvePnP(SOLVEPNP_IPPE_SQUARE)` on its four corners (ArUco order: top left, top "
+      "right, bottom right, bottom left = IPPE_SQUARE's (-s/2, s/2), (s/2, s/2), (s/2, -s/2), "
+      "(-s/2, -s/2)), with the robot poses, into `cv::calibrateHandEye` (TSAI, PARK, HORAUD, "
+      "ANDREFF, DANIILIDIS; eye-to-hand: the robot poses inverted, base→gripper, the result "
+      "read as camera→base) and `cv::calibrateRobotWorldHandEye` (SHAH, LI; the marker pose as "
+      "world→camera, the robot pose gripper→base, the result gripper→camera read as "
+      "base→camera). OpenCV " +
+      h.opencv_version +
+      ". The marker side given to PnP is the mean "
+      "side of vergence's four calibrated corners, " +
+      F("%.2f", 1e3 * h.marker_side_m) +
+      " mm (README: about 4 cm); the ideal square of that side fits the four corners to " +
+      F("%.2f", h.square_fit_mm) +
+      " mm RMS. The reference is vergence's joint calibration of the four corners as four "
+      "tracked points (the same pixels the solvers get). RMS: every corner (those vergence "
+      "rejects as outliers included) reprojected "
+      "through the robot poses, the method's camera and its marker pose in the gripper (SHAH "
+      "and LI estimate it; for the AX = XB methods it is the chordal mean over the images of "
+      "gripper←base · base←camera · camera←marker). Library: "
+      "`vergence::calibration::RunHandEyeBaselines`, the whole section "
+      "`CompareHandEyeBaselines`; rerun: `vergence compare-calibration --true "
+      "data/rigs/paper.json --real data/real -o reports/calibration.md` (`vergence reproduce` "
+      "writes this file too).\n\n";
+  int poses_line = 0;
+  md += "Images with the marker and a PnP pose per camera: ";
+  for (const calibration::HandEyeCamera& c : h.real.cameras) {
+    md += std::string(poses_line++ ? ", " : "") + c.name + " " + std::to_string(c.poses) +
+          (c.pnp_failures ? " (" + std::to_string(c.pnp_failures) + " PnP failures)" : "");
+  }
+  md += ".\n\n" + HandEyeRealTable(h);
+  md += "\n### Simulated logs of the same geometry\n\n";
+  md += std::to_string(h.seeds) + " logs per noise level (`--seeds`, at least 10; seeds " +
+        std::to_string(h.first_seed) + ".." + std::to_string(h.first_seed + h.seeds - 1) +
+        "): the truth is vergence's solution above (the three cameras) with the ideal " +
+        F("%.2f", 1e3 * h.marker_side_m) +
+        " mm square fitted to its corners on the gripper; the 20 recorded robot poses, and the "
+        "corners exactly where `data/real` has them, projected and given Gaussian noise per "
+        "coordinate (`calibration::SimulateLikeObservations`; at 0 px every seed gives the same "
+        "log). Errors per camera and log against the truth; vergence calibrates each log from the "
+        "intrinsics alone, as on the real recording.\n\n";
+  md += HandEyeSimulatedTable(h);
+  // The reading, from the measured PnP errors and distance.
+  const calibration::PnPRotationStats& sp = h.sim_pnp.back();
+  const calibration::PnPRotationStats& rp = h.real_pnp;
+  const double d = rp.mean_distance_m;
+  const double delta = sp.median_deg * util::kDegToRad;
+  auto pnp = [](const calibration::PnPRotationStats& p) {
+    return F("%.2f", p.median_deg) + "° median, " + F("%.2f", p.mean_deg) + "° mean, " +
+           F("%.0f", 100 * p.flipped_fraction) + " % of the " + std::to_string(p.images) +
+           " images off by more than " + F("%.0f", calibration::kPnPFlipDeg) + "°, " +
+           F("%.0f", 100 * p.other_closer_fraction) +
+           " % where IPPE's other solution (the mirrored pose) is the closer one";
+  };
+  md += "\nWhy: the marker is small in the image (a " + F("%.0f", 1e3 * h.marker_side_m) +
+        " mm square at a mean " + F("%.2f", d) + " m from the cameras; its side is " +
+        F("%.1f", h.mean_marker_side_px) +
+        " px on average in the images of `data/real`), so PnP of its four corners gives the "
+        "marker's orientation poorly. Against vergence's solution (and "
+        "the fitted square) the PnP rotations of the marker on `data/real` are off by " +
+        pnp(rp) + "; on the simulated logs at " + F("%.1f", h.noise_px.back()) + " px by " +
+        pnp(sp) +
+        ". The hand-eye solvers take these poses as exact measurements: AX = XB (and AX = ZB) "
+        "first solve the rotation from relative rotations and then the translation from "
+        "(R_A − I) t_X = R_X t_B − t_A, so a rotation error δ comes back as a position error of "
+        "about δ times the lever arm, here the camera–marker distance (at the simulated median, " +
+        F("%.3f", delta) + " rad × " + F("%.2f", d) + " m ≈ " + F("%.0f", 1e3 * delta * d) +
+        " mm per image), divided by the small (R_A − I) where the relative rotations are small; "
+        "the flipped poses are outliers that none of these solvers rejects. With no noise they "
+        "are exact (the 0 px columns, and the test "
+        "`HandEyeBaseline.EveryMethodRecoversTheSyntheticCamerasAtZeroNoise`). The reprojection "
+        "model uses the pixels directly: every corner of every image constrains the camera pose "
+        "and the marker's offset together, and nothing passes through a per-image pose. Use a "
+        "hand-eye solver when PnP determines the target's orientation well (a large target, "
+        "e.g. a checkerboard filling much of the image; not measured here); with a small marker, "
+        "or a single tracked point, use the reprojection model (`vergence calibrate`). That "
+        "vergence's solution reprojects better than every solver on `data/real` is checked by "
+        "the test `HandEyeBaseline.RealRecordingCornersFormTheIdealSquareInArucoOrder`.\n";
+  return md;
+}
 }  // namespace
 
 std::string CalibrationResultMarkdown(const CalibrateSummary& s, const geometry::Rig* truth) {
@@ -780,6 +931,10 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
     md += RealQualityMarkdown(rc->joint_quality);
     md += RealPerCameraMarkdown(*rc);
     md += RealMarkersMarkdown(*rc);
+    calibration::HandEyeComparisonOptions ho;
+    ho.real_data_dir = options.real_data_dir;
+    ho.seeds = std::max(10, options.seeds);
+    md += HandEyeSectionMarkdown(calibration::CompareHandEyeBaselines(ho));
   }
   calibration::PlanEvidenceOptions po;
   po.real_data_dir = options.real_data_dir;

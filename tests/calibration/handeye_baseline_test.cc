@@ -186,6 +186,28 @@ TEST(HandEyeBaseline, RealRecordingCornersFormTheIdealSquareInArucoOrder) {
   }
 }
 
+TEST(HandEyeBaseline, ComparisonOnTheRealGeometryIsExactAtZeroNoiseAndSeparatesAtNoise) {
+  // The report's simulated table, two seeds: at 0 px every solver and vergence recover the truth;
+  // at 0.3 px vergence stays within a few millimetres and every solver's mean centre error is
+  // far larger.
+  HandEyeComparisonOptions o;
+  o.real_data_dir = std::string(VERGENCE_SOURCE_DIR) + "/data/real";
+  o.seeds = 2;
+  const HandEyeComparison h = CompareHandEyeBaselines(o);
+  ASSERT_EQ(h.sim.size(), 2u);
+  ASSERT_EQ(h.sim[0].size(), static_cast<size_t>(kHandEyeMethods + 1));
+  EXPECT_NEAR(h.marker_side_m, kSide, 1e-3);
+  for (int m = 0; m <= kHandEyeMethods; ++m) {
+    SCOPED_TRACE(m);
+    EXPECT_EQ(h.sim[0][m].failures, 0);
+    EXPECT_LT(h.sim[0][m].centre_max_mm, 1e3 * kCentreTolM);
+  }
+  const double ours = h.sim[1][kHandEyeMethods].centre_mean_mm;
+  EXPECT_LT(ours, 5.0);
+  for (int m = 0; m < kHandEyeMethods; ++m) EXPECT_GT(h.sim[1][m].centre_mean_mm, 10 * ours) << m;
+  EXPECT_EQ(h.real_pnp.images, 14 + 16 + 20);
+}
+
 TEST(HandEyeBaseline, TooFewPosesForACameraIsAnInputError) {
   const Synthetic s = MakeSynthetic(12, 7);
   CalibrationData data = SimulateLikeObservations(s.like, s.truth, TruePoints(s), 0.0, 1);

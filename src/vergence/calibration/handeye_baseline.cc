@@ -272,14 +272,17 @@ struct PnPErrors {
 };
 
 // The PnP marker poses of `b` against cam_T_base · base_T_gripper · gripper_T_marker of the
-// reference `rig`, appended to `out`.
+// reference `rig`, appended to `out`; `closer` (may be null): per camera and image, whichever of
+// IPPE's two solutions is closer to the reference (the flip resolved by an oracle).
 void CollectPnPErrors(const CalibrationData& data, const HandEyeBaseline& b,
                       const geometry::Rig& rig, const Eigen::Isometry3d& gripper_T_marker,
-                      PnPErrors* out) {
+                      PnPErrors* out,
+                      std::vector<std::vector<Eigen::Isometry3d>>* closer = nullptr) {
   auto angle_deg = [](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
     return Eigen::AngleAxisd(Eigen::Matrix3d(a.linear().transpose() * b.linear())).angle() *
            util::kRadToDeg;
   };
+  if (closer) closer->assign(b.cameras.size(), {});
   for (size_t i = 0; i < b.cameras.size(); ++i) {
     const HandEyeCamera& hc = b.cameras[i];
     for (size_t j = 0; j < hc.samples.size(); ++j) {
@@ -289,7 +292,9 @@ void CollectPnPErrors(const CalibrationData& data, const HandEyeBaseline& b,
       out->deg.push_back(chosen);
       out->distance_m.push_back(ref.translation().norm());
       const std::optional<Eigen::Isometry3d>& other = hc.cam_T_marker_other[j];
-      out->other_closer += other && angle_deg(ref, *other) < chosen;
+      const bool flip = other && angle_deg(ref, *other) < chosen;
+      out->other_closer += flip;
+      if (closer) (*closer)[i].push_back(flip ? *other : hc.cam_T_marker[j]);
     }
   }
 }
@@ -491,7 +496,7 @@ HandEyeComparison CompareHandEyeBaselines(const HandEyeComparisonOptions& option
   out.first_seed = options.first_seed;
   const std::vector<Eigen::Vector3d> truth_points = CornersInTool(gripper_T_marker, side);
   for (double noise : options.noise_px) {
-    std::vector<Errors> err(kHandEyeMethods + 1);
+    std::vector<Errors> err(kHandEyeMethods + 1), resolved(kHandEyeMethods);
     PnPErrors pnp;
     for (int k = 0; k < options.seeds; ++k) {
       const CalibrationData sim = SimulateLikeObservations(data, out.sim_truth, truth_points, noise,
@@ -502,7 +507,17 @@ HandEyeComparison CompareHandEyeBaselines(const HandEyeComparisonOptions& option
           err[m].Add(b.cameras[i].methods[m].camera, out.sim_truth.cameras[i]);
         }
       }
-      CollectPnPErrors(sim, b, out.sim_truth, gripper_T_marker, &pnp);
+      std::vector<std::vector<Eigen::Isometry3d>> closer;
+      CollectPnPErrors(sim, b, out.sim_truth, gripper_T_marker, &pnp, &closer);
+      for (int i = 0; i < data.num_cameras; ++i) {
+        HandEyeCamera oracle = b.cameras[i];
+        oracle.cam_T_marker = closer[i];
+        for (int m = 0; m < kHandEyeMethods; ++m) {
+          resolved[m].Add(
+              Estimate(static_cast<HandEyeMethod>(m), sim, i, intr.cameras[i], oracle, side).camera,
+              out.sim_truth.cameras[i]);
+        }
+      }
       const CalibrateSummary v = Calibrate(sim, &intr, CalibrateOptions{});
       for (int i = 0; i < data.num_cameras; ++i) {
         err[kHandEyeMethods].Add(v.rig.cameras[i], out.sim_truth.cameras[i]);
@@ -511,6 +526,9 @@ HandEyeComparison CompareHandEyeBaselines(const HandEyeComparisonOptions& option
     std::vector<HandEyeSimulatedStats> row;
     for (const Errors& e : err) row.push_back(e.Stats());
     out.sim.push_back(row);
+    row.clear();
+    for (const Errors& e : resolved) row.push_back(e.Stats());
+    out.sim_flip_resolved.push_back(row);
     out.sim_pnp.push_back(SummarisePnP(pnp));
   }
   return out;

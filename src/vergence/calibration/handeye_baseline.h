@@ -163,6 +163,10 @@ struct HandEyeComparison {
   // [noise level][method]: methods 0..6 the OpenCV solvers, 7 vergence (Calibrate from the
   // intrinsics, the four corners as four tracked points).
   std::vector<std::vector<HandEyeSimulatedStats>> sim;
+  // [noise level][method 0..6]: the solvers again with each image's PnP pose replaced by
+  // whichever of IPPE's two solutions is closer to the truth (an oracle no user has): what is
+  // left is the small-angle PnP error alone.
+  std::vector<std::vector<HandEyeSimulatedStats>> sim_flip_resolved;
   // The PnP poses of the marker against the reference (data/real: vergence's solution and the
   // fitted square; simulated: the truth), per noise level for the simulated logs.
   PnPRotationStats real_pnp;

@@ -313,6 +313,11 @@ std::string HandEyeSimulatedTable(const calibration::HandEyeComparison& h) {
           ": rotation error mean (°) | " + at + ": failures |";
     rule += "---|---|---|";
   }
+  for (double n : h.noise_px) {
+    if (n == 0) continue;
+    md += " " + F("%.1f", n) + " px, flip resolved by the truth: centre error mean / median (mm) |";
+    rule += "---|";
+  }
   md += "\n" + rule + "\n";
   for (int m = 0; m <= calibration::kHandEyeMethods; ++m) {
     md += "| " +
@@ -326,6 +331,15 @@ std::string HandEyeSimulatedTable(const calibration::HandEyeComparison& h) {
       md += " " + F(fmt, s.centre_mean_mm) + " / " + F(fmt, s.centre_median_mm) + " / " +
             F(fmt, s.centre_max_mm) + " | " + F("%.3g", s.rotation_mean_deg) + " | " +
             std::to_string(s.failures) + " of " + std::to_string(s.cases) + " |";
+    }
+    for (size_t k = 0; k < h.noise_px.size(); ++k) {
+      if (h.noise_px[k] == 0) continue;
+      if (m == calibration::kHandEyeMethods) {
+        md += " — |";
+        continue;
+      }
+      const calibration::HandEyeSimulatedStats& s = h.sim_flip_resolved[k][m];
+      md += " " + F("%.1f", s.centre_mean_mm) + " / " + F("%.1f", s.centre_median_mm) + " |";
     }
     md += "\n";
   }
@@ -385,6 +399,11 @@ std::string HandEyeSectionMarkdown(const calibration::HandEyeComparison& h) {
   const calibration::PnPRotationStats& rp = h.real_pnp;
   const double d = rp.mean_distance_m;
   const double delta = sp.median_deg * util::kDegToRad;
+  double lo_resolved = INFINITY, hi_resolved = 0;
+  for (const calibration::HandEyeSimulatedStats& r : h.sim_flip_resolved.back()) {
+    lo_resolved = std::min(lo_resolved, r.centre_median_mm);
+    hi_resolved = std::max(hi_resolved, r.centre_median_mm);
+  }
   auto pnp = [](const calibration::PnPRotationStats& p) {
     return F("%.2f", p.median_deg) + "° median, " + F("%.2f", p.mean_deg) + "° mean, " +
            F("%.0f", 100 * p.flipped_fraction) + " % of the " + std::to_string(p.images) +
@@ -406,8 +425,14 @@ std::string HandEyeSectionMarkdown(const calibration::HandEyeComparison& h) {
         "about δ times the lever arm, here the camera–marker distance (at the simulated median, " +
         F("%.3f", delta) + " rad × " + F("%.2f", d) + " m ≈ " + F("%.0f", 1e3 * delta * d) +
         " mm per image), divided by the small (R_A − I) where the relative rotations are small; "
-        "the flipped poses are outliers that none of these solvers rejects. With no noise they "
-        "are exact (the 0 px columns, and the test "
+        "the flipped poses are outliers that none of these solvers rejects. With each flip "
+        "resolved by the truth (an oracle no user has; the last column) the solvers' median "
+        "centre errors are still " +
+        F("%.0f", lo_resolved) + "–" + F("%.0f", hi_resolved) +
+        " mm, of the order of δ × distance above, against vergence's " +
+        F("%.2f", h.sim.back()[calibration::kHandEyeMethods].centre_median_mm) +
+        " mm; the flips make up the rest. With no noise they are exact (the 0 px columns, and the "
+        "test "
         "`HandEyeBaseline.EveryMethodRecoversTheSyntheticCamerasAtZeroNoise`). The reprojection "
         "model uses the pixels directly: every corner of every image constrains the camera pose "
         "and the marker's offset together, and nothing passes through a per-image pose. Use a "

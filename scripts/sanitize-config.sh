@@ -44,12 +44,13 @@ vergence_configure_asan() {
     sanitizers=fuzzer-no-link,address,undefined
   fi
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # -O2, not the usual -O1: at -O1 clang leaves Eigen's small fixed-size products and coefficient
-  # accessors as calls, and the calibration code (Ceres cost functions, the bootstrap's refits)
-  # ran about 70 times slower than the normal build (compare-calibration --seeds 1: 122 s
-  # against 1.7 s; perf: Eigen's coeff()/packet calls and ASan's checks on them on top, the
-  # fuzzer's coverage hooks only ~11 %), past the limits of the calibration-heavy tests. The
-  # sanitizers' checks are inserted before optimisation, so -O2 keeps them.
+  # -O2 (the suite's sanitized runs in reports/reliability.md §2 are of this build). The level
+  # hardly matters for speed: Eigen-heavy code (the calibration's cost functions, the
+  # bootstrap's refits) runs about 25 times slower than in the normal build at -O1 and at -O2
+  # alike (a loop of 18 x 18 products: ASan 2x, the fuzzer's coverage 1.6x, UBSan 7.5x, of
+  # which its object-size, pointer-overflow and alignment checks about 3x each; all of them
+  # 0.96 s at -O1, 0.93 s at -O2, against 0.036 s), so the tests' time limits are scaled
+  # instead (VERGENCE_TEST_TIMEOUT_SCALE below).
   local flags="-O2 -g -fno-omit-frame-pointer -fsanitize=$sanitizers"
   flags+=" -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
   local fuzz=OFF
@@ -59,7 +60,8 @@ vergence_configure_asan() {
         -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
         -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
         -DVERGENCE_FUZZ=$fuzz -DVERGENCE_BUILD_TESTS=ON -DVERGENCE_BUILD_BENCHMARKS=OFF \
-        -DVERGENCE_PYTHON=OFF -DVERGENCE_NATIVE_KERNELS=OFF >/dev/null
+        -DVERGENCE_PYTHON=OFF -DVERGENCE_NATIVE_KERNELS=OFF -DVERGENCE_TEST_TIMEOUT_SCALE=10 \
+        >/dev/null
 }
 
 # What the sanitizer runtimes do on a report: stop, with a stack.

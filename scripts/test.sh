@@ -42,9 +42,10 @@ if [ "$SANITIZE" = 1 ] || [ "$SANITIZE" = ci ]; then
     cmake --build "$BUILD_DIR" -j "$JOBS" --target vergence \
           $(printf '%s\n' "${suites[@]}" | grep -v '^hostile_inputs$')
     label=$(IFS='|'; echo "^(${suites[*]})\$")
-    # Left out: compare-calibration (vergence and OpenCV calibrations per seed) runs ~70x
-    # slower in the sanitized -O1 build (one seed: 122 s against 1.7 s), past the test's 300 s
-    # limit; calibrate itself stays in (CalibrateCli.*, ProgressCli.Calibrate).
+    # Left out for time: compare-calibration (vergence and OpenCV calibrations per seed) runs
+    # ~70x slower sanitized (one seed: 122 s against 1.7 s; three in this test), which would add
+    # about 6 minutes to CI; --sanitize runs it (its limit scaled, sanitize-config.sh).
+    # calibrate itself stays in (CalibrateCli.*, ProgressCli.Calibrate).
     slow='^ProgressCli\.CompareCalibration$'
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L "$label" -E "$slow"
     # Every test executable the project defines (built or not: ctest only knows the built ones).

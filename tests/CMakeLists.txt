@@ -1,3 +1,15 @@
+# Every test's time limit is multiplied by VERGENCE_TEST_TIMEOUT_SCALE, and so are the
+# subprocess limits of the script checks (environment variable of the same name): the
+# ASan + UBSan build sets 10 (scripts/sanitize-config.sh), where Eigen-heavy code runs up to
+# 25 times slower (reports/reliability.md §2).
+set(VERGENCE_TEST_TIMEOUT_SCALE 1 CACHE STRING "multiplies every test's time limit")
+if(NOT VERGENCE_TEST_TIMEOUT_SCALE MATCHES "^[1-9][0-9]*$")
+  message(FATAL_ERROR "VERGENCE_TEST_TIMEOUT_SCALE: a whole number >= 1, got '${VERGENCE_TEST_TIMEOUT_SCALE}'")
+endif()
+math(EXPR VERGENCE_TIMEOUT_300 "300 * ${VERGENCE_TEST_TIMEOUT_SCALE}")
+math(EXPR VERGENCE_TIMEOUT_600 "600 * ${VERGENCE_TEST_TIMEOUT_SCALE}")
+set(VERGENCE_TIMEOUT_ENV "VERGENCE_TEST_TIMEOUT_SCALE=${VERGENCE_TEST_TIMEOUT_SCALE}")
+
 # One test executable per module; every TEST is registered with ctest.
 function(vergence_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
@@ -9,7 +21,7 @@ function(vergence_test name)
   add_dependencies(${name} vergence)
   # LABELS: the executable's name, so that a suite can be chosen (ctest -L, scripts/test.sh
   # --sanitize-ci).
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} LABELS ${name})
 endfunction()
 
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
@@ -60,32 +72,37 @@ vergence_test(distortion_test SOURCES geometry/distortion_test.cc
 add_test(NAME numpy_planar_cross_check
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/numpy_planar_check.py
                  --repeat 1 --x=-3:3:201 --z 0.05:6:200 --binary $<TARGET_FILE:vergence>)
-set_tests_properties(numpy_planar_cross_check PROPERTIES TIMEOUT 300)
+set_tests_properties(numpy_planar_cross_check PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
 # Every JSON document the commands write against its schema in docs/schemas/ (Debian
 # python3-jsonschema), with broken documents that must be rejected.
 add_test(NAME schemas_validate_outputs
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/schemas/validate_outputs.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
-set_tests_properties(schemas_validate_outputs PROPERTIES TIMEOUT 300)
+set_tests_properties(schemas_validate_outputs PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
 # The installed tree and the CMake package (find_package(vergence)): install into a scratch
 # root, build examples/consumer against it, compare its map with the installed CLI's.
 add_test(NAME install_consumer
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/consumer_test.sh ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} "${CMAKE_EXE_LINKER_FLAGS}")
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_600}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
 # The Debian package (cpack -G DEB), installed by dpkg into a scratch root and run.
 add_test(NAME install_debian_package
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/deb_test.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(install_debian_package PROPERTIES TIMEOUT 600)
+set_tests_properties(install_debian_package PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_600}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
 # .vti volumes for ParaView read back by VTK itself (Debian python3-vtk9) against the CSV.
 add_test(NAME vti_read_by_vtk
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/report/vti_check.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
-set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT 300)
+set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
 # Rig files against the real parsers (issue 12 §2): OpenCV's cv2.FileStorage and
 # cv2.stereoCalibrate (python3-opencv), ROS camera_calibration_parsers (Python, and the C++
@@ -111,7 +128,8 @@ if(VERGENCE_PYTHON)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/interop/real_parsers_check.py
                    --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR}
                    --python-dir ${CMAKE_BINARY_DIR}/python ${ros_tool_arg})
-  set_tests_properties(interop_real_parsers PROPERTIES TIMEOUT 300)
+  set_tests_properties(interop_real_parsers PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 endif()
 
 # Hostile and unusual input files against the real binary (issue 11 §3): exit codes, messages
@@ -120,4 +138,5 @@ endif()
 add_test(NAME hostile_inputs
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/reliability/hostile_inputs.py
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
-set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300 LABELS hostile_inputs)
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} LABELS hostile_inputs
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})

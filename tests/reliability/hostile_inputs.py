@@ -22,6 +22,10 @@ import subprocess
 import sys
 import tempfile
 
+# Subprocess limits are multiplied by this (ctest sets it: 10 in the sanitized builds, where the
+# binary runs up to 25 times slower; tests/CMakeLists.txt).
+TIMEOUT_SCALE = float(os.environ.get("VERGENCE_TEST_TIMEOUT_SCALE", "1"))
+
 OLD = b"previous contents\n"
 
 
@@ -366,7 +370,8 @@ def run_case(binary, c, keep_dir=None):
         before = set()
         for root, _, files in os.walk(d):
             before |= {os.path.relpath(os.path.join(root, f), d) for f in files}
-        p = subprocess.run([binary] + c["args"], cwd=d, capture_output=True, timeout=120)
+        p = subprocess.run([binary] + c["args"], cwd=d, capture_output=True,
+                           timeout=120 * TIMEOUT_SCALE)
         err = p.stderr.decode(errors="replace")
         problems = []
         if p.returncode != c["exit"]:

@@ -33,6 +33,10 @@ import time
 
 from jsonschema import Draft202012Validator
 
+# Subprocess limits are multiplied by this (ctest sets it: 10 in the sanitized builds, where the
+# binary runs up to 25 times slower; tests/CMakeLists.txt).
+TIMEOUT_SCALE = float(os.environ.get("VERGENCE_TEST_TIMEOUT_SCALE", "1"))
+
 # Format tags that are not JSON documents (no schema; documented in docs/formats.md).
 NON_JSON_FORMATS = {"vergence.motions/1": "CSV"}
 SCHEMA_BASE = "https://vergence.invalid/schemas/"
@@ -206,7 +210,7 @@ class Runner:
         argv = [self.binary] + [a.format(out=self.out) for a in args]
         t0 = time.monotonic()
         p = subprocess.run(argv, cwd=self.source_dir, capture_output=True, text=True,
-                           timeout=timeout)
+                           timeout=timeout * TIMEOUT_SCALE)
         secs = time.monotonic() - t0
         print(f"  {label}: exit {p.returncode} in {secs:.2f} s", flush=True)
         if expect_rc is not None and p.returncode != expect_rc:

@@ -43,8 +43,8 @@ if [ "$SANITIZE" = 1 ] || [ "$SANITIZE" = ci ]; then
           $(printf '%s\n' "${suites[@]}" | grep -v '^hostile_inputs$')
     label=$(IFS='|'; echo "^(${suites[*]})\$")
     # Left out for time: compare-calibration (vergence and OpenCV calibrations per seed) runs
-    # ~70x slower sanitized (one seed: 122 s against 1.7 s; three in this test), which would add
-    # about 6 minutes to CI; --sanitize runs it (its limit scaled, sanitize-config.sh).
+    # ~70x slower sanitized; this test (three seeds) took 759 s in the whole sanitized run, which
+    # would add over 12 minutes to CI; --sanitize runs it (its limit scaled, sanitize-config.sh).
     # calibrate itself stays in (CalibrateCli.*, ProgressCli.Calibrate).
     slow='^ProgressCli\.CompareCalibration$'
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L "$label" -E "$slow"

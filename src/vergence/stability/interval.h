@@ -191,7 +191,7 @@ inline double UpSum(double s) { return s * kSumUp + kUnderflow; }
 }  // namespace internal
 
 template <int N>
-Interval ToInterval(const Affine<N>& a) {
+inline Interval ToInterval(const Affine<N>& a) {
   double r = a.err;
   for (int k = 0; k < N; ++k) r += std::abs(a.g[k]);
   r = internal::UpSum(r);
@@ -200,7 +200,7 @@ Interval ToInterval(const Affine<N>& a) {
 }
 
 template <int N>
-Affine<N> operator-(const Affine<N>& a) {
+inline Affine<N> operator-(const Affine<N>& a) {
   Affine<N> o = a;
   o.c = -a.c;
   for (int k = 0; k < N; ++k) o.g[k] = -a.g[k];
@@ -208,7 +208,7 @@ Affine<N> operator-(const Affine<N>& a) {
 }
 
 template <int N>
-Affine<N> operator+(const Affine<N>& a, const Affine<N>& b) {
+inline Affine<N> operator+(const Affine<N>& a, const Affine<N>& b) {
   Affine<N> o;
   o.c = a.c + b.c;
   double rounding = std::abs(o.c);
@@ -221,12 +221,12 @@ Affine<N> operator+(const Affine<N>& a, const Affine<N>& b) {
 }
 
 template <int N>
-Affine<N> operator-(const Affine<N>& a, const Affine<N>& b) {
+inline Affine<N> operator-(const Affine<N>& a, const Affine<N>& b) {
   return a + (-b);
 }
 
 template <int N>
-Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
+inline Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
   Affine<N> o;
   o.c = a.c * b.c;
   double rounding = std::abs(o.c), ra = a.err, rb = b.err;
@@ -246,23 +246,23 @@ Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
 }
 
 template <int N>
-Affine<N>& operator+=(Affine<N>& a, const Affine<N>& b) {
+inline Affine<N>& operator+=(Affine<N>& a, const Affine<N>& b) {
   return a = a + b;
 }
 template <int N>
-Affine<N>& operator-=(Affine<N>& a, const Affine<N>& b) {
+inline Affine<N>& operator-=(Affine<N>& a, const Affine<N>& b) {
   return a = a - b;
 }
 
 template <int N>
-Affine<N> Sqr(const Affine<N>& a) {
+inline Affine<N> Sqr(const Affine<N>& a) {
   return a * a;
 }
 
 // 1 / a, linearised at a's centre: 1/(c + d) = 1/c − d/c² + d²/(c² (c + d)) with |d| <= r,
 // the remainder bounded by r² / (c² (|c| − r)). Entire (err = ∞) when a may be 0.
 template <int N>
-Affine<N> Reciprocal(const Affine<N>& a) {
+inline Affine<N> Reciprocal(const Affine<N>& a) {
   Affine<N> o;
   double r = a.err;
   for (int k = 0; k < N; ++k) r += std::abs(a.g[k]);
@@ -288,7 +288,7 @@ Affine<N> Reciprocal(const Affine<N>& a) {
 // cos and sin of an affine form, linearised at its centre: f(c + d) = f(c) + f'(c) d + R with
 // |R| <= d²/2 (|f''| <= 1), plus the libm error of f(c) (internal::kTrigAbsError).
 template <int N>
-Affine<N> TrigLinearised(const Affine<N>& a, double f0, double df0) {
+inline Affine<N> TrigLinearised(const Affine<N>& a, double f0, double df0) {
   Affine<N> o;
   double r = a.err;
   for (int k = 0; k < N; ++k) r += std::abs(a.g[k]);
@@ -311,11 +311,11 @@ Affine<N> TrigLinearised(const Affine<N>& a, double f0, double df0) {
   return o;
 }
 template <int N>
-Affine<N> Cos(const Affine<N>& a) {
+inline Affine<N> Cos(const Affine<N>& a) {
   return TrigLinearised(a, std::cos(a.c), -std::sin(a.c));
 }
 template <int N>
-Affine<N> Sin(const Affine<N>& a) {
+inline Affine<N> Sin(const Affine<N>& a) {
   return TrigLinearised(a, std::sin(a.c), std::cos(a.c));
 }
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -291,6 +292,18 @@ int CellOf(const GridAxis& a, double v) {
   return std::clamp(i, 0, a.n - 1);
 }
 
+// The grid cell holding the point (x, y, z), in the map's order.
+int64_t CellAt(const GridAxis& ax, const GridAxis& ay, const GridAxis& az, double x, double y,
+               double z) {
+  return (static_cast<int64_t>(CellOf(az, z)) * ay.n + CellOf(ay, y)) * ax.n + CellOf(ax, x);
+}
+
+// The axis's cells' extent sampled `fine` times as densely (an axis of one sample unchanged).
+GridAxis Finer(const GridAxis& a, int fine) {
+  if (a.n == 1) return a;
+  return GridAxis{CellBounds(a, 0).lo, CellBounds(a, a.n - 1).hi, a.n * fine};
+}
+
 // Every sample of a dense map inside a proved cell agrees with the proof: a plane 100x
 // finer along each axis and a volume 10x finer along each (1000 samples a cell).
 TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
@@ -333,23 +346,16 @@ TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
     const CertifiedMap cert = CertifyMap(p, o);
     EXPECT_GT(cert.cells[static_cast<int>(CellLabel::kProvedStable)], 0) << c.perturb;
     EXPECT_GT(cert.cells[static_cast<int>(CellLabel::kProvedUnstable)], 0) << c.perturb;
-    auto fine = [&](const GridAxis& a) {
-      if (a.n == 1) return a;
-      const Interval lo = CellBounds(a, 0), hi = CellBounds(a, a.n - 1);
-      return GridAxis{lo.lo, hi.hi, a.n * c.fine};
-    };
     MapOptions mo;
     mo.visibility = false;
     mo.threads = 1;
-    const StabilityMap dense =
-        RigMap(p.truth, p.estimate, p.projection, fine(c.x), fine(c.y), fine(c.z), mo);
+    const StabilityMap dense = RigMap(p.truth, p.estimate, p.projection, Finer(c.x, c.fine),
+                                      Finer(c.y, c.fine), Finer(c.z, c.fine), mo);
     int64_t checked = 0;
     for (int64_t i = 0; i < dense.Points(); ++i) {
       double x, y, z;
       dense.Position(i, &x, &y, &z);
-      const int64_t cell =
-          (static_cast<int64_t>(CellOf(c.z, z)) * c.y.n + CellOf(c.y, y)) * c.x.n + CellOf(c.x, x);
-      const auto l = static_cast<CellLabel>(cert.label[cell]);
+      const auto l = static_cast<CellLabel>(cert.label[CellAt(c.x, c.y, c.z, x, y, z)]);
       if (l == CellLabel::kUndecided) continue;
       ++checked;
       if (l == CellLabel::kInvalid) {
@@ -361,6 +367,131 @@ TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
           << c.perturb << " " << x << "," << y << "," << z;
     }
     EXPECT_GT(checked, dense.Points() / 2) << c.perturb;
+  }
+}
+
+// Every valid sample of a map `fine` times finer along each axis inside a proved cell of
+// the sampled certified map agrees with the eigenvalue path (ApplySampledModel: the roots of
+// each eigenvalue's scalar loop); returns how many samples lay in proved stable and unstable
+// cells.
+std::array<int64_t, 2> ExpectSampledProofsHoldDensely(const MapProblem& p, const CertifyOptions& o,
+                                                      int fine) {
+  const CertifiedMap cert = CertifyMap(p, o);
+  MapProblem dense_problem = p;
+  dense_problem.x = Finer(p.x, fine);
+  dense_problem.y = Finer(p.y, fine);
+  dense_problem.z = Finer(p.z, fine);
+  MapOptions mo;
+  mo.eigenvalues = true;
+  mo.visibility = false;
+  mo.threads = 2;
+  StabilityMap dense = ComputeMap(dense_problem, mo);
+  ApplySampledModel(&dense, o.sampled_options, 2);
+  std::array<int64_t, 2> proved{};
+  for (int64_t i = 0; i < dense.Points(); ++i) {
+    double x, y, z;
+    dense.Position(i, &x, &y, &z);
+    const int64_t cell = CellAt(p.x, p.y, p.z, x, y, z);
+    const auto l = static_cast<CellLabel>(cert.label[cell]);
+    if (l != CellLabel::kProvedStable && l != CellLabel::kProvedUnstable) continue;
+    if (!dense.valid[i]) continue;  // within the kernel's rank tolerance: no verdict
+    const bool stable = l == CellLabel::kProvedStable;
+    EXPECT_EQ(dense.disc_stable[i] != 0, stable)
+        << "delay " << o.sampled_options.delay << " gain " << o.sampled_options.gain << " at " << x
+        << "," << y << "," << z << " (cell " << cell << ")";
+    ++proved[stable ? 0 : 1];
+  }
+  return proved;
+}
+
+// The sampled proofs near both kinds of boundary: where a root of the loop crosses the unit
+// circle (the smaller disc, aλ = 1 for d = 1) and where M runs off to infinity (the
+// analytic circle, μ = 0), with the proofs by the constant coefficient (|p(0)| >= 1) and by
+// the circle test on the affine coefficients; samples 24 times finer along each axis than
+// cells that are split down to 1/32 of the step.
+TEST(CertifyMap, SampledPlanarProofsHoldOnADenseEigenvalueMap) {
+  for (int delay : {0, 1, 2}) {
+    for (double gain : {1.0, 6.0}) {
+      MapProblem p = PlanarProblemOf(15.0);
+      p.x = GridAxis{-2.4, 2.4, 25};
+      p.z = GridAxis{0.1, 4.2, 21};
+      CertifyOptions o;
+      o.sampled = true;
+      o.sampled_options.period = 0.063;
+      o.sampled_options.delay = delay;
+      o.sampled_options.gain = gain;
+      o.min_cell = p.x.Step() / 32;
+      o.threads = 2;
+      const std::array<int64_t, 2> proved = ExpectSampledProofsHoldDensely(p, o, 24);
+      EXPECT_GT(proved[0], 1000) << delay << " " << gain;
+      EXPECT_GT(proved[1], 1000) << delay << " " << gain;
+    }
+  }
+}
+
+// Near the analytic circle M = G / μ is unbounded: boxes close to it (not touching it) are
+// proved unstable by |aⁿ det G| >= |μ|ⁿ, which needs no enclosure of 1 / μ, and every point
+// of them is unstable by the eigenvalues.
+TEST(Certifier, SampledBoxesNearTheSingularCircleAreProvedUnstable) {
+  const double alpha = 15.0;
+  MapProblem p = PlanarProblemOf(alpha);
+  CertifyOptions o;
+  o.sampled = true;
+  const Certifier c(p, o);
+  // The analytic circle's top on x = 0 (eq. 21: the circle through both cameras).
+  const double zc = 1.0 / std::tan(2 * alpha * kDeg), rad = 1.0 / std::sin(2 * alpha * kDeg);
+  const double top = zc + rad;
+  for (double gap : {1e-2, 1e-3, 1e-4}) {
+    for (double side : {-1.0, 1.0}) {
+      const double near = top + side * gap;
+      const Interval z =
+          side > 0 ? Interval(near, near + 0.5 * gap) : Interval(near - 0.5 * gap, near);
+      const Interval x(-0.25 * gap, 0.25 * gap);
+      EXPECT_EQ(c.Box(x, 0.0, z), CellLabel::kProvedUnstable) << gap << " " << side;
+      for (int i = 0; i <= 4; ++i) {
+        for (int j = 0; j <= 4; ++j) {
+          std::array<std::complex<double>, 3> eig;
+          int dim = 0;
+          const double sx = x.lo + x.Width() * i / 4, sz = z.lo + z.Width() * j / 4;
+          ASSERT_TRUE(PointEigenvalues(p, sx, 0, sz, &eig, &dim));
+          EXPECT_FALSE(AnalyseEigenvalues(o.sampled_options, eig.data(), dim).stable)
+              << sx << "," << sz;
+        }
+      }
+    }
+  }
+}
+
+// A sampled rig plane and a small volume, against the eigenvalue path.
+TEST(CertifyMap, SampledRigProofsHoldOnADenseEigenvalueMap) {
+  struct Case {
+    const char* perturb;
+    GridAxis x, y, z;
+    int fine;
+  };
+  const std::vector<Case> cases = {
+      {"inward=8,left.pitch=1", {-0.5, 0.6, 12}, {-0.4, 0.4, 9}, {0, 0, 1}, 40},
+      {"inward=8,left.pitch=1", {0, 0.4, 24}, {-0.04, 0.04, 5}, {-0.04, 0.04, 5}, 6},
+  };
+  for (const Case& c : cases) {
+    MapProblem p;
+    p.planar = false;
+    p.estimate = testing::PaperRig();
+    p.truth = geometry::ApplyPerturbation(p.estimate, c.perturb);
+    p.projection = control::Reduction::kDrop4;
+    p.x = c.x;
+    p.y = c.y;
+    p.z = c.z;
+    CertifyOptions o;
+    o.sampled = true;
+    o.sampled_options.period = 0.063;
+    o.sampled_options.delay = 1;
+    o.sampled_options.gain = 1.0;
+    o.min_cell = c.x.Step() / (c.z.n > 1 ? 8 : 32);
+    o.threads = 2;
+    const std::array<int64_t, 2> proved = ExpectSampledProofsHoldDensely(p, o, c.fine);
+    EXPECT_GT(proved[0], 100) << c.perturb;
+    EXPECT_GT(proved[1], 100) << c.perturb;
   }
 }
 

@@ -76,12 +76,17 @@ Certifier::Frames2 Certifier::FramesOf(const PlanarIntervalCalibration& c) {
   return f;
 }
 
+namespace {
+std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d);  // the circle test's arcs
+}  // namespace
+
 Certifier::Certifier(const MapProblem& problem, const CertifyOptions& options)
     : planar_(problem.planar), options_(options) {
   options_.Check();
   std::string why;
   const bool can = CanCertify(problem, &why);  // before `why` is read
   Require(can, why);
+  if (options_.sampled) arcs_ = MakeArcPowers(planar_ ? 2 : 3, options_.sampled_options.delay);
   if (planar_) {
     const PlanarCalibration& t = problem.planar_problem.truth;
     const PlanarCalibration& e = problem.planar_problem.estimate;
@@ -148,47 +153,76 @@ CellLabel SchurAffine(std::vector<S> cur) {
   return CellLabel::kProvedStable;
 }
 
-// Complex intervals (rectangles) for the unit-circle test.
-struct CInterval {
-  Interval re, im;
-};
-CInterval operator+(const CInterval& a, const CInterval& b) { return {a.re + b.re, a.im + b.im}; }
-CInterval operator*(const CInterval& a, const CInterval& b) {
-  return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re};
+// The arcs of the unit-circle test (Certifier::ArcPowers): kArcStart arcs of θ ∈ [0, π] to
+// start, each a complete binary tree of halvings kArcDepth deep, in heap order (node j's
+// halves are 2j + 1 and 2j + 2).
+constexpr int kArcStart = 8, kArcDepth = 8;
+constexpr int kArcTreeNodes = (2 << kArcDepth) - 1;
+
+// w = z^d (z − 1) and its powers over each arc: on z = e^{iθ}, w = 2 sin(θ/2) e^{iφ} with
+// φ = (d + ½) θ + π/2, so w^k = (2 sin(θ/2))^k (cos kφ + i sin kφ), enclosed from θ's interval.
+std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d) {
+  const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
+  std::vector<Certifier::ArcPowers> arcs(static_cast<size_t>(kArcStart) * kArcTreeNodes);
+  std::vector<Interval> theta(kArcTreeNodes);
+  for (int s = 0; s < kArcStart; ++s) {
+    const Interval lo = pi * Interval(static_cast<double>(s)) / Interval(double{kArcStart});
+    const Interval hi = pi * Interval(static_cast<double>(s + 1)) / Interval(double{kArcStart});
+    theta[0] = Hull(lo, hi);
+    for (int j = 0; j < kArcTreeNodes; ++j) {
+      const Interval& t = theta[j];
+      if (2 * j + 2 < kArcTreeNodes) {
+        const double mid = t.Mid();
+        theta[2 * j + 1] = Interval(t.lo, mid);
+        theta[2 * j + 2] = Interval(mid, t.hi);
+      }
+      const Interval rho = Interval(2.0) * Sin(t * Interval(0.5));
+      Interval rho_k(1.0);
+      Certifier::ArcPowers& a = arcs[static_cast<size_t>(s) * kArcTreeNodes + j];
+      for (int k = 1; k <= dim; ++k) {
+        rho_k = rho_k * rho;
+        const Interval phi_k = Interval(k * (d + 0.5)) * t + Interval(0.5 * k) * pi;
+        a.re[k - 1] = rho_k * Cos(phi_k);
+        a.im[k - 1] = rho_k * Sin(phi_k);
+      }
+    }
+  }
+  return arcs;
 }
 
-// True when w³ + A w² + B w + C (dim 3; w² + A w + B for dim 2), w = z^d (z − 1), has no
-// zero on the unit circle for any coefficients in A, B, C: arcs of θ ∈ [0, π] (the
-// coefficients are real, so the lower half mirrors it) are bisected until the polynomial's
-// enclosure over each excludes 0 (8 arcs to start, each halved at most 8 times: a box that needs
-// finer arcs is split instead).
-bool NoRootOnUnitCircle(int dim, int d, const Interval& A, const Interval& B, const Interval& C) {
-  const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
-  struct Arc {
-    Interval theta;
-    int depth;
-  };
-  std::vector<Arc> stack;
-  constexpr int kStart = 8, kMaxDepth = 8;
-  for (int k = 0; k < kStart; ++k) {
-    const Interval lo = pi * Interval(static_cast<double>(k)) / Interval(double{kStart});
-    const Interval hi = pi * Interval(static_cast<double>(k + 1)) / Interval(double{kStart});
-    stack.push_back({Hull(lo, hi), 0});
-  }
-  const Interval dd(static_cast<double>(d)), d1(static_cast<double>(d + 1));
-  while (!stack.empty()) {
-    const Arc arc = stack.back();
-    stack.pop_back();
-    const Interval a1 = d1 * arc.theta, a0 = dd * arc.theta;
-    const CInterval w{Cos(a1) - Cos(a0), Sin(a1) - Sin(a0)};
-    // Horner: (w + A) w + B, then times w plus C for dim 3.
-    CInterval p = CInterval{w.re + A, w.im} * w + CInterval{B, Interval(0.0)};
-    if (dim == 3) p = p * w + CInterval{C, Interval(0.0)};
-    if (!p.re.ContainsZero() || !p.im.ContainsZero()) continue;
-    if (arc.depth >= kMaxDepth) return false;
-    const double mid = arc.theta.Mid();
-    stack.push_back({Interval(arc.theta.lo, mid), arc.depth + 1});
-    stack.push_back({Interval(mid, arc.theta.hi), arc.depth + 1});
+// True when w³ + A w² + B w + C (dim 3; w² + A w + B for dim 2), w = z^d (z − 1), has no zero
+// on the unit circle for any coefficients the affine forms A, B, C take together (the box's
+// points share the forms' symbols, so the correlation between the coefficients is kept): the
+// arcs of θ ∈ [0, π] (the coefficients are real, so the lower half mirrors it) are descended
+// until the polynomial's enclosure over each excludes 0, its real or imaginary part or its
+// component along the box centre's value; an arc that needs more than kArcDepth halvings
+// leaves the box to be split instead.
+template <class S>
+bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, const S& A,
+                        const S& B, const S& C) {
+  const S coef[3] = {dim == 3 ? C : B, dim == 3 ? B : A, A};  // of w⁰, w¹, w² (w^dim: 1)
+  int stack[kArcDepth + 2];
+  for (int s = 0; s < kArcStart; ++s) {
+    const Certifier::ArcPowers* tree = &arcs[static_cast<size_t>(s) * kArcTreeNodes];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const int j = stack[--top];
+      const Certifier::ArcPowers& w = tree[j];
+      S re = S::FromInterval(w.re[dim - 1]) + coef[0];
+      S im = S::FromInterval(w.im[dim - 1]);
+      for (int k = 1; k < dim; ++k) {
+        re += coef[k] * S::FromInterval(w.re[k - 1]);
+        im += coef[k] * S::FromInterval(w.im[k - 1]);
+      }
+      const Interval re_i = ToInterval(re), im_i = ToInterval(im);
+      if (!re_i.ContainsZero() || !im_i.ContainsZero()) continue;
+      // Re(conj(p_c) p) for the form's centre value p_c: 0 only where p is.
+      if (!ToInterval(re * S(re.c) + im * S(im.c)).ContainsZero()) continue;
+      if (2 * j + 2 >= kArcTreeNodes) return false;
+      stack[top++] = 2 * j + 2;
+      stack[top++] = 2 * j + 1;
+    }
   }
   return true;
 }
@@ -407,14 +441,36 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   return out;
 }
 
+// The sampled loop's constant coefficient p(0) = det(w(0) I + a M), homogeneously: with a
+// delay d >= 1, w(0) = 0 and p(0) = aⁿ K / μⁿ (n = dim, K = det G; the planar c2 is det G);
+// |p(0)| is the product of the root moduli, so |aⁿ K| >= |μⁿ| puts a root on or outside the
+// unit circle. Proved without dividing by μ: near μ = 0 (M unbounded)
+// 1/μ has no tight enclosure over the box, while aⁿ K ∓ μⁿ keep a sign.
 template <class S>
-CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options) {
+bool ProvedProductOutside(int dim, int delay, const S& a, const Bounds<S>& b) {
+  if (delay < 1) return false;  // p(0) = det(a M − I): not this product
+  const S& k = dim == 3 ? b.det : b.c2;
+  S x = a * k, y = b.mu;
+  for (int i = 1; i < dim; ++i) {
+    x = x * a;
+    y = y * b.mu;
+  }
+  const Interval sum = ToInterval(x + y), diff = ToInterval(x - y);
+  // (x − y)(x + y) = x² − y² >= 0 when both factors share a sign.
+  return (sum.lo >= 0 && diff.lo >= 0) || (sum.hi <= 0 && diff.hi <= 0);
+}
+
+template <class S>
+CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
+                 const std::vector<Certifier::ArcPowers>& arcs) {
   if (b.invalid) return CellLabel::kInvalid;
   if (!b.valid || b.sign == 0) return CellLabel::kUndecided;
   if (options.sampled) {
     const SampledOptions& so = options.sampled_options;
     // a = T k enclosed; M = G / μ keeps its dependence on the box through 1/μ.
     const Interval a = Interval(so.period) * Interval(so.gain);
+    if (ProvedProductOutside(dim, so.delay, S::FromInterval(a), b))
+      return CellLabel::kProvedUnstable;
     const S s = S::FromInterval(a) * Reciprocal(b.mu);
     const S s2 = s * s;
     const S A = b.tr * s, B = b.c2 * s2;
@@ -429,12 +485,11 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options) {
     auto centre = [](const S& v) { return S(v.c); };
     const CellLabel at_centre = SchurAffine(Expand(dim, so.delay, centre(A), centre(B), centre(C)));
     if (at_centre == CellLabel::kUndecided) return at_centre;
-    // The centre's coefficients are rounded values of the exact ones at the centre point:
-    // the centre's verdict is about the polynomial with those coefficients, which lies in
-    // the box's enclosure, so the circle test covers it too.
-    return NoRootOnUnitCircle(dim, so.delay, ToInterval(A), ToInterval(B), ToInterval(C))
-               ? at_centre
-               : CellLabel::kUndecided;
+    // The centre's coefficients (the forms at zero symbols and errors) are rounded values of
+    // the exact ones at the centre point: the centre's verdict is about the polynomial with
+    // those coefficients, which lies in the forms' joint enclosure (a convex set, so the
+    // segment from it to any point's coefficients does too), and the circle test covers it.
+    return NoRootOnUnitCircle(dim, arcs, A, B, C) ? at_centre : CellLabel::kUndecided;
   }
   const Interval sign(static_cast<double>(b.sign));
   Interval conds[3];
@@ -454,13 +509,13 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options) {
 
 CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval& z) const {
   using S = Affine<2>;
-  return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_);
+  return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_, arcs_);
 }
 
 CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
   using S = Affine<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_);
+  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_, arcs_);
 }
 
 bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
@@ -552,7 +607,7 @@ CellLabel Certifier::RigTruthBox(const std::vector<geometry::RigParameter>& para
     }
   }
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r), options_);
+  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r), options_, arcs_);
 }
 
 namespace {

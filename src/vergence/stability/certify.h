@@ -94,6 +94,11 @@ class Certifier {
   struct Frames2 {
     Interval cx[2], ax[2], az[2], bx[2], bz[2];
   };
+  // The sampled loop's w = z^d (z − 1) and its powers w², w³ enclosed over an arc of the
+  // unit circle (the real and imaginary parts), for the test that no root lies on it.
+  struct ArcPowers {
+    Interval re[3], im[3];
+  };
 
  private:
   static Frames2 FramesOf(const PlanarIntervalCalibration& c);
@@ -106,6 +111,7 @@ class Certifier {
   int drop_ = 3;
   double tP_[2][9], tc_[2][3], eP_[2][9], ec_[2][3];
   double est_R_[2][9], est_c_[2][3], k_map_[2][9];  // the estimate's cameras, K̂⁻¹K̂
+  std::vector<ArcPowers> arcs_;                     // sampled: the circle test's arcs
 };
 
 // Whether a problem can be certified (planar, or a rig with a drop-row reduction); the

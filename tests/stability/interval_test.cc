@@ -183,5 +183,38 @@ TEST(Interval, SignsAreProvedOnlyWhenCertain) {
   EXPECT_GT(tiny.hi, 0.0);
 }
 
+// Affine forms over a box (two symbols): the quotient of two correlated polynomials encloses
+// the exact quotient at dense points of the box (evaluated in Quad), and the centred form
+// a / b = q + (a − q b) / b is no wider than a · (1 / b) (tighter where a and b vary together).
+TEST(Affine, QuotientEnclosesDenseSamplesAndIsNoWiderThanTheProduct) {
+  using A2 = Affine<2>;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> centre(-0.5, 0.5), width(1e-4, 0.2);
+  int tighter = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double cx = centre(rng), cy = centre(rng), wx = width(rng), wy = width(rng);
+    const Interval bx(cx - wx, cx + wx), by(cy - wy, cy + wy);
+    const A2 x = A2::Symbol(bx, 0), y = A2::Symbol(by, 1);
+    const A2 a = (x + A2(2.0)) * (y + A2(3.0)) + x * x;
+    const A2 b = (x + A2(1.75)) * (y + A2(2.875));
+    const Interval q = ToInterval(Quotient(a, b)), p = ToInterval(a * Reciprocal(b));
+    ASSERT_LE(q.Width(), p.Width() * (1 + 1e-12)) << k;
+    tighter += q.Width() < 0.9 * p.Width();
+    for (int i = 0; i <= 8; ++i) {
+      for (int j = 0; j <= 8; ++j) {
+        const Quad px = Quad(bx.lo) + (Quad(bx.hi) - Quad(bx.lo)) * i / 8;
+        const Quad py = Quad(by.lo) + (Quad(by.hi) - Quad(by.lo)) * j / 8;
+        const Quad exact = ((px + 2) * (py + 3) + px * px) / ((px + 1.75) * (py + 2.875));
+        ASSERT_TRUE(Contains(q, exact)) << k << " " << i << " " << j;
+      }
+    }
+  }
+  EXPECT_GT(tighter, 50);
+  // A denominator that may be 0: no bound.
+  const A2 z = A2::Symbol(Interval(-0.1, 0.1), 0);
+  EXPECT_TRUE(ToInterval(Quotient(A2(1.0), z)).IsEntire());
+  EXPECT_TRUE(ToInterval(Quotient(z, z)).IsEntire());
+}
+
 }  // namespace
 }  // namespace vergence::stability

@@ -263,7 +263,13 @@ struct Bounds {
   bool valid = false;              // proved: M defined over the whole box
   int sign = 0;                    // sign(δ det Ĥ)
   Interval tr_g, det_cond, third;  // continuous conditions (before the sign)
-  S tr, c2, det, mu;               // invariants of G and μ (the sampled loop's M = G / μ)
+  S tr, mu;                        // tr G and μ (the sampled loop's M = G / μ)
+  // The sampled loop's invariants of M with the common factors of G and μ cancelled:
+  // ν = δ D₁² D₂², det M = det_num / (μ ν^(dim−1)), c2(M) = c2_num / (μ ν) (3×3; the planar
+  // c2 is det M). det G = (det Ĥ)^(dim−1) Π w det J̃ (det adj Ĥ), and c2(G) = tr adj G =
+  // det Ĥ tr(adj(J̃) diag(w̄) Ĥ) (adj(adj Ĥ) = det Ĥ Ĥ, adj(diag(w) J̃) = adj(J̃) diag(w̄),
+  // w̄_j the product of the other two w): det_num = Π w det J̃, c2_num = tr(adj(J̃) diag(w̄) Ĥ).
+  S det_num, c2_num, nu;
 };
 
 template <class S>
@@ -337,12 +343,12 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
   const S wj[2][2] = {{w[0] * Jt[0][0], w[0] * Jt[0][1]}, {w[1] * Jt[1][0], w[1] * Jt[1][1]}};
   const S tr_g =
       H[1][1] * wj[0][0] - H[0][1] * wj[1][0] + (H[0][0] * wj[1][1] - H[1][0] * wj[0][1]);
-  const S det_g = det_h * w[0] * w[1] * det_j;
   out.tr_g = ToInterval(tr_g);
   out.det_cond = ToInterval(det_h * det_j);
   out.tr = tr_g;
-  out.c2 = det_g;
   out.mu = delta * det_h * D2[0] * D2[1];
+  out.det_num = w[0] * w[1] * det_j;
+  out.nu = delta * D2[0] * D2[1];
   return out;
 }
 
@@ -435,25 +441,29 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
   out.third = ToInterval(tr_g * c2_g - det_g);
   out.tr = tr_g;
-  out.c2 = c2_g;
-  out.det = det_g;
   out.mu = delta * det_h * D2[0] * D2[1];
+  const S w_other[3] = {w[1] * w[2], w[0] * w[2], w[0] * w[1]};
+  out.det_num = w[0] * w_other[0] * det_j;
+  out.c2_num = S(0.0);
+  for (int j = 0; j < 3; ++j) {
+    for (int k = 0; k < 3; ++k) out.c2_num += adj_j[j][k] * w_other[k] * H[k][j];
+  }
+  out.nu = delta * D2[0] * D2[1];
   return out;
 }
 
 // The sampled loop's constant coefficient p(0) = det(w(0) I + a M), homogeneously: with a
-// delay d >= 1, w(0) = 0 and p(0) = aⁿ K / μⁿ (n = dim, K = det G; the planar c2 is det G);
-// |p(0)| is the product of the root moduli, so |aⁿ K| >= |μⁿ| puts a root on or outside the
-// unit circle. Proved without dividing by μ: near μ = 0 (M unbounded)
-// 1/μ has no tight enclosure over the box, while aⁿ K ∓ μⁿ keep a sign.
+// delay d >= 1, w(0) = 0 and p(0) = aⁿ det M = aⁿ det_num / (μ ν^(n−1)) (n = dim, Bounds);
+// |p(0)| is the product of the root moduli, so |aⁿ det_num| >= |μ ν^(n−1)| puts a root on
+// or outside the unit circle. Proved without dividing: near μ = 0 (M unbounded) 1/μ has no
+// tight enclosure over the box, while the difference and the sum keep their signs.
 template <class S>
 bool ProvedProductOutside(int dim, int delay, const S& a, const Bounds<S>& b) {
   if (delay < 1) return false;  // p(0) = det(a M − I): not this product
-  const S& k = dim == 3 ? b.det : b.c2;
-  S x = a * k, y = b.mu;
+  S x = a * b.det_num, y = b.mu;
   for (int i = 1; i < dim; ++i) {
     x = x * a;
-    y = y * b.mu;
+    y = y * b.nu;
   }
   const Interval sum = ToInterval(x + y), diff = ToInterval(x - y);
   // (x − y)(x + y) = x² − y² >= 0 when both factors share a sign.
@@ -471,10 +481,11 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
     const Interval a = Interval(so.period) * Interval(so.gain);
     if (ProvedProductOutside(dim, so.delay, S::FromInterval(a), b))
       return CellLabel::kProvedUnstable;
-    const S s = S::FromInterval(a) * Reciprocal(b.mu);
-    const S s2 = s * s;
-    const S A = b.tr * s, B = b.c2 * s2;
-    const S C = dim == 3 ? b.det * s2 * s : S(0.0);
+    const S a_s = S::FromInterval(a);
+    const S mu_nu = b.mu * b.nu;
+    const S A = a_s * Quotient(b.tr, b.mu);
+    const S B = a_s * a_s * Quotient(dim == 3 ? b.c2_num : b.det_num, mu_nu);
+    const S C = dim == 3 ? a_s * a_s * a_s * Quotient(b.det_num, mu_nu * b.nu) : S(0.0);
     // The box's centre, by the step-down on the centre's coefficients (point forms: tight),
     // then no root on the unit circle anywhere in the box (roots move continuously and the
     // polynomial stays monic, so no root crosses the circle and the centre's verdict holds

@@ -26,10 +26,16 @@
 // (r̂ = ρ / δ), Ẽ_i = δ × the estimated depth of r̂, Ĥ the controller's rows times Ẽ_i² / δ,
 // w_j = Ẽ_i² D_ī² (ī the other camera): polynomials in the point. Continuous stability is
 // Routh–Hurwitz on s·G, s = sign(δ det Ĥ) (2×2: s tr G > 0 and det Ĥ det J̃ > 0; 3×3:
-// s tr G > 0, s det J̃ > 0, s (tr G c₂(G) − det G) > 0); the sampled loop uses the
-// invariants of G / μ in the Schur–Cohn recursion on interval coefficients (a step whose
-// reflection coefficient is proved inside (−1, 1) continues, one proved outside proves
-// instability, any other leaves the box undecided).
+// s tr G > 0, s det J̃ > 0, s (tr G c₂(G) − det G) > 0). The sampled loop uses the
+// invariants of M with the factors common to G and μ cancelled (tr G / μ, c₂ and det M over
+// μ ν, ν = δ D₁² D₂², certify.cc's Bounds), as affine forms divided about their centres'
+// quotient. Tried in turn: the constant coefficient |p(0)| = |aⁿ det M| >= 1, compared
+// without a division (proves instability where M is unbounded near μ = 0); the Schur–Cohn
+// recursion on the box's coefficients (a step whose reflection coefficient is proved inside
+// (−1, 1) continues, one proved outside proves instability, any other leaves it to the
+// next test); the recursion at the box's centre together with a proof that no root lies on
+// the unit circle for any coefficients of the box (arcs of the circle against the affine
+// coefficients), which carries the centre's verdict to the whole box.
 // The inputs are exact as given: the planar problem's angles (cos and sin enclosed), a rig's
 // projection rows and centres as the doubles of geometry::MakeViews.
 #pragma once

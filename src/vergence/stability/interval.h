@@ -285,6 +285,17 @@ inline Affine<N> Reciprocal(const Affine<N>& a) {
   return o;
 }
 
+// a / b as q + (a − q b) / b with q the centres' quotient (an identity for any q): where a
+// and b vary together over the box, a − q b is small and so is the nonlinear remainder of
+// its product with 1 / b, which a * Reciprocal(b) takes at the full size of a. Entire
+// (err = ∞) when b may be 0.
+template <int N>
+inline Affine<N> Quotient(const Affine<N>& a, const Affine<N>& b) {
+  const double q = a.c / b.c;
+  if (!std::isfinite(q)) return Reciprocal(Affine<N>(0.0));  // err = ∞
+  return Affine<N>(q) + (a - Affine<N>(q) * b) * Reciprocal(b);
+}
+
 // cos and sin of an affine form, linearised at its centre: f(c + d) = f(c) + f'(c) d + R with
 // |R| <= d²/2 (|f''| <= 1), plus the libm error of f(c) (internal::kTrigAbsError).
 template <int N>

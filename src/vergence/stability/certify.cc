@@ -734,6 +734,9 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
     if (active[a])
       out.total_measure *= CellBounds(*axes[a], axes[a]->n - 1).hi - CellBounds(*axes[a], 0).lo;
   }
+  // The pieces' measures are rounded sums of rounded products: a class that holds every
+  // piece may come out an ulp or so above the total, which it cannot exceed.
+  for (double& m : out.measure) m = std::min(m, out.total_measure);
   return out;
 }
 

@@ -591,6 +591,16 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   // The runs share the cores: a run left at its default thread count (0: all cores) gets
   // cores / jobs of them (util::ResolveThreads), unless the user set VERGENCE_THREADS.
   const ThreadBudget budget(o.jobs);
+  // Forked runs inherit what the batch has loaded: the drawing library (OpenCV's core and
+  // imgproc behind it) is loaded here once, instead of by every run that writes a figure
+  // (9 ms each, measured on the paper manifest's maps) and by the report's plots at the end.
+  if (!todo.empty() && o.entry) {
+    try {
+      report::LoadRenderer();
+    } catch (const std::exception&) {
+      // Left to the first figure, which reports it.
+    }
+  }
   try {
     while (!g_stop && (next < todo.size() || !running.empty())) {
       while (!g_stop && next < todo.size() && static_cast<int>(running.size()) < o.jobs) {
@@ -685,25 +695,14 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
   {
     // The runs' files reach the disk while the records are summarised beside it (results.csv
     // and the report are each written durably on their own); nothing to sync when nothing ran.
-    // The report's plots need the drawing library: loaded on a third thread meanwhile (the
-    // runs' forks are over, so the batch may have threads now).
-    std::thread sync, renderer;
+    std::thread sync;
     if (!todo.empty()) sync = std::thread(SyncFileSystem, o.out_dir);
-    if (!o.shard.Sharded()) {
-      renderer = std::thread([] {
-        try {
-          report::LoadRenderer();
-        } catch (const std::exception&) {
-          // The first plot drawn loads it again and reports the error there.
-        }
-      });
-    }
     struct Join {
       std::thread& t;
       ~Join() {
         if (t.joinable()) t.join();
       }
-    } join_sync{sync}, join_renderer{renderer};
+    } join{sync};
     SummariseRecords(m, selected, o, &s);
   }
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

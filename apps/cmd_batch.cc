@@ -86,16 +86,16 @@ std::optional<batch::OutputOption> OutputOptionOf(const CLI::App* cmd, const std
   return o;
 }
 
-// Whether `root` has the command of these space-separated words.
-bool HasCommand(const CLI::App* root, const std::string& words) {
+// The command of these space-separated words under `root`, or nullptr.
+const CLI::App* FindCommand(const CLI::App* root, const std::string& words) {
   std::istringstream in(words);
   const CLI::App* cmd = root;
   try {
     for (std::string w; in >> w;) cmd = cmd->get_subcommand(w);
   } catch (const CLI::OptionNotFound&) {
-    return false;
+    return nullptr;
   }
-  return true;
+  return cmd;
 }
 
 // A command as the batch sees it: words and options read from the real parser, so that
@@ -105,12 +105,8 @@ batch::CommandSpec SpecOf(const CLI::App* root, const BatchCommand& c) {
   spec.name = c.name;
   std::istringstream words(c.name);
   for (std::string w; words >> w;) spec.words.push_back(w);
-  const CLI::App* cmd = root;
-  try {
-    for (const std::string& w : spec.words) cmd = cmd->get_subcommand(w);
-  } catch (const CLI::OptionNotFound&) {
-    throw std::logic_error("batch: no command '" + spec.name + "' to register");
-  }
+  const CLI::App* cmd = FindCommand(root, c.name);
+  if (cmd == nullptr) throw std::logic_error("batch: no command '" + spec.name + "' to register");
   batch::CommandOptions o;
   for (const CLI::Option* opt : cmd->get_options()) {
     // Flags (add_flag, with or without a variable) expect no argument.
@@ -285,11 +281,11 @@ void RegisterBatchCommands(const CLI::App* app) {
     static CLI::App library_commands;
     RegisterCalibrationCommands(&library_commands);
     for (const BatchCommand& c : BatchCommands()) {
-      if (HasCommand(&library_commands, c.name)) registry.Register(SpecOf(&library_commands, c));
+      if (FindCommand(&library_commands, c.name)) registry.Register(SpecOf(&library_commands, c));
     }
   };
   for (const BatchCommand& c : BatchCommands()) {
-    if (HasCommand(app, c.name)) {
+    if (FindCommand(app, c.name)) {
       registry.Register(SpecOf(app, c));
     } else {
       std::vector<std::string> outputs;

@@ -87,12 +87,9 @@ void Run(const Args& a, bool planar) {
   if (!a.map.covariance.empty()) {
     cov = io::ReadCovariance(a.map.covariance, &r.problem.estimate);
   }
-  stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
-  stability::SampledOptions so;
-  if (sampled) {
-    so = SampledFrom(a.map);
-    stability::ApplySampledModel(&map, so, a.map.threads);
-  }
+  const stability::SampledOptions so = sampled ? SampledFrom(a.map) : stability::SampledOptions{};
+  stability::StabilityMap map = sampled ? stability::ComputeSampledMap(r.problem, mo, so)
+                                        : stability::ComputeMap(r.problem, mo);
   stability::CertifiedMap cert;
   if (a.map.certify) cert = stability::CertifyMap(r.problem, co);
   const std::vector<uint8_t>* certified = a.map.certify ? &cert.label : nullptr;

@@ -47,9 +47,7 @@ void Run(Args a) {
   const stability::SampledOptions so = SampledFrom(a.map);
   stability::MapOptions mo;
   mo.threads = a.map.threads;
-  mo.eigenvalues = true;
-  stability::StabilityMap map = stability::ComputeMap(r.problem, mo);
-  stability::ApplySampledModel(&map, so, a.map.threads);
+  const stability::StabilityMap map = stability::ComputeSampledMap(r.problem, mo, so);
   const sim::ValidationResult res = sim::Validate(r.problem, map, a.v);
   const bool sampled_view = a.map.model == "sampled";
   if (!a.out.Any()) {

@@ -146,12 +146,10 @@ py::dict ValidatePy(const py::object& truth, const py::object& estimate, const p
   const stability::SampledOptions so = Sampled(period, delay, gain, integral_gain);
   stability::MapOptions mo;
   mo.threads = threads;
-  mo.eigenvalues = true;
   sim::ValidationResult res;
   {
     py::gil_scoped_release release;
-    stability::StabilityMap map = stability::ComputeMap(p, mo);
-    stability::ApplySampledModel(&map, so, threads);
+    const stability::StabilityMap map = stability::ComputeSampledMap(p, mo, so);
     res = sim::Validate(p, map, v);
   }
   const report::ValidationSettings settings{so, robot, ProblemInputs(p, "sampled")};

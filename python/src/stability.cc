@@ -47,14 +47,14 @@ geometry::RigCovariance CovarianceFrom(const py::handle& obj) {
   return obj.cast<geometry::RigCovariance>();
 }
 
-// The library's map at arbitrary points (stability::PointsMap) from an (N, 3) array.
-StabilityMap PointsMap(const MapProblem& p, const Points& pts, bool eigenvalues, int threads) {
+// The library's map at arbitrary points (stability::PointsMap, or ComputeSampledPoints under
+// a sampled loop) from an (N, 3) array.
+StabilityMap PointsMap(const MapProblem& p, const Points& pts, const stability::MapOptions& o,
+                       const stability::SampledOptions* sampled) {
   std::vector<Eigen::Vector3d> points(static_cast<size_t>(pts.rows()));
   for (Eigen::Index i = 0; i < pts.rows(); ++i) points[i] = pts.row(i).transpose();
-  stability::MapOptions o;
-  o.eigenvalues = eigenvalues;
-  o.threads = threads;
-  return stability::PointsMap(p, points, o);
+  return sampled ? stability::ComputeSampledPoints(p, points, o, *sampled)
+                 : stability::PointsMap(p, points, o);
 }
 
 // The arrays of a map (moved out of `map`), shaped `shape` (grid: (nz, ny, nx); points: (N,)).
@@ -72,9 +72,6 @@ void AddMapArrays(StabilityMap* map, const std::vector<py::ssize_t>& shape, py::
     (*out)["disc_stable"] = OwnFlags(std::move(map->disc_stable), shape);
     (*out)["damping"] = Own(std::move(map->damping), shape);
     (*out)["max_root_modulus"] = Own(std::move(map->max_root_modulus), shape);
-  }
-  if (!map->sampled_stable.empty()) {
-    (*out)["sampled_stable"] = OwnFlags(std::move(map->sampled_stable), shape);
   }
 }
 
@@ -114,13 +111,15 @@ py::dict StabilityMapPy(const py::object& truth, const py::object& estimate, con
   }
   stability::MapOptions mo;
   mo.threads = threads;
-  mo.eigenvalues = eigenvalues || sampled;
+  mo.eigenvalues = eigenvalues;
   StabilityMap map;
   stability::ProbabilityMap prob;
   {
     py::gil_scoped_release release;
-    map = on_points ? PointsMap(p, pts, mo.eigenvalues, threads) : stability::ComputeMap(p, mo);
-    if (sampled) stability::ApplySampledModel(&map, so, threads);
+    const stability::SampledOptions* loop = sampled ? &so : nullptr;
+    map = on_points ? PointsMap(p, pts, mo, loop)
+          : loop    ? stability::ComputeSampledMap(p, mo, so)
+                    : stability::ComputeMap(p, mo);
     if (with_cov) {
       stability::ProbabilityOptions po;
       po.samples = samples;

@@ -24,13 +24,11 @@ TEST(Validate, TheSampledPredictionHoldsAwayFromItsBoundary) {
   const stability::MapProblem p = Figure7Problem();
   stability::MapOptions mo;
   mo.threads = 1;
-  mo.eigenvalues = true;
-  stability::StabilityMap map = stability::ComputeMap(p, mo);
   stability::SampledOptions so;
   so.period = 0.063;
   so.delay = 1;
   so.gain = 1.0;
-  stability::ApplySampledModel(&map, so, 1);
+  const stability::StabilityMap map = stability::ComputeSampledMap(p, mo, so);
   ValidateOptions vo;
   vo.samples = 60;
   vo.offsets = 2;

@@ -8,6 +8,7 @@
 #include "testing/input_error.h"
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
+#include "vergence/stability/map.h"
 #include "vergence/util/error.h"
 
 namespace vergence::stability {
@@ -80,6 +81,47 @@ TEST(Margin, SampledModelIsMoreRestrictive) {
   EXPECT_LT(s, c);
   samp.sampled.gain = 0.5;  // a lower gain tolerates more error
   EXPECT_GT(LargestStableRadius(base, region, f, samp).largest_radius, s);
+}
+
+// The sampled margin's sign is the maps' verdict (the coefficient test for P control with a
+// whole-sample delay): the region is stable under a perturbation exactly when the sampled map
+// at its points says every point is, and the unstable points are the map's.
+TEST(Margin, SampledRegionMarginHasTheMapsVerdict) {
+  const MapProblem planar = PlanarBase();
+  MapProblem rig;
+  rig.planar = false;
+  rig.estimate = rig.truth = testing::PaperLikeRig();
+  for (const MapProblem* base : {&planar, static_cast<const MapProblem*>(&rig)}) {
+    const PerturbationFamily f =
+        ParseFamily(base->planar ? "inward" : "inward,left.pitch=1deg", *base);
+    const Region region =
+        ParseRegion(base->planar ? "x=-1:1:5,z=2:4:5" : "box:x=-0.15:0.15,y=-0.1:0.1,z=0.7:1.1",
+                    base->planar ? 5 : 3, base->planar);
+    MarginOptions o;
+    o.model = MarginModel::kSampled;
+    o.sampled.gain = 8;
+    int stable_seen = 0, unstable_seen = 0;
+    for (int k = 0; k <= 24; ++k) {
+      std::vector<double> p(f.Dim(), 0.0);
+      p[0] = (base->planar ? 0.8 : 0.6) * k;
+      if (f.Dim() > 1) p[1] = 0.3 * k * (k % 2 ? 1 : -1);
+      const MapProblem perturbed = ApplyFamily(f, p, *base);
+      int64_t unstable = 0;
+      const double m = RegionMargin(perturbed, region, o, &unstable);
+      MapOptions mo;
+      mo.threads = 1;
+      const StabilityMap map = ComputeSampledPoints(perturbed, region.points, mo, o.sampled);
+      ASSERT_TRUE(map.SampledFromCoefficients());
+      int64_t map_unstable = 0;
+      for (int64_t i = 0; i < map.Points(); ++i)
+        map_unstable += !(map.valid[i] && map.disc_stable[i]);
+      EXPECT_EQ(unstable, map_unstable) << "step " << k;
+      EXPECT_EQ(m > 0, map_unstable == 0) << "step " << k << " margin " << m;
+      (m > 0 ? stable_seen : unstable_seen)++;
+    }
+    EXPECT_GT(stable_seen, 0) << (base->planar ? "planar" : "rig");
+    EXPECT_GT(unstable_seen, 0) << (base->planar ? "planar" : "rig");
+  }
 }
 
 TEST(Margin, RigSixParameterFamilyFindsAConsistentRadius) {

@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
@@ -256,7 +258,43 @@ MapProblem PaperProblem() {
   return p;
 }
 
-TEST(SampledKernel, RigMapFlagsMatchTheEigenvaluePath) {
+// The map's sampled verdict (ComputeSampledMap: the coefficient test) against the roots'
+// verdict of an eigenvalue-only map (ApplySampledModel without the coefficient flags), point by
+// point; the map counts the same disagreements itself.
+void ExpectVerdictsMatchTheRoots(const MapProblem& p, const SampledOptions& so,
+                                 const std::string& what) {
+  MapOptions mo;
+  mo.threads = 1;
+  const StabilityMap m = ComputeSampledMap(p, mo, so);
+  ASSERT_TRUE(m.SampledFromCoefficients()) << what;
+  ASSERT_EQ(m.sampled_stable, m.disc_stable) << what;
+  mo.eigenvalues = true;
+  StabilityMap roots = ComputeMap(p, mo);
+  ApplySampledModel(&roots, so, 1);
+  ASSERT_FALSE(roots.SampledFromCoefficients());
+  int64_t stable = 0, differ = 0;
+  for (int64_t i = 0; i < m.Points(); ++i) {
+    stable += m.disc_stable[i];
+    EXPECT_EQ(m.max_root_modulus[i] == roots.max_root_modulus[i] ||
+                  (std::isnan(m.max_root_modulus[i]) && std::isnan(roots.max_root_modulus[i])),
+              true)
+        << what << " point " << i;
+    if (m.disc_stable[i] == roots.disc_stable[i]) {
+      EXPECT_EQ(m.damping[i], roots.damping[i]) << what << " point " << i;
+      continue;
+    }
+    ++differ;
+    EXPECT_LE(std::abs(roots.max_root_modulus[i] - 1), kBand) << what << " point " << i;
+  }
+  EXPECT_EQ(m.sampled_disagreements, differ) << what;
+  std::printf("%s: %lld points, %lld stable, %lld differ\n", what.c_str(),
+              static_cast<long long>(m.Points()), static_cast<long long>(stable),
+              static_cast<long long>(differ));
+  EXPECT_GT(stable, 0) << what;
+  EXPECT_LT(stable, m.ValidPoints()) << what;
+}
+
+TEST(SampledKernel, RigMapVerdictsMatchTheEigenvaluePath) {
   MapProblem p = PaperProblem();
   p.truth.cameras[0].R = geometry::RotY(-4 * kDeg) * p.truth.cameras[0].R;
   p.truth.cameras[1].R = geometry::RotX(2 * kDeg) * p.truth.cameras[1].R;
@@ -267,25 +305,106 @@ TEST(SampledKernel, RigMapFlagsMatchTheEigenvaluePath) {
       so.delay = delay;
       so.gain = (const double[]){20, 8, 6, 4}[delay];
       p.projection = r;
-      MapOptions mo;
-      mo.threads = 1;
-      mo.eigenvalues = true;
-      mo.sampled_stability = &so;
-      StabilityMap m = ComputeMap(p, mo);
-      ApplySampledModel(&m, so, 1);
-      int64_t stable = 0, differ = 0;
-      for (int64_t i = 0; i < m.Points(); ++i) {
-        stable += m.disc_stable[i];
-        if (m.sampled_stable[i] == m.disc_stable[i]) continue;
-        ++differ;
-        EXPECT_LE(std::abs(m.max_root_modulus[i] - 1), kBand) << i;
-      }
-      std::printf("rig map %s d=%d: %lld points, %lld stable, %lld differ\n",
-                  control::ToString(r).c_str(), delay, static_cast<long long>(m.Points()),
-                  static_cast<long long>(stable), static_cast<long long>(differ));
-      EXPECT_GT(stable, 0);
-      EXPECT_LT(stable, m.ValidPoints());
+      ExpectVerdictsMatchTheRoots(
+          p, so, "rig map " + control::ToString(r) + " d=" + std::to_string(delay));
     }
+  }
+}
+
+TEST(SampledKernel, PlanarMapVerdictsMatchTheEigenvaluePath) {
+  MapProblem p;
+  p.planar = true;
+  p.planar_problem.truth.theta1 = 10 * kDeg;  // turned inward: the paper's circle
+  p.planar_problem.truth.theta2 = -10 * kDeg;
+  p.x = {-3, 3, 61};
+  p.z = {0.05, 6, 61};
+  for (int delay : {0, 1, 2, 4}) {
+    SampledOptions so;
+    so.delay = delay;
+    so.gain = (const double[]){20, 8, 6, 0, 3}[delay];
+    ExpectVerdictsMatchTheRoots(p, so, "planar map d=" + std::to_string(delay));
+  }
+}
+
+TEST(SampledKernel, PointsMapGivesTheGridMapsVerdicts) {
+  MapProblem p = PaperProblem();
+  p.truth.cameras[0].R = geometry::RotY(-4 * kDeg) * p.truth.cameras[0].R;
+  SampledOptions so;
+  so.gain = 8;
+  MapOptions mo;
+  mo.threads = 1;
+  const StabilityMap grid = ComputeSampledMap(p, mo, so);
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<int64_t> index;
+  for (int64_t i = 0; i < grid.Points(); i += 7) {
+    double x, y, z;
+    grid.Position(i, &x, &y, &z);
+    pts.emplace_back(x, y, z);
+    index.push_back(i);
+  }
+  const StabilityMap at = ComputeSampledPoints(p, pts, mo, so);
+  ASSERT_TRUE(at.SampledFromCoefficients());
+  int64_t stable = 0;
+  for (size_t k = 0; k < pts.size(); ++k) {
+    EXPECT_EQ(at.valid[k], grid.valid[index[k]]) << k;
+    EXPECT_EQ(at.disc_stable[k], grid.disc_stable[index[k]]) << k;
+    stable += at.disc_stable[k];
+  }
+  EXPECT_GT(stable, 0);
+  EXPECT_LT(stable, static_cast<int64_t>(pts.size()));
+}
+
+// The verdict is the coefficient flags', whatever the roots say: flipping some flags flips the
+// map's verdict there, makes the damping "unstable" exactly where the verdict is, and is counted.
+TEST(SampledKernel, ApplySampledModelTakesTheVerdictFromTheCoefficientFlags) {
+  const MapProblem p = PaperProblem();
+  SampledOptions so;
+  so.gain = 12;
+  MapOptions mo;
+  mo.threads = 1;
+  mo.eigenvalues = true;
+  mo.sampled_stability = &so;
+  StabilityMap m = ComputeMap(p, mo);
+  int64_t flipped = 0;
+  for (int64_t i = 0; i < m.Points(); i += 5) {
+    if (!m.valid[i]) continue;
+    m.sampled_stable[i] ^= 1;
+    ++flipped;
+  }
+  ApplySampledModel(&m, so, 1);
+  EXPECT_EQ(m.sampled_disagreements, flipped);
+  EXPECT_EQ(m.disc_stable, m.sampled_stable);
+  for (int64_t i = 0; i < m.Points(); ++i) {
+    if (!m.valid[i]) continue;
+    EXPECT_EQ(m.damping[i] == static_cast<uint8_t>(Damping::kUnstable), !m.disc_stable[i]) << i;
+  }
+  // Flags for another loop are a programming error, not a silent mix.
+  SampledOptions other = so;
+  other.gain = 13;
+  EXPECT_ANY_THROW(ApplySampledModel(&m, other, 1));
+  other = so;
+  other.integral_gain = 1;
+  EXPECT_ANY_THROW(ApplySampledModel(&m, other, 1));
+}
+
+// PI control and fractional delays have no coefficient test: the roots decide, as before.
+TEST(SampledKernel, LoopsWithoutACoefficientTestUseTheRoots) {
+  const MapProblem p = PaperProblem();
+  for (int k = 0; k < 2; ++k) {
+    SampledOptions so;
+    so.gain = 6;
+    if (k == 0) so.integral_gain = 2;
+    if (k == 1) so.delay_fraction = 0.4;
+    MapOptions mo;
+    mo.threads = 1;
+    const StabilityMap m = ComputeSampledMap(p, mo, so);
+    EXPECT_FALSE(m.SampledFromCoefficients());
+    EXPECT_TRUE(m.sampled_stable.empty());
+    EXPECT_EQ(m.sampled_disagreements, -1);
+    mo.eigenvalues = true;
+    StabilityMap roots = ComputeMap(p, mo);
+    ApplySampledModel(&roots, so, 1);
+    EXPECT_EQ(m.disc_stable, roots.disc_stable);
   }
 }
 

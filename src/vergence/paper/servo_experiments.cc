@@ -459,14 +459,12 @@ Section ServoSections::ValidationMap() const {
   p.y = GridAxis{0, 0, 1};
   p.z = GridAxis{-0.2, 0.2, 17};
   stability::MapOptions mo;
-  mo.eigenvalues = true;
   mo.threads = in.threads;
-  stability::StabilityMap map = stability::ComputeMap(p, mo);
   stability::SampledOptions so;
   so.period = 0.063;
   so.delay = 1;
   so.gain = 1.0;
-  stability::ApplySampledModel(&map, so, in.threads);
+  const stability::StabilityMap map = stability::ComputeSampledMap(p, mo, so);
   md << "### The stability map validated by simulation\n\n"
      << "The rig with both cameras turned inward by " << Fmt("%.2f", alpha)
      << " deg, plane y = 0, sampled loop T = 0.063 s, one sample of delay, gain 1 "

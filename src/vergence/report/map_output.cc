@@ -205,9 +205,13 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
         {"stable_fraction", map.Points() ? static_cast<double>(ds) / map.Points() : 0.0},
         {"overdamped_points", over},
         {"underdamped_points", under},
+        {"verdict", map.SampledFromCoefficients() ? "coefficients" : "roots"},
         {"classify_seconds", map.sampled_seconds},
         {"classify_points_per_second",
          map.sampled_seconds > 0 ? map.ValidPoints() / map.sampled_seconds : 0.0}};
+    if (map.SampledFromCoefficients()) {
+      j["sampled"]["root_disagreements"] = map.sampled_disagreements;
+    }
     if (map.HasVisibility()) {
       const int64_t ds_visible = map.VisibleAnd(map.disc_stable);
       j["sampled"]["stable_visible_points"] = ds_visible;

@@ -38,4 +38,8 @@ bool ComputeClosedLoop(const geometry::StereoViews<double>& truth,
                        const geometry::StereoViews<double>& estimate, control::Reduction reduction,
                        const Eigen::Vector3d& r, ClosedLoop* out, PointStatus* status = nullptr);
 
+// The invariants of M = N / d in the scaled form that sampled_kernel.h takes: out[0] = tr N,
+// out[1] = the sum of N's principal 2 × 2 minors, out[2] = det N, out[3] = d.
+void ScaledInvariants(const ClosedLoop& loop, double out[4]);
+
 }  // namespace vergence::stability

@@ -135,10 +135,6 @@ RootSummary Summarise(const Complex* roots, int n) {
   RootSummary s;
   s.max_modulus = std::sqrt(max2);
   s.stable = max2 < 1.0;
-  if (!s.stable) {
-    s.damping = Damping::kUnstable;
-    return s;
-  }
   const double dominant2 = max2 * (1 - kDominantTol) * (1 - kDominantTol);
   bool over = true;
   for (int k = 0; k < n; ++k) {
@@ -147,7 +143,8 @@ RootSummary Summarise(const Complex* roots, int n) {
     if (m2 < dominant2) continue;  // not dominant
     over = over && std::abs(r.imag()) <= kRealTol * std::max(1.0, std::sqrt(m2)) && r.real() >= 0;
   }
-  s.damping = over ? Damping::kOverdamped : Damping::kUnderdamped;
+  s.shape = over ? Damping::kOverdamped : Damping::kUnderdamped;
+  s.damping = s.stable ? s.shape : Damping::kUnstable;
   return s;
 }
 
@@ -184,6 +181,7 @@ RootSummary AnalyseEigenvalues(const SampledOptions& o, const Complex* lambdas, 
     out.stable = out.stable && s.stable;
     out.max_modulus = std::max(out.max_modulus, s.max_modulus);
     out.damping = std::max(out.damping, s.damping);
+    out.shape = std::max(out.shape, s.shape);
   }
   if (!out.stable) out.damping = Damping::kUnstable;
   return out;

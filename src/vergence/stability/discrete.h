@@ -51,6 +51,9 @@ struct RootSummary {
   bool stable = false;
   Damping damping = Damping::kUnstable;
   double max_modulus = 0;  // largest root modulus (convergence factor per sample)
+  // The dominant roots' shape whether stable or not: kOverdamped when they are real and
+  // non-negative, else kUnderdamped (damping is this where stable, kUnstable elsewhere).
+  Damping shape = Damping::kOverdamped;
 };
 
 // Coefficients (highest power first) of the characteristic polynomial for λ.

@@ -1,6 +1,7 @@
 #include "vergence/stability/map.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,7 +24,7 @@ void MapOptions::Check() const {
           "threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
   if (sampled_stability) {
     sampled_stability->Check();
-    VERGENCE_CHECK(sampled_stability->integral_gain == 0 && sampled_stability->delay_fraction == 0,
+    VERGENCE_CHECK(CoefficientTestCovers(*sampled_stability),
                    "the sampled coefficient test covers P control with whole-sample delays only");
   }
 }
@@ -149,11 +150,18 @@ void RequireMapFits(const StabilityMap& map) {
 
 // M at one point of the planar problem: false where it is undefined; otherwise *stable (when
 // given) from the closed form and eig[0..1] (when given) its eigenvalues, sorted by real part.
+// `invariants` (when given): tr N, det N, det N, d of M = N / d (sampled_kernel.h's dim 2 form).
 bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z, uint8_t* stable,
-                 std::complex<double>* eig, PointStatus* status = nullptr) {
+                 std::complex<double>* eig, PointStatus* status = nullptr,
+                 double* invariants = nullptr) {
   double n[4], d;
   if (!PlanarClosedLoop(t, e, x, z, n, &d, status)) return false;
   if (stable) *stable = StableScaled2(n[0], n[1], n[2], n[3], d);
+  if (invariants) {
+    invariants[0] = n[0] + n[3];
+    invariants[1] = invariants[2] = n[0] * n[3] - n[1] * n[2];
+    invariants[3] = d;
+  }
   if (eig) {
     Eigen::Matrix2d m;
     m << n[0], n[1], n[2], n[3];
@@ -165,12 +173,15 @@ bool PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double 
 }
 
 // The same for a rig at r (eig[0..2]).
+// `invariants` (when given): tr N, the sum of N's principal 2 × 2 minors, det N, d.
 bool RigPoint(const geometry::StereoViews<double>& tv, const geometry::StereoViews<double>& ev,
               control::Reduction projection, const Eigen::Vector3d& r, uint8_t* stable,
-              std::complex<double>* eig, PointStatus* status = nullptr) {
+              std::complex<double>* eig, PointStatus* status = nullptr,
+              double* invariants = nullptr) {
   ClosedLoop cl;
   if (!ComputeClosedLoop(tv, ev, projection, r, &cl, status)) return false;
   if (stable) *stable = StableScaled3(cl.N, cl.d);
+  if (invariants) ScaledInvariants(cl, invariants);
   if (eig) {
     const auto e3 = Eigenvalues3(cl.M());
     for (int k = 0; k < 3; ++k) eig[k] = e3[k];
@@ -189,7 +200,6 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.y = GridAxis{0, 0, 1};
   map.z = z;
   map.dim = 2;
-  VERGENCE_CHECK(!options.sampled_stability, "sampled_stability: rig maps only");
   RequireMapFits(map);
   const int64_t n = map.Points();
   map.valid.assign(n, 0);
@@ -204,12 +214,31 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.threads_used = util::ResolveThreads(options.threads);
   Progress progress("stability map", n, options.progress);
   Progress* stability_progress = options.eigenvalues ? nullptr : &progress;
+  const SampledOptions* so = options.sampled_stability;
+  if (so) {
+    map.sampled_stable.assign(n, 0);
+    map.sampled_stability_loop = *so;
+  }
+  const double a = so ? so->period * so->gain : 0.0;
   const auto start = std::chrono::steady_clock::now();
   util::ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
+    // Per chunk: one row's invariants for the sampled kernel.
+    std::vector<double> buf(so ? 3 * static_cast<size_t>(x.n) : 0);
     for (int64_t iz = b; iz < end; ++iz) {
-      PlanarRowKernel(t, e, x.min, x.Step(), x.n, z.Value(static_cast<int>(iz)),
-                      map.reason.data() + iz * x.n, map.valid.data() + iz * x.n,
-                      map.stable.data() + iz * x.n);
+      const int64_t row = iz * x.n;
+      const double pz = z.Value(static_cast<int>(iz));
+      uint8_t* valid = map.valid.data() + row;
+      if (so) {
+        double *tr = buf.data(), *det = tr + x.n, *den = det + x.n;
+        PlanarRowKernel(t, e, x.min, x.Step(), x.n, pz, map.reason.data() + row, valid,
+                        map.stable.data() + row, tr, det, den);
+        uint8_t* out = map.sampled_stable.data() + row;
+        SampledStableScaledRow(2, tr, det, det, den, x.n, a, so->delay, out);
+        for (int ix = 0; ix < x.n; ++ix) out[ix] &= valid[ix];
+      } else {
+        PlanarRowKernel(t, e, x.min, x.Step(), x.n, pz, map.reason.data() + row, valid,
+                        map.stable.data() + row);
+      }
       if (!options.visibility) continue;
       for (int64_t i = iz * x.n; i < (iz + 1) * x.n; ++i) {
         map.visible[i] = map.reason[i] != static_cast<uint8_t>(PointStatus::kBehindCamera);
@@ -263,7 +292,10 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   Progress* stability_progress = options.eigenvalues ? nullptr : &progress;
   const auto start = std::chrono::steady_clock::now();
   const SampledOptions* so = options.sampled_stability;
-  if (so) map.sampled_stable.assign(n, 0);
+  if (so) {
+    map.sampled_stable.assign(n, 0);
+    map.sampled_stability_loop = *so;
+  }
   const double a = so ? so->period * so->gain : 0.0;
   util::ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
     // Per chunk: the invariants of one row for the sampled kernel.
@@ -294,12 +326,12 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
           valid[ix] = ok;
           stable[ix] = ok && StableScaled3(cl.N, cl.d);
           if (!so) continue;
-          const Eigen::Matrix3d& m = cl.N;
-          inv.tr[ix] = m.trace();
-          inv.c2[ix] = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) -
-                       m(0, 2) * m(2, 0) + m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-          inv.det[ix] = m.determinant();
-          inv.d[ix] = cl.d;
+          double v[4];
+          ScaledInvariants(cl, v);
+          inv.tr[ix] = v[0];
+          inv.c2[ix] = v[1];
+          inv.det[ix] = v[2];
+          inv.d[ix] = v[3];
         }
       }
       if (so) {
@@ -338,8 +370,6 @@ StabilityMap ComputeMap(const MapProblem& p, const MapOptions& options) {
 StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& pts,
                        const MapOptions& o) {
   o.Check();
-  Require(o.sampled_stability == nullptr,
-          "points: the sampled model is applied to the eigenvalues (ApplySampledModel)");
   const int64_t n = static_cast<int64_t>(pts.size());
   Require(n >= 1, "points: expected at least one point");
   for (int64_t i = 0; i < n; ++i) {
@@ -366,6 +396,11 @@ StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& 
     map.eig.assign(static_cast<size_t>(n) * map.dim, {std::numeric_limits<double>::quiet_NaN(),
                                                       std::numeric_limits<double>::quiet_NaN()});
   map.threads_used = util::ResolveThreads(o.threads);
+  const SampledOptions* so = o.sampled_stability;
+  if (so) {
+    map.sampled_stable.assign(n, 0);
+    map.sampled_stability_loop = *so;
+  }
   const PlanarFrames tf = MakePlanarFrames(p.planar_problem.truth);
   const PlanarFrames ef = MakePlanarFrames(p.planar_problem.estimate);
   geometry::StereoViews<double> tv, ev;
@@ -379,10 +414,16 @@ StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& 
     for (int64_t i = b; i < e; ++i) {
       std::complex<double>* eig = o.eigenvalues ? &map.eig[map.dim * i] : nullptr;
       PointStatus status;
-      map.valid[i] = p.planar
-                         ? PlanarPoint(tf, ef, pts[i].x(), pts[i].z(), &map.stable[i], eig, &status)
-                         : RigPoint(tv, ev, p.projection, pts[i], &map.stable[i], eig, &status);
+      double inv[4];  // tr N, c2 N, det N, den of M = N / den
+      map.valid[i] = p.planar ? PlanarPoint(tf, ef, pts[i].x(), pts[i].z(), &map.stable[i], eig,
+                                            &status, so ? inv : nullptr)
+                              : RigPoint(tv, ev, p.projection, pts[i], &map.stable[i], eig, &status,
+                                         so ? inv : nullptr);
       map.reason[i] = static_cast<uint8_t>(status);
+      if (so && map.valid[i]) {
+        SampledStableScaledRow(map.dim, &inv[0], &inv[1], &inv[2], &inv[3], 1,
+                               so->period * so->gain, so->delay, &map.sampled_stable[i]);
+      }
       if (!o.visibility) continue;
       if (p.planar) {
         map.visible[i] = status != PointStatus::kBehindCamera;
@@ -411,22 +452,56 @@ bool PointEigenvalues(const MapProblem& p, double x, double y, double z,
 void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int threads) {
   options.Check();
   VERGENCE_CHECK(!map->eig.empty(), "the sampled model needs the map's eigenvalues");
+  const bool coefficients = !map->sampled_stable.empty();
+  if (coefficients) {
+    const SampledOptions& c = map->sampled_stability_loop;
+    VERGENCE_CHECK(c.period == options.period && c.gain == options.gain &&
+                       c.delay == options.delay && CoefficientTestCovers(options),
+                   "sampled_stable was classified for another loop than ApplySampledModel's");
+  }
   const int64_t n = map->Points();
   map->sampled = options;
   map->disc_stable.assign(n, 0);
   map->damping.assign(n, static_cast<uint8_t>(Damping::kUnstable));
   map->max_root_modulus.assign(n, std::numeric_limits<double>::quiet_NaN());
   const auto start = std::chrono::steady_clock::now();
+  std::atomic<int64_t> disagreements{0};
   util::ParallelFor(n, util::ResolveThreads(threads), [&](int64_t b, int64_t e) {
+    int64_t differ = 0;
     for (int64_t i = b; i < e; ++i) {
       if (!map->valid[i]) continue;
       const RootSummary s = AnalyseEigenvalues(options, &map->eig[i * map->dim], map->dim);
-      map->disc_stable[i] = s.stable;
-      map->damping[i] = static_cast<uint8_t>(s.damping);
+      const bool stable = coefficients ? map->sampled_stable[i] != 0 : s.stable;
+      differ += stable != s.stable;
+      map->disc_stable[i] = stable;
+      map->damping[i] = static_cast<uint8_t>(stable ? s.shape : Damping::kUnstable);
       map->max_root_modulus[i] = s.max_modulus;
     }
+    disagreements += differ;
   });
+  map->sampled_disagreements = coefficients ? disagreements.load() : -1;
   map->sampled_seconds = Seconds(start);
+}
+
+StabilityMap ComputeSampledMap(const MapProblem& problem, MapOptions options,
+                               const SampledOptions& loop) {
+  loop.Check();
+  options.eigenvalues = true;
+  options.sampled_stability = CoefficientTestCovers(loop) ? &loop : nullptr;
+  StabilityMap map = ComputeMap(problem, options);
+  ApplySampledModel(&map, loop, options.threads);
+  return map;
+}
+
+StabilityMap ComputeSampledPoints(const MapProblem& problem,
+                                  const std::vector<Eigen::Vector3d>& points, MapOptions options,
+                                  const SampledOptions& loop) {
+  loop.Check();
+  options.eigenvalues = true;
+  options.sampled_stability = CoefficientTestCovers(loop) ? &loop : nullptr;
+  StabilityMap map = PointsMap(problem, points, options);
+  ApplySampledModel(&map, loop, options.threads);
+  return map;
 }
 
 void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,

@@ -28,8 +28,9 @@ struct MapOptions {
   // A progress line over the points on a terminal (util/progress.h; the eigenvalue pass
   // when asked, being the long one, else the stability pass).
   bool progress = false;
-  // Rig maps, P control: also classify every valid point under this sampled model in the
-  // stability pass, without eigenvalues (sampled_kernel.h), into StabilityMap::sampled_stable.
+  // P control with a whole-sample delay (CoefficientTestCovers): also classify every valid
+  // point under this sampled model in the stability pass, without eigenvalues
+  // (sampled_kernel.h), into StabilityMap::sampled_stable.
   const SampledOptions* sampled_stability = nullptr;
   // Visibility (StabilityMap::visible): whether the true cameras see each point, their pixel
   // at least image_margin_px (px, >= 0) inside the image. Off in the probability draws.
@@ -79,8 +80,15 @@ struct StabilityMap {
   SampledOptions sampled;
   bool HasSampled() const { return !disc_stable.empty(); }
   // The sampled model's stability flag alone, from the coefficient test
-  // (MapOptions::sampled_stability), 0 where not valid; empty when not asked.
+  // (MapOptions::sampled_stability, for the loop sampled_stability_loop), 0 where not valid;
+  // empty when not asked.
   std::vector<uint8_t> sampled_stable;
+  SampledOptions sampled_stability_loop;
+  // ApplySampledModel on a map with sampled_stable (for the same loop) takes disc_stable from
+  // the coefficient test and counts here the valid points where the eigenvalues' verdict
+  // differs (max |root| < 1 on the computed roots); -1: the verdict is the eigenvalues'.
+  int64_t sampled_disagreements = -1;
+  bool SampledFromCoefficients() const { return sampled_disagreements >= 0; }
 
   int64_t Points() const { return static_cast<int64_t>(x.n) * y.n * z.n; }
   int64_t Index(int ix, int iy, int iz) const {
@@ -125,8 +133,7 @@ StabilityMap ComputeMap(const MapProblem& problem, const MapOptions& options = {
 // The map at arbitrary points (not a grid): one x sample per point (x = 0 .. N-1, y and z a
 // single sample), the same criteria as the grid maps (closed form; the eigenvalues when
 // options.eigenvalues). Planar problems need y = 0 at every point. Throws InputError for no
-// points, a non-finite coordinate or y != 0 on a planar problem, or options.sampled_stability
-// (classify with ApplySampledModel on the eigenvalues instead).
+// points, or a non-finite coordinate or y != 0 on a planar problem.
 StabilityMap PointsMap(const MapProblem& problem, const std::vector<Eigen::Vector3d>& points,
                        const MapOptions& options = {});
 
@@ -136,8 +143,24 @@ bool PointEigenvalues(const MapProblem& problem, double x, double y, double z,
                       std::array<std::complex<double>, 3>* eig, int* dim);
 
 // Classifies every valid point of a map that holds eigenvalues under the sampled
-// model (fills disc_stable, damping, max_root_modulus, sampled_seconds).
+// model (fills disc_stable, damping, max_root_modulus, sampled_seconds). The root modulus and
+// the damping come from the eigenvalues; the verdict (disc_stable) from the coefficient test
+// when the map holds it for this loop (sampled_stable; the damping is then "unstable" exactly
+// where the verdict is), else from the roots. Throws (a programming error) when sampled_stable
+// was computed for another loop.
 void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int threads = 0);
+
+// A map under the sampled model, the one entry for maps, validation and figures: the
+// eigenvalues (for the root moduli and the damping) and, where CoefficientTestCovers(loop), the
+// verdict of the eigenvalue-free coefficient test, checked point by point against the
+// eigenvalues' (StabilityMap::sampled_disagreements). `options.eigenvalues` and
+// `options.sampled_stability` are set here.
+StabilityMap ComputeSampledMap(const MapProblem& problem, MapOptions options,
+                               const SampledOptions& loop);
+// The same at arbitrary points (PointsMap).
+StabilityMap ComputeSampledPoints(const MapProblem& problem,
+                                  const std::vector<Eigen::Vector3d>& points, MapOptions options,
+                                  const SampledOptions& loop);
 
 // Per-point gain limits k_max, k_osc (NaN where not valid) from the eigenvalues.
 void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,

@@ -13,6 +13,7 @@
 #include "vergence/stability/certify.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/criteria.h"
+#include "vergence/stability/sampled_kernel.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
@@ -276,6 +277,22 @@ void MarginOptions::Check() const {
 
 namespace {
 
+// The sampled point margin: its size is 1 − max |root| (a graded objective for the search),
+// its sign the verdict, which for P control with a whole-sample delay is the eigenvalue-free
+// coefficient test's on the invariants (tr, c2, det, den) of M = N / den, as in maps
+// (sampled_kernel.h); the two differ only within rounding of |root| = 1, where the margin is
+// then ±0 (stable: the smallest positive double).
+double SampledMargin(const MarginOptions& o, const Complex* eig, int dim, const double* inv) {
+  const RootSummary s = AnalyseEigenvalues(o.sampled, eig, dim);
+  const double m = std::clamp(1.0 - s.max_modulus, -1.0, 1.0);
+  if (!CoefficientTestCovers(o.sampled)) return m;
+  uint8_t stable = 0;
+  SampledStableScaledRow(dim, &inv[0], &inv[1], &inv[2], &inv[3], 1,
+                         o.sampled.period * o.sampled.gain, o.sampled.delay, &stable);
+  if (stable) return m > 0 ? m : std::numeric_limits<double>::min();
+  return std::min(m, 0.0);
+}
+
 // Point margin for the planar problem.
 double PlanarPointMargin(const PlanarFrames& t, const PlanarFrames& e, const Eigen::Vector3d& r,
                          const MarginOptions& o) {
@@ -294,9 +311,10 @@ double PlanarPointMargin(const PlanarFrames& t, const PlanarFrames& e, const Eig
   }
   const double dh = h.determinant();
   if (!(std::abs(dh) > 0)) return -1.0;
-  const auto ev = Eigenvalues2(j * h.inverse());
-  const RootSummary s = AnalyseEigenvalues(o.sampled, ev.data(), 2);
-  return std::clamp(1.0 - s.max_modulus, -1.0, 1.0);
+  const Eigen::Matrix2d m = j * h.inverse();  // similar to M = Ĵ⁻¹ J
+  const auto ev = Eigenvalues2(m);
+  const double inv[4] = {m.trace(), m.determinant(), m.determinant(), 1.0};
+  return SampledMargin(o, ev.data(), 2, inv);
 }
 
 double RigPointMargin(const geometry::StereoViews<double>& tv,
@@ -311,8 +329,9 @@ double RigPointMargin(const geometry::StereoViews<double>& tv,
     return e[0].real();
   }
   const auto e = Eigenvalues3(cl.M());
-  const RootSummary s = AnalyseEigenvalues(o.sampled, e.data(), 3);
-  return std::clamp(1.0 - s.max_modulus, -1.0, 1.0);
+  double inv[4];
+  ScaledInvariants(cl, inv);
+  return SampledMargin(o, e.data(), 3, inv);
 }
 
 }  // namespace

@@ -101,8 +101,11 @@ bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double
   return reason == 0;
 }
 
-void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable) {
+namespace {
+template <bool kInvariants>
+inline void PlanarRow(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
+                      int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
+                      double* tr, double* det, double* den) {
   const PlanarFrames t = truth, e = est;
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
@@ -112,7 +115,24 @@ void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double 
     reason[k] = why;
     valid[k] = static_cast<uint8_t>(ok);
     stable[k] = static_cast<uint8_t>(ok & StableScaled2(n0, n1, n2, n3, d));
+    if constexpr (kInvariants) {
+      tr[k] = n0 + n3;
+      det[k] = n0 * n3 - n1 * n2;
+      den[k] = d;
+    }
   }
+}
+}  // namespace
+
+void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
+                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable) {
+  PlanarRow<false>(truth, est, x0, dx, count, z, reason, valid, stable, nullptr, nullptr, nullptr);
+}
+
+void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
+                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
+                     double* tr, double* det, double* den) {
+  PlanarRow<true>(truth, est, x0, dx, count, z, reason, valid, stable, tr, det, den);
 }
 
 bool AnalyticStable(double L, double alpha, double x, double z) {

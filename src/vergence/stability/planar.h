@@ -55,6 +55,12 @@ bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double 
 // kernel: branch-free, vectorised.
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
                      int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable);
+// The same, also writing the invariants of the scaled closed loop M = N / den at every point
+// (valid or not; the caller masks): tr[k] = tr N, det[k] = det N, den[k] (the sampled
+// coefficient test, sampled_kernel.h).
+void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
+                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
+                     double* tr, double* det, double* den);
 
 // The analytic region for symmetric rotation α (radians, > 0 inward, < 0 outward,
 // non-zero) with baseline L.

@@ -16,7 +16,15 @@
 
 #include <cstdint>
 
+#include "vergence/stability/discrete.h"
+
 namespace vergence::stability {
+
+// Whether the coefficient test below decides this loop: P control with a whole-sample delay
+// (integral_gain = 0, delay_fraction = 0). Other loops are classified on the eigenvalues.
+inline bool CoefficientTestCovers(const SampledOptions& o) {
+  return o.integral_gain == 0 && o.delay_fraction == 0;
+}
 
 // Every root of the monic real polynomial z^n + a[n-1] z^(n-1) + … + a[0] strictly inside
 // the unit circle (a: n low-order coefficients; n >= 0).

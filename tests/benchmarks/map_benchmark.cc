@@ -8,6 +8,7 @@
 // covariance).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -148,6 +149,40 @@ void BM_SampledClassification(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * m.ValidPoints() / seconds);
 }
 BENCHMARK(BM_SampledClassification)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A whole sampled map (planar 601 x 600, d = 1, gain 8): arg 0 the roots' verdict (ComputeMap
+// with eigenvalues, then ApplySampledModel), arg 1 ComputeSampledMap (the coefficient verdict
+// in the stability pass, the roots for the moduli and damping, the two compared): what the
+// verdict costs a `stability-map --model sampled`.
+void BM_SampledMap(benchmark::State& state) {
+  MapProblem p;
+  p.planar = true;
+  p.planar_problem.truth = {2.0, 10 * kDeg, -10 * kDeg};
+  p.planar_problem.estimate = {2.0, 0, 0};
+  p.x = GridAxis{-3, 3, 601};
+  p.z = GridAxis{0.05, 6, 600};
+  MapOptions o;
+  o.threads = 1;
+  SampledOptions so;
+  so.gain = 8;
+  int64_t stable = 0;
+  for (auto _ : state) {
+    StabilityMap m;
+    if (state.range(0) == 0) {
+      MapOptions e = o;
+      e.eigenvalues = true;
+      m = ComputeMap(p, e);
+      ApplySampledModel(&m, so, 1);
+    } else {
+      m = ComputeSampledMap(p, o, so);
+    }
+    stable = std::count(m.disc_stable.begin(), m.disc_stable.end(), 1);
+    benchmark::DoNotOptimize(stable);
+  }
+  state.counters["stable_points"] = static_cast<double>(stable);
+  state.SetItemsProcessed(state.iterations() * p.x.n * p.z.n);
+}
+BENCHMARK(BM_SampledMap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A planar margin (inward family) over a 100 x 100 region.
 void BM_PlanarMargin100x100(benchmark::State& state) {

@@ -35,9 +35,14 @@ def work():
     run = make(n)
     run()  # warm up
     while n < 4000:
-        t0 = time.perf_counter()
-        run()
-        if time.perf_counter() - t0 >= 0.15:
+        # The best of three, so that a moment of load does not pick a size that is too small
+        # once the machine is quiet again (two calls must then still take over 0.2 s).
+        best = float("inf")
+        for _ in range(3):
+            t0 = time.perf_counter()
+            run()
+            best = min(best, time.perf_counter() - t0)
+        if best >= 0.15:
             break
         n = int(n * 1.5)
         run = make(n)

@@ -36,6 +36,10 @@ TEST(Validate, TheSampledPredictionHoldsAwayFromItsBoundary) {
   vo.progress = false;
   const ValidationResult r = Validate(p, map, vo);
   ASSERT_EQ(r.points.size(), 60u);
+  // P control with one sample of delay: the predictions are the coefficient test's, and on this
+  // map the roots agree at every point.
+  EXPECT_TRUE(r.sampled_from_coefficients);
+  EXPECT_EQ(r.sampled_root_disagreements, 0);
   EXPECT_EQ(r.runs, 120);
   // Both predicted classes occur in this slice (the band of Figure 7 crosses it).
   EXPECT_GT(r.sampled_all.counts[0][0] + r.sampled_all.counts[0][1] + r.sampled_all.counts[0][2] +

@@ -96,6 +96,10 @@ nlohmann::json ValidationJson(const sim::ValidationResult& res, const sim::Valid
                        {{"away_from_boundary", ConfusionJson(res.sampled_away)},
                         {"all", ConfusionJson(res.sampled_all)}}},
                       {"inputs", s.inputs}};
+  j["sampled_verdict"] = res.sampled_from_coefficients ? "coefficients" : "roots";
+  if (res.sampled_from_coefficients) {
+    j["sampled_root_disagreements"] = res.sampled_root_disagreements;
+  }
   // The four agreements again at two levels, where batch expectations can reach them.
   for (const char* model : {"continuous", "sampled"}) {
     j["agreement"][std::string(model) + "_away"] = j[model]["away_from_boundary"]["agreement"];

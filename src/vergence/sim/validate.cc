@@ -137,6 +137,8 @@ ValidationResult Validate(const stability::MapProblem& problem, const stability:
 
   ValidationResult res;
   res.out_of_view = out_of_view;
+  res.sampled_from_coefficients = map.SampledFromCoefficients();
+  res.sampled_root_disagreements = map.sampled_disagreements;
   res.points.resize(valid.size());
   std::vector<int64_t> steps(valid.size(), 0);
   const auto t0 = std::chrono::steady_clock::now();

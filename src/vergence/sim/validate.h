@@ -62,6 +62,10 @@ struct ValidationResult {
   Confusion continuous_all, continuous_away, sampled_all, sampled_away;
   int64_t runs = 0, steps = 0;
   int64_t out_of_view = 0;  // valid map points outside a true camera's image (not sampled)
+  // What decided the sampled predictions: the map's coefficient test (with the points of the
+  // whole map where the roots disagree) or the roots (StabilityMap::SampledFromCoefficients).
+  bool sampled_from_coefficients = false;
+  int64_t sampled_root_disagreements = -1;
   double seconds = 0;
 };
 

@@ -12,10 +12,10 @@
 #include "map_args.h"
 #include "vergence/calibration/plan.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/calibration/task.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/calibration_report.h"
-#include "vergence/stability/probability.h"
 #include "vergence/util/error.h"
 #include "vergence/util/units.h"
 
@@ -32,31 +32,20 @@ struct PlanArgs {
   uint64_t seed = 1;
   // The task: the loop's probability of stability over --region from the predicted covariance.
   std::string region;
-  int region_samples = 5, p_samples = 200;
+  int region_samples = 5, p_samples = 200, task_directions = 240, task_screen = 32;
   double target_p_stable = 0;
   MapArgs map;  // --model, --period, --delay, --latency, --gain, --integral-gain
 };
 
-// The expected probability of stability over a region of set points, the truth drawn around the
-// nominal rig from a plan's predicted covariance (stability/probability.h).
-struct Task {
-  stability::MapProblem problem;
-  stability::ProbabilityOptions probability;
-  std::optional<stability::SampledOptions> sampled;
-
-  double MeanPStable(const calibration::PlanPrediction& p) const {
-    const stability::ProbabilityMap pm = stability::StabilityProbability(
-        problem, {p.parameter_names, p.covariance}, probability, sampled ? &*sampled : nullptr);
-    const std::vector<double>& v = sampled ? pm.p_disc_stable : pm.p_stable;
-    double sum = 0;
-    for (double x : v) sum += x;
-    return v.empty() ? NAN : sum / static_cast<double>(v.size());
-  }
-};
-
-std::optional<Task> TaskOf(const PlanArgs& a, const geometry::Rig& nominal) {
+// The task (calibration/task.h): the loop's expected probability of stability over --region, the
+// truth drawn around the nominal rig from a plan's predicted covariance.
+std::optional<calibration::StabilityTask> TaskOf(const PlanArgs& a, const geometry::Rig& nominal) {
+  const bool task_criterion = a.criterion == "task-optimal";
   if (a.region.empty()) {
     Require(a.target_p_stable == 0, "--target-p-stable needs --region x=A:B,y=C:D,z=E:F");
+    Require(!task_criterion,
+            "--criterion task-optimal needs --region x=A:B,y=C:D,z=E:F (the set points whose "
+            "probability of stability it maximises; with --model sampled --gain K)");
     return std::nullopt;
   }
   Require(nominal.cameras.size() == 2,
@@ -66,14 +55,12 @@ std::optional<Task> TaskOf(const PlanArgs& a, const geometry::Rig& nominal) {
           "--target-p-stable: expected a probability in (0, 1), got " +
               std::to_string(a.target_p_stable));
   Require(a.region_samples >= 1 && a.region_samples <= 50, "--region-samples: must be in 1..50");
+  Require(a.task_directions >= 2 && a.task_directions <= 100000,
+          "--task-directions: must be in 2..100000");
+  Require(a.task_screen >= 1, "--task-screen: must be >= 1");
   const calibration::Box box = calibration::ParseBox(a.region, "--region");
-  Task t;
-  t.problem.planar = false;
-  t.problem.truth = t.problem.estimate = nominal;
-  const int n = a.region_samples;
-  t.problem.x = {box.min.x(), box.max.x(), box.max.x() > box.min.x() ? n : 1};
-  t.problem.y = {box.min.y(), box.max.y(), box.max.y() > box.min.y() ? n : 1};
-  t.problem.z = {box.min.z(), box.max.z(), box.max.z() > box.min.z() ? n : 1};
+  calibration::StabilityTask t =
+      calibration::StabilityTask::OfBox(nominal, box.min, box.max, a.region_samples);
   t.probability.samples = a.p_samples;
   t.probability.seed = a.seed;
   t.probability.threads = a.threads;
@@ -191,7 +178,7 @@ void Run(const PlanArgs& a) {
              rig.document["tool_point"].size() == 3) {
     for (int k = 0; k < 3; ++k) o.tool_offset[k] = rig.document["tool_point"][k].get<double>();
   }
-  const std::optional<Task> task = TaskOf(a, rig.rig);
+  const std::optional<calibration::StabilityTask> task = TaskOf(a, rig.rig);
   if (task && a.target_p_stable > 0) {
     if (!a.poses_given) o.poses = 100;
     o.target_accepts = [&](const calibration::PlanPrediction& p) {
@@ -229,6 +216,14 @@ void Run(const PlanArgs& a) {
                              : std::string()) +
              ", seed " + std::to_string(a.seed);
   }
+  // Task-optimal: the linearised probability of stability (task.h) as the criterion.
+  std::optional<calibration::LinearStabilityTask> linear;
+  if (o.criterion == calibration::PlanCriterion::kTaskOptimal) {
+    std::vector<std::string> names, units;
+    calibration::PlanParameters(rig.rig, o.orientations, &names, &units);
+    linear.emplace(*task, names, a.task_directions, a.seed);
+    o.task = linear->ToPlanTask(a.task_screen);
+  }
   const calibration::CalibrationPlan plan = calibration::PlanCalibration(rig.rig, candidates, o);
   const double p_stable = task ? task->MeanPStable(plan.prediction) : NAN;
   char path[96];
@@ -252,6 +247,8 @@ void Run(const PlanArgs& a) {
                    {"gain", a.map.gain},
                    {"draws", a.p_samples},
                    {"mean_p_stable", p_stable},
+                   {"linearised_mean_p_stable",
+                    linear ? nlohmann::json(plan.criterion_value) : nlohmann::json(nullptr)},
                    {"target_p_stable", a.target_p_stable > 0 ? nlohmann::json(a.target_p_stable)
                                                              : nlohmann::json(nullptr)}};
     }
@@ -295,7 +292,9 @@ void RegisterPlanCalibration(CLI::App* app) {
       "Plan which robot poses to record for calibrate: from candidates sampled in --box (or\n"
       "the poses of --candidates), choose N (or the fewest that meet --target-std) that\n"
       "determine the rig best at the nominal rig --estimate (D-optimal: largest log det of the\n"
-      "information; A-optimal: smallest sum of the camera centres' variances), every pose\n"
+      "information; A-optimal: smallest sum of the camera centres' variances; MV-optimal: the\n"
+      "smallest largest centre variance; task-optimal: the loop's largest expected probability\n"
+      "of stability over --region), every pose\n"
       "visible in the cameras, ordered as a short path. Writes plan.csv (x,y,z[,qw,qx,qy,qz]),\n"
       "which simulate-log --plan and a robot script read, and prints the predicted sigma.");
   cmd->add_option("--estimate", a->estimate,
@@ -328,8 +327,11 @@ void RegisterPlanCalibration(CLI::App* app) {
   cmd->add_option("--glitch-rate", a->glitch_rate,
                   "expected fraction of observations lost to glitches and drops (default 0)");
   Choices(cmd->add_option("--criterion", a->criterion,
-                          "d-optimal (log det of the information, default) or a-optimal (sum "
-                          "of the camera centres' variances)"),
+                          "d-optimal (log det of the information, default), a-optimal (sum "
+                          "of the camera centres' variances), mv-optimal (the largest variance "
+                          "of a camera-centre coordinate) or task-optimal (the loop's expected "
+                          "probability of stability over --region at --gain, linearised; needs "
+                          "--region, and --model sampled for a gain that matters)"),
           calibration::PlanCriterionNames());
   cmd->add_option("--image-margin", a->image_margin,
                   "every pose's tracked point at least this many px inside the image of each "
@@ -351,6 +353,13 @@ void RegisterPlanCalibration(CLI::App* app) {
   cmd->add_option("--region-samples", a->region_samples,
                   "grid samples per axis of --region (default 5)");
   cmd->add_option("--p-samples", a->p_samples, "covariance draws for P(stable) (default 200)");
+  cmd->add_option("--task-directions", a->task_directions,
+                  "task-optimal: fixed directions of the calibration error over which its "
+                  "linearised P(stable) is averaged (random orthonormal frames and their "
+                  "negatives, seeded by --seed; default 240)");
+  cmd->add_option("--task-screen", a->task_screen,
+                  "task-optimal: candidates evaluated exactly per exchange step, those that "
+                  "lower the expected squared error of the closed-loop matrix most (default 32)");
   cmd->add_option("--target-p-stable", a->target_p_stable,
                   "plan the fewest poses whose expected P(stable) over --region is at least this "
                   "(task-optimal target; selection stays --criterion)");

@@ -51,7 +51,8 @@ vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
               calibration/quality_test.cc calibration/plan_test.cc calibration/handeye_baseline_test.cc
-              DEPS vergence_calibration vergence_calibration_report vergence_report)
+              calibration/task_test.cc
+              DEPS vergence_calibration vergence_calibration_task vergence_calibration_report vergence_report)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)

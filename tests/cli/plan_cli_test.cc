@@ -107,6 +107,27 @@ TEST_F(PlanCli, TaskTargetOnTheProbabilityOfStability) {
   EXPECT_LT(j["poses"].get<int>(), 40);
 }
 
+// Task-optimal: the linearised P(stable) as the criterion, starting from the D-optimal plan, so
+// at least D's on it; its JSON carries both the linearised value and the Monte Carlo.
+TEST_F(PlanCli, TaskOptimalCriterion) {
+  const std::string base = "plan-calibration --estimate " +
+                           Src("data/calibration/paper_nominal.json") +
+                           " --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --candidates-count 300 "
+                           "--region x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 --region-samples 3 "
+                           "--model sampled --gain 15.8 --poses 12 --task-directions 96 ";
+  const Result t =
+      Run(base + "--criterion task-optimal -o " + Out("t.csv") + " --json " + Out("t.json"));
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("task-optimal"), std::string::npos) << t.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(Out("t.json")));
+  EXPECT_EQ(j["criterion"], "task-optimal");
+  const double linear = j["task"]["linearised_mean_p_stable"].get<double>();
+  EXPECT_GT(linear, 0.5);
+  EXPECT_LE(linear, 1.0);
+  EXPECT_NEAR(linear, j["task"]["mean_p_stable"].get<double>(), 0.1);
+  EXPECT_EQ(DataRows(Slurp(Out("t.csv"))), 12);
+}
+
 TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {
   const std::string base = "plan-calibration --estimate " + Rig() + " -o " + Out("p.csv");
   const std::string box = " --box x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 --candidates-count 200";
@@ -116,7 +137,12 @@ TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {
   const Case cases[] = {
       {" --box x=-0.1:0.1,y=0:0,z=-0.1:0.1", "box: empty along y"},
       {box + " --poses 3", "below the 6 poses calibrate needs"},
-      {box + " --criterion e-optimal", "--criterion: expected d-optimal or a-optimal"},
+      {box + " --criterion e-optimal",
+       "--criterion: expected d-optimal, a-optimal, task-optimal or mv-optimal"},
+      {box + " --criterion task-optimal", "--criterion task-optimal needs --region"},
+      {box + " --criterion task-optimal --region x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1 "
+             "--task-directions 1",
+       "--task-directions: must be in 2..100000"},
       {" --candidates " + Out("missing.csv"), "missing.csv"},
       {"", "give exactly one of --box"},
       {box + " --target-std fast", "--target-std"},

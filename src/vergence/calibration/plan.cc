@@ -32,6 +32,8 @@ namespace {
 constexpr double kRidge = 1e-6;
 // SI per scaled unit (mm, mrad) of every parameter here.
 constexpr double kScaled = 1e-3;
+// The power of MV-optimal's power mean of the centre variances.
+constexpr double kMvPower = 16.0;
 
 // The standard normal quantile (bisection on erfc: exact to 1e-12, called a few times a plan).
 double NormalQuantile(double p) {
@@ -125,17 +127,9 @@ Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& pose
   // constant, must then be zero).
   const Eigen::Vector3d tool = o.orientations ? o.tool_offset : Eigen::Vector3d::Zero();
   s.tools.push_back({tool.x(), tool.y(), tool.z()});
-  for (const geometry::Camera& cam : nominal.cameras) {
-    m.names.insert(m.names.end(), {cam.name + ".rx", cam.name + ".ry", cam.name + ".rz",
-                                   cam.name + ".cx", cam.name + ".cy", cam.name + ".cz"});
-    m.units.insert(m.units.end(), {"rad", "rad", "rad", "m", "m", "m"});
-    const int base = static_cast<int>(m.names.size()) - 6;
-    m.centre_cols.insert(m.centre_cols.end(), {base + 3, base + 4, base + 5});
-  }
-  if (o.orientations) {
-    m.names.insert(m.names.end(), {"tool.x", "tool.y", "tool.z"});
-    m.units.insert(m.units.end(), {"m", "m", "m"});
-  }
+  PlanParameters(nominal, o.orientations, &m.names, &m.units);
+  for (int i = 0; i < m.cameras; ++i)
+    m.centre_cols.insert(m.centre_cols.end(), {6 * i + 3, 6 * i + 4, 6 * i + 5});
   m.n = static_cast<int>(m.names.size());
   m.rows.assign(poses.size(), Eigen::MatrixXd(0, m.n));
   if (data.observations.empty()) return m;
@@ -175,14 +169,44 @@ Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& pose
 // Criterion helpers on the scaled information F (with the ridge) and its inverse.
 struct Design {
   const Model* model = nullptr;
+  // D, A or MV (the task criterion's screen is ScreenGain).
   PlanCriterion criterion = PlanCriterion::kDOptimal;
   Eigen::MatrixXd F, Finv;
+  Eigen::MatrixXd weight;       // the task's screen weight, scaled units (empty: none)
+  double max_centre_var = 1.0;  // the largest centre variance of Finv (MV's normalisation)
 
   void Init() {
     F = kRidge * Eigen::MatrixXd::Identity(model->n, model->n);
     Finv = F.inverse();
+    UpdateMax();
   }
-  void Recompute() { Finv = F.ldlt().solve(Eigen::MatrixXd::Identity(model->n, model->n)); }
+  void Recompute() {
+    Finv = F.ldlt().solve(Eigen::MatrixXd::Identity(model->n, model->n));
+    UpdateMax();
+  }
+  void UpdateMax() {
+    max_centre_var = 0;
+    for (int j : model->centre_cols) max_centre_var = std::max(max_centre_var, Finv(j, j));
+    if (!(max_centre_var > 0)) max_centre_var = 1.0;
+  }
+  // The scaled covariance after adding pose c (the rank-m update).
+  Eigen::MatrixXd CovarianceWith(int c) const {
+    const Eigen::MatrixXd& A = model->rows[c];
+    if (A.rows() == 0) return Finv;
+    const Eigen::MatrixXd B = A * Finv;
+    Eigen::MatrixXd S = B * A.transpose();
+    S.diagonal().array() += 1.0;
+    return Finv - B.transpose() * S.llt().solve(B);
+  }
+  // The fall of the task's screen tr(W Σ) from adding pose c.
+  double ScreenGain(int c) const {
+    const Eigen::MatrixXd& A = model->rows[c];
+    if (A.rows() == 0) return 0.0;
+    const Eigen::MatrixXd B = A * Finv;
+    Eigen::MatrixXd S = B * A.transpose();
+    S.diagonal().array() += 1.0;
+    return S.llt().solve(B * weight * B.transpose()).trace();
+  }
   void Add(int c) {
     F.noalias() += model->rows[c].transpose() * model->rows[c];
     Recompute();
@@ -215,6 +239,18 @@ struct Design {
     }
     Rows Bc(B.rows(), model->centre_cols.size());
     for (size_t j = 0; j < model->centre_cols.size(); ++j) Bc.col(j) = B.col(model->centre_cols[j]);
+    if (criterion == PlanCriterion::kMvOptimal) {
+      // The fall of Σ_j (v_j / v_max)^16, v_j the centre variances before and after.
+      const Rows SBc = llt.solve(Bc);
+      double gain = 0;
+      for (size_t j = 0; j < model->centre_cols.size(); ++j) {
+        const int col = model->centre_cols[j];
+        const double before = Finv(col, col) / max_centre_var;
+        const double after = std::max(0.0, before - Bc.col(j).dot(SBc.col(j)) / max_centre_var);
+        gain += std::pow(before, kMvPower) - std::pow(after, kMvPower);
+      }
+      return gain;
+    }
     return (Bc.transpose() * llt.solve(Bc)).trace();
   }
 };
@@ -296,13 +332,113 @@ struct Selected {
   int swaps = 0, passes = 0;
 };
 
+// The task value of a scaled covariance.
+double TaskValue(const PlanTask& task, const Eigen::MatrixXd& cov_scaled) {
+  return task.value(kScaled * kScaled * cov_scaled);
+}
+
+// Exchange passes on the task value (PlanCriterion::kTaskOptimal): each chosen pose in turn
+// against the `screen` admissible candidates that lower tr(W Σ) most, each evaluated exactly.
+void ExchangeOnTask(const Model& m, const PlanOptions& o, int threads, Design* d, Selected* out,
+                    std::vector<uint8_t>* in_set, std::vector<int>* count) {
+  const PlanTask& task = *o.task;
+  d->weight = kScaled * kScaled * task.weight;  // tr(W Σ_SI) = tr(W_scaled Σ_scaled)
+  const int nc = static_cast<int>(m.rows.size());
+  std::vector<double> screen(nc);
+  for (out->passes = 0; out->passes < o.max_exchange_passes;) {
+    ++out->passes;
+    int swaps = 0;
+    for (size_t k = 0; k < out->set.size(); ++k) {
+      const int old = out->set[k];
+      d->Remove(old);
+      (*in_set)[old] = 0;
+      for (int i = 0; i < m.cameras; ++i) (*count)[i] -= m.seen[old][i];
+      std::fill(screen.begin(), screen.end(), -std::numeric_limits<double>::infinity());
+      util::ParallelFor(nc, threads, [&](int64_t b, int64_t e) {
+        for (int64_t c = b; c < e; ++c) {
+          if ((*in_set)[c] ||
+              !Admissible(m, static_cast<int>(c), *count, 0, o.min_views_per_camera)) {
+            continue;
+          }
+          screen[c] = d->ScreenGain(static_cast<int>(c));
+        }
+      });
+      std::vector<int> order;
+      for (int c = 0; c < nc; ++c) {
+        if (std::isfinite(screen[c]) && c != old) order.push_back(c);
+      }
+      const size_t keep = std::min(order.size(), static_cast<size_t>(std::max(0, task.screen)));
+      std::partial_sort(order.begin(), order.begin() + keep, order.end(),
+                        [&](int a, int b) { return screen[a] > screen[b]; });
+      order.resize(keep);
+      order.insert(order.begin(), old);  // the pose it would replace, first
+      std::vector<double> value(order.size());
+      util::ParallelFor(static_cast<int64_t>(order.size()), threads, [&](int64_t b, int64_t e) {
+        for (int64_t j = b; j < e; ++j) value[j] = TaskValue(task, d->CovarianceWith(order[j]));
+      });
+      int chosen = old;
+      double best = value[0];
+      for (size_t j = 1; j < order.size(); ++j) {
+        if (value[j] > best + 1e-9 * std::max(1.0, std::abs(best))) {
+          best = value[j];
+          chosen = order[j];
+        }
+      }
+      out->set[k] = chosen;
+      (*in_set)[chosen] = 1;
+      for (int i = 0; i < m.cameras; ++i) (*count)[i] += m.seen[chosen][i];
+      d->Add(chosen);
+      swaps += chosen != old;
+    }
+    out->swaps += swaps;
+    if (swaps == 0) break;
+  }
+}
+
 // Greedy selection of n poses, then exchange passes. With `enough`, the greedy growth stops at
 // the first set it accepts and no exchange follows (an upper bound for the target search).
 Selected Select(const Model& m, int n, const PlanOptions& o,
                 const std::function<bool(const std::vector<int>&)>& enough = nullptr) {
+  const bool task = o.criterion == PlanCriterion::kTaskOptimal;
+  if (task && !enough) {
+    // The D- and A-optimal plans; from the one with the larger task value, exchange on it.
+    PlanOptions base = o;
+    Selected best;
+    double best_value = -std::numeric_limits<double>::infinity();
+    for (PlanCriterion c : {PlanCriterion::kDOptimal, PlanCriterion::kAOptimal}) {
+      base.criterion = c;
+      Selected s = Select(m, n, base);
+      Design sd;
+      sd.model = &m;
+      sd.Init();
+      for (int p : s.set) sd.F.noalias() += m.rows[p].transpose() * m.rows[p];
+      sd.Recompute();
+      const double v = TaskValue(*o.task, sd.Finv);
+      if (v > best_value) {
+        best_value = v;
+        best = std::move(s);
+      }
+    }
+    Design d;
+    d.model = &m;
+    d.Init();
+    std::vector<uint8_t> in_set(m.rows.size(), 0);
+    std::vector<int> count(m.cameras, 0);
+    for (int p : best.set) {
+      d.F.noalias() += m.rows[p].transpose() * m.rows[p];
+      in_set[p] = 1;
+      for (int i = 0; i < m.cameras; ++i) count[i] += m.seen[p][i];
+    }
+    d.Recompute();
+    const int swaps = best.swaps, passes = best.passes;
+    ExchangeOnTask(m, o, util::ResolveThreads(o.threads), &d, &best, &in_set, &count);
+    best.swaps += swaps;
+    best.passes += passes;
+    return best;
+  }
   Design d;
   d.model = &m;
-  d.criterion = o.criterion;
+  d.criterion = task ? PlanCriterion::kDOptimal : o.criterion;  // the task's greedy growth is D
   d.Init();
   const int threads = util::ResolveThreads(o.threads);
   std::vector<uint8_t> in_set(m.rows.size(), 0);
@@ -357,12 +493,28 @@ Selected Select(const Model& m, int n, const PlanOptions& o,
 }  // namespace
 
 PlanCriterion ParsePlanCriterion(const std::string& text) {
-  return util::ParseChoice("criterion", text, PlanCriterionNames()) == 0 ? PlanCriterion::kDOptimal
-                                                                         : PlanCriterion::kAOptimal;
+  return static_cast<PlanCriterion>(util::ParseChoice("criterion", text, PlanCriterionNames()));
 }
-std::vector<std::string> PlanCriterionNames() { return {"d-optimal", "a-optimal"}; }
+std::vector<std::string> PlanCriterionNames() {
+  return {"d-optimal", "a-optimal", "task-optimal", "mv-optimal"};
+}
 std::string ToString(PlanCriterion criterion) {
-  return criterion == PlanCriterion::kDOptimal ? "d-optimal" : "a-optimal";
+  return PlanCriterionNames()[static_cast<int>(criterion)];
+}
+
+void PlanParameters(const geometry::Rig& nominal, bool orientations,
+                    std::vector<std::string>* names, std::vector<std::string>* units) {
+  names->clear();
+  units->clear();
+  for (const geometry::Camera& cam : nominal.cameras) {
+    names->insert(names->end(), {cam.name + ".rx", cam.name + ".ry", cam.name + ".rz",
+                                 cam.name + ".cx", cam.name + ".cy", cam.name + ".cz"});
+    units->insert(units->end(), {"rad", "rad", "rad", "m", "m", "m"});
+  }
+  if (orientations) {
+    names->insert(names->end(), {"tool.x", "tool.y", "tool.z"});
+    units->insert(units->end(), {"m", "m", "m"});
+  }
 }
 
 void CandidateOptions::Check() const {
@@ -426,6 +578,9 @@ void PlanOptions::Check() const {
   Require(min_views_per_camera >= 1, "min-views: must be >= 1");
   Require(tool_offset.allFinite(), "tool-offset: must be finite");
   Require(max_exchange_passes >= 0, "exchange passes must be >= 0");
+  Require(criterion != PlanCriterion::kTaskOptimal || (task && task->value),
+          "criterion: task-optimal needs a task (plan-calibration: --region)");
+  Require(!task || task->screen >= 1, "task-screen: must be >= 1");
 }
 
 PlanPrediction PredictPlan(const geometry::Rig& nominal, const std::vector<PlanPose>& poses,
@@ -546,9 +701,20 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   }
   plan.target_inflation =
       options.target_std_m > 0 || options.target_rot_rad > 0 ? inflation(plan.prediction) : 1.0;
-  plan.criterion_value = options.criterion == PlanCriterion::kDOptimal
-                             ? plan.prediction.log_det
-                             : plan.prediction.centre_trace_mm2;
+  switch (options.criterion) {
+    case PlanCriterion::kDOptimal:
+      plan.criterion_value = plan.prediction.log_det;
+      break;
+    case PlanCriterion::kAOptimal:
+      plan.criterion_value = plan.prediction.centre_trace_mm2;
+      break;
+    case PlanCriterion::kTaskOptimal:
+      plan.criterion_value = options.task->value(plan.prediction.covariance);
+      break;
+    case PlanCriterion::kMvOptimal:
+      plan.criterion_value = 1e3 * plan.prediction.max_centre_std_m;
+      break;
+  }
   plan.greedy_swaps = sel.swaps;
   plan.exchange_passes = sel.passes;
   std::vector<Eigen::Vector3d> points;
@@ -701,9 +867,7 @@ nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options)
   return j;
 }
 
-namespace {
-
-io::MotionLog LogOfPoses(const std::vector<PlanPose>& poses, bool orientations) {
+io::MotionLog PlanMotionLog(const std::vector<PlanPose>& poses, bool orientations) {
   io::MotionLog log;
   log.has_orientations = orientations;
   for (size_t k = 0; k < poses.size(); ++k) {
@@ -715,6 +879,8 @@ io::MotionLog LogOfPoses(const std::vector<PlanPose>& poses, bool orientations) 
   }
   return log;
 }
+
+namespace {
 
 // Camera-centre errors (mm) of a calibrated rig against the truth, appended per camera.
 void AppendCentreErrors(const geometry::Rig& est, const geometry::Rig& truth,
@@ -837,6 +1003,22 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
 
 }  // namespace
 
+geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed) {
+  return PerturbRigRandomly(truth, 3.0, 0.03, seed);
+}
+
+SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, double drop_fraction,
+                                   const io::MotionLog* plan, int samples, uint64_t seed) {
+  SimulateOptions so;
+  so.noise_px = noise_px;
+  so.outlier_fraction = outlier_fraction;
+  so.drop_fraction = drop_fraction;
+  so.seed = seed;
+  so.plan = plan;
+  so.samples = samples;
+  return so;
+}
+
 void PlanEvidenceOptions::Check() const {
   Require(seeds >= 1, "plan evidence: seeds must be >= 1");
   Require(poses >= 6, "plan evidence: poses must be >= 6");
@@ -852,7 +1034,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   PlanEvidence ev;
   ev.options = eo;
   const int cams = static_cast<int>(truth.cameras.size());
-  const geometry::Rig nominal = PerturbRigRandomly(truth, 3.0, 0.03, eo.first_seed);
+  const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
   CandidateOptions co;
   co.count = eo.candidates;
   co.seed = eo.first_seed;
@@ -866,14 +1048,8 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   fast.covariance = false;
   // The simulated logs' noise, glitches and drops, at `plan` (null: uniform) for `seed`.
   const auto simulation = [&](const io::MotionLog* plan, uint64_t seed) {
-    SimulateOptions so;
-    so.noise_px = eo.noise_px;
-    so.outlier_fraction = eo.outlier_fraction;
-    so.drop_fraction = eo.drop_fraction;
-    so.seed = seed;
-    so.plan = plan;
-    so.samples = eo.poses;
-    return so;
+    return EvidenceSimulation(eo.noise_px, eo.outlier_fraction, eo.drop_fraction, plan, eo.poses,
+                              seed);
   };
   // Uniform poses, new every seed.
   std::vector<double> uniform_err, uniform_pred;
@@ -914,7 +1090,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
     ev.planned_predicted_mm[c] = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
     ev.planned_path_m[c] = plan.path_length_m;
-    const io::MotionLog plan_log = LogOfPoses(plan.poses, false);
+    const io::MotionLog plan_log = PlanMotionLog(plan.poses, false);
     std::vector<double> planned_err;
     for (int s = 0; s < eo.seeds; ++s) {
       try {
@@ -936,6 +1112,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
     ev.reach_poses[c] = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
     ev.reach_max_std_mm[c] = 1e3 * reached.prediction.max_centre_std_m;
+    ev.planned_max_std_mm[c] = 1e3 * plan.prediction.max_centre_std_m;
     // A plan for the target σ.
     PlanOptions target = po;
     target.poses = 100;
@@ -944,7 +1121,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     ev.target_poses[c] = static_cast<int>(tplan.poses.size());
     ev.target_predicted_mm[c] = 1e3 * tplan.prediction.max_centre_std_m;
     ev.target_inflation[c] = tplan.target_inflation;
-    const io::MotionLog tlog = LogOfPoses(tplan.poses, false);
+    const io::MotionLog tlog = PlanMotionLog(tplan.poses, false);
     std::vector<double> reported, err2;
     for (int s = 0; s < eo.seeds; ++s) {
       const SimulateOptions so = simulation(&tlog, eo.first_seed + 1000 + static_cast<uint64_t>(s));
@@ -965,6 +1142,21 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     }
     ev.target_reported_median_mm[c] = util::Median(reported);
     ev.target_error_rms_mm[c] = std::sqrt(Mean(err2));
+  }
+  {
+    // MV-optimal (the largest centre variance, the measure itself) for the same reach.
+    PlanOptions reach = po;
+    reach.criterion = PlanCriterion::kMvOptimal;
+    reach.poses = 100;
+    reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
+    reach.target_quantile = 0;
+    const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
+    ev.reach_poses_mv = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+    ev.reach_max_std_mm_mv = 1e3 * reached.prediction.max_centre_std_m;
+    reach.poses = eo.poses;
+    reach.target_std_m = 0;
+    ev.planned_max_std_mm_mv =
+        1e3 * PlanCalibration(nominal, candidates, reach).prediction.max_centre_std_m;
   }
   if (!eo.real_data_dir.empty()) MeasureReal(eo, &ev);
   ev.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

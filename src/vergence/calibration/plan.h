@@ -14,7 +14,18 @@
 // Criteria (in scaled units, mm for positions and mrad for rotations):
 // - D-optimal: maximise log det of the information;
 // - A-optimal: minimise the trace of the covariance of the camera centres (Σ of the variances of
-//   every cx, cy, cz).
+//   every cx, cy, cz);
+// - MV-optimal: minimise the largest variance of a camera-centre coordinate, through the power
+//   mean Σ_j (v_j / v_max)^16 over the centre variances v_j (within 6^(1/16) = 1.12 of the
+//   largest for two cameras; the max itself gives no gain to a pose that helps any other
+//   coordinate);
+// - task-optimal: maximise a value of the caller's of the predicted covariance (PlanTask, e.g.
+//   the loop's expected probability of stability over a region: calibration/task.h). The plan
+//   starts as the D- or the A-optimal one, whichever has the larger task value (a task value is
+//   flat until the poses determine the rig, so it cannot grow a plan from nothing); exchange
+//   passes then maximise the task value (with a target, the growth is D-optimal), each step
+//   evaluating exactly the `screen` candidates that lower the task's linear screen tr(W Σ) most
+//   (and the pose it would replace).
 // Selection: greedy (each step the candidate with the largest gain, by the rank-m update
 // formulas with m ≤ 2·cameras rows a pose), then exchange passes (Fedorov): each chosen pose in
 // turn is swapped for the candidate that improves the criterion most, until a pass swaps
@@ -31,17 +42,20 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "vergence/calibration/simulate.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
 
 namespace vergence::calibration {
 
-enum class PlanCriterion { kDOptimal, kAOptimal };
-PlanCriterion ParsePlanCriterion(const std::string& text);  // d-optimal|a-optimal
+enum class PlanCriterion { kDOptimal, kAOptimal, kTaskOptimal, kMvOptimal };
+// d-optimal|a-optimal|task-optimal|mv-optimal
+PlanCriterion ParsePlanCriterion(const std::string& text);
 std::vector<std::string> PlanCriterionNames();
 std::string ToString(PlanCriterion criterion);
 
@@ -91,6 +105,23 @@ struct PlanPrediction {
   double Sigma(int j) const { return std::sqrt(covariance(j, j)); }
 };
 
+// The parameters of the prediction (PlanPrediction::parameter_names and units) for a rig: per
+// camera rx, ry, rz, cx, cy, cz; then tool.x, tool.y, tool.z with orientations.
+void PlanParameters(const geometry::Rig& nominal, bool orientations,
+                    std::vector<std::string>* names, std::vector<std::string>* units);
+
+// A task criterion of the caller's (PlanCriterion::kTaskOptimal), built by a layer that knows
+// the task (calibration/task.h: the loop's stability over a region).
+struct PlanTask {
+  // The value to maximise of a predicted covariance (SI, the order of PlanParameters); called
+  // from several threads at once.
+  std::function<double(const Eigen::MatrixXd& covariance)> value;
+  // The screen: a PSD n × n weight (SI); the candidates whose pose lowers tr(W Σ) most are the
+  // ones evaluated exactly.
+  Eigen::MatrixXd weight;
+  int screen = 32;  // candidates evaluated exactly per exchange step
+};
+
 struct PlanOptions {
   int poses = 12;  // N (with a target: the most poses tried)
   // > 0: plan for a target instead of N: the smallest N whose predicted σ of every camera
@@ -118,6 +149,8 @@ struct PlanOptions {
   // module, which this one does not know): with it, the smallest N whose prediction it accepts
   // (and that meets target_std_m when that is set too).
   std::function<bool(const PlanPrediction&)> target_accepts;
+  // The task of PlanCriterion::kTaskOptimal (required by it).
+  std::shared_ptr<const PlanTask> task;
   int max_exchange_passes = 20;
   int threads = 0;     // 0: all cores (util/parallel.h)
   void Check() const;  // throws InputError naming the field
@@ -127,7 +160,8 @@ struct CalibrationPlan {
   std::vector<PlanPose> poses;  // in path order
   std::vector<int> chosen;      // candidate index of each pose, path order
   PlanPrediction prediction;
-  double criterion_value = NAN;      // log det (D) or centre trace in mm² (A)
+  // log det (D), centre trace in mm² (A), the task value (task), the largest centre σ in mm (MV)
+  double criterion_value = NAN;
   double path_length_m = 0;          // the path through the poses in order
   double path_length_nearest_m = 0;  // the nearest-neighbour path before 2-opt
   int candidates = 0, usable = 0;    // usable: seen by enough cameras
@@ -163,6 +197,9 @@ double PathLength(const std::vector<Eigen::Vector3d>& points, const std::vector<
 std::string PlanToCsv(const CalibrationPlan& plan, bool orientations,
                       const std::vector<std::string>& comments = {});
 
+// The poses as a motions log without pixel columns (t = 0, 1, ...), as simulate-log --plan reads.
+io::MotionLog PlanMotionLog(const std::vector<PlanPose>& poses, bool orientations);
+
 // The --json document (docs/schemas/calibration-plan.schema.json).
 nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options);
 
@@ -174,7 +211,7 @@ nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options)
 //   `poses` uniform in the same cube (new poses every seed); each calibrated from the nominal
 //   rig; the camera-centre errors;
 // - the predicted largest centre σ of `reference_random` random poses (mean over `seeds` draws)
-//   and the fewest planned poses that reach it;
+//   and the fewest planned poses that reach it (D, A and MV-optimal);
 // - a plan for `target_std_m` (glitch rate as simulated, quantile 0.9), simulated over the seeds:
 //   how often calibrate's own σ of every centre coordinate is within the target, and the errors;
 // - on the real recording (`real_data_dir`; empty: skipped): the joint calibration of all poses
@@ -212,6 +249,12 @@ struct PlanEvidence {
   double reference_max_std_mm = NAN;        // predicted largest centre σ of reference_random poses
   std::array<int, 2> reach_poses = {0, 0};  // planned poses that reach it (0: not within 100)
   PerCriterion reach_max_std_mm = {NAN, NAN};
+  // The same for MV-optimal (the largest centre variance); and the largest predicted centre σ
+  // of the N-pose plans (D, A; MV).
+  int reach_poses_mv = 0;
+  double reach_max_std_mm_mv = NAN;
+  PerCriterion planned_max_std_mm = {NAN, NAN};
+  double planned_max_std_mm_mv = NAN;
   // The target.
   std::array<int, 2> target_poses = {0, 0};
   PerCriterion target_predicted_mm = {NAN, NAN};  // largest predicted centre σ of the plan
@@ -241,5 +284,12 @@ struct PlanEvidence {
 };
 
 PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& options);
+
+// The evidence's nominal rig: the truth with each camera turned 3° and moved 3 cm (seeded).
+geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed);
+// The evidence's simulated logs: noise, glitches of 15–40 px and drops, at `plan` (null: `samples`
+// uniform poses).
+SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, double drop_fraction,
+                                   const io::MotionLog* plan, int samples, uint64_t seed);
 
 }  // namespace vergence::calibration

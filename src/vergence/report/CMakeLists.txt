@@ -6,4 +6,4 @@ vergence_module(report SOURCES plot.cc map_output.cc accuracy_output.cc contour.
 vergence_module(render SOURCES plot_render.cc
                 DEPS vergence_report vergence_imaging vergence_util opencv_core opencv_imgproc)
 vergence_module(calibration_report SOURCES calibration_report.cc
-                DEPS vergence_report vergence_calibration vergence_util)
+                DEPS vergence_report vergence_calibration vergence_calibration_task vergence_util)

@@ -702,8 +702,17 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
                : std::string("not within 100"));
   }
   md +=
-      ". Both sides are predictions of the same model (checked against simulate + calibrate by "
-      "the test `PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
+      "; MV-optimal (`--criterion mv-optimal`: the largest centre variance itself, through "
+      "the power mean of the centre variances) " +
+      (ev.reach_poses_mv > 0
+           ? std::to_string(ev.reach_poses_mv) + " (" + F("%.3f", ev.reach_max_std_mm_mv) +
+                 " mm, " + (ev.reach_poses_mv <= 30 ? "met" : "not met") + ")"
+           : std::string("not within 100"));
+  md += ". At N = " + std::to_string(o.poses) + " the largest predicted centre σ is " +
+        F("%.3f", ev.planned_max_std_mm[0]) + " mm (D), " + F("%.3f", ev.planned_max_std_mm[1]) +
+        " mm (A) and " + F("%.3f", ev.planned_max_std_mm_mv) +
+        " mm (MV). Both sides are predictions of the same model (checked against simulate + "
+        "calibrate by the test `PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
   md += "### A plan for a target σ\n\n";
   md += "`--target-std " + F("%.2f", 1e3 * o.target_std_m) + "mm --glitch-rate " +
         F("%.2f", o.outlier_fraction + o.drop_fraction) +
@@ -940,6 +949,80 @@ std::vector<uint8_t> PlanFigurePng(const geometry::Rig& nominal,
   return ComposePngs({views, sigma.RenderPng()}, false);
 }
 
+std::string TaskEvidenceMarkdown(const calibration::TaskEvidence& ev) {
+  const calibration::TaskEvidenceOptions& o = ev.options;
+  std::string md = "### Task-optimal: planning for the loop's stability\n\n";
+  char region[160];
+  std::snprintf(region, sizeof region, "x=%g:%g,y=%g:%g,z=%g:%g", o.region_lo.x(), o.region_hi.x(),
+                o.region_lo.y(), o.region_hi.y(), o.region_lo.z(), o.region_hi.z());
+  md += "`--criterion task-optimal --region " + std::string(region) + " --region-samples " +
+        std::to_string(o.region_samples) + " --model sampled --gain " + F("%g", o.gain) +
+        "` (period " + F("%g", o.period) + " s, " + std::to_string(o.delay) +
+        " sample late): the loop's margin at exact calibration is " + F("%.4f", ev.nominal_margin) +
+        " (1 − the largest root modulus; the gain limit is 1/T = " + F("%.2f", 1.0 / o.period) +
+        "), so millimetre errors decide stability. The criterion is the mean over the " +
+        std::to_string(o.region_samples * o.region_samples * o.region_samples) +
+        " region points of the linearised P(stable) (docs/method.md, \"Task\"; " +
+        std::to_string(o.directions) +
+        " directions of the calibration error); the same nominal rig and candidates as above. "
+        "Per plan: the linearised P(stable) of its predicted covariance, the full Monte Carlo "
+        "(stability/probability.h, " +
+        std::to_string(o.mc_samples) +
+        " draws of the true rig from the predicted covariance, not linearised), and " +
+        std::to_string(o.seeds) +
+        " simulated logs of the plan (noise, glitches and drops as above), each calibrated from "
+        "the nominal rig: the fraction of region points at which the loop with the true rig and "
+        "the calibrated estimate is stable (sampled criterion), mean and worst seed. Uniform: "
+        "new poses every seed (predictions: linearised over every seed, Monte Carlo over the "
+        "first five). Rerun: `vergence compare-calibration --true data/rigs/paper.json --real "
+        "data/real -o reports/calibration.md`; one plan: `vergence plan-calibration --estimate "
+        "data/calibration/paper_nominal.json --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 "
+        "--poses 12 --noise-px 0.3 --glitch-rate 0.1 --criterion task-optimal --region " +
+        std::string(region) + " --model sampled --gain " + F("%g", o.gain) +
+        " -o plan.csv --json plan.json`.\n\n";
+  md +=
+      "| poses | criterion | P(stable), linearised | P(stable), Monte Carlo | simulated: fraction "
+      "stable, mean / worst seed | failed | largest centre σ (mm) | log det | plan (s) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  for (const calibration::TaskEvidence::Row& r : ev.rows) {
+    md += "| " + std::to_string(r.poses) + " | " + r.criterion + " | " + F("%.4f", r.linear_p) +
+          " | " + F("%.4f", r.mc_p) + " | " + F("%.4f", r.simulated_p) + " / " +
+          F("%.4f", r.simulated_min) + " | " + std::to_string(r.failed) + " | " +
+          (std::isfinite(r.max_centre_std_mm) ? F("%.3f", r.max_centre_std_mm) : std::string("–")) +
+          " | " + (std::isfinite(r.log_det) ? F("%.2f", r.log_det) : std::string("–")) + " | " +
+          (std::isfinite(r.plan_seconds) ? F("%.2f", r.plan_seconds) : std::string("–")) + " |\n";
+  }
+  // The verdict, per size: task-optimal against the better of D and A.
+  md += "\nReading:";
+  for (int n : o.poses) {
+    const calibration::TaskEvidence::Row *task = nullptr, *best = nullptr;
+    for (const calibration::TaskEvidence::Row& r : ev.rows) {
+      if (r.poses != n) continue;
+      if (r.criterion == "task-optimal") task = &r;
+      if ((r.criterion == "d-optimal" || r.criterion == "a-optimal") &&
+          (!best || r.mc_p > best->mc_p)) {
+        best = &r;
+      }
+    }
+    if (!task || !best) continue;
+    md += " at N = " + std::to_string(n) + " task-optimal " +
+          (task->mc_p > best->mc_p ? "beats" : "does not beat") + " the better of D and A (" +
+          best->criterion + ") on the Monte Carlo P(stable) (" + F("%.4f", task->mc_p) +
+          " against " + F("%.4f", best->mc_p) + ") and " +
+          (task->simulated_p > best->simulated_p ? "beats" : "does not beat") +
+          " it in simulation (" + F("%.4f", task->simulated_p) + " against " +
+          F("%.4f", best->simulated_p) + ");";
+  }
+  md += " the simulated fraction is one true rig and " + std::to_string(o.seeds) +
+        " calibrations, so differences of a few hundredths between plans are within its noise "
+        "(each seed's fraction moves in steps of 1/" +
+        std::to_string(o.region_samples * o.region_samples * o.region_samples) +
+        " and the seeds' spread is wide: the worst seed). The linearised and the Monte Carlo "
+        "P(stable) are two estimates of the same prediction; their difference is the "
+        "direction sample's and the draws' noise plus the linearisation.\n\n";
+  return md;
+}
+
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options) {
   options.Check();
@@ -967,7 +1050,11 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
   po.real_subsets = 10 * options.seeds;
   const calibration::PlanEvidence pe = calibration::MeasurePlanEvidence(truth, po);
   md += PlanEvidenceMarkdown(pe);
-  md += TimingsLine(sc, sp, rc ? &rc->joint : nullptr, pe.seconds);
+  calibration::TaskEvidenceOptions to;
+  to.seeds = options.seeds;
+  const calibration::TaskEvidence te = calibration::MeasureTaskEvidence(truth, to);
+  md += TaskEvidenceMarkdown(te);
+  md += TimingsLine(sc, sp, rc ? &rc->joint : nullptr, pe.seconds + te.seconds);
   return md;
 }
 

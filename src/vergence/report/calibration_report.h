@@ -12,6 +12,7 @@
 #include "vergence/calibration/comparison.h"
 #include "vergence/calibration/plan.h"
 #include "vergence/calibration/quality.h"
+#include "vergence/calibration/task.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/report/plot.h"
 
@@ -40,6 +41,8 @@ std::string CalibrationQualityMarkdown(const calibration::CalibrateSummary& summ
 
 // The planner's section of reports/calibration.md (calibration::MeasurePlanEvidence).
 std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& evidence);
+// The task-optimal criterion against D and A (calibration::MeasureTaskEvidence).
+std::string TaskEvidenceMarkdown(const calibration::TaskEvidence& evidence);
 
 // The figures of a plan (plan-calibration --png): the planned poses (numbered in path order,
 // the path, a sample of the candidates) with the camera frusta in a top (x–y) and a side (x–z)

@@ -136,18 +136,12 @@ Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& pose
   // The calibration's own residuals and Jacobians (problem.h), evaluated at the nominal rig.
   std::unique_ptr<ceres::Problem> problem = internal::BuildProblem(
       data, &s, std::vector<double>(data.observations.size(), 1.0), Loss::kNone, 1.0);
-  ceres::Problem::EvaluateOptions eo;
-  for (double* b : internal::FreeBlocks(&s, o.orientations)) {
-    if (!problem->HasParameterBlock(b)) {
-      // A camera that sees no candidate: named by the caller's view counts.
-      return m;
-    }
-    eo.parameter_blocks.push_back(b);
-  }
-  eo.apply_loss_function = false;
-  ceres::CRSMatrix crs;
-  VERGENCE_CHECK(problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs) && crs.num_cols == m.n,
-                 "plan: the Jacobian does not match the parameters");
+  // nullopt: a camera that sees no candidate (named by the caller's view counts).
+  const std::optional<ceres::CRSMatrix> jacobian =
+      internal::FreeBlockJacobian(problem.get(), &s, o.orientations, true);
+  if (!jacobian) return m;
+  const ceres::CRSMatrix& crs = *jacobian;
+  VERGENCE_CHECK(crs.num_cols == m.n, "plan: the Jacobian does not match the parameters");
   const double w = std::sqrt(1.0 - o.lost_fraction) / o.noise_px * kScaled;
   std::vector<int> filled(poses.size(), 0);
   for (size_t p = 0; p < poses.size(); ++p) {
@@ -240,7 +234,7 @@ struct Design {
     Rows Bc(B.rows(), model->centre_cols.size());
     for (size_t j = 0; j < model->centre_cols.size(); ++j) Bc.col(j) = B.col(model->centre_cols[j]);
     if (criterion == PlanCriterion::kMvOptimal) {
-      // The fall of Σ_j (v_j / v_max)^16, v_j the centre variances before and after.
+      // The fall of Σ_j (v_j / v_max)^64, v_j the centre variances before and after.
       const Rows SBc = llt.solve(Bc);
       double gain = 0;
       for (size_t j = 0; j < model->centre_cols.size(); ++j) {

@@ -215,4 +215,20 @@ std::vector<double*> FreeBlocks(State* s, bool has_orientations) {
   return blocks;
 }
 
+std::optional<ceres::CRSMatrix> FreeBlockJacobian(ceres::Problem* problem, State* s,
+                                                  bool has_orientations, bool require_all_blocks) {
+  ceres::Problem::EvaluateOptions eo;
+  for (double* b : FreeBlocks(s, has_orientations)) {
+    if (problem->HasParameterBlock(b)) {
+      eo.parameter_blocks.push_back(b);
+    } else if (require_all_blocks) {
+      return std::nullopt;
+    }
+  }
+  eo.apply_loss_function = false;
+  ceres::CRSMatrix crs;
+  if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
+  return crs;
+}
+
 }  // namespace vergence::calibration::internal

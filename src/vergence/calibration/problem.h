@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -81,5 +82,12 @@ ceres::Solver::Options SolverOptions(int max_iterations, int threads);
 
 // The free parameter blocks of `s` in the covariance order of calibrate.h.
 std::vector<double*> FreeBlocks(State* s, bool has_orientations);
+
+// The Jacobian of the problem's residuals (no loss) with respect to the free blocks of `s` in
+// that order (the planner's information, the quality report's observability). nullopt when the
+// evaluation fails or, with `require_all_blocks`, a free block is not in the problem (else such
+// blocks are left out).
+std::optional<ceres::CRSMatrix> FreeBlockJacobian(ceres::Problem* problem, State* s,
+                                                  bool has_orientations, bool require_all_blocks);
 
 }  // namespace vergence::calibration::internal

@@ -493,13 +493,10 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
   internal::State s = internal::StateOfSummary(summary);
   std::unique_ptr<ceres::Problem> problem =
       internal::BuildProblem(data, &s, InlierWeights(summary), Loss::kNone, 1.0);
-  ceres::Problem::EvaluateOptions eo;
-  for (double* b : internal::FreeBlocks(&s, data.has_orientations)) {
-    if (problem->HasParameterBlock(b)) eo.parameter_blocks.push_back(b);
-  }
-  eo.apply_loss_function = false;
-  ceres::CRSMatrix crs;
-  if (!problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs) || crs.num_cols != n) return out;
+  const std::optional<ceres::CRSMatrix> jacobian =
+      internal::FreeBlockJacobian(problem.get(), &s, data.has_orientations, false);
+  if (!jacobian || jacobian->num_cols != n) return out;
+  const ceres::CRSMatrix& crs = *jacobian;
   // JᵀJ from the sparse rows, scaled: column j in its scaled unit (SI per unit: D_j).
   Eigen::VectorXd D(n);
   for (int j = 0; j < n; ++j) {

@@ -33,7 +33,7 @@ constexpr double kRidge = 1e-6;
 // SI per scaled unit (mm, mrad) of every parameter here.
 constexpr double kScaled = 1e-3;
 // The power of MV-optimal's power mean of the centre variances.
-constexpr double kMvPower = 16.0;
+constexpr double kMvPower = 64.0;
 
 // The standard normal quantile (bisection on erfc: exact to 1e-12, called a few times a plan).
 double NormalQuantile(double p) {

@@ -16,7 +16,7 @@
 // - A-optimal: minimise the trace of the covariance of the camera centres (Σ of the variances of
 //   every cx, cy, cz);
 // - MV-optimal: minimise the largest variance of a camera-centre coordinate, through the power
-//   mean Σ_j (v_j / v_max)^16 over the centre variances v_j (within 6^(1/16) = 1.12 of the
+//   mean Σ_j (v_j / v_max)^64 over the centre variances v_j (within 6^(1/64) = 1.03 of the
 //   largest for two cameras; the max itself gives no gain to a pose that helps any other
 //   coordinate);
 // - task-optimal: maximise a value of the caller's of the predicted covariance (PlanTask, e.g.

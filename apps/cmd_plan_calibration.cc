@@ -360,9 +360,10 @@ void RegisterPlanCalibration(CLI::App* app) {
   cmd->add_option("--task-screen", a->task_screen,
                   "task-optimal: candidates evaluated exactly per exchange step, those that "
                   "lower the expected squared error of the closed-loop matrix most (default 32)");
-  cmd->add_option("--target-p-stable", a->target_p_stable,
-                  "plan the fewest poses whose expected P(stable) over --region is at least this "
-                  "(task-optimal target; selection stays --criterion)");
+  cmd->add_option(
+      "--target-p-stable", a->target_p_stable,
+      "plan the fewest poses whose expected P(stable) over --region is at least this "
+      "(the task's target; the selection stays --criterion, which may be task-optimal)");
   AddSampledFlags(cmd, &a->map, true, true);
   cmd->add_option("--threads", a->threads, "threads (default 0: all cores)");
   cmd->add_option("-o,--output", a->output, "plan CSV ('-' for standard output)")->required();

@@ -375,6 +375,10 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
     for (double x : f) sum += x;
     row->simulated_p = f.empty() ? NAN : sum / static_cast<double>(f.size());
     row->simulated_min = f.empty() ? NAN : *std::min_element(f.begin(), f.end());
+    double ss = 0;
+    for (double x : f) ss += (x - row->simulated_p) * (x - row->simulated_p);
+    row->simulated_se =
+        f.size() > 1 ? std::sqrt(ss / static_cast<double>(f.size() - 1) / f.size()) : NAN;
   };
   for (int n : eo.poses) {
     po.poses = n;

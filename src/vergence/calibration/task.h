@@ -131,6 +131,7 @@ struct TaskEvidence {
     double mc_p = NAN;           // Monte Carlo from the plan's prediction
     double simulated_p = NAN;    // mean over seeds of the fraction of region points stable
     double simulated_min = NAN;  // the worst seed
+    double simulated_se = NAN;   // standard error of the mean over the seeds
     int failed = 0;              // calibrations that failed
     double max_centre_std_mm = NAN;
     double log_det = NAN;

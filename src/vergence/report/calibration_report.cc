@@ -962,7 +962,7 @@ std::string TaskEvidenceMarkdown(const calibration::TaskEvidence& ev) {
         " (1 − the largest root modulus; the gain limit is 1/T = " + F("%.2f", 1.0 / o.period) +
         "), so millimetre errors decide stability. The criterion is the mean over the " +
         std::to_string(o.region_samples * o.region_samples * o.region_samples) +
-        " region points of the linearised P(stable) (docs/method.md, \"Task\"; " +
+        " region points of the linearised P(stable) (docs/method.md, \"Task-optimal\"; " +
         std::to_string(o.directions) +
         " directions of the calibration error); the same nominal rig and candidates as above. "
         "Per plan: the linearised P(stable) of its predicted covariance, the full Monte Carlo "
@@ -1005,21 +1005,30 @@ std::string TaskEvidenceMarkdown(const calibration::TaskEvidence& ev) {
       }
     }
     if (!task || !best) continue;
+    // Differences within two standard errors are ties: the Monte Carlo's (a bound from the
+    // largest per-point binomial error) and the seeds'.
+    const auto compare = [](double a, double b, double se) {
+      return !(std::abs(a - b) > 2 * se) ? std::string("ties with") : a > b ? "beats" : "loses to";
+    };
+    const double mc_se = 0.5 / std::sqrt(static_cast<double>(o.mc_samples));
+    const double sim_se = std::hypot(task->simulated_se, best->simulated_se);
     md += " at N = " + std::to_string(n) + " task-optimal " +
-          (task->mc_p > best->mc_p ? "beats" : "does not beat") + " the better of D and A (" +
-          best->criterion + ") on the Monte Carlo P(stable) (" + F("%.4f", task->mc_p) +
-          " against " + F("%.4f", best->mc_p) + ") and " +
-          (task->simulated_p > best->simulated_p ? "beats" : "does not beat") +
-          " it in simulation (" + F("%.4f", task->simulated_p) + " against " +
-          F("%.4f", best->simulated_p) + ");";
+          compare(task->mc_p, best->mc_p, mc_se) + " the better of D and A (" + best->criterion +
+          ") on the Monte Carlo P(stable) (" + F("%.4f", task->mc_p) + " against " +
+          F("%.4f", best->mc_p) + ", 2 standard errors " + F("%.4f", 2 * mc_se) + ") and " +
+          compare(task->simulated_p, best->simulated_p, sim_se) + " it in simulation (" +
+          F("%.4f", task->simulated_p) + " against " + F("%.4f", best->simulated_p) +
+          ", 2 standard errors of the difference over the seeds " + F("%.4f", 2 * sim_se) + ");";
   }
   md += " the simulated fraction is one true rig and " + std::to_string(o.seeds) +
-        " calibrations, so differences of a few hundredths between plans are within its noise "
-        "(each seed's fraction moves in steps of 1/" +
+        " calibrations (each seed's fraction moves in steps of 1/" +
         std::to_string(o.region_samples * o.region_samples * o.region_samples) +
-        " and the seeds' spread is wide: the worst seed). The linearised and the Monte Carlo "
-        "P(stable) are two estimates of the same prediction; their difference is the "
-        "direction sample's and the draws' noise plus the linearisation.\n\n";
+        ", and the seeds' spread is wide: the worst seed). On its own, linearised objective "
+        "task-optimal wins by construction (it starts from the better of D and A and only "
+        "accepts exchanges that raise it); against the Monte Carlo part of that gain is fitted "
+        "to its own sample of directions. The linearised and the Monte Carlo P(stable) are two "
+        "estimates of the same prediction; their difference is the direction sample's and the "
+        "draws' noise plus the linearisation.\n";
   return md;
 }
 

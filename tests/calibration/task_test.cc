@@ -171,7 +171,9 @@ TEST(StabilityTask, TaskAndMvOptimalWinOnTheirOwnObjectives) {
     std::shuffle(subset.begin(), subset.end(), rng);
     subset.resize(12);
     const PlanPrediction p = PredictPlan(nominal, subset, o);
-    if (p.determined) EXPECT_LT(mv.prediction.max_centre_std_m, p.max_centre_std_m) << k;
+    if (p.determined) {
+      EXPECT_LT(mv.prediction.max_centre_std_m, p.max_centre_std_m) << k;
+    }
   }
   EXPECT_DOUBLE_EQ(mv.criterion_value, 1e3 * mv.prediction.max_centre_std_m);
 }

@@ -28,7 +28,7 @@ struct PlanArgs {
   int poses = 12, candidates_count = 5000, min_cameras = 0, threads = 0;
   double noise_px = 0.3, glitch_rate = 0.0, image_margin = 0.0, max_tilt_deg = 30.0;
   double target_quantile = 0.9;
-  bool orientations = false, poses_given = false;
+  bool orientations = false, poses_given = false, no_lattice = false;
   uint64_t seed = 1;
   // The task: the loop's probability of stability over --region from the predicted covariance.
   std::string region;
@@ -204,6 +204,7 @@ void Run(const PlanArgs& a) {
     co.box_min = box.min;
     co.box_max = box.max;
     co.count = a.candidates_count;
+    co.lattice = !a.no_lattice;
     co.orientations = a.orientations;
     co.max_tilt_deg = a.max_tilt_deg;
     co.tool_offset = o.tool_offset;
@@ -211,7 +212,10 @@ void Run(const PlanArgs& a) {
     ForOption("--box", [&] { co.Check(); });
     candidates = calibration::SampleCandidates(co);
     o.orientations = a.orientations;
-    source = std::to_string(a.candidates_count) + " candidates sampled in " + a.box +
+    source = (co.lattice ? std::to_string(candidates.size() - a.candidates_count) +
+                               " on the box's lattice and "
+                         : std::string()) +
+             std::to_string(a.candidates_count) + " candidates sampled in " + a.box +
              (a.orientations ? ", tool tilted up to " + std::to_string(a.max_tilt_deg) + " deg"
                              : std::string()) +
              ", seed " + std::to_string(a.seed);
@@ -309,7 +313,13 @@ void RegisterPlanCalibration(CLI::App* app) {
                   "with pixel columns a pose counts for the cameras that saw it; with "
                   "orientations the tool offset is planned for)");
   cmd->add_option("--candidates-count", a->candidates_count,
-                  "candidates sampled in --box (default 5000)");
+                  "candidates sampled uniformly in --box (default 5000), after the box's "
+                  "3 x 3 x 3 lattice");
+  cmd->add_flag("--no-lattice", a->no_lattice,
+                "leave out the box's 3 x 3 x 3 lattice (corners, edge midpoints, face centres, "
+                "centre; with --orientations each in up to 8 tilts) that comes before the uniform "
+                "candidates: the extremes, where a pose tells the most, which uniform samples only "
+                "approach");
   cmd->add_option("--seed", a->seed, "seed of the sampled candidates (default 1)");
   cmd->add_option("--poses", a->poses,
                   "N poses to plan (default 12; with --target-std the most tried, default 100)")

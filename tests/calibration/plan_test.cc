@@ -300,6 +300,43 @@ TEST(PlanCalibration, PlanFileRoundTrips) {
   }
 }
 
+// The box's 3 x 3 x 3 lattice comes first (in up to 8 tilts with orientations), then the same
+// uniform samples as without it; with it the planner does at least as well on its criterion.
+TEST(PlanCalibration, TheBoxLatticeComesBeforeTheUniformCandidates) {
+  for (bool oriented : {false, true}) {
+    CandidateOptions c = Box(300, oriented);
+    c.lattice = true;
+    const std::vector<PlanPose> with = SampleCandidates(c);
+    const size_t lattice = oriented ? 27u * 8 : 27u;
+    ASSERT_EQ(with.size(), lattice + 300);
+    int corners = 0;
+    for (size_t i = 0; i < lattice; ++i) {
+      // The tracked point: the position itself without orientations, x + Q p with them.
+      const Eigen::Vector3d r =
+          oriented ? Eigen::Vector3d(with[i].position + with[i].orientation * c.tool_offset)
+                   : with[i].position;
+      int extremes = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double t = (r[k] - c.box_min[k]) / (c.box_max[k] - c.box_min[k]);
+        EXPECT_NEAR(t * 2, std::round(t * 2), 1e-12) << i;  // 0, 1/2 or 1 of the side
+        extremes += std::abs(t - 0.5) > 0.25;
+      }
+      corners += extremes == 3;
+    }
+    EXPECT_EQ(corners, oriented ? 64 : 8);
+    if (oriented) continue;
+    c.lattice = false;
+    const std::vector<PlanPose> without = SampleCandidates(c);
+    for (size_t i = 0; i < without.size(); ++i) {
+      EXPECT_EQ(with[lattice + i].position, without[i].position) << i;
+    }
+    const geometry::Rig rig = PaperRig();
+    const PlanOptions o = Options(12);
+    EXPECT_GE(PlanCalibration(rig, with, o).criterion_value,
+              PlanCalibration(rig, without, o).criterion_value);
+  }
+}
+
 TEST(PlanCalibration, BadInputIsRefusedWithTheFieldNamed) {
   const geometry::Rig rig = PaperRig();
   CandidateOptions flat = Box(100);

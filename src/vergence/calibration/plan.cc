@@ -531,16 +531,31 @@ std::vector<PlanPose> SampleCandidates(const CandidateOptions& o) {
   o.Check();
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<PlanPose> out(o.count);
-  for (PlanPose& p : out) {
-    Eigen::Vector3d r;
-    for (int k = 0; k < 3; ++k) r[k] = o.box_min[k] + (o.box_max[k] - o.box_min[k]) * unit(rng);
+  std::vector<PlanPose> out;
+  const auto add = [&](const Eigen::Vector3d& r) {
+    PlanPose p;
     if (o.orientations) {
       p.orientation = RandomTilt(rng, o.max_tilt_deg, o.base_orientation);
       p.position = r - p.orientation * o.tool_offset;
     } else {
       p.position = r;
     }
+    out.push_back(std::move(p));
+  };
+  if (o.lattice) {
+    const int turns = o.orientations ? std::clamp(o.count / 27, 1, 8) : 1;
+    for (int i = 0; i < 27; ++i) {
+      Eigen::Vector3d r;
+      for (int k = 0, j = i; k < 3; ++k, j /= 3) {
+        r[k] = o.box_min[k] + 0.5 * (j % 3) * (o.box_max[k] - o.box_min[k]);
+      }
+      for (int t = 0; t < turns; ++t) add(r);
+    }
+  }
+  for (int n = 0; n < o.count; ++n) {
+    Eigen::Vector3d r;
+    for (int k = 0; k < 3; ++k) r[k] = o.box_min[k] + (o.box_max[k] - o.box_min[k]) * unit(rng);
+    add(r);
   }
   return out;
 }
@@ -1032,7 +1047,9 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   CandidateOptions co;
   co.count = eo.candidates;
   co.seed = eo.first_seed;
+  co.lattice = true;
   const std::vector<PlanPose> candidates = SampleCandidates(co);
+  co.lattice = false;  // the random poses below are uniform in the box
   PlanOptions po;
   po.poses = eo.poses;
   po.noise_px = eo.noise_px;

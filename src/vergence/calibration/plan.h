@@ -74,10 +74,16 @@ struct PlanPose {
 // Candidates sampled in a box: the tracked point uniform in the box; with orientations, the tool
 // turned from `base_orientation` by an angle uniform in [0, max_tilt_deg] about a uniform random
 // axis, and x = r − Q p (as simulate.h draws its samples). Deterministic for the seed.
+// With `lattice`, the box's 3 × 3 × 3 lattice (its 8 corners, 12 edge midpoints, 6 face centres
+// and centre) comes first, each in as many orientations as there are random samples per lattice
+// point, at most 8 (the tilts drawn as above; without orientations, once): the extremes where the
+// information of a pose is largest, which uniform samples only approach (the nearest of 5000 to a
+// corner of a cube lies about a 14th of its side inside).
 struct CandidateOptions {
   Eigen::Vector3d box_min = Eigen::Vector3d::Constant(-0.12);  // m
   Eigen::Vector3d box_max = Eigen::Vector3d::Constant(0.12);   // m
-  int count = 5000;
+  int count = 5000;  // uniform samples (after the lattice)
+  bool lattice = false;
   bool orientations = false;
   double max_tilt_deg = 30.0;
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();

@@ -320,7 +320,9 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
   CandidateOptions co;
   co.count = eo.candidates;
   co.seed = eo.first_seed;
+  co.lattice = true;  // as plan-calibration --box and the planner's evidence
   const std::vector<PlanPose> candidates = SampleCandidates(co);
+  co.lattice = false;  // uniform poses below
   StabilityTask task = StabilityTask::OfBox(nominal, eo.region_lo, eo.region_hi, eo.region_samples);
   stability::SampledOptions so;
   so.gain = eo.gain;

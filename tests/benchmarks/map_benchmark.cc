@@ -233,6 +233,7 @@ BENCHMARK(BM_SampledKernelRow)->Arg(1)->Arg(2);
 // Counters: the boxes evaluated, the undecided and proved-stable fractions of the measure.
 void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
   state.counters["boxes"] = static_cast<double>(m.boxes);
+  state.counters["skipped"] = static_cast<double>(m.boxes_skipped);
   state.counters["undecided_fraction"] =
       m.measure[static_cast<int>(CellLabel::kUndecided)] / m.total_measure;
   state.counters["proved_stable_fraction"] =
@@ -271,7 +272,8 @@ void BM_CertifiedPlanarMap(benchmark::State& state) {
 }
 BENCHMARK(BM_CertifiedPlanarMap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_CertifiedRigVolume(benchmark::State& state) {
+// The certified rig volume's problem: the paper rig, drop4, 64 samples along x.
+MapProblem CertifiedRig() {
   MapProblem p;
   p.planar = false;
   p.estimate = testing::PaperRig();
@@ -279,6 +281,11 @@ void BM_CertifiedRigVolume(benchmark::State& state) {
   p.truth = geometry::ApplyPerturbation(p.estimate, "inward=8,left.pitch=1");
   p.projection = control::Reduction::kDrop4;
   p.x = GridAxis{-0.5, 0.6, 64};
+  return p;
+}
+
+void BM_CertifiedRigVolume(benchmark::State& state) {
+  MapProblem p = CertifiedRig();
   p.y = GridAxis{-0.4, 0.4, 64};
   p.z = GridAxis{-0.2, 0.2, 64};
   const CertifiedMap m = RunCertified(state, p);
@@ -286,6 +293,26 @@ void BM_CertifiedRigVolume(benchmark::State& state) {
   CertifiedCounters(state, m);
 }
 BENCHMARK(BM_CertifiedRigVolume)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A shortened BM_CertifiedRigVolume for profiling: the same grid steps and minimum cell, the
+// middle range(1) of the 64 samples along y and z (x whole), so each cell sees the same
+// subdivision as in the full volume: samples (64 − n) / 2 .. (64 + n) / 2 − 1 of y and z.
+void BM_CertifiedRigSlab(benchmark::State& state) {
+  MapProblem p = CertifiedRig();
+  const int n = static_cast<int>(state.range(1));
+  const GridAxis y{-0.4, 0.4, 64}, z{-0.2, 0.2, 64};
+  const int first = (64 - n) / 2;
+  p.y = GridAxis{y.Value(first), y.Value(first + n - 1), n};
+  p.z = GridAxis{z.Value(first), z.Value(first + n - 1), n};
+  const CertifiedMap m = RunCertified(state, p);
+  state.SetItemsProcessed(state.iterations() * p.x.n * p.y.n * p.z.n);
+  CertifiedCounters(state, m);
+}
+BENCHMARK(BM_CertifiedRigSlab)
+    ->Args({0, 16})
+    ->Args({1, 16})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace vergence::stability

@@ -495,6 +495,65 @@ TEST(CertifyMap, SampledRigProofsHoldOnADenseEigenvalueMap) {
   }
 }
 
+// The corner pre-test (CertifyOptions::corner_pretest) only skips interval evaluations: the
+// map with it evaluates a subset of the boxes of the map without it, so a cell keeps its
+// label or becomes undecided (never the opposite label), and no class gains measure.
+TEST(CertifyMap, TheCornerPretestOnlyLosesProofs) {
+  struct Case {
+    MapProblem p;
+    bool sampled;
+  };
+  std::vector<Case> cases;
+  for (bool sampled : {false, true}) {
+    MapProblem planar = PlanarProblemOf(15.0);
+    planar.x = GridAxis{-2.4, 2.4, 25};
+    planar.z = GridAxis{0.1, 4.2, 21};
+    cases.push_back({planar, sampled});
+    MapProblem rig;
+    rig.planar = false;
+    rig.estimate = testing::PaperRig();
+    rig.truth = geometry::ApplyPerturbation(rig.estimate, "inward=8,left.pitch=1");
+    rig.projection = control::Reduction::kDrop4;
+    rig.x = GridAxis{-0.5, 0.6, 12};
+    rig.y = GridAxis{-0.4, 0.4, 9};
+    rig.z = GridAxis{0, 0, 1};
+    cases.push_back({rig, sampled});
+    if (sampled) {  // a volume: 8 pieces a halving
+      rig.x = GridAxis{0, 0.4, 12};
+      rig.y = GridAxis{-0.04, 0.04, 3};
+      rig.z = GridAxis{-0.04, 0.04, 3};
+      cases.push_back({rig, sampled});
+    }
+  }
+  for (const Case& c : cases) {
+    CertifyOptions o;
+    o.sampled = c.sampled;
+    o.sampled_options.period = 0.063;
+    o.sampled_options.delay = 1;
+    o.sampled_options.gain = 1.0;
+    o.min_cell = c.p.x.Step() / (c.p.z.n > 1 && c.p.y.n > 1 ? 8 : 16);
+    o.threads = 2;
+    o.corner_pretest = false;
+    const CertifiedMap all = CertifyMap(c.p, o);
+    o.corner_pretest = true;
+    const CertifiedMap pre = CertifyMap(c.p, o);
+    const std::string what =
+        std::string(c.p.planar ? "planar" : "rig") + (c.sampled ? " sampled" : " continuous");
+    EXPECT_EQ(all.boxes_skipped, 0) << what;
+    EXPECT_GT(pre.boxes_skipped, 0) << what;
+    EXPECT_GT(pre.measure[static_cast<int>(CellLabel::kProvedStable)], 0) << what;
+    EXPECT_GT(pre.measure[static_cast<int>(CellLabel::kProvedUnstable)], 0) << what;
+    ASSERT_EQ(pre.label.size(), all.label.size());
+    for (size_t i = 0; i < pre.label.size(); ++i) {
+      if (pre.label[i] == static_cast<uint8_t>(CellLabel::kUndecided)) continue;
+      ASSERT_EQ(pre.label[i], all.label[i]) << what << " cell " << i;
+    }
+    for (int k = 1; k < kCellLabelCount; ++k) {
+      EXPECT_LE(pre.measure[k], all.measure[k] * (1 + 1e-12)) << what << " " << k;
+    }
+  }
+}
+
 // The servo simulator (ideal robot, fast mode) at the proved cells of a sampled certified
 // map: every point of a proved_stable cell converges, every point of a proved_unstable one
 // diverges or oscillates. Cameras 7.44 deg inward: gain 1 at T = 0.063 s, d = 1 is unstable

@@ -10,6 +10,7 @@
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/rig_kernel.h"
+#include "vergence/stability/sampled_kernel.h"
 #include "vergence/util/error.h"
 #include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
@@ -132,6 +133,10 @@ CellLabel Certifier::PlanarBox(const PlanarIntervalCalibration& truth, const Int
 }
 
 namespace {
+
+// Plain doubles for the point guesses (Certifier::PointGuess) through the same templates.
+inline Interval ToInterval(double v) { return Interval(v); }
+inline double Sqr(double v) { return v * v; }
 
 // Schur–Cohn step-down on the coefficients of the monic p (n low-order coefficients, affine
 // forms over the box): kProvedStable when every reflection coefficient is proved inside
@@ -276,6 +281,8 @@ template <class S>
 S Const(const Interval& v) {
   if constexpr (std::is_same_v<S, Interval>) {
     return v;
+  } else if constexpr (std::is_same_v<S, double>) {
+    return v.Mid();  // a guess (PointGuess)
   } else {
     return S::FromInterval(v);
   }
@@ -529,6 +536,35 @@ CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z
   return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_, arcs_);
 }
 
+namespace {
+// The point's class from its bounds in doubles (Decide's criteria, unproved).
+Certifier::Guess GuessOf(int dim, const Bounds<double>& b, const CertifyOptions& options) {
+  using G = Certifier::Guess;
+  if (b.invalid) return G::kBehind;
+  if (!b.valid || b.sign == 0) return G::kUndefined;
+  bool stable;
+  if (options.sampled) {
+    const SampledOptions& so = options.sampled_options;
+    const double mu_nu = b.mu * b.nu;
+    const double c1 = b.tr / b.mu;
+    const double c2 = (dim == 3 ? b.c2_num : b.det_num) / mu_nu;
+    const double c3 = dim == 3 ? b.det_num / (mu_nu * b.nu) : 0.0;
+    if (!std::isfinite(c1) || !std::isfinite(c2) || !std::isfinite(c3)) return G::kUndefined;
+    stable = SampledStableInvariants(dim, c1, c2, c3, so.period * so.gain, so.delay);
+  } else {
+    const double sign = b.sign;
+    stable = sign * b.tr_g.lo > 0 && b.det_cond.lo > 0 && (dim == 2 || sign * b.third.lo > 0);
+  }
+  return stable ? G::kStable : G::kUnstable;
+}
+}  // namespace
+
+Certifier::Guess Certifier::PointGuess(double x, double y, double z) const {
+  if (planar_) return GuessOf(2, PlanarBounds<double>(truth2_, est2_, x, z), options_);
+  const double r[3] = {x, y, z};
+  return GuessOf(3, RigBounds<double, double>(tP_, tc_, eP_, ec_, drop_, r), options_);
+}
+
 bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
                                       std::string* why) {
   using K = geometry::ParameterKind;
@@ -626,17 +662,34 @@ namespace {
 struct Accumulator {
   std::array<double, kCellLabelCount> measure{};
   int64_t boxes = 0;
+  int64_t skipped = 0;
   int max_depth = 0;
   double finest = std::numeric_limits<double>::infinity();
 };
 
+// The guesses at a box's corners: corner j is at the upper end of axis a where bit a of j
+// is set (an inactive axis has one value, so its corners repeat).
+using Corners = std::array<Certifier::Guess, 8>;
+
 // Labels the box (active axes: those of the grid with more than one sample), splitting it
 // while undecided and wider than min_cell; returns the box's label (undecided when its
-// pieces differ).
+// pieces differ). With `pretest`, a box whose corners are guessed differently is taken as
+// undecided without its interval evaluation: it holds points guessed in two classes, so
+// (unless a guess is wrong, which only costs a proof) no label is provable for it.
 CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool active[3],
-                 double min_cell, int depth, Accumulator* acc) {
+                 double min_cell, int depth, bool pretest, const Corners& corners,
+                 Accumulator* acc) {
   ++acc->boxes;
-  const CellLabel label = c.Box(box[0], box[1], box[2]);
+  bool straddles = false;
+  if (pretest) {
+    for (int j = 1; j < 8; ++j) straddles = straddles || corners[j] != corners[0];
+  }
+  CellLabel label = CellLabel::kUndecided;
+  if (straddles) {
+    ++acc->skipped;
+  } else {
+    label = c.Box(box[0], box[1], box[2]);
+  }
   double widest = 0, measure = 1;
   for (int a = 0; a < 3; ++a) {
     if (!active[a]) continue;
@@ -649,21 +702,52 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
     acc->finest = std::min(acc->finest, widest);
     return label;
   }
-  // Halve every active axis: 2, 4 or 8 pieces.
+  // Halve every active axis: 2, 4 or 8 pieces. The pieces' corners are the 3 × 3 × 3
+  // lattice of the box's ends and midpoints (1 value along an inactive axis).
   int axes[3], n = 0;
   for (int a = 0; a < 3; ++a) {
     if (active[a]) axes[n++] = a;
+  }
+  Certifier::Guess lattice[3][3][3] = {};
+  if (pretest) {
+    double v[3][3];
+    int count[3];
+    for (int a = 0; a < 3; ++a) {
+      v[a][0] = box[a].lo;
+      v[a][1] = box[a].Mid();
+      v[a][2] = box[a].hi;
+      count[a] = active[a] ? 3 : 1;
+    }
+    for (int i = 0; i < count[0]; ++i) {
+      for (int j = 0; j < count[1]; ++j) {
+        for (int k = 0; k < count[2]; ++k) {
+          const bool corner = i != 1 && j != 1 && k != 1;
+          lattice[i][j][k] = corner ? corners[(i / 2) | (j / 2) << 1 | (k / 2) << 2]
+                                    : c.PointGuess(v[0][i], v[1][j], v[2][k]);
+        }
+      }
+    }
   }
   bool first = true, same = true;
   CellLabel common = CellLabel::kUndecided;
   for (int piece = 0; piece < (1 << n); ++piece) {
     std::array<Interval, 3> sub = box;
+    int half[3] = {0, 0, 0};  // 1: the upper half along the axis
     for (int k = 0; k < n; ++k) {
       const Interval& b = box[axes[k]];
       const double mid = b.Mid();
-      sub[axes[k]] = (piece >> k) & 1 ? Interval(mid, b.hi) : Interval(b.lo, mid);
+      half[axes[k]] = (piece >> k) & 1;
+      sub[axes[k]] = half[axes[k]] ? Interval(mid, b.hi) : Interval(b.lo, mid);
     }
-    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, acc);
+    Corners sub_corners{};
+    if (pretest) {
+      for (int q = 0; q < 8; ++q) {
+        int at[3];
+        for (int a = 0; a < 3; ++a) at[a] = active[a] ? half[a] + ((q >> a) & 1) : 0;
+        sub_corners[q] = lattice[at[0]][at[1]][at[2]];
+      }
+    }
+    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, pretest, sub_corners, acc);
     if (first) common = l;
     same = same && l == common;
     first = false;
@@ -707,13 +791,28 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
   std::vector<Accumulator> per_row(ny * nz);
   Progress progress("certified map", n, options.progress);
   const auto start = std::chrono::steady_clock::now();
+  const bool pretest = options.corner_pretest;
   util::ParallelFor(ny * nz, out.threads_used, [&](int64_t b, int64_t e) {
+    // The guesses at the row's cell corners: edge i of x (the lower end of cell i, the upper
+    // end of the last cell for i = nx) for each of the 4 ends of y and z (bit 0: y's upper).
+    std::vector<std::array<Certifier::Guess, 4>> edges(pretest ? nx + 1 : 0);
     for (int64_t row = b; row < e; ++row) {
       const int64_t iy = row % ny, iz = row / ny;
       Accumulator& acc = per_row[row];
+      for (int64_t i = 0; i < static_cast<int64_t>(edges.size()); ++i) {
+        const double x = i < nx ? bx[i].lo : bx[nx - 1].hi;
+        for (int q = 0; q < 4; ++q) {
+          const double y = q & 1 ? by[iy].hi : by[iy].lo, z = q & 2 ? bz[iz].hi : bz[iz].lo;
+          edges[i][q] = certifier.PointGuess(x, y, z);
+        }
+      }
       for (int64_t ix = 0; ix < nx; ++ix) {
-        const CellLabel l =
-            Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0, &acc);
+        Corners corners{};
+        if (pretest) {
+          for (int q = 0; q < 8; ++q) corners[q] = edges[ix + (q & 1)][q >> 1];
+        }
+        const CellLabel l = Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0,
+                                   pretest, corners, &acc);
         out.label[row * nx + ix] = static_cast<uint8_t>(l);
       }
       progress.Add(nx);
@@ -725,6 +824,7 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
   for (const Accumulator& acc : per_row) {
     for (int k = 0; k < kCellLabelCount; ++k) out.measure[k] += acc.measure[k];
     out.boxes += acc.boxes;
+    out.boxes_skipped += acc.skipped;
     out.max_depth = std::max(out.max_depth, acc.max_depth);
     out.finest_cell = std::min(out.finest_cell, acc.finest);
   }

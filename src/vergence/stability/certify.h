@@ -66,6 +66,11 @@ struct CertifyOptions {
   SampledOptions sampled_options;
   int threads = 0;  // 0: all hardware threads
   bool progress = false;
+  // Before a box's interval evaluation, classify its corners in plain floating point
+  // (Certifier::PointGuess): a box whose corners are guessed differently is split (or, at the
+  // minimum cell, left undecided) without the evaluation. The guess only ever skips an attempt
+  // at a proof, so labels stay proofs; false evaluates every box (for tests).
+  bool corner_pretest = true;
   void Check() const;  // throws InputError
 };
 
@@ -75,6 +80,13 @@ class Certifier {
  public:
   Certifier(const MapProblem& problem, const CertifyOptions& options);
   CellLabel Box(const Interval& x, const Interval& y, const Interval& z) const;
+
+  // The point's class guessed in round-to-nearest doubles by the same formulas as Box (the
+  // true rig's geometry, the criterion at the point): no proof, and wrong where rounding
+  // matters (near a boundary or a singular point). CertifyMap uses it only to skip the
+  // interval evaluation of boxes that it guesses straddle a boundary.
+  enum class Guess : uint8_t { kUndefined = 0, kStable, kUnstable, kBehind };
+  Guess PointGuess(double x, double y, double z) const;
 
   // The planar problem with interval calibrations (certified margins): the true cameras'
   // angles and baseline may be intervals; the estimate is the problem's.
@@ -134,9 +146,10 @@ struct CertifiedMap {
   std::array<int64_t, kCellLabelCount> cells{};   // grid cells per label
   std::array<double, kCellLabelCount> measure{};  // proved pieces per class (undecided: rest)
   double total_measure = 0;                       // of all cells
-  int64_t boxes = 0;                              // boxes evaluated
-  int max_depth = 0;                              // deepest subdivision (halvings)
-  double finest_cell = 0;                         // widest side of the smallest piece (m)
+  int64_t boxes = 0;                              // boxes (pieces) labelled
+  int64_t boxes_skipped = 0;  // of those, left undecided by the corner pre-test unevaluated
+  int max_depth = 0;          // deepest subdivision (halvings)
+  double finest_cell = 0;     // widest side of the smallest piece (m)
   CertifyOptions options;
   double seconds = 0;
   int threads_used = 1;

@@ -667,6 +667,8 @@ struct Accumulator {
   double finest = std::numeric_limits<double>::infinity();
 };
 
+constexpr double kMinCellSlack = 1 + 1e-9;
+
 // The guesses at a box's corners: corner j is at the upper end of axis a where bit a of j
 // is set (an inactive axis has one value, so its corners repeat).
 using Corners = std::array<Certifier::Guess, 8>;
@@ -696,7 +698,9 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
     widest = std::max(widest, box[a].Width());
     measure *= box[a].Width();
   }
-  if (label != CellLabel::kUndecided || !(widest > min_cell) || min_cell <= 0) {
+  // A piece whose side is min_cell but for the rounding of the halvings' midpoints (a few
+  // ulps) is not halved again: min_cell = step / 8 means three halvings, not four.
+  if (label != CellLabel::kUndecided || !(widest > min_cell * kMinCellSlack) || min_cell <= 0) {
     acc->measure[static_cast<int>(label)] += measure;
     acc->max_depth = std::max(acc->max_depth, depth);
     acc->finest = std::min(acc->finest, widest);

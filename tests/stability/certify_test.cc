@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include "testing/rigs.h"
@@ -492,6 +493,54 @@ TEST(CertifyMap, SampledRigProofsHoldOnADenseEigenvalueMap) {
     const std::array<int64_t, 2> proved = ExpectSampledProofsHoldDensely(p, o, c.fine);
     EXPECT_GT(proved[0], 100) << c.perturb;
     EXPECT_GT(proved[1], 100) << c.perturb;
+  }
+}
+
+// The circle test's first-order forms of w^k = (z^d (z − 1))^k over each arc enclose w^k at
+// dense points of the arc (against std::complex; a slack of 1e-12 for its rounding).
+TEST(CircleArcs, FirstOrderFormsEncloseThePowersOnEachArc) {
+  for (int delay : {0, 1, 3}) {
+    const std::vector<Certifier::ArcPowers> arcs = CircleArcs(3, delay);
+    const int tree = (2 << kCircleArcDepth) - 1;
+    ASSERT_EQ(arcs.size(), static_cast<size_t>(kCircleArcStart * tree));
+    for (int s = 0; s < kCircleArcStart; ++s) {
+      std::vector<std::array<double, 2>> theta(tree);
+      theta[0] = {M_PI * s / kCircleArcStart, M_PI * (s + 1) / kCircleArcStart};
+      for (int j = 0; j < tree; ++j) {
+        const double lo = theta[j][0], hi = theta[j][1], mid = 0.5 * lo + 0.5 * hi;
+        if (2 * j + 2 < tree) {
+          theta[2 * j + 1] = {lo, mid};
+          theta[2 * j + 2] = {mid, hi};
+        }
+        if (j % 37 != 0 && 2 * j + 2 < tree) continue;  // the deepest arcs and a sample
+        const double h = std::max(mid - lo, hi - mid);
+        const Certifier::ArcPowers& a = arcs[static_cast<size_t>(s) * tree + j];
+        for (int i = 0; i <= 20; ++i) {
+          const double t = lo + (hi - lo) * i / 20, u = (t - mid) / h;
+          const std::complex<double> z = std::polar(1.0, t);
+          const std::complex<double> w = std::pow(z, delay) * (z - 1.0);
+          std::complex<double> wk = 1.0;
+          for (int k = 1; k <= 3; ++k) {
+            wk *= w;
+            const double slack = a.rem[k - 1] + 1e-12;
+            const double re_lo =
+                a.re[k - 1].lo + std::min(u * a.d_re[k - 1].lo, u * a.d_re[k - 1].hi);
+            const double re_hi =
+                a.re[k - 1].hi + std::max(u * a.d_re[k - 1].lo, u * a.d_re[k - 1].hi);
+            const double im_lo =
+                a.im[k - 1].lo + std::min(u * a.d_im[k - 1].lo, u * a.d_im[k - 1].hi);
+            const double im_hi =
+                a.im[k - 1].hi + std::max(u * a.d_im[k - 1].lo, u * a.d_im[k - 1].hi);
+            ASSERT_GE(wk.real(), re_lo - slack) << delay << " " << s << " " << j << " " << k;
+            ASSERT_LE(wk.real(), re_hi + slack) << delay << " " << s << " " << j << " " << k;
+            ASSERT_GE(wk.imag(), im_lo - slack) << delay << " " << s << " " << j << " " << k;
+            ASSERT_LE(wk.imag(), im_hi + slack) << delay << " " << s << " " << j << " " << k;
+          }
+          // The remainder is second order in the arc's width: small on the deepest arcs.
+          if (2 * j + 2 >= tree) EXPECT_LT(a.rem[2], 1e-3) << delay << " " << s << " " << j;
+        }
+      }
+    }
   }
 }
 

@@ -77,17 +77,13 @@ Certifier::Frames2 Certifier::FramesOf(const PlanarIntervalCalibration& c) {
   return f;
 }
 
-namespace {
-std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d);  // the circle test's arcs
-}  // namespace
-
 Certifier::Certifier(const MapProblem& problem, const CertifyOptions& options)
     : planar_(problem.planar), options_(options) {
   options_.Check();
   std::string why;
   const bool can = CanCertify(problem, &why);  // before `why` is read
   Require(can, why);
-  if (options_.sampled) arcs_ = MakeArcPowers(planar_ ? 2 : 3, options_.sampled_options.delay);
+  if (options_.sampled) arcs_ = CircleArcs(planar_ ? 2 : 3, options_.sampled_options.delay);
   if (planar_) {
     const PlanarCalibration& t = problem.planar_problem.truth;
     const PlanarCalibration& e = problem.planar_problem.estimate;
@@ -158,15 +154,16 @@ CellLabel SchurAffine(std::vector<S> cur) {
   return CellLabel::kProvedStable;
 }
 
-// The arcs of the unit-circle test (Certifier::ArcPowers): kArcStart arcs of θ ∈ [0, π] to
-// start, each a complete binary tree of halvings kArcDepth deep, in heap order (node j's
-// halves are 2j + 1 and 2j + 2).
-constexpr int kArcStart = 8, kArcDepth = 8;
+// The arcs of the unit-circle test (CircleArcs).
+constexpr int kArcStart = kCircleArcStart, kArcDepth = kCircleArcDepth;
 constexpr int kArcTreeNodes = (2 << kArcDepth) - 1;
 
-// w = z^d (z − 1) and its powers over each arc: on z = e^{iθ}, w = 2 sin(θ/2) e^{iφ} with
-// φ = (d + ½) θ + π/2, so w^k = (2 sin(θ/2))^k (cos kφ + i sin kφ), enclosed from θ's interval.
-std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d) {
+}  // namespace
+
+// w = z^d (z − 1) and its powers over each arc, in the first-order form of ArcPowers: on
+// z = e^{iθ}, w^k = (e^{i(d+1)θ} − e^{idθ})^k = Σ_j C(k, j) (−1)^(k−j) e^{i f_j θ} with
+// f_j = d k + j, and e^{i f (θm + h s)} = e^{i f θm} (1 + i f h s + R), |R| <= (f h)² / 2.
+std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
   const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
   std::vector<Certifier::ArcPowers> arcs(static_cast<size_t>(kArcStart) * kArcTreeNodes);
   std::vector<Interval> theta(kArcTreeNodes);
@@ -181,31 +178,74 @@ std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d) {
         theta[2 * j + 1] = Interval(t.lo, mid);
         theta[2 * j + 2] = Interval(mid, t.hi);
       }
-      const Interval rho = Interval(2.0) * Sin(t * Interval(0.5));
-      Interval rho_k(1.0);
+      // Every θ of the arc is θm + h s with |s| <= 1.
+      const double mid = t.Mid();
+      const Interval h(NextUp(NextUp(std::max(mid - t.lo, t.hi - mid))));
       Certifier::ArcPowers& a = arcs[static_cast<size_t>(s) * kArcTreeNodes + j];
       for (int k = 1; k <= dim; ++k) {
-        rho_k = rho_k * rho;
-        const Interval phi_k = Interval(k * (d + 0.5)) * t + Interval(0.5 * k) * pi;
-        a.re[k - 1] = rho_k * Cos(phi_k);
-        a.im[k - 1] = rho_k * Sin(phi_k);
+        Interval re(0.0), im(0.0), d_re(0.0), d_im(0.0), curvature(0.0);
+        double binomial = 1;  // C(k, i), exact
+        for (int i = 0; i <= k; ++i) {
+          const Interval c(((k - i) % 2 ? -1.0 : 1.0) * binomial);
+          const Interval f(static_cast<double>(d * k + i));
+          const Interval phase = f * Interval(mid);
+          const Interval co = Cos(phase), si = Sin(phase);
+          re += c * co;
+          im += c * si;
+          d_re -= c * f * si;
+          d_im += c * f * co;
+          curvature += Interval(std::abs(c.lo)) * f * f;
+          binomial = binomial * (k - i) / (i + 1);
+        }
+        a.re[k - 1] = re;
+        a.im[k - 1] = im;
+        a.d_re[k - 1] = d_re * h;
+        a.d_im[k - 1] = d_im * h;
+        a.rem[k - 1] = (Interval(0.5) * curvature * Sqr(h)).hi;
       }
     }
   }
   return arcs;
 }
 
+namespace {
+
+// One of w^k's parts over an arc (ArcPowers) as an affine form whose last symbol is the arc's s.
+template <int M>
+Affine<M> ArcForm(const Interval& value, const Interval& slope, double rem) {
+  Affine<M> o = Affine<M>::FromInterval(value);
+  o.g[M - 1] = slope.Mid();
+  const double slope_rad = NextUp(NextUp(std::max(o.g[M - 1] - slope.lo, slope.hi - o.g[M - 1])));
+  o.err = internal::UpSum(o.err + slope_rad + rem);
+  return o;
+}
+
+// The form over the box's symbols with one more (the arc's s) that it does not depend on.
+template <int N>
+Affine<N + 1> Lift(const Affine<N>& a) {
+  Affine<N + 1> o;
+  o.c = a.c;
+  for (int k = 0; k < N; ++k) o.g[k] = a.g[k];
+  o.err = a.err;
+  return o;
+}
+
 // True when w³ + A w² + B w + C (dim 3; w² + A w + B for dim 2), w = z^d (z − 1), has no zero
 // on the unit circle for any coefficients the affine forms A, B, C take together (the box's
 // points share the forms' symbols, so the correlation between the coefficients is kept): the
 // arcs of θ ∈ [0, π] (the coefficients are real, so the lower half mirrors it) are descended
-// until the polynomial's enclosure over each excludes 0, its real or imaginary part or its
-// component along the box centre's value; an arc that needs more than kArcDepth halvings
-// leaves the box to be split instead.
-template <class S>
-bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, const S& A,
-                        const S& B, const S& C) {
-  const S coef[3] = {dim == 3 ? C : B, dim == 3 ? B : A, A};  // of w⁰, w¹, w² (w^dim: 1)
+// until the polynomial's enclosure over each excludes 0. Over an arc the polynomial is an
+// affine form in the box's symbols and the arc's s (ArcPowers' first-order form, so the
+// enclosure's width beyond the coefficients' spread shrinks with the square of the arc's); 0
+// is excluded by its real or imaginary part, its component along the centre's value, or its
+// component across the centre's slope in s (where the first-order term cancels). An arc that
+// needs more than kArcDepth halvings leaves the box to be split instead.
+template <int N>
+bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, const Affine<N>& A,
+                        const Affine<N>& B, const Affine<N>& C) {
+  using T = Affine<N + 1>;
+  // Of w⁰, w¹, w² (w^dim: 1).
+  const T coef[3] = {Lift(dim == 3 ? C : B), Lift(dim == 3 ? B : A), Lift(A)};
   int stack[kArcDepth + 2];
   for (int s = 0; s < kArcStart; ++s) {
     const Certifier::ArcPowers* tree = &arcs[static_cast<size_t>(s) * kArcTreeNodes];
@@ -214,16 +254,19 @@ bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, 
     while (top > 0) {
       const int j = stack[--top];
       const Certifier::ArcPowers& w = tree[j];
-      S re = S::FromInterval(w.re[dim - 1]) + coef[0];
-      S im = S::FromInterval(w.im[dim - 1]);
+      const int n = dim - 1;
+      T re = ArcForm<N + 1>(w.re[n], w.d_re[n], w.rem[n]) + coef[0];
+      T im = ArcForm<N + 1>(w.im[n], w.d_im[n], w.rem[n]);
       for (int k = 1; k < dim; ++k) {
-        re += coef[k] * S::FromInterval(w.re[k - 1]);
-        im += coef[k] * S::FromInterval(w.im[k - 1]);
+        re += coef[k] * ArcForm<N + 1>(w.re[k - 1], w.d_re[k - 1], w.rem[k - 1]);
+        im += coef[k] * ArcForm<N + 1>(w.im[k - 1], w.d_im[k - 1], w.rem[k - 1]);
       }
       const Interval re_i = ToInterval(re), im_i = ToInterval(im);
       if (!re_i.ContainsZero() || !im_i.ContainsZero()) continue;
-      // Re(conj(p_c) p) for the form's centre value p_c: 0 only where p is.
-      if (!ToInterval(re * S(re.c) + im * S(im.c)).ContainsZero()) continue;
+      // Re(conj(u) p) for a fixed direction u is 0 where p is: u = the centre value p_c, and
+      // u = i times the centre's slope in s.
+      if (!ToInterval(re * T(re.c) + im * T(im.c)).ContainsZero()) continue;
+      if (!ToInterval(im * T(re.g[N]) - re * T(im.g[N])).ContainsZero()) continue;
       if (2 * j + 2 >= kArcTreeNodes) return false;
       stack[top++] = 2 * j + 2;
       stack[top++] = 2 * j + 1;

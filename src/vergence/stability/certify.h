@@ -112,10 +112,14 @@ class Certifier {
   struct Frames2 {
     Interval cx[2], ax[2], az[2], bx[2], bz[2];
   };
-  // The sampled loop's w = z^d (z − 1) and its powers w², w³ enclosed over an arc of the
-  // unit circle (the real and imaginary parts), for the test that no root lies on it.
+  // The sampled loop's w = z^d (z − 1) and its powers w^k (k = 1, 2, 3) over an arc
+  // θ = θm + h s, s ∈ [−1, 1], of the unit circle, for the test that no root lies on it, in a
+  // first-order form in s: w^k ∈ (re[k−1] + s d_re[k−1] ± rem[k−1]) + i (im + s d_im ± rem),
+  // re, im the value at θm, d_re, d_im h times the derivative there, rem the second-order
+  // remainder's bound.
   struct ArcPowers {
-    Interval re[3], im[3];
+    Interval re[3], im[3], d_re[3], d_im[3];
+    double rem[3];
   };
 
  private:
@@ -131,6 +135,14 @@ class Certifier {
   double est_R_[2][9], est_c_[2][3], k_map_[2][9];  // the estimate's cameras, K̂⁻¹K̂
   std::vector<ArcPowers> arcs_;                     // sampled: the circle test's arcs
 };
+
+// The circle test's arcs (Certifier::ArcPowers) for M of size dim and the loop's delay:
+// kCircleArcStart arcs of θ ∈ [0, π] (arc s spans [sπ, (s + 1)π] / kCircleArcStart), each
+// a complete binary tree of halvings kCircleArcDepth deep in heap order (node j's halves are
+// 2j + 1 and 2j + 2), tree after tree. Node [lo, hi] has θm = the double 0.5 lo + 0.5 hi and
+// h >= the distance from θm to either end.
+inline constexpr int kCircleArcStart = 8, kCircleArcDepth = 8;
+std::vector<Certifier::ArcPowers> CircleArcs(int dim, int delay);
 
 // Whether a problem can be certified (planar, or a rig with a drop-row reduction); the
 // message says why not.

@@ -716,9 +716,9 @@ constexpr double kMinCellSlack = 1 + 1e-9;
 // is set (an inactive axis has one value, so its corners repeat).
 using Corners = std::array<Certifier::Guess, 8>;
 
-// Labels the box (active axes: those of the grid with more than one sample), splitting it
-// while undecided and wider than min_cell; returns the box's label (undecided when its
-// pieces differ). With `pretest`, a box whose corners are guessed differently is taken as
+// Labels the box (active axes: those of the grid with more than one sample), halving it
+// along its widest side while undecided and wider than min_cell; returns the box's label (undecided
+// when its pieces differ). With `pretest`, a box whose corners are guessed differently is taken as
 // undecided without its interval evaluation: it holds points guessed in two classes, so
 // (unless a guess is wrong, which only costs a proof) no label is provable for it.
 CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool active[3],
@@ -742,32 +742,41 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
     measure *= box[a].Width();
   }
   // A piece whose side is min_cell but for the rounding of the halvings' midpoints (a few
-  // ulps) is not halved again: min_cell = step / 8 means three halvings, not four.
+  // ulps) is not halved again: min_cell = step / 8 halves a side three times, not four.
   if (label != CellLabel::kUndecided || !(widest > min_cell * kMinCellSlack) || min_cell <= 0) {
     acc->measure[static_cast<int>(label)] += measure;
     acc->max_depth = std::max(acc->max_depth, depth);
     acc->finest = std::min(acc->finest, widest);
     return label;
   }
-  // Halve every active axis: 2, 4 or 8 pieces. The pieces' corners are the 3 × 3 × 3
-  // lattice of the box's ends and midpoints (1 value along an inactive axis).
+  // Halve the widest side (the first of equal ones): a flat box is not cut along its short
+  // sides, where the bounds vary least, and a piece that one halving decides is not cut into
+  // four or eight. The pieces' corners are in the 3 × 3 × 3 lattice of the box's ends and
+  // midpoints (only the ends along an axis that is not halved, 1 value along an inactive axis).
   int axes[3], n = 0;
+  bool split[3];
+  int wide = -1;
   for (int a = 0; a < 3; ++a) {
-    if (active[a]) axes[n++] = a;
+    if (active[a] && (wide < 0 || box[a].Width() > box[wide].Width())) wide = a;
+  }
+  for (int a = 0; a < 3; ++a) {
+    split[a] = a == wide;
+    if (split[a]) axes[n++] = a;
   }
   Certifier::Guess lattice[3][3][3] = {};
   if (pretest) {
     double v[3][3];
-    int count[3];
+    int last[3], step[3];
     for (int a = 0; a < 3; ++a) {
       v[a][0] = box[a].lo;
       v[a][1] = box[a].Mid();
       v[a][2] = box[a].hi;
-      count[a] = active[a] ? 3 : 1;
+      last[a] = active[a] ? 2 : 0;
+      step[a] = split[a] ? 1 : 2;
     }
-    for (int i = 0; i < count[0]; ++i) {
-      for (int j = 0; j < count[1]; ++j) {
-        for (int k = 0; k < count[2]; ++k) {
+    for (int i = 0; i <= last[0]; i += step[0]) {
+      for (int j = 0; j <= last[1]; j += step[1]) {
+        for (int k = 0; k <= last[2]; k += step[2]) {
           const bool corner = i != 1 && j != 1 && k != 1;
           lattice[i][j][k] = corner ? corners[(i / 2) | (j / 2) << 1 | (k / 2) << 2]
                                     : c.PointGuess(v[0][i], v[1][j], v[2][k]);
@@ -790,7 +799,10 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
     if (pretest) {
       for (int q = 0; q < 8; ++q) {
         int at[3];
-        for (int a = 0; a < 3; ++a) at[a] = active[a] ? half[a] + ((q >> a) & 1) : 0;
+        for (int a = 0; a < 3; ++a) {
+          const int bit = (q >> a) & 1;
+          at[a] = split[a] ? half[a] + bit : active[a] ? 2 * bit : 0;
+        }
         sub_corners[q] = lattice[at[0]][at[1]][at[2]];
       }
     }

@@ -14,10 +14,12 @@
 //   invalid          every point lies behind (or in the focal plane of) a true camera;
 //   undecided        none of these could be proved (a bound straddles zero, a division by an
 //                    interval containing 0, a cell touching a singular point).
-// An undecided cell is split in halves along each of its axes, recursively, while its
-// widest side exceeds the minimum cell size; the grid cell keeps a label only when every
-// piece has it, and the measures (area, volume) of the pieces proved in each class are
-// summed over the map.
+// An undecided cell is split in halves along its widest side, recursively, while that side
+// exceeds the minimum cell size; the grid cell keeps a label only when every piece has it,
+// and the measures (area, volume) of the pieces proved in each class are summed over the
+// map. Before a piece's bounds are evaluated its corners are classified in plain floating
+// point (Certifier::PointGuess); a piece whose corners are guessed differently is split
+// without the evaluation (the guess never labels anything).
 //
 // The bounds avoid the divisions of the float kernels: with row scalings by the (positive)
 // depths, the closed loop of a drop-row reduction (and of the planar problem) is
@@ -160,7 +162,7 @@ struct CertifiedMap {
   double total_measure = 0;                       // of all cells
   int64_t boxes = 0;                              // boxes (pieces) labelled
   int64_t boxes_skipped = 0;  // of those, left undecided by the corner pre-test unevaluated
-  int max_depth = 0;          // deepest subdivision (halvings)
+  int max_depth = 0;          // deepest subdivision (halvings of one side each)
   double finest_cell = 0;     // widest side of the smallest piece (m)
   CertifyOptions options;
   double seconds = 0;

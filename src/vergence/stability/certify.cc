@@ -163,6 +163,13 @@ constexpr int kArcTreeNodes = (2 << kArcDepth) - 1;
 // w = z^d (z − 1) and its powers over each arc, in the first-order form of ArcPowers: on
 // z = e^{iθ}, w^k = (e^{i(d+1)θ} − e^{idθ})^k = Σ_j C(k, j) (−1)^(k−j) e^{i f_j θ} with
 // f_j = d k + j, and e^{i f (θm + h s)} = e^{i f θm} (1 + i f h s + R), |R| <= (f h)² / 2.
+namespace {
+// An upper bound of the distance from mid (a double inside v) to either end of v.
+double Radius(const Interval& v, double mid) {
+  return NextUp(NextUp(std::max(mid - v.lo, v.hi - mid)));
+}
+}  // namespace
+
 std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
   const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
   std::vector<Certifier::ArcPowers> arcs(static_cast<size_t>(kArcStart) * kArcTreeNodes);
@@ -202,6 +209,14 @@ std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
         a.d_re[k - 1] = d_re * h;
         a.d_im[k - 1] = d_im * h;
         a.rem[k - 1] = (Interval(0.5) * curvature * Sqr(h)).hi;
+        const Interval* value[2] = {&a.re[k - 1], &a.im[k - 1]};
+        const Interval* slope[2] = {&a.d_re[k - 1], &a.d_im[k - 1]};
+        for (int part = 0; part < 2; ++part) {
+          double* f = a.form[part][k - 1];
+          const double rad = Radius(*value[part], f[0] = value[part]->Mid());
+          const double slope_rad = Radius(*slope[part], f[1] = slope[part]->Mid());
+          f[2] = internal::UpSum(rad + slope_rad + a.rem[k - 1]);
+        }
       }
     }
   }
@@ -210,13 +225,35 @@ std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
 
 namespace {
 
-// One of w^k's parts over an arc (ArcPowers) as an affine form whose last symbol is the arc's s.
+// One of w^k's parts over an arc (ArcPowers::form) as an affine form whose last symbol is the
+// arc's s.
 template <int M>
-Affine<M> ArcForm(const Interval& value, const Interval& slope, double rem) {
-  Affine<M> o = Affine<M>::FromInterval(value);
-  o.g[M - 1] = slope.Mid();
-  const double slope_rad = NextUp(NextUp(std::max(o.g[M - 1] - slope.lo, slope.hi - o.g[M - 1])));
-  o.err = internal::UpSum(o.err + slope_rad + rem);
+Affine<M> ArcForm(const double form[3]) {
+  Affine<M> o(form[0]);
+  o.g[M - 1] = form[1];
+  o.err = form[2];
+  return o;
+}
+
+// a (over the box's N symbols) times an arc form c + g s ± e (s the last of N + 1 symbols):
+// operator* for the two forms, with the terms of their symbols that are 0 left out.
+template <int N>
+inline Affine<N + 1> TimesArcForm(const Affine<N>& a, const double form[3]) {
+  const double bc = form[0], bg = form[1], be = form[2];
+  Affine<N + 1> o;
+  o.c = a.c * bc;
+  double rounding = std::abs(o.c), ra = a.err;
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = a.g[k] * bc;
+    rounding += std::abs(o.g[k]);
+    ra += std::abs(a.g[k]);
+  }
+  o.g[N] = a.c * bg;
+  rounding += std::abs(o.g[N]);
+  // |a.c| e + |c| a.err + (Σ|a.g| + a.err)(|g| + e), each product rounded up.
+  const double e = NextUp(std::abs(a.c) * be) + NextUp(std::abs(bc) * a.err) +
+                   NextUp(internal::UpSum(ra) * NextUp(std::abs(bg) + be));
+  o.err = internal::UpSum(e + internal::kAffineRel * rounding);
   return o;
 }
 
@@ -245,7 +282,8 @@ bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, 
                         const Affine<N>& B, const Affine<N>& C) {
   using T = Affine<N + 1>;
   // Of w⁰, w¹, w² (w^dim: 1).
-  const T coef[3] = {Lift(dim == 3 ? C : B), Lift(dim == 3 ? B : A), Lift(A)};
+  const Affine<N>* coef[3] = {dim == 3 ? &C : &B, dim == 3 ? &B : &A, &A};
+  const T coef0 = Lift(*coef[0]);
   int stack[kArcDepth + 2];
   for (int s = 0; s < kArcStart; ++s) {
     const Certifier::ArcPowers* tree = &arcs[static_cast<size_t>(s) * kArcTreeNodes];
@@ -255,11 +293,11 @@ bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, 
       const int j = stack[--top];
       const Certifier::ArcPowers& w = tree[j];
       const int n = dim - 1;
-      T re = ArcForm<N + 1>(w.re[n], w.d_re[n], w.rem[n]) + coef[0];
-      T im = ArcForm<N + 1>(w.im[n], w.d_im[n], w.rem[n]);
+      T re = ArcForm<N + 1>(w.form[0][n]) + coef0;
+      T im = ArcForm<N + 1>(w.form[1][n]);
       for (int k = 1; k < dim; ++k) {
-        re += coef[k] * ArcForm<N + 1>(w.re[k - 1], w.d_re[k - 1], w.rem[k - 1]);
-        im += coef[k] * ArcForm<N + 1>(w.im[k - 1], w.d_im[k - 1], w.rem[k - 1]);
+        re += TimesArcForm(*coef[k], w.form[0][k - 1]);
+        im += TimesArcForm(*coef[k], w.form[1][k - 1]);
       }
       const Interval re_i = ToInterval(re), im_i = ToInterval(im);
       if (!re_i.ContainsZero() || !im_i.ContainsZero()) continue;

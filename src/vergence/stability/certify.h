@@ -122,6 +122,9 @@ class Certifier {
   struct ArcPowers {
     Interval re[3], im[3], d_re[3], d_im[3];
     double rem[3];
+    // The same as affine forms in s, form[0][k − 1] for the real part of w^k and form[1] for
+    // the imaginary part: {c, g, e} for c + g s + [−e, e].
+    double form[2][3][3];
   };
 
  private:

@@ -138,7 +138,7 @@ stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
       if (axis->n > 1) step = std::min(step, axis->Step());
       axes += axis->n > 1;
     }
-    // A volume's box halves into 8 pieces a level: 3 levels there, 5 in a plane.
+    // The finest step over 8 in a volume, over 32 in a plane (3 and 5 halvings of that side).
     o.min_cell = std::isfinite(step) ? step / (axes == 3 ? 8 : 32) : 0.0;
   } else {
     Require(std::isfinite(a.certify_min_cell) && a.certify_min_cell >= 0,

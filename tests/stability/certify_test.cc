@@ -342,7 +342,7 @@ TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
     p.y = c.y;
     p.z = c.z;
     CertifyOptions o;
-    o.min_cell = c.x.Step() / (c.z.n > 1 ? 8 : 32);  // a volume halves into 8 pieces a level
+    o.min_cell = c.x.Step() / (c.z.n > 1 ? 8 : 32);  // 3 halvings of a side in a volume
     o.threads = 2;
     const CertifiedMap cert = CertifyMap(p, o);
     EXPECT_GT(cert.cells[static_cast<int>(CellLabel::kProvedStable)], 0) << c.perturb;
@@ -567,7 +567,7 @@ TEST(CertifyMap, TheCornerPretestOnlyLosesProofs) {
     rig.y = GridAxis{-0.4, 0.4, 9};
     rig.z = GridAxis{0, 0, 1};
     cases.push_back({rig, sampled});
-    if (sampled) {  // a volume: 8 pieces a halving
+    if (sampled) {  // a volume
       rig.x = GridAxis{0, 0.4, 12};
       rig.y = GridAxis{-0.04, 0.04, 3};
       rig.z = GridAxis{-0.04, 0.04, 3};

@@ -10,6 +10,7 @@
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/rig_kernel.h"
+#include "vergence/stability/sampled_kernel.h"
 #include "vergence/util/error.h"
 #include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
@@ -76,17 +77,13 @@ Certifier::Frames2 Certifier::FramesOf(const PlanarIntervalCalibration& c) {
   return f;
 }
 
-namespace {
-std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d);  // the circle test's arcs
-}  // namespace
-
 Certifier::Certifier(const MapProblem& problem, const CertifyOptions& options)
     : planar_(problem.planar), options_(options) {
   options_.Check();
   std::string why;
   const bool can = CanCertify(problem, &why);  // before `why` is read
   Require(can, why);
-  if (options_.sampled) arcs_ = MakeArcPowers(planar_ ? 2 : 3, options_.sampled_options.delay);
+  if (options_.sampled) arcs_ = CircleArcs(planar_ ? 2 : 3, options_.sampled_options.delay);
   if (planar_) {
     const PlanarCalibration& t = problem.planar_problem.truth;
     const PlanarCalibration& e = problem.planar_problem.estimate;
@@ -133,6 +130,10 @@ CellLabel Certifier::PlanarBox(const PlanarIntervalCalibration& truth, const Int
 
 namespace {
 
+// Plain doubles for the point guesses (Certifier::PointGuess) through the same templates.
+inline Interval ToInterval(double v) { return Interval(v); }
+inline double Sqr(double v) { return v * v; }
+
 // Schur–Cohn step-down on the coefficients of the monic p (n low-order coefficients, affine
 // forms over the box): kProvedStable when every reflection coefficient is proved inside
 // (−1, 1), kProvedUnstable when one is proved outside after all earlier ones were proved
@@ -153,15 +154,23 @@ CellLabel SchurAffine(std::vector<S> cur) {
   return CellLabel::kProvedStable;
 }
 
-// The arcs of the unit-circle test (Certifier::ArcPowers): kArcStart arcs of θ ∈ [0, π] to
-// start, each a complete binary tree of halvings kArcDepth deep, in heap order (node j's
-// halves are 2j + 1 and 2j + 2).
-constexpr int kArcStart = 8, kArcDepth = 8;
+// The arcs of the unit-circle test (CircleArcs).
+constexpr int kArcStart = kCircleArcStart, kArcDepth = kCircleArcDepth;
 constexpr int kArcTreeNodes = (2 << kArcDepth) - 1;
 
-// w = z^d (z − 1) and its powers over each arc: on z = e^{iθ}, w = 2 sin(θ/2) e^{iφ} with
-// φ = (d + ½) θ + π/2, so w^k = (2 sin(θ/2))^k (cos kφ + i sin kφ), enclosed from θ's interval.
-std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d) {
+}  // namespace
+
+// w = z^d (z − 1) and its powers over each arc, in the first-order form of ArcPowers: on
+// z = e^{iθ}, w^k = (e^{i(d+1)θ} − e^{idθ})^k = Σ_j C(k, j) (−1)^(k−j) e^{i f_j θ} with
+// f_j = d k + j, and e^{i f (θm + h s)} = e^{i f θm} (1 + i f h s + R), |R| <= (f h)² / 2.
+namespace {
+// An upper bound of the distance from mid (a double inside v) to either end of v.
+double Radius(const Interval& v, double mid) {
+  return NextUp(NextUp(std::max(mid - v.lo, v.hi - mid)));
+}
+}  // namespace
+
+std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
   const Interval pi(3.141592653589793, 3.1415926535897936);  // encloses π
   std::vector<Certifier::ArcPowers> arcs(static_cast<size_t>(kArcStart) * kArcTreeNodes);
   std::vector<Interval> theta(kArcTreeNodes);
@@ -176,31 +185,105 @@ std::vector<Certifier::ArcPowers> MakeArcPowers(int dim, int d) {
         theta[2 * j + 1] = Interval(t.lo, mid);
         theta[2 * j + 2] = Interval(mid, t.hi);
       }
-      const Interval rho = Interval(2.0) * Sin(t * Interval(0.5));
-      Interval rho_k(1.0);
+      // Every θ of the arc is θm + h s with |s| <= 1.
+      const double mid = t.Mid();
+      const Interval h(NextUp(NextUp(std::max(mid - t.lo, t.hi - mid))));
       Certifier::ArcPowers& a = arcs[static_cast<size_t>(s) * kArcTreeNodes + j];
       for (int k = 1; k <= dim; ++k) {
-        rho_k = rho_k * rho;
-        const Interval phi_k = Interval(k * (d + 0.5)) * t + Interval(0.5 * k) * pi;
-        a.re[k - 1] = rho_k * Cos(phi_k);
-        a.im[k - 1] = rho_k * Sin(phi_k);
+        Interval re(0.0), im(0.0), d_re(0.0), d_im(0.0), curvature(0.0);
+        double binomial = 1;  // C(k, i), exact
+        for (int i = 0; i <= k; ++i) {
+          const Interval c(((k - i) % 2 ? -1.0 : 1.0) * binomial);
+          const Interval f(static_cast<double>(d * k + i));
+          const Interval phase = f * Interval(mid);
+          const Interval co = Cos(phase), si = Sin(phase);
+          re += c * co;
+          im += c * si;
+          d_re -= c * f * si;
+          d_im += c * f * co;
+          curvature += Interval(std::abs(c.lo)) * f * f;
+          binomial = binomial * (k - i) / (i + 1);
+        }
+        a.re[k - 1] = re;
+        a.im[k - 1] = im;
+        a.d_re[k - 1] = d_re * h;
+        a.d_im[k - 1] = d_im * h;
+        a.rem[k - 1] = (Interval(0.5) * curvature * Sqr(h)).hi;
+        const Interval* value[2] = {&a.re[k - 1], &a.im[k - 1]};
+        const Interval* slope[2] = {&a.d_re[k - 1], &a.d_im[k - 1]};
+        for (int part = 0; part < 2; ++part) {
+          double* f = a.form[part][k - 1];
+          const double rad = Radius(*value[part], f[0] = value[part]->Mid());
+          const double slope_rad = Radius(*slope[part], f[1] = slope[part]->Mid());
+          f[2] = internal::UpSum(rad + slope_rad + a.rem[k - 1]);
+        }
       }
     }
   }
   return arcs;
 }
 
+namespace {
+
+// One of w^k's parts over an arc (ArcPowers::form) as an affine form whose last symbol is the
+// arc's s.
+template <int M>
+Affine<M> ArcForm(const double form[3]) {
+  Affine<M> o(form[0]);
+  o.g[M - 1] = form[1];
+  o.err = form[2];
+  return o;
+}
+
+// a (over the box's N symbols) times an arc form c + g s ± e (s the last of N + 1 symbols):
+// operator* for the two forms, with the terms of their symbols that are 0 left out.
+template <int N>
+inline Affine<N + 1> TimesArcForm(const Affine<N>& a, const double form[3]) {
+  const double bc = form[0], bg = form[1], be = form[2];
+  Affine<N + 1> o;
+  o.c = a.c * bc;
+  double rounding = std::abs(o.c), ra = a.err;
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = a.g[k] * bc;
+    rounding += std::abs(o.g[k]);
+    ra += std::abs(a.g[k]);
+  }
+  o.g[N] = a.c * bg;
+  rounding += std::abs(o.g[N]);
+  // |a.c| e + |c| a.err + (Σ|a.g| + a.err)(|g| + e), each product rounded up.
+  const double e = NextUp(std::abs(a.c) * be) + NextUp(std::abs(bc) * a.err) +
+                   NextUp(internal::UpSum(ra) * NextUp(std::abs(bg) + be));
+  o.err = internal::UpSum(e + internal::kAffineRel * rounding);
+  return o;
+}
+
+// The form over the box's symbols with one more (the arc's s) that it does not depend on.
+template <int N>
+Affine<N + 1> Lift(const Affine<N>& a) {
+  Affine<N + 1> o;
+  o.c = a.c;
+  for (int k = 0; k < N; ++k) o.g[k] = a.g[k];
+  o.err = a.err;
+  return o;
+}
+
 // True when w³ + A w² + B w + C (dim 3; w² + A w + B for dim 2), w = z^d (z − 1), has no zero
 // on the unit circle for any coefficients the affine forms A, B, C take together (the box's
 // points share the forms' symbols, so the correlation between the coefficients is kept): the
 // arcs of θ ∈ [0, π] (the coefficients are real, so the lower half mirrors it) are descended
-// until the polynomial's enclosure over each excludes 0, its real or imaginary part or its
-// component along the box centre's value; an arc that needs more than kArcDepth halvings
-// leaves the box to be split instead.
-template <class S>
-bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, const S& A,
-                        const S& B, const S& C) {
-  const S coef[3] = {dim == 3 ? C : B, dim == 3 ? B : A, A};  // of w⁰, w¹, w² (w^dim: 1)
+// until the polynomial's enclosure over each excludes 0. Over an arc the polynomial is an
+// affine form in the box's symbols and the arc's s (ArcPowers' first-order form, so the
+// enclosure's width beyond the coefficients' spread shrinks with the square of the arc's); 0
+// is excluded by its real or imaginary part, its component along the centre's value, or its
+// component across the centre's slope in s (where the first-order term cancels). An arc that
+// needs more than kArcDepth halvings leaves the box to be split instead.
+template <int N>
+bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, const Affine<N>& A,
+                        const Affine<N>& B, const Affine<N>& C) {
+  using T = Affine<N + 1>;
+  // Of w⁰, w¹, w² (w^dim: 1).
+  const Affine<N>* coef[3] = {dim == 3 ? &C : &B, dim == 3 ? &B : &A, &A};
+  const T coef0 = Lift(*coef[0]);
   int stack[kArcDepth + 2];
   for (int s = 0; s < kArcStart; ++s) {
     const Certifier::ArcPowers* tree = &arcs[static_cast<size_t>(s) * kArcTreeNodes];
@@ -209,16 +292,19 @@ bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, 
     while (top > 0) {
       const int j = stack[--top];
       const Certifier::ArcPowers& w = tree[j];
-      S re = S::FromInterval(w.re[dim - 1]) + coef[0];
-      S im = S::FromInterval(w.im[dim - 1]);
+      const int n = dim - 1;
+      T re = ArcForm<N + 1>(w.form[0][n]) + coef0;
+      T im = ArcForm<N + 1>(w.form[1][n]);
       for (int k = 1; k < dim; ++k) {
-        re += coef[k] * S::FromInterval(w.re[k - 1]);
-        im += coef[k] * S::FromInterval(w.im[k - 1]);
+        re += TimesArcForm(*coef[k], w.form[0][k - 1]);
+        im += TimesArcForm(*coef[k], w.form[1][k - 1]);
       }
       const Interval re_i = ToInterval(re), im_i = ToInterval(im);
       if (!re_i.ContainsZero() || !im_i.ContainsZero()) continue;
-      // Re(conj(p_c) p) for the form's centre value p_c: 0 only where p is.
-      if (!ToInterval(re * S(re.c) + im * S(im.c)).ContainsZero()) continue;
+      // Re(conj(u) p) for a fixed direction u is 0 where p is: u = the centre value p_c, and
+      // u = i times the centre's slope in s.
+      if (!ToInterval(re * T(re.c) + im * T(im.c)).ContainsZero()) continue;
+      if (!ToInterval(im * T(re.g[N]) - re * T(im.g[N])).ContainsZero()) continue;
       if (2 * j + 2 >= kArcTreeNodes) return false;
       stack[top++] = 2 * j + 2;
       stack[top++] = 2 * j + 1;
@@ -276,6 +362,8 @@ template <class S>
 S Const(const Interval& v) {
   if constexpr (std::is_same_v<S, Interval>) {
     return v;
+  } else if constexpr (std::is_same_v<S, double>) {
+    return v.Mid();  // a guess (PointGuess)
   } else {
     return S::FromInterval(v);
   }
@@ -529,6 +617,35 @@ CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z
   return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_, arcs_);
 }
 
+namespace {
+// The point's class from its bounds in doubles (Decide's criteria, unproved).
+Certifier::Guess GuessOf(int dim, const Bounds<double>& b, const CertifyOptions& options) {
+  using G = Certifier::Guess;
+  if (b.invalid) return G::kBehind;
+  if (!b.valid || b.sign == 0) return G::kUndefined;
+  bool stable;
+  if (options.sampled) {
+    const SampledOptions& so = options.sampled_options;
+    const double mu_nu = b.mu * b.nu;
+    const double c1 = b.tr / b.mu;
+    const double c2 = (dim == 3 ? b.c2_num : b.det_num) / mu_nu;
+    const double c3 = dim == 3 ? b.det_num / (mu_nu * b.nu) : 0.0;
+    if (!std::isfinite(c1) || !std::isfinite(c2) || !std::isfinite(c3)) return G::kUndefined;
+    stable = SampledStableInvariants(dim, c1, c2, c3, so.period * so.gain, so.delay);
+  } else {
+    const double sign = b.sign;
+    stable = sign * b.tr_g.lo > 0 && b.det_cond.lo > 0 && (dim == 2 || sign * b.third.lo > 0);
+  }
+  return stable ? G::kStable : G::kUnstable;
+}
+}  // namespace
+
+Certifier::Guess Certifier::PointGuess(double x, double y, double z) const {
+  if (planar_) return GuessOf(2, PlanarBounds<double>(truth2_, est2_, x, z), options_);
+  const double r[3] = {x, y, z};
+  return GuessOf(3, RigBounds<double, double>(tP_, tc_, eP_, ec_, drop_, r), options_);
+}
+
 bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
                                       std::string* why) {
   using K = geometry::ParameterKind;
@@ -626,44 +743,108 @@ namespace {
 struct Accumulator {
   std::array<double, kCellLabelCount> measure{};
   int64_t boxes = 0;
+  int64_t skipped = 0;
   int max_depth = 0;
   double finest = std::numeric_limits<double>::infinity();
 };
 
-// Labels the box (active axes: those of the grid with more than one sample), splitting it
-// while undecided and wider than min_cell; returns the box's label (undecided when its
-// pieces differ).
+constexpr double kMinCellSlack = 1 + 1e-9;
+
+// The guesses at a box's corners: corner j is at the upper end of axis a where bit a of j
+// is set (an inactive axis has one value, so its corners repeat).
+using Corners = std::array<Certifier::Guess, 8>;
+
+// Labels the box (active axes: those of the grid with more than one sample), halving it
+// along its widest side while undecided and wider than min_cell; returns the box's label (undecided
+// when its pieces differ). With `pretest`, a box whose corners are guessed differently is taken as
+// undecided without its interval evaluation: it holds points guessed in two classes, so
+// (unless a guess is wrong, which only costs a proof) no label is provable for it.
 CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool active[3],
-                 double min_cell, int depth, Accumulator* acc) {
+                 double min_cell, int depth, bool pretest, const Corners& corners,
+                 Accumulator* acc) {
   ++acc->boxes;
-  const CellLabel label = c.Box(box[0], box[1], box[2]);
+  bool straddles = false;
+  if (pretest) {
+    for (int j = 1; j < 8; ++j) straddles = straddles || corners[j] != corners[0];
+  }
+  CellLabel label = CellLabel::kUndecided;
+  if (straddles) {
+    ++acc->skipped;
+  } else {
+    label = c.Box(box[0], box[1], box[2]);
+  }
   double widest = 0, measure = 1;
   for (int a = 0; a < 3; ++a) {
     if (!active[a]) continue;
     widest = std::max(widest, box[a].Width());
     measure *= box[a].Width();
   }
-  if (label != CellLabel::kUndecided || !(widest > min_cell) || min_cell <= 0) {
+  // A piece whose side is min_cell but for the rounding of the halvings' midpoints (a few
+  // ulps) is not halved again: min_cell = step / 8 halves a side three times, not four.
+  if (label != CellLabel::kUndecided || !(widest > min_cell * kMinCellSlack) || min_cell <= 0) {
     acc->measure[static_cast<int>(label)] += measure;
     acc->max_depth = std::max(acc->max_depth, depth);
     acc->finest = std::min(acc->finest, widest);
     return label;
   }
-  // Halve every active axis: 2, 4 or 8 pieces.
+  // Halve the widest side (the first of equal ones): a flat box is not cut along its short
+  // sides, where the bounds vary least, and a piece that one halving decides is not cut into
+  // four or eight. The pieces' corners are in the 3 × 3 × 3 lattice of the box's ends and
+  // midpoints (only the ends along an axis that is not halved, 1 value along an inactive axis).
   int axes[3], n = 0;
+  bool split[3];
+  int wide = -1;
   for (int a = 0; a < 3; ++a) {
-    if (active[a]) axes[n++] = a;
+    if (active[a] && (wide < 0 || box[a].Width() > box[wide].Width())) wide = a;
+  }
+  for (int a = 0; a < 3; ++a) {
+    split[a] = a == wide;
+    if (split[a]) axes[n++] = a;
+  }
+  Certifier::Guess lattice[3][3][3] = {};
+  if (pretest) {
+    double v[3][3];
+    int last[3], step[3];
+    for (int a = 0; a < 3; ++a) {
+      v[a][0] = box[a].lo;
+      v[a][1] = box[a].Mid();
+      v[a][2] = box[a].hi;
+      last[a] = active[a] ? 2 : 0;
+      step[a] = split[a] ? 1 : 2;
+    }
+    for (int i = 0; i <= last[0]; i += step[0]) {
+      for (int j = 0; j <= last[1]; j += step[1]) {
+        for (int k = 0; k <= last[2]; k += step[2]) {
+          const bool corner = i != 1 && j != 1 && k != 1;
+          lattice[i][j][k] = corner ? corners[(i / 2) | (j / 2) << 1 | (k / 2) << 2]
+                                    : c.PointGuess(v[0][i], v[1][j], v[2][k]);
+        }
+      }
+    }
   }
   bool first = true, same = true;
   CellLabel common = CellLabel::kUndecided;
   for (int piece = 0; piece < (1 << n); ++piece) {
     std::array<Interval, 3> sub = box;
+    int half[3] = {0, 0, 0};  // 1: the upper half along the axis
     for (int k = 0; k < n; ++k) {
       const Interval& b = box[axes[k]];
       const double mid = b.Mid();
-      sub[axes[k]] = (piece >> k) & 1 ? Interval(mid, b.hi) : Interval(b.lo, mid);
+      half[axes[k]] = (piece >> k) & 1;
+      sub[axes[k]] = half[axes[k]] ? Interval(mid, b.hi) : Interval(b.lo, mid);
     }
-    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, acc);
+    Corners sub_corners{};
+    if (pretest) {
+      for (int q = 0; q < 8; ++q) {
+        int at[3];
+        for (int a = 0; a < 3; ++a) {
+          const int bit = (q >> a) & 1;
+          at[a] = split[a] ? half[a] + bit : active[a] ? 2 * bit : 0;
+        }
+        sub_corners[q] = lattice[at[0]][at[1]][at[2]];
+      }
+    }
+    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, pretest, sub_corners, acc);
     if (first) common = l;
     same = same && l == common;
     first = false;
@@ -707,13 +888,28 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
   std::vector<Accumulator> per_row(ny * nz);
   Progress progress("certified map", n, options.progress);
   const auto start = std::chrono::steady_clock::now();
+  const bool pretest = options.corner_pretest;
   util::ParallelFor(ny * nz, out.threads_used, [&](int64_t b, int64_t e) {
+    // The guesses at the row's cell corners: edge i of x (the lower end of cell i, the upper
+    // end of the last cell for i = nx) for each of the 4 ends of y and z (bit 0: y's upper).
+    std::vector<std::array<Certifier::Guess, 4>> edges(pretest ? nx + 1 : 0);
     for (int64_t row = b; row < e; ++row) {
       const int64_t iy = row % ny, iz = row / ny;
       Accumulator& acc = per_row[row];
+      for (int64_t i = 0; i < static_cast<int64_t>(edges.size()); ++i) {
+        const double x = i < nx ? bx[i].lo : bx[nx - 1].hi;
+        for (int q = 0; q < 4; ++q) {
+          const double y = q & 1 ? by[iy].hi : by[iy].lo, z = q & 2 ? bz[iz].hi : bz[iz].lo;
+          edges[i][q] = certifier.PointGuess(x, y, z);
+        }
+      }
       for (int64_t ix = 0; ix < nx; ++ix) {
-        const CellLabel l =
-            Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0, &acc);
+        Corners corners{};
+        if (pretest) {
+          for (int q = 0; q < 8; ++q) corners[q] = edges[ix + (q & 1)][q >> 1];
+        }
+        const CellLabel l = Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0,
+                                   pretest, corners, &acc);
         out.label[row * nx + ix] = static_cast<uint8_t>(l);
       }
       progress.Add(nx);
@@ -725,6 +921,7 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
   for (const Accumulator& acc : per_row) {
     for (int k = 0; k < kCellLabelCount; ++k) out.measure[k] += acc.measure[k];
     out.boxes += acc.boxes;
+    out.boxes_skipped += acc.skipped;
     out.max_depth = std::max(out.max_depth, acc.max_depth);
     out.finest_cell = std::min(out.finest_cell, acc.finest);
   }

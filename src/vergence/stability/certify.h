@@ -14,10 +14,12 @@
 //   invalid          every point lies behind (or in the focal plane of) a true camera;
 //   undecided        none of these could be proved (a bound straddles zero, a division by an
 //                    interval containing 0, a cell touching a singular point).
-// An undecided cell is split in halves along each of its axes, recursively, while its
-// widest side exceeds the minimum cell size; the grid cell keeps a label only when every
-// piece has it, and the measures (area, volume) of the pieces proved in each class are
-// summed over the map.
+// An undecided cell is split in halves along its widest side, recursively, while that side
+// exceeds the minimum cell size; the grid cell keeps a label only when every piece has it,
+// and the measures (area, volume) of the pieces proved in each class are summed over the
+// map. Before a piece's bounds are evaluated its corners are classified in plain floating
+// point (Certifier::PointGuess); a piece whose corners are guessed differently is split
+// without the evaluation (the guess never labels anything).
 //
 // The bounds avoid the divisions of the float kernels: with row scalings by the (positive)
 // depths, the closed loop of a drop-row reduction (and of the planar problem) is
@@ -66,6 +68,11 @@ struct CertifyOptions {
   SampledOptions sampled_options;
   int threads = 0;  // 0: all hardware threads
   bool progress = false;
+  // Before a box's interval evaluation, classify its corners in plain floating point
+  // (Certifier::PointGuess): a box whose corners are guessed differently is split (or, at the
+  // minimum cell, left undecided) without the evaluation. The guess only ever skips an attempt
+  // at a proof, so labels stay proofs; false evaluates every box (for tests).
+  bool corner_pretest = true;
   void Check() const;  // throws InputError
 };
 
@@ -75,6 +82,13 @@ class Certifier {
  public:
   Certifier(const MapProblem& problem, const CertifyOptions& options);
   CellLabel Box(const Interval& x, const Interval& y, const Interval& z) const;
+
+  // The point's class guessed in round-to-nearest doubles by the same formulas as Box (the
+  // true rig's geometry, the criterion at the point): no proof, and wrong where rounding
+  // matters (near a boundary or a singular point). CertifyMap uses it only to skip the
+  // interval evaluation of boxes that it guesses straddle a boundary.
+  enum class Guess : uint8_t { kUndefined = 0, kStable, kUnstable, kBehind };
+  Guess PointGuess(double x, double y, double z) const;
 
   // The planar problem with interval calibrations (certified margins): the true cameras'
   // angles and baseline may be intervals; the estimate is the problem's.
@@ -100,10 +114,17 @@ class Certifier {
   struct Frames2 {
     Interval cx[2], ax[2], az[2], bx[2], bz[2];
   };
-  // The sampled loop's w = z^d (z − 1) and its powers w², w³ enclosed over an arc of the
-  // unit circle (the real and imaginary parts), for the test that no root lies on it.
+  // The sampled loop's w = z^d (z − 1) and its powers w^k (k = 1, 2, 3) over an arc
+  // θ = θm + h s, s ∈ [−1, 1], of the unit circle, for the test that no root lies on it, in a
+  // first-order form in s: w^k ∈ (re[k−1] + s d_re[k−1] ± rem[k−1]) + i (im + s d_im ± rem),
+  // re, im the value at θm, d_re, d_im h times the derivative there, rem the second-order
+  // remainder's bound.
   struct ArcPowers {
-    Interval re[3], im[3];
+    Interval re[3], im[3], d_re[3], d_im[3];
+    double rem[3];
+    // The same as affine forms in s, form[0][k − 1] for the real part of w^k and form[1] for
+    // the imaginary part: {c, g, e} for c + g s + [−e, e].
+    double form[2][3][3];
   };
 
  private:
@@ -120,6 +141,14 @@ class Certifier {
   std::vector<ArcPowers> arcs_;                     // sampled: the circle test's arcs
 };
 
+// The circle test's arcs (Certifier::ArcPowers) for M of size dim and the loop's delay:
+// kCircleArcStart arcs of θ ∈ [0, π] (arc s spans [sπ, (s + 1)π] / kCircleArcStart), each
+// a complete binary tree of halvings kCircleArcDepth deep in heap order (node j's halves are
+// 2j + 1 and 2j + 2), tree after tree. Node [lo, hi] has θm = the double 0.5 lo + 0.5 hi and
+// h >= the distance from θm to either end.
+inline constexpr int kCircleArcStart = 8, kCircleArcDepth = 8;
+std::vector<Certifier::ArcPowers> CircleArcs(int dim, int delay);
+
 // Whether a problem can be certified (planar, or a rig with a drop-row reduction); the
 // message says why not.
 bool CanCertify(const MapProblem& problem, std::string* why);
@@ -134,9 +163,10 @@ struct CertifiedMap {
   std::array<int64_t, kCellLabelCount> cells{};   // grid cells per label
   std::array<double, kCellLabelCount> measure{};  // proved pieces per class (undecided: rest)
   double total_measure = 0;                       // of all cells
-  int64_t boxes = 0;                              // boxes evaluated
-  int max_depth = 0;                              // deepest subdivision (halvings)
-  double finest_cell = 0;                         // widest side of the smallest piece (m)
+  int64_t boxes = 0;                              // boxes (pieces) labelled
+  int64_t boxes_skipped = 0;  // of those, left undecided by the corner pre-test unevaluated
+  int max_depth = 0;          // deepest subdivision (halvings of one side each)
+  double finest_cell = 0;     // widest side of the smallest piece (m)
   CertifyOptions options;
   double seconds = 0;
   int threads_used = 1;

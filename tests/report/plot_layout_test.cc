@@ -163,8 +163,12 @@ TEST(PlotLayout, RigPlaneMapsWithCamerasFarOutside) {
     // The grid, not the cameras, sets the data range: a 100:1 grid stays a strip.
     const double aspect = static_cast<double>(l.data.width) / l.data.height;
     // (Stretched to at most kMaxAspect, less where the rotated labels need the height.)
-    if (std::string(e.name) == "wide") EXPECT_GE(aspect, 3);
-    if (std::string(e.name) == "tall") EXPECT_LE(aspect, 1 / 3.0);
+    if (std::string(e.name) == "wide") {
+      EXPECT_GE(aspect, 3);
+    }
+    if (std::string(e.name) == "tall") {
+      EXPECT_LE(aspect, 1 / 3.0);
+    }
   }
 }
 

@@ -537,7 +537,9 @@ TEST(CircleArcs, FirstOrderFormsEncloseThePowersOnEachArc) {
             ASSERT_LE(wk.imag(), im_hi + slack) << delay << " " << s << " " << j << " " << k;
           }
           // The remainder is second order in the arc's width: small on the deepest arcs.
-          if (2 * j + 2 >= tree) EXPECT_LT(a.rem[2], 1e-3) << delay << " " << s << " " << j;
+          if (2 * j + 2 >= tree) {
+            EXPECT_LT(a.rem[2], 1e-3) << delay << " " << s << " " << j;
+          }
         }
       }
     }

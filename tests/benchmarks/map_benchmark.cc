@@ -264,7 +264,7 @@ void BM_SampledKernelRow(benchmark::State& state) {
 BENCHMARK(BM_SampledKernelRow)->Arg(1)->Arg(2);
 
 // Certified maps (issue 14 §1: a 600 x 600 planar map in under 10 s and a 64³ rig volume in
-// under 60 s on one core): CertifyMap as the command runs it by default, one thread.
+// under 60 s on one core): CertifyMap on one thread, its minimum cell below.
 // Counters: the boxes evaluated, the undecided and proved-stable fractions of the measure.
 void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
   state.counters["boxes"] = static_cast<double>(m.boxes);
@@ -275,8 +275,9 @@ void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
       m.measure[static_cast<int>(CellLabel::kProvedStable)] / m.total_measure;
 }
 
-// One thread, the command's default minimum cell (1/32 of the step in a plane, 1/8 in a
-// volume); range(0) != 0: the
+// One thread, the minimum cell 1/32 of the x step in a plane, 1/8 in a volume (the command's
+// default takes the finest step instead: the same on the square planar grid, but z's step, 2.75x
+// finer than x's, on the rig volume below; --certify-min-cell gives this one); range(0) != 0: the
 // sampled loop (T = 0.063 s, d = 1, k = 1).
 CertifiedMap RunCertified(benchmark::State& state, const MapProblem& p) {
   CertifyOptions o;

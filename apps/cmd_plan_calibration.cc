@@ -99,12 +99,12 @@ void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::P
       plan.seconds);
   std::printf("path: %.3f m through the poses in order (nearest neighbour %.3f m, then 2-opt)\n",
               plan.path_length_m, plan.path_length_nearest_m);
+  char lost[64] = "";
+  if (o.lost_fraction > 0) {
+    std::snprintf(lost, sizeof lost, ", %.3g %% of observations lost", 100 * o.lost_fraction);
+  }
   std::printf("predicted sigma at %.3g px noise%s: log det %.4g, centre variance sum %.4g mm^2\n",
-              o.noise_px,
-              o.lost_fraction > 0
-                  ? (", " + std::to_string(o.lost_fraction) + " of observations lost").c_str()
-                  : "",
-              p.log_det, p.centre_trace_mm2);
+              o.noise_px, lost, p.log_det, p.centre_trace_mm2);
   const size_t cams = rig.rig.cameras.size();
   for (size_t i = 0; i < cams; ++i) {
     const int b = static_cast<int>(6 * i);

@@ -1037,6 +1037,17 @@ void PlanEvidenceOptions::Check() const {
   Require(real_subsets >= 1, "plan evidence: real_subsets must be >= 1");
 }
 
+std::vector<PlanPose> EvidenceCandidates(int count, uint64_t seed, CandidateOptions* uniform) {
+  CandidateOptions co;
+  co.count = count;
+  co.seed = seed;
+  co.lattice = true;
+  std::vector<PlanPose> out = SampleCandidates(co);
+  co.lattice = false;
+  if (uniform) *uniform = co;
+  return out;
+}
+
 PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& eo) {
   eo.Check();
   const auto t0 = std::chrono::steady_clock::now();
@@ -1045,11 +1056,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   const int cams = static_cast<int>(truth.cameras.size());
   const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
   CandidateOptions co;
-  co.count = eo.candidates;
-  co.seed = eo.first_seed;
-  co.lattice = true;
-  const std::vector<PlanPose> candidates = SampleCandidates(co);
-  co.lattice = false;  // the random poses below are uniform in the box
+  const std::vector<PlanPose> candidates = EvidenceCandidates(eo.candidates, eo.first_seed, &co);
   PlanOptions po;
   po.poses = eo.poses;
   po.noise_px = eo.noise_px;

@@ -293,6 +293,11 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
 
 // The evidence's nominal rig: the truth with each camera turned 3° and moved 3 cm (seeded).
 geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed);
+// The evidence's candidates, as plan-calibration --box samples them (the default 24 cm cube, its
+// lattice, then `count` uniform samples, seeded); `uniform` (when given) gets the same options
+// without the lattice, for the evidence's uniform poses.
+std::vector<PlanPose> EvidenceCandidates(int count, uint64_t seed,
+                                         CandidateOptions* uniform = nullptr);
 // The evidence's simulated logs: noise, glitches of 15–40 px and drops, at `plan` (null: `samples`
 // uniform poses).
 SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, double drop_fraction,

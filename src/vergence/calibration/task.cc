@@ -317,12 +317,7 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
   TaskEvidence ev;
   ev.options = eo;
   const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
-  CandidateOptions co;
-  co.count = eo.candidates;
-  co.seed = eo.first_seed;
-  co.lattice = true;  // as plan-calibration --box and the planner's evidence
-  const std::vector<PlanPose> candidates = SampleCandidates(co);
-  co.lattice = false;  // uniform poses below
+  const std::vector<PlanPose> candidates = EvidenceCandidates(eo.candidates, eo.first_seed);
   StabilityTask task = StabilityTask::OfBox(nominal, eo.region_lo, eo.region_hi, eo.region_samples);
   stability::SampledOptions so;
   so.gain = eo.gain;

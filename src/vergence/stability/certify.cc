@@ -37,7 +37,7 @@ void CertifyOptions::Check() const {
   Require(threads >= 0 && threads <= 1024, "threads: expected 0 (all cores) .. 1024");
   if (sampled) {
     sampled_options.Check();
-    Require(sampled_options.integral_gain == 0 && sampled_options.delay_fraction == 0,
+    Require(CoefficientTestCovers(sampled_options),
             "certify: the sampled loop is certified for P control with a whole-sample delay "
             "(no --integral-gain, --latency a whole number of periods)");
     Require(sampled_options.delay <= 16, "certify: a delay of at most 16 samples");

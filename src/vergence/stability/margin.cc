@@ -708,7 +708,7 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
   c.Check();
   RequireCertifiable(base, family);
   if (o.model == MarginModel::kSampled) {
-    Require(o.sampled.integral_gain == 0 && o.sampled.delay_fraction == 0,
+    Require(CoefficientTestCovers(o.sampled),
             "margin --certify with --model sampled: P control with a whole-sample delay");
   }
   Require(!region.points.empty(), "region: no points");

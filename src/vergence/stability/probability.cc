@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "vergence/stability/sampled_kernel.h"
 #include "vergence/util/error.h"
 #include "vergence/util/progress.h"
 
@@ -61,8 +62,7 @@ ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovarian
   mo.visibility = false;  // the estimate's map has it; the draws change only what M is
   // P control: the coefficient test in the stability pass (no eigenvalues); PI: the
   // eigenvalue path (ApplySampledModel).
-  const bool coefficients = sampled && sampled->integral_gain == 0 &&
-                            sampled->delay_fraction == 0 && !o.sampled_eigenvalues;
+  const bool coefficients = sampled && CoefficientTestCovers(*sampled) && !o.sampled_eigenvalues;
   if (coefficients) mo.sampled_stability = sampled;
   mo.eigenvalues = sampled != nullptr && !coefficients;
   const int64_t n = static_cast<int64_t>(p.x.n) * p.y.n * p.z.n;

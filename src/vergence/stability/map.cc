@@ -483,25 +483,30 @@ void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int thr
   map->sampled_seconds = Seconds(start);
 }
 
-StabilityMap ComputeSampledMap(const MapProblem& problem, MapOptions options,
-                               const SampledOptions& loop) {
+namespace {
+// The sampled map of ComputeSampledMap and ComputeSampledPoints: `compute` makes the map
+// (a grid or points) with the options set here.
+template <class Compute>
+StabilityMap SampledMap(MapOptions options, const SampledOptions& loop, Compute compute) {
   loop.Check();
   options.eigenvalues = true;
   options.sampled_stability = CoefficientTestCovers(loop) ? &loop : nullptr;
-  StabilityMap map = ComputeMap(problem, options);
+  StabilityMap map = compute(options);
   ApplySampledModel(&map, loop, options.threads);
   return map;
+}
+}  // namespace
+
+StabilityMap ComputeSampledMap(const MapProblem& problem, MapOptions options,
+                               const SampledOptions& loop) {
+  return SampledMap(options, loop, [&](const MapOptions& o) { return ComputeMap(problem, o); });
 }
 
 StabilityMap ComputeSampledPoints(const MapProblem& problem,
                                   const std::vector<Eigen::Vector3d>& points, MapOptions options,
                                   const SampledOptions& loop) {
-  loop.Check();
-  options.eigenvalues = true;
-  options.sampled_stability = CoefficientTestCovers(loop) ? &loop : nullptr;
-  StabilityMap map = PointsMap(problem, points, options);
-  ApplySampledModel(&map, loop, options.threads);
-  return map;
+  return SampledMap(options, loop,
+                    [&](const MapOptions& o) { return PointsMap(problem, points, o); });
 }
 
 void ComputeGainMaps(const StabilityMap& map, const SampledOptions& options,

@@ -1048,6 +1048,16 @@ std::vector<PlanPose> EvidenceCandidates(int count, uint64_t seed, CandidateOpti
   return out;
 }
 
+std::vector<PlanPose> EvidencePoses(const io::MotionLog& log) {
+  std::vector<PlanPose> poses;
+  for (const io::MotionSample& m : log.samples) {
+    PlanPose pose;
+    pose.position = m.position;
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
 PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& eo) {
   eo.Check();
   const auto t0 = std::chrono::steady_clock::now();
@@ -1074,13 +1084,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   for (int s = 0; s < eo.seeds; ++s) {
     const SimulatedLog sim =
         SimulateLog(truth, simulation(nullptr, eo.first_seed + 1 + static_cast<uint64_t>(s)));
-    std::vector<PlanPose> poses;
-    for (const io::MotionSample& m : sim.log.samples) {
-      PlanPose pose;
-      pose.position = m.position;
-      poses.push_back(pose);
-    }
-    const PlanPrediction pred = PredictPlan(nominal, poses, po);
+    const PlanPrediction pred = PredictPlan(nominal, EvidencePoses(sim.log), po);
     if (pred.determined) uniform_pred.push_back(std::sqrt(pred.centre_trace_mm2 / cams));
     try {
       AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,

@@ -298,6 +298,10 @@ geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed);
 // without the lattice, for the evidence's uniform poses.
 std::vector<PlanPose> EvidenceCandidates(int count, uint64_t seed,
                                          CandidateOptions* uniform = nullptr);
+// The logged positions of a simulated log as poses for PredictPlan, without its pixel columns
+// (every camera that sees a position counts, as for planned poses; CandidatesFromLog keeps
+// which cameras saw each).
+std::vector<PlanPose> EvidencePoses(const io::MotionLog& log);
 // The evidence's simulated logs: noise, glitches of 15–40 px and drops, at `plan` (null: `samples`
 // uniform poses).
 SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, double drop_fraction,

@@ -402,13 +402,7 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
     std::vector<double> lin, mc;
     for (int s = 0; s < eo.seeds; ++s) {
       const SimulatedLog sim = simulate(nullptr, n, eo.first_seed + 1 + static_cast<uint64_t>(s));
-      std::vector<PlanPose> poses;
-      for (const io::MotionSample& m : sim.log.samples) {
-        PlanPose pose;
-        pose.position = m.position;
-        poses.push_back(pose);
-      }
-      const PlanPrediction p = PredictPlan(nominal, poses, po);
+      const PlanPrediction p = PredictPlan(nominal, EvidencePoses(sim.log), po);
       if (!p.determined) continue;
       lin.push_back(linear.MeanPStable(p.covariance));
       if (s < 5) mc.push_back(task.MeanPStable(p));  // five draws: the Monte Carlo is the slow part

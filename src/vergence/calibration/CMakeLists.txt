@@ -1,4 +1,4 @@
-vergence_module(calibration SOURCES calibrate.cc comparison.cc handeye_baseline.cc initialise.cc plan.cc problem.cc quality.cc simulate.cc solver_log.cc
+vergence_module(calibration SOURCES calibrate.cc comparison.cc handeye_baseline.cc initialise.cc plan.cc plan_evidence.cc problem.cc quality.cc simulate.cc solver_log.cc
                 track_markers.cc
                 DEPS vergence_geometry vergence_io vergence_imaging vergence_util Ceres::ceres
                      opencv_core opencv_calib3d opencv_imgproc opencv_aruco)

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/plan_evidence.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/closed_loop.h"

@@ -10,7 +10,7 @@
 
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/comparison.h"
-#include "vergence/calibration/plan.h"
+#include "vergence/calibration/plan_evidence.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/calibration/task.h"
 #include "vergence/geometry/rig.h"

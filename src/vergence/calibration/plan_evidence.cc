@@ -1,0 +1,325 @@
+#include "vergence/calibration/plan_evidence.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <random>
+
+#include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/problem.h"
+#include "vergence/calibration/simulate.h"
+#include "vergence/geometry/camera.h"
+#include "vergence/io/rig_json.h"
+#include "vergence/util/error.h"
+#include "vergence/util/parallel.h"
+#include "vergence/util/statistics.h"
+#include "vergence/util/suggest.h"
+#include "vergence/util/units.h"
+
+namespace vergence::calibration {
+
+namespace {
+
+// Camera-centre errors (mm) of a calibrated rig against the truth, appended per camera.
+void AppendCentreErrors(const geometry::Rig& est, const geometry::Rig& truth,
+                        std::vector<double>* errors) {
+  for (size_t i = 0; i < truth.cameras.size(); ++i) {
+    errors->push_back(1e3 * CentreError(est.cameras[i], truth.cameras[i]));
+  }
+}
+
+double Mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+double Max(const std::vector<double>& v) {
+  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+}
+
+// The q quantile (linear interpolation) of `v`.
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(at));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+// The evidence on the real recording.
+void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
+  geometry::RigCheckOptions check;
+  check.require_extrinsics = false;
+  const std::string dir = eo.real_data_dir;
+  const geometry::Rig intr = io::ReadRig(dir + "/intrinsics.json", check).rig;
+  const io::MotionLog log = io::ReadMotions(dir + "/motions.csv");
+  const CalibrateSummary joint = Calibrate(FromMotionLog(log), &intr, CalibrateOptions{});
+  ev->real_joint_sigma_px = joint.sigma_px;
+  const std::vector<PlanPose> candidates = CandidatesFromLog(log);
+  PlanOptions po;
+  po.orientations = log.has_orientations;
+  if (!joint.tool_points.empty()) po.tool_offset = joint.tool_points[0];
+  po.noise_px = joint.sigma_px;
+  po.min_cameras = 1;
+  po.threads = 1;
+  CalibrateOptions fast;
+  fast.covariance = false;
+  const int cams = log.num_cameras;
+  // Distance (mm) of the calibration of the rows from the joint solution; NaN when it fails.
+  const auto distance = [&](const std::vector<int>& rows) {
+    io::MotionLog sub = log;
+    sub.samples.clear();
+    for (int r : rows) sub.samples.push_back(log.samples[r]);
+    try {
+      const CalibrateSummary s = Calibrate(FromMotionLog(sub), &intr, fast);
+      double d = 0;
+      for (int i = 0; i < cams; ++i) d += CentreError(s.rig.cameras[i], joint.rig.cameras[i]);
+      return 1e3 * d / cams;
+    } catch (const InputError&) {
+      return static_cast<double>(NAN);
+    }
+  };
+  // The predicted RMS centre σ (mm) of the rows at the joint solution.
+  const auto predicted = [&](const std::vector<int>& rows) {
+    std::vector<PlanPose> poses;
+    for (int r : rows) poses.push_back(candidates[r]);
+    const PlanPrediction p = PredictPlan(joint.rig, poses, po);
+    return p.determined ? std::sqrt(p.centre_trace_mm2 / cams) : static_cast<double>(INFINITY);
+  };
+  const int n = static_cast<int>(log.samples.size());
+  for (int k : eo.real_k) {
+    PlanEvidence::RealSize rs;
+    rs.k = k;
+    po.poses = k;
+    for (int c = 0; c < 2; ++c) {
+      po.criterion = static_cast<PlanCriterion>(c);
+      rs.planned_rows[c] = PlanCalibration(joint.rig, candidates, po).chosen;
+      std::sort(rs.planned_rows[c].begin(), rs.planned_rows[c].end());
+      rs.planner_mm[c] = distance(rs.planned_rows[c]);  // NaN: failed
+      rs.planner_predicted_mm[c] = predicted(rs.planned_rows[c]);
+    }
+    std::mt19937_64 rng(eo.first_seed + static_cast<uint64_t>(k));
+    std::vector<int> idx(n);
+    std::vector<double> dist, pred;
+    for (int draws = 0; rs.random + rs.random_failed < eo.real_subsets && draws < 100000; ++draws) {
+      std::iota(idx.begin(), idx.end(), 0);
+      std::shuffle(idx.begin(), idx.end(), rng);
+      const std::vector<int> rows(idx.begin(), idx.begin() + k);
+      bool feasible = true;
+      for (int i = 0; i < cams; ++i) {
+        int views = 0;
+        for (int r : rows) views += log.samples[r].pixels[i].has_value();
+        feasible = feasible && views >= po.min_views_per_camera;
+      }
+      if (!feasible) {
+        ++rs.infeasible_draws;
+        continue;
+      }
+      const double d = distance(rows);
+      if (!std::isfinite(d)) {
+        ++rs.random_failed;
+        continue;
+      }
+      ++rs.random;
+      dist.push_back(d);
+      const double p = predicted(rows);
+      pred.push_back(p);
+      for (int c = 0; c < 2; ++c) {
+        rs.random_better[c] += !(d >= rs.planner_mm[c]);
+        rs.random_predicted_better[c] += p < rs.planner_predicted_mm[c];
+      }
+    }
+    rs.random_median_mm = util::Median(dist);
+    rs.random_predicted_median_mm = util::Median(pred);
+    rs.random_p10_mm = Quantile(dist, 0.1);
+    rs.random_best_mm = dist.empty() ? NAN : *std::min_element(dist.begin(), dist.end());
+    ev->real.push_back(rs);
+  }
+}
+
+}  // namespace
+
+geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed) {
+  return PerturbRigRandomly(truth, 3.0, 0.03, seed);
+}
+
+SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, double drop_fraction,
+                                   const io::MotionLog* plan, int samples, uint64_t seed) {
+  SimulateOptions so;
+  so.noise_px = noise_px;
+  so.outlier_fraction = outlier_fraction;
+  so.drop_fraction = drop_fraction;
+  so.seed = seed;
+  so.plan = plan;
+  so.samples = samples;
+  return so;
+}
+
+void PlanEvidenceOptions::Check() const {
+  Require(seeds >= 1, "plan evidence: seeds must be >= 1");
+  Require(poses >= 6, "plan evidence: poses must be >= 6");
+  Require(candidates >= poses, "plan evidence: candidates must be >= poses");
+  Require(reference_random >= 6, "plan evidence: reference_random must be >= 6");
+  Require(target_std_m > 0, "plan evidence: target_std_m must be > 0");
+  Require(real_subsets >= 1, "plan evidence: real_subsets must be >= 1");
+}
+
+std::vector<PlanPose> EvidenceCandidates(int count, uint64_t seed, CandidateOptions* uniform) {
+  CandidateOptions co;
+  co.count = count;
+  co.seed = seed;
+  co.lattice = true;
+  std::vector<PlanPose> out = SampleCandidates(co);
+  co.lattice = false;
+  if (uniform) *uniform = co;
+  return out;
+}
+
+std::vector<PlanPose> EvidencePoses(const io::MotionLog& log) {
+  std::vector<PlanPose> poses;
+  for (const io::MotionSample& m : log.samples) {
+    PlanPose pose;
+    pose.position = m.position;
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& eo) {
+  eo.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanEvidence ev;
+  ev.options = eo;
+  const int cams = static_cast<int>(truth.cameras.size());
+  const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
+  CandidateOptions co;
+  const std::vector<PlanPose> candidates = EvidenceCandidates(eo.candidates, eo.first_seed, &co);
+  PlanOptions po;
+  po.poses = eo.poses;
+  po.noise_px = eo.noise_px;
+  po.lost_fraction = std::min(0.99, eo.outlier_fraction + eo.drop_fraction);
+  po.threads = 1;
+  CalibrateOptions fast;
+  fast.covariance = false;
+  // The simulated logs' noise, glitches and drops, at `plan` (null: uniform) for `seed`.
+  const auto simulation = [&](const io::MotionLog* plan, uint64_t seed) {
+    return EvidenceSimulation(eo.noise_px, eo.outlier_fraction, eo.drop_fraction, plan, eo.poses,
+                              seed);
+  };
+  // Uniform poses, new every seed.
+  std::vector<double> uniform_err, uniform_pred;
+  for (int s = 0; s < eo.seeds; ++s) {
+    const SimulatedLog sim =
+        SimulateLog(truth, simulation(nullptr, eo.first_seed + 1 + static_cast<uint64_t>(s)));
+    const PlanPrediction pred = PredictPlan(nominal, EvidencePoses(sim.log), po);
+    if (pred.determined) uniform_pred.push_back(std::sqrt(pred.centre_trace_mm2 / cams));
+    try {
+      AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
+                         &uniform_err);
+    } catch (const InputError&) {
+      ++ev.uniform_failed;
+    }
+  }
+  ev.uniform_mean_mm = Mean(uniform_err);
+  ev.uniform_max_mm = Max(uniform_err);
+  ev.uniform_predicted_mm = Mean(uniform_pred);
+  // The σ of many random poses.
+  std::vector<double> reference;
+  for (int s = 0; s < eo.seeds; ++s) {
+    CandidateOptions rc = co;
+    rc.count = eo.reference_random;
+    rc.seed = eo.first_seed + 500 + static_cast<uint64_t>(s);
+    const PlanPrediction p = PredictPlan(nominal, SampleCandidates(rc), po);
+    if (p.determined) reference.push_back(1e3 * p.max_centre_std_m);
+  }
+  ev.reference_max_std_mm = Mean(reference);
+  for (int c = 0; c < 2; ++c) {
+    po.criterion = static_cast<PlanCriterion>(c);
+    // N planned poses, simulated over the seeds.
+    const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
+    ev.planned_predicted_mm[c] = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
+    ev.planned_path_m[c] = plan.path_length_m;
+    const io::MotionLog plan_log = PlanMotionLog(plan.poses, false);
+    std::vector<double> planned_err;
+    for (int s = 0; s < eo.seeds; ++s) {
+      try {
+        const SimulatedLog sim =
+            SimulateLog(truth, simulation(&plan_log, eo.first_seed + 1 + static_cast<uint64_t>(s)));
+        AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
+                           &planned_err);
+      } catch (const InputError&) {
+        ++ev.planned_failed[c];
+      }
+    }
+    ev.planned_mean_mm[c] = Mean(planned_err);
+    ev.planned_max_mm[c] = Max(planned_err);
+    // The planned poses that reach the σ of many random ones.
+    PlanOptions reach = po;
+    reach.poses = 100;
+    reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
+    reach.target_quantile = 0;  // predicted against predicted
+    const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
+    ev.reach_poses[c] = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+    ev.reach_max_std_mm[c] = 1e3 * reached.prediction.max_centre_std_m;
+    ev.planned_max_std_mm[c] = 1e3 * plan.prediction.max_centre_std_m;
+    // A plan for the target σ.
+    PlanOptions target = po;
+    target.poses = 100;
+    target.target_std_m = eo.target_std_m;
+    const CalibrationPlan tplan = PlanCalibration(nominal, candidates, target);
+    ev.target_poses[c] = static_cast<int>(tplan.poses.size());
+    ev.target_predicted_mm[c] = 1e3 * tplan.prediction.max_centre_std_m;
+    ev.target_inflation[c] = tplan.target_inflation;
+    const io::MotionLog tlog = PlanMotionLog(tplan.poses, false);
+    std::vector<double> reported, err2;
+    for (int s = 0; s < eo.seeds; ++s) {
+      const SimulateOptions so = simulation(&tlog, eo.first_seed + 1000 + static_cast<uint64_t>(s));
+      try {
+        const CalibrateSummary sm =
+            Calibrate(FromMotionLog(SimulateLog(truth, so).log), &nominal, CalibrateOptions{});
+        double worst = 0;
+        for (int i = 0; i < cams; ++i) {
+          worst = std::max(worst, sm.cameras[i].std_centre_mm.maxCoeff());
+          const Eigen::Vector3d e = 1e3 * (sm.rig.cameras[i].c - truth.cameras[i].c);
+          for (int a = 0; a < 3; ++a) err2.push_back(e[a] * e[a]);
+        }
+        reported.push_back(worst);
+        ev.target_met[c] += worst <= 1e3 * eo.target_std_m;
+      } catch (const InputError&) {
+        ++ev.target_failed[c];
+      }
+    }
+    ev.target_reported_median_mm[c] = util::Median(reported);
+    ev.target_error_rms_mm[c] = std::sqrt(Mean(err2));
+  }
+  {
+    // MV-optimal (the largest centre variance, the measure itself) for the same reach.
+    PlanOptions reach = po;
+    reach.criterion = PlanCriterion::kMvOptimal;
+    reach.poses = 100;
+    reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
+    reach.target_quantile = 0;
+    const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
+    ev.reach_poses_mv = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+    ev.reach_max_std_mm_mv = 1e3 * reached.prediction.max_centre_std_m;
+    reach.poses = eo.poses;
+    reach.target_std_m = 0;
+    ev.planned_max_std_mm_mv =
+        1e3 * PlanCalibration(nominal, candidates, reach).prediction.max_centre_std_m;
+  }
+  if (!eo.real_data_dir.empty()) MeasureReal(eo, &ev);
+  ev.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ev;
+}
+
+}  // namespace vergence::calibration

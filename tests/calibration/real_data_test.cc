@@ -3,9 +3,12 @@
 // No reference numbers exist; these are the checks its README names.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/plan_evidence.h"
+#include "vergence/calibration/simulate.h"
 #include "vergence/calibration/track_markers.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
@@ -76,6 +79,58 @@ TEST(RealData, EachCameraAloneLandsNearTheJointSolution) {
         aa.angle() * util::kRadToDeg, 1e3 * (alone.tool_points[0] - joint.tool_points[0]).norm());
     EXPECT_LT(d, kMaxAloneVsJointM);
     EXPECT_LT(alone.cameras[0].rms_px, kMaxRmsPx);
+  }
+}
+
+// The planner's evidence re-simulates the recording without model error (plan_evidence.h): the
+// same poses and detections, the joint solution's projections plus its σ̂. Calibrated, such a
+// recording must show σ̂ again and land near the joint solution; a wrong tool point, orientation
+// or camera would show as a σ̂ many times larger.
+TEST(RealData, SimulatedRecordingIsTheJointSolutionWithItsNoise) {
+  const io::MotionLog log = io::ReadMotions(Data("motions.csv"));
+  const geometry::Rig intr = Intrinsics();
+  const CalibrateSummary joint = Calibrate(FromMotionLog(log), &intr, CalibrateOptions{});
+  const io::MotionLog sim = SimulatedRecording(log, joint, 11);
+  ASSERT_EQ(sim.samples.size(), log.samples.size());
+  ASSERT_EQ(sim.num_cameras, log.num_cameras);
+  EXPECT_EQ(sim.has_orientations, log.has_orientations);
+  int real_views = 0, sim_views = 0;
+  double moved = 0;  // largest pixel difference from the recording
+  for (size_t j = 0; j < log.samples.size(); ++j) {
+    EXPECT_LT((sim.samples[j].position - log.samples[j].position).norm(), 1e-12);
+    EXPECT_LT(sim.samples[j].orientation.angularDistance(log.samples[j].orientation), 1e-12);
+    for (int i = 0; i < log.num_cameras; ++i) {
+      real_views += log.samples[j].pixels[i].has_value();
+      sim_views += sim.samples[j].pixels[i].has_value();
+      if (sim.samples[j].pixels[i]) {
+        ASSERT_TRUE(log.samples[j].pixels[i]) << "a detection the recording does not have";
+        moved = std::max(moved, (*sim.samples[j].pixels[i] - *log.samples[j].pixels[i]).norm());
+      }
+    }
+  }
+  EXPECT_EQ(sim_views, real_views);  // every detection is in the joint solution's images
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LT(moved, 10.0);  // the joint's residuals are below a pixel; its noise 0.5 px
+  const CalibrateSummary again = Calibrate(FromMotionLog(sim), &intr, CalibrateOptions{});
+  std::printf("simulated recording: sigma %.3f px (joint %.3f px)\n", again.sigma_px,
+              joint.sigma_px);
+  EXPECT_NEAR(again.sigma_px, joint.sigma_px, 0.3 * joint.sigma_px);
+  for (int i = 0; i < log.num_cameras; ++i) {
+    const double d_mm = 1e3 * CentreError(again.rig.cameras[i], joint.rig.cameras[i]);
+    const double sigma_mm = joint.cameras[i].std_centre_mm.norm();
+    std::printf("%s: %.2f mm from the joint (sigma %.2f mm)\n", joint.cameras[i].name.c_str(), d_mm,
+                sigma_mm);
+    EXPECT_LT(d_mm, 5 * sigma_mm);
+  }
+  // Seeded: the same seed gives the same pixels, another seed others.
+  const io::MotionLog same = SimulatedRecording(log, joint, 11);
+  const io::MotionLog other = SimulatedRecording(log, joint, 12);
+  for (size_t j = 0; j < log.samples.size(); ++j) {
+    for (int i = 0; i < log.num_cameras; ++i) {
+      if (!sim.samples[j].pixels[i]) continue;
+      EXPECT_EQ(*same.samples[j].pixels[i], *sim.samples[j].pixels[i]);
+      EXPECT_NE(*other.samples[j].pixels[i], *sim.samples[j].pixels[i]);
+    }
   }
 }
 

@@ -56,6 +56,121 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+// A random k-subset of the log's rows in which every camera sees at least `min_views` poses;
+// `refused` counts the draws refused. Empty when `max_draws` draws found none.
+std::vector<int> DrawSubset(std::mt19937_64& rng, const io::MotionLog& log, int k, int min_views,
+                            int max_draws, int* refused) {
+  std::vector<int> idx(log.samples.size());
+  for (int draw = 0; draw < max_draws; ++draw) {
+    std::iota(idx.begin(), idx.end(), 0);
+    std::shuffle(idx.begin(), idx.end(), rng);
+    const std::vector<int> rows(idx.begin(), idx.begin() + k);
+    bool feasible = true;
+    for (int i = 0; i < log.num_cameras; ++i) {
+      int views = 0;
+      for (int r : rows) views += log.samples[r].pixels[i].has_value();
+      feasible = feasible && views >= min_views;
+    }
+    if (feasible) return rows;
+    ++*refused;
+  }
+  return {};
+}
+
+// Mean distance (mm) of the camera centres of the calibration of the log's rows (from the
+// intrinsics alone, without covariance) from `reference`'s; NaN when it fails.
+double SubsetDistance(const io::MotionLog& log, const std::vector<int>& rows,
+                      const geometry::Rig& intrinsics, const geometry::Rig& reference) {
+  io::MotionLog sub = log;
+  sub.samples.clear();
+  for (int r : rows) sub.samples.push_back(log.samples[r]);
+  CalibrateOptions fast;
+  fast.covariance = false;
+  try {
+    const CalibrateSummary s = Calibrate(FromMotionLog(sub), &intrinsics, fast);
+    double d = 0;
+    for (int i = 0; i < log.num_cameras; ++i) {
+      d += CentreError(s.rig.cameras[i], reference.cameras[i]);
+    }
+    return 1e3 * d / log.num_cameras;
+  } catch (const InputError&) {
+    return static_cast<double>(NAN);
+  }
+}
+
+// The simulated control of one k (PlanEvidenceOptions::real_simulated_seeds) into `rs`.
+void MeasureSimulatedRecording(const PlanEvidenceOptions& eo, const io::MotionLog& log,
+                               const geometry::Rig& intrinsics, const CalibrateSummary& joint,
+                               int min_views, PlanEvidence::RealSize* rs) {
+  struct Seed {
+    bool ran = false;
+    std::array<double, 2> planner = {NAN, NAN}, closer = {NAN, NAN};
+    std::vector<double> random;
+  };
+  std::vector<Seed> seeds(eo.real_simulated_seeds);
+  util::ParallelFor(
+      eo.real_simulated_seeds, util::ResolveThreads(eo.threads), [&](int64_t b, int64_t e) {
+        for (int64_t s = b; s < e; ++s) {
+          const uint64_t seed = eo.first_seed + 7919 * static_cast<uint64_t>(rs->k) + s;
+          const io::MotionLog sim = SimulatedRecording(log, joint, seed);
+          Seed& out = seeds[s];
+          CalibrateSummary reference;
+          try {
+            reference = Calibrate(FromMotionLog(sim), &intrinsics, CalibrateOptions{});
+          } catch (const InputError&) {
+            continue;
+          }
+          for (int c = 0; c < 2; ++c) {
+            out.planner[c] = SubsetDistance(sim, rs->planned_rows[c], intrinsics, reference.rig);
+          }
+          std::mt19937_64 rng(seed);
+          int refused = 0;
+          for (int t = 0; t < eo.real_simulated_subsets; ++t) {
+            const std::vector<int> rows = DrawSubset(rng, sim, rs->k, min_views, 100000, &refused);
+            if (rows.empty()) break;
+            const double d = SubsetDistance(sim, rows, intrinsics, reference.rig);
+            if (std::isfinite(d)) out.random.push_back(d);
+          }
+          if (out.random.empty()) continue;
+          out.ran = true;
+          for (int c = 0; c < 2; ++c) {
+            int closer = 0;  // a planner's calibration that failed ranks last
+            for (double d : out.random) closer += !(d >= out.planner[c]);
+            out.closer[c] = static_cast<double>(closer) / static_cast<double>(out.random.size());
+          }
+        }
+      });
+  std::array<std::vector<double>, 2> planner;
+  std::vector<double> random;
+  std::array<double, 2> real_closer;  // on the recording (a failed planner ranks last)
+  for (int c = 0; c < 2; ++c) {
+    real_closer[c] = !std::isfinite(rs->planner_mm[c]) ? 1.0
+                     : rs->random > 0 ? static_cast<double>(rs->random_better[c]) / rs->random
+                                      : static_cast<double>(NAN);
+  }
+  rs->sim_random_closer = {0, 0};
+  for (const Seed& s : seeds) {
+    if (!s.ran) continue;
+    ++rs->sim_seeds;
+    for (int c = 0; c < 2; ++c) {
+      rs->sim_in_best[c] += s.closer[c] <= 0.1;
+      rs->sim_as_bad[c] += s.closer[c] >= real_closer[c];
+      rs->sim_random_closer[c] += s.closer[c];
+      if (std::isfinite(s.planner[c])) {
+        planner[c].push_back(s.planner[c]);
+      } else {
+        ++rs->sim_planner_failed[c];
+      }
+    }
+    random.insert(random.end(), s.random.begin(), s.random.end());
+  }
+  for (int c = 0; c < 2; ++c) {
+    rs->sim_random_closer[c] = rs->sim_seeds ? rs->sim_random_closer[c] / rs->sim_seeds : NAN;
+    rs->sim_planner_median_mm[c] = util::Median(planner[c]);
+  }
+  rs->sim_random_median_mm = util::Median(random);
+}
+
 // The evidence on the real recording.
 void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
   geometry::RigCheckOptions check;
@@ -72,23 +187,7 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
   po.noise_px = joint.sigma_px;
   po.min_cameras = 1;
   po.threads = 1;
-  CalibrateOptions fast;
-  fast.covariance = false;
   const int cams = log.num_cameras;
-  // Distance (mm) of the calibration of the rows from the joint solution; NaN when it fails.
-  const auto distance = [&](const std::vector<int>& rows) {
-    io::MotionLog sub = log;
-    sub.samples.clear();
-    for (int r : rows) sub.samples.push_back(log.samples[r]);
-    try {
-      const CalibrateSummary s = Calibrate(FromMotionLog(sub), &intr, fast);
-      double d = 0;
-      for (int i = 0; i < cams; ++i) d += CentreError(s.rig.cameras[i], joint.rig.cameras[i]);
-      return 1e3 * d / cams;
-    } catch (const InputError&) {
-      return static_cast<double>(NAN);
-    }
-  };
   // The predicted RMS centre σ (mm) of the rows at the joint solution.
   const auto predicted = [&](const std::vector<int>& rows) {
     std::vector<PlanPose> poses;
@@ -96,7 +195,6 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
     const PlanPrediction p = PredictPlan(joint.rig, poses, po);
     return p.determined ? std::sqrt(p.centre_trace_mm2 / cams) : static_cast<double>(INFINITY);
   };
-  const int n = static_cast<int>(log.samples.size());
   for (int k : eo.real_k) {
     PlanEvidence::RealSize rs;
     rs.k = k;
@@ -105,27 +203,19 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
       po.criterion = static_cast<PlanCriterion>(c);
       rs.planned_rows[c] = PlanCalibration(joint.rig, candidates, po).chosen;
       std::sort(rs.planned_rows[c].begin(), rs.planned_rows[c].end());
-      rs.planner_mm[c] = distance(rs.planned_rows[c]);  // NaN: failed
+      rs.planner_mm[c] = SubsetDistance(log, rs.planned_rows[c], intr, joint.rig);  // NaN: failed
       rs.planner_predicted_mm[c] = predicted(rs.planned_rows[c]);
     }
     std::mt19937_64 rng(eo.first_seed + static_cast<uint64_t>(k));
-    std::vector<int> idx(n);
     std::vector<double> dist, pred;
-    for (int draws = 0; rs.random + rs.random_failed < eo.real_subsets && draws < 100000; ++draws) {
-      std::iota(idx.begin(), idx.end(), 0);
-      std::shuffle(idx.begin(), idx.end(), rng);
-      const std::vector<int> rows(idx.begin(), idx.begin() + k);
-      bool feasible = true;
-      for (int i = 0; i < cams; ++i) {
-        int views = 0;
-        for (int r : rows) views += log.samples[r].pixels[i].has_value();
-        feasible = feasible && views >= po.min_views_per_camera;
-      }
-      if (!feasible) {
-        ++rs.infeasible_draws;
-        continue;
-      }
-      const double d = distance(rows);
+    int draws_left = 100000;
+    while (rs.random + rs.random_failed < eo.real_subsets && draws_left > 0) {
+      const int refused_before = rs.infeasible_draws;
+      const std::vector<int> rows =
+          DrawSubset(rng, log, k, po.min_views_per_camera, draws_left, &rs.infeasible_draws);
+      draws_left -= rs.infeasible_draws - refused_before + 1;
+      if (rows.empty()) break;
+      const double d = SubsetDistance(log, rows, intr, joint.rig);
       if (!std::isfinite(d)) {
         ++rs.random_failed;
         continue;
@@ -143,11 +233,31 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
     rs.random_predicted_median_mm = util::Median(pred);
     rs.random_p10_mm = Quantile(dist, 0.1);
     rs.random_best_mm = dist.empty() ? NAN : *std::min_element(dist.begin(), dist.end());
+    if (eo.real_simulated_seeds > 0) {
+      MeasureSimulatedRecording(eo, log, intr, joint, po.min_views_per_camera, &rs);
+    }
     ev->real.push_back(rs);
   }
 }
 
 }  // namespace
+
+io::MotionLog SimulatedRecording(const io::MotionLog& log, const CalibrateSummary& joint,
+                                 uint64_t seed) {
+  SimulateOptions so;
+  so.plan = &log;
+  so.orientations = log.has_orientations;
+  if (!joint.tool_points.empty()) so.tool_offset = joint.tool_points[0];
+  so.noise_px = joint.sigma_px;
+  so.seed = seed;
+  io::MotionLog sim = SimulateLog(joint.rig, so).log;
+  for (size_t j = 0; j < log.samples.size(); ++j) {
+    for (int i = 0; i < log.num_cameras; ++i) {
+      if (!log.samples[j].pixels[i]) sim.samples[j].pixels[i].reset();
+    }
+  }
+  return sim;
+}
 
 geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed) {
   return PerturbRigRandomly(truth, 3.0, 0.03, seed);
@@ -172,6 +282,8 @@ void PlanEvidenceOptions::Check() const {
   Require(reference_random >= 6, "plan evidence: reference_random must be >= 6");
   Require(target_std_m > 0, "plan evidence: target_std_m must be > 0");
   Require(real_subsets >= 1, "plan evidence: real_subsets must be >= 1");
+  Require(real_simulated_seeds >= 0, "plan evidence: real_simulated_seeds must be >= 0");
+  Require(real_simulated_subsets >= 1, "plan evidence: real_simulated_subsets must be >= 1");
 }
 
 std::vector<PlanPose> EvidenceCandidates(int count, uint64_t seed, CandidateOptions* uniform) {

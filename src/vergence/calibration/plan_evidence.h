@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/plan.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/rig.h"
@@ -43,6 +44,14 @@ struct PlanEvidenceOptions {
   std::string real_data_dir;
   std::vector<int> real_k = {6, 8, 10};
   int real_subsets = 200;
+  // The same choice on the recording simulated without model error (0 seeds: skipped): the
+  // recorded poses and detections kept, each pixel replaced by the joint solution's projection
+  // plus N(0, σ̂²); per seed the simulated joint calibration is the reference, the planner's rows
+  // (as chosen on the recording) against `real_simulated_subsets` random k-subsets. It says how
+  // often a planner ranks in the best 10 % by one recording's luck when the model is exact.
+  int real_simulated_seeds = 20;
+  int real_simulated_subsets = 40;
+  int threads = 0;  // for the simulated seeds (util::ResolveThreads)
   void Check() const;
 };
 
@@ -90,6 +99,17 @@ struct PlanEvidence {
     PerCriterion planner_predicted_mm = {NAN, NAN};
     std::array<int, 2> random_predicted_better = {0, 0};
     double random_predicted_median_mm = NAN;
+    // The recording simulated without model error (real_simulated_seeds; the seeds whose
+    // reference and random subsets calibrated): seeds in which the planner's rows rank in the
+    // best 10 % of that seed's random subsets, the mean over seeds of the fraction of random
+    // subsets closer than the planner (a planner's calibration that failed ranks last and is
+    // counted in sim_planner_failed), and the median distances (mm; random: of every subset).
+    int sim_seeds = 0;
+    // sim_as_bad: seeds in which the planner ranks as badly as on the recording or worse.
+    std::array<int, 2> sim_in_best = {0, 0}, sim_planner_failed = {0, 0}, sim_as_bad = {0, 0};
+    PerCriterion sim_random_closer = {NAN, NAN};
+    PerCriterion sim_planner_median_mm = {NAN, NAN};
+    double sim_random_median_mm = NAN;
   };
   std::vector<RealSize> real;
   double real_joint_sigma_px = NAN;
@@ -97,6 +117,13 @@ struct PlanEvidence {
 };
 
 PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceOptions& options);
+
+// The recording without model error: its robot poses and its detections (which camera saw which
+// pose) kept, each pixel replaced by the projection of the joint solution's tracked point
+// (`joint.tool_points[0]` with orientations) plus N(0, joint.sigma_px²) per coordinate (seeded);
+// a detection the simulation cannot make (outside the image at the joint solution) is left out.
+io::MotionLog SimulatedRecording(const io::MotionLog& log, const CalibrateSummary& joint,
+                                 uint64_t seed);
 
 // The evidence's nominal rig: the truth with each camera turned 3° and moved 3 cm (seeded).
 geometry::Rig EvidenceNominal(const geometry::Rig& truth, uint64_t seed);

@@ -621,6 +621,65 @@ std::optional<Plot> HeldOutFigure(const calibration::CalibrationQuality& q) {
   return plot;
 }
 
+// The real-recording rank against the same recording simulated without model error
+// (PlanEvidenceOptions::real_simulated_seeds).
+std::string SimulatedRecordingMarkdown(const calibration::PlanEvidence& ev) {
+  const calibration::PlanEvidenceOptions& o = ev.options;
+  if (o.real_simulated_seeds == 0 || ev.real.empty()) return "";
+  const char* names[2] = {"D-optimal", "A-optimal"};
+  std::string md =
+      "**The same choice when the model is exact.** The recording simulated " +
+      std::to_string(o.real_simulated_seeds) +
+      " times: its robot poses and its detections kept, each pixel replaced by the joint "
+      "solution's projection plus Gaussian noise of σ̂ = " +
+      F("%.3f", ev.real_joint_sigma_px) +
+      " px (no model error, no glitches). Per simulated recording its own joint calibration is "
+      "the reference, the planner's rows (as above) against " +
+      std::to_string(o.real_simulated_subsets) +
+      " random k-subsets drawn as above; distances as above. Rerun: as the table above.\n\n"
+      "| k | criterion | simulated recordings | planner: median distance (mm), failed | random: "
+      "median distance (mm) | random closer than the planner, mean over recordings | recordings in "
+      "which "
+      "the planner is in the best 10 % | recordings in which it ranks as badly as on `data/real` "
+      "or "
+      "worse |\n|---|---|---|---|---|---|---|---|\n";
+  int in_best = 0, runs = 0, as_bad = 0;
+  double closer_min = 1, closer_max = 0;
+  for (const calibration::PlanEvidence::RealSize& r : ev.real) {
+    for (int c = 0; c < 2; ++c) {
+      md += "| " + std::to_string(r.k) + " | " + names[c] + " | " + std::to_string(r.sim_seeds) +
+            " | " + F("%.2f", r.sim_planner_median_mm[c]) + ", " +
+            std::to_string(r.sim_planner_failed[c]) + " | " + F("%.2f", r.sim_random_median_mm) +
+            " | " + F("%.0f", 100.0 * r.sim_random_closer[c]) + " % | " +
+            std::to_string(r.sim_in_best[c]) + " of " + std::to_string(r.sim_seeds) + " | " +
+            std::to_string(r.sim_as_bad[c]) + " of " + std::to_string(r.sim_seeds) + " |\n";
+      as_bad += r.sim_as_bad[c];
+      in_best += r.sim_in_best[c];
+      runs += r.sim_seeds;
+      if (r.sim_seeds > 0) {
+        closer_min = std::min(closer_min, r.sim_random_closer[c]);
+        closer_max = std::max(closer_max, r.sim_random_closer[c]);
+      }
+    }
+  }
+  if (runs == 0) return md + "\n";
+  md +=
+      "\nReading: with an exact model (pixel noise only) the planner lands in the best 10 % of "
+      "the random subsets in " +
+      std::to_string(in_best) + " of " + std::to_string(runs) +
+      " (k, criterion, recording) runs (" + F("%.0f", 100.0 * in_best / runs) +
+      " %), and on average " + F("%.0f", 100 * closer_min) + "–" + F("%.0f", 100 * closer_max) +
+      " % of the random subsets are closer than it (50 % would be no better than chance): "
+      "the planner's subsets are better on average, but the best-10 % rank of one recording "
+      "is a draw that no planner can promise, even when nothing but pixel noise disturbs the "
+      "data. A rank as bad as on `data/real` or worse came up in " +
+      std::to_string(as_bad) + " of those " + std::to_string(runs) + " runs (" +
+      F("%.0f", 100.0 * as_bad / runs) +
+      " %); where a row's count is small, chance alone hardly explains the recording's rank "
+      "and the model error the planner cannot see does.\n\n";
+  return md;
+}
+
 // The planner's evidence (calibration::MeasurePlanEvidence): planned against uniform poses,
 // the poses that reach the σ of many random ones, a plan for a target σ, and the real
 // recording's subsets.
@@ -797,6 +856,7 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
         "part of the reference (the all-poses solution contains their poses), and model error "
         "the planner cannot see (the recording's bootstrap spread / σ, above) adds to the "
         "distance.\n\n";
+    md += SimulatedRecordingMarkdown(ev);
   }
   return md;
 }
@@ -1057,6 +1117,8 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
   po.real_data_dir = options.real_data_dir;
   po.seeds = options.seeds;  // 20 in the report; fewer for a quick run
   po.real_subsets = 10 * options.seeds;
+  po.real_simulated_seeds = options.seeds;
+  po.real_simulated_subsets = 2 * options.seeds;
   const calibration::PlanEvidence pe = calibration::MeasurePlanEvidence(truth, po);
   md += PlanEvidenceMarkdown(pe);
   calibration::TaskEvidenceOptions to;

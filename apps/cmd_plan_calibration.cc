@@ -28,7 +28,7 @@ struct PlanArgs {
   int poses = 12, candidates_count = 5000, min_cameras = 0, threads = 0;
   double noise_px = 0.3, glitch_rate = 0.0, image_margin = 0.0, max_tilt_deg = 30.0;
   double target_quantile = 0.9;
-  bool orientations = false, poses_given = false, no_lattice = false;
+  bool orientations = false, poses_given = false, no_lattice = false, no_refine = false;
   uint64_t seed = 1;
   // The task: the loop's probability of stability over --region from the predicted covariance.
   std::string region;
@@ -97,6 +97,13 @@ void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::P
       calibration::ToString(o.criterion).c_str(), plan.exchange_passes,
       plan.exchange_passes == 1 ? "" : "es", plan.greedy_swaps, plan.greedy_swaps == 1 ? "" : "s",
       plan.seconds);
+  if (plan.refined) {
+    std::printf(
+        "refined within the box: %d of %zu poses moved (%d sweeps, %d moves), criterion %.6g "
+        "(unrefined %.6g); %d poses coincide with another within 1 mm\n",
+        plan.moved_poses, plan.poses.size(), plan.refine_sweeps, plan.refine_moves,
+        plan.criterion_value, plan.criterion_value_unrefined, plan.coincident_poses);
+  }
   std::printf("path: %.3f m through the poses in order (nearest neighbour %.3f m, then 2-opt)\n",
               plan.path_length_m, plan.path_length_nearest_m);
   char lost[64] = "";
@@ -212,6 +219,9 @@ void Run(const PlanArgs& a) {
     ForOption("--box", [&] { co.Check(); });
     candidates = calibration::SampleCandidates(co);
     o.orientations = a.orientations;
+    // Refined within the box (not for task-optimal: plan.h).
+    o.refine = !a.no_refine && o.criterion != calibration::PlanCriterion::kTaskOptimal;
+    o.refine_region = co;
     source = (co.lattice ? std::to_string(candidates.size() - a.candidates_count) +
                                " on the box's lattice and "
                          : std::string()) +
@@ -232,13 +242,24 @@ void Run(const PlanArgs& a) {
   const double p_stable = task ? task->MeanPStable(plan.prediction) : NAN;
   char path[96];
   std::snprintf(path, sizeof path, "path length %.4f m", plan.path_length_m);
-  const std::vector<std::string> comments = {
+  std::vector<std::string> comments = {
       std::string(io::kMotionsFormat) +
           " plan by vergence plan-calibration: " + std::to_string(plan.poses.size()) + " poses, " +
           calibration::ToString(o.criterion) + ", nominal rig " + a.estimate,
       source + "; " + path + "; x,y,z = " +
           (o.orientations ? "tool (flange) origin, qw..qz its orientation" : "tracked point") +
           " in the robot base (m)"};
+  if (plan.refined) {
+    comments.push_back("refined within the box: " + std::to_string(plan.moved_poses) + " of " +
+                       std::to_string(plan.poses.size()) +
+                       " poses moved off their candidates (" + std::to_string(plan.refine_sweeps) +
+                       " sweeps); --no-refine keeps the candidates");
+  }
+  if (plan.coincident_poses > 0) {
+    comments.push_back(std::to_string(plan.coincident_poses) +
+                       " poses coincide with another within 1 mm and 1 deg (a robot revisiting "
+                       "a pose repeats its own positioning error)");
+  }
   PendingOutputs files;
   files.Add(a.output, calibration::PlanToCsv(plan, o.orientations, comments));
   if (!a.json.empty()) {
@@ -320,6 +341,11 @@ void RegisterPlanCalibration(CLI::App* app) {
                 "centre; with --orientations each in up to 8 tilts) that comes before the uniform "
                 "candidates: the extremes, where a pose tells the most, which uniform samples only "
                 "approach");
+  cmd->add_flag("--no-refine", a->no_refine,
+                "with --box: keep the chosen candidates as they are; by default (except "
+                "task-optimal) each planned pose is then moved continuously within the box (and "
+                "the tilt range) while that improves the criterion, every constraint kept "
+                "(compass search); poses may then coincide, which the plan's comments count");
   cmd->add_option("--seed", a->seed, "seed of the sampled candidates (default 1)");
   cmd->add_option("--poses", a->poses,
                   "N poses to plan (default 12; with --target-std the most tried, default 100)")

@@ -211,8 +211,9 @@ struct Design {
   }
   // The improvement of the criterion from adding pose c (larger is better): the rise of
   // log det for D, the fall of the centre trace for A.
-  double Gain(int c) const {
-    const Eigen::MatrixXd& A = model->rows[c];
+  double Gain(int c) const { return GainOfRows(model->rows[c]); }
+  // The same for a pose of these rows (refinement's trial poses).
+  double GainOfRows(const Eigen::MatrixXd& A) const {
     if (A.rows() == 0) return 0.0;
     // Up to four cameras and 32 parameters on the stack (the inner loop of the selection).
     if (A.rows() <= 8 && A.cols() <= 32) return GainOf<8, 32>(A);
@@ -484,6 +485,166 @@ Selected Select(const Model& m, int n, const PlanOptions& o,
   return out;
 }
 
+// The tilt of a tool orientation from the base: the rotation vector of Q · base⁻¹ (Q =
+// Exp(ω) · base, as RandomTilt turns it).
+Eigen::Vector3d TiltOf(const Eigen::Quaterniond& q, const Eigen::Quaterniond& base) {
+  const Eigen::AngleAxisd aa((q * base.inverse()).normalized());
+  return aa.angle() * aa.axis();
+}
+Eigen::Quaterniond FromTilt(const Eigen::Vector3d& w, const Eigen::Quaterniond& base) {
+  const double a = w.norm();
+  return a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, w / a) * base) : base;
+}
+
+struct Refined {
+  std::vector<PlanPose> poses;
+  int sweeps = 0, moves = 0;
+};
+
+// Continuous refinement of the poses `start` (plan.h, "Refinement"): compass search within the
+// box (and the tilt ball) on the criterion of `o` (D, A or MV).
+Refined RefinePoses(const geometry::Rig& nominal, const std::vector<PlanPose>& start,
+               const PlanOptions& o) {
+  const CandidateOptions& region = o.refine_region;
+  Refined out;
+  out.poses = start;
+  const int n_poses = static_cast<int>(start.size());
+  Model cur = BuildModel(nominal, out.poses, o);
+  std::vector<Eigen::Vector3d> point(n_poses), tilt(n_poses, Eigen::Vector3d::Zero());
+  for (int k = 0; k < n_poses; ++k) {
+    point[k] = TrackedPoint(out.poses[k], o);
+    if (o.orientations) tilt[k] = TiltOf(out.poses[k].orientation, region.base_orientation);
+  }
+  const double max_tilt = o.orientations ? region.max_tilt_deg * util::kDegToRad : 0.0;
+  const Eigen::Vector3d side = region.box_max - region.box_min;
+  const auto pose_of = [&](const Eigen::Vector3d& r, const Eigen::Vector3d& w) {
+    PlanPose p;
+    if (o.orientations) {
+      p.orientation = FromTilt(w, region.base_orientation);
+      p.position = r - p.orientation * o.tool_offset;
+    } else {
+      p.position = r;
+    }
+    return p;
+  };
+  Design d;
+  d.model = &cur;
+  d.criterion = o.criterion;
+  d.Init();
+  std::vector<int> count(cur.cameras, 0);
+  for (int k = 0; k < n_poses; ++k) {
+    d.F.noalias() += cur.rows[k].transpose() * cur.rows[k];
+    for (int i = 0; i < cur.cameras; ++i) count[i] += cur.seen[k][i];
+  }
+  d.Recompute();
+  int at_step = 0;  // sweeps at this step
+  for (double step = o.refine_first_step;
+       step >= o.refine_last_step && out.sweeps < o.refine_max_sweeps;) {
+    ++out.sweeps;
+    ++at_step;
+    bool moved = false;
+    for (int k = 0; k < n_poses; ++k) {
+      d.F.noalias() -= cur.rows[k].transpose() * cur.rows[k];
+      d.Recompute();
+      for (int i = 0; i < cur.cameras; ++i) count[i] -= cur.seen[k][i];
+      const double keep = d.GainOfRows(cur.rows[k]);
+      // The trials: ± a step along each coordinate of the point, then of the tilt.
+      std::vector<PlanPose> trials;
+      std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> at;
+      for (int a = 0; a < (max_tilt > 0 ? 6 : 3); ++a) {
+        for (double sign : {1.0, -1.0}) {
+          Eigen::Vector3d r = point[k], w = tilt[k];
+          if (a < 3) {
+            r[a] = std::clamp(r[a] + sign * step * side[a], region.box_min[a], region.box_max[a]);
+            if (r[a] == point[k][a]) continue;
+          } else {
+            w[a - 3] += sign * step * max_tilt;
+            if (w.norm() > max_tilt) w *= max_tilt / w.norm();
+            if ((w - tilt[k]).norm() < 1e-12) continue;
+          }
+          trials.push_back(pose_of(r, w));
+          at.emplace_back(r, w);
+        }
+      }
+      int best = -1;
+      double best_gain = keep + 1e-9 * std::max(1.0, std::abs(keep));
+      Model trial;
+      if (!trials.empty()) trial = BuildModel(nominal, trials, o);
+      bool missing = false;  // a camera saw no trial: its Jacobian is left out (problem.h)
+      for (size_t t = 0; t < trials.size(); ++t) missing |= trial.usable[t] && trial.rows[t].rows() == 0;
+      if (missing) {  // again beside the current poses, which every camera sees
+        std::vector<PlanPose> with = trials;
+        with.insert(with.end(), out.poses.begin(), out.poses.end());
+        trial = BuildModel(nominal, with, o);
+      }
+      for (size_t t = 0; t < trials.size(); ++t) {
+        bool admissible = trial.usable[t];
+        for (int i = 0; i < cur.cameras && admissible; ++i) {
+          admissible = count[i] + trial.seen[t][i] >= o.min_views_per_camera;
+        }
+        if (!admissible) continue;
+        const double gain = d.GainOfRows(trial.rows[t]);
+        if (gain > best_gain) {
+          best_gain = gain;
+          best = static_cast<int>(t);
+        }
+      }
+      if (best >= 0) {
+        out.poses[k] = trials[best];
+        point[k] = at[best].first;
+        tilt[k] = at[best].second;
+        cur.rows[k] = trial.rows[best];
+        cur.seen[k] = trial.seen[best];
+        ++out.moves;
+        moved = true;
+      }
+      d.F.noalias() += cur.rows[k].transpose() * cur.rows[k];
+      d.Recompute();
+      for (int i = 0; i < cur.cameras; ++i) count[i] += cur.seen[k][i];
+    }
+    if (!moved || at_step >= o.refine_sweeps_per_step) {
+      step *= 0.5;
+      at_step = 0;
+    }
+  }
+  return out;
+}
+
+// The criterion value of CalibrationPlan::criterion_value for a prediction.
+double CriterionValue(const PlanPrediction& p, const PlanOptions& o) {
+  switch (o.criterion) {
+    case PlanCriterion::kDOptimal:
+      return p.log_det;
+    case PlanCriterion::kAOptimal:
+      return p.centre_trace_mm2;
+    case PlanCriterion::kTaskOptimal:
+      return p.determined ? o.task->value(p.covariance) : NAN;
+    case PlanCriterion::kMvOptimal:
+      return 1e3 * p.max_centre_std_m;
+  }
+  return NAN;
+}
+
+// Poses within 1 mm (tracked point and logged position) and 1° of another.
+int CoincidentPoses(const std::vector<PlanPose>& poses, const PlanOptions& o) {
+  int out = 0;
+  for (size_t a = 0; a < poses.size(); ++a) {
+    for (size_t b = 0; b < poses.size(); ++b) {
+      if (a == b) continue;
+      const bool close =
+          (poses[a].position - poses[b].position).norm() <= 1e-3 &&
+          (TrackedPoint(poses[a], o) - TrackedPoint(poses[b], o)).norm() <= 1e-3 &&
+          (!o.orientations ||
+           poses[a].orientation.angularDistance(poses[b].orientation) <= util::kDegToRad);
+      if (close) {
+        ++out;
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 PlanCriterion ParsePlanCriterion(const std::string& text) {
@@ -590,6 +751,18 @@ void PlanOptions::Check() const {
   Require(criterion != PlanCriterion::kTaskOptimal || (task && task->value),
           "criterion: task-optimal needs a task (plan-calibration: --region)");
   Require(!task || task->screen >= 1, "task-screen: must be >= 1");
+  if (refine) {
+    Require(criterion != PlanCriterion::kTaskOptimal,
+            "refine: not for task-optimal (its plan stays discrete; plan-calibration: --no-refine)");
+    refine_region.Check();
+    Require(std::isfinite(refine_first_step) && refine_first_step > 0 && refine_first_step <= 1,
+            "refine: the first step must be in (0, 1] of the box side");
+    Require(std::isfinite(refine_last_step) && refine_last_step > 0 &&
+                refine_last_step <= refine_first_step,
+            "refine: the last step must be in (0, first step]");
+    Require(refine_max_sweeps >= 0, "refine: sweeps must be >= 0");
+    Require(refine_sweeps_per_step >= 1, "refine: sweeps per step must be >= 1");
+  }
 }
 
 PlanPrediction PredictPlan(const geometry::Rig& nominal, const std::vector<PlanPose>& poses,
@@ -636,7 +809,32 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
                                             " but only " + std::to_string(plan.usable) + " of " +
                                             std::to_string(plan.candidates) +
                                             " candidates are usable");
-  Selected sel;
+  // A plan of n poses: the exchange's, then (with refine) refined; its poses and prediction.
+  struct Solution {
+    Selected sel;
+    std::vector<PlanPose> poses;
+    PlanPrediction prediction;
+    Refined refined;
+  };
+  const auto discrete = [&](Selected s) {
+    Solution out;
+    out.sel = std::move(s);
+    for (int c : out.sel.set) out.poses.push_back(candidates[c]);
+    out.prediction = Predict(m, out.sel.set);
+    return out;
+  };
+  const bool refine = options.refine;
+  const auto solve = [&](int n) {
+    Solution out = discrete(Select(m, n, options));
+    if (!refine || !out.prediction.determined) return out;
+    out.refined = RefinePoses(nominal, out.poses, options);
+    out.poses = out.refined.poses;
+    std::vector<int> all(out.poses.size());
+    std::iota(all.begin(), all.end(), 0);
+    out.prediction = Predict(BuildModel(nominal, out.poses, options), all);
+    return out;
+  };
+  Solution sol;
   // The σ a calibration of a selection will report, at the target quantile of its noise
   // estimate.
   const auto inflation = [&](const PlanPrediction& p) {
@@ -657,51 +855,53 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   };
   if (options.target_std_m > 0 || options.target_rot_rad > 0 || options.target_accepts) {
     plan.target = true;
-    const auto meets = [&](const Selected& s) { return accepts(Predict(m, s.set)); };
-    // Greedy growth until it meets the target bounds N from above (the exchange passes
-    // usually do better at a given N); then the smallest N whose refined plan meets it.
-    const Selected grown = Select(m, options.poses, options, [&](const std::vector<int>& set) {
+    const auto meets = [&](const Solution& s) { return accepts(s.prediction); };
+    // Greedy growth until it meets the target bounds N from above (the exchange passes, and
+    // refinement, usually do better at a given N); then the smallest N whose plan (exchanged,
+    // and refined with refine) meets it.
+    const Solution grown = discrete(Select(m, options.poses, options, [&](const std::vector<int>& set) {
       return accepts(Predict(m, set));
-    });
-    int lo = n_min - 1, hi = static_cast<int>(grown.set.size());
-    Selected hi_sel = Select(m, hi, options);
-    if (!meets(hi_sel) && meets(grown)) hi_sel = grown;  // exchange pursues its own criterion
-    if (!meets(hi_sel)) {
-      sel = hi_sel;
+    }));
+    int lo = n_min - 1, hi = static_cast<int>(grown.sel.set.size());
+    Solution hi_sol = solve(hi);
+    if (!meets(hi_sol) && meets(grown)) hi_sol = grown;  // exchange pursues its own criterion
+    if (!meets(hi_sol)) {
+      sol = std::move(hi_sol);
       plan.warnings.push_back("the target is not met with " + std::to_string(options.poses) +
                               " poses (--poses is the most tried): the plan is the best of that "
                               "size");
     } else {
       plan.target_met = true;
-      sel = hi_sel;
+      sol = std::move(hi_sol);
       // Down from the greedy bound in growing steps (the refined plans usually need only a
       // few poses fewer), then a binary search between the last failure and the last success:
       // lo fails (or is below the minimum), hi meets.
       for (int step = 1; hi - lo > 1; step *= 2) {
         const int mid = std::max(lo + 1, hi - step);
-        Selected s = Select(m, mid, options);
+        Solution s = solve(mid);
         if (!meets(s)) {
           lo = mid;
           break;
         }
         hi = mid;
-        sel = std::move(s);
+        sol = std::move(s);
       }
       while (hi - lo > 1) {
         const int mid = (lo + hi) / 2;
-        Selected s = Select(m, mid, options);
+        Solution s = solve(mid);
         if (meets(s)) {
           hi = mid;
-          sel = std::move(s);
+          sol = std::move(s);
         } else {
           lo = mid;
         }
       }
     }
   } else {
-    sel = Select(m, options.poses, options);
+    sol = solve(options.poses);
   }
-  plan.prediction = Predict(m, sel.set);
+  const Selected& sel = sol.sel;
+  plan.prediction = sol.prediction;
   if (!plan.prediction.determined) {
     throw InputError("candidates: " + std::to_string(sel.set.size()) +
                      " poses from these candidates cannot determine " + WeakestOf(m, sel.set) +
@@ -710,29 +910,29 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   }
   plan.target_inflation =
       options.target_std_m > 0 || options.target_rot_rad > 0 ? inflation(plan.prediction) : 1.0;
-  switch (options.criterion) {
-    case PlanCriterion::kDOptimal:
-      plan.criterion_value = plan.prediction.log_det;
-      break;
-    case PlanCriterion::kAOptimal:
-      plan.criterion_value = plan.prediction.centre_trace_mm2;
-      break;
-    case PlanCriterion::kTaskOptimal:
-      plan.criterion_value = options.task->value(plan.prediction.covariance);
-      break;
-    case PlanCriterion::kMvOptimal:
-      plan.criterion_value = 1e3 * plan.prediction.max_centre_std_m;
-      break;
+  plan.criterion_value = CriterionValue(plan.prediction, options);
+  plan.refined = refine && sol.refined.sweeps > 0;
+  if (plan.refined) {
+    plan.refine_sweeps = sol.refined.sweeps;
+    plan.refine_moves = sol.refined.moves;
+    plan.criterion_value_unrefined = CriterionValue(Predict(m, sel.set), options);
+    for (size_t k = 0; k < sel.set.size(); ++k) {
+      plan.moved_poses += (sol.poses[k].position - candidates[sel.set[k]].position).norm() > 0 ||
+                          (sol.poses[k].orientation.coeffs() - candidates[sel.set[k]].orientation.coeffs()).norm() > 0;
+    }
+  } else {
+    plan.criterion_value_unrefined = plan.criterion_value;
   }
+  plan.coincident_poses = CoincidentPoses(sol.poses, options);
   plan.greedy_swaps = sel.swaps;
   plan.exchange_passes = sel.passes;
   std::vector<Eigen::Vector3d> points;
-  for (int c : sel.set) points.push_back(candidates[c].position);
+  for (const PlanPose& p : sol.poses) points.push_back(p.position);
   const std::vector<int> order =
       ShortPath(points, &plan.path_length_m, &plan.path_length_nearest_m);
   for (int k : order) {
     plan.chosen.push_back(sel.set[k]);
-    plan.poses.push_back(candidates[sel.set[k]]);
+    plan.poses.push_back(sol.poses[k]);
   }
   plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return plan;
@@ -837,6 +1037,13 @@ nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options)
   j["exchange_passes"] = plan.exchange_passes;
   j["exchange_swaps"] = plan.greedy_swaps;
   j["views_per_camera"] = plan.prediction.views;
+  j["refine"] = {{"enabled", options.refine},
+                 {"sweeps", plan.refine_sweeps},
+                 {"moves", plan.refine_moves},
+                 {"moved_poses", plan.moved_poses},
+                 {"criterion_value", plan.criterion_value},
+                 {"criterion_value_unrefined", plan.criterion_value_unrefined}};
+  j["coincident_poses"] = plan.coincident_poses;
   if (plan.target) {
     j["target"] = {{"std_mm", options.target_std_m > 0 ? nlohmann::json(1e3 * options.target_std_m)
                                                        : nlohmann::json(nullptr)},

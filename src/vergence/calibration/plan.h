@@ -33,6 +33,23 @@
 // `image_margin_px`) by at least `min_cameras` cameras, and every camera sees at least
 // `min_views_per_camera` chosen poses (calibrate's minimum).
 //
+// Refinement (PlanOptions::refine; plan-calibration --box, on by default there): the exchange
+// can only choose among the candidates, and the optimal poses lie at the extremes of the box,
+// which uniform samples only approach. After it (with a target: for every N the search tries),
+// each planned pose moves continuously within the box the candidates were sampled in (and the
+// tool's tilt range with orientations): compass search, sweeping the poses in turn, each trying a
+// step ± along every coordinate of its tracked point (and of its tilt's rotation vector),
+// projected into the box (the tilt ball), and taking the trial that improves the criterion most
+// (the same gain as the exchange, with the pose removed); a sweep that moves no pose (or the
+// `refine_sweeps_per_step`-th at a step) halves the step, from `refine_first_step` to
+// `refine_last_step` of the box's side (the tilt range). Every
+// trial keeps the discrete planner's constraints: inside the box, seen by enough cameras inside
+// the image less the margin, in front of them, every camera keeping its minimum views.
+// Deterministic (no random draws). Poses may converge to the same point (replication, how exact
+// optimal designs reach their optimum): CalibrationPlan::coincident_poses counts them, since a
+// robot revisiting a pose repeats its own positioning error. Not for task-optimal (its value costs
+// ~1 ms a call, thousands of trials; its plan stays discrete).
+//
 // The plan is then ordered as a short open path for the robot (nearest neighbour from every
 // start, then 2-opt).
 #pragma once
@@ -158,6 +175,15 @@ struct PlanOptions {
   // The task of PlanCriterion::kTaskOptimal (required by it).
   std::shared_ptr<const PlanTask> task;
   int max_exchange_passes = 20;
+  // Continuous refinement within `refine_region` (its box, and with orientations its tilt range
+  // about its base orientation; the rest of it unused): off by default in the library (the
+  // caller's candidates may be all the robot can reach), on for plan-calibration --box.
+  bool refine = false;
+  CandidateOptions refine_region;
+  double refine_first_step = 0.125;  // the first compass step, a fraction of the box side
+  double refine_last_step = 1e-3;    // the step below which it stops, the same fraction
+  int refine_sweeps_per_step = 8;  // then the step halves even if poses still move
+  int refine_max_sweeps = 200;
   int threads = 0;     // 0: all cores (util/parallel.h)
   void Check() const;  // throws InputError naming the field
 };
@@ -176,6 +202,14 @@ struct CalibrationPlan {
   // With a target: met (false: not even with `poses` poses; the plan is then the largest).
   bool target = false, target_met = false;
   double target_inflation = 1.0;  // the factor applied to the predicted σ
+  // Refinement (PlanOptions::refine): whether it ran, its sweeps and accepted moves, the poses
+  // it moved off their candidates (`chosen` is then the candidate a pose started from), and the
+  // criterion of the unrefined plan of the same N.
+  bool refined = false;
+  int refine_sweeps = 0, refine_moves = 0, moved_poses = 0;
+  double criterion_value_unrefined = NAN;
+  // Poses within 1 mm (tracked point and logged position) and 1° of another planned pose.
+  int coincident_poses = 0;
   std::vector<std::string> warnings;
   double seconds = 0;
 };

@@ -251,8 +251,8 @@ void Run(const PlanArgs& a) {
           " in the robot base (m)"};
   if (plan.refined) {
     comments.push_back("refined within the box: " + std::to_string(plan.moved_poses) + " of " +
-                       std::to_string(plan.poses.size()) +
-                       " poses moved off their candidates (" + std::to_string(plan.refine_sweeps) +
+                       std::to_string(plan.poses.size()) + " poses moved off their candidates (" +
+                       std::to_string(plan.refine_sweeps) +
                        " sweeps); --no-refine keeps the candidates");
   }
   if (plan.coincident_poses > 0) {

@@ -504,7 +504,7 @@ struct Refined {
 // Continuous refinement of the poses `start` (plan.h, "Refinement"): compass search within the
 // box (and the tilt ball) on the criterion of `o` (D, A or MV).
 Refined RefinePoses(const geometry::Rig& nominal, const std::vector<PlanPose>& start,
-               const PlanOptions& o) {
+                    const PlanOptions& o) {
   const CandidateOptions& region = o.refine_region;
   Refined out;
   out.poses = start;
@@ -571,7 +571,8 @@ Refined RefinePoses(const geometry::Rig& nominal, const std::vector<PlanPose>& s
       Model trial;
       if (!trials.empty()) trial = BuildModel(nominal, trials, o);
       bool missing = false;  // a camera saw no trial: its Jacobian is left out (problem.h)
-      for (size_t t = 0; t < trials.size(); ++t) missing |= trial.usable[t] && trial.rows[t].rows() == 0;
+      for (size_t t = 0; t < trials.size(); ++t)
+        missing |= trial.usable[t] && trial.rows[t].rows() == 0;
       if (missing) {  // again beside the current poses, which every camera sees
         std::vector<PlanPose> with = trials;
         with.insert(with.end(), out.poses.begin(), out.poses.end());
@@ -631,11 +632,10 @@ int CoincidentPoses(const std::vector<PlanPose>& poses, const PlanOptions& o) {
   for (size_t a = 0; a < poses.size(); ++a) {
     for (size_t b = 0; b < poses.size(); ++b) {
       if (a == b) continue;
-      const bool close =
-          (poses[a].position - poses[b].position).norm() <= 1e-3 &&
-          (TrackedPoint(poses[a], o) - TrackedPoint(poses[b], o)).norm() <= 1e-3 &&
-          (!o.orientations ||
-           poses[a].orientation.angularDistance(poses[b].orientation) <= util::kDegToRad);
+      const bool close = (poses[a].position - poses[b].position).norm() <= 1e-3 &&
+                         (TrackedPoint(poses[a], o) - TrackedPoint(poses[b], o)).norm() <= 1e-3 &&
+                         (!o.orientations || poses[a].orientation.angularDistance(
+                                                 poses[b].orientation) <= util::kDegToRad);
       if (close) {
         ++out;
         break;
@@ -752,8 +752,9 @@ void PlanOptions::Check() const {
           "criterion: task-optimal needs a task (plan-calibration: --region)");
   Require(!task || task->screen >= 1, "task-screen: must be >= 1");
   if (refine) {
-    Require(criterion != PlanCriterion::kTaskOptimal,
-            "refine: not for task-optimal (its plan stays discrete; plan-calibration: --no-refine)");
+    Require(
+        criterion != PlanCriterion::kTaskOptimal,
+        "refine: not for task-optimal (its plan stays discrete; plan-calibration: --no-refine)");
     refine_region.Check();
     Require(std::isfinite(refine_first_step) && refine_first_step > 0 && refine_first_step <= 1,
             "refine: the first step must be in (0, 1] of the box side");
@@ -859,9 +860,9 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     // Greedy growth until it meets the target bounds N from above (the exchange passes, and
     // refinement, usually do better at a given N); then the smallest N whose plan (exchanged,
     // and refined with refine) meets it.
-    const Solution grown = discrete(Select(m, options.poses, options, [&](const std::vector<int>& set) {
-      return accepts(Predict(m, set));
-    }));
+    const Solution grown =
+        discrete(Select(m, options.poses, options,
+                        [&](const std::vector<int>& set) { return accepts(Predict(m, set)); }));
     int lo = n_min - 1, hi = static_cast<int>(grown.sel.set.size());
     Solution hi_sol = solve(hi);
     if (!meets(hi_sol) && meets(grown)) hi_sol = grown;  // exchange pursues its own criterion
@@ -917,8 +918,10 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     plan.refine_moves = sol.refined.moves;
     plan.criterion_value_unrefined = CriterionValue(Predict(m, sel.set), options);
     for (size_t k = 0; k < sel.set.size(); ++k) {
-      plan.moved_poses += (sol.poses[k].position - candidates[sel.set[k]].position).norm() > 0 ||
-                          (sol.poses[k].orientation.coeffs() - candidates[sel.set[k]].orientation.coeffs()).norm() > 0;
+      plan.moved_poses +=
+          (sol.poses[k].position - candidates[sel.set[k]].position).norm() > 0 ||
+          (sol.poses[k].orientation.coeffs() - candidates[sel.set[k]].orientation.coeffs()).norm() >
+              0;
     }
   } else {
     plan.criterion_value_unrefined = plan.criterion_value;

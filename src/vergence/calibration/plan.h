@@ -182,7 +182,7 @@ struct PlanOptions {
   CandidateOptions refine_region;
   double refine_first_step = 0.125;  // the first compass step, a fraction of the box side
   double refine_last_step = 1e-3;    // the step below which it stops, the same fraction
-  int refine_sweeps_per_step = 8;  // then the step halves even if poses still move
+  int refine_sweeps_per_step = 8;    // then the step halves even if poses still move
   int refine_max_sweeps = 200;
   int threads = 0;     // 0: all cores (util/parallel.h)
   void Check() const;  // throws InputError naming the field

@@ -337,6 +337,146 @@ TEST(PlanCalibration, TheBoxLatticeComesBeforeTheUniformCandidates) {
   }
 }
 
+// Refinement (plan.h, "Refinement") within the box the candidates came from.
+PlanOptions Refining(int poses, const CandidateOptions& region) {
+  PlanOptions o = Options(poses, region.orientations);
+  o.refine = true;
+  o.refine_region = region;
+  return o;
+}
+
+// Whether the criterion value `a` is at least as good as `b` (D: larger log det; A, MV: smaller).
+bool AtLeastAsGood(PlanCriterion c, double a, double b) {
+  return c == PlanCriterion::kDOptimal ? a >= b - 1e-12 : a <= b + 1e-12;
+}
+
+// The tracked point of a planned pose.
+Eigen::Vector3d Tracked(const PlanPose& p, const PlanOptions& o) {
+  return o.orientations ? Eigen::Vector3d(p.position + p.orientation * o.tool_offset) : p.position;
+}
+
+// Every refined pose inside the box (and the tilt range), seen by every camera with the margin
+// (ProjectPixel: in front), every camera seeing enough; the criterion at least the unrefined
+// plan's of the same N, which is the --no-refine plan itself; deterministic.
+TEST(PlanCalibration, RefinementImprovesTheCriterionAndKeepsEveryConstraint) {
+  const geometry::Rig rig = PaperRig();
+  for (bool oriented : {false, true}) {
+    CandidateOptions c = Box(400, oriented);
+    c.box_min = Eigen::Vector3d(-0.3, -0.3, -0.2);
+    c.box_max = Eigen::Vector3d(0.3, 0.3, 0.2);  // wider than the images: visibility binds
+    c.max_tilt_deg = 25;
+    const std::vector<PlanPose> candidates = SampleCandidates(c);
+    for (PlanCriterion crit :
+         {PlanCriterion::kDOptimal, PlanCriterion::kAOptimal, PlanCriterion::kMvOptimal}) {
+      if (oriented && crit == PlanCriterion::kMvOptimal) continue;  // time
+      SCOPED_TRACE(ToString(crit) + (oriented ? ", oriented" : ""));
+      PlanOptions o = Refining(14, c);
+      o.criterion = crit;
+      o.image_margin_px = 40;
+      const CalibrationPlan plan = PlanCalibration(rig, candidates, o);
+      ASSERT_TRUE(plan.refined);
+      EXPECT_GT(plan.moved_poses, 0);
+      PlanOptions off = o;
+      off.refine = false;
+      const CalibrationPlan discrete = PlanCalibration(rig, candidates, off);
+      EXPECT_FALSE(discrete.refined);
+      EXPECT_EQ(discrete.moved_poses, 0);
+      EXPECT_DOUBLE_EQ(plan.criterion_value_unrefined, discrete.criterion_value);
+      EXPECT_TRUE(AtLeastAsGood(crit, plan.criterion_value, discrete.criterion_value))
+          << plan.criterion_value << " against " << discrete.criterion_value;
+      if (crit == PlanCriterion::kDOptimal) {
+        EXPECT_GT(plan.criterion_value, discrete.criterion_value + 0.1);
+      }
+      // The unrefined plan's poses are its candidates.
+      for (size_t k = 0; k < discrete.poses.size(); ++k) {
+        EXPECT_EQ(discrete.poses[k].position, candidates[discrete.chosen[k]].position);
+      }
+      // The prediction is the refined poses' own.
+      EXPECT_NEAR(PredictPlan(rig, plan.poses, o).log_det, plan.prediction.log_det, 1e-9);
+      std::vector<int> views(rig.cameras.size(), 0);
+      for (const PlanPose& p : plan.poses) {
+        const Eigen::Vector3d r = Tracked(p, o);
+        for (int k = 0; k < 3; ++k) {
+          EXPECT_GE(r[k], c.box_min[k] - 1e-12);
+          EXPECT_LE(r[k], c.box_max[k] + 1e-12);
+        }
+        if (oriented) {
+          EXPECT_LE(p.orientation.angularDistance(c.base_orientation),
+                    c.max_tilt_deg * util::kDegToRad + 1e-9);
+        } else {
+          EXPECT_EQ(p.orientation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+        }
+        for (size_t i = 0; i < rig.cameras.size(); ++i) {
+          EXPECT_TRUE(geometry::IsVisible(rig.cameras[i], r, o.image_margin_px));
+          EXPECT_GT((rig.cameras[i].R * (r - rig.cameras[i].c)).z(), 0);
+          ++views[i];
+        }
+      }
+      for (int v : views) EXPECT_GE(v, o.min_views_per_camera);
+      // Deterministic.
+      const CalibrationPlan again = PlanCalibration(rig, candidates, o);
+      ASSERT_EQ(again.poses.size(), plan.poses.size());
+      for (size_t k = 0; k < plan.poses.size(); ++k) {
+        EXPECT_EQ(again.poses[k].position, plan.poses[k].position);
+        EXPECT_EQ(again.poses[k].orientation.coeffs(), plan.poses[k].orientation.coeffs());
+      }
+    }
+  }
+}
+
+// Uniform candidates never lie on the box's faces (the nearest of a few hundred is millimetres
+// inside); refined D-optimal poses go onto them, to the corners, and replicate there.
+TEST(PlanCalibration, RefinementMovesPosesOntoTheBoxFaces) {
+  const geometry::Rig rig = PaperRig();
+  const CandidateOptions c = Box(300);
+  const std::vector<PlanPose> candidates = SampleCandidates(c);
+  const auto on_faces = [&](const PlanPose& p) {
+    int faces = 0;
+    for (int k = 0; k < 3; ++k)
+      faces += p.position[k] == c.box_min[k] || p.position[k] == c.box_max[k];
+    return faces;
+  };
+  PlanOptions o = Refining(16, c);
+  PlanOptions off = o;
+  off.refine = false;
+  const CalibrationPlan discrete = PlanCalibration(rig, candidates, off);
+  for (const PlanPose& p : discrete.poses) EXPECT_EQ(on_faces(p), 0);
+  EXPECT_EQ(discrete.coincident_poses, 0);
+  const CalibrationPlan plan = PlanCalibration(rig, candidates, o);
+  int on_face = 0, corners = 0;
+  for (const PlanPose& p : plan.poses) {
+    on_face += on_faces(p) >= 1;
+    corners += on_faces(p) == 3;
+  }
+  EXPECT_GE(on_face, 12) << "of 16";
+  EXPECT_GE(corners, 8);
+  EXPECT_GT(plan.coincident_poses, 0);  // replication at the corners, counted
+  EXPECT_LE(plan.coincident_poses, 16);
+}
+
+// With a target the search checks the refined plans: the refined plan meets it by its own
+// prediction, with no more poses than the discrete one.
+TEST(PlanCalibration, RefinedTargetIsCheckedOnTheRefinedPoses) {
+  const geometry::Rig rig = PaperRig();
+  const CandidateOptions c = Box(1000);
+  const std::vector<PlanPose> candidates = SampleCandidates(c);
+  PlanOptions o = Refining(60, c);
+  o.target_std_m = 0.4e-3;
+  const CalibrationPlan plan = PlanCalibration(rig, candidates, o);
+  ASSERT_TRUE(plan.target_met);
+  ASSERT_TRUE(plan.refined);
+  const PlanPrediction own = PredictPlan(rig, plan.poses, o);
+  EXPECT_LE(own.max_centre_std_m * plan.target_inflation, o.target_std_m);
+  PlanOptions off = o;
+  off.refine = false;
+  const CalibrationPlan discrete = PlanCalibration(rig, candidates, off);
+  ASSERT_TRUE(discrete.target_met);
+  EXPECT_LE(plan.poses.size(), discrete.poses.size());
+  PlanOptions fewer = o;
+  fewer.poses = static_cast<int>(plan.poses.size()) - 1;
+  EXPECT_FALSE(PlanCalibration(rig, candidates, fewer).target_met);
+}
+
 TEST(PlanCalibration, BadInputIsRefusedWithTheFieldNamed) {
   const geometry::Rig rig = PaperRig();
   CandidateOptions flat = Box(100);
@@ -352,6 +492,10 @@ TEST(PlanCalibration, BadInputIsRefusedWithTheFieldNamed) {
   geometry::Rig no_pose = rig;
   no_pose.cameras[1].has_extrinsics = false;
   ExpectInputError([&] { PlanCalibration(no_pose, c, Options(8)); }, "needs K, R and c");
+  PlanOptions refine = Options(8);
+  refine.refine = true;
+  refine.refine_last_step = 0;
+  ExpectInputError([&] { PlanCalibration(rig, c, refine); }, "refine: the last step");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // (exit 2, the option named, no partial output).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -121,11 +122,44 @@ TEST_F(PlanCli, TaskOptimalCriterion) {
   EXPECT_NE(t.out.find("task-optimal"), std::string::npos) << t.out;
   const nlohmann::json j = nlohmann::json::parse(Slurp(Out("t.json")));
   EXPECT_EQ(j["criterion"], "task-optimal");
+  EXPECT_FALSE(j["refine"]["enabled"].get<bool>());  // its plan stays discrete
   const double linear = j["task"]["linearised_mean_p_stable"].get<double>();
   EXPECT_GT(linear, 0.5);
   EXPECT_LE(linear, 1.0);
   EXPECT_NEAR(linear, j["task"]["mean_p_stable"].get<double>(), 0.1);
   EXPECT_EQ(DataRows(Slurp(Out("t.csv"))), 12);
+}
+
+// --box refines the planned poses within the box by default (the plan's comments and JSON say
+// so); --no-refine keeps the exchange's candidates, the plan the refinement starts from.
+TEST_F(PlanCli, RefinesWithinTheBoxUnlessNoRefine) {
+  const std::string base = "plan-calibration --estimate " +
+                           Src("data/calibration/paper_nominal.json") +
+                           " --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --candidates-count 300 "
+                           "--no-lattice --poses 12 --image-margin 20 ";
+  const Result r = Run(base + "-o " + Out("r.csv") + " --json " + Out("r.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("refined within the box: "), std::string::npos) << r.out;
+  const Result d = Run(base + "--no-refine -o " + Out("d.csv") + " --json " + Out("d.json"));
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(d.out.find("refined within the box"), std::string::npos) << d.out;
+  const std::string refined_csv = Slurp(Out("r.csv"));
+  EXPECT_NE(refined_csv.find("# refined within the box: "), std::string::npos) << refined_csv;
+  EXPECT_NE(refined_csv.find("coincide with another within 1 mm"), std::string::npos);
+  EXPECT_EQ(Slurp(Out("d.csv")).find("refined"), std::string::npos);
+  const nlohmann::json rj = nlohmann::json::parse(Slurp(Out("r.json")));
+  const nlohmann::json dj = nlohmann::json::parse(Slurp(Out("d.json")));
+  EXPECT_TRUE(rj["refine"]["enabled"].get<bool>());
+  EXPECT_FALSE(dj["refine"]["enabled"].get<bool>());
+  EXPECT_GT(rj["refine"]["moved_poses"].get<int>(), 0);
+  EXPECT_EQ(dj["refine"]["moved_poses"].get<int>(), 0);
+  EXPECT_GT(rj["coincident_poses"].get<int>(), 0);
+  EXPECT_DOUBLE_EQ(rj["refine"]["criterion_value_unrefined"].get<double>(),
+                   dj["log_det_information"].get<double>());
+  EXPECT_GT(rj["log_det_information"].get<double>(), dj["log_det_information"].get<double>());
+  for (const nlohmann::json& p : rj["plan"]) {
+    for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(p["position"][k].get<double>()), 0.12);
+  }
 }
 
 TEST_F(PlanCli, BadInputExitsTwoNamingTheProblem) {

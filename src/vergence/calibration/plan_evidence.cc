@@ -321,12 +321,21 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   po.noise_px = eo.noise_px;
   po.lost_fraction = std::min(0.99, eo.outlier_fraction + eo.drop_fraction);
   po.threads = 1;
+  // As plan-calibration --box plans by default: refined within the candidates' box.
+  po.refine = true;
+  po.refine_region = co;
   CalibrateOptions fast;
   fast.covariance = false;
   // The simulated logs' noise, glitches and drops, at `plan` (null: uniform) for `seed`.
   const auto simulation = [&](const io::MotionLog* plan, uint64_t seed) {
     return EvidenceSimulation(eo.noise_px, eo.outlier_fraction, eo.drop_fraction, plan, eo.poses,
                               seed);
+  };
+  // The poses of a reach plan without refinement (0: not within its most poses).
+  const auto reached_unrefined = [&](PlanOptions reach) {
+    reach.refine = false;
+    const CalibrationPlan plan = PlanCalibration(nominal, candidates, reach);
+    return plan.target_met ? static_cast<int>(plan.poses.size()) : 0;
   };
   // Uniform poses, new every seed.
   std::vector<double> uniform_err, uniform_pred;
@@ -384,6 +393,9 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     ev.reach_poses[c] = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
     ev.reach_max_std_mm[c] = 1e3 * reached.prediction.max_centre_std_m;
     ev.planned_max_std_mm[c] = 1e3 * plan.prediction.max_centre_std_m;
+    ev.planned_coincident[c] = plan.coincident_poses;
+    ev.reach_coincident[c] = reached.coincident_poses;
+    ev.reach_poses_unrefined[c] = reached_unrefined(reach);
     // A plan for the target σ.
     PlanOptions target = po;
     target.poses = 100;
@@ -424,6 +436,8 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
     ev.reach_poses_mv = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
     ev.reach_max_std_mm_mv = 1e3 * reached.prediction.max_centre_std_m;
+    ev.reach_coincident_mv = reached.coincident_poses;
+    ev.reach_poses_mv_unrefined = reached_unrefined(reach);
     reach.poses = eo.poses;
     reach.target_std_m = 0;
     ev.planned_max_std_mm_mv =

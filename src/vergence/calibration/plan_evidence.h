@@ -25,7 +25,8 @@ namespace vergence::calibration {
 //   `poses` uniform in the same cube (new poses every seed); each calibrated from the nominal
 //   rig; the camera-centre errors;
 // - the predicted largest centre σ of `reference_random` random poses (mean over `seeds` draws)
-//   and the fewest planned poses that reach it (D, A and MV-optimal);
+//   and the fewest planned poses that reach it (D, A and MV-optimal; refined within the box, as
+//   plan-calibration --box plans, and without refinement);
 // - a plan for `target_std_m` (glitch rate as simulated, quantile 0.9), simulated over the seeds:
 //   how often calibrate's own σ of every centre coordinate is within the target, and the errors;
 // - on the real recording (`real_data_dir`; empty: skipped): the joint calibration of all poses
@@ -77,6 +78,13 @@ struct PlanEvidence {
   double reach_max_std_mm_mv = NAN;
   PerCriterion planned_max_std_mm = {NAN, NAN};
   double planned_max_std_mm_mv = NAN;
+  // The planned plans are refined within the box (PlanOptions::refine, as plan-calibration --box
+  // by default): the reach without refinement (--no-refine; D, A; MV), and the poses of the
+  // planned and the reaching plans that coincide with another within 1 mm (D, A; MV).
+  std::array<int, 2> reach_poses_unrefined = {0, 0};
+  int reach_poses_mv_unrefined = 0;
+  std::array<int, 2> planned_coincident = {0, 0}, reach_coincident = {0, 0};
+  int reach_coincident_mv = 0;
   // The target.
   std::array<int, 2> target_poses = {0, 0};
   PerCriterion target_predicted_mm = {NAN, NAN};  // largest predicted centre σ of the plan

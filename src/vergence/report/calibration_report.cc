@@ -710,8 +710,9 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
       "plan-calibration --estimate data/calibration/paper_nominal.json --box "
       "x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 --glitch-rate 0.1 "
       "--image-margin 20 -o plan.csv --png reports/calibration_plan.png`, not remade by "
-      "reproduce): the 12 D-optimal poses, numbered in path order, with the camera frusta in a "
-      "top and a side view, and the predicted σ of every parameter beside the mean σ of 20 "
+      "reproduce): the 12 D-optimal poses, refined within the box (on its corners, some "
+      "corners twice: their numbers overlap), numbered in path order, with the camera frusta in "
+      "a top and a side view, and the predicted σ of every parameter beside the mean σ of 20 "
       "random 12-subsets of the candidates.\n\n";
   const char* const names[2] = {"D-optimal", "A-optimal"};
   md += "### " + std::to_string(o.poses) + " planned poses against " + std::to_string(o.poses) +
@@ -747,26 +748,41 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
         F("%.1f", 100 * std::abs(ev.planned_predicted_mm[1] / ev.planned_mean_mm[1] - 1)) +
         " % (A) and " +
         F("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
-        " % (uniform). The D-optimal poses lie at the corners of the box (the figure).\n\n";
+        " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
+        "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
+        "the box (the figure), " +
+        std::to_string(ev.planned_coincident[0]) + " of its " + std::to_string(o.poses) +
+        " poses within 1 mm of another (A-optimal: " + std::to_string(ev.planned_coincident[1]) +
+        "); a robot revisiting a pose repeats its own positioning error, which the simulation "
+        "(independent pixel noise) does not have.\n\n";
   md += "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
   md += "The predicted largest σ of a camera-centre coordinate with " +
         std::to_string(o.reference_random) + " random poses in the box is " +
         F("%.3f", ev.reference_max_std_mm) + " mm (mean over " + seeds +
         "). Planned poses that reach it (the issue asks for at most 30):";
+  // "N (σ mm, met; C of them within 1 mm of another; unrefined M)".
+  const auto reach = [](int poses, double std_mm, int coincident, int unrefined) {
+    const auto count = [](int n) { return n > 0 ? std::to_string(n) : "not within 100"; };
+    if (poses == 0) return count(0) + " (unrefined " + count(unrefined) + ")";
+    return std::to_string(poses) + " (" + F("%.3f", std_mm) + " mm, " +
+           (poses <= 30 ? "met" : "not met") + "; " + std::to_string(coincident) +
+           " of them within 1 mm of another; unrefined " + count(unrefined) + ")";
+  };
   for (int c = 0; c < 2; ++c) {
     md += std::string(c ? ";" : "") + " " + names[c] + " " +
-          (ev.reach_poses[c] > 0
-               ? std::to_string(ev.reach_poses[c]) + " (" + F("%.3f", ev.reach_max_std_mm[c]) +
-                     " mm, " + (ev.reach_poses[c] <= 30 ? "met" : "not met") + ")"
-               : std::string("not within 100"));
+          reach(ev.reach_poses[c], ev.reach_max_std_mm[c], ev.reach_coincident[c],
+                ev.reach_poses_unrefined[c]);
   }
   md +=
       "; MV-optimal (`--criterion mv-optimal`: the largest centre variance itself, through "
       "the power mean of the centre variances) " +
-      (ev.reach_poses_mv > 0
-           ? std::to_string(ev.reach_poses_mv) + " (" + F("%.3f", ev.reach_max_std_mm_mv) +
-                 " mm, " + (ev.reach_poses_mv <= 30 ? "met" : "not met") + ")"
-           : std::string("not within 100"));
+      reach(ev.reach_poses_mv, ev.reach_max_std_mm_mv, ev.reach_coincident_mv,
+            ev.reach_poses_mv_unrefined);
+  md +=
+      ". Each planned pose is refined within the box after the exchange (docs/method.md, "
+      "\"Refinement\"; unrefined: `--no-refine`, the candidates as chosen), and with a target "
+      "the fewest poses are searched on the refined plans. Only MV-optimal pursues the "
+      "largest σ itself; D and A reach it as a side effect of their own criteria";
   md += ". At N = " + std::to_string(o.poses) + " the largest predicted centre σ is " +
         F("%.3f", ev.planned_max_std_mm[0]) + " mm (D), " + F("%.3f", ev.planned_max_std_mm[1]) +
         " mm (A) and " + F("%.3f", ev.planned_max_std_mm_mv) +

@@ -320,8 +320,10 @@ void RegisterPlanCalibration(CLI::App* app) {
       "information; A-optimal: smallest sum of the camera centres' variances; MV-optimal: the\n"
       "smallest largest centre variance; task-optimal: the loop's largest expected probability\n"
       "of stability over --region), every pose\n"
-      "visible in the cameras, ordered as a short path. Writes plan.csv (x,y,z[,qw,qx,qy,qz]),\n"
-      "which simulate-log --plan and a robot script read, and prints the predicted sigma.");
+      "visible in the cameras; with --box the chosen poses are then moved within the box while\n"
+      "that improves the criterion (--no-refine: not), and ordered as a short path. Writes\n"
+      "plan.csv (x,y,z[,qw,qx,qy,qz]), which simulate-log --plan and a robot script read, and\n"
+      "prints the predicted sigma.");
   cmd->add_option("--estimate", a->estimate,
                   "nominal rig (vergence.rig/1 or another tool's rig file): intrinsics and rough "
                   "poses; its tool_point is the nominal tool offset")

@@ -424,6 +424,42 @@ TEST(PlanCalibration, RefinementImprovesTheCriterionAndKeepsEveryConstraint) {
   }
 }
 
+// With --min-cameras 1 a refined pose may leave one camera's image but stays in another's, and
+// every camera keeps its 6 views.
+TEST(PlanCalibration, RefinementKeepsOneCameraAndTheViewsPerCamera) {
+  const geometry::Rig rig = PaperRig();
+  CandidateOptions c = Box(1000);
+  c.box_min = Eigen::Vector3d(-0.4, -0.4, -0.3);
+  c.box_max = Eigen::Vector3d(0.4, 0.4, 0.3);
+  const std::vector<PlanPose> candidates = SampleCandidates(c);
+  for (PlanCriterion crit :
+       {PlanCriterion::kDOptimal, PlanCriterion::kAOptimal, PlanCriterion::kMvOptimal}) {
+    SCOPED_TRACE(ToString(crit));
+    PlanOptions o = Refining(14, c);
+    o.criterion = crit;
+    o.min_cameras = 1;
+    o.min_views_per_camera = 12;  // of 14: binds, most poses must stay in both images
+    o.image_margin_px = 30;
+    const CalibrationPlan plan = PlanCalibration(rig, candidates, o);
+    ASSERT_TRUE(plan.refined);
+    EXPECT_TRUE(AtLeastAsGood(crit, plan.criterion_value, plan.criterion_value_unrefined));
+    std::vector<int> views(rig.cameras.size(), 0);
+    for (const PlanPose& p : plan.poses) {
+      int seen = 0;
+      for (size_t i = 0; i < rig.cameras.size(); ++i) {
+        const bool v = geometry::IsVisible(rig.cameras[i], p.position, o.image_margin_px);
+        seen += v;
+        views[i] += v;
+      }
+      EXPECT_GE(seen, 1);
+    }
+    for (size_t i = 0; i < views.size(); ++i) {
+      EXPECT_GE(views[i], o.min_views_per_camera);
+      EXPECT_EQ(views[i], plan.prediction.views[i]);
+    }
+  }
+}
+
 // Uniform candidates never lie on the box's faces (the nearest of a few hundred is millimetres
 // inside); refined D-optimal poses go onto them, to the corners, and replicate there.
 TEST(PlanCalibration, RefinementMovesPosesOntoTheBoxFaces) {

@@ -42,13 +42,14 @@
 // projected into the box (the tilt ball), and taking the trial that improves the criterion most
 // (the same gain as the exchange, with the pose removed); a sweep that moves no pose (or the
 // `refine_sweeps_per_step`-th at a step) halves the step, from `refine_first_step` to
-// `refine_last_step` of the box's side (the tilt range). Every
-// trial keeps the discrete planner's constraints: inside the box, seen by enough cameras inside
-// the image less the margin, in front of them, every camera keeping its minimum views.
-// Deterministic (no random draws). Poses may converge to the same point (replication, how exact
-// optimal designs reach their optimum): CalibrationPlan::coincident_poses counts them, since a
-// robot revisiting a pose repeats its own positioning error. Not for task-optimal (its value costs
-// ~1 ms a call, thousands of trials; its plan stays discrete).
+// `refine_last_step` of the box's side (the tilt range). Every trial keeps the discrete
+// planner's constraints: inside the box, seen by enough cameras inside the image less the margin,
+// in front of them, every camera keeping its minimum views. Deterministic (no random draws).
+// Poses may converge to the same point (replication, how exact optimal designs reach their
+// optimum): CalibrationPlan::coincident_poses counts them, since a robot revisiting a pose
+// repeats its own positioning error. Not for task-optimal: its value is far costlier than the
+// rank-m gain (its exchange already evaluates only `screen` candidates a step) and refinement
+// evaluates thousands of trials; its plan stays discrete.
 //
 // The plan is then ordered as a short open path for the robot (nearest neighbour from every
 // start, then 2-opt).

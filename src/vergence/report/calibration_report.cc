@@ -672,7 +672,11 @@ std::string SimulatedRecordingMarkdown(const calibration::PlanEvidence& ev) {
       " % of the random subsets are closer than it (50 % would be no better than chance): "
       "the planner's subsets are better on average, but the best-10 % rank of one recording "
       "is a draw that no planner can promise, even when nothing but pixel noise disturbs the "
-      "data. A rank as bad as on `data/real` or worse came up in " +
+      "data. No choice can do better on average than A-optimal here: the all-poses solution "
+      "is the efficient one and contains the subset's data, so, linearised, the expected "
+      "squared distance of a subset's centres from it is tr Σ_subset − tr Σ_all over the "
+      "centre coordinates, which A-optimal minimises. A rank as bad as on `data/real` or worse "
+      "came up in " +
       std::to_string(as_bad) + " of those " + std::to_string(runs) + " runs (" +
       F("%.0f", 100.0 * as_bad / runs) +
       " %); where a row's count is small, chance alone hardly explains the recording's rank "

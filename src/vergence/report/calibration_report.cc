@@ -715,7 +715,8 @@ std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& ev) {
       "x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 --glitch-rate 0.1 "
       "--image-margin 20 -o plan.csv --png reports/calibration_plan.png`, not remade by "
       "reproduce): the 12 D-optimal poses, refined within the box (on its corners, some "
-      "corners twice: their numbers overlap), numbered in path order, with the camera frusta in "
+      "corners twice, and in a view two poses one above the other: one marker lists their "
+      "numbers), numbered in path order, with the camera frusta in "
       "a top and a side view, and the predicted σ of every parameter beside the mean σ of 20 "
       "random 12-subsets of the candidates.\n\n";
   const char* const names[2] = {"D-optimal", "A-optimal"};
@@ -963,11 +964,24 @@ std::vector<uint8_t> PlanViewPng(const geometry::Rig& rig,
   planned.color = {214, 39, 40};
   planned.size = 6;
   planned.label = "planned poses (path order)";
+  // Poses that fall on one spot of this view (a corner planned twice, or two poses one above the
+  // other) get one marker whose label lists their numbers ("3,8"), not labels drawn over each
+  // other.
+  const double near = 0.004 * std::max(hi[0] - lo[0], hi[1] - lo[1]);
   for (size_t k = 0; k < plan.poses.size(); ++k) {
     const Eigen::Vector3d& p = plan.poses[k].position;
     path.points.push_back({p[a], p[b]});
-    planned.points.push_back({p[a], p[b]});
-    planned.names.push_back(std::to_string(k + 1));
+    size_t at = 0;
+    while (at < planned.points.size() &&
+           std::hypot(planned.points[at][0] - p[a], planned.points[at][1] - p[b]) > near) {
+      ++at;
+    }
+    if (at < planned.points.size()) {
+      planned.names[at] += "," + std::to_string(k + 1);
+    } else {
+      planned.points.push_back({p[a], p[b]});
+      planned.names.push_back(std::to_string(k + 1));
+    }
   }
   plot.Add(path);
   plot.Add(planned);

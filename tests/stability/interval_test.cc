@@ -10,11 +10,14 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <type_traits>
 
 namespace vergence::stability {
 namespace {
 
 using Quad = __float128;
+
+Quad Abs(Quad v) { return v < 0 ? -v : v; }
 
 bool Contains(const Interval& a, Quad exact) { return Quad(a.lo) <= exact && exact <= Quad(a.hi); }
 
@@ -214,6 +217,109 @@ TEST(Affine, QuotientEnclosesDenseSamplesAndIsNoWiderThanTheProduct) {
   const A2 z = A2::Symbol(Interval(-0.1, 0.1), 0);
   EXPECT_TRUE(ToInterval(Quotient(A2(1.0), z)).IsEntire());
   EXPECT_TRUE(ToInterval(Quotient(z, z)).IsEntire());
+}
+
+// Second-order models over a box (three symbols): at random points t of [−1, 1]³, the exact
+// value of a rational function at x = c + g t (in Quad) differs from the model's polynomial
+// c + Σ g t + Σ h t t by at most err, and from its affine form's c + Σ g t by at most that
+// form's err. Pointwise, not only inside the hull: a wrong quadratic coefficient or a
+// remainder term left out shows as a residual above err (both were tried once and failed).
+TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
+  using T3 = Taylor2<3>;
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> centre(-0.5, 0.5), unit(-1, 1);
+  std::uniform_real_distribution<double> log_width(-9, -1.2);
+  auto model_at = [](const T3& m, const Quad t[3]) {
+    Quad v = m.c;
+    for (int j = 0; j < 3; ++j) {
+      v += Quad(m.g[j]) * t[j];
+      for (int k = j; k < 3; ++k) v += Quad(m.h[T3::Index(j, k)]) * t[j] * t[k];
+    }
+    return v;
+  };
+  auto affine_at = [](const Affine<3>& m, const Quad t[3]) {
+    Quad v = m.c;
+    for (int j = 0; j < 3; ++j) v += Quad(m.g[j]) * t[j];
+    return v;
+  };
+  // f(x, y, z) in any of the scalar types.
+  auto functions = [](const auto& x, const auto& y, const auto& z, auto* out) {
+    using S = std::decay_t<decltype(x)>;
+    const S one(1.0), p(((x + S(2.0)) * (y - S(1.5)) + z * z * x) * (z + S(0.75)) - x * y * z);
+    // A 3×3 determinant of entries linear in the point, as the rig's adjugates.
+    const S m00 = x + S(1.25), m01 = y - z, m02 = S(0.5) * x;
+    const S m10 = z - S(0.25), m11 = x + y + S(2.0), m12 = y;
+    const S m20 = x * y, m21 = S(0.75) - z, m22 = z + S(1.5);
+    const S det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) +
+                  m02 * (m10 * m21 - m11 * m20);
+    const S den = (x + S(3.0)) * (y + S(2.5)) + z;
+    out[0] = p;
+    out[1] = det;
+    if constexpr (std::is_same_v<S, Quad>) {
+      out[2] = one / den;
+      out[3] = p / den;
+      out[4] = det / (den * den);
+    } else {
+      out[2] = Reciprocal(den);
+      out[3] = Quotient(p, den);
+      out[4] = Quotient(det, Sqr(den));
+    }
+  };
+  int tighter = 0;
+  for (int box = 0; box < 400; ++box) {
+    double c[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k] = centre(rng);
+      w[k] = std::pow(10.0, log_width(rng));
+    }
+    const T3 x = T3::Symbol({c[0] - w[0], c[0] + w[0]}, 0);
+    const T3 y = T3::Symbol({c[1] - w[1], c[1] + w[1]}, 1);
+    const T3 z = T3::Symbol({c[2] - w[2], c[2] + w[2]}, 2);
+    T3 f[5];
+    functions(x, y, z, f);
+    using A3 = Affine<3>;
+    A3 fa[5];
+    functions(A3::Symbol({c[0] - w[0], c[0] + w[0]}, 0), A3::Symbol({c[1] - w[1], c[1] + w[1]}, 1),
+              A3::Symbol({c[2] - w[2], c[2] + w[2]}, 2), fa);
+    for (int q = 0; q < 5; ++q) {
+      ASSERT_TRUE(std::isfinite(f[q].err)) << box << " " << q;
+      tighter += ToInterval(f[q]).Width() < ToInterval(fa[q]).Width();
+    }
+    for (int s = 0; s < 60; ++s) {
+      Quad t[3], p[3];
+      for (int k = 0; k < 3; ++k) {
+        // Corners and faces as well as the inside.
+        const double u = s < 8 ? ((s >> k) & 1 ? 1.0 : -1.0) : unit(rng);
+        t[k] = u;
+      }
+      p[0] = Quad(x.c) + Quad(x.g[0]) * t[0];
+      p[1] = Quad(y.c) + Quad(y.g[1]) * t[1];
+      p[2] = Quad(z.c) + Quad(z.g[2]) * t[2];
+      Quad exact[5];
+      functions(p[0], p[1], p[2], exact);
+      for (int q = 0; q < 5; ++q) {
+        const Quad slack = 1e-28 * (Abs(exact[q]) + 1);
+        ASSERT_TRUE(Abs(exact[q] - model_at(f[q], t)) <= Quad(f[q].err) + slack)
+            << "box " << box << " function " << q << " sample " << s << " err " << f[q].err
+            << " residual " << static_cast<double>(Abs(exact[q] - model_at(f[q], t)));
+        const Affine<3> lin = ToAffine(f[q]);
+        ASSERT_TRUE(Abs(exact[q] - affine_at(lin, t)) <= Quad(lin.err) + slack)
+            << "box " << box << " function " << q << " sample " << s;
+        ASSERT_TRUE(Contains(ToInterval(f[q]), exact[q])) << box << " " << q << " " << s;
+        ASSERT_TRUE(Contains(ToInterval(lin), exact[q])) << box << " " << q << " " << s;
+      }
+    }
+  }
+  // Tighter than the affine forms on most boxes (all but the tiny ones, where both are exact
+  // to rounding).
+  EXPECT_GT(tighter, 1000);
+  // A denominator that may be 0: no bound.
+  const T3 zero_in = T3::Symbol(Interval(-0.1, 0.1), 0);
+  EXPECT_TRUE(ToInterval(Reciprocal(zero_in)).IsEntire());
+  EXPECT_TRUE(ToInterval(Quotient(T3(1.0), zero_in)).IsEntire());
+  EXPECT_TRUE(ToInterval(ToAffine(Reciprocal(zero_in))).IsEntire());
+  // A NaN input: no bound.
+  EXPECT_TRUE(ToInterval(T3(std::nan("")) * zero_in).IsEntire());
 }
 
 }  // namespace

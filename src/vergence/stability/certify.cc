@@ -558,6 +558,16 @@ bool ProvedProductOutside(int dim, int delay, const S& a, const Bounds<S>& b) {
   return (sum.lo >= 0 && diff.lo >= 0) || (sum.hi <= 0 && diff.hi <= 0);
 }
 
+// The affine form of a bound for the sampled tests (SchurAffine, NoRootOnUnitCircle).
+template <int N>
+const Affine<N>& Linear(const Affine<N>& a) {
+  return a;
+}
+template <int N>
+Affine<N> Linear(const Taylor2<N>& a) {
+  return ToAffine(a);
+}
+
 template <class S>
 CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
                  const std::vector<Certifier::ArcPowers>& arcs) {
@@ -569,11 +579,13 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
     const Interval a = Interval(so.period) * Interval(so.gain);
     if (ProvedProductOutside(dim, so.delay, S::FromInterval(a), b))
       return CellLabel::kProvedUnstable;
-    const S a_s = S::FromInterval(a);
+    // The quotients in S, then as affine forms (Linear) for the tests below.
+    using L = std::decay_t<decltype(Linear(b.tr))>;
+    const L a_s = L::FromInterval(a);
     const S mu_nu = b.mu * b.nu;
-    const S A = a_s * Quotient(b.tr, b.mu);
-    const S B = a_s * a_s * Quotient(dim == 3 ? b.c2_num : b.det_num, mu_nu);
-    const S C = dim == 3 ? a_s * a_s * a_s * Quotient(b.det_num, mu_nu * b.nu) : S(0.0);
+    const L A = a_s * Linear(Quotient(b.tr, b.mu));
+    const L B = a_s * a_s * Linear(Quotient(dim == 3 ? b.c2_num : b.det_num, mu_nu));
+    const L C = dim == 3 ? a_s * a_s * a_s * Linear(Quotient(b.det_num, mu_nu * b.nu)) : L(0.0);
     // The box's centre, by the step-down on the centre's coefficients (point forms: tight),
     // then no root on the unit circle anywhere in the box (roots move continuously and the
     // polynomial stays monic, so no root crosses the circle and the centre's verdict holds
@@ -581,13 +593,15 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
     // it succeeds.
     const CellLabel whole = SchurAffine(Expand(dim, so.delay, A, B, C));
     if (whole != CellLabel::kUndecided) return whole;
-    auto centre = [](const S& v) { return S(v.c); };
+    auto centre = [](const L& v) { return L(v.c); };
     const CellLabel at_centre = SchurAffine(Expand(dim, so.delay, centre(A), centre(B), centre(C)));
     if (at_centre == CellLabel::kUndecided) return at_centre;
-    // The centre's coefficients (the forms at zero symbols and errors) are rounded values of
-    // the exact ones at the centre point: the centre's verdict is about the polynomial with
-    // those coefficients, which lies in the forms' joint enclosure (a convex set, so the
-    // segment from it to any point's coefficients does too), and the circle test covers it.
+    // The centre's coefficients are the forms at zero symbols and errors (near the exact
+    // ones at the centre point; from a Taylor2 model, shifted by half its squares' terms):
+    // whatever they are, the polynomial with those coefficients lies in the forms' joint
+    // enclosure (a convex set, the image of the symbols' and errors' box under an affine map,
+    // so the segment from it to any point's coefficients lies in it too), the centre's verdict
+    // is about that polynomial, and the circle test covers the whole set.
     return NoRootOnUnitCircle(dim, arcs, A, B, C) ? at_centre : CellLabel::kUndecided;
   }
   const Interval sign(static_cast<double>(b.sign));
@@ -611,8 +625,11 @@ CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval&
   return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_, arcs_);
 }
 
+// Rig boxes in second-order models: over a grid cell of the rig volume the affine forms'
+// bound of the nonlinear part was 40-80 times what the functions deviate from linear, so
+// cells far from any boundary were split; the models keep the quadratic part.
 CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
-  using S = Affine<3>;
+  using S = Taylor2<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
   return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_, arcs_);
 }

@@ -30,8 +30,9 @@
 // Routh–Hurwitz on s·G, s = sign(δ det Ĥ) (2×2: s tr G > 0 and det Ĥ det J̃ > 0; 3×3:
 // s tr G > 0, s det J̃ > 0, s (tr G c₂(G) − det G) > 0). The sampled loop uses the
 // invariants of M with the factors common to G and μ cancelled (tr G / μ, c₂ and det M over
-// μ ν, ν = δ D₁² D₂², certify.cc's Bounds), as affine forms divided about their centres'
-// quotient. Tried in turn: the constant coefficient |p(0)| = |aⁿ det M| >= 1, compared
+// μ ν, ν = δ D₁² D₂², certify.cc's Bounds), divided about their centres' quotient, as affine
+// forms (planar) or second-order Taylor models turned into affine forms afterwards (rigs;
+// interval.h's Taylor2). Tried in turn: the constant coefficient |p(0)| = |aⁿ det M| >= 1, compared
 // without a division (proves instability where M is unbounded near μ = 0); the Schur–Cohn
 // recursion on the box's coefficients (a step whose reflection coefficient is proved inside
 // (−1, 1) continues, one proved outside proves instability, any other leaves it to the

@@ -285,15 +285,24 @@ inline Affine<N> Reciprocal(const Affine<N>& a) {
   return o;
 }
 
+namespace internal {
+// a / b as q + (a − q b) / b with q the centres' quotient (an identity for any q), for a form
+// type F (Affine, Taylor2) with F(double), +, −, × and Reciprocal.
+template <class F>
+inline F CentredQuotient(const F& a, const F& b) {
+  const double q = a.c / b.c;
+  if (!std::isfinite(q)) return Reciprocal(F(0.0));  // err = ∞
+  return F(q) + (a - F(q) * b) * Reciprocal(b);
+}
+}  // namespace internal
+
 // a / b as q + (a − q b) / b with q the centres' quotient (an identity for any q): where a
 // and b vary together over the box, a − q b is small and so is the nonlinear remainder of
 // its product with 1 / b, which a * Reciprocal(b) takes at the full size of a. Entire
 // (err = ∞) when b may be 0.
 template <int N>
 inline Affine<N> Quotient(const Affine<N>& a, const Affine<N>& b) {
-  const double q = a.c / b.c;
-  if (!std::isfinite(q)) return Reciprocal(Affine<N>(0.0));  // err = ∞
-  return Affine<N>(q) + (a - Affine<N>(q) * b) * Reciprocal(b);
+  return internal::CentredQuotient(a, b);
 }
 
 // cos and sin of an affine form, linearised at its centre: f(c + d) = f(c) + f'(c) d + R with
@@ -328,6 +337,244 @@ inline Affine<N> Cos(const Affine<N>& a) {
 template <int N>
 inline Affine<N> Sin(const Affine<N>& a) {
   return TrigLinearised(a, std::sin(a.c), std::cos(a.c));
+}
+
+// Second-order Taylor models over N symbols t_k ∈ [−1, 1]:
+//     v ∈ c + Σ_k g_k t_k + Σ_{j<=k} h_jk t_j t_k + [−err, err].
+// The same use as Affine (a box's coordinates are the symbols), one order further: the
+// quadratic part of a long polynomial is kept exactly (up to rounding), so what goes into err
+// is the third order and up (plus rounding), where Affine puts the second order, bounded term
+// by term with no cancellation. On the rig's grid cells that is what makes the difference:
+// the bound of affine forms' nonlinear part there came out 40 to 80 times the largest
+// deviation of the exact function from its linear part.
+// Rounding: every computed coefficient is a sum of at most 4 rounded products (at most 6
+// roundings, with the reciprocal's), so it is within a relative 2⁻⁵⁰ (8 unit roundoffs) of
+// the sum of the terms' magnitudes, which err takes; err and the magnitude sums are bounded
+// upward as Affine's are (internal::UpSum, NextUp on each product). This holds under FMA
+// contraction too: a fused multiply-add rounds once where the budget allows two. A NaN or
+// infinity anywhere gives an infinite or NaN err, which ToInterval turns into Entire.
+template <int N>
+struct Taylor2 {
+  static constexpr int kQuad = N * (N + 1) / 2;  // h, packed: (0,0), (0,1), .., (0,N−1), (1,1), ..
+  double c = 0;
+  double g[N] = {};
+  double h[kQuad] = {};
+  double err = 0;
+
+  constexpr Taylor2() = default;
+  constexpr Taylor2(double v) : c(v) {}  // NOLINT: an exact constant
+
+  // The packed index of h_jk, j <= k.
+  static constexpr int Index(int j, int k) { return j * N - j * (j - 1) / 2 + (k - j); }
+  // The interval [lo, hi] as symbol k: c + g_k t_k covers it.
+  static Taylor2 Symbol(const Interval& range, int k) {
+    Taylor2 a;
+    a.c = range.Mid();
+    a.g[k] = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    return a;
+  }
+  // A constant known only to lie in `range` (no symbol: all of it is err).
+  static Taylor2 FromInterval(const Interval& range) {
+    Taylor2 a;
+    a.c = range.Mid();
+    a.err = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    return a;
+  }
+};
+
+namespace internal {
+inline constexpr double kTaylorRel = 0x1p-50;  // per computed coefficient
+// Upper bounds of Σ|g| and Σ|h|.
+template <int N>
+inline double SumAbsG(const Taylor2<N>& a) {
+  double s = 0;
+  for (int k = 0; k < N; ++k) s += std::abs(a.g[k]);
+  return UpSum(s);
+}
+template <int N>
+inline double SumAbsH(const Taylor2<N>& a) {
+  double s = 0;
+  for (int k = 0; k < Taylor2<N>::kQuad; ++k) s += std::abs(a.h[k]);
+  return UpSum(s);
+}
+}  // namespace internal
+
+// Every value of the model over the box: the linear part by Σ|g|, each square t_k² by [0, 1]
+// (h_kk t_k² between min(0, h_kk) and max(0, h_kk)), each cross term by |h_jk|.
+template <int N>
+inline Interval ToInterval(const Taylor2<N>& a) {
+  double below = a.err, above = a.err;
+  for (int k = 0; k < N; ++k) {
+    below += std::abs(a.g[k]);
+    above += std::abs(a.g[k]);
+  }
+  for (int j = 0; j < N; ++j) {
+    for (int k = j; k < N; ++k) {
+      const double v = a.h[Taylor2<N>::Index(j, k)];
+      if (j != k) {
+        below += std::abs(v);
+        above += std::abs(v);
+      } else if (v > 0) {
+        above += v;
+      } else {
+        below -= v;
+      }
+    }
+  }
+  below = internal::UpSum(below);
+  above = internal::UpSum(above);
+  if (!std::isfinite(a.c) || !std::isfinite(below) || !std::isfinite(above)) {
+    return Interval::Entire();
+  }
+  return {NextDown(a.c - below), NextUp(a.c + above)};
+}
+
+// The affine form over the same symbols that encloses the model: t_k² ∈ [0, 1] as its
+// midpoint ½ ± ½, t_j t_k (j < k) all error.
+template <int N>
+inline Affine<N> ToAffine(const Taylor2<N>& a) {
+  Affine<N> o;
+  double c = a.c, rounding = std::abs(a.c), e = a.err;
+  for (int k = 0; k < N; ++k) o.g[k] = a.g[k];
+  for (int j = 0; j < N; ++j) {
+    for (int k = j; k < N; ++k) {
+      const double v = a.h[Taylor2<N>::Index(j, k)];
+      if (j == k) {
+        c += 0.5 * v;
+        rounding += std::abs(0.5 * v);
+        e += std::abs(0.5 * v);
+      } else {
+        e += std::abs(v);
+      }
+    }
+  }
+  o.c = c;
+  o.err = internal::UpSum(internal::UpSum(e) + internal::kTaylorRel * rounding);
+  return o;
+}
+
+template <int N>
+inline Taylor2<N> operator-(const Taylor2<N>& a) {
+  Taylor2<N> o = a;
+  o.c = -a.c;
+  for (int k = 0; k < N; ++k) o.g[k] = -a.g[k];
+  for (int k = 0; k < Taylor2<N>::kQuad; ++k) o.h[k] = -a.h[k];
+  return o;
+}
+
+template <int N>
+inline Taylor2<N> operator+(const Taylor2<N>& a, const Taylor2<N>& b) {
+  Taylor2<N> o;
+  o.c = a.c + b.c;
+  double rounding = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = a.g[k] + b.g[k];
+    rounding += std::abs(o.g[k]);
+  }
+  for (int k = 0; k < Taylor2<N>::kQuad; ++k) {
+    o.h[k] = a.h[k] + b.h[k];
+    rounding += std::abs(o.h[k]);
+  }
+  o.err = internal::UpSum(a.err + b.err + internal::kTaylorRel * rounding);
+  return o;
+}
+
+template <int N>
+inline Taylor2<N> operator-(const Taylor2<N>& a, const Taylor2<N>& b) {
+  return a + (-b);
+}
+
+// (ca + A1 + A2 + εa)(cb + B1 + B2 + εb), A1, B1 the linear parts, A2, B2 the quadratic ones:
+// ca cb, ca B1 + cb A1 and ca B2 + cb A2 + A1 B1 are kept; the rest, A1 B2 + A2 B1 + A2 B2 and
+// the terms with εa or εb, is bounded into err.
+template <int N>
+inline Taylor2<N> operator*(const Taylor2<N>& a, const Taylor2<N>& b) {
+  using T = Taylor2<N>;
+  T o;
+  o.c = a.c * b.c;
+  double rounding = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    const double x = a.c * b.g[k], y = b.c * a.g[k];
+    o.g[k] = x + y;
+    rounding += std::abs(x) + std::abs(y);
+  }
+  for (int j = 0; j < N; ++j) {
+    for (int k = j; k < N; ++k) {
+      const int i = T::Index(j, k);
+      const double x = a.c * b.h[i], y = b.c * a.h[i];
+      const double u = a.g[j] * b.g[k], v = j == k ? 0.0 : a.g[k] * b.g[j];
+      o.h[i] = (x + y) + (u + v);
+      rounding += std::abs(x) + std::abs(y) + (std::abs(u) + std::abs(v));
+    }
+  }
+  const double ga = internal::SumAbsG(a), gb = internal::SumAbsG(b);
+  const double ha = internal::SumAbsH(a), hb = internal::SumAbsH(b);
+  // |A1 B2| + |A2 (B1 + B2)| + εa (|cb| + |B1 + B2| + εb) + εb (|ca| + |A1 + A2|).
+  const double e = NextUp(ga * hb) + NextUp(ha * internal::UpSum(gb + hb)) +
+                   NextUp(a.err * internal::UpSum(std::abs(b.c) + gb + hb + b.err)) +
+                   NextUp(b.err * internal::UpSum(std::abs(a.c) + ga + ha));
+  o.err = internal::UpSum(e + internal::kTaylorRel * rounding);
+  return o;
+}
+
+template <int N>
+inline Taylor2<N>& operator+=(Taylor2<N>& a, const Taylor2<N>& b) {
+  return a = a + b;
+}
+template <int N>
+inline Taylor2<N>& operator-=(Taylor2<N>& a, const Taylor2<N>& b) {
+  return a = a - b;
+}
+
+template <int N>
+inline Taylor2<N> Sqr(const Taylor2<N>& a) {
+  return a * a;
+}
+
+// 1 / a about a's centre: with a = c + d, d = D1 + D2 + ε (linear, quadratic, error part),
+// 1/(c + d) = 1/c − d/c² + d²/c³ − d³/(c³ (c + d)); kept: 1/c − (D1 + D2)/c² + D1²/c³; bounded:
+// |ε|/c² + |d² − D1²|/|c|³ with d² − D1² = (D2 + ε)(2 D1 + D2 + ε), and |d|³ / (|c|³ (|c| − |d|)).
+// Entire (err = ∞) when a may be 0.
+template <int N>
+inline Taylor2<N> Reciprocal(const Taylor2<N>& a) {
+  using T = Taylor2<N>;
+  T o;
+  const double sg = internal::SumAbsG(a), sh = internal::SumAbsH(a);
+  const double r = internal::UpSum(sg + sh + a.err);  // >= |d|
+  const double gap = NextDown(std::abs(a.c) - r);
+  if (!(gap > 0) || !std::isfinite(a.c)) {
+    o.err = std::numeric_limits<double>::infinity();
+    return o;
+  }
+  const double inv = 1.0 / a.c, inv2 = inv * inv, inv3 = inv2 * inv;
+  // Upper bounds of 1/c² and 1/|c|³ (inv within an ulp of 1/c, and two more roundings).
+  const double inv2_up = NextUp(inv2 * (1 + 0x1p-48));
+  const double inv3_up = NextUp(std::abs(inv3) * (1 + 0x1p-48));
+  o.c = inv;
+  double rounding = std::abs(inv);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = -a.g[k] * inv2;
+    rounding += std::abs(o.g[k]);
+  }
+  for (int j = 0; j < N; ++j) {
+    for (int k = j; k < N; ++k) {
+      const int i = T::Index(j, k);
+      const double x = -a.h[i] * inv2, y = (j == k ? 1.0 : 2.0) * a.g[j] * a.g[k] * inv3;
+      o.h[i] = x + y;
+      rounding += std::abs(x) + std::abs(y);
+    }
+  }
+  const double cross = NextUp(internal::UpSum(sh + a.err) * internal::UpSum(2 * sg + sh + a.err));
+  const double cubic = NextUp(NextUp(NextUp(NextUp(r * r) * r) * inv3_up) / gap);
+  const double e = NextUp(a.err * inv2_up) + NextUp(cross * inv3_up) + cubic;
+  o.err = internal::UpSum(e + internal::kTaylorRel * rounding);
+  return o;
+}
+
+// a / b as q + (a − q b) / b (see the Affine Quotient). Entire (err = ∞) when b may be 0.
+template <int N>
+inline Taylor2<N> Quotient(const Taylor2<N>& a, const Taylor2<N>& b) {
+  return internal::CentredQuotient(a, b);
 }
 
 // The sign (+1 or −1) every member shares; 0 when a contains 0.

@@ -348,6 +348,7 @@ struct Bounds {
   bool invalid = false;            // proved: a true depth <= 0 over the whole box
   bool valid = false;              // proved: M defined over the whole box
   int sign = 0;                    // sign(δ det Ĥ)
+  int sign_delta = 0;              // sign(δ)
   Interval tr_g, det_cond, third;  // continuous conditions (before the sign)
   S tr, mu;                        // tr G and μ (the sampled loop's M = G / μ)
   // The sampled loop's invariants of M with the common factors of G and μ cancelled:
@@ -424,6 +425,7 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
   if (det_h_i.ContainsZero()) return out;
   out.valid = true;
   out.sign = Sign(delta_i) * Sign(det_h_i);
+  out.sign_delta = Sign(delta_i);
   const S det_j = Jt[0][0] * Jt[1][1] - Jt[0][1] * Jt[1][0];
   const S D2[2] = {Sqr(D[0]), Sqr(D[1])};
   const S w[2] = {Sqr(E[0]) * D2[1], Sqr(E[1]) * D2[0]};
@@ -508,6 +510,7 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   if (det_h_i.ContainsZero()) return out;
   out.valid = true;
   out.sign = Sign(delta_i) * Sign(det_h_i);
+  out.sign_delta = Sign(delta_i);
   S adj_j[3][3];
   const S det_j = Adjugate3(Jt, adj_j);
   // G = adj(Ĥ) diag(w) J̃.
@@ -653,7 +656,9 @@ Certifier::Guess GuessOf(int dim, const Bounds<double>& b, const CertifyOptions&
     const double sign = b.sign;
     stable = sign * b.tr_g.lo > 0 && b.det_cond.lo > 0 && (dim == 2 || sign * b.third.lo > 0);
   }
-  return stable ? G::kStable : G::kUnstable;
+  const int sides = (b.sign_delta < 0 ? static_cast<int>(G::kNegativeDelta) : 0) |
+                    (b.sign < 0 ? static_cast<int>(G::kNegativeSign) : 0);
+  return static_cast<G>(static_cast<int>(stable ? G::kStable : G::kUnstable) | sides);
 }
 }  // namespace
 

@@ -88,7 +88,17 @@ class Certifier {
   // true rig's geometry, the criterion at the point): no proof, and wrong where rounding
   // matters (near a boundary or a singular point). CertifyMap uses it only to skip the
   // interval evaluation of boxes that it guesses straddle a boundary.
-  enum class Guess : uint8_t { kUndefined = 0, kStable, kUnstable, kBehind };
+  // kStable and kUnstable come with the signs of δ and det Ĥ (certify.cc's Bounds) as bits:
+  // corners on two sides of a surface where one of them is 0 (M undefined, no box holding it
+  // is provable) are guessed differently.
+  enum class Guess : uint8_t {
+    kUndefined = 0,
+    kStable,
+    kUnstable,
+    kBehind,
+    kNegativeDelta = 4,  // a bit: δ < 0
+    kNegativeSign = 8,   // a bit: δ det Ĥ < 0
+  };
   Guess PointGuess(double x, double y, double z) const;
 
   // The planar problem with interval calibrations (certified margins): the true cameras'

@@ -224,6 +224,7 @@ TEST(Affine, QuotientEnclosesDenseSamplesAndIsNoWiderThanTheProduct) {
 // c + Σ g t + Σ h t t by at most err, and from its affine form's c + Σ g t by at most that
 // form's err. Pointwise, not only inside the hull: a wrong quadratic coefficient or a
 // remainder term left out shows as a residual above err (both were tried once and failed).
+// The affine forms of the same functions enclose them too (constants' products included).
 TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
   using T3 = Taylor2<3>;
   std::mt19937_64 rng(23);
@@ -245,11 +246,12 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
   // f(x, y, z) in any of the scalar types.
   auto functions = [](const auto& x, const auto& y, const auto& z, auto* out) {
     using S = std::decay_t<decltype(x)>;
-    const S one(1.0), p(((x + S(2.0)) * (y - S(1.5)) + z * z * x) * (z + S(0.75)) - x * y * z);
+    const S one(1.0),
+        p(1.5 * (((x + S(2.0)) * (y - S(1.5)) + z * z * x) * (z + S(0.75))) - x * y * z);
     // A 3×3 determinant of entries linear in the point, as the rig's adjugates.
-    const S m00 = x + S(1.25), m01 = y - z, m02 = S(0.5) * x;
+    const S m00 = x + S(1.25), m01 = y - z, m02 = 0.5 * x;  // a constant's product
     const S m10 = z - S(0.25), m11 = x + y + S(2.0), m12 = y;
-    const S m20 = x * y, m21 = S(0.75) - z, m22 = z + S(1.5);
+    const S m20 = x * y, m21 = S(0.75) - z, m22 = -2.5 * z + S(1.5);
     const S det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) +
                   m02 * (m10 * m21 - m11 * m20);
     const S den = (x + S(3.0)) * (y + S(2.5)) + z;
@@ -307,6 +309,7 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
             << "box " << box << " function " << q << " sample " << s;
         ASSERT_TRUE(Contains(ToInterval(f[q]), exact[q])) << box << " " << q << " " << s;
         ASSERT_TRUE(Contains(ToInterval(lin), exact[q])) << box << " " << q << " " << s;
+        ASSERT_TRUE(Contains(ToInterval(fa[q]), exact[q])) << box << " " << q << " " << s;
       }
     }
   }

@@ -451,12 +451,12 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
     const T* P = tP[i];
     S p[3];
     for (int k = 0; k < 3; ++k) p[k] = r[k] - S(tc[i][k]);
-    num[2 * i] = S(P[0]) * p[0] + S(P[1]) * p[1] + S(P[2]) * p[2];
-    num[2 * i + 1] = S(P[3]) * p[0] + S(P[4]) * p[1] + S(P[5]) * p[2];
-    D[i] = S(P[6]) * p[0] + S(P[7]) * p[1] + S(P[8]) * p[2];
+    num[2 * i] = P[0] * p[0] + P[1] * p[1] + P[2] * p[2];
+    num[2 * i + 1] = P[3] * p[0] + P[4] * p[1] + P[5] * p[2];
+    D[i] = P[6] * p[0] + P[7] * p[1] + P[8] * p[2];
     for (int k = 0; k < 3; ++k) {
-      Jt4[2 * i][k] = S(P[k]) * D[i] - num[2 * i] * S(P[6 + k]);
-      Jt4[2 * i + 1][k] = S(P[3 + k]) * D[i] - num[2 * i + 1] * S(P[6 + k]);
+      Jt4[2 * i][k] = P[k] * D[i] - P[6 + k] * num[2 * i];
+      Jt4[2 * i + 1][k] = P[3 + k] * D[i] - P[6 + k] * num[2 * i + 1];
     }
   }
   const Interval d0 = ToInterval(D[0]), d1 = ToInterval(D[1]);
@@ -470,8 +470,8 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   for (int j = 0; j < 3; ++j) {
     const int row = kRows[drop][j], i = row / 2, comp = row % 2;
     const double* P = eP[i];
-    for (int k = 0; k < 3; ++k) A[j][k] = num[row] * S(P[6 + k]) - D[i] * S(P[3 * comp + k]);
-    b[j] = A[j][0] * S(ec[i][0]) + A[j][1] * S(ec[i][1]) + A[j][2] * S(ec[i][2]);
+    for (int k = 0; k < 3; ++k) A[j][k] = P[6 + k] * num[row] - P[3 * comp + k] * D[i];
+    b[j] = ec[i][0] * A[j][0] + ec[i][1] * A[j][1] + ec[i][2] * A[j][2];
   }
   S adj_a[3][3];
   const S delta = Adjugate3(A, adj_a);
@@ -483,14 +483,14 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   for (int i = 0; i < 2; ++i) {
     const double* P = eP[i];
     S q[3];
-    for (int k = 0; k < 3; ++k) q[k] = rho[k] - delta * S(ec[i][k]);
-    const S fa = S(P[0]) * q[0] + S(P[1]) * q[1] + S(P[2]) * q[2];
-    const S fb = S(P[3]) * q[0] + S(P[4]) * q[1] + S(P[5]) * q[2];
-    E[i] = S(P[6]) * q[0] + S(P[7]) * q[1] + S(P[8]) * q[2];
+    for (int k = 0; k < 3; ++k) q[k] = rho[k] - ec[i][k] * delta;
+    const S fa = P[0] * q[0] + P[1] * q[1] + P[2] * q[2];
+    const S fb = P[3] * q[0] + P[4] * q[1] + P[5] * q[2];
+    E[i] = P[6] * q[0] + P[7] * q[1] + P[8] * q[2];
     if (ToInterval(E[i]).ContainsZero()) return out;
     for (int k = 0; k < 3; ++k) {
-      H4[2 * i][k] = S(P[k]) * E[i] - fa * S(P[6 + k]);
-      H4[2 * i + 1][k] = S(P[3 + k]) * E[i] - fb * S(P[6 + k]);
+      H4[2 * i][k] = P[k] * E[i] - P[6 + k] * fa;
+      H4[2 * i + 1][k] = P[3 + k] * E[i] - P[6 + k] * fb;
     }
   }
   S H[3][3], Jt[3][3], w[3];

@@ -245,6 +245,20 @@ inline Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
   return o;
 }
 
+// v a for an exact constant v: a · Affine(v) without the terms of v's zero symbols and error.
+template <int N>
+inline Affine<N> operator*(double v, const Affine<N>& a) {
+  Affine<N> o;
+  o.c = v * a.c;
+  double rounding = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = v * a.g[k];
+    rounding += std::abs(o.g[k]);
+  }
+  o.err = internal::UpSum(NextUp(std::abs(v) * a.err) + internal::kAffineRel * rounding);
+  return o;
+}
+
 template <int N>
 inline Affine<N>& operator+=(Affine<N>& a, const Affine<N>& b) {
   return a = a + b;
@@ -514,6 +528,24 @@ inline Taylor2<N> operator*(const Taylor2<N>& a, const Taylor2<N>& b) {
                    NextUp(a.err * internal::UpSum(std::abs(b.c) + gb + hb + b.err)) +
                    NextUp(b.err * internal::UpSum(std::abs(a.c) + ga + ha));
   o.err = internal::UpSum(e + internal::kTaylorRel * rounding);
+  return o;
+}
+
+// v a for an exact constant v: a · Taylor2(v) without the terms of v's zero coefficients.
+template <int N>
+inline Taylor2<N> operator*(double v, const Taylor2<N>& a) {
+  Taylor2<N> o;
+  o.c = v * a.c;
+  double rounding = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = v * a.g[k];
+    rounding += std::abs(o.g[k]);
+  }
+  for (int k = 0; k < Taylor2<N>::kQuad; ++k) {
+    o.h[k] = v * a.h[k];
+    rounding += std::abs(o.h[k]);
+  }
+  o.err = internal::UpSum(NextUp(std::abs(v) * a.err) + internal::kTaylorRel * rounding);
   return o;
 }
 

@@ -257,6 +257,9 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
     const S den = (x + S(3.0)) * (y + S(2.5)) + z;
     out[0] = p;
     out[1] = det;
+    // Of the symbols (no error of their own): only its rounding goes into err, so a budget
+    // left out shows here.
+    out[5] = x * y;
     if constexpr (std::is_same_v<S, Quad>) {
       out[2] = one / den;
       out[3] = p / den;
@@ -277,13 +280,13 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
     const T3 x = T3::Symbol({c[0] - w[0], c[0] + w[0]}, 0);
     const T3 y = T3::Symbol({c[1] - w[1], c[1] + w[1]}, 1);
     const T3 z = T3::Symbol({c[2] - w[2], c[2] + w[2]}, 2);
-    T3 f[5];
+    T3 f[6];
     functions(x, y, z, f);
     using A3 = Affine<3>;
-    A3 fa[5];
+    A3 fa[6];
     functions(A3::Symbol({c[0] - w[0], c[0] + w[0]}, 0), A3::Symbol({c[1] - w[1], c[1] + w[1]}, 1),
               A3::Symbol({c[2] - w[2], c[2] + w[2]}, 2), fa);
-    for (int q = 0; q < 5; ++q) {
+    for (int q = 0; q < 6; ++q) {
       ASSERT_TRUE(std::isfinite(f[q].err)) << box << " " << q;
       tighter += ToInterval(f[q]).Width() < ToInterval(fa[q]).Width();
     }
@@ -297,9 +300,9 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
       p[0] = Quad(x.c) + Quad(x.g[0]) * t[0];
       p[1] = Quad(y.c) + Quad(y.g[1]) * t[1];
       p[2] = Quad(z.c) + Quad(z.g[2]) * t[2];
-      Quad exact[5];
+      Quad exact[6];
       functions(p[0], p[1], p[2], exact);
-      for (int q = 0; q < 5; ++q) {
+      for (int q = 0; q < 6; ++q) {
         const Quad slack = 1e-28 * (Abs(exact[q]) + 1);
         ASSERT_TRUE(Abs(exact[q] - model_at(f[q], t)) <= Quad(f[q].err) + slack)
             << "box " << box << " function " << q << " sample " << s << " err " << f[q].err

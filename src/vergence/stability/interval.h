@@ -506,27 +506,24 @@ inline Taylor2<N> operator*(const Taylor2<N>& a, const Taylor2<N>& b) {
   using T = Taylor2<N>;
   T o;
   o.c = a.c * b.c;
-  double rounding = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    const double x = a.c * b.g[k], y = b.c * a.g[k];
-    o.g[k] = x + y;
-    rounding += std::abs(x) + std::abs(y);
-  }
+  for (int k = 0; k < N; ++k) o.g[k] = a.c * b.g[k] + b.c * a.g[k];
   for (int j = 0; j < N; ++j) {
     for (int k = j; k < N; ++k) {
       const int i = T::Index(j, k);
-      const double x = a.c * b.h[i], y = b.c * a.h[i];
       const double u = a.g[j] * b.g[k], v = j == k ? 0.0 : a.g[k] * b.g[j];
-      o.h[i] = (x + y) + (u + v);
-      rounding += std::abs(x) + std::abs(y) + (std::abs(u) + std::abs(v));
+      o.h[i] = (a.c * b.h[i] + b.c * a.h[i]) + (u + v);
     }
   }
   const double ga = internal::SumAbsG(a), gb = internal::SumAbsG(b);
   const double ha = internal::SumAbsH(a), hb = internal::SumAbsH(b);
+  const double ma = internal::UpSum(std::abs(a.c) + ga + ha);  // >= |ca| + |A1| + |A2|
+  const double mb = internal::UpSum(std::abs(b.c) + gb + hb);
+  // Each kept term is the product of a coefficient of a and one of b, every such pair at most
+  // once, so the magnitudes of all of them sum to at most ma mb (the rounding's budget).
+  const double rounding = NextUp(ma * mb);
   // |A1 B2| + |A2 (B1 + B2)| + εa (|cb| + |B1 + B2| + εb) + εb (|ca| + |A1 + A2|).
   const double e = NextUp(ga * hb) + NextUp(ha * internal::UpSum(gb + hb)) +
-                   NextUp(a.err * internal::UpSum(std::abs(b.c) + gb + hb + b.err)) +
-                   NextUp(b.err * internal::UpSum(std::abs(a.c) + ga + ha));
+                   NextUp(a.err * internal::UpSum(mb + b.err)) + NextUp(b.err * ma);
   o.err = internal::UpSum(e + internal::kTaylorRel * rounding);
   return o;
 }

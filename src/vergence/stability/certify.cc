@@ -349,8 +349,9 @@ struct Bounds {
   bool valid = false;              // proved: M defined over the whole box
   int sign = 0;                    // sign(δ det Ĥ)
   int sign_delta = 0;              // sign(δ)
-  Interval tr_g, det_cond, third;  // continuous conditions (before the sign)
-  S tr, mu;                        // tr G and μ (the sampled loop's M = G / μ)
+  Interval tr_g, det_cond, third;  // continuous conditions (before the sign; rigs: third
+                                   // only when not sampled)
+  S tr, mu;                        // tr G and μ (the sampled loop's M = G / μ; rigs: sampled)
   // The sampled loop's invariants of M with the common factors of G and μ cancelled:
   // ν = δ D₁² D₂², det M = det_num / (μ ν^(dim−1)), c2(M) = c2_num / (μ ν) (3×3; the planar
   // c2 is det M). det G = (det Ĥ)^(dim−1) Π w det J̃ (det adj Ĥ), and c2(G) = tr adj G =
@@ -444,7 +445,7 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
 
 template <class S, class T>
 Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
-                    const double ec[2][3], int drop, const S r[3]) {
+                    const double ec[2][3], int drop, const S r[3], bool sampled) {
   Bounds<S> out;
   S D[2], Jt4[4][3], num[4];
   for (int i = 0; i < 2; ++i) {
@@ -513,32 +514,40 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   out.sign_delta = Sign(delta_i);
   S adj_j[3][3];
   const S det_j = Adjugate3(Jt, adj_j);
-  // G = adj(Ĥ) diag(w) J̃.
-  S wj[3][3], G[3][3];
-  for (int j = 0; j < 3; ++j) {
-    for (int k = 0; k < 3; ++k) wj[j][k] = w[j] * Jt[j][k];
-  }
-  for (int a = 0; a < 3; ++a) {
-    for (int c = 0; c < 3; ++c) {
-      G[a][c] = adj_h[a][0] * wj[0][c] + adj_h[a][1] * wj[1][c] + adj_h[a][2] * wj[2][c];
-    }
-  }
-  const S tr_g = G[0][0] + G[1][1] + G[2][2];
-  const S c2_g = G[0][0] * G[1][1] - G[0][1] * G[1][0] + (G[0][0] * G[2][2] - G[0][2] * G[2][0]) +
-                 (G[1][1] * G[2][2] - G[1][2] * G[2][1]);
-  // det G = det(adj Ĥ) w₀w₁w₂ det J̃ = (det Ĥ)² w₀w₁w₂ det J̃.
-  const S det_g = Sqr(det_h) * w[0] * w[1] * w[2] * det_j;
-  out.tr_g = ToInterval(tr_g);
   out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
-  out.third = ToInterval(tr_g * c2_g - det_g);
-  out.tr = tr_g;
-  out.mu = delta * det_h * D2[0] * D2[1];
-  const S w_other[3] = {w[1] * w[2], w[0] * w[2], w[0] * w[1]};
-  out.det_num = w[0] * w_other[0] * det_j;
-  out.c2_num = S(0.0);
-  for (int j = 0; j < 3; ++j) {
-    for (int k = 0; k < 3; ++k) out.c2_num += adj_j[j][k] * w_other[k] * H[k][j];
+  if (!sampled) {
+    // G = adj(Ĥ) diag(w) J̃ for the Routh–Hurwitz conditions.
+    S wj[3][3], G[3][3];
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) wj[j][k] = w[j] * Jt[j][k];
+    }
+    for (int a = 0; a < 3; ++a) {
+      for (int c = 0; c < 3; ++c) {
+        G[a][c] = adj_h[a][0] * wj[0][c] + adj_h[a][1] * wj[1][c] + adj_h[a][2] * wj[2][c];
+      }
+    }
+    const S tr_g = G[0][0] + G[1][1] + G[2][2];
+    const S c2_g = G[0][0] * G[1][1] - G[0][1] * G[1][0] + (G[0][0] * G[2][2] - G[0][2] * G[2][0]) +
+                   (G[1][1] * G[2][2] - G[1][2] * G[2][1]);
+    // det G = det(adj Ĥ) w₀w₁w₂ det J̃ = (det Ĥ)² w₀w₁w₂ det J̃.
+    const S det_g = Sqr(det_h) * w[0] * w[1] * w[2] * det_j;
+    out.tr_g = ToInterval(tr_g);
+    out.third = ToInterval(tr_g * c2_g - det_g);
+    return out;
   }
+  // The sampled loop's invariants only: tr G = Σ_j w_j Σ_a adj(Ĥ)_aj J̃_ja, and
+  // c2_num = Σ_k w̄_k Σ_j adj(J̃)_jk Ĥ_kj (each weight taken out of its inner sum).
+  out.tr = S(0.0);
+  out.c2_num = S(0.0);
+  const S w_other[3] = {w[1] * w[2], w[0] * w[2], w[0] * w[1]};
+  for (int j = 0; j < 3; ++j) {
+    out.tr += w[j] * (adj_h[0][j] * Jt[j][0] + adj_h[1][j] * Jt[j][1] + adj_h[2][j] * Jt[j][2]);
+    out.c2_num +=
+        w_other[j] * (adj_j[0][j] * H[j][0] + adj_j[1][j] * H[j][1] + adj_j[2][j] * H[j][2]);
+  }
+  out.tr_g = ToInterval(out.tr);
+  out.mu = delta * det_h * D2[0] * D2[1];
+  out.det_num = w[0] * w_other[0] * det_j;
   out.nu = delta * D2[0] * D2[1];
   return out;
 }
@@ -634,7 +643,8 @@ CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval&
 CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
   using S = Taylor2<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_, arcs_);
+  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled), options_,
+                arcs_);
 }
 
 namespace {
@@ -665,7 +675,8 @@ Certifier::Guess GuessOf(int dim, const Bounds<double>& b, const CertifyOptions&
 Certifier::Guess Certifier::PointGuess(double x, double y, double z) const {
   if (planar_) return GuessOf(2, PlanarBounds<double>(truth2_, est2_, x, z), options_);
   const double r[3] = {x, y, z};
-  return GuessOf(3, RigBounds<double, double>(tP_, tc_, eP_, ec_, drop_, r), options_);
+  return GuessOf(3, RigBounds<double, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled),
+                 options_);
 }
 
 bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
@@ -757,7 +768,7 @@ CellLabel Certifier::RigTruthBox(const std::vector<geometry::RigParameter>& para
     }
   }
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r), options_, arcs_);
+  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r, options_.sampled), options_, arcs_);
 }
 
 namespace {

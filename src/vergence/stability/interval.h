@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace vergence::stability {
 
@@ -170,18 +171,48 @@ struct Affine {
   // The interval [lo, hi] as symbol k: c + g_k t_k covers it.
   static Affine Symbol(const Interval& range, int k) {
     Affine a;
-    a.c = range.Mid();
-    a.g[k] = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    internal::MidRadius(range, &a.c, &a.g[k]);
     return a;
   }
   // A constant known only to lie in `range` (no symbol: all of it is err).
   static Affine FromInterval(const Interval& range) {
     Affine a;
-    a.c = range.Mid();
-    a.err = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    internal::MidRadius(range, &a.c, &a.err);
     return a;
   }
 };
+
+template <int N>
+struct Taylor2;
+
+namespace internal {
+// The form types (Affine, Taylor2), for the operations they share below.
+template <class F>
+struct IsForm : std::false_type {};
+template <int N>
+struct IsForm<Affine<N>> : std::true_type {};
+template <int N>
+struct IsForm<Taylor2<N>> : std::true_type {};
+template <class F>
+using IfForm = std::enable_if_t<IsForm<F>::value, int>;
+}  // namespace internal
+
+template <class F, internal::IfForm<F> = 0>
+inline F operator-(const F& a, const F& b) {
+  return a + (-b);
+}
+template <class F, internal::IfForm<F> = 0>
+inline F& operator+=(F& a, const F& b) {
+  return a = a + b;
+}
+template <class F, internal::IfForm<F> = 0>
+inline F& operator-=(F& a, const F& b) {
+  return a = a - b;
+}
+template <class F, internal::IfForm<F> = 0>
+inline F Sqr(const F& a) {
+  return a * a;
+}
 
 namespace internal {
 inline constexpr double kAffineRel = 0x1p-51;    // per computed coefficient
@@ -208,24 +239,6 @@ inline Affine<N> operator-(const Affine<N>& a) {
 }
 
 template <int N>
-inline Affine<N> operator+(const Affine<N>& a, const Affine<N>& b) {
-  Affine<N> o;
-  o.c = a.c + b.c;
-  double rounding = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    o.g[k] = a.g[k] + b.g[k];
-    rounding += std::abs(o.g[k]);
-  }
-  o.err = internal::UpSum(a.err + b.err + internal::kAffineRel * rounding);
-  return o;
-}
-
-template <int N>
-inline Affine<N> operator-(const Affine<N>& a, const Affine<N>& b) {
-  return a + (-b);
-}
-
-template <int N>
 inline Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
   Affine<N> o;
   o.c = a.c * b.c;
@@ -243,34 +256,6 @@ inline Affine<N> operator*(const Affine<N>& a, const Affine<N>& b) {
                    NextUp(internal::UpSum(ra) * internal::UpSum(rb));
   o.err = internal::UpSum(e + internal::kAffineRel * rounding);
   return o;
-}
-
-// v a for an exact constant v: a · Affine(v) without the terms of v's zero symbols and error.
-template <int N>
-inline Affine<N> operator*(double v, const Affine<N>& a) {
-  Affine<N> o;
-  o.c = v * a.c;
-  double rounding = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    o.g[k] = v * a.g[k];
-    rounding += std::abs(o.g[k]);
-  }
-  o.err = internal::UpSum(NextUp(std::abs(v) * a.err) + internal::kAffineRel * rounding);
-  return o;
-}
-
-template <int N>
-inline Affine<N>& operator+=(Affine<N>& a, const Affine<N>& b) {
-  return a = a + b;
-}
-template <int N>
-inline Affine<N>& operator-=(Affine<N>& a, const Affine<N>& b) {
-  return a = a - b;
-}
-
-template <int N>
-inline Affine<N> Sqr(const Affine<N>& a) {
-  return a * a;
 }
 
 // 1 / a, linearised at a's centre: 1/(c + d) = 1/c − d/c² + d²/(c² (c + d)) with |d| <= r,
@@ -383,15 +368,13 @@ struct Taylor2 {
   // The interval [lo, hi] as symbol k: c + g_k t_k covers it.
   static Taylor2 Symbol(const Interval& range, int k) {
     Taylor2 a;
-    a.c = range.Mid();
-    a.g[k] = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    internal::MidRadius(range, &a.c, &a.g[k]);
     return a;
   }
   // A constant known only to lie in `range` (no symbol: all of it is err).
   static Taylor2 FromInterval(const Interval& range) {
     Taylor2 a;
-    a.c = range.Mid();
-    a.err = NextUp(NextUp(std::max(a.c - range.lo, range.hi - a.c)));
+    internal::MidRadius(range, &a.c, &a.err);
     return a;
   }
 };
@@ -476,28 +459,6 @@ inline Taylor2<N> operator-(const Taylor2<N>& a) {
   return o;
 }
 
-template <int N>
-inline Taylor2<N> operator+(const Taylor2<N>& a, const Taylor2<N>& b) {
-  Taylor2<N> o;
-  o.c = a.c + b.c;
-  double rounding = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    o.g[k] = a.g[k] + b.g[k];
-    rounding += std::abs(o.g[k]);
-  }
-  for (int k = 0; k < Taylor2<N>::kQuad; ++k) {
-    o.h[k] = a.h[k] + b.h[k];
-    rounding += std::abs(o.h[k]);
-  }
-  o.err = internal::UpSum(a.err + b.err + internal::kTaylorRel * rounding);
-  return o;
-}
-
-template <int N>
-inline Taylor2<N> operator-(const Taylor2<N>& a, const Taylor2<N>& b) {
-  return a + (-b);
-}
-
 // (ca + A1 + A2 + εa)(cb + B1 + B2 + εb), A1, B1 the linear parts, A2, B2 the quadratic ones:
 // ca cb, ca B1 + cb A1 and ca B2 + cb A2 + A1 B1 are kept; the rest, A1 B2 + A2 B1 + A2 B2 and
 // the terms with εa or εb, is bounded into err.
@@ -526,38 +487,6 @@ inline Taylor2<N> operator*(const Taylor2<N>& a, const Taylor2<N>& b) {
                    NextUp(a.err * internal::UpSum(mb + b.err)) + NextUp(b.err * ma);
   o.err = internal::UpSum(e + internal::kTaylorRel * rounding);
   return o;
-}
-
-// v a for an exact constant v: a · Taylor2(v) without the terms of v's zero coefficients.
-template <int N>
-inline Taylor2<N> operator*(double v, const Taylor2<N>& a) {
-  Taylor2<N> o;
-  o.c = v * a.c;
-  double rounding = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    o.g[k] = v * a.g[k];
-    rounding += std::abs(o.g[k]);
-  }
-  for (int k = 0; k < Taylor2<N>::kQuad; ++k) {
-    o.h[k] = v * a.h[k];
-    rounding += std::abs(o.h[k]);
-  }
-  o.err = internal::UpSum(NextUp(std::abs(v) * a.err) + internal::kTaylorRel * rounding);
-  return o;
-}
-
-template <int N>
-inline Taylor2<N>& operator+=(Taylor2<N>& a, const Taylor2<N>& b) {
-  return a = a + b;
-}
-template <int N>
-inline Taylor2<N>& operator-=(Taylor2<N>& a, const Taylor2<N>& b) {
-  return a = a - b;
-}
-
-template <int N>
-inline Taylor2<N> Sqr(const Taylor2<N>& a) {
-  return a * a;
 }
 
 // 1 / a about a's centre: with a = c + d, d = D1 + D2 + ε (linear, quadratic, error part),
@@ -604,6 +533,63 @@ inline Taylor2<N> Reciprocal(const Taylor2<N>& a) {
 template <int N>
 inline Taylor2<N> Quotient(const Taylor2<N>& a, const Taylor2<N>& b) {
   return internal::CentredQuotient(a, b);
+}
+
+namespace internal {
+// Σ |o's coefficients| (all but err) after o_i = f(a_i, b_i) for each, in order.
+template <int N, class Fn>
+inline double EachCoefficient(Affine<N>& o, const Affine<N>& a, const Affine<N>& b, Fn f) {
+  o.c = f(a.c, b.c);
+  double sum = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = f(a.g[k], b.g[k]);
+    sum += std::abs(o.g[k]);
+  }
+  return sum;
+}
+template <int N, class Fn>
+inline double EachCoefficient(Taylor2<N>& o, const Taylor2<N>& a, const Taylor2<N>& b, Fn f) {
+  o.c = f(a.c, b.c);
+  double sum = std::abs(o.c);
+  for (int k = 0; k < N; ++k) {
+    o.g[k] = f(a.g[k], b.g[k]);
+    sum += std::abs(o.g[k]);
+  }
+  for (int k = 0; k < Taylor2<N>::kQuad; ++k) {
+    o.h[k] = f(a.h[k], b.h[k]);
+    sum += std::abs(o.h[k]);
+  }
+  return sum;
+}
+template <int N>
+inline constexpr double RelOf(const Affine<N>&) {
+  return kAffineRel;
+}
+template <int N>
+inline constexpr double RelOf(const Taylor2<N>&) {
+  return kTaylorRel;
+}
+}  // namespace internal
+
+// a + b, coefficient by coefficient (one rounding each, within the type's budget).
+template <class F, internal::IfForm<F> = 0>
+inline F operator+(const F& a, const F& b) {
+  F o;
+  const double rounding =
+      internal::EachCoefficient(o, a, b, [](double x, double y) { return x + y; });
+  o.err = internal::UpSum(a.err + b.err + internal::RelOf(a) * rounding);
+  return o;
+}
+
+// v a for an exact constant v: a · F(v) without the terms of v's zero coefficients (each
+// coefficient one rounding, within its type's budget).
+template <class F, internal::IfForm<F> = 0>
+inline F operator*(double v, const F& a) {
+  F o;
+  const double rounding =
+      internal::EachCoefficient(o, a, a, [v](double x, double) { return v * x; });
+  o.err = internal::UpSum(NextUp(std::abs(v) * a.err) + internal::RelOf(a) * rounding);
+  return o;
 }
 
 // The sign (+1 or −1) every member shares; 0 when a contains 0.

@@ -132,6 +132,13 @@ inline void MidRadius(const Interval& a, double* m, double* r) {
   *m = a.Mid();
   *r = NextUp(NextUp(std::max(*m - a.lo, a.hi - *m)));
 }
+// A form (Affine, Taylor2) for a constant known only to lie in `range`: all of it is err.
+template <class F>
+inline F ConstantIn(const Interval& range) {
+  F a;
+  MidRadius(range, &a.c, &a.err);
+  return a;
+}
 }  // namespace internal
 
 inline Interval Sin(const Interval& a) {
@@ -175,11 +182,7 @@ struct Affine {
     return a;
   }
   // A constant known only to lie in `range` (no symbol: all of it is err).
-  static Affine FromInterval(const Interval& range) {
-    Affine a;
-    internal::MidRadius(range, &a.c, &a.err);
-    return a;
-  }
+  static Affine FromInterval(const Interval& range) { return internal::ConstantIn<Affine>(range); }
 };
 
 template <int N>
@@ -373,9 +376,7 @@ struct Taylor2 {
   }
   // A constant known only to lie in `range` (no symbol: all of it is err).
   static Taylor2 FromInterval(const Interval& range) {
-    Taylor2 a;
-    internal::MidRadius(range, &a.c, &a.err);
-    return a;
+    return internal::ConstantIn<Taylor2>(range);
   }
 };
 
@@ -536,30 +537,26 @@ inline Taylor2<N> Quotient(const Taylor2<N>& a, const Taylor2<N>& b) {
 }
 
 namespace internal {
-// Σ |o's coefficients| (all but err) after o_i = f(a_i, b_i) for each, in order.
+// Σ |o_i| after o_i = f(a_i, b_i), i < n.
+template <class Fn>
+inline double EachOf(double* o, const double* a, const double* b, int n, Fn f) {
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    o[i] = f(a[i], b[i]);
+    sum += std::abs(o[i]);
+  }
+  return sum;
+}
+// The same over every coefficient of a form but err.
 template <int N, class Fn>
 inline double EachCoefficient(Affine<N>& o, const Affine<N>& a, const Affine<N>& b, Fn f) {
   o.c = f(a.c, b.c);
-  double sum = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    o.g[k] = f(a.g[k], b.g[k]);
-    sum += std::abs(o.g[k]);
-  }
-  return sum;
+  return std::abs(o.c) + EachOf(o.g, a.g, b.g, N, f);
 }
 template <int N, class Fn>
 inline double EachCoefficient(Taylor2<N>& o, const Taylor2<N>& a, const Taylor2<N>& b, Fn f) {
   o.c = f(a.c, b.c);
-  double sum = std::abs(o.c);
-  for (int k = 0; k < N; ++k) {
-    o.g[k] = f(a.g[k], b.g[k]);
-    sum += std::abs(o.g[k]);
-  }
-  for (int k = 0; k < Taylor2<N>::kQuad; ++k) {
-    o.h[k] = f(a.h[k], b.h[k]);
-    sum += std::abs(o.h[k]);
-  }
-  return sum;
+  return std::abs(o.c) + EachOf(o.g, a.g, b.g, N, f) + EachOf(o.h, a.h, b.h, Taylor2<N>::kQuad, f);
 }
 template <int N>
 inline constexpr double RelOf(const Affine<N>&) {

@@ -348,8 +348,10 @@ struct Bounds {
   bool invalid = false;            // proved: a true depth <= 0 over the whole box
   bool valid = false;              // proved: M defined over the whole box
   int sign = 0;                    // sign(δ det Ĥ)
-  Interval tr_g, det_cond, third;  // continuous conditions (before the sign)
-  S tr, mu;                        // tr G and μ (the sampled loop's M = G / μ)
+  int sign_delta = 0;              // sign(δ)
+  Interval tr_g, det_cond, third;  // continuous conditions (before the sign; rigs: third
+                                   // only when not sampled)
+  S tr, mu;                        // tr G and μ (the sampled loop's M = G / μ; rigs: sampled)
   // The sampled loop's invariants of M with the common factors of G and μ cancelled:
   // ν = δ D₁² D₂², det M = det_num / (μ ν^(dim−1)), c2(M) = c2_num / (μ ν) (3×3; the planar
   // c2 is det M). det G = (det Ĥ)^(dim−1) Π w det J̃ (det adj Ĥ), and c2(G) = tr adj G =
@@ -424,6 +426,7 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
   if (det_h_i.ContainsZero()) return out;
   out.valid = true;
   out.sign = Sign(delta_i) * Sign(det_h_i);
+  out.sign_delta = Sign(delta_i);
   const S det_j = Jt[0][0] * Jt[1][1] - Jt[0][1] * Jt[1][0];
   const S D2[2] = {Sqr(D[0]), Sqr(D[1])};
   const S w[2] = {Sqr(E[0]) * D2[1], Sqr(E[1]) * D2[0]};
@@ -442,19 +445,19 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
 
 template <class S, class T>
 Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
-                    const double ec[2][3], int drop, const S r[3]) {
+                    const double ec[2][3], int drop, const S r[3], bool sampled) {
   Bounds<S> out;
   S D[2], Jt4[4][3], num[4];
   for (int i = 0; i < 2; ++i) {
     const T* P = tP[i];
     S p[3];
     for (int k = 0; k < 3; ++k) p[k] = r[k] - S(tc[i][k]);
-    num[2 * i] = S(P[0]) * p[0] + S(P[1]) * p[1] + S(P[2]) * p[2];
-    num[2 * i + 1] = S(P[3]) * p[0] + S(P[4]) * p[1] + S(P[5]) * p[2];
-    D[i] = S(P[6]) * p[0] + S(P[7]) * p[1] + S(P[8]) * p[2];
+    num[2 * i] = P[0] * p[0] + P[1] * p[1] + P[2] * p[2];
+    num[2 * i + 1] = P[3] * p[0] + P[4] * p[1] + P[5] * p[2];
+    D[i] = P[6] * p[0] + P[7] * p[1] + P[8] * p[2];
     for (int k = 0; k < 3; ++k) {
-      Jt4[2 * i][k] = S(P[k]) * D[i] - num[2 * i] * S(P[6 + k]);
-      Jt4[2 * i + 1][k] = S(P[3 + k]) * D[i] - num[2 * i + 1] * S(P[6 + k]);
+      Jt4[2 * i][k] = P[k] * D[i] - P[6 + k] * num[2 * i];
+      Jt4[2 * i + 1][k] = P[3 + k] * D[i] - P[6 + k] * num[2 * i + 1];
     }
   }
   const Interval d0 = ToInterval(D[0]), d1 = ToInterval(D[1]);
@@ -468,8 +471,8 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   for (int j = 0; j < 3; ++j) {
     const int row = kRows[drop][j], i = row / 2, comp = row % 2;
     const double* P = eP[i];
-    for (int k = 0; k < 3; ++k) A[j][k] = num[row] * S(P[6 + k]) - D[i] * S(P[3 * comp + k]);
-    b[j] = A[j][0] * S(ec[i][0]) + A[j][1] * S(ec[i][1]) + A[j][2] * S(ec[i][2]);
+    for (int k = 0; k < 3; ++k) A[j][k] = P[6 + k] * num[row] - P[3 * comp + k] * D[i];
+    b[j] = ec[i][0] * A[j][0] + ec[i][1] * A[j][1] + ec[i][2] * A[j][2];
   }
   S adj_a[3][3];
   const S delta = Adjugate3(A, adj_a);
@@ -481,14 +484,14 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   for (int i = 0; i < 2; ++i) {
     const double* P = eP[i];
     S q[3];
-    for (int k = 0; k < 3; ++k) q[k] = rho[k] - delta * S(ec[i][k]);
-    const S fa = S(P[0]) * q[0] + S(P[1]) * q[1] + S(P[2]) * q[2];
-    const S fb = S(P[3]) * q[0] + S(P[4]) * q[1] + S(P[5]) * q[2];
-    E[i] = S(P[6]) * q[0] + S(P[7]) * q[1] + S(P[8]) * q[2];
+    for (int k = 0; k < 3; ++k) q[k] = rho[k] - ec[i][k] * delta;
+    const S fa = P[0] * q[0] + P[1] * q[1] + P[2] * q[2];
+    const S fb = P[3] * q[0] + P[4] * q[1] + P[5] * q[2];
+    E[i] = P[6] * q[0] + P[7] * q[1] + P[8] * q[2];
     if (ToInterval(E[i]).ContainsZero()) return out;
     for (int k = 0; k < 3; ++k) {
-      H4[2 * i][k] = S(P[k]) * E[i] - fa * S(P[6 + k]);
-      H4[2 * i + 1][k] = S(P[3 + k]) * E[i] - fb * S(P[6 + k]);
+      H4[2 * i][k] = P[k] * E[i] - P[6 + k] * fa;
+      H4[2 * i + 1][k] = P[3 + k] * E[i] - P[6 + k] * fb;
     }
   }
   S H[3][3], Jt[3][3], w[3];
@@ -508,34 +511,43 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   if (det_h_i.ContainsZero()) return out;
   out.valid = true;
   out.sign = Sign(delta_i) * Sign(det_h_i);
+  out.sign_delta = Sign(delta_i);
   S adj_j[3][3];
   const S det_j = Adjugate3(Jt, adj_j);
-  // G = adj(Ĥ) diag(w) J̃.
-  S wj[3][3], G[3][3];
-  for (int j = 0; j < 3; ++j) {
-    for (int k = 0; k < 3; ++k) wj[j][k] = w[j] * Jt[j][k];
-  }
-  for (int a = 0; a < 3; ++a) {
-    for (int c = 0; c < 3; ++c) {
-      G[a][c] = adj_h[a][0] * wj[0][c] + adj_h[a][1] * wj[1][c] + adj_h[a][2] * wj[2][c];
-    }
-  }
-  const S tr_g = G[0][0] + G[1][1] + G[2][2];
-  const S c2_g = G[0][0] * G[1][1] - G[0][1] * G[1][0] + (G[0][0] * G[2][2] - G[0][2] * G[2][0]) +
-                 (G[1][1] * G[2][2] - G[1][2] * G[2][1]);
-  // det G = det(adj Ĥ) w₀w₁w₂ det J̃ = (det Ĥ)² w₀w₁w₂ det J̃.
-  const S det_g = Sqr(det_h) * w[0] * w[1] * w[2] * det_j;
-  out.tr_g = ToInterval(tr_g);
   out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
-  out.third = ToInterval(tr_g * c2_g - det_g);
-  out.tr = tr_g;
-  out.mu = delta * det_h * D2[0] * D2[1];
-  const S w_other[3] = {w[1] * w[2], w[0] * w[2], w[0] * w[1]};
-  out.det_num = w[0] * w_other[0] * det_j;
-  out.c2_num = S(0.0);
-  for (int j = 0; j < 3; ++j) {
-    for (int k = 0; k < 3; ++k) out.c2_num += adj_j[j][k] * w_other[k] * H[k][j];
+  if (!sampled) {
+    // G = adj(Ĥ) diag(w) J̃ for the Routh–Hurwitz conditions.
+    S wj[3][3], G[3][3];
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) wj[j][k] = w[j] * Jt[j][k];
+    }
+    for (int a = 0; a < 3; ++a) {
+      for (int c = 0; c < 3; ++c) {
+        G[a][c] = adj_h[a][0] * wj[0][c] + adj_h[a][1] * wj[1][c] + adj_h[a][2] * wj[2][c];
+      }
+    }
+    const S tr_g = G[0][0] + G[1][1] + G[2][2];
+    const S c2_g = G[0][0] * G[1][1] - G[0][1] * G[1][0] + (G[0][0] * G[2][2] - G[0][2] * G[2][0]) +
+                   (G[1][1] * G[2][2] - G[1][2] * G[2][1]);
+    // det G = det(adj Ĥ) w₀w₁w₂ det J̃ = (det Ĥ)² w₀w₁w₂ det J̃.
+    const S det_g = Sqr(det_h) * w[0] * w[1] * w[2] * det_j;
+    out.tr_g = ToInterval(tr_g);
+    out.third = ToInterval(tr_g * c2_g - det_g);
+    return out;
   }
+  // The sampled loop's invariants only: tr G = Σ_j w_j Σ_a adj(Ĥ)_aj J̃_ja, and
+  // c2_num = Σ_k w̄_k Σ_j adj(J̃)_jk Ĥ_kj (each weight taken out of its inner sum).
+  out.tr = S(0.0);
+  out.c2_num = S(0.0);
+  const S w_other[3] = {w[1] * w[2], w[0] * w[2], w[0] * w[1]};
+  for (int j = 0; j < 3; ++j) {
+    out.tr += w[j] * (adj_h[0][j] * Jt[j][0] + adj_h[1][j] * Jt[j][1] + adj_h[2][j] * Jt[j][2]);
+    out.c2_num +=
+        w_other[j] * (adj_j[0][j] * H[j][0] + adj_j[1][j] * H[j][1] + adj_j[2][j] * H[j][2]);
+  }
+  out.tr_g = ToInterval(out.tr);
+  out.mu = delta * det_h * D2[0] * D2[1];
+  out.det_num = w[0] * w_other[0] * det_j;
   out.nu = delta * D2[0] * D2[1];
   return out;
 }
@@ -558,6 +570,16 @@ bool ProvedProductOutside(int dim, int delay, const S& a, const Bounds<S>& b) {
   return (sum.lo >= 0 && diff.lo >= 0) || (sum.hi <= 0 && diff.hi <= 0);
 }
 
+// The affine form of a bound for the sampled tests (SchurAffine, NoRootOnUnitCircle).
+template <int N>
+const Affine<N>& Linear(const Affine<N>& a) {
+  return a;
+}
+template <int N>
+Affine<N> Linear(const Taylor2<N>& a) {
+  return ToAffine(a);
+}
+
 template <class S>
 CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
                  const std::vector<Certifier::ArcPowers>& arcs) {
@@ -569,11 +591,13 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
     const Interval a = Interval(so.period) * Interval(so.gain);
     if (ProvedProductOutside(dim, so.delay, S::FromInterval(a), b))
       return CellLabel::kProvedUnstable;
-    const S a_s = S::FromInterval(a);
+    // The quotients in S, then as affine forms (Linear) for the tests below.
+    using L = std::decay_t<decltype(Linear(b.tr))>;
+    const L a_s = L::FromInterval(a);
     const S mu_nu = b.mu * b.nu;
-    const S A = a_s * Quotient(b.tr, b.mu);
-    const S B = a_s * a_s * Quotient(dim == 3 ? b.c2_num : b.det_num, mu_nu);
-    const S C = dim == 3 ? a_s * a_s * a_s * Quotient(b.det_num, mu_nu * b.nu) : S(0.0);
+    const L A = a_s * Linear(Quotient(b.tr, b.mu));
+    const L B = a_s * a_s * Linear(Quotient(dim == 3 ? b.c2_num : b.det_num, mu_nu));
+    const L C = dim == 3 ? a_s * a_s * a_s * Linear(Quotient(b.det_num, mu_nu * b.nu)) : L(0.0);
     // The box's centre, by the step-down on the centre's coefficients (point forms: tight),
     // then no root on the unit circle anywhere in the box (roots move continuously and the
     // polynomial stays monic, so no root crosses the circle and the centre's verdict holds
@@ -581,13 +605,15 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
     // it succeeds.
     const CellLabel whole = SchurAffine(Expand(dim, so.delay, A, B, C));
     if (whole != CellLabel::kUndecided) return whole;
-    auto centre = [](const S& v) { return S(v.c); };
+    auto centre = [](const L& v) { return L(v.c); };
     const CellLabel at_centre = SchurAffine(Expand(dim, so.delay, centre(A), centre(B), centre(C)));
     if (at_centre == CellLabel::kUndecided) return at_centre;
-    // The centre's coefficients (the forms at zero symbols and errors) are rounded values of
-    // the exact ones at the centre point: the centre's verdict is about the polynomial with
-    // those coefficients, which lies in the forms' joint enclosure (a convex set, so the
-    // segment from it to any point's coefficients does too), and the circle test covers it.
+    // The centre's coefficients are the forms at zero symbols and errors (near the exact
+    // ones at the centre point; from a Taylor2 model, shifted by half its squares' terms):
+    // whatever they are, the polynomial with those coefficients lies in the forms' joint
+    // enclosure (a convex set, the image of the symbols' and errors' box under an affine map,
+    // so the segment from it to any point's coefficients lies in it too), the centre's verdict
+    // is about that polynomial, and the circle test covers the whole set.
     return NoRootOnUnitCircle(dim, arcs, A, B, C) ? at_centre : CellLabel::kUndecided;
   }
   const Interval sign(static_cast<double>(b.sign));
@@ -611,10 +637,14 @@ CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval&
   return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_, arcs_);
 }
 
+// Rig boxes in second-order models: over a grid cell of the rig volume the affine forms'
+// bound of the nonlinear part was 40-80 times what the functions deviate from linear, so
+// cells far from any boundary were split; the models keep the quadratic part.
 CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
-  using S = Affine<3>;
+  using S = Taylor2<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r), options_, arcs_);
+  return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled), options_,
+                arcs_);
 }
 
 namespace {
@@ -636,14 +666,17 @@ Certifier::Guess GuessOf(int dim, const Bounds<double>& b, const CertifyOptions&
     const double sign = b.sign;
     stable = sign * b.tr_g.lo > 0 && b.det_cond.lo > 0 && (dim == 2 || sign * b.third.lo > 0);
   }
-  return stable ? G::kStable : G::kUnstable;
+  const int sides = (b.sign_delta < 0 ? static_cast<int>(G::kNegativeDelta) : 0) |
+                    (b.sign < 0 ? static_cast<int>(G::kNegativeSign) : 0);
+  return static_cast<G>(static_cast<int>(stable ? G::kStable : G::kUnstable) | sides);
 }
 }  // namespace
 
 Certifier::Guess Certifier::PointGuess(double x, double y, double z) const {
   if (planar_) return GuessOf(2, PlanarBounds<double>(truth2_, est2_, x, z), options_);
   const double r[3] = {x, y, z};
-  return GuessOf(3, RigBounds<double, double>(tP_, tc_, eP_, ec_, drop_, r), options_);
+  return GuessOf(3, RigBounds<double, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled),
+                 options_);
 }
 
 bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>& parameters,
@@ -735,7 +768,7 @@ CellLabel Certifier::RigTruthBox(const std::vector<geometry::RigParameter>& para
     }
   }
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r), options_, arcs_);
+  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r, options_.sampled), options_, arcs_);
 }
 
 namespace {

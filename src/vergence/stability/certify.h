@@ -30,8 +30,9 @@
 // Routh–Hurwitz on s·G, s = sign(δ det Ĥ) (2×2: s tr G > 0 and det Ĥ det J̃ > 0; 3×3:
 // s tr G > 0, s det J̃ > 0, s (tr G c₂(G) − det G) > 0). The sampled loop uses the
 // invariants of M with the factors common to G and μ cancelled (tr G / μ, c₂ and det M over
-// μ ν, ν = δ D₁² D₂², certify.cc's Bounds), as affine forms divided about their centres'
-// quotient. Tried in turn: the constant coefficient |p(0)| = |aⁿ det M| >= 1, compared
+// μ ν, ν = δ D₁² D₂², certify.cc's Bounds), divided about their centres' quotient, as affine
+// forms (planar) or second-order Taylor models turned into affine forms afterwards (rigs;
+// interval.h's Taylor2). Tried in turn: the constant coefficient |p(0)| = |aⁿ det M| >= 1, compared
 // without a division (proves instability where M is unbounded near μ = 0); the Schur–Cohn
 // recursion on the box's coefficients (a step whose reflection coefficient is proved inside
 // (−1, 1) continues, one proved outside proves instability, any other leaves it to the
@@ -87,7 +88,17 @@ class Certifier {
   // true rig's geometry, the criterion at the point): no proof, and wrong where rounding
   // matters (near a boundary or a singular point). CertifyMap uses it only to skip the
   // interval evaluation of boxes that it guesses straddle a boundary.
-  enum class Guess : uint8_t { kUndefined = 0, kStable, kUnstable, kBehind };
+  // kStable and kUnstable come with the signs of δ and det Ĥ (certify.cc's Bounds) as bits:
+  // corners on two sides of a surface where one of them is 0 (M undefined, no box holding it
+  // is provable) are guessed differently.
+  enum class Guess : uint8_t {
+    kUndefined = 0,
+    kStable,
+    kUnstable,
+    kBehind,
+    kNegativeDelta = 4,  // a bit: δ < 0
+    kNegativeSign = 8,   // a bit: δ det Ĥ < 0
+  };
   Guess PointGuess(double x, double y, double z) const;
 
   // The planar problem with interval calibrations (certified margins): the true cameras'

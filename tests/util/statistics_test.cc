@@ -46,5 +46,23 @@ TEST(Median, MatchesSortingOnRandomSamples) {
   }
 }
 
+TEST(MeanMaxQuantile, EmptyIsNaN) {
+  EXPECT_TRUE(std::isnan(Mean({})));
+  EXPECT_TRUE(std::isnan(Max({})));
+  EXPECT_TRUE(std::isnan(Quantile({}, 0.5)));
+}
+
+TEST(MeanMaxQuantile, SmallSamples) {
+  EXPECT_EQ(Mean({1.0, 2.0, 6.0}), 3.0);
+  EXPECT_EQ(Max({1.0, -2.0, 6.0, 4.0}), 6.0);
+  const std::vector<double> v = {4.0, 0.0, 2.0, 10.0, 6.0};  // sorted 0 2 4 6 10
+  EXPECT_EQ(Quantile(v, 0.0), 0.0);
+  EXPECT_EQ(Quantile(v, 1.0), 10.0);
+  EXPECT_EQ(Quantile(v, 0.5), 4.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.1), 0.8);    // rank 0.4: 0 + 0.4 · 2
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.875), 8.0);  // rank 3.5: between 6 and 10
+  EXPECT_EQ(Quantile({7.0}, 0.3), 7.0);
+}
+
 }  // namespace
 }  // namespace vergence::util

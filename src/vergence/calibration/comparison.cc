@@ -118,21 +118,12 @@ struct MethodStats {
   }
 };
 
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / v.size();
-}
-double Max(const std::vector<double>& v) {
-  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-}
-
 MethodSummary Summarise(const MethodStats& m) {
   MethodSummary s;
-  s.rotation_mean_deg = Mean(m.rot_deg);
-  s.rotation_max_deg = Max(m.rot_deg);
-  s.centre_mean_mm = Mean(m.centre_mm);
-  s.centre_max_mm = Max(m.centre_mm);
+  s.rotation_mean_deg = util::Mean(m.rot_deg);
+  s.rotation_max_deg = util::Max(m.rot_deg);
+  s.centre_mean_mm = util::Mean(m.centre_mm);
+  s.centre_max_mm = util::Max(m.centre_mm);
   s.within_bounds = m.within_bounds;
   s.cases = m.cases;
   s.failures = m.failures;

@@ -234,12 +234,6 @@ HandEyeEstimate Estimate(HandEyeMethod m, const CalibrationData& data, int camer
   return e;
 }
 
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / v.size();
-}
-
 // The errors of one method over the simulated logs, collected per camera and seed.
 struct Errors {
   std::vector<double> centre_mm, rotation_deg;
@@ -257,10 +251,10 @@ struct Errors {
     s.cases = static_cast<int>(centre_mm.size()) + failures;
     s.failures = failures;
     if (centre_mm.empty()) return s;
-    s.centre_mean_mm = Mean(centre_mm);
+    s.centre_mean_mm = util::Mean(centre_mm);
     s.centre_median_mm = util::Median(centre_mm);
     s.centre_max_mm = *std::max_element(centre_mm.begin(), centre_mm.end());
-    s.rotation_mean_deg = Mean(rotation_deg);
+    s.rotation_mean_deg = util::Mean(rotation_deg);
     s.rotation_median_deg = util::Median(rotation_deg);
     return s;
   }
@@ -304,13 +298,13 @@ PnPRotationStats SummarisePnP(const PnPErrors& e) {
   PnPRotationStats s;
   s.images = static_cast<int>(deg.size());
   if (deg.empty()) return s;
-  s.mean_deg = Mean(deg);
+  s.mean_deg = util::Mean(deg);
   s.median_deg = util::Median(deg);
   s.flipped_fraction = static_cast<double>(std::count_if(
                            deg.begin(), deg.end(), [](double d) { return d > kPnPFlipDeg; })) /
                        deg.size();
   s.other_closer_fraction = static_cast<double>(e.other_closer) / deg.size();
-  s.mean_distance_m = Mean(e.distance_m);
+  s.mean_distance_m = util::Mean(e.distance_m);
   return s;
 }
 

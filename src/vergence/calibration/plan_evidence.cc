@@ -36,26 +36,6 @@ void AppendCentreErrors(const geometry::Rig& est, const geometry::Rig& truth,
   }
 }
 
-double Mean(const std::vector<double>& v) {
-  if (v.empty()) return NAN;
-  double s = 0;
-  for (double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-double Max(const std::vector<double>& v) {
-  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-}
-
-// The q quantile (linear interpolation) of `v`.
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double at = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(at));
-  const size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 // A random k-subset of the log's rows in which every camera sees at least `min_views` poses;
 // `refused` counts the draws refused. Empty when `max_draws` draws found none.
 std::vector<int> DrawSubset(std::mt19937_64& rng, const io::MotionLog& log, int k, int min_views,
@@ -231,7 +211,7 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
     }
     rs.random_median_mm = util::Median(dist);
     rs.random_predicted_median_mm = util::Median(pred);
-    rs.random_p10_mm = Quantile(dist, 0.1);
+    rs.random_p10_mm = util::Quantile(dist, 0.1);
     rs.random_best_mm = dist.empty() ? NAN : *std::min_element(dist.begin(), dist.end());
     if (eo.real_simulated_seeds > 0) {
       MeasureSimulatedRecording(eo, log, intr, joint, po.min_views_per_camera, &rs);
@@ -351,9 +331,9 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
       ++ev.uniform_failed;
     }
   }
-  ev.uniform_mean_mm = Mean(uniform_err);
-  ev.uniform_max_mm = Max(uniform_err);
-  ev.uniform_predicted_mm = Mean(uniform_pred);
+  ev.uniform_mean_mm = util::Mean(uniform_err);
+  ev.uniform_max_mm = util::Max(uniform_err);
+  ev.uniform_predicted_mm = util::Mean(uniform_pred);
   // The σ of many random poses.
   std::vector<double> reference;
   for (int s = 0; s < eo.seeds; ++s) {
@@ -363,7 +343,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     const PlanPrediction p = PredictPlan(nominal, SampleCandidates(rc), po);
     if (p.determined) reference.push_back(1e3 * p.max_centre_std_m);
   }
-  ev.reference_max_std_mm = Mean(reference);
+  ev.reference_max_std_mm = util::Mean(reference);
   for (int c = 0; c < 2; ++c) {
     po.criterion = static_cast<PlanCriterion>(c);
     // N planned poses, simulated over the seeds.
@@ -382,8 +362,8 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
         ++ev.planned_failed[c];
       }
     }
-    ev.planned_mean_mm[c] = Mean(planned_err);
-    ev.planned_max_mm[c] = Max(planned_err);
+    ev.planned_mean_mm[c] = util::Mean(planned_err);
+    ev.planned_max_mm[c] = util::Max(planned_err);
     // The planned poses that reach the σ of many random ones.
     PlanOptions reach = po;
     reach.poses = 100;
@@ -424,7 +404,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
       }
     }
     ev.target_reported_median_mm[c] = util::Median(reported);
-    ev.target_error_rms_mm[c] = std::sqrt(Mean(err2));
+    ev.target_error_rms_mm[c] = std::sqrt(util::Mean(err2));
   }
   {
     // MV-optimal (the largest centre variance, the measure itself) for the same reach.

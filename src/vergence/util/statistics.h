@@ -1,4 +1,4 @@
-// Order statistics of a sample (the vector is taken by value and reordered).
+// Summary statistics of a sample (order statistics take the vector by value and reorder it).
 #pragma once
 
 #include <vector>
@@ -12,5 +12,15 @@ double UpperMedian(std::vector<double> v);
 // The median: the middle element for odd n, the mean of the two middle elements for
 // even n. NaN when `v` is empty.
 double Median(std::vector<double> v);
+
+// The arithmetic mean, summed in order. NaN when `v` is empty.
+double Mean(const std::vector<double>& v);
+
+// The largest element. NaN when `v` is empty.
+double Max(const std::vector<double>& v);
+
+// The q quantile (0 <= q <= 1), linear between the order statistics of ranks ⌊q(n−1)⌋ and
+// the next one. NaN when `v` is empty.
+double Quantile(std::vector<double> v, double q);
 
 }  // namespace vergence::util

@@ -36,12 +36,14 @@ void AppendCentreErrors(const geometry::Rig& est, const geometry::Rig& truth,
   }
 }
 
-// A random k-subset of the log's rows in which every camera sees at least `min_views` poses;
-// `refused` counts the draws refused. Empty when `max_draws` draws found none.
+// A random k-subset of the log's rows in which every camera sees at least `min_views` poses.
+// Every draw, refused or not, takes one from `*draws_left`; `refused` counts the draws refused.
+// Empty when the draws ran out before one was accepted.
 std::vector<int> DrawSubset(std::mt19937_64& rng, const io::MotionLog& log, int k, int min_views,
-                            int max_draws, int* refused) {
+                            int* draws_left, int* refused) {
   std::vector<int> idx(log.samples.size());
-  for (int draw = 0; draw < max_draws; ++draw) {
+  while (*draws_left > 0) {
+    --*draws_left;
     std::iota(idx.begin(), idx.end(), 0);
     std::shuffle(idx.begin(), idx.end(), rng);
     const std::vector<int> rows(idx.begin(), idx.begin() + k);
@@ -104,9 +106,11 @@ void MeasureSimulatedRecording(const PlanEvidenceOptions& eo, const io::MotionLo
             out.planner[c] = SubsetDistance(sim, rs->planned_rows[c], intrinsics, reference.rig);
           }
           std::mt19937_64 rng(seed);
-          int refused = 0;
+          int refused = 0, draws_left = 0;
           for (int t = 0; t < eo.real_simulated_subsets; ++t) {
-            const std::vector<int> rows = DrawSubset(rng, sim, rs->k, min_views, 100000, &refused);
+            draws_left = 100000;  // for each subset
+            const std::vector<int> rows =
+                DrawSubset(rng, sim, rs->k, min_views, &draws_left, &refused);
             if (rows.empty()) break;
             const double d = SubsetDistance(sim, rows, intrinsics, reference.rig);
             if (std::isfinite(d)) out.random.push_back(d);
@@ -190,10 +194,8 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
     std::vector<double> dist, pred;
     int draws_left = 100000;
     while (rs.random + rs.random_failed < eo.real_subsets && draws_left > 0) {
-      const int refused_before = rs.infeasible_draws;
       const std::vector<int> rows =
-          DrawSubset(rng, log, k, po.min_views_per_camera, draws_left, &rs.infeasible_draws);
-      draws_left -= rs.infeasible_draws - refused_before + 1;
+          DrawSubset(rng, log, k, po.min_views_per_camera, &draws_left, &rs.infeasible_draws);
       if (rows.empty()) break;
       const double d = SubsetDistance(log, rows, intr, joint.rig);
       if (!std::isfinite(d)) {

@@ -80,48 +80,56 @@ double SubsetDistance(const io::MotionLog& log, const std::vector<int>& rows,
   }
 }
 
+// One recording of the control (seeded): the planner's distances (NaN: its calibration failed),
+// the random subsets' distances and the fraction of them closer than each planner (a failed
+// planner ranks last). No random distances when the recording's own calibration failed or no
+// subset calibrated.
+struct SimulatedSeed {
+  std::array<double, 2> planner = {NAN, NAN}, closer = {NAN, NAN};
+  std::vector<double> random;
+};
+SimulatedSeed MeasureSimulatedSeed(const PlanEvidenceOptions& eo, const io::MotionLog& log,
+                                   const geometry::Rig& intrinsics, const CalibrateSummary& joint,
+                                   int min_views, const PlanEvidence::RealSize& rs, uint64_t seed) {
+  SimulatedSeed out;
+  const io::MotionLog sim = SimulatedRecording(log, joint, seed);
+  CalibrateSummary reference;
+  try {
+    reference = Calibrate(FromMotionLog(sim), &intrinsics, CalibrateOptions{});
+  } catch (const InputError&) {
+    return out;
+  }
+  for (int c = 0; c < 2; ++c) {
+    out.planner[c] = SubsetDistance(sim, rs.planned_rows[c], intrinsics, reference.rig);
+  }
+  std::mt19937_64 rng(seed);
+  int refused = 0;
+  for (int t = 0; t < eo.real_simulated_subsets; ++t) {
+    int draws_left = 100000;  // for each subset
+    const std::vector<int> rows = DrawSubset(rng, sim, rs.k, min_views, &draws_left, &refused);
+    if (rows.empty()) break;
+    const double d = SubsetDistance(sim, rows, intrinsics, reference.rig);
+    if (std::isfinite(d)) out.random.push_back(d);
+  }
+  if (out.random.empty()) return out;
+  for (int c = 0; c < 2; ++c) {
+    int closer = 0;
+    for (double d : out.random) closer += !(d >= out.planner[c]);
+    out.closer[c] = static_cast<double>(closer) / static_cast<double>(out.random.size());
+  }
+  return out;
+}
+
 // The simulated control of one k (PlanEvidenceOptions::real_simulated_seeds) into `rs`.
 void MeasureSimulatedRecording(const PlanEvidenceOptions& eo, const io::MotionLog& log,
                                const geometry::Rig& intrinsics, const CalibrateSummary& joint,
                                int min_views, PlanEvidence::RealSize* rs) {
-  struct Seed {
-    bool ran = false;
-    std::array<double, 2> planner = {NAN, NAN}, closer = {NAN, NAN};
-    std::vector<double> random;
-  };
-  std::vector<Seed> seeds(eo.real_simulated_seeds);
+  std::vector<SimulatedSeed> seeds(eo.real_simulated_seeds);
   util::ParallelFor(
       eo.real_simulated_seeds, util::ResolveThreads(eo.threads), [&](int64_t b, int64_t e) {
         for (int64_t s = b; s < e; ++s) {
           const uint64_t seed = eo.first_seed + 7919 * static_cast<uint64_t>(rs->k) + s;
-          const io::MotionLog sim = SimulatedRecording(log, joint, seed);
-          Seed& out = seeds[s];
-          CalibrateSummary reference;
-          try {
-            reference = Calibrate(FromMotionLog(sim), &intrinsics, CalibrateOptions{});
-          } catch (const InputError&) {
-            continue;
-          }
-          for (int c = 0; c < 2; ++c) {
-            out.planner[c] = SubsetDistance(sim, rs->planned_rows[c], intrinsics, reference.rig);
-          }
-          std::mt19937_64 rng(seed);
-          int refused = 0, draws_left = 0;
-          for (int t = 0; t < eo.real_simulated_subsets; ++t) {
-            draws_left = 100000;  // for each subset
-            const std::vector<int> rows =
-                DrawSubset(rng, sim, rs->k, min_views, &draws_left, &refused);
-            if (rows.empty()) break;
-            const double d = SubsetDistance(sim, rows, intrinsics, reference.rig);
-            if (std::isfinite(d)) out.random.push_back(d);
-          }
-          if (out.random.empty()) continue;
-          out.ran = true;
-          for (int c = 0; c < 2; ++c) {
-            int closer = 0;  // a planner's calibration that failed ranks last
-            for (double d : out.random) closer += !(d >= out.planner[c]);
-            out.closer[c] = static_cast<double>(closer) / static_cast<double>(out.random.size());
-          }
+          seeds[s] = MeasureSimulatedSeed(eo, log, intrinsics, joint, min_views, *rs, seed);
         }
       });
   std::array<std::vector<double>, 2> planner;
@@ -133,8 +141,8 @@ void MeasureSimulatedRecording(const PlanEvidenceOptions& eo, const io::MotionLo
                                       : static_cast<double>(NAN);
   }
   rs->sim_random_closer = {0, 0};
-  for (const Seed& s : seeds) {
-    if (!s.ran) continue;
+  for (const SimulatedSeed& s : seeds) {
+    if (s.random.empty()) continue;
     ++rs->sim_seeds;
     for (int c = 0; c < 2; ++c) {
       rs->sim_in_best[c] += s.closer[c] <= 0.1;

@@ -47,6 +47,7 @@ option(VERGENCE_PYTHON "Build the Python module (python/, import vergence)" ${ve
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): gamma and normal quantiles
 find_package(NLopt REQUIRED)
 # OpenCV for what only it does (drawing, ArUco, PnP); PNG and JPEG files through libpng and
 # libjpeg (imaging/image_file.h): OpenCV's codec stack alone loads 117 more shared libraries.

@@ -11,6 +11,7 @@
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/suggest.h"
+#include "vergence/plugins/rig_loader.h"
 
 namespace vergence::cli {
 
@@ -65,7 +66,7 @@ void PrintWarnings(const std::vector<std::string>& warnings) {
 }
 
 io::RigFile ReadRigArg(const std::string& path, const geometry::RigCheckOptions& check) {
-  io::RigFile f = io::ReadRig(path, check);
+  io::RigFile f = plugins::ReadRig(path, check);
   PrintWarnings(f.warnings);
   return f;
 }

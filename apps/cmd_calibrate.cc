@@ -11,7 +11,7 @@
 #include "commands.h"
 #include "rig_output.h"
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/comparison.h"
+#include "vergence/evidence/calibration_markdown.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
@@ -230,13 +230,13 @@ struct CompareArgs {
 void RunCompare(const CompareArgs& a) {
   CheckOutputPaths({a.output});
   const io::RigFile truth = ReadRigArg(a.truth);
-  calibration::ComparisonOptions o;
+  evidence::ComparisonOptions o;
   o.seeds = a.seeds;
   o.samples = a.samples;
   o.real_data_dir = a.real;
   o.progress = !a.quiet;
   PendingOutputs files;
-  files.Add(a.output, report::CalibrationComparisonMarkdown(truth.rig, a.truth, o));
+  files.Add(a.output, evidence::CalibrationComparisonMarkdown(truth.rig, a.truth, o));
   files.WriteAll();
 }
 

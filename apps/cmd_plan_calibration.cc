@@ -10,9 +10,9 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "map_args.h"
-#include "vergence/calibration/plan.h"
+#include "vergence/planning/plan.h"
 #include "vergence/calibration/simulate.h"
-#include "vergence/calibration/task.h"
+#include "vergence/planning/task.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/calibration_report.h"
@@ -39,7 +39,7 @@ struct PlanArgs {
 
 // The task (calibration/task.h): the loop's expected probability of stability over --region, the
 // truth drawn around the nominal rig from a plan's predicted covariance.
-std::optional<calibration::StabilityTask> TaskOf(const PlanArgs& a, const geometry::Rig& nominal) {
+std::optional<planning::StabilityTask> TaskOf(const PlanArgs& a, const geometry::Rig& nominal) {
   const bool task_criterion = a.criterion == "task-optimal";
   if (a.region.empty()) {
     Require(a.target_p_stable == 0, "--target-p-stable needs --region x=A:B,y=C:D,z=E:F");
@@ -59,8 +59,8 @@ std::optional<calibration::StabilityTask> TaskOf(const PlanArgs& a, const geomet
           "--task-directions: must be in 2..100000");
   Require(a.task_screen >= 1, "--task-screen: must be >= 1");
   const calibration::Box box = calibration::ParseBox(a.region, "--region");
-  calibration::StabilityTask t =
-      calibration::StabilityTask::OfBox(nominal, box.min, box.max, a.region_samples);
+  planning::StabilityTask t =
+      planning::StabilityTask::OfBox(nominal, box.min, box.max, a.region_samples);
   t.probability.samples = a.p_samples;
   t.probability.seed = a.seed;
   t.probability.threads = a.threads;
@@ -86,15 +86,15 @@ double ParseLength(const std::string& text, const std::string& flag) {
   return v * scale;
 }
 
-void PrintSummary(const calibration::CalibrationPlan& plan, const calibration::PlanOptions& o,
+void PrintSummary(const planning::CalibrationPlan& plan, const planning::PlanOptions& o,
                   const io::RigFile& rig, double p_stable, const PlanArgs& a) {
-  const calibration::PlanPrediction& p = plan.prediction;
+  const planning::PlanPrediction& p = plan.prediction;
   std::printf(
       "plan: %zu poses from %d candidates (%d usable: seen by %s), %s, %d exchange "
       "pass%s, %d swap%s, %.2f s\n",
       plan.poses.size(), plan.candidates, plan.usable,
       o.min_cameras > 0 ? (std::to_string(o.min_cameras) + " cameras").c_str() : "every camera",
-      calibration::ToString(o.criterion).c_str(), plan.exchange_passes,
+      planning::ToString(o.criterion).c_str(), plan.exchange_passes,
       plan.exchange_passes == 1 ? "" : "es", plan.greedy_swaps, plan.greedy_swaps == 1 ? "" : "s",
       plan.seconds);
   if (plan.refined) {
@@ -158,11 +158,11 @@ void Run(const PlanArgs& a) {
           "give exactly one of --box (sample candidates) and --candidates FILE");
   CheckOutputPaths({a.output, a.json, a.png});
   const io::RigFile rig = ReadRigArg(a.estimate);
-  calibration::PlanOptions o;
+  planning::PlanOptions o;
   o.poses = a.poses;
   o.noise_px = a.noise_px;
   o.lost_fraction = a.glitch_rate;
-  o.criterion = calibration::ParsePlanCriterion(a.criterion);
+  o.criterion = planning::ParsePlanCriterion(a.criterion);
   o.image_margin_px = a.image_margin;
   o.min_cameras = a.min_cameras;
   o.threads = a.threads;
@@ -185,14 +185,14 @@ void Run(const PlanArgs& a) {
              rig.document["tool_point"].size() == 3) {
     for (int k = 0; k < 3; ++k) o.tool_offset[k] = rig.document["tool_point"][k].get<double>();
   }
-  const std::optional<calibration::StabilityTask> task = TaskOf(a, rig.rig);
+  const std::optional<planning::StabilityTask> task = TaskOf(a, rig.rig);
   if (task && a.target_p_stable > 0) {
     if (!a.poses_given) o.poses = 100;
-    o.target_accepts = [&](const calibration::PlanPrediction& p) {
+    o.target_accepts = [&](const planning::PlanPrediction& p) {
       return task->MeanPStable(p) >= a.target_p_stable;
     };
   }
-  std::vector<calibration::PlanPose> candidates;
+  std::vector<planning::PlanPose> candidates;
   std::string source;
   if (!a.candidates.empty()) {
     io::MotionReadOptions ro;
@@ -202,12 +202,12 @@ void Run(const PlanArgs& a) {
             a.candidates + ": the log has " + std::to_string(log.num_cameras) +
                 " cameras' pixel columns, the rig " + a.estimate + " has " +
                 std::to_string(rig.rig.cameras.size()) + " cameras");
-    candidates = calibration::CandidatesFromLog(log);
+    candidates = planning::CandidatesFromLog(log);
     o.orientations = log.has_orientations;
     source = "candidates " + a.candidates;
   } else {
     const calibration::Box box = calibration::ParseBox(a.box);
-    calibration::CandidateOptions co;
+    planning::CandidateOptions co;
     co.box_min = box.min;
     co.box_max = box.max;
     co.count = a.candidates_count;
@@ -217,10 +217,10 @@ void Run(const PlanArgs& a) {
     co.tool_offset = o.tool_offset;
     co.seed = a.seed;
     ForOption("--box", [&] { co.Check(); });
-    candidates = calibration::SampleCandidates(co);
+    candidates = planning::SampleCandidates(co);
     o.orientations = a.orientations;
     // Refined within the box (not for task-optimal: plan.h).
-    o.refine = !a.no_refine && o.criterion != calibration::PlanCriterion::kTaskOptimal;
+    o.refine = !a.no_refine && o.criterion != planning::PlanCriterion::kTaskOptimal;
     o.refine_region = co;
     source = (co.lattice ? std::to_string(candidates.size() - a.candidates_count) +
                                " on the box's lattice and "
@@ -231,21 +231,21 @@ void Run(const PlanArgs& a) {
              ", seed " + std::to_string(a.seed);
   }
   // Task-optimal: the linearised probability of stability (task.h) as the criterion.
-  std::optional<calibration::LinearStabilityTask> linear;
-  if (o.criterion == calibration::PlanCriterion::kTaskOptimal) {
+  std::optional<planning::LinearStabilityTask> linear;
+  if (o.criterion == planning::PlanCriterion::kTaskOptimal) {
     std::vector<std::string> names, units;
-    calibration::PlanParameters(rig.rig, o.orientations, &names, &units);
+    planning::PlanParameters(rig.rig, o.orientations, &names, &units);
     linear.emplace(*task, names, a.task_directions, a.seed);
     o.task = linear->ToPlanTask(a.task_screen);
   }
-  const calibration::CalibrationPlan plan = calibration::PlanCalibration(rig.rig, candidates, o);
+  const planning::CalibrationPlan plan = planning::PlanCalibration(rig.rig, candidates, o);
   const double p_stable = task ? task->MeanPStable(plan.prediction) : NAN;
   char path[96];
   std::snprintf(path, sizeof path, "path length %.4f m", plan.path_length_m);
   std::vector<std::string> comments = {
       std::string(io::kMotionsFormat) +
           " plan by vergence plan-calibration: " + std::to_string(plan.poses.size()) + " poses, " +
-          calibration::ToString(o.criterion) + ", nominal rig " + a.estimate,
+          planning::ToString(o.criterion) + ", nominal rig " + a.estimate,
       source + "; " + path + "; x,y,z = " +
           (o.orientations ? "tool (flange) origin, qw..qz its orientation" : "tracked point") +
           " in the robot base (m)"};
@@ -261,9 +261,9 @@ void Run(const PlanArgs& a) {
                        "a pose repeats its own positioning error)");
   }
   PendingOutputs files;
-  files.Add(a.output, calibration::PlanToCsv(plan, o.orientations, comments));
+  files.Add(a.output, planning::PlanToCsv(plan, o.orientations, comments));
   if (!a.json.empty()) {
-    nlohmann::json j = calibration::PlanJson(plan, o);
+    nlohmann::json j = planning::PlanJson(plan, o);
     j["task"] = nullptr;
     if (task) {
       j["task"] = {{"region", a.region},
@@ -289,9 +289,9 @@ void Run(const PlanArgs& a) {
     int used = 0;
     for (int k = 0; k < 20 && n <= static_cast<int>(idx.size()); ++k) {
       std::shuffle(idx.begin(), idx.end(), rng);
-      std::vector<calibration::PlanPose> subset;
+      std::vector<planning::PlanPose> subset;
       for (int j = 0; j < n; ++j) subset.push_back(candidates[idx[j]]);
-      const calibration::PlanPrediction p = calibration::PredictPlan(rig.rig, subset, o);
+      const planning::PlanPrediction p = planning::PredictPlan(rig.rig, subset, o);
       if (!p.determined) continue;
       for (size_t j = 0; j < sum.size(); ++j) sum[j] += p.Sigma(static_cast<int>(j));
       ++used;
@@ -370,7 +370,7 @@ void RegisterPlanCalibration(CLI::App* app) {
                           "of a camera-centre coordinate) or task-optimal (the loop's expected "
                           "probability of stability over --region at --gain, linearised; needs "
                           "--region, and --model sampled for a gain that matters)"),
-          calibration::PlanCriterionNames());
+          planning::PlanCriterionNames());
   cmd->add_option("--image-margin", a->image_margin,
                   "every pose's tracked point at least this many px inside the image of each "
                   "camera that must see it (default 0)");

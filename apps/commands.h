@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
+#include "vergence/util/extension.h"
 
 namespace vergence::cli {
 
@@ -24,8 +25,10 @@ void RegisterConvert(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
 // Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog,
 // RegisterPlanCalibration, RegisterTrackMarkers and RegisterConvert through its entry
-// vergence_register_calibration_commands; RegisterCalibrationCommands loads it and calls that
-// (throws std::runtime_error when the library cannot be loaded).
+// vergence_register_calibration_commands; RegisterCalibrationCommands resolves it through the
+// extension point CalibrationCommands (which the binary's main fills: plugins/plugins.h) and
+// calls it (throws std::runtime_error when the library cannot be loaded).
+util::Extension& CalibrationCommands();
 void RegisterCalibrationCommands(CLI::App* app);
 // Registers with the batch layer (batch::ProcessCommands()) every command a manifest may run,
 // its options read from `app`'s parser; call after the Register* calls above. The commands

@@ -13,7 +13,7 @@
 #include "command_tree.h"
 #include "commands.h"
 #include "vergence/util/error.h"
-#include "vergence/util/library.h"
+#include "vergence/util/extension.h"
 
 namespace vergence::cli {
 namespace {
@@ -100,9 +100,14 @@ void RegisterOtherCommands(CLI::App* app, Needs needs) {
 
 }  // namespace
 
+util::Extension& CalibrationCommands() {
+  static util::Extension extension("cli_calibration");
+  return extension;
+}
+
 void RegisterCalibrationCommands(CLI::App* app) {
   using Register = void(CLI::App*);
-  util::LibraryFunction<Register>("cli_calibration", "vergence_register_calibration_commands")(app);
+  CalibrationCommands().Function<Register>("vergence_register_calibration_commands")(app);
 }
 
 int RunCommandLine(const std::vector<std::string>& argv) {

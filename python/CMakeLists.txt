@@ -9,7 +9,7 @@ set(package_dir ${CMAKE_BINARY_DIR}/python/vergence)
 pybind11_add_module(_vergence MODULE src/module.cc src/geometry.cc src/stability.cc src/sim.cc
                     src/calibration.cc)
 target_link_libraries(_vergence PRIVATE vergence_stability vergence_geometry vergence_io
-                      vergence_sim vergence_calibration vergence_report vergence_control
+                      vergence_sim vergence_calibration vergence_report vergence_plugins vergence_control
                       vergence_util)
 # Installed, the module finds the vergence libraries in the installed lib folder.
 set_target_properties(_vergence PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir}

@@ -13,8 +13,9 @@ set(VERGENCE_TIMEOUT_ENV "VERGENCE_TEST_TIMEOUT_SCALE=${VERGENCE_TEST_TIMEOUT_SC
 # One test executable per module; every TEST is registered with ctest.
 function(vergence_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} vergence_testing GTest::gtest GTest::gtest_main)
+  add_executable(${name} ${ARG_SOURCES} ${PROJECT_SOURCE_DIR}/tests/testing/install_plugins.cc)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} vergence_testing vergence_plugins GTest::gtest
+                        GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     VERGENCE_BINARY="$<TARGET_FILE:vergence>"
     VERGENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -50,9 +51,10 @@ vergence_test(certify_cli_test SOURCES cli/certify_cli_test.cc DEPS nlohmann_jso
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
-              calibration/quality_test.cc calibration/plan_test.cc calibration/handeye_baseline_test.cc
-              calibration/task_test.cc
-              DEPS vergence_calibration vergence_calibration_task vergence_calibration_report vergence_report)
+              calibration/quality_test.cc calibration/handeye_baseline_test.cc
+              DEPS vergence_calibration vergence_evidence vergence_calibration_report vergence_report)
+vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
+              DEPS vergence_planning vergence_calibration vergence_calibration_report vergence_report)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
@@ -61,10 +63,11 @@ vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
 vergence_test(progress_cli_test SOURCES cli/progress_cli_test.cc)
+vergence_test(plugins_test SOURCES plugins/library_test.cc DEPS vergence_plugins vergence_util)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc
               util/statistics_test.cc util/grid_test.cc util/progress_test.cc
-              util/suggest_test.cc util/library_test.cc DEPS vergence_util)
-vergence_test(interop_test SOURCES interop/rig_formats_test.cc DEPS vergence_interop vergence_io)
+              util/suggest_test.cc DEPS vergence_util)
+vergence_test(interop_test SOURCES interop/rig_formats_test.cc DEPS vergence_interop vergence_plugins vergence_io)
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 

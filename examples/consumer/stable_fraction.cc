@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const vergence::geometry::Rig estimate = vergence::io::ReadRig(argv[1]).rig;
+    const vergence::geometry::Rig estimate = vergence::io::ReadVergenceRig(argv[1]).rig;
     const vergence::geometry::Rig truth =
         vergence::geometry::ApplyPerturbation(estimate, argc > 2 ? argv[2] : "inward=2");
     const vergence::stability::StabilityMap map =

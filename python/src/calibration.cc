@@ -12,6 +12,7 @@
 #include "vergence/io/points_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/plugins/rig_loader.h"
 
 namespace vergence::python {
 namespace {
@@ -140,7 +141,7 @@ py::dict CalibratePy(const py::object& positions, const py::object& orientations
       init_name = init.cast<std::string>();
       geometry::RigCheckOptions check;
       check.require_extrinsics = false;
-      io::RigFile f = io::ReadRig(init_name, check);
+      io::RigFile f = plugins::ReadRig(init_name, check);
       init_rig = f.rig;
       base = f.document;
     } else {

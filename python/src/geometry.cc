@@ -13,6 +13,7 @@
 #include "vergence/geometry/stereo.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/plugins/rig_loader.h"
 
 namespace vergence::python {
 namespace {
@@ -22,7 +23,7 @@ using geometry::Camera;
 PyRig LoadRig(const std::string& path, bool require_extrinsics) {
   geometry::RigCheckOptions check;
   check.require_extrinsics = require_extrinsics;
-  io::RigFile f = io::ReadRig(path, check);
+  io::RigFile f = plugins::ReadRig(path, check);
   return PyRig{std::move(f.rig), std::move(f.document), path};
 }
 

@@ -13,6 +13,7 @@
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
 #include "vergence/util/units.h"
+#include "vergence/plugins/plugins.h"
 
 namespace vergence::python {
 
@@ -129,6 +130,7 @@ nlohmann::json ProblemInputs(const stability::MapProblem& p, const std::string& 
 PYBIND11_MODULE(_vergence, m) {
   namespace vp = vergence::python;
   namespace py = pybind11;
+  vergence::plugins::Install();  // figures and image-mode runs resolve their libraries on use
   m.doc() =
       "vergence: stereo rig calibration and the stability of stereo visual servoing, from "
       "Python.\nLengths in metres, angles in degrees unless a name says otherwise; points in "

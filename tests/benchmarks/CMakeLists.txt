@@ -4,8 +4,8 @@ add_executable(bench_calibration calibration_benchmark.cc)
 target_link_libraries(bench_calibration PRIVATE vergence_calibration vergence_testing benchmark::benchmark)
 add_executable(bench_imaging imaging_benchmark.cc)
 target_link_libraries(bench_imaging PRIVATE vergence_imaging vergence_testing benchmark::benchmark)
-add_executable(bench_servo servo_benchmark.cc)
-target_link_libraries(bench_servo PRIVATE vergence_sim vergence_testing benchmark::benchmark)
+add_executable(bench_servo servo_benchmark.cc ${PROJECT_SOURCE_DIR}/tests/testing/install_plugins.cc)
+target_link_libraries(bench_servo PRIVATE vergence_sim vergence_plugins vergence_testing benchmark::benchmark)
 add_executable(bench_calibration_quality calibration_quality_benchmark.cc)
-target_link_libraries(bench_calibration_quality PRIVATE vergence_calibration vergence_testing
+target_link_libraries(bench_calibration_quality PRIVATE vergence_planning vergence_calibration vergence_testing
                       benchmark::benchmark)

@@ -7,7 +7,7 @@
 
 #include "testing/rigs.h"
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/plan.h"
+#include "vergence/planning/plan.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/calibration/simulate.h"
 
@@ -74,15 +74,15 @@ BENCHMARK(BM_Quality300ObservabilityOnly)->Unit(benchmark::kMillisecond);
 // Planning (calibration/plan.h; the issue: 20 poses from 5000 candidates in under 5 s): the
 // candidates sampled in the 24 cm cube at the target, D-optimal, greedy + exchange, one thread;
 // with orientations the tool offset (0.02, -0.01, 0.12) m is planned for too (15 parameters).
-void Plan(benchmark::State& state, bool orientations, calibration::PlanCriterion criterion) {
+void Plan(benchmark::State& state, bool orientations, planning::PlanCriterion criterion) {
   const geometry::Rig nominal =
       calibration::PerturbRigRandomly(testing::PaperRig(), 3.0, 0.03, 1042);
-  calibration::CandidateOptions co;
+  planning::CandidateOptions co;
   co.count = 5000;
   co.orientations = orientations;
   co.tool_offset = Eigen::Vector3d(0.02, -0.01, 0.12);
-  const std::vector<calibration::PlanPose> candidates = calibration::SampleCandidates(co);
-  calibration::PlanOptions po;
+  const std::vector<planning::PlanPose> candidates = planning::SampleCandidates(co);
+  planning::PlanOptions po;
   po.poses = 20;
   po.orientations = orientations;
   po.tool_offset = co.tool_offset;
@@ -90,20 +90,20 @@ void Plan(benchmark::State& state, bool orientations, calibration::PlanCriterion
   po.threads = static_cast<int>(state.range(0));
   int passes = 0;
   for (auto _ : state) {
-    const calibration::CalibrationPlan plan = calibration::PlanCalibration(nominal, candidates, po);
+    const planning::CalibrationPlan plan = planning::PlanCalibration(nominal, candidates, po);
     benchmark::DoNotOptimize(plan.prediction.log_det);
     passes = plan.exchange_passes;
   }
   state.counters["exchange_passes"] = passes;
 }
 void BM_Plan20Of5000(benchmark::State& state) {
-  Plan(state, false, calibration::PlanCriterion::kDOptimal);
+  Plan(state, false, planning::PlanCriterion::kDOptimal);
 }
 void BM_Plan20Of5000Orientations(benchmark::State& state) {
-  Plan(state, true, calibration::PlanCriterion::kDOptimal);
+  Plan(state, true, planning::PlanCriterion::kDOptimal);
 }
 void BM_Plan20Of5000AOptimal(benchmark::State& state) {
-  Plan(state, false, calibration::PlanCriterion::kAOptimal);
+  Plan(state, false, planning::PlanCriterion::kAOptimal);
 }
 BENCHMARK(BM_Plan20Of5000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Plan20Of5000Orientations)->Arg(1)->Unit(benchmark::kMillisecond);

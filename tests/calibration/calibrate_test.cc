@@ -90,8 +90,8 @@ struct PaperCase {
 
 TEST(Calibrate, CommittedLogMeetsTheAccuracy) {
   const std::string dir = std::string(VERGENCE_SOURCE_DIR) + "/data/calibration/";
-  const geometry::Rig truth = io::ReadRig(dir + "paper_true.json").rig;
-  const geometry::Rig nominal = io::ReadRig(dir + "paper_nominal.json").rig;
+  const geometry::Rig truth = io::ReadVergenceRig(dir + "paper_true.json").rig;
+  const geometry::Rig nominal = io::ReadVergenceRig(dir + "paper_nominal.json").rig;
   const Errors e0 = ErrorsOf(nominal, truth);
   EXPECT_NEAR(e0.rot_deg[0], 3.0, 1e-6);
   EXPECT_NEAR(e0.centre_m[1], 0.03, 1e-9);

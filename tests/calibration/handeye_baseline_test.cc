@@ -16,6 +16,8 @@
 namespace vergence::calibration {
 namespace {
 
+using namespace evidence;
+
 constexpr double kCentreTolM = 1e-3;  // the brief: every method to < 1 mm at 0 px
 constexpr double kRotationTolDeg = 0.01;
 constexpr double kExactRmsPx = 1e-3;
@@ -137,7 +139,7 @@ TEST(HandEyeBaseline, RealRecordingCornersFormTheIdealSquareInArucoOrder) {
       log, io::ReadPointObservations(Data("observations.csv"), 20, 3), "observations.csv");
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
-  const geometry::Rig intr = io::ReadRig(Data("intrinsics.json"), check).rig;
+  const geometry::Rig intr = io::ReadVergenceRig(Data("intrinsics.json"), check).rig;
   const CalibrateSummary v = Calibrate(data, &intr, CalibrateOptions{});
   struct Fit {
     double rms_mm = 0;

@@ -365,7 +365,7 @@ TEST(QualityRealData, TheRecordingIsGradedAndNotRefused) {
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   const std::string dir = std::string(VERGENCE_SOURCE_DIR) + "/data/real/";
-  const geometry::Rig intr = io::ReadRig(dir + "intrinsics.json", check).rig;
+  const geometry::Rig intr = io::ReadVergenceRig(dir + "intrinsics.json", check).rig;
   const CalibrationData d = FromMotionLog(io::ReadMotions(dir + "motions.csv"));
   const CalibrateSummary s = Calibrate(d, &intr, {});
   EXPECT_TRUE(s.warnings.empty());

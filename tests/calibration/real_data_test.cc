@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/plan_evidence.h"
+#include "vergence/evidence/plan_evidence.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/calibration/track_markers.h"
 #include "vergence/io/motions_csv.h"
@@ -16,6 +16,8 @@
 
 namespace vergence::calibration {
 namespace {
+
+using namespace evidence;
 
 constexpr double kMaxRmsPx = 0.8;           // "well under 1 px" (corner 0)
 constexpr double kMaxAloneVsJointM = 5e-3;  // "within a few millimetres"
@@ -29,7 +31,7 @@ std::string Data(const std::string& name) {
 geometry::Rig Intrinsics() {
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
-  return io::ReadRig(Data("intrinsics.json"), check).rig;
+  return io::ReadVergenceRig(Data("intrinsics.json"), check).rig;
 }
 
 TEST(RealData, JointCalibrationFitsWellUnderAPixel) {

@@ -9,6 +9,7 @@
 #include "testing/input_error.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/plugins/rig_loader.h"
 #include "vergence/util/atomic_file.h"
 
 namespace vergence::interop {
@@ -408,16 +409,18 @@ TEST(RigFormats, MergeAndPick) {
   ExpectInputError([&] { PickCameras(a, "cam_c", "out"); }, "no camera 'cam_c'");
 }
 
-TEST(RigFormats, IoReadRigLoadsTheLibraryForOtherFormats) {
-  // io::ReadRig (what every command uses) reads a file of another tool through this library.
+TEST(RigFormats, TheRigLoaderReadsOtherFormatsThroughThisLibrary) {
+  // plugins::ReadRig (what every command and the Python module use) reads a file of another tool
+  // through this library; io alone refuses it, naming the file.
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vergence_interop";
   std::filesystem::create_directories(dir);
   std::mt19937 rng(11);
   const geometry::Rig rig = Random(&rng, 2, false, 4);
   const std::string path = (dir / "camchain.yaml").string();
   WriteFileAtomic(path, RenderRig(rig, RigFormat::kKalibr, path).files[0].content);
-  const io::RigFile f = io::ReadRig(path);
+  const io::RigFile f = plugins::ReadRig(path);
   EXPECT_EQ(f.format, "kalibr");
+  ExpectInputError([&] { io::ReadVergenceRig(path); }, "camchain.yaml");
   ASSERT_EQ(f.rig.cameras.size(), 2u);
   EXPECT_EQ(f.document["cameras"][1]["name"], "cam_b");
 }

@@ -122,7 +122,7 @@ TEST(RigJson, ReadsTheRealRecordingIntrinsics) {
   const std::string path = std::string(VERGENCE_SOURCE_DIR) + "/data/real/intrinsics.json";
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
-  const RigFile f = ReadRig(path, check);
+  const RigFile f = ReadVergenceRig(path, check);
   ASSERT_EQ(f.rig.cameras.size(), 3u);
   EXPECT_EQ(f.rig.cameras[2].name, "cam2");
   EXPECT_NEAR(f.rig.cameras[0].K(0, 0), 601.3736572265625, 1e-9);

@@ -26,7 +26,7 @@ std::string SourcePath(const std::string& rel) {
   return std::string(VERGENCE_SOURCE_DIR) + "/" + rel;
 }
 
-geometry::Rig PaperRig() { return io::ReadRig(SourcePath("data/rigs/paper.json")).rig; }
+geometry::Rig PaperRig() { return io::ReadVergenceRig(SourcePath("data/rigs/paper.json")).rig; }
 
 geometry::Rig PlanarRig(double L, double theta_left, double theta_right) {
   geometry::Rig rig;

@@ -17,7 +17,7 @@ namespace vergence::testing {
 // VERGENCE_SOURCE_DIR + "/" + rel.
 std::string SourcePath(const std::string& rel);
 
-// data/rigs/paper.json, read with io::ReadRig.
+// data/rigs/paper.json, read with io::ReadVergenceRig.
 geometry::Rig PaperRig();
 
 // The planar problem as a 3-D rig: cameras "left" at (-L/2, 0, 0) and "right" at

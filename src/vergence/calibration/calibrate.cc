@@ -22,6 +22,7 @@
 #include "vergence/util/statistics.h"
 #include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
+#include "vergence/util/format.h"
 
 namespace vergence::calibration {
 namespace {
@@ -31,12 +32,6 @@ using internal::kRayleighMedian;
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-std::string Fmt(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), fmt, v);
-  return buf;
 }
 
 using internal::CamState;
@@ -150,7 +145,7 @@ void CheckInput(const CalibrationData& data, const geometry::Rig* init,
     max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
   Require(max_abs <= options.max_position_m,
           "positions look like millimetres: the largest |x|, |y| or |z| is " +
-              Fmt("%.6g", max_abs) + " m (more than " + Fmt("%g", options.max_position_m) +
+              util::Format("%.6g", max_abs) + " m (more than " + util::Format("%g", options.max_position_m) +
               " m from the robot base); vergence.motions/1 positions are in metres (divide by "
               "1000)",
           src);
@@ -178,10 +173,10 @@ void CheckMemory(const CalibrationData& data, const CalibrateOptions& options,
   Require(need <= static_cast<double>(available),
           "the log has " + std::to_string(data.observations.size()) + " observations (" +
               std::to_string(data.positions.size()) + " samples); calibrating it needs about " +
-              std::to_string(static_cast<uint64_t>(need)) + " bytes (" + Fmt("%.3g", need / 1e9) +
-              " GB, " + Fmt("%g", options.bytes_per_observation) +
+              std::to_string(static_cast<uint64_t>(need)) + " bytes (" + util::Format("%.3g", need / 1e9) +
+              " GB, " + util::Format("%g", options.bytes_per_observation) +
               " bytes an observation) but only " + std::to_string(available) + " bytes (" +
-              Fmt("%.3g", available / 1e9) +
+              util::Format("%.3g", available / 1e9) +
               " GB) are available: calibrate a subsample of the log (every k-th row) or on a "
               "machine with more memory",
           src);
@@ -216,14 +211,14 @@ void CheckToolRotation(const CalibrationData& data, const CalibrateOptions& opti
   v.cwiseAbs().maxCoeff(&axis);
   const std::string tool = data.num_points > 1 ? "toolN" : "tool";
   const std::string name = std::abs(v[axis]) > 0.9 ? tool + "." + "xyz"[axis]
-                                                   : "the offset along (" + Fmt("%.2f", v.x()) +
-                                                         ", " + Fmt("%.2f", v.y()) + ", " +
-                                                         Fmt("%.2f", v.z()) + ") in the tool frame";
+                                                   : "the offset along (" + util::Format("%.2f", v.x()) +
+                                                         ", " + util::Format("%.2f", v.y()) + ", " +
+                                                         util::Format("%.2f", v.z()) + ") in the tool frame";
   const std::string others = axis == 0 ? "y or z" : axis == 1 ? "x or z" : "x or y";
   if (tilt_deg[2] < options.min_tool_tilt_deg) {
     throw InputError(
         Where(src) + "the tool's orientation never changes (it turns by at most " +
-        Fmt("%.2f", tilt_deg[2]) + "° RMS over the " + std::to_string(Q.size()) +
+        util::Format("%.2f", tilt_deg[2]) + "° RMS over the " + std::to_string(Q.size()) +
         " poses): the tracked point's offset in the tool frame (" + tool + ".x, " + tool + ".y, " +
         tool +
         ".z) cannot be separated from the camera positions; add poses that tilt the tool about "
@@ -231,8 +226,8 @@ void CheckToolRotation(const CalibrationData& data, const CalibrateOptions& opti
         "point itself, leave the qw,qx,qy,qz columns out)");
   }
   const std::string what = "the tool turns only about one axis (RMS tilt " +
-                           Fmt("%.2f", tilt_deg[0]) + "° about the axes that move " + name + ", " +
-                           Fmt("%.1f", tilt_deg[1]) + "° and " + Fmt("%.1f", tilt_deg[2]) +
+                           util::Format("%.2f", tilt_deg[0]) + "° about the axes that move " + name + ", " +
+                           util::Format("%.1f", tilt_deg[1]) + "° and " + util::Format("%.1f", tilt_deg[2]) +
                            "° about the others): ";
   const std::string fix = "add poses that tilt the tool about its " +
                           (std::abs(v[axis]) > 0.9 ? others : std::string("other")) +
@@ -243,7 +238,7 @@ void CheckToolRotation(const CalibrationData& data, const CalibrateOptions& opti
   }
   if (tilt_deg[0] < options.warn_tool_tilt_deg) {
     out->warnings.push_back("the tool turns little about the axes that move " + name +
-                            " (RMS tilt " + Fmt("%.2f", tilt_deg[0]) +
+                            " (RMS tilt " + util::Format("%.2f", tilt_deg[0]) +
                             "°): it is only weakly separated from the camera positions; " + fix);
   }
 }
@@ -267,13 +262,13 @@ void CheckDepthSpread(const CalibrationData& data, const State& s,
     const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
     const double ratio = sd / std::abs(mean);
     const std::string what =
-        "camera '" + cs.name + "': the points it sees span " + Fmt("%.3g", 1e3 * sd) +
-        " mm (standard deviation) along its optical axis at " + Fmt("%.3g", mean) + " m (" +
-        Fmt("%.2g", 100 * ratio) + " % of the distance), so its focal length (" + cs.name +
+        "camera '" + cs.name + "': the points it sees span " + util::Format("%.3g", 1e3 * sd) +
+        " mm (standard deviation) along its optical axis at " + util::Format("%.3g", mean) + " m (" +
+        util::Format("%.2g", 100 * ratio) + " % of the distance), so its focal length (" + cs.name +
         ".fx, " + cs.name + ".fy) ";
     const std::string fix =
         "; move the robot toward and away from the camera over at least " +
-        Fmt("%.0f", 100 * options.warn_depth_spread) +
+        util::Format("%.0f", 100 * options.warn_depth_spread) +
         " % of its distance, or give --init with the camera's intrinsics and keep them fixed";
     if (ratio < options.min_depth_spread) {
       throw InputError(Where(src) + what + "cannot be separated from its distance (" + cs.name +
@@ -335,7 +330,7 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
   out->cameras[i].planarity = sv;
   Require(sv(0) > 0 && (run.data.has_orientations || sv(1) > 1e-3 * sv(0)),
           "the positions seen by camera '" + cs->name + "' are collinear (spread " +
-              Fmt("%.3g", sv(0)) + " m along one line, " + Fmt("%.3g", sv(1)) +
+              util::Format("%.3g", sv(0)) + " m along one line, " + util::Format("%.3g", sv(1)) +
               " m across): the camera's rotation about that line cannot be found; move the "
               "robot over an area or a volume, not along a line",
           src);
@@ -350,8 +345,8 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
   if (sv(2) < 0.05 * sv(0)) {
     out->warnings.push_back("camera '" + cs->name + "': the positions it saw are nearly " +
                             (sv(1) < 0.05 * sv(0) ? "collinear" : "coplanar") + " (spread " +
-                            Fmt("%.3g", sv(0)) + ", " + Fmt("%.3g", sv(1)) + ", " +
-                            Fmt("%.3g", sv(2)) +
+                            util::Format("%.3g", sv(0)) + ", " + util::Format("%.3g", sv(1)) + ", " +
+                            util::Format("%.3g", sv(2)) +
                             " m): depth and rotation are poorly separated; move the robot "
                             "through a volume, including toward and away from the camera");
   }
@@ -555,13 +550,13 @@ double Statistics(const Run& run, const State& s, const std::vector<uint8_t>& us
             run.src);
     const double frac = static_cast<double>(cst.rejected) / run.obs_of[i].size();
     if (frac > 0.2) {
-      out->warnings.push_back("camera '" + cst.name + "': " + Fmt("%.0f", 100 * frac) +
+      out->warnings.push_back("camera '" + cst.name + "': " + util::Format("%.0f", 100 * frac) +
                               "% of its observations were rejected as outliers: check the "
                               "tracker and the log's camera order");
     }
     if (cst.rms_px > 5 * options.loss_scale_px) {
       out->warnings.push_back("camera '" + cst.name + "': RMS reprojection error " +
-                              Fmt("%.2f", cst.rms_px) +
+                              util::Format("%.2f", cst.rms_px) +
                               " px is large: the model does not fit (wrong intrinsics, units, "
                               "timing, or a camera that moved during the log)");
     }
@@ -695,7 +690,7 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       if (cst.std_rotation_deg[a] > options.warn_std_deg) {
         out->warnings.push_back(
             "camera '" + cst.name + "': its rotation about its " + kAxisName[a] +
-            " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_rotation_deg[a]) + "°); " +
+            " axis is poorly observable (σ = " + util::Format("%.3g", cst.std_rotation_deg[a]) + "°); " +
             (a == 2 ? "spread the motions over the whole image, out to its corners"
                     : "move the robot over a wider part of the image and over a larger depth "
                       "range (toward and away from the camera)"));
@@ -703,7 +698,7 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       if (cst.std_centre_cam_mm[a] > options.warn_std_mm) {
         out->warnings.push_back(
             "camera '" + cst.name + "': its position along its " + kAxisName[a] +
-            " axis is poorly observable (σ = " + Fmt("%.3g", cst.std_centre_cam_mm[a]) + " mm); " +
+            " axis is poorly observable (σ = " + util::Format("%.3g", cst.std_centre_cam_mm[a]) + " mm); " +
             (a == 2 ? "move the robot over a larger depth range and out to the image edges "
                       "(a wider field of view of the motions separates depth from focal "
                       "length and rotation)"
@@ -716,7 +711,7 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       const bool bad = focal ? sd > 0.01 * s.cams[i].k[0] : centre ? sd > 5.0 : sd > 0.05;
       if (bad) {
         out->warnings.push_back("camera '" + cst.name + "': intrinsic " + name +
-                                " is poorly observable (σ = " + Fmt("%.3g", sd) +
+                                " is poorly observable (σ = " + util::Format("%.3g", sd) +
                                 "); cover the whole image and a larger depth range, or keep "
                                 "the intrinsics fixed (--refine none) when they were "
                                 "calibrated offline");
@@ -728,7 +723,7 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       if (1e3 * out->tool_points_std[p][a] > options.warn_std_mm) {
         out->warnings.push_back(
             std::string("the tracked point's offset along the tool's ") + "xyz"[a] +
-            " axis is poorly observable (σ = " + Fmt("%.3g", 1e3 * out->tool_points_std[p][a]) +
+            " axis is poorly observable (σ = " + util::Format("%.3g", 1e3 * out->tool_points_std[p][a]) +
             " mm); rotate the tool more (tilts of 30° or more) about the tool axes "
             "perpendicular to " +
             "xyz"[a]);

@@ -14,6 +14,7 @@
 #include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
 #include "vergence/util/units.h"
+#include "vergence/util/format.h"
 
 namespace vergence::calibration {
 namespace {
@@ -21,12 +22,6 @@ namespace {
 using internal::kRayleighMedian;
 constexpr int kMinCameraObservations = 6;  // as CalibrateOptions::min_observations
 constexpr int kMinPointObservations = 3;
-
-std::string Fmt(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), fmt, v);
-  return buf;
-}
 
 // The part of a parameter name after the camera's (or tool point's) name: "rx", "cz", "fx", ...
 std::string Suffix(const std::string& name) { return name.substr(name.rfind('.') + 1); }
@@ -537,7 +532,7 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
     }
     w.unit = out.units[order[0]];
     const std::string sig =
-        std::isfinite(w.sigma) ? Fmt("%.3g", w.sigma) + " " + w.unit : std::string("unbounded");
+        std::isfinite(w.sigma) ? util::Format("%.3g", w.sigma) + " " + w.unit : std::string("unbounded");
     if (w.components.size() == 1) {
       w.description = w.components[0].first + " alone, σ " + sig;
     } else if (w.components.size() == 2) {
@@ -547,7 +542,7 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
     } else {
       for (size_t c = 0; c < w.components.size(); ++c) {
         w.description += (c ? ", " : "") + w.components[c].first + " (" +
-                         Fmt("%+.2f", w.components[c].second) + ")";
+                         util::Format("%+.2f", w.components[c].second) + ")";
       }
       w.description += " change together in these proportions, σ " + sig;
     }
@@ -561,8 +556,8 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
   out.grade_reason =
       out.rank_deficient
           ? "rank deficient: " + out.weakest[0].description + " is not determined by these motions"
-          : "weakest direction σ " + Fmt("%.3g", out.weakest_sigma) + " " + out.weakest[0].unit +
-                ", condition number " + Fmt("%.3g", out.condition_number);
+          : "weakest direction σ " + util::Format("%.3g", out.weakest_sigma) + " " + out.weakest[0].unit +
+                ", condition number " + util::Format("%.3g", out.condition_number);
   out.valid = true;
   return out;
 }
@@ -671,8 +666,8 @@ HeldOutResult HeldOutErrors(const CalibrationData& data, const CalibrateSummary&
       fp.threshold_px = thr;
       fp.rejected = !any_inlier[i][s];
       fp.message = "pose " + std::to_string(fp.pose) + " disagrees with the others in " + cam.name +
-                   " by " + Fmt("%.2f", err) + " px (held out; " + Fmt("%g", options.flag_factor) +
-                   " × the held-out RMS is " + Fmt("%.2f", thr) +
+                   " by " + util::Format("%.2f", err) + " px (held out; " + util::Format("%g", options.flag_factor) +
+                   " × the held-out RMS is " + util::Format("%.2f", thr) +
                    " px): a bad detection or a wrong robot pose" +
                    (fp.rejected ? " (already rejected as an outlier)" : "");
       out.flagged.push_back(fp);
@@ -799,9 +794,9 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
     for (const HeldOutCamera& c : q.held_out->cameras) {
       if (c.held_out_rms_px > 1.5 * c.training_rms_px) {
         q.warnings.push_back("camera '" + c.name + "': the held-out RMS " +
-                             Fmt("%.3f", c.held_out_rms_px) + " px is " +
-                             Fmt("%.1f", c.held_out_rms_px / c.training_rms_px) +
-                             "× the training RMS " + Fmt("%.3f", c.training_rms_px) +
+                             util::Format("%.3f", c.held_out_rms_px) + " px is " +
+                             util::Format("%.1f", c.held_out_rms_px / c.training_rms_px) +
+                             "× the training RMS " + util::Format("%.3f", c.training_rms_px) +
                              " px: the calibration fits its own poses better than it predicts "
                              "new ones (too few poses for its parameters: log more)");
       }
@@ -813,12 +808,12 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
     for (const SpreadParameter& p : q.bootstrap->parameters) {
       if (!p.flagged) continue;
       if (nf++ < 6) {
-        flagged += (flagged.empty() ? "" : ", ") + p.name + " " + Fmt("%.2g", p.ratio) + "×";
+        flagged += (flagged.empty() ? "" : ", ") + p.name + " " + util::Format("%.2g", p.ratio) + "×";
       }
     }
     if (nf) {
       q.warnings.push_back(
-          "the bootstrap spread exceeds " + Fmt("%g", options.spread_ratio_flag) +
+          "the bootstrap spread exceeds " + util::Format("%g", options.spread_ratio_flag) +
           "× the covariance σ for " + std::to_string(nf) + " parameter" + (nf == 1 ? "" : "s") +
           " (" + flagged + (nf > 6 ? ", ..." : "") +
           "): the poses disagree more than the pixel noise explains, a sign of model error "

@@ -4,7 +4,6 @@
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
-#include "vergence/util/library.h"
 
 namespace vergence::io {
 namespace {
@@ -120,22 +119,23 @@ bool IsVergenceRigText(const std::string& path, const std::string& text) {
   return b != std::string::npos && text[b] == '{' && !opencv;
 }
 
-RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check) {
+RigFile ParseVergenceRig(const std::string& path, const std::string& text,
+                         const geometry::RigCheckOptions& check) {
   RigFile out;
   out.path = path;
-  const std::string text = ReadFile(path);
-  if (IsVergenceRigText(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
-    out.document = ParseJson(text, path);
-    out.rig = RigFromJson(out.document, path);
-  } else {
-    using Read = void(const std::string&, const std::string&, geometry::Rig*, std::string*,
-                      std::vector<std::string>*);
-    util::LibraryFunction<Read>("interop", "vergence_interop_read_rig")(path, text, &out.rig,
-                                                                        &out.format, &out.warnings);
-    out.document = RigToJson(out.rig);
-  }
+  out.document = ParseJson(text, path);
+  out.rig = RigFromJson(out.document, path);
   geometry::ValidateRig(out.rig, path, check);
   return out;
+}
+
+RigFile ReadVergenceRig(const std::string& path, const geometry::RigCheckOptions& check) {
+  const std::string text = ReadFile(path);
+  Require(IsVergenceRigText(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos,
+          "not a vergence.rig/1 JSON document (a rig of another tool is read through the rig "
+          "loader, which knows OpenCV, ROS, Kalibr, easy_handeye2, MoveIt, tf and URDF files)",
+          path);
+  return ParseVergenceRig(path, text, check);
 }
 
 json RigToJson(const geometry::Rig& rig, const json* base) {

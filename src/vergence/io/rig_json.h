@@ -30,11 +30,16 @@ geometry::Rig RigFromJson(const nlohmann::json& doc, const std::string& source);
 // .json (so that a .json that is not JSON at all gets the JSON parser's error with its line).
 bool IsVergenceRigText(const std::string& path, const std::string& text);
 
-// Reads and parses a file, then validates it with `check`. A file that is not vergence.rig/1
-// JSON is read as a rig of another tool (OpenCV, ROS camera_info, Kalibr, easy_handeye2,
-// MoveIt, tf, URDF: interop/rig_formats.h, detected from the content; the library interop is
-// loaded for it), and `document` is its vergence.rig/1 form.
-RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check = {});
+// Reads a vergence.rig/1 file and validates it with `check`. A file of another tool (OpenCV, ROS
+// camera_info, Kalibr, ...) is refused with an InputError: those are read by plugins::ReadRig
+// (plugins/rig_loader.h), the rig loader the commands and the Python module call, which loads
+// the interop library for them.
+RigFile ReadVergenceRig(const std::string& path, const geometry::RigCheckOptions& check = {});
+
+// The rig of vergence.rig/1 text read from `path` (empty or whitespace-only text gets the JSON
+// parser's error), validated with `check`.
+RigFile ParseVergenceRig(const std::string& path, const std::string& text,
+                         const geometry::RigCheckOptions& check = {});
 
 // Serialises a rig. With `base` (a document read earlier), its unknown keys are kept.
 nlohmann::json RigToJson(const geometry::Rig& rig, const nlohmann::json* base = nullptr);

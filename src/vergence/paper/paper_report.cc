@@ -14,12 +14,13 @@
 #include "vergence/batch/manifest.h"
 #include "vergence/batch/runner.h"
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/comparison.h"
+#include "vergence/evidence/calibration_markdown.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/paper/report_text.h"
+#include "vergence/util/format.h"
 #include "vergence/paper/servo_experiments.h"
 #include "vergence/report/calibration_report.h"
 #include "vergence/report/map_output.h"
@@ -90,8 +91,8 @@ Section Figure2Section(const PaperReportOptions& o) {
                   f.alpha_deg > 0 ? "inward" : "outward", f.alpha_deg);
     WriteFileAtomic(o.out_dir + "/" + f.file, RenderCompareBoundsPng(r, co, title));
     md << "| " << f.alpha_deg << " deg | " << (f.alpha_deg > 0 ? "circle (21)" : "lines") << " | "
-       << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing << " | "
-       << Fmt("%.3g", r.disagreeing_max_distance) << " |\n";
+       << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | " << r.disagreeing << " | "
+       << util::Format("%.3g", r.disagreeing_max_distance) << " |\n";
     fig_results.push_back(std::move(r));
   }
   md << "\n![outward 15 deg](fig2_outward_15.png) ![inward 15 deg](fig2_inward_15.png)\n\n";
@@ -108,7 +109,7 @@ Section CompareBoundsSection(const PaperReportOptions& o) {
         "eigenvalue of M has a positive real part) and the analytic region agree. "
         "*Beyond one cell*: disagreeing points farther from the analytic boundary than one grid "
         "cell diagonal ("
-     << Fmt("%.4f", std::hypot(kFigX.Step(), kFigZ.Step()) / 2.0) << " L).\n\n"
+     << util::Format("%.4f", std::hypot(kFigX.Step(), kFigZ.Step()) / 2.0) << " L).\n\n"
      << "| alpha (deg) | rotation | points | agreement | IoU | disagreeing | beyond one cell | "
         "farthest (L) |\n|---|---|---|---|---|---|---|---|\n";
   bool all_within_cell = true;
@@ -124,8 +125,8 @@ Section CompareBoundsSection(const PaperReportOptions& o) {
     all_within_cell = all_within_cell && r.disagreeing_beyond_one_cell == 0;
     if (std::abs(a) == 10 || std::abs(a) == 15) exact_10_15 = exact_10_15 && r.disagreeing == 0;
     md << "| " << a << " | " << (a > 0 ? "inward" : "outward") << " | " << r.points << " | "
-       << Fmt("%.6f", r.agreement) << " | " << Fmt("%.6f", r.iou) << " | " << r.disagreeing << " | "
-       << r.disagreeing_beyond_one_cell << " | " << Fmt("%.3g", r.disagreeing_max_distance)
+       << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | " << r.disagreeing << " | "
+       << r.disagreeing_beyond_one_cell << " | " << util::Format("%.3g", r.disagreeing_max_distance)
        << " |\n";
   }
   md << "\n";
@@ -207,7 +208,7 @@ Section ExactCalibrationSection() {
     }
   }
   claims.push_back({"Exact calibration gives e' = -k e (M = I) for every reduction",
-                    "max abs(M - I) = " + Fmt("%.2e", worst) + " over " +
+                    "max abs(M - I) = " + util::Format("%.2e", worst) + " over " +
                         std::to_string(evaluated) + " (point, reduction) pairs of a 0.3 m rig",
                     worst < 1e-9});
   return {"", std::move(claims)};
@@ -235,13 +236,13 @@ Section SampledDelaySection() {
       kosc_d1 = g.k_osc;
       kmax_d1 = g.k_max;
     }
-    md << "| " << d << " | " << Fmt("%.4f", g.k_max) << " | " << Fmt("%.4f", g.k_osc) << " |\n";
+    md << "| " << d << " | " << util::Format("%.4f", g.k_max) << " | " << util::Format("%.4f", g.k_osc) << " |\n";
   }
   md << "\n";
   claims.push_back(
       {"t = 0.063 s, one sample of delay: no oscillation for k < 3.97 (t k <= 1/4); "
        "stable for t k < 1",
-       "k_osc = " + Fmt("%.4f", kosc_d1) + ", k_max = " + Fmt("%.4f", kmax_d1),
+       "k_osc = " + util::Format("%.4f", kosc_d1) + ", k_max = " + util::Format("%.4f", kmax_d1),
        std::abs(kosc_d1 - 3.97) < 0.005 && std::abs(kmax_d1 - 1 / 0.063) < 1e-6});
   return {md.str(), std::move(claims)};
 }
@@ -251,7 +252,7 @@ Section Figure7Section(const PaperReportOptions& o, double* band_lo, double* ban
   std::ostringstream md;
   std::vector<Claim> claims;
   const std::string rig_path = o.data_dir + "/rigs/paper.json";
-  const io::RigFile rf = io::ReadRig(rig_path);
+  const io::RigFile rf = io::ReadVergenceRig(rig_path);
   stability::MapProblem base;
   base.planar = false;
   base.estimate = base.truth = rf.rig;
@@ -318,17 +319,17 @@ Section Figure7Section(const PaperReportOptions& o, double* band_lo, double* ban
     eig_at(lo, &e_lo);
     eig_at(hi, &e_hi);
     md << "| quantity | value |\n|---|---|\n"
-       << "| gain 1.0 unstable while gain 0.5 is stable | alpha in [" << Fmt("%.3f", lo) << ", "
-       << Fmt("%.3f", hi) << "] deg |\n"
-       << "| largest eigenvalue of M at the band's edges | " << Fmt("%.2f", e_lo[2].real())
-       << " and " << Fmt("%.2f", e_hi[2].real()) << " (1/T = " << Fmt("%.2f", 1 / 0.063)
-       << ", 2/T = " << Fmt("%.2f", 2 / 0.063) << ") |\n"
+       << "| gain 1.0 unstable while gain 0.5 is stable | alpha in [" << util::Format("%.3f", lo) << ", "
+       << util::Format("%.3f", hi) << "] deg |\n"
+       << "| largest eigenvalue of M at the band's edges | " << util::Format("%.2f", e_lo[2].real())
+       << " and " << util::Format("%.2f", e_hi[2].real()) << " (1/T = " << util::Format("%.2f", 1 / 0.063)
+       << ", 2/T = " << util::Format("%.2f", 2 / 0.063) << ") |\n"
        << "| continuous-time limit (target leaves the stable region) | alpha = "
-       << Fmt("%.3f", c_in) << " deg (half the angle the baseline subtends: "
-       << Fmt("%.3f", std::atan(0.15 / 0.9) * 180 / std::numbers::pi) << " deg) |\n\n"
+       << util::Format("%.3f", c_in) << " deg (half the angle the baseline subtends: "
+       << util::Format("%.3f", std::atan(0.15 / 0.9) * 180 / std::numbers::pi) << " deg) |\n\n"
        << "The paper reports the effect at about 10 deg of inward rotation on its rig. In this "
           "idealised geometry the continuous-time limit is at "
-       << Fmt("%.2f", c_in)
+       << util::Format("%.2f", c_in)
        << " deg, and the sampled loop at gain 1.0 fails first, where the largest eigenvalue "
           "passes 1/(T k) = 15.87: the band above. The paper's rig, its calibration and its "
           "exact rotation are not known to better than \"about 10 deg\", so the location of "
@@ -343,7 +344,7 @@ Section Figure7Section(const PaperReportOptions& o, double* band_lo, double* ban
   claims.push_back(
       {"Figure 7: cameras rotated inward after calibration: gain 1.0 unstable, gain "
        "0.5 stable",
-       found ? "band alpha in [" + Fmt("%.3f", lo) + ", " + Fmt("%.3f", hi) +
+       found ? "band alpha in [" + util::Format("%.3f", lo) + ", " + util::Format("%.3f", hi) +
                    "] deg (paper: about 10 deg on its rig)"
              : "no such band found",
        found});
@@ -402,18 +403,18 @@ Section MarginSection(const PaperReportOptions& o) {
      << "): the largest inward rotation of both cameras that keeps the point stable, by "
         "bisection on the rotation. Analytically it is half the angle the baseline subtends "
         "at the point; the largest difference is "
-     << Fmt("%.2e", worst_diff) << " deg (" << evaluations
+     << util::Format("%.2e", worst_diff) << " deg (" << evaluations
      << " evaluations). With the symmetric family `inward` (outward rotation "
         "allowed too) the margin is the smaller of that angle and the outward angle at which "
         "a camera's focal plane (the analytic lines) rises above the point; on every 4th grid "
         "point it differs from that closed form by at most "
-     << Fmt("%.2e", worst_both) << " deg. Near the baseline, outward rotation is the limit.\n\n"
+     << util::Format("%.2e", worst_both) << " deg. Near the baseline, outward rotation is the limit.\n\n"
      << "![margin map](margin_inward_planar.png)\n\n";
   claims.push_back(
       {"(issue) the critical inward alpha at a point is half the angle the baseline "
        "subtends there; (0, 6) with L = 2 gives 9.462 deg",
        "max deviation of the NLopt/bisection margin from the closed form: " +
-           Fmt("%.2e", worst_diff) + " deg (inward+), " + Fmt("%.2e", worst_both) +
+           util::Format("%.2e", worst_diff) + " deg (inward+), " + util::Format("%.2e", worst_both) +
            " deg (inward, both signs)",
        worst_diff < 0.02 && worst_both < 0.02});
   return {md.str(), std::move(claims)};
@@ -424,7 +425,7 @@ Section ProbabilitySection(const PaperReportOptions& o) {
   std::ostringstream md;
   std::vector<Claim> claims;
   const std::string rig_path = o.data_dir + "/rigs/paper.json";
-  const geometry::Rig truth = io::ReadRig(rig_path).rig;
+  const geometry::Rig truth = io::ReadVergenceRig(rig_path).rig;
   calibration::SimulateOptions so;
   so.samples = 25;
   so.box_min = Eigen::Vector3d::Constant(-0.03);
@@ -486,23 +487,23 @@ Section ProbabilitySection(const PaperReportOptions& o) {
   const auto& s0 = cal.cameras[0];
   md << "## Probability of stability from calibration uncertainty\n\n"
      << "A quick calibration of the paper-like rig: " << so.samples << " samples in a "
-     << Fmt("%.0f", 100 * (so.box_max.x() - so.box_min.x())) << " cm cube, "
-     << Fmt("%.1f", so.noise_px) << " px noise (`vergence calibrate`, Cauchy loss); its "
+     << util::Format("%.0f", 100 * (so.box_max.x() - so.box_min.x())) << " cm cube, "
+     << util::Format("%.1f", so.noise_px) << " px noise (`vergence calibrate`, Cauchy loss); its "
      << "covariance (" << cov.parameters.size() << " parameters; camera 1 sigma "
-     << Fmt("%.3f", s0.std_rotation_deg.maxCoeff()) << " deg, "
-     << Fmt("%.2f", s0.std_centre_mm.maxCoeff()) << " mm at most) drives " << po.samples
+     << util::Format("%.3f", s0.std_rotation_deg.maxCoeff()) << " deg, "
+     << util::Format("%.2f", s0.std_centre_mm.maxCoeff()) << " mm at most) drives " << po.samples
      << " draws of the true rig. Plane z = 0 (the target's height), x " << p.x.ToString() << ", y "
      << p.y.ToString() << ".\n\n"
      << "| criterion | mean P(stable) over the plane | points with 0.05 < P < 0.95 |\n"
      << "|---|---|---|\n"
-     << "| continuous time | " << Fmt("%.4f", mean_c) << " | - |\n"
-     << "| sampled, k = 15 (k_max = 15.87 at exact calibration) | " << Fmt("%.4f", mean_d) << " | "
-     << Fmt("%.0f", band) << " |\n\n"
-     << "Monte Carlo standard error at most " << Fmt("%.3f", pm.max_standard_error)
+     << "| continuous time | " << util::Format("%.4f", mean_c) << " | - |\n"
+     << "| sampled, k = 15 (k_max = 15.87 at exact calibration) | " << util::Format("%.4f", mean_d) << " | "
+     << util::Format("%.0f", band) << " |\n\n"
+     << "Monte Carlo standard error at most " << util::Format("%.3f", pm.max_standard_error)
      << " per point. Such a calibration keeps the whole plane stable in continuous time (the "
         "paper's point: stability depends on the calibration only weakly); only a gain close "
         "to the sampling limit exposes the uncertainty: at k = 15 the probability falls to "
-     << Fmt("%.2f", min_d)
+     << util::Format("%.2f", min_d)
      << " on this plane.\n\n![probability map](probability_sampled_k15.png)\n\n";
   return {md.str(), std::move(claims)};
 }
@@ -512,9 +513,9 @@ Section CalibrationLogSection(const PaperReportOptions& o) {
   std::ostringstream md;
   std::vector<Claim> claims;
   const std::string dir = o.data_dir + "/calibration";
-  const geometry::Rig truth = io::ReadRig(dir + "/paper_true.json").rig;
+  const geometry::Rig truth = io::ReadVergenceRig(dir + "/paper_true.json").rig;
   const geometry::RigCheckOptions loose;
-  const geometry::Rig nominal = io::ReadRig(dir + "/paper_nominal.json", loose).rig;
+  const geometry::Rig nominal = io::ReadVergenceRig(dir + "/paper_nominal.json", loose).rig;
   const io::MotionLog log = io::ReadMotions(dir + "/paper_log.csv");
   const calibration::CalibrationData data = calibration::FromMotionLog(log);
   const calibration::CalibrateSummary cal = calibration::Calibrate(
@@ -575,7 +576,7 @@ Section CalibrationLogSection(const PaperReportOptions& o) {
   claims.push_back(
       {"(issue 4) calibration from logged motions: rotation error <= 0.08 deg and "
        "centre error <= 1 mm per camera on the paper-like rig",
-       "worst camera: " + Fmt("%.4f", worst_rot) + " deg, " + Fmt("%.3f", 1000 * worst_c) + " mm",
+       "worst camera: " + util::Format("%.4f", worst_rot) + " deg, " + util::Format("%.3f", 1000 * worst_c) + " mm",
        worst_rot <= 0.08 && worst_c <= 1e-3});
   char one_px[160];
   std::snprintf(one_px, sizeof(one_px), "%.2f mm lateral, %.2f mm depth (calibrated rig)",
@@ -588,7 +589,7 @@ Section CalibrationLogSection(const PaperReportOptions& o) {
 
 // reports/calibration.md: OpenCV comparison and the real recording.
 void WriteCalibrationComparison(const PaperReportOptions& o) {
-  calibration::ComparisonOptions co;
+  evidence::ComparisonOptions co;
   co.real_data_dir = o.data_dir + "/real";
   const std::string path =
       !o.calibration_md.empty()
@@ -596,7 +597,7 @@ void WriteCalibrationComparison(const PaperReportOptions& o) {
           : (std::filesystem::path(o.out_dir).lexically_normal().parent_path() / "calibration.md")
                 .string();
   WriteFileAtomic(
-      path, report::CalibrationComparisonMarkdown(io::ReadRig(o.data_dir + "/rigs/paper.json").rig,
+      path, evidence::CalibrationComparisonMarkdown(io::ReadVergenceRig(o.data_dir + "/rigs/paper.json").rig,
                                                   o.data_dir + "/rigs/paper.json", co));
 }
 
@@ -683,17 +684,17 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
       const double latency = key.value("latency", kPaperLatency);
       mo.extra_latency = latency - kPaperLatency;
       std::ostringstream label;
-      label << "delay +" << Fmt("%.0f", 1000 * mo.extra_latency) << " ms";
+      label << "delay +" << util::Format("%.0f", 1000 * mo.extra_latency) << " ms";
       if (key.value("robot-response", std::string("first-order")) == "second-order") {
         const double f = key.value("robot-bandwidth", 10.0), z = key.value("robot-damping", 1.0);
         mo.response_lag = 2 * z / (2 * std::numbers::pi * f);
-        label << ", 2nd order " << Fmt("%g", f) << " Hz, damping " << Fmt("%g", z);
+        label << ", 2nd order " << util::Format("%g", f) << " Hz, damping " << util::Format("%g", z);
       } else {
         mo.response_lag = key.value("robot-time-constant", kDefaultTau);
-        label << ", 1st order tau " << Fmt("%.0f", 1000 * mo.response_lag) << " ms";
+        label << ", 1st order tau " << util::Format("%.0f", 1000 * mo.response_lag) << " ms";
       }
       mo.integral_gain = key.value("robot-integral-gain", 0.0);
-      if (mo.integral_gain > 0) label << ", integral gain " << Fmt("%g", mo.integral_gain);
+      if (mo.integral_gain > 0) label << ", integral gain " << util::Format("%g", mo.integral_gain);
       mo.label = label.str();
       const std::vector<double> st =
           ParseDoubleList(key.at("start").get<std::string>(), "start", 3);
@@ -782,12 +783,12 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   VERGENCE_CHECK(stated != nullptr, manifest_path + ": the delay sweep must include 0.063 s");
   md << "## What Figure 6 needs: the robot's unstated lag\n\n"
      << "At the paper's stated timing the simulated loop overshoots by "
-     << Fmt("%.1f", 100 * stated->g4.overshoot / stated->move) << " % at gain 4 ("
+     << util::Format("%.1f", 100 * stated->g4.overshoot / stated->move) << " % at gain 4 ("
      << stated->g4.reversals
      << " reversals), while the paper's robot overshoots and gyrates at 4.0 (Figure 6 above). `"
      << manifest_path << "` sweeps what the paper does not give, with `vergence batch` ("
      << models.size() << " robot models x gains 3 and 4, fast mode, Figure 6's "
-     << Fmt("%.1f", 1000 * models.front().move)
+     << util::Format("%.1f", 1000 * models.front().move)
      << " mm move; results in [`figure6_robot/`](figure6_robot/report.md)): extra transport "
         "delay; a slower first-order inner servo (time constant tau); a second-order one "
         "(natural frequency, damping); an integral gain in the 140 Hz servo. The paper's "
@@ -808,17 +809,17 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
       continue;
     }
     const Model& b = *it->second;
-    md << "| " << b.label << " | " << Fmt("%.0f", 1000 * b.ExtraLag()) << " | "
-       << Fmt("%.1f", 100 * b.g3.overshoot / b.move) << " | "
-       << Fmt("%.1f", 100 * b.g4.overshoot / b.move) << " | " << b.g4.reversals << " |\n";
+    md << "| " << b.label << " | " << util::Format("%.0f", 1000 * b.ExtraLag()) << " | "
+       << util::Format("%.1f", 100 * b.g3.overshoot / b.move) << " | "
+       << util::Format("%.1f", 100 * b.g4.overshoot / b.move) << " | " << b.g4.reversals << " |\n";
   }
   md << "\nEvery model that gives it:\n\n| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 "
         "overshoot (%) | gain 4 reversals |\n|---|---|---|---|---|\n";
   for (const Model& mo : models) {
     if (!mo.Consistent()) continue;
-    md << "| " << mo.label << " | " << Fmt("%.0f", 1000 * mo.ExtraLag()) << " | "
-       << Fmt("%.1f", 100 * mo.g3.overshoot / mo.move) << " | "
-       << Fmt("%.1f", 100 * mo.g4.overshoot / mo.move) << " | " << mo.g4.reversals << " |\n";
+    md << "| " << mo.label << " | " << util::Format("%.0f", 1000 * mo.ExtraLag()) << " | "
+       << util::Format("%.1f", 100 * mo.g3.overshoot / mo.move) << " | "
+       << util::Format("%.1f", 100 * mo.g4.overshoot / mo.move) << " | " << mo.g4.reversals << " |\n";
   }
   // The simplest consistent explanation: the fewest parameters changed from the stated robot
   // (latency, the response's parameters, the integral gain), then the smallest extra lag.
@@ -851,9 +852,9 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   md << "\n";
   if (delay_overshoot) {
     md << "Extra delay alone makes gain 4 overshoot by more than 5 % from "
-       << Fmt("%.0f", 1000 * delay_overshoot->extra_latency) << " ms on ("
-       << Fmt("%.1f", 100 * delay_overshoot->g4.overshoot / delay_overshoot->move) << " %, gain 3 "
-       << Fmt("%.1f", 100 * delay_overshoot->g3.overshoot / delay_overshoot->move)
+       << util::Format("%.0f", 1000 * delay_overshoot->extra_latency) << " ms on ("
+       << util::Format("%.1f", 100 * delay_overshoot->g4.overshoot / delay_overshoot->move) << " %, gain 3 "
+       << util::Format("%.1f", 100 * delay_overshoot->g3.overshoot / delay_overshoot->move)
        << " %), but while gain 3 stays clean the motion comes back at most " << delay_reversals
        << " time(s): an overshoot, not a gyration. ";
   }
@@ -861,10 +862,10 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
     md << "The simplest consistent explanation (fewest parameters changed from the stated "
           "robot, then the smallest lag): **"
        << simplest->label << "**, " << changed(*simplest) << " parameter(s) changed, "
-       << Fmt("%.0f", 1000 * simplest->ExtraLag())
+       << util::Format("%.0f", 1000 * simplest->ExtraLag())
        << " ms of lag more than the paper states: gain 3 overshoots "
-       << Fmt("%.1f", 100 * simplest->g3.overshoot / simplest->move) << " % and gain 4 "
-       << Fmt("%.1f", 100 * simplest->g4.overshoot / simplest->move) << " % with "
+       << util::Format("%.1f", 100 * simplest->g3.overshoot / simplest->move) << " % and gain 4 "
+       << util::Format("%.1f", 100 * simplest->g4.overshoot / simplest->move) << " % with "
        << simplest->g4.reversals
        << " reversals. So the paper's Figure 6 fits an arm whose own response to its set "
           "point is slower and less damped than the 10 ms first-order servo simulated above; "
@@ -876,7 +877,7 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   claims.push_back(
       {"(issue 14) Figure 6 explained: a robot lag the paper does not state makes gain 3 settle "
        "and gain 4 overshoot > 5 % and gyrate",
-       simplest ? "simplest: " + simplest->label + " (" + Fmt("%.0f", 1000 * simplest->ExtraLag()) +
+       simplest ? "simplest: " + simplest->label + " (" + util::Format("%.0f", 1000 * simplest->ExtraLag()) +
                       " ms extra lag); " + std::to_string(consistent) + " of " +
                       std::to_string(models.size()) + " swept robot models agree"
                 : std::string("no swept model does"),
@@ -923,7 +924,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   {
     ServoExperimentInputs si;
     si.rig_path = o.data_dir + "/rigs/paper.json";
-    si.rig = io::ReadRig(si.rig_path).rig;
+    si.rig = io::ReadVergenceRig(si.rig_path).rig;
     si.out_dir = o.out_dir;
     si.band_lo_deg = band_lo;
     si.band_hi_deg = band_hi;
@@ -950,7 +951,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // The only line of the report that changes from run to run; all else regenerates identically.
-  md << "\nRun time: " << Fmt("%.1f", secs) << " s on " << std::thread::hardware_concurrency()
+  md << "\nRun time: " << util::Format("%.1f", secs) << " s on " << std::thread::hardware_concurrency()
      << " hardware threads (timing: changes on every run, not part of the results).\n";
   WriteFileAtomic(o.out_dir + "/README.md", md.str());
   PaperReportSummary s;

@@ -1,7 +1,6 @@
 // Pieces the report sections share: the claims table rows, sections and number formatting.
 #pragma once
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -17,11 +16,5 @@ struct Section {
   std::string markdown;
   std::vector<Claim> claims;
 };
-
-inline std::string Fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), f, v);
-  return buf;
-}
 
 }  // namespace vergence::paper

@@ -11,10 +11,11 @@
 #include "vergence/report/map_output.h"
 #include "vergence/report/servo_figure.h"
 #include "vergence/sim/servo_loop.h"
-#include "vergence/sim/tracking_speed.h"
+#include "vergence/evidence/tracking_speed.h"
 #include "vergence/sim/validate.h"
 #include "vergence/stability/map.h"
 #include "vergence/util/atomic_file.h"
+#include "vergence/util/format.h"
 
 namespace vergence::paper {
 namespace {
@@ -165,7 +166,7 @@ Section ServoSections::Figure5() const {
     const double settle_t = std::isfinite(s5.settling_time_s) ? s5.settling_time_s : 0;
     const sim::ServoSummary keep = TrimFrom(s5, settle_t);
     report::ServoFigureOptions fk;
-    fk.title = "Station keeping after t = " + Fmt("%.1f", settle_t) + " s";
+    fk.title = "Station keeping after t = " + util::Format("%.1f", settle_t) + " s";
     fk.zoom_mm = 1.5;
     fk.log_error = false;
     if (!keep.trajectory.empty()) {
@@ -186,21 +187,21 @@ Section ServoSections::Figure5() const {
      << "![image tracks](servo_image_tracks.png)\n\n"
      << "| quantity | value |\n|---|---|\n"
      << "| converged (within 1 mm to the end) | " << YesNo(s5.converged) << " |\n"
-     << "| settling time | " << Fmt("%.2f", s5.settling_time_s) << " s |\n"
-     << "| final distance to the goal | " << Fmt("%.3f", 1000 * s5.final_position_error_m)
+     << "| settling time | " << util::Format("%.2f", s5.settling_time_s) << " s |\n"
+     << "| final distance to the goal | " << util::Format("%.3f", 1000 * s5.final_position_error_m)
      << " mm |\n"
      << "| station keeping RMS distance to the goal along x, y, z of W | "
-     << Fmt("%.3f", 1000 * s5.station_rms_m.x()) << ", " << Fmt("%.3f", 1000 * s5.station_rms_m.y())
-     << ", " << Fmt("%.3f", 1000 * s5.station_rms_m.z()) << " mm |\n"
+     << util::Format("%.3f", 1000 * s5.station_rms_m.x()) << ", " << util::Format("%.3f", 1000 * s5.station_rms_m.y())
+     << ", " << util::Format("%.3f", 1000 * s5.station_rms_m.z()) << " mm |\n"
      << "| track losses | " << s5.track_losses << " |\n"
      << "| one-pixel error at the goal moves the point by (depth, lateral right, lateral up) | "
-     << Fmt("%.2f", 1000 * px_pred.x()) << ", " << Fmt("%.2f", 1000 * px_pred.y()) << ", "
-     << Fmt("%.2f", 1000 * px_pred.z()) << " mm (paper: 2.75 and 0.9 mm) |\n"
+     << util::Format("%.2f", 1000 * px_pred.x()) << ", " << util::Format("%.2f", 1000 * px_pred.y()) << ", "
+     << util::Format("%.2f", 1000 * px_pred.z()) << " mm (paper: 2.75 and 0.9 mm) |\n"
      << "| " << trials << " trials from random starts: converged | " << trials_converged << " |\n"
-     << "| final error, mean (depth, right, up) | " << Fmt("%.3f", 1000 * mean_err.x()) << ", "
-     << Fmt("%.3f", 1000 * mean_err.y()) << ", " << Fmt("%.3f", 1000 * mean_err.z()) << " mm |\n"
-     << "| final error, max (depth, right, up) | " << Fmt("%.3f", 1000 * max_err.x()) << ", "
-     << Fmt("%.3f", 1000 * max_err.y()) << ", " << Fmt("%.3f", 1000 * max_err.z()) << " mm |\n\n"
+     << "| final error, mean (depth, right, up) | " << util::Format("%.3f", 1000 * mean_err.x()) << ", "
+     << util::Format("%.3f", 1000 * mean_err.y()) << ", " << util::Format("%.3f", 1000 * mean_err.z()) << " mm |\n"
+     << "| final error, max (depth, right, up) | " << util::Format("%.3f", 1000 * max_err.x()) << ", "
+     << util::Format("%.3f", 1000 * max_err.y()) << ", " << util::Format("%.3f", 1000 * max_err.z()) << " mm |\n\n"
      << "Under P control the image track of the robot corner is a straight line in each "
         "image (the dashed chord): the image error decays along its initial direction. The "
         "residual error "
@@ -208,14 +209,14 @@ Section ServoSections::Figure5() const {
         "its front corner, and the per-camera sub-pixel bias differs.\n\n";
   claims.push_back({"Figure 5: servo to a set point and hold it (simulated, images + tracking)",
                     "converged: " + YesNo(s5.converged) + ", final error " +
-                        Fmt("%.2f", 1000 * s5.final_position_error_m) + " mm",
+                        util::Format("%.2f", 1000 * s5.final_position_error_m) + " mm",
                     s5.converged && s5.final_position_error_m < 1e-3});
   claims.push_back(
       {"Accuracy: within the one-pixel prediction (about 0.9 mm lateral, 2.75 mm depth)",
-       Fmt("%.0f", trials) + " trials: max error " + Fmt("%.2f", 1000 * max_err.x()) +
-           " mm depth, " + Fmt("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
-           " mm lateral; one pixel = " + Fmt("%.2f", 1000 * px_pred.x()) + " / " +
-           Fmt("%.2f", 1000 * std::max(px_pred.y(), px_pred.z())) + " mm",
+       util::Format("%.0f", trials) + " trials: max error " + util::Format("%.2f", 1000 * max_err.x()) +
+           " mm depth, " + util::Format("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
+           " mm lateral; one pixel = " + util::Format("%.2f", 1000 * px_pred.x()) + " / " +
+           util::Format("%.2f", 1000 * std::max(px_pred.y(), px_pred.z())) + " mm",
        trials_converged == trials && max_err.x() <= px_pred.x() &&
            std::max(max_err.y(), max_err.z()) <= std::max(px_pred.y(), px_pred.z())});
   return {md.str(), std::move(claims)};
@@ -257,12 +258,12 @@ Section ServoSections::Figure6() const {
                                             fo));
   md << "### Figure 6: point-to-point moves at gains 2, 3 and 4\n\n"
      << "![Figure 6](servo_figure6.png)\n\n"
-     << "A " << Fmt("%.1f", 1000 * move) << " mm move at the paper's timing.\n\n"
+     << "A " << util::Format("%.1f", 1000 * move) << " mm move at the paper's timing.\n\n"
      << "| gain | converged | settling time (s) | overshoot (mm) | reversals beyond 0.2 mm |\n"
         "|---|---|---|---|---|\n";
   for (size_t i = 0; i < gains.size(); ++i) {
     md << "| " << gains[i] << " | " << YesNo(runs[i].converged) << " | "
-       << Fmt("%.2f", runs[i].settling_time_s) << " | " << Fmt("%.2f", 1000 * runs[i].overshoot_m)
+       << util::Format("%.2f", runs[i].settling_time_s) << " | " << util::Format("%.2f", 1000 * runs[i].overshoot_m)
        << " | " << Reversals(runs[i], start6, 2e-4) << " |\n";
   }
   // The paper's own model, eq. (22) with t = 0.063 s: the overshoot of
@@ -278,12 +279,12 @@ Section ServoSections::Figure6() const {
     return -lowest;
   };
   const double eq22_at4 = model_overshoot(0.063 * 4);
-  md << "\nOvershoot above 2 % of the move sets in at gain " << Fmt("%.2f", onset)
+  md << "\nOvershoot above 2 % of the move sets in at gain " << util::Format("%.2f", onset)
      << " (bisection over the simulated loop). The paper sees overshoot and gyration at 4.0. "
         "Its eq. 22 (t = 0.063 s as both period and delay) has complex roots from k = 1/(4t) "
         "= 3.97 on, but just past that point the oscillation is heavily damped: at k = 4 the "
         "model's own overshoot is "
-     << Fmt("%.2g", 100 * eq22_at4)
+     << util::Format("%.2g", 100 * eq22_at4)
      << " % of the move. A visible overshoot at 4.0 therefore needs more delay or lag than "
         "the paper's timing (54 + 5 + 4 ms at 18.5 Hz) and the 140 Hz servo simulated here; "
         "the real robot's dynamics, which the paper does not give, are the likely source "
@@ -292,8 +293,8 @@ Section ServoSections::Figure6() const {
   claims.push_back({"Figure 6: gains 2, 3, 4; at 4.0 it overshoots and gyrates",
                     "gains 2, 3, 4 converge without overshoot; overshoot (2 % of the move) "
                     "sets in at gain " +
-                        Fmt("%.2f", onset) + "; eq. 22's own overshoot at 4.0 is " +
-                        Fmt("%.2g", 100 * eq22_at4) + " %",
+                        util::Format("%.2f", onset) + "; eq. 22's own overshoot at 4.0 is " +
+                        util::Format("%.2g", 100 * eq22_at4) + " %",
                     std::isfinite(onset) && onset <= 4.0});
   return {md.str(), std::move(claims)};
 }
@@ -316,7 +317,7 @@ Section ServoSections::Figure7() const {
   };
   const sim::ServoSummary k1 = run7(turned, 1.0), k05 = run7(turned, 0.5), exact05 = run7(rig, 0.5);
   report::ServoFigureOptions fo;
-  fo.title = "Figure 7 (simulated): inward " + Fmt("%.2f", alpha) + " deg";
+  fo.title = "Figure 7 (simulated): inward " + util::Format("%.2f", alpha) + " deg";
   fo.log_error = true;
   WriteFileAtomic(
       in.out_dir + "/servo_figure7.png",
@@ -328,26 +329,26 @@ Section ServoSections::Figure7() const {
                                        : "not converged");
   };
   md << "### Figure 7: cameras rotated inward after calibration\n\n"
-     << "Both cameras turned inward by " << Fmt("%.2f", alpha)
+     << "Both cameras turned inward by " << util::Format("%.2f", alpha)
      << " deg (the middle of the band the sampled analysis finds above) after an exact "
         "calibration; loop at T = 0.063 s with one sample of latency, as in the analysis, "
         "with images, tracking and the robot's inner servo.\n\n"
      << "![Figure 7](servo_figure7.png)\n\n"
      << "| run | outcome | track losses | final error (mm) |\n|---|---|---|---|\n"
      << "| gain 1.0, rotated | " << outcome(k1) << " | " << k1.track_losses << " | "
-     << Fmt("%.2f", 1000 * k1.final_position_error_m) << " |\n"
+     << util::Format("%.2f", 1000 * k1.final_position_error_m) << " |\n"
      << "| gain 0.5, rotated | " << outcome(k05) << " | " << k05.track_losses << " | "
-     << Fmt("%.3f", 1000 * k05.final_position_error_m) << " |\n"
+     << util::Format("%.3f", 1000 * k05.final_position_error_m) << " |\n"
      << "| gain 0.5, exact calibration | " << outcome(exact05) << " | " << exact05.track_losses
-     << " | " << Fmt("%.3f", 1000 * exact05.final_position_error_m) << " |\n\n"
+     << " | " << util::Format("%.3f", 1000 * exact05.final_position_error_m) << " |\n\n"
      << "Image-based control ends where the corners meet in both images, so the rotation "
         "leaves the precision at the set point unchanged (the last two rows).\n\n";
   claims.push_back(
       {"Figure 7 (simulated loop): inward rotation, gain 1.0 fails, gain 0.5 holds, "
        "precision unchanged",
-       "alpha " + Fmt("%.2f", alpha) + " deg: gain 1.0 " + outcome(k1) + ", gain 0.5 " +
-           outcome(k05) + " (final error " + Fmt("%.2f", 1000 * k05.final_position_error_m) +
-           " vs " + Fmt("%.2f", 1000 * exact05.final_position_error_m) + " mm exact)",
+       "alpha " + util::Format("%.2f", alpha) + " deg: gain 1.0 " + outcome(k1) + ", gain 0.5 " +
+           outcome(k05) + " (final error " + util::Format("%.2f", 1000 * k05.final_position_error_m) +
+           " vs " + util::Format("%.2f", 1000 * exact05.final_position_error_m) + " mm exact)",
        !k1.converged && k05.converged &&
            std::abs(k05.final_position_error_m - exact05.final_position_error_m) < 5e-4});
   return {md.str(), std::move(claims)};
@@ -372,18 +373,18 @@ Section ServoSections::CameraBumps() const {
      << "| fault | largest distance to the goal after it (mm) | recovered |\n|---|---|---|\n";
   bool all = s.converged;
   for (const sim::FaultReport& fr : s.faults) {
-    md << "| `" << fr.fault.spec << "` | " << Fmt("%.3f", 1000 * fr.max_error_m) << " | "
+    md << "| `" << fr.fault.spec << "` | " << util::Format("%.3f", 1000 * fr.max_error_m) << " | "
        << YesNo(fr.recovered) << " |\n";
     all = all && fr.recovered;
   }
   md << "\nTrack losses (every corner jumps by tens of pixels when a camera turns): "
      << s.track_losses << "; frames without a command: " << s.lost_frames << "; final distance "
-     << Fmt("%.3f", 1000 * s.final_position_error_m) << " mm.\n\n";
+     << util::Format("%.3f", 1000 * s.final_position_error_m) << " mm.\n\n";
   claims.push_back(
       {"Cameras moved several cm and rotated several degrees while running: no "
        "adverse effect",
        "3 cm + 3 deg on each camera in turn: final error " +
-           Fmt("%.2f", 1000 * s.final_position_error_m) + " mm, " + std::to_string(s.track_losses) +
+           util::Format("%.2f", 1000 * s.final_position_error_m) + " mm, " + std::to_string(s.track_losses) +
            " tracks lost and reacquired",
        all && s.final_position_error_m < 1e-3});
   return {md.str(), std::move(claims)};
@@ -393,19 +394,19 @@ Section ServoSections::CameraBumps() const {
 Section ServoSections::TrackableSpeed() const {
   std::ostringstream md;
   std::vector<Claim> claims;
-  const sim::TrackingSpeed ts =
-      sim::MaxTrackableSpeed(rig.cameras[0], layout, goal, base.imaging[0], base.tracker, 18.5);
+  const evidence::TrackingSpeed ts =
+      evidence::MaxTrackableSpeed(rig.cameras[0], layout, goal, base.imaging[0], base.tracker, 18.5);
   md << "### Maximum trackable speed\n\n"
      << "The robot disk moves at constant speed perpendicular to camera 1's optical axis, "
         "rendered at 18.5 Hz; the fastest speed at which the tracker stays locked (and "
         "within 1 px) is found by bisection.\n\n"
      << "| quantity | measured | search window x rate |\n|---|---|---|\n"
-     << "| image speed | " << Fmt("%.0f", ts.max_px_s) << " px/s | "
-     << Fmt("%.0f", ts.predicted_px_s) << " px/s |\n"
-     << "| speed at " << Fmt("%.2f", ts.depth_m) << " m | " << Fmt("%.3f", ts.max_m_s) << " m/s | "
-     << Fmt("%.3f", ts.predicted_m_s) << " m/s (paper: about 0.17 m/s) |\n\n";
+     << "| image speed | " << util::Format("%.0f", ts.max_px_s) << " px/s | "
+     << util::Format("%.0f", ts.predicted_px_s) << " px/s |\n"
+     << "| speed at " << util::Format("%.2f", ts.depth_m) << " m | " << util::Format("%.3f", ts.max_m_s) << " m/s | "
+     << util::Format("%.3f", ts.predicted_m_s) << " m/s (paper: about 0.17 m/s) |\n\n";
   claims.push_back({"Maximum trackable speed about 185 px/s, 17 cm/s at 90 cm",
-                    Fmt("%.0f", ts.max_px_s) + " px/s, " + Fmt("%.3f", ts.max_m_s) + " m/s",
+                    util::Format("%.0f", ts.max_px_s) + " px/s, " + util::Format("%.3f", ts.max_m_s) + " m/s",
                     std::abs(ts.max_px_s / ts.predicted_px_s - 1) < 0.2});
   return {md.str(), std::move(claims)};
 }
@@ -466,7 +467,7 @@ Section ServoSections::ValidationMap() const {
   so.gain = 1.0;
   const stability::StabilityMap map = stability::ComputeSampledMap(p, mo, so);
   md << "### The stability map validated by simulation\n\n"
-     << "The rig with both cameras turned inward by " << Fmt("%.2f", alpha)
+     << "The rig with both cameras turned inward by " << util::Format("%.2f", alpha)
      << " deg, plane y = 0, sampled loop T = 0.063 s, one sample of delay, gain 1 "
         "(`vergence validate`). At 200 random map points the loop (fast mode) starts "
         "2 mm away in two random directions; the outcome is compared with the predictions.\n\n"
@@ -481,7 +482,7 @@ Section ServoSections::ValidationMap() const {
     vo.servo.robot.ideal = ideal;
     const sim::ValidationResult r = sim::Validate(p, map, vo);
     auto pct = [](const sim::Confusion& c) {
-      return Fmt("%.1f %%", 100 * c.Agreement()) + " (" + std::to_string(c.Agreeing()) + "/" +
+      return util::Format("%.1f %%", 100 * c.Agreement()) + " (" + std::to_string(c.Agreeing()) + "/" +
              std::to_string(c.Total()) + ")";
     };
     const char* robot = ideal ? "ideal" : "140 Hz inner servo";
@@ -492,7 +493,7 @@ Section ServoSections::ValidationMap() const {
     if (ideal) {
       holds = r.sampled_away.Agreement() >= 0.98;
       report::MapFigureOptions fig;
-      fig.title = "Inward " + Fmt("%.2f", alpha) + " deg, gain 1, plane y = 0";
+      fig.title = "Inward " + util::Format("%.2f", alpha) + " deg, gain 1, plane y = 0";
       fig.h_label = "x [m]";
       fig.v_label = "z [m]";
       fig.cameras = report::FigureCameras(p.truth, 0, 2);

@@ -1,6 +1,7 @@
-// Calibration text for the reports: reports/calibration.md (vergence's calibration against
-// OpenCV, and the real recording; the numbers come from calibration/comparison.h) and the
-// table of one calibration used by the paper report.
+// The text and figures of one calibration and one plan: the calibration table of a report (the
+// paper report's), calibrate's quality report (`calibrate --report`) with its held-out figure,
+// and the plan figure of plan-calibration. The experiments behind reports/calibration.md and
+// their Markdown are the evidence module's (evidence/calibration_markdown.h).
 #pragma once
 
 #include <cstdint>
@@ -9,20 +10,12 @@
 #include <vector>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/comparison.h"
-#include "vergence/calibration/plan_evidence.h"
 #include "vergence/calibration/quality.h"
-#include "vergence/calibration/task.h"
+#include "vergence/planning/plan.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/report/plot.h"
 
 namespace vergence::report {
-
-// The whole markdown document. `truth` is the paper-like rig (data/rigs/paper.json), `truth_name`
-// its file name for the text. Timings are measured here and written on the document's last
-// line only (they differ from run to run); everything else is deterministic.
-std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
-                                          const calibration::ComparisonOptions& options);
 
 // A markdown table of one calibration for a report (reports/paper/README.md): per camera the
 // estimated centre, RMS, observations used/rejected and σ; with `truth`, also the true centre and
@@ -39,19 +32,14 @@ std::string CalibrationQualityMarkdown(const calibration::CalibrateSummary& summ
                                        const calibration::CalibrationQuality& quality,
                                        const std::string& log_name, const std::string& figure);
 
-// The planner's section of reports/calibration.md (calibration::MeasurePlanEvidence).
-std::string PlanEvidenceMarkdown(const calibration::PlanEvidence& evidence);
-// The task-optimal criterion against D and A (calibration::MeasureTaskEvidence).
-std::string TaskEvidenceMarkdown(const calibration::TaskEvidence& evidence);
-
 // The figures of a plan (plan-calibration --png): the planned poses (numbered in path order,
 // the path, a sample of the candidates) with the camera frusta in a top (x–y) and a side (x–z)
 // view, side by side, above the predicted σ of every parameter (rotations in mrad, positions in
 // mm) of the plan beside `random` (e.g. the mean σ of random subsets of the same size; may be
 // empty). Returns the PNG bytes.
 std::vector<uint8_t> PlanFigurePng(const geometry::Rig& nominal,
-                                   const std::vector<calibration::PlanPose>& candidates,
-                                   const calibration::CalibrationPlan& plan,
+                                   const std::vector<planning::PlanPose>& candidates,
+                                   const planning::CalibrationPlan& plan,
                                    const std::vector<double>& random_sigma,
                                    const std::string& random_label);
 

@@ -8,7 +8,7 @@
 
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
-#include "vergence/util/library.h"
+#include "vergence/util/extension.h"
 
 namespace vergence::report {
 namespace {
@@ -185,14 +185,20 @@ void Plot::Add(TextLayer layer) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Drawing: the library render (report/plot_render.cc: OpenCV's drawing and libpng), loaded on
-// first use, so that a command that writes no figure never loads OpenCV.
+// Drawing: the library render (report/plot_render.cc: OpenCV's drawing and libpng), resolved
+// through the extension point on first use (plugins.h loads it), so that a command that writes no
+// figure never loads OpenCV.
+
+util::Extension& RenderExtension() {
+  static util::Extension extension("render");
+  return extension;
+}
 
 namespace {
 
 template <class F>
 F* Renderer(const char* symbol) {
-  return util::LibraryFunction<F>("render", symbol);
+  return RenderExtension().Function<F>(symbol);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/util/extension.h"
 #include "vergence/util/grid.h"
 
 namespace vergence::report {
@@ -191,6 +192,10 @@ class Plot {
   std::vector<int> order_;  // layer kind (0..4) in insertion order, index into its vector
   std::vector<int> order_index_;
 };
+
+// The extension point of the drawing library render (plot_render.cc: OpenCV's drawing, libpng),
+// which links this module and so is not linked by it: plugins::Install fills it.
+util::Extension& RenderExtension();
 
 // Loads the drawing library now (the first figure drawn loads it otherwise), e.g. on a thread
 // of its own while other work goes on. Thread-safe; throws std::runtime_error when the

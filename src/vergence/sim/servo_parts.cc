@@ -7,7 +7,7 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
 #include "vergence/util/hash.h"
-#include "vergence/util/library.h"
+#include "vergence/util/extension.h"
 
 namespace vergence::sim::internal {
 
@@ -193,13 +193,17 @@ Measurement FastFront::Measure(const geometry::Rig& truth, const Eigen::Vector3d
   return m;
 }
 
+util::Extension& ImageFrontExtension() {
+  static util::Extension extension("sim_images");
+  return extension;
+}
+
 std::unique_ptr<MeasurementFront> MakeImageFront(const ServoOptions& o,
                                                  const geometry::Rig& estimate,
                                                  const SceneLayout& layout) {
   using Maker = std::unique_ptr<MeasurementFront>(const ServoOptions&, const geometry::Rig&,
                                                   const SceneLayout&);
-  static Maker* const make =
-      util::LibraryFunction<Maker>("sim_images", "vergence_make_image_front");
+  static Maker* const make = ImageFrontExtension().Function<Maker>("vergence_make_image_front");
   return make(o, estimate, layout);
 }
 

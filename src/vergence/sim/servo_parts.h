@@ -25,6 +25,7 @@
 #include "vergence/sim/robot.h"
 #include "vergence/sim/scene_layout.h"
 #include "vergence/sim/servo_loop.h"
+#include "vergence/util/extension.h"
 
 namespace vergence::sim::internal {
 
@@ -120,8 +121,13 @@ class FastFront : public MeasurementFront {
   std::array<bool, 2> was_hidden_ = {false, false};
 };
 
+// The extension point of the library sim_images (image_front.cc: rendered images and corner
+// trackers, with OpenCV), which links this module and so is not linked by it: plugins::Install
+// fills it.
+util::Extension& ImageFrontExtension();
+
 // Image mode (sim/image_front.h): rendered images and corner trackers, from the library
-// sim_images, loaded on first use. Throws InputError for bad imaging or tracker options.
+// sim_images, resolved through ImageFrontExtension on first use. Throws InputError for bad imaging or tracker options.
 std::unique_ptr<MeasurementFront> MakeImageFront(const ServoOptions& o,
                                                  const geometry::Rig& estimate,
                                                  const SceneLayout& layout);

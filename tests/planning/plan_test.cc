@@ -2,7 +2,7 @@
 // predicted covariance against central-difference Jacobians of the pixel projection and against
 // the spread of simulate + calibrate over seeds (Monte Carlo), D- and A-optimal plans against
 // random subsets, the target search, the path, the plan file round trip and the bad inputs.
-#include "vergence/calibration/plan.h"
+#include "vergence/planning/plan.h"
 
 #include <gtest/gtest.h>
 
@@ -20,8 +20,10 @@
 #include "vergence/io/motions_csv.h"
 #include "vergence/util/units.h"
 
-namespace vergence::calibration {
+namespace vergence::planning {
 namespace {
+
+using namespace calibration;
 
 using testing::ExpectInputError;
 using testing::PaperRig;

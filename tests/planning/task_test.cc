@@ -2,7 +2,7 @@
 // matrix against the stability module at a perturbed rig (the gradient), the stability boundary
 // against the sampled loop's closed form, the χ distribution function, the linearised P(stable)
 // against the full Monte Carlo, and task- and MV-optimal plans on their own objectives.
-#include "vergence/calibration/task.h"
+#include "vergence/planning/task.h"
 
 #include <gtest/gtest.h>
 
@@ -17,8 +17,10 @@
 #include "vergence/stability/closed_loop.h"
 #include "vergence/util/error.h"
 
-namespace vergence::calibration {
+namespace vergence::planning {
 namespace {
+
+using namespace calibration;
 
 constexpr double kGain = 15.8;  // the sampled loop's limit at exact calibration is 1/T = 15.87
 constexpr double kPeriod = 0.063;
@@ -104,14 +106,19 @@ TEST(StabilityTask, ExitRadiusMatchesTheLoopsLimits) {
               1.0 / (0.5 * std::cos(0.25 * std::numbers::pi)), 1e-3);
 }
 
-TEST(StabilityTask, RegularizedGammaMatchesClosedForms) {
-  for (double y : {0.1, 1.0, 3.0, 6.5, 20.0}) {
-    // a = 6: 1 − e^{−y} Σ_{k<6} y^k / k!
+// F_χn of the task (Boost.Math's regularised gamma function, tabulated) against the closed form
+// for even n: P(n/2, y) = 1 − e^{−y} Σ_{k<n/2} y^k / k!, y = r²/2.
+TEST(StabilityTask, ChiDistributionMatchesClosedForm) {
+  const geometry::Rig nominal = testing::PaperRig();
+  const std::vector<std::string> names = Names(nominal);
+  ASSERT_EQ(names.size() % 2, 0u);
+  const LinearStabilityTask linear(Task(nominal, 1), names, 24);
+  const int half = static_cast<int>(names.size()) / 2;
+  for (double r : {0.0, 0.5, 1.0, 2.5, 3.3, 4.0, 5.5, 7.0}) {
+    const double y = 0.5 * r * r;
     double term = 1, sum = 1;
-    for (int k = 1; k < 6; ++k) sum += term *= y / k;
-    EXPECT_NEAR(RegularizedGammaP(6, y), 1 - std::exp(-y) * sum, 1e-12) << y;
-    // a = 1/2: erf(√y)
-    EXPECT_NEAR(RegularizedGammaP(0.5, y), std::erf(std::sqrt(y)), 1e-12) << y;
+    for (int k = 1; k < half; ++k) sum += term *= y / k;
+    EXPECT_NEAR(linear.ChiCdf(r), 1 - std::exp(-y) * sum, 1e-5) << r;
   }
 }
 

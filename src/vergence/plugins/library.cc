@@ -1,4 +1,4 @@
-#include "vergence/util/library.h"
+#include "vergence/plugins/plugins.h"
 
 #include <dlfcn.h>
 
@@ -7,7 +7,11 @@
 #include <mutex>
 #include <stdexcept>
 
-namespace vergence::util {
+#include "vergence/report/plot.h"
+#include "vergence/sim/servo_parts.h"
+#include "vergence/util/error.h"
+
+namespace vergence::plugins {
 namespace {
 
 std::string FileOf(const std::string& library) { return "libvergence_" + library + ".so"; }
@@ -22,7 +26,30 @@ std::string LibraryFolder() {
   return std::filesystem::path(info.dli_fname).parent_path().string();
 }
 
-void* LibrarySymbol(const std::string& library, const std::string& symbol) {
+const std::vector<PluginLibrary>& Libraries() {
+  static const std::vector<PluginLibrary> table = {
+      {"cli_calibration",
+       "Ceres, glog, OpenCV calib3d/aruco (with calibration, planning, evidence, paper, interop)",
+       "the command line names calibrate, compare-calibration, simulate-log, track-markers, "
+       "plan-calibration, reproduce, convert, batch-merge or completion, or a batch runs one"},
+      {"interop", "OpenCV core, yaml-cpp, tinyxml2",
+       "a rig file is not vergence.rig/1 (ReadRig)"},
+      {"render", "OpenCV core/imgproc, libpng, libjpeg (with imaging)", "a figure is drawn"},
+      {"sim_images", "OpenCV core/imgproc (with imaging)", "a servo run uses image mode"},
+  };
+  return table;
+}
+
+void Install() {
+  report::RenderExtension().Install(&LibrarySymbol);
+  sim::internal::ImageFrontExtension().Install(&LibrarySymbol);
+}
+
+void* LibrarySymbol(const char* library_name, const char* symbol_name) {
+  const std::string library = library_name, symbol = symbol_name;
+  bool known = false;
+  for (const PluginLibrary& p : Libraries()) known = known || library == p.name;
+  VERGENCE_CHECK(known, "libvergence_" + library + ".so is not in the table of plugin libraries");
   static std::mutex mutex;
   static std::map<std::string, void*> handles;
   const std::lock_guard<std::mutex> lock(mutex);
@@ -48,4 +75,4 @@ void* LibrarySymbol(const std::string& library, const std::string& symbol) {
   return address;
 }
 
-}  // namespace vergence::util
+}  // namespace vergence::plugins

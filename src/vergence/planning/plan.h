@@ -69,7 +69,7 @@
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
 
-namespace vergence::calibration {
+namespace vergence::planning {
 
 enum class PlanCriterion { kDOptimal, kAOptimal, kTaskOptimal, kMvOptimal };
 // d-optimal|a-optimal|task-optimal|mv-optimal
@@ -244,4 +244,4 @@ io::MotionLog PlanMotionLog(const std::vector<PlanPose>& poses, bool orientation
 // The --json document (docs/schemas/calibration-plan.schema.json).
 nlohmann::json PlanJson(const CalibrationPlan& plan, const PlanOptions& options);
 
-}  // namespace vergence::calibration
+}  // namespace vergence::planning

@@ -1,4 +1,4 @@
-#include "vergence/calibration/plan_evidence.h"
+#include "vergence/evidence/plan_evidence.h"
 
 #include <ceres/ceres.h>
 
@@ -24,9 +24,12 @@
 #include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
 
-namespace vergence::calibration {
+namespace vergence::evidence {
 
 namespace {
+
+using namespace calibration;
+using namespace planning;
 
 // Camera-centre errors (mm) of a calibrated rig against the truth, appended per camera.
 void AppendCentreErrors(const geometry::Rig& est, const geometry::Rig& truth,
@@ -168,7 +171,7 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   const std::string dir = eo.real_data_dir;
-  const geometry::Rig intr = io::ReadRig(dir + "/intrinsics.json", check).rig;
+  const geometry::Rig intr = io::ReadVergenceRig(dir + "/intrinsics.json", check).rig;
   const io::MotionLog log = io::ReadMotions(dir + "/motions.csv");
   const CalibrateSummary joint = Calibrate(FromMotionLog(log), &intr, CalibrateOptions{});
   ev->real_joint_sigma_px = joint.sigma_px;
@@ -438,4 +441,4 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   return ev;
 }
 
-}  // namespace vergence::calibration
+}  // namespace vergence::evidence

@@ -12,7 +12,11 @@
 #include "vergence/calibration/quality.h"
 #include "vergence/geometry/rig.h"
 
-namespace vergence::calibration {
+namespace vergence::evidence {
+
+using calibration::CalibrateSummary;
+using calibration::CalibrationQuality;
+using calibration::CameraStats;
 
 struct ComparisonOptions {
   int seeds = 20;  // simulated logs per method (seeds first_seed .. first_seed + seeds - 1)
@@ -108,4 +112,4 @@ struct QualityCoverage {
 QualityCoverage MeasureQualityCoverage(const geometry::Rig& truth, int seeds = 50, int samples = 60,
                                        int first_seed = 2000);
 
-}  // namespace vergence::calibration
+}  // namespace vergence::evidence

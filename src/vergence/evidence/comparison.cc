@@ -1,4 +1,4 @@
-#include "vergence/calibration/comparison.h"
+#include "vergence/evidence/comparison.h"
 
 #include <algorithm>
 #include <chrono>
@@ -19,8 +19,10 @@
 #include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
 
-namespace vergence::calibration {
+namespace vergence::evidence {
 namespace {
+
+using namespace calibration;
 
 using Clock = std::chrono::steady_clock;
 
@@ -288,7 +290,7 @@ RealRecordingComparison CompareRealRecording(const std::string& dir) {
   RealRecordingComparison out;
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
-  const geometry::Rig intr = io::ReadRig(dir + "/intrinsics.json", check).rig;
+  const geometry::Rig intr = io::ReadVergenceRig(dir + "/intrinsics.json", check).rig;
   const io::MotionLog log = io::ReadMotions(dir + "/motions.csv");
   const CalibrationData all = FromMotionLog(log);
   out.joint = Calibrate(all, &intr, CalibrateOptions{});
@@ -383,4 +385,4 @@ QualityCoverage MeasureQualityCoverage(const geometry::Rig& truth, int seeds, in
   return out;
 }
 
-}  // namespace vergence::calibration
+}  // namespace vergence::evidence

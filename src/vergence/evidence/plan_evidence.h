@@ -10,12 +10,18 @@
 #include <vector>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/plan.h"
+#include "vergence/planning/plan.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
 
-namespace vergence::calibration {
+namespace vergence::evidence {
+
+using calibration::CalibrateSummary;
+using calibration::SimulateOptions;
+using planning::PlanPose;
+using planning::PlanCriterion;
+using planning::CandidateOptions;
 
 // The evidence of reports/calibration.md for the planner (docs/method.md, "Planning a
 // calibration"), measured by simulation and on the real recording:
@@ -149,4 +155,4 @@ std::vector<PlanPose> EvidencePoses(const io::MotionLog& log);
 SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, double drop_fraction,
                                    const io::MotionLog* plan, int samples, uint64_t seed);
 
-}  // namespace vergence::calibration
+}  // namespace vergence::evidence

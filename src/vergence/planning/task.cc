@@ -1,7 +1,8 @@
-#include "vergence/calibration/task.h"
+#include "vergence/planning/task.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <boost/math/special_functions/gamma.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,15 +11,16 @@
 #include <random>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/plan_evidence.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/util/error.h"
 
-namespace vergence::calibration {
+namespace vergence::planning {
 namespace {
+
+using namespace calibration;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBoundaryAngles = 720;
@@ -92,38 +94,6 @@ std::vector<double> Boundary(const std::optional<stability::SampledOptions>& sam
 }
 
 }  // namespace
-
-double RegularizedGammaP(double a, double x) {
-  Require(a > 0 && x >= 0, "RegularizedGammaP: needs a > 0 and x >= 0");
-  if (x == 0) return 0.0;
-  if (!std::isfinite(x)) return 1.0;
-  const double log_front = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1.0) {  // the series
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 1000; ++n) {
-      term *= x / (a + n);
-      sum += term;
-      if (std::abs(term) < 1e-16 * std::abs(sum)) break;
-    }
-    return std::min(1.0, sum * std::exp(log_front));
-  }
-  // The continued fraction for Q (modified Lentz).
-  const double tiny = 1e-300;
-  double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
-  for (int i = 1; i < 1000; ++i) {
-    const double an = -i * (i - a);
-    b += 2.0;
-    d = an * d + b;
-    if (std::abs(d) < tiny) d = tiny;
-    c = b + an / c;
-    if (std::abs(c) < tiny) c = tiny;
-    d = 1.0 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::abs(del - 1.0) < 1e-16) break;
-  }
-  return std::max(0.0, 1.0 - std::exp(log_front) * h);
-}
 
 StabilityTask StabilityTask::OfBox(const geometry::Rig& nominal, const Eigen::Vector3d& lo,
                                    const Eigen::Vector3d& hi, int samples) {
@@ -223,7 +193,7 @@ LinearStabilityTask::LinearStabilityTask(const StabilityTask& task,
   chi_cdf_.resize(kChiSteps + 1);
   for (int k = 0; k <= kChiSteps; ++k) {
     const double r = kChiMax * k / kChiSteps;
-    chi_cdf_[k] = RegularizedGammaP(0.5 * n_, 0.5 * r * r);
+    chi_cdf_[k] = r == 0 ? 0.0 : boost::math::gamma_p(0.5 * n_, 0.5 * r * r);
   }
 }
 
@@ -304,122 +274,4 @@ std::shared_ptr<const PlanTask> LinearStabilityTask::ToPlanTask(int screen) cons
   return t;
 }
 
-void TaskEvidenceOptions::Check() const {
-  Require(seeds >= 1, "task evidence: seeds must be >= 1");
-  Require(!poses.empty(), "task evidence: no sizes");
-  for (int n : poses) Require(n >= 6, "task evidence: poses must be >= 6");
-  Require(candidates >= 6, "task evidence: candidates must be >= 6");
-  Require(mc_samples >= 1, "task evidence: mc_samples must be >= 1");
-}
-
-TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceOptions& eo) {
-  eo.Check();
-  const auto t0 = std::chrono::steady_clock::now();
-  TaskEvidence ev;
-  ev.options = eo;
-  const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
-  const std::vector<PlanPose> candidates = EvidenceCandidates(eo.candidates, eo.first_seed);
-  StabilityTask task = StabilityTask::OfBox(nominal, eo.region_lo, eo.region_hi, eo.region_samples);
-  stability::SampledOptions so;
-  so.gain = eo.gain;
-  so.period = eo.period;
-  so.delay = eo.delay;
-  task.sampled = so;
-  task.probability.samples = eo.mc_samples;
-  task.probability.seed = eo.first_seed;
-  task.probability.threads = 1;
-  ev.nominal_margin = 1.0 - stability::AnalyseEigenvalue(so, 1.0).max_modulus;
-  PlanOptions po;
-  po.noise_px = eo.noise_px;
-  po.lost_fraction = std::min(0.99, eo.outlier_fraction + eo.drop_fraction);
-  po.threads = 1;
-  std::vector<std::string> names, units;
-  PlanParameters(nominal, false, &names, &units);
-  const LinearStabilityTask linear(task, names, eo.directions, eo.first_seed);
-  po.task = linear.ToPlanTask(eo.screen);
-  CalibrateOptions fast;
-  fast.covariance = false;
-  // The loop with the true rig and a calibrated estimate: the fraction of region points stable.
-  stability::MapProblem sim_problem = task.problem;
-  sim_problem.truth = truth;
-  stability::MapOptions mo;
-  mo.threads = 1;
-  mo.visibility = false;
-  mo.sampled_stability = &so;
-  const auto stable_fraction = [&](const geometry::Rig& estimate) {
-    sim_problem.estimate = estimate;
-    const stability::StabilityMap m = stability::ComputeMap(sim_problem, mo);
-    int64_t stable = 0;
-    for (uint8_t s : m.sampled_stable) stable += s;
-    return static_cast<double>(stable) / static_cast<double>(m.Points());
-  };
-  const auto simulate = [&](const io::MotionLog* plan, int samples, uint64_t seed) {
-    return SimulateLog(truth, EvidenceSimulation(eo.noise_px, eo.outlier_fraction, eo.drop_fraction,
-                                                 plan, samples, seed));
-  };
-  // Simulated fractions over the seeds for a fixed plan (null: uniform poses every seed).
-  const auto simulated = [&](const io::MotionLog* plan, int samples, TaskEvidence::Row* row) {
-    std::vector<double> f;
-    for (int s = 0; s < eo.seeds; ++s) {
-      try {
-        const SimulatedLog sim =
-            simulate(plan, samples, eo.first_seed + 1 + static_cast<uint64_t>(s));
-        f.push_back(stable_fraction(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig));
-      } catch (const InputError&) {
-        ++row->failed;
-      }
-    }
-    double sum = 0;
-    for (double x : f) sum += x;
-    row->simulated_p = f.empty() ? NAN : sum / static_cast<double>(f.size());
-    row->simulated_min = f.empty() ? NAN : *std::min_element(f.begin(), f.end());
-    double ss = 0;
-    for (double x : f) ss += (x - row->simulated_p) * (x - row->simulated_p);
-    row->simulated_se =
-        f.size() > 1 ? std::sqrt(ss / static_cast<double>(f.size() - 1) / f.size()) : NAN;
-  };
-  for (int n : eo.poses) {
-    po.poses = n;
-    for (PlanCriterion c :
-         {PlanCriterion::kDOptimal, PlanCriterion::kAOptimal, PlanCriterion::kTaskOptimal}) {
-      po.criterion = c;
-      TaskEvidence::Row row;
-      row.criterion = ToString(c);
-      row.poses = n;
-      const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
-      row.plan_seconds = plan.seconds;
-      row.linear_p = linear.MeanPStable(plan.prediction.covariance);
-      row.mc_p = task.MeanPStable(plan.prediction);
-      row.max_centre_std_mm = 1e3 * plan.prediction.max_centre_std_m;
-      row.log_det = plan.prediction.log_det;
-      const io::MotionLog log = PlanMotionLog(plan.poses, false);
-      simulated(&log, n, &row);
-      ev.rows.push_back(row);
-    }
-    // Uniform poses: the prediction of each seed's draw, and the simulation.
-    TaskEvidence::Row row;
-    row.criterion = "uniform";
-    row.poses = n;
-    std::vector<double> lin, mc;
-    for (int s = 0; s < eo.seeds; ++s) {
-      const SimulatedLog sim = simulate(nullptr, n, eo.first_seed + 1 + static_cast<uint64_t>(s));
-      const PlanPrediction p = PredictPlan(nominal, EvidencePoses(sim.log), po);
-      if (!p.determined) continue;
-      lin.push_back(linear.MeanPStable(p.covariance));
-      if (s < 5) mc.push_back(task.MeanPStable(p));  // five draws: the Monte Carlo is the slow part
-    }
-    const auto mean = [](const std::vector<double>& v) {
-      double sum = 0;
-      for (double x : v) sum += x;
-      return v.empty() ? NAN : sum / static_cast<double>(v.size());
-    };
-    row.linear_p = mean(lin);
-    row.mc_p = mean(mc);
-    simulated(nullptr, n, &row);
-    ev.rows.push_back(row);
-  }
-  ev.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return ev;
-}
-
-}  // namespace vergence::calibration
+}  // namespace vergence::planning

@@ -1,6 +1,8 @@
-// Libraries loaded on use (util/library.h): found beside libvergence_util.so, loaded once,
+// Libraries loaded on use (plugins/plugins.h): found beside libvergence_plugins.so, loaded once,
 // and a missing library or symbol is an error that names the file (an installation fault).
-#include "vergence/util/library.h"
+#include "vergence/plugins/plugins.h"
+#include "vergence/util/error.h"
+#include "vergence/util/extension.h"
 
 #include <dlfcn.h>
 #include <gtest/gtest.h>
@@ -9,12 +11,12 @@
 #include <stdexcept>
 #include <string>
 
-namespace vergence::util {
+namespace vergence::plugins {
 namespace {
 
 TEST(Library, FolderIsTheOneOfTheUtilLibrary) {
   const std::filesystem::path folder = LibraryFolder();
-  EXPECT_TRUE(std::filesystem::exists(folder / "libvergence_util.so")) << folder;
+  EXPECT_TRUE(std::filesystem::exists(folder / "libvergence_plugins.so")) << folder;
 }
 
 TEST(Library, LoadsALibraryOnFirstUseOnce) {
@@ -30,15 +32,7 @@ TEST(Library, LoadsALibraryOnFirstUseOnce) {
   EXPECT_EQ(::dlsym(RTLD_DEFAULT, "vergence_plot_png"), a);  // RTLD_GLOBAL: one copy
 }
 
-TEST(Library, MissingLibraryOrSymbolNamesTheFile) {
-  try {
-    LibrarySymbol("no_such_module", "f");
-    FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("libvergence_no_such_module.so"), std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("installation is incomplete"), std::string::npos);
-  }
+TEST(Library, MissingSymbolNamesTheFile) {
   try {
     LibrarySymbol("render", "vergence_no_such_entry");
     FAIL() << "no error";
@@ -47,5 +41,22 @@ TEST(Library, MissingLibraryOrSymbolNamesTheFile) {
   }
 }
 
+// An extension point resolves through the resolver installed in it, and without one it is a bug
+// of the program (InternalError naming the library), never a silent null.
+TEST(Extension, ResolvesThroughItsResolverAndRefusesWithoutOne) {
+  static util::Extension extension("render");
+  EXPECT_THROW(extension.Symbol("vergence_plot_png"), InternalError);
+  extension.Install(&LibrarySymbol);
+  EXPECT_EQ(extension.Symbol("vergence_plot_png"), LibrarySymbol("render", "vergence_plot_png"));
+}
+
+TEST(Library, OnlyTheTabledLibrariesLoad) {
+  EXPECT_THROW(LibrarySymbol("calibration", "f"), InternalError);
+  for (const PluginLibrary& p : Libraries()) {
+    EXPECT_FALSE(std::string(p.brings).empty()) << p.name;
+    EXPECT_FALSE(std::string(p.loaded).empty()) << p.name;
+  }
+}
+
 }  // namespace
-}  // namespace vergence::util
+}  // namespace vergence::plugins

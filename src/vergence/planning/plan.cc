@@ -1,9 +1,8 @@
-#include "vergence/calibration/plan.h"
-
-#include <ceres/ceres.h>
+#include "vergence/planning/plan.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <boost/math/distributions/normal.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,7 +13,7 @@
 #include <random>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/calibration/problem.h"
+#include "vergence/calibration/information.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/io/rig_json.h"
@@ -24,8 +23,10 @@
 #include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
 
-namespace vergence::calibration {
+namespace vergence::planning {
 namespace {
+
+using namespace calibration;
 
 // Prior information (per scaled unit², i.e. a σ of 1000 mm or 1000 mrad) that keeps the greedy
 // start invertible before the poses determine every parameter; left out of the prediction.
@@ -35,20 +36,10 @@ constexpr double kScaled = 1e-3;
 // The power of MV-optimal's power mean of the centre variances.
 constexpr double kMvPower = 64.0;
 
-// The standard normal quantile (bisection on erfc: exact to 1e-12, called a few times a plan).
-double NormalQuantile(double p) {
-  double lo = -12, hi = 12;
-  for (int it = 0; it < 100; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 // The `q` quantile of sqrt(χ²_ν / ν) (Wilson–Hilferty).
 double NoiseEstimateQuantile(double q, double nu) {
   if (!(q > 0) || !(nu > 0)) return 1.0;
-  const double z = NormalQuantile(q);
+  const double z = boost::math::quantile(boost::math::normal(), q);
   const double a = 2.0 / (9.0 * nu);
   const double c = 1.0 - a + z * std::sqrt(a);
   return std::sqrt(std::max(0.0, c * c * c));
@@ -115,33 +106,20 @@ Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& pose
     }
     m.usable[p] = count >= need_cams;
   }
-  internal::State s;
-  for (const geometry::Camera& cam : nominal.cameras) {
-    internal::CamState cs;
-    cs.name = cam.name;
-    cs.SetIntrinsics(cam);
-    cs.SetPose(cam.R, cam.c);
-    s.cams.push_back(cs);
-  }
-  // Without orientations the logged position is the tracked point (the tool block, held
+  // Without orientations the logged position is the tracked point (the tool point, held
   // constant, must then be zero).
   const Eigen::Vector3d tool = o.orientations ? o.tool_offset : Eigen::Vector3d::Zero();
-  s.tools.push_back({tool.x(), tool.y(), tool.z()});
   PlanParameters(nominal, o.orientations, &m.names, &m.units);
   for (int i = 0; i < m.cameras; ++i)
     m.centre_cols.insert(m.centre_cols.end(), {6 * i + 3, 6 * i + 4, 6 * i + 5});
   m.n = static_cast<int>(m.names.size());
   m.rows.assign(poses.size(), Eigen::MatrixXd(0, m.n));
   if (data.observations.empty()) return m;
-  // The calibration's own residuals and Jacobians (problem.h), evaluated at the nominal rig.
-  std::unique_ptr<ceres::Problem> problem = internal::BuildProblem(
-      data, &s, std::vector<double>(data.observations.size(), 1.0), Loss::kNone, 1.0);
-  // nullopt: a camera that sees no candidate (named by the caller's view counts).
-  const std::optional<ceres::CRSMatrix> jacobian =
-      internal::FreeBlockJacobian(problem.get(), &s, o.orientations, true);
+  // The calibration's own residuals and Jacobians, evaluated at the nominal rig; nullopt: a
+  // camera that sees no candidate (named by the caller's view counts).
+  const std::optional<Eigen::MatrixXd> jacobian = ResidualJacobian(nominal, data, tool);
   if (!jacobian) return m;
-  const ceres::CRSMatrix& crs = *jacobian;
-  VERGENCE_CHECK(crs.num_cols == m.n, "plan: the Jacobian does not match the parameters");
+  VERGENCE_CHECK(jacobian->cols() == m.n, "plan: the Jacobian does not match the parameters");
   const double w = std::sqrt(1.0 - o.lost_fraction) / o.noise_px * kScaled;
   std::vector<int> filled(poses.size(), 0);
   for (size_t p = 0; p < poses.size(); ++p) {
@@ -149,13 +127,9 @@ Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& pose
     for (uint8_t v : m.seen[p]) k += v;
     m.rows[p].setZero(2 * k, m.n);
   }
-  for (int r = 0; r < crs.num_rows; ++r) {
+  for (Eigen::Index r = 0; r < jacobian->rows(); ++r) {
     const int p = data.observations[r / 2].sample;
-    Eigen::MatrixXd& rows = m.rows[p];
-    const int row = filled[p]++;
-    for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) {
-      rows(row, crs.cols[idx]) = w * crs.values[idx];
-    }
+    m.rows[p].row(filled[p]++) = w * jacobian->row(r);
   }
   return m;
 }
@@ -1099,4 +1073,4 @@ io::MotionLog PlanMotionLog(const std::vector<PlanPose>& poses, bool orientation
   return log;
 }
 
-}  // namespace vergence::calibration
+}  // namespace vergence::planning

@@ -14,7 +14,7 @@
 #include "vergence/imaging/tracker.h"
 #include "vergence/sim/scene_layout.h"
 
-namespace vergence::sim {
+namespace vergence::evidence {
 
 struct TrackingSpeed {
   double max_m_s = 0, max_px_s = 0;              // measured
@@ -22,9 +22,9 @@ struct TrackingSpeed {
   double depth_m = 0;                            // of `through` along the optical axis
 };
 
-TrackingSpeed MaxTrackableSpeed(const geometry::Camera& camera, const SceneLayout& layout,
+TrackingSpeed MaxTrackableSpeed(const geometry::Camera& camera, const sim::SceneLayout& layout,
                                 const Eigen::Vector3d& through, const imaging::Imaging& imaging,
                                 const imaging::TrackerOptions& tracker, double rate_hz,
                                 int frames = 20);
 
-}  // namespace vergence::sim
+}  // namespace vergence::evidence

@@ -1,12 +1,12 @@
-#include "vergence/sim/tracking_speed.h"
+#include "vergence/evidence/tracking_speed.h"
 
 #include <cmath>
 
 #include "vergence/util/error.h"
 
-namespace vergence::sim {
+namespace vergence::evidence {
 
-TrackingSpeed MaxTrackableSpeed(const geometry::Camera& cam, const SceneLayout& layout,
+TrackingSpeed MaxTrackableSpeed(const geometry::Camera& cam, const sim::SceneLayout& layout,
                                 const Eigen::Vector3d& through, const imaging::Imaging& im,
                                 const imaging::TrackerOptions& to, double rate_hz, int frames) {
   Require(rate_hz > 0 && frames >= 2, "tracking speed: rate must be > 0 and frames >= 2");
@@ -57,4 +57,4 @@ TrackingSpeed MaxTrackableSpeed(const geometry::Camera& cam, const SceneLayout& 
   return out;
 }
 
-}  // namespace vergence::sim
+}  // namespace vergence::evidence

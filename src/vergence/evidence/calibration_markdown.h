@@ -1,0 +1,26 @@
+// The experiments of reports/calibration.md as Markdown: vergence against OpenCV on simulated
+// logs and on the real recording (comparison.h), the hand-eye solvers (handeye_comparison.h), the
+// planner's evidence (plan_evidence.h, task_evidence.h).
+#pragma once
+
+#include <string>
+
+#include "vergence/evidence/comparison.h"
+#include "vergence/evidence/plan_evidence.h"
+#include "vergence/evidence/task_evidence.h"
+#include "vergence/geometry/rig.h"
+
+namespace vergence::evidence {
+
+// The whole markdown document. `truth` is the paper-like rig (data/rigs/paper.json), `truth_name`
+// its file name for the text. Timings are measured here and written on the document's last
+// line only (they differ from run to run); everything else is deterministic.
+std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
+                                          const ComparisonOptions& options);
+
+// The planner's section of reports/calibration.md (MeasurePlanEvidence).
+std::string PlanEvidenceMarkdown(const PlanEvidence& evidence);
+// The task-optimal criterion against D and A (MeasureTaskEvidence).
+std::string TaskEvidenceMarkdown(const TaskEvidence& evidence);
+
+}  // namespace vergence::evidence

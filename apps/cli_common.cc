@@ -8,10 +8,10 @@
 #include <set>
 
 #include "vergence/geometry/rig_parameter.h"
+#include "vergence/plugins/rig_loader.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 #include "vergence/util/suggest.h"
-#include "vergence/plugins/rig_loader.h"
 
 namespace vergence::cli {
 

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
+
 #include "vergence/util/extension.h"
 
 namespace vergence::cli {

@@ -11,8 +11,8 @@
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/points_csv.h"
 #include "vergence/io/rig_json.h"
-#include "vergence/util/error.h"
 #include "vergence/plugins/rig_loader.h"
+#include "vergence/util/error.h"
 
 namespace vergence::python {
 namespace {

@@ -12,8 +12,8 @@
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/io/rig_json.h"
-#include "vergence/util/error.h"
 #include "vergence/plugins/rig_loader.h"
+#include "vergence/util/error.h"
 
 namespace vergence::python {
 namespace {

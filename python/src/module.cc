@@ -11,9 +11,9 @@
 #include "common.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/plugins/plugins.h"
 #include "vergence/util/error.h"
 #include "vergence/util/units.h"
-#include "vergence/plugins/plugins.h"
 
 namespace vergence::python {
 

@@ -7,9 +7,9 @@
 
 #include "testing/rigs.h"
 #include "vergence/calibration/calibrate.h"
-#include "vergence/planning/plan.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/planning/plan.h"
 
 namespace {
 

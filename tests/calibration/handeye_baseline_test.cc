@@ -9,6 +9,7 @@
 #include <random>
 
 #include "vergence/calibration/simulate.h"
+#include "vergence/evidence/handeye_comparison.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"

@@ -7,9 +7,9 @@
 #include <cstdio>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/evidence/plan_evidence.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/calibration/track_markers.h"
+#include "vergence/evidence/plan_evidence.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/units.h"

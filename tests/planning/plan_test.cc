@@ -537,4 +537,4 @@ TEST(PlanCalibration, BadInputIsRefusedWithTheFieldNamed) {
 }
 
 }  // namespace
-}  // namespace vergence::calibration
+}  // namespace vergence::planning

@@ -194,4 +194,4 @@ TEST(StabilityTask, TaskOptimalNeedsATask) {
 }
 
 }  // namespace
-}  // namespace vergence::calibration
+}  // namespace vergence::planning

@@ -1,15 +1,15 @@
 // Libraries loaded on use (plugins/plugins.h): found beside libvergence_plugins.so, loaded once,
 // and a missing library or symbol is an error that names the file (an installation fault).
-#include "vergence/plugins/plugins.h"
-#include "vergence/util/error.h"
-#include "vergence/util/extension.h"
-
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+
+#include "vergence/plugins/plugins.h"
+#include "vergence/util/error.h"
+#include "vergence/util/extension.h"
 
 namespace vergence::plugins {
 namespace {

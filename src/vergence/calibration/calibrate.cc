@@ -18,11 +18,11 @@
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
+#include "vergence/util/format.h"
 #include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
 #include "vergence/util/suggest.h"
 #include "vergence/util/units.h"
-#include "vergence/util/format.h"
 
 namespace vergence::calibration {
 namespace {
@@ -145,7 +145,8 @@ void CheckInput(const CalibrationData& data, const geometry::Rig* init,
     max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
   Require(max_abs <= options.max_position_m,
           "positions look like millimetres: the largest |x|, |y| or |z| is " +
-              util::Format("%.6g", max_abs) + " m (more than " + util::Format("%g", options.max_position_m) +
+              util::Format("%.6g", max_abs) + " m (more than " +
+              util::Format("%g", options.max_position_m) +
               " m from the robot base); vergence.motions/1 positions are in metres (divide by "
               "1000)",
           src);
@@ -173,8 +174,9 @@ void CheckMemory(const CalibrationData& data, const CalibrateOptions& options,
   Require(need <= static_cast<double>(available),
           "the log has " + std::to_string(data.observations.size()) + " observations (" +
               std::to_string(data.positions.size()) + " samples); calibrating it needs about " +
-              std::to_string(static_cast<uint64_t>(need)) + " bytes (" + util::Format("%.3g", need / 1e9) +
-              " GB, " + util::Format("%g", options.bytes_per_observation) +
+              std::to_string(static_cast<uint64_t>(need)) + " bytes (" +
+              util::Format("%.3g", need / 1e9) + " GB, " +
+              util::Format("%g", options.bytes_per_observation) +
               " bytes an observation) but only " + std::to_string(available) + " bytes (" +
               util::Format("%.3g", available / 1e9) +
               " GB) are available: calibrate a subsample of the log (every k-th row) or on a "
@@ -210,10 +212,11 @@ void CheckToolRotation(const CalibrationData& data, const CalibrateOptions& opti
   int axis = 0;
   v.cwiseAbs().maxCoeff(&axis);
   const std::string tool = data.num_points > 1 ? "toolN" : "tool";
-  const std::string name = std::abs(v[axis]) > 0.9 ? tool + "." + "xyz"[axis]
-                                                   : "the offset along (" + util::Format("%.2f", v.x()) +
-                                                         ", " + util::Format("%.2f", v.y()) + ", " +
-                                                         util::Format("%.2f", v.z()) + ") in the tool frame";
+  const std::string name = std::abs(v[axis]) > 0.9
+                               ? tool + "." + "xyz"[axis]
+                               : "the offset along (" + util::Format("%.2f", v.x()) + ", " +
+                                     util::Format("%.2f", v.y()) + ", " +
+                                     util::Format("%.2f", v.z()) + ") in the tool frame";
   const std::string others = axis == 0 ? "y or z" : axis == 1 ? "x or z" : "x or y";
   if (tilt_deg[2] < options.min_tool_tilt_deg) {
     throw InputError(
@@ -226,9 +229,9 @@ void CheckToolRotation(const CalibrationData& data, const CalibrateOptions& opti
         "point itself, leave the qw,qx,qy,qz columns out)");
   }
   const std::string what = "the tool turns only about one axis (RMS tilt " +
-                           util::Format("%.2f", tilt_deg[0]) + "° about the axes that move " + name + ", " +
-                           util::Format("%.1f", tilt_deg[1]) + "° and " + util::Format("%.1f", tilt_deg[2]) +
-                           "° about the others): ";
+                           util::Format("%.2f", tilt_deg[0]) + "° about the axes that move " +
+                           name + ", " + util::Format("%.1f", tilt_deg[1]) + "° and " +
+                           util::Format("%.1f", tilt_deg[2]) + "° about the others): ";
   const std::string fix = "add poses that tilt the tool about its " +
                           (std::abs(v[axis]) > 0.9 ? others : std::string("other")) +
                           " axis by 20° or more";
@@ -263,9 +266,9 @@ void CheckDepthSpread(const CalibrationData& data, const State& s,
     const double ratio = sd / std::abs(mean);
     const std::string what =
         "camera '" + cs.name + "': the points it sees span " + util::Format("%.3g", 1e3 * sd) +
-        " mm (standard deviation) along its optical axis at " + util::Format("%.3g", mean) + " m (" +
-        util::Format("%.2g", 100 * ratio) + " % of the distance), so its focal length (" + cs.name +
-        ".fx, " + cs.name + ".fy) ";
+        " mm (standard deviation) along its optical axis at " + util::Format("%.3g", mean) +
+        " m (" + util::Format("%.2g", 100 * ratio) + " % of the distance), so its focal length (" +
+        cs.name + ".fx, " + cs.name + ".fy) ";
     const std::string fix =
         "; move the robot toward and away from the camera over at least " +
         util::Format("%.0f", 100 * options.warn_depth_spread) +
@@ -345,8 +348,8 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
   if (sv(2) < 0.05 * sv(0)) {
     out->warnings.push_back("camera '" + cs->name + "': the positions it saw are nearly " +
                             (sv(1) < 0.05 * sv(0) ? "collinear" : "coplanar") + " (spread " +
-                            util::Format("%.3g", sv(0)) + ", " + util::Format("%.3g", sv(1)) + ", " +
-                            util::Format("%.3g", sv(2)) +
+                            util::Format("%.3g", sv(0)) + ", " + util::Format("%.3g", sv(1)) +
+                            ", " + util::Format("%.3g", sv(2)) +
                             " m): depth and rotation are poorly separated; move the robot "
                             "through a volume, including toward and away from the camera");
   }
@@ -690,7 +693,8 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       if (cst.std_rotation_deg[a] > options.warn_std_deg) {
         out->warnings.push_back(
             "camera '" + cst.name + "': its rotation about its " + kAxisName[a] +
-            " axis is poorly observable (σ = " + util::Format("%.3g", cst.std_rotation_deg[a]) + "°); " +
+            " axis is poorly observable (σ = " + util::Format("%.3g", cst.std_rotation_deg[a]) +
+            "°); " +
             (a == 2 ? "spread the motions over the whole image, out to its corners"
                     : "move the robot over a wider part of the image and over a larger depth "
                       "range (toward and away from the camera)"));
@@ -698,7 +702,8 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       if (cst.std_centre_cam_mm[a] > options.warn_std_mm) {
         out->warnings.push_back(
             "camera '" + cst.name + "': its position along its " + kAxisName[a] +
-            " axis is poorly observable (σ = " + util::Format("%.3g", cst.std_centre_cam_mm[a]) + " mm); " +
+            " axis is poorly observable (σ = " + util::Format("%.3g", cst.std_centre_cam_mm[a]) +
+            " mm); " +
             (a == 2 ? "move the robot over a larger depth range and out to the image edges "
                       "(a wider field of view of the motions separates depth from focal "
                       "length and rotation)"
@@ -723,7 +728,8 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
       if (1e3 * out->tool_points_std[p][a] > options.warn_std_mm) {
         out->warnings.push_back(
             std::string("the tracked point's offset along the tool's ") + "xyz"[a] +
-            " axis is poorly observable (σ = " + util::Format("%.3g", 1e3 * out->tool_points_std[p][a]) +
+            " axis is poorly observable (σ = " +
+            util::Format("%.3g", 1e3 * out->tool_points_std[p][a]) +
             " mm); rotate the tool more (tilts of 30° or more) about the tool axes "
             "perpendicular to " +
             "xyz"[a]);

@@ -56,7 +56,6 @@ Eigen::Isometry3d BaseFromGripper(const CalibrationData& d, int sample) {
   return T;
 }
 
-
 Eigen::Isometry3d CamFromBase(const geometry::Camera& cam) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = cam.R;
@@ -65,7 +64,6 @@ Eigen::Isometry3d CamFromBase(const geometry::Camera& cam) {
 }
 
 namespace {
-
 
 geometry::Camera WithPose(const geometry::Camera& intr, const Eigen::Isometry3d& cam_T_base) {
   geometry::Camera cam = intr;
@@ -103,9 +101,8 @@ std::vector<Eigen::Vector3d> CornersInTool(const Eigen::Isometry3d& gripper_T_ma
   return out;
 }
 
-
 std::map<int, std::array<Eigen::Vector2d, kMarkerCornerCount>> FullMarkers(const CalibrationData& d,
-                                                                 int camera) {
+                                                                           int camera) {
   std::map<int, std::array<std::optional<Eigen::Vector2d>, kMarkerCornerCount>> seen;
   for (const CalibrationObservation& o : d.observations) {
     if (o.camera == camera) seen[o.sample][o.point] = o.uv;
@@ -121,7 +118,6 @@ std::map<int, std::array<Eigen::Vector2d, kMarkerCornerCount>> FullMarkers(const
 }
 
 namespace {
-
 
 // The marker's pose from cv::solvePnP(SOLVEPNP_IPPE_SQUARE) and, for the diagnosis, IPPE's other
 // solution (cv::solvePnPGeneric returns both, best first; solvePnP returns the best).
@@ -214,7 +210,8 @@ Solved RunSolver(HandEyeMethod m, const std::vector<Eigen::Isometry3d>& base_T_g
 }  // namespace
 
 HandEyeEstimate EstimateHandEye(HandEyeMethod m, const CalibrationData& data, int camera,
-                         const geometry::Camera& intr, const HandEyeCamera& hc, double side_m) {
+                                const geometry::Camera& intr, const HandEyeCamera& hc,
+                                double side_m) {
   std::vector<Eigen::Isometry3d> base_T_gripper;
   for (int s : hc.samples) base_T_gripper.push_back(BaseFromGripper(data, s));
   HandEyeEstimate e;
@@ -245,7 +242,6 @@ HandEyeEstimate EstimateHandEye(HandEyeMethod m, const CalibrationData& data, in
                                &e.behind);
   return e;
 }
-
 
 std::string ToString(HandEyeMethod method) {
   static const char* const kNames[kHandEyeMethods] = {"TSAI",       "PARK", "HORAUD", "ANDREFF",

@@ -11,10 +11,10 @@
 #include "vergence/calibration/problem.h"
 #include "vergence/calibration/reprojection_error.h"
 #include "vergence/util/error.h"
+#include "vergence/util/format.h"
 #include "vergence/util/progress.h"
 #include "vergence/util/statistics.h"
 #include "vergence/util/units.h"
-#include "vergence/util/format.h"
 
 namespace vergence::calibration {
 namespace {
@@ -531,8 +531,8 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
       w.components.emplace_back(out.names[j], sign * v[j]);
     }
     w.unit = out.units[order[0]];
-    const std::string sig =
-        std::isfinite(w.sigma) ? util::Format("%.3g", w.sigma) + " " + w.unit : std::string("unbounded");
+    const std::string sig = std::isfinite(w.sigma) ? util::Format("%.3g", w.sigma) + " " + w.unit
+                                                   : std::string("unbounded");
     if (w.components.size() == 1) {
       w.description = w.components[0].first + " alone, σ " + sig;
     } else if (w.components.size() == 2) {
@@ -556,8 +556,9 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
   out.grade_reason =
       out.rank_deficient
           ? "rank deficient: " + out.weakest[0].description + " is not determined by these motions"
-          : "weakest direction σ " + util::Format("%.3g", out.weakest_sigma) + " " + out.weakest[0].unit +
-                ", condition number " + util::Format("%.3g", out.condition_number);
+          : "weakest direction σ " + util::Format("%.3g", out.weakest_sigma) + " " +
+                out.weakest[0].unit + ", condition number " +
+                util::Format("%.3g", out.condition_number);
   out.valid = true;
   return out;
 }
@@ -666,9 +667,9 @@ HeldOutResult HeldOutErrors(const CalibrationData& data, const CalibrateSummary&
       fp.threshold_px = thr;
       fp.rejected = !any_inlier[i][s];
       fp.message = "pose " + std::to_string(fp.pose) + " disagrees with the others in " + cam.name +
-                   " by " + util::Format("%.2f", err) + " px (held out; " + util::Format("%g", options.flag_factor) +
-                   " × the held-out RMS is " + util::Format("%.2f", thr) +
-                   " px): a bad detection or a wrong robot pose" +
+                   " by " + util::Format("%.2f", err) + " px (held out; " +
+                   util::Format("%g", options.flag_factor) + " × the held-out RMS is " +
+                   util::Format("%.2f", thr) + " px): a bad detection or a wrong robot pose" +
                    (fp.rejected ? " (already rejected as an outlier)" : "");
       out.flagged.push_back(fp);
     }
@@ -808,7 +809,8 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
     for (const SpreadParameter& p : q.bootstrap->parameters) {
       if (!p.flagged) continue;
       if (nf++ < 6) {
-        flagged += (flagged.empty() ? "" : ", ") + p.name + " " + util::Format("%.2g", p.ratio) + "×";
+        flagged +=
+            (flagged.empty() ? "" : ", ") + p.name + " " + util::Format("%.2g", p.ratio) + "×";
       }
     }
     if (nf) {

@@ -60,10 +60,11 @@ std::string SimulatedLogsMarkdown(const std::string& truth_name, const Compariso
       "failures |\n|---|---|---|---|---|\n";
   for (size_t i = 0; i < sc.methods.size(); ++i) {
     const evidence::MethodSummary& m = sc.methods[i];
-    md += std::string("| ") + kMethodNames[i] + " | " + util::Format("%.4f", m.rotation_mean_deg) + " / " +
-          util::Format("%.4f", m.rotation_max_deg) + " | " + util::Format("%.3f", m.centre_mean_mm) + " / " +
-          util::Format("%.3f", m.centre_max_mm) + " | " + std::to_string(m.within_bounds) + "/" +
-          std::to_string(m.cases) + " | " + std::to_string(m.failures) + " |\n";
+    md += std::string("| ") + kMethodNames[i] + " | " + util::Format("%.4f", m.rotation_mean_deg) +
+          " / " + util::Format("%.4f", m.rotation_max_deg) + " | " +
+          util::Format("%.3f", m.centre_mean_mm) + " / " + util::Format("%.3f", m.centre_max_mm) +
+          " | " + std::to_string(m.within_bounds) + "/" + std::to_string(m.cases) + " | " +
+          std::to_string(m.failures) + " |\n";
   }
   md +=
       "\nReading: without a robust loss every glitch pulls the solution, and plain least "
@@ -114,8 +115,8 @@ std::string TimingsLine(const evidence::SimulatedComparison& sc,
   timings += "; the 2000-sample log " + util::Format("%.1f", sp.median_total_ms) +
              " ms in all, of which Ceres " + util::Format("%.1f", sp.median_ceres_ms) + " ms";
   if (joint) {
-    timings +=
-        "; the real recording's joint calibration " + util::Format("%.1f", 1e3 * joint->total_seconds) + " ms";
+    timings += "; the real recording's joint calibration " +
+               util::Format("%.1f", 1e3 * joint->total_seconds) + " ms";
   }
   timings += "; the planner's evidence " + util::Format("%.1f", plan_seconds) + " s";
   return "\n" + timings + ".\n";
@@ -138,17 +139,21 @@ std::string RealJointMarkdown(const CalibrateSummary& joint) {
     const CameraStats& c = joint.cameras[i];
     const Eigen::Vector3d& p = joint.rig.cameras[i].c;
     md += "| " + c.name + " | " + std::to_string(c.used) + " / " + std::to_string(c.rejected) +
-          " | " + util::Format("%.3f", c.rms_px) + " | (" + util::Format("%.4f", p.x()) + ", " + util::Format("%.4f", p.y()) + ", " +
-          util::Format("%.4f", p.z()) + ") | " + util::Format("%.2f", c.std_centre_mm.x()) + ", " +
-          util::Format("%.2f", c.std_centre_mm.y()) + ", " + util::Format("%.2f", c.std_centre_mm.z()) + " | " +
-          util::Format("%.3f", c.std_rotation_deg.x()) + ", " + util::Format("%.3f", c.std_rotation_deg.y()) + ", " +
+          " | " + util::Format("%.3f", c.rms_px) + " | (" + util::Format("%.4f", p.x()) + ", " +
+          util::Format("%.4f", p.y()) + ", " + util::Format("%.4f", p.z()) + ") | " +
+          util::Format("%.2f", c.std_centre_mm.x()) + ", " +
+          util::Format("%.2f", c.std_centre_mm.y()) + ", " +
+          util::Format("%.2f", c.std_centre_mm.z()) + " | " +
+          util::Format("%.3f", c.std_rotation_deg.x()) + ", " +
+          util::Format("%.3f", c.std_rotation_deg.y()) + ", " +
           util::Format("%.3f", c.std_rotation_deg.z()) + " |\n";
   }
   const Eigen::Vector3d& tp = joint.tool_points[0];
   const Eigen::Vector3d tps = 1e3 * joint.tool_points_std[0];
   md += "\nTracked point in the tool frame: (" + util::Format("%.2f", 1e3 * tp.x()) + ", " +
-        util::Format("%.2f", 1e3 * tp.y()) + ", " + util::Format("%.2f", 1e3 * tp.z()) + ") mm, σ (" +
-        util::Format("%.2f", tps.x()) + ", " + util::Format("%.2f", tps.y()) + ", " + util::Format("%.2f", tps.z()) + ") mm.\n\n";
+        util::Format("%.2f", 1e3 * tp.y()) + ", " + util::Format("%.2f", 1e3 * tp.z()) +
+        ") mm, σ (" + util::Format("%.2f", tps.x()) + ", " + util::Format("%.2f", tps.y()) + ", " +
+        util::Format("%.2f", tps.z()) + ") mm.\n\n";
   return md;
 }
 
@@ -171,7 +176,8 @@ std::string RealQualityMarkdown(const calibration::CalibrationQuality& q) {
     md += "\nBootstrap over the 20 poses (" + std::to_string(q.bootstrap->resamples) +
           " resamples, seed " + std::to_string(q.bootstrap->seed) +
           "): the spread of every parameter beside its covariance σ; spread / σ mean " +
-          util::Format("%.2f", q.bootstrap->mean_ratio) + ", median " + util::Format("%.2f", q.bootstrap->median_ratio) +
+          util::Format("%.2f", q.bootstrap->mean_ratio) + ", median " +
+          util::Format("%.2f", q.bootstrap->median_ratio) +
           " (above 2 would be flagged as model error):\n\n" + BootstrapTableMarkdown(*q.bootstrap);
   }
   md += "\nQuality warnings: " +
@@ -198,10 +204,12 @@ std::string CoverageMarkdown(const evidence::QualityCoverage& c) {
   md +=
       "| parameters | within 1σ | within 3σ | bootstrap spread / σ mean (min, max) | logs with a "
       "ratio above 2 | held-out poses named |\n|---|---|---|---|---|---|\n";
-  md += "| " + std::to_string(c.parameters) + " | " + util::Format("%.1f", 100.0 * c.within1 / c.parameters) +
-        " % | " + util::Format("%.1f", 100.0 * c.within3 / c.parameters) + " % | " + util::Format("%.3f", c.mean_ratio) +
-        " (" + util::Format("%.2f", c.min_ratio) + ", " + util::Format("%.2f", c.max_ratio) + ") | " +
-        std::to_string(c.logs_with_flags) + " | " + std::to_string(c.poses_named) + " |\n";
+  md += "| " + std::to_string(c.parameters) + " | " +
+        util::Format("%.1f", 100.0 * c.within1 / c.parameters) + " % | " +
+        util::Format("%.1f", 100.0 * c.within3 / c.parameters) + " % | " +
+        util::Format("%.3f", c.mean_ratio) + " (" + util::Format("%.2f", c.min_ratio) + ", " +
+        util::Format("%.2f", c.max_ratio) + ") | " + std::to_string(c.logs_with_flags) + " | " +
+        std::to_string(c.poses_named) + " |\n";
   md +=
       "\nA Gaussian has 68.3 % within 1σ and 99.7 % within 3σ; the issue asks for ≥ 99 % "
       "within 3σ and a bootstrap spread within 30 % of σ.\n";
@@ -220,14 +228,16 @@ std::string RealPerCameraMarkdown(const RealRecordingComparison& rc) {
       "| alone: RMS (px) | solvePnP: centre moved (mm) | solvePnP: rotation moved (°) |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const RealRecordingComparison::Camera& c : rc.cameras) {
-    md +=
-        "| " + c.name + " | " + util::Format("%.2f", c.alone_centre_moved_mm) + " | " +
-        util::Format("%.2f", c.alone_std_centre_norm_mm) + " | " + util::Format("%.3f", c.alone_rotation_moved_deg) +
-        " | " + util::Format("%.3f", c.alone_rms_px) + " | " +
-        (c.pnp_centre_moved_mm ? util::Format("%.2f", *c.pnp_centre_moved_mm) : std::string("failed")) +
-        " | " +
-        (c.pnp_rotation_moved_deg ? util::Format("%.3f", *c.pnp_rotation_moved_deg) : std::string("failed")) +
-        " |\n";
+    md += "| " + c.name + " | " + util::Format("%.2f", c.alone_centre_moved_mm) + " | " +
+          util::Format("%.2f", c.alone_std_centre_norm_mm) + " | " +
+          util::Format("%.3f", c.alone_rotation_moved_deg) + " | " +
+          util::Format("%.3f", c.alone_rms_px) + " | " +
+          (c.pnp_centre_moved_mm ? util::Format("%.2f", *c.pnp_centre_moved_mm)
+                                 : std::string("failed")) +
+          " | " +
+          (c.pnp_rotation_moved_deg ? util::Format("%.3f", *c.pnp_rotation_moved_deg)
+                                    : std::string("failed")) +
+          " |\n";
   }
   return md;
 }
@@ -244,11 +254,13 @@ std::string RealMarkersMarkdown(const RealRecordingComparison& rc) {
       util::Format("%.3f", rc.worst_px) +
       " px. Against the recording's own corner-0 "
       "detections (" +
-      std::to_string(rc.original_common) + " in common): mean " + util::Format("%.3f", rc.original_mean_px) +
-      " px, max " + util::Format("%.3f", rc.original_max_px) +
+      std::to_string(rc.original_common) + " in common): mean " +
+      util::Format("%.3f", rc.original_mean_px) + " px, max " +
+      util::Format("%.3f", rc.original_max_px) +
       " px. Calibrating from the tracked log moves no camera "
       "centre by more than " +
-      util::Format("%.3f", 1e3 * rc.tracked_centre_moved_m) + " mm from the joint solution above.\n";
+      util::Format("%.3f", 1e3 * rc.tracked_centre_moved_m) +
+      " mm from the joint solution above.\n";
   const CalibrateSummary& four = rc.four;
   md +=
       "\nThe four marker corners (`observations.csv`) calibrated as four tracked points "
@@ -258,11 +270,13 @@ std::string RealMarkersMarkdown(const RealRecordingComparison& rc) {
     md += util::Format("%.2f", 1e3 * (four.tool_points[(k + 1) % 4] - four.tool_points[k]).norm()) +
           (k < 3 ? ", " : " mm");
   }
-  md += "; diagonals " + util::Format("%.2f", 1e3 * (four.tool_points[2] - four.tool_points[0]).norm()) +
-        ", " + util::Format("%.2f", 1e3 * (four.tool_points[3] - four.tool_points[1]).norm()) +
+  md += "; diagonals " +
+        util::Format("%.2f", 1e3 * (four.tool_points[2] - four.tool_points[0]).norm()) + ", " +
+        util::Format("%.2f", 1e3 * (four.tool_points[3] - four.tool_points[1]).norm()) +
         " mm (a 40 mm square has 56.57 mm); per-camera RMS ";
   for (size_t i = 0; i < four.cameras.size(); ++i) {
-    md += util::Format("%.3f", four.cameras[i].rms_px) + (i + 1 < four.cameras.size() ? ", " : " px.\n");
+    md += util::Format("%.3f", four.cameras[i].rms_px) +
+          (i + 1 < four.cameras.size() ? ", " : " px.\n");
   }
   return md;
 }
@@ -289,7 +303,8 @@ std::string HandEyeRealTable(const evidence::HandEyeComparison& h) {
       }
       const geometry::Camera& ref = h.vergence.rig.cameras[i];
       md += " " + util::Format("%.0f", 1e3 * calibration::CentreError(*e.camera, ref)) + " | " +
-            util::Format("%.1f", calibration::RotationErrorDeg(*e.camera, ref)) + " | " + util::Format("%.1f", e.rms_px) +
+            util::Format("%.1f", calibration::RotationErrorDeg(*e.camera, ref)) + " | " +
+            util::Format("%.1f", e.rms_px) +
             (e.behind ? " (" + std::to_string(e.behind) + " corners behind)" : std::string()) +
             " |";
     }
@@ -312,7 +327,8 @@ std::string HandEyeSimulatedTable(const evidence::HandEyeComparison& h) {
   }
   for (double n : h.noise_px) {
     if (n == 0) continue;
-    md += " " + util::Format("%.1f", n) + " px, flip resolved by the truth: centre error mean / median (mm) |";
+    md += " " + util::Format("%.1f", n) +
+          " px, flip resolved by the truth: centre error mean / median (mm) |";
     rule += "---|";
   }
   md += "\n" + rule + "\n";
@@ -325,9 +341,10 @@ std::string HandEyeSimulatedTable(const evidence::HandEyeComparison& h) {
     for (size_t k = 0; k < h.noise_px.size(); ++k) {
       const evidence::HandEyeSimulatedStats& s = h.sim[k][m];
       const char* fmt = s.centre_max_mm < 0.01 ? "%.2g" : "%.2f";
-      md += " " + util::Format(fmt, s.centre_mean_mm) + " / " + util::Format(fmt, s.centre_median_mm) + " / " +
-            util::Format(fmt, s.centre_max_mm) + " | " + util::Format("%.3g", s.rotation_mean_deg) + " | " +
-            std::to_string(s.failures) + " of " + std::to_string(s.cases) + " |";
+      md += " " + util::Format(fmt, s.centre_mean_mm) + " / " +
+            util::Format(fmt, s.centre_median_mm) + " / " + util::Format(fmt, s.centre_max_mm) +
+            " | " + util::Format("%.3g", s.rotation_mean_deg) + " | " + std::to_string(s.failures) +
+            " of " + std::to_string(s.cases) + " |";
     }
     for (size_t k = 0; k < h.noise_px.size(); ++k) {
       if (h.noise_px[k] == 0) continue;
@@ -336,7 +353,8 @@ std::string HandEyeSimulatedTable(const evidence::HandEyeComparison& h) {
         continue;
       }
       const evidence::HandEyeSimulatedStats& s = h.sim_flip_resolved[k][m];
-      md += " " + util::Format("%.1f", s.centre_mean_mm) + " / " + util::Format("%.1f", s.centre_median_mm) + " |";
+      md += " " + util::Format("%.1f", s.centre_mean_mm) + " / " +
+            util::Format("%.1f", s.centre_median_mm) + " |";
     }
     md += "\n";
   }
@@ -402,25 +420,28 @@ std::string HandEyeSectionMarkdown(const evidence::HandEyeComparison& h) {
     hi_resolved = std::max(hi_resolved, r.centre_median_mm);
   }
   auto pnp = [](const evidence::PnPRotationStats& p) {
-    return util::Format("%.2f", p.median_deg) + "° median, " + util::Format("%.2f", p.mean_deg) + "° mean, " +
-           util::Format("%.0f", 100 * p.flipped_fraction) + " % of the " + std::to_string(p.images) +
-           " images off by more than " + util::Format("%.0f", evidence::kPnPFlipDeg) + "°, " +
+    return util::Format("%.2f", p.median_deg) + "° median, " + util::Format("%.2f", p.mean_deg) +
+           "° mean, " + util::Format("%.0f", 100 * p.flipped_fraction) + " % of the " +
+           std::to_string(p.images) + " images off by more than " +
+           util::Format("%.0f", evidence::kPnPFlipDeg) + "°, " +
            util::Format("%.0f", 100 * p.other_closer_fraction) +
            " % where IPPE's other solution (the mirrored pose) is the closer one";
   };
-  md += "\nWhy: the marker is small in the image (a " + util::Format("%.0f", 1e3 * h.marker_side_m) +
-        " mm square at a mean " + util::Format("%.2f", d) + " m from the cameras; its side is " +
+  md += "\nWhy: the marker is small in the image (a " +
+        util::Format("%.0f", 1e3 * h.marker_side_m) + " mm square at a mean " +
+        util::Format("%.2f", d) + " m from the cameras; its side is " +
         util::Format("%.1f", h.mean_marker_side_px) +
         " px on average in the images of `data/real`), so PnP of its four corners gives the "
         "marker's orientation poorly. Against vergence's solution (and "
         "the fitted square) the PnP rotations of the marker on `data/real` are off by " +
-        pnp(rp) + "; on the simulated logs at " + util::Format("%.1f", h.noise_px.back()) + " px by " +
-        pnp(sp) +
+        pnp(rp) + "; on the simulated logs at " + util::Format("%.1f", h.noise_px.back()) +
+        " px by " + pnp(sp) +
         ". The hand-eye solvers take these poses as exact measurements: AX = XB (and AX = ZB) "
         "first solve the rotation from relative rotations and then the translation from "
         "(R_A − I) t_X = R_X t_B − t_A, so a rotation error δ comes back as a position error of "
         "about δ times the lever arm, here the camera–marker distance (at the simulated median, " +
-        util::Format("%.3f", delta) + " rad × " + util::Format("%.2f", d) + " m ≈ " + util::Format("%.0f", 1e3 * delta * d) +
+        util::Format("%.3f", delta) + " rad × " + util::Format("%.2f", d) + " m ≈ " +
+        util::Format("%.0f", 1e3 * delta * d) +
         " mm per image), divided by the small (R_A − I) where the relative rotations are small; "
         "the flipped poses are outliers that none of these solvers rejects. With each flip "
         "resolved by the truth (an oracle no user has; the last column) the solvers' median "
@@ -469,8 +490,9 @@ std::string SimulatedRecordingMarkdown(const evidence::PlanEvidence& ev) {
     for (int c = 0; c < 2; ++c) {
       md += "| " + std::to_string(r.k) + " | " + names[c] + " | " + std::to_string(r.sim_seeds) +
             " | " + util::Format("%.2f", r.sim_planner_median_mm[c]) + ", " +
-            std::to_string(r.sim_planner_failed[c]) + " | " + util::Format("%.2f", r.sim_random_median_mm) +
-            " | " + util::Format("%.0f", 100.0 * r.sim_random_closer[c]) + " % | " +
+            std::to_string(r.sim_planner_failed[c]) + " | " +
+            util::Format("%.2f", r.sim_random_median_mm) + " | " +
+            util::Format("%.0f", 100.0 * r.sim_random_closer[c]) + " % | " +
             std::to_string(r.sim_in_best[c]) + " of " + std::to_string(r.sim_seeds) + " | " +
             std::to_string(r.sim_as_bad[c]) + " of " + std::to_string(r.sim_seeds) + " |\n";
       as_bad += r.sim_as_bad[c];
@@ -488,7 +510,8 @@ std::string SimulatedRecordingMarkdown(const evidence::PlanEvidence& ev) {
       "the random subsets in " +
       std::to_string(in_best) + " of " + std::to_string(runs) +
       " (k, criterion, recording) runs (" + util::Format("%.0f", 100.0 * in_best / runs) +
-      " %), and on average " + util::Format("%.0f", 100 * closer_min) + "–" + util::Format("%.0f", 100 * closer_max) +
+      " %), and on average " + util::Format("%.0f", 100 * closer_min) + "–" +
+      util::Format("%.0f", 100 * closer_max) +
       " % of the random subsets are closer than it (50 % would be no better than chance): "
       "the planner's subsets are better on average, but the best-10 % rank of one recording "
       "is a draw that no planner can promise, even when nothing but pixel noise disturbs the "
@@ -522,8 +545,9 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
       std::to_string(o.candidates) +
       " tracked points uniform in the 24 cm cube at the target, every pose seen by both cameras. "
       "Simulated logs as above: " +
-      util::Format("%.1f", o.noise_px) + " px noise, " + util::Format("%.0f", 100 * o.outlier_fraction) +
-      " % glitches of 15–40 px, " + util::Format("%.0f", 100 * o.drop_fraction) +
+      util::Format("%.1f", o.noise_px) + " px noise, " +
+      util::Format("%.0f", 100 * o.outlier_fraction) + " % glitches of 15–40 px, " +
+      util::Format("%.0f", 100 * o.drop_fraction) +
       " % dropped; each calibrated from the nominal rig (Cauchy 1 px, as `calibrate`). Rerun: "
       "`vergence compare-calibration --true data/rigs/paper.json --real data/real -o "
       "reports/calibration.md`; one plan: `vergence plan-calibration --estimate "
@@ -549,39 +573,43 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
       "calibrations | mean error, uniform / planned |\n|---|---|---|---|---|\n";
   for (int c = 0; c < 2; ++c) {
     md += "| planned, " + std::string(names[c]) + " (one plan, path " +
-          util::Format("%.2f", ev.planned_path_m[c]) + " m) | " + util::Format("%.3f", ev.planned_mean_mm[c]) + " / " +
-          util::Format("%.3f", ev.planned_max_mm[c]) + " | " + util::Format("%.3f", ev.planned_predicted_mm[c]) + " | " +
+          util::Format("%.2f", ev.planned_path_m[c]) + " m) | " +
+          util::Format("%.3f", ev.planned_mean_mm[c]) + " / " +
+          util::Format("%.3f", ev.planned_max_mm[c]) + " | " +
+          util::Format("%.3f", ev.planned_predicted_mm[c]) + " | " +
           std::to_string(ev.planned_failed[c]) + " | " +
           util::Format("%.2f", ev.uniform_mean_mm / ev.planned_mean_mm[c]) + "× |\n";
   }
   md += "| uniform (new poses every seed) | " + util::Format("%.3f", ev.uniform_mean_mm) + " / " +
-        util::Format("%.3f", ev.uniform_max_mm) + " | " + util::Format("%.3f", ev.uniform_predicted_mm) + " | " +
-        std::to_string(ev.uniform_failed) + " | 1 |\n\n";
+        util::Format("%.3f", ev.uniform_max_mm) + " | " +
+        util::Format("%.3f", ev.uniform_predicted_mm) + " | " + std::to_string(ev.uniform_failed) +
+        " | 1 |\n\n";
   std::string verdict;
   for (int c = 0; c < 2; ++c) {
     const double r = ev.uniform_mean_mm / ev.planned_mean_mm[c];
     verdict += std::string(c ? ", " : "") + (r >= 2 ? "met" : "not met") + " by the " + names[c] +
                " plan (" + util::Format("%.2f", r) + "×)";
   }
-  md += "The issue asks for a mean camera-centre error at least 2× lower than uniform poses: " +
-        verdict + " (one plan of each, one set of candidates, " + seeds +
-        "). The predicted RMS error is √(Σ of the centre variances / cameras) of "
-        "the planner's "
-        "covariance at the nominal rig, with the information scaled by the " +
-        util::Format("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
-        " % of observations expected lost; against the simulated mean error it is off by " +
-        util::Format("%.1f", 100 * std::abs(ev.planned_predicted_mm[0] / ev.planned_mean_mm[0] - 1)) +
-        " % (D), " +
-        util::Format("%.1f", 100 * std::abs(ev.planned_predicted_mm[1] / ev.planned_mean_mm[1] - 1)) +
-        " % (A) and " +
-        util::Format("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
-        " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
-        "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
-        "the box (the figure), " +
-        std::to_string(ev.planned_coincident[0]) + " of its " + std::to_string(o.poses) +
-        " poses within 1 mm of another (A-optimal: " + std::to_string(ev.planned_coincident[1]) +
-        "); a robot revisiting a pose repeats its own positioning error, which the simulation "
-        "(independent pixel noise) does not have.\n\n";
+  md +=
+      "The issue asks for a mean camera-centre error at least 2× lower than uniform poses: " +
+      verdict + " (one plan of each, one set of candidates, " + seeds +
+      "). The predicted RMS error is √(Σ of the centre variances / cameras) of "
+      "the planner's "
+      "covariance at the nominal rig, with the information scaled by the " +
+      util::Format("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
+      " % of observations expected lost; against the simulated mean error it is off by " +
+      util::Format("%.1f", 100 * std::abs(ev.planned_predicted_mm[0] / ev.planned_mean_mm[0] - 1)) +
+      " % (D), " +
+      util::Format("%.1f", 100 * std::abs(ev.planned_predicted_mm[1] / ev.planned_mean_mm[1] - 1)) +
+      " % (A) and " +
+      util::Format("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
+      " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
+      "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
+      "the box (the figure), " +
+      std::to_string(ev.planned_coincident[0]) + " of its " + std::to_string(o.poses) +
+      " poses within 1 mm of another (A-optimal: " + std::to_string(ev.planned_coincident[1]) +
+      "); a robot revisiting a pose repeats its own positioning error, which the simulation "
+      "(independent pixel noise) does not have.\n\n";
   md += "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
   md += "The predicted largest σ of a camera-centre coordinate with " +
         std::to_string(o.reference_random) + " random poses in the box is " +
@@ -611,8 +639,9 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
       "the fewest poses are searched on the refined plans. Only MV-optimal pursues the "
       "largest σ itself; D and A reach it as a side effect of their own criteria";
   md += ". At N = " + std::to_string(o.poses) + " the largest predicted centre σ is " +
-        util::Format("%.3f", ev.planned_max_std_mm[0]) + " mm (D), " + util::Format("%.3f", ev.planned_max_std_mm[1]) +
-        " mm (A) and " + util::Format("%.3f", ev.planned_max_std_mm_mv) +
+        util::Format("%.3f", ev.planned_max_std_mm[0]) + " mm (D), " +
+        util::Format("%.3f", ev.planned_max_std_mm[1]) + " mm (A) and " +
+        util::Format("%.3f", ev.planned_max_std_mm_mv) +
         " mm (MV). Both sides are predictions of the same model (checked against simulate + "
         "calibrate by the test `PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
   md += "### A plan for a target σ\n\n";
@@ -630,11 +659,13 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
   for (int c = 0; c < 2; ++c) {
     const int ran = o.seeds - ev.target_failed[c];
     md += "| " + std::string(names[c]) + " | " + std::to_string(ev.target_poses[c]) + " | " +
-          util::Format("%.3f", ev.target_predicted_mm[c]) + " | " + util::Format("%.3f", ev.target_inflation[c]) + " | " +
-          std::to_string(ev.target_met[c]) + " of " + std::to_string(ran) + " (" +
+          util::Format("%.3f", ev.target_predicted_mm[c]) + " | " +
+          util::Format("%.3f", ev.target_inflation[c]) + " | " + std::to_string(ev.target_met[c]) +
+          " of " + std::to_string(ran) + " (" +
           (ev.target_met[c] >= 0.9 * o.seeds ? "met" : "not met") + ") | " +
-          std::to_string(ev.target_failed[c]) + " | " + util::Format("%.3f", ev.target_reported_median_mm[c]) +
-          " | " + util::Format("%.3f", ev.target_error_rms_mm[c]) + " |\n";
+          std::to_string(ev.target_failed[c]) + " | " +
+          util::Format("%.3f", ev.target_reported_median_mm[c]) + " | " +
+          util::Format("%.3f", ev.target_error_rms_mm[c]) + " |\n";
   }
   md += "\n";
   if (!ev.real.empty()) {
@@ -659,17 +690,20 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
       for (int c = 0; c < 2; ++c) {
         std::string rows;
         for (int k : r.planned_rows[c]) rows += (rows.empty() ? "" : " ") + std::to_string(k);
-        md +=
-            "| " + std::to_string(r.k) + " | " + names[c] + " | " + rows + " | " +
-            (std::isfinite(r.planner_mm[c]) ? util::Format("%.2f", r.planner_mm[c]) : std::string("failed")) +
-            " | " + std::to_string(r.random) + " / " + std::to_string(r.random_failed) + " / " +
-            std::to_string(r.infeasible_draws) + " | " + util::Format("%.2f", r.random_median_mm) + " / " +
-            util::Format("%.2f", r.random_p10_mm) + " / " + util::Format("%.2f", r.random_best_mm) + " | " +
-            std::to_string(r.random_better[c]) + " of " + std::to_string(r.random) + " (" +
-            util::Format("%.0f", 100.0 * r.random_better[c] / std::max(1, r.random)) + " %) | " +
-            util::Format("%.2f", r.planner_predicted_mm[c]) + " / " + util::Format("%.2f", r.random_predicted_median_mm) +
-            " | " + std::to_string(r.random_predicted_better[c]) + " of " +
-            std::to_string(r.random) + " |\n";
+        md += "| " + std::to_string(r.k) + " | " + names[c] + " | " + rows + " | " +
+              (std::isfinite(r.planner_mm[c]) ? util::Format("%.2f", r.planner_mm[c])
+                                              : std::string("failed")) +
+              " | " + std::to_string(r.random) + " / " + std::to_string(r.random_failed) + " / " +
+              std::to_string(r.infeasible_draws) + " | " +
+              util::Format("%.2f", r.random_median_mm) + " / " +
+              util::Format("%.2f", r.random_p10_mm) + " / " +
+              util::Format("%.2f", r.random_best_mm) + " | " + std::to_string(r.random_better[c]) +
+              " of " + std::to_string(r.random) + " (" +
+              util::Format("%.0f", 100.0 * r.random_better[c] / std::max(1, r.random)) + " %) | " +
+              util::Format("%.2f", r.planner_predicted_mm[c]) + " / " +
+              util::Format("%.2f", r.random_predicted_median_mm) + " | " +
+              std::to_string(r.random_predicted_better[c]) + " of " + std::to_string(r.random) +
+              " |\n";
       }
     }
     int in_best = 0, rows = 0, wins_objective = 0;
@@ -713,8 +747,10 @@ std::string TaskEvidenceMarkdown(const evidence::TaskEvidence& ev) {
   md += "`--criterion task-optimal --region " + std::string(region) + " --region-samples " +
         std::to_string(o.region_samples) + " --model sampled --gain " + util::Format("%g", o.gain) +
         "` (period " + util::Format("%g", o.period) + " s, " + std::to_string(o.delay) +
-        " sample late): the loop's margin at exact calibration is " + util::Format("%.4f", ev.nominal_margin) +
-        " (1 − the largest root modulus; the gain limit is 1/T = " + util::Format("%.2f", 1.0 / o.period) +
+        " sample late): the loop's margin at exact calibration is " +
+        util::Format("%.4f", ev.nominal_margin) +
+        " (1 − the largest root modulus; the gain limit is 1/T = " +
+        util::Format("%.2f", 1.0 / o.period) +
         "), so millimetre errors decide stability. The criterion is the mean over the " +
         std::to_string(o.region_samples * o.region_samples * o.region_samples) +
         " region points of the linearised P(stable) (docs/method.md, \"Task-optimal\"; " +
@@ -740,12 +776,17 @@ std::string TaskEvidenceMarkdown(const evidence::TaskEvidence& ev) {
       "stable, mean / worst seed | failed | largest centre σ (mm) | log det | plan (s) |\n"
       "|---|---|---|---|---|---|---|---|---|\n";
   for (const evidence::TaskEvidence::Row& r : ev.rows) {
-    md += "| " + std::to_string(r.poses) + " | " + r.criterion + " | " + util::Format("%.4f", r.linear_p) +
-          " | " + util::Format("%.4f", r.mc_p) + " | " + util::Format("%.4f", r.simulated_p) + " / " +
-          util::Format("%.4f", r.simulated_min) + " | " + std::to_string(r.failed) + " | " +
-          (std::isfinite(r.max_centre_std_mm) ? util::Format("%.3f", r.max_centre_std_mm) : std::string("–")) +
-          " | " + (std::isfinite(r.log_det) ? util::Format("%.2f", r.log_det) : std::string("–")) + " | " +
-          (std::isfinite(r.plan_seconds) ? util::Format("%.2f", r.plan_seconds) : std::string("–")) + " |\n";
+    md +=
+        "| " + std::to_string(r.poses) + " | " + r.criterion + " | " +
+        util::Format("%.4f", r.linear_p) + " | " + util::Format("%.4f", r.mc_p) + " | " +
+        util::Format("%.4f", r.simulated_p) + " / " + util::Format("%.4f", r.simulated_min) +
+        " | " + std::to_string(r.failed) + " | " +
+        (std::isfinite(r.max_centre_std_mm) ? util::Format("%.3f", r.max_centre_std_mm)
+                                            : std::string("–")) +
+        " | " + (std::isfinite(r.log_det) ? util::Format("%.2f", r.log_det) : std::string("–")) +
+        " | " +
+        (std::isfinite(r.plan_seconds) ? util::Format("%.2f", r.plan_seconds) : std::string("–")) +
+        " |\n";
   }
   // The verdict, per size: task-optimal against the better of D and A.
   md += "\nReading:";
@@ -770,10 +811,13 @@ std::string TaskEvidenceMarkdown(const evidence::TaskEvidence& ev) {
     md += " at N = " + std::to_string(n) + " task-optimal " +
           compare(task->mc_p, best->mc_p, mc_se) + " the better of D and A (" + best->criterion +
           ") on the Monte Carlo P(stable) (" + util::Format("%.4f", task->mc_p) + " against " +
-          util::Format("%.4f", best->mc_p) + ", 2 standard errors " + util::Format("%.4f", 2 * mc_se) + ") and " +
+          util::Format("%.4f", best->mc_p) + ", 2 standard errors " +
+          util::Format("%.4f", 2 * mc_se) + ") and " +
           compare(task->simulated_p, best->simulated_p, sim_se) + " it in simulation (" +
-          util::Format("%.4f", task->simulated_p) + " against " + util::Format("%.4f", best->simulated_p) +
-          ", 2 standard errors of the difference over the seeds " + util::Format("%.4f", 2 * sim_se) + ");";
+          util::Format("%.4f", task->simulated_p) + " against " +
+          util::Format("%.4f", best->simulated_p) +
+          ", 2 standard errors of the difference over the seeds " +
+          util::Format("%.4f", 2 * sim_se) + ");";
   }
   md += " the simulated fraction is one true rig and " + std::to_string(o.seeds) +
         " calibrations (each seed's fraction moves in steps of 1/" +

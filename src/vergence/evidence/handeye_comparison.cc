@@ -179,7 +179,8 @@ HandEyeComparison CompareHandEyeBaselines(const HandEyeComparisonOptions& option
         oracle.cam_T_marker = closer[i];
         for (int m = 0; m < kHandEyeMethods; ++m) {
           resolved[m].Add(
-              EstimateHandEye(static_cast<HandEyeMethod>(m), sim, i, intr.cameras[i], oracle, side).camera,
+              EstimateHandEye(static_cast<HandEyeMethod>(m), sim, i, intr.cameras[i], oracle, side)
+                  .camera,
               out.sim_truth.cameras[i]);
         }
       }

@@ -10,18 +10,18 @@
 #include <vector>
 
 #include "vergence/calibration/calibrate.h"
-#include "vergence/planning/plan.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
+#include "vergence/planning/plan.h"
 
 namespace vergence::evidence {
 
 using calibration::CalibrateSummary;
 using calibration::SimulateOptions;
-using planning::PlanPose;
-using planning::PlanCriterion;
 using planning::CandidateOptions;
+using planning::PlanCriterion;
+using planning::PlanPose;
 
 // The evidence of reports/calibration.md for the planner (docs/method.md, "Planning a
 // calibration"), measured by simulation and on the real recording:

@@ -14,13 +14,12 @@
 #include "vergence/batch/manifest.h"
 #include "vergence/batch/runner.h"
 #include "vergence/calibration/calibrate.h"
-#include "vergence/evidence/calibration_markdown.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/evidence/calibration_markdown.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/paper/report_text.h"
-#include "vergence/util/format.h"
 #include "vergence/paper/servo_experiments.h"
 #include "vergence/report/calibration_report.h"
 #include "vergence/report/map_output.h"
@@ -33,6 +32,7 @@
 #include "vergence/stability/probability.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/format.h"
 #include "vergence/util/parallel.h"
 #include "vergence/util/progress.h"
 #include "vergence/util/units.h"
@@ -91,8 +91,8 @@ Section Figure2Section(const PaperReportOptions& o) {
                   f.alpha_deg > 0 ? "inward" : "outward", f.alpha_deg);
     WriteFileAtomic(o.out_dir + "/" + f.file, RenderCompareBoundsPng(r, co, title));
     md << "| " << f.alpha_deg << " deg | " << (f.alpha_deg > 0 ? "circle (21)" : "lines") << " | "
-       << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | " << r.disagreeing << " | "
-       << util::Format("%.3g", r.disagreeing_max_distance) << " |\n";
+       << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | "
+       << r.disagreeing << " | " << util::Format("%.3g", r.disagreeing_max_distance) << " |\n";
     fig_results.push_back(std::move(r));
   }
   md << "\n![outward 15 deg](fig2_outward_15.png) ![inward 15 deg](fig2_inward_15.png)\n\n";
@@ -125,9 +125,9 @@ Section CompareBoundsSection(const PaperReportOptions& o) {
     all_within_cell = all_within_cell && r.disagreeing_beyond_one_cell == 0;
     if (std::abs(a) == 10 || std::abs(a) == 15) exact_10_15 = exact_10_15 && r.disagreeing == 0;
     md << "| " << a << " | " << (a > 0 ? "inward" : "outward") << " | " << r.points << " | "
-       << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | " << r.disagreeing << " | "
-       << r.disagreeing_beyond_one_cell << " | " << util::Format("%.3g", r.disagreeing_max_distance)
-       << " |\n";
+       << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | "
+       << r.disagreeing << " | " << r.disagreeing_beyond_one_cell << " | "
+       << util::Format("%.3g", r.disagreeing_max_distance) << " |\n";
   }
   md << "\n";
   claims.push_back(
@@ -236,7 +236,8 @@ Section SampledDelaySection() {
       kosc_d1 = g.k_osc;
       kmax_d1 = g.k_max;
     }
-    md << "| " << d << " | " << util::Format("%.4f", g.k_max) << " | " << util::Format("%.4f", g.k_osc) << " |\n";
+    md << "| " << d << " | " << util::Format("%.4f", g.k_max) << " | "
+       << util::Format("%.4f", g.k_osc) << " |\n";
   }
   md << "\n";
   claims.push_back(
@@ -319,10 +320,11 @@ Section Figure7Section(const PaperReportOptions& o, double* band_lo, double* ban
     eig_at(lo, &e_lo);
     eig_at(hi, &e_hi);
     md << "| quantity | value |\n|---|---|\n"
-       << "| gain 1.0 unstable while gain 0.5 is stable | alpha in [" << util::Format("%.3f", lo) << ", "
-       << util::Format("%.3f", hi) << "] deg |\n"
+       << "| gain 1.0 unstable while gain 0.5 is stable | alpha in [" << util::Format("%.3f", lo)
+       << ", " << util::Format("%.3f", hi) << "] deg |\n"
        << "| largest eigenvalue of M at the band's edges | " << util::Format("%.2f", e_lo[2].real())
-       << " and " << util::Format("%.2f", e_hi[2].real()) << " (1/T = " << util::Format("%.2f", 1 / 0.063)
+       << " and " << util::Format("%.2f", e_hi[2].real())
+       << " (1/T = " << util::Format("%.2f", 1 / 0.063)
        << ", 2/T = " << util::Format("%.2f", 2 / 0.063) << ") |\n"
        << "| continuous-time limit (target leaves the stable region) | alpha = "
        << util::Format("%.3f", c_in) << " deg (half the angle the baseline subtends: "
@@ -408,14 +410,15 @@ Section MarginSection(const PaperReportOptions& o) {
         "allowed too) the margin is the smaller of that angle and the outward angle at which "
         "a camera's focal plane (the analytic lines) rises above the point; on every 4th grid "
         "point it differs from that closed form by at most "
-     << util::Format("%.2e", worst_both) << " deg. Near the baseline, outward rotation is the limit.\n\n"
+     << util::Format("%.2e", worst_both)
+     << " deg. Near the baseline, outward rotation is the limit.\n\n"
      << "![margin map](margin_inward_planar.png)\n\n";
   claims.push_back(
       {"(issue) the critical inward alpha at a point is half the angle the baseline "
        "subtends there; (0, 6) with L = 2 gives 9.462 deg",
        "max deviation of the NLopt/bisection margin from the closed form: " +
-           util::Format("%.2e", worst_diff) + " deg (inward+), " + util::Format("%.2e", worst_both) +
-           " deg (inward, both signs)",
+           util::Format("%.2e", worst_diff) + " deg (inward+), " +
+           util::Format("%.2e", worst_both) + " deg (inward, both signs)",
        worst_diff < 0.02 && worst_both < 0.02});
   return {md.str(), std::move(claims)};
 }
@@ -497,8 +500,8 @@ Section ProbabilitySection(const PaperReportOptions& o) {
      << "| criterion | mean P(stable) over the plane | points with 0.05 < P < 0.95 |\n"
      << "|---|---|---|\n"
      << "| continuous time | " << util::Format("%.4f", mean_c) << " | - |\n"
-     << "| sampled, k = 15 (k_max = 15.87 at exact calibration) | " << util::Format("%.4f", mean_d) << " | "
-     << util::Format("%.0f", band) << " |\n\n"
+     << "| sampled, k = 15 (k_max = 15.87 at exact calibration) | " << util::Format("%.4f", mean_d)
+     << " | " << util::Format("%.0f", band) << " |\n\n"
      << "Monte Carlo standard error at most " << util::Format("%.3f", pm.max_standard_error)
      << " per point. Such a calibration keeps the whole plane stable in continuous time (the "
         "paper's point: stability depends on the calibration only weakly); only a gain close "
@@ -576,7 +579,8 @@ Section CalibrationLogSection(const PaperReportOptions& o) {
   claims.push_back(
       {"(issue 4) calibration from logged motions: rotation error <= 0.08 deg and "
        "centre error <= 1 mm per camera on the paper-like rig",
-       "worst camera: " + util::Format("%.4f", worst_rot) + " deg, " + util::Format("%.3f", 1000 * worst_c) + " mm",
+       "worst camera: " + util::Format("%.4f", worst_rot) + " deg, " +
+           util::Format("%.3f", 1000 * worst_c) + " mm",
        worst_rot <= 0.08 && worst_c <= 1e-3});
   char one_px[160];
   std::snprintf(one_px, sizeof(one_px), "%.2f mm lateral, %.2f mm depth (calibrated rig)",
@@ -596,9 +600,9 @@ void WriteCalibrationComparison(const PaperReportOptions& o) {
           ? o.calibration_md
           : (std::filesystem::path(o.out_dir).lexically_normal().parent_path() / "calibration.md")
                 .string();
-  WriteFileAtomic(
-      path, evidence::CalibrationComparisonMarkdown(io::ReadVergenceRig(o.data_dir + "/rigs/paper.json").rig,
-                                                  o.data_dir + "/rigs/paper.json", co));
+  WriteFileAtomic(path, evidence::CalibrationComparisonMarkdown(
+                            io::ReadVergenceRig(o.data_dir + "/rigs/paper.json").rig,
+                            o.data_dir + "/rigs/paper.json", co));
 }
 
 // The options of a batch the report runs (every figure and number comes from this run: no
@@ -688,7 +692,8 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
       if (key.value("robot-response", std::string("first-order")) == "second-order") {
         const double f = key.value("robot-bandwidth", 10.0), z = key.value("robot-damping", 1.0);
         mo.response_lag = 2 * z / (2 * std::numbers::pi * f);
-        label << ", 2nd order " << util::Format("%g", f) << " Hz, damping " << util::Format("%g", z);
+        label << ", 2nd order " << util::Format("%g", f) << " Hz, damping "
+              << util::Format("%g", z);
       } else {
         mo.response_lag = key.value("robot-time-constant", kDefaultTau);
         label << ", 1st order tau " << util::Format("%.0f", 1000 * mo.response_lag) << " ms";
@@ -819,7 +824,8 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
     if (!mo.Consistent()) continue;
     md << "| " << mo.label << " | " << util::Format("%.0f", 1000 * mo.ExtraLag()) << " | "
        << util::Format("%.1f", 100 * mo.g3.overshoot / mo.move) << " | "
-       << util::Format("%.1f", 100 * mo.g4.overshoot / mo.move) << " | " << mo.g4.reversals << " |\n";
+       << util::Format("%.1f", 100 * mo.g4.overshoot / mo.move) << " | " << mo.g4.reversals
+       << " |\n";
   }
   // The simplest consistent explanation: the fewest parameters changed from the stated robot
   // (latency, the response's parameters, the integral gain), then the smallest extra lag.
@@ -853,7 +859,8 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   if (delay_overshoot) {
     md << "Extra delay alone makes gain 4 overshoot by more than 5 % from "
        << util::Format("%.0f", 1000 * delay_overshoot->extra_latency) << " ms on ("
-       << util::Format("%.1f", 100 * delay_overshoot->g4.overshoot / delay_overshoot->move) << " %, gain 3 "
+       << util::Format("%.1f", 100 * delay_overshoot->g4.overshoot / delay_overshoot->move)
+       << " %, gain 3 "
        << util::Format("%.1f", 100 * delay_overshoot->g3.overshoot / delay_overshoot->move)
        << " %), but while gain 3 stays clean the motion comes back at most " << delay_reversals
        << " time(s): an overshoot, not a gyration. ";
@@ -877,9 +884,10 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   claims.push_back(
       {"(issue 14) Figure 6 explained: a robot lag the paper does not state makes gain 3 settle "
        "and gain 4 overshoot > 5 % and gyrate",
-       simplest ? "simplest: " + simplest->label + " (" + util::Format("%.0f", 1000 * simplest->ExtraLag()) +
-                      " ms extra lag); " + std::to_string(consistent) + " of " +
-                      std::to_string(models.size()) + " swept robot models agree"
+       simplest ? "simplest: " + simplest->label + " (" +
+                      util::Format("%.0f", 1000 * simplest->ExtraLag()) + " ms extra lag); " +
+                      std::to_string(consistent) + " of " + std::to_string(models.size()) +
+                      " swept robot models agree"
                 : std::string("no swept model does"),
        simplest != nullptr});
   return {md.str(), std::move(claims)};
@@ -951,7 +959,8 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // The only line of the report that changes from run to run; all else regenerates identically.
-  md << "\nRun time: " << util::Format("%.1f", secs) << " s on " << std::thread::hardware_concurrency()
+  md << "\nRun time: " << util::Format("%.1f", secs) << " s on "
+     << std::thread::hardware_concurrency()
      << " hardware threads (timing: changes on every run, not part of the results).\n";
   WriteFileAtomic(o.out_dir + "/README.md", md.str());
   PaperReportSummary s;

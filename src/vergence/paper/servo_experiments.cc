@@ -6,12 +6,12 @@
 #include <random>
 #include <sstream>
 
+#include "vergence/evidence/tracking_speed.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/servo_figure.h"
 #include "vergence/sim/servo_loop.h"
-#include "vergence/evidence/tracking_speed.h"
 #include "vergence/sim/validate.h"
 #include "vergence/stability/map.h"
 #include "vergence/util/atomic_file.h"
@@ -191,17 +191,20 @@ Section ServoSections::Figure5() const {
      << "| final distance to the goal | " << util::Format("%.3f", 1000 * s5.final_position_error_m)
      << " mm |\n"
      << "| station keeping RMS distance to the goal along x, y, z of W | "
-     << util::Format("%.3f", 1000 * s5.station_rms_m.x()) << ", " << util::Format("%.3f", 1000 * s5.station_rms_m.y())
-     << ", " << util::Format("%.3f", 1000 * s5.station_rms_m.z()) << " mm |\n"
+     << util::Format("%.3f", 1000 * s5.station_rms_m.x()) << ", "
+     << util::Format("%.3f", 1000 * s5.station_rms_m.y()) << ", "
+     << util::Format("%.3f", 1000 * s5.station_rms_m.z()) << " mm |\n"
      << "| track losses | " << s5.track_losses << " |\n"
      << "| one-pixel error at the goal moves the point by (depth, lateral right, lateral up) | "
-     << util::Format("%.2f", 1000 * px_pred.x()) << ", " << util::Format("%.2f", 1000 * px_pred.y()) << ", "
-     << util::Format("%.2f", 1000 * px_pred.z()) << " mm (paper: 2.75 and 0.9 mm) |\n"
+     << util::Format("%.2f", 1000 * px_pred.x()) << ", " << util::Format("%.2f", 1000 * px_pred.y())
+     << ", " << util::Format("%.2f", 1000 * px_pred.z()) << " mm (paper: 2.75 and 0.9 mm) |\n"
      << "| " << trials << " trials from random starts: converged | " << trials_converged << " |\n"
-     << "| final error, mean (depth, right, up) | " << util::Format("%.3f", 1000 * mean_err.x()) << ", "
-     << util::Format("%.3f", 1000 * mean_err.y()) << ", " << util::Format("%.3f", 1000 * mean_err.z()) << " mm |\n"
-     << "| final error, max (depth, right, up) | " << util::Format("%.3f", 1000 * max_err.x()) << ", "
-     << util::Format("%.3f", 1000 * max_err.y()) << ", " << util::Format("%.3f", 1000 * max_err.z()) << " mm |\n\n"
+     << "| final error, mean (depth, right, up) | " << util::Format("%.3f", 1000 * mean_err.x())
+     << ", " << util::Format("%.3f", 1000 * mean_err.y()) << ", "
+     << util::Format("%.3f", 1000 * mean_err.z()) << " mm |\n"
+     << "| final error, max (depth, right, up) | " << util::Format("%.3f", 1000 * max_err.x())
+     << ", " << util::Format("%.3f", 1000 * max_err.y()) << ", "
+     << util::Format("%.3f", 1000 * max_err.z()) << " mm |\n\n"
      << "Under P control the image track of the robot corner is a straight line in each "
         "image (the dashed chord): the image error decays along its initial direction. The "
         "residual error "
@@ -213,8 +216,9 @@ Section ServoSections::Figure5() const {
                     s5.converged && s5.final_position_error_m < 1e-3});
   claims.push_back(
       {"Accuracy: within the one-pixel prediction (about 0.9 mm lateral, 2.75 mm depth)",
-       util::Format("%.0f", trials) + " trials: max error " + util::Format("%.2f", 1000 * max_err.x()) +
-           " mm depth, " + util::Format("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
+       util::Format("%.0f", trials) + " trials: max error " +
+           util::Format("%.2f", 1000 * max_err.x()) + " mm depth, " +
+           util::Format("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
            " mm lateral; one pixel = " + util::Format("%.2f", 1000 * px_pred.x()) + " / " +
            util::Format("%.2f", 1000 * std::max(px_pred.y(), px_pred.z())) + " mm",
        trials_converged == trials && max_err.x() <= px_pred.x() &&
@@ -263,8 +267,9 @@ Section ServoSections::Figure6() const {
         "|---|---|---|---|---|\n";
   for (size_t i = 0; i < gains.size(); ++i) {
     md << "| " << gains[i] << " | " << YesNo(runs[i].converged) << " | "
-       << util::Format("%.2f", runs[i].settling_time_s) << " | " << util::Format("%.2f", 1000 * runs[i].overshoot_m)
-       << " | " << Reversals(runs[i], start6, 2e-4) << " |\n";
+       << util::Format("%.2f", runs[i].settling_time_s) << " | "
+       << util::Format("%.2f", 1000 * runs[i].overshoot_m) << " | "
+       << Reversals(runs[i], start6, 2e-4) << " |\n";
   }
   // The paper's own model, eq. (22) with t = 0.063 s: the overshoot of
   // e[n+1] = e[n] - t k e[n-1] from rest (e[0] = e[1] = 1) at k = 4.
@@ -347,8 +352,9 @@ Section ServoSections::Figure7() const {
       {"Figure 7 (simulated loop): inward rotation, gain 1.0 fails, gain 0.5 holds, "
        "precision unchanged",
        "alpha " + util::Format("%.2f", alpha) + " deg: gain 1.0 " + outcome(k1) + ", gain 0.5 " +
-           outcome(k05) + " (final error " + util::Format("%.2f", 1000 * k05.final_position_error_m) +
-           " vs " + util::Format("%.2f", 1000 * exact05.final_position_error_m) + " mm exact)",
+           outcome(k05) + " (final error " +
+           util::Format("%.2f", 1000 * k05.final_position_error_m) + " vs " +
+           util::Format("%.2f", 1000 * exact05.final_position_error_m) + " mm exact)",
        !k1.converged && k05.converged &&
            std::abs(k05.final_position_error_m - exact05.final_position_error_m) < 5e-4});
   return {md.str(), std::move(claims)};
@@ -384,8 +390,8 @@ Section ServoSections::CameraBumps() const {
       {"Cameras moved several cm and rotated several degrees while running: no "
        "adverse effect",
        "3 cm + 3 deg on each camera in turn: final error " +
-           util::Format("%.2f", 1000 * s.final_position_error_m) + " mm, " + std::to_string(s.track_losses) +
-           " tracks lost and reacquired",
+           util::Format("%.2f", 1000 * s.final_position_error_m) + " mm, " +
+           std::to_string(s.track_losses) + " tracks lost and reacquired",
        all && s.final_position_error_m < 1e-3});
   return {md.str(), std::move(claims)};
 }
@@ -394,8 +400,8 @@ Section ServoSections::CameraBumps() const {
 Section ServoSections::TrackableSpeed() const {
   std::ostringstream md;
   std::vector<Claim> claims;
-  const evidence::TrackingSpeed ts =
-      evidence::MaxTrackableSpeed(rig.cameras[0], layout, goal, base.imaging[0], base.tracker, 18.5);
+  const evidence::TrackingSpeed ts = evidence::MaxTrackableSpeed(
+      rig.cameras[0], layout, goal, base.imaging[0], base.tracker, 18.5);
   md << "### Maximum trackable speed\n\n"
      << "The robot disk moves at constant speed perpendicular to camera 1's optical axis, "
         "rendered at 18.5 Hz; the fastest speed at which the tracker stays locked (and "
@@ -403,11 +409,13 @@ Section ServoSections::TrackableSpeed() const {
      << "| quantity | measured | search window x rate |\n|---|---|---|\n"
      << "| image speed | " << util::Format("%.0f", ts.max_px_s) << " px/s | "
      << util::Format("%.0f", ts.predicted_px_s) << " px/s |\n"
-     << "| speed at " << util::Format("%.2f", ts.depth_m) << " m | " << util::Format("%.3f", ts.max_m_s) << " m/s | "
-     << util::Format("%.3f", ts.predicted_m_s) << " m/s (paper: about 0.17 m/s) |\n\n";
-  claims.push_back({"Maximum trackable speed about 185 px/s, 17 cm/s at 90 cm",
-                    util::Format("%.0f", ts.max_px_s) + " px/s, " + util::Format("%.3f", ts.max_m_s) + " m/s",
-                    std::abs(ts.max_px_s / ts.predicted_px_s - 1) < 0.2});
+     << "| speed at " << util::Format("%.2f", ts.depth_m) << " m | "
+     << util::Format("%.3f", ts.max_m_s) << " m/s | " << util::Format("%.3f", ts.predicted_m_s)
+     << " m/s (paper: about 0.17 m/s) |\n\n";
+  claims.push_back(
+      {"Maximum trackable speed about 185 px/s, 17 cm/s at 90 cm",
+       util::Format("%.0f", ts.max_px_s) + " px/s, " + util::Format("%.3f", ts.max_m_s) + " m/s",
+       std::abs(ts.max_px_s / ts.predicted_px_s - 1) < 0.2});
   return {md.str(), std::move(claims)};
 }
 
@@ -482,8 +490,8 @@ Section ServoSections::ValidationMap() const {
     vo.servo.robot.ideal = ideal;
     const sim::ValidationResult r = sim::Validate(p, map, vo);
     auto pct = [](const sim::Confusion& c) {
-      return util::Format("%.1f %%", 100 * c.Agreement()) + " (" + std::to_string(c.Agreeing()) + "/" +
-             std::to_string(c.Total()) + ")";
+      return util::Format("%.1f %%", 100 * c.Agreement()) + " (" + std::to_string(c.Agreeing()) +
+             "/" + std::to_string(c.Total()) + ")";
     };
     const char* robot = ideal ? "ideal" : "140 Hz inner servo";
     md << "| " << robot << " | sampled | " << pct(r.sampled_away) << " | " << pct(r.sampled_all)

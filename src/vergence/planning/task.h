@@ -77,6 +77,10 @@ class LinearStabilityTask {
   double MeanPStable(const Eigen::MatrixXd& cov) const;
   // Σ_i G_iᵀ G_i over the valid points: tr(W Σ) = Σ_i E‖E_i‖²_F, the planner's screen.
   Eigen::MatrixXd Weight() const;
+  // F_χn(r) = P(n / 2, r² / 2) (the regularised lower incomplete gamma function, Boost.Math),
+  // tabulated and interpolated linearly: the distribution of the radius of a standard normal
+  // error in n parameters.
+  double ChiCdf(double r) const;
   // The planner's task (PlanOptions::task) for this task; the object must outlive it.
   std::shared_ptr<const PlanTask> ToPlanTask(int screen = 32) const;
 
@@ -86,13 +90,9 @@ class LinearStabilityTask {
   std::vector<uint8_t> valid_;
   static constexpr int kChiSteps = 4096;
   static constexpr double kChiMax = 16.0;
-  // F_χn(r) = P(n / 2, r² / 2) (the regularised lower incomplete gamma function, Boost.Math),
-  // tabulated and interpolated linearly.
-  double ChiCdf(double r) const;
   std::vector<double> boundary_;  // R at angles 2π k / size
   Eigen::MatrixXd omega_;         // n × directions, unit columns
   std::vector<double> chi_cdf_;   // F_χn at kChiMax k / kChiSteps
 };
-
 
 }  // namespace vergence::planning

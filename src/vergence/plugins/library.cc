@@ -1,5 +1,3 @@
-#include "vergence/plugins/plugins.h"
-
 #include <dlfcn.h>
 
 #include <filesystem>
@@ -7,6 +5,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "vergence/plugins/plugins.h"
 #include "vergence/report/plot.h"
 #include "vergence/sim/servo_parts.h"
 #include "vergence/util/error.h"
@@ -32,8 +31,7 @@ const std::vector<PluginLibrary>& Libraries() {
        "Ceres, glog, OpenCV calib3d/aruco (with calibration, planning, evidence, paper, interop)",
        "the command line names calibrate, compare-calibration, simulate-log, track-markers, "
        "plan-calibration, reproduce, convert, batch-merge or completion, or a batch runs one"},
-      {"interop", "OpenCV core, yaml-cpp, tinyxml2",
-       "a rig file is not vergence.rig/1 (ReadRig)"},
+      {"interop", "OpenCV core, yaml-cpp, tinyxml2", "a rig file is not vergence.rig/1 (ReadRig)"},
       {"render", "OpenCV core/imgproc, libpng, libjpeg (with imaging)", "a figure is drawn"},
       {"sim_images", "OpenCV core/imgproc (with imaging)", "a servo run uses image mode"},
   };

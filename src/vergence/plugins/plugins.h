@@ -21,9 +21,9 @@
 namespace vergence::plugins {
 
 struct PluginLibrary {
-  const char* name;     // libvergence_<name>.so
-  const char* brings;   // what it maps that the rest does not need
-  const char* loaded;   // when a command loads it
+  const char* name;    // libvergence_<name>.so
+  const char* brings;  // what it maps that the rest does not need
+  const char* loaded;  // when a command loads it
 };
 
 // Every library vergence loads on first use.

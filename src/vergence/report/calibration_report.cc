@@ -9,8 +9,8 @@
 #include "vergence/calibration/handeye_baseline.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/util/error.h"
-#include "vergence/util/units.h"
 #include "vergence/util/format.h"
+#include "vergence/util/units.h"
 
 namespace vergence::report {
 namespace {
@@ -42,8 +42,9 @@ std::string CalibrationResultMarkdown(const CalibrateSummary& s, const geometry:
     if (truth) {
       const geometry::Camera& t = truth->cameras[i];
       const Eigen::Vector3d err = 1e3 * (e.c - t.c);
-      md += " " + v3(t.c, "%.4f", 1) + " | " + util::Format("%.4f", calibration::RotationErrorDeg(e, t)) +
-            " | " + util::Format("%.3f", err.norm()) + " | " +
+      md += " " + v3(t.c, "%.4f", 1) + " | " +
+            util::Format("%.4f", calibration::RotationErrorDeg(e, t)) + " | " +
+            util::Format("%.3f", err.norm()) + " | " +
             v3(err.cwiseQuotient(c.std_centre_mm), "%.2f", 1) + " |";
     }
     md += "\n";
@@ -59,7 +60,8 @@ std::string CalibrationResultMarkdown(const CalibrateSummary& s, const geometry:
           util::Format("%.2f", s.one_pixel.depth_mm) + " mm in depth.";
   }
   md += "\nSolver: " + s.termination + ", " + std::to_string(s.iterations) + " iterations in " +
-        std::to_string(s.stages) + " stages; noise estimate " + util::Format("%.3f", s.sigma_px) + " px.\n";
+        std::to_string(s.stages) + " stages; noise estimate " + util::Format("%.3f", s.sigma_px) +
+        " px.\n";
   for (const std::string& w : s.warnings) md += "\n- warning: " + w;
   if (!s.warnings.empty()) md += "\n";
   return md;
@@ -74,13 +76,15 @@ std::string HeldOutTableMarkdown(const calibration::HeldOutResult& h) {
     std::string named;
     for (const calibration::FlaggedPose& f : h.flagged) {
       if (f.camera != static_cast<int>(i)) continue;
-      named += (named.empty() ? "" : ", ") + std::to_string(f.pose) + " (" + util::Format("%.2f", f.error_px) +
-               " px" + (f.rejected ? ", rejected" : "") + ")";
+      named += (named.empty() ? "" : ", ") + std::to_string(f.pose) + " (" +
+               util::Format("%.2f", f.error_px) + " px" + (f.rejected ? ", rejected" : "") + ")";
     }
-    md += "| " + c.name + " | " + std::to_string(c.poses) + " | " + util::Format("%.3f", c.training_rms_px) +
-          " | " + util::Format("%.3f", c.held_out_rms_px) + " | " +
-          util::Format("%.2f", c.held_out_rms_px / c.training_rms_px) + " | " + util::Format("%.2f", c.threshold_px) +
-          " | " + (named.empty() ? std::string("none") : named) + " |\n";
+    md += "| " + c.name + " | " + std::to_string(c.poses) + " | " +
+          util::Format("%.3f", c.training_rms_px) + " | " +
+          util::Format("%.3f", c.held_out_rms_px) + " | " +
+          util::Format("%.2f", c.held_out_rms_px / c.training_rms_px) + " | " +
+          util::Format("%.2f", c.threshold_px) + " | " +
+          (named.empty() ? std::string("none") : named) + " |\n";
   }
   return md;
 }
@@ -91,8 +95,9 @@ std::string BootstrapTableMarkdown(const calibration::BootstrapResult& b) {
       "|---|---|---|---|---|\n";
   for (const calibration::SpreadParameter& p : b.parameters) {
     const char* fmt = p.unit == "deg" ? "%.4f" : p.unit == "1" ? "%.3g" : "%.3f";
-    md += "| " + p.name + " | " + p.unit + " | " + util::Format(fmt, p.sigma) + " | " + util::Format(fmt, p.spread) +
-          " | " + util::Format("%.2f", p.ratio) + (p.flagged ? " **model error?**" : "") + " |\n";
+    md += "| " + p.name + " | " + p.unit + " | " + util::Format(fmt, p.sigma) + " | " +
+          util::Format(fmt, p.spread) + " | " + util::Format("%.2f", p.ratio) +
+          (p.flagged ? " **model error?**" : "") + " |\n";
   }
   return md;
 }

@@ -11,8 +11,8 @@
 
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/quality.h"
-#include "vergence/planning/plan.h"
 #include "vergence/geometry/rig.h"
+#include "vergence/planning/plan.h"
 #include "vergence/report/plot.h"
 
 namespace vergence::report {

@@ -6,8 +6,8 @@
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/util/error.h"
-#include "vergence/util/hash.h"
 #include "vergence/util/extension.h"
+#include "vergence/util/hash.h"
 
 namespace vergence::sim::internal {
 

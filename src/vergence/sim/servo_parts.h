@@ -127,7 +127,8 @@ class FastFront : public MeasurementFront {
 util::Extension& ImageFrontExtension();
 
 // Image mode (sim/image_front.h): rendered images and corner trackers, from the library
-// sim_images, resolved through ImageFrontExtension on first use. Throws InputError for bad imaging or tracker options.
+// sim_images, resolved through ImageFrontExtension on first use. Throws InputError for bad imaging
+// or tracker options.
 std::unique_ptr<MeasurementFront> MakeImageFront(const ServoOptions& o,
                                                  const geometry::Rig& estimate,
                                                  const SceneLayout& layout);

@@ -532,6 +532,223 @@ void SummariseRecords(const Manifest& m, const std::vector<const Run*>& selected
   }
 }
 
+// Catches SIGINT and SIGTERM in g_stop while it lives (cleared on entry) and restores the
+// handlers it replaced when it goes, also when the batch throws.
+class StopSignalGuard {
+ public:
+  StopSignalGuard() {
+    g_stop = 0;
+    struct sigaction sa {};
+    sa.sa_handler = OnStop;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignalGuard(const StopSignalGuard&) = delete;
+  StopSignalGuard& operator=(const StopSignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+// Runs the runs to do as child processes, at most `jobs` at a time, and counts them in the
+// summary: starts, reaps, kills the ones past their time-out, stops the ones in flight on a
+// signal and waits for the runs another batch holds.
+class Scheduler {
+ public:
+  Scheduler(const std::vector<const Run*>& todo, const BatchOptions& o, BatchSummary* s,
+            std::ostream& log)
+      : todo_(todo),
+        o_(o),
+        s_(*s),
+        log_(log),
+        tty_(o.progress && ::isatty(STDERR_FILENO) == 1),
+        progress_("batch", static_cast<int64_t>(todo.size()), tty_) {}
+
+  // Until every run is done or a signal stops the batch; on an exception the runs in flight
+  // are killed.
+  void RunAll() {
+    try {
+      while (!g_stop && (next_ < todo_.size() || !running_.empty())) {
+        StartRuns();
+        if (!ReapRuns() && !running_.empty()) WaitForChildren(running_);
+      }
+    } catch (...) {
+      KillRunning();
+      throw;
+    }
+  }
+
+  // After a signal: the runs in flight get it too and are recorded "interrupted" (a run that
+  // completed meanwhile keeps its result); the lock is released after the record.
+  void StopRunning() {
+    if (!g_stop) return;
+    s_.interrupted = true;
+    const int stopped_by = g_stop;
+    for (Child& c : running_) ::kill(c.pid, SIGTERM);
+    for (Child& c : running_) {
+      int status = 0;
+      while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      const RunRecord r = Finish(c, status, o_, stopped_by);
+      if (r.status != "interrupted") Report(c, r);
+      ::close(c.lock_fd);
+      if (c.pidfd >= 0) ::close(c.pidfd);
+    }
+  }
+
+  // The runs another batch had in flight: wait for it to release them (it holds a run's lock
+  // until its record is written), so that the results here include them. No deadlock: each
+  // batch waits only after releasing every lock of its own.
+  void WaitForOtherBatches() {
+    for (const Run* r : busy_) {
+      if (g_stop) break;
+      log_ << (tty_ ? "\r" : "") << "batch: waiting for another batch to finish " << r->experiment
+           << "/" << r->id << "\n";
+      log_.flush();
+      const fs::path lock = fs::path(RunDir(o_.out_dir, *r)) / ".lock";
+      const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC);
+      if (fd < 0) continue;
+      while (::flock(fd, LOCK_EX) != 0 && errno == EINTR && !g_stop) {
+      }
+      ::close(fd);
+    }
+  }
+
+  void FinishProgress() { progress_.Finish(); }
+
+ private:
+  // Starts runs while jobs are free; a run another batch completed or holds is counted and
+  // not started.
+  void StartRuns() {
+    while (!g_stop && next_ < todo_.size() && static_cast<int>(running_.size()) < o_.jobs) {
+      Child c = Start(*todo_[next_++], o_);
+      if (c.complete) {
+        ++s_.skipped;
+        ++finished_;
+        log_ << (tty_ ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
+             << " was completed by another batch\n";
+        continue;
+      }
+      if (c.pid < 0) {
+        ++s_.busy;
+        ++finished_;
+        busy_.push_back(c.run);
+        log_ << (tty_ ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
+             << " is running in another batch; left to it\n";
+        continue;
+      }
+      running_.push_back(c);
+    }
+  }
+
+  // Records the children that exited and kills those past their time-out; true when one was
+  // reaped.
+  bool ReapRuns() {
+    bool reaped = false;
+    for (size_t i = 0; i < running_.size();) {
+      Child& c = running_[i];
+      int status = 0;
+      const pid_t w = ::waitpid(c.pid, &status, WNOHANG);
+      if (w == c.pid) {
+        const RunRecord r = Finish(c, status, o_);
+        ::close(c.lock_fd);
+        if (c.pidfd >= 0) ::close(c.pidfd);
+        Report(c, r);
+        running_.erase(running_.begin() + static_cast<long>(i));
+        reaped = true;
+        continue;
+      }
+      KillIfTimedOut(c);
+      ++i;
+    }
+    return reaped;
+  }
+
+  static void KillIfTimedOut(Child& c) {
+    if (c.run->timeout > 0 && !c.timed_out &&
+        std::chrono::duration<double>(Clock::now() - c.start).count() > c.run->timeout) {
+      c.timed_out = true;
+      ::kill(c.pid, SIGKILL);
+    }
+  }
+
+  void KillRunning() {
+    for (Child& c : running_) {
+      ::kill(c.pid, SIGKILL);
+      ::waitpid(c.pid, nullptr, 0);
+      if (c.pidfd >= 0) ::close(c.pidfd);
+    }
+  }
+
+  // Counts a finished run and logs it (every run without a terminal; failures always).
+  void Report(const Child& c, const RunRecord& r) {
+    ++finished_;
+    if (r.status == "ok") {
+      ++s_.ok;
+    } else {
+      ++s_.failed;
+    }
+    if (!tty_ || r.status != "ok") {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "%.2f s", r.seconds);
+      log_ << (tty_ ? "\r" : "") << "batch: [" << finished_ << "/" << todo_.size() << "] "
+           << (r.status == "ok" ? "ok     " : "FAILED ") << c.run->experiment << "/" << c.run->id
+           << " " << buf;
+      if (r.status != "ok") {
+        const std::string first = r.error.substr(0, r.error.find('\n'));
+        log_ << " (exit " << r.exit_code << "): " << first;
+      }
+      log_ << "\n";
+      log_.flush();
+    }
+    progress_.Update(finished_);
+  }
+
+  const std::vector<const Run*>& todo_;
+  const BatchOptions& o_;
+  BatchSummary& s_;
+  std::ostream& log_;
+  const bool tty_;
+  Progress progress_;
+  std::vector<Child> running_;
+  std::vector<const Run*> busy_;  // left to another batch sharing the folder
+  size_t next_ = 0;
+  int finished_ = 0;
+};
+
+// Forked runs inherit what the batch has loaded: the drawing library (OpenCV's core and
+// imgproc behind it) is loaded here once, instead of by every run that writes a figure
+// (9 ms each, measured on the paper manifest's maps) and by the report's plots at the end.
+void PreloadRenderer(const std::vector<const Run*>& todo, const BatchOptions& o) {
+  if (todo.empty() || !o.entry) return;
+  try {
+    report::LoadRenderer();
+  } catch (const std::exception&) {
+    // Left to the first figure, which reports it.
+  }
+}
+
+// The runs' files reach the disk while the records are summarised beside it (results.csv
+// and the report are each written durably on their own); nothing to sync when nothing ran.
+void SyncAndSummarise(const Manifest& m, const std::vector<const Run*>& selected,
+                      const std::vector<const Run*>& todo, const BatchOptions& o, BatchSummary* s) {
+  std::thread sync;
+  if (!todo.empty()) sync = std::thread(SyncFileSystem, o.out_dir);
+  struct Join {
+    std::thread& t;
+    ~Join() {
+      if (t.joinable()) t.join();
+    }
+  } join{sync};
+  SummariseRecords(m, selected, o, s);
+}
+
 }  // namespace
 
 BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& log) {
@@ -552,159 +769,22 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
       << " job(s)\n";
   log.flush();
 
-  g_stop = 0;
-  struct sigaction sa {
-  }, old_int{}, old_term{};
-  sa.sa_handler = OnStop;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-
-  const bool tty = o.progress && ::isatty(STDERR_FILENO) == 1;
-  Progress progress("batch", static_cast<int64_t>(todo.size()), tty);
-  std::vector<Child> running;
-  std::vector<const Run*> busy;  // left to another batch sharing the folder
-  size_t next = 0;
-  int finished = 0;
-  auto report = [&](const Child& c, const RunRecord& r) {
-    ++finished;
-    if (r.status == "ok") {
-      ++s.ok;
-    } else {
-      ++s.failed;
-    }
-    if (!tty || r.status != "ok") {
-      char buf[64];
-      std::snprintf(buf, sizeof(buf), "%.2f s", r.seconds);
-      log << (tty ? "\r" : "") << "batch: [" << finished << "/" << todo.size() << "] "
-          << (r.status == "ok" ? "ok     " : "FAILED ") << c.run->experiment << "/" << c.run->id
-          << " " << buf;
-      if (r.status != "ok") {
-        const std::string first = r.error.substr(0, r.error.find('\n'));
-        log << " (exit " << r.exit_code << "): " << first;
-      }
-      log << "\n";
-      log.flush();
-    }
-    progress.Update(finished);
-  };
   // The runs share the cores: a run left at its default thread count (0: all cores) gets
   // cores / jobs of them (util::ResolveThreads), unless the user set VERGENCE_THREADS.
   const ThreadBudget budget(o.jobs);
-  // Forked runs inherit what the batch has loaded: the drawing library (OpenCV's core and
-  // imgproc behind it) is loaded here once, instead of by every run that writes a figure
-  // (9 ms each, measured on the paper manifest's maps) and by the report's plots at the end.
-  if (!todo.empty() && o.entry) {
-    try {
-      report::LoadRenderer();
-    } catch (const std::exception&) {
-      // Left to the first figure, which reports it.
-    }
-  }
-  try {
-    while (!g_stop && (next < todo.size() || !running.empty())) {
-      while (!g_stop && next < todo.size() && static_cast<int>(running.size()) < o.jobs) {
-        Child c = Start(*todo[next++], o);
-        if (c.complete) {
-          ++s.skipped;
-          ++finished;
-          log << (tty ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
-              << " was completed by another batch\n";
-          continue;
-        }
-        if (c.pid < 0) {
-          ++s.busy;
-          ++finished;
-          busy.push_back(c.run);
-          log << (tty ? "\r" : "") << "batch: " << c.run->experiment << "/" << c.run->id
-              << " is running in another batch; left to it\n";
-          continue;
-        }
-        running.push_back(c);
-      }
-      bool reaped = false;
-      for (size_t i = 0; i < running.size();) {
-        Child& c = running[i];
-        int status = 0;
-        const pid_t w = ::waitpid(c.pid, &status, WNOHANG);
-        if (w == c.pid) {
-          const RunRecord r = Finish(c, status, o);
-          ::close(c.lock_fd);
-          if (c.pidfd >= 0) ::close(c.pidfd);
-          report(c, r);
-          running.erase(running.begin() + static_cast<long>(i));
-          reaped = true;
-          continue;
-        }
-        if (c.run->timeout > 0 && !c.timed_out &&
-            std::chrono::duration<double>(Clock::now() - c.start).count() > c.run->timeout) {
-          c.timed_out = true;
-          ::kill(c.pid, SIGKILL);
-        }
-        ++i;
-      }
-      if (!reaped && !running.empty()) WaitForChildren(running);
-    }
-  } catch (...) {
-    for (Child& c : running) {
-      ::kill(c.pid, SIGKILL);
-      ::waitpid(c.pid, nullptr, 0);
-      if (c.pidfd >= 0) ::close(c.pidfd);
-    }
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
-    throw;
-  }
-  if (g_stop) {
-    // The runs in flight get the signal too and are recorded "interrupted" (a run that
-    // completed meanwhile keeps its result); the lock is released after the record.
-    s.interrupted = true;
-    const int stopped_by = g_stop;
-    for (Child& c : running) ::kill(c.pid, SIGTERM);
-    for (Child& c : running) {
-      int status = 0;
-      while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      const RunRecord r = Finish(c, status, o, stopped_by);
-      if (r.status != "interrupted") report(c, r);
-      ::close(c.lock_fd);
-      if (c.pidfd >= 0) ::close(c.pidfd);
-    }
-  }
-  // The runs another batch had in flight: wait for it to release them (it holds a run's lock
-  // until its record is written), so that the results here include them. No deadlock: each
-  // batch waits only after releasing every lock of its own.
-  for (const Run* r : busy) {
-    if (g_stop) break;
-    log << (tty ? "\r" : "") << "batch: waiting for another batch to finish " << r->experiment
-        << "/" << r->id << "\n";
-    log.flush();
-    const fs::path lock = fs::path(RunDir(o.out_dir, *r)) / ".lock";
-    const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC);
-    if (fd < 0) continue;
-    while (::flock(fd, LOCK_EX) != 0 && errno == EINTR && !g_stop) {
-    }
-    ::close(fd);
-  }
-  if (g_stop && !s.interrupted) s.interrupted = true;
-  s.stop_signal = s.interrupted ? (g_stop != 0 ? static_cast<int>(g_stop) : SIGTERM) : 0;
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
-  progress.Finish();
-  s.ran = s.ok + s.failed;
+  PreloadRenderer(todo, o);
+  Scheduler scheduler(todo, o, &s, log);
   {
-    // The runs' files reach the disk while the records are summarised beside it (results.csv
-    // and the report are each written durably on their own); nothing to sync when nothing ran.
-    std::thread sync;
-    if (!todo.empty()) sync = std::thread(SyncFileSystem, o.out_dir);
-    struct Join {
-      std::thread& t;
-      ~Join() {
-        if (t.joinable()) t.join();
-      }
-    } join{sync};
-    SummariseRecords(m, selected, o, &s);
+    const StopSignalGuard signals;
+    scheduler.RunAll();
+    scheduler.StopRunning();
+    scheduler.WaitForOtherBatches();
+    if (g_stop && !s.interrupted) s.interrupted = true;
+    s.stop_signal = s.interrupted ? (g_stop != 0 ? static_cast<int>(g_stop) : SIGTERM) : 0;
   }
+  scheduler.FinishProgress();
+  s.ran = s.ok + s.failed;
+  SyncAndSummarise(m, selected, todo, o, &s);
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return s;
 }

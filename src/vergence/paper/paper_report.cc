@@ -639,38 +639,68 @@ Section ManifestSection(const PaperReportOptions& o) {
   return {md.str(), std::move(claims)};
 }
 
-// Issue 14 §3: which robot dynamics (the paper does not give them) make Figure 6 what the
-// paper saw: gain 3 settling without overshoot while gain 4 overshoots by more than 5 % and
-// gyrates. data/experiments/figure6_robot.json sweeps extra delay and the inner servo's
-// response with `vergence batch` into out_dir/figure6_robot.
-Section Figure6RobotSection(const PaperReportOptions& o) {
-  std::ostringstream md;
-  std::vector<Claim> claims;
-  const std::string manifest_path = o.data_dir + "/experiments/figure6_robot.json";
-  const batch::Manifest m = batch::ReadManifest(manifest_path);
-  const batch::BatchOptions bo = ReportBatchOptions(o, "figure6_robot");
-  std::ostringstream log;
-  const batch::BatchSummary bs = batch::RunBatch(m, bo, log);
-  VERGENCE_CHECK(bs.failed == 0 && bs.missing == 0, manifest_path + ": runs failed: " + log.str());
+constexpr double kPaperLatency = 0.063, kDefaultTau = 0.01;
 
-  constexpr double kPaperLatency = 0.063, kDefaultTau = 0.01;
-  // One robot model: the runs of an experiment with the same parameters but the gain.
-  struct Model {
-    std::string family, label;
-    double extra_latency = 0, response_lag = kDefaultTau, integral_gain = 0;
-    double move = 0;
-    struct Outcome {
-      bool seen = false, converged = false;
-      double overshoot = 0;
-      int reversals = 0;
-    } g3, g4;
-    double ExtraLag() const { return extra_latency + response_lag - kDefaultTau; }
-    bool Consistent() const {
-      return g3.seen && g4.seen && g3.converged && g3.overshoot <= 0.02 * move &&
-             g4.overshoot > 0.05 * move && g4.reversals >= 2;
-    }
-  };
-  std::vector<Model> models;
+// One robot model of the Figure 6 sweep: the runs of an experiment with the same parameters but
+// the gain.
+struct Figure6Model {
+  std::string family, label;
+  double extra_latency = 0, response_lag = kDefaultTau, integral_gain = 0;
+  double move = 0;
+  struct Outcome {
+    bool seen = false, converged = false;
+    double overshoot = 0;
+    int reversals = 0;
+  } g3, g4;
+  double ExtraLag() const { return extra_latency + response_lag - kDefaultTau; }
+  bool Consistent() const {
+    return g3.seen && g4.seen && g3.converged && g3.overshoot <= 0.02 * move &&
+           g4.overshoot > 0.05 * move && g4.reversals >= 2;
+  }
+};
+
+// The families of the sweep (the manifest's experiments) with their colours in the figure.
+const std::vector<std::pair<std::string, Rgb>>& Figure6Families() {
+  static const std::vector<std::pair<std::string, Rgb>> families = {
+      {"delay", {31, 119, 180}},
+      {"first-order", {44, 160, 44}},
+      {"second-order", {255, 127, 14}},
+      {"integral", {148, 103, 189}}};
+  return families;
+}
+
+// A model from the parameters of one of its runs (`key`: without the gain): its extra latency,
+// response lag, integral gain, move length and label.
+Figure6Model Figure6ModelOf(const std::string& family, const nlohmann::json& key) {
+  Figure6Model mo;
+  mo.family = family;
+  const double latency = key.value("latency", kPaperLatency);
+  mo.extra_latency = latency - kPaperLatency;
+  std::ostringstream label;
+  label << "delay +" << util::Format("%.0f", 1000 * mo.extra_latency) << " ms";
+  if (key.value("robot-response", std::string("first-order")) == "second-order") {
+    const double f = key.value("robot-bandwidth", 10.0), z = key.value("robot-damping", 1.0);
+    mo.response_lag = 2 * z / (2 * std::numbers::pi * f);
+    label << ", 2nd order " << util::Format("%g", f) << " Hz, damping " << util::Format("%g", z);
+  } else {
+    mo.response_lag = key.value("robot-time-constant", kDefaultTau);
+    label << ", 1st order tau " << util::Format("%.0f", 1000 * mo.response_lag) << " ms";
+  }
+  mo.integral_gain = key.value("robot-integral-gain", 0.0);
+  if (mo.integral_gain > 0) label << ", integral gain " << util::Format("%g", mo.integral_gain);
+  mo.label = label.str();
+  const std::vector<double> st = ParseDoubleList(key.at("start").get<std::string>(), "start", 3);
+  const std::vector<double> gl = ParseDoubleList(key.at("goal").get<std::string>(), "goal", 3);
+  mo.move = std::sqrt((st[0] - gl[0]) * (st[0] - gl[0]) + (st[1] - gl[1]) * (st[1] - gl[1]) +
+                      (st[2] - gl[2]) * (st[2] - gl[2]));
+  return mo;
+}
+
+// The batch's runs grouped into models (in the manifest's order), each with its outcomes at
+// gains 3 and 4 read from the run records in `out_dir`.
+std::vector<Figure6Model> GroupFigure6Runs(const batch::Manifest& m, const std::string& out_dir,
+                                           const std::string& manifest_path) {
+  std::vector<Figure6Model> models;
   std::map<std::string, size_t> by_key;
   for (const batch::Run* run : m.AllRuns()) {
     nlohmann::json key = run->params;
@@ -678,44 +708,23 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
     key.erase("gain");
     const std::string k = run->experiment + " " + key.dump();
     auto [it, added] = by_key.emplace(k, models.size());
-    if (added) {
-      Model mo;
-      mo.family = run->experiment;
-      const double latency = key.value("latency", kPaperLatency);
-      mo.extra_latency = latency - kPaperLatency;
-      std::ostringstream label;
-      label << "delay +" << util::Format("%.0f", 1000 * mo.extra_latency) << " ms";
-      if (key.value("robot-response", std::string("first-order")) == "second-order") {
-        const double f = key.value("robot-bandwidth", 10.0), z = key.value("robot-damping", 1.0);
-        mo.response_lag = 2 * z / (2 * std::numbers::pi * f);
-        label << ", 2nd order " << util::Format("%g", f) << " Hz, damping " << util::Format("%g", z);
-      } else {
-        mo.response_lag = key.value("robot-time-constant", kDefaultTau);
-        label << ", 1st order tau " << util::Format("%.0f", 1000 * mo.response_lag) << " ms";
-      }
-      mo.integral_gain = key.value("robot-integral-gain", 0.0);
-      if (mo.integral_gain > 0) label << ", integral gain " << util::Format("%g", mo.integral_gain);
-      mo.label = label.str();
-      const std::vector<double> st =
-          ParseDoubleList(key.at("start").get<std::string>(), "start", 3);
-      const std::vector<double> gl = ParseDoubleList(key.at("goal").get<std::string>(), "goal", 3);
-      mo.move = std::sqrt((st[0] - gl[0]) * (st[0] - gl[0]) + (st[1] - gl[1]) * (st[1] - gl[1]) +
-                          (st[2] - gl[2]) * (st[2] - gl[2]));
-      models.push_back(mo);
-    }
-    const auto rec = batch::ReadRecord(batch::RunDir(bo.out_dir, *run), *run);
+    if (added) models.push_back(Figure6ModelOf(run->experiment, key));
+    const auto rec = batch::ReadRecord(batch::RunDir(out_dir, *run), *run);
     VERGENCE_CHECK(rec && rec->status == "ok", run->experiment + "/" + run->id + ": no result");
-    Model::Outcome& out = gain == 3 ? models[it->second].g3 : models[it->second].g4;
+    Figure6Model::Outcome& out = gain == 3 ? models[it->second].g3 : models[it->second].g4;
     VERGENCE_CHECK(gain == 3 || gain == 4, manifest_path + ": gains 3 and 4 only");
     out.seen = true;
     out.converged = rec->metrics.at("converged").get<bool>();
     out.overshoot = rec->metrics.at("overshoot_m").get<double>();
     out.reversals = rec->metrics.at("reversals").get<int>();
   }
+  return models;
+}
 
-  // The figure: overshoot at gains 3 and 4 against the extra lag, every model.
+// The figure: overshoot at gains 3 and 4 against the extra lag, every model.
+void DrawFigure6Robot(const std::vector<Figure6Model>& models, const std::string& png_path) {
   double lag_max = 0, over_max = 10;
-  for (const Model& mo : models) {
+  for (const Figure6Model& mo : models) {
     lag_max = std::max(lag_max, 1000 * mo.ExtraLag());
     over_max = std::max(over_max, 100 * mo.g4.overshoot / mo.move);
   }
@@ -727,13 +736,9 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   po.width = 1000;
   po.height = 640;
   Plot plot(-5, lag_max * 1.05 + 5, -1, over_max * 1.1, po);
-  const std::vector<std::pair<std::string, Rgb>> families = {{"delay", {31, 119, 180}},
-                                                             {"first-order", {44, 160, 44}},
-                                                             {"second-order", {255, 127, 14}},
-                                                             {"integral", {148, 103, 189}}};
-  for (const auto& [family, color] : families) {
+  for (const auto& [family, color] : Figure6Families()) {
     MarkerLayer g4, g3;
-    for (const Model& mo : models) {
+    for (const Figure6Model& mo : models) {
       if (mo.family != family) continue;
       g4.points.push_back({1000 * mo.ExtraLag(), 100 * mo.g4.overshoot / mo.move});
       g3.points.push_back({1000 * mo.ExtraLag(), 100 * mo.g3.overshoot / mo.move});
@@ -747,7 +752,7 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
     plot.Add(g3);
   }
   MarkerLayer fits;
-  for (const Model& mo : models) {
+  for (const Figure6Model& mo : models) {
     if (mo.Consistent())
       fits.points.push_back({1000 * mo.ExtraLag(), 100 * mo.g4.overshoot / mo.move});
   }
@@ -765,26 +770,79 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   two.label = "2 % (gain 3 must stay below)";
   plot.Add(five);
   plot.Add(two);
-  WriteFileAtomic(o.out_dir + "/figure6_robot.png", plot.RenderPng());
+  WriteFileAtomic(png_path, plot.RenderPng());
+}
 
-  // The smallest extra lag per family that gives the paper's picture.
-  std::map<std::string, const Model*> best;
+// The parameters a model changes from the stated robot (latency, the response's parameters,
+// the integral gain).
+int ParametersChanged(const Figure6Model& mo) {
+  const int latency = std::abs(mo.extra_latency) > 1e-9 ? 1 : 0;
+  if (mo.family == "second-order") return 2 + latency;
+  if (mo.family == "first-order") return 1 + latency;
+  return latency + (mo.integral_gain > 0 ? 1 : 0);
+}
+
+// The models ranked: those that give the paper's picture, the smallest extra lag per family
+// that does, the stated robot, the simplest consistent explanation and what delay alone does.
+struct Figure6Ranking {
+  std::map<std::string, const Figure6Model*> best;  // per family
   int consistent = 0;
-  for (const Model& mo : models) {
+  const Figure6Model* stated = nullptr;  // the paper's timing and the default robot
+  // The fewest parameters changed from the stated robot, then the smallest extra lag.
+  const Figure6Model* simplest = nullptr;
+  // Delay alone: from how much overshoot beyond 5 % with gain 3 still clean, and whether it
+  // ever gyrates so.
+  const Figure6Model* delay_overshoot = nullptr;
+  int delay_reversals = 0;
+};
+
+Figure6Ranking RankFigure6Models(const std::vector<Figure6Model>& models,
+                                 const std::string& manifest_path) {
+  Figure6Ranking r;
+  for (const Figure6Model& mo : models) {
     if (!mo.Consistent()) continue;
-    ++consistent;
-    const Model*& b = best[mo.family];
+    ++r.consistent;
+    const Figure6Model*& b = r.best[mo.family];
     if (!b || mo.ExtraLag() < b->ExtraLag()) b = &mo;
   }
-  const Model* stated = nullptr;  // the paper's timing and the default robot
-  for (const Model& mo : models) {
-    if (mo.family == "delay" && std::abs(mo.extra_latency) < 1e-9) stated = &mo;
+  for (const Figure6Model& mo : models) {
+    if (mo.family == "delay" && std::abs(mo.extra_latency) < 1e-9) r.stated = &mo;
   }
-  VERGENCE_CHECK(stated != nullptr, manifest_path + ": the delay sweep must include 0.063 s");
+  VERGENCE_CHECK(r.stated != nullptr, manifest_path + ": the delay sweep must include 0.063 s");
+  for (const Figure6Model& mo : models) {
+    if (!mo.Consistent()) continue;
+    const Figure6Model* s = r.simplest;
+    if (!s || ParametersChanged(mo) < ParametersChanged(*s) ||
+        (ParametersChanged(mo) == ParametersChanged(*s) && mo.ExtraLag() < s->ExtraLag())) {
+      r.simplest = &mo;
+    }
+  }
+  for (const Figure6Model& mo : models) {
+    if (mo.family != "delay" || !mo.g3.converged || mo.g3.overshoot > 0.02 * mo.move) continue;
+    r.delay_reversals = std::max(r.delay_reversals, mo.g4.reversals);
+    if (mo.g4.overshoot > 0.05 * mo.move &&
+        (!r.delay_overshoot || mo.extra_latency < r.delay_overshoot->extra_latency)) {
+      r.delay_overshoot = &mo;
+    }
+  }
+  return r;
+}
+
+// One row of the Figure 6 tables: a model's label, extra lag, overshoots and reversals.
+std::string Figure6Row(const Figure6Model& mo) {
+  return "| " + mo.label + " | " + util::Format("%.0f", 1000 * mo.ExtraLag()) + " | " +
+         util::Format("%.1f", 100 * mo.g3.overshoot / mo.move) + " | " +
+         util::Format("%.1f", 100 * mo.g4.overshoot / mo.move) + " | " +
+         std::to_string(mo.g4.reversals) + " |\n";
+}
+
+// The section's text up to its conclusion: the sweep, the figure and the two tables.
+void WriteFigure6Sweep(const std::vector<Figure6Model>& models, const Figure6Ranking& r,
+                       const std::string& manifest_path, std::ostringstream& md) {
   md << "## What Figure 6 needs: the robot's unstated lag\n\n"
      << "At the paper's stated timing the simulated loop overshoots by "
-     << util::Format("%.1f", 100 * stated->g4.overshoot / stated->move) << " % at gain 4 ("
-     << stated->g4.reversals
+     << util::Format("%.1f", 100 * r.stated->g4.overshoot / r.stated->move) << " % at gain 4 ("
+     << r.stated->g4.reversals
      << " reversals), while the paper's robot overshoots and gyrates at 4.0 (Figure 6 above). `"
      << manifest_path << "` sweeps what the paper does not give, with `vergence batch` ("
      << models.size() << " robot models x gains 3 and 4, fast mode, Figure 6's "
@@ -797,76 +855,45 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
         "the move). The extra lag of a model is its extra delay plus the low-frequency lag of "
         "its response (tau, or 2 damping / (2 pi f)) beyond the default 10 ms.\n\n"
      << "![Figure 6 robot sweep](figure6_robot.png)\n\n"
-     << consistent << " of " << models.size()
+     << r.consistent << " of " << models.size()
      << " models give the paper's picture. The smallest extra lag that does it, per kind of "
         "model:\n\n"
         "| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 overshoot (%) | gain 4 "
         "reversals |\n|---|---|---|---|---|\n";
-  for (const auto& [family, color] : families) {
-    const auto it = best.find(family);
-    if (it == best.end()) {
+  for (const auto& [family, color] : Figure6Families()) {
+    const auto it = r.best.find(family);
+    if (it == r.best.end()) {
       md << "| " << family << ": none of the swept models | | | | |\n";
       continue;
     }
-    const Model& b = *it->second;
-    md << "| " << b.label << " | " << util::Format("%.0f", 1000 * b.ExtraLag()) << " | "
-       << util::Format("%.1f", 100 * b.g3.overshoot / b.move) << " | "
-       << util::Format("%.1f", 100 * b.g4.overshoot / b.move) << " | " << b.g4.reversals << " |\n";
+    md << Figure6Row(*it->second);
   }
   md << "\nEvery model that gives it:\n\n| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 "
         "overshoot (%) | gain 4 reversals |\n|---|---|---|---|---|\n";
-  for (const Model& mo : models) {
-    if (!mo.Consistent()) continue;
-    md << "| " << mo.label << " | " << util::Format("%.0f", 1000 * mo.ExtraLag()) << " | "
-       << util::Format("%.1f", 100 * mo.g3.overshoot / mo.move) << " | "
-       << util::Format("%.1f", 100 * mo.g4.overshoot / mo.move) << " | " << mo.g4.reversals << " |\n";
+  for (const Figure6Model& mo : models) {
+    if (mo.Consistent()) md << Figure6Row(mo);
   }
-  // The simplest consistent explanation: the fewest parameters changed from the stated robot
-  // (latency, the response's parameters, the integral gain), then the smallest extra lag.
-  auto changed = [](const Model& mo) {
-    const int latency = std::abs(mo.extra_latency) > 1e-9 ? 1 : 0;
-    if (mo.family == "second-order") return 2 + latency;
-    if (mo.family == "first-order") return 1 + latency;
-    return latency + (mo.integral_gain > 0 ? 1 : 0);
-  };
-  const Model* simplest = nullptr;
-  for (const Model& mo : models) {
-    if (!mo.Consistent()) continue;
-    if (!simplest || changed(mo) < changed(*simplest) ||
-        (changed(mo) == changed(*simplest) && mo.ExtraLag() < simplest->ExtraLag())) {
-      simplest = &mo;
-    }
-  }
-  // Delay alone: from how much overshoot beyond 5 % with gain 3 still clean, and whether it
-  // ever gyrates so.
-  const Model* delay_overshoot = nullptr;
-  int delay_reversals = 0;
-  for (const Model& mo : models) {
-    if (mo.family != "delay" || !mo.g3.converged || mo.g3.overshoot > 0.02 * mo.move) continue;
-    delay_reversals = std::max(delay_reversals, mo.g4.reversals);
-    if (mo.g4.overshoot > 0.05 * mo.move &&
-        (!delay_overshoot || mo.extra_latency < delay_overshoot->extra_latency)) {
-      delay_overshoot = &mo;
-    }
-  }
+}
+
+// The conclusion: what delay alone does, and the simplest consistent explanation.
+void WriteFigure6Conclusion(const Figure6Ranking& r, std::ostringstream& md) {
   md << "\n";
-  if (delay_overshoot) {
+  if (const Figure6Model* d = r.delay_overshoot) {
     md << "Extra delay alone makes gain 4 overshoot by more than 5 % from "
-       << util::Format("%.0f", 1000 * delay_overshoot->extra_latency) << " ms on ("
-       << util::Format("%.1f", 100 * delay_overshoot->g4.overshoot / delay_overshoot->move) << " %, gain 3 "
-       << util::Format("%.1f", 100 * delay_overshoot->g3.overshoot / delay_overshoot->move)
-       << " %), but while gain 3 stays clean the motion comes back at most " << delay_reversals
+       << util::Format("%.0f", 1000 * d->extra_latency) << " ms on ("
+       << util::Format("%.1f", 100 * d->g4.overshoot / d->move) << " %, gain 3 "
+       << util::Format("%.1f", 100 * d->g3.overshoot / d->move)
+       << " %), but while gain 3 stays clean the motion comes back at most " << r.delay_reversals
        << " time(s): an overshoot, not a gyration. ";
   }
-  if (simplest) {
+  if (const Figure6Model* s = r.simplest) {
     md << "The simplest consistent explanation (fewest parameters changed from the stated "
           "robot, then the smallest lag): **"
-       << simplest->label << "**, " << changed(*simplest) << " parameter(s) changed, "
-       << util::Format("%.0f", 1000 * simplest->ExtraLag())
+       << s->label << "**, " << ParametersChanged(*s) << " parameter(s) changed, "
+       << util::Format("%.0f", 1000 * s->ExtraLag())
        << " ms of lag more than the paper states: gain 3 overshoots "
-       << util::Format("%.1f", 100 * simplest->g3.overshoot / simplest->move) << " % and gain 4 "
-       << util::Format("%.1f", 100 * simplest->g4.overshoot / simplest->move) << " % with "
-       << simplest->g4.reversals
+       << util::Format("%.1f", 100 * s->g3.overshoot / s->move) << " % and gain 4 "
+       << util::Format("%.1f", 100 * s->g4.overshoot / s->move) << " % with " << s->g4.reversals
        << " reversals. So the paper's Figure 6 fits an arm whose own response to its set "
           "point is slower and less damped than the 10 ms first-order servo simulated above; "
           "the paper gives neither, so this is a consistent explanation, not a measured "
@@ -874,15 +901,39 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   } else {
     md << "None of the swept models gives the paper's picture.\n\n";
   }
-  claims.push_back(
-      {"(issue 14) Figure 6 explained: a robot lag the paper does not state makes gain 3 settle "
-       "and gain 4 overshoot > 5 % and gyrate",
-       simplest ? "simplest: " + simplest->label + " (" + util::Format("%.0f", 1000 * simplest->ExtraLag()) +
-                      " ms extra lag); " + std::to_string(consistent) + " of " +
-                      std::to_string(models.size()) + " swept robot models agree"
-                : std::string("no swept model does"),
-       simplest != nullptr});
-  return {md.str(), std::move(claims)};
+}
+
+Claim Figure6Claim(const std::vector<Figure6Model>& models, const Figure6Ranking& r) {
+  const Figure6Model* s = r.simplest;
+  return {
+      "(issue 14) Figure 6 explained: a robot lag the paper does not state makes gain 3 settle "
+      "and gain 4 overshoot > 5 % and gyrate",
+      s ? "simplest: " + s->label + " (" + util::Format("%.0f", 1000 * s->ExtraLag()) +
+              " ms extra lag); " + std::to_string(r.consistent) + " of " +
+              std::to_string(models.size()) + " swept robot models agree"
+        : std::string("no swept model does"),
+      s != nullptr};
+}
+
+// Issue 14 §3: which robot dynamics (the paper does not give them) make Figure 6 what the
+// paper saw: gain 3 settling without overshoot while gain 4 overshoots by more than 5 % and
+// gyrates. data/experiments/figure6_robot.json sweeps extra delay and the inner servo's
+// response with `vergence batch` into out_dir/figure6_robot.
+Section Figure6RobotSection(const PaperReportOptions& o) {
+  const std::string manifest_path = o.data_dir + "/experiments/figure6_robot.json";
+  const batch::Manifest m = batch::ReadManifest(manifest_path);
+  const batch::BatchOptions bo = ReportBatchOptions(o, "figure6_robot");
+  std::ostringstream log;
+  const batch::BatchSummary bs = batch::RunBatch(m, bo, log);
+  VERGENCE_CHECK(bs.failed == 0 && bs.missing == 0, manifest_path + ": runs failed: " + log.str());
+
+  const std::vector<Figure6Model> models = GroupFigure6Runs(m, bo.out_dir, manifest_path);
+  DrawFigure6Robot(models, o.out_dir + "/figure6_robot.png");
+  const Figure6Ranking ranking = RankFigure6Models(models, manifest_path);
+  std::ostringstream md;
+  WriteFigure6Sweep(models, ranking, manifest_path, md);
+  WriteFigure6Conclusion(ranking, md);
+  return {md.str(), {Figure6Claim(models, ranking)}};
 }
 
 }  // namespace

@@ -441,12 +441,30 @@ std::string HandEyeSectionMarkdown(const evidence::HandEyeComparison& h) {
   return md;
 }
 
+// The label of a criterion in the planner's tables.
+std::string CriterionLabel(planning::PlanCriterion c) {
+  switch (c) {
+    case planning::PlanCriterion::kDOptimal:
+      return "D-optimal";
+    case planning::PlanCriterion::kAOptimal:
+      return "A-optimal";
+    case planning::PlanCriterion::kMvOptimal:
+      return "MV-optimal";
+    case planning::PlanCriterion::kTaskOptimal:
+      return "task-optimal";
+  }
+  return "";
+}
+
+// The criteria the planner's tables compare (D- and A-optimal).
+constexpr std::array<planning::PlanCriterion, 2> kTableCriteria = {
+    planning::PlanCriterion::kDOptimal, planning::PlanCriterion::kAOptimal};
+
 // The real-recording rank against the same recording simulated without model error
 // (PlanEvidenceOptions::real_simulated_seeds).
 std::string SimulatedRecordingMarkdown(const evidence::PlanEvidence& ev) {
   const evidence::PlanEvidenceOptions& o = ev.options;
   if (o.real_simulated_seeds == 0 || ev.real.empty()) return "";
-  const char* names[2] = {"D-optimal", "A-optimal"};
   std::string md =
       "**The same choice when the model is exact.** The recording simulated " +
       std::to_string(o.real_simulated_seeds) +
@@ -466,19 +484,20 @@ std::string SimulatedRecordingMarkdown(const evidence::PlanEvidence& ev) {
   int in_best = 0, runs = 0, as_bad = 0;
   double closer_min = 1, closer_max = 0;
   for (const evidence::PlanEvidence::RealSize& r : ev.real) {
-    for (int c = 0; c < 2; ++c) {
-      md += "| " + std::to_string(r.k) + " | " + names[c] + " | " + std::to_string(r.sim_seeds) +
-            " | " + util::Format("%.2f", r.sim_planner_median_mm[c]) + ", " +
-            std::to_string(r.sim_planner_failed[c]) + " | " + util::Format("%.2f", r.sim_random_median_mm) +
-            " | " + util::Format("%.0f", 100.0 * r.sim_random_closer[c]) + " % | " +
-            std::to_string(r.sim_in_best[c]) + " of " + std::to_string(r.sim_seeds) + " | " +
-            std::to_string(r.sim_as_bad[c]) + " of " + std::to_string(r.sim_seeds) + " |\n";
-      as_bad += r.sim_as_bad[c];
-      in_best += r.sim_in_best[c];
+    for (const evidence::PlanEvidence::RealPlanner& p : r.planners) {
+      md += "| " + std::to_string(r.k) + " | " + CriterionLabel(p.criterion) + " | " +
+            std::to_string(r.sim_seeds) + " | " + util::Format("%.2f", p.sim_planner_median_mm) +
+            ", " + std::to_string(p.sim_planner_failed) + " | " +
+            util::Format("%.2f", r.sim_random_median_mm) + " | " +
+            util::Format("%.0f", 100.0 * p.sim_random_closer) + " % | " +
+            std::to_string(p.sim_in_best) + " of " + std::to_string(r.sim_seeds) + " | " +
+            std::to_string(p.sim_as_bad) + " of " + std::to_string(r.sim_seeds) + " |\n";
+      as_bad += p.sim_as_bad;
+      in_best += p.sim_in_best;
       runs += r.sim_seeds;
       if (r.sim_seeds > 0) {
-        closer_min = std::min(closer_min, r.sim_random_closer[c]);
-        closer_max = std::max(closer_max, r.sim_random_closer[c]);
+        closer_min = std::min(closer_min, p.sim_random_closer);
+        closer_max = std::max(closer_max, p.sim_random_closer);
       }
     }
   }
@@ -504,14 +523,9 @@ std::string SimulatedRecordingMarkdown(const evidence::PlanEvidence& ev) {
   return md;
 }
 
-// The planner's evidence (evidence::MeasurePlanEvidence): planned against uniform poses,
-// the poses that reach the σ of many random ones, a plan for a target σ, and the real
-// recording's subsets.
-}  // namespace
-
-std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
-  const evidence::PlanEvidenceOptions& o = ev.options;
-  const std::string seeds = std::to_string(o.seeds) + " seeds";
+// The planner's section up to its first table: what it does, the simulated logs, how to rerun
+// it, and the figure.
+std::string PlannerIntroMarkdown(const evidence::PlanEvidenceOptions& o) {
   std::string md = "\n## Which motions to record: `vergence plan-calibration`\n\n";
   md +=
       "The planner (docs/method.md, \"Planning a calibration\"; library "
@@ -541,27 +555,38 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
       "numbers), numbered in path order, with the camera frusta in "
       "a top and a side view, and the predicted σ of every parameter beside the mean σ of 20 "
       "random 12-subsets of the candidates.\n\n";
-  const char* const names[2] = {"D-optimal", "A-optimal"};
-  md += "### " + std::to_string(o.poses) + " planned poses against " + std::to_string(o.poses) +
-        " uniform in the same box (" + seeds + ")\n\n";
+  return md;
+}
+
+// Planned against uniform poses: the table and its reading.
+std::string PlannedAgainstUniformMarkdown(const evidence::PlanEvidence& ev) {
+  const evidence::PlanEvidenceOptions& o = ev.options;
+  const std::string seeds = std::to_string(o.seeds) + " seeds";
+  const evidence::CriterionEvidence& d = ev.Of(planning::PlanCriterion::kDOptimal);
+  const evidence::CriterionEvidence& a = ev.Of(planning::PlanCriterion::kAOptimal);
+  std::string md = "### " + std::to_string(o.poses) + " planned poses against " +
+                   std::to_string(o.poses) + " uniform in the same box (" + seeds + ")\n\n";
   md +=
       "| poses | centre error mean / max (mm) | predicted RMS centre error (mm) | failed "
       "calibrations | mean error, uniform / planned |\n|---|---|---|---|---|\n";
-  for (int c = 0; c < 2; ++c) {
-    md += "| planned, " + std::string(names[c]) + " (one plan, path " +
-          util::Format("%.2f", ev.planned_path_m[c]) + " m) | " + util::Format("%.3f", ev.planned_mean_mm[c]) + " / " +
-          util::Format("%.3f", ev.planned_max_mm[c]) + " | " + util::Format("%.3f", ev.planned_predicted_mm[c]) + " | " +
-          std::to_string(ev.planned_failed[c]) + " | " +
-          util::Format("%.2f", ev.uniform_mean_mm / ev.planned_mean_mm[c]) + "× |\n";
+  for (const planning::PlanCriterion c : kTableCriteria) {
+    const evidence::CriterionEvidence& ce = ev.Of(c);
+    md += "| planned, " + CriterionLabel(c) + " (one plan, path " +
+          util::Format("%.2f", ce.planned_path_m) + " m) | " +
+          util::Format("%.3f", ce.planned_mean_mm) + " / " +
+          util::Format("%.3f", ce.planned_max_mm) + " | " +
+          util::Format("%.3f", ce.planned_predicted_mm) + " | " +
+          std::to_string(ce.planned_failed) + " | " +
+          util::Format("%.2f", ev.uniform_mean_mm / ce.planned_mean_mm) + "× |\n";
   }
   md += "| uniform (new poses every seed) | " + util::Format("%.3f", ev.uniform_mean_mm) + " / " +
         util::Format("%.3f", ev.uniform_max_mm) + " | " + util::Format("%.3f", ev.uniform_predicted_mm) + " | " +
         std::to_string(ev.uniform_failed) + " | 1 |\n\n";
   std::string verdict;
-  for (int c = 0; c < 2; ++c) {
-    const double r = ev.uniform_mean_mm / ev.planned_mean_mm[c];
-    verdict += std::string(c ? ", " : "") + (r >= 2 ? "met" : "not met") + " by the " + names[c] +
-               " plan (" + util::Format("%.2f", r) + "×)";
+  for (const planning::PlanCriterion c : kTableCriteria) {
+    const double r = ev.uniform_mean_mm / ev.Of(c).planned_mean_mm;
+    verdict += std::string(verdict.empty() ? "" : ", ") + (r >= 2 ? "met" : "not met") +
+               " by the " + CriterionLabel(c) + " plan (" + util::Format("%.2f", r) + "×)";
   }
   md += "The issue asks for a mean camera-centre error at least 2× lower than uniform poses: " +
         verdict + " (one plan of each, one set of candidates, " + seeds +
@@ -570,52 +595,70 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
         "covariance at the nominal rig, with the information scaled by the " +
         util::Format("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
         " % of observations expected lost; against the simulated mean error it is off by " +
-        util::Format("%.1f", 100 * std::abs(ev.planned_predicted_mm[0] / ev.planned_mean_mm[0] - 1)) +
+        util::Format("%.1f", 100 * std::abs(d.planned_predicted_mm / d.planned_mean_mm - 1)) +
         " % (D), " +
-        util::Format("%.1f", 100 * std::abs(ev.planned_predicted_mm[1] / ev.planned_mean_mm[1] - 1)) +
+        util::Format("%.1f", 100 * std::abs(a.planned_predicted_mm / a.planned_mean_mm - 1)) +
         " % (A) and " +
         util::Format("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
         " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
         "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
         "the box (the figure), " +
-        std::to_string(ev.planned_coincident[0]) + " of its " + std::to_string(o.poses) +
-        " poses within 1 mm of another (A-optimal: " + std::to_string(ev.planned_coincident[1]) +
+        std::to_string(d.planned_coincident) + " of its " + std::to_string(o.poses) +
+        " poses within 1 mm of another (A-optimal: " + std::to_string(a.planned_coincident) +
         "); a robot revisiting a pose repeats its own positioning error, which the simulation "
         "(independent pixel noise) does not have.\n\n";
-  md += "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
+  return md;
+}
+
+// "N (σ mm, met; C of them within 1 mm of another; unrefined M)" for a criterion's reach.
+std::string ReachText(const evidence::CriterionEvidence& ce) {
+  const auto count = [](int n) { return n > 0 ? std::to_string(n) : "not within 100"; };
+  if (ce.reach_poses == 0) return count(0) + " (unrefined " + count(ce.reach_poses_unrefined) + ")";
+  return std::to_string(ce.reach_poses) + " (" + util::Format("%.3f", ce.reach_max_std_mm) +
+         " mm, " + (ce.reach_poses <= 30 ? "met" : "not met") + "; " +
+         std::to_string(ce.reach_coincident) + " of them within 1 mm of another; unrefined " +
+         count(ce.reach_poses_unrefined) + ")";
+}
+
+// Reaching the σ of many random poses, per criterion (D, A; MV).
+std::string ReachMarkdown(const evidence::PlanEvidence& ev) {
+  const evidence::PlanEvidenceOptions& o = ev.options;
+  const std::string seeds = std::to_string(o.seeds) + " seeds";
+  std::string md =
+      "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
   md += "The predicted largest σ of a camera-centre coordinate with " +
         std::to_string(o.reference_random) + " random poses in the box is " +
         util::Format("%.3f", ev.reference_max_std_mm) + " mm (mean over " + seeds +
         "). Planned poses that reach it (the issue asks for at most 30):";
-  // "N (σ mm, met; C of them within 1 mm of another; unrefined M)".
-  const auto reach = [](int poses, double std_mm, int coincident, int unrefined) {
-    const auto count = [](int n) { return n > 0 ? std::to_string(n) : "not within 100"; };
-    if (poses == 0) return count(0) + " (unrefined " + count(unrefined) + ")";
-    return std::to_string(poses) + " (" + util::Format("%.3f", std_mm) + " mm, " +
-           (poses <= 30 ? "met" : "not met") + "; " + std::to_string(coincident) +
-           " of them within 1 mm of another; unrefined " + count(unrefined) + ")";
-  };
-  for (int c = 0; c < 2; ++c) {
-    md += std::string(c ? ";" : "") + " " + names[c] + " " +
-          reach(ev.reach_poses[c], ev.reach_max_std_mm[c], ev.reach_coincident[c],
-                ev.reach_poses_unrefined[c]);
+  for (const planning::PlanCriterion c : kTableCriteria) {
+    md += std::string(c == kTableCriteria.front() ? "" : ";") + " " + CriterionLabel(c) + " " +
+          ReachText(ev.Of(c));
   }
   md +=
       "; MV-optimal (`--criterion mv-optimal`: the largest centre variance itself, through "
       "the power mean of the centre variances) " +
-      reach(ev.reach_poses_mv, ev.reach_max_std_mm_mv, ev.reach_coincident_mv,
-            ev.reach_poses_mv_unrefined);
+      ReachText(ev.Of(planning::PlanCriterion::kMvOptimal));
   md +=
       ". Each planned pose is refined within the box after the exchange (docs/method.md, "
       "\"Refinement\"; unrefined: `--no-refine`, the candidates as chosen), and with a target "
       "the fewest poses are searched on the refined plans. Only MV-optimal pursues the "
       "largest σ itself; D and A reach it as a side effect of their own criteria";
   md += ". At N = " + std::to_string(o.poses) + " the largest predicted centre σ is " +
-        util::Format("%.3f", ev.planned_max_std_mm[0]) + " mm (D), " + util::Format("%.3f", ev.planned_max_std_mm[1]) +
-        " mm (A) and " + util::Format("%.3f", ev.planned_max_std_mm_mv) +
+        util::Format("%.3f", ev.Of(planning::PlanCriterion::kDOptimal).planned_max_std_mm) +
+        " mm (D), " +
+        util::Format("%.3f", ev.Of(planning::PlanCriterion::kAOptimal).planned_max_std_mm) +
+        " mm (A) and " +
+        util::Format("%.3f", ev.Of(planning::PlanCriterion::kMvOptimal).planned_max_std_mm) +
         " mm (MV). Both sides are predictions of the same model (checked against simulate + "
         "calibrate by the test `PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
-  md += "### A plan for a target σ\n\n";
+  return md;
+}
+
+// A plan for a target σ, per criterion, simulated over the seeds.
+std::string TargetMarkdown(const evidence::PlanEvidence& ev) {
+  const evidence::PlanEvidenceOptions& o = ev.options;
+  const std::string seeds = std::to_string(o.seeds) + " seeds";
+  std::string md = "### A plan for a target σ\n\n";
   md += "`--target-std " + util::Format("%.2f", 1e3 * o.target_std_m) + "mm --glitch-rate " +
         util::Format("%.2f", o.outlier_fraction + o.drop_fraction) +
         "` (the predicted σ inflated to the 90 % quantile of calibrate's noise estimate), then "
@@ -627,78 +670,106 @@ std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
       "| criterion | poses | predicted largest σ (mm) | inflation | seeds within the target | "
       "failed | median of calibrate's largest σ (mm) | RMS true centre error (mm) |\n"
       "|---|---|---|---|---|---|---|---|\n";
-  for (int c = 0; c < 2; ++c) {
-    const int ran = o.seeds - ev.target_failed[c];
-    md += "| " + std::string(names[c]) + " | " + std::to_string(ev.target_poses[c]) + " | " +
-          util::Format("%.3f", ev.target_predicted_mm[c]) + " | " + util::Format("%.3f", ev.target_inflation[c]) + " | " +
-          std::to_string(ev.target_met[c]) + " of " + std::to_string(ran) + " (" +
-          (ev.target_met[c] >= 0.9 * o.seeds ? "met" : "not met") + ") | " +
-          std::to_string(ev.target_failed[c]) + " | " + util::Format("%.3f", ev.target_reported_median_mm[c]) +
-          " | " + util::Format("%.3f", ev.target_error_rms_mm[c]) + " |\n";
+  for (const planning::PlanCriterion c : kTableCriteria) {
+    const evidence::CriterionEvidence& ce = ev.Of(c);
+    const int ran = o.seeds - ce.target_failed;
+    md += "| " + CriterionLabel(c) + " | " + std::to_string(ce.target_poses) + " | " +
+          util::Format("%.3f", ce.target_predicted_mm) + " | " +
+          util::Format("%.3f", ce.target_inflation) + " | " + std::to_string(ce.target_met) +
+          " of " + std::to_string(ran) + " (" +
+          (ce.target_met >= 0.9 * o.seeds ? "met" : "not met") + ") | " +
+          std::to_string(ce.target_failed) + " | " +
+          util::Format("%.3f", ce.target_reported_median_mm) + " | " +
+          util::Format("%.3f", ce.target_error_rms_mm) + " |\n";
   }
   md += "\n";
-  if (!ev.real.empty()) {
-    md += "### The real recording: choosing k of the 20 recorded poses\n\n";
-    md +=
-        "Reference: the joint calibration of all 20 poses. The planner (both criteria, candidates "
-        "= the recorded poses, a pose counting for the cameras that saw it, at the joint solution "
-        "with its σ̂ = " +
-        util::Format("%.3f", ev.real_joint_sigma_px) +
-        " px) against random k-subsets in which every camera sees at least 6 poses "
-        "(calibrate's minimum; other draws are refused before calibrating and counted). Each "
-        "subset is calibrated as the joint (intrinsics-only start, Cauchy 1 px); distance = mean "
-        "over the three cameras of |c_subset − c_all|. Rank: random subsets closer to the "
-        "all-poses solution than the planner's (the issue asks for the planner in their best "
-        "10 %).\n\n";
-    md +=
-        "| k | criterion | planned poses (rows) | planner (mm) | random: calibrated / failed / "
-        "refused draws | random median / 10 % / best (mm) | random closer than the planner | "
-        "predicted RMS centre σ, planner / random median (mm) | random with a smaller predicted "
-        "σ |\n|---|---|---|---|---|---|---|---|---|\n";
-    for (const evidence::PlanEvidence::RealSize& r : ev.real) {
-      for (int c = 0; c < 2; ++c) {
-        std::string rows;
-        for (int k : r.planned_rows[c]) rows += (rows.empty() ? "" : " ") + std::to_string(k);
-        md +=
-            "| " + std::to_string(r.k) + " | " + names[c] + " | " + rows + " | " +
-            (std::isfinite(r.planner_mm[c]) ? util::Format("%.2f", r.planner_mm[c]) : std::string("failed")) +
+  return md;
+}
+
+// The real recording: the planner's k of the recorded poses against random k-subsets, the
+// table.
+std::string RealRecordingTableMarkdown(const evidence::PlanEvidence& ev) {
+  std::string md = "### The real recording: choosing k of the 20 recorded poses\n\n";
+  md +=
+      "Reference: the joint calibration of all 20 poses. The planner (both criteria, candidates "
+      "= the recorded poses, a pose counting for the cameras that saw it, at the joint solution "
+      "with its σ̂ = " +
+      util::Format("%.3f", ev.real_joint_sigma_px) +
+      " px) against random k-subsets in which every camera sees at least 6 poses "
+      "(calibrate's minimum; other draws are refused before calibrating and counted). Each "
+      "subset is calibrated as the joint (intrinsics-only start, Cauchy 1 px); distance = mean "
+      "over the three cameras of |c_subset − c_all|. Rank: random subsets closer to the "
+      "all-poses solution than the planner's (the issue asks for the planner in their best "
+      "10 %).\n\n";
+  md +=
+      "| k | criterion | planned poses (rows) | planner (mm) | random: calibrated / failed / "
+      "refused draws | random median / 10 % / best (mm) | random closer than the planner | "
+      "predicted RMS centre σ, planner / random median (mm) | random with a smaller predicted "
+      "σ |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const evidence::PlanEvidence::RealSize& r : ev.real) {
+    for (const evidence::PlanEvidence::RealPlanner& p : r.planners) {
+      std::string rows;
+      for (int k : p.planned_rows) rows += (rows.empty() ? "" : " ") + std::to_string(k);
+      md += "| " + std::to_string(r.k) + " | " + CriterionLabel(p.criterion) + " | " + rows +
+            " | " +
+            (std::isfinite(p.planner_mm) ? util::Format("%.2f", p.planner_mm)
+                                         : std::string("failed")) +
             " | " + std::to_string(r.random) + " / " + std::to_string(r.random_failed) + " / " +
-            std::to_string(r.infeasible_draws) + " | " + util::Format("%.2f", r.random_median_mm) + " / " +
-            util::Format("%.2f", r.random_p10_mm) + " / " + util::Format("%.2f", r.random_best_mm) + " | " +
-            std::to_string(r.random_better[c]) + " of " + std::to_string(r.random) + " (" +
-            util::Format("%.0f", 100.0 * r.random_better[c] / std::max(1, r.random)) + " %) | " +
-            util::Format("%.2f", r.planner_predicted_mm[c]) + " / " + util::Format("%.2f", r.random_predicted_median_mm) +
-            " | " + std::to_string(r.random_predicted_better[c]) + " of " +
-            std::to_string(r.random) + " |\n";
-      }
+            std::to_string(r.infeasible_draws) + " | " + util::Format("%.2f", r.random_median_mm) +
+            " / " + util::Format("%.2f", r.random_p10_mm) + " / " +
+            util::Format("%.2f", r.random_best_mm) + " | " + std::to_string(p.random_better) +
+            " of " + std::to_string(r.random) + " (" +
+            util::Format("%.0f", 100.0 * p.random_better / std::max(1, r.random)) + " %) | " +
+            util::Format("%.2f", p.planner_predicted_mm) + " / " +
+            util::Format("%.2f", r.random_predicted_median_mm) + " | " +
+            std::to_string(p.random_predicted_better) + " of " + std::to_string(r.random) + " |\n";
     }
-    int in_best = 0, rows = 0, wins_objective = 0;
-    double sigma_ratio = 0;  // the largest random-median / planner predicted σ
-    for (const evidence::PlanEvidence::RealSize& r : ev.real) {
-      for (int c = 0; c < 2; ++c) {
-        ++rows;
-        in_best += r.random_better[c] <= 0.1 * r.random;
-        wins_objective += r.random_predicted_better[c] <= 0.1 * r.random;
-        sigma_ratio =
-            std::max(sigma_ratio, r.random_predicted_median_mm / r.planner_predicted_mm[c]);
-      }
+  }
+  return md;
+}
+
+// The real recording's table read: the planner's rank on its objective and on the distance.
+std::string RealRecordingReadingMarkdown(const evidence::PlanEvidence& ev) {
+  int in_best = 0, rows = 0, wins_objective = 0;
+  double sigma_ratio = 0;  // the largest random-median / planner predicted σ
+  for (const evidence::PlanEvidence::RealSize& r : ev.real) {
+    for (const evidence::PlanEvidence::RealPlanner& p : r.planners) {
+      ++rows;
+      in_best += p.random_better <= 0.1 * r.random;
+      wins_objective += p.random_predicted_better <= 0.1 * r.random;
+      sigma_ratio = std::max(sigma_ratio, r.random_predicted_median_mm / p.planner_predicted_mm);
     }
-    md +=
-        "\nReading: on its own objective, the predicted σ, the planner is in the best 10 % of "
-        "the random subsets in " +
-        std::to_string(wins_objective) + " of " + std::to_string(rows) +
-        " rows; by the distance from the all-poses solution in " + std::to_string(in_best) +
-        " of " + std::to_string(rows) +
-        " (the issue's ask: " + (in_best == rows ? "met" : "not met") +
-        "). The distances are of the size of the predicted σ, so one subset's distance is one "
-        "draw of its error: a subset with a larger σ is often closer by chance, and the rank "
-        "of a single plan among 200 draws says little unless the σ differ by much more than "
-        "here (at most " +
-        util::Format("%.2f", sigma_ratio) +
-        "× between the planner and the median subset). The subsets are also "
-        "part of the reference (the all-poses solution contains their poses), and model error "
-        "the planner cannot see (the recording's bootstrap spread / σ, above) adds to the "
-        "distance.\n\n";
+  }
+  return "\nReading: on its own objective, the predicted σ, the planner is in the best 10 % of "
+         "the random subsets in " +
+         std::to_string(wins_objective) + " of " + std::to_string(rows) +
+         " rows; by the distance from the all-poses solution in " + std::to_string(in_best) +
+         " of " + std::to_string(rows) +
+         " (the issue's ask: " + (in_best == rows ? "met" : "not met") +
+         "). The distances are of the size of the predicted σ, so one subset's distance is one "
+         "draw of its error: a subset with a larger σ is often closer by chance, and the rank "
+         "of a single plan among 200 draws says little unless the σ differ by much more than "
+         "here (at most " +
+         util::Format("%.2f", sigma_ratio) +
+         "× between the planner and the median subset). The subsets are also "
+         "part of the reference (the all-poses solution contains their poses), and model error "
+         "the planner cannot see (the recording's bootstrap spread / σ, above) adds to the "
+         "distance.\n\n";
+}
+
+}  // namespace
+
+// The planner's evidence (evidence::MeasurePlanEvidence): planned against uniform poses,
+// the poses that reach the σ of many random ones, a plan for a target σ, and the real
+// recording's subsets.
+std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
+  std::string md = PlannerIntroMarkdown(ev.options);
+  md += PlannedAgainstUniformMarkdown(ev);
+  md += ReachMarkdown(ev);
+  md += TargetMarkdown(ev);
+  if (!ev.real.empty()) {
+    md += RealRecordingTableMarkdown(ev);
+    md += RealRecordingReadingMarkdown(ev);
     md += SimulatedRecordingMarkdown(ev);
   }
   return md;

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <utility>
 
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/problem.h"
@@ -103,7 +104,7 @@ SimulatedSeed MeasureSimulatedSeed(const PlanEvidenceOptions& eo, const io::Moti
     return out;
   }
   for (int c = 0; c < 2; ++c) {
-    out.planner[c] = SubsetDistance(sim, rs.planned_rows[c], intrinsics, reference.rig);
+    out.planner[c] = SubsetDistance(sim, rs.planners[c].planned_rows, intrinsics, reference.rig);
   }
   std::mt19937_64 rng(seed);
   int refused = 0;
@@ -139,29 +140,32 @@ void MeasureSimulatedRecording(const PlanEvidenceOptions& eo, const io::MotionLo
   std::vector<double> random;
   std::array<double, 2> real_closer;  // on the recording (a failed planner ranks last)
   for (int c = 0; c < 2; ++c) {
-    real_closer[c] = !std::isfinite(rs->planner_mm[c]) ? 1.0
-                     : rs->random > 0 ? static_cast<double>(rs->random_better[c]) / rs->random
+    const PlanEvidence::RealPlanner& pl = rs->planners[c];
+    real_closer[c] = !std::isfinite(pl.planner_mm) ? 1.0
+                     : rs->random > 0 ? static_cast<double>(pl.random_better) / rs->random
                                       : static_cast<double>(NAN);
   }
-  rs->sim_random_closer = {0, 0};
+  for (PlanEvidence::RealPlanner& pl : rs->planners) pl.sim_random_closer = 0;
   for (const SimulatedSeed& s : seeds) {
     if (s.random.empty()) continue;
     ++rs->sim_seeds;
     for (int c = 0; c < 2; ++c) {
-      rs->sim_in_best[c] += s.closer[c] <= 0.1;
-      rs->sim_as_bad[c] += s.closer[c] >= real_closer[c];
-      rs->sim_random_closer[c] += s.closer[c];
+      PlanEvidence::RealPlanner& pl = rs->planners[c];
+      pl.sim_in_best += s.closer[c] <= 0.1;
+      pl.sim_as_bad += s.closer[c] >= real_closer[c];
+      pl.sim_random_closer += s.closer[c];
       if (std::isfinite(s.planner[c])) {
         planner[c].push_back(s.planner[c]);
       } else {
-        ++rs->sim_planner_failed[c];
+        ++pl.sim_planner_failed;
       }
     }
     random.insert(random.end(), s.random.begin(), s.random.end());
   }
   for (int c = 0; c < 2; ++c) {
-    rs->sim_random_closer[c] = rs->sim_seeds ? rs->sim_random_closer[c] / rs->sim_seeds : NAN;
-    rs->sim_planner_median_mm[c] = util::Median(planner[c]);
+    PlanEvidence::RealPlanner& pl = rs->planners[c];
+    pl.sim_random_closer = rs->sim_seeds ? pl.sim_random_closer / rs->sim_seeds : NAN;
+    pl.sim_planner_median_mm = util::Median(planner[c]);
   }
   rs->sim_random_median_mm = util::Median(random);
 }
@@ -195,11 +199,13 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
     rs.k = k;
     po.poses = k;
     for (int c = 0; c < 2; ++c) {
-      po.criterion = static_cast<PlanCriterion>(c);
-      rs.planned_rows[c] = PlanCalibration(joint.rig, candidates, po).chosen;
-      std::sort(rs.planned_rows[c].begin(), rs.planned_rows[c].end());
-      rs.planner_mm[c] = SubsetDistance(log, rs.planned_rows[c], intr, joint.rig);  // NaN: failed
-      rs.planner_predicted_mm[c] = predicted(rs.planned_rows[c]);
+      PlanEvidence::RealPlanner pl;
+      pl.criterion = po.criterion = kEvidenceCriteria[c];
+      pl.planned_rows = PlanCalibration(joint.rig, candidates, po).chosen;
+      std::sort(pl.planned_rows.begin(), pl.planned_rows.end());
+      pl.planner_mm = SubsetDistance(log, pl.planned_rows, intr, joint.rig);  // NaN: failed
+      pl.planner_predicted_mm = predicted(pl.planned_rows);
+      rs.planners.push_back(std::move(pl));
     }
     std::mt19937_64 rng(eo.first_seed + static_cast<uint64_t>(k));
     std::vector<double> dist, pred;
@@ -217,9 +223,9 @@ void MeasureReal(const PlanEvidenceOptions& eo, PlanEvidence* ev) {
       dist.push_back(d);
       const double p = predicted(rows);
       pred.push_back(p);
-      for (int c = 0; c < 2; ++c) {
-        rs.random_better[c] += !(d >= rs.planner_mm[c]);
-        rs.random_predicted_better[c] += p < rs.planner_predicted_mm[c];
+      for (PlanEvidence::RealPlanner& pl : rs.planners) {
+        pl.random_better += !(d >= pl.planner_mm);
+        pl.random_predicted_better += p < pl.planner_predicted_mm;
       }
     }
     rs.random_median_mm = util::Median(dist);
@@ -268,6 +274,18 @@ SimulateOptions EvidenceSimulation(double noise_px, double outlier_fraction, dou
   return so;
 }
 
+const CriterionEvidence& PlanEvidence::Of(PlanCriterion criterion) const {
+  for (const CriterionEvidence& ce : criteria) {
+    if (ce.criterion == criterion) return ce;
+  }
+  VERGENCE_CHECK(false, "plan evidence: no evidence for " + planning::ToString(criterion));
+  return criteria.front();
+}
+
+CriterionEvidence& PlanEvidence::Of(PlanCriterion criterion) {
+  return const_cast<CriterionEvidence&>(std::as_const(*this).Of(criterion));
+}
+
 void PlanEvidenceOptions::Check() const {
   Require(seeds >= 1, "plan evidence: seeds must be >= 1");
   Require(poses >= 6, "plan evidence: poses must be >= 6");
@@ -305,6 +323,7 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   const auto t0 = std::chrono::steady_clock::now();
   PlanEvidence ev;
   ev.options = eo;
+  for (const PlanCriterion c : kEvidenceCriteria) ev.criteria.push_back({.criterion = c});
   const int cams = static_cast<int>(truth.cameras.size());
   const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
   CandidateOptions co;
@@ -358,11 +377,12 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
   }
   ev.reference_max_std_mm = util::Mean(reference);
   for (int c = 0; c < 2; ++c) {
-    po.criterion = static_cast<PlanCriterion>(c);
+    CriterionEvidence& ce = ev.criteria[c];
+    po.criterion = ce.criterion;
     // N planned poses, simulated over the seeds.
     const CalibrationPlan plan = PlanCalibration(nominal, candidates, po);
-    ev.planned_predicted_mm[c] = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
-    ev.planned_path_m[c] = plan.path_length_m;
+    ce.planned_predicted_mm = std::sqrt(plan.prediction.centre_trace_mm2 / cams);
+    ce.planned_path_m = plan.path_length_m;
     const io::MotionLog plan_log = PlanMotionLog(plan.poses, false);
     std::vector<double> planned_err;
     for (int s = 0; s < eo.seeds; ++s) {
@@ -372,31 +392,31 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
         AppendCentreErrors(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig, truth,
                            &planned_err);
       } catch (const InputError&) {
-        ++ev.planned_failed[c];
+        ++ce.planned_failed;
       }
     }
-    ev.planned_mean_mm[c] = util::Mean(planned_err);
-    ev.planned_max_mm[c] = util::Max(planned_err);
+    ce.planned_mean_mm = util::Mean(planned_err);
+    ce.planned_max_mm = util::Max(planned_err);
     // The planned poses that reach the σ of many random ones.
     PlanOptions reach = po;
     reach.poses = 100;
     reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
     reach.target_quantile = 0;  // predicted against predicted
     const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
-    ev.reach_poses[c] = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
-    ev.reach_max_std_mm[c] = 1e3 * reached.prediction.max_centre_std_m;
-    ev.planned_max_std_mm[c] = 1e3 * plan.prediction.max_centre_std_m;
-    ev.planned_coincident[c] = plan.coincident_poses;
-    ev.reach_coincident[c] = reached.coincident_poses;
-    ev.reach_poses_unrefined[c] = reached_unrefined(reach);
+    ce.reach_poses = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+    ce.reach_max_std_mm = 1e3 * reached.prediction.max_centre_std_m;
+    ce.planned_max_std_mm = 1e3 * plan.prediction.max_centre_std_m;
+    ce.planned_coincident = plan.coincident_poses;
+    ce.reach_coincident = reached.coincident_poses;
+    ce.reach_poses_unrefined = reached_unrefined(reach);
     // A plan for the target σ.
     PlanOptions target = po;
     target.poses = 100;
     target.target_std_m = eo.target_std_m;
     const CalibrationPlan tplan = PlanCalibration(nominal, candidates, target);
-    ev.target_poses[c] = static_cast<int>(tplan.poses.size());
-    ev.target_predicted_mm[c] = 1e3 * tplan.prediction.max_centre_std_m;
-    ev.target_inflation[c] = tplan.target_inflation;
+    ce.target_poses = static_cast<int>(tplan.poses.size());
+    ce.target_predicted_mm = 1e3 * tplan.prediction.max_centre_std_m;
+    ce.target_inflation = tplan.target_inflation;
     const io::MotionLog tlog = PlanMotionLog(tplan.poses, false);
     std::vector<double> reported, err2;
     for (int s = 0; s < eo.seeds; ++s) {
@@ -411,13 +431,13 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
           for (int a = 0; a < 3; ++a) err2.push_back(e[a] * e[a]);
         }
         reported.push_back(worst);
-        ev.target_met[c] += worst <= 1e3 * eo.target_std_m;
+        ce.target_met += worst <= 1e3 * eo.target_std_m;
       } catch (const InputError&) {
-        ++ev.target_failed[c];
+        ++ce.target_failed;
       }
     }
-    ev.target_reported_median_mm[c] = util::Median(reported);
-    ev.target_error_rms_mm[c] = std::sqrt(util::Mean(err2));
+    ce.target_reported_median_mm = util::Median(reported);
+    ce.target_error_rms_mm = std::sqrt(util::Mean(err2));
   }
   {
     // MV-optimal (the largest centre variance, the measure itself) for the same reach.
@@ -427,13 +447,14 @@ PlanEvidence MeasurePlanEvidence(const geometry::Rig& truth, const PlanEvidenceO
     reach.target_std_m = 1e-3 * ev.reference_max_std_mm;
     reach.target_quantile = 0;
     const CalibrationPlan reached = PlanCalibration(nominal, candidates, reach);
-    ev.reach_poses_mv = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
-    ev.reach_max_std_mm_mv = 1e3 * reached.prediction.max_centre_std_m;
-    ev.reach_coincident_mv = reached.coincident_poses;
-    ev.reach_poses_mv_unrefined = reached_unrefined(reach);
+    CriterionEvidence& mv = ev.Of(PlanCriterion::kMvOptimal);
+    mv.reach_poses = reached.target_met ? static_cast<int>(reached.poses.size()) : 0;
+    mv.reach_max_std_mm = 1e3 * reached.prediction.max_centre_std_m;
+    mv.reach_coincident = reached.coincident_poses;
+    mv.reach_poses_unrefined = reached_unrefined(reach);
     reach.poses = eo.poses;
     reach.target_std_m = 0;
-    ev.planned_max_std_mm_mv =
+    mv.planned_max_std_mm =
         1e3 * PlanCalibration(nominal, candidates, reach).prediction.max_centre_std_m;
   }
   if (!eo.real_data_dir.empty()) MeasureReal(eo, &ev);

@@ -62,67 +62,81 @@ struct PlanEvidenceOptions {
   void Check() const;
 };
 
+// What the evidence measured for one criterion. D- and A-optimal are measured throughout;
+// MV-optimal (the largest centre variance, the measure itself) only for the reach and the
+// largest predicted centre σ of the N-pose plan (its other fields stay NaN and 0).
+struct CriterionEvidence {
+  PlanCriterion criterion = PlanCriterion::kDOptimal;
+  // Planned against uniform (errors in mm; per camera, over seeds).
+  double planned_mean_mm = NAN, planned_max_mm = NAN;
+  int planned_failed = 0;             // calibrations that failed (of seeds)
+  double planned_predicted_mm = NAN;  // predicted RMS centre error per camera
+  double planned_path_m = NAN;
+  double planned_max_std_mm = NAN;  // largest predicted centre σ of the N-pose plan
+  // Reaching the σ of many random poses: the planned poses that reach it (0: not within 100)
+  // and their largest predicted centre σ. The planned plans are refined within the box
+  // (PlanOptions::refine, as plan-calibration --box by default): the reach without refinement
+  // (--no-refine), and the poses of the planned and the reaching plans that coincide with
+  // another within 1 mm.
+  int reach_poses = 0;
+  double reach_max_std_mm = NAN;
+  int reach_poses_unrefined = 0;
+  int planned_coincident = 0, reach_coincident = 0;
+  // The target.
+  int target_poses = 0;
+  double target_predicted_mm = NAN;  // largest predicted centre σ of the plan
+  double target_inflation = NAN;
+  // Seeds whose calibrate σ meets it; failed calibrations.
+  int target_met = 0, target_failed = 0;
+  double target_reported_median_mm = NAN;  // median of calibrate's largest σ
+  double target_error_rms_mm = NAN;        // RMS over seeds and centre coordinates
+};
+
+// The planned criteria of the evidence, in the order of PlanEvidence::criteria; the real
+// recording's choice uses the first two (D, A).
+inline constexpr std::array<PlanCriterion, 3> kEvidenceCriteria = {
+    PlanCriterion::kDOptimal, PlanCriterion::kAOptimal, PlanCriterion::kMvOptimal};
+
 struct PlanEvidence {
   PlanEvidenceOptions options;
-  // Every array: by criterion, [0] D-optimal, [1] A-optimal (static_cast<int>(PlanCriterion)).
-  using PerCriterion = std::array<double, 2>;
-  // Planned against uniform (errors in mm; per camera, over seeds).
-  PerCriterion planned_mean_mm = {NAN, NAN}, planned_max_mm = {NAN, NAN};
-  std::array<int, 2> planned_failed = {0, 0};      // calibrations that failed (of seeds)
-  PerCriterion planned_predicted_mm = {NAN, NAN};  // predicted RMS centre error per camera
-  PerCriterion planned_path_m = {NAN, NAN};
+  // One per criterion of kEvidenceCriteria, in its order.
+  std::vector<CriterionEvidence> criteria;
+  const CriterionEvidence& Of(PlanCriterion criterion) const;
+  CriterionEvidence& Of(PlanCriterion criterion);
   double uniform_mean_mm = NAN, uniform_max_mm = NAN;
   int uniform_failed = 0;
   double uniform_predicted_mm = NAN;  // mean over the uniform draws that determine it
-  // Reaching the σ of many random poses.
-  double reference_max_std_mm = NAN;        // predicted largest centre σ of reference_random poses
-  std::array<int, 2> reach_poses = {0, 0};  // planned poses that reach it (0: not within 100)
-  PerCriterion reach_max_std_mm = {NAN, NAN};
-  // The same for MV-optimal (the largest centre variance); and the largest predicted centre σ
-  // of the N-pose plans (D, A; MV).
-  int reach_poses_mv = 0;
-  double reach_max_std_mm_mv = NAN;
-  PerCriterion planned_max_std_mm = {NAN, NAN};
-  double planned_max_std_mm_mv = NAN;
-  // The planned plans are refined within the box (PlanOptions::refine, as plan-calibration --box
-  // by default): the reach without refinement (--no-refine; D, A; MV), and the poses of the
-  // planned and the reaching plans that coincide with another within 1 mm (D, A; MV).
-  std::array<int, 2> reach_poses_unrefined = {0, 0};
-  int reach_poses_mv_unrefined = 0;
-  std::array<int, 2> planned_coincident = {0, 0}, reach_coincident = {0, 0};
-  int reach_coincident_mv = 0;
-  // The target.
-  std::array<int, 2> target_poses = {0, 0};
-  PerCriterion target_predicted_mm = {NAN, NAN};  // largest predicted centre σ of the plan
-  PerCriterion target_inflation = {NAN, NAN};
-  // Seeds whose calibrate σ meets it; failed calibrations.
-  std::array<int, 2> target_met = {0, 0}, target_failed = {0, 0};
-  PerCriterion target_reported_median_mm = {NAN, NAN};  // median of calibrate's largest σ
-  PerCriterion target_error_rms_mm = {NAN, NAN};        // RMS over seeds and centre coordinates
-  // The real recording.
-  struct RealSize {
-    int k = 0;
-    PerCriterion planner_mm = {NAN, NAN};          // distance of the planned subset's solution
-    std::array<int, 2> random_better = {0, 0};     // random subsets closer than the planner's
-    std::array<std::vector<int>, 2> planned_rows;  // the chosen poses (0-based rows)
-    int random = 0, random_failed = 0;             // subsets calibrated, and those that failed
-    int infeasible_draws = 0;                      // draws refused (a camera seeing fewer than 6)
-    double random_median_mm = NAN, random_p10_mm = NAN, random_best_mm = NAN;
+  double reference_max_std_mm = NAN;  // predicted largest centre σ of reference_random poses
+  // The real recording: per k, the planner (D- and A-optimal) against random subsets.
+  struct RealPlanner {
+    PlanCriterion criterion = PlanCriterion::kDOptimal;
+    std::vector<int> planned_rows;  // the chosen poses (0-based rows)
+    double planner_mm = NAN;        // distance of the planned subset's solution
+    int random_better = 0;          // random subsets closer than the planner's
     // The same comparison on the predicted RMS centre σ (√(Σ var / cameras), mm) at the joint
     // solution: the planner's objective rather than the distance.
-    PerCriterion planner_predicted_mm = {NAN, NAN};
-    std::array<int, 2> random_predicted_better = {0, 0};
-    double random_predicted_median_mm = NAN;
-    // The recording simulated without model error (real_simulated_seeds; the seeds whose
-    // reference and random subsets calibrated): seeds in which the planner's rows rank in the
-    // best 10 % of that seed's random subsets, the mean over seeds of the fraction of random
-    // subsets closer than the planner (a planner's calibration that failed ranks last and is
-    // counted in sim_planner_failed), and the median distances (mm; random: of every subset).
+    double planner_predicted_mm = NAN;
+    int random_predicted_better = 0;
+    // The recording simulated without model error (RealSize::sim_seeds): seeds in which the
+    // planner's rows rank in the best 10 % of that seed's random subsets, the planner's
+    // calibrations that failed (ranked last), seeds in which it ranks as badly as on the
+    // recording or worse, the mean over seeds of the fraction of random subsets closer than
+    // the planner, and the median of its distances (mm).
+    int sim_in_best = 0, sim_planner_failed = 0, sim_as_bad = 0;
+    double sim_random_closer = NAN;
+    double sim_planner_median_mm = NAN;
+  };
+  struct RealSize {
+    int k = 0;
+    std::vector<RealPlanner> planners;  // D- and A-optimal
+    int random = 0, random_failed = 0;  // subsets calibrated, and those that failed
+    int infeasible_draws = 0;           // draws refused (a camera seeing fewer than 6)
+    double random_median_mm = NAN, random_p10_mm = NAN, random_best_mm = NAN;
+    double random_predicted_median_mm = NAN;  // of the predicted RMS centre σ
+    // The recording simulated without model error (real_simulated_seeds): the seeds whose
+    // reference and random subsets calibrated, and the median distance of every random subset
+    // (mm).
     int sim_seeds = 0;
-    // sim_as_bad: seeds in which the planner ranks as badly as on the recording or worse.
-    std::array<int, 2> sim_in_best = {0, 0}, sim_planner_failed = {0, 0}, sim_as_bad = {0, 0};
-    PerCriterion sim_random_closer = {NAN, NAN};
-    PerCriterion sim_planner_median_mm = {NAN, NAN};
     double sim_random_median_mm = NAN;
   };
   std::vector<RealSize> real;

@@ -749,18 +749,15 @@ PlanPrediction PredictPlan(const geometry::Rig& nominal, const std::vector<PlanP
   return Predict(m, all);
 }
 
-CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
-                                const std::vector<PlanPose>& candidates,
-                                const PlanOptions& options) {
-  options.Check();
-  const auto t0 = std::chrono::steady_clock::now();
-  Require(!candidates.empty(), "candidates: none given");
-  const Model m = BuildModel(nominal, candidates, options);
-  CalibrationPlan plan;
-  plan.candidates = static_cast<int>(candidates.size());
+namespace {
+
+// Counts the usable candidates of plan->candidates into `plan`, and checks that every camera sees
+// enough usable candidates and that N is within what calibrate needs and the candidates allow.
+void CheckCandidates(const Model& m, const geometry::Rig& nominal, const PlanOptions& options,
+                     CalibrationPlan* plan) {
   std::vector<int> views(m.cameras, 0);
-  for (size_t c = 0; c < candidates.size(); ++c) {
-    plan.usable += m.usable[c];
+  for (size_t c = 0; c < static_cast<size_t>(plan->candidates); ++c) {
+    plan->usable += m.usable[c];
     for (int i = 0; i < m.cameras; ++i) views[i] += m.usable[c] && m.seen[c][i];
   }
   const int need_cams = options.min_cameras > 0 ? options.min_cameras : m.cameras;
@@ -780,10 +777,15 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   Require(options.poses >= n_min,
           "poses: N = " + std::to_string(options.poses) + " is below the " + std::to_string(n_min) +
               " poses calibrate needs (every camera must see " + std::to_string(n_min) + ")");
-  Require(options.poses <= plan.usable, "poses: N = " + std::to_string(options.poses) +
-                                            " but only " + std::to_string(plan.usable) + " of " +
-                                            std::to_string(plan.candidates) +
-                                            " candidates are usable");
+  Require(options.poses <= plan->usable, "poses: N = " + std::to_string(options.poses) +
+                                             " but only " + std::to_string(plan->usable) + " of " +
+                                             std::to_string(plan->candidates) +
+                                             " candidates are usable");
+}
+
+// The plans of one set of candidates: of n poses, and the fewest that meet the targets.
+class Planner {
+ public:
   // A plan of n poses: the exchange's, then (with refine) refined; its poses and prediction.
   struct Solution {
     Selected sel;
@@ -791,126 +793,163 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     PlanPrediction prediction;
     Refined refined;
   };
-  const auto discrete = [&](Selected s) {
+
+  Planner(const Model& m, const geometry::Rig& nominal, const std::vector<PlanPose>& candidates,
+          const PlanOptions& options)
+      : m_(m), nominal_(nominal), candidates_(candidates), options_(options) {}
+
+  Solution Discrete(Selected s) const {
     Solution out;
     out.sel = std::move(s);
-    for (int c : out.sel.set) out.poses.push_back(candidates[c]);
-    out.prediction = Predict(m, out.sel.set);
+    for (int c : out.sel.set) out.poses.push_back(candidates_[c]);
+    out.prediction = Predict(m_, out.sel.set);
     return out;
-  };
-  const bool refine = options.refine;
-  const auto solve = [&](int n) {
-    Solution out = discrete(Select(m, n, options));
-    if (!refine || !out.prediction.determined) return out;
-    out.refined = RefinePoses(nominal, out.poses, options);
+  }
+
+  Solution Solve(int n) const {
+    Solution out = Discrete(Select(m_, n, options_));
+    if (!options_.refine || !out.prediction.determined) return out;
+    out.refined = RefinePoses(nominal_, out.poses, options_);
     out.poses = out.refined.poses;
     std::vector<int> all(out.poses.size());
     std::iota(all.begin(), all.end(), 0);
-    out.prediction = Predict(BuildModel(nominal, out.poses, options), all);
+    out.prediction = Predict(BuildModel(nominal_, out.poses, options_), all);
     return out;
-  };
-  Solution sol;
+  }
+
   // The σ a calibration of a selection will report, at the target quantile of its noise
   // estimate.
-  const auto inflation = [&](const PlanPrediction& p) {
-    const double nu = 2.0 * p.observations * (1.0 - options.lost_fraction) - m.n;
-    return NoiseEstimateQuantile(options.target_quantile, nu);
-  };
+  double Inflation(const PlanPrediction& p) const {
+    const double nu = 2.0 * p.observations * (1.0 - options_.lost_fraction) - m_.n;
+    return NoiseEstimateQuantile(options_.target_quantile, nu);
+  }
+
   // A prediction that meets every target given.
-  const auto accepts = [&](const PlanPrediction& p) {
+  bool Accepts(const PlanPrediction& p) const {
     if (!p.determined) return false;
-    if (options.target_std_m > 0 && p.max_centre_std_m * inflation(p) > options.target_std_m) {
+    if (options_.target_std_m > 0 && p.max_centre_std_m * Inflation(p) > options_.target_std_m) {
       return false;
     }
-    if (options.target_rot_rad > 0 &&
-        p.max_rotation_std_rad * inflation(p) > options.target_rot_rad) {
+    if (options_.target_rot_rad > 0 &&
+        p.max_rotation_std_rad * Inflation(p) > options_.target_rot_rad) {
       return false;
     }
-    return !options.target_accepts || options.target_accepts(p);
-  };
-  if (options.target_std_m > 0 || options.target_rot_rad > 0 || options.target_accepts) {
-    plan.target = true;
-    const auto meets = [&](const Solution& s) { return accepts(s.prediction); };
-    // Greedy growth until it meets the target bounds N from above (the exchange passes, and
-    // refinement, usually do better at a given N); then the smallest N whose plan (exchanged,
-    // and refined with refine) meets it.
+    return !options_.target_accepts || options_.target_accepts(p);
+  }
+
+  // The fewest poses whose plan meets the targets (plan->target_met), else the best plan of
+  // options.poses with a warning. Greedy growth until it meets the target bounds N from above
+  // (the exchange passes, and refinement, usually do better at a given N); then the smallest N
+  // whose plan (exchanged, and refined with refine) meets it.
+  Solution SolveForTarget(CalibrationPlan* plan) const {
+    plan->target = true;
+    const auto meets = [&](const Solution& s) { return Accepts(s.prediction); };
     const Solution grown =
-        discrete(Select(m, options.poses, options,
-                        [&](const std::vector<int>& set) { return accepts(Predict(m, set)); }));
-    int lo = n_min - 1, hi = static_cast<int>(grown.sel.set.size());
-    Solution hi_sol = solve(hi);
+        Discrete(Select(m_, options_.poses, options_,
+                        [&](const std::vector<int>& set) { return Accepts(Predict(m_, set)); }));
+    int lo = options_.min_views_per_camera - 1, hi = static_cast<int>(grown.sel.set.size());
+    Solution hi_sol = Solve(hi);
     if (!meets(hi_sol) && meets(grown)) hi_sol = grown;  // exchange pursues its own criterion
     if (!meets(hi_sol)) {
-      sol = std::move(hi_sol);
-      plan.warnings.push_back("the target is not met with " + std::to_string(options.poses) +
-                              " poses (--poses is the most tried): the plan is the best of that "
-                              "size");
-    } else {
-      plan.target_met = true;
-      sol = std::move(hi_sol);
-      // Down from the greedy bound in growing steps (the refined plans usually need only a
-      // few poses fewer), then a binary search between the last failure and the last success:
-      // lo fails (or is below the minimum), hi meets.
-      for (int step = 1; hi - lo > 1; step *= 2) {
-        const int mid = std::max(lo + 1, hi - step);
-        Solution s = solve(mid);
-        if (!meets(s)) {
-          lo = mid;
-          break;
-        }
+      plan->warnings.push_back("the target is not met with " + std::to_string(options_.poses) +
+                               " poses (--poses is the most tried): the plan is the best of that "
+                               "size");
+      return hi_sol;
+    }
+    plan->target_met = true;
+    Solution sol = std::move(hi_sol);
+    // Down from the greedy bound in growing steps (the refined plans usually need only a
+    // few poses fewer), then a binary search between the last failure and the last success:
+    // lo fails (or is below the minimum), hi meets.
+    for (int step = 1; hi - lo > 1; step *= 2) {
+      const int mid = std::max(lo + 1, hi - step);
+      Solution s = Solve(mid);
+      if (!meets(s)) {
+        lo = mid;
+        break;
+      }
+      hi = mid;
+      sol = std::move(s);
+    }
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      Solution s = Solve(mid);
+      if (meets(s)) {
         hi = mid;
         sol = std::move(s);
-      }
-      while (hi - lo > 1) {
-        const int mid = (lo + hi) / 2;
-        Solution s = solve(mid);
-        if (meets(s)) {
-          hi = mid;
-          sol = std::move(s);
-        } else {
-          lo = mid;
-        }
+      } else {
+        lo = mid;
       }
     }
-  } else {
-    sol = solve(options.poses);
+    return sol;
   }
-  const Selected& sel = sol.sel;
-  plan.prediction = sol.prediction;
-  if (!plan.prediction.determined) {
-    throw InputError("candidates: " + std::to_string(sel.set.size()) +
-                     " poses from these candidates cannot determine " + WeakestOf(m, sel.set) +
-                     (options.orientations ? " (the tool offset needs tilted orientations)" : "") +
-                     ": widen the box or the tilt range");
-  }
-  plan.target_inflation =
-      options.target_std_m > 0 || options.target_rot_rad > 0 ? inflation(plan.prediction) : 1.0;
-  plan.criterion_value = CriterionValue(plan.prediction, options);
-  plan.refined = refine && sol.refined.sweeps > 0;
-  if (plan.refined) {
-    plan.refine_sweeps = sol.refined.sweeps;
-    plan.refine_moves = sol.refined.moves;
-    plan.criterion_value_unrefined = CriterionValue(Predict(m, sel.set), options);
-    for (size_t k = 0; k < sel.set.size(); ++k) {
-      plan.moved_poses +=
-          (sol.poses[k].position - candidates[sel.set[k]].position).norm() > 0 ||
-          (sol.poses[k].orientation.coeffs() - candidates[sel.set[k]].orientation.coeffs()).norm() >
-              0;
+
+  // The plan's numbers from the chosen solution: its prediction (which must determine every
+  // parameter), inflation, criterion values, refinement counts, and its poses in path order.
+  void Describe(const Solution& sol, CalibrationPlan* plan) const {
+    const Selected& sel = sol.sel;
+    plan->prediction = sol.prediction;
+    if (!plan->prediction.determined) {
+      throw InputError(
+          "candidates: " + std::to_string(sel.set.size()) +
+          " poses from these candidates cannot determine " + WeakestOf(m_, sel.set) +
+          (options_.orientations ? " (the tool offset needs tilted orientations)" : "") +
+          ": widen the box or the tilt range");
     }
-  } else {
-    plan.criterion_value_unrefined = plan.criterion_value;
+    plan->target_inflation = options_.target_std_m > 0 || options_.target_rot_rad > 0
+                                 ? Inflation(plan->prediction)
+                                 : 1.0;
+    plan->criterion_value = CriterionValue(plan->prediction, options_);
+    plan->refined = options_.refine && sol.refined.sweeps > 0;
+    if (plan->refined) {
+      plan->refine_sweeps = sol.refined.sweeps;
+      plan->refine_moves = sol.refined.moves;
+      plan->criterion_value_unrefined = CriterionValue(Predict(m_, sel.set), options_);
+      for (size_t k = 0; k < sel.set.size(); ++k) {
+        plan->moved_poses +=
+            (sol.poses[k].position - candidates_[sel.set[k]].position).norm() > 0 ||
+            (sol.poses[k].orientation.coeffs() - candidates_[sel.set[k]].orientation.coeffs())
+                    .norm() > 0;
+      }
+    } else {
+      plan->criterion_value_unrefined = plan->criterion_value;
+    }
+    plan->coincident_poses = CoincidentPoses(sol.poses, options_);
+    plan->greedy_swaps = sel.swaps;
+    plan->exchange_passes = sel.passes;
+    std::vector<Eigen::Vector3d> points;
+    for (const PlanPose& p : sol.poses) points.push_back(p.position);
+    const std::vector<int> order =
+        ShortPath(points, &plan->path_length_m, &plan->path_length_nearest_m);
+    for (int k : order) {
+      plan->chosen.push_back(sel.set[k]);
+      plan->poses.push_back(sol.poses[k]);
+    }
   }
-  plan.coincident_poses = CoincidentPoses(sol.poses, options);
-  plan.greedy_swaps = sel.swaps;
-  plan.exchange_passes = sel.passes;
-  std::vector<Eigen::Vector3d> points;
-  for (const PlanPose& p : sol.poses) points.push_back(p.position);
-  const std::vector<int> order =
-      ShortPath(points, &plan.path_length_m, &plan.path_length_nearest_m);
-  for (int k : order) {
-    plan.chosen.push_back(sel.set[k]);
-    plan.poses.push_back(sol.poses[k]);
-  }
+
+ private:
+  const Model& m_;
+  const geometry::Rig& nominal_;
+  const std::vector<PlanPose>& candidates_;
+  const PlanOptions& options_;
+};
+
+}  // namespace
+
+CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
+                                const std::vector<PlanPose>& candidates,
+                                const PlanOptions& options) {
+  options.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  Require(!candidates.empty(), "candidates: none given");
+  const Model m = BuildModel(nominal, candidates, options);
+  CalibrationPlan plan;
+  plan.candidates = static_cast<int>(candidates.size());
+  CheckCandidates(m, nominal, options, &plan);
+  const Planner planner(m, nominal, candidates, options);
+  const bool target = options.target_std_m > 0 || options.target_rot_rad > 0 ||
+                      static_cast<bool>(options.target_accepts);
+  planner.Describe(target ? planner.SolveForTarget(&plan) : planner.Solve(options.poses), &plan);
   plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return plan;
 }

@@ -10,11 +10,12 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "map_args.h"
-#include "vergence/planning/plan.h"
 #include "vergence/calibration/simulate.h"
-#include "vergence/planning/task.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/planning/plan.h"
+#include "vergence/planning/request.h"
+#include "vergence/planning/task.h"
 #include "vergence/report/calibration_report.h"
 #include "vergence/util/error.h"
 #include "vergence/util/units.h"
@@ -153,11 +154,8 @@ void PrintSummary(const planning::CalibrationPlan& plan, const planning::PlanOpt
   }
 }
 
-void Run(const PlanArgs& a) {
-  Require(a.box.empty() != a.candidates.empty(),
-          "give exactly one of --box (sample candidates) and --candidates FILE");
-  CheckOutputPaths({a.output, a.json, a.png});
-  const io::RigFile rig = ReadRigArg(a.estimate);
+// The planner's options from the flags (the candidates' and the task's are the request's).
+planning::PlanOptions PlanOptionsOf(const PlanArgs& a, const io::RigFile& rig) {
   planning::PlanOptions o;
   o.poses = a.poses;
   o.noise_px = a.noise_px;
@@ -185,61 +183,42 @@ void Run(const PlanArgs& a) {
              rig.document["tool_point"].size() == 3) {
     for (int k = 0; k < 3; ++k) o.tool_offset[k] = rig.document["tool_point"][k].get<double>();
   }
-  const std::optional<planning::StabilityTask> task = TaskOf(a, rig.rig);
-  if (task && a.target_p_stable > 0) {
-    if (!a.poses_given) o.poses = 100;
-    o.target_accepts = [&](const planning::PlanPrediction& p) {
-      return task->MeanPStable(p) >= a.target_p_stable;
-    };
-  }
-  std::vector<planning::PlanPose> candidates;
+  return o;
+}
+
+// The candidates' box from the flags (--box and the sampling flags), checked.
+planning::CandidateOptions BoxOf(const PlanArgs& a, const planning::PlanOptions& o) {
+  const calibration::Box box = calibration::ParseBox(a.box);
+  planning::CandidateOptions co;
+  co.box_min = box.min;
+  co.box_max = box.max;
+  co.count = a.candidates_count;
+  co.lattice = !a.no_lattice;
+  co.orientations = a.orientations;
+  co.max_tilt_deg = a.max_tilt_deg;
+  co.tool_offset = o.tool_offset;
+  co.seed = a.seed;
+  ForOption("--box", [&] { co.Check(); });
+  return co;
+}
+
+// The plan CSV's comment lines: what was planned, from which candidates, the path, and what
+// refinement and coinciding poses mean.
+std::vector<std::string> PlanComments(const PlanArgs& a, const planning::PlannedCalibration& pc) {
+  const planning::CalibrationPlan& plan = pc.plan;
+  const planning::PlanOptions& o = pc.options;
   std::string source;
   if (!a.candidates.empty()) {
-    io::MotionReadOptions ro;
-    ro.require_pixels = false;
-    const io::MotionLog log = io::ReadMotions(a.candidates, ro);
-    Require(log.num_cameras == 0 || log.num_cameras == static_cast<int>(rig.rig.cameras.size()),
-            a.candidates + ": the log has " + std::to_string(log.num_cameras) +
-                " cameras' pixel columns, the rig " + a.estimate + " has " +
-                std::to_string(rig.rig.cameras.size()) + " cameras");
-    candidates = planning::CandidatesFromLog(log);
-    o.orientations = log.has_orientations;
     source = "candidates " + a.candidates;
   } else {
-    const calibration::Box box = calibration::ParseBox(a.box);
-    planning::CandidateOptions co;
-    co.box_min = box.min;
-    co.box_max = box.max;
-    co.count = a.candidates_count;
-    co.lattice = !a.no_lattice;
-    co.orientations = a.orientations;
-    co.max_tilt_deg = a.max_tilt_deg;
-    co.tool_offset = o.tool_offset;
-    co.seed = a.seed;
-    ForOption("--box", [&] { co.Check(); });
-    candidates = planning::SampleCandidates(co);
-    o.orientations = a.orientations;
-    // Refined within the box (not for task-optimal: plan.h).
-    o.refine = !a.no_refine && o.criterion != planning::PlanCriterion::kTaskOptimal;
-    o.refine_region = co;
-    source = (co.lattice ? std::to_string(candidates.size() - a.candidates_count) +
-                               " on the box's lattice and "
-                         : std::string()) +
+    source = (!a.no_lattice ? std::to_string(pc.candidates.size() - a.candidates_count) +
+                                  " on the box's lattice and "
+                            : std::string()) +
              std::to_string(a.candidates_count) + " candidates sampled in " + a.box +
              (a.orientations ? ", tool tilted up to " + std::to_string(a.max_tilt_deg) + " deg"
                              : std::string()) +
              ", seed " + std::to_string(a.seed);
   }
-  // Task-optimal: the linearised probability of stability (task.h) as the criterion.
-  std::optional<planning::LinearStabilityTask> linear;
-  if (o.criterion == planning::PlanCriterion::kTaskOptimal) {
-    std::vector<std::string> names, units;
-    planning::PlanParameters(rig.rig, o.orientations, &names, &units);
-    linear.emplace(*task, names, a.task_directions, a.seed);
-    o.task = linear->ToPlanTask(a.task_screen);
-  }
-  const planning::CalibrationPlan plan = planning::PlanCalibration(rig.rig, candidates, o);
-  const double p_stable = task ? task->MeanPStable(plan.prediction) : NAN;
   char path[96];
   std::snprintf(path, sizeof path, "path length %.4f m", plan.path_length_m);
   std::vector<std::string> comments = {
@@ -260,50 +239,78 @@ void Run(const PlanArgs& a) {
                        " poses coincide with another within 1 mm and 1 deg (a robot revisiting "
                        "a pose repeats its own positioning error)");
   }
+  return comments;
+}
+
+// The summary JSON: the plan's, with the task (null without --region).
+std::string PlanJsonText(const PlanArgs& a, const planning::PlannedCalibration& pc, bool task) {
+  nlohmann::json j = planning::PlanJson(pc.plan, pc.options);
+  j["task"] = nullptr;
+  if (task) {
+    j["task"] = {{"region", a.region},
+                 {"region_samples", a.region_samples},
+                 {"model", a.map.model},
+                 {"gain", a.map.gain},
+                 {"draws", a.p_samples},
+                 {"mean_p_stable", pc.mean_p_stable},
+                 {"linearised_mean_p_stable",
+                  pc.linear ? nlohmann::json(pc.plan.criterion_value) : nlohmann::json(nullptr)},
+                 {"target_p_stable", a.target_p_stable > 0 ? nlohmann::json(a.target_p_stable)
+                                                           : nlohmann::json(nullptr)}};
+  }
+  return j.dump(1) + "\n";
+}
+
+// The figure: the plan beside the mean σ of 20 random subsets of the candidates of its size.
+std::vector<unsigned char> PlanFigure(const PlanArgs& a, const io::RigFile& rig,
+                                      const planning::PlannedCalibration& pc) {
+  const int n = static_cast<int>(pc.plan.poses.size());
+  int used = 0;
+  const std::vector<double> sum =
+      planning::RandomSubsetSigma(rig.rig, pc.candidates, n, pc.options,
+                                  pc.plan.prediction.parameter_names.size(), a.seed + 1, 20, &used);
+  return report::PlanFigurePng(
+      rig.rig, pc.candidates, pc.plan, sum,
+      "random " + std::to_string(n) + " of the candidates (mean of " + std::to_string(used) + ")");
+}
+
+void Run(const PlanArgs& a) {
+  Require(a.box.empty() != a.candidates.empty(),
+          "give exactly one of --box (sample candidates) and --candidates FILE");
+  CheckOutputPaths({a.output, a.json, a.png});
+  const io::RigFile rig = ReadRigArg(a.estimate);
+  planning::PlanRequest request;
+  request.options = PlanOptionsOf(a, rig);
+  const std::optional<planning::StabilityTask> task = TaskOf(a, rig.rig);
+  if (task) {
+    request.task = &*task;
+    request.target_p_stable = a.target_p_stable;
+    if (a.target_p_stable > 0 && !a.poses_given) request.options.poses = 100;
+  }
+  request.task_directions = a.task_directions;
+  request.task_seed = a.seed;
+  request.task_screen = a.task_screen;
+  std::optional<io::MotionLog> log;
+  if (!a.candidates.empty()) {
+    io::MotionReadOptions ro;
+    ro.require_pixels = false;
+    log = io::ReadMotions(a.candidates, ro);
+    Require(log->num_cameras == 0 || log->num_cameras == static_cast<int>(rig.rig.cameras.size()),
+            a.candidates + ": the log has " + std::to_string(log->num_cameras) +
+                " cameras' pixel columns, the rig " + a.estimate + " has " +
+                std::to_string(rig.rig.cameras.size()) + " cameras");
+    request.candidate_log = &*log;
+  } else {
+    request.box = BoxOf(a, request.options);
+    request.refine = !a.no_refine;
+  }
+  const planning::PlannedCalibration pc = planning::PlanFromRequest(rig.rig, request);
   PendingOutputs files;
-  files.Add(a.output, planning::PlanToCsv(plan, o.orientations, comments));
-  if (!a.json.empty()) {
-    nlohmann::json j = planning::PlanJson(plan, o);
-    j["task"] = nullptr;
-    if (task) {
-      j["task"] = {{"region", a.region},
-                   {"region_samples", a.region_samples},
-                   {"model", a.map.model},
-                   {"gain", a.map.gain},
-                   {"draws", a.p_samples},
-                   {"mean_p_stable", p_stable},
-                   {"linearised_mean_p_stable",
-                    linear ? nlohmann::json(plan.criterion_value) : nlohmann::json(nullptr)},
-                   {"target_p_stable", a.target_p_stable > 0 ? nlohmann::json(a.target_p_stable)
-                                                             : nlohmann::json(nullptr)}};
-    }
-    files.Add(a.json, j.dump(1) + "\n");
-  }
-  if (!a.png.empty()) {
-    // Beside the plan: the mean σ of 20 random subsets of the candidates of the same size.
-    const int n = static_cast<int>(plan.poses.size());
-    std::mt19937_64 rng(a.seed + 1);
-    std::vector<int> idx(candidates.size());
-    std::iota(idx.begin(), idx.end(), 0);
-    std::vector<double> sum(plan.prediction.parameter_names.size(), 0.0);
-    int used = 0;
-    for (int k = 0; k < 20 && n <= static_cast<int>(idx.size()); ++k) {
-      std::shuffle(idx.begin(), idx.end(), rng);
-      std::vector<planning::PlanPose> subset;
-      for (int j = 0; j < n; ++j) subset.push_back(candidates[idx[j]]);
-      const planning::PlanPrediction p = planning::PredictPlan(rig.rig, subset, o);
-      if (!p.determined) continue;
-      for (size_t j = 0; j < sum.size(); ++j) sum[j] += p.Sigma(static_cast<int>(j));
-      ++used;
-    }
-    for (double& v : sum) v = used > 0 ? v / used : NAN;
-    files.Add(a.png,
-              report::PlanFigurePng(rig.rig, candidates, plan, sum,
-                                    "random " + std::to_string(n) + " of the candidates (mean of " +
-                                        std::to_string(used) + ")"));
-  }
-  PrintWarnings(plan.warnings);
-  if (a.output != "-" && a.json != "-") PrintSummary(plan, o, rig, p_stable, a);
+  files.Add(a.output, planning::PlanToCsv(pc.plan, pc.options.orientations, PlanComments(a, pc)));
+  if (!a.json.empty()) files.Add(a.json, PlanJsonText(a, pc, task.has_value()));
+  if (!a.png.empty()) files.Add(a.png, PlanFigure(a, rig, pc));
+  PrintWarnings(pc.plan.warnings);
+  if (a.output != "-" && a.json != "-") PrintSummary(pc.plan, pc.options, rig, pc.mean_p_stable, a);
   files.WriteAll();
   if (a.output != "-" && a.json != "-") std::printf("wrote %s\n", a.output.c_str());
 }

@@ -83,6 +83,60 @@ int FloorInt(double v) {
   return i - (i > v);
 }
 
+// Separable Gaussian blur of the radiance (ew x eh, the roi grown by the kernel's radius) into
+// `blurred` (roi-sized), through `horizontal`; every output sums its taps in the same order
+// (offsets -radius..). Returns the blurred rows and their stride (without a kernel: the
+// radiance itself, stride ew).
+const float* BlurRadiance(const std::vector<float>& kernel, const std::vector<float>& radiance,
+                          int ew, int eh, const cv::Rect& roi, std::vector<float>& horizontal,
+                          std::vector<float>& blurred, int* stride) {
+  const int radius = static_cast<int>(kernel.size() / 2);
+  *stride = ew;
+  if (radius == 0) return radiance.data();
+  const int taps = 2 * radius + 1;
+  horizontal.assign(static_cast<size_t>(eh) * roi.width, 0.0f);
+  for (int r = 0; r < eh; ++r) {
+    const float* in = &radiance[static_cast<size_t>(r) * ew];
+    float* o = &horizontal[static_cast<size_t>(r) * roi.width];
+    for (int i = 0; i < taps; ++i) {
+      const float w = kernel[i];
+      for (int x = 0; x < roi.width; ++x) o[x] += w * in[x + i];
+    }
+  }
+  blurred.assign(static_cast<size_t>(roi.height) * roi.width, 0.0f);
+  for (int r = 0; r < roi.height; ++r) {
+    float* o = &blurred[static_cast<size_t>(r) * roi.width];
+    for (int i = 0; i < taps; ++i) {
+      const float* in = &horizontal[static_cast<size_t>(r + i) * roi.width];
+      const float w = kernel[i];
+      for (int x = 0; x < roi.width; ++x) o[x] += w * in[x];
+    }
+  }
+  *stride = roi.width;
+  return blurred.data();
+}
+
+// Gain, brightness, noise, rounding (v + 0.5 clamped to 0..255, then truncated = rounded) of
+// the blurred radiance into the 8-bit region; the noise of a pixel is hashed from its global
+// index (`width`: the image's) and the seed.
+void WriteEightBit(const float* src, int stride, const cv::Rect& roi, int width,
+                   const Imaging& imaging, uint64_t seed, cv::Mat* out) {
+  const double scale = 255.0 * imaging.gain;
+  for (int r = 0; r < roi.height; ++r) {
+    const uint64_t row_index = static_cast<uint64_t>(roi.y + r) * static_cast<uint64_t>(width);
+    const float* in = src + static_cast<size_t>(r) * stride;
+    uint8_t* o = out->ptr<uint8_t>(r);
+    for (int c = 0; c < roi.width; ++c) {
+      double v = scale * in[c] + imaging.brightness + 0.5;
+      if (imaging.noise_sigma_dn > 0) {
+        const uint64_t index = row_index + static_cast<uint64_t>(roi.x + c);
+        v += imaging.noise_sigma_dn * GaussianFromHash(SplitMix64(seed ^ index));
+      }
+      o[c] = static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
+    }
+  }
+}
+
 }  // namespace
 
 Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& imaging,
@@ -145,9 +199,10 @@ Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& ima
   }
 }
 
-// Longer than the ~120-line guide on purpose: one pass over the region keeps the per-strip
-// coverage, blur and noise state in locals of the hot loop (the image-mode servo renders two
-// cameras every frame; bench_imaging), and its steps share those buffers.
+// The area coverage stays whole here on purpose: one pass over the region keeps the per-strip
+// coverage state in locals of the hot loop (the image-mode servo renders two cameras every
+// frame; bench_imaging); the blur and the 8-bit conversion are BlurRadiance and WriteEightBit,
+// on the same per-thread buffers.
 cv::Mat Frame::Region(const cv::Rect& roi_in) const {
   const cv::Rect roi = roi_in & cv::Rect(0, 0, width_, height_);
   cv::Mat out(roi.height, roi.width, CV_8UC1);
@@ -270,48 +325,9 @@ cv::Mat Frame::Region(const cv::Rect& roi_in) const {
     }
   }
 
-  // Separable Gaussian blur; every output sums its taps in the same order (offsets -radius..).
-  const float* src = radiance.data();
   int stride = ew;
-  if (radius > 0) {
-    const int taps = 2 * radius + 1;
-    horizontal.assign(static_cast<size_t>(eh) * roi.width, 0.0f);
-    for (int r = 0; r < eh; ++r) {
-      const float* in = &radiance[static_cast<size_t>(r) * ew];
-      float* o = &horizontal[static_cast<size_t>(r) * roi.width];
-      for (int i = 0; i < taps; ++i) {
-        const float w = kernel_[i];
-        for (int x = 0; x < roi.width; ++x) o[x] += w * in[x + i];
-      }
-    }
-    blurred.assign(static_cast<size_t>(roi.height) * roi.width, 0.0f);
-    for (int r = 0; r < roi.height; ++r) {
-      float* o = &blurred[static_cast<size_t>(r) * roi.width];
-      for (int i = 0; i < taps; ++i) {
-        const float* in = &horizontal[static_cast<size_t>(r + i) * roi.width];
-        const float w = kernel_[i];
-        for (int x = 0; x < roi.width; ++x) o[x] += w * in[x];
-      }
-    }
-    src = blurred.data();
-    stride = roi.width;
-  }
-
-  // Gain, brightness, noise, rounding (v + 0.5 clamped to 0..255, then truncated = rounded).
-  const double scale = 255.0 * imaging_.gain;
-  for (int r = 0; r < roi.height; ++r) {
-    const uint64_t row_index = static_cast<uint64_t>(roi.y + r) * static_cast<uint64_t>(width_);
-    const float* in = src + static_cast<size_t>(r) * stride;
-    uint8_t* o = out.ptr<uint8_t>(r);
-    for (int c = 0; c < roi.width; ++c) {
-      double v = scale * in[c] + imaging_.brightness + 0.5;
-      if (imaging_.noise_sigma_dn > 0) {
-        const uint64_t index = row_index + static_cast<uint64_t>(roi.x + c);
-        v += imaging_.noise_sigma_dn * GaussianFromHash(SplitMix64(seed_ ^ index));
-      }
-      o[c] = static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
-    }
-  }
+  const float* src = BlurRadiance(kernel_, radiance, ew, eh, roi, horizontal, blurred, &stride);
+  WriteEightBit(src, stride, roi, width_, imaging_, seed_, &out);
   return out;
 }
 

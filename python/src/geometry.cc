@@ -67,9 +67,8 @@ py::array Project(const PyRig& rig, const PointArray& r, const py::object& norma
   return Own(std::move(out), shape);
 }
 
-}  // namespace
-
-void BindGeometry(py::module_& m) {
+// vergence.Camera: construction, fields, projection and visibility.
+void BindCamera(py::module_& m) {
   py::class_<Camera>(m, "Camera",
                      "A pinhole camera with the OpenCV distortion model.\n\n"
                      "R (3x3) is camera-from-world: its rows are the camera's x (image right), "
@@ -128,7 +127,10 @@ void BindGeometry(py::module_& m) {
           [](const Camera& c, const Eigen::Vector3d& r) { return geometry::IsVisible(c, r); },
           py::arg("r"), "In front of the camera and, when the image size is known, inside it.")
       .def("__repr__", [](const Camera& c) { return "<vergence.Camera '" + c.name + "'>"; });
+}
 
+// vergence.RigParameter and parameter_table(): the typed vocabulary of rig parameters.
+void BindRigParameter(py::module_& m) {
   py::class_<geometry::RigParameter>(
       m, "RigParameter",
       "One change to a camera: {camera (0-based index, -1 for the rig-level 'inward'), kind, "
@@ -166,18 +168,21 @@ void BindGeometry(py::module_& m) {
         return out;
       },
       "The rig parameters: name, user unit, factor to SI, the SI value that changes nothing.");
+}
 
-  py::class_<PyRig>(m, "Rig",
-                    "A rig: an ordered list of cameras (camera 1 is rig[0]), read from "
-                    "vergence.rig/1 JSON or another tool's rig file (OpenCV, ROS camera_info, "
-                    "Kalibr, easy_handeye2, MoveIt, tf, URDF: docs/formats.md) and written as "
-                    "vergence.rig/1. Keys vergence does not know survive load() then save().")
-      .def(py::init([](std::vector<Camera> cameras) {
-             PyRig r;
-             r.rig.cameras = std::move(cameras);
-             return r;
-           }),
-           py::arg("cameras"))
+// vergence.Rig: reading, writing and validating it.
+py::class_<PyRig> BindRigFiles(py::module_& m) {
+  py::class_<PyRig> rig(m, "Rig",
+                        "A rig: an ordered list of cameras (camera 1 is rig[0]), read from "
+                        "vergence.rig/1 JSON or another tool's rig file (OpenCV, ROS camera_info, "
+                        "Kalibr, easy_handeye2, MoveIt, tf, URDF: docs/formats.md) and written as "
+                        "vergence.rig/1. Keys vergence does not know survive load() then save().");
+  rig.def(py::init([](std::vector<Camera> cameras) {
+            PyRig r;
+            r.rig.cameras = std::move(cameras);
+            return r;
+          }),
+          py::arg("cameras"))
       .def_static("load", &LoadRig, py::arg("path"), py::arg("require_extrinsics") = true,
                   "Reads and validates a rig file: vergence.rig/1, or another tool's format "
                   "detected from its content (InputError naming the file and field). "
@@ -217,20 +222,24 @@ void BindGeometry(py::module_& m) {
           },
           py::arg("require_extrinsics") = true,
           "Finite numbers, orthonormal right-handed R, distinct centres, positive focal "
-          "lengths; InputError otherwise.")
-      .def(
-          "perturb",
-          [](const PyRig& r, const std::string& spec) {
-            PyRig out{geometry::ApplyPerturbation(r.rig, spec), r.document,
-                      "perturb(" + spec + ")"};
-            geometry::ValidateRig(out.rig, "perturb result");
-            return out;
-          },
-          py::arg("spec"),
-          "The rig changed by a perturbation spec, the CLI's --perturb syntax: "
-          "CAM.PARAM=VALUE,... (CAM a name or 1-based number; yaw|pitch|roll degrees about the "
-          "camera's own y|x|z, x|y|z metres along its own axes, f focal factor, rx|ry|rz "
-          "radians, cx|cy|cz metres along W, fx|fy|u0|v0 pixels) or inward=DEG.")
+          "lengths; InputError otherwise.");
+  return rig;
+}
+
+// vergence.Rig: the rig changed by perturbations and typed parameters, and a stereo pair of it.
+void BindRigChanges(py::class_<PyRig>& rig) {
+  rig.def(
+         "perturb",
+         [](const PyRig& r, const std::string& spec) {
+           PyRig out{geometry::ApplyPerturbation(r.rig, spec), r.document, "perturb(" + spec + ")"};
+           geometry::ValidateRig(out.rig, "perturb result");
+           return out;
+         },
+         py::arg("spec"),
+         "The rig changed by a perturbation spec, the CLI's --perturb syntax: "
+         "CAM.PARAM=VALUE,... (CAM a name or 1-based number; yaw|pitch|roll degrees about the "
+         "camera's own y|x|z, x|y|z metres along its own axes, f focal factor, rx|ry|rz "
+         "radians, cx|cy|cz metres along W, fx|fy|u0|v0 pixels) or inward=DEG.")
       .def(
           "parameter",
           [](const PyRig& r, const std::string& key, double value) {
@@ -255,12 +264,16 @@ void BindGeometry(py::module_& m) {
           [](const PyRig& r, const std::string& cameras) {
             return PyRig{StereoPair(r, cameras), nlohmann::json(), r.source};
           },
-          py::arg("cameras"), "The stereo pair 'A,B' (names or 1-based numbers) of a larger rig.")
-      .def_property(
-          "cameras", [](PyRig& r) -> std::vector<Camera>& { return r.rig.cameras; },
-          [](PyRig& r, std::vector<Camera> c) { r.rig.cameras = std::move(c); },
-          py::return_value_policy::reference_internal,
-          "The cameras (changes to an element change the rig).")
+          py::arg("cameras"), "The stereo pair 'A,B' (names or 1-based numbers) of a larger rig.");
+}
+
+// vergence.Rig as a list of cameras: by index or name, their names, its length.
+void BindRigCameras(py::class_<PyRig>& rig) {
+  rig.def_property(
+         "cameras", [](PyRig& r) -> std::vector<Camera>& { return r.rig.cameras; },
+         [](PyRig& r, std::vector<Camera> c) { r.rig.cameras = std::move(c); },
+         py::return_value_policy::reference_internal,
+         "The cameras (changes to an element change the rig).")
       .def_property_readonly("names",
                              [](const PyRig& r) {
                                std::vector<std::string> n;
@@ -290,7 +303,10 @@ void BindGeometry(py::module_& m) {
         for (const Camera& c : r.rig.cameras) s += " '" + c.name + "'";
         return s + ">";
       });
+}
 
+// g, J_g and triangulate over a rig's stereo pair.
+void BindProjection(py::module_& m) {
   m.def(
       "g",
       [](const PyRig& rig, const PointArray& r, const py::object& normalising,
@@ -323,6 +339,17 @@ void BindGeometry(py::module_& m) {
       "The point r in W (3,) from a normalised measurement y (4,) (eq. 13-16): least squares "
       "over all four rows (drop_row=-1, the 'position' reduction) or the square solve without "
       "row drop_row (0..3; drop4 is 3). None when the system is rank deficient.");
+}
+
+}  // namespace
+
+void BindGeometry(py::module_& m) {
+  BindCamera(m);
+  BindRigParameter(m);
+  py::class_<PyRig> rig = BindRigFiles(m);
+  BindRigChanges(rig);
+  BindRigCameras(rig);
+  BindProjection(m);
 }
 
 }  // namespace vergence::python

@@ -54,6 +54,7 @@ vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/quality_test.cc calibration/handeye_baseline_test.cc
               DEPS vergence_calibration vergence_evidence vergence_calibration_report vergence_report)
 vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
+              planning/request_test.cc
               DEPS vergence_planning vergence_calibration vergence_calibration_report vergence_report)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)

@@ -17,8 +17,10 @@
 
 namespace vergence::recording {
 
-// How a topic's messages are serialised.
-enum class Encoding { kCdr, kRos1 };
+// How a topic's messages are serialised. kOther: anything else the file names (MCAP json,
+// protobuf, flatbuffer, CDR with an IDL schema; a rosbag2 serialization_format other than
+// cdr): the topic is listed, its messages are handed out, nothing decodes them.
+enum class Encoding { kCdr, kRos1, kOther };
 
 // A topic (an MCAP channel with its schema, a rosbag2 topic row, a ROS 1 connection).
 struct Topic {
@@ -26,6 +28,10 @@ struct Topic {
   std::string type;        // the type as the file names it: "sensor_msgs/msg/Image" (ROS 2)
                            // or "sensor_msgs/Image" (ROS 1)
   Encoding encoding = Encoding::kCdr;
+  // The file's own words for the encoding, for messages about kOther topics: an MCAP
+  // channel's message_encoding and its schema's encoding ("cdr/ros2msg", "json/jsonschema"),
+  // a rosbag2 serialization_format ("cdr"), "ros1".
+  std::string encoding_name;
   // The type's definition as the file carries it: ros2msg schema text (an MCAP schema of
   // encoding "ros2msg", with its dependencies after "=====" separator lines), or a ROS 1
   // connection's message_definition (the same layout, "MSG: pkg/Type" headers). Empty where
@@ -41,6 +47,8 @@ struct Message {
   std::int64_t log_time_ns = 0;    // the recording time (MCAP log_time, rosbag2 timestamp,
                                    // ROS 1 record time), nanoseconds since the epoch
   std::uint64_t offset = 0;        // byte offset of the record in its file, for messages
+                                   // (MCAP: of the Chunk record holding it; rosbag2
+                                   // SQLite: the row id in the messages table)
   std::string_view data;           // the serialised message (CDR with its 4-byte encapsulation
                                    // header; ROS 1 without a length prefix)
 };

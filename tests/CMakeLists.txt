@@ -65,6 +65,13 @@ vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util
               util/statistics_test.cc util/grid_test.cc util/progress_test.cc
               util/suggest_test.cc util/library_test.cc DEPS vergence_util)
 vergence_test(interop_test SOURCES interop/rig_formats_test.cc DEPS vergence_interop vergence_io)
+# The recording readers against files the real writers make while the test runs (@mcap/core
+# under Node.js, Python's sqlite3; tests/recording/make_*): written once into the build folder.
+find_program(VERGENCE_NODE node)
+vergence_test(recording_test SOURCES recording/mcap_test.cc recording/rosbag2_test.cc
+              recording/fixtures.cc DEPS vergence_recording nlohmann_json::nlohmann_json)
+target_compile_definitions(recording_test PRIVATE VERGENCE_NODE="${VERGENCE_NODE}"
+  VERGENCE_RECORDING_FIXTURES="${CMAKE_CURRENT_BINARY_DIR}/recording_fixtures")
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 

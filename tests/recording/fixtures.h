@@ -1,0 +1,44 @@
+// The test recordings, written by the real writers (make_mcap.mjs: @mcap/core and
+// @foxglove/rosmsg2-serialization under Node.js; make_db3.py: Python's sqlite3 with rosbag2's
+// schema) into the build folder once, shared by the test processes, and what they hold.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vergence/recording/container.h"
+
+namespace vergence::recording::testing {
+
+// The folder of generated recordings. The first call runs the generators (a failure, such as
+// the npm packages not being installed, fails the test with the generator's message).
+const std::string& FixtureDir();
+std::string Fixture(const std::string& name);  // FixtureDir()/name
+
+// expected.json: topics (name, type, encoding, encoding_name, definition, count), messages
+// (topic index, log time, bytes), and per file its size and chunks.
+const nlohmann::json& Expected();
+
+struct ReadMessage {
+  std::string topic;  // the topic's name
+  std::int64_t log_time_ns = 0;
+  std::uint64_t offset = 0;
+  std::string data;
+};
+
+// The messages the writer wrote, first..first+count (all by default), optionally only those of
+// CDR topics (what the rosbag2 SQLite files hold).
+std::vector<ReadMessage> ExpectedMessages(bool cdr_only = false, std::size_t count = SIZE_MAX);
+
+// Every message of `c`, with its topic's name.
+std::vector<ReadMessage> ReadAll(Container& c);
+
+std::string ReadBytes(const std::string& path);
+void WriteBytes(const std::string& path, const std::string& bytes);
+// A fresh file in a temporary folder of this test, holding `bytes`.
+std::string TempFile(const std::string& name, const std::string& bytes);
+
+}  // namespace vergence::recording::testing

@@ -1,0 +1,158 @@
+// The rosbag2 readers against SQLite files written with rosbag2's schema by Python's sqlite3
+// (make_db3.py, the CDR bytes from @foxglove/rosmsg2-serialization) and folders with
+// metadata.yaml holding .db3 or MCAP (@mcap/core) split files.
+#include "vergence/recording/rosbag2.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "fixtures.h"
+#include "testing/input_error.h"
+#include "vergence/recording/container.h"
+
+namespace vergence::recording {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::Expected;
+using testing::ExpectedMessages;
+using testing::Fixture;
+using testing::ReadAll;
+using testing::ReadBytes;
+using testing::ReadMessage;
+using testing::TempFile;
+using vergence::testing::ExpectInputError;
+
+void ExpectSameMessages(const std::vector<ReadMessage>& got,
+                        const std::vector<ReadMessage>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
+    EXPECT_EQ(got[i].log_time_ns, want[i].log_time_ns) << "message " << i;
+    EXPECT_TRUE(got[i].data == want[i].data) << "message " << i << ": bytes differ";
+  }
+}
+
+// The CDR topics, with definitions where the file has them, and every count.
+void ExpectCdrTopics(const Container& c, bool definitions) {
+  std::size_t cdr = 0;
+  for (const auto& want : Expected()["topics"]) {
+    if (want["encoding"] != "cdr") continue;
+    ++cdr;
+    const Topic* t = nullptr;
+    for (const Topic& x : c.Topics()) t = x.name == want["name"] ? &x : t;
+    ASSERT_NE(t, nullptr) << want["name"];
+    EXPECT_EQ(t->type, want["type"]);
+    EXPECT_EQ(t->encoding, Encoding::kCdr);
+    EXPECT_EQ(t->encoding_name.substr(0, 3), "cdr");
+    EXPECT_EQ(t->definition, definitions ? want["definition"].get<std::string>() : "");
+    EXPECT_EQ(t->message_count, want["count"].get<std::uint64_t>()) << t->name;
+  }
+  EXPECT_GE(c.Topics().size(), cdr);
+}
+
+TEST(Rosbag2Sqlite, SchemaVersion4WithDefinitionsInTimeOrder) {
+  const std::string path = Fixture("v4.db3");
+  EXPECT_EQ(DetectContainerKind(path), "rosbag2-sqlite");
+  auto c = OpenContainer(path);
+  EXPECT_EQ(c->Kind(), "rosbag2-sqlite");
+  ASSERT_EQ(c->Topics().size(), 4u);
+  ExpectCdrTopics(*c, true);
+  // Rows were inserted with neighbours swapped: the reader gives (timestamp, id) order.
+  const auto got = ReadAll(*c);
+  ExpectSameMessages(got, ExpectedMessages(true));
+  EXPECT_EQ(got[0].offset, 2u);  // the row id of the first message (inserted second)
+  EXPECT_EQ(got[1].offset, 1u);
+  EXPECT_TRUE(c->Notices().empty());
+}
+
+TEST(Rosbag2Sqlite, OlderSchemaWithoutDefinitions) {
+  auto c = OpenContainer(Fixture("old_schema.db3"));
+  ExpectCdrTopics(*c, false);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages(true));
+}
+
+TEST(Rosbag2Sqlite, WithoutTheTimestampIndexReadsInIdOrder) {
+  auto c = OpenContainer(Fixture("no_index.db3"));
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages(true));
+  ASSERT_EQ(c->Notices().size(), 1u);
+  EXPECT_NE(c->Notices()[0].text.find("no timestamp index"), std::string::npos);
+}
+
+TEST(Rosbag2Sqlite, DamagedOrForeignDatabases) {
+  const std::string bytes = ReadBytes(Fixture("v4.db3"));
+  const std::string cut = TempFile("cut.db3", bytes.substr(0, bytes.size() / 2));
+  ExpectInputError([&] {
+    auto c = OpenContainer(cut);
+    ReadAll(*c);
+  }, cut + ": ");
+  // A SQLite database that is not rosbag2's.
+  const std::string other = TempFile("other.db3", "");
+  fs::remove(other);
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import sqlite3; d = sqlite3.connect('" + other +
+                         "'); d.execute('CREATE TABLE topics(id INTEGER)'); d.commit()\"")
+                            .c_str()),
+            0);
+  ExpectInputError([&] { OpenContainer(other); }, "it has no table 'messages'");
+}
+
+TEST(Rosbag2Folder, SqliteSplitFilesInOrder) {
+  const std::string folder = Fixture("rosbag2_sqlite");
+  EXPECT_EQ(DetectContainerKind(folder), "rosbag2-sqlite");
+  auto c = OpenContainer(folder);
+  EXPECT_EQ(c->Kind(), "rosbag2-sqlite");
+  ASSERT_EQ(c->Topics().size(), 4u);  // merged across the split files
+  ExpectCdrTopics(*c, true);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages(true));
+}
+
+TEST(Rosbag2Folder, McapSplitFilesInOrder) {
+  const std::string folder = Fixture("rosbag2_mcap");
+  EXPECT_EQ(DetectContainerKind(folder), "rosbag2-mcap");
+  auto c = OpenContainer(folder);
+  EXPECT_EQ(c->Kind(), "rosbag2-mcap");
+  ASSERT_EQ(c->Topics().size(), 5u);
+  ExpectCdrTopics(*c, true);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages());
+}
+
+TEST(Rosbag2Folder, MissingSplitFileIsNamed) {
+  const std::string folder = Fixture("rosbag2_missing");
+  ExpectInputError([&] { OpenContainer(folder); },
+                   "relative_file_paths[1]': split file 'rosbag2_missing_1.db3' is missing");
+}
+
+TEST(Rosbag2Folder, WithoutMetadataSplitFilesInTheirIndexOrder) {
+  const std::string folder = Fixture("rosbag2_no_metadata");
+  EXPECT_EQ(DetectContainerKind(folder), "rosbag2-sqlite");
+  auto c = OpenContainer(folder);
+  ExpectCdrTopics(*c, true);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages(true));  // "_10" after "_9"
+  bool noticed = false;
+  for (const Notice& n : c->Notices()) noticed |= n.text.find("no metadata.yaml") != std::string::npos;
+  EXPECT_TRUE(noticed);
+}
+
+TEST(Rosbag2Folder, MetadataFieldsAreChecked) {
+  const fs::path folder = fs::path(TempFile("x", "")).parent_path() / "bad_bag";
+  fs::create_directories(folder);
+  const std::string yaml = (folder / "metadata.yaml").string();
+  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n"
+                            "  relative_file_paths:\n    - a.h5\n");
+  fs::copy_file(Fixture("v4.db3"), folder / "a.h5", fs::copy_options::overwrite_existing);
+  ExpectInputError([&] { OpenContainer(folder.string()); },
+                   "storage_identifier': 'hdf5': the storage plugins read are sqlite3 and mcap");
+  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
+                            "  compression_format: zstd\n  compression_mode: FILE\n"
+                            "  relative_file_paths:\n    - a.h5\n");
+  ExpectInputError([&] { OpenContainer(folder.string()); }, "compression_format': 'zstd'");
+  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
+                            "  relative_file_paths:\n    - a.h5\n");
+  ExpectInputError([&] { OpenContainer(folder.string()); }, "a.h5: byte 0: not an MCAP file");
+  testing::WriteBytes(yaml, "rosbag2_bagfile_information: [unclosed\n");
+  ExpectInputError([&] { OpenContainer(folder.string()); }, yaml + ":");
+}
+
+}  // namespace
+}  // namespace vergence::recording

@@ -20,18 +20,34 @@ packages=(
   python3-camera-calibration-parsers libcamera-calibration-parsers-dev
   # fuzzing (scripts/fuzz.sh, and the short corpus run in scripts/test.sh)
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
+  # recordings (src/vergence/recording): MCAP chunks, rosbag2 SQLite; the lz4 command writes
+  # the LZ4-framed chunks of the test recordings
+  libzstd-dev liblz4-dev libsqlite3-dev lz4
 )
+# Node.js writes the MCAP test recordings (@mcap/core, tests/recording/node): Debian's nodejs
+# and npm only where the commands are missing (a Node.js already there brings its own npm,
+# which Debian's npm would conflict with).
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
-echo "setup-deps: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-echo "setup-deps: done"
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup-deps: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  echo "setup-deps: done"
+fi
+# The pinned npm packages of the test recordings, when absent or older than the lock file.
+node_dir="$(cd "$(dirname "$0")/.." && pwd)/tests/recording/node"
+if [ ! -d "$node_dir/node_modules" ] || [ "$node_dir/package-lock.json" -nt "$node_dir/node_modules" ]; then
+  echo "setup-deps: npm ci in tests/recording/node"
+  npm ci --prefix "$node_dir" --no-audit --no-fund >/dev/null
+  touch "$node_dir/node_modules"
+fi

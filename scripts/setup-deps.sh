@@ -18,6 +18,8 @@ packages=(
   # interop tests check against (OpenCV's FileStorage, ROS camera_calibration_parsers)
   libyaml-cpp-dev libtinyxml2-dev python3-opencv python3-yaml
   python3-camera-calibration-parsers libcamera-calibration-parsers-dev
+  # recordings: ROS 1 bag chunks (bz2, lz4) and the real ROS 1 writer of the test bags
+  libbz2-dev liblz4-dev python3-rosbag python3-tf2-msgs python3-sensor-msgs python3-geometry-msgs
   # fuzzing (scripts/fuzz.sh, and the short corpus run in scripts/test.sh)
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )

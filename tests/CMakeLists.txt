@@ -58,6 +58,11 @@ vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlo
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
+# recording readers and decoders against files the real writers make during the run
+# (python3-rosbag; @foxglove/rosmsg2-serialization and @foxglove/cdr: npm ci --prefix
+# tests/recording/node).
+vergence_test(recording_test SOURCES recording/ros1_bag_test.cc recording/decode_test.cc
+              DEPS vergence_recording nlohmann_json::nlohmann_json)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
 vergence_test(progress_cli_test SOURCES cli/progress_cli_test.cc)

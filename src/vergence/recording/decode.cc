@@ -29,9 +29,10 @@ struct CdrWire {
       for (std::size_t i = 0; i < std::min<std::size_t>(2, data.size()); ++i) {
         got += (i ? " " : "") + std::to_string(static_cast<unsigned char>(data[i]));
       }
-      throw InputError("expected the CDR encapsulation header 00 01 (little-endian) or 00 00 "
-                       "(big-endian) and 2 option bytes at byte 0, got " +
-                       (data.size() < 4 ? std::to_string(data.size()) + " bytes" : got));
+      throw InputError(
+          "expected the CDR encapsulation header 00 01 (little-endian) or 00 00 "
+          "(big-endian) and 2 option bytes at byte 0, got " +
+          (data.size() < 4 ? std::to_string(data.size()) + " bytes" : got));
     }
     big_endian = data[1] == 0;
     return kOrigin;

@@ -29,14 +29,14 @@ enum class WireFormat { kCdr, kRos1 };
 struct Value {
   const MessageField* field = nullptr;  // nullptr for the message itself
   Primitive primitive = Primitive::kMessage;
-  bool array = false;                   // an array field (elements in `children` for messages
-                                        // and strings, in `bytes` for other primitives)
+  bool array = false;  // an array field (elements in `children` for messages
+                       // and strings, in `bytes` for other primitives)
   bool big_endian = false;
-  std::uint32_t count = 0;              // array element count
-  std::uint64_t offset = 0;             // byte offset of the value in the message
-  std::string_view bytes;               // primitive: its bytes; string: its characters (no
-                                        // NUL); primitive array: every element's bytes
-  std::vector<Value> children;          // struct: one per field; array of messages/strings
+  std::uint32_t count = 0;      // array element count
+  std::uint64_t offset = 0;     // byte offset of the value in the message
+  std::string_view bytes;       // primitive: its bytes; string: its characters (no
+                                // NUL); primitive array: every element's bytes
+  std::vector<Value> children;  // struct: one per field; array of messages/strings
 
   // The named field of a struct, or nullptr.
   const Value* Find(std::string_view name) const;

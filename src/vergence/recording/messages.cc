@@ -55,7 +55,9 @@ constexpr BuiltinType kBuiltinTypes[] = {
 // built-in type after a separator (the parser keeps what it is given; unused types cost
 // nothing). Empty where `type` is not built in.
 std::string BuiltinDefinition(const std::string& type, bool ros1) {
-  const auto fields = [&](const BuiltinType& b) { return std::string(ros1 && b.ros1 ? b.ros1 : b.ros2); };
+  const auto fields = [&](const BuiltinType& b) {
+    return std::string(ros1 && b.ros1 ? b.ros1 : b.ros2);
+  };
   std::string text;
   for (const BuiltinType& b : kBuiltinTypes) {
     if (b.name == type) text = fields(b);
@@ -123,13 +125,15 @@ struct TopicDecoder::Impl {
 
   const Value& Struct(const Value& s, const std::string& path, const char* name) const {
     const Value& v = Get(s, path, {name});
-    if (v.primitive != Primitive::kMessage || v.array) Fail(path + "." + name, &v, "expected a message");
+    if (v.primitive != Primitive::kMessage || v.array)
+      Fail(path + "." + name, &v, "expected a message");
     return v;
   }
 
   std::string String(const Value& s, const std::string& path, const char* name) const {
     const Value& v = Get(s, path, {name});
-    if (v.primitive != Primitive::kString || v.array) Fail(path + "." + name, &v, "expected a string");
+    if (v.primitive != Primitive::kString || v.array)
+      Fail(path + "." + name, &v, "expected a string");
     return v.AsString();
   }
 
@@ -203,7 +207,8 @@ struct TopicDecoder::Impl {
 
   Value Decode(std::string_view data) const {
     if (defs.main.empty()) {
-      throw InputError(Prefix() + "expected a type import reads (tf2_msgs/TFMessage, "
+      throw InputError(Prefix() +
+                       "expected a type import reads (tf2_msgs/TFMessage, "
                        "sensor_msgs/Image, CompressedImage, CameraInfo, geometry_msgs/PoseStamped, "
                        "TransformStamped)");
     }
@@ -221,7 +226,8 @@ TopicDecoder::TopicDecoder(const Topic& topic) : kind_(KindOfType(topic.type)) {
   const std::string type = NormaliseTypeName(topic.type);
   if (text.empty()) text = BuiltinDefinition(type, topic.encoding == Encoding::kRos1);
   if (text.empty()) {
-    throw InputError(impl_->Prefix() + "the file carries no definition of the type, and it is "
+    throw InputError(impl_->Prefix() +
+                     "the file carries no definition of the type, and it is "
                      "not one of the built-in types (expected a definition)");
   }
   impl_->defs = ParseMessageDefinition(type, text, "topic '" + topic.name + "'");
@@ -240,7 +246,8 @@ std::vector<TransformStamped> TopicDecoder::DecodeTfMessage(std::string_view dat
   std::vector<TransformStamped> out;
   out.reserve(list.count);
   for (std::uint32_t i = 0; i < list.count; ++i) {
-    out.push_back(impl_->ReadTransformStamped(list.children[i], "transforms[" + std::to_string(i) + "]"));
+    out.push_back(
+        impl_->ReadTransformStamped(list.children[i], "transforms[" + std::to_string(i) + "]"));
   }
   return out;
 }

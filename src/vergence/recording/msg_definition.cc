@@ -15,14 +15,14 @@ struct Builtin {
 };
 
 constexpr Builtin kBuiltins[] = {
-    {"bool", Primitive::kBool},       {"byte", Primitive::kUint8},
-    {"char", Primitive::kUint8},      {"int8", Primitive::kInt8},
-    {"uint8", Primitive::kUint8},     {"int16", Primitive::kInt16},
-    {"uint16", Primitive::kUint16},   {"int32", Primitive::kInt32},
-    {"uint32", Primitive::kUint32},   {"int64", Primitive::kInt64},
-    {"uint64", Primitive::kUint64},   {"float32", Primitive::kFloat32},
-    {"float64", Primitive::kFloat64}, {"string", Primitive::kString},
-    {"wstring", Primitive::kWString}, {"time", Primitive::kTime},
+    {"bool", Primitive::kBool},         {"byte", Primitive::kUint8},
+    {"char", Primitive::kUint8},        {"int8", Primitive::kInt8},
+    {"uint8", Primitive::kUint8},       {"int16", Primitive::kInt16},
+    {"uint16", Primitive::kUint16},     {"int32", Primitive::kInt32},
+    {"uint32", Primitive::kUint32},     {"int64", Primitive::kInt64},
+    {"uint64", Primitive::kUint64},     {"float32", Primitive::kFloat32},
+    {"float64", Primitive::kFloat64},   {"string", Primitive::kString},
+    {"wstring", Primitive::kWString},   {"time", Primitive::kTime},
     {"duration", Primitive::kDuration},
 };
 
@@ -101,7 +101,8 @@ class Parser {
 
   MessageType* Section(std::string_view line, int line_no) {
     if (line.substr(0, 4) != "MSG:") {
-      Fail(line_no, "expected 'MSG: pkg/Type' after a line of '=', got '" + std::string(line) + "'");
+      Fail(line_no,
+           "expected 'MSG: pkg/Type' after a line of '=', got '" + std::string(line) + "'");
     }
     return Begin(NormaliseTypeName(Trim(line.substr(4))), line_no);
   }
@@ -132,8 +133,8 @@ class Parser {
     std::uint32_t n = 0;
     const auto [p, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
     if (digits.empty() || ec != std::errc() || p != digits.data() + digits.size()) {
-      Fail(line_no, "expected a count in '" + std::string(token) + "', got '" +
-                        std::string(digits) + "'");
+      Fail(line_no,
+           "expected a count in '" + std::string(token) + "', got '" + std::string(digits) + "'");
     }
     return n;
   }
@@ -142,7 +143,8 @@ class Parser {
     std::string_view base = token;
     const size_t bracket = token.find('[');
     if (bracket != std::string_view::npos) {
-      if (token.back() != ']') Fail(field.line, "expected ']' at the end of '" + std::string(token) + "'");
+      if (token.back() != ']')
+        Fail(field.line, "expected ']' at the end of '" + std::string(token) + "'");
       std::string_view inside = token.substr(bracket + 1, token.size() - bracket - 2);
       base = token.substr(0, bracket);
       if (inside.empty()) {

@@ -47,11 +47,11 @@ enum class ArrayKind { kNone, kFixed, kBounded, kUnbounded };
 struct MessageField {
   std::string name;
   Primitive primitive = Primitive::kInt32;
-  std::string type;              // kMessage: the resolved full name "pkg/Type"
+  std::string type;  // kMessage: the resolved full name "pkg/Type"
   ArrayKind array = ArrayKind::kNone;
-  std::uint32_t array_size = 0;  // kFixed: the count; kBounded: the bound
+  std::uint32_t array_size = 0;    // kFixed: the count; kBounded: the bound
   std::uint32_t string_bound = 0;  // "string<=N": N (not checked on the wire)
-  int line = 0;                  // line in the definition text (1-based)
+  int line = 0;                    // line in the definition text (1-based)
 };
 
 struct MessageType {

@@ -19,8 +19,8 @@ namespace vergence::recording {
 
 namespace {
 
-constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpIndexData = 0x04,
-                       kOpChunk = 0x05, kOpChunkInfo = 0x06, kOpConnection = 0x07;
+constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpIndexData = 0x04, kOpChunk = 0x05,
+                       kOpChunkInfo = 0x06, kOpConnection = 0x07;
 constexpr std::size_t kPiece = 1 << 20;  // compressed bytes read at a time
 
 std::string Hex(std::uint8_t op) {
@@ -90,7 +90,7 @@ struct Fields {
 // M of its data".
 struct Place {
   const std::string* file;
-  std::uint64_t offset;       // the record's offset in the file, or of its chunk
+  std::uint64_t offset;        // the record's offset in the file, or of its chunk
   std::int64_t in_chunk = -1;  // the record's offset within the decompressed chunk
   std::string Text() const {
     std::string s = *file + ": ";
@@ -105,7 +105,8 @@ Fields ParseFields(std::string_view bytes, const Place& where) {
   Fields f;
   std::size_t pos = 0;
   while (pos < bytes.size()) {
-    if (bytes.size() - pos < 4) where.Fail("header field length cut short at header byte " + std::to_string(pos));
+    if (bytes.size() - pos < 4)
+      where.Fail("header field length cut short at header byte " + std::to_string(pos));
     std::uint32_t len;
     std::memcpy(&len, bytes.data() + pos, 4);
     pos += 4;
@@ -188,8 +189,9 @@ class Ros1Bag final : public Container {
       }
     } else {
       if (!options_.allow_truncated) RefuseUnindexed();
-      ScanChunks("the bag has no index (index_pos 0 in the bag header: a recording cut off "
-                 "before it was closed)");
+      ScanChunks(
+          "the bag has no index (index_pos 0 in the bag header: a recording cut off "
+          "before it was closed)");
     }
     file_pos_ = data_start_;
   }
@@ -211,8 +213,10 @@ class Ros1Bag final : public Container {
           continue;
         }
         if (r.op != kOpMessage) {
-          where.Fail("expected a message (op 0x02) or connection (op 0x07) record in a chunk, "
-                     "got op " + Hex(r.op));
+          where.Fail(
+              "expected a message (op 0x02) or connection (op 0x07) record in a chunk, "
+              "got op " +
+              Hex(r.op));
         }
         out->topic = TopicOf(NeedInt<std::uint32_t>(r.fields, "conn", where), where);
         out->log_time_ns = NeedTime(r.fields, "time", where);
@@ -250,16 +254,12 @@ class Ros1Bag final : public Container {
     }
     const Record h = RecordAt(kRos1BagMagic.size());
     const Place where{&source_->name(), h.offset};
-    if (h.op != kOpBagHeader) where.Fail("expected the bag header record (op 0x03), got op " + Hex(h.op));
+    if (h.op != kOpBagHeader)
+      where.Fail("expected the bag header record (op 0x03), got op " + Hex(h.op));
     index_pos_ = NeedInt<std::uint64_t>(h.fields, "index_pos", where);
     conn_count_ = NeedInt<std::uint32_t>(h.fields, "conn_count", where);
     chunk_count_ = NeedInt<std::uint32_t>(h.fields, "chunk_count", where);
     data_start_ = h.end();
-    if (index_pos_ != 0 && (index_pos_ < data_start_ || index_pos_ > source_->size())) {
-      where.Fail("bag header field 'index_pos': expected an offset from " +
-                 std::to_string(data_start_) + " to the file's size " +
-                 std::to_string(source_->size()) + ", got " + std::to_string(index_pos_));
-    }
   }
 
   // The record at `offset`, its header read and its data's extent checked against the file.
@@ -364,6 +364,12 @@ class Ros1Bag final : public Container {
 
   // The index section: every connection, then one chunk info per chunk.
   void ReadIndex() {
+    if (index_pos_ < data_start_ || index_pos_ >= source_->size()) {
+      Place{&source_->name(), kRos1BagMagic.size()}.Fail(
+          "bag header field 'index_pos': expected an offset from " + std::to_string(data_start_) +
+          " to the file's size " + std::to_string(source_->size()) + ", got " +
+          std::to_string(index_pos_) + " (a bag cut short)");
+    }
     std::uint32_t chunks = 0;
     for (std::uint64_t pos = index_pos_; pos < source_->size();) {
       const Record r = RecordAt(pos);
@@ -375,8 +381,10 @@ class Ros1Bag final : public Container {
         ++chunks;
         AddChunkCounts(r, where);
       } else {
-        where.Fail("expected a connection (op 0x07) or chunk info (op 0x06) record in the "
-                   "index section, got op " + Hex(r.op));
+        where.Fail(
+            "expected a connection (op 0x07) or chunk info (op 0x06) record in the "
+            "index section, got op " +
+            Hex(r.op));
       }
     }
     if (conn_topic_.size() != conn_count_ || chunks != chunk_count_) {
@@ -476,8 +484,10 @@ class Ros1Bag final : public Container {
         ++topics_[TopicOf(NeedInt<std::uint32_t>(r.fields, "conn", where), where)].message_count;
         ++n;
       } else {
-        where.Fail("expected a message (op 0x02) or connection (op 0x07) record in a chunk, "
-                   "got op " + Hex(r.op));
+        where.Fail(
+            "expected a message (op 0x02) or connection (op 0x07) record in a chunk, "
+            "got op " +
+            Hex(r.op));
       }
     }
     return n;
@@ -562,16 +572,20 @@ void Ros1Bag::Inflate(const Record& r, const std::string& compression, std::uint
         const int rc = BZ2_bzDecompress(&bz);
         used = n - bz.avail_in;
         filled = chunk_.size() - bz.avail_out;
-        if (rc == BZ_STREAM_END) ended = true;
-        else if (rc != BZ_OK) failure = "bz2 error " + std::to_string(rc);
+        if (rc == BZ_STREAM_END)
+          ended = true;
+        else if (rc != BZ_OK)
+          failure = "bz2 error " + std::to_string(rc);
       } else {
         std::size_t in = n - used, out = chunk_.size() - filled;
         const std::size_t rc =
             LZ4F_decompress(lz, chunk_.data() + filled, &out, piece_.data() + used, &in, nullptr);
         used += in;
         filled += out;
-        if (LZ4F_isError(rc)) failure = std::string("lz4 error: ") + LZ4F_getErrorName(rc);
-        else if (rc == 0) ended = true;
+        if (LZ4F_isError(rc))
+          failure = std::string("lz4 error: ") + LZ4F_getErrorName(rc);
+        else if (rc == 0)
+          ended = true;
       }
       if (!ended && failure.empty() && used == used_before && filled == filled_before) {
         failure = filled == size ? "the data decompresses to more than the chunk's size " +
@@ -580,8 +594,10 @@ void Ros1Bag::Inflate(const Record& r, const std::string& compression, std::uint
       }
     }
   }
-  if (is_bz2) BZ2_bzDecompressEnd(&bz);
-  else LZ4F_freeDecompressionContext(lz);
+  if (is_bz2)
+    BZ2_bzDecompressEnd(&bz);
+  else
+    LZ4F_freeDecompressionContext(lz);
   if (!failure.empty()) where.Fail(compression + " chunk data does not decompress: " + failure);
   if (!ended || filled != size) {
     where.Fail(compression + " chunk: expected " + std::to_string(size) +

@@ -1,7 +1,6 @@
 add_subdirectory(util)
 add_subdirectory(geometry)
 add_subdirectory(io)
-add_subdirectory(recording)
 add_subdirectory(interop)
 add_subdirectory(control)
 add_subdirectory(imaging)

@@ -13,20 +13,30 @@ namespace vergence::cli {
 namespace {
 
 struct TrackArgs {
-  std::string poses, images, output, corners;
+  std::string poses, images, recording, output, corners;
   calibration::TrackMarkersOptions options;
   bool quiet = false;
 };
 
 void Run(const TrackArgs& a) {
   CheckOutputPaths({a.output, a.corners});
-  a.options.Check();
-  io::MotionReadOptions ro;
-  ro.require_pixels = false;
-  const io::MotionLog poses = io::ReadMotions(a.poses, ro);
   calibration::TrackMarkersOptions options = a.options;
   options.progress = !a.quiet;
-  const calibration::TrackedMarkers t = calibration::TrackMarkers(poses, a.images, options);
+  calibration::TrackedMarkers t;
+  std::string source;
+  if (!a.recording.empty()) {
+    t = calibration::TrackRecording(a.recording, options);
+    source = "the imported recording " + a.recording;
+  } else {
+    Require(!a.poses.empty() && !a.images.empty() && a.options.num_cameras > 0,
+            "--poses, --images and --cameras are required without --recording");
+    a.options.Check();
+    io::MotionReadOptions ro;
+    ro.require_pixels = false;
+    const io::MotionLog poses = io::ReadMotions(a.poses, ro);
+    t = calibration::TrackMarkers(poses, a.images, options);
+    source = a.images + ", poses " + a.poses;
+  }
   PendingOutputs files;
   files.Add(a.output, io::MotionsToCsv(t.log, {std::string(io::kMotionsFormat) + ": ArUco " +
                                                a.options.dictionary + " marker " +
@@ -34,7 +44,7 @@ void Run(const TrackArgs& a) {
                                                std::to_string(a.options.corner) +
                                                " tracked by vergence "
                                                "track-markers in " +
-                                               a.images + ", poses " + a.poses}));
+                                               source}));
   if (!a.corners.empty()) {
     std::string csv = "idx,cam,point_id,u,v\n";
     for (const io::PointObservation& o : t.corners) {
@@ -58,17 +68,25 @@ void Run(const TrackArgs& a) {
 
 void RegisterTrackMarkers(CLI::App* app) {
   auto a = std::make_shared<TrackArgs>();
+  a->options.num_cameras = 0;  // required without --recording
   CLI::App* cmd = app->add_subcommand(
       "track-markers",
       "Build a vergence.motions/1 log from recorded images and robot poses: an ArUco marker\n"
-      "on the tool, detected with OpenCV's aruco module in every camera's image of every pose.");
-  cmd->add_option("--poses", a->poses, "robot poses: CSV with x,y,z,qw,qx,qy,qz (one row a pose)")
-      ->required();
-  cmd->add_option("--images", a->images, "folder of the images")->required();
+      "on the tool, detected with OpenCV's aruco module in every camera's image of every pose.\n"
+      "Either --poses, --images and --cameras, or --recording DIR: a folder written by\n"
+      "import-recording (its motions.csv, images.csv and import.json's camera order).");
+  CLI::Option* poses = cmd->add_option("--poses", a->poses,
+                                       "robot poses: CSV with x,y,z,qw,qx,qy,qz (one row a pose)");
+  CLI::Option* images = cmd->add_option("--images", a->images, "folder of the images");
   cmd->add_option("--pattern", a->options.pattern,
                   "image names, {NN} = pose number (zero-padded), {C} = camera number (default "
                   "pose{NN}_cam{C}.jpg)");
-  cmd->add_option("--cameras", a->options.num_cameras, "number of cameras")->required();
+  CLI::Option* cameras = cmd->add_option("--cameras", a->options.num_cameras, "number of cameras");
+  cmd->add_option("--recording", a->recording,
+                  "a folder written by import-recording, instead of --poses/--images/--cameras")
+      ->excludes(poses)
+      ->excludes(images)
+      ->excludes(cameras);
   Choices(
       cmd->add_option("--dictionary", a->options.dictionary, "ArUco dictionary (default 4X4_50)"),
       calibration::MarkerDictionaries());

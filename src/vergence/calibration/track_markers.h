@@ -39,4 +39,11 @@ struct TrackedMarkers {
 TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image_dir,
                             const TrackMarkersOptions& options);
 
+// A folder written by recording::ImportRecording (docs/formats.md, "Imported recordings"):
+// the poses of its motions.csv, the images its images.csv lists (row,camera,t,file; a file
+// relative to the folder), the cameras in the order of import.json's "cameras" (the log's
+// columns). options.num_cameras and options.pattern are not used (the folder says them).
+// Throws InputError naming the file and line for a folder that is not an import.
+TrackedMarkers TrackRecording(const std::string& folder, const TrackMarkersOptions& options);
+
 }  // namespace vergence::calibration

@@ -191,6 +191,36 @@ std::vector<uint8_t> EncodePng(const Image& image) {
                    static_cast<size_t>(image.width) * image.channels);
 }
 
+std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int height,
+                                      int channels, int bit_depth, size_t stride) {
+  if (channels < 1 || channels > 4) throw std::invalid_argument("EncodePngSamples: channels");
+  if (bit_depth != 8 && bit_depth != 16) throw std::invalid_argument("EncodePngSamples: depth");
+  if (width <= 0 || height <= 0) throw std::invalid_argument("EncodePngSamples: empty image");
+  static constexpr int kColour[5] = {0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
+                                     PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
+  std::vector<uint8_t> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, Quiet);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (png == nullptr || info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    throw std::runtime_error("PNG encoding failed");
+  }
+  png_set_write_fn(png, &out, AppendBytes, nullptr);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+               bit_depth, kColour[channels], PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, 3);
+  png_write_info(png, info);
+  const uint16_t one = 1;
+  if (bit_depth == 16 && *reinterpret_cast<const uint8_t*>(&one) == 1) png_set_swap(png);
+  for (int y = 0; y < height; ++y) {
+    png_write_row(png, const_cast<png_bytep>(pixels + static_cast<size_t>(y) * stride));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
 Image DecodePng(const std::vector<uint8_t>& png, int channels, const std::string& what) {
   CheckChannels(channels);
   Image rgb;

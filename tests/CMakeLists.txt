@@ -72,7 +72,8 @@ vergence_test(interop_test SOURCES interop/rig_formats_test.cc DEPS vergence_int
 find_program(VERGENCE_NODE node)
 vergence_test(recording_test SOURCES recording/mcap_test.cc recording/rosbag2_test.cc
               recording/fixtures.cc recording/ros1_bag_test.cc recording/decode_test.cc
-              DEPS vergence_recording nlohmann_json::nlohmann_json)
+              recording/tf_tree_test.cc recording/import_test.cc
+              DEPS vergence_recording nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(recording_test PRIVATE VERGENCE_NODE="${VERGENCE_NODE}"
   VERGENCE_RECORDING_FIXTURES="${CMAKE_CURRENT_BINARY_DIR}/recording_fixtures")
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc

@@ -44,7 +44,7 @@ class FileStream {
   void Pass(std::uint64_t n, F&& piece) {
     while (n > 0) {
       const std::size_t k = static_cast<std::size_t>(n < kPiece ? n : kPiece);
-      char* p = scratch_.Resize(kPiece);
+      char* p = scratch_.Resize(k);
       Read(p, k);
       piece(p, k);
       n -= k;

@@ -429,6 +429,14 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
                       " cannot come from " + std::to_string(records.size()) + " bytes of " +
                       compression);
     }
+    if (compression == "zstd") {  // the frame's own size, where it has one, before reserving
+      const unsigned long long declared = ZSTD_getFrameContentSize(records.data(), records.size());
+      if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR &&
+          declared != uncompressed_size) {
+        Fail(place, "zstd: the frame holds " + std::to_string(declared) +
+                        " bytes, uncompressed_size says " + std::to_string(uncompressed_size));
+      }
+    }
     char* p = chunk_.Resize(static_cast<std::size_t>(uncompressed_size));
     Decompress(place, compression, records, p, uncompressed_size);
     out = std::string_view(p, static_cast<std::size_t>(uncompressed_size));
@@ -514,7 +522,6 @@ class McapContainer : public Container {
  public:
   McapContainer(const std::string& path, const OpenOptions& options, std::string kind)
       : file_(path), options_(options), kind_(std::move(kind)), scanner_(file_, options) {
-    channel_topic_.assign(65536, -1);
     const std::uint64_t header_end = ReadHeader();
     const bool indexed = ReadFooterAndSummary(header_end);
     if (!indexed) PrePass(header_end);
@@ -547,6 +554,9 @@ class McapContainer : public Container {
   bool footer_ = false;  // the file ends with a well-formed Footer and the magic
   std::map<std::uint16_t, SchemaRecord> schemas_;
   std::vector<int> channel_topic_;  // channel id -> index in topics_, -1 unknown
+  int TopicOf(std::uint16_t channel) const {
+    return channel < channel_topic_.size() ? channel_topic_[channel] : -1;
+  }
   std::vector<Topic> topics_;
   std::vector<Notice> notices_;
 };
@@ -624,7 +634,7 @@ bool McapContainer::ReadFooterAndSummary(std::uint64_t header_end) {
   if (!complete) {  // no channels in the summary: the pre-pass finds them
     topics_.clear();
     schemas_.clear();
-    channel_topic_.assign(65536, -1);
+    channel_topic_.clear();
   }
   return complete;
 }
@@ -683,7 +693,7 @@ bool McapContainer::ReadSummary(std::uint64_t start, std::uint64_t end, std::uin
   for (std::size_t i = 0; i < channels.size(); ++i) AddChannel(channels[i], channel_places[i]);
   if (have_counts) {
     for (const auto& [id, count] : counts) {
-      if (channel_topic_[id] >= 0) topics_[channel_topic_[id]].message_count = count;
+      if (TopicOf(id) >= 0) topics_[TopicOf(id)].message_count = count;
     }
   }
   return !channels.empty();
@@ -696,7 +706,7 @@ void McapContainer::AddSchema(const InnerRecord& r) {
 }
 
 void McapContainer::AddChannel(const ChannelRecord& channel, const Place& place) {
-  if (channel_topic_[channel.id] >= 0) return;  // repeated (in the summary, in later chunks)
+  if (TopicOf(channel.id) >= 0) return;  // repeated (in the summary, in later chunks)
   const SchemaRecord* schema = nullptr;
   if (channel.schema_id != 0) {
     const auto it = schemas_.find(channel.schema_id);
@@ -707,6 +717,7 @@ void McapContainer::AddChannel(const ChannelRecord& channel, const Place& place)
     }
     schema = &it->second;
   }
+  if (channel.id >= channel_topic_.size()) channel_topic_.resize(channel.id + 1u, -1);
   channel_topic_[channel.id] = static_cast<int>(topics_.size());
   topics_.push_back(MakeTopic(channel, schema));
 }
@@ -727,7 +738,7 @@ void McapContainer::PrePass(std::uint64_t header_end) {
     }
   }
   for (const auto& [id, count] : counts) {
-    if (channel_topic_[id] >= 0) topics_[channel_topic_[id]].message_count = count;
+    if (TopicOf(id) >= 0) topics_[TopicOf(id)].message_count = count;
   }
   if (pre.truncated()) {
     notices_.push_back({file_.path(), pre.stop_offset(),
@@ -780,7 +791,7 @@ bool McapContainer::Next(Message* out) {
     c.U32("sequence");
     const std::uint64_t log_time = c.U64("log_time");
     c.U64("publish_time");
-    const int topic = channel_topic_[channel];
+    const int topic = TopicOf(channel);
     if (topic < 0) {
       Fail(r.place, "channel_id " + std::to_string(channel) +
                         ": no Channel record before this message defines it");

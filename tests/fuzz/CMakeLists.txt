@@ -23,6 +23,8 @@ vergence_fuzz_target(servo_fault vergence_sim vergence_io)
 vergence_fuzz_target(margin_family vergence_stability vergence_io)
 vergence_fuzz_target(margin_region vergence_stability)
 vergence_fuzz_target(manifest vergence_batch)
+vergence_fuzz_target(ros1_bag_reader vergence_recording)
+vergence_fuzz_target(cdr_decoder vergence_recording)
 
 get_property(targets GLOBAL PROPERTY vergence_fuzz_targets)
 add_custom_target(fuzz_targets DEPENDS ${targets})

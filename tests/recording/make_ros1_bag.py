@@ -3,6 +3,7 @@
 expected.json, every value the bags hold, for tests/recording/ros1_bag_test.cc.
 
     make_ros1_bag.py OUT_DIR
+    make_ros1_bag.py --fuzz-seeds CORPUS_DIR    (tests/fuzz/corpus/: the fuzz seeds)
 
 OUT_DIR/none.bag, bz2.bag, lz4.bag: the same messages, chunks of about 4 KiB (several per
 bag), compression none, bz2 and lz4. OUT_DIR/live-none.bag, live-bz2.bag: copies of a bag
@@ -206,7 +207,43 @@ def write(path, compression, msgs, live_copy=None, live_after=None):
     return live
 
 
+def fuzz_seeds(corpus):
+    """Small bags (tests/fuzz/corpus/ros1_bag_reader/) and ROS 1 payloads behind the selector
+    byte of cdr_decoder_fuzz.cc (tests/fuzz/corpus/cdr_decoder/)."""
+    import io
+    bags = os.path.join(corpus, "ros1_bag_reader")
+    payloads = os.path.join(corpus, "cdr_decoder")
+    os.makedirs(bags, exist_ok=True)
+    os.makedirs(payloads, exist_ok=True)
+    msgs = [m for m in messages()[:9] if m[0] in ("/tf", "/left/image_raw", "/tool_pose", "/acme/tf")]
+    for c in ("none", "bz2", "lz4"):
+        live = os.path.join(bags, "live-%s.bag" % c) if c != "lz4" else None
+        bag = rosbag.Bag(os.path.join(bags, c + ".bag"), "w", compression=c, chunk_threshold=300)
+        for n, (topic, msg, t, _) in enumerate(msgs):
+            bag.write(topic, msg, t)
+            if live and n == 1:
+                bag._file.flush()
+                shutil.copyfile(os.path.join(bags, c + ".bag"), live)
+        bag.close()
+    kinds = {"tf2_msgs/TFMessage": 0, "sensor_msgs/Image": 1, "sensor_msgs/CompressedImage": 2,
+             "sensor_msgs/CameraInfo": 3, "geometry_msgs/PoseStamped": 4}
+    done = set()
+    for topic, msg, t, _ in messages():
+        k = kinds.get(msg._type)
+        if k is None or k in done:
+            continue
+        done.add(k)
+        b = io.BytesIO()
+        msg.serialize(b)
+        selector = 128 + (k - 128) % 5
+        with open(os.path.join(payloads, "ros1-%s.bin" % msg._type.split("/")[1]), "wb") as f:
+            f.write(bytes([selector]) + b.getvalue())
+
+
 def main():
+    if sys.argv[1] == "--fuzz-seeds":
+        fuzz_seeds(sys.argv[2])
+        return
     out = sys.argv[1]
     os.makedirs(out, exist_ok=True)
     msgs = messages()

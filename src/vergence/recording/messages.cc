@@ -220,8 +220,13 @@ TopicDecoder::TopicDecoder(const Topic& topic) : kind_(KindOfType(topic.type)) {
   impl_ = std::make_unique<Impl>();
   impl_->topic = topic.name;
   impl_->type = topic.type;
-  impl_->format = topic.encoding == Encoding::kCdr ? WireFormat::kCdr : WireFormat::kRos1;
   if (kind_ == MessageKind::kOther) return;
+  if (topic.encoding != Encoding::kCdr && topic.encoding != Encoding::kRos1) {
+    throw InputError(impl_->Prefix() +
+                     "its messages are neither CDR nor ROS 1 serialised "
+                     "(expected one of them to decode the type)");
+  }
+  impl_->format = topic.encoding == Encoding::kCdr ? WireFormat::kCdr : WireFormat::kRos1;
   std::string text = topic.definition;
   const std::string type = NormaliseTypeName(topic.type);
   if (text.empty()) text = BuiltinDefinition(type, topic.encoding == Encoding::kRos1);

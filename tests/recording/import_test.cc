@@ -253,7 +253,7 @@ TEST(ImageFolder, PosesCsvErrorsNameTheLineAndColumn) {
   ExpectInputError([&] { ParseFolderPoses(h + "0,1,2,3,1,0,0,0\n1,1,2,abc,1,0,0,0\n", "p.csv"); },
                    "p.csv:3:7: column 'z': expected a number, got 'abc'");
   ExpectInputError([&] { ParseFolderPoses(h + "0,1,2,3,2,0,0,0\n", "p.csv"); },
-                   "p.csv:2:7: column 'qw': expected a unit quaternion");
+                   "p.csv:2:9: column 'qw': expected a unit quaternion");
   ExpectInputError([&] { ParseFolderPoses(h + "1,1,2,3,1,0,0,0\n0.5,1,2,3,1,0,0,0\n", "p.csv"); },
                    "p.csv:3:1: column 't': stamps go backwards");
   ExpectInputError([&] { ParseFolderPoses("t,x,y,z,qw,qx,qy\n", "p.csv"); },
@@ -300,7 +300,7 @@ constexpr std::int64_t kT0 = 100000000000LL;  // 100 s
 TEST_F(ImportFolder, PosesAtImageStampsGroupingDroppingAndCounts) {
   std::string poses = "t,x,y,z,qw,qx,qy,qz\n";
   for (int k = 0; k <= 10; ++k) {
-    if (k == 6) continue;  // a 0.2 s hole between 0.5 and 0.7 s
+    if (k == 6 || k == 7) continue;  // a 0.3 s hole between 0.5 and 0.8 s
     const double s = 100 + 0.1 * k;
     char line[128];
     std::snprintf(line, sizeof line, "%.1f,%d,0,0,1,0,0,0\n", s, k);
@@ -313,20 +313,23 @@ TEST_F(ImportFolder, PosesAtImageStampsGroupingDroppingAndCounts) {
     Image("b", kT0 + k * 50000000LL + 1000000);
   }
   ImportOptions o;
-  o.max_tf_gap = 0.05;
+  o.max_tf_gap = 0.1;
   const ImportSummary s = ImportRecording(In(), Out(), o);
-  // a at 0.6 s: 0.1 s from both sides of the hole -> dropped (gap); b at 0.551, 0.601, 0.651
-  // likewise; a at 0.55/0.65 (0.05 from one side, 0.15 from the other) dropped too.
+  // In the hole (0.5 .. 0.8 s) a at 0.55 .. 0.75 and b at 0.501 .. 0.751 are further than
+  // 0.1 s from one side; a at 0.5 and 0.8 are at samples; b elsewhere at most 0.099 s away.
   const nlohmann::json& r = s.report;
   EXPECT_EQ(r["cameras"][0]["name"], "a");
+  EXPECT_EQ(r["cameras"][0]["images_read"], 22);
   EXPECT_EQ(r["cameras"][0]["dropped"]["outside_robot_data"], 1);
-  EXPECT_EQ(r["cameras"][0]["dropped"]["beyond_max_tf_gap"], 3);
-  EXPECT_EQ(r["cameras"][1]["dropped"]["beyond_max_tf_gap"], 3);
+  EXPECT_EQ(r["cameras"][0]["dropped"]["beyond_max_tf_gap"], 5);
+  EXPECT_EQ(r["cameras"][1]["dropped"]["beyond_max_tf_gap"], 6);
   // b's last image (1.001 s) is after the last pose (1.0 s).
   EXPECT_EQ(r["cameras"][1]["dropped"]["outside_robot_data"], 1);
-  EXPECT_EQ(s.images_kept, 18 + 17);
-  EXPECT_EQ(s.rows, 18);  // a and b 1 ms apart: one row each trigger
-  EXPECT_NEAR(r["robot"]["largest_gap_s"].get<double>(), 0.2, 1e-12);
+  EXPECT_EQ(s.images_kept, 16 + 14);
+  EXPECT_EQ(s.images_dropped, 6 + 7);
+  EXPECT_EQ(s.rows, 16);  // a and b 1 ms apart: one row each trigger
+  EXPECT_EQ(s.robot_samples, 9);
+  EXPECT_NEAR(r["robot"]["largest_gap_s"].get<double>(), 0.3, 1e-12);
   // The poses at the stamps: x = 10 t (linear), at a's stamps exactly.
   const std::string motions = ReadFile(Out() + "/motions.csv");
   EXPECT_NE(motions.find("\n0.000000000,0,0,0,1,0,0,0,,,,\n"), std::string::npos) << motions;
@@ -339,7 +342,9 @@ TEST_F(ImportFolder, PosesAtImageStampsGroupingDroppingAndCounts) {
   o.every = 2;
   o.start = 0.3;
   const ImportSummary w = ImportRecording(In(), Out(), o);  // replaces the previous import
-  EXPECT_EQ(w.report["cameras"][0]["dropped"]["outside_window"], 7);  // 99.99 .. 0.25
+  // The window counts from the earliest stamp (a's 99.99 s): 0.3 s later is 100.29 s, so
+  // a's 99.99 .. 100.25 (7 images) are before it; of the 15 left, every second is skipped.
+  EXPECT_EQ(w.report["cameras"][0]["dropped"]["outside_window"], 7);
   EXPECT_EQ(w.report["cameras"][0]["dropped"]["every"], 7);
   EXPECT_EQ(Entries(), 2);  // in, out: no temporary folder left
 }

@@ -152,3 +152,8 @@ add_test(NAME hostile_inputs
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} LABELS hostile_inputs
                       ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
+# From a recording to a rig: data/real packed into an image folder, MCAP (@mcap/core), rosbag2
+# SQLite and a ROS 1 bag (python3-rosbag) by tests/recording/make_import_*, then
+# import-recording -> track-markers --recording -> calibrate against the hand-made log.
+vergence_test(recording_cli_test SOURCES cli/recording_cli_test.cc
+              DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "vergence/recording/container.h"
 #include "vergence/recording/image_folder.h"
 #include "vergence/recording/image_out.h"
+#include "vergence/recording/ros1_bag.h"
 #include "vergence/recording/tf_tree.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -199,9 +201,22 @@ std::string TempImageName(const CameraState& cam, size_t k, const std::string& e
 
 void WriteBytes(const std::string& path, std::string_view bytes) { WriteFileAtomic(path, bytes); }
 
+// OpenContainer, with ROS 1 bags (told by their "#ROSBAG V2.0" line) opened by the ROS 1
+// reader where OpenContainer does not know them yet.
+std::unique_ptr<Container> Open(const std::string& input, const OpenOptions& options) {
+  static constexpr char kRos1[] = "#ROSBAG V2.0\n";
+  std::string head(sizeof kRos1 - 1, '\0');
+  if (fs::is_regular_file(input)) {
+    std::ifstream in(input, std::ios::binary);
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    if (in && head == kRos1) return OpenRos1Bag(input, options);
+  }
+  return OpenContainer(input, options);
+}
+
 void ReadContainer(const std::string& input, const ImportOptions& o, const TempFolder& tmp,
                    Collected* c) {
-  std::unique_ptr<Container> rec = OpenContainer(input, {o.allow_truncated});
+  std::unique_ptr<Container> rec = Open(input, {o.allow_truncated});
   c->kind = rec->Kind();
   const std::vector<Topic>& topics = rec->Topics();
   enum class Role { kIgnored, kImage, kInfo, kTf, kTfStatic, kPose };

@@ -352,6 +352,49 @@ def build_cases(src):
          names=["m.json", "experiments[0].params.json"])
     case("batch: --shard 4294967297/4294967298", batch + ["--shard", "4294967297/4294967298"],
          {"m.json": good}, names=["--shard"])
+    # Recordings (import-recording): small MCAP files by @mcap/core
+    # (tests/recording/make_hostile_recordings.py), cut and patched here; nothing may be left
+    # of the output folder.
+    base = read(src, "tests/reliability/recordings/base.mcap")
+
+    def chunk(data):
+        """The first Chunk record's offset (opcode 0x06) among the top-level records."""
+        at = 8
+        while data[at] != 0x06:
+            at += 9 + int.from_bytes(data[at + 1:at + 9], "little")
+        return at
+
+    at = chunk(base)
+    crc = bytearray(base)
+    crc[at + 9 + 24] ^= 0xFF  # uncompressed_crc after start, end, uncompressed size
+    comp = bytearray(base)
+    name = comp.index(b"zstd", at)
+    comp[name:name + 4] = b"brot"
+    imp = ["import-recording", "rec.mcap", "-o", "out", "--base", "base", "--tool", "tool", "-q"]
+    case("recording: MCAP cut off inside a chunk", imp, {"rec.mcap": base[:at + 200]},
+         names=["rec.mcap", "cut off", "--allow-truncated"])
+    case("recording: MCAP chunk CRC mismatch", imp, {"rec.mcap": bytes(crc)},
+         names=["rec.mcap", "byte 49", "uncompressed_crc mismatch"])
+    case("recording: MCAP chunk of an unknown compression", imp, {"rec.mcap": bytes(comp)},
+         names=["rec.mcap", "brot"])
+    case("recording: a camera topic the file lacks", imp + ["--camera", "c=/cam/imag"],
+         {"rec.mcap": base}, names=["rec.mcap", "'/cam/imag'", "did you mean '/cam/image'"])
+    case("recording: tool frame not reachable from the base",
+         imp[:-2] + ["wheel", "-q"], {"rec.mcap": base},
+         names=["rec.mcap", "'wheel' is not reachable", "connected to 'base': 'base', 'mount'"])
+    case("recording: unknown image encoding", imp,
+         {"rec.mcap": read(src, "tests/reliability/recordings/bad_encoding.mcap")},
+         names=["rec.mcap", "/cam/image", "byte offset", "'mono9'", "did you mean 'mono8'"])
+    case("recording: image stamps going backwards", imp,
+         {"rec.mcap": read(src, "tests/reliability/recordings/backwards.mcap")},
+         names=["rec.mcap", "/cam/image", "byte offset", "stamps go backwards"])
+    case("recording: image folder with a bad poses.csv",
+         ["import-recording", "rec", "-o", "out", "-q"],
+         {"rec/poses.csv": b"t,x,y,z,qw,qx,qy,qz\n100,0,0,0,1,0,0,0\n101,0,0,zero,1,0,0,0\n",
+          "rec/cam/100000000000.png": read(src, "data/real/images/pose00_cam0.jpg")},
+         names=["rec/poses.csv:3:9", "column 'z'", "'zero'"])
+    case("recording: a good MCAP imports", imp, {"rec.mcap": base}, 0,
+         outputs=["out/import.json", "out/motions.csv", "out/intrinsics.json"])
     return cases
 
 
@@ -359,6 +402,7 @@ def run_case(binary, c, keep_dir=None):
     d = tempfile.mkdtemp(prefix="vergence_hostile_")
     try:
         for name, content in c["files"].items():
+            os.makedirs(os.path.dirname(os.path.join(d, name)), exist_ok=True)
             with open(os.path.join(d, name), "wb") as f:
                 f.write(content)
         rejected = c["exit"] != 0

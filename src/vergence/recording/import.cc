@@ -623,7 +623,12 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
     fs::create_directories(tmp / "images");
     ReadContainer(input, o, tmp, &c);
   }
-  const std::vector<TfTree::Step> path = c.tree.Path(c.base, c.tool);
+  std::vector<TfTree::Step> path;
+  try {
+    path = c.tree.Path(c.base, c.tool);
+  } catch (const InputError& e) {
+    throw InputError(input + ": " + e.what());
+  }
   // Which images can be posed.
   std::vector<int> cam_of;
   std::vector<std::int64_t> stamps;

@@ -11,7 +11,8 @@
    continuous/sampled/probability/volume/image margin, accuracy-map with and without a
    covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
-   --nominal-out, calibrate --output/--report, plan-calibration --json, batch done.json/params.json/manifest.json)
+   --nominal-out, calibrate --output/--report, plan-calibration --json, import-recording,
+   batch done.json/params.json/manifest.json)
    and the committed input files (data/**/*.json rigs, the batch manifest) validate
    against the schema their "format" names, and every JSON format is exercised.
 4. The schemas can fail: for one real document per format, a changed format tag, a
@@ -333,6 +334,11 @@ def run_commands(r, src):
           "-o", o + "calibrated_refined.json", "--report", o + "report_refined.json"],
           {o + "calibrated_refined.json": "vergence.rig/1",
            o + "report_refined.json": "vergence.calibration-report/1"})
+    # import-recording: import.json and the intrinsics-only rig from the CameraInfo.
+    r.run("import-recording", ["import-recording", "tests/reliability/recordings/base.mcap", "-o",
+          o + "imported", "--base", "base", "--tool", "tool", "-q"],
+          {o + "imported/import.json": "vergence.import/1",
+           o + "imported/intrinsics.json": "vergence.rig/1"})
     # A batch: done.json (ok and failed), params.json, the manifest copy.
     manifest = {
         "format": "vergence.batch/1",

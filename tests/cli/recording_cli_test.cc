@@ -81,6 +81,7 @@ json Spec() {
          {"type", c == 1 ? "sensor_msgs/msg/Image" : "sensor_msgs/msg/CompressedImage"}});
     topics.push_back({{"name", ns + "/camera_info"}, {"type", "sensor_msgs/msg/CameraInfo"}});
   }
+  topics.push_back({{"name", "/tool_pose"}, {"type", "geometry_msgs/msg/PoseStamped"}});
   std::vector<std::pair<std::int64_t, json>> messages;
   messages.push_back(
       {kT0 - 1000000,
@@ -108,6 +109,15 @@ json Spec() {
     const std::int64_t t = kT0 + k * kStep;
     const Eigen::Isometry3d m = s.inverse() * Iso(poses[k].p, poses[k].q) * x;
     messages.push_back({t, {{"topic", 0}, {"tf", {Edge("mount", "flange", t, m)}}}});
+    // The same pose as a PoseStamped (for --pose-topic), stored as parsed from poses.csv.
+    messages.push_back(
+        {t + 1,
+         {{"topic", 2 + 2 * kCameras},
+          {"stamp", std::to_string(t)},
+          {"frame", "base_link"},
+          {"pose",
+           {{"t", {poses[k].p.x(), poses[k].p.y(), poses[k].p.z()}},
+            {"q", {poses[k].q.w(), poses[k].q.x(), poses[k].q.y(), poses[k].q.z()}}}}}});
     for (int c = 0; c < kCameras; ++c) {
       json im = {
           {"topic", 2 + 2 * c}, {"stamp", std::to_string(t)}, {"frame", "cam" + std::to_string(c)}};
@@ -186,14 +196,8 @@ class RecordingCli : public CliTest {
     ASSERT_EQ(r.code, 0) << r.err;
   }
 
-  // import-recording ARGS -o DIR, then the poses at the image stamps against data/real, then
-  // track-markers --recording and calibrate; the camera centres against the hand-made rig.
-  void ImportTrackCalibrate(const std::string& import_args, const std::string& intrinsics) {
-    const std::string dir = Out("imported");
-    const Result imp = Run("import-recording " + import_args + " -o " + dir);
-    ASSERT_EQ(imp.code, 0) << imp.err;
-    EXPECT_NE(imp.out.find("20 rows, 60 images kept, 0 dropped"), std::string::npos) << imp.out;
-    // The poses at the message stamps.
+  // motions.csv of an import in `dir`: the real poses at the image stamps, pixels empty.
+  static void ExpectRealPoses(const std::string& dir) {
     const auto cols = CsvColumns([&] {
       std::string text = Slurp(dir + "/motions.csv");
       return text.substr(text.find('\n') + 1);  // the comment line
@@ -212,6 +216,16 @@ class RecordingCli : public CliTest {
     }
     EXPECT_LT(worst, 1e-9);
     std::printf("poses at the image stamps: largest difference %.3g (m or rad)\n", worst);
+  }
+
+  // import-recording ARGS -o DIR, then the poses at the image stamps against data/real, then
+  // track-markers --recording and calibrate; the camera centres against the hand-made rig.
+  void ImportTrackCalibrate(const std::string& import_args, const std::string& intrinsics) {
+    const std::string dir = Out("imported");
+    const Result imp = Run("import-recording " + import_args + " -o " + dir);
+    ASSERT_EQ(imp.code, 0) << imp.err;
+    EXPECT_NE(imp.out.find("20 rows, 60 images kept, 0 dropped"), std::string::npos) << imp.out;
+    ExpectRealPoses(dir);
     const Result t = Run("track-markers --recording " + dir + " --marker-id 9 -o " +
                          Out("log.csv") + " --corners " + Out("corners.csv"));
     ASSERT_EQ(t.code, 0) << t.err;
@@ -270,6 +284,13 @@ TEST_F(RecordingCli, McapToRig) {
   EXPECT_EQ(rep["robot"]["path"], json({"base_link", "mount", "flange", "tool0"}));
   // Logged 2 ms (and c us) after the stamp.
   EXPECT_NEAR(rep["cameras"][1]["log_time_minus_stamp_s"]["median"].get<double>(), 0.002001, 1e-9);
+  // The tool pose from a PoseStamped topic instead of tf.
+  const Result by_pose = Run("import-recording " + Out("rec/import.mcap") +
+                             " --pose-topic /tool_pose -o " + Out("by_pose"));
+  ASSERT_EQ(by_pose.code, 0) << by_pose.err;
+  ExpectRealPoses(Out("by_pose"));
+  EXPECT_EQ(json::parse(Slurp(Out("by_pose") + "/import.json"))["robot"]["source"],
+            "pose_topic /tool_pose");
   // intrinsics.json is data/real's (K, size, distortion).
   const json got = json::parse(Slurp(Out("imported") + "/intrinsics.json"));
   const json want = json::parse(Slurp(SrcPath("data/real/intrinsics.json")));

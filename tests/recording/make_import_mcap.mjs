@@ -12,6 +12,7 @@
 //   jpeg: FILE, stamp, frame                                         (CompressedImage)
 //   raw:  FILE, stamp, frame, width, height, encoding                (Image, step = width)
 //   info: {width, height, K: [9], D: [5]}, stamp, frame              (CameraInfo, plumb_bob)
+//   pose: {t: [x, y, z], q: [w, x, y, z]}, stamp, frame               (PoseStamped)
 // Writes OUT_DIR/import.mcap and OUT_DIR/stream.json (the CDR bytes, for make_db3.py's
 // write_db3: topics with their definitions, messages {topic, t, data hex}).
 import { createRequire } from "node:module";
@@ -75,6 +76,14 @@ const DEFINITIONS = {
     ]),
   "sensor_msgs/msg/CompressedImage":
     "std_msgs/Header header\nstring format\nuint8[] data\n" + HEADER_DEPS,
+  "geometry_msgs/msg/PoseStamped":
+    "std_msgs/Header header\nPose pose\n" +
+    HEADER_DEPS +
+    deps(
+      ["geometry_msgs/Pose", "Point position\nQuaternion orientation\n"],
+      ["geometry_msgs/Point", "float64 x\nfloat64 y\nfloat64 z\n"],
+      ["geometry_msgs/Quaternion", "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"],
+    ),
 };
 const writers = {};
 for (const [type, text] of Object.entries(DEFINITIONS)) {
@@ -114,6 +123,16 @@ function message(m) {
       p: [K[0], K[1], K[2], 0, K[3], K[4], K[5], 0, K[6], K[7], K[8], 0],
       binning_x: 0, binning_y: 0,
       roi: { x_offset: 0, y_offset: 0, height: 0, width: 0, do_rectify: false },
+    };
+  }
+  if (m.pose) {
+    const { t, q } = m.pose;
+    return {
+      header,
+      pose: {
+        position: { x: t[0], y: t[1], z: t[2] },
+        orientation: { w: q[0], x: q[1], y: q[2], z: q[3] },
+      },
     };
   }
   throw new Error(`make_import_mcap.mjs: a message of no known kind: ${JSON.stringify(m)}`);

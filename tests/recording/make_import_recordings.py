@@ -41,7 +41,7 @@ def decode(spec_path, out):
 def bag(out):
     import genpy
     import rosbag
-    from geometry_msgs.msg import Transform, TransformStamped
+    from geometry_msgs.msg import Pose, PoseStamped, Transform, TransformStamped
     from sensor_msgs.msg import CameraInfo, CompressedImage, Image
     from std_msgs.msg import Header
     from tf2_msgs.msg import TFMessage
@@ -87,6 +87,12 @@ def bag(out):
                                  D=m["info"]["D"], K=K, R=[1, 0, 0, 0, 1, 0, 0, 0, 1],
                                  P=[K[0], K[1], K[2], 0, K[3], K[4], K[5], 0, K[6], K[7], K[8],
                                     0])
+            elif "pose" in m:
+                msg = PoseStamped(header=header(m), pose=Pose())
+                p, q = m["pose"]["t"], m["pose"]["q"]
+                msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = p
+                (msg.pose.orientation.w, msg.pose.orientation.x, msg.pose.orientation.y,
+                 msg.pose.orientation.z) = q
             else:
                 sys.exit(f"make_import_recordings.py: a message of no known kind: {m}")
             b.write(topic, msg, time(m["log"]))

@@ -191,8 +191,8 @@ std::vector<uint8_t> EncodePng(const Image& image) {
                    static_cast<size_t>(image.width) * image.channels);
 }
 
-std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int height,
-                                      int channels, int bit_depth, size_t stride) {
+std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int height, int channels,
+                                      int bit_depth, size_t stride) {
   if (channels < 1 || channels > 4) throw std::invalid_argument("EncodePngSamples: channels");
   if (bit_depth != 8 && bit_depth != 16) throw std::invalid_argument("EncodePngSamples: depth");
   if (width <= 0 || height <= 0) throw std::invalid_argument("EncodePngSamples: empty image");

@@ -27,8 +27,8 @@ std::vector<uint8_t> EncodePng(const Image& image);
 // PNG bytes of samples of 8 or 16 bits (`bit_depth`; 16-bit samples in the host's byte order,
 // written big-endian as PNG requires) with 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA)
 // channels, rows `stride` bytes apart: the camera images of a recording, 16 bits kept.
-std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int height,
-                                      int channels, int bit_depth, size_t stride);
+std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int height, int channels,
+                                      int bit_depth, size_t stride);
 
 // Decodes PNG bytes (any bit depth, palette, grey or colour, with or without alpha: alpha is
 // dropped, 16 bits are cut to 8) into `channels` (1: grey, 3: RGB). Throws InputError naming

@@ -9,3 +9,7 @@ target_link_libraries(bench_servo PRIVATE vergence_sim vergence_testing benchmar
 add_executable(bench_calibration_quality calibration_quality_benchmark.cc)
 target_link_libraries(bench_calibration_quality PRIVATE vergence_calibration vergence_testing
                       benchmark::benchmark)
+# Not Google Benchmark: one pass over a large recording with its peak memory
+# (scripts/bench_recording.sh writes the recordings and runs it).
+add_executable(bench_recording_read recording_read.cc)
+target_link_libraries(bench_recording_read PRIVATE vergence_recording)

@@ -52,13 +52,13 @@ std::string Generate() {
                      "installs it)";
     return "";
   }
-  const int rc1 = Run("'" + node + "' '" + src + "/tests/recording/make_mcap.mjs' '" +
-                          tmp.string() + "'",
-                      &output);
-  const int rc2 = rc1 != 0 ? rc1
-                           : Run("/usr/bin/python3 '" + src + "/tests/recording/make_db3.py' '" +
-                                     tmp.string() + "'",
-                                 &output);
+  const int rc1 = Run(
+      "'" + node + "' '" + src + "/tests/recording/make_mcap.mjs' '" + tmp.string() + "'", &output);
+  const int rc2 =
+      rc1 != 0
+          ? rc1
+          : Run("/usr/bin/python3 '" + src + "/tests/recording/make_db3.py' '" + tmp.string() + "'",
+                &output);
   if (rc2 != 0) {
     ADD_FAILURE() << "the test recordings could not be written:\n" << output;
     fs::remove_all(tmp);
@@ -138,8 +138,8 @@ void WriteBytes(const std::string& path, const std::string& bytes) {
 
 std::string TempFile(const std::string& name, const std::string& bytes) {
   static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() /
-                       ("vergence-recording-test-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("vergence-recording-test-" + std::to_string(::getpid()));
     fs::create_directories(d);
     return d;
   }();

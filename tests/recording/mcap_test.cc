@@ -27,8 +27,7 @@ using testing::TempFile;
 using vergence::testing::ExpectInputError;
 using vergence::testing::InputErrorMessage;
 
-void ExpectSameMessages(const std::vector<ReadMessage>& got,
-                        const std::vector<ReadMessage>& want) {
+void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < got.size(); ++i) {
     EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
@@ -73,9 +72,9 @@ TEST_P(WriterLayouts, EveryMessageTopicAndCountAsWritten) {
   if (file.contains("chunks")) {  // a message's offset is its chunk's
     for (const auto& m : got) {
       const auto& chunks = file["chunks"];
-      EXPECT_TRUE(std::any_of(chunks.begin(), chunks.end(),
-                              [&](const auto& ch) { return ch["offset"] == m.offset; }))
-          << m.offset;
+      EXPECT_TRUE(std::any_of(chunks.begin(), chunks.end(), [&](const auto& ch) {
+        return ch["offset"] == m.offset;
+      })) << m.offset;
     }
   }
   // The JSON topic is listed and said to be undecoded; nothing else is noticed.
@@ -145,8 +144,9 @@ TEST(Mcap, FlippedByteInAChunkNamesItsOffset) {
 TEST(Mcap, FlippedByteInTheDataSectionFailsItsCrc) {
   std::string bytes = ReadBytes(Fixture("chunked_none.mcap"));
   const auto& chunk = Expected()["files"]["chunked_none.mcap"]["chunks"][0];
-  const std::uint64_t index = chunk["offset"].get<std::uint64_t>() + chunk["length"].get<std::uint64_t>();
-  ASSERT_EQ(bytes[index], '\x07');  // a MessageIndex follows the chunk
+  const std::uint64_t index =
+      chunk["offset"].get<std::uint64_t>() + chunk["length"].get<std::uint64_t>();
+  ASSERT_EQ(bytes[index], '\x07');       // a MessageIndex follows the chunk
   bytes[index + 9 + 2 + 4 + 3] ^= 0x01;  // a byte of its first log time
   auto c = OpenContainer(TempFile("data_crc.mcap", bytes));
   ExpectInputError([&] { ReadAll(*c); }, "DataEnd record: data_section_crc mismatch");
@@ -180,8 +180,8 @@ TEST(Mcap, UnknownCompressionIsNamedWithItsOffset) {
   bytes[name + 3] = 'x';
   const std::string path = TempFile("zstx.mcap", bytes);
   auto c = OpenContainer(path);
-  ExpectInputError([&] { ReadAll(*c); },
-                   path + ": byte " + std::to_string(at) + ": Chunk record: unknown compression 'zstx'");
+  ExpectInputError([&] { ReadAll(*c); }, path + ": byte " + std::to_string(at) +
+                                             ": Chunk record: unknown compression 'zstx'");
 }
 
 // Cut off inside a chunk: refused without allow_truncated, naming where it stops; with it,

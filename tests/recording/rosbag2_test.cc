@@ -24,8 +24,7 @@ using testing::ReadMessage;
 using testing::TempFile;
 using vergence::testing::ExpectInputError;
 
-void ExpectSameMessages(const std::vector<ReadMessage>& got,
-                        const std::vector<ReadMessage>& want) {
+void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < got.size(); ++i) {
     EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
@@ -83,10 +82,12 @@ TEST(Rosbag2Sqlite, WithoutTheTimestampIndexReadsInIdOrder) {
 TEST(Rosbag2Sqlite, DamagedOrForeignDatabases) {
   const std::string bytes = ReadBytes(Fixture("v4.db3"));
   const std::string cut = TempFile("cut.db3", bytes.substr(0, bytes.size() / 2));
-  ExpectInputError([&] {
-    auto c = OpenContainer(cut);
-    ReadAll(*c);
-  }, cut + ": ");
+  ExpectInputError(
+      [&] {
+        auto c = OpenContainer(cut);
+        ReadAll(*c);
+      },
+      cut + ": ");
   // A SQLite database that is not rosbag2's.
   const std::string other = TempFile("other.db3", "");
   fs::remove(other);
@@ -130,7 +131,8 @@ TEST(Rosbag2Folder, WithoutMetadataSplitFilesInTheirIndexOrder) {
   ExpectCdrTopics(*c, true);
   ExpectSameMessages(ReadAll(*c), ExpectedMessages(true));  // "_10" after "_9"
   bool noticed = false;
-  for (const Notice& n : c->Notices()) noticed |= n.text.find("no metadata.yaml") != std::string::npos;
+  for (const Notice& n : c->Notices())
+    noticed |= n.text.find("no metadata.yaml") != std::string::npos;
   EXPECT_TRUE(noticed);
 }
 
@@ -138,17 +140,20 @@ TEST(Rosbag2Folder, MetadataFieldsAreChecked) {
   const fs::path folder = fs::path(TempFile("x", "")).parent_path() / "bad_bag";
   fs::create_directories(folder);
   const std::string yaml = (folder / "metadata.yaml").string();
-  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n"
-                            "  relative_file_paths:\n    - a.h5\n");
+  testing::WriteBytes(yaml,
+                      "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n"
+                      "  relative_file_paths:\n    - a.h5\n");
   fs::copy_file(Fixture("v4.db3"), folder / "a.h5", fs::copy_options::overwrite_existing);
   ExpectInputError([&] { OpenContainer(folder.string()); },
                    "storage_identifier': 'hdf5': the storage plugins read are sqlite3 and mcap");
-  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
-                            "  compression_format: zstd\n  compression_mode: FILE\n"
-                            "  relative_file_paths:\n    - a.h5\n");
+  testing::WriteBytes(yaml,
+                      "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
+                      "  compression_format: zstd\n  compression_mode: FILE\n"
+                      "  relative_file_paths:\n    - a.h5\n");
   ExpectInputError([&] { OpenContainer(folder.string()); }, "compression_format': 'zstd'");
-  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
-                            "  relative_file_paths:\n    - a.h5\n");
+  testing::WriteBytes(yaml,
+                      "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
+                      "  relative_file_paths:\n    - a.h5\n");
   ExpectInputError([&] { OpenContainer(folder.string()); }, "a.h5: byte 0: not an MCAP file");
   testing::WriteBytes(yaml, "rosbag2_bagfile_information: [unclosed\n");
   ExpectInputError([&] { OpenContainer(folder.string()); }, yaml + ":");

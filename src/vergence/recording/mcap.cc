@@ -37,7 +37,7 @@ enum Opcode : std::uint8_t {
   kDataEnd = 0x0F,
 };
 
-constexpr std::uint64_t kRecordHeader = 1 + 8;   // opcode, content length
+constexpr std::uint64_t kRecordHeader = 1 + 8;       // opcode, content length
 constexpr std::uint64_t kFooterContent = 8 + 8 + 4;  // summary_start, summary_offset_start, crc
 constexpr std::uint64_t kFooterRecord = kRecordHeader + kFooterContent;
 // The most a chunk may claim to decompress to: 4 GiB, and no more than these ratios to its
@@ -47,11 +47,10 @@ constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{1} << 32;
 constexpr std::uint64_t kZstdMaxRatio = 65536, kLz4MaxRatio = 256;
 
 std::string OpcodeName(std::uint8_t op) {
-  static const char* const kNames[] = {"",           "Header",          "Footer",     "Schema",
-                                       "Channel",    "Message",         "Chunk",      "MessageIndex",
-                                       "ChunkIndex", "Attachment",      "AttachmentIndex",
-                                       "Statistics", "Metadata",        "MetadataIndex",
-                                       "SummaryOffset", "DataEnd"};
+  static const char* const kNames[] = {
+      "",         "Header",        "Footer",        "Schema",     "Channel",         "Message",
+      "Chunk",    "MessageIndex",  "ChunkIndex",    "Attachment", "AttachmentIndex", "Statistics",
+      "Metadata", "MetadataIndex", "SummaryOffset", "DataEnd"};
   if (op >= kHeader && op <= kDataEnd) return kNames[op];
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "opcode 0x%02x", op);
@@ -391,8 +390,8 @@ void Scanner::CheckAttachment(const Place& place, std::uint64_t length) {
   const std::uint32_t stored = u32("crc");
   take(left, "the fields after crc", nullptr);
   if (stored != 0 && stored != computed) {
-    Fail(place, "CRC mismatch: the record says " + std::to_string(stored) +
-                    ", its fields give " + std::to_string(computed));
+    Fail(place, "CRC mismatch: the record says " + std::to_string(stored) + ", its fields give " +
+                    std::to_string(computed));
   }
 }
 
@@ -423,11 +422,9 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
     out = records;
   } else {
     const std::uint64_t ratio = compression == "zstd" ? kZstdMaxRatio : kLz4MaxRatio;
-    if (uncompressed_size > kMaxChunkBytes ||
-        uncompressed_size > records.size() * ratio + 4096) {
-      Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) +
-                      " cannot come from " + std::to_string(records.size()) + " bytes of " +
-                      compression);
+    if (uncompressed_size > kMaxChunkBytes || uncompressed_size > records.size() * ratio + 4096) {
+      Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) + " cannot come from " +
+                      std::to_string(records.size()) + " bytes of " + compression);
     }
     if (compression == "zstd") {  // the frame's own size, where it has one, before reserving
       const unsigned long long declared = ZSTD_getFrameContentSize(records.data(), records.size());
@@ -444,9 +441,8 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
   if (uncompressed_crc != 0) {
     const std::uint32_t computed = Crc(0, out.data(), out.size());
     if (computed != uncompressed_crc) {
-      Fail(place, "uncompressed_crc mismatch: the record says " +
-                      std::to_string(uncompressed_crc) + ", its records give " +
-                      std::to_string(computed) + " (a damaged chunk)");
+      Fail(place, "uncompressed_crc mismatch: the record says " + std::to_string(uncompressed_crc) +
+                      ", its records give " + std::to_string(computed) + " (a damaged chunk)");
     }
   }
   chunk_records_ = out;
@@ -567,8 +563,9 @@ std::uint64_t McapContainer::ReadHeader() {
   const std::uint64_t n = std::min<std::uint64_t>(file_.size(), sizeof start);
   file_.Read(start, static_cast<std::size_t>(n));
   if (n < 8 || std::string_view(start, 8) != kMcapMagic) {
-    throw InputError(path + ": byte 0: not an MCAP file (it does not start with the MCAP magic "
-                            "bytes 89 4D 43 41 50 30 0D 0A)");
+    throw InputError(path +
+                     ": byte 0: not an MCAP file (it does not start with the MCAP magic "
+                     "bytes 89 4D 43 41 50 30 0D 0A)");
   }
   Place place{&path, 8, -1, kHeader};
   if (n < sizeof start) {

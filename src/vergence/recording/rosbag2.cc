@@ -61,11 +61,12 @@ class SqliteContainer : public Container {
  public:
   SqliteContainer(const std::string& path, bool count_messages) : path_(path) {
     if (internal::ReadPrefix(path, kSqliteMagic.size()) != kSqliteMagic) {
-      throw InputError(path + ": byte 0: not a SQLite database (it does not start with "
-                              "\"SQLite format 3\")");
+      throw InputError(path +
+                       ": byte 0: not a SQLite database (it does not start with "
+                       "\"SQLite format 3\")");
     }
-    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX,
-                        nullptr) != SQLITE_OK) {
+    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr) !=
+        SQLITE_OK) {
       const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
       sqlite3_close(db_);
       throw InputError(path + ": cannot open as SQLite: " + why);
@@ -174,8 +175,9 @@ void SqliteContainer::CountMessages() {
 void SqliteContainer::PrepareMessages() {
   // rosbag2's index timestamp_idx gives (timestamp, id) order row by row; without it SQLite
   // would sort the whole table (blobs included) first, so read in id order instead.
-  const std::string ordered = "SELECT topic_id, timestamp, data, id FROM messages "
-                              "ORDER BY timestamp, id";
+  const std::string ordered =
+      "SELECT topic_id, timestamp, data, id FROM messages "
+      "ORDER BY timestamp, id";
   bool sorts = false;
   {
     Statement plan(db_, "EXPLAIN QUERY PLAN " + ordered, path_);
@@ -305,8 +307,7 @@ std::string Field(const YAML::Node& map, const char* key, const std::string& fil
                   const std::string& where) {
   const YAML::Node node = map[key];
   if (!node || !node.IsScalar()) {
-    throw InputError(Where(file, node ? node.Mark().line + 1 : map.Mark().line + 1,
-                           where + key) +
+    throw InputError(Where(file, node ? node.Mark().line + 1 : map.Mark().line + 1, where + key) +
                      "a string expected");
   }
   return node.as<std::string>();
@@ -385,8 +386,9 @@ std::vector<std::string> FilesWithoutMetadata(const std::string& folder, std::st
     const std::string k = FileKind(entry.path().string());
     if (k.empty()) continue;
     if (!kind->empty() && k != *kind) {
-      throw InputError(folder + ": holds both .db3 and .mcap recording files and no "
-                                "metadata.yaml to say which belong to the recording");
+      throw InputError(folder +
+                       ": holds both .db3 and .mcap recording files and no "
+                       "metadata.yaml to say which belong to the recording");
     }
     *kind = k;
     files.emplace_back(SplitIndex(entry.path().filename().string()), entry.path().string());
@@ -427,7 +429,8 @@ std::optional<std::string> Rosbag2FolderKind(const std::string& folder) {
   return kind;
 }
 
-std::unique_ptr<Container> OpenRosbag2Folder(const std::string& folder, const OpenOptions& options) {
+std::unique_ptr<Container> OpenRosbag2Folder(const std::string& folder,
+                                             const OpenOptions& options) {
   std::vector<Notice> notices;
   std::vector<std::string> files;
   std::string kind;
@@ -445,8 +448,9 @@ std::unique_ptr<Container> OpenRosbag2Folder(const std::string& folder, const Op
   } else {
     files = FilesWithoutMetadata(folder, &kind);
     if (files.empty()) {
-      throw InputError(folder + ": not a rosbag2 recording: no metadata.yaml and no .db3 or .mcap "
-                                "recording files");
+      throw InputError(folder +
+                       ": not a rosbag2 recording: no metadata.yaml and no .db3 or .mcap "
+                       "recording files");
     }
     notices.push_back({folder, 0,
                        "no metadata.yaml (rosbag2 writes it when a recording ends): read its " +

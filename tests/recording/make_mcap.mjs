@@ -375,6 +375,33 @@ for (const [name, options] of [...INDEXED, ...UNINDEXED]) {
     "    - rosbag2_mcap_0.mcap\n    - rosbag2_mcap_1.mcap\n");
 }
 
+// A ROS 1 topic in MCAP (what converting a ROS 1 bag gives): message encoding ros1, schema
+// encoding ros1msg; the bytes are ROS 1's serialisation of std_msgs/String.
+{
+  const sink = new Buffered();
+  const writer = new mcap.McapWriter({ writable: sink, chunkSize: 4096 });
+  await writer.start({ profile: "ros1", library: "vergence test fixtures" });
+  const schemaId = await writer.registerSchema({
+    name: "std_msgs/String", encoding: "ros1msg", data: new TextEncoder().encode("string data\n"),
+  });
+  const channelId = await writer.registerChannel({
+    topic: "/chatter", schemaId, messageEncoding: "ros1", metadata: new Map(),
+  });
+  const messages = [];
+  for (let i = 0; i < 5; i++) {
+    const text = new TextEncoder().encode(`hello ${i}`);
+    const data = new Uint8Array(4 + text.length);
+    new DataView(data.buffer).setUint32(0, text.length, true);
+    data.set(text, 4);
+    const t = T0 + BigInt(i) * 1000n;
+    await writer.addMessage({ channelId, sequence: i, logTime: t, publishTime: t, data });
+    messages.push({ t: t.toString(), data: hex(data) });
+  }
+  await writer.end();
+  fs.writeFileSync(path.join(out, "ros1.mcap"), sink.bytes());
+  expected.files["ros1.mcap"] = { size: sink.size.toString(), messages };
+}
+
 fs.writeFileSync(path.join(out, "expected.json"), JSON.stringify(expected, null, 1));
 // For make_db3.py: the CDR topics and their messages (rosbag2 SQLite stores CDR only).
 fs.writeFileSync(path.join(out, "stream.json"), JSON.stringify({

@@ -184,6 +184,54 @@ TEST(Mcap, UnknownCompressionIsNamedWithItsOffset) {
                                              ": Chunk record: unknown compression 'zstx'");
 }
 
+TEST(Mcap, Ros1TopicsInMcap) {
+  auto c = OpenContainer(Fixture("ros1.mcap"));
+  ASSERT_EQ(c->Topics().size(), 1u);
+  const Topic& t = c->Topics()[0];
+  EXPECT_EQ(t.name, "/chatter");
+  EXPECT_EQ(t.type, "std_msgs/String");
+  EXPECT_EQ(t.encoding, Encoding::kRos1);
+  EXPECT_EQ(t.encoding_name, "ros1/ros1msg");
+  EXPECT_EQ(t.definition, "string data\n");
+  EXPECT_EQ(t.message_count, 5u);
+  const auto got = ReadAll(*c);
+  const auto& want = Expected()["files"]["ros1.mcap"]["messages"];
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].log_time_ns, std::stoll(want[i]["t"].get<std::string>()));
+    EXPECT_EQ(got[i].data.size() * 2, want[i]["data"].get<std::string>().size());
+    EXPECT_EQ(got[i].data.substr(4), "hello " + std::to_string(i));
+  }
+  EXPECT_TRUE(c->Notices().empty());
+}
+
+// Records of opcodes the reader does not know (private records 0x80-0xFF, records of later
+// versions) are skipped, as the specification says. The copy gets one after its Header, with
+// the footer's offsets moved past it and the CRCs that covered those bytes set to 0 (unknown).
+TEST(Mcap, UnknownOpcodesAreSkipped) {
+  std::string bytes = ReadBytes(Fixture("chunked_zstd.mcap"));
+  std::uint64_t header_length = 0;
+  std::memcpy(&header_length, &bytes[9], 8);
+  const std::size_t header_end = 8 + 9 + header_length;
+  ASSERT_EQ(bytes[header_end], '\x06');
+  const std::string unknown = std::string("\x80") + std::string("\x05\0\0\0\0\0\0\0", 8) + "abcde";
+  bytes.insert(header_end, unknown);
+  const std::size_t footer = bytes.size() - 8 - 29;
+  std::uint64_t summary_start = 0, summary_offset_start = 0;
+  std::memcpy(&summary_start, &bytes[footer + 9], 8);
+  std::memcpy(&summary_offset_start, &bytes[footer + 17], 8);
+  summary_start += unknown.size();
+  summary_offset_start += unknown.size();
+  std::memcpy(&bytes[footer + 9], &summary_start, 8);
+  std::memcpy(&bytes[footer + 17], &summary_offset_start, 8);
+  std::memset(&bytes[footer + 25], 0, 4);        // summary_crc
+  ASSERT_EQ(bytes[summary_start - 13], '\x0f');  // DataEnd
+  std::memset(&bytes[summary_start - 4], 0, 4);  // data_section_crc
+  auto c = OpenContainer(TempFile("unknown_opcode.mcap", bytes));
+  ExpectTopics(*c);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages());
+}
+
 // Cut off inside a chunk: refused without allow_truncated, naming where it stops; with it,
 // the messages of the complete chunks (those @mcap/core's stream reader reads) and a Notice.
 TEST(Mcap, TruncatedFile) {

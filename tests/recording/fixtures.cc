@@ -136,14 +136,22 @@ void WriteBytes(const std::string& path, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
+namespace {
+// This process's temporary folder, removed when the test program ends.
+struct TempDir {
+  fs::path path =
+      fs::temp_directory_path() / ("vergence-recording-test-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+}  // namespace
+
 std::string TempFile(const std::string& name, const std::string& bytes) {
-  static const fs::path dir = [] {
-    const fs::path d =
-        fs::temp_directory_path() / ("vergence-recording-test-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  const std::string path = (dir / name).string();
+  static const TempDir dir;
+  const std::string path = (dir.path / name).string();
   WriteBytes(path, bytes);
   return path;
 }

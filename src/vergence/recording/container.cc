@@ -24,7 +24,8 @@ std::string DescribeStart(const std::string& prefix) {
   return "it starts with \"" + text + "\" (" + hex + ")";
 }
 
-// The kind of a regular file, by its first bytes, else "".
+// The kind of a regular file, by its first bytes, else "". (A ROS 1 bag, "#ROSBAG V2.0\n",
+// is "ros1-bag", opened by ros1_bag.h in OpenContainer below.)
 std::string FileKind(const std::string& prefix) {
   if (prefix.compare(0, kMcapMagic.size(), kMcapMagic) == 0) return "mcap";
   if (prefix.compare(0, kSqliteMagic.size(), kSqliteMagic) == 0) return "rosbag2-sqlite";

@@ -259,6 +259,28 @@ TEST(Mcap, TruncatedFile) {
   EXPECT_TRUE(noticed);
 }
 
+// Cut off by a crash that left the file's tail zero-filled: the same as cut off where the
+// zeros start.
+TEST(Mcap, ZeroFilledTailIsWhereTheFileWasCut) {
+  const auto& file = Expected()["files"]["truncated_zstd.mcap"];
+  const std::string bytes = ReadBytes(Fixture("truncated_zstd.mcap"));
+  const std::uint64_t stop = file["stop_offset"];
+  const std::string path =
+      TempFile("zero_tail.mcap", bytes.substr(0, stop) + std::string(8192, '\0'));
+  ExpectInputError([&] { OpenContainer(path); },
+                   ": byte " + std::to_string(stop) + ": the file is zero-filled from here");
+  OpenOptions options;
+  options.allow_truncated = true;
+  auto c = OpenContainer(path, options);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages(false, file["messages"]));
+  // Zeros followed by anything else are damage, not a cut.
+  const std::string damaged = TempFile(
+      "zero_then_data.mcap", bytes.substr(0, stop) + std::string(100, '\0') + bytes.substr(stop));
+  ExpectInputError(
+      [&] { OpenContainer(damaged, options); },
+      ": byte " + std::to_string(stop) + ": opcode 0x00 record: opcode 0x00 is reserved");
+}
+
 // Cut off after the last chunk (no DataEnd, summary or footer): every message is there.
 TEST(Mcap, FileEndingAfterItsLastChunk) {
   const auto& file = Expected()["files"]["no_data_end_zstd.mcap"];

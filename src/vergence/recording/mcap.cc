@@ -196,9 +196,11 @@ class Scanner {
   Scanner& operator=(const Scanner&) = delete;
 
   // Starts after the Header record, which ends at `offset`; the CRC so far is `crc`.
-  void Start(std::uint64_t offset, std::uint32_t crc) {
+  // `has_footer`: whether the file ends with its footer.
+  void Start(std::uint64_t offset, std::uint32_t crc, bool has_footer) {
     position_ = offset;
     data_crc_ = crc;
+    has_footer_ = has_footer;
   }
   // The next Schema, Channel or Message record, or false at DataEnd (or, for a truncated file
   // with allow_truncated, at the end of its complete records).
@@ -222,6 +224,10 @@ class Scanner {
   void CheckDataEnd(const Place& place, std::string_view content);
   // The file stops here: a Notice-worthy end when allowed, an InputError when not.
   bool Stop(const std::string& text);
+  // Opcode 0x00 is reserved (no record has it): in a file without its footer whose remaining
+  // bytes are all zero (a file cut off by a crash often ends zero-filled) the recording
+  // stops there; anywhere else it is damage.
+  bool ZeroOpcode(const Place& place);
   void ReadContent(std::uint64_t length) {
     char* p = record_.Resize(static_cast<std::size_t>(length));
     file_.Read(p, static_cast<std::size_t>(length));
@@ -238,7 +244,7 @@ class Scanner {
   ByteBuffer chunk_;   // a compressed chunk's records, decompressed
   std::string_view chunk_records_;
   std::uint64_t chunk_position_ = 0, chunk_offset_ = 0;
-  bool done_ = false, truncated_ = false;
+  bool done_ = false, truncated_ = false, has_footer_ = false;
   std::uint64_t stop_offset_ = 0, data_end_ = 0, messages_seen_ = 0;
   std::string stop_text_;
 };
@@ -304,6 +310,7 @@ bool Scanner::ReadTopLevel(InnerRecord* out) {
   file_.Seek(position_);
   file_.Read(header, kRecordHeader);
   Place place{&file_.path(), position_, -1, static_cast<std::uint8_t>(header[0])};
+  if (place.op == 0) return ZeroOpcode(place);
   std::uint64_t length = 0;
   std::memcpy(&length, header + 1, 8);  // little-endian hosts only (x86-64, aarch64)
   if (length > size - position_ - kRecordHeader) {
@@ -345,6 +352,18 @@ bool Scanner::ReadTopLevel(InnerRecord* out) {
       SkipRecord(place, length);
       return false;
   }
+}
+
+bool Scanner::ZeroOpcode(const Place& place) {
+  bool zeros = !has_footer_;
+  if (zeros) {
+    file_.Seek(position_);
+    file_.Pass(file_.size() - position_, [&](const char* p, std::size_t n) {
+      for (std::size_t i = 0; i < n && zeros; ++i) zeros = p[i] == 0;
+    });
+  }
+  if (!zeros) Fail(place, "opcode 0x00 is reserved: no record starts with it");
+  return Stop("the file is zero-filled from here to its end");
 }
 
 void Scanner::SkipRecord(const Place& place, std::uint64_t length) {
@@ -522,7 +541,7 @@ class McapContainer : public Container {
     const bool indexed = ReadFooterAndSummary(header_end);
     if (!indexed) PrePass(header_end);
     for (const Topic& t : topics_) NoteEncoding(t);
-    scanner_.Start(header_end, header_crc_);
+    scanner_.Start(header_end, header_crc_, footer_);
   }
 
   std::string Kind() const override { return kind_; }
@@ -721,7 +740,7 @@ void McapContainer::AddChannel(const ChannelRecord& channel, const Place& place)
 
 void McapContainer::PrePass(std::uint64_t header_end) {
   Scanner pre(file_, options_);
-  pre.Start(header_end, header_crc_);
+  pre.Start(header_end, header_crc_, footer_);
   std::map<std::uint16_t, std::uint64_t> counts;
   InnerRecord r;
   while (pre.Next(&r)) {

@@ -331,8 +331,9 @@ bool Scanner::ReadTopLevel(InnerRecord* out) {
       out->content = std::string_view(record_.data(), static_cast<std::size_t>(length));
       out->place = place;
       return true;
-    case kChunk:
-      ReadContent(length);
+    case kChunk:  // LoadChunk adds the content to the data section's CRC
+      file_.Read(record_.Resize(static_cast<std::size_t>(length)),
+                 static_cast<std::size_t>(length));
       LoadChunk(place, std::string_view(record_.data(), static_cast<std::size_t>(length)));
       return false;
     case kDataEnd:
@@ -432,7 +433,18 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
   const std::string compression(c.String("compression"));
   const std::string_view records = c.Bytes64("records");
   std::string_view out;
+  // The data section's CRC covers the whole record; an uncompressed chunk's records are summed
+  // once for it and for uncompressed_crc (joined by crc32_combine), a compressed chunk's bytes
+  // once for it and its decompressed records once for uncompressed_crc.
+  std::uint32_t out_crc = 0;
   if (compression.empty()) {
+    const std::size_t at = static_cast<std::size_t>(records.data() - content.data());
+    out_crc = Crc(0, records.data(), records.size());
+    data_crc_ = Crc(data_crc_, content.data(), at);
+    data_crc_ = static_cast<std::uint32_t>(
+        ::crc32_combine(data_crc_, out_crc, static_cast<z_off_t>(records.size())));
+    data_crc_ =
+        Crc(data_crc_, records.data() + records.size(), content.size() - at - records.size());
     if (uncompressed_size != records.size()) {
       Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) +
                       " differs from the size of its uncompressed records (" +
@@ -440,6 +452,7 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
     }
     out = records;
   } else {
+    data_crc_ = Crc(data_crc_, content.data(), content.size());
     const std::uint64_t ratio = compression == "zstd" ? kZstdMaxRatio : kLz4MaxRatio;
     if (uncompressed_size > kMaxChunkBytes || uncompressed_size > records.size() * ratio + 4096) {
       Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) + " cannot come from " +
@@ -456,9 +469,10 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
     char* p = chunk_.Resize(static_cast<std::size_t>(uncompressed_size));
     Decompress(place, compression, records, p, uncompressed_size);
     out = std::string_view(p, static_cast<std::size_t>(uncompressed_size));
+    if (uncompressed_crc != 0) out_crc = Crc(0, out.data(), out.size());
   }
   if (uncompressed_crc != 0) {
-    const std::uint32_t computed = Crc(0, out.data(), out.size());
+    const std::uint32_t computed = out_crc;
     if (computed != uncompressed_crc) {
       Fail(place, "uncompressed_crc mismatch: the record says " + std::to_string(uncompressed_crc) +
                       ", its records give " + std::to_string(computed) + " (a damaged chunk)");

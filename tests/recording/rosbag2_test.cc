@@ -118,6 +118,36 @@ TEST(Rosbag2Folder, McapSplitFilesInOrder) {
   ExpectSameMessages(ReadAll(*c), ExpectedMessages());
 }
 
+// A recording that crashed: its last MCAP split file has no footer (and rosbag2 had not written
+// metadata.yaml yet). Refused as cut off, naming the file; read up to the cut when allowed.
+TEST(Rosbag2Folder, CutOffLastMcapSplitFile) {
+  const fs::path folder = fs::path(TempFile("x", "")).parent_path() / "crashed_mcap";
+  fs::create_directories(folder);
+  const std::string first = Fixture("rosbag2_mcap/rosbag2_mcap_0.mcap");
+  const std::string last = ReadBytes(Fixture("rosbag2_mcap/rosbag2_mcap_1.mcap"));
+  fs::copy_file(first, folder / "crashed_mcap_0.mcap", fs::copy_options::overwrite_existing);
+  testing::WriteBytes((folder / "crashed_mcap_1.mcap").string(), last.substr(0, last.size() / 2));
+  ExpectInputError([&] { OpenContainer(folder.string()); },
+                   (folder / "crashed_mcap_1.mcap").string() + ": byte ");
+  OpenOptions options;
+  options.allow_truncated = true;
+  auto c = OpenContainer(folder.string(), options);
+  EXPECT_EQ(c->Kind(), "rosbag2-mcap");
+  const auto got = ReadAll(*c);
+  const auto all = ExpectedMessages();
+  ASSERT_GT(got.size(), all.size() / 2);  // the whole first file and part of the second
+  ASSERT_LT(got.size(), all.size());
+  ExpectSameMessages(got, std::vector<ReadMessage>(all.begin(), all.begin() + got.size()));
+  bool cut = false, no_metadata = false;
+  for (const Notice& n : c->Notices()) {
+    cut |= n.file == (folder / "crashed_mcap_1.mcap").string() &&
+           n.text.find("cut off") != std::string::npos;
+    no_metadata |= n.text.find("no metadata.yaml") != std::string::npos;
+  }
+  EXPECT_TRUE(cut);
+  EXPECT_TRUE(no_metadata);
+}
+
 TEST(Rosbag2Folder, MissingSplitFileIsNamed) {
   const std::string folder = Fixture("rosbag2_missing");
   ExpectInputError([&] { OpenContainer(folder); },

@@ -204,5 +204,21 @@ TEST(Decode, Ros1AndBoundedArrays) {
                    "topic '/x' (pkg/Main): field 's' at byte 12: expected");
 }
 
+TEST(Decode, HostileDefinitionsAreRefusedBeforeTheyCostMemoryOrStack) {
+  const std::string sep = "\n" + std::string(80, '=') + "\nMSG: ";
+  // Types nested 150 deep.
+  std::string deep = "pkg/T0 t";
+  for (int i = 0; i < 150; ++i) {
+    deep += sep + "pkg/T" + std::to_string(i) + "\npkg/T" + std::to_string(i + 1) + " t";
+  }
+  deep += sep + "pkg/T150\nuint8 x";
+  ExpectInputError([&] { Parse(deep); }, "types nest 152 deep (expected at most 100)");
+  // Fixed arrays of arrays of empty messages: a billion values from 1000 bytes.
+  const MessageDefinitions d = Parse("pkg/A[1000] a" + sep + "pkg/A\npkg/B[1000] b" + sep +
+                                     "pkg/B\npkg/C[1000] c" + sep + "pkg/C\n");
+  ExpectInputError([&] { DecodeMessage(d, WireFormat::kRos1, std::string(1000, '\0'), "/x"); },
+                   "values in a message of 1000 bytes");
+}
+
 }  // namespace
 }  // namespace vergence::recording

@@ -112,6 +112,15 @@ class Decoder {
   }
 
   void Struct(const MessageType& type, Value& out) {
+    // Every value but an empty message takes a byte at least, and types nest at most 100
+    // deep: more values than that bound are arrays of empty messages, refused before they
+    // multiply (a fixed array of them inside another).
+    values_ += 1 + type.fields.size();
+    if (values_ > 128 * (data_.size() + 64)) {
+      Fail(pos_, "expected at most " + std::to_string(128 * (data_.size() + 64)) +
+                     " values in a message of " + std::to_string(data_.size()) +
+                     " bytes (arrays of empty messages?)");
+    }
     out.primitive = Primitive::kMessage;
     out.offset = pos_;
     out.children.resize(type.fields.size());
@@ -205,6 +214,7 @@ class Decoder {
   const std::string& topic_;
   Wire wire_;
   std::size_t pos_ = 0;
+  std::uint64_t values_ = 0;
   std::vector<std::pair<const MessageField*, std::int64_t>> path_;
 };
 

@@ -1,5 +1,6 @@
 #include "vergence/recording/msg_definition.h"
 
+#include <algorithm>
 #include <charconv>
 #include <utility>
 
@@ -8,6 +9,10 @@
 namespace vergence::recording {
 
 namespace {
+
+// How deep message types may nest (real ones: under 10), so that decoding, which recurses
+// once per level, has a bounded stack.
+constexpr int kMaxNesting = 100;
 
 struct Builtin {
   std::string_view name;
@@ -195,23 +200,32 @@ class Parser {
         }
       }
     }
-    std::map<std::string, int> state;  // 1: on the path, 2: done
-    Visit(defs_.main, state);
+    std::map<std::string, int> depth;  // 0: on the path; else the type's nesting depth
+    if (Depth(defs_.main, depth) > kMaxNesting) {
+      current_name_ = defs_.main;
+      Fail(0, "types nest " + std::to_string(depth[defs_.main]) + " deep (expected at most " +
+                  std::to_string(kMaxNesting) + ")");
+    }
   }
 
-  void Visit(const std::string& name, std::map<std::string, int>& state) {
-    state[name] = 1;
+  // The nesting depth of `name` (1: no message fields); fails on a type that contains itself.
+  int Depth(const std::string& name, std::map<std::string, int>& depth) {
+    depth[name] = 0;
+    int deepest = 0;
     for (const MessageField& f : defs_.types.at(name).fields) {
       if (f.primitive != Primitive::kMessage) continue;
-      const int s = state[f.type];
-      if (s == 1) {
+      const auto it = depth.find(f.type);
+      if (it != depth.end() && it->second == 0) {
         current_name_ = name;
         Fail(f.line, "field '" + f.name + "' of type '" + f.type +
                          "' contains itself (expected a type without cycles)");
       }
-      if (s == 0) Visit(f.type, state);
+      // Past the limit the depth is not needed exactly: stop descending.
+      const int d =
+          it != depth.end() ? it->second : (deepest > kMaxNesting ? 0 : Depth(f.type, depth));
+      deepest = std::max(deepest, d);
     }
-    state[name] = 2;
+    return depth[name] = deepest + 1;
   }
 
   std::string_view text_;

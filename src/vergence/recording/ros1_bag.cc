@@ -206,12 +206,9 @@ class Ros1Bag final : public Container {
         const Place where{&source_->name(), chunk_offset_, static_cast<std::int64_t>(chunk_pos_)};
         const std::size_t start = chunk_pos_;
         const ChunkRecord r = ChunkRecordAt(&chunk_pos_, where);
-        if (r.op == kOpConnection) {
-          if (scanned_) continue;  // the scan has added it
-          const std::uint32_t conn = NeedInt<std::uint32_t>(r.fields, "conn", where);
-          if (!conn_topic_.count(conn)) AddConnection(r.fields, r.data, where);
-          continue;
-        }
+        // Connections: the index or the scan has listed them (a message of any other is
+        // refused), so that the topics stay as they were before the first message.
+        if (r.op == kOpConnection) continue;
         if (r.op != kOpMessage) {
           where.Fail(
               "expected a message (op 0x02) or connection (op 0x07) record in a chunk, "
@@ -433,7 +430,6 @@ class Ros1Bag final : public Container {
   // Without an index: every complete chunk, for its connections and message counts; stops at
   // the first record that is cut off or not a chunk or index data record, with a Notice.
   void ScanChunks(const std::string& why) {
-    scanned_ = true;
     std::uint64_t pos = data_start_;
     std::uint32_t chunks = 0;
     std::uint64_t messages = 0;
@@ -504,7 +500,6 @@ class Ros1Bag final : public Container {
   std::uint64_t index_pos_ = 0;
   std::uint32_t conn_count_ = 0, chunk_count_ = 0;
   std::uint64_t data_start_ = 0, data_end_ = 0, file_pos_ = 0;
-  bool scanned_ = false;
   // The loaded chunk.
   std::string chunk_;
   std::size_t chunk_pos_ = 0;

@@ -217,8 +217,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!p.typed) {
     const Case c = CaseOf(which, ros1);
     p.defs = ParseMessageDefinition(c.type, c.body, "fuzz");
-    p.typed = std::make_unique<TopicDecoder>(
-        Topic{"/fuzz", c.type, ros1 ? Encoding::kRos1 : Encoding::kCdr, c.body, 0});
+    Topic topic;
+    topic.name = "/fuzz";
+    topic.type = c.type;
+    topic.encoding = ros1 ? Encoding::kRos1 : Encoding::kCdr;
+    topic.definition = c.body;
+    p.typed = std::make_unique<TopicDecoder>(topic);
   }
   const MessageDefinitions& defs = p.defs;
   const TopicDecoder& typed = *p.typed;

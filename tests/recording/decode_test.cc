@@ -48,8 +48,12 @@ class Cdr : public ::testing::Test {
     return Slurp(*dir_ / (c["name"].get<std::string>() + ".cdr"));
   }
   static Topic TopicOf(const nlohmann::json& c, bool with_definition = true) {
-    return {"/" + c["name"].get<std::string>(), c["type"], Encoding::kCdr,
-            with_definition ? c["definition"].get<std::string>() : "", 1};
+    Topic t;
+    t.name = "/" + c["name"].get<std::string>();
+    t.type = c["type"];
+    t.encoding = Encoding::kCdr;
+    if (with_definition) t.definition = c["definition"];
+    return t;
   }
   static const nlohmann::json& Case(const std::string& name) {
     for (const nlohmann::json& c : *cases_) {
@@ -119,13 +123,16 @@ TEST_F(Cdr, TheEncapsulationHeaderIsChecked) {
 }
 
 TEST_F(Cdr, ADefinitionWithoutTheKindsFieldsIsRefusedByName) {
-  Topic t{"/pose", "acme_msgs/msg/PoseStamped", Encoding::kCdr,
-          "std_msgs/Header header\nfloat64 x\n" + std::string(80, '=') +
-              "\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n" +
-              std::string(80, '=') + "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n",
-          0};
+  Topic t;
+  t.name = "/pose";
+  t.type = "acme_msgs/msg/PoseStamped";
+  t.encoding = Encoding::kCdr;
+  t.definition = "std_msgs/Header header\nfloat64 x\n" + std::string(80, '=') +
+                 "\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n" +
+                 std::string(80, '=') +
+                 "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
   const TopicDecoder d(t);
-  const std::string data = Case("pose").contains("name") ? Data(Case("pose")) : "";
+  const std::string data = Data(Case("pose"));
   ExpectInputError([&] { d.DecodePoseStamped(data); }, "the definition has no field 'pose'");
 }
 

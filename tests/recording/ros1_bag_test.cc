@@ -142,6 +142,9 @@ TEST_F(Ros1Bag, ABagCutOffWhileOpenIsRefusedOrReadToItsLastCompleteChunk) {
     ASSERT_EQ(bag->Notices().size(), 1u);
     EXPECT_NE(bag->Notices()[0].text.find("no index"), std::string::npos) << bag->Notices()[0].text;
     EXPECT_GT(bag->Notices()[0].offset, 0u);
+    // The refusal names the same offset as the notice: where the complete chunks end.
+    ExpectInputError([&] { OpenRos1Bag(Path(name)); },
+                     "complete records end at byte " + std::to_string(bag->Notices()[0].offset));
   }
 }
 

@@ -407,6 +407,14 @@ class Ros1Bag final : public Container {
     }
   }
 
+  // A chunk whose sizes are still 0: the writers (rosbag's Python and C++ ones) write a
+  // chunk's header before its records and its sizes after them.
+  bool BeingWritten(const Record& r) const {
+    if (r.op != kOpChunk || r.data_length != 0) return false;
+    const std::string_view* size = r.fields.Find("size");
+    return size != nullptr && size->size() == 4 && *size == std::string_view("\0\0\0\0", 4);
+  }
+
   // No index: the first record that is not complete (for the refusal's message).
   [[noreturn]] void RefuseUnindexed() const {
     std::uint64_t pos = data_start_;
@@ -414,7 +422,7 @@ class Ros1Bag final : public Container {
     try {
       while (pos < source_->size()) {
         const Record r = RecordAt(pos);
-        if (r.op != kOpChunk && r.op != kOpIndexData) break;
+        if ((r.op != kOpChunk && r.op != kOpIndexData) || BeingWritten(r)) break;
         if (r.op == kOpChunk) ++chunks;
         pos = r.end();
       }
@@ -439,6 +447,10 @@ class Ros1Bag final : public Container {
       const std::map<std::uint32_t, int> conn_topic = conn_topic_;
       try {
         const Record r = RecordAt(pos);
+        if (BeingWritten(r)) {
+          stop = "the chunk being written when the recording stopped (sizes 0)";
+          break;
+        }
         if (r.op == kOpChunk) {
           LoadChunk(r);
           messages += CountChunk();

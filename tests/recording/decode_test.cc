@@ -69,7 +69,7 @@ fs::path* Cdr::dir_ = nullptr;
 nlohmann::json* Cdr::cases_ = nullptr;
 
 TEST_F(Cdr, EveryCaseDecodesToTheWrittenValues) {
-  ASSERT_EQ(cases_->size(), 12u);
+  ASSERT_EQ(cases_->size(), 13u);
   for (const nlohmann::json& c : *cases_) {
     SCOPED_TRACE(c["name"].get<std::string>());
     const TopicDecoder decoder(TopicOf(c));

@@ -55,6 +55,14 @@ inline void ExpectMessage(const TopicDecoder& decoder, std::string_view data,
       ExpectDoubles(ts[i].transform.translation, t["translation"], "translation");
       ExpectDoubles(ts[i].transform.rotation, t["rotation"], "rotation (w, x, y, z)");
     }
+  } else if (kind == "transform") {
+    ASSERT_EQ(decoder.kind(), MessageKind::kTransformStamped);
+    const TransformStamped t = decoder.DecodeTransformStamped(data);
+    EXPECT_EQ(t.header.frame_id, e["parent"].get<std::string>());
+    EXPECT_EQ(t.child_frame_id, e["child"].get<std::string>());
+    EXPECT_EQ(t.header.stamp.Nanoseconds(), Int(e["stamp_ns"]));
+    ExpectDoubles(t.transform.translation, e["translation"], "translation");
+    ExpectDoubles(t.transform.rotation, e["rotation"], "rotation (w, x, y, z)");
   } else if (kind == "image") {
     ASSERT_EQ(decoder.kind(), MessageKind::kImage);
     const Image im = decoder.DecodeImage(data);

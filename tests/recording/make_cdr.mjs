@@ -79,6 +79,12 @@ add("acme_tf", "acme_msgs/msg/TFMessage", acmeDef,
   { version: 2, transforms: acmeTfs, robot_name: "arm7", weights: [0.25, 0.5] },
   { kind: "tf", transforms: tfExpect(acmeTfs) });
 
+// geometry_msgs/TransformStamped on its own (a tool pose topic).
+const tsDef = definition("std_msgs/Header header\nstring child_frame_id\nTransform transform\n",
+  TF_DEPS.slice(1));
+const ts = transform(7, "base_link", "flange");
+add("transform", "geometry_msgs/msg/TransformStamped", tsDef, ts, { kind: "transform", ...tfExpect([ts])[0] });
+
 // sensor_msgs/Image (odd sizes: the fields after data are unaligned), CompressedImage.
 const imageDef = definition("std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\n" +
   "uint8 is_bigendian\nuint32 step\nuint8[] data\n", HEADER_DEPS);

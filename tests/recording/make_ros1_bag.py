@@ -186,6 +186,8 @@ def messages():
                        "translation": [p.pose.position.x, p.pose.position.y, p.pose.position.z],
                        "rotation": [q[3], q[0], q[1], q[2]]}
         out.append(("/tool_pose", p, t, pose_expect))
+        ts = transform(i + 50, "base_link", "flange")
+        out.append(("/tool_transform", ts, t, dict(tf_expect([ts])[0], kind="transform")))
         tool = CUSTOM["acme_msgs/PoseStamped"]()
         tool.header = p.header
         tool.pose = p.pose

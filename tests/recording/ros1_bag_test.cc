@@ -192,6 +192,12 @@ TEST_F(Ros1Bag, CorruptRecordsNameTheirOffset) {
   std::string b = good;
   b[chunk + 4 + hlen + 3] = '\x7f';
   ExpectInputError([&] { drain(b); }, "record at byte " + std::to_string(chunk) + ": data length");
+  // The chunk's header length flipped: refused before it is allocated.
+  b = good;
+  b[chunk + 3] = '\x7f';
+  ExpectInputError([&] { drain(b); },
+                   "record at byte " + std::to_string(chunk) + ": header length 2130706");
+  ExpectInputError([&] { drain(b); }, "(expected a record header of at most 1048576 bytes)");
   // The first record inside the chunk: its header length past the chunk's end.
   b = good;
   b[chunk + 8 + hlen + 3] = '\x40';

@@ -22,6 +22,9 @@ namespace {
 constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpIndexData = 0x04, kOpChunk = 0x05,
                        kOpChunkInfo = 0x06, kOpConnection = 0x07;
 constexpr std::size_t kPiece = 1 << 20;  // compressed bytes read at a time
+// Record headers are a few fields (the writers' largest is a chunk info's, under 100 bytes);
+// a length beyond this is a corrupt one, refused before it is allocated.
+constexpr std::uint32_t kMaxHeader = 1 << 20;
 
 std::string Hex(std::uint8_t op) {
   const char* digits = "0123456789abcdef";
@@ -270,6 +273,10 @@ class Ros1Bag final : public Container {
                  std::to_string(offset > size ? 0 : size - offset) + " bytes left in the file");
     }
     const std::uint32_t header_length = ReadU32(offset);
+    if (header_length > kMaxHeader) {
+      where.Fail("header length " + std::to_string(header_length) + " (expected a record header " +
+                 "of at most " + std::to_string(kMaxHeader) + " bytes)");
+    }
     if (header_length > size - offset - 4 || size - offset - 4 - header_length < 4) {
       where.Fail("header length " + std::to_string(header_length) +
                  " runs past the end of the file (" + std::to_string(size) + " bytes)");

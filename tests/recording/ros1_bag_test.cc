@@ -217,6 +217,22 @@ TEST_F(Ros1Bag, CorruptRecordsNameTheirOffset) {
   b[op + 3] = '\x09';
   ExpectInputError([&] { drain(b); },
                    "expected a chunk (op 0x05) or index data (op 0x04) record, got op 0x09");
+  // An encrypted bag: the bag header names its encryptor (the padding gives the field room).
+  b = good;
+  std::uint32_t bag_hlen, bag_dlen;
+  std::memcpy(&bag_hlen, b.data() + 13, 4);
+  std::memcpy(&bag_dlen, b.data() + 17 + bag_hlen, 4);
+  const std::string value = "encryptor=rosbag/AesCbcEncryptor";
+  const std::uint32_t field_len = value.size(), new_hlen = bag_hlen + 4 + value.size(),
+                      new_dlen = bag_dlen - 4 - value.size();
+  std::string header = b.substr(17, bag_hlen);
+  header.append(reinterpret_cast<const char*>(&field_len), 4).append(value);
+  std::string record(reinterpret_cast<const char*>(&new_hlen), 4);
+  record.append(header).append(reinterpret_cast<const char*>(&new_dlen), 4).append(new_dlen, ' ');
+  b.replace(13, 8 + bag_hlen + bag_dlen, record);
+  ASSERT_EQ(b.size(), good.size());
+  ExpectInputError([&] { drain(b); },
+                   "record at byte 13: the bag is encrypted (encryptor 'rosbag/AesCbcEncryptor')");
   // Not a bag.
   ExpectInputError([&] { drain("#ROSBAG V1.2\n"); }, "byte 0: expected the ROS bag 2.0 magic");
   ExpectInputError([&] { OpenRos1Bag(Path("missing.bag")); }, "cannot open");

@@ -256,6 +256,10 @@ class Ros1Bag final : public Container {
     const Place where{&source_->name(), h.offset};
     if (h.op != kOpBagHeader)
       where.Fail("expected the bag header record (op 0x03), got op " + Hex(h.op));
+    if (const std::string_view* e = h.fields.Find("encryptor")) {
+      where.Fail("the bag is encrypted (encryptor '" + std::string(*e) +
+                 "'); expected an unencrypted bag (rosbag decrypt writes one)");
+    }
     index_pos_ = NeedInt<std::uint64_t>(h.fields, "index_pos", where);
     conn_count_ = NeedInt<std::uint32_t>(h.fields, "conn_count", where);
     chunk_count_ = NeedInt<std::uint32_t>(h.fields, "chunk_count", where);

@@ -48,8 +48,12 @@ class Cdr : public ::testing::Test {
     return Slurp(*dir_ / (c["name"].get<std::string>() + ".cdr"));
   }
   static Topic TopicOf(const nlohmann::json& c, bool with_definition = true) {
-    return {"/" + c["name"].get<std::string>(), c["type"], Encoding::kCdr,
-            with_definition ? c["definition"].get<std::string>() : "", 1};
+    Topic t;
+    t.name = "/" + c["name"].get<std::string>();
+    t.type = c["type"];
+    t.encoding = Encoding::kCdr;
+    if (with_definition) t.definition = c["definition"];
+    return t;
   }
   static const nlohmann::json& Case(const std::string& name) {
     for (const nlohmann::json& c : *cases_) {
@@ -65,7 +69,7 @@ fs::path* Cdr::dir_ = nullptr;
 nlohmann::json* Cdr::cases_ = nullptr;
 
 TEST_F(Cdr, EveryCaseDecodesToTheWrittenValues) {
-  ASSERT_EQ(cases_->size(), 12u);
+  ASSERT_EQ(cases_->size(), 13u);
   for (const nlohmann::json& c : *cases_) {
     SCOPED_TRACE(c["name"].get<std::string>());
     const TopicDecoder decoder(TopicOf(c));
@@ -119,13 +123,16 @@ TEST_F(Cdr, TheEncapsulationHeaderIsChecked) {
 }
 
 TEST_F(Cdr, ADefinitionWithoutTheKindsFieldsIsRefusedByName) {
-  Topic t{"/pose", "acme_msgs/msg/PoseStamped", Encoding::kCdr,
-          "std_msgs/Header header\nfloat64 x\n" + std::string(80, '=') +
-              "\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n" +
-              std::string(80, '=') + "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n",
-          0};
+  Topic t;
+  t.name = "/pose";
+  t.type = "acme_msgs/msg/PoseStamped";
+  t.encoding = Encoding::kCdr;
+  t.definition = "std_msgs/Header header\nfloat64 x\n" + std::string(80, '=') +
+                 "\nMSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n" +
+                 std::string(80, '=') +
+                 "\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
   const TopicDecoder d(t);
-  const std::string data = Case("pose").contains("name") ? Data(Case("pose")) : "";
+  const std::string data = Data(Case("pose"));
   ExpectInputError([&] { d.DecodePoseStamped(data); }, "the definition has no field 'pose'");
 }
 
@@ -202,6 +209,22 @@ TEST(Decode, Ros1AndBoundedArrays) {
   huge[11] = '\x7f';  // a string length past the end
   ExpectInputError([&] { DecodeMessage(d, WireFormat::kRos1, huge, "/x"); },
                    "topic '/x' (pkg/Main): field 's' at byte 12: expected");
+}
+
+TEST(Decode, HostileDefinitionsAreRefusedBeforeTheyCostMemoryOrStack) {
+  const std::string sep = "\n" + std::string(80, '=') + "\nMSG: ";
+  // Types nested 150 deep.
+  std::string deep = "pkg/T0 t";
+  for (int i = 0; i < 150; ++i) {
+    deep += sep + "pkg/T" + std::to_string(i) + "\npkg/T" + std::to_string(i + 1) + " t";
+  }
+  deep += sep + "pkg/T150\nuint8 x";
+  ExpectInputError([&] { Parse(deep); }, "types nest 152 deep (expected at most 100)");
+  // Fixed arrays of arrays of empty messages: a billion values from 1000 bytes.
+  const MessageDefinitions d = Parse("pkg/A[1000] a" + sep + "pkg/A\npkg/B[1000] b" + sep +
+                                     "pkg/B\npkg/C[1000] c" + sep + "pkg/C\n");
+  ExpectInputError([&] { DecodeMessage(d, WireFormat::kRos1, std::string(1000, '\0'), "/x"); },
+                   "values in a message of 1000 bytes");
 }
 
 }  // namespace

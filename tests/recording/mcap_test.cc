@@ -27,8 +27,7 @@ using testing::TempFile;
 using vergence::testing::ExpectInputError;
 using vergence::testing::InputErrorMessage;
 
-void ExpectSameMessages(const std::vector<ReadMessage>& got,
-                        const std::vector<ReadMessage>& want) {
+void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < got.size(); ++i) {
     EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
@@ -73,9 +72,9 @@ TEST_P(WriterLayouts, EveryMessageTopicAndCountAsWritten) {
   if (file.contains("chunks")) {  // a message's offset is its chunk's
     for (const auto& m : got) {
       const auto& chunks = file["chunks"];
-      EXPECT_TRUE(std::any_of(chunks.begin(), chunks.end(),
-                              [&](const auto& ch) { return ch["offset"] == m.offset; }))
-          << m.offset;
+      EXPECT_TRUE(std::any_of(chunks.begin(), chunks.end(), [&](const auto& ch) {
+        return ch["offset"] == m.offset;
+      })) << m.offset;
     }
   }
   // The JSON topic is listed and said to be undecoded; nothing else is noticed.
@@ -145,8 +144,9 @@ TEST(Mcap, FlippedByteInAChunkNamesItsOffset) {
 TEST(Mcap, FlippedByteInTheDataSectionFailsItsCrc) {
   std::string bytes = ReadBytes(Fixture("chunked_none.mcap"));
   const auto& chunk = Expected()["files"]["chunked_none.mcap"]["chunks"][0];
-  const std::uint64_t index = chunk["offset"].get<std::uint64_t>() + chunk["length"].get<std::uint64_t>();
-  ASSERT_EQ(bytes[index], '\x07');  // a MessageIndex follows the chunk
+  const std::uint64_t index =
+      chunk["offset"].get<std::uint64_t>() + chunk["length"].get<std::uint64_t>();
+  ASSERT_EQ(bytes[index], '\x07');       // a MessageIndex follows the chunk
   bytes[index + 9 + 2 + 4 + 3] ^= 0x01;  // a byte of its first log time
   auto c = OpenContainer(TempFile("data_crc.mcap", bytes));
   ExpectInputError([&] { ReadAll(*c); }, "DataEnd record: data_section_crc mismatch");
@@ -180,8 +180,56 @@ TEST(Mcap, UnknownCompressionIsNamedWithItsOffset) {
   bytes[name + 3] = 'x';
   const std::string path = TempFile("zstx.mcap", bytes);
   auto c = OpenContainer(path);
-  ExpectInputError([&] { ReadAll(*c); },
-                   path + ": byte " + std::to_string(at) + ": Chunk record: unknown compression 'zstx'");
+  ExpectInputError([&] { ReadAll(*c); }, path + ": byte " + std::to_string(at) +
+                                             ": Chunk record: unknown compression 'zstx'");
+}
+
+TEST(Mcap, Ros1TopicsInMcap) {
+  auto c = OpenContainer(Fixture("ros1.mcap"));
+  ASSERT_EQ(c->Topics().size(), 1u);
+  const Topic& t = c->Topics()[0];
+  EXPECT_EQ(t.name, "/chatter");
+  EXPECT_EQ(t.type, "std_msgs/String");
+  EXPECT_EQ(t.encoding, Encoding::kRos1);
+  EXPECT_EQ(t.encoding_name, "ros1/ros1msg");
+  EXPECT_EQ(t.definition, "string data\n");
+  EXPECT_EQ(t.message_count, 5u);
+  const auto got = ReadAll(*c);
+  const auto& want = Expected()["files"]["ros1.mcap"]["messages"];
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].log_time_ns, std::stoll(want[i]["t"].get<std::string>()));
+    EXPECT_EQ(got[i].data.size() * 2, want[i]["data"].get<std::string>().size());
+    EXPECT_EQ(got[i].data.substr(4), "hello " + std::to_string(i));
+  }
+  EXPECT_TRUE(c->Notices().empty());
+}
+
+// Records of opcodes the reader does not know (private records 0x80-0xFF, records of later
+// versions) are skipped, as the specification says. The copy gets one after its Header, with
+// the footer's offsets moved past it and the CRCs that covered those bytes set to 0 (unknown).
+TEST(Mcap, UnknownOpcodesAreSkipped) {
+  std::string bytes = ReadBytes(Fixture("chunked_zstd.mcap"));
+  std::uint64_t header_length = 0;
+  std::memcpy(&header_length, &bytes[9], 8);
+  const std::size_t header_end = 8 + 9 + header_length;
+  ASSERT_EQ(bytes[header_end], '\x06');
+  const std::string unknown = std::string("\x80") + std::string("\x05\0\0\0\0\0\0\0", 8) + "abcde";
+  bytes.insert(header_end, unknown);
+  const std::size_t footer = bytes.size() - 8 - 29;
+  std::uint64_t summary_start = 0, summary_offset_start = 0;
+  std::memcpy(&summary_start, &bytes[footer + 9], 8);
+  std::memcpy(&summary_offset_start, &bytes[footer + 17], 8);
+  summary_start += unknown.size();
+  summary_offset_start += unknown.size();
+  std::memcpy(&bytes[footer + 9], &summary_start, 8);
+  std::memcpy(&bytes[footer + 17], &summary_offset_start, 8);
+  std::memset(&bytes[footer + 25], 0, 4);        // summary_crc
+  ASSERT_EQ(bytes[summary_start - 13], '\x0f');  // DataEnd
+  std::memset(&bytes[summary_start - 4], 0, 4);  // data_section_crc
+  auto c = OpenContainer(TempFile("unknown_opcode.mcap", bytes));
+  ExpectTopics(*c);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages());
 }
 
 // Cut off inside a chunk: refused without allow_truncated, naming where it stops; with it,
@@ -209,6 +257,28 @@ TEST(Mcap, TruncatedFile) {
     }
   }
   EXPECT_TRUE(noticed);
+}
+
+// Cut off by a crash that left the file's tail zero-filled: the same as cut off where the
+// zeros start.
+TEST(Mcap, ZeroFilledTailIsWhereTheFileWasCut) {
+  const auto& file = Expected()["files"]["truncated_zstd.mcap"];
+  const std::string bytes = ReadBytes(Fixture("truncated_zstd.mcap"));
+  const std::uint64_t stop = file["stop_offset"];
+  const std::string path =
+      TempFile("zero_tail.mcap", bytes.substr(0, stop) + std::string(8192, '\0'));
+  ExpectInputError([&] { OpenContainer(path); },
+                   ": byte " + std::to_string(stop) + ": the file is zero-filled from here");
+  OpenOptions options;
+  options.allow_truncated = true;
+  auto c = OpenContainer(path, options);
+  ExpectSameMessages(ReadAll(*c), ExpectedMessages(false, file["messages"]));
+  // Zeros followed by anything else are damage, not a cut.
+  const std::string damaged = TempFile(
+      "zero_then_data.mcap", bytes.substr(0, stop) + std::string(100, '\0') + bytes.substr(stop));
+  ExpectInputError(
+      [&] { OpenContainer(damaged, options); },
+      ": byte " + std::to_string(stop) + ": opcode 0x00 record: opcode 0x00 is reserved");
 }
 
 // Cut off after the last chunk (no DataEnd, summary or footer): every message is there.

@@ -142,6 +142,9 @@ TEST_F(Ros1Bag, ABagCutOffWhileOpenIsRefusedOrReadToItsLastCompleteChunk) {
     ASSERT_EQ(bag->Notices().size(), 1u);
     EXPECT_NE(bag->Notices()[0].text.find("no index"), std::string::npos) << bag->Notices()[0].text;
     EXPECT_GT(bag->Notices()[0].offset, 0u);
+    // The refusal names the same offset as the notice: where the complete chunks end.
+    ExpectInputError([&] { OpenRos1Bag(Path(name)); },
+                     "complete records end at byte " + std::to_string(bag->Notices()[0].offset));
   }
 }
 
@@ -189,6 +192,12 @@ TEST_F(Ros1Bag, CorruptRecordsNameTheirOffset) {
   std::string b = good;
   b[chunk + 4 + hlen + 3] = '\x7f';
   ExpectInputError([&] { drain(b); }, "record at byte " + std::to_string(chunk) + ": data length");
+  // The chunk's header length flipped: refused before it is allocated.
+  b = good;
+  b[chunk + 3] = '\x7f';
+  ExpectInputError([&] { drain(b); },
+                   "record at byte " + std::to_string(chunk) + ": header length 2130706");
+  ExpectInputError([&] { drain(b); }, "(expected a record header of at most 1048576 bytes)");
   // The first record inside the chunk: its header length past the chunk's end.
   b = good;
   b[chunk + 8 + hlen + 3] = '\x40';
@@ -208,6 +217,22 @@ TEST_F(Ros1Bag, CorruptRecordsNameTheirOffset) {
   b[op + 3] = '\x09';
   ExpectInputError([&] { drain(b); },
                    "expected a chunk (op 0x05) or index data (op 0x04) record, got op 0x09");
+  // An encrypted bag: the bag header names its encryptor (the padding gives the field room).
+  b = good;
+  std::uint32_t bag_hlen, bag_dlen;
+  std::memcpy(&bag_hlen, b.data() + 13, 4);
+  std::memcpy(&bag_dlen, b.data() + 17 + bag_hlen, 4);
+  const std::string value = "encryptor=rosbag/AesCbcEncryptor";
+  const std::uint32_t field_len = value.size(), new_hlen = bag_hlen + 4 + value.size(),
+                      new_dlen = bag_dlen - 4 - value.size();
+  std::string header = b.substr(17, bag_hlen);
+  header.append(reinterpret_cast<const char*>(&field_len), 4).append(value);
+  std::string record(reinterpret_cast<const char*>(&new_hlen), 4);
+  record.append(header).append(reinterpret_cast<const char*>(&new_dlen), 4).append(new_dlen, ' ');
+  b.replace(13, 8 + bag_hlen + bag_dlen, record);
+  ASSERT_EQ(b.size(), good.size());
+  ExpectInputError([&] { drain(b); },
+                   "record at byte 13: the bag is encrypted (encryptor 'rosbag/AesCbcEncryptor')");
   // Not a bag.
   ExpectInputError([&] { drain("#ROSBAG V1.2\n"); }, "byte 0: expected the ROS bag 2.0 magic");
   ExpectInputError([&] { OpenRos1Bag(Path("missing.bag")); }, "cannot open");

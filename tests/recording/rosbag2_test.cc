@@ -24,8 +24,7 @@ using testing::ReadMessage;
 using testing::TempFile;
 using vergence::testing::ExpectInputError;
 
-void ExpectSameMessages(const std::vector<ReadMessage>& got,
-                        const std::vector<ReadMessage>& want) {
+void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < got.size(); ++i) {
     EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
@@ -83,10 +82,12 @@ TEST(Rosbag2Sqlite, WithoutTheTimestampIndexReadsInIdOrder) {
 TEST(Rosbag2Sqlite, DamagedOrForeignDatabases) {
   const std::string bytes = ReadBytes(Fixture("v4.db3"));
   const std::string cut = TempFile("cut.db3", bytes.substr(0, bytes.size() / 2));
-  ExpectInputError([&] {
-    auto c = OpenContainer(cut);
-    ReadAll(*c);
-  }, cut + ": ");
+  ExpectInputError(
+      [&] {
+        auto c = OpenContainer(cut);
+        ReadAll(*c);
+      },
+      cut + ": ");
   // A SQLite database that is not rosbag2's.
   const std::string other = TempFile("other.db3", "");
   fs::remove(other);
@@ -117,6 +118,36 @@ TEST(Rosbag2Folder, McapSplitFilesInOrder) {
   ExpectSameMessages(ReadAll(*c), ExpectedMessages());
 }
 
+// A recording that crashed: its last MCAP split file has no footer (and rosbag2 had not written
+// metadata.yaml yet). Refused as cut off, naming the file; read up to the cut when allowed.
+TEST(Rosbag2Folder, CutOffLastMcapSplitFile) {
+  const fs::path folder = fs::path(TempFile("x", "")).parent_path() / "crashed_mcap";
+  fs::create_directories(folder);
+  const std::string first = Fixture("rosbag2_mcap/rosbag2_mcap_0.mcap");
+  const std::string last = ReadBytes(Fixture("rosbag2_mcap/rosbag2_mcap_1.mcap"));
+  fs::copy_file(first, folder / "crashed_mcap_0.mcap", fs::copy_options::overwrite_existing);
+  testing::WriteBytes((folder / "crashed_mcap_1.mcap").string(), last.substr(0, last.size() / 2));
+  ExpectInputError([&] { OpenContainer(folder.string()); },
+                   (folder / "crashed_mcap_1.mcap").string() + ": byte ");
+  OpenOptions options;
+  options.allow_truncated = true;
+  auto c = OpenContainer(folder.string(), options);
+  EXPECT_EQ(c->Kind(), "rosbag2-mcap");
+  const auto got = ReadAll(*c);
+  const auto all = ExpectedMessages();
+  ASSERT_GT(got.size(), all.size() / 2);  // the whole first file and part of the second
+  ASSERT_LT(got.size(), all.size());
+  ExpectSameMessages(got, std::vector<ReadMessage>(all.begin(), all.begin() + got.size()));
+  bool cut = false, no_metadata = false;
+  for (const Notice& n : c->Notices()) {
+    cut |= n.file == (folder / "crashed_mcap_1.mcap").string() &&
+           n.text.find("cut off") != std::string::npos;
+    no_metadata |= n.text.find("no metadata.yaml") != std::string::npos;
+  }
+  EXPECT_TRUE(cut);
+  EXPECT_TRUE(no_metadata);
+}
+
 TEST(Rosbag2Folder, MissingSplitFileIsNamed) {
   const std::string folder = Fixture("rosbag2_missing");
   ExpectInputError([&] { OpenContainer(folder); },
@@ -130,7 +161,8 @@ TEST(Rosbag2Folder, WithoutMetadataSplitFilesInTheirIndexOrder) {
   ExpectCdrTopics(*c, true);
   ExpectSameMessages(ReadAll(*c), ExpectedMessages(true));  // "_10" after "_9"
   bool noticed = false;
-  for (const Notice& n : c->Notices()) noticed |= n.text.find("no metadata.yaml") != std::string::npos;
+  for (const Notice& n : c->Notices())
+    noticed |= n.text.find("no metadata.yaml") != std::string::npos;
   EXPECT_TRUE(noticed);
 }
 
@@ -138,17 +170,20 @@ TEST(Rosbag2Folder, MetadataFieldsAreChecked) {
   const fs::path folder = fs::path(TempFile("x", "")).parent_path() / "bad_bag";
   fs::create_directories(folder);
   const std::string yaml = (folder / "metadata.yaml").string();
-  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n"
-                            "  relative_file_paths:\n    - a.h5\n");
+  testing::WriteBytes(yaml,
+                      "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n"
+                      "  relative_file_paths:\n    - a.h5\n");
   fs::copy_file(Fixture("v4.db3"), folder / "a.h5", fs::copy_options::overwrite_existing);
   ExpectInputError([&] { OpenContainer(folder.string()); },
                    "storage_identifier': 'hdf5': the storage plugins read are sqlite3 and mcap");
-  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
-                            "  compression_format: zstd\n  compression_mode: FILE\n"
-                            "  relative_file_paths:\n    - a.h5\n");
+  testing::WriteBytes(yaml,
+                      "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
+                      "  compression_format: zstd\n  compression_mode: FILE\n"
+                      "  relative_file_paths:\n    - a.h5\n");
   ExpectInputError([&] { OpenContainer(folder.string()); }, "compression_format': 'zstd'");
-  testing::WriteBytes(yaml, "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
-                            "  relative_file_paths:\n    - a.h5\n");
+  testing::WriteBytes(yaml,
+                      "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
+                      "  relative_file_paths:\n    - a.h5\n");
   ExpectInputError([&] { OpenContainer(folder.string()); }, "a.h5: byte 0: not an MCAP file");
   testing::WriteBytes(yaml, "rosbag2_bagfile_information: [unclosed\n");
   ExpectInputError([&] { OpenContainer(folder.string()); }, yaml + ":");

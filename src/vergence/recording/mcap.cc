@@ -37,7 +37,7 @@ enum Opcode : std::uint8_t {
   kDataEnd = 0x0F,
 };
 
-constexpr std::uint64_t kRecordHeader = 1 + 8;   // opcode, content length
+constexpr std::uint64_t kRecordHeader = 1 + 8;       // opcode, content length
 constexpr std::uint64_t kFooterContent = 8 + 8 + 4;  // summary_start, summary_offset_start, crc
 constexpr std::uint64_t kFooterRecord = kRecordHeader + kFooterContent;
 // The most a chunk may claim to decompress to: 4 GiB, and no more than these ratios to its
@@ -47,11 +47,10 @@ constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{1} << 32;
 constexpr std::uint64_t kZstdMaxRatio = 65536, kLz4MaxRatio = 256;
 
 std::string OpcodeName(std::uint8_t op) {
-  static const char* const kNames[] = {"",           "Header",          "Footer",     "Schema",
-                                       "Channel",    "Message",         "Chunk",      "MessageIndex",
-                                       "ChunkIndex", "Attachment",      "AttachmentIndex",
-                                       "Statistics", "Metadata",        "MetadataIndex",
-                                       "SummaryOffset", "DataEnd"};
+  static const char* const kNames[] = {
+      "",         "Header",        "Footer",        "Schema",     "Channel",         "Message",
+      "Chunk",    "MessageIndex",  "ChunkIndex",    "Attachment", "AttachmentIndex", "Statistics",
+      "Metadata", "MetadataIndex", "SummaryOffset", "DataEnd"};
   if (op >= kHeader && op <= kDataEnd) return kNames[op];
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "opcode 0x%02x", op);
@@ -197,9 +196,11 @@ class Scanner {
   Scanner& operator=(const Scanner&) = delete;
 
   // Starts after the Header record, which ends at `offset`; the CRC so far is `crc`.
-  void Start(std::uint64_t offset, std::uint32_t crc) {
+  // `has_footer`: whether the file ends with its footer.
+  void Start(std::uint64_t offset, std::uint32_t crc, bool has_footer) {
     position_ = offset;
     data_crc_ = crc;
+    has_footer_ = has_footer;
   }
   // The next Schema, Channel or Message record, or false at DataEnd (or, for a truncated file
   // with allow_truncated, at the end of its complete records).
@@ -223,6 +224,10 @@ class Scanner {
   void CheckDataEnd(const Place& place, std::string_view content);
   // The file stops here: a Notice-worthy end when allowed, an InputError when not.
   bool Stop(const std::string& text);
+  // Opcode 0x00 is reserved (no record has it): in a file without its footer whose remaining
+  // bytes are all zero (a file cut off by a crash often ends zero-filled) the recording
+  // stops there; anywhere else it is damage.
+  bool ZeroOpcode(const Place& place);
   void ReadContent(std::uint64_t length) {
     char* p = record_.Resize(static_cast<std::size_t>(length));
     file_.Read(p, static_cast<std::size_t>(length));
@@ -239,7 +244,7 @@ class Scanner {
   ByteBuffer chunk_;   // a compressed chunk's records, decompressed
   std::string_view chunk_records_;
   std::uint64_t chunk_position_ = 0, chunk_offset_ = 0;
-  bool done_ = false, truncated_ = false;
+  bool done_ = false, truncated_ = false, has_footer_ = false;
   std::uint64_t stop_offset_ = 0, data_end_ = 0, messages_seen_ = 0;
   std::string stop_text_;
 };
@@ -305,6 +310,7 @@ bool Scanner::ReadTopLevel(InnerRecord* out) {
   file_.Seek(position_);
   file_.Read(header, kRecordHeader);
   Place place{&file_.path(), position_, -1, static_cast<std::uint8_t>(header[0])};
+  if (place.op == 0) return ZeroOpcode(place);
   std::uint64_t length = 0;
   std::memcpy(&length, header + 1, 8);  // little-endian hosts only (x86-64, aarch64)
   if (length > size - position_ - kRecordHeader) {
@@ -325,8 +331,9 @@ bool Scanner::ReadTopLevel(InnerRecord* out) {
       out->content = std::string_view(record_.data(), static_cast<std::size_t>(length));
       out->place = place;
       return true;
-    case kChunk:
-      ReadContent(length);
+    case kChunk:  // LoadChunk adds the content to the data section's CRC
+      file_.Read(record_.Resize(static_cast<std::size_t>(length)),
+                 static_cast<std::size_t>(length));
       LoadChunk(place, std::string_view(record_.data(), static_cast<std::size_t>(length)));
       return false;
     case kDataEnd:
@@ -346,6 +353,18 @@ bool Scanner::ReadTopLevel(InnerRecord* out) {
       SkipRecord(place, length);
       return false;
   }
+}
+
+bool Scanner::ZeroOpcode(const Place& place) {
+  bool zeros = !has_footer_;
+  if (zeros) {
+    file_.Seek(position_);
+    file_.Pass(file_.size() - position_, [&](const char* p, std::size_t n) {
+      for (std::size_t i = 0; i < n && zeros; ++i) zeros = p[i] == 0;
+    });
+  }
+  if (!zeros) Fail(place, "opcode 0x00 is reserved: no record starts with it");
+  return Stop("the file is zero-filled from here to its end");
 }
 
 void Scanner::SkipRecord(const Place& place, std::uint64_t length) {
@@ -391,8 +410,8 @@ void Scanner::CheckAttachment(const Place& place, std::uint64_t length) {
   const std::uint32_t stored = u32("crc");
   take(left, "the fields after crc", nullptr);
   if (stored != 0 && stored != computed) {
-    Fail(place, "CRC mismatch: the record says " + std::to_string(stored) +
-                    ", its fields give " + std::to_string(computed));
+    Fail(place, "CRC mismatch: the record says " + std::to_string(stored) + ", its fields give " +
+                    std::to_string(computed));
   }
 }
 
@@ -414,7 +433,18 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
   const std::string compression(c.String("compression"));
   const std::string_view records = c.Bytes64("records");
   std::string_view out;
+  // The data section's CRC covers the whole record; an uncompressed chunk's records are summed
+  // once for it and for uncompressed_crc (joined by crc32_combine), a compressed chunk's bytes
+  // once for it and its decompressed records once for uncompressed_crc.
+  std::uint32_t out_crc = 0;
   if (compression.empty()) {
+    const std::size_t at = static_cast<std::size_t>(records.data() - content.data());
+    out_crc = Crc(0, records.data(), records.size());
+    data_crc_ = Crc(data_crc_, content.data(), at);
+    data_crc_ = static_cast<std::uint32_t>(
+        ::crc32_combine(data_crc_, out_crc, static_cast<z_off_t>(records.size())));
+    data_crc_ =
+        Crc(data_crc_, records.data() + records.size(), content.size() - at - records.size());
     if (uncompressed_size != records.size()) {
       Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) +
                       " differs from the size of its uncompressed records (" +
@@ -422,12 +452,11 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
     }
     out = records;
   } else {
+    data_crc_ = Crc(data_crc_, content.data(), content.size());
     const std::uint64_t ratio = compression == "zstd" ? kZstdMaxRatio : kLz4MaxRatio;
-    if (uncompressed_size > kMaxChunkBytes ||
-        uncompressed_size > records.size() * ratio + 4096) {
-      Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) +
-                      " cannot come from " + std::to_string(records.size()) + " bytes of " +
-                      compression);
+    if (uncompressed_size > kMaxChunkBytes || uncompressed_size > records.size() * ratio + 4096) {
+      Fail(place, "uncompressed_size " + std::to_string(uncompressed_size) + " cannot come from " +
+                      std::to_string(records.size()) + " bytes of " + compression);
     }
     if (compression == "zstd") {  // the frame's own size, where it has one, before reserving
       const unsigned long long declared = ZSTD_getFrameContentSize(records.data(), records.size());
@@ -440,13 +469,13 @@ void Scanner::LoadChunk(const Place& place, std::string_view content) {
     char* p = chunk_.Resize(static_cast<std::size_t>(uncompressed_size));
     Decompress(place, compression, records, p, uncompressed_size);
     out = std::string_view(p, static_cast<std::size_t>(uncompressed_size));
+    if (uncompressed_crc != 0) out_crc = Crc(0, out.data(), out.size());
   }
   if (uncompressed_crc != 0) {
-    const std::uint32_t computed = Crc(0, out.data(), out.size());
+    const std::uint32_t computed = out_crc;
     if (computed != uncompressed_crc) {
-      Fail(place, "uncompressed_crc mismatch: the record says " +
-                      std::to_string(uncompressed_crc) + ", its records give " +
-                      std::to_string(computed) + " (a damaged chunk)");
+      Fail(place, "uncompressed_crc mismatch: the record says " + std::to_string(uncompressed_crc) +
+                      ", its records give " + std::to_string(computed) + " (a damaged chunk)");
     }
   }
   chunk_records_ = out;
@@ -526,7 +555,7 @@ class McapContainer : public Container {
     const bool indexed = ReadFooterAndSummary(header_end);
     if (!indexed) PrePass(header_end);
     for (const Topic& t : topics_) NoteEncoding(t);
-    scanner_.Start(header_end, header_crc_);
+    scanner_.Start(header_end, header_crc_, footer_);
   }
 
   std::string Kind() const override { return kind_; }
@@ -567,8 +596,9 @@ std::uint64_t McapContainer::ReadHeader() {
   const std::uint64_t n = std::min<std::uint64_t>(file_.size(), sizeof start);
   file_.Read(start, static_cast<std::size_t>(n));
   if (n < 8 || std::string_view(start, 8) != kMcapMagic) {
-    throw InputError(path + ": byte 0: not an MCAP file (it does not start with the MCAP magic "
-                            "bytes 89 4D 43 41 50 30 0D 0A)");
+    throw InputError(path +
+                     ": byte 0: not an MCAP file (it does not start with the MCAP magic "
+                     "bytes 89 4D 43 41 50 30 0D 0A)");
   }
   Place place{&path, 8, -1, kHeader};
   if (n < sizeof start) {
@@ -724,7 +754,7 @@ void McapContainer::AddChannel(const ChannelRecord& channel, const Place& place)
 
 void McapContainer::PrePass(std::uint64_t header_end) {
   Scanner pre(file_, options_);
-  pre.Start(header_end, header_crc_);
+  pre.Start(header_end, header_crc_, footer_);
   std::map<std::uint16_t, std::uint64_t> counts;
   InnerRecord r;
   while (pre.Next(&r)) {

@@ -22,6 +22,9 @@ namespace {
 constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpIndexData = 0x04, kOpChunk = 0x05,
                        kOpChunkInfo = 0x06, kOpConnection = 0x07;
 constexpr std::size_t kPiece = 1 << 20;  // compressed bytes read at a time
+// Record headers are a few fields (the writers' largest is a chunk info's, under 100 bytes);
+// a length beyond this is a corrupt one, refused before it is allocated.
+constexpr std::uint32_t kMaxHeader = 1 << 20;
 
 std::string Hex(std::uint8_t op) {
   const char* digits = "0123456789abcdef";
@@ -206,12 +209,9 @@ class Ros1Bag final : public Container {
         const Place where{&source_->name(), chunk_offset_, static_cast<std::int64_t>(chunk_pos_)};
         const std::size_t start = chunk_pos_;
         const ChunkRecord r = ChunkRecordAt(&chunk_pos_, where);
-        if (r.op == kOpConnection) {
-          if (scanned_) continue;  // the scan has added it
-          const std::uint32_t conn = NeedInt<std::uint32_t>(r.fields, "conn", where);
-          if (!conn_topic_.count(conn)) AddConnection(r.fields, r.data, where);
-          continue;
-        }
+        // Connections: the index or the scan has listed them (a message of any other is
+        // refused), so that the topics stay as they were before the first message.
+        if (r.op == kOpConnection) continue;
         if (r.op != kOpMessage) {
           where.Fail(
               "expected a message (op 0x02) or connection (op 0x07) record in a chunk, "
@@ -256,6 +256,10 @@ class Ros1Bag final : public Container {
     const Place where{&source_->name(), h.offset};
     if (h.op != kOpBagHeader)
       where.Fail("expected the bag header record (op 0x03), got op " + Hex(h.op));
+    if (const std::string_view* e = h.fields.Find("encryptor")) {
+      where.Fail("the bag is encrypted (encryptor '" + std::string(*e) +
+                 "'); expected an unencrypted bag (rosbag decrypt writes one)");
+    }
     index_pos_ = NeedInt<std::uint64_t>(h.fields, "index_pos", where);
     conn_count_ = NeedInt<std::uint32_t>(h.fields, "conn_count", where);
     chunk_count_ = NeedInt<std::uint32_t>(h.fields, "chunk_count", where);
@@ -273,6 +277,10 @@ class Ros1Bag final : public Container {
                  std::to_string(offset > size ? 0 : size - offset) + " bytes left in the file");
     }
     const std::uint32_t header_length = ReadU32(offset);
+    if (header_length > kMaxHeader) {
+      where.Fail("header length " + std::to_string(header_length) + " (expected a record header " +
+                 "of at most " + std::to_string(kMaxHeader) + " bytes)");
+    }
     if (header_length > size - offset - 4 || size - offset - 4 - header_length < 4) {
       where.Fail("header length " + std::to_string(header_length) +
                  " runs past the end of the file (" + std::to_string(size) + " bytes)");
@@ -410,6 +418,14 @@ class Ros1Bag final : public Container {
     }
   }
 
+  // A chunk whose sizes are still 0: the writers (rosbag's Python and C++ ones) write a
+  // chunk's header before its records and its sizes after them.
+  bool BeingWritten(const Record& r) const {
+    if (r.op != kOpChunk || r.data_length != 0) return false;
+    const std::string_view* size = r.fields.Find("size");
+    return size != nullptr && size->size() == 4 && *size == std::string_view("\0\0\0\0", 4);
+  }
+
   // No index: the first record that is not complete (for the refusal's message).
   [[noreturn]] void RefuseUnindexed() const {
     std::uint64_t pos = data_start_;
@@ -417,7 +433,7 @@ class Ros1Bag final : public Container {
     try {
       while (pos < source_->size()) {
         const Record r = RecordAt(pos);
-        if (r.op != kOpChunk && r.op != kOpIndexData) break;
+        if ((r.op != kOpChunk && r.op != kOpIndexData) || BeingWritten(r)) break;
         if (r.op == kOpChunk) ++chunks;
         pos = r.end();
       }
@@ -433,7 +449,6 @@ class Ros1Bag final : public Container {
   // Without an index: every complete chunk, for its connections and message counts; stops at
   // the first record that is cut off or not a chunk or index data record, with a Notice.
   void ScanChunks(const std::string& why) {
-    scanned_ = true;
     std::uint64_t pos = data_start_;
     std::uint32_t chunks = 0;
     std::uint64_t messages = 0;
@@ -443,6 +458,10 @@ class Ros1Bag final : public Container {
       const std::map<std::uint32_t, int> conn_topic = conn_topic_;
       try {
         const Record r = RecordAt(pos);
+        if (BeingWritten(r)) {
+          stop = "the chunk being written when the recording stopped (sizes 0)";
+          break;
+        }
         if (r.op == kOpChunk) {
           LoadChunk(r);
           messages += CountChunk();
@@ -504,7 +523,6 @@ class Ros1Bag final : public Container {
   std::uint64_t index_pos_ = 0;
   std::uint32_t conn_count_ = 0, chunk_count_ = 0;
   std::uint64_t data_start_ = 0, data_end_ = 0, file_pos_ = 0;
-  bool scanned_ = false;
   // The loaded chunk.
   std::string chunk_;
   std::size_t chunk_pos_ = 0;

@@ -318,5 +318,32 @@ TEST_F(RecordingCli, Ros1BagToRig) {
   EXPECT_EQ(json::parse(Slurp(Out("imported") + "/import.json"))["input"]["kind"], "ros1-bag");
 }
 
+TEST_F(RecordingCli, TrackMarkersRecordingRefusesWhatIsNotAnImport) {
+  fs::create_directories(dir_ / "empty");
+  Result r = Run("track-markers --recording " + Out("empty") + " --marker-id 9 -o " + Out("l.csv"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not an imported recording (no import.json"), std::string::npos) << r.err;
+  r = Run("track-markers --recording " + Out("empty") + " --poses p.csv --marker-id 9 -o " +
+          Out("l.csv"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("excludes"), std::string::npos) << r.err;
+  r = Run("track-markers --marker-id 9 -o " + Out("l.csv"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--poses, --images and --cameras are required without --recording"),
+            std::string::npos)
+      << r.err;
+  // An import whose images.csv names a row motions.csv does not have.
+  fs::create_directories(dir_ / "bad");
+  Spit(dir_ / "bad/import.json", R"({"format": "vergence.import/1", "cameras": [{"name": "a"}]})");
+  Spit(dir_ / "bad/motions.csv", "t,x,y,z,qw,qx,qy,qz,u1,v1\n0,0,0,0,1,0,0,0,,\n");
+  Spit(dir_ / "bad/images.csv", "row,camera,t,file\n3,a,0,images/a/000003.png\n");
+  r = Run("track-markers --recording " + Out("bad") + " --marker-id 9 -o " + Out("l.csv"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("images.csv:2: column 'row': expected a row of motions.csv (0..0), got '3'"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(Out("l.csv")));
+}
+
 }  // namespace
 }  // namespace vergence::testing

@@ -347,6 +347,11 @@ TEST_F(ImportFolder, PosesAtImageStampsGroupingDroppingAndCounts) {
   EXPECT_EQ(w.report["cameras"][0]["dropped"]["outside_window"], 7);
   EXPECT_EQ(w.report["cameras"][0]["dropped"]["every"], 7);
   EXPECT_EQ(Entries(), 2);  // in, out: no temporary folder left
+  // "out/" names the same folder (its temporary sibling is beside it, not inside).
+  ImportRecording(In(), Out() + "/", o);
+  EXPECT_EQ(Entries(), 2);
+  EXPECT_TRUE(fs::is_regular_file(Out() + "/import.json"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(Out()), fs::directory_iterator()), 5);
 }
 
 TEST_F(ImportFolder, FailuresLeaveNothing) {

@@ -604,9 +604,12 @@ json CameraInfoToRigCamera(const CameraInfo& info, const std::string& camera,
   return cam;
 }
 
-ImportSummary ImportRecording(const std::string& input, const std::string& output_dir,
+ImportSummary ImportRecording(const std::string& input, const std::string& output,
                               const ImportOptions& o) {
   o.Check();
+  // "out/" is the folder out: its temporary sibling must not be inside it.
+  std::string output_dir = output;
+  while (output_dir.size() > 1 && output_dir.back() == '/') output_dir.pop_back();
   Require(fs::exists(input), "the recording does not exist", input);
   const bool folder = IsImageFolder(input);
   if (!folder && o.pose_topic.empty()) {

@@ -191,6 +191,9 @@ TEST(GroupByStamp, GroupsCamerasWithinTheToleranceOneImageOfEachPerRow) {
   EXPECT_EQ(rows[3], (std::vector<int>{5}));
   EXPECT_EQ(rows[4], (std::vector<int>{6}));  // same camera: a row of its own
   EXPECT_EQ(GroupByStamp(cam, t, 0).size(), 7u);
+  // Exactly half a period apart is not "closer than": two rows.
+  EXPECT_EQ(GroupByStamp({0, 1}, {0, 25000000}, 25000000).size(), 2u);
+  EXPECT_EQ(GroupByStamp({0, 1}, {0, 24999999}, 25000000).size(), 1u);
 }
 
 TEST(Import, CameraNamesAndSpecs) {

@@ -549,7 +549,7 @@ std::vector<std::vector<int>> GroupByStamp(const std::vector<int>& camera,
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return stamps[a] < stamps[b]; });
   std::vector<std::vector<int>> rows;
   for (int i : order) {
-    bool joins = !rows.empty() && stamps[i] - stamps[rows.back().front()] <= tolerance_ns;
+    bool joins = !rows.empty() && stamps[i] - stamps[rows.back().front()] < tolerance_ns;
     if (joins) {
       for (int j : rows.back()) joins = joins && camera[j] != camera[i];
     }

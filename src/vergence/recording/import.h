@@ -75,8 +75,8 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
 // --- parts, for tests ---
 
 // Groups images by stamp into rows: images are taken in stamp order, and an image joins the
-// current row when the row has no image of its camera yet and its stamp is within
-// `tolerance_ns` of the row's first; otherwise it starts a row. Returns, per row, the indices
+// current row when the row has no image of its camera yet and its stamp is closer than
+// `tolerance_ns` to the row's first; otherwise it starts a row. Returns, per row, the indices
 // into `stamps` (camera[i], stamps[i]).
 std::vector<std::vector<int>> GroupByStamp(const std::vector<int>& camera,
                                            const std::vector<std::int64_t>& stamps,

@@ -291,6 +291,23 @@ TEST_F(RecordingCli, McapToRig) {
   ExpectRealPoses(Out("by_pose"));
   EXPECT_EQ(json::parse(Slurp(Out("by_pose") + "/import.json"))["robot"]["source"],
             "pose_topic /tool_pose");
+  // Cut off halfway (a crash while recording): refused, or read up to the cut with
+  // --allow-truncated and the reader's notice in import.json.
+  const std::string whole = Slurp(Out("rec/import.mcap"));
+  Spit(dir_ / "cut.mcap", whole.substr(0, whole.size() / 2));
+  const Result refused = Run("import-recording " + Out("cut.mcap") +
+                             " --base base_link --tool tool0 -o " + Out("cut"));
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("--allow-truncated"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(Out("cut")));
+  const Result cut = Run("import-recording " + Out("cut.mcap") +
+                         " --base base_link --tool tool0 --allow-truncated -o " + Out("cut"));
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NE(cut.err.find("vergence: notice: "), std::string::npos) << cut.err;
+  const json cut_report = json::parse(Slurp(Out("cut") + "/import.json"));
+  EXPECT_EQ(cut_report["notices"].size(), 1u);
+  EXPECT_GT(cut_report["rows"].get<int>(), 0);
+  EXPECT_LT(cut_report["rows"].get<int>(), kPoses);
   // intrinsics.json is data/real's (K, size, distortion).
   const json got = json::parse(Slurp(Out("imported") + "/intrinsics.json"));
   const json want = json::parse(Slurp(SrcPath("data/real/intrinsics.json")));

@@ -322,6 +322,12 @@ TEST_F(RecordingCli, Rosbag2SqliteToRig) {
   ImportTrackCalibrate(Out("rec/import.db3") + " --base base_link --tool tool0", "");
   EXPECT_EQ(json::parse(Slurp(Out("imported") + "/import.json"))["input"]["kind"],
             "rosbag2-sqlite");
+  // The same messages as a rosbag2 folder of two split files.
+  const Result folder = Run("import-recording " + Out("rec/import_rosbag2") +
+                            " --base base_link --tool tool0 -o " + Out("from_folder"));
+  ASSERT_EQ(folder.code, 0) << folder.err;
+  ExpectRealPoses(Out("from_folder"));
+  EXPECT_EQ(json::parse(Slurp(Out("from_folder") + "/import.json"))["images_kept"], 60);
 }
 
 TEST_F(RecordingCli, Ros1BagToRig) {

@@ -11,7 +11,8 @@
         of tf2_msgs, sensor_msgs), lz4 chunks
     make_import_recordings.py --db3 OUT_DIR
         OUT_DIR/import.db3 from OUT_DIR/stream.json (make_import_mcap.mjs's CDR bytes) by
-        make_db3.py's write_db3 (Python's sqlite3 with rosbag2's schema)
+        make_db3.py's write_db3 (Python's sqlite3 with rosbag2's schema), and the same as a
+        rosbag2 folder OUT_DIR/import_rosbag2/ (metadata.yaml, two split files)
 """
 import json
 import os
@@ -110,6 +111,15 @@ def db3(out):
     with open(os.path.join(out, "stream.json")) as f:
         stream = json.load(f)
     make_db3.write_db3(os.path.join(out, "import.db3"), stream, stream["messages"])
+    # The same as a rosbag2 folder: metadata.yaml and two split files.
+    folder = os.path.join(out, "import_rosbag2")
+    os.makedirs(folder, exist_ok=True)
+    parts = make_db3.split(stream["messages"], 2)
+    files = [f"import_rosbag2_{k}.db3" for k in range(len(parts))]
+    for name, part in zip(files, parts):
+        make_db3.write_db3(os.path.join(folder, name), stream, part)
+    with open(os.path.join(folder, "metadata.yaml"), "w") as f:
+        f.write(make_db3.metadata_yaml(stream, "sqlite3", files))
 
 
 def main():

@@ -69,6 +69,17 @@ vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util
               util/statistics_test.cc util/grid_test.cc util/progress_test.cc
               util/suggest_test.cc DEPS vergence_util)
 vergence_test(interop_test SOURCES interop/rig_formats_test.cc DEPS vergence_interop vergence_plugins vergence_io)
+# The recording readers against files the real writers make while the test runs (@mcap/core
+# under Node.js, Python's sqlite3; tests/recording/make_*): written once into the build folder.
+# The ROS 1 readers and decoders likewise (python3-rosbag; @foxglove/rosmsg2-serialization and
+# @foxglove/cdr: npm ci --prefix tests/recording/node).
+find_program(VERGENCE_NODE node)
+vergence_test(recording_test SOURCES recording/mcap_test.cc recording/rosbag2_test.cc
+              recording/fixtures.cc recording/ros1_bag_test.cc recording/decode_test.cc
+              recording/tf_tree_test.cc recording/import_test.cc
+              DEPS vergence_recording nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(recording_test PRIVATE VERGENCE_NODE="${VERGENCE_NODE}"
+  VERGENCE_RECORDING_FIXTURES="${CMAKE_CURRENT_BINARY_DIR}/recording_fixtures")
 vergence_test(distortion_test SOURCES geometry/distortion_test.cc
               DEPS vergence_geometry Ceres::ceres opencv_core opencv_calib3d)
 
@@ -145,3 +156,8 @@ add_test(NAME hostile_inputs
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} LABELS hostile_inputs
                       ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
+# From a recording to a rig: data/real packed into an image folder, MCAP (@mcap/core), rosbag2
+# SQLite and a ROS 1 bag (python3-rosbag) by tests/recording/make_import_*, then
+# import-recording -> track-markers --recording -> calibrate against the hand-made log.
+vergence_test(recording_cli_test SOURCES cli/recording_cli_test.cc
+              DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -27,6 +27,7 @@ endfunction()
 
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
               geometry/perturb_test.cc geometry/rig_test.cc geometry/rig_parameter_test.cc
+              geometry/matrix3_test.cc
               DEPS vergence_geometry vergence_io)
 vergence_test(control_test SOURCES control/controller_test.cc control/reduction_test.cc
               DEPS vergence_control vergence_stability)

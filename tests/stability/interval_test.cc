@@ -12,6 +12,8 @@
 #include <random>
 #include <type_traits>
 
+#include "vergence/geometry/matrix3.h"
+
 namespace vergence::stability {
 namespace {
 
@@ -326,6 +328,89 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
   EXPECT_TRUE(ToInterval(ToAffine(Reciprocal(zero_in))).IsEntire());
   // A NaN input: no bound.
   EXPECT_TRUE(ToInterval(T3(std::nan("")) * zero_in).IsEntire());
+}
+
+// The 3 × 3 formulas of geometry/matrix3.h (the adjugate, trace, principal-minor sum and
+// determinant the certified maps take in intervals, affine forms and Taylor models) over boxes
+// of matrices: at random points of the box (and its centre) the exact values (Quad: products
+// of doubles exact, sums rounded at 2⁻¹¹³) lie in every enclosure, and at a point box the
+// doubles' result (the kernels' formula in round to nearest, same order) lies in the
+// intervals' too.
+TEST(Matrix3, IntervalsAffineFormsAndTaylorModelsEncloseTheAdjugateAndInvariants) {
+  using A9 = Affine<9>;
+  using T9 = Taylor2<9>;
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> entry(-2.0, 2.0), half_width(0.0, 1e-3), t(-1.0, 1.0);
+  for (int k = 0; k < 100; ++k) {
+    double m[3][3], w[3][3];
+    Interval mi[3][3], pi[3][3];
+    A9 ma[3][3];
+    T9 mt[3][3];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        m[i][j] = entry(rng);
+        w[i][j] = half_width(rng);
+        const Interval box(m[i][j] - w[i][j], m[i][j] + w[i][j]);
+        mi[i][j] = box;
+        pi[i][j] = Interval(m[i][j]);
+        ma[i][j] = A9::Symbol(box, 3 * i + j);
+        mt[i][j] = T9::Symbol(box, 3 * i + j);
+      }
+    }
+    Interval gi[3][3], gp[3][3];
+    A9 ga[3][3];
+    T9 gt[3][3];
+    double gd[3][3];
+    const Interval det_i = geometry::Adjugate3(mi, gi);
+    const Interval det_p = geometry::Adjugate3(pi, gp);
+    const Interval det_a = ToInterval(geometry::Adjugate3(ma, ga));
+    const Interval det_t = ToInterval(geometry::Adjugate3(mt, gt));
+    const double det_d = geometry::Adjugate3(m, gd);
+    const Interval inv_i[3] = {geometry::Trace3(mi), geometry::PrincipalMinorSum3(mi),
+                               geometry::Determinant3(mi)};
+    const Interval inv_p[3] = {geometry::Trace3(pi), geometry::PrincipalMinorSum3(pi),
+                               geometry::Determinant3(pi)};
+    const Interval inv_a[3] = {ToInterval(geometry::Trace3(ma)),
+                               ToInterval(geometry::PrincipalMinorSum3(ma)),
+                               ToInterval(geometry::Determinant3(ma))};
+    const Interval inv_t[3] = {ToInterval(geometry::Trace3(mt)),
+                               ToInterval(geometry::PrincipalMinorSum3(mt)),
+                               ToInterval(geometry::Determinant3(mt))};
+    const double inv_d[3] = {geometry::Trace3(m), geometry::PrincipalMinorSum3(m),
+                             geometry::Determinant3(m)};
+    // The point box encloses the doubles' result and the exact value at the centre.
+    ASSERT_TRUE(Contains(det_p, Quad(det_d))) << k;
+    for (int q = 0; q < 3; ++q) ASSERT_TRUE(Contains(inv_p[q], Quad(inv_d[q]))) << k << " " << q;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) ASSERT_TRUE(Contains(gp[i][j], Quad(gd[i][j]))) << k;
+    for (int sample = 0; sample <= 20; ++sample) {
+      Quad x[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          x[i][j] = Quad(m[i][j]) + (sample == 0 ? Quad(0) : Quad(t(rng)) * Quad(w[i][j]));
+      Quad g[3][3];
+      const Quad det = geometry::Adjugate3(x, g);
+      const Quad inv[3] = {geometry::Trace3(x), geometry::PrincipalMinorSum3(x),
+                           geometry::Determinant3(x)};
+      for (const Interval& e : {det_i, det_a, det_t}) ASSERT_TRUE(Contains(e, det)) << k;
+      if (sample == 0) {
+        ASSERT_TRUE(Contains(det_p, det)) << k;
+        for (int q = 0; q < 3; ++q) ASSERT_TRUE(Contains(inv_p[q], inv[q])) << k << " " << q;
+      }
+      for (int q = 0; q < 3; ++q) {
+        ASSERT_TRUE(Contains(inv_i[q], inv[q])) << k << " " << q;
+        ASSERT_TRUE(Contains(inv_a[q], inv[q])) << k << " " << q;
+        ASSERT_TRUE(Contains(inv_t[q], inv[q])) << k << " " << q;
+      }
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          ASSERT_TRUE(Contains(gi[i][j], g[i][j])) << k << " " << i << j;
+          ASSERT_TRUE(Contains(ToInterval(ga[i][j]), g[i][j])) << k << " " << i << j;
+          ASSERT_TRUE(Contains(ToInterval(gt[i][j]), g[i][j])) << k << " " << i << j;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

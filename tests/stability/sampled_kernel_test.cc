@@ -10,6 +10,7 @@
 
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
+#include "vergence/geometry/matrix3.h"
 #include "vergence/stability/criteria.h"
 #include "vergence/stability/discrete.h"
 #include "vergence/stability/map.h"
@@ -25,14 +26,10 @@ constexpr double kPeriod = 0.063;
 // Points whose eigenvalue-path max root modulus is within this of 1 may differ.
 constexpr double kBand = 1e-9;
 
-double PrincipalMinors(const Eigen::Matrix3d& m) {
-  return m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0) +
-         m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-}
-
 bool Coefficients(const Eigen::MatrixXd& m, double a, int delay) {
   if (m.rows() == 2) return SampledStableInvariants(2, m.trace(), m.determinant(), 0, a, delay);
-  return SampledStableInvariants(3, m.trace(), PrincipalMinors(m), m.determinant(), a, delay);
+  return SampledStableInvariants(3, m.trace(), geometry::PrincipalMinorSum3(m), m.determinant(), a,
+                                 delay);
 }
 
 RootSummary EigenPath(const Eigen::MatrixXd& m, double a, int delay) {

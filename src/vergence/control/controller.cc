@@ -2,32 +2,13 @@
 
 #include <Eigen/LU>
 
+#include "vergence/geometry/matrix3.h"
 #include "vergence/geometry/stereo_constants.h"
 
 namespace vergence::control {
-namespace {
-
-Eigen::Matrix3d Adjugate(const Eigen::Matrix3d& m) {
-  Eigen::Matrix3d adj;
-  adj(0, 0) = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-  adj(0, 1) = m(0, 2) * m(2, 1) - m(0, 1) * m(2, 2);
-  adj(0, 2) = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1);
-  adj(1, 0) = m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2);
-  adj(1, 1) = m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0);
-  adj(1, 2) = m(0, 2) * m(1, 0) - m(0, 0) * m(1, 2);
-  adj(2, 0) = m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0);
-  adj(2, 1) = m(0, 1) * m(2, 0) - m(0, 0) * m(2, 1);
-  adj(2, 2) = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-  return adj;
-}
-
-}  // namespace
-
 Eigen::Matrix3d KeepRows(const Eigen::Matrix<double, 4, 3>& m, int drop) {
   Eigen::Matrix3d out;
-  for (int k = 0, i = 0; k < 4; ++k) {
-    if (k != drop) out.row(i++) = m.row(k);
-  }
+  for (int j = 0; j < 3; ++j) out.row(j) = m.row(geometry::kKeptRows[drop][j]);
   return out;
 }
 
@@ -127,11 +108,9 @@ Command Controller::Step(const Eigen::Vector4d& y, const Eigen::Vector4d& y_star
   } else {
     const int drop = DroppedRow(o.reduction);
     Eigen::Vector3d e, e_px;
-    for (int k = 0, i = 0; k < 4; ++k) {
-      if (k == drop) continue;
-      e(i) = e4(k);
-      e_px(i) = e4_px(k);
-      ++i;
+    for (int j = 0; j < 3; ++j) {
+      e(j) = e4(geometry::kKeptRows[drop][j]);
+      e_px(j) = e4_px(geometry::kKeptRows[drop][j]);
     }
     c.u = -(S.inverse() * (o.gain * e + o.integral_gain * state->z));
     state->z += period * e;
@@ -168,7 +147,9 @@ bool Controller::Linearise(const geometry::StereoViews<double>& truth, const Eig
   out->T = options_.reduction == Reduction::kFull ? Eigen::Matrix3d(J_hat.transpose() * J)
                                                   : KeepRows(J, DroppedRow(options_.reduction));
   out->d = out->S.determinant();
-  out->N = Adjugate(out->S) * out->T;
+  Eigen::Matrix3d adj;
+  geometry::Adjugate3(out->S, adj);
+  out->N = adj * out->T;
   return true;
 }
 

@@ -16,7 +16,8 @@ namespace vergence::control {
 
 enum class Reduction { kDrop1, kDrop2, kDrop3, kDrop4, kPosition, kFull };
 
-// Row deleted by a drop reduction (0..3), or -1 for position and full.
+// Row deleted by a drop reduction (0..3), or -1 for position and full. The rows it keeps, in
+// order: geometry::kKeptRows[DroppedRow(p)] (geometry/stereo_constants.h).
 int DroppedRow(Reduction p);
 
 // Row dropped when triangulating the robot point: the same as DroppedRow, -1 (least

@@ -90,11 +90,9 @@ bool Triangulate(const StereoViews<T>& v, const Eigen::Matrix<T, 4, 1>& y, int d
   Eigen::Matrix<T, 3, 1> rhs;
   T scale;
   if (drop_row >= 0) {
-    for (int k = 0, j = 0; k < 4; ++k) {
-      if (k == drop_row) continue;
-      N.row(j) = A.row(k);
-      rhs(j) = b(k);
-      ++j;
+    for (int j = 0; j < 3; ++j) {
+      N.row(j) = A.row(kKeptRows[drop_row][j]);
+      rhs(j) = b(kKeptRows[drop_row][j]);
     }
     scale = N.row(0).norm() * N.row(1).norm() * N.row(2).norm() * T(kRankTol);
   } else {

@@ -12,6 +12,7 @@
 
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/geometry/matrix3.h"
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/closed_loop.h"
 #include "vergence/stability/discrete.h"
@@ -29,10 +30,9 @@ constexpr double kStep = 1e-6;  // central differences of M (rad, m)
 // The eigenvalues of a real 3 × 3 matrix from its characteristic polynomial (closed form: the
 // inner loop of the criterion).
 std::array<std::complex<double>, 3> CubicEigenvalues(const Eigen::Matrix3d& m) {
-  const double tr = m.trace();
-  const double c2 = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0) +
-                    m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-  const double det = m.determinant();
+  const double tr = m.trace();  // Eigen's pairwise sum, as the planner's results were made with
+  const double c2 = geometry::PrincipalMinorSum3(m);
+  const double det = geometry::Determinant3(m);
   // λ³ + a λ² + b λ + c, λ = t − a/3: t³ + p t + q.
   const double a = -tr, b = c2, c = -det;
   const double p = b - a * a / 3.0;

@@ -8,6 +8,7 @@
 #include "vergence/control/controller.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/stereo.h"
+#include "vergence/geometry/stereo_constants.h"
 #include "vergence/stability/map.h"
 #include "vergence/stability/probability.h"
 #include "vergence/util/error.h"
@@ -168,10 +169,7 @@ PointAccuracy AccuracyModel::At(const Eigen::Vector3d& r) const {
     if (!control::FullRank(S)) return out;
     const Eigen::Matrix3d S_inv = S.inverse();
     G.setZero();
-    for (int k = 0, j = 0; k < 4; ++k) {
-      if (k == drop) continue;
-      G.col(k) = S_inv.col(j++);
-    }
+    for (int j = 0; j < 3; ++j) G.col(geometry::kKeptRows[drop][j]) = S_inv.col(j);
   }
   // Depth axis: the mean unit viewing direction.
   Eigen::Vector3d d = Eigen::Vector3d::Zero();

@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "vergence/control/reduction.h"
+#include "vergence/geometry/matrix3.h"
 #include "vergence/geometry/stereo.h"
+#include "vergence/geometry/stereo_constants.h"
 #include "vergence/stability/rig_kernel.h"
 #include "vergence/stability/sampled_kernel.h"
 #include "vergence/util/error.h"
@@ -313,33 +315,16 @@ bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, 
   return true;
 }
 
-// det(w I + a M) − w^dim with w = z^d (z − 1), A = a c1, B = a² c2, C = a³ c3 (3×3) or
-// A = a c1, B = a² c2 (2×2): the n = dim (d + 1) low-order coefficients (sampled_kernel.cc's
-// expansion).
+// det(w I + a M) − w^dim with w = z^d (z − 1): the n = dim (d + 1) low-order coefficients
+// (AddLoopPolynomial, sampled_kernel.h).
 template <class S>
 std::vector<S> Expand(int dim, int d, const S& A, const S& B, const S& C) {
   std::vector<S> p(static_cast<size_t>(dim) * (d + 1), S(0.0));
-  if (dim == 3) {
-    p[0] += C;
-    p[d] -= B;
-    p[d + 1] += B;
-    p[2 * d] += A;
-    p[2 * d + 1] -= S(2.0) * A;
-    p[2 * d + 2] += A;
-    p[3 * d] -= S(1.0);
-    p[3 * d + 1] += S(3.0);
-    p[3 * d + 2] -= S(3.0);
-  } else {
-    p[0] += B;
-    p[d] -= A;
-    p[d + 1] += A;
-    p[2 * d] += S(1.0);
-    p[2 * d + 1] -= S(2.0);
-  }
+  AddLoopPolynomial(dim, d, A, B, C, p.data());
   return p;
 }
 
-constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+using geometry::kKeptRows;
 
 // The bounds of one box, as intervals, from the polynomial form of M (file comment of
 // certify.h), evaluated in the scalar S (Affine<N> over the box's coordinates).
@@ -469,13 +454,13 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   // Depth-scaled triangulation rows Ã_j = X_j ẑ_i − D_i P̂_comp (= D_i A_j), b̃_j = Ã_j · ĉ_i.
   S A[3][3], b[3];
   for (int j = 0; j < 3; ++j) {
-    const int row = kRows[drop][j], i = row / 2, comp = row % 2;
+    const int row = kKeptRows[drop][j], i = row / 2, comp = row % 2;
     const double* P = eP[i];
     for (int k = 0; k < 3; ++k) A[j][k] = P[6 + k] * num[row] - P[3 * comp + k] * D[i];
     b[j] = ec[i][0] * A[j][0] + ec[i][1] * A[j][1] + ec[i][2] * A[j][2];
   }
   S adj_a[3][3];
-  const S delta = Adjugate3(A, adj_a);
+  const S delta = geometry::Adjugate3(A, adj_a);
   const Interval delta_i = ToInterval(delta);
   if (delta_i.ContainsZero()) return out;
   S rho[3];
@@ -498,7 +483,7 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   const S D2[2] = {Sqr(D[0]), Sqr(D[1])};
   const S E2[2] = {Sqr(E[0]), Sqr(E[1])};
   for (int j = 0; j < 3; ++j) {
-    const int row = kRows[drop][j], i = row / 2;
+    const int row = kKeptRows[drop][j], i = row / 2;
     for (int k = 0; k < 3; ++k) {
       H[j][k] = H4[row][k];
       Jt[j][k] = Jt4[row][k];
@@ -506,14 +491,14 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
     w[j] = E2[i] * D2[1 - i];
   }
   S adj_h[3][3];
-  const S det_h = Adjugate3(H, adj_h);
+  const S det_h = geometry::Adjugate3(H, adj_h);
   const Interval det_h_i = ToInterval(det_h);
   if (det_h_i.ContainsZero()) return out;
   out.valid = true;
   out.sign = Sign(delta_i) * Sign(det_h_i);
   out.sign_delta = Sign(delta_i);
   S adj_j[3][3];
-  const S det_j = Adjugate3(Jt, adj_j);
+  const S det_j = geometry::Adjugate3(Jt, adj_j);
   out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
   if (!sampled) {
     // G = adj(Ĥ) diag(w) J̃ for the Routh–Hurwitz conditions.
@@ -526,9 +511,8 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
         G[a][c] = adj_h[a][0] * wj[0][c] + adj_h[a][1] * wj[1][c] + adj_h[a][2] * wj[2][c];
       }
     }
-    const S tr_g = G[0][0] + G[1][1] + G[2][2];
-    const S c2_g = G[0][0] * G[1][1] - G[0][1] * G[1][0] + (G[0][0] * G[2][2] - G[0][2] * G[2][0]) +
-                   (G[1][1] * G[2][2] - G[1][2] * G[2][1]);
+    const S tr_g = geometry::Trace3(G);
+    const S c2_g = geometry::PrincipalMinorSum3(G);
     // det G = det(adj Ĥ) w₀w₁w₂ det J̃ = (det Ĥ)² w₀w₁w₂ det J̃.
     const S det_g = Sqr(det_h) * w[0] * w[1] * w[2] * det_j;
     out.tr_g = ToInterval(tr_g);

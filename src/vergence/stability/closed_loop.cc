@@ -1,5 +1,7 @@
 #include "vergence/stability/closed_loop.h"
 
+#include "vergence/geometry/matrix3.h"
+
 namespace vergence::stability {
 
 bool ComputeClosedLoop(const geometry::StereoViews<double>& truth,
@@ -12,10 +14,11 @@ bool ComputeClosedLoop(const geometry::StereoViews<double>& truth,
 
 void ScaledInvariants(const ClosedLoop& loop, double out[4]) {
   const Eigen::Matrix3d& m = loop.N;
+  // Eigen's trace (a pairwise sum: m00 + (m11 + m22)), which the sampled maps and margins of
+  // the position and full reductions were made with; geometry::Trace3 sums left to right.
   out[0] = m.trace();
-  out[1] = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0) +
-           m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-  out[2] = m.determinant();
+  out[1] = geometry::PrincipalMinorSum3(m);
+  out[2] = geometry::Determinant3(m);
   out[3] = loop.d;
 }
 

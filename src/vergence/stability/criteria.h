@@ -14,16 +14,15 @@
 #include <array>
 #include <complex>
 
+#include "vergence/geometry/matrix3.h"
 #include "vergence/stability/hurwitz.h"
 
 namespace vergence::stability {
 
 // All eigenvalues of N/d have positive real part (3×3, Routh–Hurwitz).
 inline bool StableScaled3(const Eigen::Matrix3d& n, double d) {
-  const double tr = n(0, 0) + n(1, 1) + n(2, 2);
-  const double c2 = n(0, 0) * n(1, 1) - n(0, 1) * n(1, 0) + n(0, 0) * n(2, 2) - n(0, 2) * n(2, 0) +
-                    n(1, 1) * n(2, 2) - n(1, 2) * n(2, 1);
-  return StableScaled3Coefficients(tr, c2, n.determinant(), d);
+  const geometry::Invariants3<double> c = geometry::CharacteristicInvariants3(n);
+  return StableScaled3Coefficients(c.tr, c.c2, c.det, d);
 }
 
 // Eigenvalues of a 2×2 or 3×3 matrix, sorted by real part (then imaginary part).

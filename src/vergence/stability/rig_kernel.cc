@@ -4,19 +4,19 @@
 
 #include "vergence/control/point_status.h"
 #include "vergence/geometry/distortion.h"
+#include "vergence/geometry/matrix3.h"
 #include "vergence/geometry/stereo_constants.h"
 #include "vergence/stability/hurwitz.h"
 
 namespace vergence::stability {
 namespace {
 
-// Kept rows of the 4-vector y = (y_1x, y_1y, y_2x, y_2y) for each dropped row.
-constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+using geometry::kKeptRows;
 
-// Adjugate3 (rig_kernel.h), and in `row_norms2` the product of the squared row norms (for
+// geometry::Adjugate3, and in `row_norms2` the product of the squared row norms (for
 // the relative rank test).
 inline double AdjugateAndRowNorms3(const double m[3][3], double g[3][3], double* row_norms2) {
-  const double det = Adjugate3(m, g);
+  const double det = geometry::Adjugate3(m, g);
   double n = 1.0;
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) n *= m[i][0] * m[i][0] + m[i][1] * m[i][1] + m[i][2] * m[i][2];
@@ -52,7 +52,7 @@ inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, doubl
   double A[3][3], b[3];
 #pragma GCC unroll 3
   for (int j = 0; j < 3; ++j) {
-    const int row = kRows[Drop][j], i = row / 2, comp = row % 2;
+    const int row = kKeptRows[Drop][j], i = row / 2, comp = row % 2;
     const double* P = e.v[i].P;
 #pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) A[j][k] = meas[row] * P[6 + k] - P[3 * comp + k];
@@ -91,8 +91,8 @@ inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, doubl
   for (int j = 0; j < 3; ++j) {
 #pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) {
-      H[j][k] = H4[kRows[Drop][j]][k];
-      T[j][k] = J[kRows[Drop][j]][k];
+      H[j][k] = H4[kKeptRows[Drop][j]][k];
+      T[j][k] = J[kKeptRows[Drop][j]][k];
     }
   }
   // d = det Ĥ, N = adj(Ĥ) T.
@@ -105,12 +105,9 @@ inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, doubl
 #pragma GCC unroll 3
     for (int c = 0; c < 3; ++c) N[a][c] = G[a][0] * T[0][c] + G[a][1] * T[1][c] + G[a][2] * T[2][c];
   }
-  tr = N[0][0] + N[1][1] + N[2][2];
-  c2 = N[0][0] * N[1][1] - N[0][1] * N[1][0] + N[0][0] * N[2][2] - N[0][2] * N[2][0] +
-       N[1][1] * N[2][2] - N[1][2] * N[2][1];
-  det_n = N[0][0] * (N[1][1] * N[2][2] - N[1][2] * N[2][1]) -
-          N[0][1] * (N[1][0] * N[2][2] - N[1][2] * N[2][0]) +
-          N[0][2] * (N[1][0] * N[2][1] - N[1][1] * N[2][0]);
+  tr = geometry::Trace3(N);
+  c2 = geometry::PrincipalMinorSum3(N);
+  det_n = geometry::Determinant3(N);
   // The first check that fails, in Linearise's order (selects, no branches).
   using control::PointStatus;
   uint8_t reason = interaction ? 0 : static_cast<uint8_t>(PointStatus::kSingularInteraction);

@@ -26,22 +26,6 @@ struct KernelInvariants {
   double* d;
 };
 
-// Adjugate g of the 3×3 matrix m; returns det m (expanded along row 0). A template for the
-// kernel's doubles and the certified bounds' intervals and affine forms (certify.cc).
-template <class S>
-inline S Adjugate3(const S m[3][3], S g[3][3]) {
-  g[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-  g[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
-  g[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
-  g[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-  g[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
-  g[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
-  g[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-  g[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
-  g[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-  return m[0][0] * g[0][0] + m[0][1] * g[1][0] + m[0][2] * g[2][0];
-}
-
 // Stability of the points (x0 + k dx, y, z), k < count, for the reduction that drops
 // row `drop` (0..3): writes reason[k] (a control::PointStatus: the first of the checks of
 // control::Controller::Linearise that fails, 0 = kOk), valid[k] (reason == kOk) and stable[k]

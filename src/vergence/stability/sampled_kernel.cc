@@ -6,29 +6,6 @@
 namespace vergence::stability {
 namespace {
 
-// Adds det(w I + a M) − w^dim, w = z^d (z − 1), to the n = dim (d + 1) low-order
-// coefficients p (zeroed by the caller; the monic z^n is implicit). A = a c1, B = a² c2,
-// C = a³ c3.
-inline void Expand(int dim, int d, double A, double B, double C, double* p) {
-  if (dim == 3) {  // (z−1)³ z^3d + A (z−1)² z^2d + B (z−1) z^d + C
-    p[0] += C;
-    p[d] -= B;
-    p[d + 1] += B;
-    p[2 * d] += A;
-    p[2 * d + 1] -= 2 * A;
-    p[2 * d + 2] += A;
-    p[3 * d] -= 1;
-    p[3 * d + 1] += 3;
-    p[3 * d + 2] -= 3;
-  } else {  // (z−1)² z^2d + A (z−1) z^d + B
-    p[0] += B;
-    p[d] -= A;
-    p[d + 1] += A;
-    p[2 * d] += 1;
-    p[2 * d + 1] -= 2;
-  }
-}
-
 // One step of the recursion on the monic polynomial of degree M (cur: its M low-order
 // coefficients), then the rest on the degree M − 1 quotient; fixed sizes so that the
 // compiler keeps everything in registers inside a vectorised loop.
@@ -51,7 +28,7 @@ template <int Dim, int Delay>
 inline bool Classify(double A, double B, double C) {
   constexpr int kN = Dim * (Delay + 1);
   double p[kN] = {};
-  Expand(Dim, Delay, A, B, C, p);
+  AddLoopPolynomial(Dim, Delay, A, B, C, p);
   return StepDown<kN>(p);
 }
 
@@ -68,7 +45,7 @@ void Row(const double* tr, const double* c2, const double* det, const double* de
 
 bool ClassifyAny(int dim, int delay, double A, double B, double C) {
   std::vector<double> p(static_cast<size_t>(dim) * (delay + 1), 0.0);
-  Expand(dim, delay, A, B, C, p.data());
+  AddLoopPolynomial(dim, delay, A, B, C, p.data());
   return SchurStableMonic(p.data(), static_cast<int>(p.size()));
 }
 

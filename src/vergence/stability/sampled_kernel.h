@@ -20,6 +20,32 @@
 
 namespace vergence::stability {
 
+// Adds det(w I + a M) − w^dim, w = z^d (z − 1), to the n = dim (d + 1) low-order
+// coefficients p of the monic loop polynomial (p zeroed by the caller; z^n is implicit), with
+// A = a c1, B = a² c2, C = a³ c3 (dim 3; C unused for dim 2). A template for the kernel's
+// doubles and the certified maps' affine forms (certify.cc); each coefficient gets the same
+// operations in the same order in both.
+template <class S>
+inline void AddLoopPolynomial(int dim, int d, const S& A, const S& B, const S& C, S* p) {
+  if (dim == 3) {  // (z−1)³ z^3d + A (z−1)² z^2d + B (z−1) z^d + C
+    p[0] += C;
+    p[d] -= B;
+    p[d + 1] += B;
+    p[2 * d] += A;
+    p[2 * d + 1] -= S(2.0) * A;
+    p[2 * d + 2] += A;
+    p[3 * d] -= S(1.0);
+    p[3 * d + 1] += S(3.0);
+    p[3 * d + 2] -= S(3.0);
+  } else {  // (z−1)² z^2d + A (z−1) z^d + B
+    p[0] += B;
+    p[d] -= A;
+    p[d + 1] += A;
+    p[2 * d] += S(1.0);
+    p[2 * d + 1] -= S(2.0);
+  }
+}
+
 // Whether the coefficient test below decides this loop: P control with a whole-sample delay
 // (integral_gain = 0, delay_fraction = 0). Other loops are classified on the eigenvalues.
 inline bool CoefficientTestCovers(const SampledOptions& o) {

@@ -37,6 +37,33 @@ double ParseScale(const std::string& text, const std::string& what, std::string*
   return v;
 }
 
+// The planar family at the scaled perturbation p, applied to `t` (the estimate's calibration):
+// each parameter changed by scale × p, degrees to radians by `deg`. A template for the doubles
+// of the margin search (ApplyFamily: deg = π/180) and the intervals of its proof (TruthOf: deg
+// an enclosure of π/180).
+template <class S, class Calibration>
+void ApplyPlanarFamily(const PerturbationFamily& f, const std::vector<S>& p, const S& deg,
+                       Calibration* t) {
+  for (int j = 0; j < f.Dim(); ++j) {
+    const S v = S(f.scales[j]) * p[j];
+    switch (f.planar[j]) {
+      case PlanarParameter::kInward:
+        t->theta1 += v * deg;
+        t->theta2 -= v * deg;
+        break;
+      case PlanarParameter::kTheta1:
+        t->theta1 += v * deg;
+        break;
+      case PlanarParameter::kTheta2:
+        t->theta2 += v * deg;
+        break;
+      case PlanarParameter::kBaseline:
+        t->baseline += v;
+        break;
+    }
+  }
+}
+
 }  // namespace
 
 PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& problem) {
@@ -132,24 +159,7 @@ MapProblem ApplyFamily(const PerturbationFamily& f, const std::vector<double>& p
   if (base.planar) {
     PlanarCalibration& t = out.planar_problem.truth;
     t = base.planar_problem.estimate;
-    for (int j = 0; j < f.Dim(); ++j) {
-      const double v = f.scales[j] * p[j];
-      switch (f.planar[j]) {
-        case PlanarParameter::kInward:
-          t.theta1 += v * kDeg;
-          t.theta2 -= v * kDeg;
-          break;
-        case PlanarParameter::kTheta1:
-          t.theta1 += v * kDeg;
-          break;
-        case PlanarParameter::kTheta2:
-          t.theta2 += v * kDeg;
-          break;
-        case PlanarParameter::kBaseline:
-          t.baseline += v;
-          break;
-      }
-    }
+    ApplyPlanarFamily(f, p, kDeg, &t);
     return out;
   }
   // The typed parameters (parsed once by ParseFamily) with this perturbation's values, in
@@ -581,24 +591,7 @@ Certifier::PlanarIntervalCalibration TruthOf(const PerturbationFamily& f,
                                              const PlanarCalibration& est) {
   const Interval deg(NextDown(kDeg), NextUp(kDeg));
   Certifier::PlanarIntervalCalibration t{est.baseline, est.theta1, est.theta2};
-  for (int j = 0; j < f.Dim(); ++j) {
-    const Interval v = Interval(f.scales[j]) * p[j];
-    switch (f.planar[j]) {
-      case PlanarParameter::kInward:
-        t.theta1 += v * deg;
-        t.theta2 -= v * deg;
-        break;
-      case PlanarParameter::kTheta1:
-        t.theta1 += v * deg;
-        break;
-      case PlanarParameter::kTheta2:
-        t.theta2 += v * deg;
-        break;
-      case PlanarParameter::kBaseline:
-        t.baseline += v;
-        break;
-    }
-  }
+  ApplyPlanarFamily(f, p, deg, &t);
   return t;
 }
 

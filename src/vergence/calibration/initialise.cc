@@ -140,6 +140,19 @@ std::optional<geometry::Camera> InitialiseDlt(const std::vector<Eigen::Vector3d>
   return Decompose(*P);
 }
 
+geometry::Camera CameraFromOpenCvPose(const geometry::Camera& intrinsics, const cv::Mat& rvec,
+                                      const cv::Mat& tvec) {
+  cv::Mat Rm;
+  cv::Rodrigues(rvec, Rm);
+  geometry::Camera cam = intrinsics;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) cam.R(r, c) = Rm.at<double>(r, c);
+  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  cam.c = -cam.R.transpose() * t;
+  cam.has_extrinsics = true;
+  return cam;
+}
+
 std::optional<geometry::Camera> InitialisePnp(const geometry::Camera& intrinsics,
                                               const std::vector<Eigen::Vector3d>& points,
                                               const std::vector<Eigen::Vector2d>& pixels,
@@ -181,14 +194,7 @@ std::optional<geometry::Camera> InitialisePnp(const geometry::Camera& intrinsics
     return std::nullopt;
   }
   if (!ok || in.size() < 4) return std::nullopt;
-  cv::Mat Rm;
-  cv::Rodrigues(rvec, Rm);
-  geometry::Camera cam = intrinsics;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) cam.R(r, c) = Rm.at<double>(r, c);
-  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  cam.c = -cam.R.transpose() * t;
-  cam.has_extrinsics = true;
+  const geometry::Camera cam = CameraFromOpenCvPose(intrinsics, rvec, tvec);
   if (!cam.R.allFinite() || !cam.c.allFinite()) return std::nullopt;
   if (inliers) {
     inliers->assign(n, 0);

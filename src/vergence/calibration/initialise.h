@@ -13,6 +13,10 @@
 
 #include "vergence/geometry/camera.h"
 
+namespace cv {
+class Mat;
+}  // namespace cv
+
 namespace vergence::calibration {
 
 struct PoseInitOptions {
@@ -27,6 +31,12 @@ std::optional<geometry::Camera> InitialiseDlt(const std::vector<Eigen::Vector3d>
                                               const std::vector<Eigen::Vector2d>& pixels,
                                               const PoseInitOptions& options,
                                               std::vector<uint8_t>* inliers = nullptr);
+
+// The camera of an OpenCV pose (cv::solvePnP, cv::calibrateCamera: x_cam = R x + t with
+// R = Rodrigues(rvec)): `intrinsics` with that R, c = −Rᵀ t and has_extrinsics set. rvec, tvec:
+// 3 doubles each (CV_64F).
+geometry::Camera CameraFromOpenCvPose(const geometry::Camera& intrinsics, const cv::Mat& rvec,
+                                      const cv::Mat& tvec);
 
 // The pose of a camera with known intrinsics (`intrinsics.K`, `.distortion`).
 std::optional<geometry::Camera> InitialisePnp(const geometry::Camera& intrinsics,

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vergence/calibration/calibrate.h"
+#include "vergence/calibration/initialise.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/calibration/track_markers.h"
 #include "vergence/io/motions_csv.h"
@@ -47,18 +48,6 @@ CvInput ToCv(const geometry::Camera& cam, const std::vector<Eigen::Vector3d>& pt
     in.dist.at<double>(0, static_cast<int>(k)) = cam.distortion[k];
   }
   return in;
-}
-
-geometry::Camera FromRt(const geometry::Camera& intr, const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat Rm;
-  cv::Rodrigues(rvec, Rm);
-  geometry::Camera cam = intr;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) cam.R(r, c) = Rm.at<double>(r, c);
-  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  cam.c = -cam.R.transpose() * t;
-  cam.has_extrinsics = true;
-  return cam;
 }
 
 enum class CvMethod { kSolvePnP, kSolvePnPRansac, kCalibrateCamera };
@@ -100,7 +89,7 @@ std::optional<geometry::Camera> RunOpenCv(CvMethod m, const geometry::Camera& in
   } catch (const cv::Exception&) {
     return std::nullopt;
   }
-  return FromRt(intr, rvec, tvec);
+  return CameraFromOpenCvPose(intr, rvec, tvec);
 }
 
 struct MethodStats {

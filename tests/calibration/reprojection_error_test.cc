@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 
 #include "testing/rigs.h"
 #include "vergence/calibration/initialise.h"
@@ -140,6 +142,46 @@ TEST(RotationManifold, PlusIsALeftRotationByTheFullAngle) {
   double back[3];
   f.Minus(y, x, back);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(back[k], delta[k], 1e-12);
+}
+
+// The pose OpenCV reports for a camera (rvec = Rodrigues(R), t = −R c: x_cam = R x + t) gives
+// back that camera, and the camera projects points where cv::projectPoints does with that pose.
+TEST(Initialise, CameraFromOpenCvPoseIsTheCameraOfTheWorldToCameraTransform) {
+  geometry::Camera cam = LeftCamera();
+  cam.distortion.clear();
+  cv::Mat R(3, 3, CV_64F), rvec, K(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      R.at<double>(r, c) = cam.R(r, c);
+      K.at<double>(r, c) = cam.K(r, c);
+    }
+  }
+  cv::Rodrigues(R, rvec);
+  const Eigen::Vector3d t = -cam.R * cam.c;
+  const cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+  geometry::Camera intrinsics = cam;
+  intrinsics.R.setIdentity();
+  intrinsics.c.setZero();
+  intrinsics.has_extrinsics = false;
+  const geometry::Camera back = CameraFromOpenCvPose(intrinsics, rvec, tvec);
+  EXPECT_TRUE(back.has_extrinsics);
+  EXPECT_LT((back.R - cam.R).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((back.c - cam.c).norm(), 1e-12 * (1 + cam.c.norm()));
+  EXPECT_EQ(back.K, cam.K);
+  std::vector<cv::Point3d> obj;
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 20; ++i) {
+    pts.emplace_back(0.1 * std::sin(i * 1.3), 0.1 * std::cos(i * 0.7), 0.1 * std::sin(i * 2.1));
+    obj.emplace_back(pts.back().x(), pts.back().y(), pts.back().z());
+  }
+  std::vector<cv::Point2d> img;
+  cv::projectPoints(obj, rvec, tvec, K, cv::Mat(), img);
+  for (int i = 0; i < 20; ++i) {
+    const auto px = geometry::ProjectPixel(back, pts[i]);
+    ASSERT_TRUE(px.has_value()) << i;
+    EXPECT_NEAR(px->x(), img[i].x, 1e-8) << i;
+    EXPECT_NEAR(px->y(), img[i].y, 1e-8) << i;
+  }
 }
 
 TEST(Initialise, DltAndPnpRecoverTheCameraFromExactPairs) {

@@ -71,20 +71,6 @@ io::RigFile ReadRigArg(const std::string& path, const geometry::RigCheckOptions&
   return f;
 }
 
-void RequireSameCameraModel(const geometry::Rig& truth, const std::string& truth_source,
-                            const geometry::Rig& estimate, const std::string& estimate_source) {
-  const size_t n = std::min(truth.cameras.size(), estimate.cameras.size());
-  for (size_t i = 0; i < n; ++i) {
-    const bool t = truth.cameras[i].has_intrinsics, e = estimate.cameras[i].has_intrinsics;
-    Require(t == e, "camera " + std::to_string(i + 1) + " ('" + estimate.cameras[i].name +
-                        "') has intrinsics in " + (t ? truth_source : estimate_source) +
-                        " but none in " + (t ? estimate_source : truth_source) +
-                        ": give both rigs with K (a tf, URDF, MoveIt or easy_handeye2 file holds "
-                        "poses only: merge it with the intrinsics, vergence convert INTRINSICS "
-                        "OUT --world POSES)");
-  }
-}
-
 void CheckOutputPaths(const std::vector<std::string>& paths) {
   std::set<std::string> seen;
   for (const std::string& p : paths) {

@@ -35,12 +35,6 @@ void PrintWarnings(const std::vector<std::string>& warnings);
 // reading another tool's file left out.
 io::RigFile ReadRigArg(const std::string& path, const geometry::RigCheckOptions& check = {});
 
-// The true rig and the estimate describe their cameras alike: a camera with intrinsics in one
-// and none in the other (a tf or URDF file holds poses only) would compare pixels with
-// normalised coordinates. InputError naming both files and the camera.
-void RequireSameCameraModel(const geometry::Rig& truth, const std::string& truth_source,
-                            const geometry::Rig& estimate, const std::string& estimate_source);
-
 // Checks up front that every output folder exists and that no two outputs share a
 // path, so that bad paths fail before any work is done (exit 2).
 void CheckOutputPaths(const std::vector<std::string>& paths);
@@ -60,20 +54,6 @@ class PendingOutputs {
 // Parses an optional grid option: returns the axis, or throws naming `flag` when the
 // option is required and absent.
 GridAxis RequireAxis(const std::string& text, const std::string& flag, const std::string& why);
-
-// Runs `fn` and puts "FLAG: " in front of the message of an InputError it throws: the
-// library's messages name fields and values, the command line adds the option they came
-// from.
-template <typename F>
-auto ForOption(const std::string& flag, F&& fn) -> decltype(fn()) {
-  try {
-    return fn();
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    if (msg.rfind(flag, 0) == 0) throw;
-    throw InputError(flag + ": " + msg);
-  }
-}
 
 // "--perturb" help: the rig-parameter names and units, from the one table
 // (geometry/rig_parameter.h).

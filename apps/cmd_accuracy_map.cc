@@ -55,19 +55,19 @@ void Run(const Args& a) {
   Require(std::isfinite(o.noise_px) && o.noise_px > 0,
           "--noise-px: expected the pixel noise's standard deviation, > 0 px");
   o.projection =
-      ForOption("--projection", [&] { return control::ParseReduction(a.map.projection); });
+      ForParameter("projection", [&] { return control::ParseReduction(a.map.projection); });
   o.image_margin_px = a.map.image_margin;
   o.threads = a.map.threads;
   o.progress = !a.quiet;
-  ForOption("--image-margin",
-            [&] { stability::CheckImageMargin(r.problem.estimate, o.image_margin_px); });
+  ForParameter("image_margin",
+               [&] { stability::CheckImageMargin(r.problem.estimate, o.image_margin_px); });
   for (const geometry::Camera& cam : r.problem.estimate.cameras) {
     Require(cam.has_intrinsics, "--estimate " + a.map.estimate + ": camera " + cam.name +
                                     " has no K: pixel noise needs the intrinsics");
   }
   geometry::RigCovariance cov;
   if (!a.map.covariance.empty()) cov = io::ReadCovariance(a.map.covariance, &r.problem.estimate);
-  const stability::AccuracyModel model = ForOption("--covariance", [&] {
+  const stability::AccuracyModel model = ForParameter("covariance", [&] {
     return stability::AccuracyModel(r.problem.estimate, a.map.covariance.empty() ? nullptr : &cov,
                                     o);
   });

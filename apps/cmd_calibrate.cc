@@ -65,14 +65,14 @@ uint64_t MemoryAvailableOverride() {
 
 calibration::QualityOptions QualityArgs(const CalibrateArgs& a) {
   calibration::QualityOptions q;
-  q.holdout = ForOption("--holdout", [&] { return calibration::ParseHoldout(a.holdout); });
+  q.holdout = ForParameter("holdout", [&] { return calibration::ParseHoldout(a.holdout); });
   if (a.bootstrap >= 0) {
     q.bootstrap = a.bootstrap;
     q.bootstrap_forced = true;
   }
   q.bootstrap_seed = a.bootstrap_seed;
   q.progress = !a.quiet;
-  ForOption("--bootstrap", [&] { q.Check(); });
+  ForParameter("bootstrap", [&] { q.Check(); });
   return q;
 }
 
@@ -137,20 +137,8 @@ void Run(const CalibrateArgs& a) {
   const nlohmann::json* base = a.init.empty() ? nullptr : &init.document;
   if (!a.cameras.empty()) {
     // A subset of the log's cameras, by 1-based number (or by name in --init).
-    std::vector<int> pick;
-    for (const std::string& key : Split(a.cameras, ',')) {
-      int idx = -1;
-      if (!a.init.empty()) {
-        idx = geometry::FindCamera(init.rig, key);
-      } else if (!key.empty() && key.size() <= 9 &&
-                 key.find_first_not_of("0123456789") == std::string::npos) {
-        idx = std::stoi(key) - 1;  // at most 9 digits: fits an int; longer is no camera
-      }
-      Require(idx >= 0 && idx < data.num_cameras, "--cameras: no camera '" + key +
-                                                      "' (the log has cameras 1.." +
-                                                      std::to_string(data.num_cameras) + ")");
-      pick.push_back(idx);
-    }
+    const std::vector<int> pick = calibration::CameraIndices(
+        Split(a.cameras, ','), data.num_cameras, a.init.empty() ? nullptr : &init.rig);
     data = calibration::SelectCameras(data, pick);
     if (!a.init.empty()) {
       geometry::Rig sub;

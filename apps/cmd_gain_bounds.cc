@@ -60,7 +60,7 @@ void RunPoint(const Args& a, bool planar) {
     CheckOutputPaths({a.out.csv, a.out.png});
     const GridAxis gains = RequireAxis(a.gains, "--gains", "(gains, 1/s)");
     const GridAxis lat = RequireAxis(a.latencies, "--latencies", "(latencies, s)");
-    const stability::GainLatencyMap m = ForOption("--gains", [&] {
+    const stability::GainLatencyMap m = ForParameter("gains", [&] {
       return stability::ComputeGainLatencyMap(so, eig.data(), dim, gains.min, gains.max, gains.n,
                                               lat.min, lat.max, lat.n);
     });
@@ -89,7 +89,7 @@ void RunPoint(const Args& a, bool planar) {
     Require(std::isfinite(a.margin_gain) && a.margin_gain > 0, "--gain: must be > 0 (1/s)");
     at_gain.integral_gain = so.gain > 0 ? so.integral_gain / so.gain * a.margin_gain : 0.0;
     at_gain.gain = a.margin_gain;
-    dm = ForOption("--max-extra-latency", [&] {
+    dm = ForParameter("max_extra_latency", [&] {
       return stability::ComputeDelayMargins(at_gain, eig.data(), dim, a.max_extra_latency);
     });
   }

@@ -90,7 +90,7 @@ void Run(Args a) {
   } else {
     base.planar = false;
     base.projection =
-        ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
+        ForParameter("projection", [&] { return control::ParseReduction(a.projection); });
     const io::RigFile f = ReadRigArg(a.estimate);
     base.estimate = geometry::SelectStereoPair(f.rig, a.cameras, a.estimate);
     base.truth = base.estimate;
@@ -102,7 +102,7 @@ void Run(Args a) {
   nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
   if (a.certify) {
     Require(std::isnan(a.radius), "--certify brackets the largest radius: leave out --radius");
-    ForOption("--certify-gap", [&] { a.certify_options.Check(); });
+    ForParameter("certify_gap", [&] { a.certify_options.Check(); });
     return RunCertified(a, base, family, region, j);
   }
   if (!std::isnan(a.radius)) {

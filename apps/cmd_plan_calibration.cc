@@ -58,13 +58,13 @@ std::optional<planning::StabilityTask> TaskOf(const PlanArgs& a, const geometry:
   Require(a.task_directions >= 2 && a.task_directions <= 100000,
           "--task-directions: must be in 2..100000");
   Require(a.task_screen >= 1, "--task-screen: must be >= 1");
-  const calibration::Box box = calibration::ParseBox(a.region, "--region");
+  const calibration::Box box = calibration::ParseBox(a.region, Param("region"));
   planning::StabilityTask t =
       planning::StabilityTask::OfBox(nominal, box.min, box.max, a.region_samples);
   t.probability.samples = a.p_samples;
   t.probability.seed = a.seed;
   t.probability.threads = a.threads;
-  ForOption("--p-samples", [&] { t.probability.Check(); });
+  ForParameter("p_samples", [&] { t.probability.Check(); });
   if (a.map.model == "sampled") t.sampled = SampledFrom(a.map);
   return t;
 }
@@ -216,7 +216,7 @@ void Run(const PlanArgs& a) {
     co.max_tilt_deg = a.max_tilt_deg;
     co.tool_offset = o.tool_offset;
     co.seed = a.seed;
-    ForOption("--box", [&] { co.Check(); });
+    ForParameter("box", [&] { co.Check(); });
     candidates = planning::SampleCandidates(co);
     o.orientations = a.orientations;
     // Refined within the box (not for task-optimal: plan.h).

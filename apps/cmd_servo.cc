@@ -61,9 +61,9 @@ void Run(Args a) {
   geometry::Rig truth;
   if (!a.truth.empty()) {
     truth = geometry::SelectStereoPair(ReadRigArg(a.truth).rig, a.cameras, a.truth);
-    RequireSameCameraModel(truth, a.truth, est, a.estimate);
+    geometry::RequireSameCameraModel(truth, a.truth, est, a.estimate);
   } else {
-    truth = ForOption("--perturb", [&] { return geometry::ApplyPerturbation(est, a.perturb); });
+    truth = ForParameter("perturb", [&] { return geometry::ApplyPerturbation(est, a.perturb); });
     geometry::ValidateRig(truth, "--perturb result");
   }
   const std::vector<double> s = ParseDoubleList(a.start, "--start", 3);
@@ -76,7 +76,7 @@ void Run(Args a) {
     Require(c >= 0 && t >= 0 && r >= 0, "--compute, --transmit, --response: must be >= 0 s");
     o.latency_s = c + t + r;
   }
-  o.projection = ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
+  o.projection = ForParameter("projection", [&] { return control::ParseReduction(a.projection); });
   o.mode = a.images ? sim::Mode::kImages : sim::Mode::kFast;
   o.robot.ideal = a.robot == "ideal";
   o.robot.response = sim::ParseRobotResponse(a.robot_response);

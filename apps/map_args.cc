@@ -40,8 +40,8 @@ void AddImageMarginFlag(CLI::App* app, MapArgs* a) {
 
 stability::MapOptions MapOptionsFrom(const MapArgs& a, const stability::MapProblem& problem) {
   if (!problem.planar) {
-    ForOption("--image-margin",
-              [&] { stability::CheckImageMargin(problem.truth, a.image_margin); });
+    ForParameter("image_margin",
+                 [&] { stability::CheckImageMargin(problem.truth, a.image_margin); });
   }
   stability::MapOptions o;
   o.threads = a.threads;
@@ -154,7 +154,7 @@ stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
             "--certify with --model sampled: a whole-sample delay (--delay, or a --latency "
             "that is a whole number of periods)");
   }
-  ForOption("--certify", [&] { o.Check(); });
+  ForParameter("certify", [&] { o.Check(); });
   return o;
 }
 
@@ -167,7 +167,7 @@ stability::SampledOptions SampledFrom(const MapArgs& a) {
   if (!std::isnan(a.latency)) {
     Require(a.delay < 0, "give --delay (whole samples) or --latency (seconds), not both");
     Require(std::isfinite(a.period) && a.period > 0, "--period: must be > 0 seconds");
-    o = ForOption("--latency", [&] { return stability::WithLatency(o, a.latency); });
+    o = ForParameter("latency", [&] { return stability::WithLatency(o, a.latency); });
   }
   o.Check();
   return o;
@@ -249,16 +249,16 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
   ResolvedMap r;
   stability::MapProblem& p = r.problem;
   p.planar = false;
-  p.projection = ForOption("--projection", [&] { return control::ParseReduction(a.projection); });
+  p.projection = ForParameter("projection", [&] { return control::ParseReduction(a.projection); });
   p.estimate = LoadStereo(a.estimate, a.cameras);
   if (!a.covariance.empty()) {
     p.truth = p.estimate;
   } else if (!a.truth.empty()) {
     p.truth = LoadStereo(a.truth, a.cameras);
-    RequireSameCameraModel(p.truth, a.truth, p.estimate, a.estimate);
+    geometry::RequireSameCameraModel(p.truth, a.truth, p.estimate, a.estimate);
   } else {
     p.truth =
-        ForOption("--perturb", [&] { return geometry::ApplyPerturbation(p.estimate, a.perturb); });
+        ForParameter("perturb", [&] { return geometry::ApplyPerturbation(p.estimate, a.perturb); });
     geometry::ValidateRig(p.truth, "--perturb result");
   }
   r.volume = a.volume;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <map>
 #include <new>
 #include <set>
 #include <string>
@@ -38,23 +39,28 @@ std::vector<std::string> JoinNegativeValues(const std::vector<std::string>& argv
   return args;
 }
 
-// The library names fields ("rate: must be > 0"); where the field is an option of the
-// command that ran, the message names the option the user typed ("--rate: must be > 0").
-std::string NameTheOption(const CLI::App& app, const std::string& message) {
-  const auto end = message.find_first_of(": '");
-  if (end == std::string::npos || end == 0 || message.rfind("--", 0) == 0) return message;
-  const std::string field = message.substr(0, end);
-  if (field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos) {
-    return message;
-  }
-  for (const CLI::App* cmd : app.get_subcommands()) {
-    for (const CLI::App* c = cmd; c != nullptr;) {
-      if (c->get_option_no_throw("--" + field) != nullptr) return "--" + message;
-      const std::vector<CLI::App*> sub = c->get_subcommands();
-      c = sub.empty() ? nullptr : sub.front();
+// The flag of library parameter `name` in the command that ran: the option "--NAME" with
+// '_' as '-' (image_margin -> --image-margin) where the command has it, else the flag the
+// table below gives where the command has that; else the field name as the library spells it.
+std::string FlagOf(const CLI::App& app, const std::string& name) {
+  // Parameters whose flag is not their name: the options-struct field on the left.
+  static const std::map<std::string, std::string> kFlagOf = {
+      {"truth", "--true"},
+      {"base_frame", "--base-frame"},
+  };
+  std::string dashed = "--" + name;
+  std::replace(dashed.begin(), dashed.end(), '_', '-');
+  const auto table = kFlagOf.find(name);
+  for (const std::string& flag : {dashed, table == kFlagOf.end() ? dashed : table->second}) {
+    for (const CLI::App* cmd : app.get_subcommands()) {
+      for (const CLI::App* c = cmd; c != nullptr;) {
+        if (c->get_option_no_throw(flag) != nullptr) return flag;
+        const std::vector<CLI::App*> sub = c->get_subcommands();
+        c = sub.empty() ? nullptr : sub.front();
+      }
     }
   }
-  return message;
+  return name;
 }
 
 // Which commands a command line needs besides this library's own (maps, bounds, margins,
@@ -151,7 +157,8 @@ int RunCommandLine(const std::vector<std::string>& argv) {
   } catch (const ExitStatus& e) {
     return e.code;
   } catch (const InputError& e) {
-    std::cerr << "vergence: error: " << NameTheOption(app, e.what()) << "\n";
+    std::cerr << "vergence: error: "
+              << e.Render([&](const std::string& name) { return FlagOf(app, name); }) << "\n";
     return 2;
   } catch (const std::bad_alloc&) {
     // Sizes are checked where they are known (grids); anything else that outgrows memory is

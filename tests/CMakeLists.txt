@@ -144,3 +144,9 @@ add_test(NAME hostile_inputs
                  --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} LABELS hostile_inputs
                       ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
+
+# Library sources name parameters, never command-line flags, in their strings (util/error.h).
+add_test(NAME library_names_no_flags
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_library_flags.py
+                 --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(library_names_no_flags PROPERTIES TIMEOUT 60 LABELS library_names_no_flags)

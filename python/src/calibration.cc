@@ -152,20 +152,13 @@ py::dict CalibratePy(const py::object& positions, const py::object& orientations
     }
   }
   if (!cameras.is_none()) {
-    std::vector<int> pick;
+    std::vector<std::string> keys;  // names, or 0-based numbers
     for (const py::handle& c : cameras) {
-      int idx = -1;
-      if (py::isinstance<py::str>(c)) {
-        Require(has_init, "cameras: names need an init rig (or give 0-based numbers)");
-        idx = geometry::FindCamera(init_rig, c.cast<std::string>());
-      } else {
-        idx = c.cast<int>();
-      }
-      Require(idx >= 0 && idx < data.num_cameras,
-              "cameras: no camera '" + py::str(c).cast<std::string>() + "' (the data has " +
-                  std::to_string(data.num_cameras) + " cameras, 0-based)");
-      pick.push_back(idx);
+      keys.push_back(py::isinstance<py::str>(c) ? c.cast<std::string>()
+                                                : std::to_string(c.cast<int>()));
     }
+    const std::vector<int> pick =
+        calibration::CameraIndices(keys, data.num_cameras, has_init ? &init_rig : nullptr, 0);
     data = calibration::SelectCameras(data, pick);
     if (has_init) {
       geometry::Rig sub;

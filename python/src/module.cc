@@ -1,7 +1,8 @@
 // `import vergence`: the toolkit from Python (pybind11). The module `vergence._vergence`;
 // python/vergence/__init__.py re-exports it. Errors: vergence::InputError is raised as
 // vergence.InputError (a ValueError) with the library's message, the text the CLI prints
-// after "vergence: error: " (the CLI adds its flag names where an option was at fault);
+// after "vergence: error: " but that a parameter the message names (util/error.h) is the
+// keyword argument ("world=") where the CLI names its flag ("--world");
 // vergence::InternalError as vergence.InternalError (a RuntimeError).
 #include <pybind11/stl.h>
 
@@ -77,6 +78,9 @@ stability::MapProblem ProblemFrom(const py::handle& truth, const py::handle& est
   } else {
     Require(py::isinstance<PyRig>(estimate), "estimate: expected a vergence.Rig or None");
     p.estimate = StereoPair(estimate.cast<const PyRig&>(), cameras);
+    geometry::RequireSameCameraModel(p.truth, "the true rig (" + truth.cast<const PyRig&>().source + ")",
+                                     p.estimate,
+                                     "the estimate (" + estimate.cast<const PyRig&>().source + ")");
   }
   return p;
 }
@@ -142,7 +146,9 @@ PYBIND11_MODULE(_vergence, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const vergence::InputError& e) {
-      PyErr_SetString(input_error.ptr(), e.what());
+      // A library parameter is named as the keyword argument that sets it ("world=").
+      const std::string message = e.Render([](const std::string& name) { return name + "="; });
+      PyErr_SetString(input_error.ptr(), message.c_str());
     } catch (const vergence::InternalError& e) {
       PyErr_SetString(internal_error.ptr(), e.what());
     }

@@ -58,3 +58,40 @@ def test_bad_arguments():
         vergence.stability_map(vergence.Rig([est[0]]), x="0:1:3", y=0, z=0)
     with pytest.raises(vergence.InputError):
         vergence.servo(est, start=(0, 0, 0), goal=(0, 0, 0), faults=["explode@1"])
+
+
+def test_a_parameter_error_names_the_keyword_argument(cli):
+    # The library names the parameter; the command renders it as its flag, Python as the
+    # keyword argument that set it.
+    est = vergence.Rig.load(PAPER_RIG)
+    want = cli.error("servo", "--estimate", PAPER_RIG, "--perturb", "inward=1", "--start",
+                     "0.01,0,0", "--goal", "0,0,0", "--duration", "-1")
+    assert want.startswith("--duration: ")
+    with pytest.raises(vergence.InputError) as e:
+        vergence.servo(est.perturb("inward=1"), est, start=(0.01, 0, 0), goal=(0, 0, 0),
+                       duration=-1)
+    assert str(e.value) == "duration=: " + want[len("--duration: "):]
+
+
+def test_a_pose_only_truth_against_an_estimate_with_intrinsics_is_refused(cli, tmp_path):
+    # As the commands refuse it: pixels against normalised coordinates.
+    doc = json.load(open(PAPER_RIG))
+    for cam in doc["cameras"]:
+        del cam["K"]
+    poses = tmp_path / "poses.json"
+    poses.write_text(json.dumps(doc))
+    want = cli.error("stability-map", "rig", "--estimate", PAPER_RIG, "--true", poses,
+                     "--plane", "xy", "--at", 0, "--x=-0.1:0.1:3", "--y=-0.1:0.1:3")
+    assert "has intrinsics in " + PAPER_RIG + " but none in " + str(poses) in want
+    est = vergence.Rig.load(PAPER_RIG)
+    truth = vergence.Rig.load(str(poses))
+    for call in (lambda: vergence.stability_map(truth, est, x="-0.1:0.1:3", y="-0.1:0.1:3", z=0),
+                 lambda: vergence.closed_loop(truth, est, (0, 0, 0.5)),
+                 lambda: vergence.gain_bounds(truth, est, point=(0, 0, 0.5)),
+                 lambda: vergence.servo(truth, est, start=(0.01, 0, 0), goal=(0, 0, 0))):
+        with pytest.raises(vergence.InputError) as e:
+            call()
+        assert "camera 1 ('" + est[0].name + "') has intrinsics in the estimate" in str(e.value)
+        assert "but none in the true rig (" + str(poses) + ")" in str(e.value)
+    # Alike, the pair is accepted.
+    vergence.stability_map(est.perturb("inward=1"), est, x="-0.1:0.1:3", y="-0.1:0.1:3", z=0.5)

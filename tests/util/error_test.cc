@@ -58,5 +58,50 @@ TEST(Require, StillThrowsInputErrorWithItsLocation) {
   }
 }
 
+TEST(InputErrorParameter, WhatRendersTheFieldNameAndCatchersTheirOwnSpelling) {
+  const InputError e(Parameter{"image_margin"}, "must be >= 0, got -3");
+  EXPECT_EQ(e.parameter(), "image_margin");
+  EXPECT_STREQ(e.what(), "image_margin: must be >= 0, got -3");
+  const auto flag = [](const std::string& name) {
+    std::string f = "--" + name;
+    for (char& c : f) c = c == '_' ? '-' : c;
+    return f;
+  };
+  EXPECT_EQ(e.Render(flag), "--image-margin: must be >= 0, got -3");
+  EXPECT_EQ(e.Render([](const std::string& n) { return n + "="; }),
+            "image_margin=: must be >= 0, got -3");
+}
+
+TEST(InputErrorParameter, AMessageMayReferToSeveralParametersAndNeedNotBeAboutOne) {
+  const InputError e("no pose in the box; lower " + Param("image_margin") + " or " +
+                     Param("min_cameras"));
+  EXPECT_EQ(e.parameter(), "");
+  EXPECT_STREQ(e.what(), "no pose in the box; lower image_margin or min_cameras");
+  EXPECT_EQ(e.Render([](const std::string& n) { return "<" + n + ">"; }),
+            "no pose in the box; lower <image_margin> or <min_cameras>");
+  // Text without references (or with a stray marker) is kept as it is.
+  EXPECT_STREQ(InputError("a {b} c").what(), "a {b} c");
+  EXPECT_STREQ(InputError("odd \x1e tail").what(), "odd \x1e tail");
+}
+
+TEST(InputErrorParameter, ForParameterNamesTheParameterOfAnErrorAboutNone) {
+  try {
+    ForParameter("projection", []() -> int { throw InputError("unknown reduction 'x'"); });
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "projection");
+    EXPECT_STREQ(e.what(), "projection: unknown reduction 'x'");
+  }
+  // An error that already names its parameter keeps it.
+  try {
+    ForParameter("projection", [] { Require(false, Parameter{"rows"}, "expected 4"); });
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "rows");
+    EXPECT_STREQ(e.what(), "rows: expected 4");
+  }
+  EXPECT_EQ(ForParameter("projection", [] { return 7; }), 7);
+}
+
 }  // namespace
 }  // namespace vergence

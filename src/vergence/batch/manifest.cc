@@ -305,7 +305,7 @@ void CheckParam(const ExperimentContext& ctx, const std::string& name, const jso
   if (!ValidOption(name)) {
     Fail(ctx.file, path,
          "bad parameter name (expected an option name without dashes, e.g. \"alpha\" for "
-         "--alpha)");
+         "the option alpha)");
   }
   if (ctx.managed.count(name)) {
     Fail(ctx.file, path,
@@ -684,7 +684,7 @@ void ExpandRuns(const ExperimentContext& ctx, const ParamSpace& ps, size_t ei, i
                (ctx.runs_before > 0
                     ? ", after " + std::to_string(ctx.runs_before) + " in the experiments before it"
                     : "") +
-               "); raise the limit with --max-runs N if that is meant");
+               "); raise the limit with " + Param("max_runs") + " N if that is meant");
     }
     total *= n;
   }
@@ -755,7 +755,7 @@ Experiment ParseExperiment(const json& e, size_t ei, const json& defaults, int64
 }  // namespace
 
 void ManifestOptions::Check() const {
-  Require(max_runs >= 1, "max-runs: must be >= 1, got " + std::to_string(max_runs));
+  Require(max_runs >= 1, Param("max_runs") + ": must be >= 1, got " + std::to_string(max_runs));
 }
 
 const CommandRegistry& ManifestOptions::Commands() const {

@@ -399,7 +399,7 @@ std::optional<Shard> ShardFromSlurm(const std::function<const char*(const char*)
     Require(!count || *count == n, "SLURM_ARRAY_TASK_COUNT=" + std::to_string(count.value_or(0)) +
                                        " disagrees with SLURM_ARRAY_TASK_MIN/MAX/STEP (" +
                                        std::to_string(n) +
-                                       " tasks): use a contiguous --array=A-B[:S]");
+                                       " tasks): use a contiguous sbatch array A-B[:S]");
   } else {
     Require(count.has_value(),
             "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor "
@@ -427,10 +427,11 @@ std::vector<const Run*> SelectShard(const std::vector<const Run*>& runs, const S
 }
 
 void BatchOptions::Check() const {
-  Require(!out_dir.empty(), "--out DIR: the output folder must not be empty");
-  Require(jobs >= 1 && jobs <= 1024, "--jobs: expected 1 to 1024, got " + std::to_string(jobs));
-  Require(shard.count >= 1 && shard.index >= 1 && shard.index <= shard.count,
-          "--shard: expected 1 <= I <= N");
+  Require(!out_dir.empty(), Parameter{"out"}, "the output folder must not be empty");
+  Require(jobs >= 1 && jobs <= 1024, Parameter{"jobs"},
+          "expected 1 to 1024, got " + std::to_string(jobs));
+  Require(shard.count >= 1 && shard.index >= 1 && shard.index <= shard.count, Parameter{"shard"},
+          "expected 1 <= I <= N");
 }
 
 std::string DryRun(const Manifest& m, const BatchOptions& o) {
@@ -712,13 +713,14 @@ BatchSummary RunBatch(const Manifest& m, const BatchOptions& o, std::ostream& lo
 MergeSummary MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir,
                           const ManifestOptions& options) {
   Require(!dirs.empty(), "batch-merge: give at least one batch folder");
-  Require(!out_dir.empty(), "--out DIR: the output folder must not be empty");
+  Require(!out_dir.empty(), Parameter{"out"}, "the output folder must not be empty");
   std::optional<Manifest> m;
   std::string first_path;
   for (const std::string& d : dirs) {
     const std::string path = (fs::path(d) / kManifestCopy).string();
     Require(fs::is_regular_file(path), d + ": not a batch folder (no " + kManifestCopy +
-                                           "; run vergence batch --out " + d + " first)");
+                                           "; run vergence batch with the output folder " + d +
+                                           " first)");
     if (!m) {
       m = ParseManifest(ReadFile(path), path, options);
       first_path = path;

@@ -18,6 +18,7 @@
 
 #include "vergence/batch/manifest.h"
 #include "vergence/batch/results.h"
+#include "vergence/util/error.h"
 
 namespace vergence::batch {
 
@@ -29,7 +30,7 @@ struct Shard {
 };
 
 // Parses "I/N"; throws InputError naming `what`.
-Shard ParseShard(const std::string& text, const std::string& what = "--shard");
+Shard ParseShard(const std::string& text, const std::string& what = Param("shard"));
 
 // The shard from SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_MIN/MAX (and _STEP), or
 // SLURM_ARRAY_TASK_COUNT (MIN then taken as 0 when absent); std::nullopt when

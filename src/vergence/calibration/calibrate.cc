@@ -266,16 +266,17 @@ void CheckDepthSpread(const CalibrationData& data, const State& s,
         " mm (standard deviation) along its optical axis at " + util::Format("%.3g", mean) + " m (" +
         util::Format("%.2g", 100 * ratio) + " % of the distance), so its focal length (" + cs.name +
         ".fx, " + cs.name + ".fy) ";
-    const std::string fix =
-        "; move the robot toward and away from the camera over at least " +
-        util::Format("%.0f", 100 * options.warn_depth_spread) +
-        " % of its distance, or give --init with the camera's intrinsics and keep them fixed";
+    const std::string fix = "; move the robot toward and away from the camera over at least " +
+                            util::Format("%.0f", 100 * options.warn_depth_spread) +
+                            " % of its distance, or give " + Param("init") +
+                            " with the camera's intrinsics and keep them fixed";
     if (ratio < options.min_depth_spread) {
       throw InputError(Where(src) + what + "cannot be separated from its distance (" + cs.name +
                        ".cz along the optical axis)" + fix);
     }
     if (ratio < options.warn_depth_spread) {
-      out->warnings.push_back(what + "is only weakly separated from its distance" + fix);
+      out->warnings.push_back(
+          WithFieldNames(what + "is only weakly separated from its distance" + fix));
     }
   }
 }
@@ -339,7 +340,8 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
     Require(sv(2) > 1e-3 * sv(0),
             "the positions seen by camera '" + cs->name +
                 "' are coplanar and the camera's intrinsics are unknown: the DLT needs points "
-                "off a plane; move the robot through a volume, or give --init with intrinsics",
+                "off a plane; move the robot through a volume, or give " +
+                Param("init") + " with intrinsics",
             src);
   }
   if (sv(2) < 0.05 * sv(0)) {
@@ -442,7 +444,7 @@ void InitialisePoses(const Run& run, State* s) {
       Require(cam.has_value(),
               "cannot initialise camera '" + cs.name + "' from the data (" +
                   (cs.initialisation == "pnp-ransac" ? "solvePnPRansac" : "DLT") +
-                  " found no consistent pose); give --init with a nominal pose",
+                  " found no consistent pose); give " + Param("init") + " with a nominal pose",
               run.src);
       cs.SetPose(cam->R, cam->c);
     }
@@ -713,7 +715,7 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
         out->warnings.push_back("camera '" + cst.name + "': intrinsic " + name +
                                 " is poorly observable (σ = " + util::Format("%.3g", sd) +
                                 "); cover the whole image and a larger depth range, or keep "
-                                "the intrinsics fixed (--refine none) when they were "
+                                "the intrinsics fixed (refine none) when they were "
                                 "calibrated offline");
       }
     }
@@ -809,6 +811,30 @@ CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int
   return out;
 }
 
+std::vector<int> CameraIndices(const std::vector<std::string>& keys, int num_cameras,
+                               const geometry::Rig* init, int first) {
+  std::vector<int> out;
+  for (const std::string& key : keys) {
+    int idx = -1;
+    for (size_t i = 0; init != nullptr && i < init->cameras.size(); ++i) {
+      if (init->cameras[i].name == key) idx = static_cast<int>(i);
+    }
+    if (idx < 0 && !key.empty() && key.size() <= 9 &&
+        key.find_first_not_of("0123456789") == std::string::npos) {
+      idx = std::stoi(key) - first;  // at most 9 digits: fits an int; longer is no camera
+    }
+    const bool name = key.empty() || key.find_first_not_of("0123456789") != std::string::npos;
+    Require(idx >= 0 && idx < num_cameras, Parameter{"cameras"},
+            "no camera '" + key + "' (the log has cameras " + std::to_string(first) + ".." +
+                std::to_string(num_cameras - 1 + first) +
+                (name && init == nullptr ? "; a camera name needs the rig of " + Param("init")
+                                         : std::string()) +
+                ")");
+    out.push_back(idx);
+  }
+  return out;
+}
+
 namespace {
 constexpr Refine kAllRefine[] = {Refine::kNone, Refine::kIntrinsics, Refine::kDistortion,
                                  Refine::kAll};
@@ -860,16 +886,21 @@ std::string ToString(Loss l) {
 }
 
 void CalibrateOptions::Check() const {
-  Require(std::isfinite(loss_scale_px) && loss_scale_px > 0, "loss-scale: must be > 0 (pixels)");
-  Require(std::isfinite(outlier_sigmas) && outlier_sigmas > 0, "outlier_sigmas: must be > 0");
-  Require(std::isfinite(outlier_min_px) && outlier_min_px >= 0, "outlier_min_px: must be >= 0");
-  Require(max_iterations >= 1, "max-iterations: must be >= 1");
-  Require(min_observations >= 6, "min_observations: must be >= 6 (a camera has 6 unknowns)");
+  Require(std::isfinite(loss_scale_px) && loss_scale_px > 0,
+          Param("loss_scale") + ": must be > 0 (pixels)");
+  Require(std::isfinite(outlier_sigmas) && outlier_sigmas > 0,
+          Param("outlier_sigmas") + ": must be > 0");
+  Require(std::isfinite(outlier_min_px) && outlier_min_px >= 0,
+          Param("outlier_min_px") + ": must be >= 0");
+  Require(max_iterations >= 1, Param("max_iterations") + ": must be >= 1");
+  Require(min_observations >= 6,
+          Param("min_observations") + ": must be >= 6 (a camera has 6 unknowns)");
   Require(std::isfinite(ransac_threshold_px) && ransac_threshold_px > 0,
-          "ransac-threshold: must be > 0 (pixels)");
-  Require(ransac_iterations >= 1, "ransac_iterations: must be >= 1");
-  Require(std::isfinite(max_position_m) && max_position_m > 0, "max_position_m: must be > 0");
-  Require(threads >= 1, "threads: must be >= 1");
+          Param("ransac_threshold") + ": must be > 0 (pixels)");
+  Require(ransac_iterations >= 1, Param("ransac_iterations") + ": must be >= 1");
+  Require(std::isfinite(max_position_m) && max_position_m > 0,
+          Param("max_position_m") + ": must be > 0");
+  Require(threads >= 1, Param("threads") + ": must be >= 1");
   Require(std::isfinite(min_tool_tilt_deg) && min_tool_tilt_deg >= 0 &&
               warn_tool_tilt_deg >= min_tool_tilt_deg,
           "min/warn_tool_tilt_deg: 0 <= min <= warn");
@@ -877,7 +908,7 @@ void CalibrateOptions::Check() const {
               warn_depth_spread >= min_depth_spread,
           "min/warn_depth_spread: 0 <= min <= warn");
   Require(std::isfinite(bytes_per_observation) && bytes_per_observation > 0,
-          "bytes_per_observation: must be > 0");
+          Param("bytes_per_observation") + ": must be > 0");
 }
 
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at) {
@@ -952,8 +983,8 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   if (!out.converged) {
     out.warnings.push_back("the solver did not converge (" + out.termination + " after " +
                            std::to_string(final_stage.summary.iterations.size() - 1) +
-                           " iterations): the result may be inaccurate; give a better --init or "
-                           "raise --max-iterations");
+                           " iterations): the result may be inaccurate; give a better init or "
+                           "raise max_iterations");
   }
 
   int m = 0;

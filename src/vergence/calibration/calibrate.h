@@ -64,6 +64,13 @@ CalibrationData FromPointObservations(const io::MotionLog& log,
 // Keeps only the observations of the given cameras (renumbered 0..n-1 in the given order).
 CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int>& cameras);
 
+// The cameras of data with `num_cameras` cameras that `keys` name, as SelectCameras takes
+// them: each key a camera name of `init` (the rig that names them; nullptr: numbers only) or
+// a camera number counted from `first` (1 on the command line, 0 in Python). InputError
+// about the parameter `cameras`.
+std::vector<int> CameraIndices(const std::vector<std::string>& keys, int num_cameras,
+                               const geometry::Rig* init, int first = 1);
+
 enum class Refine { kNone, kIntrinsics, kDistortion, kAll };
 enum class Loss { kCauchy, kHuber, kNone };
 Refine ParseRefine(const std::string& text);  // none|intrinsics|distortion|all

@@ -444,12 +444,12 @@ HoldoutSpec ParseHoldout(const std::string& text) {
     const std::string k = text.substr(6);
     Require(!k.empty() && k.size() <= 6 && k.find_first_not_of("0123456789") == std::string::npos &&
                 std::stoi(k) >= 2,
-            "holdout: 'kfold:K' needs a whole number K >= 2 (got '" + text + "')");
+            Param("holdout") + ": 'kfold:K' needs a whole number K >= 2 (got '" + text + "')");
     spec.kind = HoldoutSpec::Kind::kKFold;
     spec.folds = std::stoi(k);
     return spec;
   }
-  throw InputError("holdout: expected auto, loo, kfold:K or none (got '" + text + "')");
+  throw InputError(Param("holdout") + ": expected auto, loo, kfold:K or none (got '" + text + "')");
 }
 
 std::string ToString(const HoldoutSpec& spec) {
@@ -468,11 +468,12 @@ std::string ToString(const HoldoutSpec& spec) {
 
 void QualityOptions::Check() const {
   Require(holdout.kind != HoldoutSpec::Kind::kKFold || holdout.folds >= 2,
-          "holdout: kfold needs at least 2 folds");
+          Param("holdout") + ": kfold needs at least 2 folds");
   Require(loo_max_poses >= 1 && auto_folds >= 2 && holdout_max_poses >= loo_max_poses,
           "quality: loo_max_poses >= 1, auto_folds >= 2, holdout_max_poses >= loo_max_poses");
   Require(std::isfinite(flag_factor) && flag_factor > 0, "quality: flag_factor must be > 0");
-  Require(bootstrap >= 0 && bootstrap <= 100000, "bootstrap: resamples must be in 0..100000");
+  Require(bootstrap >= 0 && bootstrap <= 100000,
+          Param("bootstrap") + ": resamples must be in 0..100000");
   Require(std::isfinite(spread_ratio_flag) && spread_ratio_flag > 0,
           "quality: spread_ratio_flag must be > 0");
   Require(max_iterations >= 1, "quality: max_iterations must be >= 1");

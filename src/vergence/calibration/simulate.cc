@@ -30,19 +30,20 @@ Eigen::Quaterniond RandomTilt(std::mt19937_64& rng, double max_tilt_deg,
 }
 
 void SimulateOptions::Check() const {
-  Require(plan != nullptr || samples >= 1, "samples: must be >= 1");
+  Require(plan != nullptr || samples >= 1, Param("samples") + ": must be >= 1");
   for (int k = 0; k < 3; ++k) {
     Require(std::isfinite(box_min[k]) && std::isfinite(box_max[k]) && box_min[k] <= box_max[k],
-            "box: each range A:B needs finite A <= B (metres)");
+            Param("box") + ": each range A:B needs finite A <= B (metres)");
   }
-  Require(std::isfinite(noise_px) && noise_px >= 0, "noise-px: must be >= 0");
+  Require(std::isfinite(noise_px) && noise_px >= 0, Param("noise_px") + ": must be >= 0");
   Require(outlier_fraction >= 0 && outlier_fraction <= 1,
-          "outliers: FRACTION must be within [0, 1]");
+          Param("outliers") + ": FRACTION must be within [0, 1]");
   Require(std::isfinite(outlier_min_px) && std::isfinite(outlier_max_px) && outlier_min_px >= 0 &&
               outlier_min_px <= outlier_max_px,
-          "outliers: need 0 <= MIN_PX <= MAX_PX");
-  Require(drop_fraction >= 0 && drop_fraction <= 1, "drop: FRACTION must be within [0, 1]");
-  Require(tool_offset.allFinite(), "tool-offset: must be finite");
+          Param("outliers") + ": need 0 <= MIN_PX <= MAX_PX");
+  Require(drop_fraction >= 0 && drop_fraction <= 1,
+          Param("drop") + ": FRACTION must be within [0, 1]");
+  Require(tool_offset.allFinite(), Param("tool_offset") + ": must be finite");
   Require(std::isfinite(max_tilt_deg) && max_tilt_deg >= 0 && max_tilt_deg <= 180,
           "max tilt must be within [0, 180] degrees");
 }

@@ -21,6 +21,7 @@
 
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
+#include "vergence/util/error.h"
 
 namespace vergence::calibration {
 
@@ -53,12 +54,13 @@ struct SimulatedLog {
   std::vector<std::vector<uint8_t>> glitch;
 };
 
-// A workspace box "x=A:B,y=C:D,z=E:F" (metres, all three axes, A <= B), as simulate-log --box
-// and plan-calibration --box take it. Throws InputError naming `flag`.
+// A workspace box "x=A:B,y=C:D,z=E:F" (metres, all three axes, A <= B), as the simulated
+// log and the calibration plan take it. Throws InputError naming `flag` (a parameter
+// reference, util/error.h, or any text).
 struct Box {
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
 };
-Box ParseBox(const std::string& text, const std::string& flag = "--box");
+Box ParseBox(const std::string& text, const std::string& flag = Param("box"));
 
 // A rotation by an angle uniform in [0, max_tilt_deg] about a uniform random axis, times `base`
 // (the tool orientations of simulated logs and of sampled plan candidates).

@@ -71,11 +71,13 @@ std::vector<std::string> MarkerDictionaries() {
 
 void TrackMarkersOptions::Check() const {
   util::ParseChoice("dictionary", dictionary, MarkerDictionaries());
-  Require(marker_id >= 0, "marker-id: must be >= 0");
-  Require(corner >= 0 && corner <= 3, "corner: must be 0, 1, 2 or 3 (OpenCV corner order)");
-  Require(num_cameras >= 1, "num-cameras: must be >= 1");
+  Require(marker_id >= 0, Param("marker_id") + ": must be >= 0");
+  Require(corner >= 0 && corner <= 3,
+          Param("corner") + ": must be 0, 1, 2 or 3 (OpenCV corner order)");
+  Require(num_cameras >= 1, Param("num_cameras") + ": must be >= 1");
   Require(pattern.find("{N") != std::string::npos && pattern.find("{C}") != std::string::npos,
-          "pattern: needs {N..} (pose number) and {C} (camera number), got '" + pattern + "'");
+          Param("pattern") + ": needs {N..} (pose number) and {C} (camera number), got '" +
+              pattern + "'");
 }
 
 TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image_dir,

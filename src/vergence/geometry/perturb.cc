@@ -31,7 +31,7 @@ std::vector<RigParameter> ParsePerturbation(const Rig& rig, const std::string& s
       const double value = ParseDouble(entry.substr(eq + 1), key);
       out.push_back(ParseRigParameter(rig, key, value));  // values are checked by Apply
     } catch (const InputError& e) {
-      throw InputError(std::string(e.what()) + " (in '" + entry + "')");
+      throw InputError(e.message() + " (in '" + entry + "')");
     }
   }
   return out;
@@ -42,7 +42,7 @@ Rig ApplyPerturbation(const Rig& rig, const std::string& spec) {
   try {
     return Applied(rig, params);
   } catch (const InputError& e) {
-    throw InputError(std::string(e.what()) + " (in '" + spec + "')");
+    throw InputError(e.message() + " (in '" + spec + "')");
   }
 }
 

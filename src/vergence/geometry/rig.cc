@@ -1,6 +1,7 @@
 #include "vergence/geometry/rig.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -82,7 +83,8 @@ Rig SelectStereoPair(const Rig& rig, const std::string& names, const std::string
   if (names.empty()) {
     Require(rig.cameras.size() == 2,
             "stereo analysis needs exactly two cameras, the rig has " +
-                std::to_string(rig.cameras.size()) + " (pick two with --cameras A,B)",
+                std::to_string(rig.cameras.size()) + " (pick two with " + Param("cameras") +
+                " A,B)",
             source, 0, "cameras");
     return rig;
   }
@@ -97,6 +99,20 @@ Rig SelectStereoPair(const Rig& rig, const std::string& names, const std::string
   Require(FindCamera(rig, parts[0]) != FindCamera(rig, parts[1]),
           "cameras names the same camera twice");
   return out;
+}
+
+void RequireSameCameraModel(const Rig& truth, const std::string& truth_source,
+                            const Rig& estimate, const std::string& estimate_source) {
+  const size_t n = std::min(truth.cameras.size(), estimate.cameras.size());
+  for (size_t i = 0; i < n; ++i) {
+    const bool t = truth.cameras[i].has_intrinsics, e = estimate.cameras[i].has_intrinsics;
+    Require(t == e, "camera " + std::to_string(i + 1) + " ('" + estimate.cameras[i].name +
+                        "') has intrinsics in " + (t ? truth_source : estimate_source) +
+                        " but none in " + (t ? estimate_source : truth_source) +
+                        ": give both rigs with K (a tf, URDF, MoveIt or easy_handeye2 file holds "
+                        "poses only: merge it with the intrinsics, as vergence convert does with "
+                        "the intrinsics file and the poses as its world)");
+  }
 }
 
 }  // namespace vergence::geometry

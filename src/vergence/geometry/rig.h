@@ -29,4 +29,11 @@ Rig SelectStereoPair(const Rig& rig, const std::string& names, const std::string
 // Index of a camera by name or 1-based number; -1 when absent.
 int FindCamera(const Rig& rig, const std::string& name_or_index);
 
+// The true rig and the estimate describe their cameras alike: a camera with intrinsics in one
+// and none in the other (a tf or URDF file holds poses only) would compare pixels with
+// normalised coordinates. InputError naming both sources and the camera. The commands and the
+// Python module check every truth/estimate pair with it.
+void RequireSameCameraModel(const Rig& truth, const std::string& truth_source,
+                            const Rig& estimate, const std::string& estimate_source);
+
 }  // namespace vergence::geometry

@@ -160,7 +160,8 @@ std::string WriteKalibr(const geometry::Rig& rig, std::vector<std::string>* warn
     warnings->push_back(
         "a Kalibr camchain holds the cameras relative to cam0 only: cam0's pose in the world ('" +
         rig.cameras[0].name +
-        "') is not written; read it back with --world and a rig or hand-eye file of that camera");
+        "') is not written; read it back with the world option and a rig or hand-eye file of that "
+        "camera");
   }
   return std::string(e.c_str()) + "\n";
 }

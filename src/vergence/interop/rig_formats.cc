@@ -112,7 +112,8 @@ RigFormat DetectFormat(const std::string& path, const std::string& text) {
       "(%YAML:1.0 / !!opencv-matrix, XML, JSON), a ROS camera_info YAML (camera_matrix, "
       "distortion_model), a Kalibr camchain (cam0: ...), an easy_handeye2 .calib (parameters, "
       "transform), a MoveIt <launch> file, static_transform_publisher lines or a URDF; say "
-      "which with --from");
+      "which with " +
+      Param("from"));
 }
 
 namespace {
@@ -223,8 +224,8 @@ Rendered RenderRig(const geometry::Rig& rig, RigFormat format, const std::string
                 (format != RigFormat::kRos && format != RigFormat::kEasyHandeye2),
             FormatName(format) + " holds one camera a file and the rig has " +
                 std::to_string(rig.cameras.size()) +
-                ": put {camera} in the output name (one file per camera) or pick one with "
-                "--cameras",
+                ": put {camera} in the output name (one file per camera) or pick one with " +
+                Param("cameras"),
             path);
     RenderFiles(rig, format, path, o, &r);
   }
@@ -261,8 +262,8 @@ geometry::Rig PlaceInWorld(const geometry::Rig& chain, const geometry::Rig& worl
   for (const geometry::Camera& c : world.cameras) {
     if (anchor == nullptr && c.has_extrinsics) anchor = &c;
   }
-  Require(anchor != nullptr, "has no camera with a pose to place the rig by (--world)",
-          world_source);
+  Require(anchor != nullptr,
+          "has no camera with a pose to place the rig by (" + Param("world") + ")", world_source);
   const geometry::Camera& first = chain.cameras[0];
   // T_world_chain = T_world_first (from --world) * T_first_chain.
   const Pose chain_from_first = first.has_extrinsics ? WorldFromCamera(first) : Pose{};
@@ -299,7 +300,7 @@ geometry::Rig MergeRigs(const std::vector<geometry::Rig>& rigs,
         Require(out.cameras[k].name != c.name,
                 "camera '" + c.name + "' is in " + from[k] + " and in " + sources[r] +
                     ": a merged rig needs distinct names (one camera's intrinsics and pose from "
-                    "two files: vergence convert INTRINSICS OUT --world POSE)",
+                    "two files: vergence convert with the intrinsics and the world pose)",
                 sources[r]);
       }
       out.cameras.push_back(c);
@@ -323,7 +324,7 @@ geometry::Rig PickCameras(const geometry::Rig& rig, const std::string& names,
     Require(i >= 0,
             "no camera '" + key + "' (the rig has " + util::OneOf(known) + ")" +
                 util::DidYouMean(key, known),
-            source, 0, "--cameras");
+            source, 0, Param("cameras"));
     out.cameras.push_back(rig.cameras[i]);
     b = e + 1;
   }

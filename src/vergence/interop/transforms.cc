@@ -65,11 +65,12 @@ ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& opti
     for (const std::string& r : roots) list += (list.empty() ? "'" : ", '") + r + "'";
     Require(roots.size() == 1,
             "the transforms have " + std::to_string(roots.size()) + " root frames (" + list +
-                "): say which is the robot base (--base-frame)",
+                "): say which is the robot base (" + Param("base_frame") + ")",
             path);
     base = roots[0];
   }
-  Require(frames.count(base) > 0, "no frame '" + base + "' in this file (--base-frame)", path);
+  Require(frames.count(base) > 0,
+          "no frame '" + base + "' in this file (" + Param("base_frame") + ")", path);
   std::string base_root;
   const std::optional<Pose> root_from_base = from_root(base, &base_root, 0);
   Require(root_from_base.has_value(),
@@ -91,7 +92,7 @@ ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& opti
       if (options.camera_frame == CameraFrame::kAuto) {
         out.warnings.push_back(path + ": frame '" + e.child +
                                "' is taken as a ROS body frame (x forward, z up, REP 103) of the "
-                               "camera; say --camera-frame optical if it is the optical frame");
+                               "camera; say camera_frame optical if it is the optical frame");
       }
     }
     geometry::Camera cam;

@@ -80,8 +80,8 @@ geometry::RigCovariance ReadCovariance(const std::string& path, const geometry::
   b = text.find_first_not_of(" \t\r\n", b);
   Require(b != std::string::npos && text[b] == '{',
           "not a vergence.rig/1 document: a covariance comes from the rig JSON that vergence "
-          "calibrate writes (other tools' rig formats hold none; calibrate -o FILE --format FMT "
-          "writes it to STEM.vergence.json beside FILE)",
+          "calibrate writes (other tools' rig formats hold none; calibrate writing another "
+          "format writes it to STEM.vergence.json beside the output)",
           path);
   return CovarianceFromJson(ParseJson(text, path), path, rig);
 }

@@ -888,8 +888,8 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
 }  // namespace
 
 void PaperReportOptions::Check() const {
-  Require(!out_dir.empty(), "--out: an output folder is required");
-  Require(threads >= 0, "--threads: must be >= 0");
+  Require(!out_dir.empty(), Parameter{"out"}, "an output folder is required");
+  Require(threads >= 0, Parameter{"threads"}, "must be >= 0");
   VERGENCE_CHECK(!executable.empty(), "the report needs the vergence executable (batch runs)");
 }
 

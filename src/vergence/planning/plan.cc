@@ -70,7 +70,7 @@ Model BuildModel(const geometry::Rig& nominal, const std::vector<PlanPose>& pose
             "the nominal rig needs K, R and c for every camera (camera '" + cam.name + "')");
   }
   const int need_cams = o.min_cameras > 0 ? o.min_cameras : m.cameras;
-  Require(need_cams <= m.cameras, "min-cameras: " + std::to_string(need_cams) +
+  Require(need_cams <= m.cameras, Param("min_cameras") + ": " + std::to_string(need_cams) +
                                       " cameras asked for, the rig has " +
                                       std::to_string(m.cameras));
   CalibrationData data;
@@ -422,8 +422,8 @@ Selected Select(const Model& m, int n, const PlanOptions& o,
       throw InputError("the candidates cannot give every camera " +
                        std::to_string(o.min_views_per_camera) + " of " + std::to_string(n) +
                        " poses (camera " + std::to_string(weakest + 1) +
-                       " sees too few): widen "
-                       "the box, lower --image-margin or --min-cameras, or plan more poses");
+                       " sees too few): widen the box, lower " + Param("image_margin") + " or " +
+                       Param("min_cameras") + ", or plan more poses");
     }
     out.set.push_back(best);
     in_set[best] = 1;
@@ -649,17 +649,17 @@ void PlanParameters(const geometry::Rig& nominal, bool orientations,
 void CandidateOptions::Check() const {
   for (int k = 0; k < 3; ++k) {
     Require(std::isfinite(box_min[k]) && std::isfinite(box_max[k]) && box_min[k] <= box_max[k],
-            "box: each range A:B needs finite A <= B (metres)");
+            Param("box") + ": each range A:B needs finite A <= B (metres)");
   }
   for (int k = 0; k < 3; ++k) {
     Require(box_max[k] > box_min[k], std::string("box: empty along ") + "xyz"[k] +
                                          ": every range A:B needs A < B (a flat box cannot "
                                          "determine the cameras)");
   }
-  Require(count >= 1 && count <= 10000000, "candidates-count: must be in 1..10000000");
+  Require(count >= 1 && count <= 10000000, Param("candidates_count") + ": must be in 1..10000000");
   Require(std::isfinite(max_tilt_deg) && max_tilt_deg >= 0 && max_tilt_deg <= 180,
-          "max-tilt: must be within [0, 180] degrees");
-  Require(tool_offset.allFinite(), "tool-offset: must be finite");
+          Param("max_tilt") + ": must be within [0, 180] degrees");
+  Require(tool_offset.allFinite(), Param("tool_offset") + ": must be finite");
 }
 
 std::vector<PlanPose> SampleCandidates(const CandidateOptions& o) {
@@ -709,34 +709,36 @@ std::vector<PlanPose> CandidatesFromLog(const io::MotionLog& log) {
 }
 
 void PlanOptions::Check() const {
-  Require(poses >= 1 && poses <= 100000, "poses: N must be in 1..100000");
-  Require(std::isfinite(target_std_m) && target_std_m >= 0, "target-std: must be >= 0");
-  Require(std::isfinite(target_rot_rad) && target_rot_rad >= 0, "target-rot: must be >= 0");
+  Require(poses >= 1 && poses <= 100000, Param("poses") + ": N must be in 1..100000");
+  Require(std::isfinite(target_std_m) && target_std_m >= 0, Param("target_std") + ": must be >= 0");
+  Require(std::isfinite(target_rot_rad) && target_rot_rad >= 0,
+          Param("target_rot") + ": must be >= 0");
   Require(std::isfinite(target_quantile) && target_quantile >= 0 && target_quantile < 1,
-          "target-quantile: must be in [0, 1)");
-  Require(std::isfinite(noise_px) && noise_px > 0, "noise-px: must be > 0");
+          Param("target_quantile") + ": must be in [0, 1)");
+  Require(std::isfinite(noise_px) && noise_px > 0, Param("noise_px") + ": must be > 0");
   Require(std::isfinite(lost_fraction) && lost_fraction >= 0 && lost_fraction < 1,
-          "glitch-rate: the fraction of observations lost must be in [0, 1)");
-  Require(std::isfinite(image_margin_px) && image_margin_px >= 0, "image-margin: must be >= 0 px");
-  Require(min_cameras >= 0, "min-cameras: must be >= 0");
-  Require(min_views_per_camera >= 1, "min-views: must be >= 1");
-  Require(tool_offset.allFinite(), "tool-offset: must be finite");
+          Param("glitch_rate") + ": the fraction of observations lost must be in [0, 1)");
+  Require(std::isfinite(image_margin_px) && image_margin_px >= 0,
+          Param("image_margin") + ": must be >= 0 px");
+  Require(min_cameras >= 0, Param("min_cameras") + ": must be >= 0");
+  Require(min_views_per_camera >= 1, Param("min_views") + ": must be >= 1");
+  Require(tool_offset.allFinite(), Param("tool_offset") + ": must be finite");
   Require(max_exchange_passes >= 0, "exchange passes must be >= 0");
   Require(criterion != PlanCriterion::kTaskOptimal || (task && task->value),
-          "criterion: task-optimal needs a task (plan-calibration: --region)");
-  Require(!task || task->screen >= 1, "task-screen: must be >= 1");
+          Param("criterion") + ": task-optimal needs a task (" + Param("region") + ")");
+  Require(!task || task->screen >= 1, Param("task_screen") + ": must be >= 1");
   if (refine) {
-    Require(
-        criterion != PlanCriterion::kTaskOptimal,
-        "refine: not for task-optimal (its plan stays discrete; plan-calibration: --no-refine)");
+    Require(criterion != PlanCriterion::kTaskOptimal,
+            Param("refine") + ": not for task-optimal (its plan stays discrete; " +
+                Param("no_refine") + ")");
     refine_region.Check();
     Require(std::isfinite(refine_first_step) && refine_first_step > 0 && refine_first_step <= 1,
-            "refine: the first step must be in (0, 1] of the box side");
+            Param("refine") + ": the first step must be in (0, 1] of the box side");
     Require(std::isfinite(refine_last_step) && refine_last_step > 0 &&
                 refine_last_step <= refine_first_step,
-            "refine: the last step must be in (0, first step]");
-    Require(refine_max_sweeps >= 0, "refine: sweeps must be >= 0");
-    Require(refine_sweeps_per_step >= 1, "refine: sweeps per step must be >= 1");
+            Param("refine") + ": the last step must be in (0, first step]");
+    Require(refine_max_sweeps >= 0, Param("refine") + ": sweeps must be >= 0");
+    Require(refine_sweeps_per_step >= 1, Param("refine") + ": sweeps per step must be >= 1");
   }
 }
 
@@ -754,7 +756,7 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
                                 const PlanOptions& options) {
   options.Check();
   const auto t0 = std::chrono::steady_clock::now();
-  Require(!candidates.empty(), "candidates: none given");
+  Require(!candidates.empty(), Param("candidates") + ": none given");
   const Model m = BuildModel(nominal, candidates, options);
   CalibrationPlan plan;
   plan.candidates = static_cast<int>(candidates.size());
@@ -766,7 +768,7 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   const int need_cams = options.min_cameras > 0 ? options.min_cameras : m.cameras;
   for (int i = 0; i < m.cameras; ++i) {
     Require(views[i] >= options.min_views_per_camera,
-            "candidates: camera '" + nominal.cameras[i].name + "' sees " +
+            Param("candidates") + ": camera '" + nominal.cameras[i].name + "' sees " +
                 std::to_string(views[i]) + " usable candidate poses (seen by " +
                 std::to_string(need_cams) + " cameras" +
                 (options.image_margin_px > 0
@@ -777,10 +779,11 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   }
   // Calibrate needs every camera to see min_views poses: N below that cannot work.
   const int n_min = options.min_views_per_camera;
-  Require(options.poses >= n_min,
-          "poses: N = " + std::to_string(options.poses) + " is below the " + std::to_string(n_min) +
-              " poses calibrate needs (every camera must see " + std::to_string(n_min) + ")");
-  Require(options.poses <= plan.usable, "poses: N = " + std::to_string(options.poses) +
+  Require(options.poses >= n_min, Param("poses") + ": N = " + std::to_string(options.poses) +
+                                      " is below the " + std::to_string(n_min) +
+                                      " poses calibrate needs (every camera must see " +
+                                      std::to_string(n_min) + ")");
+  Require(options.poses <= plan.usable, Param("poses") + ": N = " + std::to_string(options.poses) +
                                             " but only " + std::to_string(plan.usable) + " of " +
                                             std::to_string(plan.candidates) +
                                             " candidates are usable");
@@ -843,7 +846,7 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
     if (!meets(hi_sol)) {
       sol = std::move(hi_sol);
       plan.warnings.push_back("the target is not met with " + std::to_string(options.poses) +
-                              " poses (--poses is the most tried): the plan is the best of that "
+                              " poses (poses is the most tried): the plan is the best of that "
                               "size");
     } else {
       plan.target_met = true;
@@ -878,7 +881,7 @@ CalibrationPlan PlanCalibration(const geometry::Rig& nominal,
   const Selected& sel = sol.sel;
   plan.prediction = sol.prediction;
   if (!plan.prediction.determined) {
-    throw InputError("candidates: " + std::to_string(sel.set.size()) +
+    throw InputError(Param("candidates") + ": " + std::to_string(sel.set.size()) +
                      " poses from these candidates cannot determine " + WeakestOf(m, sel.set) +
                      (options.orientations ? " (the tool offset needs tilted orientations)" : "") +
                      ": widen the box or the tilt range");

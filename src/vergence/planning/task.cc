@@ -97,7 +97,7 @@ std::vector<double> Boundary(const std::optional<stability::SampledOptions>& sam
 
 StabilityTask StabilityTask::OfBox(const geometry::Rig& nominal, const Eigen::Vector3d& lo,
                                    const Eigen::Vector3d& hi, int samples) {
-  Require(samples >= 1 && samples <= 50, "region-samples: must be in 1..50");
+  Require(samples >= 1 && samples <= 50, Param("region_samples") + ": must be in 1..50");
   StabilityTask t;
   t.problem.planar = false;
   t.problem.truth = t.problem.estimate = nominal;
@@ -133,8 +133,9 @@ LinearStabilityTask::LinearStabilityTask(const StabilityTask& task,
                                          const std::vector<std::string>& names, int directions,
                                          uint64_t seed)
     : n_(static_cast<int>(names.size())) {
-  Require(!task.problem.planar, "task: needs a stereo rig");
-  Require(directions >= 2 && directions <= 100000, "task-directions: must be in 2..100000");
+  Require(!task.problem.planar, Param("task") + ": needs a stereo rig");
+  Require(directions >= 2 && directions <= 100000,
+          Param("task_directions") + ": must be in 2..100000");
   const geometry::Rig& nominal = task.problem.estimate;
   const stability::RigCovariance cov{names, Eigen::MatrixXd::Zero(n_, n_)};
   const auto typed = stability::CovarianceParameters(nominal, cov);
@@ -228,7 +229,7 @@ double LinearStabilityTask::ExitRadius(std::complex<double> e) const {
 
 std::vector<double> LinearStabilityTask::PointPStable(const Eigen::MatrixXd& cov) const {
   Require(cov.rows() == n_ && cov.cols() == n_,
-          "task: the covariance does not match the parameters");
+          Param("task") + ": the covariance does not match the parameters");
   const Eigen::MatrixXd sym = 0.5 * (cov + cov.transpose());
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sym);
   const Eigen::MatrixXd L =

@@ -14,28 +14,30 @@ const char* ToString(RobotResponse r) {
 RobotResponse ParseRobotResponse(const std::string& text) {
   if (text == "first-order") return RobotResponse::kFirstOrder;
   if (text == "second-order") return RobotResponse::kSecondOrder;
-  throw InputError("--robot-response: expected first-order or second-order, got '" + text + "'");
+  throw InputError(Parameter{"robot_response"},
+                   "expected first-order or second-order, got '" + text + "'");
 }
 
 void RobotOptions::Check() const {
   Require(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, "robot speed limit: must be > 0 m/s");
   if (ideal) return;
   Require(std::isfinite(servo_rate_hz) && servo_rate_hz > 0 && servo_rate_hz <= 1e5,
-          "servo-rate: the robot's inner servo rate must be in (0, 100000] Hz");
+          Param("servo_rate") + ": the robot's inner servo rate must be in (0, 100000] Hz");
   Require(std::isfinite(time_constant_s) && time_constant_s > 0,
-          "robot-time-constant: must be > 0 s");
-  Require(std::isfinite(natural_frequency_hz) && natural_frequency_hz > 0,
-          "robot-bandwidth: the second-order response's natural frequency must be > 0 Hz");
+          Param("robot_time_constant") + ": must be > 0 s");
+  Require(
+      std::isfinite(natural_frequency_hz) && natural_frequency_hz > 0,
+      Param("robot_bandwidth") + ": the second-order response's natural frequency must be > 0 Hz");
   // The tick's explicit step of the second-order response stays stable (and meaningful)
   // while wn dt is small; beyond a quarter of the servo rate it is no longer a model of a
   // continuous response.
   Require(natural_frequency_hz <= servo_rate_hz / 4,
-          "robot-bandwidth: at most a quarter of --servo-rate (" +
+          Param("robot_bandwidth") + ": at most a quarter of " + Param("servo_rate") + " (" +
               std::to_string(servo_rate_hz / 4) + " Hz)");
   Require(std::isfinite(damping) && damping > 0 && damping <= 10,
-          "robot-damping: expected a damping ratio in (0, 10]");
+          Param("robot_damping") + ": expected a damping ratio in (0, 10]");
   Require(std::isfinite(integral_gain) && integral_gain >= 0,
-          "robot-integral-gain: must be >= 0 (1/s)");
+          Param("robot_integral_gain") + ": must be >= 0 (1/s)");
   Require(std::isfinite(max_accel_m_s2) && max_accel_m_s2 > 0,
           "robot acceleration limit: must be > 0 m/s^2");
 }

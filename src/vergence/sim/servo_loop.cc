@@ -21,17 +21,20 @@ namespace vergence::sim {
 
 void ServoOptions::Check() const {
   Require(std::isfinite(rate_hz) && rate_hz > 0 && rate_hz <= 1e5,
-          "rate: must be in (0, 100000] Hz");
+          Param("rate") + ": must be in (0, 100000] Hz");
   Require(std::isfinite(latency_s) && latency_s >= 0 && latency_s * rate_hz <= 1000,
-          "latency: must be >= 0 s and at most 1000 samples");
-  Require(std::isfinite(jitter_s) && jitter_s >= 0, "jitter: must be >= 0 s");
-  Require(std::isfinite(gain) && gain >= 0, "gain: must be >= 0");
-  Require(std::isfinite(integral_gain) && integral_gain >= 0, "integral-gain: must be >= 0");
-  Require(std::isfinite(observer_gain) && observer_gain > 0, "observer-gain: must be > 0");
+          Param("latency") + ": must be >= 0 s and at most 1000 samples");
+  Require(std::isfinite(jitter_s) && jitter_s >= 0, Param("jitter") + ": must be >= 0 s");
+  Require(std::isfinite(gain) && gain >= 0, Param("gain") + ": must be >= 0");
+  Require(std::isfinite(integral_gain) && integral_gain >= 0,
+          Param("integral_gain") + ": must be >= 0");
+  Require(std::isfinite(observer_gain) && observer_gain > 0,
+          Param("observer_gain") + ": must be > 0");
   Require(std::isfinite(duration_s) && duration_s > 0 && duration_s * rate_hz <= 1e8,
-          "duration: must be > 0 s and at most 1e8 frames");
-  Require(std::isfinite(noise_px) && noise_px >= 0, "noise-px: must be >= 0");
-  Require(std::isfinite(converge_tol_m) && converge_tol_m > 0, "tolerance: must be > 0 m");
+          Param("duration") + ": must be > 0 s and at most 1e8 frames");
+  Require(std::isfinite(noise_px) && noise_px >= 0, Param("noise_px") + ": must be >= 0");
+  Require(std::isfinite(converge_tol_m) && converge_tol_m > 0,
+          Param("tolerance") + ": must be > 0 m");
   Require(std::isfinite(diverge_m) && diverge_m > converge_tol_m,
           "the divergence distance must exceed the tolerance");
   Require(!task.set_points.empty(), "the task needs at least one set point");
@@ -41,8 +44,9 @@ void ServoOptions::Check() const {
           record ? "duration: at most 2,000,000 frames when the trajectory is kept (CSV/PNG)"
                  : "duration: at most 10,000,000 frames");
   Require(!(observer && projection == control::Reduction::kPosition),
-          "observer-gain: the position reduction triangulates y and y* directly; use a "
-          "drop-row or the full reduction with the observer");
+          Param("observer_gain") +
+              ": the position reduction triangulates y and y* directly; use a "
+              "drop-row or the full reduction with the observer");
   for (const SetPoint& sp : task.set_points) {
     double sum = 0;
     for (double w : sp.w) {
@@ -52,9 +56,10 @@ void ServoOptions::Check() const {
     Require(std::abs(sum - 1) < 1e-9, "set point weights must sum to 1 (affine combination)");
   }
   Require(std::isfinite(task.image_speed_px_s) && task.image_speed_px_s >= 0,
-          "image-speed: must be >= 0 px/s");
-  Require(std::isfinite(task.dwell_s) && task.dwell_s >= 0, "dwell: must be >= 0 s");
-  Require(std::isfinite(task.arrive_px) && task.arrive_px > 0, "arrival: must be > 0 px");
+          Param("image_speed") + ": must be >= 0 px/s");
+  Require(std::isfinite(task.dwell_s) && task.dwell_s >= 0, Param("dwell") + ": must be >= 0 s");
+  Require(std::isfinite(task.arrive_px) && task.arrive_px > 0,
+          Param("arrival") + ": must be > 0 px");
   robot.Check();
   if (mode == Mode::kImages) {
     for (const imaging::Imaging& im : imaging) im.Check();

@@ -74,7 +74,8 @@ int CameraIndex(const geometry::Rig& rig, const std::string& name) {
   for (int i = 0; i < 2; ++i) {
     if (rig.cameras[i].name == name) return i;
   }
-  throw InputError("fault: camera '" + name + "' is neither 1, 2 nor a camera of the rig");
+  throw InputError(Param("fault") + ": camera '" + name +
+                   "' is neither 1, 2 nor a camera of the rig");
 }
 
 }  // namespace
@@ -92,7 +93,7 @@ FaultSchedule::FaultSchedule(const std::vector<Fault>& faults, const geometry::R
       try {
         moves_.back() = geometry::ParsePerturbation(truth, f.perturbation);
       } catch (const InputError& e) {
-        throw InputError("fault '" + f.spec + "': " + e.what());
+        throw InputError("fault '" + f.spec + "': " + e.message());
       }
       geometry::ValidateRig(geometry::Applied(truth, moves_.back()), "fault " + f.spec);
     }

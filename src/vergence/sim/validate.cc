@@ -28,10 +28,10 @@ const char* ToString(Observed o) {
 }
 
 void ValidateOptions::Check() const {
-  Require(samples > 0, "samples: must be > 0");
-  Require(offsets > 0 && offsets <= 100, "offsets: must be in 1..100");
-  Require(std::isfinite(offset_m) && offset_m > 0, "offset: must be > 0 m");
-  Require(std::isfinite(duration_s) && duration_s > 0, "duration: must be > 0 s");
+  Require(samples > 0, Param("samples") + ": must be > 0");
+  Require(offsets > 0 && offsets <= 100, Param("offsets") + ": must be in 1..100");
+  Require(std::isfinite(offset_m) && offset_m > 0, Param("offset") + ": must be > 0 m");
+  Require(std::isfinite(duration_s) && duration_s > 0, Param("duration") + ": must be > 0 s");
 }
 
 void Confusion::Add(bool predicted_stable, Observed o) {

@@ -70,8 +70,9 @@ void DepthLateral(const Eigen::Matrix3d& c, const Eigen::Vector3d& d, double* de
 
 void AccuracyOptions::Check() const {
   Require(std::isfinite(noise_px) && noise_px > 0,
-          "noise: expected a pixel standard deviation > 0, got " + std::to_string(noise_px));
-  Require(threads >= 0 && threads <= 1024, "threads: expected 0 (all cores) .. 1024");
+          Param("noise") + ": expected a pixel standard deviation > 0, got " +
+              std::to_string(noise_px));
+  Require(threads >= 0 && threads <= 1024, Param("threads") + ": expected 0 (all cores) .. 1024");
 }
 
 bool TriangulatePixels(const geometry::Rig& rig, const Eigen::Vector4d& u, Eigen::Vector3d* r) {
@@ -92,7 +93,7 @@ AccuracyModel::AccuracyModel(const geometry::Rig& rig, const geometry::RigCovari
   if (!cov) return;
   const int m = static_cast<int>(cov->parameters.size());
   Require(cov->matrix.rows() == m && cov->matrix.cols() == m,
-          "covariance: expected a square matrix with one row per parameter");
+          Param("covariance") + ": expected a square matrix with one row per parameter");
   const std::vector<std::optional<geometry::RigParameter>> typed = CovarianceParameters(rig, *cov);
   std::vector<int> keep;
   for (int k = 0; k < m; ++k) {
@@ -105,13 +106,15 @@ AccuracyModel::AccuracyModel(const geometry::Rig& rig, const geometry::RigCovari
     }
   }
   Require(!keep.empty(),
-          "covariance: no rig parameter (CAM.rx .. CAM.cz, fx, fy, u0, v0) with a variance > 0");
+          Param("covariance") +
+              ": no rig parameter (CAM.rx .. CAM.cz, fx, fy, u0, v0) with a variance > 0");
   const int n = static_cast<int>(keep.size());
   sigma_.resize(n, n);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) sigma_(a, b) = cov->matrix(keep[a], keep[b]);
   }
-  Require(sigma_.allFinite(), "covariance: the rig parameters' block has a non-finite entry");
+  Require(sigma_.allFinite(),
+          Param("covariance") + ": the rig parameters' block has a non-finite entry");
   for (int a = 0; a < n; ++a) {
     const double h = kParameterStep * std::sqrt(sigma_(a, a));
     Eigen::VectorXd delta = Eigen::VectorXd::Zero(m);

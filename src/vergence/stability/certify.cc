@@ -34,13 +34,15 @@ const char* ToString(CellLabel label) {
 void CertifyOptions::Check() const {
   Require(std::isfinite(min_cell) && min_cell >= 0,
           "certify min cell: expected a length >= 0 (m), got " + std::to_string(min_cell));
-  Require(threads >= 0 && threads <= 1024, "threads: expected 0 (all cores) .. 1024");
+  Require(threads >= 0 && threads <= 1024, Param("threads") + ": expected 0 (all cores) .. 1024");
   if (sampled) {
     sampled_options.Check();
     Require(CoefficientTestCovers(sampled_options),
-            "certify: the sampled loop is certified for P control with a whole-sample delay "
-            "(no --integral-gain, --latency a whole number of periods)");
-    Require(sampled_options.delay <= 16, "certify: a delay of at most 16 samples");
+            Param("certify") +
+                ": the sampled loop is certified for P control with a whole-sample delay "
+                "(no " +
+                Param("integral_gain") + ", " + Param("latency") + " a whole number of periods)");
+    Require(sampled_options.delay <= 16, Param("certify") + ": a delay of at most 16 samples");
   }
 }
 

@@ -8,12 +8,14 @@
 namespace vergence::stability {
 
 void CompareBoundsOptions::Check() const {
-  Require(std::isfinite(baseline) && baseline > 0, "baseline: must be > 0");
+  Require(std::isfinite(baseline) && baseline > 0, Param("baseline") + ": must be > 0");
   Require(std::isfinite(alpha) && alpha != 0,
-          "alpha: must be non-zero (> 0 inward, < 0 outward); at 0 every point in front of "
-          "both cameras is stable and there is no bound to compare");
+          Param("alpha") +
+              ": must be non-zero (> 0 inward, < 0 outward); at 0 every point in front of "
+              "both cameras is stable and there is no bound to compare");
   Require(std::abs(alpha) < std::numbers::pi / 4,
-          "alpha: must be between -45 and 45 degrees (the circle of eq. 21 needs 2 alpha < 90)");
+          Param("alpha") +
+              ": must be between -45 and 45 degrees (the circle of eq. 21 needs 2 alpha < 90)");
   map.Check();
 }
 

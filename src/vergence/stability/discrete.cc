@@ -9,16 +9,19 @@
 namespace vergence::stability {
 
 void SampledOptions::Check() const {
-  Require(std::isfinite(period) && period > 0, "period: must be > 0 seconds");
-  Require(delay >= 0 && delay <= 1000, "delay: must be a whole number of samples in 0..1000");
-  Require(std::isfinite(gain) && gain >= 0, "gain: must be >= 0");
-  Require(std::isfinite(integral_gain) && integral_gain >= 0, "integral-gain: must be >= 0");
+  Require(std::isfinite(period) && period > 0, Param("period") + ": must be > 0 seconds");
+  Require(delay >= 0 && delay <= 1000,
+          Param("delay") + ": must be a whole number of samples in 0..1000");
+  Require(std::isfinite(gain) && gain >= 0, Param("gain") + ": must be >= 0");
+  Require(std::isfinite(integral_gain) && integral_gain >= 0,
+          Param("integral_gain") + ": must be >= 0");
   Require(std::isfinite(delay_fraction) && delay_fraction >= 0 && delay_fraction < 1,
-          "delay-fraction: must be in [0, 1) (the latency beyond whole samples, in samples)");
+          Param("delay_fraction") +
+              ": must be in [0, 1) (the latency beyond whole samples, in samples)");
 }
 
 SampledOptions WithLatency(const SampledOptions& o, double latency_s) {
-  Require(std::isfinite(latency_s) && latency_s >= 0, "latency: must be >= 0 seconds");
+  Require(std::isfinite(latency_s) && latency_s >= 0, Param("latency") + ": must be >= 0 seconds");
   SampledOptions s = o;
   const double samples = latency_s / o.period;
   s.delay = static_cast<int>(std::floor(samples));

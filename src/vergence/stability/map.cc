@@ -21,7 +21,7 @@ namespace vergence::stability {
 
 void MapOptions::Check() const {
   Require(threads >= 0 && threads <= 1024,
-          "threads: expected 0 (all cores) .. 1024, got " + std::to_string(threads));
+          Param("threads") + ": expected 0 (all cores) .. 1024, got " + std::to_string(threads));
   if (sampled_stability) {
     sampled_stability->Check();
     VERGENCE_CHECK(CoefficientTestCovers(*sampled_stability),
@@ -371,11 +371,12 @@ StabilityMap PointsMap(const MapProblem& p, const std::vector<Eigen::Vector3d>& 
                        const MapOptions& o) {
   o.Check();
   const int64_t n = static_cast<int64_t>(pts.size());
-  Require(n >= 1, "points: expected at least one point");
+  Require(n >= 1, Param("points") + ": expected at least one point");
   for (int64_t i = 0; i < n; ++i) {
-    Require(pts[i].allFinite(), "points: point " + std::to_string(i) + " is not finite");
+    Require(pts[i].allFinite(),
+            Param("points") + ": point " + std::to_string(i) + " is not finite");
     Require(!p.planar || pts[i].y() == 0,
-            "points: the planar problem has y = 0 (point " + std::to_string(i) + ")");
+            Param("points") + ": the planar problem has y = 0 (point " + std::to_string(i) + ")");
   }
   StabilityMap map;
   map.x = GridAxis{0, static_cast<double>(n - 1), static_cast<int>(n)};

@@ -42,10 +42,11 @@ double ParseScale(const std::string& text, const std::string& what, std::string*
 PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& problem) {
   PerturbationFamily f;
   f.spec = spec;
-  Require(!spec.empty(), "family: expected e.g. inward, rot=1deg,trans=0.01 or CAM.PARAM=S");
+  Require(!spec.empty(),
+          Param("family") + ": expected e.g. inward, rot=1deg,trans=0.01 or CAM.PARAM=S");
   auto add = [&](const std::string& name, double scale, const std::string& unit) {
     Require(std::find(f.names.begin(), f.names.end(), name) == f.names.end(),
-            "family: parameter '" + name + "' given twice");
+            Param("family") + ": parameter '" + name + "' given twice");
     f.names.push_back(name);
     f.scales.push_back(scale);
     f.units.push_back(unit);
@@ -88,7 +89,8 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
         add("baseline", scale("m"), "m");
       } else {
         throw InputError(
-            "family: for the planar problem expected inward, theta, theta1, "
+            Param("family") +
+            ": for the planar problem expected inward, theta, theta1, "
             "theta2 or baseline, got '" +
             key + "'" +
             util::DidYouMean(key, {"inward", "inward+", "theta", "theta1", "theta2", "baseline"}));
@@ -111,13 +113,13 @@ PerturbationFamily ParseFamily(const std::string& spec, const MapProblem& proble
       continue;
     }
     Require(key.find('.') != std::string::npos,
-            "family: expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" + entry + "'" +
-                util::DidYouMean(key, {"inward", "inward+", "rot", "trans", "f"}));
+            Param("family") + ": expected inward, rot=S, trans=S, f=S or CAM.PARAM=S, got '" +
+                entry + "'" + util::DidYouMean(key, {"inward", "inward+", "rot", "trans", "f"}));
     geometry::RigParameter param;
     try {
       param = geometry::ParseRigParameter(problem.estimate, key, 0);
     } catch (const InputError& e) {
-      throw InputError(std::string("family: ") + e.what());
+      throw InputError(Parameter{"family"}, e.message());
     }
     const std::string unit_of = geometry::Info(param.kind).unit;
     add(geometry::ParameterName(problem.estimate, param), scale(unit_of), unit_of);
@@ -182,7 +184,7 @@ void RequireRegionSize(double count, const std::string& spec) {
 
 Region ParseRegion(const std::string& spec_in, int samples, bool planar,
                    const PointsReader& read_points) {
-  Require(samples >= 1 && samples <= 100000, "region-samples: must be in 1..100000");
+  Require(samples >= 1 && samples <= 100000, Param("region_samples") + ": must be in 1..100000");
   Region r;
   r.description = spec_in;
   std::string spec = spec_in;
@@ -211,7 +213,7 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
     }
   } else if (kind == "points") {
     Require(static_cast<bool>(read_points),
-            "region: points:FILE needs a point-list reader (io::ReadPointsCsv)");
+            Param("region") + ": points:FILE needs a point-list reader (io::ReadPointsCsv)");
     r.points = read_points(spec, planar);
   } else if (kind == "box") {
     GridAxis axes[3] = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
@@ -219,7 +221,7 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
     for (const std::string& part : Split(spec, ',')) {
       const auto eq = part.find('=');
       Require(eq == 1 && (part[0] == 'x' || part[0] == 'y' || part[0] == 'z'),
-              "region: expected x=A:B,y=C:D,z=E:F, got '" + part + "'");
+              Param("region") + ": expected x=A:B,y=C:D,z=E:F, got '" + part + "'");
       const int a = part[0] - 'x';
       std::vector<std::string> bounds = Split(part.substr(2), ':');
       Require(bounds.size() == 2 || bounds.size() == 3,
@@ -231,9 +233,9 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
                               "region " + part.substr(0, 1));
       seen[a] = true;
     }
-    Require(
-        seen[0] && seen[2] && (seen[1] || planar),
-        "region: a box needs x, y and z ranges" + std::string(planar ? " (planar: x and z)" : ""));
+    Require(seen[0] && seen[2] && (seen[1] || planar),
+            Param("region") + ": a box needs x, y and z ranges" +
+                std::string(planar ? " (planar: x and z)" : ""));
     RequireRegionSize(static_cast<double>(axes[0].n) * axes[1].n * axes[2].n, spec_in);
     r.is_box = true;
     for (int a = 0; a < 3; ++a) {
@@ -248,7 +250,8 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
       }
     }
   } else {
-    throw InputError("region: unknown kind '" + kind + "' (expected box, point, disc or points)" +
+    throw InputError(Param("region") + ": unknown kind '" + kind +
+                     "' (expected box, point, disc or points)" +
                      util::DidYouMean(kind, {"box", "point", "disc", "points"}));
   }
   // A disc sampled 2 x 2 has only its bounding square's corners, all outside it.
@@ -257,7 +260,8 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
                                  " region samples (use 1 or at least 3)");
   if (planar) {
     for (const auto& p : r.points) {
-      Require(p.y() == 0, "region: the planar problem lives in the x-z plane (y must be 0)");
+      Require(p.y() == 0,
+              Param("region") + ": the planar problem lives in the x-z plane (y must be 0)");
     }
   }
   return r;
@@ -267,10 +271,10 @@ std::vector<std::string> MarginAlgorithms() { return {"direct", "isres", "crs", 
 
 void MarginOptions::Check() const {
   util::ParseChoice("algorithm", algorithm, MarginAlgorithms());
-  Require(global_evaluations >= 10, "evaluations: must be >= 10");
-  Require(local_evaluations >= 0, "local-evaluations: must be >= 0");
-  Require(radius_tolerance > 0 && radius_tolerance < 1, "tolerance: must be in (0, 1)");
-  Require(max_radius > 0, "max-radius: must be > 0");
+  Require(global_evaluations >= 10, Param("evaluations") + ": must be >= 10");
+  Require(local_evaluations >= 0, Param("local_evaluations") + ": must be >= 0");
+  Require(radius_tolerance > 0 && radius_tolerance < 1, Param("tolerance") + ": must be in (0, 1)");
+  Require(max_radius > 0, Param("max_radius") + ": must be > 0");
   Require(initial_radius > 0, "initial radius must be > 0");
   if (model == MarginModel::kSampled) sampled.Check();
 }
@@ -464,7 +468,7 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
                             const PerturbationFamily& family, double radius,
                             const MarginOptions& o) {
   o.Check();
-  Require(family.Dim() >= 1, "family: no parameters");
+  Require(family.Dim() >= 1, Param("family") + ": no parameters");
   const int64_t budget =
       family.Dim() == 1 ? (family.one_sided ? 1 : 2) : o.global_evaluations + o.local_evaluations;
   Progress progress("margin evaluations", budget, o.progress);
@@ -476,7 +480,7 @@ WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
 MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
                                  const PerturbationFamily& family, const MarginOptions& o) {
   o.Check();
-  Require(!region.points.empty(), "region: no points");
+  Require(!region.points.empty(), Param("region") + ": no points");
   const auto start = std::chrono::steady_clock::now();
   MarginResult res;
   res.nominal_margin =
@@ -517,7 +521,7 @@ MarginResult LargestStableRadius(const MapProblem& base, const Region& region,
       res.unbounded = true;
       res.largest_radius = o.max_radius;
       res.worst = at_hi;
-      res.message = "stable up to the search limit --max-radius";
+      res.message = "stable up to the search limit max_radius";
       return done();
     }
     at_hi = search(hi);
@@ -709,9 +713,9 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
   RequireCertifiable(base, family);
   if (o.model == MarginModel::kSampled) {
     Require(CoefficientTestCovers(o.sampled),
-            "margin --certify with --model sampled: P control with a whole-sample delay");
+            Param("certify") + " with the sampled model: P control with a whole-sample delay");
   }
-  Require(!region.points.empty(), "region: no points");
+  Require(!region.points.empty(), Param("region") + ": no points");
   const auto start = std::chrono::steady_clock::now();
   CertifiedMargin out;
   out.search = LargestStableRadius(base, region, family, o);
@@ -742,7 +746,7 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
       }
       out.message = hi > floor ? "bisection on the proved radius to a relative " +
                                      std::to_string(c.relative_gap)
-                               : "no radius above 1e-6 of rho_hi proved within --certify-boxes";
+                               : "no radius above 1e-6 of rho_hi proved within certify_boxes";
     }
     out.rho_lo = lo;
   }

@@ -40,8 +40,8 @@ geometry::Rig ApplyCovarianceDelta(const geometry::Rig& estimate, const RigCovar
 }
 
 void ProbabilityOptions::Check() const {
-  Require(samples >= 1 && samples <= 1000000, "samples: must be in 1..1000000");
-  Require(threads >= 0, "threads: must be >= 0");
+  Require(samples >= 1 && samples <= 1000000, Param("samples") + ": must be in 1..1000000");
+  Require(threads >= 0, Param("threads") + ": must be >= 0");
 }
 
 ProbabilityMap StabilityProbability(const MapProblem& problem, const RigCovariance& cov,

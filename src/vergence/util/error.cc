@@ -36,4 +36,50 @@ void Require(bool ok, const std::string& what, const std::string& file, int line
   if (!ok) throw InputError(Where(file, line, field) + what);
 }
 
+void Require(bool ok, const Parameter& parameter, const std::string& what) {
+  if (!ok) throw InputError(parameter, what);
+}
+
+namespace {
+constexpr char kOpen = '\x1e', kClose = '\x1f';
+std::string FieldName(const std::string& name) { return name; }
+}  // namespace
+
+std::string Param(const std::string& name) { return kOpen + name + kClose; }
+
+std::string RenderParameters(const std::string& message,
+                             const std::function<std::string(const std::string&)>& name_of) {
+  std::string out;
+  size_t at = 0;
+  while (at < message.size()) {
+    const size_t open = message.find(kOpen, at);
+    const size_t close = open == std::string::npos ? open : message.find(kClose, open + 1);
+    if (close == std::string::npos) {
+      out.append(message, at, std::string::npos);
+      break;
+    }
+    out.append(message, at, open - at);
+    out += name_of(message.substr(open + 1, close - open - 1));
+    at = close + 1;
+  }
+  return out;
+}
+
+std::string WithFieldNames(const std::string& message) {
+  return RenderParameters(message, FieldName);
+}
+
+InputError::InputError(const std::string& message)
+    : std::runtime_error(RenderParameters(message, FieldName)), message_(message) {}
+
+InputError::InputError(const Parameter& parameter, const std::string& message)
+    : InputError(Param(parameter.name) + ": " + message) {
+  parameter_ = parameter.name;
+}
+
+std::string InputError::Render(
+    const std::function<std::string(const std::string&)>& name_of) const {
+  return RenderParameters(message_, name_of);
+}
+
 }  // namespace vergence

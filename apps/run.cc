@@ -46,7 +46,6 @@ std::string FlagOf(const CLI::App& app, const std::string& name) {
   // Parameters whose flag is not their name: the options-struct field on the left.
   static const std::map<std::string, std::string> kFlagOf = {
       {"truth", "--true"},
-      {"base_frame", "--base-frame"},
   };
   std::string dashed = "--" + name;
   std::replace(dashed.begin(), dashed.end(), '_', '-');

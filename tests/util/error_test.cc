@@ -77,6 +77,8 @@ TEST(InputErrorParameter, AMessageMayReferToSeveralParametersAndNeedNotBeAboutOn
                      Param("min_cameras"));
   EXPECT_EQ(e.parameter(), "");
   EXPECT_STREQ(e.what(), "no pose in the box; lower image_margin or min_cameras");
+  EXPECT_EQ(InputError(Param("rate") + ": must be > 0").parameter(), "rate");
+  EXPECT_EQ(InputError(Param("rate") + " must be > 0").parameter(), "");
   EXPECT_EQ(e.Render([](const std::string& n) { return "<" + n + ">"; }),
             "no pose in the box; lower <image_margin> or <min_cameras>");
   // Text without references (or with a stray marker) is kept as it is.

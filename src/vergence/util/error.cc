@@ -70,12 +70,17 @@ std::string WithFieldNames(const std::string& message) {
 }
 
 InputError::InputError(const std::string& message)
-    : std::runtime_error(RenderParameters(message, FieldName)), message_(message) {}
+    : std::runtime_error(RenderParameters(message, FieldName)), message_(message) {
+  // "<ref>: ..." is about that parameter, however it was built.
+  const size_t close = message.find(kClose);
+  if (!message.empty() && message[0] == kOpen && close != std::string::npos &&
+      message.compare(close + 1, 2, ": ") == 0) {
+    parameter_ = message.substr(1, close - 1);
+  }
+}
 
 InputError::InputError(const Parameter& parameter, const std::string& message)
-    : InputError(Param(parameter.name) + ": " + message) {
-  parameter_ = parameter.name;
-}
+    : InputError(Param(parameter.name) + ": " + message) {}
 
 std::string InputError::Render(
     const std::function<std::string(const std::string&)>& name_of) const {

@@ -24,7 +24,8 @@ namespace vergence {
 //     few that differ);
 //   - the Python module renders it as the keyword argument: "world=: no camera 'left'".
 // InputError(Parameter{"world"}, "no camera 'left'") is the error about one parameter: its
-// message starts with the reference and parameter() names it. An error about no particular
+// message starts with the reference and parameter() names it (as for any message that starts
+// with a reference and ": ", Param("world") + ": no camera 'left'"). An error about no particular
 // parameter may still refer to several in its text ("lower " + Param("image_margin") + ").
 struct Parameter {
   std::string name;

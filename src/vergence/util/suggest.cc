@@ -92,8 +92,16 @@ std::size_t ParseChoice(const std::string& what, const std::string& text,
   for (std::size_t k = 0; k < choices.size(); ++k) {
     if (choices[k] == text) return k;
   }
-  throw InputError((what.empty() ? "" : what + ": ") + "expected " + OneOf(choices) + ", got '" +
-                   text + "'" + DidYouMean(text, choices));
+  const std::string expected =
+      "expected " + OneOf(choices) + ", got '" + text + "'" + DidYouMean(text, choices);
+  // A parameter's name ("dictionary", "camera-frame") is a parameter reference (util/error.h).
+  if (!what.empty() && what.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") ==
+                           std::string::npos) {
+    std::string name = what;
+    std::replace(name.begin(), name.end(), '-', '_');
+    throw InputError(Parameter{name}, expected);
+  }
+  throw InputError((what.empty() ? "" : what + ": ") + expected);
 }
 
 }  // namespace vergence::util

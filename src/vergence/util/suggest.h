@@ -1,5 +1,5 @@
 // "Did you mean ...?": the nearest known words to a mistyped one, and the one parser of
-// enumerated values ("--model sampeld") that every command and file format uses.
+// enumerated values ("model sampeld") that every command and file format uses.
 #pragma once
 
 #include <cstddef>
@@ -28,7 +28,9 @@ std::string DidYouMean(const std::string& word, const std::vector<std::string>& 
 std::string OneOf(const std::vector<std::string>& choices);
 
 // The index of `text` in `choices`; otherwise throws InputError
-// "WHAT: expected a, b or c, got 'TEXT'; did you mean 'b'?" (no "WHAT: " when empty).
+// "WHAT: expected a, b or c, got 'TEXT'; did you mean 'b'?" (no "WHAT: " when empty). A
+// parameter's name as WHAT ("dictionary", "camera-frame": a word) makes it the error's
+// parameter (util/error.h; '-' as '_').
 std::size_t ParseChoice(const std::string& what, const std::string& text,
                         const std::vector<std::string>& choices);
 

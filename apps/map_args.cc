@@ -128,7 +128,7 @@ stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
   Require(a.covariance.empty(), "--certify proves a map for one true rig: leave out --covariance");
   std::string why;
   const bool can = stability::CanCertify(problem, &why);  // before the message is built
-  Require(can, "--" + why);
+  Require(can, why);
   stability::CertifyOptions o;
   o.threads = a.threads;
   if (std::isnan(a.certify_min_cell)) {

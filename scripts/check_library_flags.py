@@ -6,7 +6,9 @@ as its keyword argument. Comments may mention flags. Exempt, with the reason:
   - the flags of another tool that a file format holds (ROS static_transform_publisher
     arguments in tf launch files, read and written by interop/transforms.cc);
   - the report writers, which quote the `vergence COMMAND ...` line that regenerates a report
-    (a command line, not a message about a parameter).
+    (a command line, not a message about a parameter);
+  - a bare "--" (a prefix the batch manifests put before a command's option names to run it,
+    Markdown rules, HTML comments).
 Usage: check_library_flags.py [--source-dir DIR]; exit 1 listing FILE:LINE: literal."""
 import argparse
 import pathlib

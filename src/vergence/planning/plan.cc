@@ -652,7 +652,7 @@ void CandidateOptions::Check() const {
             Param("box") + ": each range A:B needs finite A <= B (metres)");
   }
   for (int k = 0; k < 3; ++k) {
-    Require(box_max[k] > box_min[k], std::string("box: empty along ") + "xyz"[k] +
+    Require(box_max[k] > box_min[k], Param("box") + ": empty along " + "xyz"[k] +
                                          ": every range A:B needs A < B (a flat box cannot "
                                          "determine the cameras)");
   }

@@ -41,8 +41,9 @@ void ServoOptions::Check() const {
   Require(!task.repeat || task.set_points.size() >= 2,
           "a repeating task needs at least two set points");
   Require(duration_s * rate_hz <= (record ? 2e6 : 1e7),
-          record ? "duration: at most 2,000,000 frames when the trajectory is kept (CSV/PNG)"
-                 : "duration: at most 10,000,000 frames");
+          Param("duration") +
+              (record ? ": at most 2,000,000 frames when the trajectory is kept (CSV/PNG)"
+                      : ": at most 10,000,000 frames"));
   Require(!(observer && projection == control::Reduction::kPosition),
           Param("observer_gain") +
               ": the position reduction triangulates y and y* directly; use a "

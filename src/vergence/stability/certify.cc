@@ -50,7 +50,8 @@ bool CanCertify(const MapProblem& problem, std::string* why) {
   if (problem.planar) return true;
   if (control::DroppedRow(problem.projection) >= 0) return true;
   if (why) {
-    *why = "certify: rig maps are certified for the drop-row reductions drop1..drop4 (got " +
+    *why = Param("certify") +
+           ": rig maps are certified for the drop-row reductions drop1..drop4 (got " +
            control::ToString(problem.projection) + ")";
   }
   return false;
@@ -685,7 +686,7 @@ bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>&
                                       std::string* why) {
   using K = geometry::ParameterKind;
   if (parameters.size() > 12) {
-    if (why) *why = "certify: at most 12 rig parameters";
+    if (why) *why = Param("certify") + ": at most 12 rig parameters";
     return false;
   }
   for (const geometry::RigParameter& p : parameters) {
@@ -702,9 +703,8 @@ bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>&
         continue;
       default:
         if (why) {
-          *why = std::string(
-                     "certify: rig margins are certified for yaw, pitch, roll, x, y, z, "
-                     "cx, cy, cz (got ") +
+          *why = Param("certify") +
+                 ": rig margins are certified for yaw, pitch, roll, x, y, z, cx, cy, cz (got " +
                  geometry::Info(p.kind).name + ")";
         }
         return false;

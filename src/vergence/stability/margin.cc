@@ -563,9 +563,9 @@ void RequireCertifiable(const MapProblem& base, const PerturbationFamily& family
   if (base.planar) return;
   std::string why;
   const bool reduction = CanCertify(base, &why);
-  Require(reduction, "margin --" + why);
+  Require(reduction, why);
   const bool kinds = Certifier::SupportsRigParameters(family.parameters, &why);
-  Require(kinds, "margin --" + why);
+  Require(kinds, why);
 }
 
 // The smallest |p| over a perturbation box (its point nearest the origin), rounded down.

@@ -147,6 +147,11 @@ TEST_F(Cli, BadInputsExitTwoAndLeaveNoOutput) {
        "--fault 'move@1:9.yaw=1': unknown camera '9'"},
       {"stability-map rig --estimate " + Rig() + " --perturb left.spin=1" + plane,
        "--perturb: unknown camera parameter 'spin'"},
+      // A message that refers to two parameters (robot_bandwidth, servo_rate) names both flags.
+      {"servo --estimate " + Rig() +
+           " --perturb inward=1 --start 0.01,0,0 --goal 0,0,0 --robot-response second-order "
+           "--robot-bandwidth 1000 --servo-rate 100",
+       "--robot-bandwidth: at most a quarter of --servo-rate (25"},
   };
   for (const BadCase& c : cases) {
     const bool map_command = c.args.rfind("stability-map", 0) == 0;

@@ -117,7 +117,7 @@ TEST(Manifest, RunLimitCountsEveryExperimentAndCanBeRaised) {
   o.max_runs = 13;
   EXPECT_NE(ErrorOf(two, o).find("field 'experiments[1]': the manifest expands to more than 13 "
                                  "runs (this experiment: 3 x 2 values, after 8 in the "
-                                 "experiments before it); raise the limit with --max-runs"),
+                                 "experiments before it); raise the limit with max_runs"),
             std::string::npos)
       << ErrorOf(two, o);
   o.max_runs = 7;
@@ -134,7 +134,8 @@ TEST(Manifest, RunLimitCountsEveryExperimentAndCanBeRaised) {
             std::string::npos)
       << ErrorOf(huge);
   o.max_runs = 0;
-  EXPECT_NE(ErrorOf(two, o).find("max-runs: must be >= 1"), std::string::npos);
+  // The library names the parameter (max_runs); the command renders it as its flag.
+  EXPECT_NE(ErrorOf(two, o).find("max_runs: must be >= 1"), std::string::npos);
 }
 
 TEST(Manifest, GoldenIdsAreStable) {

@@ -93,7 +93,7 @@ FaultSchedule::FaultSchedule(const std::vector<Fault>& faults, const geometry::R
       try {
         moves_.back() = geometry::ParsePerturbation(truth, f.perturbation);
       } catch (const InputError& e) {
-        throw InputError("fault '" + f.spec + "': " + e.message());
+        throw InputError(Param("fault") + " '" + f.spec + "': " + e.message());
       }
       geometry::ValidateRig(geometry::Applied(truth, moves_.back()), "fault " + f.spec);
     }

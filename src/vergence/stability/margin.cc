@@ -176,7 +176,7 @@ void RequireRegionSize(double count, const std::string& spec) {
   if (count <= kMaxRegionPoints) return;
   char n[32];
   std::snprintf(n, sizeof(n), "%.6g", count);
-  throw InputError("region '" + spec + "': " + n +
+  throw InputError(Param("region") + " '" + spec + "': " + n +
                    " sample points; at most 1000000 are allowed (fewer samples per axis)");
 }
 

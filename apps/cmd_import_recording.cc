@@ -20,38 +20,21 @@ struct ImportArgs {
   bool quiet = false;
 };
 
-// The library names its fields; the command line names the options they came from.
-std::string FlagNames(std::string msg) {
-  static const std::pair<const char*, const char*> kNames[] = {
-      {"max_tf_gap", "--max-tf-gap"},
-      {"pose_topic", "--pose-topic"},
-      {"allow_truncated", "--allow-truncated"}};
-  for (const auto& [field, flag] : kNames) {
-    for (size_t at = msg.find(field); at != std::string::npos; at = msg.find(field, at + 1)) {
-      msg.replace(at, std::string(field).size(), flag);
-    }
-  }
-  return msg;
-}
-
+// The library names its fields (util/error.h Param); the command line renders them as flags.
 void Run(ImportArgs a, const CLI::App* cmd) {
   recording::ImportOptions& o = a.options;
   if (cmd->count("--start") > 0) o.start = a.start;
   if (cmd->count("--end") > 0) o.end = a.end;
-  try {
-    for (const std::string& c : a.cameras) o.cameras.push_back(recording::ParseCameraSpec(c));
-    const recording::ImportSummary s = recording::ImportRecording(a.input, a.output, o);
-    for (const recording::Notice& n : s.notices) {
-      std::cerr << "vergence: notice: " << n.file << ": byte offset " << n.offset << ": " << n.text
-                << "\n";
-    }
-    if (!a.quiet) {
-      std::printf("wrote %s: %s, %d rows, %d images kept, %d dropped, %d robot samples%s\n",
-                  a.output.c_str(), s.kind.c_str(), s.rows, s.images_kept, s.images_dropped,
-                  s.robot_samples, s.intrinsics ? ", intrinsics.json" : "");
-    }
-  } catch (const InputError& e) {
-    throw InputError(FlagNames(e.what()));
+  for (const std::string& c : a.cameras) o.cameras.push_back(recording::ParseCameraSpec(c));
+  const recording::ImportSummary s = recording::ImportRecording(a.input, a.output, o);
+  for (const recording::Notice& n : s.notices) {
+    std::cerr << "vergence: notice: " << n.file << ": byte offset " << n.offset << ": " << n.text
+              << "\n";
+  }
+  if (!a.quiet) {
+    std::printf("wrote %s: %s, %d rows, %d images kept, %d dropped, %d robot samples%s\n",
+                a.output.c_str(), s.kind.c_str(), s.rows, s.images_kept, s.images_dropped,
+                s.robot_samples, s.intrinsics ? ", intrinsics.json" : "");
   }
 }
 

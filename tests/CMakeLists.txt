@@ -162,3 +162,9 @@ set_tests_properties(hostile_inputs PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} L
 # import-recording -> track-markers --recording -> calibrate against the hand-made log.
 vergence_test(recording_cli_test SOURCES cli/recording_cli_test.cc
               DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
+
+# Library sources name parameters, never command-line flags, in their strings (util/error.h).
+add_test(NAME library_names_no_flags
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_library_flags.py
+                 --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(library_names_no_flags PROPERTIES TIMEOUT 60 LABELS library_names_no_flags)

@@ -262,9 +262,9 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
     c->cameras.push_back(cam);
   }
   if (!o.pose_topic.empty()) {
-    const int p = FindTopic(topics, o.pose_topic, "pose_topic", input);
+    const int p = FindTopic(topics, o.pose_topic, Param("pose_topic"), input);
     RequireKind(topics[p], {MessageKind::kPoseStamped, MessageKind::kTransformStamped},
-                "pose_topic", "geometry_msgs PoseStamped or TransformStamped", input);
+                Param("pose_topic"), "geometry_msgs PoseStamped or TransformStamped", input);
     role[p] = Role::kPose;
     c->robot_source = "pose_topic " + o.pose_topic;
     c->base = "base";
@@ -278,8 +278,8 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
     }
     Require(any,
             "no transform topic (tf2_msgs TFMessage on /tf, /tf_static) for the tool pose, and "
-            "no pose_topic; the recording's topics: " +
-                TopicList(topics),
+            "no " +
+                Param("pose_topic") + "; the recording's topics: " + TopicList(topics),
             input);
     c->robot_source = "tf";
     c->base = o.base_frame;
@@ -520,7 +520,7 @@ std::string InfoTopicBeside(const std::string& image_topic) {
 void ImportOptions::Check() const {
   Require(every >= 1, "every: must be >= 1, got " + std::to_string(every));
   Require(std::isfinite(max_tf_gap) && max_tf_gap >= 0,
-          "max_tf_gap: must be a finite number of seconds >= 0");
+          Param("max_tf_gap") + ": must be a finite number of seconds >= 0");
   Require(!start || !end || *start <= *end, "start: must not be after end");
   for (const CameraSpec& c : cameras) {
     Require(!c.name.empty() && !c.image_topic.empty(), "camera: needs a name and an image topic");
@@ -652,7 +652,7 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
                                             " to " + std::to_string(robot.back()) + " ns";
     throw InputError(input + ": no image could be posed: " + std::to_string(read) +
                      " images read, " + std::to_string(dropped_robot) +
-                     " outside the robot data or further than max_tf_gap (" +
+                     " outside the robot data or further than " + Param("max_tf_gap") + " (" +
                      std::to_string(o.max_tf_gap) + " s) from it (" + range + ")");
   }
   // Half the shortest frame period: images closer than that are one trigger.

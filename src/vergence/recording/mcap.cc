@@ -291,8 +291,9 @@ bool Scanner::Stop(const std::string& text) {
   stop_text_ = text;
   if (!options_.allow_truncated) {
     throw InputError(file_.path() + ": byte " + std::to_string(position_) + ": " + text +
-                     ": the recording was cut off (no footer); allow_truncated reads the " +
-                     std::to_string(messages_seen_) + " messages of its complete records");
+                     ": the recording was cut off (no footer); " + Param("allow_truncated") +
+                     " reads the " + std::to_string(messages_seen_) +
+                     " messages of its complete records");
   }
   return false;
 }
@@ -781,7 +782,8 @@ void McapContainer::PrePass(std::uint64_t header_end) {
     if (!options_.allow_truncated) {
       throw InputError(file_.path() + ": byte " + std::to_string(file_.size()) +
                        ": the file ends without its footer (the recording was cut off after "
-                       "its data section); allow_truncated reads its " +
+                       "its data section); " +
+                       Param("allow_truncated") + " reads its " +
                        std::to_string(pre.messages_seen()) + " messages");
     }
     notices_.push_back({file_.path(), file_.size(),

@@ -444,7 +444,8 @@ class Ros1Bag final : public Container {
                      ": the bag has no index (index_pos 0 in the bag header: a recording cut "
                      "off before it was closed); its complete records end at byte " +
                      std::to_string(pos) + " of " + std::to_string(source_->size()) + " (" +
-                     std::to_string(chunks) + " chunks); allow_truncated reads them");
+                     std::to_string(chunks) + " chunks); " + Param("allow_truncated") +
+                     " reads them");
   }
 
   // Without an index: every complete chunk, for its connections and message counts; stops at

@@ -36,13 +36,15 @@ const char* ToString(CellLabel label) {
 void CertifyOptions::Check() const {
   Require(std::isfinite(min_cell) && min_cell >= 0,
           "certify min cell: expected a length >= 0 (m), got " + std::to_string(min_cell));
-  Require(threads >= 0 && threads <= 1024, "threads: expected 0 (all cores) .. 1024");
+  Require(threads >= 0 && threads <= 1024, Param("threads") + ": expected 0 (all cores) .. 1024");
   if (sampled) {
     sampled_options.Check();
     Require(CoefficientTestCovers(sampled_options),
-            "certify: the sampled loop is certified for P control with a whole-sample delay "
-            "(no --integral-gain, --latency a whole number of periods)");
-    Require(sampled_options.delay <= 16, "certify: a delay of at most 16 samples");
+            Param("certify") +
+                ": the sampled loop is certified for P control with a whole-sample delay "
+                "(no " +
+                Param("integral_gain") + ", " + Param("latency") + " a whole number of periods)");
+    Require(sampled_options.delay <= 16, Param("certify") + ": a delay of at most 16 samples");
   }
 }
 
@@ -50,7 +52,8 @@ bool CanCertify(const MapProblem& problem, std::string* why) {
   if (problem.planar) return true;
   if (control::DroppedRow(problem.projection) >= 0) return true;
   if (why) {
-    *why = "certify: rig maps are certified for the drop-row reductions drop1..drop4 (got " +
+    *why = Param("certify") +
+           ": rig maps are certified for the drop-row reductions drop1..drop4 (got " +
            control::ToString(problem.projection) + ")";
   }
   return false;
@@ -667,7 +670,7 @@ bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>&
                                       std::string* why) {
   using K = geometry::ParameterKind;
   if (parameters.size() > 12) {
-    if (why) *why = "certify: at most 12 rig parameters";
+    if (why) *why = Param("certify") + ": at most 12 rig parameters";
     return false;
   }
   for (const geometry::RigParameter& p : parameters) {
@@ -684,9 +687,8 @@ bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>&
         continue;
       default:
         if (why) {
-          *why = std::string(
-                     "certify: rig margins are certified for yaw, pitch, roll, x, y, z, "
-                     "cx, cy, cz (got ") +
+          *why = Param("certify") +
+                 ": rig margins are certified for yaw, pitch, roll, x, y, z, cx, cy, cz (got " +
                  geometry::Info(p.kind).name + ")";
         }
         return false;

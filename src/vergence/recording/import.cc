@@ -201,15 +201,19 @@ std::string TempImageName(const CameraState& cam, size_t k, const std::string& e
 
 void WriteBytes(const std::string& path, std::string_view bytes) { WriteFileAtomic(path, bytes); }
 
-void ReadContainer(const std::string& input, const ImportOptions& o, const TempFolder& tmp,
-                   Collected* c) {
-  std::unique_ptr<Container> rec = OpenContainer(input, {o.allow_truncated});
-  c->kind = rec->Kind();
-  const std::vector<Topic>& topics = rec->Topics();
-  enum class Role { kIgnored, kImage, kInfo, kTf, kTfStatic, kPose };
-  std::vector<Role> role(topics.size(), Role::kIgnored);
-  std::vector<int> camera_of(topics.size(), -1);
+// What import does with each topic of a recording.
+enum class Role { kIgnored, kImage, kInfo, kTf, kTfStatic, kPose };
 
+struct Roles {
+  std::vector<Role> role;
+  std::vector<int> camera_of;  // the camera of an image or camera_info topic, else -1
+};
+
+// The cameras (named with --camera-like specs, or one per image topic) and their topics.
+void AssignCameras(const std::vector<Topic>& topics, const std::string& input,
+                   const ImportOptions& o, const TempFolder& tmp, Collected* c, Roles* roles) {
+  std::vector<Role>& role = roles->role;
+  std::vector<int>& camera_of = roles->camera_of;
   std::vector<CameraSpec> specs = o.cameras;
   if (specs.empty()) {
     for (const Topic& t : topics) {
@@ -261,6 +265,12 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
     fs::create_directories(tmp / ("images/" + cam.spec.name));
     c->cameras.push_back(cam);
   }
+}
+
+// Where the tool pose comes from: a pose topic, or the transform topics.
+void AssignRobot(const std::vector<Topic>& topics, const std::string& input, const ImportOptions& o,
+                 Collected* c, Roles* roles) {
+  std::vector<Role>& role = roles->role;
   if (!o.pose_topic.empty()) {
     const int p = FindTopic(topics, o.pose_topic, Param("pose_topic"), input);
     RequireKind(topics[p], {MessageKind::kPoseStamped, MessageKind::kTransformStamped},
@@ -285,10 +295,101 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
     c->base = o.base_frame;
     c->tool = o.tool_frame;
   }
+}
 
+// A PoseStamped or TransformStamped of the pose topic, as the base-to-tool edge.
+void AddPose(const TopicDecoder& dec, const Message& m, const std::string& where, Collected* c) {
+  std::int64_t stamp = 0;
+  Transform pose;
+  if (dec.kind() == MessageKind::kPoseStamped) {
+    const PoseStamped p = dec.DecodePoseStamped(m.data);
+    stamp = p.header.stamp.Nanoseconds();
+    pose = p.pose;
+  } else {
+    const TransformStamped p = dec.DecodeTransformStamped(m.data);
+    stamp = p.header.stamp.Nanoseconds();
+    pose = p.transform;
+  }
+  c->tree.Add(c->base, c->tool, stamp, ToPose(pose), false, where);
+}
+
+// An image of camera `cam`: written to its temporary file (raw images as PNG, compressed ones as
+// they are) unless the time window or --every leaves it out.
+void AddImage(const TopicDecoder& dec, const Message& m, const std::string& where,
+              const ImportOptions& o, const TempFolder& tmp, std::int64_t first_time_ns,
+              CameraState* cam_ptr) {
+  CameraState& cam = *cam_ptr;
+  ImageRecord rec_img;
+  rec_img.log_ns = m.log_time_ns;
+  std::string_view bytes;
+  std::vector<std::uint8_t> png;
+  if (dec.kind() == MessageKind::kImage) {
+    const Image im = dec.DecodeImage(m.data);
+    rec_img.stamp_ns = im.header.stamp.Nanoseconds();
+    CheckImageStamp(&cam, rec_img.stamp_ns, where);
+    if (!Admit(&cam, m.log_time_ns, first_time_ns, o)) return;
+    png = RawImageToPng(im, where);
+    bytes = std::string_view(reinterpret_cast<const char*>(png.data()), png.size());
+    rec_img.ext = "png";
+  } else {
+    const CompressedImage im = dec.DecodeCompressedImage(m.data);
+    rec_img.stamp_ns = im.header.stamp.Nanoseconds();
+    CheckImageStamp(&cam, rec_img.stamp_ns, where);
+    if (!Admit(&cam, m.log_time_ns, first_time_ns, o)) return;
+    rec_img.ext = CompressedImageExtension(im, where);
+    bytes = im.data;
+  }
+  cam.log_minus_stamp.push_back(1e-9 * static_cast<double>(rec_img.log_ns - rec_img.stamp_ns));
+  rec_img.file = TempImageName(cam, cam.images.size(), rec_img.ext);
+  WriteBytes(tmp / rec_img.file, bytes);
+  cam.images.push_back(rec_img);
+}
+
+// One message of a topic import uses.
+void AddMessage(const TopicDecoder& dec, Role r, int camera, const Message& m,
+                const std::string& where, const ImportOptions& o, const TempFolder& tmp,
+                Collected* c) {
+  switch (r) {
+    case Role::kTf:
+    case Role::kTfStatic:
+      for (const TransformStamped& ts : dec.DecodeTfMessage(m.data)) {
+        c->tree.Add(ts.header.frame_id, ts.child_frame_id, ts.header.stamp.Nanoseconds(),
+                    ToPose(ts.transform), r == Role::kTfStatic, where);
+      }
+      break;
+    case Role::kPose:
+      AddPose(dec, m, where, c);
+      break;
+    case Role::kInfo: {
+      CameraState& cam = c->cameras[camera];
+      if (!cam.info) {
+        cam.info = dec.DecodeCameraInfo(m.data);
+        cam.info_where = where;
+      }
+      break;
+    }
+    case Role::kImage:
+      AddImage(dec, m, where, o, tmp, c->first_time_ns, &c->cameras[camera]);
+      break;
+    case Role::kIgnored:
+      break;
+  }
+}
+
+void ReadContainer(const std::string& input, const ImportOptions& o, const TempFolder& tmp,
+                   Collected* c) {
+  std::unique_ptr<Container> rec = OpenContainer(input, {o.allow_truncated});
+  c->kind = rec->Kind();
+  const std::vector<Topic>& topics = rec->Topics();
+  Roles roles{std::vector<Role>(topics.size(), Role::kIgnored),
+              std::vector<int>(topics.size(), -1)};
+  AssignCameras(topics, input, o, tmp, c, &roles);
+  AssignRobot(topics, input, o, c, &roles);
   std::map<int, TopicDecoder> decoders;
   for (size_t t = 0; t < topics.size(); ++t) {
-    if (role[t] != Role::kIgnored) decoders.emplace(static_cast<int>(t), TopicDecoder(topics[t]));
+    if (roles.role[t] != Role::kIgnored) {
+      decoders.emplace(static_cast<int>(t), TopicDecoder(topics[t]));
+    }
   }
   std::vector<std::uint64_t> counts(topics.size(), 0);
   Message m;
@@ -297,74 +398,10 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
                    "a reader returned a message of an unknown topic");
     ++counts[m.topic];
     if (c->first_time_ns == kNoTime) c->first_time_ns = m.log_time_ns;
-    const Topic& topic = topics[m.topic];
-    const Role r = role[m.topic];
+    const Role r = roles.role[m.topic];
     if (r == Role::kIgnored) continue;
-    const TopicDecoder& dec = decoders.at(m.topic);
-    const std::string where = Where(input, topic, m.offset);
-    switch (r) {
-      case Role::kTf:
-      case Role::kTfStatic:
-        for (const TransformStamped& ts : dec.DecodeTfMessage(m.data)) {
-          c->tree.Add(ts.header.frame_id, ts.child_frame_id, ts.header.stamp.Nanoseconds(),
-                      ToPose(ts.transform), r == Role::kTfStatic, where);
-        }
-        break;
-      case Role::kPose: {
-        std::int64_t stamp = 0;
-        Transform pose;
-        if (dec.kind() == MessageKind::kPoseStamped) {
-          const PoseStamped p = dec.DecodePoseStamped(m.data);
-          stamp = p.header.stamp.Nanoseconds();
-          pose = p.pose;
-        } else {
-          const TransformStamped p = dec.DecodeTransformStamped(m.data);
-          stamp = p.header.stamp.Nanoseconds();
-          pose = p.transform;
-        }
-        c->tree.Add(c->base, c->tool, stamp, ToPose(pose), false, where);
-        break;
-      }
-      case Role::kInfo: {
-        CameraState& cam = c->cameras[camera_of[m.topic]];
-        if (!cam.info) {
-          cam.info = dec.DecodeCameraInfo(m.data);
-          cam.info_where = where;
-        }
-        break;
-      }
-      case Role::kImage: {
-        CameraState& cam = c->cameras[camera_of[m.topic]];
-        ImageRecord rec_img;
-        rec_img.log_ns = m.log_time_ns;
-        std::string_view bytes;
-        std::vector<std::uint8_t> png;
-        if (dec.kind() == MessageKind::kImage) {
-          const Image im = dec.DecodeImage(m.data);
-          rec_img.stamp_ns = im.header.stamp.Nanoseconds();
-          CheckImageStamp(&cam, rec_img.stamp_ns, where);
-          if (!Admit(&cam, m.log_time_ns, c->first_time_ns, o)) break;
-          png = RawImageToPng(im, where);
-          bytes = std::string_view(reinterpret_cast<const char*>(png.data()), png.size());
-          rec_img.ext = "png";
-        } else {
-          const CompressedImage im = dec.DecodeCompressedImage(m.data);
-          rec_img.stamp_ns = im.header.stamp.Nanoseconds();
-          CheckImageStamp(&cam, rec_img.stamp_ns, where);
-          if (!Admit(&cam, m.log_time_ns, c->first_time_ns, o)) break;
-          rec_img.ext = CompressedImageExtension(im, where);
-          bytes = im.data;
-        }
-        cam.log_minus_stamp.push_back(1e-9 *
-                                      static_cast<double>(rec_img.log_ns - rec_img.stamp_ns));
-        rec_img.file = TempImageName(cam, cam.images.size(), rec_img.ext);
-        WriteBytes(tmp / rec_img.file, bytes);
-        cam.images.push_back(rec_img);
-        break;
-      }
-      case Role::kIgnored:
-        break;
-    }
+    AddMessage(decoders.at(m.topic), r, roles.camera_of[m.topic], m,
+               Where(input, topics[m.topic], m.offset), o, tmp, c);
   }
   c->notices = rec->Notices();
   for (size_t t = 0; t < topics.size(); ++t) {
@@ -372,8 +409,8 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
     c->topics.push_back({{"name", topics[t].name},
                          {"type", topics[t].type},
                          {"messages", counts[t]},
-                         {"use", kRole[static_cast<int>(role[t])]}});
-    if (role[t] == Role::kIgnored) c->ignored.push_back(topics[t].name);
+                         {"use", kRole[static_cast<int>(roles.role[t])]}});
+    if (roles.role[t] == Role::kIgnored) c->ignored.push_back(topics[t].name);
   }
 }
 
@@ -591,6 +628,216 @@ json CameraInfoToRigCamera(const CameraInfo& info, const std::string& camera,
   return cam;
 }
 
+namespace {
+
+// The images that can be posed (within max_tf_gap of the robot data on both sides), in camera
+// order; the others are counted on their camera and their files removed.
+struct Posed {
+  std::vector<int> cam_of;
+  std::vector<std::int64_t> stamps;
+  std::vector<const ImageRecord*> recs;
+  double worst_gap = 0;
+};
+
+Posed PoseImages(const std::vector<TfTree::Step>& path, const ImportOptions& o,
+                 const TempFolder& tmp, Collected* c) {
+  Posed p;
+  for (size_t k = 0; k < c->cameras.size(); ++k) {
+    CameraState& cam = c->cameras[k];
+    for (const ImageRecord& r : cam.images) {
+      const TfTree::Lookup l = c->tree.At(path, r.stamp_ns, o.max_tf_gap);
+      if (!l.pose) {
+        ++(l.outside ? cam.outside_robot : cam.beyond_gap);
+        fs::remove(tmp / r.file);
+        continue;
+      }
+      p.worst_gap = std::max(p.worst_gap, l.gap_s);
+      ++cam.kept;
+      p.cam_of.push_back(static_cast<int>(k));
+      p.stamps.push_back(r.stamp_ns);
+      p.recs.push_back(&r);
+    }
+  }
+  return p;
+}
+
+// Refuses an import where no image could be posed, saying how many were read and where the
+// robot data lies.
+void RequireSomePosed(const std::string& input, const Collected& c,
+                      const std::vector<TfTree::Step>& path, const Posed& p,
+                      const ImportOptions& o) {
+  if (!p.stamps.empty()) return;
+  int read = 0, dropped_robot = 0;
+  for (const CameraState& cam : c.cameras) {
+    read += cam.read;
+    dropped_robot += cam.outside_robot + cam.beyond_gap;
+  }
+  const std::vector<std::int64_t> robot = c.tree.Stamps(path);
+  std::string range = robot.empty() ? "no robot samples"
+                                    : "robot data from " + std::to_string(robot.front()) + " to " +
+                                          std::to_string(robot.back()) + " ns";
+  throw InputError(input + ": no image could be posed: " + std::to_string(read) + " images read, " +
+                   std::to_string(dropped_robot) + " outside the robot data or further than " +
+                   Param("max_tf_gap") + " (" + std::to_string(o.max_tf_gap) + " s) from it (" +
+                   range + ")");
+}
+
+// Half the shortest median frame period of the cameras: images closer than that are one trigger.
+std::int64_t GroupTolerance(const Posed& p, size_t cameras) {
+  double period = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < cameras; ++k) {
+    std::vector<double> d;
+    std::int64_t prev = kNoTime;
+    for (size_t i = 0; i < p.stamps.size(); ++i) {
+      if (p.cam_of[i] != static_cast<int>(k)) continue;
+      if (prev != kNoTime && p.stamps[i] > prev) {
+        d.push_back(static_cast<double>(p.stamps[i] - prev));
+      }
+      prev = p.stamps[i];
+    }
+    if (!d.empty()) period = std::min(period, util::Median(d));
+  }
+  return std::isfinite(period) ? static_cast<std::int64_t>(std::floor(0.5 * period)) : 0;
+}
+
+// motions.csv (one row per trigger, the tool pose at the row's first stamp, pixels empty) and
+// images.csv, with each image renamed to its row's number.
+void WriteMotionsAndImages(const std::string& input, const Collected& c,
+                           const std::vector<TfTree::Step>& path, const Posed& p,
+                           const std::vector<std::vector<int>>& rows, std::int64_t t0,
+                           const TempFolder& tmp) {
+  const int n_cams = static_cast<int>(c.cameras.size());
+  std::string motions = "# vergence.motions/1 imported from " + input + " (" + c.kind +
+                        "): the tool pose in '" + c.base + "' at each image stamp, t from " +
+                        std::to_string(t0) + " ns; pixels empty (to be tracked); cameras";
+  for (int k = 0; k < n_cams; ++k) {
+    motions += " " + std::to_string(k + 1) + "=" + c.cameras[k].spec.name;
+  }
+  motions += "\nt,x,y,z,qw,qx,qy,qz";
+  for (int k = 1; k <= n_cams; ++k) {
+    motions += ",u" + std::to_string(k) + ",v" + std::to_string(k);
+  }
+  motions += "\n";
+  std::string images = "row,camera,t,file\n";
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const std::int64_t t = p.stamps[rows[r].front()];
+    const TfTree::Lookup l = c.tree.At(path, t, std::numeric_limits<double>::infinity());
+    VERGENCE_CHECK(l.pose.has_value(), "a row's first image was posed");
+    AppendSeconds(&motions, t - t0);
+    AppendPose(&motions, *l.pose);
+    for (int k = 0; k < n_cams; ++k) motions += ",,";
+    motions += "\n";
+    std::vector<int> members = rows[r];
+    std::sort(members.begin(), members.end(),
+              [&](int a, int b) { return p.cam_of[a] < p.cam_of[b]; });
+    for (int i : members) {
+      const CameraState& cam = c.cameras[p.cam_of[i]];
+      char num[24];
+      std::snprintf(num, sizeof num, "%06zu", r);
+      const std::string file = "images/" + cam.spec.name + "/" + num + "." + p.recs[i]->ext;
+      fs::rename(tmp / p.recs[i]->file, tmp / file);
+      images += std::to_string(r) + "," + cam.spec.name + ",";
+      AppendSeconds(&images, p.stamps[i] - t0);
+      images += "," + file + "\n";
+    }
+  }
+  WriteFileAtomic(tmp / "motions.csv", motions);
+  WriteFileAtomic(tmp / "images.csv", images);
+}
+
+// robot.csv: the tool pose at the robot data's own stamps; returns the rows written.
+int WriteRobotCsv(const Collected& c, const std::vector<TfTree::Step>& path, const ImportOptions& o,
+                  std::int64_t t0, const TempFolder& tmp) {
+  std::string robot = "t,x,y,z,qw,qx,qy,qz\n";
+  int rows = 0;
+  for (std::int64_t t : c.tree.Stamps(path)) {
+    const TfTree::Lookup l = c.tree.At(path, t, o.max_tf_gap);
+    if (!l.pose) continue;
+    AppendSeconds(&robot, t - t0);
+    AppendPose(&robot, *l.pose);
+    robot += "\n";
+    ++rows;
+  }
+  WriteFileAtomic(tmp / "robot.csv", robot);
+  return rows;
+}
+
+// intrinsics.json when every camera has its CameraInfo; the names of those without.
+std::vector<std::string> WriteIntrinsics(const Collected& c, const TempFolder& tmp) {
+  json rig_cams = json::array();
+  std::vector<std::string> no_info;
+  for (const CameraState& cam : c.cameras) {
+    if (!cam.info) {
+      no_info.push_back(cam.spec.name);
+      continue;
+    }
+    rig_cams.push_back(CameraInfoToRigCamera(*cam.info, cam.spec.name, cam.info_where));
+  }
+  if (no_info.empty()) {
+    const json rig = {{"format", "vergence.rig/1"}, {"units", "m"}, {"cameras", rig_cams}};
+    WriteFileAtomic(tmp / "intrinsics.json", rig.dump(1) + "\n");
+  }
+  return no_info;
+}
+
+// import.json's cameras, with the images kept and dropped summed into `kept` and `dropped`.
+json CamerasJson(const Collected& c, bool folder, int* kept, int* dropped) {
+  json cams = json::array();
+  for (size_t k = 0; k < c.cameras.size(); ++k) {
+    const CameraState& cam = c.cameras[k];
+    *kept += cam.kept;
+    *dropped += cam.outside_window + cam.skipped_every + cam.outside_robot + cam.beyond_gap;
+    cams.push_back(
+        {{"name", cam.spec.name},
+         {"column", static_cast<int>(k) + 1},
+         {"image_topic", cam.spec.image_topic},
+         {"info_topic", cam.spec.info_topic.empty() ? json(nullptr) : json(cam.spec.info_topic)},
+         {"intrinsics", cam.info.has_value()},
+         {"images_read", cam.read},
+         {"images_kept", cam.kept},
+         {"dropped",
+          {{"outside_window", cam.outside_window},
+           {"every", cam.skipped_every},
+           {"outside_robot_data", cam.outside_robot},
+           {"beyond_max_tf_gap", cam.beyond_gap}}},
+         {"log_time_minus_stamp_s", folder ? json(nullptr) : Stats(cam.log_minus_stamp)}});
+  }
+  return cams;
+}
+
+// import.json's robot and time sections.
+json RobotJson(const Collected& c, const std::vector<TfTree::Step>& path, const Posed& p,
+               int robot_rows, const ImportOptions& o) {
+  std::vector<std::string> frames = {c.base};
+  for (const TfTree::Step& s : path) {
+    const TfTree::Edge& e = c.tree.Edges()[s.edge];
+    frames.push_back(s.inverse ? e.parent : e.child);
+  }
+  return {{"source", c.robot_source},
+          {"base_frame", c.base},
+          {"tool_frame", c.tool},
+          {"path", frames},
+          {"samples", robot_rows},
+          {"largest_gap_s", c.tree.LargestGap(path)},
+          {"largest_gap_used_s", p.worst_gap},
+          {"max_tf_gap_s", o.max_tf_gap}};
+}
+
+json TimeJson(const Collected& c, const std::vector<TfTree::Step>& path, const Posed& p,
+              const std::vector<std::vector<int>>& rows, std::int64_t t0, std::int64_t tolerance) {
+  const std::vector<std::int64_t> robot_stamps = c.tree.Stamps(path);
+  auto rel = [&](std::int64_t t) { return 1e-9 * static_cast<double>(t - t0); };
+  return {{"origin_ns", t0},
+          {"first_message_s", rel(c.first_time_ns)},
+          {"first_image_s", 0.0},
+          {"last_image_s", rel(p.stamps[rows.back().front()])},
+          {"robot_first_s", robot_stamps.empty() ? json(nullptr) : json(rel(robot_stamps.front()))},
+          {"robot_last_s", robot_stamps.empty() ? json(nullptr) : json(rel(robot_stamps.back()))},
+          {"group_tolerance_s", 1e-9 * static_cast<double>(tolerance)}};
+}
+
+}  // namespace
+
 ImportSummary ImportRecording(const std::string& input, const std::string& output,
                               const ImportOptions& o) {
   o.Check();
@@ -606,11 +853,10 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
   CheckDestination(output_dir);
   TempFolder tmp(output_dir);
   Collected c;
+  fs::create_directories(tmp / "images");
   if (folder) {
-    fs::create_directories(tmp / "images");
     ReadFolder(input, o, tmp, &c);
   } else {
-    fs::create_directories(tmp / "images");
     ReadContainer(input, o, tmp, &c);
   }
   std::vector<TfTree::Step> path;
@@ -619,192 +865,39 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
   } catch (const InputError& e) {
     throw InputError(input + ": " + e.what());
   }
-  // Which images can be posed.
-  std::vector<int> cam_of;
-  std::vector<std::int64_t> stamps;
-  std::vector<const ImageRecord*> recs;
-  double worst_gap = 0;
-  for (size_t k = 0; k < c.cameras.size(); ++k) {
-    CameraState& cam = c.cameras[k];
-    for (const ImageRecord& r : cam.images) {
-      const TfTree::Lookup l = c.tree.At(path, r.stamp_ns, o.max_tf_gap);
-      if (!l.pose) {
-        ++(l.outside ? cam.outside_robot : cam.beyond_gap);
-        fs::remove(tmp / r.file);
-        continue;
-      }
-      worst_gap = std::max(worst_gap, l.gap_s);
-      ++cam.kept;
-      cam_of.push_back(static_cast<int>(k));
-      stamps.push_back(r.stamp_ns);
-      recs.push_back(&r);
-    }
-  }
-  int read = 0, dropped_robot = 0;
-  for (const CameraState& cam : c.cameras) {
-    read += cam.read;
-    dropped_robot += cam.outside_robot + cam.beyond_gap;
-  }
-  if (stamps.empty()) {
-    const std::vector<std::int64_t> robot = c.tree.Stamps(path);
-    std::string range = robot.empty() ? "no robot samples"
-                                      : "robot data from " + std::to_string(robot.front()) +
-                                            " to " + std::to_string(robot.back()) + " ns";
-    throw InputError(input + ": no image could be posed: " + std::to_string(read) +
-                     " images read, " + std::to_string(dropped_robot) +
-                     " outside the robot data or further than " + Param("max_tf_gap") + " (" +
-                     std::to_string(o.max_tf_gap) + " s) from it (" + range + ")");
-  }
-  // Half the shortest frame period: images closer than that are one trigger.
-  double period = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < c.cameras.size(); ++k) {
-    std::vector<double> d;
-    std::int64_t prev = kNoTime;
-    for (size_t i = 0; i < stamps.size(); ++i) {
-      if (cam_of[i] != static_cast<int>(k)) continue;
-      if (prev != kNoTime && stamps[i] > prev) d.push_back(static_cast<double>(stamps[i] - prev));
-      prev = stamps[i];
-    }
-    if (!d.empty()) period = std::min(period, util::Median(d));
-  }
-  const std::int64_t tolerance =
-      std::isfinite(period) ? static_cast<std::int64_t>(std::floor(0.5 * period)) : 0;
-  const std::vector<std::vector<int>> rows = GroupByStamp(cam_of, stamps, tolerance);
-  const std::int64_t t0 = stamps[rows.front().front()];
-  const int n_cams = static_cast<int>(c.cameras.size());
-
-  // motions.csv: one row per trigger, the tool pose at the row's (first) stamp.
-  std::string motions = "# vergence.motions/1 imported from " + input + " (" + c.kind +
-                        "): the tool pose in '" + c.base + "' at each image stamp, t from " +
-                        std::to_string(t0) + " ns; pixels empty (to be tracked); cameras";
-  for (int k = 0; k < n_cams; ++k) {
-    motions += " " + std::to_string(k + 1) + "=" + c.cameras[k].spec.name;
-  }
-  motions += "\nt,x,y,z,qw,qx,qy,qz";
-  for (int k = 1; k <= n_cams; ++k) {
-    motions += ",u" + std::to_string(k) + ",v" + std::to_string(k);
-  }
-  motions += "\n";
-  std::string images = "row,camera,t,file\n";
-  for (size_t r = 0; r < rows.size(); ++r) {
-    const std::int64_t t = stamps[rows[r].front()];
-    const TfTree::Lookup l = c.tree.At(path, t, std::numeric_limits<double>::infinity());
-    VERGENCE_CHECK(l.pose.has_value(), "a row's first image was posed");
-    AppendSeconds(&motions, t - t0);
-    AppendPose(&motions, *l.pose);
-    for (int k = 0; k < n_cams; ++k) motions += ",,";
-    motions += "\n";
-    std::vector<int> members = rows[r];
-    std::sort(members.begin(), members.end(), [&](int a, int b) { return cam_of[a] < cam_of[b]; });
-    for (int i : members) {
-      const CameraState& cam = c.cameras[cam_of[i]];
-      char num[24];
-      std::snprintf(num, sizeof num, "%06zu", r);
-      const std::string file = "images/" + cam.spec.name + "/" + num + "." + recs[i]->ext;
-      fs::rename(tmp / recs[i]->file, tmp / file);
-      images += std::to_string(r) + "," + cam.spec.name + ",";
-      AppendSeconds(&images, stamps[i] - t0);
-      images += "," + file + "\n";
-    }
-  }
-  WriteFileAtomic(tmp / "motions.csv", motions);
-  WriteFileAtomic(tmp / "images.csv", images);
-  // robot.csv: the tool pose at the robot data's own stamps.
-  std::string robot = "t,x,y,z,qw,qx,qy,qz\n";
-  const std::vector<std::int64_t> robot_stamps = c.tree.Stamps(path);
-  int robot_rows = 0;
-  for (std::int64_t t : robot_stamps) {
-    const TfTree::Lookup l = c.tree.At(path, t, o.max_tf_gap);
-    if (!l.pose) continue;
-    AppendSeconds(&robot, t - t0);
-    AppendPose(&robot, *l.pose);
-    robot += "\n";
-    ++robot_rows;
-  }
-  WriteFileAtomic(tmp / "robot.csv", robot);
-  // intrinsics.json when every camera has its CameraInfo.
-  json rig_cams = json::array();
-  std::vector<std::string> no_info;
-  for (const CameraState& cam : c.cameras) {
-    if (!cam.info) {
-      no_info.push_back(cam.spec.name);
-      continue;
-    }
-    rig_cams.push_back(CameraInfoToRigCamera(*cam.info, cam.spec.name, cam.info_where));
-  }
+  const Posed posed = PoseImages(path, o, tmp, &c);
+  RequireSomePosed(input, c, path, posed, o);
+  const std::int64_t tolerance = GroupTolerance(posed, c.cameras.size());
+  const std::vector<std::vector<int>> rows = GroupByStamp(posed.cam_of, posed.stamps, tolerance);
+  const std::int64_t t0 = posed.stamps[rows.front().front()];
+  WriteMotionsAndImages(input, c, path, posed, rows, t0, tmp);
+  const int robot_rows = WriteRobotCsv(c, path, o, t0, tmp);
+  const std::vector<std::string> no_info = WriteIntrinsics(c, tmp);
   const bool intrinsics = no_info.empty();
-  if (intrinsics) {
-    const json rig = {{"format", "vergence.rig/1"}, {"units", "m"}, {"cameras", rig_cams}};
-    WriteFileAtomic(tmp / "intrinsics.json", rig.dump(1) + "\n");
-  }
-  // import.json.
-  json cams = json::array();
   int kept = 0, dropped = 0;
-  for (int k = 0; k < n_cams; ++k) {
-    const CameraState& cam = c.cameras[k];
-    const int d = cam.outside_window + cam.skipped_every + cam.outside_robot + cam.beyond_gap;
-    kept += cam.kept;
-    dropped += d;
-    json jc = {
-        {"name", cam.spec.name},
-        {"column", k + 1},
-        {"image_topic", cam.spec.image_topic},
-        {"info_topic", cam.spec.info_topic.empty() ? json(nullptr) : json(cam.spec.info_topic)},
-        {"intrinsics", cam.info.has_value()},
-        {"images_read", cam.read},
-        {"images_kept", cam.kept},
-        {"dropped",
-         {{"outside_window", cam.outside_window},
-          {"every", cam.skipped_every},
-          {"outside_robot_data", cam.outside_robot},
-          {"beyond_max_tf_gap", cam.beyond_gap}}},
-        {"log_time_minus_stamp_s", folder ? json(nullptr) : Stats(cam.log_minus_stamp)}};
-    cams.push_back(jc);
-  }
-  std::vector<std::string> frames = {c.base};
-  for (const TfTree::Step& s : path) {
-    const TfTree::Edge& e = c.tree.Edges()[s.edge];
-    frames.push_back(s.inverse ? e.parent : e.child);
-  }
+  const json cams = CamerasJson(c, folder, &kept, &dropped);
   json notices = json::array();
   for (const Notice& n : c.notices) {
     notices.push_back({{"file", n.file}, {"offset", n.offset}, {"text", n.text}});
   }
-  auto rel = [&](std::int64_t t) { return 1e-9 * static_cast<double>(t - t0); };
-  json report = {
-      {"format", kImportFormat},
-      {"input", {{"path", input}, {"kind", c.kind}}},
-      {"robot",
-       {{"source", c.robot_source},
-        {"base_frame", c.base},
-        {"tool_frame", c.tool},
-        {"path", frames},
-        {"samples", robot_rows},
-        {"largest_gap_s", c.tree.LargestGap(path)},
-        {"largest_gap_used_s", worst_gap},
-        {"max_tf_gap_s", o.max_tf_gap}}},
-      {"time",
-       {{"origin_ns", t0},
-        {"first_message_s", rel(c.first_time_ns)},
-        {"first_image_s", 0.0},
-        {"last_image_s", rel(stamps[rows.back().front()])},
-        {"robot_first_s", robot_stamps.empty() ? json(nullptr) : json(rel(robot_stamps.front()))},
-        {"robot_last_s", robot_stamps.empty() ? json(nullptr) : json(rel(robot_stamps.back()))},
-        {"group_tolerance_s", 1e-9 * static_cast<double>(tolerance)}}},
-      {"options",
-       {{"start_s", o.start ? json(*o.start) : json(nullptr)},
-        {"end_s", o.end ? json(*o.end) : json(nullptr)},
-        {"every", o.every},
-        {"allow_truncated", o.allow_truncated}}},
-      {"topics", c.topics},
-      {"ignored_topics", c.ignored},
-      {"cameras", cams},
-      {"rows", rows.size()},
-      {"images_kept", kept},
-      {"images_dropped", dropped},
-      {"intrinsics", intrinsics ? json("intrinsics.json") : json(nullptr)},
-      {"cameras_without_camera_info", no_info},
-      {"notices", notices}};
+  const json report = {{"format", kImportFormat},
+                       {"input", {{"path", input}, {"kind", c.kind}}},
+                       {"robot", RobotJson(c, path, posed, robot_rows, o)},
+                       {"time", TimeJson(c, path, posed, rows, t0, tolerance)},
+                       {"options",
+                        {{"start_s", o.start ? json(*o.start) : json(nullptr)},
+                         {"end_s", o.end ? json(*o.end) : json(nullptr)},
+                         {"every", o.every},
+                         {"allow_truncated", o.allow_truncated}}},
+                       {"topics", c.topics},
+                       {"ignored_topics", c.ignored},
+                       {"cameras", cams},
+                       {"rows", rows.size()},
+                       {"images_kept", kept},
+                       {"images_dropped", dropped},
+                       {"intrinsics", intrinsics ? json("intrinsics.json") : json(nullptr)},
+                       {"cameras_without_camera_info", no_info},
+                       {"notices", notices}};
   WriteFileAtomic(tmp / "import.json", report.dump(1) + "\n");
   tmp.Commit(output_dir);
 

@@ -216,7 +216,7 @@ Section ServoSections::Figure5() const {
                     s5.converged && s5.final_position_error_m < 1e-3});
   claims.push_back(
       {"Accuracy: within the one-pixel prediction (about 0.9 mm lateral, 2.75 mm depth)",
-       util::Format("%.0f", trials) + " trials: max error " +
+       util::Format("%d", trials) + " trials: max error " +
            util::Format("%.2f", 1000 * max_err.x()) + " mm depth, " +
            util::Format("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
            " mm lateral; one pixel = " + util::Format("%.2f", 1000 * px_pred.x()) + " / " +

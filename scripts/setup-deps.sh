@@ -5,6 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libceres-dev libnlopt-dev libnlopt-cxx-dev
+  libboost-math-dev  # Boost.Math (header-only): the planner's gamma and normal quantiles
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-jsonschema  # schema tests of the JSON outputs

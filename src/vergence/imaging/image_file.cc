@@ -154,10 +154,21 @@ void CheckChannels(int channels) {
 
 }  // namespace
 
-std::vector<uint8_t> EncodePng(const uint8_t* pixels, int width, int height, int channels,
-                               size_t stride, bool bgr) {
-  CheckChannels(channels);
-  if (width <= 0 || height <= 0) throw std::invalid_argument("EncodePng: empty image");
+namespace {
+
+// How a PNG is written: the figures' settings (EncodePng) or the imported images'
+// (EncodePngSamples).
+struct PngLayout {
+  int colour_type = PNG_COLOR_TYPE_GRAY;
+  int bit_depth = 8;
+  bool bgr = false;        // 3 channels stored B, G, R
+  bool filter_up = false;  // the "up" filter on every row instead of libpng's adaptive choice
+};
+
+// The one libpng writer: rows `stride` bytes apart, zlib level 3; 16-bit samples in the host's
+// order (swapped to PNG's big-endian on a little-endian host).
+std::vector<uint8_t> WritePng(const uint8_t* pixels, int width, int height, size_t stride,
+                              const PngLayout& layout) {
   std::vector<uint8_t> out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, Quiet);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -166,24 +177,39 @@ std::vector<uint8_t> EncodePng(const uint8_t* pixels, int width, int height, int
     throw std::runtime_error("PNG encoding failed");
   }
   png_set_write_fn(png, &out, AppendBytes, nullptr);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
-               channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+               layout.bit_depth, layout.colour_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  // zlib level 3 with the "up" filter on every row instead of level 6 with libpng's adaptive
-  // choice per row: on the figures vergence draws (flat colours, axes, text) a third less
-  // time to encode for 4-9 % larger files (measured: a 751 x 720 map 154 -> 161 kB, the paper
+  // zlib level 3 instead of 6: on the figures vergence draws (flat colours, axes, text), with
+  // the "up" filter on every row instead of libpng's adaptive choice per row, a third less time
+  // to encode for 4-9 % larger files (measured: a 751 x 720 map 154 -> 161 kB, the paper
   // batch's six plots 148 -> 162 kB; `stability-map --png` 56 -> 39 ms, the batch's report
   // 86 -> 53 ms; reports/benchmarks.md).
   png_set_compression_level(png, 3);
-  png_set_filter(png, 0, PNG_FILTER_UP);
+  if (layout.filter_up) png_set_filter(png, 0, PNG_FILTER_UP);
   png_write_info(png, info);
-  if (bgr && channels == 3) png_set_bgr(png);
+  if (layout.bgr) png_set_bgr(png);
+  const uint16_t one = 1;
+  if (layout.bit_depth == 16 && *reinterpret_cast<const uint8_t*>(&one) == 1) png_set_swap(png);
   for (int y = 0; y < height; ++y) {
     png_write_row(png, const_cast<png_bytep>(pixels + static_cast<size_t>(y) * stride));
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   return out;
+}
+
+}  // namespace
+
+std::vector<uint8_t> EncodePng(const uint8_t* pixels, int width, int height, int channels,
+                               size_t stride, bool bgr) {
+  CheckChannels(channels);
+  if (width <= 0 || height <= 0) throw std::invalid_argument("EncodePng: empty image");
+  PngLayout layout;
+  layout.colour_type = channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB;
+  layout.bgr = bgr && channels == 3;
+  layout.filter_up = true;
+  return WritePng(pixels, width, height, stride, layout);
 }
 
 std::vector<uint8_t> EncodePng(const Image& image) {
@@ -198,27 +224,10 @@ std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int heig
   if (width <= 0 || height <= 0) throw std::invalid_argument("EncodePngSamples: empty image");
   static constexpr int kColour[5] = {0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
                                      PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
-  std::vector<uint8_t> out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, Quiet);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (png == nullptr || info == nullptr || setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("PNG encoding failed");
-  }
-  png_set_write_fn(png, &out, AppendBytes, nullptr);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
-               bit_depth, kColour[channels], PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 3);
-  png_write_info(png, info);
-  const uint16_t one = 1;
-  if (bit_depth == 16 && *reinterpret_cast<const uint8_t*>(&one) == 1) png_set_swap(png);
-  for (int y = 0; y < height; ++y) {
-    png_write_row(png, const_cast<png_bytep>(pixels + static_cast<size_t>(y) * stride));
-  }
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return out;
+  PngLayout layout;
+  layout.colour_type = kColour[channels];
+  layout.bit_depth = bit_depth;
+  return WritePng(pixels, width, height, stride, layout);
 }
 
 Image DecodePng(const std::vector<uint8_t>& png, int channels, const std::string& what) {

@@ -24,7 +24,7 @@ std::string ToString(Fault::Kind kind) {
 }
 
 Fault ParseFault(const std::string& spec) {
-  const std::string what = "fault '" + spec + "'";
+  const std::string what = Param("fault") + " '" + spec + "'";
   const std::string form = ": expected move@T:SPEC, drop@T+D[:P], lose@T+D:CAM or spike@T+D:EXTRA";
   const size_t at = spec.find('@');
   Require(at != std::string::npos && at > 0, what + form);

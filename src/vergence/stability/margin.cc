@@ -211,8 +211,8 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
             "region point: expected x,y,z (planar: x,z), got '" + spec + "'");
     r.points.emplace_back(v[0], v.size() == 3 ? v[1] : 0.0, v.size() == 3 ? v[2] : v[1]);
   } else if (kind == "disc") {
-    const std::vector<double> v = ParseDoubleList(spec, "region disc", 3);
-    Require(v[2] > 0, "region disc: the radius must be > 0");
+    const std::vector<double> v = ParseDoubleList(spec, Param("region") + " disc", 3);
+    Require(v[2] > 0, Param("region") + " disc: the radius must be > 0");
     RequireRegionSize(static_cast<double>(samples) * samples, spec_in);
     for (int i = 0; i < samples; ++i) {
       for (int k = 0; k < samples; ++k) {
@@ -234,11 +234,12 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
               Param("region") + ": expected x=A:B,y=C:D,z=E:F, got '" + part + "'");
       const int a = part[0] - 'x';
       std::vector<std::string> bounds = Split(part.substr(2), ':');
-      Require(bounds.size() == 2 || bounds.size() == 3,
-              "region " + part.substr(0, 1) + ": expected A:B or A:B:N, got '" + part + "'");
+      Require(bounds.size() == 2 || bounds.size() == 3, Param("region") + " " + part.substr(0, 1) +
+                                                            ": expected A:B or A:B:N, got '" +
+                                                            part + "'");
       const std::string n = bounds.size() == 3 ? bounds[2] : std::to_string(samples);
-      const double lo = ParseDouble(bounds[0], "region " + part.substr(0, 1));
-      const double hi = ParseDouble(bounds[1], "region " + part.substr(0, 1));
+      const double lo = ParseDouble(bounds[0], Param("region") + " " + part.substr(0, 1));
+      const double hi = ParseDouble(bounds[1], Param("region") + " " + part.substr(0, 1));
       axes[a] = ParseGridAxis(bounds[0] + ":" + bounds[1] + ":" + (lo == hi ? "1" : n),
                               "region " + part.substr(0, 1));
       seen[a] = true;
@@ -265,8 +266,8 @@ Region ParseRegion(const std::string& spec_in, int samples, bool planar,
                      util::DidYouMean(kind, {"box", "point", "disc", "points"}));
   }
   // A disc sampled 2 x 2 has only its bounding square's corners, all outside it.
-  Require(!r.points.empty(), "region " + kind + ": no sample point falls inside '" + spec +
-                                 "' with " + std::to_string(samples) +
+  Require(!r.points.empty(), Param("region") + " " + kind + ": no sample point falls inside '" +
+                                 spec + "' with " + std::to_string(samples) +
                                  " region samples (use 1 or at least 3)");
   if (planar) {
     for (const auto& p : r.points) {

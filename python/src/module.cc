@@ -78,9 +78,9 @@ stability::MapProblem ProblemFrom(const py::handle& truth, const py::handle& est
   } else {
     Require(py::isinstance<PyRig>(estimate), "estimate: expected a vergence.Rig or None");
     p.estimate = StereoPair(estimate.cast<const PyRig&>(), cameras);
-    geometry::RequireSameCameraModel(p.truth, "the true rig (" + truth.cast<const PyRig&>().source + ")",
-                                     p.estimate,
-                                     "the estimate (" + estimate.cast<const PyRig&>().source + ")");
+    geometry::RequireSameCameraModel(
+        p.truth, "the true rig (" + truth.cast<const PyRig&>().source + ")", p.estimate,
+        "the estimate (" + estimate.cast<const PyRig&>().source + ")");
   }
   return p;
 }

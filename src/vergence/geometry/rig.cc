@@ -101,8 +101,8 @@ Rig SelectStereoPair(const Rig& rig, const std::string& names, const std::string
   return out;
 }
 
-void RequireSameCameraModel(const Rig& truth, const std::string& truth_source,
-                            const Rig& estimate, const std::string& estimate_source) {
+void RequireSameCameraModel(const Rig& truth, const std::string& truth_source, const Rig& estimate,
+                            const std::string& estimate_source) {
   const size_t n = std::min(truth.cameras.size(), estimate.cameras.size());
   for (size_t i = 0; i < n; ++i) {
     const bool t = truth.cameras[i].has_intrinsics, e = estimate.cameras[i].has_intrinsics;

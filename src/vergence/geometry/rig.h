@@ -33,7 +33,7 @@ int FindCamera(const Rig& rig, const std::string& name_or_index);
 // and none in the other (a tf or URDF file holds poses only) would compare pixels with
 // normalised coordinates. InputError naming both sources and the camera. The commands and the
 // Python module check every truth/estimate pair with it.
-void RequireSameCameraModel(const Rig& truth, const std::string& truth_source,
-                            const Rig& estimate, const std::string& estimate_source);
+void RequireSameCameraModel(const Rig& truth, const std::string& truth_source, const Rig& estimate,
+                            const std::string& estimate_source);
 
 }  // namespace vergence::geometry

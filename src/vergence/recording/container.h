@@ -24,9 +24,9 @@ enum class Encoding { kCdr, kRos1, kOther };
 
 // A topic (an MCAP channel with its schema, a rosbag2 topic row, a ROS 1 connection).
 struct Topic {
-  std::string name;        // "/left/image_raw"
-  std::string type;        // the type as the file names it: "sensor_msgs/msg/Image" (ROS 2)
-                           // or "sensor_msgs/Image" (ROS 1)
+  std::string name;  // "/left/image_raw"
+  std::string type;  // the type as the file names it: "sensor_msgs/msg/Image" (ROS 2)
+                     // or "sensor_msgs/Image" (ROS 1)
   Encoding encoding = Encoding::kCdr;
   // The file's own words for the encoding, for messages about kOther topics: an MCAP
   // channel's message_encoding and its schema's encoding ("cdr/ros2msg", "json/jsonschema"),
@@ -43,14 +43,14 @@ struct Topic {
 
 // One message. `data` points into the reader's buffer (valid until the next Next()).
 struct Message {
-  int topic = -1;                  // index into Container::Topics()
-  std::int64_t log_time_ns = 0;    // the recording time (MCAP log_time, rosbag2 timestamp,
-                                   // ROS 1 record time), nanoseconds since the epoch
-  std::uint64_t offset = 0;        // byte offset of the record in its file, for messages
-                                   // (MCAP: of the Chunk record holding it; rosbag2
-                                   // SQLite: the row id in the messages table)
-  std::string_view data;           // the serialised message (CDR with its 4-byte encapsulation
-                                   // header; ROS 1 without a length prefix)
+  int topic = -1;                // index into Container::Topics()
+  std::int64_t log_time_ns = 0;  // the recording time (MCAP log_time, rosbag2 timestamp,
+                                 // ROS 1 record time), nanoseconds since the epoch
+  std::uint64_t offset = 0;      // byte offset of the record in its file, for messages
+                                 // (MCAP: of the Chunk record holding it; rosbag2
+                                 // SQLite: the row id in the messages table)
+  std::string_view data;         // the serialised message (CDR with its 4-byte encapsulation
+                                 // header; ROS 1 without a length prefix)
 };
 
 // What a reader found that a user should hear about (a truncated file read up to a point, a

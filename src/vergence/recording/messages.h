@@ -28,7 +28,7 @@ struct Header {
 };
 
 struct Transform {
-  std::array<double, 3> translation{};       // x, y, z (m)
+  std::array<double, 3> translation{};         // x, y, z (m)
   std::array<double, 4> rotation{1, 0, 0, 0};  // w, x, y, z (the message's x,y,z,w reordered)
 };
 

@@ -82,7 +82,7 @@ std::optional<RigFormat> FormatFromName(const std::string& path) {
 RigFormat DetectFormat(const std::string& path, const std::string& text) {
   const std::string start = Start(text);
   if (start.empty()) throw InputError(Where(path) + "the file is empty: expected a rig");
-  if (io::IsVergenceRigText(path, text)) return RigFormat::kVergence;  // the rule io::ReadRig uses
+  if (io::IsVergenceRigText(path, text)) return RigFormat::kVergence;  // the rule the rig loader uses
   if (start[0] == '{') return RigFormat::kOpenCv;                      // FileStorage JSON
   if (start.rfind("%YAML", 0) == 0 || Contains(text, "!!opencv-matrix") ||
       Contains(start, "<opencv_storage>")) {

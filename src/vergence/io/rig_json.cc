@@ -108,6 +108,7 @@ geometry::Rig RigFromJson(const json& doc, const std::string& source) {
 }
 
 bool IsVergenceRigText(const std::string& path, const std::string& text) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return true;  // the JSON error
   const bool opencv =
       text.find("opencv-matrix") != std::string::npos && text.find(kRigFormat) == std::string::npos;
   const size_t dot = path.rfind('.');
@@ -131,7 +132,7 @@ RigFile ParseVergenceRig(const std::string& path, const std::string& text,
 
 RigFile ReadVergenceRig(const std::string& path, const geometry::RigCheckOptions& check) {
   const std::string text = ReadFile(path);
-  Require(IsVergenceRigText(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos,
+  Require(IsVergenceRigText(path, text),
           "not a vergence.rig/1 JSON document (a rig of another tool is read through the rig "
           "loader, which knows OpenCV, ROS, Kalibr, easy_handeye2, MoveIt, tf and URDF files)",
           path);

@@ -27,7 +27,8 @@ geometry::Rig RigFromJson(const nlohmann::json& doc, const std::string& source);
 
 // Whether the content of `path` is to be read as vergence.rig/1 JSON: JSON that is not OpenCV's
 // FileStorage JSON (told apart by its "opencv-matrix" type ids), or any non-OpenCV file named
-// .json (so that a .json that is not JSON at all gets the JSON parser's error with its line).
+// .json (so that a .json that is not JSON at all gets the JSON parser's error with its line), or
+// text that is empty or blank (the JSON parser's error, not a guess at another tool's format).
 bool IsVergenceRigText(const std::string& path, const std::string& text);
 
 // Reads a vergence.rig/1 file and validates it with `check`. A file of another tool (OpenCV, ROS

@@ -7,7 +7,7 @@ namespace vergence::plugins {
 
 io::RigFile ReadRig(const std::string& path, const geometry::RigCheckOptions& check) {
   const std::string text = ReadFile(path);
-  if (io::IsVergenceRigText(path, text) || text.find_first_not_of(" \t\r\n") == std::string::npos) {
+  if (io::IsVergenceRigText(path, text)) {
     return io::ParseVergenceRig(path, text, check);
   }
   io::RigFile out;

@@ -120,6 +120,21 @@ bool ParseSecondsToNs(const std::string& text, std::int64_t* ns) {
   return true;
 }
 
+namespace {
+
+// The fields of a data row, which has as many as the header (`width`).
+std::vector<io::CsvField> RowFields(const std::string& text, size_t width,
+                                    const std::string& source, int line) {
+  std::vector<io::CsvField> f = io::SplitCsvLine(text);
+  Require(f.size() == width,
+          "expected " + std::to_string(width) + " fields (as the header), got " +
+              std::to_string(f.size()),
+          source, line);
+  return f;
+}
+
+}  // namespace
+
 std::vector<FolderPose> ParseFolderPoses(const std::string& text, const std::string& source) {
   const auto lines = io::CsvContentLines(text);
   static const std::vector<std::string> kNames = {"t", "x", "y", "z", "qw", "qx", "qy", "qz"};
@@ -128,11 +143,7 @@ std::vector<FolderPose> ParseFolderPoses(const std::string& text, const std::str
   std::vector<FolderPose> out;
   for (size_t r = 1; r < lines.size(); ++r) {
     const int line = lines[r].first;
-    const std::vector<io::CsvField> f = io::SplitCsvLine(lines[r].second);
-    Require(f.size() == width,
-            "expected " + std::to_string(width) + " fields (as the header), got " +
-                std::to_string(f.size()),
-            source, line);
+    const std::vector<io::CsvField> f = RowFields(lines[r].second, width, source, line);
     FolderPose p;
     p.line = line;
     p.t_ns = Seconds(source, line, f[cols.at("t")], "t");
@@ -168,11 +179,7 @@ std::vector<FolderImage> ParseFolderImages(const std::string& text, const std::s
   std::vector<FolderImage> out;
   for (size_t r = 1; r < lines.size(); ++r) {
     const int line = lines[r].first;
-    const std::vector<io::CsvField> f = io::SplitCsvLine(lines[r].second);
-    Require(f.size() == width,
-            "expected " + std::to_string(width) + " fields (as the header), got " +
-                std::to_string(f.size()),
-            source, line);
+    const std::vector<io::CsvField> f = RowFields(lines[r].second, width, source, line);
     FolderImage im;
     im.t_ns = Seconds(source, line, f[cols.at("t")], "t");
     im.camera = f[cols.at("camera")].text;

@@ -211,7 +211,7 @@ std::string CoverageMarkdown(const evidence::QualityCoverage& c) {
         util::Format("%.2f", c.max_ratio) + ") | " + std::to_string(c.logs_with_flags) + " | " +
         std::to_string(c.poses_named) + " |\n";
   md +=
-      "\nA Gaussian has 68.3 % within 1σ and 99.7 % within 3σ; the issue asks for ≥ 99 % "
+      "\nA Gaussian has 68.3 % within 1σ and 99.7 % within 3σ; the target is ≥ 99 % "
       "within 3σ and a bootstrap spread within 30 % of σ.\n";
   return md;
 }
@@ -612,25 +612,26 @@ std::string PlannedAgainstUniformMarkdown(const evidence::PlanEvidence& ev) {
     verdict += std::string(verdict.empty() ? "" : ", ") + (r >= 2 ? "met" : "not met") +
                " by the " + CriterionLabel(c) + " plan (" + util::Format("%.2f", r) + "×)";
   }
-  md += "The issue asks for a mean camera-centre error at least 2× lower than uniform poses: " +
-        verdict + " (one plan of each, one set of candidates, " + seeds +
-        "). The predicted RMS error is √(Σ of the centre variances / cameras) of "
-        "the planner's "
-        "covariance at the nominal rig, with the information scaled by the " +
-        util::Format("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
-        " % of observations expected lost; against the simulated mean error it is off by " +
-        util::Format("%.1f", 100 * std::abs(d.planned_predicted_mm / d.planned_mean_mm - 1)) +
-        " % (D), " +
-        util::Format("%.1f", 100 * std::abs(a.planned_predicted_mm / a.planned_mean_mm - 1)) +
-        " % (A) and " +
-        util::Format("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
-        " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
-        "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
-        "the box (the figure), " +
-        std::to_string(d.planned_coincident) + " of its " + std::to_string(o.poses) +
-        " poses within 1 mm of another (A-optimal: " + std::to_string(a.planned_coincident) +
-        "); a robot revisiting a pose repeats its own positioning error, which the simulation "
-        "(independent pixel noise) does not have.\n\n";
+  md +=
+      "The target is a mean camera-centre error at least 2× lower than uniform poses: " + verdict +
+      " (one plan of each, one set of candidates, " + seeds +
+      "). The predicted RMS error is √(Σ of the centre variances / cameras) of "
+      "the planner's "
+      "covariance at the nominal rig, with the information scaled by the " +
+      util::Format("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
+      " % of observations expected lost; against the simulated mean error it is off by " +
+      util::Format("%.1f", 100 * std::abs(d.planned_predicted_mm / d.planned_mean_mm - 1)) +
+      " % (D), " +
+      util::Format("%.1f", 100 * std::abs(a.planned_predicted_mm / a.planned_mean_mm - 1)) +
+      " % (A) and " +
+      util::Format("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
+      " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
+      "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
+      "the box (the figure), " +
+      std::to_string(d.planned_coincident) + " of its " + std::to_string(o.poses) +
+      " poses within 1 mm of another (A-optimal: " + std::to_string(a.planned_coincident) +
+      "); a robot revisiting a pose repeats its own positioning error, which the simulation "
+      "(independent pixel noise) does not have.\n\n";
   return md;
 }
 
@@ -653,7 +654,7 @@ std::string ReachMarkdown(const evidence::PlanEvidence& ev) {
   md += "The predicted largest σ of a camera-centre coordinate with " +
         std::to_string(o.reference_random) + " random poses in the box is " +
         util::Format("%.3f", ev.reference_max_std_mm) + " mm (mean over " + seeds +
-        "). Planned poses that reach it (the issue asks for at most 30):";
+        "). Planned poses that reach it (the target is at most 30):";
   for (const planning::PlanCriterion c : kTableCriteria) {
     md += std::string(c == kTableCriteria.front() ? "" : ";") + " " + CriterionLabel(c) + " " +
           ReachText(ev.Of(c));
@@ -689,7 +690,7 @@ std::string TargetMarkdown(const evidence::PlanEvidence& ev) {
         "simulated over " +
         seeds +
         ": how often calibrate's own σ of every centre coordinate is within the target (the "
-        "issue asks for ≥ 90 % of seeds).\n\n";
+        "aim: in ≥ 90 % of seeds).\n\n";
   md +=
       "| criterion | poses | predicted largest σ (mm) | inflation | seeds within the target | "
       "failed | median of calibrate's largest σ (mm) | RMS true centre error (mm) |\n"
@@ -723,7 +724,7 @@ std::string RealRecordingTableMarkdown(const evidence::PlanEvidence& ev) {
       "(calibrate's minimum; other draws are refused before calibrating and counted). Each "
       "subset is calibrated as the joint (intrinsics-only start, Cauchy 1 px); distance = mean "
       "over the three cameras of |c_subset − c_all|. Rank: random subsets closer to the "
-      "all-poses solution than the planner's (the issue asks for the planner in their best "
+      "all-poses solution than the planner's (the target is the planner in their best "
       "10 %).\n\n";
   md +=
       "| k | criterion | planned poses (rows) | planner (mm) | random: calibrated / failed / "
@@ -768,8 +769,7 @@ std::string RealRecordingReadingMarkdown(const evidence::PlanEvidence& ev) {
          "the random subsets in " +
          std::to_string(wins_objective) + " of " + std::to_string(rows) +
          " rows; by the distance from the all-poses solution in " + std::to_string(in_best) +
-         " of " + std::to_string(rows) +
-         " (the issue's ask: " + (in_best == rows ? "met" : "not met") +
+         " of " + std::to_string(rows) + " (the target: " + (in_best == rows ? "met" : "not met") +
          "). The distances are of the size of the predicted σ, so one subset's distance is one "
          "draw of its error: a subset with a larger σ is often closer by chance, and the rank "
          "of a single plan among 200 draws says little unless the σ differ by much more than "

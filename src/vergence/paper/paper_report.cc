@@ -919,7 +919,7 @@ Claim Figure6Claim(const std::vector<Figure6Model>& models, const Figure6Ranking
       s != nullptr};
 }
 
-// Issue 14 §3: which robot dynamics (the paper does not give them) make Figure 6 what the
+// Which robot dynamics (the paper does not give them) make Figure 6 what the
 // paper saw: gain 3 settling without overshoot while gain 4 overshoots by more than 5 % and
 // gyrates. data/experiments/figure6_robot.json sweeps extra delay and the inner servo's
 // response with `vergence batch` into out_dir/figure6_robot.

@@ -81,9 +81,25 @@ TEST(InputErrorParameter, AMessageMayReferToSeveralParametersAndNeedNotBeAboutOn
   EXPECT_EQ(InputError(Param("rate") + " must be > 0").parameter(), "");
   EXPECT_EQ(e.Render([](const std::string& n) { return "<" + n + ">"; }),
             "no pose in the box; lower <image_margin> or <min_cameras>");
-  // Text without references (or with a stray marker) is kept as it is.
+  // Text without references is kept as it is; a stray marker is shown escaped.
   EXPECT_STREQ(InputError("a {b} c").what(), "a {b} c");
-  EXPECT_STREQ(InputError("odd \x1e tail").what(), "odd \x1e tail");
+  EXPECT_STREQ(InputError("odd \x1e tail").what(), "odd \\x1e tail");
+}
+
+TEST(InputErrorParameter, MarkerCharactersInQuotedInputAreNoReference) {
+  // Input text quoted into a message may hold the marker characters: they must not swallow
+  // the message, name a parameter, or leave the message empty.
+  const std::string input = std::string("\x1e") + "=1,\x1f";
+  const InputError whole(input);
+  EXPECT_EQ(whole.parameter(), "");
+  EXPECT_STREQ(whole.what(), "\\x1e=1,\\x1f");
+  const InputError quoted("expected CAM.PARAM=VALUE, got '" + input + "'");
+  EXPECT_STREQ(quoted.what(), "expected CAM.PARAM=VALUE, got '\\x1e=1,\\x1f'");
+  // A stray marker before a real reference leaves the reference intact.
+  const InputError mixed(Param("rate") + ": bad '\x1e' for " + Param("world") + " \x1f");
+  EXPECT_EQ(mixed.parameter(), "rate");
+  EXPECT_STREQ(mixed.what(), "rate: bad '\\x1e' for world \\x1f");
+  EXPECT_STREQ(InputError(std::string("\x1e\x1f: x")).what(), "\\x1e\\x1f: x");
 }
 
 TEST(InputErrorParameter, ForParameterNamesTheParameterOfAnErrorAboutNone) {

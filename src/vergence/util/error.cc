@@ -47,20 +47,50 @@ std::string FieldName(const std::string& name) { return name; }
 
 std::string Param(const std::string& name) { return kOpen + name + kClose; }
 
+namespace {
+// A parameter's name: letters, digits and "_.-", never empty. Marker characters around
+// anything else are not a reference: they came from quoted input text.
+bool IsParameterName(std::string_view name) {
+  if (name.empty()) return false;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// The reference that starts at message[open] (a kOpen): the position of its kClose, or npos
+// when the marker does not start a reference.
+size_t ReferenceEnd(const std::string& message, size_t open) {
+  const size_t close = message.find(kClose, open + 1);
+  if (close == std::string::npos) return close;
+  return IsParameterName(std::string_view(message).substr(open + 1, close - open - 1))
+             ? close
+             : std::string::npos;
+}
+}  // namespace
+
 std::string RenderParameters(const std::string& message,
                              const std::function<std::string(const std::string&)>& name_of) {
+  // A marker that starts no reference (input text quoted into a message may hold the marker
+  // characters) is shown escaped, so it never swallows the text that follows it.
   std::string out;
-  size_t at = 0;
-  while (at < message.size()) {
-    const size_t open = message.find(kOpen, at);
-    const size_t close = open == std::string::npos ? open : message.find(kClose, open + 1);
-    if (close == std::string::npos) {
-      out.append(message, at, std::string::npos);
-      break;
+  for (size_t at = 0; at < message.size(); ++at) {
+    const char c = message[at];
+    if (c == kOpen) {
+      const size_t close = ReferenceEnd(message, at);
+      if (close != std::string::npos) {
+        out += name_of(message.substr(at + 1, close - at - 1));
+        at = close;
+        continue;
+      }
     }
-    out.append(message, at, open - at);
-    out += name_of(message.substr(open + 1, close - open - 1));
-    at = close + 1;
+    if (c == kOpen || c == kClose) {
+      out += c == kOpen ? "\\x1e" : "\\x1f";
+    } else {
+      out += c;
+    }
   }
   return out;
 }
@@ -72,9 +102,9 @@ std::string WithFieldNames(const std::string& message) {
 InputError::InputError(const std::string& message)
     : std::runtime_error(RenderParameters(message, FieldName)), message_(message) {
   // "<ref>: ..." is about that parameter, however it was built.
-  const size_t close = message.find(kClose);
-  if (!message.empty() && message[0] == kOpen && close != std::string::npos &&
-      message.compare(close + 1, 2, ": ") == 0) {
+  const size_t close =
+      message.empty() || message[0] != kOpen ? std::string::npos : ReferenceEnd(message, 0);
+  if (close != std::string::npos && message.compare(close + 1, 2, ": ") == 0) {
     parameter_ = message.substr(1, close - 1);
   }
 }

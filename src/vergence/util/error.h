@@ -32,7 +32,9 @@ struct Parameter {
 };
 
 // The reference to parameter `name` inside a message: "\x1e" NAME "\x1f" (two ASCII control
-// characters that no message text holds).
+// characters). NAME is letters, digits and "_.-"; the markers around anything else are not a
+// reference (input text quoted into a message may hold them) and render escaped, as the four
+// characters \x1e and \x1f.
 std::string Param(const std::string& name);
 
 class InputError : public std::runtime_error {

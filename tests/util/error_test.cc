@@ -100,6 +100,9 @@ TEST(InputErrorParameter, MarkerCharactersInQuotedInputAreNoReference) {
   EXPECT_EQ(mixed.parameter(), "rate");
   EXPECT_STREQ(mixed.what(), "rate: bad '\\x1e' for world \\x1f");
   EXPECT_STREQ(InputError(std::string("\x1e\x1f: x")).what(), "\\x1e\\x1f: x");
+  // Other control characters from the input render escaped too: a NUL would end what().
+  const InputError nul(std::string("\0\0left.f", 8) + ": expected a number\n\tgot \x7f\r");
+  EXPECT_STREQ(nul.what(), "\\x00\\x00left.f: expected a number\n\tgot \\x7f\\x0d");
 }
 
 TEST(InputErrorParameter, ForParameterNamesTheParameterOfAnErrorAboutNone) {

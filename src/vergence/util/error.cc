@@ -73,8 +73,9 @@ size_t ReferenceEnd(const std::string& message, size_t open) {
 
 std::string RenderParameters(const std::string& message,
                              const std::function<std::string(const std::string&)>& name_of) {
-  // A marker that starts no reference (input text quoted into a message may hold the marker
-  // characters) is shown escaped, so it never swallows the text that follows it.
+  // Input text quoted into a message may hold any byte. A control character other than a
+  // newline or a tab is shown escaped (\xNN): a NUL would end what() early, and a marker that
+  // starts no reference would swallow the text that follows it.
   std::string out;
   for (size_t at = 0; at < message.size(); ++at) {
     const char c = message[at];
@@ -86,8 +87,12 @@ std::string RenderParameters(const std::string& message,
         continue;
       }
     }
-    if (c == kOpen || c == kClose) {
-      out += c == kOpen ? "\\x1e" : "\\x1f";
+    const auto byte = static_cast<unsigned char>(c);
+    if ((byte < 0x20 && c != '\n' && c != '\t') || byte == 0x7f) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
     } else {
       out += c;
     }

@@ -24,8 +24,10 @@ void RegisterReproduce(CLI::App* app) {
     o->executable = std::filesystem::read_symlink("/proc/self/exe", ec).string();
     o->entry = RunCommandLine;
     const paper::PaperReportSummary s = paper::WritePaperReport(*o);
-    std::printf("reproduce: %d of %d paper claims hold; report in %s/README.md (%.1f s)\n",
-                s.claims_holding, s.claims, o->out_dir.c_str(), s.seconds);
+    std::printf(
+        "reproduce: %d of %d paper claims hold; %d of %d toolkit checks hold; report in "
+        "%s/README.md (%.1f s)\n",
+        s.claims_holding, s.claims, s.checks_holding, s.checks, o->out_dir.c_str(), s.seconds);
   });
 }
 

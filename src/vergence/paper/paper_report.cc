@@ -51,17 +51,19 @@ const GridAxis kFigZ{0.05, 6, 600};
 
 int ResolveThreadsForReport(int threads) { return util::ResolveThreads(threads); }
 
-// Appends a section to the report and its claims to the claims table.
-void AppendSection(Section section, std::ostringstream& md, std::vector<Claim>* claims) {
+// Appends a section to the report, its claims to the paper's table and its checks to the
+// toolkit's.
+void AppendSection(Section section, std::ostringstream& md, Section* tables) {
   md << section.markdown;
-  claims->insert(claims->end(), std::make_move_iterator(section.claims.begin()),
-                 std::make_move_iterator(section.claims.end()));
+  tables->claims.insert(tables->claims.end(), std::make_move_iterator(section.claims.begin()),
+                        std::make_move_iterator(section.claims.end()));
+  tables->checks.insert(tables->checks.end(), std::make_move_iterator(section.checks.begin()),
+                        std::make_move_iterator(section.checks.end()));
 }
 
 // Figure 2: alpha = -15 (outward) and +15 (inward), with the analytic bounds.
 Section Figure2Section(const PaperReportOptions& o) {
   std::ostringstream md;
-  std::vector<Claim> claims;
   md << "## Figure 2: stability regions for rotated cameras\n\n"
      << "Cameras at x = -1 and x = +1 (baseline L = 2), optical axes along +z when unrotated; "
         "the true cameras are rotated by alpha (inward: theta = (alpha, -alpha)), the "
@@ -96,7 +98,7 @@ Section Figure2Section(const PaperReportOptions& o) {
     fig_results.push_back(std::move(r));
   }
   md << "\n![outward 15 deg](fig2_outward_15.png) ![inward 15 deg](fig2_inward_15.png)\n\n";
-  return {md.str(), std::move(claims)};
+  return {md.str(), {}, {}};
 }
 
 // compare-bounds over alpha.
@@ -133,15 +135,21 @@ Section CompareBoundsSection(const PaperReportOptions& o) {
   claims.push_back(
       {"Inward rotation alpha: stable exactly inside the circle (eq. 21); outward: "
        "above both lines",
+       "Calibration Sensitivity (analysis), eq. 21, Figure 2",
        all_within_cell ? "every disagreement (if any) lies within one grid cell of "
                          "the analytic boundary, alpha = +-5..20 deg"
                        : "disagreements farther than one grid cell exist (see table)",
        all_within_cell});
-  claims.push_back({"(notes) a 601x600 grid agrees at every point for alpha = +-10, +-15 deg",
-                    exact_10_15 ? "0 disagreeing points at +-10 and +-15 deg"
-                                : "some grid points disagree (see table)",
-                    exact_10_15});
-  return {md.str(), std::move(claims)};
+  // The notes' sharper check: not one grid point disagrees at the angles Figure 2 uses.
+  std::vector<ToolkitCheck> checks;
+  checks.push_back(
+      {"The numeric criterion (every eigenvalue of M with a positive real part) "
+       "agrees with eq. 21 and the lines at every point of the 601 x 600 grid for "
+       "alpha = +-10, +-15 deg",
+       exact_10_15 ? "0 disagreeing points at +-10 and +-15 deg"
+                   : "some grid points disagree (see table)",
+       exact_10_15});
+  return {md.str(), std::move(claims), std::move(checks)};
 }
 
 // The estimated baseline only scales M.
@@ -170,9 +178,10 @@ Section EstimatedBaselineSection(const PaperReportOptions& o) {
   }
   md << "\n";
   claims.push_back({"The estimated baseline l_hat does not change the stability region",
+                    "Calibration Sensitivity (analysis), eq. 20 (M = l_hat M')",
                     std::to_string(max_diff) + " points differ over l_hat in {0.5, 1, 2, 3, 8}",
                     max_diff == 0});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // Exact calibration: M = I everywhere (every reduction).
@@ -208,10 +217,11 @@ Section ExactCalibrationSection() {
     }
   }
   claims.push_back({"Exact calibration gives e' = -k e (M = I) for every reduction",
+                    "A Visual Feedback Controller, eqs. 10-12",
                     "max abs(M - I) = " + util::Format("%.2e", worst) + " over " +
                         std::to_string(evaluated) + " (point, reduction) pairs of a 0.3 m rig",
                     worst < 1e-9});
-  return {"", std::move(claims)};
+  return {"", std::move(claims), {}};
 }
 
 // Sampling and delay (eq. 22) at exact calibration.
@@ -243,9 +253,10 @@ Section SampledDelaySection() {
   claims.push_back(
       {"t = 0.063 s, one sample of delay: no oscillation for k < 3.97 (t k <= 1/4); "
        "stable for t k < 1",
+       "Experiments: Stability, eq. 22",
        "k_osc = " + util::Format("%.4f", kosc_d1) + ", k_max = " + util::Format("%.4f", kmax_d1),
        std::abs(kosc_d1 - 3.97) < 0.005 && std::abs(kmax_d1 - 1 / 0.063) < 1e-6});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // Figure 7: inward rotation after calibration, gain 1.0 vs 0.5.
@@ -340,23 +351,21 @@ Section Figure7Section(const PaperReportOptions& o, double* band_lo, double* ban
     md << "No rotation makes gain 1.0 unstable while gain 0.5 stays stable (scan 0..20 deg).\n\n";
   }
   if (found) {
+    // The claim's row comes with the simulated loop at the band's middle (servo_experiments).
     *band_lo = lo;
     *band_hi = hi;
+  } else {
+    claims.push_back({kFigure7Claim, kFigure7Section,
+                      "sampled analysis: no inward rotation makes gain 1.0 unstable while gain "
+                      "0.5 stays stable (scan 0..20 deg)",
+                      false});
   }
-  claims.push_back(
-      {"Figure 7: cameras rotated inward after calibration: gain 1.0 unstable, gain "
-       "0.5 stable",
-       found ? "band alpha in [" + util::Format("%.3f", lo) + ", " + util::Format("%.3f", hi) +
-                   "] deg (paper: about 10 deg on its rig)"
-             : "no such band found",
-       found});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // Margin map: critical inward rotation over the planar workspace.
 Section MarginSection(const PaperReportOptions& o) {
   std::ostringstream md;
-  std::vector<Claim> claims;
   const GridAxis mx{-3, 3, 121}, mz{0.25, 6, 116};
   stability::MapProblem base;
   base.planar = true;
@@ -413,20 +422,20 @@ Section MarginSection(const PaperReportOptions& o) {
      << util::Format("%.2e", worst_both)
      << " deg. Near the baseline, outward rotation is the limit.\n\n"
      << "![margin map](margin_inward_planar.png)\n\n";
-  claims.push_back(
-      {"(issue) the critical inward alpha at a point is half the angle the baseline "
-       "subtends there; (0, 6) with L = 2 gives 9.462 deg",
+  std::vector<ToolkitCheck> checks;
+  checks.push_back(
+      {"The margin by bisection against its closed form: the critical inward alpha at a point "
+       "is half the angle the baseline subtends there ((0, 6) with L = 2: 9.462 deg)",
        "max deviation of the NLopt/bisection margin from the closed form: " +
            util::Format("%.2e", worst_diff) + " deg (inward+), " +
            util::Format("%.2e", worst_both) + " deg (inward, both signs)",
        worst_diff < 0.02 && worst_both < 0.02});
-  return {md.str(), std::move(claims)};
+  return {md.str(), {}, std::move(checks)};
 }
 
 // Probability of stability for the covariance of a quick calibration.
 Section ProbabilitySection(const PaperReportOptions& o) {
   std::ostringstream md;
-  std::vector<Claim> claims;
   const std::string rig_path = o.data_dir + "/rigs/paper.json";
   const geometry::Rig truth = io::ReadVergenceRig(rig_path).rig;
   calibration::SimulateOptions so;
@@ -508,13 +517,12 @@ Section ProbabilitySection(const PaperReportOptions& o) {
         "to the sampling limit exposes the uncertainty: at k = 15 the probability falls to "
      << util::Format("%.2f", min_d)
      << " on this plane.\n\n![probability map](probability_sampled_k15.png)\n\n";
-  return {md.str(), std::move(claims)};
+  return {md.str(), {}, {}};
 }
 
 // Calibration of the committed simulated log (docs/method.md, "Calibration").
 Section CalibrationLogSection(const PaperReportOptions& o) {
   std::ostringstream md;
-  std::vector<Claim> claims;
   const std::string dir = o.data_dir + "/calibration";
   const geometry::Rig truth = io::ReadVergenceRig(dir + "/paper_true.json").rig;
   const geometry::RigCheckOptions loose;
@@ -576,19 +584,16 @@ Section CalibrationLogSection(const PaperReportOptions& o) {
         std::max(worst_rot, calibration::RotationErrorDeg(cal.rig.cameras[c], truth.cameras[c]));
     worst_c = std::max(worst_c, calibration::CentreError(cal.rig.cameras[c], truth.cameras[c]));
   }
-  claims.push_back(
-      {"(issue 4) calibration from logged motions: rotation error <= 0.08 deg and "
-       "centre error <= 1 mm per camera on the paper-like rig",
+  // The paper calibrates from known motions too but states no accuracy for it: the bounds
+  // here are the toolkit's, checked against the simulator's true rig.
+  std::vector<ToolkitCheck> checks;
+  checks.push_back(
+      {"Calibration from logged motions (simulated, true rig known): rotation error <= 0.08 "
+       "deg and centre error <= 1 mm per camera on the paper-like rig",
        "worst camera: " + util::Format("%.4f", worst_rot) + " deg, " +
            util::Format("%.3f", 1000 * worst_c) + " mm",
        worst_rot <= 0.08 && worst_c <= 1e-3});
-  char one_px[160];
-  std::snprintf(one_px, sizeof(one_px), "%.2f mm lateral, %.2f mm depth (calibrated rig)",
-                cal.one_pixel.lateral_mm, cal.one_pixel.depth_mm);
-  claims.push_back({"One-pixel error: about 0.9 mm lateral, 2.75 mm in depth", one_px,
-                    std::abs(cal.one_pixel.lateral_mm - 0.9) < 0.15 &&
-                        std::abs(cal.one_pixel.depth_mm - 2.75) < 0.35});
-  return {md.str(), std::move(claims)};
+  return {md.str(), {}, std::move(checks)};
 }
 
 // reports/calibration.md: OpenCV comparison and the real recording.
@@ -621,26 +626,27 @@ batch::BatchOptions ReportBatchOptions(const PaperReportOptions& o, const std::s
 // The same claims as a batch manifest with expectations, run into out_dir/manifest.
 Section ManifestSection(const PaperReportOptions& o) {
   std::ostringstream md;
-  std::vector<Claim> claims;
   const std::string manifest_path = o.data_dir + "/experiments/paper.json";
   const batch::Manifest m = batch::ReadManifest(manifest_path);
   const batch::BatchOptions bo = ReportBatchOptions(o, "manifest");
   std::ostringstream log;
   const batch::BatchSummary bs = batch::RunBatch(m, bo, log);
-  md << "## The claims as a batch manifest\n\n"
+  md << "## The experiments as a batch manifest\n\n"
      << "`" << manifest_path
-     << "` lists the experiments above with the paper's claims as "
-        "expectations; `vergence reproduce` runs it with `vergence batch` into "
+     << "` lists the experiments above as commands with their expected results; `vergence "
+        "reproduce` runs it with `vergence batch` into "
         "[`manifest/`](manifest/report.md) (results in `manifest/results.csv`). "
      << bs.ok << " of " << bs.selected << " runs succeeded, " << bs.expectation_failures.size()
      << " expectations failed.\n\n";
   for (const auto& f : bs.expectation_failures) md << "- " << f.Message() << "\n";
   for (const auto& f : bs.failed_runs) md << "- failed run: " << f << "\n";
-  claims.push_back({"(issue 6) every expectation of " + manifest_path + " holds",
-                    std::to_string(bs.ok) + "/" + std::to_string(bs.selected) + " runs ok, " +
-                        std::to_string(bs.expectation_failures.size()) + " expectations failed",
-                    bs.failed == 0 && bs.expectation_failures.empty() && bs.missing == 0});
-  return {md.str(), std::move(claims)};
+  std::vector<ToolkitCheck> checks;
+  checks.push_back(
+      {"The batch manifest: every run of " + manifest_path + " succeeds and meets its expectations",
+       std::to_string(bs.ok) + "/" + std::to_string(bs.selected) + " runs ok, " +
+           std::to_string(bs.expectation_failures.size()) + " expectations failed",
+       bs.failed == 0 && bs.expectation_failures.empty() && bs.missing == 0});
+  return {md.str(), {}, std::move(checks)};
 }
 
 constexpr double kPaperLatency = 0.063, kDefaultTau = 0.01;
@@ -843,25 +849,32 @@ std::string Figure6Row(const Figure6Model& mo) {
 // The section's text up to its conclusion: the sweep, the figure and the two tables.
 void WriteFigure6Sweep(const std::vector<Figure6Model>& models, const Figure6Ranking& r,
                        const std::string& manifest_path, std::ostringstream& md) {
-  md << "## What Figure 6 needs: the robot's unstated lag\n\n"
+  md << "## Explanations\n\n"
+     << "A claim the stated numbers do not reproduce, and the free parameter that would "
+        "explain it. Fitting a parameter the paper does not give is not a reproduction: the "
+        "claims table keeps such a claim as not reproduced.\n\n"
+     << "### Figure 6: fitting the robot lag the paper does not state\n\n"
      << "At the paper's stated timing the simulated loop overshoots by "
      << util::Format("%.1f", 100 * r.stated->g4.overshoot / r.stated->move) << " % at gain 4 ("
      << r.stated->g4.reversals
-     << " reversals), while the paper's robot overshoots and gyrates at 4.0 (Figure 6 above). `"
-     << manifest_path << "` sweeps what the paper does not give, with `vergence batch` ("
-     << models.size() << " robot models x gains 3 and 4, fast mode, Figure 6's "
+     << " reversals), while the paper's robot overshoots and gyrates at 4.0 (Figure 6 above). "
+        "The paper states its loop's delays (54 + 5 + 4 ms) and its 140 Hz joint servo, but "
+        "not how the arm responds to a commanded velocity: that response, and any lag beyond "
+        "the stated one, is a free parameter. `"
+     << manifest_path << "` sweeps it, with `vergence batch` (" << models.size()
+     << " robot models x gains 3 and 4, fast mode, Figure 6's "
      << util::Format("%.1f", 1000 * models.front().move)
      << " mm move; results in [`figure6_robot/`](figure6_robot/report.md)): extra transport "
         "delay; a slower first-order inner servo (time constant tau); a second-order one "
-        "(natural frequency, damping); an integral gain in the 140 Hz servo. The paper's "
-        "picture is: **gain 3 converges with at most 2 % overshoot, gain 4 overshoots by more "
+        "(natural frequency, damping); an integral gain in the 140 Hz servo. A model fits when "
+        "it gives the paper's picture: **gain 3 converges with at most 2 % overshoot, gain 4 "
+        "overshoots by more "
         "than 5 % and gyrates** (at least two reversals of the along-track error beyond 2 % of "
         "the move). The extra lag of a model is its extra delay plus the low-frequency lag of "
         "its response (tau, or 2 damping / (2 pi f)) beyond the default 10 ms.\n\n"
      << "![Figure 6 robot sweep](figure6_robot.png)\n\n"
-     << r.consistent << " of " << models.size()
-     << " models give the paper's picture. The smallest extra lag that does it, per kind of "
-        "model:\n\n"
+     << "**" << r.consistent << " of " << models.size()
+     << " swept models fit.** The smallest extra lag that fits, per kind of model:\n\n"
         "| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 overshoot (%) | gain 4 "
         "reversals |\n|---|---|---|---|---|\n";
   for (const auto& [family, color] : Figure6Families()) {
@@ -872,15 +885,16 @@ void WriteFigure6Sweep(const std::vector<Figure6Model>& models, const Figure6Ran
     }
     md << Figure6Row(*it->second);
   }
-  md << "\nEvery model that gives it:\n\n| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 "
+  md << "\nEvery model that fits:\n\n| model | extra lag (ms) | gain 3 overshoot (%) | gain 4 "
         "overshoot (%) | gain 4 reversals |\n|---|---|---|---|---|\n";
   for (const Figure6Model& mo : models) {
     if (mo.Consistent()) md << Figure6Row(mo);
   }
 }
 
-// The conclusion: what delay alone does, and the simplest consistent explanation.
-void WriteFigure6Conclusion(const Figure6Ranking& r, std::ostringstream& md) {
+// The conclusion: what delay alone does, and the simplest model that fits.
+void WriteFigure6Conclusion(const std::vector<Figure6Model>& models, const Figure6Ranking& r,
+                            std::ostringstream& md) {
   md << "\n";
   if (const Figure6Model* d = r.delay_overshoot) {
     md << "Extra delay alone makes gain 4 overshoot by more than 5 % from "
@@ -891,38 +905,32 @@ void WriteFigure6Conclusion(const Figure6Ranking& r, std::ostringstream& md) {
        << " time(s): an overshoot, not a gyration. ";
   }
   if (const Figure6Model* s = r.simplest) {
-    md << "The simplest consistent explanation (fewest parameters changed from the stated "
-          "robot, then the smallest lag): **"
+    md << "The simplest model that fits (fewest parameters changed from the stated robot, "
+          "then the smallest lag): **"
        << s->label << "**, " << ParametersChanged(*s) << " parameter(s) changed, "
        << util::Format("%.0f", 1000 * s->ExtraLag())
        << " ms of lag more than the paper states: gain 3 overshoots "
        << util::Format("%.1f", 100 * s->g3.overshoot / s->move) << " % and gain 4 "
        << util::Format("%.1f", 100 * s->g4.overshoot / s->move) << " % with " << s->g4.reversals
-       << " reversals. So the paper's Figure 6 fits an arm whose own response to its set "
-          "point is slower and less damped than the 10 ms first-order servo simulated above; "
-          "the paper gives neither, so this is a consistent explanation, not a measured "
-          "one.\n\n";
+       << " reversals. So Figure 6 can be fitted by an arm whose own response to its set "
+          "point is slower and less damped than the 10 ms first-order servo simulated above. "
+          "This is a fit of a free parameter ("
+       << r.consistent << " of " << models.size()
+       << " swept models fit), not a reproduction: the paper gives neither the arm's response "
+          "nor its lag, and the Figure 6 row of the claims table stays as the stated numbers "
+          "leave it. The paper even remarks (Experiments: Stability) that the robot's "
+          "unmodelled dynamics \"do not appear to play a role at speeds of 5cm/sec\"; the "
+          "models that fit give the arm's own response a role in this move.\n\n";
   } else {
-    md << "None of the swept models gives the paper's picture.\n\n";
+    md << "None of the " << models.size() << " swept models fits.\n\n";
   }
 }
 
-Claim Figure6Claim(const std::vector<Figure6Model>& models, const Figure6Ranking& r) {
-  const Figure6Model* s = r.simplest;
-  return {
-      "(issue 14) Figure 6 explained: a robot lag the paper does not state makes gain 3 settle "
-      "and gain 4 overshoot > 5 % and gyrate",
-      s ? "simplest: " + s->label + " (" + util::Format("%.0f", 1000 * s->ExtraLag()) +
-              " ms extra lag); " + std::to_string(r.consistent) + " of " +
-              std::to_string(models.size()) + " swept robot models agree"
-        : std::string("no swept model does"),
-      s != nullptr};
-}
-
-// Which robot dynamics (the paper does not give them) make Figure 6 what the
-// paper saw: gain 3 settling without overshoot while gain 4 overshoots by more than 5 % and
-// gyrates. data/experiments/figure6_robot.json sweeps extra delay and the inner servo's
-// response with `vergence batch` into out_dir/figure6_robot.
+// The report's explanations: which robot dynamics (the paper does not give them, so they are
+// a free parameter fitted here) make Figure 6 what the paper saw: gain 3 settling without
+// overshoot while gain 4 overshoots by more than 5 % and gyrates.
+// data/experiments/figure6_robot.json sweeps extra delay and the inner servo's response with
+// `vergence batch` into out_dir/figure6_robot.
 Section Figure6RobotSection(const PaperReportOptions& o) {
   const std::string manifest_path = o.data_dir + "/experiments/figure6_robot.json";
   const batch::Manifest m = batch::ReadManifest(manifest_path);
@@ -936,8 +944,8 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   const Figure6Ranking ranking = RankFigure6Models(models, manifest_path);
   std::ostringstream md;
   WriteFigure6Sweep(models, ranking, manifest_path, md);
-  WriteFigure6Conclusion(ranking, md);
-  return {md.str(), {Figure6Claim(models, ranking)}};
+  WriteFigure6Conclusion(models, ranking, md);
+  return {md.str(), {}, {}};
 }
 
 }  // namespace
@@ -953,7 +961,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
   Progress progress("reproduce", 12, o.progress);
-  std::vector<Claim> claims;
+  Section tables;  // the paper's claims and the toolkit's checks of every section
   std::ostringstream md;
   md << "# Reproduction of Hager, Chang & Morse: stereo hand-eye coordination\n\n"
      << "Generated by `vergence reproduce` (run `scripts/reproduce.sh`). Every number and figure "
@@ -963,7 +971,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   // sixth).
   int step = 0;
   auto section = [&](Section s) {
-    AppendSection(std::move(s), md, &claims);
+    AppendSection(std::move(s), md, &tables);
     progress.Update(++step);
   };
   section(Figure2Section(o));
@@ -984,7 +992,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
     si.band_lo_deg = band_lo;
     si.band_hi_deg = band_hi;
     si.threads = o.threads;
-    AppendSection(ServoExperiments(si), md, &claims);
+    AppendSection(ServoExperiments(si), md, &tables);
   }
 
   section(MarginSection(o));
@@ -992,16 +1000,31 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   section(CalibrationLogSection(o));
   WriteCalibrationComparison(o);
   progress.Update(++step);
-  section(Figure6RobotSection(o));
   section(ManifestSection(o));
+  section(Figure6RobotSection(o));
   progress.Finish();
 
-  md << "## Paper claims\n\n| paper claim | reproduced | holds? |\n|---|---|---|\n";
-  int holding = 0;
-  for (const Claim& c : claims) {
-    md << "| " << c.claim << " | " << c.reproduced << " | " << (c.holds ? "yes" : "**no**")
-       << " |\n";
-    holding += c.holds;
+  auto verdict = [](bool holds) { return holds ? "yes" : "**no**"; };
+  int holding = 0, checks_holding = 0;
+  for (const Claim& c : tables.claims) holding += c.holds;
+  for (const ToolkitCheck& c : tables.checks) checks_holding += c.holds;
+  md << "## Paper claims\n\n"
+     << "What the paper states, each statement once, with the paper's section (its sections "
+        "are unnumbered: named by their titles) and what this run finds. "
+     << holding << " of " << tables.claims.size() << " hold.\n\n"
+     << "| paper claim | paper section | reproduced | holds? |\n|---|---|---|---|\n";
+  for (const Claim& c : tables.claims) {
+    md << "| " << c.claim << " | " << c.paper_section << " | " << c.reproduced << " | "
+       << verdict(c.holds) << " |\n";
+  }
+  md << "\n## The toolkit's own checks\n\n"
+     << "Checks of the toolkit against independent references (closed forms, the simulator's "
+        "truth, the simulated loop, the batch manifest's expectations). The paper states none "
+        "of them, so they are not counted among its claims. "
+     << checks_holding << " of " << tables.checks.size() << " hold.\n\n"
+     << "| check | result | holds? |\n|---|---|---|\n";
+  for (const ToolkitCheck& c : tables.checks) {
+    md << "| " << c.check << " | " << c.result << " | " << verdict(c.holds) << " |\n";
   }
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -1011,8 +1034,10 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
      << " hardware threads (timing: changes on every run, not part of the results).\n";
   WriteFileAtomic(o.out_dir + "/README.md", md.str());
   PaperReportSummary s;
-  s.claims = static_cast<int>(claims.size());
+  s.claims = static_cast<int>(tables.claims.size());
   s.claims_holding = holding;
+  s.checks = static_cast<int>(tables.checks.size());
+  s.checks_holding = checks_holding;
   s.seconds = secs;
   return s;
 }

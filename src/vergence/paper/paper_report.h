@@ -26,8 +26,10 @@ struct PaperReportOptions {
 };
 
 struct PaperReportSummary {
-  int claims = 0;
+  int claims = 0;  // the paper's claims (the claims table)
   int claims_holding = 0;
+  int checks = 0;  // the toolkit's own checks (not the paper's claims)
+  int checks_holding = 0;
   double seconds = 0;
 };
 

@@ -97,7 +97,7 @@ class ServoSections {
 // The section's introduction: the simulated rig, images, trackers and timing.
 std::string ServoSections::Intro() const {
   std::ostringstream md;
-  md << "## The servo loop in simulation (paper section 5)\n\n"
+  md << "## The servo loop in simulation (the paper's Experiments section)\n\n"
      << "The paper's experiments, run on a simulated rig: `" << in.rig_path
      << "` renders 8-bit images (" << rig.cameras[0].width << "x" << rig.cameras[0].height
      << ", anti-aliased, blur sigma " << base.imaging[0].blur_sigma_px << " px, noise "
@@ -210,20 +210,26 @@ Section ServoSections::Figure5() const {
         "residual error "
         "comes from the tracker: the silhouette corner of a 2.5 mm thick disk is not exactly "
         "its front corner, and the per-camera sub-pixel bias differs.\n\n";
-  claims.push_back({"Figure 5: servo to a set point and hold it (simulated, images + tracking)",
-                    "converged: " + YesNo(s5.converged) + ", final error " +
-                        util::Format("%.2f", 1000 * s5.final_position_error_m) + " mm",
+  claims.push_back({"Figure 5: servo to a set point, then nearly motionless at it",
+                    "Experiments: Positioning Accuracy, Figure 5",
+                    "simulated with images and tracking: converged: " + YesNo(s5.converged) +
+                        ", final error " + util::Format("%.2f", 1000 * s5.final_position_error_m) +
+                        " mm",
                     s5.converged && s5.final_position_error_m < 1e-3});
+  // One row for the paper's one-pixel prediction and the accuracy it bounds.
+  const double px_lateral = std::max(px_pred.y(), px_pred.z());
   claims.push_back(
-      {"Accuracy: within the one-pixel prediction (about 0.9 mm lateral, 2.75 mm depth)",
-       util::Format("%d", trials) + " trials: max error " +
-           util::Format("%.2f", 1000 * max_err.x()) + " mm depth, " +
-           util::Format("%.2f", 1000 * std::max(max_err.y(), max_err.z())) +
-           " mm lateral; one pixel = " + util::Format("%.2f", 1000 * px_pred.x()) + " / " +
-           util::Format("%.2f", 1000 * std::max(px_pred.y(), px_pred.z())) + " mm",
-       trials_converged == trials && max_err.x() <= px_pred.x() &&
-           std::max(max_err.y(), max_err.z()) <= std::max(px_pred.y(), px_pred.z())});
-  return {md.str(), std::move(claims)};
+      {"One pixel of image error predicts about 0.9 mm vertical and horizontal and 2.75 mm "
+       "depth accuracy; the observed errors stay within it",
+       "Experiments: Positioning Accuracy",
+       "one pixel = " + util::Format("%.2f", 1000 * px_pred.x()) + " mm depth, " +
+           util::Format("%.2f", 1000 * px_lateral) + " mm lateral; " + util::Format("%d", trials) +
+           " trials: max error " + util::Format("%.2f", 1000 * max_err.x()) + " mm depth, " +
+           util::Format("%.2f", 1000 * std::max(max_err.y(), max_err.z())) + " mm lateral",
+       std::abs(1000 * px_lateral - 0.9) < 0.15 && std::abs(1000 * px_pred.x() - 2.75) < 0.35 &&
+           trials_converged == trials && max_err.x() <= px_pred.x() &&
+           std::max(max_err.y(), max_err.z()) <= px_lateral});
+  return {md.str(), std::move(claims), {}};
 }
 
 // Figure 6: point-to-point moves at gains 2, 3, 4 (and beyond, to find the onset).
@@ -293,15 +299,16 @@ Section ServoSections::Figure6() const {
      << " % of the move. A visible overshoot at 4.0 therefore needs more delay or lag than "
         "the paper's timing (54 + 5 + 4 ms at 18.5 Hz) and the 140 Hz servo simulated here; "
         "the real robot's dynamics, which the paper does not give, are the likely source "
-        "(\"What Figure 6 needs\" below sweeps them). This claim is not reproduced with the "
-        "stated numbers.\n\n";
+        "(\"Explanations\" below fits them as a free parameter). This claim is not reproduced "
+        "with the stated numbers.\n\n";
   claims.push_back({"Figure 6: gains 2, 3, 4; at 4.0 it overshoots and gyrates",
+                    "Experiments: Stability, Figure 6",
                     "gains 2, 3, 4 converge without overshoot; overshoot (2 % of the move) "
                     "sets in at gain " +
                         util::Format("%.2f", onset) + "; eq. 22's own overshoot at 4.0 is " +
                         util::Format("%.2g", 100 * eq22_at4) + " %",
                     std::isfinite(onset) && onset <= 4.0});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // Figure 7: cameras rotated inward after calibration.
@@ -349,15 +356,16 @@ Section ServoSections::Figure7() const {
      << "Image-based control ends where the corners meet in both images, so the rotation "
         "leaves the precision at the set point unchanged (the last two rows).\n\n";
   claims.push_back(
-      {"Figure 7 (simulated loop): inward rotation, gain 1.0 fails, gain 0.5 holds, "
-       "precision unchanged",
-       "alpha " + util::Format("%.2f", alpha) + " deg: gain 1.0 " + outcome(k1) + ", gain 0.5 " +
-           outcome(k05) + " (final error " +
+      {kFigure7Claim, kFigure7Section,
+       "sampled analysis: gain 1.0 unstable and 0.5 stable for alpha in [" +
+           util::Format("%.3f", in.band_lo_deg) + ", " + util::Format("%.3f", in.band_hi_deg) +
+           "] deg; simulated loop at " + util::Format("%.2f", alpha) + " deg: gain 1.0 " +
+           outcome(k1) + ", gain 0.5 " + outcome(k05) + " (final error " +
            util::Format("%.2f", 1000 * k05.final_position_error_m) + " vs " +
            util::Format("%.2f", 1000 * exact05.final_position_error_m) + " mm exact)",
        !k1.converged && k05.converged &&
            std::abs(k05.final_position_error_m - exact05.final_position_error_m) < 5e-4});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // Cameras moved while running.
@@ -389,11 +397,12 @@ Section ServoSections::CameraBumps() const {
   claims.push_back(
       {"Cameras moved several cm and rotated several degrees while running: no "
        "adverse effect",
+       "Abstract; Experiments",
        "3 cm + 3 deg on each camera in turn: final error " +
            util::Format("%.2f", 1000 * s.final_position_error_m) + " mm, " +
            std::to_string(s.track_losses) + " tracks lost and reacquired",
        all && s.final_position_error_m < 1e-3});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // Maximum trackable speed.
@@ -413,10 +422,10 @@ Section ServoSections::TrackableSpeed() const {
      << util::Format("%.3f", ts.max_m_s) << " m/s | " << util::Format("%.3f", ts.predicted_m_s)
      << " m/s (paper: about 0.17 m/s) |\n\n";
   claims.push_back(
-      {"Maximum trackable speed about 185 px/s, 17 cm/s at 90 cm",
+      {"Maximum trackable speed about 185 px/s, 17 cm/s at 90 cm", "Experiments",
        util::Format("%.0f", ts.max_px_s) + " px/s, " + util::Format("%.3f", ts.max_m_s) + " m/s",
        std::abs(ts.max_px_s / ts.predicted_px_s - 1) < 0.2});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // The square task.
@@ -449,15 +458,16 @@ Section ServoSections::SquareTask() const {
      << ". The affine combinations are straight lines in both images, so the path in space "
         "bends out of the target's plane (depth, top view).\n\n";
   claims.push_back({"The square task (touch corner, rise 1.75 in, cross, descend, reverse)",
+                    "Experiments; Choosing Setpoints and Controlling Trajectory",
                     std::to_string(s.legs_completed) + " legs in 60 s",
                     s.converged && s.track_losses == 0});
-  return {md.str(), std::move(claims)};
+  return {md.str(), std::move(claims), {}};
 }
 
 // The stability map of the paper rig with validation points.
 Section ServoSections::ValidationMap() const {
   std::ostringstream md;
-  std::vector<Claim> claims;
+  std::vector<ToolkitCheck> checks;
   const double alpha = 0.5 * (in.band_lo_deg + in.band_hi_deg);
   stability::MapProblem p;
   p.planar = false;
@@ -507,16 +517,16 @@ Section ServoSections::ValidationMap() const {
       fig.cameras = report::FigureCameras(p.truth, 0, 2);
       WriteFileAtomic(in.out_dir + "/servo_validation_map.png",
                       report::RenderValidationPng(map, fig, r, /*sampled_view=*/true));
-      claims.push_back(
-          {"(issue 5) the sampled stability map agrees with the simulated loop "
-           ">= 98 % away from its boundary",
+      checks.push_back(
+          {"The sampled stability map agrees with the simulated loop at >= 98 % of the "
+           "validation points away from its boundary",
            pct(r.sampled_away) + "; continuous prediction " + pct(r.continuous_away), holds});
     }
   }
   md << "\n![validation map](servo_validation_map.png)\n\n"
      << "The continuous-time map calls this whole slice stable; at gain 1 the sampled loop "
         "is not, and the simulation sides with the sampled prediction.\n\n";
-  return {md.str(), std::move(claims)};
+  return {md.str(), {}, std::move(checks)};
 }
 
 }  // namespace
@@ -528,6 +538,7 @@ Section ServoExperiments(const ServoExperimentInputs& in) {
   auto add = [&](Section s) {
     out.markdown += s.markdown;
     out.claims.insert(out.claims.end(), s.claims.begin(), s.claims.end());
+    out.checks.insert(out.checks.end(), s.checks.begin(), s.checks.end());
   };
   add(sections.Figure5());
   add(sections.Figure6());

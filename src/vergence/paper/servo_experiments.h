@@ -1,7 +1,7 @@
-// The paper's experiments (section 5) in simulation: the servo loop on the paper-like rig
-// with rendered images, tracking, the robot's inner servo and latency (sim/), and the
-// stability map validated by simulation. Writes its figures into out_dir and returns its
-// section of the report with its rows of the claims table.
+// The paper's experiments (its Experiments section) in simulation: the servo loop on the paper-like
+// rig with rendered images, tracking, the robot's inner servo and latency (sim/), and the stability
+// map validated by simulation. Writes its figures into out_dir and returns its section of the
+// report with its rows of the claims table and the toolkit's own checks.
 #pragma once
 
 #include <string>

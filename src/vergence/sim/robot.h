@@ -17,7 +17,7 @@
 //               with I the integral of s - p over the ticks (`integral_gain` ki, 1/s;
 //               0: none): the error the servo acts on is s - p + ki I. The paper does
 //               not give its robot's dynamics; these are the models the Figure 6 sweep
-//               tries (paper report, "What Figure 6 needs").
+//               fits (paper report, "Explanations").
 // The clock is the caller's: AdvanceTo(t) integrates exactly up to t, no wall clock.
 #pragma once
 

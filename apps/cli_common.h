@@ -17,7 +17,9 @@
 
 namespace vergence::cli {
 
-// --csv, --png, --json (and --threads) as most commands take them.
+// --png, --json and (with_csv) --csv as the map-writing commands take them. --threads is not
+// among them: each command adds its own, with its own default (worker threads, 0 = all cores;
+// Ceres threads in calibrate, default 1).
 struct OutputFlags {
   std::string csv, png, json;
   bool Any() const { return !csv.empty() || !png.empty() || !json.empty(); }

@@ -219,8 +219,9 @@ rig_document (that JSON: std, covariance, calibration blocks), parameters (names
 order, e.g. 'cam0.rx') and units, covariance (array, SI units squared), covariance_ok,
 sigma_px, residual_px and inlier per observation, report (the vergence.calibration-report/1
 document of calibrate --report: per camera RMS, sigmas, initialisation, solver, the one-pixel
-accuracy, warnings) and warnings. The richer quality report of issue 13 does not exist yet;
-this is what the library produces today.)doc");
+accuracy, warnings) and warnings. That report has no "quality" section: the quality analysis
+(held-out errors, bootstrap spread, observability: calibration/quality.h, which vergence
+calibrate --report adds to its report) is not run here.)doc");
 }
 
 }  // namespace vergence::python

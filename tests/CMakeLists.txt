@@ -168,3 +168,15 @@ add_test(NAME library_names_no_flags
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_library_flags.py
                  --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(library_names_no_flags PROPERTIES TIMEOUT 60 LABELS library_names_no_flags)
+
+# Every figure a report states as "measured" is produced by the command that regenerates the
+# report, or its section carries the date and the commit it was measured on (the rule is in
+# the script's docstring); the self-test requires the rule to catch reports that break it.
+add_test(NAME measured_figures_dated
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_measured_figures.py
+                 --source-dir ${PROJECT_SOURCE_DIR})
+add_test(NAME measured_figures_dated_self_test
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_measured_figures.py
+                 --self-test)
+set_tests_properties(measured_figures_dated measured_figures_dated_self_test PROPERTIES
+                     TIMEOUT 60 LABELS measured_figures_dated)

@@ -73,7 +73,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Calls inside a module library stay direct (no PLT), as they were in static libraries.
 add_compile_options(-fno-semantic-interposition)
-# Only the libraries a binary uses become its dependencies (start-up: issue 15).
+# Only the libraries a binary uses become its dependencies (start-up time).
 add_link_options(LINKER:--as-needed)
 
 # vergence_module(NAME SOURCES ... DEPS ...): one shared library per module,

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Start-up and batch-overhead figures for reports/benchmarks.md (issue 15).
+"""Start-up and batch-overhead figures for reports/benchmarks.md.
 
 Times whole commands as processes (hyperfine-style: many repetitions, min and median of the
 wall time), counts the shared libraries each binary and library loads (ldd), and times the

@@ -121,7 +121,7 @@ add_test(NAME vti_read_by_vtk
 set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
                       ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
-# Rig files against the real parsers (issue 12 §2): OpenCV's cv2.FileStorage and
+# Rig files against the real parsers: OpenCV's cv2.FileStorage and
 # cv2.stereoCalibrate (python3-opencv), ROS camera_calibration_parsers (Python, and the C++
 # library's reader and writer through ros_camera_info_tool), and the conventions through a
 # NumPy composition compared with the vergence module's projection.
@@ -149,7 +149,7 @@ if(VERGENCE_PYTHON)
                       ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 endif()
 
-# Hostile and unusual input files against the real binary (issue 11 §3): exit codes, messages
+# Hostile and unusual input files against the real binary: exit codes, messages
 # naming file/line/field, no output created or changed on rejection. `--write-report` (run by
 # hand) regenerates the table in reports/reliability.md.
 add_test(NAME hostile_inputs
@@ -168,6 +168,18 @@ add_test(NAME library_names_no_flags
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_library_flags.py
                  --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(library_names_no_flags PROPERTIES TIMEOUT 60 LABELS library_names_no_flags)
+
+# Reports, comments, tests, scripts and claims describe the thing itself and cite none of the
+# project's issues (the patterns: scripts/check_no_issue_citations.py); the self-test plants
+# citations and look-alikes in a scratch tree and requires exactly the citations found.
+add_test(NAME no_issue_citations
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_no_issue_citations.py
+                 --source-dir ${PROJECT_SOURCE_DIR})
+add_test(NAME no_issue_citations_self_test
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_no_issue_citations.py
+                 --self-test)
+set_tests_properties(no_issue_citations no_issue_citations_self_test PROPERTIES TIMEOUT 60
+                     LABELS no_issue_citations)
 
 # Every figure a report states as "measured" is produced by the command that regenerates the
 # report, or its section carries the date and the commit it was measured on (the rule is in

@@ -1,4 +1,4 @@
-// Speed of the quality analysis (calibration/quality.h; the issue: leave-one-out and 200
+// Speed of the quality analysis (calibration/quality.h; target: leave-one-out and 200
 // bootstrap resamples of a 300-sample two-camera log in under 2 s on one core, each refit
 // warm-started from the full solution). The log: the paper-like rig, 300 samples, 0.3 px noise,
 // 5 % glitches of 15–40 px, 5 % dropped (docs/method.md, "Simulated logs"). Results in
@@ -60,7 +60,7 @@ void Run(benchmark::State& state, bool loo, int bootstrap) {
   state.counters["refits"] = refits;
 }
 
-// The issue's case: leave-one-out (300 refits) and 200 bootstrap resamples.
+// The target's case: leave-one-out (300 refits) and 200 bootstrap resamples.
 void BM_Quality300LooAndBootstrap200(benchmark::State& state) { Run(state, true, 200); }
 void BM_Quality300Loo(benchmark::State& state) { Run(state, true, 0); }
 void BM_Quality300Bootstrap200(benchmark::State& state) { Run(state, false, 200); }
@@ -71,7 +71,7 @@ BENCHMARK(BM_Quality300Loo)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Quality300Bootstrap200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Quality300ObservabilityOnly)->Unit(benchmark::kMillisecond);
 
-// Planning (calibration/plan.h; the issue: 20 poses from 5000 candidates in under 5 s): the
+// Planning (calibration/plan.h; target: 20 poses from 5000 candidates in under 5 s): the
 // candidates sampled in the 24 cm cube at the target, D-optimal, greedy + exchange, one thread;
 // with orientations the tool offset (0.02, -0.01, 0.12) m is planned for too (15 parameters).
 void Plan(benchmark::State& state, bool orientations, planning::PlanCriterion criterion) {

@@ -263,7 +263,7 @@ void BM_SampledKernelRow(benchmark::State& state) {
 }
 BENCHMARK(BM_SampledKernelRow)->Arg(1)->Arg(2);
 
-// Certified maps (issue 14 §1: a 600 x 600 planar map in under 10 s and a 64³ rig volume in
+// Certified maps (targets: a 600 x 600 planar map in under 10 s and a 64³ rig volume in
 // under 60 s on one core): CertifyMap on one thread, its minimum cell below.
 // Counters: the boxes evaluated, the undecided and proved-stable fractions of the measure.
 void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {

@@ -1,4 +1,4 @@
-// Servo loop throughput (issue targets: fast mode >= 1 M control steps/s per core; image
+// Servo loop throughput (targets: fast mode >= 1 M control steps/s per core; image
 // mode >= 500 loop iterations/s per core with two 640x480 cameras, render + track +
 // control). Single-threaded; items/s is frames (control steps) per second.
 #include <benchmark/benchmark.h>

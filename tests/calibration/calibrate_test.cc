@@ -135,7 +135,7 @@ TEST(Calibrate, RobustLossMattersOnTheSameData) {
     EXPECT_EQ(plain.cameras[0].rejected, 0);
     EXPECT_GT(plain.cameras[0].rms_px, 3 * robust.cameras[0].rms_px);
   }
-  // Clearly worse: at least three times the error, and outside the bounds.
+  // Clearly worse: at least three times the error, and outside the required accuracy.
   EXPECT_GT(worst_plain_rot, 3 * worst_robust_rot);
   EXPECT_GT(worst_plain_c, 3 * worst_robust_c);
   EXPECT_GT(worst_plain_c, kMaxCentreErrorM);

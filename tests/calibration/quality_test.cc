@@ -28,8 +28,8 @@ namespace {
 using testing::PaperRig;
 
 constexpr double kBadPosePx = 4.0;         // the planted error ("several px")
-constexpr double kSpreadAgreement = 0.30;  // the issue: bootstrap spread within 30 % of σ
-constexpr double kCoverage3Sigma = 0.99;   // the issue: truth within 3σ for >= 99 %
+constexpr double kSpreadAgreement = 0.30;  // target: bootstrap spread within 30 % of σ
+constexpr double kCoverage3Sigma = 0.99;   // target: truth within 3σ for >= 99 %
 constexpr double kSigmaRelTol = 1e-6;      // observability against the covariance
 
 // No glitches, no drops, 0.3 px noise; with orientations a 12 cm tool offset.
@@ -202,7 +202,7 @@ Eigen::Vector3d RotationErrorVector(const geometry::Camera& est, const geometry:
   return aa.angle() * aa.axis();
 }
 
-// 50 seeds (the issue asks for >= 20): 750 parameters, so that one unlucky seed does not
+// 50 seeds (the target asks for >= 20): 750 parameters, so that one unlucky seed does not
 // decide a 1 % bound (over 150 seeds these logs give 99.6 % within 3σ, 69.3 % within 1σ).
 TEST(QualityCoverage, TruthWithinThreeSigmaAndBootstrapAgreesOverFiftySeeds) {
   int within = 0, within1 = 0, total = 0;

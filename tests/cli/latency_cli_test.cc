@@ -1,4 +1,4 @@
-// Delay margins and the (gain, latency) map of gain-bounds (issue 14 §3) against the servo
+// Delay margins and the (gain, latency) map of gain-bounds against the servo
 // loop itself: the simulator schedules each command `--latency` seconds after its image, with
 // no knowledge of the fractional-delay polynomial, and must converge a little inside the
 // predicted margin and fail a little outside it.

@@ -43,7 +43,7 @@ double Distance(const Rig& a, const Rig& b) {
   return d;
 }
 
-// The check: left.yaw = 0.5 (degrees, R' = RotY(a)ᵀ R) is the covariance parameter
+// The two conventions agree: left.yaw = 0.5 (degrees, R' = RotY(a)ᵀ R) is the covariance parameter
 // left.ry = -0.5·π/180 (radians, R' = Exp(δ) R); likewise pitch ↔ -rx, roll ↔ -rz.
 TEST(RigParameter, PerturbationAndCovarianceConventionsAgree) {
   const Rig rig = TwoCameras();

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Rig files checked against the real parsers and an independent composition, not only
-against vergence's own reader (issue 12 §2):
+against vergence's own reader:
 
 - OpenCV: vergence's opencv files (YAML, XML, JSON) read by cv2.FileStorage, matrices equal;
   files written by cv2.FileStorage (one camera in the cameraMatrix/distCoeffs/rvec/tvec

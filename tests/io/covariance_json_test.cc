@@ -39,9 +39,9 @@ TEST(CovarianceJson, MalformedDocumentsNameTheField) {
       std::string::npos);
 }
 
-// Found by the hostile-input table (issue 11 §3): a symmetric matrix with a negative
-// eigenvalue was accepted and the draws clipped it to 0 silently; a name of a camera the rig
-// does not have ("middle.rx") was carried as if it were a tool point.
+// Found by the hostile-input table (tests/reliability/hostile_inputs.py): a symmetric matrix with a
+// negative eigenvalue was accepted and the draws clipped it to 0 silently; a name of a camera the
+// rig does not have ("middle.rx") was carried as if it were a tool point.
 TEST(CovarianceJson, RefusesMatricesThatAreNotPositiveSemiDefiniteAndUnknownCameras) {
   auto err = [](const char* text, const geometry::Rig* rig = nullptr) {
     return testing::InputErrorMessage(

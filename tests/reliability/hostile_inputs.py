@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Hostile and ordinary-but-unusual inputs against the real binary (issue 11 §3).
+"""Hostile and ordinary-but-unusual inputs against the real binary.
 
 Every case writes its input files into a scratch folder, runs one `vergence` command there and
 checks:

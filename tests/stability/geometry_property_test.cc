@@ -1,4 +1,4 @@
-// Property tests over random rigs and degenerate geometry (issue 11 §4).
+// Property tests over random rigs and degenerate geometry.
 //
 //   - 10 000 random rigs (baselines 5 cm to 1.5 m, distances 0.3 to 5 m, verging, rolled,
 //     focal lengths 300 to 3000 px) with a random point each: at exact calibration every valid

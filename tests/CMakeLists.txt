@@ -169,26 +169,22 @@ add_test(NAME library_names_no_flags
                  --source-dir ${PROJECT_SOURCE_DIR})
 set_tests_properties(library_names_no_flags PROPERTIES TIMEOUT 60 LABELS library_names_no_flags)
 
+# A check of the source tree by a script in scripts/ (--source-dir) and the script's
+# self-test (--self-test: planted cases in a scratch tree), both under the label NAME.
+function(vergence_source_check name script)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/${script}
+                                --source-dir ${PROJECT_SOURCE_DIR})
+  add_test(NAME ${name}_self_test
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/${script} --self-test)
+  set_tests_properties(${name} ${name}_self_test PROPERTIES TIMEOUT 60 LABELS ${name})
+endfunction()
+
 # Reports, comments, tests, scripts and claims describe the thing itself and cite none of the
 # project's issues (the patterns: scripts/check_no_issue_citations.py); the self-test plants
 # citations and look-alikes in a scratch tree and requires exactly the citations found.
-add_test(NAME no_issue_citations
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_no_issue_citations.py
-                 --source-dir ${PROJECT_SOURCE_DIR})
-add_test(NAME no_issue_citations_self_test
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_no_issue_citations.py
-                 --self-test)
-set_tests_properties(no_issue_citations no_issue_citations_self_test PROPERTIES TIMEOUT 60
-                     LABELS no_issue_citations)
+vergence_source_check(no_issue_citations check_no_issue_citations.py)
 
 # Every figure a report states as "measured" is produced by the command that regenerates the
 # report, or its section carries the date and the commit it was measured on (the rule is in
 # the script's docstring); the self-test requires the rule to catch reports that break it.
-add_test(NAME measured_figures_dated
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_measured_figures.py
-                 --source-dir ${PROJECT_SOURCE_DIR})
-add_test(NAME measured_figures_dated_self_test
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_measured_figures.py
-                 --self-test)
-set_tests_properties(measured_figures_dated measured_figures_dated_self_test PROPERTIES
-                     TIMEOUT 60 LABELS measured_figures_dated)
+vergence_source_check(measured_figures_dated check_measured_figures.py)

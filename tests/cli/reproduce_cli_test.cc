@@ -1,5 +1,6 @@
-// Smoke test of `vergence reproduce`: the whole paper report (about 10 s on two threads
-// in a Release build) regenerated into a scratch folder from the repository's data/.
+// `vergence reproduce`: the whole paper report regenerated into a scratch folder from the
+// repository's data/ (its run time is the report's last line: 37 s on 2 threads in the
+// previous report, 130 s at a load of 9-13), and the structure of its two summary tables.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -59,6 +59,8 @@ find_package(CLI11 REQUIRED)
 # launch files and URDF.
 find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)
+# AprilTag families and detector (boards: src/vergence/board, their detection in calibration).
+find_package(apriltag REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 if(VERGENCE_BUILD_TESTS)

@@ -10,10 +10,10 @@ target_link_libraries(vergence_cli PUBLIC CLI11::CLI11 vergence_plugins vergence
 
 add_library(vergence_cli_calibration SHARED calibration_commands.cc cmd_calibrate.cc
             cmd_simulate_log.cc cmd_plan_calibration.cc cmd_track_markers.cc cmd_reproduce.cc
-            cmd_convert.cc rig_output.cc cmd_import_recording.cc)
+            cmd_convert.cc rig_output.cc cmd_import_recording.cc cmd_board.cc)
 target_link_libraries(vergence_cli_calibration PRIVATE vergence_cli vergence_paper
                       vergence_calibration vergence_planning vergence_evidence vergence_calibration_report vergence_interop vergence_io
-                      vergence_recording
+                      vergence_recording vergence_board
                       vergence_util)
 
 add_executable(vergence main.cc)

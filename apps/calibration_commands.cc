@@ -9,6 +9,7 @@ extern "C" void vergence_register_calibration_commands(CLI::App* app) {
   vergence::cli::RegisterSimulateLog(app);
   vergence::cli::RegisterPlanCalibration(app);
   vergence::cli::RegisterImportRecording(app);
+  vergence::cli::RegisterBoard(app);
   vergence::cli::RegisterTrackMarkers(app);
   vergence::cli::RegisterConvert(app);
 }

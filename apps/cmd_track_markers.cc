@@ -4,6 +4,8 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "vergence/board/board_json.h"
+#include "vergence/board/dictionary.h"
 #include "vergence/calibration/track_markers.h"
 #include "vergence/io/csv.h"
 #include "vergence/io/motions_csv.h"
@@ -13,20 +15,32 @@ namespace vergence::cli {
 namespace {
 
 struct TrackArgs {
-  std::string poses, images, recording, output, corners;
+  std::string poses, images, recording, output, corners, board, points, summary;
+  bool marker_id_given = false;
   calibration::TrackMarkersOptions options;
   bool quiet = false;
 };
 
-void Run(const TrackArgs& a) {
-  CheckOutputPaths({a.output, a.corners});
-  calibration::TrackMarkersOptions options = a.options;
-  options.progress = !a.quiet;
-  calibration::TrackedMarkers t;
-  std::string source;
+// CSV idx,cam,point_id,u,v (what calibrate --points reads).
+std::string PointsCsv(const std::vector<io::PointObservation>& observations) {
+  std::string csv = "idx,cam,point_id,u,v\n";
+  for (const io::PointObservation& o : observations) {
+    csv += std::to_string(o.sample) + "," + std::to_string(o.camera) + "," +
+           std::to_string(o.point) + ",";
+    io::AppendFixed(&csv, o.uv.x(), 4);
+    csv += ",";
+    io::AppendFixed(&csv, o.uv.y(), 4);
+    csv += "\n";
+  }
+  return csv;
+}
+
+// Tracks the marker or board in the images of a recording folder or of --poses/--images.
+void Track(const TrackArgs& a, const calibration::TrackMarkersOptions& options,
+           calibration::TrackedMarkers* t, std::string* source) {
   if (!a.recording.empty()) {
-    t = calibration::TrackRecording(a.recording, options);
-    source = "the imported recording " + a.recording;
+    *t = calibration::TrackRecording(a.recording, options);
+    *source = "the imported recording " + a.recording;
   } else {
     Require(!a.poses.empty() && !a.images.empty() && a.options.num_cameras > 0,
             "--poses, --images and --cameras are required without --recording");
@@ -34,10 +48,58 @@ void Run(const TrackArgs& a) {
     io::MotionReadOptions ro;
     ro.require_pixels = false;
     const io::MotionLog poses = io::ReadMotions(a.poses, ro);
-    t = calibration::TrackMarkers(poses, a.images, options);
-    source = a.images + ", poses " + a.poses;
+    *t = calibration::TrackMarkers(poses, a.images, options);
+    *source = a.images + ", poses " + a.poses;
   }
+}
+
+void Run(const TrackArgs& a) {
+  CheckOutputPaths({a.output, a.corners, a.points, a.summary});
+  calibration::TrackMarkersOptions options = a.options;
+  options.progress = !a.quiet;
+  if (!a.board.empty()) {
+    Require(!a.marker_id_given && a.corners.empty(),
+            "--marker-id and --corners track one marker: with --board, --points writes every "
+            "board point found");
+    Require(!a.points.empty(), "--board needs --points FILE (the board points found)");
+    options.board = board::ReadBoard(a.board);
+  } else {
+    Require(a.marker_id_given, "--marker-id is required without --board");
+    Require(a.points.empty() && a.summary.empty(), "--points and --summary need --board");
+  }
+  calibration::TrackedMarkers t;
+  std::string source;
+  try {
+    Track(a, options, &t, &source);
+  } catch (const InputError& e) {
+    if (e.parameter() != "legacy" || !options.board) throw;
+    // The board file's layout is not the images': say which flag of vergence board makes it.
+    std::string message = WithFieldNames(e.message());
+    message.erase(0, std::string("legacy: ").size());
+    throw InputError(message + "; make " + a.board + " again with vergence board " +
+                     (options.board->legacy ? "without" : "with") + " --legacy");
+  }
+
   PendingOutputs files;
+  if (options.board) {
+    files.Add(a.output,
+              io::MotionsToCsv(t.log, {std::string(io::kMotionsFormat) +
+                                       ": robot poses of the board tracked by vergence "
+                                       "track-markers --board " +
+                                       a.board + " in " + source + " (points: " + a.points + ")"}));
+    files.Add(a.points, PointsCsv(t.corners));
+    if (!a.summary.empty()) {
+      files.Add(a.summary, calibration::TrackingSummary(t, *options.board, a.board).dump(1) + "\n");
+    }
+    files.WriteAll();
+    if (a.output != "-" && a.points != "-") {
+      std::printf(
+          "wrote %s and %s: %zu poses, %d images read, the board found in %d (%zu points)\n",
+          a.output.c_str(), a.points.c_str(), t.log.samples.size(), t.images_read, t.detections,
+          t.corners.size());
+    }
+    return;
+  }
   files.Add(a.output, io::MotionsToCsv(t.log, {std::string(io::kMotionsFormat) + ": ArUco " +
                                                a.options.dictionary + " marker " +
                                                std::to_string(a.options.marker_id) + " corner " +
@@ -45,18 +107,7 @@ void Run(const TrackArgs& a) {
                                                " tracked by vergence "
                                                "track-markers in " +
                                                source}));
-  if (!a.corners.empty()) {
-    std::string csv = "idx,cam,point_id,u,v\n";
-    for (const io::PointObservation& o : t.corners) {
-      csv += std::to_string(o.sample) + "," + std::to_string(o.camera) + "," +
-             std::to_string(o.point) + ",";
-      io::AppendFixed(&csv, o.uv.x(), 4);
-      csv += ",";
-      io::AppendFixed(&csv, o.uv.y(), 4);
-      csv += "\n";
-    }
-    files.Add(a.corners, csv);
-  }
+  if (!a.corners.empty()) files.Add(a.corners, PointsCsv(t.corners));
   files.WriteAll();
   if (a.output != "-") {
     std::printf("wrote %s: %zu poses, %d images read, marker %d found in %d\n", a.output.c_str(),
@@ -72,7 +123,8 @@ void RegisterTrackMarkers(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand(
       "track-markers",
       "Build a vergence.motions/1 log from recorded images and robot poses: an ArUco marker\n"
-      "on the tool, detected with OpenCV's aruco module in every camera's image of every pose.\n"
+      "on the tool, detected with OpenCV's aruco module in every camera's image of every pose,\n"
+      "or with --board a calibration board's points with their ids (--points, --summary).\n"
       "Either --poses, --images and --cameras, or --recording DIR: a folder written by\n"
       "import-recording (its motions.csv, images.csv and import.json's camera order).");
   CLI::Option* poses = cmd->add_option("--poses", a->poses,
@@ -89,14 +141,27 @@ void RegisterTrackMarkers(CLI::App* app) {
       ->excludes(cameras);
   Choices(
       cmd->add_option("--dictionary", a->options.dictionary, "ArUco dictionary (default 4X4_50)"),
-      calibration::MarkerDictionaries());
-  cmd->add_option("--marker-id", a->options.marker_id, "marker id")->required();
+      board::MarkerDictionaries());
+  CLI::Option* marker_id =
+      cmd->add_option("--marker-id", a->options.marker_id, "marker id (required without --board)");
   cmd->add_option("--corner", a->options.corner, "tracked corner 0..3 (default 0)");
   cmd->add_option("--corners", a->corners,
                   "also write all four corners (CSV idx,cam,point_id,u,v, for calibrate --points)");
   cmd->add_option("-o,--output", a->output, "output log (CSV)")->required();
+  cmd->add_option("--board", a->board,
+                  "a board file (vergence.board/1, from vergence board) instead of one marker: "
+                  "every image gets the board's points with their ids");
+  cmd->add_option("--points", a->points,
+                  "with --board: the board points found (CSV idx,cam,point_id,u,v, for "
+                  "calibrate --points)");
+  cmd->add_option("--summary", a->summary,
+                  "with --board: vergence.tracking/1 JSON (views, points per view, rejected "
+                  "views and why)");
   AddQuietFlag(cmd, &a->quiet);
-  cmd->callback([a] { Run(*a); });
+  cmd->callback([a, marker_id] {
+    a->marker_id_given = marker_id->count() > 0;
+    Run(*a);
+  });
 }
 
 }  // namespace vergence::cli

@@ -24,6 +24,7 @@ void RegisterPlanCalibration(CLI::App* app);
 void RegisterTrackMarkers(CLI::App* app);
 void RegisterConvert(CLI::App* app);
 void RegisterImportRecording(CLI::App* app);
+void RegisterBoard(CLI::App* app);
 void RegisterBatch(CLI::App* app);  // batch and batch-merge
 // Library cli_calibration registers RegisterReproduce, RegisterCalibrate, RegisterSimulateLog,
 // RegisterPlanCalibration, RegisterTrackMarkers and RegisterConvert through its entry

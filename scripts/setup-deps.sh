@@ -26,6 +26,8 @@ packages=(
   # recordings (src/vergence/recording): MCAP chunks, rosbag2 SQLite; the lz4 command writes
   # the LZ4-framed chunks of the test recordings
   libzstd-dev liblz4-dev libsqlite3-dev lz4
+  # boards (src/vergence/board): AprilTag families for AprilTag grids and their detector
+  libapriltag-dev
 )
 # Node.js writes the MCAP test recordings (@mcap/core, tests/recording/node): Debian's nodejs
 # and npm only where the commands are missing (a Node.js already there brings its own npm,

@@ -49,6 +49,11 @@ vergence_test(imaging_test SOURCES imaging/render_test.cc imaging/tracker_test.c
 vergence_test(cli_test SOURCES cli/cli_test.cc cli/words_cli_test.cc cli/map_cli_test.cc DEPS vergence_util
               nlohmann_json::nlohmann_json)
 vergence_test(certify_cli_test SOURCES cli/certify_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+# Boards against OpenCV's ChArUco board and detectors, libapriltag's detector, Kalibr's
+# aprilgrid formulas and tinyxml2 (the SVG); their detection in images rendered at known poses.
+vergence_test(board_test SOURCES board/board_test.cc board/draw_test.cc calibration/board_detect_test.cc
+              DEPS vergence_board vergence_calibration opencv_aruco opencv_calib3d opencv_features2d apriltag::apriltag
+              tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
 vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
@@ -60,6 +65,8 @@ vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+vergence_test(board_cli_test SOURCES cli/board_cli_test.cc DEPS vergence_board vergence_io
+              opencv_imgproc nlohmann_json::nlohmann_json)
 vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)

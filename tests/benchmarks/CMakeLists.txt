@@ -13,3 +13,6 @@ target_link_libraries(bench_calibration_quality PRIVATE vergence_planning vergen
 # (scripts/bench_recording.sh writes the recordings and runs it).
 add_executable(bench_recording_read recording_read.cc)
 target_link_libraries(bench_recording_read PRIVATE vergence_recording)
+# Board detection: 1280 x 720 ChArUco images on one core.
+add_executable(bench_board board_benchmark.cc)
+target_link_libraries(bench_board PRIVATE vergence_calibration vergence_board benchmark::benchmark)

@@ -12,7 +12,7 @@
    covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
    --nominal-out, calibrate --output/--report, plan-calibration --json, import-recording,
-   batch done.json/params.json/manifest.json)
+   board for every board type and a Kalibr target, track-markers --board, batch done.json/params.json/manifest.json)
    and the committed input files (data/**/*.json rigs, the batch manifest) validate
    against the schema their "format" names, and every JSON format is exercised.
 4. The schemas can fail: for one real document per format, a changed format tag, a
@@ -339,6 +339,30 @@ def run_commands(r, src):
           o + "imported", "--base", "base", "--tool", "tool", "-q"],
           {o + "imported/import.json": "vergence.import/1",
            o + "imported/intrinsics.json": "vergence.rig/1"})
+    # vergence board: every board type, and a Kalibr target.
+    for name, args in [("charuco", ["--type", "charuco", "--size", "5x4", "--square", "0.03",
+                                    "--legacy", "--first-id", "3"]),
+                       ("checkerboard", ["--type", "checkerboard", "--size", "7x5", "--square", "0.02"]),
+                       ("circles", ["--type", "circles", "--size", "4x3", "--square", "0.02"]),
+                       ("acircles", ["--type", "asymmetric-circles", "--size", "4x5", "--square", "0.02"]),
+                       ("aprilgrid", ["--type", "apriltag-grid", "--size", "3x2", "--square", "0.04",
+                                      "--spacing", "0.25", "--dictionary", "tag25h9"])]:
+        r.run("board " + name, ["board", *args, "-o", o + "board_" + name + ".json", "-q"],
+              {o + "board_" + name + ".json": "vergence.board/1"})
+    kalibr = r.out / "aprilgrid.yaml"
+    kalibr.write_text("target_type: 'aprilgrid'\ntagCols: 3\ntagRows: 4\ntagSize: 0.05\ntagSpacing: 0.3\n")
+    r.run("board --from-kalibr", ["board", "--from-kalibr", str(kalibr), "-o", o + "board_kalibr.json",
+          "-q"], {o + "board_kalibr.json": "vergence.board/1"})
+    # track-markers --board on the board's own page as the image of one pose.
+    (r.out / "track_images").mkdir(exist_ok=True)
+    r.run("board png", ["board", "--type", "charuco", "--size", "5x4", "--square", "0.03", "-o",
+          o + "track_board.json", "--png", o + "track_images/pose00_cam0.png", "--dpi", "100", "-q"], {})
+    (r.out / "track_poses.csv").write_text("x,y,z,qw,qx,qy,qz\n0.5,0,0.3,1,0,0,0\n")
+    r.run("track-markers --board", ["track-markers", "--poses", o + "track_poses.csv", "--images",
+          o + "track_images", "--cameras", "1", "--pattern", "pose{{NN}}_cam{{C}}.png", "--board",
+          o + "track_board.json", "--points", o + "track_points.csv", "--summary",
+          o + "tracking.json", "-o", o + "track_log.csv", "-q"],
+          {o + "tracking.json": "vergence.tracking/1"})
     # A batch: done.json (ok and failed), params.json, the manifest copy.
     manifest = {
         "format": "vergence.batch/1",

@@ -6,6 +6,9 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vergence/board/aruco.h"
+#include "vergence/board/dictionary.h"
+#include "vergence/calibration/board_detect.h"
 #include "vergence/imaging/image_file.h"
 #include "vergence/io/csv.h"
 #include "vergence/util/atomic_file.h"
@@ -15,28 +18,6 @@
 
 namespace vergence::calibration {
 namespace {
-
-const std::map<std::string, cv::aruco::PREDEFINED_DICTIONARY_NAME>& Dictionaries() {
-  static const std::map<std::string, cv::aruco::PREDEFINED_DICTIONARY_NAME> d = {
-      {"4X4_50", cv::aruco::DICT_4X4_50},
-      {"4X4_100", cv::aruco::DICT_4X4_100},
-      {"4X4_250", cv::aruco::DICT_4X4_250},
-      {"4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"5X5_50", cv::aruco::DICT_5X5_50},
-      {"5X5_100", cv::aruco::DICT_5X5_100},
-      {"5X5_250", cv::aruco::DICT_5X5_250},
-      {"5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"6X6_50", cv::aruco::DICT_6X6_50},
-      {"6X6_100", cv::aruco::DICT_6X6_100},
-      {"6X6_250", cv::aruco::DICT_6X6_250},
-      {"6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"7X7_50", cv::aruco::DICT_7X7_50},
-      {"7X7_100", cv::aruco::DICT_7X7_100},
-      {"7X7_250", cv::aruco::DICT_7X7_250},
-      {"7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
-  return d;
-}
 
 std::string Expand(const std::string& pattern, int pose, int camera) {
   std::string out;
@@ -66,14 +47,8 @@ std::string Expand(const std::string& pattern, int pose, int camera) {
 
 }  // namespace
 
-std::vector<std::string> MarkerDictionaries() {
-  std::vector<std::string> names;
-  for (const auto& [name, id] : Dictionaries()) names.push_back(name);
-  return names;
-}
-
 void TrackMarkersOptions::Check() const {
-  util::ParseChoice("dictionary", dictionary, MarkerDictionaries());
+  util::ParseChoice("dictionary", dictionary, board::MarkerDictionaries());
   Require(marker_id >= 0, Param("marker_id") + ": must be >= 0");
   Require(corner >= 0 && corner <= 3,
           Param("corner") + ": must be 0, 1, 2 or 3 (OpenCV corner order)");
@@ -89,8 +64,7 @@ namespace {
 template <typename ImageOf>
 TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
                            const TrackMarkersOptions& options, ImageOf image_of) {
-  const cv::Ptr<cv::aruco::Dictionary> dict =
-      cv::aruco::getPredefinedDictionary(Dictionaries().at(options.dictionary));
+  const cv::Ptr<cv::aruco::Dictionary> dict = board::ArucoDictionary(options.dictionary);
   const cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
   if (options.subpixel) params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
   TrackedMarkers out;
@@ -107,6 +81,16 @@ TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
       imaging::Image grey = imaging::ReadImage(path, 1);
       const cv::Mat image(grey.height, grey.width, CV_8UC1, grey.pixels.data());
       ++out.images_read;
+      if (options.board) {
+        const BoardDetection d = DetectBoard(*options.board, grey, {}, path);
+        out.views.push_back(
+            {static_cast<int>(s), c, path, static_cast<int>(d.ids.size()), d.rejected});
+        for (size_t k = 0; k < d.ids.size(); ++k) {
+          out.corners.push_back({static_cast<int>(s), c, d.ids[k], d.pixels[k], 0});
+        }
+        out.detections += d.ids.empty() ? 0 : 1;
+        continue;
+      }
       std::vector<std::vector<cv::Point2f>> corners;
       std::vector<int> ids;
       cv::aruco::detectMarkers(image, dict, corners, ids, params);
@@ -213,6 +197,39 @@ TrackedMarkers TrackRecording(const std::string& folder, const TrackMarkersOptio
     files[row][camera_index[cam]] = path;
   }
   return TrackImages(poses, num_cameras, options, [&](int s, int c) { return files[s][c]; });
+}
+
+nlohmann::json TrackingSummary(const TrackedMarkers& tracked, const board::Board& board,
+                               const std::string& board_file) {
+  nlohmann::json views = nlohmann::json::array();
+  std::map<std::string, int> reasons;
+  int with_points = 0;
+  for (const TrackedView& v : tracked.views) {
+    views.push_back(
+        {{"idx", v.sample},
+         {"cam", v.camera},
+         {"image", v.image},
+         {"points", v.points},
+         {"rejected", v.rejected.empty() ? nlohmann::json(nullptr) : nlohmann::json(v.rejected)}});
+    if (v.rejected.empty()) {
+      ++with_points;
+    } else {
+      ++reasons[v.rejected];
+    }
+  }
+  nlohmann::json doc;
+  doc["format"] = "vergence.tracking/1";
+  doc["board"] = {{"file", board_file},
+                  {"type", board::BoardTypeName(board.type)},
+                  {"description", board::Describe(board)},
+                  {"points", board.points.size()}};
+  doc["images_read"] = tracked.images_read;
+  doc["views"] = with_points;
+  doc["rejected_views"] = static_cast<int>(tracked.views.size()) - with_points;
+  doc["points"] = tracked.corners.size();
+  doc["rejected"] = reasons;
+  doc["per_view"] = std::move(views);
+  return doc;
 }
 
 }  // namespace vergence::calibration

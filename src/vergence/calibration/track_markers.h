@@ -7,32 +7,52 @@
 // "pose{NN}_cam{C}.jpg" for data/real. A missing image or a marker not found is "not tracked".
 #pragma once
 
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "vergence/board/board.h"
 #include "vergence/io/motions_csv.h"
 
 namespace vergence::calibration {
 
-// The ArUco dictionaries by OpenCV's names ("4X4_50" .. "7X7_1000", "ARUCO_ORIGINAL").
-std::vector<std::string> MarkerDictionaries();
-
 struct TrackMarkersOptions {
-  std::string dictionary = "4X4_50";  // 4X4_50 .. 7X7_1000, ARUCO_ORIGINAL (OpenCV names)
+  std::string dictionary = "4X4_50";  // board::MarkerDictionaries() (OpenCV's names)
   int marker_id = 0;
   int corner = 0;  // 0..3, OpenCV's corner order (clockwise from top left), the log's point
   int num_cameras = 1;
   std::string pattern = "pose{NN}_cam{C}.jpg";
   bool subpixel = true;   // CORNER_REFINE_SUBPIX
   bool progress = false;  // a progress line over the poses on a terminal (util/progress.h)
-  void Check() const;     // throws InputError
+  // A calibration board instead of one marker: every image gets the board's points with their
+  // ids (calibration/board_detect.h); dictionary, marker_id, corner and subpixel are not used.
+  std::optional<board::Board> board;
+  void Check() const;  // throws InputError
+};
+
+// With a board: one image of one pose and camera, and what it gave.
+struct TrackedView {
+  int sample = 0, camera = 0;
+  std::string image;
+  int points = 0;
+  std::string rejected;  // why it gave no points ("" when it gave some)
 };
 
 struct TrackedMarkers {
-  io::MotionLog log;                          // the poses with u_i, v_i of `corner`
-  std::vector<io::PointObservation> corners;  // all four corners of every detection
-  int images_read = 0, detections = 0;
+  io::MotionLog log;  // the poses with u_i, v_i of `corner` (with a board: no pixels)
+  // All four corners of every detection (point = the corner, 0..3); with a board, every board
+  // point found (point = its id).
+  std::vector<io::PointObservation> corners;
+  int images_read = 0, detections = 0;  // detections: images where the marker (board) was found
+  std::vector<TrackedView> views;       // with a board: every image read, in order
 };
+
+// The vergence.tracking/1 summary of a board tracking (docs/formats.md): the board, the images
+// read, the views that gave points and how many, the rejected ones and why. `board_file` names
+// the board's file.
+nlohmann::json TrackingSummary(const TrackedMarkers& tracked, const board::Board& board,
+                               const std::string& board_file);
 
 // `poses`: positions and orientations (a vergence.motions/1 file without u/v, or any CSV with
 // x,y,z,qw,qx,qy,qz columns). Throws InputError for a bad option or an unreadable folder.

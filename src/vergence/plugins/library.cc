@@ -28,10 +28,11 @@ std::string LibraryFolder() {
 const std::vector<PluginLibrary>& Libraries() {
   static const std::vector<PluginLibrary> table = {
       {"cli_calibration",
-       "Ceres, glog, OpenCV calib3d/aruco; SQLite, zstd, lz4, bz2 (with calibration, planning, "
-       "evidence, paper, interop, recording)",
+       "Ceres, glog, OpenCV calib3d/aruco/features2d, libapriltag; SQLite, zstd, lz4, bz2 (with "
+       "calibration, board, planning, evidence, paper, interop, recording)",
        "the command line names calibrate, compare-calibration, simulate-log, track-markers, "
-       "import-recording, plan-calibration, reproduce, convert, batch-merge or completion, or a "
+       "board, import-recording, plan-calibration, reproduce, convert, batch-merge or completion, "
+       "or a "
        "batch runs one"},
       {"interop", "OpenCV core, yaml-cpp, tinyxml2", "a rig file is not vergence.rig/1 (ReadRig)"},
       {"render", "OpenCV core/imgproc, libpng, libjpeg (with imaging)", "a figure is drawn"},

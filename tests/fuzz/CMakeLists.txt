@@ -27,6 +27,7 @@ vergence_fuzz_target(mcap_reader vergence_recording)
 vergence_fuzz_target(ros1_bag_reader vergence_recording)
 vergence_fuzz_target(cdr_decoder vergence_recording)
 vergence_fuzz_target(image_folder_reader vergence_recording)
+vergence_fuzz_target(board_json vergence_board)
 
 get_property(targets GLOBAL PROPERTY vergence_fuzz_targets)
 add_custom_target(fuzz_targets DEPENDS ${targets})

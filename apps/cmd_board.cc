@@ -53,6 +53,12 @@ void Run(const BoardArgs& a, bool from_kalibr) {
   if (!a.svg.empty()) files.Add(a.svg, board::BoardSvg(b));
   if (!a.png.empty()) files.Add(a.png, imaging::EncodePng(board::BoardImage(b, a.dpi)));
   files.WriteAll();
+  if (board::HalfTurnSymmetric(b)) {
+    PrintWarnings(
+        {"this board looks the same turned by half a turn: track-markers --board "
+         "rejects its views as ambiguous (a checkerboard needs cols + rows odd, a "
+         "circle grid to be asymmetric with an odd number of rows)"});
+  }
   if (!a.quiet && a.output != "-") {
     const Eigen::Vector2d page = board::PageSize(b) * 1000;
     std::printf("wrote %s: %s, %zu points; page %.1f x %.1f mm\n", a.output.c_str(),

@@ -171,7 +171,9 @@ TEST(BoardDetect, CheckerboardOrderFromItsColours) {
     EXPECT_EQ(ExpectAtTruth(b, 100, v, DetectBoard(b, v.image, {}, "v.png"), 0.15), b.points.size())
         << angle << " degrees";
   }
+  EXPECT_FALSE(board::HalfTurnSymmetric(b));
   const Board symmetric = board::MakeBoard(Options("checkerboard", 8, 6, 0.03));  // 8 + 6 even
+  EXPECT_TRUE(board::HalfTurnSymmetric(symmetric));
   const View v = Render(symmetric, 100, 640, 360, 3, 0.8, 1e-4);
   const BoardDetection d = DetectBoard(symmetric, v.image, {}, "v.png");
   EXPECT_TRUE(d.ids.empty());
@@ -186,7 +188,9 @@ TEST(BoardDetect, CircleGrids) {
               asym.points.size())
         << angle << " degrees";
   }
+  EXPECT_FALSE(board::HalfTurnSymmetric(asym));
   const Board symmetric = board::MakeBoard(Options("circles", 7, 5, 0.03));
+  EXPECT_TRUE(board::HalfTurnSymmetric(symmetric));
   const View v = Render(symmetric, 100, 640, 360, 3, 0.8, 1e-4);
   const BoardDetection d = DetectBoard(symmetric, v.image, {}, "v.png");
   EXPECT_TRUE(d.ids.empty());

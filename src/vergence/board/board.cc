@@ -249,6 +249,19 @@ BoardOptions OptionsOf(const Board& b) {
   return o;
 }
 
+bool HalfTurnSymmetric(const Board& b) {
+  switch (b.type) {
+    case BoardType::kCheckerboard:
+      return (b.cols + b.rows) % 2 == 0;
+    case BoardType::kCircles:
+      return true;
+    case BoardType::kAsymmetricCircles:
+      return b.rows % 2 == 0;
+    default:
+      return false;
+  }
+}
+
 std::string Describe(const Board& b) {
   std::string text = BoardTypeName(b.type) + " " + std::to_string(b.cols) + "x" +
                      std::to_string(b.rows) + ", square " + Millimetres(b.square);

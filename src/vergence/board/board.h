@@ -82,6 +82,12 @@ Board MakeBoard(const BoardOptions& options);
 // The options that make `board` again (MakeBoard(OptionsOf(b)) has b's points).
 BoardOptions OptionsOf(const Board& board);
 
+// Whether a half turn maps the board's points and colours onto themselves, so that no image
+// tells which end is which: a checkerboard with cols + rows even, a symmetric circle grid, an
+// asymmetric one with an even number of rows. (ChArUco and AprilTag grids never: their markers
+// carry ids.)
+bool HalfTurnSymmetric(const Board& board);
+
 // One line of the board's parameters ("charuco 7x5, square 35 mm, marker 26 mm, 4X4_50,
 // first id 0"): printed on the board and written into the files that name it.
 std::string Describe(const Board& board);

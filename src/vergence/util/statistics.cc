@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
+
+#include "vergence/util/error.h"
 
 namespace vergence::util {
 
@@ -42,6 +46,41 @@ double Quantile(std::vector<double> v, double q) {
   const size_t lo = static_cast<size_t>(std::floor(at));
   const size_t hi = std::min(v.size() - 1, lo + 1);
   return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+void BootstrapOptions::Check() const {
+  Require(resamples >= 1, Param("resamples") + ": must be >= 1, got " + std::to_string(resamples));
+  Require(level > 0 && level < 1, Param("level") + ": must be in (0, 1)");
+}
+
+Interval PercentileBootstrap(int n, const std::function<double(const std::vector<int>&)>& statistic,
+                             const BootstrapOptions& options) {
+  options.Check();
+  if (n < 1) return {};
+  std::mt19937_64 rng(options.seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::vector<int> idx(static_cast<size_t>(n));
+  std::vector<double> values;
+  values.reserve(static_cast<size_t>(options.resamples));
+  for (int r = 0; r < options.resamples; ++r) {
+    for (int& i : idx) i = pick(rng);
+    const double v = statistic(idx);
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  if (values.empty()) return {};
+  const double tail = 0.5 * (1 - options.level);
+  return {Quantile(values, tail), Quantile(values, 1 - tail)};
+}
+
+Interval BootstrapMean(const std::vector<double>& v, const BootstrapOptions& options) {
+  return PercentileBootstrap(
+      static_cast<int>(v.size()),
+      [&](const std::vector<int>& idx) {
+        double s = 0;
+        for (int i : idx) s += v[static_cast<size_t>(i)];
+        return s / static_cast<double>(idx.size());
+      },
+      options);
 }
 
 }  // namespace vergence::util

@@ -545,29 +545,100 @@ std::string SimulatedRecordingMarkdown(const evidence::PlanEvidence& ev) {
   return md;
 }
 
-// The planner's section up to its first table: what it does, the simulated logs, how to rerun
-// it, and the figure.
-std::string PlannerIntroMarkdown(const evidence::PlanEvidenceOptions& o) {
+// "3 cameras 0.76–1.27 m apart, 0.75–0.91 m from the origin, f = 601–617 px, 640×480" of a rig.
+std::string RigGeometryText(const geometry::Rig& rig) {
+  double apart_lo = INFINITY, apart_hi = 0, from_lo = INFINITY, from_hi = 0;
+  double f_lo = INFINITY, f_hi = 0;
+  const size_t n = rig.cameras.size();
+  for (size_t i = 0; i < n; ++i) {
+    const geometry::Camera& c = rig.cameras[i];
+    from_lo = std::min(from_lo, c.c.norm());
+    from_hi = std::max(from_hi, c.c.norm());
+    f_lo = std::min(f_lo, c.K(0, 0));
+    f_hi = std::max(f_hi, c.K(0, 0));
+    for (size_t j = i + 1; j < n; ++j) {
+      const double d = (c.c - rig.cameras[j].c).norm();
+      apart_lo = std::min(apart_lo, d);
+      apart_hi = std::max(apart_hi, d);
+    }
+  }
+  const auto range = [](double lo, double hi, const char* fmt) {
+    return util::Format(fmt, lo) + (util::Format(fmt, lo) == util::Format(fmt, hi)
+                                        ? std::string()
+                                        : "–" + util::Format(fmt, hi));
+  };
+  return std::to_string(n) + " cameras " + range(apart_lo, apart_hi, "%.2f") + " m apart, " +
+         range(from_lo, from_hi, "%.2f") + " m from the origin, f = " + range(f_lo, f_hi, "%.0f") +
+         " px, " + std::to_string(rig.cameras.front().width) + "×" +
+         std::to_string(rig.cameras.front().height);
+}
+
+// "first..last" of the experiments a seed set's evidence used.
+std::string ExperimentRange(const evidence::PlanEvidenceOptions& o, int count) {
+  const uint64_t first = evidence::SeedsOf(o.seed_set).first;
+  return std::to_string(first) + ".." + std::to_string(first + static_cast<uint64_t>(count) - 1);
+}
+
+// "2.05× (95 % CI 1.71–2.43)".
+std::string RatioText(const evidence::RatioEstimate& r) {
+  if (!std::isfinite(r.value)) return "–";
+  return util::Format("%.2f", r.value) + "× (" + util::Format("%.2f", r.ci.lo) + "–" +
+         util::Format("%.2f", r.ci.hi) + ")";
+}
+
+// The verdict of a ratio against a target factor, by its interval.
+std::string RatioVerdict(const evidence::RatioEstimate& r, double target) {
+  if (r.ci.lo >= target) return "met, the whole interval at or above " + util::Format("%g", target);
+  if (r.ci.hi < target) return "not met, the whole interval below " + util::Format("%g", target);
+  return "undecided, the interval contains " + util::Format("%g", target);
+}
+
+// The planner's section up to its first table: the seed sets, the rigs, what it does, the
+// simulated logs, how to rerun it, and the figure.
+std::string PlannerIntroMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
+  const evidence::PlanEvidenceOptions& o = rigs.front().evidence.options;
+  const evidence::EvidenceSeeds tuning = evidence::SeedsOf(evidence::EvidenceSeedSet::kTuning);
   std::string md = "\n## Which motions to record: `vergence plan-calibration`\n\n";
   md +=
       "The planner (docs/method.md, \"Planning a calibration\"; library "
       "`vergence::planning::PlanCalibration`, the evidence `MeasurePlanEvidence`) chooses "
-      "poses by the information of the calibration's own Jacobian at a nominal rig. Here the "
-      "nominal rig is the truth with each camera turned 3° and moved 3 cm (as calibrate starts), "
-      "the candidates " +
-      std::to_string(o.candidates) +
-      " tracked points uniform in the 24 cm cube at the target, every pose seen by both cameras. "
-      "Simulated logs as above: " +
-      util::Format("%.1f", o.noise_px) + " px noise, " +
-      util::Format("%.0f", 100 * o.outlier_fraction) + " % glitches of 15–40 px, " +
-      util::Format("%.0f", 100 * o.drop_fraction) +
-      " % dropped; each calibrated from the nominal rig (Cauchy 1 px, as `calibrate`). Rerun: "
-      "`vergence compare-calibration --true data/rigs/paper.json --real data/real -o "
-      "reports/calibration.md`; one plan: `vergence plan-calibration --estimate "
-      "data/calibration/paper_nominal.json --box x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 "
-      "--poses 12 --noise-px 0.3 --glitch-rate 0.1 -o plan.csv`, then `vergence simulate-log "
-      "--true data/rigs/paper.json --plan plan.csv --outliers 0.05:15:40 --drop 0.05 --seed S "
-      "-o log.csv` and `vergence calibrate`.\n\n";
+      "poses by the information of the calibration's own Jacobian at a nominal rig.\n\n";
+  md += "**Seeds.** Every planner figure below is measured on the " +
+        evidence::ToString(o.seed_set) + " seed set (`evidence::k" +
+        std::string(o.seed_set == evidence::EvidenceSeedSet::kHeldOut ? "HeldOut" : "Tuning") +
+        "Seeds`), experiments " + ExperimentRange(o, o.seeds) +
+        ". The planner's choices (its lattice candidates, the refinement within the box, the "
+        "power of the MV-optimal criterion) were developed and judged on the tuning seeds "
+        "(first seed " +
+        std::to_string(tuning.first) + "; `evidence::kTuningSeeds`, experiments " +
+        std::to_string(tuning.first) + ".." +
+        std::to_string(tuning.first + static_cast<uint64_t>(tuning.count) - 1) +
+        "), which this report does not read; the held-out seeds are for this report only. "
+        "Each experiment draws its own nominal rig (the truth with each camera turned 3° and "
+        "moved 3 cm, as calibrate starts), its own " +
+        std::to_string(o.candidates) +
+        " candidate tracked points uniform in the 24 cm cube at the target (after the cube's "
+        "3 × 3 × 3 lattice), its own uniform poses and its own pixel noise, so the planner is "
+        "judged on rigs and candidates it was not developed on. Intervals are 95 % percentile "
+        "bootstrap intervals over the experiments (" +
+        std::to_string(o.bootstrap.resamples) + " resamples, seed " +
+        std::to_string(o.bootstrap.seed) +
+        "; a ratio resamples the experiments in pairs, `util::PercentileBootstrap`).\n\n";
+  md += "**Rigs.**";
+  for (size_t r = 0; r < rigs.size(); ++r) {
+    md += std::string(r ? ";" : "") + " " + rigs[r].rig + ": " + rigs[r].description;
+  }
+  md += ".\n\n";
+  md += "Simulated logs as above: " + util::Format("%.1f", o.noise_px) + " px noise, " +
+        util::Format("%.0f", 100 * o.outlier_fraction) + " % glitches of 15–40 px, " +
+        util::Format("%.0f", 100 * o.drop_fraction) +
+        " % dropped; each calibrated from the experiment's nominal rig (Cauchy 1 px, as "
+        "`calibrate`). Rerun: `vergence compare-calibration --true data/rigs/paper.json --real "
+        "data/real -o reports/calibration.md` (the wide-baseline rig comes from `--real`); one "
+        "plan: `vergence plan-calibration --estimate data/calibration/paper_nominal.json --box "
+        "x=-0.12:0.12,y=-0.12:0.12,z=-0.12:0.12 --poses 12 --noise-px 0.3 --glitch-rate 0.1 -o "
+        "plan.csv`, then `vergence simulate-log --true data/rigs/paper.json --plan plan.csv "
+        "--outliers 0.05:15:40 --drop 0.05 --seed S -o log.csv` and `vergence calibrate`.\n\n";
   md +=
       "![planned poses and sigma](calibration_plan.png)\n\nThe figure (`vergence "
       "plan-calibration --estimate data/calibration/paper_nominal.json --box "
@@ -581,101 +652,186 @@ std::string PlannerIntroMarkdown(const evidence::PlanEvidenceOptions& o) {
   return md;
 }
 
-// Planned against uniform poses: the table and its reading.
-std::string PlannedAgainstUniformMarkdown(const evidence::PlanEvidence& ev) {
-  const evidence::PlanEvidenceOptions& o = ev.options;
-  const std::string seeds = std::to_string(o.seeds) + " seeds";
-  const evidence::CriterionEvidence& d = ev.Of(planning::PlanCriterion::kDOptimal);
-  const evidence::CriterionEvidence& a = ev.Of(planning::PlanCriterion::kAOptimal);
-  std::string md = "### " + std::to_string(o.poses) + " planned poses against " +
-                   std::to_string(o.poses) + " uniform in the same box (" + seeds + ")\n\n";
+// "0.991 / 2.436 | 1.066 | 0" of a row of errors.
+std::string ErrorCells(double mean, double max, double predicted, int failed) {
+  return util::Format("%.3f", mean) + " / " + util::Format("%.3f", max) + " | " +
+         util::Format("%.3f", predicted) + " | " + std::to_string(failed);
+}
+
+// Planned against uniform poses and the box's corners, per rig: the table and its reading.
+std::string PlannedAgainstUniformMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
+  const evidence::PlanEvidenceOptions& o = rigs.front().evidence.options;
+  const std::string n = std::to_string(o.poses);
+  std::string md = "### " + n + " planned poses against " + n +
+                   " uniform and against the box's corners (" + evidence::ToString(o.seed_set) +
+                   " experiments " + ExperimentRange(o, o.seeds) + ")\n\n";
   md +=
-      "| poses | centre error mean / max (mm) | predicted RMS centre error (mm) | failed "
-      "calibrations | mean error, uniform / planned |\n|---|---|---|---|---|\n";
-  for (const planning::PlanCriterion c : kTableCriteria) {
-    const evidence::CriterionEvidence& ce = ev.Of(c);
-    md += "| planned, " + CriterionLabel(c) + " (one plan, path " +
-          util::Format("%.2f", ce.planned_path_m) + " m) | " +
-          util::Format("%.3f", ce.planned_mean_mm) + " / " +
-          util::Format("%.3f", ce.planned_max_mm) + " | " +
-          util::Format("%.3f", ce.planned_predicted_mm) + " | " +
-          std::to_string(ce.planned_failed) + " | " +
-          util::Format("%.2f", ev.uniform_mean_mm / ce.planned_mean_mm) + "× |\n";
-  }
-  md += "| uniform (new poses every seed) | " + util::Format("%.3f", ev.uniform_mean_mm) + " / " +
-        util::Format("%.3f", ev.uniform_max_mm) + " | " +
-        util::Format("%.3f", ev.uniform_predicted_mm) + " | " + std::to_string(ev.uniform_failed) +
-        " | 1 |\n\n";
-  std::string verdict;
-  for (const planning::PlanCriterion c : kTableCriteria) {
-    const double r = ev.uniform_mean_mm / ev.Of(c).planned_mean_mm;
-    verdict += std::string(verdict.empty() ? "" : ", ") + (r >= 2 ? "met" : "not met") +
-               " by the " + CriterionLabel(c) + " plan (" + util::Format("%.2f", r) + "×)";
+      "Per experiment one plan of each criterion (refined within the box, as `plan-calibration "
+      "--box` plans by default; docs/method.md, \"Refinement\"), " +
+      n +
+      " new uniform poses, and the baseline a user would try first: the box's 8 corners and "
+      "its centre, repeated in that order to " +
+      n +
+      " poses (`evidence::BoxCornersAndCentre`); one simulated log of each. Errors are per "
+      "camera over every experiment; a ratio is the mean error of the baseline over the mean "
+      "error of the row, over the experiments in which both calibrated, with its 95 % "
+      "interval.\n\n";
+  md +=
+      "| rig | poses | centre error mean / max (mm) | predicted RMS centre error (mm) | failed "
+      "calibrations | mean error, uniform / this (95 % CI) | mean error, corners / this (95 % "
+      "CI) |\n|---|---|---|---|---|---|---|\n";
+  for (const NamedPlanEvidence& r : rigs) {
+    const evidence::PlanEvidence& ev = r.evidence;
+    for (const planning::PlanCriterion c : kTableCriteria) {
+      const evidence::CriterionEvidence& ce = ev.Of(c);
+      md += "| " + r.rig + " | planned, " + CriterionLabel(c) + " (mean path " +
+            util::Format("%.2f", ce.planned_path_m) + " m) | " +
+            ErrorCells(ce.planned_mean_mm, ce.planned_max_mm, ce.planned_predicted_mm,
+                       ce.planned_failed) +
+            " | " + RatioText(ce.uniform_over_planned) + " | " +
+            RatioText(ce.corners_over_planned) + " |\n";
+    }
+    md += "| " + r.rig + " | corners and centre, repeated | " +
+          ErrorCells(ev.corners.mean_mm, ev.corners.max_mm, ev.corners.predicted_mm,
+                     ev.corners.failed) +
+          " | " + RatioText(ev.uniform_over_corners) + " | 1 |\n";
+    md += "| " + r.rig + " | uniform (new poses every experiment) | " +
+          ErrorCells(ev.uniform.mean_mm, ev.uniform.max_mm, ev.uniform.predicted_mm,
+                     ev.uniform.failed) +
+          " | 1 | – |\n";
   }
   md +=
-      "The target is a mean camera-centre error at least 2× lower than uniform poses: " + verdict +
-      " (one plan of each, one set of candidates, " + seeds +
-      "). The predicted RMS error is √(Σ of the centre variances / cameras) of "
-      "the planner's "
+      "\nReading: the target was a mean camera-centre error at least 2× lower than uniform "
+      "poses. On the " +
+      evidence::ToString(o.seed_set) + " experiments:";
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    md += std::string(i ? ";" : "") + " on the " + rigs[i].rig + " rig";
+    for (const planning::PlanCriterion c : kTableCriteria) {
+      const evidence::RatioEstimate& ratio = ev.Of(c).uniform_over_planned;
+      md += std::string(c == kTableCriteria.front() ? " " : ", ") + CriterionLabel(c) + " " +
+            RatioText(ratio) + " (" + RatioVerdict(ratio, 2) + ")";
+    }
+    md += "; against the corners the planned poses gain " +
+          RatioText(ev.Of(planning::PlanCriterion::kDOptimal).corners_over_planned) + " (D) and " +
+          RatioText(ev.Of(planning::PlanCriterion::kAOptimal).corners_over_planned) +
+          " (A), and the corners beat uniform poses by " + RatioText(ev.uniform_over_corners);
+  }
+  md +=
+      ". The predicted RMS error is √(Σ of the centre variances / cameras) of the planner's "
       "covariance at the nominal rig, with the information scaled by the " +
       util::Format("%.0f", 100 * (o.outlier_fraction + o.drop_fraction)) +
-      " % of observations expected lost; against the simulated mean error it is off by " +
-      util::Format("%.1f", 100 * std::abs(d.planned_predicted_mm / d.planned_mean_mm - 1)) +
-      " % (D), " +
-      util::Format("%.1f", 100 * std::abs(a.planned_predicted_mm / a.planned_mean_mm - 1)) +
-      " % (A) and " +
-      util::Format("%.1f", 100 * std::abs(ev.uniform_predicted_mm / ev.uniform_mean_mm - 1)) +
-      " % (uniform). The plans are refined within the box (as `plan-calibration --box` plans "
-      "by default; docs/method.md, \"Refinement\"): the D-optimal poses lie at the corners of "
-      "the box (the figure), " +
-      std::to_string(d.planned_coincident) + " of its " + std::to_string(o.poses) +
-      " poses within 1 mm of another (A-optimal: " + std::to_string(a.planned_coincident) +
-      "); a robot revisiting a pose repeats its own positioning error, which the simulation "
-      "(independent pixel noise) does not have.\n\n";
+      " % of observations expected lost; against the simulated mean error it is off by";
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    const auto off = [](double predicted, double simulated) {
+      return util::Format("%.1f", 100 * std::abs(predicted / simulated - 1)) + " %";
+    };
+    const evidence::CriterionEvidence& d = ev.Of(planning::PlanCriterion::kDOptimal);
+    const evidence::CriterionEvidence& a = ev.Of(planning::PlanCriterion::kAOptimal);
+    md += std::string(i ? ";" : "") + " " + off(d.planned_predicted_mm, d.planned_mean_mm) +
+          " (D), " + off(a.planned_predicted_mm, a.planned_mean_mm) + " (A), " +
+          off(ev.corners.predicted_mm, ev.corners.mean_mm) + " (corners) and " +
+          off(ev.uniform.predicted_mm, ev.uniform.mean_mm) + " (uniform) on the " + rigs[i].rig +
+          " rig";
+  }
+  md += ". The refined D-optimal poses lie at the corners of the box (the figure): on average";
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    md += std::string(i ? ";" : "") + " " +
+          util::Format("%.1f", ev.Of(planning::PlanCriterion::kDOptimal).planned_coincident) +
+          " of its " + n + " poses within 1 mm of another (A-optimal: " +
+          util::Format("%.1f", ev.Of(planning::PlanCriterion::kAOptimal).planned_coincident) +
+          ") on the " + rigs[i].rig + " rig";
+  }
+  md +=
+      "; a robot revisiting a pose repeats its own positioning error, which the simulation "
+      "(independent pixel noise) does not have, so the repeated corners and the planned "
+      "poses alike are judged here without it.\n\n";
   return md;
 }
 
-// "N (σ mm, met; C of them within 1 mm of another; unrefined M)" for a criterion's reach.
-std::string ReachText(const evidence::CriterionEvidence& ce) {
-  const auto count = [](int n) { return n > 0 ? std::to_string(n) : "not within 100"; };
-  if (ce.reach_poses == 0) return count(0) + " (unrefined " + count(ce.reach_poses_unrefined) + ")";
-  return std::to_string(ce.reach_poses) + " (" + util::Format("%.3f", ce.reach_max_std_mm) +
-         " mm, " + (ce.reach_poses <= 30 ? "met" : "not met") + "; " +
-         std::to_string(ce.reach_coincident) + " of them within 1 mm of another; unrefined " +
-         count(ce.reach_poses_unrefined) + ")";
+// "33.1 (31.2–35.0)" of a mean reach, with the experiments that did not reach within 100.
+std::string ReachCell(double mean, const util::Interval& ci, int missed, int experiments) {
+  std::string cell = std::isfinite(mean)
+                         ? util::Format("%.1f", mean) + " (" + util::Format("%.1f", ci.lo) + "–" +
+                               util::Format("%.1f", ci.hi) + ")"
+                         : std::string("–");
+  if (missed > 0) {
+    cell +=
+        "; " + std::to_string(missed) + " of " + std::to_string(experiments) + " not within 100";
+  }
+  return cell;
 }
 
-// Reaching the σ of many random poses, per criterion (D, A; MV).
-std::string ReachMarkdown(const evidence::PlanEvidence& ev) {
-  const evidence::PlanEvidenceOptions& o = ev.options;
-  const std::string seeds = std::to_string(o.seeds) + " seeds";
-  std::string md =
-      "### Reaching the σ of " + std::to_string(o.reference_random) + " random poses\n\n";
-  md += "The predicted largest σ of a camera-centre coordinate with " +
-        std::to_string(o.reference_random) + " random poses in the box is " +
-        util::Format("%.3f", ev.reference_max_std_mm) + " mm (mean over " + seeds +
-        "). Planned poses that reach it (the target is at most 30):";
-  for (const planning::PlanCriterion c : kTableCriteria) {
-    md += std::string(c == kTableCriteria.front() ? "" : ";") + " " + CriterionLabel(c) + " " +
-          ReachText(ev.Of(c));
-  }
-  md +=
-      "; MV-optimal (`--criterion mv-optimal`: the largest centre variance itself, through "
-      "the power mean of the centre variances) " +
-      ReachText(ev.Of(planning::PlanCriterion::kMvOptimal));
-  md +=
-      ". Each planned pose is refined within the box after the exchange (docs/method.md, "
-      "\"Refinement\"; unrefined: `--no-refine`, the candidates as chosen), and with a target "
-      "the fewest poses are searched on the refined plans. Only MV-optimal pursues the "
-      "largest σ itself; D and A reach it as a side effect of their own criteria";
-  md += ". At N = " + std::to_string(o.poses) + " the largest predicted centre σ is " +
-        util::Format("%.3f", ev.Of(planning::PlanCriterion::kDOptimal).planned_max_std_mm) +
-        " mm (D), " +
-        util::Format("%.3f", ev.Of(planning::PlanCriterion::kAOptimal).planned_max_std_mm) +
-        " mm (A) and " +
+// Reaching the σ of many random poses, per rig and criterion (D, A, MV; the corners).
+std::string ReachMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
+  const evidence::PlanEvidenceOptions& o = rigs.front().evidence.options;
+  std::string md = "### Reaching the σ of " + std::to_string(o.reference_random) +
+                   " random poses (" + evidence::ToString(o.seed_set) + " experiments " +
+                   ExperimentRange(o, o.reach_seeds) + ")\n\n";
+  md += "Per experiment: the predicted largest σ of a camera-centre coordinate with " +
+        std::to_string(o.reference_random) +
+        " random poses in the box, and the fewest poses whose predicted largest σ reaches it: "
+        "planned (refined within the box after the exchange, docs/method.md, \"Refinement\"; "
+        "with a target the fewest poses are searched on the refined plans; at most 100), or "
+        "the box's corners and centre repeated. MV-optimal (`--criterion mv-optimal`) pursues "
+        "the largest σ itself, through the power mean of the centre variances; D and A reach "
+        "it as a side effect of their own criteria. Cells: the mean number of poses over the "
+        "experiments and its 95 % interval. Both sides are predictions of the same model "
+        "(checked against simulate + calibrate by the test "
+        "`PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
+  md += "| rig | largest centre σ of " + std::to_string(o.reference_random) +
+        " random poses (mm, mean) | D-optimal | A-optimal | MV-optimal | corners and centre, "
+        "repeated | largest centre σ at N = " +
+        std::to_string(o.poses) +
+        ", D / A / MV (mm, mean; MV over these experiments, D and A over all) "
+        "|\n|---|---|---|---|---|---|---|\n";
+  for (const NamedPlanEvidence& r : rigs) {
+    const evidence::PlanEvidence& ev = r.evidence;
+    const int runs = static_cast<int>(ev.reference_experiment_mm.size());
+    md += "| " + r.rig + " | " + util::Format("%.3f", ev.reference_max_std_mm) + " |";
+    for (const planning::PlanCriterion c : evidence::kEvidenceCriteria) {
+      const evidence::CriterionEvidence& ce = ev.Of(c);
+      md += " " + ReachCell(ce.reach_mean_poses, ce.reach_ci, ce.reach_missed, runs) + " |";
+    }
+    md +=
+        " " +
+        ReachCell(ev.corners_reach_mean_poses, ev.corners_reach_ci, ev.corners_reach_missed, runs) +
+        " | " + util::Format("%.3f", ev.Of(planning::PlanCriterion::kDOptimal).planned_max_std_mm) +
+        " / " + util::Format("%.3f", ev.Of(planning::PlanCriterion::kAOptimal).planned_max_std_mm) +
+        " / " +
         util::Format("%.3f", ev.Of(planning::PlanCriterion::kMvOptimal).planned_max_std_mm) +
-        " mm (MV). Both sides are predictions of the same model (checked against simulate + "
-        "calibrate by the test `PlanCalibration.PredictedSigmaAgreesWithCalibrateOverSeeds`).\n\n";
+        " |\n";
+  }
+  md += "\nReading: the target was MV-optimal reaching the σ of " +
+        std::to_string(o.reference_random) + " random poses with at most 30 planned poses.";
+  for (const NamedPlanEvidence& r : rigs) {
+    const evidence::CriterionEvidence& mv = r.evidence.Of(planning::PlanCriterion::kMvOptimal);
+    const std::string verdict = mv.reach_missed > 0    ? "not met: some experiments do not reach it"
+                                : mv.reach_ci.hi <= 30 ? "met, the whole interval at or below 30"
+                                : mv.reach_ci.lo > 30  ? "not met, the whole interval above 30"
+                                                       : "undecided, the interval contains 30";
+    md += " On the " + r.rig + " rig it takes " +
+          ReachCell(mv.reach_mean_poses, mv.reach_ci, mv.reach_missed,
+                    static_cast<int>(r.evidence.reference_experiment_mm.size())) +
+          " poses (" + verdict + "), " +
+          util::Format("%.1f", o.reference_random / mv.reach_mean_poses) +
+          "× fewer than the random poses; the corners repeated take " +
+          util::Format("%.1f", r.evidence.corners_reach_mean_poses) + ".";
+  }
+  md += " The reaching plans' poses within 1 mm of another, mean:";
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    md += std::string(i ? ";" : "") + " " +
+          util::Format("%.1f", ev.Of(planning::PlanCriterion::kDOptimal).reach_coincident) +
+          " (D), " +
+          util::Format("%.1f", ev.Of(planning::PlanCriterion::kAOptimal).reach_coincident) +
+          " (A), " +
+          util::Format("%.1f", ev.Of(planning::PlanCriterion::kMvOptimal).reach_coincident) +
+          " (MV) on the " + rigs[i].rig + " rig";
+  }
+  md += ".\n\n";
   return md;
 }
 
@@ -684,11 +840,14 @@ std::string TargetMarkdown(const evidence::PlanEvidence& ev) {
   const evidence::PlanEvidenceOptions& o = ev.options;
   const std::string seeds = std::to_string(o.seeds) + " seeds";
   std::string md = "### A plan for a target σ\n\n";
-  md += "`--target-std " + util::Format("%.2f", 1e3 * o.target_std_m) + "mm --glitch-rate " +
+  md += "At the nominal rig and candidates of experiment " +
+        std::to_string(evidence::SeedsOf(o.seed_set).first) + " (the first " +
+        evidence::ToString(o.seed_set) + " one), the paper-like rig: `--target-std " +
+        util::Format("%.2f", 1e3 * o.target_std_m) + "mm --glitch-rate " +
         util::Format("%.2f", o.outlier_fraction + o.drop_fraction) +
         "` (the predicted σ inflated to the 90 % quantile of calibrate's noise estimate), then "
-        "simulated over " +
-        seeds +
+        "simulated with the pixel seeds of the " +
+        evidence::ToString(o.seed_set) + " experiments " + ExperimentRange(o, o.seeds) +
         ": how often calibrate's own σ of every centre coordinate is within the target (the "
         "aim: in ≥ 90 % of seeds).\n\n";
   md +=
@@ -786,11 +945,13 @@ std::string RealRecordingReadingMarkdown(const evidence::PlanEvidence& ev) {
 // The planner's evidence (evidence::MeasurePlanEvidence): planned against uniform poses,
 // the poses that reach the σ of many random ones, a plan for a target σ, and the real
 // recording's subsets.
-std::string PlanEvidenceMarkdown(const evidence::PlanEvidence& ev) {
-  std::string md = PlannerIntroMarkdown(ev.options);
-  md += PlannedAgainstUniformMarkdown(ev);
-  md += ReachMarkdown(ev);
-  md += TargetMarkdown(ev);
+std::string PlanEvidenceMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
+  Require(!rigs.empty(), "plan evidence: no rig");
+  const evidence::PlanEvidence& ev = rigs.front().evidence;
+  std::string md = PlannerIntroMarkdown(rigs);
+  md += PlannedAgainstUniformMarkdown(rigs);
+  md += ReachMarkdown(rigs);
+  if (ev.options.plan_for_target) md += TargetMarkdown(ev);
   if (!ev.real.empty()) {
     md += RealRecordingTableMarkdown(ev);
     md += RealRecordingReadingMarkdown(ev);
@@ -816,13 +977,20 @@ std::string TaskEvidenceMarkdown(const evidence::TaskEvidence& ev) {
         std::to_string(o.region_samples * o.region_samples * o.region_samples) +
         " region points of the linearised P(stable) (docs/method.md, \"Task-optimal\"; " +
         std::to_string(o.directions) +
-        " directions of the calibration error); the same nominal rig and candidates as above. "
+        " directions of the calibration error); the nominal rig and candidates of the " +
+        evidence::ToString(o.seed_set) + " experiment " +
+        std::to_string(evidence::SeedsOf(o.seed_set).first) +
+        " (the target section's), the paper-like rig. "
         "Per plan: the linearised P(stable) of its predicted covariance, the full Monte Carlo "
         "(stability/probability.h, " +
         std::to_string(o.mc_samples) +
         " draws of the true rig from the predicted covariance, not linearised), and " +
         std::to_string(o.seeds) +
-        " simulated logs of the plan (noise, glitches and drops as above), each calibrated from "
+        " simulated logs of the plan (noise, glitches and drops as above; the pixel seeds of the "
+        "experiments " +
+        std::to_string(evidence::SeedsOf(o.seed_set).first) + ".." +
+        std::to_string(evidence::SeedsOf(o.seed_set).first + static_cast<uint64_t>(o.seeds) - 1) +
+        "), each calibrated from "
         "the nominal rig: the fraction of region points at which the loop with the true rig and "
         "the calibrated estimate is stable (sampled criterion), mean and worst seed. Uniform: "
         "new poses every seed (predictions: linearised over every seed, Monte Carlo over the "
@@ -913,19 +1081,42 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
     ho.seeds = std::max(10, options.seeds);
     md += HandEyeSectionMarkdown(evidence::CompareHandEyeBaselines(ho));
   }
+  // The report reads the held-out seeds only; the planner is developed on the tuning seeds.
   evidence::PlanEvidenceOptions po;
+  po.seed_set = evidence::EvidenceSeedSet::kHeldOut;
   po.real_data_dir = options.real_data_dir;
   po.seeds = options.seeds;  // 20 in the report; fewer for a quick run
+  po.reach_seeds = std::min(options.seeds, 10);
   po.real_subsets = 10 * options.seeds;
   po.real_simulated_seeds = options.seeds;
   po.real_simulated_subsets = 2 * options.seeds;
-  const evidence::PlanEvidence pe = evidence::MeasurePlanEvidence(truth, po);
-  md += PlanEvidenceMarkdown(pe);
+  std::vector<NamedPlanEvidence> rigs;
+  rigs.push_back({"paper-like", "`" + truth_name + "` (" + RigGeometryText(truth) + ")",
+                  evidence::MeasurePlanEvidence(truth, po)});
+  double plan_seconds = rigs.back().evidence.seconds;
+  if (!options.real_data_dir.empty()) {
+    // The wide-baseline rig of the real recording: the same simulated evidence, no target plan.
+    evidence::PlanEvidenceOptions wo = po;
+    wo.real_data_dir.clear();
+    wo.plan_for_target = false;
+    const geometry::Rig wide = evidence::RealWideBaselineRig(options.real_data_dir);
+    rigs.push_back({"wide-baseline",
+                    "the joint calibration of `" + options.real_data_dir +
+                        "` (intrinsics-only start, as above; `evidence::RealWideBaselineRig`), "
+                        "its world moved so that the origin is the mean of the tracked point's "
+                        "recorded positions (" +
+                        RigGeometryText(wide) + ")",
+                    evidence::MeasurePlanEvidence(wide, wo)});
+    plan_seconds += rigs.back().evidence.seconds;
+  }
+  md += PlanEvidenceMarkdown(rigs);
   evidence::TaskEvidenceOptions to;
+  to.seed_set = evidence::EvidenceSeedSet::kHeldOut;
   to.seeds = options.seeds;
   const evidence::TaskEvidence te = evidence::MeasureTaskEvidence(truth, to);
   md += TaskEvidenceMarkdown(te);
-  md += TimingsLine(sc, sp, rc ? &rc->joint : nullptr, pe.seconds + te.seconds);
+  plan_seconds += te.seconds;
+  md += TimingsLine(sc, sp, rc ? &rc->joint : nullptr, plan_seconds);
   return md;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "vergence/evidence/comparison.h"
 #include "vergence/evidence/plan_evidence.h"
@@ -18,8 +19,14 @@ namespace vergence::evidence {
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options);
 
-// The planner's section of reports/calibration.md (MeasurePlanEvidence).
-std::string PlanEvidenceMarkdown(const PlanEvidence& evidence);
+// One rig's planner evidence and how the report names the rig ("paper-like") and describes it.
+struct NamedPlanEvidence {
+  std::string rig, description;
+  PlanEvidence evidence;
+};
+// The planner's section of reports/calibration.md (MeasurePlanEvidence), over the rigs (the
+// first: the truth of the target plan and the real recording's rows, when measured).
+std::string PlanEvidenceMarkdown(const std::vector<NamedPlanEvidence>& rigs);
 // The task-optimal criterion against D and A (MeasureTaskEvidence).
 std::string TaskEvidenceMarkdown(const TaskEvidence& evidence);
 

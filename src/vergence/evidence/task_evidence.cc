@@ -17,7 +17,8 @@ using namespace calibration;
 using namespace planning;
 
 void TaskEvidenceOptions::Check() const {
-  Require(seeds >= 1, "task evidence: seeds must be >= 1");
+  Require(seeds >= 1 && seeds <= SeedsOf(seed_set).count,
+          Param("seeds") + ": must be in 1.." + std::to_string(SeedsOf(seed_set).count));
   Require(!poses.empty(), "task evidence: no sizes");
   for (int n : poses) Require(n >= 6, "task evidence: poses must be >= 6");
   Require(candidates >= 6, "task evidence: candidates must be >= 6");
@@ -29,8 +30,16 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
   const auto t0 = std::chrono::steady_clock::now();
   TaskEvidence ev;
   ev.options = eo;
-  const geometry::Rig nominal = EvidenceNominal(truth, eo.first_seed);
-  const std::vector<PlanPose> candidates = EvidenceCandidates(eo.candidates, eo.first_seed);
+  const uint64_t first = SeedsOf(eo.seed_set).first;
+  const geometry::Rig nominal = EvidenceNominal(truth, EvidenceSeed(first, SeedUse::kNominal));
+  const std::vector<PlanPose> candidates =
+      EvidenceCandidates(eo.candidates, EvidenceSeed(first, SeedUse::kCandidates));
+  const uint64_t directions_seed = EvidenceSeed(first, SeedUse::kTaskDirections);
+  // The simulated pixels of experiment s (the planned logs), or its uniform poses.
+  const auto seed_of = [&](const io::MotionLog* plan, int s) {
+    return EvidenceSeed(first + static_cast<uint64_t>(s),
+                        plan ? SeedUse::kSimulation : SeedUse::kUniform);
+  };
   StabilityTask task = StabilityTask::OfBox(nominal, eo.region_lo, eo.region_hi, eo.region_samples);
   stability::SampledOptions so;
   so.gain = eo.gain;
@@ -38,7 +47,7 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
   so.delay = eo.delay;
   task.sampled = so;
   task.probability.samples = eo.mc_samples;
-  task.probability.seed = eo.first_seed;
+  task.probability.seed = directions_seed;
   task.probability.threads = 1;
   ev.nominal_margin = 1.0 - stability::AnalyseEigenvalue(so, 1.0).max_modulus;
   PlanOptions po;
@@ -47,7 +56,7 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
   po.threads = 1;
   std::vector<std::string> names, units;
   PlanParameters(nominal, false, &names, &units);
-  const LinearStabilityTask linear(task, names, eo.directions, eo.first_seed);
+  const LinearStabilityTask linear(task, names, eo.directions, directions_seed);
   po.task = linear.ToPlanTask(eo.screen);
   CalibrateOptions fast;
   fast.covariance = false;
@@ -74,8 +83,7 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
     std::vector<double> f;
     for (int s = 0; s < eo.seeds; ++s) {
       try {
-        const SimulatedLog sim =
-            simulate(plan, samples, eo.first_seed + 1 + static_cast<uint64_t>(s));
+        const SimulatedLog sim = simulate(plan, samples, seed_of(plan, s));
         f.push_back(stable_fraction(Calibrate(FromMotionLog(sim.log), &nominal, fast).rig));
       } catch (const InputError&) {
         ++row->failed;
@@ -114,7 +122,7 @@ TaskEvidence MeasureTaskEvidence(const geometry::Rig& truth, const TaskEvidenceO
     row.poses = n;
     std::vector<double> lin, mc;
     for (int s = 0; s < eo.seeds; ++s) {
-      const SimulatedLog sim = simulate(nullptr, n, eo.first_seed + 1 + static_cast<uint64_t>(s));
+      const SimulatedLog sim = simulate(nullptr, n, seed_of(nullptr, s));
       const PlanPrediction p = PredictPlan(nominal, EvidencePoses(sim.log), po);
       if (!p.determined) continue;
       lin.push_back(linear.MeanPStable(p.covariance));

@@ -9,22 +9,24 @@
 #include <string>
 #include <vector>
 
+#include "vergence/evidence/plan_evidence.h"
 #include "vergence/geometry/rig.h"
 
 namespace vergence::evidence {
 
-// The planner's evidence for the task-optimal criterion (reports/calibration.md): the same
-// nominal rig and candidates as MeasurePlanEvidence (the truth with each camera turned 3° and
-// moved 3 cm; candidates uniform in the 24 cm cube), a region and the sampled loop at a gain near
-// its limit; for each N and each criterion (D, A, task), one plan: the mean P(stable) over the
-// region from its predicted covariance, linearised and by Monte Carlo (`mc_samples` draws); then
-// `seeds` simulated logs of the plan (noise, glitches, drops as MeasurePlanEvidence), each
-// calibrated from the nominal rig, and the fraction of region points at which the loop with the
-// true rig and the calibrated estimate is stable (sampled criterion). Uniform poses (new every
-// seed) as a baseline.
+// The planner's evidence for the task-optimal criterion (reports/calibration.md): the nominal rig
+// and candidates of MeasurePlanEvidence's first experiment of `seed_set` (the truth with each
+// camera turned 3° and moved 3 cm; candidates uniform in the 24 cm cube), a region and the sampled
+// loop at a gain near its limit; for each N and each criterion (D, A, task), one plan: the mean
+// P(stable) over the region from its predicted covariance, linearised and by Monte Carlo
+// (`mc_samples` draws); then `seeds` simulated logs of the plan (noise, glitches, drops as
+// MeasurePlanEvidence; the pixels of the set's experiments 0 .. seeds − 1), each calibrated from
+// the nominal rig, and the fraction of region points at which the loop with the true rig and the
+// calibrated estimate is stable (sampled criterion). Uniform poses (new every seed) as a baseline.
 struct TaskEvidenceOptions {
+  // The tuning set by default: the report asks for the held-out set by name.
+  EvidenceSeedSet seed_set = EvidenceSeedSet::kTuning;
   int seeds = 20;
-  uint64_t first_seed = 3000;
   std::vector<int> poses = {12, 24};
   int candidates = 5000;
   double noise_px = 0.3, outlier_fraction = 0.05, drop_fraction = 0.05;

@@ -712,10 +712,11 @@ std::string PlannedAgainstUniformMarkdown(const std::vector<NamedPlanEvidence>& 
       md += std::string(c == kTableCriteria.front() ? " " : ", ") + CriterionLabel(c) + " " +
             RatioText(ratio) + " (" + RatioVerdict(ratio, 2) + ")";
     }
-    md += "; against the corners the planned poses gain " +
+    md += "; corners / planned " +
           RatioText(ev.Of(planning::PlanCriterion::kDOptimal).corners_over_planned) + " (D) and " +
           RatioText(ev.Of(planning::PlanCriterion::kAOptimal).corners_over_planned) +
-          " (A), and the corners beat uniform poses by " + RatioText(ev.uniform_over_corners);
+          " (A; above 1: the plan is better than the corners), uniform / corners " +
+          RatioText(ev.uniform_over_corners);
   }
   md +=
       ". The predicted RMS error is √(Σ of the centre variances / cameras) of the planner's "
@@ -816,8 +817,10 @@ std::string ReachMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
           ReachCell(mv.reach_mean_poses, mv.reach_ci, mv.reach_missed,
                     static_cast<int>(r.evidence.reference_experiment_mm.size())) +
           " poses (" + verdict + "), " +
-          util::Format("%.1f", o.reference_random / mv.reach_mean_poses) +
-          "× fewer than the random poses; the corners repeated take " +
+          util::Format("%.1f", o.reference_random / mv.reach_mean_poses) + "× (" +
+          util::Format("%.1f", o.reference_random / mv.reach_ci.hi) + "–" +
+          util::Format("%.1f", o.reference_random / mv.reach_ci.lo) +
+          ") fewer than the random poses; the corners repeated take " +
           util::Format("%.1f", r.evidence.corners_reach_mean_poses) + ".";
   }
   md += " The reaching plans' poses within 1 mm of another, mean:";

@@ -838,6 +838,63 @@ std::string ReachMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
   return md;
 }
 
+// The planner's figures in a few sentences, each with its interval: planned against uniform
+// poses, against the box's corners, and the reach.
+std::string HeldOutSummaryMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
+  const evidence::PlanEvidenceOptions& o = rigs.front().evidence.options;
+  const std::string n = std::to_string(o.poses);
+  std::string md = "**What the " + evidence::ToString(o.seed_set) +
+                   " experiments show** (95 % intervals in brackets). " + n +
+                   " planned poses against " + n +
+                   " uniform ones lower the mean camera-centre error by";
+  int met = 0, below = 0, ratios = 0;
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    md += std::string(i ? ", and by" : "");
+    for (const planning::PlanCriterion c : kTableCriteria) {
+      const evidence::RatioEstimate& r = ev.Of(c).uniform_over_planned;
+      md += std::string(c == kTableCriteria.front() ? " " : " and ") + RatioText(r) + " (" +
+            CriterionLabel(c) + ")";
+      ++ratios;
+      met += r.ci.lo >= 2;
+      below += r.ci.hi < 2;
+    }
+    md += " on the " + rigs[i].rig + " rig";
+  }
+  md += ": " + std::to_string(met) + " of these " + std::to_string(ratios) +
+        " ratios meet the 2× target with the whole interval, " + std::to_string(below) +
+        " lie wholly below it (the figures the planner was developed on, docs/method.md, "
+        "\"Planning a calibration\", are the tuning seeds'). Against the box's corners and "
+        "centre repeated (corners / planned):";
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    const evidence::RatioEstimate& d =
+        ev.Of(planning::PlanCriterion::kDOptimal).corners_over_planned;
+    const evidence::RatioEstimate& a =
+        ev.Of(planning::PlanCriterion::kAOptimal).corners_over_planned;
+    const bool beat = d.ci.lo > 1 && a.ci.lo > 1;
+    md +=
+        std::string(i ? ";" : "") + " on the " + rigs[i].rig + " rig " + RatioText(d) +
+        " (D) and " + RatioText(a) + " (A), " +
+        (beat ? "the plans beat the corners" : "the plans do not beat the corners with confidence");
+  }
+  md += ". The poses that reach the largest centre σ of " + std::to_string(o.reference_random) +
+        " random ones, MV-optimal:";
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const evidence::PlanEvidence& ev = rigs[i].evidence;
+    const evidence::CriterionEvidence& mv = ev.Of(planning::PlanCriterion::kMvOptimal);
+    const int runs = static_cast<int>(ev.reference_experiment_mm.size());
+    md +=
+        std::string(i ? ";" : "") + " " +
+        ReachCell(mv.reach_mean_poses, mv.reach_ci, mv.reach_missed, runs) + " on the " +
+        rigs[i].rig + " rig (the corners repeated: " +
+        ReachCell(ev.corners_reach_mean_poses, ev.corners_reach_ci, ev.corners_reach_missed, runs) +
+        ")";
+  }
+  md += ".\n\n";
+  return md;
+}
+
 // A plan for a target σ, per criterion, simulated over the seeds.
 std::string TargetMarkdown(const evidence::PlanEvidence& ev) {
   const evidence::PlanEvidenceOptions& o = ev.options;
@@ -952,6 +1009,7 @@ std::string PlanEvidenceMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
   Require(!rigs.empty(), "plan evidence: no rig");
   const evidence::PlanEvidence& ev = rigs.front().evidence;
   std::string md = PlannerIntroMarkdown(rigs);
+  md += HeldOutSummaryMarkdown(rigs);
   md += PlannedAgainstUniformMarkdown(rigs);
   md += ReachMarkdown(rigs);
   if (ev.options.plan_for_target) md += TargetMarkdown(ev);

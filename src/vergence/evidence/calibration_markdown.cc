@@ -861,9 +861,10 @@ std::string HeldOutSummaryMarkdown(const std::vector<NamedPlanEvidence>& rigs) {
     }
     md += " on the " + rigs[i].rig + " rig";
   }
-  md += ": " + std::to_string(met) + " of these " + std::to_string(ratios) +
-        " ratios meet the 2× target with the whole interval, " + std::to_string(below) +
-        " lie wholly below it (the figures the planner was developed on, docs/method.md, "
+  md += "; of these " + std::to_string(ratios) +
+        " ratios, those with the whole interval at or above the 2× target: " + std::to_string(met) +
+        ", wholly below it: " + std::to_string(below) +
+        " (the figures the planner was developed on, docs/method.md, "
         "\"Planning a calibration\", are the tuning seeds'). Against the box's corners and "
         "centre repeated (corners / planned):";
   for (size_t i = 0; i < rigs.size(); ++i) {

@@ -1148,7 +1148,9 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
   po.seed_set = evidence::EvidenceSeedSet::kHeldOut;
   po.real_data_dir = options.real_data_dir;
   po.seeds = options.seeds;  // 20 in the report; fewer for a quick run
-  po.reach_seeds = std::min(options.seeds, 10);
+  // The reach (three plans of up to 100 poses per experiment) is the slow part: 10 experiments
+  // in the report (20 seeds), half the seeds in a quick run.
+  po.reach_seeds = std::min(10, std::max(1, options.seeds / 2));
   po.real_subsets = 10 * options.seeds;
   po.real_simulated_seeds = options.seeds;
   po.real_simulated_subsets = 2 * options.seeds;

@@ -4,7 +4,9 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "testing/input_error.h"
 #include "vergence/geometry/camera.h"
@@ -393,6 +395,154 @@ TEST(RigFormats, WritersRefuseWhatTheFormatCannotHold) {
   EXPECT_EQ(ros.files[1].path, "cam_b.yaml");
   ASSERT_FALSE(ros.warnings.empty());
   EXPECT_NE(ros.warnings.back().find("holds no camera pose"), std::string::npos);
+}
+
+// A file of the source tree.
+std::string SourceText(const std::string& relative) {
+  std::ifstream in(std::string(VERGENCE_SOURCE_DIR) + "/" + relative, std::ios::binary);
+  EXPECT_TRUE(in.good()) << relative;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double OrthonormalityError(const Eigen::Matrix3d& R) {
+  return (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+}
+
+TEST(RigFormats, RotationMatricesReadAreMadeOrthonormal) {
+  // data/interop/camchain.yaml with one entry of cam1's rotation changed by 2.6e-8 (within
+  // the 1e-6 a rotation is accepted to): the camera's R is the nearest rotation, so that Rᵀ
+  // inverts it and the pose written back reads the same. Kept as the file gives it, c = -Rᵀ t
+  // moved by 1.6e-9 in one round trip.
+  std::string kalibr = SourceText("data/interop/camchain.yaml");
+  const std::string entry = "0.99985955186898279";
+  ASSERT_NE(kalibr.find(entry), std::string::npos);
+  kalibr.replace(kalibr.find(entry), entry.size(), "0.99985952593449134");
+  const geometry::Rig chain = ParseRig("camchain.yaml", kalibr, RigFormat::kKalibr).rig;
+  ASSERT_EQ(chain.cameras.size(), 2u);
+  const Eigen::Matrix3d& R = chain.cameras[1].R;
+  EXPECT_LE(OrthonormalityError(R), 4e-15);         // a few units of rounding
+  EXPECT_NEAR(R(1, 1), 0.99985952593449134, 1e-7);  // the file's matrix, to its error
+  EXPECT_NEAR(R(1, 0), 0.016602719643832621, 1e-7);
+  const geometry::Rig again =
+      ParseRig("c.yaml", RenderRig(chain, RigFormat::kKalibr, "c.yaml").files[0].content,
+               RigFormat::kKalibr)
+          .rig;
+  EXPECT_LE((again.cameras[1].c - chain.cameras[1].c).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE((again.cameras[1].R - R).cwiseAbs().maxCoeff(), 1e-15);
+
+  // The same for stereoCalibrate's R in an OpenCV file.
+  auto matrix = [](const std::string& key, const std::string& data) {
+    return key + ": !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ " + data + " ]\n";
+  };
+  const std::string stereo = "%YAML:1.0\n" + matrix("M1", "700, 0, 300, 0, 700, 200, 0, 0, 1") +
+                             matrix("M2", "710, 0, 310, 0, 710, 210, 0, 0, 1") +
+                             matrix("R", "1.0000003, 0, 0, 0, 1, 0, 0, 0, 1") +
+                             "D1: [ 0, 0, 0, 0, 0 ]\nD2: [ 0, 0, 0, 0, 0 ]\nT: [ -0.3, 0, 0 ]\n";
+  const geometry::Rig s = ParseRig("s.yml", stereo, RigFormat::kOpenCv).rig;
+  ASSERT_EQ(s.cameras.size(), 2u);
+  EXPECT_LE(OrthonormalityError(s.cameras[1].R), 4e-15);
+  EXPECT_NEAR(s.cameras[1].R(0, 0), 1.0, 1e-15);  // the nearest rotation is the identity
+}
+
+TEST(RigFormats, UrdfRollPitchYawHoldRotationsNearGimbalLock) {
+  // A pitch of ±(90° - d): yaw from R(1,0) and R(0,0) (both of order cos p) is off by about
+  // 1e-16 / cos p; the written angles must still give the rotation back to rounding (found by
+  // the urdf fuzz target with a body frame: d = 2e-10 came back 1.4e-7 off).
+  for (const double d : {0.0, 1e-13, 2e-10, 1e-8, 1e-6, 0.1}) {
+    for (const double sign : {1.0, -1.0}) {
+      const Eigen::Matrix3d world_from_camera =
+          (Eigen::AngleAxisd(1.1, Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(sign * (M_PI / 2 - d), Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
+              .toRotationMatrix();
+      geometry::Rig rig;
+      rig.cameras.resize(1);
+      rig.cameras[0].name = "cam";
+      rig.cameras[0].R = world_from_camera.transpose();
+      rig.cameras[0].c = Eigen::Vector3d(1, 2, 3);
+      rig.cameras[0].has_extrinsics = true;
+      const geometry::Rig again = RoundTrip(rig, RigFormat::kUrdf, "r.urdf");
+      ASSERT_EQ(again.cameras.size(), 1u);
+      EXPECT_LE((again.cameras[0].R - rig.cameras[0].R).cwiseAbs().maxCoeff(), 1e-14)
+          << "d = " << d << ", sign " << sign;
+    }
+  }
+}
+
+TEST(RigFormats, NamesInsideAFileDoNotChangeItsDetectedFormat) {
+  // A camera named after the tf command: its easy_handeye2, ROS and Kalibr files are still
+  // detected by their keys (found by the easy_handeye fuzz target).
+  std::mt19937 rng(13);
+  geometry::Rig rig = Random(&rng, 1, false, 4);
+  rig.cameras[0].name = "static_transform_publisher";
+  for (auto [f, name] : {std::pair{RigFormat::kEasyHandeye2, "r.calib"},
+                         {RigFormat::kEasyHandeye2, "r.yaml"},
+                         {RigFormat::kRos, "r.yaml"},
+                         {RigFormat::kKalibr, "r.yaml"}}) {
+    const Rendered r = RenderRig(rig, f, name);
+    ASSERT_EQ(r.files.size(), 1u);
+    ASSERT_NE(r.files[0].content.find("static_transform_publisher"), std::string::npos)
+        << r.files[0].content;
+    EXPECT_EQ(DetectFormat(name, r.files[0].content), f) << r.files[0].content;
+  }
+}
+
+TEST(RigFormats, TfFramesAreOneWordAndTheCommandAWordOfItsOwn) {
+  // A Python launch file's quoted frame may hold anything; a frame the tf and moveit writers
+  // cannot write back as one word is refused (found by the tf fuzz target: a form feed).
+  ExpectInputError(
+      [] {
+        ParseRig("l.py",
+                 "Node(executable='static_transform_publisher', arguments=[\n"
+                 "  '--frame-id', 'base_link', '--child-frame-id', 'cam optical_frame',\n])\n",
+                 RigFormat::kTf);
+      },
+      "l.py:1: frame name 'cam...' has byte 0x20 at position 4");
+  // The command's name inside a frame name is no command.
+  const std::string line =
+      "ros2 run tf2_ros static_transform_publisher --x 1 --frame-id base_link --child-frame-id "
+      "x_static_transform_publisher_optical_frame\n";
+  const geometry::Rig rig = ParseRig("t.sh", line, RigFormat::kTf).rig;
+  ASSERT_EQ(rig.cameras.size(), 1u);
+  EXPECT_EQ(rig.cameras[0].name, "x_static_transform_publisher");
+  ExpectSame(rig, RoundTrip(rig, RigFormat::kTf, "t.sh"), {false, true}, "tf");
+}
+
+TEST(RigFormats, MalformedOpenCvAndEasyHandeyeFilesAreInputErrors) {
+  // Inputs the fuzz targets found (tests/fuzz/corpus/*/regression-*).
+  // A matrix declaring more entries than its data: refused before OpenCV allocates it.
+  ExpectInputError(
+      [] {
+        ParseRig("big.yaml",
+                 "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 100000\n   cols: 100000\n"
+                 "   dt: d\n   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n",
+                 RigFormat::kOpenCv);
+      },
+      "field 'camera_matrix': rows x cols = 100000 x 100000 entries, but the data has 9");
+  // A NUL byte: OpenCV 4.6's XML parser dereferenced a null pointer.
+  const std::string xml = SourceText("tests/fuzz/corpus/opencv_rig/regression-nul-byte-in-xml.xml");
+  ASSERT_NE(xml.find('\0'), std::string::npos);
+  ExpectInputError([&] { ParseRig("n.xml", xml, RigFormat::kOpenCv); }, "n.xml:1: a NUL byte");
+  // OpenCV's YAML parser threw std::length_error.
+  ExpectInputError(
+      [] {
+        ParseRig(
+            "l.yaml",
+            SourceText("tests/fuzz/corpus/opencv_rig/regression-length-error-in-yaml-key.yaml"),
+            RigFormat::kOpenCv);
+      },
+      "OpenCV cannot read this FileStorage file");
+  // easy_handeye2 "parameters" that are not a mapping: yaml-cpp's BadSubscript escaped.
+  ExpectInputError(
+      [] {
+        ParseRig("p.calib",
+                 "parameters: \"name: demo\"\ntransform:\n  translation: {x: 1, y: 0, z: 0}\n"
+                 "  rotation: {x: 0, y: 0, z: 0, w: 1}\n",
+                 RigFormat::kEasyHandeye2);
+      },
+      "p.calib:1: field 'parameters': expected a mapping");
 }
 
 TEST(RigFormats, MergeAndPick) {

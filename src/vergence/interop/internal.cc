@@ -1,5 +1,6 @@
 #include "vergence/interop/internal.h"
 
+#include <Eigen/SVD>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -85,26 +86,27 @@ Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw) {
 }
 
 Eigen::Vector3d RpyOf(const Eigen::Matrix3d& R) {
-  // R = Rz(y) Ry(p) Rx(r): R(2,0) = -sin p.
-  const double pitch = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
-  double roll, yaw;
-  if (std::hypot(R(0, 0), R(1, 0)) > 1e-12) {
-    roll = std::atan2(R(2, 1), R(2, 2));
-    yaw = std::atan2(R(1, 0), R(0, 0));
-  } else {  // gimbal lock: yaw absorbs the rotation about the common axis
-    roll = 0.0;
-    yaw = std::atan2(-R(0, 1), R(1, 1));
-  }
+  // R = Rz(y) Ry(p) Rx(r): R(2,0) = -sin p, R(0,0) = cos y cos p, R(1,0) = sin y cos p.
+  const double cos_pitch = std::hypot(R(0, 0), R(1, 0));
+  const double pitch = std::atan2(-R(2, 0), cos_pitch);
+  // Near gimbal lock (cos p -> 0) the yaw from R(1,0) and R(0,0) is ill-conditioned (1e-10 of
+  // cos p leaves it 1e-6 off); the roll is then taken from Rz(y)ᵀ R = Ry(p) Rx(r), whose entries
+  // are of order 1, so that the three angles give R back to rounding whatever the yaw's error.
+  const double yaw = cos_pitch > 0 ? std::atan2(R(1, 0), R(0, 0)) : 0.0;
+  const Eigen::Matrix3d pitch_roll = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) * R;
+  const double roll = std::atan2(-pitch_roll(1, 2), pitch_roll(1, 1));
   return {roll, pitch, yaw};
 }
 
-void RequireRotation(const Eigen::Matrix3d& R, const std::string& where) {
+Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& R, const std::string& where) {
   RequireAt(R.allFinite(), "expected finite numbers in the rotation", where);
   const double orth = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   RequireAt(orth <= 1e-6, "not a rotation: |R Rᵀ - I| = " + Num(orth) + " (tolerance 1e-6)", where);
   RequireAt(std::abs(R.determinant() - 1.0) <= 1e-6,
             "not a rotation: det R = " + Num(R.determinant()) + " (a reflection, expected +1)",
             where);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
 }
 
 double ParseNumber(const std::string& text, const std::string& where) {

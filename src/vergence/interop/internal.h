@@ -49,8 +49,10 @@ Eigen::Vector3d RpyOf(const Eigen::Matrix3d& R);
 // Require(ok, what, where) where `where` may already be a Where() prefix ("FILE: field 'F': ").
 void RequireAt(bool ok, const std::string& what, const std::string& where);
 
-// Throws unless R is a rotation to 1e-6 (orthonormal, det +1), naming `where`.
-void RequireRotation(const Eigen::Matrix3d& R, const std::string& where);
+// The rotation a file gives as a matrix: throws unless R is a rotation to 1e-6 (orthonormal,
+// det +1), naming `where`; returns the nearest rotation (U Vᵀ of R's SVD), so that Rᵀ is its
+// inverse to rounding (files print 6 to 17 digits) and a pose written back reads the same.
+Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& R, const std::string& where);
 
 // A number in a text field ("1e-3", "+0.5"); InputError naming `where` unless the whole
 // text is one finite number.

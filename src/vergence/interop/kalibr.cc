@@ -82,7 +82,7 @@ ReadResult ReadKalibr(const std::string& path, const std::string& text) {
               "the last row of a rigid transform is [0, 0, 0, 1]", At(path, t), 0,
               key + ".T_cn_cnm1");
       Pose step{T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()};
-      RequireRotation(step.R, Where(At(path, t), 0, key + ".T_cn_cnm1"));
+      step.R = CheckedRotation(step.R, Where(At(path, t), 0, key + ".T_cn_cnm1"));
       cam_from_chain = step * cam_from_chain;
     }
     // Our camera pose: p_cam = R (r - c) = T_cam_chain r.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 
 #include "vergence/util/error.h"
 
@@ -36,6 +37,19 @@ cv::Mat ReadMat(const cv::FileNode& n, const std::string& path, const std::strin
   cv::Mat m;
   try {
     if (n.isMap()) {
+      // OpenCV allocates rows x cols before it reads the data: refuse sizes the data cannot
+      // fill first (a file declaring 10⁵ x 10⁵ would allocate 80 GB).
+      const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+      Require(rows.isInt() && cols.isInt() && data.isSeq(),
+              "expected an opencv-matrix (rows, cols, dt, data) or a list of numbers", path, 0,
+              field);
+      const int64_t cells = static_cast<int64_t>(static_cast<int>(rows)) * static_cast<int>(cols);
+      Require(static_cast<int>(rows) >= 0 && static_cast<int>(cols) >= 0 &&
+                  cells <= static_cast<int64_t>(data.size()),
+              "rows x cols = " + std::to_string(static_cast<int>(rows)) + " x " +
+                  std::to_string(static_cast<int>(cols)) + " entries, but the data has " +
+                  std::to_string(data.size()),
+              path, 0, field);
       n >> m;
     } else if (n.isSeq()) {  // a plain list of numbers (e.g. [k1, k2, p1, p2])
       std::vector<double> v;
@@ -132,7 +146,7 @@ geometry::Camera ReadCamera(const cv::FileNode& n, const std::string& name, cons
       R = a > 0 ? Eigen::AngleAxisd(a, rv / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
     } else {
       R = ReadMatrix(r, 3, 3, path, Field(prefix, rkey));
-      RequireRotation(R, Where(path, 0, Field(prefix, rkey)));
+      R = CheckedRotation(R, Where(path, 0, Field(prefix, rkey)));
     }
     const Eigen::Vector3d T = ReadMatrix(t, 3, 1, path, Field(prefix, tkey));
     cam.R = R;
@@ -155,11 +169,21 @@ std::string NodeName(const cv::FileNode& n, const std::string& fallback) {
 }  // namespace
 
 ReadResult ReadOpenCv(const std::string& path, const std::string& text) {
+  // OpenCV's parsers read the text as a C string: a NUL byte inside it ends a line early and
+  // its XML parser then dereferences a null pointer (OpenCV 4.6). No text format holds one.
+  if (const size_t nul = text.find('\0'); nul != std::string::npos) {
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + nul, '\n'));
+    throw InputError(Where(path, line) + "a NUL byte (offset " + std::to_string(nul) +
+                     "): not a text file");
+  }
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     throw InputError(Where(path) + "OpenCV cannot read this FileStorage file: " + e.err);
+  } catch (const std::length_error& e) {
+    // OpenCV 4.6 throws this on some malformed files (the regression input of the fuzz target).
+    throw InputError(Where(path) + "OpenCV cannot read this FileStorage file: " + e.what());
   }
   Require(fs.isOpened(), "OpenCV cannot read this FileStorage file", path);
   const cv::FileNode root = fs.root();
@@ -186,8 +210,8 @@ ReadResult ReadOpenCv(const std::string& path, const std::string& text) {
       cam->distortion =
           Distortion(std::vector<double>(d.begin<double>(), d.end<double>()), Where(path, 0, key));
     }
-    const Eigen::Matrix3d R = ReadMatrix(root["R"], 3, 3, path, "R");
-    RequireRotation(R, Where(path, 0, "R"));
+    const Eigen::Matrix3d R =
+        CheckedRotation(ReadMatrix(root["R"], 3, 3, path, "R"), Where(path, 0, "R"));
     const Eigen::Vector3d T = ReadMatrix(root["T"], 3, 1, path, "T");
     c1.has_extrinsics = true;  // camera 1 is the chain's frame
     c2.R = R;

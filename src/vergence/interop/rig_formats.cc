@@ -96,7 +96,9 @@ RigFormat DetectFormat(const std::string& path, const std::string& text) {
                      "an XML file that is none of the rig formats vergence reads (OpenCV "
                      "<opencv_storage>, a MoveIt <launch> file, URDF <robot> or <joint>)");
   }
-  if (Contains(text, "static_transform_publisher")) return RigFormat::kTf;
+  // The YAML formats by their top-level keys before the tf word, which a name inside them may
+  // hold (a frame or topic called "..._static_transform_publisher"); command lines and launch
+  // files are no YAML mapping.
   const std::set<std::string> keys = TopKeys(text);
   if (keys.count("cam0")) return RigFormat::kKalibr;
   if (keys.count("camera_matrix") &&
@@ -105,6 +107,7 @@ RigFormat DetectFormat(const std::string& path, const std::string& text) {
     return RigFormat::kRos;
   }
   if (keys.count("transform") || keys.count("transformation")) return RigFormat::kEasyHandeye2;
+  if (Contains(text, "static_transform_publisher")) return RigFormat::kTf;
   if (Extension(path) == ".calib") return RigFormat::kEasyHandeye2;
   throw InputError(
       Where(path) +

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <set>
@@ -197,6 +199,17 @@ Edge EdgeOfArgs(const std::vector<std::string>& args, const std::string& where) 
   for (std::string* f : {&e.parent, &e.child}) {
     while (!f->empty() && f->front() == '/') f->erase(0, 1);  // tf2 frames have no leading '/'
     Require(!f->empty(), "empty frame name", where);
+    // A frame of a command line is one word: whitespace, quotes, control characters or shell
+    // and XML syntax in it would not survive being written back (tf, moveit).
+    const size_t bad = f->find_first_not_of(
+        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/.-:~");
+    if (bad != std::string::npos) {
+      char byte[8];
+      std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>((*f)[bad]));
+      throw InputError(Where(where) + "frame name '" + f->substr(0, bad) + "...' has byte " + byte +
+                       " at position " + std::to_string(bad + 1) +
+                       ": expected letters, digits and _ / . - : ~ (a ROS frame name)");
+    }
   }
   return e;
 }
@@ -234,6 +247,8 @@ ReadResult ReadEasyHandeye(const std::string& path, const std::string& text,
   Require(doc.IsMap(), "expected an easy_handeye2 calibration (parameters, transform)", path);
   const YAML::Node params = doc["parameters"] ? doc["parameters"] : doc;  // ROS 1: flat
   const std::string pp = doc["parameters"] ? "parameters" : "";
+  Require(params.IsMap(), "expected a mapping (calibration_type, tracking_base_frame, ...)",
+          At(path, params), 0, pp);
   auto field = [&](const std::string& k) { return pp.empty() ? k : pp + "." + k; };
   bool eye_in_hand = false;
   if (params["calibration_type"]) {
@@ -315,7 +330,15 @@ ReadResult ReadTf(const std::string& path, const std::string& text, const ReadOp
   auto line_of = [&](size_t off) {
     return 1 + static_cast<int>(std::count(text.begin(), text.begin() + off, '\n'));
   };
+  // The command's name as a word of its own (after a blank, a quote or a path's '/'), not
+  // inside a frame name such as "x_static_transform_publisher_link".
+  auto is_command = [&](size_t at) {
+    const size_t end = at + key.size();
+    return (at == 0 || std::strchr(" \t\n/'\"", text[at - 1]) != nullptr) &&
+           (end == text.size() || std::strchr(" \t\r\n'\"\\", text[end]) != nullptr);
+  };
   for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    if (!is_command(at)) continue;
     const size_t bol = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
     const std::string before = text.substr(bol, at - bol);
     if (before.find('#') != std::string::npos) continue;  // a comment

@@ -1,27 +1,49 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of the parsers (tests/fuzz/, issue 11 §1) with clang-14 and
+# Builds the libFuzzer targets of the parsers of user text (tests/fuzz/) with clang-14 and
 # runs each one: the committed corpus (tests/fuzz/corpus/TARGET/) and its dictionary
 # (tests/fuzz/dict/TARGET.dict), then new inputs for SECONDS_PER_TARGET seconds.
 #
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     default 10 s, every target
 #   FUZZ_RUNS=10000000 scripts/fuzz.sh 600               stop at 10 M executions or 600 s
 #   scripts/fuzz.sh 0                                    the committed corpus only, once
+#   FUZZ_REPORT=1 FUZZ_MERGE=1 FUZZ_RUNS=10000000 nice -n 19 scripts/fuzz.sh 300
+#                                                        a long run that updates the report
+#                                                        and the committed corpora
 #
 # The libraries are built with -fsanitize=fuzzer-no-link,address,undefined, the targets with
 # -fsanitize=fuzzer,address,undefined, in build-asan/ (FUZZ_BUILD_DIR; the folder of the
 # sanitized test suites, scripts/test.sh --sanitize). New inputs go to
-# build-asan/corpus/TARGET/ (the committed corpus is read, never written), crashes to
-# build-asan/crashes/ (copy one into tests/fuzz/corpus/TARGET/ as a regression case once
-# fixed). FUZZ_OUT=DIR puts corpus/, crashes/ and logs/ there instead (a long run beside
-# short ones); FUZZ_SKIP_BUILD=1 runs what is built. Prints executions and coverage (cov: edges, ft: features) per target; exits 1 if
-# any target found a crash, a leak, a timeout or ran out of memory. Exits 77 (and says why)
-# when clang-14 with libFuzzer is not installed (scripts/setup-deps.sh installs it).
+# build-asan/corpus/TARGET/ (the committed corpus is read, and written only by FUZZ_MERGE=1),
+# crashes to build-asan/crashes/ (copy one into tests/fuzz/corpus/TARGET/ as a regression case
+# once fixed). FUZZ_OUT=DIR puts corpus/, crashes/ and logs/ there instead (a long run beside
+# short ones); FUZZ_SKIP_BUILD=1 runs what is built. Prints executions and coverage (cov:
+# edges, ft: features) per target; exits 1 if any target found a crash, a leak, a timeout or
+# ran out of memory. Exits 77 (and says why) when clang-14 with libFuzzer is not installed
+# (scripts/setup-deps.sh installs it).
+#
+# FUZZ_MERGE=1: after each target's run, minimises its committed corpus with libFuzzer's
+# -merge=1: the named files (seeds from data/ and the tests, regression-* inputs) are kept, and
+# of the hash-named inputs (committed or found in this run) only those that add coverage to
+# them are kept.
+# FUZZ_REPORT=1: writes this run's table (per target: executions, seconds, cov, ft, corpus
+# files, crashes; the commit, date, machine and limits of the run) into reports/reliability.md
+# between the lines <!-- fuzz-table:begin --> and <!-- fuzz-table:end --> (FUZZ_REPORT_FILE),
+# atomically. Neither is done unless asked (scripts/test.sh asks for neither).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-10}
 shift $(( $# > 0 ? 1 : 0 ))
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-asan}
 JOBS=${JOBS:-$(nproc)}
+REPORT_FILE=${FUZZ_REPORT_FILE:-reports/reliability.md}
+if [ "${FUZZ_REPORT:-0}" = 1 ]; then
+  for m in begin end; do
+    if ! grep -qx "<!-- fuzz-table:$m -->" "$REPORT_FILE"; then
+      echo "fuzz: $REPORT_FILE has no line '<!-- fuzz-table:$m -->' (FUZZ_REPORT=1)" >&2
+      exit 2
+    fi
+  done
+fi
 
 # One build folder with the sanitized test suites (scripts/sanitize-config.sh: the flags, and
 # the probe for clang-14 with libFuzzer).
@@ -43,9 +65,35 @@ else
   targets=()
   for f in tests/fuzz/*_fuzz.cc; do t=$(basename "$f" _fuzz.cc); targets+=("$t"); done
 fi
+
+# Files in a folder (0 when it does not exist).
+count_files() { find "$1" -maxdepth 1 -type f 2>/dev/null | wc -l; }
+
+# merge_corpus TARGET BIN WORK: the committed corpus of TARGET minimised with -merge=1 (see
+# above). Replaces tests/fuzz/corpus/TARGET/ only when the merge succeeded.
+merge_corpus() {
+  local t=$1 bin=$2 work=$3 seeds="tests/fuzz/corpus/$1" tmp f
+  tmp=$(mktemp -d "$OUT/merge-$t.XXXXXX")
+  for f in "$seeds"/*; do
+    [ -f "$f" ] || continue
+    [[ $(basename "$f") =~ ^[0-9a-f]{40}$ ]] || cp "$f" "$tmp/"
+  done
+  if ! "$bin" -merge=1 -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 \
+       "$tmp" "$seeds" "$work" >"$OUT/logs/$t.merge.log" 2>&1; then
+    echo "fuzz: $t: the merge failed (see $OUT/logs/$t.merge.log); corpus left as it was" >&2
+    rm -rf "$tmp"
+    return 1
+  fi
+  find "$seeds" -maxdepth 1 -type f -regextype posix-extended -regex '.*/[0-9a-f]{40}' -delete
+  find "$tmp" -maxdepth 1 -type f -regextype posix-extended -regex '.*/[0-9a-f]{40}' \
+       -exec cp {} "$seeds/" \;
+  rm -rf "$tmp"
+}
+
 mkdir -p "$OUT/crashes" "$OUT/logs"
 failed=()
-printf '%-24s %12s %8s %8s %s\n' target executions cov ft result
+rows=()
+printf '%-24s %12s %8s %8s %8s %8s %s\n' target executions seconds cov ft corpus result
 for t in "${targets[@]}"; do
   bin="$BUILD_DIR/bin/${t}_fuzz"
   seeds="tests/fuzz/corpus/$t"
@@ -64,16 +112,66 @@ for t in "${targets[@]}"; do
     [ -n "${FUZZ_SEED:-}" ] && args+=(-seed="$FUZZ_SEED")
   fi
   result=ok
+  crashes_before=$(find "$OUT/crashes" -maxdepth 1 -type f -name "$t-*" | wc -l)
+  start=$SECONDS
   "$bin" "${args[@]}" "$work" "$seeds" >"$log" 2>&1 || result="FAILED (see $log)"
+  elapsed=$((SECONDS - start))
+  crashes=$(( $(find "$OUT/crashes" -maxdepth 1 -type f -name "$t-*" | wc -l) - crashes_before ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2 || true)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2 || true)
-  printf '%-24s %12s %8s %8s %s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$result"
+  corpus=$(count_files "$work")
+  committed=$(count_files "$seeds")
+  if [ "$result" = ok ] && [ "${FUZZ_MERGE:-0}" = 1 ]; then
+    merge_corpus "$t" "$bin" "$work" || result="FAILED (merge: see $OUT/logs/$t.merge.log)"
+    committed=$(count_files "$seeds")
+  fi
+  printf '%-24s %12s %8s %8s %8s %8s %s\n' "$t" "${execs:-?}" "$elapsed" "${cov:-?}" "${ft:-?}" \
+    "$corpus" "$result"
+  rows+=("| \`$t\` | ${execs:-?} | $elapsed | ${cov:-?} | ${ft:-?} | $corpus | $committed | $crashes |")
   if [ "$result" != ok ]; then
     failed+=("$t")
     grep -m1 -A12 -E 'ERROR: |FUZZ_CHECK|==ERROR|runtime error|deadly signal' "$log" >&2 || tail -20 "$log" >&2
   fi
 done
+
+if [ "${FUZZ_REPORT:-0}" = 1 ]; then
+  commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+  # Changes to the code under test (not to the report or the corpora this run writes).
+  if ! git diff --quiet HEAD -- src tests/fuzz/*.cc tests/fuzz/*.h tests/fuzz/CMakeLists.txt \
+       tests/fuzz/dict scripts 2>/dev/null; then
+    commit+=" with uncommitted changes"
+  fi
+  cpu=$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -1)
+  limits="at most ${SECONDS_PER_TARGET} s"
+  [ -n "${FUZZ_RUNS:-}" ] && limits+=" and $FUZZ_RUNS executions"
+  [ -n "${FUZZ_SEED:-}" ] && limits+=", seed $FUZZ_SEED"
+  merged=""
+  [ "${FUZZ_MERGE:-0}" = 1 ] && merged=", minimised with \`-merge=1\`"
+  table=$(mktemp "$REPORT_FILE.XXXXXX")
+  chmod --reference="$REPORT_FILE" "$table"
+  {
+    echo "Written by \`scripts/fuzz.sh\` (\`FUZZ_REPORT=1\`): the run of" \
+         "$(date -u '+%Y-%m-%d %H:%M UTC'), commit $commit, on $(nproc) cores" \
+         "(${cpu:-CPU unknown}), niceness $(nice), one target at a time, each $limits." \
+         "\"seconds\": the target's wall time (its corpus read, then new inputs; the merge" \
+         "not counted); \"corpus\": inputs in the run's corpus at its end; \"committed\": files in" \
+         "\`tests/fuzz/corpus/TARGET/\` after the run$merged; \"crashes\": crash, leak, timeout" \
+         "and out-of-memory inputs the run found."
+    echo
+    echo "| target | executions | seconds | cov (edges) | ft (features) | corpus | committed | crashes |"
+    echo "|---|---|---|---|---|---|---|---|"
+    printf '%s\n' "${rows[@]}"
+  } >"$table.rows"
+  awk -v rows="$table.rows" '
+    $0 == "<!-- fuzz-table:begin -->" { print; while ((getline line < rows) > 0) print line; skip = 1; next }
+    $0 == "<!-- fuzz-table:end -->" { skip = 0 }
+    !skip { print }' "$REPORT_FILE" >"$table"
+  rm -f "$table.rows"
+  mv "$table" "$REPORT_FILE"
+  echo "fuzz: table written to $REPORT_FILE"
+fi
+
 if [ ${#failed[@]} -gt 0 ]; then
   echo "fuzz: FAILED: ${failed[*]} (inputs in $OUT/crashes/)" >&2
   exit 1

@@ -1,5 +1,5 @@
 # Sourced by scripts/test.sh (--sanitize, --sanitize-ci) and scripts/fuzz.sh: the one
-# configuration of the AddressSanitizer + UndefinedBehaviorSanitizer build (issue 11 §1, §2), so
+# configuration of the AddressSanitizer + UndefinedBehaviorSanitizer build, so
 # that the fuzz targets and the sanitized test suites share one build folder and one compile of
 # the libraries (build-asan/ by default).
 #
@@ -44,10 +44,10 @@ vergence_configure_asan() {
     sanitizers=fuzzer-no-link,address,undefined
   fi
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # -O2 (the suite's sanitized runs in reports/reliability.md §2 are of this build). The level
-  # hardly matters for speed: Eigen-heavy code (the calibration's cost functions, the
-  # bootstrap's refits) runs about 25 times slower than in the normal build at -O1 and at -O2
-  # alike (a loop of 18 x 18 products: ASan 2x, the fuzzer's coverage 1.6x, UBSan 7.5x, of
+  # -O2 (the suite's sanitized runs in reports/reliability.md, "Sanitizers", are of this
+  # build). The level hardly matters for speed: Eigen-heavy code (the calibration's cost
+  # functions, the bootstrap's refits) runs about 25 times slower than in the normal build at
+  # -O1 and at -O2 alike (a loop of 18 x 18 products: ASan 2x, the fuzzer's coverage 1.6x, UBSan 7.5x, of
   # which its object-size, pointer-overflow and alignment checks about 3x each; all of them
   # 0.96 s at -O1, 0.93 s at -O2, against 0.036 s), so the tests' time limits are scaled
   # instead (VERGENCE_TEST_TIMEOUT_SCALE below).

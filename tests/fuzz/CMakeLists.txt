@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 11 §1), built only with -DVERGENCE_FUZZ=ON and clang
+# libFuzzer targets of the parsers of user text, built only with -DVERGENCE_FUZZ=ON and clang
 # (scripts/fuzz.sh configures build-asan/: the libraries with
 # -fsanitize=fuzzer-no-link,address,undefined, these targets also with -fsanitize=fuzzer).
 # One target per parser of user text; corpus/<target>/ holds the seeds and the regression
@@ -27,6 +27,13 @@ vergence_fuzz_target(mcap_reader vergence_recording)
 vergence_fuzz_target(ros1_bag_reader vergence_recording)
 vergence_fuzz_target(cdr_decoder vergence_recording)
 vergence_fuzz_target(image_folder_reader vergence_recording)
+vergence_fuzz_target(opencv_rig vergence_interop)
+vergence_fuzz_target(ros_camera_info vergence_interop)
+vergence_fuzz_target(kalibr_camchain vergence_interop)
+vergence_fuzz_target(easy_handeye vergence_interop)
+vergence_fuzz_target(moveit_launch vergence_interop)
+vergence_fuzz_target(tf_transforms vergence_interop)
+vergence_fuzz_target(urdf_rig vergence_interop)
 
 get_property(targets GLOBAL PROPERTY vergence_fuzz_targets)
 add_custom_target(fuzz_targets DEPENDS ${targets})

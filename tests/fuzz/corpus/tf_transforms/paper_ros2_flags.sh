@@ -1,0 +1,3 @@
+# vergence rig: one ROS 2 static transform per camera (parent base_link, child the camera's optical frame); quaternion x y z w
+ros2 run tf2_ros static_transform_publisher --x 0.90000000000000002 --y -0.14999999999999999 --z 0 --qx -0.53953660378730506 --qy -0.45705607224241179 --qz 0.45705607224241179 --qw 0.53953660378730495 --frame-id base_link --child-frame-id left_optical_frame
+ros2 run tf2_ros static_transform_publisher --x 0.90000000000000002 --y 0.14999999999999999 --z 0 --qx -0.45705607224241179 --qy -0.53953660378730495 --qz 0.53953660378730506 --qw 0.45705607224241179 --frame-id base_link --child-frame-id right_optical_frame

@@ -9,7 +9,7 @@
 #   scripts/test.sh --tsan       (or SANITIZE=thread) ThreadSanitizer in build-tsan/ over the
 #                                threaded paths: ParallelFor maps and volumes, probability maps,
 #                                validate, the progress line, the batch runner with 2 jobs
-# The normal build ends with a short fuzz run (issue 11 §1, scripts/fuzz.sh): every target's
+# The normal build ends with a short fuzz run (scripts/fuzz.sh): every target's
 # committed corpus plus FUZZ_RUNS (default 4000) new inputs each from seed FUZZ_SEED (default 1),
 # within FUZZ_SECONDS (default 60) s, in build-asan/ with clang-14 (the sanitized build); FUZZ=0 leaves it out, and
 # without clang-14/libFuzzer it says so and is skipped.

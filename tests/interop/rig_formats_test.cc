@@ -510,6 +510,53 @@ TEST(RigFormats, TfFramesAreOneWordAndTheCommandAWordOfItsOwn) {
   ExpectSame(rig, RoundTrip(rig, RigFormat::kTf, "t.sh"), {false, true}, "tf");
 }
 
+TEST(RigFormats, FramesAndTopicsNamingCamerasAreRosNames) {
+  // Bytes that are not ASCII in a frame or topic did not survive yaml-cpp's emitter (found by
+  // the easy_handeye and kalibr fuzz targets); a space not the URDF and tf writers.
+  ExpectInputError(
+      [] {
+        ParseRig("e.calib",
+                 "parameters:\n  calibration_type: eye_on_base\n"
+                 "  tracking_base_frame: cam0_o\x90rame\ntransform:\n"
+                 "  translation: {x: 1, y: 0, z: 0}\n  rotation: {x: 0, y: 0, z: 0, w: 1}\n",
+                 RigFormat::kEasyHandeye2);
+      },
+      "frame name 'cam0_o...' has byte 0x90 at position 7");
+  ExpectInputError(
+      [] {
+        ParseRig("u.urdf",
+                 "<robot name='r'><joint name='j' type='fixed'><parent link='base_link'/>"
+                 "<child link='left cam'/></joint></robot>",
+                 RigFormat::kUrdf);
+      },
+      "u.urdf:1: frame name 'left...' has byte 0x20 at position 5");
+  ExpectInputError(
+      [] {
+        ParseRig("u.urdf",
+                 "<robot name='r'><joint name='j' type='fixed'><parent link='base_link'/>"
+                 "<child link=''/></joint></robot>",
+                 RigFormat::kUrdf);
+      },
+      "u.urdf:1: frame '' names no camera");
+  std::string kalibr = SourceText("data/interop/camchain.yaml");
+  kalibr.replace(kalibr.find("/left/image_raw"), 15, "/left/im age_raw");
+  ExpectInputError([&] { ParseRig("k.yaml", kalibr, RigFormat::kKalibr); },
+                   "k.yaml:7: field 'cam0.rostopic': rostopic '/left/im...' has byte 0x20");
+}
+
+TEST(RigFormats, OpenCvHoldsOnePoseOnlyCamera) {
+  // A rig of one camera with a pose and no intrinsics (read from tf or URDF, say): written
+  // flat it had no camera_matrix and was no camera when read back (found by the opencv fuzz
+  // target).
+  std::mt19937 rng(17);
+  geometry::Rig rig = Random(&rng, 1, false, 4);
+  rig.cameras[0].has_intrinsics = false;
+  rig.cameras[0].width = rig.cameras[0].height = 0;
+  for (const char* name : {"p.yaml", "p.xml", "p.json"}) {
+    ExpectSame(rig, RoundTrip(rig, RigFormat::kOpenCv, name), {false, true}, name);
+  }
+}
+
 TEST(RigFormats, MalformedOpenCvAndEasyHandeyeFilesAreInputErrors) {
   // Inputs the fuzz targets found (tests/fuzz/corpus/*/regression-*).
   // A matrix declaring more entries than its data: refused before OpenCV allocates it.

@@ -40,6 +40,18 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 }
 }  // namespace
 
+void RequireRosName(const std::string& name, const std::string& what, const std::string& where) {
+  const size_t bad = name.find_first_not_of(
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/.-:~");
+  if (bad == std::string::npos) return;
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(name[bad]));
+  RequireAt(false,
+            what + " '" + name.substr(0, bad) + "...' has byte " + byte + " at position " +
+                std::to_string(bad + 1) + ": expected letters, digits and _ / . - : ~ (a ROS name)",
+            where);
+}
+
 bool IsOpticalFrame(const std::string& frame, CameraFrame mode) {
   if (mode == CameraFrame::kOptical) return true;
   if (mode == CameraFrame::kBody) return false;

@@ -31,6 +31,11 @@ Pose BodyFromOptical();
 // Whether `frame` names an optical frame under `mode` (kAuto: the naming rule in
 // rig_formats.h).
 bool IsOpticalFrame(const std::string& frame, CameraFrame mode);
+// Throws unless `name` (a frame or topic of `what`: "frame", "rostopic") is a ROS name:
+// letters, digits and _ / . - : ~. The tf, moveit, urdf, easy_handeye2 and Kalibr readers
+// take camera names from them, and the writers write them back unquoted and unescaped (a
+// space, a quote, a control character or bytes that are not ASCII would not survive).
+void RequireRosName(const std::string& name, const std::string& what, const std::string& where);
 // A camera's name from its frame's: "left_optical_frame" -> "left", "cam_link" -> "cam".
 std::string CameraNameOfFrame(const std::string& frame);
 // The child frame written for a camera: NAME_optical_frame or NAME_link.

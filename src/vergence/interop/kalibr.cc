@@ -42,7 +42,11 @@ ReadResult ReadKalibr(const std::string& path, const std::string& text) {
                 "distortion); omni, eucm and ds need their own projection",
             At(path, c), 0, key + ".camera_model");
     geometry::Camera cam;
-    cam.name = c["rostopic"] ? NameOfTopic(YamlString(c["rostopic"], path, key + ".rostopic")) : "";
+    if (c["rostopic"]) {
+      const std::string topic = YamlString(c["rostopic"], path, key + ".rostopic");
+      RequireRosName(topic, "rostopic", Where(At(path, c["rostopic"]), 0, key + ".rostopic"));
+      cam.name = NameOfTopic(topic);
+    }
     if (cam.name.empty()) cam.name = key;
     const std::vector<double> in =
         YamlNumbers(Key(c, "intrinsics", path, key), path, key + ".intrinsics", 4);

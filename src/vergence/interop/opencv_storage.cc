@@ -282,7 +282,10 @@ Rendered WriteOpenCv(const geometry::Rig& rig, const std::string& path) {
                   : ext == ".json" ? cv::FileStorage::FORMAT_JSON
                                    : cv::FileStorage::FORMAT_YAML;
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | fmt);
-  if (rig.cameras.size() == 1) {
+  // One camera with intrinsics flat (the layout of OpenCV's calibration samples); a pose-only
+  // camera in the 'cameras' list, the layout that reads one back (a flat file is a camera
+  // by its camera_matrix).
+  if (rig.cameras.size() == 1 && rig.cameras[0].has_intrinsics) {
     fs << "camera_name" << rig.cameras[0].name;
     WriteCamera(fs, rig.cameras[0], false);
   } else {

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -33,6 +32,8 @@ ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& opti
   std::map<std::string, const Edge*> up;  // child -> its edge
   std::set<std::string> parents, frames;
   for (const Edge& e : edges) {
+    RequireRosName(e.parent, "frame name", e.where);
+    RequireRosName(e.child, "frame name", e.where);
     Require(e.parent != e.child, "frame '" + e.child + "' is its own parent", e.where);
     auto [it, fresh] = up.emplace(e.child, &e);
     Require(fresh,
@@ -99,6 +100,7 @@ ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& opti
     }
     geometry::Camera cam;
     cam.name = CameraNameOfFrame(e.child);
+    Require(!cam.name.empty(), "frame '" + e.child + "' names no camera", e.where);
     SetWorldFromCamera(&cam, base_from_frame);
     out.rig.cameras.push_back(cam);
   }
@@ -199,17 +201,6 @@ Edge EdgeOfArgs(const std::vector<std::string>& args, const std::string& where) 
   for (std::string* f : {&e.parent, &e.child}) {
     while (!f->empty() && f->front() == '/') f->erase(0, 1);  // tf2 frames have no leading '/'
     Require(!f->empty(), "empty frame name", where);
-    // A frame of a command line is one word: whitespace, quotes, control characters or shell
-    // and XML syntax in it would not survive being written back (tf, moveit).
-    const size_t bad = f->find_first_not_of(
-        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/.-:~");
-    if (bad != std::string::npos) {
-      char byte[8];
-      std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>((*f)[bad]));
-      throw InputError(Where(where) + "frame name '" + f->substr(0, bad) + "...' has byte " + byte +
-                       " at position " + std::to_string(bad + 1) +
-                       ": expected letters, digits and _ / . - : ~ (a ROS frame name)");
-    }
   }
   return e;
 }

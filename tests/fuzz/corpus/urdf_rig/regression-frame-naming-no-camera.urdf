@@ -1,0 +1,17 @@
+<?xml version="1.0@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@@"?>
+<!-- vergence riï»¿one fixeditch) Rx(roll) -->
+<robot name="<![CDATA[rig">
+  <link name="base_link"/>
+  <link name="left_optical_frame"/>
+  <joint name="left_optical_frame_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="left_optical_frame"/>
+    <ogirin hyz="0.90000000000000002 -0.14999999999999999 0" rpy="-1.5707963267948966 0 1.4056476493802699"/>
+  </joint>
+  <link name="right_optical_frame"/>
+  <joint name="right_optical_frame_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link=""/>ht_optical_frame"/>
+    <origin xyz="0.90000000000000002 0.14999999999999999 0" rÓy="-1.5707963269897465 0 1.73594l_frame_235"/>
+  </joint>
+</robot>

@@ -90,6 +90,14 @@ merge_corpus() {
   rm -rf "$tmp"
 }
 
+# The commit of the code under test, taken before the run (commits made while it runs are not
+# in its binaries); changes to that code not committed are said (not the report or corpora).
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+if ! git diff --quiet HEAD -- src tests/fuzz/*.cc tests/fuzz/*.h tests/fuzz/CMakeLists.txt \
+     tests/fuzz/dict scripts 2>/dev/null; then
+  commit+=" with uncommitted changes"
+fi
+
 mkdir -p "$OUT/crashes" "$OUT/logs"
 failed=()
 rows=()
@@ -136,12 +144,6 @@ for t in "${targets[@]}"; do
 done
 
 if [ "${FUZZ_REPORT:-0}" = 1 ]; then
-  commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-  # Changes to the code under test (not to the report or the corpora this run writes).
-  if ! git diff --quiet HEAD -- src tests/fuzz/*.cc tests/fuzz/*.h tests/fuzz/CMakeLists.txt \
-       tests/fuzz/dict scripts 2>/dev/null; then
-    commit+=" with uncommitted changes"
-  fi
   cpu=$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -1)
   limits="at most ${SECONDS_PER_TARGET} s"
   [ -n "${FUZZ_RUNS:-}" ] && limits+=" and $FUZZ_RUNS executions"

@@ -1,5 +1,6 @@
 #include "vergence/interop/internal.h"
 
+#include <Eigen/SVD>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +39,18 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 }  // namespace
+
+void RequireRosName(const std::string& name, const std::string& what, const std::string& where) {
+  const size_t bad = name.find_first_not_of(
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/.-:~");
+  if (bad == std::string::npos) return;
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(name[bad]));
+  RequireAt(false,
+            what + " '" + name.substr(0, bad) + "...' has byte " + byte + " at position " +
+                std::to_string(bad + 1) + ": expected letters, digits and _ / . - : ~ (a ROS name)",
+            where);
+}
 
 bool IsOpticalFrame(const std::string& frame, CameraFrame mode) {
   if (mode == CameraFrame::kOptical) return true;
@@ -85,26 +98,27 @@ Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw) {
 }
 
 Eigen::Vector3d RpyOf(const Eigen::Matrix3d& R) {
-  // R = Rz(y) Ry(p) Rx(r): R(2,0) = -sin p.
-  const double pitch = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
-  double roll, yaw;
-  if (std::hypot(R(0, 0), R(1, 0)) > 1e-12) {
-    roll = std::atan2(R(2, 1), R(2, 2));
-    yaw = std::atan2(R(1, 0), R(0, 0));
-  } else {  // gimbal lock: yaw absorbs the rotation about the common axis
-    roll = 0.0;
-    yaw = std::atan2(-R(0, 1), R(1, 1));
-  }
+  // R = Rz(y) Ry(p) Rx(r): R(2,0) = -sin p, R(0,0) = cos y cos p, R(1,0) = sin y cos p.
+  const double cos_pitch = std::hypot(R(0, 0), R(1, 0));
+  const double pitch = std::atan2(-R(2, 0), cos_pitch);
+  // Near gimbal lock (cos p -> 0) the yaw from R(1,0) and R(0,0) is ill-conditioned (1e-10 of
+  // cos p leaves it 1e-6 off); the roll is then taken from Rz(y)ᵀ R = Ry(p) Rx(r), whose entries
+  // are of order 1, so that the three angles give R back to rounding whatever the yaw's error.
+  const double yaw = cos_pitch > 0 ? std::atan2(R(1, 0), R(0, 0)) : 0.0;
+  const Eigen::Matrix3d pitch_roll = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) * R;
+  const double roll = std::atan2(-pitch_roll(1, 2), pitch_roll(1, 1));
   return {roll, pitch, yaw};
 }
 
-void RequireRotation(const Eigen::Matrix3d& R, const std::string& where) {
+Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& R, const std::string& where) {
   RequireAt(R.allFinite(), "expected finite numbers in the rotation", where);
   const double orth = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   RequireAt(orth <= 1e-6, "not a rotation: |R Rᵀ - I| = " + Num(orth) + " (tolerance 1e-6)", where);
   RequireAt(std::abs(R.determinant() - 1.0) <= 1e-6,
             "not a rotation: det R = " + Num(R.determinant()) + " (a reflection, expected +1)",
             where);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
 }
 
 double ParseNumber(const std::string& text, const std::string& where) {

@@ -31,6 +31,11 @@ Pose BodyFromOptical();
 // Whether `frame` names an optical frame under `mode` (kAuto: the naming rule in
 // rig_formats.h).
 bool IsOpticalFrame(const std::string& frame, CameraFrame mode);
+// Throws unless `name` (a frame or topic of `what`: "frame", "rostopic") is a ROS name:
+// letters, digits and _ / . - : ~. The tf, moveit, urdf, easy_handeye2 and Kalibr readers
+// take camera names from them, and the writers write them back unquoted and unescaped (a
+// space, a quote, a control character or bytes that are not ASCII would not survive).
+void RequireRosName(const std::string& name, const std::string& what, const std::string& where);
 // A camera's name from its frame's: "left_optical_frame" -> "left", "cam_link" -> "cam".
 std::string CameraNameOfFrame(const std::string& frame);
 // The child frame written for a camera: NAME_optical_frame or NAME_link.
@@ -49,8 +54,10 @@ Eigen::Vector3d RpyOf(const Eigen::Matrix3d& R);
 // Require(ok, what, where) where `where` may already be a Where() prefix ("FILE: field 'F': ").
 void RequireAt(bool ok, const std::string& what, const std::string& where);
 
-// Throws unless R is a rotation to 1e-6 (orthonormal, det +1), naming `where`.
-void RequireRotation(const Eigen::Matrix3d& R, const std::string& where);
+// The rotation a file gives as a matrix: throws unless R is a rotation to 1e-6 (orthonormal,
+// det +1), naming `where`; returns the nearest rotation (U Vᵀ of R's SVD), so that Rᵀ is its
+// inverse to rounding (files print 6 to 17 digits) and a pose written back reads the same.
+Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& R, const std::string& where);
 
 // A number in a text field ("1e-3", "+0.5"); InputError naming `where` unless the whole
 // text is one finite number.

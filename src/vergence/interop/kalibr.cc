@@ -42,7 +42,11 @@ ReadResult ReadKalibr(const std::string& path, const std::string& text) {
                 "distortion); omni, eucm and ds need their own projection",
             At(path, c), 0, key + ".camera_model");
     geometry::Camera cam;
-    cam.name = c["rostopic"] ? NameOfTopic(YamlString(c["rostopic"], path, key + ".rostopic")) : "";
+    if (c["rostopic"]) {
+      const std::string topic = YamlString(c["rostopic"], path, key + ".rostopic");
+      RequireRosName(topic, "rostopic", Where(At(path, c["rostopic"]), 0, key + ".rostopic"));
+      cam.name = NameOfTopic(topic);
+    }
     if (cam.name.empty()) cam.name = key;
     const std::vector<double> in =
         YamlNumbers(Key(c, "intrinsics", path, key), path, key + ".intrinsics", 4);
@@ -82,7 +86,7 @@ ReadResult ReadKalibr(const std::string& path, const std::string& text) {
               "the last row of a rigid transform is [0, 0, 0, 1]", At(path, t), 0,
               key + ".T_cn_cnm1");
       Pose step{T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>()};
-      RequireRotation(step.R, Where(At(path, t), 0, key + ".T_cn_cnm1"));
+      step.R = CheckedRotation(step.R, Where(At(path, t), 0, key + ".T_cn_cnm1"));
       cam_from_chain = step * cam_from_chain;
     }
     // Our camera pose: p_cam = R (r - c) = T_cam_chain r.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <set>
@@ -31,6 +32,8 @@ ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& opti
   std::map<std::string, const Edge*> up;  // child -> its edge
   std::set<std::string> parents, frames;
   for (const Edge& e : edges) {
+    RequireRosName(e.parent, "frame name", e.where);
+    RequireRosName(e.child, "frame name", e.where);
     Require(e.parent != e.child, "frame '" + e.child + "' is its own parent", e.where);
     auto [it, fresh] = up.emplace(e.child, &e);
     Require(fresh,
@@ -97,6 +100,7 @@ ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& opti
     }
     geometry::Camera cam;
     cam.name = CameraNameOfFrame(e.child);
+    Require(!cam.name.empty(), "frame '" + e.child + "' names no camera", e.where);
     SetWorldFromCamera(&cam, base_from_frame);
     out.rig.cameras.push_back(cam);
   }
@@ -234,6 +238,8 @@ ReadResult ReadEasyHandeye(const std::string& path, const std::string& text,
   Require(doc.IsMap(), "expected an easy_handeye2 calibration (parameters, transform)", path);
   const YAML::Node params = doc["parameters"] ? doc["parameters"] : doc;  // ROS 1: flat
   const std::string pp = doc["parameters"] ? "parameters" : "";
+  Require(params.IsMap(), "expected a mapping (calibration_type, tracking_base_frame, ...)",
+          At(path, params), 0, pp);
   auto field = [&](const std::string& k) { return pp.empty() ? k : pp + "." + k; };
   bool eye_in_hand = false;
   if (params["calibration_type"]) {
@@ -315,7 +321,15 @@ ReadResult ReadTf(const std::string& path, const std::string& text, const ReadOp
   auto line_of = [&](size_t off) {
     return 1 + static_cast<int>(std::count(text.begin(), text.begin() + off, '\n'));
   };
+  // The command's name as a word of its own (after a blank, a quote or a path's '/'), not
+  // inside a frame name such as "x_static_transform_publisher_link".
+  auto is_command = [&](size_t at) {
+    const size_t end = at + key.size();
+    return (at == 0 || std::strchr(" \t\n/'\"", text[at - 1]) != nullptr) &&
+           (end == text.size() || std::strchr(" \t\r\n'\"\\", text[end]) != nullptr);
+  };
   for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    if (!is_command(at)) continue;
     const size_t bol = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
     const std::string before = text.substr(bol, at - bol);
     if (before.find('#') != std::string::npos) continue;  // a comment

@@ -4,7 +4,9 @@ the project's issue tracker instead of describing the thing itself ("Stability m
 planar >= 100 M points/s)" must read "Stability maps (target: planar >= 100 M points/s)").
 
 Scanned: every text file under src, apps, python, tests, scripts, reports, docs, data,
-examples, cmake, .ci and the top-level README.md, CONTRIBUTING.md and CMakeLists.txt. Skipped:
+examples, cmake, .ci and the top-level README.md, CONTRIBUTING.md and CMakeLists.txt (in a git
+checkout, the files git would commit: ignored ones such as installed node_modules are not the
+project's text). Skipped:
 files that are not UTF-8 text (figures, binary recordings) and fuzzing corpora (tests/fuzz/
 corpus/: generated inputs, not prose), and this script (it names the patterns).
 
@@ -24,6 +26,7 @@ the planted ones are found."""
 import argparse
 import pathlib
 import re
+import subprocess
 import sys
 import tempfile
 
@@ -53,7 +56,32 @@ def skipped(rel):
     return rel == SELF
 
 
+def git_files(root):
+    """The files git would commit under root (tracked, or untracked and not ignored), or None
+    when root is not a git checkout. Ignored files (installed node_modules, build folders) are
+    not the project's text."""
+    try:
+        out = subprocess.run(["git", "-C", str(root), "ls-files", "-z", "--cached", "--others",
+                              "--exclude-standard"], capture_output=True, check=True).stdout
+        top = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel"],
+                             capture_output=True, check=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    if pathlib.Path(top).resolve() != root.resolve():
+        return None  # a folder inside some other checkout: walk it
+    return sorted({root / name for name in out.decode("utf-8", "replace").split("\0") if name})
+
+
 def candidates(root):
+    listed = git_files(root)
+    if listed is not None:
+        folders = tuple(FOLDERS)
+        for p in listed:
+            rel = p.relative_to(root)
+            if (str(rel) in FILES or rel.parts[0] in folders) and p.is_file() \
+                    and not p.is_symlink():
+                yield p
+        return
     for name in FILES:
         p = root / name
         if p.is_file():

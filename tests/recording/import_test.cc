@@ -268,6 +268,16 @@ TEST(ImageFolder, PosesCsvErrorsNameTheLineAndColumn) {
   EXPECT_EQ(p[0].pose.translation.z(), 3);
 }
 
+TEST(ImageFolder, ImagesCsvFilesAreRelativeToTheFolder) {
+  const std::string h = "t,camera,file\n";
+  ExpectInputError([&] { ParseFolderImages(h + "0,a,a/1.png\n1,a,/a.jpg\n", "i.csv", "IN"); },
+                   "i.csv:3:5: column 'file': expected a file relative to the folder, got the "
+                   "absolute path '/a.jpg'");
+  const auto im = ParseFolderImages(h + "0,a,a/1.png\n", "i.csv", "IN");
+  ASSERT_EQ(im.size(), 1u);
+  EXPECT_EQ(im[0].path, "IN/a/1.png");
+}
+
 // A folder recording: poses at 10 Hz from 100 s, camera "a" at 20 Hz and camera "b" at 20 Hz
 // offset 1 ms (grouped with a), camera "a" also one image before the poses and one in a hole.
 class ImportFolder : public ::testing::Test {

@@ -190,6 +190,12 @@ std::vector<FolderImage> ParseFolderImages(const std::string& text, const std::s
     }
     const std::string& file = f[cols.at("file")].text;
     if (file.empty()) Fail(source, line, f[cols.at("file")], "file", "expected a file name");
+    // The file is relative to the folder: an absolute path (which fs::path's / would take
+    // as it is) would name a file outside the recording.
+    if (fs::path(file).has_root_path()) {
+      Fail(source, line, f[cols.at("file")], "file",
+           "expected a file relative to the folder, got the absolute path '" + file + "'");
+    }
     im.path = (fs::path(folder) / file).string();
     im.where = source + ":" + std::to_string(line);
     out.push_back(im);

@@ -13,6 +13,7 @@
 #include <random>
 
 #include "testing/rigs.h"
+#include "vergence/control/point_status.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/sim/validate.h"
 #include "vergence/stability/map.h"
@@ -36,6 +37,28 @@ MapProblem PlanarProblemOf(double alpha_deg, double baseline = 2.0) {
   p.planar_problem.truth = {baseline, alpha_deg * kDeg, -alpha_deg * kDeg};
   p.planar_problem.estimate = {baseline, 0, 0};
   return p;
+}
+
+// Whether (x, y, z) lies behind, in the focal plane of or at the centre of a true camera (where
+// M is undefined: the point cannot be measured), from the problem's own poses, not the kernels.
+bool BehindATrueCamera(const MapProblem& p, double x, double y, double z) {
+  if (p.planar) {
+    const PlanarFrames t = MakePlanarFrames(p.planar_problem.truth);
+    for (int i = 0; i < 2; ++i) {
+      if ((x - t.cx[i]) * t.bx[i] + z * t.bz[i] <= 0) return true;
+    }
+    return false;
+  }
+  for (const geometry::Camera& cam : p.truth.cameras) {
+    if (cam.PointInCam({x, y, z}).z() <= 0) return true;
+  }
+  return false;
+}
+
+// Where a dense sample lies and the kernel's reason there, for failure messages.
+std::string SampleText(const StabilityMap& m, int64_t i, double x, double y, double z) {
+  return std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(z) + " (" +
+         control::ToString(static_cast<control::PointStatus>(m.reason[i])) + ")";
 }
 
 TEST(CellBounds, TileTheAxisAroundEachSample) {
@@ -76,8 +99,8 @@ TEST(Certifier, PlanarPointsAgreeWithTheFloatKernel) {
       uint8_t reason, ok, stable;
       PlanarRowKernel(t, e, x, 0, 1, z, &reason, &ok, &stable);
       const CellLabel l = c.Box(x, 0.0, z);
-      if (!ok) {
-        EXPECT_NE(l, CellLabel::kProvedStable) << x << " " << z;
+      if (!ok) {  // a proof of either verdict proves M defined
+        EXPECT_TRUE(l == CellLabel::kUndecided || l == CellLabel::kInvalid) << x << " " << z;
         continue;
       }
       ++valid;
@@ -117,10 +140,11 @@ TEST(Certifier, RigPointsAgreeWithTheFloatKernelForEveryDroppedRow) {
       const StabilityMap m = PointsMap(p, pts, mo);
       for (size_t k = 0; k < pts.size(); ++k) {
         const CellLabel l = c.Box(pts[k].x(), pts[k].y(), pts[k].z());
-        if (!m.valid[k]) {
-          EXPECT_NE(l, CellLabel::kProvedStable);
+        if (!m.valid[k]) {  // a proof of either verdict proves M defined
+          EXPECT_TRUE(l == CellLabel::kUndecided || l == CellLabel::kInvalid) << drop << " " << k;
           continue;
         }
+        EXPECT_NE(l, CellLabel::kInvalid) << drop << " " << k;
         ++valid;
         if (l == CellLabel::kProvedStable) {
           EXPECT_TRUE(m.stable[k]) << drop << " " << k;
@@ -154,13 +178,20 @@ TEST(Certifier, ProvedPlanarBoxesLieOnTheirSideOfTheAnalyticBound) {
       const CellLabel l = c.Box(bx, 0.0, bz);
       // Outward, the region below a line is behind that camera: proved invalid, not unstable.
       proved_outside += l == CellLabel::kInvalid;
-      if (l != CellLabel::kProvedStable && l != CellLabel::kProvedUnstable) continue;
-      (l == CellLabel::kProvedStable ? proved_stable : proved_outside)++;
+      if (l == CellLabel::kUndecided) continue;
+      if (l != CellLabel::kInvalid)
+        (l == CellLabel::kProvedStable ? proved_stable : proved_outside)++;
       constexpr int kDense = 9;
       for (int i = 0; i < kDense; ++i) {
         for (int j = 0; j < kDense; ++j) {
           const double sx = bx.lo + bx.Width() * i / (kDense - 1);
           const double sz = bz.lo + bz.Width() * j / (kDense - 1);
+          if (l == CellLabel::kInvalid) {
+            ASSERT_TRUE(BehindATrueCamera(p, sx, 0, sz))
+                << "alpha " << alpha << " invalid box x " << bx.lo << ".." << bx.hi << " z "
+                << bz.lo << ".." << bz.hi << " holds " << sx << "," << sz;
+            continue;
+          }
           if (DistanceToAnalyticBoundary(2.0, alpha * kDeg, sx, sz) < kBoundaryRounding) continue;
           ASSERT_EQ(AnalyticStable(2.0, alpha * kDeg, sx, sz), l == CellLabel::kProvedStable)
               << "alpha " << alpha << " box x " << bx.lo << ".." << bx.hi << " z " << bz.lo << ".."
@@ -305,32 +336,53 @@ GridAxis Finer(const GridAxis& a, int fine) {
   return GridAxis{CellBounds(a, 0).lo, CellBounds(a, a.n - 1).hi, a.n * fine};
 }
 
-// Every sample of a dense map inside a proved cell agrees with the proof: a plane 100x
-// finer along each axis and a volume 10x finer along each (1000 samples a cell).
+// Every sample of a dense map inside a decided cell agrees with the proof: a plane 100x
+// finer along each axis and a volume 10x finer along each (1000 samples a cell). A proved
+// cell proves M defined at every point of it, so a sample the float kernel calls invalid
+// there is a failure as much as one of the other verdict; a cell proved invalid holds no
+// sample in front of both true cameras (checked on the rig's poses) nor one where the
+// kernel finds M defined. The last case reaches behind the cameras (x > 0.9 m) so that
+// invalid cells are exercised.
 TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
   struct Case {
     const char* perturb;
     control::Reduction projection;
     GridAxis x, y, z;
     int fine;
+    bool reaches_behind;
   };
   // The paper rig's image x axes lie along its baseline: dropping an x row (drop1, drop3)
   // keeps two vertical coordinates whose planes both hold the baseline, a triangulation
   // that is singular everywhere, so the rows dropped here are vertical ones.
   const std::vector<Case> cases = {
-      {"inward=8", control::Reduction::kDrop4, {-0.5, 0.6, 12}, {-0.4, 0.4, 9}, {0, 0, 1}, 100},
+      {"inward=8",
+       control::Reduction::kDrop4,
+       {-0.5, 0.6, 12},
+       {-0.4, 0.4, 9},
+       {0, 0, 1},
+       100,
+       false},
       {"inward=8,left.pitch=2",
        control::Reduction::kDrop2,
        {-0.5, 0.6, 12},
        {-0.4, 0.4, 9},
        {0, 0, 1},
-       100},
+       100,
+       false},
       {"inward=8,right.x=0.02",
        control::Reduction::kDrop4,
        {-0.4, 0.4, 12},
        {-0.3, 0.3, 10},
        {-0.2, 0.2, 6},
-       10},
+       10,
+       false},
+      {"inward=8",
+       control::Reduction::kDrop4,
+       {-0.5, 1.6, 22},
+       {-0.4, 0.4, 9},
+       {0, 0, 1},
+       40,
+       true},
   };
   for (const Case& c : cases) {
     MapProblem p;
@@ -352,30 +404,39 @@ TEST(CertifyMap, RigProofsHoldOnADenseSampledMap) {
     mo.threads = 1;
     const StabilityMap dense = RigMap(p.truth, p.estimate, p.projection, Finer(c.x, c.fine),
                                       Finer(c.y, c.fine), Finer(c.z, c.fine), mo);
-    int64_t checked = 0;
+    int64_t checked = 0, checked_invalid = 0;
     for (int64_t i = 0; i < dense.Points(); ++i) {
       double x, y, z;
       dense.Position(i, &x, &y, &z);
       const auto l = static_cast<CellLabel>(cert.label[CellAt(c.x, c.y, c.z, x, y, z)]);
       if (l == CellLabel::kUndecided) continue;
       ++checked;
+      const auto where = [&] { return c.perturb + (" at " + SampleText(dense, i, x, y, z)); };
       if (l == CellLabel::kInvalid) {
-        ASSERT_FALSE(dense.valid[i]) << c.perturb << " " << x << "," << y << "," << z;
+        ++checked_invalid;
+        ASSERT_TRUE(BehindATrueCamera(p, x, y, z)) << where();
+        ASSERT_FALSE(dense.valid[i]) << where();
         continue;
       }
-      if (!dense.valid[i]) continue;  // within the kernel's rank tolerance: no verdict
-      ASSERT_EQ(dense.stable[i] != 0, l == CellLabel::kProvedStable)
-          << c.perturb << " " << x << "," << y << "," << z;
+      ASSERT_TRUE(dense.valid[i]) << "invalid inside a cell proved " << ToString(l) << ": "
+                                  << where();
+      ASSERT_EQ(dense.stable[i] != 0, l == CellLabel::kProvedStable) << where();
     }
     EXPECT_GT(checked, dense.Points() / 2) << c.perturb;
+    if (c.reaches_behind) {
+      EXPECT_GT(cert.cells[static_cast<int>(CellLabel::kInvalid)], 0) << c.perturb;
+      EXPECT_GT(checked_invalid, dense.Points() / 10) << c.perturb;
+    }
   }
 }
 
-// Every valid sample of a map `fine` times finer along each axis inside a proved cell of
-// the sampled certified map agrees with the eigenvalue path (ApplySampledModel: the roots of
-// each eigenvalue's scalar loop); returns how many samples lay in proved stable and unstable
+// Every sample of a map `fine` times finer along each axis inside a decided cell of the
+// sampled certified map agrees with it: in a proved cell the kernel finds M defined and the
+// eigenvalue path (ApplySampledModel: the roots of each eigenvalue's scalar loop) gives the
+// cell's verdict; in an invalid cell the sample is behind a true camera and the kernel finds
+// M undefined. Returns how many samples lay in proved stable, proved unstable and invalid
 // cells.
-std::array<int64_t, 2> ExpectSampledProofsHoldDensely(const MapProblem& p, const CertifyOptions& o,
+std::array<int64_t, 3> ExpectSampledProofsHoldDensely(const MapProblem& p, const CertifyOptions& o,
                                                       int fine) {
   const CertifiedMap cert = CertifyMap(p, o);
   MapProblem dense_problem = p;
@@ -388,21 +449,31 @@ std::array<int64_t, 2> ExpectSampledProofsHoldDensely(const MapProblem& p, const
   mo.threads = 2;
   StabilityMap dense = ComputeMap(dense_problem, mo);
   ApplySampledModel(&dense, o.sampled_options, 2);
-  std::array<int64_t, 2> proved{};
+  std::array<int64_t, 3> checked{};
   for (int64_t i = 0; i < dense.Points(); ++i) {
     double x, y, z;
     dense.Position(i, &x, &y, &z);
     const int64_t cell = CellAt(p.x, p.y, p.z, x, y, z);
     const auto l = static_cast<CellLabel>(cert.label[cell]);
-    if (l != CellLabel::kProvedStable && l != CellLabel::kProvedUnstable) continue;
-    if (!dense.valid[i]) continue;  // within the kernel's rank tolerance: no verdict
+    if (l == CellLabel::kUndecided) continue;
+    const auto where = [&] {
+      return "delay " + std::to_string(o.sampled_options.delay) + " gain " +
+             std::to_string(o.sampled_options.gain) + " at " + SampleText(dense, i, x, y, z) +
+             " (cell " + std::to_string(cell) + ", " + ToString(l) + ")";
+    };
+    if (l == CellLabel::kInvalid) {
+      EXPECT_TRUE(BehindATrueCamera(p, x, y, z)) << where();
+      EXPECT_FALSE(dense.valid[i]) << where();
+      ++checked[2];
+      continue;
+    }
+    EXPECT_TRUE(dense.valid[i]) << "M undefined inside a proved cell: " << where();
+    if (!dense.valid[i]) continue;
     const bool stable = l == CellLabel::kProvedStable;
-    EXPECT_EQ(dense.disc_stable[i] != 0, stable)
-        << "delay " << o.sampled_options.delay << " gain " << o.sampled_options.gain << " at " << x
-        << "," << y << "," << z << " (cell " << cell << ")";
-    ++proved[stable ? 0 : 1];
+    EXPECT_EQ(dense.disc_stable[i] != 0, stable) << where();
+    ++checked[stable ? 0 : 1];
   }
-  return proved;
+  return checked;
 }
 
 // The sampled proofs near both kinds of boundary: where a root of the loop crosses the unit
@@ -415,7 +486,7 @@ TEST(CertifyMap, SampledPlanarProofsHoldOnADenseEigenvalueMap) {
     for (double gain : {1.0, 6.0}) {
       MapProblem p = PlanarProblemOf(15.0);
       p.x = GridAxis{-2.4, 2.4, 25};
-      p.z = GridAxis{0.1, 4.2, 21};
+      p.z = GridAxis{-0.9, 4.2, 26};  // from behind the cameras (z < 0)
       CertifyOptions o;
       o.sampled = true;
       o.sampled_options.period = 0.063;
@@ -423,9 +494,10 @@ TEST(CertifyMap, SampledPlanarProofsHoldOnADenseEigenvalueMap) {
       o.sampled_options.gain = gain;
       o.min_cell = p.x.Step() / 32;
       o.threads = 2;
-      const std::array<int64_t, 2> proved = ExpectSampledProofsHoldDensely(p, o, 24);
+      const std::array<int64_t, 3> proved = ExpectSampledProofsHoldDensely(p, o, 24);
       EXPECT_GT(proved[0], 1000) << delay << " " << gain;
       EXPECT_GT(proved[1], 1000) << delay << " " << gain;
+      EXPECT_GT(proved[2], 1000) << delay << " " << gain;
     }
   }
 }
@@ -490,7 +562,7 @@ TEST(CertifyMap, SampledRigProofsHoldOnADenseEigenvalueMap) {
     o.sampled_options.gain = 1.0;
     o.min_cell = c.x.Step() / (c.z.n > 1 ? 8 : 32);
     o.threads = 2;
-    const std::array<int64_t, 2> proved = ExpectSampledProofsHoldDensely(p, o, c.fine);
+    const std::array<int64_t, 3> proved = ExpectSampledProofsHoldDensely(p, o, c.fine);
     EXPECT_GT(proved[0], 100) << c.perturb;
     EXPECT_GT(proved[1], 100) << c.perturb;
   }

@@ -19,6 +19,7 @@
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/paper/certify_check.h"
 #include "vergence/paper/report_text.h"
 #include "vergence/paper/servo_experiments.h"
 #include "vergence/report/calibration_report.h"
@@ -988,6 +989,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   }
 
   section(MarginSection(o));
+  AppendSection(CertifiedVolumeSection(o.data_dir + "/rigs/paper.json", o.threads), md, &claims);
   section(ProbabilitySection(o));
   section(CalibrationLogSection(o));
   WriteCalibrationComparison(o);

@@ -114,6 +114,27 @@ TEST(RigFormats, EveryFormatRoundTripsWhatItHolds) {
   }
 }
 
+// Camera names go into XML attributes (URDF links and joints, MoveIt node names and args):
+// markup characters in them are escaped, so the file parses and every name comes back.
+TEST(RigFormats, XmlFormatsKeepNamesWithMarkupCharacters) {
+  std::mt19937 rng(19);
+  geometry::Rig rig = Random(&rng, 3, false, 5);
+  rig.cameras[0].name = "a&b<\"c>";
+  rig.cameras[1].name = "d'e&amp;f";
+  rig.cameras[2].name = "g]]>--h";
+  for (CameraFrame frame : {CameraFrame::kOptical, CameraFrame::kBody}) {
+    WriteOptions wo;
+    wo.camera_frame = frame;
+    wo.base_frame = "base<&>--";
+    ReadOptions ro;
+    ro.base_frame = wo.base_frame;
+    for (auto [f, name] :
+         {std::pair{RigFormat::kUrdf, "r.urdf"}, {RigFormat::kMoveit, "r.launch"}}) {
+      ExpectSame(rig, RoundTrip(rig, f, name, wo, ro), {false, true}, FormatName(f));
+    }
+  }
+}
+
 TEST(RigFormats, OpenCvReadsTheOtherLayouts) {
   // cameraMatrix / distCoeffs and rvec + tvec; top-level maps named by camera.
   const std::string text = R"(%YAML:1.0

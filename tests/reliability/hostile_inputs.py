@@ -64,9 +64,11 @@ def build_cases(src):
 
     cases = []
 
-    def case(what, args, files=None, exit=2, names=(), outputs=()):
+    def case(what, args, files=None, exit=2, names=(), outputs=(), check=None):
+        """check: on success, a function of (binary, folder) that returns the problems found in
+        the outputs (a list of strings)."""
         cases.append(dict(what=what, args=args, files=files or {}, exit=exit, names=list(names),
-                          outputs=list(outputs)))
+                          outputs=list(outputs), check=check))
 
     cal = ["calibrate", "--log", "log.csv", "--init", "nominal.json", "-o", "cal.json", "-q"]
     calf = lambda content: {"log.csv": content, "nominal.json": nominal}
@@ -395,6 +397,40 @@ def build_cases(src):
          names=["rec/poses.csv:3:9", "column 'z'", "'zero'"])
     case("recording: a good MCAP imports", imp, {"rec.mcap": base}, 0,
          outputs=["out/import.json", "out/motions.csv", "out/intrinsics.json"])
+    # Camera names with XML's markup characters, written as XML: the files parse (Python's
+    # xml.etree.ElementTree, not vergence's reader), hold the names, and read back.
+    marked = ['a&b<"c>', "d'e&amp;f"]
+
+    def named(doc):
+        for cam, name in zip(doc["cameras"], marked):
+            cam["name"] = name
+
+    def xml_keeps_names(out, attribute):
+        def check(binary, d):
+            import json
+            import xml.etree.ElementTree as ET
+            try:
+                root = ET.parse(os.path.join(d, out)).getroot()
+            except ET.ParseError as e:
+                return ["%s is not XML that ElementTree reads: %s" % (out, e)]
+            values = [e.get(attribute[1]) or "" for e in root.iter(attribute[0])]
+            problems = ["no <%s %s> holds %r" % (attribute[0], attribute[1], n) for n in marked
+                        if not any(n in v for v in values)]
+            p = subprocess.run([binary, "convert", out, "back.json", "-q"], cwd=d,
+                               capture_output=True, timeout=120 * TIMEOUT_SCALE)
+            if p.returncode != 0:
+                return problems + ["vergence does not read %s back: %s" % (
+                    out, p.stderr.decode(errors="replace").strip())]
+            back = [c["name"] for c in json.load(open(os.path.join(d, "back.json")))["cameras"]]
+            if back != marked:
+                problems.append("names read back from %s: %r" % (out, back))
+            return problems
+        return check
+
+    for out, attribute in (("rig.urdf", ("link", "name")), ("rig.launch", ("node", "name"))):
+        case("convert: camera names holding & < > \" ' to %s" % out,
+             ["convert", "rig.json", out, "-q"], {"rig.json": rig_edit(named)}, 0,
+             outputs=[out], check=xml_keeps_names(out, attribute))
     return cases
 
 
@@ -440,6 +476,8 @@ def run_case(binary, c, keep_dir=None):
             for o in outputs:
                 if not os.path.isfile(os.path.join(d, o)):
                     problems.append("%s not written" % o)
+            if c["check"] and not problems:
+                problems += c["check"](binary, d)
         first = next((l for l in err.splitlines() if l.strip()), "")
         return p.returncode, first.replace(d + "/", "").replace(d, "."), problems
     finally:

@@ -388,6 +388,15 @@ std::string WriteTf(const geometry::Rig& rig, const WriteOptions& options) {
 
 namespace {
 
+// Text for an XML comment, which may not hold "--" (the printer writes comments verbatim):
+// a user's frame name such as "a--b" would otherwise end the file's comment early.
+std::string CommentText(std::string text) {
+  for (size_t at = text.find("--"); at != std::string::npos; at = text.find("--", at)) {
+    text.replace(at, 2, "- -");
+  }
+  return text;
+}
+
 void LoadXml(tinyxml2::XMLDocument* doc, const std::string& path, const std::string& text) {
   if (doc->Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
     throw InputError(Where(path, doc->ErrorLineNum()) + "not valid XML: " + doc->ErrorStr());
@@ -425,24 +434,32 @@ ReadResult ReadMoveit(const std::string& path, const std::string& text,
 
 std::string WriteMoveit(const geometry::Rig& rig, const WriteOptions& options) {
   RequirePosed(rig, "moveit");
-  std::ostringstream out;
-  out << "<launch>\n  <!-- vergence rig: the camera poses in " << options.base_frame
-      << " as MoveIt Calibration writes them (args: x y z qx qy qz qw frame_id child_frame_id) "
-         "-->\n";
+  tinyxml2::XMLPrinter out;
+  out.OpenElement("launch");
+  out.PushComment(CommentText(" vergence rig: the camera poses in " + options.base_frame +
+                              " as MoveIt Calibration writes them (args: x y z qx qy qz qw "
+                              "frame_id child_frame_id) ")
+                      .c_str());
   for (const geometry::Camera& cam : rig.cameras) {
     const Pose p = CameraTransform(cam, options.camera_frame);
     const Eigen::Vector4d q = QuaternionOf(p.R);
     const Eigen::Vector3d rpy = RpyOf(p.R);
-    out << "  <!-- xyz=\"" << Num(p.t.x()) << " " << Num(p.t.y()) << " " << Num(p.t.z())
-        << "\" rpy=\"" << Num(rpy[0]) << " " << Num(rpy[1]) << " " << Num(rpy[2]) << "\" -->\n";
-    out << "  <node pkg=\"tf2_ros\" type=\"static_transform_publisher\" name=\"" << cam.name
-        << "_broadcaster\"\n      args=\"" << Num(p.t.x()) << " " << Num(p.t.y()) << " "
-        << Num(p.t.z()) << " " << Num(q[0]) << " " << Num(q[1]) << " " << Num(q[2]) << " "
-        << Num(q[3]) << " " << options.base_frame << " "
-        << FrameOfCamera(cam.name, options.camera_frame) << "\" />\n";
+    out.PushComment((" xyz=\"" + Num(p.t.x()) + " " + Num(p.t.y()) + " " + Num(p.t.z()) +
+                     "\" rpy=\"" + Num(rpy[0]) + " " + Num(rpy[1]) + " " + Num(rpy[2]) + "\" ")
+                        .c_str());
+    out.OpenElement("node");
+    out.PushAttribute("pkg", "tf2_ros");
+    out.PushAttribute("type", "static_transform_publisher");
+    out.PushAttribute("name", (cam.name + "_broadcaster").c_str());
+    out.PushAttribute(
+        "args", (Num(p.t.x()) + " " + Num(p.t.y()) + " " + Num(p.t.z()) + " " + Num(q[0]) + " " +
+                 Num(q[1]) + " " + Num(q[2]) + " " + Num(q[3]) + " " + options.base_frame + " " +
+                 FrameOfCamera(cam.name, options.camera_frame))
+                    .c_str());
+    out.CloseElement();
   }
-  out << "</launch>\n";
-  return out.str();
+  out.CloseElement();
+  return out.CStr();
 }
 
 // ---- URDF joints ----
@@ -490,23 +507,41 @@ ReadResult ReadUrdf(const std::string& path, const std::string& text, const Read
 
 std::string WriteUrdf(const geometry::Rig& rig, const WriteOptions& options) {
   RequirePosed(rig, "urdf");
-  std::ostringstream out;
-  out << "<?xml version=\"1.0\"?>\n<!-- vergence rig: one fixed joint per camera, parent "
-      << options.base_frame << ", child the camera's " << FrameWords(options)
-      << "; rpy: R = Rz(yaw) Ry(pitch) Rx(roll) -->\n<robot name=\"vergence_rig\">\n  <link name=\""
-      << options.base_frame << "\"/>\n";
+  tinyxml2::XMLPrinter out;
+  out.PushDeclaration("xml version=\"1.0\"");
+  out.PushComment(CommentText(" vergence rig: one fixed joint per camera, parent " +
+                              options.base_frame + ", child the camera's " + FrameWords(options) +
+                              "; rpy: R = Rz(yaw) Ry(pitch) Rx(roll) ")
+                      .c_str());
+  out.OpenElement("robot");
+  out.PushAttribute("name", "vergence_rig");
+  out.OpenElement("link");
+  out.PushAttribute("name", options.base_frame.c_str());
+  out.CloseElement();
   for (const geometry::Camera& cam : rig.cameras) {
     const Pose p = CameraTransform(cam, options.camera_frame);
     const Eigen::Vector3d rpy = RpyOf(p.R);
     const std::string frame = FrameOfCamera(cam.name, options.camera_frame);
-    out << "  <link name=\"" << frame << "\"/>\n  <joint name=\"" << frame
-        << "_joint\" type=\"fixed\">\n    <parent link=\"" << options.base_frame
-        << "\"/>\n    <child link=\"" << frame << "\"/>\n    <origin xyz=\"" << Num(p.t.x()) << " "
-        << Num(p.t.y()) << " " << Num(p.t.z()) << "\" rpy=\"" << Num(rpy[0]) << " " << Num(rpy[1])
-        << " " << Num(rpy[2]) << "\"/>\n  </joint>\n";
+    out.OpenElement("link");
+    out.PushAttribute("name", frame.c_str());
+    out.CloseElement();
+    out.OpenElement("joint");
+    out.PushAttribute("name", (frame + "_joint").c_str());
+    out.PushAttribute("type", "fixed");
+    out.OpenElement("parent");
+    out.PushAttribute("link", options.base_frame.c_str());
+    out.CloseElement();
+    out.OpenElement("child");
+    out.PushAttribute("link", frame.c_str());
+    out.CloseElement();
+    out.OpenElement("origin");
+    out.PushAttribute("xyz", (Num(p.t.x()) + " " + Num(p.t.y()) + " " + Num(p.t.z())).c_str());
+    out.PushAttribute("rpy", (Num(rpy[0]) + " " + Num(rpy[1]) + " " + Num(rpy[2])).c_str());
+    out.CloseElement();
+    out.CloseElement();
   }
-  out << "</robot>\n";
-  return out.str();
+  out.CloseElement();
+  return out.CStr();
 }
 
 }  // namespace vergence::interop::internal

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "testing/input_error.h"
 #include "testing/rigs.h"
@@ -102,16 +105,68 @@ TEST(Calibrate, CommittedLogMeetsTheAccuracy) {
   EXPECT_LE(e.Worst(false), kMaxCentreErrorM);
 }
 
+// The cells of the Markdown table row that starts with `| name |` (trimmed, the name first);
+// empty when no row does.
+std::vector<std::string> TableRow(const std::string& md, const std::string& name) {
+  std::istringstream lines(md);
+  std::vector<std::string> cells;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| " + name + " |", 0) != 0) continue;
+    std::istringstream row(line.substr(1));
+    for (std::string cell; std::getline(row, cell, '|');) {
+      const size_t first = cell.find_first_not_of(' '), last = cell.find_last_not_of(' ');
+      cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+    }
+    break;
+  }
+  return cells;
+}
+
+// "(x, y, z)" as three numbers.
+Eigen::Vector3d Triple(const std::string& cell) {
+  Eigen::Vector3d v;
+  EXPECT_EQ(std::sscanf(cell.c_str(), "(%lf, %lf, %lf)", &v.x(), &v.y(), &v.z()), 3) << cell;
+  return v;
+}
+
+// The table's numbers have the properties the log and the truth give them: every observation
+// of a camera in the log is either used or rejected, at least the glitches the simulator added
+// are rejected (and little else), the RMS of the inliers is what the pixel noise gives, and the
+// error columns are the distances between the table's rig and the true one.
 TEST(Calibrate, ResultTableNamesEveryCameraAndItsErrors) {
   const PaperCase pc(42);
+  const SimulateOptions so = PaperLogOptions(42);
   const CalibrateSummary s = Calibrate(FromMotionLog(pc.sim.log), &pc.nominal, {});
   const std::string md = report::CalibrationResultMarkdown(s, &pc.truth);
   std::printf("%s", md.c_str());
-  EXPECT_NE(md.find("| left | 271 / 13 | 0.414 |"), std::string::npos);
-  EXPECT_NE(md.find("| right | 274 / 13 |"), std::string::npos);
-  EXPECT_NE(md.find("CONVERGENCE"), std::string::npos);
-  const std::string rot = std::to_string(RotationErrorDeg(s.rig.cameras[0], pc.truth.cameras[0]));
-  EXPECT_NE(md.find(rot.substr(0, 6)), std::string::npos) << rot;
+  // The per-observation residual is a 2-D pixel error of noise σ per coordinate: its RMS is
+  // σ √2, a little less for the degrees of freedom the fit takes.
+  const double expected_rms = so.noise_px * std::sqrt(2.0);
+  for (int i = 0; i < 2; ++i) {
+    const geometry::Camera& truth = pc.truth.cameras[i];
+    SCOPED_TRACE(truth.name);
+    int observed = 0, glitches = 0;
+    for (size_t k = 0; k < pc.sim.log.samples.size(); ++k) {
+      observed += pc.sim.log.samples[k].pixels[i].has_value();
+      glitches += pc.sim.glitch[k][i];
+    }
+    const std::vector<std::string> row = TableRow(md, truth.name);
+    ASSERT_EQ(row.size(), 10u) << md;
+    int used = -1, rejected = -1;
+    ASSERT_EQ(std::sscanf(row[1].c_str(), "%d / %d", &used, &rejected), 2) << row[1];
+    EXPECT_EQ(used + rejected, observed);
+    EXPECT_GE(rejected, glitches);
+    EXPECT_LE(rejected, glitches + 0.02 * observed);
+    const double rms = std::stod(row[2]);
+    EXPECT_GT(rms, 0.85 * expected_rms);
+    EXPECT_LT(rms, 1.1 * expected_rms);
+    EXPECT_LE((Triple(row[6]) - truth.c).cwiseAbs().maxCoeff(), 5e-5);  // printed to 0.1 mm
+    const geometry::Camera& estimate = s.rig.cameras[i];
+    EXPECT_LE((Triple(row[3]) - estimate.c).cwiseAbs().maxCoeff(), 5e-5);
+    EXPECT_NEAR(std::stod(row[7]), RotationErrorDeg(estimate, truth), 5e-5);
+    EXPECT_NEAR(std::stod(row[8]), 1e3 * (estimate.c - truth.c).norm(), 5e-4);
+  }
+  EXPECT_NE(md.find("Solver: CONVERGENCE"), std::string::npos);
 }
 
 TEST(Calibrate, RobustLossMattersOnTheSameData) {

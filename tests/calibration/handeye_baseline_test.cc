@@ -1,6 +1,7 @@
 // The OpenCV hand-eye baselines (calibration/handeye_baseline.h): their eye-to-hand conventions
-// on a synthetic rig where the answer is known exactly, the real recording against vergence's
-// joint solution, and input errors.
+// on a synthetic rig where the answer is known exactly, their accuracy against vergence's on
+// simulated logs (errors against the simulated truth), the real recording (where the only
+// reference is vergence's own solution), and input errors.
 #include "vergence/calibration/handeye_baseline.h"
 
 #include <gtest/gtest.h>
@@ -172,19 +173,53 @@ TEST(HandEyeBaseline, RealRecordingCornersFormTheIdealSquareInArucoOrder) {
   EXPECT_GT(aruco.facing, 0);
   EXPECT_EQ(mirrored.facing, 0);
 
-  // vergence's joint solution reprojects the corners better than every OpenCV solver.
+  // On data/real there is no truth: what the report's table gives are the solvers' distances
+  // to vergence's own solution, and comparing reprojection RMS would judge the solvers on
+  // vergence's objective. Checked here: every solver returns a camera, and vergence's own fit
+  // is what the recording's noise allows. Accuracy is compared on simulated logs below.
   HandEyeOptions o;
   o.marker_side_m = kSide;
   const HandEyeBaseline b = RunHandEyeBaselines(data, intr, o);
   for (int i = 0; i < 3; ++i) {
-    const double ours = ReprojectionRmsPx(data, i, v.rig.cameras[i], v.tool_points);
-    EXPECT_LT(ours, kMaxVergenceRmsPx);
+    EXPECT_LT(ReprojectionRmsPx(data, i, v.rig.cameras[i], v.tool_points), kMaxVergenceRmsPx);
     for (int m = 0; m < kHandEyeMethods; ++m) {
       const HandEyeEstimate& e = b.cameras[i].methods[m];
       SCOPED_TRACE(b.cameras[i].name + " " + ToString(static_cast<HandEyeMethod>(m)));
       ASSERT_TRUE(e.camera) << e.failure;
-      // Points behind the camera count as worse than any RMS.
-      EXPECT_TRUE(e.behind > 0 || e.rms_px > ours) << e.rms_px << " px against " << ours;
+    }
+  }
+}
+
+// The accuracy comparison, on the truth: simulated logs of the synthetic rig with pixel
+// noise; per log and camera, vergence (calibrated from the intrinsics alone) is closer to the
+// true camera than every solver, in centre and in rotation, and within a few millimetres.
+TEST(HandEyeBaseline, VergenceIsCloserToTheTruthThanEverySolverOnSimulatedLogs) {
+  constexpr double kNoisePx = 0.3;
+  constexpr double kVergenceCentreTolM = 5e-3;
+  constexpr double kVergenceRotationTolDeg = 0.5;
+  const Synthetic s = MakeSynthetic(20, 11);
+  const geometry::Rig intr = IntrinsicsOnly(s.truth);
+  HandEyeOptions o;
+  o.marker_side_m = kSide;
+  for (uint64_t seed : {1, 2, 3}) {
+    const CalibrationData data =
+        SimulateLikeObservations(s.like, s.truth, TruePoints(s), kNoisePx, seed);
+    const CalibrateSummary v = Calibrate(data, &intr, CalibrateOptions{});
+    const HandEyeBaseline b = RunHandEyeBaselines(data, intr, o);
+    for (int i = 0; i < 2; ++i) {
+      const geometry::Camera& truth = s.truth.cameras[i];
+      const double centre = CentreError(v.rig.cameras[i], truth);
+      const double rotation = RotationErrorDeg(v.rig.cameras[i], truth);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " " + truth.name);
+      EXPECT_LT(centre, kVergenceCentreTolM);
+      EXPECT_LT(rotation, kVergenceRotationTolDeg);
+      for (int m = 0; m < kHandEyeMethods; ++m) {
+        const HandEyeEstimate& e = b.cameras[i].methods[m];
+        SCOPED_TRACE(ToString(static_cast<HandEyeMethod>(m)));
+        ASSERT_TRUE(e.camera) << e.failure;
+        EXPECT_GT(CentreError(*e.camera, truth), centre);
+        EXPECT_GT(RotationErrorDeg(*e.camera, truth), rotation);
+      }
     }
   }
 }

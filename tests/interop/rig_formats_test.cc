@@ -4,7 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <random>
+#include <sstream>
 
 #include "testing/input_error.h"
 #include "vergence/geometry/camera.h"
@@ -428,6 +431,89 @@ TEST(RigFormats, MergeAndPick) {
   ASSERT_EQ(picked.cameras.size(), 2u);
   EXPECT_EQ(picked.cameras[0].name, "cam_b");
   ExpectInputError([&] { PickCameras(a, "cam_c", "out"); }, "no camera 'cam_c'");
+}
+
+// The numbers of a Kalibr camchain's text, read without YAML: per top-level `camN:` block,
+// each `key: [a, b, ...]` list and the rows `- [...]` under `T_cn_cnm1:`, and `rostopic`.
+struct CamchainText {
+  std::map<std::string, std::vector<double>> lists;
+  std::vector<std::vector<double>> T;
+  std::string rostopic;
+};
+std::vector<double> NumbersIn(const std::string& text) {
+  std::vector<double> v;
+  std::istringstream in(text.substr(text.find('[') + 1, text.rfind(']') - text.find('[') - 1));
+  for (std::string n; std::getline(in, n, ',');) v.push_back(std::stod(n));
+  return v;
+}
+std::vector<CamchainText> ReadCamchainText(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<CamchainText> cams;
+  bool in_t = false;
+  for (std::string line; std::getline(f, line);) {
+    if (line.empty()) continue;
+    if (line[0] != ' ') {  // camN:
+      cams.emplace_back();
+      in_t = false;
+      continue;
+    }
+    const size_t first = line.find_first_not_of(' ');
+    const std::string body = line.substr(first);
+    if (body.rfind("- [", 0) == 0 && in_t) {
+      cams.back().T.push_back(NumbersIn(body));
+      continue;
+    }
+    const size_t colon = body.find(':');
+    const std::string key = body.substr(0, colon), value = body.substr(colon + 1);
+    in_t = key == "T_cn_cnm1";
+    if (key == "rostopic") cams.back().rostopic = value.substr(value.find_first_not_of(' '));
+    if (value.find('[') != std::string::npos) cams.back().lists[key] = NumbersIn(value);
+  }
+  return cams;
+}
+
+// A committed Kalibr camchain loads with the values its text holds: intrinsics, distortion,
+// resolution, the name from the topic, and cam1's pose from T_cn_cnm1 (p_cam1 = T p_cam0;
+// cam0 is the world, so R = T's rotation and the centre is −Rᵀ t).
+TEST(RigFormats, AKalibrFileLoadsTheValuesItHolds) {
+  const std::string path = std::string(VERGENCE_SOURCE_DIR) + "/data/interop/camchain.yaml";
+  const std::vector<CamchainText> text = ReadCamchainText(path);
+  ASSERT_EQ(text.size(), 2u);
+  const io::RigFile f = plugins::ReadRig(path);
+  EXPECT_EQ(f.format, "kalibr");
+  ASSERT_EQ(f.rig.cameras.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const CamchainText& t = text[i];
+    const geometry::Camera& c = f.rig.cameras[i];
+    SCOPED_TRACE("cam" + std::to_string(i));
+    EXPECT_EQ("/" + c.name + "/image_raw", t.rostopic);
+    const std::vector<double>& k = t.lists.at("intrinsics");
+    ASSERT_EQ(k.size(), 4u);
+    EXPECT_EQ(c.K(0, 0), k[0]);
+    EXPECT_EQ(c.K(1, 1), k[1]);
+    EXPECT_EQ(c.K(0, 2), k[2]);
+    EXPECT_EQ(c.K(1, 2), k[3]);
+    EXPECT_EQ(c.K(0, 1), 0.0);
+    const std::vector<double>& d = t.lists.at("distortion_coeffs");
+    ASSERT_GE(c.distortion.size(), d.size());
+    for (size_t j = 0; j < c.distortion.size(); ++j) {
+      EXPECT_EQ(c.distortion[j], j < d.size() ? d[j] : 0.0) << j;
+    }
+    EXPECT_EQ(c.width, static_cast<int>(t.lists.at("resolution")[0]));
+    EXPECT_EQ(c.height, static_cast<int>(t.lists.at("resolution")[1]));
+  }
+  EXPECT_LE((f.rig.cameras[0].R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE(f.rig.cameras[0].c.norm(), 1e-15);
+  ASSERT_EQ(text[1].T.size(), 4u);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    ASSERT_EQ(text[1].T[r].size(), 4u);
+    for (int k = 0; k < 3; ++k) R(r, k) = text[1].T[r][k];
+    t[r] = text[1].T[r][3];
+  }
+  EXPECT_LE((f.rig.cameras[1].R - R).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LE((f.rig.cameras[1].c - (-R.transpose() * t)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(RigFormats, TheRigLoaderReadsOtherFormatsThroughThisLibrary) {

@@ -456,9 +456,11 @@ std::string HandEyeSectionMarkdown(const evidence::HandEyeComparison& h) {
         "and the marker's offset together, and nothing passes through a per-image pose. Use a "
         "hand-eye solver when PnP determines the target's orientation well (a large target, "
         "e.g. a checkerboard filling much of the image; not measured here); with a small marker, "
-        "or a single tracked point, use the reprojection model (`vergence calibrate`). That "
-        "vergence's solution reprojects better than every solver on `data/real` is checked by "
-        "the test `HandEyeBaseline.RealRecordingCornersFormTheIdealSquareInArucoOrder`.\n";
+        "or a single tracked point, use the reprojection model (`vergence calibrate`). On "
+        "`data/real` there is no truth: the first table's distances are to vergence's own "
+        "solution, and its RMS is vergence's objective. The accuracy comparison is the simulated "
+        "one, against the truth (the test "
+        "`HandEyeBaseline.VergenceIsCloserToTheTruthThanEverySolverOnSimulatedLogs`).\n";
   return md;
 }
 

@@ -56,12 +56,13 @@ void Run(Args a) {
   Require(!a.estimate.empty(), "--estimate EST.json is required");
   Require(a.truth.empty() != a.perturb.empty(),
           "give exactly one of --true TRUE.json or --perturb SPEC");
-  const geometry::Rig est =
-      geometry::SelectStereoPair(ReadRigArg(a.estimate).rig, a.cameras, a.estimate);
+  const geometry::Rig estimate = ReadRigArg(a.estimate).rig;
+  const geometry::Rig est = geometry::SelectStereoPair(estimate, a.cameras, a.estimate);
   geometry::Rig truth;
   if (!a.truth.empty()) {
-    truth = geometry::SelectStereoPair(ReadRigArg(a.truth).rig, a.cameras, a.truth);
-    geometry::RequireSameCameraModel(truth, a.truth, est, a.estimate);
+    truth = geometry::SelectTruthAndEstimate(ReadRigArg(a.truth).rig, a.truth, estimate,
+                                             a.estimate, a.cameras)
+                .truth;
   } else {
     truth = ForParameter("perturb", [&] { return geometry::ApplyPerturbation(est, a.perturb); });
     geometry::ValidateRig(truth, "--perturb result");

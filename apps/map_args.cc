@@ -250,12 +250,14 @@ ResolvedMap ResolveRig(const MapArgs& a, bool grid_required) {
   stability::MapProblem& p = r.problem;
   p.planar = false;
   p.projection = ForParameter("projection", [&] { return control::ParseReduction(a.projection); });
-  p.estimate = LoadStereo(a.estimate, a.cameras);
+  const geometry::Rig estimate = ReadRigArg(a.estimate).rig;
+  p.estimate = geometry::SelectStereoPair(estimate, a.cameras, a.estimate);
   if (!a.covariance.empty()) {
     p.truth = p.estimate;
   } else if (!a.truth.empty()) {
-    p.truth = LoadStereo(a.truth, a.cameras);
-    geometry::RequireSameCameraModel(p.truth, a.truth, p.estimate, a.estimate);
+    p.truth = geometry::SelectTruthAndEstimate(ReadRigArg(a.truth).rig, a.truth, estimate,
+                                               a.estimate, a.cameras)
+                  .truth;
   } else {
     p.truth =
         ForParameter("perturb", [&] { return geometry::ApplyPerturbation(p.estimate, a.perturb); });

@@ -77,10 +77,12 @@ stability::MapProblem ProblemFrom(const py::handle& truth, const py::handle& est
     p.estimate = p.truth;
   } else {
     Require(py::isinstance<PyRig>(estimate), "estimate: expected a vergence.Rig or None");
-    p.estimate = StereoPair(estimate.cast<const PyRig&>(), cameras);
-    geometry::RequireSameCameraModel(
-        p.truth, "the true rig (" + truth.cast<const PyRig&>().source + ")", p.estimate,
-        "the estimate (" + estimate.cast<const PyRig&>().source + ")");
+    const PyRig &t = truth.cast<const PyRig&>(), &e = estimate.cast<const PyRig&>();
+    geometry::TruthAndEstimate pair =
+        geometry::SelectTruthAndEstimate(t.rig, "the true rig (" + t.source + ")", e.rig,
+                                         "the estimate (" + e.source + ")", cameras);
+    p.truth = std::move(pair.truth);
+    p.estimate = std::move(pair.estimate);
   }
   return p;
 }

@@ -74,7 +74,9 @@ def test_a_parameter_error_names_the_keyword_argument(cli):
 
 
 def test_a_pose_only_truth_against_an_estimate_with_intrinsics_is_refused(cli, tmp_path):
-    # As the commands refuse it: pixels against normalised coordinates.
+    # As the commands refuse it: pixels against normalised coordinates. Every function that
+    # takes a truth and an estimate gets the pair from the library's SelectTruthAndEstimate,
+    # which the commands use too.
     doc = json.load(open(PAPER_RIG))
     for cam in doc["cameras"]:
         del cam["K"]
@@ -88,7 +90,8 @@ def test_a_pose_only_truth_against_an_estimate_with_intrinsics_is_refused(cli, t
     for call in (lambda: vergence.stability_map(truth, est, x="-0.1:0.1:3", y="-0.1:0.1:3", z=0),
                  lambda: vergence.closed_loop(truth, est, (0, 0, 0.5)),
                  lambda: vergence.gain_bounds(truth, est, point=(0, 0, 0.5)),
-                 lambda: vergence.servo(truth, est, start=(0.01, 0, 0), goal=(0, 0, 0))):
+                 lambda: vergence.servo(truth, est, start=(0.01, 0, 0), goal=(0, 0, 0)),
+                 lambda: vergence.validate(truth, est, x="-0.1:0.1:3", y="-0.1:0.1:3", z=0)):
         with pytest.raises(vergence.InputError) as e:
             call()
         assert "camera 1 ('" + est[0].name + "') has intrinsics in the estimate" in str(e.value)

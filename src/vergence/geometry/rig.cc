@@ -115,4 +115,13 @@ void RequireSameCameraModel(const Rig& truth, const std::string& truth_source, c
   }
 }
 
+TruthAndEstimate SelectTruthAndEstimate(const Rig& truth, const std::string& truth_source,
+                                        const Rig& estimate, const std::string& estimate_source,
+                                        const std::string& names) {
+  TruthAndEstimate out{SelectStereoPair(truth, names, truth_source),
+                       SelectStereoPair(estimate, names, estimate_source)};
+  RequireSameCameraModel(out.truth, truth_source, out.estimate, estimate_source);
+  return out;
+}
+
 }  // namespace vergence::geometry

@@ -31,9 +31,19 @@ int FindCamera(const Rig& rig, const std::string& name_or_index);
 
 // The true rig and the estimate describe their cameras alike: a camera with intrinsics in one
 // and none in the other (a tf or URDF file holds poses only) would compare pixels with
-// normalised coordinates. InputError naming both sources and the camera. The commands and the
-// Python module check every truth/estimate pair with it.
+// normalised coordinates. InputError naming both sources and the camera.
 void RequireSameCameraModel(const Rig& truth, const std::string& truth_source, const Rig& estimate,
                             const std::string& estimate_source);
+
+// The two rigs of a closed-loop analysis, the true one and the controller's calibration: the
+// stereo pair of each (SelectStereoPair with the same `names`), checked to describe their
+// cameras alike (RequireSameCameraModel). The commands and the Python module take every
+// truth/estimate pair through it.
+struct TruthAndEstimate {
+  Rig truth, estimate;
+};
+TruthAndEstimate SelectTruthAndEstimate(const Rig& truth, const std::string& truth_source,
+                                        const Rig& estimate, const std::string& estimate_source,
+                                        const std::string& names);
 
 }  // namespace vergence::geometry

@@ -532,9 +532,10 @@ TEST(RigFormats, TfFramesAreOneWordAndTheCommandAWordOfItsOwn) {
   ExpectSame(rig, RoundTrip(rig, RigFormat::kTf, "t.sh"), {false, true}, "tf");
 }
 
-TEST(RigFormats, FramesAndTopicsNamingCamerasAreRosNames) {
+TEST(RigFormats, FramesAndTopicsNamingCamerasAreNamesTheirWritersKeep) {
   // Bytes that are not ASCII in a frame or topic did not survive yaml-cpp's emitter (found by
-  // the easy_handeye and kalibr fuzz targets); a space not the URDF and tf writers.
+  // the easy_handeye and kalibr fuzz targets); a space not the URDF and tf writers. YAML and
+  // shell formats keep ROS names; XML ones (URDF, MoveIt) any printable ASCII word, escaped.
   ExpectInputError(
       [] {
         ParseRig("e.calib",
@@ -560,6 +561,18 @@ TEST(RigFormats, FramesAndTopicsNamingCamerasAreRosNames) {
                  RigFormat::kUrdf);
       },
       "u.urdf:1: frame '' names no camera");
+  const ReadResult xml = ParseRig("u.urdf",
+                                  "<robot name='r'><joint name='j' type='fixed'><parent "
+                                  "link='base_link'/><child link='a&amp;b&lt;&quot;c'/></joint>"
+                                  "</robot>",
+                                  RigFormat::kUrdf);
+  ASSERT_EQ(xml.rig.cameras.size(), 1u);
+  EXPECT_EQ(xml.rig.cameras[0].name, "a&b<\"c");
+  ExpectInputError(
+      [] {
+        ParseRig("t.launch", "static_transform_publisher 0 0 0 0 0 0 base a&b\n", RigFormat::kTf);
+      },
+      "frame name 'a...' has byte 0x26 at position 2");
   std::string kalibr = SourceText("data/interop/camchain.yaml");
   kalibr.replace(kalibr.find("/left/image_raw"), 15, "/left/im age_raw");
   ExpectInputError([&] { ParseRig("k.yaml", kalibr, RigFormat::kKalibr); },

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -25,15 +26,36 @@ struct Edge {
   std::string where;  // for messages
 };
 
+// Which frame names a format carries through its writer and back. Shell words and YAML
+// (tf, easy_handeye2) keep ROS names only; XML (URDF, MoveIt launch files) escapes what it
+// must (& < > " '), so any printable ASCII word survives (no space: MoveIt's args are
+// whitespace-separated; no control byte: XML 1.0 cannot hold it).
+enum class FrameNames { kRos, kXml };
+
+void RequireFrameName(const std::string& name, FrameNames rule, const std::string& where) {
+  if (rule == FrameNames::kRos) return RequireRosName(name, "frame name", where);
+  for (size_t i = 0; i < name.size(); ++i) {
+    const auto byte = static_cast<unsigned char>(name[i]);
+    if (byte > 0x20 && byte < 0x7f) continue;
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", byte);
+    RequireAt(false,
+              "frame name '" + name.substr(0, i) + "...' has byte " + hex + " at position " +
+                  std::to_string(i + 1) +
+                  ": expected printable ASCII without spaces (letters, digits, punctuation)",
+              where);
+  }
+}
+
 // The cameras of a set of transforms: every leaf frame connected to the base by fixed
 // transforms, placed in the base frame.
 ReadResult CamerasOfTree(const std::vector<Edge>& edges, const ReadOptions& options,
-                         const std::string& path) {
+                         const std::string& path, FrameNames names = FrameNames::kRos) {
   std::map<std::string, const Edge*> up;  // child -> its edge
   std::set<std::string> parents, frames;
   for (const Edge& e : edges) {
-    RequireRosName(e.parent, "frame name", e.where);
-    RequireRosName(e.child, "frame name", e.where);
+    RequireFrameName(e.parent, names, e.where);
+    RequireFrameName(e.child, names, e.where);
     Require(e.parent != e.child, "frame '" + e.child + "' is its own parent", e.where);
     auto [it, fresh] = up.emplace(e.child, &e);
     Require(fresh,
@@ -443,7 +465,7 @@ ReadResult ReadMoveit(const std::string& path, const std::string& text,
     edges.push_back(EdgeOfArgs(Words(args), where));
   }
   Require(!edges.empty(), "no static_transform_publisher node in this launch file", path);
-  return CamerasOfTree(edges, options, path);
+  return CamerasOfTree(edges, options, path, FrameNames::kXml);
 }
 
 std::string WriteMoveit(const geometry::Rig& rig, const WriteOptions& options) {
@@ -516,7 +538,7 @@ ReadResult ReadUrdf(const std::string& path, const std::string& text, const Read
     edges.push_back(e);
   }
   Require(!edges.empty(), "no <joint> with a parent and a child link in this file", path);
-  return CamerasOfTree(edges, options, path);
+  return CamerasOfTree(edges, options, path, FrameNames::kXml);
 }
 
 std::string WriteUrdf(const geometry::Rig& rig, const WriteOptions& options) {

@@ -11,8 +11,14 @@ math(EXPR VERGENCE_TIMEOUT_600 "600 * ${VERGENCE_TEST_TIMEOUT_SCALE}")
 set(VERGENCE_TIMEOUT_ENV "VERGENCE_TEST_TIMEOUT_SCALE=${VERGENCE_TEST_TIMEOUT_SCALE}")
 
 # One test executable per module; every TEST is registered with ctest.
+# TIMEOUT: the time limit of each of its tests in seconds (default 300), scaled like the rest.
 function(vergence_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  if(ARG_TIMEOUT)
+    math(EXPR timeout "${ARG_TIMEOUT} * ${VERGENCE_TEST_TIMEOUT_SCALE}")
+  else()
+    set(timeout ${VERGENCE_TIMEOUT_300})
+  endif()
   add_executable(${name} ${ARG_SOURCES} ${PROJECT_SOURCE_DIR}/tests/testing/install_plugins.cc)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} vergence_testing vergence_plugins GTest::gtest
                         GTest::gtest_main)
@@ -22,7 +28,7 @@ function(vergence_test name)
   add_dependencies(${name} vergence)
   # LABELS: the executable's name, so that a suite can be chosen (ctest -L, scripts/test.sh
   # --sanitize-ci).
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300} LABELS ${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout} LABELS ${name})
 endfunction()
 
 vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test.cc
@@ -72,7 +78,9 @@ vergence_test(board_cli_test SOURCES cli/board_cli_test.cc DEPS vergence_board v
 vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
-vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util)
+# The whole paper report and reports/calibration.md (the planner's held-out experiments on two
+# rigs are most of it): a few minutes on 2 cores.
+vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util TIMEOUT 900)
 vergence_test(progress_cli_test SOURCES cli/progress_cli_test.cc)
 vergence_test(plugins_test SOURCES plugins/library_test.cc DEPS vergence_plugins vergence_util)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc

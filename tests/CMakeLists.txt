@@ -41,6 +41,8 @@ vergence_test(certify_test SOURCES stability/certify_test.cc stability/interval_
               DEPS vergence_stability vergence_io vergence_sim)
 vergence_test(report_test SOURCES report/plot_test.cc report/plot_layout_test.cc report/contour_test.cc
               DEPS vergence_report vergence_imaging opencv_core opencv_imgproc)
+vergence_test(identify_test SOURCES identify/identify_test.cc
+              DEPS vergence_identify vergence_sim)
 vergence_test(sim_test SOURCES sim/servo_loop_test.cc sim/validate_test.cc sim/robot_test.cc
               sim/faults_test.cc sim/scene_layout_test.cc DEPS vergence_sim vergence_io)
 # image_file_test compares libpng/libjpeg with OpenCV's own codecs (opencv_imgcodecs: here only).

@@ -1,0 +1,2 @@
+vergence_module(identify SOURCES loop_log.cc identify.cc loop_json.cc
+                DEPS vergence_stability vergence_io vergence_util nlohmann_json::nlohmann_json)

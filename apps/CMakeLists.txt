@@ -4,9 +4,9 @@
 # binary is main.cc alone.
 add_library(vergence_cli SHARED run.cc cli_common.cc map_args.cc command_tree.cc
             cmd_stability_map.cc cmd_accuracy_map.cc cmd_compare_bounds.cc cmd_gain_bounds.cc cmd_margin.cc
-            cmd_servo.cc cmd_validate.cc cmd_batch.cc)
+            cmd_servo.cc cmd_validate.cc cmd_batch.cc cmd_identify_loop.cc)
 target_link_libraries(vergence_cli PUBLIC CLI11::CLI11 vergence_plugins vergence_batch vergence_report vergence_sim
-                      vergence_stability vergence_io vergence_util)
+                      vergence_identify vergence_stability vergence_io vergence_util)
 
 add_library(vergence_cli_calibration SHARED calibration_commands.cc cmd_calibrate.cc
             cmd_simulate_log.cc cmd_plan_calibration.cc cmd_track_markers.cc cmd_reproduce.cc

@@ -16,6 +16,7 @@ void RegisterCompareBounds(CLI::App* app);
 void RegisterGainBounds(CLI::App* app);
 void RegisterMargin(CLI::App* app);
 void RegisterServo(CLI::App* app);
+void RegisterIdentifyLoop(CLI::App* app);
 void RegisterValidate(CLI::App* app);
 void RegisterReproduce(CLI::App* app);
 void RegisterCalibrate(CLI::App* app);

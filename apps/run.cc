@@ -92,6 +92,7 @@ void RegisterAnalysisCommands(CLI::App* app) {
   RegisterMargin(app);
   RegisterServo(app);
   RegisterValidate(app);
+  RegisterIdentifyLoop(app);
 }
 
 // The calibration commands and reproduce (library cli_calibration) unless only a batch is

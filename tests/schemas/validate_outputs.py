@@ -301,6 +301,12 @@ def run_commands(r, src):
           {o + "servo_observer.json": "vergence.servo/1"})
     r.run("servo square", servo + ["--perturb", "inward=0", "--task", "square", "--duration",
           "4", "--json", o + "servo_square.json"], {o + "servo_square.json": "vergence.servo/1"})
+    r.run("servo csv", servo + ["--perturb", "inward=0", "--task", "square", "--duration", "6",
+          "--robot-response", "second-order", "--robot-bandwidth", "3", "--robot-damping", "0.7",
+          "--noise-px", "0.2", "--csv", o + "servo_run.csv"], {})
+    r.run("identify-loop", ["identify-loop", "--log", o + "servo_run.csv", "--model",
+          "second-order", "--servo-rate", "140", "--json", o + "loop.json"],
+          {o + "loop.json": "vergence.loop/1"})
     r.run("validate", ["validate", "--estimate", rig, "--perturb", "inward=7.45", "--plane", "xz",
           "--at", "0", "--x=-0.3:0.5:17", "--z=-0.2:0.2:9", "--model", "sampled",
           "--samples", "8", "--offsets", "1", "--duration", "5", "--json", o + "validate.json"],

@@ -51,6 +51,7 @@ nlohmann::json LoopJson(const LoopLog& log, const IdentifyOptions& options,
                       {"period_from", id.period_given ? "given" : "median frame interval"},
                       {"period_spread", id.period_spread},
                       {"period_tolerance", options.period_tolerance},
+                      {"servo_rate_hz", options.servo_rate},
                       {"model", ToString(id.fit.model)},
                       {"fit", FitJson(id.fit, id.period)}};
   if (id.fit.model != RobotModel::kDelay) j["delay_fit"] = FitJson(id.delay_fit, id.period);
@@ -60,6 +61,7 @@ nlohmann::json LoopJson(const LoopLog& log, const IdentifyOptions& options,
       {"aic_model", id.fit.aic},
       {"richer_warranted", id.richer_warranted}};
   j["gain_bounds"] = {{"M", "identity times the identified gain"},
+                      {"model", ToString(id.richer_warranted ? id.fit.model : RobotModel::kDelay)},
                       {"period_s", id.timing.period},
                       {"latency_s", id.timing.Latency()},
                       {"delay_samples", id.timing.delay},

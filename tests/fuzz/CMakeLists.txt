@@ -30,3 +30,4 @@ vergence_fuzz_target(image_folder_reader vergence_recording)
 
 get_property(targets GLOBAL PROPERTY vergence_fuzz_targets)
 add_custom_target(fuzz_targets DEPENDS ${targets})
+vergence_fuzz_target(loop_files vergence_identify)

@@ -280,6 +280,47 @@ def build_cases(src):
                                  "15,nan", "--x=-3:3:5", "--z=0.05:6:5", "--csv", "map.csv"],
          {}, names=["--theta", "nan"], outputs=["map.csv"])
 
+    # Recorded runs (identify-loop --log): the generic layout t,u_x,u_y,u_z,r_x,r_y,r_z of a
+    # robot that moves with its commands two frames late.
+    def run_log(n=60, dt=0.05, u_scale=1.0, still=False, stamps=None, sep="\n", bom=False,
+                header="t,u_x,u_y,u_z,r_x,r_y,r_z", edit=None):
+        import math
+        u = [(0.01 * u_scale * math.sin(0.3 * i), 0.01 * u_scale * math.cos(0.2 * i), 0.0)
+             for i in range(n)]
+        r, pos = [], [0.0, 0.0, 0.0]
+        for i in range(n):
+            r.append(tuple(pos))
+            if i >= 2 and not still:
+                pos = [pos[k] + dt * u[i - 2][k] for k in range(3)]
+        t = stamps or [i * dt for i in range(n)]
+        lines = [header] + ["%r,%r,%r,%r,%r,%r,%r" % ((t[i],) + u[i] + r[i]) for i in range(n)]
+        if edit:
+            lines = edit(lines)
+        return (b"\xef\xbb\xbf" if bom else b"") + (sep.join(lines) + sep).encode()
+
+    ident = ["identify-loop", "--log", "run.csv", "--json", "loop.json"]
+    case("run log: CRLF line ends and a byte-order mark", ident,
+         {"run.csv": run_log(sep="\r\n", bom=True)}, 0, outputs=["loop.json"])
+    case("run log: too few frames", ident, {"run.csv": run_log(n=8)},
+         names=["run.csv", "too few frames", "at least 20"], outputs=["loop.json"])
+    case("run log: no excitation (every command zero)", ident,
+         {"run.csv": run_log(u_scale=0.0)}, names=["run.csv", "every command is zero"],
+         outputs=["loop.json"])
+    case("run log: the robot never moved", ident, {"run.csv": run_log(still=True)},
+         names=["run.csv", "does not follow the commands"], outputs=["loop.json"])
+    stamps = [i * 0.05 for i in range(60)]
+    stamps[30], stamps[31] = stamps[31], stamps[30]
+    case("run log: time stamps out of order", ident, {"run.csv": run_log(stamps=stamps)},
+         names=["run.csv:33", "out of order"], outputs=["loop.json"])
+    uneven = [i * 0.05 + (0.02 if i >= 20 else 0.0) for i in range(60)]
+    case("run log: a period that varies", ident, {"run.csv": run_log(stamps=uneven)},
+         names=["run.csv:22", "--period-tolerance"], outputs=["loop.json"])
+    case("run log: a command that is not a number", ident,
+         {"run.csv": run_log(edit=lambda l: l[:5] + [l[5].replace(",", ",x", 1)] + l[6:])},
+         names=["run.csv:6", "u_x"], outputs=["loop.json"])
+    case("run log: no r_z column", ident, {"run.csv": run_log(header="t,u_x,u_y,u_z,r_x,r_y,q")},
+         names=["run.csv:1", "r_z"], outputs=["loop.json"])
+
     # Perturbations.
     pert = lambda spec: rmap[:4] + ["--perturb", spec] + rmap[6:]
     case("perturb: left.roll=+0.5,inward=1e-3", pert("left.roll=+0.5,inward=1e-3"),

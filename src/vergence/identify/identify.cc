@@ -409,6 +409,13 @@ ModelFit FitModel(const LoopLog& log, RobotModel m, const std::vector<ResponsePa
     const Eigen::Vector3d q = A.completeOrthogonalDecomposition().solve(y);
     const double s2 = best_cost / std::max(1, n - k);
     delay_std = q(0) > 0 ? std::sqrt(s2 / q(0)) : INFINITY;
+    // At least the resolution of the staircase: the cost is flat over the interval of delays
+    // between the tick crossings about the best (σ of a uniform over its width).
+    double width = INFINITY;
+    for (const auto& [d, c] : profile) {
+      if (d != best_v(0)) width = std::min(width, std::abs(d - best_v(0)));
+    }
+    if (std::isfinite(width)) delay_std = std::max(delay_std, width / std::sqrt(12.0));
   }
   best.model = m;
   best.parameters = Unpack(m, best_v, servo_rate);

@@ -38,3 +38,4 @@ vergence_fuzz_target(urdf_rig vergence_interop)
 
 get_property(targets GLOBAL PROPERTY vergence_fuzz_targets)
 add_custom_target(fuzz_targets DEPENDS ${targets})
+vergence_fuzz_target(loop_files vergence_identify)

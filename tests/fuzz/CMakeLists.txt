@@ -35,7 +35,7 @@ vergence_fuzz_target(easy_handeye vergence_interop)
 vergence_fuzz_target(moveit_launch vergence_interop)
 vergence_fuzz_target(tf_transforms vergence_interop)
 vergence_fuzz_target(urdf_rig vergence_interop)
+vergence_fuzz_target(loop_files vergence_identify)
 
 get_property(targets GLOBAL PROPERTY vergence_fuzz_targets)
 add_custom_target(fuzz_targets DEPENDS ${targets})
-vergence_fuzz_target(loop_files vergence_identify)

@@ -10,6 +10,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "rig_output.h"
+#include "vergence/board/board_json.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/evidence/calibration_markdown.h"
@@ -22,7 +23,7 @@ namespace vergence::cli {
 namespace {
 
 struct CalibrateArgs {
-  std::string log, init, output, report, refine, loss = "cauchy", cameras, points, format,
+  std::string log, init, output, report, refine, loss = "cauchy", cameras, points, board, format,
                                                  camera_frame = "optical", base_frame = "base_link",
                                                  holdout = "auto";
   int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
@@ -122,14 +123,20 @@ void Run(const CalibrateArgs& a) {
   o.progress = !a.quiet;
   o.memory_available_bytes = MemoryAvailableOverride();
   o.Check();
+  Require(a.board.empty() || !a.points.empty(), Parameter{"board"},
+          "needs " + Param("points") +
+              " with the board's observations (track-markers --board writes them)");
   const io::MotionLog log = io::ReadMotions(a.log);
-  calibration::CalibrationData data =
-      a.points.empty() ? calibration::FromMotionLog(log)
-                       : calibration::FromPointObservations(
-                             log,
-                             io::ReadPointObservations(
-                                 a.points, static_cast<int>(log.samples.size()), log.num_cameras),
-                             a.points);
+  calibration::CalibrationData data;
+  if (a.points.empty()) {
+    data = calibration::FromMotionLog(log);
+  } else {
+    const std::vector<io::PointObservation> points =
+        io::ReadPointObservations(a.points, static_cast<int>(log.samples.size()), log.num_cameras);
+    data = a.board.empty() ? calibration::FromPointObservations(log, points, a.points)
+                           : calibration::FromBoardObservations(log, board::ReadBoard(a.board),
+                                                                points, a.points, a.board);
+  }
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
   io::RigFile init;
@@ -201,6 +208,16 @@ void Run(const CalibrateArgs& a) {
     std::printf("  tool point %.4f %.4f %.4f m (sigma %.2f %.2f %.2f mm)\n", s.tool_points[p].x(),
                 s.tool_points[p].y(), s.tool_points[p].z(), 1e3 * s.tool_points_std[p].x(),
                 1e3 * s.tool_points_std[p].y(), 1e3 * s.tool_points_std[p].z());
+  }
+  if (s.has_board) {
+    const Eigen::AngleAxisd aa(s.board_rotation);
+    const Eigen::Vector3d axis = aa.angle() * aa.axis() * 180.0 / M_PI;
+    std::printf(
+        "  board in tool: t %.4f %.4f %.4f m (sigma %.2f %.2f %.2f mm), rotation vector "
+        "%.3f %.3f %.3f deg\n",
+        s.board_translation.x(), s.board_translation.y(), s.board_translation.z(),
+        s.board_std_translation_mm.x(), s.board_std_translation_mm.y(),
+        s.board_std_translation_mm.z(), axis.x(), axis.y(), axis.z());
   }
   if (s.one_pixel.valid) {
     std::printf("  one pixel at the workspace centre: %.2f mm lateral, %.2f mm depth\n",
@@ -296,6 +313,10 @@ void RegisterCalibrate(CLI::App* app) {
   cmd->add_option("--points", a->points,
                   "observations of several tracked points (CSV idx,cam,point_id,u,v; idx = 0-based "
                   "log row, cam 0-based) instead of the log's u/v; needs orientations");
+  cmd->add_option("--board", a->board,
+                  "the calibration board (vergence.board/1) whose points --points observes "
+                  "(point_id = the board's point id): one rigid target, its pose on the tool "
+                  "estimated");
   cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
   cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");

@@ -59,6 +59,9 @@ vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
               calibration/quality_test.cc calibration/handeye_baseline_test.cc
               DEPS vergence_calibration vergence_evidence vergence_calibration_report vergence_report)
+# Calibration with a board on the tool against the simulator's truth and the single marker.
+vergence_test(board_calibrate_test SOURCES calibration/board_calibrate_test.cc
+              DEPS vergence_calibration vergence_board)
 vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
               planning/request_test.cc
               DEPS vergence_planning vergence_calibration vergence_calibration_report vergence_report)

@@ -94,6 +94,26 @@ TEST_F(CalibrateCli, RealRecordingWithThreeCamerasAndOrientations) {
   EXPECT_EQ(nlohmann::json::parse(Slurp(Out("four.json")))["tool_points"].size(), 4u);
 }
 
+TEST_F(CalibrateCli, BoardPointIdsThatAreNotTheBoardsAreRefused) {
+  ASSERT_EQ(Run("board --type charuco --size 7x5 --square 0.035 -o " + Out("board.json")).code, 0);
+  {
+    std::ofstream f(Out("points.csv"));
+    f << "idx,cam,point_id,u,v\n0,0,3,100.5,200.5\n0,0,500,110.5,210.5\n";
+  }
+  const Result r = Run("calibrate --log " + Src("data/real/motions.csv") + " --init " +
+                       Src("data/real/intrinsics.json") + " --board " + Out("board.json") +
+                       " --points " + Out("points.csv") + " -o " + Out("rig.json"));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(Out("points.csv") + ":3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("point_id 500"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0..23"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Out("rig.json")));
+  const Result no_points = Run("calibrate --log " + Src("data/real/motions.csv") + " --board " +
+                               Out("board.json") + " -o " + Out("rig.json"));
+  EXPECT_EQ(no_points.code, 2) << no_points.err;
+  EXPECT_NE(no_points.err.find("--points"), std::string::npos) << no_points.err;
+}
+
 TEST_F(CalibrateCli, NominalRigHuberLossAndOneCamera) {
   ASSERT_EQ(Run("simulate-log --true " + Src("data/rigs/paper.json") +
                 " --samples 200 --outliers 0.05:15:40 --seed 3 -o " + Out("log.csv") +

@@ -64,6 +64,37 @@ void SolveToolPoints(const CalibrationData& data, State* s, const std::vector<ui
   }
 }
 
+// With a board: the rigid pose (Kabsch, no scale) that carries the board's points onto the
+// tool points that SolveToolPoints found, over the points seen at least 3 times; the tool
+// points then become the board's.
+void FitBoardPose(const CalibrationData& data, State* s) {
+  std::vector<int> seen(data.board_points.size(), 0);
+  for (const CalibrationObservation& o : data.observations) ++seen[o.point];
+  std::vector<int> use;
+  for (size_t j = 0; j < seen.size(); ++j) {
+    if (seen[j] >= 3) use.push_back(static_cast<int>(j));
+  }
+  if (use.size() < 3) return;
+  Eigen::Vector3d mx = Eigen::Vector3d::Zero(), my = Eigen::Vector3d::Zero();
+  for (int j : use) {
+    mx += data.board_points[j];
+    my += Eigen::Vector3d(s->tools[j][0], s->tools[j][1], s->tools[j][2]);
+  }
+  mx /= static_cast<double>(use.size());
+  my /= static_cast<double>(use.size());
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (int j : use) {
+    const Eigen::Vector3d y(s->tools[j][0], s->tools[j][1], s->tools[j][2]);
+    H += (y - my) * (data.board_points[j] - mx).transpose();
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
+  if (!R.allFinite()) return;
+  s->SetBoardPose(Eigen::Quaterniond(R), my - R * mx);
+}
+
 struct Stage {
   std::unique_ptr<ceres::Problem> problem;
   ceres::Solver::Summary summary;
@@ -92,6 +123,7 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   ProgressCallback callback(progress);
   so.callbacks.push_back(&callback);
   ceres::Solve(so, st.problem.get(), &st.summary);
+  s->SyncBoard();
   progress->Add();
   return st;
 }
@@ -373,6 +405,30 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
   return has_k;
 }
 
+// With a board: a camera whose intrinsics are refined needs the board in several poses (a
+// plane pins the focal lengths and principal point only from 3 views or more at different
+// orientations, Zhang's method).
+constexpr int kMinBoardPosesForIntrinsics = 3;
+void CheckBoardViews(const Run& run, const State& s, Refine refine) {
+  for (int i = 0; i < run.nc; ++i) {
+    const CamState& cs = s.cams[i];
+    if (!cs.free_k && !cs.free_d) continue;
+    std::vector<int> poses;
+    for (int k : run.obs_of[i]) poses.push_back(run.data.observations[k].sample);
+    std::sort(poses.begin(), poses.end());
+    const int n = static_cast<int>(std::unique(poses.begin(), poses.end()) - poses.begin());
+    Require(n >= kMinBoardPosesForIntrinsics,
+            "camera '" + cs.name + "' sees the board in only " + std::to_string(n) + " pose" +
+                (n == 1 ? "" : "s") + ", too few to pin down the intrinsics that " +
+                Param("refine") + " " + ToString(refine) + " frees (at least " +
+                std::to_string(kMinBoardPosesForIntrinsics) +
+                " views of the board at different orientations are needed): record more poses "
+                "with the board tilted by 20° or more toward this camera, or give " +
+                Param("init") + " with the camera's intrinsics and refine none",
+            run.src);
+  }
+}
+
 // Every camera set up; which parameters are free (out->refine); every tracked point seen.
 State InitialState(const Run& run, const geometry::Rig* init, const std::string& init_source,
                    CalibrateSummary* out) {
@@ -396,7 +452,12 @@ State InitialState(const Run& run, const geometry::Rig* init, const std::string&
     // determined by a workspace that fills a fraction of the image, and stay zero.
     if (dlt && !options.refine) cs.free_dist = {true, true, false, false, false};
   }
-  if (run.data.has_orientations) {
+  if (!run.data.board_points.empty()) {
+    s.board = true;
+    s.board_points = run.data.board_points;
+    s.SyncBoard();
+    CheckBoardViews(run, s, out->refine);
+  } else if (run.data.has_orientations) {
     std::vector<int> seen(run.np, 0);
     for (const auto& o : run.data.observations) ++seen[o.point];
     for (int p = 0; p < run.np; ++p) {
@@ -452,6 +513,7 @@ void InitialisePoses(const Run& run, State* s) {
       cs.SetPose(cam->R, cam->c);
     }
     if (data.has_orientations) SolveToolPoints(data, s, nullptr);
+    if (s->board) FitBoardPose(data, s);
   }
 }
 
@@ -566,7 +628,7 @@ double Statistics(const Run& run, const State& s, const std::vector<uint8_t>& us
                               "timing, or a camera that moved during the log)");
     }
   }
-  if (run.data.has_orientations) {
+  if (run.data.has_orientations && run.data.board_points.empty()) {
     std::vector<int> inliers_of_point(run.np, 0);
     for (size_t k = 0; k < use.size(); ++k)
       inliers_of_point[run.data.observations[k].point] += use[k];
@@ -613,7 +675,12 @@ std::vector<const double*> FreeParameters(const Run& run, State* s, CalibrateSum
       }
     }
   }
-  if (run.data.has_orientations) {
+  if (s->board) {
+    blocks.push_back(s->board_q);
+    add("board", {"rx", "ry", "rz"}, "rad");
+    blocks.push_back(s->board_t);
+    add("board", {"x", "y", "z"}, "m");
+  } else if (run.data.has_orientations) {
     for (int p = 0; p < run.np; ++p) {
       blocks.push_back(s->tools[p].data());
       add(run.np == 1 ? "tool" : "tool" + std::to_string(p + 1), {"x", "y", "z"}, "m");
@@ -685,6 +752,12 @@ void StandardDeviations(const State& s, CalibrateSummary* out) {
     out->tool_points_std[p] = out->covariance.block<3, 3>(off, off).diagonal().cwiseSqrt();
     off += 3;
   }
+  if (out->has_board) {
+    out->board_std_rotation_deg =
+        out->covariance.block<3, 3>(off, off).diagonal().cwiseSqrt() * util::kRadToDeg;
+    out->board_std_translation_mm =
+        out->covariance.block<3, 3>(off + 3, off + 3).diagonal().cwiseSqrt() * 1e3;
+  }
 }
 
 // Poorly observable parameters, with motions that would help.
@@ -745,8 +818,14 @@ void ObservabilityWarnings(const CalibrateOptions& options, const State& s, Cali
 void AssembleResults(const Run& run, const State& s, const std::vector<uint8_t>& use,
                      CalibrateSummary* out) {
   for (int i = 0; i < run.nc; ++i) out->rig.cameras.push_back(s.cams[i].ToCamera());
-  out->has_tool_points = run.data.has_orientations;
-  if (run.data.has_orientations) {
+  out->has_tool_points = run.data.has_orientations && !s.board;
+  if (s.board) {
+    out->has_board = true;
+    out->board_rotation =
+        Eigen::Quaterniond(s.board_q[0], s.board_q[1], s.board_q[2], s.board_q[3]).normalized();
+    out->board_translation = Eigen::Vector3d(s.board_t[0], s.board_t[1], s.board_t[2]);
+    out->board_points = s.board_points;
+  } else if (run.data.has_orientations) {
     for (int p = 0; p < run.np; ++p) {
       out->tool_points.emplace_back(s.tools[p][0], s.tools[p][1], s.tools[p][2]);
       out->tool_points_std.push_back(Eigen::Vector3d::Constant(NAN));
@@ -798,6 +877,49 @@ CalibrationData FromPointObservations(const io::MotionLog& log,
   for (const io::PointObservation& o : observations) {
     d.observations.push_back({o.sample, o.camera, o.point, o.uv});
     d.num_points = std::max(d.num_points, o.point + 1);
+  }
+  d.source = observations_source;
+  return d;
+}
+
+namespace {
+// "0..23" or "0..3, 8..11": the ids, ascending, as ranges.
+std::string IdRanges(const board::Board& board) {
+  std::string out;
+  size_t j = 0;
+  const std::vector<board::BoardPoint>& p = board.points;
+  while (j < p.size()) {
+    size_t e = j;
+    while (e + 1 < p.size() && p[e + 1].id == p[e].id + 1) ++e;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(p[j].id);
+    if (e > j) out += ".." + std::to_string(p[e].id);
+    j = e + 1;
+  }
+  return out;
+}
+}  // namespace
+
+CalibrationData FromBoardObservations(const io::MotionLog& log, const board::Board& board,
+                                      const std::vector<io::PointObservation>& observations,
+                                      const std::string& observations_source,
+                                      const std::string& board_source) {
+  Require(log.has_orientations,
+          "a board on the tool needs the tool's orientations (qw,qx,qy,qz) in the log: the "
+          "board's pose on the tool is estimated from how its points turn with the tool",
+          log.source);
+  CalibrationData d = FromMotionLog(log);
+  d.observations.clear();
+  d.num_points = static_cast<int>(board.points.size());
+  for (const board::BoardPoint& p : board.points) d.board_points.push_back(p.position);
+  for (const io::PointObservation& o : observations) {
+    const int j = board.PointIndex(o.point);
+    Require(j >= 0,
+            "point_id " + std::to_string(o.point) + " is not a point of the board '" +
+                board_source + "' (its " + std::to_string(board.points.size()) + " point ids are " +
+                IdRanges(board) + "): the observations were tracked with another board file",
+            observations_source, o.line, "point_id");
+    d.observations.push_back({o.sample, o.camera, j, o.uv});
   }
   d.source = observations_source;
   return d;
@@ -1067,6 +1189,22 @@ nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::jso
   } else {
     doc.erase("tool_point");
     doc.erase("tool_point_std");
+  }
+  if (sm.has_board) {
+    const Eigen::Matrix3d R = sm.board_rotation.toRotationMatrix();
+    nlohmann::json rows = nlohmann::json::array();
+    for (int a = 0; a < 3; ++a) rows.push_back({R(a, 0), R(a, 1), R(a, 2)});
+    const Eigen::Vector3d& t = sm.board_translation;
+    doc["board_in_tool"] = {{"R", rows}, {"t", {t.x(), t.y(), t.z()}}};
+    if (sm.covariance_ok) {
+      const Eigen::Vector3d& r = sm.board_std_rotation_deg;
+      const Eigen::Vector3d& m = sm.board_std_translation_mm;
+      doc["board_in_tool"]["std"] = {{"rx_deg", num(r.x())}, {"ry_deg", num(r.y())},
+                                     {"rz_deg", num(r.z())}, {"x_mm", num(m.x())},
+                                     {"y_mm", num(m.y())},   {"z_mm", num(m.z())}};
+    }
+  } else {
+    doc.erase("board_in_tool");
   }
   return doc;
 }

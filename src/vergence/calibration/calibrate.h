@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/board/board.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
 
@@ -49,6 +50,10 @@ struct CalibrationData {
   std::vector<Eigen::Quaterniond> orientations;  // per sample when has_orientations
   std::vector<CalibrationObservation> observations;
   std::string source;  // file name for messages
+  // A calibration board on the tool (non-empty: the board mode): point j of the observations
+  // is at board_points[j] in the board frame (m), and the unknown is the board's pose on the
+  // tool (6 parameters) instead of one offset per point.
+  std::vector<Eigen::Vector3d> board_points;
 };
 
 // The observations of a vergence.motions/1 log (one tracked point).
@@ -60,6 +65,16 @@ CalibrationData FromMotionLog(const io::MotionLog& log);
 CalibrationData FromPointObservations(const io::MotionLog& log,
                                       const std::vector<io::PointObservation>& observations,
                                       const std::string& observations_source);
+
+// The log's positions and orientations with the observations of a board's points
+// (`observations`' point = the board point's id, as track-markers --board writes them):
+// point j of the result is board.points[j]. Throws InputError naming `observations_source`,
+// the line and the board's ids for an id that is not the board's, and when the log has no
+// orientations.
+CalibrationData FromBoardObservations(const io::MotionLog& log, const board::Board& board,
+                                      const std::vector<io::PointObservation>& observations,
+                                      const std::string& observations_source,
+                                      const std::string& board_source);
 
 // Keeps only the observations of the given cameras (renumbered 0..n-1 in the given order).
 CalibrationData SelectCameras(const CalibrationData& data, const std::vector<int>& cameras);
@@ -171,6 +186,16 @@ struct CalibrateSummary {
   bool has_tool_points = false;
   std::vector<Eigen::Vector3d> tool_points;      // in the tool frame (m)
   std::vector<Eigen::Vector3d> tool_points_std;  // m (NaN without covariance)
+  // With a board (data.board_points): its pose on the tool, p_in_tool = R p_in_board + t,
+  // and its standard deviations (rotation about the tool's axes, translation along them;
+  // NaN without covariance). The covariance names them "board.rx" .. "board.rz" (rad),
+  // "board.x" .. "board.z" (m). tool_points stays empty.
+  bool has_board = false;
+  Eigen::Quaterniond board_rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d board_translation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d board_std_rotation_deg = Eigen::Vector3d::Constant(NAN);
+  Eigen::Vector3d board_std_translation_mm = Eigen::Vector3d::Constant(NAN);
+  std::vector<Eigen::Vector3d> board_points;  // board frame (m), as data.board_points
   bool covariance_ok = false;
   std::vector<std::string> parameter_names, parameter_units;
   Eigen::MatrixXd covariance;       // SI units (rad, m, px), in parameter_names order
@@ -193,8 +218,8 @@ struct CalibrateSummary {
 CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* init,
                            const CalibrateOptions& options, const std::string& init_source = "");
 
-// The calibrated rig as vergence.rig/1 with "std", "covariance", "tool_point" and
-// "calibration" (keeps unknown keys of `base`).
+// The calibrated rig as vergence.rig/1 with "std", "covariance", "tool_point" (or, with a
+// board, "board_in_tool") and "calibration" (keeps unknown keys of `base`).
 nlohmann::json CalibratedRigJson(const CalibrateSummary& summary,
                                  const nlohmann::json* base = nullptr);
 

@@ -64,6 +64,28 @@ int CamState::FreeCount() const {
   return n;
 }
 
+void State::SyncBoard() {
+  if (!board) return;
+  const Eigen::Quaterniond q(board_q[0], board_q[1], board_q[2], board_q[3]);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  tools.resize(board_points.size());
+  for (size_t j = 0; j < board_points.size(); ++j) {
+    const Eigen::Vector3d p =
+        R * board_points[j] + Eigen::Vector3d(board_t[0], board_t[1], board_t[2]);
+    tools[j] = {p.x(), p.y(), p.z()};
+  }
+}
+
+void State::SetBoardPose(const Eigen::Quaterniond& tool_from_board, const Eigen::Vector3d& t) {
+  const Eigen::Quaterniond q = tool_from_board.normalized();
+  board_q[0] = q.w();
+  board_q[1] = q.x();
+  board_q[2] = q.y();
+  board_q[3] = q.z();
+  for (int j = 0; j < 3; ++j) board_t[j] = t[j];
+  SyncBoard();
+}
+
 State StateOfSummary(const CalibrateSummary& summary) {
   State s;
   const auto named = [&](const std::string& name) {
@@ -82,6 +104,12 @@ State StateOfSummary(const CalibrateSummary& summary) {
       cs.free_d = cs.free_d || cs.free_dist[j];
     }
     s.cams.push_back(cs);
+  }
+  if (summary.has_board) {
+    s.board = true;
+    s.board_points = summary.board_points;
+    s.SetBoardPose(summary.board_rotation, summary.board_translation);
+    return s;
   }
   for (const Eigen::Vector3d& p : summary.tool_points) s.tools.push_back({p.x(), p.y(), p.z()});
   if (s.tools.empty()) s.tools.push_back({0.0, 0.0, 0.0});
@@ -149,7 +177,12 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
     } else {
       loss_used = true;
     }
-    if (cs.free_k || cs.free_d) {
+    if (s->board) {
+      problem.AddResidualBlock(
+          BoardReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456,
+                                         s->board_points[o.point]),
+          block_loss, cs.q, cs.c, cs.k, cs.d, s->board_q, s->board_t);
+    } else if (cs.free_k || cs.free_d) {
       problem.AddResidualBlock(
           FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
           block_loss, cs.q, cs.c, cs.k, cs.d, tool_block);
@@ -164,7 +197,7 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
   for (CamState& cs : s->cams) {
     if (!problem.HasParameterBlock(cs.q)) continue;
     problem.SetManifold(cs.q, new RotationManifold);
-    if (cs.free_k || cs.free_d) {
+    if (cs.free_k || cs.free_d || s->board) {
       if (!cs.free_k) problem.SetParameterBlockConstant(cs.k);
       if (!cs.free_d) {
         problem.SetParameterBlockConstant(cs.d);
@@ -181,7 +214,10 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
       }
     }
   }
-  if (!data.has_orientations) {
+  if (s->board && problem.HasParameterBlock(s->board_q)) {
+    problem.SetManifold(s->board_q, new RotationManifold);
+  }
+  if (!data.has_orientations && !s->board) {
     for (auto& t : s->tools) {
       if (problem.HasParameterBlock(t.data())) problem.SetParameterBlockConstant(t.data());
     }
@@ -209,7 +245,10 @@ std::vector<double*> FreeBlocks(State* s, bool has_orientations) {
     if (cs.free_k) blocks.push_back(cs.k);
     if (cs.free_d) blocks.push_back(cs.d);
   }
-  if (has_orientations) {
+  if (s->board) {
+    blocks.push_back(s->board_q);
+    blocks.push_back(s->board_t);
+  } else if (has_orientations) {
     for (auto& t : s->tools) blocks.push_back(t.data());
   }
   return blocks;

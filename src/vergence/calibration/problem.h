@@ -51,11 +51,22 @@ struct CamState {
 
 struct State {
   std::vector<CamState> cams;
+  // The tracked points in the tool frame. With a board (`board`), derived: point j is
+  // R(board_q) board_points[j] + board_t, kept so by SyncBoard after every change of the pose.
   std::vector<std::array<double, 3>> tools;
+  bool board = false;
+  double board_q[4] = {1, 0, 0, 0};           // tool_from_board rotation (w, x, y, z)
+  double board_t[3] = {0, 0, 0};              // the board origin in the tool frame (m)
+  std::vector<Eigen::Vector3d> board_points;  // board frame (m), indexed like `tools`
+
+  // tools[j] = R(board_q) board_points[j] + board_t (with a board; nothing without).
+  void SyncBoard();
+  // Sets the board pose and the tools from it.
+  void SetBoardPose(const Eigen::Quaterniond& tool_from_board, const Eigen::Vector3d& t);
 };
 
-// The state of a finished calibration (its rig, tool points and which parameters were free,
-// read from summary.parameter_names), to warm-start refits from.
+// The state of a finished calibration (its rig, tool points or board pose and which parameters
+// were free, read from summary.parameter_names), to warm-start refits from.
 State StateOfSummary(const CalibrateSummary& summary);
 
 // The tracked point of observation `o` in W under `s`.
@@ -72,7 +83,8 @@ ceres::LossFunction* MakeLoss(Loss loss, double scale);
 // A problem over the observations with weight > 0 (weight w multiplies the squared residual,
 // a bootstrap multiplicity), each with `loss` (owned by the problem), blocks held in `s`.
 // Manifolds: the rotation on RotationManifold, fixed intrinsics and distortion terms
-// constant, the tool points constant without orientations.
+// constant, the tool points constant without orientations. With a board (s->board) every
+// observation is a BoardReprojectionError on the board pose instead of a tool point.
 std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State* s,
                                              const std::vector<double>& weight, Loss loss,
                                              double scale);

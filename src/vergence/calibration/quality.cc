@@ -97,7 +97,12 @@ class Refitter {
           }
         }
       }
-      if (blk.ambient == 0) blk.ambient = blk.tangent = 3;  // a tool point
+      if (b == work_.board_q) {
+        blk.ambient = 4;
+        blk.tangent = 3;
+        blk.manifold = &rotation_;
+      }
+      if (blk.ambient == 0) blk.ambient = blk.tangent = 3;  // a tool point, the board's origin
       blk.offset = offset;
       offset += blk.tangent;
       blocks_.push_back(blk);
@@ -113,7 +118,11 @@ class Refitter {
       Term t;
       t.observation = static_cast<int>(k);
       double* tool_block = work_.tools[o.point].data();
-      if (cs.free_k || cs.free_d) {
+      if (work_.board) {
+        t.cost.reset(BoardReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew,
+                                                    cs.k456, work_.board_points[o.point]));
+        t.params = {cs.q, cs.c, cs.k, cs.d, work_.board_q, work_.board_t};
+      } else if (cs.free_k || cs.free_d) {
         t.cost.reset(
             FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456));
         t.params = {cs.q, cs.c, cs.k, cs.d, tool_block};
@@ -140,7 +149,7 @@ class Refitter {
     for (int n : per_camera) {
       if (n < kMinCameraObservations) return false;
     }
-    if (data_.has_orientations) {
+    if (data_.has_orientations && !base_.board) {
       for (int n : per_point) {
         if (n < kMinPointObservations) return false;
       }
@@ -167,6 +176,7 @@ class Refitter {
       cost = new_cost;
       if (converged) break;
     }
+    work_.SyncBoard();
     *s = work_;
     return ok;
   }
@@ -194,7 +204,14 @@ class Refitter {
         }
       }
     }
-    if (data_.has_orientations) {
+    if (s.board) {
+      const Eigen::Quaterniond qa(s.board_q[0], s.board_q[1], s.board_q[2], s.board_q[3]),
+          qb(base_.board_q[0], base_.board_q[1], base_.board_q[2], base_.board_q[3]);
+      const Eigen::AngleAxisd aa(qa.normalized() * qb.normalized().conjugate());
+      d.segment<3>(off) = aa.angle() * aa.axis();
+      for (int j = 0; j < 3; ++j) d[off + 3 + j] = s.board_t[j] - base_.board_t[j];
+      off += 6;
+    } else if (data_.has_orientations) {
       for (size_t p = 0; p < s.tools.size(); ++p) {
         for (int j = 0; j < 3; ++j) d[off + j] = s.tools[p][j] - base_.tools[p][j];
         off += 3;
@@ -228,6 +245,8 @@ class Refitter {
   void Restore(const internal::State& s) {
     for (size_t i = 0; i < s.cams.size(); ++i) work_.cams[i] = s.cams[i];
     for (size_t p = 0; p < s.tools.size(); ++p) work_.tools[p] = s.tools[p];
+    std::copy(s.board_q, s.board_q + 4, work_.board_q);
+    std::copy(s.board_t, s.board_t + 3, work_.board_t);
   }
 
   void Apply(const Eigen::VectorXd& step) {
@@ -260,10 +279,11 @@ class Refitter {
     }
     double cost = 0;
     double r[2];
-    double jac_storage[5][2 * 5];
-    double* jac[5];
-    // At most 18 tangent columns a term: q 3, c 3, k 4, d 5, tool 3 (no heap in the loop).
-    constexpr int kMaxCols = 18;
+    double jac_storage[6][2 * 5];
+    double* jac[6];
+    // At most 21 tangent columns a term: q 3, c 3, k 4, d 5, then a tool point 3 or the
+    // board's pose 3 + 3 (no heap in the loop).
+    constexpr int kMaxCols = 21;
     Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, kMaxCols> J(2, kMaxCols);
     std::vector<int> cols;
     for (const Term& t : terms_) {

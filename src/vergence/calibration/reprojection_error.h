@@ -250,4 +250,42 @@ class FullReprojectionError {
   std::array<double, 3> k456_;
 };
 
+// A point of a calibration board on the tool (the board mode of calibration). Blocks: q[4],
+// c[3], k[4], d[5], bq[4], bt[3]: the camera as in FullReprojectionError (k and d held constant
+// when the intrinsics are known), then the board's pose on the tool, tool_from_board, as a unit
+// quaternion (w, x, y, z; on RotationManifold: δ in radians about the TOOL frame's axes) and a
+// translation [m, tool frame]. The point's board-frame coordinates X are fixed:
+//   p = R(bq) X + bt                (the point in the tool frame)
+//   r = x_k + Q_k p,  then the projection above.
+class BoardReprojectionError {
+ public:
+  BoardReprojectionError(const Eigen::Vector2d& observed, const Eigen::Vector3d& position,
+                         const Eigen::Quaterniond& tool_in_W, double skew,
+                         const std::array<double, 3>& k456, const Eigen::Vector3d& p_in_board)
+      : point_(observed, position, tool_in_W, skew, k456), board_(p_in_board) {}
+
+  template <typename T>
+  bool operator()(const T* q, const T* c, const T* k, const T* d5, const T* bq, const T* bt,
+                  T* residuals) const {
+    const T X[3] = {T(board_[0]), T(board_[1]), T(board_[2])};
+    T p_in_tool[3];
+    ceres::UnitQuaternionRotatePoint(bq, X, p_in_tool);
+    for (int j = 0; j < 3; ++j) p_in_tool[j] += bt[j];
+    return point_(q, c, k, d5, p_in_tool, residuals);
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed,
+                                     const Eigen::Vector3d& position,
+                                     const Eigen::Quaterniond& tool_in_W, double skew,
+                                     const std::array<double, 3>& k456,
+                                     const Eigen::Vector3d& p_in_board) {
+    return new ceres::AutoDiffCostFunction<BoardReprojectionError, 2, 4, 3, 4, 5, 4, 3>(
+        new BoardReprojectionError(observed, position, tool_in_W, skew, k456, p_in_board));
+  }
+
+ private:
+  FullReprojectionError point_;  // the residual of the point at p_in_tool
+  Eigen::Vector3d board_;
+};
+
 }  // namespace vergence::calibration

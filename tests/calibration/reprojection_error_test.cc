@@ -74,6 +74,39 @@ TEST(ReprojectionError, GradientCheckerAcceptsBothFunctors) {
   }
 }
 
+// The board functor: the geometry module's projection of x + Q (R_b X + t_b), and its
+// derivatives against numerical ones with both rotations on the manifold.
+TEST(ReprojectionError, BoardFunctorMatchesTheProjectionAndItsGradient) {
+  geometry::Camera cam = LeftCamera();
+  cam.distortion = {-0.05, 0.01, 0.001, -0.002, 0.003};
+  const Eigen::Quaterniond q(cam.R);
+  double qq[4] = {q.w(), q.x(), q.y(), q.z()};
+  double c[3] = {cam.c.x(), cam.c.y(), cam.c.z()};
+  double k[4] = {cam.K(0, 0), cam.K(1, 1), cam.K(0, 2), cam.K(1, 2)};
+  double d[5] = {-0.05, 0.01, 0.001, -0.002, 0.003};
+  const Eigen::Quaterniond b(Eigen::AngleAxisd(0.3, Eigen::Vector3d(-1, 2, 0.5).normalized()));
+  double bq[4] = {b.w(), b.x(), b.y(), b.z()};
+  double bt[3] = {0.01, -0.02, 0.06};
+  const Eigen::Vector3d X(0.105, 0.07, 0.0);
+  const Eigen::Quaterniond Q(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Vector3d x(0.05, -0.03, 0.08);
+  const Eigen::Vector3d r = x + Q * (b * X + Eigen::Vector3d(bt[0], bt[1], bt[2]));
+  const Eigen::Vector2d expected = *geometry::ProjectPixel(cam, r);
+  std::unique_ptr<ceres::CostFunction> cost(
+      BoardReprojectionError::Create(Eigen::Vector2d::Zero(), x, Q, 0.0, {0, 0, 0}, X));
+  const double* params[6] = {qq, c, k, d, bq, bt};
+  double res[2];
+  ASSERT_TRUE(cost->Evaluate(params, res, nullptr));
+  EXPECT_NEAR(res[0], expected.x(), kProjectionTol);
+  EXPECT_NEAR(res[1], expected.y(), kProjectionTol);
+  RotationManifold manifold;
+  const std::vector<const ceres::Manifold*> manifolds = {&manifold, nullptr,   nullptr,
+                                                         nullptr,   &manifold, nullptr};
+  ceres::GradientChecker checker(cost.get(), &manifolds, ceres::NumericDiffOptions{});
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(params, kGradientTol, &results)) << results.error_log;
+}
+
 TEST(ReprojectionError, AnalyticJacobiansMatchAutomaticOnTheManifold) {
   constexpr double kTol = 1e-8;  // relative to the Jacobian's size
   const geometry::Camera cam = LeftCamera();

@@ -1135,6 +1135,26 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   return out;
 }
 
+namespace {
+// The board's pose on the tool, R (rows) and t (m), with its standard deviations when the
+// covariance is available (the rig's and the report's "board_in_tool").
+nlohmann::json BoardInToolJson(const CalibrateSummary& sm) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  const Eigen::Matrix3d R = sm.board_rotation.toRotationMatrix();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int a = 0; a < 3; ++a) rows.push_back({R(a, 0), R(a, 1), R(a, 2)});
+  const Eigen::Vector3d& t = sm.board_translation;
+  nlohmann::json out = {{"R", rows}, {"t", {t.x(), t.y(), t.z()}}};
+  if (sm.covariance_ok) {
+    const Eigen::Vector3d& r = sm.board_std_rotation_deg;
+    const Eigen::Vector3d& m = sm.board_std_translation_mm;
+    out["std"] = {{"rx_deg", num(r.x())}, {"ry_deg", num(r.y())}, {"rz_deg", num(r.z())},
+                  {"x_mm", num(m.x())},   {"y_mm", num(m.y())},   {"z_mm", num(m.z())}};
+  }
+  return out;
+}
+}  // namespace
+
 nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::json* base) {
   nlohmann::json doc = io::RigToJson(sm.rig, base);
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
@@ -1191,18 +1211,7 @@ nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::jso
     doc.erase("tool_point_std");
   }
   if (sm.has_board) {
-    const Eigen::Matrix3d R = sm.board_rotation.toRotationMatrix();
-    nlohmann::json rows = nlohmann::json::array();
-    for (int a = 0; a < 3; ++a) rows.push_back({R(a, 0), R(a, 1), R(a, 2)});
-    const Eigen::Vector3d& t = sm.board_translation;
-    doc["board_in_tool"] = {{"R", rows}, {"t", {t.x(), t.y(), t.z()}}};
-    if (sm.covariance_ok) {
-      const Eigen::Vector3d& r = sm.board_std_rotation_deg;
-      const Eigen::Vector3d& m = sm.board_std_translation_mm;
-      doc["board_in_tool"]["std"] = {{"rx_deg", num(r.x())}, {"ry_deg", num(r.y())},
-                                     {"rz_deg", num(r.z())}, {"x_mm", num(m.x())},
-                                     {"y_mm", num(m.y())},   {"z_mm", num(m.z())}};
-    }
+    doc["board_in_tool"] = BoardInToolJson(sm);
   } else {
     doc.erase("board_in_tool");
   }
@@ -1268,6 +1277,7 @@ nlohmann::json CalibrationReportJson(const CalibrateSummary& sm, const std::stri
       {"warnings", sm.warnings},
       {"log", log_file}};
   if (!init_file.empty()) rep["init"] = init_file;
+  if (sm.has_board) rep["board_in_tool"] = BoardInToolJson(sm);
   return rep;
 }
 

@@ -997,7 +997,7 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
   }
 
   section(MarginSection(o));
-  AppendSection(CertifiedVolumeSection(o.data_dir + "/rigs/paper.json", o.threads), md, &claims);
+  AppendSection(CertifiedVolumeSection(o.data_dir + "/rigs/paper.json", o.threads), md, &tables);
   section(ProbabilitySection(o));
   section(CalibrationLogSection(o));
   WriteCalibrationComparison(o);

@@ -36,8 +36,8 @@ LoopLog ParseLoopLogCsv(const std::string& text, const std::string& source) {
         col[k] = find(names[k]);
         Require(col[k] >= 0,
                 std::string("expected a header with columns t,u_x,u_y,u_z,r_x,r_y,r_z (or the "
-                            "trajectory of vergence servo --csv: t,...,x_hat,y_hat,z_hat,...,ux,"
-                            "uy,uz): no column '") +
+                            "servo trajectory layout: t,...,x_hat,y_hat,z_hat,...,ux,uy,uz): no "
+                            "column '") +
                     names[k] + "'",
                 source, header_line);
       }

@@ -60,8 +60,8 @@ void Run(Args a) {
   const geometry::Rig est = geometry::SelectStereoPair(estimate, a.cameras, a.estimate);
   geometry::Rig truth;
   if (!a.truth.empty()) {
-    truth = geometry::SelectTruthAndEstimate(ReadRigArg(a.truth).rig, a.truth, estimate,
-                                             a.estimate, a.cameras)
+    truth = geometry::SelectTruthAndEstimate(ReadRigArg(a.truth).rig, a.truth, estimate, a.estimate,
+                                             a.cameras)
                 .truth;
   } else {
     truth = ForParameter("perturb", [&] { return geometry::ApplyPerturbation(est, a.perturb); });

@@ -82,8 +82,9 @@ std::optional<RigFormat> FormatFromName(const std::string& path) {
 RigFormat DetectFormat(const std::string& path, const std::string& text) {
   const std::string start = Start(text);
   if (start.empty()) throw InputError(Where(path) + "the file is empty: expected a rig");
-  if (io::IsVergenceRigText(path, text)) return RigFormat::kVergence;  // the rule the rig loader uses
-  if (start[0] == '{') return RigFormat::kOpenCv;                      // FileStorage JSON
+  // vergence.rig/1 by the rule the rig loader uses; other JSON is FileStorage's.
+  if (io::IsVergenceRigText(path, text)) return RigFormat::kVergence;
+  if (start[0] == '{') return RigFormat::kOpenCv;
   if (start.rfind("%YAML", 0) == 0 || Contains(text, "!!opencv-matrix") ||
       Contains(start, "<opencv_storage>")) {
     return RigFormat::kOpenCv;

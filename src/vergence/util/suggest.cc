@@ -95,8 +95,8 @@ std::size_t ParseChoice(const std::string& what, const std::string& text,
   const std::string expected =
       "expected " + OneOf(choices) + ", got '" + text + "'" + DidYouMean(text, choices);
   // A parameter's name ("dictionary", "camera-frame") is a parameter reference (util/error.h).
-  if (!what.empty() && what.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") ==
-                           std::string::npos) {
+  if (!what.empty() &&
+      what.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos) {
     std::string name = what;
     std::replace(name.begin(), name.end(), '-', '_');
     throw InputError(Parameter{name}, expected);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "expect_messages.h"
+#include "fixtures.h"
 #include "testing/input_error.h"
 #include "testing/shell.h"
 #include "vergence/recording/messages.h"
@@ -18,7 +19,6 @@
 namespace vergence::recording {
 namespace {
 
-namespace fs = std::filesystem;
 using vergence::testing::ExpectInputError;
 using vergence::testing::Quote;
 using vergence::testing::Slurp;
@@ -26,26 +26,19 @@ using vergence::testing::Slurp;
 class Cdr : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("vergence_cdr_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-    const std::string src = VERGENCE_SOURCE_DIR;
-    const vergence::testing::Result r = vergence::testing::Shell(
-        "node " + Quote(src + "/tests/recording/make_cdr.mjs") + " " + Quote(dir_->string()),
-        *dir_);
-    ASSERT_EQ(r.code, 0) << "the CDR writers failed (node and the pinned npm packages: npm ci "
-                            "--prefix tests/recording/node):\n"
-                         << r.err;
-    cases_ = new nlohmann::json(nlohmann::json::parse(Slurp(*dir_ / "cases.json")));
+    out_ = new testing::GeneratedFolder(
+        "vergence_cdr_",
+        "node " + Quote(std::string(VERGENCE_SOURCE_DIR) + "/tests/recording/make_cdr.mjs"),
+        "the CDR writers failed (node and the pinned npm packages: npm ci --prefix "
+        "tests/recording/node)",
+        "cases.json");
+    cases_ = out_->json();
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-    delete cases_;
-  }
+  static void TearDownTestSuite() { delete out_; }
   void SetUp() override { ASSERT_NE(cases_, nullptr) << "no CDR payloads were written"; }
 
   static std::string Data(const nlohmann::json& c) {
-    return Slurp(*dir_ / (c["name"].get<std::string>() + ".cdr"));
+    return Slurp(out_->dir() / (c["name"].get<std::string>() + ".cdr"));
   }
   static Topic TopicOf(const nlohmann::json& c, bool with_definition = true) {
     Topic t;
@@ -62,11 +55,11 @@ class Cdr : public ::testing::Test {
     throw std::runtime_error("no case " + name);
   }
 
-  static fs::path* dir_;
-  static nlohmann::json* cases_;
+  static testing::GeneratedFolder* out_;
+  static const nlohmann::json* cases_;
 };
-fs::path* Cdr::dir_ = nullptr;
-nlohmann::json* Cdr::cases_ = nullptr;
+testing::GeneratedFolder* Cdr::out_ = nullptr;
+const nlohmann::json* Cdr::cases_ = nullptr;
 
 TEST_F(Cdr, EveryCaseDecodesToTheWrittenValues) {
   ASSERT_EQ(cases_->size(), 13u);

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "testing/shell.h"
+
 namespace vergence::recording::testing {
 namespace {
 
@@ -26,8 +28,8 @@ int Run(const std::string& command, std::string* output) {
 // What the fixtures are made from: a change to a generator or the pinned packages remakes them.
 std::string Stamp() {
   std::string stamp;
-  for (const char* f : {"tests/recording/make_mcap.mjs", "tests/recording/make_db3.py",
-                        "tests/recording/node/package-lock.json"}) {
+  for (const char* f : {"tests/recording/make_mcap.mjs", "tests/recording/ros2_messages.mjs",
+                        "tests/recording/make_db3.py", "tests/recording/node/package-lock.json"}) {
     stamp += ReadBytes(std::string(VERGENCE_SOURCE_DIR) + "/" + f);
   }
   return std::to_string(std::hash<std::string>{}(stamp));
@@ -154,6 +156,33 @@ std::string TempFile(const std::string& name, const std::string& bytes) {
   const std::string path = (dir.path / name).string();
   WriteBytes(path, bytes);
   return path;
+}
+
+void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
+    EXPECT_EQ(got[i].log_time_ns, want[i].log_time_ns) << "message " << i;
+    EXPECT_TRUE(got[i].data == want[i].data) << "message " << i << ": bytes differ";
+  }
+}
+
+GeneratedFolder::GeneratedFolder(const std::string& prefix, const std::string& command,
+                                 const std::string& hint, const std::string& json_name)
+    : dir_(fs::temp_directory_path() / (prefix + std::to_string(::getpid()))) {
+  fs::create_directories(dir_);
+  const vergence::testing::Result r =
+      vergence::testing::Shell(command + " " + vergence::testing::Quote(dir_.string()), dir_);
+  if (r.code != 0) {
+    ADD_FAILURE() << hint << ":\n" << r.err;
+    return;
+  }
+  json_ = nlohmann::json::parse(vergence::testing::Slurp(dir_ / json_name));
+}
+
+GeneratedFolder::~GeneratedFolder() {
+  std::error_code ec;
+  fs::remove_all(dir_, ec);
 }
 
 }  // namespace vergence::recording::testing

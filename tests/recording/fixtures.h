@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -32,6 +33,9 @@ struct ReadMessage {
 // CDR topics (what the rosbag2 SQLite files hold).
 std::vector<ReadMessage> ExpectedMessages(bool cdr_only = false, std::size_t count = SIZE_MAX);
 
+// Expects `got` to be `want`, message by message: topic, log time and bytes.
+void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want);
+
 // Every message of `c`, with its topic's name.
 std::vector<ReadMessage> ReadAll(Container& c);
 
@@ -39,5 +43,24 @@ std::string ReadBytes(const std::string& path);
 void WriteBytes(const std::string& path, const std::string& bytes);
 // A fresh file in a temporary folder of this test, holding `bytes`.
 std::string TempFile(const std::string& name, const std::string& bytes);
+
+// A test suite's own generated files: `command FOLDER` run once into a fresh temporary folder
+// (removed with the object), and the JSON file it writes there. A failing command fails the
+// test with `hint` and the command's standard error, and leaves json() null.
+class GeneratedFolder {
+ public:
+  GeneratedFolder(const std::string& prefix, const std::string& command, const std::string& hint,
+                  const std::string& json_name);
+  ~GeneratedFolder();
+  GeneratedFolder(const GeneratedFolder&) = delete;
+  GeneratedFolder& operator=(const GeneratedFolder&) = delete;
+
+  const std::filesystem::path& dir() const { return dir_; }
+  const nlohmann::json* json() const { return json_.is_null() ? nullptr : &json_; }
+
+ private:
+  std::filesystem::path dir_;
+  nlohmann::json json_;
+};
 
 }  // namespace vergence::recording::testing

@@ -6,34 +6,22 @@
 //                      and tf at 10 per image, chunks zstd-compressed (@foxglove/wasm-zstd)
 //
 //   node make_bench_mcap.mjs OUT_DIR MEGABYTES
-import { createRequire } from "node:module";
 import fs from "node:fs";
 import path from "node:path";
+import { DEFINITIONS, messageWriters, requirePackages, stamp } from "./ros2_messages.mjs";
 
-const require = createRequire(new URL("./node/package.json", import.meta.url));
-const mcap = require("@mcap/core");
-const rosmsg = require("@foxglove/rosmsg");
-const { MessageWriter } = require("@foxglove/rosmsg2-serialization");
-const zstd = require("@foxglove/wasm-zstd");
+const { "@mcap/core": mcap, "@foxglove/wasm-zstd": zstd } = requirePackages(
+  "make_bench_mcap.mjs",
+  ["@mcap/core", "@foxglove/wasm-zstd"],
+);
 await zstd.isLoaded;
 
 const [out, megabytes] = [process.argv[2], Number(process.argv[3] ?? 600)];
 const sourceDir = new URL("../..", import.meta.url).pathname;
-const SEP = "=".repeat(80) + "\n";
-const TIME = `${SEP}MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n`;
-const HEADER = `${SEP}MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n${TIME}`;
-const DEFS = {
-  image: "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data\n" + HEADER,
-  compressed: "std_msgs/Header header\nstring format\nuint8[] data\n" + HEADER,
-  tf: "geometry_msgs/TransformStamped[] transforms\n" +
-    `${SEP}MSG: geometry_msgs/TransformStamped\nstd_msgs/Header header\nstring child_frame_id\nTransform transform\n` +
-    HEADER + `${SEP}MSG: geometry_msgs/Transform\nVector3 translation\nQuaternion rotation\n` +
-    `${SEP}MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n` +
-    `${SEP}MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n`,
-};
 const TYPES = { image: "sensor_msgs/msg/Image", compressed: "sensor_msgs/msg/CompressedImage", tf: "tf2_msgs/msg/TFMessage" };
-const writer = Object.fromEntries(Object.entries(DEFS).map(([k, d]) => [k, new MessageWriter(rosmsg.parse(d, { ros2: true }))]));
-const stamp = (t) => ({ sec: Number(t / 1000000000n), nanosec: Number(t % 1000000000n) });
+const DEFS = Object.fromEntries(Object.entries(TYPES).map(([k, type]) => [k, DEFINITIONS[type]]));
+const writers = messageWriters();
+const writer = Object.fromEntries(Object.entries(TYPES).map(([k, type]) => [k, writers[type]]));
 
 async function write(file, imageKind, images, compressChunk, tfPerImage, periodNs) {
   const fd = fs.openSync(file, "w");

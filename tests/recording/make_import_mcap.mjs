@@ -15,24 +15,14 @@
 //   pose: {t: [x, y, z], q: [w, x, y, z]}, stamp, frame               (PoseStamped)
 // Writes OUT_DIR/import.mcap and OUT_DIR/stream.json (the CDR bytes, for make_db3.py's
 // write_db3: topics with their definitions, messages {topic, t, data hex}).
-import { createRequire } from "node:module";
 import fs from "node:fs";
 import path from "node:path";
+import { Buffered, DEFINITIONS, messageWriters, requirePackages, stamp } from "./ros2_messages.mjs";
 
-const require = createRequire(new URL("./node/package.json", import.meta.url));
-let mcap, rosmsg, serialization, zstd;
-try {
-  mcap = require("@mcap/core");
-  rosmsg = require("@foxglove/rosmsg");
-  serialization = require("@foxglove/rosmsg2-serialization");
-  zstd = require("@foxglove/wasm-zstd");
-} catch (e) {
-  console.error(
-    `make_import_mcap.mjs: the npm writers are not installed (${e.message}); run ` +
-      "`npm ci --prefix tests/recording/node` (scripts/setup-deps.sh does)",
-  );
-  process.exit(3);
-}
+const { "@mcap/core": mcap, "@foxglove/wasm-zstd": zstd } = requirePackages(
+  "make_import_mcap.mjs",
+  ["@mcap/core", "@foxglove/wasm-zstd"],
+);
 await zstd.isLoaded;
 
 const [specPath, out] = process.argv.slice(2);
@@ -42,57 +32,7 @@ if (!specPath || !out) {
 }
 const spec = JSON.parse(fs.readFileSync(specPath, "utf8"));
 
-const SEP = "=".repeat(80) + "\n";
-const TIME = "int32 sec\nuint32 nanosec\n";
-const HEADER = "builtin_interfaces/Time stamp\nstring frame_id\n";
-const deps = (...pairs) => pairs.map(([name, text]) => `${SEP}MSG: ${name}\n${text}`).join("");
-const HEADER_DEPS = deps(["std_msgs/Header", HEADER], ["builtin_interfaces/Time", TIME]);
-const DEFINITIONS = {
-  "tf2_msgs/msg/TFMessage":
-    "geometry_msgs/TransformStamped[] transforms\n" +
-    deps(
-      [
-        "geometry_msgs/TransformStamped",
-        "std_msgs/Header header\nstring child_frame_id\nTransform transform\n",
-      ],
-      ["std_msgs/Header", HEADER],
-      ["builtin_interfaces/Time", TIME],
-      ["geometry_msgs/Transform", "Vector3 translation\nQuaternion rotation\n"],
-      ["geometry_msgs/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"],
-      ["geometry_msgs/Quaternion", "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"],
-    ),
-  "sensor_msgs/msg/Image":
-    "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\n" +
-    "uint32 step\nuint8[] data\n" +
-    HEADER_DEPS,
-  "sensor_msgs/msg/CameraInfo":
-    "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\nfloat64[] d\n" +
-    "float64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\n" +
-    "RegionOfInterest roi\n" +
-    HEADER_DEPS +
-    deps([
-      "sensor_msgs/RegionOfInterest",
-      "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n",
-    ]),
-  "sensor_msgs/msg/CompressedImage":
-    "std_msgs/Header header\nstring format\nuint8[] data\n" + HEADER_DEPS,
-  "geometry_msgs/msg/PoseStamped":
-    "std_msgs/Header header\nPose pose\n" +
-    HEADER_DEPS +
-    deps(
-      ["geometry_msgs/Pose", "Point position\nQuaternion orientation\n"],
-      ["geometry_msgs/Point", "float64 x\nfloat64 y\nfloat64 z\n"],
-      ["geometry_msgs/Quaternion", "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"],
-    ),
-};
-const writers = {};
-for (const [type, text] of Object.entries(DEFINITIONS)) {
-  writers[type] = new serialization.MessageWriter(rosmsg.parse(text, { ros2: true }));
-}
-const stamp = (s) => {
-  const t = BigInt(s);
-  return { sec: Number(t / 1000000000n), nanosec: Number(t % 1000000000n) };
-};
+const writers = messageWriters();
 
 function message(m) {
   const header = { stamp: stamp(m.stamp ?? "0"), frame_id: m.frame ?? "" };
@@ -136,21 +76,6 @@ function message(m) {
     };
   }
   throw new Error(`make_import_mcap.mjs: a message of no known kind: ${JSON.stringify(m)}`);
-}
-
-class Buffered {
-  chunks = [];
-  size = 0n;
-  position() {
-    return this.size;
-  }
-  async write(buffer) {
-    this.chunks.push(Buffer.from(buffer));
-    this.size += BigInt(buffer.byteLength);
-  }
-  bytes() {
-    return Buffer.concat(this.chunks);
-  }
 }
 
 const sink = new Buffered();

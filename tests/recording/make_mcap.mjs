@@ -11,25 +11,15 @@
 // same stream for make_db3.py. A truncated copy (cut inside a chunk) with the messages
 // @mcap/core's stream reader reads from it.
 import { execFileSync } from "node:child_process";
-import { createRequire } from "node:module";
 import fs from "node:fs";
 import path from "node:path";
+import { Buffered, DEFINITIONS, messageWriters, requirePackages, stamp } from "./ros2_messages.mjs";
 
-const require = createRequire(new URL("./node/package.json", import.meta.url));
-let mcap, rosmsg, serialization, zstd, lz4;
-try {
-  mcap = require("@mcap/core");
-  rosmsg = require("@foxglove/rosmsg");
-  serialization = require("@foxglove/rosmsg2-serialization");
-  zstd = require("@foxglove/wasm-zstd");
-  lz4 = require("@foxglove/wasm-lz4");
-} catch (e) {
-  console.error(
-    `make_mcap.mjs: the npm writers are not installed (${e.message}); run ` +
-      "`npm ci --prefix tests/recording/node` (scripts/setup-deps.sh does)",
-  );
-  process.exit(3);
-}
+const {
+  "@mcap/core": mcap,
+  "@foxglove/wasm-zstd": zstd,
+  "@foxglove/wasm-lz4": lz4,
+} = requirePackages("make_mcap.mjs", ["@mcap/core", "@foxglove/wasm-zstd", "@foxglove/wasm-lz4"]);
 await zstd.isLoaded;
 await lz4.isLoaded;
 
@@ -40,45 +30,7 @@ if (!out) {
 }
 fs.mkdirSync(out, { recursive: true });
 
-const SEP = "=".repeat(80) + "\n";
-const TIME = "int32 sec\nuint32 nanosec\n";
-const HEADER = "builtin_interfaces/Time stamp\nstring frame_id\n";
-const deps = (...pairs) => pairs.map(([name, text]) => `${SEP}MSG: ${name}\n${text}`).join("");
-const HEADER_DEPS = deps(["std_msgs/Header", HEADER], ["builtin_interfaces/Time", TIME]);
-const DEFINITIONS = {
-  "tf2_msgs/msg/TFMessage":
-    "geometry_msgs/TransformStamped[] transforms\n" +
-    deps(
-      [
-        "geometry_msgs/TransformStamped",
-        "std_msgs/Header header\nstring child_frame_id\nTransform transform\n",
-      ],
-      ["std_msgs/Header", HEADER],
-      ["builtin_interfaces/Time", TIME],
-      ["geometry_msgs/Transform", "Vector3 translation\nQuaternion rotation\n"],
-      ["geometry_msgs/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"],
-      ["geometry_msgs/Quaternion", "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"],
-    ),
-  "sensor_msgs/msg/Image":
-    "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\n" +
-    "uint32 step\nuint8[] data\n" +
-    HEADER_DEPS,
-  "sensor_msgs/msg/CameraInfo":
-    "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\nfloat64[] d\n" +
-    "float64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\n" +
-    "RegionOfInterest roi\n" +
-    HEADER_DEPS +
-    deps([
-      "sensor_msgs/RegionOfInterest",
-      "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n",
-    ]),
-  "sensor_msgs/msg/CompressedImage":
-    "std_msgs/Header header\nstring format\nuint8[] data\n" + HEADER_DEPS,
-};
-const writers = {};
-for (const [type, text] of Object.entries(DEFINITIONS)) {
-  writers[type] = new serialization.MessageWriter(rosmsg.parse(text, { ros2: true }));
-}
+const writers = messageWriters();
 
 // The topics: four ROS 2 CDR topics and one JSON topic (listed, not decoded).
 const TOPICS = [
@@ -98,7 +50,6 @@ const rand = () => {
   return (seed >>> 0) / 4294967296;
 };
 const T0 = 1700000000000000000n;
-const stamp = (t) => ({ sec: Number(t / 1000000000n), nanosec: Number(t % 1000000000n) });
 
 function makeStream() {
   const messages = [];
@@ -164,21 +115,6 @@ function makeStream() {
 }
 
 const stream = makeStream();
-
-class Buffered {
-  chunks = [];
-  size = 0n;
-  position() {
-    return this.size;
-  }
-  async write(buffer) {
-    this.chunks.push(Buffer.from(buffer));
-    this.size += BigInt(buffer.byteLength);
-  }
-  bytes() {
-    return Buffer.concat(this.chunks);
-  }
-}
 
 const COMPRESSORS = {
   "": undefined,

@@ -30,61 +30,33 @@ class TfMessage(TFMessage):
     _type = "tf/tfMessage"
 
 
+# The ROS 1 message definitions as bags store them: the type's own text, then each dependency
+# after a line of 80 '='.
+SEP = "=" * 80 + "\n"
+HEADER = "uint32 seq\ntime stamp\nstring frame_id\n"
+VECTOR = "float64 x\nfloat64 y\nfloat64 z\n"
+QUATERNION = VECTOR + "float64 w\n"
+
+
+def definition(text, *deps):
+    return text + "".join(f"{SEP}MSG: {name}\n{body}" for name, body in deps)
+
+
 # A TFMessage of another package with an extra field, and a PoseStamped of a custom package.
-CUSTOM = generate_dynamic("acme_msgs/TFMessage", """geometry_msgs/TransformStamped[] transforms
-string robot_name
-================================================================================
-MSG: geometry_msgs/TransformStamped
-Header header
-string child_frame_id
-Transform transform
-================================================================================
-MSG: std_msgs/Header
-uint32 seq
-time stamp
-string frame_id
-================================================================================
-MSG: geometry_msgs/Transform
-Vector3 translation
-Quaternion rotation
-================================================================================
-MSG: geometry_msgs/Vector3
-float64 x
-float64 y
-float64 z
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x
-float64 y
-float64 z
-float64 w
-""")
-CUSTOM.update(generate_dynamic("acme_msgs/PoseStamped", """# the tool's pose, with a quality
-int32 QUALITY_GOOD=1
-Header header
-geometry_msgs/Pose pose
-uint8 quality
-================================================================================
-MSG: std_msgs/Header
-uint32 seq
-time stamp
-string frame_id
-================================================================================
-MSG: geometry_msgs/Pose
-Point position
-Quaternion orientation
-================================================================================
-MSG: geometry_msgs/Point
-float64 x
-float64 y
-float64 z
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x
-float64 y
-float64 z
-float64 w
-"""))
+CUSTOM = generate_dynamic("acme_msgs/TFMessage", definition(
+    "geometry_msgs/TransformStamped[] transforms\nstring robot_name\n",
+    ("geometry_msgs/TransformStamped", "Header header\nstring child_frame_id\nTransform transform\n"),
+    ("std_msgs/Header", HEADER),
+    ("geometry_msgs/Transform", "Vector3 translation\nQuaternion rotation\n"),
+    ("geometry_msgs/Vector3", VECTOR),
+    ("geometry_msgs/Quaternion", QUATERNION)))
+CUSTOM.update(generate_dynamic("acme_msgs/PoseStamped", definition(
+    "# the tool's pose, with a quality\nint32 QUALITY_GOOD=1\nHeader header\n"
+    "geometry_msgs/Pose pose\nuint8 quality\n",
+    ("std_msgs/Header", HEADER),
+    ("geometry_msgs/Pose", "Point position\nQuaternion orientation\n"),
+    ("geometry_msgs/Point", VECTOR),
+    ("geometry_msgs/Quaternion", QUATERNION))))
 
 
 def stamp(i):

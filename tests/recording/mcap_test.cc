@@ -19,6 +19,7 @@ namespace {
 
 using testing::Expected;
 using testing::ExpectedMessages;
+using testing::ExpectSameMessages;
 using testing::Fixture;
 using testing::ReadAll;
 using testing::ReadBytes;
@@ -26,15 +27,6 @@ using testing::ReadMessage;
 using testing::TempFile;
 using vergence::testing::ExpectInputError;
 using vergence::testing::InputErrorMessage;
-
-void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
-    EXPECT_EQ(got[i].log_time_ns, want[i].log_time_ns) << "message " << i;
-    EXPECT_TRUE(got[i].data == want[i].data) << "message " << i << ": bytes differ";
-  }
-}
 
 const Topic* FindTopic(const Container& c, const std::string& name) {
   for (const Topic& t : c.Topics()) {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "expect_messages.h"
+#include "fixtures.h"
 #include "testing/input_error.h"
 #include "testing/shell.h"
 #include "vergence/recording/messages.h"
@@ -20,7 +21,6 @@
 namespace vergence::recording {
 namespace {
 
-namespace fs = std::filesystem;
 using vergence::testing::ExpectInputError;
 using vergence::testing::Quote;
 using vergence::testing::Slurp;
@@ -28,26 +28,19 @@ using vergence::testing::Slurp;
 class Ros1Bag : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("vergence_ros1_bag_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-    const std::string script =
-        std::string(VERGENCE_SOURCE_DIR) + "/tests/recording/make_ros1_bag.py";
-    const vergence::testing::Result r = vergence::testing::Shell(
-        "/usr/bin/python3 " + Quote(script) + " " + Quote(dir_->string()), *dir_);
-    ASSERT_EQ(r.code, 0) << "the ROS 1 bag writer failed (python3-rosbag, python3-tf2-msgs, "
-                            "python3-sensor-msgs, python3-geometry-msgs: scripts/setup-deps.sh):\n"
-                         << r.err;
-    expected_ = new nlohmann::json(nlohmann::json::parse(Slurp(*dir_ / "expected.json")));
+    out_ = new testing::GeneratedFolder(
+        "vergence_ros1_bag_",
+        "/usr/bin/python3 " +
+            Quote(std::string(VERGENCE_SOURCE_DIR) + "/tests/recording/make_ros1_bag.py"),
+        "the ROS 1 bag writer failed (python3-rosbag, python3-tf2-msgs, python3-sensor-msgs, "
+        "python3-geometry-msgs: scripts/setup-deps.sh)",
+        "expected.json");
+    expected_ = out_->json();
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-    delete expected_;
-  }
+  static void TearDownTestSuite() { delete out_; }
   void SetUp() override { ASSERT_NE(expected_, nullptr) << "no bags were written"; }
 
-  static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
+  static std::string Path(const std::string& name) { return (out_->dir() / name).string(); }
   static const nlohmann::json& Expected() { return *expected_; }
 
   // Reads every message, checking each against the expected list in order; returns the count.
@@ -72,11 +65,11 @@ class Ros1Bag : public ::testing::Test {
     return n;
   }
 
-  static fs::path* dir_;
-  static nlohmann::json* expected_;
+  static testing::GeneratedFolder* out_;
+  static const nlohmann::json* expected_;
 };
-fs::path* Ros1Bag::dir_ = nullptr;
-nlohmann::json* Ros1Bag::expected_ = nullptr;
+testing::GeneratedFolder* Ros1Bag::out_ = nullptr;
+const nlohmann::json* Ros1Bag::expected_ = nullptr;
 
 // The offset of the first record after the bag header (the first chunk).
 size_t FirstChunk(const std::string& bag) {

@@ -17,21 +17,13 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Expected;
 using testing::ExpectedMessages;
+using testing::ExpectSameMessages;
 using testing::Fixture;
 using testing::ReadAll;
 using testing::ReadBytes;
 using testing::ReadMessage;
 using testing::TempFile;
 using vergence::testing::ExpectInputError;
-
-void ExpectSameMessages(const std::vector<ReadMessage>& got, const std::vector<ReadMessage>& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    EXPECT_EQ(got[i].topic, want[i].topic) << "message " << i;
-    EXPECT_EQ(got[i].log_time_ns, want[i].log_time_ns) << "message " << i;
-    EXPECT_TRUE(got[i].data == want[i].data) << "message " << i << ": bytes differ";
-  }
-}
 
 // The CDR topics, with definitions where the file has them, and every count.
 void ExpectCdrTopics(const Container& c, bool definitions) {

@@ -29,13 +29,14 @@ Usage: check_measured_figures.py [--source-dir DIR] [--self-test]
 Exit 1 listing FILE:LINE: why, for every line that breaks the rule; 0 otherwise. --self-test
 runs the rule on a scratch tree (a git repository of its own) with reports that break it and
 reports that keep it, and fails unless exactly the broken ones are found."""
-import argparse
 import datetime
 import pathlib
 import re
 import subprocess
 import sys
 import tempfile
+
+import source_check
 
 MEASURED = re.compile(r"\bmeasured\b", re.IGNORECASE)
 DATE = re.compile(r"\b(\d{4})-(\d{2})-(\d{2})\b")
@@ -227,9 +228,7 @@ def self_test():
         if not usable:
             print("self-test: the scratch repository is not usable by git")
             return 1
-        if got != set(bad):
-            print("self-test: missed " + ", ".join(sorted(set(bad) - got)) + "; flagged wrongly "
-                  + ", ".join(sorted(got - set(bad))))
+        if not source_check.planted_found(got, set(bad)):
             for rel, n, why in problems:
                 print(f"  {rel}:{n}: {why}")
             return 1
@@ -237,14 +236,8 @@ def self_test():
     return 0
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--source-dir", default=str(pathlib.Path(__file__).resolve().parent.parent))
-    ap.add_argument("--self-test", action="store_true")
-    args = ap.parse_args()
-    if args.self_test:
-        return self_test()
-    problems, checked, usable = check(args.source_dir)
+def check_tree(source_dir):
+    problems, checked, usable = check(source_dir)
     for rel, n, why in problems:
         print(f"{rel}:{n}: {why}")
     if not usable:
@@ -257,4 +250,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(source_check.run(__doc__, check_tree, self_test))

@@ -23,12 +23,13 @@ Usage: check_no_issue_citations.py [--source-dir DIR] [--self-test]
 Exit 1 listing FILE:LINE: text for every citation; 0 when there is none. --self-test runs the
 check on a scratch tree with planted citations and clean look-alikes and fails unless exactly
 the planted ones are found."""
-import argparse
 import pathlib
 import re
 import subprocess
 import sys
 import tempfile
+
+import source_check
 
 FOLDERS = ["src", "apps", "python", "tests", "scripts", "reports", "docs", "data", "examples",
            "cmake", ".ci"]
@@ -139,22 +140,14 @@ def self_test():
         (root / "reports" / "figure.png").write_bytes(b"\x89PNG\0issue 3")
         got = {str(rel) for rel, _, _ in citations(root)}
         want = {rel for rel, (_, bad) in planted.items() if bad}
-        if got != want:
-            print("self-test: missed " + ", ".join(sorted(want - got)) + "; flagged wrongly "
-                  + ", ".join(sorted(got - want)))
+        if not source_check.planted_found(got, want):
             return 1
     print(f"self-test: the {len(want)} planted citations found, the look-alikes passed")
     return 0
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--source-dir", default=str(pathlib.Path(__file__).resolve().parent.parent))
-    ap.add_argument("--self-test", action="store_true")
-    args = ap.parse_args()
-    if args.self_test:
-        return self_test()
-    found = citations(pathlib.Path(args.source_dir))
+def check_tree(source_dir):
+    found = citations(source_dir)
     for rel, number, line in found:
         print(f"{rel}:{number}: {line}")
     if found:
@@ -165,4 +158,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(source_check.run(__doc__, check_tree, self_test))

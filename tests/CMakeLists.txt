@@ -71,7 +71,7 @@ vergence_test(evidence_test SOURCES evidence/plan_evidence_test.cc
               DEPS vergence_evidence vergence_planning vergence_io)
 # Calibration with a board on the tool against the simulator's truth and the single marker.
 vergence_test(board_calibrate_test SOURCES calibration/board_calibrate_test.cc
-              DEPS vergence_calibration vergence_board)
+              DEPS vergence_calibration vergence_board vergence_evidence opencv_calib3d)
 vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
               planning/request_test.cc
               DEPS vergence_planning vergence_calibration vergence_calibration_report vergence_report)

@@ -1,20 +1,24 @@
 // Calibration with a board on the tool against the simulator's truth: a 7×5 ChArUco with
-// 35 mm squares on the tool of the paper-like rig (cameras 0.9 m from the workspace), 20 tool
-// poses, 0.3 px noise; the board's points projected through the true rig here, independently
-// of the calibration's model. Also the same poses seen as one 4 cm marker's four corners, the
-// single-marker calibration the board replaces.
+// 35 mm squares on the tool of the paper-like rig (cameras 1 m from the workspace), 20 tool
+// poses, 0.3 px noise; the board's points projected through the true rig by the simulator
+// (SimulateBoardOnTool, geometry::ProjectPixel), independently of the calibration's model. Also the
+// same poses seen as one 4 cm marker's four corners, the single-marker calibration the board
+// replaces.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
+#include <map>
+#include <opencv2/calib3d.hpp>
 
 #include "testing/input_error.h"
 #include "testing/rigs.h"
 #include "vergence/board/board.h"
+#include "vergence/calibration/board_views.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/handeye_baseline.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/evidence/board_comparison.h"
 #include "vergence/geometry/camera.h"
 
 namespace vergence::calibration {
@@ -22,7 +26,10 @@ namespace {
 
 constexpr double kMaxCentreErrorM = 0.5e-3;
 constexpr double kMaxRotationErrorDeg = 0.05;
-// The nominal intrinsics start 3 % and 8 px off; refined, a tenth of that or better.
+// The nominal intrinsics start 3 % and 8 px off; refined, a tenth of that or better. These
+// bounds are about 4σ of the focal length (σ near 0.09 %) and of the principal point (σ 0.5 to
+// 0.9 px) on these recordings, not the 0.2 % and 1 px targets, which the recordings do not
+// allow (reports/calibration.md, "Calibration boards").
 constexpr double kMaxRefinedFocalRelError = 0.003;
 constexpr double kMaxRefinedPrincipalPointErrorPx = 3.0;
 constexpr double kMaxBoardPoseErrorM = 1e-3;
@@ -46,96 +53,36 @@ board::Board Charuco7x5() {
 }
 
 // The board's true pose on the tool: tilted a little, 6 cm out from the flange.
-Eigen::Isometry3d TrueToolFromBoard() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(-0.03, Eigen::Vector3d::UnitY()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(0.01, -0.02, 0.06);
-  return T;
-}
+Eigen::Isometry3d TrueToolFromBoard() { return evidence::BoardCellBoardInTool(); }
 
-struct Recording {
-  io::MotionLog log;                                 // robot poses only
-  std::vector<io::PointObservation> board_points;    // point = board point id
-  std::vector<io::PointObservation> marker_corners;  // point = corner 0..3
-  std::vector<Eigen::Vector3d> marker_corners_in_tool;
-};
+using Recording = BoardRecording;
 
-// One observation of `p_in_tool` at sample k in camera i, when it lies in front of the camera,
-// inside its image and on the face of the board the camera sees (normal `n_in_tool`).
-void Observe(const geometry::Camera& cam, const Eigen::Vector3d& x, const Eigen::Quaterniond& Q,
-             const Eigen::Vector3d& p_in_tool, const Eigen::Vector3d& n_in_tool, int k, int i,
-             int id, std::mt19937_64& rng, std::vector<io::PointObservation>* out) {
-  const Eigen::Vector3d r = x + Q * p_in_tool;
-  if ((Q * n_in_tool).dot(cam.c - r) <= 0) return;
-  const std::optional<Eigen::Vector2d> uv = geometry::ProjectPixel(cam, r);
-  if (!uv || uv->x() < 0 || uv->y() < 0 || uv->x() > cam.width || uv->y() > cam.height) return;
-  std::normal_distribution<double> noise(0.0, kNoisePx);
-  out->push_back({k, i, id, *uv + Eigen::Vector2d(noise(rng), noise(rng)), 0});
-}
-
-// Tool poses that put the board's centre in the box above, facing the cameras (board z
-// toward +x of W) within kMaxTiltDeg.
 Recording Simulate(const geometry::Rig& truth, const board::Board& board, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> box(-kBoxHalfM, kBoxHalfM);
-  const Eigen::Isometry3d tb = TrueToolFromBoard();
-  // The tool orientation that turns the board's z to +x and its y to +z (upright).
-  Eigen::Matrix3d W_from_board;
-  W_from_board.col(0) = Eigen::Vector3d(0, 1, 0);
-  W_from_board.col(1) = Eigen::Vector3d(0, 0, 1);
-  W_from_board.col(2) = Eigen::Vector3d(1, 0, 0);
-  const Eigen::Quaterniond base(W_from_board * tb.linear().transpose());
-  const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
-  const Eigen::Vector3d normal_in_tool = tb.linear() * Eigen::Vector3d::UnitZ();
-  Recording rec;
-  rec.log.num_cameras = static_cast<int>(truth.cameras.size());
-  rec.log.has_orientations = true;
-  rec.log.source = "sim.csv";
-  for (const Eigen::Vector3d& c : MarkerCorners(0.04)) {
-    rec.marker_corners_in_tool.push_back(tb * (centre_in_board + c));
-  }
-  for (int k = 0; k < kPoses; ++k) {
-    io::MotionSample m;
-    m.t = 0.1 * k;
-    m.orientation = RandomTilt(rng, kMaxTiltDeg, base);
-    const Eigen::Vector3d target(kDepthHalfM / kBoxHalfM * box(rng), box(rng), box(rng));
-    m.position = target - m.orientation * (tb * centre_in_board);
-    m.pixels.assign(truth.cameras.size(), std::nullopt);
-    rec.log.samples.push_back(m);
-    for (int i = 0; i < static_cast<int>(truth.cameras.size()); ++i) {
-      for (const board::BoardPoint& p : board.points) {
-        Observe(truth.cameras[i], m.position, m.orientation, tb * p.position, normal_in_tool, k, i,
-                p.id, rng, &rec.board_points);
-      }
-      for (int c = 0; c < 4; ++c) {
-        Observe(truth.cameras[i], m.position, m.orientation, rec.marker_corners_in_tool[c],
-                normal_in_tool, k, i, c, rng, &rec.marker_corners);
-      }
-    }
-  }
-  return rec;
+  BoardSimulationOptions o;
+  o.poses = kPoses;
+  o.noise_px = kNoisePx;
+  o.max_tilt_deg = kMaxTiltDeg;
+  o.box_half_m = kBoxHalfM;
+  o.depth_half_m = kDepthHalfM;
+  o.board_in_tool = TrueToolFromBoard();
+  o.seed = seed;
+  return SimulateBoardOnTool(truth, board, o);
 }
 
 // The paper-like rig's geometry (two cameras at x = 0.9 m, 0.3 m apart, verging on the origin)
 // moved out to 1 m, with 1280×720 images and a 1000 px focal length (a 65° field of view).
-geometry::Rig BoardCellRig() {
-  geometry::Rig rig = testing::PaperRig();
-  for (geometry::Camera& c : rig.cameras) {
-    c.K << 1000, 0, 640, 0, 1000, 360, 0, 0, 1;
-    c.width = 1280;
-    c.height = 720;
-    c.c.x() = 1.0;
-  }
-  return rig;
-}
+geometry::Rig BoardCellRig() { return evidence::BoardCellRig(testing::PaperRig()); }
 
 // The rig's intrinsics without its poses (what --init gives when only K is known).
 geometry::Rig IntrinsicsOnly(const geometry::Rig& rig) {
   geometry::Rig out = rig;
   for (geometry::Camera& c : out.cameras) c.has_extrinsics = false;
   return out;
+}
+
+// The nominal intrinsics 3 % and 8 px off the truth.
+geometry::Rig NominalIntrinsics(const geometry::Rig& truth) {
+  return evidence::BoardCellNominal(truth);
 }
 
 void ExpectPosesNearTruth(const CalibrateSummary& s, const geometry::Rig& truth, uint64_t seed) {
@@ -173,19 +120,13 @@ TEST(BoardCalibration, KnownIntrinsicsMeetsTheTargets) {
 }
 
 // With the intrinsics refined from 20 poses the focal length trades against each camera's
-// distance (σ of the centre along the optical axis near 1 mm here): the truth is checked
-// against the calibration's own σ, and the refinement must have removed the nominal error.
+// distance (σ of the centre along the optical axis near 1 mm here, against 0.2 mm with known
+// intrinsics): the truth is checked against the calibration's own σ, and the refinement must
+// have removed the nominal error.
 TEST(BoardCalibration, RefinedIntrinsicsAgreeWithTheTruthWithinTheirSigma) {
   const geometry::Rig truth = BoardCellRig();
   const board::Board board = Charuco7x5();
-  // Nominal intrinsics 3 % off in focal length and 8 px off in the principal point.
-  geometry::Rig init = IntrinsicsOnly(truth);
-  for (geometry::Camera& c : init.cameras) {
-    c.K(0, 0) *= 1.03;
-    c.K(1, 1) *= 1.03;
-    c.K(0, 2) += 8;
-    c.K(1, 2) -= 6;
-  }
+  const geometry::Rig init = NominalIntrinsics(truth);
   CalibrateOptions o;
   o.refine = Refine::kIntrinsics;
   for (uint64_t seed : {4, 5, 6}) {
@@ -214,6 +155,50 @@ TEST(BoardCalibration, RefinedIntrinsicsAgreeWithTheTruthWithinTheirSigma) {
       EXPECT_LT(std::abs(K(1, 2) - Kt(1, 2)), kMaxRefinedPrincipalPointErrorPx) << i << " " << seed;
     }
   }
+}
+
+// Why refined intrinsics miss the 0.5 mm centre target: the errors are as large as the
+// covariance says the data allows. Over 20 recordings the camera centres' errors, each over its
+// own σ, have an RMS near 1 (an estimator that reached less than the data allows, or a σ that
+// understated it, would give more), and started from the true intrinsics the solver ends where
+// it ends from the nominal ones (the minimum, not a stop short of it).
+TEST(BoardCalibration, RefinedIntrinsicsErrorsAreTheirSigma) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  const geometry::Rig init = NominalIntrinsics(truth);
+  const geometry::Rig known = IntrinsicsOnly(truth);
+  CalibrateOptions o;
+  o.refine = Refine::kIntrinsics;
+  constexpr double kSameMinimumMm = 1e-3;
+  double sum_z2 = 0, mean_sigma_mm = 0;
+  int n = 0;
+  for (uint64_t seed = 31; seed <= 50; ++seed) {
+    const Recording rec = Simulate(truth, board, seed);
+    const CalibrationData data =
+        FromBoardObservations(rec.log, board, rec.board_points, "pts.csv", "board.json");
+    const CalibrateSummary s = Calibrate(data, &init, o);
+    const CalibrateSummary from_truth = Calibrate(data, &known, o);
+    ASSERT_TRUE(s.covariance_ok) << seed;
+    for (size_t i = 0; i < truth.cameras.size(); ++i) {
+      EXPECT_LT(1e3 * (s.rig.cameras[i].c - from_truth.rig.cameras[i].c).norm(), kSameMinimumMm)
+          << seed;
+      const Eigen::Vector3d dc = 1e3 * (s.rig.cameras[i].c - truth.cameras[i].c);
+      for (int a = 0; a < 3; ++a) {
+        const double z = dc[a] / s.cameras[i].std_centre_mm[a];
+        sum_z2 += z * z;
+        ++n;
+      }
+      mean_sigma_mm += s.cameras[i].std_centre_mm.maxCoeff();
+    }
+  }
+  const double rms_z = std::sqrt(sum_z2 / n);
+  mean_sigma_mm /= 40;
+  ::testing::Test::RecordProperty("centre_error_rms_over_sigma_x1000",
+                                  static_cast<int>(std::lround(1e3 * rms_z)));
+  EXPECT_GT(rms_z, 0.7);
+  EXPECT_LT(rms_z, 1.3);
+  // The σ itself: above the 0.5 mm target, which no calibration of these pixels can then meet.
+  EXPECT_GT(mean_sigma_mm, 0.5);
 }
 
 TEST(BoardCalibration, QualityAnalysisRunsOnTheBoardPose) {
@@ -302,6 +287,237 @@ TEST(BoardCalibration, TooFewPosesForRefinedIntrinsicsIsRefused) {
   testing::ExpectInputError([&] { Calibrate(data, &init, o); },
                             "'right' sees the board in only 2 poses");
   testing::ExpectInputError([&] { Calibrate(data, &init, o); }, "refine intrinsics frees");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Without robot poses (calibrate --board --no-robot): the same recordings, the robot poses
+// dropped; the truth is the rig in the first camera's frame.
+
+// camera i of `rig` in the frame of camera 0: R_i R_0ᵀ and R_0 (c_i − c_0).
+geometry::Camera InFirstCameraFrame(const geometry::Rig& rig, int i) {
+  geometry::Camera c = rig.cameras[i];
+  c.R = rig.cameras[i].R * rig.cameras[0].R.transpose();
+  c.c = rig.cameras[0].R * (rig.cameras[i].c - rig.cameras[0].c);
+  return c;
+}
+
+// The observations of image k seen by every camera at the same board points, as
+// stereoCalibrate takes them (one object point list per image pair).
+struct StereoPoints {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image[2];
+  std::vector<io::PointObservation> observations;  // the same points, for vergence
+};
+StereoPoints CommonPoints(const Recording& rec, const board::Board& board) {
+  StereoPoints sp;
+  for (int k = 0; k < kPoses; ++k) {
+    std::map<int, Eigen::Vector2d> seen[2];
+    for (const io::PointObservation& o : rec.board_points) {
+      if (o.sample == k) seen[o.camera][o.point] = o.uv;
+    }
+    std::vector<cv::Point3f> obj;
+    std::vector<cv::Point2f> img[2];
+    std::vector<io::PointObservation> obs;
+    for (const auto& [id, uv0] : seen[0]) {
+      const auto it = seen[1].find(id);
+      if (it == seen[1].end()) continue;
+      const Eigen::Vector3d& X = board.points[board.PointIndex(id)].position;
+      obj.emplace_back(X.x(), X.y(), X.z());
+      img[0].emplace_back(uv0.x(), uv0.y());
+      img[1].emplace_back(it->second.x(), it->second.y());
+      obs.push_back({k, 0, id, uv0, 0});
+      obs.push_back({k, 1, id, it->second, 0});
+    }
+    if (obj.size() < 6) continue;
+    sp.object.push_back(obj);
+    sp.image[0].push_back(img[0]);
+    sp.image[1].push_back(img[1]);
+    sp.observations.insert(sp.observations.end(), obs.begin(), obs.end());
+  }
+  return sp;
+}
+
+cv::Mat ToCv(const Eigen::Matrix3d& K) {
+  cv::Mat m(3, 3, CV_64F);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) m.at<double>(a, b) = K(a, b);
+  return m;
+}
+
+// The camera's distortion (the truth's, k1 = −0.05, no tangential terms), which OpenCV keeps
+// fixed as vergence does.
+cv::Mat DistortionOf(const geometry::Camera& c) {
+  cv::Mat d = cv::Mat::zeros(5, 1, CV_64F);
+  for (size_t j = 0; j < std::min<size_t>(5, c.distortion.size()); ++j)
+    d.at<double>(j) = c.distortion[j];
+  return d;
+}
+constexpr int kFixedDistortion =
+    cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
+
+TEST(BoardViews, NoRobotAgreesWithTheTruthWithinItsSigma) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  const geometry::Rig init = NominalIntrinsics(truth);
+  for (uint64_t seed : {21, 22, 23}) {
+    const Recording rec = Simulate(truth, board, seed);
+    const CalibrationData data =
+        FromBoardViews(board, rec.board_points, "pts.csv", "board.json", 2, kPoses);
+    const BoardViewsSummary r = CalibrateBoardViews(data, init, CalibrateOptions{}, "init.json");
+    const CalibrateSummary& s = r.calibration;
+    EXPECT_EQ(s.refine, Refine::kIntrinsics);
+    ASSERT_TRUE(s.covariance_ok);
+    EXPECT_NEAR(s.sigma_px, kNoisePx, 0.05) << seed;
+    // The first camera is the frame.
+    EXPECT_LT((s.rig.cameras[0].R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_LT(s.rig.cameras[0].c.norm(), 1e-12);
+    const geometry::Camera t1 = InFirstCameraFrame(truth, 1);
+    const Eigen::Vector3d dc = 1e3 * (s.rig.cameras[1].c - t1.c);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LT(std::abs(dc[a]), kMaxSigmas * s.cameras[1].std_centre_mm[a]) << a << " " << seed;
+    }
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Matrix3d& K = s.rig.cameras[i].K;
+      const Eigen::Matrix3d& Kt = truth.cameras[i].K;
+      const double err[4] = {K(0, 0) - Kt(0, 0), K(1, 1) - Kt(1, 1), K(0, 2) - Kt(0, 2),
+                             K(1, 2) - Kt(1, 2)};
+      for (int a = 0; a < 4; ++a) {
+        EXPECT_LT(std::abs(err[a]), kMaxSigmas * s.cameras[i].std_intrinsics[a].second)
+            << s.cameras[i].std_intrinsics[a].first << " camera " << i << " seed " << seed;
+      }
+    }
+    // Every image's board pose, against the truth in the first camera's frame.
+    Eigen::Isometry3d cam0_from_W = Eigen::Isometry3d::Identity();
+    cam0_from_W.linear() = truth.cameras[0].R;
+    cam0_from_W.translation() = -truth.cameras[0].R * truth.cameras[0].c;
+    ASSERT_EQ(r.board_in_W.size(), static_cast<size_t>(kPoses));
+    for (int k = 0; k < kPoses; ++k) {
+      ASSERT_TRUE(r.board_in_W[k].has_value()) << k;
+      const Eigen::Isometry3d t = cam0_from_W * rec.board_in_W[k];
+      EXPECT_LT((r.board_in_W[k]->translation() - t.translation()).norm(), 0.02) << k;
+    }
+  }
+}
+
+// The same points that stereoCalibrate takes (per image the board points both cameras see),
+// from the same nominal intrinsics: both minimise the same reprojection error over the same
+// unknowns (intrinsics, the second camera's pose, one board pose per image), so they find the
+// same minimum, to a small fraction of its σ.
+TEST(BoardViews, NoRobotFindsStereoCalibratesMinimumOnItsPoints) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  const geometry::Rig init = NominalIntrinsics(truth);
+  constexpr double kMaxSigmaFraction = 0.05;
+  for (uint64_t seed : {24, 25}) {
+    const Recording rec = Simulate(truth, board, seed);
+    const StereoPoints sp = CommonPoints(rec, board);
+    ASSERT_GE(sp.object.size(), 10u);
+    cv::Mat K[2] = {ToCv(init.cameras[0].K), ToCv(init.cameras[1].K)};
+    cv::Mat D[2] = {DistortionOf(init.cameras[0]), DistortionOf(init.cameras[1])};
+    cv::Mat R, T, E, F;
+    const double rms = cv::stereoCalibrate(
+        sp.object, sp.image[0], sp.image[1], K[0], D[0], K[1], D[1], cv::Size(1280, 720), R, T, E,
+        F, cv::CALIB_USE_INTRINSIC_GUESS | kFixedDistortion,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 500, 1e-14));
+    EXPECT_LT(rms, 2 * kNoisePx);
+    CalibrateOptions o;
+    o.loss = Loss::kNone;  // stereoCalibrate is plain least squares
+    const CalibrateSummary s = CalibrateBoardViews(FromBoardViews(board, sp.observations, "pts.csv",
+                                                                  "board.json", 2, kPoses),
+                                                   init, o, "init.json")
+                                   .calibration;
+    ASSERT_TRUE(s.covariance_ok);
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Matrix3d& Kv = s.rig.cameras[i].K;
+      const int rc[4][2] = {{0, 0}, {1, 1}, {0, 2}, {1, 2}};
+      for (int a = 0; a < 4; ++a) {
+        const double diff = Kv(rc[a][0], rc[a][1]) - K[i].at<double>(rc[a][0], rc[a][1]);
+        EXPECT_LT(std::abs(diff), kMaxSigmaFraction * s.cameras[i].std_intrinsics[a].second)
+            << s.cameras[i].std_intrinsics[a].first << " camera " << i << " seed " << seed;
+      }
+    }
+    // stereoCalibrate's (R, T): x_2 = R x_1 + T, so the second camera's centre in the first's
+    // frame is −Rᵀ T.
+    Eigen::Matrix3d Rcv;
+    Eigen::Vector3d Tcv;
+    for (int a = 0; a < 3; ++a) {
+      Tcv[a] = T.at<double>(a);
+      for (int b = 0; b < 3; ++b) Rcv(a, b) = R.at<double>(a, b);
+    }
+    const Eigen::Vector3d c_cv = -Rcv.transpose() * Tcv;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LT(std::abs(1e3 * (s.rig.cameras[1].c[a] - c_cv[a])),
+                kMaxSigmaFraction * s.cameras[1].std_centre_mm[a])
+          << a << " seed " << seed;
+    }
+    const double rot_deg =
+        Eigen::AngleAxisd(s.rig.cameras[1].R * Rcv.transpose()).angle() * 180 / M_PI;
+    EXPECT_LT(rot_deg, kMaxSigmaFraction * s.cameras[1].std_rotation_deg.norm()) << seed;
+  }
+}
+
+// What the recording allows: OpenCV's calibrateCamera on one camera's points (one board pose
+// per image, no robot) pins the focal length with a σ (its stdDeviationsIntrinsics) that the
+// calibration without robot poses reproduces from the same points, and that the robot's known
+// poses shrink many times.
+TEST(BoardViews, RobotPosesPinTheFocalLengthFarBetterThanCalibrateCamera) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  const geometry::Rig init = NominalIntrinsics(truth);
+  CalibrateOptions o;
+  o.refine = Refine::kIntrinsics;
+  o.loss = Loss::kNone;
+  for (uint64_t seed : {26, 27}) {
+    const Recording rec = Simulate(truth, board, seed);
+    const CalibrateSummary robot = Calibrate(
+        FromBoardObservations(rec.log, board, rec.board_points, "pts.csv", "b.json"), &init, o);
+    ASSERT_TRUE(robot.covariance_ok);
+    // Camera 0 alone, as calibrateCamera sees it.
+    std::vector<io::PointObservation> first;
+    std::vector<std::vector<cv::Point3f>> object;
+    std::vector<std::vector<cv::Point2f>> image;
+    for (int k = 0; k < kPoses; ++k) {
+      std::vector<cv::Point3f> obj;
+      std::vector<cv::Point2f> img;
+      std::vector<io::PointObservation> view;
+      for (const io::PointObservation& p : rec.board_points) {
+        if (p.sample != k || p.camera != 0) continue;
+        const Eigen::Vector3d& X = board.points[board.PointIndex(p.point)].position;
+        obj.emplace_back(X.x(), X.y(), X.z());
+        img.emplace_back(p.uv.x(), p.uv.y());
+        view.push_back(p);
+      }
+      if (obj.size() < 6) continue;
+      object.push_back(obj);
+      image.push_back(img);
+      first.insert(first.end(), view.begin(), view.end());
+    }
+    cv::Mat K = ToCv(init.cameras[0].K), D = DistortionOf(init.cameras[0]), sd_in, sd_ex, per;
+    std::vector<cv::Mat> rv, tv;
+    cv::calibrateCamera(
+        object, image, cv::Size(1280, 720), K, D, rv, tv, sd_in, sd_ex, per,
+        cv::CALIB_USE_INTRINSIC_GUESS | kFixedDistortion,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 500, 1e-14));
+    geometry::Rig one;
+    one.cameras.push_back(init.cameras[0]);
+    const CalibrateSummary views =
+        CalibrateBoardViews(FromBoardViews(board, first, "pts.csv", "b.json", 1, kPoses), one, o,
+                            "init.json")
+            .calibration;
+    ASSERT_TRUE(views.covariance_ok);
+    const double sigma_cv = sd_in.at<double>(0);
+    const double sigma_views = views.cameras[0].std_intrinsics[0].second;
+    const double sigma_robot = robot.cameras[0].std_intrinsics[0].second;
+    // OpenCV scales (JᵀJ)⁻¹ by its noise variance estimate, the squared pixel errors summed
+    // over both coordinates but divided by (points − parameters) (calibrateCameraInternal);
+    // vergence divides by (coordinates − parameters). With n points and p = 4 + 6 per view
+    // the two σ differ by √((n − p) / (2n − p)), and by nothing else.
+    const double n = static_cast<double>(first.size());
+    const double p = 4.0 + 6.0 * static_cast<double>(object.size());
+    EXPECT_NEAR(sigma_views / sigma_cv, std::sqrt((n - p) / (2 * n - p)), 1e-3) << seed;
+    EXPECT_NEAR(views.rig.cameras[0].K(0, 0), K.at<double>(0, 0), 0.05 * sigma_cv) << seed;
+    EXPECT_GT(sigma_cv, 10 * sigma_robot) << seed;
+  }
 }
 
 }  // namespace

@@ -405,30 +405,6 @@ bool SetUpCamera(const Run& run, int i, const geometry::Rig* init, const std::st
   return has_k;
 }
 
-// With a board: a camera whose intrinsics are refined needs the board in several poses (a
-// plane pins the focal lengths and principal point only from 3 views or more at different
-// orientations, Zhang's method).
-constexpr int kMinBoardPosesForIntrinsics = 3;
-void CheckBoardViews(const Run& run, const State& s, Refine refine) {
-  for (int i = 0; i < run.nc; ++i) {
-    const CamState& cs = s.cams[i];
-    if (!cs.free_k && !cs.free_d) continue;
-    std::vector<int> poses;
-    for (int k : run.obs_of[i]) poses.push_back(run.data.observations[k].sample);
-    std::sort(poses.begin(), poses.end());
-    const int n = static_cast<int>(std::unique(poses.begin(), poses.end()) - poses.begin());
-    Require(n >= kMinBoardPosesForIntrinsics,
-            "camera '" + cs.name + "' sees the board in only " + std::to_string(n) + " pose" +
-                (n == 1 ? "" : "s") + ", too few to pin down the intrinsics that " +
-                Param("refine") + " " + ToString(refine) + " frees (at least " +
-                std::to_string(kMinBoardPosesForIntrinsics) +
-                " views of the board at different orientations are needed): record more poses "
-                "with the board tilted by 20° or more toward this camera, or give " +
-                Param("init") + " with the camera's intrinsics and refine none",
-            run.src);
-  }
-}
-
 // Every camera set up; which parameters are free (out->refine); every tracked point seen.
 State InitialState(const Run& run, const geometry::Rig* init, const std::string& init_source,
                    CalibrateSummary* out) {
@@ -456,7 +432,7 @@ State InitialState(const Run& run, const geometry::Rig* init, const std::string&
     s.board = true;
     s.board_points = run.data.board_points;
     s.SyncBoard();
-    CheckBoardViews(run, s, out->refine);
+    internal::CheckBoardViews(run.data, s.cams, out->refine, run.src);
   } else if (run.data.has_orientations) {
     std::vector<int> seen(run.np, 0);
     for (const auto& o : run.data.observations) ++seen[o.point];
@@ -882,24 +858,6 @@ CalibrationData FromPointObservations(const io::MotionLog& log,
   return d;
 }
 
-namespace {
-// "0..23" or "0..3, 8..11": the ids, ascending, as ranges.
-std::string IdRanges(const board::Board& board) {
-  std::string out;
-  size_t j = 0;
-  const std::vector<board::BoardPoint>& p = board.points;
-  while (j < p.size()) {
-    size_t e = j;
-    while (e + 1 < p.size() && p[e + 1].id == p[e].id + 1) ++e;
-    if (!out.empty()) out += ", ";
-    out += std::to_string(p[j].id);
-    if (e > j) out += ".." + std::to_string(p[e].id);
-    j = e + 1;
-  }
-  return out;
-}
-}  // namespace
-
 CalibrationData FromBoardObservations(const io::MotionLog& log, const board::Board& board,
                                       const std::vector<io::PointObservation>& observations,
                                       const std::string& observations_source,
@@ -909,19 +867,7 @@ CalibrationData FromBoardObservations(const io::MotionLog& log, const board::Boa
           "board's pose on the tool is estimated from how its points turn with the tool",
           log.source);
   CalibrationData d = FromMotionLog(log);
-  d.observations.clear();
-  d.num_points = static_cast<int>(board.points.size());
-  for (const board::BoardPoint& p : board.points) d.board_points.push_back(p.position);
-  for (const io::PointObservation& o : observations) {
-    const int j = board.PointIndex(o.point);
-    Require(j >= 0,
-            "point_id " + std::to_string(o.point) + " is not a point of the board '" +
-                board_source + "' (its " + std::to_string(board.points.size()) + " point ids are " +
-                IdRanges(board) + "): the observations were tracked with another board file",
-            observations_source, o.line, "point_id");
-    d.observations.push_back({o.sample, o.camera, j, o.uv});
-  }
-  d.source = observations_source;
+  internal::SetBoardObservations(board, observations, observations_source, board_source, &d);
   return d;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "vergence/calibration/reprojection_error.h"
+#include "vergence/util/error.h"
 
 namespace vergence::calibration::internal {
 
@@ -84,6 +85,69 @@ void State::SetBoardPose(const Eigen::Quaterniond& tool_from_board, const Eigen:
   board_q[3] = q.z();
   for (int j = 0; j < 3; ++j) board_t[j] = t[j];
   SyncBoard();
+}
+
+namespace {
+// "0..23" or "0..3, 8..11": the ids, ascending, as ranges.
+std::string IdRanges(const board::Board& board) {
+  std::string out;
+  size_t j = 0;
+  const std::vector<board::BoardPoint>& p = board.points;
+  while (j < p.size()) {
+    size_t e = j;
+    while (e + 1 < p.size() && p[e + 1].id == p[e].id + 1) ++e;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(p[j].id);
+    if (e > j) out += ".." + std::to_string(p[e].id);
+    j = e + 1;
+  }
+  return out;
+}
+}  // namespace
+
+void SetBoardObservations(const board::Board& board,
+                          const std::vector<io::PointObservation>& observations,
+                          const std::string& observations_source, const std::string& board_source,
+                          CalibrationData* d) {
+  d->observations.clear();
+  d->board_points.clear();
+  d->num_points = static_cast<int>(board.points.size());
+  for (const board::BoardPoint& p : board.points) d->board_points.push_back(p.position);
+  for (const io::PointObservation& o : observations) {
+    const int j = board.PointIndex(o.point);
+    Require(j >= 0,
+            "point_id " + std::to_string(o.point) + " is not a point of the board '" +
+                board_source + "' (its " + std::to_string(board.points.size()) + " point ids are " +
+                IdRanges(board) + "): the observations were tracked with another board file",
+            observations_source, o.line, "point_id");
+    d->observations.push_back({o.sample, o.camera, j, o.uv});
+  }
+  d->source = observations_source;
+}
+
+void CheckBoardViews(const CalibrationData& data, const std::vector<CamState>& cams, Refine refine,
+                     const std::string& src) {
+  std::vector<std::vector<int>> poses(cams.size());
+  for (const CalibrationObservation& o : data.observations) {
+    if (o.camera >= 0 && o.camera < static_cast<int>(cams.size()))
+      poses[o.camera].push_back(o.sample);
+  }
+  for (size_t i = 0; i < cams.size(); ++i) {
+    const CamState& cs = cams[i];
+    if (!cs.free_k && !cs.free_d) continue;
+    std::vector<int>& p = poses[i];
+    std::sort(p.begin(), p.end());
+    const int n = static_cast<int>(std::unique(p.begin(), p.end()) - p.begin());
+    Require(n >= kMinBoardPosesForIntrinsics,
+            "camera '" + cs.name + "' sees the board in only " + std::to_string(n) + " pose" +
+                (n == 1 ? "" : "s") + ", too few to pin down the intrinsics that " +
+                Param("refine") + " " + ToString(refine) + " frees (at least " +
+                std::to_string(kMinBoardPosesForIntrinsics) +
+                " views of the board at different orientations are needed): record more poses "
+                "with the board tilted by 20° or more toward this camera, or give " +
+                Param("init") + " with the camera's intrinsics and refine none",
+            src);
+  }
 }
 
 State StateOfSummary(const CalibrateSummary& summary) {

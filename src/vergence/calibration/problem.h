@@ -15,8 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "vergence/board/board.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/geometry/camera.h"
+#include "vergence/io/motions_csv.h"
 
 namespace vergence::calibration::internal {
 
@@ -64,6 +66,24 @@ struct State {
   // Sets the board pose and the tools from it.
   void SetBoardPose(const Eigen::Quaterniond& tool_from_board, const Eigen::Vector3d& t);
 };
+
+// The board's points (d->board_points, d->num_points) and its observations (point = the index
+// of the board point whose id the observation names), replacing d->observations; d->source
+// becomes `observations_source`. InputError naming the file, the line and the board's ids for
+// an id that is not the board's.
+void SetBoardObservations(const board::Board& board,
+                          const std::vector<io::PointObservation>& observations,
+                          const std::string& observations_source, const std::string& board_source,
+                          CalibrationData* d);
+
+// With a board, a camera whose intrinsics are refined needs the board in several poses: a plane
+// pins the focal lengths and principal point only from 3 views or more at different
+// orientations (Zhang's method).
+inline constexpr int kMinBoardPosesForIntrinsics = 3;
+// InputError naming `src` for the first camera with free intrinsics or distortion that sees the
+// board in fewer poses (samples).
+void CheckBoardViews(const CalibrationData& data, const std::vector<CamState>& cams, Refine refine,
+                     const std::string& src);
 
 // The state of a finished calibration (its rig, tool points or board pose and which parameters
 // were free, read from summary.parameter_names), to warm-start refits from.

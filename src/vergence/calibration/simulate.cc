@@ -4,6 +4,7 @@
 #include <numbers>
 #include <random>
 
+#include "vergence/calibration/handeye_baseline.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/util/error.h"
 #include "vergence/util/grid.h"
@@ -20,7 +21,68 @@ Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
   return v.normalized();
 }
 
+// One observation of `p_in_tool` at sample k in camera i, when it lies in front of the camera,
+// inside its image and on the face of the board the camera sees (normal `n_in_tool`).
+void ObserveOnTool(const geometry::Camera& cam, const Eigen::Vector3d& x,
+                   const Eigen::Quaterniond& Q, const Eigen::Vector3d& p_in_tool,
+                   const Eigen::Vector3d& n_in_tool, int k, int i, int id, double noise_px,
+                   std::mt19937_64& rng, std::vector<io::PointObservation>* out) {
+  const Eigen::Vector3d r = x + Q * p_in_tool;
+  if ((Q * n_in_tool).dot(cam.c - r) <= 0) return;
+  const std::optional<Eigen::Vector2d> uv = geometry::ProjectPixel(cam, r);
+  if (!uv || uv->x() < 0 || uv->y() < 0 || uv->x() > cam.width || uv->y() > cam.height) return;
+  std::normal_distribution<double> noise(0.0, noise_px);
+  out->push_back({k, i, id, *uv + Eigen::Vector2d(noise(rng), noise(rng)), 0});
+}
+
 }  // namespace
+
+BoardRecording SimulateBoardOnTool(const geometry::Rig& truth, const board::Board& board,
+                                   const BoardSimulationOptions& options) {
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> box(-options.box_half_m, options.box_half_m);
+  const Eigen::Isometry3d& tb = options.board_in_tool;
+  Eigen::Matrix3d W_from_board;
+  W_from_board.col(0) = Eigen::Vector3d(0, 1, 0);
+  W_from_board.col(1) = Eigen::Vector3d(0, 0, 1);
+  W_from_board.col(2) = Eigen::Vector3d(1, 0, 0);
+  const Eigen::Quaterniond base(W_from_board * tb.linear().transpose());
+  const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
+  const Eigen::Vector3d normal_in_tool = tb.linear() * Eigen::Vector3d::UnitZ();
+  BoardRecording rec;
+  rec.log.num_cameras = static_cast<int>(truth.cameras.size());
+  rec.log.has_orientations = true;
+  rec.log.source = "sim.csv";
+  for (const Eigen::Vector3d& c : MarkerCorners(options.marker_side_m)) {
+    rec.marker_corners_in_tool.push_back(tb * (centre_in_board + c));
+  }
+  for (int k = 0; k < options.poses; ++k) {
+    io::MotionSample m;
+    m.t = 0.1 * k;
+    m.orientation = RandomTilt(rng, options.max_tilt_deg, base);
+    const Eigen::Vector3d target =
+        options.centre +
+        Eigen::Vector3d(options.depth_half_m / options.box_half_m * box(rng), box(rng), box(rng));
+    m.position = target - m.orientation * (tb * centre_in_board);
+    m.pixels.assign(truth.cameras.size(), std::nullopt);
+    rec.log.samples.push_back(m);
+    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+    tool.linear() = m.orientation.toRotationMatrix();
+    tool.translation() = m.position;
+    rec.board_in_W.push_back(tool * tb);
+    for (int i = 0; i < static_cast<int>(truth.cameras.size()); ++i) {
+      for (const board::BoardPoint& p : board.points) {
+        ObserveOnTool(truth.cameras[i], m.position, m.orientation, tb * p.position, normal_in_tool,
+                      k, i, p.id, options.noise_px, rng, &rec.board_points);
+      }
+      for (int c = 0; c < 4; ++c) {
+        ObserveOnTool(truth.cameras[i], m.position, m.orientation, rec.marker_corners_in_tool[c],
+                      normal_in_tool, k, i, c, options.noise_px, rng, &rec.marker_corners);
+      }
+    }
+  }
+  return rec;
+}
 
 Eigen::Quaterniond RandomTilt(std::mt19937_64& rng, double max_tilt_deg,
                               const Eigen::Quaterniond& base) {

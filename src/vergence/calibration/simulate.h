@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/board/board.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/util/error.h"
@@ -69,6 +70,37 @@ Eigen::Quaterniond RandomTilt(std::mt19937_64& rng, double max_tilt_deg,
 
 // Simulates a log from the true rig (every camera needs intrinsics and extrinsics).
 SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& options);
+
+// A calibration board on the tool, seen at `poses` tool poses (the recordings of
+// calibrate --board and of reports/calibration.md's board comparison). Per pose: the board's
+// centre uniform in the box centre ± (depth_half_m, box_half_m, box_half_m) of W (depth along
+// W x, toward the cameras), the board facing +x of W (its z to +x, its y to +z, upright) turned
+// by RandomTilt(max_tilt_deg); the tool position that puts it there through board_in_tool
+// (p_in_tool = board_in_tool · p_in_board). Each board point and each corner of a square
+// marker of side `marker_side_m` at the board's centre (the single-marker calibration the
+// board replaces) is observed in every camera where it lies in front, inside the image and on
+// the face the camera sees, at its true projection plus N(0, noise_px²) per coordinate.
+// Deterministic for the seed.
+struct BoardSimulationOptions {
+  int poses = 20;
+  double noise_px = 0.3;
+  double max_tilt_deg = 45.0;
+  double box_half_m = 0.25;
+  double depth_half_m = 0.15;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // of the box, in W (m)
+  Eigen::Isometry3d board_in_tool = Eigen::Isometry3d::Identity();
+  double marker_side_m = 0.04;
+  uint64_t seed = 1;
+};
+struct BoardRecording {
+  io::MotionLog log;                                 // robot poses, no pixels
+  std::vector<io::PointObservation> board_points;    // point = the board point's id
+  std::vector<io::PointObservation> marker_corners;  // point = corner 0..3
+  std::vector<Eigen::Vector3d> marker_corners_in_tool;
+  std::vector<Eigen::Isometry3d> board_in_W;  // per pose: W_from_board
+};
+BoardRecording SimulateBoardOnTool(const geometry::Rig& truth, const board::Board& board,
+                                   const BoardSimulationOptions& options);
 
 // A nominal rig for tests: each camera's centre moved by `shift_m` and its orientation turned by
 // `angle_deg`, both in uniformly random directions (deterministic for the seed).

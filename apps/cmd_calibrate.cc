@@ -1,4 +1,5 @@
 // vergence calibrate: a rig from logged robot motions (docs/method.md, "Calibration").
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,12 +12,14 @@
 #include "commands.h"
 #include "rig_output.h"
 #include "vergence/board/board_json.h"
+#include "vergence/calibration/board_views.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/quality.h"
 #include "vergence/evidence/calibration_markdown.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/calibration_report.h"
+#include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
@@ -31,7 +34,7 @@ struct CalibrateArgs {
   double loss_scale = 1.0;
   int max_iterations = 100, threads = 1;
   uint64_t seed = 1;
-  bool quiet = false;
+  bool quiet = false, no_robot = false;
 };
 
 // The side file of a calibration written in another tool's format: the whole calibrated
@@ -106,19 +109,124 @@ void PrintQuality(const calibration::CalibrationQuality& q) {
   }
 }
 
-void Run(const CalibrateArgs& a) {
-  const interop::RigFormat format = OutputFormat(a.format, a.output, "--format");
-  const bool side = format != interop::RigFormat::kVergence;
-  const bool markdown = IsMarkdown(a.report);
-  CheckOutputPaths(
-      {a.output, a.report, side ? SideFile(a.output) : "", markdown ? FigureFile(a.report) : ""});
-  const calibration::QualityOptions qo = QualityArgs(a);
+// The calibrated rig in --output (vergence.rig/1, or --format with the whole result in the side
+// file, whose name is returned; empty for vergence.rig/1).
+std::string AddCalibratedRig(const CalibrateArgs& a, interop::RigFormat format,
+                             const calibration::CalibrateSummary& s, const nlohmann::json* base,
+                             PendingOutputs* files) {
+  const nlohmann::json calibrated = calibration::CalibratedRigJson(s, base);
+  if (format == interop::RigFormat::kVergence) {
+    files->Add(a.output, calibrated.dump(1) + "\n");
+    return "";
+  }
+  interop::WriteOptions wo;
+  wo.camera_frame = interop::ParseCameraFrame(a.camera_frame);
+  wo.base_frame = a.base_frame;
+  AddRigFiles(files, s.rig, format, a.output, wo);
+  const std::string side_file = SideFile(a.output);
+  files->Add(side_file, calibrated.dump(1) + "\n");
+  return side_file;
+}
+
+void PrintCameras(const calibration::CalibrateSummary& s) {
+  for (size_t i = 0; i < s.cameras.size(); ++i) {
+    const calibration::CameraStats& c = s.cameras[i];
+    std::printf(
+        "  %-8s %4d used %3d rejected  RMS %.3f px  sigma rot %.4f %.4f %.4f deg  "
+        "centre %.3f %.3f %.3f mm\n",
+        c.name.c_str(), c.used, c.rejected, c.rms_px, c.std_rotation_deg[0], c.std_rotation_deg[1],
+        c.std_rotation_deg[2], c.std_centre_mm[0], c.std_centre_mm[1], c.std_centre_mm[2]);
+  }
+}
+
+// The solver's options of both calibrations (with and without robot poses).
+calibration::CalibrateOptions SolverArgs(const CalibrateArgs& a) {
   calibration::CalibrateOptions o;
   if (!a.refine.empty()) o.refine = calibration::ParseRefine(a.refine);
   o.loss = calibration::ParseLoss(a.loss);
   o.loss_scale_px = a.loss_scale;
   o.max_iterations = a.max_iterations;
   o.threads = a.threads;
+  o.Check();
+  return o;
+}
+
+// The largest image index of --points without robot poses (idx bounds the per-image board
+// poses that are allocated).
+constexpr int kMaxBoardImages = 100000;
+
+// calibrate --board --points --no-robot: intrinsics and relative poses, one board pose an image.
+void RunNoRobot(const CalibrateArgs& a, interop::RigFormat format) {
+  Require(a.log.empty(), Parameter{"log"},
+          "is not read with " + Param("no_robot") +
+              " (a board moved by hand has no robot poses); leave it out, or leave out " +
+              Param("no_robot") + " for a board on the tool");
+  Require(!a.board.empty() && !a.points.empty(), Parameter{"no_robot"},
+          "needs " + Param("board") + " and " + Param("points") +
+              " (the board's points in each image, as track-markers --board writes them)");
+  Require(!a.init.empty(), Parameter{"no_robot"},
+          "needs " + Param("init") +
+              " with each camera's image size and nominal intrinsics (the starting point; "
+              "--refine none keeps them and calibrates the cameras' relative poses alone)");
+  Require(a.report.empty() && a.cameras.empty(), Parameter{"no_robot"},
+          "calibrates every camera of " + Param("init") + " and writes the rig alone: " +
+              Param("report") + " and " + Param("cameras") + " need robot poses");
+  const calibration::CalibrateOptions o = SolverArgs(a);
+  geometry::RigCheckOptions check;
+  check.require_extrinsics = false;
+  const io::RigFile init = ReadRigArg(a.init, check);
+  const int nc = static_cast<int>(init.rig.cameras.size());
+  const board::Board board = board::ReadBoard(a.board);
+  const std::vector<io::PointObservation> points =
+      io::ReadPointObservations(a.points, kMaxBoardImages, nc);
+  int images = 0;
+  for (const io::PointObservation& p : points) images = std::max(images, p.sample + 1);
+  const calibration::CalibrationData data =
+      calibration::FromBoardViews(board, points, a.points, a.board, nc, images);
+  const calibration::BoardViewsSummary r =
+      calibration::CalibrateBoardViews(data, init.rig, o, a.init);
+  const calibration::CalibrateSummary& s = r.calibration;
+  PendingOutputs files;
+  const std::string side_file = AddCalibratedRig(a, format, s, &init.document, &files);
+  PrintWarnings(s.warnings);
+  files.WriteAll();
+  if (a.output == "-") return;
+  int placed = 0;
+  for (const auto& b : r.board_in_W) placed += b.has_value();
+  std::printf(
+      "calibrated %zu camera%s from %s without robot poses (the board placed in %d of %d images, "
+      "refine %s, %s loss): %s after %d iterations, %.1f ms; poses relative to '%s'\n",
+      s.cameras.size(), s.cameras.size() == 1 ? "" : "s", a.points.c_str(), placed, images,
+      calibration::ToString(s.refine).c_str(), calibration::ToString(s.loss).c_str(),
+      s.termination.c_str(), s.iterations, 1e3 * s.total_seconds, s.cameras[0].name.c_str());
+  if (!side_file.empty()) {
+    std::printf("  rig written as %s to %s; covariance and statistics in %s\n",
+                interop::FormatName(format).c_str(), a.output.c_str(), side_file.c_str());
+  }
+  PrintCameras(s);
+  for (size_t i = 0; i < s.cameras.size(); ++i) {
+    const Eigen::Matrix3d& K = s.rig.cameras[i].K;
+    std::printf("  %-8s fx %.2f fy %.2f u0 %.2f v0 %.2f px", s.cameras[i].name.c_str(), K(0, 0),
+                K(1, 1), K(0, 2), K(1, 2));
+    for (const auto& [name, v] : s.cameras[i].std_intrinsics) {
+      std::printf("  sigma %s %.3g", name.c_str(), v);
+    }
+    std::printf("\n");
+  }
+}
+
+void Run(const CalibrateArgs& a) {
+  const interop::RigFormat format = OutputFormat(a.format, a.output, "--format");
+  const bool side = format != interop::RigFormat::kVergence;
+  const bool markdown = IsMarkdown(a.report);
+  CheckOutputPaths(
+      {a.output, a.report, side ? SideFile(a.output) : "", markdown ? FigureFile(a.report) : ""});
+  if (a.no_robot) return RunNoRobot(a, format);
+  Require(!a.log.empty(), Parameter{"log"},
+          "is required: the logged robot motions (without robot poses, a board moved by hand: " +
+              Param("board") + " " + Param("points") + " " + Param("no_robot") + ")");
+  const calibration::QualityOptions qo = QualityArgs(a);
+  calibration::CalibrateOptions o = SolverArgs(a);
   o.seed = a.seed;
   o.progress = !a.quiet;
   o.memory_available_bytes = MemoryAvailableOverride();
@@ -157,18 +265,7 @@ void Run(const CalibrateArgs& a) {
   const calibration::CalibrateSummary s =
       calibration::Calibrate(data, a.init.empty() ? nullptr : &init.rig, o, a.init);
   PendingOutputs files;
-  const nlohmann::json calibrated = calibration::CalibratedRigJson(s, base);
-  std::string side_file;
-  if (!side) {
-    files.Add(a.output, calibrated.dump(1) + "\n");
-  } else {
-    interop::WriteOptions wo;
-    wo.camera_frame = interop::ParseCameraFrame(a.camera_frame);
-    wo.base_frame = a.base_frame;
-    AddRigFiles(&files, s.rig, format, a.output, wo);
-    side_file = SideFile(a.output);
-    files.Add(side_file, calibrated.dump(1) + "\n");
-  }
+  const std::string side_file = AddCalibratedRig(a, format, s, base, &files);
   const calibration::CalibrationQuality q = calibration::AnalyseQuality(data, s, qo);
   if (markdown) {
     const std::optional<report::Plot> fig = report::HeldOutFigure(q);
@@ -196,14 +293,7 @@ void Run(const CalibrateArgs& a) {
     std::printf("  rig written as %s to %s; covariance and statistics in %s\n",
                 interop::FormatName(format).c_str(), a.output.c_str(), side_file.c_str());
   }
-  for (size_t i = 0; i < s.cameras.size(); ++i) {
-    const calibration::CameraStats& c = s.cameras[i];
-    std::printf(
-        "  %-8s %4d used %3d rejected  RMS %.3f px  sigma rot %.4f %.4f %.4f deg  "
-        "centre %.3f %.3f %.3f mm\n",
-        c.name.c_str(), c.used, c.rejected, c.rms_px, c.std_rotation_deg[0], c.std_rotation_deg[1],
-        c.std_rotation_deg[2], c.std_centre_mm[0], c.std_centre_mm[1], c.std_centre_mm[2]);
-  }
+  PrintCameras(s);
   for (size_t p = 0; p < s.tool_points.size(); ++p) {
     std::printf("  tool point %.4f %.4f %.4f m (sigma %.2f %.2f %.2f mm)\n", s.tool_points[p].x(),
                 s.tool_points[p].y(), s.tool_points[p].z(), 1e3 * s.tool_points_std[p].x(),
@@ -227,12 +317,29 @@ void Run(const CalibrateArgs& a) {
 }
 
 struct CompareArgs {
-  std::string truth, real, output;
+  std::string truth, real, output, only;
   int seeds = 20, samples = 300;
   bool quiet = false;
 };
 
 void RunCompare(const CompareArgs& a) {
+  if (a.only == "board") {
+    // The board section alone, rewritten in place between its markers.
+    Require(a.output != "-", Parameter{"output"},
+            "with " + Param("only") + " board: the report to rewrite (not standard output)");
+    const io::RigFile truth = ReadRigArg(a.truth);
+    const std::string document = vergence::ReadFile(a.output);
+    evidence::BoardComparisonOptions bo;
+    bo.seeds = a.seeds;
+    PendingOutputs files;
+    files.Add(a.output,
+              evidence::ReplaceMarkedSection(document,
+                                             evidence::BoardComparisonMarkdown(
+                                                 evidence::CompareBoardCalibrations(truth.rig, bo)),
+                                             a.output));
+    files.WriteAll();
+    return;
+  }
   CheckOutputPaths({a.output});
   const io::RigFile truth = ReadRigArg(a.truth);
   evidence::ComparisonOptions o;
@@ -259,6 +366,10 @@ void RegisterCalibrate(CLI::App* app) {
   compare->add_option("--real", c->real, "folder of the real recording (e.g. data/real)");
   compare->add_option("--seeds", c->seeds, "simulated logs (default 20)");
   compare->add_option("--samples", c->samples, "samples per log (default 300)");
+  Choices(compare->add_option("--only", c->only,
+                              "board: rewrite only the calibration boards' section of the existing "
+                              "-o report, between its marker lines"),
+          {"board"});
   compare->add_option("-o,--output", c->output, "markdown file ('-' for standard output)")
       ->required();
   AddQuietFlag(compare, &c->quiet);
@@ -276,7 +387,8 @@ void RegisterCalibrate(CLI::App* app) {
       "bootstrap spread beside the covariance sigma (docs/method.md, \"Calibration quality\").\n"
       "Degenerate motions are refused (exit 2) before solving. For tests only, the environment\n"
       "variable VERGENCE_MEMORY_AVAILABLE (bytes) replaces MemAvailable in the memory check.");
-  cmd->add_option("--log", a->log, "logged motions (vergence.motions/1 CSV)")->required();
+  cmd->add_option("--log", a->log,
+                  "logged motions (vergence.motions/1 CSV); required but with --no-robot");
   cmd->add_option("--init", a->init,
                   "nominal rig, or an intrinsics-only rig (vergence.rig/1, or another tool's: "
                   "OpenCV, ROS camera_info, Kalibr, ...)");
@@ -317,6 +429,12 @@ void RegisterCalibrate(CLI::App* app) {
                   "the calibration board (vergence.board/1) whose points --points observes "
                   "(point_id = the board's point id): one rigid target, its pose on the tool "
                   "estimated");
+  cmd->add_flag("--no-robot", a->no_robot,
+                "with --board and --points, no --log: a board moved by hand in front of the "
+                "cameras (idx = the image): each camera's intrinsics and its pose relative to the "
+                "first camera (whose frame the rig is in), one board pose per image, as OpenCV's "
+                "calibrateCamera and stereoCalibrate; --init gives the image sizes and nominal "
+                "intrinsics; --refine defaults to intrinsics (none: the relative poses alone)");
   cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
   cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");

@@ -361,6 +361,15 @@ std::string HandEyeSimulatedTable(const evidence::HandEyeComparison& h) {
   return md;
 }
 
+// The board section's cells: "mean / max" or "—" where the method does not estimate it.
+std::string MeanMaxCell(const evidence::MeanMax& m, const char* fmt) {
+  if (!std::isfinite(m.mean)) return "—";
+  return util::Format(fmt, m.mean) + " / " + util::Format(fmt, m.max);
+}
+
+// "met" or "not met" for a largest error against its target.
+std::string Verdict(double max, double target) { return max <= target ? "met" : "**not met**"; }
+
 // The hand-eye section: both tables, the reading and the commands.
 std::string HandEyeSectionMarkdown(const evidence::HandEyeComparison& h) {
   std::string md =
@@ -1124,6 +1133,103 @@ std::string TaskEvidenceMarkdown(const evidence::TaskEvidence& ev) {
   return md;
 }
 
+std::string BoardComparisonMarkdown(const BoardComparison& b) {
+  // A blank line, then the markers around the section (ReplaceMarkedSection replaces both).
+  std::string md = "\n" + std::string(kBoardSectionBegin) + "\n";
+  md += "\n## Calibration boards: vergence against OpenCV\n\n";
+  md +=
+      "Simulated recordings of the board cell (`evidence::CompareBoardCalibrations`): a 7×5 "
+      "ChArUco board with 35 mm squares on the tool, the `--true` rig's two cameras moved out "
+      "to 1 m with 1280×720 images and a 1000 px focal length (`evidence::BoardCellRig`), " +
+      std::to_string(b.poses) +
+      " tool poses (the board's centre uniform in ±25 cm across "
+      "and ±15 cm in depth, tilted up to 45° about a random axis), " +
+      util::Format("%.1f", b.noise_px) + " px noise, on the held-out experiments " +
+      std::to_string(b.first_seed) + ".." + std::to_string(b.first_seed + b.seeds - 1) +
+      ". Refined intrinsics start from a nominal K 3 % and (8, −6) px off; the distortion "
+      "stays at the truth's for every method (OpenCV: `CALIB_FIX_K1..K3`, "
+      "`CALIB_ZERO_TANGENT_DIST`). Errors per camera against the truth, mean / max over the "
+      "cameras of every experiment; the relative pose is the second camera's in the first's "
+      "frame. OpenCV " +
+      b.opencv_version + ".\n\n";
+  md +=
+      "| method | centre in W (mm) | rotation in W (°) | relative centre (mm) | relative "
+      "rotation (°) | focal length (%) | principal point (px) | failed |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  for (const evidence::BoardMethodStats& m : b.methods) {
+    md += "| " + m.name + " | " + MeanMaxCell(m.centre_mm, "%.3f") + " | " +
+          MeanMaxCell(m.rotation_deg, "%.4f") + " | " + MeanMaxCell(m.relative_mm, "%.3f") + " | " +
+          MeanMaxCell(m.relative_deg, "%.4f") + " | " + MeanMaxCell(m.focal_percent, "%.3f") +
+          " | " + MeanMaxCell(m.principal_point_px, "%.2f") + " | " + std::to_string(m.failures) +
+          " of " + std::to_string(m.cases) + " |\n";
+  }
+  const evidence::BoardMethodStats& known = b.methods[evidence::kVergenceBoardKnownK];
+  const evidence::BoardMethodStats& refined = b.methods[evidence::kVergenceBoardRefinedK];
+  const evidence::BoardMethodStats& marker = b.methods[evidence::kVergenceMarkerKnownK];
+  const evidence::BoardMethodStats& cv = b.methods[evidence::kOpenCVStereo];
+  md +=
+      "\nThe targets (largest error over every camera of every experiment): with known "
+      "intrinsics, centres " +
+      util::Format("%.3f", known.centre_mm.max) +
+      " mm (target 0.5: " + Verdict(known.centre_mm.max, 0.5) + "), rotations " +
+      util::Format("%.4f", known.rotation_deg.max) +
+      "° (0.05: " + Verdict(known.rotation_deg.max, 0.05) + "), " +
+      util::Format("%.1f", marker.centre_mm.mean / known.centre_mm.mean) +
+      "× lower mean centre error than the four corners (3×: " +
+      Verdict(3.0, marker.centre_mm.mean / known.centre_mm.mean) +
+      "); with refined intrinsics, centres " + util::Format("%.3f", refined.centre_mm.max) +
+      " mm (" + Verdict(refined.centre_mm.max, 0.5) + "), rotations " +
+      util::Format("%.4f", refined.rotation_deg.max) + "° (" +
+      Verdict(refined.rotation_deg.max, 0.05) + "), focal lengths " +
+      util::Format("%.3f", refined.focal_percent.max) +
+      " % (0.2 %: " + Verdict(refined.focal_percent.max, 0.2) + "), principal points " +
+      util::Format("%.2f", refined.principal_point_px.max) +
+      " px (1 px: " + Verdict(refined.principal_point_px.max, 1.0) + ").\n\n";
+  md +=
+      "Why refined intrinsics miss the centre target: the recording does not pin the focal "
+      "length against each camera's distance. vergence's own covariance puts the largest σ of "
+      "a camera centre coordinate (along the optical axis) at " +
+      util::Format("%.2f", refined.centre_sigma_mm.mean) +
+      " mm on average with refined "
+      "intrinsics, against " +
+      util::Format("%.3f", known.centre_sigma_mm.mean) +
+      " mm with known ones, and the errors above are of that size. The solver reaches the "
+      "minimum: started from the true intrinsics instead of the nominal ones it ends at most " +
+      util::Format("%.2g", b.refined_start_difference_mm) +
+      " mm away (camera centres, every experiment), and no unbiased estimator does better "
+      "than this σ on these pixels. Without the robot's poses the "
+      "same images pin the intrinsics far less: OpenCV's `calibrateCamera` on each camera's "
+      "points misses the focal length by " +
+      util::Format("%.2f", cv.focal_percent.mean) + " % on average (max " +
+      util::Format("%.2f", cv.focal_percent.max) +
+      " %), and vergence without robot poses, which minimises the same error jointly over "
+      "both cameras, by " +
+      util::Format("%.2f", b.methods[evidence::kVergenceNoRobot].focal_percent.mean) + " %.\n\n";
+  md +=
+      "Commands: `vergence track-markers --board board.json` writes the points; "
+      "`vergence calibrate --board board.json --points pts.csv --log motions.csv --init "
+      "intrinsics.json` calibrates with the robot's poses, `... --no-robot --init "
+      "nominal.json` without them (no `--log`). This section alone: `vergence "
+      "compare-calibration --only board --true data/rigs/paper.json -o "
+      "reports/calibration.md` (rewrites the text between its markers).\n";
+  md += std::string(kBoardSectionEnd) + "\n";
+  return md;
+}
+
+std::string ReplaceMarkedSection(const std::string& document, const std::string& section,
+                                 const std::string& source) {
+  const size_t a = document.find("\n" + std::string(kBoardSectionBegin));
+  const size_t b = document.find(kBoardSectionEnd);
+  Require(a != std::string::npos && b != std::string::npos && a < b,
+          "has no board section to rewrite: expected the lines '" +
+              std::string(kBoardSectionBegin) + "' and '" + std::string(kBoardSectionEnd) +
+              "' (write the whole report once without --only)",
+          source);
+  size_t end = b + std::string(kBoardSectionEnd).size();
+  if (end < document.size() && document[end] == '\n') ++end;
+  return document.substr(0, a) + section + document.substr(end);
+}
+
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options) {
   options.Check();
@@ -1145,6 +1251,9 @@ std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std:
     ho.seeds = std::max(10, options.seeds);
     md += HandEyeSectionMarkdown(evidence::CompareHandEyeBaselines(ho));
   }
+  BoardComparisonOptions bo;
+  bo.seeds = options.seeds;  // 20 in the report; fewer for a quick run
+  md += BoardComparisonMarkdown(evidence::CompareBoardCalibrations(truth, bo));
   // The report reads the held-out seeds only; the planner is developed on the tuning seeds.
   evidence::PlanEvidenceOptions po;
   po.seed_set = evidence::EvidenceSeedSet::kHeldOut;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/evidence/board_comparison.h"
 #include "vergence/evidence/comparison.h"
 #include "vergence/evidence/plan_evidence.h"
 #include "vergence/evidence/task_evidence.h"
@@ -18,6 +19,17 @@ namespace vergence::evidence {
 // line only (they differ from run to run); everything else is deterministic.
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options);
+
+// The board section (CompareBoardCalibrations), between the two marker lines below, which
+// compare-calibration --only board finds to rewrite it in place.
+inline constexpr const char* kBoardSectionBegin = "<!-- board comparison: begin -->";
+inline constexpr const char* kBoardSectionEnd = "<!-- board comparison: end -->";
+std::string BoardComparisonMarkdown(const BoardComparison& comparison);
+// `document` with its board section (the blank line before the first marker line, the marker
+// lines and what lies between) replaced by `section` (BoardComparisonMarkdown's, which starts
+// with that blank line). InputError naming `source` when the markers are missing.
+std::string ReplaceMarkedSection(const std::string& document, const std::string& section,
+                                 const std::string& source);
 
 // One rig's planner evidence and how the report names the rig ("paper-like") and describes it.
 struct NamedPlanEvidence {

@@ -282,6 +282,22 @@ TEST(Kalibr, TargetFiles) {
       },
       "t.yaml:5: field 'colSpacingMeters'");
   ExpectInputError([] { ParseKalibrTarget("[1, 2", "t.yaml"); }, "t.yaml:1: not YAML");
+  // A size out of range is named by the file's key and line, not by the board option.
+  ExpectInputError(
+      [] {
+        ParseKalibrTarget(
+            "target_type: 'aprilgrid'\ntagCols: 6\ntagRows: 6\ntagSize: -0.088\n"
+            "tagSpacing: 0.3\n",
+            "t.yaml");
+      },
+      "t.yaml:4: field 'tagSize': expected a length in metres in (0, 10], got '-0.088'");
+  ExpectInputError(
+      [] {
+        ParseKalibrTarget(
+            "target_type: circlegrid\ntargetCols: 6\ntargetRows: 7\nspacingMeters: 0\n",
+            "t.yaml");
+      },
+      "t.yaml:4: field 'spacingMeters'");
 }
 
 }  // namespace

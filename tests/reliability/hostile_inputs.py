@@ -34,7 +34,20 @@ def read(src, rel):
         return f.read()
 
 
-def build_cases(src):
+def board_file(binary):
+    """A 7x5 ChArUco board file (vergence.board/1) written by `vergence board`."""
+    d = tempfile.mkdtemp(prefix="vergence_hostile_board_")
+    try:
+        subprocess.run([binary, "board", "--type", "charuco", "--size", "7x5", "--square",
+                        "0.035", "-o", "board.json", "-q"], cwd=d, check=True,
+                       capture_output=True, timeout=120 * TIMEOUT_SCALE)
+        with open(os.path.join(d, "board.json"), "rb") as f:
+            return f.read()
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def build_cases(src, binary):
     paper = read(src, "data/rigs/paper.json")
     nominal = read(src, "data/calibration/paper_nominal.json")
     log = read(src, "data/calibration/paper_log.csv")
@@ -472,6 +485,68 @@ def build_cases(src):
         case("convert: camera names holding & < > \" ' to %s" % out,
              ["convert", "rig.json", out, "-q"], {"rig.json": rig_edit(named)}, 0,
              outputs=[out], check=xml_keeps_names(out, attribute))
+
+    # Board files (calibrate --board, without robot poses: the board file is read first).
+    import json
+    board = board_file(binary)
+    nobot = ["calibrate", "--board", "board.json", "--points", "pts.csv", "--no-robot", "--init",
+             "paper.json", "-o", "cal.json", "-q"]
+    # Four board points of one image in both cameras (ids of the board).
+    one_image = b"idx,cam,point_id,u,v\n" + b"".join(
+        b"0,%d,%d,%d,%d\n" % (c, j, 100 + 20 * j, 200 + c) for c in (0, 1) for j in range(4))
+
+    def nobotf(board_bytes, points=one_image):
+        return {"board.json": board_bytes, "pts.csv": points, "paper.json": paper}
+
+    def board_edit(fn):
+        doc = json.loads(board)
+        fn(doc)
+        return json.dumps(doc, indent=1).encode()
+    case("board: empty file", nobot, nobotf(b""), names=["board.json"], outputs=["cal.json"])
+    case("board: not JSON", nobot, nobotf(b"type: charuco\n"), names=["board.json:1"],
+         outputs=["cal.json"])
+    case("board: wrong format version", nobot,
+         nobotf(board.replace(b"vergence.board/1", b"vergence.board/2")),
+         names=["board.json", "format"], outputs=["cal.json"])
+
+    def moved_point(d):
+        d["points"][3]["xyz"][0] += 0.001
+    case("board: a point 1 mm off the board's parameters", nobot,
+         nobotf(board_edit(moved_point)), names=["board.json", "points"], outputs=["cal.json"])
+    case("board: negative square", nobot,
+         nobotf(board_edit(lambda d: d.update(square=-0.035))), names=["board.json", "square"],
+         outputs=["cal.json"])
+    case("board points: an id that is not the board's", nobot,
+         nobotf(board, one_image + b"0,0,999,5,5\n"),
+         names=["pts.csv:10", "999", "board.json", "0..23"], outputs=["cal.json"])
+    case("board points: one image, intrinsics refined", nobot, nobotf(board),
+         names=["pts.csv", "sees the board in only 1 pose", "--refine"], outputs=["cal.json"])
+    case("calibrate --no-robot with a --log", nobot + ["--log", "log.csv"],
+         dict(nobotf(board), **{"log.csv": log}), names=["--log", "--no-robot"],
+         outputs=["cal.json"])
+
+    # Kalibr target files (vergence board --from-kalibr).
+    kal = ["board", "--from-kalibr", "target.yaml", "-o", "board.json", "-q"]
+    grid = (b"target_type: 'aprilgrid'\ntagCols: 6\ntagRows: 6\ntagSize: 0.088\n"
+            b"tagSpacing: 0.3\n")
+    case("Kalibr target: aprilgrid", kal, {"target.yaml": grid}, 0, outputs=["board.json"])
+    case("Kalibr target: CRLF line ends and a comment", kal,
+         {"target.yaml": b"# printed A0\r\n" + grid.replace(b"\n", b"\r\n")}, 0,
+         outputs=["board.json"])
+    case("Kalibr target: empty file", kal, {"target.yaml": b""}, names=["target.yaml"],
+         outputs=["board.json"])
+    case("Kalibr target: unknown target_type", kal,
+         {"target.yaml": grid.replace(b"aprilgrid", b"ringgrid")},
+         names=["target.yaml", "target_type"], outputs=["board.json"])
+    case("Kalibr target: tagSize missing", kal,
+         {"target.yaml": grid.replace(b"tagSize: 0.088\n", b"")},
+         names=["target.yaml", "tagSize"], outputs=["board.json"])
+    case("Kalibr target: negative tagSize", kal,
+         {"target.yaml": grid.replace(b"0.088", b"-0.088")}, names=["target.yaml", "tagSize"],
+         outputs=["board.json"])
+    case("Kalibr target: tagCols not a number", kal,
+         {"target.yaml": grid.replace(b"tagCols: 6", b"tagCols: six")},
+         names=["target.yaml", "tagCols"], outputs=["board.json"])
     return cases
 
 
@@ -537,7 +612,7 @@ def main():
                     help="rewrite the table in reports/reliability.md")
     a = ap.parse_args()
     a.binary = os.path.abspath(a.binary)
-    cases = build_cases(a.source_dir)
+    cases = build_cases(a.source_dir, a.binary)
     rows, failures = [], 0
     for i, c in enumerate(cases, 1):
         code, message, problems = run_case(a.binary, c)

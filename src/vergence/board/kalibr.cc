@@ -27,6 +27,16 @@ double Number(const YAML::Node& doc, const std::string& key, const std::string& 
   return v;
 }
 
+// A size in metres (a tag's side, a square, a spacing): within (0, 10] as the board's sizes
+// (board.h), named by the file's key and line rather than by the board option it becomes.
+double Length(const YAML::Node& doc, const std::string& key, const std::string& source) {
+  const double v = Number(doc, key, source);
+  Require(v > 0 && v <= 10,
+          "expected a length in metres in (0, 10], got '" + doc[key].Scalar() + "'", source,
+          LineOf(doc[key]), key);
+  return v;
+}
+
 int Count(const YAML::Node& doc, const std::string& key, const std::string& source) {
   const YAML::Node n = Key(doc, key, source);
   int v = 0;
@@ -63,15 +73,19 @@ BoardOptions ParseKalibrTarget(const std::string& text, const std::string& sourc
     o.type = "apriltag-grid";
     o.cols = Count(doc, "tagCols", source);
     o.rows = Count(doc, "tagRows", source);
-    o.square = Number(doc, "tagSize", source);
+    o.square = Length(doc, "tagSize", source);
     o.spacing = Number(doc, "tagSpacing", source);
+    Require(o.spacing >= 0 && o.spacing <= 10,
+            "expected the gap between tags over their side, a ratio in [0, 10], got '" +
+                doc["tagSpacing"].Scalar() + "'",
+            source, LineOf(doc["tagSpacing"]), "tagSpacing");
     o.dictionary = "tag36h11";
   } else if (kind == 1) {
     o.type = "checkerboard";
     o.cols = Count(doc, "targetCols", source) + 1;
     o.rows = Count(doc, "targetRows", source) + 1;
-    const double row = Number(doc, "rowSpacingMeters", source);
-    const double col = Number(doc, "colSpacingMeters", source);
+    const double row = Length(doc, "rowSpacingMeters", source);
+    const double col = Length(doc, "colSpacingMeters", source);
     Require(std::abs(row - col) <= 1e-9 * std::max(std::abs(row), std::abs(col)),
             "rowSpacingMeters " + std::to_string(row) + " and colSpacingMeters " +
                 std::to_string(col) + " differ (a board has square squares)",
@@ -81,7 +95,7 @@ BoardOptions ParseKalibrTarget(const std::string& text, const std::string& sourc
     o.type = "circles";
     o.cols = Count(doc, "targetCols", source);
     o.rows = Count(doc, "targetRows", source);
-    o.square = Number(doc, "spacingMeters", source);
+    o.square = Length(doc, "spacingMeters", source);
     const YAML::Node asym = doc["asymmetricGrid"];
     bool asymmetric = false;
     if (asym.IsDefined()) {

@@ -71,11 +71,15 @@ vergence_test(evidence_test SOURCES evidence/plan_evidence_test.cc
               DEPS vergence_evidence vergence_planning vergence_io)
 # Calibration with a board on the tool against the simulator's truth and the single marker.
 vergence_test(board_calibrate_test SOURCES calibration/board_calibrate_test.cc
-              DEPS vergence_calibration vergence_board)
+              DEPS vergence_calibration vergence_board vergence_evidence opencv_calib3d)
 vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
               planning/request_test.cc
               DEPS vergence_planning vergence_calibration vergence_calibration_report vergence_report)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+# The README's board cell, its commands as written, on images of the printed page.
+vergence_test(readme_board_cell_test SOURCES cli/readme_board_cell_test.cc
+              DEPS vergence_evidence vergence_calibration vergence_board vergence_imaging vergence_io
+                   opencv_calib3d opencv_imgproc)
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(board_cli_test SOURCES cli/board_cli_test.cc DEPS vergence_board vergence_io

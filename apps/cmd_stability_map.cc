@@ -33,7 +33,7 @@ void PrintSummary(const stability::StabilityMap& map, const std::string& what) {
               Thousands(stable).c_str(), n ? 100.0 * stable / n : 0.0,
               valid ? 100.0 * stable / valid : 0.0);
   if (map.HasVisibility()) {
-    const int64_t visible = map.VisiblePoints(), stable_visible = map.VisibleAnd(map.stable);
+    const int64_t visible = map.VisiblePoints(), stable_visible = map.StableVisiblePoints();
     std::printf("  visible       %s (%s); %.2f%% of them stable\n", Thousands(visible).c_str(),
                 stability::ToString(map.visibility),
                 visible ? 100.0 * stable_visible / visible : 0.0);

@@ -36,6 +36,7 @@ vergence_test(geometry_test SOURCES geometry/camera_test.cc geometry/stereo_test
               geometry/matrix3_test.cc
               DEPS vergence_geometry vergence_io)
 vergence_test(control_test SOURCES control/controller_test.cc control/reduction_test.cc
+              control/point_status_test.cc
               DEPS vergence_control vergence_stability)
 vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc io/points_csv_test.cc
               io/covariance_json_test.cc DEPS vergence_io)

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 #include "testing/input_error.h"
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
@@ -256,25 +259,93 @@ TEST(RigMap, KernelMatchesReferenceForEveryDroppedRow) {
   }
   const geometry::Rig truth =
       geometry::ApplyPerturbation(est, "inward=8,1.roll=2,2.pitch=-3,2.z=0.02,2.f=1.03");
-  const GridAxis x{-0.8, 0.8, 41}, y{-0.3, 0.3, 13}, z{0.3, 4.0, 15};
+  // z from behind the cameras (z < 0: invalid, reason behind_camera) to 4 m.
+  const GridAxis x{-0.8, 0.8, 41}, y{-0.3, 0.3, 13}, z{-0.5, 4.0, 19};
   const auto tv = geometry::MakeViews(truth, est);
   const auto ev = geometry::MakeViews(est);
   for (control::Reduction p : {control::Reduction::kDrop1, control::Reduction::kDrop2,
                                control::Reduction::kDrop3, control::Reduction::kDrop4}) {
     const StabilityMap m = RigMap(truth, est, p, x, y, z);
-    int64_t stable = 0, mismatches = 0;
+    int64_t stable = 0, mismatches = 0, reason_mismatches = 0, invalid = 0;
     for (int64_t i = 0; i < m.Points(); ++i) {
       double px, py, pz;
       m.Position(i, &px, &py, &pz);
       ClosedLoop cl;
-      const bool ok = ComputeClosedLoop(tv, ev, p, Eigen::Vector3d(px, py, pz), &cl);
+      PointStatus status;
+      const bool ok = ComputeClosedLoop(tv, ev, p, Eigen::Vector3d(px, py, pz), &cl, &status);
       const bool st = ok && StableScaled3(cl.N, cl.d);
       mismatches += (ok != (m.valid[i] == 1)) || (st != (m.stable[i] == 1));
+      reason_mismatches += m.reason[i] != static_cast<uint8_t>(status);
       stable += st;
+      invalid += !ok;
     }
     EXPECT_EQ(mismatches, 0) << control::ToString(p);
+    EXPECT_EQ(reason_mismatches, 0) << control::ToString(p);
+    EXPECT_GT(invalid, 0) << control::ToString(p);  // the reasons are put to the test
     EXPECT_GT(stable, m.Points() / 10) << control::ToString(p);
     EXPECT_LT(stable, m.Points()) << control::ToString(p);
+  }
+}
+
+// The counts the stability pass takes row by row (StabilityMap::tally, what the summary
+// reports) equal a plain count of the flags it wrote, for every kind of map: planar with and
+// without visibility and with the sampled test, rig drop4 with an image margin, the Eigen path
+// (position), on one and two threads.
+TEST(MapTally, EqualsACountOfTheFlags) {
+  const auto expect_counts = [](const StabilityMap& m, const std::string& what) {
+    SCOPED_TRACE(what);
+    ASSERT_TRUE(m.tally.has_value());
+    const MapTally& t = *m.tally;
+    const auto count = [](const std::vector<uint8_t>& v, uint8_t value) {
+      return static_cast<int64_t>(std::count(v.begin(), v.end(), value));
+    };
+    for (int k = 0; k < control::kPointStatusCount; ++k) {
+      EXPECT_EQ(t.reasons[k], count(m.reason, static_cast<uint8_t>(k))) << k;
+    }
+    EXPECT_EQ(t.Valid(), count(m.valid, 1));
+    EXPECT_EQ(t.stable, count(m.stable, 1));
+    int64_t visible = 0, valid_visible = 0, stable_visible = 0;
+    for (size_t i = 0; i < m.visible.size(); ++i) {
+      visible += m.visible[i];
+      valid_visible += m.visible[i] && m.valid[i];
+      stable_visible += m.visible[i] && m.stable[i];
+    }
+    EXPECT_EQ(t.visible, visible);
+    EXPECT_EQ(t.valid_visible, valid_visible);
+    EXPECT_EQ(t.stable_visible, stable_visible);
+    // Not vacuous: valid, stable, invalid and (with visibility) unseen points.
+    EXPECT_GT(t.stable, 0);
+    EXPECT_LT(t.stable, t.Valid());
+    EXPECT_LT(t.Valid(), m.Points());
+    if (m.HasVisibility()) EXPECT_LT(t.visible, m.Points());
+  };
+  PlanarProblem planar;
+  planar.truth = {2.0, 15 * kDeg, -15 * kDeg};
+  planar.estimate = {1.8, 1 * kDeg, 0};
+  const GridAxis px{-4, 4, 161}, pz{-1, 6, 150};
+  SampledOptions loop;
+  loop.period = 0.063;
+  loop.delay = 1;
+  const geometry::Rig est = testing::PaperRig();
+  const geometry::Rig truth = geometry::ApplyPerturbation(est, "left.yaw=2,right.pitch=-1");
+  const GridAxis rx{-0.6, 1.2, 37}, ry{-0.4, 0.4, 21}, rz{-0.3, 0.3, 13};
+  for (int threads : {1, 2}) {
+    MapOptions o;
+    o.threads = threads;
+    const std::string on = " on " + std::to_string(threads) + " threads";
+    expect_counts(PlanarMap(planar, px, pz, o), "planar" + on);
+    MapOptions sampled = o;
+    sampled.sampled_stability = &loop;
+    expect_counts(PlanarMap(planar, px, pz, sampled), "planar, sampled" + on);
+    MapOptions hidden = o;
+    hidden.visibility = false;
+    expect_counts(PlanarMap(planar, px, pz, hidden), "planar without visibility" + on);
+    MapOptions margin = o;
+    margin.image_margin_px = 40;
+    expect_counts(RigMap(truth, est, control::Reduction::kDrop4, rx, ry, rz, margin),
+                  "rig drop4" + on);
+    expect_counts(RigMap(truth, est, control::Reduction::kPosition, rx, ry, rz, o),
+                  "rig position" + on);
   }
 }
 

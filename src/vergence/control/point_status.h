@@ -23,4 +23,21 @@ constexpr int kPointStatusCount = 5;
 // singular_interaction.
 const char* ToString(PointStatus status);
 
+// The status from the outcomes of the checks (true: passed), the first failure in Linearise's
+// order. Bit masks instead of selects: a chain of `cond ? code : reason` compiles to branches
+// that stop the map kernels' loops from vectorising, masks do not.
+inline uint8_t FirstFailure(bool in_front, bool triangulated, bool estimate_defined,
+                            bool interaction) {
+  // fail_k - 1 is all ones when check k passed, zero when it failed; -fail_k the reverse.
+  const int fail_front = !in_front, fail_tri = !triangulated, fail_est = !estimate_defined;
+  int reason = static_cast<int>(PointStatus::kSingularInteraction) * !interaction;
+  reason = (reason & (fail_est - 1)) |
+           (static_cast<int>(PointStatus::kEstimateInFocalPlane) & -fail_est);
+  reason = (reason & (fail_tri - 1)) |
+           (static_cast<int>(PointStatus::kSingularTriangulation) & -fail_tri);
+  reason =
+      (reason & (fail_front - 1)) | (static_cast<int>(PointStatus::kBehindCamera) & -fail_front);
+  return static_cast<uint8_t>(reason);
+}
+
 }  // namespace vergence::control

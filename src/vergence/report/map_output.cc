@@ -180,9 +180,9 @@ nlohmann::json MapSummary(const stability::StabilityMap& map) {
   if (map.HasVisibility()) {
     j["visibility"] = {{"test", stability::ToString(map.visibility)},
                        {"image_margin_px", map.image_margin_px}};
-    const int64_t stable_visible = map.VisibleAnd(map.stable);
+    const int64_t stable_visible = map.StableVisiblePoints();
     j["visible_points"] = visible;
-    j["valid_visible_points"] = map.VisibleAnd(map.valid);
+    j["valid_visible_points"] = map.ValidVisiblePoints();
     j["stable_visible_points"] = stable_visible;
     j["stable_fraction_of_visible"] = of_visible(stable_visible);
   }

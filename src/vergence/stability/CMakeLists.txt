@@ -1,4 +1,4 @@
-vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc certify.cc compare.cc rig_kernel.cc sampled_kernel.cc discrete.cc margin.cc probability.cc accuracy.cc
+vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc map_tally.cc certify.cc compare.cc rig_kernel.cc sampled_kernel.cc discrete.cc margin.cc probability.cc accuracy.cc
                 DEPS vergence_control vergence_geometry vergence_util NLopt::nlopt nlohmann_json::nlohmann_json Threads::Threads)
 # The planar and rig kernels use plain scalars only, so it may use the build machine's vector
 # units without changing any type layout seen by the rest of the program.
@@ -6,7 +6,7 @@ set(kernel_flags -fopenmp-simd -O3)
 if(VERGENCE_NATIVE_KERNELS)
   list(APPEND kernel_flags -march=native)
 endif()
-set_source_files_properties(planar.cc rig_kernel.cc sampled_kernel.cc PROPERTIES COMPILE_OPTIONS "${kernel_flags}")
+set_source_files_properties(planar.cc rig_kernel.cc sampled_kernel.cc map_tally.cc PROPERTIES COMPILE_OPTIONS "${kernel_flags}")
 # The certified maps' interval code at -O3 without -march: no FMA on the x86-64 baseline, and
 # -O3 enables no value-changing floating-point transformation (no -ffast-math, no
 # reassociation), so the outward rounding of interval.h is unchanged (its comment: it holds

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <mutex>
 
 #include "vergence/geometry/stereo.h"
 #include "vergence/stability/closed_loop.h"
@@ -38,10 +39,20 @@ void StabilityMap::Position(int64_t idx, double* px, double* py, double* pz) con
   *pz = z.Value(iz);
 }
 
-int64_t StabilityMap::ValidPoints() const { return std::count(valid.begin(), valid.end(), 1); }
-int64_t StabilityMap::StablePoints() const { return std::count(stable.begin(), stable.end(), 1); }
+int64_t StabilityMap::ValidPoints() const {
+  return tally ? tally->Valid() : std::count(valid.begin(), valid.end(), 1);
+}
+int64_t StabilityMap::StablePoints() const {
+  return tally ? tally->stable : std::count(stable.begin(), stable.end(), 1);
+}
 int64_t StabilityMap::VisiblePoints() const {
-  return std::count(visible.begin(), visible.end(), 1);
+  return tally && HasVisibility() ? tally->visible : std::count(visible.begin(), visible.end(), 1);
+}
+int64_t StabilityMap::ValidVisiblePoints() const {
+  return tally && HasVisibility() ? tally->valid_visible : VisibleAnd(valid);
+}
+int64_t StabilityMap::StableVisiblePoints() const {
+  return tally && HasVisibility() ? tally->stable_visible : VisibleAnd(stable);
 }
 int64_t StabilityMap::VisibleAnd(const std::vector<uint8_t>& flag) const {
   VERGENCE_CHECK(flag.size() == visible.size(), "VisibleAnd: a flag per point and visibility");
@@ -51,6 +62,10 @@ int64_t StabilityMap::VisibleAnd(const std::vector<uint8_t>& flag) const {
 }
 std::array<int64_t, control::kPointStatusCount> StabilityMap::ReasonCounts() const {
   std::array<int64_t, control::kPointStatusCount> counts{};
+  if (tally) {
+    std::copy(std::begin(tally->reasons), std::end(tally->reasons), counts.begin());
+    return counts;
+  }
   for (uint8_t r : reason) ++counts[r];
   return counts;
 }
@@ -188,6 +203,28 @@ bool RigPoint(const geometry::StereoViews<double>& tv, const geometry::StereoVie
   }
   return true;
 }
+// A row of the rig map through the Eigen reference (the reductions without a vectorised
+// kernel): reason, valid, stable and, when asked, the invariants of the scaled M.
+void ReferenceRow(const geometry::StereoViews<double>& tv, const geometry::StereoViews<double>& ev,
+                  control::Reduction projection, const GridAxis& x, double py, double pz,
+                  const RigRowOutputs& out) {
+  for (int ix = 0; ix < x.n; ++ix) {
+    ClosedLoop cl;
+    PointStatus status;
+    const bool ok =
+        ComputeClosedLoop(tv, ev, projection, Eigen::Vector3d(x.Value(ix), py, pz), &cl, &status);
+    out.reason[ix] = static_cast<uint8_t>(status);
+    out.valid[ix] = ok;
+    out.stable[ix] = ok && StableScaled3(cl.N, cl.d);
+    if (!out.invariants) continue;
+    double v[4];
+    ScaledInvariants(cl, v);
+    out.invariants->tr[ix] = v[0];
+    out.invariants->c2[ix] = v[1];
+    out.invariants->det[ix] = v[2];
+    out.invariants->d[ix] = v[3];
+  }
+}
 }  // namespace
 
 StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const GridAxis& z,
@@ -202,11 +239,11 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   map.dim = 2;
   RequireMapFits(map);
   const int64_t n = map.Points();
-  map.valid.assign(n, 0);
-  map.stable.assign(n, 0);
-  map.reason.assign(n, 0);
+  util::AssignLarge(&map.valid, n, uint8_t{0});
+  util::AssignLarge(&map.stable, n, uint8_t{0});
+  util::AssignLarge(&map.reason, n, uint8_t{0});
   if (options.visibility) {
-    map.visible.assign(n, 0);
+    util::AssignLarge(&map.visible, n, uint8_t{0});
     map.visibility = VisibilityTest::kInFront;  // the planar cameras have no image size
   }
   const PlanarFrames t = MakePlanarFrames(problem.truth);
@@ -216,39 +253,43 @@ StabilityMap PlanarMap(const PlanarProblem& problem, const GridAxis& x, const Gr
   Progress* stability_progress = options.eigenvalues ? nullptr : &progress;
   const SampledOptions* so = options.sampled_stability;
   if (so) {
-    map.sampled_stable.assign(n, 0);
+    util::AssignLarge(&map.sampled_stable, n, uint8_t{0});
     map.sampled_stability_loop = *so;
   }
   const double a = so ? so->period * so->gain : 0.0;
   const auto start = std::chrono::steady_clock::now();
+  MapTally tally;
+  std::mutex tally_mutex;
   util::ParallelFor(z.n, map.threads_used, [&](int64_t b, int64_t end) {
-    // Per chunk: one row's invariants for the sampled kernel.
+    // Per chunk: one row's invariants for the sampled kernel, and the chunk's counts.
     std::vector<double> buf(so ? 3 * static_cast<size_t>(x.n) : 0);
+    MapTally chunk;
     for (int64_t iz = b; iz < end; ++iz) {
       const int64_t row = iz * x.n;
       const double pz = z.Value(static_cast<int>(iz));
-      uint8_t* valid = map.valid.data() + row;
+      PlanarRowOutputs out{map.reason.data() + row, map.valid.data() + row,
+                           map.stable.data() + row};
+      if (options.visibility) out.visible = map.visible.data() + row;
       if (so) {
-        double *tr = buf.data(), *det = tr + x.n, *den = det + x.n;
-        PlanarRowKernel(t, e, x.min, x.Step(), x.n, pz, map.reason.data() + row, valid,
-                        map.stable.data() + row, tr, det, den);
-        uint8_t* out = map.sampled_stable.data() + row;
-        SampledStableScaledRow(2, tr, det, det, den, x.n, a, so->delay, out);
-        for (int ix = 0; ix < x.n; ++ix) out[ix] &= valid[ix];
-      } else {
-        PlanarRowKernel(t, e, x.min, x.Step(), x.n, pz, map.reason.data() + row, valid,
-                        map.stable.data() + row);
+        out.tr = buf.data();
+        out.det = out.tr + x.n;
+        out.den = out.det + x.n;
       }
-      if (!options.visibility) continue;
-      for (int64_t i = iz * x.n; i < (iz + 1) * x.n; ++i) {
-        map.visible[i] = map.reason[i] != static_cast<uint8_t>(PointStatus::kBehindCamera);
-      }
+      PlanarRowKernel(t, e, x.min, x.Step(), x.n, pz, out);
+      TallyRow(out.reason, out.stable, out.visible, x.n, &chunk);
+      if (!so) continue;
+      uint8_t* sampled = map.sampled_stable.data() + row;
+      SampledStableScaledRow(2, out.tr, out.det, out.det, out.den, x.n, a, so->delay, sampled);
+      for (int ix = 0; ix < x.n; ++ix) sampled[ix] &= out.valid[ix];
     }
+    const std::lock_guard<std::mutex> lock(tally_mutex);
+    tally.Add(chunk);
     if (stability_progress) stability_progress->Add((end - b) * x.n);
   });
+  map.tally = tally;
   map.compute_seconds = Seconds(start);
   if (options.eigenvalues) {
-    map.eig.assign(n * 2, std::complex<double>(std::nan(""), std::nan("")));
+    util::AssignLarge(&map.eig, n * 2, std::complex<double>(std::nan(""), std::nan("")));
     util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
       for (int64_t i = b; i < end; ++i) {
         if (!map.valid[i]) continue;
@@ -273,14 +314,14 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   map.dim = 3;
   RequireMapFits(map);
   const int64_t n = map.Points();
-  map.valid.assign(n, 0);
-  map.stable.assign(n, 0);
-  map.reason.assign(n, 0);
+  util::AssignLarge(&map.valid, n, uint8_t{0});
+  util::AssignLarge(&map.stable, n, uint8_t{0});
+  util::AssignLarge(&map.reason, n, uint8_t{0});
   VisibilityCamera cams[2];
   if (options.visibility) {
     map.visibility = ToVisibility(truth, options.image_margin_px, cams);
     map.image_margin_px = options.image_margin_px;
-    map.visible.assign(n, 0);
+    util::AssignLarge(&map.visible, n, uint8_t{0});
   }
   const geometry::StereoViews<double> tv = geometry::MakeViews(truth, estimate);
   const geometry::StereoViews<double> ev = geometry::MakeViews(estimate);
@@ -293,58 +334,51 @@ StabilityMap RigMap(const geometry::Rig& truth, const geometry::Rig& estimate,
   const auto start = std::chrono::steady_clock::now();
   const SampledOptions* so = options.sampled_stability;
   if (so) {
-    map.sampled_stable.assign(n, 0);
+    util::AssignLarge(&map.sampled_stable, n, uint8_t{0});
     map.sampled_stability_loop = *so;
   }
   const double a = so ? so->period * so->gain : 0.0;
+  MapTally tally;
+  std::mutex tally_mutex;
   util::ParallelFor(rows, map.threads_used, [&](int64_t b, int64_t end) {
-    // Per chunk: the invariants of one row for the sampled kernel.
+    // Per chunk: the invariants of one row for the sampled kernel, and the chunk's counts.
     // (No pointer arithmetic on the empty buffer's null data() without the sampled model.)
     std::vector<double> buf(so ? 4 * static_cast<size_t>(x.n) : 0);
     double* const p = buf.data();
     const KernelInvariants inv =
         so ? KernelInvariants{p, p + x.n, p + 2 * x.n, p + 3 * x.n} : KernelInvariants{};
+    MapTally chunk;
     for (int64_t row = b; row < end; ++row) {
       const double py = y.Value(static_cast<int>(row % y.n));
       const double pz = z.Value(static_cast<int>(row / y.n));
-      uint8_t* valid = map.valid.data() + row * x.n;
-      uint8_t* stable = map.stable.data() + row * x.n;
-      uint8_t* reason = map.reason.data() + row * x.n;
+      RigRowOutputs out{map.reason.data() + row * x.n, map.valid.data() + row * x.n,
+                        map.stable.data() + row * x.n};
       if (options.visibility) {
-        VisibleRowKernel(cams, x.min, x.Step(), x.n, py, pz, map.visible.data() + row * x.n);
+        out.visible = map.visible.data() + row * x.n;
+        out.cameras = cams;
       }
-      if (drop >= 0) {  // the vectorised kernel
-        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, reason, valid, stable,
-                         so ? &inv : nullptr);
+      if (so) out.invariants = &inv;
+      if (drop >= 0) {  // the vectorised kernel, every output in one pass
+        RigDropRowKernel(tk, ek, drop, x.min, x.Step(), x.n, py, pz, out);
       } else {
-        for (int ix = 0; ix < x.n; ++ix) {
-          ClosedLoop cl;
-          PointStatus status;
-          const bool ok = ComputeClosedLoop(tv, ev, projection,
-                                            Eigen::Vector3d(x.Value(ix), py, pz), &cl, &status);
-          reason[ix] = static_cast<uint8_t>(status);
-          valid[ix] = ok;
-          stable[ix] = ok && StableScaled3(cl.N, cl.d);
-          if (!so) continue;
-          double v[4];
-          ScaledInvariants(cl, v);
-          inv.tr[ix] = v[0];
-          inv.c2[ix] = v[1];
-          inv.det[ix] = v[2];
-          inv.d[ix] = v[3];
-        }
+        if (out.visible) VisibleRowKernel(cams, x.min, x.Step(), x.n, py, pz, out.visible);
+        ReferenceRow(tv, ev, projection, x, py, pz, out);
       }
+      TallyRow(out.reason, out.stable, out.visible, x.n, &chunk);
       if (so) {
-        uint8_t* out = map.sampled_stable.data() + row * x.n;
-        SampledStableScaledRow(3, inv.tr, inv.c2, inv.det, inv.d, x.n, a, so->delay, out);
-        for (int ix = 0; ix < x.n; ++ix) out[ix] &= valid[ix];
+        uint8_t* sampled = map.sampled_stable.data() + row * x.n;
+        SampledStableScaledRow(3, inv.tr, inv.c2, inv.det, inv.d, x.n, a, so->delay, sampled);
+        for (int ix = 0; ix < x.n; ++ix) sampled[ix] &= out.valid[ix];
       }
     }
+    const std::lock_guard<std::mutex> lock(tally_mutex);
+    tally.Add(chunk);
     if (stability_progress) stability_progress->Add((end - b) * x.n);
   });
+  map.tally = tally;
   map.compute_seconds = Seconds(start);
   if (options.eigenvalues) {
-    map.eig.assign(n * 3, std::complex<double>(std::nan(""), std::nan("")));
+    util::AssignLarge(&map.eig, n * 3, std::complex<double>(std::nan(""), std::nan("")));
     util::ParallelFor(n, map.threads_used, [&](int64_t b, int64_t end) {
       for (int64_t i = b; i < end; ++i) {
         if (!map.valid[i]) continue;
@@ -462,9 +496,9 @@ void ApplySampledModel(StabilityMap* map, const SampledOptions& options, int thr
   }
   const int64_t n = map->Points();
   map->sampled = options;
-  map->disc_stable.assign(n, 0);
-  map->damping.assign(n, static_cast<uint8_t>(Damping::kUnstable));
-  map->max_root_modulus.assign(n, std::numeric_limits<double>::quiet_NaN());
+  util::AssignLarge(&map->disc_stable, n, uint8_t{0});
+  util::AssignLarge(&map->damping, n, static_cast<uint8_t>(Damping::kUnstable));
+  util::AssignLarge(&map->max_root_modulus, n, std::numeric_limits<double>::quiet_NaN());
   const auto start = std::chrono::steady_clock::now();
   std::atomic<int64_t> disagreements{0};
   util::ParallelFor(n, util::ResolveThreads(threads), [&](int64_t b, int64_t e) {

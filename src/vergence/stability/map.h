@@ -3,13 +3,16 @@
 // Grid order: x fastest, then y, then z: index = (iz * ny + iy) * nx + ix. A plane
 // slice is a grid with one axis of a single sample; the planar problem uses y = 0.
 // The stability pass (closed-form criteria, no eigenvalues) is what compute_seconds and
-// points_per_second measure; eigenvalues are computed in a separate pass only when
-// asked for (they are needed for CSV output and figures).
+// points_per_second measure: one pass over the grid that writes every flag of a row (reason,
+// valid, stable, visible) and counts the row while it is in cache (StabilityMap::tally).
+// Eigenvalues are computed in a separate pass only when asked for (they are needed for CSV
+// output and figures).
 #pragma once
 
 #include <array>
 #include <complex>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +20,7 @@
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/rig.h"
 #include "vergence/stability/discrete.h"
+#include "vergence/stability/map_tally.h"
 #include "vergence/stability/planar.h"
 #include "vergence/util/grid.h"
 
@@ -95,10 +99,18 @@ struct StabilityMap {
     return (static_cast<int64_t>(iz) * y.n + iy) * x.n + ix;
   }
   void Position(int64_t idx, double* px, double* py, double* pz) const;
+  // The counts of valid, stable, reason and visible as the stability pass took them, row by
+  // row (PlanarMap, RigMap); empty for a map assembled otherwise. The counting functions below
+  // answer from it when present, else count the flags: code that changes those flags after
+  // the map was computed must reset it.
+  std::optional<MapTally> tally;
+
   int64_t ValidPoints() const;
   int64_t StablePoints() const;
   bool HasVisibility() const { return !visible.empty(); }
   int64_t VisiblePoints() const;
+  int64_t ValidVisiblePoints() const;   // VisibleAnd(valid)
+  int64_t StableVisiblePoints() const;  // VisibleAnd(stable)
   // Points whose flag (stable, valid, sampled_stable, disc_stable: one per point) is set and
   // that are visible.
   int64_t VisibleAnd(const std::vector<uint8_t>& flag) const;

@@ -62,17 +62,9 @@ static inline uint8_t PlanarJacobiansImpl(const PlanarFrames& t, const PlanarFra
   // Valid: in front of both true cameras, full-rank solves (|det| above a relative
   // tolerance; squared to avoid a square root). r̂ may lie behind an estimated camera.
   // The reason is the first check that fails, in the rig's order (control::PointStatus;
-  // selects, no branches).
-  using control::PointStatus;
-  uint8_t reason =
-      std::abs(dh) > 1e-12 * dscale ? 0 : static_cast<uint8_t>(PointStatus::kSingularInteraction);
-  reason =
-      (E0 != 0) & (E1 != 0) ? reason : static_cast<uint8_t>(PointStatus::kEstimateInFocalPlane);
-  reason = det_a * det_a > 1e-20 * norms2
-               ? reason
-               : static_cast<uint8_t>(PointStatus::kSingularTriangulation);
-  reason = (D0 > 0) & (D1 > 0) ? reason : static_cast<uint8_t>(PointStatus::kBehindCamera);
-  return reason;
+  // no branches).
+  return control::FirstFailure((D0 > 0) & (D1 > 0), det_a * det_a > 1e-20 * norms2,
+                               (E0 != 0) & (E1 != 0), std::abs(dh) > 1e-12 * dscale);
 }
 
 static inline uint8_t PlanarPoint(const PlanarFrames& t, const PlanarFrames& e, double x, double z,
@@ -102,11 +94,13 @@ bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double
 }
 
 namespace {
-template <bool kInvariants>
+template <bool kVisible, bool kInvariants>
 inline void PlanarRow(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                      int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
-                      double* tr, double* det, double* den) {
+                      int count, double z, const PlanarRowOutputs& out) {
   const PlanarFrames t = truth, e = est;
+  uint8_t *const reason = out.reason, *const valid = out.valid, *const stable = out.stable;
+  uint8_t* const visible = out.visible;
+  double *const tr = out.tr, *const det = out.det, *const den = out.den;
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
     double n0, n1, n2, n3, d;
@@ -115,6 +109,10 @@ inline void PlanarRow(const PlanarFrames& truth, const PlanarFrames& est, double
     reason[k] = why;
     valid[k] = static_cast<uint8_t>(ok);
     stable[k] = static_cast<uint8_t>(ok & StableScaled2(n0, n1, n2, n3, d));
+    if constexpr (kVisible) {
+      visible[k] =
+          static_cast<uint8_t>(why != static_cast<uint8_t>(control::PointStatus::kBehindCamera));
+    }
     if constexpr (kInvariants) {
       tr[k] = n0 + n3;
       det[k] = n0 * n3 - n1 * n2;
@@ -125,14 +123,17 @@ inline void PlanarRow(const PlanarFrames& truth, const PlanarFrames& est, double
 }  // namespace
 
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable) {
-  PlanarRow<false>(truth, est, x0, dx, count, z, reason, valid, stable, nullptr, nullptr, nullptr);
+                     int count, double z, const PlanarRowOutputs& out) {
+  const bool visible = out.visible != nullptr, invariants = out.tr != nullptr;
+  if (visible && invariants) return PlanarRow<true, true>(truth, est, x0, dx, count, z, out);
+  if (visible) return PlanarRow<true, false>(truth, est, x0, dx, count, z, out);
+  if (invariants) return PlanarRow<false, true>(truth, est, x0, dx, count, z, out);
+  PlanarRow<false, false>(truth, est, x0, dx, count, z, out);
 }
 
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
-                     double* tr, double* det, double* den) {
-  PlanarRow<true>(truth, est, x0, dx, count, z, reason, valid, stable, tr, det, den);
+                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable) {
+  PlanarRowKernel(truth, est, x0, dx, count, z, PlanarRowOutputs{reason, valid, stable});
 }
 
 bool AnalyticStable(double L, double alpha, double x, double z) {

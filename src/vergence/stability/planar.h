@@ -50,17 +50,28 @@ bool PlanarClosedLoop(const PlanarFrames& truth, const PlanarFrames& est, double
 bool PlanarJacobians(const PlanarFrames& truth, const PlanarFrames& est, double x, double z,
                      double J[4], double J_hat[4]);
 
-// Stability of a whole row of points at fixed z, x_k = x0 + k dx (k < count): writes
-// reason[k] (a control::PointStatus), valid[k] (reason == kOk), stable[k] (0/1). The hot
-// kernel: branch-free, vectorised.
+// Where a planar row kernel writes, count entries each: reason[k] (a control::PointStatus),
+// valid[k] (reason == kOk) and stable[k] (0/1) always; when not null, visible[k] (in front of
+// both true cameras: reason != kBehindCamera) and the invariants of the scaled closed loop
+// M = N / den at every point (valid or not; the caller masks): tr[k] = tr N, det[k] = det N,
+// den[k] (the sampled coefficient test, sampled_kernel.h; all three or none).
+struct PlanarRowOutputs {
+  uint8_t* reason;
+  uint8_t* valid;
+  uint8_t* stable;
+  uint8_t* visible = nullptr;
+  double* tr = nullptr;
+  double* det = nullptr;
+  double* den = nullptr;
+};
+
+// Stability of a whole row of points at fixed z, x_k = x0 + k dx (k < count), every output
+// in one pass. The hot kernel: branch-free, vectorised.
+void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
+                     int count, double z, const PlanarRowOutputs& out);
+// The same with reason, valid and stable only.
 void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
                      int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable);
-// The same, also writing the invariants of the scaled closed loop M = N / den at every point
-// (valid or not; the caller masks): tr[k] = tr N, det[k] = det N, den[k] (the sampled
-// coefficient test, sampled_kernel.h).
-void PlanarRowKernel(const PlanarFrames& truth, const PlanarFrames& est, double x0, double dx,
-                     int count, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
-                     double* tr, double* det, double* den);
 
 // The analytic region for symmetric rotation α (radians, > 0 inward, < 0 outward,
 // non-zero) with baseline L.

@@ -108,47 +108,8 @@ inline uint8_t Point(const KernelViews& t, const KernelViews& e, double x, doubl
   tr = geometry::Trace3(N);
   c2 = geometry::PrincipalMinorSum3(N);
   det_n = geometry::Determinant3(N);
-  // The first check that fails, in Linearise's order (selects, no branches).
-  using control::PointStatus;
-  uint8_t reason = interaction ? 0 : static_cast<uint8_t>(PointStatus::kSingularInteraction);
-  reason = estimate_defined ? reason : static_cast<uint8_t>(PointStatus::kEstimateInFocalPlane);
-  reason = triangulated ? reason : static_cast<uint8_t>(PointStatus::kSingularTriangulation);
-  reason = ok ? reason : static_cast<uint8_t>(PointStatus::kBehindCamera);
-  return reason;
-}
-
-template <int Drop, bool kInvariants>
-void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
-         double y, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
-         const KernelInvariants* inv) {
-  const KernelViews t = truth, e = est;
-  double* const out_tr = kInvariants ? inv->tr : nullptr;
-  double* const out_c2 = kInvariants ? inv->c2 : nullptr;
-  double* const out_det = kInvariants ? inv->det : nullptr;
-  double* const out_d = kInvariants ? inv->d : nullptr;
-#pragma omp simd
-  for (int k = 0; k < count; ++k) {
-    double tr, c2, det_n, d;
-    const uint8_t why = Point<Drop>(t, e, x0 + k * dx, y, z, tr, c2, det_n, d);
-    const bool ok = why == 0;
-    reason[k] = why;
-    valid[k] = static_cast<uint8_t>(ok);
-    stable[k] = static_cast<uint8_t>(ok & StableScaled3Coefficients(tr, c2, det_n, d));
-    if constexpr (kInvariants) {
-      out_tr[k] = tr;
-      out_c2[k] = c2;
-      out_det[k] = det_n;
-      out_d[k] = d;
-    }
-  }
-}
-
-template <int Drop>
-void RowMaybe(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
-              double y, double z, uint8_t* reason, uint8_t* valid, uint8_t* stable,
-              const KernelInvariants* inv) {
-  if (inv) return Row<Drop, true>(truth, est, x0, dx, count, y, z, reason, valid, stable, inv);
-  return Row<Drop, false>(truth, est, x0, dx, count, y, z, reason, valid, stable, inv);
+  // The first check that fails, in Linearise's order (no branches).
+  return control::FirstFailure(ok, triangulated, estimate_defined, interaction);
 }
 
 // In front of the camera and inside its window (see VisibilityCamera).
@@ -167,6 +128,53 @@ inline bool SeenBy(const VisibilityCamera& cam, double x, double y, double z) {
   return (D > 0) & (u >= cam.u_lo) & (u <= cam.u_hi) & (v >= cam.v_lo) & (v <= cam.v_hi);
 }
 
+// flatten: everything the loop calls is inlined (Point, SeenBy, geometry::Distort), without
+// which it does not vectorise (GCC's size heuristics alone leave calls in some of the sixteen
+// instantiations).
+template <int Drop, bool kVisible, bool kInvariants>
+[[gnu::flatten]] void Row(const KernelViews& truth, const KernelViews& est, double x0, double dx,
+                          int count, double y, double z, const RigRowOutputs& out) {
+  const KernelViews t = truth, e = est;
+  uint8_t *const reason = out.reason, *const valid = out.valid, *const stable = out.stable;
+  uint8_t* const visible = out.visible;
+  const VisibilityCamera cam_a = kVisible ? out.cameras[0] : VisibilityCamera{};
+  const VisibilityCamera cam_b = kVisible ? out.cameras[1] : VisibilityCamera{};
+  const KernelInvariants* inv = out.invariants;
+  double* const out_tr = kInvariants ? inv->tr : nullptr;
+  double* const out_c2 = kInvariants ? inv->c2 : nullptr;
+  double* const out_det = kInvariants ? inv->det : nullptr;
+  double* const out_d = kInvariants ? inv->d : nullptr;
+#pragma omp simd
+  for (int k = 0; k < count; ++k) {
+    const double x = x0 + k * dx;
+    double tr, c2, det_n, d;
+    const uint8_t why = Point<Drop>(t, e, x, y, z, tr, c2, det_n, d);
+    const bool ok = why == 0;
+    reason[k] = why;
+    valid[k] = static_cast<uint8_t>(ok);
+    stable[k] = static_cast<uint8_t>(ok & StableScaled3Coefficients(tr, c2, det_n, d));
+    if constexpr (kVisible) {
+      visible[k] = static_cast<uint8_t>(SeenBy(cam_a, x, y, z) & SeenBy(cam_b, x, y, z));
+    }
+    if constexpr (kInvariants) {
+      out_tr[k] = tr;
+      out_c2[k] = c2;
+      out_det[k] = det_n;
+      out_d[k] = d;
+    }
+  }
+}
+
+template <int Drop>
+void RowFor(const KernelViews& truth, const KernelViews& est, double x0, double dx, int count,
+            double y, double z, const RigRowOutputs& out) {
+  const bool visible = out.visible != nullptr, invariants = out.invariants != nullptr;
+  if (visible && invariants) return Row<Drop, true, true>(truth, est, x0, dx, count, y, z, out);
+  if (visible) return Row<Drop, true, false>(truth, est, x0, dx, count, y, z, out);
+  if (invariants) return Row<Drop, false, true>(truth, est, x0, dx, count, y, z, out);
+  Row<Drop, false, false>(truth, est, x0, dx, count, y, z, out);
+}
+
 }  // namespace
 
 void VisibleRowKernel(const VisibilityCamera cameras[2], double x0, double dx, int count, double y,
@@ -180,17 +188,16 @@ void VisibleRowKernel(const VisibilityCamera cameras[2], double x0, double dx, i
 }
 
 void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
-                      double dx, int count, double y, double z, uint8_t* reason, uint8_t* valid,
-                      uint8_t* stable, const KernelInvariants* invariants) {
+                      double dx, int count, double y, double z, const RigRowOutputs& out) {
   switch (drop) {
     case 0:
-      return RowMaybe<0>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
+      return RowFor<0>(truth, estimate, x0, dx, count, y, z, out);
     case 1:
-      return RowMaybe<1>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
+      return RowFor<1>(truth, estimate, x0, dx, count, y, z, out);
     case 2:
-      return RowMaybe<2>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
+      return RowFor<2>(truth, estimate, x0, dx, count, y, z, out);
     default:
-      return RowMaybe<3>(truth, estimate, x0, dx, count, y, z, reason, valid, stable, invariants);
+      return RowFor<3>(truth, estimate, x0, dx, count, y, z, out);
   }
 }
 

@@ -26,14 +26,6 @@ struct KernelInvariants {
   double* d;
 };
 
-// Stability of the points (x0 + k dx, y, z), k < count, for the reduction that drops
-// row `drop` (0..3): writes reason[k] (a control::PointStatus: the first of the checks of
-// control::Controller::Linearise that fails, 0 = kOk), valid[k] (reason == kOk) and stable[k]
-// (0/1), and the invariants of M when `invariants` is not null.
-void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
-                      double dx, int count, double y, double z, uint8_t* reason, uint8_t* valid,
-                      uint8_t* stable, const KernelInvariants* invariants = nullptr);
-
 // A camera for the visibility test, as geometry::IsVisible sees it: R (row-major), c, K
 // (row-major), the eight OpenCV distortion coefficients, and the window of pixels that count
 // as seen, [u_lo, u_hi] x [v_lo, v_hi] (the image less the margin; ±infinity when the image
@@ -51,5 +43,24 @@ struct VisibilityCamera {
 // a margin, vectorised.
 void VisibleRowKernel(const VisibilityCamera cameras[2], double x0, double dx, int count, double y,
                       double z, uint8_t* visible);
+
+// Where a rig row kernel writes, count entries each: reason[k] (a control::PointStatus: the
+// first of the checks of control::Controller::Linearise that fails, 0 = kOk), valid[k]
+// (reason == kOk) and stable[k] (0/1) always; visible[k] (VisibleRowKernel's test with
+// `cameras`, the two true cameras) when visible is not null, and the invariants of M when
+// `invariants` is not null.
+struct RigRowOutputs {
+  uint8_t* reason;
+  uint8_t* valid;
+  uint8_t* stable;
+  uint8_t* visible = nullptr;
+  const VisibilityCamera* cameras = nullptr;  // two, with visible
+  const KernelInvariants* invariants = nullptr;
+};
+
+// Stability of the points (x0 + k dx, y, z), k < count, for the reduction that drops
+// row `drop` (0..3), every output in one vectorised pass.
+void RigDropRowKernel(const KernelViews& truth, const KernelViews& estimate, int drop, double x0,
+                      double dx, int count, double y, double z, const RigRowOutputs& out);
 
 }  // namespace vergence::stability

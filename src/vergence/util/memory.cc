@@ -1,6 +1,9 @@
 #include "vergence/util/memory.h"
 
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include <cstdio>
 
@@ -37,6 +40,20 @@ void RequireMemory(const std::string& what, double count, double bytes_each,
   throw InputError(what + " needs about " + FormatBytes(need) + " of memory (" + counts +
                    "); this machine has " + FormatBytes(static_cast<double>(have)) +
                    (advice.empty() ? "" : ": " + advice));
+}
+
+void AdviseHugePages(const void* data, size_t bytes) {
+#ifdef __linux__
+  constexpr uintptr_t kHugePage = uintptr_t{2} << 20;  // x86-64 and arm64 with 4 KiB pages
+  if (bytes < kHugePage) return;
+  const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE));
+  const uintptr_t first = reinterpret_cast<uintptr_t>(data);
+  const uintptr_t begin = (first + page - 1) & ~(page - 1), end = (first + bytes) & ~(page - 1);
+  madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice: result unused
+#else
+  (void)data;
+  (void)bytes;
+#endif
 }
 
 }  // namespace vergence::util

@@ -146,6 +146,38 @@ def planar_flags(xs, zs, L, theta, L_hat, theta_hat):
     return valid, valid & (tr > 0) & (det > 0)
 
 
+def planar_counts(xs, zs, L, theta, L_hat, theta_hat):
+    """What the command's JSON summary holds: the valid, stable and visible (in front of both
+    cameras) counts of the map."""
+    x, z = grid(xs, zs)
+    with np.errstate(all="ignore"):
+        tr, det, valid, _ = planar_terms(x, z, L, theta, L_hat, theta_hat)
+        front = ((np.cos(np.arctan2(x + 0.5 * L, z) - theta[0]) > 0)
+                 & (np.cos(np.arctan2(x - 0.5 * L, z) - theta[1]) > 0))
+    stable = valid & (tr > 0) & (det > 0)
+    return dict(valid_points=int(valid.sum()), stable_points=int(stable.sum()),
+                visible_points=int(front.sum()))
+
+
+def command_wall(binary, case, xspec, zspec, repeat):
+    """Best wall time of the command end to end (process start to exit, one thread, JSON)."""
+    L, th, Lh, thh = case
+    best, summary = float("inf"), None
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "map.json")
+        cmd = [str(binary), "stability-map", "planar", "--baseline", repr(L),
+               "--theta", f"{th[0]!r},{th[1]!r}", "--est-baseline", repr(Lh),
+               "--est-theta", f"{thh[0]!r},{thh[1]!r}", f"--x={xspec}", f"--z={zspec}",
+               "--threads", "1", "--json", out]
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            best = min(best, time.perf_counter() - t0)
+        with open(out) as f:
+            summary = json.load(f)
+    return best, summary
+
+
 def planar_map(xs, zs, L, theta, L_hat, theta_hat):
     """Full map: flags, eigenvalues (NaN where invalid) and the two decision margins."""
     x, z = grid(xs, zs)
@@ -268,6 +300,10 @@ def main():
     ap.add_argument("--near-zero", type=float, default=1e-9,
                     help="relative margin under which a flag mismatch is tolerated")
     ap.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    ap.add_argument("--wall", nargs=2, metavar=("X", "Z"),
+                    help="also time end to end on this grid (e.g. -3:3:4001 0.05:6:4000): the "
+                         "command's process wall time (one thread, JSON output) against NumPy "
+                         "computing the same counts, best of --repeat each")
     args = ap.parse_args()
 
     xs, zs = parse_axis(args.x), parse_axis(args.z)
@@ -310,6 +346,17 @@ def main():
             cxx_pps=pps_all, cxx_threads=threads, cxx_pps_1thread=pps_one,
             ratio_cxx_over_numpy=pps_all / (npts / t_flags),
             ratio_cxx1_over_numpy=pps_one / (npts / t_flags)))
+        if args.wall:
+            wx, wz = parse_axis(args.wall[0]), parse_axis(args.wall[1])
+            t_np = best_time(lambda: planar_counts(wx, wz, L, th_r, Lh, thh_r), args.repeat)
+            t_cmd, s_cmd = command_wall(args.binary, case, args.wall[0], args.wall[1], args.repeat)
+            counts = planar_counts(wx, wz, L, th_r, Lh, thh_r)
+            results[-1]["wall"] = dict(
+                x=args.wall[0], z=args.wall[1], points=wx.size * wz.size,
+                numpy_seconds=t_np, command_seconds=t_cmd,
+                command_points_per_second=wx.size * wz.size / t_cmd, ratio=t_np / t_cmd,
+                counts_numpy=counts,
+                counts_equal=all(counts[k] == s_cmd[k] for k in counts))
 
     report = dict(grid=dict(x=args.x, z=args.z), repeat=args.repeat,
                   near_zero=args.near_zero, numpy=np.__version__,
@@ -336,6 +383,14 @@ def main():
               "points_per_second times; NumPy+eig also computes eigenvalues.")
         print(f"C++ threads (default run): {results[0]['cxx_threads'] if results else '-'}; "
               f"all flags match: {'yes' if ok else 'NO'}")
+        for r in results:
+            if "wall" not in r:
+                continue
+            w = r["wall"]
+            print(f"{r['case']:<11} end to end on {w['points']} points: command "
+                  f"{w['command_seconds']:.3f} s ({w['command_points_per_second']:.3e} pts/s, "
+                  f"1 thread), NumPy {w['numpy_seconds']:.3f} s, ratio {w['ratio']:.0f}x, "
+                  f"counts equal: {'yes' if w['counts_equal'] else 'NO'}")
     return 0 if ok else 1
 
 

@@ -300,8 +300,8 @@ def main():
     ap.add_argument("--near-zero", type=float, default=1e-9,
                     help="relative margin under which a flag mismatch is tolerated")
     ap.add_argument("--json", action="store_true", help="print machine-readable JSON")
-    ap.add_argument("--wall", nargs=2, metavar=("X", "Z"),
-                    help="also time end to end on this grid (e.g. -3:3:4001 0.05:6:4000): the "
+    ap.add_argument("--wall", metavar="X,Z",
+                    help="also time end to end on this grid (e.g. --wall=-3:3:4001,0.05:6:4000): the "
                          "command's process wall time (one thread, JSON output) against NumPy "
                          "computing the same counts, best of --repeat each")
     args = ap.parse_args()
@@ -347,12 +347,13 @@ def main():
             ratio_cxx_over_numpy=pps_all / (npts / t_flags),
             ratio_cxx1_over_numpy=pps_one / (npts / t_flags)))
         if args.wall:
-            wx, wz = parse_axis(args.wall[0]), parse_axis(args.wall[1])
+            wall_x, wall_z = args.wall.split(",")
+            wx, wz = parse_axis(wall_x), parse_axis(wall_z)
             t_np = best_time(lambda: planar_counts(wx, wz, L, th_r, Lh, thh_r), args.repeat)
-            t_cmd, s_cmd = command_wall(args.binary, case, args.wall[0], args.wall[1], args.repeat)
+            t_cmd, s_cmd = command_wall(args.binary, case, wall_x, wall_z, args.repeat)
             counts = planar_counts(wx, wz, L, th_r, Lh, thh_r)
             results[-1]["wall"] = dict(
-                x=args.wall[0], z=args.wall[1], points=wx.size * wz.size,
+                x=wall_x, z=wall_z, points=wx.size * wz.size,
                 numpy_seconds=t_np, command_seconds=t_cmd,
                 command_points_per_second=wx.size * wz.size / t_cmd, ratio=t_np / t_cmd,
                 counts_numpy=counts,

@@ -1,5 +1,5 @@
 add_executable(bench_stability_map map_benchmark.cc)
-target_link_libraries(bench_stability_map PRIVATE vergence_stability vergence_testing benchmark::benchmark)
+target_link_libraries(bench_stability_map PRIVATE vergence_stability vergence_report vergence_testing benchmark::benchmark)
 add_executable(bench_calibration calibration_benchmark.cc)
 target_link_libraries(bench_calibration PRIVATE vergence_calibration vergence_testing benchmark::benchmark)
 add_executable(bench_imaging imaging_benchmark.cc)

@@ -4,6 +4,9 @@
 // under a terminal (e.g. `script -qc build/bin/bench_stability_map /dev/null`) that
 // measures the cost of the progress line's atomic counting and drawing in the kernels.
 // BM_RigVolumeDrop4's fourth argument turns the visibility pass off (0) or on (1): its cost.
+// BM_MapSummary: what `stability-map ... --json` does after parsing its flags (the map with the
+// default options, its JSON summary, the text), one thread, on the 4001 x 4000 planar grid and
+// a 201 x 201 x 200 drop4 volume of the paper rig with both cameras turned inward by 5 degrees.
 // BM_AccuracyMap: points/s of the accuracy model (pixel noise, and with a 12-parameter
 // covariance).
 #include <benchmark/benchmark.h>
@@ -16,6 +19,7 @@
 #include "testing/rigs.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/perturb.h"
+#include "vergence/report/map_output.h"
 #include "vergence/stability/accuracy.h"
 #include "vergence/stability/certify.h"
 #include "vergence/stability/map.h"
@@ -83,6 +87,36 @@ BENCHMARK(BM_RigVolumeDrop4)
     ->Args({1, static_cast<int>(control::Reduction::kFull), 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+void BM_MapSummary(benchmark::State& state) {
+  MapProblem p;
+  if (state.range(0) == 0) {
+    p.planar_problem.truth = {2.0, 15 * kDeg, -15 * kDeg};
+    p.planar_problem.estimate = {2.0, 0, 0};
+    p.x = GridAxis{-3, 3, 4001};
+    p.z = GridAxis{0.05, 6, 4000};
+  } else {
+    p.planar = false;
+    p.estimate = testing::PaperRig();
+    p.truth = geometry::ApplyPerturbation(p.estimate, "inward=5");
+    p.x = GridAxis{-0.3, 0.3, 201};
+    p.y = GridAxis{-0.3, 0.3, 201};
+    p.z = GridAxis{-0.3, 0.3, 200};
+  }
+  MapOptions o;
+  o.threads = 1;
+  double seconds = 0;
+  for (auto _ : state) {
+    const StabilityMap m = ComputeMap(p, o);
+    const std::string text = report::StabilityMapJson(m, {}, {}, {}).dump(2);
+    seconds += m.compute_seconds;
+    benchmark::DoNotOptimize(text.data());
+  }
+  const double n = static_cast<double>(p.x.n) * p.y.n * p.z.n;
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * n));
+  state.counters["kernel_points_per_s"] = benchmark::Counter(state.iterations() * n / seconds);
+}
+BENCHMARK(BM_MapSummary)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_AccuracyMap(benchmark::State& state) {
   const geometry::Rig rig = testing::PaperRig();

@@ -57,6 +57,7 @@ NumPy margin is within --near-zero (relative) of the decision boundary, 1 otherw
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -159,10 +160,27 @@ def planar_counts(xs, zs, L, theta, L_hat, theta_hat):
                 visible_points=int(front.sum()))
 
 
+def child_cpu():
+    """CPU seconds (user + system) of the finished child processes so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def best_cpu(fn, repeat):
+    """Best CPU time (this process: NumPy is single-threaded here) of fn over repeat calls."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best
+
+
 def command_wall(binary, case, xspec, zspec, repeat):
-    """Best wall time of the command end to end (process start to exit, one thread, JSON)."""
+    """Best wall and best CPU time of the command end to end (process start to exit, one
+    thread, JSON)."""
     L, th, Lh, thh = case
-    best, summary = float("inf"), None
+    best, best_c, summary = float("inf"), float("inf"), None
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "map.json")
         cmd = [str(binary), "stability-map", "planar", "--baseline", repr(L),
@@ -170,12 +188,13 @@ def command_wall(binary, case, xspec, zspec, repeat):
                "--est-theta", f"{thh[0]!r},{thh[1]!r}", f"--x={xspec}", f"--z={zspec}",
                "--threads", "1", "--json", out]
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), child_cpu()
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             best = min(best, time.perf_counter() - t0)
+            best_c = min(best_c, child_cpu() - c0)
         with open(out) as f:
             summary = json.load(f)
-    return best, summary
+    return best, best_c, summary
 
 
 def planar_map(xs, zs, L, theta, L_hat, theta_hat):
@@ -350,12 +369,15 @@ def main():
             wall_x, wall_z = args.wall.split(",")
             wx, wz = parse_axis(wall_x), parse_axis(wall_z)
             t_np = best_time(lambda: planar_counts(wx, wz, L, th_r, Lh, thh_r), args.repeat)
-            t_cmd, s_cmd = command_wall(args.binary, case, wall_x, wall_z, args.repeat)
+            c_np = best_cpu(lambda: planar_counts(wx, wz, L, th_r, Lh, thh_r), args.repeat)
+            t_cmd, c_cmd, s_cmd = command_wall(args.binary, case, wall_x, wall_z, args.repeat)
             counts = planar_counts(wx, wz, L, th_r, Lh, thh_r)
             results[-1]["wall"] = dict(
                 x=wall_x, z=wall_z, points=wx.size * wz.size,
                 numpy_seconds=t_np, command_seconds=t_cmd,
                 command_points_per_second=wx.size * wz.size / t_cmd, ratio=t_np / t_cmd,
+                numpy_cpu_seconds=c_np, command_cpu_seconds=c_cmd,
+                cpu_ratio=c_np / c_cmd if c_cmd > 0 else float("inf"),
                 counts_numpy=counts,
                 counts_equal=all(counts[k] == s_cmd[k] for k in counts))
 
@@ -390,7 +412,9 @@ def main():
             w = r["wall"]
             print(f"{r['case']:<11} end to end on {w['points']} points: command "
                   f"{w['command_seconds']:.3f} s ({w['command_points_per_second']:.3e} pts/s, "
-                  f"1 thread), NumPy {w['numpy_seconds']:.3f} s, ratio {w['ratio']:.0f}x, "
+                  f"1 thread), NumPy {w['numpy_seconds']:.3f} s, ratio {w['ratio']:.0f}x; CPU "
+                  f"{w['command_cpu_seconds']:.3f} s against {w['numpy_cpu_seconds']:.3f} s, "
+                  f"ratio {w['cpu_ratio']:.0f}x; "
                   f"counts equal: {'yes' if w['counts_equal'] else 'NO'}")
     return 0 if ok else 1
 

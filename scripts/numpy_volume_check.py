@@ -40,6 +40,7 @@ Exit status: 0 when every flag agrees with the C++ map (except stability flags w
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -284,21 +285,28 @@ def main():
         # NumPy map with the same counts, each the best of --repeat.
         xs, ys, zs = (axis(s) for s in args.time)
         n = xs.size * ys.size * zs.size
-        best_np = best_cmd = float("inf")
+        # CPU times too (NumPy's: this process, single-threaded here; the command's: the
+        # child's user + system time), the steadier measure on a loaded machine.
+        child_cpu = lambda: sum(resource.getrusage(resource.RUSAGE_CHILDREN)[:2])
+        best_np = best_cmd = cpu_np = cpu_cmd = float("inf")
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             counts = volume_counts(truth, est, xs, ys, zs, KEPT[args.projection], args.image_margin)
             best_np = min(best_np, time.perf_counter() - t0)
+            cpu_np = min(cpu_np, time.process_time() - c0)
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), child_cpu()
             subprocess.run(command(args.binary, args, args.time, 1, ["--json", js]), check=True)
             best_cmd = min(best_cmd, time.perf_counter() - t0)
+            cpu_cmd = min(cpu_cmd, child_cpu() - c0)
         summary = json.load(open(js))
         out["time_grid_counts_equal"] = all(summary[k] == v for k, v in counts.items())
     report = dict(check_grid=args.check, time_grid=args.time, points=n, repeat=args.repeat,
                   numpy=np.__version__, numpy_seconds=best_np, command_seconds=best_cmd,
                   command_points_per_second=n / best_cmd, numpy_points_per_second=n / best_np,
-                  ratio=best_np / best_cmd, all_match=bool(ok), **out)
+                  ratio=best_np / best_cmd, numpy_cpu_seconds=cpu_np, command_cpu_seconds=cpu_cmd,
+                  cpu_ratio=cpu_np / cpu_cmd if cpu_cmd > 0 else float("inf"),
+                  all_match=bool(ok), **out)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

@@ -57,6 +57,7 @@ NumPy margin is within --near-zero (relative) of the decision boundary, 1 otherw
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -144,6 +145,56 @@ def planar_flags(xs, zs, L, theta, L_hat, theta_hat):
     with np.errstate(all="ignore"):
         tr, det, valid, _ = planar_terms(x, z, L, theta, L_hat, theta_hat)
     return valid, valid & (tr > 0) & (det > 0)
+
+
+def planar_counts(xs, zs, L, theta, L_hat, theta_hat):
+    """What the command's JSON summary holds: the valid, stable and visible (in front of both
+    cameras) counts of the map."""
+    x, z = grid(xs, zs)
+    with np.errstate(all="ignore"):
+        tr, det, valid, _ = planar_terms(x, z, L, theta, L_hat, theta_hat)
+        front = ((np.cos(np.arctan2(x + 0.5 * L, z) - theta[0]) > 0)
+                 & (np.cos(np.arctan2(x - 0.5 * L, z) - theta[1]) > 0))
+    stable = valid & (tr > 0) & (det > 0)
+    return dict(valid_points=int(valid.sum()), stable_points=int(stable.sum()),
+                visible_points=int(front.sum()))
+
+
+def child_cpu():
+    """CPU seconds (user + system) of the finished child processes so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def best_cpu(fn, repeat):
+    """Best CPU time (this process: NumPy is single-threaded here) of fn over repeat calls."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best
+
+
+def command_wall(binary, case, xspec, zspec, repeat):
+    """Best wall and best CPU time of the command end to end (process start to exit, one
+    thread, JSON)."""
+    L, th, Lh, thh = case
+    best, best_c, summary = float("inf"), float("inf"), None
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "map.json")
+        cmd = [str(binary), "stability-map", "planar", "--baseline", repr(L),
+               "--theta", f"{th[0]!r},{th[1]!r}", "--est-baseline", repr(Lh),
+               "--est-theta", f"{thh[0]!r},{thh[1]!r}", f"--x={xspec}", f"--z={zspec}",
+               "--threads", "1", "--json", out]
+        for _ in range(repeat):
+            t0, c0 = time.perf_counter(), child_cpu()
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            best = min(best, time.perf_counter() - t0)
+            best_c = min(best_c, child_cpu() - c0)
+        with open(out) as f:
+            summary = json.load(f)
+    return best, best_c, summary
 
 
 def planar_map(xs, zs, L, theta, L_hat, theta_hat):
@@ -268,6 +319,10 @@ def main():
     ap.add_argument("--near-zero", type=float, default=1e-9,
                     help="relative margin under which a flag mismatch is tolerated")
     ap.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    ap.add_argument("--wall", metavar="X,Z",
+                    help="also time end to end on this grid (e.g. --wall=-3:3:4001,0.05:6:4000): the "
+                         "command's process wall time (one thread, JSON output) against NumPy "
+                         "computing the same counts, best of --repeat each")
     args = ap.parse_args()
 
     xs, zs = parse_axis(args.x), parse_axis(args.z)
@@ -310,6 +365,21 @@ def main():
             cxx_pps=pps_all, cxx_threads=threads, cxx_pps_1thread=pps_one,
             ratio_cxx_over_numpy=pps_all / (npts / t_flags),
             ratio_cxx1_over_numpy=pps_one / (npts / t_flags)))
+        if args.wall:
+            wall_x, wall_z = args.wall.split(",")
+            wx, wz = parse_axis(wall_x), parse_axis(wall_z)
+            t_np = best_time(lambda: planar_counts(wx, wz, L, th_r, Lh, thh_r), args.repeat)
+            c_np = best_cpu(lambda: planar_counts(wx, wz, L, th_r, Lh, thh_r), args.repeat)
+            t_cmd, c_cmd, s_cmd = command_wall(args.binary, case, wall_x, wall_z, args.repeat)
+            counts = planar_counts(wx, wz, L, th_r, Lh, thh_r)
+            results[-1]["wall"] = dict(
+                x=wall_x, z=wall_z, points=wx.size * wz.size,
+                numpy_seconds=t_np, command_seconds=t_cmd,
+                command_points_per_second=wx.size * wz.size / t_cmd, ratio=t_np / t_cmd,
+                numpy_cpu_seconds=c_np, command_cpu_seconds=c_cmd,
+                cpu_ratio=c_np / c_cmd if c_cmd > 0 else float("inf"),
+                counts_numpy=counts,
+                counts_equal=all(counts[k] == s_cmd[k] for k in counts))
 
     report = dict(grid=dict(x=args.x, z=args.z), repeat=args.repeat,
                   near_zero=args.near_zero, numpy=np.__version__,
@@ -336,6 +406,16 @@ def main():
               "points_per_second times; NumPy+eig also computes eigenvalues.")
         print(f"C++ threads (default run): {results[0]['cxx_threads'] if results else '-'}; "
               f"all flags match: {'yes' if ok else 'NO'}")
+        for r in results:
+            if "wall" not in r:
+                continue
+            w = r["wall"]
+            print(f"{r['case']:<11} end to end on {w['points']} points: command "
+                  f"{w['command_seconds']:.3f} s ({w['command_points_per_second']:.3e} pts/s, "
+                  f"1 thread), NumPy {w['numpy_seconds']:.3f} s, ratio {w['ratio']:.0f}x; CPU "
+                  f"{w['command_cpu_seconds']:.3f} s against {w['numpy_cpu_seconds']:.3f} s, "
+                  f"ratio {w['cpu_ratio']:.0f}x; "
+                  f"counts equal: {'yes' if w['counts_equal'] else 'NO'}")
     return 0 if ok else 1
 
 

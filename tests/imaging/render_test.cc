@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "testing/rigs.h"
@@ -247,6 +248,81 @@ TEST(Scene, DiskGeometryAndCornerProjection) {
   Disk behind = d;
   behind.corner0.x() = 1.5;
   EXPECT_FALSE(ProjectCorner(cam, behind, 0));
+}
+
+// Black left of the plane's x = 0, white right of it, within 0.1 m of the origin.
+class HalfPlane : public PlaneTexture {
+ public:
+  Eigen::Vector4d Extent() const override { return {-0.1, -0.1, 0.1, 0.1}; }
+  float Radiance(double x, double) const override { return x < 0 ? 0.0f : 1.0f; }
+  bool Uniform(double x0, double, double x1, double, float* value) const override {
+    if (x1 < 0) return *value = 0, true;
+    if (x0 >= 0) return *value = 1, true;
+    return false;
+  }
+};
+
+// The plane through the origin facing `cam`, its y axis up (W's z).
+TexturedPlane FacingPlane(const geometry::Camera& cam) {
+  TexturedPlane p;
+  const Eigen::Vector3d n = cam.c.normalized();
+  p.axis_y = (Eigen::Vector3d::UnitZ() - n.z() * n).normalized();
+  p.axis_x = p.axis_y.cross(n);
+  p.texture = std::make_shared<HalfPlane>();
+  return p;
+}
+
+// In each image row, the white length (the row's values summed over 255) puts the texture's
+// edge where the camera (with its distortion) projects the plane's line x = 0, to within a
+// hundredth of a pixel: the anti-aliased footprint sampling locates an edge to 1 / S^2 px.
+TEST(Frame, TexturedPlaneEdgeLiesWhereTheCameraProjectsIt) {
+  constexpr double kEdgeTolPx = 0.01;
+  const geometry::Camera cam = PaperRig().cameras[0];
+  const TexturedPlane plane = FacingPlane(cam);
+  Imaging im;
+  im.blur_sigma_px = 0;
+  im.noise_sigma_dn = 0;
+  Scene empty;
+  empty.background = 0.5;
+  const cv::Mat image = Frame(cam, empty, im, 1, &plane).Full();
+  auto edge_at = [&](double y) {
+    return *geometry::ProjectPixel(cam, plane.origin + y * plane.axis_y);
+  };
+  int rows = 0;
+  for (int v = 200; v <= 280; v += 5) {
+    // The edge's u at the row's centre: bisection over the line's y.
+    double lo = -0.09, hi = 0.09;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      ((edge_at(mid).y() > v) == (edge_at(lo).y() > v) ? lo : hi) = mid;
+    }
+    const double truth = edge_at(0.5 * (lo + hi)).x();
+    const int u0 = static_cast<int>(truth) - 30, u1 = static_cast<int>(truth) + 30;
+    double white = 0;
+    for (int u = u0; u <= u1; ++u) white += image.at<uint8_t>(v, u) / 255.0;
+    EXPECT_NEAR(u1 + 0.5 - white, truth, kEdgeTolPx) << "row " << v;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 17);
+  // Seen from behind, the plane is not drawn.
+  TexturedPlane back = plane;
+  back.axis_x = -plane.axis_x;
+  const cv::Mat behind = Frame(cam, empty, im, 1, &back).Full();
+  EXPECT_EQ(cv::countNonZero(behind != ExpectedDn(0.5, im)), 0);
+}
+
+TEST(Frame, WithAPlaneRegionIsBitIdenticalToTheCropOfFull) {
+  const geometry::Camera cam = PaperRig().cameras[1];
+  const TexturedPlane plane = FacingPlane(cam);
+  Imaging im;
+  im.noise_sigma_dn = 2;
+  const Frame frame(cam, TwoDisks(), im, 9, &plane);
+  const cv::Mat full = frame.Full();
+  for (const cv::Rect roi : {cv::Rect(300, 200, 70, 50), cv::Rect(-20, -10, 400, 300),
+                             cv::Rect(317, 233, 1, 1), cv::Rect(200, 150, 240, 181)}) {
+    EXPECT_EQ(cv::countNonZero(frame.Region(roi) != full(roi & cv::Rect(0, 0, 640, 480))), 0)
+        << roi.x << "," << roi.y;
+  }
 }
 
 }  // namespace

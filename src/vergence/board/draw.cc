@@ -212,4 +212,93 @@ imaging::Image BoardImage(const Board& board, double dpi) {
   return image;
 }
 
+BoardTexture::BoardTexture(const Board& board, float black, float white)
+    : margin_(PageMargin(board)), height_(board.height), black_(black), white_(white) {
+  extent_ = Eigen::Vector4d(-margin_, -margin_, board.width + margin_, board.height + margin_);
+  const Shapes shapes = ShapesOf(board);
+  double smallest = INFINITY;
+  for (const Rect& r : shapes.rects) {
+    shapes_.push_back({false, r.x0, r.y0, r.x1, r.y1});
+    smallest = std::min({smallest, r.x1 - r.x0, r.y1 - r.y0});
+  }
+  for (const Circle& c : shapes.circles) {
+    shapes_.push_back({true, c.cx, c.cy, c.r, c.r * c.r});
+    smallest = std::min(smallest, 2 * c.r);
+  }
+  const Eigen::Vector2d page = PageSize(board);
+  constexpr double kMaxBuckets = 1 << 22;
+  bucket_m_ = std::max(smallest / 2, std::sqrt(page.x() * page.y() / kMaxBuckets));
+  if (!std::isfinite(bucket_m_)) bucket_m_ = std::max(page.x(), page.y());  // no shapes
+  nx_ = static_cast<int>(std::ceil(page.x() / bucket_m_));
+  ny_ = static_cast<int>(std::ceil(page.y() / bucket_m_));
+  state_.assign(static_cast<size_t>(nx_) * ny_, Bucket::kEmpty);
+  edges_.assign(state_.size(), {});
+  for (size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& s = shapes_[k];
+    const double x0 = s.circle ? s.a - s.c : s.a, x1 = s.circle ? s.a + s.c : s.c;
+    const double y0 = s.circle ? s.b - s.c : s.b, y1 = s.circle ? s.b + s.c : s.d;
+    for (int by = BucketY(y0); by <= BucketY(y1); ++by) {
+      for (int bx = BucketX(x0); bx <= BucketX(x1); ++bx) {
+        const size_t i = static_cast<size_t>(by) * nx_ + bx;
+        if (state_[i] == Bucket::kFull) continue;
+        const double u0 = bx * bucket_m_, u1 = u0 + bucket_m_, v0 = by * bucket_m_,
+                     v1 = v0 + bucket_m_;
+        bool full;
+        if (s.circle) {
+          const double fx = std::max(std::abs(u0 - s.a), std::abs(u1 - s.a)),
+                       fy = std::max(std::abs(v0 - s.b), std::abs(v1 - s.b));
+          full = fx * fx + fy * fy < s.d;
+        } else {
+          full = s.a <= u0 && u1 <= s.c && s.b <= v0 && v1 <= s.d;
+        }
+        if (full) {
+          state_[i] = Bucket::kFull;
+          edges_[i].clear();
+        } else {
+          state_[i] = Bucket::kEdge;
+          edges_[i].push_back(static_cast<int>(k));
+        }
+      }
+    }
+  }
+}
+
+Eigen::Vector4d BoardTexture::Extent() const { return extent_; }
+
+int BoardTexture::BucketX(double px) const {
+  return std::clamp(static_cast<int>(std::floor(px / bucket_m_)), 0, nx_ - 1);
+}
+int BoardTexture::BucketY(double py) const {
+  return std::clamp(static_cast<int>(std::floor(py / bucket_m_)), 0, ny_ - 1);
+}
+
+bool BoardTexture::Inside(const Shape& s, double px, double py) const {
+  if (s.circle) return (px - s.a) * (px - s.a) + (py - s.b) * (py - s.b) <= s.d;
+  return px >= s.a && px < s.c && py >= s.b && py < s.d;
+}
+
+float BoardTexture::Radiance(double x, double y) const {
+  const double px = margin_ + x, py = margin_ + height_ - y;  // page coordinates
+  const size_t i = static_cast<size_t>(BucketY(py)) * nx_ + BucketX(px);
+  if (state_[i] != Bucket::kEdge) return state_[i] == Bucket::kFull ? black_ : white_;
+  for (int k : edges_[i]) {
+    if (Inside(shapes_[k], px, py)) return black_;
+  }
+  return white_;
+}
+
+bool BoardTexture::Uniform(double x0, double y0, double x1, double y1, float* value) const {
+  const int bx0 = BucketX(margin_ + x0), bx1 = BucketX(margin_ + x1);
+  const int by0 = BucketY(margin_ + height_ - y1), by1 = BucketY(margin_ + height_ - y0);
+  const Bucket first = state_[static_cast<size_t>(by0) * nx_ + bx0];
+  if (first == Bucket::kEdge) return false;
+  for (int by = by0; by <= by1; ++by) {
+    for (int bx = bx0; bx <= bx1; ++bx) {
+      if (state_[static_cast<size_t>(by) * nx_ + bx] != first) return false;
+    }
+  }
+  *value = first == Bucket::kFull ? black_ : white_;
+  return true;
+}
+
 }  // namespace vergence::board

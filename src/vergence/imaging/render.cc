@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "vergence/util/error.h"
@@ -137,12 +138,55 @@ void WriteEightBit(const float* src, int stride, const cv::Rect& roi, int width,
   }
 }
 
+// The plane coordinates (x, y) where the ray through pixel `uv` meets the plane, when it meets
+// it in front of the camera.
+std::optional<Eigen::Vector2d> OnPlane(const geometry::Camera& cam, const TexturedPlane& plane,
+                                       const Eigen::Vector3d& normal, const Eigen::Vector2d& uv) {
+  const Eigen::Vector2d xy = geometry::PixelToNormalized(cam, uv);
+  const Eigen::Vector3d d = cam.R.transpose() * Eigen::Vector3d(xy.x(), xy.y(), 1.0);
+  const double denom = normal.dot(d);
+  if (!(denom < 0)) return std::nullopt;  // parallel, or meeting the plane's back
+  const double t = normal.dot(plane.origin - cam.c) / denom;
+  if (!(t > 0)) return std::nullopt;
+  const Eigen::Vector3d q = cam.c + t * d - plane.origin;
+  return Eigen::Vector2d(q.dot(plane.axis_x), q.dot(plane.axis_y));
+}
+
+// The pixel bounding box (x_min, y_min, x_max, y_max) of the plane's extent in the image: its
+// outline sampled and projected (the whole image when part of it is behind the camera).
+Eigen::Vector4d PlaneBoxPx(const geometry::Camera& cam, const TexturedPlane& plane,
+                           const Eigen::Vector4d& extent) {
+  constexpr int kPerEdge = 64;
+  Eigen::Vector4d box(INFINITY, INFINITY, -INFINITY, -INFINITY);
+  const Eigen::Vector2d c[4] = {{extent[0], extent[1]},
+                                {extent[2], extent[1]},
+                                {extent[2], extent[3]},
+                                {extent[0], extent[3]}};
+  for (int e = 0; e < 4; ++e) {
+    for (int k = 0; k < kPerEdge; ++k) {
+      const Eigen::Vector2d p =
+          c[e] + (c[(e + 1) % 4] - c[e]) * (static_cast<double>(k) / kPerEdge);
+      const Eigen::Vector3d r = plane.origin + p.x() * plane.axis_x + p.y() * plane.axis_y;
+      const Eigen::Vector3d in_cam = cam.PointInCam(r);
+      if (!(in_cam.z() > kMinDepthM) ||
+          !DistortionIsMonotonic(cam.distortion, in_cam.head<2>() / in_cam.z())) {
+        return Eigen::Vector4d(0, 0, cam.width, cam.height);
+      }
+      const Eigen::Vector2d uv = geometry::NormalizedToPixel(cam, in_cam.head<2>() / in_cam.z());
+      box[0] = std::min(box[0], uv.x()), box[1] = std::min(box[1], uv.y());
+      box[2] = std::max(box[2], uv.x()), box[3] = std::max(box[3], uv.y());
+    }
+  }
+  return box;
+}
+
 }  // namespace
 
 Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& imaging,
-             uint64_t noise_seed)
+             uint64_t noise_seed, const TexturedPlane* plane)
     : width_(cam.width),
       height_(cam.height),
+      cam_(cam),
       imaging_(imaging),
       seed_(SplitMix64(noise_seed)),
       background_(static_cast<float>(scene.background)) {
@@ -182,6 +226,21 @@ Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& ima
     s.radiance = static_cast<float>(disk.reflectance);
     by_depth.emplace_back(depth, std::move(s));
   }
+  if (plane) {
+    Require(plane->texture != nullptr, "a textured plane needs a texture", "", 0, "plane");
+    Require(plane->supersample >= 1 && plane->supersample <= 32,
+            "expected 1 to 32 samples a side, got " + std::to_string(plane->supersample), "", 0,
+            "supersample");
+    Require(plane->origin.allFinite() && std::abs(plane->axis_x.norm() - 1) < 1e-9 &&
+                std::abs(plane->axis_y.norm() - 1) < 1e-9 &&
+                std::abs(plane->axis_x.dot(plane->axis_y)) < 1e-9,
+            "expected a finite origin and orthonormal axes", "", 0, "plane");
+    const Eigen::Vector3d normal = plane->axis_x.cross(plane->axis_y);
+    if (normal.dot(cam.c - plane->origin) > 0) {  // seen from its front
+      plane_ = *plane;
+      plane_box_px_ = PlaneBoxPx(cam, *plane, plane->texture->Extent());
+    }
+  }
   std::stable_sort(by_depth.begin(), by_depth.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [depth, s] : by_depth) silhouettes_.push_back(std::move(s));
@@ -196,6 +255,68 @@ Frame::Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& ima
     }
     for (int i = -radius; i <= radius; ++i)
       kernel_.push_back(static_cast<float>(w[std::abs(i)] / sum));
+  }
+}
+
+void Frame::DrawPlane(int ex0, int ey0, int ew, int eh, std::vector<float>* radiance) const {
+  const int xa = std::max(ex0, static_cast<int>(std::floor(plane_box_px_[0])) - 1);
+  const int ya = std::max(ey0, static_cast<int>(std::floor(plane_box_px_[1])) - 1);
+  const int xb = std::min(ex0 + ew - 1, static_cast<int>(std::ceil(plane_box_px_[2])) + 1);
+  const int yb = std::min(ey0 + eh - 1, static_cast<int>(std::ceil(plane_box_px_[3])) + 1);
+  if (xa > xb || ya > yb) return;
+  const PlaneTexture& texture = *plane_->texture;
+  const Eigen::Vector4d extent = texture.Extent();
+  const Eigen::Vector3d normal = plane_->axis_x.cross(plane_->axis_y);
+  // The plane coordinates of every pixel corner of the rows: corner (i, j) is at pixel
+  // (xa - 0.5 + i, ya - 0.5 + j).
+  const int cw = xb - xa + 2, ch = yb - ya + 2;
+  std::vector<Eigen::Vector2d> corner(static_cast<size_t>(cw) * ch);
+  std::vector<uint8_t> valid(corner.size(), 0);
+  for (int j = 0; j < ch; ++j) {
+    for (int i = 0; i < cw; ++i) {
+      const auto p = OnPlane(cam_, *plane_, normal, Eigen::Vector2d(xa - 0.5 + i, ya - 0.5 + j));
+      const size_t k = static_cast<size_t>(j) * cw + i;
+      if (p) corner[k] = *p, valid[k] = 1;
+    }
+  }
+  auto inside = [&](const Eigen::Vector2d& p) {
+    return p.x() >= extent[0] && p.x() <= extent[2] && p.y() >= extent[1] && p.y() <= extent[3];
+  };
+  const int S = plane_->supersample;
+  const float inv_samples = 1.0f / static_cast<float>(S * S);
+  for (int y = ya; y <= yb; ++y) {
+    float* row = &(*radiance)[static_cast<size_t>(y - ey0) * ew];
+    for (int x = xa; x <= xb; ++x) {
+      const size_t k00 = static_cast<size_t>(y - ya) * cw + (x - xa), k10 = k00 + 1, k01 = k00 + cw,
+                   k11 = k01 + 1;
+      if (!(valid[k00] && valid[k10] && valid[k01] && valid[k11])) continue;
+      const Eigen::Vector2d &c00 = corner[k00], &c10 = corner[k10], &c01 = corner[k01],
+                            &c11 = corner[k11];
+      const double x0 = std::min({c00.x(), c10.x(), c01.x(), c11.x()}),
+                   x1 = std::max({c00.x(), c10.x(), c01.x(), c11.x()}),
+                   y0 = std::min({c00.y(), c10.y(), c01.y(), c11.y()}),
+                   y1 = std::max({c00.y(), c10.y(), c01.y(), c11.y()});
+      if (x1 < extent[0] || x0 > extent[2] || y1 < extent[1] || y0 > extent[3]) continue;
+      float value = 0;
+      if (x0 >= extent[0] && x1 <= extent[2] && y0 >= extent[1] && y1 <= extent[3] &&
+          texture.Uniform(x0, y0, x1, y1, &value)) {
+        row[x - ex0] = value;
+        continue;
+      }
+      // A skewed grid: sample (a, b) at ((a + (b + 0.5) / S) / S, (b + (a + 0.5) / S) / S), so
+      // that the S^2 samples have S^2 distinct positions along both axes and an edge near
+      // either axis is located to 1 / S^2 of a pixel, not 1 / S.
+      float sum = 0;
+      for (int b = 0; b < S; ++b) {
+        for (int a = 0; a < S; ++a) {
+          const double u = (a + (b + 0.5) / S) / S, v = (b + (a + 0.5) / S) / S;
+          const Eigen::Vector2d p =
+              (1 - v) * ((1 - u) * c00 + u * c10) + v * ((1 - u) * c01 + u * c11);
+          sum += inside(p) ? texture.Radiance(p.x(), p.y()) : background_;
+        }
+      }
+      row[x - ex0] = sum * inv_samples;
+    }
   }
 }
 
@@ -245,9 +366,11 @@ cv::Mat Frame::Region(const cv::Rect& roi_in) const {
   // every time (page faults were a third of an image-mode servo run).
   thread_local std::vector<float> radiance, horizontal, blurred;
   radiance.assign(static_cast<size_t>(ew) * eh, background_);
+  if (plane_) DrawPlane(ex0, ey0, ew, eh, &radiance);
   std::vector<std::vector<int>> full(active.size(), std::vector<int>(ew + 1));
   std::vector<std::vector<double>> part(active.size(), std::vector<double>(ew));
   std::vector<double> xs;
+  std::vector<float> under;
   std::vector<std::pair<double, double>> covered, pieces, next;
   const int strips = imaging_.supersample * imaging_.supersample;
   const double inv_strips = 1.0 / strips;
@@ -317,9 +440,17 @@ cv::Mat Frame::Region(const cv::Rect& roi_in) const {
       }
     }
     float* row = &radiance[static_cast<size_t>(r) * ew];
+    // Under the disks: the background, or the plane's radiance per pixel.
+    if (plane_) under.assign(row, row + ew);
     for (size_t d = 0; d < active.size(); ++d) {
       std::partial_sum(full[d].begin(), full[d].end(), full[d].begin());
       const float contrast = active[d].s->radiance - background_;
+      if (plane_) {
+        for (int x = 0; x < ew; ++x)
+          row[x] += (active[d].s->radiance - under[x]) *
+                    static_cast<float>((full[d][x] + part[d][x]) * inv_strips);
+        continue;
+      }
       for (int x = 0; x < ew; ++x)
         row[x] += contrast * static_cast<float>((full[d][x] + part[d][x]) * inv_strips);
     }

@@ -17,6 +17,17 @@
 // radius where the distortion polynomial stops growing (it folds back: r > 2.6 for k1 = -0.05),
 // are not drawn.
 //
+// A textured plane (TexturedPlane, e.g. a calibration board) replaces the background where it
+// is seen from its front side: each pixel's footprint on the plane comes from its four corners
+// (pixel -> normalised through the inverse distortion -> ray -> plane), and its radiance is the
+// footprint's average, from S^2 samples (S = TexturedPlane::supersample, on a skewed grid: S^2
+// distinct positions along each axis) placed by bilinear interpolation of the corners' plane
+// coordinates (exact to second order in the pixel's size;
+// the projective map's curvature over one pixel is far below 1e-3 px for a board a few pixels
+// per millimetre away), or a single value where the texture says the footprint's bounding box
+// has one radiance. Disks are drawn over the plane (occluders in front of it: their coverage
+// replaces the plane's radiance), whatever their depth.
+//
 // Noise: z(i, j) is a deterministic function of (noise_seed, j * width + i): splitmix64 of the
 // pair, whose 8 bytes are summed and standardised (Irwin-Hall of 8 discrete uniforms: mean 0,
 // variance 1, within +-4.9). Every pixel value depends only on the scene, the options, the seed
@@ -25,8 +36,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "vergence/geometry/camera.h"
@@ -35,13 +49,36 @@
 
 namespace vergence::imaging {
 
+// The radiance of a plane's texture at plane coordinates (x, y), metres, 0..1. Thread-safe.
+class PlaneTexture {
+ public:
+  virtual ~PlaneTexture() = default;
+  // The extent of the texture: the plane is seen for x in [x_min, x_max], y in [y_min, y_max].
+  virtual Eigen::Vector4d Extent() const = 0;  // x_min, y_min, x_max, y_max
+  virtual float Radiance(double x, double y) const = 0;
+  // Whether the whole box [x0, x1] x [y0, y1] (inside the extent) has one radiance, which is
+  // then `*value`; false when unsure.
+  virtual bool Uniform(double x0, double y0, double x1, double y1, float* value) const = 0;
+};
+
+// A plane in W: the point origin + x axis_x + y axis_y has the texture's radiance at (x, y);
+// its front faces axis_x x axis_y (seen from behind, it is not drawn).
+struct TexturedPlane {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_x = Eigen::Vector3d::UnitX(),
+                  axis_y = Eigen::Vector3d::UnitY();  // unit, orthogonal
+  std::shared_ptr<const PlaneTexture> texture;
+  int supersample = 8;  // S: S x S samples in a pixel whose footprint is not uniform, 1..32
+};
+
 // One camera's 8-bit image of a scene at one instant. Construction projects the disks (cheap);
 // pixels are computed only when asked for. Thread-safe for concurrent Region calls.
 class Frame {
  public:
   // Throws InputError for bad options, a bad scene or a camera without an image size.
+  // With `plane` (optional), the plane is drawn over the background and under the disks.
   Frame(const geometry::Camera& cam, const Scene& scene, const Imaging& imaging,
-        uint64_t noise_seed);
+        uint64_t noise_seed, const TexturedPlane* plane = nullptr);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -57,7 +94,13 @@ class Frame {
     float radiance;
   };
 
+  // The plane's radiance over the rendered rows (ew x eh from ex0, ey0) into `radiance`.
+  void DrawPlane(int ex0, int ey0, int ew, int eh, std::vector<float>* radiance) const;
+
   int width_, height_;
+  geometry::Camera cam_;
+  std::optional<TexturedPlane> plane_;
+  Eigen::Vector4d plane_box_px_ = Eigen::Vector4d::Zero();  // x_min, y_min, x_max, y_max
   Imaging imaging_;
   uint64_t seed_;
   float background_;

@@ -56,8 +56,10 @@ void Run(const BoardArgs& a, bool from_kalibr) {
   if (board::HalfTurnSymmetric(b)) {
     PrintWarnings(
         {"this board looks the same turned by half a turn: track-markers --board "
-         "rejects its views as ambiguous (a checkerboard needs cols + rows odd, a "
-         "circle grid to be asymmetric with an odd number of rows)"});
+         "decides each view's order from the robot poses (with --rig, predicted; without, "
+         "from the views' consistency) and drops the views it cannot decide (a checkerboard "
+         "with cols + rows odd, or an asymmetric circle grid with an odd number of rows, "
+         "needs none of that)"});
   }
   if (!a.quiet && a.output != "-") {
     const Eigen::Vector2d page = board::PageSize(b) * 1000;

@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "vergence/board/board_json.h"
 #include "vergence/board/dictionary.h"
+#include "vergence/calibration/half_turn.h"
 #include "vergence/calibration/track_markers.h"
 #include "vergence/io/csv.h"
 #include "vergence/io/motions_csv.h"
@@ -15,7 +16,7 @@ namespace vergence::cli {
 namespace {
 
 struct TrackArgs {
-  std::string poses, images, recording, output, corners, board, points, summary;
+  std::string poses, images, recording, output, corners, board, points, summary, rig;
   bool marker_id_given = false;
   calibration::TrackMarkersOptions options;
   bool quiet = false;
@@ -63,19 +64,30 @@ void Run(const TrackArgs& a) {
             "board point found");
     Require(!a.points.empty(), "--board needs --points FILE (the board points found)");
     options.board = board::ReadBoard(a.board);
+    if (!a.rig.empty()) {
+      const io::RigFile rig = ReadRigArg(a.rig);
+      options.half_turn.rig = rig.rig;
+      options.half_turn.board_in_tool = calibration::ReadBoardInTool(rig.document, rig.path);
+    }
   } else {
     Require(a.marker_id_given, "--marker-id is required without --board");
-    Require(a.points.empty() && a.summary.empty(), "--points and --summary need --board");
+    Require(a.points.empty() && a.summary.empty() && a.rig.empty(),
+            "--points, --summary and --rig need --board");
   }
   calibration::TrackedMarkers t;
   std::string source;
   try {
     Track(a, options, &t, &source);
   } catch (const InputError& e) {
-    if (e.parameter() != "legacy" || !options.board) throw;
-    // The board file's layout is not the images': say which flag of vergence board makes it.
+    if ((e.parameter() != "legacy" && e.parameter() != "board") || !options.board) throw;
     std::string message = WithFieldNames(e.message());
-    message.erase(0, std::string("legacy: ").size());
+    message.erase(0, e.parameter().size() + 2);  // "legacy: ", "board: "
+    if (e.parameter() == "board") {
+      // The board file does not describe the board in the images.
+      throw InputError("--board " + a.board +
+                       ": the board file does not match the images: " + message);
+    }
+    // The board file's layout is not the images': say which flag of vergence board makes it.
     throw InputError(message + "; make " + a.board + " again with vergence board " +
                      (options.board->legacy ? "without" : "with") + " --legacy");
   }
@@ -157,6 +169,13 @@ void RegisterTrackMarkers(CLI::App* app) {
   cmd->add_option("--summary", a->summary,
                   "with --board: vergence.tracking/1 JSON (views, points per view, rejected "
                   "views and why)");
+  cmd->add_option("--rig", a->rig,
+                  "with --board: a rig estimate, for a board that a half turn maps onto itself "
+                  "(a checkerboard with cols + rows even, a symmetric circle grid): with the "
+                  "board's pose on the tool (board_in_tool, as calibrate --board writes it) "
+                  "each view's order is the one the tool pose predicts, else the rig's "
+                  "intrinsics serve the views' consistency (without --rig: intrinsics from the "
+                  "views); views left undecided are dropped and counted in --summary");
   AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a, marker_id] {
     a->marker_id_given = marker_id->count() > 0;

@@ -27,18 +27,21 @@ cv::Point3f ToOpenCv(const Board& b, const Eigen::Vector3d& p) {
 }
 
 // The homography that best maps `from` to `to` (least squares over all points) and its RMS
-// residual in pixels; NaN when there is none.
+// residual in pixels (and the largest, in `*max_residual`); NaN when there is none.
 double HomographyRms(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to,
-                     cv::Mat* H) {
+                     cv::Mat* H, double* max_residual = nullptr) {
   *H = cv::findHomography(from, to, 0);
+  if (max_residual) *max_residual = std::nan("");
   if (H->empty()) return std::nan("");
   std::vector<cv::Point2f> mapped;
   cv::perspectiveTransform(from, mapped, *H);
-  double sum = 0;
+  double sum = 0, largest = 0;
   for (size_t k = 0; k < to.size(); ++k) {
     const cv::Point2f d = mapped[k] - to[k];
     sum += d.x * d.x + d.y * d.y;
+    largest = std::max(largest, std::sqrt(static_cast<double>(d.x * d.x + d.y * d.y)));
   }
+  if (max_residual) *max_residual = largest;
   return std::sqrt(sum / to.size());
 }
 
@@ -101,20 +104,38 @@ double MarkerLayoutResidual(const Board& b, const std::vector<int>& ids,
   return HomographyRms(from, to, &H);
 }
 
-// Throws when the markers found fit the other ChArUco layout and not the board's.
+// The largest RMS of the markers' homography, as a share of their size in pixels, for markers
+// that sit where the board puts them (far above the corners' noise, far below a square).
+constexpr double kMaxLayoutResidual = 0.1;
+
+// Throws when the markers found fit the other ChArUco layout and not the board's, or neither.
 void CheckCharucoLayout(const Board& b, const std::vector<int>& ids,
                         const std::vector<std::vector<cv::Point2f>>& corners,
                         const std::string& source) {
-  if (b.rows % 2 != 0 || ids.size() < 2) return;  // odd rows: the two layouts are the same
-  board::BoardOptions other_options = board::OptionsOf(b);
-  other_options.legacy = !b.legacy;
-  const Board other = board::MakeBoard(other_options);
+  if (ids.size() < 2) return;
   const double mine = MarkerLayoutResidual(b, ids, corners);
-  const double theirs = MarkerLayoutResidual(other, ids, corners);
   double side = 0;
   for (const auto& c : corners) side += cv::norm(c[1] - c[0]) / corners.size();
-  if (std::isnan(mine) || std::isnan(theirs)) return;
-  if (mine > 0.1 * side && theirs < 0.5 * mine) {
+  if (std::isnan(mine)) return;
+  const bool layouts_differ = b.rows % 2 == 0;  // odd rows: the two layouts are the same
+  double theirs = NAN;
+  if (layouts_differ) {
+    board::BoardOptions other_options = board::OptionsOf(b);
+    other_options.legacy = !b.legacy;
+    theirs = MarkerLayoutResidual(board::MakeBoard(other_options), ids, corners);
+  }
+  // Four markers or more that no homography of the board's layout (nor of the other) puts
+  // where they are: a board of another size, square-to-marker ratio or first id.
+  if (ids.size() >= 4 && mine > kMaxLayoutResidual * side &&
+      !(theirs < kMaxLayoutResidual * side)) {
+    throw InputError(Parameter{"board"},
+                     Where(source) + "the ChArUco markers found (" + std::to_string(ids.size()) +
+                         ") do not sit where the board puts them (marker homography RMS " +
+                         std::to_string(mine) + " px, markers " + std::to_string(side) +
+                         " px wide): expected " + board::Describe(b));
+  }
+  if (!layouts_differ || std::isnan(theirs)) return;
+  if (mine > kMaxLayoutResidual * side && theirs < 0.5 * mine) {
     throw InputError(
         Parameter{"legacy"},
         Where(source) + "the ChArUco markers sit where the " +
@@ -196,8 +217,10 @@ bool CornerSquaresMatch(const Board& b, const cv::Mat& image, const cv::Mat& H) 
   return sum_black / n_black < sum_white / n_white;
 }
 
-// The points of a grid detector (row by row, `grid`) given the board's ids, or a reason.
+// The points of a grid detector (row by row, `grid`) given the board's ids, or a reason. With
+// `keep_half_turn`, two orders a half turn apart give the first, and `*half_turn` is set.
 std::string OrderGrid(const Board& b, const cv::Mat& image, const std::vector<cv::Point2f>& points,
+                      bool keep_half_turn, bool* half_turn,
                       std::vector<std::pair<int, Eigen::Vector2d>>* found) {
   const int C = GridOf(b).width, R = GridOf(b).height;
   // The maps of the grid onto itself: (r, c) of the board -> index of the detected point.
@@ -228,8 +251,11 @@ std::string OrderGrid(const Board& b, const cv::Mat& image, const std::vector<cv
       for (int c = 0; c < C; ++c) to[r * C + c] = points[map(r, c)];
     }
     cv::Mat H;
-    const double rms = HomographyRms(from, to, &H);
-    if (!(rms <= 0.1 * step)) continue;  // NaN: no homography
+    double largest = 0;
+    const double rms = HomographyRms(from, to, &H, &largest);
+    // NaN: no homography. The largest residual too: OpenCV's circle grid finder may put one
+    // point (the last) on a blob a fraction of a step away, which the RMS alone lets through.
+    if (!(rms <= 0.1 * step) || !(largest <= 0.2 * step)) continue;
     // The front: board x right and y up map to pixels with a negative Jacobian determinant
     // (image v runs down). At the board's centre:
     const cv::Point2f centre(static_cast<float>(b.width / 2), static_cast<float>(b.height / 2));
@@ -244,7 +270,10 @@ std::string OrderGrid(const Board& b, const cv::Mat& image, const std::vector<cv
     orders.push_back(to);
   }
   if (orders.empty()) return "no order of the grid found fits the board";
-  if (orders.size() > 1) {
+  const size_t n = b.points.size();
+  *half_turn = orders.size() == 2 && keep_half_turn;
+  for (size_t k = 0; *half_turn && k < n; ++k) *half_turn = orders[1][k] == orders[0][n - 1 - k];
+  if (orders.size() > 1 && !*half_turn) {
     return "ambiguous order: the board looks the same turned (" + std::to_string(orders.size()) +
            " orders fit; a checkerboard needs cols + rows odd, a circle grid to be asymmetric "
            "with an odd number of rows)";
@@ -255,7 +284,7 @@ std::string OrderGrid(const Board& b, const cv::Mat& image, const std::vector<cv
   return "";
 }
 
-std::string DetectGrid(const Board& b, const cv::Mat& image,
+std::string DetectGrid(const Board& b, const cv::Mat& image, bool keep_half_turn, bool* half_turn,
                        std::vector<std::pair<int, Eigen::Vector2d>>* found) {
   std::vector<cv::Point2f> points;
   bool ok = false;
@@ -271,7 +300,7 @@ std::string DetectGrid(const Board& b, const cv::Mat& image,
         cv::SimpleBlobDetector::create(params));
   }
   if (!ok || points.size() != b.points.size()) return "board not found";
-  return OrderGrid(b, image, points, found);
+  return OrderGrid(b, image, points, keep_half_turn, half_turn, found);
 }
 
 void DetectAprilTags(const Board& b, const cv::Mat& image,
@@ -309,6 +338,15 @@ void DetectAprilTags(const Board& b, const cv::Mat& image,
     // Sub-pixel corners: the window stays inside the tag's black border cell.
     const double side = cv::norm(corners[1] - corners[0]) + cv::norm(corners[2] - corners[1]);
     const int half = static_cast<int>(std::floor(0.7 * side / 2 / cells));
+    // A tag with a corner whose window (and the white beyond it) leaves the image: its corners
+    // are not refined where they are, and it is left out.
+    const float reach = static_cast<float>(std::min(half, 8) + 2);
+    bool near_border = false;
+    for (const cv::Point2f& c : corners) {
+      near_border = near_border || c.x < reach || c.y < reach || c.x > image.cols - 1 - reach ||
+                    c.y > image.rows - 1 - reach;
+    }
+    if (near_border) continue;
     if (half >= 2) {
       cv::cornerSubPix(
           image, corners, cv::Size(std::min(half, 8), std::min(half, 8)), cv::Size(-1, -1),
@@ -342,7 +380,7 @@ BoardDetection DetectBoard(const Board& b, const imaging::Image& image,
     case BoardType::kCheckerboard:
     case BoardType::kCircles:
     case BoardType::kAsymmetricCircles:
-      out.rejected = DetectGrid(b, mat, &found);
+      out.rejected = DetectGrid(b, mat, options.keep_half_turn, &out.half_turn, &found);
       break;
     case BoardType::kAprilTagGrid:
       DetectAprilTags(b, mat, &found);

@@ -1,5 +1,6 @@
 #include "vergence/calibration/track_markers.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "vergence/board/aruco.h"
 #include "vergence/board/dictionary.h"
 #include "vergence/calibration/board_detect.h"
+#include "vergence/calibration/half_turn.h"
 #include "vergence/imaging/image_file.h"
 #include "vergence/io/csv.h"
 #include "vergence/util/atomic_file.h"
@@ -60,6 +62,64 @@ void TrackMarkersOptions::Check() const {
 
 namespace {
 
+// A board's detection in one image, and the image's size.
+struct BoardView {
+  BoardDetection detection;
+  int width = 0, height = 0;
+};
+
+// The board's points of every view into `out` (corners, detections), the order of the views a
+// half turn leaves open decided first (half_turn.h): renumbered, or dropped with the reason.
+void FinishBoardViews(const TrackMarkersOptions& options, std::vector<BoardView>* views,
+                      TrackedMarkers* out) {
+  const board::Board& b = *options.board;
+  std::vector<size_t> open;
+  std::vector<HalfTurnView> ambiguous;
+  for (size_t v = 0; v < views->size(); ++v) {
+    const BoardDetection& d = (*views)[v].detection;
+    if (!d.half_turn || d.ids.empty()) continue;
+    open.push_back(v);
+    ambiguous.push_back({out->views[v].sample, out->views[v].camera, d.ids, d.pixels,
+                         (*views)[v].width, (*views)[v].height});
+  }
+  if (!ambiguous.empty()) {
+    const HalfTurnResult r = ResolveHalfTurns(b, out->log, ambiguous, options.half_turn);
+    const std::vector<int> partner = HalfTurnPartners(b);
+    out->half_turn =
+        TrackedMarkers::HalfTurn{r.method, static_cast<int>(ambiguous.size()), r.turned, r.dropped};
+    for (size_t k = 0; k < open.size(); ++k) {
+      BoardDetection& d = (*views)[open[k]].detection;
+      TrackedView& tv = out->views[open[k]];
+      if (!r.views[k].rejected.empty()) {
+        d.ids.clear();
+        d.pixels.clear();
+        tv.rejected = r.views[k].rejected;
+        tv.points = 0;
+        continue;
+      }
+      if (!r.views[k].turned) continue;
+      std::vector<std::pair<int, Eigen::Vector2d>> turned;
+      for (size_t j = 0; j < d.ids.size(); ++j) {
+        turned.push_back({b.points[partner[b.PointIndex(d.ids[j])]].id, d.pixels[j]});
+      }
+      std::sort(turned.begin(), turned.end(),
+                [](const auto& a, const auto& c) { return a.first < c.first; });
+      for (size_t j = 0; j < turned.size(); ++j) {
+        d.ids[j] = turned[j].first;
+        d.pixels[j] = turned[j].second;
+      }
+    }
+  }
+  for (size_t v = 0; v < views->size(); ++v) {
+    const BoardDetection& d = (*views)[v].detection;
+    for (size_t k = 0; k < d.ids.size(); ++k) {
+      out->corners.push_back(
+          {out->views[v].sample, out->views[v].camera, d.ids[k], d.pixels[k], 0});
+    }
+    out->detections += d.ids.empty() ? 0 : 1;
+  }
+}
+
 // Tracks the marker in the image of every (sample, camera) that `image_of` names (empty: none).
 template <typename ImageOf>
 TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
@@ -70,6 +130,7 @@ TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
   TrackedMarkers out;
   out.log = poses;
   out.log.num_cameras = num_cameras;
+  std::vector<BoardView> board_views;  // with a board: per entry of out.views
   Progress progress("track-markers", static_cast<int64_t>(out.log.samples.size()),
                     options.progress);
   for (size_t s = 0; s < out.log.samples.size(); ++s) {
@@ -82,13 +143,12 @@ TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
       const cv::Mat image(grey.height, grey.width, CV_8UC1, grey.pixels.data());
       ++out.images_read;
       if (options.board) {
-        const BoardDetection d = DetectBoard(*options.board, grey, {}, path);
+        BoardDetectOptions detect;
+        detect.keep_half_turn = board::HalfTurnSymmetric(*options.board);
+        BoardDetection d = DetectBoard(*options.board, grey, detect, path);
         out.views.push_back(
             {static_cast<int>(s), c, path, static_cast<int>(d.ids.size()), d.rejected});
-        for (size_t k = 0; k < d.ids.size(); ++k) {
-          out.corners.push_back({static_cast<int>(s), c, d.ids[k], d.pixels[k], 0});
-        }
-        out.detections += d.ids.empty() ? 0 : 1;
+        board_views.push_back({std::move(d), grey.width, grey.height});
         continue;
       }
       std::vector<std::vector<cv::Point2f>> corners;
@@ -109,6 +169,19 @@ TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
     progress.Add();
   }
   progress.Finish();
+  if (options.board) FinishBoardViews(options, &board_views, &out);
+  if (options.board && out.images_read > 0 && out.detections == 0) {
+    std::map<std::string, int> reasons;
+    for (const TrackedView& v : out.views) ++reasons[v.rejected];
+    const auto most =
+        std::max_element(reasons.begin(), reasons.end(),
+                         [](const auto& a, const auto& b) { return a.second < b.second; });
+    throw InputError(Parameter{"board"},
+                     "the board was found in none of the " + std::to_string(out.images_read) +
+                         " images (" + std::to_string(most->second) + " of them: " + most->first +
+                         "): expected " + board::Describe(*options.board) +
+                         " (is it the board in the images: type, size, dictionary, first id?)");
+  }
   return out;
 }
 
@@ -228,6 +301,15 @@ nlohmann::json TrackingSummary(const TrackedMarkers& tracked, const board::Board
   doc["rejected_views"] = static_cast<int>(tracked.views.size()) - with_points;
   doc["points"] = tracked.corners.size();
   doc["rejected"] = reasons;
+  // A board that a half turn maps onto itself: how its views' orders were decided.
+  if (tracked.half_turn) {
+    doc["half_turn"] = {{"method", tracked.half_turn->method},
+                        {"views", tracked.half_turn->views},
+                        {"renumbered", tracked.half_turn->renumbered},
+                        {"dropped", tracked.half_turn->dropped}};
+  } else {
+    doc["half_turn"] = nullptr;
+  }
   doc["per_view"] = std::move(views);
   return doc;
 }

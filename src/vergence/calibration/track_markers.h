@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "vergence/board/board.h"
+#include "vergence/calibration/half_turn.h"
 #include "vergence/io/motions_csv.h"
 
 namespace vergence::calibration {
@@ -28,6 +29,9 @@ struct TrackMarkersOptions {
   // A calibration board instead of one marker: every image gets the board's points with their
   // ids (calibration/board_detect.h); dictionary, marker_id, corner and subpixel are not used.
   std::optional<board::Board> board;
+  // A board that a half turn maps onto itself: how the order of its views is decided (a rig
+  // estimate, the board's pose on the tool; half_turn.h).
+  HalfTurnOptions half_turn;
   void Check() const;  // throws InputError
 };
 
@@ -46,6 +50,14 @@ struct TrackedMarkers {
   std::vector<io::PointObservation> corners;
   int images_read = 0, detections = 0;  // detections: images where the marker (board) was found
   std::vector<TrackedView> views;       // with a board: every image read, in order
+  // With a board that a half turn maps onto itself: how the views' orders were decided, the
+  // views that needed it, those renumbered (their ids the half turn's of the detector's) and
+  // those dropped (TrackedView::rejected says why).
+  struct HalfTurn {
+    std::string method;
+    int views = 0, renumbered = 0, dropped = 0;
+  };
+  std::optional<HalfTurn> half_turn;
 };
 
 // The vergence.tracking/1 summary of a board tracking (docs/formats.md): the board, the images

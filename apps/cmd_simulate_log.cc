@@ -1,12 +1,19 @@
 // vergence simulate-log: a synthetic vergence.motions/1 log with ground truth (docs/method.md,
-// "Simulated logs").
+// "Simulated logs"); with --board, the rendered images of a board on the tool ("Simulated board
+// recordings").
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "vergence/board/board_json.h"
+#include "vergence/calibration/board_simulate.h"
+#include "vergence/calibration/half_turn.h"
 #include "vergence/calibration/simulate.h"
+#include "vergence/imaging/image_file.h"
+#include "vergence/io/csv.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/util/error.h"
@@ -21,10 +28,91 @@ struct SimulateArgs {
   double noise_px = 0.3, drop = 0.0, max_tilt_deg = 30.0;
   bool orientations = false;
   uint64_t seed = 1;
+  // --board: the rendered board recording.
+  std::string board, images, occluder;
+  calibration::BoardSimulateOptions board_options;
+  // Which of the pixel options were given (refused with --board, which renders images).
+  std::vector<CLI::Option*> pixel_options, image_options;
 };
+
+// The board's pose on the tool: the true rig's "board_in_tool" (as calibrate --board writes
+// it) when it has one, else the tool's axes with the board's centre at `centre_in_tool`.
+Eigen::Isometry3d BoardInTool(const io::RigFile& truth, const board::Board& b,
+                              const Eigen::Vector3d& centre_in_tool) {
+  if (const auto T = calibration::ReadBoardInTool(truth.document, truth.path)) return *T;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = centre_in_tool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
+  return T;
+}
+
+// The board recording: poses in the log, every camera's image of every pose in `a.images`
+// with images.csv (row,camera,t,file) and motions.csv (the poses), as track-markers reads them.
+void RunBoard(const SimulateArgs& a, const io::RigFile& truth, calibration::SimulateOptions o) {
+  for (CLI::Option* opt : a.pixel_options) {
+    Require(opt->count() == 0, opt->get_name() +
+                                   " changes simulated pixels: with --board the images are "
+                                   "rendered (use --image-noise-dn, --blur-px, --occluder)");
+  }
+  Require(!a.images.empty(), "--board needs --images DIR (the folder of rendered images)");
+  CheckOutputPaths({a.output, a.nominal_out});
+  const board::Board b = board::ReadBoard(a.board);
+  calibration::BoardSimulateOptions bo = a.board_options;
+  bo.poses = o;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  if (!a.tool_offset.empty()) {
+    const std::vector<double> t = ParseDoubleList(a.tool_offset, "--tool-offset", 3);
+    centre = Eigen::Vector3d(t[0], t[1], t[2]);
+  }
+  bo.board_in_tool = BoardInTool(truth, b, centre);
+  if (!a.occluder.empty()) bo.occluder = calibration::ParseBox(a.occluder, "--occluder");
+  const calibration::BoardRecording rec = calibration::SimulateBoardPoses(truth.rig, b, bo);
+  const int n = static_cast<int>(rec.poses.log.samples.size());
+  const int n_cam = static_cast<int>(truth.rig.cameras.size());
+  const int digits = std::max(2, static_cast<int>(std::to_string(std::max(0, n - 1)).size()));
+  std::string list = "row,camera,t,file\n";
+  PendingOutputs files;
+  for (int k = 0; k < n; ++k) {
+    std::string number = std::to_string(k);
+    number.insert(0, digits - number.size(), '0');
+    for (int c = 0; c < n_cam; ++c) {
+      const std::string name = "pose" + number + "_cam" + std::to_string(c) + ".png";
+      const imaging::Image image =
+          calibration::RenderBoardView(truth.rig.cameras[c], b, rec.world_from_board[k], bo,
+                                       calibration::BoardViewSeed(a.seed, k, c));
+      files.Add((std::filesystem::path(a.images) / name).string(), imaging::EncodePng(image));
+      list += std::to_string(k) + "," + truth.rig.cameras[c].name + ",";
+      io::AppendFixed(&list, rec.poses.log.samples[k].t, 6);
+      list += "," + name + "\n";
+    }
+  }
+  const std::vector<std::string> comments = {
+      std::string(io::kMotionsFormat) + ": robot poses of the board " + a.board +
+          " simulated by vergence simulate-log, true rig " + a.truth + ", seed " +
+          std::to_string(a.seed),
+      "images " + a.images + "/pose{" + std::string(digits, 'N') + "}_cam{C}.png, blur " +
+          std::to_string(bo.imaging.blur_sigma_px) + " px, noise " +
+          std::to_string(bo.imaging.noise_sigma_dn) + " DN, occluder " +
+          (a.occluder.empty() ? "none" : a.occluder)};
+  const std::string log = io::MotionsToCsv(rec.poses.log, comments);
+  files.Add(a.output, log);
+  files.Add((std::filesystem::path(a.images) / "motions.csv").string(), log);
+  files.Add((std::filesystem::path(a.images) / "images.csv").string(), list);
+  std::filesystem::create_directories(a.images);
+  files.WriteAll();
+  if (a.output != "-") {
+    std::printf(
+        "wrote %s and %d images in %s: %d poses, %d cameras (pattern pose{%s}_cam{C}.png)\n",
+        a.output.c_str(), n * n_cam, a.images.c_str(), n, n_cam, std::string(digits, 'N').c_str());
+  }
+}
 
 void Run(const SimulateArgs& a) {
   Require(a.box.empty() || a.plan.empty(), "give at most one of --box and --plan");
+  if (a.board.empty()) {
+    for (CLI::Option* opt : a.image_options) {
+      Require(opt->count() == 0, opt->get_name() + " needs --board (rendered board images)");
+    }
+  }
   CheckOutputPaths({a.output, a.nominal_out});
   const std::vector<double> nominal_error = ParseDoubleList(a.nominal_error, "--nominal-error", 2);
   const io::RigFile truth = ReadRigArg(a.truth);
@@ -55,12 +143,17 @@ void Run(const SimulateArgs& a) {
   if (!a.tool_offset.empty()) {
     const std::vector<double> t = ParseDoubleList(a.tool_offset, "--tool-offset", 3);
     o.tool_offset = Eigen::Vector3d(t[0], t[1], t[2]);
-    Require(a.orientations || (o.plan && plan.has_orientations),
+    Require(a.orientations || !a.board.empty() || (o.plan && plan.has_orientations),
             "--tool-offset needs --orientations (without them the logged point is the tracked "
             "point)");
   }
   o.max_tilt_deg = a.max_tilt_deg;
   o.seed = a.seed;
+  if (!a.board.empty()) {
+    Require(a.nominal_out.empty(), "--nominal-out: not with --board");
+    RunBoard(a, truth, o);
+    return;
+  }
   const calibration::SimulatedLog sim = calibration::SimulateLog(truth.rig, o);
   int observed = 0, glitches = 0;
   for (size_t s = 0; s < sim.log.samples.size(); ++s) {
@@ -110,18 +203,49 @@ void RegisterSimulateLog(CLI::App* app) {
   cmd->add_option("--box", a->box,
                   "workspace x=A:B,y=C:D,z=E:F in metres (default: the 24 cm cube at the origin)");
   cmd->add_option("--plan", a->plan, "CSV with x,y,z[,qw,qx,qy,qz] tool positions to use instead");
-  cmd->add_option("--noise-px", a->noise_px, "pixel noise sigma per coordinate (default 0.3)");
-  cmd->add_option("--outliers", a->outliers,
-                  "FRACTION:MIN_PX:MAX_PX gross tracking glitches (e.g. 0.05:15:40)");
-  cmd->add_option("--drop", a->drop, "fraction of observations left out (default 0)");
+  a->pixel_options.push_back(
+      cmd->add_option("--noise-px", a->noise_px, "pixel noise sigma per coordinate (default 0.3)"));
+  a->pixel_options.push_back(
+      cmd->add_option("--outliers", a->outliers,
+                      "FRACTION:MIN_PX:MAX_PX gross tracking glitches (e.g. 0.05:15:40)"));
+  a->pixel_options.push_back(
+      cmd->add_option("--drop", a->drop, "fraction of observations left out (default 0)"));
   cmd->add_flag("--orientations", a->orientations, "log tool orientations qw,qx,qy,qz");
   cmd->add_option("--tool-offset", a->tool_offset,
-                  "x,y,z tracked point in the tool frame (metres; with --orientations)");
+                  "x,y,z tracked point in the tool frame (metres; with --orientations); with "
+                  "--board, the board's centre");
   cmd->add_option("--max-tilt", a->max_tilt_deg, "largest tool tilt in degrees (default 30)");
   cmd->add_option("--nominal-out", a->nominal_out,
                   "also write a nominal rig: the true rig perturbed by --nominal-error");
   cmd->add_option("--nominal-error", a->nominal_error,
                   "DEG,M rotation and centre error of --nominal-out (default 3,0.03)");
+  cmd->add_option("--board", a->board,
+                  "render a board (vergence.board/1, from vergence board) on the tool in every "
+                  "camera at every pose into --images, instead of simulated pixels; poses as "
+                  "above with orientations, the board's centre in --box, its front towards the "
+                  "cameras; its pose on the tool: the true rig's board_in_tool, else the tool's "
+                  "axes with its centre at --tool-offset");
+  auto image_option = [&](CLI::Option* opt) { a->image_options.push_back(opt); };
+  image_option(cmd->add_option(
+      "--images", a->images,
+      "with --board: folder for the images pose{NN}_cam{C}.png (track-markers --images/--pattern), "
+      "images.csv (row,camera,t,file) and motions.csv (the poses)"));
+  image_option(cmd->add_option("--blur-px", a->board_options.imaging.blur_sigma_px,
+                               "with --board: Gaussian optics blur sigma in pixels (default 0.7; "
+                               "0 = none)"));
+  image_option(cmd->add_option("--image-noise-dn", a->board_options.imaging.noise_sigma_dn,
+                               "with --board: sensor noise sigma in grey levels of 0..255 "
+                               "(default 1.5; 0 = none)"));
+  image_option(cmd->add_option(
+      "--occluder", a->occluder,
+      "with --board: a dark box fixed to the board that hides part of it, x=A:B,y=C:D,z=E:F in "
+      "the board frame (metres; z > 0 in front of the board, e.g. a clamp or gripper finger)"));
+  image_option(cmd->add_option("--board-spin", a->board_options.spin_deg,
+                               "with --board: turn the board about its normal by up to this "
+                               "many degrees (uniform, default 0; 180: any in-plane angle)"));
+  image_option(cmd->add_option("--supersample", a->board_options.supersample,
+                               "with --board: S x S samples in a pixel across the board's edges "
+                               "(anti-aliasing, default 8)"));
   cmd->add_option("--seed", a->seed, "random seed (std::mt19937_64)")->required();
   cmd->add_option("-o,--output", a->output, "output log (CSV; '-' for standard output)")
       ->required();

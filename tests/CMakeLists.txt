@@ -80,6 +80,10 @@ vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlo
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(board_cli_test SOURCES cli/board_cli_test.cc DEPS vergence_board vergence_io
               opencv_imgproc nlohmann_json::nlohmann_json)
+# Rendered board recordings (simulate-log --board) detected by track-markers --board, against
+# the true camera's projection of the board's points.
+vergence_test(board_sim_cli_test SOURCES cli/board_sim_cli_test.cc DEPS vergence_board vergence_io
+              vergence_geometry nlohmann_json::nlohmann_json)
 vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)

@@ -240,7 +240,7 @@ void RegisterSimulateLog(CLI::App* app) {
       "--occluder", a->occluder,
       "with --board: a dark box fixed to the board that hides part of it, x=A:B,y=C:D,z=E:F in "
       "the board frame (metres; z > 0 in front of the board, e.g. a clamp or gripper finger)"));
-  image_option(cmd->add_option("--board-spin", a->board_options.spin_deg,
+  image_option(cmd->add_option("--board-spin", a->board_options.board_spin,
                                "with --board: turn the board about its normal by up to this "
                                "many degrees (uniform, default 0; 180: any in-plane angle)"));
   image_option(cmd->add_option("--supersample", a->board_options.supersample,

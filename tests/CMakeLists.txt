@@ -81,9 +81,10 @@ vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_jso
 vergence_test(board_cli_test SOURCES cli/board_cli_test.cc DEPS vergence_board vergence_io
               opencv_imgproc nlohmann_json::nlohmann_json)
 # Rendered board recordings (simulate-log --board) detected by track-markers --board, against
-# the true camera's projection of the board's points.
+# the true camera's projection of the board's points: about 5 minutes on the loaded 2 cores
+# (some 200 rendered 1280 x 720 images).
 vergence_test(board_sim_cli_test SOURCES cli/board_sim_cli_test.cc DEPS vergence_board vergence_io
-              vergence_geometry nlohmann_json::nlohmann_json)
+              vergence_geometry nlohmann_json::nlohmann_json TIMEOUT 900)
 vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)

@@ -37,8 +37,8 @@ Eigen::Matrix3d FacingCameras(const geometry::Rig& rig, const Eigen::Vector3d& t
 }  // namespace
 
 void BoardSimulateOptions::Check() const {
-  Require(std::isfinite(spin_deg) && spin_deg >= 0 && spin_deg <= 180,
-          Param("spin_deg") + ": expected 0 to 180 degrees");
+  Require(std::isfinite(board_spin) && board_spin >= 0 && board_spin <= 180,
+          Param("board_spin") + ": expected 0 to 180 degrees");
   imaging.Check();
   Require(supersample >= 1 && supersample <= 32, Param("supersample") + ": expected 1 to 32");
   Require(Radiance01(black) && Radiance01(white) && Radiance01(background) &&
@@ -74,7 +74,7 @@ BoardRecording SimulateBoardPoses(const geometry::Rig& truth, const board::Board
   out.poses = SimulateLog(truth, o);
   // The spin: its own stream, so that the poses are SimulateLog's for the seed.
   std::mt19937_64 rng(SplitMix64(o.seed ^ 0x5350494eull));
-  std::uniform_real_distribution<double> spin(-options.spin_deg, options.spin_deg);
+  std::uniform_real_distribution<double> spin(-options.board_spin, options.board_spin);
   for (size_t k = 0; k < out.poses.log.samples.size(); ++k) {
     io::MotionSample& s = out.poses.log.samples[k];
     const double angle = spin(rng) * std::numbers::pi / 180;

@@ -6,7 +6,7 @@
 // centre: uniform in the box, the tool tilted by up to max_tilt_deg about a random axis from a
 // base orientation that turns the board's front (z) to the cameras' mean centre and its y axis
 // up in their images (against their mean image-down axis); then turned about the board's
-// normal by an angle uniform in [-spin_deg, spin_deg] (the centre stays). The board's pose in W
+// normal by an angle uniform in [-board_spin, board_spin] (the centre stays). The board's pose in W
 // at sample k: W_from_board = (x_k, Q_k) * board_in_tool, p_in_tool = R p_in_board + t.
 //
 // Images: the printed page (board/draw.h: BoardTexture, the same shapes as the printed board)
@@ -35,7 +35,8 @@ struct BoardSimulateOptions {
   // options (noise_px, outliers, drop) are not used.
   SimulateOptions poses;
   Eigen::Isometry3d board_in_tool = Eigen::Isometry3d::Identity();
-  double spin_deg = 0;       // in-plane turn about the board's normal, uniform in [-spin, spin]
+  double board_spin =
+      0;  // degrees: in-plane turn about the board's normal, uniform in [-spin, spin]
   imaging::Imaging imaging;  // blur, noise, gain, brightness (supersample: the disks' strips)
   int supersample = 8;       // S x S samples in a pixel across the board's edges, 1..32
   double black = 0.05, white = 0.85, background = 0.45;  // radiances, 0..1

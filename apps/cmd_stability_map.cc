@@ -2,6 +2,7 @@
 // sampled with delay.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "cli_common.h"
@@ -9,6 +10,7 @@
 #include "map_args.h"
 #include "vergence/io/covariance_json.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/report/map_html.h"
 #include "vergence/report/map_output.h"
 #include "vergence/stability/certify.h"
 #include "vergence/stability/probability.h"
@@ -21,7 +23,8 @@ namespace {
 struct Args {
   MapArgs map;
   OutputFlags out;
-  std::string vti;  // VTK ImageData for ParaView
+  std::string vti;   // VTK ImageData for ParaView
+  std::string html;  // the interactive page
   bool quiet = false;
 };
 
@@ -70,7 +73,7 @@ void PrintCertified(const stability::CertifiedMap& c) {
 void Run(const Args& a, bool planar) {
   ResolvedMap r = planar ? ResolvePlanar(a.map) : ResolveRig(a.map);
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
-  CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.vti});
+  CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.vti, a.html});
   const bool sampled = a.map.model == "sampled";
   stability::MapOptions mo = MapOptionsFrom(a.map, r.problem);
   // Certification options, validated before any work.
@@ -79,7 +82,8 @@ void Run(const Args& a, bool planar) {
     co = CertifyOptionsFrom(a.map, r.problem);
     co.progress = !a.quiet;
   }
-  mo.eigenvalues = sampled || !a.out.csv.empty() || !a.out.png.empty() || !a.vti.empty();
+  mo.eigenvalues =
+      sampled || !a.out.csv.empty() || !a.out.png.empty() || !a.vti.empty() || !a.html.empty();
   // One progress line: the draws' when there are any (each draw is a map), else the map's.
   mo.progress = !a.quiet && a.map.covariance.empty();
   // Probability of stability: draws around the estimate (validated before any work).
@@ -112,7 +116,7 @@ void Run(const Args& a, bool planar) {
       a.map.covariance.empty() ? nlohmann::json()
                                : report::ProbabilityJson(prob, a.map.covariance, cov.parameters,
                                                          a.map.seed, map.visible);
-  if (!a.out.Any() && a.vti.empty()) {
+  if (!a.out.Any() && a.vti.empty() && a.html.empty()) {
     PrintSummary(map, r.headline);
     if (a.map.certify) PrintCertified(cert);
     if (!a.map.covariance.empty()) {
@@ -172,6 +176,25 @@ void Run(const Args& a, bool planar) {
                                   .dump(2) +
                               "\n");
   }
+  if (!a.html.empty()) {
+    report::MapPageOptions page = report::MapPageFromFigure(r.figure, r.problem);
+    if (page.title.empty()) page.title = r.headline;  // a volume has no figure title
+    page.certified = certified;
+    page.probability = extra;
+    page.summary = report::StabilityMapJson(map, r.inputs, probability,
+                                            a.map.certify ? report::CertifiedJson(cert) : nullptr);
+    if (report::MapPageStride(map, page.max_display_points) > 1) {
+      // A decimated page links the full map: the --csv file, else FILE.csv beside the page.
+      std::string csv = a.out.csv;
+      if (csv.empty() || csv == "-") {
+        csv = std::filesystem::path(a.html).replace_extension(".csv").string();
+        CheckOutputPaths({a.out.png, a.out.json, a.vti, a.html, csv});
+        files.Add(csv, report::MapCsv(map, extra, certified));
+      }
+      page.csv_href = report::RelativeHref(a.html, csv);
+    }
+    files.Add(a.html, report::MapHtml(map, page));
+  }
   files.WriteAll();
 }
 
@@ -197,6 +220,13 @@ void RegisterStabilityMap(CLI::App* app) {
         "stable, min_real_eig, and disc_stable, max_root_modulus (--model sampled), "
         "p_stable (--covariance), certified_code (--certify: 0 undecided, 1 proved_stable, "
         "2 proved_unstable, 3 invalid)");
+    sub->add_option("--html", a->html,
+                    "write an interactive page (one self-contained HTML file: the map as a heat "
+                    "map with the point's eigenvalues, reason, visibility, certified label and "
+                    "P(stable) on hover, the cameras and analytic bound drawn, a volume as three "
+                    "slices with a slider each; maps over 62 500 points are shown decimated, "
+                    "with a link to the full CSV, written beside the page as FILE.csv unless "
+                    "--csv names it)");
     AddQuietFlag(sub, &a->quiet);
     sub->callback([a, planar] { Run(*a, planar); });
   }

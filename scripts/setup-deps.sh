@@ -28,6 +28,8 @@ packages=(
   libzstd-dev liblz4-dev libsqlite3-dev lz4
   # boards (src/vergence/board): AprilTag families for AprilTag grids and their detector
   libapriltag-dev
+  # the interactive HTML pages' browser test: headless Chromium driven by Selenium
+  chromium chromium-driver python3-selenium
 )
 # Node.js writes the MCAP test recordings (@mcap/core, tests/recording/node): Debian's nodejs
 # and npm only where the commands are missing (a Node.js already there brings its own npm,
@@ -48,6 +50,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
   echo "setup-deps: done"
+fi
+# Plotly's minified bundle (pinned), which the library inlines into the HTML pages it writes
+# (src/vergence/report/CMakeLists.txt embeds it): needed to configure the build.
+plotly_dir="$(cd "$(dirname "$0")/.." && pwd)/third_party/plotly"
+if [ ! -d "$plotly_dir/node_modules" ] || [ "$plotly_dir/package-lock.json" -nt "$plotly_dir/node_modules" ]; then
+  echo "setup-deps: npm ci in third_party/plotly"
+  npm ci --prefix "$plotly_dir" --no-audit --no-fund >/dev/null
+  touch "$plotly_dir/node_modules"
 fi
 # The pinned npm packages of the test recordings, when absent or older than the lock file.
 node_dir="$(cd "$(dirname "$0")/.." && pwd)/tests/recording/node"

@@ -143,6 +143,15 @@ add_test(NAME vti_read_by_vtk
 set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
                       ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
 
+# The interactive HTML pages opened from disk in headless Chromium (Debian chromium,
+# chromium-driver, python3-selenium): no console error or request, every plot drawn, the
+# embedded and plotted numbers equal to the CSV, hover and sliders, hostile names inert.
+add_test(NAME html_pages_in_browser
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/html/pages_check.py
+                 --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(html_pages_in_browser PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_600}
+                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
+
 # Rig files against the real parsers: OpenCV's cv2.FileStorage and
 # cv2.stereoCalibrate (python3-opencv), ROS camera_calibration_parsers (Python, and the C++
 # library's reader and writer through ros_camera_info_tool), and the conventions through a

@@ -1,0 +1,34 @@
+// Self-contained HTML pages: one file that opens from disk with no network. The plotting
+// library (Plotly's minified cartesian bundle, pinned in third_party/plotly and embedded in
+// this library when it is built) is inlined, the page's data is
+// embedded as JSON in a <script type="application/json"> element, and the page's own script
+// builds the figures from that data. Strings from users' files (camera names, titles) reach
+// the page only inside that JSON, with <, > and & written as \u003c, \u003e and \u0026, so no
+// string can close the element or open markup; the page's script puts them into the document
+// as text.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace vergence::report {
+
+// The JSON text of `data` safe inside a <script> element: nlohmann's dump with every <, > and
+// & (which JSON allows only inside strings) written as a \u escape. Parses back to `data`.
+std::string ScriptSafeJson(const nlohmann::json& data);
+
+// `text` with &, <, >, " and ' as character references (for the page's <title>).
+std::string HtmlEscape(const std::string& text);
+
+// Plotly's minified bundle, embedded in the library at build time (CMake checks at configure
+// time that it has no "</script").
+const std::string& PlotlyBundle();
+
+// A whole page: <title> `title` (escaped), the shared style sheet, `data` as the JSON element
+// with id "vergence-data", Plotly, the shared helpers of the page scripts (`VG`: the data, text
+// escaping for Plotly labels, number formatting, element builders that set textContent) and
+// then `script`, the page's own code.
+std::string HtmlPage(const std::string& title, const nlohmann::json& data,
+                     const std::string& script);
+
+}  // namespace vergence::report

@@ -264,6 +264,80 @@ TEST(PlotLayout, ServoFigures) {
 }
 
 // Text layers near (and beyond) the edges stay whole inside the data area.
+// Categories in a heat map: each cell in its category's colour, a legend entry per category
+// and no colour bar.
+TEST(PlotLayout, CategoricalHeatmapsHaveALegendNotAColourBar) {
+  PlotOptions po;
+  po.title = "three labels";
+  po.equal_aspect = false;
+  Plot plot(-0.5, 2.5, -0.5, 0.5, po);
+  HeatmapLayer h = HeatmapLayer::Over({0, 2, 3}, {0, 0, 1});
+  h.value = {2, 0, 1};
+  h.categories = {{"undecided", {242, 211, 107}},
+                  {"proved_stable", {33, 102, 172}},
+                  {"proved_unstable", {178, 24, 43}}};
+  plot.Add(h);
+  ExpectTidy(plot, false, "categories");
+  PlotLayout l;
+  const imaging::Image img = imaging::DecodePng(plot.RenderPng(&l), 3);
+  EXPECT_TRUE(l.colorbar.Empty());
+  EXPECT_FALSE(l.legend.Empty());
+  for (int i = 0; i < 3; ++i) {
+    const int x = l.data.x + l.data.width * (2 * i + 1) / 6, y = l.data.y + l.data.height / 2;
+    const uint8_t* px = img.Row(y) + 3 * x;
+    const Rgb want = h.categories[static_cast<size_t>(h.value[i])].second;
+    EXPECT_EQ(px[0], want.r) << "cell " << i;
+    EXPECT_EQ(px[1], want.g) << "cell " << i;
+    EXPECT_EQ(px[2], want.b) << "cell " << i;
+  }
+}
+
+// A certified map's figure: the three labels in the legend, no −1..+1 colour bar.
+TEST(PlotLayout, CertifiedMapsShowTheirLabels) {
+  const stability::MapProblem p = RigProblem({-0.3, 0.3, 31}, {0.6, 1.2, 31});
+  const stability::StabilityMap map = RigMap(p);
+  stability::CertifiedMap c;
+  c.label.resize(map.Points());
+  for (int64_t i = 0; i < map.Points(); ++i) c.label[i] = static_cast<uint8_t>(i % 4);
+  MapFigureOptions fig;
+  fig.title = "certified";
+  fig.field = CertifiedField(c);
+  ASSERT_EQ(fig.field.categories.size(), 3u);
+  EXPECT_EQ(fig.field.categories[0].first, "undecided");
+  EXPECT_EQ(fig.field.categories[1].first, "proved_stable");
+  EXPECT_EQ(fig.field.categories[2].first, "proved_unstable");
+  const Plot plot = MapPlot(map, fig);
+  ExpectTidy(plot, true, "certified");
+  EXPECT_TRUE(plot.Layout().colorbar.Empty());
+  EXPECT_FALSE(plot.Layout().legend.Empty());
+}
+
+// A categorical x axis: one tick per category, labelled with its name, in order.
+TEST(PlotLayout, CategoricalAxisNamesItsTicks) {
+  PlotOptions po;
+  po.title = "predicted sigma per parameter";
+  po.equal_aspect = false;
+  po.width = 1280;
+  po.height = 420;
+  po.x_label = "parameter";
+  for (const char* cam : {"left", "right"}) {
+    for (const char* q : {"rx", "ry", "rz", "cx", "cy", "cz", "fx", "fy", "u0", "v0"}) {
+      po.x_categories.push_back(std::string(cam) + "." + q);
+    }
+  }
+  const int n = static_cast<int>(po.x_categories.size());
+  Plot plot(0.5, n + 0.5, 0, 1, po);
+  MarkerLayer m;
+  for (int k = 1; k <= n; ++k) m.points.push_back({k + 0.0, 0.5});
+  plot.Add(m);
+  ExpectTidy(plot, false, "categorical axis");
+  std::vector<std::string> ticks;
+  for (const PlacedText& t : plot.Layout().texts) {
+    if (t.role == TextRole::kXTick) ticks.push_back(t.text);
+  }
+  EXPECT_EQ(ticks, po.x_categories);
+}
+
 TEST(PlotLayout, TextLayersAreShiftedInside) {
   PlotOptions o;
   o.title = "annotations";

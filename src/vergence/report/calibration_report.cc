@@ -341,7 +341,6 @@ std::vector<uint8_t> PlanFigurePng(const geometry::Rig& nominal,
   for (int j = 0; j < n; ++j) {
     const double s = 1e3 * p.Sigma(j);  // mm or mrad
     planned.points.push_back({j + 1.0, s});
-    planned.names.push_back(p.parameter_names[j]);
     y_max = std::max(y_max, s);
     if (j < static_cast<int>(random_sigma.size()) && std::isfinite(random_sigma[j])) {
       random.points.push_back({j + 1.0, 1e3 * random_sigma[j]});
@@ -355,8 +354,8 @@ std::vector<uint8_t> PlanFigurePng(const geometry::Rig& nominal,
   po.title = "predicted sigma per parameter (rotations in mrad, positions in mm)";
   po.x_label = "parameter";
   po.y_label = "sigma [mm or mrad]";
+  po.x_categories = p.parameter_names;  // a tick per parameter, named
   Plot sigma(0.5, n + 0.5, 0, 1.15 * std::max(y_max, 1e-9), po);
-  planned.name_scale = 0.4;
   sigma.Add(planned);
   if (!random.points.empty()) sigma.Add(random);
   return ComposePngs({views, sigma.RenderPng()}, false);

@@ -317,21 +317,22 @@ nlohmann::json CertifiedMarginJson(const stability::CertifiedMargin& c, bool reg
 FigureField CertifiedField(const stability::CertifiedMap& c) {
   FigureField f;
   f.values.resize(c.label.size());
-  f.hatch.resize(c.label.size());
+  f.hatch.assign(c.label.size(), 0);
+  using stability::CellLabel;
+  const CellLabel shown[] = {CellLabel::kUndecided, CellLabel::kProvedStable,
+                             CellLabel::kProvedUnstable};
+  const Rgb colour[] = {{242, 211, 107}, {33, 102, 172}, {178, 24, 43}};
+  for (int k = 0; k < 3; ++k) f.categories.push_back({stability::ToString(shown[k]), colour[k]});
   for (size_t i = 0; i < c.label.size(); ++i) {
-    const auto l = static_cast<stability::CellLabel>(c.label[i]);
-    f.values[i] = l == stability::CellLabel::kProvedStable     ? 1.0
-                  : l == stability::CellLabel::kProvedUnstable ? -1.0
-                  : l == stability::CellLabel::kUndecided      ? 0.0
-                                                               : NAN;
-    f.hatch[i] = l == stability::CellLabel::kUndecided;
+    const auto l = static_cast<CellLabel>(c.label[i]);
+    f.values[i] = l == CellLabel::kUndecided        ? 0.0
+                  : l == CellLabel::kProvedStable   ? 1.0
+                  : l == CellLabel::kProvedUnstable ? 2.0
+                                                    : NAN;
   }
-  f.label = "certified cell: +1 proved stable, -1 proved unstable";
-  f.hatch_label = "undecided";
+  f.label = "certified cell";
+  f.hatch_label.clear();
   f.masked_label = "invalid (or M undefined at the sample)";
-  f.diverging = true;
-  f.vmin = -1;
-  f.vmax = 1;
   return f;
 }
 
@@ -447,6 +448,10 @@ Plot MapPlot(const stability::StabilityMap& map, const MapFigureOptions& options
   heat.colorbar_label = f.values.empty() ? "min Re(eig M), clipped" : f.label;
   heat.hatch_label = f.values.empty() ? "unstable" : f.hatch_label;
   heat.masked_label = f.masked_label;
+  if (!f.categories.empty()) {  // a legend of the categories instead of a colour bar
+    heat.categories = f.categories;
+    heat.colorbar_label.clear();
+  }
   PlotOptions po;
   po.title = options.title;
   po.x_label = options.h_label;

@@ -105,6 +105,9 @@ struct FigureField {
   std::string masked_label = "M undefined";  // legend entry of the points not valid
   bool diverging = false;                    // symmetric about 0, else viridis
   double vmin = NAN, vmax = NAN;             // NaN: from the 10th/90th percentiles
+  // Non-empty: `values` are indices into these categories, drawn in their colours with a
+  // legend entry each and no colour bar (NaN: masked).
+  std::vector<std::pair<std::string, Rgb>> categories;
 };
 
 // The "certified" block of vergence.margin/1 (margin --certify): the proved and attained
@@ -112,8 +115,8 @@ struct FigureField {
 nlohmann::json CertifiedMarginJson(const stability::CertifiedMargin& margin,
                                    bool region_continuous);
 
-// The figure field of a certified map: +1 proved stable, −1 proved unstable, 0 undecided
-// (hatched), NaN invalid (masked), with the legend entries.
+// The figure field of a certified map: its three labels as categories (undecided, proved
+// stable, proved unstable) in a legend, NaN invalid (masked).
 FigureField CertifiedField(const stability::CertifiedMap& certified);
 
 // The rig's cameras in a figure spanned by W's axes h and v (0 = x, 1 = y, 2 = z): centres

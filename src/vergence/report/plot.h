@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vergence/util/extension.h"
@@ -40,6 +41,9 @@ struct PlotOptions {
   std::string x_label;  // e.g. "x [m]"
   std::string y_label;
   bool equal_aspect = true;  // one data unit has the same length on both axes
+  // Non-empty: the x axis is categorical, with a tick at 1, 2, ..., n named by these (for an x
+  // range of 0.5 .. n + 0.5) instead of numbers.
+  std::vector<std::string> x_categories;
 };
 
 // A scalar field on a regular grid (cell centres at x0 + i dx, y0 + j dy), drawn as an
@@ -58,6 +62,9 @@ struct HeatmapLayer {
   std::string colorbar_label;  // non-empty: draw a colour bar with ticks and this label
   std::string hatch_label;     // legend entry for hatched cells (empty: none)
   std::string masked_label;    // legend entry for masked cells (empty: none)
+  // Non-empty: the values are category indices (0, 1, ...), each drawn in its colour with a
+  // legend entry of its name, instead of a colour map (give no colorbar_label).
+  std::vector<std::pair<std::string, Rgb>> categories;
 
   // A layer whose cell centres are the samples of grid axes x and y (values not set).
   static HeatmapLayer Over(const GridAxis& x, const GridAxis& y) {

@@ -23,6 +23,10 @@ const cv::Scalar kBlack(0, 0, 0);
 const cv::Scalar kWhite(255, 255, 255);
 
 Rgb MapColor(const HeatmapLayer& layer, double value) {
+  if (!layer.categories.empty()) {
+    const long last = static_cast<long>(layer.categories.size()) - 1;
+    return layer.categories[std::clamp(std::lround(value), 0L, last)].second;
+  }
   const double t = (value - layer.vmin) / (layer.vmax - layer.vmin);
   return layer.colormap == HeatmapLayer::Colormap::kViridis ? Viridis(t) : Diverging(t);
 }
@@ -401,12 +405,13 @@ struct Style {
   }
 };
 
-enum class Swatch { kLine, kMarker, kArrow, kHatch, kMasked };
+enum class Swatch { kLine, kMarker, kArrow, kHatch, kMasked, kCategory };
 
 struct LegendEntry {
   Swatch swatch;
   size_t index;  // into the layer vector of its kind
   std::string label;
+  size_t category = 0;  // kCategory: which of the heatmap's categories
 };
 
 struct TickSet {
@@ -459,6 +464,10 @@ struct Plot::Impl {
   TickSet NextTicks(const cv::Rect& data) const;
   std::vector<double> TicksFor(double lo, double hi, int length_px, bool horizontal) const;
   int MaxTickWidth(const std::vector<double>& ticks) const;
+  // The x ticks for a data area `width` px wide: 1..n on a categorical axis, else TicksFor.
+  std::vector<double> XTicks(int width) const;
+  // An x tick's text: its category's name on a categorical axis, else the number.
+  std::string XTickText(double v, const std::vector<double>& ticks) const;
   MarkerSpot PlaceMarker(const MarkerLayer& m, const std::array<double, 2>& q) const;
   cv::Rect NameRect(const MarkerLayer& m, const MarkerSpot& spot, const std::string& name) const;
   int XTickOffset() const;
@@ -514,6 +523,9 @@ Plot::Impl::Impl(const Plot& plot)
     const size_t i = static_cast<size_t>(p_.order_index_[k]);
     switch (p_.order_[k]) {
       case kHeatmap:
+        for (size_t c = 0; c < p_.heatmaps_[i].categories.size(); ++c) {
+          legend_.push_back({Swatch::kCategory, i, p_.heatmaps_[i].categories[c].first, c});
+        }
         if (!p_.heatmaps_[i].hatch_label.empty()) {
           legend_.push_back({Swatch::kHatch, i, p_.heatmaps_[i].hatch_label});
         }
@@ -611,10 +623,24 @@ std::vector<double> Plot::Impl::TicksFor(double lo, double hi, int length_px,
   }
 }
 
+std::vector<double> Plot::Impl::XTicks(int width) const {
+  const std::vector<std::string>& names = p_.options_.x_categories;
+  if (names.empty()) return TicksFor(p_.x_min_, p_.x_max_, width, true);
+  std::vector<double> ticks;
+  for (size_t k = 1; k <= names.size(); ++k) ticks.push_back(static_cast<double>(k));
+  return ticks;
+}
+
+std::string Plot::Impl::XTickText(double v, const std::vector<double>& ticks) const {
+  const std::vector<std::string>& names = p_.options_.x_categories;
+  if (names.empty()) return FormatTick(v, FormatStep(ticks));
+  const long k = std::lround(v) - 1;
+  return k >= 0 && k < static_cast<long>(names.size()) ? names[k] : std::string();
+}
+
 TickSet Plot::Impl::NextTicks(const cv::Rect& data) const {
   return TickSet{
-      TicksFor(p_.x_min_, p_.x_max_, data.width, true),
-      TicksFor(p_.y_min_, p_.y_max_, data.height, false),
+      XTicks(data.width), TicksFor(p_.y_min_, p_.y_max_, data.height, false),
       bar_ ? TicksFor(bar_->vmin, bar_->vmax, data.height, false) : std::vector<double>{}};
 }
 
@@ -623,7 +649,8 @@ Plot::Impl::Areas Plot::Impl::Fit(LegendAt at) const {
   // the ticks are stable, so that the margins always fit the ticks drawn.
   Areas a;
   a.legend_at = at;
-  a.ticks = {NiceTicks(p_.x_min_, p_.x_max_, 6), NiceTicks(p_.y_min_, p_.y_max_, 6),
+  a.ticks = {p_.options_.x_categories.empty() ? NiceTicks(p_.x_min_, p_.x_max_, 6) : XTicks(0),
+             NiceTicks(p_.y_min_, p_.y_max_, 6),
              bar_ ? NiceTicks(bar_->vmin, bar_->vmax, 6) : std::vector<double>{}};
   TickSet previous;
   for (int iter = 0; iter < 5; ++iter) {
@@ -656,7 +683,7 @@ void Plot::Impl::PlaceAreas(Areas& a) const {
   const TextBox title = Measure(o.title, title_font_, th);
   const TickSet& t = a.ticks;
   auto half_tick = [&](double v, const std::vector<double>& ticks) {
-    return (Measure(FormatTick(v, FormatStep(ticks)), st_.tick_font, th).w + 1) / 2;
+    return (Measure(XTickText(v, ticks), st_.tick_font, th).w + 1) / 2;
   };
   const int half_first_x = half_tick(t.x.front(), t.x);
   const int half_last_x = half_tick(t.x.back(), t.x);
@@ -841,7 +868,7 @@ void Plot::Impl::PlaceTexts() {
   const int x0 = data_.x - 1, y1 = data_.y + data_.height;  // frame column / row
   const TextBox tick = Measure("0", st_.tick_font, th);
   for (double v : ticks_.x) {
-    const std::string s = FormatTick(v, FormatStep(ticks_.x));
+    const std::string s = XTickText(v, ticks_.x);
     AddText(TextRole::kXTick, s,
             TextRect(s, cv::Point2d(XTickColumn(v), y1 + XTickOffset()), 0.5, 0, st_.tick_font, th),
             st_.tick_font);
@@ -1106,6 +1133,11 @@ void Plot::Impl::DrawLegend(cv::Mat& img) const {
       }
       case Swatch::kMasked: {
         img(patch).setTo(Bgr(p_.heatmaps_[e.index].masked_color));
+        cv::rectangle(img, patch, cv::Scalar(60, 60, 60), 1);
+        break;
+      }
+      case Swatch::kCategory: {
+        img(patch).setTo(Bgr(p_.heatmaps_[e.index].categories[e.category].second));
         cv::rectangle(img, patch, cv::Scalar(60, 60, 60), 1);
         break;
       }

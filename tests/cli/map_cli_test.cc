@@ -82,6 +82,34 @@ TEST_F(MapCli, BadImageMarginExitsTwoNamingTheOption) {
   EXPECT_NE(point.err.find("--image-margin applies to maps"), std::string::npos) << point.err;
 }
 
+// --html: a decimated map's page links the full CSV, written beside the page when no --csv
+// is given (the same bytes --csv writes); a page into a missing folder exits 2 and leaves no
+// file. (The page itself is checked in a browser: tests/html/pages_check.py.)
+TEST_F(MapCli, HtmlPageOfALargeMapWritesTheFullCsvBesideIt) {
+  const std::string big =
+      "stability-map planar --baseline 2 --theta 15,-15 --x=-3:3:300 --z "
+      "0.05:6:300 -q";
+  const Result r = Run(big + " --html " + Out("big.html"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(Run(big + " --csv " + Out("ref.csv")).code, 0);
+  EXPECT_EQ(Slurp(Out("big.csv")), Slurp(Out("ref.csv")));
+  const std::string page = Slurp(Out("big.html"));
+  EXPECT_NE(page.find("\"csv\":\"big.csv\""), std::string::npos);
+  EXPECT_NE(page.find("\"decimated\":true"), std::string::npos);
+  // Small enough to show whole: no CSV beside it.
+  ASSERT_EQ(Run("stability-map planar --baseline 2 --theta 15,-15 --x=-3:3:31 --z 0.05:6:30 "
+                "--html " +
+                Out("small.html"))
+                .code,
+            0);
+  EXPECT_FALSE(fs::exists(Out("small.csv")));
+  const int files = CountFiles();
+  const Result bad = Run(big + " --html " + Out("no/such/folder/m.html"));
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("does not exist"), std::string::npos) << bad.err;
+  EXPECT_EQ(CountFiles(), files);
+}
+
 TEST_F(MapCli, AccuracyMapWritesCsvJsonPng) {
   const Result r = Run("accuracy-map --estimate " + Rig() + kPlane + " --noise-px 1 -o " +
                        Out("a.csv") + " --json " + Out("a.json") + " --png " + Out("a.png"));

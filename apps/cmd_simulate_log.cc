@@ -65,7 +65,7 @@ void RunBoard(const SimulateArgs& a, const io::RigFile& truth, calibration::Simu
   }
   bo.board_in_tool = BoardInTool(truth, b, centre);
   if (!a.occluder.empty()) bo.occluder = calibration::ParseBox(a.occluder, "--occluder");
-  const calibration::BoardRecording rec = calibration::SimulateBoardPoses(truth.rig, b, bo);
+  const calibration::BoardPoses rec = calibration::SimulateBoardPoses(truth.rig, b, bo);
   const int n = static_cast<int>(rec.poses.log.samples.size());
   const int n_cam = static_cast<int>(truth.rig.cameras.size());
   const int digits = std::max(2, static_cast<int>(std::to_string(std::max(0, n - 1)).size()));

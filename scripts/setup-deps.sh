@@ -53,9 +53,9 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 # Plotly's minified bundle (pinned), which the library inlines into the HTML pages it writes
 # (src/vergence/report/CMakeLists.txt embeds it): needed to configure the build.
-plotly_dir="$(cd "$(dirname "$0")/.." && pwd)/third_party/plotly"
+plotly_dir="$(cd "$(dirname "$0")/.." && pwd)/src/vergence/report/plotly"
 if [ ! -d "$plotly_dir/node_modules" ] || [ "$plotly_dir/package-lock.json" -nt "$plotly_dir/node_modules" ]; then
-  echo "setup-deps: npm ci in third_party/plotly"
+  echo "setup-deps: npm ci in src/vergence/report/plotly"
   npm ci --prefix "$plotly_dir" --no-audit --no-fund >/dev/null
   touch "$plotly_dir/node_modules"
 fi

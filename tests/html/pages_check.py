@@ -381,7 +381,7 @@ def main():
     shots = os.path.abspath(a.screenshots) if a.screenshots else None
     if shots:
         os.makedirs(shots, exist_ok=True)
-    library = os.path.join(src, "third_party", "plotly", "node_modules",
+    library = os.path.join(src, "src", "vergence", "report", "plotly", "node_modules",
                            "plotly.js-cartesian-dist-min", "plotly-cartesian.min.js")
     library_bytes = os.path.getsize(library)
     rig = os.path.join(src, "data", "rigs", "paper.json")

@@ -57,7 +57,7 @@ uint64_t BoardViewSeed(uint64_t seed, int sample, int camera) {
   return SplitMix64(SplitMix64(seed) ^ (static_cast<uint64_t>(sample) << 8 | camera));
 }
 
-BoardRecording SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
+BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
                                   const BoardSimulateOptions& options) {
   options.Check();
   SimulateOptions o = options.poses;
@@ -70,7 +70,7 @@ BoardRecording SimulateBoardPoses(const geometry::Rig& truth, const board::Board
   o.drop_fraction = 0;
   const Eigen::Vector3d target = 0.5 * (o.box_min + o.box_max);
   o.base_orientation = Eigen::Quaterniond(FacingCameras(truth, target) * R_tb.transpose());
-  BoardRecording out;
+  BoardPoses out;
   out.poses = SimulateLog(truth, o);
   // The spin: its own stream, so that the poses are SimulateLog's for the seed.
   std::mt19937_64 rng(SplitMix64(o.seed ^ 0x5350494eull));

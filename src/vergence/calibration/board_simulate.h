@@ -46,14 +46,16 @@ struct BoardSimulateOptions {
   void Check() const;
 };
 
-struct BoardRecording {
+// The poses of a rendered board recording (the pixel-level board recording of the accuracy
+// evidence is simulate.h's SimulateBoardOnTool).
+struct BoardPoses {
   SimulatedLog poses;                               // positions and orientations, no pixels
   std::vector<Eigen::Isometry3d> world_from_board;  // per sample
 };
 
 // The poses of a board recording from the true rig (every camera needs intrinsics and
 // extrinsics).
-BoardRecording SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
+BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
                                   const BoardSimulateOptions& options);
 
 // Camera `cam`'s image of the board at `world_from_board` (grey, the camera's image size);

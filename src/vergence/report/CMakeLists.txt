@@ -4,12 +4,12 @@
 # plan-calibration --png, the paper report's calibration table).
 #
 # The HTML pages (html_page.h) inline Plotly's minified cartesian bundle, pinned in
-# third_party/plotly (npm ci there: scripts/setup-deps.sh) and embedded here by .incbin.
+# src/vergence/report/plotly (npm ci there: scripts/setup-deps.sh) and embedded here by .incbin.
 set(VERGENCE_PLOTLY_JS
-    ${PROJECT_SOURCE_DIR}/third_party/plotly/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js)
+    ${CMAKE_CURRENT_SOURCE_DIR}/plotly/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js)
 if(NOT EXISTS ${VERGENCE_PLOTLY_JS})
   message(FATAL_ERROR "vergence: Plotly's bundle ${VERGENCE_PLOTLY_JS} is missing: run "
-                      "scripts/setup-deps.sh (npm ci --prefix third_party/plotly)")
+                      "scripts/setup-deps.sh (npm ci --prefix src/vergence/report/plotly)")
 endif()
 file(READ ${VERGENCE_PLOTLY_JS} plotly_text)
 string(FIND "${plotly_text}" "</script" plotly_closes)

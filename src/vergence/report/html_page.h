@@ -1,5 +1,5 @@
 // Self-contained HTML pages: one file that opens from disk with no network. The plotting
-// library (Plotly's minified cartesian bundle, pinned in third_party/plotly and embedded in
+// library (Plotly's minified cartesian bundle, pinned in src/vergence/report/plotly and embedded in
 // this library when it is built) is inlined, the page's data is
 // embedded as JSON in a <script type="application/json"> element, and the page's own script
 // builds the figures from that data. Strings from users' files (camera names, titles) reach

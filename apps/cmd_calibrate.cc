@@ -13,10 +13,12 @@
 #include "vergence/board/board_json.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/quality.h"
+#include "vergence/calibration/trajectory.h"
 #include "vergence/evidence/calibration_markdown.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/calibration_report.h"
+#include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
@@ -25,7 +27,9 @@ namespace {
 struct CalibrateArgs {
   std::string log, init, output, report, refine, loss = "cauchy", cameras, points, board, format,
                                                  camera_frame = "optical", base_frame = "base_link",
-                                                 holdout = "auto";
+                                                 holdout = "auto", trajectory,
+                                                 time_offset = "none";
+  double max_time_offset = 0.2;
   int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
   uint64_t bootstrap_seed = 1;
   double loss_scale = 1.0;
@@ -122,6 +126,8 @@ void Run(const CalibrateArgs& a) {
   o.seed = a.seed;
   o.progress = !a.quiet;
   o.memory_available_bytes = MemoryAvailableOverride();
+  o.time_offset = calibration::ParseTimeOffset(a.time_offset);
+  o.max_time_offset_s = a.max_time_offset;
   o.Check();
   Require(a.board.empty() || !a.points.empty(), Parameter{"board"},
           "needs " + Param("points") +
@@ -153,6 +159,10 @@ void Run(const CalibrateArgs& a) {
       init.rig = sub;
     }
     base = nullptr;
+  }
+  if (!a.trajectory.empty()) {
+    data.trajectory = std::make_shared<const calibration::TrajectoryInterpolant>(
+        io::ReadTrajectoryCsv(a.trajectory));
   }
   const calibration::CalibrateSummary s =
       calibration::Calibrate(data, a.init.empty() ? nullptr : &init.rig, o, a.init);
@@ -219,6 +229,17 @@ void Run(const CalibrateArgs& a) {
         s.board_std_translation_mm.x(), s.board_std_translation_mm.y(),
         s.board_std_translation_mm.z(), axis.x(), axis.y(), axis.z());
   }
+  if (s.time_offset.present) {
+    const calibration::TimeOffsetResult& t = s.time_offset;
+    if (t.mode == calibration::TimeOffsetMode::kEstimate) {
+      std::printf("  clock offset %.2f ms (sigma %.2f ms; started at %.1f ms), tool speed %.3f m/s\n",
+                  1e3 * t.seconds, 1e3 * t.std_s, 1e3 * t.initial_s, t.speed_m_s);
+    } else {
+      std::printf("  clock offset %.2f ms (%s); the data point to %.2f ms (sigma %.2f ms)\n",
+                  1e3 * t.seconds, calibration::ToString(t.mode).c_str(), 1e3 * t.indicated_s,
+                  1e3 * t.indicated_std_s);
+    }
+  }
   if (s.one_pixel.valid) {
     std::printf("  one pixel at the workspace centre: %.2f mm lateral, %.2f mm depth\n",
                 s.one_pixel.lateral_mm, s.one_pixel.depth_mm);
@@ -227,7 +248,7 @@ void Run(const CalibrateArgs& a) {
 }
 
 struct CompareArgs {
-  std::string truth, real, output;
+  std::string truth, real, output, only;
   int seeds = 20, samples = 300;
   bool quiet = false;
 };
@@ -235,6 +256,20 @@ struct CompareArgs {
 void RunCompare(const CompareArgs& a) {
   CheckOutputPaths({a.output});
   const io::RigFile truth = ReadRigArg(a.truth);
+  if (!a.only.empty()) {
+    // One section rewritten between its markers in the existing report.
+    Require(a.output != "-", "--only rewrites a section of an existing --output file");
+    evidence::TimeOffsetEvidenceOptions to;
+    to.seeds = a.seeds;
+    to.progress = !a.quiet;
+    const std::string section =
+        evidence::TimeOffsetEvidenceMarkdown(evidence::MeasureTimeOffsetEvidence(truth.rig, to));
+    PendingOutputs files;
+    files.Add(a.output, evidence::ReplaceSection(ReadFile(a.output), evidence::kTimeOffsetBegin,
+                                                 evidence::kTimeOffsetEnd, section, a.output));
+    files.WriteAll();
+    return;
+  }
   evidence::ComparisonOptions o;
   o.seeds = a.seeds;
   o.samples = a.samples;
@@ -259,6 +294,10 @@ void RegisterCalibrate(CLI::App* app) {
   compare->add_option("--real", c->real, "folder of the real recording (e.g. data/real)");
   compare->add_option("--seeds", c->seeds, "simulated logs (default 20)");
   compare->add_option("--samples", c->samples, "samples per log (default 300)");
+  Choices(compare->add_option("--only", c->only,
+                              "rewrite only this section of the existing --output, between its "
+                              "markers: clock-offset (the clock offset's simulated logs)"),
+          {"clock-offset"});
   compare->add_option("-o,--output", c->output, "markdown file ('-' for standard output)")
       ->required();
   AddQuietFlag(compare, &c->quiet);
@@ -318,6 +357,16 @@ void RegisterCalibrate(CLI::App* app) {
                   "(point_id = the board's point id): one rigid target, its pose on the tool "
                   "estimated");
   cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
+  cmd->add_option("--trajectory", a->trajectory,
+                  "the robot's tool trajectory at its own rate (robot.csv as import-recording "
+                  "writes it: t,x,y,z,qw,qx,qy,qz, the clock of the log's t), for --time-offset");
+  cmd->add_option("--time-offset", a->time_offset,
+                  "clock offset delta between the images and the robot (an image stamped t saw the "
+                  "tool at the robot's t + delta): estimate (a parameter of the calibration, with "
+                  "its sigma), none (default: the logged poses) or SECONDS; estimate and SECONDS "
+                  "need --trajectory");
+  cmd->add_option("--max-time-offset", a->max_time_offset,
+                  "bound on |delta| for --time-offset estimate, seconds (default 0.2)");
   cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");
   AddQuietFlag(cmd, &a->quiet);

@@ -9,23 +9,28 @@
 #include "vergence/calibration/simulate.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/io/trajectory_csv.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string truth, box, plan, outliers, tool_offset, output, nominal_out;
+  std::string truth, box, plan, outliers, tool_offset, output, nominal_out, trajectory;
   std::string nominal_error = "3,0.03";
   int samples = 300;
   double noise_px = 0.3, drop = 0.0, max_tilt_deg = 30.0;
+  double sample_period = 0.054, trajectory_rate = 0.0, speed = 0.0, time_offset = 0.0;
   bool orientations = false;
   uint64_t seed = 1;
 };
 
 void Run(const SimulateArgs& a) {
   Require(a.box.empty() || a.plan.empty(), "give at most one of --box and --plan");
-  CheckOutputPaths({a.output, a.nominal_out});
+  CheckOutputPaths({a.output, a.nominal_out, a.trajectory});
+  Require(a.trajectory.empty() == (a.trajectory_rate == 0), Parameter{"trajectory"},
+          "the robot trajectory (--trajectory FILE) and its rate (--trajectory-rate HZ) go "
+          "together");
   const std::vector<double> nominal_error = ParseDoubleList(a.nominal_error, "--nominal-error", 2);
   const io::RigFile truth = ReadRigArg(a.truth);
   calibration::SimulateOptions o;
@@ -60,6 +65,10 @@ void Run(const SimulateArgs& a) {
             "point)");
   }
   o.max_tilt_deg = a.max_tilt_deg;
+  o.sample_period_s = a.sample_period;
+  o.trajectory_rate_hz = a.trajectory_rate;
+  o.speed_m_s = a.speed;
+  o.time_offset_s = a.time_offset;
   o.seed = a.seed;
   const calibration::SimulatedLog sim = calibration::SimulateLog(truth.rig, o);
   int observed = 0, glitches = 0;
@@ -76,6 +85,7 @@ void Run(const SimulateArgs& a) {
           ", tool offset " + (a.tool_offset.empty() ? "none" : a.tool_offset)};
   PendingOutputs files;
   files.Add(a.output, io::MotionsToCsv(sim.log, comments));
+  if (!a.trajectory.empty()) files.Add(a.trajectory, io::TrajectoryToCsv(sim.trajectory));
   if (!a.nominal_out.empty()) {
     // A nominal rig for calibration: the truth with every camera turned and moved at random.
     nlohmann::json doc = io::RigToJson(
@@ -122,6 +132,20 @@ void RegisterSimulateLog(CLI::App* app) {
                   "also write a nominal rig: the true rig perturbed by --nominal-error");
   cmd->add_option("--nominal-error", a->nominal_error,
                   "DEG,M rotation and centre error of --nominal-out (default 3,0.03)");
+  cmd->add_option("--sample-period", a->sample_period,
+                  "seconds between samples, the t column (default 0.054)");
+  cmd->add_option("--trajectory", a->trajectory,
+                  "also write the robot's tool trajectory (robot.csv: t,x,y,z,qw,qx,qy,qz) at "
+                  "--trajectory-rate; the log is then recorded while the robot moves");
+  cmd->add_option("--trajectory-rate", a->trajectory_rate,
+                  "rate of --trajectory in Hz (e.g. 250)");
+  cmd->add_option("--speed", a->speed,
+                  "with --trajectory: mean speed of the tracked point in m/s along a smooth "
+                  "curve filling --box (continuous motion); 0 (default): stop-and-go, the robot "
+                  "still at every image");
+  cmd->add_option("--time-offset", a->time_offset,
+                  "with --trajectory: clock offset delta in seconds, the image stamped t sees the "
+                  "tool at the robot's t + delta (default 0)");
   cmd->add_option("--seed", a->seed, "random seed (std::mt19937_64)")->required();
   cmd->add_option("-o,--output", a->output, "output log (CSV; '-' for standard output)")
       ->required();

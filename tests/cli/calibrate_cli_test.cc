@@ -311,3 +311,42 @@ TEST_F(CalibrateCli, MemoryNeedBeyondWhatIsAvailableIsRefused) {
 }
 
 }  // namespace
+
+namespace {
+
+// The clock offset end to end: simulate-log writes the log and robot.csv with a known δ,
+// calibrate --time-offset estimate finds it and writes it into the rig and the report's
+// quality section; a stop-and-go log is refused naming --time-offset none.
+TEST_F(CalibrateCli, EstimatesTheClockOffsetOfASimulatedLog) {
+  const std::string sim = "simulate-log --true " + Src("data/rigs/paper.json") +
+                          " --trajectory-rate 250 --seed 4 --nominal-out " + Out("nominal.json");
+  const Result s = Run(sim + " --speed 0.15 --time-offset 0.025 --trajectory " +
+                       Out("robot.csv") + " -o " + Out("log.csv"));
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_EQ(Slurp(Out("robot.csv")).rfind("t,x,y,z,qw,qx,qy,qz\n", 0), 0u);
+  const Result r = Run("calibrate --log " + Out("log.csv") + " --init " + Out("nominal.json") +
+                       " --trajectory " + Out("robot.csv") + " --time-offset estimate -o " +
+                       Out("rig.json") + " --report " + Out("report.json") + " --bootstrap 0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json rig = nlohmann::json::parse(Slurp(Out("rig.json")));
+  EXPECT_NEAR(rig["time_offset"].get<double>(), 0.025, 1e-3);
+  EXPECT_GT(rig["time_offset_std"].get<double>(), 0.0);
+  EXPECT_EQ(rig["covariance"]["parameters"].back(), "time_offset");
+  const nlohmann::json rep = nlohmann::json::parse(Slurp(Out("report.json")));
+  const nlohmann::json& t = rep["quality"]["time_offset"];
+  EXPECT_EQ(t["mode"], "estimate");
+  EXPECT_NEAR(t["speed_m_s"].get<double>(), 0.15, 0.05);
+  EXPECT_EQ(t["centre_effect_mm"].size(), 2u);
+
+  const Result still = Run(sim + " --sample-period 0.5 --samples 60 --trajectory " +
+                           Out("still.csv") + " -o " + Out("still_log.csv"));
+  ASSERT_EQ(still.code, 0) << still.err;
+  const Result refused =
+      Run("calibrate --log " + Out("still_log.csv") + " --init " + Out("nominal.json") +
+          " --trajectory " + Out("still.csv") + " --time-offset estimate -o " + Out("no.json"));
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("--time-offset none"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(Out("no.json")));
+}
+
+}  // namespace

@@ -121,6 +121,39 @@ def build_cases(src):
          ["calibrate", "--log", "log.csv", "-o", "cal.json", "--cameras", "99999999999", "-q"],
          calf(log), names=["--cameras", "99999999999"], outputs=["cal.json"])
 
+    # The robot trajectory of the clock offset (calibrate --trajectory robot.csv): the log's own
+    # poses at its stamps, an identity orientation.
+    traj_rows = ["%s,%s,%s,%s,1,0,0,0" % tuple(r.split(",")[:4]) for r in rows]
+    traj = lambda rs: ("t,x,y,z,qw,qx,qy,qz\n" + "\n".join(rs) + "\n").encode()
+    calt = lambda content, tr, offset="estimate": (
+        cal + ["--trajectory", "robot.csv", "--time-offset", offset],
+        {"log.csv": content, "nominal.json": nominal, "robot.csv": tr})
+    a, f = calt(log, traj(traj_rows[: len(traj_rows) // 2]))
+    case("trajectory: does not cover the stamps ± --max-time-offset", a, f,
+         names=["log.csv:%d" % (header_at + 2), "'t'", "robot.csv", "--max-time-offset"],
+         outputs=["cal.json"])
+    swapped = list(traj_rows)
+    swapped[5], swapped[6] = swapped[6], swapped[5]
+    a, f = calt(log, traj(swapped))
+    case("trajectory: stamps out of order", a, f, names=["robot.csv:8", "'t'", "increase"],
+         outputs=["cal.json"])
+    a, f = calt(log, traj([r.rsplit(",", 1)[0] for r in traj_rows]).replace(b",qz", b""))
+    case("trajectory: column qz missing", a, f, names=["robot.csv:1", "'qz'"],
+         outputs=["cal.json"])
+    back = list(rows)
+    t5, t6 = back[5].split(",")[0], back[6].split(",")[0]
+    back[5] = t6 + back[5][len(t5):]
+    back[6] = t5 + back[6][len(t6):]
+    a, f = calt(log_with(rows_=back), traj(traj_rows), "0.01")
+    case("trajectory: the log's stamps out of order", a, f,
+         names=["log.csv:%d" % (header_at + 8), "'t'", "increase"], outputs=["cal.json"])
+    a, f = calt(log, traj(traj_rows), "20ms")
+    case("calibrate: --time-offset neither estimate, none nor seconds", a, f,
+         names=["--time-offset", "20ms"], outputs=["cal.json"])
+    case("calibrate: --time-offset estimate without --trajectory",
+         cal + ["--time-offset", "estimate"], calf(log), names=["--trajectory", "robot.csv"],
+         outputs=["cal.json"])
+
     # Simulate-log plans (motions without pixels).
     plan = ["simulate-log", "--true", "rig.json", "--plan", "plan.csv", "--seed", "1", "-o",
             "out.csv"]

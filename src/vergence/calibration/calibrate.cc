@@ -14,6 +14,8 @@
 #include "vergence/calibration/problem.h"
 #include "vergence/calibration/reprojection_error.h"
 #include "vergence/calibration/solver_log.h"
+#include "vergence/calibration/time_offset.h"
+#include "vergence/calibration/trajectory.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/io/rig_json.h"
@@ -686,6 +688,11 @@ std::vector<const double*> FreeParameters(const Run& run, State* s, CalibrateSum
       add(run.np == 1 ? "tool" : "tool" + std::to_string(p + 1), {"x", "y", "z"}, "m");
     }
   }
+  if (s->time_offset_free) {
+    blocks.push_back(s->time_offset);
+    out->parameter_names.push_back("time_offset");
+    out->parameter_units.push_back("s");
+  }
   return blocks;
 }
 
@@ -757,6 +764,10 @@ void StandardDeviations(const State& s, CalibrateSummary* out) {
         out->covariance.block<3, 3>(off, off).diagonal().cwiseSqrt() * util::kRadToDeg;
     out->board_std_translation_mm =
         out->covariance.block<3, 3>(off + 3, off + 3).diagonal().cwiseSqrt() * 1e3;
+  }
+  if (s.time_offset_free) {
+    const int last = static_cast<int>(out->covariance.rows()) - 1;
+    out->time_offset.std_s = std::sqrt(out->covariance(last, last));
   }
 }
 
@@ -845,6 +856,38 @@ void AssembleResults(const Run& run, const State& s, const std::vector<uint8_t>&
   if (nk) out->one_pixel = PredictOnePixelAccuracy(out->rig, centre / nk);
 }
 
+// The clock offset's figures and, where it matters, a warning: an assumed offset the data
+// contradict by more than three of its σ, or an estimated one whose uncertainty alone moves a
+// centre by more than warn_std_mm.
+void TimeOffsetResults(const Run& run, const State& s, const std::vector<uint8_t>& use,
+                       CalibrateSummary* out) {
+  TimeOffsetResult& r = out->time_offset;
+  r.present = true;
+  r.mode = run.options.time_offset.mode;
+  r.seconds = r.mode == TimeOffsetMode::kEstimate ? s.time_offset[0]
+              : r.mode == TimeOffsetMode::kFixed  ? run.options.time_offset.seconds
+                                                  : 0.0;
+  r.speed_m_s = SpeedAtImages(run.data)[0];
+  if (!internal::TimeOffsetFigures(run.data, s, use, *out, &r) || r.effect_mm.empty()) return;
+  const double effect = *std::max_element(r.effect_mm.begin(), r.effect_mm.end());
+  if (r.mode != TimeOffsetMode::kEstimate &&
+      std::abs(r.indicated_s - r.seconds) > 3 * r.indicated_std_s) {
+    out->warnings.push_back(util::Format(
+        "the images and the robot disagree about the clock: the data point to an offset of "
+        "%.1f ± %.1f ms (assumed %.1f ms), which moves the camera centres by up to %.2f mm at "
+        "this log's speed (%.3f m/s); calibrate with ",
+        1e3 * r.indicated_s, 1e3 * r.indicated_std_s, 1e3 * r.seconds, effect, r.speed_m_s) +
+        Param("time_offset") + " estimate");
+  }
+  if (r.mode == TimeOffsetMode::kEstimate && effect > run.options.warn_std_mm) {
+    out->warnings.push_back(util::Format(
+        "the clock offset is poorly observable (σ = %.2f ms at an RMS tool speed of %.3f m/s): "
+        "its uncertainty alone moves the camera centres by up to %.2f mm; move faster, or "
+        "give the offset if it is known",
+        1e3 * r.std_s, r.speed_m_s, effect));
+  }
+}
+
 }  // namespace
 
 CalibrationData FromMotionLog(const io::MotionLog& log) {
@@ -853,9 +896,12 @@ CalibrationData FromMotionLog(const io::MotionLog& log) {
   d.num_points = 1;
   d.has_orientations = log.has_orientations;
   d.source = log.source;
+  d.log_source = log.source;
   for (size_t s = 0; s < log.samples.size(); ++s) {
     const io::MotionSample& m = log.samples[s];
     d.positions.push_back(m.position);
+    d.sample_times.push_back(m.t);
+    d.sample_lines.push_back(m.line);
     if (log.has_orientations) d.orientations.push_back(m.orientation);
     for (int i = 0; i < log.num_cameras && i < static_cast<int>(m.pixels.size()); ++i) {
       if (m.pixels[i]) d.observations.push_back({static_cast<int>(s), i, 0, *m.pixels[i]});
@@ -1037,6 +1083,39 @@ void CalibrateOptions::Check() const {
           "min/warn_depth_spread: 0 <= min <= warn");
   Require(std::isfinite(bytes_per_observation) && bytes_per_observation > 0,
           Param("bytes_per_observation") + ": must be > 0");
+  Require(std::isfinite(max_time_offset_s) && max_time_offset_s > 0, Parameter{"max_time_offset"},
+          "must be > 0 (seconds)");
+  Require(std::isfinite(time_offset.seconds), Parameter{"time_offset"},
+          "must be finite (seconds)");
+}
+
+TimeOffsetSpec ParseTimeOffset(const std::string& text) {
+  TimeOffsetSpec spec;
+  if (text == "none") return spec;
+  if (text == "estimate") {
+    spec.mode = TimeOffsetMode::kEstimate;
+    return spec;
+  }
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  Require(!text.empty() && end == text.c_str() + text.size() && std::isfinite(v),
+          Parameter{"time_offset"},
+          "expected estimate, none or a number of seconds (got '" + text + "')");
+  spec.mode = TimeOffsetMode::kFixed;
+  spec.seconds = v;
+  return spec;
+}
+
+std::string ToString(TimeOffsetMode mode) {
+  switch (mode) {
+    case TimeOffsetMode::kNone:
+      return "none";
+    case TimeOffsetMode::kFixed:
+      return "fixed";
+    case TimeOffsetMode::kEstimate:
+      return "estimate";
+  }
+  return "none";
 }
 
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at) {
@@ -1084,11 +1163,17 @@ OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::
   return out;
 }
 
-CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* init,
+CalibrateSummary Calibrate(const CalibrationData& input, const geometry::Rig* init,
                            const CalibrateOptions& options, const std::string& init_source) {
   const Clock::time_point t_start = Clock::now();
   options.Check();
-  const std::string src = data.source.empty() ? "log" : data.source;
+  const std::string src = input.source.empty() ? "log" : input.source;
+  CheckTimeOffsetInput(input, options);
+  // A known clock offset: the poses of the trajectory at t + δ, once.
+  const bool fixed = options.time_offset.mode == TimeOffsetMode::kFixed;
+  const CalibrationData shifted = fixed ? WithPosesAt(input, options.time_offset.seconds)
+                                        : CalibrationData{};
+  const CalibrationData& data = fixed ? shifted : input;
   CheckInput(data, init, options, init_source, src);
   CheckMemory(data, options, src);
   // What Ceres logs (glog) becomes vergence's warnings, not raw lines on stderr.
@@ -1102,6 +1187,15 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   Progress progress("calibrate", 2 + options.covariance, options.progress);
   const Run run{data, options, src, nc, np, ObservationsPerCamera(data, nc, np, src), &progress};
   State s = InitialState(run, init, init_source, &out);
+  out.max_time_offset_s = options.max_time_offset_s;
+  if (options.time_offset.mode == TimeOffsetMode::kEstimate) {
+    const SpeedCorrelation start = InitialTimeOffset(data, options.max_time_offset_s);
+    s.time_offset_free = true;
+    s.time_offset[0] = start.seconds;
+    s.max_time_offset = options.max_time_offset_s;
+    out.time_offset.initial_s = start.seconds;
+    out.time_offset.initial_correlation = start.correlation;
+  }
   InitialisePoses(run, &s);
   CheckDepthSpread(data, s, run.obs_of, options, src, &out);
   progress.Add();
@@ -1127,6 +1221,7 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   progress.Finish();
 
   AssembleResults(run, s, use, &out);
+  if (data.trajectory) TimeOffsetResults(run, s, use, &out);
   for (std::string& w :
        SolverLogWarnings(solver_log.Messages(), options.covariance && !out.covariance_ok)) {
     out.warnings.push_back(std::move(w));
@@ -1153,7 +1248,29 @@ nlohmann::json BoardInToolJson(const CalibrateSummary& sm) {
   }
   return out;
 }
+
 }  // namespace
+
+nlohmann::json TimeOffsetJson(const TimeOffsetResult& r, double max_time_offset_s) {
+  if (!r.present) return nullptr;
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  auto list = [&](const std::vector<double>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (double x : v) a.push_back(num(x));
+    return a;
+  };
+  return {{"mode", ToString(r.mode)},
+          {"seconds", r.seconds},
+          {"std_s", num(r.std_s)},
+          {"max_s", max_time_offset_s},
+          {"initial_s", num(r.initial_s)},
+          {"initial_correlation", num(r.initial_correlation)},
+          {"indicated_s", num(r.indicated_s)},
+          {"indicated_std_s", num(r.indicated_std_s)},
+          {"speed_m_s", num(r.speed_m_s)},
+          {"centre_sensitivity_mm_per_ms", list(r.sensitivity_mm_per_ms)},
+          {"centre_effect_mm", list(r.effect_mm)}};
+}
 
 nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::json* base) {
   nlohmann::json doc = io::RigToJson(sm.rig, base);
@@ -1214,6 +1331,17 @@ nlohmann::json CalibratedRigJson(const CalibrateSummary& sm, const nlohmann::jso
     doc["board_in_tool"] = BoardInToolJson(sm);
   } else {
     doc.erase("board_in_tool");
+  }
+  // The clock offset the rig was calibrated with: δ such that an image stamped t saw the tool
+  // at the robot's t + δ, and its σ when it was estimated.
+  if (sm.time_offset.present && sm.time_offset.mode != TimeOffsetMode::kNone) {
+    doc["time_offset"] = sm.time_offset.seconds;
+    doc["time_offset_std"] = std::isfinite(sm.time_offset.std_s)
+                                 ? nlohmann::json(sm.time_offset.std_s)
+                                 : nlohmann::json();
+  } else {
+    doc.erase("time_offset");
+    doc.erase("time_offset_std");
   }
   return doc;
 }

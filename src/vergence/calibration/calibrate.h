@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -34,6 +35,8 @@
 #include "vergence/io/motions_csv.h"
 
 namespace vergence::calibration {
+
+class TrajectoryInterpolant;  // trajectory.h
 
 struct CalibrationObservation {
   int sample = 0;  // index into positions/orientations
@@ -54,6 +57,14 @@ struct CalibrationData {
   // is at board_points[j] in the board frame (m), and the unknown is the board's pose on the
   // tool (6 parameters) instead of one offset per point.
   std::vector<Eigen::Vector3d> board_points;
+  // Per sample: the log's stamp `t` (s) and its line in `log_source` (0: none).
+  std::vector<double> sample_times;
+  std::vector<int> sample_lines;
+  std::string log_source;
+  // The robot's tool trajectory at its own rate (robot.csv), for the clock offset δ between the
+  // images and the robot (CalibrateOptions::time_offset): the pose of sample k is then the
+  // trajectory at sample_times[k] + δ. Null: the logged poses are used as they are.
+  std::shared_ptr<const TrajectoryInterpolant> trajectory;
 };
 
 // The observations of a vergence.motions/1 log (one tracked point).
@@ -87,6 +98,18 @@ std::vector<int> CameraIndices(const std::vector<std::string>& keys, int num_cam
                                const geometry::Rig* init, int first = 1);
 
 enum class Refine { kNone, kIntrinsics, kDistortion, kAll };
+
+// The clock offset δ between the images and the robot (docs/method.md, "Clock offset"): kNone
+// takes the logged poses as they are (δ = 0), kFixed a known δ (the trajectory at t + δ),
+// kEstimate makes δ a parameter of the problem.
+enum class TimeOffsetMode { kNone, kFixed, kEstimate };
+struct TimeOffsetSpec {
+  TimeOffsetMode mode = TimeOffsetMode::kNone;
+  double seconds = 0.0;  // kFixed: δ
+};
+// "estimate", "none" or a number of seconds; InputError about the parameter `time_offset`.
+TimeOffsetSpec ParseTimeOffset(const std::string& text);
+std::string ToString(TimeOffsetMode mode);  // none|fixed|estimate
 enum class Loss { kCauchy, kHuber, kNone };
 Refine ParseRefine(const std::string& text);  // none|intrinsics|distortion|all
 Loss ParseLoss(const std::string& text);      // cauchy|huber|none
@@ -146,6 +169,15 @@ struct CalibrateOptions {
   bool progress = false;
   // Camera names when there is no --init rig (default cam1, cam2, ...).
   std::vector<std::string> camera_names;
+  // The clock offset; anything but kNone needs CalibrationData::trajectory. kEstimate bounds
+  // |δ| by max_time_offset_s, starts it from the cross-correlation of the speed profiles
+  // (time_offset.h), and refuses a log where the robot is still at every image: the RMS tool
+  // speed at the image stamps below min_time_offset_speed_m_s and its RMS angular speed below
+  // min_time_offset_angular_speed (rad/s). Not with a board.
+  TimeOffsetSpec time_offset;
+  double max_time_offset_s = 0.2;
+  double min_time_offset_speed_m_s = 0.002;
+  double min_time_offset_angular_speed = 0.02;
 
   void Check() const;  // throws InputError
 };
@@ -176,6 +208,26 @@ struct OnePixelAccuracy {
   bool valid = false;     // false when the point is behind a camera
 };
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at);
+
+// The clock offset of a calibration with a trajectory (time_offset.h computes the figures).
+// `sensitivity_mm_per_ms`: per camera, |dc/dδ|, how far its centre moves per millisecond of δ
+// held wrong (the other parameters refitted, to first order). With kEstimate, `std_s` is δ's
+// σ from the covariance and `effect_mm` = sensitivity · σ_δ, the centre error δ's uncertainty
+// leaves. With kNone or kFixed, `indicated_s` ± `indicated_std_s` is the offset the data point
+// to (one Gauss-Newton step of the problem with δ free, from this solution) and `effect_mm` =
+// sensitivity · |indicated − seconds|, the centre bias the assumed offset causes.
+struct TimeOffsetResult {
+  bool present = false;  // a trajectory was given
+  TimeOffsetMode mode = TimeOffsetMode::kNone;
+  double seconds = 0.0;
+  double std_s = NAN;
+  double initial_s = NAN;          // kEstimate: the cross-correlation's start
+  double initial_correlation = NAN;
+  double indicated_s = NAN, indicated_std_s = NAN;
+  double speed_m_s = NAN;  // RMS tool speed at the image stamps
+  std::vector<double> sensitivity_mm_per_ms;
+  std::vector<double> effect_mm;
+};
 
 struct CalibrateSummary {
   geometry::Rig rig;
@@ -209,6 +261,9 @@ struct CalibrateSummary {
   double solve_seconds = 0.0;  // Ceres alone
   double total_seconds = 0.0;  // initialisation, solves and covariance
   OnePixelAccuracy one_pixel;  // at the centre of the tracked points
+  // The clock offset (with a trajectory); the covariance names δ "time_offset" (s), last.
+  TimeOffsetResult time_offset;
+  double max_time_offset_s = 0.2;  // its bound when estimated
   std::vector<std::string> warnings;
 };
 
@@ -222,6 +277,12 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
 // board, "board_in_tool") and "calibration" (keeps unknown keys of `base`).
 nlohmann::json CalibratedRigJson(const CalibrateSummary& summary,
                                  const nlohmann::json* base = nullptr);
+
+// The clock offset as the report's quality section holds it ("time_offset"; null when
+// !result.present): mode, seconds, std_s, max_s (the bound), initial_s and
+// initial_correlation, indicated_s and indicated_std_s, speed_m_s,
+// centre_sensitivity_mm_per_ms and centre_effect_mm (per camera).
+nlohmann::json TimeOffsetJson(const TimeOffsetResult& result, double max_time_offset_s);
 
 // The --report document ("format": "vergence.calibration-report/1") of a calibration of
 // `log_file` started from `init_file` (empty: none).

@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "vergence/calibration/reprojection_error.h"
+#include "vergence/calibration/time_offset.h"
+#include "vergence/calibration/trajectory.h"
 
 namespace vergence::calibration::internal {
 
@@ -105,6 +107,11 @@ State StateOfSummary(const CalibrateSummary& summary) {
     }
     s.cams.push_back(cs);
   }
+  if (summary.time_offset.mode == TimeOffsetMode::kEstimate) {
+    s.time_offset_free = true;
+    s.time_offset[0] = summary.time_offset.seconds;
+    s.max_time_offset = summary.max_time_offset_s;
+  }
   if (summary.has_board) {
     s.board = true;
     s.board_points = summary.board_points;
@@ -118,10 +125,40 @@ State StateOfSummary(const CalibrateSummary& summary) {
 
 Eigen::Vector3d TrackedPointOf(const CalibrationData& data, const State& s,
                                const CalibrationObservation& o) {
-  const Eigen::Vector3d x = data.positions[o.sample];
+  const bool timed = s.time_offset_free && data.trajectory;
+  const double t = timed ? data.sample_times[o.sample] + s.time_offset[0] : 0.0;
+  const Eigen::Vector3d x = timed ? data.trajectory->PositionAt(t) : data.positions[o.sample];
   if (!data.has_orientations) return x;
   const std::array<double, 3>& p = s.tools[o.point];
-  return x + data.orientations[o.sample] * Eigen::Vector3d(p[0], p[1], p[2]);
+  const Eigen::Quaterniond q =
+      timed ? data.trajectory->OrientationAt(t) : data.orientations[o.sample];
+  return x + q * Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
+ObservationCost MakeObservationCost(const CalibrationData& data, State* s,
+                                    const CalibrationObservation& o) {
+  CamState& cs = s->cams[o.camera];
+  const Eigen::Quaterniond tool =
+      data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
+  double* tool_block = s->tools[o.point].data();
+  if (s->board) {
+    return {BoardReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456,
+                                           s->board_points[o.point]),
+            {cs.q, cs.c, cs.k, cs.d, s->board_q, s->board_t}};
+  }
+  if (s->time_offset_free && data.trajectory) {
+    return {TimedReprojectionError::Create(o.uv, data.trajectory.get(),
+                                           data.sample_times[o.sample], data.has_orientations,
+                                           cs.skew, cs.k456),
+            {cs.q, cs.c, cs.k, cs.d, tool_block, s->time_offset}};
+  }
+  if (cs.free_k || cs.free_d) {
+    return {FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
+            {cs.q, cs.c, cs.k, cs.d, tool_block}};
+  }
+  return {new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample], tool, cs.K(),
+                                            cs.Dist8()),
+          {cs.q, cs.c, tool_block}};
 }
 
 Eigen::Vector2d Residual(const CalibrationData& data, const State& s,
@@ -164,11 +201,7 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
   bool loss_used = false;
   for (size_t k = 0; k < data.observations.size(); ++k) {
     if (!(weight[k] > 0)) continue;
-    const CalibrationObservation& o = data.observations[k];
-    CamState& cs = s->cams[o.camera];
-    const Eigen::Quaterniond tool =
-        data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
-    double* tool_block = s->tools[o.point].data();
+    const ObservationCost oc = MakeObservationCost(data, s, data.observations[k]);
     // A weight other than 1 (bootstrap multiplicities, plain least squares only) scales the
     // squared residual; each block then owns its ScaledLoss.
     ceres::LossFunction* block_loss = loss_fn;
@@ -177,27 +210,14 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
     } else {
       loss_used = true;
     }
-    if (s->board) {
-      problem.AddResidualBlock(
-          BoardReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456,
-                                         s->board_points[o.point]),
-          block_loss, cs.q, cs.c, cs.k, cs.d, s->board_q, s->board_t);
-    } else if (cs.free_k || cs.free_d) {
-      problem.AddResidualBlock(
-          FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
-          block_loss, cs.q, cs.c, cs.k, cs.d, tool_block);
-    } else {
-      problem.AddResidualBlock(new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample],
-                                                                 tool, cs.K(), cs.Dist8()),
-                               block_loss, cs.q, cs.c, tool_block);
-    }
+    problem.AddResidualBlock(oc.cost, block_loss, oc.blocks);
   }
   // A loss no block took is not owned by the problem.
   if (!loss_used) delete loss_fn;
   for (CamState& cs : s->cams) {
     if (!problem.HasParameterBlock(cs.q)) continue;
     problem.SetManifold(cs.q, new RotationManifold);
-    if (cs.free_k || cs.free_d || s->board) {
+    if (cs.free_k || cs.free_d || s->board || s->time_offset_free) {
       if (!cs.free_k) problem.SetParameterBlockConstant(cs.k);
       if (!cs.free_d) {
         problem.SetParameterBlockConstant(cs.d);
@@ -216,6 +236,10 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
   }
   if (s->board && problem.HasParameterBlock(s->board_q)) {
     problem.SetManifold(s->board_q, new RotationManifold);
+  }
+  if (s->time_offset_free && problem.HasParameterBlock(s->time_offset)) {
+    problem.SetParameterLowerBound(s->time_offset, 0, -s->max_time_offset);
+    problem.SetParameterUpperBound(s->time_offset, 0, s->max_time_offset);
   }
   if (!data.has_orientations && !s->board) {
     for (auto& t : s->tools) {
@@ -251,6 +275,7 @@ std::vector<double*> FreeBlocks(State* s, bool has_orientations) {
   } else if (has_orientations) {
     for (auto& t : s->tools) blocks.push_back(t.data());
   }
+  if (s->time_offset_free) blocks.push_back(s->time_offset);
   return blocks;
 }
 

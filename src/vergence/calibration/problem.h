@@ -58,6 +58,11 @@ struct State {
   double board_q[4] = {1, 0, 0, 0};           // tool_from_board rotation (w, x, y, z)
   double board_t[3] = {0, 0, 0};              // the board origin in the tool frame (m)
   std::vector<Eigen::Vector3d> board_points;  // board frame (m), indexed like `tools`
+  // The clock offset δ (s) as a parameter (CalibrationData::trajectory needed), bounded by
+  // |δ| <= max_time_offset in the solver. Not free: the logged poses are used.
+  bool time_offset_free = false;
+  double time_offset[1] = {0.0};
+  double max_time_offset = 0.0;
 
   // tools[j] = R(board_q) board_points[j] + board_t (with a board; nothing without).
   void SyncBoard();
@@ -80,6 +85,17 @@ std::vector<double> ResidualNorms(const CalibrationData& data, const State& s);
 
 ceres::LossFunction* MakeLoss(Loss loss, double scale);
 
+// The cost function of observation `o` under `s` (not owned) and its parameter blocks, the
+// one choice of functor that BuildProblem and the quality's refits share: with a board
+// BoardReprojectionError; with δ free TimedReprojectionError (time_offset.h); with free
+// intrinsics FullReprojectionError; else PoseReprojectionErrorAnalytic.
+struct ObservationCost {
+  ceres::CostFunction* cost = nullptr;
+  std::vector<double*> blocks;
+};
+ObservationCost MakeObservationCost(const CalibrationData& data, State* s,
+                                    const CalibrationObservation& o);
+
 // A problem over the observations with weight > 0 (weight w multiplies the squared residual,
 // a bootstrap multiplicity), each with `loss` (owned by the problem), blocks held in `s`.
 // Manifolds: the rotation on RotationManifold, fixed intrinsics and distortion terms
@@ -92,7 +108,7 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
 // The solver settings of every stage (dense normal Cholesky, tight tolerances, silent).
 ceres::Solver::Options SolverOptions(int max_iterations, int threads);
 
-// The free parameter blocks of `s` in the covariance order of calibrate.h.
+// The free parameter blocks of `s` in the covariance order of calibrate.h (δ last when free).
 std::vector<double*> FreeBlocks(State* s, bool has_orientations);
 
 // The Jacobian of the problem's residuals (no loss) with respect to the free blocks of `s` in

@@ -41,6 +41,7 @@ DisplayUnit DisplayOf(const std::string& si_unit) {
   if (si_unit == "rad") return {"deg", util::kRadToDeg};
   if (si_unit == "m") return {"mm", 1e3};
   if (si_unit == "px") return {"px", 1.0};
+  if (si_unit == "s") return {"ms", 1e3};
   return {"1", 1.0};
 }
 // The scaled unit of the observability analysis: SI per unit.
@@ -48,6 +49,7 @@ DisplayUnit ScaledOf(const std::string& si_unit) {
   if (si_unit == "rad") return {"mrad", 1e-3};
   if (si_unit == "m") return {"mm", 1e-3};
   if (si_unit == "px") return {"px", 1.0};
+  if (si_unit == "s") return {"ms", 1e-3};
   return {"1e-3", 1e-3};
 }
 
@@ -102,6 +104,7 @@ class Refitter {
         blk.tangent = 3;
         blk.manifold = &rotation_;
       }
+      if (b == work_.time_offset) blk.ambient = blk.tangent = 1;
       if (blk.ambient == 0) blk.ambient = blk.tangent = 3;  // a tool point, the board's origin
       blk.offset = offset;
       offset += blk.tangent;
@@ -111,26 +114,12 @@ class Refitter {
     // One cost function per inlier, its parameter blocks as in internal::BuildProblem.
     for (size_t k = 0; k < data.observations.size(); ++k) {
       if (!summary.inlier[k]) continue;
-      const CalibrationObservation& o = data.observations[k];
-      internal::CamState& cs = work_.cams[o.camera];
-      const Eigen::Quaterniond tool =
-          data.has_orientations ? data.orientations[o.sample] : Eigen::Quaterniond::Identity();
       Term t;
       t.observation = static_cast<int>(k);
-      double* tool_block = work_.tools[o.point].data();
-      if (work_.board) {
-        t.cost.reset(BoardReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew,
-                                                    cs.k456, work_.board_points[o.point]));
-        t.params = {cs.q, cs.c, cs.k, cs.d, work_.board_q, work_.board_t};
-      } else if (cs.free_k || cs.free_d) {
-        t.cost.reset(
-            FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456));
-        t.params = {cs.q, cs.c, cs.k, cs.d, tool_block};
-      } else {
-        t.cost = std::make_unique<PoseReprojectionErrorAnalytic>(o.uv, data.positions[o.sample],
-                                                                 tool, cs.K(), cs.Dist8());
-        t.params = {cs.q, cs.c, tool_block};
-      }
+      internal::ObservationCost oc =
+          internal::MakeObservationCost(data, &work_, data.observations[k]);
+      t.cost.reset(oc.cost);
+      t.params = oc.blocks;
       for (double* p : t.params) t.block.push_back(BlockOf(p));
       terms_.push_back(std::move(t));
     }
@@ -217,6 +206,7 @@ class Refitter {
         off += 3;
       }
     }
+    if (s.time_offset_free) d[off++] = s.time_offset[0] - base_.time_offset[0];
     VERGENCE_CHECK(off == d.size(), "quality: the deviation does not match the covariance");
     return d;
   }
@@ -247,6 +237,7 @@ class Refitter {
     for (size_t p = 0; p < s.tools.size(); ++p) work_.tools[p] = s.tools[p];
     std::copy(s.board_q, s.board_q + 4, work_.board_q);
     std::copy(s.board_t, s.board_t + 3, work_.board_t);
+    work_.time_offset[0] = s.time_offset[0];
   }
 
   void Apply(const Eigen::VectorXd& step) {
@@ -410,6 +401,9 @@ std::string AdviceFor(const CalibrateSummary& summary, const std::vector<std::st
     const std::string s = Suffix(name), owner = Owner(name);
     if (IsTool(name)) {
       continue;  // above
+    } else if (name == "time_offset") {
+      add("record while the robot moves faster, with changes of speed and direction (the "
+          "clock offset shows only in motion)");
     } else if (s == "cx" || s == "cy" || s == "cz") {
       if (AlongOpticalAxis(summary, owner, names, v)) {
         add("move the robot toward and away from camera '" + owner +
@@ -774,6 +768,8 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
   options.Check();
   CalibrationQuality q;
   q.observability = AnalyseObservability(data, summary, options.weakest_directions);
+  q.time_offset = summary.time_offset;
+  q.max_time_offset_s = summary.max_time_offset_s;
   int poses = 0;
   for (const auto& obs : ObservationsOfSamples(data)) poses += !obs.empty();
   QualityOptions o = options;
@@ -931,6 +927,7 @@ nlohmann::json QualityJson(const CalibrationQuality& q) {
   } else {
     j["bootstrap"] = {{"resamples", 0}, {"skipped", q.bootstrap_skipped}};
   }
+  if (q.time_offset.present) j["time_offset"] = TimeOffsetJson(q.time_offset, q.max_time_offset_s);
   j["warnings"] = q.warnings;
   j["seconds"] = q.seconds;
   return j;

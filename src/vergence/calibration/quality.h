@@ -137,6 +137,10 @@ struct CalibrationQuality {
   std::optional<BootstrapResult> bootstrap;
   std::string held_out_skipped, bootstrap_skipped;  // why not run, when not
   std::vector<std::string> warnings;  // bad poses, model error, weak directions, in words
+  // The clock offset (calibrate.h): δ's σ and the centre error it leaves when estimated, the
+  // offset the data point to and the bias it causes when assumed (present with a trajectory).
+  TimeOffsetResult time_offset;
+  double max_time_offset_s = 0.0;
   double seconds = 0;
 };
 

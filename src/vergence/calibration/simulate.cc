@@ -1,7 +1,9 @@
 #include "vergence/calibration/simulate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "vergence/geometry/camera.h"
@@ -19,6 +21,97 @@ Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
   } while (v.norm() < 1e-9);
   return v.normalized();
 }
+
+// The robot's motion over time: the tracked point r(t) and the tool orientation q(t).
+class Motion {
+ public:
+  Motion(const SimulateOptions& o, std::mt19937_64& rng, int n, bool oriented)
+      : o_(o), oriented_(oriented) {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    if (o.speed_m_s > 0) {
+      const double ratio[3] = {1.0, 1.37, 1.83};
+      for (int a = 0; a < 3; ++a) {
+        omega_[a] = ratio[a] * (0.9 + 0.2 * unit(rng));
+        phase_[a] = 2 * std::numbers::pi * unit(rng);
+        nu_[a] = ratio[2 - a] * (0.6 + 0.2 * unit(rng));
+        psi_[a] = 2 * std::numbers::pi * unit(rng);
+      }
+      // Scale the frequencies so that the mean speed over the log is speed_m_s.
+      const double duration = std::max(1.0, n * o.sample_period_s);
+      const int steps = 2000;
+      double length = 0;
+      Eigen::Vector3d prev = Point(0.0);
+      for (int j = 1; j <= steps; ++j) {
+        const Eigen::Vector3d p = Point(duration * j / steps);
+        length += (p - prev).norm();
+        prev = p;
+      }
+      const double scale = o.speed_m_s * duration / length;
+      for (int a = 0; a < 3; ++a) {
+        omega_[a] *= scale;
+        nu_[a] *= scale;
+      }
+    } else {
+      // Stop-and-go: the random poses of the default log.
+      for (int s = 0; s < n; ++s) {
+        Eigen::Vector3d r;
+        for (int k = 0; k < 3; ++k) r[k] = o.box_min[k] + (o.box_max[k] - o.box_min[k]) * unit(rng);
+        points_.push_back(r);
+        turns_.push_back(oriented ? RandomTilt(rng, o.max_tilt_deg, o.base_orientation)
+                                  : Eigen::Quaterniond::Identity());
+      }
+    }
+  }
+
+  Eigen::Vector3d Point(double t) const {
+    if (o_.speed_m_s > 0) {
+      Eigen::Vector3d r;
+      for (int a = 0; a < 3; ++a) {
+        const double centre = 0.5 * (o_.box_min[a] + o_.box_max[a]);
+        const double half = 0.5 * (o_.box_max[a] - o_.box_min[a]);
+        r[a] = centre + half * std::sin(omega_[a] * t + phase_[a]);
+      }
+      return r;
+    }
+    const auto [k, s] = Segment(t);
+    return (1 - s) * points_[k] + s * points_[k + 1];
+  }
+
+  Eigen::Quaterniond Orientation(double t) const {
+    if (!oriented_) return Eigen::Quaterniond::Identity();
+    if (o_.speed_m_s > 0) {
+      Eigen::Vector3d rho;
+      const double amp = o_.max_tilt_deg * std::numbers::pi / 180.0 / std::sqrt(3.0);
+      for (int a = 0; a < 3; ++a) rho[a] = amp * std::sin(nu_[a] * t + psi_[a]);
+      const double angle = rho.norm();
+      const Eigen::Quaterniond turn =
+          angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, rho / angle))
+                    : Eigen::Quaterniond::Identity();
+      return (turn * o_.base_orientation).normalized();
+    }
+    const auto [k, s] = Segment(t);
+    return turns_[k].slerp(s, turns_[k + 1]);
+  }
+
+ private:
+  // Stop-and-go: the pose before t and the blend towards the next one (0 while still).
+  std::pair<int, double> Segment(double t) const {
+    const int last = static_cast<int>(points_.size()) - 1;
+    if (last <= 0) return {0, 0.0};
+    const double u = t / o_.sample_period_s;
+    if (u <= 0) return {0, 0.0};
+    if (u >= last) return {last - 1, 1.0};
+    const int k = static_cast<int>(std::floor(u));
+    const double x = std::clamp((u - k - 0.25) / 0.5, 0.0, 1.0);
+    return {k, x * x * x * (10 + x * (-15 + 6 * x))};
+  }
+
+  const SimulateOptions& o_;
+  bool oriented_;
+  double omega_[3] = {0, 0, 0}, phase_[3] = {0, 0, 0}, nu_[3] = {0, 0, 0}, psi_[3] = {0, 0, 0};
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<Eigen::Quaterniond> turns_;
+};
 
 }  // namespace
 
@@ -46,6 +139,18 @@ void SimulateOptions::Check() const {
   Require(tool_offset.allFinite(), Param("tool_offset") + ": must be finite");
   Require(std::isfinite(max_tilt_deg) && max_tilt_deg >= 0 && max_tilt_deg <= 180,
           "max tilt must be within [0, 180] degrees");
+  Require(std::isfinite(sample_period_s) && sample_period_s > 0,
+          Param("sample_period") + ": must be > 0 (seconds)");
+  Require(std::isfinite(trajectory_rate_hz) && trajectory_rate_hz >= 0,
+          Param("trajectory_rate") + ": must be >= 0 (Hz)");
+  Require(std::isfinite(speed_m_s) && speed_m_s >= 0, Param("speed") + ": must be >= 0 (m/s)");
+  Require(std::isfinite(time_offset_s), Param("time_offset") + ": must be finite (seconds)");
+  const bool moving = speed_m_s > 0 || time_offset_s != 0;
+  Require(trajectory_rate_hz > 0 || !moving,
+          Param("speed") + " and " + Param("time_offset") + " need a robot trajectory (" +
+              Param("trajectory_rate") + " > 0)");
+  Require(trajectory_rate_hz == 0 || plan == nullptr,
+          Param("trajectory_rate") + ": a simulated trajectory does not follow a plan");
 }
 
 Box ParseBox(const std::string& text, const std::string& flag) {
@@ -86,12 +191,38 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
   out.log.num_cameras = n_cam;
   out.log.has_orientations = oriented;
   out.log.source = "simulated";
+  const bool timed = options.trajectory_rate_hz > 0;
+  std::optional<Motion> motion;
+  if (timed) {
+    motion.emplace(options, rng, n, oriented);
+    const double pad = 0.3 + std::abs(options.time_offset_s);
+    const double t_end = (n - 1) * options.sample_period_s + pad;
+    const double dt = 1.0 / options.trajectory_rate_hz;
+    for (int j = 0;; ++j) {
+      const double t = -pad + j * dt;
+      if (t > t_end) break;
+      const Eigen::Quaterniond q = motion->Orientation(t);
+      out.trajectory.t.push_back(t);
+      out.trajectory.positions.push_back(motion->Point(t) - q * options.tool_offset);
+      out.trajectory.orientations.push_back(q);
+    }
+    out.trajectory.source = "simulated";
+  }
   for (int s = 0; s < n; ++s) {
     io::MotionSample sample;
     sample.t = s * options.sample_period_s;
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
     Eigen::Vector3d r;
-    if (options.plan) {
+    if (timed) {
+      // The image sees the tool at t + δ; the log holds the pose at its stamp t.
+      const double seen = sample.t + options.time_offset_s;
+      r = motion->Point(seen);
+      q = motion->Orientation(seen);
+      const Eigen::Quaterniond q_log = motion->Orientation(sample.t);
+      sample.orientation = q_log;
+      sample.position = oriented ? Eigen::Vector3d(motion->Point(sample.t) - q_log * options.tool_offset)
+                                 : motion->Point(sample.t);
+    } else if (options.plan) {
       const io::MotionSample& p = options.plan->samples[s];
       sample.t = p.t;
       if (options.plan->has_orientations) q = p.orientation;
@@ -104,8 +235,10 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
         q = RandomTilt(rng, options.max_tilt_deg, options.base_orientation);
       }
     }
-    sample.orientation = q;
-    sample.position = oriented ? Eigen::Vector3d(r - q * options.tool_offset) : r;
+    if (!timed) {
+      sample.orientation = q;
+      sample.position = oriented ? Eigen::Vector3d(r - q * options.tool_offset) : r;
+    }
     sample.pixels.resize(n_cam);
     std::vector<uint8_t> glitch(n_cam, 0);
     for (int i = 0; i < n_cam; ++i) {

@@ -9,6 +9,19 @@
 // probability `outlier_fraction` a glitch of uniform length in [outlier_min_px, outlier_max_px]
 // in a uniform direction; with probability `drop_fraction` the observation is left out.
 // Deterministic for a seed (std::mt19937_64).
+//
+// With a robot trajectory (trajectory_rate_hz > 0) the robot also has a clock of its own, and
+// the simulated log is recorded while it moves (docs/method.md, "Clock offset"):
+//   - speed_m_s > 0, continuous motion: the tracked point follows a Lissajous curve filling
+//     the box, r(t) = centre + half ⊙ sin(ω ⊙ t + φ) (ω in the ratios 1 : 1.37 : 1.83 with a
+//     random jitter, scaled so the mean speed over the log is speed_m_s; φ random), and with
+//     orientations the tool turns as Exp(ρ(t)) base, ρ_a = max_tilt / √3 · sin(ν_a t + ψ_a);
+//   - speed_m_s = 0, stop-and-go: the random poses above, the robot still from a quarter
+//     period before each image to a quarter after it and moving between (quintic smoothstep).
+// The image stamped t_k = k · sample_period_s sees the tool at the robot's t_k + time_offset_s;
+// the log holds the pose at t_k (what import-recording interpolates at the stamp), and the
+// trajectory the pose at every 1 / trajectory_rate_hz from 0.3 s + |δ| before the first image
+// to as long after the last.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,6 +34,7 @@
 
 #include "vergence/geometry/rig.h"
 #include "vergence/io/motions_csv.h"
+#include "vergence/io/trajectory_csv.h"
 #include "vergence/util/error.h"
 
 namespace vergence::calibration {
@@ -41,6 +55,9 @@ struct SimulateOptions {
   double max_tilt_deg = 30.0;
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();
   double sample_period_s = 0.054;  // t column (the paper's 18.5 Hz)
+  double trajectory_rate_hz = 0.0;  // > 0: simulate the robot's trajectory at this rate
+  double speed_m_s = 0.0;           // with a trajectory: > 0 continuous motion, 0 stop-and-go
+  double time_offset_s = 0.0;       // δ (needs a trajectory)
   uint64_t seed = 1;
 
   // Throws InputError naming the option that is out of range.
@@ -52,6 +69,8 @@ struct SimulatedLog {
   std::vector<Eigen::Vector3d> tracked_points;  // true r per sample
   // Per sample and camera: 1 when a glitch was added (observations that exist only).
   std::vector<std::vector<uint8_t>> glitch;
+  // With trajectory_rate_hz > 0: the tool pose at the robot's rate (robot.csv).
+  io::Trajectory trajectory;
 };
 
 // A workspace box "x=A:B,y=C:D,z=E:F" (metres, all three axes, A <= B), as the simulated

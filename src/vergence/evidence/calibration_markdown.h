@@ -9,6 +9,7 @@
 #include "vergence/evidence/comparison.h"
 #include "vergence/evidence/plan_evidence.h"
 #include "vergence/evidence/task_evidence.h"
+#include "vergence/evidence/time_offset_evidence.h"
 #include "vergence/geometry/rig.h"
 
 namespace vergence::evidence {
@@ -29,5 +30,19 @@ struct NamedPlanEvidence {
 std::string PlanEvidenceMarkdown(const std::vector<NamedPlanEvidence>& rigs);
 // The task-optimal criterion against D and A (MeasureTaskEvidence).
 std::string TaskEvidenceMarkdown(const TaskEvidence& evidence);
+
+// The clock offset's section (MeasureTimeOffsetEvidence), between the markers
+// kTimeOffsetBegin and kTimeOffsetEnd (the generator rewrites it alone with ReplaceSection).
+inline constexpr const char* kTimeOffsetBegin = "<!-- clock-offset: begin -->";
+inline constexpr const char* kTimeOffsetEnd = "<!-- clock-offset: end -->";
+std::string TimeOffsetEvidenceMarkdown(const TimeOffsetEvidence& evidence);
+
+// `document` with the text between the lines `begin` and `end` (markers kept) replaced by
+// `section`; with no such markers, the section and its markers inserted before the last line
+// that starts with `before` (the timings line: it stays last) or, without one, appended.
+// InputError naming `source` when only one marker is there or they are out of order.
+std::string ReplaceSection(const std::string& document, const std::string& begin,
+                           const std::string& end, const std::string& section,
+                           const std::string& source, const std::string& before = "Timings (");
 
 }  // namespace vergence::evidence

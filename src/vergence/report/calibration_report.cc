@@ -113,6 +113,37 @@ std::string ObservabilityMarkdown(const calibration::ObservabilityResult& ob) {
   return md;
 }
 
+// The clock offset between the images and the robot, and what it does to the centres.
+static std::string TimeOffsetMarkdown(const calibration::TimeOffsetResult& r,
+                                      const CalibrateSummary& s) {
+  std::string md;
+  const double effect =
+      r.effect_mm.empty() ? NAN : *std::max_element(r.effect_mm.begin(), r.effect_mm.end());
+  if (r.mode == calibration::TimeOffsetMode::kEstimate) {
+    md += util::Format(
+        "Estimated: δ = %.2f ± %.2f ms (an image stamped t saw the tool at the robot's t + δ; "
+        "started at %.1f ms from the speed profiles' cross-correlation, r = %.2f). At this "
+        "log's RMS tool speed of %.3f m/s, δ's σ alone moves a camera centre by up to %.2f mm.\n",
+        1e3 * r.seconds, 1e3 * r.std_s, 1e3 * r.initial_s, r.initial_correlation, r.speed_m_s,
+        effect);
+  } else {
+    md += util::Format(
+        "Assumed: δ = %.2f ms (%s). The data point to δ = %.2f ± %.2f ms (one Gauss-Newton step "
+        "with δ free); at this log's RMS tool speed of %.3f m/s the difference biases the camera "
+        "centres by up to %.2f mm.\n",
+        1e3 * r.seconds, calibration::ToString(r.mode).c_str(), 1e3 * r.indicated_s,
+        1e3 * r.indicated_std_s, r.speed_m_s, effect);
+  }
+  if (!r.sensitivity_mm_per_ms.empty()) {
+    md += "\n| camera | centre shift per ms of δ (mm) | effect (mm) |\n|---|---|---|\n";
+    for (size_t i = 0; i < r.sensitivity_mm_per_ms.size() && i < s.cameras.size(); ++i) {
+      md += "| " + s.cameras[i].name + " | " + util::Format("%.3f", r.sensitivity_mm_per_ms[i]) +
+            " | " + util::Format("%.3f", r.effect_mm[i]) + " |\n";
+    }
+  }
+  return md;
+}
+
 std::string CalibrationQualityMarkdown(const CalibrateSummary& s,
                                        const calibration::CalibrationQuality& q,
                                        const std::string& log_name, const std::string& figure) {
@@ -147,6 +178,7 @@ std::string CalibrationQualityMarkdown(const CalibrateSummary& s,
   } else {
     md += "Not run: " + q.bootstrap_skipped + ".\n";
   }
+  if (q.time_offset.present) md += "\n## Clock offset\n\n" + TimeOffsetMarkdown(q.time_offset, s);
   md += "\n## Warnings\n\n";
   if (q.warnings.empty()) md += "None.\n";
   for (const std::string& w : q.warnings) md += "- " + w + "\n";

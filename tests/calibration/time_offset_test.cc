@@ -15,6 +15,7 @@
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/calibration/trajectory.h"
+#include "vergence/evidence/time_offset_evidence.h"
 #include "vergence/io/trajectory_csv.h"
 
 namespace vergence::calibration {
@@ -234,6 +235,28 @@ TEST(TimeOffset, ParsesItsValues) {
   EXPECT_DOUBLE_EQ(ParseTimeOffset("-0.025").seconds, -0.025);
   testing::ExpectInputError([] { ParseTimeOffset("20ms"); }, "expected estimate, none");
   testing::ExpectInputError([] { ParseTimeOffset("nan"); }, "expected estimate, none");
+}
+
+// The report's targets (reports/calibration.md, "Clock offset", 20 held-out experiments) on a
+// few experiments of the tuning set: δ within 1 ms, error/σ RMS within 0.7–1.4, the centre
+// error with δ estimated within 1.2× that of the δ = 0 log, and with δ ignored the bias figure
+// within 30 % of the measured centre error.
+TEST(TimeOffset, MeetsTheReportsTargetsOnTuningSeeds) {
+  evidence::TimeOffsetEvidenceOptions o;
+  o.seeds = 6;
+  o.seed_set = evidence::EvidenceSeedSet::kTuning;
+  const evidence::TimeOffsetEvidence ev =
+      evidence::MeasureTimeOffsetEvidence(testing::PaperRig(), o);
+  ASSERT_EQ(ev.rows.size(), 6u);
+  EXPECT_LE(ev.max_error_ms, 1.0);
+  EXPECT_GE(ev.z_rms, 0.7);
+  EXPECT_LE(ev.z_rms, 1.4);
+  EXPECT_LE(ev.centre_ratio, 1.2);
+  EXPECT_EQ(ev.bias_within_30, 6);
+  for (const evidence::TimeOffsetRow& r : ev.rows) {
+    EXPECT_LE(std::abs(r.truth_s), o.max_abs_offset_s);
+    EXPECT_GT(r.std_s, 0);
+  }
 }
 
 TEST(TrajectoryCsv, ReadsWhatItWritesAndNamesBadRows) {

@@ -27,8 +27,7 @@ namespace {
 struct CalibrateArgs {
   std::string log, init, output, report, refine, loss = "cauchy", cameras, points, board, format,
                                                  camera_frame = "optical", base_frame = "base_link",
-                                                 holdout = "auto", trajectory,
-                                                 time_offset = "none";
+                                                 holdout = "auto", trajectory, time_offset = "none";
   double max_time_offset = 0.2;
   int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
   uint64_t bootstrap_seed = 1;
@@ -232,8 +231,9 @@ void Run(const CalibrateArgs& a) {
   if (s.time_offset.present) {
     const calibration::TimeOffsetResult& t = s.time_offset;
     if (t.mode == calibration::TimeOffsetMode::kEstimate) {
-      std::printf("  clock offset %.2f ms (sigma %.2f ms; started at %.1f ms), tool speed %.3f m/s\n",
-                  1e3 * t.seconds, 1e3 * t.std_s, 1e3 * t.initial_s, t.speed_m_s);
+      std::printf(
+          "  clock offset %.2f ms (sigma %.2f ms; started at %.1f ms), tool speed %.3f m/s\n",
+          1e3 * t.seconds, 1e3 * t.std_s, 1e3 * t.initial_s, t.speed_m_s);
     } else {
       std::printf("  clock offset %.2f ms (%s); the data point to %.2f ms (sigma %.2f ms)\n",
                   1e3 * t.seconds, calibration::ToString(t.mode).c_str(), 1e3 * t.indicated_s,

@@ -137,8 +137,7 @@ void RegisterSimulateLog(CLI::App* app) {
   cmd->add_option("--trajectory", a->trajectory,
                   "also write the robot's tool trajectory (robot.csv: t,x,y,z,qw,qx,qy,qz) at "
                   "--trajectory-rate; the log is then recorded while the robot moves");
-  cmd->add_option("--trajectory-rate", a->trajectory_rate,
-                  "rate of --trajectory in Hz (e.g. 250)");
+  cmd->add_option("--trajectory-rate", a->trajectory_rate, "rate of --trajectory in Hz (e.g. 250)");
   cmd->add_option("--speed", a->speed,
                   "with --trajectory: mean speed of the tracked point in m/s along a smooth "
                   "curve filling --box (continuous motion); 0 (default): stop-and-go, the robot "

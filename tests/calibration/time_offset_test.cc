@@ -21,12 +21,12 @@
 namespace vergence::calibration {
 namespace {
 
-constexpr double kKnotTol = 1e-12;        // m, rad: the interpolant through its samples
-constexpr double kDerivativeTol = 1e-6;   // relative to the speed: jets against differences
+constexpr double kKnotTol = 1e-12;       // m, rad: the interpolant through its samples
+constexpr double kDerivativeTol = 1e-6;  // relative to the speed: jets against differences
 // Relative, GradientChecker, with the small first step below (it costs digits on the tiny
 // derivatives with respect to k3).
 constexpr double kGradientTol = 1e-5;
-constexpr double kOffsetTol = 1e-3;       // s: the target's "within 1 ms"
+constexpr double kOffsetTol = 1e-3;  // s: the target's "within 1 ms"
 
 // A smooth test trajectory on non-uniform stamps: a helix with a turning tool.
 io::Trajectory Helix(int n, double rate) {
@@ -216,8 +216,7 @@ TEST(TimeOffset, RefusesATrajectoryThatDoesNotCoverTheImages) {
   data.trajectory = std::make_shared<const TrajectoryInterpolant>(cut);
   CalibrateOptions o;
   o.time_offset.mode = TimeOffsetMode::kEstimate;
-  testing::ExpectInputError([&] { CheckTimeOffsetInput(data, o); },
-                            "field 't': the stamp");
+  testing::ExpectInputError([&] { CheckTimeOffsetInput(data, o); }, "field 't': the stamp");
   // Stamps that go backwards.
   CalibrationData back = DataOf(sim);
   back.log_source = "log.csv";
@@ -268,15 +267,19 @@ TEST(TrajectoryCsv, ReadsWhatItWritesAndNamesBadRows) {
     EXPECT_LT((back.positions[k] - tr.positions[k]).norm(), 1e-11);
   }
   testing::ExpectInputError(
-      [] { io::ParseTrajectoryCsv("t,x,y,z,qw,qx,qy,qz\n0.1,0,0,0,1,0,0,0\n0.1,0,0,0,1,0,0,0\n",
-                                  "robot.csv"); },
+      [] {
+        io::ParseTrajectoryCsv("t,x,y,z,qw,qx,qy,qz\n0.1,0,0,0,1,0,0,0\n0.1,0,0,0,1,0,0,0\n",
+                               "robot.csv");
+      },
       "robot.csv:3: field 't': stamps must increase");
   testing::ExpectInputError(
       [] { io::ParseTrajectoryCsv("t,x,y,z,qw,qx,qy\n0,0,0,0,1,0,0\n", "robot.csv"); },
       "column 'qz' is missing");
   testing::ExpectInputError(
-      [] { io::ParseTrajectoryCsv("t,x,y,z,qw,qx,qy,qz\n0,0,0,0,2,0,0,0\n1,0,0,0,1,0,0,0\n",
-                                  "robot.csv"); },
+      [] {
+        io::ParseTrajectoryCsv("t,x,y,z,qw,qx,qy,qz\n0,0,0,0,2,0,0,0\n1,0,0,0,1,0,0,0\n",
+                               "robot.csv");
+      },
       "robot.csv:2: field 'qw': expected a unit quaternion");
   testing::ExpectInputError(
       [] { io::ParseTrajectoryCsv("t,x,y,z,qw,qx,qy,qz\n0,abc,0,0,1,0,0,0\n", "robot.csv"); },

@@ -320,8 +320,8 @@ namespace {
 TEST_F(CalibrateCli, EstimatesTheClockOffsetOfASimulatedLog) {
   const std::string sim = "simulate-log --true " + Src("data/rigs/paper.json") +
                           " --trajectory-rate 250 --seed 4 --nominal-out " + Out("nominal.json");
-  const Result s = Run(sim + " --speed 0.15 --time-offset 0.025 --trajectory " +
-                       Out("robot.csv") + " -o " + Out("log.csv"));
+  const Result s = Run(sim + " --speed 0.15 --time-offset 0.025 --trajectory " + Out("robot.csv") +
+                       " -o " + Out("log.csv"));
   ASSERT_EQ(s.code, 0) << s.err;
   EXPECT_EQ(Slurp(Out("robot.csv")).rfind("t,x,y,z,qw,qx,qy,qz\n", 0), 0u);
   const Result r = Run("calibrate --log " + Out("log.csv") + " --init " + Out("nominal.json") +

@@ -872,11 +872,12 @@ void TimeOffsetResults(const Run& run, const State& s, const std::vector<uint8_t
   const double effect = *std::max_element(r.effect_mm.begin(), r.effect_mm.end());
   if (r.mode != TimeOffsetMode::kEstimate &&
       std::abs(r.indicated_s - r.seconds) > 3 * r.indicated_std_s) {
-    out->warnings.push_back(util::Format(
-        "the images and the robot disagree about the clock: the data point to an offset of "
-        "%.1f ± %.1f ms (assumed %.1f ms), which moves the camera centres by up to %.2f mm at "
-        "this log's speed (%.3f m/s); calibrate with ",
-        1e3 * r.indicated_s, 1e3 * r.indicated_std_s, 1e3 * r.seconds, effect, r.speed_m_s) +
+    out->warnings.push_back(
+        util::Format(
+            "the images and the robot disagree about the clock: the data point to an offset of "
+            "%.1f ± %.1f ms (assumed %.1f ms), which moves the camera centres by up to %.2f mm at "
+            "this log's speed (%.3f m/s); calibrate with ",
+            1e3 * r.indicated_s, 1e3 * r.indicated_std_s, 1e3 * r.seconds, effect, r.speed_m_s) +
         Param("time_offset") + " estimate");
   }
   if (r.mode == TimeOffsetMode::kEstimate && effect > run.options.warn_std_mm) {
@@ -1085,8 +1086,7 @@ void CalibrateOptions::Check() const {
           Param("bytes_per_observation") + ": must be > 0");
   Require(std::isfinite(max_time_offset_s) && max_time_offset_s > 0, Parameter{"max_time_offset"},
           "must be > 0 (seconds)");
-  Require(std::isfinite(time_offset.seconds), Parameter{"time_offset"},
-          "must be finite (seconds)");
+  Require(std::isfinite(time_offset.seconds), Parameter{"time_offset"}, "must be finite (seconds)");
 }
 
 TimeOffsetSpec ParseTimeOffset(const std::string& text) {
@@ -1171,8 +1171,8 @@ CalibrateSummary Calibrate(const CalibrationData& input, const geometry::Rig* in
   CheckTimeOffsetInput(input, options);
   // A known clock offset: the poses of the trajectory at t + δ, once.
   const bool fixed = options.time_offset.mode == TimeOffsetMode::kFixed;
-  const CalibrationData shifted = fixed ? WithPosesAt(input, options.time_offset.seconds)
-                                        : CalibrationData{};
+  const CalibrationData shifted =
+      fixed ? WithPosesAt(input, options.time_offset.seconds) : CalibrationData{};
   const CalibrationData& data = fixed ? shifted : input;
   CheckInput(data, init, options, init_source, src);
   CheckMemory(data, options, src);

@@ -221,7 +221,7 @@ struct TimeOffsetResult {
   TimeOffsetMode mode = TimeOffsetMode::kNone;
   double seconds = 0.0;
   double std_s = NAN;
-  double initial_s = NAN;          // kEstimate: the cross-correlation's start
+  double initial_s = NAN;  // kEstimate: the cross-correlation's start
   double initial_correlation = NAN;
   double indicated_s = NAN, indicated_std_s = NAN;
   double speed_m_s = NAN;  // RMS tool speed at the image stamps

@@ -147,18 +147,17 @@ ObservationCost MakeObservationCost(const CalibrationData& data, State* s,
             {cs.q, cs.c, cs.k, cs.d, s->board_q, s->board_t}};
   }
   if (s->time_offset_free && data.trajectory) {
-    return {TimedReprojectionError::Create(o.uv, data.trajectory.get(),
-                                           data.sample_times[o.sample], data.has_orientations,
-                                           cs.skew, cs.k456),
+    return {TimedReprojectionError::Create(o.uv, data.trajectory.get(), data.sample_times[o.sample],
+                                           data.has_orientations, cs.skew, cs.k456),
             {cs.q, cs.c, cs.k, cs.d, tool_block, s->time_offset}};
   }
   if (cs.free_k || cs.free_d) {
     return {FullReprojectionError::Create(o.uv, data.positions[o.sample], tool, cs.skew, cs.k456),
             {cs.q, cs.c, cs.k, cs.d, tool_block}};
   }
-  return {new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample], tool, cs.K(),
-                                            cs.Dist8()),
-          {cs.q, cs.c, tool_block}};
+  return {
+      new PoseReprojectionErrorAnalytic(o.uv, data.positions[o.sample], tool, cs.K(), cs.Dist8()),
+      {cs.q, cs.c, tool_block}};
 }
 
 Eigen::Vector2d Residual(const CalibrationData& data, const State& s,

@@ -146,9 +146,9 @@ void SimulateOptions::Check() const {
   Require(std::isfinite(speed_m_s) && speed_m_s >= 0, Param("speed") + ": must be >= 0 (m/s)");
   Require(std::isfinite(time_offset_s), Param("time_offset") + ": must be finite (seconds)");
   const bool moving = speed_m_s > 0 || time_offset_s != 0;
-  Require(trajectory_rate_hz > 0 || !moving,
-          Param("speed") + " and " + Param("time_offset") + " need a robot trajectory (" +
-              Param("trajectory_rate") + " > 0)");
+  Require(trajectory_rate_hz > 0 || !moving, Param("speed") + " and " + Param("time_offset") +
+                                                 " need a robot trajectory (" +
+                                                 Param("trajectory_rate") + " > 0)");
   Require(trajectory_rate_hz == 0 || plan == nullptr,
           Param("trajectory_rate") + ": a simulated trajectory does not follow a plan");
 }
@@ -220,8 +220,9 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
       q = motion->Orientation(seen);
       const Eigen::Quaterniond q_log = motion->Orientation(sample.t);
       sample.orientation = q_log;
-      sample.position = oriented ? Eigen::Vector3d(motion->Point(sample.t) - q_log * options.tool_offset)
-                                 : motion->Point(sample.t);
+      sample.position = oriented
+                            ? Eigen::Vector3d(motion->Point(sample.t) - q_log * options.tool_offset)
+                            : motion->Point(sample.t);
     } else if (options.plan) {
       const io::MotionSample& p = options.plan->samples[s];
       sample.t = p.t;

@@ -54,7 +54,7 @@ struct SimulateOptions {
   Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // m, in the tool frame
   double max_tilt_deg = 30.0;
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();
-  double sample_period_s = 0.054;  // t column (the paper's 18.5 Hz)
+  double sample_period_s = 0.054;   // t column (the paper's 18.5 Hz)
   double trajectory_rate_hz = 0.0;  // > 0: simulate the robot's trajectory at this rate
   double speed_m_s = 0.0;           // with a trajectory: > 0 continuous motion, 0 stop-and-go
   double time_offset_s = 0.0;       // δ (needs a trajectory)

@@ -46,7 +46,8 @@ SpeedCorrelation InitialTimeOffset(const CalibrationData& data, double max_s) {
   if (!data.trajectory) return out;
   const TrajectoryInterpolant& tr = *data.trajectory;
   std::map<std::tuple<int, int, int>, Eigen::Vector2d> uv;
-  for (const CalibrationObservation& o : data.observations) uv[{o.sample, o.camera, o.point}] = o.uv;
+  for (const CalibrationObservation& o : data.observations)
+    uv[{o.sample, o.camera, o.point}] = o.uv;
   const int n = static_cast<int>(data.sample_times.size());
   std::vector<double> dts;
   for (int k = 0; k + 1 < n; ++k) dts.push_back(data.sample_times[k + 1] - data.sample_times[k]);
@@ -60,8 +61,7 @@ SpeedCorrelation InitialTimeOffset(const CalibrationData& data, double max_s) {
     if (!(dt > 0) || dt > 3 * median_dt) continue;
     double sum = 0;
     int count = 0;
-    for (auto it = uv.lower_bound({k, 0, 0}); it != uv.end() && std::get<0>(it->first) == k;
-         ++it) {
+    for (auto it = uv.lower_bound({k, 0, 0}); it != uv.end() && std::get<0>(it->first) == k; ++it) {
       const auto next = uv.find({k + 1, std::get<1>(it->first), std::get<2>(it->first)});
       if (next == uv.end()) continue;
       sum += (next->second - it->second).norm() / dt;
@@ -185,9 +185,8 @@ CalibrationData WithPosesAt(const CalibrationData& data, double seconds) {
 
 namespace internal {
 
-bool TimeOffsetFigures(const CalibrationData& data, const State& s,
-                       const std::vector<uint8_t>& use, const CalibrateSummary& summary,
-                       TimeOffsetResult* out) {
+bool TimeOffsetFigures(const CalibrationData& data, const State& s, const std::vector<uint8_t>& use,
+                       const CalibrateSummary& summary, TimeOffsetResult* out) {
   if (!data.trajectory) return false;
   const bool estimated = out->mode == TimeOffsetMode::kEstimate;
   State w = s;

@@ -108,7 +108,6 @@ struct State;
 // over the inliers `use`: the first-order sensitivity of each centre to δ, and, when δ was
 // not estimated, the offset the data point to. `out->mode` and `out->seconds` set by the
 // caller; false when the Jacobian cannot be evaluated or is singular (the figures stay NaN).
-bool TimeOffsetFigures(const CalibrationData& data, const State& s,
-                       const std::vector<uint8_t>& use, const CalibrateSummary& summary,
-                       TimeOffsetResult* out);
+bool TimeOffsetFigures(const CalibrationData& data, const State& s, const std::vector<uint8_t>& use,
+                       const CalibrateSummary& summary, TimeOffsetResult* out);
 }  // namespace vergence::calibration::internal

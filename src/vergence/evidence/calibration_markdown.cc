@@ -1161,8 +1161,8 @@ std::string TimeOffsetEvidenceMarkdown(const TimeOffsetEvidence& ev) {
       "ratio %.2f (%s); with δ ignored, the bias figure within 30 %% of the measured centre "
       "error: %d of %d experiments (%s).\n",
       ev.max_error_ms, verdict(ev.max_error_ms <= 1.0), ev.z_rms,
-      verdict(ev.z_rms >= 0.7 && ev.z_rms <= 1.4), ev.centre_ratio,
-      verdict(ev.centre_ratio <= 1.2), ev.bias_within_30, n, verdict(ev.bias_within_30 == n));
+      verdict(ev.z_rms >= 0.7 && ev.z_rms <= 1.4), ev.centre_ratio, verdict(ev.centre_ratio <= 1.2),
+      ev.bias_within_30, n, verdict(ev.bias_within_30 == n));
   return md;
 }
 

@@ -43,8 +43,8 @@ void TimeOffsetEvidenceOptions::Check() const {
   Require(std::isfinite(speed_m_s) && speed_m_s > 0, Parameter{"speed"}, "must be > 0 (m/s)");
   Require(std::isfinite(max_abs_offset_s) && max_abs_offset_s >= 0 && max_abs_offset_s < 0.2,
           Parameter{"max_abs_offset"}, "must be within [0, 0.2) s");
-  Require(std::isfinite(trajectory_rate_hz) && trajectory_rate_hz > 0,
-          Parameter{"trajectory_rate"}, "must be > 0 (Hz)");
+  Require(std::isfinite(trajectory_rate_hz) && trajectory_rate_hz > 0, Parameter{"trajectory_rate"},
+          "must be > 0 (Hz)");
 }
 
 TimeOffsetEvidence MeasureTimeOffsetEvidence(const geometry::Rig& truth,

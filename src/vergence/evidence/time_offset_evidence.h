@@ -40,10 +40,10 @@ struct TimeOffsetRow {
 struct TimeOffsetEvidence {
   TimeOffsetEvidenceOptions options;
   std::vector<TimeOffsetRow> rows;
-  double max_error_ms = 0;          // max |estimate - truth|
-  double z_rms = 0;                 // RMS of (estimate - truth) / σ
-  double centre_ratio = 0;          // RMS centre error estimated / RMS of the δ = 0 logs
-  int bias_within_30 = 0;           // experiments whose bias figure is within 30 % of the error
+  double max_error_ms = 0;  // max |estimate - truth|
+  double z_rms = 0;         // RMS of (estimate - truth) / σ
+  double centre_ratio = 0;  // RMS centre error estimated / RMS of the δ = 0 logs
+  int bias_within_30 = 0;   // experiments whose bias figure is within 30 % of the error
   double seconds = 0;
 };
 

@@ -45,8 +45,8 @@ Trajectory ParseTrajectoryCsv(const std::string& text, const std::string& source
       std::string what = Where(source, number, kColumns[c]);
       what.resize(what.size() - 2);  // ParseDouble adds ": expected ..."
       v[c] = ParseDouble(fields[col[c]], what);
-      Require(std::isfinite(v[c]), "expected a finite number, got '" + fields[col[c]] + "'",
-              source, number, kColumns[c]);
+      Require(std::isfinite(v[c]), "expected a finite number, got '" + fields[col[c]] + "'", source,
+              number, kColumns[c]);
     }
     if (!out.t.empty()) {
       Require(v[0] > out.t.back(),

@@ -330,6 +330,19 @@ def run_commands(r, src):
                o + "calibrated.json", *plane_xy, "--image-margin", "20",
                "--json", o + "accuracy_cov.json"],
               {o + "accuracy_cov.json": "vergence.accuracy-map/1"})
+    # The clock offset: a continuous-motion log with its robot trajectory, δ estimated (the
+    # rig's time_offset and the report's quality.time_offset).
+    r.run("simulate-log --trajectory", ["simulate-log", "--true", "data/calibration/paper_true.json",
+          "--samples", "120", "--seed", "3", "--orientations", "--tool-offset", "0.01,0,0.02",
+          "--trajectory", o + "robot.csv", "--trajectory-rate", "200", "--speed", "0.15",
+          "--time-offset", "0.02", "-o", o + "log_moving.csv", "--nominal-out",
+          o + "nominal_moving.json"], {o + "nominal_moving.json": "vergence.rig/1"})
+    r.run("calibrate --time-offset estimate", ["calibrate", "--log", o + "log_moving.csv",
+          "--init", o + "nominal_moving.json", "--trajectory", o + "robot.csv", "--time-offset",
+          "estimate", "-o", o + "calibrated_moving.json", "--report", o + "report_moving.json",
+          "--bootstrap", "20"],
+          {o + "calibrated_moving.json": "vergence.rig/1",
+           o + "report_moving.json": "vergence.calibration-report/1"})
     # A calibration plan (with orientations and a target: every optional field filled).
     r.run("plan-calibration", ["plan-calibration", "--estimate", "data/calibration/paper_nominal.json",
           "--box", "x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1", "--candidates-count", "300",

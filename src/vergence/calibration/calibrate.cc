@@ -868,6 +868,15 @@ void TimeOffsetResults(const Run& run, const State& s, const std::vector<uint8_t
               : r.mode == TimeOffsetMode::kFixed  ? run.options.time_offset.seconds
                                                   : 0.0;
   r.speed_m_s = SpeedAtImages(run.data)[0];
+  if (r.mode == TimeOffsetMode::kEstimate &&
+      std::abs(r.seconds) >= 0.999 * run.options.max_time_offset_s) {
+    out->warnings.push_back(
+        util::Format("the clock offset stopped at its bound (%.1f ms): the images and the robot "
+                     "disagree by more than that, or the motion does not determine it; check "
+                     "the stamps' clocks or raise ",
+                     1e3 * r.seconds) +
+        Param("max_time_offset"));
+  }
   if (!internal::TimeOffsetFigures(run.data, s, use, *out, &r) || r.effect_mm.empty()) return;
   const double effect = *std::max_element(r.effect_mm.begin(), r.effect_mm.end());
   if (r.mode != TimeOffsetMode::kEstimate &&

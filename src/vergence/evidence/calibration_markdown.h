@@ -10,6 +10,7 @@
 #include "vergence/evidence/comparison.h"
 #include "vergence/evidence/plan_evidence.h"
 #include "vergence/evidence/task_evidence.h"
+#include "vergence/evidence/time_offset_evidence.h"
 #include "vergence/geometry/rig.h"
 
 namespace vergence::evidence {
@@ -20,16 +21,11 @@ namespace vergence::evidence {
 std::string CalibrationComparisonMarkdown(const geometry::Rig& truth, const std::string& truth_name,
                                           const ComparisonOptions& options);
 
-// The board section (CompareBoardCalibrations), between the two marker lines below, which
-// compare-calibration --only board finds to rewrite it in place.
+// The board section (CompareBoardCalibrations), between the markers kBoardSectionBegin and
+// kBoardSectionEnd (compare-calibration --only board rewrites it alone with ReplaceSection).
 inline constexpr const char* kBoardSectionBegin = "<!-- board comparison: begin -->";
 inline constexpr const char* kBoardSectionEnd = "<!-- board comparison: end -->";
 std::string BoardComparisonMarkdown(const BoardComparison& comparison);
-// `document` with its board section (the blank line before the first marker line, the marker
-// lines and what lies between) replaced by `section` (BoardComparisonMarkdown's, which starts
-// with that blank line). InputError naming `source` when the markers are missing.
-std::string ReplaceMarkedSection(const std::string& document, const std::string& section,
-                                 const std::string& source);
 
 // One rig's planner evidence and how the report names the rig ("paper-like") and describes it.
 struct NamedPlanEvidence {
@@ -41,5 +37,19 @@ struct NamedPlanEvidence {
 std::string PlanEvidenceMarkdown(const std::vector<NamedPlanEvidence>& rigs);
 // The task-optimal criterion against D and A (MeasureTaskEvidence).
 std::string TaskEvidenceMarkdown(const TaskEvidence& evidence);
+
+// The clock offset's section (MeasureTimeOffsetEvidence), between the markers
+// kTimeOffsetBegin and kTimeOffsetEnd (the generator rewrites it alone with ReplaceSection).
+inline constexpr const char* kTimeOffsetBegin = "<!-- clock-offset: begin -->";
+inline constexpr const char* kTimeOffsetEnd = "<!-- clock-offset: end -->";
+std::string TimeOffsetEvidenceMarkdown(const TimeOffsetEvidence& evidence);
+
+// `document` with the text between the lines `begin` and `end` (markers kept) replaced by
+// `section`; with no such markers, the section and its markers inserted before the last line
+// that starts with `before` (the timings line: it stays last) or, without one, appended.
+// InputError naming `source` when only one marker is there or they are out of order.
+std::string ReplaceSection(const std::string& document, const std::string& begin,
+                           const std::string& end, const std::string& section,
+                           const std::string& source, const std::string& before = "Timings (");
 
 }  // namespace vergence::evidence

@@ -354,7 +354,8 @@ void RunCompare(const CompareArgs& a) {
     if (a.only == "board") {
       evidence::BoardComparisonOptions bo;
       bo.seeds = a.seeds;
-      section = evidence::BoardComparisonMarkdown(evidence::CompareBoardCalibrations(truth.rig, bo));
+      section =
+          evidence::BoardComparisonMarkdown(evidence::CompareBoardCalibrations(truth.rig, bo));
       begin = evidence::kBoardSectionBegin;
       end = evidence::kBoardSectionEnd;
     } else {

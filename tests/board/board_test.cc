@@ -273,6 +273,11 @@ TEST(Kalibr, TargetFiles) {
       "t.yaml:3: field 'tagRows': expected a whole number >= 1, got 'x'");
   ExpectInputError([] { ParseKalibrTarget("target_type: 'april'\n", "t.yaml"); },
                    "t.yaml:1: field 'target_type': expected aprilgrid, checkerboard or circlegrid");
+  // The file and line lead the message, named once.
+  EXPECT_EQ(vergence::testing::InputErrorMessage([] {
+              ParseKalibrTarget("target_type: 'april'\n", "t.yaml");
+            }).rfind("t.yaml:1: field 'target_type': expected", 0),
+            0u);
   ExpectInputError(
       [] {
         ParseKalibrTarget(
@@ -294,8 +299,7 @@ TEST(Kalibr, TargetFiles) {
   ExpectInputError(
       [] {
         ParseKalibrTarget(
-            "target_type: circlegrid\ntargetCols: 6\ntargetRows: 7\nspacingMeters: 0\n",
-            "t.yaml");
+            "target_type: circlegrid\ntargetCols: 6\ntargetRows: 7\nspacingMeters: 0\n", "t.yaml");
       },
       "t.yaml:4: field 'spacingMeters'");
 }

@@ -61,13 +61,13 @@ BoardOptions ParseKalibrTarget(const std::string& text, const std::string& sourc
           "missing (expected aprilgrid, checkerboard or circlegrid)", source, LineOf(doc),
           "target_type");
   const std::vector<std::string> types = {"aprilgrid", "checkerboard", "circlegrid"};
-  const size_t kind = ForParameter("target_type", [&] {
-    try {
-      return util::ParseChoice("", type.Scalar(), types);
-    } catch (const InputError& e) {
-      throw InputError(Where(source, LineOf(type), "target_type") + e.message());
-    }
-  });
+  // The message names the file, line and field itself: no parameter reference around it.
+  size_t kind = 0;
+  try {
+    kind = util::ParseChoice("", type.Scalar(), types);
+  } catch (const InputError& e) {
+    throw InputError(Where(source, LineOf(type), "target_type") + e.message());
+  }
   BoardOptions o;
   if (kind == 0) {
     o.type = "apriltag-grid";

@@ -275,14 +275,20 @@ void CertifiedCounters(benchmark::State& state, const CertifiedMap& m) {
       m.measure[static_cast<int>(CellLabel::kProvedStable)] / m.total_measure;
 }
 
-// One thread, the minimum cell 1/32 of the x step in a plane, 1/8 in a volume (the command's
-// default takes the finest step instead: the same on the square planar grid, but z's step, 2.75x
-// finer than x's, on the rig volume below; --certify-min-cell gives this one); range(0) != 0: the
+// One thread, the minimum cell 1/32 of the x step in a plane, 1/8 in a volume, or with
+// `finest` the command's default, 1/32 or 1/8 of the finest step (the same on the square planar
+// grid, but z's step, 2.75x finer than x's, on the rig volume below); range(0) != 0: the
 // sampled loop (T = 0.063 s, d = 1, k = 1).
-CertifiedMap RunCertified(benchmark::State& state, const MapProblem& p) {
+CertifiedMap RunCertified(benchmark::State& state, const MapProblem& p, bool finest = false) {
   CertifyOptions o;
   o.threads = 1;
-  o.min_cell = p.x.Step() / (p.y.n > 1 ? 8 : 32);
+  double step = p.x.Step();
+  if (finest) {
+    for (const GridAxis* a : {&p.y, &p.z}) {
+      if (a->n > 1) step = std::min(step, a->Step());
+    }
+  }
+  o.min_cell = step / (p.y.n > 1 ? 8 : 32);
   o.sampled = state.range(0) != 0;
   o.sampled_options.period = 0.063;
   o.sampled_options.gain = 1.0;
@@ -330,9 +336,27 @@ void BM_CertifiedRigVolume(benchmark::State& state) {
 }
 BENCHMARK(BM_CertifiedRigVolume)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same volume with the command's default minimum cell (1/8 of z's step, 0.79 mm), as
+// `stability-map rig ... --volume --certify` runs it without --certify-min-cell.
+void BM_CertifiedRigVolumeDefaultCell(benchmark::State& state) {
+  MapProblem p = CertifiedRig();
+  p.y = GridAxis{-0.4, 0.4, 64};
+  p.z = GridAxis{-0.2, 0.2, 64};
+  const CertifiedMap m = RunCertified(state, p, true);
+  state.SetItemsProcessed(state.iterations() * p.x.n * p.y.n * p.z.n);
+  CertifiedCounters(state, m);
+}
+BENCHMARK(BM_CertifiedRigVolumeDefaultCell)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // A shortened BM_CertifiedRigVolume for profiling: the same grid steps and minimum cell, the
 // middle range(1) of the 64 samples along y and z (x whole), so each cell sees the same
 // subdivision as in the full volume: samples (64 − n) / 2 .. (64 + n) / 2 − 1 of y and z.
+// range(2) != 0: the minimum cell of BM_CertifiedRigVolumeDefaultCell (the slab's steps are
+// the volume's).
 void BM_CertifiedRigSlab(benchmark::State& state) {
   MapProblem p = CertifiedRig();
   const int n = static_cast<int>(state.range(1));
@@ -340,13 +364,15 @@ void BM_CertifiedRigSlab(benchmark::State& state) {
   const int first = (64 - n) / 2;
   p.y = GridAxis{y.Value(first), y.Value(first + n - 1), n};
   p.z = GridAxis{z.Value(first), z.Value(first + n - 1), n};
-  const CertifiedMap m = RunCertified(state, p);
+  const CertifiedMap m = RunCertified(state, p, state.range(2) != 0);
   state.SetItemsProcessed(state.iterations() * p.x.n * p.y.n * p.z.n);
   CertifiedCounters(state, m);
 }
 BENCHMARK(BM_CertifiedRigSlab)
-    ->Args({0, 16})
-    ->Args({1, 16})
+    ->Args({0, 16, 0})
+    ->Args({1, 16, 0})
+    ->Args({0, 16, 1})
+    ->Args({1, 16, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

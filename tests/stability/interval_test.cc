@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <type_traits>
+#include <vector>
 
 #include "vergence/geometry/matrix3.h"
 
@@ -41,6 +43,28 @@ TEST(Interval, NextDownAndUpAreNeighbours) {
     EXPECT_EQ(NextUp(v), std::nextafter(v, inf));
     EXPECT_EQ(NextDown(v), std::nextafter(v, -inf));
   }
+  // Every sign and binade, the ends of the range, subnormals and both zeros, against
+  // std::nextafter (NaN stays NaN; the bit patterns cover every exponent).
+  const double lim = std::numeric_limits<double>::max(), tiny = std::numeric_limits<double>::min(),
+               den = std::numeric_limits<double>::denorm_min();
+  std::vector<double> values = {0.0,  -0.0,  den,        -den,       2 * den, -2 * den,
+                                tiny, -tiny, tiny - den, den - tiny, lim,     -lim,
+                                inf,  -inf,  1.0,        -1.0,       0.5,     -0.5};
+  std::uniform_int_distribution<uint64_t> bits;
+  for (int k = 0; k < 20000; ++k) {
+    const double v = std::bit_cast<double>(bits(rng));
+    if (!std::isnan(v)) values.push_back(v);
+  }
+  for (const double v : values) {
+    EXPECT_EQ(std::bit_cast<uint64_t>(NextUp(v) + 0.0),
+              std::bit_cast<uint64_t>(std::nextafter(v, inf) + 0.0))
+        << v;
+    EXPECT_EQ(std::bit_cast<uint64_t>(NextDown(v) + 0.0),
+              std::bit_cast<uint64_t>(std::nextafter(v, -inf) + 0.0))
+        << v;
+  }
+  EXPECT_TRUE(std::isnan(NextUp(std::nan(""))));
+  EXPECT_TRUE(std::isnan(NextDown(std::nan(""))));
 }
 
 TEST(Interval, PointOneAndPointTwoEncloseTheirExactSum) {

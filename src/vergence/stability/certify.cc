@@ -122,15 +122,16 @@ Certifier::Certifier(const MapProblem& problem, const CertifyOptions& options)
   }
 }
 
-CellLabel Certifier::Box(const Interval& x, const Interval& y, const Interval& z) const {
-  if (planar_) return Planar(truth2_, x, z);
-  return Rig(x, y, z);
+CellLabel Certifier::Box(const Interval& x, const Interval& y, const Interval& z,
+                         Scratch* scratch) const {
+  if (planar_) return Planar(truth2_, x, z, scratch);
+  return Rig(x, y, z, scratch);
 }
 
 CellLabel Certifier::PlanarBox(const PlanarIntervalCalibration& truth, const Interval& x,
                                const Interval& z) const {
   VERGENCE_CHECK(planar_, "PlanarBox: a planar problem");
-  return Planar(FramesOf(truth), x, z);
+  return Planar(FramesOf(truth), x, z, nullptr);
 }
 
 namespace {
@@ -194,6 +195,13 @@ std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
       const double mid = t.Mid();
       const Interval h(NextUp(NextUp(std::max(mid - t.lo, t.hi - mid))));
       Certifier::ArcPowers& a = arcs[static_cast<size_t>(s) * kArcTreeNodes + j];
+      // |w| <= 2 sin(θ/2), increasing on [0, π], so at most wmax over the arc; |w'| =
+      // |i d w + i e^{i(d+1)θ}| <= d |w| + 1 and |w''| = |−d² w − (2d + 1) e^{i(d+1)θ}| <=
+      // d² |w| + 2d + 1.
+      const Interval wmax(0.0, (Interval(2.0) * Sin(Interval(t.hi) * Interval(0.5))).hi);
+      const Interval dd(static_cast<double>(d));
+      const Interval w1 = dd * wmax + Interval(1.0);
+      const Interval w2 = dd * dd * wmax + Interval(2.0 * d + 1.0);
       for (int k = 1; k <= dim; ++k) {
         Interval re(0.0), im(0.0), d_re(0.0), d_im(0.0), curvature(0.0);
         double binomial = 1;  // C(k, i), exact
@@ -213,7 +221,18 @@ std::vector<Certifier::ArcPowers> CircleArcs(int dim, int d) {
         a.im[k - 1] = im;
         a.d_re[k - 1] = d_re * h;
         a.d_im[k - 1] = d_im * h;
-        a.rem[k - 1] = (Interval(0.5) * curvature * Sqr(h)).hi;
+        // |(w^k)''| is at most Σ |C(k, j)| f_j² (from the sum above) and, by the chain rule,
+        // at most k (k − 1) |w|^(k−2) |w'|² + k |w|^(k−1) |w''|: the second is what keeps the
+        // remainder in proportion to w^k near θ = 0, where the sum's terms cancel and w → 0.
+        Interval chain = Interval(static_cast<double>(k)) * w2;
+        for (int q = 1; q < k; ++q) chain = chain * wmax;
+        if (k >= 2) {
+          Interval first = Interval(static_cast<double>(k * (k - 1))) * Sqr(w1);
+          for (int q = 2; q < k; ++q) first = first * wmax;
+          chain = chain + first;
+        }
+        const double bound = std::min(curvature.hi, chain.hi);
+        a.rem[k - 1] = (Interval(0.5) * Interval(bound) * Sqr(h)).hi;
         const Interval* value[2] = {&a.re[k - 1], &a.im[k - 1]};
         const Interval* slope[2] = {&a.d_re[k - 1], &a.d_im[k - 1]};
         for (int part = 0; part < 2; ++part) {
@@ -282,39 +301,63 @@ Affine<N + 1> Lift(const Affine<N>& a) {
 // is excluded by its real or imaginary part, its component along the centre's value, or its
 // component across the centre's slope in s (where the first-order term cancels). An arc that
 // needs more than kArcDepth halvings leaves the box to be split instead.
+//
+// The descent starts from the arcs of `scratch->frontier` where it holds a partition (the
+// arcs the last successful call excluded 0 on), else from the kArcStart whole arcs; on success
+// the arcs it excluded 0 on become the frontier. Either start covers [0, π].
 template <int N>
 bool NoRootOnUnitCircle(int dim, const std::vector<Certifier::ArcPowers>& arcs, const Affine<N>& A,
-                        const Affine<N>& B, const Affine<N>& C) {
+                        const Affine<N>& B, const Affine<N>& C, Certifier::Scratch* scratch) {
   using T = Affine<N + 1>;
   // Of w⁰, w¹, w² (w^dim: 1).
   const Affine<N>* coef[3] = {dim == 3 ? &C : &B, dim == 3 ? &B : &A, &A};
   const T coef0 = Lift(*coef[0]);
-  int stack[kArcDepth + 2];
-  for (int s = 0; s < kArcStart; ++s) {
-    const Certifier::ArcPowers* tree = &arcs[static_cast<size_t>(s) * kArcTreeNodes];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const int j = stack[--top];
-      const Certifier::ArcPowers& w = tree[j];
-      const int n = dim - 1;
-      T re = ArcForm<N + 1>(w.form[0][n]) + coef0;
-      T im = ArcForm<N + 1>(w.form[1][n]);
-      for (int k = 1; k < dim; ++k) {
-        re += TimesArcForm(*coef[k], w.form[0][k - 1]);
-        im += TimesArcForm(*coef[k], w.form[1][k - 1]);
-      }
-      const Interval re_i = ToInterval(re), im_i = ToInterval(im);
-      if (!re_i.ContainsZero() || !im_i.ContainsZero()) continue;
-      // Re(conj(u) p) for a fixed direction u is 0 where p is: u = the centre value p_c, and
-      // u = i times the centre's slope in s.
-      if (!ToInterval(re * T(re.c) + im * T(im.c)).ContainsZero()) continue;
-      if (!ToInterval(im * T(re.g[N]) - re * T(im.g[N])).ContainsZero()) continue;
-      if (2 * j + 2 >= kArcTreeNodes) return false;
-      stack[top++] = 2 * j + 2;
-      stack[top++] = 2 * j + 1;
+  // Whether 0 is excluded from the polynomial's enclosure over arc `node` (global index).
+  auto excluded = [&](int node) {
+    const Certifier::ArcPowers& w = arcs[static_cast<size_t>(node)];
+    const int n = dim - 1;
+    T re = ArcForm<N + 1>(w.form[0][n]) + coef0;
+    T im = ArcForm<N + 1>(w.form[1][n]);
+    for (int k = 1; k < dim; ++k) {
+      re += TimesArcForm(*coef[k], w.form[0][k - 1]);
+      im += TimesArcForm(*coef[k], w.form[1][k - 1]);
     }
+    const Interval re_i = ToInterval(re), im_i = ToInterval(im);
+    if (!re_i.ContainsZero() || !im_i.ContainsZero()) return true;
+    // Re(conj(u) p) for a fixed direction u is 0 where p is: u = the centre value p_c, and
+    // u = i times the centre's slope in s.
+    if (!ToInterval(re.c * re + im.c * im).ContainsZero()) return true;
+    return !ToInterval(re.g[N] * im - im.g[N] * re).ContainsZero();
+  };
+  std::vector<int>* done = scratch ? &scratch->next : nullptr;
+  if (done) done->clear();
+  // A stack of arcs (global indices), the pending ones in the order of θ from its top; a
+  // failed arc is replaced by its two halves, so it holds at most the start's arcs and one
+  // more for each level of descent.
+  int stack_local[kArcStart + kArcDepth + 2];
+  const std::vector<int>* start =
+      scratch && !scratch->frontier.empty() ? &scratch->frontier : nullptr;
+  int top = 0;
+  int* stack = stack_local;
+  if (start) {
+    scratch->stack.resize(start->size() + kArcDepth + 2);
+    stack = scratch->stack.data();
+    for (auto it = start->rbegin(); it != start->rend(); ++it) stack[top++] = *it;
+  } else {
+    for (int s = kArcStart - 1; s >= 0; --s) stack[top++] = s * kArcTreeNodes;
   }
+  while (top > 0) {
+    const int node = stack[--top];
+    if (excluded(node)) {
+      if (done) done->push_back(node);
+      continue;
+    }
+    const int tree = node / kArcTreeNodes, j = node % kArcTreeNodes;
+    if (2 * j + 2 >= kArcTreeNodes) return false;
+    stack[top++] = tree * kArcTreeNodes + 2 * j + 2;
+    stack[top++] = tree * kArcTreeNodes + 2 * j + 1;
+  }
+  if (scratch) scratch->frontier.swap(scratch->next);
   return true;
 }
 
@@ -569,7 +612,7 @@ Affine<N> Linear(const Taylor2<N>& a) {
 
 template <class S>
 CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
-                 const std::vector<Certifier::ArcPowers>& arcs) {
+                 const std::vector<Certifier::ArcPowers>& arcs, Certifier::Scratch* scratch) {
   if (b.invalid) return CellLabel::kInvalid;
   if (!b.valid || b.sign == 0) return CellLabel::kUndecided;
   if (options.sampled) {
@@ -601,7 +644,7 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
     // enclosure (a convex set, the image of the symbols' and errors' box under an affine map,
     // so the segment from it to any point's coefficients lies in it too), the centre's verdict
     // is about that polynomial, and the circle test covers the whole set.
-    return NoRootOnUnitCircle(dim, arcs, A, B, C) ? at_centre : CellLabel::kUndecided;
+    return NoRootOnUnitCircle(dim, arcs, A, B, C, scratch) ? at_centre : CellLabel::kUndecided;
   }
   const Interval sign(static_cast<double>(b.sign));
   Interval conds[3];
@@ -619,19 +662,22 @@ CellLabel Decide(int dim, const Bounds<S>& b, const CertifyOptions& options,
 
 }  // namespace
 
-CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval& z) const {
+CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval& z,
+                            Scratch* scratch) const {
   using S = Affine<2>;
-  return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_, arcs_);
+  return Decide(2, PlanarBounds<S>(t, est2_, S::Symbol(x, 0), S::Symbol(z, 1)), options_, arcs_,
+                scratch);
 }
 
 // Rig boxes in second-order models: over a grid cell of the rig volume the affine forms'
 // bound of the nonlinear part was 40-80 times what the functions deviate from linear, so
 // cells far from any boundary were split; the models keep the quadratic part.
-CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z) const {
+CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z,
+                         Scratch* scratch) const {
   using S = Taylor2<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
   return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled), options_,
-                arcs_);
+                arcs_, scratch);
 }
 
 namespace {
@@ -754,7 +800,8 @@ CellLabel Certifier::RigTruthBox(const std::vector<geometry::RigParameter>& para
     }
   }
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
-  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r, options_.sampled), options_, arcs_);
+  return Decide(3, RigBounds<S, S>(tP, tc, eP_, ec_, drop_, r, options_.sampled), options_, arcs_,
+                nullptr);
 }
 
 namespace {
@@ -780,7 +827,7 @@ using Corners = std::array<Certifier::Guess, 8>;
 // (unless a guess is wrong, which only costs a proof) no label is provable for it.
 CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool active[3],
                  double min_cell, int depth, bool pretest, const Corners& corners,
-                 Accumulator* acc) {
+                 Certifier::Scratch* scratch, Accumulator* acc) {
   ++acc->boxes;
   bool straddles = false;
   if (pretest) {
@@ -790,7 +837,7 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
   if (straddles) {
     ++acc->skipped;
   } else {
-    label = c.Box(box[0], box[1], box[2]);
+    label = c.Box(box[0], box[1], box[2], scratch);
   }
   double widest = 0, measure = 1;
   for (int a = 0; a < 3; ++a) {
@@ -863,7 +910,8 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
         sub_corners[q] = lattice[at[0]][at[1]][at[2]];
       }
     }
-    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, pretest, sub_corners, acc);
+    const CellLabel l =
+        Refine(c, sub, active, min_cell, depth + 1, pretest, sub_corners, scratch, acc);
     if (first) common = l;
     same = same && l == common;
     first = false;
@@ -912,6 +960,7 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
     // The guesses at the row's cell corners: edge i of x (the lower end of cell i, the upper
     // end of the last cell for i = nx) for each of the 4 ends of y and z (bit 0: y's upper).
     std::vector<std::array<Certifier::Guess, 4>> edges(pretest ? nx + 1 : 0);
+    Certifier::Scratch scratch;
     for (int64_t row = b; row < e; ++row) {
       const int64_t iy = row % ny, iz = row / ny;
       Accumulator& acc = per_row[row];
@@ -927,8 +976,9 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
         if (pretest) {
           for (int q = 0; q < 8; ++q) corners[q] = edges[ix + (q & 1)][q >> 1];
         }
+        scratch.Clear();  // each cell's labels independent of the cells before it
         const CellLabel l = Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0,
-                                   pretest, corners, &acc);
+                                   pretest, corners, &scratch, &acc);
         out.label[row * nx + ix] = static_cast<uint8_t>(l);
       }
       progress.Add(nx);

@@ -81,8 +81,21 @@ struct CertifyOptions {
 // Planar problems ignore y. Rig problems need a drop-row reduction (drop1..drop4).
 class Certifier {
  public:
+  // What one caller's boxes pass on to the next (optional; one per thread): the partition of
+  // the unit circle's arcs that the last sampled circle test excluded 0 on, where the next
+  // descent starts (a neighbouring box needs nearly the same partition, so the descent from
+  // the whole arcs repeats the failures of the coarser arcs). Any partition into arcs of
+  // CircleArcs' trees covers the circle, so the hint changes the cost, not the proof.
+  // Labels depend on it only where an arc's exclusion fails and its halves' succeed (or the
+  // reverse): clear it at the start of each grid cell for labels that do not depend on the
+  // order of the cells.
+  struct Scratch {
+    std::vector<int> frontier, next, stack;  // arcs as s * (nodes of a tree) + node
+    void Clear() { frontier.clear(); }
+  };
   Certifier(const MapProblem& problem, const CertifyOptions& options);
-  CellLabel Box(const Interval& x, const Interval& y, const Interval& z) const;
+  CellLabel Box(const Interval& x, const Interval& y, const Interval& z,
+                Scratch* scratch = nullptr) const;
 
   // The point's class guessed in round-to-nearest doubles by the same formulas as Box (the
   // true rig's geometry, the criterion at the point): no proof, and wrong where rounding
@@ -140,8 +153,8 @@ class Certifier {
 
  private:
   static Frames2 FramesOf(const PlanarIntervalCalibration& c);
-  CellLabel Planar(const Frames2& t, const Interval& x, const Interval& z) const;
-  CellLabel Rig(const Interval& x, const Interval& y, const Interval& z) const;
+  CellLabel Planar(const Frames2& t, const Interval& x, const Interval& z, Scratch* scratch) const;
+  CellLabel Rig(const Interval& x, const Interval& y, const Interval& z, Scratch* scratch) const;
 
   bool planar_;
   CertifyOptions options_;

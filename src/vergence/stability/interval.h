@@ -25,21 +25,18 @@
 
 namespace vergence::stability {
 
-// The largest double below v (v = −∞ and NaN unchanged; NextDown(0) = −denorm_min).
-inline double NextDown(double v) {
-  if (!(v > -std::numeric_limits<double>::infinity())) return v;
-  if (v == 0) return -std::numeric_limits<double>::denorm_min();
-  const uint64_t b = std::bit_cast<uint64_t>(v);
-  return std::bit_cast<double>(v > 0 ? b - 1 : b + 1);
+// The smallest double above v (v = +∞ and NaN unchanged; NextUp(±0) = denorm_min). Without
+// a branch on the sign (the bounds' signs vary from box to box, so one mispredicted often):
+// v + 0 turns −0 into +0, and on the bit pattern as a signed integer b, the next double up is
+// b + 1 for b >= 0 (+0 .. +max) and b − 1 for b < 0 (−∞ .. −denorm_min; −denorm_min − 1 is −0).
+inline double NextUp(double v) {
+  const int64_t b = std::bit_cast<int64_t>(v + 0.0);
+  const double up = std::bit_cast<double>(b + ((b >> 63) | 1));
+  return v < std::numeric_limits<double>::infinity() ? up : v;
 }
 
-// The smallest double above v (v = +∞ and NaN unchanged; NextUp(0) = denorm_min).
-inline double NextUp(double v) {
-  if (!(v < std::numeric_limits<double>::infinity())) return v;
-  if (v == 0) return std::numeric_limits<double>::denorm_min();
-  const uint64_t b = std::bit_cast<uint64_t>(v);
-  return std::bit_cast<double>(v > 0 ? b + 1 : b - 1);
-}
+// The largest double below v (v = −∞ and NaN unchanged; NextDown(±0) = −denorm_min).
+inline double NextDown(double v) { return -NextUp(-v); }
 
 struct Interval {
   double lo = 0, hi = 0;

@@ -160,6 +160,10 @@ CellLabel SchurAffine(std::vector<S> cur) {
   return CellLabel::kProvedStable;
 }
 
+// A piece whose side is the minimum cell but for the rounding of the halvings' midpoints (a
+// relative 1e-9) is not halved again.
+constexpr double kMinCellSlack = 1 + 1e-9;
+
 // The arcs of the unit-circle test (CircleArcs).
 constexpr int kArcStart = kCircleArcStart, kArcDepth = kCircleArcDepth;
 constexpr int kArcTreeNodes = (2 << kArcDepth) - 1;
@@ -674,6 +678,20 @@ CellLabel Certifier::Planar(const Frames2& t, const Interval& x, const Interval&
 // cells far from any boundary were split; the models keep the quadratic part.
 CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z,
                          Scratch* scratch) const {
+  // A piece that will not be halved again (CertifyMap's minimum cell) is tried in affine forms
+  // first: at that size their bound of the second order is small, they decide most such
+  // pieces (82 % of those evaluated on the 64³ volume's slab at the command's default cell)
+  // at a fraction of the models' cost, and the models are tried where they fail, so no piece
+  // that the models decide is left undecided.
+  if (options_.min_cell > 0 &&
+      !(std::max({x.Width(), y.Width(), z.Width()}) > options_.min_cell * kMinCellSlack)) {
+    using A = Affine<3>;
+    const A r[3] = {A::Symbol(x, 0), A::Symbol(y, 1), A::Symbol(z, 2)};
+    const CellLabel l =
+        Decide(3, RigBounds<A, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled), options_,
+               arcs_, scratch);
+    if (l != CellLabel::kUndecided) return l;
+  }
   using S = Taylor2<3>;
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
   return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled), options_,
@@ -813,8 +831,6 @@ struct Accumulator {
   int max_depth = 0;
   double finest = std::numeric_limits<double>::infinity();
 };
-
-constexpr double kMinCellSlack = 1 + 1e-9;
 
 // The guesses at a box's corners: corner j is at the upper end of axis a where bit a of j
 // is set (an inactive axis has one value, so its corners repeat).

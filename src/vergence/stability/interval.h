@@ -198,9 +198,7 @@ using IfForm = std::enable_if_t<IsForm<F>::value, int>;
 }  // namespace internal
 
 template <class F, internal::IfForm<F> = 0>
-inline F operator-(const F& a, const F& b) {
-  return a + (-b);
-}
+inline F operator-(const F& a, const F& b);
 template <class F, internal::IfForm<F> = 0>
 inline F& operator+=(F& a, const F& b) {
   return a = a + b;
@@ -571,6 +569,17 @@ inline F operator+(const F& a, const F& b) {
   F o;
   const double rounding =
       internal::EachCoefficient(o, a, b, [](double x, double y) { return x + y; });
+  o.err = internal::UpSum(a.err + b.err + internal::RelOf(a) * rounding);
+  return o;
+}
+
+// a − b, coefficient by coefficient: a + (−b) in one pass (the same roundings, so the same
+// values; negation is exact).
+template <class F, internal::IfForm<F>>
+inline F operator-(const F& a, const F& b) {
+  F o;
+  const double rounding =
+      internal::EachCoefficient(o, a, b, [](double x, double y) { return x - y; });
   o.err = internal::UpSum(a.err + b.err + internal::RelOf(a) * rounding);
   return o;
 }

@@ -764,13 +764,30 @@ bool Certifier::SupportsRigParameters(const std::vector<geometry::RigParameter>&
 CellLabel Certifier::RigTruthBox(const std::vector<geometry::RigParameter>& parameters,
                                  const std::vector<Interval>& values, const Interval& x,
                                  const Interval& y, const Interval& z) const {
-  using S = Affine<15>;
-  using K = geometry::ParameterKind;
   VERGENCE_CHECK(!planar_, "RigTruthBox: a rig problem");
   std::string why;
   const bool supported = SupportsRigParameters(parameters, &why);
   Require(supported, why);
   VERGENCE_CHECK(values.size() == parameters.size(), "RigTruthBox: a range per parameter");
+  // As few symbols as the parameters need: a symbol no quantity depends on has g = 0 in every
+  // form and adds exact zeros to every sum, so the forms, and the label, are the same as over
+  // 15 symbols, at a fraction of the cost for small families.
+  const size_t m = parameters.size();
+  if (m <= 1) return RigTruthBoxIn<4>(parameters, values, x, y, z);
+  if (m <= 3) return RigTruthBoxIn<6>(parameters, values, x, y, z);
+  if (m <= 6) return RigTruthBoxIn<9>(parameters, values, x, y, z);
+  return RigTruthBoxIn<15>(parameters, values, x, y, z);
+}
+
+template <int N>
+CellLabel Certifier::RigTruthBoxIn(const std::vector<geometry::RigParameter>& parameters,
+                                   const std::vector<Interval>& values, const Interval& x,
+                                   const Interval& y, const Interval& z) const {
+  using S = Affine<N>;
+  using K = geometry::ParameterKind;
+  static_assert(N >= 4 && N <= 15);
+  VERGENCE_CHECK(3 + parameters.size() <= static_cast<size_t>(N),
+                 "RigTruthBox: a symbol per parameter");
   S R[2][3][3], c[2][3];
   for (int i = 0; i < 2; ++i) {
     for (int a = 0; a < 3; ++a) {

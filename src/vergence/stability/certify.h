@@ -155,6 +155,11 @@ class Certifier {
   static Frames2 FramesOf(const PlanarIntervalCalibration& c);
   CellLabel Planar(const Frames2& t, const Interval& x, const Interval& z, Scratch* scratch) const;
   CellLabel Rig(const Interval& x, const Interval& y, const Interval& z, Scratch* scratch) const;
+  // RigTruthBox in affine forms over N >= 3 + parameters.size() symbols.
+  template <int N>
+  CellLabel RigTruthBoxIn(const std::vector<geometry::RigParameter>& parameters,
+                          const std::vector<Interval>& values, const Interval& x, const Interval& y,
+                          const Interval& z) const;
 
   bool planar_;
   CertifyOptions options_;

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <unistd.h>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -25,7 +26,7 @@ namespace {
 struct CalibrateArgs {
   std::string log, init, output, report, refine, loss = "cauchy", cameras, points, board, format,
                                                  camera_frame = "optical", base_frame = "base_link",
-                                                 holdout = "auto";
+                                                 holdout = "auto", solver = "auto", max_memory;
   int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
   uint64_t bootstrap_seed = 1;
   double loss_scale = 1.0;
@@ -51,6 +52,23 @@ bool IsMarkdown(const std::string& path) {
 // The held-out figure beside a Markdown report: q.md -> q_held_out.png.
 std::string FigureFile(const std::string& report) {
   return report.substr(0, report.size() - 3) + "_held_out.png";
+}
+
+// --max-memory: a number of bytes, or with a unit kB, MB, GB, TB (powers of 1000; "8GB").
+uint64_t ParseMaxMemory(const std::string& text) {
+  const size_t digits = text.find_first_not_of("0123456789.");
+  const std::string number = text.substr(0, digits), unit = text.substr(std::min(digits, text.size()));
+  const char* units[] = {"", "kB", "MB", "GB", "TB"};
+  double scale = 0;
+  for (int k = 0; k < 5; ++k) {
+    if (unit == units[k]) scale = std::pow(1000.0, k);
+  }
+  char* end = nullptr;
+  const double v = number.empty() ? 0 : std::strtod(number.c_str(), &end);
+  Require(scale > 0 && end && *end == 0 && v >= 1 && v * scale < 1.8e19, Parameter{"max_memory"},
+          "expected a number of bytes, optionally with a unit kB, MB, GB or TB (e.g. 8GB), got '" +
+              text + "'");
+  return static_cast<uint64_t>(v * scale);
 }
 
 // VERGENCE_MEMORY_AVAILABLE (bytes): replaces /proc/meminfo's MemAvailable in the memory check
@@ -122,6 +140,8 @@ void Run(const CalibrateArgs& a) {
   o.seed = a.seed;
   o.progress = !a.quiet;
   o.memory_available_bytes = MemoryAvailableOverride();
+  if (!a.max_memory.empty()) o.max_memory = ParseMaxMemory(a.max_memory);
+  o.solver = calibration::ParseSolver(a.solver);
   o.Check();
   Require(a.board.empty() || !a.points.empty(), Parameter{"board"},
           "needs " + Param("points") +
@@ -154,8 +174,13 @@ void Run(const CalibrateArgs& a) {
     }
     base = nullptr;
   }
-  const calibration::CalibrateSummary s =
-      calibration::Calibrate(data, a.init.empty() ? nullptr : &init.rig, o, a.init);
+  const geometry::Rig* init_rig = a.init.empty() ? nullptr : &init.rig;
+  // What the solve will take, before it starts (on a terminal, beside the progress line).
+  if (!a.quiet && isatty(STDERR_FILENO)) {
+    std::fprintf(stderr, "calibrate: %s\n",
+                 calibration::EstimateCalibration(data, init_rig, o).Describe().c_str());
+  }
+  const calibration::CalibrateSummary s = calibration::Calibrate(data, init_rig, o, a.init);
   PendingOutputs files;
   const nlohmann::json calibrated = calibration::CalibratedRigJson(s, base);
   std::string side_file;
@@ -297,10 +322,11 @@ void RegisterCalibrate(CLI::App* app) {
                   "the held-out figure beside it (NAME_held_out.png)");
   cmd->add_option("--holdout", a->holdout,
                   "held-out error: auto (leave-one-out up to 300 poses, 10-fold above, none "
-                  "above 20000), loo, kfold:K or none (default auto)");
+                  "above 20000 poses or 200000 observations), loo, kfold:K or none (default "
+                  "auto)");
   cmd->add_option("--bootstrap", a->bootstrap,
                   "bootstrap resamples of the poses (default 200; none by default above 5000 "
-                  "poses; 0: none)");
+                  "poses or 200000 observations; 0: none)");
   cmd->add_option("--bootstrap-seed", a->bootstrap_seed, "bootstrap seed (default 1)");
   Choices(cmd->add_option("--refine", a->refine,
                           "none|intrinsics|distortion|all (default none with --init "
@@ -318,7 +344,16 @@ void RegisterCalibrate(CLI::App* app) {
                   "(point_id = the board's point id): one rigid target, its pose on the tool "
                   "estimated");
   cmd->add_option("--cameras", a->cameras, "calibrate only these cameras (numbers or names)");
-  cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
+  cmd->add_option("--threads", a->threads, "solver threads (default 1)");
+  Choices(cmd->add_option("--solver", a->solver,
+                          "auto|ceres|streaming: Ceres' problem, or the streaming normal "
+                          "equations that store nothing per observation (default auto: "
+                          "streaming from 100000 observations on)"),
+          {"auto", "ceres", "streaming"});
+  cmd->add_option("--max-memory", a->max_memory,
+                  "the most memory the calibration may take, bytes or with a unit (8GB; "
+                  "default: the machine's available memory); a log estimated to need more is "
+                  "refused before solving");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");
   AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });

@@ -66,6 +66,7 @@ vergence_test(motions_csv_test SOURCES io/motions_csv_test.cc DEPS vergence_io)
 vergence_test(calibration_test SOURCES calibration/calibrate_test.cc
               calibration/reprojection_error_test.cc calibration/real_data_test.cc
               calibration/quality_test.cc calibration/handeye_baseline_test.cc
+              calibration/streaming_test.cc ${PROJECT_SOURCE_DIR}/tests/testing/board_recording.cc
               DEPS vergence_calibration vergence_evidence vergence_calibration_report vergence_report)
 vergence_test(evidence_test SOURCES evidence/plan_evidence_test.cc
               DEPS vergence_evidence vergence_planning vergence_io)

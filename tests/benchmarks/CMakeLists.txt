@@ -16,3 +16,8 @@ target_link_libraries(bench_recording_read PRIVATE vergence_recording)
 # Board detection: 1280 x 720 ChArUco images on one core.
 add_executable(bench_board board_benchmark.cc)
 target_link_libraries(bench_board PRIVATE vergence_calibration vergence_board benchmark::benchmark)
+# The calibration of whole recordings: writes a simulated board recording of any size
+# (scripts/bench_large_calibration.sh writes it once and times `vergence calibrate` on it).
+add_executable(bench_board_recording board_recording_writer.cc
+               ${PROJECT_SOURCE_DIR}/tests/testing/board_recording.cc)
+target_link_libraries(bench_board_recording PRIVATE vergence_calibration vergence_board vergence_testing)

@@ -14,6 +14,7 @@
 #include "vergence/calibration/problem.h"
 #include "vergence/calibration/reprojection_error.h"
 #include "vergence/calibration/solver_log.h"
+#include "vergence/calibration/streaming.h"
 #include "vergence/geometry/camera.h"
 #include "vergence/geometry/rig_parameter.h"
 #include "vergence/io/rig_json.h"
@@ -96,8 +97,9 @@ void FitBoardPose(const CalibrationData& data, State* s) {
 }
 
 struct Stage {
-  std::unique_ptr<ceres::Problem> problem;
+  std::unique_ptr<ceres::Problem> problem;  // null with the streaming solver
   ceres::Solver::Summary summary;
+  Eigen::MatrixXd information;  // the streaming solver's Σ JᵀJ (plain least squares)
 };
 
 // Redraws the progress line (elapsed time) at every Ceres iteration.
@@ -117,6 +119,17 @@ class ProgressCallback : public ceres::IterationCallback {
 Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& use, Loss loss,
             double scale, const CalibrateOptions& options, Progress* progress) {
   Stage st;
+  if (options.solver == Solver::kStreaming) {
+    internal::StreamingStage ss =
+        internal::SolveStreaming(data, s, use, loss, scale, options.max_iterations,
+                                 options.threads, [progress] { progress->Add(0); });
+    st.summary.iterations.resize(ss.iterations + 1);
+    st.summary.total_time_in_seconds = ss.seconds;
+    st.summary.termination_type = ss.converged ? ceres::CONVERGENCE : ceres::NO_CONVERGENCE;
+    st.information = std::move(ss.information);
+    progress->Add();
+    return st;
+  }
   st.problem =
       internal::BuildProblem(data, s, std::vector<double>(use.begin(), use.end()), loss, scale);
   ceres::Solver::Options so = internal::SolverOptions(options.max_iterations, options.threads);
@@ -184,35 +197,19 @@ void CheckInput(const CalibrationData& data, const geometry::Rig* init,
           src);
 }
 
-// MemAvailable of /proc/meminfo in bytes; 0 when it cannot be read.
-uint64_t MemAvailableBytes() {
-  std::ifstream f("/proc/meminfo");
-  std::string line;
-  while (std::getline(f, line)) {
-    unsigned long long kb = 0;
-    if (std::sscanf(line.c_str(), "MemAvailable: %llu kB", &kb) == 1) return 1024ull * kb;
-  }
-  return 0;
-}
-
-// The memory the solve would need against what the machine has (reports/reliability.md §6:
-// about 1.3 KB an observation at the peak, linear in the log's size).
-void CheckMemory(const CalibrationData& data, const CalibrateOptions& options,
-                 const std::string& src) {
-  const uint64_t available =
-      options.memory_available_bytes ? options.memory_available_bytes : MemAvailableBytes();
-  if (available == 0) return;
-  const double need = options.bytes_per_observation * static_cast<double>(data.observations.size());
-  Require(need <= static_cast<double>(available),
-          "the log has " + std::to_string(data.observations.size()) + " observations (" +
-              std::to_string(data.positions.size()) + " samples); calibrating it needs about " +
-              std::to_string(static_cast<uint64_t>(need)) + " bytes (" +
-              util::Format("%.3g", need / 1e9) + " GB, " +
-              util::Format("%g", options.bytes_per_observation) +
-              " bytes an observation) but only " + std::to_string(available) + " bytes (" +
-              util::Format("%.3g", available / 1e9) +
-              " GB) are available: calibrate a subsample of the log (every k-th row) or on a "
-              "machine with more memory",
+// The estimate against the memory allowed (max_memory, or what the machine has available).
+void CheckMemory(const CalibrationEstimate& e, const std::string& src) {
+  if (e.limit == 0) return;
+  Require(e.bytes <= static_cast<double>(e.limit),
+          "the log has " + std::to_string(e.observations) + " observations (" +
+              std::to_string(e.samples) + " samples); calibrating it needs about " +
+              std::to_string(static_cast<uint64_t>(e.bytes)) + " bytes (" +
+              util::Format("%.3g", e.bytes / 1e9) + " GB, " + ToString(e.solver) +
+              " solver) but only " + std::to_string(e.limit) + " bytes (" +
+              util::Format("%.3g", e.limit / 1e9) +
+              " GB) are allowed: raise the limit with " + Param("max_memory") +
+              " (bytes) where the machine has the memory, calibrate a subsample of the log "
+              "(every k-th row) or use a machine with more memory",
           src);
 }
 
@@ -692,8 +689,15 @@ std::vector<const double*> FreeParameters(const Run& run, State* s, CalibrateSum
 // The covariance of the free parameters, tangent space, at the final solution, scaled by the
 // noise estimate (out->sigma_px).
 void Covariance(const Run& run, const std::vector<const double*>& blocks, int m,
-                ceres::Problem* problem, CalibrateSummary* out) {
+                const Stage& stage, CalibrateSummary* out) {
   const int n_par = static_cast<int>(out->parameter_names.size());
+  ceres::Problem* problem = stage.problem.get();
+  if (!problem && m > n_par && stage.information.rows() == n_par &&
+      internal::CovarianceOfInformation(stage.information, &out->covariance)) {
+    out->covariance *= out->sigma_px * out->sigma_px;
+    out->covariance_ok = out->covariance.allFinite();
+  }
+
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::SPARSE_QR;
   co.num_threads = run.options.threads;
@@ -701,7 +705,7 @@ void Covariance(const Run& run, const std::vector<const double*>& blocks, int m,
   std::vector<std::pair<const double*, const double*>> pairs;
   for (size_t a = 0; a < blocks.size(); ++a)
     for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
-  if (m > n_par && cov.Compute(pairs, problem)) {
+  if (problem && m > n_par && cov.Compute(pairs, problem)) {
     out->covariance.resize(n_par, n_par);
     std::vector<double> buf(n_par * n_par);
     if (cov.GetCovarianceMatrixInTangentSpace(blocks, buf.data())) {
@@ -912,6 +916,7 @@ CalibrationData FromBoardObservations(const io::MotionLog& log, const board::Boa
   d.observations.clear();
   d.num_points = static_cast<int>(board.points.size());
   for (const board::BoardPoint& p : board.points) d.board_points.push_back(p.position);
+  d.observations.reserve(observations.size());
   for (const io::PointObservation& o : observations) {
     const int j = board.PointIndex(o.point);
     Require(j >= 0,
@@ -1037,6 +1042,7 @@ void CalibrateOptions::Check() const {
           "min/warn_depth_spread: 0 <= min <= warn");
   Require(std::isfinite(bytes_per_observation) && bytes_per_observation > 0,
           Param("bytes_per_observation") + ": must be > 0");
+  Require(streaming_min_observations >= 0, Param("streaming_min_observations") + ": must be >= 0");
 }
 
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at) {
@@ -1090,17 +1096,21 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   options.Check();
   const std::string src = data.source.empty() ? "log" : data.source;
   CheckInput(data, init, options, init_source, src);
-  CheckMemory(data, options, src);
+  const CalibrationEstimate estimate = EstimateCalibration(data, init, options);
+  CheckMemory(estimate, src);
+  CalibrateOptions resolved = options;  // the solver chosen
+  resolved.solver = estimate.solver;
   // What Ceres logs (glog) becomes vergence's warnings, not raw lines on stderr.
   const SolverLogCapture solver_log;
 
   CalibrateSummary out;
+  out.estimate = estimate;
   CheckToolRotation(data, options, src, &out);
   const int nc = data.num_cameras;
   const int np = data.has_orientations ? data.num_points : 1;
   // Steps: the initial poses, then the stages (their count known once the poses are).
   Progress progress("calibrate", 2 + options.covariance, options.progress);
-  const Run run{data, options, src, nc, np, ObservationsPerCamera(data, nc, np, src), &progress};
+  const Run run{data, resolved, src, nc, np, ObservationsPerCamera(data, nc, np, src), &progress};
   State s = InitialState(run, init, init_source, &out);
   InitialisePoses(run, &s);
   CheckDepthSpread(data, s, run.obs_of, options, src, &out);
@@ -1121,9 +1131,10 @@ CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* ini
   const int n_par = static_cast<int>(out.parameter_names.size());
   out.sigma_px = m > n_par ? std::sqrt(rss / (m - n_par)) : NAN;
   if (options.covariance) {
-    Covariance(run, blocks, m, final_stage.problem.get(), &out);
+    Covariance(run, blocks, m, final_stage, &out);
     progress.Add();
   }
+  out.information = std::move(final_stage.information);
   progress.Finish();
 
   AssembleResults(run, s, use, &out);
@@ -1264,7 +1275,17 @@ nlohmann::json CalibrationReportJson(const CalibrateSummary& sm, const std::stri
         {"total_seconds", sm.total_seconds},
         {"loss", ToString(sm.loss)},
         {"loss_scale_px", sm.loss_scale_px},
-        {"refine", ToString(sm.refine)}}},
+        {"refine", ToString(sm.refine)},
+        {"method", ToString(sm.estimate.solver)},
+        {"estimate",
+         {{"solver", ToString(sm.estimate.solver)},
+          {"observations", sm.estimate.observations},
+          {"samples", sm.estimate.samples},
+          {"parameters", sm.estimate.parameters},
+          {"bytes", sm.estimate.bytes},
+          {"seconds", sm.estimate.seconds},
+          {"limit_bytes",
+           sm.estimate.limit ? nlohmann::json(sm.estimate.limit) : nlohmann::json()}}}}},
       {"one_pixel_accuracy",
        {{"at", {sm.one_pixel.at.x(), sm.one_pixel.at.y(), sm.one_pixel.at.z()}},
         {"lateral_mm", num(sm.one_pixel.lateral_mm)},

@@ -95,6 +95,10 @@ std::vector<std::string> LossNames();         // what ParseLoss accepts
 std::string ToString(Refine refine);
 std::string ToString(Loss loss);
 
+enum class Solver { kAuto, kCeres, kStreaming };
+Solver ParseSolver(const std::string& text);  // auto|ceres|streaming
+std::string ToString(Solver solver);
+
 struct CalibrateOptions {
   // What to free besides the poses. Default: none when every camera's intrinsics are known
   // (from --init), all when they are not (no --init: DLT, then refinement of everything).
@@ -139,6 +143,14 @@ struct CalibrateOptions {
   // it cannot be read); any other value replaces it (for tests).
   double bytes_per_observation = 1300;
   uint64_t memory_available_bytes = 0;
+  // The most memory the calibration may take (bytes; 0: what the machine has available). A
+  // log whose estimate (EstimateCalibration) exceeds it is refused before solving.
+  uint64_t max_memory = 0;
+  // The solver: Ceres' problem (the reference), or the streaming normal equations
+  // (streaming.h: nothing stored per observation, the same minimum); kAuto takes the streaming
+  // one from `streaming_min_observations` observations on.
+  Solver solver = Solver::kAuto;
+  int64_t streaming_min_observations = 100000;
   int threads = 1;
   // A progress line on a terminal (util/progress.h) over the steps: the initial poses,
   // each solver stage (the count of robust stages is bounded by the graduated scales and
@@ -177,8 +189,28 @@ struct OnePixelAccuracy {
 };
 OnePixelAccuracy PredictOnePixelAccuracy(const geometry::Rig& rig, const Eigen::Vector3d& at);
 
+// What a calibration will take, from the log's size alone (before solving): the solver
+// kAuto resolves to, the peak memory of the whole command (reading the files included) and the
+// time, from the figures measured on the development machine (reports/benchmarks.md,
+// "Calibration of whole recordings").
+struct CalibrationEstimate {
+  Solver solver = Solver::kCeres;
+  int64_t observations = 0, samples = 0;
+  int parameters = 0;  // free parameters (an upper bound before initialisation)
+  double bytes = 0;    // peak resident memory
+  double seconds = 0;  // wall time on options.threads threads of an idle core each
+  uint64_t limit = 0;  // the memory allowed (max_memory or the machine's available; 0: none)
+  std::string Describe() const;  // one line in words
+};
+CalibrationEstimate EstimateCalibration(const CalibrationData& data, const geometry::Rig* init,
+                                        const CalibrateOptions& options);
+
 struct CalibrateSummary {
   geometry::Rig rig;
+  CalibrationEstimate estimate;  // made before solving
+  // With the streaming solver: Σ JᵀJ over the inliers at the solution (tangent space, SI, in
+  // parameter_names order; the observability analysis reads it instead of a Ceres problem).
+  Eigen::MatrixXd information;
   std::vector<CameraStats> cameras;
   Refine refine = Refine::kNone;
   Loss loss = Loss::kCauchy;

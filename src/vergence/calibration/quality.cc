@@ -506,14 +506,7 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
   ObservabilityResult out;
   const int n = static_cast<int>(summary.parameter_names.size());
   if (n == 0 || !(summary.sigma_px > 0)) return out;
-  internal::State s = internal::StateOfSummary(summary);
-  std::unique_ptr<ceres::Problem> problem =
-      internal::BuildProblem(data, &s, InlierWeights(summary), Loss::kNone, 1.0);
-  const std::optional<ceres::CRSMatrix> jacobian =
-      internal::FreeBlockJacobian(problem.get(), &s, data.has_orientations, false);
-  if (!jacobian || jacobian->num_cols != n) return out;
-  const ceres::CRSMatrix& crs = *jacobian;
-  // JᵀJ from the sparse rows, scaled: column j in its scaled unit (SI per unit: D_j).
+  // JᵀJ scaled: column j in its scaled unit (SI per unit: D_j).
   Eigen::VectorXd D(n);
   for (int j = 0; j < n; ++j) {
     const DisplayUnit u = ScaledOf(summary.parameter_units[j]);
@@ -522,14 +515,27 @@ ObservabilityResult AnalyseObservability(const CalibrationData& data,
     out.units.push_back(u.unit);
   }
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd row(n);
-  for (int r = 0; r < crs.num_rows; ++r) {
-    row.setZero();
-    for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) row[crs.cols[idx]] = crs.values[idx];
-    row = row.cwiseProduct(D);
-    A.selfadjointView<Eigen::Lower>().rankUpdate(row);
+  if (summary.information.rows() == n) {
+    // The streaming solve's Σ JᵀJ over the inliers (no Ceres problem for a large log).
+    A = D.asDiagonal() * summary.information * D.asDiagonal();
+  } else {
+    internal::State s = internal::StateOfSummary(summary);
+    std::unique_ptr<ceres::Problem> problem =
+        internal::BuildProblem(data, &s, InlierWeights(summary), Loss::kNone, 1.0);
+    const std::optional<ceres::CRSMatrix> jacobian =
+        internal::FreeBlockJacobian(problem.get(), &s, data.has_orientations, false);
+    if (!jacobian || jacobian->num_cols != n) return ObservabilityResult();
+    const ceres::CRSMatrix& crs = *jacobian;
+    Eigen::VectorXd row(n);
+    for (int r = 0; r < crs.num_rows; ++r) {
+      row.setZero();
+      for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx)
+        row[crs.cols[idx]] = crs.values[idx];
+      row = row.cwiseProduct(D);
+      A.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    }
+    A = A.selfadjointView<Eigen::Lower>();
   }
-  A = A.selfadjointView<Eigen::Lower>();
   A /= summary.sigma_px * summary.sigma_px;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
   out.eigenvalues = es.eigenvalues();
@@ -777,10 +783,18 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
   int poses = 0;
   for (const auto& obs : ObservationsOfSamples(data)) poses += !obs.empty();
   QualityOptions o = options;
+  const int64_t observations = static_cast<int64_t>(data.observations.size());
   if (o.holdout.kind == HoldoutSpec::Kind::kAuto && poses > o.holdout_max_poses) {
     o.holdout.kind = HoldoutSpec::Kind::kNone;
     q.held_out_skipped = "not run by default above " + std::to_string(o.holdout_max_poses) +
                          " poses (this log has " + std::to_string(poses) +
+                         "); ask for it with an explicit holdout (kfold:K)";
+  } else if (o.holdout.kind == HoldoutSpec::Kind::kAuto &&
+             observations > o.holdout_max_observations) {
+    o.holdout.kind = HoldoutSpec::Kind::kNone;
+    q.held_out_skipped = "not run by default above " +
+                         std::to_string(o.holdout_max_observations) +
+                         " observations (this log has " + std::to_string(observations) +
                          "); ask for it with an explicit holdout (kfold:K)";
   }
   if (o.holdout.kind == HoldoutSpec::Kind::kNone) {
@@ -791,6 +805,13 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
   if (o.bootstrap > 0 && !o.bootstrap_forced && poses > o.bootstrap_max_poses) {
     q.bootstrap_skipped = "not run by default above " + std::to_string(o.bootstrap_max_poses) +
                           " poses (this log has " + std::to_string(poses) +
+                          "); ask for it with an explicit number of resamples";
+    o.bootstrap = 0;
+  } else if (o.bootstrap > 0 && !o.bootstrap_forced &&
+             observations > o.bootstrap_max_observations) {
+    q.bootstrap_skipped = "not run by default above " +
+                          std::to_string(o.bootstrap_max_observations) +
+                          " observations (this log has " + std::to_string(observations) +
                           "); ask for it with an explicit number of resamples";
     o.bootstrap = 0;
   } else if (o.bootstrap == 0) {

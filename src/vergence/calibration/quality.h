@@ -50,12 +50,17 @@ struct QualityOptions {
   int loo_max_poses = 300;        // auto: leave-one-out up to this many poses
   int auto_folds = 10;            // auto: k-fold above
   int holdout_max_poses = 20000;  // auto: none above (too slow to be a default)
+  // auto: none above this many observations either (a refit stores each inlier's cost
+  // function and passes over them a few dozen times: a board recording's millions would take
+  // more memory and time than the calibration itself); an explicit kfold:K still runs.
+  int64_t holdout_max_observations = 200000;
   double flag_factor = 3.0;       // a pose is named beyond this × the robust held-out RMS
   // Bootstrap resamples (0: none); none by default above `bootstrap_max_poses` unless
   // `bootstrap_forced`.
   int bootstrap = 200;
   bool bootstrap_forced = false;
   int bootstrap_max_poses = 5000;
+  int64_t bootstrap_max_observations = 200000;  // none by default above, as the held-out error
   uint64_t bootstrap_seed = 1;
   double spread_ratio_flag = 2.0;  // bootstrap spread / σ above this: model error
   int max_iterations = 20;         // per refit (warm-started: a few suffice)

@@ -36,21 +36,28 @@ bool IsBlankOrComment(const std::string& line) {
 
 }  // namespace
 
-std::vector<std::pair<int, std::string>> CsvContentLines(const std::string& text) {
+void ForEachCsvContentLine(const std::string& text,
+                           const std::function<void(int, const std::string&)>& fn) {
   // A byte-order mark (spreadsheets write one) is not part of the first header name.
   const size_t begin = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
-  std::vector<std::pair<int, std::string>> lines;
   size_t start = begin;
   int number = 1;
+  std::string l;
   for (size_t i = begin; i <= text.size(); ++i) {
     if (i == text.size() || text[i] == '\n') {
-      std::string l = text.substr(start, i - start);
+      l.assign(text, start, i - start);
       if (!l.empty() && l.back() == '\r') l.pop_back();
-      if (!IsBlankOrComment(l)) lines.emplace_back(number, std::move(l));
+      if (!IsBlankOrComment(l)) fn(number, l);
       start = i + 1;
       ++number;
     }
   }
+}
+
+std::vector<std::pair<int, std::string>> CsvContentLines(const std::string& text) {
+  std::vector<std::pair<int, std::string>> lines;
+  ForEachCsvContentLine(text,
+                        [&](int number, const std::string& l) { lines.emplace_back(number, l); });
   return lines;
 }
 

@@ -1,6 +1,7 @@
 // Small CSV helpers: fast number formatting for large tables.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,5 +34,8 @@ std::vector<CsvField> SplitCsvLine(const std::string& line);
 // The lines that are neither blank nor comments, with their 1-based numbers (a leading
 // byte-order mark removed).
 std::vector<std::pair<int, std::string>> CsvContentLines(const std::string& text);
+// The same lines one at a time, fn(number, line), without holding them all (a large file).
+void ForEachCsvContentLine(const std::string& text,
+                           const std::function<void(int, const std::string&)>& fn);
 
 }  // namespace vergence::io

@@ -1,5 +1,6 @@
 #include "vergence/io/motions_csv.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <map>
@@ -196,36 +197,41 @@ MotionLog ReadMotions(const std::string& path, const MotionReadOptions& options)
 std::vector<PointObservation> ParsePointObservations(const std::string& text,
                                                      const std::string& source, int num_samples,
                                                      int num_cameras) {
-  const std::vector<std::pair<int, std::string>> lines = CsvContentLines(text);
-  Require(!lines.empty(), "empty file: expected a header row idx,cam,point_id,u,v", source);
-  const std::vector<CsvField> header = SplitCsvLine(lines[0].second);
-  std::map<std::string, int> index;
-  for (size_t k = 0; k < header.size(); ++k) {
-    auto [it, inserted] = index.emplace(header[k].text, static_cast<int>(k));
-    if (!inserted) {
-      throw InputError(source + ":" + std::to_string(lines[0].first) + ":" +
-                       std::to_string(header[k].column) + ": header field " +
-                       std::to_string(k + 1) + ": duplicate column name '" + header[k].text + "'");
-    }
-  }
+  // One line at a time (a board recording has millions): the header, then the rows.
+  std::vector<PointObservation> out;
+  out.reserve(std::count(text.begin(), text.end(), '\n'));
   const char* names[5] = {"idx", "cam", "point_id", "u", "v"};
   int col[5];
-  for (int k = 0; k < 5; ++k) {
-    auto it = index.find(names[k]);
-    if (it == index.end()) {
-      throw InputError(source + ":" + std::to_string(lines[0].first) +
-                       ": header: missing required column '" + names[k] +
-                       "' (expected idx,cam,point_id,u,v)");
+  size_t header_size = 0;
+  ForEachCsvContentLine(text, [&](int number, const std::string& line) {
+    if (header_size == 0) {
+      const std::vector<CsvField> header = SplitCsvLine(line);
+      header_size = header.size();
+      std::map<std::string, int> index;
+      for (size_t k = 0; k < header.size(); ++k) {
+        auto [it, inserted] = index.emplace(header[k].text, static_cast<int>(k));
+        if (!inserted) {
+          throw InputError(source + ":" + std::to_string(number) + ":" +
+                           std::to_string(header[k].column) + ": header field " +
+                           std::to_string(k + 1) + ": duplicate column name '" + header[k].text +
+                           "'");
+        }
+      }
+      for (int k = 0; k < 5; ++k) {
+        auto it = index.find(names[k]);
+        if (it == index.end()) {
+          throw InputError(source + ":" + std::to_string(number) +
+                           ": header: missing required column '" + names[k] +
+                           "' (expected idx,cam,point_id,u,v)");
+        }
+        col[k] = it->second;
+      }
+      return;
     }
-    col[k] = it->second;
-  }
-  std::vector<PointObservation> out;
-  for (size_t r = 1; r < lines.size(); ++r) {
-    const auto& [number, line] = lines[r];
     const std::vector<CsvField> f = SplitCsvLine(line);
-    if (f.size() != header.size()) {
+    if (f.size() != header_size) {
       throw InputError(source + ":" + std::to_string(number) + ":1: expected " +
-                       std::to_string(header.size()) + " comma-separated fields, got " +
+                       std::to_string(header_size) + " comma-separated fields, got " +
                        std::to_string(f.size()));
     }
     const Located at(source, number);
@@ -241,7 +247,8 @@ std::vector<PointObservation> ParsePointObservations(const std::string& text,
     }
     out.push_back({static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
                    Eigen::Vector2d(v[3], v[4]), number});
-  }
+  });
+  Require(header_size > 0, "empty file: expected a header row idx,cam,point_id,u,v", source);
   Require(!out.empty(), "no observations: the file has a header row but no data rows", source);
   return out;
 }

@@ -30,10 +30,9 @@ int main(int argc, char** argv) {
     const std::filesystem::path dir(argv[3]);
     std::filesystem::create_directories(dir);
     const testing::BoardRecording rec = testing::SimulateBoardRecording(poses, cameras, 0.3, 1);
-    util::WriteFileAtomic((dir / "log.csv").string(), io::MotionsToCsv(rec.log));
-    util::WriteFileAtomic((dir / "points.csv").string(),
-                          testing::PointObservationsCsv(rec.observations));
-    util::WriteFileAtomic((dir / "board.json").string(), board::BoardToJsonText(rec.board));
+    WriteFileAtomic((dir / "log.csv").string(), io::MotionsToCsv(rec.log));
+    WriteFileAtomic((dir / "points.csv").string(), testing::PointObservationsCsv(rec.observations));
+    WriteFileAtomic((dir / "board.json").string(), board::BoardToJsonText(rec.board));
     io::WriteRig((dir / "truth.json").string(), rec.truth);
     geometry::Rig init = calibration::PerturbRigRandomly(rec.truth, 1.0, 0.01, 17);
     for (geometry::Camera& c : init.cameras) {

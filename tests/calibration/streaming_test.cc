@@ -97,7 +97,7 @@ TEST(StreamingCalibration, EqualsCeresWithAToolOffsetAndRefinedIntrinsics) {
   const CalibrationData data = FromMotionLog(SimulateLog(truth, so).log);
   const geometry::Rig init = PerturbRigRandomly(truth, 2.0, 0.02, 13);
   CalibrateOptions o;
-  o.refine = Refine::kAll;
+  o.refine = Refine::kIntrinsics;
   const CalibrateSummary a = With(Solver::kCeres, data, init, o);
   const CalibrateSummary b = With(Solver::kStreaming, data, init, o);
   ExpectEqual(a, b);

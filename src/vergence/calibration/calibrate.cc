@@ -121,8 +121,8 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   Stage st;
   if (options.solver == Solver::kStreaming) {
     internal::StreamingStage ss =
-        internal::SolveStreaming(data, s, use, loss, scale, options.max_iterations,
-                                 options.threads, [progress] { progress->Add(0); });
+        internal::SolveStreaming(data, s, use, loss, scale, options.max_iterations, options.threads,
+                                 [progress] { progress->Add(0); });
     st.summary.iterations.resize(ss.iterations + 1);
     st.summary.total_time_in_seconds = ss.seconds;
     st.summary.termination_type = ss.converged ? ceres::CONVERGENCE : ceres::NO_CONVERGENCE;
@@ -133,6 +133,12 @@ Stage Solve(const CalibrationData& data, State* s, const std::vector<uint8_t>& u
   st.problem =
       internal::BuildProblem(data, s, std::vector<double>(use.begin(), use.end()), loss, scale);
   ceres::Solver::Options so = internal::SolverOptions(options.max_iterations, options.threads);
+  if (loss == Loss::kNone) {
+    // The final stage converges to the minimum itself (the streaming solver reaches the same
+    // one to 1e-9): its last step is taken, not dropped at the coarser tolerances.
+    so.function_tolerance = internal::kFinalFunctionTolerance;
+    so.parameter_tolerance = internal::kFinalParameterTolerance;
+  }
   ProgressCallback callback(progress);
   so.callbacks.push_back(&callback);
   ceres::Solve(so, st.problem.get(), &st.summary);
@@ -206,8 +212,8 @@ void CheckMemory(const CalibrationEstimate& e, const std::string& src) {
               std::to_string(static_cast<uint64_t>(e.bytes)) + " bytes (" +
               util::Format("%.3g", e.bytes / 1e9) + " GB, " + ToString(e.solver) +
               " solver) but only " + std::to_string(e.limit) + " bytes (" +
-              util::Format("%.3g", e.limit / 1e9) +
-              " GB) are allowed: raise the limit with " + Param("max_memory") +
+              util::Format("%.3g", e.limit / 1e9) + " GB) are allowed: raise the limit with " +
+              Param("max_memory") +
               " (bytes) where the machine has the memory, calibrate a subsample of the log "
               "(every k-th row) or use a machine with more memory",
           src);
@@ -688,8 +694,8 @@ std::vector<const double*> FreeParameters(const Run& run, State* s, CalibrateSum
 
 // The covariance of the free parameters, tangent space, at the final solution, scaled by the
 // noise estimate (out->sigma_px).
-void Covariance(const Run& run, const std::vector<const double*>& blocks, int m,
-                const Stage& stage, CalibrateSummary* out) {
+void Covariance(const Run& run, const std::vector<const double*>& blocks, int m, const Stage& stage,
+                CalibrateSummary* out) {
   const int n_par = static_cast<int>(out->parameter_names.size());
   ceres::Problem* problem = stage.problem.get();
   if (!problem && m > n_par && stage.information.rows() == n_par &&

@@ -91,6 +91,8 @@ std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationData& data, State*
 
 // The solver settings of every stage (dense normal Cholesky, tight tolerances, silent).
 ceres::Solver::Options SolverOptions(int max_iterations, int threads);
+// The final plain least-squares stage's tolerances (tighter than SolverOptions').
+inline constexpr double kFinalFunctionTolerance = 1e-16, kFinalParameterTolerance = 1e-14;
 
 // The free parameter blocks of `s` in the covariance order of calibrate.h.
 std::vector<double*> FreeBlocks(State* s, bool has_orientations);

@@ -301,8 +301,10 @@ StreamingStage SolveStreaming(const CalibrationData& data, State* s,
                               const std::function<void()>& on_iteration) {
   const auto t0 = std::chrono::steady_clock::now();
   // Ceres' settings of every stage (SolverOptions) and its trust-region defaults.
-  constexpr double kFunctionTolerance = 1e-12, kGradientTolerance = 1e-12;
-  constexpr double kParameterTolerance = 1e-10, kMinRelativeDecrease = 1e-3;
+  const bool final_stage = loss == Loss::kNone;
+  const double kFunctionTolerance = final_stage ? kFinalFunctionTolerance : 1e-12;
+  const double kParameterTolerance = final_stage ? kFinalParameterTolerance : 1e-10;
+  constexpr double kGradientTolerance = 1e-12, kMinRelativeDecrease = 1e-3;
   constexpr double kMinDiagonal = 1e-6, kMaxDiagonal = 1e32, kMinRadius = 1e-32;
   const std::unique_ptr<ceres::LossFunction> loss_fn(MakeLoss(loss, scale));
   const TangentLayout layout = LayoutOf(*s, data.has_orientations);

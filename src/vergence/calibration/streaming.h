@@ -67,7 +67,8 @@ struct StreamingStage {
 };
 
 // Minimises the stage's cost over the observations in `use` from `s` with Ceres' tolerances
-// (SolverOptions: function 1e-12, gradient 1e-12, parameter 1e-10). `on_iteration` runs after
+// (SolverOptions: function 1e-12, gradient 1e-12, parameter 1e-10; the final plain stage,
+// Loss::kNone, kFinalFunctionTolerance and kFinalParameterTolerance). `on_iteration` runs after
 // each iteration (the progress line).
 StreamingStage SolveStreaming(const CalibrationData& data, State* s,
                               const std::vector<uint8_t>& use, Loss loss, double scale,

@@ -1,4 +1,6 @@
 // vergence calibrate: a rig from logged robot motions (docs/method.md, "Calibration").
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -6,7 +8,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <unistd.h>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -57,7 +58,8 @@ std::string FigureFile(const std::string& report) {
 // --max-memory: a number of bytes, or with a unit kB, MB, GB, TB (powers of 1000; "8GB").
 uint64_t ParseMaxMemory(const std::string& text) {
   const size_t digits = text.find_first_not_of("0123456789.");
-  const std::string number = text.substr(0, digits), unit = text.substr(std::min(digits, text.size()));
+  const std::string number = text.substr(0, digits),
+                    unit = text.substr(std::min(digits, text.size()));
   const char* units[] = {"", "kB", "MB", "GB", "TB"};
   double scale = 0;
   for (int k = 0; k < 5; ++k) {

@@ -304,6 +304,26 @@ TEST_F(CalibrateCli, MemoryNeedBeyondWhatIsAvailableIsRefused) {
   EXPECT_NE(bad.err.find("VERGENCE_MEMORY_AVAILABLE"), std::string::npos) << bad.err;
   const Result ok = vergence::testing::Shell("VERGENCE_MEMORY_AVAILABLE=260000 " + cmd, dir_);
   EXPECT_EQ(ok.code, 0) << ok.err;
+  // --max-memory: the same check against the limit given (exit 2 naming the flag), and the
+  // estimate made before solving in the JSON report (200 observations at Ceres' 1300 bytes).
+  const int before = CountFiles();
+  const Result limited = Run("calibrate --log " + Out("log.csv") + " --init " + Rig() +
+                             " --max-memory 100kB -o " + Out("m.json"));
+  EXPECT_EQ(limited.code, 2) << limited.err;
+  EXPECT_NE(limited.err.find("--max-memory"), std::string::npos) << limited.err;
+  EXPECT_NE(limited.err.find("only 100000 bytes"), std::string::npos) << limited.err;
+  EXPECT_EQ(CountFiles(), before);  // refused before writing anything
+  EXPECT_EQ(
+      Run("calibrate --log " + Out("log.csv") + " --max-memory lots -o " + Out("m.json")).code, 2);
+  const Result allowed =
+      Run("calibrate --log " + Out("log.csv") + " --init " + Rig() + " --max-memory 1GB --report " +
+          Out("m_report.json") + " -o " + Out("m.json"));
+  ASSERT_EQ(allowed.code, 0) << allowed.err;
+  const nlohmann::json rep = nlohmann::json::parse(Slurp(Out("m_report.json")));
+  EXPECT_EQ(rep["solver"]["method"], "ceres");
+  EXPECT_EQ(rep["solver"]["estimate"]["observations"], 200);
+  EXPECT_EQ(rep["solver"]["estimate"]["bytes"], 260000.0);
+  EXPECT_EQ(rep["solver"]["estimate"]["limit_bytes"], 1000000000);
   const Result holdout = Run("calibrate --log " + Out("log.csv") + " --init " + Rig() +
                              " --holdout kfold:1 -o " + Out("x.json"));
   EXPECT_EQ(holdout.code, 2);

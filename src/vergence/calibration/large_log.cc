@@ -1,11 +1,10 @@
 // What a calibration will take, said before solving (calibrate.h: EstimateCalibration), and the
 // choice between Ceres' problem and the streaming normal equations (streaming.h).
 //
-// The figures are the slopes measured on the development machine (reports/benchmarks.md,
-// "Calibration of whole recordings"): the peak resident memory of the whole `vergence
-// calibrate` command (reading the files included) per observation and per sample, and its time
-// per observation, one part on one thread (reading, initialisation, flagging) and one part
-// divided among the threads (the passes over the observations).
+// The figures are measured on the development machine (reports/benchmarks.md, "Calibration of
+// whole recordings"): the peak resident memory of the whole `vergence calibrate` command
+// (reading the files included) per observation and per sample, and its CPU time per
+// observation.
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -17,17 +16,18 @@
 namespace vergence::calibration {
 namespace {
 
-// Streaming: what the command holds per observation (the observation itself, the file's
-// records, the per-observation flags and residuals) and per sample (the robot pose).
-constexpr double kStreamingBytesPerObservation = 150;
+// Streaming: the slopes of the peak resident memory of `calibrate --board --refine intrinsics`
+// on the simulated board recordings of 1.44 M and 5.04 M observations (72 a pose; 141.8 MB and
+// 451.2 MB): 86 bytes an observation, of which about 3 the robot pose of its sample, over
+// 20 MB for the program and its libraries.
+constexpr double kStreamingBytesPerObservation = 83;
 constexpr double kStreamingBytesPerSample = 200;
-// Time per observation: serial (reading the files, initialisation, statistics) and over the
-// solver's passes (divided among the threads), with intrinsics refined (the slower functor).
-constexpr double kSerialSecondsPerObservation = 2.0e-6;
-constexpr double kParallelSecondsPerObservation = 20e-6;
-// Ceres: its measured time per observation (one thread).
+constexpr double kBaseBytes = 20e6;
+// Time: the CPU time of the 5.04 M run, 86.8 s, is 17.2 µs an observation, divided among the
+// threads (an idle machine; the run itself took 95.7 s on 2 threads beside other work).
+constexpr double kStreamingCpuSecondsPerObservation = 17.2e-6;
+// Ceres: 42 s for the 2 M observations of a 1 M-sample two-camera log, one thread.
 constexpr double kCeresSecondsPerObservation = 21e-6;
-constexpr double kBaseBytes = 30e6;  // the program and its libraries
 
 // MemAvailable of /proc/meminfo in bytes; 0 when it cannot be read.
 uint64_t MemAvailableBytes() {
@@ -91,7 +91,7 @@ CalibrationEstimate EstimateCalibration(const CalibrationData& data, const geome
   if (e.solver == Solver::kStreaming) {
     e.bytes = kBaseBytes + kStreamingBytesPerObservation * n +
               kStreamingBytesPerSample * static_cast<double>(e.samples);
-    e.seconds = (kSerialSecondsPerObservation + kParallelSecondsPerObservation / threads) * n;
+    e.seconds = kStreamingCpuSecondsPerObservation * n / threads;
   } else {
     // The Ceres path's own figure (CalibrateOptions::bytes_per_observation).
     e.bytes = options.bytes_per_observation * n;

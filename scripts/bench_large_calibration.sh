@@ -16,7 +16,7 @@ DIR=${BENCH_DIR:-/tmp/vergence-bench-calibration}
 RUNS=${BENCH_RUNS:-2}
 THREADS=${BENCH_THREADS:-2}
 SOLVER=${BENCH_SOLVER:-auto}
-POSES=${BENCH_POSES:-"20000 100000"}
+POSES=${BENCH_POSES:-"20000 70000"}
 writer="$BUILD/bin/bench_board_recording"
 vergence="$BUILD/bin/vergence"
 for b in "$writer" "$vergence"; do

@@ -17,10 +17,10 @@ namespace vergence::calibration {
 namespace {
 
 // Streaming: the slopes of the peak resident memory of `calibrate --board --refine intrinsics`
-// on the simulated board recordings of 1.44 M and 5.04 M observations (72 a pose; 141.8 MB and
-// 451.2 MB): 86 bytes an observation, of which about 3 the robot pose of its sample, over
-// 20 MB for the program and its libraries.
-constexpr double kStreamingBytesPerObservation = 83;
+// on the simulated board recordings of 1.44 M and 5.04 M observations (72 a pose; 145.2 MB and
+// 462.1 MB): 88 bytes an observation, of which about 3 the robot pose of its sample, over
+// about 20 MB for the program and its libraries.
+constexpr double kStreamingBytesPerObservation = 85;
 constexpr double kStreamingBytesPerSample = 200;
 constexpr double kBaseBytes = 20e6;
 // Time: the CPU time of the 5.04 M run, 86.8 s, is 17.2 µs an observation, divided among the

@@ -792,8 +792,7 @@ CalibrationQuality AnalyseQuality(const CalibrationData& data, const CalibrateSu
   } else if (o.holdout.kind == HoldoutSpec::Kind::kAuto &&
              observations > o.holdout_max_observations) {
     o.holdout.kind = HoldoutSpec::Kind::kNone;
-    q.held_out_skipped = "not run by default above " +
-                         std::to_string(o.holdout_max_observations) +
+    q.held_out_skipped = "not run by default above " + std::to_string(o.holdout_max_observations) +
                          " observations (this log has " + std::to_string(observations) +
                          "); ask for it with an explicit holdout (kfold:K)";
   }

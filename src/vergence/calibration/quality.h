@@ -54,7 +54,7 @@ struct QualityOptions {
   // function and passes over them a few dozen times: a board recording's millions would take
   // more memory and time than the calibration itself); an explicit kfold:K still runs.
   int64_t holdout_max_observations = 200000;
-  double flag_factor = 3.0;       // a pose is named beyond this × the robust held-out RMS
+  double flag_factor = 3.0;  // a pose is named beyond this × the robust held-out RMS
   // Bootstrap resamples (0: none); none by default above `bootstrap_max_poses` unless
   // `bootstrap_forced`.
   int bootstrap = 200;

@@ -1,4 +1,6 @@
 // vergence calibrate: a rig from logged robot motions (docs/method.md, "Calibration").
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,9 +29,10 @@ namespace vergence::cli {
 namespace {
 
 struct CalibrateArgs {
-  std::string log, init, output, report, refine, loss = "cauchy", cameras, points, board, format,
-                                                 camera_frame = "optical", base_frame = "base_link",
-                                                 holdout = "auto", trajectory, time_offset = "none";
+  std::string log, init, output, report, refine,
+      loss = "cauchy", cameras, points, board, format, camera_frame = "optical",
+      base_frame = "base_link", holdout = "auto", trajectory, time_offset = "none", solver = "auto",
+      max_memory;
   double max_time_offset = 0.2;
   int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
   uint64_t bootstrap_seed = 1;
@@ -56,6 +59,24 @@ bool IsMarkdown(const std::string& path) {
 // The held-out figure beside a Markdown report: q.md -> q_held_out.png.
 std::string FigureFile(const std::string& report) {
   return report.substr(0, report.size() - 3) + "_held_out.png";
+}
+
+// --max-memory: a number of bytes, or with a unit kB, MB, GB, TB (powers of 1000; "8GB").
+uint64_t ParseMaxMemory(const std::string& text) {
+  const size_t digits = text.find_first_not_of("0123456789.");
+  const std::string number = text.substr(0, digits),
+                    unit = text.substr(std::min(digits, text.size()));
+  const char* units[] = {"", "kB", "MB", "GB", "TB"};
+  double scale = 0;
+  for (int k = 0; k < 5; ++k) {
+    if (unit == units[k]) scale = std::pow(1000.0, k);
+  }
+  char* end = nullptr;
+  const double v = number.empty() ? 0 : std::strtod(number.c_str(), &end);
+  Require(scale > 0 && end && *end == 0 && v >= 1 && v * scale < 1.8e19, Parameter{"max_memory"},
+          "expected a number of bytes, optionally with a unit kB, MB, GB or TB (e.g. 8GB), got '" +
+              text + "'");
+  return static_cast<uint64_t>(v * scale);
 }
 
 // VERGENCE_MEMORY_AVAILABLE (bytes): replaces /proc/meminfo's MemAvailable in the memory check
@@ -234,6 +255,8 @@ void Run(const CalibrateArgs& a) {
   o.memory_available_bytes = MemoryAvailableOverride();
   o.time_offset = calibration::ParseTimeOffset(a.time_offset);
   o.max_time_offset_s = a.max_time_offset;
+  if (!a.max_memory.empty()) o.max_memory = ParseMaxMemory(a.max_memory);
+  o.solver = calibration::ParseSolver(a.solver);
   o.Check();
   Require(a.board.empty() || !a.points.empty(), Parameter{"board"},
           "needs " + Param("points") +
@@ -270,8 +293,13 @@ void Run(const CalibrateArgs& a) {
     data.trajectory = std::make_shared<const calibration::TrajectoryInterpolant>(
         io::ReadTrajectoryCsv(a.trajectory));
   }
-  const calibration::CalibrateSummary s =
-      calibration::Calibrate(data, a.init.empty() ? nullptr : &init.rig, o, a.init);
+  const geometry::Rig* init_rig = a.init.empty() ? nullptr : &init.rig;
+  // What the solve will take, before it starts (on a terminal, beside the progress line).
+  if (!a.quiet && isatty(STDERR_FILENO)) {
+    std::fprintf(stderr, "calibrate: %s\n",
+                 calibration::EstimateCalibration(data, init_rig, o).Describe().c_str());
+  }
+  const calibration::CalibrateSummary s = calibration::Calibrate(data, init_rig, o, a.init);
   PendingOutputs files;
   const std::string side_file = AddCalibratedRig(a, format, s, base, &files);
   const calibration::CalibrationQuality q = calibration::AnalyseQuality(data, s, qo);
@@ -441,10 +469,11 @@ void RegisterCalibrate(CLI::App* app) {
                   "the held-out figure beside it (NAME_held_out.png)");
   cmd->add_option("--holdout", a->holdout,
                   "held-out error: auto (leave-one-out up to 300 poses, 10-fold above, none "
-                  "above 20000), loo, kfold:K or none (default auto)");
+                  "above 20000 poses or 200000 observations), loo, kfold:K or none (default "
+                  "auto)");
   cmd->add_option("--bootstrap", a->bootstrap,
                   "bootstrap resamples of the poses (default 200; none by default above 5000 "
-                  "poses; 0: none)");
+                  "poses or 200000 observations; 0: none)");
   cmd->add_option("--bootstrap-seed", a->bootstrap_seed, "bootstrap seed (default 1)");
   Choices(cmd->add_option("--refine", a->refine,
                           "none|intrinsics|distortion|all (default none with --init "
@@ -478,7 +507,16 @@ void RegisterCalibrate(CLI::App* app) {
                   "need --trajectory");
   cmd->add_option("--max-time-offset", a->max_time_offset,
                   "bound on |delta| for --time-offset estimate, seconds (default 0.2)");
-  cmd->add_option("--threads", a->threads, "Ceres threads (default 1)");
+  cmd->add_option("--threads", a->threads, "solver threads (default 1)");
+  Choices(cmd->add_option("--solver", a->solver,
+                          "auto|ceres|streaming: Ceres' problem, or the streaming normal "
+                          "equations that store nothing per observation (default auto: "
+                          "streaming from 100000 observations on)"),
+          {"auto", "ceres", "streaming"});
+  cmd->add_option("--max-memory", a->max_memory,
+                  "the most memory the calibration may take, bytes or with a unit (8GB; "
+                  "default: the machine's available memory); a log estimated to need more is "
+                  "refused before solving");
   cmd->add_option("--seed", a->seed, "RANSAC seed (default 1)");
   AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });

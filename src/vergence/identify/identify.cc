@@ -349,16 +349,16 @@ ModelFit FitModel(const LoopLog& log, RobotModel m, const std::vector<ResponsePa
   const bool ticks = servo_rate > 0;
   // Continuous: every start with the delay free. Ticks: every start at each delay of a grid
   // (an eighth of a period apart, a quarter of a period either side of the start's).
-  std::vector<double> delays = {NAN};
-  if (ticks) {
-    delays.clear();
-    for (int j = -2; j <= 2; ++j) {
-      const double d = starts.front().delay + j * period / 8;
-      if (d >= 0 && d <= b.hi(0)) delays.push_back(d);
+  for (const ResponseParameters& s : starts) {
+    std::vector<double> delays = {NAN};
+    if (ticks) {
+      delays.clear();
+      for (int j = -2; j <= 2; ++j) {
+        const double d = s.delay + j * period / 8;
+        if (d >= 0 && d <= b.hi(0)) delays.push_back(d);
+      }
     }
-  }
-  for (double d : delays) {
-    for (const ResponseParameters& s : starts) {
+    for (double d : delays) {
       int iterations = 0;
       Eigen::VectorXd v0 = Pack(m, s);
       if (ticks) v0(0) = d;
@@ -455,14 +455,14 @@ ModelFit FitModel(const LoopLog& log, RobotModel m, const std::vector<ResponsePa
   return best;
 }
 
-// The delay model's gain and start for a fixed delay: linear least squares.
-ResponseParameters LinearAtDelay(const LoopLog& log, double delay, double servo_rate,
-                                 double* cost) {
-  ResponseParameters p;
-  p.servo_rate = servo_rate;
-  p.delay = delay;
+// The gain and start of `model` at the delay and response of `p` (the response is linear in
+// both: the point is start + gain times the response to the commands from rest at 0): linear
+// least squares.
+ResponseParameters LinearAt(const LoopLog& log, RobotModel model, ResponseParameters p,
+                            double* cost) {
   p.gain = 1;
-  const std::vector<Eigen::Vector3d> s = SimulateResponse(log, RobotModel::kDelay, p);
+  p.start = Eigen::Vector3d::Zero();
+  const std::vector<Eigen::Vector3d> s = SimulateResponse(log, model, p);
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
   Eigen::Vector4d y = Eigen::Vector4d::Zero();
   for (size_t i = 0; i < s.size(); ++i) {
@@ -479,11 +479,49 @@ ResponseParameters LinearAtDelay(const LoopLog& log, double delay, double servo_
   p.gain = x(0);
   p.start = x.tail<3>();
   *cost = 0;
-  const std::vector<Eigen::Vector3d> pred = SimulateResponse(log, RobotModel::kDelay, p);
+  const std::vector<Eigen::Vector3d> pred = SimulateResponse(log, model, p);
   for (size_t i = 0; i < s.size(); ++i) {
     if (log.r[i].allFinite()) *cost += (pred[i] - log.r[i]).squaredNorm();
   }
   return p;
+}
+
+// The delays searched in [lo, hi]: those between the tick crossings at a digital servo's rate
+// (at most `cap`), else steps of a twentieth of the period.
+std::vector<double> DelayGrid(const LoopLog& log, double servo_rate, double period, double lo,
+                              double hi, size_t cap) {
+  if (servo_rate > 0) return TickDelays(log, servo_rate, lo, hi, cap);
+  std::vector<double> delays;
+  const int steps = std::max(10, static_cast<int>(std::ceil((hi - lo) / (period / 20))));
+  for (int i = 0; i <= steps; ++i) delays.push_back(lo + (hi - lo) * i / steps);
+  return delays;
+}
+
+// The first-order start: the delay and τ of least cost over a grid (τ from one servo tick, or
+// 1 ms, to three periods, 16 steps a decade; the delays up to the delay fit's `delay.delay`,
+// where a lag makes the delay model's delay longer), gain and start linear at each.
+ResponseParameters ScanFirstOrder(const LoopLog& log, const ResponseParameters& delay,
+                                  double period, double servo_rate, double max_delay) {
+  const double tau_lo = servo_rate > 0 ? 1 / servo_rate : 1e-3;
+  const double tau_hi = 3 * period;
+  const std::vector<double> delays =
+      DelayGrid(log, servo_rate, period, 0, std::min(max_delay, delay.delay + period / 4), 600);
+  ResponseParameters best = delay;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const int per_decade = 16;
+  const int n = static_cast<int>(std::ceil(per_decade * std::log10(tau_hi / tau_lo)));
+  for (int i = 0; i <= n; ++i) {
+    ResponseParameters p = delay;
+    p.time_constant = tau_lo * std::pow(tau_hi / tau_lo, double(i) / n);
+    for (double d : delays) {
+      if (d > delay.delay + period / 4) continue;
+      p.delay = d;
+      double cost = 0;
+      const ResponseParameters fit = LinearAt(log, RobotModel::kFirstOrder, p, &cost);
+      if (cost < best_cost) best_cost = cost, best = fit;
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -535,16 +573,12 @@ LoopIdentification IdentifyLoop(const LoopLog& log, const IdentifyOptions& o) {
   // The delay: a 1-D search (linear in gain and start at each delay), then refined.
   double best_cost = std::numeric_limits<double>::infinity();
   ResponseParameters start;
-  std::vector<double> delays;
-  if (o.servo_rate > 0) {
-    delays = TickDelays(log, o.servo_rate, 0, max_delay, 4000);
-  } else {
-    const int steps = std::max(10, static_cast<int>(std::ceil(max_delay / (out.period / 20))));
-    for (int i = 0; i <= steps; ++i) delays.push_back(max_delay * i / steps);
-  }
-  for (double d : delays) {
+  for (double d : DelayGrid(log, o.servo_rate, out.period, 0, max_delay, 4000)) {
     double cost = 0;
-    const ResponseParameters p = LinearAtDelay(log, d, o.servo_rate, &cost);
+    ResponseParameters at;
+    at.servo_rate = o.servo_rate;
+    at.delay = d;
+    const ResponseParameters p = LinearAt(log, RobotModel::kDelay, at, &cost);
     if (cost < best_cost) {
       best_cost = cost;
       start = p;
@@ -562,8 +596,15 @@ LoopIdentification IdentifyLoop(const LoopLog& log, const IdentifyOptions& o) {
     std::vector<ResponseParameters> starts;
     ResponseParameters s = out.delay_fit.parameters;
     if (o.model == RobotModel::kFirstOrder) {
+      // The delay model takes a lag for delay (d ≈ delay + τ): each start's delay is the delay
+      // fit's less its τ.
+      // The delay and τ scanned together (the cost is a fine staircase in the delay at a
+      // digital servo's rate): τ on a log grid, the delay below the delay fit's.
+      starts.push_back(ScanFirstOrder(log, s, out.period, o.servo_rate, max_delay));
+      const double d0 = s.delay;
       for (double tau : {0.25, 1.0, 3.0}) {
         s.time_constant = tau * out.period;
+        s.delay = std::max(0.0, d0 - s.time_constant);
         starts.push_back(s);
       }
     } else {

@@ -34,6 +34,8 @@ void RobotOptions::Check() const {
   Require(natural_frequency_hz <= servo_rate_hz / 4,
           Param("robot_bandwidth") + ": at most a quarter of " + Param("servo_rate") + " (" +
               std::to_string(servo_rate_hz / 4) + " Hz)");
+  Require(feedforward || response == RobotResponse::kFirstOrder,
+          Param("robot_feedforward") + ": off applies to the first-order response only");
   Require(std::isfinite(damping) && damping > 0 && damping <= 10,
           Param("robot_damping") + ": expected a damping ratio in (0, 10]");
   Require(std::isfinite(integral_gain) && integral_gain >= 0,
@@ -74,7 +76,7 @@ void Robot::Tick() {
   const double ki = o_.integral_gain;
   Eigen::Vector3d want;
   if (o_.response == RobotResponse::kFirstOrder) {
-    want = u_ + (err + ki * integral_) * inv_tau_;
+    want = (o_.feedforward ? u_ : Eigen::Vector3d::Zero()) + (err + ki * integral_) * inv_tau_;
   } else {
     const double w2 = wn_ * wn_;
     want = v_ + dt_ * (w2 * (err + ki * integral_) + 2 * o_.damping * wn_ * (u_ - v_));
@@ -85,7 +87,8 @@ void Robot::Tick() {
   // error term that would have asked for v).
   if ((v - want).squaredNorm() > 1e-24) {
     if (o_.response == RobotResponse::kFirstOrder) {
-      s_ = p_ + (v - u_) * o_.time_constant_s - ki * integral_;
+      s_ = p_ + (v - (o_.feedforward ? u_ : Eigen::Vector3d::Zero())) * o_.time_constant_s -
+           ki * integral_;
     } else {
       const double w2 = wn_ * wn_;
       s_ = p_ + ((v - v_) / dt_ - 2 * o_.damping * wn_ * (u_ - v_)) / w2 - ki * integral_;

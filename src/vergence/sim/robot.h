@@ -10,7 +10,9 @@
 //               tick from the error s - p, limited in acceleration and speed; the set point
 //               is pulled back when a limit acts (no windup). Between ticks the point moves
 //               at constant velocity. The response to the set point (`response`):
-//                 first order   v = u + (s - p + ki I) / tau
+//                 first order   v = u + (s - p + ki I) / tau  (the set point's speed fed
+//                               forward; without feedforward, `feedforward` false:
+//                               v = (s - p + ki I) / tau, a lag of time constant tau)
 //                 second order  v += dt [wn² (s - p + ki I) + 2 zeta wn (u - v)]
 //                               (natural frequency wn = 2 pi `natural_frequency_hz`,
 //                               damping zeta: overshoot and ringing of its own below 1)
@@ -35,6 +37,7 @@ struct RobotOptions {
   double servo_rate_hz = 140;  // inner servo
   RobotResponse response = RobotResponse::kFirstOrder;
   double time_constant_s = 0.01;     // first-order response to the set point
+  bool feedforward = true;           // first-order: the command u added to the velocity
   double natural_frequency_hz = 10;  // second-order response
   double damping = 1.0;              // second-order response (1: critically damped)
   double integral_gain = 0;          // 1/s, on the integral of s - p (both responses)

@@ -97,6 +97,7 @@ void RunPoint(const Args& a, bool planar) {
     nlohmann::json j = report::GainBoundsPointJson({x, y, z}, so, {eig.begin(), eig.begin() + dim},
                                                    cont_stable, g, r.inputs);
     if (dm) j["delay_margin"] = report::DelayMarginJson(at_gain, *dm, a.max_extra_latency);
+    AddLoopJson(&j, a.map, /*simulated=*/false);
     PendingOutputs files;
     files.Add(a.out.json, j.dump(2) + "\n");
     files.WriteAll();
@@ -175,8 +176,9 @@ void RunMap(const Args& a, bool planar) {
     files.Add(a.out.png, report::RenderMapPng(map, r.figure));
   }
   if (!a.out.json.empty()) {
-    files.Add(a.out.json,
-              report::GainBoundsMapJson(map, so, kmin, kmed, secs, r.inputs).dump(2) + "\n");
+    nlohmann::json j = report::GainBoundsMapJson(map, so, kmin, kmed, secs, r.inputs);
+    AddLoopJson(&j, a.map, /*simulated=*/false);
+    files.Add(a.out.json, j.dump(2) + "\n");
   }
   files.WriteAll();
 }

@@ -77,6 +77,9 @@ void Run(Args a) {
   Require(!a.family.empty(), "--family SPEC is required");
   a.opt.model = a.map.model == "sampled" ? stability::MarginModel::kSampled
                                          : stability::MarginModel::kContinuous;
+  Require(a.opt.model == stability::MarginModel::kSampled || a.map.loop.empty(),
+          "--loop: the identified loop's period and delay are the sampled model's; add --model "
+          "sampled");
   if (a.opt.model == stability::MarginModel::kSampled) a.opt.sampled = SampledFrom(a.map);
   a.opt.progress = !a.quiet;
   a.opt.Check();
@@ -100,6 +103,7 @@ void Run(Args a) {
       stability::ParseRegion(a.region, a.samples, base.planar, io::ReadPointsCsv);
   CheckOutputPaths({a.json});
   nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
+  AddLoopJson(&j, a.map, /*simulated=*/false);
   if (a.certify) {
     Require(std::isnan(a.radius), "--certify brackets the largest radius: leave out --radius");
     ForParameter("certify_gap", [&] { a.certify_options.Check(); });

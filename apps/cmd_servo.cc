@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "map_args.h"
 #include "vergence/control/reduction.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/io/csv.h"
@@ -22,7 +23,8 @@ namespace {
 struct Args {
   std::string truth, estimate, perturb, cameras, start, goal, projection = "drop4";
   std::string task = "point", robot = "servo", camera_gain = "1,1", brightness = "0,0";
-  std::string robot_response = "first-order";
+  std::string robot_response = "first-order", robot_feedforward = "on";
+  std::string loop;  // --loop: the identified loop's rate, latency and robot
   // Which inner-servo response options were given (each belongs to one response).
   bool time_constant_given = false, bandwidth_given = false, damping_given = false;
   std::vector<std::string> faults;
@@ -87,6 +89,20 @@ void Run(Args a) {
           "--robot-bandwidth, --robot-damping)");
   Require(!(a.bandwidth_given || a.damping_given) || second,
           "--robot-bandwidth, --robot-damping: belong to --robot-response second-order");
+  o.robot.feedforward = a.robot_feedforward == "on";
+  Require(o.robot.feedforward || !second,
+          "--robot-feedforward off: belongs to --robot-response first-order");
+  nlohmann::json loop_json;
+  if (!a.loop.empty()) {
+    stability::SampledOptions gains;
+    gains.gain = o.gain;
+    gains.integral_gain = o.integral_gain;
+    const LoopArg l = ReadLoopArg(a.loop, gains, o.robot);
+    o.rate_hz = l.timing.rate_hz;
+    o.latency_s = l.timing.latency_s;
+    o.robot = l.timing.robot;
+    loop_json = identify::LoopUsedJson(a.loop, l.loop, l.timing, /*simulated=*/true);
+  }
   if (a.task == "square") {
     const sim::Task defaults = sim::SquareTask();
     o.task = sim::SquareTask(
@@ -138,7 +154,11 @@ void Run(Args a) {
     fo.title = std::string(a.images ? "Servo (images)" : "Servo (fast)") + ", gain " + gain;
     files.Add(a.out.png, report::RenderServoFigure({{"robot point", &r}}, fo));
   }
-  if (!a.out.json.empty()) files.Add(a.out.json, report::ServoJson(r, o).dump(2) + "\n");
+  if (!a.out.json.empty()) {
+    nlohmann::json j = report::ServoJson(r, o);
+    if (!loop_json.is_null()) j["loop"] = loop_json;
+    files.Add(a.out.json, j.dump(2) + "\n");
+  }
   files.WriteAll();
 }
 
@@ -215,6 +235,19 @@ void RegisterServo(CLI::App* app) {
           *given = true;
         },
         what);
+  }
+  Choices(cmd->add_option("--robot-feedforward", a->robot_feedforward,
+                          "first-order response: on (default) adds the command to the velocity, "
+                          "v = u + (s - p) / tau; off leaves a lag, v = (s - p) / tau"),
+          {"on", "off"});
+  CLI::Option* loop = cmd->add_option(
+      "--loop", a->loop,
+      "the loop identified from a recorded run (vergence.loop/1 of identify-loop): its period, "
+      "delay and robot response instead of --rate, --latency and the robot's options");
+  for (const char* flag : {"--rate", "--latency", "--compute", "--transmit", "--response",
+                           "--robot", "--servo-rate", "--robot-response", "--robot-time-constant",
+                           "--robot-bandwidth", "--robot-damping", "--robot-feedforward"}) {
+    loop->excludes(flag);
   }
   cmd->add_option("--robot-integral-gain", a->opt.robot.integral_gain,
                   "the inner servo's integral gain on its position error (1/s, default 0)");

@@ -72,6 +72,9 @@ void Run(const Args& a, bool planar) {
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.vti});
   const bool sampled = a.map.model == "sampled";
+  Require(sampled || a.map.loop.empty(),
+          "--loop: the identified loop's period and delay are the sampled model's; add --model "
+          "sampled");
   stability::MapOptions mo = MapOptionsFrom(a.map, r.problem);
   // Certification options, validated before any work.
   stability::CertifyOptions co;
@@ -166,11 +169,10 @@ void Run(const Args& a, bool planar) {
     files.Add(a.out.png, report::RenderMapPng(map, r.figure));
   }
   if (!a.out.json.empty()) {
-    files.Add(a.out.json, report::StabilityMapJson(
-                              map, r.inputs, probability,
-                              a.map.certify ? report::CertifiedJson(cert) : nlohmann::json())
-                                  .dump(2) +
-                              "\n");
+    nlohmann::json j = report::StabilityMapJson(
+        map, r.inputs, probability, a.map.certify ? report::CertifiedJson(cert) : nlohmann::json());
+    AddLoopJson(&j, a.map, /*simulated=*/false);
+    files.Add(a.out.json, j.dump(2) + "\n");
   }
   files.WriteAll();
 }

@@ -40,6 +40,10 @@ void Run(Args a) {
   ResolvedMap r = ResolveRig(a.map);
   Require(a.out.png.empty() || !r.volume, "--png needs --plane (a volume has no single figure)");
   a.v.servo.robot.ideal = a.robot == "ideal";
+  // The identified loop's robot (its period and latency reach the runs through the map's).
+  if (!a.map.loop.empty()) {
+    a.v.servo.robot = ReadLoopArg(a.map.loop, SampledFrom(a.map), a.v.servo.robot).timing.robot;
+  }
   a.v.threads = a.map.threads;
   a.v.progress = !a.quiet;
   a.v.Check();
@@ -80,8 +84,11 @@ void Run(Args a) {
     files.Add(a.out.png, report::RenderValidationPng(map, r.figure, res, sampled_view));
   }
   if (!a.out.json.empty()) {
-    const report::ValidationSettings settings{so, a.robot, r.inputs};
-    files.Add(a.out.json, report::ValidationJson(res, a.v, settings).dump(2) + "\n");
+    const report::ValidationSettings settings{so, a.v.servo.robot.ideal ? "ideal" : "servo",
+                                              r.inputs};
+    nlohmann::json j = report::ValidationJson(res, a.v, settings);
+    AddLoopJson(&j, a.map, /*simulated=*/true, a.v.servo.robot);
+    files.Add(a.out.json, j.dump(2) + "\n");
   }
   files.WriteAll();
 }
@@ -108,6 +115,7 @@ void RegisterValidate(CLI::App* app) {
   Choices(
       cmd->add_option("--robot", a->robot, "ideal (default: the sampled model's robot) or servo"),
       {"ideal", "servo"});
+  cmd->get_option("--loop")->excludes("--robot");
   cmd->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
   AddOutputFlags(cmd, &a->out);
   AddQuietFlag(cmd, &a->quiet);

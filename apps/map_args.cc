@@ -99,11 +99,19 @@ void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain)
                             "every --period s with --delay samples of delay"),
             ModelNames());
   }
-  app->add_option("--period", a->period, "sampling period T (s, default 0.063)");
-  app->add_option("--delay", a->delay, "delay d in whole samples (default 1)");
-  app->add_option("--latency", a->latency,
-                  "instead of --delay: the total latency in seconds, d whole samples and a "
-                  "fraction f (the command acts from (n + d + f) T; docs/method.md)");
+  CLI::Option* period =
+      app->add_option("--period", a->period, "sampling period T (s, default 0.063)");
+  CLI::Option* delay = app->add_option("--delay", a->delay, "delay d in whole samples (default 1)");
+  CLI::Option* latency =
+      app->add_option("--latency", a->latency,
+                      "instead of --delay: the total latency in seconds, d whole samples and a "
+                      "fraction f (the command acts from (n + d + f) T; docs/method.md)");
+  app->add_option("--loop", a->loop,
+                  "the loop identified from a recorded run (vergence.loop/1 of identify-loop): "
+                  "its period and delay instead of --period, --delay, --latency")
+      ->excludes(period)
+      ->excludes(delay)
+      ->excludes(latency);
   if (with_gain) app->add_option("--gain", a->gain, "proportional gain k (1/s, default 1)");
   app->add_option("--integral-gain", a->integral_gain, "integral gain k2 (default 0: P control)");
 }
@@ -164,13 +172,30 @@ stability::SampledOptions SampledFrom(const MapArgs& a) {
   o.delay = a.delay < 0 ? 1 : a.delay;
   o.gain = a.gain;
   o.integral_gain = a.integral_gain;
-  if (!std::isnan(a.latency)) {
+  if (!a.loop.empty()) {
+    o = ReadLoopArg(a.loop, o).timing.sampled;
+  } else if (!std::isnan(a.latency)) {
     Require(a.delay < 0, "give --delay (whole samples) or --latency (seconds), not both");
     Require(std::isfinite(a.period) && a.period > 0, "--period: must be > 0 seconds");
     o = ForParameter("latency", [&] { return stability::WithLatency(o, a.latency); });
   }
   o.Check();
   return o;
+}
+
+LoopArg ReadLoopArg(const std::string& loop, const stability::SampledOptions& sampled,
+                    const sim::RobotOptions& robot) {
+  LoopArg out;
+  out.loop = identify::ReadLoopJson(loop);
+  out.timing = identify::TimingOfLoop(out.loop, sampled, robot);
+  return out;
+}
+
+void AddLoopJson(nlohmann::json* doc, const MapArgs& a, bool simulated,
+                 const sim::RobotOptions& robot) {
+  if (a.loop.empty()) return;
+  const LoopArg l = ReadLoopArg(a.loop, SampledFrom(a), robot);
+  (*doc)["loop"] = identify::LoopUsedJson(a.loop, l.loop, l.timing, simulated);
 }
 
 geometry::Rig LoadStereo(const std::string& path, const std::string& cameras) {

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "vergence/identify/loop_timing.h"
 #include "vergence/report/map_output.h"
 #include "vergence/stability/certify.h"
 #include "vergence/stability/discrete.h"
@@ -35,6 +36,7 @@ struct MapArgs {
   double period = 0.063, gain = 1.0, integral_gain = 0.0;
   int delay = -1;        // -1: not given (1 sample, or from --latency)
   double latency = NAN;  // --latency: total latency (s), fractional samples allowed
+  std::string loop;      // --loop: the identified loop (vergence.loop/1) instead of the timing
   // certified map (stability-map --certify)
   bool certify = false;
   double certify_min_cell = NAN;  // NaN: 1/32 of the finest grid step (1/8 in a volume)
@@ -63,8 +65,8 @@ void AddRigFlags(CLI::App* app, MapArgs* a);
 void AddGridFlags(CLI::App* app, MapArgs* a);
 // --covariance, --samples, --seed (probability of stability).
 void AddCovarianceFlags(CLI::App* app, MapArgs* a);
-// --model continuous|sampled (with_model), --period, --delay, --gain (with_gain),
-// --integral-gain.
+// --model continuous|sampled (with_model), --period, --delay, --latency, --loop (which
+// excludes the three before it), --gain (with_gain), --integral-gain.
 void AddSampledFlags(CLI::App* app, MapArgs* a, bool with_model, bool with_gain);
 
 // Validates the flags and builds the problem (throws InputError). `grid_required`:
@@ -86,8 +88,20 @@ void AddCertifyFlags(CLI::App* app, MapArgs* a);
 stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
                                              const stability::MapProblem& problem);
 
-// The sampled options from the flags (validated).
+// The sampled options from the flags (validated): the period and latency of --loop where given.
 stability::SampledOptions SampledFrom(const MapArgs& a);
+
+// The identified loop of --loop (`loop` empty: none) as the analyses' timing for gains
+// `sampled` and a robot's limits `robot` (identify::TimingOfLoop).
+struct LoopArg {
+  identify::IdentifiedLoop loop;
+  identify::LoopTiming timing;
+};
+LoopArg ReadLoopArg(const std::string& loop, const stability::SampledOptions& sampled,
+                    const sim::RobotOptions& robot = {});
+// Adds "loop" (identify::LoopUsedJson) to an output document when --loop was given.
+void AddLoopJson(nlohmann::json* doc, const MapArgs& a, bool simulated,
+                 const sim::RobotOptions& robot = {});
 
 // Help text for the planar and rig subcommands.
 extern const char* const kPlanarHelp;

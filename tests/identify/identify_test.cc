@@ -128,6 +128,75 @@ TEST(IdentifyLoop, GainBoundsAtTheIdentifiedTiming) {
   EXPECT_NEAR(id.timing.Latency(), d, 1e-12);
 }
 
+// Without feedforward (v = (s - p) / τ at each tick, the identified first-order model) the
+// simulator's first-order robot lags its set point, and τ is identified with the delay: τ of
+// 5-80 ms at delays of 0-120 ms, within 5 ms and 15 %.
+TEST(IdentifyLoop, FirstOrderLagWithoutFeedforwardIsIdentified) {
+  struct Case {
+    double latency, tau;
+  };
+  for (const Case c : {Case{0.063, 0.01}, Case{0.0, 0.02}, Case{0.12, 0.08}, Case{0.03, 0.05}}) {
+    SCOPED_TRACE(::testing::Message() << "latency " << c.latency << " s, tau " << c.tau << " s");
+    sim::RobotOptions robot;
+    robot.feedforward = false;
+    robot.time_constant_s = c.tau;
+    const LoopLog log = ToLog(SimulatedRun(c.latency, robot, 11));
+    IdentifyOptions o;
+    o.model = RobotModel::kFirstOrder;
+    o.servo_rate = 140;
+    const LoopIdentification id = IdentifyLoop(log, o);
+    ASSERT_TRUE(id.fit.time_constant.identifiable) << id.fit.time_constant.reason;
+    EXPECT_NEAR(id.fit.time_constant.value, c.tau, 0.15 * c.tau);
+    EXPECT_NEAR(id.fit.delay.value, c.latency, 0.005);
+    EXPECT_TRUE(id.richer_warranted);
+  }
+}
+
+// The largest stable gain of the simulated loop, by bisection on the gain: a run from 2 mm away
+// at exact calibration (M = I) is stable when it ends within a fifth of its start offset.
+double SimulatedKMax(double latency, const sim::RobotOptions& robot, double lo, double hi) {
+  auto stable = [&](double k) {
+    sim::ServoOptions o;
+    o.latency_s = latency;
+    o.gain = k;
+    o.duration_s = 15;
+    o.robot = robot;
+    const geometry::Rig rig = testing::PaperRig();
+    const sim::ServoSummary s = sim::RunServo(rig, rig, {0.002, 0, 0}, {0, 0, 0}, o);
+    return !s.diverged && s.final_position_error_m < 0.2 * 0.002;
+  };
+  EXPECT_TRUE(stable(lo));
+  EXPECT_FALSE(stable(hi));
+  while (hi - lo > 0.005 * lo) {
+    const double mid = 0.5 * (lo + hi);
+    (stable(mid) ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The identified loop's predicted k_max (ComputeGainBounds at the identified period and latency,
+// M = g I) against the simulated loop's own, found by bisection: within 10 % for robots that
+// follow their commands (the ideal robot, and the inner servo that feeds the command forward).
+TEST(IdentifyLoop, PredictedKMaxMatchesTheSimulatedLoops) {
+  struct Case {
+    double latency;
+    bool ideal;
+  };
+  for (const Case c : {Case{0.02, true}, Case{0.063, true}, Case{0.11, true}, Case{0.063, false}}) {
+    SCOPED_TRACE(::testing::Message()
+                 << "latency " << c.latency << " s, " << (c.ideal ? "ideal robot" : "inner servo"));
+    sim::RobotOptions robot;
+    robot.ideal = c.ideal;
+    IdentifyOptions o;
+    o.servo_rate = c.ideal ? 0 : 140;
+    const LoopIdentification id = IdentifyLoop(ToLog(SimulatedRun(c.latency, robot, 13)), o);
+    ASSERT_FALSE(id.bounds.k_max_unbounded);
+    const double simulated =
+        SimulatedKMax(c.latency, robot, 0.3 * id.bounds.k_max, 2 * id.bounds.k_max);
+    EXPECT_NEAR(id.bounds.k_max, simulated, 0.1 * simulated);
+  }
+}
+
 TEST(IdentifyLoop, RefusesBadRuns) {
   sim::RobotOptions robot;
   robot.ideal = true;

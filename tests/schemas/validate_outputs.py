@@ -307,6 +307,26 @@ def run_commands(r, src):
     r.run("identify-loop", ["identify-loop", "--log", o + "servo_run.csv", "--model",
           "second-order", "--servo-rate", "140", "--json", o + "loop.json"],
           {o + "loop.json": "vergence.loop/1"})
+    # The identified loop in the sampled analyses and the simulator (--loop).
+    lp = ["--loop", o + "loop.json"]
+    r.run("gain-bounds rig --point --loop", ["gain-bounds", "rig", "--estimate", rig, "--perturb",
+          "inward=3", "--point", "0,0,0", "--gain", "3", *lp, "--json", o + "gain_loop.json"],
+          {o + "gain_loop.json": "vergence.gain-bounds/1"})
+    r.run("gain-bounds rig map --loop", ["gain-bounds", "rig", "--estimate", rig, "--perturb",
+          "inward=3", *plane_xy, *lp, "--json", o + "gain_map_loop.json"],
+          {o + "gain_map_loop.json": "vergence.gain-bounds-map/1"})
+    r.run("stability-map rig --model sampled --loop", ["stability-map", "rig", "--estimate", rig,
+          "--perturb", "inward=3", *plane_xy, "--model", "sampled", *lp, "--json",
+          o + "map_loop.json"], {o + "map_loop.json": "vergence.stability-map/1"})
+    r.run("margin --loop", ["margin", "--planar", "2", "--region", "point:0,6", "--family",
+          "inward+", "--model", "sampled", *lp, "--json", o + "margin_loop.json"],
+          {o + "margin_loop.json": "vergence.margin/1"})
+    r.run("servo --loop", servo + ["--perturb", "inward=0", "--duration", "2", *lp, "--json",
+          o + "servo_loop.json"], {o + "servo_loop.json": "vergence.servo/1"})
+    r.run("validate --loop", ["validate", "--estimate", rig, "--perturb", "inward=7.45",
+          "--plane", "xz", "--at", "0", "--x=-0.3:0.5:9", "--z=-0.2:0.2:5", "--samples", "4",
+          "--offsets", "1", "--duration", "3", *lp, "--json", o + "validate_loop.json"],
+          {o + "validate_loop.json": "vergence.validate/1"})
     r.run("validate", ["validate", "--estimate", rig, "--perturb", "inward=7.45", "--plane", "xz",
           "--at", "0", "--x=-0.3:0.5:17", "--z=-0.2:0.2:9", "--model", "sampled",
           "--samples", "8", "--offsets", "1", "--duration", "5", "--json", o + "validate.json"],

@@ -86,6 +86,35 @@ double Field(const nlohmann::json& obj, const std::string& key, const std::strin
   return obj[key].get<double>();
 }
 
+// The model, delay, gain and response of one fit object (`key`: "fit" or "delay_fit").
+void ParseFit(const nlohmann::json& j, const std::string& key, const std::string& source,
+              IdentifiedLoop* out) {
+  Require(j.contains(key) && j[key].is_object(), "expected an object", source, 0, key);
+  const nlohmann::json& f = j[key];
+  Require(f.contains("model") && f["model"].is_string(), "expected a string", source, 0,
+          key + ".model");
+  out->model =
+      ForParameter("model", [&] { return ParseRobotModel(f["model"].get<std::string>()); });
+  Require(f.contains("delay") && f["delay"].is_object(), "expected an object", source, 0,
+          key + ".delay");
+  out->delay = Field(f["delay"], "s", key + ".delay.s", source, true);
+  Require(out->delay >= 0, "expected a delay >= 0 s", source, 0, key + ".delay.s");
+  Require(f.contains("gain") && f["gain"].is_object(), "expected an object", source, 0,
+          key + ".gain");
+  out->gain = Field(f["gain"], "value", key + ".gain.value", source, true);
+  Require(out->gain > 0, "expected a gain > 0", source, 0, key + ".gain.value");
+  auto response = [&](const char* name, double lo) {
+    if (!f.contains(name)) return double(NAN);
+    const std::string path = key + "." + name + ".value";
+    const double v = Field(f[name], "value", path, source, false);
+    Require(std::isnan(v) || v > lo, "expected a value > " + std::to_string(lo), source, 0, path);
+    return v;
+  };
+  out->time_constant = response("time_constant_s", 0);
+  out->natural_frequency = response("natural_frequency_hz", 0);
+  out->damping = response("damping", 0);
+}
+
 }  // namespace
 
 IdentifiedLoop ParseLoopJson(const std::string& text, const std::string& source) {
@@ -96,28 +125,36 @@ IdentifiedLoop ParseLoopJson(const std::string& text, const std::string& source)
   IdentifiedLoop out;
   out.period = Field(j, "period_s", "period_s", source, true);
   Require(out.period > 0, "expected a period > 0 s", source, 0, "period_s");
-  Require(j.contains("fit") && j["fit"].is_object(), "expected an object", source, 0, "fit");
-  const nlohmann::json& f = j["fit"];
-  Require(f.contains("model") && f["model"].is_string(), "expected a string", source, 0,
-          "fit.model");
-  out.model = ForParameter("model", [&] { return ParseRobotModel(f["model"].get<std::string>()); });
-  Require(f.contains("delay") && f["delay"].is_object(), "expected an object", source, 0,
-          "fit.delay");
-  out.delay = Field(f["delay"], "s", "fit.delay.s", source, true);
-  Require(out.delay >= 0, "expected a delay >= 0 s", source, 0, "fit.delay.s");
-  Require(f.contains("gain") && f["gain"].is_object(), "expected an object", source, 0, "fit.gain");
-  out.gain = Field(f["gain"], "value", "fit.gain.value", source, true);
-  Require(out.gain > 0, "expected a gain > 0", source, 0, "fit.gain.value");
-  auto response = [&](const char* key, double lo) {
-    if (!f.contains(key)) return double(NAN);
-    const double v = Field(f[key], "value", std::string("fit.") + key + ".value", source, false);
-    Require(std::isnan(v) || v > lo, "expected a value > " + std::to_string(lo), source, 0,
-            std::string("fit.") + key + ".value");
-    return v;
-  };
-  out.time_constant = response("time_constant_s", 0);
-  out.natural_frequency = response("natural_frequency_hz", 0);
-  out.damping = response("damping", 0);
+  const double rate = Field(j, "servo_rate_hz", "servo_rate_hz", source, false);
+  Require(std::isnan(rate) || rate >= 0, "expected a rate >= 0 Hz", source, 0, "servo_rate_hz");
+  out.servo_rate = std::isnan(rate) ? 0 : rate;
+  ParseFit(j, "fit", source, &out);
+  if (out.model != RobotModel::kDelay) {
+    // The richer fit stands only where it is warranted; the delay model's fit otherwise.
+    const bool has = j.contains("model_selection") && j["model_selection"].is_object() &&
+                     j["model_selection"].contains("richer_warranted");
+    Require(has && j["model_selection"]["richer_warranted"].is_boolean(), "expected true or false",
+            source, 0, "model_selection.richer_warranted");
+    out.richer_warranted = j["model_selection"]["richer_warranted"].get<bool>();
+    if (!out.richer_warranted) {
+      IdentifiedLoop delay = out;
+      ParseFit(j, "delay_fit", source, &delay);
+      Require(delay.model == RobotModel::kDelay, "expected the delay model", source, 0,
+              "delay_fit.model");
+      out.model = RobotModel::kDelay;
+      out.delay = delay.delay;
+      out.gain = delay.gain;
+    }
+  }
+  Require(out.model != RobotModel::kFirstOrder || std::isfinite(out.time_constant),
+          "expected the identified time constant of the warranted first-order model", source, 0,
+          "fit.time_constant_s.value");
+  Require(out.model != RobotModel::kSecondOrder ||
+              (std::isfinite(out.natural_frequency) && std::isfinite(out.damping)),
+          "expected the identified frequency and damping of the warranted second-order model",
+          source, 0, "fit.natural_frequency_hz.value");
+  if (out.model != RobotModel::kFirstOrder) out.time_constant = NAN;
+  if (out.model != RobotModel::kSecondOrder) out.natural_frequency = out.damping = NAN;
   return out;
 }
 

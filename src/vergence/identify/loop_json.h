@@ -14,11 +14,14 @@ namespace vergence::identify {
 nlohmann::json LoopJson(const LoopLog& log, const IdentifyOptions& options,
                         const LoopIdentification& id);
 
-// What an analysis takes from a vergence.loop/1 document.
+// What an analysis takes from a vergence.loop/1 document: the model chosen (the fit asked for
+// where the richer model is warranted, the delay model's fit otherwise) and its parameters.
 struct IdentifiedLoop {
-  double period = 0;  // s
-  double delay = 0;   // s (image to motion)
-  double gain = 1;    // effective gain
+  double period = 0;              // s
+  double delay = 0;               // s (image to motion)
+  double gain = 1;                // effective gain
+  double servo_rate = 0;          // Hz, the inner servo rate the fit modelled (0: continuous)
+  bool richer_warranted = false;  // a first- or second-order fit asked for and warranted
   RobotModel model = RobotModel::kDelay;
   double time_constant = NAN;      // s, first-order and identifiable
   double natural_frequency = NAN;  // Hz, second-order and identifiable
@@ -26,8 +29,9 @@ struct IdentifiedLoop {
 };
 
 // Parses and checks a vergence.loop/1 document (`source` names it in errors): the format, a
-// period > 0, a delay >= 0, a gain > 0, the response parameters where identifiable. Throws
-// InputError naming the field.
+// period > 0, a delay >= 0, a gain > 0, the response parameters where identifiable; a richer fit
+// that is not warranted gives the delay model's (`delay_fit`). Throws InputError naming the
+// field.
 IdentifiedLoop ParseLoopJson(const std::string& text, const std::string& source);
 IdentifiedLoop ReadLoopJson(const std::string& path);
 

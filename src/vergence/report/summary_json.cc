@@ -48,6 +48,9 @@ nlohmann::json ServoJson(const sim::ServoSummary& r, const sim::ServoOptions& o)
       {"robot_time_constant_s", o.robot.ideal || o.robot.response != sim::RobotResponse::kFirstOrder
                                     ? nlohmann::json()
                                     : nlohmann::json(o.robot.time_constant_s)},
+      {"robot_feedforward", o.robot.ideal || o.robot.response != sim::RobotResponse::kFirstOrder
+                                ? nlohmann::json()
+                                : nlohmann::json(o.robot.feedforward)},
       {"robot_bandwidth_hz", o.robot.ideal || o.robot.response != sim::RobotResponse::kSecondOrder
                                  ? nlohmann::json()
                                  : nlohmann::json(o.robot.natural_frequency_hz)},

@@ -1,0 +1,55 @@
+#include "vergence/identify/loop_timing.h"
+
+namespace vergence::identify {
+
+LoopTiming TimingOfLoop(const IdentifiedLoop& loop, const stability::SampledOptions& sampled,
+                        const sim::RobotOptions& robot) {
+  LoopTiming t;
+  t.sampled = sampled;
+  t.sampled.period = loop.period;
+  t.sampled = stability::WithLatency(t.sampled, loop.delay);
+  t.rate_hz = 1 / loop.period;
+  t.latency_s = loop.delay;
+  t.robot = robot;
+  sim::RobotOptions& r = t.robot;
+  r.ideal = loop.model == RobotModel::kDelay && loop.servo_rate == 0;
+  if (loop.servo_rate > 0) r.servo_rate_hz = loop.servo_rate;
+  r.response = loop.model == RobotModel::kSecondOrder ? sim::RobotResponse::kSecondOrder
+                                                      : sim::RobotResponse::kFirstOrder;
+  r.feedforward = loop.model != RobotModel::kFirstOrder;
+  if (loop.model == RobotModel::kFirstOrder) r.time_constant_s = loop.time_constant;
+  if (loop.model == RobotModel::kSecondOrder) {
+    r.natural_frequency_hz = loop.natural_frequency;
+    r.damping = loop.damping;
+  }
+  return t;
+}
+
+nlohmann::json LoopUsedJson(const std::string& source, const IdentifiedLoop& loop,
+                            const LoopTiming& timing, bool simulated) {
+  nlohmann::json j = {{"source", source},
+                      {"model", ToString(loop.model)},
+                      {"period_s", timing.sampled.period},
+                      {"latency_s", timing.latency_s},
+                      {"delay_samples", timing.sampled.delay},
+                      {"delay_fraction", timing.sampled.delay_fraction},
+                      {"identified_gain", loop.gain},
+                      {"identified_servo_rate_hz", loop.servo_rate},
+                      {"robot_response_included", simulated}};
+  if (!simulated) return j;
+  const sim::RobotOptions& r = timing.robot;
+  auto number_if = [](bool on, double v) { return on ? nlohmann::json(v) : nlohmann::json(); };
+  const bool first = !r.ideal && r.response == sim::RobotResponse::kFirstOrder;
+  const bool second = !r.ideal && r.response == sim::RobotResponse::kSecondOrder;
+  j["robot"] = {
+      {"robot", r.ideal ? "ideal" : "servo"},
+      {"servo_rate_hz", number_if(!r.ideal, r.servo_rate_hz)},
+      {"robot_response", r.ideal ? nlohmann::json() : nlohmann::json(ToString(r.response))},
+      {"robot_feedforward", r.ideal ? nlohmann::json() : nlohmann::json(r.feedforward)},
+      {"robot_time_constant_s", number_if(first, r.time_constant_s)},
+      {"robot_bandwidth_hz", number_if(second, r.natural_frequency_hz)},
+      {"robot_damping", number_if(second, r.damping)}};
+  return j;
+}
+
+}  // namespace vergence::identify

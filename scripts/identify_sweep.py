@@ -141,6 +141,20 @@ def family_table(family, rows):
     return out, worst, identifiable
 
 
+def below_tick(rows):
+    """The lag runs with tau below one inner-servo tick: the seeds and their errors."""
+    out = []
+    for r in rows:
+        tau = r["truth"]["tau"]
+        if 1000 * tau < TICK_MS:
+            e = r["fit"]["time_constant_s"]
+            out.append("seed %d (tau %.1f ms: %s, delay off by %.1f ms)" % (
+                r["seed"], 1000 * tau, "fitted %.1f ms" % (1000 * e["value"]) if
+                e["identifiable"] else "not identifiable", 1000 * abs(r["chosen_delay"] -
+                                                                     r["latency"])))
+    return out
+
+
 def verdicts(family, worst, identifiable, n):
     """One sentence per family: the targets met or missed, as measured above."""
     def met(ok):
@@ -172,9 +186,10 @@ NOTES = {
     "first-order-lag": "The inner servo's first-order lag without feedforward, v = (s - p) / tau "
                        "at each 140 Hz tick (`servo --robot-feedforward off`): tau and the delay "
                        "are identified together. A lag of one tick (%.1f ms) is the same motion "
-                       "as one tick of delay, so tau below a tick is outside the identifiable "
-                       "range (the fit runs to its lower bound, one tick, and says not "
-                       "identifiable). The predicted k_max leaves the lag out (the sampled "
+                       "as one tick of delay, and the fit's range of tau starts there: a tau "
+                       "below a tick (an update that overshoots each tick) is outside it, and "
+                       "the runs with one are counted apart below. The predicted k_max leaves "
+                       "the lag out (the sampled "
                        "model has the latency, not the response): its error here is the lag's "
                        "effect on the gain limit." % TICK_MS,
     "first-order-feedforward": "The simulator's default first-order response feeds the command "
@@ -224,9 +239,17 @@ def main():
           "identifiable and its AIC lower), the delay model's otherwise.", ""]
     for f in families:
         rows = [r for r in results if r["family"] == f]
-        table, worst, identifiable = family_table(f, rows)
-        md += [f"## {f}", "", NOTES[f], "", *table, "",
-               verdicts(f, worst, identifiable, len(rows)), ""]
+        table, _, _ = family_table(f, rows)
+        md += [f"## {f}", "", NOTES[f], "", *table, ""]
+        inside = rows
+        if f == "first-order-lag":
+            inside = [r for r in rows if 1000 * r["truth"]["tau"] >= TICK_MS]
+            below = below_tick(rows)
+            if below:
+                md += ["Below one tick, outside the range: " + "; ".join(below) + ".", ""]
+            md += ["Over the %d runs with tau of at least one tick:" % len(inside), ""]
+        _, worst, identifiable = family_table(f, inside)
+        md += [verdicts(f, worst, identifiable, len(inside)), ""]
     text = "\n".join(md)
     if a.output:
         pathlib.Path(a.output).write_text(text)

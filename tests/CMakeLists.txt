@@ -79,6 +79,7 @@ vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(loop_cli_test SOURCES cli/loop_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+vergence_test(identified_robot_test SOURCES paper/identified_robot_test.cc DEPS vergence_paper)
 vergence_test(board_cli_test SOURCES cli/board_cli_test.cc DEPS vergence_board vergence_io
               opencv_imgproc nlohmann_json::nlohmann_json)
 vergence_test(convert_cli_test SOURCES cli/convert_cli_test.cc DEPS nlohmann_json::nlohmann_json)

@@ -27,18 +27,7 @@ sim::ServoSummary SimulatedRun(double latency, const sim::RobotOptions& robot, u
   return sim::RunServo(rig, rig, {0.03, 0.02, -0.02}, {0, 0, 0}, o);
 }
 
-LoopLog ToLog(const sim::ServoSummary& s) {
-  LoopLog log;
-  log.source = "simulated run";
-  for (size_t i = 0; i < s.trajectory.size(); ++i) {
-    const sim::ServoSample& p = s.trajectory[i];
-    log.t.push_back(p.t);
-    log.u.push_back(p.command);
-    log.r.push_back(p.r);  // the robot's own position, as the servo CSV's x, y, z
-    log.line.push_back(static_cast<int>(i) + 2);
-  }
-  return log;
-}
+LoopLog ToLog(const sim::ServoSummary& s) { return LoopLogOfRun(s, "simulated run"); }
 
 sim::RobotOptions SecondOrder(double hz, double zeta) {
   sim::RobotOptions r;

@@ -76,4 +76,18 @@ LoopLog ParseLoopLogCsv(const std::string& text, const std::string& source) {
 
 LoopLog ReadLoopLogCsv(const std::string& path) { return ParseLoopLogCsv(ReadFile(path), path); }
 
+LoopLog LoopLogOfRun(const sim::ServoSummary& run, const std::string& source) {
+  LoopLog log;
+  log.source = source;
+  log.layout = "servo";
+  for (size_t i = 0; i < run.trajectory.size(); ++i) {
+    const sim::ServoSample& p = run.trajectory[i];
+    log.t.push_back(p.t);
+    log.u.push_back(p.command);
+    log.r.push_back(p.r);
+    log.line.push_back(static_cast<int>(i) + 2);
+  }
+  return log;
+}
+
 }  // namespace vergence::identify

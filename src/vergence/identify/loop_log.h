@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "vergence/sim/servo_loop.h"
+
 namespace vergence::identify {
 
 struct LoopLog {
@@ -31,5 +33,9 @@ struct LoopLog {
 // column: a missing column, a field that is not a number, stamps that do not increase.
 LoopLog ParseLoopLogCsv(const std::string& text, const std::string& source);
 LoopLog ReadLoopLogCsv(const std::string& path);
+
+// The run of the simulator (recorded: ServoOptions::record) as a recorded run: per frame its time,
+// the command issued and the robot's true position (the servo CSV's x, y, z).
+LoopLog LoopLogOfRun(const sim::ServoSummary& run, const std::string& source);
 
 }  // namespace vergence::identify

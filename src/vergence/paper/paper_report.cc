@@ -20,6 +20,7 @@
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/paper/certify_check.h"
+#include "vergence/paper/identified_robot.h"
 #include "vergence/paper/report_text.h"
 #include "vergence/paper/servo_experiments.h"
 #include "vergence/report/calibration_report.h"
@@ -656,6 +657,7 @@ constexpr double kPaperLatency = 0.063, kDefaultTau = 0.01;
 // the gain.
 struct Figure6Model {
   std::string family, label;
+  nlohmann::json key;  // the parameters of its runs but the gain
   double extra_latency = 0, response_lag = kDefaultTau, integral_gain = 0;
   double move = 0;
   struct Outcome {
@@ -685,6 +687,7 @@ const std::vector<std::pair<std::string, Rgb>>& Figure6Families() {
 Figure6Model Figure6ModelOf(const std::string& family, const nlohmann::json& key) {
   Figure6Model mo;
   mo.family = family;
+  mo.key = key;
   const double latency = key.value("latency", kPaperLatency);
   mo.extra_latency = latency - kPaperLatency;
   std::ostringstream label;
@@ -782,6 +785,29 @@ void DrawFigure6Robot(const std::vector<Figure6Model>& models, const std::string
   plot.Add(five);
   plot.Add(two);
   WriteFileAtomic(png_path, plot.RenderPng());
+}
+
+// The swept robot of a model, as its runs have it (the servo command's defaults where the
+// manifest leaves a parameter out), for its gain-3 run.
+SweptRobot SweptRobotOf(const Figure6Model& mo) {
+  const nlohmann::json& k = mo.key;
+  SweptRobot s;
+  s.label = mo.label;
+  s.latency_s = k.value("latency", kPaperLatency);
+  sim::RobotOptions& r = s.robot;
+  r.servo_rate_hz = k.value("servo-rate", r.servo_rate_hz);
+  r.response = sim::ParseRobotResponse(k.value("robot-response", std::string("first-order")));
+  r.time_constant_s = k.value("robot-time-constant", r.time_constant_s);
+  r.natural_frequency_hz = k.value("robot-bandwidth", r.natural_frequency_hz);
+  r.damping = k.value("robot-damping", r.damping);
+  r.integral_gain = k.value("robot-integral-gain", r.integral_gain);
+  const std::vector<double> st = ParseDoubleList(k.at("start").get<std::string>(), "start", 3);
+  const std::vector<double> gl = ParseDoubleList(k.at("goal").get<std::string>(), "goal", 3);
+  s.start = Eigen::Vector3d(st[0], st[1], st[2]);
+  s.goal = Eigen::Vector3d(gl[0], gl[1], gl[2]);
+  s.gain = 3;
+  s.duration_s = k.value("duration", 10.0);
+  return s;
 }
 
 // The parameters a model changes from the stated robot (latency, the response's parameters,
@@ -946,6 +972,12 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   std::ostringstream md;
   WriteFigure6Sweep(models, ranking, manifest_path, md);
   WriteFigure6Conclusion(models, ranking, md);
+  if (ranking.simplest) {
+    const SweptRobot swept = SweptRobotOf(*ranking.simplest);
+    // The sweep's rig (the manifest's true and estimated rig): exact calibration.
+    const geometry::Rig rig = io::ReadVergenceRig(o.data_dir + "/rigs/paper.json").rig;
+    md << IdentifiedRobotParagraph(swept, IdentifyBack(rig, swept));
+  }
   return {md.str(), {}, {}};
 }
 

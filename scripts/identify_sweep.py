@@ -236,7 +236,11 @@ def main():
           "within 10 % of the simulated loop's own, found by bisecting the gain of `vergence "
           "servo` runs from 0.2 mm away (stable: within a fifth of that after 15 s). The delay "
           "used is the chosen model's: the richer fit's where it is warranted (its response "
-          "identifiable and its AIC lower), the delay model's otherwise.", ""]
+          "identifiable and its AIC lower), the delay model's otherwise. The servo CSV's robot "
+          "point is the simulator's true position: the pixel noise reaches the fit through the "
+          "commands it perturbs (which excite the response), not as noise on the measured "
+          "point, so the fits are near exact and their sigma is tiny where the model is the "
+          "simulator's.", ""]
     for f in families:
         rows = [r for r in results if r["family"] == f]
         table, _, _ = family_table(f, rows)

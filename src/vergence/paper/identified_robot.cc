@@ -44,9 +44,9 @@ std::string IdentifiedRobotParagraph(const SweptRobot& swept, const IdentifiedRo
   std::ostringstream md;
   md << "**Identified back.** The simplest model's own run (gain " << util::Format("%g", swept.gain)
      << ", the same move, fast mode, no noise, " << util::Format("%g", swept.duration_s)
-     << " s), given to `vergence identify-loop` as a recorded run would be (`--model "
-     << identify::ToString(identified.model) << " --servo-rate "
-     << util::Format("%g", r.servo_rate_hz) << "`, " << id.frames << " frames, period "
+     << " s), given to `vergence identify-loop` as a recorded run would be (the "
+     << identify::ToString(identified.model) << " model at the inner servo's "
+     << util::Format("%g", r.servo_rate_hz) << " Hz, " << id.frames << " frames, period "
      << util::Format("%.4g", 1000 * id.period) << " ms): delay " << Value(f.delay, "%.1f", 1000)
      << " ms (swept " << util::Format("%.1f", 1000 * swept.latency_s) << " ms)";
   if (identified.model == identify::RobotModel::kSecondOrder) {

@@ -323,6 +323,44 @@ def build_cases(src):
     case("run log: no r_z column", ident, {"run.csv": run_log(header="t,u_x,u_y,u_z,r_x,r_y,q")},
          names=["run.csv:1", "r_z"], outputs=["loop.json"])
 
+    # The identified loop (--loop loop.json) in an analysis: a document identify-loop wrote,
+    # then hostile edits of it.
+    import json as _json
+    loop_doc = {"format": "vergence.loop/1", "period_s": 0.054, "servo_rate_hz": 0,
+                "model": "delay", "fit": {"model": "delay", "delay": {"s": 0.063},
+                                          "gain": {"value": 1.0}},
+                "model_selection": {"richer_warranted": False}}
+
+    def loop_json(**edits):
+        d = _json.loads(_json.dumps(loop_doc))
+        for path, value in edits.items():
+            node = d
+            keys = path.split("__")
+            for k in keys[:-1]:
+                node = node[k]
+            node[keys[-1]] = value
+        return _json.dumps(d).encode()
+
+    gb = ["gain-bounds", "rig", "--estimate", "rig.json", "--perturb", "inward=2", "--point",
+          "0,0,0", "--loop", "loop.json", "--json", "gain.json"]
+    case("loop: a document identify-loop writes", gb, {"rig.json": paper, "loop.json": loop_json()},
+         0, outputs=["gain.json"])
+    case("loop: not JSON", gb, {"rig.json": paper, "loop.json": b"{\"format\": "},
+         names=["loop.json"], outputs=["gain.json"])
+    case("loop: another format", gb,
+         {"rig.json": paper, "loop.json": loop_json(format="vergence.rig/1")},
+         names=["loop.json", "format"], outputs=["gain.json"])
+    case("loop: a negative delay", gb,
+         {"rig.json": paper, "loop.json": loop_json(fit__delay__s=-0.01)},
+         names=["loop.json", "fit.delay.s"], outputs=["gain.json"])
+    case("loop: a richer fit without its model selection", gb,
+         {"rig.json": paper, "loop.json": loop_json(fit__model="second-order",
+                                                    model_selection={})},
+         names=["loop.json", "richer_warranted"], outputs=["gain.json"])
+    case("loop: with --period", gb + ["--period", "0.05"],
+         {"rig.json": paper, "loop.json": loop_json()}, names=["--loop", "--period"],
+         outputs=["gain.json"])
+
     # Perturbations.
     pert = lambda spec: rmap[:4] + ["--perturb", spec] + rmap[6:]
     case("perturb: left.roll=+0.5,inward=1e-3", pert("left.roll=+0.5,inward=1e-3"),

@@ -27,6 +27,8 @@
 
 namespace vergence::cli {
 namespace {
+// A calibration estimated to take at least this long says so before it starts.
+constexpr double kAnnouncedSeconds = 2.0;
 
 struct CalibrateArgs {
   std::string log, init, output, report, refine,
@@ -294,10 +296,15 @@ void Run(const CalibrateArgs& a) {
         io::ReadTrajectoryCsv(a.trajectory));
   }
   const geometry::Rig* init_rig = a.init.empty() ? nullptr : &init.rig;
-  // What the solve will take, before it starts (on a terminal, beside the progress line).
+  // What the solve will take, before it starts (on a terminal, above the progress line), for
+  // a log that takes long enough to ask (the JSON report holds the estimate always).
   if (!a.quiet && isatty(STDERR_FILENO)) {
-    std::fprintf(stderr, "calibrate: %s\n",
-                 calibration::EstimateCalibration(data, init_rig, o).Describe().c_str());
+    const calibration::CalibrationEstimate estimate =
+        calibration::EstimateCalibration(data, init_rig, o);
+    if (estimate.seconds >= kAnnouncedSeconds ||
+        estimate.solver == calibration::Solver::kStreaming) {
+      std::fprintf(stderr, "calibrate: %s\n", estimate.Describe().c_str());
+    }
   }
   const calibration::CalibrateSummary s = calibration::Calibrate(data, init_rig, o, a.init);
   PendingOutputs files;

@@ -244,6 +244,10 @@ def run_commands(r, src):
            "--projection", "full", *plane_xy, "--model", "sampled", "--integral-gain", "0.5",
            "--json", o + "map_rig_sampled.json"],
           {o + "map_rig_sampled.json": "vergence.stability-map/1"})
+    r.run("stability-map rig --html, sampled",
+          ["stability-map", "rig", "--estimate", rig, "--perturb", "inward=4", *plane_xy,
+           "--model", "sampled", "--html", o + "map_rig.html"],
+          {o + "map_rig.html": "vergence.map-page/1"})
     r.run("stability-map rig --volume",
           ["stability-map", "rig", "--estimate", rig, "--perturb", "inward=2", "--volume",
            "--x=-0.2:0.2:5", "--y=-0.2:0.2:5", "--z=-0.1:0.1:3", "--json", o + "map_volume.json"],
@@ -455,6 +459,11 @@ def run_commands(r, src):
 
 def read_document(path):
     text = path.read_text()
+    if path.suffix == ".html":
+        # An interactive page: the JSON document the page embeds.
+        m = re.search(r'<script type="application/json" id="vergence-data">(.*?)</script>', text,
+                      re.S)
+        return json.loads(m.group(1)) if m else {}
     return json.loads(strip_comments(text) if path.name != "done.json" else text)
 
 

@@ -363,10 +363,10 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
   out.opencv_version = CV_VERSION;
   out.refined_start_difference_mm = start_difference_mm;
   const char* names[kBoardMethods] = {
-      "vergence `calibrate --board`, known intrinsics",
-      "vergence `calibrate --board --refine intrinsics`",
+      "vergence, the board on the tool, known intrinsics",
+      "vergence, the board on the tool, intrinsics refined",
       "vergence, one 4 cm marker's four corners, known intrinsics",
-      "vergence `calibrate --board --no-robot`",
+      "vergence, the board without robot poses",
       "OpenCV `calibrateCamera` + `stereoCalibrate` (`CALIB_FIX_INTRINSIC`)",
       "OpenCV `solvePnP` + `calibrateRobotWorldHandEye` (SHAH), `calibrateCamera`'s intrinsics",
       "OpenCV `solvePnP` + `calibrateRobotWorldHandEye` (SHAH), true intrinsics"};

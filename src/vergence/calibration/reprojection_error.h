@@ -212,6 +212,20 @@ class PoseReprojectionErrorAnalytic : public ceres::SizedCostFunction<2, 4, 3, 3
   std::array<double, 8> d_;
 };
 
+// The pixel residual of the world point `r` in a camera whose intrinsics k = (fx, fy, u0, v0)
+// and first five distortion terms d5 are parameters, with `skew` and the rational terms `k456`
+// fixed: the projection minus `observed`.
+template <typename T>
+void FreeIntrinsicsResidual(const T* q, const T* c, const T* k, const T* d5, double skew,
+                            const std::array<double, 3>& k456, const T* r,
+                            const Eigen::Vector2d& observed, T* residuals) {
+  const T d[8] = {d5[0], d5[1], d5[2], d5[3], d5[4], T(k456[0]), T(k456[1]), T(k456[2])};
+  T uv[2];
+  ProjectToPixel(q, c, k[0], k[1], k[2], k[3], T(skew), d, r, uv);
+  residuals[0] = uv[0] - T(observed[0]);
+  residuals[1] = uv[1] - T(observed[1]);
+}
+
 // Intrinsics and distortion as parameters (--refine). Blocks: q[4], c[3], k[4], d[5], p[3].
 // `skew` and the rational terms `k456` stay fixed.
 class FullReprojectionError {
@@ -226,11 +240,7 @@ class FullReprojectionError {
                   T* residuals) const {
     T r[3];
     TrackedPoint(position_, tool_, p_in_tool, r);
-    const T d[8] = {d5[0], d5[1], d5[2], d5[3], d5[4], T(k456_[0]), T(k456_[1]), T(k456_[2])};
-    T uv[2];
-    ProjectToPixel(q, c, k[0], k[1], k[2], k[3], T(skew_), d, r, uv);
-    residuals[0] = uv[0] - T(observed_[0]);
-    residuals[1] = uv[1] - T(observed_[1]);
+    FreeIntrinsicsResidual(q, c, k, d5, skew_, k456_, r, observed_, residuals);
     return true;
   }
 

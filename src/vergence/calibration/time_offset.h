@@ -52,11 +52,7 @@ class TimedReprojectionError {
       ceres::UnitQuaternionRotatePoint(tool, p_in_tool, rotated);
       for (int j = 0; j < 3; ++j) r[j] += rotated[j];
     }
-    const T d[8] = {d5[0], d5[1], d5[2], d5[3], d5[4], T(k456_[0]), T(k456_[1]), T(k456_[2])};
-    T uv[2];
-    ProjectToPixel(q, c, k[0], k[1], k[2], k[3], T(skew_), d, r, uv);
-    residuals[0] = uv[0] - T(observed_[0]);
-    residuals[1] = uv[1] - T(observed_[1]);
+    FreeIntrinsicsResidual(q, c, k, d5, skew_, k456_, r, observed_, residuals);
     return true;
   }
 

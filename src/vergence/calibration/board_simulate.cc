@@ -58,7 +58,7 @@ uint64_t BoardViewSeed(uint64_t seed, int sample, int camera) {
 }
 
 BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
-                                  const BoardSimulateOptions& options) {
+                              const BoardSimulateOptions& options) {
   options.Check();
   SimulateOptions o = options.poses;
   const Eigen::Matrix3d R_tb = options.board_in_tool.linear();

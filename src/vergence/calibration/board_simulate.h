@@ -56,7 +56,7 @@ struct BoardPoses {
 // The poses of a board recording from the true rig (every camera needs intrinsics and
 // extrinsics).
 BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
-                                  const BoardSimulateOptions& options);
+                              const BoardSimulateOptions& options);
 
 // Camera `cam`'s image of the board at `world_from_board` (grey, the camera's image size);
 // `view_seed` seeds its noise.

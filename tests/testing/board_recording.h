@@ -2,7 +2,8 @@
 // benchmark): a ChArUco board on the tool of a rig of 1280 × 720 cameras 1 m from the
 // workspace, the tool turned within 45° of facing the cameras and moved ±25 cm across and
 // ±15 cm in depth, each visible board point projected through the true rig (geometry::
-// ProjectPixel, independent of the calibration's model) with Gaussian pixel noise.
+// ProjectPixel, independent of the calibration's model) with Gaussian pixel noise:
+// calibration::SimulateBoardOnTool with this rig, board and pose on the tool.
 #pragma once
 
 #include <Eigen/Geometry>

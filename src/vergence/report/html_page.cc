@@ -2,9 +2,11 @@
 
 namespace vergence::report {
 
-// Plotly's bundle, embedded by plotly_bundle.S (.incbin of the file CMake found).
+// Plotly's bundles, embedded by plotly_bundle.S (.incbin of the files CMake found).
 extern "C" const char vergence_plotly_bundle_begin[];
 extern "C" const char vergence_plotly_bundle_end[];
+extern "C" const char vergence_plotly_full_bundle_begin[];
+extern "C" const char vergence_plotly_full_bundle_end[];
 
 std::string ScriptSafeJson(const nlohmann::json& data) {
   // NaN and infinities have no JSON form: nlohmann writes them as null, which the pages read
@@ -57,10 +59,16 @@ std::string HtmlEscape(const std::string& text) {
   return out;
 }
 
-const std::string& PlotlyBundle() {
-  static const std::string bundle(vergence_plotly_bundle_begin,
-                                  vergence_plotly_bundle_end - vergence_plotly_bundle_begin);
-  return bundle;
+const std::string& PlotlyBundle(PlotlyBundleKind kind) {
+  if (kind == PlotlyBundleKind::kFull) {
+    static const std::string full(
+        vergence_plotly_full_bundle_begin,
+        vergence_plotly_full_bundle_end - vergence_plotly_full_bundle_begin);
+    return full;
+  }
+  static const std::string cartesian(vergence_plotly_bundle_begin,
+                                     vergence_plotly_bundle_end - vergence_plotly_bundle_begin);
+  return cartesian;
 }
 
 namespace {
@@ -123,9 +131,9 @@ const VG = (() => {
 }  // namespace
 
 std::string HtmlPage(const std::string& title, const nlohmann::json& data,
-                     const std::string& script) {
+                     const std::string& script, PlotlyBundleKind bundle) {
   std::string out;
-  const std::string& plotly = PlotlyBundle();
+  const std::string& plotly = PlotlyBundle(bundle);
   out.reserve(plotly.size() + 4096 + script.size() + data.size() * 16);
   out += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   out += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";

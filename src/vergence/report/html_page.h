@@ -1,5 +1,5 @@
 // Self-contained HTML pages: one file that opens from disk with no network. The plotting
-// library (Plotly's minified cartesian bundle, pinned in src/vergence/report/plotly and embedded in
+// library (one of Plotly's minified bundles, pinned in src/vergence/report/plotly and embedded in
 // this library when it is built) is inlined, the page's data is
 // embedded as JSON in a <script type="application/json"> element, and the page's own script
 // builds the figures from that data. Strings from users' files (camera names, titles) reach
@@ -20,15 +20,21 @@ std::string ScriptSafeJson(const nlohmann::json& data);
 // `text` with &, <, >, " and ' as character references (for the page's <title>).
 std::string HtmlEscape(const std::string& text);
 
-// Plotly's minified bundle, embedded in the library at build time (CMake checks at configure
-// time that it has no "</script").
-const std::string& PlotlyBundle();
+// Which of Plotly's bundles a page inlines: the cartesian one (scatter, heat maps, contours,
+// bars, histograms; 1.5 MB) for 2D pages, the full one (adding scatter3d, mesh3d and every other
+// trace; 4.8 MB) for pages with a 3D view.
+enum class PlotlyBundleKind { kCartesian, kFull };
+
+// Plotly's minified bundle of that kind, embedded in the library at build time (CMake checks at
+// configure time that it has no "</script").
+const std::string& PlotlyBundle(PlotlyBundleKind kind = PlotlyBundleKind::kCartesian);
 
 // A whole page: <title> `title` (escaped), the shared style sheet, `data` as the JSON element
-// with id "vergence-data", Plotly, the shared helpers of the page scripts (`VG`: the data, text
-// escaping for Plotly labels, number formatting, element builders that set textContent) and
-// then `script`, the page's own code.
+// with id "vergence-data", Plotly's `bundle`, the shared helpers of the page scripts (`VG`: the
+// data, text escaping for Plotly labels, number formatting, element builders that set textContent)
+// and then `script`, the page's own code.
 std::string HtmlPage(const std::string& title, const nlohmann::json& data,
-                     const std::string& script);
+                     const std::string& script,
+                     PlotlyBundleKind bundle = PlotlyBundleKind::kCartesian);
 
 }  // namespace vergence::report

@@ -25,10 +25,12 @@
 # -merge=1: the named files (seeds from data/ and the tests, regression-* inputs) are kept, and
 # of the hash-named inputs (committed or found in this run) only those that add coverage to
 # them are kept.
-# FUZZ_REPORT=1: writes this run's table (per target: executions, seconds, cov, ft, corpus
-# files, crashes; the commit, date, machine and limits of the run) into reports/reliability.md
-# between the lines <!-- fuzz-table:begin --> and <!-- fuzz-table:end --> (FUZZ_REPORT_FILE),
-# atomically. Neither is done unless asked (scripts/test.sh asks for neither).
+# FUZZ_REPORT=1: writes this run's rows (per target: executions, seconds, cov, ft, corpus
+# files, committed files, crashes, what stopped it, and the run's date, commit and niceness)
+# into the table of reports/reliability.md between the lines <!-- fuzz-table:begin --> and
+# <!-- fuzz-table:end --> (FUZZ_REPORT_FILE), atomically: the rows of the targets run replace
+# theirs, the other targets' rows stay (a long run may cover the targets over several days).
+# Neither is done unless asked (scripts/test.sh asks for neither).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-10}
@@ -99,6 +101,7 @@ if ! git diff --quiet HEAD -- src tests/fuzz/*.cc tests/fuzz/*.h tests/fuzz/CMak
 fi
 
 mkdir -p "$OUT/crashes" "$OUT/logs"
+run_at=$(date -u '+%Y-%m-%d %H:%M UTC')
 failed=()
 rows=()
 printf '%-24s %12s %8s %8s %8s %8s %s\n' target executions seconds cov ft corpus result
@@ -136,7 +139,17 @@ for t in "${targets[@]}"; do
   fi
   printf '%-24s %12s %8s %8s %8s %8s %s\n' "$t" "${execs:-?}" "$elapsed" "${cov:-?}" "${ft:-?}" \
     "$corpus" "$result"
-  rows+=("| \`$t\` | ${execs:-?} | $elapsed | ${cov:-?} | ${ft:-?} | $corpus | $committed | $crashes |")
+  # What ended the run: a finding, the execution limit, the time limit (or the corpus only).
+  if [ "$result" != ok ] || [ "$crashes" -gt 0 ]; then
+    stopped="a finding"
+  elif [ "$SECONDS_PER_TARGET" = 0 ]; then
+    stopped="the corpus only"
+  elif [ -n "${FUZZ_RUNS:-}" ] && [ "${execs:-0}" -ge "$FUZZ_RUNS" ]; then
+    stopped="$FUZZ_RUNS executions"
+  else
+    stopped="the $SECONDS_PER_TARGET s limit"
+  fi
+  rows+=("| \`$t\` | ${execs:-?} | $elapsed | ${cov:-?} | ${ft:-?} | $corpus | $committed | $crashes | $stopped | $run_at, $commit, nice $(nice) |")
   if [ "$result" != ok ]; then
     failed+=("$t")
     grep -m1 -A12 -E 'ERROR: |FUZZ_CHECK|==ERROR|runtime error|deadly signal' "$log" >&2 || tail -20 "$log" >&2
@@ -144,26 +157,30 @@ for t in "${targets[@]}"; do
 done
 
 if [ "${FUZZ_REPORT:-0}" = 1 ]; then
+  # One row per target: this run's rows replace those of the same targets, the rows of targets
+  # not run now stay as their own runs wrote them (each row says its run), sorted by target.
   cpu=$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -1)
-  limits="at most ${SECONDS_PER_TARGET} s"
-  [ -n "${FUZZ_RUNS:-}" ] && limits+=" and $FUZZ_RUNS executions"
-  [ -n "${FUZZ_SEED:-}" ] && limits+=", seed $FUZZ_SEED"
-  merged=""
-  [ "${FUZZ_MERGE:-0}" = 1 ] && merged=", minimised with \`-merge=1\`"
   table=$(mktemp "$REPORT_FILE.XXXXXX")
   chmod --reference="$REPORT_FILE" "$table"
+  ran=$(printf '| `%s` |\n' "${targets[@]}")
   {
-    echo "Written by \`scripts/fuzz.sh\` (\`FUZZ_REPORT=1\`): the run of" \
-         "$(date -u '+%Y-%m-%d %H:%M UTC'), commit $commit, on $(nproc) cores" \
-         "(${cpu:-CPU unknown}), niceness $(nice), one target at a time, each $limits." \
-         "\"seconds\": the target's wall time (its corpus read, then new inputs; the merge" \
-         "not counted); \"corpus\": inputs in the run's corpus at its end; \"committed\": files in" \
-         "\`tests/fuzz/corpus/TARGET/\` after the run$merged; \"crashes\": crash, leak, timeout" \
-         "and out-of-memory inputs the run found."
+    echo "Written by \`scripts/fuzz.sh\` (\`FUZZ_REPORT=1\`), one row per target: the target's" \
+         "latest such run, one target at a time on this machine ($(nproc) cores," \
+         "${cpu:-CPU unknown}), its date, commit and niceness in the last column. \"seconds\":" \
+         "the target's wall time (its corpus read, then new inputs; the merge not counted);" \
+         "\"corpus\": inputs in the run's corpus at its end; \"committed\": files in" \
+         "\`tests/fuzz/corpus/TARGET/\` after the run (minimised with \`-merge=1\` when the run" \
+         "merged: \`FUZZ_MERGE=1\`); \"crashes\": crash, leak, timeout and out-of-memory inputs" \
+         "the run found; \"stopped by\": what ended it (the execution limit, the time limit or a" \
+         "finding)."
     echo
-    echo "| target | executions | seconds | cov (edges) | ft (features) | corpus | committed | crashes |"
-    echo "|---|---|---|---|---|---|---|---|"
-    printf '%s\n' "${rows[@]}"
+    echo "| target | executions | seconds | cov (edges) | ft (features) | corpus | committed | crashes | stopped by | run |"
+    echo "|---|---|---|---|---|---|---|---|---|---|"
+    {
+      sed -n '/^<!-- fuzz-table:begin -->$/,/^<!-- fuzz-table:end -->$/p' "$REPORT_FILE" |
+        grep '^| `' | grep -vF "$ran" || true
+      printf '%s\n' "${rows[@]}"
+    } | LC_ALL=C sort
   } >"$table.rows"
   awk -v rows="$table.rows" '
     $0 == "<!-- fuzz-table:begin -->" { print; while ((getline line < rows) > 0) print line; skip = 1; next }

@@ -597,6 +597,28 @@ def build_cases(src, binary):
          outputs=["cal.json"])
 
     # Kalibr target files (vergence board --from-kalibr).
+    # Imported recording folders (track-markers --recording): the tables are read before any
+    # image, so a folder without images shows what is refused.
+    trk = ["track-markers", "--board", "board.json", "--recording", "rec", "-o", "log.csv",
+           "--points", "pts.csv", "-q"]
+    rec_motions = b"t,x,y,z,qw,qx,qy,qz\n0,0,0,1,1,0,0,0\n0.1,0.01,0,1,1,0,0,0\n"
+    rec_import = b'{"format": "vergence.import/1", "cameras": [{"name": "left"}]}'
+
+    def recf(import_json=rec_import, images=b"row,camera,t,file\n0,left,0,images/0.png\n"):
+        return {"board.json": board, "rec/import.json": import_json,
+                "rec/motions.csv": rec_motions, "rec/images.csv": images}
+    case("recording folder: a camera listed twice in import.json", trk,
+         recf(b'{"format": "vergence.import/1", "cameras": [{"name": "left"}, {"name": "left"}]}'),
+         names=["import.json", "'left' is listed twice"], outputs=["pts.csv", "log.csv"])
+    case("recording folder: an absolute image file", trk,
+         recf(images=b"row,camera,t,file\n0,left,0,/etc/hostname\n"),
+         names=["images.csv:2", "column 'file'", "relative"], outputs=["pts.csv", "log.csv"])
+    case("recording folder: an image file outside the folder", trk,
+         recf(images=b"row,camera,t,file\n0,left,0,images/../../x.png\n"),
+         names=["images.csv:2", "'..'"], outputs=["pts.csv", "log.csv"])
+    case("recording folder: a row past the end of motions.csv", trk,
+         recf(images=b"row,camera,t,file\n2,left,0,images/0.png\n"),
+         names=["images.csv:2", "column 'row'", "0..1"], outputs=["pts.csv", "log.csv"])
     kal = ["board", "--from-kalibr", "target.yaml", "-o", "board.json", "-q"]
     grid = (b"target_type: 'aprilgrid'\ntagCols: 6\ntagRows: 6\ntagSize: 0.088\n"
             b"tagSpacing: 0.3\n")

@@ -1,6 +1,7 @@
 #include "vergence/calibration/track_markers.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -198,6 +199,76 @@ TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image
   });
 }
 
+RecordingTables ParseRecordingTables(const std::string& import_json,
+                                     const std::string& import_where, const std::string& images_csv,
+                                     const std::string& images_where, size_t num_samples) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(import_json);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(import_where + ": not JSON (" + e.what() + ")");
+  }
+  Require(doc.is_object() && doc.contains("format") && doc["format"] == "vergence.import/1" &&
+              doc.contains("cameras") && doc["cameras"].is_array(),
+          "expected a vergence.import/1 document with a 'cameras' array", import_where);
+  RecordingTables out;
+  std::map<std::string, int> camera_index;
+  for (const auto& cam : doc["cameras"]) {
+    Require(cam.is_object() && cam.contains("name") && cam["name"].is_string(),
+            "cameras: expected objects with a 'name'", import_where);
+    const std::string name = cam["name"].get<std::string>();
+    Require(camera_index.count(name) == 0, "cameras: '" + name + "' is listed twice", import_where);
+    camera_index[name] = static_cast<int>(out.cameras.size());
+    out.cameras.push_back(name);
+  }
+  Require(!out.cameras.empty(), "cameras: expected at least one camera", import_where);
+  // images.csv: row,camera,t,file.
+  const auto lines = io::CsvContentLines(images_csv);
+  Require(!lines.empty(), "empty file (expected the header row,camera,t,file)", images_where);
+  std::map<std::string, int> col;
+  const std::vector<io::CsvField> header = io::SplitCsvLine(lines.front().second);
+  for (size_t i = 0; i < header.size(); ++i) col[header[i].text] = static_cast<int>(i);
+  for (const char* name : {"row", "camera", "file"}) {
+    Require(col.count(name) > 0, std::string("missing required column '") + name + "'",
+            images_where, lines.front().first);
+  }
+  for (size_t r = 1; r < lines.size(); ++r) {
+    const int line = lines[r].first;
+    const std::vector<io::CsvField> f = io::SplitCsvLine(lines[r].second);
+    Require(f.size() == header.size(),
+            "expected " + std::to_string(header.size()) + " fields (as the header), got " +
+                std::to_string(f.size()),
+            images_where, line);
+    const std::string& row_text = f[col["row"]].text;
+    size_t used = 0;
+    long row = -1;
+    try {
+      row = std::stol(row_text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    Require(num_samples > 0 && used == row_text.size() && !row_text.empty() &&
+                std::isdigit(static_cast<unsigned char>(row_text[0])) && row >= 0 &&
+                row < static_cast<long>(num_samples),
+            "column 'row': expected a row of motions.csv (0.." +
+                std::to_string(static_cast<long>(num_samples) - 1) + "), got '" + row_text + "'",
+            images_where, line);
+    const std::string& cam = f[col["camera"]].text;
+    Require(camera_index.count(cam) > 0,
+            "column 'camera': '" + cam + "' is not a camera of import.json", images_where, line);
+    const std::string& file = f[col["file"]].text;
+    const std::filesystem::path rel(file);
+    Require(!file.empty() && rel.is_relative() &&
+                std::none_of(rel.begin(), rel.end(), [](const auto& p) { return p == ".."; }),
+            "column 'file': expected an image file relative to the folder (not absolute, no "
+            "'..'), got '" +
+                file + "'",
+            images_where, line);
+    out.images.push_back({static_cast<int>(row), camera_index[cam], line, file});
+  }
+  return out;
+}
+
 TrackedMarkers TrackRecording(const std::string& folder, const TrackMarkersOptions& options) {
   TrackMarkersOptions checked = options;
   checked.num_cameras = 1;  // from the folder
@@ -210,64 +281,19 @@ TrackedMarkers TrackRecording(const std::string& folder, const TrackMarkersOptio
           "not an imported recording (no import.json: expected a folder written by "
           "import-recording)",
           folder);
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(ReadFile(report));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(report + ": not JSON (" + e.what() + ")");
-  }
-  Require(doc.is_object() && doc.value("format", "") == "vergence.import/1" &&
-              doc.contains("cameras") && doc["cameras"].is_array(),
-          "expected a vergence.import/1 document with a 'cameras' array", report);
-  std::map<std::string, int> camera_index;
-  for (const auto& cam : doc["cameras"]) {
-    Require(cam.is_object() && cam.contains("name") && cam["name"].is_string(),
-            "cameras: expected objects with a 'name'", report);
-    camera_index[cam["name"].get<std::string>()] = static_cast<int>(camera_index.size());
-  }
-  const int num_cameras = static_cast<int>(camera_index.size());
-  Require(num_cameras >= 1, "cameras: expected at least one camera", report);
   io::MotionReadOptions ro;
   ro.require_pixels = false;
   const io::MotionLog poses = io::ReadMotions((fs::path(folder) / "motions.csv").string(), ro);
-  // images.csv: row,camera,t,file.
   const std::string list = (fs::path(folder) / "images.csv").string();
-  const auto lines = io::CsvContentLines(ReadFile(list));
-  Require(!lines.empty(), "empty file (expected the header row,camera,t,file)", list);
-  std::map<std::string, int> col;
-  const std::vector<io::CsvField> header = io::SplitCsvLine(lines.front().second);
-  for (size_t i = 0; i < header.size(); ++i) col[header[i].text] = static_cast<int>(i);
-  for (const char* name : {"row", "camera", "file"}) {
-    Require(col.count(name) > 0, std::string("missing required column '") + name + "'", list,
-            lines.front().first);
-  }
+  const RecordingTables tables =
+      ParseRecordingTables(ReadFile(report), report, ReadFile(list), list, poses.samples.size());
+  const int num_cameras = static_cast<int>(tables.cameras.size());
   std::vector<std::vector<std::string>> files(poses.samples.size(),
                                               std::vector<std::string>(num_cameras));
-  for (size_t r = 1; r < lines.size(); ++r) {
-    const int line = lines[r].first;
-    const std::vector<io::CsvField> f = io::SplitCsvLine(lines[r].second);
-    Require(f.size() == header.size(),
-            "expected " + std::to_string(header.size()) + " fields (as the header), got " +
-                std::to_string(f.size()),
-            list, line);
-    const std::string& row_text = f[col["row"]].text;
-    size_t used = 0;
-    long row = -1;
-    try {
-      row = std::stol(row_text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    Require(used == row_text.size() && row >= 0 && row < static_cast<long>(poses.samples.size()),
-            "column 'row': expected a row of motions.csv (0.." +
-                std::to_string(poses.samples.size() - 1) + "), got '" + row_text + "'",
-            list, line);
-    const std::string& cam = f[col["camera"]].text;
-    Require(camera_index.count(cam) > 0,
-            "column 'camera': '" + cam + "' is not a camera of import.json", list, line);
-    const std::string path = (fs::path(folder) / f[col["file"]].text).string();
-    Require(fs::is_regular_file(path), "column 'file': no image '" + path + "'", list, line);
-    files[row][camera_index[cam]] = path;
+  for (const RecordingImage& im : tables.images) {
+    const std::string path = (fs::path(folder) / im.file).string();
+    Require(fs::is_regular_file(path), "column 'file': no image '" + path + "'", list, im.line);
+    files[im.sample][im.camera] = path;
   }
   return TrackImages(poses, num_cameras, options, [&](int s, int c) { return files[s][c]; });
 }

@@ -71,6 +71,24 @@ nlohmann::json TrackingSummary(const TrackedMarkers& tracked, const board::Board
 TrackedMarkers TrackMarkers(const io::MotionLog& poses, const std::string& image_dir,
                             const TrackMarkersOptions& options);
 
+// The tables of an imported recording folder as TrackRecording reads them: import.json's
+// cameras (vergence.import/1, their names in order: the log's columns) and images.csv's rows
+// (columns row, camera and file at least; any others are not read) for a motions.csv of
+// `num_samples` rows. Each image is a row of motions.csv, a camera of import.json and a file
+// relative to the folder (not absolute, no ".." component), with its line in images.csv.
+// Throws InputError naming `import_where` or `images_where` and the line.
+struct RecordingImage {
+  int sample = 0, camera = 0, line = 0;
+  std::string file;
+};
+struct RecordingTables {
+  std::vector<std::string> cameras;
+  std::vector<RecordingImage> images;
+};
+RecordingTables ParseRecordingTables(const std::string& import_json,
+                                     const std::string& import_where, const std::string& images_csv,
+                                     const std::string& images_where, size_t num_samples);
+
 // A folder written by recording::ImportRecording (docs/formats.md, "Imported recordings"):
 // the poses of its motions.csv, the images its images.csv lists (row,camera,t,file; a file
 // relative to the folder), the cameras in the order of import.json's "cameras" (the log's

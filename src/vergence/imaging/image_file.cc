@@ -77,9 +77,8 @@ bool DecodePngInto(const uint8_t* data, size_t size, Image* out, std::string* wh
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
   const png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
-  if (png_get_channels(png, info) != 3 || w == 0 || h == 0 || w > 100000 || h > 100000) {
-    png_error(png, "unsupported layout");
-  }
+  if (png_get_channels(png, info) != 3 || w == 0 || h == 0) png_error(png, "unsupported layout");
+  if (static_cast<long long>(w) * h > kMaxImagePixels) png_error(png, "more than 2^28 pixels");
   out->width = static_cast<int>(w);
   out->height = static_cast<int>(h);
   out->channels = 3;
@@ -131,7 +130,12 @@ bool DecodeJpegInto(const uint8_t* data, size_t size, int channels, Image* out, 
   jpeg_start_decompress(&cinfo);
   if (cinfo.output_components != channels || cinfo.output_width == 0) {
     std::snprintf(err.message, sizeof(err.message), "%d components", cinfo.output_components);
-    JpegFail(reinterpret_cast<j_common_ptr>(&cinfo));
+    std::longjmp(err.jump, 1);  // with this message, not libjpeg's last one
+  }
+  if (static_cast<long long>(cinfo.output_width) * cinfo.output_height > kMaxImagePixels) {
+    std::snprintf(err.message, sizeof(err.message), "%ux%u: more than 2^28 pixels",
+                  cinfo.output_width, cinfo.output_height);
+    std::longjmp(err.jump, 1);
   }
   out->width = static_cast<int>(cinfo.output_width);
   out->height = static_cast<int>(cinfo.output_height);
@@ -239,6 +243,21 @@ Image DecodePng(const std::vector<uint8_t>& png, int channels, const std::string
   return channels == 1 ? ToGrey(rgb) : rgb;
 }
 
+Image DecodeImage(const std::vector<uint8_t>& bytes, int channels, const std::string& what) {
+  CheckChannels(channels);
+  Image image;
+  std::string why;
+  if (bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0) {
+    Require(DecodePngInto(bytes.data(), bytes.size(), &image, &why), why, what);
+    return channels == 1 ? ToGrey(image) : image;
+  }
+  Require(bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF,
+          "not a PNG or JPEG image (expected the file to start with a PNG or JPEG signature)",
+          what);
+  Require(DecodeJpegInto(bytes.data(), bytes.size(), channels, &image, &why), why, what);
+  return image;
+}
+
 Image ReadImage(const std::string& path, int channels) {
   CheckChannels(channels);
   std::ifstream in(path, std::ios::binary);
@@ -246,17 +265,7 @@ Image ReadImage(const std::string& path, int channels) {
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                    std::istreambuf_iterator<char>());
   Require(!in.bad(), "cannot read the image", path);
-  Image image;
-  std::string why;
-  if (bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0) {
-    Require(DecodePngInto(bytes.data(), bytes.size(), &image, &why), why, path);
-    return channels == 1 ? ToGrey(image) : image;
-  }
-  Require(bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF,
-          "not a PNG or JPEG image (expected the file to start with a PNG or JPEG signature)",
-          path);
-  Require(DecodeJpegInto(bytes.data(), bytes.size(), channels, &image, &why), why, path);
-  return image;
+  return DecodeImage(bytes, channels, path);
 }
 
 Image Compose(const std::vector<Image>& panels, bool side_by_side) {

@@ -35,6 +35,15 @@ std::vector<uint8_t> EncodePngSamples(const uint8_t* pixels, int width, int heig
 // `what` for bytes that are not a PNG image.
 Image DecodePng(const std::vector<uint8_t>& png, int channels, const std::string& what = "PNG");
 
+// The most pixels a decoded image may have (2^28, e.g. 16384 x 16384): a corrupt header that
+// claims more is refused before anything is allocated.
+inline constexpr long long kMaxImagePixels = 1LL << 28;
+
+// Decodes PNG or JPEG bytes (told apart by their first bytes) into `channels` (1: grey, 3:
+// RGB), as ReadImage does for a file. Throws InputError naming `what` for bytes that are
+// neither, corrupt, or larger than kMaxImagePixels.
+Image DecodeImage(const std::vector<uint8_t>& bytes, int channels, const std::string& what);
+
 // Reads a PNG or JPEG file (told apart by its first bytes, not its name) into `channels`
 // (1: grey, 3: RGB). Grey from colour: JPEG's own luminance (libjpeg's YCbCr conversion, as
 // OpenCV's imread does); for PNG, Y = 0.299 R + 0.587 G + 0.114 B (cvtColor's 14-bit fixed

@@ -14,7 +14,9 @@ vergence_module(recording SOURCES container.cc file_stream.cc mcap.cc rosbag2.cc
 target_link_libraries(vergence_recording PRIVATE PkgConfig::VERGENCE_RECORDING_DEPS yaml-cpp)
 target_link_libraries(vergence_recording PRIVATE BZip2::BZip2 ${VERGENCE_LZ4_LIBRARY})
 target_include_directories(vergence_recording PRIVATE ${VERGENCE_LZ4_INCLUDE_DIR})
-# The import (import.h): the transform tree, image folders, images to files, the output folder.
-target_sources(vergence_recording PRIVATE import.cc image_folder.cc image_out.cc tf_tree.cc)
+# The import (import.h): the transform tree, image folders, images to files, the output folder
+# (import_folder.h: its one writer).
+target_sources(vergence_recording PRIVATE import.cc import_folder.cc image_folder.cc image_out.cc
+               tf_tree.cc)
 target_link_libraries(vergence_recording PUBLIC vergence_imaging vergence_io
                       nlohmann_json::nlohmann_json PRIVATE opencv_core opencv_imgproc)

@@ -12,6 +12,7 @@
 #include "vergence/recording/container.h"
 #include "vergence/recording/image_folder.h"
 #include "vergence/recording/image_out.h"
+#include "vergence/recording/import_folder.h"
 #include "vergence/recording/ros1_bag.h"
 #include "vergence/recording/tf_tree.h"
 #include "vergence/util/atomic_file.h"
@@ -58,74 +59,6 @@ struct Collected {
   std::vector<Notice> notices;
   std::int64_t first_time_ns = kNoTime;
 };
-
-// The output folder under construction: removed unless committed.
-class TempFolder {
- public:
-  explicit TempFolder(const std::string& dest) : path_(TemporaryPathFor(dest)) {
-    std::error_code ec;
-    fs::create_directories(path_, ec);
-    Require(!ec, "cannot create a folder beside the output folder (" + ec.message() + ")", path_);
-  }
-  ~TempFolder() {
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove_all(path_, ec);
-    }
-  }
-  const std::string& path() const { return path_; }
-  std::string operator/(const std::string& rel) const { return (fs::path(path_) / rel).string(); }
-  void Commit(const std::string& dest) {
-    std::error_code ec;
-    if (fs::exists(dest, ec)) {
-      // Checked before the import; removed now (an empty folder or a previous import).
-      const std::string old = TemporaryPathFor(dest);
-      fs::rename(dest, old, ec);
-      Require(!ec, "cannot move the previous import aside (" + ec.message() + ")", dest);
-      fs::rename(path_, dest, ec);
-      if (ec) {
-        fs::rename(old, dest);
-        throw InputError(dest + ": cannot rename the imported folder into place (" + ec.message() +
-                         ")");
-      }
-      fs::remove_all(old, ec);
-    } else {
-      fs::rename(path_, dest, ec);
-      Require(!ec, "cannot rename the imported folder into place (" + ec.message() + ")", dest);
-    }
-    committed_ = true;
-  }
-
- private:
-  std::string path_;
-  bool committed_ = false;
-};
-
-void CheckDestination(const std::string& dest) {
-  std::error_code ec;
-  if (!fs::exists(dest, ec)) {
-    const fs::path parent = fs::absolute(dest).parent_path();
-    Require(fs::is_directory(parent, ec), "the folder that would hold the output does not exist",
-            parent.string());
-    return;
-  }
-  Require(fs::is_directory(dest, ec), "the output exists and is not a folder", dest);
-  if (fs::is_empty(dest, ec)) return;
-  const fs::path report = fs::path(dest) / "import.json";
-  bool previous = false;
-  if (fs::is_regular_file(report, ec)) {
-    try {
-      const json doc = json::parse(ReadFile(report.string()));
-      previous = doc.is_object() && doc.value("format", "") == kImportFormat;
-    } catch (const std::exception&) {
-      previous = false;
-    }
-  }
-  Require(previous,
-          "the output folder exists and is neither empty nor a previous import (no import.json "
-          "of format vergence.import/1): refusing to replace it",
-          dest);
-}
 
 std::string TopicList(const std::vector<Topic>& topics) {
   std::string out;
@@ -199,8 +132,6 @@ std::string TempImageName(const CameraState& cam, size_t k, const std::string& e
   return "images/" + cam.spec.name + "/_" + std::to_string(k) + "." + ext;
 }
 
-void WriteBytes(const std::string& path, std::string_view bytes) { WriteFileAtomic(path, bytes); }
-
 // What import does with each topic of a recording.
 enum class Role { kIgnored, kImage, kInfo, kTf, kTfStatic, kPose };
 
@@ -211,7 +142,7 @@ struct Roles {
 
 // The cameras (named with --camera-like specs, or one per image topic) and their topics.
 void AssignCameras(const std::vector<Topic>& topics, const std::string& input,
-                   const ImportOptions& o, const TempFolder& tmp, Collected* c, Roles* roles) {
+                   const ImportOptions& o, const ImportFolder& tmp, Collected* c, Roles* roles) {
   std::vector<Role>& role = roles->role;
   std::vector<int>& camera_of = roles->camera_of;
   std::vector<CameraSpec> specs = o.cameras;
@@ -316,7 +247,7 @@ void AddPose(const TopicDecoder& dec, const Message& m, const std::string& where
 // An image of camera `cam`: written to its temporary file (raw images as PNG, compressed ones as
 // they are) unless the time window or --every leaves it out.
 void AddImage(const TopicDecoder& dec, const Message& m, const std::string& where,
-              const ImportOptions& o, const TempFolder& tmp, std::int64_t first_time_ns,
+              const ImportOptions& o, const ImportFolder& tmp, std::int64_t first_time_ns,
               CameraState* cam_ptr) {
   CameraState& cam = *cam_ptr;
   ImageRecord rec_img;
@@ -341,13 +272,13 @@ void AddImage(const TopicDecoder& dec, const Message& m, const std::string& wher
   }
   cam.log_minus_stamp.push_back(1e-9 * static_cast<double>(rec_img.log_ns - rec_img.stamp_ns));
   rec_img.file = TempImageName(cam, cam.images.size(), rec_img.ext);
-  WriteBytes(tmp / rec_img.file, bytes);
+  tmp.WriteFile(rec_img.file, bytes);
   cam.images.push_back(rec_img);
 }
 
 // One message of a topic import uses.
 void AddMessage(const TopicDecoder& dec, Role r, int camera, const Message& m,
-                const std::string& where, const ImportOptions& o, const TempFolder& tmp,
+                const std::string& where, const ImportOptions& o, const ImportFolder& tmp,
                 Collected* c) {
   switch (r) {
     case Role::kTf:
@@ -376,7 +307,7 @@ void AddMessage(const TopicDecoder& dec, Role r, int camera, const Message& m,
   }
 }
 
-void ReadContainer(const std::string& input, const ImportOptions& o, const TempFolder& tmp,
+void ReadContainer(const std::string& input, const ImportOptions& o, const ImportFolder& tmp,
                    Collected* c) {
   std::unique_ptr<Container> rec = OpenContainer(input, {o.allow_truncated});
   c->kind = rec->Kind();
@@ -414,7 +345,7 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const TempF
   }
 }
 
-void ReadFolder(const std::string& input, const ImportOptions& o, const TempFolder& tmp,
+void ReadFolder(const std::string& input, const ImportOptions& o, const ImportFolder& tmp,
                 Collected* c) {
   c->kind = "image-folder";
   const ImageFolder folder = ReadImageFolder(input);
@@ -459,7 +390,7 @@ void ReadFolder(const std::string& input, const ImportOptions& o, const TempFold
       r.stamp_ns = r.log_ns = im.t_ns;
       r.ext = CompressedImageExtension(ci, im.path);
       r.file = TempImageName(cam, cam.images.size(), r.ext);
-      WriteBytes(tmp / r.file, bytes);
+      tmp.WriteFile(r.file, bytes);
       cam.images.push_back(r);
     }
     c->cameras.push_back(cam);
@@ -478,28 +409,6 @@ void ReadFolder(const std::string& input, const ImportOptions& o, const TempFold
                          {"messages", count},
                          {"use", used ? "image" : "ignored"}});
     if (!used) c->ignored.push_back(n);
-  }
-}
-
-void AppendSeconds(std::string* out, std::int64_t ns) {
-  // Exact: integer seconds and nine decimals.
-  if (ns < 0) {
-    *out += '-';
-    ns = -ns;
-  }
-  char frac[16];
-  std::snprintf(frac, sizeof frac, ".%09lld", static_cast<long long>(ns % 1000000000LL));
-  *out += std::to_string(ns / 1000000000LL) + frac;
-}
-
-void AppendPose(std::string* out, const RigidPose& p) {
-  const Eigen::Quaterniond q =
-      p.rotation.w() < 0 ? Eigen::Quaterniond(-p.rotation.coeffs()) : p.rotation;
-  const double v[7] = {
-      p.translation.x(), p.translation.y(), p.translation.z(), q.w(), q.x(), q.y(), q.z()};
-  for (double x : v) {
-    *out += ',';
-    io::AppendFixed(out, x, 12);
   }
 }
 
@@ -640,7 +549,7 @@ struct Posed {
 };
 
 Posed PoseImages(const std::vector<TfTree::Step>& path, const ImportOptions& o,
-                 const TempFolder& tmp, Collected* c) {
+                 const ImportFolder& tmp, Collected* c) {
   Posed p;
   for (size_t k = 0; k < c->cameras.size(); ++k) {
     CameraState& cam = c->cameras[k];
@@ -705,65 +614,43 @@ std::int64_t GroupTolerance(const Posed& p, size_t cameras) {
 void WriteMotionsAndImages(const std::string& input, const Collected& c,
                            const std::vector<TfTree::Step>& path, const Posed& p,
                            const std::vector<std::vector<int>>& rows, std::int64_t t0,
-                           const TempFolder& tmp) {
-  const int n_cams = static_cast<int>(c.cameras.size());
-  std::string motions = "# vergence.motions/1 imported from " + input + " (" + c.kind +
-                        "): the tool pose in '" + c.base + "' at each image stamp, t from " +
-                        std::to_string(t0) + " ns; pixels empty (to be tracked); cameras";
-  for (int k = 0; k < n_cams; ++k) {
-    motions += " " + std::to_string(k + 1) + "=" + c.cameras[k].spec.name;
-  }
-  motions += "\nt,x,y,z,qw,qx,qy,qz";
-  for (int k = 1; k <= n_cams; ++k) {
-    motions += ",u" + std::to_string(k) + ",v" + std::to_string(k);
-  }
-  motions += "\n";
-  std::string images = "row,camera,t,file\n";
+                           const ImportFolder& tmp) {
+  std::vector<std::string> names;
+  for (const CameraState& cam : c.cameras) names.push_back(cam.spec.name);
+  std::vector<FolderRow> motions;
+  std::vector<RowImage> images;
   for (size_t r = 0; r < rows.size(); ++r) {
     const std::int64_t t = p.stamps[rows[r].front()];
     const TfTree::Lookup l = c.tree.At(path, t, std::numeric_limits<double>::infinity());
     VERGENCE_CHECK(l.pose.has_value(), "a row's first image was posed");
-    AppendSeconds(&motions, t - t0);
-    AppendPose(&motions, *l.pose);
-    for (int k = 0; k < n_cams; ++k) motions += ",,";
-    motions += "\n";
+    motions.push_back({t, *l.pose});
     std::vector<int> members = rows[r];
     std::sort(members.begin(), members.end(),
               [&](int a, int b) { return p.cam_of[a] < p.cam_of[b]; });
     for (int i : members) {
-      const CameraState& cam = c.cameras[p.cam_of[i]];
-      char num[24];
-      std::snprintf(num, sizeof num, "%06zu", r);
-      const std::string file = "images/" + cam.spec.name + "/" + num + "." + p.recs[i]->ext;
+      const std::string file = ImportFolder::ImageFile(names[p.cam_of[i]], r, p.recs[i]->ext);
       fs::rename(tmp / p.recs[i]->file, tmp / file);
-      images += std::to_string(r) + "," + cam.spec.name + ",";
-      AppendSeconds(&images, p.stamps[i] - t0);
-      images += "," + file + "\n";
+      images.push_back({static_cast<int>(r), p.cam_of[i], p.stamps[i], file});
     }
   }
-  WriteFileAtomic(tmp / "motions.csv", motions);
-  WriteFileAtomic(tmp / "images.csv", images);
+  tmp.WriteMotions("imported from " + input + " (" + c.kind + ")", c.base, names, motions, images,
+                   t0);
 }
 
 // robot.csv: the tool pose at the robot data's own stamps; returns the rows written.
 int WriteRobotCsv(const Collected& c, const std::vector<TfTree::Step>& path, const ImportOptions& o,
-                  std::int64_t t0, const TempFolder& tmp) {
-  std::string robot = "t,x,y,z,qw,qx,qy,qz\n";
-  int rows = 0;
+                  std::int64_t t0, const ImportFolder& tmp) {
+  std::vector<FolderRow> samples;
   for (std::int64_t t : c.tree.Stamps(path)) {
     const TfTree::Lookup l = c.tree.At(path, t, o.max_tf_gap);
-    if (!l.pose) continue;
-    AppendSeconds(&robot, t - t0);
-    AppendPose(&robot, *l.pose);
-    robot += "\n";
-    ++rows;
+    if (l.pose) samples.push_back({t, *l.pose});
   }
-  WriteFileAtomic(tmp / "robot.csv", robot);
-  return rows;
+  tmp.WriteRobot(samples, t0);
+  return static_cast<int>(samples.size());
 }
 
 // intrinsics.json when every camera has its CameraInfo; the names of those without.
-std::vector<std::string> WriteIntrinsics(const Collected& c, const TempFolder& tmp) {
+std::vector<std::string> WriteIntrinsics(const Collected& c, const ImportFolder& tmp) {
   json rig_cams = json::array();
   std::vector<std::string> no_info;
   for (const CameraState& cam : c.cameras) {
@@ -773,10 +660,7 @@ std::vector<std::string> WriteIntrinsics(const Collected& c, const TempFolder& t
     }
     rig_cams.push_back(CameraInfoToRigCamera(*cam.info, cam.spec.name, cam.info_where));
   }
-  if (no_info.empty()) {
-    const json rig = {{"format", "vergence.rig/1"}, {"units", "m"}, {"cameras", rig_cams}};
-    WriteFileAtomic(tmp / "intrinsics.json", rig.dump(1) + "\n");
-  }
+  if (no_info.empty()) tmp.WriteIntrinsics(rig_cams);
   return no_info;
 }
 
@@ -850,8 +734,7 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
     Require(!o.base_frame.empty(), "base: the base frame is required (with tf)");
     Require(!o.tool_frame.empty(), "tool: the tool frame is required (with tf)");
   }
-  CheckDestination(output_dir);
-  TempFolder tmp(output_dir);
+  ImportFolder tmp(output_dir);
   Collected c;
   fs::create_directories(tmp / "images");
   if (folder) {
@@ -898,8 +781,7 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
                        {"intrinsics", intrinsics ? json("intrinsics.json") : json(nullptr)},
                        {"cameras_without_camera_info", no_info},
                        {"notices", notices}};
-  WriteFileAtomic(tmp / "import.json", report.dump(1) + "\n");
-  tmp.Commit(output_dir);
+  tmp.Commit(report);
 
   ImportSummary out;
   out.kind = c.kind;

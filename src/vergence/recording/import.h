@@ -4,9 +4,10 @@
 // recordings"). The pixels are left to marker tracking (calibration/track_markers.h,
 // TrackRecording).
 //
-// The output folder is written whole or not at all: into a temporary sibling folder, renamed
-// onto the destination at the end; a destination that exists must be empty or a previous
-// import (it holds an import.json of format vergence.import/1), which is then replaced.
+// The output folder is written whole or not at all, by the one writer of import folders
+// (import_folder.h): into a temporary sibling folder, renamed onto the destination at the end;
+// a destination that exists must be empty or a previous import (it holds an import.json of
+// format vergence.import/1), which is then replaced.
 #pragma once
 
 #include <cstdint>
@@ -15,11 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "vergence/recording/import_folder.h"
 #include "vergence/recording/messages.h"
 
 namespace vergence::recording {
-
-inline constexpr const char* kImportFormat = "vergence.import/1";
 
 struct CameraSpec {
   std::string name;

@@ -17,6 +17,7 @@
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/io/trajectory_csv.h"
+#include "vergence/recording/import_folder.h"
 #include "vergence/util/error.h"
 
 namespace vergence::cli {
@@ -31,7 +32,7 @@ struct SimulateArgs {
   bool orientations = false;
   uint64_t seed = 1;
   // --board: the rendered board recording.
-  std::string board, images, occluder;
+  std::string board, occluder;
   calibration::BoardSimulateOptions board_options;
   // Which of the pixel options were given (refused with --board, which renders images).
   std::vector<CLI::Option*> pixel_options, image_options;
@@ -47,16 +48,33 @@ Eigen::Isometry3d BoardInTool(const io::RigFile& truth, const board::Board& b,
   return T;
 }
 
-// The board recording: poses in the log, every camera's image of every pose in `a.images`
-// with images.csv (row,camera,t,file) and motions.csv (the poses), as track-markers reads them.
+// The cameras' intrinsics as an import's intrinsics.json holds them (what a camera driver's
+// CameraInfo would give): the true rig's name, image_size, K and distortion of each camera.
+nlohmann::json TrueIntrinsics(const geometry::Rig& truth) {
+  geometry::Rig intrinsics = truth;
+  for (geometry::Camera& c : intrinsics.cameras) c.has_extrinsics = false;
+  nlohmann::json cams = io::RigToJson(intrinsics)["cameras"];
+  for (nlohmann::json& c : cams) {
+    for (auto it = c.begin(); it != c.end();) {
+      const std::string& k = it.key();
+      it = (k == "name" || k == "image_size" || k == "K" || k == "distortion") ? std::next(it)
+                                                                               : c.erase(it);
+    }
+  }
+  return cams;
+}
+
+// The board recording: every camera's image of the board at every pose, written at -o as an
+// imported recording (recording/import_folder.h: motions.csv with the poses, images.csv,
+// images/CAMERA/NNNNNN.png, robot.csv, intrinsics.json, import.json), which track-markers
+// --recording reads.
 void RunBoard(const SimulateArgs& a, const io::RigFile& truth, calibration::SimulateOptions o) {
   for (CLI::Option* opt : a.pixel_options) {
     Require(opt->count() == 0, opt->get_name() +
                                    " changes simulated pixels: with --board the images are "
                                    "rendered (use --image-noise-dn, --blur-px, --occluder)");
   }
-  Require(!a.images.empty(), "--board needs --images DIR (the folder of rendered images)");
-  CheckOutputPaths({a.output, a.nominal_out});
+  Require(a.output != "-", "-o: with --board, the recording folder (not standard output)");
   const board::Board b = board::ReadBoard(a.board);
   calibration::BoardSimulateOptions bo = a.board_options;
   bo.poses = o;
@@ -68,44 +86,37 @@ void RunBoard(const SimulateArgs& a, const io::RigFile& truth, calibration::Simu
   bo.board_in_tool = BoardInTool(truth, b, centre);
   if (!a.occluder.empty()) bo.occluder = calibration::ParseBox(a.occluder, "--occluder");
   const calibration::BoardPoses rec = calibration::SimulateBoardPoses(truth.rig, b, bo);
-  const int n = static_cast<int>(rec.poses.log.samples.size());
-  const int n_cam = static_cast<int>(truth.rig.cameras.size());
-  const int digits = std::max(2, static_cast<int>(std::to_string(std::max(0, n - 1)).size()));
-  std::string list = "row,camera,t,file\n";
-  PendingOutputs files;
-  for (int k = 0; k < n; ++k) {
-    std::string number = std::to_string(k);
-    number.insert(0, digits - number.size(), '0');
-    for (int c = 0; c < n_cam; ++c) {
-      const std::string name = "pose" + number + "_cam" + std::to_string(c) + ".png";
-      const imaging::Image image =
-          calibration::RenderBoardView(truth.rig.cameras[c], b, rec.world_from_board[k], bo,
-                                       calibration::BoardViewSeed(a.seed, k, c));
-      files.Add((std::filesystem::path(a.images) / name).string(), imaging::EncodePng(image));
-      list += std::to_string(k) + "," + truth.rig.cameras[c].name + ",";
-      io::AppendFixed(&list, rec.poses.log.samples[k].t, 6);
-      list += "," + name + "\n";
-    }
+  recording::FolderRecording folder;
+  folder.input = a.board;
+  folder.kind = "simulate-log";
+  folder.robot_source = "simulate-log";
+  folder.source = "simulated by vergence simulate-log: board " + a.board +
+                  " on the tool, true rig " + a.truth + ", seed " + std::to_string(a.seed) +
+                  ", blur " + std::to_string(bo.imaging.blur_sigma_px) + " px, noise " +
+                  std::to_string(bo.imaging.noise_sigma_dn) + " DN, occluder " +
+                  (a.occluder.empty() ? "none" : a.occluder);
+  for (const geometry::Camera& c : truth.rig.cameras) {
+    Require(!c.name.empty() && c.name.find_first_of("/\\") == std::string::npos && c.name != "." &&
+                c.name != "..",
+            "--true " + a.truth + ": camera '" + c.name +
+                "': expected a name that can be a folder's (its images' folder)");
+    folder.cameras.push_back(c.name);
   }
-  const std::vector<std::string> comments = {
-      std::string(io::kMotionsFormat) + ": robot poses of the board " + a.board +
-          " simulated by vergence simulate-log, true rig " + a.truth + ", seed " +
-          std::to_string(a.seed),
-      "images " + a.images + "/pose{" + std::string(digits, 'N') + "}_cam{C}.png, blur " +
-          std::to_string(bo.imaging.blur_sigma_px) + " px, noise " +
-          std::to_string(bo.imaging.noise_sigma_dn) + " DN, occluder " +
-          (a.occluder.empty() ? "none" : a.occluder)};
-  const std::string log = io::MotionsToCsv(rec.poses.log, comments);
-  files.Add(a.output, log);
-  files.Add((std::filesystem::path(a.images) / "motions.csv").string(), log);
-  files.Add((std::filesystem::path(a.images) / "images.csv").string(), list);
-  std::filesystem::create_directories(a.images);
-  files.WriteAll();
-  if (a.output != "-") {
-    std::printf(
-        "wrote %s and %d images in %s: %d poses, %d cameras (pattern pose{%s}_cam{C}.png)\n",
-        a.output.c_str(), n * n_cam, a.images.c_str(), n, n_cam, std::string(digits, 'N').c_str());
+  folder.intrinsics = TrueIntrinsics(truth.rig);
+  for (const io::MotionSample& s : rec.poses.log.samples) {
+    folder.rows.push_back({std::llround(s.t * 1e9), {s.position, s.orientation}});
   }
+  const nlohmann::json report =
+      recording::WriteFolderRecording(a.output, folder, [&](int k, int c, std::string* ext) {
+        *ext = "png";
+        return imaging::EncodePng(
+            calibration::RenderBoardView(truth.rig.cameras[c], b, rec.world_from_board[k], bo,
+                                         calibration::BoardViewSeed(a.seed, k, c)));
+      });
+  std::printf(
+      "wrote the recording %s: %d poses, %d cameras, %d images (track-markers --recording %s)\n",
+      a.output.c_str(), report["rows"].get<int>(), static_cast<int>(folder.cameras.size()),
+      report["images_kept"].get<int>(), a.output.c_str());
 }
 
 void Run(const SimulateArgs& a) {
@@ -115,7 +126,8 @@ void Run(const SimulateArgs& a) {
       Require(opt->count() == 0, opt->get_name() + " needs --board (rendered board images)");
     }
   }
-  CheckOutputPaths({a.output, a.nominal_out, a.trajectory});
+  // With --board, -o is the recording folder (it may hold a previous one: import_folder.h).
+  CheckOutputPaths({a.board.empty() ? a.output : std::string(), a.nominal_out, a.trajectory});
   Require(a.trajectory.empty() == (a.trajectory_rate == 0), Parameter{"trajectory"},
           "the robot trajectory (--trajectory FILE) and its rate (--trajectory-rate HZ) go "
           "together");
@@ -207,7 +219,8 @@ void RegisterSimulateLog(CLI::App* app) {
       "simulate-log",
       "Simulate a vergence.motions/1 log from a true rig: tracked points uniform in --box (or\n"
       "the positions of --plan), pixel noise, gross glitches, dropped observations, optional\n"
-      "tool orientations with the tracked point offset from the flange. Deterministic per seed.");
+      "tool orientations with the tracked point offset from the flange; with --board, a recording\n"
+      "folder of a board's rendered images (track-markers --recording). Deterministic per seed.");
   cmd->add_option("--true", a->truth, "true rig (vergence.rig/1 or another tool's rig file)")
       ->required();
   cmd->add_option("--samples", a->samples, "number of samples (default 300)");
@@ -232,15 +245,12 @@ void RegisterSimulateLog(CLI::App* app) {
                   "DEG,M rotation and centre error of --nominal-out (default 3,0.03)");
   cmd->add_option("--board", a->board,
                   "render a board (vergence.board/1, from vergence board) on the tool in every "
-                  "camera at every pose into --images, instead of simulated pixels; poses as "
+                  "camera at every pose, instead of simulated pixels, into the recording folder -o "
+                  "(as import-recording writes it, for track-markers --recording); poses as "
                   "above with orientations, the board's centre in --box, its front towards the "
                   "cameras; its pose on the tool: the true rig's board_in_tool, else the tool's "
                   "axes with its centre at --tool-offset");
   auto image_option = [&](CLI::Option* opt) { a->image_options.push_back(opt); };
-  image_option(cmd->add_option(
-      "--images", a->images,
-      "with --board: folder for the images pose{NN}_cam{C}.png (track-markers --images/--pattern), "
-      "images.csv (row,camera,t,file) and motions.csv (the poses)"));
   image_option(cmd->add_option("--blur-px", a->board_options.imaging.blur_sigma_px,
                                "with --board: Gaussian optics blur sigma in pixels (default 0.7; "
                                "0 = none)"));
@@ -271,7 +281,8 @@ void RegisterSimulateLog(CLI::App* app) {
                   "with --trajectory: clock offset delta in seconds, the image stamped t sees the "
                   "tool at the robot's t + delta (default 0)");
   cmd->add_option("--seed", a->seed, "random seed (std::mt19937_64)")->required();
-  cmd->add_option("-o,--output", a->output, "output log (CSV; '-' for standard output)")
+  cmd->add_option("-o,--output", a->output,
+                  "output log (CSV; '-' for standard output); with --board, the recording folder")
       ->required();
   cmd->callback([a] { Run(*a); });
 }

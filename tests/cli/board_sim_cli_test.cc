@@ -42,19 +42,20 @@ class BoardSimCli : public CliTest {
     return Write("rig1280.json", rig.dump());
   }
 
-  // simulate-log --board into `name`/ with `extra` options; returns its result.
+  // simulate-log --board into the recording folder `name`/ with `extra` options; returns its
+  // result.
   Result Simulate(const std::string& board, const std::string& name, int samples,
                   const std::string& extra = "") {
-    return Run("simulate-log --true " + Rig1280() + " --board " + board + " --images " + Out(name) +
-               " --samples " + std::to_string(samples) +
+    return Run("simulate-log --true " + Rig1280() + " --board " + board + " --samples " +
+               std::to_string(samples) +
                " --box x=-0.08:0.08,y=-0.12:0.12,z=-0.08:0.08 --max-tilt 35 --tool-offset 0.01,"
                "-0.02,0.06 --seed 11 -o " +
-               Out(name + ".csv") + " " + extra);
+               Out(name) + " " + extra);
   }
 
+  // track-markers --board on the recording folder `name`/.
   Result Track(const std::string& board, const std::string& name, const std::string& extra = "") {
-    return Run("track-markers --board " + board + " --poses " + Out(name + ".csv") + " --images " +
-               Out(name) + " --cameras 2 --pattern 'pose{NN}_cam{C}.png' --points " +
+    return Run("track-markers --board " + board + " --recording " + Out(name) + " --points " +
                Out(name + "_pts.csv") + " --summary " + Out(name + "_sum.json") + " -o " +
                Out(name + "_log.csv") + " --quiet " + extra);
   }
@@ -68,7 +69,7 @@ class BoardSimCli : public CliTest {
     const geometry::Rig rig = io::ReadVergenceRig(Out("rig1280.json")).rig;
     io::MotionReadOptions ro;
     ro.require_pixels = false;
-    const io::MotionLog log = io::ReadMotions(Out(name + ".csv"), ro);
+    const io::MotionLog log = io::ReadMotions(Out(name + "/motions.csv"), ro);
     const std::vector<io::PointObservation> points =
         io::ReadPointObservations(Out(name + "_pts.csv"), static_cast<int>(log.samples.size()), 2);
     const Eigen::Vector3d t = kCentreInTool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
@@ -121,6 +122,72 @@ TEST_F(BoardSimCli, EveryBoardTypeIsDetectedAtTheTruth) {
   }
 }
 
+// The rendered folder is a recording as import-recording writes it (import.json with the rig's
+// cameras in order, images.csv, motions.csv, robot.csv, intrinsics.json): track-markers
+// --recording reads it, and calibrate --board on its points, from the intrinsics it holds,
+// gives the true rig: each camera's centre and rotation, and the board's pose on the tool.
+TEST_F(BoardSimCli, ARenderedRecordingCalibratesToTheTruth) {
+  constexpr double kMaxCentreErrorMm = 0.5, kMaxAngleErrorDeg = 0.05;
+  const std::string board_file = MakeBoard("cell.json", "--type charuco --size 7x5 --square 0.035");
+  const Result sim = Simulate(board_file, "cell", 12);
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const geometry::Rig truth = io::ReadVergenceRig(Out("rig1280.json")).rig;
+  const nlohmann::json imported = nlohmann::json::parse(Slurp(dir_ / "cell/import.json"));
+  EXPECT_EQ(imported["format"], "vergence.import/1");
+  ASSERT_EQ(imported["cameras"].size(), truth.cameras.size());
+  for (size_t i = 0; i < truth.cameras.size(); ++i) {
+    EXPECT_EQ(imported["cameras"][i]["name"], truth.cameras[i].name);
+  }
+  EXPECT_EQ(imported["rows"], 12);
+  EXPECT_EQ(imported["images_kept"], 24);
+  const Result track = Track(board_file, "cell");
+  ASSERT_EQ(track.code, 0) << track.err;
+  EXPECT_LT(WorstError(board_file, "cell"), kMaxErrorPx);
+  const Result cal = Run("calibrate --log " + Out("cell_log.csv") + " --init " +
+                         Out("cell/intrinsics.json") + " --board " + board_file + " --points " +
+                         Out("cell_pts.csv") + " -o " + Out("cell_rig.json") + " --quiet");
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  const io::RigFile rig = io::ReadVergenceRig(Out("cell_rig.json"));
+  ASSERT_EQ(rig.rig.cameras.size(), truth.cameras.size());
+  auto angle_deg = [](const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+    return Eigen::AngleAxisd(A * B.transpose()).angle() * 180 / M_PI;
+  };
+  for (size_t i = 0; i < truth.cameras.size(); ++i) {
+    const geometry::Camera &est = rig.rig.cameras[i], &cam = truth.cameras[i];
+    EXPECT_LT(1e3 * (est.c - cam.c).norm(), kMaxCentreErrorMm) << cam.name;
+    EXPECT_LT(angle_deg(est.R, cam.R), kMaxAngleErrorDeg) << cam.name;
+  }
+  // The board's pose on the tool: its axes the tool's, its centre at --tool-offset.
+  const board::Board b = board::ReadBoard(board_file);
+  ASSERT_TRUE(rig.document.contains("board_in_tool")) << rig.document.dump();
+  const nlohmann::json& bt = rig.document["board_in_tool"];
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = bt["R"][r][c].get<double>();
+    t[r] = bt["t"][r].get<double>();
+  }
+  const Eigen::Vector3d t_true = kCentreInTool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
+  EXPECT_LT(1e3 * (t - t_true).norm(), kMaxCentreErrorMm);
+  EXPECT_LT(angle_deg(R, Eigen::Matrix3d::Identity()), kMaxAngleErrorDeg);
+}
+
+// A folder that is neither empty nor a recording is not replaced: exit 2, the folder as it was,
+// nothing left beside it.
+TEST_F(BoardSimCli, ARecordingIsNotWrittenOverAnotherFolder) {
+  const std::string board_file = MakeBoard("b.json", "--type charuco --size 7x5 --square 0.035");
+  fs::create_directories(dir_ / "taken");
+  Write("taken/notes.txt", "mine");
+  const Result r = Simulate(board_file, "taken", 2);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("neither empty nor a previous import"), std::string::npos) << r.err;
+  EXPECT_EQ(Slurp(dir_ / "taken/notes.txt"), "mine");
+  EXPECT_FALSE(fs::exists(dir_ / "taken/import.json"));
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) entries += e.path().filename() != "b.json";
+  EXPECT_EQ(entries, 2) << "rig1280.json and taken/ only";
+}
+
 // Part of the board outside the image: a ChArUco or AprilTag board gives the points it shows,
 // with their ids, each at the truth; every point well inside the image is among them.
 TEST_F(BoardSimCli, PartialViewsGiveTheirVisibleIds) {
@@ -133,10 +200,9 @@ TEST_F(BoardSimCli, PartialViewsGiveTheirVisibleIds) {
     const std::string board_file = MakeBoard(name + ".json", args);
     // The board's centre 0.31 to 0.33 m to the side: at the images' edge.
     const Result sim = Run("simulate-log --true " + Out("rig1280.json") + " --board " + board_file +
-                           " --images " + Out(name) +
                            " --samples 3 --box x=-0.02:0.02,y=0.31:0.33,z=-0.05:0.05 "
                            "--max-tilt 10 --tool-offset 0.01,-0.02,0.06 --seed 4 -o " +
-                           Out(name + ".csv"));
+                           Out(name));
     ASSERT_EQ(sim.code, 0) << sim.err;
     ASSERT_EQ(Track(board_file, name).code, 0);
     std::map<std::pair<int, int>, int> found;
@@ -145,7 +211,7 @@ TEST_F(BoardSimCli, PartialViewsGiveTheirVisibleIds) {
     const board::Board b = board::ReadBoard(board_file);
     io::MotionReadOptions ro;
     ro.require_pixels = false;
-    const io::MotionLog log = io::ReadMotions(Out(name + ".csv"), ro);
+    const io::MotionLog log = io::ReadMotions(Out(name + "/motions.csv"), ro);
     const Eigen::Vector3d t = kCentreInTool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
     int partial = 0;
     for (const auto& [view, n] : found) {

@@ -11,7 +11,7 @@
    continuous/sampled/probability/volume/image margin, accuracy-map with and without a
    covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
-   --nominal-out, calibrate --output/--report, plan-calibration --json, import-recording,
+   --nominal-out and --board, calibrate --output/--report, plan-calibration --json, import-recording,
    board for every board type and a Kalibr target, track-markers --board, batch done.json/params.json/manifest.json)
    and the committed input files (data/**/*.json rigs, the batch manifest) validate
    against the schema their "format" names, and every JSON format is exercised.
@@ -406,6 +406,11 @@ def run_commands(r, src):
           o + "track_board.json", "--points", o + "track_points.csv", "--summary",
           o + "tracking.json", "-o", o + "track_log.csv", "-q"],
           {o + "tracking.json": "vergence.tracking/1"})
+    # simulate-log --board: the rendered recording folder, as import-recording writes one.
+    r.run("simulate-log --board", ["simulate-log", "--true", rig, "--board", o + "track_board.json",
+          "--samples", "2", "--seed", "3", "-o", o + "simulated_cell"],
+          {o + "simulated_cell/import.json": "vergence.import/1",
+           o + "simulated_cell/intrinsics.json": "vergence.rig/1"})
     # A batch: done.json (ok and failed), params.json, the manifest copy.
     manifest = {
         "format": "vergence.batch/1",

@@ -104,6 +104,17 @@ void Run(const TrackArgs& a) {
       files.Add(a.summary, calibration::TrackingSummary(t, *options.board, a.board).dump(1) + "\n");
     }
     files.WriteAll();
+    if (t.half_turn && t.half_turn->dropped > 0) {
+      PrintWarnings({std::to_string(t.half_turn->dropped) + " of the " +
+                     std::to_string(t.half_turn->views) +
+                     " views of this half-turn-symmetric board were dropped, their order left "
+                     "undecided by the " +
+                     t.half_turn->method + " of the robot poses (the reasons: --summary)" +
+                     (a.rig.empty() ? "; --rig RIG with the board's pose on the tool "
+                                      "(board_in_tool, as calibrate --board writes it) predicts "
+                                      "each view's order"
+                                    : "")});
+    }
     if (a.output != "-" && a.points != "-") {
       std::printf(
           "wrote %s and %s: %zu poses, %d images read, the board found in %d (%zu points)\n",

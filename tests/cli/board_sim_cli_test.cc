@@ -289,15 +289,13 @@ TEST_F(BoardSimCli, ABoardFileThatDoesNotMatchTheImagesExitsTwo) {
 // detector numbers some views from the other end: with the rig estimate and the board's pose
 // on the tool, every view is numbered as the truth; without, every kept view is numbered
 // alike (the truth, or the truth turned as a whole), views are renumbered and the dropped are
-// counted in the summary.
+// counted in the summary, with a warning that names --rig. Checkerboards and symmetric circle
+// grids alike.
 TEST_F(BoardSimCli, HalfTurnSymmetricBoardsAreNumberedAlikeInEveryView) {
   const std::vector<std::pair<std::string, std::string>> boards = {
       {"checker", "--type checkerboard --size 8x6 --square 0.03"},
       {"circles", "--type circles --size 7x5 --square 0.03"},
   };
-  // OpenCV's symmetric circle grid finder misses most of these turned and tilted views (their
-  // blobs all found), and those it finds are too few for the consistency: circles are checked
-  // with the rig only, on the views found.
   // The true rig with the board's pose on the tool, as calibrate --board writes it.
   nlohmann::json rig = nlohmann::json::parse(Slurp(Rig1280()));
   for (const auto& [name, args] : boards) {
@@ -309,21 +307,22 @@ TEST_F(BoardSimCli, HalfTurnSymmetricBoardsAreNumberedAlikeInEveryView) {
     const Result sim = Simulate(board_file, name, 10, "--board-spin 180");
     ASSERT_EQ(sim.code, 0) << sim.err;
     // Without a rig: consistency across the views.
-    if (name == "checker") {
-      ASSERT_EQ(Track(board_file, name).code, 0);
-      const double as_is = WorstError(board_file, name),
-                   turned = WorstError(board_file, name, nullptr, true);
-      EXPECT_LT(std::min(as_is, turned), kMaxErrorPx) << name << ": one numbering for every view";
-      const nlohmann::json s = nlohmann::json::parse(Slurp(dir_ / (name + "_sum.json")));
-      ASSERT_TRUE(s["half_turn"].is_object()) << s.dump();
-      EXPECT_EQ(s["half_turn"]["method"], "consistency");
-      EXPECT_GT(s["half_turn"]["renumbered"].get<int>(), 0) << name << ": the detector turned none";
-      EXPECT_LE(s["half_turn"]["dropped"].get<int>(), 4) << s.dump();
-      int dropped = 0;
-      for (const auto& [reason, n] : s["rejected"].items())
-        dropped += reason.find("half-turn") == 0 ? n.get<int>() : 0;
-      EXPECT_EQ(dropped, s["half_turn"]["dropped"].get<int>());
-    }
+    const Result cons = Track(board_file, name);
+    ASSERT_EQ(cons.code, 0) << cons.err;
+    const double as_is = WorstError(board_file, name),
+                 turned = WorstError(board_file, name, nullptr, true);
+    EXPECT_LT(std::min(as_is, turned), kMaxErrorPx) << name << ": one numbering for every view";
+    const nlohmann::json s = nlohmann::json::parse(Slurp(dir_ / (name + "_sum.json")));
+    ASSERT_TRUE(s["half_turn"].is_object()) << s.dump();
+    EXPECT_EQ(s["half_turn"]["method"], "consistency");
+    EXPECT_GT(s["half_turn"]["renumbered"].get<int>(), 0) << name << ": the detector turned none";
+    EXPECT_LE(s["half_turn"]["dropped"].get<int>(), 4) << s.dump();
+    EXPECT_GE(s["views"].get<int>(), 14) << name << ": views with points, of 20";
+    int dropped = 0;
+    for (const auto& [reason, n] : s["rejected"].items())
+      dropped += reason.find("half-turn") == 0 ? n.get<int>() : 0;
+    EXPECT_EQ(dropped, s["half_turn"]["dropped"].get<int>());
+    EXPECT_EQ(dropped > 0, cons.err.find("--rig RIG") != std::string::npos) << cons.err;
     // With the rig estimate and the board's pose on the tool: the truth's numbering.
     const Result pred = Track(board_file, name, "--rig " + with_board);
     ASSERT_EQ(pred.code, 0) << pred.err;
@@ -331,12 +330,25 @@ TEST_F(BoardSimCli, HalfTurnSymmetricBoardsAreNumberedAlikeInEveryView) {
     const nlohmann::json p = nlohmann::json::parse(Slurp(dir_ / (name + "_sum.json")));
     EXPECT_EQ(p["half_turn"]["method"], "prediction");
     EXPECT_EQ(p["half_turn"]["dropped"], 0);
-    if (name == "checker") {
-      EXPECT_GT(p["half_turn"]["renumbered"].get<int>(), 0);
-      EXPECT_GE(p["views"].get<int>(), 16) << name << ": views with points, of 20";
-    } else {
-      EXPECT_GE(p["views"].get<int>(), 1) << name << ": views with points, of 20";
-    }
+    EXPECT_GT(p["half_turn"]["renumbered"].get<int>(), 0);
+    EXPECT_GE(p["views"].get<int>(), 16) << name << ": views with points, of 20";
+  }
+}
+
+// One pose: no other view relates a view's order, and without a rig none is numbered: exit 2
+// naming --rig, and no points file (never views numbered by guess).
+TEST_F(BoardSimCli, AHalfTurnOrderNothingDecidesIsNeverGuessed) {
+  for (const std::string& args : {std::string("--type checkerboard --size 8x6 --square 0.03"),
+                                  std::string("--type circles --size 7x5 --square 0.03")}) {
+    const std::string board_file = MakeBoard("sym.json", args);
+    ASSERT_EQ(Simulate(board_file, "single", 1).code, 0);
+    const Result r = Track(board_file, "single");
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("--rig: the board was found in 2 of the 2 images"), std::string::npos)
+        << args << "\n"
+        << r.err;
+    EXPECT_NE(r.err.find("half-turn order unresolved"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "single_pts.csv")) << args;
   }
 }
 

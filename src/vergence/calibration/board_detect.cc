@@ -287,20 +287,41 @@ std::string OrderGrid(const Board& b, const cv::Mat& image, const std::vector<cv
 std::string DetectGrid(const Board& b, const cv::Mat& image, bool keep_half_turn, bool* half_turn,
                        std::vector<std::pair<int, Eigen::Vector2d>>* found) {
   std::vector<cv::Point2f> points;
-  bool ok = false;
   if (b.type == BoardType::kCheckerboard) {
-    ok = cv::findChessboardCornersSB(image, GridOf(b), points,
-                                     cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
-  } else {
-    cv::SimpleBlobDetector::Params params;
-    params.maxArea = static_cast<float>(image.total()) / 4;  // the default 5000 px² is small
-    ok = cv::findCirclesGrid(
-        image, GridOf(b), points,
-        b.type == BoardType::kCircles ? cv::CALIB_CB_SYMMETRIC_GRID : cv::CALIB_CB_ASYMMETRIC_GRID,
-        cv::SimpleBlobDetector::create(params));
+    const bool ok = cv::findChessboardCornersSB(image, GridOf(b), points,
+                                                cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    if (!ok || points.size() != b.points.size()) return "board not found";
+    return OrderGrid(b, image, points, keep_half_turn, half_turn, found);
   }
-  if (!ok || points.size() != b.points.size()) return "board not found";
-  return OrderGrid(b, image, points, keep_half_turn, half_turn, found);
+  // The default largest blob, 5000 px², is small for a board near the camera; the image over
+  // the number of circles is the most one circle of a board seen whole can cover. Not more:
+  // the background's contour around a board drawn lighter than it is a "blob" the board's
+  // size, centred on the middle circle of a grid with odd columns and rows, and the blob
+  // detector's merging across thresholds moves the circles near it.
+  cv::SimpleBlobDetector::Params params;
+  params.maxArea = static_cast<float>(image.total()) / static_cast<float>(b.points.size());
+  const cv::Ptr<cv::SimpleBlobDetector> blobs = cv::SimpleBlobDetector::create(params);
+  const int grid =
+      b.type == BoardType::kCircles ? cv::CALIB_CB_SYMMETRIC_GRID : cv::CALIB_CB_ASYMMETRIC_GRID;
+  // OpenCV's grid of the blobs' neighbours first; where it finds no grid, or one that no order
+  // of the board fits, its clustering of the blobs (which takes turned and tilted grids that
+  // the first misses). Either way the order check decides.
+  std::string reason = "board not found";
+  for (const int flags : {grid, grid | cv::CALIB_CB_CLUSTERING}) {
+    points.clear();
+    const bool ok = cv::findCirclesGrid(image, GridOf(b), points, flags, blobs);
+    if (!ok || points.size() != b.points.size()) continue;
+    std::vector<std::pair<int, Eigen::Vector2d>> these;
+    bool turn = false;
+    const std::string why = OrderGrid(b, image, points, keep_half_turn, &turn, &these);
+    if (why.empty()) {
+      *half_turn = turn;
+      *found = std::move(these);
+      return "";
+    }
+    if (reason == "board not found") reason = why;
+  }
+  return reason;
 }
 
 void DetectAprilTags(const Board& b, const cv::Mat& image,

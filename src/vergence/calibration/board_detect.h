@@ -1,6 +1,7 @@
 // A calibration board's points in one image, with their ids (board/board.h): ChArUco by
 // OpenCV's marker detection, refinement of missed markers and ChArUco interpolation;
-// checkerboards by findChessboardCornersSB; circle grids by findCirclesGrid; AprilTag grids by
+// checkerboards by findChessboardCornersSB; circle grids by findCirclesGrid (its grid of the
+// blobs' neighbours, then its clustering where that finds none that fits); AprilTag grids by
 // libapriltag with the tag corners refined to sub-pixel (cornerSubPix; a tag with a corner too
 // near the image's border for its refinement window is left out). A ChArUco or AprilTag board
 // seen in part gives the points it shows; the grid detectors need the whole board.

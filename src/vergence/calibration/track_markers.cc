@@ -176,6 +176,27 @@ TrackedMarkers TrackImages(const io::MotionLog& poses, int num_cameras,
     const auto most =
         std::max_element(reasons.begin(), reasons.end(),
                          [](const auto& a, const auto& b) { return a.second < b.second; });
+    // Found, but in no order that the robot poses decide: the board file is right, the order
+    // needs more (a rig estimate).
+    if (out.half_turn && out.half_turn->views > 0 &&
+        out.half_turn->dropped == out.half_turn->views) {
+      std::map<std::string, int> unresolved;
+      for (const TrackedView& v : out.views) {
+        if (v.rejected.rfind("half-turn", 0) == 0) ++unresolved[v.rejected];
+      }
+      const auto why =
+          std::max_element(unresolved.begin(), unresolved.end(),
+                           [](const auto& a, const auto& b) { return a.second < b.second; });
+      throw InputError(
+          Parameter{"rig"},
+          "the board was found in " + std::to_string(out.half_turn->views) + " of the " +
+              std::to_string(out.images_read) +
+              " images, but it looks the same turned by half a turn and the robot poses "
+              "decide the order of none of them (" +
+              std::to_string(why->second) + " of them: " + why->first +
+              "): give a rig estimate with the board's pose on the tool (board_in_tool, as "
+              "calibration with the board writes it) to predict each view's order");
+    }
     throw InputError(Parameter{"board"},
                      "the board was found in none of the " + std::to_string(out.images_read) +
                          " images (" + std::to_string(most->second) + " of them: " + most->first +

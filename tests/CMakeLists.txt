@@ -79,10 +79,10 @@ vergence_test(planning_test SOURCES planning/plan_test.cc planning/task_test.cc
               planning/request_test.cc
               DEPS vergence_planning vergence_calibration vergence_calibration_report vergence_report)
 vergence_test(calibrate_cli_test SOURCES cli/calibrate_cli_test.cc DEPS nlohmann_json::nlohmann_json)
-# The README's board cell, its commands as written, on images of the printed page.
+# The README's board cell, its commands as written, on a simulated cell's rendered recording.
 vergence_test(readme_board_cell_test SOURCES cli/readme_board_cell_test.cc
-              DEPS vergence_evidence vergence_calibration vergence_board vergence_imaging vergence_io
-                   opencv_calib3d opencv_imgproc)
+              DEPS vergence_evidence vergence_calibration vergence_board vergence_io
+                   nlohmann_json::nlohmann_json)
 vergence_test(plan_cli_test SOURCES cli/plan_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(latency_cli_test SOURCES cli/latency_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 vergence_test(loop_cli_test SOURCES cli/loop_cli_test.cc DEPS nlohmann_json::nlohmann_json)

@@ -1,14 +1,14 @@
 // The README's "A board cell from print to rig": its commands run as written there, in a folder
-// where the test puts what the cell would record between them: each camera's image of the
-// printed page (board/draw.h at 60 dpi) warped into the camera by the homography of the board's
-// plane at each simulated tool pose (cv::warpPerspective, an independent renderer), the robot's
-// poses and the cameras' intrinsics. The rigs the commands write against the simulator's truth.
+// where the test puts the simulated cell's rig (cell_rig.json) that simulate-log --board renders
+// the board's recording from. The rigs the commands write against that truth: with the robot's
+// poses each camera in the base and the board on the tool, without them the second camera
+// relative to the first and the intrinsics.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -16,11 +16,9 @@
 #include "cli_fixture.h"
 #include "testing/rigs.h"
 #include "vergence/board/board_json.h"
-#include "vergence/board/draw.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/evidence/board_comparison.h"
 #include "vergence/geometry/camera.h"
-#include "vergence/imaging/image_file.h"
 #include "vergence/io/rig_json.h"
 
 namespace {
@@ -30,16 +28,15 @@ namespace board = vergence::board;
 namespace calibration = vergence::calibration;
 namespace evidence = vergence::evidence;
 namespace geometry = vergence::geometry;
-namespace imaging = vergence::imaging;
 namespace io = vergence::io;
 using vergence::testing::Result;
 
-constexpr double kDpi = 60;
-constexpr int kPoses = 20;
-// Detected corners are not the simulated 0.3 px: the tolerance is looser than the unit tests'.
-constexpr double kMaxCentreErrorMm = 3.0;
-constexpr double kMaxRelativeCentreErrorMm = 5.0;
-constexpr double kMaxFocalRelError = 0.01;
+// The board's points are detected in rendered images (within a quarter pixel of the truth:
+// tests/cli/board_sim_cli_test.cc), 20 poses; the intrinsics without the robot from the same.
+constexpr double kMaxCentreErrorMm = 0.5;
+constexpr double kMaxAngleErrorDeg = 0.05;
+constexpr double kMaxRelativeCentreErrorMm = 1.0;
+constexpr double kMaxFocalRelError = 0.002;
 
 // The commands of the README's section `heading`: its first ```sh block, continuation lines
 // joined, each without the leading "vergence ".
@@ -68,67 +65,12 @@ std::vector<std::string> ReadmeCommands(const std::string& heading) {
   return out;
 }
 
-// The cell's truth: the board cell's two cameras without distortion (the page's image is then
-// exactly a homography of it).
-geometry::Rig Truth() {
-  geometry::Rig rig = evidence::BoardCellRig(vergence::testing::PaperRig());
-  for (geometry::Camera& c : rig.cameras) c.distortion.clear();
-  return rig;
-}
+// The cell's truth: the board cell's two cameras (1280 x 720, about 1 m from the board, their
+// distortion kept).
+geometry::Rig Truth() { return evidence::BoardCellRig(vergence::testing::PaperRig()); }
 
-// cell/poses.csv and cell/poseNN_camC.png: the printed page seen at each pose.
-void RecordCell(const board::Board& board, const geometry::Rig& truth, const fs::path& cell) {
-  calibration::BoardSimulationOptions so;
-  so.poses = kPoses;
-  so.board_in_tool = evidence::BoardCellBoardInTool();
-  so.seed = 5;
-  const calibration::BoardRecording rec = calibration::SimulateBoardOnTool(truth, board, so);
-  fs::create_directories(cell);
-  std::ofstream poses(cell / "poses.csv");
-  poses << "x,y,z,qw,qx,qy,qz\n";
-  const imaging::Image page = board::BoardImage(board, kDpi);
-  const cv::Mat printed(page.height, page.width, CV_8UC1, const_cast<uint8_t*>(page.pixels.data()));
-  // The page at 60 dpi is about 2.4 times finer than the camera sees it: smoothed first, so
-  // that the warp's bilinear sampling does not alias the markers' bits.
-  cv::Mat src;
-  cv::GaussianBlur(printed, src, cv::Size(0, 0), 1.0);
-  for (int k = 0; k < kPoses; ++k) {
-    const io::MotionSample& m = rec.log.samples[k];
-    poses << m.position.x() << "," << m.position.y() << "," << m.position.z() << ","
-          << m.orientation.w() << "," << m.orientation.x() << "," << m.orientation.y() << ","
-          << m.orientation.z() << "\n";
-    for (int i = 0; i < 2; ++i) {
-      const geometry::Camera& cam = truth.cameras[i];
-      std::vector<cv::Point2f> on_page, in_image;
-      for (const board::BoardPoint& p : board.points) {
-        const Eigen::Vector2d a = board::PixelOf(board, kDpi, p.position);
-        const std::optional<Eigen::Vector2d> b =
-            geometry::ProjectPixel(cam, rec.board_in_W[k] * p.position);
-        if (!b) continue;
-        on_page.emplace_back(a.x(), a.y());
-        in_image.emplace_back(b->x(), b->y());
-      }
-      cv::Mat dst(cam.height, cam.width, CV_8UC1, cv::Scalar(128));
-      // The printed face turned toward the camera (the back of the board shows nothing).
-      const Eigen::Vector3d normal = rec.board_in_W[k].linear().col(2);
-      if (on_page.size() >= 4 && normal.dot(cam.c - rec.board_in_W[k].translation()) > 0) {
-        const cv::Mat H = cv::findHomography(on_page, in_image);
-        cv::warpPerspective(src, dst, H, dst.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                            cv::Scalar(128));
-      }
-      imaging::Image img;
-      img.width = dst.cols;
-      img.height = dst.rows;
-      img.channels = 1;
-      img.pixels.assign(dst.data, dst.data + dst.total());
-      const std::vector<uint8_t> png = imaging::EncodePng(img);
-      char name[64];
-      std::snprintf(name, sizeof name, "pose%02d_cam%d.png", k, i);
-      std::ofstream(cell / name, std::ios::binary)
-          .write(reinterpret_cast<const char*>(png.data()),
-                 static_cast<std::streamsize>(png.size()));
-    }
-  }
+double AngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(A * B.transpose()).angle() * 180 / M_PI;
 }
 
 class ReadmeBoardCell : public vergence::testing::CliTest {
@@ -142,31 +84,46 @@ class ReadmeBoardCell : public vergence::testing::CliTest {
 
 TEST_F(ReadmeBoardCell, TheReadmesCommandsCalibrateTheCell) {
   const std::vector<std::string> commands = ReadmeCommands("### A board cell from print to rig");
-  ASSERT_EQ(commands.size(), 4u) << "the README's board cell section has changed";
+  ASSERT_EQ(commands.size(), 5u) << "the README's board cell section has changed";
   ASSERT_EQ(commands[0].rfind("board ", 0), 0u) << commands[0];
-  const Result made = RunHere(commands[0]);
-  ASSERT_EQ(made.code, 0) << made.err;
-  const board::Board board = board::ReadBoard(Out("board.json"));
+  ASSERT_EQ(commands[1].rfind("simulate-log ", 0), 0u) << commands[1];
+  ASSERT_NE(commands[1].find("--true cell_rig.json"), std::string::npos) << commands[1];
   const geometry::Rig truth = Truth();
-  RecordCell(board, truth, dir_ / "cell");
-  geometry::Rig intrinsics = truth;
-  for (geometry::Camera& c : intrinsics.cameras) c.has_extrinsics = false;
-  Write("intrinsics.json", io::RigToJson(intrinsics).dump(1));
-  for (size_t k = 1; k < commands.size(); ++k) {
-    const Result r = RunHere(commands[k]);
-    ASSERT_EQ(r.code, 0) << commands[k] << "\n" << r.err;
+  Write("cell_rig.json", io::RigToJson(truth).dump(1));
+  for (const std::string& command : commands) {
+    const Result r = RunHere(command);
+    ASSERT_EQ(r.code, 0) << command << "\n" << r.err;
   }
-  // With the robot's poses: the cameras in the robot's base.
-  const geometry::Rig rig = io::ReadVergenceRig(Out("rig.json")).rig;
-  ASSERT_EQ(rig.cameras.size(), 2u);
+  ASSERT_TRUE(fs::exists(dir_ / "cell/import.json"));
+  // With the robot's poses: the cameras in the robot's base, the board on the tool (simulate-log
+  // without --tool-offset: the tool's axes, the board's centre at the tool's origin).
+  const io::RigFile rig = io::ReadVergenceRig(Out("rig.json"));
+  ASSERT_EQ(rig.rig.cameras.size(), 2u);
   for (int i = 0; i < 2; ++i) {
-    EXPECT_LT(1e3 * calibration::CentreError(rig.cameras[i], truth.cameras[i]), kMaxCentreErrorMm)
+    std::printf("camera %d: centre %.4f mm, rotation %.5f deg\n", i,
+                1e3 * calibration::CentreError(rig.rig.cameras[i], truth.cameras[i]),
+                AngleDeg(rig.rig.cameras[i].R, truth.cameras[i].R));
+    EXPECT_LT(1e3 * calibration::CentreError(rig.rig.cameras[i], truth.cameras[i]),
+              kMaxCentreErrorMm)
         << i;
+    EXPECT_LT(AngleDeg(rig.rig.cameras[i].R, truth.cameras[i].R), kMaxAngleErrorDeg) << i;
   }
+  const board::Board board = board::ReadBoard(Out("board.json"));
+  ASSERT_TRUE(rig.document.contains("board_in_tool"));
+  const nlohmann::json& bt = rig.document["board_in_tool"];
+  const Eigen::Vector3d t(bt["t"][0].get<double>(), bt["t"][1].get<double>(),
+                          bt["t"][2].get<double>());
+  EXPECT_LT(1e3 * (t - Eigen::Vector3d(-board.width / 2, -board.height / 2, 0)).norm(),
+            kMaxCentreErrorMm)
+      << bt.dump();
   // Without them: the second camera relative to the first, and the intrinsics.
   const geometry::Rig hand = io::ReadVergenceRig(Out("hand_rig.json")).rig;
   ASSERT_EQ(hand.cameras.size(), 2u);
   const Eigen::Vector3d rel = truth.cameras[0].R * (truth.cameras[1].c - truth.cameras[0].c);
+  std::printf("hand: relative centre %.4f mm, focal %.5f %.5f\n",
+              1e3 * (hand.cameras[1].c - rel).norm(),
+              hand.cameras[0].K(0, 0) / truth.cameras[0].K(0, 0) - 1,
+              hand.cameras[1].K(0, 0) / truth.cameras[1].K(0, 0) - 1);
   EXPECT_LT(1e3 * (hand.cameras[1].c - rel).norm(), kMaxRelativeCentreErrorMm);
   for (int i = 0; i < 2; ++i) {
     EXPECT_LT(std::abs(hand.cameras[i].K(0, 0) / truth.cameras[i].K(0, 0) - 1), kMaxFocalRelError)

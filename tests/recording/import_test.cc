@@ -1,6 +1,7 @@
 // The parts of import: raw images to PNG (decoded back by OpenCV's own codec, pixel-exact),
 // grouping by stamp, camera names, CameraInfo to a rig camera, exact seconds, and whole
-// imports of small image folders (dropping by gap and range, counts, nothing left on failure).
+// imports of small image folders (dropping by gap and range, counts, nothing left on failure),
+// and recordings written as import folders without a container.
 #include "vergence/recording/import.h"
 
 #include <gtest/gtest.h>
@@ -12,8 +13,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "testing/input_error.h"
+#include "vergence/io/motions_csv.h"
 #include "vergence/recording/image_folder.h"
 #include "vergence/recording/image_out.h"
+#include "vergence/recording/import_folder.h"
 #include "vergence/util/atomic_file.h"
 
 namespace vergence::recording {
@@ -384,6 +387,73 @@ TEST_F(ImportFolder, FailuresLeaveNothing) {
   o.max_tf_gap = 1;
   ExpectInputError([&] { ImportRecording(In(), Out(), o); }, "neither empty nor a previous import");
   EXPECT_TRUE(fs::exists(Out() + "/keep.txt"));
+  EXPECT_EQ(Entries(), 2);
+}
+
+// A recording made without a container, written by the one writer of import folders: the
+// poses read back by the motion-log reader, every image listed with its row and camera,
+// import.json's counts; stamps that do not increase are refused with nothing left, and a
+// previous import is replaced.
+TEST_F(ImportFolder, AFolderRecordingIsAnImport) {
+  FolderRecording rec;
+  rec.input = "board.json";
+  rec.kind = "simulate-log";
+  rec.source = "simulated";
+  rec.robot_source = "simulate-log";
+  rec.cameras = {"left", "right"};
+  rec.intrinsics = nlohmann::json::array({{{"name", "left"}}, {{"name", "right"}}});
+  for (int k = 0; k < 3; ++k) {
+    RigidPose p;
+    p.translation = Eigen::Vector3d(0.1 * k, -0.2, 0.05 * k);
+    p.rotation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(1, 2, 3).normalized()));
+    rec.rows.push_back({kT0 + 54000000LL * k, p});
+  }
+  // No image of the right camera in row 1.
+  auto image = [](int row, int camera, std::string* ext) {
+    *ext = "png";
+    return row == 1 && camera == 1 ? std::vector<std::uint8_t>()
+                                   : std::vector<std::uint8_t>(8, static_cast<std::uint8_t>(row));
+  };
+  const nlohmann::json report = WriteFolderRecording(Out(), rec, image);
+  EXPECT_EQ(report["rows"], 3);
+  EXPECT_EQ(report["images_kept"], 5);
+  EXPECT_EQ(report["cameras"][1]["name"], "right");
+  EXPECT_EQ(report["cameras"][1]["images_kept"], 2);
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(Out() + "/import.json")), report);
+  io::MotionReadOptions ro;
+  ro.require_pixels = false;
+  const io::MotionLog log = io::ReadMotions(Out() + "/motions.csv", ro);
+  ASSERT_EQ(log.samples.size(), 3u);
+  EXPECT_EQ(log.num_cameras, 2);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(log.samples[k].t, 0.054 * k, 1e-12);
+    EXPECT_LT((log.samples[k].position - rec.rows[k].pose.translation).norm(), 1e-11);
+    EXPECT_LT(log.samples[k].orientation.angularDistance(rec.rows[k].pose.rotation), 1e-11);
+  }
+  EXPECT_EQ(ReadFile(Out() + "/images.csv"),
+            "row,camera,t,file\n"
+            "0,left,0.000000000,images/left/000000.png\n"
+            "0,right,0.000000000,images/right/000000.png\n"
+            "1,left,0.054000000,images/left/000001.png\n"
+            "2,left,0.108000000,images/left/000002.png\n"
+            "2,right,0.108000000,images/right/000002.png\n");
+  EXPECT_EQ(ReadFile(Out() + "/images/right/000002.png"), std::string(8, '\x02'));
+  EXPECT_FALSE(fs::exists(Out() + "/images/right/000001.png"));
+  EXPECT_TRUE(fs::exists(Out() + "/intrinsics.json"));
+  EXPECT_TRUE(fs::exists(Out() + "/robot.csv"));
+  // Stamps that go backwards: refused, the previous import kept, nothing beside it.
+  FolderRecording back = rec;
+  back.rows[2].t_ns = back.rows[1].t_ns;
+  ExpectInputError([&] { WriteFolderRecording(Out(), back, image); }, "stamps must increase");
+  EXPECT_EQ(Entries(), 2);  // in/ and out/
+  EXPECT_TRUE(fs::exists(Out() + "/images/left/000002.png"));
+  // A previous import is replaced whole.
+  rec.rows.resize(1);
+  rec.intrinsics = nullptr;
+  EXPECT_EQ(WriteFolderRecording(Out(), rec, image)["rows"], 1);
+  EXPECT_FALSE(fs::exists(Out() + "/images/left/000002.png"));
+  EXPECT_FALSE(fs::exists(Out() + "/intrinsics.json"));
   EXPECT_EQ(Entries(), 2);
 }
 

@@ -142,7 +142,8 @@ struct Roles {
 
 // The cameras (named with --camera-like specs, or one per image topic) and their topics.
 void AssignCameras(const std::vector<Topic>& topics, const std::string& input,
-                   const ImportOptions& o, const ImportFolder& tmp, Collected* c, Roles* roles) {
+                   const ImportOptions& o, const ImportFolderWriter& tmp, Collected* c,
+                   Roles* roles) {
   std::vector<Role>& role = roles->role;
   std::vector<int>& camera_of = roles->camera_of;
   std::vector<CameraSpec> specs = o.cameras;
@@ -247,7 +248,7 @@ void AddPose(const TopicDecoder& dec, const Message& m, const std::string& where
 // An image of camera `cam`: written to its temporary file (raw images as PNG, compressed ones as
 // they are) unless the time window or --every leaves it out.
 void AddImage(const TopicDecoder& dec, const Message& m, const std::string& where,
-              const ImportOptions& o, const ImportFolder& tmp, std::int64_t first_time_ns,
+              const ImportOptions& o, const ImportFolderWriter& tmp, std::int64_t first_time_ns,
               CameraState* cam_ptr) {
   CameraState& cam = *cam_ptr;
   ImageRecord rec_img;
@@ -278,7 +279,7 @@ void AddImage(const TopicDecoder& dec, const Message& m, const std::string& wher
 
 // One message of a topic import uses.
 void AddMessage(const TopicDecoder& dec, Role r, int camera, const Message& m,
-                const std::string& where, const ImportOptions& o, const ImportFolder& tmp,
+                const std::string& where, const ImportOptions& o, const ImportFolderWriter& tmp,
                 Collected* c) {
   switch (r) {
     case Role::kTf:
@@ -307,7 +308,7 @@ void AddMessage(const TopicDecoder& dec, Role r, int camera, const Message& m,
   }
 }
 
-void ReadContainer(const std::string& input, const ImportOptions& o, const ImportFolder& tmp,
+void ReadContainer(const std::string& input, const ImportOptions& o, const ImportFolderWriter& tmp,
                    Collected* c) {
   std::unique_ptr<Container> rec = OpenContainer(input, {o.allow_truncated});
   c->kind = rec->Kind();
@@ -345,7 +346,7 @@ void ReadContainer(const std::string& input, const ImportOptions& o, const Impor
   }
 }
 
-void ReadFolder(const std::string& input, const ImportOptions& o, const ImportFolder& tmp,
+void ReadFolder(const std::string& input, const ImportOptions& o, const ImportFolderWriter& tmp,
                 Collected* c) {
   c->kind = "image-folder";
   const ImageFolder folder = ReadImageFolder(input);
@@ -549,7 +550,7 @@ struct Posed {
 };
 
 Posed PoseImages(const std::vector<TfTree::Step>& path, const ImportOptions& o,
-                 const ImportFolder& tmp, Collected* c) {
+                 const ImportFolderWriter& tmp, Collected* c) {
   Posed p;
   for (size_t k = 0; k < c->cameras.size(); ++k) {
     CameraState& cam = c->cameras[k];
@@ -614,7 +615,7 @@ std::int64_t GroupTolerance(const Posed& p, size_t cameras) {
 void WriteMotionsAndImages(const std::string& input, const Collected& c,
                            const std::vector<TfTree::Step>& path, const Posed& p,
                            const std::vector<std::vector<int>>& rows, std::int64_t t0,
-                           const ImportFolder& tmp) {
+                           const ImportFolderWriter& tmp) {
   std::vector<std::string> names;
   for (const CameraState& cam : c.cameras) names.push_back(cam.spec.name);
   std::vector<FolderRow> motions;
@@ -628,7 +629,7 @@ void WriteMotionsAndImages(const std::string& input, const Collected& c,
     std::sort(members.begin(), members.end(),
               [&](int a, int b) { return p.cam_of[a] < p.cam_of[b]; });
     for (int i : members) {
-      const std::string file = ImportFolder::ImageFile(names[p.cam_of[i]], r, p.recs[i]->ext);
+      const std::string file = ImportFolderWriter::ImageFile(names[p.cam_of[i]], r, p.recs[i]->ext);
       fs::rename(tmp / p.recs[i]->file, tmp / file);
       images.push_back({static_cast<int>(r), p.cam_of[i], p.stamps[i], file});
     }
@@ -639,7 +640,7 @@ void WriteMotionsAndImages(const std::string& input, const Collected& c,
 
 // robot.csv: the tool pose at the robot data's own stamps; returns the rows written.
 int WriteRobotCsv(const Collected& c, const std::vector<TfTree::Step>& path, const ImportOptions& o,
-                  std::int64_t t0, const ImportFolder& tmp) {
+                  std::int64_t t0, const ImportFolderWriter& tmp) {
   std::vector<FolderRow> samples;
   for (std::int64_t t : c.tree.Stamps(path)) {
     const TfTree::Lookup l = c.tree.At(path, t, o.max_tf_gap);
@@ -650,7 +651,7 @@ int WriteRobotCsv(const Collected& c, const std::vector<TfTree::Step>& path, con
 }
 
 // intrinsics.json when every camera has its CameraInfo; the names of those without.
-std::vector<std::string> WriteIntrinsics(const Collected& c, const ImportFolder& tmp) {
+std::vector<std::string> WriteIntrinsics(const Collected& c, const ImportFolderWriter& tmp) {
   json rig_cams = json::array();
   std::vector<std::string> no_info;
   for (const CameraState& cam : c.cameras) {
@@ -734,7 +735,7 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
     Require(!o.base_frame.empty(), "base: the base frame is required (with tf)");
     Require(!o.tool_frame.empty(), "tool: the tool frame is required (with tf)");
   }
-  ImportFolder tmp(output_dir);
+  ImportFolderWriter tmp(output_dir);
   Collected c;
   fs::create_directories(tmp / "images");
   if (folder) {

@@ -64,7 +64,7 @@ void AppendPose(std::string* out, const RigidPose& p) {
 
 }  // namespace
 
-ImportFolder::ImportFolder(const std::string& dest) : dest_(dest) {
+ImportFolderWriter::ImportFolderWriter(const std::string& dest) : dest_(dest) {
   CheckDestination(dest_);
   path_ = TemporaryPathFor(dest_);
   std::error_code ec;
@@ -72,24 +72,25 @@ ImportFolder::ImportFolder(const std::string& dest) : dest_(dest) {
   Require(!ec, "cannot create a folder beside the output folder (" + ec.message() + ")", path_);
 }
 
-ImportFolder::~ImportFolder() {
+ImportFolderWriter::~ImportFolderWriter() {
   if (!committed_) {
     std::error_code ec;
     fs::remove_all(path_, ec);
   }
 }
 
-std::string ImportFolder::operator/(const std::string& rel) const {
+std::string ImportFolderWriter::operator/(const std::string& rel) const {
   return (fs::path(path_) / rel).string();
 }
 
-std::string ImportFolder::ImageFile(const std::string& camera, size_t row, const std::string& ext) {
+std::string ImportFolderWriter::ImageFile(const std::string& camera, size_t row,
+                                          const std::string& ext) {
   char num[24];
   std::snprintf(num, sizeof num, "%06zu", row);
   return "images/" + camera + "/" + num + "." + ext;
 }
 
-void ImportFolder::WriteFile(const std::string& rel, std::string_view bytes) const {
+void ImportFolderWriter::WriteFile(const std::string& rel, std::string_view bytes) const {
   const fs::path path = fs::path(path_) / rel;
   std::error_code ec;
   fs::create_directories(path.parent_path(), ec);
@@ -97,10 +98,11 @@ void ImportFolder::WriteFile(const std::string& rel, std::string_view bytes) con
   WriteFileAtomic(path.string(), bytes);
 }
 
-void ImportFolder::WriteMotions(const std::string& source, const std::string& base_frame,
-                                const std::vector<std::string>& cameras,
-                                const std::vector<FolderRow>& rows,
-                                const std::vector<RowImage>& images, std::int64_t origin_ns) const {
+void ImportFolderWriter::WriteMotions(const std::string& source, const std::string& base_frame,
+                                      const std::vector<std::string>& cameras,
+                                      const std::vector<FolderRow>& rows,
+                                      const std::vector<RowImage>& images,
+                                      std::int64_t origin_ns) const {
   const int n_cams = static_cast<int>(cameras.size());
   std::string motions = "# vergence.motions/1 " + source + ": the tool pose in '" + base_frame +
                         "' at each image stamp, t from " + std::to_string(origin_ns) +
@@ -126,7 +128,8 @@ void ImportFolder::WriteMotions(const std::string& source, const std::string& ba
   WriteFile("images.csv", list);
 }
 
-void ImportFolder::WriteRobot(const std::vector<FolderRow>& samples, std::int64_t origin_ns) const {
+void ImportFolderWriter::WriteRobot(const std::vector<FolderRow>& samples,
+                                    std::int64_t origin_ns) const {
   std::string robot = "t,x,y,z,qw,qx,qy,qz\n";
   for (const FolderRow& s : samples) {
     AppendSeconds(&robot, s.t_ns - origin_ns);
@@ -136,12 +139,12 @@ void ImportFolder::WriteRobot(const std::vector<FolderRow>& samples, std::int64_
   WriteFile("robot.csv", robot);
 }
 
-void ImportFolder::WriteIntrinsics(const json& cameras) const {
+void ImportFolderWriter::WriteIntrinsics(const json& cameras) const {
   const json rig = {{"format", "vergence.rig/1"}, {"units", "m"}, {"cameras", cameras}};
   WriteFile("intrinsics.json", rig.dump(1) + "\n");
 }
 
-void ImportFolder::Commit(const json& report) {
+void ImportFolderWriter::Commit(const json& report) {
   VERGENCE_CHECK(report.value("format", "") == kImportFormat, "import.json is vergence.import/1");
   WriteFile("import.json", report.dump(1) + "\n");
   std::error_code ec;
@@ -173,7 +176,7 @@ json WriteFolderRecording(
     Require(rec.rows[r].t_ns > rec.rows[r - 1].t_ns,
             "row " + std::to_string(r) + ": stamps must increase", dest);
   }
-  ImportFolder folder(dest);
+  ImportFolderWriter folder(dest);
   const int n_cams = static_cast<int>(rec.cameras.size());
   std::vector<RowImage> images;
   std::vector<int> kept(n_cams, 0);
@@ -182,7 +185,7 @@ json WriteFolderRecording(
       std::string ext;
       const std::vector<std::uint8_t> bytes = image(static_cast<int>(r), c, &ext);
       if (bytes.empty()) continue;
-      const std::string file = ImportFolder::ImageFile(rec.cameras[c], r, ext);
+      const std::string file = ImportFolderWriter::ImageFile(rec.cameras[c], r, ext);
       folder.WriteFile(file,
                        std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
       images.push_back({static_cast<int>(r), c, rec.rows[r].t_ns, file});

@@ -35,20 +35,20 @@ struct FolderRow {
 };
 
 // One image of a row: its camera (index into the cameras), its own stamp and its file, relative
-// to the folder (ImportFolder::ImageFile).
+// to the folder (ImportFolderWriter::ImageFile).
 struct RowImage {
   int row = 0, camera = 0;
   std::int64_t t_ns = 0;
   std::string file;
 };
 
-class ImportFolder {
+class ImportFolderWriter {
  public:
   // Checks `dest` (see above; InputError naming it otherwise) and creates the temporary folder.
-  explicit ImportFolder(const std::string& dest);
-  ~ImportFolder();
-  ImportFolder(const ImportFolder&) = delete;
-  ImportFolder& operator=(const ImportFolder&) = delete;
+  explicit ImportFolderWriter(const std::string& dest);
+  ~ImportFolderWriter();
+  ImportFolderWriter(const ImportFolderWriter&) = delete;
+  ImportFolderWriter& operator=(const ImportFolderWriter&) = delete;
 
   // A path inside the temporary folder.
   std::string operator/(const std::string& rel) const;
@@ -85,7 +85,7 @@ class ImportFolder {
 // each camera's image of each row, written as an import folder.
 struct FolderRecording {
   std::string input, kind;   // import.json's input: what the recording was made from, its kind
-  std::string source;        // motions.csv's first comment (ImportFolder::WriteMotions)
+  std::string source;        // motions.csv's first comment (ImportFolderWriter::WriteMotions)
   std::string robot_source;  // import.json's robot.source
   std::string base_frame = "base", tool_frame = "tool";
   std::vector<std::string> cameras;  // names, the log's columns in order
@@ -96,10 +96,10 @@ struct FolderRecording {
   std::vector<FolderRow> rows;
 };
 
-// Writes `recording` into the folder `dest` (ImportFolder), each image from `image(row, camera,
-// &ext)`: its encoded bytes and extension ("png", "jpg"), none when empty. Returns import.json.
-// Throws InputError for a destination that cannot be written or replaced, a recording without
-// rows or cameras, or stamps that do not increase.
+// Writes `recording` into the folder `dest` (ImportFolderWriter), each image from `image(row,
+// camera, &ext)`: its encoded bytes and extension ("png", "jpg"), none when empty. Returns
+// import.json. Throws InputError for a destination that cannot be written or replaced, a recording
+// without rows or cameras, or stamps that do not increase.
 nlohmann::json WriteFolderRecording(
     const std::string& dest, const FolderRecording& recording,
     const std::function<std::vector<std::uint8_t>(int row, int camera, std::string* ext)>& image);

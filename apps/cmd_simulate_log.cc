@@ -95,13 +95,7 @@ void RunBoard(const SimulateArgs& a, const io::RigFile& truth, calibration::Simu
                   ", blur " + std::to_string(bo.imaging.blur_sigma_px) + " px, noise " +
                   std::to_string(bo.imaging.noise_sigma_dn) + " DN, occluder " +
                   (a.occluder.empty() ? "none" : a.occluder);
-  for (const geometry::Camera& c : truth.rig.cameras) {
-    Require(!c.name.empty() && c.name.find_first_of("/\\") == std::string::npos && c.name != "." &&
-                c.name != "..",
-            "--true " + a.truth + ": camera '" + c.name +
-                "': expected a name that can be a folder's (its images' folder)");
-    folder.cameras.push_back(c.name);
-  }
+  for (const geometry::Camera& c : truth.rig.cameras) folder.cameras.push_back(c.name);
   folder.intrinsics = TrueIntrinsics(truth.rig);
   for (const io::MotionSample& s : rec.poses.log.samples) {
     folder.rows.push_back({std::llround(s.t * 1e9), {s.position, s.orientation}});

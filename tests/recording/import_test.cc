@@ -448,6 +448,15 @@ TEST_F(ImportFolder, AFolderRecordingIsAnImport) {
   ExpectInputError([&] { WriteFolderRecording(Out(), back, image); }, "stamps must increase");
   EXPECT_EQ(Entries(), 2);  // in/ and out/
   EXPECT_TRUE(fs::exists(Out() + "/images/left/000002.png"));
+  // Cameras named twice, or with a name that is not a folder's: refused, nothing written.
+  for (const std::vector<std::string>& names :
+       {std::vector<std::string>{"left", "left"}, std::vector<std::string>{"left", "a/b"}}) {
+    FolderRecording bad = rec;
+    bad.cameras = names;
+    ExpectInputError([&] { WriteFolderRecording(Out(), bad, image); }, "cameras: ");
+    EXPECT_TRUE(fs::exists(Out() + "/images/right/000002.png"));
+    EXPECT_EQ(Entries(), 2);
+  }
   // A previous import is replaced whole.
   rec.rows.resize(1);
   rec.intrinsics = nullptr;

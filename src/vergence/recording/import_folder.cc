@@ -172,6 +172,17 @@ json WriteFolderRecording(
     const std::function<std::vector<std::uint8_t>(int row, int camera, std::string* ext)>& image) {
   Require(!rec.rows.empty(), "a recording folder needs at least one row", dest);
   Require(!rec.cameras.empty(), "a recording folder needs at least one camera", dest);
+  for (size_t c = 0; c < rec.cameras.size(); ++c) {
+    const std::string& name = rec.cameras[c];
+    Require(!name.empty() && name.find_first_of("/\\") == std::string::npos && name != "." &&
+                name != "..",
+            Param("cameras") + ": camera '" + name +
+                "': expected a name that can be a folder's (its images' folder)",
+            dest);
+    for (size_t d = 0; d < c; ++d) {
+      Require(rec.cameras[d] != name, Param("cameras") + ": '" + name + "' is named twice", dest);
+    }
+  }
   for (size_t r = 1; r < rec.rows.size(); ++r) {
     Require(rec.rows[r].t_ns > rec.rows[r - 1].t_ns,
             "row " + std::to_string(r) + ": stamps must increase", dest);

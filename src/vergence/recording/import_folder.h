@@ -99,7 +99,8 @@ struct FolderRecording {
 // Writes `recording` into the folder `dest` (ImportFolderWriter), each image from `image(row,
 // camera, &ext)`: its encoded bytes and extension ("png", "jpg"), none when empty. Returns
 // import.json. Throws InputError for a destination that cannot be written or replaced, a recording
-// without rows or cameras, or stamps that do not increase.
+// without rows, cameras or images, a camera named twice or with a name that cannot be a folder's,
+// or stamps that do not increase.
 nlohmann::json WriteFolderRecording(
     const std::string& dest, const FolderRecording& recording,
     const std::function<std::vector<std::uint8_t>(int row, int camera, std::string* ext)>& image);

@@ -42,19 +42,20 @@ class BoardSimCli : public CliTest {
     return Write("rig1280.json", rig.dump());
   }
 
-  // simulate-log --board into `name`/ with `extra` options; returns its result.
+  // simulate-log --board into the recording folder `name`/ with `extra` options; returns its
+  // result.
   Result Simulate(const std::string& board, const std::string& name, int samples,
                   const std::string& extra = "") {
-    return Run("simulate-log --true " + Rig1280() + " --board " + board + " --images " + Out(name) +
-               " --samples " + std::to_string(samples) +
+    return Run("simulate-log --true " + Rig1280() + " --board " + board + " --samples " +
+               std::to_string(samples) +
                " --box x=-0.08:0.08,y=-0.12:0.12,z=-0.08:0.08 --max-tilt 35 --tool-offset 0.01,"
                "-0.02,0.06 --seed 11 -o " +
-               Out(name + ".csv") + " " + extra);
+               Out(name) + " " + extra);
   }
 
+  // track-markers --board on the recording folder `name`/.
   Result Track(const std::string& board, const std::string& name, const std::string& extra = "") {
-    return Run("track-markers --board " + board + " --poses " + Out(name + ".csv") + " --images " +
-               Out(name) + " --cameras 2 --pattern 'pose{NN}_cam{C}.png' --points " +
+    return Run("track-markers --board " + board + " --recording " + Out(name) + " --points " +
                Out(name + "_pts.csv") + " --summary " + Out(name + "_sum.json") + " -o " +
                Out(name + "_log.csv") + " --quiet " + extra);
   }
@@ -68,7 +69,7 @@ class BoardSimCli : public CliTest {
     const geometry::Rig rig = io::ReadVergenceRig(Out("rig1280.json")).rig;
     io::MotionReadOptions ro;
     ro.require_pixels = false;
-    const io::MotionLog log = io::ReadMotions(Out(name + ".csv"), ro);
+    const io::MotionLog log = io::ReadMotions(Out(name + "/motions.csv"), ro);
     const std::vector<io::PointObservation> points =
         io::ReadPointObservations(Out(name + "_pts.csv"), static_cast<int>(log.samples.size()), 2);
     const Eigen::Vector3d t = kCentreInTool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
@@ -121,6 +122,72 @@ TEST_F(BoardSimCli, EveryBoardTypeIsDetectedAtTheTruth) {
   }
 }
 
+// The rendered folder is a recording as import-recording writes it (import.json with the rig's
+// cameras in order, images.csv, motions.csv, robot.csv, intrinsics.json): track-markers
+// --recording reads it, and calibrate --board on its points, from the intrinsics it holds,
+// gives the true rig: each camera's centre and rotation, and the board's pose on the tool.
+TEST_F(BoardSimCli, ARenderedRecordingCalibratesToTheTruth) {
+  constexpr double kMaxCentreErrorMm = 0.5, kMaxAngleErrorDeg = 0.05;
+  const std::string board_file = MakeBoard("cell.json", "--type charuco --size 7x5 --square 0.035");
+  const Result sim = Simulate(board_file, "cell", 12);
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const geometry::Rig truth = io::ReadVergenceRig(Out("rig1280.json")).rig;
+  const nlohmann::json imported = nlohmann::json::parse(Slurp(dir_ / "cell/import.json"));
+  EXPECT_EQ(imported["format"], "vergence.import/1");
+  ASSERT_EQ(imported["cameras"].size(), truth.cameras.size());
+  for (size_t i = 0; i < truth.cameras.size(); ++i) {
+    EXPECT_EQ(imported["cameras"][i]["name"], truth.cameras[i].name);
+  }
+  EXPECT_EQ(imported["rows"], 12);
+  EXPECT_EQ(imported["images_kept"], 24);
+  const Result track = Track(board_file, "cell");
+  ASSERT_EQ(track.code, 0) << track.err;
+  EXPECT_LT(WorstError(board_file, "cell"), kMaxErrorPx);
+  const Result cal = Run("calibrate --log " + Out("cell_log.csv") + " --init " +
+                         Out("cell/intrinsics.json") + " --board " + board_file + " --points " +
+                         Out("cell_pts.csv") + " -o " + Out("cell_rig.json") + " --quiet");
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  const io::RigFile rig = io::ReadVergenceRig(Out("cell_rig.json"));
+  ASSERT_EQ(rig.rig.cameras.size(), truth.cameras.size());
+  auto angle_deg = [](const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+    return Eigen::AngleAxisd(A * B.transpose()).angle() * 180 / M_PI;
+  };
+  for (size_t i = 0; i < truth.cameras.size(); ++i) {
+    const geometry::Camera &est = rig.rig.cameras[i], &cam = truth.cameras[i];
+    EXPECT_LT(1e3 * (est.c - cam.c).norm(), kMaxCentreErrorMm) << cam.name;
+    EXPECT_LT(angle_deg(est.R, cam.R), kMaxAngleErrorDeg) << cam.name;
+  }
+  // The board's pose on the tool: its axes the tool's, its centre at --tool-offset.
+  const board::Board b = board::ReadBoard(board_file);
+  ASSERT_TRUE(rig.document.contains("board_in_tool")) << rig.document.dump();
+  const nlohmann::json& bt = rig.document["board_in_tool"];
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = bt["R"][r][c].get<double>();
+    t[r] = bt["t"][r].get<double>();
+  }
+  const Eigen::Vector3d t_true = kCentreInTool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
+  EXPECT_LT(1e3 * (t - t_true).norm(), kMaxCentreErrorMm);
+  EXPECT_LT(angle_deg(R, Eigen::Matrix3d::Identity()), kMaxAngleErrorDeg);
+}
+
+// A folder that is neither empty nor a recording is not replaced: exit 2, the folder as it was,
+// nothing left beside it.
+TEST_F(BoardSimCli, ARecordingIsNotWrittenOverAnotherFolder) {
+  const std::string board_file = MakeBoard("b.json", "--type charuco --size 7x5 --square 0.035");
+  fs::create_directories(dir_ / "taken");
+  Write("taken/notes.txt", "mine");
+  const Result r = Simulate(board_file, "taken", 2);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("neither empty nor a previous import"), std::string::npos) << r.err;
+  EXPECT_EQ(Slurp(dir_ / "taken/notes.txt"), "mine");
+  EXPECT_FALSE(fs::exists(dir_ / "taken/import.json"));
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) entries += e.path().filename() != "b.json";
+  EXPECT_EQ(entries, 2) << "rig1280.json and taken/ only";
+}
+
 // Part of the board outside the image: a ChArUco or AprilTag board gives the points it shows,
 // with their ids, each at the truth; every point well inside the image is among them.
 TEST_F(BoardSimCli, PartialViewsGiveTheirVisibleIds) {
@@ -133,10 +200,9 @@ TEST_F(BoardSimCli, PartialViewsGiveTheirVisibleIds) {
     const std::string board_file = MakeBoard(name + ".json", args);
     // The board's centre 0.31 to 0.33 m to the side: at the images' edge.
     const Result sim = Run("simulate-log --true " + Out("rig1280.json") + " --board " + board_file +
-                           " --images " + Out(name) +
                            " --samples 3 --box x=-0.02:0.02,y=0.31:0.33,z=-0.05:0.05 "
                            "--max-tilt 10 --tool-offset 0.01,-0.02,0.06 --seed 4 -o " +
-                           Out(name + ".csv"));
+                           Out(name));
     ASSERT_EQ(sim.code, 0) << sim.err;
     ASSERT_EQ(Track(board_file, name).code, 0);
     std::map<std::pair<int, int>, int> found;
@@ -145,7 +211,7 @@ TEST_F(BoardSimCli, PartialViewsGiveTheirVisibleIds) {
     const board::Board b = board::ReadBoard(board_file);
     io::MotionReadOptions ro;
     ro.require_pixels = false;
-    const io::MotionLog log = io::ReadMotions(Out(name + ".csv"), ro);
+    const io::MotionLog log = io::ReadMotions(Out(name + "/motions.csv"), ro);
     const Eigen::Vector3d t = kCentreInTool - Eigen::Vector3d(b.width / 2, b.height / 2, 0);
     int partial = 0;
     for (const auto& [view, n] : found) {
@@ -223,15 +289,13 @@ TEST_F(BoardSimCli, ABoardFileThatDoesNotMatchTheImagesExitsTwo) {
 // detector numbers some views from the other end: with the rig estimate and the board's pose
 // on the tool, every view is numbered as the truth; without, every kept view is numbered
 // alike (the truth, or the truth turned as a whole), views are renumbered and the dropped are
-// counted in the summary.
+// counted in the summary, with a warning that names --rig. Checkerboards and symmetric circle
+// grids alike.
 TEST_F(BoardSimCli, HalfTurnSymmetricBoardsAreNumberedAlikeInEveryView) {
   const std::vector<std::pair<std::string, std::string>> boards = {
       {"checker", "--type checkerboard --size 8x6 --square 0.03"},
       {"circles", "--type circles --size 7x5 --square 0.03"},
   };
-  // OpenCV's symmetric circle grid finder misses most of these turned and tilted views (their
-  // blobs all found), and those it finds are too few for the consistency: circles are checked
-  // with the rig only, on the views found.
   // The true rig with the board's pose on the tool, as calibrate --board writes it.
   nlohmann::json rig = nlohmann::json::parse(Slurp(Rig1280()));
   for (const auto& [name, args] : boards) {
@@ -243,21 +307,22 @@ TEST_F(BoardSimCli, HalfTurnSymmetricBoardsAreNumberedAlikeInEveryView) {
     const Result sim = Simulate(board_file, name, 10, "--board-spin 180");
     ASSERT_EQ(sim.code, 0) << sim.err;
     // Without a rig: consistency across the views.
-    if (name == "checker") {
-      ASSERT_EQ(Track(board_file, name).code, 0);
-      const double as_is = WorstError(board_file, name),
-                   turned = WorstError(board_file, name, nullptr, true);
-      EXPECT_LT(std::min(as_is, turned), kMaxErrorPx) << name << ": one numbering for every view";
-      const nlohmann::json s = nlohmann::json::parse(Slurp(dir_ / (name + "_sum.json")));
-      ASSERT_TRUE(s["half_turn"].is_object()) << s.dump();
-      EXPECT_EQ(s["half_turn"]["method"], "consistency");
-      EXPECT_GT(s["half_turn"]["renumbered"].get<int>(), 0) << name << ": the detector turned none";
-      EXPECT_LE(s["half_turn"]["dropped"].get<int>(), 4) << s.dump();
-      int dropped = 0;
-      for (const auto& [reason, n] : s["rejected"].items())
-        dropped += reason.find("half-turn") == 0 ? n.get<int>() : 0;
-      EXPECT_EQ(dropped, s["half_turn"]["dropped"].get<int>());
-    }
+    const Result cons = Track(board_file, name);
+    ASSERT_EQ(cons.code, 0) << cons.err;
+    const double as_is = WorstError(board_file, name),
+                 turned = WorstError(board_file, name, nullptr, true);
+    EXPECT_LT(std::min(as_is, turned), kMaxErrorPx) << name << ": one numbering for every view";
+    const nlohmann::json s = nlohmann::json::parse(Slurp(dir_ / (name + "_sum.json")));
+    ASSERT_TRUE(s["half_turn"].is_object()) << s.dump();
+    EXPECT_EQ(s["half_turn"]["method"], "consistency");
+    EXPECT_GT(s["half_turn"]["renumbered"].get<int>(), 0) << name << ": the detector turned none";
+    EXPECT_LE(s["half_turn"]["dropped"].get<int>(), 4) << s.dump();
+    EXPECT_GE(s["views"].get<int>(), 14) << name << ": views with points, of 20";
+    int dropped = 0;
+    for (const auto& [reason, n] : s["rejected"].items())
+      dropped += reason.find("half-turn") == 0 ? n.get<int>() : 0;
+    EXPECT_EQ(dropped, s["half_turn"]["dropped"].get<int>());
+    EXPECT_EQ(dropped > 0, cons.err.find("--rig RIG") != std::string::npos) << cons.err;
     // With the rig estimate and the board's pose on the tool: the truth's numbering.
     const Result pred = Track(board_file, name, "--rig " + with_board);
     ASSERT_EQ(pred.code, 0) << pred.err;
@@ -265,12 +330,25 @@ TEST_F(BoardSimCli, HalfTurnSymmetricBoardsAreNumberedAlikeInEveryView) {
     const nlohmann::json p = nlohmann::json::parse(Slurp(dir_ / (name + "_sum.json")));
     EXPECT_EQ(p["half_turn"]["method"], "prediction");
     EXPECT_EQ(p["half_turn"]["dropped"], 0);
-    if (name == "checker") {
-      EXPECT_GT(p["half_turn"]["renumbered"].get<int>(), 0);
-      EXPECT_GE(p["views"].get<int>(), 16) << name << ": views with points, of 20";
-    } else {
-      EXPECT_GE(p["views"].get<int>(), 1) << name << ": views with points, of 20";
-    }
+    EXPECT_GT(p["half_turn"]["renumbered"].get<int>(), 0);
+    EXPECT_GE(p["views"].get<int>(), 16) << name << ": views with points, of 20";
+  }
+}
+
+// One pose: no other view relates a view's order, and without a rig none is numbered: exit 2
+// naming --rig, and no points file (never views numbered by guess).
+TEST_F(BoardSimCli, AHalfTurnOrderNothingDecidesIsNeverGuessed) {
+  for (const std::string& args : {std::string("--type checkerboard --size 8x6 --square 0.03"),
+                                  std::string("--type circles --size 7x5 --square 0.03")}) {
+    const std::string board_file = MakeBoard("sym.json", args);
+    ASSERT_EQ(Simulate(board_file, "single", 1).code, 0);
+    const Result r = Track(board_file, "single");
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("--rig: the board was found in 2 of the 2 images"), std::string::npos)
+        << args << "\n"
+        << r.err;
+    EXPECT_NE(r.err.find("half-turn order unresolved"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "single_pts.csv")) << args;
   }
 }
 

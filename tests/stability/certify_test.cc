@@ -618,6 +618,23 @@ TEST(CircleArcs, FirstOrderFormsEncloseThePowersOnEachArc) {
   }
 }
 
+// `more` has every proof of `fewer` (two maps of one problem): `fewer` proves both classes
+// somewhere, every cell it decides has the same label in `more`, and no proved class of
+// `fewer` measures more than in `more`.
+void ExpectOnlyMoreProofs(const CertifiedMap& fewer, const CertifiedMap& more,
+                          const std::string& what) {
+  EXPECT_GT(fewer.measure[static_cast<int>(CellLabel::kProvedStable)], 0) << what;
+  EXPECT_GT(fewer.measure[static_cast<int>(CellLabel::kProvedUnstable)], 0) << what;
+  ASSERT_EQ(fewer.label.size(), more.label.size());
+  for (size_t i = 0; i < fewer.label.size(); ++i) {
+    if (fewer.label[i] == static_cast<uint8_t>(CellLabel::kUndecided)) continue;
+    ASSERT_EQ(fewer.label[i], more.label[i]) << what << " cell " << i;
+  }
+  for (int k = 1; k < kCellLabelCount; ++k) {
+    EXPECT_LE(fewer.measure[k], more.measure[k] * (1 + 1e-12)) << what << " " << k;
+  }
+}
+
 // The corner pre-test (CertifyOptions::corner_pretest) only skips interval evaluations: the
 // map with it evaluates a subset of the boxes of the map without it, so a cell keeps its
 // label or becomes undecided (never the opposite label), and no class gains measure.
@@ -664,16 +681,42 @@ TEST(CertifyMap, TheCornerPretestOnlyLosesProofs) {
         std::string(c.p.planar ? "planar" : "rig") + (c.sampled ? " sampled" : " continuous");
     EXPECT_EQ(all.boxes_skipped, 0) << what;
     EXPECT_GT(pre.boxes_skipped, 0) << what;
-    EXPECT_GT(pre.measure[static_cast<int>(CellLabel::kProvedStable)], 0) << what;
-    EXPECT_GT(pre.measure[static_cast<int>(CellLabel::kProvedUnstable)], 0) << what;
-    ASSERT_EQ(pre.label.size(), all.label.size());
-    for (size_t i = 0; i < pre.label.size(); ++i) {
-      if (pre.label[i] == static_cast<uint8_t>(CellLabel::kUndecided)) continue;
-      ASSERT_EQ(pre.label[i], all.label[i]) << what << " cell " << i;
-    }
-    for (int k = 1; k < kCellLabelCount; ++k) {
-      EXPECT_LE(pre.measure[k], all.measure[k] * (1 + 1e-12)) << what << " " << k;
-    }
+    ExpectOnlyMoreProofs(pre, all, what);
+  }
+}
+
+// The piece models of a sampled rig map (restricted from a box to its pieces, tried before a
+// piece's own evaluation) only add proofs: where the map without them decides a cell, the map
+// with them gives it the same label, and each proved class's measure does not shrink.
+TEST(CertifyMap, PieceModelsOnlyAddProofs) {
+  MapProblem rig;
+  rig.planar = false;
+  rig.estimate = testing::PaperRig();
+  rig.truth = geometry::ApplyPerturbation(rig.estimate, "inward=8,left.pitch=1");
+  rig.projection = control::Reduction::kDrop4;
+  std::vector<MapProblem> cases;
+  rig.x = GridAxis{-0.5, 0.6, 12};
+  rig.y = GridAxis{-0.4, 0.4, 9};
+  rig.z = GridAxis{0, 0, 1};
+  cases.push_back(rig);
+  rig.x = GridAxis{0, 0.4, 12};
+  rig.y = GridAxis{-0.04, 0.04, 3};
+  rig.z = GridAxis{-0.04, 0.04, 3};
+  cases.push_back(rig);
+  for (const MapProblem& p : cases) {
+    CertifyOptions o;
+    o.sampled = true;
+    o.sampled_options.period = 0.063;
+    o.sampled_options.delay = 1;
+    o.sampled_options.gain = 1.0;
+    o.min_cell = p.x.Step() / 16;
+    o.threads = 2;
+    o.piece_models = false;
+    const CertifiedMap fresh = CertifyMap(p, o);
+    o.piece_models = true;
+    const CertifiedMap with = CertifyMap(p, o);
+    const std::string what = p.z.n > 1 ? "volume" : "plane";
+    ExpectOnlyMoreProofs(fresh, with, what);
   }
 }
 

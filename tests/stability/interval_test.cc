@@ -354,6 +354,76 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
   EXPECT_TRUE(ToInterval(T3(std::nan("")) * zero_in).IsEntire());
 }
 
+// A model restricted to a piece of its box (Restrict, halvings along random axes, down to 1/2⁸
+// of a side) encloses the function on the piece pointwise: at random points u of the piece's
+// own symbols, and its corners, the exact value at the point (Quad) differs from the restricted
+// polynomial by at most its err, and lies in its interval. (Tried once each and caught: the
+// halves' signs swapped, the cross terms' shift into g_j left out.)
+TEST(Taylor2, RestrictedModelsEncloseTheFunctionOnThePiece) {
+  using T3 = Taylor2<3>;
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> centre(-0.5, 0.5), unit(-1, 1);
+  std::uniform_real_distribution<double> log_width(-4, -0.7);
+  std::uniform_int_distribution<int> axis(0, 2), coin(0, 1), levels(1, 8);
+  auto model_at = [](const T3& m, const Quad u[3]) {
+    Quad v = m.c;
+    for (int j = 0; j < 3; ++j) {
+      v += Quad(m.g[j]) * u[j];
+      for (int k = j; k < 3; ++k) v += Quad(m.h[T3::Index(j, k)]) * u[j] * u[k];
+    }
+    return v;
+  };
+  // A polynomial of degree 4 and a quotient of correlated polynomials.
+  auto functions = [](const auto& x, const auto& y, const auto& z, auto* out) {
+    using S = std::decay_t<decltype(x)>;
+    const S p = ((x + S(2.0)) * (y - S(1.5)) + z * z * x) * (z + S(0.75)) * (x - y);
+    const S den = (x + S(3.0)) * (y + S(2.5)) + z;
+    out[0] = p;
+    if constexpr (std::is_same_v<S, Quad>) {
+      out[1] = p / den;
+    } else {
+      out[1] = Quotient(p, den);
+    }
+  };
+  for (int box = 0; box < 300; ++box) {
+    double c[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k] = centre(rng);
+      w[k] = std::pow(10.0, log_width(rng));
+    }
+    T3 v[3];
+    for (int k = 0; k < 3; ++k) v[k] = T3::Symbol({c[k] - w[k], c[k] + w[k]}, k);
+    T3 f[2];
+    functions(v[0], v[1], v[2], f);
+    // The piece in the box's symbols: t_k = mid[k] + rad[k] u_k (halves: exact in doubles).
+    double mid[3] = {0, 0, 0}, rad[3] = {1, 1, 1};
+    const int n = levels(rng);
+    for (int l = 0; l < n; ++l) {
+      const int k = axis(rng);
+      const bool upper = coin(rng) != 0;
+      for (T3& m : f) m = Restrict(m, k, upper);
+      rad[k] *= 0.5;
+      mid[k] += upper ? rad[k] : -rad[k];
+    }
+    for (int s = 0; s < 40; ++s) {
+      Quad u[3], p[3];
+      for (int k = 0; k < 3; ++k) {
+        u[k] = s < 8 ? ((s >> k) & 1 ? 1.0 : -1.0) : unit(rng);
+        p[k] = Quad(v[k].c) + Quad(v[k].g[k]) * (Quad(mid[k]) + Quad(rad[k]) * u[k]);
+      }
+      Quad exact[2];
+      functions(p[0], p[1], p[2], exact);
+      for (int q = 0; q < 2; ++q) {
+        const Quad slack = 1e-28 * (Abs(exact[q]) + 1);
+        ASSERT_TRUE(Abs(exact[q] - model_at(f[q], u)) <= Quad(f[q].err) + slack)
+            << "box " << box << " function " << q << " sample " << s << " err " << f[q].err
+            << " residual " << static_cast<double>(Abs(exact[q] - model_at(f[q], u)));
+        ASSERT_TRUE(Contains(ToInterval(f[q]), exact[q])) << box << " " << q << " " << s;
+      }
+    }
+  }
+}
+
 // The 3 × 3 formulas of geometry/matrix3.h (the adjugate, trace, principal-minor sum and
 // determinant the certified maps take in intervals, affine forms and Taylor models) over boxes
 // of matrices: at random points of the box (and its centre) the exact values (Quad: products

@@ -478,9 +478,63 @@ Bounds<S> PlanarBounds(const Certifier::Frames2& ti, const Certifier::Frames2& e
   return out;
 }
 
+// The sampled rig's polynomials over a box (RigBounds), kept whatever their signs: the
+// bounds of a piece of the box follow from them restricted to the piece (Restrict) by the
+// same checks (SampledRigChecks), without the rig's arithmetic.
+template <class S>
+struct SampledRigPolynomials {
+  S D[2], E[2], delta, det_h;     // what the checks need
+  S tr, mu, nu, c2_num, det_num;  // Bounds' sampled invariants
+};
+
+// RigBounds' checks in its order, on the quantities it has computed so far: false when the
+// box is proved behind a camera (out->invalid) or a quantity that must keep its sign may be
+// 0 (M may be undefined somewhere in the box).
+template <class S>
+bool DepthsPositive(const S D[2], Bounds<S>* out) {
+  const Interval d0 = ToInterval(D[0]), d1 = ToInterval(D[1]);
+  if (d0.hi <= 0 || d1.hi <= 0) {
+    out->invalid = true;
+    return false;
+  }
+  return d0.Positive() && d1.Positive();
+}
+template <class S>
+bool Nonzero(const S& v) {
+  return !ToInterval(v).ContainsZero();
+}
+template <class S>
+void SetValid(const S& delta, const S& det_h, Bounds<S>* out) {
+  const int sd = Sign(ToInterval(delta)), sh = Sign(ToInterval(det_h));
+  out->valid = true;
+  out->sign = sd * sh;
+  out->sign_delta = sd;
+}
+
+// The bounds of a box from its sampled polynomials (RigBounds' result for the same values).
+template <class S>
+Bounds<S> SampledRigChecks(const SampledRigPolynomials<S>& p) {
+  Bounds<S> out;
+  if (!DepthsPositive(p.D, &out) || !Nonzero(p.delta) || !Nonzero(p.E[0]) || !Nonzero(p.E[1]) ||
+      !Nonzero(p.det_h)) {
+    return out;
+  }
+  SetValid(p.delta, p.det_h, &out);
+  out.tr = p.tr;
+  out.tr_g = ToInterval(p.tr);
+  out.mu = p.mu;
+  out.nu = p.nu;
+  out.c2_num = p.c2_num;
+  out.det_num = p.det_num;
+  return out;
+}
+
+// With `all` (sampled only), every polynomial is computed whatever the checks find and
+// stored there; without, the bounds stop at the first check that fails.
 template <class S, class T>
 Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
-                    const double ec[2][3], int drop, const S r[3], bool sampled) {
+                    const double ec[2][3], int drop, const S r[3], bool sampled,
+                    SampledRigPolynomials<S>* all = nullptr) {
   Bounds<S> out;
   S D[2], Jt4[4][3], num[4];
   for (int i = 0; i < 2; ++i) {
@@ -495,12 +549,7 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
       Jt4[2 * i + 1][k] = P[3 + k] * D[i] - P[6 + k] * num[2 * i + 1];
     }
   }
-  const Interval d0 = ToInterval(D[0]), d1 = ToInterval(D[1]);
-  if (d0.hi <= 0 || d1.hi <= 0) {
-    out.invalid = true;
-    return out;
-  }
-  if (!d0.Positive() || !d1.Positive()) return out;
+  if (!DepthsPositive(D, &out) && !all) return out;
   // Depth-scaled triangulation rows Ã_j = X_j ẑ_i − D_i P̂_comp (= D_i A_j), b̃_j = Ã_j · ĉ_i.
   S A[3][3], b[3];
   for (int j = 0; j < 3; ++j) {
@@ -511,8 +560,7 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   }
   S adj_a[3][3];
   const S delta = geometry::Adjugate3(A, adj_a);
-  const Interval delta_i = ToInterval(delta);
-  if (delta_i.ContainsZero()) return out;
+  if (!Nonzero(delta) && !all) return out;
   S rho[3];
   for (int k = 0; k < 3; ++k) rho[k] = adj_a[k][0] * b[0] + adj_a[k][1] * b[1] + adj_a[k][2] * b[2];
   S E[2], H4[4][3];
@@ -523,7 +571,7 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
     const S fa = P[0] * q[0] + P[1] * q[1] + P[2] * q[2];
     const S fb = P[3] * q[0] + P[4] * q[1] + P[5] * q[2];
     E[i] = P[6] * q[0] + P[7] * q[1] + P[8] * q[2];
-    if (ToInterval(E[i]).ContainsZero()) return out;
+    if (!Nonzero(E[i]) && !all) return out;
     for (int k = 0; k < 3; ++k) {
       H4[2 * i][k] = P[k] * E[i] - P[6 + k] * fa;
       H4[2 * i + 1][k] = P[3 + k] * E[i] - P[6 + k] * fb;
@@ -542,15 +590,12 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   }
   S adj_h[3][3];
   const S det_h = geometry::Adjugate3(H, adj_h);
-  const Interval det_h_i = ToInterval(det_h);
-  if (det_h_i.ContainsZero()) return out;
-  out.valid = true;
-  out.sign = Sign(delta_i) * Sign(det_h_i);
-  out.sign_delta = Sign(delta_i);
+  if (!Nonzero(det_h) && !all) return out;
   S adj_j[3][3];
   const S det_j = geometry::Adjugate3(Jt, adj_j);
-  out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
   if (!sampled) {
+    SetValid(delta, det_h, &out);
+    out.det_cond = Interval(static_cast<double>(out.sign)) * ToInterval(det_j);
     // G = adj(Ĥ) diag(w) J̃ for the Routh–Hurwitz conditions.
     S wj[3][3], G[3][3];
     for (int j = 0; j < 3; ++j) {
@@ -571,19 +616,26 @@ Bounds<S> RigBounds(const T tP[2][9], const T tc[2][3], const double eP[2][9],
   }
   // The sampled loop's invariants only: tr G = Σ_j w_j Σ_a adj(Ĥ)_aj J̃_ja, and
   // c2_num = Σ_k w̄_k Σ_j adj(J̃)_jk Ĥ_kj (each weight taken out of its inner sum).
-  out.tr = S(0.0);
-  out.c2_num = S(0.0);
+  SampledRigPolynomials<S> local;
+  SampledRigPolynomials<S>& o = all ? *all : local;
+  o.tr = S(0.0);
+  o.c2_num = S(0.0);
   const S w_other[3] = {w[1] * w[2], w[0] * w[2], w[0] * w[1]};
   for (int j = 0; j < 3; ++j) {
-    out.tr += w[j] * (adj_h[0][j] * Jt[j][0] + adj_h[1][j] * Jt[j][1] + adj_h[2][j] * Jt[j][2]);
-    out.c2_num +=
+    o.tr += w[j] * (adj_h[0][j] * Jt[j][0] + adj_h[1][j] * Jt[j][1] + adj_h[2][j] * Jt[j][2]);
+    o.c2_num +=
         w_other[j] * (adj_j[0][j] * H[j][0] + adj_j[1][j] * H[j][1] + adj_j[2][j] * H[j][2]);
   }
-  out.tr_g = ToInterval(out.tr);
-  out.mu = delta * det_h * D2[0] * D2[1];
-  out.det_num = w[0] * w_other[0] * det_j;
-  out.nu = delta * D2[0] * D2[1];
-  return out;
+  o.mu = delta * det_h * D2[0] * D2[1];
+  o.det_num = w[0] * w_other[0] * det_j;
+  o.nu = delta * D2[0] * D2[1];
+  for (int i = 0; i < 2; ++i) {
+    o.D[i] = D[i];
+    o.E[i] = E[i];
+  }
+  o.delta = delta;
+  o.det_h = det_h;
+  return SampledRigChecks(o);
 }
 
 // The sampled loop's constant coefficient p(0) = det(w(0) I + a M), homogeneously: with a
@@ -696,6 +748,48 @@ CellLabel Certifier::Rig(const Interval& x, const Interval& y, const Interval& z
   const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
   return Decide(3, RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r, options_.sampled), options_,
                 arcs_, scratch);
+}
+
+struct Certifier::PieceModel {
+  SampledRigPolynomials<Taylor2<3>> p;
+  int age = 0;  // halvings since the model was computed
+  // The model of the box's lower or upper half along `axis`.
+  void Halve(int axis, bool upper) {
+    for (Taylor2<3>* v : {&p.D[0], &p.D[1], &p.E[0], &p.E[1], &p.delta, &p.det_h, &p.tr, &p.mu,
+                          &p.nu, &p.c2_num, &p.det_num}) {
+      *v = Restrict(*v, axis, upper);
+    }
+    ++age;
+  }
+};
+
+void Certifier::ModelOf(const Interval& x, const Interval& y, const Interval& z,
+                        PieceModel* out) const {
+  VERGENCE_CHECK(HasPieceModels(), "ModelOf: a sampled rig problem");
+  using S = Taylor2<3>;
+  const S r[3] = {S::Symbol(x, 0), S::Symbol(y, 1), S::Symbol(z, 2)};
+  RigBounds<S, double>(tP_, tc_, eP_, ec_, drop_, r, true, &out->p);
+  out->age = 0;
+}
+
+CellLabel Certifier::FromModel(const PieceModel& m, bool fresh, Scratch* scratch) const {
+  const Bounds<Taylor2<3>> b = SampledRigChecks(m.p);
+  if (fresh) return Decide(3, b, options_, arcs_, scratch);
+  // A restricted model's quadratic terms shrink by 4 with each halving: as affine forms its
+  // invariants lose little, and the affine quotients cost a fraction of the models'.
+  Bounds<Affine<3>> a;
+  a.invalid = b.invalid;
+  a.valid = b.valid;
+  a.sign = b.sign;
+  a.sign_delta = b.sign_delta;
+  if (b.valid) {
+    a.tr = ToAffine(b.tr);
+    a.mu = ToAffine(b.mu);
+    a.nu = ToAffine(b.nu);
+    a.c2_num = ToAffine(b.c2_num);
+    a.det_num = ToAffine(b.det_num);
+  }
+  return Decide(3, a, options_, arcs_, scratch);
 }
 
 namespace {
@@ -849,6 +943,9 @@ struct Accumulator {
   double finest = std::numeric_limits<double>::infinity();
 };
 
+// Halvings after which a piece model is computed afresh (Refine).
+constexpr int kModelRefresh = 6;
+
 // The guesses at a box's corners: corner j is at the upper end of axis a where bit a of j
 // is set (an inactive axis has one value, so its corners repeat).
 using Corners = std::array<Certifier::Guess, 8>;
@@ -860,17 +957,12 @@ using Corners = std::array<Certifier::Guess, 8>;
 // (unless a guess is wrong, which only costs a proof) no label is provable for it.
 CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool active[3],
                  double min_cell, int depth, bool pretest, const Corners& corners,
-                 Certifier::Scratch* scratch, Accumulator* acc) {
+                 const Certifier::PieceModel* model, Certifier::Scratch* scratch,
+                 Accumulator* acc) {
   ++acc->boxes;
   bool straddles = false;
   if (pretest) {
     for (int j = 1; j < 8; ++j) straddles = straddles || corners[j] != corners[0];
-  }
-  CellLabel label = CellLabel::kUndecided;
-  if (straddles) {
-    ++acc->skipped;
-  } else {
-    label = c.Box(box[0], box[1], box[2], scratch);
   }
   double widest = 0, measure = 1;
   for (int a = 0; a < 3; ++a) {
@@ -880,7 +972,32 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
   }
   // A piece whose side is min_cell but for the rounding of the halvings' midpoints (a few
   // ulps) is not halved again: min_cell = step / 8 halves a side three times, not four.
-  if (label != CellLabel::kUndecided || !(widest > min_cell * kMinCellSlack) || min_cell <= 0) {
+  const bool may_halve = min_cell > 0 && widest > min_cell * kMinCellSlack;
+  // With piece models (Certifier::PieceModel): a box tries the model restricted from above
+  // first; a box that will be halved and has none, or one computed kModelRefresh halvings up,
+  // computes its own for its pieces (a straddling box too, which is not evaluated otherwise).
+  const bool models = c.HasPieceModels();
+  Certifier::PieceModel own;
+  CellLabel label = CellLabel::kUndecided;
+  if (straddles) {
+    ++acc->skipped;
+    if (models && may_halve && (!model || model->age >= kModelRefresh)) {
+      c.ModelOf(box[0], box[1], box[2], &own);
+      model = &own;
+    }
+  } else {
+    if (model) label = c.FromModel(*model, false, scratch);
+    if (label == CellLabel::kUndecided) {
+      if (models && may_halve) {
+        c.ModelOf(box[0], box[1], box[2], &own);
+        model = &own;
+        label = c.FromModel(own, true, scratch);
+      } else {
+        label = c.Box(box[0], box[1], box[2], scratch);
+      }
+    }
+  }
+  if (label != CellLabel::kUndecided || !may_halve) {
     acc->measure[static_cast<int>(label)] += measure;
     acc->max_depth = std::max(acc->max_depth, depth);
     acc->finest = std::min(acc->finest, widest);
@@ -943,8 +1060,13 @@ CellLabel Refine(const Certifier& c, std::array<Interval, 3> box, const bool act
         sub_corners[q] = lattice[at[0]][at[1]][at[2]];
       }
     }
-    const CellLabel l =
-        Refine(c, sub, active, min_cell, depth + 1, pretest, sub_corners, scratch, acc);
+    Certifier::PieceModel sub_model;
+    if (model) {
+      sub_model = *model;
+      sub_model.Halve(axes[0], half[axes[0]] != 0);
+    }
+    const CellLabel l = Refine(c, sub, active, min_cell, depth + 1, pretest, sub_corners,
+                               model ? &sub_model : nullptr, scratch, acc);
     if (first) common = l;
     same = same && l == common;
     first = false;
@@ -1011,7 +1133,7 @@ CertifiedMap CertifyMap(const MapProblem& problem, const CertifyOptions& options
         }
         scratch.Clear();  // each cell's labels independent of the cells before it
         const CellLabel l = Refine(certifier, {bx[ix], by[iy], bz[iz]}, active, options.min_cell, 0,
-                                   pretest, corners, &scratch, &acc);
+                                   pretest, corners, nullptr, &scratch, &acc);
         out.label[row * nx + ix] = static_cast<uint8_t>(l);
       }
       progress.Add(nx);

@@ -74,6 +74,10 @@ struct CertifyOptions {
   // minimum cell, left undecided) without the evaluation. The guess only ever skips an attempt
   // at a proof, so labels stay proofs; false evaluates every box (for tests).
   bool corner_pretest = true;
+  // Sampled rig maps: restrict a box's second-order models to its pieces (Certifier::PieceModel)
+  // and try them before evaluating a piece afresh. Only ever adds a proof; false evaluates
+  // every piece afresh (for tests).
+  bool piece_models = true;
   void Check() const;  // throws InputError
 };
 
@@ -96,6 +100,20 @@ class Certifier {
   Certifier(const MapProblem& problem, const CertifyOptions& options);
   CellLabel Box(const Interval& x, const Interval& y, const Interval& z,
                 Scratch* scratch = nullptr) const;
+
+  // Sampled rig maps: a box's polynomials of the loop (the depths, δ, det Ĥ and the
+  // invariants' numerators and denominators, certify.cc) as second-order models over the box,
+  // which CertifyMap restricts to the box's pieces as it halves them (interval.h's Restrict:
+  // exact but for rounding) instead of evaluating the rig's arithmetic again for each piece.
+  // A restricted model encloses the polynomials over the piece, so a label from it is a
+  // proof; it is only wider than the piece's own models (its remainder is the box's), so
+  // CertifyMap evaluates a piece afresh where its restricted model leaves it undecided.
+  struct PieceModel;  // certify.cc
+  bool HasPieceModels() const { return !planar_ && options_.sampled && options_.piece_models; }
+  void ModelOf(const Interval& x, const Interval& y, const Interval& z, PieceModel* out) const;
+  // The label from a model: `fresh` for a box's own model (then the same label as Box for a box
+  // above the minimum cell), else for a restricted one (its invariants as affine forms).
+  CellLabel FromModel(const PieceModel& m, bool fresh, Scratch* scratch = nullptr) const;
 
   // The point's class guessed in round-to-nearest doubles by the same formulas as Box (the
   // true rig's geometry, the criterion at the point): no proof, and wrong where rounding

@@ -531,6 +531,35 @@ inline Taylor2<N> Quotient(const Taylor2<N>& a, const Taylor2<N>& b) {
   return internal::CentredQuotient(a, b);
 }
 
+// The model on one half of its box: symbol k's range [−1, 1] replaced by its upper half
+// (t_k = (1 + u) / 2, u ∈ [−1, 1]) or its lower half (t_k = (−1 + u) / 2), u the new symbol k.
+// Exact but for rounding: the halves and quarters are exact (barring underflow, which
+// kUnderflow covers), and each coefficient that sums terms is within the type's relative
+// budget of their magnitudes, which err takes. err itself is kept: the restricted model
+// encloses the function wherever the model did.
+template <int N>
+inline Taylor2<N> Restrict(const Taylor2<N>& a, int k, bool upper) {
+  using T = Taylor2<N>;
+  const double s = upper ? 0.5 : -0.5;
+  const double hkk = a.h[T::Index(k, k)];
+  T o = a;
+  // c + g_k t_k + h_kk t_k²: c + s g_k + h_kk / 4, (g_k / 2 + s h_kk) u, (h_kk / 4) u².
+  o.c = (a.c + s * a.g[k]) + 0.25 * hkk;
+  o.g[k] = 0.5 * a.g[k] + s * hkk;
+  o.h[T::Index(k, k)] = 0.25 * hkk;
+  double rounding = std::abs(a.c) + std::abs(a.g[k]) + std::abs(hkk);
+  // h_jk t_j t_k (j != k): s h_jk t_j + (h_jk / 2) t_j u.
+  for (int j = 0; j < N; ++j) {
+    if (j == k) continue;
+    const int i = j < k ? T::Index(j, k) : T::Index(k, j);
+    o.g[j] = a.g[j] + s * a.h[i];
+    o.h[i] = 0.5 * a.h[i];
+    rounding += std::abs(a.g[j]) + std::abs(a.h[i]);
+  }
+  o.err = internal::UpSum(a.err + internal::kTaylorRel * rounding);
+  return o;
+}
+
 namespace internal {
 // Σ |o_i| after o_i = f(a_i, b_i), i < n.
 template <class Fn>

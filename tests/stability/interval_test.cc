@@ -245,6 +245,16 @@ TEST(Affine, QuotientEnclosesDenseSamplesAndIsNoWiderThanTheProduct) {
   EXPECT_TRUE(ToInterval(Quotient(z, z)).IsEntire());
 }
 
+// A model's polynomial c + Σ g t + Σ h t t at the symbols' values t (Quad).
+Quad ModelAt(const Taylor2<3>& m, const Quad t[3]) {
+  Quad v = m.c;
+  for (int j = 0; j < 3; ++j) {
+    v += Quad(m.g[j]) * t[j];
+    for (int k = j; k < 3; ++k) v += Quad(m.h[Taylor2<3>::Index(j, k)]) * t[j] * t[k];
+  }
+  return v;
+}
+
 // Second-order models over a box (three symbols): at random points t of [−1, 1]³, the exact
 // value of a rational function at x = c + g t (in Quad) differs from the model's polynomial
 // c + Σ g t + Σ h t t by at most err, and from its affine form's c + Σ g t by at most that
@@ -256,14 +266,6 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> centre(-0.5, 0.5), unit(-1, 1);
   std::uniform_real_distribution<double> log_width(-9, -1.2);
-  auto model_at = [](const T3& m, const Quad t[3]) {
-    Quad v = m.c;
-    for (int j = 0; j < 3; ++j) {
-      v += Quad(m.g[j]) * t[j];
-      for (int k = j; k < 3; ++k) v += Quad(m.h[T3::Index(j, k)]) * t[j] * t[k];
-    }
-    return v;
-  };
   auto affine_at = [](const Affine<3>& m, const Quad t[3]) {
     Quad v = m.c;
     for (int j = 0; j < 3; ++j) v += Quad(m.g[j]) * t[j];
@@ -330,9 +332,9 @@ TEST(Taylor2, ModelsEncloseRationalFunctionsPointwise) {
       functions(p[0], p[1], p[2], exact);
       for (int q = 0; q < 6; ++q) {
         const Quad slack = 1e-28 * (Abs(exact[q]) + 1);
-        ASSERT_TRUE(Abs(exact[q] - model_at(f[q], t)) <= Quad(f[q].err) + slack)
+        ASSERT_TRUE(Abs(exact[q] - ModelAt(f[q], t)) <= Quad(f[q].err) + slack)
             << "box " << box << " function " << q << " sample " << s << " err " << f[q].err
-            << " residual " << static_cast<double>(Abs(exact[q] - model_at(f[q], t)));
+            << " residual " << static_cast<double>(Abs(exact[q] - ModelAt(f[q], t)));
         const Affine<3> lin = ToAffine(f[q]);
         ASSERT_TRUE(Abs(exact[q] - affine_at(lin, t)) <= Quad(lin.err) + slack)
             << "box " << box << " function " << q << " sample " << s;
@@ -365,14 +367,6 @@ TEST(Taylor2, RestrictedModelsEncloseTheFunctionOnThePiece) {
   std::uniform_real_distribution<double> centre(-0.5, 0.5), unit(-1, 1);
   std::uniform_real_distribution<double> log_width(-4, -0.7);
   std::uniform_int_distribution<int> axis(0, 2), coin(0, 1), levels(1, 8);
-  auto model_at = [](const T3& m, const Quad u[3]) {
-    Quad v = m.c;
-    for (int j = 0; j < 3; ++j) {
-      v += Quad(m.g[j]) * u[j];
-      for (int k = j; k < 3; ++k) v += Quad(m.h[T3::Index(j, k)]) * u[j] * u[k];
-    }
-    return v;
-  };
   // A polynomial of degree 4 and a quotient of correlated polynomials.
   auto functions = [](const auto& x, const auto& y, const auto& z, auto* out) {
     using S = std::decay_t<decltype(x)>;
@@ -415,9 +409,9 @@ TEST(Taylor2, RestrictedModelsEncloseTheFunctionOnThePiece) {
       functions(p[0], p[1], p[2], exact);
       for (int q = 0; q < 2; ++q) {
         const Quad slack = 1e-28 * (Abs(exact[q]) + 1);
-        ASSERT_TRUE(Abs(exact[q] - model_at(f[q], u)) <= Quad(f[q].err) + slack)
+        ASSERT_TRUE(Abs(exact[q] - ModelAt(f[q], u)) <= Quad(f[q].err) + slack)
             << "box " << box << " function " << q << " sample " << s << " err " << f[q].err
-            << " residual " << static_cast<double>(Abs(exact[q] - model_at(f[q], u)));
+            << " residual " << static_cast<double>(Abs(exact[q] - ModelAt(f[q], u)));
         ASSERT_TRUE(Contains(ToInterval(f[q]), exact[q])) << box << " " << q << " " << s;
       }
     }

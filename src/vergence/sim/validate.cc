@@ -32,6 +32,8 @@ void ValidateOptions::Check() const {
   Require(offsets > 0 && offsets <= 100, Param("offsets") + ": must be in 1..100");
   Require(std::isfinite(offset_m) && offset_m > 0, Param("offset") + ": must be > 0 m");
   Require(std::isfinite(duration_s) && duration_s > 0, Param("duration") + ": must be > 0 s");
+  Require(trajectory_samples == 0 || (trajectory_samples >= 2 && trajectory_samples <= 100000),
+          Param("trajectory_samples") + ": must be 0 (none) or in 2..100000");
 }
 
 void Confusion::Add(bool predicted_stable, Observed o) {
@@ -90,6 +92,32 @@ bool NearBoundary(const stability::StabilityMap& map, const std::vector<uint8_t>
   return false;
 }
 
+// A run's record: its summary and up to `samples` frames of its path (first and last kept).
+ValidationRun RunOf(const ServoSummary& s, const Eigen::Vector3d& start, Observed observed,
+                    int samples) {
+  ValidationRun run;
+  run.start = start;
+  run.observed = observed;
+  run.final_error_m = s.final_position_error_m;
+  run.settling_time_s = s.settling_time_s;
+  run.max_speed_m_s = s.max_speed_m_s;
+  run.reversals = s.reversals;
+  run.steps = s.steps;
+  const int64_t n = static_cast<int64_t>(s.trajectory.size());
+  if (samples > 0 && n > 0) {
+    const int64_t kept = std::min<int64_t>(n, samples);
+    int64_t last = -1;
+    for (int64_t i = 0; i < kept; ++i) {
+      const int64_t f = kept > 1 ? (i * (n - 1) + (kept - 1) / 2) / (kept - 1) : 0;
+      if (f == last) continue;
+      last = f;
+      run.t.push_back(s.trajectory[f].t);
+      run.r.push_back(s.trajectory[f].r);
+    }
+  }
+  return run;
+}
+
 }  // namespace
 
 ValidationResult Validate(const stability::MapProblem& problem, const stability::StabilityMap& map,
@@ -108,7 +136,7 @@ ValidationResult Validate(const stability::MapProblem& problem, const stability:
   so.duration_s = o.duration_s;
   so.converge_tol_m = o.offset_m / 20;
   so.diverge_m = 20 * o.offset_m;
-  so.record = false;
+  so.record = o.trajectory_samples > 0;
   so.faults.clear();
   so.task = Task{};
   so.Check();
@@ -166,14 +194,15 @@ ValidationResult Validate(const stability::MapProblem& problem, const stability:
         for (int run = 0; run < o.offsets; ++run) {
           Eigen::Vector3d dir(g(prng), g(prng), g(prng));
           dir.normalize();
-          const ServoSummary s =
-              RunServo(problem.truth, problem.estimate, p.r + o.offset_m * dir, p.r, so);
+          const Eigen::Vector3d start = p.r + o.offset_m * dir;
+          const ServoSummary s = RunServo(problem.truth, problem.estimate, start, p.r, so);
           steps[k] += s.steps;
           const Observed ob = s.diverged      ? Observed::kDiverged
                               : s.oscillating ? Observed::kOscillating
                               : s.converged   ? Observed::kConverged
                                               : Observed::kUndecided;
           worst = std::max(worst, Rank(ob));
+          p.runs.push_back(RunOf(s, start, ob, o.trajectory_samples));
         }
         static constexpr Observed kByRank[] = {Observed::kConverged, Observed::kUndecided,
                                                Observed::kOscillating, Observed::kDiverged};

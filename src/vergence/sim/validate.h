@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -37,7 +38,24 @@ struct ValidateOptions {
   ServoOptions servo;  // robot, projection; rate, latency and gains come from the map
   int threads = 0;
   bool progress = false;  // a progress line over the points, on a terminal only
+  // Keep each run's path: the robot point at up to this many frames, evenly spaced over the
+  // run and always with its first and last (0: none; the runs' summaries are always kept).
+  int trajectory_samples = 0;
   void Check() const;
+};
+
+// One run from a validation point: where it started, what it did, and (with
+// ValidateOptions::trajectory_samples) its path.
+struct ValidationRun {
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  Observed observed = Observed::kUndecided;
+  double final_error_m = 0;      // |r - point| at the end
+  double settling_time_s = NAN;  // ServoSummary::settling_time_s
+  double max_speed_m_s = 0;
+  int reversals = 0;
+  int64_t steps = 0;               // frames
+  std::vector<double> t;           // s, the kept frames
+  std::vector<Eigen::Vector3d> r;  // the true robot point at those frames (W, m)
 };
 
 struct ValidationPoint {
@@ -46,6 +64,7 @@ struct ValidationPoint {
   bool continuous_stable = false, sampled_stable = false;
   bool near_continuous = false, near_sampled = false;  // within one cell of the boundary
   Observed observed = Observed::kUndecided;
+  std::vector<ValidationRun> runs;  // ValidateOptions::offsets of them
 };
 
 struct Confusion {

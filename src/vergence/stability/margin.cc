@@ -349,31 +349,43 @@ double RigPointMargin(const geometry::StereoViews<double>& tv,
   return SampledMargin(o, e.data(), 3, inv);
 }
 
+// Calls f(k, margin) for every region point k.
+template <typename F>
+void ForEachPointMargin(const MapProblem& p, const Region& region, const MarginOptions& o, F&& f) {
+  if (p.planar) {
+    const PlanarFrames t = MakePlanarFrames(p.planar_problem.truth);
+    const PlanarFrames e = MakePlanarFrames(p.planar_problem.estimate);
+    for (size_t k = 0; k < region.points.size(); ++k) {
+      f(k, PlanarPointMargin(t, e, region.points[k], o));
+    }
+  } else {
+    const auto tv = geometry::MakeViews(p.truth, p.estimate);
+    const auto ev = geometry::MakeViews(p.estimate);
+    for (size_t k = 0; k < region.points.size(); ++k) {
+      f(k, RigPointMargin(tv, ev, p.projection, region.points[k], o));
+    }
+  }
+}
+
 }  // namespace
 
 double RegionMargin(const MapProblem& p, const Region& region, const MarginOptions& o,
                     int64_t* unstable_points) {
   double m = std::numeric_limits<double>::infinity();
   int64_t unstable = 0;
-  if (p.planar) {
-    const PlanarFrames t = MakePlanarFrames(p.planar_problem.truth);
-    const PlanarFrames e = MakePlanarFrames(p.planar_problem.estimate);
-    for (const auto& r : region.points) {
-      const double v = PlanarPointMargin(t, e, r, o);
-      m = std::min(m, v);
-      unstable += !(v > 0);
-    }
-  } else {
-    const auto tv = geometry::MakeViews(p.truth, p.estimate);
-    const auto ev = geometry::MakeViews(p.estimate);
-    for (const auto& r : region.points) {
-      const double v = RigPointMargin(tv, ev, p.projection, r, o);
-      m = std::min(m, v);
-      unstable += !(v > 0);
-    }
-  }
+  ForEachPointMargin(p, region, o, [&](size_t, double v) {
+    m = std::min(m, v);
+    unstable += !(v > 0);
+  });
   if (unstable_points) *unstable_points = unstable;
   return m;
+}
+
+std::vector<double> PointMargins(const MapProblem& p, const Region& region,
+                                 const MarginOptions& o) {
+  std::vector<double> out(region.points.size());
+  ForEachPointMargin(p, region, o, [&](size_t k, double v) { out[k] = v; });
+  return out;
 }
 
 namespace {

@@ -122,6 +122,11 @@ struct MarginResult {
 double RegionMargin(const MapProblem& problem, const Region& region, const MarginOptions& o,
                     int64_t* unstable_points = nullptr);
 
+// The margin of every region point (in the region's order) under one calibration; RegionMargin
+// is their minimum.
+std::vector<double> PointMargins(const MapProblem& problem, const Region& region,
+                                 const MarginOptions& o);
+
 WorstCase WorstCaseAtRadius(const MapProblem& base, const Region& region,
                             const PerturbationFamily& family, double radius,
                             const MarginOptions& options);

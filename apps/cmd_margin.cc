@@ -13,6 +13,7 @@
 #include "vergence/io/points_csv.h"
 #include "vergence/io/rig_json.h"
 #include "vergence/report/map_output.h"
+#include "vergence/report/margin_html.h"
 #include "vergence/report/summary_json.h"
 #include "vergence/stability/margin.h"
 #include "vergence/util/error.h"
@@ -29,6 +30,7 @@ struct Args {
   double radius = NAN;
   stability::MarginOptions opt;
   std::string json;
+  std::string html;  // the interactive page
   bool quiet = false;
   bool certify = false;
   stability::CertifiedMarginOptions certify_options;
@@ -41,6 +43,23 @@ void PrintPerturbation(const stability::PerturbationFamily& f, const std::vector
   }
 }
 
+// Writes --json and --html (the page of the worst perturbation `worst_p` at `radius`);
+// true when the JSON was asked for (then nothing is printed).
+bool WriteOutputs(const Args& a, const stability::MapProblem& base,
+                  const stability::PerturbationFamily& family, const stability::Region& region,
+                  const nlohmann::json& j, report::MarginPageOptions page) {
+  PendingOutputs out;
+  if (!a.json.empty()) out.Add(a.json, j.dump(2) + "\n");
+  if (!a.html.empty()) {
+    page.title = "Margin of " + region.description + " under " + family.spec +
+                 (a.estimate.empty() ? "" : " (" + a.estimate + ")");
+    page.summary = j;
+    out.Add(a.html, report::MarginHtml(base, region, family, a.opt, page));
+  }
+  out.WriteAll();
+  return !a.json.empty();
+}
+
 void RunCertified(const Args& a, const stability::MapProblem& base,
                   const stability::PerturbationFamily& family, const stability::Region& region,
                   nlohmann::json j) {
@@ -48,12 +67,12 @@ void RunCertified(const Args& a, const stability::MapProblem& base,
       stability::CertifyMargin(base, region, family, a.opt, a.certify_options);
   report::AddMarginResult(&j, family, c.search);
   j["certified"] = report::CertifiedMarginJson(c, region.is_box);
-  if (!a.json.empty()) {
-    PendingOutputs out;
-    out.Add(a.json, j.dump(2) + "\n");
-    out.WriteAll();
-    return;
-  }
+  report::MarginPageOptions page;
+  if (c.rho_hi_found) page.worst_p = c.worst_p;
+  page.worst_radius = c.rho_hi;
+  page.rho_lo = c.rho_lo;
+  page.result = "certified margin";
+  if (WriteOutputs(a, base, family, region, j, page)) return;
   std::printf("certified margin of %s under %s (%s model)\n",
               region.is_box ? "every point of the box" : "the region's points", family.spec.c_str(),
               a.map.model.c_str());
@@ -101,7 +120,7 @@ void Run(Args a) {
   const stability::PerturbationFamily family = stability::ParseFamily(a.family, base);
   const stability::Region region =
       stability::ParseRegion(a.region, a.samples, base.planar, io::ReadPointsCsv);
-  CheckOutputPaths({a.json});
+  CheckOutputPaths({a.json, a.html});
   nlohmann::json j = report::MarginJson(base.planar, family, region, a.opt);
   AddLoopJson(&j, a.map, /*simulated=*/false);
   if (a.certify) {
@@ -117,12 +136,11 @@ void Run(Args a) {
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     report::AddWorstCase(&j, family, a.radius, w, secs);
-    if (!a.json.empty()) {
-      PendingOutputs out;
-      out.Add(a.json, j.dump(2) + "\n");
-      out.WriteAll();
-      return;
-    }
+    report::MarginPageOptions page;
+    page.worst_p = w.p;
+    page.worst_radius = a.radius;
+    page.result = "worst case at a radius";
+    if (WriteOutputs(a, base, family, region, j, page)) return;
     std::printf("worst case at radius %g (%s, %zu region points)\n", a.radius, family.spec.c_str(),
                 region.points.size());
     PrintPerturbation(family, w.p);
@@ -132,12 +150,11 @@ void Run(Args a) {
   }
   const stability::MarginResult r = stability::LargestStableRadius(base, region, family, a.opt);
   report::AddMarginResult(&j, family, r);
-  if (!a.json.empty()) {
-    PendingOutputs out;
-    out.Add(a.json, j.dump(2) + "\n");
-    out.WriteAll();
-    return;
-  }
+  report::MarginPageOptions page;
+  if (!r.unbounded) page.worst_p = r.worst.p;
+  page.worst_radius = r.worst.radius;
+  page.result = "largest stable radius";
+  if (WriteOutputs(a, base, family, region, j, page)) return;
   std::printf("margin of %zu region points under %s (%s model)\n", region.points.size(),
               family.spec.c_str(), a.map.model.c_str());
   std::printf("  nominal margin   %.6g (exact calibration)\n", r.nominal_margin);
@@ -198,6 +215,12 @@ void RegisterMargin(CLI::App* app) {
                   "with --certify: boxes per radius tried before it counts as not proved "
                   "(2000000)");
   cmd->add_option("--json", a->json, "write the result as JSON ('-' for standard output)");
+  cmd->add_option("--html", a->html,
+                  "write an interactive page (one self-contained HTML file): the result, the "
+                  "worst perturbation per parameter, and the rig from the top and the side with "
+                  "the nominal and the worst-perturbed cameras (their difference magnified, "
+                  "the factor chosen on the page) and the region's points coloured by their "
+                  "margin, both margins on hover");
   AddQuietFlag(cmd, &a->quiet);
   cmd->callback([a] { Run(*a); });
 }

@@ -17,6 +17,7 @@
 #include "vergence/planning/request.h"
 #include "vergence/planning/task.h"
 #include "vergence/report/calibration_report.h"
+#include "vergence/report/plan_html.h"
 #include "vergence/util/error.h"
 #include "vergence/util/units.h"
 
@@ -25,6 +26,7 @@ namespace {
 
 struct PlanArgs {
   std::string estimate, box, candidates, target_std, target_rot, tool_offset, output, json, png;
+  std::string html;  // the interactive page
   std::string criterion = "d-optimal";
   int poses = 12, candidates_count = 5000, min_cameras = 0, threads = 0;
   double noise_px = 0.3, glitch_rate = 0.0, image_margin = 0.0, max_tilt_deg = 30.0;
@@ -261,23 +263,30 @@ std::string PlanJsonText(const PlanArgs& a, const planning::PlannedCalibration& 
   return j.dump(1) + "\n";
 }
 
-// The figure: the plan beside the mean σ of 20 random subsets of the candidates of its size.
-std::vector<unsigned char> PlanFigure(const PlanArgs& a, const io::RigFile& rig,
-                                      const planning::PlannedCalibration& pc) {
+// The baseline the figure and the page compare the plan with: the mean σ of 20 random subsets
+// of the candidates of its size, and its label.
+struct Baseline {
+  std::vector<double> sigma;
+  std::string label;
+};
+
+Baseline BaselineOf(const PlanArgs& a, const io::RigFile& rig,
+                    const planning::PlannedCalibration& pc) {
   const int n = static_cast<int>(pc.plan.poses.size());
   int used = 0;
-  const std::vector<double> sum =
+  Baseline b;
+  b.sigma =
       planning::RandomSubsetSigma(rig.rig, pc.candidates, n, pc.options,
                                   pc.plan.prediction.parameter_names.size(), a.seed + 1, 20, &used);
-  return report::PlanFigurePng(
-      rig.rig, pc.candidates, pc.plan, sum,
-      "random " + std::to_string(n) + " of the candidates (mean of " + std::to_string(used) + ")");
+  b.label =
+      "random " + std::to_string(n) + " of the candidates (mean of " + std::to_string(used) + ")";
+  return b;
 }
 
 void Run(const PlanArgs& a) {
   Require(a.box.empty() != a.candidates.empty(),
           "give exactly one of --box (sample candidates) and --candidates FILE");
-  CheckOutputPaths({a.output, a.json, a.png});
+  CheckOutputPaths({a.output, a.json, a.png, a.html});
   const io::RigFile rig = ReadRigArg(a.estimate);
   planning::PlanRequest request;
   request.options = PlanOptionsOf(a, rig);
@@ -308,7 +317,20 @@ void Run(const PlanArgs& a) {
   PendingOutputs files;
   files.Add(a.output, planning::PlanToCsv(pc.plan, pc.options.orientations, PlanComments(a, pc)));
   if (!a.json.empty()) files.Add(a.json, PlanJsonText(a, pc, task.has_value()));
-  if (!a.png.empty()) files.Add(a.png, PlanFigure(a, rig, pc));
+  if (!a.png.empty() || !a.html.empty()) {
+    const Baseline b = BaselineOf(a, rig, pc);
+    if (!a.png.empty()) {
+      files.Add(a.png, report::PlanFigurePng(rig.rig, pc.candidates, pc.plan, b.sigma, b.label));
+    }
+    if (!a.html.empty()) {
+      report::PlanPageOptions page;
+      page.title = "Calibration plan for " + a.estimate;
+      page.summary = nlohmann::json::parse(PlanJsonText(a, pc, task.has_value()));
+      page.baseline_sigma = b.sigma;
+      page.baseline_label = b.label;
+      files.Add(a.html, report::PlanHtml(rig.rig, pc.candidates, pc.plan, pc.options, page));
+    }
+  }
   PrintWarnings(pc.plan.warnings);
   if (a.output != "-" && a.json != "-") PrintSummary(pc.plan, pc.options, rig, pc.mean_p_stable, a);
   files.WriteAll();
@@ -417,6 +439,11 @@ void RegisterPlanCalibration(CLI::App* app) {
   cmd->add_option("--png", a->png,
                   "figure: the planned poses with the camera frusta (top and side views) above "
                   "the predicted sigma per parameter, planned against random subsets");
+  cmd->add_option("--html", a->html,
+                  "write an interactive page (one self-contained HTML file): the planned poses "
+                  "in 3D in path order among the candidates, with the camera frusta (a pose's "
+                  "position, orientation and the cameras that see it on hover), and the "
+                  "predicted sigma per parameter beside the random subsets' of --png");
   cmd->callback([a] { Run(*a); });
 }
 

@@ -1,6 +1,7 @@
 // vergence validate: run the servo loop (fast mode) at sampled points of a stability
 // map and compare what happens with the continuous and the sampled prediction.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "cli_common.h"
@@ -9,6 +10,7 @@
 #include "vergence/report/map_output.h"
 #include "vergence/report/servo_figure.h"
 #include "vergence/report/summary_json.h"
+#include "vergence/report/validate_html.h"
 #include "vergence/sim/validate.h"
 #include "vergence/util/error.h"
 
@@ -20,6 +22,7 @@ struct Args {
   sim::ValidateOptions v;
   std::string robot = "ideal";
   OutputFlags out;
+  std::string html;  // the interactive page
   bool quiet = false;
 };
 
@@ -46,15 +49,16 @@ void Run(Args a) {
   }
   a.v.threads = a.map.threads;
   a.v.progress = !a.quiet;
+  if (!a.html.empty()) a.v.trajectory_samples = 200;  // the page draws each run's path
   a.v.Check();
-  CheckOutputPaths({a.out.csv, a.out.png, a.out.json});
+  CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.html});
   const stability::SampledOptions so = SampledFrom(a.map);
   stability::MapOptions mo;
   mo.threads = a.map.threads;
   const stability::StabilityMap map = stability::ComputeSampledMap(r.problem, mo, so);
   const sim::ValidationResult res = sim::Validate(r.problem, map, a.v);
   const bool sampled_view = a.map.model == "sampled";
-  if (!a.out.Any()) {
+  if (!a.out.Any() && a.html.empty()) {
     std::printf(
         "validate: %zu points x %d runs, %lld frames in %.2f s (T = %g s, latency %.4g s, "
         "gain %g)\n",
@@ -83,12 +87,25 @@ void Run(Args a) {
   if (!a.out.png.empty()) {
     files.Add(a.out.png, report::RenderValidationPng(map, r.figure, res, sampled_view));
   }
-  if (!a.out.json.empty()) {
-    const report::ValidationSettings settings{so, a.v.servo.robot.ideal ? "ideal" : "servo",
-                                              r.inputs};
-    nlohmann::json j = report::ValidationJson(res, a.v, settings);
-    AddLoopJson(&j, a.map, /*simulated=*/true, a.v.servo.robot);
-    files.Add(a.out.json, j.dump(2) + "\n");
+  const report::ValidationSettings settings{so, a.v.servo.robot.ideal ? "ideal" : "servo",
+                                            r.inputs};
+  nlohmann::json j = report::ValidationJson(res, a.v, settings);
+  AddLoopJson(&j, a.map, /*simulated=*/true, a.v.servo.robot);
+  if (!a.out.json.empty()) files.Add(a.out.json, j.dump(2) + "\n");
+  if (!a.html.empty()) {
+    report::ValidatePageOptions page;
+    page.title = "Validation of the " + r.headline + " of " + a.map.estimate;
+    page.cameras = report::MapPageCameras(r.problem.truth);
+    page.summary = j;
+    page.sampled_first = sampled_view;
+    if (report::MapPageStride(map, page.max_display_points) > 1) {
+      // A decimated map links the full map: FILE.map.csv beside the page.
+      const std::string csv = std::filesystem::path(a.html).replace_extension(".map.csv").string();
+      CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.html, csv});
+      files.Add(csv, report::MapCsv(map));
+      page.map_csv_href = report::RelativeHref(a.html, csv);
+    }
+    files.Add(a.html, report::ValidateHtml(map, res, a.v, page));
   }
   files.WriteAll();
 }
@@ -118,6 +135,13 @@ void RegisterValidate(CLI::App* app) {
   cmd->get_option("--loop")->excludes("--robot");
   cmd->add_option("--seed", a->v.seed, "seed of the points and offsets (default 1)");
   AddOutputFlags(cmd, &a->out);
+  cmd->add_option("--html", a->html,
+                  "write an interactive page (one self-contained HTML file): the map's "
+                  "prediction (continuous or sampled) with the points over it, marked by what "
+                  "their runs did and whether that agrees; the confusion matrices; hovering a "
+                  "point shows each run's start, outcome, final error and settling time, "
+                  "clicking it draws the runs' paths (maps over 62 500 points are drawn "
+                  "decimated, with the full map written beside the page as FILE.map.csv)");
   AddQuietFlag(cmd, &a->quiet);
   cmd->get_option("--csv")->description(
       "write the sampled points (x,y,z, predictions, near-boundary flags, observed)");

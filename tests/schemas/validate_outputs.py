@@ -291,6 +291,13 @@ def run_commands(r, src):
     r.run("margin rig", ["margin", "--estimate", rig, "--region", "point:0,0,0", "--family",
           "rot=1,trans=0.01", "--evaluations", "60", "--local-evaluations", "20",
           "--json", o + "margin_rig.json"], {o + "margin_rig.json": "vergence.margin/1"})
+    r.run("margin rig --html", ["margin", "--estimate", rig, "--region",
+          "box:x=0:0.2:2,y=-0.05:0.05:2,z=-0.05:0.05:2",
+          "--family", "rot=1", "--evaluations", "60", "--local-evaluations", "20",
+          "--html", o + "margin_rig.html"], {o + "margin_rig.html": "vergence.margin-page/1"})
+    r.run("margin planar --html", ["margin", "--planar", "2", "--region", "point:0,6", "--family",
+          "inward+", "--html", o + "margin_planar.html"],
+          {o + "margin_planar.html": "vergence.margin-page/1"})
     # Servo runs.
     servo = ["servo", "--estimate", rig, "--start", "0.01,-0.005,0.005", "--goal", "0,0,0"]
     r.run("servo fast", servo + ["--perturb", "inward=2", "--duration", "3",
@@ -335,6 +342,10 @@ def run_commands(r, src):
           "--at", "0", "--x=-0.3:0.5:17", "--z=-0.2:0.2:9", "--model", "sampled",
           "--samples", "8", "--offsets", "1", "--duration", "5", "--json", o + "validate.json"],
           {o + "validate.json": "vergence.validate/1"})
+    r.run("validate --html", ["validate", "--estimate", rig, "--perturb", "inward=7.45", "--plane",
+          "xz", "--at", "0", "--x=-0.3:0.5:9", "--z=-0.2:0.2:5", "--samples", "4", "--offsets",
+          "2", "--duration", "3", "--html", o + "validate.html"],
+          {o + "validate.html": "vergence.validate-page/1"})
     # Calibration: a simulated log, its nominal rig, the calibrated rig and the report.
     r.run("simulate-log", ["simulate-log", "--true", "data/calibration/paper_true.json",
           "--samples", "60", "--seed", "3", "--orientations", "--tool-offset", "0.01,0,0.02",
@@ -371,7 +382,8 @@ def run_commands(r, src):
     r.run("plan-calibration", ["plan-calibration", "--estimate", "data/calibration/paper_nominal.json",
           "--box", "x=-0.1:0.1,y=-0.1:0.1,z=-0.1:0.1", "--candidates-count", "300",
           "--orientations", "--tool-offset", "0,0,0.1", "--target-std", "1mm", "-o", o + "plan.csv",
-          "--json", o + "plan.json"], {o + "plan.json": "vergence.calibration-plan/1"})
+          "--json", o + "plan.json", "--html", o + "plan.html"],
+          {o + "plan.json": "vergence.calibration-plan/1", o + "plan.html": "vergence.plan-page/1"})
     r.run("calibrate refine", ["calibrate", "--log", "data/calibration/paper_log.csv", "--init",
           "data/calibration/paper_nominal.json", "--refine", "intrinsics", "--loss", "huber",
           "-o", o + "calibrated_refined.json", "--report", o + "report_refined.json"],

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "testing/input_error.h"
 #include "testing/rigs.h"
@@ -64,6 +66,32 @@ TEST(Margin, RegionMarginIsTheMinimumOverItsPoints) {
   }
   const MarginResult r = LargestStableRadius(base, region, f, MarginOptions{});
   EXPECT_NEAR(r.largest_radius, expected, 1e-3);
+}
+
+// Per point, the margin under an inward turn is positive exactly where the turn is below the
+// point's analytic critical angle; RegionMargin is the points' minimum.
+TEST(Margin, PointMarginsAreStableBelowEachPointsCriticalAngle) {
+  const MapProblem base = PlanarBase();
+  const PerturbationFamily f = ParseFamily("inward", base);
+  const Region region = ParseRegion("x=-1:1:5,z=2:4:5", 5, true);
+  std::vector<double> critical;
+  for (const auto& p : region.points) critical.push_back(AnalyticCriticalAlphaDeg(2, p.x(), p.z()));
+  std::vector<double> sorted = critical;
+  std::sort(sorted.begin(), sorted.end());
+  const double alpha = 0.5 * (sorted[8] + sorted[9]);  // between two points' critical angles
+  const MapProblem turned = ApplyFamily(f, {alpha}, base);
+  const std::vector<double> m = PointMargins(turned, region, MarginOptions{});
+  ASSERT_EQ(m.size(), region.points.size());
+  int unstable = 0;
+  for (size_t k = 0; k < m.size(); ++k) {
+    EXPECT_EQ(m[k] > 0, alpha < critical[k]) << "point " << k << " margin " << m[k];
+    unstable += !(m[k] > 0);
+  }
+  EXPECT_EQ(unstable, 9);
+  int64_t region_unstable = 0;
+  EXPECT_EQ(RegionMargin(turned, region, MarginOptions{}, &region_unstable),
+            *std::min_element(m.begin(), m.end()));
+  EXPECT_EQ(region_unstable, unstable);
 }
 
 TEST(Margin, SampledModelIsMoreRestrictive) {

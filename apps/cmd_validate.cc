@@ -1,5 +1,6 @@
 // vergence validate: run the servo loop (fast mode) at sampled points of a stability
 // map and compare what happens with the continuous and the sampled prediction.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -49,7 +50,11 @@ void Run(Args a) {
   }
   a.v.threads = a.map.threads;
   a.v.progress = !a.quiet;
-  if (!a.html.empty()) a.v.trajectory_samples = 200;  // the page draws each run's path
+  if (!a.html.empty()) {
+    // The page draws each run's path: 200 frames a run, fewer for many runs (at most 80 000
+    // frames in all, about 1.5 MB of the page; at least 20 a run).
+    a.v.trajectory_samples = std::clamp(80000 / std::max(1, a.v.samples * a.v.offsets), 20, 200);
+  }
   a.v.Check();
   CheckOutputPaths({a.out.csv, a.out.png, a.out.json, a.html});
   const stability::SampledOptions so = SampledFrom(a.map);

@@ -186,7 +186,7 @@ function renderMap() {
   if (M) traces.push(...cameraTraces());
   const layout = {title: {text: VG.esc(model + ' prediction and what the runs did (×: disagrees)'),
                           font: {size: 14}, x: 0.01, xanchor: 'left'},
-      margin: {l: 60, r: 20, t: 40, b: 50}, hovermode: 'closest', plot_bgcolor: '#d9d9d9',
+      margin: {l: 60, r: 20, t: 40, b: 50}, hovermode: 'closest', plot_bgcolor: M ? '#d9d9d9' : '#fff',
       xaxis: {title: {text: AX[h] + ' [m]'}, zeroline: false, constrain: 'domain'},
       yaxis: {title: {text: AX[v] + ' [m]'}, zeroline: false, scaleanchor: 'x', scaleratio: 1,
               constrain: 'domain'},
@@ -356,10 +356,12 @@ std::string ValidateHtml(const stability::StabilityMap& map, const sim::Validati
   std::vector<double> x, y, z;
   std::vector<int> cs, ss, nc, nsmp, obs;
   nlohmann::json runs = nlohmann::json::array();
+  // A grid sample a rounding error off 0 is 0.
+  auto coordinate = [](double v) { return std::abs(v) <= 1e-12 ? 0.0 : PageRound(v, 10); };
   for (const sim::ValidationPoint& p : res.points) {
-    x.push_back(PageRound(p.r.x(), 10));
-    y.push_back(PageRound(p.r.y(), 10));
-    z.push_back(PageRound(p.r.z(), 10));
+    x.push_back(coordinate(p.r.x()));
+    y.push_back(coordinate(p.r.y()));
+    z.push_back(coordinate(p.r.z()));
     cs.push_back(p.continuous_stable);
     ss.push_back(p.sampled_stable);
     nc.push_back(p.near_continuous);

@@ -437,4 +437,19 @@ BoardViewsSummary CalibrateBoardViews(const CalibrationData& data, const geometr
   return result;
 }
 
+std::vector<ObservationResidual> ObservationResiduals(const CalibrationData& data,
+                                                      const BoardViewsSummary& summary) {
+  std::vector<ObservationResidual> out(data.observations.size());
+  for (size_t k = 0; k < out.size(); ++k) {
+    const CalibrationObservation& o = data.observations[k];
+    const std::optional<Eigen::Isometry3d>& pose = summary.board_in_W[o.sample];
+    if (!pose) continue;
+    out[k].point_in_W = *pose * data.board_points[o.point];
+    const std::optional<Eigen::Vector2d> uv =
+        geometry::ProjectPixel(summary.calibration.rig.cameras[o.camera], out[k].point_in_W);
+    if (uv) out[k].residual_px = *uv - o.uv;
+  }
+  return out;
+}
+
 }  // namespace vergence::calibration

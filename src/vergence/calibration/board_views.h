@@ -62,4 +62,10 @@ BoardViewsSummary CalibrateBoardViews(const CalibrationData& data, const geometr
                                       const CalibrateOptions& options,
                                       const std::string& init_source);
 
+// Every observation of `data` at the solution of `summary` (from CalibrateBoardViews(data,
+// ...)), in the order of data.observations: the board point in W (the first camera's frame) in
+// its image's board pose, and its pixel residual; NaN in an image whose board was not placed.
+std::vector<ObservationResidual> ObservationResiduals(const CalibrationData& data,
+                                                      const BoardViewsSummary& summary);
+
 }  // namespace vergence::calibration

@@ -1394,4 +1394,16 @@ nlohmann::json CalibrationReportJson(const CalibrateSummary& sm, const std::stri
   return rep;
 }
 
+std::vector<ObservationResidual> ObservationResiduals(const CalibrationData& data,
+                                                      const CalibrateSummary& summary) {
+  const State s = internal::StateOfSummary(summary);
+  std::vector<ObservationResidual> out(data.observations.size());
+  for (size_t k = 0; k < out.size(); ++k) {
+    const CalibrationObservation& o = data.observations[k];
+    out[k].point_in_W = TrackedPointOf(data, s, o);
+    out[k].residual_px = internal::Residual(data, s, o);
+  }
+  return out;
+}
+
 }  // namespace vergence::calibration

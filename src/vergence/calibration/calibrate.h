@@ -304,6 +304,18 @@ struct CalibrateSummary {
 CalibrateSummary Calibrate(const CalibrationData& data, const geometry::Rig* init,
                            const CalibrateOptions& options, const std::string& init_source = "");
 
+// One observation at a calibration's solution: the tracked point (or board point) in W (m) and
+// the pixel residual, projected − observed (its norm is CalibrateSummary::residual_px). NaN
+// where the point cannot be placed or projected.
+struct ObservationResidual {
+  Eigen::Vector3d point_in_W = Eigen::Vector3d::Constant(NAN);
+  Eigen::Vector2d residual_px = Eigen::Vector2d::Constant(NAN);
+};
+// Every observation of `data` at the solution of `summary` (which must come from
+// Calibrate(data, ...)), in the order of data.observations.
+std::vector<ObservationResidual> ObservationResiduals(const CalibrationData& data,
+                                                      const CalibrateSummary& summary);
+
 // The calibrated rig as vergence.rig/1 with "std", "covariance", "tool_point" (or, with a
 // board, "board_in_tool") and "calibration" (keeps unknown keys of `base`).
 nlohmann::json CalibratedRigJson(const CalibrateSummary& summary,

@@ -21,7 +21,9 @@
 #include "vergence/evidence/calibration_markdown.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/report/calibration_html.h"
 #include "vergence/report/calibration_report.h"
+#include "vergence/report/map_html.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
 
@@ -31,7 +33,7 @@ namespace {
 constexpr double kAnnouncedSeconds = 2.0;
 
 struct CalibrateArgs {
-  std::string log, init, output, report, refine,
+  std::string log, init, output, report, html, residuals, refine,
       loss = "cauchy", cameras, points, board, format, camera_frame = "optical",
       base_frame = "base_link", holdout = "auto", trajectory, time_offset = "none", solver = "auto",
       max_memory;
@@ -56,6 +58,46 @@ std::string SideFile(const std::string& output) {
 
 bool IsMarkdown(const std::string& path) {
   return path.size() > 3 && path.compare(path.size() - 3, 3, ".md") == 0;
+}
+
+bool IsHtml(const std::string& path) {
+  return path.size() > 5 && path.compare(path.size() - 5, 5, ".html") == 0;
+}
+
+// The interactive page: --html, or --report with a name ending in .html.
+std::string PageFile(const CalibrateArgs& a) {
+  Require(a.html.empty() || !IsHtml(a.report), Parameter{"html"},
+          "and " + Param("report") + " both name a page: give it once");
+  return a.html.empty() && IsHtml(a.report) ? a.report : a.html;
+}
+
+// The residuals CSV beside a page when --residuals is not given: cal.html -> cal_residuals.csv.
+std::string ResidualsBeside(const std::string& page) {
+  return std::filesystem::path(page).replace_extension("").string() + "_residuals.csv";
+}
+
+// The page and the residuals CSV of a calibration: --residuals when given, and beside a page
+// that shows its observations decimated (the page links it).
+void AddPageFiles(const CalibrateArgs& a, const report::CalibrationPageInput& in,
+                  PendingOutputs* files) {
+  const std::string page = PageFile(a);
+  report::CalibrationPageOptions po;
+  std::string residuals = a.residuals;
+  if (!page.empty() && residuals.empty() &&
+      report::CalibrationPageStride(*in.summary, po.max_display_observations) > 1) {
+    residuals = ResidualsBeside(page);
+  }
+  if (!residuals.empty()) files->Add(residuals, report::CalibrationResidualsCsv(in));
+  if (page.empty()) return;
+  po.log = a.log;
+  po.init = a.init;
+  po.points = a.points;
+  po.board = a.board;
+  po.title = "Calibration of " +
+             std::filesystem::path(a.log.empty() ? a.points : a.log).filename().string();
+  if (!residuals.empty() && residuals != "-")
+    po.residuals_href = report::RelativeHref(page, residuals);
+  files->Add(page, report::CalibrationHtml(in, po));
 }
 
 // The held-out figure beside a Markdown report: q.md -> q_held_out.png.
@@ -193,9 +235,11 @@ void RunNoRobot(const CalibrateArgs& a, interop::RigFormat format) {
           "needs " + Param("init") +
               " with each camera's image size and nominal intrinsics (the starting point; "
               "--refine none keeps them and calibrates the cameras' relative poses alone)");
-  Require(a.report.empty() && a.cameras.empty(), Parameter{"no_robot"},
-          "calibrates every camera of " + Param("init") + " and writes the rig alone: " +
-              Param("report") + " and " + Param("cameras") + " need robot poses");
+  Require((a.report.empty() || IsHtml(a.report)) && a.cameras.empty(), Parameter{"no_robot"},
+          "calibrates every camera of " + Param("init") +
+              " and writes the rig, the page and the residuals alone: " + Param("report") +
+              " in JSON or Markdown (its quality analysis) and " + Param("cameras") +
+              " need robot poses");
   const calibration::CalibrateOptions o = SolverArgs(a);
   geometry::RigCheckOptions check;
   check.require_extrinsics = false;
@@ -213,6 +257,9 @@ void RunNoRobot(const CalibrateArgs& a, interop::RigFormat format) {
   const calibration::CalibrateSummary& s = r.calibration;
   PendingOutputs files;
   const std::string side_file = AddCalibratedRig(a, format, s, &init.document, &files);
+  const std::vector<calibration::ObservationResidual> residuals =
+      calibration::ObservationResiduals(data, r);
+  AddPageFiles(a, {&data, &s, &residuals, nullptr, false}, &files);
   PrintWarnings(s.warnings);
   files.WriteAll();
   if (a.output == "-") return;
@@ -244,8 +291,11 @@ void Run(const CalibrateArgs& a) {
   const interop::RigFormat format = OutputFormat(a.format, a.output, "--format");
   const bool side = format != interop::RigFormat::kVergence;
   const bool markdown = IsMarkdown(a.report);
-  CheckOutputPaths(
-      {a.output, a.report, side ? SideFile(a.output) : "", markdown ? FigureFile(a.report) : ""});
+  const std::string page = PageFile(a);
+  CheckOutputPaths({a.output, a.report, side ? SideFile(a.output) : "",
+                    markdown ? FigureFile(a.report) : "", IsHtml(a.report) ? "" : a.html,
+                    a.residuals,
+                    !page.empty() && a.residuals.empty() ? ResidualsBeside(page) : ""});
   if (a.no_robot) return RunNoRobot(a, format);
   Require(!a.log.empty(), Parameter{"log"},
           "is required: the logged robot motions (without robot poses, a board moved by hand: " +
@@ -317,11 +367,14 @@ void Run(const CalibrateArgs& a) {
     files.Add(a.report,
               report::CalibrationQualityMarkdown(
                   s, q, a.log, fig ? std::filesystem::path(figure).filename().string() : ""));
-  } else if (!a.report.empty()) {
+  } else if (!a.report.empty() && !IsHtml(a.report)) {
     nlohmann::json rep = calibration::CalibrationReportJson(s, a.log, a.init);
     rep["quality"] = calibration::QualityJson(q);
     files.Add(a.report, rep.dump(2) + "\n");
   }
+  const std::vector<calibration::ObservationResidual> residuals =
+      calibration::ObservationResiduals(data, s);
+  AddPageFiles(a, {&data, &s, &residuals, &q, true}, &files);
   PrintWarnings(s.warnings);
   PrintWarnings(q.warnings);
   files.WriteAll();
@@ -472,8 +525,21 @@ void RegisterCalibrate(CLI::App* app) {
   AddFrameOptions(cmd, &a->camera_frame, &a->base_frame, false);
   cmd->add_option("--report", a->report,
                   "calibration report: JSON (vergence.calibration-report/1 with its quality "
-                  "section), or, for a name ending in .md, the quality report in Markdown with "
-                  "the held-out figure beside it (NAME_held_out.png)");
+                  "section); for a name ending in .md, the quality report in Markdown with "
+                  "the held-out figure beside it (NAME_held_out.png); for a name ending in "
+                  ".html, the interactive page (as --html)");
+  cmd->add_option("--html", a->html,
+                  "the interactive page, one self-contained HTML file (beside a JSON or "
+                  "Markdown --report): per camera the residual vectors over the image and "
+                  "their histogram with the noise model, per pose the held-out error "
+                  "(sortable), sigma beside the bootstrap spread, the observability, and the "
+                  "cameras, tool positions and points in 3D; with more than 40000 "
+                  "observations the arrows are decimated and the page links the residuals CSV "
+                  "(--residuals, else NAME_residuals.csv beside the page)");
+  cmd->add_option("--residuals", a->residuals,
+                  "every observation's residual as CSV: pose,cam,point,u,v,du,dv,residual_px,"
+                  "inlier,held_out_px (du, dv = projected - observed px; held_out_px = the "
+                  "pose's held-out RMS error in that camera)");
   cmd->add_option("--holdout", a->holdout,
                   "held-out error: auto (leave-one-out up to 300 poses, 10-fold above, none "
                   "above 20000 poses or 200000 observations), loo, kfold:K or none (default "

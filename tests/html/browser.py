@@ -11,6 +11,7 @@ import time
 
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.by import By
 
 FAILURES = []
@@ -112,6 +113,20 @@ def open_page(d, path, name, library_bytes):
     data = d.execute_script("return JSON.parse(document.getElementById('vergence-data').textContent)")
     MEASURES.append((name, size, size - library_bytes, data.get("display", {}).get("points"), load_ms))
     return data
+
+
+def hover_at(d, plot, px, py, wait_s=10):
+    """Moves the mouse to (px, py) from the centre of the plot element and returns the text of
+    the tooltip Plotly shows there (None when none shows within wait_s)."""
+    ActionChains(d).move_to_element_with_offset(plot, int(round(px)), int(round(py))).perform()
+    end = time.time() + wait_s
+    while time.time() < end:
+        text = d.execute_script("const h = arguments[0].querySelector('.hoverlayer .hovertext');"
+                                "return h ? h.textContent : null;", plot)
+        if text:
+            return text
+        time.sleep(0.05)
+    return None
 
 
 def bare_page(d, path, library, name="Plotly alone"):

@@ -11,7 +11,8 @@ files (camera names, file names) show as text and never run or inject markup. Ea
 screenshotted.
 
 The page types live in modules beside this script (browser.py holds what they share), each with
-check_pages(ctx): map_pages.py (stability-map --html).
+check_pages(ctx): map_pages.py (stability-map --html), calibration_pages.py
+(calibrate --report FILE.html / --html).
 
   pages_check.py --binary build/bin/vergence --source-dir .
       [--screenshots DIR]    keep one screenshot per page type (docs/images/html/ holds them)
@@ -28,7 +29,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import browser  # noqa: E402
 
 # The page modules, in the order they run.
-PAGE_MODULES = ["map_pages"]
+PAGE_MODULES = ["map_pages", "calibration_pages"]
 
 
 def main():

@@ -11,7 +11,7 @@
    continuous/sampled/probability/volume/image margin, accuracy-map with and without a
    covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
-   --nominal-out, calibrate --output/--report, plan-calibration --json, import-recording,
+   --nominal-out, calibrate --output/--report/--html, plan-calibration --json, import-recording,
    board for every board type and a Kalibr target, track-markers --board, batch done.json/params.json/manifest.json)
    and the committed input files (data/**/*.json rigs, the batch manifest) validate
    against the schema their "format" names, and every JSON format is exercised.
@@ -340,6 +340,9 @@ def run_commands(r, src):
           "--samples", "60", "--seed", "3", "--orientations", "--tool-offset", "0.01,0,0.02",
           "-o", o + "log.csv", "--nominal-out", o + "nominal.json"],
           {o + "nominal.json": "vergence.rig/1"})
+    r.run("calibrate --html", ["calibrate", "--log", o + "log.csv", "--init", o + "nominal.json",
+          "-o", o + "calibrated_page.json", "--html", o + "calibration.html", "--bootstrap", "20"],
+          {o + "calibration.html": "vergence.calibration-page/1"})
     if r.run("calibrate", ["calibrate", "--log", o + "log.csv", "--init", o + "nominal.json",
              "-o", o + "calibrated.json", "--report", o + "report.json"],
              {o + "calibrated.json": "vergence.rig/1",

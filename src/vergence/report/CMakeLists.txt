@@ -31,5 +31,5 @@ vergence_module(report SOURCES plot.cc map_output.cc accuracy_output.cc contour.
                 DEPS vergence_sim vergence_stability vergence_io vergence_util)
 vergence_module(render SOURCES plot_render.cc
                 DEPS vergence_report vergence_imaging vergence_util opencv_core opencv_imgproc)
-vergence_module(calibration_report SOURCES calibration_report.cc
+vergence_module(calibration_report SOURCES calibration_report.cc calibration_html.cc
                 DEPS vergence_report vergence_calibration vergence_planning vergence_util)

@@ -1,5 +1,9 @@
 #include "vergence/report/html_page.h"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
 namespace vergence::report {
 
 // Plotly's bundles, embedded by plotly_bundle.S (.incbin of the files CMake found).
@@ -30,6 +34,13 @@ std::string ScriptSafeJson(const nlohmann::json& data) {
     }
   }
   return out;
+}
+
+double RoundSignificant(double v, int digits) {
+  if (!std::isfinite(v)) return v;
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+  return std::strtod(buf, nullptr);
 }
 
 std::string HtmlEscape(const std::string& text) {

@@ -17,6 +17,10 @@ namespace vergence::report {
 // & (which JSON allows only inside strings) written as a \u escape. Parses back to `data`.
 std::string ScriptSafeJson(const nlohmann::json& data);
 
+// `v` rounded to `digits` significant digits (a page's JSON then holds the short decimal form);
+// NaN and infinities stay as they are (null in the JSON).
+double RoundSignificant(double v, int digits = 6);
+
 // `text` with &, <, >, " and ' as character references (for the page's <title>).
 std::string HtmlEscape(const std::string& text);
 

@@ -67,7 +67,8 @@ bool IsHtml(const std::string& path) {
 // The interactive page: --html, or --report with a name ending in .html.
 std::string PageFile(const CalibrateArgs& a) {
   Require(a.html.empty() || !IsHtml(a.report), Parameter{"html"},
-          "and " + Param("report") + " both name a page: give it once");
+          "gives the page that " + Param("report") + " '" + a.report +
+              "' names already: give one of them");
   return a.html.empty() && IsHtml(a.report) ? a.report : a.html;
 }
 

@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "cli_fixture.h"
 
@@ -112,6 +116,65 @@ TEST_F(CalibrateCli, BoardPointIdsThatAreNotTheBoardsAreRefused) {
                                Out("board.json") + " -o " + Out("rig.json"));
   EXPECT_EQ(no_points.code, 2) << no_points.err;
   EXPECT_NE(no_points.err.find("--points"), std::string::npos) << no_points.err;
+}
+
+// --residuals: one row per observation of --points (the same pixels), whose inliers' RMS per
+// camera is the JSON report's; --html beside --report FILE.html is refused, writing nothing.
+TEST_F(CalibrateCli, ResidualsCsvHoldsEveryObservationWithTheReportsRms) {
+  constexpr double kRmsTol = 1e-6;  // relative: the CSV's 9 significant digits
+  const std::string base = "calibrate --log " + Src("data/real/motions.csv") + " --init " +
+                           Src("data/real/intrinsics.json") + " --points " +
+                           Src("data/real/observations.csv") + " -o " + Out("rig.json");
+  const Result r = Run(base + " --report " + Out("rep.json") + " --residuals " + Out("res.csv") +
+                       " --bootstrap 0 --holdout none -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::map<std::tuple<int, int, int>, std::pair<double, double>> observed;
+  {
+    std::ifstream f(Src("data/real/observations.csv"));
+    std::string line;
+    std::getline(f, line);
+    while (std::getline(f, line)) {
+      int idx, cam, id;
+      double u, v;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf", &idx, &cam, &id, &u, &v), 5);
+      observed[{idx + 1, cam, id}] = {u, v};
+    }
+  }
+  std::ifstream f(Out("res.csv"));
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "pose,cam,point,u,v,du,dv,residual_px,inlier,held_out_px");
+  std::vector<double> sum2(3, 0.0);
+  std::vector<int> inliers(3, 0);
+  size_t rows = 0;
+  while (std::getline(f, line)) {
+    int pose, cam, point, inlier;
+    double u, v, du, dv, norm;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf,%lf,%lf,%lf,%d,", &pose, &cam, &point, &u,
+                          &v, &du, &dv, &norm, &inlier),
+              9)
+        << line;
+    ASSERT_TRUE(observed.count({pose, cam, point})) << line;
+    EXPECT_EQ(observed.at(std::make_tuple(pose, cam, point)), std::make_pair(u, v)) << line;
+    EXPECT_NEAR(norm, std::hypot(du, dv), 1e-8 * (1 + norm)) << line;
+    EXPECT_EQ(line.back(), ',') << "no held-out analysis: held_out_px empty";
+    if (inlier) {
+      sum2[cam] += du * du + dv * dv;
+      ++inliers[cam];
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, observed.size());
+  const nlohmann::json rep = nlohmann::json::parse(Slurp(Out("rep.json")));
+  for (int c = 0; c < 3; ++c) {
+    const double rms = rep["cameras"][c]["rms_px"].get<double>();
+    EXPECT_NEAR(std::sqrt(sum2[c] / inliers[c]), rms, kRmsTol * rms) << c;
+    EXPECT_EQ(inliers[c], rep["cameras"][c]["samples_used"].get<int>()) << c;
+  }
+  const Result twice = Run(base + " --report " + Out("a.html") + " --html " + Out("b.html"));
+  EXPECT_EQ(twice.code, 2) << twice.err;
+  EXPECT_NE(twice.err.find("--html"), std::string::npos) << twice.err;
+  EXPECT_FALSE(fs::exists(Out("a.html")) || fs::exists(Out("b.html")));
 }
 
 TEST_F(CalibrateCli, NominalRigHuberLossAndOneCamera) {

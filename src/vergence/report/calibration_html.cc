@@ -204,8 +204,8 @@ C.forEach((cam, c) => {
      opacity: 0.55, hovertemplate: 'dv %{x:.3g} px: %{y}<extra></extra>'},
     {type: 'scatter', mode: 'lines', name: 'noise model N(0, σ̂²), σ̂ = ' + VG.fmt(H.sigma_px, 3) +
      ' px', x: xs, y: ys, line: {color: '#111', width: 2}, hoverinfo: 'skip'}],
-    {title: {text: VG.esc(cam.name) + ': residual components of the ' + H.inliers +
-             ' inliers' + (H.beyond ? ' (' + H.beyond + ' beyond ±4σ̂)' : ''), font: {size: 14},
+    {title: {text: VG.esc(cam.name) + ': residual components (' + H.inliers + ' inliers' +
+             (H.beyond ? ', ' + H.beyond + ' beyond ±4σ̂' : '') + ')', font: {size: 14},
              x: 0.02, xanchor: 'left'},
      barmode: 'overlay', margin: {l: 55, r: 10, t: 40, b: 45},
      xaxis: {title: {text: 'residual component [px]'}}, yaxis: {title: {text: 'count'}},

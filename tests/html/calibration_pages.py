@@ -300,6 +300,13 @@ def change_ellipsoid_scale(d, name, data):
           f"{name}: ellipsoid spread {a} at ×10, {b} at ×100")
 
 
+def embedded_data(path):
+    """The JSON a page embeds, read from the file (script#vergence-data)."""
+    m = re.search(r'<script type="application/json" id="vergence-data">(.*?)</script>',
+                  open(path).read(), re.S)
+    return json.loads(m.group(1))
+
+
 def hostile_init(src, d):
     rig = json.load(open(os.path.join(src, "data", "real", "intrinsics.json")))
     names = HOSTILE + ['cam "2" & <b>bold</b>']
@@ -352,7 +359,7 @@ def real_recording(ctx):
     run(binary, ["calibrate", "--log", log, "--init", init, "--points",
                  os.path.join(src, "data", "real", "observations.csv"), "-o", "real_rig2.json",
                  "--report", "real2.html", "-q"], d)
-    again = open_page(drv, d + "/real2.html", name + " (--report)", ctx.library_bytes("full"))
+    again = embedded_data(d + "/real2.html")
     check(again["poses"] == data["poses"] and again["cameras"] == data["cameras"] and
           all(again["observations"][k] == data["observations"][k]
               for k in ("cam", "pose", "point", "inlier", "u", "v", "du", "dv")),

@@ -160,11 +160,15 @@ set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
 # The interactive HTML pages opened from disk in headless Chromium (Debian chromium,
 # chromium-driver, python3-selenium): no console error or request, every plot drawn, the
 # embedded and plotted numbers equal to the CSV, hover and sliders, hostile names inert.
-add_test(NAME html_pages_in_browser
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/html/pages_check.py
-                 --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR})
-set_tests_properties(html_pages_in_browser PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_600}
-                      ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
+# One test per page module (tests/html/*_pages.py), so that they run side by side.
+foreach(pages map_pages analysis_pages calibration_pages)
+  add_test(NAME html_${pages}_in_browser
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/html/pages_check.py
+                   --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR}
+                   --only ${pages})
+  set_tests_properties(html_${pages}_in_browser PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_600}
+                        ENVIRONMENT ${VERGENCE_TIMEOUT_ENV})
+endforeach()
 
 # Rig files against the real parsers: OpenCV's cv2.FileStorage and
 # cv2.stereoCalibrate (python3-opencv), ROS camera_calibration_parsers (Python, and the C++

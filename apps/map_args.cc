@@ -161,6 +161,8 @@ stability::CertifyOptions CertifyOptionsFrom(const MapArgs& a,
     Require(o.sampled_options.delay_fraction == 0,
             "--certify with --model sampled: a whole-sample delay (--delay, or a --latency "
             "that is a whole number of periods)");
+    Require(o.sampled_options.robot.Ideal(),
+            "--certify with --model sampled: an ideal robot (a --loop without a robot response)");
   }
   ForParameter("certify", [&] { o.Check(); });
   return o;

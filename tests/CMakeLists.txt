@@ -43,6 +43,7 @@ vergence_test(io_test SOURCES io/rig_json_test.cc io/csv_test.cc io/points_csv_t
 vergence_test(stability_test SOURCES stability/closed_loop_test.cc stability/planar_test.cc
               stability/map_test.cc stability/discrete_test.cc stability/margin_test.cc stability/probability_test.cc
               stability/compare_test.cc stability/criteria_test.cc stability/sampled_kernel_test.cc
+              stability/sampled_plant_test.cc
               stability/geometry_property_test.cc stability/accuracy_test.cc DEPS vergence_stability vergence_io)
 vergence_test(certify_test SOURCES stability/certify_test.cc stability/interval_test.cc
               DEPS vergence_stability vergence_io vergence_sim)

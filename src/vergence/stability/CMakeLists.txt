@@ -1,4 +1,4 @@
-vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc map_tally.cc certify.cc compare.cc rig_kernel.cc sampled_kernel.cc discrete.cc margin.cc probability.cc accuracy.cc
+vergence_module(stability SOURCES criteria.cc closed_loop.cc planar.cc map.cc map_tally.cc certify.cc compare.cc rig_kernel.cc sampled_kernel.cc discrete.cc sampled_plant.cc margin.cc probability.cc accuracy.cc
                 DEPS vergence_control vergence_geometry vergence_util NLopt::nlopt nlohmann_json::nlohmann_json Threads::Threads)
 # The planar and rig kernels use plain scalars only, so it may use the build machine's vector
 # units without changing any type layout seen by the rest of the program.

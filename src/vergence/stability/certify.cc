@@ -42,8 +42,9 @@ void CertifyOptions::Check() const {
     Require(CoefficientTestCovers(sampled_options),
             Param("certify") +
                 ": the sampled loop is certified for P control with a whole-sample delay "
-                "(no " +
-                Param("integral_gain") + ", " + Param("latency") + " a whole number of periods)");
+                "and an ideal robot (no " +
+                Param("integral_gain") + ", " + Param("latency") +
+                " a whole number of periods, no robot response)");
     Require(sampled_options.delay <= 16, Param("certify") + ": a delay of at most 16 samples");
   }
 }

@@ -18,6 +18,7 @@ void SampledOptions::Check() const {
   Require(std::isfinite(delay_fraction) && delay_fraction >= 0 && delay_fraction < 1,
           Param("delay_fraction") +
               ": must be in [0, 1) (the latency beyond whole samples, in samples)");
+  robot.Check();
 }
 
 SampledOptions WithLatency(const SampledOptions& o, double latency_s) {
@@ -48,7 +49,75 @@ std::string ToString(Damping d) {
   }
 }
 
+namespace {
+
+// The plant of a loop with the robot's response at its latency (sampled_plant.h), the same for
+// every λ and gain: kept per thread for the last loop asked (maps ask one loop at every point).
+struct LoopPlant {
+  RobotPlant robot;
+  double period = NAN, latency = NAN;
+  int delay = 0;          // whole samples of the latency with the plant's own
+  bool fraction = false;  // a fraction of a sample beyond them (N₁ acts)
+  DiscretePlant plant;
+};
+
+bool SameRobot(const RobotPlant& a, const RobotPlant& b) {
+  return a.response == b.response && a.time_constant == b.time_constant &&
+         a.natural_frequency == b.natural_frequency && a.damping == b.damping &&
+         a.servo_rate == b.servo_rate;
+}
+
+const LoopPlant& PlantOf(const SampledOptions& o) {
+  thread_local LoopPlant cache;
+  const double latency = o.Latency();
+  if (SameRobot(cache.robot, o.robot) && cache.period == o.period && cache.latency == latency) {
+    return cache;
+  }
+  const ContinuousPlant c = ContinuousModel(o.robot);
+  const SampledOptions at = WithLatency(o, latency + c.extra_latency_s);
+  cache.plant = Discretise(c, o.period, at.delay_fraction);
+  cache.delay = at.delay;
+  cache.fraction = at.delay_fraction > 0;
+  cache.robot = o.robot;
+  cache.period = o.period;
+  cache.latency = latency;
+  return cache;
+}
+
+// a(x) b(x), coefficients highest power first.
+std::vector<Complex> Multiply(const std::vector<Complex>& a, const std::vector<Complex>& b) {
+  std::vector<Complex> p(a.size() + b.size() - 1, 0.0);
+  for (size_t i = 0; i < a.size(); ++i) {
+    for (size_t j = 0; j < b.size(); ++j) p[i + j] += a[i] * b[j];
+  }
+  return p;
+}
+
+// The loop polynomial with the plant (the header's): A(x) + B(x) with A = x^e D(x) [(x − 1)],
+// B = λ K(x) N(x), K = k or k (x − 1) + T k2, N = x N₀ + N₁ or N₀.
+std::vector<Complex> PlantPolynomial(const SampledOptions& o, Complex lambda) {
+  const LoopPlant& lp = PlantOf(o);
+  const bool pi = o.integral_gain != 0;
+  std::vector<Complex> a(lp.plant.den.begin(), lp.plant.den.end());
+  a.resize(a.size() + lp.delay + (lp.fraction ? 1 : 0), 0.0);  // times x^e
+  if (pi) a = Multiply(a, {1.0, -1.0});
+  std::vector<Complex> n(lp.plant.num0.begin(), lp.plant.num0.end());
+  if (lp.fraction) {
+    n.push_back(0.0);  // x N₀ + N₁
+    for (size_t k = 0; k < lp.plant.num1.size(); ++k) n[k + 1] += lp.plant.num1[k];
+  }
+  const std::vector<Complex> gain =
+      pi ? std::vector<Complex>{o.gain * lambda, (o.period * o.integral_gain - o.gain) * lambda}
+         : std::vector<Complex>{o.gain * lambda};
+  const std::vector<Complex> b = Multiply(gain, n);
+  for (size_t k = 0; k < b.size(); ++k) a[a.size() - b.size() + k] += b[k];
+  return a;
+}
+
+}  // namespace
+
 std::vector<Complex> CharacteristicPolynomial(const SampledOptions& o, Complex lambda) {
+  if (!o.robot.Ideal()) return PlantPolynomial(o, lambda);
   const int d = o.delay;
   const Complex c = o.period * o.gain * lambda;
   const double f = o.delay_fraction;
@@ -155,7 +224,7 @@ RootSummary Summarise(const Complex* roots, int n) {
 
 RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda) {
   const Complex c = o.period * o.gain * lambda;
-  if (o.delay_fraction > 0) {
+  if (o.delay_fraction > 0 || !o.robot.Ideal()) {
     const std::vector<Complex> roots = PolynomialRoots(CharacteristicPolynomial(o, lambda));
     return Summarise(roots.data(), static_cast<int>(roots.size()));
   }
@@ -231,7 +300,8 @@ GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, in
   for (int i = 0; i < count; ++i) {
     all_real_positive = all_real_positive && lambdas[i].imag() == 0 && lambdas[i].real() > 0;
   }
-  if (o.integral_gain == 0 && o.delay <= 1 && o.delay_fraction == 0 && all_real_positive) {
+  if (o.integral_gain == 0 && o.delay <= 1 && o.delay_fraction == 0 && o.robot.Ideal() &&
+      all_real_positive) {
     // Closed forms: d = 0: |1 - Tkλ| < 1 ⇔ k < 2/(Tλ), overdamped ⇔ k ≤ 1/(Tλ);
     // d = 1: k < 1/(Tλ) stable, k ≤ 1/(4Tλ) real roots.
     double lmax = 0;

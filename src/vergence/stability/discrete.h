@@ -17,6 +17,12 @@
 //               characteristic polynomial  x^(d+2) - x^(d+1) + T k λ ((1 - f) x + f);
 //   PI control  (x - 1)² x^(d+1) + T λ ((1 - f) x + f) (k (x - 1) + T k2).
 // At f = 0 these are x times the whole-sample polynomials (the same roots and one at 0).
+// With the robot's response (`robot`, sampled_plant.h: the plant from the command to the point
+// discretised at T with the latency, D(z), N₀(z), N₁(z)) the integrator above becomes that plant:
+//   P control   x^(d+1) D(x) + k λ (x N₀(x) + N₁(x))   (f > 0; x^d D(x) + k λ N₀(x) at f = 0)
+//   PI control  (x − 1) x^(d+1) D(x) + λ (k (x − 1) + T k2) (x N₀(x) + N₁(x))   (likewise)
+// at the latency (d + f) T plus the plant's own (a digital servo's half tick); with no response
+// and no servo (RobotPlant::Ideal) these are the polynomials above, which are used.
 // Closed forms: d = 0 (P): one root 1 - Tkλ. d = 1 (P): x² - x + c, c = Tkλ, roots
 // (1 ± √(1 - 4c)) / 2; exact calibration (λ = 1) is stable for k < 1/T and free of
 // oscillation for k ≤ 1/(4T).
@@ -26,6 +32,8 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "vergence/stability/sampled_plant.h"
 
 namespace vergence::stability {
 
@@ -37,6 +45,7 @@ struct SampledOptions {
   double gain = 1.0;            // k (proportional)
   double integral_gain = 0.0;   // k2 (0: P control)
   double delay_fraction = 0.0;  // f in [0, 1): latency (d + f) T
+  RobotPlant robot;             // the robot's response (default: the point moves with u)
   void Check() const;           // throws InputError
   double Latency() const { return (delay + delay_fraction) * period; }  // seconds
 };
@@ -56,7 +65,8 @@ struct RootSummary {
   Damping shape = Damping::kOverdamped;
 };
 
-// Coefficients (highest power first) of the characteristic polynomial for λ.
+// Coefficients (highest power first) of the characteristic polynomial for λ (with the robot's
+// response where o.robot is not ideal).
 std::vector<Complex> CharacteristicPolynomial(const SampledOptions& o, Complex lambda);
 
 // All roots strictly inside the unit circle, by the Schur–Cohn recursion.
@@ -66,7 +76,7 @@ bool SchurStable(const std::vector<Complex>& coeffs_high_first);
 std::vector<Complex> PolynomialRoots(const std::vector<Complex>& coeffs_high_first);
 
 // Stability, damping and largest root modulus of the scalar loop for λ (closed form for
-// P control with d = 0 or 1, roots of the polynomial otherwise).
+// P control with d = 0 or 1 and an ideal robot, roots of the polynomial otherwise).
 RootSummary AnalyseEigenvalue(const SampledOptions& o, Complex lambda);
 
 // The same for all eigenvalues of M: stable iff each is; damping is the worst; max
@@ -86,7 +96,7 @@ struct GainBoundsOptions {
 
 // Gain limits for the eigenvalues of M (options.gain is ignored; the ratio
 // integral_gain / gain is kept fixed when integral_gain > 0). Closed form for exact
-// real eigenvalues with P control and d <= 1, bracketing and bisection otherwise.
+// real eigenvalues with P control, d <= 1 and an ideal robot, bracketing and bisection otherwise.
 GainBounds ComputeGainBounds(const SampledOptions& o, const Complex* lambdas, int count,
                              const GainBoundsOptions& bo = {});
 

@@ -707,7 +707,8 @@ CertifiedMargin CertifyMargin(const MapProblem& base, const Region& region,
   RequireCertifiable(base, family);
   if (o.model == MarginModel::kSampled) {
     Require(CoefficientTestCovers(o.sampled),
-            Param("certify") + " with the sampled model: P control with a whole-sample delay");
+            Param("certify") +
+                " with the sampled model: P control with a whole-sample delay and an ideal robot");
   }
   Require(!region.points.empty(), Param("region") + ": no points");
   const auto start = std::chrono::steady_clock::now();

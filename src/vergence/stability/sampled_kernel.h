@@ -47,9 +47,10 @@ inline void AddLoopPolynomial(int dim, int d, const S& A, const S& B, const S& C
 }
 
 // Whether the coefficient test below decides this loop: P control with a whole-sample delay
-// (integral_gain = 0, delay_fraction = 0). Other loops are classified on the eigenvalues.
+// and an ideal robot (integral_gain = 0, delay_fraction = 0, robot.Ideal()). Other loops are
+// classified on the eigenvalues.
 inline bool CoefficientTestCovers(const SampledOptions& o) {
-  return o.integral_gain == 0 && o.delay_fraction == 0;
+  return o.integral_gain == 0 && o.delay_fraction == 0 && o.robot.Ideal();
 }
 
 // Every root of the monic real polynomial z^n + a[n-1] z^(n-1) + … + a[0] strictly inside

@@ -96,9 +96,10 @@ void Run(const Args& a) {
     std::printf("  AIC %.1f against the delay model's %.1f: %s\n", f.aic, id.delay_fit.aic,
                 id.richer_warranted ? "warranted" : "not warranted (the delay model is used)");
   }
-  std::printf("  at latency %.4g s, M = %.4g I: k_max = %.4g%s, k_osc = %.4g (1/s)\n",
-              id.timing.Latency(), (id.richer_warranted ? f : id.delay_fit).gain.value,
-              id.bounds.k_max, id.bounds.k_max_unbounded ? " (search limit)" : "", id.bounds.k_osc);
+  std::printf("  at latency %.4g s, response %s, M = %.4g I: k_max = %.4g%s, k_osc = %.4g (1/s)\n",
+              id.timing.Latency(), stability::ToString(id.timing.robot.response),
+              (id.richer_warranted ? f : id.delay_fit).gain.value, id.bounds.k_max,
+              id.bounds.k_max_unbounded ? " (search limit)" : "", id.bounds.k_osc);
 }
 
 }  // namespace
@@ -111,7 +112,8 @@ void RegisterIdentifyLoop(CLI::App* app) {
       "from image to motion, the effective gain and the robot's response (--model delay,\n"
       "first-order or second-order), each with sigma, by simulating the model on the recorded\n"
       "commands and matching the robot's points; AIC says whether the richer model is\n"
-      "warranted. Prints k_max and k_osc of the sampled loop at the identified timing (M = gI).\n"
+      "warranted. Prints k_max and k_osc of the sampled loop at the identified timing and\n"
+      "response (M = gI).\n"
       "--log: the CSV of vergence servo --csv, or t,u_x,u_y,u_z,r_x,r_y,r_z (docs/formats.md).");
   cmd->add_option("--log", a->log, "the recorded run (CSV)")->required();
   cmd->add_option("--period", a->opt.period, "the sampling period (s; default: median interval)");

@@ -73,21 +73,18 @@ void ExpectTiming(const json& used, const std::string& file, const Loop& l,
 }
 
 TEST_F(LoopCli, EverySampledAnalysisTakesTheIdentifiedTiming) {
-  const std::string loop =
-      Identify("--robot-response second-order --robot-bandwidth 3 --robot-damping 0.7",
-               "second-order", 0.08, "--servo-rate 140");
-  const json id = Read(loop);
-  ASSERT_TRUE(id["model_selection"]["richer_warranted"].get<bool>());
-  const Loop l = Values(id);
+  // A delay model fitted as continuous (the ideal robot): the sampled model's robot is ideal, and
+  // every analysis gives the result of its explicit timing flags.
+  const std::string loop = Identify("--robot ideal", "delay", 0.08);
+  const Loop l = Values(Read(loop));
   ASSERT_NEAR(l.delay, 0.08, 0.005);  // the simulator's latency, identified
-  ASSERT_NEAR(l.hz, 3, 0.45);
   const std::string timing = " --period " + Num(l.period) + " --latency " + Num(l.delay);
   const std::string rig = " --estimate " + Rig() + " --perturb inward=2";
 
-  // gain-bounds at a point: the sampled model has the latency, not the robot's response.
   const json g = RunJson("gain-bounds rig" + rig + " --point 0.02,0,0.05 --gain 3 --loop " + loop);
-  ExpectTiming(g["loop"], loop, l, "second-order");
-  EXPECT_FALSE(g["loop"]["robot_response_included"].get<bool>());
+  ExpectTiming(g["loop"], loop, l, "delay");
+  EXPECT_EQ(g["loop"]["sampled_robot"]["response"], "none");
+  EXPECT_EQ(g["loop"]["sampled_robot"]["servo_rate_hz"], 0);
   EXPECT_FALSE(g["loop"].contains("robot"));
   EXPECT_DOUBLE_EQ(g["period"].get<double>(), l.period);
   const json ge = RunJson("gain-bounds rig" + rig + " --point 0.02,0,0.05 --gain 3" + timing);
@@ -99,7 +96,7 @@ TEST_F(LoopCli, EverySampledAnalysisTakesTheIdentifiedTiming) {
   // gain-bounds over a plane.
   const std::string plane = " --plane xz --at 0 --x -0.1:0.1:7 --z -0.1:0.1:5";
   const json gm = RunJson("gain-bounds rig" + rig + plane + " --loop " + loop);
-  ExpectTiming(gm["loop"], loop, l, "second-order");
+  ExpectTiming(gm["loop"], loop, l, "delay");
   const json gme = RunJson("gain-bounds rig" + rig + plane + timing);
   EXPECT_EQ(gm["k_max_min"], gme["k_max_min"]);
   EXPECT_EQ(gm["k_max_median"], gme["k_max_median"]);
@@ -107,7 +104,7 @@ TEST_F(LoopCli, EverySampledAnalysisTakesTheIdentifiedTiming) {
   // stability-map --model sampled.
   const json m =
       RunJson("stability-map rig" + rig + plane + " --model sampled --gain 6 --loop " + loop);
-  ExpectTiming(m["loop"], loop, l, "second-order");
+  ExpectTiming(m["loop"], loop, l, "delay");
   const json me = RunJson("stability-map rig" + rig + plane + " --model sampled --gain 6" + timing);
   for (const char* k : {"stable_points", "valid_points", "disc_stable_points"}) {
     if (me.contains(k)) EXPECT_EQ(m[k], me[k]) << k;
@@ -125,10 +122,49 @@ TEST_F(LoopCli, EverySampledAnalysisTakesTheIdentifiedTiming) {
       "margin --planar 2 --region point:0,6 --family inward+ --model "
       "sampled --gain 6";
   const json r = RunJson(margin + " --loop " + loop);
-  ExpectTiming(r["loop"], loop, l, "second-order");
+  ExpectTiming(r["loop"], loop, l, "delay");
   const json re = RunJson(margin + timing);
   EXPECT_EQ(r["largest_radius"], re["largest_radius"]);
   EXPECT_EQ(r["sampled"], re["sampled"]);
+}
+
+// A second-order response identified at the inner servo's rate: the sampled analyses put it in
+// their model (it takes phase, so the gain limit falls below that of the latency alone), and say
+// so in their JSON.
+TEST_F(LoopCli, SampledAnalysesTakeTheIdentifiedResponse) {
+  const std::string loop =
+      Identify("--robot-response second-order --robot-bandwidth 3 --robot-damping 0.7",
+               "second-order", 0.08, "--servo-rate 140");
+  const json id = Read(loop);
+  ASSERT_TRUE(id["model_selection"]["richer_warranted"].get<bool>());
+  const Loop l = Values(id);
+  ASSERT_NEAR(l.hz, 3, 0.45);
+  EXPECT_TRUE(id["gain_bounds"]["robot_response_included"].get<bool>());
+  EXPECT_EQ(id["gain_bounds"]["sampled_robot"]["response"], "second-order");
+  const std::string timing = " --period " + Num(l.period) + " --latency " + Num(l.delay);
+  const std::string rig = " --estimate " + Rig() + " --perturb inward=2";
+  const json g = RunJson("gain-bounds rig" + rig + " --point 0.02,0,0.05 --gain 3 --loop " + loop);
+  ExpectTiming(g["loop"], loop, l, "second-order");
+  const json& robot = g["loop"]["sampled_robot"];
+  EXPECT_TRUE(g["loop"]["robot_response_included"].get<bool>());
+  EXPECT_EQ(robot["response"], "second-order");
+  EXPECT_DOUBLE_EQ(robot["natural_frequency_hz"].get<double>(), l.hz);
+  EXPECT_DOUBLE_EQ(robot["damping"].get<double>(), l.zeta);
+  EXPECT_DOUBLE_EQ(robot["servo_rate_hz"].get<double>(), 140);
+  EXPECT_DOUBLE_EQ(robot["extra_latency_s"].get<double>(), 0.5 / 140);
+  EXPECT_TRUE(robot["time_constant_s"].is_null());
+  const json ge = RunJson("gain-bounds rig" + rig + " --point 0.02,0,0.05 --gain 3" + timing);
+  EXPECT_LT(g["k_max"].get<double>(), ge["k_max"].get<double>());
+  // stability-map --model sampled: a gain between the two limits is stable without the response
+  // and unstable with it.
+  const double k = 0.5 * (g["k_max"].get<double>() + ge["k_max"].get<double>());
+  const std::string point = " --plane xz --at 0 --x 0.02:0.02:1 --z 0.05:0.05:1";
+  const json m = RunJson("stability-map rig" + rig + point + " --model sampled --gain " + Num(k) +
+                         " --loop " + loop);
+  const json me =
+      RunJson("stability-map rig" + rig + point + " --model sampled --gain " + Num(k) + timing);
+  EXPECT_EQ(m["sampled"]["stable_points"], 0);
+  EXPECT_EQ(me["sampled"]["stable_points"], 1);
 }
 
 // The servo simulator with --loop runs the identified rate, latency and second-order robot:

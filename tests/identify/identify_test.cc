@@ -164,24 +164,40 @@ double SimulatedKMax(double latency, const sim::RobotOptions& robot, double lo, 
 }
 
 // The identified loop's predicted k_max (ComputeGainBounds at the identified period and latency,
-// M = g I) against the simulated loop's own, found by bisection: within 10 % for robots that
-// follow their commands (the ideal robot, and the inner servo that feeds the command forward).
+// M = g I, with the identified robot's response) against the simulated loop's own, found by
+// bisection: within 10 % for the ideal robot, the inner servo that feeds the command forward,
+// its first-order lag without feedforward and its second-order response.
 TEST(IdentifyLoop, PredictedKMaxMatchesTheSimulatedLoops) {
   struct Case {
     double latency;
-    bool ideal;
-  };
-  for (const Case c : {Case{0.02, true}, Case{0.063, true}, Case{0.11, true}, Case{0.063, false}}) {
-    SCOPED_TRACE(::testing::Message()
-                 << "latency " << c.latency << " s, " << (c.ideal ? "ideal robot" : "inner servo"));
     sim::RobotOptions robot;
-    robot.ideal = c.ideal;
+    RobotModel model;
+  };
+  sim::RobotOptions ideal, servo, lag, slow_lag;
+  ideal.ideal = true;
+  lag.feedforward = slow_lag.feedforward = false;
+  lag.time_constant_s = 0.04;
+  slow_lag.time_constant_s = 0.075;
+  const std::vector<Case> cases = {{0.02, ideal, RobotModel::kDelay},
+                                   {0.063, ideal, RobotModel::kDelay},
+                                   {0.11, ideal, RobotModel::kDelay},
+                                   {0.063, servo, RobotModel::kDelay},
+                                   {0.02, lag, RobotModel::kFirstOrder},
+                                   {0.1, slow_lag, RobotModel::kFirstOrder},
+                                   {0.03, SecondOrder(2, 0.5), RobotModel::kSecondOrder},
+                                   {0.08, SecondOrder(4.5, 0.9), RobotModel::kSecondOrder}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(::testing::Message()
+                 << "latency " << c.latency << " s, "
+                 << (c.robot.ideal ? "ideal robot" : "inner servo") << ", " << ToString(c.model));
     IdentifyOptions o;
-    o.servo_rate = c.ideal ? 0 : 140;
-    const LoopIdentification id = IdentifyLoop(ToLog(SimulatedRun(c.latency, robot, 13)), o);
+    o.model = c.model;
+    o.servo_rate = c.robot.ideal ? 0 : 140;
+    const LoopIdentification id = IdentifyLoop(ToLog(SimulatedRun(c.latency, c.robot, 13)), o);
+    EXPECT_EQ(id.richer_warranted, c.model != RobotModel::kDelay);
     ASSERT_FALSE(id.bounds.k_max_unbounded);
     const double simulated =
-        SimulatedKMax(c.latency, robot, 0.3 * id.bounds.k_max, 2 * id.bounds.k_max);
+        SimulatedKMax(c.latency, c.robot, 0.3 * id.bounds.k_max, 2 * id.bounds.k_max);
     EXPECT_NEAR(id.bounds.k_max, simulated, 0.1 * simulated);
   }
 }

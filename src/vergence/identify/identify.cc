@@ -526,6 +526,21 @@ ResponseParameters ScanFirstOrder(const LoopLog& log, const ResponseParameters& 
 
 }  // namespace
 
+stability::RobotPlant SampledRobot(RobotModel model, double time_constant, double natural_frequency,
+                                   double damping, double servo_rate) {
+  stability::RobotPlant r;
+  r.servo_rate = servo_rate;
+  if (model == RobotModel::kFirstOrder) {
+    r.response = stability::PlantResponse::kFirstOrder;
+    r.time_constant = time_constant;
+  } else if (model == RobotModel::kSecondOrder) {
+    r.response = stability::PlantResponse::kSecondOrder;
+    r.natural_frequency = natural_frequency;
+    r.damping = damping;
+  }
+  return r;
+}
+
 LoopIdentification IdentifyLoop(const LoopLog& log, const IdentifyOptions& o) {
   o.Check();
   LoopIdentification out;
@@ -625,6 +640,9 @@ LoopIdentification IdentifyLoop(const LoopLog& log, const IdentifyOptions& o) {
   }
   const ModelFit& chosen = out.richer_warranted ? out.fit : out.delay_fit;
   out.timing.period = out.period;
+  const ResponseParameters& cp = chosen.parameters;
+  out.timing.robot =
+      SampledRobot(chosen.model, cp.time_constant, cp.natural_frequency, cp.damping, o.servo_rate);
   out.timing = stability::WithLatency(out.timing, chosen.delay.value);
   const stability::Complex lambda(chosen.gain.value, 0);
   out.bounds = stability::ComputeGainBounds(out.timing, &lambda, 1);

@@ -18,7 +18,8 @@
 // pin (σ above half its value, or the fit at the edge of its range) is reported as not
 // identifiable, with the reason, and no value. The loop's gain bounds are stability/discrete.h's
 // ComputeGainBounds at the identified period and delay for M = g I (exact calibration, the
-// identified gain): the robot's response is not part of that model.
+// identified gain) with the chosen model's response as the sampled model's robot (SampledRobot:
+// stability/sampled_plant.h, the same models at the same inner-servo rate).
 #pragma once
 
 #include <Eigen/Core>
@@ -94,6 +95,12 @@ struct LoopIdentification {
 // Throws InputError (naming the log's file and line) for too few frames, a varying period,
 // commands that are all zero, or a measured point that does not follow the commands.
 LoopIdentification IdentifyLoop(const LoopLog& log, const IdentifyOptions& options);
+
+// The robot of the sampled model (stability/sampled_plant.h) for an identified model: its
+// response with τ (first-order) or wn, ζ (second-order), at the inner servo's rate `servo_rate`
+// (0: continuous); the delay model is the point moving with its command.
+stability::RobotPlant SampledRobot(RobotModel model, double time_constant, double natural_frequency,
+                                   double damping, double servo_rate);
 
 // The model's predicted point at each frame time of `log` (exact integration between the
 // frame times and the delayed command changes).

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "vergence/identify/loop_timing.h"
 #include "vergence/io/json_text.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -69,7 +70,8 @@ nlohmann::json LoopJson(const LoopLog& log, const IdentifyOptions& options,
                       {"k_max", id.bounds.k_max},
                       {"k_max_unbounded", id.bounds.k_max_unbounded},
                       {"k_osc", id.bounds.k_osc},
-                      {"robot_response_included", false}};
+                      {"robot_response_included", true},
+                      {"sampled_robot", SampledRobotJson(id.timing.robot)}};
   return j;
 }
 

@@ -12,8 +12,8 @@
 //   second-order         the inner servo's second-order response, wn and ζ identified
 // The inner servo runs at the fit's servo rate, or at `robot.servo_rate_hz` (the caller's) when
 // the fit modelled a continuous response. The identified gain is reported, not applied: the
-// analyses' gain is the command's and M is the rig's. The sampled model has no robot response
-// (only the simulator has it).
+// analyses' gain is the command's and M is the rig's. The sampled model's robot is the same
+// response at the fit's servo rate (identify::SampledRobot, stability/sampled_plant.h).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -38,9 +38,13 @@ LoopTiming TimingOfLoop(const IdentifiedLoop& loop, const stability::SampledOpti
                         const sim::RobotOptions& robot = {});
 
 // What an analysis says it used: the source file, the model chosen, the period, latency and the
-// identified gain; with `simulated` the simulator's robot as well (else robot_response_included
-// false: the sampled model has the latency, not the response).
+// identified gain, the sampled model's robot (`sampled_robot`); with `simulated` the simulator's
+// robot as well.
 nlohmann::json LoopUsedJson(const std::string& source, const IdentifiedLoop& loop,
                             const LoopTiming& timing, bool simulated);
+
+// The sampled model's robot: response, its parameters (null where they do not apply), the servo
+// rate and the latency it adds (a digital servo's half tick).
+nlohmann::json SampledRobotJson(const stability::RobotPlant& robot);
 
 }  // namespace vergence::identify

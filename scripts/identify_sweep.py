@@ -17,7 +17,8 @@ Families (each seed draws its parameters from its own random.Random(seed)):
 For each seed: `vergence servo --task square --csv` on the paper's rig at exact calibration with
 pixel noise, then `vergence identify-loop --json`. Targets: delay within 5 ms, each response
 parameter within 15 %. Then the loop's k_max: predicted by identify-loop (the sampled model at
-the identified timing, M = gI, without the robot's response) against the simulated loop's, the
+the identified timing, M = gI, with the identified robot's response at the servo rate the fit
+modelled: stability/sampled_plant.h) against the simulated loop's, the
 largest gain at which `vergence servo` from 0.2 mm away (same robot, latency, no noise; small
 enough that no speed or acceleration limit acts) ends within a fifth of that, by bisection to
 0.5 %; target 10 %.
@@ -188,18 +189,20 @@ NOTES = {
                        "are identified together. A lag of one tick (%.1f ms) is the same motion "
                        "as one tick of delay, and the fit's range of tau starts there: a tau "
                        "below a tick (an update that overshoots each tick) is outside it, and "
-                       "the runs with one are counted apart below. The predicted k_max leaves "
-                       "the lag out (the sampled "
-                       "model has the latency, not the response): its error here is the lag's "
-                       "effect on the gain limit." % TICK_MS,
+                       "the runs with one are counted apart below. The predicted k_max is the "
+                       "sampled model's with the identified lag at the 140 Hz servo (its "
+                       "continuous equivalent and half a tick of latency) where the lag is "
+                       "warranted, the delay model's otherwise." % TICK_MS,
     "first-order-feedforward": "The simulator's default first-order response feeds the command "
                                "forward, v = u + (s - p) / tau: the error s - p stays zero while "
                                "no limit acts, so tau leaves no trace in the motion and is not "
                                "identifiable from any run (docs/method.md, section 12a); the "
-                               "delay model is chosen, and its delay and k_max are the loop's.",
+                               "delay model is chosen, and its k_max is the sampled model's at "
+                               "that delay with the 140 Hz servo's half tick of latency.",
     "second-order": "The second-order response shapes the motion: frequency and damping are "
-                    "identified with the delay. The predicted k_max leaves the response out: "
-                    "its error here is the response's effect on the gain limit.",
+                    "identified with the delay. The predicted k_max is the sampled model's "
+                    "with the identified response at the 140 Hz servo (its continuous "
+                    "equivalent and half a tick of latency).",
 }
 
 
@@ -232,7 +235,8 @@ def main():
           "calibration, the 140 Hz inner servo or the ideal robot) with a latency and robot drawn "
           "per seed, then `vergence identify-loop` on its trajectory CSV. Targets: the delay "
           "within 5 ms and each response parameter within 15 %; the identified loop's predicted "
-          "k_max (identify-loop's, the sampled model at the identified timing with M = gI) "
+          "k_max (identify-loop's, the sampled model at the identified timing and robot "
+          "response with M = gI) "
           "within 10 % of the simulated loop's own, found by bisecting the gain of `vergence "
           "servo` runs from 0.2 mm away (stable: within a fifth of that after 15 s). The delay "
           "used is the chosen model's: the richer fit's where it is warranted (its response "

@@ -40,6 +40,15 @@ TEST(IdentifiedRobot, SecondOrderModelIsIdentifiedBackFromItsOwnRun) {
       << md;
   EXPECT_NE(md.find(util::Format("%.1f", 1000 * f.delay.value) + " ±"), std::string::npos) << md;
   EXPECT_NE(md.find("swept 63.0 ms"), std::string::npos) << md;
+  // The identified response is in the sampled model, and its limits say what the simulated loop
+  // of this robot does (the Figure 6 sweep: gain 4 converges, with overshoot and reversals).
+  EXPECT_EQ(id.id.timing.robot.response, stability::PlantResponse::kSecondOrder);
+  EXPECT_NE(md.find("second-order response"), std::string::npos) << md;
+  EXPECT_NE(md.find("k_max = " + util::Format("%.3g", id.id.bounds.k_max)), std::string::npos)
+      << md;
+  EXPECT_GT(id.id.bounds.k_max, 4);
+  EXPECT_LT(id.id.bounds.k_osc, 4);
+  EXPECT_NE(md.find("gain 4 is stable and underdamped"), std::string::npos) << md;
 }
 
 // The sweep's first-order robot feeds its command forward: the delay model is asked for, and its

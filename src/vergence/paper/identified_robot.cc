@@ -64,11 +64,22 @@ std::string IdentifiedRobotParagraph(const SweptRobot& swept, const IdentifiedRo
        << util::Format("%.1f", f.aic) << " against the delay model's "
        << util::Format("%.1f", id.delay_fit.aic) << ")";
   }
-  md << ". At the identified timing (latency " << util::Format("%.1f", 1000 * id.timing.Latency())
-     << " ms) the sampled model without the robot's response gives k_max = "
+  const stability::PlantResponse response = id.timing.robot.response;
+  md << ". With the identified latency (" << util::Format("%.1f", 1000 * id.timing.Latency())
+     << " ms) and "
+     << (response == stability::PlantResponse::kNone
+             ? std::string("no response of its own")
+             : std::string(stability::ToString(response)) + " response")
+     << " in the sampled model at exact calibration (docs/method.md, section 7): k_max = "
      << util::Format("%.3g", id.bounds.k_max)
-     << " /s and k_osc = " << util::Format("%.3g", id.bounds.k_osc)
-     << " /s (the robot's response, which the simulated loop has, is not in that model).\n\n";
+     << " /s and k_osc = " << util::Format("%.3g", id.bounds.k_osc) << " /s";
+  // Figure 6's gains against those limits.
+  for (double k : {3.0, 4.0}) {
+    md << (k == 3.0 ? ": gain " : ", gain ") << util::Format("%g", k) << " is "
+       << (k < id.bounds.k_max ? "stable" : "unstable") << " and "
+       << (k <= id.bounds.k_osc ? "free of oscillation" : "underdamped");
+  }
+  md << " in that model.\n\n";
   return md.str();
 }
 

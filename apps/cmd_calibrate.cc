@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <numeric>
 #include <optional>
 
 #include "cli_common.h"
@@ -21,6 +22,7 @@
 #include "vergence/evidence/calibration_markdown.h"
 #include "vergence/io/motions_csv.h"
 #include "vergence/io/rig_json.h"
+#include "vergence/recording/import.h"
 #include "vergence/report/calibration_report.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -34,7 +36,7 @@ struct CalibrateArgs {
   std::string log, init, output, report, refine,
       loss = "cauchy", cameras, points, board, format, camera_frame = "optical",
       base_frame = "base_link", holdout = "auto", trajectory, time_offset = "none", solver = "auto",
-      max_memory;
+      max_memory, update_import;
   double max_time_offset = 0.2;
   int bootstrap = -1;  // -1: the default (200, none above 5000 poses)
   uint64_t bootstrap_seed = 1;
@@ -244,8 +246,14 @@ void Run(const CalibrateArgs& a) {
   const interop::RigFormat format = OutputFormat(a.format, a.output, "--format");
   const bool side = format != interop::RigFormat::kVergence;
   const bool markdown = IsMarkdown(a.report);
-  CheckOutputPaths(
-      {a.output, a.report, side ? SideFile(a.output) : "", markdown ? FigureFile(a.report) : ""});
+  const std::string import_json =
+      a.update_import.empty() ? ""
+                              : (std::filesystem::path(a.update_import) / "import.json").string();
+  CheckOutputPaths({a.output, a.report, side ? SideFile(a.output) : "",
+                    markdown ? FigureFile(a.report) : "", import_json});
+  Require(a.update_import.empty() || a.time_offset != "none", Parameter{"update_import"},
+          "writes the clock offset: give " + Param("time_offset") + " estimate or SECONDS with " +
+              Param("trajectory"));
   if (a.no_robot) return RunNoRobot(a, format);
   Require(!a.log.empty(), Parameter{"log"},
           "is required: the logged robot motions (without robot poses, a board moved by hand: " +
@@ -279,11 +287,14 @@ void Run(const CalibrateArgs& a) {
   io::RigFile init;
   if (!a.init.empty()) init = ReadRigArg(a.init, check);
   const nlohmann::json* base = a.init.empty() ? nullptr : &init.document;
+  std::vector<int> columns(data.num_cameras);  // the log's cameras calibrated (0-based)
+  std::iota(columns.begin(), columns.end(), 0);
   if (!a.cameras.empty()) {
     // A subset of the log's cameras, by 1-based number (or by name in --init).
     const std::vector<int> pick = calibration::CameraIndices(
         Split(a.cameras, ','), data.num_cameras, a.init.empty() ? nullptr : &init.rig);
     data = calibration::SelectCameras(data, pick);
+    columns = pick;
     if (!a.init.empty()) {
       geometry::Rig sub;
       for (int i : pick) sub.cameras.push_back(init.rig.cameras[i]);
@@ -321,6 +332,16 @@ void Run(const CalibrateArgs& a) {
     nlohmann::json rep = calibration::CalibrationReportJson(s, a.log, a.init);
     rep["quality"] = calibration::QualityJson(q);
     files.Add(a.report, rep.dump(2) + "\n");
+  }
+  if (!import_json.empty()) {
+    // The clock offset into the import the log was tracked from, written with the rig.
+    const calibration::TimeOffsetResult& t = s.time_offset;
+    const bool estimated = t.mode == calibration::TimeOffsetMode::kEstimate;
+    files.Add(import_json, recording::ImportWithTimeOffset(
+                               ReadFile(import_json), import_json, columns, t.seconds,
+                               estimated ? t.std_s : NAN, calibration::ToString(t.mode), a.output)
+                                   .dump(1) +
+                               "\n");
   }
   PrintWarnings(s.warnings);
   PrintWarnings(q.warnings);
@@ -512,6 +533,10 @@ void RegisterCalibrate(CLI::App* app) {
                   "tool at the robot's t + delta): estimate (a parameter of the calibration, with "
                   "its sigma), none (default: the logged poses) or SECONDS; estimate and SECONDS "
                   "need --trajectory");
+  cmd->add_option("--update-import", a->update_import,
+                  "the import-recording folder the log was tracked from (track-markers "
+                  "--recording DIR): the clock offset of --time-offset (estimate: with its sigma) "
+                  "is written into DIR/import.json's cameras, with the rig");
   cmd->add_option("--max-time-offset", a->max_time_offset,
                   "bound on |delta| for --time-offset estimate, seconds (default 0.2)");
   cmd->add_option("--threads", a->threads, "solver threads (default 1)");

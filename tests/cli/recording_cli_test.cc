@@ -274,6 +274,41 @@ TEST_F(RecordingCli, ImageFolderToRig) {
   ImportTrackCalibrate(in.string(), SrcPath("data/real/intrinsics.json"));
   const json rep = json::parse(Slurp(Out("imported") + "/import.json"));
   EXPECT_EQ(rep["input"]["kind"], "image-folder");
+
+  // The clock offset written back into this import: refused without one (nothing written),
+  // then a given offset of 0 through the trajectory (robot.csv): every camera's time_offset,
+  // every other field as import-recording wrote it, and the rig of the logged poses.
+  const std::string dir = Out("imported"), rig = Out("rig_offset.json");
+  const std::string calibrate = "calibrate --log " + Out("log.csv") + " --init " +
+                                SrcPath("data/real/intrinsics.json") + " --points " +
+                                Out("corners.csv") + " -o " + rig + " --update-import " + dir;
+  const Result none = Run(calibrate);
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("--update-import"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("--time-offset"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(rig));
+  EXPECT_EQ(json::parse(Slurp(dir + "/import.json")), rep);
+  const Result c = Run(calibrate + " --trajectory " + dir + "/robot.csv --time-offset 0");
+  ASSERT_EQ(c.code, 0) << c.err;
+  json back = json::parse(Slurp(dir + "/import.json"));
+  ASSERT_EQ(back["cameras"].size(), static_cast<size_t>(kCameras));
+  for (json& cam : back["cameras"]) {
+    EXPECT_EQ(cam["time_offset"],
+              json({{"s", 0.0}, {"std_s", nullptr}, {"mode", "fixed"}, {"rig", rig}}));
+    cam.erase("time_offset");
+  }
+  EXPECT_EQ(back, rep);
+  const RigCentres logged = Centres(Out("rig.json")), offset = Centres(rig);
+  ASSERT_EQ(offset.c.size(), logged.c.size());
+  for (size_t i = 0; i < offset.c.size(); ++i) EXPECT_LT((offset.c[i] - logged.c[i]).norm(), 1e-6);
+  // Not an import folder: exit 2, and neither the rig nor anything else is written.
+  fs::remove(rig);
+  const Result bad =
+      Run("calibrate --log " + Out("log.csv") + " --init " + SrcPath("data/real/intrinsics.json") +
+          " --points " + Out("corners.csv") + " -o " + rig + " --trajectory " + dir +
+          "/robot.csv --time-offset 0 " + "--update-import " + in.string());
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_FALSE(fs::exists(rig));
 }
 
 TEST_F(RecordingCli, McapToRig) {

@@ -367,6 +367,42 @@ TEST_F(ImportFolder, PosesAtImageStampsGroupingDroppingAndCounts) {
   EXPECT_EQ(std::distance(fs::directory_iterator(Out()), fs::directory_iterator()), 5);
 }
 
+// A clock offset written back into an import's document: the cameras named by position get it
+// (σ null for a given offset), every other field stays; not an import, or a camera it does not
+// have, is refused.
+TEST_F(ImportFolder, ClockOffsetWrittenBackIntoTheCamerasNamed) {
+  std::string poses = "t,x,y,z,qw,qx,qy,qz\n";
+  for (int k = 0; k <= 6; ++k) poses += "100." + std::to_string(k) + ",0,0,0,1,0,0,0\n";
+  Write(root_ / "in" / "poses.csv", poses);
+  for (int k = 0; k < 5; ++k) {
+    Image("a", kT0 + 100000000LL * (k + 1));
+    Image("b", kT0 + 100000000LL * (k + 1));
+  }
+  ImportRecording(In(), Out(), {});
+  const std::string path = Out() + "/import.json", text = ReadFile(path);
+  const nlohmann::json original = nlohmann::json::parse(text);
+  nlohmann::json back = ImportWithTimeOffset(text, path, {1}, -0.012, 0.0004, "estimate", "r.json");
+  EXPECT_FALSE(back["cameras"][0].contains("time_offset"));
+  EXPECT_EQ(
+      back["cameras"][1]["time_offset"],
+      nlohmann::json({{"s", -0.012}, {"std_s", 0.0004}, {"mode", "estimate"}, {"rig", "r.json"}}));
+  back["cameras"][1].erase("time_offset");
+  EXPECT_EQ(back, original);
+  // Again over the written document: replaced, and null σ for a fixed offset.
+  const nlohmann::json again =
+      ImportWithTimeOffset(back.dump(), path, {0, 1}, 0.02, NAN, "fixed", "s.json");
+  for (int c : {0, 1}) {
+    EXPECT_EQ(again["cameras"][c]["time_offset"]["s"], 0.02);
+    EXPECT_TRUE(again["cameras"][c]["time_offset"]["std_s"].is_null());
+  }
+  ExpectInputError([&] { ImportWithTimeOffset(text, path, {2}, 0, 0, "estimate", "r"); },
+                   "camera 3 is not one of the 2 cameras");
+  ExpectInputError(
+      [&] { ImportWithTimeOffset("{\"format\": \"x\"}", path, {0}, 0, 0, "fixed", "r"); },
+      "vergence.import/1");
+  ExpectInputError([&] { ImportWithTimeOffset("{", path, {0}, 0, 0, "fixed", "r"); }, "not JSON");
+}
+
 TEST_F(ImportFolder, FailuresLeaveNothing) {
   Write(root_ / "in" / "poses.csv", "t,x,y,z,qw,qx,qy,qz\n100,0,0,0,1,0,0,0\n101,0,0,0,1,0,0,0\n");
   Image("a", kT0 + 500000000);

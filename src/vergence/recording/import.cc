@@ -16,6 +16,7 @@
 #include "vergence/recording/tf_tree.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
+#include "vergence/util/format.h"
 #include "vergence/util/statistics.h"
 #include "vergence/util/suggest.h"
 
@@ -911,6 +912,35 @@ ImportSummary ImportRecording(const std::string& input, const std::string& outpu
   out.notices = c.notices;
   out.report = report;
   return out;
+}
+
+json ImportWithTimeOffset(const std::string& text, const std::string& source,
+                          const std::vector<int>& cameras, double offset_s, double std_s,
+                          const std::string& mode, const std::string& rig) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(source + ": not JSON (" + e.what() + ")");
+  }
+  Require(doc.is_object() && doc.value("format", "") == kImportFormat && doc.contains("cameras") &&
+              doc["cameras"].is_array(),
+          std::string("expected a ") + kImportFormat +
+              " document with a 'cameras' array (the import.json of import-recording)",
+          source);
+  json& cams = doc["cameras"];
+  for (int k : cameras) {
+    Require(k >= 0 && k < static_cast<int>(cams.size()) && cams[k].is_object(),
+            util::Format("cameras: the calibration's camera %d is not one of the %d cameras of "
+                         "the import (expected the import the motion log was tracked from)",
+                         k + 1, static_cast<int>(cams.size())),
+            source);
+    cams[k]["time_offset"] = {{"s", offset_s},
+                              {"std_s", std::isfinite(std_s) ? json(std_s) : json(nullptr)},
+                              {"mode", mode},
+                              {"rig", rig}};
+  }
+  return doc;
 }
 
 }  // namespace vergence::recording

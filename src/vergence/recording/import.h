@@ -72,6 +72,17 @@ struct ImportSummary {
 ImportSummary ImportRecording(const std::string& input, const std::string& output_dir,
                               const ImportOptions& options);
 
+// A calibration's camera–robot clock offset written back into an import's document (the
+// import.json that `text` holds, named `source` in errors): each camera at a position of
+// `cameras` (0-based, the order of its "cameras", which is the motion log's camera order that
+// marker tracking keeps) gets "time_offset": {"s": offset_s, "std_s": std_s (null where not
+// finite: an offset given, not estimated), "mode": `mode`, "rig": `rig`}, replacing an earlier
+// one; every other field is kept as it is. Throws InputError for a document that is not
+// vergence.import/1 or a camera position it does not have.
+nlohmann::json ImportWithTimeOffset(const std::string& text, const std::string& source,
+                                    const std::vector<int>& cameras, double offset_s, double std_s,
+                                    const std::string& mode, const std::string& rig);
+
 // --- parts, for tests ---
 
 // Groups images by stamp into rows: images are taken in stamp order, and an image joins the

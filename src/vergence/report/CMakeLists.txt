@@ -27,7 +27,7 @@ configure_file(plotly_bundle.S.in ${CMAKE_CURRENT_BINARY_DIR}/plotly_bundle.S @O
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/plotly_bundle.S PROPERTIES
                             OBJECT_DEPENDS "${VERGENCE_PLOTLY_JS};${VERGENCE_PLOTLY_FULL_JS}")
 vergence_module(report SOURCES plot.cc map_output.cc accuracy_output.cc contour.cc servo_figure.cc summary_json.cc
-                html_page.cc map_html.cc ${CMAKE_CURRENT_BINARY_DIR}/plotly_bundle.S
+                html_page.cc map_html.cc plot_json.cc ${CMAKE_CURRENT_BINARY_DIR}/plotly_bundle.S
                 DEPS vergence_sim vergence_stability vergence_io vergence_util)
 vergence_module(render SOURCES plot_render.cc
                 DEPS vergence_report vergence_imaging vergence_util opencv_core opencv_imgproc)

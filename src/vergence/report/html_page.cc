@@ -32,6 +32,20 @@ std::string ScriptSafeJson(const nlohmann::json& data) {
   return out;
 }
 
+void AppendBase64(std::string* out, const uint8_t* data, size_t n) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  out->reserve(out->size() + (n + 2) / 3 * 4);
+  for (size_t i = 0; i < n; i += 3) {
+    const uint32_t b0 = data[i], b1 = i + 1 < n ? data[i + 1] : 0, b2 = i + 2 < n ? data[i + 2] : 0;
+    const uint32_t v = (b0 << 16) | (b1 << 8) | b2;
+    out->push_back(kAlphabet[(v >> 18) & 63]);
+    out->push_back(kAlphabet[(v >> 12) & 63]);
+    out->push_back(i + 1 < n ? kAlphabet[(v >> 6) & 63] : '=');
+    out->push_back(i + 2 < n ? kAlphabet[v & 63] : '=');
+  }
+}
+
 std::string HtmlEscape(const std::string& text) {
   std::string out;
   out.reserve(text.size());
@@ -131,13 +145,14 @@ const VG = (() => {
 }  // namespace
 
 std::string HtmlPage(const std::string& title, const nlohmann::json& data,
-                     const std::string& script, PlotlyBundleKind bundle) {
+                     const std::string& script, PlotlyBundleKind bundle,
+                     const std::string& style) {
   std::string out;
   const std::string& plotly = PlotlyBundle(bundle);
   out.reserve(plotly.size() + 4096 + script.size() + data.size() * 16);
   out += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   out += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
-  out += "<title>" + HtmlEscape(title) + "</title>\n<style>" + std::string(kStyle) +
+  out += "<title>" + HtmlEscape(title) + "</title>\n<style>" + std::string(kStyle) + style +
          "</style>\n</head>\n<body>\n";
   out += "<script type=\"application/json\" id=\"vergence-data\">";
   out += ScriptSafeJson(data);

@@ -8,6 +8,8 @@
 // as text.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -16,6 +18,9 @@ namespace vergence::report {
 // The JSON text of `data` safe inside a <script> element: nlohmann's dump with every <, > and
 // & (which JSON allows only inside strings) written as a \u escape. Parses back to `data`.
 std::string ScriptSafeJson(const nlohmann::json& data);
+
+// Base64 (RFC 4648) of `n` bytes, appended to `out` (data: URIs, VTK's binary arrays).
+void AppendBase64(std::string* out, const uint8_t* data, size_t n);
 
 // `text` with &, <, >, " and ' as character references (for the page's <title>).
 std::string HtmlEscape(const std::string& text);
@@ -32,9 +37,11 @@ const std::string& PlotlyBundle(PlotlyBundleKind kind = PlotlyBundleKind::kCarte
 // A whole page: <title> `title` (escaped), the shared style sheet, `data` as the JSON element
 // with id "vergence-data", Plotly's `bundle`, the shared helpers of the page scripts (`VG`: the
 // data, text escaping for Plotly labels, number formatting, element builders that set textContent)
-// and then `script`, the page's own code.
+// and then `script`, the page's own code; `style`, the page's own CSS rules, follows the shared
+// style sheet.
 std::string HtmlPage(const std::string& title, const nlohmann::json& data,
                      const std::string& script,
-                     PlotlyBundleKind bundle = PlotlyBundleKind::kCartesian);
+                     PlotlyBundleKind bundle = PlotlyBundleKind::kCartesian,
+                     const std::string& style = "");
 
 }  // namespace vergence::report

@@ -9,6 +9,7 @@
 
 #include "vergence/io/csv.h"
 #include "vergence/report/contour.h"
+#include "vergence/report/html_page.h"
 #include "vergence/report/plot.h"
 #include "vergence/util/error.h"
 
@@ -79,20 +80,6 @@ std::string MapCsv(const stability::StabilityMap& map, const std::vector<ExtraCo
 }
 
 namespace {
-
-// Base64 (RFC 4648) of `n` bytes, appended.
-void AppendBase64(std::string* out, const uint8_t* data, size_t n) {
-  static constexpr char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  for (size_t i = 0; i < n; i += 3) {
-    const uint32_t b0 = data[i], b1 = i + 1 < n ? data[i + 1] : 0, b2 = i + 2 < n ? data[i + 2] : 0;
-    const uint32_t v = (b0 << 16) | (b1 << 8) | b2;
-    out->push_back(kAlphabet[(v >> 18) & 63]);
-    out->push_back(kAlphabet[(v >> 12) & 63]);
-    out->push_back(i + 1 < n ? kAlphabet[(v >> 6) & 63] : '=');
-    out->push_back(i + 2 < n ? kAlphabet[v & 63] : '=');
-  }
-}
 
 // One <DataArray> in VTK's "binary" format: base64 of a UInt64 byte count, then of the data
 // (two separate base64 runs, as VTK writes them with header_type="UInt64").
@@ -691,9 +678,8 @@ nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& r,
   return j;
 }
 
-std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult& r,
-                                            const stability::CompareBoundsOptions& o,
-                                            const std::string& title) {
+Plot CompareBoundsPlot(const stability::CompareBoundsResult& r,
+                       const stability::CompareBoundsOptions& o, const std::string& title) {
   char buf[200];
   std::snprintf(buf, sizeof(buf), "%s rotation alpha=%g deg: agreement %.4f, IoU %.4f",
                 o.alpha > 0 ? "Inward" : "Outward", o.alpha * 180 / std::numbers::pi, r.agreement,
@@ -706,7 +692,13 @@ std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult
     fig.highlight.push_back({x, z});
   }
   fig.highlight_label = "numeric != analytic";
-  return RenderMapPng(r.map, fig);
+  return MapPlot(r.map, fig);
+}
+
+std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult& r,
+                                            const stability::CompareBoundsOptions& o,
+                                            const std::string& title) {
+  return CompareBoundsPlot(r, o, title).RenderPng();
 }
 
 }  // namespace vergence::report

@@ -172,6 +172,11 @@ nlohmann::json CompareBoundsJson(const stability::CompareBoundsResult& result,
                                  const stability::CompareBoundsOptions& options);
 
 // Figure: the numeric map with the analytic boundary and the disagreeing points.
+Plot CompareBoundsPlot(const stability::CompareBoundsResult& result,
+                       const stability::CompareBoundsOptions& options,
+                       const std::string& title = "");
+
+// CompareBoundsPlot rendered as PNG bytes.
 std::vector<uint8_t> RenderCompareBoundsPng(const stability::CompareBoundsResult& result,
                                             const stability::CompareBoundsOptions& options,
                                             const std::string& title = "");

@@ -186,7 +186,8 @@ class Plot {
   void WritePng(const std::string& path) const;
 
  private:
-  friend struct PlotRenderer;  // plot_render.cc
+  friend struct PlotRenderer;    // plot_render.cc
+  friend struct PlotJsonWriter;  // plot_json.cc
   struct Impl;
   enum LayerKind { kHeatmap = 0, kPolyline = 1, kMarker = 2, kArrow = 3, kText = 4 };
   double x_min_, x_max_, y_min_, y_max_;

@@ -105,11 +105,13 @@ class BatchCli : public ::testing::Test {
     return root_ / "ref";
   }
   static std::string RefCsv() { return WithoutSeconds(Slurp(Ref() / "results.csv")); }
-  // The merged/other folder equals the reference: results (minus seconds), report, plots.
+  // The merged/other folder equals the reference: results (minus seconds), report, plots and
+  // the page.
   static void ExpectSameAsReference(const fs::path& d) {
     Ref();
     EXPECT_EQ(WithoutSeconds(Slurp(d / "results.csv")), RefCsv());
     EXPECT_EQ(Slurp(d / "report.md"), Slurp(root_ / "ref" / "report.md"));
+    EXPECT_EQ(Slurp(d / "report.html"), Slurp(root_ / "ref" / "report.html"));
     for (const auto& e : fs::directory_iterator(root_ / "ref" / "plots")) {
       EXPECT_EQ(Slurp(d / "plots" / e.path().filename()), Slurp(e.path())) << e.path().filename();
     }

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "vergence/batch/results_html.h"
 #include "vergence/report/plot.h"
 #include "vergence/util/atomic_file.h"
 #include "vergence/util/error.h"
@@ -306,8 +307,8 @@ std::vector<ExpectationFailure> CheckExpectations(const Manifest& m,
   return out;
 }
 
-std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
-                       const Records& records) {
+ResultColumns ResultsColumns(const Manifest& m, const std::vector<const Run*>& runs,
+                             const Records& records) {
   std::set<std::string> params, metrics;
   for (const Run* r : runs) {
     for (const std::string& k : m.experiments[r->experiment_index].swept) params.insert(k);
@@ -319,14 +320,63 @@ std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
   }
   std::set<std::string> param_columns;
   for (const std::string& p : params) param_columns.insert(ColumnName(p));
+  ResultColumns c;
+  c.params.assign(params.begin(), params.end());
+  for (const std::string& k : metrics) {
+    c.metrics.push_back(k);
+    c.metric_columns.push_back(param_columns.count(k) || k == "experiment" || k == "id" ||
+                                       k == "status" || k == "error"
+                                   ? "summary." + k
+                                   : k);
+  }
+  return c;
+}
+
+ExperimentMetrics ChosenMetrics(const Experiment& e, const Records& records) {
+  std::set<std::string> varying;
+  std::map<std::string, json> first;
+  for (const Run& r : e.runs) {
+    const auto it = records.find(RunKey(r));
+    if (it == records.end() || it->second.status != "ok") continue;
+    for (const auto& [k, v] : it->second.metrics.items()) {
+      if (IsTimingMetric(k)) continue;
+      if (!first.count(k)) {
+        first[k] = v;
+      } else if (first[k] != v) {
+        varying.insert(k);
+      }
+    }
+  }
+  ExperimentMetrics out;
+  auto show = [&](const std::string& k) {
+    if (std::find(out.shown.begin(), out.shown.end(), k) == out.shown.end()) out.shown.push_back(k);
+  };
+  for (const Expectation& x : e.expect) show(x.metric);
+  for (const std::string& p : e.plots) show(p);
+  if (out.shown.empty()) {
+    for (const std::string& k : varying) {
+      if (out.shown.size() < 4) show(k);
+    }
+  }
+  out.plotted = e.plots;
+  if (out.plotted.empty()) {
+    for (const std::string& k : varying) {
+      if (!EchoesParameter(e, records, k)) out.plotted.push_back(k);
+    }
+  }
+  return out;
+}
+
+std::string ParameterColumn(const std::string& param) { return ColumnName(param); }
+
+std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
+                       const Records& records) {
+  const ResultColumns columns = ResultsColumns(m, runs, records);
+  const std::vector<std::string>& params = columns.params;
+  const std::vector<std::string>& metrics = columns.metrics;
   std::string csv = "experiment,id,status";
   for (const std::string& p : params) csv += "," + CsvField(ColumnName(p));
-  for (const std::string& k : metrics) {
-    csv += "," + CsvField(param_columns.count(k) || k == "experiment" || k == "id" ||
-                                  k == "status" || k == "error"
-                              ? "summary." + k
-                              : k);
-  }
+  for (const std::string& k : columns.metric_columns) csv += "," + CsvField(k);
   csv += ",error,seconds\n";
   for (const Run* r : runs) {
     const Experiment& e = m.experiments[r->experiment_index];
@@ -403,32 +453,8 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
       md += ".\n\n";
     }
     // Metrics to show: the plotted/expected ones, or those that vary.
-    std::set<std::string> varying, all;
-    std::map<std::string, json> first;
-    for (const Run& r : e.runs) {
-      const auto it = records.find(RunKey(r));
-      if (it == records.end() || it->second.status != "ok") continue;
-      for (const auto& [k, v] : it->second.metrics.items()) {
-        if (IsTimingMetric(k)) continue;
-        all.insert(k);
-        if (!first.count(k)) {
-          first[k] = v;
-        } else if (first[k] != v) {
-          varying.insert(k);
-        }
-      }
-    }
-    std::vector<std::string> shown;
-    auto show = [&](const std::string& k) {
-      if (std::find(shown.begin(), shown.end(), k) == shown.end()) shown.push_back(k);
-    };
-    for (const Expectation& x : e.expect) show(x.metric);
-    for (const std::string& p : e.plots) show(p);
-    if (shown.empty()) {
-      for (const std::string& k : varying) {
-        if (shown.size() < 4) show(k);
-      }
-    }
+    const ExperimentMetrics chosen = ChosenMetrics(e, records);
+    const std::vector<std::string>& shown = chosen.shown;
     md += "| id |";
     for (const std::string& k : e.swept) md += " " + ColumnName(k) + " |";
     for (const std::string& k : shown) md += " " + k + " |";
@@ -466,12 +492,7 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
     }
     md += "\n";
     // Plots: every numeric swept parameter against each plotted metric.
-    std::vector<std::string> plot_metrics = e.plots;
-    if (plot_metrics.empty()) {
-      for (const std::string& k : varying) {
-        if (!EchoesParameter(e, records, k)) plot_metrics.push_back(k);
-      }
-    }
+    const std::vector<std::string>& plot_metrics = chosen.plotted;
     for (const std::string& x : e.swept) {
       for (const std::string& metric : plot_metrics) {
         const std::string name =
@@ -489,6 +510,8 @@ std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& r
                       for (int64_t i = b; i < end; ++i) plots[i].first.WritePng(plots[i].second);
                     });
   WriteFileDurable((fs::path(out_dir) / "report.md").string(), md);
+  WriteFileDurable((fs::path(out_dir) / "report.html").string(),
+                   ResultsHtml(m, records, failures, checked));
   return failures;
 }
 

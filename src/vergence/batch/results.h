@@ -1,5 +1,6 @@
 // What a batch's runs produced: completion records (done.json), flattened metrics,
-// expectations, DIR/results.csv and DIR/report.md with plots along the swept axes.
+// expectations, DIR/results.csv and DIR/report.md with plots along the swept axes, and
+// DIR/report.html, the same results as an interactive page (results_html.h).
 //
 // results.csv: one row per run, sorted by experiment (manifest order) then id, so that
 // the file never depends on scheduling or sharding. Columns: experiment, id, status
@@ -69,12 +70,36 @@ std::vector<ExpectationFailure> CheckExpectations(const Manifest& m,
                                                   const std::vector<const Run*>& runs,
                                                   const Records& records, int* checked = nullptr);
 
+// The column of a parameter in results.csv and report.md: a variable without its '$'.
+std::string ParameterColumn(const std::string& param);
+
+// The columns of results.csv for `runs`: the swept parameters (their manifest names, '$'
+// included, sorted) and the metrics (their names in the records, sorted, timing metrics left
+// out), with each metric's column name (a name that a parameter column or a fixed column has
+// already gets a "summary." prefix).
+struct ResultColumns {
+  std::vector<std::string> params;
+  std::vector<std::string> metrics;
+  std::vector<std::string> metric_columns;
+};
+ResultColumns ResultsColumns(const Manifest& m, const std::vector<const Run*>& runs,
+                             const Records& records);
+
+// The metrics report.md tables and plots for an experiment (over its ok runs): `shown`, its
+// expected and plotted metrics, else up to four that vary; `plotted`, its `plots`, else every
+// metric that varies and does not repeat a swept parameter (alpha_deg for alpha).
+struct ExperimentMetrics {
+  std::vector<std::string> shown, plotted;
+};
+ExperimentMetrics ChosenMetrics(const Experiment& e, const Records& records);
+
 // results.csv for `runs` (in the order given: use Manifest::AllRuns()).
 std::string ResultsCsv(const Manifest& m, const std::vector<const Run*>& runs,
                        const Records& records);
 
-// Writes DIR/results.csv, DIR/report.md and DIR/plots/*.png for every run of `m`, the plots
-// on `threads` threads. Returns the expectation failures (also listed in the report).
+// Writes DIR/results.csv, DIR/report.md, DIR/plots/*.png and DIR/report.html (results_html.h)
+// for every run of `m`, the plots on `threads` threads. Returns the expectation failures (also
+// listed in the report).
 std::vector<ExpectationFailure> WriteResults(const Manifest& m, const Records& records,
                                              const std::string& out_dir, int threads = 1);
 

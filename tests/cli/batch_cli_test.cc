@@ -825,8 +825,9 @@ TEST_F(BatchCli, TheRunInFlightIsRecordedInterruptedAndRerun) {
 
 // A full disk (here: a file-size limit, ulimit -f, with SIGXFSZ ignored so that writes fail
 // with EFBIG as on a full file system): the runs that cannot write their outputs are
-// recorded as failed with the OS error, no record is half written, the batch says so (exit
-// 1), and once there is room the rerun completes it.
+// recorded as failed with the OS error, no record is half written, the batch says so, and
+// once there is room the rerun completes it. results.csv and report.md fit in the limit;
+// report.html (it inlines its plotting library) does not, and the batch names it (exit 2).
 TEST_F(BatchCli, AFullDiskFailsTheRunsWithTheOsErrorAndTheRerunCompletes) {
   const fs::path m = dir_ / "m.json", d = dir_ / "out";
   Spit(m, R"({"experiments": [{"name": "cmp", "command": "compare-bounds",
@@ -835,7 +836,9 @@ TEST_F(BatchCli, AFullDiskFailsTheRunsWithTheOsErrorAndTheRerunCompletes) {
   const std::string batch =
       Quote(kBinary) + " batch " + Quote(m.string()) + " --out " + Quote(d.string()) + " --jobs 1";
   Result r = Shell("trap '' XFSZ; ulimit -f 4; " + batch, dir_);  // 4 KiB per file
-  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("report.html: write failed (File too large)"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(d / "results.csv") && fs::exists(d / "report.md"));
   const std::vector<fs::path> done = DoneFiles(d);
   ASSERT_EQ(done.size(), 2u) << r.err;
   for (const fs::path& p : done) {

@@ -99,7 +99,7 @@ vergence_test(batch_test SOURCES batch/batch_test.cc DEPS vergence_batch)
 vergence_test(batch_cli_test SOURCES cli/batch_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 # The whole paper report and reports/calibration.md (the planner's held-out experiments on two
 # rigs are most of it): a few minutes on 2 cores.
-vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util TIMEOUT 900)
+vergence_test(reproduce_cli_test SOURCES cli/reproduce_cli_test.cc DEPS vergence_util nlohmann_json::nlohmann_json TIMEOUT 900)
 vergence_test(progress_cli_test SOURCES cli/progress_cli_test.cc)
 vergence_test(plugins_test SOURCES plugins/library_test.cc DEPS vergence_plugins vergence_util)
 vergence_test(util_test SOURCES util/atomic_file_test.cc util/error_test.cc util/parallel_test.cc

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -174,6 +175,21 @@ TEST_F(ReproduceCli, RegeneratesTheReportWithTheSameVerdicts) {
   EXPECT_TRUE(fs::exists(dir_ / "reports" / "calibration.md"));
   EXPECT_TRUE(fs::exists(out / "manifest" / "results.csv"));
   EXPECT_TRUE(fs::exists(out / "manifest" / "report.md"));
+  EXPECT_TRUE(fs::exists(out / "manifest" / "report.html"));
+  // The claims as data are the README's two tables, row by row; the index page is written
+  // (its contents: tests/html/batch_pages.py).
+  const nlohmann::json data = nlohmann::json::parse(Slurp(out / "claims.json"));
+  ASSERT_EQ(data["claims"].size(), claims.size());
+  for (size_t i = 0; i < claims.size(); ++i) {
+    EXPECT_EQ(data["claims"][i]["claim"], claims[i][0]);
+    EXPECT_EQ(data["claims"][i]["holds"].get<bool>(), claims[i][3] == "yes") << claims[i][0];
+  }
+  ASSERT_EQ(data["checks"].size(), checks.size());
+  for (size_t i = 0; i < checks.size(); ++i) {
+    EXPECT_EQ(data["checks"][i]["check"], checks[i][0]);
+    EXPECT_EQ(data["checks"][i]["holds"].get<bool>(), checks[i][2] == "yes") << checks[i][0];
+  }
+  EXPECT_GT(fs::file_size(out / "index.html"), fs::file_size(out / "README.md"));
   // Nothing half-written is left behind.
   for (const auto& e : fs::recursive_directory_iterator(dir_)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();

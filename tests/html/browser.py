@@ -68,9 +68,10 @@ def browser(user_dir):
     return d
 
 
-def open_page(d, path, name, library_bytes):
+def open_page(d, path, name, library_bytes, images=0):
     """Loads the page, waits for it to render, checks the console and the network, the plots
-    and the injected markup; returns the page's data."""
+    and the injected markup (`images`: the <img> elements the page itself shows, whose sources
+    the caller checks); returns the page's data."""
     d.get_log("browser")
     d.get_log("performance")
     url = "file://" + os.path.abspath(path)
@@ -98,7 +99,8 @@ def open_page(d, path, name, library_bytes):
           f"{name}: a script ran: {d.execute_script('return window.__alerts')}")
     check(d.execute_script("return document.querySelectorAll('script').length") == 3,
           f"{name}: a <script> element was injected")
-    check(d.execute_script("return document.querySelectorAll('img, iframe, object').length") == 0,
+    check(d.execute_script("return document.querySelectorAll('iframe, object').length") == 0 and
+          d.execute_script("return document.querySelectorAll('img').length") == images,
           f"{name}: markup was injected")
     plots = d.find_elements(By.CSS_SELECTOR, ".js-plotly-plot")
     check(len(plots) > 0, f"{name}: no plot")

@@ -28,7 +28,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import browser  # noqa: E402
 
 # The page modules, in the order they run.
-PAGE_MODULES = ["map_pages"]
+PAGE_MODULES = ["map_pages", "batch_pages"]
 
 
 def main():

@@ -12,8 +12,9 @@
    covariance, compare-bounds, gain-bounds point/map, margin
    radius/worst case, servo fast/faults/observer/square, validate, simulate-log
    --nominal-out, calibrate --output/--report, plan-calibration --json, import-recording,
-   board for every board type and a Kalibr target, track-markers --board, batch done.json/params.json/manifest.json)
-   and the committed input files (data/**/*.json rigs, the batch manifest) validate
+   board for every board type and a Kalibr target, track-markers --board, batch done.json/params.json/manifest.json/report.html)
+   and the committed input files (data/**/*.json rigs, the batch manifest) and the paper
+   report's data (reports/paper: claims.json, figures/*.json, index.html) validate
    against the schema their "format" names, and every JSON format is exercised.
 4. The schemas can fail: for one real document per format, a changed format tag, a
    removed required field, a wrong-typed field and (for closed documents) an unknown
@@ -448,6 +449,14 @@ def run_commands(r, src):
         tag = "vergence.compare-bounds/1" if p.parent.parent.name != "gain" else "vergence.gain-bounds/1"
         r.documents.append(("batch summary " + p.parent.parent.name, p, tag))
     r.documents.append(("batch manifest copy", batch_dir / "manifest.json", "vergence.batch/1"))
+    r.documents.append(("batch report.html", batch_dir / "report.html", "vergence.batch-page/1"))
+    # The paper report's committed data (vergence reproduce): claims, figures, the index page.
+    paper = src / "reports" / "paper"
+    r.documents.append(("reports/paper/claims.json", paper / "claims.json",
+                        "vergence.paper-claims/1"))
+    for p in sorted((paper / "figures").glob("*.json")):
+        r.documents.append((str(p.relative_to(src)), p, "vergence.figure/1"))
+    r.documents.append(("reports/paper/index.html", paper / "index.html", "vergence.paper-page/1"))
     # Committed inputs.
     for p in sorted((src / "data").rglob("*.json")):
         rel = p.relative_to(src)

@@ -21,6 +21,7 @@
 #include "vergence/io/rig_json.h"
 #include "vergence/paper/certify_check.h"
 #include "vergence/paper/identified_robot.h"
+#include "vergence/paper/index_page.h"
 #include "vergence/paper/report_text.h"
 #include "vergence/paper/servo_experiments.h"
 #include "vergence/report/calibration_report.h"
@@ -93,7 +94,8 @@ Section Figure2Section(const PaperReportOptions& o) {
     char title[160];
     std::snprintf(title, sizeof(title), "Figure 2: %s rotation alpha = %g deg (L = 2)",
                   f.alpha_deg > 0 ? "inward" : "outward", f.alpha_deg);
-    WriteFileAtomic(o.out_dir + "/" + f.file, RenderCompareBoundsPng(r, co, title));
+    const Plot plot = CompareBoundsPlot(r, co, title);
+    WriteFigure(o.out_dir, f.file, plot.RenderPng(), {plot});
     md << "| " << f.alpha_deg << " deg | " << (f.alpha_deg > 0 ? "circle (21)" : "lines") << " | "
        << util::Format("%.6f", r.agreement) << " | " << util::Format("%.6f", r.iou) << " | "
        << r.disagreeing << " | " << util::Format("%.3g", r.disagreeing_max_distance) << " |\n";
@@ -405,11 +407,10 @@ Section MarginSection(const PaperReportOptions& o) {
       }
     }
   }
-  WriteFileAtomic(
-      o.out_dir + "/margin_inward_planar.png",
+  const Plot margin_plot =
       MarginPlot(crit, mx, mz, 2.0, {5, 10, 15, 20, 30},
-                 "Critical inward rotation (margin, deg) over the planar workspace, L = 2")
-          .RenderPng());
+                 "Critical inward rotation (margin, deg) over the planar workspace, L = 2");
+  WriteFigure(o.out_dir, "margin_inward_planar.png", margin_plot.RenderPng(), {margin_plot});
   md << "## Calibration margin: critical inward rotation over the workspace\n\n"
      << "`vergence margin --planar 2 --region point:X,Z --family inward+` at every point of a "
      << mx.n << " x " << mz.n << " grid (x " << mx.ToString() << ", z " << mz.ToString()
@@ -488,8 +489,8 @@ Section ProbabilitySection(const PaperReportOptions& o) {
   fig.field.vmin = 0;
   fig.field.vmax = 1;
   fig.cameras = FigureCameras(truth, 0, 1);
-  const std::vector<uint8_t> png = RenderMapPng(det, fig);
-  WriteFileAtomic(o.out_dir + "/probability_sampled_k15.png", png);
+  const Plot map_plot = MapPlot(det, fig);
+  WriteFigure(o.out_dir, "probability_sampled_k15.png", map_plot.RenderPng(), {map_plot});
   double mean_c = 0, mean_d = 0, min_d = 1;
   for (size_t i = 0; i < pm.p_stable.size(); ++i) {
     mean_c += pm.p_stable[i];
@@ -568,8 +569,7 @@ Section CalibrationLogSection(const PaperReportOptions& o) {
   plot.Add(std::move(in[0]));
   plot.Add(std::move(in[1]));
   plot.Add(std::move(out));
-  const std::vector<uint8_t> png = plot.RenderPng();
-  WriteFileAtomic(o.out_dir + "/calibration_residuals.png", png);
+  WriteFigure(o.out_dir, "calibration_residuals.png", plot.RenderPng(), {plot});
   md << "## Calibration from logged motions\n\n"
      << "`vergence calibrate --log " << dir << "/paper_log.csv --init " << dir
      << "/paper_nominal.json` (simulated: " << log.samples.size()
@@ -736,7 +736,8 @@ std::vector<Figure6Model> GroupFigure6Runs(const batch::Manifest& m, const std::
 }
 
 // The figure: overshoot at gains 3 and 4 against the extra lag, every model.
-void DrawFigure6Robot(const std::vector<Figure6Model>& models, const std::string& png_path) {
+void DrawFigure6Robot(const std::vector<Figure6Model>& models, const std::string& dir,
+                      const std::string& file) {
   double lag_max = 0, over_max = 10;
   for (const Figure6Model& mo : models) {
     lag_max = std::max(lag_max, 1000 * mo.ExtraLag());
@@ -784,7 +785,7 @@ void DrawFigure6Robot(const std::vector<Figure6Model>& models, const std::string
   two.label = "2 % (gain 3 must stay below)";
   plot.Add(five);
   plot.Add(two);
-  WriteFileAtomic(png_path, plot.RenderPng());
+  WriteFigure(dir, file, plot.RenderPng(), {plot});
 }
 
 // The swept robot of a model, as its runs have it (the servo command's defaults where the
@@ -967,7 +968,7 @@ Section Figure6RobotSection(const PaperReportOptions& o) {
   VERGENCE_CHECK(bs.failed == 0 && bs.missing == 0, manifest_path + ": runs failed: " + log.str());
 
   const std::vector<Figure6Model> models = GroupFigure6Runs(m, bo.out_dir, manifest_path);
-  DrawFigure6Robot(models, o.out_dir + "/figure6_robot.png");
+  DrawFigure6Robot(models, o.out_dir, "figure6_robot.png");
   const Figure6Ranking ranking = RankFigure6Models(models, manifest_path);
   std::ostringstream md;
   WriteFigure6Sweep(models, ranking, manifest_path, md);
@@ -1067,6 +1068,10 @@ PaperReportSummary WritePaperReport(const PaperReportOptions& o) {
      << std::thread::hardware_concurrency()
      << " hardware threads (timing: changes on every run, not part of the results).\n";
   WriteFileAtomic(o.out_dir + "/README.md", md.str());
+  // The claims and checks as data, and the index page built from the folder (index_page.h).
+  WriteFileAtomic(o.out_dir + "/claims.json",
+                  ClaimsJson(tables.claims, tables.checks).dump(1) + "\n");
+  WritePaperIndex(o.out_dir);
   PaperReportSummary s;
   s.claims = static_cast<int>(tables.claims.size());
   s.claims_holding = holding;

@@ -9,6 +9,7 @@
 #include "vergence/evidence/tracking_speed.h"
 #include "vergence/geometry/perturb.h"
 #include "vergence/geometry/stereo.h"
+#include "vergence/paper/index_page.h"
 #include "vergence/report/map_output.h"
 #include "vergence/report/servo_figure.h"
 #include "vergence/sim/servo_loop.h"
@@ -21,6 +22,22 @@ namespace vergence::paper {
 namespace {
 
 using Eigen::Vector3d;
+
+// A servo figure's PNG and its panels' data (index_page.h: the index page draws them).
+void WriteServoFigure(const std::string& dir, const std::string& file,
+                      const std::vector<report::ServoTrace>& traces,
+                      const report::ServoFigureOptions& options) {
+  WriteFigure(dir, file, report::RenderServoFigure(traces, options),
+              report::ServoFigurePlots(traces, options));
+}
+
+// The image-track figure's PNG and its panels' data.
+void WriteImageTrackFigure(const std::string& dir, const std::string& file,
+                           const std::vector<report::ServoTrace>& traces,
+                           const std::array<double, 2>& focal_px, const std::string& title) {
+  WriteFigure(dir, file, report::RenderImageTrackFigure(traces, focal_px, title),
+              report::ImageTrackPlots(traces, focal_px, title));
+}
 
 const report::Rgb kBlue{31, 119, 180}, kOrange{255, 127, 14}, kGreen{44, 160, 44},
     kRed{214, 39, 40};
@@ -161,8 +178,7 @@ Section ServoSections::Figure5() const {
   {
     report::ServoFigureOptions fo;
     fo.title = "Figure 5 (simulated): servo to the goal, gain 1";
-    WriteFileAtomic(in.out_dir + "/servo_figure5.png",
-                    report::RenderServoFigure({{"robot point", &s5}}, fo));
+    WriteServoFigure(in.out_dir, "servo_figure5.png", {{"robot point", &s5}}, fo);
     const double settle_t = std::isfinite(s5.settling_time_s) ? s5.settling_time_s : 0;
     const sim::ServoSummary keep = TrimFrom(s5, settle_t);
     report::ServoFigureOptions fk;
@@ -170,13 +186,11 @@ Section ServoSections::Figure5() const {
     fk.zoom_mm = 1.5;
     fk.log_error = false;
     if (!keep.trajectory.empty()) {
-      WriteFileAtomic(in.out_dir + "/servo_station_keeping.png",
-                      report::RenderServoFigure({{"robot point", &keep, kGreen}}, fk));
+      WriteServoFigure(in.out_dir, "servo_station_keeping.png", {{"robot point", &keep, kGreen}},
+                       fk);
     }
-    WriteFileAtomic(
-        in.out_dir + "/servo_image_tracks.png",
-        report::RenderImageTrackFigure({{"robot corner", &s5}}, {f, f},
-                                       "Image track of the robot corner (Figure 5 run)"));
+    WriteImageTrackFigure(in.out_dir, "servo_image_tracks.png", {{"robot corner", &s5}}, {f, f},
+                          "Image track of the robot corner (Figure 5 run)");
   }
   const Vector3d px_pred = OnePixelPrediction();
   const Trials t = RandomStartTrials();
@@ -260,12 +274,12 @@ Section ServoSections::Figure6() const {
   const double onset = bracketed ? k_hi : NAN;
   report::ServoFigureOptions fo;
   fo.title = "Figure 6 (simulated): gains 2, 3, 4, 6";
-  WriteFileAtomic(in.out_dir + "/servo_figure6.png",
-                  report::RenderServoFigure({{"gain 2", &runs[0], kBlue},
-                                             {"gain 3", &runs[1], kGreen},
-                                             {"gain 4", &runs[2], kOrange},
-                                             {"gain 6", &runs[4], kRed}},
-                                            fo));
+  WriteServoFigure(in.out_dir, "servo_figure6.png",
+                   {{"gain 2", &runs[0], kBlue},
+                    {"gain 3", &runs[1], kGreen},
+                    {"gain 4", &runs[2], kOrange},
+                    {"gain 6", &runs[4], kRed}},
+                   fo);
   md << "### Figure 6: point-to-point moves at gains 2, 3 and 4\n\n"
      << "![Figure 6](servo_figure6.png)\n\n"
      << "A " << util::Format("%.1f", 1000 * move) << " mm move at the paper's timing.\n\n"
@@ -331,9 +345,8 @@ Section ServoSections::Figure7() const {
   report::ServoFigureOptions fo;
   fo.title = "Figure 7 (simulated): inward " + util::Format("%.2f", alpha) + " deg";
   fo.log_error = true;
-  WriteFileAtomic(
-      in.out_dir + "/servo_figure7.png",
-      report::RenderServoFigure({{"gain 1.0", &k1, kRed}, {"gain 0.5", &k05, kBlue}}, fo));
+  WriteServoFigure(in.out_dir, "servo_figure7.png",
+                   {{"gain 1.0", &k1, kRed}, {"gain 0.5", &k05, kBlue}}, fo);
   auto outcome = [](const sim::ServoSummary& s) {
     return std::string(s.converged     ? "converged"
                        : s.oscillating ? "persistent oscillation"
@@ -380,8 +393,7 @@ Section ServoSections::CameraBumps() const {
   report::ServoFigureOptions fo;
   fo.title = "Cameras bumped at t = 6 s and 11 s";
   fo.log_error = true;
-  WriteFileAtomic(in.out_dir + "/servo_camera_bumps.png",
-                  report::RenderServoFigure({{"robot point", &s}}, fo));
+  WriteServoFigure(in.out_dir, "servo_camera_bumps.png", {{"robot point", &s}}, fo);
   md << "### Cameras moved and rotated while running\n\n"
      << "![camera bumps](servo_camera_bumps.png)\n\n"
      << "| fault | largest distance to the goal after it (mm) | recovered |\n|---|---|---|\n";
@@ -440,10 +452,9 @@ Section ServoSections::SquareTask() const {
   fo.title = "Square task";
   fo.views = {{{1, 2}, {0, 1}}};
   fo.dots = false;
-  WriteFileAtomic(in.out_dir + "/servo_square_task.png",
-                  report::RenderServoFigure({{"robot point", &s}}, fo));
-  WriteFileAtomic(in.out_dir + "/servo_square_task_images.png",
-                  report::RenderImageTrackFigure({{"robot corner", &s}}, {f, f}, "Square task"));
+  WriteServoFigure(in.out_dir, "servo_square_task.png", {{"robot point", &s}}, fo);
+  WriteImageTrackFigure(in.out_dir, "servo_square_task_images.png", {{"robot corner", &s}}, {f, f},
+                        "Square task");
   md << "### The square task\n\n"
      << "Touch the target corner, rise 1.75 in, cross, descend, then the same in reverse, "
         "repeated; every set point is an affine combination of the tracked target corners "
@@ -515,8 +526,10 @@ Section ServoSections::ValidationMap() const {
       fig.h_label = "x [m]";
       fig.v_label = "z [m]";
       fig.cameras = report::FigureCameras(p.truth, 0, 2);
-      WriteFileAtomic(in.out_dir + "/servo_validation_map.png",
-                      report::RenderValidationPng(map, fig, r, /*sampled_view=*/true));
+      {
+        const report::Plot plot = report::ValidationPlot(map, fig, r, /*sampled_view=*/true);
+        WriteFigure(in.out_dir, "servo_validation_map.png", plot.RenderPng(), {plot});
+      }
       checks.push_back(
           {"The sampled stability map agrees with the simulated loop at >= 98 % of the "
            "validation points away from its boundary",

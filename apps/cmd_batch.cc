@@ -242,9 +242,11 @@ void RegisterBatch(CLI::App* app) {
       "Run a manifest of experiments (vergence.batch/1 JSON: commands, parameters as on\n"
       "the command line, sweeps, expectations). Each run is a child process writing into\n"
       "DIR/<experiment>/<id>/ (params.json, outputs, done.json last); reruns skip complete\n"
-      "runs. Writes DIR/results.csv and DIR/report.md (plots in DIR/plots). Exit 1 when a\n"
-      "run or an expectation fails. Shards: --shard I/N, or SLURM_ARRAY_TASK_ID with\n"
-      "SLURM_ARRAY_TASK_MIN/MAX or _COUNT; combine shards with batch-merge.");
+      "runs. Writes DIR/results.csv, DIR/report.md (plots in DIR/plots) and DIR/report.html\n"
+      "(the same results to explore in a browser: the runs sortable and filtered, the plots\n"
+      "interactive). Exit 1 when a run or an expectation fails. Shards: --shard I/N, or\n"
+      "SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_MIN/MAX or _COUNT; combine shards with\n"
+      "batch-merge.");
   cmd->add_option("manifest", a->manifest, "the manifest (JSON)")->required();
   cmd->add_option("--out", a->out, "output folder (default batch-<manifest name>)");
   cmd->add_option("--jobs", a->jobs, "runs at once (default: the number of cores)");
@@ -260,8 +262,8 @@ void RegisterBatch(CLI::App* app) {
   auto m = std::make_shared<MergeArgs>();
   CLI::App* merge = app->add_subcommand(
       "batch-merge",
-      "Combine batch folders (shards of one manifest) into one results.csv / report.md,\n"
-      "identical to a single-process run; run folders are copied into --out.");
+      "Combine batch folders (shards of one manifest) into one results.csv / report.md /\n"
+      "report.html, identical to a single-process run; run folders are copied into --out.");
   merge->add_option("dirs", m->dirs, "batch output folders")->required();
   merge->add_option("--out", m->out, "output folder (default: the folder, when only one)");
   merge->add_option("--max-runs", m->max_runs,

@@ -162,7 +162,7 @@ set_tests_properties(vti_read_by_vtk PROPERTIES TIMEOUT ${VERGENCE_TIMEOUT_300}
 # chromium-driver, python3-selenium): no console error or request, every plot drawn, the
 # embedded and plotted numbers equal to the CSV, hover and sliders, hostile names inert.
 # One test per page module (tests/html/*_pages.py), so that they run side by side.
-foreach(pages map_pages analysis_pages calibration_pages)
+foreach(pages map_pages analysis_pages calibration_pages batch_pages)
   add_test(NAME html_${pages}_in_browser
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/html/pages_check.py
                    --binary $<TARGET_FILE:vergence> --source-dir ${PROJECT_SOURCE_DIR}

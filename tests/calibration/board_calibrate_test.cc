@@ -6,6 +6,7 @@
 // replaces.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <opencv2/calib3d.hpp>
@@ -26,20 +27,16 @@ namespace {
 
 constexpr double kMaxCentreErrorM = 0.5e-3;
 constexpr double kMaxRotationErrorDeg = 0.05;
-// The nominal intrinsics start 3 % and 8 px off; refined, a tenth of that or better. These
-// bounds are about 4σ of the focal length (σ near 0.09 %) and of the principal point (σ 0.5 to
-// 0.9 px) on these recordings, not the 0.2 % and 1 px targets, which the recordings do not
-// allow (reports/calibration.md, "Calibration boards").
-constexpr double kMaxRefinedFocalRelError = 0.003;
-constexpr double kMaxRefinedPrincipalPointErrorPx = 3.0;
+// The nominal intrinsics start 3 % and 8 px off; refined, the targets: focal lengths within
+// 0.2 % and principal points within 1 px of the truth.
+constexpr double kMaxRefinedFocalRelError = 0.002;
+constexpr double kMaxRefinedPrincipalPointErrorPx = 1.0;
 constexpr double kMaxBoardPoseErrorM = 1e-3;
 constexpr double kNoisePx = 0.3;
 constexpr int kPoses = 20;
-// The poses: the board's centre uniform in ±25 cm across the cameras' view and ±15 cm in
-// depth, the board tilted by up to 45° from facing the cameras.
+// The poses: DesignBoardPoses' recording advice (the board's centre over the cameras' common
+// field of view and a range of distances, tilted by up to 45° from facing the cameras).
 constexpr double kMaxTiltDeg = 45.0;
-constexpr double kDepthHalfM = 0.15;
-constexpr double kBoxHalfM = 0.25;
 // With refined intrinsics the covariance's σ is the reference: the truth within this many σ.
 constexpr double kMaxSigmas = 4.0;
 
@@ -59,13 +56,11 @@ using Recording = BoardRecording;
 
 Recording Simulate(const geometry::Rig& truth, const board::Board& board, uint64_t seed) {
   BoardSimulationOptions o;
-  o.poses = kPoses;
+  o.design.poses = kPoses;
+  o.design.max_tilt_deg = kMaxTiltDeg;
+  o.design.seed = seed;
   o.noise_px = kNoisePx;
-  o.max_tilt_deg = kMaxTiltDeg;
-  o.box_half_m = kBoxHalfM;
-  o.depth_half_m = kDepthHalfM;
   o.board_in_tool = TrueToolFromBoard();
-  o.seed = seed;
   return SimulateBoardOnTool(truth, board, o);
 }
 
@@ -120,9 +115,9 @@ TEST(BoardCalibration, KnownIntrinsicsMeetsTheTargets) {
 }
 
 // With the intrinsics refined from 20 poses the focal length trades against each camera's
-// distance (σ of the centre along the optical axis near 1 mm here, against 0.2 mm with known
-// intrinsics): the truth is checked against the calibration's own σ, and the refinement must
-// have removed the nominal error.
+// distance (the σ of the centre along the optical axis is the largest): the truth is checked
+// against the calibration's own σ, and the refinement must have removed the nominal error down
+// to the targets.
 TEST(BoardCalibration, RefinedIntrinsicsAgreeWithTheTruthWithinTheirSigma) {
   const geometry::Rig truth = BoardCellRig();
   const board::Board board = Charuco7x5();
@@ -157,11 +152,12 @@ TEST(BoardCalibration, RefinedIntrinsicsAgreeWithTheTruthWithinTheirSigma) {
   }
 }
 
-// Why refined intrinsics miss the 0.5 mm centre target: the errors are as large as the
-// covariance says the data allows. Over 20 recordings the camera centres' errors, each over its
-// own σ, have an RMS near 1 (an estimator that reached less than the data allows, or a σ that
-// understated it, would give more), and started from the true intrinsics the solver ends where
-// it ends from the nominal ones (the minimum, not a stop short of it).
+// With refined intrinsics the errors are as large as the covariance says the data allows. Over
+// 20 recordings the camera centres' errors, each over its own σ, have an RMS near 1 (an
+// estimator that reached less than the data allows, or a σ that understated it, would give
+// more), and started from the true intrinsics the solver ends where it ends from the nominal
+// ones (the minimum, not a stop short of it). The designed poses (the board over the common
+// field of view and a range of distances) keep that σ well below the 0.5 mm centre target.
 TEST(BoardCalibration, RefinedIntrinsicsErrorsAreTheirSigma) {
   const geometry::Rig truth = BoardCellRig();
   const board::Board board = Charuco7x5();
@@ -197,8 +193,8 @@ TEST(BoardCalibration, RefinedIntrinsicsErrorsAreTheirSigma) {
                                   static_cast<int>(std::lround(1e3 * rms_z)));
   EXPECT_GT(rms_z, 0.7);
   EXPECT_LT(rms_z, 1.3);
-  // The σ itself: above the 0.5 mm target, which no calibration of these pixels can then meet.
-  EXPECT_GT(mean_sigma_mm, 0.5);
+  // The σ itself: the largest centre coordinate's, on average below half the 0.5 mm target.
+  EXPECT_LT(mean_sigma_mm, 0.25);
 }
 
 TEST(BoardCalibration, QualityAnalysisRunsOnTheBoardPose) {
@@ -230,11 +226,14 @@ TEST(BoardCalibration, QualityAnalysisRunsOnTheBoardPose) {
   }
 }
 
-TEST(BoardCalibration, AtLeastThreeTimesMoreAccurateThanTheMarkersFourCorners) {
+// The board against one 4 cm marker's four corners at its centre, on the same poses: the board's
+// 24 points give at least √(24/4) = 2.45 times less σ of the camera centres (the number of
+// points alone; its extent adds to it), and its errors are at least twice smaller.
+TEST(BoardCalibration, MoreAccurateThanTheMarkersFourCorners) {
   const geometry::Rig truth = BoardCellRig();
   const board::Board board = Charuco7x5();
   const geometry::Rig init = IntrinsicsOnly(truth);
-  double board_error = 0, marker_error = 0;
+  double board_error = 0, marker_error = 0, board_sigma = 0, marker_sigma = 0;
   for (uint64_t seed : {11, 12, 13}) {
     const Recording rec = Simulate(truth, board, seed);
     const CalibrateSummary sb =
@@ -243,16 +242,20 @@ TEST(BoardCalibration, AtLeastThreeTimesMoreAccurateThanTheMarkersFourCorners) {
     const CalibrateSummary sm =
         Calibrate(FromPointObservations(rec.log, rec.marker_corners, "corners.csv"), &init,
                   CalibrateOptions{});
+    ASSERT_TRUE(sb.covariance_ok && sm.covariance_ok) << seed;
     for (size_t i = 0; i < truth.cameras.size(); ++i) {
       board_error += CentreError(sb.rig.cameras[i], truth.cameras[i]);
       marker_error += CentreError(sm.rig.cameras[i], truth.cameras[i]);
+      board_sigma += sb.cameras[i].std_centre_mm.norm();
+      marker_sigma += sm.cameras[i].std_centre_mm.norm();
     }
   }
+  EXPECT_GT(marker_sigma / board_sigma, std::sqrt(24.0 / 4.0));
   ::testing::Test::RecordProperty("board_mean_centre_error_um",
                                   static_cast<int>(std::lround(1e6 * board_error / 6)));
   ::testing::Test::RecordProperty("marker_mean_centre_error_um",
                                   static_cast<int>(std::lround(1e6 * marker_error / 6)));
-  EXPECT_LT(3 * board_error, marker_error)
+  EXPECT_LT(2 * board_error, marker_error)
       << "mean centre error: board " << 1e3 * board_error / 6 << " mm, four corners "
       << 1e3 * marker_error / 6 << " mm";
 }
@@ -287,6 +290,140 @@ TEST(BoardCalibration, TooFewPosesForRefinedIntrinsicsIsRefused) {
   testing::ExpectInputError([&] { Calibrate(data, &init, o); },
                             "'right' sees the board in only 2 poses");
   testing::ExpectInputError([&] { Calibrate(data, &init, o); }, "refine intrinsics frees");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The designed poses (DesignBoardPoses), checked on the logged tool poses through the true
+// camera's projection (geometry::ProjectPixel), independently of the design's own checks.
+
+// The board's pose in W at logged sample `s`.
+Eigen::Isometry3d BoardInW(const io::MotionSample& s, const Eigen::Isometry3d& board_in_tool) {
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  tool.linear() = s.orientation.toRotationMatrix();
+  tool.translation() = s.position;
+  return tool * board_in_tool;
+}
+
+// The design of the board cell's recording.
+BoardPoses DesignOnCell(const BoardPoseOptions& o) {
+  return DesignBoardPoses(BoardCellRig(), Charuco7x5(), TrueToolFromBoard(), o);
+}
+
+TEST(BoardPoseDesign, EveryCameraSeesTheWholeBoardInsideTheMargin) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  BoardPoseOptions o;
+  o.poses = 60;
+  const BoardPoses d = DesignOnCell(o);
+  ASSERT_EQ(d.poses.log.samples.size(), 60u);
+  EXPECT_EQ(d.partly_seen, 0);
+  for (size_t k = 0; k < d.poses.log.samples.size(); ++k) {
+    const Eigen::Isometry3d W_from_board = BoardInW(d.poses.log.samples[k], TrueToolFromBoard());
+    EXPECT_LT((W_from_board.matrix() - d.world_from_board[k].matrix()).norm(), 1e-9) << k;
+    for (const geometry::Camera& cam : truth.cameras) {
+      for (const board::BoardPoint& p : board.points) {
+        const Eigen::Vector3d r = W_from_board * p.position;
+        EXPECT_GT(W_from_board.linear().col(2).dot(cam.c - r), 0) << k;  // the face it sees
+        const std::optional<Eigen::Vector2d> uv = geometry::ProjectPixel(cam, r);
+        ASSERT_TRUE(uv.has_value()) << k;
+        EXPECT_GE(uv->x(), o.image_margin_px) << k;
+        EXPECT_GE(uv->y(), o.image_margin_px) << k;
+        EXPECT_LE(uv->x(), cam.width - o.image_margin_px) << k;
+        EXPECT_LE(uv->y(), cam.height - o.image_margin_px) << k;
+      }
+    }
+  }
+}
+
+// The board's centre reaches the edges of the images and the ends of the distance range, and
+// the tilts stay within the largest while turning about every direction.
+TEST(BoardPoseDesign, CoversTheFieldOfViewDistancesAndTilts) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  BoardPoseOptions o;  // 20 poses
+  const BoardPoses d = DesignOnCell(o);
+  const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
+  const Eigen::Vector3d mean_c = 0.5 * (truth.cameras[0].c + truth.cameras[1].c);
+  // The cameras' optical axes meet at x = 0.1 m (the paper rig's verging cameras moved out).
+  const double working_distance = (mean_c - Eigen::Vector3d(0.1, 0, 0)).norm();
+  double u_min = 1e9, u_max = -1e9, v_min = 1e9, v_max = -1e9, d_min = 1e9, d_max = 0;
+  int up = 0, down = 0, left = 0, right = 0;
+  for (const Eigen::Isometry3d& T : d.world_from_board) {
+    const Eigen::Vector3d r = T * centre_in_board;
+    const Eigen::Vector2d uv = *geometry::ProjectPixel(truth.cameras[0], r);
+    u_min = std::min(u_min, uv.x());
+    u_max = std::max(u_max, uv.x());
+    v_min = std::min(v_min, uv.y());
+    v_max = std::max(v_max, uv.y());
+    const double dist = (r - mean_c).norm();
+    d_min = std::min(d_min, dist);
+    d_max = std::max(d_max, dist);
+    // The tilt: the board's normal against the direction to the cameras.
+    const Eigen::Vector3d n = T.linear().col(2);
+    const double tilt = std::acos(std::clamp(n.dot((mean_c - r).normalized()), -1.0, 1.0));
+    EXPECT_LE(tilt * 180 / M_PI, o.max_tilt_deg + 0.5);
+    EXPECT_GE(tilt * 180 / M_PI, o.max_tilt_deg / 16 - 0.5);
+    // Which way the normal leans in the first camera's image.
+    const Eigen::Vector3d n_cam = truth.cameras[0].R * n;
+    (n_cam.x() > 0 ? right : left) += 1;
+    (n_cam.y() > 0 ? down : up) += 1;
+  }
+  EXPECT_LT(u_min, 0.25 * truth.cameras[0].width);
+  EXPECT_GT(u_max, 0.75 * truth.cameras[0].width);
+  EXPECT_LT(v_min, 0.25 * truth.cameras[0].height);
+  EXPECT_GT(v_max, 0.75 * truth.cameras[0].height);
+  EXPECT_LT(d_min, 0.7 * working_distance);
+  EXPECT_GT(d_max, 1.3 * working_distance);
+  EXPECT_GE(std::min({up, down, left, right}), 4);
+}
+
+TEST(BoardPoseDesign, DeterministicForTheSeedAndInsideTheReach) {
+  const board::Board board = Charuco7x5();
+  BoardPoseOptions o;
+  o.seed = 9;
+  const BoardPoses a = DesignOnCell(o);
+  const BoardPoses b = DesignOnCell(o);
+  o.seed = 10;
+  const BoardPoses c = DesignOnCell(o);
+  double same = 0, other = 0;
+  for (size_t k = 0; k < a.world_from_board.size(); ++k) {
+    same += (a.world_from_board[k].matrix() - b.world_from_board[k].matrix()).norm();
+    other += (a.world_from_board[k].matrix() - c.world_from_board[k].matrix()).norm();
+  }
+  EXPECT_EQ(same, 0);
+  EXPECT_GT(other, 0.1);
+  // A reach box (the robot's): every centre inside it.
+  o.reach = Box{Eigen::Vector3d(-0.1, -0.15, -0.1), Eigen::Vector3d(0.1, 0.15, 0.1)};
+  const BoardPoses r = DesignOnCell(o);
+  EXPECT_EQ(r.partly_seen, 0);
+  const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
+  for (const Eigen::Isometry3d& T : r.world_from_board) {
+    const Eigen::Vector3d p = T * centre_in_board;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(p[a], o.reach->min[a] - 1e-12);
+      EXPECT_LE(p[a], o.reach->max[a] + 1e-12);
+    }
+  }
+}
+
+TEST(BoardPoseDesign, OptionsOutOfRangeNameTheirField) {
+  const geometry::Rig truth = BoardCellRig();
+  const board::Board board = Charuco7x5();
+  BoardPoseOptions o;
+  o.near = 1.5;
+  testing::ExpectInputError([&] { DesignOnCell(o); }, "near");
+  o = BoardPoseOptions{};
+  o.max_tilt_deg = 95;
+  testing::ExpectInputError([&] { DesignOnCell(o); }, "max_tilt_deg");
+  // Cameras that do not verge (parallel optical axes): the working distance must be given.
+  geometry::Rig parallel = truth;
+  parallel.cameras[1].R = parallel.cameras[0].R;
+  o = BoardPoseOptions{};
+  testing::ExpectInputError([&] { DesignBoardPoses(parallel, board, TrueToolFromBoard(), o); },
+                            "distance_m");
+  o.distance_m = 1.0;
+  EXPECT_EQ(DesignBoardPoses(parallel, board, TrueToolFromBoard(), o).poses.log.samples.size(),
+            20u);
 }
 
 // ---------------------------------------------------------------------------------------------

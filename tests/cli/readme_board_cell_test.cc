@@ -79,9 +79,9 @@ geometry::Rig Truth() {
 // cell/poses.csv and cell/poseNN_camC.png: the printed page seen at each pose.
 void RecordCell(const board::Board& board, const geometry::Rig& truth, const fs::path& cell) {
   calibration::BoardSimulationOptions so;
-  so.poses = kPoses;
+  so.design.poses = kPoses;
   so.board_in_tool = evidence::BoardCellBoardInTool();
-  so.seed = 5;
+  so.design.seed = 5;
   const calibration::BoardRecording rec = calibration::SimulateBoardOnTool(truth, board, so);
   fs::create_directories(cell);
   std::ofstream poses(cell / "poses.csv");

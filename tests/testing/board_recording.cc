@@ -1,6 +1,5 @@
 #include "testing/board_recording.h"
 
-
 #include "testing/rigs.h"
 #include "vergence/calibration/simulate.h"
 #include "vergence/geometry/camera.h"
@@ -42,10 +41,10 @@ BoardRecording SimulateBoardRecording(int poses, int cameras, double noise_px, u
   tb.translation() = Eigen::Vector3d(0.01, -0.02, 0.06);
   // The poses and pixels: the board-on-tool simulation of the accuracy evidence.
   calibration::BoardSimulationOptions so;
-  so.poses = poses;
+  so.design.poses = poses;
   so.noise_px = noise_px;
   so.board_in_tool = tb;
-  so.seed = seed;
+  so.design.seed = seed;
   calibration::BoardRecording sim = calibration::SimulateBoardOnTool(rec.truth, rec.board, so);
   rec.log = std::move(sim.log);
   rec.log.source = "board_recording.csv";

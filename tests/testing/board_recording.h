@@ -1,9 +1,10 @@
 // A simulated board recording for the calibration of whole recordings (tests and the large-log
 // benchmark): a ChArUco board on the tool of a rig of 1280 × 720 cameras 1 m from the
-// workspace, the tool turned within 45° of facing the cameras and moved ±25 cm across and
-// ±15 cm in depth, each visible board point projected through the true rig (geometry::
-// ProjectPixel, independent of the calibration's model) with Gaussian pixel noise:
-// calibration::SimulateBoardOnTool with this rig, board and pose on the tool.
+// workspace at the designed poses of a board recording (calibration::DesignBoardPoses: the
+// board over the cameras' common field of view and a range of distances, tilted by up to 45°
+// from facing them, seen whole by every camera), each board point projected through the true
+// rig (geometry::ProjectPixel, independent of the calibration's model) with Gaussian pixel
+// noise: calibration::SimulateBoardOnTool with this rig, board and pose on the tool.
 #pragma once
 
 #include <Eigen/Geometry>

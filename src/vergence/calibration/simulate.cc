@@ -1,6 +1,8 @@
 #include "vergence/calibration/simulate.h"
 
+#include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -130,39 +132,207 @@ class Motion {
 
 }  // namespace
 
+void BoardPoseOptions::Check() const {
+  Require(poses >= 1, Param("poses") + ": must be >= 1");
+  Require(std::isfinite(max_tilt_deg) && max_tilt_deg >= 0 && max_tilt_deg < 90,
+          Param("max_tilt_deg") + ": expected 0 to 90 degrees (the board must face the cameras)");
+  Require(std::isfinite(near) && std::isfinite(far) && near > 0 && near <= far,
+          Param("near") + " and " + Param("far") +
+              ": expected 0 < near <= far (fractions of the "
+              "working distance)");
+  Require(std::isfinite(distance_m) && distance_m >= 0,
+          Param("distance_m") + ": must be >= 0 (metres; 0: from the rig)");
+  Require(std::isfinite(image_margin_px) && image_margin_px >= 0,
+          Param("image_margin_px") + ": must be >= 0");
+  Require(std::isfinite(spin_deg) && spin_deg >= 0 && spin_deg <= 180,
+          Param("spin_deg") + ": expected 0 to 180 degrees");
+  Require(std::isfinite(sample_period_s) && sample_period_s > 0,
+          Param("sample_period") + ": must be > 0 (seconds)");
+  if (reach) {
+    for (int k = 0; k < 3; ++k) {
+      Require(std::isfinite(reach->min[k]) && std::isfinite(reach->max[k]) &&
+                  reach->min[k] <= reach->max[k],
+              Param("reach") + ": each range A:B needs finite A <= B (metres)");
+    }
+  }
+}
+
+namespace {
+
+// The view frame of a rig: the cameras' mean centre and their mean axes (rows of R).
+struct ViewFrame {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), x, y, z, down;
+  double tan_x = 0, tan_y = 0;  // the widest camera's half field of view
+};
+
+ViewFrame ViewFrameOf(const geometry::Rig& rig) {
+  ViewFrame f;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero(), z = Eigen::Vector3d::Zero();
+  f.down.setZero();
+  for (const geometry::Camera& cam : rig.cameras) {
+    f.centre += cam.c / rig.cameras.size();
+    x += cam.R.row(0).transpose();
+    f.down += cam.R.row(1).transpose();
+    z += cam.R.row(2).transpose();
+    f.tan_x = std::max(f.tan_x, 0.5 * cam.width / cam.K(0, 0));
+    f.tan_y = std::max(f.tan_y, 0.5 * cam.height / cam.K(1, 1));
+  }
+  f.z = z.normalized();
+  f.x = (x - x.dot(f.z) * f.z).normalized();
+  f.y = f.z.cross(f.x);
+  f.down.normalize();
+  return f;
+}
+
+// The working distance along the view axis (BoardPoseOptions: distance_m, the reach box's
+// centre, or the point nearest every optical axis).
+double WorkingDistance(const geometry::Rig& rig, const ViewFrame& f, const BoardPoseOptions& o) {
+  if (o.distance_m > 0) return o.distance_m;
+  if (o.reach) return (0.5 * (o.reach->min + o.reach->max) - f.centre).dot(f.z);
+  // Σ (I − a aᵀ) p = Σ (I − a aᵀ) c over the optical axes (c, a).
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (const geometry::Camera& cam : rig.cameras) {
+    const Eigen::Vector3d a = cam.R.row(2).transpose();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a * a.transpose();
+    A += P;
+    rhs += P * cam.c;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double d = svd.singularValues()(2) > 1e-3 * svd.singularValues()(0)
+                       ? (svd.solve(rhs) - f.centre).dot(f.z)
+                       : NAN;
+  Require(std::isfinite(d) && d > 0,
+          Param("distance_m") +
+              ": the cameras' optical axes do not meet in front of them; give "
+              "the working distance or a reach box");
+  return d;
+}
+
+// Every point of the board at `W_from_board` seen by every camera (rule 1).
+bool SeenWhole(const geometry::Rig& rig, const board::Board& board,
+               const Eigen::Isometry3d& W_from_board, double margin_px) {
+  const Eigen::Vector3d normal = W_from_board.linear().col(2);
+  for (const geometry::Camera& cam : rig.cameras) {
+    for (const board::BoardPoint& p : board.points) {
+      const Eigen::Vector3d r = W_from_board * p.position;
+      if (normal.dot(cam.c - r) <= 0 || !geometry::IsVisible(cam, r, margin_px)) return false;
+    }
+  }
+  return true;
+}
+
+// The k-th point (k >= 1) of the Kronecker sequence in [0, 1)^5 with the generalised golden
+// ratio φ₅ (the root of x⁶ = x + 1 above 1), shifted by `shift`.
+std::array<double, 5> Kronecker5(int k, const std::array<double, 5>& shift) {
+  double phi = 1.2;
+  for (int i = 0; i < 50; ++i) phi = std::pow(1 + phi, 1.0 / 6);
+  std::array<double, 5> u;
+  double alpha = 1;
+  for (int j = 0; j < 5; ++j) {
+    alpha /= phi;
+    u[j] = std::fmod(shift[j] + k * alpha, 1.0);
+  }
+  return u;
+}
+
+}  // namespace
+
+BoardPoses DesignBoardPoses(const geometry::Rig& rig, const board::Board& board,
+                            const Eigen::Isometry3d& board_in_tool,
+                            const BoardPoseOptions& options) {
+  options.Check();
+  Require(!rig.cameras.empty(), "the board's poses need a rig with cameras");
+  for (const geometry::Camera& cam : rig.cameras) {
+    Require(cam.has_extrinsics && cam.has_intrinsics && cam.width > 0 && cam.height > 0,
+            "the board's poses need K, R, c and the image size of every camera (camera '" +
+                cam.name + "')");
+  }
+  const ViewFrame f = ViewFrameOf(rig);
+  const double D = WorkingDistance(rig, f, options);
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::array<double, 5> shift;
+  for (double& s : shift) s = unit(rng);
+  const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
+  const Eigen::Isometry3d tool_from_board = board_in_tool;
+  BoardPoses out;
+  out.poses.log.num_cameras = static_cast<int>(rig.cameras.size());
+  out.poses.log.has_orientations = true;
+  out.poses.log.source = "designed";
+  for (int k = 0; k < options.poses; ++k) {
+    const std::array<double, 5> u = Kronecker5(k + 1, shift);
+    const double d = D * (options.near + (options.far - options.near) * u[2]);
+    const Eigen::Vector3d lateral = (2 * u[0] - 1) * f.tan_x * f.x + (2 * u[1] - 1) * f.tan_y * f.y;
+    const double phi = 2 * std::numbers::pi * u[4];
+    const double spin = (2 * unit(rng) - 1) * options.spin_deg * std::numbers::pi / 180;
+    // The board's pose in W with its centre at lateral fraction s and the tilt `tilt` (rad).
+    const auto pose_at = [&](double s, double tilt) {
+      Eigen::Vector3d r = f.centre + d * (f.z + s * lateral);
+      if (options.reach) r = r.cwiseMax(options.reach->min).cwiseMin(options.reach->max);
+      const Eigen::Vector3d z = (f.centre - r).normalized();
+      Eigen::Vector3d y = -f.down - (-f.down).dot(z) * z;
+      if (y.norm() < 1e-9) y = z.unitOrthogonal();
+      y.normalize();
+      Eigen::Matrix3d R;
+      R.col(0) = y.cross(z);
+      R.col(1) = y;
+      R.col(2) = z;
+      const Eigen::Vector3d axis = std::cos(phi) * R.col(0) + std::sin(phi) * R.col(1);
+      R = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * R *
+          Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::Isometry3d W_from_board = Eigen::Isometry3d::Identity();
+      W_from_board.linear() = R;
+      W_from_board.translation() = r - R * centre_in_board;
+      return W_from_board;
+    };
+    double tilt = options.max_tilt_deg * std::numbers::pi / 180 * (1 + u[3]) / 2;
+    const double m = options.image_margin_px;
+    Eigen::Isometry3d W_from_board = pose_at(1.0, tilt);
+    bool whole = SeenWhole(rig, board, W_from_board, m);
+    for (int halving = 0; !whole && halving <= 3; ++halving, tilt /= 2) {
+      if (!SeenWhole(rig, board, pose_at(0.0, tilt), m)) continue;
+      double lo = 0, hi = 1;  // seen whole at lo, not at hi
+      for (int i = 0; i < 30; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (SeenWhole(rig, board, pose_at(mid, tilt), m) ? lo : hi) = mid;
+      }
+      W_from_board = pose_at(lo, tilt);
+      whole = true;
+    }
+    if (!whole) ++out.partly_seen;
+    const Eigen::Isometry3d W_from_tool = W_from_board * tool_from_board.inverse();
+    io::MotionSample sample;
+    sample.t = options.sample_period_s * k;
+    sample.orientation = Eigen::Quaterniond(W_from_tool.linear()).normalized();
+    sample.position = W_from_tool.translation();
+    sample.pixels.assign(rig.cameras.size(), std::nullopt);
+    out.poses.log.samples.push_back(sample);
+    out.poses.tracked_points.push_back(W_from_board * centre_in_board);
+    out.poses.glitch.push_back(std::vector<uint8_t>(rig.cameras.size(), 0));
+    out.world_from_board.push_back(W_from_board);
+  }
+  return out;
+}
+
 BoardRecording SimulateBoardOnTool(const geometry::Rig& truth, const board::Board& board,
                                    const BoardSimulationOptions& options) {
-  std::mt19937_64 rng(options.seed);
-  std::uniform_real_distribution<double> box(-options.box_half_m, options.box_half_m);
   const Eigen::Isometry3d& tb = options.board_in_tool;
-  Eigen::Matrix3d W_from_board;
-  W_from_board.col(0) = Eigen::Vector3d(0, 1, 0);
-  W_from_board.col(1) = Eigen::Vector3d(0, 0, 1);
-  W_from_board.col(2) = Eigen::Vector3d(1, 0, 0);
-  const Eigen::Quaterniond base(W_from_board * tb.linear().transpose());
+  const BoardPoses design = DesignBoardPoses(truth, board, tb, options.design);
+  // The pixel noise: its own stream, so that the poses are the design's for the seed.
+  std::mt19937_64 rng(options.design.seed ^ 0x4e4f495345ull);
   const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
   const Eigen::Vector3d normal_in_tool = tb.linear() * Eigen::Vector3d::UnitZ();
   BoardRecording rec;
-  rec.log.num_cameras = static_cast<int>(truth.cameras.size());
-  rec.log.has_orientations = true;
+  rec.log = design.poses.log;
   rec.log.source = "sim.csv";
+  rec.board_in_W = design.world_from_board;
+  rec.partly_seen = design.partly_seen;
   for (const Eigen::Vector3d& c : MarkerCorners(options.marker_side_m)) {
     rec.marker_corners_in_tool.push_back(tb * (centre_in_board + c));
   }
-  for (int k = 0; k < options.poses; ++k) {
-    io::MotionSample m;
-    m.t = 0.1 * k;
-    m.orientation = RandomTilt(rng, options.max_tilt_deg, base);
-    const Eigen::Vector3d target =
-        options.centre +
-        Eigen::Vector3d(options.depth_half_m / options.box_half_m * box(rng), box(rng), box(rng));
-    m.position = target - m.orientation * (tb * centre_in_board);
-    m.pixels.assign(truth.cameras.size(), std::nullopt);
-    rec.log.samples.push_back(m);
-    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
-    tool.linear() = m.orientation.toRotationMatrix();
-    tool.translation() = m.position;
-    rec.board_in_W.push_back(tool * tb);
+  for (int k = 0; k < static_cast<int>(rec.log.samples.size()); ++k) {
+    const io::MotionSample& m = rec.log.samples[k];
     for (int i = 0; i < static_cast<int>(truth.cameras.size()); ++i) {
       for (const board::BoardPoint& p : board.points) {
         ObserveOnTool(truth.cameras[i], m.position, m.orientation, tb * p.position, normal_in_tool,

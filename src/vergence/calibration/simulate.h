@@ -90,26 +90,66 @@ Eigen::Quaterniond RandomTilt(std::mt19937_64& rng, double max_tilt_deg,
 // Simulates a log from the true rig (every camera needs intrinsics and extrinsics).
 SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& options);
 
-// A calibration board on the tool, seen at `poses` tool poses (the recordings of
-// calibrate --board and of reports/calibration.md's board comparison). Per pose: the board's
-// centre uniform in the box centre ± (depth_half_m, box_half_m, box_half_m) of W (depth along
-// W x, toward the cameras), the board facing +x of W (its z to +x, its y to +z, upright) turned
-// by RandomTilt(max_tilt_deg); the tool position that puts it there through board_in_tool
-// (p_in_tool = board_in_tool · p_in_board). Each board point and each corner of a square
-// marker of side `marker_side_m` at the board's centre (the single-marker calibration the
-// board replaces) is observed in every camera where it lies in front, inside the image and on
-// the face the camera sees, at its true projection plus N(0, noise_px²) per coordinate.
-// Deterministic for the seed.
-struct BoardSimulationOptions {
+// The tool poses of a board calibration recording, designed the way a user should record one
+// (docs/method.md, "Recording a board"; the README's board cell gives the same advice). A
+// covering design, not an optimisation, stated as rules:
+//   1. Every pose is seen whole by every camera: each board point in front of the camera, on
+//      the face it sees and inside its image less `image_margin_px`.
+//   2. The board's centre covers the cameras' common field of view across and a range of
+//      distances: pose k takes the k-th point (u_a, u_b, u_d, u_t, u_φ) of a five-dimensional
+//      Kronecker sequence (the additive recurrence with the generalised golden ratio, whose
+//      points spread evenly for every N), shifted by a random offset drawn from the seed. In the
+//      view frame (C̄ the cameras' mean centre, z̄ their mean optical axis, x̄ their mean image
+//      right axis made orthogonal to it, ȳ = z̄ × x̄), the centre is
+//        C̄ + d (z̄ + s (a t_x x̄ + b t_y ȳ)),   a = 2 u_a − 1, b = 2 u_b − 1,
+//      d = D (near + (far − near) u_d) with D the working distance (below), t_x, t_y the tangents
+//      of the widest camera's half field of view, and s ∈ [0, 1] the largest that keeps rule 1
+//      (bisection), so that a centre beyond the common field of view lands at its edge. With a
+//      `reach` box (the robot's reach) the centre is moved to the nearest point of the box first.
+//   3. The board faces the cameras (its z towards C̄ from its centre, its y up in the images,
+//      against their mean image-down axis), then is tilted by max_tilt_deg · (1 + u_t) / 2
+//      about the axis in its plane at the angle 2π u_φ from its x axis, then turned about its
+//      normal by an angle uniform in ±spin_deg.
+//   4. Where even s = 0 breaks rule 1 (the board too large for the view at that distance, or a
+//      reach box outside the common view) the tilt is halved, up to three times; a pose still
+//      not seen whole is kept at s = 1 and counted in BoardPoses::partly_seen.
+// The working distance D: distance_m when > 0, else the reach box's centre's distance along
+// z̄, else that of the point nearest every camera's optical axis (least squares; the cameras
+// must verge). Deterministic for the seed. Samples are stamped t = k · sample_period_s.
+struct BoardPoseOptions {
   int poses = 20;
+  double max_tilt_deg = 45.0;    // the largest tilt from facing the cameras
+  double near = 0.6, far = 1.4;  // the board's distance range, fractions of the working distance
+  double distance_m = 0;         // the working distance D (0: from the reach box or the rig)
+  double image_margin_px = 20.0;
+  double spin_deg = 0;           // in-plane turn about the board's normal, uniform in ±spin
+  std::optional<Box> reach;      // the board's centre stays in this box of W (nullopt: free)
+  double sample_period_s = 0.1;  // the t column
+  uint64_t seed = 1;
+  void Check() const;  // throws InputError naming the field
+};
+struct BoardPoses {
+  SimulatedLog poses;                               // positions and orientations, no pixels
+  std::vector<Eigen::Isometry3d> world_from_board;  // per sample
+  int partly_seen = 0;  // poses where some board point is outside some camera's image
+};
+// The poses for `rig` (every camera needs intrinsics and extrinsics: the nominal rig a user
+// plans with, or the truth of a simulation) and the board at `board_in_tool` on the tool.
+BoardPoses DesignBoardPoses(const geometry::Rig& rig, const board::Board& board,
+                            const Eigen::Isometry3d& board_in_tool,
+                            const BoardPoseOptions& options);
+
+// A calibration board on the tool at the tool poses of DesignBoardPoses (the recordings of
+// calibrate --board and of reports/calibration.md's board comparison). Each board point and
+// each corner of a square marker of side `marker_side_m` at the board's centre (the
+// single-marker calibration the board replaces) is observed in every camera where it lies in
+// front, inside the image and on the face the camera sees, at its true projection plus
+// N(0, noise_px²) per coordinate. Deterministic for the seed.
+struct BoardSimulationOptions {
+  BoardPoseOptions design;  // poses, tilt, distances, seed
   double noise_px = 0.3;
-  double max_tilt_deg = 45.0;
-  double box_half_m = 0.25;
-  double depth_half_m = 0.15;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // of the box, in W (m)
   Eigen::Isometry3d board_in_tool = Eigen::Isometry3d::Identity();
   double marker_side_m = 0.04;
-  uint64_t seed = 1;
 };
 struct BoardRecording {
   io::MotionLog log;                                 // robot poses, no pixels
@@ -117,6 +157,7 @@ struct BoardRecording {
   std::vector<io::PointObservation> marker_corners;  // point = corner 0..3
   std::vector<Eigen::Vector3d> marker_corners_in_tool;
   std::vector<Eigen::Isometry3d> board_in_W;  // per pose: W_from_board
+  int partly_seen = 0;                        // as BoardPoses
 };
 BoardRecording SimulateBoardOnTool(const geometry::Rig& truth, const board::Board& board,
                                    const BoardSimulationOptions& options);

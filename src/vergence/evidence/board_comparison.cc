@@ -11,6 +11,7 @@
 #include "vergence/calibration/board_views.h"
 #include "vergence/calibration/calibrate.h"
 #include "vergence/calibration/handeye_baseline.h"
+#include "vergence/geometry/rig_parameter.h"
 #include "vergence/util/error.h"
 #include "vergence/util/statistics.h"
 #include "vergence/util/units.h"
@@ -28,6 +29,9 @@ geometry::Rig KnownIntrinsics(const geometry::Rig& truth) {
 
 struct Collect {
   std::vector<double> centre, rotation, relative, relative_deg, focal, pp, centre_sigma;
+  std::vector<double> centre_z, intrinsics_z;     // errors over their σ
+  std::vector<Eigen::Vector3d> centre_sigma_cam;  // σ along each camera's axes (mm)
+  std::vector<double> axis_focal_correlation;
   int cases = 0, failures = 0;
 };
 
@@ -65,6 +69,24 @@ void AddRig(const geometry::Rig& est, const geometry::Rig& truth, bool in_W, boo
   c->relative.push_back(1e3 * (rel_c(est) - rel_c(truth)).norm());
   c->relative_deg.push_back(Eigen::AngleAxisd(rel_R(est) * rel_R(truth).transpose()).angle() *
                             util::kRadToDeg);
+}
+
+// The covariance's correlation between camera i's centre along its optical axis and its fx
+// (NaN when the covariance does not name both).
+double AxisFocalCorrelation(const CalibrateSummary& s, int i) {
+  const std::string& cam = s.rig.cameras[i].name;
+  const auto index = [&](geometry::ParameterKind k) {
+    const auto it = std::find(s.parameter_names.begin(), s.parameter_names.end(),
+                              cam + "." + geometry::Info(k).name);
+    return it == s.parameter_names.end() ? -1 : static_cast<int>(it - s.parameter_names.begin());
+  };
+  const int c = index(geometry::ParameterKind::kCentreX);
+  const int f = index(geometry::ParameterKind::kFx);
+  if (c < 0 || f < 0) return NAN;
+  const Eigen::Vector3d axis = s.rig.cameras[i].R.row(2).transpose();
+  const Eigen::Matrix3d cc = s.covariance.block<3, 3>(c, c);
+  const Eigen::Vector3d cf = s.covariance.block<3, 1>(c, f);
+  return axis.dot(cf) / std::sqrt(axis.dot(cc * axis) * s.covariance(f, f));
 }
 
 cv::Mat ToCv(const Eigen::Matrix3d& K) {
@@ -218,7 +240,7 @@ std::optional<geometry::Rig> RunHandEye(const CalibrationData& data,
 void BoardComparisonOptions::Check() const {
   Require(seeds >= 1 && seeds <= SeedsOf(seed_set).count,
           Param("seeds") + ": must be within 1.." + std::to_string(SeedsOf(seed_set).count));
-  Require(simulation.poses >= 3, Param("poses") + ": at least 3 poses");
+  Require(simulation.design.poses >= 3, Param("poses") + ": at least 3 poses");
 }
 
 Eigen::Isometry3d BoardCellBoardInTool() {
@@ -269,11 +291,13 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
   const EvidenceSeeds set = SeedsOf(options.seed_set);
   std::vector<Collect> c(kBoardMethods);
   double start_difference_mm = 0;
+  int partly_seen = 0;
   for (int e = 0; e < options.seeds; ++e) {
     BoardSimulationOptions so = options.simulation;
     so.board_in_tool = BoardCellBoardInTool();
-    so.seed = EvidenceSeed(set.first + e, SeedUse::kSimulation, kBoardSeedIndex);
+    so.design.seed = EvidenceSeed(set.first + e, SeedUse::kSimulation, kBoardSeedIndex);
     const BoardRecording rec = SimulateBoardOnTool(truth, board, so);
+    partly_seen += rec.partly_seen;
     const CalibrationData on_tool =
         FromBoardObservations(rec.log, board, rec.board_points, "board points", "board");
     const auto run = [&](int method, bool in_W, bool intrinsics, auto&& fn) {
@@ -288,10 +312,27 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
       ++c[method].cases;
       ++c[method].failures;
     };
-    // vergence's own σ of the centre: per camera its largest coordinate's.
+    // vergence's own σ of the centre (per camera its largest coordinate's, and along the
+    // camera's axes), and the errors over their σ.
     const auto with_sigma = [&](int method, const CalibrateSummary& s) {
-      for (const CameraStats& st : s.cameras) {
-        if (s.covariance_ok) c[method].centre_sigma.push_back(st.std_centre_mm.maxCoeff());
+      if (!s.covariance_ok) return std::optional<geometry::Rig>(s.rig);
+      for (size_t i = 0; i < s.cameras.size(); ++i) {
+        const CameraStats& st = s.cameras[i];
+        Collect& m = c[method];
+        m.centre_sigma.push_back(st.std_centre_mm.maxCoeff());
+        m.centre_sigma_cam.push_back(st.std_centre_cam_mm);
+        const Eigen::Vector3d dc = 1e3 * (s.rig.cameras[i].c - truth.cameras[i].c);
+        for (int a = 0; a < 3; ++a) m.centre_z.push_back(dc[a] / st.std_centre_mm[a]);
+        if (st.std_intrinsics.size() >= 4) {
+          const Eigen::Matrix3d& K = s.rig.cameras[i].K;
+          const Eigen::Matrix3d& Kt = truth.cameras[i].K;
+          const double err[4] = {K(0, 0) - Kt(0, 0), K(1, 1) - Kt(1, 1), K(0, 2) - Kt(0, 2),
+                                 K(1, 2) - Kt(1, 2)};
+          for (int a = 0; a < 4; ++a)
+            m.intrinsics_z.push_back(err[a] / st.std_intrinsics[a].second);
+          const double r = AxisFocalCorrelation(s, static_cast<int>(i));
+          if (std::isfinite(r)) m.axis_focal_correlation.push_back(r);
+        }
       }
       return std::optional<geometry::Rig>(s.rig);
     };
@@ -311,17 +352,17 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
       return with_sigma(kVergenceBoardRefinedK, from_nominal);
     });
     run(kVergenceMarkerKnownK, true, false, [&] {
-      return std::optional<geometry::Rig>(
-          Calibrate(FromPointObservations(rec.log, rec.marker_corners, "corners"), &known, known_o)
-              .rig);
+      return with_sigma(kVergenceMarkerKnownK,
+                        Calibrate(FromPointObservations(rec.log, rec.marker_corners, "corners"),
+                                  &known, known_o));
     });
     run(kVergenceNoRobot, false, true, [&] {
       const CalibrationData views =
-          FromBoardViews(board, rec.board_points, "board points", "board", 2, so.poses);
+          FromBoardViews(board, rec.board_points, "board points", "board", 2, so.design.poses);
       return std::optional<geometry::Rig>(
           CalibrateBoardViews(views, nominal, CalibrateOptions{}, "nominal").calibration.rig);
     });
-    const std::vector<std::vector<View>> views = ViewsOf(rec, 2, so.poses);
+    const std::vector<std::vector<View>> views = ViewsOf(rec, 2, so.design.poses);
     std::optional<OpenCVResult> cv_result;
     run(kOpenCVStereo, false, true, [&] {
       cv_result = RunOpenCV(views, board, nominal);
@@ -335,7 +376,7 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
       // The PnP poses again, with the true intrinsics.
       std::vector<std::map<int, Eigen::Isometry3d>> pnp(2);
       for (int i = 0; i < 2; ++i) {
-        for (int k = 0; k < so.poses; ++k) {
+        for (int k = 0; k < so.design.poses; ++k) {
           const View& v = views[i][k];
           if (v.size() < kMinViewPoints) continue;
           std::vector<cv::Point3d> obj;
@@ -358,10 +399,12 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
   BoardComparison out;
   out.first_seed = set.first;
   out.seeds = options.seeds;
-  out.poses = options.simulation.poses;
+  out.poses = options.simulation.design.poses;
   out.noise_px = options.simulation.noise_px;
   out.opencv_version = CV_VERSION;
   out.refined_start_difference_mm = start_difference_mm;
+  out.design = options.simulation.design;
+  out.partly_seen = partly_seen;
   const char* names[kBoardMethods] = {
       "vergence, the board on the tool, known intrinsics",
       "vergence, the board on the tool, intrinsics refined",
@@ -384,6 +427,22 @@ BoardComparison CompareBoardCalibrations(const geometry::Rig& truth_in,
     s.focal_percent = Of(c[m].focal);
     s.principal_point_px = Of(c[m].pp);
     s.centre_sigma_mm = Of(c[m].centre_sigma);
+    const auto rms = [](const std::vector<double>& v) {
+      double sum = 0;
+      for (double z : v) sum += z * z;
+      return v.empty() ? NAN : std::sqrt(sum / v.size());
+    };
+    s.centre_error_over_sigma_rms = rms(c[m].centre_z);
+    s.intrinsics_error_over_sigma_rms = rms(c[m].intrinsics_z);
+    if (!c[m].axis_focal_correlation.empty()) {
+      s.axis_focal_correlation = util::Mean(c[m].axis_focal_correlation);
+    }
+    if (!c[m].centre_sigma_cam.empty()) {
+      s.centre_sigma_cam_mm.setZero();
+      for (const Eigen::Vector3d& v : c[m].centre_sigma_cam) {
+        s.centre_sigma_cam_mm += v / c[m].centre_sigma_cam.size();
+      }
+    }
     s.cases = c[m].cases;
     s.failures = c[m].failures;
     out.methods.push_back(s);

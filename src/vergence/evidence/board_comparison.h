@@ -1,7 +1,8 @@
 // Calibration with a board, vergence against OpenCV, for reports/calibration.md: simulated
 // recordings of a 7×5 ChArUco (35 mm squares) on the tool of the board cell (the --true rig's
 // two cameras moved out to 1 m, 1280×720 images, 1000 px focal length), 20 tool poses, 0.3 px
-// noise, on the held-out experiment seeds (plan_evidence.h's EvidenceSeedSet).
+// noise, on the held-out experiment seeds (plan_evidence.h's EvidenceSeedSet). The tool poses are
+// calibration::DesignBoardPoses' recording advice, its options chosen on the tuning seeds.
 //
 // The methods, each on the same pixels of every experiment:
 //   - vergence, the board on the tool with the robot's poses (calibrate --board): known
@@ -65,8 +66,17 @@ struct BoardMethodStats {
   MeanMax centre_mm, rotation_deg;            // in W
   MeanMax relative_mm, relative_deg;          // the second camera relative to the first
   MeanMax focal_percent, principal_point_px;  // per camera
-  // vergence with robot poses: per camera the covariance's largest σ of a centre coordinate.
+  // vergence with robot poses: per camera the covariance's largest σ of a centre coordinate,
+  // and the mean σ of the centre along the camera's own x, y and z (z: the optical axis).
   MeanMax centre_sigma_mm;
+  Eigen::Vector3d centre_sigma_cam_mm = Eigen::Vector3d::Constant(NAN);
+  // The errors over their own σ: RMS over every camera's centre coordinates (in W) and, with
+  // refined intrinsics, over every camera's fx, fy, cx, cy (about 1 when the covariance is
+  // right and the solver reaches the minimum).
+  double centre_error_over_sigma_rms = NAN, intrinsics_error_over_sigma_rms = NAN;
+  // With refined intrinsics: the mean over the cameras of the covariance's correlation between
+  // the centre's coordinate along the camera's optical axis and its fx.
+  double axis_focal_correlation = NAN;
   int cases = 0, failures = 0;  // experiments (a failure: an exception)
 };
 
@@ -79,6 +89,10 @@ struct BoardComparison {
   // The refined-intrinsics calibration started from the true intrinsics instead of the
   // nominal ones: the largest distance between the two solutions' camera centres (mm).
   double refined_start_difference_mm = NAN;
+  // The design (calibration::DesignBoardPoses): its options, and the poses of every experiment
+  // that some camera does not see whole.
+  calibration::BoardPoseOptions design;
+  int partly_seen = 0;
   std::string opencv_version;
 };
 

@@ -1134,16 +1134,28 @@ std::string TaskEvidenceMarkdown(const evidence::TaskEvidence& ev) {
 }
 
 std::string BoardComparisonMarkdown(const BoardComparison& b) {
+  const calibration::BoardPoseOptions& d = b.design;
+  const evidence::EvidenceSeeds tuning = evidence::SeedsOf(evidence::EvidenceSeedSet::kTuning);
   std::string md = "\n## Calibration boards: vergence against OpenCV\n\n";
   md +=
       "Simulated recordings of the board cell (`evidence::CompareBoardCalibrations`): a 7×5 "
       "ChArUco board with 35 mm squares on the tool, the `--true` rig's two cameras moved out "
       "to 1 m with 1280×720 images and a 1000 px focal length (`evidence::BoardCellRig`), " +
       std::to_string(b.poses) +
-      " tool poses (the board's centre uniform in ±25 cm across "
-      "and ±15 cm in depth, tilted up to 45° about a random axis), " +
-      util::Format("%.1f", b.noise_px) + " px noise, on the held-out experiments " +
-      std::to_string(b.first_seed) + ".." + std::to_string(b.first_seed + b.seeds - 1) +
+      " tool poses designed as the README advises a user to record them "
+      "(`calibration::DesignBoardPoses`: the board's centre spread evenly over the cameras' "
+      "common field of view and from " +
+      util::Format("%.1f", d.near) + " to " + util::Format("%.1f", d.far) +
+      " times their working distance, tilted by " + util::Format("%.1f", d.max_tilt_deg / 2) +
+      " to " + util::Format("%.0f", d.max_tilt_deg) +
+      "° about varied axes in its plane, every board point inside both images with a " +
+      util::Format("%.0f", d.image_margin_px) + " px margin; " + std::to_string(b.partly_seen) +
+      " of " + std::to_string(b.poses * b.seeds) +
+      " poses not seen whole), a design chosen on the tuning experiments " +
+      std::to_string(tuning.first) + ".." + std::to_string(tuning.first + b.seeds - 1) +
+      " before these were run, " + util::Format("%.1f", b.noise_px) +
+      " px noise, on the held-out experiments " + std::to_string(b.first_seed) + ".." +
+      std::to_string(b.first_seed + b.seeds - 1) +
       ". Refined intrinsics start from a nominal K 3 % and (8, −6) px off; the distortion "
       "stays at the truth's for every method (OpenCV: `CALIB_FIX_K1..K3`, "
       "`CALIB_ZERO_TANGENT_DIST`). Errors per camera against the truth, mean / max over the "
@@ -1165,16 +1177,15 @@ std::string BoardComparisonMarkdown(const BoardComparison& b) {
   const evidence::BoardMethodStats& refined = b.methods[evidence::kVergenceBoardRefinedK];
   const evidence::BoardMethodStats& marker = b.methods[evidence::kVergenceMarkerKnownK];
   const evidence::BoardMethodStats& cv = b.methods[evidence::kOpenCVStereo];
+  const double ratio = marker.centre_mm.mean / known.centre_mm.mean;
   md +=
       "\nThe targets (largest error over every camera of every experiment): with known "
       "intrinsics, centres " +
       util::Format("%.3f", known.centre_mm.max) +
       " mm (target 0.5: " + Verdict(known.centre_mm.max, 0.5) + "), rotations " +
       util::Format("%.4f", known.rotation_deg.max) +
-      "° (0.05: " + Verdict(known.rotation_deg.max, 0.05) + "), " +
-      util::Format("%.1f", marker.centre_mm.mean / known.centre_mm.mean) +
-      "× lower mean centre error than the four corners (3×: " +
-      Verdict(3.0, marker.centre_mm.mean / known.centre_mm.mean) +
+      "° (0.05: " + Verdict(known.rotation_deg.max, 0.05) + "), " + util::Format("%.2f", ratio) +
+      "× lower mean centre error than the four corners (3×: " + Verdict(3.0, ratio) +
       "); with refined intrinsics, centres " + util::Format("%.3f", refined.centre_mm.max) +
       " mm (" + Verdict(refined.centre_mm.max, 0.5) + "), rotations " +
       util::Format("%.4f", refined.rotation_deg.max) + "° (" +
@@ -1184,20 +1195,36 @@ std::string BoardComparisonMarkdown(const BoardComparison& b) {
       util::Format("%.2f", refined.principal_point_px.max) +
       " px (1 px: " + Verdict(refined.principal_point_px.max, 1.0) + ").\n\n";
   md +=
-      "Why refined intrinsics miss the centre target: the recording does not pin the focal "
-      "length against each camera's distance. vergence's own covariance puts the largest σ of "
-      "a camera centre coordinate (along the optical axis) at " +
-      util::Format("%.2f", refined.centre_sigma_mm.mean) +
-      " mm on average with refined "
-      "intrinsics, against " +
-      util::Format("%.3f", known.centre_sigma_mm.mean) +
-      " mm with known ones, and the errors above are of that size. The solver reaches the "
-      "minimum: started from the true intrinsics instead of the nominal ones it ends at most " +
+      "The errors are the size vergence's own covariance gives them: the RMS of each camera "
+      "centre coordinate's error over its σ is " +
+      util::Format("%.2f", known.centre_error_over_sigma_rms) + " with known intrinsics and " +
+      util::Format("%.2f", refined.centre_error_over_sigma_rms) +
+      " with refined ones, of fx, fy, cx, cy over theirs " +
+      util::Format("%.2f", refined.intrinsics_error_over_sigma_rms) +
+      " (1 when the covariance is right and the solver reaches the minimum; started from the "
+      "true intrinsics instead of the nominal ones it ends at most " +
       util::Format("%.2g", b.refined_start_difference_mm) +
-      " mm away (camera centres, every experiment), and no unbiased estimator does better "
-      "than this σ on these pixels. Without the robot's poses the "
-      "same images pin the intrinsics far less: OpenCV's `calibrateCamera` on each camera's "
-      "points misses the focal length by " +
+      " mm away, camera centres of every experiment). The largest σ of a camera centre "
+      "coordinate is " +
+      util::Format("%.3f", refined.centre_sigma_mm.mean) +
+      " mm on average with refined intrinsics (along each camera's x, y and optical axis: " +
+      util::Format("%.3f", refined.centre_sigma_cam_mm.x()) + ", " +
+      util::Format("%.3f", refined.centre_sigma_cam_mm.y()) + " and " +
+      util::Format("%.3f", refined.centre_sigma_cam_mm.z()) + " mm), against " +
+      util::Format("%.3f", known.centre_sigma_mm.mean) +
+      " mm with known ones: the focal length trades against the distance along the optical "
+      "axis (their correlation in the covariance " +
+      util::Format("%.2f", refined.axis_focal_correlation) +
+      " on average), which only the board's range of distances and its tilts separate. The "
+      "four corners' σ is " +
+      util::Format("%.3f", marker.centre_sigma_mm.mean) + " mm, " +
+      util::Format("%.2f", marker.centre_sigma_mm.mean / known.centre_sigma_mm.mean) +
+      " times the board's: the information of a pose grows with the number of points seen "
+      "(24 inner corners against 4, √6 = 2.45 in σ) and with the board's extent, and the "
+      "more the poses spread over the view, the more the spread of the poses rather than "
+      "the board's extent fixes the cameras. Without the robot's poses the same images pin "
+      "the intrinsics far less: OpenCV's `calibrateCamera` on each camera's points misses "
+      "the focal length by " +
       util::Format("%.2f", cv.focal_percent.mean) + " % on average (max " +
       util::Format("%.2f", cv.focal_percent.max) +
       " %), and vergence without robot poses, which minimises the same error jointly over "

@@ -1,7 +1,9 @@
 // The streaming normal equations (calibration/streaming.h) against Ceres' problem on logs both
-// can solve: the same calibration, every parameter to 1e-9 (relative to max(1, |value|): SI
-// units and pixels), the same inliers, the same noise estimate, and the same covariance; and
-// the memory check before solving, which refuses a log beyond the memory allowed.
+// can solve: the same calibration, every parameter to 1e-8 (relative to max(1, |value|): SI
+// units and pixels; both stop at a relative step of 1e-10 or a relative cost change of 1e-12,
+// and on the designed board recording with refined intrinsics they stop up to 4e-9 apart), the same
+// inliers, the same noise estimate, and the same covariance; and the memory check before solving,
+// which refuses a log beyond the memory allowed.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,7 +18,7 @@
 namespace vergence::calibration {
 namespace {
 
-constexpr double kEqualTol = 1e-9;       // parameters, noise estimate
+constexpr double kEqualTol = 1e-8;       // parameters, noise estimate
 constexpr double kCovarianceTol = 1e-6;  // |ΔC_ij| / √(C_ii C_jj)
 
 void ExpectNear(double a, double b, const std::string& what) {

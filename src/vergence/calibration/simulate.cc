@@ -288,6 +288,7 @@ BoardPoses DesignBoardPoses(const geometry::Rig& rig, const board::Board& board,
     };
     double tilt = options.max_tilt_deg * std::numbers::pi / 180 * (1 + u[3]) / 2;
     const double m = options.image_margin_px;
+    const double first_tilt = tilt;
     Eigen::Isometry3d W_from_board = pose_at(1.0, tilt);
     bool whole = SeenWhole(rig, board, W_from_board, m);
     for (int halving = 0; !whole && halving <= 3; ++halving, tilt /= 2) {
@@ -300,7 +301,10 @@ BoardPoses DesignBoardPoses(const geometry::Rig& rig, const board::Board& board,
       W_from_board = pose_at(lo, tilt);
       whole = true;
     }
-    if (!whole) ++out.partly_seen;
+    if (!whole) {  // as near the view's axis as the reach allows
+      W_from_board = pose_at(0.0, first_tilt);
+      ++out.partly_seen;
+    }
     const Eigen::Isometry3d W_from_tool = W_from_board * tool_from_board.inverse();
     io::MotionSample sample;
     sample.t = options.sample_period_s * k;

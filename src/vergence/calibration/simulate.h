@@ -112,7 +112,8 @@ SimulatedLog SimulateLog(const geometry::Rig& truth, const SimulateOptions& opti
 //      normal by an angle uniform in ±spin_deg.
 //   4. Where even s = 0 breaks rule 1 (the board too large for the view at that distance, or a
 //      reach box outside the common view) the tilt is halved, up to three times; a pose still
-//      not seen whole is kept at s = 1 and counted in BoardPoses::partly_seen.
+//      not seen whole is kept at s = 0 (as near the view's axis as the reach allows) with its
+//      first tilt, and counted in BoardPoses::partly_seen.
 // The working distance D: distance_m when > 0, else the reach box's centre's distance along
 // z̄, else that of the point nearest every camera's optical axis (least squares; the cameras
 // must verge). Deterministic for the seed. Samples are stamped t = k · sample_period_s.

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <memory>
+#include <numbers>
+#include <random>
 
 #include "vergence/board/draw.h"
 #include "vergence/imaging/render.h"
@@ -12,6 +14,25 @@ namespace vergence::calibration {
 namespace {
 
 bool Radiance01(double v) { return std::isfinite(v) && v >= 0 && v <= 1; }
+
+// The orientation of the board in W facing the cameras: z towards their mean centre from the
+// box's centre, y against their mean image-down axis.
+Eigen::Matrix3d FacingCameras(const geometry::Rig& rig, const Eigen::Vector3d& target) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), down = Eigen::Vector3d::Zero();
+  for (const geometry::Camera& cam : rig.cameras) {
+    centre += cam.c / rig.cameras.size();
+    down += cam.R.row(1).transpose() / rig.cameras.size();
+  }
+  const Eigen::Vector3d z = (centre - target).normalized();
+  Eigen::Vector3d y = -down - (-down).dot(z) * z;
+  if (y.norm() < 1e-9) y = z.unitOrthogonal();
+  y.normalize();
+  Eigen::Matrix3d R;
+  R.col(0) = y.cross(z);
+  R.col(1) = y;
+  R.col(2) = z;
+  return R;
+}
 
 }  // namespace
 
@@ -39,38 +60,31 @@ uint64_t BoardViewSeed(uint64_t seed, int sample, int camera) {
 BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
                               const BoardSimulateOptions& options) {
   options.Check();
-  const SimulateOptions& p = options.poses;
-  if (p.plan == nullptr) {
-    BoardPoseOptions d;
-    d.poses = p.samples;
-    d.max_tilt_deg = p.max_tilt_deg;
-    d.spin_deg = options.board_spin;
-    d.reach = Box{p.box_min, p.box_max};
-    d.sample_period_s = p.sample_period_s;
-    d.seed = p.seed;
-    return DesignBoardPoses(truth, board, options.board_in_tool, d);
-  }
-  // The plan's poses; without orientations the board faces the cameras.
-  SimulateOptions o = p;
+  SimulateOptions o = options.poses;
+  const Eigen::Matrix3d R_tb = options.board_in_tool.linear();
   const Eigen::Vector3d centre_in_board(board.width / 2, board.height / 2, 0);
   o.orientations = true;
   o.tool_offset = options.board_in_tool * centre_in_board;
   o.noise_px = 0;
   o.outlier_fraction = 0;
   o.drop_fraction = 0;
-  // Facing the cameras from the box's centre: the design's untilted pose there.
-  BoardPoseOptions facing;
-  facing.poses = 1;
-  facing.max_tilt_deg = 0;
   const Eigen::Vector3d target = 0.5 * (o.box_min + o.box_max);
-  facing.reach = Box{target, target};
-  const Eigen::Matrix3d R_wb =
-      DesignBoardPoses(truth, board, options.board_in_tool, facing).world_from_board[0].linear();
-  o.base_orientation = Eigen::Quaterniond(R_wb * options.board_in_tool.linear().transpose());
+  o.base_orientation = Eigen::Quaterniond(FacingCameras(truth, target) * R_tb.transpose());
   BoardPoses out;
   out.poses = SimulateLog(truth, o);
-  for (io::MotionSample& s : out.poses.log.samples) {
-    for (auto& px : s.pixels) px.reset();
+  // The spin: its own stream, so that the poses are SimulateLog's for the seed.
+  std::mt19937_64 rng(SplitMix64(o.seed ^ 0x5350494eull));
+  std::uniform_real_distribution<double> spin(-options.board_spin, options.board_spin);
+  for (size_t k = 0; k < out.poses.log.samples.size(); ++k) {
+    io::MotionSample& s = out.poses.log.samples[k];
+    const double angle = spin(rng) * std::numbers::pi / 180;
+    const Eigen::Matrix3d turn =
+        R_tb * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+        R_tb.transpose();
+    const Eigen::Vector3d r = s.position + s.orientation * o.tool_offset;  // the board's centre
+    s.orientation = Eigen::Quaterniond(s.orientation.toRotationMatrix() * turn).normalized();
+    s.position = r - s.orientation * o.tool_offset;
+    for (auto& p : s.pixels) p.reset();
     Eigen::Isometry3d world_from_tool = Eigen::Isometry3d::Identity();
     world_from_tool.linear() = s.orientation.toRotationMatrix();
     world_from_tool.translation() = s.position;

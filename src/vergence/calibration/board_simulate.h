@@ -2,11 +2,12 @@
 // recordings"): robot poses with ground truth and each camera's rendered 8-bit image of the
 // board at each pose, for the board detectors (board_detect.h) to run on.
 //
-// Poses: DesignBoardPoses (simulate.h), the design of a board recording as a user should record
-// one, with the board's centre kept in the box (the robot's reach), tilted by up to
-// max_tilt_deg, turned about its normal by up to board_spin; with a plan, the plan's poses as
-// SimulateLog takes them (without orientations the board faces the cameras). The board's pose in
-// W at sample k: W_from_board = (x_k, Q_k) * board_in_tool, p_in_tool = R p_in_board + t.
+// Poses: as SimulateLog (simulate.h) with orientations, the tracked point being the board's
+// centre: uniform in the box, the tool tilted by up to max_tilt_deg about a random axis from a
+// base orientation that turns the board's front (z) to the cameras' mean centre and its y axis
+// up in their images (against their mean image-down axis); then turned about the board's
+// normal by an angle uniform in [-board_spin, board_spin] (the centre stays). The board's pose in W
+// at sample k: W_from_board = (x_k, Q_k) * board_in_tool, p_in_tool = R p_in_board + t.
 //
 // Images: the printed page (board/draw.h: BoardTexture, the same shapes as the printed board)
 // as a textured plane through each camera's model with its distortion (imaging/render.h), on a
@@ -29,8 +30,9 @@
 namespace vergence::calibration {
 
 struct BoardSimulateOptions {
-  // samples, box (the board's centre's reach), plan, max_tilt_deg, sample_period_s and seed;
-  // the other fields are not used (see the file comment).
+  // samples, box, plan, max_tilt_deg, sample_period_s, seed as SimulateLog; orientations,
+  // tool_offset and base_orientation are set from the board (see the file comment), the pixel
+  // options (noise_px, outliers, drop) are not used.
   SimulateOptions poses;
   Eigen::Isometry3d board_in_tool = Eigen::Isometry3d::Identity();
   double board_spin =
@@ -45,7 +47,8 @@ struct BoardSimulateOptions {
 };
 
 // The poses of a board recording from the true rig (every camera needs intrinsics and
-// extrinsics).
+// extrinsics); BoardPoses is simulate.h's (partly_seen stays 0 here: the board's centre is
+// uniform in the box, whatever the cameras see of it).
 BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
                               const BoardSimulateOptions& options);
 

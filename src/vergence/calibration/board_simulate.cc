@@ -15,25 +15,6 @@ namespace {
 
 bool Radiance01(double v) { return std::isfinite(v) && v >= 0 && v <= 1; }
 
-// The orientation of the board in W facing the cameras: z towards their mean centre from the
-// box's centre, y against their mean image-down axis.
-Eigen::Matrix3d FacingCameras(const geometry::Rig& rig, const Eigen::Vector3d& target) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), down = Eigen::Vector3d::Zero();
-  for (const geometry::Camera& cam : rig.cameras) {
-    centre += cam.c / rig.cameras.size();
-    down += cam.R.row(1).transpose() / rig.cameras.size();
-  }
-  const Eigen::Vector3d z = (centre - target).normalized();
-  Eigen::Vector3d y = -down - (-down).dot(z) * z;
-  if (y.norm() < 1e-9) y = z.unitOrthogonal();
-  y.normalize();
-  Eigen::Matrix3d R;
-  R.col(0) = y.cross(z);
-  R.col(1) = y;
-  R.col(2) = z;
-  return R;
-}
-
 }  // namespace
 
 void BoardSimulateOptions::Check() const {
@@ -69,7 +50,15 @@ BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& bo
   o.outlier_fraction = 0;
   o.drop_fraction = 0;
   const Eigen::Vector3d target = 0.5 * (o.box_min + o.box_max);
-  o.base_orientation = Eigen::Quaterniond(FacingCameras(truth, target) * R_tb.transpose());
+  // Facing the cameras from the box's centre: the designed board pose's untilted orientation
+  // there (DesignBoardPoses, rule 3).
+  BoardPoseOptions facing;
+  facing.poses = 1;
+  facing.max_tilt_deg = 0;
+  facing.reach = Box{target, target};
+  const Eigen::Matrix3d R_wb =
+      DesignBoardPoses(truth, board, options.board_in_tool, facing).world_from_board[0].linear();
+  o.base_orientation = Eigen::Quaterniond(R_wb * R_tb.transpose());
   BoardPoses out;
   out.poses = SimulateLog(truth, o);
   // The spin: its own stream, so that the poses are SimulateLog's for the seed.

@@ -46,15 +46,9 @@ struct BoardSimulateOptions {
   void Check() const;
 };
 
-// The poses of a rendered board recording (the pixel-level board recording of the accuracy
-// evidence is simulate.h's SimulateBoardOnTool).
-struct BoardPoses {
-  SimulatedLog poses;                               // positions and orientations, no pixels
-  std::vector<Eigen::Isometry3d> world_from_board;  // per sample
-};
-
 // The poses of a board recording from the true rig (every camera needs intrinsics and
-// extrinsics).
+// extrinsics); BoardPoses is simulate.h's (partly_seen stays 0 here: the board's centre is
+// uniform in the box, whatever the cameras see of it).
 BoardPoses SimulateBoardPoses(const geometry::Rig& truth, const board::Board& board,
                               const BoardSimulateOptions& options);
 

@@ -383,12 +383,12 @@ def board_recordings(ctx):
     json.dump(rig, open(d + "/rig1280.json", "w"))
     run(binary, ["board", "--type", "checkerboard", "--size", "8x6", "--square", "0.03",
                  "-o", "board.json", "-q"], d)
-    run(binary, ["simulate-log", "--true", "rig1280.json", "--board", "board.json", "--images",
-                 "bimg", "--samples", "12", "--box", "x=-0.08:0.08,y=-0.12:0.12,z=-0.08:0.08",
+    # The rendered recording is an import folder (simulate-log --board -o DIR).
+    run(binary, ["simulate-log", "--true", "rig1280.json", "--board", "board.json",
+                 "--samples", "12", "--box", "x=-0.08:0.08,y=-0.12:0.12,z=-0.08:0.08",
                  "--max-tilt", "35", "--tool-offset", "0.01,-0.02,0.06", "--seed", "11",
-                 "-o", "bposes.csv"], d)
-    run(binary, ["track-markers", "--board", "board.json", "--poses", "bposes.csv", "--images",
-                 "bimg", "--cameras", "2", "--pattern", "pose{NN}_cam{C}.png", "--points",
+                 "-o", "bcell"], d)
+    run(binary, ["track-markers", "--board", "board.json", "--recording", "bcell", "--points",
                  "bpts.csv", "-o", "blog.csv", "--quiet"], d)
     intr = json.load(open(d + "/rig1280.json"))
     for cam in intr["cameras"]:

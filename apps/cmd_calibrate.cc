@@ -79,6 +79,10 @@ std::string ResidualsBeside(const std::string& page) {
   return std::filesystem::path(page).replace_extension("").string() + "_residuals.csv";
 }
 
+// Whether the calibration writes a page or a residuals CSV: only then are the residuals of every
+// observation computed (a whole recording has millions of them).
+bool WantsResiduals(const CalibrateArgs& a) { return !a.residuals.empty() || !PageFile(a).empty(); }
+
 // The page and the residuals CSV of a calibration: --residuals when given, and beside a page
 // that shows its observations decimated (the page links it).
 void AddPageFiles(const CalibrateArgs& a, const report::CalibrationPageInput& in,
@@ -260,9 +264,11 @@ void RunNoRobot(const CalibrateArgs& a, interop::RigFormat format) {
   const calibration::CalibrateSummary& s = r.calibration;
   PendingOutputs files;
   const std::string side_file = AddCalibratedRig(a, format, s, &init.document, &files);
-  const std::vector<calibration::ObservationResidual> residuals =
-      calibration::ObservationResiduals(data, r);
-  AddPageFiles(a, {&data, &s, &residuals, nullptr, false}, &files);
+  if (WantsResiduals(a)) {
+    const std::vector<calibration::ObservationResidual> residuals =
+        calibration::ObservationResiduals(data, r);
+    AddPageFiles(a, {&data, &s, &residuals, nullptr, false}, &files);
+  }
   PrintWarnings(s.warnings);
   files.WriteAll();
   if (a.output == "-") return;
@@ -300,8 +306,7 @@ void Run(const CalibrateArgs& a) {
                               : (std::filesystem::path(a.update_import) / "import.json").string();
   CheckOutputPaths({a.output, a.report, side ? SideFile(a.output) : "",
                     markdown ? FigureFile(a.report) : "", IsHtml(a.report) ? "" : a.html,
-                    a.residuals,
-                    !page.empty() && a.residuals.empty() ? ResidualsBeside(page) : "",
+                    a.residuals, !page.empty() && a.residuals.empty() ? ResidualsBeside(page) : "",
                     import_json});
   Require(a.update_import.empty() || a.time_offset != "none", Parameter{"update_import"},
           "writes the clock offset: give " + Param("time_offset") + " estimate or SECONDS with " +
@@ -385,9 +390,11 @@ void Run(const CalibrateArgs& a) {
     rep["quality"] = calibration::QualityJson(q);
     files.Add(a.report, rep.dump(2) + "\n");
   }
-  const std::vector<calibration::ObservationResidual> residuals =
-      calibration::ObservationResiduals(data, s);
-  AddPageFiles(a, {&data, &s, &residuals, &q, true}, &files);
+  if (WantsResiduals(a)) {
+    const std::vector<calibration::ObservationResidual> residuals =
+        calibration::ObservationResiduals(data, s);
+    AddPageFiles(a, {&data, &s, &residuals, &q, true}, &files);
+  }
   if (!import_json.empty()) {
     // The clock offset into the import the log was tracked from, written with the rig.
     const calibration::TimeOffsetResult& t = s.time_offset;

@@ -156,8 +156,7 @@ const VG = (() => {
 }  // namespace
 
 std::string HtmlPage(const std::string& title, const nlohmann::json& data,
-                     const std::string& script, PlotlyBundleKind bundle,
-                     const std::string& style) {
+                     const std::string& script, PlotlyBundleKind bundle, const std::string& style) {
   std::string out;
   const std::string& plotly = PlotlyBundle(bundle);
   out.reserve(plotly.size() + 4096 + script.size() + data.size() * 16);
